@@ -1,0 +1,84 @@
+"""Command line: thin subcommands that parse arguments and call the library."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from . import __version__, solvers
+from .errors import OutputError, ParameterError, SlipwalkError, SolveError, SolverNotFoundError
+
+# Exit status per error branch; 1 is reserved for "ran, but a check failed".
+EXIT_CODES: dict[type, int] = {
+    ParameterError: 3,
+    SolveError: 4,
+    OutputError: 5,
+    SolverNotFoundError: 6,
+}
+
+
+def _cmd_scenarios(args: argparse.Namespace) -> int:
+    from .scenario import bundled, load
+
+    for name, path in bundled().items():
+        print(f"{name:22s} {load(path).description}")
+    return 0
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from .export import write_run
+    from .output import prepare_dir
+    from .scenario import load
+    from .simulation import simulate
+
+    scenario = load(args.scenario)
+    solvers.get(args.solver)  # fail before any work if the solver is missing
+    out = prepare_dir(args.out, args.force)
+    run = simulate(scenario, solver=args.solver)
+    paths = write_run(run, out, figure=not args.no_figure)
+    print(
+        f"{scenario.name}: {run.n} samples, {len(run.footsteps['x']) - 1} steps, solver {run.solver}"
+    )
+    for p in paths:
+        print(f"  wrote {p}")
+    return 0
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="slipwalk", description="Friction-aware walking pattern generation."
+    )
+    p.add_argument("--version", action="version", version=f"slipwalk {__version__}")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    s = sub.add_parser("scenarios", help="list the bundled scenarios")
+    s.set_defaults(func=_cmd_scenarios)
+
+    s = sub.add_parser("run", help="simulate one scenario in closed loop and write its files")
+    s.add_argument("scenario", help="a scenario .toml file, or a bundled scenario's name")
+    s.add_argument("--out", required=True, help="output directory (must be empty unless --force)")
+    s.add_argument(
+        "--force", action="store_true", help="overwrite slipwalk's files in a non-empty --out"
+    )
+    s.add_argument("--solver", default=solvers.DEFAULT, help="QP solver name (default: daqp)")
+    s.add_argument("--no-figure", action="store_true", help="skip overview.png")
+    s.set_defaults(func=_cmd_run)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except SlipwalkError as exc:
+        code = next((c for t, c in EXIT_CODES.items() if isinstance(exc, t)), 2)
+        print(f"slipwalk: error: {exc}", file=sys.stderr)
+        return code
+    except KeyboardInterrupt:
+        print("slipwalk: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

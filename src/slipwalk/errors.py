@@ -1,0 +1,71 @@
+"""The one exception tree of slipwalk.
+
+Everything slipwalk raises on purpose derives from :class:`SlipwalkError`, so a
+controller can catch one type; the command line maps each branch to its own exit
+status (see ``cli.EXIT_CODES``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+class SlipwalkError(Exception):
+    """Root of every error slipwalk raises on purpose."""
+
+
+class ParameterError(SlipwalkError, ValueError):
+    """A parameter, scenario key or API argument is out of its allowed set.
+
+    Attributes:
+        field: dotted name of the offending field (``gait.sample_time``).
+        value: the value that was given.
+        allowed: what would have been accepted.
+    """
+
+    def __init__(self, field: str, value: Any, allowed: str, hint: str = "") -> None:
+        self.field = field
+        self.value = value
+        self.allowed = allowed
+        self.hint = hint
+        message = f"{field} = {value!r} is invalid: expected {allowed}"
+        if hint:
+            message += f" ({hint})"
+        super().__init__(message)
+
+
+class ScenarioError(ParameterError):
+    """A scenario file is malformed (unknown key, wrong type, bad value)."""
+
+
+class SolverNotFoundError(SlipwalkError, LookupError):
+    """The requested QP solver is unknown or not installed."""
+
+
+class SolveError(SlipwalkError, RuntimeError):
+    """A QP could not be turned into a verified plan.
+
+    Attributes:
+        status: the solver's own status name (``infeasible``, ...).
+        problem: the :class:`slipwalk.qp.QP` that failed, for post-mortem.
+        solution: the raw :class:`slipwalk.solvers.QPSolution`, if any.
+        violations: the worst constraint violations found, if the check failed.
+    """
+
+    def __init__(
+        self,
+        message: str,
+        status: str,
+        problem: Any = None,
+        solution: Any = None,
+        violations: Any = None,
+    ) -> None:
+        self.status = status
+        self.problem = problem
+        self.solution = solution
+        self.violations = violations
+        super().__init__(message)
+
+
+class OutputError(SlipwalkError, OSError):
+    """An output directory or file cannot be written without losing user data."""

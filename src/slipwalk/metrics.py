@@ -1,0 +1,93 @@
+"""Summaries of a run that the command line, the report, sweeps and tests share."""
+
+from __future__ import annotations
+
+from collections import Counter
+from typing import Any
+
+import numpy as np
+
+from .simulation import Run
+
+
+def distribution(values: np.ndarray) -> dict[str, float]:
+    """median, p90, p99, max, mean of ``values`` (empty -> NaN)."""
+    v = np.asarray(values, dtype=float)
+    if v.size == 0:
+        return {k: float("nan") for k in ("median", "p90", "p99", "max", "mean")}
+    return {
+        "median": float(np.median(v)),
+        "p90": float(np.percentile(v, 90)),
+        "p99": float(np.percentile(v, 99)),
+        "max": float(v.max()),
+        "mean": float(v.mean()),
+    }
+
+
+def mu_ap(run: Run) -> np.ndarray:
+    """(K,) the cone's per-axis bound on the RCoF at each sample, ``mu_av cos(pi/n)``."""
+    return run["mu_av"] * run.scenario.params.cone.inner_factor
+
+
+def zmp_margins(run: Run) -> np.ndarray:
+    """(K, 2) distance [m] from the ZMP to the edge of its box, per axis; < 0 is outside."""
+    r = run.scenario.params.robot
+    half = np.array([r.foot_length / 2, r.foot_width / 2])
+    off = np.column_stack([run["zmp_x"] - run["support_x"], run["zmp_y"] - run["support_y"]])
+    return half - np.abs(off)
+
+
+def step_lengths(run: Run) -> np.ndarray:
+    """(F - 1,) forward length [m] of each step, landing foot minus the one before."""
+    return np.diff(run.footsteps["x"])
+
+
+def window(run: Run, start: float, stop: float) -> np.ndarray:
+    """(K,) bool: samples whose end time t is in ``[start, stop)`` [s]."""
+    t = run["t"]
+    return (t >= start - 1e-9) & (t < stop - 1e-9)
+
+
+def summary(run: Run) -> dict[str, Any]:
+    """The metrics block of ``summary.json``."""
+    vx, vy = run["com_vx"], run["com_vy"]
+    speed = np.hypot(vx, vy)
+    rcof = np.hypot(run["rcof_x"], run["rcof_y"])
+    per_axis = np.maximum(np.abs(run["rcof_x"]), np.abs(run["rcof_y"]))
+    margins = zmp_margins(run)
+    steps = step_lengths(run)
+    widths = np.abs(np.diff(run.footsteps["y"]))
+    ground_exceeded = rcof > run["mu_ground"] + 1e-9
+    return {
+        "samples": run.n,
+        "speed": {
+            "mean": float(speed.mean()),
+            "min": float(speed.min()),
+            "max": float(speed.max()),
+            "mean_vx": float(vx.mean()),
+            "mean_vy": float(vy.mean()),
+        },
+        "rcof": {
+            "max": float(rcof.max()),
+            "max_x": float(np.abs(run["rcof_x"]).max()),
+            "max_y": float(np.abs(run["rcof_y"]).max()),
+            "max_usage": float((per_axis / mu_ap(run)).max()),
+            "samples_above_ground_mu": int(ground_exceeded.sum()),
+        },
+        "zmp_margin": {
+            "min_x": float(margins[:, 0].min()),
+            "min_y": float(margins[:, 1].min()),
+            "mean_x": float(margins[:, 0].mean()),
+            "mean_y": float(margins[:, 1].mean()),
+        },
+        "steps": {
+            "count": int(steps.size),
+            "length_mean": float(steps.mean()) if steps.size else float("nan"),
+            "length_min": float(steps.min()) if steps.size else float("nan"),
+            "length_max": float(steps.max()) if steps.size else float("nan"),
+            "width_mean": float(widths.mean()) if widths.size else float("nan"),
+        },
+        "solve_us": distribution(run["solve_us"]),
+        "qp_status": dict(Counter(run["qp_status"].tolist())),
+        "wall_time_s": run.wall_time,
+    }

@@ -1,0 +1,266 @@
+"""The walking MPC: measured state + support + command + friction -> verified Plan.
+
+Per (phase, side) the QP is precomputed in parametric form (:class:`qp.ParametricQP`);
+H and A depend on the phase only, so one solver workspace per phase keeps its
+factorisation and warm start across steps. A tick builds ``theta``, three
+matrix-vector products, one solve and a residual check.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from . import solvers
+from .errors import ParameterError, SolveError
+from .gait import Side, SupportState
+from .lipm import Prediction
+from .params import GRAVITY, MPCParams
+from .qp import QP, ParametricQP
+from .solvers.base import QPSolution
+from .terms import Context
+
+VERIFY_TOL = 1e-6  # [m], [m/s^2]: constraint residual accepted from a solver
+
+
+@dataclass(frozen=True)
+class Violation:
+    """A constraint row of the hard QP that a plan does not satisfy."""
+
+    constraint: str  # block name: zmp_x, friction_y, step_x, terminal_x, ...
+    sample: int  # row within the block: horizon sample (0 = first) or footstep index
+    amount: float  # [m] or [m/s^2] by which the bound is exceeded
+
+
+@dataclass(frozen=True)
+class Plan:
+    """The MPC's answer for one tick.
+
+    u: (2 (N + m),) decision vector ``[J_x, F_x, J_y, F_y]``. Arrays below are per
+    horizon sample (N rows, state at the END of each sample) and axis (x, y) columns.
+    """
+
+    u: np.ndarray
+    theta: np.ndarray  # (12 + N,) what it was planned from, see terms.Inputs.theta
+    ctx: Context = field(repr=False)
+    status: str = "optimal"
+    solver: str = "daqp"
+    solve_time: float = 0.0  # [s]
+    iterations: int | None = None
+    violations: tuple[Violation, ...] = ()  # non-empty only for a degraded plan
+    qp: QP | None = field(default=None, repr=False)
+    solution: QPSolution | None = field(default=None, repr=False)
+
+    @property
+    def com0(self) -> np.ndarray:
+        """(2, 3) the CoM state it was planned from."""
+        return self.theta[:6].reshape(2, 3)
+
+    @property
+    def stance(self) -> np.ndarray:
+        return self.theta[6:8]
+
+    @property
+    def previous(self) -> np.ndarray:
+        return self.theta[8:10]
+
+    @property
+    def command(self) -> np.ndarray:
+        return self.theta[10:12]
+
+    @property
+    def mu(self) -> np.ndarray:
+        return self.theta[12:]
+
+    @property
+    def degraded(self) -> bool:
+        return bool(self.violations)
+
+    def _axis(self, axis: int) -> tuple[np.ndarray, np.ndarray]:
+        idx = self.ctx.idx
+        return self.u[idx.jerk(axis)], self.u[idx.foot(axis)]
+
+    @cached_property
+    def jerks(self) -> np.ndarray:
+        """(N, 2) [m/s^3]"""
+        return np.column_stack([self._axis(a)[0] for a in (0, 1)])
+
+    @property
+    def jerk(self) -> np.ndarray:
+        """(2,) [m/s^3] the jerk to apply over the next sample."""
+        idx = self.ctx.idx
+        return self.u[[idx.jerk(0).start, idx.jerk(1).start]]
+
+    @cached_property
+    def footsteps(self) -> np.ndarray:
+        """(m, 2) [m] planned footstep positions, the next one first."""
+        return np.column_stack([self._axis(a)[1] for a in (0, 1)])
+
+    def _predict(self, s: str, u: str) -> np.ndarray:
+        p: Prediction = self.ctx.pred
+        return np.column_stack(
+            [getattr(p, s) @ self.com0[a] + getattr(p, u) @ self._axis(a)[0] for a in (0, 1)]
+        )
+
+    @cached_property
+    def com(self) -> np.ndarray:
+        """(N, 2) [m]"""
+        return self._predict("ps", "pu")
+
+    @cached_property
+    def com_velocity(self) -> np.ndarray:
+        """(N, 2) [m/s]"""
+        return self._predict("vs", "vu")
+
+    @cached_property
+    def com_acceleration(self) -> np.ndarray:
+        """(N, 2) [m/s^2]"""
+        return self._predict("as_", "au")
+
+    @cached_property
+    def zmp(self) -> np.ndarray:
+        """(N, 2) [m]"""
+        return self._predict("zs", "zu")
+
+    @property
+    def rcof(self) -> np.ndarray:
+        """(N, 2) [-] required friction ``c''/g = (c - z)/h`` per axis."""
+        return self.com_acceleration / GRAVITY
+
+    @cached_property
+    def support(self) -> np.ndarray:
+        """(N, 2) [m] centre of the ZMP box of each sample."""
+        L = self.ctx.layout
+        feet = np.vstack([self.previous, self.stance, self.footsteps])  # (m + 2, 2)
+        return L.weights @ feet
+
+    @property
+    def double_support(self) -> np.ndarray:
+        """(N,) bool"""
+        return self.ctx.layout.double_support
+
+
+def as_com(com: object) -> np.ndarray:
+    """Validate a CoM state as a (2, 3) float array (axis x (pos, vel, acc))."""
+    a = np.asarray(com, dtype=float)
+    if a.shape != (2, 3):
+        raise ParameterError(
+            "com", np.shape(com), "shape (2, 3): (x, y) x (position, velocity, acceleration)"
+        )
+    if not np.all(np.isfinite(a)):
+        raise ParameterError("com", a.tolist(), "finite numbers")
+    return a
+
+
+class WalkingMPC:
+    """Friction-aware walking MPC (Khadiv et al. 2017 on Herdt et al. 2010).
+
+    ``plan`` is the per-tick call; everything that does not depend on the tick's state
+    is built on first use of each phase and side and kept.
+    """
+
+    def __init__(self, params: MPCParams | None = None, solver: str = solvers.DEFAULT) -> None:
+        self.params = params if params is not None else MPCParams()
+        if not isinstance(self.params, MPCParams):
+            raise ParameterError("params", params, "an MPCParams")
+        self.backend = solvers.get(solver)
+        self._qps: dict[tuple[int, Side], ParametricQP] = {}
+        self._contexts: dict[tuple[int, Side], Context] = {}
+        self._workspaces: dict[int, solvers.Workspace] = {}
+
+    @property
+    def horizon(self) -> int:
+        return self.params.gait.horizon
+
+    def context(self, phase: int, side: Side) -> Context:
+        key = (phase, Side(side))
+        if key not in self._contexts:
+            self._contexts[key] = Context.create(self.params, phase, key[1])
+        return self._contexts[key]
+
+    def parametric(self, phase: int, side: Side) -> ParametricQP:
+        key = (phase, Side(side))
+        if key not in self._qps:
+            self._qps[key] = ParametricQP.probe(self.context(phase, side))
+        return self._qps[key]
+
+    def _workspace(self, phase: int, pqp: ParametricQP) -> solvers.Workspace:
+        ws = self._workspaces.get(phase)
+        if ws is None:
+            ws = self._workspaces[phase] = self.backend.workspace(pqp.H, pqp.A)
+        return ws
+
+    def theta(self, com: np.ndarray, support: SupportState, command, mu) -> np.ndarray:
+        """Validated parameter vector of a tick (see :meth:`terms.Inputs.theta`)."""
+        com = as_com(com)
+        support.check_phase(self.params.gait)
+        v = np.asarray(command, dtype=float)
+        if v.shape != (2,) or not np.all(np.isfinite(v)):
+            raise ParameterError("command", command, "a finite (vx, vy) pair [m/s]")
+        N = self.horizon
+        m = (
+            np.broadcast_to(np.asarray(mu, dtype=float), (N,))
+            if np.ndim(mu) == 0
+            else np.asarray(mu, dtype=float)
+        )
+        if m.shape != (N,) or not np.all(np.isfinite(m)) or np.any(m <= 0):
+            raise ParameterError("mu", mu, f"a friction > 0 or {N} of them, one per horizon sample")
+        return np.concatenate([com.ravel(), support.stance, support.previous, v, m])
+
+    def plan(self, com, support: SupportState, command, mu) -> Plan:
+        """Solve one tick.
+
+        com: (2, 3) CoM state, rows x and y, columns position [m], velocity [m/s],
+        acceleration [m/s^2]. command: (vx, vy) [m/s], held over the horizon.
+        mu: available friction ``mu_av`` at the end of each horizon sample, (N,) or one
+        number. Raises :class:`SolveError` if the solver does not return a verified
+        optimum.
+        """
+        theta = self.theta(com, support, command, mu)
+        return self.solve(theta, support.phase, support.side)
+
+    def solve(self, theta: np.ndarray, phase: int, side: Side) -> Plan:
+        """:meth:`plan` on an already validated ``theta``."""
+        pqp = self.parametric(phase, side)
+        ws = self._workspace(phase, pqp)
+        qp = pqp.qp(theta)
+        sol = ws.solve(qp.g, qp.lb, qp.ub)
+        return self._accept(qp, sol, theta, phase, side)
+
+    def _accept(self, qp: QP, sol: QPSolution, theta, phase: int, side: Side) -> Plan:
+        if not sol.optimal or sol.x is None:
+            raise SolveError(
+                f"{self.backend.name} returned status {sol.status!r} (phase {phase}, "
+                f"stance {Side(side).label})",
+                sol.status,
+                qp,
+                sol,
+            )
+        x = sol.x
+        if not np.all(np.isfinite(x)):
+            raise SolveError(
+                f"{self.backend.name} returned a non-finite solution", "non-finite", qp, sol
+            )
+        bad = qp.violations(x, VERIFY_TOL)
+        if bad:
+            name, row, amount = bad[0]
+            raise SolveError(
+                f"{self.backend.name} said {sol.status!r} but {name}[{row}] is violated by {amount:.3g}",
+                "unverified",
+                qp,
+                sol,
+                bad,
+            )
+        return Plan(
+            u=x,
+            theta=theta.copy(),
+            ctx=self.context(phase, side),
+            status=sol.status,
+            solver=self.backend.name,
+            solve_time=sol.solve_time,
+            iterations=sol.iterations,
+            qp=qp,
+            solution=sol,
+        )

@@ -1,0 +1,103 @@
+"""Writing results without losing anything a user wrote: checked folders, atomic files."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import tempfile
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import OutputError
+
+
+def prepare_dir(path: str | Path, force: bool) -> Path:
+    """Create ``path`` or accept it empty; a non-empty one only with ``force``.
+
+    ``force`` overwrites the files slipwalk writes and leaves every other file alone.
+    """
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise OutputError(f"--out {p}: exists and is not a directory")
+    if p.is_dir() and any(p.iterdir()) and not force:
+        raise OutputError(
+            f"--out {p}: directory is not empty; pass --force to overwrite slipwalk's files in it"
+        )
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"--out {p}: cannot create it ({exc.strerror})") from exc
+    return p
+
+
+def write_bytes(path: str | Path, data: bytes) -> Path:
+    """Write ``data`` to ``path`` atomically (temporary file in the same folder, rename)."""
+    p = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, p)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return p
+
+
+def write_text(path: str | Path, text: str) -> Path:
+    return write_bytes(path, text.encode("utf-8"))
+
+
+def _cell(v: Any) -> Any:
+    if isinstance(v, (float, np.floating)):
+        return f"{float(v):.10g}"
+    if isinstance(v, np.integer):
+        return int(v)
+    return v
+
+
+def write_csv(
+    path: str | Path, columns: Mapping[str, Sequence[Any]], order: Sequence[str] | None = None
+) -> Path:
+    """Columns of equal length as CSV with a header row."""
+    names = list(order) if order is not None else list(columns)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(names)
+    for row in zip(*(columns[n] for n in names)):
+        w.writerow([_cell(v) for v in row])
+    return write_text(path, buf.getvalue())
+
+
+def _json_default(o: Any) -> Any:
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def write_json(path: str | Path, data: Any) -> Path:
+    return write_text(
+        path, json.dumps(data, indent=2, default=_json_default, allow_nan=True) + "\n"
+    )
+
+
+def read_csv(path: str | Path) -> dict[str, np.ndarray]:
+    """A CSV written by :func:`write_csv`, numeric columns as float arrays."""
+    with open(path, newline="", encoding="utf-8") as f:
+        rows = list(csv.reader(f))
+    header, body = rows[0], rows[1:]
+    out: dict[str, np.ndarray] = {}
+    for i, name in enumerate(header):
+        col = [r[i] for r in body]
+        try:
+            out[name] = np.array([float(c) for c in col])
+        except ValueError:
+            out[name] = np.array(col, dtype=object)
+    return out

@@ -1,0 +1,247 @@
+"""Parameters of the robot, the gait, the cost and the friction cone.
+
+Frozen dataclasses, validated on construction; every field has its unit. Defaults are
+the paper's Table I (Khadiv et al. 2017) with the conventions of
+``shared/spec/formulation.md``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+from .errors import ParameterError
+
+GRAVITY = 9.81  # [m/s^2]
+
+DoubleSupportMode = Literal["previous-foot", "midpoint"]
+DOUBLE_SUPPORT_MODES: tuple[str, ...] = ("previous-foot", "midpoint")
+CONE_KINDS: tuple[str, ...] = ("pyramid", "polygon")
+
+
+def check_real(name: str, value: object) -> float:
+    """Return ``value`` as a finite float or raise naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ParameterError(name, value, "a real number")
+    if not math.isfinite(value):
+        raise ParameterError(name, value, "a finite number")
+    return float(value)
+
+
+def check_positive(name: str, value: object) -> float:
+    v = check_real(name, value)
+    if v <= 0.0:
+        raise ParameterError(name, value, "a number > 0")
+    return v
+
+
+def check_nonnegative(name: str, value: object) -> float:
+    v = check_real(name, value)
+    if v < 0.0:
+        raise ParameterError(name, value, "a number >= 0")
+    return v
+
+
+def check_int(name: str, value: object, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ParameterError(name, value, f"an integer >= {minimum}")
+    if value < minimum:
+        raise ParameterError(name, value, f"an integer >= {minimum}")
+    return value
+
+
+def samples_of(name: str, duration: float, sample_time: float) -> int:
+    """Number of samples in ``duration``; raise unless it is a whole multiple."""
+    n = round(duration / sample_time)
+    if abs(n * sample_time - duration) > 1e-9 * max(1.0, duration):
+        lo = max(math.floor(duration / sample_time), 1) * sample_time
+        hi = math.ceil(duration / sample_time) * sample_time
+        nearest = lo if abs(lo - duration) <= abs(hi - duration) else hi
+        raise ParameterError(
+            name,
+            duration,
+            f"a whole multiple of the sample time {sample_time:g} s",
+            f"nearest valid value: {nearest:.6g}",
+        )
+    return n
+
+
+@dataclass(frozen=True)
+class RobotParams:
+    """The LIPM abstraction of the robot."""
+
+    com_height: float = 0.8  # [m] constant CoM height h
+    foot_length: float = 0.20  # [m] sole size along x
+    foot_width: float = 0.10  # [m] sole size along y
+    mass: float = 60.0  # [kg] used only to turn impulses into velocity changes
+
+    def __post_init__(self) -> None:
+        for name in ("com_height", "foot_length", "foot_width", "mass"):
+            check_positive(f"robot.{name}", getattr(self, name))
+
+    @property
+    def omega(self) -> float:
+        """LIPM natural frequency sqrt(g/h) [1/s]."""
+        return math.sqrt(GRAVITY / self.com_height)
+
+
+@dataclass(frozen=True)
+class GaitParams:
+    """Sampling, timing and footstep reach.
+
+    A step is ``ds_samples`` double-support samples followed by ``ss_samples``
+    single-support samples; the horizon holds ``horizon`` samples and ``footsteps``
+    future foot positions are decision variables.
+    """
+
+    sample_time: float = 0.1  # [s] T
+    single_support: float = 0.5  # [s]
+    double_support: float = 0.1  # [s]
+    horizon: int = 12  # [samples] N
+    footsteps: int = 2  # [-] m, planned future footsteps
+    max_step_length: float = 0.6  # [m] |x_next - x_stance| bound
+    min_step_width: float = 0.2  # [m] lateral distance between feet centres, lower bound
+    max_step_width: float = 0.4  # [m] lateral distance between feet centres, upper bound
+    double_support_zmp: DoubleSupportMode = "previous-foot"
+
+    def __post_init__(self) -> None:
+        T = check_positive("gait.sample_time", self.sample_time)
+        check_positive("gait.single_support", self.single_support)
+        check_nonnegative("gait.double_support", self.double_support)
+        samples_of("gait.single_support", self.single_support, T)
+        samples_of("gait.double_support", self.double_support, T)
+        check_int("gait.horizon", self.horizon, 1)
+        check_int("gait.footsteps", self.footsteps, 1)
+        check_positive("gait.max_step_length", self.max_step_length)
+        check_nonnegative("gait.min_step_width", self.min_step_width)
+        check_positive("gait.max_step_width", self.max_step_width)
+        if self.min_step_width > self.max_step_width:
+            raise ParameterError(
+                "gait.min_step_width",
+                self.min_step_width,
+                f"a value <= gait.max_step_width = {self.max_step_width}",
+            )
+        if self.double_support_zmp not in DOUBLE_SUPPORT_MODES:
+            raise ParameterError(
+                "gait.double_support_zmp", self.double_support_zmp, f"one of {DOUBLE_SUPPORT_MODES}"
+            )
+        if self.horizon < self.step_samples:
+            raise ParameterError(
+                "gait.horizon",
+                self.horizon,
+                f"at least one step, {self.step_samples} samples",
+            )
+        needed = self.footsteps_needed
+        if self.footsteps < needed:
+            raise ParameterError(
+                "gait.footsteps",
+                self.footsteps,
+                f"at least {needed}: a horizon of {self.horizon} samples reaches "
+                f"{needed} steps ahead",
+            )
+
+    @property
+    def ss_samples(self) -> int:
+        return samples_of("gait.single_support", self.single_support, self.sample_time)
+
+    @property
+    def ds_samples(self) -> int:
+        return samples_of("gait.double_support", self.double_support, self.sample_time)
+
+    @property
+    def step_samples(self) -> int:
+        """Samples per step (double + single support)."""
+        return self.ss_samples + self.ds_samples
+
+    @property
+    def step_duration(self) -> float:
+        """[s]"""
+        return self.step_samples * self.sample_time
+
+    @property
+    def footsteps_needed(self) -> int:
+        """Future steps the horizon reaches from the worst phase (its last sample)."""
+        return (self.step_samples - 1 + self.horizon - 1) // self.step_samples
+
+
+@dataclass(frozen=True)
+class Weights:
+    """Cost weights, per axis (the paper's J_f plus two tiny regularisers).
+
+    ``beta/2 ||C' - C'_ref||² + gamma/2 ||Z - Z_ref||² + delta/2 ||C - Z||²
+    + alpha/2 ||J||² + footstep/2 ||F - f_stance||²``
+    """
+
+    beta: float = 1.0  # velocity tracking [1/(m/s)^2]
+    gamma: float = 0.0  # ZMP centring [1/m^2]
+    delta: float = 0.0  # required friction, on the paper's scale ||C - Z||^2 [1/m^2]
+    alpha: float = 1e-6  # jerk regulariser [1/(m/s^3)^2]
+    footstep: float = 1e-6  # footstep regulariser, pulls towards the stance foot [1/m^2]
+
+    def __post_init__(self) -> None:
+        for name in ("beta", "gamma", "delta"):
+            check_nonnegative(f"weights.{name}", getattr(self, name))
+        # The two regularisers keep the Hessian positive definite (formulation.md).
+        check_positive("weights.alpha", self.alpha)
+        check_positive("weights.footstep", self.footstep)
+
+
+@dataclass(frozen=True)
+class FrictionCone:
+    """Inscribed polyhedral approximation of the friction cone ``|mu_req| <= mu_av``.
+
+    ``facets`` normals at angles ``2 pi k / facets``; each facet reads
+    ``cos(th_k) mu_x + sin(th_k) mu_y <= mu_av cos(pi / facets)``. The paper's square
+    pyramid is ``facets = 4``: ``|mu_x|, |mu_y| <= mu_av sqrt(2)/2``.
+    """
+
+    kind: str = "pyramid"
+    facets: int = 4  # [-] even, >= 4; must be 4 for the pyramid
+
+    def __post_init__(self) -> None:
+        if self.kind not in CONE_KINDS:
+            raise ParameterError("friction.cone", self.kind, f"one of {CONE_KINDS}")
+        check_int("friction.facets", self.facets, 4)
+        if self.facets % 2:
+            raise ParameterError("friction.facets", self.facets, "an even integer >= 4")
+        if self.kind == "pyramid" and self.facets != 4:
+            raise ParameterError(
+                "friction.facets", self.facets, "4 with cone = 'pyramid' (use cone = 'polygon')"
+            )
+
+    @property
+    def inner_factor(self) -> float:
+        """``mu_ap / mu_av`` along each facet normal: cos(pi / facets)."""
+        return math.cos(math.pi / self.facets)
+
+    @property
+    def normals(self) -> tuple[tuple[float, float], ...]:
+        """Half of the facet normals; each stands for the facet pair ``+-n``."""
+        return tuple(
+            (math.cos(2 * math.pi * k / self.facets), math.sin(2 * math.pi * k / self.facets))
+            for k in range(self.facets // 2)
+        )
+
+
+@dataclass(frozen=True)
+class MPCParams:
+    """Everything the walking MPC needs that does not change between ticks."""
+
+    robot: RobotParams = field(default_factory=RobotParams)
+    gait: GaitParams = field(default_factory=GaitParams)
+    weights: Weights = field(default_factory=Weights)
+    cone: FrictionCone = field(default_factory=FrictionCone)
+    terminal_constraint: bool = False  # DCM at the horizon end inside the last planned foot
+
+    def __post_init__(self) -> None:
+        for name, cls in (
+            ("robot", RobotParams),
+            ("gait", GaitParams),
+            ("weights", Weights),
+            ("cone", FrictionCone),
+        ):
+            if not isinstance(getattr(self, name), cls):
+                raise ParameterError(name, getattr(self, name), f"a {cls.__name__}")
+        if not isinstance(self.terminal_constraint, bool):
+            raise ParameterError("terminal_constraint", self.terminal_constraint, "true or false")

@@ -1,0 +1,282 @@
+"""Scenario files (TOML): load, validate strictly, resolve every default.
+
+The keys of the issue-2 contract are fixed (added keys are fine, renames are not);
+an unknown key is an error naming it, so a typo is never silently ignored. Bundled
+scenarios live in ``slipwalk/data/scenarios`` and can be named without a path.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import tomllib
+from dataclasses import asdict, dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from .errors import ScenarioError, SlipwalkError
+from .params import FrictionCone, GaitParams, MPCParams, RobotParams, Weights, samples_of
+from .schedule import CommandSchedule, FrictionSchedule
+
+# table -> key -> expected type; float keys accept integers.
+_SCHEMA: dict[str, dict[str, type]] = {
+    "": {"name": str, "duration": float, "description": str},
+    "robot": {"com_height": float, "foot_length": float, "foot_width": float, "mass": float},
+    "gait": {
+        "sample_time": float,
+        "single_support": float,
+        "double_support": float,
+        "horizon": int,
+        "footsteps": int,
+        "max_step_length": float,
+        "min_step_width": float,
+        "max_step_width": float,
+        "double_support_zmp": str,
+    },
+    "weights": {"beta": float, "gamma": float, "delta": float, "alpha": float, "footstep": float},
+    "friction": {"cone": str, "facets": int, "schedule": list, "ground": list},
+    "mpc": {"terminal_constraint": bool},
+    "command": {"t": float, "vx": float, "vy": float},
+    "friction.schedule": {"t": float, "mu": float},
+    "push": {"t": float, "impulse_x": float, "impulse_y": float, "dvx": float, "dvy": float},
+}
+_TABLES = ("robot", "gait", "weights", "friction", "mpc")
+_ARRAYS = ("command", "push")
+
+
+@dataclass(frozen=True)
+class Push:
+    """A velocity change of the CoM applied at the start of the sample at ``t``."""
+
+    t: float  # [s]
+    dv: tuple[float, float]  # [m/s]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A closed-loop run: parameters, schedules, duration.
+
+    ``friction`` is what the MPC is told; ``ground`` the real floor (equal to
+    ``friction`` unless the file sets ``friction.ground``).
+    """
+
+    name: str
+    duration: float  # [s]
+    params: MPCParams = field(default_factory=MPCParams)
+    friction: FrictionSchedule = field(default_factory=FrictionSchedule)
+    command: CommandSchedule = field(default_factory=CommandSchedule)
+    ground: FrictionSchedule | None = None
+    pushes: tuple[Push, ...] = ()
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        T = self.params.gait.sample_time
+        samples_of("duration", self.duration, T)
+        if self.duration <= 0:
+            raise ScenarioError("duration", self.duration, "a duration > 0 [s]")
+
+    @property
+    def samples(self) -> int:
+        return samples_of("duration", self.duration, self.params.gait.sample_time)
+
+    @property
+    def real_ground(self) -> FrictionSchedule:
+        return self.ground if self.ground is not None else self.friction
+
+    def to_dict(self) -> dict[str, Any]:
+        """The scenario as resolved, every default filled in (same layout as the file)."""
+        p = self.params
+        out: dict[str, Any] = {"name": self.name, "duration": self.duration}
+        if self.description:
+            out["description"] = self.description
+        out["robot"] = asdict(p.robot)
+        out["gait"] = asdict(p.gait)
+        out["weights"] = asdict(p.weights)
+        out["friction"] = {
+            "cone": p.cone.kind,
+            "facets": p.cone.facets,
+            "schedule": [{"t": t, "mu": m} for t, m in zip(self.friction.times, self.friction.mu)],
+        }
+        if self.ground is not None:
+            out["friction"]["ground"] = [
+                {"t": t, "mu": m} for t, m in zip(self.ground.times, self.ground.mu)
+            ]
+        out["mpc"] = {"terminal_constraint": p.terminal_constraint}
+        c = self.command
+        out["command"] = [{"t": t, "vx": x, "vy": y} for t, x, y in zip(c.times, c.vx, c.vy)]
+        if self.pushes:
+            out["push"] = [{"t": q.t, "dvx": q.dv[0], "dvy": q.dv[1]} for q in self.pushes]
+        return out
+
+
+def _type_name(t: type) -> str:
+    return {
+        float: "a number",
+        int: "an integer",
+        str: "a string",
+        bool: "true or false",
+        list: "an array",
+    }[t]
+
+
+def _check_keys(where: str, table: dict[str, Any], allowed: dict[str, type]) -> None:
+    for key, value in table.items():
+        name = f"{where}.{key}" if where else key
+        if key not in allowed:
+            close = difflib.get_close_matches(key, list(allowed), n=1)
+            hint = f"did you mean '{close[0]}'?" if close else ""
+            raise ScenarioError(
+                name, value, f"one of the keys {sorted(allowed)}", hint or "unknown key"
+            )
+        want = allowed[key]
+        ok = (
+            isinstance(value, (int, float)) and not isinstance(value, bool)
+            if want is float
+            else isinstance(value, want) and not (want is int and isinstance(value, bool))
+        )
+        if not ok:
+            raise ScenarioError(name, value, _type_name(want))
+        if want is float and not math.isfinite(value):
+            raise ScenarioError(name, value, "a finite number")
+
+
+def _array_of_tables(where: str, value: Any, keys: dict[str, type]) -> list[dict[str, Any]]:
+    if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+        raise ScenarioError(where, value, "an array of tables, e.g. [{ t = 0.0, ... }]")
+    for i, entry in enumerate(value):
+        _check_keys(f"{where}[{i}]", entry, keys)
+        if "t" not in entry:
+            raise ScenarioError(f"{where}[{i}].t", None, "a time [s] (missing key)")
+    return value
+
+
+def _schedule(where: str, value: Any) -> FrictionSchedule:
+    entries = _array_of_tables(where, value, _SCHEMA["friction.schedule"])
+    for i, e in enumerate(entries):
+        if "mu" not in e:
+            raise ScenarioError(
+                f"{where}[{i}].mu", None, "the available friction mu_av (missing key)"
+            )
+    return _build(
+        FrictionSchedule,
+        where,
+        {"times": tuple(e["t"] for e in entries), "mu": tuple(e["mu"] for e in entries)},
+    )
+
+
+def _build(cls: type, where: str, table: dict[str, Any]) -> Any:
+    try:
+        return cls(**table)
+    except ScenarioError:
+        raise
+    except SlipwalkError as exc:  # re-raise parameter errors as scenario errors, same text
+        field_ = getattr(exc, "field", where)
+        raise ScenarioError(
+            field_,
+            getattr(exc, "value", None),
+            getattr(exc, "allowed", str(exc)),
+            getattr(exc, "hint", ""),
+        ) from exc
+
+
+def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
+    """A validated :class:`Scenario` from a parsed TOML document."""
+    top = {k: v for k, v in data.items() if k not in _TABLES and k not in _ARRAYS}
+    _check_keys("", top, _SCHEMA[""])
+    for t in _TABLES:
+        if t in data and not isinstance(data[t], dict):
+            raise ScenarioError(t, data[t], "a table [" + t + "]")
+        _check_keys(t, data.get(t, {}), _SCHEMA[t])
+    if "duration" not in data:
+        raise ScenarioError("duration", None, "the run's duration [s] (missing key)")
+    friction = dict(data.get("friction", {}))
+    schedule = (
+        _schedule("friction.schedule", friction.pop("schedule"))
+        if "schedule" in friction
+        else FrictionSchedule()
+    )
+    ground = _schedule("friction.ground", friction.pop("ground")) if "ground" in friction else None
+    kind = friction.pop("cone", "pyramid")
+    if kind == "polygon":
+        friction.setdefault("facets", 8)
+    cone = _build(FrictionCone, "friction", {"kind": kind, **friction})
+    try:
+        params = MPCParams(
+            robot=_build(RobotParams, "robot", data.get("robot", {})),
+            gait=_build(GaitParams, "gait", data.get("gait", {})),
+            weights=_build(Weights, "weights", data.get("weights", {})),
+            cone=cone,
+            terminal_constraint=data.get("mpc", {}).get("terminal_constraint", False),
+        )
+    except ScenarioError:
+        raise
+    commands = _array_of_tables("command", data.get("command", [{"t": 0.0}]), _SCHEMA["command"])
+    command = _build(
+        CommandSchedule,
+        "command",
+        {
+            "times": tuple(c["t"] for c in commands),
+            "vx": tuple(c.get("vx", 0.0) for c in commands),
+            "vy": tuple(c.get("vy", 0.0) for c in commands),
+        },
+    )
+    pushes = []
+    for i, p in enumerate(_array_of_tables("push", data.get("push", []), _SCHEMA["push"])):
+        if ("impulse_x" in p or "impulse_y" in p) and ("dvx" in p or "dvy" in p):
+            raise ScenarioError(
+                f"push[{i}]", p, "either impulse_x/impulse_y [N s] or dvx/dvy [m/s], not both"
+            )
+        mass = params.robot.mass
+        dv = (
+            p.get("dvx", p.get("impulse_x", 0.0) / mass),
+            p.get("dvy", p.get("impulse_y", 0.0) / mass),
+        )
+        samples_of(f"push[{i}].t", p["t"], params.gait.sample_time)
+        pushes.append(Push(float(p["t"]), (float(dv[0]), float(dv[1]))))
+    return _build(
+        Scenario,
+        "",
+        {
+            "name": data.get("name", Path(source).stem),
+            "duration": float(data["duration"]),
+            "params": params,
+            "friction": schedule,
+            "command": command,
+            "ground": ground,
+            "pushes": tuple(pushes),
+            "description": data.get("description", ""),
+        },
+    )
+
+
+def bundled() -> dict[str, Path]:
+    """Name -> path of every scenario shipped with the package."""
+    root = resources.files("slipwalk") / "data" / "scenarios"
+    return {
+        Path(str(p)).stem: Path(str(p))
+        for p in sorted(root.iterdir(), key=str)
+        if str(p).endswith(".toml")
+    }
+
+
+def load(spec: str | Path) -> Scenario:
+    """Load a scenario from a file path, or a bundled one by name."""
+    path = Path(spec)
+    if not path.exists():
+        shipped = bundled()
+        if str(spec) in shipped:
+            path = shipped[str(spec)]
+        else:
+            raise ScenarioError(
+                "scenario",
+                str(spec),
+                f"an existing .toml file or a bundled name: {', '.join(shipped)}",
+            )
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(str(path), "<file>", f"valid TOML ({exc})") from exc
+    except OSError as exc:
+        raise ScenarioError(str(path), "<file>", f"a readable file ({exc.strerror})") from exc
+    return parse(data, str(path))

@@ -1,0 +1,89 @@
+"""Piecewise-constant schedules over time: the friction of the ground and the command."""
+
+from __future__ import annotations
+
+import bisect
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ParameterError
+from .params import check_positive, check_real
+
+_TIE = 1e-9  # [s] a time this close to a change point is on it
+
+
+def _check_times(name: str, times: tuple[float, ...]) -> None:
+    if not times:
+        raise ParameterError(name, list(times), "at least one entry")
+    for i, t in enumerate(times):
+        check_real(f"{name}[{i}].t", t)
+    if abs(times[0]) > _TIE:
+        raise ParameterError(f"{name}[0].t", times[0], "0.0: a schedule starts at t = 0")
+    for i in range(1, len(times)):
+        if times[i] <= times[i - 1]:
+            raise ParameterError(
+                f"{name}[{i}].t", times[i], f"a time > {times[i - 1]} (times must increase)"
+            )
+
+
+@dataclass(frozen=True)
+class FrictionSchedule:
+    """Available friction ``mu_av`` [-], constant from each ``times[i]`` [s] to the next.
+
+    At a change point the lower of the two values holds (paper-claims.md, scenario 2).
+    """
+
+    times: tuple[float, ...] = (0.0,)
+    mu: tuple[float, ...] = (0.7,)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "times", tuple(float(t) for t in self.times))
+        object.__setattr__(self, "mu", tuple(self.mu))
+        _check_times("friction.schedule", self.times)
+        if len(self.mu) != len(self.times):
+            raise ParameterError("friction.schedule", self.mu, "one mu per time")
+        for i, m in enumerate(self.mu):
+            check_positive(f"friction.schedule[{i}].mu", m)
+        object.__setattr__(self, "mu", tuple(float(m) for m in self.mu))
+
+    @classmethod
+    def constant(cls, mu: float) -> FrictionSchedule:
+        return cls((0.0,), (mu,))
+
+    def at(self, t: float) -> float:
+        """``mu_av`` at time ``t`` [s]."""
+        i = bisect.bisect_right(self.times, t + _TIE) - 1
+        i = max(i, 0)
+        if i > 0 and abs(t - self.times[i]) <= _TIE:
+            return min(self.mu[i - 1], self.mu[i])
+        return self.mu[i]
+
+    def sampled(self, times: np.ndarray) -> np.ndarray:
+        """``mu_av`` at each of ``times`` [s], same shape."""
+        return np.array([self.at(float(t)) for t in np.ravel(times)]).reshape(np.shape(times))
+
+
+@dataclass(frozen=True)
+class CommandSchedule:
+    """Commanded CoM velocity ``(vx, vy)`` [m/s] from each ``times[i]`` [s] on."""
+
+    times: tuple[float, ...] = (0.0,)
+    vx: tuple[float, ...] = (0.0,)
+    vy: tuple[float, ...] = (0.0,)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "times", tuple(float(t) for t in self.times))
+        _check_times("command", self.times)
+        for name in ("vx", "vy"):
+            values = tuple(getattr(self, name))
+            if len(values) != len(self.times):
+                raise ParameterError(f"command.{name}", values, "one value per command time")
+            for i, v in enumerate(values):
+                check_real(f"command[{i}].{name}", v)
+            object.__setattr__(self, name, tuple(float(v) for v in values))
+
+    def at(self, t: float) -> tuple[float, float]:
+        """``(vx, vy)`` [m/s] at time ``t`` [s] (the new value holds from its time on)."""
+        i = max(bisect.bisect_right(self.times, t + _TIE) - 1, 0)
+        return self.vx[i], self.vy[i]

@@ -1,0 +1,42 @@
+"""What every QP backend returns, and the workspace interface the MPC drives."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class QPSolution:
+    """A backend's answer, before slipwalk verifies it.
+
+    x: (n,) primal solution, or None when the backend gave none.
+    status: backend status in words (``optimal``, ``infeasible``, ...).
+    code: the backend's own status code. optimal: the backend claims optimality.
+    solve_time: [s] wall time of the backend call. iterations: if the backend says.
+    raw: whatever the backend returned, untouched.
+    """
+
+    x: np.ndarray | None
+    status: str
+    code: int
+    optimal: bool
+    solve_time: float
+    iterations: int | None = None
+    raw: Any = None
+
+
+class Workspace(Protocol):
+    """A solver set up for one constant ``(H, A)``; only ``g`` and bounds change."""
+
+    def solve(self, g: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> QPSolution: ...
+
+
+class Backend(Protocol):
+    name: str
+
+    def workspace(self, H: np.ndarray, A: np.ndarray) -> Workspace:
+        """A workspace that keeps what it can (factorisation, active set) across solves."""
+        ...

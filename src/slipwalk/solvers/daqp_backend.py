@@ -1,0 +1,69 @@
+"""DAQP through its own Python API: one ``daqp.Model`` per constant ``(H, A)``.
+
+The model is set up once (the Cholesky factor of H and the LDP form of A are kept) and
+each solve only updates the gradient and the bounds; the active set of the previous
+solve of the same model is the warm start.
+"""
+
+from __future__ import annotations
+
+import time
+
+import daqp
+import numpy as np
+
+from .base import QPSolution
+
+# From daqp's api/daqp.h (DAQP_EXIT_*).
+STATUS = {
+    2: "soft-optimal",
+    1: "optimal",
+    -1: "infeasible",
+    -2: "cycling",
+    -3: "unbounded",
+    -4: "iteration-limit",
+    -5: "nonconvex",
+    -6: "overdetermined-initial-set",
+    -7: "time-limit",
+    -8: "unsupported",
+}
+
+
+class DaqpWorkspace:
+    def __init__(self, H: np.ndarray, A: np.ndarray) -> None:
+        self._H = np.array(H, dtype=float, order="C")  # daqp needs writable buffers
+        self._A = np.array(A, dtype=float, order="C")
+        self._model: daqp.Model | None = None
+
+    def solve(self, g: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> QPSolution:
+        start = time.perf_counter()
+        if self._model is None:
+            self._model = daqp.Model()
+            code = self._model.setup(self._H, g, self._A, ub, lb)
+            code = code[0] if isinstance(code, tuple) else code
+            if code < 0:
+                elapsed = time.perf_counter() - start
+                self._model = None
+                return QPSolution(
+                    None, f"setup-failed ({STATUS.get(code, code)})", code, False, elapsed
+                )
+        else:
+            self._model.update(f=g, bupper=ub, blower=lb)
+        x, _, code, info = self._model.solve()
+        elapsed = time.perf_counter() - start
+        return QPSolution(
+            np.asarray(x, dtype=float),
+            STATUS.get(code, f"code {code}"),
+            int(code),
+            code == 1,
+            elapsed,
+            int(info.get("iterations", -1)),
+            info,
+        )
+
+
+class DaqpBackend:
+    name = "daqp"
+
+    def workspace(self, H: np.ndarray, A: np.ndarray) -> DaqpWorkspace:
+        return DaqpWorkspace(H, A)

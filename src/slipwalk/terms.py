@@ -1,0 +1,118 @@
+"""Affine expressions of the decision vector, and the context they are built in.
+
+The decision vector is ``u = [J_x (N), F_x (m), J_y (N), F_y (m)]``: jerks [m/s^3]
+over the horizon and planned footstep positions [m]. Every cost is ``w/2 ||M u + e||²``
+and every constraint ``lo <= M u + e <= hi`` for an :class:`Affine` ``(M, e)``, so the
+assembler in :mod:`slipwalk.qp` only sums and stacks.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .gait import Layout, Side, layout
+from .lipm import Prediction, prediction
+from .params import GRAVITY, MPCParams
+
+
+@dataclass(frozen=True)
+class Affine:
+    """``M u + e``: M (k, n), e (k,)."""
+
+    M: np.ndarray
+    e: np.ndarray
+
+
+@dataclass(frozen=True)
+class Indexing:
+    """Slices of the decision vector for N jerks and m footsteps per axis."""
+
+    N: int
+    m: int
+
+    @property
+    def n(self) -> int:
+        return 2 * (self.N + self.m)
+
+    def jerk(self, axis: int) -> slice:
+        o = axis * (self.N + self.m)
+        return slice(o, o + self.N)
+
+    def foot(self, axis: int) -> slice:
+        o = axis * (self.N + self.m) + self.N
+        return slice(o, o + self.m)
+
+
+@dataclass(frozen=True)
+class Inputs:
+    """What changes every tick.
+
+    com: (2, 3) CoM state per axis (x, y) x (position [m], velocity [m/s], accel [m/s^2]).
+    stance, previous: (2,) [m] foot centres. vref: (2,) [m/s]. mu: (N,) available
+    friction ``mu_av`` at the end of each horizon sample.
+    """
+
+    com: np.ndarray
+    stance: np.ndarray
+    previous: np.ndarray
+    vref: np.ndarray
+    mu: np.ndarray
+
+    def theta(self) -> np.ndarray:
+        """Flat parameter vector ``[com (6), stance, previous, vref, mu (N)]``."""
+        return np.concatenate([np.ravel(self.com), self.stance, self.previous, self.vref, self.mu])
+
+    @classmethod
+    def from_theta(cls, theta: np.ndarray) -> Inputs:
+        return cls(theta[:6].reshape(2, 3), theta[6:8], theta[8:10], theta[10:12], theta[12:])
+
+
+@dataclass(frozen=True)
+class Context:
+    """What is fixed for a given (phase, side): prediction, support layout, params."""
+
+    params: MPCParams
+    phase: int
+    side: Side
+    pred: Prediction
+    layout: Layout
+    idx: Indexing
+
+    @classmethod
+    def create(cls, params: MPCParams, phase: int, side: Side) -> Context:
+        g = params.gait
+        pred = prediction(g.horizon, g.sample_time, params.robot.com_height)
+        return cls(
+            params, phase, Side(side), pred, layout(g, phase), Indexing(g.horizon, g.footsteps)
+        )
+
+    def foot_sides(self) -> np.ndarray:
+        """(m,) side sign of each planned footstep; sides alternate from the stance."""
+        return self.side.value * (-1.0) ** np.arange(1, self.idx.m + 1)
+
+    def on_jerk(self, axis: int, block: np.ndarray) -> np.ndarray:
+        M = np.zeros((block.shape[0], self.idx.n))
+        M[:, self.idx.jerk(axis)] = block
+        return M
+
+    def on_foot(self, axis: int, block: np.ndarray) -> np.ndarray:
+        M = np.zeros((block.shape[0], self.idx.n))
+        M[:, self.idx.foot(axis)] = block
+        return M
+
+    def zmp_offset(self, x: Inputs, axis: int) -> Affine:
+        """ZMP minus the centre of each sample's support, (N,) [m]."""
+        p, L = self.pred, self.layout
+        known = L.known @ np.array([x.previous[axis], x.stance[axis]])
+        M = self.on_jerk(axis, p.zu) + self.on_foot(axis, -L.planned)
+        return Affine(M, p.zs @ x.com[axis] - known)
+
+    def acceleration(self, x: Inputs, axis: int) -> Affine:
+        """CoM acceleration at the end of each sample, (N,) [m/s^2]."""
+        return Affine(self.on_jerk(axis, self.pred.au), self.pred.as_ @ x.com[axis])
+
+    def rcof_scale(self) -> float:
+        """``C - Z = (h/g) C''``: the factor from acceleration to CoM-ZMP distance [s^2]."""
+        return self.params.robot.com_height / GRAVITY

@@ -1,0 +1,57 @@
+"""The command line: files written, their columns, refusal to overwrite, one-line errors."""
+
+import json
+
+import pytest
+
+from slipwalk.cli import main
+from slipwalk.output import read_csv
+from slipwalk.simulation import COLUMNS
+
+REQUIRED = (
+    "t com_x com_y com_vx com_vy com_ax com_ay zmp_x zmp_y rcof_x rcof_y mu_av support_x "
+    "support_y phase side vx_ref vy_ref qp_status solve_us"
+).split()
+
+
+def test_run_writes_the_files(tmp_path, capsys):
+    out = tmp_path / "o"
+    assert main(["run", "paper-s2", "--out", str(out)]) == 0
+    traj = read_csv(out / "trajectory.csv")
+    assert set(REQUIRED) <= set(traj) and list(traj) == list(COLUMNS)
+    assert len(traj["t"]) == 120
+    feet = read_csv(out / "footsteps.csv")
+    assert list(feet) == ["index", "side", "x", "y", "t_land"] and feet["index"][0] == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["scenario"]["gait"]["horizon"] == 12
+    assert summary["solver"] == "daqp" and "slipwalk_version" in summary
+    assert summary["metrics"]["rcof"]["max_usage"] <= 1 + 1e-6
+    assert (out / "overview.png").stat().st_size > 10_000
+
+
+def test_run_refuses_non_empty_dir(tmp_path, capsys):
+    (tmp_path / "mine.txt").write_text("keep me")
+    assert main(["run", "paper-s2", "--out", str(tmp_path), "--no-figure"]) == 5
+    err = capsys.readouterr().err
+    assert "not empty" in err and "--force" in err and len(err.strip().splitlines()) == 1
+    assert main(["run", "paper-s2", "--out", str(tmp_path), "--no-figure", "--force"]) == 0
+    assert (tmp_path / "mine.txt").read_text() == "keep me"
+
+
+@pytest.mark.parametrize(
+    "args,code,words",
+    [
+        (["run", "no-such-scenario", "--out", "x"], 3, "bundled name"),
+        (["run", "paper-s2", "--out", "x", "--solver", "nope"], 6, "installed"),
+    ],
+)
+def test_errors_are_one_line(tmp_path, capsys, args, code, words, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(args) == code
+    err = capsys.readouterr().err
+    assert words in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_scenarios_lists_bundled(capsys):
+    assert main(["scenarios"]) == 0
+    assert "paper-s2" in capsys.readouterr().out

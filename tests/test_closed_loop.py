@@ -1,0 +1,80 @@
+"""Every constraint holds at every sample of closed-loop runs (issue 2)."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from slipwalk import metrics
+from slipwalk.gait import Side, SupportState
+from slipwalk.params import MPCParams, Weights
+from slipwalk.scenario import Scenario, load
+from slipwalk.schedule import CommandSchedule, FrictionSchedule
+from slipwalk.simulation import simulate
+
+TOL = 1e-6
+
+
+def assert_constraints_hold(run):
+    g = run.scenario.params.gait
+    margins = metrics.zmp_margins(run)
+    assert margins.min() >= -TOL, "ZMP left its box"
+    limit = metrics.mu_ap(run)
+    assert np.all(np.abs(run["rcof_x"]) <= limit + TOL)
+    assert np.all(np.abs(run["rcof_y"]) <= limit + TOL)
+    fs = run.footsteps
+    assert np.all(np.abs(np.diff(fs["x"])) <= g.max_step_length + TOL)
+    sides = np.where(fs["side"] == "left", 1.0, -1.0)
+    assert np.all(sides[1:] == -sides[:-1]), "sides must alternate"
+    width = sides[1:] * np.diff(fs["y"])
+    assert np.all(width >= g.min_step_width - TOL) and np.all(width <= g.max_step_width + TOL)
+
+
+def test_paper_scenarios_satisfy_every_constraint(paper_runs):
+    for name, run in paper_runs.items():
+        assert set(run["qp_status"]) == {"optimal"}, name
+        assert_constraints_hold(run)
+
+
+@pytest.mark.parametrize("name", ["paper-s1-gamma", "paper-s2"])
+def test_midpoint_mode_satisfies_every_constraint(name):
+    sc = load(name)
+    gait = dataclasses.replace(sc.params.gait, double_support_zmp="midpoint")
+    run = simulate(dataclasses.replace(sc, params=dataclasses.replace(sc.params, gait=gait)))
+    assert_constraints_hold(run)
+
+
+def test_start_and_timeline_convention(paper_runs):
+    run = paper_runs["paper-s1-gamma"]
+    # t = 0: right foot just became stance, sample 0 is its DS sample with the left foot
+    # as previous foot; rows hold the state at the END of each sample.
+    assert run["t"][0] == pytest.approx(0.1)
+    assert run["phase"][:7].tolist() == ["DS"] + ["SS"] * 5 + ["DS"]
+    assert run["side"][0] == "right" and run["side"][6] == "left"
+    assert run.footsteps["index"][0] == 0 and run.footsteps["side"][0] == "right"
+    assert (run.footsteps["x"][0], run.footsteps["y"][0]) == (0.0, -0.1)
+    assert run["support_y"][0] == pytest.approx(0.1)  # previous-foot mode: DS on the left foot
+    np.testing.assert_allclose(
+        run.footsteps["t_land"][1:], 0.6 * np.arange(1, len(run.footsteps["x"]))
+    )
+
+
+def _lateral(vy):
+    return Scenario(
+        "lateral",
+        6.0,
+        MPCParams(weights=Weights(gamma=100, delta=1)),
+        FrictionSchedule.constant(0.7),
+        CommandSchedule((0.0, 1.2), (0.0, 0.3), (0.0, vy)),
+    )
+
+
+def test_mirror_symmetry_of_lateral_commands():
+    right = SupportState((0.0, -0.1), (0.0, 0.1), Side.RIGHT)
+    left = SupportState((0.0, 0.1), (0.0, -0.1), Side.LEFT)
+    a = simulate(_lateral(0.2), initial=right)
+    b = simulate(_lateral(-0.2), initial=left)
+    np.testing.assert_allclose(a.footsteps["x"], b.footsteps["x"], atol=1e-7)
+    np.testing.assert_allclose(a.footsteps["y"], -b.footsteps["y"], atol=1e-7)
+    np.testing.assert_allclose(a["com_y"], -b["com_y"], atol=1e-7)
+    assert a["com_y"][-1] > 0.2  # it did walk sideways

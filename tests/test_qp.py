@@ -1,0 +1,80 @@
+"""The assembled QP: structure, parametric fast path against the plain assembly."""
+
+import itertools
+
+import numpy as np
+import pytest
+
+from slipwalk.gait import Side, layout
+from slipwalk.params import FrictionCone, GaitParams, MPCParams, Weights
+from slipwalk.qp import ParametricQP, build
+from slipwalk.terms import Context, Inputs
+
+
+def random_inputs(rng, N):
+    return Inputs(
+        com=rng.normal(scale=[0.3, 0.5, 1.0], size=(2, 3)),
+        stance=rng.normal(scale=0.3, size=2),
+        previous=rng.normal(scale=0.3, size=2),
+        vref=rng.normal(scale=0.5, size=2),
+        mu=rng.uniform(0.1, 1.0, size=N),
+    )
+
+
+CONFIGS = [
+    MPCParams(weights=Weights(gamma=100, delta=10)),
+    MPCParams(gait=GaitParams(double_support_zmp="midpoint"), cone=FrictionCone("polygon", 8)),
+    MPCParams(gait=GaitParams(horizon=16, footsteps=3), terminal_constraint=True),
+]
+
+
+@pytest.mark.parametrize("params", CONFIGS)
+def test_parametric_matches_plain_assembly(params, rng):
+    for phase, side in itertools.product(range(params.gait.step_samples), Side):
+        ctx = Context.create(params, phase, side)
+        pqp = ParametricQP.probe(ctx)
+        for _ in range(3):
+            x = random_inputs(rng, params.gait.horizon)
+            plain, fast = build(ctx, x), pqp.qp(x.theta())
+            for a, b in [
+                (plain.H, fast.H),
+                (plain.g, fast.g),
+                (plain.A, fast.A),
+                (plain.lb, fast.lb),
+                (plain.ub, fast.ub),
+            ]:
+                np.testing.assert_allclose(a, b, atol=1e-9, rtol=0)
+
+
+def test_hessian_is_positive_definite_even_without_gamma():
+    ctx = Context.create(MPCParams(weights=Weights(beta=1, gamma=0, delta=0)), 0, Side.RIGHT)
+    H = build(ctx, random_inputs(np.random.default_rng(0), 12)).H
+    np.testing.assert_allclose(H, H.T, atol=1e-14)
+    assert np.linalg.eigvalsh(H).min() > 0
+
+
+def test_layout_previous_foot_and_midpoint():
+    g = GaitParams()
+    # phase 0, previous-foot: the DS sample belongs to the previous foot, then 5 SS on
+    # the stance foot, then step 1's DS on the stance foot and 5 SS on footstep 1.
+    W = layout(g, 0).weights
+    assert W[0].tolist() == [1, 0, 0, 0]
+    assert all(W[i].tolist() == [0, 1, 0, 0] for i in range(1, 7))
+    assert all(W[i].tolist() == [0, 0, 1, 0] for i in range(7, 12))
+    Wm = layout(GaitParams(double_support_zmp="midpoint"), 3).weights
+    # phase 3: samples 0-2 SS on stance, sample 3 is step 1's DS: midpoint stance/F1
+    assert Wm[3].tolist() == [0, 0.5, 0.5, 0]
+    assert Wm[9].tolist() == [0, 0, 0.5, 0.5]
+    np.testing.assert_allclose(Wm.sum(axis=1), 1.0)
+
+
+def test_footstep_rows_alternate_sides():
+    ctx = Context.create(MPCParams(), 2, Side.RIGHT)
+    q = build(ctx, random_inputs(np.random.default_rng(1), 12))
+    b = next(b for b in q.blocks if b.name == "step_y")
+    lo, hi = q.lb[b.start : b.stop], q.ub[b.start : b.stop]
+    stance_y = random_inputs(np.random.default_rng(1), 12).stance[1]
+    # first planned foot is left of the right stance foot: y1 - ys in [0.2, 0.4]
+    assert lo[0] + 0 == pytest.approx(0.2 + stance_y) and hi[0] == pytest.approx(0.4 + stance_y)
+    # second is right of the first: y2 - y1 in [-0.4, -0.2]
+    assert (lo[1], hi[1]) == pytest.approx((-0.4, -0.2))

@@ -1,0 +1,85 @@
+"""Scenario files: the contract keys, strict validation, bundled scenarios."""
+
+import textwrap
+
+import pytest
+
+from slipwalk.errors import ScenarioError
+from slipwalk.scenario import bundled, load, parse
+
+BASE = textwrap.dedent(
+    """
+    name = "t"
+    duration = 1.2
+    [gait]
+    sample_time = 0.1
+    """
+)
+
+
+def parse_text(tmp_path, text):
+    p = tmp_path / "s.toml"
+    p.write_text(text)
+    return load(p)
+
+
+@pytest.mark.parametrize(
+    "extra,field,words",
+    [
+        ("[gait]\nhorizn = 12\n", "gait.horizn", "did you mean 'horizon'"),
+        ("[robot]\ncom_height = 'high'\n", "robot.com_height", "a number"),
+        ("[robot]\ncom_height = -0.8\n", "robot.com_height", "> 0"),
+        ("[friction]\nschedule = [ { t = 0.0, mu = -0.3 } ]\n", "friction.schedule[0].mu", "> 0"),
+        (
+            "[friction]\nschedule = [ { t = 0.0, mu = 0.5 }, { t = 0.0, mu = 0.4 } ]\n",
+            "friction.schedule[1].t",
+            "increase",
+        ),
+        ("[gait]\nsingle_support = 0.55\n", "gait.single_support", "nearest valid value: 0.5"),
+        ("[gait]\nhorizon = 4\n", "gait.horizon", "at least one step"),
+        ("[gait]\nmin_step_width = 0.5\n", "gait.min_step_width", "max_step_width"),
+        ("[weights]\ngamma = -1.0\n", "weights.gamma", ">= 0"),
+        ("[gait]\ndouble_support_zmp = 'left'\n", "gait.double_support_zmp", "previous-foot"),
+        ("[friction]\ncone = 'circle'\n", "friction.cone", "pyramid"),
+        ("[gait]\ncolour = 'red'\n", "gait.colour", "unknown key"),
+        ("[[command]]\nt = 0.0\nvz = 1.0\n", "command[0].vz", "one of the keys"),
+    ],
+)
+def test_bad_files_name_the_key(tmp_path, extra, field, words):
+    text = BASE.replace("[gait]\nsample_time = 0.1\n", "") + extra
+    if not extra.startswith("[gait]"):
+        text = BASE + extra
+    with pytest.raises(ScenarioError) as err:
+        parse_text(tmp_path, text)
+    assert err.value.field == field
+    assert field in str(err.value) and words in str(err.value)
+
+
+def test_duration_must_be_whole_samples(tmp_path):
+    with pytest.raises(ScenarioError, match="duration"):
+        parse_text(tmp_path, BASE.replace("1.2", "1.25"))
+
+
+def test_bundled_scenarios_load_and_match_paper_claims():
+    names = set(bundled())
+    assert {"paper-s1-beta", "paper-s1-gamma", "paper-s2"} <= names
+    assert {f"paper-s1-delta-{d}" for d in (1, 10, 50, 100, 200)} <= names
+    s2 = load("paper-s2")
+    assert s2.friction.at(4.1) == 0.56 and s2.friction.at(4.2) == 0.23
+    assert s2.duration == 12.0 and load("paper-s1-beta").duration == 13.2
+    assert load("paper-s1-beta").command.at(2.4) == (1.0, 0.0)
+    assert load("paper-s1-beta").command.at(9.6) == (0.0, 0.0)
+
+
+def test_defaults_are_resolved():
+    s = parse({"duration": 1.2})
+    d = s.to_dict()
+    assert d["gait"]["horizon"] == 12 and d["weights"]["alpha"] == 1e-6
+    assert d["friction"]["schedule"] == [{"t": 0.0, "mu": 0.7}]
+
+
+def test_friction_change_point_takes_the_lower():
+    s = parse(
+        {"duration": 1.2, "friction": {"schedule": [{"t": 0.0, "mu": 0.3}, {"t": 0.5, "mu": 0.6}]}}
+    )
+    assert s.friction.at(0.5) == 0.3 and s.friction.at(0.50001) == 0.6
