@@ -25,7 +25,8 @@ from .scenario import Scenario
 COLUMNS = (
     "t", "com_x", "com_y", "com_vx", "com_vy", "com_ax", "com_ay", "zmp_x", "zmp_y",
     "rcof_x", "rcof_y", "mu_av", "mu_ground", "support_x", "support_y", "phase", "side",
-    "vx_ref", "vy_ref", "qp_status", "solve_us", "iterations",
+    "vx_ref", "vy_ref", "jerk_x", "jerk_y", "target_x", "target_y", "qp_status", "solve_us",
+    "iterations",
 )  # fmt: skip
 FOOTSTEP_COLUMNS = ("index", "side", "x", "y", "t_land")
 
@@ -127,6 +128,8 @@ def simulate(
         log["mu_ground"][k] = mu_ground[k + 1]
         log["support_x"][k], log["support_y"][k] = centre
         log["vx_ref"][k], log["vy_ref"][k] = vref
+        log["jerk_x"][k], log["jerk_y"][k] = plan.jerk
+        log["target_x"][k], log["target_y"][k] = plan.footsteps[0]
         log["solve_us"][k] = plan.solve_time * 1e6
         log["iterations"][k] = -1 if plan.iterations is None else plan.iterations
         phase_col[k] = "DS" if ds else "SS"
