@@ -39,9 +39,36 @@ def test_unknown_solver_lists_installed():
 @pytest.mark.parametrize("solver", solvers.available())
 def test_infeasible_qp_raises_with_status(solver):
     # 2 m/s sideways into a 0.05 friction floor: no plan keeps the ZMP in the foot.
-    mpc = WalkingMPC(MPCParams(), solver)
+    mpc = WalkingMPC(MPCParams(), solver, on_infeasible="raise")
     com = np.array([[0.0, 0.0, 0.0], [0.0, 2.0, 0.0]])
     with pytest.raises(SolveError) as err:
         mpc.plan(com, SupportState((0.0, -0.1), (0.0, 0.1), Side.RIGHT, 2), (0.0, 0.0), 0.05)
     assert err.value.status != "optimal"
     assert err.value.problem is not None
+
+
+@pytest.mark.parametrize("solver", solvers.available())
+def test_infeasible_qp_gives_a_flagged_degraded_plan(solver):
+    mpc = WalkingMPC(MPCParams(), solver)
+    com = np.array([[0.0, 0.0, 0.0], [0.0, 2.0, 0.0]])
+    plan = mpc.plan(com, SupportState((0.0, -0.1), (0.0, 0.1), Side.RIGHT, 2), (0.0, 0.0), 0.05)
+    assert plan.degraded and plan.status == "degraded"
+    kinds = {v.constraint for v in plan.violations}
+    assert kinds <= {"zmp_x", "zmp_y", "friction_x", "friction_y"} and kinds
+    assert all(v.amount > 0 for v in plan.violations)
+    # the reported violations are the real ones of the hard QP
+    worst = max(v.amount for v in plan.violations)
+    assert plan.qp.excess(plan.u).max() == pytest.approx(worst)
+
+
+def test_softened_qp_recovers_the_hard_solution(states):
+    """Exact penalty: on feasible QPs the softened problem has the hard optimum."""
+    from slipwalk.mpc import soften
+    from slipwalk.solvers import get
+
+    for ref in states:
+        soft = soften(ref.qp)
+        sol = get("daqp").workspace(soft.H, soft.A).solve(soft.g, soft.lb, soft.ub)
+        assert sol.optimal
+        np.testing.assert_allclose(sol.x[: ref.u.size], ref.u, atol=1e-6)
+        assert np.abs(sol.x[ref.u.size :]).max() < 1e-9

@@ -46,7 +46,7 @@ def footstep_reach(ctx: Context, x: Inputs) -> Iterator[Block]:
     first = np.zeros(m)
     first[0] = 1.0
     for axis in (0, 1):
-        expr = Affine(ctx.on_foot(axis, D), -x.stance[axis] * first)
+        expr = Affine(ctx.on_foot(axis, D), np.multiply.outer(first, -x.stance[axis]))
         if axis == 0:
             lo, hi = np.full(m, -g.max_step_length), np.full(m, g.max_step_length)
         else:

@@ -32,12 +32,12 @@ def com_zmp_distance(ctx: Context, x: Inputs, axis: int) -> Affine:
 
 def jerk(ctx: Context, x: Inputs, axis: int) -> Affine:
     N = ctx.idx.N
-    return Affine(ctx.on_jerk(axis, np.eye(N)), np.zeros(N))
+    return Affine(ctx.on_jerk(axis, np.eye(N)), np.zeros((N, *np.shape(x.vref[axis]))))
 
 
 def footstep(ctx: Context, x: Inputs, axis: int) -> Affine:
     m = ctx.idx.m
-    return Affine(ctx.on_foot(axis, np.eye(m)), np.full(m, -x.stance[axis]))
+    return Affine(ctx.on_foot(axis, np.eye(m)), np.multiply.outer(np.ones(m), -x.stance[axis]))
 
 
 def terms(ctx: Context, x: Inputs) -> Iterator[tuple[float, Affine]]:

@@ -18,7 +18,7 @@ from .errors import ParameterError, SolveError
 from .gait import Side, SupportState
 from .lipm import Prediction
 from .params import GRAVITY, MPCParams
-from .qp import QP, ParametricQP
+from .qp import QP, ParametricQP, RowBlock
 from .solvers.base import QPSolution
 from .terms import Context
 
@@ -158,13 +158,24 @@ class WalkingMPC:
     """Friction-aware walking MPC (Khadiv et al. 2017 on Herdt et al. 2010).
 
     ``plan`` is the per-tick call; everything that does not depend on the tick's state
-    is built on first use of each phase and side and kept.
+    is built on first use of each phase and side and kept. A plan is always checked
+    against the hard constraints; if the solver fails or the check does,
+    ``on_infeasible = "soften"`` re-solves with slack (:func:`soften`) and returns a plan
+    flagged ``degraded`` with every violation, ``"raise"`` raises :class:`SolveError`.
     """
 
-    def __init__(self, params: MPCParams | None = None, solver: str = solvers.DEFAULT) -> None:
+    def __init__(
+        self,
+        params: MPCParams | None = None,
+        solver: str = solvers.DEFAULT,
+        on_infeasible: str = "soften",
+    ) -> None:
         self.params = params if params is not None else MPCParams()
         if not isinstance(self.params, MPCParams):
             raise ParameterError("params", params, "an MPCParams")
+        if on_infeasible not in ("soften", "raise"):
+            raise ParameterError("on_infeasible", on_infeasible, "'soften' or 'raise'")
+        self.on_infeasible = on_infeasible
         self.backend = solvers.get(solver)
         self._qps: dict[tuple[int, Side], ParametricQP] = {}
         self._contexts: dict[tuple[int, Side], Context] = {}
@@ -223,44 +234,100 @@ class WalkingMPC:
 
     def solve(self, theta: np.ndarray, phase: int, side: Side) -> Plan:
         """:meth:`plan` on an already validated ``theta``."""
-        pqp = self.parametric(phase, side)
-        ws = self._workspace(phase, pqp)
-        qp = pqp.qp(theta)
-        sol = ws.solve(qp.g, qp.lb, qp.ub)
-        return self._accept(qp, sol, theta, phase, side)
+        key = (phase, side)
+        pqp = self._qps.get(key) or self.parametric(phase, side)
+        ws = self._workspaces.get(phase) or self._workspace(phase, pqp)
+        g, lb, ub = pqp.data(theta)
+        sol = ws.solve(g, lb, ub)
+        qp = QP(pqp.H, g, pqp.A, lb, ub, pqp.blocks)
+        problem = self._problem(qp, sol)
+        if problem is None:
+            return Plan(
+                sol.x, theta.copy(), self._contexts[key], sol.status, self.backend.name,
+                sol.solve_time, sol.iterations, (), qp, sol,
+            )  # fmt: skip
+        where = f"phase {phase}, stance {Side(side).label}"
+        if self.on_infeasible == "raise":
+            raise SolveError(f"{problem} ({where})", sol.status, qp, sol, _worst(qp, sol))
+        return self._soften(qp, sol, theta, key, f"{problem} ({where})")
 
-    def _accept(self, qp: QP, sol: QPSolution, theta, phase: int, side: Side) -> Plan:
+    def _problem(self, qp: QP, sol: QPSolution) -> str | None:
+        """Why ``sol`` is not a verified optimum of ``qp``, or None if it is."""
+        name = self.backend.name
         if not sol.optimal or sol.x is None:
+            return f"{name} returned status {sol.status!r}"
+        if not np.all(np.isfinite(sol.x)):
+            return f"{name} returned a non-finite solution with status {sol.status!r}"
+        excess = qp.excess(sol.x)
+        if excess.max() > VERIFY_TOL:
+            block, row, amount = qp.violations(sol.x, VERIFY_TOL)[0]
+            return f"{name} said {sol.status!r} but {block}[{row}] is violated by {amount:.3g}"
+        return None
+
+    def _soften(self, qp: QP, first: QPSolution, theta, key, problem: str) -> Plan:
+        """Re-solve with slack on the ZMP, friction and terminal rows (exact L1 penalty)."""
+        soft = soften(qp)
+        sol = self.backend.workspace(soft.H, soft.A).solve(soft.g, soft.lb, soft.ub)
+        if self._problem(soft, sol) is not None:
             raise SolveError(
-                f"{self.backend.name} returned status {sol.status!r} (phase {phase}, "
-                f"stance {Side(side).label})",
+                f"{problem}; the softened QP failed too: {self._problem(soft, sol)}",
                 sol.status,
                 qp,
-                sol,
+                first,
+                _worst(soft, sol),
             )
-        x = sol.x
-        if not np.all(np.isfinite(x)):
-            raise SolveError(
-                f"{self.backend.name} returned a non-finite solution", "non-finite", qp, sol
-            )
-        bad = qp.violations(x, VERIFY_TOL)
-        if bad:
-            name, row, amount = bad[0]
-            raise SolveError(
-                f"{self.backend.name} said {sol.status!r} but {name}[{row}] is violated by {amount:.3g}",
-                "unverified",
-                qp,
-                sol,
-                bad,
-            )
+        u = sol.x[: qp.H.shape[0]]
+        violations = tuple(Violation(*v) for v in qp.violations(u, VERIFY_TOL))
         return Plan(
-            u=x,
-            theta=theta.copy(),
-            ctx=self.context(phase, side),
-            status=sol.status,
-            solver=self.backend.name,
-            solve_time=sol.solve_time,
-            iterations=sol.iterations,
-            qp=qp,
-            solution=sol,
-        )
+            u, theta.copy(), self._contexts[key], "degraded" if violations else "recovered",
+            self.backend.name, first.solve_time + sol.solve_time, sol.iterations, violations, qp, sol,
+        )  # fmt: skip
+
+
+SOFT_BLOCKS = ("zmp_", "friction", "terminal")
+SLACK_PENALTY = 1e4  # exact-penalty weight per unit of violation; above any multiplier seen
+SLACK_REGULARISER = 1e-8  # keeps the softened Hessian positive definite
+
+
+def soften(qp: QP) -> QP:
+    """``qp`` with a slack ``s >= 0`` on every ZMP, friction and terminal row.
+
+    Variables ``[u (n); s (ks)]``; rows ``A_i u - s_i <= ub_i`` and ``A_i u + s_i >= lb_i``;
+    cost ``+ SLACK_PENALTY * sum(s)``: an exact penalty, so whenever the hard QP is
+    feasible its solution is the softened one's (penalty above the multipliers).
+    """
+    n = qp.H.shape[0]
+    soft = np.zeros(qp.A.shape[0], dtype=bool)
+    for b in qp.blocks:
+        if b.name.startswith(SOFT_BLOCKS):
+            soft[b.start : b.stop] = True
+    ks = int(soft.sum())
+    As, hard = qp.A[soft], ~soft
+    Is = np.eye(ks)
+    H = np.block([[qp.H, np.zeros((n, ks))], [np.zeros((ks, n)), SLACK_REGULARISER * Is]])
+    g = np.concatenate([qp.g, np.full(ks, SLACK_PENALTY)])
+    inf = np.full(ks, np.inf)
+    A = np.vstack(
+        [
+            np.hstack([qp.A[hard], np.zeros((int(hard.sum()), ks))]),
+            np.hstack([As, -Is]),
+            np.hstack([As, Is]),
+            np.hstack([np.zeros((ks, n)), Is]),
+        ]
+    )
+    lb = np.concatenate([qp.lb[hard], -inf, qp.lb[soft], np.zeros(ks)])
+    ub = np.concatenate([qp.ub[hard], qp.ub[soft], inf, inf])
+    blocks = []
+    start = 0
+    for b in qp.blocks:
+        if not b.name.startswith(SOFT_BLOCKS):
+            blocks.append(RowBlock(b.name, start, start + b.stop - b.start))
+            start += b.stop - b.start
+    blocks.append(RowBlock("softened", start, A.shape[0]))
+    return QP(H, g, A, lb, ub, tuple(blocks))
+
+
+def _worst(qp: QP, sol: QPSolution) -> list[tuple[str, int, float]] | None:
+    if sol.x is None or not np.all(np.isfinite(sol.x)):
+        return None
+    return qp.violations(sol.x, VERIFY_TOL)

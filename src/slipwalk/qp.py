@@ -41,10 +41,14 @@ class QP:
     ub: np.ndarray
     blocks: tuple[RowBlock, ...]
 
+    def excess(self, u: np.ndarray) -> np.ndarray:
+        """(k,) by how much each row of ``lb <= A u <= ub`` is violated (<= 0: holds)."""
+        Au = self.A @ u
+        return np.maximum(Au - self.ub, self.lb - Au)
+
     def violations(self, u: np.ndarray, tol: float) -> list[tuple[str, int, float]]:
         """``(block, row within block, amount)`` for every row violated by more than tol."""
-        Au = self.A @ u
-        excess = np.maximum(Au - self.ub, self.lb - Au)
+        excess = self.excess(u)
         out = []
         for b in self.blocks:
             for r in np.flatnonzero(excess[b.start : b.stop] > tol):
@@ -55,20 +59,29 @@ class QP:
         return float(0.5 * u @ self.H @ u + self.g @ u)
 
 
+def _column(bound: np.ndarray, e: np.ndarray) -> np.ndarray:
+    """``bound`` (k,) or (k, B) shaped to broadcast against ``e`` (k,) or (k, B)."""
+    return bound.reshape(bound.shape + (1,) * (e.ndim - bound.ndim))
+
+
 def build(ctx: Context, x: Inputs) -> QP:
-    """The QP of one tick, assembled from the terms (reference path)."""
+    """The QP of one tick, assembled from the terms (reference path).
+
+    With batched inputs (see :class:`Inputs`) g, lb and ub get a trailing batch axis.
+    """
     n = ctx.idx.n
     H = np.zeros((n, n))
-    g = np.zeros(n)
+    g = 0.0
     for w, t in costs.terms(ctx, x):
         H += w * t.M.T @ t.M
-        g += w * t.M.T @ t.e
+        g = g + w * t.M.T @ t.e
     rows, lo, hi, names = [], [], [], []
     start = 0
     for b in constraints.blocks(ctx, x):
+        e = b.expr.e
         rows.append(b.expr.M)
-        lo.append(b.lo - b.expr.e)
-        hi.append(b.hi - b.expr.e)
+        lo.append(_column(b.lo, e) - e)
+        hi.append(_column(b.hi, e) - e)
         stop = start + b.expr.M.shape[0]
         names.append(RowBlock(b.name, start, stop))
         start = stop
@@ -77,50 +90,42 @@ def build(ctx: Context, x: Inputs) -> QP:
 
 @dataclass(frozen=True)
 class ParametricQP:
-    """The QP of one (phase, side) as a function of ``theta``.
+    """The QP of one (phase, side) as a function of ``theta`` (p,).
 
-    ``g = G @ theta + g0``, ``lb = L @ theta + l0``, ``ub = U @ theta + u0``;
-    G (n, p), L and U (k, p).
+    ``[g; lb; ub] = S @ theta + s0`` with S (n + 2k, p): one matrix-vector product per
+    tick gives all the data that change; H (n, n) and A (k, n) are constant.
     """
 
     H: np.ndarray
     A: np.ndarray
-    G: np.ndarray
-    g0: np.ndarray
-    L: np.ndarray
-    l0: np.ndarray
-    U: np.ndarray
-    u0: np.ndarray
+    S: np.ndarray
+    s0: np.ndarray
     blocks: tuple[RowBlock, ...]
 
     @classmethod
     def probe(cls, ctx: Context) -> ParametricQP:
-        N = ctx.idx.N
-        p = 12 + N
-        base = build(ctx, Inputs.from_theta(np.zeros(p)))
-        if not (np.all(np.isfinite(base.lb)) and np.all(np.isfinite(base.ub))):
-            raise AssertionError("parametric form needs finite bounds")
-        G = np.empty((base.g.size, p))
-        L = np.empty((base.lb.size, p))
-        U = np.empty((base.ub.size, p))
-        for j in range(p):
-            e = np.zeros(p)
-            e[j] = 1.0
-            qj = build(ctx, Inputs.from_theta(e))
-            G[:, j] = qj.g - base.g
-            L[:, j] = qj.lb - base.lb
-            U[:, j] = qj.ub - base.ub
-        arrays = [base.H, base.A, G, base.g, L, base.lb, U, base.ub]
-        for a in arrays:
+        """Evaluate :func:`build` on the batch ``[0, e_1, ..., e_p]`` in one pass."""
+        p = 12 + ctx.idx.N
+        batch = build(ctx, Inputs.from_theta(np.hstack([np.zeros((p, 1)), np.eye(p)])))
+        data = np.vstack([batch.g, batch.lb, batch.ub])  # (n + 2k, 1 + p)
+        if not np.all(np.isfinite(data)):
+            raise AssertionError("the parametric form needs finite bounds")
+        s0 = data[:, 0].copy()
+        S = data[:, 1:] - s0[:, None]
+        for a in (batch.H, batch.A, S, s0):
             a.setflags(write=False)
-        return cls(*arrays, blocks=base.blocks)
+        return cls(batch.H, batch.A, S, s0, batch.blocks)
+
+    @property
+    def n(self) -> int:
+        return self.H.shape[0]
+
+    def data(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(g, lb, ub)`` for ``theta``; views into one fresh array."""
+        n, k = self.n, self.A.shape[0]
+        r = self.S @ theta + self.s0
+        return r[:n], r[n : n + k], r[n + k :]
 
     def qp(self, theta: np.ndarray) -> QP:
-        return QP(
-            self.H,
-            self.G @ theta + self.g0,
-            self.A,
-            self.L @ theta + self.l0,
-            self.U @ theta + self.u0,
-            self.blocks,
-        )
+        g, lb, ub = self.data(theta)
+        return QP(self.H, g, self.A, lb, ub, self.blocks)

@@ -51,7 +51,8 @@ class Inputs:
 
     com: (2, 3) CoM state per axis (x, y) x (position [m], velocity [m/s], accel [m/s^2]).
     stance, previous: (2,) [m] foot centres. vref: (2,) [m/s]. mu: (N,) available
-    friction ``mu_av`` at the end of each horizon sample.
+    friction ``mu_av`` at the end of each horizon sample. Every field may carry one more
+    trailing axis (a batch of B ticks); the terms then return ``e`` of shape (k, B).
     """
 
     com: np.ndarray
@@ -66,7 +67,11 @@ class Inputs:
 
     @classmethod
     def from_theta(cls, theta: np.ndarray) -> Inputs:
-        return cls(theta[:6].reshape(2, 3), theta[6:8], theta[8:10], theta[10:12], theta[12:])
+        """Inverse of :meth:`theta`; theta (12 + N,) or a batch (12 + N, B)."""
+        rest = theta.shape[1:]
+        return cls(
+            theta[:6].reshape(2, 3, *rest), theta[6:8], theta[8:10], theta[10:12], theta[12:]
+        )
 
 
 @dataclass(frozen=True)
