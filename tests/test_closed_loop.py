@@ -78,3 +78,34 @@ def test_mirror_symmetry_of_lateral_commands():
     np.testing.assert_allclose(a.footsteps["y"], -b.footsteps["y"], atol=1e-7)
     np.testing.assert_allclose(a["com_y"], -b["com_y"], atol=1e-7)
     assert a["com_y"][-1] > 0.2  # it did walk sideways
+
+
+def test_push_degrades_gracefully_and_is_recorded():
+    """A lateral push too big for the ZMP box gives flagged degraded samples, not a crash."""
+    from slipwalk.export import summary
+    from slipwalk.scenario import Push
+
+    sc = dataclasses.replace(load("paper-s2"), duration=3.0, pushes=(Push(1.5, (0.0, 1.2)),))
+    run = simulate(sc)
+    bad = run["degraded"].astype(bool)
+    assert bad.any()
+    assert all(run["violation"][bad]) and not any(run["violation"][~bad])
+    assert {s for s in run["qp_status"][bad]} == {"degraded"}
+    assert run["t"][bad].min() > 1.5  # nothing degraded before the push
+    s = summary(run)
+    assert s["metrics"]["degraded_samples"] == bad.sum() == len(s["degraded"])
+    assert s["degraded"][0]["violations"][0]["amount"] > 0
+
+
+def test_unknown_friction_drop_is_logged():
+    """The plan sees 0.56, the ground has 0.23 from 2 s: the log shows where it was exceeded."""
+    sc = dataclasses.replace(
+        load("paper-s2"), duration=4.2, friction=FrictionSchedule.constant(0.56),
+        ground=FrictionSchedule((0.0, 2.0), (0.56, 0.23)),
+    )  # fmt: skip
+    run = simulate(sc)
+    need = np.hypot(run["rcof_x"], run["rcof_y"])
+    assert np.array_equal(run["ground_exceeded"].astype(bool), need > run["mu_ground"] + 1e-9)
+    assert run["ground_exceeded"][run["t"] > 2.0].any()
+    assert not run["ground_exceeded"][run["t"] < 2.0].any()
+    assert np.all(run["mu_av"] == 0.56)

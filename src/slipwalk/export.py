@@ -17,6 +17,16 @@ def summary(run: Run) -> dict[str, Any]:
         "scenario": run.scenario.to_dict(),
         "solver": run.solver,
         "metrics": metrics.summary(run),
+        "degraded": [
+            {
+                "t": t,
+                "violations": [
+                    {"constraint": v.constraint, "sample": v.sample, "amount": v.amount}
+                    for v in violations
+                ],
+            }
+            for t, violations in run.degraded
+        ],
         "initial_feet": {
             "stance": [float(run.footsteps["x"][0]), float(run.footsteps["y"][0])],
             "previous": run.initial_previous.tolist(),

@@ -34,7 +34,7 @@ class Violation:
     amount: float  # [m] or [m/s^2] by which the bound is exceeded
 
 
-@dataclass(frozen=True)
+@dataclass
 class Plan:
     """The MPC's answer for one tick.
 
@@ -256,10 +256,12 @@ class WalkingMPC:
         name = self.backend.name
         if not sol.optimal or sol.x is None:
             return f"{name} returned status {sol.status!r}"
-        if not np.all(np.isfinite(sol.x)):
-            return f"{name} returned a non-finite solution with status {sol.status!r}"
-        excess = qp.excess(sol.x)
-        if excess.max() > VERIFY_TOL:
+        # A NaN or inf anywhere in x reaches some row (every variable is in one), and
+        # makes the worst excess NaN or inf, which fails the comparison.
+        worst = qp.excess(sol.x).max()
+        if not worst <= VERIFY_TOL:
+            if not np.all(np.isfinite(sol.x)):
+                return f"{name} returned a non-finite solution with status {sol.status!r}"
             block, row, amount = qp.violations(sol.x, VERIFY_TOL)[0]
             return f"{name} said {sol.status!r} but {block}[{row}] is violated by {amount:.3g}"
         return None

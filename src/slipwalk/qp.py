@@ -44,7 +44,8 @@ class QP:
     def excess(self, u: np.ndarray) -> np.ndarray:
         """(k,) by how much each row of ``lb <= A u <= ub`` is violated (<= 0: holds)."""
         Au = self.A @ u
-        return np.maximum(Au - self.ub, self.lb - Au)
+        out = np.subtract(Au, self.ub)
+        return np.maximum(out, np.subtract(self.lb, Au), out=out)
 
     def violations(self, u: np.ndarray, tol: float) -> list[tuple[str, int, float]]:
         """``(block, row within block, amount)`` for every row violated by more than tol."""

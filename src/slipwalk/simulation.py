@@ -17,16 +17,17 @@ import numpy as np
 from .errors import SolveError
 from .gait import Side, SupportState, initial_support
 from .lipm import transition
-from .mpc import WalkingMPC
+from .mpc import Plan, Violation, WalkingMPC
 from .params import GRAVITY
 from .scenario import Scenario
+from .terms import Indexing
 
 # trajectory.csv, in this order; one row per executed sample, state at its end.
 COLUMNS = (
     "t", "com_x", "com_y", "com_vx", "com_vy", "com_ax", "com_ay", "zmp_x", "zmp_y",
     "rcof_x", "rcof_y", "mu_av", "mu_ground", "support_x", "support_y", "phase", "side",
     "vx_ref", "vy_ref", "jerk_x", "jerk_y", "target_x", "target_y", "qp_status", "solve_us",
-    "iterations",
+    "iterations", "degraded", "violation", "ground_exceeded",
 )  # fmt: skip
 FOOTSTEP_COLUMNS = ("index", "side", "x", "y", "t_land")
 
@@ -38,6 +39,7 @@ class Run:
     samples: column name -> (K,) array, K executed samples (see ``COLUMNS``).
     footsteps: column name -> (F,) array; index 0 is the initial stance foot.
     initial_previous: (2,) [m] the foot that was the previous stance foot at t = 0.
+    degraded: (t [s] at the start of the sample, violations) of every degraded plan.
     """
 
     scenario: Scenario
@@ -45,8 +47,9 @@ class Run:
     samples: dict[str, np.ndarray]
     footsteps: dict[str, np.ndarray]
     initial_previous: np.ndarray
-    wall_time: float = 0.0  # [s] the whole loop
-    plans: list = field(default_factory=list, repr=False)  # kept only if asked
+    wall_time: float = 0.0  # [s] the closed loop alone
+    degraded: list[tuple[float, tuple[Violation, ...]]] = field(default_factory=list)
+    plans: list[Plan] = field(default_factory=list, repr=False)  # kept only if asked
 
     def __getitem__(self, column: str) -> np.ndarray:
         return self.samples[column]
@@ -64,45 +67,54 @@ def simulate(
     initial: SupportState | None = None,
     com0: np.ndarray | None = None,
 ) -> Run:
-    """Run ``scenario`` in closed loop; raises :class:`SolveError` with the time on failure.
+    """Run ``scenario`` in closed loop.
 
+    mpc: reuse a controller (its precomputation) instead of building one.
     initial, com0: start from another support state or (2, 3) CoM state than the
-    default start (tests use this for mirrored runs).
+    default start (tests use this for mirrored runs). Raises :class:`SolveError`, with
+    the time, only if even the softened QP fails.
     """
     params = scenario.params
-    gait, robot = params.gait, params.robot
+    gait = params.gait
     mpc = mpc if mpc is not None else WalkingMPC(params, solver)
-    T, N, K = gait.sample_time, gait.horizon, scenario.samples
+    T, N, K, S = gait.sample_time, gait.horizon, scenario.samples, gait.step_samples
     A, B = transition(T)
-    k_h = robot.com_height / GRAVITY
+    AT = A.T.copy()
 
     times = np.arange(K + N + 1) * T
     mu_plan = scenario.friction.sampled(times)
-    mu_ground = scenario.real_ground.sampled(times)
+    commands = np.array([scenario.command.at(k * T) for k in range(K)]).reshape(K, 2)
     pushes = {round(p.t / T): np.array(p.dv) for p in scenario.pushes}
 
+    support = initial if initial is not None else initial_support(gait)
+    support.check_phase(gait)
     com = np.zeros((2, 3)) if com0 is None else np.array(com0, dtype=float).reshape(2, 3)
-    support: SupportState = initial if initial is not None else initial_support(gait)
-    start_previous = np.array(support.previous)
-    log = {c: np.empty(K) for c in COLUMNS if c not in ("phase", "side", "qp_status")}
-    phase_col = np.empty(K, dtype=object)
-    side_col = np.empty(K, dtype=object)
-    status_col = np.empty(K, dtype=object)
-    feet = [(0, support.side.label, *support.stance, 0.0)]
-    plans = []
-    theta = np.empty(12 + N)
+    stance, previous = np.array(support.stance), np.array(support.previous)
+    side, phase = int(support.side), support.phase
+
+    thetas = np.empty((K, 12 + N))  # what each tick planned from
+    thetas[:, 10:12] = commands
+    for i in range(N):
+        thetas[:, 12 + i] = mu_plan[1 + i : 1 + i + K]
+    us = np.empty((K, mpc.parametric(phase, Side(side)).n))
+    coms = np.empty((K, 2, 3))
+    phases, sides = np.empty(K, dtype=int), np.empty(K, dtype=int)
+    solve_us, iterations = np.empty(K), np.empty(K)
+    status = np.empty(K, dtype=object)
+    feet = [(0, Side(side).label, *stance, 0.0)]
+    degraded, plans = [], []
+    idx = Indexing(N, gait.footsteps)
+    jx, jy, fx, fy = idx.jerk(0).start, idx.jerk(1).start, idx.foot(0).start, idx.foot(1).start
     started = time.perf_counter()
     for k in range(K):
         if k in pushes:
             com[:, 1] += pushes[k]
-        vref = scenario.command.at(k * T)
+        theta = thetas[k]
         theta[:6] = com.ravel()
-        theta[6:8] = support.stance
-        theta[8:10] = support.previous
-        theta[10:12] = vref
-        theta[12:] = mu_plan[k + 1 : k + 1 + N]
+        theta[6:8] = stance
+        theta[8:10] = previous
         try:
-            plan = mpc.solve(theta, support.phase, support.side)
+            plan = mpc.solve(theta, phase, side)
         except SolveError as exc:
             raise SolveError(
                 f"at t = {k * T:.3f} s: {exc}",
@@ -111,37 +123,35 @@ def simulate(
                 exc.solution,
                 exc.violations,
             ) from exc
+        u = plan.u
+        us[k], phases[k], sides[k] = u, phase, side
+        status[k], solve_us[k] = plan.status, plan.solve_time * 1e6
+        iterations[k] = -1 if plan.iterations is None else plan.iterations
+        if plan.violations:
+            degraded.append((k * T, plan.violations))
         if keep_plans:
             plans.append(plan)
-        com = com @ A.T + plan.jerk[:, None] * B
-        ds = support.is_double_support(gait)
-        centre = plan.ctx.layout.weights[0] @ np.vstack(
-            [support.previous, support.stance, plan.footsteps]
-        )
-        log["t"][k] = (k + 1) * T
-        log["com_x"][k], log["com_y"][k] = com[:, 0]
-        log["com_vx"][k], log["com_vy"][k] = com[:, 1]
-        log["com_ax"][k], log["com_ay"][k] = com[:, 2]
-        log["zmp_x"][k], log["zmp_y"][k] = com[:, 0] - k_h * com[:, 2]
-        log["rcof_x"][k], log["rcof_y"][k] = com[:, 2] / GRAVITY
-        log["mu_av"][k] = mu_plan[k + 1]
-        log["mu_ground"][k] = mu_ground[k + 1]
-        log["support_x"][k], log["support_y"][k] = centre
-        log["vx_ref"][k], log["vy_ref"][k] = vref
-        log["jerk_x"][k], log["jerk_y"][k] = plan.jerk
-        log["target_x"][k], log["target_y"][k] = plan.footsteps[0]
-        log["solve_us"][k] = plan.solve_time * 1e6
-        log["iterations"][k] = -1 if plan.iterations is None else plan.iterations
-        phase_col[k] = "DS" if ds else "SS"
-        side_col[k] = support.side.label
-        status_col[k] = plan.status
-        landing = (float(plan.footsteps[0, 0]), float(plan.footsteps[0, 1]))
-        nxt = support.advanced(gait, landing)
-        if nxt.phase == 0:
-            feet.append((len(feet), nxt.side.label, *landing, (k + 1) * T))
-        support = nxt
+        com = com @ AT
+        com[0] += u[jx] * B
+        com[1] += u[jy] * B
+        coms[k] = com
+        phase += 1
+        if phase == S:  # the step ends: the swing foot lands on the plan's next footstep
+            previous, stance = stance, np.array([u[fx], u[fy]])
+            side, phase = -side, 0
+            feet.append((len(feet), Side(side).label, *stance, (k + 1) * T))
     wall = time.perf_counter() - started
-    log["phase"], log["side"], log["qp_status"] = phase_col, side_col, status_col
+    samples = _columns(scenario, mpc, thetas, us, coms, phases, sides, idx)
+    samples["qp_status"], samples["solve_us"], samples["iterations"] = status, solve_us, iterations
+    samples["degraded"] = np.array([s == "degraded" for s in status], dtype=int)
+    worst = {round(t / T): max(v, key=lambda v: v.amount) for t, v in degraded}
+    samples["violation"] = np.array(
+        [
+            f"{w.constraint}[{w.sample}]={w.amount:.3g}" if (w := worst.get(k)) else ""
+            for k in range(K)
+        ],
+        dtype=object,
+    )
     cols = list(zip(*feet))
     footsteps = {
         "index": np.array(cols[0], dtype=int),
@@ -150,10 +160,38 @@ def simulate(
         "y": np.array(cols[3], dtype=float),
         "t_land": np.array(cols[4], dtype=float),
     }
-    return Run(
-        scenario, mpc.backend.name, {c: log[c] for c in COLUMNS}, footsteps,
-        start_previous, wall, plans,
-    )  # fmt: skip
+    first_previous = thetas[0, 8:10].copy()
+    run = Run(scenario, mpc.backend.name, {}, footsteps, first_previous, wall, degraded, plans)
+    run.samples = {c: samples[c] for c in COLUMNS}
+    return run
 
 
-__all__ = ["COLUMNS", "FOOTSTEP_COLUMNS", "Run", "Side", "simulate"]
+def _columns(scenario, mpc, thetas, us, coms, phases, sides, idx) -> dict[str, np.ndarray]:
+    """The per-sample columns that follow from what each tick planned and did."""
+    params = scenario.params
+    K, T = len(thetas), params.gait.sample_time
+    ds = params.gait.ds_samples
+    t = (np.arange(K) + 1) * T
+    h_g = params.robot.com_height / GRAVITY
+    out = {"t": t}
+    for a, ax in enumerate("xy"):
+        out[f"com_{ax}"], out[f"com_v{ax}"], out[f"com_a{ax}"] = coms[:, a].T
+        out[f"zmp_{ax}"] = coms[:, a, 0] - h_g * coms[:, a, 2]
+        out[f"rcof_{ax}"] = coms[:, a, 2] / GRAVITY
+        out[f"v{ax}_ref"] = thetas[:, 10 + a]
+        out[f"jerk_{ax}"] = us[:, idx.jerk(a).start]
+        out[f"target_{ax}"] = us[:, idx.foot(a).start]
+        # centre of the box of each executed sample: row 0 of that tick's layout
+        w0 = np.array([mpc.context(int(p), Side(1)).layout.weights[0] for p in phases])
+        feet = np.column_stack([thetas[:, 8 + a], thetas[:, 6 + a], us[:, idx.foot(a)]])
+        out[f"support_{ax}"] = np.einsum("kj,kj->k", w0, feet)
+    out["mu_av"] = thetas[:, 12]
+    out["mu_ground"] = scenario.real_ground.sampled(t)
+    out["phase"] = np.where(phases < ds, "DS", "SS").astype(object)
+    out["side"] = np.array([Side(int(s)).label for s in sides], dtype=object)
+    need = np.hypot(out["rcof_x"], out["rcof_y"])
+    out["ground_exceeded"] = (need > out["mu_ground"] + 1e-9).astype(int)
+    return out
+
+
+__all__ = ["COLUMNS", "FOOTSTEP_COLUMNS", "Run", "simulate"]

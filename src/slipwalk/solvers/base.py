@@ -8,7 +8,7 @@ from typing import Any, Protocol
 import numpy as np
 
 
-@dataclass(frozen=True)
+@dataclass
 class QPSolution:
     """A backend's answer, before slipwalk verifies it.
 
