@@ -45,6 +45,32 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from . import bench
+    from .output import write_json
+    from .scenario import load
+
+    names = args.scenarios or list(bench.DEFAULT_SCENARIOS)
+    scenarios = [load(n) for n in names]
+    for s in args.solver:
+        solvers.get(s)
+    if args.json and Path(args.json).exists() and not args.force:
+        from .errors import OutputError
+
+        raise OutputError(f"--json {args.json}: exists; pass --force to overwrite it")
+    result = bench.run(
+        scenarios, args.solver, repeat=args.repeat, scaling=not args.no_scaling,
+        progress=lambda m: print(m, file=sys.stderr),
+    )  # fmt: skip
+    print(result.table())
+    if args.json:
+        write_json(args.json, result.to_dict())
+        print(f"wrote {args.json}")
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="slipwalk", description="Friction-aware walking pattern generation."
@@ -64,11 +90,26 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--solver", default=solvers.DEFAULT, help="QP solver name (default: daqp)")
     s.add_argument("--no-figure", action="store_true", help="skip overview.png")
     s.set_defaults(func=_cmd_run)
+
+    s = sub.add_parser("bench", help="time the MPC iteration against a plain implementation")
+    s.add_argument(
+        "scenarios", nargs="*", help="scenario files or bundled names (default: paper ones)"
+    )
+    s.add_argument("--solver", action="append", default=None, help="solver to time (repeatable)")
+    s.add_argument(
+        "--repeat", type=int, default=5, help="closed-loop runs per scenario (default 5)"
+    )
+    s.add_argument("--no-scaling", action="store_true", help="skip the horizon-scaling table")
+    s.add_argument("--json", help="also write the results to this JSON file")
+    s.add_argument("--force", action="store_true", help="overwrite an existing --json file")
+    s.set_defaults(func=_cmd_bench)
     return p
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = parser().parse_args(argv)
+    if getattr(args, "solver", None) is None and args.command == "bench":
+        args.solver = [solvers.DEFAULT]
     try:
         return args.func(args)
     except SlipwalkError as exc:

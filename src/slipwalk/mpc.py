@@ -197,6 +197,13 @@ class WalkingMPC:
             self._qps[key] = ParametricQP.probe(self.context(phase, side))
         return self._qps[key]
 
+    def prepare(self) -> WalkingMPC:
+        """Build every phase's QP data and workspace now rather than on first use."""
+        for phase in range(self.params.gait.step_samples):
+            for side in Side:
+                self._workspace(phase, self.parametric(phase, side))
+        return self
+
     def _workspace(self, phase: int, pqp: ParametricQP) -> solvers.Workspace:
         ws = self._workspaces.get(phase)
         if ws is None:

@@ -30,7 +30,7 @@ class RowBlock:
     stop: int
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class QP:
     """H (n, n), g (n,), A (k, n), lb (k,), ub (k,); ``blocks`` name the rows of A."""
 

@@ -48,6 +48,7 @@ class Run:
     footsteps: dict[str, np.ndarray]
     initial_previous: np.ndarray
     wall_time: float = 0.0  # [s] the closed loop alone
+    iteration_us: np.ndarray | None = None  # (K,) [us] each whole iteration of the loop
     degraded: list[tuple[float, tuple[Violation, ...]]] = field(default_factory=list)
     plans: list[Plan] = field(default_factory=list, repr=False)  # kept only if asked
 
@@ -105,7 +106,9 @@ def simulate(
     degraded, plans = [], []
     idx = Indexing(N, gait.footsteps)
     jx, jy, fx, fy = idx.jerk(0).start, idx.jerk(1).start, idx.foot(0).start, idx.foot(1).start
-    started = time.perf_counter()
+    tick_us = np.empty(K)
+    clock = time.perf_counter
+    started = tick = clock()
     for k in range(K):
         if k in pushes:
             com[:, 1] += pushes[k]
@@ -140,7 +143,10 @@ def simulate(
             previous, stance = stance, np.array([u[fx], u[fy]])
             side, phase = -side, 0
             feet.append((len(feet), Side(side).label, *stance, (k + 1) * T))
-    wall = time.perf_counter() - started
+        now = clock()
+        tick_us[k] = (now - tick) * 1e6
+        tick = now
+    wall = clock() - started
     samples = _columns(scenario, mpc, thetas, us, coms, phases, sides, idx)
     samples["qp_status"], samples["solve_us"], samples["iterations"] = status, solve_us, iterations
     samples["degraded"] = np.array([s == "degraded" for s in status], dtype=int)
@@ -161,7 +167,9 @@ def simulate(
         "t_land": np.array(cols[4], dtype=float),
     }
     first_previous = thetas[0, 8:10].copy()
-    run = Run(scenario, mpc.backend.name, {}, footsteps, first_previous, wall, degraded, plans)
+    run = Run(
+        scenario, mpc.backend.name, {}, footsteps, first_previous, wall, tick_us, degraded, plans
+    )
     run.samples = {c: samples[c] for c in COLUMNS}
     return run
 

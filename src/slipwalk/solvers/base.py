@@ -8,7 +8,7 @@ from typing import Any, Protocol
 import numpy as np
 
 
-@dataclass
+@dataclass(slots=True)
 class QPSolution:
     """A backend's answer, before slipwalk verifies it.
 

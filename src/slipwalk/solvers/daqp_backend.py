@@ -67,3 +67,16 @@ class DaqpBackend:
 
     def workspace(self, H: np.ndarray, A: np.ndarray) -> DaqpWorkspace:
         return DaqpWorkspace(H, A)
+
+
+def solve_once(
+    H: np.ndarray, g: np.ndarray, A: np.ndarray, lb: np.ndarray, ub: np.ndarray
+) -> QPSolution:
+    """One-shot ``daqp.solve`` with no workspace: the plain way, for comparison."""
+    start = time.perf_counter()
+    x, _, code, info = daqp.solve(np.array(H), g, np.array(A), ub, lb)
+    elapsed = time.perf_counter() - start
+    return QPSolution(
+        np.asarray(x, dtype=float), STATUS.get(code, f"code {code}"), int(code), code == 1, elapsed,
+        int(info.get("iterations", -1)), info,
+    )  # fmt: skip
