@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import SolveError
-from .gait import Side, SupportState, initial_support
+from .gait import Side, SupportState, initial_support, layout
 from .lipm import transition
 from .mpc import Plan, Violation, WalkingMPC
 from .params import GRAVITY
@@ -147,7 +147,7 @@ def simulate(
         tick_us[k] = (now - tick) * 1e6
         tick = now
     wall = clock() - started
-    samples = _columns(scenario, mpc, thetas, us, coms, phases, sides, idx)
+    samples = _columns(scenario, thetas, us, coms, phases, sides, idx)
     samples["qp_status"], samples["solve_us"], samples["iterations"] = status, solve_us, iterations
     samples["degraded"] = np.array([s == "degraded" for s in status], dtype=int)
     worst = {round(t / T): max(v, key=lambda v: v.amount) for t, v in degraded}
@@ -174,7 +174,7 @@ def simulate(
     return run
 
 
-def _columns(scenario, mpc, thetas, us, coms, phases, sides, idx) -> dict[str, np.ndarray]:
+def _columns(scenario, thetas, us, coms, phases, sides, idx) -> dict[str, np.ndarray]:
     """The per-sample columns that follow from what each tick planned and did."""
     params = scenario.params
     K, T = len(thetas), params.gait.sample_time
@@ -182,6 +182,8 @@ def _columns(scenario, mpc, thetas, us, coms, phases, sides, idx) -> dict[str, n
     t = (np.arange(K) + 1) * T
     h_g = params.robot.com_height / GRAVITY
     out = {"t": t}
+    # centre of the box of each executed sample: row 0 of that tick's layout
+    w0 = np.array([layout(params.gait, int(p)).weights[0] for p in phases])
     for a, ax in enumerate("xy"):
         out[f"com_{ax}"], out[f"com_v{ax}"], out[f"com_a{ax}"] = coms[:, a].T
         out[f"zmp_{ax}"] = coms[:, a, 0] - h_g * coms[:, a, 2]
@@ -189,8 +191,6 @@ def _columns(scenario, mpc, thetas, us, coms, phases, sides, idx) -> dict[str, n
         out[f"v{ax}_ref"] = thetas[:, 10 + a]
         out[f"jerk_{ax}"] = us[:, idx.jerk(a).start]
         out[f"target_{ax}"] = us[:, idx.foot(a).start]
-        # centre of the box of each executed sample: row 0 of that tick's layout
-        w0 = np.array([mpc.context(int(p), Side(1)).layout.weights[0] for p in phases])
         feet = np.column_stack([thetas[:, 8 + a], thetas[:, 6 + a], us[:, idx.foot(a)]])
         out[f"support_{ax}"] = np.einsum("kj,kj->k", w0, feet)
     out["mu_av"] = thetas[:, 12]
