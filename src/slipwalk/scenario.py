@@ -18,6 +18,7 @@ from typing import Any
 from .errors import ScenarioError, SlipwalkError
 from .params import FrictionCone, GaitParams, MPCParams, RobotParams, Weights, samples_of
 from .schedule import CommandSchedule, FrictionSchedule
+from .terrain import Patch, Terrain
 
 # table -> key -> expected type; float keys accept integers.
 _SCHEMA: dict[str, dict[str, type]] = {
@@ -35,12 +36,14 @@ _SCHEMA: dict[str, dict[str, type]] = {
         "double_support_zmp": str,
     },
     "weights": {"beta": float, "gamma": float, "delta": float, "alpha": float, "footstep": float},
-    "friction": {"cone": str, "facets": int, "schedule": list, "ground": list},
+    "friction": {"cone": str, "facets": int, "schedule": list, "ground": list, "patch": list},
+    "friction.patch": {"x": list, "y": list, "mu": float},
     "mpc": {"terminal_constraint": bool},
     "command": {"t": float, "vx": float, "vy": float},
     "friction.schedule": {"t": float, "mu": float},
     "push": {"t": float, "impulse_x": float, "impulse_y": float, "dvx": float, "dvy": float},
 }
+WHOLE_WIDTH = 1e6  # [m] a patch without y spans the floor's whole width
 _TABLES = ("robot", "gait", "weights", "friction", "mpc")
 _ARRAYS = ("command", "push")
 
@@ -67,6 +70,7 @@ class Scenario:
     friction: FrictionSchedule = field(default_factory=FrictionSchedule)
     command: CommandSchedule = field(default_factory=CommandSchedule)
     ground: FrictionSchedule | None = None
+    terrain: Terrain = field(default_factory=Terrain)
     pushes: tuple[Push, ...] = ()
     description: str = ""
 
@@ -98,6 +102,10 @@ class Scenario:
             "facets": p.cone.facets,
             "schedule": [{"t": t, "mu": m} for t, m in zip(self.friction.times, self.friction.mu)],
         }
+        if self.terrain:
+            out["friction"]["patch"] = [
+                {"x": list(p.x), "y": list(p.y), "mu": p.mu} for p in self.terrain.patches
+            ]
         if self.ground is not None:
             out["friction"]["ground"] = [
                 {"t": t, "mu": m} for t, m in zip(self.ground.times, self.ground.mu)
@@ -165,6 +173,21 @@ def _schedule(where: str, value: Any) -> FrictionSchedule:
     )
 
 
+def _terrain(value: Any) -> Terrain:
+    if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+        raise ScenarioError("friction.patch", value, "an array of tables [[friction.patch]]")
+    patches = []
+    for i, p in enumerate(value):
+        where = f"friction.patch[{i}]"
+        _check_keys(where, p, _SCHEMA["friction.patch"])
+        for key in ("x", "mu"):
+            if key not in p:
+                raise ScenarioError(f"{where}.{key}", None, "a value (missing key)")
+        y = p.get("y", [-WHOLE_WIDTH, WHOLE_WIDTH])
+        patches.append(_build(Patch, where, {"x": tuple(p["x"]), "y": tuple(y), "mu": p["mu"]}))
+    return _build(Terrain, "friction.patch", {"patches": tuple(patches)})
+
+
 def _build(cls: type, where: str, table: dict[str, Any]) -> Any:
     try:
         return cls(**table)
@@ -197,6 +220,7 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
         else FrictionSchedule()
     )
     ground = _schedule("friction.ground", friction.pop("ground")) if "ground" in friction else None
+    terrain = _terrain(friction.pop("patch", []))
     kind = friction.pop("cone", "pyramid")
     if kind == "polygon":
         friction.setdefault("facets", 8)
@@ -244,6 +268,7 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
             "friction": schedule,
             "command": command,
             "ground": ground,
+            "terrain": terrain,
             "pushes": tuple(pushes),
             "description": data.get("description", ""),
         },

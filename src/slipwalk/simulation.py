@@ -21,6 +21,7 @@ from .mpc import Plan, Violation, WalkingMPC
 from .params import GRAVITY
 from .scenario import Scenario
 from .terms import Indexing
+from .terrain import consistent, horizon_friction
 
 # trajectory.csv, in this order; one row per executed sample, state at its end.
 COLUMNS = (
@@ -106,6 +107,8 @@ def simulate(
     degraded, plans = [], []
     idx = Indexing(N, gait.footsteps)
     jx, jy, fx, fy = idx.jerk(0).start, idx.jerk(1).start, idx.foot(0).start, idx.foot(1).start
+    terrain = scenario.terrain
+    guesses = np.tile(stance, (gait.footsteps, 1))  # planned footsteps, for terrain friction
     tick_us = np.empty(K)
     clock = time.perf_counter
     started = tick = clock()
@@ -117,7 +120,13 @@ def simulate(
         theta[6:8] = stance
         theta[8:10] = previous
         try:
-            plan = mpc.solve(theta, phase, side)
+            if terrain:
+                guesses = _shifted(guesses, phase == 0)
+                plan, guesses = _on_terrain(
+                    mpc, scenario, theta, phase, side, guesses, mu_plan[k + 1 : k + 1 + N]
+                )
+            else:
+                plan = mpc.solve(theta, phase, side)
         except SolveError as exc:
             raise SolveError(
                 f"at t = {k * T:.3f} s: {exc}",
@@ -174,6 +183,36 @@ def simulate(
     return run
 
 
+TERRAIN_ITERATIONS = 5  # re-solves until the footsteps stand on the friction assumed
+
+
+def _shifted(guesses: np.ndarray, new_step: bool) -> np.ndarray:
+    """The previous plan's footsteps as seen from this tick (one fewer after a landing)."""
+    if not new_step:
+        return guesses
+    return np.vstack([guesses[1:], guesses[-1:]])
+
+
+def _on_terrain(mpc, scenario, theta, phase, side, guesses, schedule):
+    """Solve with friction read under footstep guesses, re-solving while the plan's own
+    footsteps stand on less friction than assumed (values only decrease: it ends)."""
+    robot = scenario.params.robot
+    half = np.array([robot.foot_length, robot.foot_width]) / 2
+    ctx = mpc.context(phase, Side(side))
+    known = np.vstack([theta[8:10], theta[6:8]])
+    mu = horizon_friction(scenario.terrain, ctx.layout, np.vstack([known, guesses]), half, schedule)
+    for _ in range(TERRAIN_ITERATIONS):
+        theta[12:] = mu
+        plan = mpc.solve(theta, phase, side)
+        actual = horizon_friction(
+            scenario.terrain, ctx.layout, np.vstack([known, plan.footsteps]), half, schedule
+        )
+        if consistent(mu, actual):
+            break
+        mu = np.minimum(mu, actual)
+    return plan, plan.footsteps.copy()
+
+
 def _columns(scenario, thetas, us, coms, phases, sides, idx) -> dict[str, np.ndarray]:
     """The per-sample columns that follow from what each tick planned and did."""
     params = scenario.params
@@ -195,6 +234,14 @@ def _columns(scenario, thetas, us, coms, phases, sides, idx) -> dict[str, np.nda
         out[f"support_{ax}"] = np.einsum("kj,kj->k", w0, feet)
     out["mu_av"] = thetas[:, 12]
     out["mu_ground"] = scenario.real_ground.sampled(t)
+    if scenario.terrain:  # the floor under the feet each executed sample stood on
+        r = params.robot
+        half = np.array([r.foot_length, r.foot_width]) / 2
+        for k in range(K):
+            feet_k = [thetas[k, 6:8]] + ([thetas[k, 8:10]] if phases[k] < ds else [])
+            out["mu_ground"][k] = min(
+                scenario.terrain.foot(f, half, out["mu_ground"][k]) for f in feet_k
+            )
     out["phase"] = np.where(phases < ds, "DS", "SS").astype(object)
     out["side"] = np.array([Side(int(s)).label for s in sides], dtype=object)
     need = np.hypot(out["rcof_x"], out["rcof_y"])

@@ -1,0 +1,117 @@
+"""Friction over the ground: rectangular patches on top of the time schedule.
+
+A point's friction is that of the patch containing it, else the schedule's value at
+that time. A foot's friction is the lowest under its sole: the minimum over the patches
+its sole overlaps, and the schedule's value unless the sole lies inside one patch.
+Patches may not overlap (so this is exact, with no order to remember).
+
+Spatial friction makes each sample's ``mu`` depend on where the footsteps are, which are
+decision variables. :func:`horizon_friction` keeps the QP linear by evaluating it at
+footstep guesses (the previous plan's); :func:`consistent` tells whether a plan's own
+footsteps stand on at least the friction it assumed, so the caller can re-solve.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ParameterError
+from .gait import Layout
+from .params import check_positive, check_real
+
+
+@dataclass(frozen=True)
+class Patch:
+    """An axis-aligned rectangle of ground with friction ``mu``."""
+
+    x: tuple[float, float]  # [m] (min, max)
+    y: tuple[float, float]  # [m] (min, max)
+    mu: float  # [-] available friction mu_av
+
+    def __post_init__(self) -> None:
+        for name in ("x", "y"):
+            v = getattr(self, name)
+            if len(v) != 2:
+                raise ParameterError(f"friction.patch.{name}", v, "a [min, max] pair [m]")
+            lo, hi = (check_real(f"friction.patch.{name}", c) for c in v)
+            if not lo < hi:
+                raise ParameterError(f"friction.patch.{name}", list(v), "min < max")
+            object.__setattr__(self, name, (lo, hi))
+        check_positive("friction.patch.mu", self.mu)
+
+    def overlaps(self, lo: np.ndarray, hi: np.ndarray) -> bool:
+        """Does the open box ``lo < p < hi`` meet this patch with positive area?"""
+        return lo[0] < self.x[1] and hi[0] > self.x[0] and lo[1] < self.y[1] and hi[1] > self.y[0]
+
+    def contains(self, lo: np.ndarray, hi: np.ndarray) -> bool:
+        return (
+            self.x[0] <= lo[0] and hi[0] <= self.x[1] and self.y[0] <= lo[1] and hi[1] <= self.y[1]
+        )
+
+
+@dataclass(frozen=True)
+class Terrain:
+    """Friction patches; with none, friction is the time schedule alone."""
+
+    patches: tuple[Patch, ...] = ()
+
+    def __post_init__(self) -> None:
+        for i, a in enumerate(self.patches):
+            for j in range(i):
+                b = self.patches[j]
+                if a.overlaps(np.array([b.x[0], b.y[0]]), np.array([b.x[1], b.y[1]])):
+                    raise ParameterError(
+                        f"friction.patch[{i}]", {"x": list(a.x), "y": list(a.y)},
+                        f"a rectangle that does not overlap friction.patch[{j}]",
+                    )  # fmt: skip
+
+    def __bool__(self) -> bool:
+        return bool(self.patches)
+
+    def under(self, centre: np.ndarray, half: np.ndarray) -> tuple[float, bool]:
+        """For a sole of half-size ``half`` (2,) at ``centre`` (2,): the lowest patch
+        friction it overlaps (inf if none), and whether one patch contains it whole."""
+        lo, hi = centre - half, centre + half
+        mu, inside = np.inf, False
+        for p in self.patches:
+            if p.overlaps(lo, hi):
+                mu = min(mu, p.mu)
+                inside = inside or p.contains(lo, hi)
+        return mu, inside
+
+    def foot(self, centre: np.ndarray, half: np.ndarray, default: float) -> float:
+        """Lowest friction under the sole; ``default`` is the schedule's value."""
+        mu, inside = self.under(centre, half)
+        return mu if inside else min(mu, default)
+
+
+def horizon_friction(
+    terrain: Terrain,
+    layout: Layout,
+    feet: np.ndarray,
+    half: np.ndarray,
+    schedule: np.ndarray,
+) -> np.ndarray:
+    """(N,) friction for each horizon sample from the feet it stands on.
+
+    feet: (m + 2, 2) [previous, stance, F_1..F_m] positions (guesses for the planned
+    ones). schedule: (N,) the time schedule's friction at each sample. A sample of step
+    s stands on foot s in single support and on feet s - 1 and s in double support,
+    whichever ZMP mode is used (columns s + 1 and s of ``feet``).
+    """
+    under = [terrain.under(f, half) for f in feet]
+    out = np.empty(len(schedule))
+    for i, (s, ds, default) in enumerate(zip(layout.step, layout.double_support, schedule)):
+        mu = np.inf
+        for col in (s, s + 1) if ds else (s + 1,):
+            patch, inside = under[col]
+            mu = min(mu, patch if inside else min(patch, default))
+        out[i] = mu
+    return out
+
+
+def consistent(used: np.ndarray, actual: np.ndarray, tol: float = 1e-12) -> bool:
+    """Is the friction under the plan's own footsteps at least what it assumed?"""
+    return bool(np.all(actual >= used - tol))
