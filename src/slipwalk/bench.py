@@ -217,9 +217,9 @@ def scaling_row(scenario: Scenario, repeat: int = 2) -> ScalingRow:
 
 def machine() -> dict[str, Any]:
     import os
+    from importlib.metadata import version
 
     import daqp  # noqa: F401  (its version is what is measured)
-    from importlib.metadata import version
 
     return {
         "python": platform.python_version(),

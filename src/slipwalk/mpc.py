@@ -1,7 +1,7 @@
 """The walking MPC: measured state + support + command + friction -> verified Plan.
 
 Per (phase, side) the QP is precomputed in parametric form (:class:`qp.ParametricQP`);
-H and A depend on the phase only, so one solver workspace per phase keeps its
+H and A depend on the phase only; one solver workspace per (phase, side) keeps its
 factorisation and warm start across steps. A tick builds ``theta``, three
 matrix-vector products, one solve and a residual check.
 """
@@ -179,7 +179,10 @@ class WalkingMPC:
         self.backend = solvers.get(solver)
         self._qps: dict[tuple[int, Side], ParametricQP] = {}
         self._contexts: dict[tuple[int, Side], Context] = {}
-        self._workspaces: dict[int, solvers.Workspace] = {}
+        # One workspace per (phase, side), not per phase: H and A do not depend on the
+        # side, but the active set does (lateral rows mirror), so the warm start from
+        # the same phase two steps back is the one that matches.
+        self._workspaces: dict[tuple[int, Side], solvers.Workspace] = {}
 
     @property
     def horizon(self) -> int:
@@ -201,13 +204,13 @@ class WalkingMPC:
         """Build every phase's QP data and workspace now rather than on first use."""
         for phase in range(self.params.gait.step_samples):
             for side in Side:
-                self._workspace(phase, self.parametric(phase, side))
+                self._workspace((phase, side), self.parametric(phase, side))
         return self
 
-    def _workspace(self, phase: int, pqp: ParametricQP) -> solvers.Workspace:
-        ws = self._workspaces.get(phase)
+    def _workspace(self, key: tuple[int, Side], pqp: ParametricQP) -> solvers.Workspace:
+        ws = self._workspaces.get(key)
         if ws is None:
-            ws = self._workspaces[phase] = self.backend.workspace(pqp.H, pqp.A)
+            ws = self._workspaces[key] = self.backend.workspace(pqp.H, pqp.A)
         return ws
 
     def theta(self, com: np.ndarray, support: SupportState, command, mu) -> np.ndarray:
@@ -243,7 +246,7 @@ class WalkingMPC:
         """:meth:`plan` on an already validated ``theta``."""
         key = (phase, side)
         pqp = self._qps.get(key) or self.parametric(phase, side)
-        ws = self._workspaces.get(phase) or self._workspace(phase, pqp)
+        ws = self._workspaces.get(key) or self._workspace(key, pqp)
         g, lb, ub = pqp.data(theta)
         sol = ws.solve(g, lb, ub)
         qp = QP(pqp.H, g, pqp.A, lb, ub, pqp.blocks)
