@@ -2,8 +2,8 @@
 
 Per (phase, side) the QP is precomputed in parametric form (:class:`qp.ParametricQP`);
 H and A depend on the phase only; one solver workspace per (phase, side) keeps its
-factorisation and warm start across steps. A tick builds ``theta``, three
-matrix-vector products, one solve and a residual check.
+factorisation and warm start across steps. A tick builds ``theta``, one
+matrix-vector product (gradient and bounds), one solve and a residual check.
 """
 
 from __future__ import annotations
