@@ -42,10 +42,15 @@ def step_lengths(run: Run) -> np.ndarray:
     return np.diff(run.footsteps["x"])
 
 
+def in_window(t: np.ndarray, start: float, stop: float) -> np.ndarray:
+    """(K,) bool: times ``t`` [s] in ``[start, stop)``, 1e-9 s slack against rounding."""
+    t = np.asarray(t, dtype=float)
+    return (t >= start - 1e-9) & (t < stop - 1e-9)
+
+
 def window(run: Run, start: float, stop: float) -> np.ndarray:
     """(K,) bool: samples whose end time t is in ``[start, stop)`` [s]."""
-    t = run["t"]
-    return (t >= start - 1e-9) & (t < stop - 1e-9)
+    return in_window(run["t"], start, stop)
 
 
 def summary(run: Run) -> dict[str, Any]:
