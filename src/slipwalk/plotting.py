@@ -12,6 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
+import numpy as np  # noqa: E402
 
 from . import metrics  # noqa: E402
 from .output import write_bytes  # noqa: E402
@@ -32,18 +33,58 @@ def save(fig: Figure, path: str | Path, formats: Sequence[str] = ("png",)) -> li
     return out
 
 
+Windows = Sequence[tuple[tuple[float, float], str]]  # ((start, stop) [s], label)
+
+
+def _shade(ax, windows: Windows, text: bool) -> None:
+    """Grey bands over the claim windows [s] of a time axis, labelled inside if ``text``."""
+    for (start, stop), label in windows:
+        ax.axvspan(start, stop, color="0.5", alpha=0.12, lw=0)
+        if text and label:
+            ax.annotate(
+                label, ((start + stop) / 2, 0.03), xycoords=("data", "axes fraction"),
+                ha="center", va="bottom", fontsize=8, color="0.3",
+            )  # fmt: skip
+
+
+def _headroom(ax, top: float) -> None:
+    """Stretch the y axis so that a one-row legend fits above the data (``top`` > 1)."""
+    lo, hi = ax.get_ylim()
+    ax.set_ylim(lo, lo + (hi - lo) * top)
+
+
+def friction_changes(run: Run) -> list[tuple[float, float, float]]:
+    """(t, mu_av before, mu_av after) of each change of the friction the MPC was told."""
+    sched = run.scenario.friction
+    return [
+        (t, sched.mu[i - 1], sched.mu[i])
+        for i, t in enumerate(sched.times)
+        if i > 0 and sched.mu[i] != sched.mu[i - 1] and t < run.scenario.duration
+    ]
+
+
+def _mark_friction_changes(ax, run: Run, label: bool = True) -> None:
+    for j, (t, a, b) in enumerate(friction_changes(run)):
+        text = f"friction drops, $\\mu_{{av}}$ {a:g} $\\to$ {b:g} (t = {t:g} s)"
+        ax.axvline(t, color="tab:brown", ls=":", lw=1.5, label=text if label and j == 0 else None)
+
+
 def speed_panel(
     ax, run: Run, label: str = "actual $\\dot c_x$", colour=None, reference=True
 ) -> None:
+    """Desired and actual forward CoM velocity against time."""
     t = run["t"]
     if reference:
         ax.step(t, run["vx_ref"], where="pre", color="k", ls="--", lw=1.2, label="desired $v_x$")
     ax.plot(t, run["com_vx"], color=colour, lw=1.4, label=label)
-    ax.set_ylabel("walking speed [m/s]")
+    ax.set_ylabel("walking speed $\\dot c_x$ [m/s]")
+    ax.set_xlabel("time [s]")
+    ax.set_xlim(0, run.scenario.duration)
     ax.grid(alpha=0.3)
 
 
 def rcof_panel(ax, run: Run) -> None:
+    """RCoF per axis (CoM acceleration / g) against the pyramid's per-axis bound."""
     t = run["t"]
     limit = metrics.mu_ap(run)
     ax.plot(t, run["rcof_x"], lw=1.3, color="tab:purple", label="RCoF x ($\\ddot c_x/g$)")
@@ -51,105 +92,180 @@ def rcof_panel(ax, run: Run) -> None:
     ax.step(t, limit, where="pre", color="k", lw=1.2, label="friction limit $\\pm\\mu_{ap}$")
     ax.step(t, -limit, where="pre", color="k", lw=1.2)
     ax.set_ylabel("required friction [-]")
+    ax.set_xlabel("time [s]")
+    ax.set_xlim(0, run.scenario.duration)
     ax.grid(alpha=0.3)
 
 
-def top_view(ax, run: Run, com: bool = True) -> None:
-    """Feet as foot-sized rectangles (the initial previous foot dashed), ZMP and CoM."""
+def _feet(run: Run) -> list[tuple[str, float, float, bool]]:
+    """(side, x, y, is_initial_previous) of every foot the run stood on."""
+    x0, y0 = run.initial_previous
+    fs = run.footsteps
+    first = [("left" if y0 > fs["y"][0] else "right", float(x0), float(y0), True)]
+    return first + [(s, float(x), float(y), False) for s, x, y in zip(fs["side"], fs["x"], fs["y"])]
+
+
+def top_view(ax, run: Run, com: bool = True, xlim: tuple[float, float] | None = None) -> None:
+    """Feet as foot-sized rectangles (the initial previous foot dashed), ZMP and CoM.
+
+    True scale (equal aspect); ``xlim`` [m] shows one stretch of a long walk.
+    """
     r = run.scenario.params.robot
     L, W = r.foot_length, r.foot_width
-    fs = run.footsteps
-    x0, y0 = run.initial_previous
-    ax.add_patch(
-        Rectangle((x0 - L / 2, y0 - W / 2), L, W, fill=False, ls="--", ec=FOOT_COLOURS["left"])
-    )
-    for side, x, y in zip(fs["side"], fs["x"], fs["y"]):
+    feet = _feet(run)
+    for side, x, y, initial in feet:
         ax.add_patch(
             Rectangle(
                 (x - L / 2, y - W / 2),
                 L,
                 W,
-                fill=True,
-                alpha=0.18,
+                fill=not initial,
+                ls="--" if initial else "-",
+                alpha=0.25 if not initial else 1.0,
                 ec=FOOT_COLOURS[side],
                 fc=FOOT_COLOURS[side],
+                lw=1.0,
             )
         )
     for side in ("left", "right"):
-        ax.plot([], [], "s", color=FOOT_COLOURS[side], alpha=0.4, label=f"{side} footsteps")
+        ax.plot(
+            [], [], "s", color=FOOT_COLOURS[side], alpha=0.4, ms=8,
+            label=f"{side} foot ({L * 100:g} x {W * 100:g} cm)",
+        )  # fmt: skip
     ax.plot(run["zmp_x"], run["zmp_y"], ".-", color="tab:orange", lw=0.9, ms=3, label="ZMP")
     if com:
         ax.plot(run["com_x"], run["com_y"], "-", color="k", lw=1.2, label="CoM")
+    for t, a, b in friction_changes(run):
+        x_change = float(np.interp(t, run["t"], run["com_x"]))
+        ax.axvline(
+            x_change, color="tab:brown", ls=":", lw=1.5,
+            label=f"CoM at the friction drop (t = {t:g} s)",
+        )  # fmt: skip
+    ys = [y for _, _, y, _ in feet]
+    ax.set_ylim(min(ys) - W / 2 - 0.06, max(ys) + W / 2 + 0.06)
+    if xlim is not None:
+        ax.set_xlim(*xlim)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_aspect("equal", adjustable="box")
     ax.grid(alpha=0.3)
 
 
-def three_panels(run: Run, title: str) -> Figure:
-    """Speed against command, RCoF against the friction limit, top view (figs. 3, 4, 7)."""
-    fig, axes = plt.subplots(3, 1, figsize=(9, 10), gridspec_kw={"height_ratios": [1, 1, 1.1]})
-    speed_panel(axes[0], run)
-    axes[0].set_title("(a) desired and actual walking speed")
-    axes[0].legend(loc="lower right", fontsize=8)
-    rcof_panel(axes[1], run)
-    axes[1].set_title("(b) required coefficient of friction")
-    axes[1].legend(loc="lower right", fontsize=8, ncol=3)
-    for ax in axes[:2]:
-        ax.set_xlabel("time [s]")
-    top_view(axes[2], run)
-    axes[2].set_title("(c) footsteps, ZMP and CoM (top view)")
-    axes[2].legend(loc="upper left", fontsize=8, ncol=4)
-    fig.suptitle(title)
-    fig.tight_layout()
+def _x_rows(run: Run, max_span: float) -> list[tuple[float, float]]:
+    """Split the walk's x extent [m] into equal rows no longer than ``max_span``."""
+    L = run.scenario.params.robot.foot_length
+    xs = np.concatenate([[run.initial_previous[0]], run.footsteps["x"], run["com_x"]])
+    lo, hi = float(xs.min()) - L / 2 - 0.1, float(xs.max()) + L / 2 + 0.1
+    n = max(1, int(np.ceil((hi - lo) / max_span)))
+    step = (hi - lo) / n
+    return [(lo + i * step, lo + (i + 1) * step + (0.1 if i < n - 1 else 0.0)) for i in range(n)]
+
+
+WIDTH = 11.0  # [in] figure width
+ROW_SPAN = 5.0  # [m] longest stretch of walk on one top-view row (keeps feet legible)
+
+
+def _top_rows(fig, specs, run: Run, rows, title: str):
+    axes = []
+    for i, (spec, xlim) in enumerate(zip(specs, rows)):
+        ax = fig.add_subplot(spec)
+        top_view(ax, run, xlim=xlim)
+        if i < len(rows) - 1:
+            ax.set_xlabel("")
+        axes.append(ax)
+    part = f" (walk split into {len(rows)} rows, true scale)" if len(rows) > 1 else " (true scale)"
+    axes[0].set_title(title + part)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", fontsize=9, ncol=5)
+    return axes
+
+
+def _row_height(run: Run, rows) -> float:
+    """[in] height of a true-scale top-view row in a figure ``WIDTH`` wide."""
+    W = run.scenario.params.robot.foot_width
+    ys = [y for _, _, y, _ in _feet(run)]
+    y_span = max(ys) - min(ys) + W + 0.12
+    x_span = rows[0][1] - rows[0][0]
+    return (WIDTH - 1.3) * y_span / x_span
+
+
+def three_panels(run: Run, title: str, windows: Windows = ()) -> Figure:
+    """Speed against command, RCoF against the friction limit, top view (figs. 3, 4, 7).
+
+    windows: claim windows [s] shaded on the time axes, each with its label.
+    """
+    rows = _x_rows(run, ROW_SPAN)
+    h_row = _row_height(run, rows)
+    heights = [2.8, 2.8] + [h_row + 0.35] * len(rows)
+    fig = plt.figure(figsize=(WIDTH, sum(heights) + 1.8), layout="constrained")
+    gs = fig.add_gridspec(len(heights), 1, height_ratios=heights)
+    ax_v, ax_r = fig.add_subplot(gs[0]), fig.add_subplot(gs[1], sharex=None)
+    speed_panel(ax_v, run)
+    ax_v.set_title("(a) desired and actual walking speed")
+    rcof_panel(ax_r, run)
+    ax_r.set_title("(b) required coefficient of friction (RCoF) and friction limit")
+    for ax in (ax_v, ax_r):
+        _shade(ax, windows, text=ax is ax_v)
+        _mark_friction_changes(ax, run)
+        _headroom(ax, 1.3)
+        ax.legend(loc="upper left", fontsize=8, ncol=5)
+    _top_rows(
+        fig, [gs[2 + i] for i in range(len(rows))], run, rows, "(c) footsteps, ZMP and CoM, top view"
+    )
+    fig.suptitle(title, fontsize=13)
     return fig
 
 
 def overview(run: Run) -> Figure:
     s = run.scenario
     w = s.params.weights
-    return three_panels(run, f"{s.name}: beta={w.beta:g}, gamma={w.gamma:g}, delta={w.delta:g}")
+    return three_panels(
+        run,
+        f"{s.name}: $\\beta$ = {w.beta:g}, $\\gamma$ = {w.gamma:g}, $\\delta$ = {w.delta:g}",
+    )
 
 
-def delta_sweep(runs: Sequence[tuple[float, Run]], title: str) -> Figure:
-    """Fig. 5: speed and RCoF (norm) for each delta on shared axes."""
-    fig, axes = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
-    cmap = plt.get_cmap("viridis")
+def delta_sweep(runs: Sequence[tuple[float, Run]], title: str, windows: Windows = ()) -> Figure:
+    """Fig. 5: speed and RCoF norm against time, one colour per delta, shared axes."""
+    fig, axes = plt.subplots(2, 1, figsize=(WIDTH, 7.5), sharex=True, layout="constrained")
+    cmap = plt.get_cmap("plasma")
     ref = runs[0][1]
     axes[0].step(
-        ref["t"], ref["vx_ref"], where="pre", color="k", ls="--", lw=1.2, label="desired $v_x$"
+        ref["t"], ref["vx_ref"], where="pre", color="k", ls="--", lw=1.4, label="desired $v_x$"
     )
     for i, (delta, run) in enumerate(runs):
-        c = cmap(i / max(len(runs) - 1, 1))
-        axes[0].plot(run["t"], run["com_vx"], color=c, lw=1.3, label=f"delta = {delta:g}")
-        axes[1].plot(
-            run["t"],
-            (run["rcof_x"] ** 2 + run["rcof_y"] ** 2) ** 0.5,
-            color=c,
-            lw=1.3,
-            label=f"delta = {delta:g}",
-        )
+        c = cmap(0.85 * i / max(len(runs) - 1, 1))
+        label = f"$\\delta$ = {delta:g}"
+        axes[0].plot(run["t"], run["com_vx"], color=c, lw=1.3, label=label)
+        axes[1].plot(run["t"], np.hypot(run["rcof_x"], run["rcof_y"]), color=c, lw=1.3, label=label)
+    limit = metrics.mu_ap(ref)
     axes[1].step(
-        ref["t"], metrics.mu_ap(ref), where="pre", color="k", lw=1.2, label="$\\mu_{ap}$ (per axis)"
-    )
-    axes[0].set_ylabel("walking speed [m/s]")
+        ref["t"], limit, where="pre", color="k", lw=1.4,
+        label=f"friction limit $\\mu_{{ap}}$ = {limit.max():.3g} (per axis)",
+    )  # fmt: skip
+    axes[0].set_ylabel("walking speed $\\dot c_x$ [m/s]")
     axes[0].set_title("(a) desired and actual walking speed")
-    axes[1].set_ylabel("RCoF $|\\ddot c|/g$ [-]")
+    axes[1].set_ylabel("RCoF $\\sqrt{\\ddot c_x^2 + \\ddot c_y^2}/g$ [-]")
     axes[1].set_xlabel("time [s]")
-    axes[1].set_title("(b) required coefficient of friction")
+    axes[1].set_title("(b) required coefficient of friction (RCoF)")
+    axes[1].set_ylim(0, limit.max() * 1.05)
     for ax in axes:
+        _shade(ax, windows, text=ax is axes[0])
+        ax.set_xlim(0, ref.scenario.duration)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8, ncol=4, loc="upper right")
-    fig.suptitle(title)
-    fig.tight_layout()
+        _headroom(ax, 1.22)
+        ax.legend(fontsize=8, ncol=8, loc="upper left")
+    fig.suptitle(title, fontsize=13)
     return fig
 
 
 def feet_com_zmp(run: Run, title: str) -> Figure:
-    """Fig. 6: foot rectangles, CoM and ZMP."""
-    fig, ax = plt.subplots(figsize=(10, 3.6))
-    top_view(ax, run)
-    ax.legend(loc="upper left", fontsize=8, ncol=4)
-    ax.set_title(title)
-    fig.tight_layout()
+    """Fig. 6: foot rectangles, CoM and ZMP (top view, true scale)."""
+    rows = _x_rows(run, ROW_SPAN)
+    h_row = _row_height(run, rows)
+    heights = [h_row + 0.35] * len(rows)
+    fig = plt.figure(figsize=(WIDTH, sum(heights) + 1.2), layout="constrained")
+    gs = fig.add_gridspec(len(heights), 1, height_ratios=heights)
+    _top_rows(fig, [gs[i] for i in range(len(rows))], run, rows, "footsteps, ZMP and CoM")
+    fig.suptitle(title, fontsize=13)
     return fig
