@@ -192,7 +192,7 @@ def foot_groups(run: RunData) -> list[np.ndarray]:
     change = (np.abs(np.diff(sx)) > 1e-9) | (np.abs(np.diff(sy)) > 1e-9)
     starts = np.concatenate([[0], np.flatnonzero(change) + 1])
     stops = np.concatenate([starts[1:], [len(sx)]])
-    return [np.arange(a, b) for a, b in zip(starts, stops)]
+    return [np.arange(a, b) for a, b in zip(starts, stops, strict=True)]
 
 
 def zmp_travel(run: RunData, span: tuple[float, float]) -> tuple[float, int]:
@@ -280,8 +280,8 @@ def c3a(*sweep: RunData) -> tuple[str, dict[str, float], bool]:
     text = ", ".join(f"{x:.3f}" for x in v)
     return (
         f"mean vx [m/s] for delta {', '.join(f'{d:g}' for d in deltas)}: {text}",
-        {f"mean_vx_delta_{d:g}": x for d, x in zip(deltas, v)},
-        all(b < a for a, b in zip(v, v[1:])),
+        {f"mean_vx_delta_{d:g}": x for d, x in zip(deltas, v, strict=True)},
+        all(b < a for a, b in zip(v[:-1], v[1:], strict=True)),
     )
 
 
@@ -374,8 +374,7 @@ CLAIMS: tuple[Claim, ...] = (
         "C1b",
         "fig. 3 (b)",
         "max RCoF in steady walking about 0.2",
-        "the maximum RCoF during steady walking with v=1m/s is increased from about 0.2 "
-        "to 0.35.",
+        "the maximum RCoF during steady walking with v=1m/s is increased from about 0.2 to 0.35.",
         "0.15 to 0.25",
         (BETA,),
         c1b,
@@ -404,8 +403,7 @@ CLAIMS: tuple[Claim, ...] = (
         "C2b",
         "fig. 4 (b)",
         "max RCoF in steady walking rises from about 0.2 to 0.35",
-        "the maximum RCoF during steady walking with v=1m/s is increased from about 0.2 "
-        "to 0.35.",
+        "the maximum RCoF during steady walking with v=1m/s is increased from about 0.2 to 0.35.",
         "0.27 to 0.40, and above C1b",
         (GAMMA, BETA),
         c2b,

@@ -45,6 +45,30 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from .reproduce import reproduce, update_readme
+
+    solvers.get(args.solver)  # fail before any work if the solver is missing
+    rep = reproduce(
+        args.out,
+        solver=args.solver,
+        force=args.force,
+        progress=lambda msg: print(msg, file=sys.stderr, flush=True),
+    )
+    for r in rep.results:
+        print(f"  {r.id:4s} {'pass' if r.passed else 'FAIL'}  {r.measured}  [band: {r.band}]")
+    if args.readme:
+        command = f"slipwalk reproduce --out {args.out} --readme {args.readme}"
+        print(f"updated {update_readme(args.readme, rep, command)}")
+    n = len(rep.results)
+    print(f"{n - len(rep.failed)} of {n} claims inside their bands, {rep.elapsed:.1f} s")
+    print(f"report: {rep.report_md} (and {rep.report_html.name}, figures embedded)")
+    if rep.failed:
+        print(f"slipwalk: claims outside their bands: {', '.join(rep.failed)}", file=sys.stderr)
+        return 1
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="slipwalk", description="Friction-aware walking pattern generation."
@@ -64,6 +88,26 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--solver", default=solvers.DEFAULT, help="QP solver name (default: daqp)")
     s.add_argument("--no-figure", action="store_true", help="skip overview.png")
     s.set_defaults(func=_cmd_run)
+
+    s = sub.add_parser(
+        "reproduce",
+        help="run every paper scenario, redraw the paper's figures, check its claims",
+        description="Run every bundled paper scenario once, write each run, the paper's "
+        "figures 3-7 (PNG and SVG), claims.json, report.md and report.html into --out. "
+        "Exit status 0 when every claim is inside its band, 1 otherwise.",
+    )
+    s.add_argument("--out", required=True, help="output directory (must be empty unless --force)")
+    s.add_argument(
+        "--force", action="store_true", help="overwrite slipwalk's files in a non-empty --out"
+    )
+    s.add_argument("--solver", default=solvers.DEFAULT, help="QP solver name (default: daqp)")
+    s.add_argument(
+        "--readme",
+        metavar="README.md",
+        help="also rewrite the figure and claims table between the README's "
+        "'<!-- reproduce:claims:start/end -->' markers, copying the figure to docs/",
+    )
+    s.set_defaults(func=_cmd_reproduce)
     return p
 
 

@@ -10,15 +10,16 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
-import numpy as np  # noqa: E402
 
 from . import metrics  # noqa: E402
 from .output import write_bytes  # noqa: E402
 from .simulation import Run  # noqa: E402
 
 FOOT_COLOURS = {"left": "tab:blue", "right": "tab:red"}
+DPI = 130  # PNG resolution [dots per inch]
 
 
 def save(fig: Figure, path: str | Path, formats: Sequence[str] = ("png",)) -> list[Path]:
@@ -27,7 +28,8 @@ def save(fig: Figure, path: str | Path, formats: Sequence[str] = ("png",)) -> li
     base = Path(path)
     for fmt in formats:
         buf = io.BytesIO()
-        fig.savefig(buf, format=fmt, dpi=130, bbox_inches="tight")
+        # Layouts are fixed in inches (_stack): no "tight" pass, which would draw twice.
+        fig.savefig(buf, format=fmt, dpi=DPI)
         out.append(write_bytes(base.with_suffix("." + fmt), buf.getvalue()))
     plt.close(fig)
     return out
@@ -102,7 +104,9 @@ def _feet(run: Run) -> list[tuple[str, float, float, bool]]:
     x0, y0 = run.initial_previous
     fs = run.footsteps
     first = [("left" if y0 > fs["y"][0] else "right", float(x0), float(y0), True)]
-    return first + [(s, float(x), float(y), False) for s, x, y in zip(fs["side"], fs["x"], fs["y"])]
+    return first + [
+        (s, float(x), float(y), False) for s, x, y in zip(fs["side"], fs["x"], fs["y"], strict=True)
+    ]
 
 
 def top_view(ax, run: Run, com: bool = True, xlim: tuple[float, float] | None = None) -> None:
@@ -135,7 +139,7 @@ def top_view(ax, run: Run, com: bool = True, xlim: tuple[float, float] | None = 
     ax.plot(run["zmp_x"], run["zmp_y"], ".-", color="tab:orange", lw=0.9, ms=3, label="ZMP")
     if com:
         ax.plot(run["com_x"], run["com_y"], "-", color="k", lw=1.2, label="CoM")
-    for t, a, b in friction_changes(run):
+    for t, _, _ in friction_changes(run):
         x_change = float(np.interp(t, run["t"], run["com_x"]))
         ax.axvline(
             x_change, color="tab:brown", ls=":", lw=1.5,
@@ -162,13 +166,31 @@ def _x_rows(run: Run, max_span: float) -> list[tuple[float, float]]:
 
 
 WIDTH = 11.0  # [in] figure width
+LEFT, RIGHT = 0.95, 0.3  # [in] margins left (y labels) and right of every axes
 ROW_SPAN = 5.0  # [m] longest stretch of walk on one top-view row (keeps feet legible)
 
 
-def _top_rows(fig, specs, run: Run, rows, title: str):
+def _stack(
+    heights: Sequence[float], gaps: Sequence[float], top: float, bottom: float
+) -> tuple[Figure, list]:
+    """A figure ``WIDTH`` wide with axes stacked top to bottom, every size in inches.
+
+    heights: each axes' height; gaps: the space above each axes (the first is ignored,
+    ``top`` is used); ``bottom``: below the last. Fixed margins instead of a layout
+    engine: matplotlib's constrained layout costs more than drawing the figure.
+    """
+    H = top + sum(heights) + sum(gaps[1:]) + bottom
+    fig = plt.figure(figsize=(WIDTH, H))
+    axes, y = [], H - top
+    for i, h in enumerate(heights):
+        y -= (gaps[i] if i else 0.0) + h
+        axes.append(fig.add_axes((LEFT / WIDTH, y / H, (WIDTH - LEFT - RIGHT) / WIDTH, h / H)))
+    return fig, axes
+
+
+def _top_rows(fig, row_axes, run: Run, rows, title: str):
     axes = []
-    for i, (spec, xlim) in enumerate(zip(specs, rows)):
-        ax = fig.add_subplot(spec)
+    for i, (ax, xlim) in enumerate(zip(row_axes, rows, strict=True)):
         top_view(ax, run, xlim=xlim)
         if i < len(rows) - 1:
             ax.set_xlabel("")
@@ -176,7 +198,7 @@ def _top_rows(fig, specs, run: Run, rows, title: str):
     part = f" (walk split into {len(rows)} rows, true scale)" if len(rows) > 1 else " (true scale)"
     axes[0].set_title(title + part)
     handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", fontsize=9, ncol=5)
+    fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 0.0), fontsize=9, ncol=5)
     return axes
 
 
@@ -186,7 +208,7 @@ def _row_height(run: Run, rows) -> float:
     ys = [y for _, _, y, _ in _feet(run)]
     y_span = max(ys) - min(ys) + W + 0.12
     x_span = rows[0][1] - rows[0][0]
-    return (WIDTH - 1.3) * y_span / x_span
+    return (WIDTH - LEFT - RIGHT) * y_span / x_span
 
 
 def three_panels(run: Run, title: str, windows: Windows = ()) -> Figure:
@@ -196,10 +218,10 @@ def three_panels(run: Run, title: str, windows: Windows = ()) -> Figure:
     """
     rows = _x_rows(run, ROW_SPAN)
     h_row = _row_height(run, rows)
-    heights = [2.8, 2.8] + [h_row + 0.35] * len(rows)
-    fig = plt.figure(figsize=(WIDTH, sum(heights) + 1.8), layout="constrained")
-    gs = fig.add_gridspec(len(heights), 1, height_ratios=heights)
-    ax_v, ax_r = fig.add_subplot(gs[0]), fig.add_subplot(gs[1], sharex=None)
+    fig, axes = _stack(
+        [2.6, 2.6] + [h_row] * len(rows), [0, 0.85, 0.85] + [0.3] * (len(rows) - 1), 0.75, 0.95
+    )
+    ax_v, ax_r = axes[:2]
     speed_panel(ax_v, run)
     ax_v.set_title("(a) desired and actual walking speed")
     rcof_panel(ax_r, run)
@@ -209,10 +231,8 @@ def three_panels(run: Run, title: str, windows: Windows = ()) -> Figure:
         _mark_friction_changes(ax, run)
         _headroom(ax, 1.3)
         ax.legend(loc="upper left", fontsize=8, ncol=5)
-    _top_rows(
-        fig, [gs[2 + i] for i in range(len(rows))], run, rows, "(c) footsteps, ZMP and CoM, top view"
-    )
-    fig.suptitle(title, fontsize=13)
+    _top_rows(fig, axes[2:], run, rows, "(c) footsteps, ZMP and CoM, top view")
+    fig.suptitle(title, fontsize=13, y=1 - 0.12 / fig.get_figheight())
     return fig
 
 
@@ -227,7 +247,7 @@ def overview(run: Run) -> Figure:
 
 def delta_sweep(runs: Sequence[tuple[float, Run]], title: str, windows: Windows = ()) -> Figure:
     """Fig. 5: speed and RCoF norm against time, one colour per delta, shared axes."""
-    fig, axes = plt.subplots(2, 1, figsize=(WIDTH, 7.5), sharex=True, layout="constrained")
+    fig, axes = _stack([2.9, 2.9], [0, 0.85], 0.75, 0.6)
     cmap = plt.get_cmap("plasma")
     ref = runs[0][1]
     axes[0].step(
@@ -246,6 +266,7 @@ def delta_sweep(runs: Sequence[tuple[float, Run]], title: str, windows: Windows 
     axes[0].set_ylabel("walking speed $\\dot c_x$ [m/s]")
     axes[0].set_title("(a) desired and actual walking speed")
     axes[1].set_ylabel("RCoF $\\sqrt{\\ddot c_x^2 + \\ddot c_y^2}/g$ [-]")
+    axes[0].set_xlabel("time [s]")
     axes[1].set_xlabel("time [s]")
     axes[1].set_title("(b) required coefficient of friction (RCoF)")
     axes[1].set_ylim(0, limit.max() * 1.05)
@@ -255,7 +276,7 @@ def delta_sweep(runs: Sequence[tuple[float, Run]], title: str, windows: Windows 
         ax.grid(alpha=0.3)
         _headroom(ax, 1.22)
         ax.legend(fontsize=8, ncol=8, loc="upper left")
-    fig.suptitle(title, fontsize=13)
+    fig.suptitle(title, fontsize=13, y=1 - 0.12 / fig.get_figheight())
     return fig
 
 
@@ -263,9 +284,7 @@ def feet_com_zmp(run: Run, title: str) -> Figure:
     """Fig. 6: foot rectangles, CoM and ZMP (top view, true scale)."""
     rows = _x_rows(run, ROW_SPAN)
     h_row = _row_height(run, rows)
-    heights = [h_row + 0.35] * len(rows)
-    fig = plt.figure(figsize=(WIDTH, sum(heights) + 1.2), layout="constrained")
-    gs = fig.add_gridspec(len(heights), 1, height_ratios=heights)
-    _top_rows(fig, [gs[i] for i in range(len(rows))], run, rows, "footsteps, ZMP and CoM")
-    fig.suptitle(title, fontsize=13)
+    fig, axes = _stack([h_row] * len(rows), [0] + [0.3] * (len(rows) - 1), 0.75, 0.95)
+    _top_rows(fig, axes, run, rows, "footsteps, ZMP and CoM")
+    fig.suptitle(title, fontsize=13, y=1 - 0.12 / fig.get_figheight())
     return fig

@@ -1,0 +1,211 @@
+"""The reproduction report as Markdown and as self-contained HTML (figures embedded).
+
+Both are rendered from the same data (the runs' resolved scenarios and the claim
+results); no number is typed in here.
+"""
+
+from __future__ import annotations
+
+import base64
+import html as _html
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .reproduce import Figure, Reproduction
+
+Table = tuple[list[str], list[list[str]]]  # header, rows
+
+
+def _cell_md(text: str) -> str:
+    return text.replace("|", "\\|").replace("\n", " ")
+
+
+def table_md(table: Table) -> str:
+    header, rows = table
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(_cell_md(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def table_html(table: Table) -> str:
+    header, rows = table
+    head = "".join(f"<th>{_html.escape(h)}</th>" for h in header)
+    body = "".join(
+        "<tr>" + "".join(f"<td>{_html.escape(c)}</td>" for c in row) + "</tr>" for row in rows
+    )
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+
+def claims_table(rep: Reproduction) -> Table:
+    header = ["id", "figure", "the paper says", "measured (ours)", "band", "result"]
+    rows = [
+        [r.id, r.figure, r.paper_says, r.measured, r.band, "pass" if r.passed else "FAIL"]
+        for r in rep.results
+    ]
+    return header, rows
+
+
+def _schedule(times: Sequence[float], values: Sequence[str]) -> str:
+    return ", ".join(f"{v} from {t:g} s" for t, v in zip(times, values, strict=True))
+
+
+def common_parameters(rep: Reproduction) -> Table:
+    """Table I and the settings every run shares (taken from the runs' scenarios)."""
+    params = [r.scenario.params for r in rep.runs.values()]
+
+    def same(get) -> str:
+        values = {str(get(q)) for q in params}
+        return values.pop() if len(values) == 1 else "differs per scenario"
+
+    rows = [
+        ["T", "sample time", same(lambda q: f"{q.gait.sample_time:g} s")],
+        ["h", "CoM (LIPM) height", same(lambda q: f"{q.robot.com_height:g} m")],
+        ["T_ss", "single support", same(lambda q: f"{q.gait.single_support:g} s")],
+        ["T_ds", "double support", same(lambda q: f"{q.gait.double_support:g} s")],
+        [
+            "a x b",
+            "foot length x width",
+            same(lambda q: f"{q.robot.foot_length:g} x {q.robot.foot_width:g} m"),
+        ],  # fmt: skip
+        ["L_max", "maximum step length", same(lambda q: f"{q.gait.max_step_length:g} m")],
+        [
+            "W_min, W_max",
+            "step width bounds",
+            same(lambda q: f"{q.gait.min_step_width:g}, {q.gait.max_step_width:g} m"),
+        ],  # fmt: skip
+        [
+            "N, m",
+            "horizon samples, planned footsteps",
+            same(lambda q: f"{q.gait.horizon}, {q.gait.footsteps}"),
+        ],  # fmt: skip
+        ["", "double-support ZMP", same(lambda q: q.gait.double_support_zmp)],
+        [
+            "",
+            "friction cone",
+            same(
+                lambda q: (
+                    f"{q.cone.kind} ({q.cone.facets} facets), "
+                    f"mu_ap = {q.cone.inner_factor:.4f} mu_av"
+                )
+            ),
+        ],  # fmt: skip
+        ["alpha", "jerk regulariser", same(lambda q: f"{q.weights.alpha:g}")],
+        ["", "footstep regulariser", same(lambda q: f"{q.weights.footstep:g}")],
+        ["", "terminal DCM constraint", same(lambda q: str(q.terminal_constraint).lower())],
+        ["", "solver", rep.solver],
+    ]
+    return ["symbol", "parameter", "value"], rows
+
+
+def scenario_parameters(rep: Reproduction) -> Table:
+    header = ["scenario", "beta", "gamma", "delta", "mu_av (told the MPC)", "command vx",
+              "duration", "steps", "run time"]  # fmt: skip
+    rows = []
+    for name, run in rep.runs.items():
+        s, w = run.scenario, run.scenario.params.weights
+        rows.append(
+            [
+                name,
+                f"{w.beta:g}",
+                f"{w.gamma:g}",
+                f"{w.delta:g}",
+                _schedule(s.friction.times, [f"{m:g}" for m in s.friction.mu]),
+                _schedule(s.command.times, [f"{v:g} m/s" for v in s.command.vx]),
+                f"{s.duration:g} s",
+                str(len(run.footsteps["x"]) - 1),
+                f"{run.wall_time:.2f} s",
+            ]
+        )
+    return header, rows
+
+
+def _verdict(rep: Reproduction) -> str:
+    n = len(rep.results)
+    ok = n - len(rep.failed)
+    text = f"{ok} of {n} claims inside their bands"
+    return text + (f"; outside: {', '.join(rep.failed)}" if rep.failed else "")
+
+
+def _png(rep: Reproduction, name: str):
+    return next(p for p in rep.figures[name] if p.suffix == ".png")
+
+
+def _intro(rep: Reproduction) -> list[str]:
+    return [
+        "Khadiv, Moosavian, Herzog, Righetti, *Pattern Generation for Walking on Slippery "
+        "Terrains* (2017), section IV, redrawn from slipwalk's own closed-loop runs.",
+        f"slipwalk {rep.version}, solver {rep.solver}, {len(rep.runs)} runs, "
+        f"{rep.elapsed:.1f} s in all. **{_verdict(rep)}.**",
+        "Windows are on the sample end time t (start <= t < stop): steady walking "
+        "6.0-9.6 s in scenario 1; 2.4-4.2 s (before) and 6.0-12 s (after) in scenario 2. "
+        "Claims, bands and measurements: `shared/spec/paper-claims.md`; "
+        "the code: `slipwalk.claims`.",
+    ]
+
+
+def markdown(rep: Reproduction, figures: Sequence[Figure]) -> str:
+    parts = ["# Reproduction of Khadiv et al. 2017", *_intro(rep)]
+    parts += ["## Parameters", "Shared by every run (the paper's Table I and our settings):"]
+    parts += [table_md(common_parameters(rep)), "Per scenario:", table_md(scenario_parameters(rep))]
+    parts += ["## Claims", table_md(claims_table(rep))]
+    parts += ["## Figures"]
+    for f in figures:
+        files = ", ".join(f"[{p.suffix[1:].upper()}]({p.name})" for p in rep.figures[f.name])
+        parts += [f"### {f.caption}", f"![{f.caption}]({_png(rep, f.name).name})", files]
+    parts += [
+        "## Files",
+        "Each run's `trajectory.csv`, `footsteps.csv` and `summary.json` are in the folder "
+        "named after its scenario; `claims.json` holds the table above as data.",
+    ]
+    return "\n\n".join(parts) + "\n"
+
+
+_CSS = """
+body { font-family: sans-serif; max-width: 1100px; margin: 2em auto; padding: 0 1em;
+       color: #222; line-height: 1.4; }
+table { border-collapse: collapse; margin: 1em 0; font-size: 0.9em; }
+th, td { border: 1px solid #bbb; padding: 0.3em 0.6em; text-align: left; vertical-align: top; }
+th { background: #eee; }
+td.pass { color: #1a7f37; font-weight: bold; } td.fail { color: #c62828; font-weight: bold; }
+img { max-width: 100%; border: 1px solid #ddd; }
+figure { margin: 2em 0; } figcaption { font-weight: bold; margin-bottom: 0.5em; }
+"""
+
+
+def html(rep: Reproduction, figures: Sequence[Figure]) -> str:
+    """The report as one HTML file; every PNG embedded as a base64 data URI."""
+    e = _html.escape
+    intro = [e(t).replace("**", "") for t in _intro(rep)]
+    claims_h = table_html(claims_table(rep))
+    for word, cls in (("<td>pass</td>", "pass"), ("<td>FAIL</td>", "fail")):
+        claims_h = claims_h.replace(word, f'<td class="{cls}">{word[4:-5]}</td>')
+    body = ["<h1>Reproduction of Khadiv et al. 2017</h1>"]
+    body += [f"<p>{t}</p>" for t in intro]
+    body += ["<h2>Parameters</h2>", "<p>Shared by every run (the paper's Table I and ours):</p>"]
+    body += [table_html(common_parameters(rep)), "<p>Per scenario:</p>"]
+    body += [table_html(scenario_parameters(rep)), "<h2>Claims</h2>", claims_h, "<h2>Figures</h2>"]
+    for f in figures:
+        data = base64.b64encode(_png(rep, f.name).read_bytes()).decode("ascii")
+        body.append(
+            f'<figure><figcaption>{e(f.caption)}</figcaption><img alt="{e(f.caption)}" '
+            f'src="data:image/png;base64,{data}"></figure>'
+        )
+    return (
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+        f"<title>slipwalk: reproduction of Khadiv et al. 2017</title><style>{_CSS}</style>"
+        "</head><body>\n" + "\n".join(body) + "\n</body></html>\n"
+    )
+
+
+def readme_block(rep: Reproduction, figure: Figure, image: str, command: str) -> str:
+    """What the README shows between its reproduce markers: a figure and the claims table."""
+    return "\n\n".join(
+        [
+            f"![{figure.caption}]({image})",
+            f"*{figure.caption}, redrawn by `slipwalk reproduce`.*",
+            table_md(claims_table(rep)),
+            f"Generated by `{command}` (slipwalk {rep.version}, solver {rep.solver}): "
+            f"{_verdict(rep)}.",
+        ]
+    )
