@@ -1,0 +1,123 @@
+"""`slipwalk reproduce`: the files it writes, the report, claims read back from the CSVs."""
+
+import base64
+import json
+import re
+from dataclasses import replace
+
+import pytest
+
+from slipwalk import claims, reproduce
+from slipwalk.cli import main
+
+FIGURES = ("fig3", "fig4", "fig5", "fig6", "fig7")
+
+
+@pytest.fixture(scope="module")
+def reproduced(tmp_path_factory):
+    """One `slipwalk reproduce` through the command line, with a README to update."""
+    root = tmp_path_factory.mktemp("repro")
+    readme = root / "README.md"
+    readme.write_text(
+        f"# title\n\nintro\n\n{reproduce.README_START}\nold table\n{reproduce.README_END}\n\nrest\n"
+    )
+    out = root / "results"
+    code = main(["reproduce", "--out", str(out), "--readme", str(readme)])
+    return code, out, readme
+
+
+def test_exit_status_zero_when_every_claim_passes(reproduced):
+    code, out, _ = reproduced
+    rows = json.loads((out / "claims.json").read_text())
+    assert code == (0 if all(r["passed"] for r in rows) else 1)
+
+
+def test_writes_every_run_and_figure(reproduced):
+    _, out, _ = reproduced
+    for name in claims.SCENARIOS:
+        for f in ("trajectory.csv", "footsteps.csv", "summary.json"):
+            assert (out / name / f).stat().st_size > 0, (name, f)
+    for fig in FIGURES:
+        assert (out / f"{fig}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert b"<svg" in (out / f"{fig}.svg").read_bytes()[:2000]
+
+
+def test_report_lists_every_claim_and_figure(reproduced):
+    _, out, _ = reproduced
+    md = (out / "report.md").read_text()
+    rows = {r["id"]: r for r in json.loads((out / "claims.json").read_text())}
+    for claim in claims.CLAIMS:
+        line = next(x for x in md.splitlines() if x.startswith(f"| {claim.id} |"))
+        assert rows[claim.id]["measured"].replace("|", "\\|") in line
+        assert line.rstrip().endswith("pass |" if rows[claim.id]["passed"] else "FAIL |")
+    for fig in FIGURES:
+        assert f"({fig}.png)" in md
+    assert "## Parameters" in md and "0.1 s" in md  # Table I, read from the runs
+
+
+def test_html_is_self_contained(reproduced):
+    _, out, _ = reproduced
+    html = (out / "report.html").read_text()
+    images = re.findall(r'<img [^>]*src="([^"]+)"', html)
+    assert len(images) == len(FIGURES)
+    assert all(src.startswith("data:image/png;base64,") for src in images)
+    first = base64.b64decode(images[0].split(",", 1)[1])
+    assert first == (out / "fig3.png").read_bytes()
+    for claim in claims.CLAIMS:
+        assert f"<td>{claim.id}</td>" in html
+
+
+def test_claims_from_the_csv_files_equal_the_in_memory_ones(reproduced, paper_runs):
+    """The claims evaluated from the files in DIR (as an independent check would) agree
+    with the claims of the in-memory runs."""
+    _, out, _ = reproduced
+    from_files = claims.evaluate(claims.from_dir(out))
+    in_memory = claims.evaluate(paper_runs)
+    for a, b in zip(from_files, in_memory, strict=True):
+        assert a.id == b.id and a.passed == b.passed
+        assert a.values.keys() == b.values.keys()
+        for k in a.values:
+            assert a.values[k] == pytest.approx(b.values[k], rel=1e-6, abs=1e-9), (a.id, k)
+
+
+def test_readme_block_rewritten_between_markers_only(reproduced):
+    _, out, readme = reproduced
+    text = readme.read_text()
+    assert text.startswith("# title\n\nintro\n\n") and text.endswith("\n\nrest\n")
+    block = text.split(reproduce.README_START)[1].split(reproduce.README_END)[0]
+    assert "old table" not in block
+    assert "(docs/fig7.png)" in block
+    assert (readme.parent / "docs" / "fig7.png").read_bytes() == (out / "fig7.png").read_bytes()
+    for claim in claims.CLAIMS:
+        assert f"| {claim.id} |" in block
+
+
+def test_refuses_a_non_empty_dir(tmp_path, capsys):
+    (tmp_path / "mine.txt").write_text("keep me")
+    assert main(["reproduce", "--out", str(tmp_path)]) == 5
+    err = capsys.readouterr().err
+    assert "--force" in err and len(err.strip().splitlines()) == 1
+
+
+def test_readme_without_markers_is_an_error(reproduced, tmp_path):
+    _, out, _ = reproduced
+    readme = tmp_path / "README.md"
+    readme.write_text("# no markers\n")
+    rep = reproduce.Reproduction(out, "daqp", {}, [])
+    rep.figures = {"fig7": [out / "fig7.png"]}
+    with pytest.raises(Exception, match="reproduce:claims:start"):
+        reproduce.update_readme(readme, rep, "cmd")
+    assert readme.read_text() == "# no markers\n"
+
+
+def test_failed_claims_give_exit_status_one_and_are_named(monkeypatch, tmp_path, capsys):
+    """Exit status 1 names the failing claims (the run itself is replaced by a stub)."""
+    result = claims.ClaimResult("C4b", "fig. 7 (a)", "x", "q", "ratio 0.9", "<= 0.85", False)
+    ok = replace(result, id="C1a", passed=True)
+    fake = reproduce.Reproduction(tmp_path, "daqp", {}, [ok, result])
+    fake.report_md, fake.report_html = tmp_path / "report.md", tmp_path / "report.html"
+    monkeypatch.setattr(reproduce, "reproduce", lambda *a, **k: fake)
+    assert main(["reproduce", "--out", str(tmp_path / "o")]) == 1
+    captured = capsys.readouterr()
+    assert "C4b" in captured.err and "C1a" not in captured.err
+    assert "report.md" in captured.out
