@@ -54,6 +54,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         solver=args.solver,
         force=args.force,
         progress=lambda msg: print(msg, file=sys.stderr, flush=True),
+        jobs=args.jobs,
     )
     for r in rep.results:
         print(f"  {r.id:4s} {'pass' if r.passed else 'FAIL'}  {r.measured}  [band: {r.band}]")
@@ -101,6 +102,12 @@ def parser() -> argparse.ArgumentParser:
         "--force", action="store_true", help="overwrite slipwalk's files in a non-empty --out"
     )
     s.add_argument("--solver", default=solvers.DEFAULT, help="QP solver name (default: daqp)")
+    s.add_argument(
+        "--jobs",
+        type=int,
+        default=None,
+        help="processes drawing the figures (default: one per available core)",
+    )
     s.add_argument(
         "--readme",
         metavar="README.md",

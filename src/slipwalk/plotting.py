@@ -162,7 +162,8 @@ def _x_rows(run: Run, max_span: float) -> list[tuple[float, float]]:
     lo, hi = float(xs.min()) - L / 2 - 0.1, float(xs.max()) + L / 2 + 0.1
     n = max(1, int(np.ceil((hi - lo) / max_span)))
     step = (hi - lo) / n
-    return [(lo + i * step, lo + (i + 1) * step + (0.1 if i < n - 1 else 0.0)) for i in range(n)]
+    pad = 0.05 if n > 1 else 0.0  # rows overlap a little; all have the same length (scale)
+    return [(lo + i * step - pad, lo + (i + 1) * step + pad) for i in range(n)]
 
 
 WIDTH = 11.0  # [in] figure width

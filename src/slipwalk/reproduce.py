@@ -33,41 +33,52 @@ FORMATS = ("png", "svg")
 
 @dataclass(frozen=True)
 class Figure:
-    """One of the paper's figures: its name, caption, and the runs it is drawn from."""
+    """One of the paper's figures: its file stem, number and the runs it is drawn from."""
 
     name: str  # file stem, "fig3"
-    caption: str
+    number: int
     scenarios: tuple[str, ...]
 
 
 FIGURES: tuple[Figure, ...] = (
-    Figure(
-        "fig3",
-        "Fig. 3: scenario 1, beta = 1, gamma = delta = 0 (mu_av = 0.7)",
-        (claims.BETA,),
-    ),
-    Figure(
-        "fig4",
-        "Fig. 4: scenario 1, beta = 1, gamma = 100, delta = 0 (mu_av = 0.7)",
-        (claims.GAMMA,),
-    ),
-    Figure(
-        "fig5",
-        "Fig. 5: scenario 1, beta = 1, gamma = 100, delta from 0 to 200 (mu_av = 0.7)",
-        tuple(n for _, n in DELTAS),
-    ),
-    Figure(
-        "fig6",
-        "Fig. 6: foot locations, CoM and ZMP for beta = 1, gamma = 100, delta = 100",
-        ("paper-s1-delta-100",),
-    ),
-    Figure(
-        "fig7",
-        "Fig. 7: scenario 2, beta = 1, gamma = 100, delta = 1; mu_av 0.56 -> 0.23 (mu_ap 0.4 -> "
-        "0.16) after seven steps, known in advance",
-        (claims.S2,),
-    ),
+    Figure("fig3", 3, (claims.BETA,)),
+    Figure("fig4", 4, (claims.GAMMA,)),
+    Figure("fig5", 5, tuple(n for _, n in DELTAS)),
+    Figure("fig6", 6, ("paper-s1-delta-100",)),
+    Figure("fig7", 7, (claims.S2,)),
 )
+
+
+def _weights(run: Run, skip: str = "") -> str:
+    w = run.scenario.params.weights
+    return ", ".join(f"{k} = {getattr(w, k):g}" for k in ("beta", "gamma", "delta") if k != skip)
+
+
+def caption(fig: Figure, runs: dict[str, Run]) -> str:
+    """The figure's caption, every number read from its runs' scenarios."""
+    first = runs[fig.scenarios[0]]
+    s = first.scenario
+    mu = ", ".join(f"{m:g}" for m in s.friction.mu)
+    if fig.name == "fig5":
+        deltas = [runs[n].scenario.params.weights.delta for n in fig.scenarios]
+        return (
+            f"Fig. 5: scenario 1, {_weights(first, 'delta')}, delta from {min(deltas):g} to "
+            f"{max(deltas):g} (mu_av = {mu})"
+        )
+    if fig.name == "fig6":
+        return f"Fig. 6: foot locations, CoM and ZMP for {_weights(first)}"
+    if fig.name == "fig7":
+        f, g = s.params.cone.inner_factor, s.params.gait
+        (t, a, b), *_ = [
+            (t, s.friction.mu[i - 1], s.friction.mu[i]) for i, t in enumerate(s.friction.times) if i
+        ]
+        return (
+            f"Fig. 7: scenario 2, {_weights(first)}; mu_av {a:g} -> {b:g} (mu_ap {a * f:.2f} -> "
+            f"{b * f:.2f}) after {t / g.step_duration:g} steps (t = {t:g} s), known in advance"
+        )
+    return f"Fig. {fig.number}: scenario 1, {_weights(first)} (mu_av = {mu})"
+
+
 README_FIGURE = "fig7"  # the figure the README shows
 README_START = "<!-- reproduce:claims:start -->"
 README_END = "<!-- reproduce:claims:end -->"
@@ -82,6 +93,7 @@ class Reproduction:
     runs: dict[str, Run]
     results: list[ClaimResult]
     figures: dict[str, list[Path]] = field(default_factory=dict)  # name -> [png, svg]
+    captions: dict[str, str] = field(default_factory=dict)  # name -> caption
     report_md: Path | None = None
     report_html: Path | None = None
     elapsed: float = 0.0  # [s] the whole call
@@ -100,10 +112,11 @@ Progress = Callable[[str], None]
 
 
 def _draw(fig: Figure, runs: dict[str, Run], out: Path) -> list[Path]:
+    """Draw ``fig`` from ``runs`` and write it in every format of ``FORMATS``."""
     from . import plotting  # the only matplotlib user; imported when figures are drawn
 
     steady = [(STEADY, "steady window (C1-C3)")]
-    title = f"{fig.caption} (redrawn from slipwalk's run)"
+    title = f"{caption(fig, runs)} (redrawn from slipwalk's run)"
     if fig.name in ("fig3", "fig4", "fig7"):
         windows = steady if fig.name != "fig7" else [(BEFORE, "before (C4)"), (AFTER, "after (C4)")]
         drawn = plotting.three_panels(runs[fig.scenarios[0]], title, windows)
@@ -179,6 +192,7 @@ def reproduce(
         )
     results = claims.evaluate({n: RunData.from_run(r) for n, r in runs.items()})
     rep = Reproduction(out, next(iter(runs.values())).solver, runs, results)
+    rep.captions = {f.name: caption(f, runs) for f in FIGURES}
     write_json(out / "claims.json", [r.row() for r in results])
     rep.figures = _draw_all(FIGURES, runs, out, default_jobs() if jobs is None else jobs, say)
     rep.elapsed = time.perf_counter() - started
