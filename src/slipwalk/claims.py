@@ -288,7 +288,9 @@ def c3a(*sweep: RunData) -> tuple[str, dict[str, float], bool]:
 def c3b(d200: RunData) -> tuple[str, dict[str, float], bool]:
     """delta = 200: max RCoF below 0.1 and mean ``com_vx`` in 0.3 to 0.5 m/s.
 
-    Both in the steady window: the paper compares with the 0.35 of steady walking (C2b).
+    Both in the steady window: the paper compares with the 0.35 of steady walking (C2b),
+    and the claims table's scenario-1 header fixes that window. The choice matters: over
+    the whole run the peak is just above 0.1 (at the stop after 9.6 s).
     """
     r, v = max_rcof(d200), mean_vx(d200)
     return (
@@ -350,7 +352,12 @@ def c4c(s2: RunData) -> tuple[str, dict[str, float], bool]:
 
 
 def c4d(s2: RunData) -> tuple[str, dict[str, float], bool]:
-    """Mean ZMP x travel per foot (:func:`zmp_travel`): >= 0.05 m after and >= 3 x before."""
+    """Mean ZMP x travel per foot (:func:`zmp_travel`): >= 0.05 m after and >= 3 x before.
+
+    The double-support sample that ends a foot's stay counts (previous-foot mode assigns
+    it to that foot); the ZMP still moves forward on it, so leaving it out roughly halves
+    the travel after the drop and would put it below 0.05 m.
+    """
     (before, n_b), (after, n_a) = zmp_travel(s2, BEFORE), zmp_travel(s2, AFTER)
     return (
         f"ZMP travel per foot {after * 1000:.1f} mm after ({n_a} feet) vs "
