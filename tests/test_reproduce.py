@@ -110,6 +110,13 @@ def test_readme_without_markers_is_an_error(reproduced, tmp_path):
     assert readme.read_text() == "# no markers\n"
 
 
+def test_readme_checked_before_any_work(tmp_path, capsys):
+    (tmp_path / "README.md").write_text("# no markers\n")
+    out = tmp_path / "o"
+    assert main(["reproduce", "--out", str(out), "--readme", str(tmp_path / "README.md")]) == 5
+    assert "reproduce:claims:start" in capsys.readouterr().err and not out.exists()
+
+
 def test_failed_claims_give_exit_status_one_and_are_named(monkeypatch, tmp_path, capsys):
     """Exit status 1 names the failing claims (the run itself is replaced by a stub)."""
     result = claims.ClaimResult("C4b", "fig. 7 (a)", "x", "q", "ratio 0.9", "<= 0.85", False)

@@ -46,9 +46,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from .reproduce import reproduce, update_readme
+    from .reproduce import readme_markers, reproduce, update_readme
 
     solvers.get(args.solver)  # fail before any work if the solver is missing
+    if args.readme:
+        readme_markers(args.readme)  # and if the README cannot take the block
     rep = reproduce(
         args.out,
         solver=args.solver,

@@ -202,12 +202,8 @@ def reproduce(
     return rep
 
 
-def update_readme(readme: str | Path, rep: Reproduction, command: str) -> Path:
-    """Rewrite the text between the README's reproduce markers; copy the figure to docs/.
-
-    Only the block between ``README_START`` and ``README_END`` changes; the README must
-    already hold both markers (an error says where to put them otherwise).
-    """
+def readme_markers(readme: str | Path) -> tuple[str, int, int]:
+    """The README's text and the positions of its two markers; raises if either is missing."""
     from .errors import OutputError
 
     path = Path(readme)
@@ -221,6 +217,17 @@ def update_readme(readme: str | Path, rep: Reproduction, command: str) -> Path:
             f"--readme {path}: no '{README_START}' ... '{README_END}' block; add both marker "
             "lines where the generated figure and claims table should go"
         )
+    return text, a, b
+
+
+def update_readme(readme: str | Path, rep: Reproduction, command: str) -> Path:
+    """Rewrite the text between the README's reproduce markers; copy the figure to docs/.
+
+    Only the block between ``README_START`` and ``README_END`` changes; the README must
+    already hold both markers (an error says where to put them otherwise).
+    """
+    path = Path(readme)
+    text, a, b = readme_markers(path)
     docs = path.parent / "docs"
     docs.mkdir(exist_ok=True)
     png = next(p for p in rep.figures[README_FIGURE] if p.suffix == ".png")
