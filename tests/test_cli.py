@@ -55,3 +55,16 @@ def test_errors_are_one_line(tmp_path, capsys, args, code, words, monkeypatch):
 def test_scenarios_lists_bundled(capsys):
     assert main(["scenarios"]) == 0
     assert "paper-s2" in capsys.readouterr().out
+
+
+def test_written_files_get_the_usual_permissions(tmp_path):
+    import os
+
+    from slipwalk.output import write_text
+
+    umask = os.umask(0o022)
+    try:
+        p = write_text(tmp_path / "a.txt", "x")
+        assert p.stat().st_mode & 0o777 == 0o644
+    finally:
+        os.umask(umask)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -212,6 +213,12 @@ def _row_height(run: Run, rows) -> float:
     return (WIDTH - LEFT - RIGHT) * y_span / x_span
 
 
+def _suptitle(fig: Figure, title: str) -> None:
+    """A title wrapped to the figure's width (13 pt: about 9 characters an inch)."""
+    text = textwrap.fill(title, width=int(9 * fig.get_figwidth()))
+    fig.suptitle(text, fontsize=13, y=1 - 0.1 / fig.get_figheight(), va="top")
+
+
 def three_panels(run: Run, title: str, windows: Windows = ()) -> Figure:
     """Speed against command, RCoF against the friction limit, top view (figs. 3, 4, 7).
 
@@ -220,7 +227,7 @@ def three_panels(run: Run, title: str, windows: Windows = ()) -> Figure:
     rows = _x_rows(run, ROW_SPAN)
     h_row = _row_height(run, rows)
     fig, axes = _stack(
-        [2.6, 2.6] + [h_row] * len(rows), [0, 0.85, 0.85] + [0.3] * (len(rows) - 1), 0.75, 0.95
+        [2.6, 2.6] + [h_row] * len(rows), [0, 0.85, 0.85] + [0.3] * (len(rows) - 1), 1.0, 0.95
     )
     ax_v, ax_r = axes[:2]
     speed_panel(ax_v, run)
@@ -233,7 +240,7 @@ def three_panels(run: Run, title: str, windows: Windows = ()) -> Figure:
         _headroom(ax, 1.3)
         ax.legend(loc="upper left", fontsize=8, ncol=5)
     _top_rows(fig, axes[2:], run, rows, "(c) footsteps, ZMP and CoM, top view")
-    fig.suptitle(title, fontsize=13, y=1 - 0.12 / fig.get_figheight())
+    _suptitle(fig, title)
     return fig
 
 
@@ -248,7 +255,7 @@ def overview(run: Run) -> Figure:
 
 def delta_sweep(runs: Sequence[tuple[float, Run]], title: str, windows: Windows = ()) -> Figure:
     """Fig. 5: speed and RCoF norm against time, one colour per delta, shared axes."""
-    fig, axes = _stack([2.9, 2.9], [0, 0.85], 0.75, 0.6)
+    fig, axes = _stack([2.9, 2.9], [0, 0.85], 1.0, 0.6)
     cmap = plt.get_cmap("plasma")
     ref = runs[0][1]
     axes[0].step(
@@ -277,7 +284,7 @@ def delta_sweep(runs: Sequence[tuple[float, Run]], title: str, windows: Windows 
         ax.grid(alpha=0.3)
         _headroom(ax, 1.22)
         ax.legend(fontsize=8, ncol=8, loc="upper left")
-    fig.suptitle(title, fontsize=13, y=1 - 0.12 / fig.get_figheight())
+    _suptitle(fig, title)
     return fig
 
 
@@ -285,7 +292,7 @@ def feet_com_zmp(run: Run, title: str) -> Figure:
     """Fig. 6: foot rectangles, CoM and ZMP (top view, true scale)."""
     rows = _x_rows(run, ROW_SPAN)
     h_row = _row_height(run, rows)
-    fig, axes = _stack([h_row] * len(rows), [0] + [0.3] * (len(rows) - 1), 0.75, 0.95)
+    fig, axes = _stack([h_row] * len(rows), [0] + [0.3] * (len(rows) - 1), 1.0, 0.95)
     _top_rows(fig, axes, run, rows, "footsteps, ZMP and CoM")
-    fig.suptitle(title, fontsize=13, y=1 - 0.12 / fig.get_figheight())
+    _suptitle(fig, title)
     return fig
