@@ -1,6 +1,7 @@
 """Any QP solver that qpsolvers knows, called through ``qpsolvers.solve_problem``.
 
-Two-sided rows ``lb <= A u <= ub`` become ``G = [A; -A]``, ``h = [ub; -lb]``. These
+Two-sided rows ``lb <= A u <= ub`` become ``G = [A; -A]``, ``h = [ub; -lb]``, less the
+rows whose bound is infinite. These
 backends keep no state between solves: they are the reference, not the fast path.
 """
 
@@ -30,7 +31,9 @@ class QpsolversWorkspace:
     def solve(self, g: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> QPSolution:
         import qpsolvers
 
-        problem = qpsolvers.Problem(self._H, g, self._G, np.concatenate([ub, -lb]))
+        h = np.concatenate([ub, -lb])
+        finite = np.isfinite(h)  # one-sided rows (the softened QP): drop the infinite side
+        problem = qpsolvers.Problem(self._H, g, self._G[finite], h[finite])
         start = time.perf_counter()
         try:
             sol = qpsolvers.solve_problem(problem, solver=self._solver, **_settings(self._solver))
