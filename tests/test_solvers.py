@@ -72,3 +72,14 @@ def test_softened_qp_recovers_the_hard_solution(states):
         assert sol.optimal
         np.testing.assert_allclose(sol.x[: ref.u.size], ref.u, atol=1e-6)
         assert np.abs(sol.x[ref.u.size :]).max() < 1e-9
+
+
+def test_polish_recovers_the_active_set_solution(states):
+    """A solution 1e-5 off the optimum, on the right active set, polishes to the optimum."""
+    from slipwalk.solvers.qpsolvers_backend import polish
+
+    for ref in states:
+        qp = ref.qp
+        rough = ref.u + 1e-5 * np.random.default_rng(0).standard_normal(ref.u.size)
+        z = polish(qp.H, qp.g, qp.A, qp.lb, qp.ub, rough)
+        np.testing.assert_allclose(z, ref.u, atol=1e-8)

@@ -39,33 +39,51 @@ class QpsolversWorkspace:
             sol = qpsolvers.solve_problem(problem, solver=self._solver, **_settings(self._solver))
         except Exception as exc:  # a backend's own error is reported, not leaked
             return QPSolution(None, f"error: {exc}", -100, False, time.perf_counter() - start)
-        elapsed = time.perf_counter() - start
         found = bool(sol.found) and sol.x is not None
         x = None if sol.x is None else np.asarray(sol.x, dtype=float)
+        if found:
+            x = polish(self._H, g, self._G[: len(ub)], lb, ub, x)
+        elapsed = time.perf_counter() - start
         return QPSolution(
             x, "optimal" if found else "not-found", 1 if found else -1, found, elapsed, raw=sol
         )
 
 
+POLISH_ACTIVE = 1e-4  # [m, m/s^2] rows this close to a bound are guessed active
+POLISH_FEASIBLE = 1e-9
+
+
+def polish(H, g, A, lb, ub, x: np.ndarray) -> np.ndarray:
+    """Solve the equality QP on the rows active at ``x`` (as an active-set method ends).
+
+    Interior-point and first-order solutions are accurate to their tolerance (~1e-6 on
+    the jerks here); the active set they identify is right much earlier. The polished
+    point is kept only if it is feasible and its multipliers have the right signs, so a
+    wrong guess of the active set costs nothing but the attempt.
+    """
+    Ax = A @ x
+    upper, lower = np.abs(Ax - ub) <= POLISH_ACTIVE, np.abs(Ax - lb) <= POLISH_ACTIVE
+    act = upper | lower
+    n, k = H.shape[0], int(act.sum())
+    K = np.block([[H, A[act].T], [A[act], np.zeros((k, k))]])
+    b = np.where(upper[act], ub[act], lb[act])
+    sol, *_ = np.linalg.lstsq(K, np.concatenate([-g, b]), rcond=None)
+    z, lam = sol[:n], sol[n:]
+    # H z + g + A_act' lam = 0: an upper-active row needs lam >= 0, a lower one lam <= 0
+    if np.any(np.where(upper[act], lam, -lam) < -1e-9):
+        return x
+    Az = A @ z
+    if np.all(Az <= ub + POLISH_FEASIBLE) and np.all(Az >= lb - POLISH_FEASIBLE):
+        return z
+    return x
+
+
 def _settings(solver: str) -> dict:
-    """Tight tolerances so first-order and interior-point solvers agree to ~1e-8."""
+    """Tolerances tight enough for :func:`polish` to find the active set, not tighter."""
     return {
-        # polishing with a tiny delta recovers the active-set solution to ~1e-11
-        "osqp": {
-            "eps_abs": 1e-13,
-            "eps_rel": 1e-13,
-            "max_iter": 1000000,
-            "polish": True,
-            "polish_refine_iter": 50,
-            "delta": 1e-10,
-        },
-        "proxqp": {"eps_abs": 1e-10, "eps_rel": 0.0},
-        "clarabel": {
-            "tol_gap_abs": 1e-12,
-            "tol_gap_rel": 1e-12,
-            "tol_feas": 1e-12,
-            "tol_ktratio": 1e-10,
-        },
+        "osqp": {"eps_abs": 1e-7, "eps_rel": 1e-7, "max_iter": 100000, "polish": True},
+        "proxqp": {"eps_abs": 1e-9, "eps_rel": 0.0},
+        "clarabel": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
         "scs": {"eps_abs": 1e-9, "eps_rel": 1e-9},
     }.get(solver, {})
 
