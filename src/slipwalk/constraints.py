@@ -88,6 +88,7 @@ def blocks(ctx: Context, x: Inputs) -> Iterator[Block]:
     """Every hard constraint block, in a fixed order."""
     yield from zmp_box(ctx, x)
     yield from footstep_reach(ctx, x)
-    yield from friction(ctx, x)
+    if ctx.params.friction_constraints:
+        yield from friction(ctx, x)
     if ctx.params.terminal_constraint:
         yield from terminal(ctx, x)

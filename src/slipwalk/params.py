@@ -233,6 +233,7 @@ class MPCParams:
     weights: Weights = field(default_factory=Weights)
     cone: FrictionCone = field(default_factory=FrictionCone)
     terminal_constraint: bool = False  # DCM at the horizon end inside the last planned foot
+    friction_constraints: bool = True  # False: no friction rows at all (Herdt 2010 with delta = 0)
 
     def __post_init__(self) -> None:
         for name, cls in (
@@ -243,5 +244,6 @@ class MPCParams:
         ):
             if not isinstance(getattr(self, name), cls):
                 raise ParameterError(name, getattr(self, name), f"a {cls.__name__}")
-        if not isinstance(self.terminal_constraint, bool):
-            raise ParameterError("terminal_constraint", self.terminal_constraint, "true or false")
+        for name in ("terminal_constraint", "friction_constraints"):
+            if not isinstance(getattr(self, name), bool):
+                raise ParameterError(name, getattr(self, name), "true or false")

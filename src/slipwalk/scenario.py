@@ -36,7 +36,7 @@ _SCHEMA: dict[str, dict[str, type]] = {
     },
     "weights": {"beta": float, "gamma": float, "delta": float, "alpha": float, "footstep": float},
     "friction": {"cone": str, "facets": int, "schedule": list, "ground": list},
-    "mpc": {"terminal_constraint": bool},
+    "mpc": {"terminal_constraint": bool, "friction_constraints": bool},
     "command": {"t": float, "vx": float, "vy": float},
     "friction.schedule": {"t": float, "mu": float},
     "push": {"t": float, "impulse_x": float, "impulse_y": float, "dvx": float, "dvy": float},
@@ -102,7 +102,10 @@ class Scenario:
             out["friction"]["ground"] = [
                 {"t": t, "mu": m} for t, m in zip(self.ground.times, self.ground.mu)
             ]
-        out["mpc"] = {"terminal_constraint": p.terminal_constraint}
+        out["mpc"] = {
+            "terminal_constraint": p.terminal_constraint,
+            "friction_constraints": p.friction_constraints,
+        }
         c = self.command
         out["command"] = [{"t": t, "vx": x, "vy": y} for t, x, y in zip(c.times, c.vx, c.vy)]
         if self.pushes:
@@ -208,6 +211,7 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
             weights=_build(Weights, "weights", data.get("weights", {})),
             cone=cone,
             terminal_constraint=data.get("mpc", {}).get("terminal_constraint", False),
+            friction_constraints=data.get("mpc", {}).get("friction_constraints", True),
         )
     except ScenarioError:
         raise
