@@ -1,0 +1,259 @@
+"""Control-rate references from an executed run: CoM, ZMP, feet, contact phase.
+
+The CoM jerk is piecewise constant over each sample, so the CoM state between samples
+is the exact cubic of :func:`lipm.integrate`, not a fit: the value at every sample time
+is the logged state itself. Swing feet follow a quintic in x, y from lift-off to the
+landing point that is re-planned at every MPC tick from the foot's current position,
+velocity and acceleration towards that tick's target (continuous up to acceleration
+when the target moves), and a fixed sextic ``64 apex s³(1 - s)³`` in z. Both start and
+end at rest (zero velocity and acceleration).
+
+Time grid: ``t_i = i / rate``, ``i = 0..K r`` with ``r = rate T`` control samples per MPC
+sample (so both ends of the run are included, as in TSID's LIPM examples).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ParameterError
+from .params import GRAVITY, check_nonnegative, check_positive
+from .simulation import Run
+
+DEFAULT_RATE = 1000.0  # [Hz]
+FEET = ("right", "left")
+TSID_FOOT = {"right": "RF", "left": "LF"}
+
+
+@dataclass(frozen=True)
+class SwingParams:
+    """Shape of the swing-foot trajectory."""
+
+    apex: float = 0.05  # [m] sole height above the floor at mid-swing
+
+    def __post_init__(self) -> None:
+        check_nonnegative("swing.apex", self.apex)
+
+
+def per_sample(rate: float, sample_time: float) -> int:
+    """Control samples per MPC sample, ``rate T``; raise unless a whole number >= 1."""
+    r = check_positive("rate", rate)
+    n = round(r * sample_time)
+    if n < 1 or abs(n - r * sample_time) > 1e-9 * max(1.0, r * sample_time):
+        raise ParameterError(
+            "rate",
+            rate,
+            f"a rate [Hz] that is a whole multiple of 1/T = {1 / sample_time:g} Hz",
+            f"e.g. {max(n, 1) / sample_time:g}",
+        )
+    return n
+
+
+@dataclass(frozen=True)
+class ControlTrajectory:
+    """References at control rate; n = K r + 1 samples, row i at ``t[i]``.
+
+    t: (n,) [s]. com, dcom, ddcom: (n, 3) CoM position [m], velocity [m/s],
+    acceleration [m/s²]; z is the constant CoM height. cop: (n, 2) [m] the ZMP
+    ``c - (h/g) c''``. feet: side -> (pos, vel, acc), each (n, 3), sole centre, z = 0 on
+    the floor. phase: (n,) ``DS``/``SS``; side: (n,) stance side ``left``/``right`` (the
+    support foot of single support, the foot that just landed in double support).
+    Phase and side at ``t[i]`` are those of the MPC sample that starts there (the last
+    row takes the last sample's).
+    """
+
+    t: np.ndarray
+    com: np.ndarray
+    dcom: np.ndarray
+    ddcom: np.ndarray
+    cop: np.ndarray
+    feet: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]
+    phase: np.ndarray
+    side: np.ndarray
+    rate: float  # [Hz]
+
+    @property
+    def n(self) -> int:
+        return len(self.t)
+
+    def tsid_arrays(self) -> dict[str, np.ndarray]:
+        """The fields of TSID's LIPM examples (``com`` (3, n), ``cop`` (2, n), ...,
+        ``contact_phase`` (n,) stance side), plus ``t`` (n,) and ``phase`` (n,)."""
+        out = {
+            "com": self.com.T,
+            "dcom": self.dcom.T,
+            "ddcom": self.ddcom.T,
+        }
+        for side in FEET:
+            p, v, a = self.feet[side]
+            f = TSID_FOOT[side]
+            out[f"x_{f}"], out[f"dx_{f}"], out[f"ddx_{f}"] = p.T, v.T, a.T
+        out["contact_phase"] = self.side.astype(str)
+        out["cop"] = self.cop.T
+        out["t"] = self.t
+        out["phase"] = self.phase.astype(str)
+        return {k: np.ascontiguousarray(v) for k, v in out.items()}
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """One column per scalar, for ``control.csv`` (names as the npz, ``_x/_y/_z``)."""
+        cols: dict[str, np.ndarray] = {"t": self.t}
+        for name, a in self.tsid_arrays().items():
+            if name in ("t", "contact_phase", "phase"):
+                continue
+            for k in range(a.shape[0]):
+                cols[f"{name}_{'xyz'[k]}"] = a[k]
+        cols["contact_phase"] = self.side
+        cols["phase"] = self.phase
+        return cols
+
+
+def com_states(run: Run, rate: float = DEFAULT_RATE) -> tuple[np.ndarray, np.ndarray]:
+    """Exact CoM states at control rate: t (n,), states (n, 2, 3) (axis, (c, c', c'')).
+
+    Row i in ``(t_k, t_k+1]`` comes from the state logged at the end of sample k and that
+    sample's jerk, integrated back by ``t_i - t_k+1 <= 0``; at sample times it is the
+    logged state (before any push applied at the start of the next sample).
+    """
+    T = run.scenario.params.gait.sample_time
+    r = per_sample(rate, T)
+    K = run.n
+    i = np.arange(K * r + 1)
+    k = np.maximum((i + r - 1) // r - 1, 0)  # sample whose interval (t_k, t_k+1] holds i
+    end = np.stack(
+        [np.column_stack([run[f"com_{a}"], run[f"com_v{a}"], run[f"com_a{a}"]]) for a in "xy"],
+        axis=1,
+    )  # (K, 2, 3)
+    jerk = np.column_stack([run["jerk_x"], run["jerk_y"]])  # (K, 2)
+    dt = ((i - (k + 1) * r) * (T / r))[:, None]  # (n, 1) [s], <= 0
+    c, v, a, j = end[k, :, 0], end[k, :, 1], end[k, :, 2], jerk[k]
+    states = np.stack(
+        [
+            c + v * dt + a * dt**2 / 2 + j * dt**3 / 6,
+            v + a * dt + j * dt**2 / 2,
+            a + j * dt,
+        ],
+        axis=2,
+    )
+    return i * (T / r), states
+
+
+def _quintic(p0, v0, a0, pf, D: float) -> np.ndarray:
+    """(6, d) coefficients from (p0, v0, a0) at 0 to (pf, 0, 0) at D; inputs (d,)."""
+    dp = pf - p0 - v0 * D - a0 * D * D / 2
+    dv = -v0 - a0 * D
+    da = -a0
+    M = np.array(
+        [[D**3, D**4, D**5], [3 * D**2, 4 * D**3, 5 * D**4], [6 * D, 12 * D**2, 20 * D**3]]
+    )
+    c345 = np.linalg.solve(M, np.vstack([dp, dv, da]))
+    return np.vstack([p0, v0, a0 / 2, c345])
+
+
+def _poly(c: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Position, velocity, acceleration (len(tau), d) of the polynomial c (6, d)."""
+    P = np.vander(tau, 6, increasing=True)
+    k = np.arange(6)
+    V = np.zeros_like(P)
+    V[:, 1:] = P[:, :-1] * k[1:]
+    A = np.zeros_like(P)
+    A[:, 2:] = P[:, :-2] * (k[2:] * (k[2:] - 1))
+    return P @ c, V @ c, A @ c
+
+
+def _lift(s: np.ndarray, duration: float, apex: float):
+    """Swing height ``64 apex s³(1-s)³`` and its time derivatives, s in [0, 1]."""
+    z = 64 * apex * s**3 * (1 - s) ** 3
+    dz = 64 * apex * (3 * s**2 * (1 - s) ** 3 - 3 * s**3 * (1 - s) ** 2) / duration
+    ddz = (
+        64
+        * apex
+        * (6 * s * (1 - s) ** 3 - 18 * s**2 * (1 - s) ** 2 + 6 * s**3 * (1 - s))
+        / duration**2
+    )
+    return z, dz, ddz
+
+
+def foot_trajectories(
+    run: Run, rate: float = DEFAULT_RATE, swing: SwingParams | None = None
+) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """side -> (pos, vel, acc), each (n, 3), on the grid of :func:`com_states`."""
+    swing = swing if swing is not None else SwingParams()
+    gait = run.scenario.params.gait
+    T, S, ds = gait.sample_time, gait.step_samples, gait.ds_samples
+    r = per_sample(rate, T)
+    K = run.n
+    n = K * r + 1
+    fs = run.footsteps
+    target = np.column_stack([run["target_x"], run["target_y"]])
+    out = {s: tuple(np.zeros((n, 3)) for _ in range(3)) for s in FEET}
+    # Position of each foot held since its last landing; swing segments overwrite it.
+    first_side = str(fs["side"][0])
+    other = "left" if first_side == "right" else "right"
+    out[first_side][0][:, :2] = (fs["x"][0], fs["y"][0])
+    out[other][0][:, :2] = run.initial_previous
+    for j in range(len(fs["x"])):
+        k0 = j * S  # the first sample of step j; its stance foot is footstep j
+        if k0 >= K:
+            break
+        side = "left" if str(fs["side"][j]) == "right" else "right"  # the swing foot
+        pos, vel, acc = out[side]
+        lift, land = (k0 + ds) * r, (k0 + S) * r  # grid indices
+        p = pos[min(lift, n - 1), :2].copy()
+        v = np.zeros(2)
+        a = np.zeros(2)
+        for k in range(k0 + ds, min(k0 + S, K)):
+            D = (k0 + S - k) * T
+            c = _quintic(p, v, a, target[k], D)
+            i = np.arange(k * r, min((k + 1) * r, n - 1) + 1)
+            pp, vv, aa = _poly(c, (i - k * r) * (T / r))
+            pos[i, :2], vel[i, :2], acc[i, :2] = pp, vv, aa
+            p, v, a = pp[-1], vv[-1], aa[-1]
+        tail = min(land, n - 1)
+        if land <= n - 1:
+            pos[land:, :2] = pos[land, :2]
+            vel[land:, :2] = 0.0
+            acc[land:, :2] = 0.0
+        i = np.arange(min(lift, n - 1), tail + 1)
+        s = (i - lift) / ((S - ds) * r)
+        pos[i, 2], vel[i, 2], acc[i, 2] = _lift(s, (S - ds) * T, swing.apex)
+    return out
+
+
+def control_trajectory(
+    run: Run, rate: float = DEFAULT_RATE, swing: SwingParams | None = None
+) -> ControlTrajectory:
+    """All references of ``run`` at ``rate`` [Hz] (a whole multiple of 1/T)."""
+    gait, robot = run.scenario.params.gait, run.scenario.params.robot
+    r = per_sample(rate, gait.sample_time)
+    t, s = com_states(run, rate)
+    n = len(t)
+    h = robot.com_height
+    com = np.column_stack([s[:, 0, 0], s[:, 1, 0], np.full(n, h)])
+    dcom = np.column_stack([s[:, 0, 1], s[:, 1, 1], np.zeros(n)])
+    ddcom = np.column_stack([s[:, 0, 2], s[:, 1, 2], np.zeros(n)])
+    cop = com[:, :2] - (h / GRAVITY) * ddcom[:, :2]
+    k = np.minimum(np.arange(n) // r, run.n - 1)
+    return ControlTrajectory(
+        t=t,
+        com=com,
+        dcom=dcom,
+        ddcom=ddcom,
+        cop=cop,
+        feet=foot_trajectories(run, rate, swing),
+        phase=np.asarray(run["phase"], dtype=object)[k],
+        side=np.asarray(run["side"], dtype=object)[k],
+        rate=float(rate),
+    )
+
+
+__all__ = [
+    "DEFAULT_RATE",
+    "ControlTrajectory",
+    "SwingParams",
+    "com_states",
+    "control_trajectory",
+    "foot_trajectories",
+    "per_sample",
+]

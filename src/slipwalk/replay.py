@@ -1,0 +1,480 @@
+"""Replay a walking pattern on a MuJoCo biped with real friction, and measure slip.
+
+The model is built in code from the scenario's robot: a point-mass body with three
+translation joints, and two legs whose feet are boxes of the robot's foot size, each on
+three slide joints relative to the body, driven by stiff servos (position and velocity
+reference plus a force feed-forward). The body's reference is chosen so that the
+whole robot's CoM (body and legs) follows the plan; the feed-forward splits the weight
+and the planned horizontal force between the feet (all on the stance foot in single
+support, moved linearly from the trailing to the leading foot in double support). The
+floor has its own friction (elliptic cone, noslip post-processing so that a foot
+loaded below ``mu`` does not creep); ground reaction forces come from the contact
+solver, so a pattern that asks for more tangential force than the floor gives slides.
+
+Only this module imports ``mujoco``, on first use.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .control import ControlTrajectory, SwingParams, control_trajectory, per_sample
+from .errors import ParameterError, SlipwalkError
+from .params import GRAVITY, RobotParams, check_int, check_positive
+from .schedule import FrictionSchedule
+from .simulation import Run
+
+FEET = ("right", "left")
+STEP_COLUMNS = (
+    "index", "side", "t_on", "t_off", "mu", "slip", "displacement", "max_ratio",
+    "cop_margin", "impact_load", "impact_ratio",
+)  # fmt: skip
+
+
+class MujocoMissingError(SlipwalkError, ImportError):
+    """The optional ``mujoco`` package is not installed (``pip install 'slipwalk[mujoco]'``)."""
+
+
+def _mujoco():
+    try:
+        import mujoco
+    except ImportError as exc:
+        raise MujocoMissingError(
+            "the MuJoCo replay needs the 'mujoco' package: pip install 'slipwalk[mujoco]'"
+        ) from exc
+    return mujoco
+
+
+@dataclass(frozen=True)
+class ReplayParams:
+    """The simulated robot, its servos, the contact model and the measurement rules."""
+
+    timestep: float = 5e-4  # [s] physics step, divides the control period
+    rate: float = 1000.0  # [Hz] control and measurement rate, a multiple of 1/T
+    leg_mass: float = 1.0  # [kg] each leg (its foot box); the body is mass - 2 leg_mass
+    kp: float = 2e5  # [N/m] servo stiffness per axis
+    kv: float = 2e3  # [N s/m] servo damping per axis
+    foot_thickness: float = 0.02  # [m] height of the foot box
+    swing: SwingParams = field(default_factory=SwingParams)
+    settle: float = 0.3  # [s] held at the t = 0 references before the run starts
+    contact_timeconst: float = 0.004  # [s] MuJoCo solref time constant of the floor
+    noslip_iterations: int = 20  # [-] MuJoCo noslip post-processing
+    impact_window: float = 0.02  # [s] after each touch-down: reported apart from the ratio
+    min_load: float = 0.05  # [-] fraction of the weight below which no ratio is measured
+    fall_error: float = 0.05  # [m] horizontal CoM error beyond which the robot has fallen
+
+    def __post_init__(self) -> None:
+        for name in (
+            "timestep", "rate", "leg_mass", "kp", "kv", "foot_thickness", "contact_timeconst",
+            "impact_window", "min_load", "fall_error",
+        ):  # fmt: skip
+            check_positive(f"replay.{name}", getattr(self, name))
+        if self.settle < 0:
+            raise ParameterError("replay.settle", self.settle, "a duration >= 0 [s]")
+        check_int("replay.noslip_iterations", self.noslip_iterations, 0)
+        sub = round(1.0 / (self.rate * self.timestep))
+        if sub < 1 or abs(sub * self.rate * self.timestep - 1.0) > 1e-9:
+            raise ParameterError(
+                "replay.timestep",
+                self.timestep,
+                f"1/rate = {1 / self.rate:g} s divided by an integer",
+            )
+        if self.contact_timeconst < 2 * self.timestep:
+            raise ParameterError(
+                "replay.contact_timeconst",
+                self.contact_timeconst,
+                f"at least 2 timesteps = {2 * self.timestep:g} s (MuJoCo's stability rule)",
+            )
+
+    @property
+    def substeps(self) -> int:
+        return round(1.0 / (self.rate * self.timestep))
+
+
+def check_mu(mu: object) -> float:
+    """A floor friction: a finite number > 0."""
+    return check_positive("ground_mu", mu)
+
+
+def model_xml(robot: RobotParams, params: ReplayParams, mu: float) -> str:
+    """MJCF of the biped at rest on a floor of friction ``mu``; feet at (0, +-0.1) m."""
+    h, ml = robot.com_height, params.leg_mass
+    body = robot.mass - 2 * ml
+    if body <= 0:
+        raise ParameterError("replay.leg_mass", ml, f"less than half the robot's mass {robot.mass}")
+    L, W, th = robot.foot_length / 2, robot.foot_width / 2, params.foot_thickness / 2
+    legs, acts = [], []
+    for side, y in (("right", -0.1), ("left", 0.1)):
+        joints = "".join(
+            f'<joint name="{side}_{a}" type="slide" axis="{ax}"/>'
+            for a, ax in zip("xyz", ("1 0 0", "0 1 0", "0 0 1"), strict=True)
+        )
+        # contype 2 / conaffinity 1 against the floor's 1 / 2: feet touch the floor only.
+        legs.append(
+            f'<body name="{side}" pos="0 {y} {-h}">{joints}'
+            f'<geom name="{side}_foot" type="box" size="{L} {W} {th}" pos="0 0 {th}" '
+            f'mass="{ml}" contype="2" conaffinity="1"/></body>'
+        )
+        acts += [
+            f'<general joint="{side}_{a}" gainprm="1" biastype="affine" '
+            f'biasprm="0 {-params.kp} {-params.kv}"/>'
+            for a in "xyz"
+        ]
+    # Euler keeps the servo damping explicit: implicit damping makes loaded feet creep
+    # (the constraint solve and the implicit velocity update disagree).
+    return f"""<mujoco model="slipwalk-biped">
+<option timestep="{params.timestep}" integrator="Euler" cone="elliptic"
+        noslip_iterations="{params.noslip_iterations}" gravity="0 0 {-GRAVITY}"/>
+<worldbody>
+<geom name="floor" type="plane" size="100 100 0.1" friction="{mu} 0.005 0.0001" priority="1"
+      condim="3" solref="{params.contact_timeconst} 1" contype="1" conaffinity="2"/>
+<body name="body" pos="0 0 {h}">
+<joint name="body_x" type="slide" axis="1 0 0"/><joint name="body_y" type="slide" axis="0 1 0"/>
+<joint name="body_z" type="slide" axis="0 0 1"/>
+<geom name="body" type="sphere" size="0.05" mass="{body}" contype="2" conaffinity="1"/>
+{"".join(legs)}
+</body>
+</worldbody>
+<actuator>{"".join(acts)}</actuator>
+</mujoco>"""
+
+
+@dataclass
+class Replay:
+    """A replayed run; n control samples at ``t`` (the state after each control tick).
+
+    com, com_ref: (n, 3) [m] the whole robot's CoM, measured and planned.
+    feet: side -> (n, 3) [m] sole centre. force: side -> (n, 3) [N] floor on foot, world.
+    cop: side -> (n, 2) [m] centre of pressure under that foot, NaN without contact.
+    mu: (n,) floor friction. steps: column -> (F,) one row per foot contact (``index``
+    -1 is the initial left foot), see ``STEP_COLUMNS``; slip and displacement [m].
+    """
+
+    run: Run
+    params: ReplayParams
+    t: np.ndarray
+    com: np.ndarray
+    com_ref: np.ndarray
+    feet: dict[str, np.ndarray]
+    force: dict[str, np.ndarray]
+    cop: dict[str, np.ndarray]
+    mu: np.ndarray
+    steps: dict[str, np.ndarray]
+    fell: bool
+    fall_time: float  # [s] NaN unless fell
+    fall_reason: str = ""
+
+    @property
+    def weight(self) -> float:
+        return self.run.scenario.params.robot.mass * GRAVITY
+
+    def ratio(self, side: str) -> np.ndarray:
+        """(n,) ``|f_t| / f_n`` of a foot; NaN when it carries less than min_load."""
+        f = self.force[side]
+        loaded = f[:, 2] > self.params.min_load * self.weight
+        out = np.full(len(f), np.nan)
+        out[loaded] = np.hypot(f[loaded, 0], f[loaded, 1]) / f[loaded, 2]
+        return out
+
+    @property
+    def com_error(self) -> np.ndarray:
+        """(n,) [m] horizontal distance between measured and planned CoM."""
+        return np.hypot(*(self.com - self.com_ref)[:, :2].T)
+
+    def summary(self) -> dict[str, Any]:
+        s = self.steps
+        usage = s["max_ratio"] / s["mu"]
+        return {
+            "total_slip": float(np.sum(s["slip"])),  # [m]
+            "max_step_slip": float(np.max(s["slip"])),  # [m]
+            "max_ratio": float(np.nanmax(s["max_ratio"])),
+            "max_usage": float(np.nanmax(usage)),  # max_ratio / mu
+            "min_mu": float(np.min(self.mu)),
+            "min_cop_margin": float(np.nanmin(s["cop_margin"])),  # [m]
+            "max_impact_load": float(np.nanmax(s["impact_load"])),  # [weights]
+            "max_impact_ratio": float(np.nanmax(s["impact_ratio"])),
+            "max_com_error": float(np.max(self.com_error)),  # [m]
+            "fell": self.fell,
+            "fall_time": self.fall_time,
+            "fall_reason": self.fall_reason,
+            "contacts": len(s["index"]),
+        }
+
+    def sample_columns(self) -> dict[str, np.ndarray]:
+        """Per control sample, for ``replay.csv``."""
+        cols: dict[str, np.ndarray] = {"t": self.t, "mu": self.mu}
+        for k, a in enumerate("xyz"):
+            cols[f"com_{a}"] = self.com[:, k]
+            cols[f"com_ref_{a}"] = self.com_ref[:, k]
+        for side in FEET:
+            f = side[0]
+            for k, a in enumerate("xyz"):
+                cols[f"{f}foot_{a}"] = self.feet[side][:, k]
+            for k, a in enumerate("xyz"):
+                cols[f"{f}force_{a}"] = self.force[side][:, k]
+            cols[f"{f}ratio"] = self.ratio(side)
+            cols[f"{f}cop_x"], cols[f"{f}cop_y"] = self.cop[side].T
+        return cols
+
+
+def _contacts(run: Run) -> list[tuple[int, str, float, float]]:
+    """(footstep index, side, t_on, t_off) of every foot contact; -1 the initial left foot."""
+    gait = run.scenario.params.gait
+    T, S, ds = gait.sample_time, gait.step_samples, gait.ds_samples
+    end = run.n * T
+    fs = run.footsteps
+    other = "left" if str(fs["side"][0]) == "right" else "right"
+    out = [(-1, other, 0.0, min(ds * T, end))]
+    for i in range(len(fs["x"])):
+        out.append(
+            (i, str(fs["side"][i]), float(fs["t_land"][i]), min(((i + 1) * S + ds) * T, end))
+        )
+    return out
+
+
+def _shares(ref: ControlTrajectory, run: Run) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """On ref's grid, per foot (right, left): (n, 2) weight share, (n, 2) bool in swing,
+    (n, 2) [s] time since lift-off (0 when not in swing)."""
+    gait = run.scenario.params.gait
+    T, S, ds = gait.sample_time, gait.step_samples, gait.ds_samples
+    r = round(ref.rate * T)
+    i = np.arange(ref.n)
+    k = np.minimum(i // r, run.n - 1)  # MPC sample starting at t_i
+    into = i - (k - k % S) * r  # control samples into the step
+    stance_left = ref.side == "left"
+    lead = np.where(into < ds * r, into / max(ds * r, 1), 1.0)
+    share = np.where(
+        stance_left[:, None], np.column_stack([1 - lead, lead]), np.column_stack([lead, 1 - lead])
+    )
+    swing = np.column_stack([stance_left, ~stance_left]) & (into >= ds * r)[:, None]
+    since = np.where(swing, ((into - ds * r) * (T / r))[:, None], 0.0)
+    return share, swing, since
+
+
+def replay(
+    run: Run, ground_mu: float | FrictionSchedule | None = None, params: ReplayParams | None = None
+) -> Replay:
+    """Replay ``run`` on a floor of friction ``ground_mu`` (a number, a schedule over
+    time, or None for the scenario's real ground) and measure it."""
+    mj = _mujoco()
+    params = params if params is not None else ReplayParams()
+    if ground_mu is None:
+        ground: FrictionSchedule = run.scenario.real_ground
+    elif isinstance(ground_mu, FrictionSchedule):
+        ground = ground_mu
+    else:
+        ground = FrictionSchedule.constant(check_mu(ground_mu))
+    robot = run.scenario.params.robot
+    per_sample(params.rate, run.scenario.params.gait.sample_time)
+    ref = control_trajectory(run, params.rate, params.swing)
+    share, swing, swing_time = _shares(ref, run)
+    mu = ground.sampled(ref.t)
+
+    model = mj.MjModel.from_xml_string(model_xml(robot, params, float(mu[0])))
+    data = mj.MjData(model)
+    floor = model.geom("floor").id
+    body_geom = model.geom("body").id
+    bid = {s: model.body(s).id for s in FEET}
+    foot_geom = {model.geom(f"{s}_foot").id: s for s in FEET}
+    default = {
+        s: np.array([0.0, y, -robot.com_height]) for s, y in (("right", -0.1), ("left", 0.1))
+    }
+    M, ml = robot.mass, params.leg_mass
+    Mb = M - 2 * ml
+    lift = np.array([0.0, 0.0, params.foot_thickness / 2])  # sole -> centre of a foot box
+    G = np.array([0.0, 0.0, GRAVITY])
+
+    dof = {s: model.jnt_dofadr[model.joint(f"{s}_x").id] for s in FEET}
+    offset = {s: np.zeros(3) for s in FEET}  # where a lifting foot is off its plan [m]
+    T_swing = run.scenario.params.gait.single_support
+
+    def command(i: int) -> None:
+        p = {s: ref.feet[s][0][i].copy() for s in FEET}
+        v = {s: ref.feet[s][1][i].copy() for s in FEET}
+        a = {s: ref.feet[s][2][i].copy() for s in FEET}
+        # The body moves so that body and legs together follow the planned CoM.
+        pb = (M * ref.com[i] - ml * (p["right"] + p["left"] + 2 * lift)) / Mb
+        vb = (M * ref.dcom[i] - ml * (v["right"] + v["left"])) / Mb
+        ab = (M * ref.ddcom[i] - ml * (a["right"] + a["left"])) / Mb
+        gain = np.ones((2, 3))
+        for k, s in enumerate(FEET):
+            if not swing[i, k]:
+                # A foot on the floor is held horizontally where it is, with a gain that
+                # follows its share of the weight: its servo acts on the body's error alone,
+                # so two feet on the floor never fight over their distance, and a foot that
+                # is being unloaded is not asked for a force it cannot hold.
+                p[s][:2] = data.xpos[bid[s]][:2]
+                v[s][:2] = (data.qvel[0:3] + data.qvel[dof[s] : dof[s] + 3])[:2]
+                offset[s] = np.append(p[s][:2] - ref.feet[s][0][i][:2], 0.0)
+                gain[k, :2] = share[i, k]
+            else:
+                # A foot that lifted off away from its plan (it slipped) rejoins the plan
+                # smoothly by touch-down: offset times 1 - smoothstep, at rest at both ends.
+                u = min(swing_time[i, k] / T_swing, 1.0)
+                w = 1 - (10 * u**3 - 15 * u**4 + 6 * u**5)
+                dw = -(30 * u**2 - 60 * u**3 + 30 * u**4) / T_swing
+                ddw = -(60 * u - 180 * u**2 + 120 * u**3) / T_swing**2
+                p[s] = p[s] + w * offset[s]
+                v[s] = v[s] + dw * offset[s]
+                a[s] = a[s] + ddw * offset[s]
+        ff_swing = {s: ml * (a[s] + G) for k, s in enumerate(FEET) if swing[i, k]}
+        carried = Mb * (ab + G) + sum(ff_swing.values(), np.zeros(3))
+        kp, kv = params.kp * gain.ravel(), params.kv * gain.ravel()
+        model.actuator_biasprm[:6, 1] = -kp
+        model.actuator_biasprm[:6, 2] = -kv
+        for k, s in enumerate(FEET):
+            ff = ff_swing[s] if swing[i, k] else -share[i, k] * carried
+            q = p[s] - pb - default[s]
+            sl = slice(3 * k, 3 * k + 3)
+            data.ctrl[sl] = kp[sl] * q + kv[sl] * (v[s] - vb) + ff
+
+    # Start at the t = 0 references, feet on the floor, and let the contacts settle.
+    data.qpos[:] = 0.0
+    for _ in range(round(params.settle / params.timestep)):
+        command(0)
+        mj.mj_step(model, data)
+
+    n = ref.n
+    com = np.full((n, 3), np.nan)
+    feet = {s: np.full((n, 3), np.nan) for s in FEET}
+    force = {s: np.zeros((n, 3)) for s in FEET}
+    cop = {s: np.full((n, 2), np.nan) for s in FEET}
+    f6 = np.zeros(6)
+    fell, fall_time, reason = False, float("nan"), ""
+    last = n - 1
+    for i in range(n):
+        if i > 0:
+            command(i - 1)
+            model.geom_friction[floor, 0] = mu[i - 1]
+            for _ in range(params.substeps):
+                mj.mj_step(model, data)
+        pos = {s: data.xpos[bid[s]].copy() for s in FEET}
+        com[i] = (
+            Mb * data.xpos[model.body("body").id] + ml * (pos["right"] + pos["left"] + 2 * lift)
+        ) / M
+        moment = {s: np.zeros(2) for s in FEET}
+        for c in range(data.ncon):
+            con = data.contact[c]
+            g1, g2 = int(con.geom1), int(con.geom2)
+            if body_geom in (g1, g2):
+                fell, reason = True, "body touched the floor"
+            side = foot_geom.get(g1) or foot_geom.get(g2)
+            if side is None or floor not in (g1, g2):
+                continue
+            mj.mj_contactForce(model, data, c, f6)
+            fw = con.frame.reshape(3, 3).T @ f6[:3]  # on geom2, from geom1, world frame
+            fw = fw if g2 != floor else -fw
+            force[side][i] += fw
+            moment[side] += fw[2] * con.pos[:2]
+        for s in FEET:
+            feet[s][i] = pos[s]
+            if force[s][i, 2] > 0:
+                cop[s][i] = moment[s] / force[s][i, 2]
+        if not fell and np.hypot(*(com[i, :2] - ref.com[i, :2])) > params.fall_error:
+            fell, reason = True, f"CoM error above {params.fall_error:g} m"
+        if fell:
+            fall_time, last = float(ref.t[i]), i
+            break
+    keep = slice(0, last + 1)
+    out = Replay(
+        run=run,
+        params=params,
+        t=ref.t[keep],
+        com=com[keep],
+        com_ref=ref.com[keep],
+        feet={s: feet[s][keep] for s in FEET},
+        force={s: force[s][keep] for s in FEET},
+        cop={s: cop[s][keep] for s in FEET},
+        mu=mu[keep],
+        steps={},
+        fell=fell,
+        fall_time=fall_time,
+        fall_reason=reason,
+    )
+    out.steps = _step_table(out)
+    return out
+
+
+def _step_table(rep: Replay) -> dict[str, np.ndarray]:
+    robot = rep.run.scenario.params.robot
+    half = np.array([robot.foot_length / 2, robot.foot_width / 2])
+    rows: list[tuple] = []
+    t = rep.t
+    eps = 1e-9
+    for index, side, t_on, t_off in _contacts(rep.run):
+        if t_on > t[-1] + eps:
+            break
+        inside = (t >= t_on - eps) & (t <= t_off + eps)
+        p = rep.feet[side][inside, :2]
+        slip = float(np.sum(np.hypot(*np.diff(p, axis=0).T))) if len(p) > 1 else 0.0
+        disp = float(np.hypot(*(p[-1] - p[0]))) if len(p) else 0.0
+        impact = (
+            inside & (t < t_on + rep.params.impact_window) if index > 0 else np.zeros_like(inside)
+        )
+        steady = inside & ~impact
+        ratio = rep.ratio(side)
+        f = rep.force[side]
+        margin = half - np.abs(rep.cop[side] - rep.feet[side][:, :2])
+        loaded = steady & ~np.isnan(ratio)
+        rows.append(
+            (
+                index,
+                side,
+                t_on,
+                t_off,
+                float(np.min(rep.mu[inside])) if inside.any() else float("nan"),
+                slip,
+                disp,
+                float(np.nanmax(ratio[loaded])) if loaded.any() else float("nan"),
+                float(np.min(margin[loaded])) if loaded.any() else float("nan"),
+                float(np.max(f[impact, 2]) / rep.weight) if impact.any() else float("nan"),
+                float(np.nanmax(ratio[impact]))
+                if (impact & ~np.isnan(ratio)).any()
+                else float("nan"),
+            )
+        )
+    cols = list(zip(*rows, strict=True))
+    return {
+        name: np.array(col, dtype=object if name == "side" else (int if name == "index" else float))
+        for name, col in zip(STEP_COLUMNS, cols, strict=True)
+    }
+
+
+def calibrate_friction(
+    mu: float,
+    load_ratios: tuple[float, ...] = (0.5, 0.9, 0.98, 1.02, 1.1),
+    load: float = 60.0 * GRAVITY,
+    duration: float = 1.0,
+    params: ReplayParams | None = None,
+    robot: RobotParams | None = None,
+) -> dict[float, float]:
+    """Slide [m] of one loaded foot box over ``duration`` under a horizontal force of
+    ``ratio * mu * load`` [N], for each ratio; the floor and solver as in :func:`replay`."""
+    mj = _mujoco()
+    params = params if params is not None else ReplayParams()
+    robot = robot if robot is not None else RobotParams()
+    check_mu(mu)
+    check_positive("load", load)
+    L, W, th = robot.foot_length / 2, robot.foot_width / 2, params.foot_thickness / 2
+    xml = f"""<mujoco><option timestep="{params.timestep}" integrator="Euler" cone="elliptic"
+ noslip_iterations="{params.noslip_iterations}" gravity="0 0 {-GRAVITY}"/><worldbody>
+<geom name="floor" type="plane" size="100 100 0.1" friction="{mu} 0.005 0.0001" priority="1"
+ condim="3" solref="{params.contact_timeconst} 1"/>
+<body name="foot" pos="0 0 {th}"><joint type="slide" axis="1 0 0"/><joint type="slide" axis="0 1 0"/>
+<joint type="slide" axis="0 0 1"/><geom type="box" size="{L} {W} {th}" mass="{load / GRAVITY}"/>
+</body></worldbody></mujoco>"""
+    out = {}
+    for ratio in load_ratios:
+        model = mj.MjModel.from_xml_string(xml)
+        data = mj.MjData(model)
+        for _ in range(round(params.settle / params.timestep)):
+            mj.mj_step(model, data)
+        x0 = data.qpos[:2].copy()
+        data.xfrc_applied[model.body("foot").id, 0] = ratio * mu * load
+        for _ in range(round(duration / params.timestep)):
+            mj.mj_step(model, data)
+        out[float(ratio)] = float(np.hypot(*(data.qpos[:2] - x0)))
+    return out
