@@ -10,11 +10,13 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
 from . import metrics  # noqa: E402
 from .output import write_bytes  # noqa: E402
+from .replay import Replay  # noqa: E402
 from .simulation import Run  # noqa: E402
 
 FOOT_COLOURS = {"left": "tab:blue", "right": "tab:red"}
@@ -151,5 +153,31 @@ def feet_com_zmp(run: Run, title: str) -> Figure:
     top_view(ax, run)
     ax.legend(loc="upper left", fontsize=8, ncol=4)
     ax.set_title(title)
+    fig.tight_layout()
+    return fig
+
+
+def validation(replays: Sequence[tuple[str, Replay]], title: str) -> Figure:
+    """MuJoCo replays: (a) stance-foot slip per contact, (b) measured force ratio per
+    contact (touch-down impacts excluded) against the floor friction."""
+    fig, axes = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
+    width = 0.8 / max(len(replays), 1)
+    for k, (name, rep) in enumerate(replays):
+        st = rep.steps
+        x = st["t_on"] + (k - (len(replays) - 1) / 2) * width * 0.6
+        axes[0].bar(x, np.maximum(st["slip"] * 1e3, 1e-4), width=width * 0.6, label=name)
+        axes[1].plot(st["t_on"], st["max_ratio"], "o-", ms=4, lw=1.2, label=name)
+    rep = replays[0][1]
+    axes[1].step(rep.t, rep.mu, where="post", color="k", lw=1.4, label="floor $\\mu$")
+    axes[0].set_yscale("log")
+    axes[0].set_ylabel("stance-foot slip per contact [mm]")
+    axes[0].set_title("(a) distance each foot slides while it is on the floor")
+    axes[1].set_ylabel("$|f_t| / f_n$ (max per contact)")
+    axes[1].set_xlabel("touch-down time [s]")
+    axes[1].set_title("(b) measured tangential/normal force ratio against the floor friction")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(title)
     fig.tight_layout()
     return fig

@@ -29,8 +29,8 @@ from .simulation import Run
 
 FEET = ("right", "left")
 STEP_COLUMNS = (
-    "index", "side", "t_on", "t_off", "mu", "slip", "displacement", "max_ratio",
-    "cop_margin", "impact_load", "impact_ratio",
+    "index", "side", "t_on", "t_off", "mu", "slip", "impact_slip", "displacement", "max_ratio",
+    "max_usage", "cop_margin", "impact_load", "impact_ratio",
 )  # fmt: skip
 
 
@@ -55,8 +55,10 @@ class ReplayParams:
     timestep: float = 5e-4  # [s] physics step, divides the control period
     rate: float = 1000.0  # [Hz] control and measurement rate, a multiple of 1/T
     leg_mass: float = 1.0  # [kg] each leg (its foot box); the body is mass - 2 leg_mass
-    kp: float = 2e5  # [N/m] servo stiffness per axis
-    kv: float = 2e3  # [N s/m] servo damping per axis
+    kp: float = 2e5  # [N/m] swing-foot servo stiffness per axis
+    kv: float = 9e2  # [N s/m] swing-foot servo damping per axis
+    body_kp: float = 1e4  # [N/m] body-position gain of the feet on the floor (times share)
+    body_kv: float = 1.5e3  # [N s/m] body-velocity gain of the feet on the floor (times share)
     foot_thickness: float = 0.02  # [m] height of the foot box
     swing: SwingParams = field(default_factory=SwingParams)
     settle: float = 0.3  # [s] held at the t = 0 references before the run starts
@@ -68,7 +70,8 @@ class ReplayParams:
 
     def __post_init__(self) -> None:
         for name in (
-            "timestep", "rate", "leg_mass", "kp", "kv", "foot_thickness", "contact_timeconst",
+            "timestep", "rate", "leg_mass", "kp", "kv", "body_kp", "body_kv", "foot_thickness",
+            "contact_timeconst",
             "impact_window", "min_load", "fall_error",
         ):  # fmt: skip
             check_positive(f"replay.{name}", getattr(self, name))
@@ -179,6 +182,18 @@ class Replay:
         out[loaded] = np.hypot(f[loaded, 0], f[loaded, 1]) / f[loaded, 2]
         return out
 
+    def steady_ratio(self) -> np.ndarray:
+        """(n, 2) ratio of (right, left) while that foot is on the floor, outside the
+        touch-down impact windows; NaN elsewhere (what ``max_ratio`` is taken over)."""
+        out = np.full((len(self.t), 2), np.nan)
+        eps = 1e-9
+        for index, side, t_on, t_off in _contacts(self.run):
+            k = FEET.index(side)
+            start = t_on + (self.params.impact_window if index > 0 else 0.0)
+            m = (self.t >= start - eps) & (self.t <= t_off + eps)
+            out[m, k] = self.ratio(side)[m]
+        return out
+
     @property
     def com_error(self) -> np.ndarray:
         """(n,) [m] horizontal distance between measured and planned CoM."""
@@ -186,12 +201,12 @@ class Replay:
 
     def summary(self) -> dict[str, Any]:
         s = self.steps
-        usage = s["max_ratio"] / s["mu"]
         return {
             "total_slip": float(np.sum(s["slip"])),  # [m]
             "max_step_slip": float(np.max(s["slip"])),  # [m]
+            "impact_slip": float(np.sum(s["impact_slip"])),  # [m] part of total_slip
             "max_ratio": float(np.nanmax(s["max_ratio"])),
-            "max_usage": float(np.nanmax(usage)),  # max_ratio / mu
+            "max_usage": float(np.nanmax(s["max_usage"])),  # ratio / floor mu
             "min_mu": float(np.min(self.mu)),
             "min_cop_margin": float(np.nanmin(s["cop_margin"])),  # [m]
             "max_impact_load": float(np.nanmax(s["impact_load"])),  # [weights]
@@ -299,17 +314,19 @@ def replay(
         pb = (M * ref.com[i] - ml * (p["right"] + p["left"] + 2 * lift)) / Mb
         vb = (M * ref.dcom[i] - ml * (v["right"] + v["left"])) / Mb
         ab = (M * ref.ddcom[i] - ml * (a["right"] + a["left"])) / Mb
-        gain = np.ones((2, 3))
+        kp, kv = np.full(6, params.kp), np.full(6, params.kv)
         for k, s in enumerate(FEET):
+            sl = slice(3 * k, 3 * k + 3)
             if not swing[i, k]:
-                # A foot on the floor is held horizontally where it is, with a gain that
-                # follows its share of the weight: its servo acts on the body's error alone,
-                # so two feet on the floor never fight over their distance, and a foot that
-                # is being unloaded is not asked for a force it cannot hold.
-                p[s][:2] = data.xpos[bid[s]][:2]
-                v[s][:2] = (data.qvel[0:3] + data.qvel[dof[s] : dof[s] + 3])[:2]
+                # A foot on the floor is held where it is, and its servo acts on the body's
+                # error alone with a soft gain scaled by its share of the weight: two feet
+                # on the floor never fight over their distance, a foot being unloaded is
+                # not asked for a force it cannot hold, and small tracking errors do not
+                # turn into large tangential forces. The feed-forward carries the plan.
+                p[s] = data.xpos[bid[s]].copy()
+                v[s] = data.qvel[0:3] + data.qvel[dof[s] : dof[s] + 3]
                 offset[s] = np.append(p[s][:2] - ref.feet[s][0][i][:2], 0.0)
-                gain[k, :2] = share[i, k]
+                kp[sl], kv[sl] = params.body_kp * share[i, k], params.body_kv * share[i, k]
             else:
                 # A foot that lifted off away from its plan (it slipped) rejoins the plan
                 # smoothly by touch-down: offset times 1 - smoothstep, at rest at both ends.
@@ -322,7 +339,6 @@ def replay(
                 a[s] = a[s] + ddw * offset[s]
         ff_swing = {s: ml * (a[s] + G) for k, s in enumerate(FEET) if swing[i, k]}
         carried = Mb * (ab + G) + sum(ff_swing.values(), np.zeros(3))
-        kp, kv = params.kp * gain.ravel(), params.kv * gain.ravel()
         model.actuator_biasprm[:6, 1] = -kp
         model.actuator_biasprm[:6, 2] = -kv
         for k, s in enumerate(FEET):
@@ -419,6 +435,8 @@ def _step_table(rep: Replay) -> dict[str, np.ndarray]:
         f = rep.force[side]
         margin = half - np.abs(rep.cop[side] - rep.feet[side][:, :2])
         loaded = steady & ~np.isnan(ratio)
+        q = rep.feet[side][impact, :2]
+        impact_slip = float(np.sum(np.hypot(*np.diff(q, axis=0).T))) if len(q) > 1 else 0.0
         rows.append(
             (
                 index,
@@ -427,8 +445,10 @@ def _step_table(rep: Replay) -> dict[str, np.ndarray]:
                 t_off,
                 float(np.min(rep.mu[inside])) if inside.any() else float("nan"),
                 slip,
+                impact_slip,
                 disp,
                 float(np.nanmax(ratio[loaded])) if loaded.any() else float("nan"),
+                float(np.nanmax(ratio[loaded] / rep.mu[loaded])) if loaded.any() else float("nan"),
                 float(np.min(margin[loaded])) if loaded.any() else float("nan"),
                 float(np.max(f[impact, 2]) / rep.weight) if impact.any() else float("nan"),
                 float(np.nanmax(ratio[impact]))
@@ -463,8 +483,9 @@ def calibrate_friction(
  noslip_iterations="{params.noslip_iterations}" gravity="0 0 {-GRAVITY}"/><worldbody>
 <geom name="floor" type="plane" size="100 100 0.1" friction="{mu} 0.005 0.0001" priority="1"
  condim="3" solref="{params.contact_timeconst} 1"/>
-<body name="foot" pos="0 0 {th}"><joint type="slide" axis="1 0 0"/><joint type="slide" axis="0 1 0"/>
-<joint type="slide" axis="0 0 1"/><geom type="box" size="{L} {W} {th}" mass="{load / GRAVITY}"/>
+<body name="foot" pos="0 0 {th}"><joint type="slide" axis="1 0 0"/>
+<joint type="slide" axis="0 1 0"/><joint type="slide" axis="0 0 1"/>
+<geom type="box" size="{L} {W} {th}" mass="{load / GRAVITY}"/>
 </body></worldbody></mujoco>"""
     out = {}
     for ratio in load_ratios:

@@ -1,0 +1,175 @@
+"""Validation runs: plan, replay in MuJoCo, write the measurements; the two-pattern
+experiment on scenario 2's slippery floor (friction-aware against friction-blind)."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import __version__
+from .output import write_csv, write_json
+from .replay import STEP_COLUMNS, Replay, ReplayParams, check_mu, replay
+from .scenario import Scenario, load
+from .simulation import simulate
+
+
+def friction_blind(scenario: Scenario) -> Scenario:
+    """The same MPC with the friction terms off: delta = 0, no friction constraints
+    (Herdt et al. 2010)."""
+    p = scenario.params
+    return dataclasses.replace(
+        scenario,
+        name=f"{scenario.name}-friction-blind",
+        params=dataclasses.replace(
+            p, weights=dataclasses.replace(p.weights, delta=0.0), friction_constraints=False
+        ),
+    )
+
+
+def validate(
+    scenario: Scenario | str,
+    ground_mu: float | None = None,
+    solver: str = "daqp",
+    params: ReplayParams | None = None,
+) -> Replay:
+    """Plan ``scenario`` in closed loop and replay it on a floor of friction ``ground_mu``
+    (None: the scenario's own ground, ``friction.ground`` or else ``friction.schedule``)."""
+    s = load(scenario) if isinstance(scenario, (str, Path)) else scenario
+    if ground_mu is not None:
+        check_mu(ground_mu)
+    return replay(simulate(s, solver=solver), ground_mu, params)
+
+
+def _mm(x: float) -> float:
+    return round(1e3 * x, 4)
+
+
+def report(rep: Replay) -> dict[str, Any]:
+    """What ``validation.json`` holds: the scenario, the replay settings, the summary."""
+    return {
+        "slipwalk_version": __version__,
+        "scenario": rep.run.scenario.to_dict(),
+        "replay": dataclasses.asdict(rep.params),
+        "summary": rep.summary(),
+        "units": "slip, displacement, cop_margin, com error [m]; ratios [-]; loads [weights]",
+    }
+
+
+def write_validation(rep: Replay, out: str | Path, figure: bool = True) -> list[Path]:
+    """``steps.csv`` (one row per foot contact), ``replay.csv`` (per control sample),
+    ``validation.json`` and ``validation.png`` into the existing folder ``out``."""
+    out = Path(out)
+    paths = [
+        write_csv(out / "steps.csv", rep.steps, STEP_COLUMNS),
+        write_csv(out / "replay.csv", rep.sample_columns()),
+        write_json(out / "validation.json", report(rep)),
+    ]
+    if figure:
+        from . import plotting
+
+        title = f"{rep.run.scenario.name}: slip and force ratio in MuJoCo"
+        paths += plotting.save(
+            plotting.validation([(rep.run.scenario.name, rep)], title), out / "validation.png"
+        )
+    return paths
+
+
+@dataclass
+class SlipperyFloorExperiment:
+    """Scenario 2 walked by the friction-aware and the friction-blind pattern on the
+    floor of the scenario (mu 0.56, then 0.23 from 4.2 s), replayed in MuJoCo."""
+
+    aware: Replay
+    blind: Replay
+    slippery_mu: float  # [-] the lowest floor friction of the run
+
+    @property
+    def replays(self) -> list[tuple[str, Replay]]:
+        return [("friction-aware", self.aware), ("friction-blind (delta=0)", self.blind)]
+
+    def table_rows(self) -> list[dict[str, Any]]:
+        """One row per pattern; lengths in mm."""
+        rows = []
+        for name, rep in self.replays:
+            s = rep.summary()
+            slippery = rep.steps["mu"] <= self.slippery_mu + 1e-9
+            rows.append(
+                {
+                    "pattern": name,
+                    "total_slip_mm": _mm(s["total_slip"]),
+                    "slip_on_slippery_mm": _mm(float(np.sum(rep.steps["slip"][slippery]))),
+                    "max_step_slip_mm": _mm(s["max_step_slip"]),
+                    "max_ratio": round(s["max_ratio"], 4),
+                    "max_ratio_on_slippery": round(
+                        float(np.nanmax(rep.steady_ratio()[rep.mu <= self.slippery_mu + 1e-9])),
+                        4,
+                    ),
+                    "floor_mu": self.slippery_mu,
+                    "max_usage": round(s["max_usage"], 4),
+                    "max_com_error_mm": _mm(s["max_com_error"]),
+                    "fell": s["fell"],
+                }
+            )
+        return rows
+
+    def markdown(self) -> str:
+        cols = (
+            ("pattern", "pattern"),
+            ("total_slip_mm", "total slip [mm]"),
+            ("slip_on_slippery_mm", f"slip on mu {self.slippery_mu:g} [mm]"),
+            ("max_step_slip_mm", "max slip per contact [mm]"),
+            ("max_ratio_on_slippery", f"max force ratio on mu {self.slippery_mu:g}"),
+            ("max_usage", "max ratio / mu"),
+            ("max_com_error_mm", "max CoM error [mm]"),
+            ("fell", "fell"),
+        )
+        lines = ["| " + " | ".join(h for _, h in cols) + " |", "|" + "---|" * len(cols)]
+        for r in self.table_rows():
+            lines.append("| " + " | ".join(_fmt(r[k]) for k, _ in cols) + " |")
+        return "\n".join(lines)
+
+    def figure(self):
+        from . import plotting
+
+        return plotting.validation(
+            self.replays, f"Scenario 2 in MuJoCo: floor mu 0.56, then {self.slippery_mu:g}"
+        )
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, float):
+        return f"{v:.3g}" if abs(v) < 1000 else f"{v:.0f}"
+    return str(v)
+
+
+def slippery_floor_experiment(
+    scenario: Scenario | str = "paper-s2",
+    solver: str = "daqp",
+    params: ReplayParams | None = None,
+) -> SlipperyFloorExperiment:
+    """Both patterns of ``scenario`` replayed on its own floor (for scenario 2: 0.56,
+    then 0.23 from 4.2 s); the friction-blind one is :func:`friction_blind`."""
+    s = load(scenario) if isinstance(scenario, (str, Path)) else scenario
+    reps = [replay(simulate(x, solver=solver), None, params) for x in (s, friction_blind(s))]
+    lowest = min(s.real_ground.mu)
+    return SlipperyFloorExperiment(reps[0], reps[1], float(lowest))
+
+
+def experiment_rows_csv(exp: SlipperyFloorExperiment, path: str | Path) -> Path:
+    rows = exp.table_rows()
+    return write_csv(path, {k: [r[k] for r in rows] for k in rows[0]})
+
+
+__all__ = [
+    "SlipperyFloorExperiment",
+    "experiment_rows_csv",
+    "friction_blind",
+    "report",
+    "slippery_floor_experiment",
+    "validate",
+    "write_validation",
+]

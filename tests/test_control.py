@@ -1,0 +1,107 @@
+"""Control-rate references: exact CoM between samples, swing feet at rest on the plan."""
+
+import numpy as np
+import pytest
+
+from slipwalk.control import SwingParams, control_trajectory, per_sample
+from slipwalk.errors import ParameterError
+from slipwalk.params import GRAVITY
+
+
+@pytest.fixture(scope="module")
+def paper_runs_s2():
+    from slipwalk import load, simulate
+
+    return simulate(load("paper-s2"))
+
+
+@pytest.fixture(scope="module")
+def ref(paper_runs_s2):
+    return control_trajectory(paper_runs_s2, 1000.0, SwingParams(apex=0.06))
+
+
+def test_com_matches_the_samples_exactly(paper_runs_s2, ref):
+    run = paper_runs_s2
+    at = slice(100, None, 100)  # the end of each 0.1 s sample
+    assert ref.n == 100 * run.n + 1
+    assert np.allclose(ref.t[at], run["t"], atol=1e-12)
+    for k, a in enumerate("xy"):
+        assert np.array_equal(ref.com[at, k], run[f"com_{a}"])
+        assert np.array_equal(ref.dcom[at, k], run[f"com_v{a}"])
+        assert np.array_equal(ref.ddcom[at, k], run[f"com_a{a}"])
+        assert np.array_equal(ref.cop[at, k], run[f"zmp_{a}"])
+    assert np.abs(ref.com[0, :2]).max() < 1e-12 and np.all(ref.com[:, 2] == 0.8)
+
+
+def test_com_derivatives_are_consistent(paper_runs_s2, ref):
+    dt = 1e-3
+    # Trapezoid on a cubic/quadratic: exact up to the jerk term, O(dt^3 j).
+    dv = np.diff(ref.com[:, :2], axis=0) / dt - (ref.dcom[1:, :2] + ref.dcom[:-1, :2]) / 2
+    da = np.diff(ref.dcom[:, :2], axis=0) / dt - (ref.ddcom[1:, :2] + ref.ddcom[:-1, :2]) / 2
+    jerk = np.abs(np.column_stack([paper_runs_s2["jerk_x"], paper_runs_s2["jerk_y"]])).max()
+    assert np.abs(dv).max() < jerk * dt**2 and np.abs(da).max() < 1e-9
+    # the jerk between samples is the logged one
+    j = np.diff(ref.ddcom[:, 0], axis=0) / dt
+    assert np.allclose(j[50::100], paper_runs_s2["jerk_x"], atol=1e-6)
+    assert np.allclose(ref.cop, ref.com[:, :2] - 0.8 / GRAVITY * ref.ddcom[:, :2])
+
+
+def test_swing_starts_and_ends_at_rest_on_the_plan(paper_runs_s2, ref):
+    run = paper_runs_s2
+    fs = run.footsteps
+    for j in range(1, len(fs["x"])):
+        side = str(fs["side"][j])
+        p, v, a = ref.feet[side]
+        land = round(fs["t_land"][j] * 1000)
+        lift = land - 500
+        start = (fs["x"][j - 2], fs["y"][j - 2]) if j >= 2 else tuple(run.initial_previous)
+        assert np.allclose(p[lift, :2], start, atol=1e-12)
+        assert np.allclose(p[land], (fs["x"][j], fs["y"][j], 0.0), atol=1e-12)
+        for i in (lift, land):
+            assert np.abs(v[i]).max() < 1e-9 and np.abs(a[i]).max() < 1e-9
+        assert p[lift + 250, 2] == pytest.approx(0.06)
+        # on the floor and still from touch-down to the next lift-off
+        assert np.all(p[land : min(land + 700, ref.n), 2] == 0.0)
+
+
+def test_swing_is_smooth_when_the_target_moves(paper_runs_s2, ref):
+    t = np.column_stack([paper_runs_s2["target_x"], paper_runs_s2["target_y"]])
+    assert np.abs(np.diff(t.reshape(-1, 6, 2)[:, 1:], axis=1)).max() > 1e-3  # it does move
+    dt = 1e-3
+    for side in ("left", "right"):
+        p, v, a = ref.feet[side]
+        assert np.abs(np.diff(p, axis=0)).max() < 0.01  # no jump in position
+        # velocity and acceleration continuous: steps bounded by a finite jerk
+        assert np.abs(np.diff(v, axis=0)).max() < 0.05
+        assert np.abs(np.diff(a, axis=0)).max() < 1.0
+        dv = np.diff(p, axis=0) / dt - (v[1:] + v[:-1]) / 2
+        assert np.abs(dv).max() < 1e-4
+
+
+def test_phase_and_side_per_sample(paper_runs_s2, ref):
+    assert list(ref.phase[[0, 99, 100, 599, 600]]) == ["DS", "DS", "SS", "SS", "DS"]
+    assert list(ref.side[[0, 599, 600]]) == ["right", "right", "left"]
+    arrays = ref.tsid_arrays()
+    for name in ("com", "dcom", "ddcom", "x_RF", "dx_RF", "ddx_RF", "x_LF", "dx_LF", "ddx_LF"):
+        assert arrays[name].shape == (3, ref.n)
+    assert arrays["cop"].shape == (2, ref.n) and arrays["contact_phase"].shape == (ref.n,)
+
+
+@pytest.mark.parametrize("rate", [0.0, -5.0, float("nan"), 333.0, 5.0])
+def test_rate_is_validated(rate):
+    with pytest.raises(ParameterError, match="rate"):
+        per_sample(rate, 0.1)
+
+
+def test_cli_writes_control_files(tmp_path):
+    from slipwalk.cli import main
+    from slipwalk.output import read_csv
+
+    out = tmp_path / "o"
+    assert main(["run", "paper-s2", "--out", str(out), "--no-figure", "--rate", "200"]) == 0
+    data = np.load(out / "control.npz")
+    assert data["com"].shape == (3, 2401) and data["contact_phase"][0] == "right"
+    csv = read_csv(out / "control.csv")
+    assert np.allclose(csv["com_x"], data["com"][0], atol=1e-9)
+    assert np.allclose(csv["x_LF_z"], data["x_LF"][2], atol=1e-9)
+    assert main(["run", "paper-s2", "--out", str(tmp_path / "p"), "--rate", "333"]) == 3
