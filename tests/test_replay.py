@@ -104,3 +104,23 @@ def test_cli_validate(tmp_path, capsys):
     assert main(["validate", "paper-s2", "--ground-mu", "0", "--out", str(tmp_path / "w")]) == 3
     err = capsys.readouterr().err
     assert "ground_mu" in err and len(err.strip().splitlines()) == 1
+
+
+def test_push_is_replayed_as_a_velocity_jump():
+    """A push in the scenario is applied to the MuJoCo body too, so the body does not have
+    to catch up with a reference that jumped (which would need an unbounded force)."""
+    from slipwalk.scenario import load, parse
+    from slipwalk.simulation import simulate
+
+    d = load("paper-s2").to_dict()
+    d["duration"] = 3.0
+    d["friction"]["schedule"] = [{"t": 0.0, "mu": 0.7}]
+    d["command"] = [{"t": 0.0, "vx": 0.5, "vy": 0.0}]
+    d["push"] = [{"t": 1.5, "dvx": 0.2, "dvy": 0.1}]
+    rep = replay(simulate(parse(d)))
+    s = rep.summary()
+    assert s["total_slip"] < 1e-3 and s["max_com_error"] < 5e-3
+    i = round(1.5 * 1000)
+    before = (rep.com[i] - rep.com[i - 1])[:2] / 1e-3
+    after = (rep.com[i + 2] - rep.com[i + 1])[:2] / 1e-3  # one tick later: settled
+    assert after - before == pytest.approx([0.2, 0.1], abs=0.02)

@@ -361,8 +361,17 @@ def replay(
     f6 = np.zeros(6)
     fell, fall_time, reason = False, float("nan"), ""
     last = n - 1
+    r = round(params.rate * run.scenario.params.gait.sample_time)
+    T = run.scenario.params.gait.sample_time
+    pushes = {round(q.t / T) * r: np.array(q.dv) for q in run.scenario.pushes}
     for i in range(n):
         if i > 0:
+            if i - 1 in pushes:
+                # The scenario's push: the CoM velocity jumps by dv, the feet keep theirs.
+                jump = M / Mb * pushes[i - 1]
+                data.qvel[0:2] += jump
+                for s in FEET:
+                    data.qvel[dof[s] : dof[s] + 2] -= jump
             command(i - 1)
             model.geom_friction[floor, 0] = mu[i - 1]
             for _ in range(params.substeps):
