@@ -1,6 +1,7 @@
 """`slipwalk reproduce`: the files it writes, the report, claims read back from the CSVs."""
 
 import base64
+import importlib.util
 import json
 import re
 from dataclasses import replace
@@ -11,6 +12,7 @@ from slipwalk import claims, reproduce
 from slipwalk.cli import main
 
 FIGURES = ("fig3", "fig4", "fig5", "fig6", "fig7")
+HAVE_MUJOCO = importlib.util.find_spec("mujoco") is not None
 
 
 @pytest.fixture(scope="module")
@@ -59,7 +61,7 @@ def test_html_is_self_contained(reproduced):
     _, out, _ = reproduced
     html = (out / "report.html").read_text()
     images = re.findall(r'<img [^>]*src="([^"]+)"', html)
-    assert len(images) == len(FIGURES)
+    assert len(images) == len(FIGURES) + HAVE_MUJOCO
     assert all(src.startswith("data:image/png;base64,") for src in images)
     first = base64.b64decode(images[0].split(",", 1)[1])
     assert first == (out / "fig3.png").read_bytes()
@@ -128,3 +130,15 @@ def test_failed_claims_give_exit_status_one_and_are_named(monkeypatch, tmp_path,
     captured = capsys.readouterr()
     assert "C4b" in captured.err and "C1a" not in captured.err
     assert "report.md" in captured.out
+
+
+@pytest.mark.skipif(not HAVE_MUJOCO, reason="the mujoco extra is not installed")
+def test_report_holds_the_mujoco_experiment(reproduced):
+    """Issue 6: the slippery-floor experiment is part of reproduce's report."""
+    _, out, _ = reproduced
+    md = (out / "report.md").read_text()
+    assert "## Does it slip? Scenario 2 replayed in MuJoCo" in md
+    assert "| friction-aware |" in md and "| friction-blind (delta=0) |" in md
+    assert "(validation.png)" in md and (out / "validation.png").stat().st_size > 10_000
+    rows = (out / "validation.csv").read_text().splitlines()
+    assert rows[0].startswith("pattern,total_slip_mm") and len(rows) == 3

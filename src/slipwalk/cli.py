@@ -87,6 +87,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         force=args.force,
         progress=lambda msg: print(msg, file=sys.stderr, flush=True),
         jobs=args.jobs,
+        mujoco=not args.no_mujoco,
     )
     for r in rep.results:
         print(f"  {r.id:4s} {'pass' if r.passed else 'FAIL'}  {r.measured}  [band: {r.band}]")
@@ -95,6 +96,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         print(f"updated {update_readme(args.readme, rep, command)}")
     n = len(rep.results)
     print(f"{n - len(rep.failed)} of {n} claims inside their bands, {rep.elapsed:.1f} s")
+    if rep.experiment is not None:
+        print(f"MuJoCo: {rep.experiment.verdict[1]}")
     print(f"report: {rep.report_md} (and {rep.report_html.name}, figures embedded)")
     if rep.failed:
         print(f"slipwalk: claims outside their bands: {', '.join(rep.failed)}", file=sys.stderr)
@@ -243,6 +246,7 @@ def parser() -> argparse.ArgumentParser:
         help="also rewrite the figure and claims table between the README's "
         "'<!-- reproduce:claims:start/end -->' markers, copying the figure to docs/",
     )
+    s.add_argument("--no-mujoco", action="store_true", help="skip the MuJoCo replay of scenario 2")
     s.set_defaults(func=_cmd_reproduce)
 
     _add_validate(sub)

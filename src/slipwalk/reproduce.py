@@ -12,6 +12,7 @@ Layout of the output folder::
 from __future__ import annotations
 
 import multiprocessing
+import importlib.util
 import os
 import shutil
 import sys
@@ -20,6 +21,7 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from . import __version__, claims, report
 from .claims import AFTER, BEFORE, DELTAS, STEADY, ClaimResult, RunData
@@ -27,6 +29,9 @@ from .export import write_run
 from .output import prepare_dir, write_json, write_text
 from .scenario import load
 from .simulation import Run, simulate
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .validation import SlipperyFloorExperiment
 
 FORMATS = ("png", "svg")
 
@@ -80,6 +85,8 @@ def caption(fig: Figure, runs: dict[str, Run]) -> str:
 
 
 README_FIGURE = "fig7"  # the figure the README shows
+VALIDATION_FIGURE = "validation"  # the MuJoCo experiment's figure
+README_VALIDATION_FIGURE = "validation-s2.png"  # its copy under docs/
 README_START = "<!-- reproduce:claims:start -->"
 README_END = "<!-- reproduce:claims:end -->"
 
@@ -94,6 +101,7 @@ class Reproduction:
     results: list[ClaimResult]
     figures: dict[str, list[Path]] = field(default_factory=dict)  # name -> [png, svg]
     captions: dict[str, str] = field(default_factory=dict)  # name -> caption
+    experiment: SlipperyFloorExperiment | None = None  # MuJoCo replay, if installed
     report_md: Path | None = None
     report_html: Path | None = None
     elapsed: float = 0.0  # [s] the whole call
@@ -167,6 +175,7 @@ def reproduce(
     force: bool = False,
     progress: Progress | None = None,
     jobs: int | None = None,
+    mujoco: bool = True,
 ) -> Reproduction:
     """Run every paper scenario once, write runs, figures, claims and the report into ``out``.
 
@@ -174,6 +183,8 @@ def reproduce(
     Raises :class:`~slipwalk.errors.SolveError` if a run fails; a claim outside its band
     is not an error, it is reported (:attr:`Reproduction.failed`). ``jobs``: processes
     drawing the figures (default: one per available core, at most one per figure).
+    ``mujoco``: also replay scenario 2 in MuJoCo, friction-aware against friction-blind
+    (:func:`validation.slippery_floor_experiment`), when the ``mujoco`` extra is installed.
     """
     say = progress or (lambda _msg: None)
     started = time.perf_counter()
@@ -195,6 +206,18 @@ def reproduce(
     rep.captions = {f.name: caption(f, runs) for f in FIGURES}
     write_json(out / "claims.json", [r.row() for r in results])
     rep.figures = _draw_all(FIGURES, runs, out, default_jobs() if jobs is None else jobs, say)
+    if mujoco and importlib.util.find_spec("mujoco") is not None:
+        from . import plotting
+        from .validation import experiment_rows_csv, slippery_floor_experiment
+
+        say("[MuJoCo] replaying scenario 2: friction-aware and friction-blind patterns ...")
+        rep.experiment = slippery_floor_experiment(solver=solver)
+        experiment_rows_csv(rep.experiment, out / "validation.csv")
+        rep.figures[VALIDATION_FIGURE] = plotting.save(
+            rep.experiment.figure(), out / VALIDATION_FIGURE, FORMATS
+        )
+    elif mujoco:
+        say("[MuJoCo] not installed (pip install 'slipwalk[mujoco]'): replay skipped")
     rep.elapsed = time.perf_counter() - started
     rep.report_md = write_text(out / "report.md", report.markdown(rep, FIGURES))
     rep.report_html = write_text(out / "report.html", report.html(rep, FIGURES))
@@ -234,6 +257,13 @@ def update_readme(readme: str | Path, rep: Reproduction, command: str) -> Path:
     target = docs / png.name
     shutil.copyfile(png, target)
     figure = next(f for f in FIGURES if f.name == README_FIGURE)
-    block = report.readme_block(rep, figure, target.relative_to(path.parent).as_posix(), command)
+    validation = None
+    if VALIDATION_FIGURE in rep.figures:
+        png = next(p for p in rep.figures[VALIDATION_FIGURE] if p.suffix == ".png")
+        shutil.copyfile(png, docs / README_VALIDATION_FIGURE)
+        validation = f"docs/{README_VALIDATION_FIGURE}"
+    block = report.readme_block(
+        rep, figure, target.relative_to(path.parent).as_posix(), command, validation
+    )
     new = text[: a + len(README_START)] + "\n" + block + "\n" + text[b:]
     return write_text(path, new)

@@ -116,7 +116,8 @@ class SlipperyFloorExperiment:
             )
         return rows
 
-    def markdown(self) -> str:
+    def table(self) -> tuple[list[str], list[list[str]]]:
+        """(header, rows) as text, the form :mod:`slipwalk.report` renders."""
         cols = (
             ("pattern", "pattern"),
             ("total_slip_mm", "total slip [mm]"),
@@ -127,10 +128,23 @@ class SlipperyFloorExperiment:
             ("max_com_error_mm", "max CoM error [mm]"),
             ("fell", "fell"),
         )
-        lines = ["| " + " | ".join(h for _, h in cols) + " |", "|" + "---|" * len(cols)]
-        for r in self.table_rows():
-            lines.append("| " + " | ".join(_fmt(r[k]) for k, _ in cols) + " |")
-        return "\n".join(lines)
+        rows = [[_fmt(r[k]) for k, _ in cols] for r in self.table_rows()]
+        return [h for _, h in cols], rows
+
+    @property
+    def verdict(self) -> tuple[bool, str]:
+        """Issue 6's expectation: aware slips < 1 mm in total, blind at least 10 times more."""
+        a, b = (rep.summary()["total_slip"] for _, rep in self.replays)
+        ok = a < 1e-3 and b >= 10 * a
+        return ok, (
+            f"friction-aware total slip {_mm(a):g} mm (expected below 1 mm), friction-blind "
+            f"{_mm(b):g} mm ({b / a:.0f} times more; expected at least 10)"
+        )
+
+    def markdown(self) -> str:
+        from .report import table_md
+
+        return table_md(self.table())
 
     def figure(self):
         from . import plotting
