@@ -10,6 +10,14 @@ from __future__ import annotations
 from typing import Any
 
 
+def _shown(value: Any, limit: int = 160) -> str:
+    """A one-line, bounded repr of ``value`` (arrays as lists)."""
+    if hasattr(value, "tolist") and not isinstance(value, (str, bytes)):
+        value = value.tolist()
+    text = " ".join(repr(value).split())
+    return text if len(text) <= limit else text[: limit - 4] + " ..."
+
+
 class SlipwalkError(Exception):
     """Root of every error slipwalk raises on purpose."""
 
@@ -28,7 +36,7 @@ class ParameterError(SlipwalkError, ValueError):
         self.value = value
         self.allowed = allowed
         self.hint = hint
-        message = f"{field} = {value!r} is invalid: expected {allowed}"
+        message = f"{field} = {_shown(value)} is invalid: expected {allowed}"
         if hint:
             message += f" ({hint})"
         super().__init__(message)

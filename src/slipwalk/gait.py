@@ -51,7 +51,7 @@ class SupportState:
     def __post_init__(self) -> None:
         for name in ("stance", "previous"):
             v = getattr(self, name)
-            if len(v) != 2:
+            if isinstance(v, (str, bytes)) or not hasattr(v, "__len__") or len(v) != 2:
                 raise ParameterError(f"support.{name}", v, "an (x, y) pair [m]")
             for k, c in zip("xy", v):
                 check_real(f"support.{name}.{k}", c)

@@ -142,9 +142,18 @@ class Plan:
         return self.ctx.layout.double_support
 
 
+def _floats(name: str, value: object, allowed: str) -> np.ndarray:
+    """``value`` as a float array, or a ParameterError naming ``name``."""
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(name, value, allowed) from exc
+
+
 def as_com(com: object) -> np.ndarray:
     """Validate a CoM state as a (2, 3) float array (axis x (pos, vel, acc))."""
-    a = np.asarray(com, dtype=float)
+    allowed = "shape (2, 3): (x, y) x (position, velocity, acceleration)"
+    a = _floats("com", com, f"numbers of {allowed}")
     if a.shape != (2, 3):
         raise ParameterError(
             "com", np.shape(com), "shape (2, 3): (x, y) x (position, velocity, acceleration)"
@@ -206,18 +215,18 @@ class WalkingMPC:
     def theta(self, com: np.ndarray, support: SupportState, command, mu) -> np.ndarray:
         """Validated parameter vector of a tick (see :meth:`terms.Inputs.theta`)."""
         com = as_com(com)
+        if not isinstance(support, SupportState):
+            raise ParameterError("support", support, "a SupportState")
         support.check_phase(self.params.gait)
-        v = np.asarray(command, dtype=float)
+        v = _floats("command", command, "a finite (vx, vy) pair [m/s]")
         if v.shape != (2,) or not np.all(np.isfinite(v)):
             raise ParameterError("command", command, "a finite (vx, vy) pair [m/s]")
         N = self.horizon
-        m = (
-            np.broadcast_to(np.asarray(mu, dtype=float), (N,))
-            if np.ndim(mu) == 0
-            else np.asarray(mu, dtype=float)
-        )
+        allowed = f"a finite friction > 0, or {N} of them (one per horizon sample)"
+        m = _floats("mu", mu, allowed)
+        m = np.broadcast_to(m, (N,)) if m.ndim == 0 else m
         if m.shape != (N,) or not np.all(np.isfinite(m)) or np.any(m <= 0):
-            raise ParameterError("mu", mu, f"a friction > 0 or {N} of them, one per horizon sample")
+            raise ParameterError("mu", mu, allowed)
         return np.concatenate([com.ravel(), support.stance, support.previous, v, m])
 
     def plan(self, com, support: SupportState, command, mu) -> Plan:
@@ -288,7 +297,10 @@ class WalkingMPC:
 
 SOFT_BLOCKS = ("zmp_", "friction", "terminal")
 SLACK_PENALTY = 1e4  # exact-penalty weight per unit of violation; above any multiplier seen
-SLACK_REGULARISER = 1e-8  # keeps the softened Hessian positive definite
+# Keeps the softened Hessian positive definite. Its size does not touch exactness (the
+# gradient of rho/2 s^2 vanishes at s = 0), but 1e-8 made the slack block so
+# ill-conditioned that DAQP failed on most softened QPs (exit code 4, garbage slacks).
+SLACK_REGULARISER = 1e-2
 
 
 def soften(qp: QP) -> QP:

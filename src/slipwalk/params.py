@@ -53,6 +53,7 @@ def check_int(name: str, value: object, minimum: int) -> int:
 
 def samples_of(name: str, duration: float, sample_time: float) -> int:
     """Number of samples in ``duration``; raise unless it is a whole multiple."""
+    duration = check_real(name, duration)
     n = round(duration / sample_time)
     if abs(n * sample_time - duration) > 1e-9 * max(1.0, duration):
         lo = max(math.floor(duration / sample_time), 1) * sample_time

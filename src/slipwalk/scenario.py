@@ -15,8 +15,18 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from .errors import ScenarioError, SlipwalkError
-from .params import FrictionCone, GaitParams, MPCParams, RobotParams, Weights, samples_of
+from .errors import ParameterError, ScenarioError, SlipwalkError
+from .params import (
+    FrictionCone,
+    GaitParams,
+    MPCParams,
+    RobotParams,
+    Weights,
+    check_nonnegative,
+    check_positive,
+    check_real,
+    samples_of,
+)
 from .schedule import CommandSchedule, FrictionSchedule
 
 # table -> key -> expected type; float keys accept integers.
@@ -52,6 +62,14 @@ class Push:
     t: float  # [s]
     dv: tuple[float, float]  # [m/s]
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "t", check_nonnegative("push.t", self.t))
+        dv = self.dv
+        if isinstance(dv, (str, bytes)) or not hasattr(dv, "__len__") or len(dv) != 2:
+            raise ParameterError("push.dv", dv, "a (dvx, dvy) pair [m/s]")
+        dv = (check_real("push.dvx", dv[0]), check_real("push.dvy", dv[1]))
+        object.__setattr__(self, "dv", dv)
+
 
 @dataclass(frozen=True)
 class Scenario:
@@ -71,10 +89,41 @@ class Scenario:
     description: str = ""
 
     def __post_init__(self) -> None:
+        for name, cls in (
+            ("params", MPCParams),
+            ("friction", FrictionSchedule),
+            ("command", CommandSchedule),
+        ):
+            if not isinstance(getattr(self, name), cls):
+                raise ScenarioError(name, getattr(self, name), f"a {cls.__name__}")
+        if self.ground is not None and not isinstance(self.ground, FrictionSchedule):
+            raise ScenarioError("friction.ground", self.ground, "a FrictionSchedule or None")
+        if not isinstance(self.pushes, tuple) or not all(isinstance(p, Push) for p in self.pushes):
+            raise ScenarioError("push", self.pushes, "a tuple of Push")
         T = self.params.gait.sample_time
+        check_positive("duration", self.duration)
         samples_of("duration", self.duration, T)
-        if self.duration <= 0:
-            raise ScenarioError("duration", self.duration, "a duration > 0 [s]")
+        # Every time is on the sample grid: a change between samples would silently act
+        # at the next one.
+        for where, times in (
+            ("friction.schedule", self.friction.times),
+            ("friction.ground", self.ground.times if self.ground is not None else ()),
+            ("command", self.command.times),
+        ):
+            for i, t in enumerate(times):
+                samples_of(f"{where}[{i}].t", t, T)
+        seen: dict[int, int] = {}
+        for i, p in enumerate(self.pushes):
+            k = samples_of(f"push[{i}].t", p.t, T)
+            if p.t >= self.duration - 1e-9:
+                raise ScenarioError(
+                    f"push[{i}].t", p.t, f"a time in [0, duration = {self.duration:g}) [s]"
+                )
+            if k in seen:
+                raise ScenarioError(
+                    f"push[{i}].t", p.t, f"a time not already taken by push[{seen[k]}]"
+                )
+            seen[k] = i
 
     @property
     def samples(self) -> int:
@@ -162,16 +211,26 @@ def _schedule(where: str, value: Any) -> FrictionSchedule:
         FrictionSchedule,
         where,
         {"times": tuple(e["t"] for e in entries), "mu": tuple(e["mu"] for e in entries)},
+        rename=("friction.schedule", where),  # the ground is a schedule too
     )
 
 
-def _build(cls: type, where: str, table: dict[str, Any]) -> Any:
+def _build(
+    cls: type, where: str, table: dict[str, Any], rename: tuple[str, str] | None = None
+) -> Any:
+    """``cls(**table)``; a parameter error comes back as a ScenarioError, same text.
+
+    rename: ``(old, new)`` prefix of the field name, for a class that names its fields
+    differently from where the file puts them (``push.t`` -> ``push[2].t``).
+    """
     try:
         return cls(**table)
     except ScenarioError:
         raise
-    except SlipwalkError as exc:  # re-raise parameter errors as scenario errors, same text
+    except SlipwalkError as exc:
         field_ = getattr(exc, "field", where)
+        if rename is not None and field_.startswith(rename[0]):
+            field_ = rename[1] + field_.removeprefix(rename[0])
         raise ScenarioError(
             field_,
             getattr(exc, "value", None),
@@ -223,17 +282,22 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
     )
     pushes = []
     for i, p in enumerate(_array_of_tables("push", data.get("push", []), _SCHEMA["push"])):
-        if ("impulse_x" in p or "impulse_y" in p) and ("dvx" in p or "dvy" in p):
+        impulse, velocity = ("impulse_x" in p or "impulse_y" in p), ("dvx" in p or "dvy" in p)
+        if impulse and velocity:
             raise ScenarioError(
                 f"push[{i}]", p, "either impulse_x/impulse_y [N s] or dvx/dvy [m/s], not both"
             )
-        mass = params.robot.mass
+        if not (impulse or velocity):
+            raise ScenarioError(
+                f"push[{i}]", p, "an impulse_x/impulse_y [N s] or a dvx/dvy [m/s] (missing key)"
+            )
+        mass = params.robot.mass  # [kg], from [robot]
         dv = (
             p.get("dvx", p.get("impulse_x", 0.0) / mass),
             p.get("dvy", p.get("impulse_y", 0.0) / mass),
         )
-        samples_of(f"push[{i}].t", p["t"], params.gait.sample_time)
-        pushes.append(Push(float(p["t"]), (float(dv[0]), float(dv[1]))))
+        push = {"t": float(p["t"]), "dv": dv}
+        pushes.append(_build(Push, f"push[{i}]", push, rename=("push", f"push[{i}]")))
     return _build(
         Scenario,
         "",
@@ -279,4 +343,6 @@ def load(spec: str | Path) -> Scenario:
         raise ScenarioError(str(path), "<file>", f"valid TOML ({exc})") from exc
     except OSError as exc:
         raise ScenarioError(str(path), "<file>", f"a readable file ({exc.strerror})") from exc
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(str(path), "<file>", f"a UTF-8 text file ({exc.reason})") from exc
     return parse(data, str(path))

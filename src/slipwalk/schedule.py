@@ -13,11 +13,18 @@ from .params import check_positive, check_real
 _TIE = 1e-9  # [s] a time this close to a change point is on it
 
 
-def _check_times(name: str, times: tuple[float, ...]) -> None:
+def _sequence(name: str, value: object, what: str) -> tuple:
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
+        raise ParameterError(name, value, f"a sequence of {what}")
+    return tuple(value)
+
+
+def _check_times(name: str, times: tuple) -> tuple[float, ...]:
+    """``times`` as floats, or a ParameterError on the first bad one."""
+    times = _sequence(name, times, "times [s]")
     if not times:
         raise ParameterError(name, list(times), "at least one entry")
-    for i, t in enumerate(times):
-        check_real(f"{name}[{i}].t", t)
+    times = tuple(check_real(f"{name}[{i}].t", t) for i, t in enumerate(times))
     if abs(times[0]) > _TIE:
         raise ParameterError(f"{name}[0].t", times[0], "0.0: a schedule starts at t = 0")
     for i in range(1, len(times)):
@@ -25,6 +32,7 @@ def _check_times(name: str, times: tuple[float, ...]) -> None:
             raise ParameterError(
                 f"{name}[{i}].t", times[i], f"a time > {times[i - 1]} (times must increase)"
             )
+    return times
 
 
 @dataclass(frozen=True)
@@ -38,14 +46,13 @@ class FrictionSchedule:
     mu: tuple[float, ...] = (0.7,)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "times", tuple(float(t) for t in self.times))
-        object.__setattr__(self, "mu", tuple(self.mu))
-        _check_times("friction.schedule", self.times)
-        if len(self.mu) != len(self.times):
-            raise ParameterError("friction.schedule", self.mu, "one mu per time")
-        for i, m in enumerate(self.mu):
-            check_positive(f"friction.schedule[{i}].mu", m)
-        object.__setattr__(self, "mu", tuple(float(m) for m in self.mu))
+        name = "friction.schedule"
+        object.__setattr__(self, "times", _check_times(name, self.times))
+        mu = _sequence(f"{name}.mu", self.mu, "frictions mu_av")
+        if len(mu) != len(self.times):
+            raise ParameterError(f"{name}.mu", mu, f"one mu per time ({len(self.times)})")
+        mu = tuple(check_positive(f"{name}[{i}].mu", m) for i, m in enumerate(mu))
+        object.__setattr__(self, "mu", mu)
 
     @classmethod
     def constant(cls, mu: float) -> FrictionSchedule:
@@ -73,15 +80,15 @@ class CommandSchedule:
     vy: tuple[float, ...] = (0.0,)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "times", tuple(float(t) for t in self.times))
-        _check_times("command", self.times)
+        object.__setattr__(self, "times", _check_times("command", self.times))
         for name in ("vx", "vy"):
-            values = tuple(getattr(self, name))
+            values = _sequence(f"command.{name}", getattr(self, name), "velocities [m/s]")
             if len(values) != len(self.times):
-                raise ParameterError(f"command.{name}", values, "one value per command time")
-            for i, v in enumerate(values):
-                check_real(f"command[{i}].{name}", v)
-            object.__setattr__(self, name, tuple(float(v) for v in values))
+                raise ParameterError(
+                    f"command.{name}", values, f"one value per command time ({len(self.times)})"
+                )
+            values = tuple(check_real(f"command[{i}].{name}", v) for i, v in enumerate(values))
+            object.__setattr__(self, name, values)
 
     def at(self, t: float) -> tuple[float, float]:
         """``(vx, vy)`` [m/s] at time ``t`` [s] (the new value holds from its time on)."""

@@ -14,10 +14,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import SolveError
+from .errors import ParameterError, SolveError
 from .gait import Side, SupportState, initial_support
 from .lipm import transition
-from .mpc import Plan, Violation, WalkingMPC
+from .mpc import Plan, Violation, WalkingMPC, as_com
 from .params import GRAVITY
 from .scenario import Scenario
 from .terms import Indexing
@@ -74,9 +74,13 @@ def simulate(
     default start (tests use this for mirrored runs). Raises :class:`SolveError`, with
     the time, only if even the softened QP fails.
     """
+    if not isinstance(scenario, Scenario):
+        raise ParameterError("scenario", scenario, "a Scenario (slipwalk.load(...))")
     params = scenario.params
     gait = params.gait
     mpc = mpc if mpc is not None else WalkingMPC(params, solver)
+    if not isinstance(mpc, WalkingMPC) or mpc.params != params:
+        raise ParameterError("mpc", mpc, "None or a WalkingMPC built with the scenario's params")
     T, N, K, S = gait.sample_time, gait.horizon, scenario.samples, gait.step_samples
     A, B = transition(T)
     AT = A.T.copy()
@@ -87,8 +91,10 @@ def simulate(
     pushes = {round(p.t / T): np.array(p.dv) for p in scenario.pushes}
 
     support = initial if initial is not None else initial_support(gait)
+    if not isinstance(support, SupportState):
+        raise ParameterError("initial", initial, "a SupportState or None")
     support.check_phase(gait)
-    com = np.zeros((2, 3)) if com0 is None else np.array(com0, dtype=float).reshape(2, 3)
+    com = np.zeros((2, 3)) if com0 is None else as_com(com0).copy()
     stance, previous = np.array(support.stance), np.array(support.previous)
     side, phase = int(support.side), support.phase
 
