@@ -408,24 +408,39 @@ class StressResult:
         return "\n".join(lines)
 
     def to_dict(self) -> dict[str, Any]:
-        return {
-            "campaign": asdict(self.campaign),
-            "wall_time_s": self.wall_time,
-            "summary": {"terminal_off": self.counts(False), "terminal_on": self.counts(True)},
-            "unhandled": [
-                {
-                    "episode": r.episode.index,
-                    "seed": r.episode.seed,
-                    "terminal": r.terminal,
-                    "error": r.error,
-                }
-                for r in self.unhandled
-            ],  # fmt: skip
-            "episodes": [r.to_dict() for r in self.results],
-        }
+        """Plain data for JSON; NaN (nothing survived, nothing failed) becomes None."""
+        return _no_nan(
+            {
+                "campaign": asdict(self.campaign),
+                "wall_time_s": self.wall_time,
+                "summary": {"terminal_off": self.counts(False), "terminal_on": self.counts(True)},
+                "unhandled": [
+                    {
+                        "episode": r.episode.index,
+                        "seed": r.episode.seed,
+                        "terminal": r.terminal,
+                        "error": r.error,
+                    }
+                    for r in self.unhandled
+                ],  # fmt: skip
+                "episodes": [r.to_dict() for r in self.results],
+            }
+        )
+
+
+def _no_nan(o: Any) -> Any:
+    if isinstance(o, float) and math.isnan(o):
+        return None
+    if isinstance(o, dict):
+        return {k: _no_nan(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_no_nan(v) for v in o]
+    return o
 
 
 def _push(p: dict[str, Any]) -> str:
+    if not p["episodes"]:
+        return "no episode"
     won, lost = p["largest_survived"], p["smallest_failed"]
     a = "none" if math.isnan(won) else f"{won:.0f}"
     b = "-" if math.isnan(lost) else f"{lost:.0f}"
