@@ -173,7 +173,10 @@ def _check_keys(where: str, table: dict[str, Any], allowed: dict[str, type]) -> 
     for key, value in table.items():
         name = f"{where}.{key}" if where else key
         if key not in allowed:
-            close = difflib.get_close_matches(key, list(allowed), n=1)
+            close = (
+                difflib.get_close_matches(key, list(allowed), n=1)
+                or [k for k in allowed if k.startswith(key) or key.startswith(k)][:1]
+            )
             hint = f"did you mean '{close[0]}'?" if close else ""
             raise ScenarioError(
                 name, value, f"one of the keys {sorted(allowed)}", hint or "unknown key"
