@@ -14,6 +14,11 @@ import numpy as np
 
 from .base import QPSolution
 
+# [m], [m/s^2]: DAQP's default (1e-6) equals slipwalk's verification tolerance, so on
+# QPs at the edge of feasibility DAQP returned rows violated by 1.0004e-6 with an
+# "optimal" status and the plan was rejected; a tighter primal tolerance leaves margin.
+PRIMAL_TOL = 1e-9
+
 # From daqp's api/daqp.h (DAQP_EXIT_*).
 STATUS = {
     2: "soft-optimal",
@@ -47,6 +52,7 @@ class DaqpWorkspace:
                 return QPSolution(
                     None, f"setup-failed ({STATUS.get(code, code)})", code, False, elapsed
                 )
+            self._model.settings = {"primal_tol": PRIMAL_TOL}
         else:
             self._model.update(f=g, bupper=ub, blower=lb)
         x, _, code, info = self._model.solve()
