@@ -145,15 +145,20 @@ class Scenario:
         out["friction"] = {
             "cone": p.cone.kind,
             "facets": p.cone.facets,
-            "schedule": [{"t": t, "mu": m} for t, m in zip(self.friction.times, self.friction.mu)],
+            "schedule": [
+                {"t": t, "mu": m}
+                for t, m in zip(self.friction.times, self.friction.mu, strict=True)
+            ],
         }
         if self.ground is not None:
             out["friction"]["ground"] = [
-                {"t": t, "mu": m} for t, m in zip(self.ground.times, self.ground.mu)
+                {"t": t, "mu": m} for t, m in zip(self.ground.times, self.ground.mu, strict=True)
             ]
         out["mpc"] = {"terminal_constraint": p.terminal_constraint}
         c = self.command
-        out["command"] = [{"t": t, "vx": x, "vy": y} for t, x, y in zip(c.times, c.vx, c.vy)]
+        out["command"] = [
+            {"t": t, "vx": x, "vy": y} for t, x, y in zip(c.times, c.vx, c.vy, strict=True)
+        ]
         if self.pushes:
             out["push"] = [{"t": q.t, "dvx": q.dv[0], "dvy": q.dv[1]} for q in self.pushes]
         return out
