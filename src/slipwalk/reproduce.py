@@ -11,8 +11,8 @@ Layout of the output folder::
 
 from __future__ import annotations
 
-import multiprocessing
 import importlib.util
+import multiprocessing
 import os
 import shutil
 import sys
