@@ -283,7 +283,7 @@ class WalkingMPC:
             return f"{name} returned status {sol.status!r}"
         # A NaN or inf anywhere in x reaches some row (every variable is in one), and
         # makes the worst excess NaN or inf, which fails the comparison.
-        worst = qp.excess(sol.x).max()
+        worst = np.maximum.reduce(qp.excess(sol.x))
         if not worst <= VERIFY_TOL:
             if not np.all(np.isfinite(sol.x)):
                 return f"{name} returned a non-finite solution with status {sol.status!r}"

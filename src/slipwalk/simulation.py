@@ -85,7 +85,6 @@ def simulate(
         raise ParameterError("mpc", mpc, "None or a WalkingMPC built with the scenario's params")
     T, N, K, S = gait.sample_time, gait.horizon, scenario.samples, gait.step_samples
     A, B = transition(T)
-    AT = A.T.copy()
 
     times = np.arange(K + N + 1) * T
     mu_plan = scenario.friction.sampled(times)
@@ -96,7 +95,7 @@ def simulate(
     if not isinstance(support, SupportState):
         raise ParameterError("initial", initial, "a SupportState or None")
     support.check_phase(gait)
-    com = np.zeros((2, 3)) if com0 is None else as_com(com0).copy()
+    com = np.zeros(6) if com0 is None else as_com(com0).ravel()  # [x, x', x'', y, y', y'']
     stance, previous = np.array(support.stance), np.array(support.previous)
     side, phase = int(support.side), support.phase
 
@@ -113,6 +112,10 @@ def simulate(
     degraded, plans = [], []
     idx = Indexing(N, gait.footsteps)
     jx, jy, fx, fy = idx.jerk(0).start, idx.jerk(1).start, idx.foot(0).start, idx.foot(1).start
+    # one sample of both axes as one product: [s_x; s_y] <- step @ [s_x; s_y; u]
+    step = np.zeros((6, 6 + idx.n))
+    step[:3, :3] = step[3:, 3:6] = A
+    step[:3, 6 + jx], step[3:, 6 + jy] = B, B
     terrain = scenario.terrain
     guesses = np.tile(stance, (gait.footsteps, 1))  # planned footsteps, for terrain friction
     tick_us = np.empty(K)
@@ -120,9 +123,9 @@ def simulate(
     started = tick = clock()
     for k in range(K):
         if k in pushes:
-            com[:, 1] += pushes[k]
+            com[[1, 4]] += pushes[k]
         theta = thetas[k]
-        theta[:6] = com.ravel()
+        theta[:6] = com
         theta[6:8] = stance
         theta[8:10] = previous
         try:
@@ -149,10 +152,8 @@ def simulate(
             degraded.append((k * T, plan.violations))
         if keep_plans:
             plans.append(plan)
-        com = com @ AT
-        com[0] += u[jx] * B
-        com[1] += u[jy] * B
-        coms[k] = com
+        com = step @ np.concatenate([com, u])
+        coms[k] = com.reshape(2, 3)
         phase += 1
         if phase == S:  # the step ends: the swing foot lands on the plan's next footstep
             previous, stance = stance, np.array([u[fx], u[fy]])
