@@ -192,11 +192,11 @@ def scaling_scenarios(base: str = "paper-s2") -> list[Scenario]:
         S = round(g0.step_duration / T)
         gait = dataclasses.replace(g0, sample_time=T, horizon=N, footsteps=(S + N - 2) // S)
         params = dataclasses.replace(sc.params, gait=gait)
-        out.append(dataclasses.replace(sc, name=f"{base}-N{N}-T{T:g}", duration=6.0, params=params))
+        out.append(dataclasses.replace(sc, name=f"{base}-N{N}-T{T:g}", params=params))
     return out
 
 
-def scaling_row(scenario: Scenario, repeat: int = 2) -> ScalingRow:
+def scaling_row(scenario: Scenario, repeat: int = 3) -> ScalingRow:
     mpc = WalkingMPC(scenario.params).prepare()
     simulate(scenario, mpc=mpc)
     runs = [simulate(scenario, mpc=mpc, keep_plans=True) for _ in range(repeat)]
