@@ -69,6 +69,8 @@ class BenchResult:
     cases: list[CaseResult]
     scaling: list[ScalingRow] = field(default_factory=list)
     machine: dict[str, Any] = field(default_factory=dict)
+    reproduce_s: list[float] = field(default_factory=list)  # [s] reproduce's simulations
+    reproduce_iterations: int = 0
 
     def growth_exponent(self, key: str = "iteration_us") -> float:
         """Least-squares slope of log(time) against log(N) over the rows with T = 0.1 s."""
@@ -92,6 +94,8 @@ class BenchResult:
             "machine": self.machine,
             "scenarios": self._per_scenario(),
             "scaling": [dataclasses.asdict(r) for r in self.scaling],
+            "reproduce_simulations_s": metrics.distribution(np.array(self.reproduce_s)),
+            "reproduce_iterations": self.reproduce_iterations,
             "growth_exponent": {
                 "iteration_us": self.growth_exponent("iteration_us"),
                 "plain_iteration_us": self.growth_exponent("plain_iteration_us"),
@@ -111,6 +115,13 @@ class BenchResult:
                 f"{i['median']:7.1f} {i['p90']:7.1f} {i['p99']:7.1f} {i['max']:7.1f} "
                 f"{c.build_us['median']:6.1f} {c.solve_us['median']:6.1f} {c.plain_iteration_us['median']:7.1f}"
             )
+        if self.reproduce_s:
+            lines += [
+                "",
+                f"slipwalk reproduce's simulations ({self.reproduce_iterations} MPC iterations, "
+                f"loading and setup included, no plotting): median {np.median(self.reproduce_s):.3f} s, "
+                f"max {max(self.reproduce_s):.3f} s over {len(self.reproduce_s)} repeats",
+            ]
         if self.scaling:
             lines += [
                 "",
@@ -231,6 +242,19 @@ def machine() -> dict[str, Any]:
     }
 
 
+def reproduce_simulations(repeat: int = 5) -> tuple[list[float], int]:
+    """Wall time [s] of every simulation ``slipwalk reproduce`` runs, from loading the
+    scenario files to the finished runs (fresh controllers each time), and the ticks."""
+    from .claims import SCENARIOS
+
+    times, ticks = [], 0
+    for _ in range(repeat):
+        start = time.perf_counter()
+        ticks = sum(simulate(load(name)).n for name in SCENARIOS)
+        times.append(time.perf_counter() - start)
+    return times, ticks
+
+
 def run(
     scenarios, solvers=("daqp",), repeat: int = 5, scaling: bool = True, progress=None
 ) -> BenchResult:
@@ -246,4 +270,7 @@ def run(
             if progress:
                 progress(f"scaling {sc.name}")
             rows.append(scaling_row(sc))
-    return BenchResult(cases, rows, machine())
+    if progress:
+        progress("reproduce's simulations")
+    times, ticks = reproduce_simulations(repeat)
+    return BenchResult(cases, rows, machine(), times, ticks)
