@@ -8,6 +8,7 @@ backends keep no state between solves: they are the reference, not the fast path
 from __future__ import annotations
 
 import time
+import warnings
 
 import numpy as np
 
@@ -36,7 +37,9 @@ class QpsolversWorkspace:
         problem = qpsolvers.Problem(self._H, g, self._G[finite], h[finite])
         start = time.perf_counter()
         try:
-            sol = qpsolvers.solve_problem(problem, solver=self._solver, **_settings(self._solver))
+            with warnings.catch_warnings():  # its failures come back in the status instead
+                warnings.simplefilter("ignore")
+                sol = qpsolvers.solve_problem(problem, solver=self._solver, **_settings(self._solver))
         except Exception as exc:  # a backend's own error is reported, not leaked
             return QPSolution(None, f"error: {exc}", -100, False, time.perf_counter() - start)
         found = bool(sol.found) and sol.x is not None
