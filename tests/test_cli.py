@@ -68,3 +68,30 @@ def test_written_files_get_the_usual_permissions(tmp_path):
         assert p.stat().st_mode & 0o777 == 0o644
     finally:
         os.umask(umask)
+
+
+def test_degraded_run_is_said_and_fails_unless_allowed(tmp_path, capsys):
+    """Issue 5: a run whose plans violate constraints is never reported as a plain success."""
+    sc = tmp_path / "ice.toml"
+    sc.write_text(
+        "duration = 1.2\n[friction]\nschedule = [ { t = 0.0, mu = 0.01 } ]\n"
+        "[[command]]\nt = 0.0\nvx = 0.5\n"
+    )
+    assert main(["run", str(sc), "--out", str(tmp_path / "a"), "--no-figure"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "degraded" in err[0] and "worst" in err[0]
+    args = ["run", str(sc), "--out", str(tmp_path / "b"), "--no-figure", "--allow-degraded"]
+    assert main(args) == 0
+    assert "degraded" in capsys.readouterr().err
+
+
+def test_summary_is_strict_json_even_with_undefined_metrics(tmp_path):
+    """A 0.5 s run has no step: its step metrics are undefined, written as null."""
+    import math
+
+    sc = tmp_path / "short.toml"
+    sc.write_text("duration = 0.5\n")
+    assert main(["run", str(sc), "--out", str(tmp_path / "o"), "--no-figure"]) == 0
+    text = (tmp_path / "o" / "summary.json").read_text()
+    data = json.loads(text, parse_constant=lambda c: math.nan if False else pytest.fail(c))
+    assert data["metrics"]["steps"]["length_mean"] is None

@@ -230,8 +230,6 @@ def machine() -> dict[str, Any]:
     import os
     from importlib.metadata import version
 
-    import daqp  # noqa: F401  (its version is what is measured)
-
     return {
         "python": platform.python_version(),
         "machine": platform.machine(),

@@ -17,6 +17,7 @@ EXIT_CODES: dict[type, int] = {
     SolveError: 4,
     OutputError: 5,
     SolverNotFoundError: 6,
+    SlipwalkError: 7,  # any other (a missing optional dependency, ...)
 }
 
 
@@ -47,7 +48,21 @@ def _cmd_run(args: argparse.Namespace) -> int:
     print(f"{scenario.name}: {run.n} samples, {steps} steps, solver {run.solver}")
     for p in paths:
         print(f"  wrote {p}")
-    return 0
+    return _report_degraded(run, args.allow_degraded)
+
+
+def _report_degraded(run, allowed: bool) -> int:
+    """A run with degraded plans is said so on stderr; exit 1 unless the user allows it."""
+    if not run.degraded:
+        return 0
+    t, worst = max(((t, v) for t, vs in run.degraded for v in vs), key=lambda tv: tv[1].amount)
+    print(
+        f"slipwalk: {len(run.degraded)} of {run.n} samples degraded (constraints violated); "
+        f"worst {worst.constraint}[{worst.sample}] by {worst.amount:.3g} in the plan of "
+        f"t = {t:.2f} s; see the degraded/violation columns of trajectory.csv",
+        file=sys.stderr,
+    )
+    return 0 if allowed else 1
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
@@ -264,6 +279,11 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--solver", default=solvers.DEFAULT, help="QP solver name (default: daqp)")
     s.add_argument("--no-figure", action="store_true", help="skip overview.png")
     s.add_argument(
+        "--allow-degraded",
+        action="store_true",
+        help="exit 0 even if some plans were degraded (constraints violated)",
+    )
+    s.add_argument(
         "--rate",
         type=float,
         default=None,
@@ -280,7 +300,10 @@ def parser() -> argparse.ArgumentParser:
     )
     s.add_argument("--solver", action="append", default=None, help="solver to time (repeatable)")
     s.add_argument(
-        "--repeat", type=int, default=5, help="closed-loop runs per scenario (default 5)"
+        "--repeat",
+        type=_int_at_least(1),
+        default=5,
+        help="closed-loop runs per scenario (default 5)",
     )
     s.add_argument("--no-scaling", action="store_true", help="skip the horizon-scaling table")
     s.add_argument("--json", help="also write the results to this JSON file")
@@ -301,7 +324,7 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--solver", default=solvers.DEFAULT, help="QP solver name (default: daqp)")
     s.add_argument(
         "--jobs",
-        type=int,
+        type=_int_at_least(1),
         default=None,
         help="processes drawing the figures (default: one per available core)",
     )

@@ -1,7 +1,7 @@
 """Control-rate references from an executed run: CoM, ZMP, feet, contact phase.
 
 The CoM jerk is piecewise constant over each sample, so the CoM state between samples
-is the exact cubic of :func:`lipm.integrate`, not a fit: the value at every sample time
+is the exact cubic of :func:`lipm.integrate` (not a fit): the value at every sample time
 is the logged state itself. Swing feet follow a quintic in x, y from lift-off to the
 landing point that is re-planned at every MPC tick from the foot's current position,
 velocity and acceleration towards that tick's target (continuous up to acceleration
@@ -19,7 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ParameterError
-from .params import GRAVITY, check_nonnegative, check_positive
+from .lipm import integrate, zmp
+from .params import check_nonnegative, check_positive
 from .simulation import Run
 
 DEFAULT_RATE = 1000.0  # [Hz]
@@ -127,16 +128,7 @@ def com_states(run: Run, rate: float = DEFAULT_RATE) -> tuple[np.ndarray, np.nda
     )  # (K, 2, 3)
     jerk = np.column_stack([run["jerk_x"], run["jerk_y"]])  # (K, 2)
     dt = ((i - (k + 1) * r) * (T / r))[:, None]  # (n, 1) [s], <= 0
-    c, v, a, j = end[k, :, 0], end[k, :, 1], end[k, :, 2], jerk[k]
-    states = np.stack(
-        [
-            c + v * dt + a * dt**2 / 2 + j * dt**3 / 6,
-            v + a * dt + j * dt**2 / 2,
-            a + j * dt,
-        ],
-        axis=2,
-    )
-    return i * (T / r), states
+    return i * (T / r), integrate(end[k], jerk[k], dt)
 
 
 def _quintic(p0, v0, a0, pf, D: float) -> np.ndarray:
@@ -233,7 +225,7 @@ def control_trajectory(
     com = np.column_stack([s[:, 0, 0], s[:, 1, 0], np.full(n, h)])
     dcom = np.column_stack([s[:, 0, 1], s[:, 1, 1], np.zeros(n)])
     ddcom = np.column_stack([s[:, 0, 2], s[:, 1, 2], np.zeros(n)])
-    cop = com[:, :2] - (h / GRAVITY) * ddcom[:, :2]
+    cop = zmp(s, h)  # (n, 2)
     k = np.minimum(np.arange(n) // r, run.n - 1)
     return ControlTrajectory(
         t=t,

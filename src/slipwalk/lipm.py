@@ -20,10 +20,18 @@ def transition(T: float) -> tuple[np.ndarray, np.ndarray]:
     return A, B
 
 
-def integrate(s: np.ndarray, jerk: float, dt: float) -> np.ndarray:
-    """State after holding ``jerk`` for ``dt`` [s] from ``s``; s (..., 3)."""
-    A, B = transition(dt)
-    return s @ A.T + jerk * B
+def integrate(s: np.ndarray, jerk, dt) -> np.ndarray:
+    """State after holding ``jerk`` for ``dt`` [s] from ``s`` (..., 3); ``jerk`` and ``dt``
+    broadcast against ``s[..., 0]`` (a negative ``dt`` integrates back)."""
+    c, v, a = s[..., 0], s[..., 1], s[..., 2]
+    return np.stack(
+        [
+            c + v * dt + a * dt**2 / 2 + jerk * dt**3 / 6,
+            v + a * dt + jerk * dt**2 / 2,
+            a + jerk * dt,
+        ],
+        axis=-1,
+    )
 
 
 def zmp(s: np.ndarray, h: float) -> np.ndarray:

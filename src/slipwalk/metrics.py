@@ -31,8 +31,7 @@ def mu_ap(run: Run) -> np.ndarray:
 
 def zmp_margins(run: Run) -> np.ndarray:
     """(K, 2) distance [m] from the ZMP to the edge of its box, per axis; < 0 is outside."""
-    r = run.scenario.params.robot
-    half = np.array([r.foot_length / 2, r.foot_width / 2])
+    half = run.scenario.params.robot.half_foot
     off = np.column_stack([run["zmp_x"] - run["support_x"], run["zmp_y"] - run["support_y"]])
     return half - np.abs(off)
 
@@ -62,7 +61,6 @@ def summary(run: Run) -> dict[str, Any]:
     margins = zmp_margins(run)
     steps = step_lengths(run)
     widths = np.abs(np.diff(run.footsteps["y"]))
-    ground_exceeded = rcof > run["mu_ground"] + 1e-9
     return {
         "samples": run.n,
         "speed": {
@@ -77,7 +75,7 @@ def summary(run: Run) -> dict[str, Any]:
             "max_x": float(np.abs(run["rcof_x"]).max()),
             "max_y": float(np.abs(run["rcof_y"]).max()),
             "max_usage": float((per_axis / mu_ap(run)).max()),
-            "samples_above_ground_mu": int(ground_exceeded.sum()),
+            "samples_above_ground_mu": int(run["ground_exceeded"].sum()),
         },
         "zmp_margin": {
             "min_x": float(margins[:, 0].min()),

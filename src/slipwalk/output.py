@@ -93,10 +93,23 @@ def _json_default(o: Any) -> Any:
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
 
 
+def json_safe(o: Any) -> Any:
+    """``o`` with every NaN or infinite float replaced by None (JSON has no NaN)."""
+    if isinstance(o, (float, np.floating)):
+        return float(o) if np.isfinite(o) else None
+    if isinstance(o, dict):
+        return {k: json_safe(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [json_safe(v) for v in o]
+    if isinstance(o, np.ndarray):
+        return json_safe(o.tolist())
+    return o
+
+
 def write_json(path: str | Path, data: Any) -> Path:
-    return write_text(
-        path, json.dumps(data, indent=2, default=_json_default, allow_nan=True) + "\n"
-    )
+    """Strict JSON (a NaN becomes null), written atomically."""
+    text = json.dumps(json_safe(data), indent=2, default=_json_default, allow_nan=False)
+    return write_text(path, text + "\n")
 
 
 def read_csv(path: str | Path) -> dict[str, np.ndarray]:

@@ -11,6 +11,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Literal
 
+import numpy as np
+
 from .errors import ParameterError
 
 GRAVITY = 9.81  # [m/s^2]
@@ -80,6 +82,11 @@ class RobotParams:
     def __post_init__(self) -> None:
         for name in ("com_height", "foot_length", "foot_width", "mass"):
             check_positive(f"robot.{name}", getattr(self, name))
+
+    @property
+    def half_foot(self) -> np.ndarray:
+        """(2,) [m] half the sole's length and width: the ZMP box around a foot centre."""
+        return np.array([self.foot_length / 2, self.foot_width / 2])
 
     @property
     def omega(self) -> float:

@@ -6,6 +6,7 @@ import io
 import textwrap
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib
 
@@ -17,9 +18,12 @@ from matplotlib.patches import Rectangle  # noqa: E402
 
 from . import metrics  # noqa: E402
 from .output import write_bytes  # noqa: E402
-from .replay import Replay  # noqa: E402
 from .simulation import Run  # noqa: E402
 
+if TYPE_CHECKING:  # pragma: no cover
+    from .replay import Replay
+
+SLIP_FLOOR = 1e-4  # [mm] log-scale floor of the slip bars
 FOOT_COLOURS = {"left": "tab:blue", "right": "tab:red"}
 DPI = 130  # PNG resolution [dots per inch]
 
@@ -81,6 +85,11 @@ def speed_panel(
     if reference:
         ax.step(t, run["vx_ref"], where="pre", color="k", ls="--", lw=1.2, label="desired $v_x$")
     ax.plot(t, run["com_vx"], color=colour, lw=1.4, label=label)
+    if reference and np.any(run["vy_ref"] != 0):  # a lateral command: show how it is tracked
+        ax.step(
+            t, run["vy_ref"], where="pre", color="tab:green", ls="--", lw=1.0, label="desired $v_y$"
+        )
+        ax.plot(t, run["com_vy"], color="tab:green", lw=1.0, label="actual $\\dot c_y$")
     ax.set_ylabel("walking speed $\\dot c_x$ [m/s]")
     ax.set_xlabel("time [s]")
     ax.set_xlim(0, run.scenario.duration)
@@ -93,8 +102,9 @@ def rcof_panel(ax, run: Run) -> None:
     limit = metrics.mu_ap(run)
     ax.plot(t, run["rcof_x"], lw=1.3, color="tab:purple", label="RCoF x ($\\ddot c_x/g$)")
     ax.plot(t, run["rcof_y"], lw=1.3, color="tab:green", label="RCoF y ($\\ddot c_y/g$)")
-    ax.step(t, limit, where="pre", color="k", lw=1.2, label="friction limit $\\pm\\mu_{ap}$")
-    ax.step(t, -limit, where="pre", color="k", lw=1.2)
+    # the limit holds at each sample end t, from t until the next one
+    ax.step(t, limit, where="post", color="k", lw=1.2, label="friction limit $\\pm\\mu_{ap}$")
+    ax.step(t, -limit, where="post", color="k", lw=1.2)
     ax.set_ylabel("required friction [-]")
     ax.set_xlabel("time [s]")
     ax.set_xlim(0, run.scenario.duration)
@@ -307,12 +317,12 @@ def validation(replays: Sequence[tuple[str, Replay]], title: str) -> Figure:
     for k, (name, rep) in enumerate(replays):
         st = rep.steps
         x = st["t_on"] + (k - (len(replays) - 1) / 2) * width * 0.6
-        axes[0].bar(x, np.maximum(st["slip"] * 1e3, 1e-4), width=width * 0.6, label=name)
+        axes[0].bar(x, np.maximum(st["slip"] * 1e3, SLIP_FLOOR), width=width * 0.6, label=name)
         axes[1].plot(st["t_on"], st["max_ratio"], "o-", ms=4, lw=1.2, label=name)
     rep = replays[0][1]
     axes[1].step(rep.t, rep.mu, where="post", color="k", lw=1.4, label="floor $\\mu$")
     axes[0].set_yscale("log")
-    axes[0].set_ylabel("stance-foot slip per contact [mm]")
+    axes[0].set_ylabel(f"stance-foot slip per contact [mm]\n(bars at {SLIP_FLOOR:g}: at most that)")
     axes[0].set_title("(a) distance each foot slides while it is on the floor")
     axes[1].set_ylabel("$|f_t| / f_n$ (max per contact)")
     axes[1].set_xlabel("touch-down time [s]")

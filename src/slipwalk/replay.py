@@ -425,7 +425,7 @@ def replay(
 
 def _step_table(rep: Replay) -> dict[str, np.ndarray]:
     robot = rep.run.scenario.params.robot
-    half = np.array([robot.foot_length / 2, robot.foot_width / 2])
+    half = robot.half_foot
     rows: list[tuple] = []
     t = rep.t
     eps = 1e-9

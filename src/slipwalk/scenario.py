@@ -182,6 +182,7 @@ def _type_name(t: type) -> str:
         str: "a string",
         bool: "true or false",
         list: "an array",
+        dict: "a table",
     }[t]
 
 
@@ -275,11 +276,11 @@ def _build(
 
 def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
     """A validated :class:`Scenario` from a parsed TOML document."""
-    top = {k: v for k, v in data.items() if k not in _TABLES and k not in _ARRAYS}
-    _check_keys("", top, _SCHEMA[""])
+    # top-level keys, tables and arrays of tables together, so that a misspelt table
+    # name gets the nearest table suggested
+    top = {**_SCHEMA[""], **dict.fromkeys(_TABLES, dict), **dict.fromkeys(_ARRAYS, list)}
+    _check_keys("", data, top)
     for t in _TABLES:
-        if t in data and not isinstance(data[t], dict):
-            raise ScenarioError(t, data[t], "a table [" + t + "]")
         _check_keys(t, data.get(t, {}), _SCHEMA[t])
     if "duration" not in data:
         raise ScenarioError("duration", None, "the run's duration [s] (missing key)")
@@ -377,9 +378,9 @@ def load(spec: str | Path) -> Scenario:
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(str(path), "<file>", f"valid TOML ({exc})") from exc
+        raise ScenarioError("file", str(path), f"valid TOML ({exc})") from exc
     except OSError as exc:
-        raise ScenarioError(str(path), "<file>", f"a readable file ({exc.strerror})") from exc
+        raise ScenarioError("file", str(path), f"a readable file ({exc.strerror})") from exc
     except UnicodeDecodeError as exc:
         raise ScenarioError(str(path), "<file>", f"a UTF-8 text file ({exc.reason})") from exc
     return parse(data, str(path))

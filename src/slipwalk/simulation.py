@@ -16,7 +16,7 @@ import numpy as np
 
 from .errors import ParameterError, SolveError
 from .gait import Side, SupportState, initial_support, layout
-from .lipm import transition
+from .lipm import transition, zmp
 from .mpc import Plan, Violation, WalkingMPC, as_com
 from .params import GRAVITY
 from .scenario import Scenario
@@ -190,7 +190,7 @@ def simulate(
     return run
 
 
-TERRAIN_ITERATIONS = 5  # re-solves until the footsteps stand on the friction assumed
+TERRAIN_ITERATIONS = 5  # re-solves (plus two per patch) until the feet stand on the mu assumed
 
 
 def _shifted(guesses: np.ndarray, new_step: bool) -> np.ndarray:
@@ -202,21 +202,26 @@ def _shifted(guesses: np.ndarray, new_step: bool) -> np.ndarray:
 
 def _on_terrain(mpc, scenario, theta, phase, side, guesses, schedule):
     """Solve with friction read under footstep guesses, re-solving while the plan's own
-    footsteps stand on less friction than assumed (values only decrease: it ends)."""
-    robot = scenario.params.robot
-    half = np.array([robot.foot_length, robot.foot_width]) / 2
+    footsteps stand on less friction than assumed (values only decrease: it ends). A plan
+    still inconsistent after the last re-solve is flagged degraded (``terrain_friction``)."""
+    terrain, half = scenario.terrain, scenario.params.robot.half_foot
     ctx = mpc.context(phase, Side(side))
     known = np.vstack([theta[8:10], theta[6:8]])
-    mu = horizon_friction(scenario.terrain, ctx.layout, np.vstack([known, guesses]), half, schedule)
-    for _ in range(TERRAIN_ITERATIONS):
+    mu = horizon_friction(terrain, ctx.layout, np.vstack([known, guesses]), half, schedule)
+    for _ in range(TERRAIN_ITERATIONS + 2 * len(terrain.patches)):
         theta[12:] = mu
         plan = mpc.solve(theta, phase, side)
         actual = horizon_friction(
-            scenario.terrain, ctx.layout, np.vstack([known, plan.footsteps]), half, schedule
+            terrain, ctx.layout, np.vstack([known, plan.footsteps]), half, schedule
         )
         if consistent(mu, actual):
-            break
+            return plan, plan.footsteps.copy()
         mu = np.minimum(mu, actual)
+    over = theta[12:] - actual  # what the last plan assumed above what its feet stand on
+    plan.violations += tuple(
+        Violation("terrain_friction", int(i), float(e)) for i, e in enumerate(over) if e > 0
+    )
+    plan.status = "degraded"
     return plan, plan.footsteps.copy()
 
 
@@ -226,13 +231,12 @@ def _columns(scenario, thetas, us, coms, phases, sides, idx) -> dict[str, np.nda
     K, T = len(thetas), params.gait.sample_time
     ds = params.gait.ds_samples
     t = (np.arange(K) + 1) * T
-    h_g = params.robot.com_height / GRAVITY
     out = {"t": t}
     # centre of the box of each executed sample: row 0 of that tick's layout
     w0 = np.array([layout(params.gait, int(p)).weights[0] for p in phases])
     for a, ax in enumerate("xy"):
         out[f"com_{ax}"], out[f"com_v{ax}"], out[f"com_a{ax}"] = coms[:, a].T
-        out[f"zmp_{ax}"] = coms[:, a, 0] - h_g * coms[:, a, 2]
+        out[f"zmp_{ax}"] = zmp(coms[:, a], params.robot.com_height)
         out[f"rcof_{ax}"] = coms[:, a, 2] / GRAVITY
         out[f"v{ax}_ref"] = thetas[:, 10 + a]
         out[f"jerk_{ax}"] = us[:, idx.jerk(a).start]
@@ -242,8 +246,7 @@ def _columns(scenario, thetas, us, coms, phases, sides, idx) -> dict[str, np.nda
     out["mu_av"] = thetas[:, 12]
     out["mu_ground"] = scenario.real_ground.sampled(t)
     if scenario.terrain:  # the floor under the feet each executed sample stood on
-        r = params.robot
-        half = np.array([r.foot_length, r.foot_width]) / 2
+        half = params.robot.half_foot
         for k in range(K):
             feet_k = [thetas[k, 6:8]] + ([thetas[k, 8:10]] if phases[k] < ds else [])
             out["mu_ground"][k] = min(

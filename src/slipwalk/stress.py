@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 
 from .errors import ParameterError, SolveError
+from .output import json_safe
 from .params import (
     GaitParams,
     MPCParams,
@@ -410,7 +411,7 @@ class StressResult:
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data for JSON; NaN (nothing survived, nothing failed) becomes None."""
-        return _no_nan(
+        return json_safe(
             {
                 "campaign": asdict(self.campaign),
                 "wall_time_s": self.wall_time,
@@ -427,16 +428,6 @@ class StressResult:
                 "episodes": [r.to_dict() for r in self.results],
             }
         )
-
-
-def _no_nan(o: Any) -> Any:
-    if isinstance(o, float) and math.isnan(o):
-        return None
-    if isinstance(o, dict):
-        return {k: _no_nan(v) for k, v in o.items()}
-    if isinstance(o, (list, tuple)):
-        return [_no_nan(v) for v in o]
-    return o
 
 
 def _push(p: dict[str, Any]) -> str:

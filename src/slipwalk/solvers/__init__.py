@@ -7,12 +7,15 @@ import a solver.
 
 from __future__ import annotations
 
+import difflib
+
 from ..errors import SolverNotFoundError
 from .base import Backend, QPSolution, Workspace
 from .daqp_backend import DaqpBackend
 from .qpsolvers_backend import QpsolversBackend, installed
 
 DEFAULT = "daqp"
+KNOWN = ["clarabel", "osqp", "proxqp", "quadprog", "piqp", "highs", "scs", "cvxopt", "gurobi"]
 
 
 def available() -> list[str]:
@@ -27,8 +30,10 @@ def get(name: str) -> Backend:
     solver = name.removeprefix("qpsolvers:")
     if solver in installed():
         return QpsolversBackend(solver)
+    close = difflib.get_close_matches(solver, KNOWN + available(), n=1)
+    hint = f"did you mean {close[0]!r}? " if close else ""
     raise SolverNotFoundError(
-        f"solver {name!r} is not available; installed: {', '.join(available())} "
+        f"solver {name!r} is not available: {hint}installed: {', '.join(available())} "
         "(more through qpsolvers: pip install 'slipwalk[solvers]')"
     )
 

@@ -39,7 +39,9 @@ class QpsolversWorkspace:
         try:
             with warnings.catch_warnings():  # its failures come back in the status instead
                 warnings.simplefilter("ignore")
-                sol = qpsolvers.solve_problem(problem, solver=self._solver, **_settings(self._solver))
+                sol = qpsolvers.solve_problem(
+                    problem, solver=self._solver, **_settings(self._solver)
+                )
         except Exception as exc:  # a backend's own error is reported, not leaked
             return QPSolution(None, f"error: {exc}", -100, False, time.perf_counter() - start)
         found = bool(sol.found) and sol.x is not None
@@ -47,9 +49,15 @@ class QpsolversWorkspace:
         if found:
             x = polish(self._H, g, self._G[: len(ub)], lb, ub, x)
         elapsed = time.perf_counter() - start
-        return QPSolution(
-            x, "optimal" if found else "not-found", 1 if found else -1, found, elapsed, raw=sol
-        )
+        status = "optimal" if found else _status(sol)
+        return QPSolution(x, status, 1 if found else -1, found, elapsed, raw=sol)
+
+
+def _status(sol) -> str:
+    """The backend's own word for a failure, where qpsolvers passes it on."""
+    extras = sol.extras or {}
+    status = extras.get("status", getattr(extras.get("info"), "status", None))
+    return "not found (no status from the backend)" if status is None else str(status)
 
 
 POLISH_ACTIVE = 1e-4  # [m, m/s^2] rows this close to a bound are guessed active
