@@ -87,11 +87,9 @@ def test_degraded_run_is_said_and_fails_unless_allowed(tmp_path, capsys):
 
 def test_summary_is_strict_json_even_with_undefined_metrics(tmp_path):
     """A 0.5 s run has no step: its step metrics are undefined, written as null."""
-    import math
-
     sc = tmp_path / "short.toml"
     sc.write_text("duration = 0.5\n")
     assert main(["run", str(sc), "--out", str(tmp_path / "o"), "--no-figure"]) == 0
     text = (tmp_path / "o" / "summary.json").read_text()
-    data = json.loads(text, parse_constant=lambda c: math.nan if False else pytest.fail(c))
+    data = json.loads(text, parse_constant=lambda c: pytest.fail(f"not JSON: {c}"))
     assert data["metrics"]["steps"]["length_mean"] is None

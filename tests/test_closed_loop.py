@@ -15,9 +15,31 @@ from slipwalk.simulation import simulate
 TOL = 1e-6
 
 
+def support_from_footsteps(run):
+    """(K, 2) centre of each executed sample's ZMP box, rebuilt from footsteps.csv and the
+    timing alone (not from slipwalk's layout): sample k is in step k // S, phase k % S."""
+    g = run.scenario.params.gait
+    S, ds = g.step_samples, g.ds_samples
+    feet = np.column_stack([run.footsteps["x"], run.footsteps["y"]])
+    k = np.round(run["t"] / g.sample_time).astype(int) - 1
+    step, phase = k // S, k % S
+    stance = feet[step]
+    previous = np.where((step > 0)[:, None], feet[np.maximum(step - 1, 0)], run.initial_previous)
+    if g.double_support_zmp == "previous-foot":
+        ds_centre = previous
+    else:
+        ds_centre = (previous + stance) / 2
+    return np.where((phase < ds)[:, None], ds_centre, stance)
+
+
 def assert_constraints_hold(run):
     g = run.scenario.params.gait
-    margins = metrics.zmp_margins(run)
+    centre = support_from_footsteps(run)
+    np.testing.assert_allclose(
+        centre, np.column_stack([run["support_x"], run["support_y"]]), atol=1e-12
+    )
+    zmp = np.column_stack([run["zmp_x"], run["zmp_y"]])
+    margins = run.scenario.params.robot.half_foot - np.abs(zmp - centre)
     assert margins.min() >= -TOL, "ZMP left its box"
     limit = metrics.mu_ap(run)
     assert np.all(np.abs(run["rcof_x"]) <= limit + TOL)
@@ -105,7 +127,9 @@ def test_unknown_friction_drop_is_logged():
     )  # fmt: skip
     run = simulate(sc)
     need = np.hypot(run["rcof_x"], run["rcof_y"])
-    assert np.array_equal(run["ground_exceeded"].astype(bool), need > run["mu_ground"] + 1e-9)
+    ground = np.where(run["t"] < 2.0 - 1e-9, 0.56, 0.23)  # at the change the lower holds
+    assert np.array_equal(run["mu_ground"], ground)
+    assert np.array_equal(run["ground_exceeded"].astype(bool), need > ground + 1e-9)
     assert run["ground_exceeded"][run["t"] > 2.0].any()
     assert not run["ground_exceeded"][run["t"] < 2.0].any()
     assert np.all(run["mu_av"] == 0.56)

@@ -1,4 +1,4 @@
-"""The paper's claims (``shared/spec/paper-claims.md``) checked in numbers.
+"""The paper's claims (``docs/spec/paper-claims.md``) checked in numbers.
 
 One function per claim id, each implementing the "measured as" column and the band of
 the claims table on plain column data, so a claim reads the same from an in-memory

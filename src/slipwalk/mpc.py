@@ -95,7 +95,12 @@ class Plan:
 
     @cached_property
     def footsteps(self) -> np.ndarray:
-        """(m, 2) [m] planned footstep positions, the next one first."""
+        """(m, 2) [m] planned footstep positions, the next one first.
+
+        A footstep that no horizon sample stands on (see :attr:`used_footsteps`; e.g.
+        the second one right after a landing, in ``previous-foot`` mode) is set only by
+        its reach constraint and the tiny regulariser, which pulls it to the stance foot.
+        """
         return np.column_stack([self._axis(a)[1] for a in (0, 1)])
 
     def _predict(self, s: str, u: str) -> np.ndarray:
@@ -103,6 +108,11 @@ class Plan:
         return np.column_stack(
             [getattr(p, s) @ self.com0[a] + getattr(p, u) @ self._axis(a)[0] for a in (0, 1)]
         )
+
+    @property
+    def used_footsteps(self) -> np.ndarray:
+        """(m,) bool: which planned footsteps some horizon sample's support uses."""
+        return self.ctx.layout.planned.any(axis=0)
 
     @cached_property
     def com(self) -> np.ndarray:
@@ -262,9 +272,8 @@ class WalkingMPC:
         key = (phase, side)
         pqp = self._qps.get(key) or self.parametric(phase, side)
         ws = self._workspaces.get(key) or self._workspace(key, pqp)
-        g, lb, ub = pqp.data(theta)
-        sol = ws.solve(g, lb, ub)
-        qp = QP(pqp.H, g, pqp.A, lb, ub, pqp.blocks)
+        qp = pqp.qp(theta)
+        sol = ws.solve(qp.g, qp.lb, qp.ub)
         problem = self._problem(qp, sol)
         if problem is None:
             return Plan(
@@ -312,7 +321,7 @@ class WalkingMPC:
 
 
 SOFT_BLOCKS = ("zmp_", "friction", "terminal")
-SLACK_PENALTY = 1e4  # exact-penalty weight per unit of violation; above any multiplier seen
+SLACK_PENALTY = 1e5  # [1/m, s^2/m] exact-penalty weight: 30 times the largest multiplier seen
 # Keeps the softened Hessian positive definite. Its size does not touch exactness (the
 # gradient of rho/2 s^2 vanishes at s = 0), but 1e-8 made the slack block so
 # ill-conditioned that DAQP failed on most softened QPs (exit code 4, garbage slacks).

@@ -2,7 +2,7 @@
 
 Frozen dataclasses, validated on construction; every field has its unit. Defaults are
 the paper's Table I (Khadiv et al. 2017) with the conventions of
-``shared/spec/formulation.md``.
+``docs/spec/formulation.md``.
 """
 
 from __future__ import annotations

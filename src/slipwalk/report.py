@@ -146,7 +146,7 @@ def _intro(rep: Reproduction) -> list[str]:
         "Windows are on the sample end time t (start <= t < stop): steady walking "
         f"{_span(STEADY)} in scenario 1; {_span(BEFORE)} (before) and {_span(AFTER)} (after) "
         "in scenario 2. "
-        "Claims, bands and measurements: `shared/spec/paper-claims.md`; "
+        "Claims, bands and measurements: `docs/spec/paper-claims.md`; "
         "the code: `slipwalk.claims`.",
     ]
 
