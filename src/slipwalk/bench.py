@@ -11,7 +11,7 @@ import dataclasses
 import platform
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -151,10 +151,10 @@ def _plain(mpc: WalkingMPC, runs: list[Run]) -> tuple[np.ndarray, float]:
             start = time.perf_counter()
             qp = build(ctx, Inputs.from_theta(plan.theta))
             sol = solve_once(qp.H, qp.g, qp.A, qp.lb, qp.ub)
-            jerk = sol.x[[ctx.idx.jerk(0).start, ctx.idx.jerk(1).start]]
+            x = cast(np.ndarray, sol.x)
+            x[[ctx.idx.jerk(0).start, ctx.idx.jerk(1).start]]  # what a controller would read
             times.append((time.perf_counter() - start) * 1e6)
-            del jerk
-            diff = max(diff, float(np.abs(sol.x - plan.u).max()))
+            diff = max(diff, float(np.abs(x - plan.u).max()))
     return np.array(times), diff
 
 

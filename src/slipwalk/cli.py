@@ -114,7 +114,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     print(f"{n - len(rep.failed)} of {n} claims inside their bands, {rep.elapsed:.1f} s")
     if rep.experiment is not None:
         print(f"MuJoCo: {rep.experiment.verdict[1]}")
-    print(f"report: {rep.report_md} (and {rep.report_html.name}, figures embedded)")
+    html = rep.report_html.name if rep.report_html else "report.html"
+    print(f"report: {rep.report_md} (and {html}, figures embedded)")
     if rep.failed:
         print(f"slipwalk: claims outside their bands: {', '.join(rep.failed)}", file=sys.stderr)
         return 1
@@ -141,7 +142,7 @@ def _write_control(run, out, rate: float, apex: float) -> list:
 
     ref = control_trajectory(run, rate, SwingParams(apex=apex))
     buf = io.BytesIO()
-    np.savez(buf, **ref.tsid_arrays())
+    np.savez(buf, **ref.tsid_arrays())  # type: ignore[arg-type]
     return [
         write_bytes(out / "control.npz", buf.getvalue()),
         write_csv(out / "control.csv", ref.columns()),

@@ -70,7 +70,7 @@ class ControlTrajectory:
     dcom: np.ndarray
     ddcom: np.ndarray
     cop: np.ndarray
-    feet: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]
+    feet: dict[str, tuple[np.ndarray, ...]]
     phase: np.ndarray
     side: np.ndarray
     rate: float  # [Hz]
@@ -169,7 +169,7 @@ def _lift(s: np.ndarray, duration: float, apex: float):
 
 def foot_trajectories(
     run: Run, rate: float = DEFAULT_RATE, swing: SwingParams | None = None
-) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+) -> dict[str, tuple[np.ndarray, ...]]:
     """side -> (pos, vel, acc), each (n, 3), on the grid of :func:`com_states`."""
     swing = swing if swing is not None else SwingParams()
     gait = run.scenario.params.gait

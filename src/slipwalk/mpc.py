@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import cast
 
 import numpy as np
 
@@ -112,7 +113,7 @@ class Plan:
     @property
     def used_footsteps(self) -> np.ndarray:
         """(m,) bool: which planned footsteps some horizon sample's support uses."""
-        return self.ctx.layout.planned.any(axis=0)
+        return np.asarray(self.ctx.layout.planned.any(axis=0))
 
     @cached_property
     def com(self) -> np.ndarray:
@@ -165,9 +166,7 @@ def as_com(com: object) -> np.ndarray:
     allowed = "shape (2, 3): (x, y) x (position, velocity, acceleration)"
     a = _floats("com", com, f"numbers of {allowed}")
     if a.shape != (2, 3):
-        raise ParameterError(
-            "com", np.shape(com), "shape (2, 3): (x, y) x (position, velocity, acceleration)"
-        )
+        raise ParameterError("com", a.shape, allowed)
     if not np.all(np.isfinite(a)):
         raise ParameterError("com", a.tolist(), "finite numbers")
     return a
@@ -196,25 +195,25 @@ class WalkingMPC:
             raise ParameterError("on_infeasible", on_infeasible, "'soften' or 'raise'")
         self.on_infeasible = on_infeasible
         self.backend = solvers.get(solver)
-        self._qps: dict[tuple[int, Side], ParametricQP] = {}
-        self._contexts: dict[tuple[int, Side], Context] = {}
+        self._qps: dict[tuple[int, int], ParametricQP] = {}
+        self._contexts: dict[tuple[int, int], Context] = {}
         # One workspace per (phase, side), not per phase: H and A do not depend on the
         # side, but the active set does (lateral rows mirror), so the warm start from
         # the same phase two steps back is the one that matches.
-        self._workspaces: dict[tuple[int, Side], solvers.Workspace] = {}
+        self._workspaces: dict[tuple[int, int], solvers.Workspace] = {}
 
     @property
     def horizon(self) -> int:
         return self.params.gait.horizon
 
-    def context(self, phase: int, side: Side) -> Context:
-        key = (phase, Side(side))
+    def context(self, phase: int, side: int) -> Context:
+        key = (phase, int(side))  # int keys: an IntEnum hashes through Python code
         if key not in self._contexts:
-            self._contexts[key] = Context.create(self.params, phase, key[1])
+            self._contexts[key] = Context.create(self.params, phase, Side(side))
         return self._contexts[key]
 
-    def parametric(self, phase: int, side: Side) -> ParametricQP:
-        key = (phase, Side(side))
+    def parametric(self, phase: int, side: int) -> ParametricQP:
+        key = (phase, int(side))
         if key not in self._qps:
             self._qps[key] = ParametricQP.probe(self.context(phase, side))
         return self._qps[key]
@@ -223,7 +222,7 @@ class WalkingMPC:
         """Build every phase's QP data and workspace now rather than on first use."""
         for phase in range(self.params.gait.step_samples):
             for side in Side:
-                self._workspace((phase, side), self.parametric(phase, side))
+                self._workspace((phase, int(side)), self.parametric(phase, side))
         return self
 
     def reset(self) -> WalkingMPC:
@@ -232,7 +231,7 @@ class WalkingMPC:
         self._workspaces.clear()
         return self
 
-    def _workspace(self, key: tuple[int, Side], pqp: ParametricQP) -> solvers.Workspace:
+    def _workspace(self, key: tuple[int, int], pqp: ParametricQP) -> solvers.Workspace:
         ws = self._workspaces.get(key)
         if ws is None:
             ws = self._workspaces[key] = self.backend.workspace(pqp.H, pqp.A)
@@ -265,10 +264,11 @@ class WalkingMPC:
         optimum.
         """
         theta = self.theta(com, support, command, mu)
-        return self.solve(theta, support.phase, support.side)
+        return self.solve(theta, support.phase, int(support.side))
 
-    def solve(self, theta: np.ndarray, phase: int, side: Side) -> Plan:
-        """:meth:`plan` on an already validated ``theta``."""
+    def solve(self, theta: np.ndarray, phase: int, side: int) -> Plan:
+        """:meth:`plan` on an already validated ``theta``; ``side`` a :class:`Side` or
+        its value (+1 left, -1 right; plain ints are the faster dictionary keys)."""
         key = (phase, side)
         pqp = self._qps.get(key) or self.parametric(phase, side)
         ws = self._workspaces.get(key) or self._workspace(key, pqp)
@@ -277,7 +277,7 @@ class WalkingMPC:
         problem = self._problem(qp, sol)
         if problem is None:
             return Plan(
-                sol.x, theta.copy(), self._contexts[key], sol.status, self.backend.name,
+                cast(np.ndarray, sol.x), theta.copy(), self._contexts[key], sol.status, self.backend.name,
                 sol.solve_time, sol.iterations, (), qp, sol,
             )  # fmt: skip
         where = f"phase {phase}, stance {Side(side).label}"
@@ -312,7 +312,7 @@ class WalkingMPC:
                 first,
                 _worst(soft, sol),
             )
-        u = sol.x[: qp.H.shape[0]]
+        u = cast(np.ndarray, sol.x)[: qp.H.shape[0]]
         violations = tuple(Violation(*v) for v in qp.violations(u, VERIFY_TOL))
         return Plan(
             u, theta.copy(), self._contexts[key], "degraded" if violations else "recovered",

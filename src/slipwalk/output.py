@@ -73,7 +73,7 @@ def _cell(v: Any) -> Any:
 
 
 def write_csv(
-    path: str | Path, columns: Mapping[str, Sequence[Any]], order: Sequence[str] | None = None
+    path: str | Path, columns: Mapping[str, Any], order: Sequence[str] | None = None
 ) -> Path:
     """Columns of equal length as CSV with a header row."""
     names = list(order) if order is not None else list(columns)

@@ -14,6 +14,7 @@ Two paths give the same numbers:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -72,7 +73,7 @@ def build(ctx: Context, x: Inputs) -> QP:
     """
     n = ctx.idx.n
     H = np.zeros((n, n))
-    g = 0.0
+    g: Any = 0.0  # (n,) or (n, B) once the first term is added
     for w, t in costs.terms(ctx, x):
         H += w * t.M.T @ t.M
         g = g + w * t.M.T @ t.e

@@ -103,7 +103,7 @@ def simulate(
     thetas[:, 10:12] = commands
     for i in range(N):
         thetas[:, 12 + i] = mu_plan[1 + i : 1 + i + K]
-    us = np.empty((K, mpc.parametric(phase, Side(side)).n))
+    us = np.empty((K, mpc.parametric(phase, side).n))
     coms = np.empty((K, 2, 3))
     phases, sides = np.empty(K, dtype=int), np.empty(K, dtype=int)
     solve_us, iterations = np.empty(K), np.empty(K)
@@ -205,7 +205,7 @@ def _on_terrain(mpc, scenario, theta, phase, side, guesses, schedule):
     footsteps stand on less friction than assumed (values only decrease: it ends). A plan
     still inconsistent after the last re-solve is flagged degraded (``terrain_friction``)."""
     terrain, half = scenario.terrain, scenario.params.robot.half_foot
-    ctx = mpc.context(phase, Side(side))
+    ctx = mpc.context(phase, side)
     known = np.vstack([theta[8:10], theta[6:8]])
     mu = horizon_friction(terrain, ctx.layout, np.vstack([known, guesses]), half, schedule)
     for _ in range(TERRAIN_ITERATIONS + 2 * len(terrain.patches)):

@@ -32,13 +32,14 @@ import time
 import traceback
 from collections import Counter
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
 from .errors import ParameterError, SolveError
 from .output import json_safe
 from .params import (
+    DoubleSupportMode,
     GaitParams,
     MPCParams,
     RobotParams,
@@ -186,7 +187,7 @@ class Episode:
     def scenario(self, terminal: bool) -> Scenario:
         params = MPCParams(
             robot=RobotParams(mass=self.mass),
-            gait=GaitParams(double_support_zmp=self.double_support_zmp),
+            gait=GaitParams(double_support_zmp=cast(DoubleSupportMode, self.double_support_zmp)),
             weights=WEIGHTS[self.weights],
             terminal_constraint=terminal,
         )
@@ -196,6 +197,7 @@ class Episode:
             command = CommandSchedule((0.0,), (self.vx,), (self.vy,))
         told = ground = FrictionSchedule.constant(self.mu0)
         if self.friction_event != "none":
+            assert self.drop_t is not None and self.mu1 is not None  # set with the event
             dropped = FrictionSchedule((0.0, self.drop_t), (self.mu0, self.mu1))
             ground = dropped
             if self.friction_event == "known":
@@ -241,7 +243,7 @@ class EpisodeResult:
 def _cause(t_start: float, ep: Episode, step: float, preview: float) -> str:
     """Most recent event the MPC could react to before a tick that starts at ``t_start``."""
     events = [(ep.push_t, "push")]
-    if ep.friction_event == "known":  # acted on as soon as the horizon sees it
+    if ep.friction_event == "known" and ep.drop_t is not None:  # seen a horizon ahead
         events.append((ep.drop_t - preview, "known friction drop"))
     past = [(t, name) for t, name in events if t <= t_start + 1e-9]
     if past:
@@ -311,7 +313,7 @@ class StressResult:
     def counts(self, terminal: bool) -> dict[str, Any]:
         rs = self.of(terminal)
         ok = [r for r in rs if not r.error]
-        causes = Counter()
+        causes: Counter[str] = Counter()
         for r in ok:
             causes.update(r.causes)
         return {

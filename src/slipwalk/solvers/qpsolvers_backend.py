@@ -46,7 +46,7 @@ class QpsolversWorkspace:
             return QPSolution(None, f"error: {exc}", -100, False, time.perf_counter() - start)
         found = bool(sol.found) and sol.x is not None
         x = None if sol.x is None else np.asarray(sol.x, dtype=float)
-        if found:
+        if found and x is not None:
             x = polish(self._H, g, self._G[: len(ub)], lb, ub, x)
         elapsed = time.perf_counter() - start
         status = "optimal" if found else _status(sol)
