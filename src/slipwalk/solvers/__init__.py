@@ -30,8 +30,11 @@ def get(name: str) -> Backend:
     solver = name.removeprefix("qpsolvers:")
     if solver in installed():
         return QpsolversBackend(solver)
-    close = difflib.get_close_matches(solver, KNOWN + available(), n=1)
-    hint = f"did you mean {close[0]!r}? " if close else ""
+    if solver in KNOWN:
+        hint = "a solver qpsolvers can drive, but it is not installed; "
+    else:
+        close = difflib.get_close_matches(solver, KNOWN + available(), n=1)
+        hint = f"did you mean {close[0]!r}? " if close else ""
     raise SolverNotFoundError(
         f"solver {name!r} is not available: {hint}installed: {', '.join(available())} "
         "(more through qpsolvers: pip install 'slipwalk[solvers]')"
