@@ -55,16 +55,10 @@ class DaqpWorkspace:
             self._model.settings = {"primal_tol": PRIMAL_TOL}
         else:
             self._model.update(f=g, bupper=ub, blower=lb)
-        x, _, code, info = self._model.solve()
+        x, _, code, info = self._model.solve()  # x: a fresh float64 array
         elapsed = time.perf_counter() - start
         return QPSolution(
-            np.asarray(x, dtype=float),
-            STATUS.get(code, f"code {code}"),
-            int(code),
-            code == 1,
-            elapsed,
-            int(info.get("iterations", -1)),
-            info,
+            x, STATUS.get(code) or f"code {code}", code, code == 1, elapsed, info["iterations"], info
         )
 
 
