@@ -124,3 +124,23 @@ def test_push_is_replayed_as_a_velocity_jump():
     before = (rep.com[i] - rep.com[i - 1])[:2] / 1e-3
     after = (rep.com[i + 2] - rep.com[i + 1])[:2] / 1e-3  # one tick later: settled
     assert after - before == pytest.approx([0.2, 0.1], abs=0.02)
+
+
+def test_friction_patches_reach_the_physics():
+    """The floor under each sole is the scenario's patch map: on `slippery-patch` the
+    feet on the strip stand on 0.23 (the rest on 0.56); the friction-aware pattern does
+    not slip there, the friction-blind one does."""
+    from slipwalk.scenario import load
+    from slipwalk.simulation import simulate
+    from slipwalk.validation import friction_blind
+
+    sc = load("slippery-patch")
+    aware = replay(simulate(sc))
+    steps = aware.steps
+    on_strip = steps["mu"] < 0.3
+    assert on_strip.sum() >= 5 and (~on_strip).sum() >= 5
+    assert set(np.round(steps["mu"], 2)) == {0.23, 0.56}
+    assert aware.summary()["total_slip"] < 1e-3
+    blind = replay(simulate(friction_blind(sc)))
+    slip_on_strip = blind.steps["slip"][blind.steps["mu"] < 0.3].sum()
+    assert slip_on_strip > 10 * aware.summary()["total_slip"]

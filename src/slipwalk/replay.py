@@ -26,6 +26,7 @@ from .errors import ParameterError, SlipwalkError
 from .params import GRAVITY, RobotParams, check_int, check_positive
 from .schedule import FrictionSchedule
 from .simulation import Run
+from .terrain import Terrain
 
 FEET = ("right", "left")
 STEP_COLUMNS = (
@@ -116,10 +117,14 @@ def model_xml(robot: RobotParams, params: ReplayParams, mu: float) -> str:
             for a, ax in zip("xyz", ("1 0 0", "0 1 0", "0 0 1"), strict=True)
         )
         # contype 2 / conaffinity 1 against the floor's 1 / 2: feet touch the floor only.
+        # Priority 2 over the floor's 1: a contact takes its foot's parameters (the floor's
+        # condim and solref, and a friction the replay sets each step to the floor under
+        # that foot: friction patches).
         legs.append(
             f'<body name="{side}" pos="0 {y} {-h}">{joints}'
             f'<geom name="{side}_foot" type="box" size="{L} {W} {th}" pos="0 0 {th}" '
-            f'mass="{ml}" contype="2" conaffinity="1"/></body>'
+            f'mass="{ml}" contype="2" conaffinity="1" priority="2" condim="3" '
+            f'friction="{mu} 0.005 0.0001" solref="{params.contact_timeconst} 1"/></body>'
         )
         acts += [
             f'<general joint="{side}_{a}" gainprm="1" biastype="affine" '
@@ -152,7 +157,8 @@ class Replay:
     com, com_ref: (n, 3) [m] the whole robot's CoM, measured and planned.
     feet: side -> (n, 3) [m] sole centre. force: side -> (n, 3) [N] floor on foot, world.
     cop: side -> (n, 2) [m] centre of pressure under that foot, NaN without contact.
-    mu: (n,) floor friction. steps: column -> (F,) one row per foot contact (``index``
+    mu: (n,) floor friction, the lower under the two feet. mu_feet: side -> (n,) the
+    floor friction under that foot. steps: column -> (F,) one row per foot contact (``index``
     -1 is the initial left foot), see ``STEP_COLUMNS``; slip and displacement [m].
     """
 
@@ -169,6 +175,7 @@ class Replay:
     fell: bool
     fall_time: float  # [s] NaN unless fell
     fall_reason: str = ""
+    mu_feet: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def weight(self) -> float:
@@ -273,7 +280,8 @@ def replay(
     run: Run, ground_mu: float | FrictionSchedule | None = None, params: ReplayParams | None = None
 ) -> Replay:
     """Replay ``run`` on a floor of friction ``ground_mu`` (a number, a schedule over
-    time, or None for the scenario's real ground) and measure it."""
+    time, or None for the scenario's real ground, friction patches included) and
+    measure it."""
     mj = _mujoco()
     params = params if params is not None else ReplayParams()
     if ground_mu is None:
@@ -287,6 +295,8 @@ def replay(
     ref = control_trajectory(run, params.rate, params.swing)
     share, swing, swing_time = _shares(ref, run)
     mu = ground.sampled(ref.t)
+    # an explicit floor friction replaces the scenario's floor, patches too
+    terrain = run.scenario.terrain if ground_mu is None else Terrain()
 
     model = mj.MjModel.from_xml_string(model_xml(robot, params, float(mu[0])))
     data = mj.MjData(model)
@@ -294,6 +304,9 @@ def replay(
     body_geom = model.geom("body").id
     bid = {s: model.body(s).id for s in FEET}
     foot_geom = {model.geom(f"{s}_foot").id: s for s in FEET}
+    foot_gid = {s: g for g, s in foot_geom.items()}
+    half = robot.half_foot
+    mu_feet = {s: mu.copy() for s in FEET}
     default = {
         s: np.array([0.0, y, -robot.com_height]) for s, y in (("right", -0.1), ("left", 0.1))
     }
@@ -373,7 +386,9 @@ def replay(
                 for s in FEET:
                     data.qvel[dof[s] : dof[s] + 2] -= jump
             command(i - 1)
-            model.geom_friction[floor, 0] = mu[i - 1]
+            for s in FEET:  # the friction under each sole for the coming step
+                m = terrain.foot(data.xpos[bid[s]][:2], half, mu[i - 1]) if terrain else mu[i - 1]
+                model.geom_friction[foot_gid[s], 0] = mu_feet[s][i] = m
             for _ in range(params.substeps):
                 mj.mj_step(model, data)
         pos = {s: data.xpos[bid[s]].copy() for s in FEET}
@@ -413,11 +428,12 @@ def replay(
         feet={s: feet[s][keep] for s in FEET},
         force={s: force[s][keep] for s in FEET},
         cop={s: cop[s][keep] for s in FEET},
-        mu=mu[keep],
+        mu=np.minimum(mu_feet["right"], mu_feet["left"])[keep],
         steps={},
         fell=fell,
         fall_time=fall_time,
         fall_reason=reason,
+        mu_feet={s: mu_feet[s][keep] for s in FEET},
     )
     out.steps = _step_table(out)
     return out
@@ -452,12 +468,14 @@ def _step_table(rep: Replay) -> dict[str, np.ndarray]:
                 side,
                 t_on,
                 t_off,
-                float(np.min(rep.mu[inside])) if inside.any() else float("nan"),
+                float(np.min(rep.mu_feet[side][inside])) if inside.any() else float("nan"),
                 slip,
                 impact_slip,
                 disp,
                 float(np.nanmax(ratio[loaded])) if loaded.any() else float("nan"),
-                float(np.nanmax(ratio[loaded] / rep.mu[loaded])) if loaded.any() else float("nan"),
+                float(np.nanmax(ratio[loaded] / rep.mu_feet[side][loaded]))
+                if loaded.any()
+                else float("nan"),
                 float(np.min(margin[loaded])) if loaded.any() else float("nan"),
                 float(np.max(f[impact, 2]) / rep.weight) if impact.any() else float("nan"),
                 float(np.nanmax(ratio[impact]))

@@ -58,7 +58,13 @@ class DaqpWorkspace:
         x, _, code, info = self._model.solve()  # x: a fresh float64 array
         elapsed = time.perf_counter() - start
         return QPSolution(
-            x, STATUS.get(code) or f"code {code}", code, code == 1, elapsed, info["iterations"], info
+            x,
+            STATUS.get(code) or f"code {code}",
+            code,
+            code == 1,
+            elapsed,
+            info["iterations"],
+            info,
         )
 
 
