@@ -407,7 +407,8 @@ class StressResult:
         lines += [f"{a:{w}}  {b:>16}  {d:>16}" for a, b, d in rows]
         lines.append(
             "push: largest impulse survived / smallest not survived, episodes without an "
-            "unknown drop;\n  survived = no degraded sample and RCoF <= ground mu from the push on"
+            "unknown drop ('none': no push survived, '-': none failed);\n"
+            "  survived = no degraded sample and RCoF <= ground mu from the push on"
         )
         return "\n".join(lines)
 
