@@ -111,7 +111,7 @@ class BenchResult:
         for c in self.cases:
             i = c.iteration_us
             lines.append(
-                f"{c.scenario:22s} {c.solver:9s} {c.speedup_vs_plain:9.1f}x {1e6 / i['median']:8.0f} "
+                f"{c.scenario:22s} {c.solver:9s} {_ratio(c.speedup_vs_plain)} {1e6 / i['median']:8.0f} "
                 f"{i['median']:7.1f} {i['p90']:7.1f} {i['p99']:7.1f} {i['max']:7.1f} "
                 f"{c.build_us['median']:6.1f} {c.solve_us['median']:6.1f} {c.plain_iteration_us['median']:7.1f}"
             )
@@ -140,6 +140,11 @@ class BenchResult:
                 f"plain ~ N^{self.growth_exponent('plain_iteration_us'):.2f}"
             )
         return "\n".join(lines)
+
+
+def _ratio(r: float) -> str:
+    """A plain/fast ratio for the table; '-' where no plain path was timed (not DAQP)."""
+    return f"{r:9.1f}x" if np.isfinite(r) else f"{'-':>10s}"
 
 
 def _plain(mpc: WalkingMPC, runs: list[Run]) -> tuple[np.ndarray, float]:

@@ -66,22 +66,18 @@ def _report_degraded(run, allowed: bool) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
     from . import bench
-    from .output import write_json
+    from .output import prepare_file, write_json
     from .scenario import load
 
-    names = args.scenarios or list(bench.DEFAULT_SCENARIOS)
-    scenarios = [load(n) for n in names]
-    for s in args.solver:
+    scenarios = [load(n) for n in args.scenarios or bench.DEFAULT_SCENARIOS]
+    names = args.solver or [solvers.DEFAULT]  # (an append option's default would grow)
+    for s in names:
         solvers.get(s)
-    if args.json and Path(args.json).exists() and not args.force:
-        from .errors import OutputError
-
-        raise OutputError(f"--json {args.json}: exists; pass --force to overwrite it")
+    if args.json:
+        prepare_file(args.json, args.force, "--json")
     result = bench.run(
-        scenarios, args.solver, repeat=args.repeat, scaling=not args.no_scaling,
+        scenarios, names, repeat=args.repeat, scaling=not args.no_scaling,
         progress=lambda m: print(m, file=sys.stderr),
     )  # fmt: skip
     print(result.table())
@@ -203,22 +199,15 @@ def _stress_out(path: str | None, force: bool, seed: int, episodes: int) -> Path
     An explicit ``--out`` is never overwritten without ``--force``; without ``--out`` a
     fresh name is chosen in the working directory, so nothing is ever overwritten.
     """
+    from .output import prepare_file
+
     if path is None:
         stem = f"slipwalk-stress-seed{seed}-n{episodes}"
         p, k = Path(f"{stem}.json"), 1
         while p.exists():
             p, k = Path(f"{stem}-{k}.json"), k + 1
         return p
-    p = Path(path)
-    if p.is_dir():
-        raise OutputError(f"--out {p}: is a directory; give a file name such as {p}/stress.json")
-    if p.exists() and not force:
-        raise OutputError(f"--out {p}: file exists; pass --force to overwrite it")
-    try:
-        p.parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise OutputError(f"--out {p}: cannot create its folder ({exc.strerror})") from exc
-    return p
+    return prepare_file(path, force)
 
 
 def _cmd_stress(args: argparse.Namespace) -> int:
@@ -358,8 +347,6 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = parser().parse_args(argv)
-    if getattr(args, "solver", None) is None and args.command == "bench":
-        args.solver = [solvers.DEFAULT]
     try:
         return args.func(args)
     except SlipwalkError as exc:

@@ -47,11 +47,6 @@ def in_window(t: np.ndarray, start: float, stop: float) -> np.ndarray:
     return (t >= start - 1e-9) & (t < stop - 1e-9)
 
 
-def window(run: Run, start: float, stop: float) -> np.ndarray:
-    """(K,) bool: samples whose end time t is in ``[start, stop)`` [s]."""
-    return in_window(run["t"], start, stop)
-
-
 def summary(run: Run) -> dict[str, Any]:
     """The metrics block of ``summary.json``."""
     vx, vy = run["com_vx"], run["com_vy"]

@@ -35,6 +35,21 @@ def prepare_dir(path: str | Path, force: bool) -> Path:
     return p
 
 
+def prepare_file(path: str | Path, force: bool, option: str = "--out") -> Path:
+    """Accept ``path`` for a new file (its folder created); an existing one only with
+    ``force``. ``option`` names the command-line option in the messages."""
+    p = Path(path)
+    if p.is_dir():
+        raise OutputError(f"{option} {p}: is a directory; give a file name")
+    if p.exists() and not force:
+        raise OutputError(f"{option} {p}: file exists; pass --force to overwrite it")
+    try:
+        p.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"{option} {p}: cannot create its folder ({exc.strerror})") from exc
+    return p
+
+
 def write_bytes(path: str | Path, data: bytes) -> Path:
     """Write ``data`` to ``path`` atomically (temporary file in the same folder, rename)."""
     p = Path(path)

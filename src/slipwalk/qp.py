@@ -57,9 +57,6 @@ class QP:
                 out.append((b.name, int(r), float(excess[b.start + r])))
         return sorted(out, key=lambda v: -v[2])
 
-    def objective(self, u: np.ndarray) -> float:
-        return float(0.5 * u @ self.H @ u + self.g @ u)
-
 
 def _column(bound: np.ndarray, e: np.ndarray) -> np.ndarray:
     """``bound`` (k,) or (k, B) shaped to broadcast against ``e`` (k,) or (k, B)."""

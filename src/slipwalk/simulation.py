@@ -246,12 +246,13 @@ def _columns(scenario, thetas, us, coms, phases, sides, idx) -> dict[str, np.nda
     out["mu_av"] = thetas[:, 12]
     out["mu_ground"] = scenario.real_ground.sampled(t)
     if scenario.terrain:  # the floor under the feet each executed sample stood on
-        half = params.robot.half_foot
-        for k in range(K):
-            feet_k = [thetas[k, 6:8]] + ([thetas[k, 8:10]] if phases[k] < ds else [])
-            out["mu_ground"][k] = min(
-                scenario.terrain.foot(f, half, out["mu_ground"][k]) for f in feet_k
-            )
+        half, N = params.robot.half_foot, params.gait.horizon
+        for k in range(K):  # row 0 of the horizon rule: the executed sample's own feet
+            planned = np.column_stack([us[k, idx.foot(0)], us[k, idx.foot(1)]])
+            feet = np.vstack([thetas[k, 8:10], thetas[k, 6:8], planned])
+            lay = layout(params.gait, int(phases[k]))
+            ground = np.full(N, out["mu_ground"][k])
+            out["mu_ground"][k] = horizon_friction(scenario.terrain, lay, feet, half, ground)[0]
     out["phase"] = np.where(phases < ds, "DS", "SS").astype(object)
     out["side"] = np.array([Side(int(s)).label for s in sides], dtype=object)
     need = np.hypot(out["rcof_x"], out["rcof_y"])

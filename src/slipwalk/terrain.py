@@ -83,8 +83,14 @@ class Terrain:
 
     def foot(self, centre: np.ndarray, half: np.ndarray, default: float) -> float:
         """Lowest friction under the sole; ``default`` is the schedule's value."""
-        mu, inside = self.under(centre, half)
-        return mu if inside else min(mu, default)
+        return _sole(self.under(centre, half), default)
+
+
+def _sole(under: tuple[float, bool], default: float) -> float:
+    """A sole's friction from :meth:`Terrain.under`: the schedule's counts unless one
+    patch holds the whole sole."""
+    patch, inside = under
+    return patch if inside else min(patch, default)
 
 
 def horizon_friction(
@@ -104,11 +110,7 @@ def horizon_friction(
     under = [terrain.under(f, half) for f in feet]
     out = np.empty(len(schedule))
     for i, (s, ds, default) in enumerate(zip(layout.step, layout.double_support, schedule)):
-        mu = np.inf
-        for col in (s, s + 1) if ds else (s + 1,):
-            patch, inside = under[col]
-            mu = min(mu, patch if inside else min(patch, default))
-        out[i] = mu
+        out[i] = min(_sole(under[col], default) for col in ((s, s + 1) if ds else (s + 1,)))
     return out
 
 
