@@ -3,7 +3,7 @@ import pytest
 
 from slipwalk import solvers
 from slipwalk.scenario import bundled, load
-from slipwalk.simulation import simulate
+from slipwalk.scenario.closed_loop import simulate
 
 PAPER = sorted(bundled())
 

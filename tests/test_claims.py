@@ -9,8 +9,8 @@ time t, ``start <= t < stop``.
 import numpy as np
 import pytest
 
-from slipwalk import claims
-from slipwalk.claims import AFTER, BEFORE, STEADY, RunData
+from slipwalk.paper import claims
+from slipwalk.paper.claims import AFTER, BEFORE, STEADY, RunData
 
 
 @pytest.fixture(scope="session")

@@ -6,7 +6,7 @@ import pytest
 
 from slipwalk.cli import main
 from slipwalk.output import read_csv
-from slipwalk.simulation import COLUMNS
+from slipwalk.scenario.closed_loop import COLUMNS
 
 REQUIRED = (
     "t com_x com_y com_vx com_vy com_ax com_ay zmp_x zmp_y rcof_x rcof_y mu_av support_x "

@@ -5,12 +5,11 @@ import dataclasses
 import numpy as np
 import pytest
 
-from slipwalk import metrics
-from slipwalk.gait import Side, SupportState
+from slipwalk.mpc.gait import Side, SupportState
 from slipwalk.params import MPCParams, Weights
-from slipwalk.scenario import Scenario, load
-from slipwalk.schedule import CommandSchedule, FrictionSchedule
-from slipwalk.simulation import simulate
+from slipwalk.scenario import Scenario, load, metrics
+from slipwalk.scenario.closed_loop import simulate
+from slipwalk.scenario.schedule import CommandSchedule, FrictionSchedule
 
 TOL = 1e-6
 
@@ -104,8 +103,8 @@ def test_mirror_symmetry_of_lateral_commands():
 
 def test_push_degrades_gracefully_and_is_recorded():
     """A lateral push too big for the ZMP box gives flagged degraded samples, not a crash."""
-    from slipwalk.export import summary
     from slipwalk.scenario import Push
+    from slipwalk.scenario.export import summary
 
     sc = dataclasses.replace(load("paper-s2"), duration=3.0, pushes=(Push(1.5, (0.0, 1.2)),))
     run = simulate(sc)

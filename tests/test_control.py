@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from slipwalk.control import SwingParams, control_trajectory, per_sample
 from slipwalk.errors import ParameterError
 from slipwalk.params import GRAVITY
+from slipwalk.physics.control import SwingParams, control_trajectory, per_sample
 
 
 @pytest.fixture(scope="module")

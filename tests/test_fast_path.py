@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
-from slipwalk.bench import BenchResult, bench_case
-from slipwalk.qp import build
+from slipwalk.mpc.qp import build
+from slipwalk.mpc.terms import Inputs
 from slipwalk.scenario import load
-from slipwalk.simulation import simulate
+from slipwalk.scenario.closed_loop import simulate
 from slipwalk.solvers.daqp_backend import solve_once
-from slipwalk.terms import Inputs
+from slipwalk.tools.bench import BenchResult, bench_case
 
 
 @pytest.mark.parametrize(

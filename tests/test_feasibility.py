@@ -13,12 +13,12 @@ import itertools
 import numpy as np
 import pytest
 
-from slipwalk.gait import initial_support
 from slipwalk.mpc import WalkingMPC
+from slipwalk.mpc.gait import initial_support
 from slipwalk.params import GRAVITY, GaitParams, MPCParams, RobotParams, Weights
 from slipwalk.scenario import Scenario
-from slipwalk.schedule import CommandSchedule, FrictionSchedule
-from slipwalk.simulation import simulate
+from slipwalk.scenario.closed_loop import simulate
+from slipwalk.scenario.schedule import CommandSchedule, FrictionSchedule
 
 MODES = ("previous-foot", "midpoint")
 

@@ -5,11 +5,11 @@ import dataclasses
 import pytest
 
 from slipwalk.errors import ParameterError
-from slipwalk.gait import Side
 from slipwalk.mpc import WalkingMPC
+from slipwalk.mpc.gait import Side
 from slipwalk.params import MPCParams
 from slipwalk.scenario import load, parse
-from slipwalk.simulation import simulate
+from slipwalk.scenario.closed_loop import simulate
 
 
 def test_switch_removes_only_the_friction_rows():

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from slipwalk.scenario import load
-from slipwalk.simulation import simulate
+from slipwalk.scenario.closed_loop import simulate
 
 qpsolvers = pytest.importorskip("qpsolvers")
 if "quadprog" not in qpsolvers.available_solvers:

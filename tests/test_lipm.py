@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from slipwalk.lipm import prediction, transition, zmp
+from slipwalk.mpc.lipm import prediction, transition, zmp
 from slipwalk.params import GRAVITY
 
 

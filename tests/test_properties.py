@@ -15,12 +15,13 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from slipwalk.gait import Side, SupportState
-from slipwalk.mpc import VERIFY_TOL, WalkingMPC
+from slipwalk.mpc import WalkingMPC
+from slipwalk.mpc.controller import VERIFY_TOL
+from slipwalk.mpc.gait import Side, SupportState
 from slipwalk.params import GaitParams, MPCParams, Weights
 from slipwalk.scenario import Push, Scenario, load
-from slipwalk.schedule import CommandSchedule, FrictionSchedule
-from slipwalk.simulation import simulate
+from slipwalk.scenario.closed_loop import simulate
+from slipwalk.scenario.schedule import CommandSchedule, FrictionSchedule
 
 TOL = 1e-6
 SYM = 1e-7  # [m], [m/s^3]: mirrored and translated plans agree to this

@@ -5,10 +5,10 @@ import itertools
 import numpy as np
 import pytest
 
-from slipwalk.gait import Side, layout
+from slipwalk.mpc.gait import Side, layout
+from slipwalk.mpc.qp import ParametricQP, build
+from slipwalk.mpc.terms import Context, Inputs
 from slipwalk.params import FrictionCone, GaitParams, MPCParams, Weights
-from slipwalk.qp import ParametricQP, build
-from slipwalk.terms import Context, Inputs
 
 
 def random_inputs(rng, N):

@@ -9,8 +9,8 @@ import pytest
 pytest.importorskip("mujoco")
 
 from slipwalk.errors import ParameterError, SlipwalkError  # noqa: E402
-from slipwalk.replay import ReplayParams, calibrate_friction, replay  # noqa: E402
-from slipwalk.validation import slippery_floor_experiment  # noqa: E402
+from slipwalk.paper.experiment import slippery_floor_experiment  # noqa: E402
+from slipwalk.physics.replay import ReplayParams, calibrate_friction, replay  # noqa: E402
 
 CREEP = 1e-4  # [m] over 1 s: a box foot loaded below mu W may creep at most this much
 
@@ -47,7 +47,7 @@ def test_measured_ratio_follows_the_plan(experiment):
     """Single support on mu 0.56: the stance foot's |f_t|/f_n is the planned |c''|/g."""
     rep = experiment.aware
     run = rep.run
-    from slipwalk.control import control_trajectory
+    from slipwalk.physics.control import control_trajectory
 
     ref = control_trajectory(run, rep.params.rate)
     plan = np.hypot(*ref.ddcom[:, :2].T) / 9.81
@@ -110,7 +110,7 @@ def test_push_is_replayed_as_a_velocity_jump():
     """A push in the scenario is applied to the MuJoCo body too, so the body does not have
     to catch up with a reference that jumped (which would need an unbounded force)."""
     from slipwalk.scenario import load, parse
-    from slipwalk.simulation import simulate
+    from slipwalk.scenario.closed_loop import simulate
 
     d = load("paper-s2").to_dict()
     d["duration"] = 3.0
@@ -130,9 +130,9 @@ def test_friction_patches_reach_the_physics():
     """The floor under each sole is the scenario's patch map: on `slippery-patch` the
     feet on the strip stand on 0.23 (the rest on 0.56); the friction-aware pattern does
     not slip there, the friction-blind one does."""
+    from slipwalk.physics.validation import friction_blind
     from slipwalk.scenario import load
-    from slipwalk.simulation import simulate
-    from slipwalk.validation import friction_blind
+    from slipwalk.scenario.closed_loop import simulate
 
     sc = load("slippery-patch")
     aware = replay(simulate(sc))

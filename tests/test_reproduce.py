@@ -8,8 +8,9 @@ from dataclasses import replace
 
 import pytest
 
-from slipwalk import claims, reproduce
 from slipwalk.cli import main
+from slipwalk.errors import OutputError
+from slipwalk.paper import claims, reproduce
 
 FIGURES = ("fig3", "fig4", "fig5", "fig6", "fig7")
 HAVE_MUJOCO = importlib.util.find_spec("mujoco") is not None
@@ -142,3 +143,34 @@ def test_report_holds_the_mujoco_experiment(reproduced):
     assert "(validation.png)" in md and (out / "validation.png").stat().st_size > 10_000
     rows = (out / "validation.csv").read_text().splitlines()
     assert rows[0].startswith("pattern,total_slip_mm") and len(rows) == 3
+
+
+def test_interrupted_reproduce_leaves_no_partial_folder(tmp_path, monkeypatch):
+    """Issue 9 item 4: Ctrl-C in the middle writes nothing at --out, not even a stub."""
+    import slipwalk.paper.reproduce as rp
+
+    def interrupt(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(rp, "draw_all", interrupt)  # after the runs were written
+    out = tmp_path / "results"
+    with pytest.raises(KeyboardInterrupt):
+        rp.reproduce(out, mujoco=False)
+    assert not out.exists()
+    assert list(tmp_path.iterdir()) == []  # the temporary folder is gone too
+
+
+def test_reproduce_force_keeps_foreign_files(tmp_path):
+    out = tmp_path / "results"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine")
+    (out / "report.md").write_text("old")
+    with pytest.raises(OutputError):
+        reproduce.reproduce(out, mujoco=False)
+    rep = reproduce.reproduce(out, force=True, mujoco=False, jobs=1)
+    assert (out / "notes.txt").read_text() == "mine"
+    assert (out / "report.md").read_text() != "old"
+    assert rep.report_md == out / "report.md" and all(
+        p.exists() for paths in rep.figures.values() for p in paths
+    )
+    assert [p.name for p in tmp_path.iterdir()] == ["results"]

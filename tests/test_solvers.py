@@ -5,11 +5,11 @@ import pytest
 
 from slipwalk import solvers
 from slipwalk.errors import SolveError, SolverNotFoundError
-from slipwalk.gait import Side, SupportState
 from slipwalk.mpc import WalkingMPC
+from slipwalk.mpc.gait import Side, SupportState
 from slipwalk.params import MPCParams
 from slipwalk.scenario import load
-from slipwalk.simulation import simulate
+from slipwalk.scenario.closed_loop import simulate
 
 OTHERS = [s for s in solvers.available() if s != "daqp"]
 
@@ -63,7 +63,7 @@ def test_infeasible_qp_gives_a_flagged_degraded_plan(solver):
 
 def test_softened_qp_recovers_the_hard_solution(states):
     """Exact penalty: on feasible QPs the softened problem has the hard optimum."""
-    from slipwalk.mpc import soften
+    from slipwalk.mpc.soften import soften
     from slipwalk.solvers import get
 
     for ref in states:

@@ -6,8 +6,9 @@ import json
 import numpy as np
 import pytest
 
-from slipwalk import cli, stress
+from slipwalk import cli
 from slipwalk.errors import SolveError
+from slipwalk.tools import stress
 
 SMALL = stress.Campaign(seed=7, episodes=24)
 
@@ -46,7 +47,7 @@ def test_no_unhandled_exception_and_consistent_counts(small):
 
 def test_counts_match_the_runs_they_come_from(small):
     """Re-running an episode alone (fresh controller) gives the campaign's numbers."""
-    from slipwalk.simulation import simulate
+    from slipwalk.scenario.closed_loop import simulate
 
     for r in small.results[:6]:
         run = simulate(r.episode.scenario(r.terminal))

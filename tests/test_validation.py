@@ -12,14 +12,15 @@ import textwrap
 import numpy as np
 import pytest
 
-from slipwalk import cli, stress
+from slipwalk import cli
 from slipwalk.errors import ParameterError, ScenarioError, SlipwalkError, SolveError
-from slipwalk.gait import Side, SupportState
 from slipwalk.mpc import WalkingMPC
+from slipwalk.mpc.gait import Side, SupportState
 from slipwalk.params import FrictionCone, GaitParams, MPCParams, RobotParams, Weights
 from slipwalk.scenario import Push, Scenario, load, parse
-from slipwalk.schedule import CommandSchedule, FrictionSchedule
-from slipwalk.simulation import simulate
+from slipwalk.scenario.closed_loop import simulate
+from slipwalk.scenario.schedule import CommandSchedule, FrictionSchedule
+from slipwalk.tools import stress
 
 NAN, INF = math.nan, math.inf
 HEAD = 'name = "bad"\nduration = 1.2\n'
@@ -284,12 +285,12 @@ def test_cli_reports_bad_files_in_one_line(tmp_path, capsys, text, field):
 
 
 def test_cli_solve_error_is_one_line_exit_4(tmp_path, capsys, monkeypatch):
-    import slipwalk.simulation
+    import slipwalk.scenario
 
     def fail(*args, **kwargs):
         raise SolveError("at t = 0.300 s: daqp returned status 'infeasible'\n(detail)", "x")
 
-    monkeypatch.setattr(slipwalk.simulation, "simulate", fail)
+    monkeypatch.setattr(slipwalk.scenario, "simulate", fail)
     assert cli.main(["run", "paper-s2", "--out", str(tmp_path / "o"), "--no-figure"]) == 4
     assert "infeasible" in _one_line(capsys.readouterr().err)
 

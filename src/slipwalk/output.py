@@ -6,8 +6,10 @@ import csv
 import io
 import json
 import os
+import shutil
 import tempfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -33,6 +35,58 @@ def prepare_dir(path: str | Path, force: bool) -> Path:
     except OSError as exc:
         raise OutputError(f"--out {p}: cannot create it ({exc.strerror})") from exc
     return p
+
+
+@contextmanager
+def staged_dir(path: str | Path, force: bool) -> Iterator[Path]:
+    """A folder to write ``path``'s files into, moved into place only when the block ends.
+
+    Checked as :func:`prepare_dir` before anything is written. The files go to a hidden
+    temporary folder beside ``path``; on success they replace ``path`` (an existing
+    folder, with ``force``, keeps every file slipwalk did not write again). If the block
+    raises, is interrupted (Ctrl-C) or the process is terminated (the command line turns
+    SIGTERM into an exit), the temporary folder is removed and ``path`` is untouched, so
+    no half-written output is left behind.
+    """
+    target = Path(path)
+    if target.exists() and not target.is_dir():
+        raise OutputError(f"--out {target}: exists and is not a directory")
+    if target.is_dir() and any(target.iterdir()) and not force:
+        raise OutputError(
+            f"--out {target}: directory is not empty; pass --force to overwrite slipwalk's "
+            "files in it"
+        )
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        work = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}.partial-"))
+    except OSError as exc:
+        raise OutputError(f"--out {target}: cannot create it ({exc.strerror})") from exc
+    try:
+        yield work
+        if target.is_dir() and not any(target.iterdir()):
+            target.rmdir()
+        if not target.exists():
+            os.chmod(work, 0o777 & ~_umask())  # mkdtemp makes 0700
+            os.replace(work, target)
+        else:
+            _merge(work, target)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def _merge(src: Path, dst: Path) -> None:
+    """Move every file under ``src`` to the same place under ``dst`` (replacing it)."""
+    for item in sorted(src.rglob("*")):
+        if item.is_file():
+            to = dst / item.relative_to(src)
+            to.parent.mkdir(parents=True, exist_ok=True)
+            os.replace(item, to)
+
+
+def _umask() -> int:
+    umask = os.umask(0)
+    os.umask(umask)
+    return umask
 
 
 def prepare_file(path: str | Path, force: bool, option: str = "--out") -> Path:
@@ -70,9 +124,7 @@ def _mode(p: Path) -> int:
     try:
         return p.stat().st_mode & 0o777
     except FileNotFoundError:
-        umask = os.umask(0)
-        os.umask(umask)
-        return 0o666 & ~umask
+        return 0o666 & ~_umask()
 
 
 def write_text(path: str | Path, text: str) -> Path:

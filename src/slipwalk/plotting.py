@@ -16,12 +16,12 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
-from . import metrics  # noqa: E402
 from .output import write_bytes  # noqa: E402
-from .simulation import Run  # noqa: E402
+from .scenario import metrics  # noqa: E402
+from .scenario.closed_loop import Run  # noqa: E402
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .replay import Replay
+    from .physics.replay import Replay
 
 SLIP_FLOOR = 1e-4  # [mm] log-scale floor of the slip bars
 FOOT_COLOURS = {"left": "tab:blue", "right": "tab:red"}

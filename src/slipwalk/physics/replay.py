@@ -21,12 +21,12 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import ParameterError, SlipwalkError
+from ..params import GRAVITY, RobotParams, check_int, check_positive
+from ..scenario.closed_loop import Run
+from ..scenario.schedule import FrictionSchedule
+from ..scenario.terrain import Terrain
 from .control import ControlTrajectory, SwingParams, control_trajectory, per_sample
-from .errors import ParameterError, SlipwalkError
-from .params import GRAVITY, RobotParams, check_int, check_positive
-from .schedule import FrictionSchedule
-from .simulation import Run
-from .terrain import Terrain
 
 FEET = ("right", "left")
 STEP_COLUMNS = (

@@ -17,9 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ParameterError
-from .gait import Layout
-from .params import check_positive, check_real
+from ..errors import ParameterError
+from ..mpc.gait import Layout
+from ..params import check_positive, check_real
 
 
 @dataclass(frozen=True)

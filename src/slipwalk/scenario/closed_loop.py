@@ -14,13 +14,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import ParameterError, SolveError
-from .gait import Side, SupportState, initial_support, layout
-from .lipm import transition, zmp
-from .mpc import Plan, Violation, WalkingMPC, as_com
-from .params import GRAVITY
-from .scenario import Scenario
-from .terms import Indexing
+from ..errors import ParameterError, SolveError
+from ..mpc.controller import Plan, Violation, WalkingMPC, as_com
+from ..mpc.gait import Side, SupportState, initial_support, layout
+from ..mpc.lipm import transition, zmp
+from ..mpc.terms import Indexing
+from ..params import GRAVITY
+from .files import Scenario
 from .terrain import consistent, horizon_friction
 
 # trajectory.csv, in this order; one row per executed sample, state at its end.

@@ -36,9 +36,9 @@ from typing import Any, cast
 
 import numpy as np
 
-from .errors import ParameterError, SolveError
-from .output import json_safe
-from .params import (
+from ..errors import ParameterError, SolveError
+from ..output import json_safe
+from ..params import (
     DoubleSupportMode,
     GaitParams,
     MPCParams,
@@ -50,9 +50,9 @@ from .params import (
     check_real,
     samples_of,
 )
-from .scenario import Push, Scenario
-from .schedule import CommandSchedule, FrictionSchedule
-from .simulation import simulate
+from ..scenario.closed_loop import simulate
+from ..scenario.files import Push, Scenario
+from ..scenario.schedule import CommandSchedule, FrictionSchedule
 
 # Cost sets of the paper's scenarios (bundled paper-s1-*, paper-s2).
 WEIGHTS: dict[str, Weights] = {
@@ -253,7 +253,7 @@ def _cause(t_start: float, ep: Episode, step: float, preview: float) -> str:
 
 def run_episode(ep: Episode, terminal: bool, mpcs: dict | None = None) -> EpisodeResult:
     """Run one episode; exceptions are caught, classified and recorded, never raised."""
-    from .mpc import WalkingMPC
+    from ..mpc.controller import WalkingMPC
 
     res = EpisodeResult(ep, terminal)
     started = time.perf_counter()

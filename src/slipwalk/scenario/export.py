@@ -1,13 +1,14 @@
-"""The files of one run: trajectory.csv, footsteps.csv, summary.json, overview.png."""
+"""The data files of one run: trajectory.csv, footsteps.csv, summary.json."""
 
 from __future__ import annotations
 
 from pathlib import Path
 from typing import Any
 
-from . import __version__, metrics
-from .output import write_csv, write_json
-from .simulation import COLUMNS, FOOTSTEP_COLUMNS, Run
+from .._version import __version__
+from ..output import write_csv, write_json
+from . import metrics
+from .closed_loop import COLUMNS, FOOTSTEP_COLUMNS, Run
 
 
 def summary(run: Run) -> dict[str, Any]:
@@ -34,16 +35,15 @@ def summary(run: Run) -> dict[str, Any]:
     }
 
 
-def write_run(run: Run, out: str | Path, figure: bool = True) -> list[Path]:
-    """Write the run's files into the existing folder ``out``; returns their paths."""
+def write_run(run: Run, out: str | Path) -> list[Path]:
+    """Write the run's data files into the existing folder ``out``; returns their paths.
+
+    The figure (``overview.png``) is drawn by the caller: :mod:`slipwalk.plotting` sits
+    above this layer.
+    """
     out = Path(out)
-    paths = [
+    return [
         write_csv(out / "trajectory.csv", run.samples, COLUMNS),
         write_csv(out / "footsteps.csv", run.footsteps, FOOTSTEP_COLUMNS),
         write_json(out / "summary.json", summary(run)),
     ]
-    if figure:
-        from . import plotting
-
-        paths += plotting.save(plotting.overview(run), out / "overview.png")
-    return paths

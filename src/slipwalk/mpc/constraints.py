@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import GRAVITY
+from ..params import GRAVITY
 from .terms import Affine, Context, Inputs
 
 

@@ -7,8 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ParameterError
-from .params import check_positive, check_real
+from ..errors import ParameterError
+from ..params import check_positive, check_real
 
 _TIE = 1e-9  # [s] a time this close to a change point is on it
 

@@ -12,9 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..params import GRAVITY, MPCParams
 from .gait import Layout, Side, layout
 from .lipm import Prediction, prediction
-from .params import GRAVITY, MPCParams
 
 
 @dataclass(frozen=True)

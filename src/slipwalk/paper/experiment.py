@@ -1,81 +1,23 @@
-"""Validation runs: plan, replay in MuJoCo, write the measurements; the two-pattern
-experiment on scenario 2's slippery floor (friction-aware against friction-blind)."""
+"""The MuJoCo slippery-floor experiment: scenario 2 walked by the friction-aware and the
+friction-blind pattern on the scenario's own floor."""
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from . import __version__
-from .output import write_csv, write_json
-from .replay import STEP_COLUMNS, Replay, ReplayParams, check_mu, replay
-from .scenario import Scenario, load
-from .simulation import simulate
-
-
-def friction_blind(scenario: Scenario) -> Scenario:
-    """The same MPC with the friction terms off: delta = 0, no friction constraints
-    (Herdt et al. 2010)."""
-    p = scenario.params
-    return dataclasses.replace(
-        scenario,
-        name=f"{scenario.name}-friction-blind",
-        params=dataclasses.replace(
-            p, weights=dataclasses.replace(p.weights, delta=0.0), friction_constraints=False
-        ),
-    )
-
-
-def validate(
-    scenario: Scenario | str,
-    ground_mu: float | None = None,
-    solver: str = "daqp",
-    params: ReplayParams | None = None,
-) -> Replay:
-    """Plan ``scenario`` in closed loop and replay it on a floor of friction ``ground_mu``
-    (None: the scenario's own ground, ``friction.ground`` or else ``friction.schedule``)."""
-    s = load(scenario) if isinstance(scenario, (str, Path)) else scenario
-    if ground_mu is not None:
-        check_mu(ground_mu)
-    return replay(simulate(s, solver=solver), ground_mu, params)
+from ..output import write_csv
+from ..physics.replay import Replay, ReplayParams, replay
+from ..physics.validation import friction_blind
+from ..scenario import Scenario, load, simulate
+from .tables import Table
 
 
 def _mm(x: float) -> float:
     return round(1e3 * x, 4)
-
-
-def report(rep: Replay) -> dict[str, Any]:
-    """What ``validation.json`` holds: the scenario, the replay settings, the summary."""
-    return {
-        "slipwalk_version": __version__,
-        "scenario": rep.run.scenario.to_dict(),
-        "replay": dataclasses.asdict(rep.params),
-        "summary": rep.summary(),
-        "units": "slip, displacement, cop_margin, com error [m]; ratios [-]; loads [weights]",
-    }
-
-
-def write_validation(rep: Replay, out: str | Path, figure: bool = True) -> list[Path]:
-    """``steps.csv`` (one row per foot contact), ``replay.csv`` (per control sample),
-    ``validation.json`` and ``validation.png`` into the existing folder ``out``."""
-    out = Path(out)
-    paths = [
-        write_csv(out / "steps.csv", rep.steps, STEP_COLUMNS),
-        write_csv(out / "replay.csv", rep.sample_columns()),
-        write_json(out / "validation.json", report(rep)),
-    ]
-    if figure:
-        from . import plotting
-
-        title = f"{rep.run.scenario.name}: slip and force ratio in MuJoCo"
-        paths += plotting.save(
-            plotting.validation([(rep.run.scenario.name, rep)], title), out / "validation.png"
-        )
-    return paths
 
 
 @dataclass
@@ -116,7 +58,7 @@ class SlipperyFloorExperiment:
             )
         return rows
 
-    def table(self) -> tuple[list[str], list[list[str]]]:
+    def table(self) -> Table:
         """(header, rows) as text, the form :mod:`slipwalk.report` renders."""
         cols = (
             ("pattern", "pattern"),
@@ -142,12 +84,12 @@ class SlipperyFloorExperiment:
         )
 
     def markdown(self) -> str:
-        from .report import table_md
+        from ..paper.report import table_md
 
         return table_md(self.table())
 
     def figure(self):
-        from . import plotting
+        from .. import plotting
 
         return plotting.validation(
             self.replays, f"Scenario 2 in MuJoCo: floor mu 0.56, then {self.slippery_mu:g}"
@@ -178,12 +120,4 @@ def experiment_rows_csv(exp: SlipperyFloorExperiment, path: str | Path) -> Path:
     return write_csv(path, {k: [r[k] for r in rows] for k in rows[0]})
 
 
-__all__ = [
-    "SlipperyFloorExperiment",
-    "experiment_rows_csv",
-    "friction_blind",
-    "report",
-    "slippery_floor_experiment",
-    "validate",
-    "write_validation",
-]
+__all__ = ["SlipperyFloorExperiment", "experiment_rows_csv", "slippery_floor_experiment"]

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from .simulation import Run
+from .closed_loop import Run
 
 
 def distribution(values: np.ndarray) -> dict[str, float]:

@@ -9,32 +9,11 @@ from __future__ import annotations
 import base64
 import html as _html
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
 
-if TYPE_CHECKING:  # pragma: no cover
-    from .reproduce import Figure, Reproduction
-
-Table = tuple[list[str], list[list[str]]]  # header, rows
-
-
-def _cell_md(text: str) -> str:
-    return text.replace("|", "\\|").replace("\n", " ")
-
-
-def table_md(table: Table) -> str:
-    header, rows = table
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(_cell_md(c) for c in row) + " |" for row in rows]
-    return "\n".join(lines)
-
-
-def table_html(table: Table) -> str:
-    header, rows = table
-    head = "".join(f"<th>{_html.escape(h)}</th>" for h in header)
-    body = "".join(
-        "<tr>" + "".join(f"<td>{_html.escape(c)}</td>" for c in row) + "</tr>" for row in rows
-    )
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+from .claims import AFTER, BEFORE, STEADY
+from .figures import Figure
+from .reproduction import Reproduction
+from .tables import Table, table_html, table_md
 
 
 def claims_table(rep: Reproduction) -> Table:
@@ -136,8 +115,6 @@ def _span(span: tuple[float, float]) -> str:
 
 
 def _intro(rep: Reproduction) -> list[str]:
-    from .claims import AFTER, BEFORE, STEADY
-
     return [
         "Khadiv, Moosavian, Herzog, Righetti, *Pattern Generation for Walking on Slippery "
         "Terrains* (2017), section IV, redrawn from slipwalk's own closed-loop runs.",
@@ -147,7 +124,7 @@ def _intro(rep: Reproduction) -> list[str]:
         f"{_span(STEADY)} in scenario 1; {_span(BEFORE)} (before) and {_span(AFTER)} (after) "
         "in scenario 2. "
         "Claims, bands and measurements: `docs/spec/paper-claims.md`; "
-        "the code: `slipwalk.claims`.",
+        "the code: `slipwalk.paper.claims`.",
     ]
 
 

@@ -19,10 +19,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .metrics import in_window
-from .output import read_csv
-from .params import FrictionCone
-from .simulation import Run
+from ..output import read_csv
+from ..params import FrictionCone
+from ..scenario.closed_loop import Run
+from ..scenario.metrics import in_window
 
 STEADY = (6.0, 9.6)  # [s] scenario 1, steady walking at 1 m/s
 BEFORE = (2.4, 4.2)  # [s] scenario 2, before the friction drop

@@ -15,14 +15,14 @@ from typing import Any, cast
 
 import numpy as np
 
-from . import metrics
-from .gait import Side
-from .mpc import WalkingMPC
-from .qp import build
-from .scenario import Scenario, load
-from .simulation import Run, simulate
-from .solvers.daqp_backend import solve_once
-from .terms import Inputs
+from ..mpc.controller import WalkingMPC
+from ..mpc.gait import Side
+from ..mpc.qp import build
+from ..mpc.terms import Inputs
+from ..scenario import metrics
+from ..scenario.closed_loop import Run, simulate
+from ..scenario.files import Scenario, load
+from ..solvers.daqp_backend import solve_once
 
 DEFAULT_SCENARIOS = ("paper-s1-beta", "paper-s1-gamma", "paper-s1-delta-100", "paper-s2")
 
@@ -248,7 +248,7 @@ def machine() -> dict[str, Any]:
 def reproduce_simulations(repeat: int = 5) -> tuple[list[float], int]:
     """Wall time [s] of every simulation ``slipwalk reproduce`` runs, from loading the
     scenario files to the finished runs (fresh controllers each time), and the ticks."""
-    from .claims import SCENARIOS
+    from ..paper.claims import SCENARIOS
 
     times, ticks = [], 0
     for _ in range(repeat):

@@ -15,8 +15,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from .errors import ParameterError
-from .params import GaitParams, check_real
+from ..errors import ParameterError
+from ..params import GaitParams, check_real
 
 
 class Side(IntEnum):

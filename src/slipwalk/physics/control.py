@@ -18,10 +18,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ParameterError
-from .lipm import integrate, zmp
-from .params import check_nonnegative, check_positive
-from .simulation import Run
+from ..errors import ParameterError
+from ..mpc.lipm import integrate, zmp
+from ..params import check_nonnegative, check_positive
+from ..scenario.closed_loop import Run
 
 DEFAULT_RATE = 1000.0  # [Hz]
 FEET = ("right", "left")

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import GRAVITY
+from ..params import GRAVITY
 
 
 def transition(T: float) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,78 @@
+"""Command line: thin subcommands that parse arguments and call the library.
+
+One module per subcommand, each with ``add(subparsers)`` that registers it and a
+``run(args) -> exit status``. Errors reach the user on one line, never as a traceback.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import threading
+from collections.abc import Sequence
+
+from .._version import __version__
+from ..errors import OutputError, ParameterError, SlipwalkError, SolveError, SolverNotFoundError
+from . import bench, reproduce, run, scenarios, stress, validate
+from .common import Parser
+
+COMMANDS = (scenarios, run, bench, reproduce, validate, stress)
+
+# Exit status per error branch; 1 is reserved for "ran, but a check failed".
+EXIT_CODES: dict[type, int] = {
+    ParameterError: 3,
+    SolveError: 4,
+    OutputError: 5,
+    SolverNotFoundError: 6,
+    SlipwalkError: 7,  # any other (a missing optional dependency, ...)
+}
+
+
+def parser() -> Parser:
+    p = Parser(prog="slipwalk", description="Friction-aware walking pattern generation.")
+    p.add_argument("--version", action="version", version=f"slipwalk {__version__}")
+    sub = p.add_subparsers(dest="command", required=True)
+    for command in COMMANDS:
+        command.add(sub)
+    return p
+
+
+def _closed_pipe() -> int:
+    """The reader of stdout went away (``| head``): end quietly, as Unix tools do.
+
+    stdout is pointed at /dev/null so that the interpreter's final flush does not raise
+    again on the way out.
+    """
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+    return 0
+
+
+def _terminated(signum, frame) -> None:
+    """SIGTERM ends the command like Ctrl-C does: cleanup blocks run, nothing is half-written."""
+    raise KeyboardInterrupt
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _terminated)
+    try:
+        args = parser().parse_args(argv)
+        return args.func(args)
+    except BrokenPipeError:
+        return _closed_pipe()
+    except SlipwalkError as exc:
+        code = next((c for t, c in EXIT_CODES.items() if isinstance(exc, t)), 2)
+        print(f"slipwalk: error: {' '.join(str(exc).split())}", file=sys.stderr)
+        return code
+    except KeyboardInterrupt:
+        print("slipwalk: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,49 @@
+"""``slipwalk bench``: timings, measured in one run, printed and optionally saved."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .. import solvers
+from .common import int_at_least
+
+
+def add(sub) -> None:
+    s = sub.add_parser("bench", help="time the MPC iteration against a plain implementation")
+    s.add_argument(
+        "scenarios", nargs="*", help="scenario files or bundled names (default: paper ones)"
+    )
+    s.add_argument("--solver", action="append", default=None, help="solver to time (repeatable)")
+    s.add_argument(
+        "--repeat",
+        type=int_at_least(1),
+        default=5,
+        help="closed-loop runs per scenario (default 5)",
+    )
+    s.add_argument("--no-scaling", action="store_true", help="skip the horizon-scaling table")
+    s.add_argument("--json", help="also write the results to this JSON file")
+    s.add_argument("--force", action="store_true", help="overwrite an existing --json file")
+    s.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..output import prepare_file, write_json
+    from ..scenario import load
+    from ..tools import bench
+
+    scenarios = [load(n) for n in args.scenarios or bench.DEFAULT_SCENARIOS]
+    names = args.solver or [solvers.DEFAULT]  # (an append option's default would grow)
+    for s in names:
+        solvers.get(s)
+    if args.json:
+        prepare_file(args.json, args.force, "--json")
+    result = bench.run(
+        scenarios, names, repeat=args.repeat, scaling=not args.no_scaling,
+        progress=lambda m: print(m, file=sys.stderr),
+    )  # fmt: skip
+    print(result.table())
+    if args.json:
+        write_json(args.json, result.to_dict())
+        print(f"wrote {args.json}")
+    return 0

@@ -1,0 +1,66 @@
+"""``slipwalk reproduce``: every paper scenario, the figures, the claims, the report."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .. import solvers
+from .common import add_out_dir, add_solver, int_at_least
+
+
+def add(sub) -> None:
+    s = sub.add_parser(
+        "reproduce",
+        help="run every paper scenario, redraw the paper's figures, check its claims",
+        description="Run every bundled paper scenario once, write each run, the paper's "
+        "figures 3-7 (PNG and SVG), claims.json, report.md and report.html into --out. "
+        "Exit status 0 when every claim is inside its band, 1 otherwise.",
+    )
+    add_out_dir(s)
+    add_solver(s)
+    s.add_argument(
+        "--jobs",
+        type=int_at_least(1),
+        default=None,
+        help="processes drawing the figures (default: one per available core)",
+    )
+    s.add_argument(
+        "--readme",
+        metavar="README.md",
+        help="also rewrite the figure and claims table between the README's "
+        "'<!-- reproduce:claims:start/end -->' markers, copying the figure to docs/",
+    )
+    s.add_argument("--no-mujoco", action="store_true", help="skip the MuJoCo replay of scenario 2")
+    s.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..paper.reproduce import readme_markers, reproduce, update_readme
+
+    solvers.get(args.solver)  # fail before any work if the solver is missing
+    if args.readme:
+        readme_markers(args.readme)  # and if the README cannot take the block
+    rep = reproduce(
+        args.out,
+        solver=args.solver,
+        force=args.force,
+        progress=lambda msg: print(msg, file=sys.stderr, flush=True),
+        jobs=args.jobs,
+        mujoco=not args.no_mujoco,
+    )
+    for r in rep.results:
+        print(f"  {r.id:4s} {'pass' if r.passed else 'FAIL'}  {r.measured}  [band: {r.band}]")
+    if args.readme:
+        command = f"slipwalk reproduce --out {args.out} --readme {args.readme}"
+        print(f"updated {update_readme(args.readme, rep, command)}")
+    n = len(rep.results)
+    print(f"{n - len(rep.failed)} of {n} claims inside their bands, {rep.elapsed:.1f} s")
+    if rep.experiment is not None:
+        print(f"MuJoCo: {rep.experiment.verdict[1]}")
+    html = rep.report_html.name if rep.report_html else "report.html"
+    print(f"report: {rep.report_md} (and {html}, figures embedded)")
+    if rep.failed:
+        print(f"slipwalk: claims outside their bands: {', '.join(rep.failed)}", file=sys.stderr)
+        return 1
+    return 0

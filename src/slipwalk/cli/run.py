@@ -1,0 +1,97 @@
+"""``slipwalk run``: one scenario in closed loop, its files, optionally control-rate output."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .. import solvers
+from .common import add_out_dir, add_scenario, add_solver
+
+
+def add(sub) -> None:
+    s = sub.add_parser("run", help="simulate one scenario in closed loop and write its files")
+    add_scenario(s)
+    add_out_dir(s)
+    add_solver(s)
+    s.add_argument("--no-figure", action="store_true", help="skip overview.png")
+    s.add_argument(
+        "--allow-degraded",
+        action="store_true",
+        help="exit 0 even if some plans were degraded (constraints violated)",
+    )
+    s.add_argument(
+        "--rate",
+        type=float,
+        default=None,
+        help="also write control.npz/control.csv at this rate [Hz], a multiple of 1/T (e.g. 1000)",
+    )
+    s.add_argument(
+        "--swing-apex", type=float, default=0.05, help="swing-foot apex height [m] for --rate"
+    )
+    s.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..output import staged_dir
+    from ..scenario import load, simulate
+    from ..scenario.export import write_run
+
+    scenario = load(args.scenario)
+    solvers.get(args.solver)  # fail before any work if the solver is missing
+    if args.rate is not None:
+        _check_rate(args.rate, args.swing_apex, scenario)
+    with staged_dir(args.out, args.force) as work:
+        result = simulate(scenario, solver=args.solver)
+        paths = write_run(result, work)
+        if not args.no_figure:
+            from .. import plotting
+
+            paths += plotting.save(plotting.overview(result), work / "overview.png")
+        if args.rate is not None:
+            paths += _write_control(result, work, args.rate, args.swing_apex)
+    paths = [Path(args.out) / p.relative_to(work) for p in paths]
+    steps = len(result.footsteps["x"]) - 1
+    print(f"{scenario.name}: {result.n} samples, {steps} steps, solver {result.solver}")
+    for p in paths:
+        print(f"  wrote {p}")
+    return report_degraded(result, args.allow_degraded)
+
+
+def report_degraded(run, allowed: bool) -> int:
+    """A run with degraded plans is said so on stderr; exit 1 unless the user allows it."""
+    if not run.degraded:
+        return 0
+    t, worst = max(((t, v) for t, vs in run.degraded for v in vs), key=lambda tv: tv[1].amount)
+    print(
+        f"slipwalk: {len(run.degraded)} of {run.n} samples degraded (constraints violated); "
+        f"worst {worst.constraint}[{worst.sample}] by {worst.amount:.3g} in the plan of "
+        f"t = {t:.2f} s; see the degraded/violation columns of trajectory.csv",
+        file=sys.stderr,
+    )
+    return 0 if allowed else 1
+
+
+def _check_rate(rate: float, apex: float, scenario) -> None:
+    from ..physics.control import SwingParams, per_sample
+
+    per_sample(rate, scenario.params.gait.sample_time)
+    SwingParams(apex=apex)
+
+
+def _write_control(run, out, rate: float, apex: float) -> list:
+    import io
+
+    import numpy as np
+
+    from ..output import write_bytes, write_csv
+    from ..physics.control import SwingParams, control_trajectory
+
+    ref = control_trajectory(run, rate, SwingParams(apex=apex))
+    buf = io.BytesIO()
+    np.savez(buf, **ref.tsid_arrays())  # type: ignore[arg-type]
+    return [
+        write_bytes(out / "control.npz", buf.getvalue()),
+        write_csv(out / "control.csv", ref.columns()),
+    ]

@@ -1,0 +1,145 @@
+"""Reproduce the paper: run every bundled paper scenario once, redraw its figures, check
+its claims, write a report.
+
+Layout of the output folder::
+
+    DIR/<scenario>/trajectory.csv, footsteps.csv, summary.json   one folder per run
+    DIR/fig3.png, fig3.svg, ... fig7.png, fig7.svg                the paper's figures
+    DIR/claims.json                                               the claims table, as data
+    DIR/report.md, DIR/report.html                                the report (HTML embeds the PNGs)
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import shutil
+import time
+from pathlib import Path
+
+from ..output import staged_dir, write_json, write_text
+from ..scenario import load, simulate
+from ..scenario.export import write_run
+from . import claims, report
+from .claims import RunData
+from .figures import FIGURES, FORMATS, Progress, caption, default_jobs, draw_all
+from .reproduction import Reproduction
+
+README_FIGURE = "fig7"  # the figure the README shows
+VALIDATION_FIGURE = "validation"  # the MuJoCo experiment's figure
+README_VALIDATION_FIGURE = "validation-s2.png"  # its copy under docs/
+README_START = "<!-- reproduce:claims:start -->"
+README_END = "<!-- reproduce:claims:end -->"
+
+
+def reproduce(
+    out: str | Path,
+    solver: str = "daqp",
+    force: bool = False,
+    progress: Progress | None = None,
+    jobs: int | None = None,
+    mujoco: bool = True,
+) -> Reproduction:
+    """Run every paper scenario once, write runs, figures, claims and the report into ``out``.
+
+    Refuses a non-empty ``out`` unless ``force`` (which overwrites only slipwalk's files);
+    everything is written beside ``out`` first and moved there at the end, so an
+    interrupted call leaves no partial folder (:func:`~slipwalk.output.staged_dir`).
+    Raises :class:`~slipwalk.errors.SolveError` if a run fails; a claim outside its band
+    is not an error, it is reported (:attr:`Reproduction.failed`). ``jobs``: processes
+    drawing the figures (default: one per available core, at most one per figure).
+    ``mujoco``: also replay scenario 2 in MuJoCo, friction-aware against friction-blind
+    (:func:`validation.slippery_floor_experiment`), when the ``mujoco`` extra is installed.
+    """
+    say = progress or (lambda _msg: None)
+    started = time.perf_counter()
+    final = Path(out)
+    with staged_dir(final, force) as work:
+        rep = _reproduce(work, solver, say, jobs, mujoco, started)
+    # the files were written into ``work`` and have moved to ``final``
+    rep.out = final
+    rep.figures = {k: [final / p.relative_to(work) for p in v] for k, v in rep.figures.items()}
+    rep.report_md, rep.report_html = final / "report.md", final / "report.html"
+    return rep
+
+
+def _reproduce(
+    out: Path, solver: str, say: Progress, jobs: int | None, mujoco: bool, started: float
+) -> Reproduction:
+    runs = {}
+    total = len(claims.SCENARIOS)
+    for i, name in enumerate(claims.SCENARIOS, 1):
+        run = simulate(load(name), solver=solver)
+        folder = out / name
+        folder.mkdir(exist_ok=True)
+        write_run(run, folder)
+        runs[name] = run
+        say(
+            f"[{i}/{total}] {name}: {run.n} samples, {len(run.footsteps['x']) - 1} steps, "
+            f"{run.wall_time:.2f} s ({total - i} left)"
+        )
+    results = claims.evaluate({n: RunData.from_run(r) for n, r in runs.items()})
+    rep = Reproduction(out, next(iter(runs.values())).solver, runs, results)
+    rep.captions = {f.name: caption(f, runs) for f in FIGURES}
+    write_json(out / "claims.json", [r.row() for r in results])
+    rep.figures = draw_all(FIGURES, runs, out, default_jobs() if jobs is None else jobs, say)
+    if mujoco and importlib.util.find_spec("mujoco") is not None:
+        from .. import plotting
+        from .experiment import experiment_rows_csv, slippery_floor_experiment
+
+        say("[MuJoCo] replaying scenario 2: friction-aware and friction-blind patterns ...")
+        rep.experiment = slippery_floor_experiment(solver=solver)
+        experiment_rows_csv(rep.experiment, out / "validation.csv")
+        rep.figures[VALIDATION_FIGURE] = plotting.save(
+            rep.experiment.figure(), out / VALIDATION_FIGURE, FORMATS
+        )
+    elif mujoco:
+        say("[MuJoCo] not installed (pip install 'slipwalk[mujoco]'): replay skipped")
+    rep.elapsed = time.perf_counter() - started
+    rep.report_md = write_text(out / "report.md", report.markdown(rep, FIGURES))
+    rep.report_html = write_text(out / "report.html", report.html(rep, FIGURES))
+    rep.elapsed = time.perf_counter() - started
+    return rep
+
+
+def readme_markers(readme: str | Path) -> tuple[str, int, int]:
+    """The README's text and the positions of its two markers; raises if either is missing."""
+    from ..errors import OutputError
+
+    path = Path(readme)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise OutputError(f"--readme {path}: cannot read it ({exc.strerror})") from exc
+    a, b = text.find(README_START), text.find(README_END)
+    if a < 0 or b < a:
+        raise OutputError(
+            f"--readme {path}: no '{README_START}' ... '{README_END}' block; add both marker "
+            "lines where the generated figure and claims table should go"
+        )
+    return text, a, b
+
+
+def update_readme(readme: str | Path, rep: Reproduction, command: str) -> Path:
+    """Rewrite the text between the README's reproduce markers; copy the figure to docs/.
+
+    Only the block between ``README_START`` and ``README_END`` changes; the README must
+    already hold both markers (an error says where to put them otherwise).
+    """
+    path = Path(readme)
+    text, a, b = readme_markers(path)
+    docs = path.parent / "docs"
+    docs.mkdir(exist_ok=True)
+    png = next(p for p in rep.figures[README_FIGURE] if p.suffix == ".png")
+    target = docs / png.name
+    shutil.copyfile(png, target)
+    figure = next(f for f in FIGURES if f.name == README_FIGURE)
+    validation = None
+    if VALIDATION_FIGURE in rep.figures:
+        png = next(p for p in rep.figures[VALIDATION_FIGURE] if p.suffix == ".png")
+        shutil.copyfile(png, docs / README_VALIDATION_FIGURE)
+        validation = f"docs/{README_VALIDATION_FIGURE}"
+    block = report.readme_block(
+        rep, figure, target.relative_to(path.parent).as_posix(), command, validation
+    )
+    new = text[: a + len(README_START)] + "\n" + block + "\n" + text[b:]
+    return write_text(path, new)

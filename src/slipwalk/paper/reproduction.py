@@ -1,0 +1,37 @@
+"""What ``reproduce`` did: the runs, the claims, the figures and the report files."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .._version import __version__
+from ..scenario import Run
+from . import claims
+from .claims import ClaimResult
+from .experiment import SlipperyFloorExperiment
+
+
+@dataclass
+class Reproduction:
+    """What ``reproduce`` did: the runs, the claims, the files, how long it took."""
+
+    out: Path
+    solver: str
+    runs: dict[str, Run]
+    results: list[ClaimResult]
+    figures: dict[str, list[Path]] = field(default_factory=dict)  # name -> [png, svg]
+    captions: dict[str, str] = field(default_factory=dict)  # name -> caption
+    experiment: SlipperyFloorExperiment | None = None  # MuJoCo replay, if installed
+    report_md: Path | None = None
+    report_html: Path | None = None
+    elapsed: float = 0.0  # [s] the whole call
+    version: str = __version__
+
+    @property
+    def failed(self) -> list[str]:
+        return claims.failed(self.results)
+
+    @property
+    def passed(self) -> bool:
+        return not self.failed

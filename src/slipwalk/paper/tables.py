@@ -1,0 +1,27 @@
+"""Tables as (header, rows) of text, rendered as Markdown or HTML."""
+
+from __future__ import annotations
+
+import html as _html
+
+Table = tuple[list[str], list[list[str]]]  # header, rows
+
+
+def _cell_md(text: str) -> str:
+    return text.replace("|", "\\|").replace("\n", " ")
+
+
+def table_md(table: Table) -> str:
+    header, rows = table
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(_cell_md(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def table_html(table: Table) -> str:
+    header, rows = table
+    head = "".join(f"<th>{_html.escape(h)}</th>" for h in header)
+    body = "".join(
+        "<tr>" + "".join(f"<td>{_html.escape(c)}</td>" for c in row) + "</tr>" for row in rows
+    )
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"

@@ -1,0 +1,11 @@
+"""Scenarios and the closed loop: scenario files, friction and command schedules, the
+terrain, the closed-loop simulation on the LIPM, its metrics and its files.
+
+Imports :mod:`slipwalk.mpc` and the bottom layer, nothing above.
+"""
+
+from .closed_loop import Run, simulate
+from .definition import Push, Scenario
+from .files import bundled, load, parse
+
+__all__ = ["Push", "Run", "Scenario", "bundled", "load", "parse", "simulate"]

@@ -1,0 +1,128 @@
+"""A closed-loop run as data: parameters, schedules, terrain, pushes, duration."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from ..errors import ParameterError, ScenarioError
+from ..params import MPCParams, check_nonnegative, check_positive, check_real, samples_of
+from .schedule import CommandSchedule, FrictionSchedule
+from .terrain import Terrain
+
+
+@dataclass(frozen=True)
+class Push:
+    """A velocity change of the CoM applied at the start of the sample at ``t``."""
+
+    t: float  # [s]
+    dv: tuple[float, float]  # [m/s]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "t", check_nonnegative("push.t", self.t))
+        dv = self.dv
+        if isinstance(dv, (str, bytes)) or not hasattr(dv, "__len__") or len(dv) != 2:
+            raise ParameterError("push.dv", dv, "a (dvx, dvy) pair [m/s]")
+        dv = (check_real("push.dvx", dv[0]), check_real("push.dvy", dv[1]))
+        object.__setattr__(self, "dv", dv)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A closed-loop run: parameters, schedules, duration.
+
+    ``friction`` is what the MPC is told; ``ground`` the real floor (equal to
+    ``friction`` unless the file sets ``friction.ground``).
+    """
+
+    name: str
+    duration: float  # [s]
+    params: MPCParams = field(default_factory=MPCParams)
+    friction: FrictionSchedule = field(default_factory=FrictionSchedule)
+    command: CommandSchedule = field(default_factory=CommandSchedule)
+    ground: FrictionSchedule | None = None
+    terrain: Terrain = field(default_factory=Terrain)
+    pushes: tuple[Push, ...] = ()
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        for name, cls in (
+            ("params", MPCParams),
+            ("friction", FrictionSchedule),
+            ("command", CommandSchedule),
+        ):
+            if not isinstance(getattr(self, name), cls):
+                raise ScenarioError(name, getattr(self, name), f"a {cls.__name__}")
+        if self.ground is not None and not isinstance(self.ground, FrictionSchedule):
+            raise ScenarioError("friction.ground", self.ground, "a FrictionSchedule or None")
+        if not isinstance(self.pushes, tuple) or not all(isinstance(p, Push) for p in self.pushes):
+            raise ScenarioError("push", self.pushes, "a tuple of Push")
+        T = self.params.gait.sample_time
+        check_positive("duration", self.duration)
+        samples_of("duration", self.duration, T)
+        # Every time is on the sample grid: a change between samples would silently act
+        # at the next one.
+        for where, times in (
+            ("friction.schedule", self.friction.times),
+            ("friction.ground", self.ground.times if self.ground is not None else ()),
+            ("command", self.command.times),
+        ):
+            for i, t in enumerate(times):
+                samples_of(f"{where}[{i}].t", t, T)
+        seen: dict[int, int] = {}
+        for i, p in enumerate(self.pushes):
+            k = samples_of(f"push[{i}].t", p.t, T)
+            if p.t >= self.duration - 1e-9:
+                raise ScenarioError(
+                    f"push[{i}].t", p.t, f"a time in [0, duration = {self.duration:g}) [s]"
+                )
+            if k in seen:
+                raise ScenarioError(
+                    f"push[{i}].t", p.t, f"a time not already taken by push[{seen[k]}]"
+                )
+            seen[k] = i
+
+    @property
+    def samples(self) -> int:
+        return samples_of("duration", self.duration, self.params.gait.sample_time)
+
+    @property
+    def real_ground(self) -> FrictionSchedule:
+        return self.ground if self.ground is not None else self.friction
+
+    def to_dict(self) -> dict[str, Any]:
+        """The scenario as resolved, every default filled in (same layout as the file)."""
+        p = self.params
+        out: dict[str, Any] = {"name": self.name, "duration": self.duration}
+        if self.description:
+            out["description"] = self.description
+        out["robot"] = asdict(p.robot)
+        out["gait"] = asdict(p.gait)
+        out["weights"] = asdict(p.weights)
+        out["friction"] = {
+            "cone": p.cone.kind,
+            "facets": p.cone.facets,
+            "schedule": [
+                {"t": t, "mu": m}
+                for t, m in zip(self.friction.times, self.friction.mu, strict=True)
+            ],
+        }
+        if self.terrain:
+            out["friction"]["patch"] = [
+                {"x": list(p.x), "y": list(p.y), "mu": p.mu} for p in self.terrain.patches
+            ]
+        if self.ground is not None:
+            out["friction"]["ground"] = [
+                {"t": t, "mu": m} for t, m in zip(self.ground.times, self.ground.mu, strict=True)
+            ]
+        out["mpc"] = {
+            "terminal_constraint": p.terminal_constraint,
+            "friction_constraints": p.friction_constraints,
+        }
+        c = self.command
+        out["command"] = [
+            {"t": t, "vx": x, "vy": y} for t, x, y in zip(c.times, c.vx, c.vy, strict=True)
+        ]
+        if self.pushes:
+            out["push"] = [{"t": q.t, "dvx": q.dv[0], "dvy": q.dv[1]} for q in self.pushes]
+        return out
