@@ -1,64 +1,19 @@
-"""Figures; the only module that imports matplotlib (headless Agg backend)."""
+"""Figures of closed-loop runs: speed, required friction, top views (figs. 3 to 7)."""
 
 from __future__ import annotations
 
-import io
-import textwrap
 from collections.abc import Sequence
-from pathlib import Path
-from typing import TYPE_CHECKING
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.patches import Rectangle
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.patches import Rectangle  # noqa: E402
+from ..scenario import Run, metrics
+from .base import LEFT, RIGHT, WIDTH, Windows, headroom, shade, stack, suptitle
 
-from .output import write_bytes  # noqa: E402
-from .scenario import metrics  # noqa: E402
-from .scenario.closed_loop import Run  # noqa: E402
-
-if TYPE_CHECKING:  # pragma: no cover
-    from .physics.replay import Replay
-
-SLIP_FLOOR = 1e-4  # [mm] log-scale floor of the slip bars
 FOOT_COLOURS = {"left": "tab:blue", "right": "tab:red"}
-DPI = 130  # PNG resolution [dots per inch]
-
-
-def save(fig: Figure, path: str | Path, formats: Sequence[str] = ("png",)) -> list[Path]:
-    """Write ``fig`` as ``path`` with each suffix in ``formats``, atomically; closes it."""
-    out = []
-    base = Path(path)
-    for fmt in formats:
-        buf = io.BytesIO()
-        # Layouts are fixed in inches (_stack): no "tight" pass, which would draw twice.
-        fig.savefig(buf, format=fmt, dpi=DPI)
-        out.append(write_bytes(base.with_suffix("." + fmt), buf.getvalue()))
-    plt.close(fig)
-    return out
-
-
-Windows = Sequence[tuple[tuple[float, float], str]]  # ((start, stop) [s], label)
-
-
-def _shade(ax, windows: Windows, text: bool) -> None:
-    """Grey bands over the claim windows [s] of a time axis, labelled inside if ``text``."""
-    for (start, stop), label in windows:
-        ax.axvspan(start, stop, color="0.5", alpha=0.12, lw=0)
-        if text and label:
-            ax.annotate(
-                label, ((start + stop) / 2, 0.03), xycoords=("data", "axes fraction"),
-                ha="center", va="bottom", fontsize=8, color="0.3",
-            )  # fmt: skip
-
-
-def _headroom(ax, top: float) -> None:
-    """Stretch the y axis so that a one-row legend fits above the data (``top`` > 1)."""
-    lo, hi = ax.get_ylim()
-    ax.set_ylim(lo, lo + (hi - lo) * top)
+ROW_SPAN = 5.0  # [m] longest stretch of walk on one top-view row (keeps feet legible)
 
 
 def friction_changes(run: Run) -> list[tuple[float, float, float]]:
@@ -178,29 +133,6 @@ def _x_rows(run: Run, max_span: float) -> list[tuple[float, float]]:
     return [(lo + i * step - pad, lo + (i + 1) * step + pad) for i in range(n)]
 
 
-WIDTH = 11.0  # [in] figure width
-LEFT, RIGHT = 0.95, 0.3  # [in] margins left (y labels) and right of every axes
-ROW_SPAN = 5.0  # [m] longest stretch of walk on one top-view row (keeps feet legible)
-
-
-def _stack(
-    heights: Sequence[float], gaps: Sequence[float], top: float, bottom: float
-) -> tuple[Figure, list]:
-    """A figure ``WIDTH`` wide with axes stacked top to bottom, every size in inches.
-
-    heights: each axes' height; gaps: the space above each axes (the first is ignored,
-    ``top`` is used); ``bottom``: below the last. Fixed margins instead of a layout
-    engine: matplotlib's constrained layout costs more than drawing the figure.
-    """
-    H = top + sum(heights) + sum(gaps[1:]) + bottom
-    fig = plt.figure(figsize=(WIDTH, H))
-    axes, y = [], H - top
-    for i, h in enumerate(heights):
-        y -= (gaps[i] if i else 0.0) + h
-        axes.append(fig.add_axes((LEFT / WIDTH, y / H, (WIDTH - LEFT - RIGHT) / WIDTH, h / H)))
-    return fig, axes
-
-
 def _top_rows(fig, row_axes, run: Run, rows, title: str):
     axes = []
     for i, (ax, xlim) in enumerate(zip(row_axes, rows, strict=True)):
@@ -224,12 +156,6 @@ def _row_height(run: Run, rows) -> float:
     return (WIDTH - LEFT - RIGHT) * y_span / x_span
 
 
-def _suptitle(fig: Figure, title: str) -> None:
-    """A title wrapped to the figure's width (13 pt: about 9 characters an inch)."""
-    text = textwrap.fill(title, width=int(9 * fig.get_figwidth()))
-    fig.suptitle(text, fontsize=13, y=1 - 0.1 / fig.get_figheight(), va="top")
-
-
 def three_panels(run: Run, title: str, windows: Windows = ()) -> Figure:
     """Speed against command, RCoF against the friction limit, top view (figs. 3, 4, 7).
 
@@ -237,7 +163,7 @@ def three_panels(run: Run, title: str, windows: Windows = ()) -> Figure:
     """
     rows = _x_rows(run, ROW_SPAN)
     h_row = _row_height(run, rows)
-    fig, axes = _stack(
+    fig, axes = stack(
         [2.6, 2.6] + [h_row] * len(rows), [0, 0.85, 0.85] + [0.3] * (len(rows) - 1), 1.0, 0.95
     )
     ax_v, ax_r = axes[:2]
@@ -246,12 +172,12 @@ def three_panels(run: Run, title: str, windows: Windows = ()) -> Figure:
     rcof_panel(ax_r, run)
     ax_r.set_title("(b) required coefficient of friction (RCoF) and friction limit")
     for ax in (ax_v, ax_r):
-        _shade(ax, windows, text=ax is ax_v)
+        shade(ax, windows, text=ax is ax_v)
         _mark_friction_changes(ax, run)
-        _headroom(ax, 1.3)
+        headroom(ax, 1.3)
         ax.legend(loc="upper left", fontsize=8, ncol=5)
     _top_rows(fig, axes[2:], run, rows, "(c) footsteps, ZMP and CoM, top view")
-    _suptitle(fig, title)
+    suptitle(fig, title)
     return fig
 
 
@@ -266,7 +192,7 @@ def overview(run: Run) -> Figure:
 
 def delta_sweep(runs: Sequence[tuple[float, Run]], title: str, windows: Windows = ()) -> Figure:
     """Fig. 5: speed and RCoF norm against time, one colour per delta, shared axes."""
-    fig, axes = _stack([2.9, 2.9], [0, 0.85], 1.0, 0.6)
+    fig, axes = stack([2.9, 2.9], [0, 0.85], 1.0, 0.6)
     cmap = plt.get_cmap("plasma")
     ref = runs[0][1]
     axes[0].step(
@@ -290,12 +216,12 @@ def delta_sweep(runs: Sequence[tuple[float, Run]], title: str, windows: Windows 
     axes[1].set_title("(b) required coefficient of friction (RCoF)")
     axes[1].set_ylim(0, limit.max() * 1.05)
     for ax in axes:
-        _shade(ax, windows, text=ax is axes[0])
+        shade(ax, windows, text=ax is axes[0])
         ax.set_xlim(0, ref.scenario.duration)
         ax.grid(alpha=0.3)
-        _headroom(ax, 1.22)
+        headroom(ax, 1.22)
         ax.legend(fontsize=8, ncol=8, loc="upper left")
-    _suptitle(fig, title)
+    suptitle(fig, title)
     return fig
 
 
@@ -303,33 +229,7 @@ def feet_com_zmp(run: Run, title: str) -> Figure:
     """Fig. 6: foot rectangles, CoM and ZMP (top view, true scale)."""
     rows = _x_rows(run, ROW_SPAN)
     h_row = _row_height(run, rows)
-    fig, axes = _stack([h_row] * len(rows), [0] + [0.3] * (len(rows) - 1), 1.0, 0.95)
+    fig, axes = stack([h_row] * len(rows), [0] + [0.3] * (len(rows) - 1), 1.0, 0.95)
     _top_rows(fig, axes, run, rows, "footsteps, ZMP and CoM")
-    _suptitle(fig, title)
-    return fig
-
-
-def validation(replays: Sequence[tuple[str, Replay]], title: str) -> Figure:
-    """MuJoCo replays: (a) stance-foot slip per contact, (b) measured force ratio per
-    contact (touch-down impacts excluded) against the floor friction."""
-    fig, axes = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
-    width = 0.8 / max(len(replays), 1)
-    for k, (name, rep) in enumerate(replays):
-        st = rep.steps
-        x = st["t_on"] + (k - (len(replays) - 1) / 2) * width * 0.6
-        axes[0].bar(x, np.maximum(st["slip"] * 1e3, SLIP_FLOOR), width=width * 0.6, label=name)
-        axes[1].plot(st["t_on"], st["max_ratio"], "o-", ms=4, lw=1.2, label=name)
-    rep = replays[0][1]
-    axes[1].step(rep.t, rep.mu, where="post", color="k", lw=1.4, label="floor $\\mu$")
-    axes[0].set_yscale("log")
-    axes[0].set_ylabel(f"stance-foot slip per contact [mm]\n(bars at {SLIP_FLOOR:g}: at most that)")
-    axes[0].set_title("(a) distance each foot slides while it is on the floor")
-    axes[1].set_ylabel("$|f_t| / f_n$ (max per contact)")
-    axes[1].set_xlabel("touch-down time [s]")
-    axes[1].set_title("(b) measured tangential/normal force ratio against the floor friction")
-    for ax in axes:
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.suptitle(title)
-    fig.tight_layout()
+    suptitle(fig, title)
     return fig

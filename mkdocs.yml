@@ -1,0 +1,60 @@
+site_name: slipwalk
+site_description: Walking patterns for biped robots that do not slip (Khadiv et al. 2017 MPC)
+repo_name: slipwalk
+docs_dir: docs
+site_dir: site
+strict: true
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - content.code.copy
+markdown_extensions:
+  - admonition
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.arithmatex:
+      generic: true
+  - pymdownx.highlight
+  - pymdownx.superfences
+  - pymdownx.snippets:
+      base_path: [docs, .]
+      check_paths: true
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [src]
+          options:
+            docstring_style: google
+            show_source: false
+            show_root_heading: true
+            members_order: source
+            filters: ["!^_"]
+            show_signature_annotations: true
+            separate_signature: true
+nav:
+  - Home: index.md
+  - Getting started: getting-started.md
+  - The formulation: formulation.md
+  - Guides:
+      - The MPC from Python: guide/mpc.md
+      - Scenario files: guide/scenarios.md
+      - Reproducing the paper: guide/reproduce.md
+      - Validation in MuJoCo: guide/validate.md
+      - Stress campaign: guide/stress.md
+      - Benchmark: guide/bench.md
+  - API reference:
+      - slipwalk: reference/slipwalk.md
+      - slipwalk.mpc: reference/mpc.md
+      - slipwalk.scenario: reference/scenario.md
+      - slipwalk.physics: reference/physics.md
+      - slipwalk.paper: reference/paper.md
+      - slipwalk.tools: reference/tools.md
+      - slipwalk.solvers: reference/solvers.md
+  - Changelog: changelog.md
+exclude_docs: |
+  spec/README.md

@@ -1,0 +1,20 @@
+"""Figures; the only package that imports matplotlib (headless Agg backend).
+
+``base`` holds what every figure shares (layout in inches, atomic saving); one module
+per kind of figure: ``runs`` (closed-loop runs, the paper's figures), ``validation``
+(MuJoCo replays).
+"""
+
+from .base import save
+from .runs import delta_sweep, feet_com_zmp, overview, three_panels, top_view
+from .validation import validation
+
+__all__ = [
+    "delta_sweep",
+    "feet_com_zmp",
+    "overview",
+    "save",
+    "three_panels",
+    "top_view",
+    "validation",
+]
