@@ -1,0 +1,121 @@
+"""Scenario files written back: a :class:`Scenario` as commented TOML that loads to the
+same scenario, value for value (floats are written with ``repr``, which round-trips).
+
+Used by ``slipwalk init`` (a bundled scenario with every default spelled out) and by the
+stress campaign's ``--export`` (an episode as a file that ``slipwalk run`` replays bit for
+bit). The layout follows :meth:`Scenario.to_dict`; a key without an entry in
+:data:`COMMENTS` is written without a comment.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Any
+
+from .definition import Scenario
+
+# dotted key -> comment (unit first, in brackets, as in the bundled files)
+COMMENTS: dict[str, str] = {
+    "duration": "[s] a multiple of the sample time",
+    "robot.com_height": "[m] constant CoM height h of the LIPM",
+    "robot.foot_length": "[m] sole length (x): the ZMP box",
+    "robot.foot_width": "[m] sole width (y)",
+    "robot.mass": "[kg] turns push impulses into velocity changes",
+    "gait.sample_time": "[s] T",
+    "gait.single_support": "[s] a multiple of T",
+    "gait.double_support": "[s] a multiple of T",
+    "gait.horizon": "[samples] N",
+    "gait.footsteps": "[-] m, planned footsteps",
+    "gait.max_step_length": "[m] |x - x_stance|",
+    "gait.min_step_width": "[m] lateral distance between feet centres, lower bound",
+    "gait.max_step_width": "[m] upper bound",
+    "gait.double_support_zmp": '"previous-foot" (the paper) or "midpoint"',
+    "weights.beta": "velocity tracking",
+    "weights.gamma": "ZMP centring",
+    "weights.delta": "required friction, delta/2 ||C - Z||^2 (the paper's scale)",
+    "weights.alpha": "jerk regulariser",
+    "weights.footstep": "footstep regulariser (towards the stance foot)",
+    "friction.cone": '"pyramid" (the paper: mu_ap = mu_av sqrt(2)/2) or "polygon"',
+    "friction.facets": "polygon: even >= 4",
+    "friction.schedule": "mu_av the MPC is told, piecewise constant from each t [s]",
+    "friction.ground": "the real floor (default: the schedule)",
+    "friction.patch.x": "[m] min, max",
+    "friction.patch.y": "[m] min, max",
+    "friction.patch.mu": "mu_av on the patch",
+    "mpc.terminal_constraint": "DCM at the horizon end inside the last planned foot",
+    "mpc.friction_constraints": "false: no friction rows (with delta = 0: Herdt 2010)",
+    "command.t": "[s] from this time on",
+    "command.vx": "[m/s]",
+    "command.vy": "[m/s]",
+    "push.t": "[s] on the sample grid",
+    "push.dvx": "[m/s] CoM velocity change",
+    "push.dvy": "[m/s]",
+}
+INLINE = {"friction.schedule", "friction.ground"}  # arrays of tables written on one line
+COLUMN = 37  # comments start about here, as in the bundled files
+
+
+def value(v: Any) -> str:
+    """One TOML value (str, bool, int, float, list of those, inline table)."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if math.isnan(v):
+            return "nan"
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return repr(v)
+    if isinstance(v, str):
+        return json.dumps(v, ensure_ascii=False)
+    if isinstance(v, dict):
+        return "{ " + ", ".join(f"{k} = {value(x)}" for k, x in v.items()) + " }"
+    if isinstance(v, (list, tuple)):
+        return "[ " + ", ".join(value(x) for x in v) + " ]" if v else "[]"
+    raise TypeError(f"no TOML form for {type(v).__name__}")
+
+
+def _line(key: str, v: Any, path: str, comments: bool) -> str:
+    text = f"{key} = {value(v)}"
+    note = COMMENTS.get(path) if comments else None
+    return f"{text:<{COLUMN - 2}s}  # {note}" if note else text
+
+
+def _is_tables(v: Any) -> bool:
+    return isinstance(v, list) and bool(v) and all(isinstance(x, dict) for x in v)
+
+
+def _body(table: dict[str, Any], prefix: str, comments: bool) -> tuple[list[str], list[str]]:
+    """(key lines of ``table``, the sections that must follow it: [[prefix.key]] arrays)."""
+    lines, after = [], []
+    for key, v in table.items():
+        path = f"{prefix}.{key}" if prefix else key
+        if isinstance(v, dict):
+            continue  # sub-tables are written by the caller
+        if _is_tables(v) and path not in INLINE:
+            for entry in v:
+                inner, more = _body(entry, path, comments)
+                after += ["", f"[[{path}]]", *inner, *more]
+        else:
+            lines.append(_line(key, v, path, comments))
+    return lines, after
+
+
+def dumps(scenario: Scenario, header: str = "", comments: bool = True) -> str:
+    """``scenario`` as a TOML document that :func:`slipwalk.scenario.load` reads back to
+    an equal :class:`Scenario`. ``header``: comment lines put first (without ``#``)."""
+    data = scenario.to_dict()
+    out = [f"# {h}".rstrip() for h in header.splitlines()]
+    top, tail = _body(data, "", comments)
+    out += top
+    for key, v in data.items():
+        if isinstance(v, dict):
+            lines, after = _body(v, key, comments)
+            out += ["", f"[{key}]", *lines, *after]
+    out += tail
+    return "\n".join(out).lstrip("\n") + "\n"
+
+
+__all__ = ["COMMENTS", "dumps", "value"]
