@@ -20,6 +20,9 @@ GRAVITY = 9.81  # [m/s^2]
 DoubleSupportMode = Literal["previous-foot", "midpoint"]
 DOUBLE_SUPPORT_MODES: tuple[str, ...] = ("previous-foot", "midpoint")
 CONE_KINDS: tuple[str, ...] = ("pyramid", "polygon")
+CONE_ORIENTATIONS: tuple[str, ...] = ("stance", "world")
+VELOCITY_TRACKING: tuple[str, ...] = ("sample", "stride")
+PLAN_MODES: tuple[str, ...] = ("fixed", "track")
 
 
 def check_real(name: str, value: object) -> float:
@@ -112,6 +115,7 @@ class GaitParams:
     min_step_width: float = 0.2  # [m] lateral distance between feet centres, lower bound
     max_step_width: float = 0.4  # [m] lateral distance between feet centres, upper bound
     double_support_zmp: DoubleSupportMode = "previous-foot"
+    max_step_yaw: float = 0.35  # [rad] |yaw of a foot - yaw of the foot it is placed from|
 
     def __post_init__(self) -> None:
         T = check_positive("gait.sample_time", self.sample_time)
@@ -130,6 +134,10 @@ class GaitParams:
                 self.min_step_width,
                 f"a value <= gait.max_step_width = {self.max_step_width}",
             )
+        check_nonnegative("gait.max_step_yaw", self.max_step_yaw)
+        if self.max_step_yaw >= math.pi / 2:
+            # the reach box and the double-support box assume feet that face the same way
+            raise ParameterError("gait.max_step_yaw", self.max_step_yaw, "a yaw in [0, pi/2) [rad]")
         if self.double_support_zmp not in DOUBLE_SUPPORT_MODES:
             raise ParameterError(
                 "gait.double_support_zmp", self.double_support_zmp, f"one of {DOUBLE_SUPPORT_MODES}"
@@ -201,11 +209,15 @@ class FrictionCone:
 
     ``facets`` normals at angles ``2 pi k / facets``; each facet reads
     ``cos(th_k) mu_x + sin(th_k) mu_y <= mu_av cos(pi / facets)``. The paper's square
-    pyramid is ``facets = 4``: ``|mu_x|, |mu_y| <= mu_av sqrt(2)/2``.
+    pyramid is ``facets = 4``: ``|mu_x|, |mu_y| <= mu_av sqrt(2)/2``. The angles are
+    measured in the frame of the foot a sample stands on (``orientation = "stance"``,
+    so a rotated scenario gives a rotated walk) or in the world (``"world"``); both
+    are the same while the feet do not turn.
     """
 
     kind: str = "pyramid"
     facets: int = 4  # [-] even, >= 4; must be 4 for the pyramid
+    orientation: str = "stance"  # "stance": facets turn with the support foot; "world"
 
     def __post_init__(self) -> None:
         if self.kind not in CONE_KINDS:
@@ -216,6 +228,10 @@ class FrictionCone:
         if self.kind == "pyramid" and self.facets != 4:
             raise ParameterError(
                 "friction.facets", self.facets, "4 with cone = 'pyramid' (use cone = 'polygon')"
+            )
+        if self.orientation not in CONE_ORIENTATIONS:
+            raise ParameterError(
+                "friction.orientation", self.orientation, f"one of {CONE_ORIENTATIONS}"
             )
 
     @property
@@ -233,8 +249,31 @@ class FrictionCone:
 
 
 @dataclass(frozen=True)
+class FootstepPlanParams:
+    """How the MPC treats a footstep plan, when it is given one (docs/guide/turning.md).
+
+    ``"fixed"``: the plan's footsteps are the landed ones, exactly; the MPC plans the CoM
+    and the ZMP only. ``"track"``: the footsteps stay decision variables, pulled toward
+    the plan by ``weight/2 ||F - F_plan||²`` while reach and friction still hold.
+    """
+
+    mode: str = "fixed"
+    weight: float = 1000.0  # [1/m^2] "track" only: pull of each planned footstep
+
+    def __post_init__(self) -> None:
+        if self.mode not in PLAN_MODES:
+            raise ParameterError("footstep_plan.mode", self.mode, f"one of {PLAN_MODES}")
+        check_positive("footstep_plan.weight", self.weight)
+
+
+@dataclass(frozen=True)
 class MPCParams:
-    """Everything the walking MPC needs that does not change between ticks."""
+    """Everything the walking MPC needs that does not change between ticks.
+
+    ``velocity_tracking``: ``"sample"`` is the paper's cost on the CoM velocity at every
+    sample; ``"stride"`` a cost on the CoM's mean velocity over the stride (two steps)
+    that ends at each sample, which leaves the sway of walking free (turning.md).
+    """
 
     robot: RobotParams = field(default_factory=RobotParams)
     gait: GaitParams = field(default_factory=GaitParams)
@@ -242,6 +281,8 @@ class MPCParams:
     cone: FrictionCone = field(default_factory=FrictionCone)
     terminal_constraint: bool = False  # DCM at the horizon end inside the last planned foot
     friction_constraints: bool = True  # False: no friction rows at all (Herdt 2010 with delta = 0)
+    velocity_tracking: str = "sample"  # "sample" (the paper) or "stride"
+    footstep_plan: FootstepPlanParams = field(default_factory=FootstepPlanParams)
 
     def __post_init__(self) -> None:
         for name, cls in (
@@ -249,9 +290,14 @@ class MPCParams:
             ("gait", GaitParams),
             ("weights", Weights),
             ("cone", FrictionCone),
+            ("footstep_plan", FootstepPlanParams),
         ):
             if not isinstance(getattr(self, name), cls):
                 raise ParameterError(name, getattr(self, name), f"a {cls.__name__}")
         for name in ("terminal_constraint", "friction_constraints"):
             if not isinstance(getattr(self, name), bool):
                 raise ParameterError(name, getattr(self, name), "true or false")
+        if self.velocity_tracking not in VELOCITY_TRACKING:
+            raise ParameterError(
+                "mpc.velocity_tracking", self.velocity_tracking, f"one of {VELOCITY_TRACKING}"
+            )

@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+import numpy as np
+
 from ..errors import ParameterError, ScenarioError
+from ..mpc.footplan import check_plan
 from ..params import MPCParams, check_nonnegative, check_positive, check_real, samples_of
 from .schedule import CommandSchedule, FrictionSchedule
 from .terrain import Terrain
@@ -28,11 +32,47 @@ class Push:
 
 
 @dataclass(frozen=True)
+class Start:
+    """Where the robot stands at t = 0, at rest: CoM at ``(x, y)``, feet at
+    ``+-min_step_width/2`` across the heading ``yaw``, both facing it."""
+
+    x: float = 0.0  # [m]
+    y: float = 0.0  # [m]
+    yaw: float = 0.0  # [rad] counter-clockwise from the world x axis
+
+    def __post_init__(self) -> None:
+        for name in ("x", "y", "yaw"):
+            object.__setattr__(self, name, check_real(f"start.{name}", getattr(self, name)))
+
+    def feet(self, half_width: float) -> tuple[tuple[float, float], tuple[float, float]]:
+        """(right, left) foot centres [m] for feet ``half_width`` [m] off the CoM."""
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        right = (self.x + s * half_width, self.y - c * half_width)
+        left = (self.x - s * half_width, self.y + c * half_width)
+        return right, left
+
+
+@dataclass(frozen=True)
+class Footstep:
+    """One footstep of a plan, in the world frame."""
+
+    x: float  # [m] sole centre
+    y: float  # [m]
+    yaw: float  # [rad]
+
+    def __post_init__(self) -> None:
+        for name in ("x", "y", "yaw"):
+            object.__setattr__(self, name, check_real(f"footstep.{name}", getattr(self, name)))
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A closed-loop run: parameters, schedules, duration.
 
     ``friction`` is what the MPC is told; ``ground`` the real floor (equal to
-    ``friction`` unless the file sets ``friction.ground``).
+    ``friction`` unless the file sets ``friction.ground``). ``footsteps``: a footstep plan,
+    the steps after the initial stance (right) foot, sides alternating from the left;
+    with a plan the command is not used (the plan sets the velocity reference).
     """
 
     name: str
@@ -44,6 +84,8 @@ class Scenario:
     terrain: Terrain = field(default_factory=Terrain)
     pushes: tuple[Push, ...] = ()
     description: str = ""
+    start: Start = field(default_factory=Start)
+    footsteps: tuple[Footstep, ...] = ()
 
     def __post_init__(self) -> None:
         for name, cls in (
@@ -81,6 +123,38 @@ class Scenario:
                     f"push[{i}].t", p.t, f"a time not already taken by push[{seen[k]}]"
                 )
             seen[k] = i
+        if not isinstance(self.start, Start):
+            raise ScenarioError("start", self.start, "a Start")
+        if not isinstance(self.footsteps, tuple) or not all(
+            isinstance(f, Footstep) for f in self.footsteps
+        ):
+            raise ScenarioError("footstep", self.footsteps, "a tuple of Footstep")
+        if self.footsteps:
+            c = self.command
+            if any(v != 0.0 for v in (*c.vx, *c.vy, *c.wz)):  # type: ignore[misc]
+                raise ScenarioError(
+                    "command", "non-zero", "no velocity command with a footstep plan",
+                    "the plan sets the CoM's velocity reference; remove [[command]]",
+                )  # fmt: skip
+            right, _ = self.start.feet(self.params.gait.min_step_width / 2)
+            try:
+                check_plan(
+                    np.array([(f.x, f.y, f.yaw) for f in self.footsteps]),
+                    (*right, self.start.yaw), -1, self.params.gait, "footstep",
+                )  # fmt: skip
+            except ParameterError as exc:
+                raise ScenarioError(exc.field, exc.value, exc.allowed, exc.hint) from exc
+
+    @property
+    def turning(self) -> bool:
+        """Whether the run needs the oriented MPC (a yaw, a yaw rate, a plan or stride
+        tracking); otherwise it is the paper's axis-aligned one."""
+        return bool(
+            self.start.yaw != 0.0
+            or self.command.turns
+            or self.footsteps
+            or self.params.velocity_tracking != "sample"
+        )
 
     @property
     def samples(self) -> int:
@@ -102,6 +176,7 @@ class Scenario:
         out["friction"] = {
             "cone": p.cone.kind,
             "facets": p.cone.facets,
+            "orientation": p.cone.orientation,
             "schedule": [
                 {"t": t, "mu": m}
                 for t, m in zip(self.friction.times, self.friction.mu, strict=True)
@@ -118,11 +193,18 @@ class Scenario:
         out["mpc"] = {
             "terminal_constraint": p.terminal_constraint,
             "friction_constraints": p.friction_constraints,
+            "velocity_tracking": p.velocity_tracking,
         }
+        out["start"] = asdict(self.start)
+        if self.footsteps:
+            out["footstep_plan"] = asdict(p.footstep_plan)
         c = self.command
         out["command"] = [
-            {"t": t, "vx": x, "vy": y} for t, x, y in zip(c.times, c.vx, c.vy, strict=True)
+            {"t": t, "vx": x, "vy": y, "wz": w}
+            for t, x, y, w in zip(c.times, c.vx, c.vy, c.wz, strict=True)  # type: ignore[arg-type]
         ]
         if self.pushes:
             out["push"] = [{"t": q.t, "dvx": q.dv[0], "dvy": q.dv[1]} for q in self.pushes]
+        if self.footsteps:
+            out["footstep"] = [asdict(f) for f in self.footsteps]
         return out

@@ -16,13 +16,14 @@ from typing import Any
 
 from ..errors import ScenarioError, SlipwalkError
 from ..params import (
+    FootstepPlanParams,
     FrictionCone,
     GaitParams,
     MPCParams,
     RobotParams,
     Weights,
 )
-from .definition import Push, Scenario
+from .definition import Footstep, Push, Scenario, Start
 from .schedule import CommandSchedule, FrictionSchedule
 from .terrain import Patch, Terrain
 
@@ -40,18 +41,29 @@ _SCHEMA: dict[str, dict[str, type]] = {
         "min_step_width": float,
         "max_step_width": float,
         "double_support_zmp": str,
+        "max_step_yaw": float,
     },
     "weights": {"beta": float, "gamma": float, "delta": float, "alpha": float, "footstep": float},
-    "friction": {"cone": str, "facets": int, "schedule": list, "ground": list, "patch": list},
+    "friction": {
+        "cone": str,
+        "facets": int,
+        "orientation": str,
+        "schedule": list,
+        "ground": list,
+        "patch": list,
+    },
     "friction.patch": {"x": list, "y": list, "mu": float},
-    "mpc": {"terminal_constraint": bool, "friction_constraints": bool},
-    "command": {"t": float, "vx": float, "vy": float},
+    "mpc": {"terminal_constraint": bool, "friction_constraints": bool, "velocity_tracking": str},
+    "start": {"x": float, "y": float, "yaw": float},
+    "footstep_plan": {"mode": str, "weight": float},
+    "footstep": {"x": float, "y": float, "yaw": float},
+    "command": {"t": float, "vx": float, "vy": float, "wz": float},
     "friction.schedule": {"t": float, "mu": float},
     "push": {"t": float, "impulse_x": float, "impulse_y": float, "dvx": float, "dvy": float},
 }
 WHOLE_WIDTH = 1e6  # [m] a patch without y spans the floor's whole width
-_TABLES = ("robot", "gait", "weights", "friction", "mpc")
-_ARRAYS = ("command", "push")
+_TABLES = ("robot", "gait", "weights", "friction", "mpc", "start", "footstep_plan")
+_ARRAYS = ("command", "push", "footstep")
 
 
 def _type_name(t: type) -> str:
@@ -175,17 +187,28 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
     if kind == "polygon":
         friction.setdefault("facets", 8)
     cone = _build(FrictionCone, "friction", {"kind": kind, **friction})
-    try:
-        params = MPCParams(
-            robot=_build(RobotParams, "robot", data.get("robot", {})),
-            gait=_build(GaitParams, "gait", data.get("gait", {})),
-            weights=_build(Weights, "weights", data.get("weights", {})),
-            cone=cone,
-            terminal_constraint=data.get("mpc", {}).get("terminal_constraint", False),
-            friction_constraints=data.get("mpc", {}).get("friction_constraints", True),
+    mpc = data.get("mpc", {})
+    steps = _footsteps(data.get("footstep", []), data.get("start", {}).get("yaw", 0.0))
+    if "footstep_plan" in data and not steps:
+        raise ScenarioError(
+            "footstep_plan", data["footstep_plan"], "[[footstep]] entries (the plan it is about)"
         )
-    except ScenarioError:
-        raise
+    params = _build(
+        MPCParams,
+        "mpc",
+        {
+            "robot": _build(RobotParams, "robot", data.get("robot", {})),
+            "gait": _build(GaitParams, "gait", data.get("gait", {})),
+            "weights": _build(Weights, "weights", data.get("weights", {})),
+            "cone": cone,
+            "terminal_constraint": mpc.get("terminal_constraint", False),
+            "friction_constraints": mpc.get("friction_constraints", True),
+            "velocity_tracking": mpc.get("velocity_tracking", "sample"),
+            "footstep_plan": _build(
+                FootstepPlanParams, "footstep_plan", data.get("footstep_plan", {})
+            ),
+        },
+    )
     commands = _array_of_tables("command", data.get("command", [{"t": 0.0}]), _SCHEMA["command"])
     command = _build(
         CommandSchedule,
@@ -194,6 +217,7 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
             "times": tuple(c["t"] for c in commands),
             "vx": tuple(c.get("vx", 0.0) for c in commands),
             "vy": tuple(c.get("vy", 0.0) for c in commands),
+            "wz": tuple(c.get("wz", 0.0) for c in commands),
         },
     )
     pushes = []
@@ -227,8 +251,26 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
             "terrain": terrain,
             "pushes": tuple(pushes),
             "description": data.get("description", ""),
+            "start": _build(Start, "start", data.get("start", {})),
+            "footsteps": steps,
         },
     )
+
+
+def _footsteps(value: Any, start_yaw: Any) -> tuple[Footstep, ...]:
+    """The ``[[footstep]]`` plan; ``yaw`` defaults to the start's."""
+    if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+        raise ScenarioError("footstep", value, "an array of tables [[footstep]] with x, y, yaw")
+    out = []
+    for i, f in enumerate(value):
+        where = f"footstep[{i}]"
+        _check_keys(where, f, _SCHEMA["footstep"])
+        for key in ("x", "y"):
+            if key not in f:
+                raise ScenarioError(f"{where}.{key}", None, "a position [m] (missing key)")
+        step = {"x": f["x"], "y": f["y"], "yaw": f.get("yaw", start_yaw)}
+        out.append(_build(Footstep, where, step, rename=("footstep", where)))
+    return tuple(out)
 
 
 def bundled() -> dict[str, Path]:

@@ -73,16 +73,22 @@ class FrictionSchedule:
 
 @dataclass(frozen=True)
 class CommandSchedule:
-    """Commanded CoM velocity ``(vx, vy)`` [m/s] from each ``times[i]`` [s] on."""
+    """Commanded velocity from each ``times[i]`` [s] on, in the robot's heading frame:
+    ``vx`` forward and ``vy`` to the left [m/s], ``wz`` the yaw rate [rad/s]
+    (counter-clockwise), as a joystick or ROS ``cmd_vel``."""
 
     times: tuple[float, ...] = (0.0,)
     vx: tuple[float, ...] = (0.0,)
     vy: tuple[float, ...] = (0.0,)
+    wz: tuple[float, ...] | None = None  # [rad/s]; None: zero at every time
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "times", _check_times("command", self.times))
-        for name in ("vx", "vy"):
-            values = _sequence(f"command.{name}", getattr(self, name), "velocities [m/s]")
+        if self.wz is None:
+            object.__setattr__(self, "wz", (0.0,) * len(self.times))
+        for name in ("vx", "vy", "wz"):
+            what = "yaw rates [rad/s]" if name == "wz" else "velocities [m/s]"
+            values = _sequence(f"command.{name}", getattr(self, name), what)
             if len(values) != len(self.times):
                 raise ParameterError(
                     f"command.{name}", values, f"one value per command time ({len(self.times)})"
@@ -94,3 +100,13 @@ class CommandSchedule:
         """``(vx, vy)`` [m/s] at time ``t`` [s] (the new value holds from its time on)."""
         i = max(bisect.bisect_right(self.times, t + _TIE) - 1, 0)
         return self.vx[i], self.vy[i]
+
+    def full(self, t: float) -> tuple[float, float, float]:
+        """``(vx, vy, wz)`` [m/s, m/s, rad/s] at time ``t`` [s]."""
+        i = max(bisect.bisect_right(self.times, t + _TIE) - 1, 0)
+        return self.vx[i], self.vy[i], self.wz[i]  # type: ignore[index]
+
+    @property
+    def turns(self) -> bool:
+        """Whether some command has a non-zero yaw rate."""
+        return any(w != 0.0 for w in self.wz)  # type: ignore[union-attr]

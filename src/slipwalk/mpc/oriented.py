@@ -1,0 +1,416 @@
+"""The QP of a tick whose feet turn: every constraint row in the frame of its foot.
+
+The decision vector is the paper's, ``u = [J_x, F_x, J_y, F_y]`` in world axes; the yaws
+are decided first (:mod:`slipwalk.mpc.orientation`). Each constraint bounds a projection
+of a world vector ``v = (X u + e_x, Y u + e_y)`` (the ZMP minus its box centre, a step
+between two feet, the CoM acceleration, the DCM minus its box centre) on a normal
+``(a, b)`` given in a foot's frame turned by the yaw ``phi`` of that row's foot:
+
+    ``n = R(phi) (a, b)``,  ``n . v = cos(phi) (P u + e_P) + sin(phi) (Q u + e_Q)``
+
+with ``P = a X + b Y`` and ``Q = -b X + a Y``. ``P``, ``Q`` (and H) do not depend on the
+tick; ``e_P``, ``e_Q``, the gradient and the bounds are affine in the tick's parameter
+vector. So the per-tick work is one matrix-vector product (as on the straight path), the
+cosines and sines of one angle per sample, and ``A = diag(c) P + diag(s) Q``. With every
+yaw zero this is the QP of :func:`slipwalk.mpc.qp.build` (tested); straight walking keeps
+that path.
+
+Which yaw each row takes (``docs/guide/turning.md``): a ZMP row its sample's box (the foot
+it stands on, or the mean of two feet for a box between them, shrunk to fit, see
+:func:`orientation.box_scale`); a reach row the foot the step is placed from; a friction
+row its sample's box too (``orientation = "stance"``) or 0 (``"world"``); the terminal DCM
+row its box.
+
+Parameter vector of a tick (:meth:`TickInputs.theta`):
+``[com (6), stance (2), previous (2), reference (2 N), mu (N), plan (2 m)]``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..params import GRAVITY, MPCParams
+from .footplan import rest_layout
+from .gait import Side
+from .lipm import prediction
+from .orientation import Orientation, YawWeights, yaw_weights
+from .qp import QP, RowBlock
+from .terms import Affine, Context, Indexing
+
+
+@dataclass(frozen=True)
+class TickInputs:
+    """What changes every tick on the oriented path.
+
+    com: (2, 3) CoM state per axis (position [m], velocity [m/s], acceleration [m/s²]).
+    stance, previous: (2,) [m] foot centres. reference: (2, N) per axis: with
+    ``velocity_tracking = "sample"`` the CoM velocity [m/s] wanted at the end of each
+    sample; with ``"stride"`` where [m] the CoM should be at the end of each sample
+    relative to where it was a stride (``2 S`` samples) before: the start position
+    included when that is now or in the past, not when it is a predicted sample (long
+    horizons). mu: (N,) ``mu_av``. plan: (2, m) [m] footsteps of a plan (track mode; zeros
+    otherwise). Each may carry a trailing batch axis (probing).
+    """
+
+    com: np.ndarray
+    stance: np.ndarray
+    previous: np.ndarray
+    reference: np.ndarray
+    mu: np.ndarray
+    plan: np.ndarray
+
+    def theta(self) -> np.ndarray:
+        """Flat parameter vector ``[com, stance, previous, reference, mu, plan]``."""
+        return np.concatenate(
+            [
+                np.ravel(self.com),
+                self.stance,
+                self.previous,
+                np.ravel(self.reference),
+                self.mu,
+                np.ravel(self.plan),
+            ]
+        )
+
+    @classmethod
+    def from_theta(cls, theta: np.ndarray, N: int, m: int) -> TickInputs:
+        """Inverse of :meth:`theta`; theta (10 + 3 N + 2 m,) or a batch (..., B)."""
+        rest = theta.shape[1:]
+        r, f = 10 + 2 * N, 10 + 3 * N
+        return cls(
+            theta[:6].reshape(2, 3, *rest),
+            theta[6:8],
+            theta[8:10],
+            theta[10:r].reshape(2, N, *rest),
+            theta[r:f],
+            theta[f : f + 2 * m].reshape(2, m, *rest),
+        )
+
+
+def theta_size(N: int, m: int) -> int:
+    """Length of the oriented parameter vector."""
+    return 10 + 3 * N + 2 * m
+
+
+@dataclass(frozen=True)
+class OrientedContext:
+    """What is fixed for one (phase, side, plan end): the straight context with the layout
+    of a plan that ends (:func:`footplan.rest_layout`), the terminal support, the yaw
+    weights and which planned footsteps a plan pulls (``track`` mode).
+    """
+
+    ctx: Context
+    terminal: np.ndarray  # (m + 2,) weights of the terminal constraint's support
+    yaw: YawWeights
+    steps_left: int | None  # plan footsteps still to land; None: no end in the horizon
+    tracked: np.ndarray  # (m,) bool: planned footsteps pulled toward a plan
+
+    @classmethod
+    def create(
+        cls, params: MPCParams, phase: int, side: int, steps_left: int | None, planned: bool
+    ) -> OrientedContext:
+        """planned: a plan is given (its footsteps are pulled in ``track`` mode)."""
+        g = params.gait
+        lay, terminal = rest_layout(g, phase, steps_left)
+        pred = prediction(g.horizon, g.sample_time, params.robot.com_height)
+        ctx = Context(params, phase, Side(side), pred, lay, Indexing(g.horizon, g.footsteps))
+        m = g.footsteps
+        track = planned and params.footstep_plan.mode == "track"
+        n_tracked = m if steps_left is None else min(steps_left, m)
+        tracked = np.arange(m) < (n_tracked if track else 0)
+        return cls(ctx, terminal, yaw_weights(g, phase, lay, terminal), steps_left, tracked)
+
+
+def _zeros(x: TickInputs, rows: int) -> np.ndarray:
+    """(rows,) or (rows, B) zeros, matching the batch of ``x``."""
+    return np.zeros((rows, *np.shape(x.mu)[1:]))
+
+
+def _bound(values: np.ndarray, x: TickInputs) -> np.ndarray:
+    """``values`` (r,) broadcast to (r,) or (r, B), matching the batch of ``x``."""
+    v = np.asarray(values, dtype=float)
+    batch = np.shape(x.mu)[1:]
+    return v.reshape(len(v), *(1,) * len(batch)) + np.zeros((len(v), *batch))
+
+
+def sample_velocity(ctx: Context, x: TickInputs, axis: int) -> Affine:
+    """``C' - reference`` at the end of every sample [m/s] (the paper's term)."""
+    p = ctx.pred
+    return Affine(ctx.on_jerk(axis, p.vu), p.vs @ x.com[axis] - x.reference[axis])
+
+
+def stride_velocity(ctx: Context, x: TickInputs, axis: int) -> Affine:
+    """Mean CoM velocity over the stride ending at each sample minus the command's [m/s]:
+    ``(C_i - C_i-2S - D_i) / (2 S T)`` (the start and D folded into ``reference``)."""
+    p, g = ctx.pred, ctx.params.gait
+    D = 2 * g.step_samples
+    N = ctx.idx.N
+    Mu, Ms = p.pu.copy(), p.ps.copy()
+    for i in range(D, N):  # windows that start at a predicted sample (N > 2 S only)
+        Mu[i] -= p.pu[i - D]
+        Ms[i] -= p.ps[i - D]
+    k = 1.0 / (D * g.sample_time)
+    return Affine(k * ctx.on_jerk(axis, Mu), k * (Ms @ x.com[axis] - x.reference[axis]))
+
+
+def cost_terms(octx: OrientedContext, x: TickInputs) -> Iterator[tuple[float, Affine]]:
+    """Every weighted cost term over both axes; zero weights skipped. The paper's terms
+    (:mod:`slipwalk.mpc.costs`) with a velocity reference per sample (or per stride) and
+    the pull of a plan (``track``)."""
+    ctx = octx.ctx
+    params = ctx.params
+    w = params.weights
+    velocity = stride_velocity if params.velocity_tracking == "stride" else sample_velocity
+    N, m = ctx.idx.N, ctx.idx.m
+    k = ctx.rcof_scale()
+    tracked = octx.tracked
+    for axis in (0, 1):
+        if w.beta > 0:
+            yield w.beta, velocity(ctx, x, axis)
+        if w.gamma > 0:
+            yield w.gamma, ctx.zmp_offset(x, axis)  # type: ignore[arg-type]
+        if w.delta > 0:
+            a = ctx.acceleration(x, axis)  # type: ignore[arg-type]
+            yield w.delta, Affine(k * a.M, k * a.e)
+        yield w.alpha, Affine(ctx.on_jerk(axis, np.eye(N)), _zeros(x, N))
+        yield w.footstep, Affine(ctx.on_foot(axis, np.eye(m)), _zeros(x, m) - x.stance[axis])
+        if tracked.any():
+            sel = np.eye(m)[tracked]
+            yield (
+                params.footstep_plan.weight,
+                Affine(ctx.on_foot(axis, sel), -x.plan[axis][tracked]),
+            )
+
+
+@dataclass(frozen=True)
+class Family:
+    """Constraint rows on the projections of one world vector ``(X u + e_x, Y u + e_y)``.
+
+    normals: unit normals ``(a, b)`` in the frame of each row's foot, one block each (with
+    its name and bounds). angle: which yaw the rows take, ``"support"``, ``"reach"``,
+    ``"friction"`` or ``"terminal"``; scaled: the bounds scale with the box (ZMP, terminal).
+    """
+
+    X: Affine
+    Y: Affine
+    normals: tuple[tuple[float, float], ...]
+    names: tuple[str, ...]
+    lo: tuple[np.ndarray, ...]
+    hi: tuple[np.ndarray, ...]
+    angle: str
+    scaled: bool
+
+
+def _terminal_support(octx: OrientedContext, x: TickInputs, axis: int) -> Affine:
+    """DCM ``c + c'/omega`` at the horizon end minus the centre of the terminal support."""
+    ctx = octx.ctx
+    p, w = ctx.pred, octx.terminal
+    omega = ctx.params.robot.omega
+    M = ctx.on_jerk(axis, p.pu[-1:] + p.vu[-1:] / omega) - ctx.on_foot(axis, w[None, 2:])
+    known = w[0] * x.previous[axis] + w[1] * x.stance[axis]
+    e = np.asarray((p.ps[-1] + p.vs[-1] / omega) @ x.com[axis] - known)
+    return Affine(M, e[None])
+
+
+def families(octx: OrientedContext, x: TickInputs) -> Iterator[Family]:
+    """Every constraint family, in the order of :func:`constraints.blocks`."""
+    ctx = octx.ctx
+    params = ctx.params
+    r, g, m = params.robot, params.gait, ctx.idx.m
+    axes = ((1.0, 0.0), (0.0, 1.0))
+    half = r.half_foot
+    N = ctx.idx.N
+    hx, hy = _bound(np.full(N, half[0]), x), _bound(np.full(N, half[1]), x)
+    yield Family(
+        ctx.zmp_offset(x, 0),  # type: ignore[arg-type]
+        ctx.zmp_offset(x, 1),  # type: ignore[arg-type]
+        axes, ("zmp_x", "zmp_y"), (-hx, -hy), (hx, hy), "support", True,
+    )  # fmt: skip
+    D = np.eye(m) - np.eye(m, k=-1)
+    first = np.zeros(m)
+    first[0] = 1.0
+    steps = [Affine(ctx.on_foot(a, D), np.multiply.outer(first, -x.stance[a])) for a in (0, 1)]
+    s = ctx.foot_sides()
+    lat_lo = _bound(np.where(s > 0, g.min_step_width, -g.max_step_width), x)
+    lat_hi = _bound(np.where(s > 0, g.max_step_width, -g.min_step_width), x)
+    length = _bound(np.full(m, g.max_step_length), x)
+    yield Family(
+        steps[0], steps[1], axes, ("step_x", "step_y"),
+        (-length, lat_lo), (length, lat_hi), "reach", False,
+    )  # fmt: skip
+    if params.friction_constraints:
+        cone = params.cone
+        bound = GRAVITY * cone.inner_factor * x.mu
+        k = len(cone.normals)
+        names = ("friction_x", "friction_y") if cone.kind == "pyramid" else tuple(
+            f"friction_{i}" for i in range(k)
+        )  # fmt: skip
+        yield Family(
+            ctx.acceleration(x, 0),  # type: ignore[arg-type]
+            ctx.acceleration(x, 1),  # type: ignore[arg-type]
+            cone.normals, names, (-bound,) * k, (bound,) * k, "friction", False,
+        )  # fmt: skip
+    if params.terminal_constraint:
+        tx, ty = _bound(half[:1], x), _bound(half[1:], x)
+        yield Family(
+            _terminal_support(octx, x, 0), _terminal_support(octx, x, 1),
+            axes, ("terminal_x", "terminal_y"), (-tx, -ty), (tx, ty), "terminal", True,
+        )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Pieces:
+    """The QP of a tick before its rows are turned: ``A = diag(c) P + diag(s) Q``,
+    ``lb = lo scale - (c e_P + s e_Q)`` and likewise ``ub``, with ``c, s`` the cosine
+    and sine of each row's yaw ``angles[index]``, ``scale = scales[index]``.
+
+    H (n, n), g (n,), P and Q (k, n), e_P, e_Q, lo, hi (k,) (or (., B) when probed);
+    index: (k,) row -> entry of the tick's angle vector (:func:`angles`).
+    """
+
+    H: np.ndarray
+    g: np.ndarray
+    P: np.ndarray
+    Q: np.ndarray
+    eP: np.ndarray
+    eQ: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    index: np.ndarray
+    blocks: tuple[RowBlock, ...]
+
+
+def _offsets(N: int, m: int) -> dict[str, int]:
+    """Where each angle source starts in the tick's angle vector (:func:`angles`)."""
+    return {"support": 0, "reach": N, "friction": N + m, "terminal": 2 * N + m}
+
+
+def angles(o: Orientation) -> tuple[np.ndarray, np.ndarray]:
+    """The tick's angle vector [rad] ``[support (N), reach (m), friction (N), terminal]``
+    and the matching box scales [-] (1 but for ZMP and terminal boxes)."""
+    m = len(o.yaws) - 2
+    phi = np.concatenate([o.support, o.reach, o.friction, [o.terminal]])
+    scale = np.concatenate([o.scale, np.ones(m + len(o.friction)), [o.terminal_scale]])
+    return phi, scale
+
+
+def pieces(octx: OrientedContext, x: TickInputs) -> Pieces:
+    """The :class:`Pieces` of a tick, assembled from the terms (the reference path)."""
+    ctx = octx.ctx
+    n = ctx.idx.n
+    H = np.zeros((n, n))
+    g: Any = 0.0
+    for w, t in cost_terms(octx, x):
+        H += w * t.M.T @ t.M
+        g = g + w * t.M.T @ t.e
+    off = _offsets(ctx.idx.N, ctx.idx.m)
+    P, Q, eP, eQ, lo, hi, index, blocks = [], [], [], [], [], [], [], []
+    start = 0
+    for fam in families(octx, x):
+        rows = fam.X.M.shape[0]
+        for (a, b), name, low, high in zip(fam.normals, fam.names, fam.lo, fam.hi, strict=True):
+            P.append(a * fam.X.M + b * fam.Y.M)
+            Q.append(-b * fam.X.M + a * fam.Y.M)
+            eP.append(a * fam.X.e + b * fam.Y.e)
+            eQ.append(-b * fam.X.e + a * fam.Y.e)
+            lo.append(low)
+            hi.append(high)
+            index.append(off[fam.angle] + np.arange(rows))
+            blocks.append(RowBlock(name, start, start + rows))
+            start += rows
+    return Pieces(
+        H, g, np.vstack(P), np.vstack(Q), np.concatenate(eP), np.concatenate(eQ),
+        np.concatenate(lo), np.concatenate(hi), np.concatenate(index), tuple(blocks),
+    )  # fmt: skip
+
+
+def turn(
+    H: np.ndarray,
+    g: np.ndarray,
+    P: np.ndarray,
+    Q: np.ndarray,
+    eP: np.ndarray,
+    eQ: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    index: np.ndarray,
+    blocks: tuple[RowBlock, ...],
+    o: Orientation,
+) -> QP:
+    """The QP with every row turned into its foot's frame (the formula of :class:`Pieces`)."""
+    phi, scales = angles(o)
+    c, s = np.cos(phi)[index], np.sin(phi)[index]
+    A = c[:, None] * P + s[:, None] * Q
+    e = c * eP + s * eQ
+    sc = scales[index]
+    return QP(H, g, A, lo * sc - e, hi * sc - e, blocks)
+
+
+def build(octx: OrientedContext, x: TickInputs, o: Orientation) -> QP:
+    """The oriented QP of one tick from the terms (the plain reference path)."""
+    p = pieces(octx, x)
+    return turn(p.H, p.g, p.P, p.Q, p.eP, p.eQ, p.lo, p.hi, p.index, p.blocks, o)
+
+
+@dataclass(frozen=True)
+class OrientedQP:
+    """The oriented QP of one (phase, side, plan end) as a function of the tick.
+
+    ``[g; e_P; e_Q; lo; hi] = S @ theta + s0`` (S (n + 4k, p)); H, P, Q constant.
+    """
+
+    H: np.ndarray
+    P: np.ndarray
+    Q: np.ndarray
+    S: np.ndarray
+    s0: np.ndarray
+    index: np.ndarray
+    blocks: tuple[RowBlock, ...]
+
+    @classmethod
+    def probe(cls, octx: OrientedContext) -> OrientedQP:
+        """Evaluate :func:`pieces` on the batch ``[0, e_1, ..., e_p]`` in one pass."""
+        N, m = octx.ctx.idx.N, octx.ctx.idx.m
+        p = theta_size(N, m)
+        batch = pieces(octx, TickInputs.from_theta(np.hstack([np.zeros((p, 1)), np.eye(p)]), N, m))
+        data = np.vstack([batch.g, batch.eP, batch.eQ, batch.lo, batch.hi])
+        if not np.all(np.isfinite(data)):
+            raise AssertionError("the parametric form needs finite bounds")
+        s0 = data[:, 0].copy()
+        S = np.ascontiguousarray(data[:, 1:] - s0[:, None])
+        for a in (batch.H, batch.P, batch.Q, S, s0, batch.index):
+            a.setflags(write=False)
+        return cls(batch.H, batch.P, batch.Q, S, s0, batch.index, batch.blocks)
+
+    @property
+    def n(self) -> int:
+        """Number of decision variables."""
+        return self.H.shape[0]
+
+    def qp(self, theta: np.ndarray, o: Orientation) -> QP:
+        """The QP of the tick ``theta`` whose yaws are ``o``."""
+        n, k = self.n, self.P.shape[0]
+        r = self.S @ theta + self.s0
+        g, eP, eQ = r[:n], r[n : n + k], r[n + k : n + 2 * k]
+        lo, hi = r[n + 2 * k : n + 3 * k], r[n + 3 * k :]
+        return turn(self.H, g, self.P, self.Q, eP, eQ, lo, hi, self.index, self.blocks, o)
+
+
+__all__ = [
+    "Family",
+    "OrientedContext",
+    "OrientedQP",
+    "Pieces",
+    "TickInputs",
+    "angles",
+    "build",
+    "cost_terms",
+    "families",
+    "pieces",
+    "theta_size",
+    "turn",
+]

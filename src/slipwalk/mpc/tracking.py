@@ -1,0 +1,103 @@
+"""Velocity references of a tick: the command in the heading frame, per sample or per stride.
+
+A command ``(vx, vy)`` is in the robot's heading frame (vx forward, vy to the left, as a
+joystick or ROS ``cmd_vel``); the heading turns over the horizon
+(:mod:`slipwalk.mpc.orientation`), so the reference turns with it:
+
+* ``"sample"``: the CoM velocity wanted at the end of each sample, ``R(h_i) v``;
+* ``"stride"``: the CoM's displacement over the stride (two steps, ``2 S`` samples)
+  ending at each sample, ``sum_q T R(h_q) v`` over the samples of that window. A stride is
+  a whole period of the sway of walking (the CoM swings towards each stance foot in turn),
+  so asking its mean velocity to match leaves the sway free, where the per-sample cost
+  fights it (and loses most of a lateral command). The windows reach up to ``2 S - 1``
+  samples into the past: :class:`StrideMemory` keeps those positions and displacements.
+
+A stride window holds the CoM to the reference's displacement, so it follows a change of
+the reference exactly, where the per-sample cost trades it against the rest: a step of
+the command from rest to 1 m/s drove the CoM to its friction and reach limits within the
+first step, and a command beyond what the steps can reach kept pushing until the QP had
+no solution. So in ``"stride"`` mode the command is first brought within the gait's reach
+(:func:`reach_limits`) and followed at most at :data:`STRIDE_ACCELERATION`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..params import GaitParams
+
+STRIDE_ACCELERATION = 1.0  # [m/s^2] per axis of the heading frame, "stride" mode
+
+
+def turned(heading: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """(2, N) the heading-frame velocity ``v``, (2,) or (2, N), in world axes at each
+    heading (N,) [rad]."""
+    c, s = np.cos(heading), np.sin(heading)
+    return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
+
+
+def reach_limits(gait: GaitParams) -> np.ndarray:
+    """(2,) [m/s] the fastest mean (forward, lateral) velocity the steps allow: a step of
+    ``max_step_length`` per step, and ``max_step_width - min_step_width`` per stride."""
+    T = gait.step_duration
+    return np.array([gait.max_step_length / T, (gait.max_step_width - gait.min_step_width) / (2 * T)])
+
+
+class StrideMemory:
+    """What the stride windows of the coming ticks need from the past.
+
+    positions: (2, 2 S) [m] the CoM at the end of the last ``2 S`` samples, the newest
+    (the current position) last; displacements: (2, 2 S - 1) [m] the reference
+    displacement of each of the last ``2 S - 1`` executed samples; velocity: (2,) [m/s]
+    the heading-frame reference of the last executed sample. Before the first tick the
+    robot stood still where it starts.
+    """
+
+    def __init__(self, gait: GaitParams) -> None:
+        self.stride = 2 * gait.step_samples  # [samples]
+        self.sample_time = gait.sample_time
+        self.limits = reach_limits(gait)
+        self.positions: np.ndarray | None = None
+        self.displacements = np.zeros((2, self.stride - 1))
+        self.velocity = np.zeros(2)
+
+    def ramp(self, command: np.ndarray, N: int) -> np.ndarray:
+        """(2, N) [m/s] the heading-frame reference of each horizon sample: the command
+        within :func:`reach_limits`, approached from the last reference at most at
+        :data:`STRIDE_ACCELERATION`."""
+        target = np.clip(command, -self.limits, self.limits)
+        step = STRIDE_ACCELERATION * self.sample_time * np.arange(1, N + 1)
+        change = np.clip((target - self.velocity)[:, None], -step, step)
+        return self.velocity[:, None] + change
+
+    def reference(self, position: np.ndarray, displacements: np.ndarray) -> np.ndarray:
+        """(2, N) :class:`~slipwalk.mpc.oriented.TickInputs` ``reference`` of the tick
+        whose CoM is at ``position`` (2,) [m] and whose samples' reference displacements
+        are ``displacements`` (2, N) [m]; records ``position`` (call once per tick)."""
+        D = self.stride
+        if self.positions is None:
+            self.positions = np.repeat(np.asarray(position, float)[:, None], D, axis=1)
+        else:
+            self.positions[:, :-1] = self.positions[:, 1:]
+            self.positions[:, -1] = position
+        N = displacements.shape[1]
+        ahead = np.cumsum(displacements, axis=1)  # (2, N) from now to the end of sample i
+        out = np.empty((2, N))
+        k = min(N, D)
+        # past part of window i: displacements i .. D - 2 of the memory (a suffix sum)
+        past = np.cumsum(self.displacements[:, ::-1], axis=1)[:, ::-1]  # (2, D - 1)
+        past = np.concatenate([past, np.zeros((2, 1))], axis=1)
+        out[:, :k] = self.positions[:, :k] + past[:, :k] + ahead[:, :k]
+        if N > D:  # windows that start at a predicted sample: the displacement alone
+            out[:, D:] = ahead[:, D:] - ahead[:, : N - D]
+        return out
+
+    def executed(self, displacement: np.ndarray, velocity: np.ndarray) -> None:
+        """Record the reference displacement (2,) [m] and heading-frame velocity (2,)
+        [m/s] of the sample just executed."""
+        self.displacements[:, :-1] = self.displacements[:, 1:]
+        self.displacements[:, -1] = displacement
+        self.velocity = np.array(velocity, dtype=float)
+
+
+__all__ = ["STRIDE_ACCELERATION", "StrideMemory", "reach_limits", "turned"]
