@@ -78,3 +78,31 @@ def test_footstep_rows_alternate_sides():
     assert lo[0] + 0 == pytest.approx(0.2 + stance_y) and hi[0] == pytest.approx(0.4 + stance_y)
     # second is right of the first: y2 - y1 in [-0.4, -0.2]
     assert (lo[1], hi[1]) == pytest.approx((-0.4, -0.2))
+
+
+def test_blockwise_residual_check_equals_the_dense_one():
+    """Long horizons check A u block by block on each block's columns (issue 13): the
+    columns left out are zero, so the residuals are those of the whole product."""
+    import dataclasses
+
+    from slipwalk.mpc.qp import BLOCKWISE_ABOVE
+
+    params = MPCParams(gait=GaitParams(sample_time=0.02, single_support=0.5,
+                                       double_support=0.1, horizon=60, footsteps=2))  # fmt: skip
+    rng = np.random.default_rng(4)
+    for phase in (0, 7, 29):
+        pqp = ParametricQP.probe(Context.create(params, phase, Side.LEFT))
+        assert pqp.A.size > BLOCKWISE_ABOVE and pqp.head == 12  # both long-horizon paths
+        theta = np.concatenate([rng.normal(size=12), rng.uniform(0.2, 0.9, 60)])
+        qp = pqp.qp(theta)
+        assert qp.blockwise
+        dense = dataclasses.replace(qp, blockwise=False)
+        for b in qp.blocks:  # every row is zero outside its block's columns
+            rows = pqp.A[b.start : b.stop]
+            assert not rows[:, : b.lo].any() and not rows[:, b.hi :].any()
+        for _ in range(5):
+            u = rng.normal(size=pqp.n)
+            np.testing.assert_allclose(qp.excess(u), dense.excess(u), rtol=1e-13, atol=1e-12)
+        g, lb, ub = pqp.data(theta)  # the split product equals the whole map
+        whole = pqp.S @ theta + pqp.s0
+        np.testing.assert_allclose(np.concatenate([g, lb, ub]), whole, rtol=1e-13, atol=1e-12)

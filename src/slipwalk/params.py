@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Literal
 
 import numpy as np
@@ -149,17 +150,21 @@ class GaitParams:
                 f"{needed} steps ahead",
             )
 
-    @property
+    # Derived counts are read on every tick (SupportState.advanced, phase checks): cached
+    # on the instance; the fields they derive from are frozen.
+    @cached_property
     def ss_samples(self) -> int:
+        """[samples] single support per step."""
         return samples_of("gait.single_support", self.single_support, self.sample_time)
 
-    @property
+    @cached_property
     def ds_samples(self) -> int:
+        """[samples] double support per step."""
         return samples_of("gait.double_support", self.double_support, self.sample_time)
 
-    @property
+    @cached_property
     def step_samples(self) -> int:
-        """Samples per step (double + single support)."""
+        """[samples] per step (double + single support)."""
         return self.ss_samples + self.ds_samples
 
     @property

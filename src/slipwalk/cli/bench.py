@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 import argparse
-import sys
 
 from .. import solvers
 from .common import int_at_least
 
 
 def add(sub) -> None:
-    s = sub.add_parser("bench", help="time the MPC iteration against a plain implementation")
+    s = sub.add_parser(
+        "bench",
+        help="time what a controller pays per tick (plan(), the README loop, the internal loop, "
+        "the solver, a plain assembly) and the horizon scaling",
+    )
     s.add_argument(
         "scenarios", nargs="*", help="scenario files or bundled names (default: paper ones)"
     )
@@ -38,10 +41,7 @@ def run(args: argparse.Namespace) -> int:
         solvers.get(s)
     if args.json:
         prepare_file(args.json, args.force, "--json")
-    result = bench.run(
-        scenarios, names, repeat=args.repeat, scaling=not args.no_scaling,
-        progress=lambda m: print(m, file=sys.stderr),
-    )  # fmt: skip
+    result = bench.run(scenarios, names, repeat=args.repeat, scaling=not args.no_scaling)
     print(result.table())
     if args.json:
         write_json(args.json, result.to_dict())

@@ -8,9 +8,12 @@ matrix-vector product (gradient and bounds), one solve and a residual check.
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from typing import cast
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import solvers
 from ..errors import ParameterError, SolveError
@@ -22,6 +25,7 @@ from .qp import QP, ParametricQP
 from .soften import soften
 from .terms import Context
 
+_SCALARS = (float, int, np.float64)
 VERIFY_TOL = 1e-6  # [m], [m/s^2]: constraint residual accepted from a solver
 
 
@@ -73,6 +77,8 @@ class WalkingMPC:
         # side, but the active set does (lateral rows mirror), so the warm start from
         # the same phase two steps back is the one that matches.
         self._workspaces: dict[tuple[int, int], solvers.Workspace] = {}
+        self._step_samples = self.params.gait.step_samples
+        self._writable: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # id(A) -> (H, A)
 
     @property
     def horizon(self) -> int:
@@ -85,9 +91,16 @@ class WalkingMPC:
         return self._contexts[key]
 
     def parametric(self, phase: int, side: int) -> ParametricQP:
+        """The precomputed QP of ``phase`` [samples] with stance ``side``."""
         key = (phase, int(side))
         if key not in self._qps:
-            self._qps[key] = ParametricQP.probe(self.context(phase, side))
+            pqp = ParametricQP.probe(self.context(phase, side))
+            twin = self._qps.get((phase, -int(side)))
+            # H and A do not depend on the side: both sides share one copy (half the
+            # memory, which is what long horizons at fine sample times run out of)
+            if twin is not None and np.array_equal(twin.H, pqp.H) and np.array_equal(twin.A, pqp.A):
+                pqp = dataclasses.replace(pqp, H=twin.H, A=twin.A)
+            self._qps[key] = pqp
         return self._qps[key]
 
     def prepare(self) -> WalkingMPC:
@@ -101,16 +114,66 @@ class WalkingMPC:
         """Forget the solvers' warm starts (keeps the precomputed QP data), so that the
         next run does not depend on what this controller solved before."""
         self._workspaces.clear()
+        self._writable.clear()
         return self
 
     def _workspace(self, key: tuple[int, int], pqp: ParametricQP) -> solvers.Workspace:
         ws = self._workspaces.get(key)
         if ws is None:
-            ws = self._workspaces[key] = self.backend.workspace(pqp.H, pqp.A)
+            # one writable copy of (H, A) per phase, shared by both sides' workspaces
+            # (DAQP reads them in place and never writes them)
+            copies = self._writable.get(id(pqp.A))
+            if copies is None:
+                copies = self._writable[id(pqp.A)] = (
+                    np.array(pqp.H, dtype=float, order="C"),
+                    np.array(pqp.A, dtype=float, order="C"),
+                )
+            ws = self._workspaces[key] = self.backend.workspace(*copies)
         return ws
 
-    def theta(self, com: np.ndarray, support: SupportState, command, mu) -> np.ndarray:
-        """Validated parameter vector of a tick (see :meth:`terms.Inputs.theta`)."""
+    def theta(
+        self, com: ArrayLike, support: SupportState, command: ArrayLike, mu: float | ArrayLike
+    ) -> np.ndarray:
+        """Validated parameter vector of a tick, (12 + N,) (see :meth:`terms.Inputs.theta`).
+
+        Inputs already of the usual types (a (2, 3) float array, a SupportState, a pair,
+        a number or an (N,) array) are copied into one vector and checked once; anything
+        else, and any vector that fails the check, goes through the field-by-field
+        validation, which raises the :class:`ParameterError` naming the field.
+        """
+        fast = self._fast_theta(com, support, command, mu)
+        return fast if fast is not None else self._checked_theta(com, support, command, mu)
+
+    def _fast_theta(self, com, support, command, mu) -> np.ndarray | None:
+        """The parameter vector if every input is of a usual type and valid, else None."""
+        if type(support) is not SupportState or support.phase >= self._step_samples:
+            return None
+        if type(com) is not np.ndarray or com.shape != (2, 3) or com.dtype.kind not in "biuf":
+            return None
+        if not (
+            (type(command) is tuple and len(command) == 2)
+            or (type(command) is np.ndarray and command.shape == (2,))
+        ):
+            return None
+        if type(mu) in _SCALARS:
+            if not mu > 0:  # (NaN too; inf is caught below)
+                return None
+        elif not (type(mu) is np.ndarray and mu.shape == (self.horizon,) and mu.min() > 0):
+            return None
+        out = np.empty(12 + self.horizon)
+        try:
+            out[:6] = com.reshape(6)
+            out[6:8] = support.stance
+            out[8:10] = support.previous
+            out[10:12] = command
+            out[12:] = mu
+        except (TypeError, ValueError):
+            return None
+        # one pass: a NaN or inf anywhere makes the dot product non-finite
+        return out if math.isfinite(out @ out) else None
+
+    def _checked_theta(self, com, support, command, mu) -> np.ndarray:
+        """:meth:`theta` field by field: raises the error that names the bad input."""
         com = as_com(com)
         if not isinstance(support, SupportState):
             raise ParameterError("support", support, "a SupportState")
@@ -126,21 +189,41 @@ class WalkingMPC:
             raise ParameterError("mu", mu, allowed)
         return np.concatenate([com.ravel(), support.stance, support.previous, v, m])
 
-    def plan(self, com, support: SupportState, command, mu) -> Plan:
-        """Solve one tick.
+    def plan(
+        self, com: ArrayLike, support: SupportState, command: ArrayLike, mu: float | ArrayLike
+    ) -> Plan:
+        """Solve one tick: the plan from the measured CoM state and the feet.
 
-        com: (2, 3) CoM state, rows x and y, columns position [m], velocity [m/s],
-        acceleration [m/s^2]. command: (vx, vy) [m/s], held over the horizon.
-        mu: available friction ``mu_av`` at the end of each horizon sample, (N,) or one
-        number. Raises :class:`SolveError` if the solver does not return a verified
-        optimum.
+        Args:
+            com: (2, 3) CoM state, rows x and y, columns position [m], velocity [m/s],
+                acceleration [m/s^2].
+            support: where the feet are and the phase of the step.
+            command: (vx, vy) [m/s], held over the horizon.
+            mu: available friction ``mu_av`` [-] at the end of each horizon sample,
+                (N,) or one number.
+
+        Returns:
+            The verified :class:`Plan`. By default (``on_infeasible="soften"``) a tick
+            whose hard QP has no verified solution is re-solved with slack and returned
+            with ``status = "degraded"`` and its ``violations`` (``"recovered"`` when the
+            re-solve violates nothing); check ``plan.status``.
+
+        Raises:
+            ParameterError: an input is malformed (the error names it).
+            SolveError: with ``on_infeasible="raise"``, instead of degrading; in any mode
+                if even the softened QP fails.
         """
         theta = self.theta(com, support, command, mu)
-        return self.solve(theta, support.phase, int(support.side))
+        return self._solve(theta, support.phase, int(support.side))
 
     def solve(self, theta: np.ndarray, phase: int, side: int) -> Plan:
-        """:meth:`plan` on an already validated ``theta``; ``side`` a :class:`Side` or
-        its value (+1 left, -1 right; plain ints are the faster dictionary keys)."""
+        """:meth:`plan` on an already validated ``theta`` (12 + N,), which the plan keeps
+        a copy of; ``side`` a :class:`Side` or its value (+1 left, -1 right; plain ints
+        are the faster dictionary keys)."""
+        return self._solve(theta.copy(), phase, side)
+
+    def _solve(self, theta: np.ndarray, phase: int, side: int) -> Plan:
+        """:meth:`solve` on a ``theta`` the plan may keep as it is (not copied)."""
         key = (phase, side)
         pqp = self._qps.get(key) or self.parametric(phase, side)
         ws = self._workspaces.get(key) or self._workspace(key, pqp)
@@ -149,7 +232,7 @@ class WalkingMPC:
         problem = self._problem(qp, sol)
         if problem is None:
             return Plan(
-                cast(np.ndarray, sol.x), theta.copy(), self._contexts[key], sol.status, self.backend.name,
+                cast(np.ndarray, sol.x), theta, self._contexts[key], sol.status, self.backend.name,
                 sol.solve_time, sol.iterations, (), qp, sol,
             )  # fmt: skip
         where = f"phase {phase}, stance {Side(side).label}"
@@ -187,7 +270,7 @@ class WalkingMPC:
         u = cast(np.ndarray, sol.x)[: qp.H.shape[0]]
         violations = tuple(Violation(*v) for v in qp.violations(u, VERIFY_TOL))
         return Plan(
-            u, theta.copy(), self._contexts[key], "degraded" if violations else "recovered",
+            u, theta, self._contexts[key], "degraded" if violations else "recovered",
             self.backend.name, first.solve_time + sol.solve_time, sol.iterations, violations, qp, sol,
         )  # fmt: skip
 

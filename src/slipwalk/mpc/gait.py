@@ -9,6 +9,7 @@ samples; sample ``q`` of the timeline (0 = the current step's first) belongs to 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from enum import IntEnum
 from functools import lru_cache
@@ -27,11 +28,16 @@ class Side(IntEnum):
 
     @property
     def other(self) -> Side:
-        return Side(-self.value)
+        """The opposite side."""
+        return _OTHER[self]
 
     @property
     def label(self) -> str:
+        """``"left"`` or ``"right"``."""
         return self.name.lower()
+
+
+_OTHER = {Side.LEFT: Side.RIGHT, Side.RIGHT: Side.LEFT}
 
 
 @dataclass(frozen=True)
@@ -64,20 +70,44 @@ class SupportState:
         if isinstance(self.phase, bool) or not isinstance(self.phase, int) or self.phase < 0:
             raise ParameterError("support.phase", self.phase, "an integer >= 0 [samples]")
 
+    @classmethod
+    def _trusted(
+        cls, stance: tuple[float, float], previous: tuple[float, float], side: Side, phase: int
+    ) -> SupportState:
+        """A SupportState from values already known to be valid (no checks: hot path)."""
+        s = object.__new__(cls)
+        s.__dict__.update(stance=stance, previous=previous, side=side, phase=phase)
+        return s
+
     def check_phase(self, gait: GaitParams) -> None:
+        """Raise unless ``phase`` lies inside a step of ``gait``."""
         if self.phase >= gait.step_samples:
             raise ParameterError(
                 "support.phase", self.phase, f"an integer in [0, {gait.step_samples - 1}]"
             )
 
     def is_double_support(self, gait: GaitParams) -> bool:
+        """Whether the current sample is a double-support one."""
         return self.phase < gait.ds_samples
 
     def advanced(self, gait: GaitParams, landing: tuple[float, float]) -> SupportState:
-        """Support one sample later; ``landing`` is used only when the step ends."""
+        """Support one sample later; ``landing`` (x, y) [m], where the swing foot lands,
+        is used (and checked) only when the step ends."""
         if self.phase + 1 < gait.step_samples:
-            return SupportState(self.stance, self.previous, self.side, self.phase + 1)
-        return SupportState(landing, self.stance, self.side.other, 0)
+            return SupportState._trusted(self.stance, self.previous, self.side, self.phase + 1)
+        return SupportState._trusted(_landing(landing), self.stance, self.side.other, 0)
+
+
+_FLOATS = (float, np.float64)
+
+
+def _landing(v: object) -> tuple[float, float]:
+    """``v`` as a validated (x, y) pair [m]; errors as the constructor's (``support.stance``)."""
+    if type(v) is tuple and len(v) == 2:
+        x, y = v
+        if type(x) in _FLOATS and type(y) in _FLOATS and math.isfinite(x) and math.isfinite(y):
+            return (float(x), float(y))
+    return SupportState(v, (0.0, 0.0), Side.LEFT).stance  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True)

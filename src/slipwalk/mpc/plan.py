@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
@@ -23,24 +23,48 @@ class Violation:
     amount: float  # [m] or [m/s^2] by which the bound is exceeded
 
 
-@dataclass
+@dataclass(repr=False)
 class Plan:
     """The MPC's answer for one tick.
 
-    u: (2 (N + m),) decision vector ``[J_x, F_x, J_y, F_y]``. Arrays below are per
-    horizon sample (N rows, state at the END of each sample) and axis (x, y) columns.
+    Everything but the decision vector is derived from it when first read (and kept),
+    so a controller that reads only :attr:`jerk` and :attr:`footsteps` pays for those.
+    Arrays are per horizon sample (N rows, the state at the END of each sample) and
+    axis (x, y) columns.
+
+    Attributes:
+        u: (2 (N + m),) decision vector ``[J_x, F_x, J_y, F_y]`` [m/s^3, m].
+        theta: (12 + N,) what it was planned from (:meth:`terms.Inputs.theta`).
+        ctx: the (phase, side) context: prediction matrices, support layout.
+        status: ``"optimal"``; ``"degraded"`` (the hard QP had no verified solution:
+            re-solved with slack, see :attr:`violations`); ``"recovered"`` (the solver
+            failed but the re-solve violates nothing).
+        solver: name of the backend that solved it.
+        solve_time: [s] the backend's time, re-solves included.
+        iterations: the backend's iteration count, if it reports one.
+        violations: every hard-constraint row the plan violates (degraded plans only).
+        qp: the hard QP that was solved. solution: the backend's raw answer.
     """
 
     u: np.ndarray
-    theta: np.ndarray  # (12 + N,) what it was planned from, see terms.Inputs.theta
-    ctx: Context = field(repr=False)
+    theta: np.ndarray
+    ctx: Context
     status: str = "optimal"
     solver: str = "daqp"
     solve_time: float = 0.0  # [s]
     iterations: int | None = None
-    violations: tuple[Violation, ...] = ()  # non-empty only for a degraded plan
-    qp: QP | None = field(default=None, repr=False)
-    solution: QPSolution | None = field(default=None, repr=False)
+    violations: tuple[Violation, ...] = ()
+    qp: QP | None = None
+    solution: QPSolution | None = None
+
+    def __repr__(self) -> str:
+        jx, jy = self.jerk
+        fx, fy = self.footsteps[0]
+        return (
+            f"Plan(status={self.status!r}, jerk=({jx:.4g}, {jy:.4g}) m/s^3, "
+            f"next footstep=({fx:.4g}, {fy:.4g}) m, solve {1e6 * self.solve_time:.1f} us, "
+            f"{len(self.violations)} violations)"
+        )
 
     @property
     def com0(self) -> np.ndarray:
@@ -49,22 +73,27 @@ class Plan:
 
     @property
     def stance(self) -> np.ndarray:
+        """(2,) [m] the stance foot it was planned from."""
         return self.theta[6:8]
 
     @property
     def previous(self) -> np.ndarray:
+        """(2,) [m] the previous stance foot it was planned from."""
         return self.theta[8:10]
 
     @property
     def command(self) -> np.ndarray:
+        """(2,) [m/s] the velocity command it tracked."""
         return self.theta[10:12]
 
     @property
     def mu(self) -> np.ndarray:
+        """(N,) [-] the available friction ``mu_av`` it was told, per horizon sample."""
         return self.theta[12:]
 
     @property
     def degraded(self) -> bool:
+        """Whether some hard constraint is violated (see :attr:`violations`)."""
         return bool(self.violations)
 
     def _axis(self, axis: int) -> tuple[np.ndarray, np.ndarray]:
@@ -73,14 +102,13 @@ class Plan:
 
     @cached_property
     def jerks(self) -> np.ndarray:
-        """(N, 2) [m/s^3]"""
-        return np.column_stack([self._axis(a)[0] for a in (0, 1)])
+        """(N, 2) [m/s^3] the planned jerk of every horizon sample."""
+        return self.u[self.ctx.jerks_index]
 
     @property
     def jerk(self) -> np.ndarray:
         """(2,) [m/s^3] the jerk to apply over the next sample."""
-        idx = self.ctx.idx
-        return self.u[[idx.jerk(0).start, idx.jerk(1).start]]
+        return self.u[self.ctx.jerk_index]
 
     @cached_property
     def footsteps(self) -> np.ndarray:
@@ -90,7 +118,7 @@ class Plan:
         the second one right after a landing, in ``previous-foot`` mode) is set only by
         its reach constraint and the tiny regulariser, which pulls it to the stance foot.
         """
-        return np.column_stack([self._axis(a)[1] for a in (0, 1)])
+        return self.u[self.ctx.foot_index]
 
     def _predict(self, s: str, u: str) -> np.ndarray:
         p: Prediction = self.ctx.pred
@@ -105,22 +133,22 @@ class Plan:
 
     @cached_property
     def com(self) -> np.ndarray:
-        """(N, 2) [m]"""
+        """(N, 2) [m] predicted CoM position."""
         return self._predict("ps", "pu")
 
     @cached_property
     def com_velocity(self) -> np.ndarray:
-        """(N, 2) [m/s]"""
+        """(N, 2) [m/s] predicted CoM velocity."""
         return self._predict("vs", "vu")
 
     @cached_property
     def com_acceleration(self) -> np.ndarray:
-        """(N, 2) [m/s^2]"""
+        """(N, 2) [m/s^2] predicted CoM acceleration."""
         return self._predict("as_", "au")
 
     @cached_property
     def zmp(self) -> np.ndarray:
-        """(N, 2) [m]"""
+        """(N, 2) [m] predicted ZMP."""
         return self._predict("zs", "zu")
 
     @property
@@ -137,5 +165,5 @@ class Plan:
 
     @property
     def double_support(self) -> np.ndarray:
-        """(N,) bool"""
+        """(N,) bool: which horizon samples are double support."""
         return self.ctx.layout.double_support

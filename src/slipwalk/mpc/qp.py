@@ -24,11 +24,17 @@ from .terms import Context, Inputs
 
 @dataclass(frozen=True)
 class RowBlock:
-    """Rows ``start:stop`` of ``A`` are constraint block ``name``; row r is sample r."""
+    """Rows ``start:stop`` of ``A`` are constraint block ``name``; row r is sample r.
+
+    Its rows are zero outside the columns ``lo:hi`` (most blocks are about one axis:
+    half the decision vector).
+    """
 
     name: str
     start: int
     stop: int
+    lo: int = 0
+    hi: int | None = None
 
 
 @dataclass(slots=True)
@@ -41,10 +47,17 @@ class QP:
     lb: np.ndarray
     ub: np.ndarray
     blocks: tuple[RowBlock, ...]
+    blockwise: bool = False  # A u one block at a time, each on its own columns
 
     def excess(self, u: np.ndarray) -> np.ndarray:
         """(k,) by how much each row of ``lb <= A u <= ub`` is violated (<= 0: holds)."""
-        Au = self.A @ u
+        if self.blockwise:
+            # about half the multiplications and half of A read, for a few calls more
+            Au = np.empty(self.A.shape[0])
+            for b in self.blocks:
+                Au[b.start : b.stop] = self.A[b.start : b.stop, b.lo : b.hi] @ u[b.lo : b.hi]
+        else:
+            Au = self.A @ u
         out = np.subtract(Au, self.ub)
         return np.maximum(out, np.subtract(self.lb, Au), out=out)
 
@@ -82,24 +95,38 @@ def build(ctx: Context, x: Inputs) -> QP:
         lo.append(_column(b.lo, e) - e)
         hi.append(_column(b.hi, e) - e)
         stop = start + b.expr.M.shape[0]
-        names.append(RowBlock(b.name, start, stop))
+        cols = np.flatnonzero(np.any(b.expr.M != 0, axis=0))
+        c0, c1 = (int(cols[0]), int(cols[-1]) + 1) if cols.size else (0, 0)
+        names.append(RowBlock(b.name, start, stop, c0, c1))
         start = stop
     return QP(H, g, np.vstack(rows), np.concatenate(lo), np.concatenate(hi), tuple(names))
+
+
+SPLIT_ABOVE = 10_000  # entries of S[:, 12:] beyond which its non-zeros are kept apart
+BLOCKWISE_ABOVE = 20_000  # entries of A beyond which the residual check goes block by block
 
 
 @dataclass(frozen=True)
 class ParametricQP:
     """The QP of one (phase, side) as a function of ``theta`` (p,).
 
-    ``[g; lb; ub] = S @ theta + s0`` with S (n + 2k, p): one matrix-vector product per
-    tick gives all the data that change; H (n, n) and A (k, n) are constant.
+    ``[g; lb; ub] = S @ theta + s0`` with S (n + 2k, p); H (n, n) and A (k, n) are
+    constant. S is kept in two parts, because most of it is zero: the columns of the
+    first ``head`` parameters (CoM, feet, command: dense) and, for the rest (one
+    friction value per horizon sample, each entering a handful of bound rows), the
+    non-zero entries only, so a tick costs one (n + 2k, head) product and one scatter.
     """
 
     H: np.ndarray
     A: np.ndarray
-    S: np.ndarray
+    S: np.ndarray  # (n + 2k, p) the whole map, for inspection and tests
     s0: np.ndarray
     blocks: tuple[RowBlock, ...]
+    head: int  # parameters handled by the dense product
+    S_head: np.ndarray  # (n + 2k, head)
+    tail_rows: np.ndarray  # (t,) row of each non-zero of S[:, head:]
+    tail_cols: np.ndarray  # (t,) its column, counted from ``head``
+    tail_vals: np.ndarray  # (t,) its value
 
     @classmethod
     def probe(cls, ctx: Context) -> ParametricQP:
@@ -111,20 +138,34 @@ class ParametricQP:
             raise AssertionError("the parametric form needs finite bounds")
         s0 = data[:, 0].copy()
         S = data[:, 1:] - s0[:, None]
-        for a in (batch.H, batch.A, S, s0):
+        head = 12
+        rows, cols = np.nonzero(S[:, head:])
+        # Dense when small (the scatter costs about what a product of 10^4 entries does)
+        # or when a row depends on two tail parameters (the scatter would be wrong).
+        if S.shape[0] * (p - head) < SPLIT_ABOVE or np.unique(rows).size != rows.size:
+            head, rows, cols = p, rows[:0], cols[:0]
+        S_head = np.ascontiguousarray(S[:, :head])
+        vals = S[rows, head + cols]
+        arrays = (batch.H, batch.A, S, s0, S_head, rows, cols, vals)
+        for a in arrays:
             a.setflags(write=False)
-        return cls(batch.H, batch.A, S, s0, batch.blocks)
+        return cls(batch.H, batch.A, S, s0, batch.blocks, head, S_head, rows, cols, vals)
 
     @property
     def n(self) -> int:
+        """Number of decision variables."""
         return self.H.shape[0]
 
     def data(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(g, lb, ub)`` for ``theta``; views into one fresh array."""
         n, k = self.n, self.A.shape[0]
-        r = self.S @ theta + self.s0
+        r = self.S_head @ theta[: self.head]
+        r += self.s0
+        if self.tail_rows.size:  # rows are distinct: a plain fancy add is exact
+            r[self.tail_rows] += self.tail_vals * theta[self.head :][self.tail_cols]
         return r[:n], r[n : n + k], r[n + k :]
 
     def qp(self, theta: np.ndarray) -> QP:
+        """The QP of the tick ``theta``."""
         g, lb, ub = self.data(theta)
-        return QP(self.H, g, self.A, lb, ub, self.blocks)
+        return QP(self.H, g, self.A, lb, ub, self.blocks, self.A.size > BLOCKWISE_ABOVE)

@@ -9,6 +9,7 @@ assembler in :mod:`slipwalk.qp` only sums and stacks.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -92,6 +93,21 @@ class Context:
         return cls(
             params, phase, Side(side), pred, layout(g, phase), Indexing(g.horizon, g.footsteps)
         )
+
+    @cached_property
+    def jerk_index(self) -> np.ndarray:
+        """(2,) positions in ``u`` of the first jerk of each axis (what is applied)."""
+        return np.array([self.idx.jerk(0).start, self.idx.jerk(1).start])
+
+    @cached_property
+    def foot_index(self) -> np.ndarray:
+        """(m, 2) positions in ``u`` of the planned footsteps, one row (x, y) per step."""
+        return np.column_stack([np.arange(self.idx.m) + self.idx.foot(a).start for a in (0, 1)])
+
+    @cached_property
+    def jerks_index(self) -> np.ndarray:
+        """(N, 2) positions in ``u`` of the jerks, one row (x, y) per sample."""
+        return np.column_stack([np.arange(self.idx.N) + self.idx.jerk(a).start for a in (0, 1)])
 
     def foot_sides(self) -> np.ndarray:
         """(m,) side sign of each planned footstep; sides alternate from the stance."""

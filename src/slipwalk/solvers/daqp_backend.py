@@ -36,8 +36,9 @@ STATUS = {
 
 class DaqpWorkspace:
     def __init__(self, H: np.ndarray, A: np.ndarray) -> None:
-        self._H = np.array(H, dtype=float, order="C")  # daqp needs writable buffers
-        self._A = np.array(A, dtype=float, order="C")
+        # daqp reads H and A in place (writable C buffers; copied only if they are not)
+        self._H = np.require(H, dtype=float, requirements=["C", "W"])
+        self._A = np.require(A, dtype=float, requirements=["C", "W"])
         self._model: daqp.Model | None = None
 
     def solve(self, g: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> QPSolution:
