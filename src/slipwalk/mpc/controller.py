@@ -4,6 +4,11 @@ Per (phase, side) the QP is precomputed in parametric form (:class:`qp.Parametri
 H and A depend on the phase only; one solver workspace per (phase, side) keeps its
 factorisation and warm start across steps. A tick builds ``theta``, one
 matrix-vector product (gradient and bounds), one solve and a residual check.
+
+A tick whose feet have yaws, whose command turns, that follows a footstep plan or tracks
+the velocity per stride goes the oriented way (:mod:`slipwalk.mpc.turning`): the yaws are
+decided first, then the rows of A are turned into the feet's frames (H stays constant, so
+the solver refreshes its factor of A only, and only when the angles changed).
 """
 
 from __future__ import annotations
@@ -19,11 +24,15 @@ from .. import solvers
 from ..errors import ParameterError, SolveError
 from ..params import MPCParams
 from ..solvers.base import QPSolution
+from . import footplan
 from .gait import Side, SupportState
+from .oriented import OrientedContext, OrientedQP, TurnedMap
 from .plan import Plan, Violation
 from .qp import QP, ParametricQP
 from .soften import soften
 from .terms import Context
+from .tracking import StrideMemory
+from .turning import FixedFeet, Tick, prepare
 
 _SCALARS = (float, int, np.float64)
 VERIFY_TOL = 1e-6  # [m], [m/s^2]: constraint residual accepted from a solver
@@ -35,6 +44,18 @@ def _floats(name: str, value: object, allowed: str) -> np.ndarray:
         return np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
         raise ParameterError(name, value, allowed) from exc
+
+
+class _Oriented:
+    """What the oriented path keeps per key: context, parametric QP, the footstep-free
+    reduction of a ``fixed`` plan, and the rows of the key's last tick."""
+
+    __slots__ = ("ctx", "qp", "fixed", "last", "columns")
+
+    def __init__(self, ctx: OrientedContext, qp: OrientedQP, fixed: FixedFeet | None) -> None:
+        self.ctx, self.qp, self.fixed = ctx, qp, fixed
+        self.last: TurnedMap | None = None
+        self.columns: tuple[np.ndarray, np.ndarray] | None = None  # of ``last`` (fixed plans)
 
 
 def as_com(com: object) -> np.ndarray:
@@ -79,6 +100,9 @@ class WalkingMPC:
         self._workspaces: dict[tuple[int, int], solvers.Workspace] = {}
         self._step_samples = self.params.gait.step_samples
         self._writable: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # id(A) -> (H, A)
+        self._oriented: dict[tuple, _Oriented] = {}
+        self._sample_tracking = self.params.velocity_tracking == "sample"
+        self._stride = None if self._sample_tracking else StrideMemory(self.params.gait)
 
     @property
     def horizon(self) -> int:
@@ -111,10 +135,15 @@ class WalkingMPC:
         return self
 
     def reset(self) -> WalkingMPC:
-        """Forget the solvers' warm starts (keeps the precomputed QP data), so that the
-        next run does not depend on what this controller solved before."""
+        """Forget the solvers' warm starts and the stride memory of :meth:`plan` (keeps the
+        precomputed QP data), so that the next run does not depend on what this
+        controller solved before."""
         self._workspaces.clear()
         self._writable.clear()
+        for entry in self._oriented.values():
+            entry.last = None
+        if self._stride is not None:
+            self._stride = StrideMemory(self.params.gait)
         return self
 
     def _workspace(self, key: tuple[int, int], pqp: ParametricQP) -> solvers.Workspace:
@@ -190,17 +219,28 @@ class WalkingMPC:
         return np.concatenate([com.ravel(), support.stance, support.previous, v, m])
 
     def plan(
-        self, com: ArrayLike, support: SupportState, command: ArrayLike, mu: float | ArrayLike
+        self,
+        com: ArrayLike,
+        support: SupportState,
+        command: ArrayLike,
+        mu: float | ArrayLike,
+        footsteps: ArrayLike | None = None,
     ) -> Plan:
         """Solve one tick: the plan from the measured CoM state and the feet.
 
         Args:
             com: (2, 3) CoM state, rows x and y, columns position [m], velocity [m/s],
                 acceleration [m/s^2].
-            support: where the feet are and the phase of the step.
-            command: (vx, vy) [m/s], held over the horizon.
+            support: where the feet are (with their yaws) and the phase of the step.
+            command: (vx, vy) [m/s] or (vx, vy, wz) [m/s, m/s, rad/s] in the robot's
+                heading frame (vx forward, vy to the left, wz counter-clockwise; as ROS
+                ``cmd_vel``), held over the horizon. Not used with ``footsteps``.
             mu: available friction ``mu_av`` [-] at the end of each horizon sample,
                 (N,) or one number.
+            footsteps: a footstep plan, (k, 3) the next footsteps ``(x, y, yaw)`` [m, m,
+                rad] in the world frame (sides alternating from the swing foot); fewer
+                than the horizon reaches and the robot comes to rest on its last two
+                feet. Followed as ``params.footstep_plan.mode`` says.
 
         Returns:
             The verified :class:`Plan`. By default (``on_infeasible="soften"``) a tick
@@ -213,8 +253,120 @@ class WalkingMPC:
             SolveError: with ``on_infeasible="raise"``, instead of degrading; in any mode
                 if even the softened QP fails.
         """
-        theta = self.theta(com, support, command, mu)
-        return self._solve(theta, support.phase, int(support.side))
+        if footsteps is None and self._sample_tracking and not getattr(support, "turned", False):
+            if type(command) is tuple and len(command) == 3 and command[2] == 0:
+                command = command[:2]
+            elif type(command) is np.ndarray and command.shape == (3,) and command[2] == 0:
+                command = command[:2]
+            if not (hasattr(command, "__len__") and len(command) == 3):
+                theta = self.theta(com, support, command, mu)
+                return self._solve(theta, support.phase, int(support.side))
+        return self._plan_oriented(com, support, command, mu, footsteps)
+
+    def _plan_oriented(self, com, support, command, mu, footsteps) -> Plan:
+        """:meth:`plan` the oriented way: inputs validated, the tick prepared and solved."""
+        allowed = "a finite (vx, vy) [m/s] or (vx, vy, wz) [m/s, m/s, rad/s]"
+        c = _floats("command", command, allowed)
+        if c.shape not in ((2,), (3,)) or not np.all(np.isfinite(c)):
+            raise ParameterError("command", command, allowed)
+        theta = self.theta(com, support, c[:2], mu)
+        steps = None if footsteps is None else self._check_footsteps(footsteps, support)
+        wz = float(c[2]) if c.shape == (3,) else 0.0
+        tick = self.prepare_tick(
+            theta[:6].reshape(2, 3), theta[6:8], theta[8:10],
+            (support.previous_yaw, support.stance_yaw), support.phase, int(support.side),
+            (float(c[0]), float(c[1]), wz), theta[12:], steps, self._stride,
+        )  # fmt: skip
+        plan = self.solve_tick(tick)
+        if self._stride is not None:
+            self._stride.executed(tick.displacement, tick.heading_velocity)
+        return plan
+
+    def _check_footsteps(self, footsteps: ArrayLike, support: SupportState) -> np.ndarray:
+        """The plan as a (k, 3) float array, or the ParameterError naming the bad step."""
+        allowed = "a (k, 3) array of footsteps (x [m], y [m], yaw [rad]), k >= 0"
+        f = _floats("footsteps", footsteps, allowed)
+        if f.size == 0:
+            return np.zeros((0, 3))
+        if f.ndim != 2 or f.shape[1] != 3 or not np.all(np.isfinite(f)):
+            raise ParameterError("footsteps", footsteps, allowed)
+        fixed = self.params.footstep_plan.mode == "fixed"
+        # a fixed plan's steps are the landed ones: the whole chain must be reachable; a
+        # tracked one need only keep its yaws (the positions stay decision variables)
+        footplan.check_plan(
+            f, (*support.stance, support.stance_yaw), int(support.side), self.params.gait,
+            positions=fixed,
+        )  # fmt: skip
+        return f
+
+    def prepare_tick(
+        self,
+        com: np.ndarray,
+        stance: np.ndarray,
+        previous: np.ndarray,
+        yaws: tuple[float, float],
+        phase: int,
+        side: int,
+        command: tuple[float, float, float],
+        mu: np.ndarray,
+        steps: np.ndarray | None,
+        memory: StrideMemory | None,
+    ) -> Tick:
+        """The oriented tick of already validated inputs (:func:`turning.prepare`); the
+        closed loop's entry point, with its own stride ``memory``."""
+        return prepare(
+            self.params, com, stance, previous, yaws, phase, side, command, mu, steps,
+            memory, self._oriented_context,
+        )  # fmt: skip
+
+    def _oriented_context(self, key: tuple) -> OrientedContext:
+        return (self._oriented.get(key) or self._oriented_entry(key)).ctx
+
+    def _oriented_entry(self, key: tuple) -> _Oriented:
+        phase, side, left, planned = key
+        octx = OrientedContext.create(self.params, phase, side, left, planned)
+        oqp = OrientedQP.probe(octx)
+        g = self.params.gait
+        fixed = planned and self.params.footstep_plan.mode == "fixed"
+        entry = _Oriented(octx, oqp, FixedFeet.of(oqp, g.horizon, g.footsteps) if fixed else None)
+        self._oriented[key] = entry
+        return entry
+
+    def solve_tick(self, tick: Tick) -> Plan:
+        """Solve a prepared oriented tick; the plan is in the world frame, its ``qp`` in
+        the stance foot's."""
+        key = tick.key
+        entry = self._oriented.get(key) or self._oriented_entry(key)
+        qp, rows = entry.qp.qp(tick.theta, tick.orientation, entry.last)
+        new_rows = rows is not entry.last
+        entry.last = rows
+        if entry.fixed is not None:
+            if new_rows or entry.columns is None:
+                entry.columns = entry.fixed.columns(qp.A)
+            qp = entry.fixed.reduce(qp, cast(np.ndarray, tick.feet), entry.columns)
+        ws = self._workspaces.get(key)
+        if ws is None:
+            ws = self._workspaces[key] = self.backend.workspace(qp.H, np.array(qp.A))
+        sol = ws.solve(qp.g, qp.lb, qp.ub, qp.A if new_rows else None)
+        problem = self._problem(qp, sol)
+        if problem is None:
+            x, status, time, iterations, violations = (
+                cast(np.ndarray, sol.x), sol.status, sol.solve_time, sol.iterations, ()
+            )
+        else:
+            phase, side = key[0], key[1]
+            where = f"phase {phase}, stance {Side(side).label}"
+            if self.on_infeasible == "raise":
+                raise SolveError(f"{problem} ({where})", sol.status, qp, sol, _worst(qp, sol))
+            first = sol
+            x, status, sol, violations = self._softened(qp, sol, f"{problem} ({where})")
+            time, iterations = first.solve_time + sol.solve_time, sol.iterations
+        if entry.fixed is not None:
+            x = entry.fixed.expand(x, cast(np.ndarray, tick.feet), entry.qp.n)
+        return Plan(
+            tick.to_world(x), tick.base, entry.ctx.ctx, status, self.backend.name, time,
+            iterations, violations, qp, sol, tick.orientation,
+        )  # fmt: skip
 
     def solve(self, theta: np.ndarray, phase: int, side: int) -> Plan:
         """:meth:`plan` on an already validated ``theta`` (12 + N,), which the plan keeps
@@ -257,6 +409,16 @@ class WalkingMPC:
 
     def _soften(self, qp: QP, first: QPSolution, theta, key, problem: str) -> Plan:
         """Re-solve with slack on the ZMP, friction and terminal rows (exact L1 penalty)."""
+        u, status, sol, violations = self._softened(qp, first, problem)
+        return Plan(
+            u, theta, self._contexts[key], status, self.backend.name,
+            first.solve_time + sol.solve_time, sol.iterations, violations, qp, sol,
+        )  # fmt: skip
+
+    def _softened(
+        self, qp: QP, first: QPSolution, problem: str
+    ) -> tuple[np.ndarray, str, QPSolution, tuple[Violation, ...]]:
+        """The softened re-solve: (u, status, its solution, violations of the hard QP)."""
         soft = soften(qp)
         sol = self.backend.workspace(soft.H, soft.A).solve(soft.g, soft.lb, soft.ub)
         if self._problem(soft, sol) is not None:
@@ -269,10 +431,7 @@ class WalkingMPC:
             )
         u = cast(np.ndarray, sol.x)[: qp.H.shape[0]]
         violations = tuple(Violation(*v) for v in qp.violations(u, VERIFY_TOL))
-        return Plan(
-            u, theta, self._contexts[key], "degraded" if violations else "recovered",
-            self.backend.name, first.solve_time + sol.solve_time, sol.iterations, violations, qp, sol,
-        )  # fmt: skip
+        return u, "degraded" if violations else "recovered", sol, violations
 
 
 def _worst(qp: QP, sol: QPSolution) -> list[tuple[str, int, float]] | None:

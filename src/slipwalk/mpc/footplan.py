@@ -26,6 +26,7 @@ def check_plan(
     side: int,
     gait: GaitParams,
     name: str = "footsteps",
+    positions: bool = True,
     tol: float = 1e-9,
 ) -> None:
     """Raise a :class:`ParameterError` naming the first step the reach rules forbid.
@@ -34,7 +35,8 @@ def check_plan(
     placed from, of side ``side`` (+1 left, -1 right). Each footstep must lie in the reach
     box of the foot before it, in that foot's frame (``|forward| <= max_step_length``,
     lateral between ``min_step_width`` and ``max_step_width`` on its own side), and turn
-    by at most ``max_step_yaw`` from it. ``name[j]`` names the step.
+    by at most ``max_step_yaw`` from it. ``name[j]`` names the step. ``positions``: False
+    checks the yaws only (a tracked plan, whose positions the MPC may change).
     """
     x0, y0, yaw0 = stance
     place = -side  # the side of the foot being placed
@@ -51,14 +53,16 @@ def check_plan(
                 f"a yaw within gait.max_step_yaw = {gait.max_step_yaw:g} rad of the foot it is "
                 f"placed from ({yaw0:.4g} rad); it turns by {yaw - yaw0:.4g} rad",
             )  # fmt: skip
-        if abs(forward) > gait.max_step_length + tol:
+        if not positions:
+            pass
+        elif abs(forward) > gait.max_step_length + tol:
             raise ParameterError(
                 where, value,
                 f"a step of at most gait.max_step_length = {gait.max_step_length:g} m along the "
                 f"foot it is placed from; it is {forward:.4g} m",
             )  # fmt: skip
         lat = place * lateral  # towards the placed foot's own side
-        if not gait.min_step_width - tol <= lat <= gait.max_step_width + tol:
+        if positions and not gait.min_step_width - tol <= lat <= gait.max_step_width + tol:
             raise ParameterError(
                 where, value,
                 f"a {label} foot {gait.min_step_width:g} to {gait.max_step_width:g} m to the "

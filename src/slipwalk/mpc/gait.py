@@ -47,12 +47,16 @@ class SupportState:
     stance, previous: (2,) [m] centres of the current and the previous stance foot.
     side: side of the current stance foot. phase: [samples] into the current step,
     ``0 <= phase < step_samples``; ``phase < ds_samples`` is double support.
+    stance_yaw, previous_yaw: [rad] the feet's yaws (counter-clockwise from the world x
+    axis, not wrapped); both 0 for the paper's axis-aligned feet.
     """
 
     stance: tuple[float, float]
     previous: tuple[float, float]
     side: Side
     phase: int = 0
+    stance_yaw: float = 0.0
+    previous_yaw: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("stance", "previous"):
@@ -69,15 +73,31 @@ class SupportState:
                 raise ParameterError("support.side", self.side, "Side.LEFT or Side.RIGHT")
         if isinstance(self.phase, bool) or not isinstance(self.phase, int) or self.phase < 0:
             raise ParameterError("support.phase", self.phase, "an integer >= 0 [samples]")
+        for name in ("stance_yaw", "previous_yaw"):
+            object.__setattr__(self, name, check_real(f"support.{name}", getattr(self, name)))
 
     @classmethod
     def _trusted(
-        cls, stance: tuple[float, float], previous: tuple[float, float], side: Side, phase: int
+        cls,
+        stance: tuple[float, float],
+        previous: tuple[float, float],
+        side: Side,
+        phase: int,
+        stance_yaw: float = 0.0,
+        previous_yaw: float = 0.0,
     ) -> SupportState:
         """A SupportState from values already known to be valid (no checks: hot path)."""
         s = object.__new__(cls)
-        s.__dict__.update(stance=stance, previous=previous, side=side, phase=phase)
+        s.__dict__.update(
+            stance=stance, previous=previous, side=side, phase=phase,
+            stance_yaw=stance_yaw, previous_yaw=previous_yaw,
+        )  # fmt: skip
         return s
+
+    @property
+    def turned(self) -> bool:
+        """Whether a foot has a yaw (the oriented MPC then plans the tick)."""
+        return self.stance_yaw != 0.0 or self.previous_yaw != 0.0
 
     def check_phase(self, gait: GaitParams) -> None:
         """Raise unless ``phase`` lies inside a step of ``gait``."""
@@ -90,12 +110,25 @@ class SupportState:
         """Whether the current sample is a double-support one."""
         return self.phase < gait.ds_samples
 
-    def advanced(self, gait: GaitParams, landing: tuple[float, float]) -> SupportState:
-        """Support one sample later; ``landing`` (x, y) [m], where the swing foot lands,
-        is used (and checked) only when the step ends."""
+    def advanced(self, gait: GaitParams, landing: tuple[float, ...]) -> SupportState:
+        """Support one sample later; ``landing`` (x, y) [m] or (x, y, yaw) [m, m, rad]
+        (:attr:`Plan.landing`), where the swing foot lands, is used (and checked) only when
+        the step ends; without a yaw the foot lands with yaw 0."""
         if self.phase + 1 < gait.step_samples:
-            return SupportState._trusted(self.stance, self.previous, self.side, self.phase + 1)
-        return SupportState._trusted(_landing(landing), self.stance, self.side.other, 0)
+            return SupportState._trusted(
+                self.stance, self.previous, self.side, self.phase + 1,
+                self.stance_yaw, self.previous_yaw,
+            )  # fmt: skip
+        if type(landing) is tuple and len(landing) == 3:
+            yaw = landing[2]
+            if type(yaw) not in _FLOATS or not math.isfinite(yaw):
+                yaw = check_real("support.stance_yaw", yaw)
+            return SupportState._trusted(
+                _landing(landing[:2]), self.stance, self.side.other, 0, float(yaw), self.stance_yaw
+            )
+        return SupportState._trusted(
+            _landing(landing), self.stance, self.side.other, 0, 0.0, self.stance_yaw
+        )
 
 
 _FLOATS = (float, np.float64)
@@ -154,7 +187,15 @@ def layout(gait: GaitParams, phase: int) -> Layout:
     return Layout(W, is_ds, step)
 
 
-def initial_support(gait: GaitParams) -> SupportState:
-    """The start of every run: right foot just became stance, left is the previous one."""
+def initial_support(
+    gait: GaitParams, x: float = 0.0, y: float = 0.0, yaw: float = 0.0
+) -> SupportState:
+    """The start of every run: right foot just became stance, left is the previous one,
+    ``min_step_width`` apart across the heading ``yaw`` [rad] around ``(x, y)`` [m]."""
     half = gait.min_step_width / 2
-    return SupportState(stance=(0.0, -half), previous=(0.0, half), side=Side.RIGHT, phase=0)
+    if yaw == 0.0:
+        return SupportState((x, y - half), (x, y + half), Side.RIGHT, 0)
+    c, s = math.cos(yaw), math.sin(yaw)
+    return SupportState(
+        (x + s * half, y - c * half), (x - s * half, y + c * half), Side.RIGHT, 0, yaw, yaw
+    )

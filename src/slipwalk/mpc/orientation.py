@@ -46,7 +46,7 @@ def planned_yaws(stance_yaw: float, wz: float, gait: GaitParams) -> np.ndarray:
     """(m + 2,) [rad] yaws of the next footsteps, the first being where the swing foot
     lands: ``stance_yaw + j d`` with ``d`` = :func:`step_turn` (the exact optimum above)."""
     d = step_turn(wz, gait)
-    return stance_yaw + d * np.arange(1, gait.footsteps + EXTRA_YAWS + 1)
+    return stance_yaw + d * np.arange(1.0, gait.footsteps + EXTRA_YAWS + 1)
 
 
 def box_scale(delta: np.ndarray, half: np.ndarray) -> np.ndarray:
@@ -64,24 +64,29 @@ def box_scale(delta: np.ndarray, half: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class YawWeights:
-    """What the yaws of one phase's horizon are made of; all act on a yaw vector.
+    """What the yaws of one phase's horizon are made of; all act on the extended yaw
+    vector ``[previous, stance, F_1 .. F_m+2]`` (m + 4,).
 
-    support: (N, m + 2) the yaw of each sample's ZMP box (the layout's weights: one foot,
-    or the mean of two). spread: (N, m + 2) half the yaw difference of a two-foot box
-    (zero rows for one foot). heading_end, heading_mid: (N, m + 2 + EXTRA_YAWS) the
-    heading at the end and at the middle of each sample. terminal: (m + 2,) the foot (or
-    the two-foot box) the terminal DCM constraint refers to, terminal_spread (m + 2,)
-    half the yaw difference of that box. two_feet: (N,) bool, the sample's box is between
-    two feet.
+    angles: (N + m + 1, m + 4) the yaws of the rows' frames: each sample's ZMP box (the
+    layout's weights: one foot, or the mean of two), the foot each planned footstep is
+    placed from, and the terminal constraint's box. spread: (N + m + 1, m + 4) half the
+    yaw difference of a two-foot box (zero rows otherwise); two_feet: whether any row has
+    two feet. headings: (2 N, m + 4) the heading at the end of each sample, then at its
+    middle. Each row of ``angles`` and ``headings`` sums to 1, so they commute with a
+    change of frame.
     """
 
-    support: np.ndarray
+    angles: np.ndarray
     spread: np.ndarray
-    heading_end: np.ndarray
-    heading_mid: np.ndarray
-    terminal: np.ndarray
-    terminal_spread: np.ndarray
-    two_feet: np.ndarray
+    two_feet: bool
+    headings: np.ndarray
+    # A command turns every planned foot by the same d: relative to the stance the yaw
+    # vector is ``delta e_0 + d (0, 0, 1, 2, ...)`` (delta: previous minus stance), so the
+    # angles and headings are ``delta a0 + d a1`` (with a trailing 0 for the world entry).
+    a0: np.ndarray
+    a1: np.ndarray
+    h0: np.ndarray
+    h1: np.ndarray
 
 
 def _heading_row(q: float, S: int, width: int) -> np.ndarray:
@@ -103,16 +108,24 @@ def yaw_weights(gait: GaitParams, phase: int, layout: Layout, terminal: np.ndarr
     that the terminal constraint uses (one foot, or two for a robot at rest).
     """
     W = layout.weights
-    N, width = W.shape[0], W.shape[1] + EXTRA_YAWS
+    N, m2 = W.shape
+    width = m2 + EXTRA_YAWS
     S = gait.step_samples
-    spread = np.array([_spread(row) for row in W])
-    end = np.array([_heading_row(phase + i + 1, S, width) for i in range(N)])
-    mid = np.array([_heading_row(phase + i + 0.5, S, width) for i in range(N)])
-    terminal = np.array(terminal, dtype=float)
-    out = YawWeights(
-        W, spread, end, mid, terminal, _spread(terminal), np.asarray(spread.any(axis=1))
+    reach = np.eye(m2)[1 : m2 - 1]  # footstep j is placed from foot j - 1
+    angles = np.zeros((N + m2 - 1, width))
+    angles[:, :m2] = np.vstack([W, reach, terminal[None]])
+    spread = np.array([_spread(row) for row in angles])
+    headings = np.array(
+        [_heading_row(phase + i + 1, S, width) for i in range(N)]
+        + [_heading_row(phase + i + 0.5, S, width) for i in range(N)]
     )
-    for a in (out.spread, out.heading_end, out.heading_mid, out.terminal, out.terminal_spread):
+    e0 = np.eye(width)[0]
+    inc = np.concatenate([[0.0, 0.0], np.arange(1.0, width - 1)])
+    out = YawWeights(
+        angles, spread, bool(spread.any()), headings,
+        np.append(angles @ e0, 0.0), np.append(angles @ inc, 0.0), headings @ e0, headings @ inc,
+    )  # fmt: skip
+    for a in (out.angles, out.spread, out.headings, out.a0, out.a1, out.h0, out.h1):
         a.setflags(write=False)
     return out
 
@@ -127,73 +140,111 @@ def _spread(weights: np.ndarray) -> np.ndarray:
     return out
 
 
-@dataclass(frozen=True)
 class Orientation:
     """The yaws of one tick and the frames they give each constraint row.
 
-    yaws: (m + 2,) [rad] previous, stance, planned footsteps 1..m. support: (N,) [rad] yaw
-    of each sample's ZMP box (the CSV column ``support_yaw``). scale: (N,) [-] size of that
-    box relative to the sole (``box_scale``; 1 unless it is between two feet that differ).
-    friction: (N,) [rad] yaw of each sample's friction polygon (its support's, or 0 for
-    ``orientation = "world"``). terminal: [rad] yaw of the terminal constraint's box,
-    terminal_scale its size. heading_end, heading_mid: (N,) [rad] the robot's heading at
-    the end and in the middle of each sample (the frame of the command).
+    The position QP is solved in the frame of the stance foot (yaw :attr:`frame`): its
+    rows depend only on the yaws relative to it, which repeat from step to step on a
+    steady turn, so the constraint matrix (and the solver's factor of it) is reused.
+
+    Attributes:
+        yaws: (m + 2,) [rad] previous, stance, planned footsteps 1..m (world).
+        frame: [rad] the stance foot's yaw, the frame of the QP.
+        phi: (N + m + 2,) [rad] the rows' yaws relative to :attr:`frame`: each sample's
+            ZMP box, the foot each footstep is placed from, the terminal box, and the
+            world (``-frame``, for ``orientation = "world"`` friction).
+        scale: (N + m + 2,) [-] the size of each of those boxes relative to the sole
+            (:func:`box_scale`; 1 unless a box lies between two feet that differ).
+        heading_end, heading_mid: (N,) [rad] the robot's heading relative to
+            :attr:`frame` at the end and in the middle of each sample.
     """
 
-    yaws: np.ndarray
-    support: np.ndarray
-    scale: np.ndarray
-    friction: np.ndarray
-    terminal: float
-    terminal_scale: float
-    heading_end: np.ndarray
-    heading_mid: np.ndarray
+    __slots__ = ("yaws", "frame", "phi", "scale", "heading_end", "heading_mid")
+
+    def __init__(self, yaws, frame, phi, scale, heading_end, heading_mid) -> None:
+        self.yaws, self.frame, self.phi, self.scale = yaws, frame, phi, scale
+        self.heading_end, self.heading_mid = heading_end, heading_mid
 
     @property
-    def reach(self) -> np.ndarray:
-        """(m,) [rad] yaw of the foot each planned footstep is placed from."""
-        return self.yaws[1:-1]
+    def support(self) -> np.ndarray:
+        """(N,) [rad] world yaw of each sample's ZMP box (the CSV column ``support_yaw``,
+        and the yaw of its friction polygon with ``orientation = "stance"``)."""
+        return self.phi[: len(self.heading_end)] + self.frame
 
     @property
     def planned(self) -> np.ndarray:
-        """(m,) [rad] yaws of the planned footsteps."""
+        """(m,) [rad] world yaws of the planned footsteps."""
         return self.yaws[2:]
 
     @property
     def turning(self) -> bool:
-        """Whether any yaw of the tick is non-zero (else the axis-aligned QP applies)."""
-        return bool(np.any(self.yaws != 0.0) or np.any(self.heading_mid != 0.0))
+        """Whether some row is turned against the stance foot (a non-zero relative yaw)."""
+        return bool(np.any(self.phi[:-1] != 0.0))
 
 
 def orient(
-    weights: YawWeights,
-    yaws: np.ndarray,
-    half: np.ndarray,
-    world_friction: bool,
+    weights: YawWeights, yaws: np.ndarray, half: np.ndarray, world: bool = False
 ) -> Orientation:
-    """The :class:`Orientation` of a tick from its yaw vector.
-
-    yaws: (m + 2 + EXTRA_YAWS,) [rad] ``[previous, stance, F_1 .. F_m+2]`` (the last two
-    only shape the heading). half: (2,) [m] the half sole.
-    """
-    m2 = weights.support.shape[1]
-    feet = yaws[:m2]
-    support = weights.support @ feet
-    if weights.two_feet.any():
-        scale = box_scale(weights.spread @ feet, half)
+    """The :class:`Orientation` of a tick from its extended yaw vector (m + 4,) [rad]
+    ``[previous, stance, F_1 .. F_m+2]`` (the last two only shape the heading); half:
+    (2,) [m] the half sole; world: friction polygons stay in the world's axes."""
+    frame = float(yaws[1])
+    rel = yaws - frame
+    phi = np.empty(weights.angles.shape[0] + 1)
+    phi[:-1] = weights.angles @ rel
+    phi[-1] = -frame if world else 0.0  # unused unless world: keeps phi equal across steps
+    if weights.two_feet:
+        scale = np.ones(len(phi))
+        scale[:-1] = box_scale(weights.spread @ rel, half)
     else:
-        scale = np.ones(len(support))
-    t_spread = np.array(float(weights.terminal_spread @ feet))
-    return Orientation(
-        yaws=feet,
-        support=support,
-        scale=scale,
-        friction=np.zeros(len(support)) if world_friction else support,
-        terminal=float(weights.terminal @ feet),
-        terminal_scale=float(box_scale(t_spread, half)),
-        heading_end=weights.heading_end @ yaws,
-        heading_mid=weights.heading_mid @ yaws,
-    )
+        scale = _ONES.get(len(phi))
+        if scale is None:
+            scale = _ONES[len(phi)] = _frozen_ones(len(phi))
+    h = weights.headings @ rel
+    N = len(h) // 2
+    return Orientation(yaws[:-EXTRA_YAWS], frame, phi, scale, h[:N], h[N:])
+
+
+def orient_turn(
+    weights: YawWeights, previous: float, stance: float, d: float, half: np.ndarray, world: bool
+) -> Orientation:
+    """:func:`orient` for a command that turns every planned foot by ``d`` [rad] from the
+    one before (:func:`planned_yaws`), from the previous and stance yaws [rad]; the same
+    numbers with a few operations (the hot path of a turning command)."""
+    delta = previous - stance
+    phi = weights.a0 * delta
+    phi += weights.a1 * d
+    if world:
+        phi[-1] = -stance
+    if weights.two_feet:
+        rel = np.concatenate([[delta, 0.0], d * np.arange(1.0, weights.angles.shape[1] - 1)])
+        scale = np.ones(len(phi))
+        scale[:-1] = box_scale(weights.spread @ rel, half)
+    else:
+        scale = _ONES.get(len(phi))
+        if scale is None:
+            scale = _ONES[len(phi)] = _frozen_ones(len(phi))
+    h = weights.h0 * delta
+    h += weights.h1 * d
+    N = len(h) // 2
+    m = weights.angles.shape[1] - 2 - EXTRA_YAWS
+    yaws = stance + d * _STEPS[: m + 2]
+    yaws[0] = previous
+    return Orientation(yaws, stance, phi, scale, h[:N], h[N:])
+
+
+_STEPS = np.arange(-1.0, 64.0)  # previous (overwritten), stance, then one turn per footstep
+_STEPS[:2] = 0.0
+_STEPS.setflags(write=False)
+
+
+_ONES: dict[int, np.ndarray] = {}
+
+
+def _frozen_ones(n: int) -> np.ndarray:
+    a = np.ones(n)
+    a.setflags(write=False)
+    return a
 
 
 def rotation(yaw: float) -> np.ndarray:
@@ -208,6 +259,7 @@ __all__ = [
     "YawWeights",
     "box_scale",
     "orient",
+    "orient_turn",
     "planned_yaws",
     "rotation",
     "step_turn",

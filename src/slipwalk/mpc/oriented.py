@@ -18,8 +18,10 @@ that path.
 Which yaw each row takes (``docs/guide/turning.md``): a ZMP row its sample's box (the foot
 it stands on, or the mean of two feet for a box between them, shrunk to fit, see
 :func:`orientation.box_scale`); a reach row the foot the step is placed from; a friction
-row its sample's box too (``orientation = "stance"``) or 0 (``"world"``); the terminal DCM
-row its box.
+row its sample's box too (``orientation = "stance"``) or the world's (``"world"``); the
+terminal DCM row its box. The QP is written in the frame of the stance foot (every
+position and velocity of the tick turned by minus its yaw), so its rows depend on the
+yaws relative to that foot only.
 
 Parameter vector of a tick (:meth:`TickInputs.theta`):
 ``[com (6), stance (2), previous (2), reference (2 N), mu (N), plan (2 m)]``.
@@ -108,6 +110,7 @@ class OrientedContext:
     yaw: YawWeights
     steps_left: int | None  # plan footsteps still to land; None: no end in the horizon
     tracked: np.ndarray  # (m,) bool: planned footsteps pulled toward a plan
+    half: np.ndarray  # (2,) [m] the half sole
 
     @classmethod
     def create(
@@ -122,7 +125,9 @@ class OrientedContext:
         track = planned and params.footstep_plan.mode == "track"
         n_tracked = m if steps_left is None else min(steps_left, m)
         tracked = np.arange(m) < (n_tracked if track else 0)
-        return cls(ctx, terminal, yaw_weights(g, phase, lay, terminal), steps_left, tracked)
+        half = params.robot.half_foot
+        half.setflags(write=False)
+        return cls(ctx, terminal, yaw_weights(g, phase, lay, terminal), steps_left, tracked, half)
 
 
 def _zeros(x: TickInputs, rows: int) -> np.ndarray:
@@ -266,10 +271,11 @@ def families(octx: OrientedContext, x: TickInputs) -> Iterator[Family]:
 class Pieces:
     """The QP of a tick before its rows are turned: ``A = diag(c) P + diag(s) Q``,
     ``lb = lo scale - (c e_P + s e_Q)`` and likewise ``ub``, with ``c, s`` the cosine
-    and sine of each row's yaw ``angles[index]``, ``scale = scales[index]``.
+    and sine of each row's yaw ``phi[index]`` and ``scale = scale[index]``
+    (:class:`~slipwalk.mpc.orientation.Orientation`).
 
     H (n, n), g (n,), P and Q (k, n), e_P, e_Q, lo, hi (k,) (or (., B) when probed);
-    index: (k,) row -> entry of the tick's angle vector (:func:`angles`).
+    index: (k,) row -> entry of the tick's angle vector.
     """
 
     H: np.ndarray
@@ -284,18 +290,13 @@ class Pieces:
     blocks: tuple[RowBlock, ...]
 
 
-def _offsets(N: int, m: int) -> dict[str, int]:
-    """Where each angle source starts in the tick's angle vector (:func:`angles`)."""
-    return {"support": 0, "reach": N, "friction": N + m, "terminal": 2 * N + m}
-
-
-def angles(o: Orientation) -> tuple[np.ndarray, np.ndarray]:
-    """The tick's angle vector [rad] ``[support (N), reach (m), friction (N), terminal]``
-    and the matching box scales [-] (1 but for ZMP and terminal boxes)."""
-    m = len(o.yaws) - 2
-    phi = np.concatenate([o.support, o.reach, o.friction, [o.terminal]])
-    scale = np.concatenate([o.scale, np.ones(m + len(o.friction)), [o.terminal_scale]])
-    return phi, scale
+def _angle_index(fam: Family, rows: int, N: int, m: int, world_friction: bool) -> np.ndarray:
+    """(rows,) where the rows of ``fam`` read their yaw in :attr:`Orientation.phi`
+    ``[support (N), reach (m), terminal, world]``."""
+    if fam.angle == "friction":
+        return np.full(rows, N + m + 1) if world_friction else np.arange(rows)
+    start = {"support": 0, "reach": N, "terminal": N + m}[fam.angle]
+    return start + np.arange(rows)
 
 
 def pieces(octx: OrientedContext, x: TickInputs) -> Pieces:
@@ -307,7 +308,8 @@ def pieces(octx: OrientedContext, x: TickInputs) -> Pieces:
     for w, t in cost_terms(octx, x):
         H += w * t.M.T @ t.M
         g = g + w * t.M.T @ t.e
-    off = _offsets(ctx.idx.N, ctx.idx.m)
+    N, m = ctx.idx.N, ctx.idx.m
+    world = ctx.params.cone.orientation == "world"
     P, Q, eP, eQ, lo, hi, index, blocks = [], [], [], [], [], [], [], []
     start = 0
     for fam in families(octx, x):
@@ -319,7 +321,7 @@ def pieces(octx: OrientedContext, x: TickInputs) -> Pieces:
             eQ.append(-b * fam.X.e + a * fam.Y.e)
             lo.append(low)
             hi.append(high)
-            index.append(off[fam.angle] + np.arange(rows))
+            index.append(_angle_index(fam, rows, N, m, world))
             blocks.append(RowBlock(name, start, start + rows))
             start += rows
     return Pieces(
@@ -328,39 +330,78 @@ def pieces(octx: OrientedContext, x: TickInputs) -> Pieces:
     )  # fmt: skip
 
 
+SAME_ANGLE = 1e-12  # [rad] rows whose yaws moved less are reused (rounding of yaw differences)
+
+
+@dataclass(frozen=True)
+class Turned:
+    """The rows of one set of yaws: phi (K,) the tick's angle vector, c and s (k,) the
+    cosine and sine of each row's yaw, A (k, n) the turned rows. A tick whose angles are
+    those of the last one of its key reuses them (walking straight at a heading)."""
+
+    phi: np.ndarray
+    c: np.ndarray
+    s: np.ndarray
+    A: np.ndarray
+
+
+def turned_rows(P: np.ndarray, Q: np.ndarray, index: np.ndarray, phi: np.ndarray) -> Turned:
+    """``A = diag(c) P + diag(s) Q`` for the angle vector ``phi``."""
+    c, s = np.cos(phi)[index], np.sin(phi)[index]
+    return Turned(phi, c, s, c[:, None] * P + s[:, None] * Q)
+
+
 def turn(
     H: np.ndarray,
     g: np.ndarray,
-    P: np.ndarray,
-    Q: np.ndarray,
+    rows: Turned,
     eP: np.ndarray,
     eQ: np.ndarray,
     lo: np.ndarray,
     hi: np.ndarray,
-    index: np.ndarray,
+    scale: np.ndarray,
     blocks: tuple[RowBlock, ...],
-    o: Orientation,
 ) -> QP:
-    """The QP with every row turned into its foot's frame (the formula of :class:`Pieces`)."""
-    phi, scales = angles(o)
-    c, s = np.cos(phi)[index], np.sin(phi)[index]
-    A = c[:, None] * P + s[:, None] * Q
-    e = c * eP + s * eQ
-    sc = scales[index]
-    return QP(H, g, A, lo * sc - e, hi * sc - e, blocks)
+    """The QP with every row turned into its foot's frame (the formula of :class:`Pieces`;
+    ``scale`` (k,) the box scale of each row)."""
+    e = rows.c * eP + rows.s * eQ
+    return QP(H, g, rows.A, lo * scale - e, hi * scale - e, blocks)
 
 
 def build(octx: OrientedContext, x: TickInputs, o: Orientation) -> QP:
-    """The oriented QP of one tick from the terms (the plain reference path)."""
+    """The oriented QP of one tick from the terms (the plain reference path); ``x`` in
+    the frame of the stance foot (:attr:`Orientation.frame`), as the QP is."""
     p = pieces(octx, x)
-    return turn(p.H, p.g, p.P, p.Q, p.eP, p.eQ, p.lo, p.hi, p.index, p.blocks, o)
+    rows = turned_rows(p.P, p.Q, p.index, o.phi)
+    return turn(p.H, p.g, rows, p.eP, p.eQ, p.lo, p.hi, o.scale[p.index], p.blocks)
+
+
+@dataclass(frozen=True)
+class TurnedMap:
+    """The QP of one key for one set of row yaws: ``[g; lb; ub] = S @ theta + s0`` and the
+    turned rows A, as on the straight path (one product per tick). phi, scale: the yaws
+    and box scales it was made for (:class:`Orientation`)."""
+
+    phi: np.ndarray
+    scale: np.ndarray
+    A: np.ndarray
+    S: np.ndarray
+    s0: np.ndarray
+
+    def same(self, o: Orientation) -> bool:
+        """Whether ``o`` turns the rows as this map does (within :data:`SAME_ANGLE`)."""
+        if np.abs(o.phi - self.phi).max() > SAME_ANGLE:
+            return False
+        return o.scale is self.scale or np.abs(o.scale - self.scale).max() <= SAME_ANGLE
 
 
 @dataclass(frozen=True)
 class OrientedQP:
     """The oriented QP of one (phase, side, plan end) as a function of the tick.
 
-    ``[g; e_P; e_Q; lo; hi] = S @ theta + s0`` (S (n + 4k, p)); H, P, Q constant.
+    ``[g; e_P; e_Q; lo; hi] = S @ theta + s0`` (S (n + 4k, p)); H, P, Q constant. For the
+    yaws of a tick, :meth:`turned` folds the turn into one map of ``theta`` to
+    ``[g; lb; ub]``, which the key keeps while its yaws repeat (steady turning).
     """
 
     H: np.ndarray
@@ -391,13 +432,28 @@ class OrientedQP:
         """Number of decision variables."""
         return self.H.shape[0]
 
-    def qp(self, theta: np.ndarray, o: Orientation) -> QP:
-        """The QP of the tick ``theta`` whose yaws are ``o``."""
+    def turned(self, o: Orientation) -> TurnedMap:
+        """The map of ``theta`` to ``[g; lb; ub]`` and the rows A for the yaws ``o``."""
         n, k = self.n, self.P.shape[0]
-        r = self.S @ theta + self.s0
-        g, eP, eQ = r[:n], r[n : n + k], r[n + k : n + 2 * k]
-        lo, hi = r[n + 2 * k : n + 3 * k], r[n + 3 * k :]
-        return turn(self.H, g, self.P, self.Q, eP, eQ, lo, hi, self.index, self.blocks, o)
+        rows = turned_rows(self.P, self.Q, self.index, o.phi)
+        c, s = rows.c[:, None], rows.s[:, None]
+        S, s0 = self.S, self.s0
+        sc = o.scale[self.index]
+        E = c * S[n : n + k] + s * S[n + k : n + 2 * k]
+        e0 = rows.c * s0[n : n + k] + rows.s * s0[n + k : n + 2 * k]
+        lo, hi = slice(n + 2 * k, n + 3 * k), slice(n + 3 * k, n + 4 * k)
+        M = np.vstack([S[:n], sc[:, None] * S[lo] - E, sc[:, None] * S[hi] - E])
+        m0 = np.concatenate([s0[:n], sc * s0[lo] - e0, sc * s0[hi] - e0])
+        return TurnedMap(o.phi, o.scale, rows.A, M, m0)
+
+    def qp(self, theta: np.ndarray, o: Orientation, last: TurnedMap | None = None) -> tuple[QP, TurnedMap]:
+        """The QP of the tick ``theta`` whose yaws are ``o``, and the map it used; ``last``:
+        the key's map of its previous tick, reused if the yaws are the same."""
+        t = last if last is not None and last.same(o) else self.turned(o)
+        n, k = self.n, self.P.shape[0]
+        r = t.S @ theta
+        r += t.s0
+        return QP(self.H, r[:n], t.A, r[n : n + k], r[n + k :], self.blocks), t
 
 
 __all__ = [
@@ -406,11 +462,13 @@ __all__ = [
     "OrientedQP",
     "Pieces",
     "TickInputs",
-    "angles",
+    "Turned",
+    "TurnedMap",
     "build",
     "cost_terms",
     "families",
     "pieces",
     "theta_size",
     "turn",
+    "turned_rows",
 ]

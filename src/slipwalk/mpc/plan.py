@@ -10,6 +10,7 @@ import numpy as np
 from ..params import GRAVITY
 from ..solvers.base import QPSolution
 from .lipm import Prediction
+from .orientation import Orientation
 from .qp import QP
 from .terms import Context
 
@@ -43,7 +44,10 @@ class Plan:
         solve_time: [s] the backend's time, re-solves included.
         iterations: the backend's iteration count, if it reports one.
         violations: every hard-constraint row the plan violates (degraded plans only).
-        qp: the hard QP that was solved. solution: the backend's raw answer.
+        qp: the hard QP that was solved (for a ``fixed`` footstep plan, over the jerks
+            alone). solution: the backend's raw answer.
+        orientation: the yaws of the tick and of each constraint row's frame, None for
+            the paper's axis-aligned feet (then every yaw is 0).
     """
 
     u: np.ndarray
@@ -56,6 +60,7 @@ class Plan:
     violations: tuple[Violation, ...] = ()
     qp: QP | None = None
     solution: QPSolution | None = None
+    orientation: Orientation | None = None
 
     def __repr__(self) -> str:
         jx, jy = self.jerk
@@ -167,3 +172,24 @@ class Plan:
     def double_support(self) -> np.ndarray:
         """(N,) bool: which horizon samples are double support."""
         return self.ctx.layout.double_support
+
+    @property
+    def footstep_yaws(self) -> np.ndarray:
+        """(m,) [rad] yaws of the planned footsteps (decided before the positions)."""
+        o = self.orientation
+        return o.planned.copy() if o is not None else np.zeros(self.ctx.idx.m)
+
+    @property
+    def support_yaw(self) -> np.ndarray:
+        """(N,) [rad] yaw of the ZMP box of each sample (and of its friction polygon with
+        ``orientation = "stance"``)."""
+        o = self.orientation
+        return o.support.copy() if o is not None else np.zeros(self.ctx.idx.N)
+
+    @property
+    def landing(self) -> tuple[float, float, float]:
+        """(x, y, yaw) [m, m, rad] where the swing foot lands (the next footstep): what
+        :meth:`SupportState.advanced` takes when the step ends."""
+        x, y = self.footsteps[0]
+        o = self.orientation
+        return (float(x), float(y), float(o.planned[0]) if o is not None else 0.0)

@@ -9,40 +9,47 @@ checking is the controller's, as on the straight path.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..params import MPCParams
 from . import footplan
-from .orientation import EXTRA_YAWS, Orientation, orient, planned_yaws
+from .gait import Layout
+from .orientation import EXTRA_YAWS, Orientation, orient, orient_turn, step_turn
 from .oriented import OrientedQP
 from .qp import QP, RowBlock
 from .tracking import StrideMemory, turned
 
 
-@dataclass
+@dataclass(slots=True)
 class Tick:
-    """A prepared tick of the oriented path.
+    """A prepared tick of the oriented path, in the frame of the stance foot.
 
     key: (phase, side, plan footsteps left in the horizon or None, planned). theta: the
-    oriented parameter vector (:class:`~slipwalk.mpc.oriented.TickInputs`), whose ``mu``
-    part a terrain re-solve may overwrite (see :attr:`mu`). orientation: the yaws.
-    feet: (2 m,) ``[F_x, F_y]`` of a ``fixed`` plan, else None. displacement: (2,) [m] the
-    reference displacement of the sample about to be executed and heading_velocity (2,)
-    [m/s] its heading-frame reference (stride memory: :meth:`StrideMemory.executed`).
-    command: (2,) [m/s] the (vx, vy) commanded (zero with a plan). wz: [rad/s].
+    oriented parameter vector (:class:`~slipwalk.mpc.oriented.TickInputs`) in the stance
+    frame, whose ``mu`` part a terrain re-solve may overwrite (:attr:`mu`). base: (12 + N,)
+    the axis-aligned parameter vector in the world (what :attr:`Plan.theta` reports).
+    orientation: the yaws (:attr:`Orientation.frame` the stance foot's). feet: (2 m,)
+    ``[F_x, F_y]`` of a ``fixed`` plan in the stance frame, else None. displacement: (2,)
+    [m] the world reference displacement of the sample about to be executed and
+    heading_velocity (2,) [m/s] its heading-frame reference (stride memory:
+    :meth:`StrideMemory.executed`). wz: [rad/s] the commanded yaw rate. layout: the
+    tick's support layout (a plan that ends changes it).
     """
 
     key: tuple[int, int, int | None, bool]
     theta: np.ndarray
+    base: np.ndarray
     orientation: Orientation
     feet: np.ndarray | None
     displacement: np.ndarray
     heading_velocity: np.ndarray
-    command: np.ndarray
     wz: float
     N: int
+    layout: Layout
+    rotation: np.ndarray | None  # (2, 2) world -> stance frame; None when the yaw is 0
 
     @property
     def mu(self) -> np.ndarray:
@@ -50,10 +57,12 @@ class Tick:
         r = 10 + 2 * self.N
         return self.theta[r : r + self.N]
 
-    @property
-    def com(self) -> np.ndarray:
-        """(2, 3) the CoM state planned from."""
-        return self.theta[:6].reshape(2, 3)
+    def to_world(self, u: np.ndarray) -> np.ndarray:
+        """The decision vector ``[J_x, F_x, J_y, F_y]`` (2 (N + m),) from the stance frame
+        to the world."""
+        if self.rotation is None:
+            return u
+        return (self.rotation.T @ u.reshape(2, -1)).reshape(-1)
 
 
 def prepare(
@@ -78,9 +87,10 @@ def prepare(
     which records the tick's CoM position. ``contexts(key)`` returns the key's
     :class:`OrientedContext`. Inputs are trusted (validated by the caller).
     """
-    g, r = params.gait, params.robot
+    g = params.gait
     N, m, S, T = g.horizon, g.footsteps, g.step_samples, g.sample_time
     planned = steps is not None
+    v = (float(command[0]), float(command[1]))
     if planned:
         win = footplan.window(
             (previous[0], previous[1], yaws[0]), (stance[0], stance[1], yaws[1]),
@@ -88,41 +98,78 @@ def prepare(
         )  # fmt: skip
         left = footplan.variant(g, phase, win.steps_left)
         yaw_vector = win.yaws
-        velocity = footplan.plan_velocity(win.feet, phase, N, S, T).T  # (2, N) world
-        v = np.zeros(2)
-        wz = 0.0
+        v, wz = (0.0, 0.0), 0.0
     else:
         left = None
         wz = float(command[2])
-        yaw_vector = np.concatenate([yaws, planned_yaws(yaws[1], wz, g)])
-        v = np.array(command[:2], dtype=float)
     key = (phase, side, left, planned)
     octx = contexts(key)
-    o = orient(octx.yaw, yaw_vector, r.half_foot, params.cone.orientation == "world")
-    stride = params.velocity_tracking == "stride"
-    heading_v = np.zeros(2)
-    if stride:
-        assert memory is not None
-        if not planned:
-            ramp = memory.ramp(v, N)
-            heading_v = ramp[:, 0]
-            velocity = turned(o.heading_mid, ramp)
-        d = T * velocity
-        reference = memory.reference(com[:, 0], d)
-        displacement = d[:, 0].copy()
+    world = params.cone.orientation == "world"
+    if planned:
+        o = orient(octx.yaw, yaw_vector, octx.half, world)
     else:
-        if not planned:
-            velocity = turned(o.heading_end, v)
-        reference = velocity
-        displacement = np.zeros(2)
-    plan = np.zeros((2, m))
+        o = orient_turn(octx.yaw, yaws[0], yaws[1], step_turn(wz, g), octx.half, world)
+    frame = o.frame
+    R = None
+    if frame != 0.0:
+        c, s = math.cos(frame), math.sin(frame)
+        R = np.array([[c, s], [-s, c]])  # world -> stance frame
+    theta = np.empty(10 + 3 * N + 2 * m)
+    ref = theta[10 : 10 + 2 * N].reshape(2, N)
+    heading_v = _ZERO2
+    displacement = _ZERO2
+    if params.velocity_tracking == "stride":
+        assert memory is not None
+        if planned:
+            world = footplan.plan_velocity(win.feet, phase, N, S, T).T
+        else:
+            ramp = memory.ramp(np.array(v), N)
+            heading_v = ramp[:, 0]
+            world = turned(o.heading_mid + frame, ramp)
+        d = T * world
+        displacement = d[:, 0].copy()
+        ref[:] = _turn(R, memory.reference(com[:, 0], d))
+    elif planned:
+        ref[:] = _turn(R, footplan.plan_velocity(win.feet, phase, N, S, T).T)
+    else:  # the heading relative to the stance foot: already in the QP's frame
+        h = o.heading_end
+        ch, sh = np.cos(h), np.sin(h)
+        np.multiply(ch, v[0], out=ref[0])
+        np.multiply(sh, v[0], out=ref[1])
+        if v[1] != 0.0:
+            ref[0] -= sh * v[1]
+            ref[1] += ch * v[1]
     feet = None
     if planned:
-        plan = win.feet[2 : 2 + m].T
+        plan = _turn(R, win.feet[2 : 2 + m].T)
+        theta[10 + 3 * N :] = plan.ravel()
         if params.footstep_plan.mode == "fixed":
-            feet = plan.ravel()
-    theta = np.concatenate([com.ravel(), stance, previous, reference.ravel(), mu, plan.ravel()])
-    return Tick(key, theta, o, feet, displacement, heading_v, v, wz, N)
+            feet = theta[10 + 3 * N :].copy()
+    else:
+        theta[10 + 3 * N :] = 0.0
+    base = np.empty(12 + N)
+    base[:6] = com.ravel()
+    base[6:8], base[8:10], base[10:12], base[12:] = stance, previous, v, mu
+    if R is None:
+        theta[:10] = base[:10]
+    else:  # [c_x (3), c_y (3), stance, previous] as (2, 5) rows x and y, turned at once
+        theta[_XY] = (R @ base[_XY].reshape(2, 5)).ravel()
+    theta[10 + 2 * N : 10 + 3 * N] = mu
+    return Tick(
+        key, theta, base, o, feet, displacement, heading_v, wz, N, octx.ctx.layout, R
+    )
+
+
+_ZERO2 = np.zeros(2)
+_ZERO2.setflags(write=False)
+
+
+def _turn(R: np.ndarray | None, v: np.ndarray) -> np.ndarray:
+    """(2, k) world vectors ``v`` in the stance frame (``R`` None: the same frame)."""
+    return v if R is None else R @ v
+
+
+_XY = np.array([0, 1, 2, 6, 8, 3, 4, 5, 7, 9])  # the x entries of theta[:10], then the y
 
 
 @dataclass(frozen=True)
@@ -160,14 +207,19 @@ class FixedFeet:
             a.setflags(write=False)
         return cls(jerks, feet, np.concatenate(rows), H, H_feet, tuple(blocks))
 
-    def reduce(self, qp: QP, values: np.ndarray) -> QP:
-        """The QP over the jerks alone, the footsteps at ``values`` (2 m,)."""
-        A = qp.A[self.rows]
-        shift = A[:, self.feet] @ values
+    def columns(self, A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The kept rows of ``A`` split into their jerk and footstep columns."""
+        kept = A[self.rows]
+        return np.ascontiguousarray(kept[:, self.jerks]), np.ascontiguousarray(kept[:, self.feet])
+
+    def reduce(self, qp: QP, values: np.ndarray, cols: tuple[np.ndarray, np.ndarray]) -> QP:
+        """The QP over the jerks alone, the footsteps at ``values`` (2 m,); ``cols`` is
+        :meth:`columns` of ``qp.A``."""
+        shift = cols[1] @ values
         return QP(
             self.H,
             qp.g[self.jerks] + self.H_feet @ values,
-            np.ascontiguousarray(A[:, self.jerks]),
+            cols[0],
             qp.lb[self.rows] - shift,
             qp.ub[self.rows] - shift,
             self.blocks,

@@ -2,9 +2,11 @@
 
 Each sample: plan from the current state, apply the plan's first jerk for one sample,
 advance the state exactly, log the state at the END of the sample; when a step ends,
-the swing foot lands where the last plan of that step put it, and sides switch.
-Start (issue 2): at rest, CoM at the origin, feet at ``(0, +-min_step_width/2)``, the
-right foot just became stance, so sample 0 is its double-support sample.
+the swing foot lands where the last plan of that step put it (with the yaw the plan
+gave it), and sides switch. Start (issue 2): at rest, CoM at ``[start] x, y`` (the
+origin), feet ``+-min_step_width/2`` across the heading ``[start] yaw``, the right foot
+just became stance, so sample 0 is its double-support sample. With a footstep plan the
+robot comes to rest once the plan's last footstep has landed: no foot lifts again.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from ..mpc.controller import Plan, Violation, WalkingMPC, as_com
 from ..mpc.gait import Side, SupportState, initial_support, layout
 from ..mpc.lipm import transition, zmp
 from ..mpc.terms import Indexing
+from ..mpc.tracking import StrideMemory
 from ..params import GRAVITY
 from .files import Scenario
 from .terrain import consistent, horizon_friction
@@ -26,20 +29,24 @@ from .terrain import consistent, horizon_friction
 # trajectory.csv, in this order; one row per executed sample, state at its end.
 COLUMNS = (
     "t", "com_x", "com_y", "com_vx", "com_vy", "com_ax", "com_ay", "zmp_x", "zmp_y",
-    "rcof_x", "rcof_y", "mu_av", "mu_ground", "support_x", "support_y", "phase", "side",
-    "vx_ref", "vy_ref", "jerk_x", "jerk_y", "target_x", "target_y", "qp_status", "solve_us",
-    "iterations", "degraded", "violation", "ground_exceeded",
+    "rcof_x", "rcof_y", "mu_av", "mu_ground", "support_x", "support_y", "support_yaw",
+    "phase", "side", "vx_ref", "vy_ref", "wz_ref", "jerk_x", "jerk_y", "target_x", "target_y",
+    "target_yaw", "qp_status", "solve_us", "iterations", "degraded", "violation",
+    "ground_exceeded",
 )  # fmt: skip
-FOOTSTEP_COLUMNS = ("index", "side", "x", "y", "t_land")
+FOOTSTEP_COLUMNS = ("index", "side", "x", "y", "yaw", "t_land")
 
 
 @dataclass
 class Run:
     """A finished closed-loop run.
 
-    samples: column name -> (K,) array, K executed samples (see ``COLUMNS``).
+    samples: column name -> (K,) array, K executed samples (see ``COLUMNS``; the
+    commands ``vx_ref, vy_ref`` are in the heading frame, ``support_yaw`` the yaw of the
+    sample's ZMP box and friction polygon, ``target_*`` the next footstep planned).
     footsteps: column name -> (F,) array; index 0 is the initial stance foot.
-    initial_previous: (2,) [m] the foot that was the previous stance foot at t = 0.
+    initial_previous: (2,) [m] the foot that was the previous stance foot at t = 0;
+    initial_previous_yaw [rad] its yaw.
     degraded: (t [s] at the start of the sample, violations) of every degraded plan.
     """
 
@@ -52,6 +59,7 @@ class Run:
     iteration_us: np.ndarray | None = None  # (K,) [us] each whole iteration of the loop
     degraded: list[tuple[float, tuple[Violation, ...]]] = field(default_factory=list)
     plans: list[Plan] = field(default_factory=list, repr=False)  # kept only if asked
+    initial_previous_yaw: float = 0.0  # [rad]
 
     def __getitem__(self, column: str) -> np.ndarray:
         return self.samples[column]
@@ -73,7 +81,7 @@ def simulate(
 
     mpc: reuse a controller (its precomputation) instead of building one.
     initial, com0: start from another support state or (2, 3) CoM state than the
-    default start (tests use this for mirrored runs). Raises :class:`SolveError`, with
+    scenario's start (tests use this for mirrored runs). Raises :class:`SolveError`, with
     the time, only if even the softened QP fails.
     """
     if not isinstance(scenario, Scenario):
@@ -91,11 +99,16 @@ def simulate(
     commands = np.array([scenario.command.at(k * T) for k in range(K)]).reshape(K, 2)
     pushes = {round(p.t / T): np.array(p.dv) for p in scenario.pushes}
 
-    support = initial if initial is not None else initial_support(gait)
+    start = scenario.start
+    support = initial if initial is not None else initial_support(gait, start.x, start.y, start.yaw)
     if not isinstance(support, SupportState):
         raise ParameterError("initial", initial, "a SupportState or None")
     support.check_phase(gait)
-    com = np.zeros(6) if com0 is None else as_com(com0).ravel()  # [x, x', x'', y, y', y'']
+    com = np.zeros(6)  # [x, x', x'', y, y', y'']
+    com[0], com[3] = start.x, start.y
+    com = com if com0 is None else as_com(com0).ravel()
+    if scenario.turning or support.turned:
+        return _oriented(scenario, mpc, keep_plans, support, com, mu_plan, pushes)
     stance, previous = np.array(support.stance), np.array(support.previous)
     side, phase = int(support.side), support.phase
 
@@ -164,6 +177,21 @@ def simulate(
         tick = now
     wall = clock() - started
     samples = _columns(scenario, thetas, us, coms, phases, sides, idx)
+    zeros = np.zeros(K)
+    samples["support_yaw"], samples["wz_ref"], samples["target_yaw"] = zeros, zeros, zeros
+    feet = [(i, side, x, y, 0.0, t) for i, side, x, y, t in feet]
+    return _finish(
+        scenario, mpc, samples, status, solve_us, iterations, degraded, plans, feet,
+        thetas[0, 8:10].copy(), 0.0, wall, tick_us,
+    )  # fmt: skip
+
+
+def _finish(
+    scenario, mpc, samples, status, solve_us, iterations, degraded, plans, feet,
+    first_previous, first_previous_yaw, wall, tick_us,
+) -> Run:  # fmt: skip
+    """The :class:`Run` from what a loop logged."""
+    T, K = scenario.params.gait.sample_time, len(status)
     samples["qp_status"], samples["solve_us"], samples["iterations"] = status, solve_us, iterations
     samples["degraded"] = np.array([s == "degraded" for s in status], dtype=int)
     worst = {round(t / T): max(v, key=lambda v: v.amount) for t, v in degraded}
@@ -180,14 +208,125 @@ def simulate(
         "side": np.array(cols[1], dtype=object),
         "x": np.array(cols[2], dtype=float),
         "y": np.array(cols[3], dtype=float),
-        "t_land": np.array(cols[4], dtype=float),
+        "yaw": np.array(cols[4], dtype=float),
+        "t_land": np.array(cols[5], dtype=float),
     }
-    first_previous = thetas[0, 8:10].copy()
     run = Run(
-        scenario, mpc.backend.name, {}, footsteps, first_previous, wall, tick_us, degraded, plans
-    )
+        scenario, mpc.backend.name, {}, footsteps, first_previous, wall, tick_us, degraded, plans,
+        float(first_previous_yaw),
+    )  # fmt: skip
     run.samples = {c: samples[c] for c in COLUMNS}
     return run
+
+
+def _oriented(
+    scenario: Scenario,
+    mpc: WalkingMPC,
+    keep_plans: bool,
+    support: SupportState,
+    com: np.ndarray,
+    mu_plan: np.ndarray,
+    pushes: dict[int, np.ndarray],
+) -> Run:
+    """The closed loop of a scenario that turns, follows a plan or tracks per stride."""
+    params = scenario.params
+    gait = params.gait
+    T, N, K, S, m = gait.sample_time, gait.horizon, scenario.samples, gait.step_samples, gait.footsteps
+    A, B = transition(T)
+    stance, previous = np.array(support.stance), np.array(support.previous)
+    yaws = (support.previous_yaw, support.stance_yaw)
+    side, phase = int(support.side), support.phase
+    plan_steps = (
+        np.array([(f.x, f.y, f.yaw) for f in scenario.footsteps]) if scenario.footsteps else None
+    )
+    landed = 0  # footsteps of the plan that have landed
+    memory = StrideMemory(gait) if params.velocity_tracking == "stride" else None
+    commands = [scenario.command.full(k * T) for k in range(K)]
+
+    thetas = np.empty((K, 12 + N))
+    n = 2 * (N + m)
+    us, coms = np.empty((K, n)), np.empty((K, 2, 3))
+    phases, sides = np.empty(K, dtype=int), np.empty(K, dtype=int)
+    solve_us, iterations = np.empty(K), np.empty(K)
+    status = np.empty(K, dtype=object)
+    support_yaw, target_yaw, wz_ref = np.empty(K), np.empty(K), np.empty(K)
+    layouts = []
+    feet = [(0, Side(side).label, *stance, yaws[1], 0.0)]
+    degraded, plans = [], []
+    step = np.zeros((6, 6 + n))
+    step[:3, :3] = step[3:, 3:6] = A
+    step[:3, 6], step[3:, 6 + N + m] = B, B
+    terrain = scenario.terrain
+    guesses = np.tile(stance, (m, 1))
+    tick_us = np.empty(K)
+    clock = time.perf_counter
+    started = tick = clock()
+    for k in range(K):
+        if k in pushes:
+            com[[1, 4]] += pushes[k]
+        state = com.reshape(2, 3)
+        steps = None if plan_steps is None else plan_steps[landed:]
+        mu = mu_plan[k + 1 : k + 1 + N]
+        try:
+            t = mpc.prepare_tick(
+                state, stance, previous, yaws, phase, side, commands[k], mu, steps, memory
+            )
+            if terrain:
+                guesses = _shifted(guesses, phase == 0)
+                plan, guesses = _terrain_resolve(
+                    lambda mu, t=t: _retick(mpc, t, mu), scenario, t.layout, stance,
+                    previous, guesses, mu,
+                )  # fmt: skip
+            else:
+                plan = mpc.solve_tick(t)
+        except SolveError as exc:
+            raise SolveError(
+                f"at t = {k * T:.3f} s: {exc}", exc.status, exc.problem, exc.solution,
+                exc.violations,
+            ) from exc  # fmt: skip
+        if memory is not None:
+            memory.executed(t.displacement, t.heading_velocity)
+        u = plan.u
+        thetas[k] = plan.theta
+        us[k], phases[k], sides[k] = u, phase, side
+        status[k], solve_us[k] = plan.status, plan.solve_time * 1e6
+        iterations[k] = -1 if plan.iterations is None else plan.iterations
+        o = t.orientation
+        support_yaw[k], target_yaw[k], wz_ref[k] = o.phi[0] + o.frame, o.yaws[2], t.wz
+        layouts.append(t.layout)
+        if plan.violations:
+            degraded.append((k * T, plan.violations))
+        if keep_plans:
+            plans.append(plan)
+        com = step @ np.concatenate([com, u])
+        coms[k] = com.reshape(2, 3)
+        phase += 1
+        if phase == S:
+            phase = 0
+            if plan_steps is None or landed < len(plan_steps):
+                previous, stance = stance, np.array([u[N], u[2 * N + m]])
+                yaws = (yaws[1], float(o.yaws[2]))
+                side = -side
+                landed += 1
+                feet.append((len(feet), Side(side).label, *stance, yaws[1], (k + 1) * T))
+            # else: at rest on the plan's last two feet, no foot lifts
+        now = clock()
+        tick_us[k] = (now - tick) * 1e6
+        tick = now
+    wall = clock() - started
+    idx = Indexing(N, m)
+    samples = _columns(scenario, thetas, us, coms, phases, sides, idx, layouts)
+    samples["support_yaw"], samples["target_yaw"], samples["wz_ref"] = support_yaw, target_yaw, wz_ref
+    return _finish(
+        scenario, mpc, samples, status, solve_us, iterations, degraded, plans, feet,
+        np.array(support.previous), support.previous_yaw, wall, tick_us,
+    )  # fmt: skip
+
+
+def _retick(mpc: WalkingMPC, tick, mu: np.ndarray) -> Plan:
+    """Solve ``tick`` again with the friction ``mu`` (N,) (a terrain re-solve)."""
+    tick.mu[:] = mu
+    return mpc.solve_tick(tick)
 
 
 TERRAIN_ITERATIONS = 5  # re-solves (plus two per patch) until the feet stand on the mu assumed
@@ -201,23 +340,34 @@ def _shifted(guesses: np.ndarray, new_step: bool) -> np.ndarray:
 
 
 def _on_terrain(mpc, scenario, theta, phase, side, guesses, schedule):
+    """Solve with friction read under footstep guesses (:func:`_terrain_resolve`)."""
+
+    def solve(mu: np.ndarray) -> Plan:
+        theta[12:] = mu
+        return mpc.solve(theta, phase, side)
+
+    layout_ = mpc.context(phase, side).layout
+    return _terrain_resolve(solve, scenario, layout_, theta[6:8], theta[8:10], guesses, schedule)
+
+
+def _terrain_resolve(solve, scenario, layout_, stance, previous, guesses, schedule):
     """Solve with friction read under footstep guesses, re-solving while the plan's own
     footsteps stand on less friction than assumed (values only decrease: it ends). A plan
-    still inconsistent after the last re-solve is flagged degraded (``terrain_friction``)."""
+    still inconsistent after the last re-solve is flagged degraded (``terrain_friction``).
+    ``solve(mu)`` solves the tick with the friction ``mu`` (N,)."""
     terrain, half = scenario.terrain, scenario.params.robot.half_foot
-    ctx = mpc.context(phase, side)
-    known = np.vstack([theta[8:10], theta[6:8]])
-    mu = horizon_friction(terrain, ctx.layout, np.vstack([known, guesses]), half, schedule)
+    known = np.vstack([previous, stance])
+    mu = horizon_friction(terrain, layout_, np.vstack([known, guesses]), half, schedule)
     for _ in range(TERRAIN_ITERATIONS + 2 * len(terrain.patches)):
-        theta[12:] = mu
-        plan = mpc.solve(theta, phase, side)
+        plan = solve(mu)
+        used = mu
         actual = horizon_friction(
-            terrain, ctx.layout, np.vstack([known, plan.footsteps]), half, schedule
+            terrain, layout_, np.vstack([known, plan.footsteps]), half, schedule
         )
         if consistent(mu, actual):
             return plan, plan.footsteps.copy()
         mu = np.minimum(mu, actual)
-    over = theta[12:] - actual  # what the last plan assumed above what its feet stand on
+    over = used - actual  # what the last plan assumed above what its feet stand on
     plan.violations += tuple(
         Violation("terrain_friction", int(i), float(e)) for i, e in enumerate(over) if e > 0
     )
@@ -225,15 +375,17 @@ def _on_terrain(mpc, scenario, theta, phase, side, guesses, schedule):
     return plan, plan.footsteps.copy()
 
 
-def _columns(scenario, thetas, us, coms, phases, sides, idx) -> dict[str, np.ndarray]:
-    """The per-sample columns that follow from what each tick planned and did."""
+def _columns(scenario, thetas, us, coms, phases, sides, idx, layouts=None) -> dict[str, np.ndarray]:
+    """The per-sample columns that follow from what each tick planned and did; layouts:
+    each tick's support layout (default: that of its phase)."""
     params = scenario.params
     K, T = len(thetas), params.gait.sample_time
-    ds = params.gait.ds_samples
     t = (np.arange(K) + 1) * T
     out = {"t": t}
+    if layouts is None:
+        layouts = [layout(params.gait, int(p)) for p in phases]
     # centre of the box of each executed sample: row 0 of that tick's layout
-    w0 = np.array([layout(params.gait, int(p)).weights[0] for p in phases])
+    w0 = np.array([lay.weights[0] for lay in layouts])
     for a, ax in enumerate("xy"):
         out[f"com_{ax}"], out[f"com_v{ax}"], out[f"com_a{ax}"] = coms[:, a].T
         out[f"zmp_{ax}"] = zmp(coms[:, a], params.robot.com_height)
@@ -250,10 +402,12 @@ def _columns(scenario, thetas, us, coms, phases, sides, idx) -> dict[str, np.nda
         for k in range(K):  # row 0 of the horizon rule: the executed sample's own feet
             planned = np.column_stack([us[k, idx.foot(0)], us[k, idx.foot(1)]])
             feet = np.vstack([thetas[k, 8:10], thetas[k, 6:8], planned])
-            lay = layout(params.gait, int(phases[k]))
             ground = np.full(N, out["mu_ground"][k])
-            out["mu_ground"][k] = horizon_friction(scenario.terrain, lay, feet, half, ground)[0]
-    out["phase"] = np.where(phases < ds, "DS", "SS").astype(object)
+            out["mu_ground"][k] = horizon_friction(
+                scenario.terrain, layouts[k], feet, half, ground
+            )[0]
+    ds = np.array([lay.double_support[0] for lay in layouts], dtype=bool)
+    out["phase"] = np.where(ds, "DS", "SS").astype(object)
     out["side"] = np.array([Side(int(s)).label for s in sides], dtype=object)
     need = np.hypot(out["rcof_x"], out["rcof_y"])
     out["ground_exceeded"] = (need > out["mu_ground"] + 1e-9).astype(int)

@@ -29,9 +29,12 @@ class QPSolution:
 
 
 class Workspace(Protocol):
-    """A solver set up for one constant ``(H, A)``; only ``g`` and bounds change."""
+    """A solver set up for one ``H`` (constant) and ``A``; ``g`` and the bounds change at
+    every solve, ``A`` when given (same shape; rows turned with the feet)."""
 
-    def solve(self, g: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> QPSolution: ...
+    def solve(
+        self, g: np.ndarray, lb: np.ndarray, ub: np.ndarray, A: np.ndarray | None = None
+    ) -> QPSolution: ...
 
 
 class Backend(Protocol):

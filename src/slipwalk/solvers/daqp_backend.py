@@ -41,8 +41,12 @@ class DaqpWorkspace:
         self._A = np.require(A, dtype=float, requirements=["C", "W"])
         self._model: daqp.Model | None = None
 
-    def solve(self, g: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> QPSolution:
+    def solve(
+        self, g: np.ndarray, lb: np.ndarray, ub: np.ndarray, A: np.ndarray | None = None
+    ) -> QPSolution:
         start = time.perf_counter()
+        if A is not None:  # new constraint rows: copied into the buffer DAQP was set up on
+            self._A[...] = A
         if self._model is None:
             self._model = daqp.Model()
             code = self._model.setup(self._H, g, self._A, ub, lb)
@@ -54,6 +58,9 @@ class DaqpWorkspace:
                     None, f"setup-failed ({STATUS.get(code, code)})", code, False, elapsed
                 )
             self._model.settings = {"primal_tol": PRIMAL_TOL}
+        elif A is not None:
+            # refreshes DAQP's factor of A only (H's stays); the active set is kept
+            self._model.update(A=self._A, f=g, bupper=ub, blower=lb)
         else:
             self._model.update(f=g, bupper=ub, blower=lb)
         x, _, code, info = self._model.solve()  # x: a fresh float64 array

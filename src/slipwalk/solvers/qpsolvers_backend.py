@@ -29,9 +29,13 @@ class QpsolversWorkspace:
         self._H = np.array(H, dtype=float)  # some backends need writable arrays
         self._G = np.vstack([A, -A])
 
-    def solve(self, g: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> QPSolution:
+    def solve(
+        self, g: np.ndarray, lb: np.ndarray, ub: np.ndarray, A: np.ndarray | None = None
+    ) -> QPSolution:
         import qpsolvers
 
+        if A is not None:
+            self._G = np.vstack([A, -A])
         h = np.concatenate([ub, -lb])
         finite = np.isfinite(h)  # one-sided rows (the softened QP): drop the infinite side
         problem = qpsolvers.Problem(self._H, g, self._G[finite], h[finite])
