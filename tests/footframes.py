@@ -29,7 +29,7 @@ def feet_of(run):
 def supports(run):
     """For each sample: the feet (indices into :func:`feet_of`) its ZMP box is on."""
     g = run.scenario.params.gait
-    T, S, ds = g.sample_time, g.step_samples, g.ds_samples
+    T, ds = g.sample_time, g.ds_samples
     lands = np.round(run.footsteps["t_land"] / T).astype(int)
     planned_end = bool(run.scenario.footsteps)
     out = []

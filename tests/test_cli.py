@@ -21,7 +21,8 @@ def test_run_writes_the_files(tmp_path, capsys):
     assert set(REQUIRED) <= set(traj) and list(traj) == list(COLUMNS)
     assert len(traj["t"]) == 120
     feet = read_csv(out / "footsteps.csv")
-    assert list(feet) == ["index", "side", "x", "y", "t_land"] and feet["index"][0] == 0
+    # issue 10 added yaw [rad]
+    assert list(feet) == ["index", "side", "x", "y", "yaw", "t_land"] and feet["index"][0] == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["scenario"]["gait"]["horizon"] == 12
     assert summary["solver"] == "daqp" and "slipwalk_version" in summary

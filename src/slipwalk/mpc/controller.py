@@ -50,12 +50,13 @@ class _Oriented:
     """What the oriented path keeps per key: context, parametric QP, the footstep-free
     reduction of a ``fixed`` plan, and the rows of the key's last tick."""
 
-    __slots__ = ("ctx", "qp", "fixed", "last", "columns")
+    __slots__ = ("ctx", "qp", "fixed", "last", "columns", "workspace")
 
     def __init__(self, ctx: OrientedContext, qp: OrientedQP, fixed: FixedFeet | None) -> None:
         self.ctx, self.qp, self.fixed = ctx, qp, fixed
         self.last: TurnedMap | None = None
         self.columns: tuple[np.ndarray, np.ndarray] | None = None  # of ``last`` (fixed plans)
+        self.workspace: solvers.Workspace | None = None  # its rows are those of ``last``
 
 
 def as_com(com: object) -> np.ndarray:
@@ -141,7 +142,7 @@ class WalkingMPC:
         self._workspaces.clear()
         self._writable.clear()
         for entry in self._oriented.values():
-            entry.last = None
+            entry.last = entry.columns = entry.workspace = None
         if self._stride is not None:
             self._stride = StrideMemory(self.params.gait)
         return self
@@ -258,7 +259,7 @@ class WalkingMPC:
                 command = command[:2]
             elif type(command) is np.ndarray and command.shape == (3,) and command[2] == 0:
                 command = command[:2]
-            if not (hasattr(command, "__len__") and len(command) == 3):
+            if not (hasattr(command, "__len__") and len(command) == 3):  # type: ignore[arg-type]
                 theta = self.theta(com, support, command, mu)
                 return self._solve(theta, support.phase, int(support.side))
         return self._plan_oriented(com, support, command, mu, footsteps)
@@ -344,14 +345,18 @@ class WalkingMPC:
             if new_rows or entry.columns is None:
                 entry.columns = entry.fixed.columns(qp.A)
             qp = entry.fixed.reduce(qp, cast(np.ndarray, tick.feet), entry.columns)
-        ws = self._workspaces.get(key)
+        ws = entry.workspace
         if ws is None:
-            ws = self._workspaces[key] = self.backend.workspace(qp.H, np.array(qp.A))
+            ws = entry.workspace = self.backend.workspace(qp.H, np.array(qp.A))
         sol = ws.solve(qp.g, qp.lb, qp.ub, qp.A if new_rows else None)
         problem = self._problem(qp, sol)
+        violations: tuple[Violation, ...] = ()
         if problem is None:
-            x, status, time, iterations, violations = (
-                cast(np.ndarray, sol.x), sol.status, sol.solve_time, sol.iterations, ()
+            x, status, time, iterations = (
+                cast(np.ndarray, sol.x),
+                sol.status,
+                sol.solve_time,
+                sol.iterations,
             )
         else:
             phase, side = key[0], key[1]

@@ -193,13 +193,7 @@ def orient(
     phi = np.empty(weights.angles.shape[0] + 1)
     phi[:-1] = weights.angles @ rel
     phi[-1] = -frame if world else 0.0  # unused unless world: keeps phi equal across steps
-    if weights.two_feet:
-        scale = np.ones(len(phi))
-        scale[:-1] = box_scale(weights.spread @ rel, half)
-    else:
-        scale = _ONES.get(len(phi))
-        if scale is None:
-            scale = _ONES[len(phi)] = _frozen_ones(len(phi))
+    scale = _scale(weights, rel, half, len(phi))
     h = weights.headings @ rel
     N = len(h) // 2
     return Orientation(yaws[:-EXTRA_YAWS], frame, phi, scale, h[:N], h[N:])
@@ -216,14 +210,10 @@ def orient_turn(
     phi += weights.a1 * d
     if world:
         phi[-1] = -stance
+    rel = None
     if weights.two_feet:
         rel = np.concatenate([[delta, 0.0], d * np.arange(1.0, weights.angles.shape[1] - 1)])
-        scale = np.ones(len(phi))
-        scale[:-1] = box_scale(weights.spread @ rel, half)
-    else:
-        scale = _ONES.get(len(phi))
-        if scale is None:
-            scale = _ONES[len(phi)] = _frozen_ones(len(phi))
+    scale = _scale(weights, rel, half, len(phi))
     h = weights.h0 * delta
     h += weights.h1 * d
     N = len(h) // 2
@@ -241,10 +231,18 @@ _STEPS.setflags(write=False)
 _ONES: dict[int, np.ndarray] = {}
 
 
-def _frozen_ones(n: int) -> np.ndarray:
-    a = np.ones(n)
-    a.setflags(write=False)
-    return a
+def _scale(weights: YawWeights, rel: np.ndarray | None, half: np.ndarray, n: int) -> np.ndarray:
+    """(n,) the box scales of the rows: :func:`box_scale` of their spread where a box lies
+    between two feet (``rel`` the yaw vector relative to the stance), else ones (shared)."""
+    if weights.two_feet and rel is not None:
+        out = np.ones(n)
+        out[:-1] = box_scale(weights.spread @ rel, half)
+        return out
+    ones = _ONES.get(n)
+    if ones is None:
+        ones = _ONES[n] = np.ones(n)
+        ones.setflags(write=False)
+    return ones
 
 
 def rotation(yaw: float) -> np.ndarray:

@@ -282,8 +282,8 @@ class Pieces:
     g: np.ndarray
     P: np.ndarray
     Q: np.ndarray
-    eP: np.ndarray
-    eQ: np.ndarray
+    e_p: np.ndarray
+    e_q: np.ndarray
     lo: np.ndarray
     hi: np.ndarray
     index: np.ndarray
@@ -310,22 +310,22 @@ def pieces(octx: OrientedContext, x: TickInputs) -> Pieces:
         g = g + w * t.M.T @ t.e
     N, m = ctx.idx.N, ctx.idx.m
     world = ctx.params.cone.orientation == "world"
-    P, Q, eP, eQ, lo, hi, index, blocks = [], [], [], [], [], [], [], []
+    P, Q, e_p, e_q, lo, hi, index, blocks = [], [], [], [], [], [], [], []
     start = 0
     for fam in families(octx, x):
         rows = fam.X.M.shape[0]
         for (a, b), name, low, high in zip(fam.normals, fam.names, fam.lo, fam.hi, strict=True):
             P.append(a * fam.X.M + b * fam.Y.M)
             Q.append(-b * fam.X.M + a * fam.Y.M)
-            eP.append(a * fam.X.e + b * fam.Y.e)
-            eQ.append(-b * fam.X.e + a * fam.Y.e)
+            e_p.append(a * fam.X.e + b * fam.Y.e)
+            e_q.append(-b * fam.X.e + a * fam.Y.e)
             lo.append(low)
             hi.append(high)
             index.append(_angle_index(fam, rows, N, m, world))
             blocks.append(RowBlock(name, start, start + rows))
             start += rows
     return Pieces(
-        H, g, np.vstack(P), np.vstack(Q), np.concatenate(eP), np.concatenate(eQ),
+        H, g, np.vstack(P), np.vstack(Q), np.concatenate(e_p), np.concatenate(e_q),
         np.concatenate(lo), np.concatenate(hi), np.concatenate(index), tuple(blocks),
     )  # fmt: skip
 
@@ -355,8 +355,8 @@ def turn(
     H: np.ndarray,
     g: np.ndarray,
     rows: Turned,
-    eP: np.ndarray,
-    eQ: np.ndarray,
+    e_p: np.ndarray,
+    e_q: np.ndarray,
     lo: np.ndarray,
     hi: np.ndarray,
     scale: np.ndarray,
@@ -364,7 +364,7 @@ def turn(
 ) -> QP:
     """The QP with every row turned into its foot's frame (the formula of :class:`Pieces`;
     ``scale`` (k,) the box scale of each row)."""
-    e = rows.c * eP + rows.s * eQ
+    e = rows.c * e_p + rows.s * e_q
     return QP(H, g, rows.A, lo * scale - e, hi * scale - e, blocks)
 
 
@@ -373,7 +373,7 @@ def build(octx: OrientedContext, x: TickInputs, o: Orientation) -> QP:
     the frame of the stance foot (:attr:`Orientation.frame`), as the QP is."""
     p = pieces(octx, x)
     rows = turned_rows(p.P, p.Q, p.index, o.phi)
-    return turn(p.H, p.g, rows, p.eP, p.eQ, p.lo, p.hi, o.scale[p.index], p.blocks)
+    return turn(p.H, p.g, rows, p.e_p, p.e_q, p.lo, p.hi, o.scale[p.index], p.blocks)
 
 
 @dataclass(frozen=True)
@@ -418,7 +418,7 @@ class OrientedQP:
         N, m = octx.ctx.idx.N, octx.ctx.idx.m
         p = theta_size(N, m)
         batch = pieces(octx, TickInputs.from_theta(np.hstack([np.zeros((p, 1)), np.eye(p)]), N, m))
-        data = np.vstack([batch.g, batch.eP, batch.eQ, batch.lo, batch.hi])
+        data = np.vstack([batch.g, batch.e_p, batch.e_q, batch.lo, batch.hi])
         if not np.all(np.isfinite(data)):
             raise AssertionError("the parametric form needs finite bounds")
         s0 = data[:, 0].copy()
@@ -446,7 +446,9 @@ class OrientedQP:
         m0 = np.concatenate([s0[:n], sc * s0[lo] - e0, sc * s0[hi] - e0])
         return TurnedMap(o.phi, o.scale, rows.A, M, m0)
 
-    def qp(self, theta: np.ndarray, o: Orientation, last: TurnedMap | None = None) -> tuple[QP, TurnedMap]:
+    def qp(
+        self, theta: np.ndarray, o: Orientation, last: TurnedMap | None = None
+    ) -> tuple[QP, TurnedMap]:
         """The QP of the tick ``theta`` whose yaws are ``o``, and the map it used; ``last``:
         the key's map of its previous tick, reused if the yaws are the same."""
         t = last if last is not None and last.same(o) else self.turned(o)

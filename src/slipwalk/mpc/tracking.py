@@ -40,7 +40,9 @@ def reach_limits(gait: GaitParams) -> np.ndarray:
     """(2,) [m/s] the fastest mean (forward, lateral) velocity the steps allow: a step of
     ``max_step_length`` per step, and ``max_step_width - min_step_width`` per stride."""
     T = gait.step_duration
-    return np.array([gait.max_step_length / T, (gait.max_step_width - gait.min_step_width) / (2 * T)])
+    return np.array(
+        [gait.max_step_length / T, (gait.max_step_width - gait.min_step_width) / (2 * T)]
+    )
 
 
 class StrideMemory:

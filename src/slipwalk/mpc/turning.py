@@ -91,7 +91,7 @@ def prepare(
     N, m, S, T = g.horizon, g.footsteps, g.step_samples, g.sample_time
     planned = steps is not None
     v = (float(command[0]), float(command[1]))
-    if planned:
+    if steps is not None:
         win = footplan.window(
             (previous[0], previous[1], yaws[0]), (stance[0], stance[1], yaws[1]),
             steps, m + 2 + EXTRA_YAWS,
@@ -121,12 +121,12 @@ def prepare(
     if params.velocity_tracking == "stride":
         assert memory is not None
         if planned:
-            world = footplan.plan_velocity(win.feet, phase, N, S, T).T
+            velocity = footplan.plan_velocity(win.feet, phase, N, S, T).T
         else:
             ramp = memory.ramp(np.array(v), N)
             heading_v = ramp[:, 0]
-            world = turned(o.heading_mid + frame, ramp)
-        d = T * world
+            velocity = turned(o.heading_mid + frame, ramp)
+        d = T * velocity
         displacement = d[:, 0].copy()
         ref[:] = _turn(R, memory.reference(com[:, 0], d))
     elif planned:
@@ -155,9 +155,7 @@ def prepare(
     else:  # [c_x (3), c_y (3), stance, previous] as (2, 5) rows x and y, turned at once
         theta[_XY] = (R @ base[_XY].reshape(2, 5)).ravel()
     theta[10 + 2 * N : 10 + 3 * N] = mu
-    return Tick(
-        key, theta, base, o, feet, displacement, heading_v, wz, N, octx.ctx.layout, R
-    )
+    return Tick(key, theta, base, o, feet, displacement, heading_v, wz, N, octx.ctx.layout, R)
 
 
 _ZERO2 = np.zeros(2)

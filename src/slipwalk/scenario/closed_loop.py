@@ -231,7 +231,13 @@ def _oriented(
     """The closed loop of a scenario that turns, follows a plan or tracks per stride."""
     params = scenario.params
     gait = params.gait
-    T, N, K, S, m = gait.sample_time, gait.horizon, scenario.samples, gait.step_samples, gait.footsteps
+    T, N, K, S, m = (
+        gait.sample_time,
+        gait.horizon,
+        scenario.samples,
+        gait.step_samples,
+        gait.footsteps,
+    )
     A, B = transition(T)
     stance, previous = np.array(support.stance), np.array(support.previous)
     yaws = (support.previous_yaw, support.stance_yaw)
@@ -316,7 +322,11 @@ def _oriented(
     wall = clock() - started
     idx = Indexing(N, m)
     samples = _columns(scenario, thetas, us, coms, phases, sides, idx, layouts)
-    samples["support_yaw"], samples["target_yaw"], samples["wz_ref"] = support_yaw, target_yaw, wz_ref
+    samples["support_yaw"], samples["target_yaw"], samples["wz_ref"] = (
+        support_yaw,
+        target_yaw,
+        wz_ref,
+    )
     return _finish(
         scenario, mpc, samples, status, solve_us, iterations, degraded, plans, feet,
         np.array(support.previous), support.previous_yaw, wall, tick_us,
