@@ -2,11 +2,12 @@
 
 The CoM jerk is piecewise constant over each sample, so the CoM state between samples
 is the exact cubic of :func:`lipm.integrate` (not a fit): the value at every sample time
-is the logged state itself. Swing feet follow a quintic in x, y from lift-off to the
-landing point that is re-planned at every MPC tick from the foot's current position,
-velocity and acceleration towards that tick's target (continuous up to acceleration
-when the target moves), and a fixed sextic ``64 apex s³(1 - s)³`` in z. Both start and
-end at rest (zero velocity and acceleration).
+is the logged state itself. Swing feet follow a quintic in x, y and yaw from lift-off to
+the landing pose that is re-planned at every MPC tick from the foot's current position,
+yaw, their rates and accelerations towards that tick's target (continuous up to
+acceleration when the target moves), and a fixed sextic ``64 apex s³(1 - s)³`` in z.
+Both start and end at rest (zero velocity and acceleration). A foot on the floor keeps
+its pose; once a footstep plan has run out, no foot lifts.
 
 Time grid: ``t_i = i / rate``, ``i = 0..K r`` with ``r = rate T`` control samples per MPC
 sample (so both ends of the run are included, as in TSID's LIPM examples).
@@ -59,10 +60,13 @@ class ControlTrajectory:
     t: (n,) [s]. com, dcom, ddcom: (n, 3) CoM position [m], velocity [m/s],
     acceleration [m/s²]; z is the constant CoM height. cop: (n, 2) [m] the ZMP
     ``c - (h/g) c''``. feet: side -> (pos, vel, acc), each (n, 3), sole centre, z = 0 on
-    the floor. phase: (n,) ``DS``/``SS``; side: (n,) stance side ``left``/``right`` (the
-    support foot of single support, the foot that just landed in double support).
-    Phase and side at ``t[i]`` are those of the MPC sample that starts there (the last
-    row takes the last sample's).
+    the floor. yaw, yaw_rate, yaw_acceleration: side -> (n,) the sole's yaw [rad]
+    (counter-clockwise about z from the world x axis, not wrapped), its rate [rad/s] and
+    acceleration [rad/s²]; a sole's orientation is the rotation by ``yaw`` about z (all
+    zero for the paper's axis-aligned feet). phase: (n,) ``DS``/``SS``; side: (n,) stance
+    side ``left``/``right`` (the support foot of single support, the foot that just
+    landed in double support). Phase and side at ``t[i]`` are those of the MPC sample
+    that starts there (the last row takes the last sample's).
     """
 
     t: np.ndarray
@@ -74,6 +78,9 @@ class ControlTrajectory:
     phase: np.ndarray
     side: np.ndarray
     rate: float  # [Hz]
+    yaw: dict[str, np.ndarray]
+    yaw_rate: dict[str, np.ndarray]
+    yaw_acceleration: dict[str, np.ndarray]
 
     @property
     def n(self) -> int:
@@ -81,7 +88,8 @@ class ControlTrajectory:
 
     def tsid_arrays(self) -> dict[str, np.ndarray]:
         """The fields of TSID's LIPM examples (``com`` (3, n), ``cop`` (2, n), ...,
-        ``contact_phase`` (n,) stance side), plus ``t`` (n,) and ``phase`` (n,)."""
+        ``contact_phase`` (n,) stance side), plus ``t`` (n,), ``phase`` (n,) and each
+        sole's yaw ``yaw_RF``, ``dyaw_RF``, ``ddyaw_RF`` (n,) (and ``_LF``)."""
         out = {
             "com": self.com.T,
             "dcom": self.dcom.T,
@@ -91,6 +99,9 @@ class ControlTrajectory:
             p, v, a = self.feet[side]
             f = TSID_FOOT[side]
             out[f"x_{f}"], out[f"dx_{f}"], out[f"ddx_{f}"] = p.T, v.T, a.T
+            out[f"yaw_{f}"] = self.yaw[side]
+            out[f"dyaw_{f}"] = self.yaw_rate[side]
+            out[f"ddyaw_{f}"] = self.yaw_acceleration[side]
         out["contact_phase"] = self.side.astype(str)
         out["cop"] = self.cop.T
         out["t"] = self.t
@@ -102,6 +113,9 @@ class ControlTrajectory:
         cols: dict[str, np.ndarray] = {"t": self.t}
         for name, a in self.tsid_arrays().items():
             if name in ("t", "contact_phase", "phase"):
+                continue
+            if a.ndim == 1:  # the yaws: one column each
+                cols[name] = a
                 continue
             for k in range(a.shape[0]):
                 cols[f"{name}_{'xyz'[k]}"] = a[k]
@@ -171,6 +185,17 @@ def foot_trajectories(
     run: Run, rate: float = DEFAULT_RATE, swing: SwingParams | None = None
 ) -> dict[str, tuple[np.ndarray, ...]]:
     """side -> (pos, vel, acc), each (n, 3), on the grid of :func:`com_states`."""
+    return _soles(run, rate, swing)[0]
+
+
+def foot_yaws(run: Run, rate: float = DEFAULT_RATE) -> dict[str, tuple[np.ndarray, ...]]:
+    """side -> (yaw [rad], yaw rate [rad/s], yaw acceleration [rad/s²]), each (n,), on the
+    grid of :func:`com_states`."""
+    return _soles(run, rate, None)[1]
+
+
+def _soles(run: Run, rate: float, swing: SwingParams | None):
+    """(side -> (pos, vel, acc) (n, 3), side -> (yaw, rate, acc) (n,)) of both soles."""
     swing = swing if swing is not None else SwingParams()
     gait = run.scenario.params.gait
     T, S, ds = gait.sample_time, gait.step_samples, gait.ds_samples
@@ -178,39 +203,49 @@ def foot_trajectories(
     K = run.n
     n = K * r + 1
     fs = run.footsteps
-    target = np.column_stack([run["target_x"], run["target_y"]])
-    out = {s: tuple(np.zeros((n, 3)) for _ in range(3)) for s in FEET}
-    # Position of each foot held since its last landing; swing segments overwrite it.
+    target = np.column_stack([run["target_x"], run["target_y"], run["target_yaw"]])
+    # (x, y, yaw) of each sole and their derivatives; z apart
+    planar = {s: tuple(np.zeros((n, 3)) for _ in range(3)) for s in FEET}
+    height = {s: tuple(np.zeros(n) for _ in range(3)) for s in FEET}
+    # Pose of each foot held since its last landing; swing segments overwrite it.
     first_side = str(fs["side"][0])
     other = "left" if first_side == "right" else "right"
-    out[first_side][0][:, :2] = (fs["x"][0], fs["y"][0])
-    out[other][0][:, :2] = run.initial_previous
-    for j in range(len(fs["x"])):
-        k0 = j * S  # the first sample of step j; its stance foot is footstep j
-        if k0 >= K:
-            break
+    planar[first_side][0][:] = (fs["x"][0], fs["y"][0], fs["yaw"][0])
+    planar[other][0][:] = (*run.initial_previous, run.initial_previous_yaw)
+    single = np.asarray(run["phase"]) == "SS"
+    lands = np.round(np.asarray(fs["t_land"]) / T).astype(int)
+    for j, k0 in enumerate(lands):  # step j: footstep j is the stance, the other foot swings
+        if k0 >= K or k0 + ds >= K or not single[k0 + ds]:
+            continue  # no swing in this step (the run ends, or the robot is at rest)
         side = "left" if str(fs["side"][j]) == "right" else "right"  # the swing foot
-        pos, vel, acc = out[side]
+        pos, vel, acc = planar[side]
         lift, land = (k0 + ds) * r, (k0 + S) * r  # grid indices
-        p = pos[min(lift, n - 1), :2].copy()
-        v = np.zeros(2)
-        a = np.zeros(2)
+        p = pos[min(lift, n - 1)].copy()
+        v = np.zeros(3)
+        a = np.zeros(3)
         for k in range(k0 + ds, min(k0 + S, K)):
             D = (k0 + S - k) * T
             c = _quintic(p, v, a, target[k], D)
             i = np.arange(k * r, min((k + 1) * r, n - 1) + 1)
             pp, vv, aa = _poly(c, (i - k * r) * (T / r))
-            pos[i, :2], vel[i, :2], acc[i, :2] = pp, vv, aa
+            pos[i], vel[i], acc[i] = pp, vv, aa
             p, v, a = pp[-1], vv[-1], aa[-1]
         tail = min(land, n - 1)
         if land <= n - 1:
-            pos[land:, :2] = pos[land, :2]
-            vel[land:, :2] = 0.0
-            acc[land:, :2] = 0.0
+            pos[land:] = pos[land]
+            vel[land:] = 0.0
+            acc[land:] = 0.0
         i = np.arange(min(lift, n - 1), tail + 1)
-        s = (i - lift) / ((S - ds) * r)
-        pos[i, 2], vel[i, 2], acc[i, 2] = _lift(s, (S - ds) * T, swing.apex)
-    return out
+        u = (i - lift) / ((S - ds) * r)
+        z, dz, ddz = height[side]
+        z[i], dz[i], ddz[i] = _lift(u, (S - ds) * T, swing.apex)
+    feet, yaws = {}, {}
+    for s in FEET:
+        feet[s] = tuple(
+            np.column_stack([xy[:, :2], h]) for xy, h in zip(planar[s], height[s], strict=True)
+        )
+        yaws[s] = tuple(np.ascontiguousarray(xy[:, 2]) for xy in planar[s])
+    return feet, yaws
 
 
 def control_trajectory(
@@ -227,16 +262,20 @@ def control_trajectory(
     ddcom = np.column_stack([s[:, 0, 2], s[:, 1, 2], np.zeros(n)])
     cop = zmp(s, h)  # (n, 2)
     k = np.minimum(np.arange(n) // r, run.n - 1)
+    feet, yaws = _soles(run, rate, swing)
     return ControlTrajectory(
         t=t,
         com=com,
         dcom=dcom,
         ddcom=ddcom,
         cop=cop,
-        feet=foot_trajectories(run, rate, swing),
+        feet=feet,
         phase=np.asarray(run["phase"], dtype=object)[k],
         side=np.asarray(run["side"], dtype=object)[k],
         rate=float(rate),
+        yaw={f: y[0] for f, y in yaws.items()},
+        yaw_rate={f: y[1] for f, y in yaws.items()},
+        yaw_acceleration={f: y[2] for f, y in yaws.items()},
     )
 
 
@@ -247,5 +286,6 @@ __all__ = [
     "com_states",
     "control_trajectory",
     "foot_trajectories",
+    "foot_yaws",
     "per_sample",
 ]

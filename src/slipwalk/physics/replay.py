@@ -2,8 +2,9 @@
 
 The model is built in code from the scenario's robot: a point-mass body with three
 translation joints, and two legs whose feet are boxes of the robot's foot size, each on
-three slide joints relative to the body, driven by stiff servos (position and velocity
-reference plus a force feed-forward). The body's reference is chosen so that the
+three slide joints and a yaw hinge (about the vertical through the sole's centre)
+relative to the body, driven by stiff servos (position and velocity reference plus a
+force feed-forward; the yaw follows the sole's yaw reference). The body's reference is chosen so that the
 whole robot's CoM (body and legs) follows the plan; the feed-forward splits the weight
 and the planned horizontal force between the feet (all on the stance foot in single
 support, moved linearly from the trailing to the leading foot in double support). The
@@ -58,6 +59,8 @@ class ReplayParams:
     leg_mass: float = 1.0  # [kg] each leg (its foot box); the body is mass - 2 leg_mass
     kp: float = 2e5  # [N/m] swing-foot servo stiffness per axis
     kv: float = 9e2  # [N s/m] swing-foot servo damping per axis
+    yaw_kp: float = 200.0  # [N m/rad] foot yaw servo stiffness
+    yaw_kv: float = 2.0  # [N m s/rad] foot yaw servo damping
     body_kp: float = 1e4  # [N/m] body-position gain of the feet on the floor (times share)
     body_kv: float = 1.5e3  # [N s/m] body-velocity gain of the feet on the floor (times share)
     foot_thickness: float = 0.02  # [m] height of the foot box
@@ -71,7 +74,8 @@ class ReplayParams:
 
     def __post_init__(self) -> None:
         for name in (
-            "timestep", "rate", "leg_mass", "kp", "kv", "body_kp", "body_kv", "foot_thickness",
+            "timestep", "rate", "leg_mass", "kp", "kv", "yaw_kp", "yaw_kv", "body_kp", "body_kv",
+            "foot_thickness",
             "contact_timeconst",
             "impact_window", "min_load", "fall_error",
         ):  # fmt: skip
@@ -110,11 +114,18 @@ def model_xml(robot: RobotParams, params: ReplayParams, mu: float) -> str:
     if body <= 0:
         raise ParameterError("replay.leg_mass", ml, f"less than half the robot's mass {robot.mass}")
     L, W, th = robot.foot_length / 2, robot.foot_width / 2, params.foot_thickness / 2
-    legs, acts = [], []
+    legs, acts, yaws = [], [], []
     for side, y in (("right", -0.1), ("left", 0.1)):
-        joints = "".join(
-            f'<joint name="{side}_{a}" type="slide" axis="{ax}"/>'
-            for a, ax in zip("xyz", ("1 0 0", "0 1 0", "0 0 1"), strict=True)
+        joints = (
+            "".join(
+                f'<joint name="{side}_{a}" type="slide" axis="{ax}"/>'
+                for a, ax in zip("xyz", ("1 0 0", "0 1 0", "0 0 1"), strict=True)
+            )
+            + f'<joint name="{side}_yaw" type="hinge" axis="0 0 1"/>'
+        )
+        yaws.append(
+            f'<general joint="{side}_yaw" gainprm="1" biastype="affine" '
+            f'biasprm="0 {-params.yaw_kp} {-params.yaw_kv}"/>'
         )
         # contype 2 / conaffinity 1 against the floor's 1 / 2: feet touch the floor only.
         # Priority 2 over the floor's 1: a contact takes its foot's parameters (the floor's
@@ -146,7 +157,7 @@ def model_xml(robot: RobotParams, params: ReplayParams, mu: float) -> str:
 {"".join(legs)}
 </body>
 </worldbody>
-<actuator>{"".join(acts)}</actuator>
+<actuator>{"".join(acts)}{"".join(yaws)}</actuator>
 </mujoco>"""
 
 
@@ -155,7 +166,8 @@ class Replay:
     """A replayed run; n control samples at ``t`` (the state after each control tick).
 
     com, com_ref: (n, 3) [m] the whole robot's CoM, measured and planned.
-    feet: side -> (n, 3) [m] sole centre. force: side -> (n, 3) [N] floor on foot, world.
+    feet: side -> (n, 3) [m] sole centre. yaw: side -> (n,) [rad] sole yaw (measured).
+    force: side -> (n, 3) [N] floor on foot, world.
     cop: side -> (n, 2) [m] centre of pressure under that foot, NaN without contact.
     mu: (n,) floor friction, the lower under the two feet. mu_feet: side -> (n,) the
     floor friction under that foot. steps: column -> (F,) one row per foot contact (``index``
@@ -176,6 +188,7 @@ class Replay:
     fall_time: float  # [s] NaN unless fell
     fall_reason: str = ""
     mu_feet: dict[str, np.ndarray] = field(default_factory=dict)
+    yaw: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def weight(self) -> float:
@@ -235,6 +248,7 @@ class Replay:
             f = side[0]
             for k, a in enumerate("xyz"):
                 cols[f"{f}foot_{a}"] = self.feet[side][:, k]
+            cols[f"{f}foot_yaw"] = self.yaw[side]
             for k, a in enumerate("xyz"):
                 cols[f"{f}force_{a}"] = self.force[side][:, k]
             cols[f"{f}ratio"] = self.ratio(side)
@@ -316,6 +330,7 @@ def replay(
     G = np.array([0.0, 0.0, GRAVITY])
 
     dof = {s: model.jnt_dofadr[model.joint(f"{s}_x").id] for s in FEET}
+    hinge = {s: model.jnt_qposadr[model.joint(f"{s}_yaw").id] for s in FEET}
     offset = {s: np.zeros(3) for s in FEET}  # where a lifting foot is off its plan [m]
     T_swing = run.scenario.params.gait.single_support
 
@@ -359,9 +374,21 @@ def replay(
             q = p[s] - pb - default[s]
             sl = slice(3 * k, 3 * k + 3)
             data.ctrl[sl] = kp[sl] * q + kv[sl] * (v[s] - vb) + ff
+            # yaw servo (actuators 6, 7): the feet's slide joints do not turn with it
+            data.ctrl[6 + k] = params.yaw_kp * ref.yaw[s][i] + params.yaw_kv * ref.yaw_rate[s][i]
 
-    # Start at the t = 0 references, feet on the floor, and let the contacts settle.
+    # Start at the t = 0 references (the start pose: the body and soles placed there, the
+    # soles turned), feet on the floor, and let the contacts settle.
     data.qpos[:] = 0.0
+    start = (
+        M * ref.com[0] - ml * (ref.feet["right"][0][0] + ref.feet["left"][0][0] + 2 * lift)
+    ) / Mb
+    data.qpos[0:2] = start[:2]
+    for s in FEET:
+        qa = model.jnt_qposadr[model.joint(f"{s}_x").id]
+        data.qpos[qa : qa + 2] = ref.feet[s][0][0][:2] - start[:2] - default[s][:2]
+        data.qpos[hinge[s]] = ref.yaw[s][0]
+    mj.mj_forward(model, data)
     for _ in range(round(params.settle / params.timestep)):
         command(0)
         mj.mj_step(model, data)
@@ -369,6 +396,7 @@ def replay(
     n = ref.n
     com = np.full((n, 3), np.nan)
     feet = {s: np.full((n, 3), np.nan) for s in FEET}
+    yaw = {s: np.full(n, np.nan) for s in FEET}
     force = {s: np.zeros((n, 3)) for s in FEET}
     cop = {s: np.full((n, 2), np.nan) for s in FEET}
     f6 = np.zeros(6)
@@ -411,6 +439,7 @@ def replay(
             moment[side] += fw[2] * con.pos[:2]
         for s in FEET:
             feet[s][i] = pos[s]
+            yaw[s][i] = data.qpos[hinge[s]]
             if force[s][i, 2] > 0:
                 cop[s][i] = moment[s] / force[s][i, 2]
         if not fell and np.hypot(*(com[i, :2] - ref.com[i, :2])) > params.fall_error:
@@ -434,6 +463,7 @@ def replay(
         fall_time=fall_time,
         fall_reason=reason,
         mu_feet={s: mu_feet[s][keep] for s in FEET},
+        yaw={s: yaw[s][keep] for s in FEET},
     )
     out.steps = _step_table(out)
     return out
@@ -458,7 +488,7 @@ def _step_table(rep: Replay) -> dict[str, np.ndarray]:
         steady = inside & ~impact
         ratio = rep.ratio(side)
         f = rep.force[side]
-        margin = half - np.abs(rep.cop[side] - rep.feet[side][:, :2])
+        margin = half - np.abs(_in_sole(rep.cop[side] - rep.feet[side][:, :2], rep.yaw[side]))
         loaded = steady & ~np.isnan(ratio)
         q = rep.feet[side][impact, :2]
         impact_slip = float(np.sum(np.hypot(*np.diff(q, axis=0).T))) if len(q) > 1 else 0.0
@@ -488,6 +518,14 @@ def _step_table(rep: Replay) -> dict[str, np.ndarray]:
         name: np.array(col, dtype=object if name == "side" else (int if name == "index" else float))
         for name, col in zip(STEP_COLUMNS, cols, strict=True)
     }
+
+
+def _in_sole(v: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+    """(n, 2) world offsets ``v`` in the frames of a sole turned by ``yaw`` (n,) [rad]."""
+    if not np.any(yaw):
+        return v
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.column_stack([c * v[:, 0] + s * v[:, 1], -s * v[:, 0] + c * v[:, 1]])
 
 
 def calibrate_friction(

@@ -29,16 +29,44 @@ def mu_ap(run: Run) -> np.ndarray:
     return run["mu_av"] * run.scenario.params.cone.inner_factor
 
 
+def in_frame(vx: np.ndarray, vy: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+    """(K, 2) world vectors ``(vx, vy)`` expressed in frames turned by ``yaw`` [rad]
+    (unchanged, not recomputed, where every yaw is 0)."""
+    if not np.any(yaw):
+        return np.column_stack([vx, vy])
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.column_stack([c * vx + s * vy, -s * vx + c * vy])
+
+
 def zmp_margins(run: Run) -> np.ndarray:
-    """(K, 2) distance [m] from the ZMP to the edge of its box, per axis; < 0 is outside."""
+    """(K, 2) distance [m] from the ZMP to the edge of its box, along and across the box's
+    foot (its ``support_yaw``); < 0 is outside."""
     half = run.scenario.params.robot.half_foot
-    off = np.column_stack([run["zmp_x"] - run["support_x"], run["zmp_y"] - run["support_y"]])
+    off = in_frame(
+        run["zmp_x"] - run["support_x"], run["zmp_y"] - run["support_y"], run["support_yaw"]
+    )
     return half - np.abs(off)
 
 
+def rcof_in_support(run: Run) -> np.ndarray:
+    """(K, 2) the RCoF in the frame of each sample's friction polygon (its support foot
+    with ``orientation = "stance"``, the world with ``"world"``)."""
+    world = run.scenario.params.cone.orientation == "world"
+    yaw = np.zeros(run.n) if world else run["support_yaw"]
+    return in_frame(run["rcof_x"], run["rcof_y"], yaw)
+
+
 def step_lengths(run: Run) -> np.ndarray:
-    """(F - 1,) forward length [m] of each step, landing foot minus the one before."""
-    return np.diff(run.footsteps["x"])
+    """(F - 1,) forward length [m] of each step, along the foot it is placed from."""
+    fs = run.footsteps
+    return in_frame(np.diff(fs["x"]), np.diff(fs["y"]), fs["yaw"][:-1])[:, 0]
+
+
+def step_widths(run: Run) -> np.ndarray:
+    """(F - 1,) lateral distance [m] of each step from the foot it is placed from, in that
+    foot's frame."""
+    fs = run.footsteps
+    return np.abs(in_frame(np.diff(fs["x"]), np.diff(fs["y"]), fs["yaw"][:-1])[:, 1])
 
 
 def in_window(t: np.ndarray, start: float, stop: float) -> np.ndarray:
@@ -52,10 +80,10 @@ def summary(run: Run) -> dict[str, Any]:
     vx, vy = run["com_vx"], run["com_vy"]
     speed = np.hypot(vx, vy)
     rcof = np.hypot(run["rcof_x"], run["rcof_y"])
-    per_axis = np.maximum(np.abs(run["rcof_x"]), np.abs(run["rcof_y"]))
+    per_axis = np.abs(rcof_in_support(run)).max(axis=1)
     margins = zmp_margins(run)
     steps = step_lengths(run)
-    widths = np.abs(np.diff(run.footsteps["y"]))
+    widths = step_widths(run)
     return {
         "samples": run.n,
         "speed": {
