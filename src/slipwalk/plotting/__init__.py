@@ -6,7 +6,7 @@ per kind of figure: ``runs`` (closed-loop runs, the paper's figures), ``validati
 """
 
 from .base import save
-from .runs import delta_sweep, feet_com_zmp, overview, three_panels, top_view
+from .runs import delta_sweep, feet_com_zmp, overview, three_panels, top_view, turning_panels
 from .validation import validation
 
 __all__ = [
@@ -16,5 +16,6 @@ __all__ = [
     "save",
     "three_panels",
     "top_view",
+    "turning_panels",
     "validation",
 ]

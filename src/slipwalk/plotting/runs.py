@@ -1,4 +1,5 @@
-"""Figures of closed-loop runs: speed, required friction, top views (figs. 3 to 7)."""
+"""Figures of closed-loop runs: speed, required friction, top views (figs. 3 to 7), and
+walks that turn (velocity in the heading frame, friction in the feet's frames)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ from collections.abc import Sequence
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.patches import Rectangle
+from matplotlib.patches import Polygon, Rectangle
 
 from ..scenario import Run, metrics
 from .base import LEFT, RIGHT, WIDTH, Windows, headroom, shade, stack, suptitle
@@ -66,30 +67,51 @@ def rcof_panel(ax, run: Run) -> None:
     ax.grid(alpha=0.3)
 
 
-def _feet(run: Run) -> list[tuple[str, float, float, bool]]:
-    """(side, x, y, is_initial_previous) of every foot the run stood on."""
+def _feet(run: Run) -> list[tuple[str, float, float, bool, float]]:
+    """(side, x, y, is_initial_previous, yaw [rad]) of every foot the run stood on."""
     x0, y0 = run.initial_previous
     fs = run.footsteps
-    first = [("left" if y0 > fs["y"][0] else "right", float(x0), float(y0), True)]
+    other = "left" if str(fs["side"][0]) == "right" else "right"
+    first = [(other, float(x0), float(y0), True, float(run.initial_previous_yaw))]
     return first + [
-        (s, float(x), float(y), False) for s, x, y in zip(fs["side"], fs["x"], fs["y"], strict=True)
+        (s, float(x), float(y), False, float(t))
+        for s, x, y, t in zip(fs["side"], fs["x"], fs["y"], fs["yaw"], strict=True)
     ]
 
 
+def _corners(x: float, y: float, yaw: float, L: float, W: float) -> np.ndarray:
+    """(4, 2) [m] corners of a sole of ``L`` x ``W`` centred at (x, y), turned by ``yaw``."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    local = np.array([[-L, -W], [L, -W], [L, W], [-L, W]]) / 2
+    return np.array([x, y]) + local @ np.array([[c, s], [-s, c]])
+
+
+def _patches(ax, run: Run) -> None:
+    """The terrain's friction patches, shaded, labelled once."""
+    for i, p in enumerate(run.scenario.terrain.patches):
+        ax.add_patch(
+            Rectangle(
+                (p.x[0], p.y[0]), p.x[1] - p.x[0], p.y[1] - p.y[0], color="tab:brown",
+                alpha=0.15, lw=0, label=f"friction patch (mu_av = {p.mu:g})" if i == 0 else None,
+            )
+        )  # fmt: skip
+
+
 def top_view(ax, run: Run, com: bool = True, xlim: tuple[float, float] | None = None) -> None:
-    """Feet as foot-sized rectangles (the initial previous foot dashed), ZMP and CoM.
+    """Feet as foot-sized rectangles turned by their yaw (the initial previous foot
+    dashed), friction patches, ZMP and CoM.
 
     True scale (equal aspect); ``xlim`` [m] shows one stretch of a long walk.
     """
     r = run.scenario.params.robot
     L, W = r.foot_length, r.foot_width
     feet = _feet(run)
-    for side, x, y, initial in feet:
+    _patches(ax, run)
+    for side, x, y, initial, yaw in feet:
         ax.add_patch(
-            Rectangle(
-                (x - L / 2, y - W / 2),
-                L,
-                W,
+            Polygon(
+                _corners(x, y, yaw, L, W),
+                closed=True,
                 fill=not initial,
                 ls="--" if initial else "-",
                 alpha=0.25 if not initial else 1.0,
@@ -112,7 +134,7 @@ def top_view(ax, run: Run, com: bool = True, xlim: tuple[float, float] | None = 
             x_change, color="tab:brown", ls=":", lw=1.5,
             label=f"CoM at the friction drop (t = {t:g} s)",
         )  # fmt: skip
-    ys = [y for _, _, y, _ in feet]
+    ys = [y for _, _, y, _, _ in feet]
     ax.set_ylim(min(ys) - W / 2 - 0.06, max(ys) + W / 2 + 0.06)
     if xlim is not None:
         ax.set_xlim(*xlim)
@@ -150,7 +172,7 @@ def _top_rows(fig, row_axes, run: Run, rows, title: str):
 def _row_height(run: Run, rows) -> float:
     """[in] height of a true-scale top-view row in a figure ``WIDTH`` wide."""
     W = run.scenario.params.robot.foot_width
-    ys = [y for _, _, y, _ in _feet(run)]
+    ys = [y for _, _, y, _, _ in _feet(run)]
     y_span = max(ys) - min(ys) + W + 0.12
     x_span = rows[0][1] - rows[0][0]
     return (WIDTH - LEFT - RIGHT) * y_span / x_span
@@ -182,12 +204,94 @@ def three_panels(run: Run, title: str, windows: Windows = ()) -> Figure:
 
 
 def overview(run: Run) -> Figure:
+    """The figure of ``slipwalk run``: :func:`three_panels`, or :func:`turning_panels` for
+    a run that turns, starts at a heading, follows a plan or tracks per stride."""
     s = run.scenario
     w = s.params.weights
-    return three_panels(
-        run,
-        f"{s.name}: $\\beta$ = {w.beta:g}, $\\gamma$ = {w.gamma:g}, $\\delta$ = {w.delta:g}",
-    )
+    title = f"{s.name}: $\\beta$ = {w.beta:g}, $\\gamma$ = {w.gamma:g}, $\\delta$ = {w.delta:g}"
+    return turning_panels(run, title) if s.turning else three_panels(run, title)
+
+
+def heading_speed_panel(ax, run: Run) -> None:
+    """CoM velocity in the heading frame (forward, left), its mean over each stride, and
+    the command, against time."""
+    t = run["t"]
+    v = metrics.heading_velocity(run)
+    for k, (name, colour) in enumerate((("forward", "tab:blue"), ("lateral", "tab:green"))):
+        ref = run["vx_ref" if k == 0 else "vy_ref"]
+        if k == 1 and not np.any(ref) and not np.any(np.abs(v[:, 1]) > 0.05):
+            continue
+        ax.plot(t, v[:, k], color=colour, lw=0.7, alpha=0.5)
+        ax.plot(t, metrics.stride_mean(v[:, k], run), color=colour, lw=1.8,
+                label=f"{name}, mean over a stride")  # fmt: skip
+        if not run.scenario.footsteps:
+            ax.step(t, ref, where="pre", color=colour, ls="--", lw=1.2, label=f"desired {name}")
+    ax.set_ylabel("CoM velocity, heading frame [m/s]")
+    ax.set_xlabel("time [s]")
+    ax.set_xlim(0, run.scenario.duration)
+    ax.grid(alpha=0.3)
+
+
+def stance_rcof_panel(ax, run: Run) -> None:
+    """RCoF in the frame of each sample's friction polygon against its bound."""
+    t = run["t"]
+    r = metrics.rcof_in_support(run)
+    limit = metrics.mu_ap(run)
+    frame = "world" if run.scenario.params.cone.orientation == "world" else "stance foot"
+    ax.plot(t, r[:, 0], lw=1.2, color="tab:purple", label=f"RCoF along the {frame}")
+    ax.plot(t, r[:, 1], lw=1.2, color="tab:green", label=f"RCoF across the {frame}")
+    ax.step(t, limit, where="post", color="k", lw=1.2, label="friction limit $\\pm\\mu_{ap}$")
+    ax.step(t, -limit, where="post", color="k", lw=1.2)
+    ax.set_ylabel("required friction [-]")
+    ax.set_xlabel("time [s]")
+    ax.set_xlim(0, run.scenario.duration)
+    ax.grid(alpha=0.3)
+
+
+def _turning(ax, run: Run) -> None:
+    """Shade the time the command turns (wz != 0)."""
+    t, wz = run["t"], run["wz_ref"]
+    on = wz != 0
+    if not on.any():
+        return
+    T = run.scenario.params.gait.sample_time
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], on.astype(int), [0]])))
+    rates = ", ".join(f"{w:g}" for w in dict.fromkeys(wz[on].tolist()))
+    for i, (a, b) in enumerate(zip(edges[::2], edges[1::2], strict=True)):
+        ax.axvspan(t[a] - T, t[b - 1], color="tab:orange", alpha=0.08, lw=0,
+                   label=f"turning, wz = {rates} rad/s" if i == 0 else None)  # fmt: skip
+
+
+def turning_panels(run: Run, title: str) -> Figure:
+    """A walk that turns: (a) velocity in the heading frame against the command, (b) RCoF
+    in the stance foot's frame against its bound, (c) top view with turned feet."""
+    r = run.scenario.params.robot
+    feet = _feet(run)
+    xs = [x for _, x, _, _, _ in feet] + list(run["com_x"])
+    ys = [y for _, _, y, _, _ in feet] + list(run["com_y"])
+    pad = r.foot_length / 2 + 0.15
+    xlim, ylim = (min(xs) - pad, max(xs) + pad), (min(ys) - pad, max(ys) + pad)
+    width = WIDTH - LEFT - RIGHT
+    h_top = min(width * (ylim[1] - ylim[0]) / (xlim[1] - xlim[0]), 9.0)
+    fig, axes = stack([2.4, 2.4, h_top], [0, 0.85, 0.85], 1.0, 0.95)
+    ax_v, ax_r, ax_t = axes
+    heading_speed_panel(ax_v, run)
+    ax_v.set_title("(a) CoM velocity in the heading frame (vx forward, vy left) and command")
+    stance_rcof_panel(ax_r, run)
+    ax_r.set_title("(b) required friction in the frame of each sample's stance foot")
+    for ax in (ax_v, ax_r):
+        _turning(ax, run)
+        _mark_friction_changes(ax, run)
+        headroom(ax, 1.3)
+        ax.legend(loc="upper left", fontsize=8, ncol=4)
+    top_view(ax_t, run)
+    ax_t.set_xlim(*xlim)
+    ax_t.set_ylim(*ylim)
+    ax_t.set_title("(c) footsteps (turned with their yaw), ZMP and CoM, top view, true scale")
+    handles, labels = ax_t.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 0.0), fontsize=9, ncol=5)
+    suptitle(fig, title)
+    return fig
 
 
 def delta_sweep(runs: Sequence[tuple[float, Run]], title: str, windows: Windows = ()) -> Figure:

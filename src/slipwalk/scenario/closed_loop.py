@@ -30,7 +30,8 @@ from .terrain import consistent, horizon_friction
 COLUMNS = (
     "t", "com_x", "com_y", "com_vx", "com_vy", "com_ax", "com_ay", "zmp_x", "zmp_y",
     "rcof_x", "rcof_y", "mu_av", "mu_ground", "support_x", "support_y", "support_yaw",
-    "phase", "side", "vx_ref", "vy_ref", "wz_ref", "jerk_x", "jerk_y", "target_x", "target_y",
+    "phase", "side", "heading", "vx_ref", "vy_ref", "wz_ref", "jerk_x", "jerk_y", "target_x",
+    "target_y",
     "target_yaw", "qp_status", "solve_us", "iterations", "degraded", "violation",
     "ground_exceeded",
 )  # fmt: skip
@@ -42,8 +43,9 @@ class Run:
     """A finished closed-loop run.
 
     samples: column name -> (K,) array, K executed samples (see ``COLUMNS``; the
-    commands ``vx_ref, vy_ref`` are in the heading frame, ``support_yaw`` the yaw of the
-    sample's ZMP box and friction polygon, ``target_*`` the next footstep planned).
+    commands ``vx_ref, vy_ref`` are in the frame of the robot's ``heading`` [rad],
+    ``support_yaw`` is the yaw of the sample's ZMP box and friction polygon, ``target_*``
+    the next footstep planned).
     footsteps: column name -> (F,) array; index 0 is the initial stance foot.
     initial_previous: (2,) [m] the foot that was the previous stance foot at t = 0;
     initial_previous_yaw [rad] its yaw.
@@ -178,7 +180,8 @@ def simulate(
     wall = clock() - started
     samples = _columns(scenario, thetas, us, coms, phases, sides, idx)
     zeros = np.zeros(K)
-    samples["support_yaw"], samples["wz_ref"], samples["target_yaw"] = zeros, zeros, zeros
+    for c in ("support_yaw", "wz_ref", "target_yaw", "heading"):
+        samples[c] = zeros
     feet = [(i, side, x, y, 0.0, t) for i, side, x, y, t in feet]
     return _finish(
         scenario, mpc, samples, status, solve_us, iterations, degraded, plans, feet,
@@ -255,7 +258,7 @@ def _oriented(
     phases, sides = np.empty(K, dtype=int), np.empty(K, dtype=int)
     solve_us, iterations = np.empty(K), np.empty(K)
     status = np.empty(K, dtype=object)
-    support_yaw, target_yaw, wz_ref = np.empty(K), np.empty(K), np.empty(K)
+    support_yaw, target_yaw, wz_ref, heading = np.empty(K), np.empty(K), np.empty(K), np.empty(K)
     layouts = []
     feet = [(0, Side(side).label, *stance, yaws[1], 0.0)]
     degraded, plans = [], []
@@ -299,6 +302,7 @@ def _oriented(
         iterations[k] = -1 if plan.iterations is None else plan.iterations
         o = t.orientation
         support_yaw[k], target_yaw[k], wz_ref[k] = o.phi[0] + o.frame, o.yaws[2], t.wz
+        heading[k] = o.heading_end[0] + o.frame
         layouts.append(t.layout)
         if plan.violations:
             degraded.append((k * T, plan.violations))
@@ -322,11 +326,8 @@ def _oriented(
     wall = clock() - started
     idx = Indexing(N, m)
     samples = _columns(scenario, thetas, us, coms, phases, sides, idx, layouts)
-    samples["support_yaw"], samples["target_yaw"], samples["wz_ref"] = (
-        support_yaw,
-        target_yaw,
-        wz_ref,
-    )
+    samples["support_yaw"], samples["target_yaw"] = support_yaw, target_yaw
+    samples["wz_ref"], samples["heading"] = wz_ref, heading
     return _finish(
         scenario, mpc, samples, status, solve_us, iterations, degraded, plans, feet,
         np.array(support.previous), support.previous_yaw, wall, tick_us,
@@ -336,6 +337,7 @@ def _oriented(
 def _retick(mpc: WalkingMPC, tick, mu: np.ndarray) -> Plan:
     """Solve ``tick`` again with the friction ``mu`` (N,) (a terrain re-solve)."""
     tick.mu[:] = mu
+    tick.base[12:] = mu
     return mpc.solve_tick(tick)
 
 

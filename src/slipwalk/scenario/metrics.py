@@ -38,6 +38,23 @@ def in_frame(vx: np.ndarray, vy: np.ndarray, yaw: np.ndarray) -> np.ndarray:
     return np.column_stack([c * vx + s * vy, -s * vx + c * vy])
 
 
+def heading_velocity(run: Run) -> np.ndarray:
+    """(K, 2) [m/s] the CoM velocity in the robot's heading frame (forward, left): what
+    ``vx_ref, vy_ref`` command."""
+    return in_frame(run["com_vx"], run["com_vy"], run["heading"])
+
+
+def stride_mean(values: np.ndarray, run: Run) -> np.ndarray:
+    """(K,) the mean of ``values`` (K,) over the stride (two steps) ending at each sample;
+    NaN for the first samples."""
+    w = 2 * run.scenario.params.gait.step_samples
+    out = np.full(len(values), np.nan)
+    if len(values) >= w:
+        c = np.cumsum(np.concatenate([[0.0], values]))
+        out[w - 1 :] = (c[w:] - c[:-w]) / w
+    return out
+
+
 def zmp_margins(run: Run) -> np.ndarray:
     """(K, 2) distance [m] from the ZMP to the edge of its box, along and across the box's
     foot (its ``support_yaw``); < 0 is outside."""
@@ -84,6 +101,9 @@ def summary(run: Run) -> dict[str, Any]:
     margins = zmp_margins(run)
     steps = step_lengths(run)
     widths = step_widths(run)
+    heading = heading_velocity(run)
+    T = run.scenario.params.gait.sample_time
+    turned = float(run["heading"][-1] - run["heading"][0])
     return {
         "samples": run.n,
         "speed": {
@@ -92,6 +112,9 @@ def summary(run: Run) -> dict[str, Any]:
             "max": float(speed.max()),
             "mean_vx": float(vx.mean()),
             "mean_vy": float(vy.mean()),
+            "mean_forward": float(heading[:, 0].mean()),  # heading frame
+            "mean_lateral": float(heading[:, 1].mean()),
+            "mean_yaw_rate": turned / (T * max(run.n - 1, 1)),  # [rad/s]
         },
         "rcof": {
             "max": float(rcof.max()),
