@@ -53,6 +53,8 @@ def assert_constraints_hold(run):
 
 def test_paper_scenarios_satisfy_every_constraint(paper_runs):
     for name, run in paper_runs.items():
+        if run.scenario.turning:  # checked in the feet's frames in test_turning.py
+            continue
         assert set(run["qp_status"]) == {"optimal"}, name
         assert_constraints_hold(run)
 

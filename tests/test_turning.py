@@ -1,0 +1,436 @@
+"""Turning, walking in any direction and following footstep plans, in closed loop (issue 10).
+
+Constraints are checked by ``footframes.check``, written from the definitions on the
+logged columns alone; the paper's axis-aligned path is compared against the oriented one
+at zero yaw.
+"""
+
+import dataclasses
+import math
+from functools import cache
+
+import numpy as np
+import pytest
+
+from footframes import check
+from slipwalk.mpc.controller import WalkingMPC
+from slipwalk.mpc.gait import Side, SupportState, initial_support
+from slipwalk.mpc.lipm import transition
+from slipwalk.scenario import bundled, load, metrics, parse
+from slipwalk.scenario.closed_loop import _oriented, simulate
+
+TURNING = (
+    "circle-grippy",
+    "circle-slippery",
+    "s-curve-oil",
+    "sideways-stride",
+    "plan-turn-in-place",
+)
+
+
+@cache
+def run_of(name):
+    return simulate(load(name))
+
+
+def turn(wz=0.4, vx=0.5, duration=9.0, **extra):
+    d = {
+        "duration": duration,
+        "weights": {"gamma": 10.0},
+        "command": [{"t": 0.0, "vx": vx, "wz": wz}],
+    }
+    return {**d, **extra}
+
+
+def test_every_turning_scenario_is_bundled():
+    assert set(TURNING) <= set(bundled())
+
+
+@pytest.mark.parametrize("name", TURNING)
+def test_bundled_turning_runs_hold_every_constraint_in_the_feet_frames(name):
+    run = run_of(name)
+    assert set(run["qp_status"]) == {"optimal"}, name
+    assert check(run) == []
+
+
+@pytest.mark.parametrize(
+    "variant",
+    [
+        {"gait": {"double_support_zmp": "midpoint"}},
+        {"friction": {"cone": "polygon", "facets": 6}},
+        {"friction": {"orientation": "world"}},
+        {"mpc": {"terminal_constraint": True}},
+        {
+            "mpc": {"velocity_tracking": "stride"},
+            "command": [{"t": 0.0, "vx": 0.3, "vy": -0.1, "wz": -0.3}],
+        },
+    ],
+)
+def test_turning_variants_hold_every_constraint(variant):
+    run = simulate(parse({**turn(), **variant}))
+    assert run["degraded"].sum() == 0
+    assert check(run) == []
+
+
+def _rotated(xy, yaw, shift):
+    c, s = math.cos(yaw), math.sin(yaw)
+    return xy @ np.array([[c, s], [-s, c]]) + shift
+
+
+@pytest.mark.parametrize("tracking", ["sample", "stride"])
+def test_a_scenario_rotated_by_its_start_yaw_gives_the_rotated_walk(tracking):
+    """With ``orientation = "stance"`` the whole closed loop turns with the start pose."""
+    base = turn(mpc={"velocity_tracking": tracking}, duration=7.2)
+    a = simulate(parse({**base, "start": {"x": 0.0, "y": 0.0, "yaw": 0.0}}))
+    for yaw, shift in ((0.9, (1.5, -2.0)), (-2.6, (-0.3, 4.0))):
+        b = simulate(parse({**base, "start": {"x": shift[0], "y": shift[1], "yaw": yaw}}))
+        for cols in (("com_x", "com_y"), ("zmp_x", "zmp_y")):
+            want = _rotated(np.column_stack([a[cols[0]], a[cols[1]]]), yaw, shift)
+            np.testing.assert_allclose(np.column_stack([b[cols[0]], b[cols[1]]]), want, atol=1e-9)
+        fa, fb = a.footsteps, b.footsteps
+        want = _rotated(np.column_stack([fa["x"], fa["y"]]), yaw, shift)
+        np.testing.assert_allclose(np.column_stack([fb["x"], fb["y"]]), want, atol=1e-9)
+        np.testing.assert_allclose(fb["yaw"], fa["yaw"] + yaw, atol=1e-12)
+        np.testing.assert_allclose(b["support_yaw"], a["support_yaw"] + yaw, atol=1e-12)
+        v = metrics.heading_velocity(a) - metrics.heading_velocity(b)
+        assert np.abs(v).max() < 1e-9
+
+
+def test_left_and_right_turns_are_mirror_images():
+    left = simulate(parse(turn(wz=0.45)))
+    sc = parse(turn(wz=-0.45))
+    g = sc.params.gait
+    half = g.min_step_width / 2
+    mirrored = SupportState((0.0, half), (0.0, -half), Side.LEFT, 0)
+    right = simulate(sc, initial=mirrored)
+    for c in ("com_x", "zmp_x", "rcof_x"):
+        np.testing.assert_allclose(right[c], left[c], atol=1e-9)
+    for c in ("com_y", "zmp_y", "rcof_y", "support_yaw", "heading"):
+        np.testing.assert_allclose(right[c], -left[c], atol=1e-9)
+    np.testing.assert_allclose(right.footsteps["x"], left.footsteps["x"], atol=1e-9)
+    np.testing.assert_allclose(right.footsteps["y"], -left.footsteps["y"], atol=1e-9)
+    np.testing.assert_allclose(right.footsteps["yaw"], -left.footsteps["yaw"], atol=1e-12)
+
+
+def _circle_radius(x, y):
+    """Least-squares (algebraic) circle through the points."""
+    A = np.column_stack([x, y, np.ones_like(x)])
+    c = np.linalg.lstsq(A, x**2 + y**2, rcond=None)[0]
+    return math.sqrt(c[2] + (c[0] / 2) ** 2 + (c[1] / 2) ** 2)
+
+
+def test_steady_circle_has_radius_vx_over_wz():
+    run = run_of("circle-grippy")
+    steady = run["t"] >= 9.0  # the turn starts at 5 s
+    vx, _, wz = run.scenario.command.full(10.0)
+    radius = _circle_radius(run["com_x"][steady], run["com_y"][steady])
+    assert radius == pytest.approx(vx / wz, rel=0.05)
+    # the default per-sample tracking too, on a circle of its own
+    run = simulate(parse(turn(vx=0.5, wz=0.4, duration=20.0)))
+    steady = run["t"] >= 6.0
+    assert _circle_radius(run["com_x"][steady], run["com_y"][steady]) == pytest.approx(
+        0.5 / 0.4, rel=0.05
+    )
+
+
+def _stride_means(run, start, stop):
+    """Mean heading-frame velocity and yaw rate over the whole strides in [start, stop)."""
+    T = run.scenario.params.gait.sample_time
+    w = 2 * run.scenario.params.gait.step_samples
+    k0, k1 = round(start / T), round(stop / T)
+    k1 = k0 + (k1 - k0) // w * w
+    v = metrics.heading_velocity(run)[k0:k1].mean(axis=0)
+    rate = (run["heading"][k1 - 1] - run["heading"][k0 - 1]) / ((k1 - k0) * T)
+    return v, rate
+
+
+@pytest.mark.parametrize(
+    "window,command",
+    [
+        ((2.4, 6.0), (0.0, 0.1, 0.0)),
+        ((8.4, 12.0), (0.0, 0.2, 0.0)),
+        ((14.4, 19.2), (0.3, 0.1, 0.3)),
+    ],
+)
+def test_stride_tracking_holds_the_command_in_the_heading_frame(window, command):
+    """Item 4: lateral within 10 % of 0.1 to 0.2 m/s, forward and yaw rate within 5 %."""
+    run = run_of("sideways-stride")
+    (forward, lateral), rate = _stride_means(run, *window)
+    vx, vy, wz = command
+    assert lateral == pytest.approx(vy, rel=0.10)
+    assert forward == pytest.approx(vx, rel=0.05, abs=0.005)
+    assert rate == pytest.approx(wz, rel=0.05, abs=1e-3)
+
+
+def test_stride_tracking_fixes_the_lateral_command_the_sample_cost_loses():
+    """The paper's per-sample cost walks about 0.04 m/s of 0.1 sideways (the issue's
+    finding); per stride it is within 10 %."""
+    base = {"duration": 9.6, "command": [{"t": 0.0, "vy": 0.1}]}
+    sample = simulate(parse(base))
+    stride = simulate(parse({**base, "mpc": {"velocity_tracking": "stride"}}))
+    assert _stride_means(sample, 4.8, 9.6)[0][1] < 0.06
+    assert _stride_means(stride, 4.8, 9.6)[0][1] == pytest.approx(0.1, rel=0.1)
+
+
+def test_stride_tracking_saturates_at_what_the_steps_reach():
+    """0.25 m/s sideways with the paper's widths (they reach 0.167 m/s): the walk stays
+    inside every constraint at that limit instead of losing feasibility."""
+    run = simulate(
+        parse(
+            {
+                "duration": 9.6,
+                "mpc": {"velocity_tracking": "stride"},
+                "command": [{"t": 0.0, "vy": 0.25}],
+            }
+        )
+    )
+    assert run["degraded"].sum() == 0 and check(run) == []
+    lateral = _stride_means(run, 4.8, 9.6)[0][1]
+    assert lateral == pytest.approx((0.4 - 0.2) / 1.2, rel=0.03)
+
+
+def test_slippery_floor_slows_the_turn_and_the_grippy_one_does_not():
+    """Item 2: the centripetal acceleration adds to the friction a turn needs."""
+
+    def drop(run):
+        v = metrics.heading_velocity(run)[:, 0]
+        straight = metrics.in_window(run["t"], 2.4, 5.0)
+        turning = metrics.in_window(run["t"], 9.0, 20.0)
+        return 1 - v[turning].mean() / v[straight].mean()
+
+    grippy, slippery = run_of("circle-grippy"), run_of("circle-slippery")
+    assert drop(grippy) < 0.02
+    assert drop(slippery) > 0.05
+    # and it is the friction polygon that holds it back: the slippery turn rides its bound
+    usage = np.abs(metrics.rcof_in_support(slippery)).max(axis=1) / metrics.mu_ap(slippery)
+    assert usage[metrics.in_window(slippery["t"], 9.0, 20.0)].max() > 1 - 1e-6
+
+
+def test_fixed_plan_lands_exactly_and_comes_to_rest_between_its_last_feet():
+    run = run_of("plan-turn-in-place")
+    plan = np.array([(f.x, f.y, f.yaw) for f in run.scenario.footsteps])
+    fs = run.footsteps
+    landed = np.column_stack([fs["x"][1:], fs["y"][1:], fs["yaw"][1:]])
+    np.testing.assert_allclose(landed, plan, atol=1e-12)
+    assert len(landed) == len(plan), "no foot lands once the plan has run out"
+    last = run["t"] >= run.scenario.duration - 1.0
+    middle = (plan[-1, :2] + plan[-2, :2]) / 2
+    com = np.column_stack([run["com_x"], run["com_y"]])[last]
+    assert np.abs(com - middle).max() < 0.005
+    assert np.abs(np.column_stack([run["com_vx"], run["com_vy"]])[last]).max() < 0.01
+    assert set(run["phase"][last]) == {"DS"}
+
+
+def test_tracked_plan_gives_way_on_ice_where_a_fixed_one_degrades():
+    steps = [
+        {"x": 0.45 * (j + 1), "y": 0.1 * (1 if j % 2 == 0 else -1), "yaw": 0.0} for j in range(10)
+    ]
+    base = {"duration": 7.2, "weights": {"gamma": 100.0, "delta": 1.0}, "footstep": steps}
+    ice = {"friction": {"schedule": [{"t": 0.0, "mu": 0.16}]}}
+    fixed = simulate(parse({**base, **ice}))
+    track = simulate(parse({**base, **ice, "footstep_plan": {"mode": "track", "weight": 100.0}}))
+    assert fixed["degraded"].sum() > 0, "the plan asks for more friction than the ice has"
+    assert track["degraded"].sum() == 0 and check(track) == []
+    assert np.diff(track.footsteps["x"]).min() < 0.45 - 0.02, "a step is shortened"
+    grippy = simulate(parse({**base, "footstep_plan": {"mode": "track"}}))
+    planned = np.array([(s["x"], s["y"]) for s in steps])
+    landed = np.column_stack([grippy.footsteps["x"][1:], grippy.footsteps["y"][1:]])
+    assert np.abs(landed - planned[: len(landed)]).max() < 0.05
+
+
+def test_the_oriented_path_at_zero_yaw_is_the_paper_path():
+    """Every paper scenario's closed loop through the oriented machinery (turned rows,
+    stance frame, per-sample references) equals the axis-aligned one to 1e-9 m."""
+    for name in sorted(bundled()):
+        sc = load(name)
+        if sc.turning:
+            continue
+        a = simulate(sc)
+        mpc = WalkingMPC(sc.params)
+        T, N = sc.params.gait.sample_time, sc.params.gait.horizon
+        mu = sc.friction.sampled(np.arange(sc.samples + N + 1) * T)
+        pushes = {round(p.t / T): np.array(p.dv) for p in sc.pushes}
+        b = _oriented(sc, mpc, False, initial_support(sc.params.gait), np.zeros(6), mu, pushes)
+        for c in ("com_x", "com_y", "zmp_x", "zmp_y", "com_vx", "com_vy"):
+            np.testing.assert_allclose(b[c], a[c], atol=1e-9, err_msg=f"{name} {c}")
+        for c in ("x", "y"):
+            np.testing.assert_allclose(b.footsteps[c], a.footsteps[c], atol=1e-9, err_msg=name)
+
+
+def test_the_api_loop_is_the_closed_loop():
+    """The README's receding-horizon loop with (vx, vy, wz), turned feet and a plan per
+    tick gives the closed loop of ``simulate`` (stride memory included)."""
+    for name, kwargs in (("sideways-stride", {}), ("plan-turn-in-place", {"plan": True})):
+        sc = dataclasses.replace(load(name), duration=6.0)
+        ref = simulate(sc)
+        mpc = WalkingMPC(sc.params)
+        g = sc.params.gait
+        A, B = transition(g.sample_time)
+        com = np.zeros((2, 3))
+        support = initial_support(g)
+        steps = np.array([(f.x, f.y, f.yaw) for f in sc.footsteps]) if kwargs else None
+        landed = 0
+        for k in range(sc.samples):
+            plan = mpc.plan(
+                com, support, sc.command.full(k * g.sample_time), 0.7,
+                footsteps=None if steps is None else steps[landed:],
+            )  # fmt: skip
+            for a in (0, 1):
+                com[a] = A @ com[a] + B * plan.jerk[a]
+            assert com[0, 0] == pytest.approx(ref["com_x"][k], abs=1e-9)
+            assert com[1, 0] == pytest.approx(ref["com_y"][k], abs=1e-9)
+            if support.phase == g.step_samples - 1:
+                landed += 1
+            support = support.advanced(g, plan.landing)
+
+
+def test_plan_api_checks_its_inputs():
+    mpc = WalkingMPC()
+    com, support = np.zeros((2, 3)), initial_support(mpc.params.gait)
+    bad = [
+        ({"command": (0.1, 0.2, 0.3, 0.4)}, "command"),
+        ({"command": (0.1, 0.0, float("nan"))}, "command"),
+        ({"footsteps": [[0.0, 0.1]]}, "footsteps"),
+        ({"footsteps": [[0.0, 0.1, float("inf")]]}, "footsteps"),
+        ({"footsteps": [[0.0, 0.9, 0.0]]}, "footsteps[0]"),  # too wide a step
+        ({"footsteps": [[0.0, 0.1, 0.0], [0.0, -0.1, 0.5]]}, "footsteps[1]"),  # turns too much
+        ({"footsteps": [[0.9, 0.1, 0.0]]}, "footsteps[0]"),  # too long
+    ]
+    from slipwalk.errors import ParameterError
+
+    for kwargs, field in bad:
+        args = {"command": (0.1, 0.0), "footsteps": None, **kwargs}
+        with pytest.raises(ParameterError) as err:
+            mpc.plan(com, support, args["command"], 0.7, footsteps=args["footsteps"])
+        assert err.value.field == field, (kwargs, err.value)
+    with pytest.raises(ParameterError, match="support.stance_yaw"):
+        SupportState((0.0, 0.0), (0.0, 0.2), Side.RIGHT, 0, stance_yaw=float("nan"))
+    last = dataclasses.replace(support, phase=mpc.params.gait.step_samples - 1)
+    with pytest.raises(ParameterError, match="support.stance_yaw"):
+        last.advanced(mpc.params.gait, (0.0, 0.1, "north"))  # the step ends: it lands
+    landed = last.advanced(mpc.params.gait, (0.0, 0.1, 0.3))
+    assert landed.stance_yaw == 0.3 and landed.previous_yaw == 0.0 and landed.phase == 0
+    # three numbers with wz = 0 are the two-number command
+    a = mpc.plan(com, support, (0.3, 0.0, 0.0), 0.7)
+    b = WalkingMPC().plan(com, support, (0.3, 0.0), 0.7)
+    np.testing.assert_array_equal(a.u, b.u)
+
+
+@pytest.mark.parametrize(
+    "extra,field,words",
+    [
+        ("[gait]\nmax_step_yaw = -0.1\n", "gait.max_step_yaw", ">= 0"),
+        ("[gait]\nmax_step_yaw = 2.0\n", "gait.max_step_yaw", "pi/2"),
+        ("[friction]\norientation = 'foot'\n", "friction.orientation", "stance"),
+        ("[mpc]\nvelocity_tracking = 'step'\n", "mpc.velocity_tracking", "stride"),
+        ("[start]\nyaw = 'north'\n", "start.yaw", "a number"),
+        ("[start]\nheading = 1.0\n", "start.heading", "unknown key"),
+        ("[[command]]\nt = 0.0\nwz = inf\n", "command[0].wz", "finite"),
+        ("[[command]]\nt = 0.0\nwz = 'left'\n", "command[0].wz", "a number"),
+        ("[footstep_plan]\nmode = 'fixed'\n", "footstep_plan", "[[footstep]]"),
+        (
+            "[footstep_plan]\nmode = 'loose'\n[[footstep]]\nx = 0.0\ny = 0.1\n",
+            "footstep_plan.mode",
+            "track",
+        ),
+        (
+            "[footstep_plan]\nweight = 0.0\n[[footstep]]\nx = 0.0\ny = 0.1\n",
+            "footstep_plan.weight",
+            "> 0",
+        ),
+        ("[[footstep]]\ny = 0.1\n", "footstep[0].x", "missing"),
+        ("[[footstep]]\nx = 0.0\ny = 0.1\nyaw = 'left'\n", "footstep[0].yaw", "a number"),
+        ("[[footstep]]\nx = 0.0\ny = 0.1\nz = 0.0\n", "footstep[0].z", "unknown key"),
+        (
+            "[[footstep]]\nx = 0.0\ny = 0.1\n[[footstep]]\nx = 0.8\ny = -0.1\n",
+            "footstep[1]",
+            "max_step_length",
+        ),
+        (
+            "[[footstep]]\nx = 0.0\ny = 0.1\n[[footstep]]\nx = 0.0\ny = 0.0\n",
+            "footstep[1]",
+            "0.2 to 0.4 m",
+        ),
+        ("[[footstep]]\nx = 0.0\ny = 0.1\nyaw = 0.5\n", "footstep[0]", "max_step_yaw"),
+        (
+            "[[command]]\nt = 0.0\nvx = 0.3\n[[footstep]]\nx = 0.0\ny = 0.1\n",
+            "command",
+            "footstep plan",
+        ),
+    ],
+)
+def test_bad_turning_keys_name_the_key(tmp_path, extra, field, words):
+    from slipwalk.errors import ScenarioError
+
+    path = tmp_path / "s.toml"
+    path.write_text('name = "t"\nduration = 1.2\n' + extra)
+    with pytest.raises(ScenarioError) as err:
+        load(path)
+    assert err.value.field == field, err.value
+    assert field in str(err.value) and words in str(err.value)
+
+
+def test_every_new_key_round_trips_with_non_default_values():
+    import tomllib
+
+    from slipwalk.scenario.writer import COMMENTS, dumps
+
+    text = """
+    name = "all"
+    duration = 2.4
+    [gait]
+    max_step_yaw = 0.3
+    double_support_zmp = "midpoint"
+    [friction]
+    orientation = "world"
+    [mpc]
+    velocity_tracking = "stride"
+    [start]
+    x = 1.25
+    y = -0.5
+    yaw = 0.7
+    [footstep_plan]
+    mode = "track"
+    weight = 55.5
+    [[footstep]]
+    x = 1.3063
+    y = -0.2564
+    yaw = 0.9
+    """
+    sc = parse(tomllib.loads("\n".join(line.strip() for line in text.splitlines())))
+    assert sc.start.yaw == 0.7 and sc.params.footstep_plan.weight == 55.5
+    # the first footstep's frame: placed from the right foot at the start pose
+    back = parse(tomllib.loads(dumps(sc)))
+    assert back == sc
+    assert parse(tomllib.loads(dumps(sc, comments=False))) == sc
+    d = sc.to_dict()
+    for key in (
+        "gait.max_step_yaw", "friction.orientation", "mpc.velocity_tracking", "start.x",
+        "start.y", "start.yaw", "footstep_plan.mode", "footstep_plan.weight", "footstep.x",
+        "footstep.y", "footstep.yaw", "command.wz",
+    ):  # fmt: skip
+        assert key in COMMENTS, key
+        table, name = key.split(".")
+        entry = d[table][0] if isinstance(d[table], list) else d[table]
+        assert name in entry, key
+    turning = parse({"duration": 1.2, "command": [{"t": 0.0, "vx": 0.2, "wz": -0.3}]})
+    assert parse(tomllib.loads(dumps(turning))) == turning
+
+
+def test_run_files_carry_the_yaw_columns(tmp_path):
+    from slipwalk.output import read_csv
+    from slipwalk.scenario.export import write_run
+
+    run = run_of("circle-grippy")
+    write_run(run, tmp_path)
+    traj = read_csv(tmp_path / "trajectory.csv")
+    feet = read_csv(tmp_path / "footsteps.csv")
+    for c in ("support_yaw", "wz_ref", "heading", "target_yaw"):
+        np.testing.assert_allclose(np.asarray(traj[c], float), run[c], atol=1e-12)
+    np.testing.assert_allclose(np.asarray(feet["yaw"], float), run.footsteps["yaw"], atol=1e-12)
+    wz = np.asarray(traj["wz_ref"], float)
+    assert wz[0] == 0.0 and wz[-1] == 0.55
+    # each landed foot turned by the command's per-step yaw, 0.55 rad/s x 0.6 s
+    yaw = run.footsteps["yaw"]
+    turning = run.footsteps["t_land"] > 6.0
+    np.testing.assert_allclose(np.diff(yaw)[turning[1:]], 0.33, atol=1e-12)
