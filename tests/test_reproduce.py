@@ -10,7 +10,7 @@ import pytest
 
 from slipwalk.cli import main
 from slipwalk.errors import OutputError
-from slipwalk.paper import claims, reproduce
+from slipwalk.paper import beyond, claims, reproduce
 
 FIGURES = ("fig3", "fig4", "fig5", "fig6", "fig7")
 HAVE_MUJOCO = importlib.util.find_spec("mujoco") is not None
@@ -45,6 +45,19 @@ def test_writes_every_run_and_figure(reproduced):
         assert b"<svg" in (out / f"{fig}.svg").read_bytes()[:2000]
 
 
+def test_report_shows_the_walks_beyond_the_paper(reproduced):
+    """Issue 10, item 7: each bundled turning scenario's run, figure and measured line."""
+    _, out, _ = reproduced
+    md = (out / "report.md").read_text()
+    section = md.partition("\n## Beyond the paper")[2].split("\n## ")[0]
+    for extra in beyond.EXTRAS:
+        assert f"({extra.name}.png)" in section
+        assert (out / f"{extra.name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        for name in extra.scenarios:
+            assert (out / name / "trajectory.csv").stat().st_size > 0
+    assert "slower" in section and "radius" in section
+
+
 def test_report_lists_every_claim_and_figure(reproduced):
     _, out, _ = reproduced
     md = (out / "report.md").read_text()
@@ -62,7 +75,7 @@ def test_html_is_self_contained(reproduced):
     _, out, _ = reproduced
     html = (out / "report.html").read_text()
     images = re.findall(r'<img [^>]*src="([^"]+)"', html)
-    assert len(images) == len(FIGURES) + HAVE_MUJOCO
+    assert len(images) == len(FIGURES) + len(beyond.EXTRAS) + HAVE_MUJOCO
     assert all(src.startswith("data:image/png;base64,") for src in images)
     first = base64.b64decode(images[0].split(",", 1)[1])
     assert first == (out / "fig3.png").read_bytes()

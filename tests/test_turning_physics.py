@@ -1,6 +1,6 @@
 """Turning at control rate and in the MuJoCo replay: the soles' yaw references (issue 10)."""
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
@@ -12,7 +12,7 @@ from slipwalk.scenario.closed_loop import simulate
 RATE = 1000.0
 
 
-@lru_cache(maxsize=None)
+@cache
 def circle():
     d = {
         "duration": 6.0,

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..scenario import Run
-from . import claims
+from . import beyond, claims
 from .claims import AFTER, BEFORE, DELTAS, STEADY
 
 FORMATS = ("png", "svg")
@@ -66,10 +66,12 @@ def caption(fig: Figure, runs: dict[str, Run]) -> str:
     return f"Fig. {fig.number}: scenario 1, {_weights(first)} (mu_av = {mu})"
 
 
-def _draw(fig: Figure, runs: dict[str, Run], out: Path) -> list[Path]:
+def _draw(fig: Figure | beyond.Extra, runs: dict[str, Run], out: Path) -> list[Path]:
     """Draw ``fig`` from ``runs`` and write it in every format of ``FORMATS``."""
     from .. import plotting  # the only matplotlib user; imported when figures are drawn
 
+    if isinstance(fig, beyond.Extra):
+        return beyond.draw(fig, runs, out, FORMATS)
     steady = [(STEADY, "steady window (C1-C3)")]
     title = f"{caption(fig, runs)} (redrawn from slipwalk's run)"
     if fig.name in ("fig3", "fig4", "fig7"):
@@ -83,7 +85,11 @@ def _draw(fig: Figure, runs: dict[str, Run], out: Path) -> list[Path]:
 
 
 def draw_all(
-    figures: Sequence[Figure], runs: dict[str, Run], out: Path, jobs: int, say: Progress
+    figures: Sequence[Figure | beyond.Extra],
+    runs: dict[str, Run],
+    out: Path,
+    jobs: int,
+    say: Progress,
 ) -> dict[str, list[Path]]:
     """Draw every figure; with ``jobs`` > 1, in that many forked processes (matplotlib
     spends about a second per figure here, the runs together about one)."""
@@ -108,7 +114,7 @@ def default_jobs() -> int:
     return max(
         1,
         min(
-            len(FIGURES),
+            len(FIGURES) + len(beyond.EXTRAS),
             len(os.sched_getaffinity(0))
             if hasattr(os, "sched_getaffinity")
             else os.cpu_count() or 1,

@@ -10,6 +10,7 @@ import base64
 import html as _html
 from collections.abc import Sequence
 
+from . import beyond
 from .claims import AFTER, BEFORE, STEADY
 from .figures import Figure
 from .reproduction import Reproduction
@@ -138,6 +139,17 @@ def markdown(rep: Reproduction, figures: Sequence[Figure]) -> str:
         files = ", ".join(f"[{p.suffix[1:].upper()}]({p.name})" for p in rep.figures[f.name])
         text = rep.captions[f.name]
         parts += [f"### {text}", f"![{text}]({_png(rep, f.name).name})", files]
+    if rep.beyond:
+        parts += ["## Beyond the paper: turning, start pose, footstep plans", BEYOND_TEXT]
+        for e in beyond.EXTRAS:
+            files = ", ".join(f"[{p.suffix[1:].upper()}]({p.name})" for p in rep.figures[e.name])
+            text = rep.captions[e.name]
+            parts += [
+                f"### {text}",
+                rep.notes[e.name],
+                f"![{text}]({_png(rep, e.name).name})",
+                files,
+            ]
     exp = rep.experiment
     if exp is not None:
         parts += ["## Does it slip? Scenario 2 replayed in MuJoCo", EXPERIMENT_TEXT]
@@ -147,11 +159,20 @@ def markdown(rep: Reproduction, figures: Sequence[Figure]) -> str:
     parts += [
         "## Files",
         "Each run's `trajectory.csv`, `footsteps.csv` and `summary.json` are in the folder "
-        "named after its scenario; `claims.json` holds the table above as data"
+        "named after its scenario (those beyond the paper too); `claims.json` holds the "
+        "table above as data"
         + ("; `validation.csv` the MuJoCo table." if exp is not None else "."),
     ]
     return "\n\n".join(parts) + "\n"
 
+
+BEYOND_TEXT = (
+    "Not in the paper: the same MPC with feet that turn (yaws decided first, every "
+    "constraint in the frame of its foot, the friction pyramid turned with the stance "
+    "foot), commands in the robot's heading frame, stride tracking and a footstep plan "
+    "(docs/guide/turning.md). Every sample of these runs is inside its turned ZMP box and "
+    "friction pyramid; each figure's numbers are measured from its runs."
+)
 
 EXPERIMENT_TEXT = (
     "The pattern of scenario 2 (friction-aware) and the same MPC with the friction terms "
@@ -201,6 +222,14 @@ def html(rep: Reproduction, figures: Sequence[Figure]) -> str:
     body += [table_html(scenario_parameters(rep)), "<h2>Claims</h2>", claims_h, "<h2>Figures</h2>"]
     for f in figures:
         body.append(_figure_html(_png(rep, f.name), rep.captions[f.name]))
+    if rep.beyond:
+        body += [
+            "<h2>Beyond the paper: turning, start pose, footstep plans</h2>",
+            f"<p>{e(BEYOND_TEXT)}</p>",
+        ]
+        for x in beyond.EXTRAS:
+            body += [f"<p>{e(rep.notes[x.name])}</p>"]
+            body.append(_figure_html(_png(rep, x.name), rep.captions[x.name]))
     if rep.experiment is not None:
         body += [
             "<h2>Does it slip? Scenario 2 replayed in MuJoCo</h2>",

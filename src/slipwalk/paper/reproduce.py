@@ -5,6 +5,7 @@ Layout of the output folder::
 
     DIR/<scenario>/trajectory.csv, footsteps.csv, summary.json   one folder per run
     DIR/fig3.png, fig3.svg, ... fig7.png, fig7.svg                the paper's figures
+    DIR/turn-circle.png, ...                                      beyond the paper (turning)
     DIR/claims.json                                               the claims table, as data
     DIR/report.md, DIR/report.html                                the report (HTML embeds the PNGs)
 """
@@ -19,7 +20,7 @@ from pathlib import Path
 from ..output import staged_dir, write_json, write_text
 from ..scenario import load, simulate
 from ..scenario.export import write_run
-from . import claims, report
+from . import beyond, claims, report
 from .claims import RunData
 from .figures import FIGURES, FORMATS, Progress, caption, default_jobs, draw_all
 from .reproduction import Reproduction
@@ -77,11 +78,24 @@ def _reproduce(
             f"[{i}/{total}] {name}: {run.n} samples, {len(run.footsteps['x']) - 1} steps, "
             f"{run.wall_time:.2f} s ({total - i} left)"
         )
+    extras = {}
+    for name in beyond.SCENARIOS:  # beyond the paper: turning, sideways, a footstep plan
+        run = simulate(load(name), solver=solver)
+        folder = out / name
+        folder.mkdir(exist_ok=True)
+        write_run(run, folder)
+        extras[name] = run
+    say(f"beyond the paper: {', '.join(extras)}")
     results = claims.evaluate({n: RunData.from_run(r) for n, r in runs.items()})
-    rep = Reproduction(out, next(iter(runs.values())).solver, runs, results)
+    rep = Reproduction(out, next(iter(runs.values())).solver, runs, results, beyond=extras)
     rep.captions = {f.name: caption(f, runs) for f in FIGURES}
+    rep.captions.update({e.name: beyond.caption(e) for e in beyond.EXTRAS})
+    rep.notes = {e.name: beyond.measured(e, extras) for e in beyond.EXTRAS}
     write_json(out / "claims.json", [r.row() for r in results])
-    rep.figures = draw_all(FIGURES, runs, out, default_jobs() if jobs is None else jobs, say)
+    figures = (*FIGURES, *beyond.EXTRAS)
+    rep.figures = draw_all(
+        figures, {**runs, **extras}, out, default_jobs() if jobs is None else jobs, say
+    )
     if mujoco and importlib.util.find_spec("mujoco") is not None:
         from .. import plotting
         from .experiment import experiment_rows_csv, slippery_floor_experiment

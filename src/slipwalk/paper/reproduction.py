@@ -23,6 +23,8 @@ class Reproduction:
     figures: dict[str, list[Path]] = field(default_factory=dict)  # name -> [png, svg]
     captions: dict[str, str] = field(default_factory=dict)  # name -> caption
     experiment: SlipperyFloorExperiment | None = None  # MuJoCo replay, if installed
+    beyond: dict[str, Run] = field(default_factory=dict)  # runs of the extras (beyond.py)
+    notes: dict[str, str] = field(default_factory=dict)  # extra -> what its runs measured
     report_md: Path | None = None
     report_html: Path | None = None
     elapsed: float = 0.0  # [s] the whole call

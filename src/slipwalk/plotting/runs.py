@@ -212,11 +212,16 @@ def overview(run: Run) -> Figure:
     return turning_panels(run, title) if s.turning else three_panels(run, title)
 
 
-def heading_speed_panel(ax, run: Run) -> None:
+def heading_speed_panel(ax, run: Run, compare: tuple[str, Run] | None = None) -> None:
     """CoM velocity in the heading frame (forward, left), its mean over each stride, and
-    the command, against time."""
+    the command, against time; ``compare``: (label, run) whose forward stride mean is
+    drawn too."""
     t = run["t"]
     v = metrics.heading_velocity(run)
+    if compare is not None:
+        label, other = compare
+        f = metrics.stride_mean(metrics.heading_velocity(other)[:, 0], other)
+        ax.plot(other["t"], f, color="0.45", lw=1.8, label=f"forward, {label}")
     for k, (name, colour) in enumerate((("forward", "tab:blue"), ("lateral", "tab:green"))):
         ref = run["vx_ref" if k == 0 else "vy_ref"]
         if k == 1 and not np.any(ref) and not np.any(np.abs(v[:, 1]) > 0.05):
@@ -262,20 +267,27 @@ def _turning(ax, run: Run) -> None:
                    label=f"turning, wz = {rates} rad/s" if i == 0 else None)  # fmt: skip
 
 
-def turning_panels(run: Run, title: str) -> Figure:
+def turning_panels(run: Run, title: str, compare: tuple[str, Run] | None = None) -> Figure:
     """A walk that turns: (a) velocity in the heading frame against the command, (b) RCoF
-    in the stance foot's frame against its bound, (c) top view with turned feet."""
+    in the stance foot's frame against its bound, (c) top view with turned feet.
+
+    compare: (label, run) of the same command elsewhere: its forward speed in (a), its
+    CoM path in (c), in grey.
+    """
     r = run.scenario.params.robot
     feet = _feet(run)
     xs = [x for _, x, _, _, _ in feet] + list(run["com_x"])
     ys = [y for _, _, y, _, _ in feet] + list(run["com_y"])
+    if compare is not None:
+        xs += list(compare[1]["com_x"])
+        ys += list(compare[1]["com_y"])
     pad = r.foot_length / 2 + 0.15
     xlim, ylim = (min(xs) - pad, max(xs) + pad), (min(ys) - pad, max(ys) + pad)
     width = WIDTH - LEFT - RIGHT
     h_top = min(width * (ylim[1] - ylim[0]) / (xlim[1] - xlim[0]), 9.0)
     fig, axes = stack([2.4, 2.4, h_top], [0, 0.85, 0.85], 1.0, 0.95)
     ax_v, ax_r, ax_t = axes
-    heading_speed_panel(ax_v, run)
+    heading_speed_panel(ax_v, run, compare)
     ax_v.set_title("(a) CoM velocity in the heading frame (vx forward, vy left) and command")
     stance_rcof_panel(ax_r, run)
     ax_r.set_title("(b) required friction in the frame of each sample's stance foot")
@@ -284,6 +296,9 @@ def turning_panels(run: Run, title: str) -> Figure:
         _mark_friction_changes(ax, run)
         headroom(ax, 1.3)
         ax.legend(loc="upper left", fontsize=8, ncol=4)
+    if compare is not None:
+        label, other = compare
+        ax_t.plot(other["com_x"], other["com_y"], color="0.55", lw=1.2, label=f"CoM, {label}")
     top_view(ax_t, run)
     ax_t.set_xlim(*xlim)
     ax_t.set_ylim(*ylim)

@@ -1,0 +1,139 @@
+"""Beyond the paper: the bundled turning, sideways and footstep-plan walks (issue 10).
+
+``reproduce`` runs them after the paper's scenarios and puts each figure in its report
+with a line of numbers measured from the runs (nothing typed in here but the windows).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..scenario import Run, metrics
+
+TURN_STRAIGHT = (2.4, 5.0)  # [s] the circles' straight walk, after the start
+TURN_STEADY = (9.0, 20.0)  # [s] their steady turn (it starts at 5 s)
+SIDEWAYS = ((2.4, 6.0), (8.4, 12.0), (14.4, 19.2))  # [s] whole strides of each command
+
+
+@dataclass(frozen=True)
+class Extra:
+    """One figure beyond the paper: its file stem, the runs it is drawn from, its title."""
+
+    name: str
+    scenarios: tuple[str, ...]
+    title: str
+
+
+EXTRAS: tuple[Extra, ...] = (
+    Extra(
+        "turn-circle", ("circle-slippery", "circle-grippy"),
+        "a circle on a slippery floor (mu_av 0.16), against the same walk on a grippy one "
+        "(grey): the slippery one slows in the turn by itself",
+    ),
+    Extra("turn-s-curve", ("s-curve-oil",), "an S-curve through an oily strip"),
+    Extra("turn-sideways", ("sideways-stride",), "sideways and omnidirectional walking, stride tracking"),
+    Extra("turn-plan", ("plan-turn-in-place",), "a fixed footstep plan: turn in place, walk, stop"),
+)  # fmt: skip
+SCENARIOS: tuple[str, ...] = tuple(dict.fromkeys(n for e in EXTRAS for n in e.scenarios))
+
+
+def _forward(run: Run, span: tuple[float, float]) -> float:
+    v = metrics.heading_velocity(run)[:, 0]
+    return float(v[metrics.in_window(run["t"], *span)].mean())
+
+
+def circle_radius(run: Run, span: tuple[float, float] = TURN_STEADY) -> float:
+    """[m] radius of the least-squares circle through the CoM positions in ``span``."""
+    m = metrics.in_window(run["t"], *span)
+    x, y = run["com_x"][m], run["com_y"][m]
+    c = np.linalg.lstsq(np.column_stack([x, y, np.ones_like(x)]), x**2 + y**2, rcond=None)[0]
+    return math.sqrt(c[2] + (c[0] / 2) ** 2 + (c[1] / 2) ** 2)
+
+
+def slow_down(run: Run) -> float:
+    """[-] how much slower (forward, heading frame) the steady turn is than the straight."""
+    return 1 - _forward(run, TURN_STEADY) / _forward(run, TURN_STRAIGHT)
+
+
+def stride_velocity(run: Run, span: tuple[float, float]) -> tuple[float, float, float]:
+    """(forward, lateral [m/s], yaw rate [rad/s]) over the whole strides in ``span``."""
+    g = run.scenario.params.gait
+    w, T = 2 * g.step_samples, g.sample_time
+    k0 = round(span[0] / T)
+    k1 = k0 + (round(span[1] / T) - k0) // w * w
+    v = metrics.heading_velocity(run)[k0:k1].mean(axis=0)
+    rate = (run["heading"][k1 - 1] - run["heading"][k0 - 1]) / ((k1 - k0) * T)
+    return float(v[0]), float(v[1]), float(rate)
+
+
+def measured(extra: Extra, runs: dict[str, Run]) -> str:
+    """The numbers of ``extra``'s figure, measured from its runs."""
+    first = runs[extra.scenarios[0]]
+    if extra.name == "turn-circle":
+        grippy = runs["circle-grippy"]
+        vx, _, wz = grippy.scenario.command.full(TURN_STEADY[0])
+        r = circle_radius(grippy)
+        return (
+            f"Grippy: circle of radius {r:.3f} m for vx / wz = {vx / wz:.3f} m "
+            f"({100 * (r * wz / vx - 1):+.1f} %), forward speed {_forward(grippy, TURN_STRAIGHT):.3f} "
+            f"m/s straight and {_forward(grippy, TURN_STEADY):.3f} in the turn "
+            f"({100 * slow_down(grippy):.1f} % slower). Slippery: {_forward(first, TURN_STRAIGHT):.3f} "
+            f"m/s straight, {_forward(first, TURN_STEADY):.3f} in the turn "
+            f"({100 * slow_down(first):.1f} % slower), its friction pyramid (turned with the "
+            "stance foot) at its bound."
+        )
+    if extra.name == "turn-s-curve":
+        mu = first["mu_av"]
+        oil = mu < mu.max()
+        v = metrics.heading_velocity(first)[:, 0]
+        return (
+            f"Forward speed {v[~oil & (first['t'] > 1.2)].mean():.3f} m/s off the oil, "
+            f"{v[oil].mean():.3f} m/s while a planned foot is on it (mu_av {mu.min():g}); "
+            f"{int(first['ground_exceeded'].sum())} samples above the floor's friction."
+        )
+    if extra.name == "turn-sideways":
+        parts = []
+        for span in SIDEWAYS:
+            f, lat, rate = stride_velocity(first, span)
+            cx, cy, cw = first.scenario.command.full(span[0])
+            parts.append(
+                f"command ({cx:g}, {cy:g}, {cw:g}): walked ({f:.3f}, {lat:.3f}, {rate:.3f})"
+            )
+        return (
+            "Mean over whole strides, (vx [m/s], vy [m/s], wz [rad/s]): " + "; ".join(parts) + "."
+        )
+    plan = np.array([(s.x, s.y, s.yaw) for s in first.scenario.footsteps])
+    fs = first.footsteps
+    landed = np.column_stack([fs["x"][1:], fs["y"][1:], fs["yaw"][1:]])
+    middle = (plan[-1, :2] + plan[-2, :2]) / 2
+    end = np.array([first["com_x"][-1], first["com_y"][-1]])
+    return (
+        f"{len(landed)} footsteps landed, at most {np.abs(landed - plan).max():.1e} from the "
+        f"plan; at the end the CoM is {1000 * np.hypot(*(end - middle)):.1f} mm from the "
+        "middle of the last two feet, at rest."
+    )
+
+
+def caption(extra: Extra) -> str:
+    """The figure's caption."""
+    return f"Beyond the paper: {extra.title} ({', '.join(extra.scenarios)})"
+
+
+def draw(extra: Extra, runs: dict[str, Run], out: Path, formats: Sequence[str]) -> list[Path]:
+    """Draw ``extra`` from ``runs`` and write it in every format."""
+    from .. import plotting
+
+    run = runs[extra.scenarios[0]]
+    compare = None
+    if len(extra.scenarios) > 1:
+        compare = ("grippy floor", runs[extra.scenarios[1]])
+    fig = plotting.turning_panels(run, caption(extra), compare)
+    return plotting.save(fig, out / extra.name, formats)
+
+
+__all__ = ["EXTRAS", "SCENARIOS", "Extra", "caption", "draw", "measured"]
