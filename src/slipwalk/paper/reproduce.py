@@ -22,7 +22,7 @@ from ..scenario import load, simulate
 from ..scenario.export import write_run
 from . import beyond, claims, report
 from .claims import RunData
-from .figures import FIGURES, FORMATS, Progress, caption, default_jobs, draw_all
+from .figures import FIGURES, FORMATS, Figure, Progress, caption, default_jobs, draw_all
 from .reproduction import Reproduction
 
 README_FIGURE = "fig7"  # the figure the README shows
@@ -92,7 +92,7 @@ def _reproduce(
     rep.captions.update({e.name: beyond.caption(e) for e in beyond.EXTRAS})
     rep.notes = {e.name: beyond.measured(e, extras) for e in beyond.EXTRAS}
     write_json(out / "claims.json", [r.row() for r in results])
-    figures = (*FIGURES, *beyond.EXTRAS)
+    figures: list[Figure | beyond.Extra] = [*FIGURES, *beyond.EXTRAS]
     rep.figures = draw_all(
         figures, {**runs, **extras}, out, default_jobs() if jobs is None else jobs, say
     )
