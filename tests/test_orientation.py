@@ -133,8 +133,26 @@ def test_turned_qp_at_zero_yaw_is_the_axis_aligned_one(params, rng):
                     )
 
 
+def _without_feet(q, v, N, m):
+    """``q`` with its footsteps fixed at ``v`` (2 m,): the plain reduction."""
+    n = q.H.shape[0]
+    feet = np.r_[N : N + m, 2 * N + m : n]
+    jerks = np.setdiff1d(np.arange(n), feet)
+    keep = np.concatenate(
+        [np.arange(b.start, b.stop) for b in q.blocks if not b.name.startswith("step_")]
+    )
+    shift = q.A[np.ix_(keep, feet)] @ v
+    H = q.H[np.ix_(jerks, jerks)]
+    g = q.g[jerks] + q.H[np.ix_(jerks, feet)] @ v
+    return qp.QP(H, g, q.A[np.ix_(keep, jerks)], q.lb[keep] - shift, q.ub[keep] - shift, ())
+
+
 @pytest.mark.parametrize("params", PARAMS + [MPCParams(cone=FrictionCone(orientation="world"))])
-def test_precomputed_turned_qp_equals_the_plain_one(params, rng):
+@pytest.mark.parametrize("mode", ["fixed", "track"])
+def test_precomputed_turned_qp_equals_the_plain_one(params, mode, rng):
+    params = dataclasses.replace(
+        params, footstep_plan=dataclasses.replace(params.footstep_plan, mode=mode)
+    )
     N, m = params.gait.horizon, params.gait.footsteps
     for phase in (0, 3):
         for planned in (False, True):
@@ -147,14 +165,19 @@ def test_precomputed_turned_qp_equals_the_plain_one(params, rng):
                 x = oriented.TickInputs(com, stance, previous, rng.normal(size=(2, N)), mu, plan)
                 o = orient(octx.yaw, rng.uniform(-0.3, 0.3, m + 4) + 2.0, octx.half, True)
                 a = oriented.build(octx, x, o)
+                if octx.fixed:
+                    a = _without_feet(a, plan.ravel(), N, m)
                 b, turned = pqp.qp(x.theta(), o)
-                c, again = pqp.qp(x.theta(), o, turned)  # same yaws: the map is reused
-                assert again is turned
+                pqp.qp(x.theta(), o, turned)  # the same yaws: the rows reused
+                c, again = pqp.qp(x.theta(), o, turned)  # and folded, the third time
+                assert again is turned and turned.S is not None
                 for name in ("H", "g", "A", "lb", "ub"):
                     np.testing.assert_allclose(
                         getattr(b, name), getattr(a, name), atol=1e-9, rtol=0
                     )
-                    np.testing.assert_array_equal(getattr(c, name), getattr(b, name))
+                    np.testing.assert_allclose(
+                        getattr(c, name), getattr(a, name), atol=1e-9, rtol=0
+                    )
 
 
 def test_rows_are_the_projections_on_the_feet_axes(rng):

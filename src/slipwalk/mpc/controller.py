@@ -32,7 +32,7 @@ from .qp import QP, ParametricQP
 from .soften import soften
 from .terms import Context
 from .tracking import StrideMemory
-from .turning import FixedFeet, Tick, prepare
+from .turning import PlanMemo, Tick, TurnMemo, prepare
 
 _SCALARS = (float, int, np.float64)
 VERIFY_TOL = 1e-6  # [m], [m/s^2]: constraint residual accepted from a solver
@@ -47,16 +47,16 @@ def _floats(name: str, value: object, allowed: str) -> np.ndarray:
 
 
 class _Oriented:
-    """What the oriented path keeps per key: context, parametric QP, the footstep-free
-    reduction of a ``fixed`` plan, and the rows of the key's last tick."""
+    """What the oriented path keeps per key: context, parametric QP, the rows of the key's
+    last tick and the solver workspace set up with them."""
 
-    __slots__ = ("ctx", "qp", "fixed", "last", "columns", "workspace")
+    __slots__ = ("ctx", "qp", "last", "workspace", "memo")
 
-    def __init__(self, ctx: OrientedContext, qp: OrientedQP, fixed: FixedFeet | None) -> None:
-        self.ctx, self.qp, self.fixed = ctx, qp, fixed
+    def __init__(self, ctx: OrientedContext, qp: OrientedQP) -> None:
+        self.ctx, self.qp = ctx, qp
         self.last: TurnedMap | None = None
-        self.columns: tuple[np.ndarray, np.ndarray] | None = None  # of ``last`` (fixed plans)
-        self.workspace: solvers.Workspace | None = None  # its rows are those of ``last``
+        self.workspace: solvers.Workspace | None = None
+        self.memo: TurnMemo | PlanMemo | None = None  # see turning.prepare
 
 
 def as_com(com: object) -> np.ndarray:
@@ -142,7 +142,12 @@ class WalkingMPC:
         self._workspaces.clear()
         self._writable.clear()
         for entry in self._oriented.values():
-            entry.last = entry.columns = entry.workspace = None
+            entry.last = entry.workspace = entry.memo = None
+        return self.new_walk()
+
+    def new_walk(self) -> WalkingMPC:
+        """Forget what :meth:`plan` remembers of the walk so far (the CoM's last stride,
+        for ``velocity_tracking = "stride"``): the next call starts a walk from rest."""
         if self._stride is not None:
             self._stride = StrideMemory(self.params.gait)
         return self
@@ -317,20 +322,16 @@ class WalkingMPC:
         closed loop's entry point, with its own stride ``memory``."""
         return prepare(
             self.params, com, stance, previous, yaws, phase, side, command, mu, steps,
-            memory, self._oriented_context,
+            memory, self._oriented_get,
         )  # fmt: skip
 
-    def _oriented_context(self, key: tuple) -> OrientedContext:
-        return (self._oriented.get(key) or self._oriented_entry(key)).ctx
+    def _oriented_get(self, key: tuple) -> _Oriented:
+        return self._oriented.get(key) or self._oriented_entry(key)
 
     def _oriented_entry(self, key: tuple) -> _Oriented:
         phase, side, left, planned = key
         octx = OrientedContext.create(self.params, phase, side, left, planned)
-        oqp = OrientedQP.probe(octx)
-        g = self.params.gait
-        fixed = planned and self.params.footstep_plan.mode == "fixed"
-        entry = _Oriented(octx, oqp, FixedFeet.of(oqp, g.horizon, g.footsteps) if fixed else None)
-        self._oriented[key] = entry
+        entry = self._oriented[key] = _Oriented(octx, OrientedQP.probe(octx))
         return entry
 
     def solve_tick(self, tick: Tick) -> Plan:
@@ -341,10 +342,6 @@ class WalkingMPC:
         qp, rows = entry.qp.qp(tick.theta, tick.orientation, entry.last)
         new_rows = rows is not entry.last
         entry.last = rows
-        if entry.fixed is not None:
-            if new_rows or entry.columns is None:
-                entry.columns = entry.fixed.columns(qp.A)
-            qp = entry.fixed.reduce(qp, cast(np.ndarray, tick.feet), entry.columns)
         ws = entry.workspace
         if ws is None:
             ws = entry.workspace = self.backend.workspace(qp.H, np.array(qp.A))
@@ -366,8 +363,9 @@ class WalkingMPC:
             first = sol
             x, status, sol, violations = self._softened(qp, sol, f"{problem} ({where})")
             time, iterations = first.solve_time + sol.solve_time, sol.iterations
-        if entry.fixed is not None:
-            x = entry.fixed.expand(x, cast(np.ndarray, tick.feet), entry.qp.n)
+        fixed = entry.qp.fixed
+        if fixed is not None:
+            x = fixed.expand(x, tick.theta, entry.qp.n)
         return Plan(
             tick.to_world(x), tick.base, entry.ctx.ctx, status, self.backend.name, time,
             iterations, violations, qp, sol, tick.orientation,

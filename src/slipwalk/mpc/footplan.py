@@ -138,12 +138,15 @@ def window(
 ) -> PlanWindow:
     """The :class:`PlanWindow` of ``steps`` (k, 3) seen from the feet ``previous`` and
     ``stance`` (x, y, yaw), ``width`` entries long (m + 2 + extra)."""
-    rows = np.vstack([np.asarray(previous, float), np.asarray(stance, float), steps])[:width]
     k = len(steps)
-    if len(rows) < width:
-        last = rows[-2:]
-        reps = [last[i % 2] for i in range(width - len(rows))]
-        rows = np.vstack([rows, *reps])
+    rows = np.empty((width, 3))
+    rows[0], rows[1] = previous, stance
+    used = min(k, width - 2)
+    rows[2 : 2 + used] = steps[:used]
+    if used < width - 2:  # at rest on the last two feet: they repeat, alternately
+        last = 2 + used
+        rows[last::2] = rows[last - 2]
+        rows[last + 1 :: 2] = rows[last - 1]
     return PlanWindow(rows[:, :2], rows[:, 2], k)
 
 
@@ -154,8 +157,17 @@ def plan_velocity(feet: np.ndarray, phase: int, N: int, S: int, T: float) -> np.
     ``s`` it moves by ``(F_s+1 - F_s-1) / 2`` in ``S T`` (``feet`` as in :class:`PlanWindow`;
     zero once the robot is at rest). The reference a plan gives the CoM.
     """
+    before, after = _steps_of(phase, N, S)
+    out = feet[after] - feet[before]
+    out *= 1.0 / (2 * S * T)
+    return out
+
+
+@lru_cache(maxsize=256)
+def _steps_of(phase: int, N: int, S: int) -> tuple[np.ndarray, np.ndarray]:
+    """Rows of ``feet`` before and after the step of each horizon sample: s and s + 2."""
     s = (phase + np.arange(N)) // S
-    return (feet[s + 2] - feet[s]) / (2 * S * T)
+    return s, s + 2
 
 
 __all__ = ["PlanWindow", "check_plan", "plan_velocity", "rest_layout", "variant", "window"]

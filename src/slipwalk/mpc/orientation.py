@@ -218,14 +218,8 @@ def orient_turn(
     h += weights.h1 * d
     N = len(h) // 2
     m = weights.angles.shape[1] - 2 - EXTRA_YAWS
-    yaws = stance + d * _STEPS[: m + 2]
-    yaws[0] = previous
+    yaws = np.concatenate([[previous, stance], stance + d * np.arange(1.0, m + 1)])
     return Orientation(yaws, stance, phi, scale, h[:N], h[N:])
-
-
-_STEPS = np.arange(-1.0, 64.0)  # previous (overwritten), stance, then one turn per footstep
-_STEPS[:2] = 0.0
-_STEPS.setflags(write=False)
 
 
 _ONES: dict[int, np.ndarray] = {}

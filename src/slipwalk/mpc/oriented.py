@@ -31,7 +31,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -111,6 +111,7 @@ class OrientedContext:
     steps_left: int | None  # plan footsteps still to land; None: no end in the horizon
     tracked: np.ndarray  # (m,) bool: planned footsteps pulled toward a plan
     half: np.ndarray  # (2,) [m] the half sole
+    fixed: bool  # a fixed plan: the footsteps are parameters, not decision variables
 
     @classmethod
     def create(
@@ -127,7 +128,9 @@ class OrientedContext:
         tracked = np.arange(m) < (n_tracked if track else 0)
         half = params.robot.half_foot
         half.setflags(write=False)
-        return cls(ctx, terminal, yaw_weights(g, phase, lay, terminal), steps_left, tracked, half)
+        fixed = planned and params.footstep_plan.mode == "fixed"
+        yaw = yaw_weights(g, phase, lay, terminal)
+        return cls(ctx, terminal, yaw, steps_left, tracked, half, fixed)
 
 
 def _zeros(x: TickInputs, rows: int) -> np.ndarray:
@@ -331,6 +334,9 @@ def pieces(octx: OrientedContext, x: TickInputs) -> Pieces:
 
 
 SAME_ANGLE = 1e-12  # [rad] rows whose yaws moved less are reused (rounding of yaw differences)
+# Folding costs about four unfolded ticks; rows that served this many ticks are likely to
+# serve many more (a steady turn), those of a plan's changing yaws seldom more than two.
+FOLD_AFTER = 2
 
 
 @dataclass(frozen=True)
@@ -377,16 +383,70 @@ def build(octx: OrientedContext, x: TickInputs, o: Orientation) -> QP:
 
 
 @dataclass(frozen=True)
-class TurnedMap:
-    """The QP of one key for one set of row yaws: ``[g; lb; ub] = S @ theta + s0`` and the
-    turned rows A, as on the straight path (one product per tick). phi, scale: the yaws
-    and box scales it was made for (:class:`Orientation`)."""
+class FixedFeet:
+    """A ``fixed`` plan's QP over the jerks alone: the footsteps are parameters (the
+    plan's, in ``theta``), the rows about the footsteps only (reach: checked on the plan
+    before) dropped, the others shifted by the footsteps' values.
 
-    phi: np.ndarray
-    scale: np.ndarray
-    A: np.ndarray
-    S: np.ndarray
-    s0: np.ndarray
+    jerks: (2 N,) columns of u kept; feet: (2 m,) columns removed (``[F_x, F_y]``, the
+    order of the plan in ``theta``, from ``plan``); rows: rows of A kept; H (2 N, 2 N) and
+    H_feet (2 N, 2 m) the Hessian's blocks.
+    """
+
+    jerks: np.ndarray
+    feet: np.ndarray
+    rows: np.ndarray
+    H: np.ndarray
+    H_feet: np.ndarray
+    blocks: tuple[RowBlock, ...]
+    plan: int  # where the plan starts in theta
+
+    @classmethod
+    def of(cls, H: np.ndarray, blocks: tuple[RowBlock, ...], N: int, m: int) -> FixedFeet:
+        n = H.shape[0]
+        feet = np.concatenate([np.arange(N, N + m), np.arange(2 * N + m, n)])
+        jerks = np.setdiff1d(np.arange(n), feet)
+        rows, kept, start = [], [], 0
+        for b in blocks:
+            if b.name.startswith("step_"):
+                continue
+            rows.append(np.arange(b.start, b.stop))
+            kept.append(RowBlock(b.name, start, start + b.stop - b.start))
+            start += b.stop - b.start
+        HJ = np.ascontiguousarray(H[np.ix_(jerks, jerks)])
+        HF = np.ascontiguousarray(H[np.ix_(jerks, feet)])
+        out = cls(jerks, feet, np.concatenate(rows), HJ, HF, tuple(kept), 10 + 3 * N)
+        for a in (out.jerks, out.feet, out.rows, out.H, out.H_feet):
+            a.setflags(write=False)
+        return out
+
+    def expand(self, x: np.ndarray, theta: np.ndarray, n: int) -> np.ndarray:
+        """The whole decision vector (n,) from the jerks ``x`` and the plan in ``theta``."""
+        u = np.empty(n)
+        u[self.jerks] = x
+        u[self.feet] = theta[self.plan : self.plan + len(self.feet)]
+        return u
+
+
+class TurnedMap:
+    """The rows of one key for one set of yaws, and once they repeat, the whole tick as
+    one map ``[g; lb; ub] = S @ theta + s0`` (as on the straight path).
+
+    phi, scale: the yaws and box scales (:class:`Orientation`) it is for; c, s, sc: (k,)
+    each row's cosine, sine and box scale; A: the turned rows (over the jerks alone for a
+    ``fixed`` plan), A_feet their footstep columns (``fixed`` only); uses: ticks it
+    served; S, s0: the folded map, None until it served :data:`FOLD_AFTER` ticks
+    (:meth:`OrientedQP.qp`).
+    """
+
+    __slots__ = ("phi", "scale", "c", "s", "sc", "A", "A_feet", "uses", "S", "s0")
+
+    def __init__(self, phi, scale, c, s, sc, A, A_feet) -> None:
+        self.phi, self.scale, self.c, self.s, self.sc = phi, scale, c, s, sc
+        self.A, self.A_feet = A, A_feet
+        self.uses = 1
+        self.S: np.ndarray | None = None
+        self.s0: np.ndarray | None = None
 
     def same(self, o: Orientation) -> bool:
         """Whether ``o`` turns the rows as this map does (within :data:`SAME_ANGLE`)."""
@@ -399,9 +459,10 @@ class TurnedMap:
 class OrientedQP:
     """The oriented QP of one (phase, side, plan end) as a function of the tick.
 
-    ``[g; e_P; e_Q; lo; hi] = S @ theta + s0`` (S (n + 4k, p)); H, P, Q constant. For the
-    yaws of a tick, :meth:`turned` folds the turn into one map of ``theta`` to
-    ``[g; lb; ub]``, which the key keeps while its yaws repeat (steady turning).
+    ``[g; e_P; e_Q; lo; hi] = S @ theta + s0`` (S (n + 4k, p)); H, P, Q constant. A tick
+    turns the rows (:class:`TurnedMap`); when a key's yaws repeat (a steady turn), the
+    turn is folded into one map of ``theta`` to ``[g; lb; ub]``, so such a tick costs one
+    product, as on the straight path. fixed: the reduction of a ``fixed`` plan.
     """
 
     H: np.ndarray
@@ -411,6 +472,7 @@ class OrientedQP:
     s0: np.ndarray
     index: np.ndarray
     blocks: tuple[RowBlock, ...]
+    fixed: FixedFeet | None = None
 
     @classmethod
     def probe(cls, octx: OrientedContext) -> OrientedQP:
@@ -425,41 +487,86 @@ class OrientedQP:
         S = np.ascontiguousarray(data[:, 1:] - s0[:, None])
         for a in (batch.H, batch.P, batch.Q, S, s0, batch.index):
             a.setflags(write=False)
-        return cls(batch.H, batch.P, batch.Q, S, s0, batch.index, batch.blocks)
+        fixed = None
+        if octx.fixed:
+            fixed = FixedFeet.of(batch.H, batch.blocks, N, m)
+        return cls(batch.H, batch.P, batch.Q, S, s0, batch.index, batch.blocks, fixed)
 
     @property
     def n(self) -> int:
-        """Number of decision variables."""
+        """Number of decision variables (footsteps included)."""
         return self.H.shape[0]
 
-    def turned(self, o: Orientation) -> TurnedMap:
-        """The map of ``theta`` to ``[g; lb; ub]`` and the rows A for the yaws ``o``."""
-        n, k = self.n, self.P.shape[0]
-        rows = turned_rows(self.P, self.Q, self.index, o.phi)
-        c, s = rows.c[:, None], rows.s[:, None]
-        S, s0 = self.S, self.s0
+    def rows(self, o: Orientation) -> TurnedMap:
+        """The rows turned by the yaws ``o``."""
+        t = turned_rows(self.P, self.Q, self.index, o.phi)
         sc = o.scale[self.index]
+        f = self.fixed
+        if f is None:
+            return TurnedMap(o.phi, o.scale, t.c, t.s, sc, t.A, None)
+        kept = t.A[f.rows]
+        A = np.ascontiguousarray(kept[:, f.jerks])
+        return TurnedMap(o.phi, o.scale, t.c, t.s, sc, A, np.ascontiguousarray(kept[:, f.feet]))
+
+    def fold(self, t: TurnedMap) -> None:
+        """Fill ``t.S, t.s0``: the map of ``theta`` to the tick's ``[g; lb; ub]``."""
+        n, k = self.n, self.P.shape[0]
+        S, s0 = self.S, self.s0
+        c, s, sc = t.c[:, None], t.s[:, None], t.sc[:, None]
         E = c * S[n : n + k] + s * S[n + k : n + 2 * k]
-        e0 = rows.c * s0[n : n + k] + rows.s * s0[n + k : n + 2 * k]
+        e0 = t.c * s0[n : n + k] + t.s * s0[n + k : n + 2 * k]
         lo, hi = slice(n + 2 * k, n + 3 * k), slice(n + 3 * k, n + 4 * k)
-        M = np.vstack([S[:n], sc[:, None] * S[lo] - E, sc[:, None] * S[hi] - E])
-        m0 = np.concatenate([s0[:n], sc * s0[lo] - e0, sc * s0[hi] - e0])
-        return TurnedMap(o.phi, o.scale, rows.A, M, m0)
+        G, L, U = S[:n], sc * S[lo] - E, sc * S[hi] - E
+        g0, l0, u0 = s0[:n], t.sc * s0[lo] - e0, t.sc * s0[hi] - e0
+        f = self.fixed
+        if f is not None:  # the footsteps are theta's plan part: g and the bounds shift
+            cols = slice(f.plan, f.plan + len(f.feet))
+            G = G[f.jerks].copy()
+            G[:, cols] += f.H_feet
+            L, U = L[f.rows].copy(), U[f.rows].copy()
+            L[:, cols] -= t.A_feet
+            U[:, cols] -= t.A_feet
+            g0, l0, u0 = g0[f.jerks], l0[f.rows], u0[f.rows]
+        t.S = np.ascontiguousarray(np.vstack([G, L, U]))
+        t.s0 = np.concatenate([g0, l0, u0])
 
     def qp(
         self, theta: np.ndarray, o: Orientation, last: TurnedMap | None = None
     ) -> tuple[QP, TurnedMap]:
-        """The QP of the tick ``theta`` whose yaws are ``o``, and the map it used; ``last``:
-        the key's map of its previous tick, reused if the yaws are the same."""
-        t = last if last is not None and last.same(o) else self.turned(o)
+        """The QP of the tick ``theta`` whose yaws are ``o`` (over the jerks alone for a
+        ``fixed`` plan), and its rows; ``last``: the key's rows of its previous tick,
+        reused (and folded, the second time) if the yaws are the same."""
+        f = self.fixed
+        H, blocks = (self.H, self.blocks) if f is None else (f.H, f.blocks)
+        reuse = last is not None and last.same(o)
+        if reuse:
+            t = cast(TurnedMap, last)
+            t.uses += 1
+            if t.S is None and t.uses > FOLD_AFTER:
+                self.fold(t)
+            if t.S is not None:
+                r = t.S @ theta
+                r += cast(np.ndarray, t.s0)
+                n, k = H.shape[0], t.A.shape[0]
+                return QP(H, r[:n], t.A, r[n : n + k], r[n + k :], blocks), t
+        else:
+            t = self.rows(o)
         n, k = self.n, self.P.shape[0]
-        r = t.S @ theta
-        r += t.s0
-        return QP(self.H, r[:n], t.A, r[n : n + k], r[n + k :], self.blocks), t
+        r = self.S @ theta
+        r += self.s0
+        e = t.c * r[n : n + k] + t.s * r[n + k : n + 2 * k]
+        g, lb, ub = r[:n], t.sc * r[n + 2 * k : n + 3 * k] - e, t.sc * r[n + 3 * k :] - e
+        if f is not None:
+            v = theta[f.plan : f.plan + len(f.feet)]
+            shift = t.A_feet @ v
+            g = g[f.jerks] + f.H_feet @ v
+            lb, ub = lb[f.rows] - shift, ub[f.rows] - shift
+        return QP(H, g, t.A, lb, ub, blocks), t
 
 
 __all__ = [
     "Family",
+    "FixedFeet",
     "OrientedContext",
     "OrientedQP",
     "Pieces",

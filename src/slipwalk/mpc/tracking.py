@@ -48,58 +48,61 @@ def reach_limits(gait: GaitParams) -> np.ndarray:
 class StrideMemory:
     """What the stride windows of the coming ticks need from the past.
 
-    positions: (2, 2 S) [m] the CoM at the end of the last ``2 S`` samples, the newest
-    (the current position) last; displacements: (2, 2 S - 1) [m] the reference
-    displacement of each of the last ``2 S - 1`` executed samples; velocity: (2,) [m/s]
-    the heading-frame reference of the last executed sample. Before the first tick the
-    robot stood still where it starts.
+    starts: (2, 2 S) [m], entry i: where the window ending at horizon sample i of the
+    coming tick starts (the CoM ``2 S`` samples before its end), plus the reference
+    displacements of its samples already executed; the last entry is filled with the
+    tick's own position. velocity: (2,) [m/s] the heading-frame reference of the last
+    executed sample. Before the first tick the robot stood still where it starts.
     """
 
     def __init__(self, gait: GaitParams) -> None:
         self.stride = 2 * gait.step_samples  # [samples]
         self.sample_time = gait.sample_time
         self.limits = reach_limits(gait)
-        self.positions: np.ndarray | None = None
-        self.displacements = np.zeros((2, self.stride - 1))
-        self.velocity = np.zeros(2)
+        self.starts: np.ndarray | None = None
+        self.velocity = (0.0, 0.0)
+        self._steady: dict[tuple[float, float, int], np.ndarray] = {}
 
-    def ramp(self, command: np.ndarray, N: int) -> np.ndarray:
+    def ramp(self, command: tuple[float, float], N: int) -> tuple[np.ndarray, bool]:
         """(2, N) [m/s] the heading-frame reference of each horizon sample: the command
         within :func:`reach_limits`, approached from the last reference at most at
-        :data:`STRIDE_ACCELERATION`."""
-        target = np.clip(command, -self.limits, self.limits)
+        :data:`STRIDE_ACCELERATION`; and whether it is the command throughout (steady)."""
+        lx, ly = self.limits
+        target = (min(max(command[0], -lx), lx), min(max(command[1], -ly), ly))
+        if target == self.velocity:
+            key = (*target, N)
+            steady = self._steady.get(key)
+            if steady is None:
+                steady = self._steady[key] = np.repeat(np.array(target)[:, None], N, axis=1)
+                steady.setflags(write=False)
+            return steady, True
         step = STRIDE_ACCELERATION * self.sample_time * np.arange(1, N + 1)
-        change = np.clip((target - self.velocity)[:, None], -step, step)
-        return self.velocity[:, None] + change
+        last = np.array(self.velocity)
+        change = np.clip((np.array(target) - last)[:, None], -step, step)
+        return last[:, None] + change, False
 
     def reference(self, position: np.ndarray, displacements: np.ndarray) -> np.ndarray:
         """(2, N) :class:`~slipwalk.mpc.oriented.TickInputs` ``reference`` of the tick
         whose CoM is at ``position`` (2,) [m] and whose samples' reference displacements
-        are ``displacements`` (2, N) [m]; records ``position`` (call once per tick)."""
+        are ``displacements`` (2, N) [m] (call once per tick, then :meth:`executed`)."""
         D = self.stride
-        if self.positions is None:
-            self.positions = np.repeat(np.asarray(position, float)[:, None], D, axis=1)
-        else:
-            self.positions[:, :-1] = self.positions[:, 1:]
-            self.positions[:, -1] = position
+        if self.starts is None:
+            self.starts = np.repeat(np.asarray(position, float)[:, None], D, axis=1)
+        self.starts[:, -1] = position
         N = displacements.shape[1]
         ahead = np.cumsum(displacements, axis=1)  # (2, N) from now to the end of sample i
-        out = np.empty((2, N))
-        k = min(N, D)
-        # past part of window i: displacements i .. D - 2 of the memory (a suffix sum)
-        past = np.cumsum(self.displacements[:, ::-1], axis=1)[:, ::-1]  # (2, D - 1)
-        past = np.concatenate([past, np.zeros((2, 1))], axis=1)
-        out[:, :k] = self.positions[:, :k] + past[:, :k] + ahead[:, :k]
-        if N > D:  # windows that start at a predicted sample: the displacement alone
-            out[:, D:] = ahead[:, D:] - ahead[:, : N - D]
-        return out
+        if N <= D:
+            return self.starts[:, :N] + ahead
+        # windows that start at a predicted sample (long horizons): the displacement alone
+        return np.concatenate([self.starts + ahead[:, :D], ahead[:, D:] - ahead[:, : N - D]], 1)
 
     def executed(self, displacement: np.ndarray, velocity: np.ndarray) -> None:
         """Record the reference displacement (2,) [m] and heading-frame velocity (2,)
-        [m/s] of the sample just executed."""
-        self.displacements[:, :-1] = self.displacements[:, 1:]
-        self.displacements[:, -1] = displacement
-        self.velocity = np.array(velocity, dtype=float)
+        [m/s] of the sample just executed: every window moves one sample on."""
+        starts = self.starts
+        if starts is not None:
+            starts[:, :-1] = starts[:, 1:] + displacement[:, None]
+        self.velocity = (float(velocity[0]), float(velocity[1]))
 
 
 __all__ = ["STRIDE_ACCELERATION", "StrideMemory", "reach_limits", "turned"]

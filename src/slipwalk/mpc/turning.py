@@ -2,9 +2,9 @@
 
 :class:`WalkingMPC` sends a tick here when its feet have yaws, the command turns, a
 footstep plan is given, or ``velocity_tracking = "stride"``; otherwise it keeps the
-paper's axis-aligned path. This module prepares the tick (:func:`prepare`) and, for a
-``fixed`` plan, removes the footsteps from the QP (:func:`fixed_feet`); solving and
-checking is the controller's, as on the straight path.
+paper's axis-aligned path. This module prepares the tick (:func:`prepare`); its QP is
+:class:`~slipwalk.mpc.oriented.OrientedQP`'s, solving and checking the controller's, as
+on the straight path.
 """
 
 from __future__ import annotations
@@ -18,8 +18,7 @@ from ..params import MPCParams
 from . import footplan
 from .gait import Layout
 from .orientation import EXTRA_YAWS, Orientation, orient, orient_turn, step_turn
-from .oriented import OrientedQP
-from .qp import QP, RowBlock
+from .oriented import SAME_ANGLE
 from .tracking import StrideMemory, turned
 
 
@@ -31,8 +30,7 @@ class Tick:
     oriented parameter vector (:class:`~slipwalk.mpc.oriented.TickInputs`) in the stance
     frame, whose ``mu`` part a terrain re-solve may overwrite (:attr:`mu`). base: (12 + N,)
     the axis-aligned parameter vector in the world (what :attr:`Plan.theta` reports).
-    orientation: the yaws (:attr:`Orientation.frame` the stance foot's). feet: (2 m,)
-    ``[F_x, F_y]`` of a ``fixed`` plan in the stance frame, else None. displacement: (2,)
+    orientation: the yaws (:attr:`Orientation.frame` the stance foot's). displacement: (2,)
     [m] the world reference displacement of the sample about to be executed and
     heading_velocity (2,) [m/s] its heading-frame reference (stride memory:
     :meth:`StrideMemory.executed`). wz: [rad/s] the commanded yaw rate. layout: the
@@ -43,7 +41,6 @@ class Tick:
     theta: np.ndarray
     base: np.ndarray
     orientation: Orientation
-    feet: np.ndarray | None
     displacement: np.ndarray
     heading_velocity: np.ndarray
     wz: float
@@ -103,12 +100,34 @@ def prepare(
         left = None
         wz = float(command[2])
     key = (phase, side, left, planned)
-    octx = contexts(key)
+    entry = contexts(key)
+    octx = entry.ctx
     world = params.cone.orientation == "world"
+    stride = params.velocity_tracking == "stride"
+    memo = None
     if planned:
-        o = orient(octx.yaw, yaw_vector, octx.half, world)
+        rel = yaw_vector - yaw_vector[1]
+        last_plan = entry.memo
+        if isinstance(last_plan, PlanMemo) and last_plan.same(rel) and not world:
+            o = last_plan.reuse(yaw_vector)
+        else:
+            o = orient(octx.yaw, yaw_vector, octx.half, world)
+            entry.memo = PlanMemo(rel, o)
     else:
-        o = orient_turn(octx.yaw, yaws[0], yaws[1], step_turn(wz, g), octx.half, world)
+        # On a steady turn the key's yaws relative to its stance foot, and so its rows
+        # and its reference in that foot's frame, are those of its last tick: reused.
+        d, delta = step_turn(wz, g), yaws[0] - yaws[1]
+        memo = entry.memo if isinstance(entry.memo, TurnMemo) else None
+        if memo is not None and memo.same(d, delta, v) and not world:
+            absolute = yaws[1] + d * _STEPS[: m + 2]
+            absolute[0] = yaws[0]
+            last = memo.orientation
+            o = Orientation(
+                absolute, yaws[1], last.phi, last.scale, last.heading_end, last.heading_mid
+            )
+        else:
+            o = orient_turn(octx.yaw, yaws[0], yaws[1], d, octx.half, world)
+            memo = entry.memo = TurnMemo(d, delta, v, o)
     frame = o.frame
     R = None
     if frame != 0.0:
@@ -118,46 +137,87 @@ def prepare(
     ref = theta[10 : 10 + 2 * N].reshape(2, N)
     heading_v = _ZERO2
     displacement = _ZERO2
-    if params.velocity_tracking == "stride":
+    if stride:
         assert memory is not None
         if planned:
-            velocity = footplan.plan_velocity(win.feet, phase, N, S, T).T
+            step = T * footplan.plan_velocity(win.feet, phase, N, S, T).T  # world
         else:
-            ramp = memory.ramp(np.array(v), N)
+            ramp, steady = memory.ramp(v, N)
             heading_v = ramp[:, 0]
-            velocity = turned(o.heading_mid + frame, ramp)
-        d = T * velocity
-        displacement = d[:, 0].copy()
-        ref[:] = _turn(R, memory.reference(com[:, 0], d))
+            if steady and memo is not None and memo.step is not None:
+                local = memo.step
+            else:  # the samples' displacements in the stance frame
+                local = T * turned(o.heading_mid, ramp)
+                if steady and memo is not None:
+                    memo.step = local
+            step = local if R is None else R.T @ local
+        displacement = step[:, 0].copy()
+        ref[:] = _turn(R, memory.reference(com[:, 0], step))
     elif planned:
         ref[:] = _turn(R, footplan.plan_velocity(win.feet, phase, N, S, T).T)
+    elif memo is not None and memo.reference is not None:
+        ref[:] = memo.reference
     else:  # the heading relative to the stance foot: already in the QP's frame
-        h = o.heading_end
-        ch, sh = np.cos(h), np.sin(h)
-        np.multiply(ch, v[0], out=ref[0])
-        np.multiply(sh, v[0], out=ref[1])
-        if v[1] != 0.0:
-            ref[0] -= sh * v[1]
-            ref[1] += ch * v[1]
-    feet = None
+        ref[:] = turned(o.heading_end, np.asarray(v))
+        if memo is not None:
+            memo.reference = ref.copy()
     if planned:
-        plan = _turn(R, win.feet[2 : 2 + m].T)
-        theta[10 + 3 * N :] = plan.ravel()
-        if params.footstep_plan.mode == "fixed":
-            feet = theta[10 + 3 * N :].copy()
+        theta[10 + 3 * N :] = _turn(R, win.feet[2 : 2 + m].T).ravel()
     else:
         theta[10 + 3 * N :] = 0.0
-    base = np.empty(12 + N)
-    base[:6] = com.ravel()
-    base[6:8], base[8:10], base[10:12], base[12:] = stance, previous, v, mu
+    base = np.concatenate((com.reshape(6), stance, previous, v, mu))
     if R is None:
         theta[:10] = base[:10]
     else:  # [c_x (3), c_y (3), stance, previous] as (2, 5) rows x and y, turned at once
         theta[_XY] = (R @ base[_XY].reshape(2, 5)).ravel()
     theta[10 + 2 * N : 10 + 3 * N] = mu
-    return Tick(key, theta, base, o, feet, displacement, heading_v, wz, N, octx.ctx.layout, R)
+    return Tick(key, theta, base, o, displacement, heading_v, wz, N, octx.ctx.layout, R)
 
 
+class TurnMemo:
+    """What a key's last command tick derived from its relative yaws (the per-step turn
+    ``d``, the previous foot's yaw minus the stance's ``delta``) and its command ``v``:
+    the orientation (its relative parts are reused), and in the stance frame the
+    per-sample reference (``"sample"`` tracking) or the samples' reference displacements
+    of a steady command (``"stride"``), filled by the first tick that needs them."""
+
+    __slots__ = ("d", "delta", "v", "orientation", "reference", "step")
+
+    def __init__(self, d: float, delta: float, v: tuple[float, float], o: Orientation) -> None:
+        self.d, self.delta, self.v, self.orientation = d, delta, v, o
+        self.reference: np.ndarray | None = None
+        self.step: np.ndarray | None = None
+
+    def same(self, d: float, delta: float, v: tuple[float, float]) -> bool:
+        """Whether a tick with these values has this memo's rows and reference."""
+        return d == self.d and v == self.v and abs(delta - self.delta) <= SAME_ANGLE
+
+
+class PlanMemo:
+    """A plan tick's orientation and its yaws relative to the stance foot (m + 4,): the
+    rows' frames of the key's next tick with the same relative yaws (a turn in place, a
+    straight walk) are these."""
+
+    __slots__ = ("rel", "orientation")
+
+    def __init__(self, rel: np.ndarray, o: Orientation) -> None:
+        self.rel, self.orientation = rel, o
+
+    def same(self, rel: np.ndarray) -> bool:
+        return bool(np.abs(rel - self.rel).max() <= SAME_ANGLE)
+
+    def reuse(self, yaws: np.ndarray) -> Orientation:
+        """The orientation of the extended yaw vector ``yaws`` with this memo's frames."""
+        last = self.orientation
+        m2 = len(last.yaws)
+        return Orientation(
+            yaws[:m2], float(yaws[1]), last.phi, last.scale, last.heading_end, last.heading_mid
+        )
+
+
+_STEPS = np.arange(-1.0, 64.0)  # previous (overwritten), stance, then one turn per footstep
+_STEPS[:2] = 0.0
+_STEPS.setflags(write=False)
 _ZERO2 = np.zeros(2)
 _ZERO2.setflags(write=False)
 
@@ -170,65 +230,4 @@ def _turn(R: np.ndarray | None, v: np.ndarray) -> np.ndarray:
 _XY = np.array([0, 1, 2, 6, 8, 3, 4, 5, 7, 9])  # the x entries of theta[:10], then the y
 
 
-@dataclass(frozen=True)
-class FixedFeet:
-    """The QP of one key with the footsteps removed (a ``fixed`` plan): rows that are about
-    the footsteps only (reach) dropped, the rest shifted by the footsteps' values.
-
-    jerks: (2 N,) columns of u kept; feet: (2 m,) columns removed (``[F_x, F_y]``); rows:
-    rows of A kept; H (2 N, 2 N) and H_feet (2 N, 2 m) the Hessian's blocks.
-    """
-
-    jerks: np.ndarray
-    feet: np.ndarray
-    rows: np.ndarray
-    H: np.ndarray
-    H_feet: np.ndarray
-    blocks: tuple[RowBlock, ...]
-
-    @classmethod
-    def of(cls, oqp: OrientedQP, N: int, m: int) -> FixedFeet:
-        n = oqp.n
-        cols = np.arange(n)
-        feet = np.concatenate([np.arange(N, N + m), np.arange(2 * N + m, n)])
-        jerks = np.setdiff1d(cols, feet)
-        rows, blocks, start = [], [], 0
-        for b in oqp.blocks:
-            if b.name.startswith("step_"):
-                continue
-            rows.append(np.arange(b.start, b.stop))
-            blocks.append(RowBlock(b.name, start, start + b.stop - b.start))
-            start += b.stop - b.start
-        H = np.ascontiguousarray(oqp.H[np.ix_(jerks, jerks)])
-        H_feet = np.ascontiguousarray(oqp.H[np.ix_(jerks, feet)])
-        for a in (H, H_feet):
-            a.setflags(write=False)
-        return cls(jerks, feet, np.concatenate(rows), H, H_feet, tuple(blocks))
-
-    def columns(self, A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The kept rows of ``A`` split into their jerk and footstep columns."""
-        kept = A[self.rows]
-        return np.ascontiguousarray(kept[:, self.jerks]), np.ascontiguousarray(kept[:, self.feet])
-
-    def reduce(self, qp: QP, values: np.ndarray, cols: tuple[np.ndarray, np.ndarray]) -> QP:
-        """The QP over the jerks alone, the footsteps at ``values`` (2 m,); ``cols`` is
-        :meth:`columns` of ``qp.A``."""
-        shift = cols[1] @ values
-        return QP(
-            self.H,
-            qp.g[self.jerks] + self.H_feet @ values,
-            cols[0],
-            qp.lb[self.rows] - shift,
-            qp.ub[self.rows] - shift,
-            self.blocks,
-        )
-
-    def expand(self, x: np.ndarray, values: np.ndarray, n: int) -> np.ndarray:
-        """The whole decision vector (n,) from the jerks ``x`` and the footsteps."""
-        u = np.empty(n)
-        u[self.jerks] = x
-        u[self.feet] = values
-        return u
-
-
-__all__ = ["FixedFeet", "Tick", "prepare"]
+__all__ = ["PlanMemo", "Tick", "TurnMemo", "prepare"]

@@ -47,7 +47,9 @@ def receding_horizon(
 
     Returns (plan_us (K,), loop_us (K,), the final (2, 3) CoM state): the time of each
     ``plan()`` call and of each whole iteration [us]. Terrain patches are not read (the
-    README loop has no footstep-dependent friction): use a scenario without them.
+    README loop has no footstep-dependent friction): use a scenario without them. A
+    scenario that turns, starts at a heading or follows a plan takes the yaw rate, the
+    landing yaw (:attr:`Plan.landing`) and the plan's footsteps too.
     """
     g = mpc.params.gait
     T, N, K = g.sample_time, g.horizon, scenario.samples
@@ -55,10 +57,14 @@ def receding_horizon(
     times = np.arange(K + N + 1) * T
     mu_all = scenario.friction.sampled(times)
     mus = [mu_all[k + 1 : k + 1 + N] for k in range(K)]  # the preview, as a controller has it
-    commands = [scenario.command.at(k * T) for k in range(K)]
     pushes = {round(p.t / T): np.array(p.dv) for p in scenario.pushes}
-    com, support = np.zeros((2, 3)), initial_support(g)
+    start = scenario.start
+    com, support = np.zeros((2, 3)), initial_support(g, start.x, start.y, start.yaw)
+    com[:, 0] = start.x, start.y
     plan_us, loop_us = np.empty(K), np.empty(K)
+    if scenario.turning:
+        return _oriented_horizon(scenario, mpc, clock, mus, pushes, com, support)
+    commands = [scenario.command.at(k * T) for k in range(K)]
     for k in range(K):
         if k in pushes:
             com[:, 1] += pushes[k]
@@ -67,6 +73,34 @@ def receding_horizon(
         t1 = clock()
         com = com @ A.T + plan.jerk[:, None] * B
         support = support.advanced(g, tuple(plan.footsteps[0]))
+        t2 = clock()
+        plan_us[k], loop_us[k] = (t1 - t0) * 1e6, (t2 - t0) * 1e6
+    return plan_us, loop_us, com
+
+
+def _oriented_horizon(scenario, mpc, clock, mus, pushes, com, support):
+    """:func:`receding_horizon` of a walk that turns or follows a plan."""
+    g = mpc.params.gait
+    T, K, S = g.sample_time, scenario.samples, g.step_samples
+    A, B = transition(T)
+    commands = [scenario.command.full(k * T) for k in range(K)]
+    plan_steps = np.array([(f.x, f.y, f.yaw) for f in scenario.footsteps])
+    landed = 0
+    mpc.new_walk()
+    plan_us, loop_us = np.empty(K), np.empty(K)
+    for k in range(K):
+        if k in pushes:
+            com[:, 1] += pushes[k]
+        t0 = clock()
+        steps = plan_steps[landed:] if scenario.footsteps else None
+        plan = mpc.plan(com, support, commands[k], mus[k], footsteps=steps)
+        t1 = clock()
+        com = com @ A.T + plan.jerk[:, None] * B
+        if support.phase < S - 1 or not scenario.footsteps or landed < len(plan_steps):
+            landed += support.phase == S - 1
+            support = support.advanced(g, plan.landing)
+        else:  # the plan is done: at rest, no foot lifts
+            support = dataclasses.replace(support, phase=0)
         t2 = clock()
         plan_us[k], loop_us[k] = (t1 - t0) * 1e6, (t2 - t0) * 1e6
     return plan_us, loop_us, com
@@ -259,7 +293,10 @@ def bench_case(scenario: Scenario, solver: str = "daqp", repeat: int = 5) -> Cas
             plan_us.append(p)
             loop_us.append(loop)
     kept = simulate(scenario, mpc=mpc, keep_plans=True)  # one more, for the parts
-    plain, diff = _plain(mpc, kept) if solver == "daqp" else (np.array([np.nan]), float("nan"))
+    nan = (np.array([np.nan]), float("nan"))
+    # the plain path and the build are the axis-aligned ones: not timed for a turning walk
+    straight = not scenario.turning
+    plain, diff = _plain(mpc, kept) if solver == "daqp" and straight else nan
     dist = metrics.distribution
     return CaseResult(
         scenario=scenario.name,
@@ -268,7 +305,7 @@ def bench_case(scenario: Scenario, solver: str = "daqp", repeat: int = 5) -> Cas
         iteration_us=dist(np.concatenate(internal)),
         plan_us=dist(np.concatenate(plan_us)) if public else None,
         loop_us=dist(np.concatenate(loop_us)) if public else None,
-        build_us=dist(_build_times(mpc, kept)),
+        build_us=dist(_build_times(mpc, kept) if straight else nan[0]),
         solve_us=dist(kept["solve_us"]),
         solver_us=dist(_solver_own(kept)),
         plain_iteration_us=dist(plain),
@@ -382,6 +419,70 @@ def reproduce_section(repeat: int = 5) -> Section:
     )
 
 
+TURNING_CASES = (
+    ("circle-grippy", "sample"),  # the paper's per-sample tracking on a circle
+    ("circle-grippy", "stride"),
+    ("s-curve-oil", "sample"),  # terrain: friction read under the planned feet
+    ("plan-turn-in-place", "sample"),  # a fixed footstep plan (the jerks alone)
+)
+
+
+def straight_twin(scenario: Scenario) -> Scenario:
+    """``scenario`` walked straight the paper's way: no yaw rate, no start yaw, no plan,
+    per-sample tracking (a plan becomes a 0.4 m/s walk); weights, floor, terrain kept."""
+    c = scenario.command
+    command = c if not scenario.footsteps else dataclasses.replace(c, vx=(0.4,) * len(c.times))
+    return dataclasses.replace(
+        scenario,
+        name=f"{scenario.name}-straight",
+        params=dataclasses.replace(scenario.params, velocity_tracking="sample"),
+        command=dataclasses.replace(command, wz=(0.0,) * len(c.times)),
+        start=dataclasses.replace(scenario.start, yaw=0.0),
+        footsteps=(),
+    )
+
+
+def turning_section(repeat: int = 5, progress: bool | None = None) -> Section:
+    """Turning against walking straight (issue 10): each case's median iteration of the
+    internal loop and that of its straight twin (:func:`straight_twin`, the axis-aligned
+    fast path), interleaved round by round in this run."""
+    rows, data = [], []
+    with bar(len(TURNING_CASES), "bench: turning", "case", progress) as b:
+        for name, tracking in TURNING_CASES:
+            sc = load(name)
+            sc = dataclasses.replace(
+                sc, params=dataclasses.replace(sc.params, velocity_tracking=tracking)
+            )
+            twin = straight_twin(sc)
+            pairs = [
+                (sc, WalkingMPC(sc.params).prepare()),
+                (twin, WalkingMPC(twin.params).prepare()),
+            ]
+            for scenario, mpc in pairs:  # warm-up
+                simulate(scenario, mpc=mpc)
+            times: list[list[np.ndarray]] = [[], []]
+            for _ in range(repeat):
+                for i, (scenario, mpc) in enumerate(pairs):
+                    times[i].append(_iterations(simulate(scenario, mpc=mpc)))
+            turn, straight = (float(np.median(np.concatenate(t))) for t in times)
+            row = {"scenario": name, "velocity_tracking": tracking, "iteration_us": turn,
+                   "straight_iteration_us": straight, "ratio": turn / straight}  # fmt: skip
+            data.append(row)
+            rows.append([name, tracking, f"{turn:.1f}", f"{straight:.1f}", _x(turn / straight)])
+            b.update()
+    return Section(
+        "turning",
+        "Turning against walking straight, internal loop medians [us], same run",
+        ["scenario", "tracking", "turning", "straight", "turning/straight"],
+        rows,
+        {"cases": data},
+        [
+            "straight: the same scenario without yaw rate, start yaw or plan, per-sample "
+            "tracking (the paper's axis-aligned path; a plan's twin walks at 0.4 m/s)"
+        ],
+    )
+
+
 def machine() -> dict[str, Any]:
     import os
     from importlib.metadata import version
@@ -412,5 +513,6 @@ def run(
                 cases.append(bench_case(sc, solver, repeat if solver == "daqp" else 1))
                 b.update()
     sections = [scaling_section(progress=progress)] if scaling else []
+    sections.append(turning_section(repeat, progress))
     sections.append(reproduce_section(repeat))
     return BenchResult(cases, sections, machine())
