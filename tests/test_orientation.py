@@ -168,8 +168,8 @@ def test_precomputed_turned_qp_equals_the_plain_one(params, mode, rng):
                 if octx.fixed:
                     a = _without_feet(a, plan.ravel(), N, m)
                 b, turned = pqp.qp(x.theta(), o)
-                pqp.qp(x.theta(), o, turned)  # the same yaws: the rows reused
-                c, again = pqp.qp(x.theta(), o, turned)  # and folded, the third time
+                for _ in range(oriented.FOLD_AFTER):  # the same yaws: the rows reused,
+                    c, again = pqp.qp(x.theta(), o, turned)  # then folded
                 assert again is turned and turned.S is not None
                 for name in ("H", "g", "A", "lb", "ub"):
                     np.testing.assert_allclose(

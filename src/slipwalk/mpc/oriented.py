@@ -334,9 +334,9 @@ def pieces(octx: OrientedContext, x: TickInputs) -> Pieces:
 
 
 SAME_ANGLE = 1e-12  # [rad] rows whose yaws moved less are reused (rounding of yaw differences)
-# Folding costs about four unfolded ticks; rows that served this many ticks are likely to
-# serve many more (a steady turn), those of a plan's changing yaws seldom more than two.
-FOLD_AFTER = 2
+# Folding costs about as much as four unfolded ticks: it pays for rows that keep serving
+# (a steady turn), not for those of a plan's changing yaws (a few ticks each).
+FOLD_AFTER = 4
 
 
 @dataclass(frozen=True)
@@ -400,9 +400,16 @@ class FixedFeet:
     H_feet: np.ndarray
     blocks: tuple[RowBlock, ...]
     plan: int  # where the plan starts in theta
+    # the row parts P, Q (:class:`Pieces`) of the kept rows, on the jerks and on the feet
+    P: np.ndarray | None = None
+    Q: np.ndarray | None = None
+    P_feet: np.ndarray | None = None
+    Q_feet: np.ndarray | None = None
 
     @classmethod
-    def of(cls, H: np.ndarray, blocks: tuple[RowBlock, ...], N: int, m: int) -> FixedFeet:
+    def of(
+        cls, H: np.ndarray, P: np.ndarray, Q: np.ndarray, blocks: tuple[RowBlock, ...], N: int, m: int
+    ) -> FixedFeet:
         n = H.shape[0]
         feet = np.concatenate([np.arange(N, N + m), np.arange(2 * N + m, n)])
         jerks = np.setdiff1d(np.arange(n), feet)
@@ -413,12 +420,20 @@ class FixedFeet:
             rows.append(np.arange(b.start, b.stop))
             kept.append(RowBlock(b.name, start, start + b.stop - b.start))
             start += b.stop - b.start
-        HJ = np.ascontiguousarray(H[np.ix_(jerks, jerks)])
-        HF = np.ascontiguousarray(H[np.ix_(jerks, feet)])
-        out = cls(jerks, feet, np.concatenate(rows), HJ, HF, tuple(kept), 10 + 3 * N)
-        for a in (out.jerks, out.feet, out.rows, out.H, out.H_feet):
+        r = np.concatenate(rows)
+
+        def block(M: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+            out = np.ascontiguousarray(M[np.ix_(i, j)])
+            out.setflags(write=False)
+            return out
+
+        for a in (jerks, feet, r):
             a.setflags(write=False)
-        return out
+        return cls(
+            jerks, feet, r, block(H, jerks, jerks), block(H, jerks, feet), tuple(kept),
+            10 + 3 * N, block(P, r, jerks), block(Q, r, jerks), block(P, r, feet),
+            block(Q, r, feet),
+        )  # fmt: skip
 
     def expand(self, x: np.ndarray, theta: np.ndarray, n: int) -> np.ndarray:
         """The whole decision vector (n,) from the jerks ``x`` and the plan in ``theta``."""
@@ -489,7 +504,7 @@ class OrientedQP:
             a.setflags(write=False)
         fixed = None
         if octx.fixed:
-            fixed = FixedFeet.of(batch.H, batch.blocks, N, m)
+            fixed = FixedFeet.of(batch.H, batch.P, batch.Q, batch.blocks, N, m)
         return cls(batch.H, batch.P, batch.Q, S, s0, batch.index, batch.blocks, fixed)
 
     @property
@@ -499,14 +514,16 @@ class OrientedQP:
 
     def rows(self, o: Orientation) -> TurnedMap:
         """The rows turned by the yaws ``o``."""
-        t = turned_rows(self.P, self.Q, self.index, o.phi)
-        sc = o.scale[self.index]
         f = self.fixed
+        sc = o.scale[self.index]
         if f is None:
+            t = turned_rows(self.P, self.Q, self.index, o.phi)
             return TurnedMap(o.phi, o.scale, t.c, t.s, sc, t.A, None)
-        kept = t.A[f.rows]
-        A = np.ascontiguousarray(kept[:, f.jerks])
-        return TurnedMap(o.phi, o.scale, t.c, t.s, sc, A, np.ascontiguousarray(kept[:, f.feet]))
+        c, s = np.cos(o.phi)[self.index], np.sin(o.phi)[self.index]
+        ck, sk = c[f.rows, None], s[f.rows, None]
+        A = ck * f.P + sk * f.Q
+        A_feet = ck * f.P_feet + sk * f.Q_feet
+        return TurnedMap(o.phi, o.scale, c, s, sc, A, A_feet)
 
     def fold(self, t: TurnedMap) -> None:
         """Fill ``t.S, t.s0``: the map of ``theta`` to the tick's ``[g; lb; ub]``."""
