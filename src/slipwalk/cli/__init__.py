@@ -14,10 +14,10 @@ from collections.abc import Sequence
 
 from .._version import __version__
 from ..errors import OutputError, ParameterError, SlipwalkError, SolveError, SolverNotFoundError
-from . import bench, reproduce, run, scenarios, stress, validate
+from . import bench, envelope, plot, reproduce, run, scenarios, stress, sweep, validate
 from .common import Parser
 
-COMMANDS = (scenarios, run, bench, reproduce, validate, stress)
+COMMANDS = (scenarios, run, bench, reproduce, validate, stress, sweep, envelope, plot)
 
 # Exit status per error branch; 1 is reserved for "ran, but a check failed".
 EXIT_CODES: dict[type, int] = {

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ParameterError, SolveError
+from ..errors import ParameterError, SlipwalkError, SolveError
 from ..mpc.controller import Plan, Violation, WalkingMPC, as_com
 from ..mpc.gait import Side, SupportState, initial_support, layout
 from ..mpc.lipm import transition, zmp
@@ -59,6 +59,17 @@ class Run:
     @property
     def n(self) -> int:
         return len(self.samples["t"])
+
+    def to_pandas(self):
+        """The samples as a pandas DataFrame: one row per executed sample, the columns of
+        ``samples`` (see ``COLUMNS``). Needs pandas (``pip install 'slipwalk[pandas]'``)."""
+        try:
+            import pandas as pd
+        except ImportError as exc:
+            raise SlipwalkError(
+                "Run.to_pandas needs pandas: pip install 'slipwalk[pandas]'"
+            ) from exc
+        return pd.DataFrame(self.samples)
 
 
 def simulate(

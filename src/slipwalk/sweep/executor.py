@@ -181,7 +181,7 @@ def _local_cluster(distributed, workers: int):
             n_workers=workers,
             threads_per_worker=1,
             processes=True,
-            dashboard_address=None,
+            dashboard_address=":0",  # any free port: never a clash with another cluster
             silence_logs=logging.CRITICAL,  # failures come back with the results
         )
     finally:
