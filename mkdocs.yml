@@ -46,6 +46,7 @@ nav:
       - Reproducing the paper: guide/reproduce.md
       - Validation in MuJoCo: guide/validate.md
       - Stress campaign: guide/stress.md
+      - Sweeps and the friction-speed envelope: guide/sweeps.md
       - Benchmark: guide/bench.md
   - API reference:
       - slipwalk: reference/slipwalk.md
@@ -53,6 +54,7 @@ nav:
       - slipwalk.scenario: reference/scenario.md
       - slipwalk.physics: reference/physics.md
       - slipwalk.paper: reference/paper.md
+      - slipwalk.sweep: reference/sweep.md
       - slipwalk.tools: reference/tools.md
       - slipwalk.solvers: reference/solvers.md
   - Changelog: changelog.md

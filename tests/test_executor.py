@@ -50,3 +50,25 @@ def test_a_raising_item_is_yielded_as_failed_on_request():
 def test_bad_arguments_are_refused_at_the_call(kwargs, field):
     with pytest.raises(ParameterError, match=field):
         map_unordered(abs, [1], **kwargs)  # not iterated: refused before any work
+
+
+def _sigint_disposition():
+    import signal
+
+    return signal.getsignal(signal.SIGINT) == signal.SIG_IGN
+
+
+def test_processes_spawned_for_a_local_cluster_ignore_ctrl_c():
+    """The terminal's Ctrl-C goes to the whole process group; the workers leave it to the
+    main process (which shuts them down) instead of dying with a traceback each."""
+    import multiprocessing
+    import signal
+
+    from slipwalk.sweep.executor import _spawned_ignore_ctrl_c
+
+    ctx = multiprocessing.get_context("spawn")
+    with _spawned_ignore_ctrl_c(), ctx.Pool(1) as pool:
+        assert pool.apply(_sigint_disposition) is True
+    with ctx.Pool(1) as pool:  # restored afterwards
+        assert pool.apply(_sigint_disposition) is False
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # here: unchanged

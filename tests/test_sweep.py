@@ -488,6 +488,18 @@ def test_the_envelope_speed_rises_with_friction(tmp_path, capsys):
     assert fast > slow  # shorter steps walk faster
 
 
+def test_the_guide_documents_every_key_and_column():
+    from pathlib import Path
+
+    from slipwalk.sweep.spec import RANDOM_KEYS, SHORTHANDS, TOP_KEYS
+
+    guide = (Path(__file__).resolve().parents[1] / "docs" / "guide" / "sweeps.md").read_text()
+    for name in [c.name for c in columns.describe()] + list(TOP_KEYS) + list(SHORTHANDS):
+        assert f"`{name}`" in guide or f"`[{name}]`" in guide or f"`[[{name}]]`" in guide, name
+    for name in RANDOM_KEYS:
+        assert f"`{name}`" in guide, name
+
+
 def test_run_to_pandas(paper_runs):
     pd_ = pytest.importorskip("pandas")
     run = paper_runs["paper-s2"]

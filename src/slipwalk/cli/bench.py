@@ -25,6 +25,9 @@ def add(sub) -> None:
         help="closed-loop runs per scenario (default 5)",
     )
     s.add_argument("--no-scaling", action="store_true", help="skip the horizon-scaling table")
+    s.add_argument(
+        "--no-sweep", action="store_true", help="skip the sweep table (serial and 2 workers)"
+    )
     s.add_argument("--json", help="also write the results to this JSON file")
     s.add_argument("--force", action="store_true", help="overwrite an existing --json file")
     s.set_defaults(func=run)
@@ -41,7 +44,9 @@ def run(args: argparse.Namespace) -> int:
         solvers.get(s)
     if args.json:
         prepare_file(args.json, args.force, "--json")
-    result = bench.run(scenarios, names, repeat=args.repeat, scaling=not args.no_scaling)
+    result = bench.run(
+        scenarios, names, repeat=args.repeat, scaling=not args.no_scaling, sweeps=not args.no_sweep
+    )
     print(result.table())
     if args.json:
         write_json(args.json, result.to_dict())

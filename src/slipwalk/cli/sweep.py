@@ -104,6 +104,18 @@ def _show_point(spec, point: int) -> int:
     return 0
 
 
+def _state(out: Path) -> str:
+    """The state sweep.json records in ``out`` ("" if none)."""
+    import json
+
+    from ..sweep.driver import SPEC_FILE
+
+    try:
+        return str(json.loads((out / SPEC_FILE).read_text(encoding="utf-8")).get("state", ""))
+    except (OSError, ValueError):
+        return ""
+
+
 def execute(spec, args: argparse.Namespace, plots: bool) -> int:
     """Run ``spec`` as the options say; print where the files are; the exit status."""
     from .. import sweep
@@ -116,7 +128,15 @@ def execute(spec, args: argparse.Namespace, plots: bool) -> int:
             resume=args.resume, force=args.force, plots=plots,
         )  # fmt: skip
     except KeyboardInterrupt:
-        if (out / RESULTS).is_file():
+        state = _state(out)
+        if state == "complete":
+            print(
+                f"slipwalk: interrupted after the last point: {out / RESULTS} is complete "
+                "(figures not drawn; --resume draws them)",
+                file=sys.stderr,
+            )
+            return 130
+        if state == "interrupted":
             written = status_counts(out / RESULTS)["written"]
             print(
                 f"slipwalk: interrupted: {written} of {len(spec)} points are in "

@@ -50,14 +50,14 @@ STATUS_COLUMNS = (
 )
 METRICS: tuple[Column, ...] = (
     _c("samples", "-", "samples", "executed MPC samples", True),
-    _c("speed_mean", "m/s", "speed.mean", "mean CoM speed |(c'x, c'y)|"),
+    _c("speed_mean", "m/s", "speed.mean", "mean CoM speed, the norm of (c'x, c'y)"),
     _c("speed_min", "m/s", "speed.min", "lowest CoM speed"),
     _c("speed_max", "m/s", "speed.max", "highest CoM speed"),
     _c("vx_mean", "m/s", "speed.mean_vx", "mean forward CoM velocity c'x"),
     _c("vy_mean", "m/s", "speed.mean_vy", "mean lateral CoM velocity c'y"),
-    _c("rcof_max", "-", "rcof.max", "max required friction |(c''x, c''y)|/g"),
-    _c("rcof_max_x", "-", "rcof.max_x", "max |c''x|/g"),
-    _c("rcof_max_y", "-", "rcof.max_y", "max |c''y|/g"),
+    _c("rcof_max", "-", "rcof.max", "max required friction, the norm of (c''x, c''y) / g"),
+    _c("rcof_max_x", "-", "rcof.max_x", "max abs(c''x) / g"),
+    _c("rcof_max_y", "-", "rcof.max_y", "max abs(c''y) / g"),
     _c("rcof_usage_max", "-", "rcof.max_usage", "max per-axis RCoF / the cone's bound mu_ap"),
     _c(
         "ground_exceeded_samples", "-", "rcof.samples_above_ground_mu",
@@ -89,7 +89,7 @@ STEADY: tuple[Column, ...] = (
     _c("steady_vx_mean", "m/s", "sweep", "mean c'x over the whole steps landing in the window"),
     _c("steady_speed_mean", "m/s", "sweep", "mean CoM speed over the same samples"),
     _c("steady_step_length_mean", "m", "sweep", "mean length of the steps landing in the window"),
-    _c("steady_rcof_max", "-", "sweep", "max required friction |(c''x, c''y)|/g in the window"),
+    _c("steady_rcof_max", "-", "sweep", "max required friction (norm) in the window"),
     _c(
         "steady_rcof_margin", "-", "sweep",
         "least (real floor's mu - required friction) in the window; < 0: the floor would not carry it",

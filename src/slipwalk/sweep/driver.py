@@ -137,7 +137,6 @@ def run(
     if resume:
         note(f"resuming: {len(done)} of {len(spec)} points already written")
     ran = 0
-    complete = False
     where = scheduler or ""
     try:
         if workers is None and scheduler is None:
@@ -161,10 +160,10 @@ def run(
                 row = _lost(spec, pending, index, row)
             store.add(row)
             ran += 1
-        complete = True
     finally:
         path = store.finish()
         counts = status_counts(path)
+        complete = counts["written"] == len(spec)  # also when stopped after the last row
         info.update(
             state="complete" if complete else "interrupted",
             where=where,
@@ -184,7 +183,7 @@ def run(
         failed=counts["failed"],
         degraded=counts["degraded"],
         elapsed_s=time.perf_counter() - started,
-        complete=counts["written"] == len(spec),
+        complete=complete,
         where=where,
         figures=figures,
     )
@@ -240,8 +239,13 @@ def _check_resume(out: Path, resolved: dict[str, Any]) -> None:
         before = json.loads(path.read_text(encoding="utf-8"))["spec"]
     except (OSError, ValueError, KeyError) as exc:
         raise OutputError(f"{path}: not a sweep's {SPEC_FILE} ({exc})") from exc
-    if before != resolved:
-        changed = sorted(k for k in set(before) | set(resolved) if before.get(k) != resolved.get(k))
+    # where the file is and its description do not change the points
+    changed = sorted(
+        k
+        for k in set(before) | set(resolved)
+        if k not in ("source", "description") and before.get(k) != resolved.get(k)
+    )
+    if changed:
         raise OutputError(
             f"--out {out}: the sweep there was made from another spec (differs in "
             f"{', '.join(changed)}); resume needs the same spec, or pass --force to start again"

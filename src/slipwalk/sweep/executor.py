@@ -15,11 +15,16 @@ item only (no state carried between calls, every random draw seeded from the ite
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import logging
 import os
 import pickle
+import shlex
+import shutil
 import signal
+import sys
+import tempfile
 import threading
 import time
 import uuid
@@ -112,7 +117,8 @@ def map_unordered(
     Stopping the iteration early (``break``, an exception, Ctrl-C) cancels every pending
     item and shuts a local cluster down, in about a second (at most about
     :data:`CLOSE_TIMEOUT` seconds). A local cluster's worker processes ignore Ctrl-C,
-    which this process handles; so does this process while the cluster starts.
+    which this process handles; a Ctrl-C pressed while the cluster starts takes effect
+    as soon as it is up.
     """
     if on_error not in ("raise", "yield"):
         raise ParameterError("on_error", on_error, "'raise' or 'yield'")
@@ -168,27 +174,64 @@ def _distributed():
 
 
 def _local_cluster(distributed, workers: int):
-    """A local cluster whose worker processes ignore Ctrl-C.
+    """A local cluster of ``workers`` processes, one thread each.
 
-    The terminal sends SIGINT to the whole process group; the workers must leave it to
-    this process, which shuts them down. SIGINT is ignored while the cluster starts (a
-    second or two), so the worker processes start with it ignored and keep it so.
+    A Ctrl-C while it starts (a second or more) is held until it is up, then it is shut
+    down and KeyboardInterrupt raised: interrupted half-way, Dask would leave a cluster
+    that it cannot close cleanly.
     """
+    import dask
+
+    pressed: list[int] = []
     main_thread = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main_thread else None
+    previous = signal.signal(signal.SIGINT, lambda *_: pressed.append(1)) if main_thread else None
     try:
-        return distributed.LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=":0",  # any free port: never a clash with another cluster
-            silence_logs=logging.CRITICAL,  # failures come back with the results
-        )
+        # the workers' statistical profiler samples every 10 ms: a cost on short CPU tasks
+        with dask.config.set({"distributed.worker.profile.enabled": False}):
+            cluster = distributed.LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=":0",  # any free port: never a clash with another cluster
+                silence_logs=logging.CRITICAL,  # failures come back with the results
+            )
     finally:
         if main_thread:
-            signal.signal(
-                signal.SIGINT, previous if previous is not None else signal.default_int_handler
-            )
+            signal.signal(signal.SIGINT, previous)
+    if pressed:
+        cluster.close(timeout=CLOSE_TIMEOUT)
+        raise KeyboardInterrupt
+    return cluster
+
+
+@contextlib.contextmanager
+def _spawned_ignore_ctrl_c() -> Iterator[None]:
+    """Python processes spawned in this block (Dask's workers, also replacements) start
+    with SIGINT ignored, and keep it so.
+
+    The terminal sends Ctrl-C to the whole process group; the workers must leave it to
+    this process, which shuts them down. A disposition set to "ignore" survives exec (a
+    handler does not), so the spawn start method runs this Python through a two-line
+    shell wrapper that ignores SIGINT first. This process keeps its own Ctrl-C handling,
+    also while the cluster starts. Elsewhere than POSIX: nothing is changed.
+    """
+    import multiprocessing.spawn as spawn
+
+    if os.name != "posix" or not os.path.exists("/bin/sh"):
+        yield
+        return
+    python = os.fsdecode(spawn.get_executable() or sys.executable)
+    folder = tempfile.mkdtemp(prefix="slipwalk-worker-")
+    wrapper = os.path.join(folder, "python")
+    with open(wrapper, "w", encoding="utf-8") as f:
+        f.write(f"#!/bin/sh\ntrap '' INT\nexec {shlex.quote(python)} \"$@\"\n")
+    os.chmod(wrapper, 0o755)
+    spawn.set_executable(wrapper)
+    try:
+        yield
+    finally:
+        spawn.set_executable(python)
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 def _chunk(fn: Callable[[Any], Any], items: list[Any]) -> tuple[list[Any], float]:
@@ -223,6 +266,11 @@ def _picklable(exc: BaseException) -> BaseException | None:
 
 
 def _dask(distributed, fn, items, workers, scheduler, on_error) -> Iterator[tuple[int, Any]]:
+    with _spawned_ignore_ctrl_c() if scheduler is None else contextlib.nullcontext():
+        yield from _on_cluster(distributed, fn, items, workers, scheduler, on_error)
+
+
+def _on_cluster(distributed, fn, items, workers, scheduler, on_error) -> Iterator[tuple[int, Any]]:
     cluster = None
     try:
         if scheduler is None:

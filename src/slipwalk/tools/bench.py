@@ -382,6 +382,105 @@ def reproduce_section(repeat: int = 5) -> Section:
     )
 
 
+BENCH_SWEEP = """
+base = "paper-s2"
+[set]
+duration = 12.0
+"gait.footsteps" = 3
+[grid]
+"gait.single_support" = [0.3, 0.4, 0.5, 0.7]
+vx = [1.0, 1.5, 2.0]
+mu = [0.1, 0.125, 0.15, 0.175, 0.2, 0.225, 0.25, 0.275, 0.3, 0.35, 0.4, 0.5, 0.6, 0.7]
+"""  # 168 points of 120 samples: the envelope's grid at three commands
+
+
+def sweep_section(workers: int = 2, progress: bool | None = None) -> Section:
+    """Points per second of a sweep (:data:`BENCH_SWEEP`) run by :func:`slipwalk.sweep.run`
+    in this process and on a local Dask cluster of ``workers`` processes (already up; its
+    start-up is timed apart), their ratio, and a point's overhead: the time per point of
+    the serial sweep beyond its closed loop (``simulate`` with a reused controller, timed
+    on every fourth point)."""
+    import os
+    import tempfile
+    import tomllib
+    from pathlib import Path
+
+    import pyarrow.parquet  # noqa: F401  (imported once per process, not a cost per point)
+
+    from .. import sweep
+    from ..sweep.executor import _distributed, _local_cluster
+
+    spec = sweep.parse_sweep(tomllib.loads(BENCH_SWEEP), "<bench>")
+    with tempfile.TemporaryDirectory() as tmp:
+        serial = sweep.run(spec, Path(tmp) / "serial", workers=1, progress=progress)
+        start = time.perf_counter()
+        cluster = _local_cluster(_distributed(), workers)
+        startup = time.perf_counter() - start
+        try:
+            address = cluster.scheduler_address
+            parallel = sweep.run(spec, Path(tmp) / "dask", scheduler=address, progress=progress)
+        finally:
+            cluster.close()
+    sample = range(0, len(spec), 4)
+    mpcs: dict[Any, WalkingMPC] = {}
+    runs = []
+    for p in sample:
+        scenario = spec.scenario(p)
+        mpc = mpcs.setdefault(scenario.params, WalkingMPC(scenario.params)).reset()
+        begin = time.perf_counter()
+        simulate(scenario, mpc=mpc)
+        runs.append(time.perf_counter() - begin)
+    run_ms = float(np.median(runs)) * 1e3
+    per_point_ms = 1e3 / serial.rate
+    overhead_ms = per_point_ms - run_ms
+    ratio = parallel.rate / serial.rate
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    data = {
+        "points": serial.points,
+        "serial_points_per_s": serial.rate,
+        "dask_points_per_s": parallel.rate,
+        "workers": workers,
+        "ratio": ratio,
+        "cluster_startup_s": startup,
+        "run_ms": run_ms,
+        "serial_ms_per_point": per_point_ms,
+        "overhead_ms_per_point": overhead_ms,
+        "load_average": load,
+    }
+    return Section(
+        "sweep",
+        f"Sweep of {serial.points} points (12 s walks) by slipwalk.sweep.run, checks and "
+        "files included",
+        ["where", "points/s", "ratio", "ms/point", "run [ms]", "overhead [ms]"],
+        [
+            [
+                "this process",
+                f"{serial.rate:.1f}",
+                "1.00x",
+                f"{per_point_ms:.1f}",
+                f"{run_ms:.1f}",
+                f"{overhead_ms:.1f} ({overhead_ms / run_ms:.0%})",
+            ],
+            [
+                f"Dask, {workers} local workers",
+                f"{parallel.rate:.1f}",
+                _x(ratio),
+                f"{1e3 / parallel.rate:.1f}",
+                "",
+                "",
+            ],
+        ],  # fmt: skip
+        data,
+        notes=[
+            f"Dask: the cluster already up (its start-up, {startup:.1f} s, is paid once per "
+            "--workers call); run: the closed loop alone (simulate, reused controller); "
+            "overhead: the rest of a serial point (scenario, metrics, checks, files)",
+            f"load average during the bench: {load:.1f} on {os.cpu_count()} cores "
+            "(other work on the machine lowers the ratio)",
+        ],
+    )
+
+
 def machine() -> dict[str, Any]:
     import os
     from importlib.metadata import version
@@ -402,8 +501,10 @@ def run(
     repeat: int = 5,
     scaling: bool = True,
     progress: bool | None = None,
+    sweeps: bool = True,
 ) -> BenchResult:
-    """Every case of ``scenarios`` x ``solvers``, then the scaling and reproduce sections."""
+    """Every case of ``scenarios`` x ``solvers``, then the scaling, reproduce and sweep
+    sections (the sweep one only with ``dask.distributed`` installed)."""
     cases = []
     with bar(len(scenarios) * len(solvers), "bench: scenarios", "case", progress) as b:
         for sc in scenarios:
@@ -413,4 +514,12 @@ def run(
                 b.update()
     sections = [scaling_section(progress=progress)] if scaling else []
     sections.append(reproduce_section(repeat))
+    if sweeps and _has_dask():
+        sections.append(sweep_section(progress=progress))
     return BenchResult(cases, sections, machine())
+
+
+def _has_dask() -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("distributed") is not None
