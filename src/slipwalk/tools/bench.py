@@ -397,9 +397,8 @@ mu = [0.1, 0.125, 0.15, 0.175, 0.2, 0.225, 0.25, 0.275, 0.3, 0.35, 0.4, 0.5, 0.6
 def sweep_section(workers: int = 2, progress: bool | None = None) -> Section:
     """Points per second of a sweep (:data:`BENCH_SWEEP`) run by :func:`slipwalk.sweep.run`
     in this process and on a local Dask cluster of ``workers`` processes (already up; its
-    start-up is timed apart), their ratio, and a point's overhead: the time per point of
-    the serial sweep beyond its closed loop (``simulate`` with a reused controller, timed
-    on every fourth point)."""
+    start-up is timed apart), their ratio, and a point's overhead against its closed loop
+    (on every fourth point: ``run_point`` beside ``simulate`` with a reused controller)."""
     import os
     import tempfile
     import tomllib
@@ -413,26 +412,36 @@ def sweep_section(workers: int = 2, progress: bool | None = None) -> Section:
     spec = sweep.parse_sweep(tomllib.loads(BENCH_SWEEP), "<bench>")
     with tempfile.TemporaryDirectory() as tmp:
         serial = sweep.run(spec, Path(tmp) / "serial", workers=1, progress=progress)
+        in_points = float(sweep.read(serial.results)["point_time_s"].sum())
         start = time.perf_counter()
         cluster = _local_cluster(_distributed(), workers)
         startup = time.perf_counter() - start
         try:
             address = cluster.scheduler_address
             parallel = sweep.run(spec, Path(tmp) / "dask", scheduler=address, progress=progress)
+            on_workers = float(sweep.read(parallel.results)["point_time_s"].median())
         finally:
             cluster.close()
-    sample = range(0, len(spec), 4)
+        on_here = float(sweep.read(serial.results)["point_time_s"].median())
+    # a point against its closed loop, interleaved on the same points (a noisy machine
+    # slows both alike): run_point (scenario, controller reset, run, metrics) vs simulate
+    from ..sweep.runner import run_point
+
     mpcs: dict[Any, WalkingMPC] = {}
-    runs = []
-    for p in sample:
+    runs, points = [], []
+    for p in range(0, len(spec), 4):
         scenario = spec.scenario(p)
         mpc = mpcs.setdefault(scenario.params, WalkingMPC(scenario.params)).reset()
         begin = time.perf_counter()
         simulate(scenario, mpc=mpc)
-        runs.append(time.perf_counter() - begin)
+        middle = time.perf_counter()
+        run_point(spec, p)
+        points.append(time.perf_counter() - middle)
+        runs.append(middle - begin)
     run_ms = float(np.median(runs)) * 1e3
+    extra_ms = float(np.median(np.subtract(points, runs))) * 1e3
     per_point_ms = 1e3 / serial.rate
-    overhead_ms = per_point_ms - run_ms
+    driver_ms = (serial.elapsed_s - in_points) / serial.points * 1e3  # same run
     ratio = parallel.rate / serial.rate
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     data = {
@@ -443,15 +452,26 @@ def sweep_section(workers: int = 2, progress: bool | None = None) -> Section:
         "ratio": ratio,
         "cluster_startup_s": startup,
         "run_ms": run_ms,
+        "point_extra_ms": extra_ms,
+        "driver_ms_per_point": driver_ms,
         "serial_ms_per_point": per_point_ms,
-        "overhead_ms_per_point": overhead_ms,
         "load_average": load,
+        "point_ms_here": on_here * 1e3,
+        "point_ms_on_workers": on_workers * 1e3,
     }
-    return Section(
+    return Section(  # fmt: skip
         "sweep",
         f"Sweep of {serial.points} points (12 s walks) by slipwalk.sweep.run, checks and "
         "files included",
-        ["where", "points/s", "ratio", "ms/point", "run [ms]", "overhead [ms]"],
+        [
+            "where",
+            "points/s",
+            "ratio",
+            "ms/point",
+            "run [ms]",
+            "point extra [ms]",
+            "driver [ms/point]",
+        ],
         [
             [
                 "this process",
@@ -459,7 +479,8 @@ def sweep_section(workers: int = 2, progress: bool | None = None) -> Section:
                 "1.00x",
                 f"{per_point_ms:.1f}",
                 f"{run_ms:.1f}",
-                f"{overhead_ms:.1f} ({overhead_ms / run_ms:.0%})",
+                f"{extra_ms:.2f} ({extra_ms / run_ms:.0%})",
+                f"{driver_ms:.2f}",
             ],
             [
                 f"Dask, {workers} local workers",
@@ -468,15 +489,18 @@ def sweep_section(workers: int = 2, progress: bool | None = None) -> Section:
                 f"{1e3 / parallel.rate:.1f}",
                 "",
                 "",
+                "",
             ],
-        ],  # fmt: skip
+        ],
         data,
         notes=[
             f"Dask: the cluster already up (its start-up, {startup:.1f} s, is paid once per "
-            "--workers call); run: the closed loop alone (simulate, reused controller); "
-            "overhead: the rest of a serial point (scenario, metrics, checks, files)",
-            f"load average during the bench: {load:.1f} on {os.cpu_count()} cores "
-            "(other work on the machine lowers the ratio)",
+            "--workers call); run: the closed loop (simulate, reused controller); point "
+            "extra: the rest of a point (scenario, metrics), timed beside it; driver: the "
+            "rest of the serial sweep per point (checks, files)",
+            f"load average during the bench: {load:.1f} on {os.cpu_count()} cores; a point "
+            f"took {on_here * 1e3:.1f} ms here, {on_workers * 1e3:.1f} ms on a worker (other "
+            "work on the machine slows the workers and lowers the ratio)",
         ],
     )
 
