@@ -15,9 +15,6 @@ from typing import Any
 from tqdm import tqdm
 
 ENV = "SLIPWALK_PROGRESS"
-# No monitor thread: a thread that does not block SIGINT would take a Ctrl-C that the
-# main thread holds pending while a local Dask cluster starts (slipwalk.sweep.executor).
-tqdm.monitor_interval = 0
 
 
 def enabled(progress: bool | None = None) -> bool:

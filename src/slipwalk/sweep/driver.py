@@ -120,7 +120,7 @@ def run(
         raise ParameterError("resume", True, "resume or force, not both")
     spec.check(progress)
     out = Path(out)
-    resolved = json_safe(spec.to_dict())
+    resolved = json.loads(json.dumps(json_safe(spec.to_dict())))  # as sweep.json reads back
     if resume:
         _check_resume(out, resolved)
     else:

@@ -52,7 +52,7 @@ SHORTHANDS: dict[str, str] = {
     "ground_factor": "the real floor is k times the planned friction: friction.ground = "
     "friction.schedule with every mu scaled by k (the MPC plans on the schedule)",
 }
-# what each shorthand writes: the paths it conflicts with and an error's field maps to
+# the paths each shorthand writes: an error of parse under one of them is blamed on it
 SHORTHAND_PATHS = {
     "mu": ("friction.schedule", "friction.ground"),
     "vx": ("command",),
@@ -239,7 +239,7 @@ class SweepSpec:
         """The swept key an error of parse points at (its field under the key's path)."""
         wrong = getattr(exc, "field", "")
         for key in self.axes:
-            paths = SHORTHAND_PATHS.get(key, (key,))
+            paths = (key, *SHORTHAND_PATHS.get(key, ()))
             if any(_under(wrong, p) for p in paths):
                 return f"[{'grid' if key in self.grid else 'random'}] {key}"
         return "the combination of its values"
@@ -294,7 +294,7 @@ def set_path(doc: dict[str, Any], path: str, value: Any) -> None:
     node: Any = doc
     for i, part in enumerate(parts):
         last = i == len(parts) - 1
-        here = ".".join(str(p) for p in parts[: i + 1])
+        here = _joined(parts[: i + 1])
         if isinstance(part, int):
             if not isinstance(node, list) or part >= len(node):
                 size = len(node) if isinstance(node, list) else 0
@@ -313,6 +313,11 @@ def set_path(doc: dict[str, Any], path: str, value: Any) -> None:
             node = node.setdefault(part, [] if isinstance(nxt, int) else {})
 
 
+def _joined(parts: list[str | int]) -> str:
+    """The inverse of :func:`split_path`."""
+    return "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in parts).lstrip(".")
+
+
 def _apply(doc: dict[str, Any], values: dict[str, Any]) -> None:
     """One layer of values: the shorthands mu and vx first, then the dotted paths."""
     if "mu" in values:
@@ -328,9 +333,9 @@ def _apply(doc: dict[str, Any], values: dict[str, Any]) -> None:
 
 def _ground_factor(doc: dict[str, Any], k: Any) -> None:
     if isinstance(k, bool) or not isinstance(k, (int, float)):
-        return  # left to parse, which names the bad value
-    schedule = doc.get("friction", {}).get("schedule", [{"t": 0.0, "mu": 0.7}])
-    doc.setdefault("friction", {})["ground"] = [
+        raise ScenarioError("ground_factor", k, "a number k > 0 (floor mu / planned mu)")
+    schedule = doc["friction"]["schedule"]  # to_dict always writes it
+    doc["friction"]["ground"] = [
         {**e, "mu": e["mu"] * k} if isinstance(e.get("mu"), (int, float)) else dict(e)
         for e in schedule
     ]

@@ -56,7 +56,10 @@ class ResultStore:
         self._rows: list[dict[str, Any]] = []
         self._since = time.monotonic()
         self._parts = self.out / PARTS
-        self._next = len(list(self._parts.glob("part-*.parquet"))) if self._parts.is_dir() else 0
+        self._next = 1 + max(
+            (int(f.stem.removeprefix("part-")) for f in self._files() if f.parent == self._parts),
+            default=-1,
+        )
 
     @property
     def path(self) -> Path:
@@ -109,7 +112,7 @@ class ResultStore:
         self._next = 0
 
     def _files(self) -> list[Path]:
-        parts = sorted(self._parts.glob("part-*.parquet")) if self._parts.is_dir() else []
+        parts = sorted(self._parts.glob("part-[0-9]*.parquet")) if self._parts.is_dir() else []
         return ([self.path] if self.path.is_file() else []) + parts
 
     def _order(self, names: Sequence[str]) -> list[str]:
