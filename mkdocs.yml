@@ -40,13 +40,21 @@ nav:
   - Home: index.md
   - Getting started: getting-started.md
   - The formulation: formulation.md
+  - The paper's claims: claims.md
+  # one page per capability; add yours here
   - Guides:
       - The MPC from Python: guide/mpc.md
       - Scenario files: guide/scenarios.md
+      - Closed-loop runs: guide/run.md
       - Reproducing the paper: guide/reproduce.md
       - Validation in MuJoCo: guide/validate.md
+      - Failure handling: guide/failures.md
       - Stress campaign: guide/stress.md
+      - Solvers: guide/solvers.md
       - Benchmark: guide/bench.md
+  - Figures: figures.md
+  - Examples: examples.md
+  - Known limits: limits.md
   - API reference:
       - slipwalk: reference/slipwalk.md
       - slipwalk.mpc: reference/mpc.md
@@ -55,6 +63,7 @@ nav:
       - slipwalk.paper: reference/paper.md
       - slipwalk.tools: reference/tools.md
       - slipwalk.solvers: reference/solvers.md
+  - Contributing: contributing.md
   - Changelog: changelog.md
 exclude_docs: |
   spec/README.md
