@@ -22,6 +22,7 @@ from .errors import (
     ParameterError,
     ScenarioError,
     SlipwalkError,
+    SlipwalkWarning,
     SolveError,
     SolverNotFoundError,
 )
@@ -31,7 +32,7 @@ from .scenario import Push, Run, Scenario, bundled, load, simulate
 
 __all__ = [
     "FrictionCone", "GaitParams", "MPCParams", "OutputError", "ParameterError", "Plan", "Push",
-    "RobotParams", "Run", "Scenario", "ScenarioError", "Side", "SlipwalkError", "SolveError",
-    "SolverNotFoundError", "SupportState", "Violation", "WalkingMPC", "Weights", "__version__",
+    "RobotParams", "Run", "Scenario", "ScenarioError", "Side", "SlipwalkError",
+    "SlipwalkWarning", "SolveError", "SolverNotFoundError", "SupportState", "Violation", "WalkingMPC", "Weights", "__version__",
     "bundled", "initial_support", "load", "simulate", "transition",
 ]  # fmt: skip

@@ -77,3 +77,8 @@ class SolveError(SlipwalkError, RuntimeError):
 
 class OutputError(SlipwalkError, OSError):
     """An output directory or file cannot be written without losing user data."""
+
+
+class SlipwalkWarning(UserWarning):
+    """Something in the input that is legal but most likely not what was meant (a
+    command change after the end of the run); the command line prints it on one line."""

@@ -10,17 +10,26 @@ import os
 import signal
 import sys
 import threading
+import warnings
 from collections.abc import Sequence
 
 from .._version import __version__
-from ..errors import OutputError, ParameterError, SlipwalkError, SolveError, SolverNotFoundError
-from . import bench, reproduce, run, scenarios, stress, validate
-from .common import Parser
+from ..errors import (
+    OutputError,
+    ParameterError,
+    SlipwalkError,
+    SlipwalkWarning,
+    SolveError,
+    SolverNotFoundError,
+)
+from . import bench, init, reproduce, run, scenarios, stress, validate
+from .common import OptionError, Parser
 
-COMMANDS = (scenarios, run, bench, reproduce, validate, stress)
+COMMANDS = (scenarios, init, run, bench, reproduce, validate, stress)
 
 # Exit status per error branch; 1 is reserved for "ran, but a check failed".
 EXIT_CODES: dict[type, int] = {
+    OptionError: 2,  # a bad option value is a usage error (cli/common.py), before ParameterError
     ParameterError: 3,
     SolveError: 4,
     OutputError: 5,
@@ -57,12 +66,26 @@ def _terminated(signum, frame) -> None:
     raise KeyboardInterrupt
 
 
+def _warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """slipwalk's own warnings on one line of stderr, like its errors; others as usual."""
+    if issubclass(category, SlipwalkWarning):
+        print(f"slipwalk: warning: {' '.join(str(message).split())}", file=sys.stderr)
+    else:
+        _show_warning(message, category, filename, lineno, file, line)
+
+
+_show_warning = warnings.showwarning
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line with ``argv`` (default: ``sys.argv[1:]``); the exit status."""
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _terminated)
     try:
-        args = parser().parse_args(argv)
-        return args.func(args)
+        with warnings.catch_warnings():
+            warnings.showwarning = _warning
+            args = parser().parse_args(argv)
+            return args.func(args)
     except BrokenPipeError:
         return _closed_pipe()
     except SlipwalkError as exc:

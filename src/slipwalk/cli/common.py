@@ -1,11 +1,26 @@
-"""What every subcommand shares: the one-line argparse errors, typed options."""
+"""What every subcommand shares: one-line errors, typed options, the rule for bad values.
+
+The rule, on every subcommand: **a bad option value is a usage error, exit status 2**,
+said on one line that names the option (``slipwalk: error: argument --episodes: 0 is
+below 1``). A value the option alone rules out (not a number, out of range, not finite)
+is caught while parsing, by the option types below. A value that only the library can
+judge (a ``--rate`` that is not a multiple of the scenario's ``1/T``, a ``--duration``
+off the sample grid) is checked before any work, inside :func:`option_errors`, which
+turns the library's :class:`~slipwalk.errors.ParameterError` into an
+:class:`OptionError` naming the option. Errors in a scenario file or a parameter are
+exit status 3; see ``cli.EXIT_CODES``.
+"""
 
 from __future__ import annotations
 
 import argparse
+import math
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from typing import NoReturn
 
 from .. import solvers
+from ..errors import ParameterError
 
 
 class Parser(argparse.ArgumentParser):
@@ -15,26 +30,92 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"slipwalk: error: {' '.join(message.split())} (see {self.prog} --help)\n")
 
 
-def int_at_least(minimum: int):
-    """An argparse type: an integer >= ``minimum``."""
+class OptionError(ParameterError):
+    """A command-line option's value, ruled out by the library: a usage error (exit 2).
+
+    Attributes:
+        option: the option as typed on the command line (``--rate``).
+    """
+
+    def __init__(self, option: str, error: ParameterError) -> None:
+        self.option = option
+        super().__init__(error.field, error.value, error.allowed, error.hint)
+        self.args = (f"argument {option}: {error}",)
+
+
+@contextmanager
+def option_errors(options: Mapping[str, str]) -> Iterator[None]:
+    """Turn a :class:`ParameterError` on one of ``options`` (field name -> option, such as
+    ``{"stress.duration": "--duration"}``) raised in the block into an :class:`OptionError`.
+
+    Any other error passes unchanged.
+    """
+    try:
+        yield
+    except OptionError:
+        raise
+    except ParameterError as exc:
+        option = options.get(exc.field)
+        if option is None:
+            raise
+        raise OptionError(option, exc) from exc
+
+
+def _real(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+    return value
+
+
+def integer(minimum: int | None = None, maximum: int | None = None) -> Callable[[str], int]:
+    """An option type: an integer in ``[minimum, maximum]`` (either bound optional)."""
 
     def parse(text: str) -> int:
         try:
             value = int(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-        if value < minimum:
+        if minimum is not None and value < minimum:
             raise argparse.ArgumentTypeError(f"{value} is below {minimum}")
+        if maximum is not None and value > maximum:
+            raise argparse.ArgumentTypeError(f"{value} is above {maximum}")
         return value
 
     return parse
 
 
+def int_at_least(minimum: int) -> Callable[[str], int]:
+    """An option type: an integer >= ``minimum``."""
+    return integer(minimum)
+
+
+def positive(text: str) -> float:
+    """An option type: a finite number > 0."""
+    value = _real(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"{text} is not above 0")
+    return value
+
+
+def nonnegative(text: str) -> float:
+    """An option type: a finite number >= 0."""
+    value = _real(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text} is below 0")
+    return value
+
+
 def add_scenario(s: argparse.ArgumentParser) -> None:
+    """The positional scenario argument: a file or a bundled name."""
     s.add_argument("scenario", help="a scenario .toml file, or a bundled scenario's name")
 
 
 def add_out_dir(s: argparse.ArgumentParser) -> None:
+    """``--out DIR`` (required) and ``--force``."""
     s.add_argument("--out", required=True, help="output directory (must be empty unless --force)")
     s.add_argument(
         "--force", action="store_true", help="overwrite slipwalk's files in a non-empty --out"
@@ -42,4 +123,9 @@ def add_out_dir(s: argparse.ArgumentParser) -> None:
 
 
 def add_solver(s: argparse.ArgumentParser) -> None:
-    s.add_argument("--solver", default=solvers.DEFAULT, help="QP solver name (default: daqp)")
+    """``--solver NAME`` (case-insensitive), default DAQP."""
+    s.add_argument(
+        "--solver",
+        default=solvers.DEFAULT,
+        help="QP solver name, any case (default: daqp; see slipwalk.solvers.available())",
+    )

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from .. import solvers
-from .common import add_out_dir, add_scenario, add_solver
+from .common import add_out_dir, add_scenario, add_solver, nonnegative, option_errors, positive
 
 
 def add(sub) -> None:
@@ -23,12 +23,12 @@ def add(sub) -> None:
     )
     s.add_argument(
         "--rate",
-        type=float,
+        type=positive,
         default=None,
         help="also write control.npz/control.csv at this rate [Hz], a multiple of 1/T (e.g. 1000)",
     )
     s.add_argument(
-        "--swing-apex", type=float, default=0.05, help="swing-foot apex height [m] for --rate"
+        "--swing-apex", type=nonnegative, default=0.05, help="swing-foot apex height [m] for --rate"
     )
     s.set_defaults(func=run)
 
@@ -37,11 +37,13 @@ def run(args: argparse.Namespace) -> int:
     from ..output import staged_dir
     from ..scenario import load, simulate
     from ..scenario.export import write_run
+    from ..scenario.metrics import describe
 
     scenario = load(args.scenario)
     solvers.get(args.solver)  # fail before any work if the solver is missing
     if args.rate is not None:
-        _check_rate(args.rate, args.swing_apex, scenario)
+        with option_errors({"rate": "--rate", "swing.apex": "--swing-apex"}):
+            _check_rate(args.rate, args.swing_apex, scenario)
     with staged_dir(args.out, args.force) as work:
         result = simulate(scenario, solver=args.solver)
         paths = write_run(result, work)
@@ -52,8 +54,7 @@ def run(args: argparse.Namespace) -> int:
         if args.rate is not None:
             paths += _write_control(result, work, args.rate, args.swing_apex)
     paths = [Path(args.out) / p.relative_to(work) for p in paths]
-    steps = len(result.footsteps["x"]) - 1
-    print(f"{scenario.name}: {result.n} samples, {steps} steps, solver {result.solver}")
+    print("\n".join(describe(result)))
     for p in paths:
         print(f"  wrote {p}")
     return report_degraded(result, args.allow_degraded)

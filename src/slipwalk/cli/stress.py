@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from ..errors import OutputError
-from .common import int_at_least
+from .common import int_at_least, option_errors, positive
 
 
 def add(sub) -> None:
@@ -20,7 +20,7 @@ def add(sub) -> None:
     )
     s.add_argument("--episodes", type=int_at_least(1), default=150, help="default: 150")
     s.add_argument("--seed", type=int_at_least(0), default=2017, help="default: 2017")
-    s.add_argument("--duration", type=float, default=6.0, help="[s] per episode, default 6.0")
+    s.add_argument("--duration", type=positive, default=6.0, help="[s] per episode, default 6.0")
     s.add_argument("--out", help="results file (.json); default: a new slipwalk-stress-*.json here")
     s.add_argument("--force", action="store_true", help="overwrite an existing --out file")
     s.set_defaults(func=run)
@@ -47,7 +47,13 @@ def run(args: argparse.Namespace) -> int:
     from ..output import write_json
     from ..tools import stress
 
-    campaign = stress.Campaign(seed=args.seed, episodes=args.episodes, duration=args.duration)
+    options = {
+        "stress.seed": "--seed",
+        "stress.episodes": "--episodes",
+        "stress.duration": "--duration",
+    }
+    with option_errors(options):
+        campaign = stress.Campaign(seed=args.seed, episodes=args.episodes, duration=args.duration)
     out = _out(args.out, args.force, args.seed, args.episodes)
     result = stress.run(campaign)
     try:

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from .. import solvers
-from .common import add_out_dir, add_scenario, add_solver
+from .common import add_out_dir, add_scenario, add_solver, positive
 
 
 def add(sub) -> None:
@@ -16,7 +16,7 @@ def add(sub) -> None:
     add_scenario(s)
     s.add_argument(
         "--ground-mu",
-        type=float,
+        type=positive,
         default=None,
         help="floor friction (> 0); default: the scenario's own ground",
     )

@@ -10,11 +10,12 @@ right foot just became stance, so sample 0 is its double-support sample.
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ParameterError, SolveError
+from ..errors import ParameterError, SlipwalkWarning, SolveError
 from ..mpc.controller import Plan, Violation, WalkingMPC, as_com
 from ..mpc.gait import Side, SupportState, initial_support, layout
 from ..mpc.lipm import transition, zmp
@@ -78,6 +79,8 @@ def simulate(
     """
     if not isinstance(scenario, Scenario):
         raise ParameterError("scenario", scenario, "a Scenario (slipwalk.load(...))")
+    for message in scenario.late_changes():
+        warnings.warn(message, SlipwalkWarning, stacklevel=2)
     params = scenario.params
     gait = params.gait
     mpc = mpc if mpc is not None else WalkingMPC(params, solver)

@@ -84,11 +84,43 @@ class Scenario:
 
     @property
     def samples(self) -> int:
+        """Samples in the run, ``duration / T``."""
         return samples_of("duration", self.duration, self.params.gait.sample_time)
 
     @property
     def real_ground(self) -> FrictionSchedule:
+        """The floor the robot walks on: ``ground``, else what the MPC is told."""
         return self.ground if self.ground is not None else self.friction
+
+    def late_changes(self) -> list[str]:
+        """One message per command or friction change at or after the end of the run.
+
+        Such a change never acts on the robot (a friction change is at most previewed by
+        the MPC in the last samples), so it is most likely a mistake in ``duration`` or in
+        the time; :func:`~slipwalk.scenario.simulate` warns about each.
+        """
+        end = self.duration - 1e-9
+        out = []
+        for where, times, effect in (
+            ("command", self.command.times, "the command never takes effect"),
+            (
+                "friction.schedule",
+                self.friction.times,
+                "the robot never walks on it (the MPC at most previews it)",
+            ),
+            (
+                "friction.ground",
+                self.ground.times if self.ground is not None else (),
+                "the robot never walks on it",
+            ),
+        ):
+            for i, t in enumerate(times):
+                if t >= end:
+                    out.append(
+                        f"{where}[{i}].t = {t:g} s is at or after the end of the run "
+                        f"(duration = {self.duration:g} s): {effect}"
+                    )
+        return out
 
     def to_dict(self) -> dict[str, Any]:
         """The scenario as resolved, every default filled in (same layout as the file)."""

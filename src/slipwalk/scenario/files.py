@@ -241,19 +241,64 @@ def bundled() -> dict[str, Path]:
     }
 
 
-def load(spec: str | Path) -> Scenario:
-    """Load a scenario from a file path, or a bundled one by name."""
+def bundled_path(name: str) -> Path:
+    """The file of the bundled scenario ``name``.
+
+    Raises:
+        ScenarioError: no bundled scenario has that name (the nearest is suggested).
+    """
+    shipped = bundled()
+    if name in shipped:
+        return shipped[name]
+    close = difflib.get_close_matches(name, list(shipped), n=1)
+    raise ScenarioError(
+        "scenario",
+        name,
+        f"a bundled name: {', '.join(shipped)}",
+        f"did you mean '{close[0]}'?" if close else "",
+    )
+
+
+def _path(spec: str | Path) -> Path:
+    """The file ``spec`` names: a path, else a bundled scenario's name."""
     path = Path(spec)
-    if not path.exists():
-        shipped = bundled()
-        if str(spec) in shipped:
-            path = shipped[str(spec)]
-        else:
-            raise ScenarioError(
-                "scenario",
-                str(spec),
-                f"an existing .toml file or a bundled name: {', '.join(shipped)}",
-            )
+    if path.exists():
+        return path
+    shipped = bundled()
+    if str(spec) in shipped:
+        return shipped[str(spec)]
+    close = difflib.get_close_matches(str(spec), list(shipped), n=1)
+    raise ScenarioError(
+        "scenario",
+        str(spec),
+        f"an existing .toml file or a bundled name: {', '.join(shipped)}",
+        f"did you mean '{close[0]}'?" if close else "",
+    )
+
+
+def leading_comments(spec: str | Path) -> list[str]:
+    """The comment lines at the top of a scenario file, without their ``#``."""
+    lines = []
+    for line in _path(spec).read_text(encoding="utf-8").splitlines():
+        if not line.startswith("#"):
+            break
+        lines.append(line[1:].removeprefix(" "))
+    return lines
+
+
+def load(spec: str | Path) -> Scenario:
+    """Load a scenario from a file path, or a bundled one by name.
+
+    Args:
+        spec: a path to a ``.toml`` file, or a bundled scenario's name (``"paper-s2"``).
+
+    Returns:
+        The validated scenario, every default filled in.
+
+    Raises:
+        ScenarioError: the file is missing, not TOML, or has a bad key or value.
+    """
+    path = _path(spec)
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:

@@ -90,9 +90,13 @@ def polish(H, g, A, lb, ub, x: np.ndarray) -> np.ndarray:
 
 
 def _settings(solver: str) -> dict:
-    """Tolerances tight enough for :func:`polish` to find the active set, not tighter."""
+    """Tolerances tight enough for :func:`polish` to find the active set, not tighter.
+
+    OSQP's own polishing is off: :func:`polish` does the same, and OSQP's prints a line
+    to stdout (from C, verbose or not) that would end up in a user's piped output.
+    """
     return {
-        "osqp": {"eps_abs": 1e-7, "eps_rel": 1e-7, "max_iter": 100000, "polish": True},
+        "osqp": {"eps_abs": 1e-7, "eps_rel": 1e-7, "max_iter": 100000, "polish": False},
         "proxqp": {"eps_abs": 1e-9, "eps_rel": 0.0},
         "clarabel": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
         "scs": {"eps_abs": 1e-9, "eps_rel": 1e-9},

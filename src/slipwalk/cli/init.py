@@ -1,0 +1,48 @@
+"""``slipwalk init``: a scenario copied to a file to edit, every default spelled out."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def add(sub) -> None:
+    """Register ``init`` on the subparsers ``sub``."""
+    s = sub.add_parser(
+        "init",
+        help="copy a bundled scenario to a file to edit, every default spelled out",
+        description="Write NAME (a bundled scenario, or a scenario file) to FILE as commented "
+        "TOML with every key and its value, defaults included. FILE loads back to the same "
+        "scenario. An existing FILE is kept unless --force.",
+    )
+    s.add_argument(
+        "name", metavar="NAME", help="a bundled scenario's name (see slipwalk scenarios)"
+    )
+    s.add_argument("file", metavar="FILE", help="the scenario file to write (.toml)")
+    s.add_argument("--force", action="store_true", help="overwrite an existing FILE")
+    s.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Write the copy; exit status 0."""
+    from .._version import __version__
+    from ..output import prepare_file, write_text
+    from ..scenario import load
+    from ..scenario.files import leading_comments
+    from ..scenario.writer import dumps
+
+    scenario = load(args.name)
+    path = prepare_file(args.file, args.force, "FILE")
+    header = leading_comments(args.name)
+    header += [
+        "",
+        f"Written by `slipwalk init {args.name} {args.file}` (slipwalk {__version__}): every",
+        "key with its value, defaults included. Edit it, then run it:",
+        f"    slipwalk run {args.file} --out DIR",
+        "Optional keys not used here: friction.ground = [ { t = 0.0, mu = 0.3 } ] (the real",
+        "floor, when it differs from what the MPC is told), [[friction.patch]] (x, y [m], mu),",
+        "[[push]] (t [s]; impulse_x, impulse_y [N s] or dvx, dvy [m/s]). Every key and its",
+        "unit: docs/guide/scenarios.md.",
+    ]
+    write_text(path, dumps(scenario, header="\n".join(header)))
+    print(f"wrote {path} (scenario {scenario.name}); run it: slipwalk run {path} --out DIR")
+    return 0
