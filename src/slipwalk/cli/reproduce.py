@@ -45,7 +45,6 @@ def run(args: argparse.Namespace) -> int:
         args.out,
         solver=args.solver,
         force=args.force,
-        progress=lambda msg: print(msg, file=sys.stderr, flush=True),
         jobs=args.jobs,
         mujoco=not args.no_mujoco,
     )
@@ -58,6 +57,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"{n - len(rep.failed)} of {n} claims inside their bands, {rep.elapsed:.1f} s")
     if rep.experiment is not None:
         print(f"MuJoCo: {rep.experiment.verdict[1]}")
+    elif not args.no_mujoco:
+        print("MuJoCo: not installed (pip install 'slipwalk[mujoco]'): the replay was skipped")
     html = rep.report_html.name if rep.report_html else "report.html"
     print(f"report: {rep.report_md} (and {html}, figures embedded)")
     if rep.failed:

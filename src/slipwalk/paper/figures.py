@@ -6,7 +6,7 @@ import multiprocessing
 import os
 import sys
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -15,7 +15,7 @@ from . import claims
 from .claims import AFTER, BEFORE, DELTAS, STEADY
 
 FORMATS = ("png", "svg")
-Progress = Callable[[str], None]
+Done = Callable[[str], None]  # called with each figure's name once it is written
 
 
 @dataclass(frozen=True)
@@ -83,28 +83,47 @@ def _draw(fig: Figure, runs: dict[str, Run], out: Path) -> list[Path]:
 
 
 def draw_all(
-    figures: Sequence[Figure], runs: dict[str, Run], out: Path, jobs: int, say: Progress
+    figures: Sequence[Figure],
+    runs: dict[str, Run],
+    out: Path,
+    jobs: int,
+    done: Done | None = None,
 ) -> dict[str, list[Path]]:
-    """Draw every figure; with ``jobs`` > 1, in that many forked processes (matplotlib
-    spends about a second per figure here, the runs together about one)."""
+    """Draw every figure into ``out``, in every format of ``FORMATS``.
+
+    Args:
+        figures: the figures to draw.
+        runs: scenario name -> run, holding at least every figure's scenarios.
+        out: the folder the files go to.
+        jobs: with more than 1, draw in that many forked processes (matplotlib spends
+            about a second per figure here, the runs together about one).
+        done: called with each figure's name once its files are written.
+
+    Returns:
+        Figure name -> the files written, in the order of ``figures``.
+    """
+    tick = done or (lambda _name: None)
+    drawn: dict[str, list[Path]] = {}
     if jobs <= 1 or sys.platform != "linux":
-        drawn = {}
         for fig in figures:
-            say(f"drawing {fig.name} ...")
             drawn[fig.name] = _draw(fig, runs, out)
+            tick(fig.name)
         return drawn
     from .. import plotting  # noqa: F401  imported once here, inherited by the workers
 
-    say(f"drawing {', '.join(f.name for f in figures)} in {jobs} processes ...")
     ctx = multiprocessing.get_context("fork")
     with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
         futures = {
-            f.name: pool.submit(_draw, f, {n: runs[n] for n in f.scenarios}, out) for f in figures
+            pool.submit(_draw, f, {n: runs[n] for n in f.scenarios}, out): f.name for f in figures
         }
-        return {name: fut.result() for name, fut in futures.items()}
+        for fut in as_completed(futures):
+            drawn[futures[fut]] = fut.result()
+            tick(futures[fut])
+    return {f.name: drawn[f.name] for f in figures}
 
 
 def default_jobs() -> int:
+    """Processes for :func:`draw_all`: one per available core, at most one per figure."""
     return max(
         1,
         min(

@@ -16,12 +16,15 @@ import shutil
 import time
 from pathlib import Path
 
+from tqdm import tqdm
+
 from ..output import staged_dir, write_json, write_text
+from ..progress import bar
 from ..scenario import load, simulate
 from ..scenario.export import write_run
 from . import claims, report
 from .claims import RunData
-from .figures import FIGURES, FORMATS, Progress, caption, default_jobs, draw_all
+from .figures import FIGURES, FORMATS, caption, default_jobs, draw_all
 from .reproduction import Reproduction
 
 README_FIGURE = "fig7"  # the figure the README shows
@@ -35,7 +38,7 @@ def reproduce(
     out: str | Path,
     solver: str = "daqp",
     force: bool = False,
-    progress: Progress | None = None,
+    progress: bool | None = None,
     jobs: int | None = None,
     mujoco: bool = True,
 ) -> Reproduction:
@@ -44,17 +47,33 @@ def reproduce(
     Refuses a non-empty ``out`` unless ``force`` (which overwrites only slipwalk's files);
     everything is written beside ``out`` first and moved there at the end, so an
     interrupted call leaves no partial folder (:func:`~slipwalk.output.staged_dir`).
-    Raises :class:`~slipwalk.errors.SolveError` if a run fails; a claim outside its band
-    is not an error, it is reported (:attr:`Reproduction.failed`). ``jobs``: processes
-    drawing the figures (default: one per available core, at most one per figure).
-    ``mujoco``: also replay scenario 2 in MuJoCo, friction-aware against friction-blind
-    (:func:`validation.slippery_floor_experiment`), when the ``mujoco`` extra is installed.
+    A claim outside its band is not an error, it is reported (:attr:`Reproduction.failed`).
+
+    Args:
+        out: the output folder.
+        solver: QP solver name (any case).
+        force: write into a non-empty ``out``, replacing only slipwalk's files.
+        progress: a progress bar on stderr; ``None``: only on a terminal
+            (:mod:`slipwalk.progress`).
+        jobs: processes drawing the figures (default: one per available core, at most
+            one per figure).
+        mujoco: also replay scenario 2 in MuJoCo, friction-aware against friction-blind
+            (:func:`~slipwalk.paper.experiment.slippery_floor_experiment`), when the
+            ``mujoco`` extra is installed.
+
+    Returns:
+        What was done: the runs, the claims, the files written, the time it took.
+
+    Raises:
+        OutputError: ``out`` is not empty and ``force`` is not set, or cannot be written.
+        SolveError: a run failed.
     """
-    say = progress or (lambda _msg: None)
     started = time.perf_counter()
     final = Path(out)
-    with staged_dir(final, force) as work:
-        rep = _reproduce(work, solver, say, jobs, mujoco, started)
+    replay = mujoco and importlib.util.find_spec("mujoco") is not None
+    steps = len(claims.SCENARIOS) + len(FIGURES) + (1 if replay else 0) + 1  # + the report
+    with staged_dir(final, force) as work, bar(steps, "reproduce", "step", progress) as tick:
+        rep = _reproduce(work, solver, tick, jobs, replay, started)
     # the files were written into ``work`` and have moved to ``final``
     rep.out = final
     rep.figures = {k: [final / p.relative_to(work) for p in v] for k, v in rep.figures.items()}
@@ -63,41 +82,42 @@ def reproduce(
 
 
 def _reproduce(
-    out: Path, solver: str, say: Progress, jobs: int | None, mujoco: bool, started: float
+    out: Path, solver: str, tick: tqdm, jobs: int | None, replay: bool, started: float
 ) -> Reproduction:
     runs = {}
-    total = len(claims.SCENARIOS)
-    for i, name in enumerate(claims.SCENARIOS, 1):
+    for name in claims.SCENARIOS:
+        tick.set_postfix_str(f"running {name}")
         run = simulate(load(name), solver=solver)
         folder = out / name
         folder.mkdir(exist_ok=True)
         write_run(run, folder)
         runs[name] = run
-        say(
-            f"[{i}/{total}] {name}: {run.n} samples, {len(run.footsteps['x']) - 1} steps, "
-            f"{run.wall_time:.2f} s ({total - i} left)"
-        )
+        tick.update()
     results = claims.evaluate({n: RunData.from_run(r) for n, r in runs.items()})
     rep = Reproduction(out, next(iter(runs.values())).solver, runs, results)
     rep.captions = {f.name: caption(f, runs) for f in FIGURES}
     write_json(out / "claims.json", [r.row() for r in results])
-    rep.figures = draw_all(FIGURES, runs, out, default_jobs() if jobs is None else jobs, say)
-    if mujoco and importlib.util.find_spec("mujoco") is not None:
+    tick.set_postfix_str("drawing the figures")
+    rep.figures = draw_all(
+        FIGURES, runs, out, default_jobs() if jobs is None else jobs, lambda _: tick.update()
+    )
+    if replay:
         from .. import plotting
         from .experiment import experiment_rows_csv, slippery_floor_experiment
 
-        say("[MuJoCo] replaying scenario 2: friction-aware and friction-blind patterns ...")
+        tick.set_postfix_str("replaying scenario 2 in MuJoCo")
         rep.experiment = slippery_floor_experiment(solver=solver)
         experiment_rows_csv(rep.experiment, out / "validation.csv")
         rep.figures[VALIDATION_FIGURE] = plotting.save(
             rep.experiment.figure(), out / VALIDATION_FIGURE, FORMATS
         )
-    elif mujoco:
-        say("[MuJoCo] not installed (pip install 'slipwalk[mujoco]'): replay skipped")
+        tick.update()
+    tick.set_postfix_str("writing the report")
     rep.elapsed = time.perf_counter() - started
     rep.report_md = write_text(out / "report.md", report.markdown(rep, FIGURES))
     rep.report_html = write_text(out / "report.html", report.html(rep, FIGURES))
     rep.elapsed = time.perf_counter() - started
+    tick.update()
     return rep
 
 
