@@ -38,7 +38,11 @@ EXIT_CODES: dict[type, int] = {
 }
 
 
+DEBUG = "SLIPWALK_DEBUG"  # set to 1: an unexpected exception shows its traceback
+
+
 def parser() -> Parser:
+    """The ``slipwalk`` argument parser, every subcommand of ``COMMANDS`` registered."""
     p = Parser(prog="slipwalk", description="Friction-aware walking pattern generation.")
     p.add_argument("--version", action="version", version=f"slipwalk {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
@@ -95,6 +99,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("slipwalk: interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:  # a bug: still one line, the traceback only when asked for
+        if os.environ.get(DEBUG, "") not in ("", "0"):
+            raise
+        print(
+            f"slipwalk: internal error: {type(exc).__name__}: {' '.join(str(exc).split())} "
+            f"(a bug in slipwalk: please report it with the command; {DEBUG}=1 shows the "
+            "traceback)",
+            file=sys.stderr,
+        )
+        return EXIT_CODES[SlipwalkError]
 
 
 if __name__ == "__main__":

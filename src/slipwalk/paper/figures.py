@@ -36,6 +36,14 @@ FIGURES: tuple[Figure, ...] = (
 )
 
 
+# The windows [s] the claims are measured in, shaded and named for a reader who has not
+# read the claims.
+WINDOWS: dict[str, list[tuple[tuple[float, float], str]]] = {
+    "scenario 1": [(STEADY, "steady walking: compared with the paper")],
+    "scenario 2": [(BEFORE, "before the drop"), (AFTER, "after the drop, steady")],
+}
+
+
 def _weights(run: Run, skip: str = "") -> str:
     w = run.scenario.params.weights
     return ", ".join(f"{k} = {getattr(w, k):g}" for k in ("beta", "gamma", "delta") if k != skip)
@@ -70,13 +78,14 @@ def _draw(fig: Figure, runs: dict[str, Run], out: Path) -> list[Path]:
     """Draw ``fig`` from ``runs`` and write it in every format of ``FORMATS``."""
     from .. import plotting  # the only matplotlib user; imported when figures are drawn
 
-    steady = [(STEADY, "steady window (C1-C3)")]
-    title = f"{caption(fig, runs)} (redrawn from slipwalk's run)"
+    title = f"{caption(fig, runs)} (redrawn by slipwalk)"
     if fig.name in ("fig3", "fig4", "fig7"):
-        windows = steady if fig.name != "fig7" else [(BEFORE, "before (C4)"), (AFTER, "after (C4)")]
+        windows = WINDOWS["scenario 1"] if fig.name != "fig7" else WINDOWS["scenario 2"]
         drawn = plotting.three_panels(runs[fig.scenarios[0]], title, windows)
     elif fig.name == "fig5":
-        drawn = plotting.delta_sweep([(d, runs[n]) for d, n in DELTAS], title, steady)
+        drawn = plotting.delta_sweep(
+            [(d, runs[n]) for d, n in DELTAS], title, WINDOWS["scenario 1"]
+        )
     else:
         drawn = plotting.feet_com_zmp(runs[fig.scenarios[0]], title)
     return plotting.save(drawn, out / fig.name, FORMATS)

@@ -4,16 +4,18 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.patches import Rectangle
+from matplotlib.patches import Patch, Rectangle
 
 from ..scenario import Run, metrics
 from .base import LEFT, RIGHT, WIDTH, Windows, headroom, shade, stack, suptitle
 
 FOOT_COLOURS = {"left": "tab:blue", "right": "tab:red"}
 ROW_SPAN = 5.0  # [m] longest stretch of walk on one top-view row (keeps feet legible)
+FIG6_ROW_SPAN = 2.4  # [m] fig. 6 is the top view alone: shorter rows, drawn larger
+# one colour each, told apart also where curves overlap (delta 0 and 1 nearly do)
+SWEEP_COLOURS = ("k", "tab:blue", "tab:green", "tab:orange", "tab:red", "tab:purple")
 
 
 def friction_changes(run: Run) -> list[tuple[float, float, float]]:
@@ -35,17 +37,23 @@ def _mark_friction_changes(ax, run: Run, label: bool = True) -> None:
 def speed_panel(
     ax, run: Run, label: str = "actual $\\dot c_x$", colour=None, reference=True
 ) -> None:
-    """Desired and actual forward CoM velocity against time."""
+    """Desired and actual forward CoM velocity [m/s] against time [s]; the lateral one
+    too when the run is commanded sideways."""
     t = run["t"]
     if reference:
         ax.step(t, run["vx_ref"], where="pre", color="k", ls="--", lw=1.2, label="desired $v_x$")
     ax.plot(t, run["com_vx"], color=colour, lw=1.4, label=label)
-    if reference and np.any(run["vy_ref"] != 0):  # a lateral command: show how it is tracked
+    lateral = reference and bool(np.any(run["vy_ref"] != 0))
+    if lateral:  # a lateral command: show how it is tracked
         ax.step(
             t, run["vy_ref"], where="pre", color="tab:green", ls="--", lw=1.0, label="desired $v_y$"
         )
         ax.plot(t, run["com_vy"], color="tab:green", lw=1.0, label="actual $\\dot c_y$")
-    ax.set_ylabel("walking speed $\\dot c_x$ [m/s]")
+    ax.set_ylabel(
+        "CoM velocity $\\dot c_x$, $\\dot c_y$ [m/s]"
+        if lateral
+        else "walking speed $\\dot c_x$ [m/s]"
+    )
     ax.set_xlabel("time [s]")
     ax.set_xlim(0, run.scenario.duration)
     ax.grid(alpha=0.3)
@@ -110,7 +118,7 @@ def top_view(ax, run: Run, com: bool = True, xlim: tuple[float, float] | None = 
         x_change = float(np.interp(t, run["t"], run["com_x"]))
         ax.axvline(
             x_change, color="tab:brown", ls=":", lw=1.5,
-            label=f"CoM at the friction drop (t = {t:g} s)",
+            label="CoM at the friction drop",
         )  # fmt: skip
     ys = [y for _, _, y, _ in feet]
     ax.set_ylim(min(ys) - W / 2 - 0.06, max(ys) + W / 2 + 0.06)
@@ -123,13 +131,14 @@ def top_view(ax, run: Run, com: bool = True, xlim: tuple[float, float] | None = 
 
 
 def _x_rows(run: Run, max_span: float) -> list[tuple[float, float]]:
+    # rows overlap a little; all have the same length, so the scale is the same
     """Split the walk's x extent [m] into equal rows no longer than ``max_span``."""
     L = run.scenario.params.robot.foot_length
     xs = np.concatenate([[run.initial_previous[0]], run.footsteps["x"], run["com_x"]])
     lo, hi = float(xs.min()) - L / 2 - 0.1, float(xs.max()) + L / 2 + 0.1
     n = max(1, int(np.ceil((hi - lo) / max_span)))
     step = (hi - lo) / n
-    pad = 0.05 if n > 1 else 0.0  # rows overlap a little; all have the same length (scale)
+    pad = 0.05 if n > 1 else 0.0
     return [(lo + i * step - pad, lo + (i + 1) * step + pad) for i in range(n)]
 
 
@@ -143,7 +152,10 @@ def _top_rows(fig, row_axes, run: Run, rows, title: str):
     part = f" (walk split into {len(rows)} rows, true scale)" if len(rows) > 1 else " (true scale)"
     axes[0].set_title(title + part)
     handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 0.0), fontsize=9, ncol=5)
+    side = next(side for side, *_, initial in _feet(run) if initial)
+    handles.insert(2, Patch(fill=False, ls="--", ec=FOOT_COLOURS[side]))
+    labels.insert(2, f"{side} foot at t = 0")
+    fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 0.0), fontsize=9, ncol=6)
     return axes
 
 
@@ -182,6 +194,8 @@ def three_panels(run: Run, title: str, windows: Windows = ()) -> Figure:
 
 
 def overview(run: Run) -> Figure:
+    """``overview.png`` of ``slipwalk run``: :func:`three_panels` titled with the
+    scenario's name and weights."""
     s = run.scenario
     w = s.params.weights
     return three_panels(
@@ -191,43 +205,52 @@ def overview(run: Run) -> Figure:
 
 
 def delta_sweep(runs: Sequence[tuple[float, Run]], title: str, windows: Windows = ()) -> Figure:
-    """Fig. 5: speed and RCoF norm against time, one colour per delta, shared axes."""
-    fig, axes = stack([2.9, 2.9], [0, 0.85], 1.0, 0.6)
-    cmap = plt.get_cmap("plasma")
+    """Fig. 5: (a) speed [m/s], (b) and (c) the RCoF per axis, ``|c''_x|/g`` and
+    ``|c''_y|/g``, against the pyramid's per-axis limit ``mu_ap``; one colour per delta."""
+    fig, axes = stack([2.7, 2.2, 2.2], [0, 0.85, 0.85], 1.0, 0.6)
     ref = runs[0][1]
     axes[0].step(
-        ref["t"], ref["vx_ref"], where="pre", color="k", ls="--", lw=1.4, label="desired $v_x$"
+        ref["t"], ref["vx_ref"], where="pre", color="0.4", ls="--", lw=1.4, label="desired $v_x$"
     )
     for i, (delta, run) in enumerate(runs):
-        c = cmap(0.85 * i / max(len(runs) - 1, 1))
-        label = f"$\\delta$ = {delta:g}"
-        axes[0].plot(run["t"], run["com_vx"], color=c, lw=1.3, label=label)
-        axes[1].plot(run["t"], np.hypot(run["rcof_x"], run["rcof_y"]), color=c, lw=1.3, label=label)
+        style = {
+            "color": SWEEP_COLOURS[i % len(SWEEP_COLOURS)],
+            "lw": 1.3,
+            "ls": (0, (4, 2)) if i == 0 else "-",  # dashed: visible where delta 1 covers it
+            "label": f"$\\delta$ = {delta:g}",
+            "zorder": 3 if i == 0 else 2,
+        }
+        axes[0].plot(run["t"], run["com_vx"], **style)
+        axes[1].plot(run["t"], np.abs(run["rcof_x"]), **style)
+        axes[2].plot(run["t"], np.abs(run["rcof_y"]), **style)
     limit = metrics.mu_ap(ref)
-    axes[1].step(
-        ref["t"], limit, where="pre", color="k", lw=1.4,
-        label=f"friction limit $\\mu_{{ap}}$ = {limit.max():.3g} (per axis)",
-    )  # fmt: skip
+    for ax in axes[1:]:
+        ax.step(
+            ref["t"], limit, where="post", color="0.4", lw=1.4,
+            label=f"friction limit per axis $\\mu_{{ap}}$ = {limit.max():.3g}",
+        )  # fmt: skip
+        ax.set_ylim(0, limit.max() * 1.1)
     axes[0].set_ylabel("walking speed $\\dot c_x$ [m/s]")
     axes[0].set_title("(a) desired and actual walking speed")
-    axes[1].set_ylabel("RCoF $\\sqrt{\\ddot c_x^2 + \\ddot c_y^2}/g$ [-]")
-    axes[0].set_xlabel("time [s]")
-    axes[1].set_xlabel("time [s]")
-    axes[1].set_title("(b) required coefficient of friction (RCoF)")
-    axes[1].set_ylim(0, limit.max() * 1.05)
+    axes[1].set_ylabel("$|\\ddot c_x|/g$ [-]")
+    axes[1].set_title("(b) required coefficient of friction, forward (x)")
+    axes[2].set_ylabel("$|\\ddot c_y|/g$ [-]")
+    axes[2].set_title("(c) required coefficient of friction, lateral (y)")
     for ax in axes:
         shade(ax, windows, text=ax is axes[0])
         ax.set_xlim(0, ref.scenario.duration)
+        ax.set_xlabel("time [s]")
         ax.grid(alpha=0.3)
-        headroom(ax, 1.22)
+        headroom(ax, 1.25)
         ax.legend(fontsize=8, ncol=8, loc="upper left")
     suptitle(fig, title)
     return fig
 
 
 def feet_com_zmp(run: Run, title: str) -> Figure:
-    """Fig. 6: foot rectangles, CoM and ZMP (top view, true scale)."""
-    rows = _x_rows(run, ROW_SPAN)
+    """Fig. 6: foot rectangles, CoM and ZMP (top view, true scale, in rows of at most
+    ``FIG6_ROW_SPAN`` so that the feet are large enough to read)."""
+    rows = _x_rows(run, FIG6_ROW_SPAN)
     h_row = _row_height(run, rows)
     fig, axes = stack([h_row] * len(rows), [0] + [0.3] * (len(rows) - 1), 1.0, 0.95)
     _top_rows(fig, axes, run, rows, "footsteps, ZMP and CoM")
