@@ -63,7 +63,10 @@ nav:
       - slipwalk.paper: reference/paper.md
       - slipwalk.tools: reference/tools.md
       - slipwalk.solvers: reference/solvers.md
+      - slipwalk.plotting: reference/plotting.md
+      - slipwalk.cli: reference/cli.md
+      - errors, output, progress: reference/core.md
   - Contributing: contributing.md
   - Changelog: changelog.md
 exclude_docs: |
-  spec/README.md
+  spec/

@@ -91,6 +91,9 @@ def test_readme_block_rewritten_between_markers_only(reproduced):
     assert "old table" not in block
     assert "(docs/fig7.png)" in block
     assert (readme.parent / "docs" / "fig7.png").read_bytes() == (out / "fig7.png").read_bytes()
+    for name in FIGURES:  # the documentation's figures page shows every one
+        copy = readme.parent / "docs" / "figures" / f"{name}.png"
+        assert copy.read_bytes() == (out / f"{name}.png").read_bytes()
     for claim in claims.CLAIMS:
         assert f"| {claim.id} |" in block
 

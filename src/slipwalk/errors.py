@@ -29,6 +29,7 @@ class ParameterError(SlipwalkError, ValueError):
         field: dotted name of the offending field (``gait.sample_time``).
         value: the value that was given.
         allowed: what would have been accepted.
+        hint: how to fix it, when there is more to say (the nearest valid value).
     """
 
     def __init__(self, field: str, value: Any, allowed: str, hint: str = "") -> None:
@@ -55,7 +56,7 @@ class SolveError(SlipwalkError, RuntimeError):
 
     Attributes:
         status: the solver's own status name (``infeasible``, ...).
-        problem: the :class:`slipwalk.qp.QP` that failed, for post-mortem.
+        problem: the :class:`slipwalk.mpc.qp.QP` that failed, for post-mortem.
         solution: the raw :class:`slipwalk.solvers.QPSolution`, if any.
         violations: the worst constraint violations found, if the check failed.
     """

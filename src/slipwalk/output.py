@@ -128,6 +128,7 @@ def _mode(p: Path) -> int:
 
 
 def write_text(path: str | Path, text: str) -> Path:
+    """Write ``text`` to ``path`` as UTF-8, atomically (see :func:`write_bytes`)."""
     return write_bytes(path, text.encode("utf-8"))
 
 

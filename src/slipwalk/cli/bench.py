@@ -10,6 +10,7 @@ from .common import int_at_least
 
 
 def add(sub) -> None:
+    """Register ``bench`` on the subparsers ``sub``."""
     s = sub.add_parser("bench", help="time the MPC iteration against a plain implementation")
     s.add_argument(
         "scenarios", nargs="*", help="scenario files or bundled names (default: paper ones)"
@@ -28,6 +29,7 @@ def add(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """The ``bench`` subcommand; its exit status."""
     from ..output import prepare_file, write_json
     from ..scenario import load
     from ..tools import bench

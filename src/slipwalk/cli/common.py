@@ -27,6 +27,7 @@ class Parser(argparse.ArgumentParser):
     """argparse with usage errors on one line, like every other slipwalk error."""
 
     def error(self, message: str) -> NoReturn:
+        """Exit with status 2 and ``message`` on one line of stderr."""
         self.exit(2, f"slipwalk: error: {' '.join(message.split())} (see {self.prog} --help)\n")
 
 

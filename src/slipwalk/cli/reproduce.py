@@ -10,6 +10,7 @@ from .common import add_out_dir, add_solver, int_at_least
 
 
 def add(sub) -> None:
+    """Register ``reproduce`` on the subparsers ``sub``."""
     s = sub.add_parser(
         "reproduce",
         help="run every paper scenario, redraw the paper's figures, check its claims",
@@ -36,6 +37,7 @@ def add(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """The ``reproduce`` subcommand; its exit status."""
     from ..paper.reproduce import readme_markers, reproduce, update_readme
 
     solvers.get(args.solver)  # fail before any work if the solver is missing

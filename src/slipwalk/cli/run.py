@@ -11,6 +11,7 @@ from .common import add_out_dir, add_scenario, add_solver, nonnegative, option_e
 
 
 def add(sub) -> None:
+    """Register ``run`` on the subparsers ``sub``."""
     s = sub.add_parser("run", help="simulate one scenario in closed loop and write its files")
     add_scenario(s)
     add_out_dir(s)
@@ -34,6 +35,7 @@ def add(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """The ``run`` subcommand; its exit status."""
     from ..output import staged_dir
     from ..scenario import load, simulate
     from ..scenario.export import write_run

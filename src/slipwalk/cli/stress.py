@@ -11,6 +11,7 @@ from .common import int_at_least, option_errors, positive
 
 
 def add(sub) -> None:
+    """Register ``stress`` on the subparsers ``sub``."""
     s = sub.add_parser(
         "stress",
         help="seeded campaign of randomised episodes; prints the table of failures",
@@ -44,6 +45,7 @@ def _out(path: str | None, force: bool, seed: int, episodes: int) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
+    """The ``stress`` subcommand; its exit status."""
     from ..output import write_json
     from ..tools import stress
 

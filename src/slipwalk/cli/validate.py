@@ -10,6 +10,7 @@ from .common import add_out_dir, add_scenario, add_solver, positive
 
 
 def add(sub) -> None:
+    """Register ``validate`` on the subparsers ``sub``."""
     s = sub.add_parser(
         "validate", help="plan a scenario, replay it in MuJoCo on a real floor, measure slip"
     )
@@ -27,6 +28,7 @@ def add(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """The ``validate`` subcommand; its exit status."""
     from ..output import staged_dir
     from ..physics.replay import ReplayParams, check_mu
     from ..physics.validation import validate, write_validation

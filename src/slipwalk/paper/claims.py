@@ -47,10 +47,14 @@ SCENARIOS: tuple[str, ...] = (BETA, GAMMA, *(n for _, n in DELTAS[1:]), S2)
 class RunData:
     """What a claim needs from one run: its columns and two scenario constants.
 
-    samples: trajectory columns, each (K,) (``t, com_x, com_vx, zmp_x, rcof_x, mu_av,
-      support_x, support_y, phase, ...``). footsteps: footstep columns, each (F,).
-    foot_length: [m] size of the ZMP box along x. mu_ap_factor: ``mu_ap / mu_av`` of the
-      cone the run used (the pyramid's sqrt(2)/2).
+    Attributes:
+        samples: trajectory columns, each (K,) (``t, com_x, com_vx, zmp_x, rcof_x, mu_av,
+            support_x, support_y, phase, ...``; the units of ``trajectory.csv``).
+        footsteps: footstep columns, each (F,).
+        foot_length: [m] size of the ZMP box along x.
+        mu_ap_factor: [-] ``mu_ap / mu_av`` of the cone the run used (the pyramid's
+            sqrt(2)/2).
+        name: the scenario's name.
     """
 
     samples: Mapping[str, np.ndarray]
@@ -61,6 +65,7 @@ class RunData:
 
     @classmethod
     def from_run(cls, run: Run) -> RunData:
+        """The data of a run in memory."""
         p = run.scenario.params
         return cls(
             run.samples, run.footsteps, p.robot.foot_length, p.cone.inner_factor, run.scenario.name
@@ -94,12 +99,24 @@ class RunData:
 
     @property
     def single_support(self) -> np.ndarray:
+        """(K,) bool: the single-support samples."""
         return self["phase"] == "SS"
 
 
 @dataclass(frozen=True)
 class ClaimResult:
-    """One row of the claims table: what the paper says, what we measured, the verdict."""
+    """One row of the claims table: what the paper says, what we measured, the verdict.
+
+    Attributes:
+        id: the claim's id (``C1a``).
+        figure: the figure it reads (``fig. 3 (a)``).
+        paper_says: the claims table's wording.
+        quote: the paper's sentence.
+        measured: our value(s), formatted with their units.
+        band: the band, as text.
+        passed: the measurement is inside the band.
+        values: the numbers behind ``measured`` (SI units: m, m/s, s; RCoF and mu [-]).
+    """
 
     id: str
     figure: str  # "fig. 3 (a)"
@@ -125,7 +142,17 @@ class ClaimResult:
 
 @dataclass(frozen=True)
 class Claim:
-    """A claim id, what it cites, the scenarios it reads and the function that checks it."""
+    """A claim id, what it cites, the scenarios it reads and the function that checks it.
+
+    Attributes:
+        id: the claim's id (``C1a``).
+        figure: the figure it reads.
+        paper_says: the claims table's wording.
+        quote: the paper's sentence.
+        band: the band, as text.
+        scenarios: the names of the runs ``check`` reads, in its argument order.
+        check: ``check(*runs) -> (measured text, values, passed)``.
+    """
 
     id: str
     figure: str
@@ -136,6 +163,7 @@ class Claim:
     check: Callable[..., tuple[str, dict[str, float], bool]]
 
     def evaluate(self, runs: Mapping[str, RunData]) -> ClaimResult:
+        """The claim checked on ``runs`` (scenario name -> data); KeyError if one is missing."""
         missing = [s for s in self.scenarios if s not in runs]
         if missing:
             raise KeyError(f"claim {self.id} needs the runs {missing}")
@@ -156,10 +184,12 @@ class Claim:
 
 
 def mean_vx(run: RunData, span: tuple[float, float] = STEADY) -> float:
+    """[m/s] mean forward CoM velocity over ``span`` [s]."""
     return float(run["com_vx"][run.window(span)].mean())
 
 
 def max_rcof(run: RunData, span: tuple[float, float] = STEADY) -> float:
+    """[-] largest RCoF (the norm, ``|c''|/g``) over ``span`` [s]."""
     return float(run.rcof[run.window(span)].max())
 
 
@@ -511,4 +541,5 @@ def from_dir(path: str | Path, names: Sequence[str] = SCENARIOS) -> dict[str, Ru
 
 
 def failed(results: Sequence[ClaimResult]) -> list[str]:
+    """The ids of the claims outside their bands."""
     return [r.id for r in results if not r.passed]

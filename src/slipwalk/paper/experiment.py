@@ -23,7 +23,13 @@ def _mm(x: float) -> float:
 @dataclass
 class SlipperyFloorExperiment:
     """Scenario 2 walked by the friction-aware and the friction-blind pattern on the
-    floor of the scenario (mu 0.56, then 0.23 from 4.2 s), replayed in MuJoCo."""
+    floor of the scenario (mu 0.56, then 0.23 from 4.2 s), replayed in MuJoCo.
+
+    Attributes:
+        aware: the replay of the friction-aware pattern.
+        blind: the replay of the friction-blind one (delta = 0, no friction rows).
+        slippery_mu: [-] the lowest floor friction of the run.
+    """
 
     aware: Replay
     blind: Replay
@@ -31,6 +37,7 @@ class SlipperyFloorExperiment:
 
     @property
     def replays(self) -> list[tuple[str, Replay]]:
+        """(label, replay) of both patterns, friction-aware first."""
         return [("friction-aware", self.aware), ("friction-blind (delta=0)", self.blind)]
 
     def table_rows(self) -> list[dict[str, Any]]:
@@ -84,11 +91,13 @@ class SlipperyFloorExperiment:
         )
 
     def markdown(self) -> str:
+        """The table of :meth:`table` in Markdown."""
         from ..paper.report import table_md
 
         return table_md(self.table())
 
     def figure(self):
+        """The figure of both replays (:func:`slipwalk.plotting.validation`)."""
         from .. import plotting
 
         return plotting.validation(
@@ -116,6 +125,7 @@ def slippery_floor_experiment(
 
 
 def experiment_rows_csv(exp: SlipperyFloorExperiment, path: str | Path) -> Path:
+    """``validation.csv``: one row per pattern (lengths in mm); the path written."""
     rows = exp.table_rows()
     return write_csv(path, {k: [r[k] for r in rows] for k in rows[0]})
 

@@ -20,7 +20,13 @@ Done = Callable[[str], None]  # called with each figure's name once it is writte
 
 @dataclass(frozen=True)
 class Figure:
-    """One of the paper's figures: its file stem, number and the runs it is drawn from."""
+    """One of the paper's figures: its file stem, number and the runs it is drawn from.
+
+    Attributes:
+        name: file stem, ``"fig3"``.
+        number: the paper's figure number.
+        scenarios: the bundled scenarios it is drawn from.
+    """
 
     name: str  # file stem, "fig3"
     number: int

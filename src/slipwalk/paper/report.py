@@ -17,6 +17,7 @@ from .tables import Table, table_html, table_md
 
 
 def claims_table(rep: Reproduction) -> Table:
+    """The claims table: id, figure, the paper's words, our measurement, band, result."""
     header = ["id", "figure", "the paper says", "measured (ours)", "band", "result"]
     rows = [
         [r.id, r.figure, r.paper_says, r.measured, r.band, "pass" if r.passed else "FAIL"]
@@ -78,6 +79,7 @@ def common_parameters(rep: Reproduction) -> Table:
 
 
 def scenario_parameters(rep: Reproduction) -> Table:
+    """One row per run: weights, friction, command [m/s], duration [s], steps, run time [s]."""
     header = ["scenario", "beta", "gamma", "delta", "mu_av (told the MPC)", "command vx",
               "duration", "steps", "run time"]  # fmt: skip
     rows = []
@@ -129,6 +131,7 @@ def _intro(rep: Reproduction) -> list[str]:
 
 
 def markdown(rep: Reproduction, figures: Sequence[Figure]) -> str:
+    """``report.md``: parameters, the claims table, the figures, the MuJoCo table."""
     parts = ["# Reproduction of Khadiv et al. 2017", *_intro(rep)]
     parts += ["## Parameters", "Shared by every run (the paper's Table I and our settings):"]
     parts += [table_md(common_parameters(rep)), "Per scenario:", table_md(scenario_parameters(rep))]

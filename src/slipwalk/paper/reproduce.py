@@ -30,6 +30,7 @@ from .reproduction import Reproduction
 README_FIGURE = "fig7"  # the figure the README shows
 VALIDATION_FIGURE = "validation"  # the MuJoCo experiment's figure
 README_VALIDATION_FIGURE = "validation-s2.png"  # its copy under docs/
+README_FIGURES = "figures"  # every figure's PNG is copied to docs/figures/ (the figures page)
 README_START = "<!-- reproduce:claims:start -->"
 README_END = "<!-- reproduce:claims:end -->"
 
@@ -140,15 +141,20 @@ def readme_markers(readme: str | Path) -> tuple[str, int, int]:
 
 
 def update_readme(readme: str | Path, rep: Reproduction, command: str) -> Path:
-    """Rewrite the text between the README's reproduce markers; copy the figure to docs/.
+    """Rewrite the text between the README's reproduce markers; copy the figures to docs/.
 
     Only the block between ``README_START`` and ``README_END`` changes; the README must
-    already hold both markers (an error says where to put them otherwise).
+    already hold both markers (an error says where to put them otherwise). Fig. 7 and the
+    MuJoCo figure go to ``docs/`` (the README shows them), every figure's PNG to
+    ``docs/figures/`` (the documentation's figures page).
     """
     path = Path(readme)
     text, a, b = readme_markers(path)
     docs = path.parent / "docs"
-    docs.mkdir(exist_ok=True)
+    (docs / README_FIGURES).mkdir(parents=True, exist_ok=True)
+    for name, paths in rep.figures.items():
+        png = next(p for p in paths if p.suffix == ".png")
+        shutil.copyfile(png, docs / README_FIGURES / f"{name}.png")
     png = next(p for p in rep.figures[README_FIGURE] if p.suffix == ".png")
     target = docs / png.name
     shutil.copyfile(png, target)

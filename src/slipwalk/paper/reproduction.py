@@ -14,7 +14,21 @@ from .experiment import SlipperyFloorExperiment
 
 @dataclass
 class Reproduction:
-    """What ``reproduce`` did: the runs, the claims, the files, how long it took."""
+    """What ``reproduce`` did: the runs, the claims, the files, how long it took.
+
+    Attributes:
+        out: the output folder.
+        solver: the QP solver the runs used.
+        runs: scenario name -> its run.
+        results: one result per claim, in the claims table's order.
+        figures: figure name -> the files written (PNG, SVG).
+        captions: figure name -> its caption.
+        experiment: the MuJoCo replay of scenario 2, if it was run.
+        report_md: ``report.md``.
+        report_html: ``report.html``.
+        elapsed: [s] the whole call.
+        version: the slipwalk version that made it.
+    """
 
     out: Path
     solver: str
@@ -30,8 +44,10 @@ class Reproduction:
 
     @property
     def failed(self) -> list[str]:
+        """The ids of the claims outside their bands."""
         return claims.failed(self.results)
 
     @property
     def passed(self) -> bool:
+        """Every claim is inside its band."""
         return not self.failed

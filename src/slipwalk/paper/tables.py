@@ -12,6 +12,7 @@ def _cell_md(text: str) -> str:
 
 
 def table_md(table: Table) -> str:
+    """``table`` as a Markdown table (``|`` in cells escaped)."""
     header, rows = table
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(_cell_md(c) for c in row) + " |" for row in rows]
@@ -19,6 +20,7 @@ def table_md(table: Table) -> str:
 
 
 def table_html(table: Table) -> str:
+    """``table`` as an HTML table, cells escaped."""
     header, rows = table
     head = "".join(f"<th>{_html.escape(h)}</th>" for h in header)
     body = "".join(

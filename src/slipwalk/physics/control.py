@@ -30,7 +30,11 @@ TSID_FOOT = {"right": "RF", "left": "LF"}
 
 @dataclass(frozen=True)
 class SwingParams:
-    """Shape of the swing-foot trajectory."""
+    """Shape of the swing-foot trajectory.
+
+    Attributes:
+        apex: [m] sole height above the floor at mid-swing, >= 0.
+    """
 
     apex: float = 0.05  # [m] sole height above the floor at mid-swing
 
@@ -56,13 +60,21 @@ def per_sample(rate: float, sample_time: float) -> int:
 class ControlTrajectory:
     """References at control rate; n = K r + 1 samples, row i at ``t[i]``.
 
-    t: (n,) [s]. com, dcom, ddcom: (n, 3) CoM position [m], velocity [m/s],
-    acceleration [m/s²]; z is the constant CoM height. cop: (n, 2) [m] the ZMP
-    ``c - (h/g) c''``. feet: side -> (pos, vel, acc), each (n, 3), sole centre, z = 0 on
-    the floor. phase: (n,) ``DS``/``SS``; side: (n,) stance side ``left``/``right`` (the
-    support foot of single support, the foot that just landed in double support).
     Phase and side at ``t[i]`` are those of the MPC sample that starts there (the last
     row takes the last sample's).
+
+    Attributes:
+        t: (n,) [s] the instants.
+        com: (n, 3) [m] CoM position; z is the constant CoM height.
+        dcom: (n, 3) [m/s] CoM velocity.
+        ddcom: (n, 3) [m/s²] CoM acceleration.
+        cop: (n, 2) [m] the ZMP ``c - (h/g) c''``.
+        feet: side (``left``/``right``) -> (position [m], velocity [m/s], acceleration
+            [m/s²]), each (n, 3), of the sole centre; z = 0 on the floor.
+        phase: (n,) ``DS``/``SS``.
+        side: (n,) stance side ``left``/``right`` (the support foot of single support,
+            the foot that just landed in double support).
+        rate: [Hz] the control rate.
     """
 
     t: np.ndarray
@@ -77,6 +89,7 @@ class ControlTrajectory:
 
     @property
     def n(self) -> int:
+        """Number of instants."""
         return len(self.t)
 
     def tsid_arrays(self) -> dict[str, np.ndarray]:

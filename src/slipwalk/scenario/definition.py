@@ -13,7 +13,12 @@ from .terrain import Terrain
 
 @dataclass(frozen=True)
 class Push:
-    """A velocity change of the CoM applied at the start of the sample at ``t``."""
+    """A velocity change of the CoM applied at the start of the sample at ``t``.
+
+    Attributes:
+        t: [s] when, on the sample grid.
+        dv: [m/s] (dvx, dvy), the CoM velocity change (an impulse [N s] over the mass).
+    """
 
     t: float  # [s]
     dv: tuple[float, float]  # [m/s]
@@ -31,8 +36,19 @@ class Push:
 class Scenario:
     """A closed-loop run: parameters, schedules, duration.
 
-    ``friction`` is what the MPC is told; ``ground`` the real floor (equal to
-    ``friction`` unless the file sets ``friction.ground``).
+    Every time is on the sample grid of ``params.gait.sample_time``.
+
+    Attributes:
+        name: shown in outputs and figures.
+        duration: [s] length of the run.
+        params: the MPC's parameters (robot, gait, weights, cone, options).
+        friction: ``mu_av`` over time, what the MPC is told.
+        command: the commanded velocity over time.
+        ground: the real floor over time, when it differs from ``friction`` (an unknown
+            friction drop); None: the floor is what the MPC is told.
+        terrain: friction patches on the floor (empty: friction by time only).
+        pushes: disturbances, at most one per sample, inside the run.
+        description: one line, shown by ``slipwalk scenarios``.
     """
 
     name: str

@@ -40,6 +40,10 @@ class FrictionSchedule:
     """Available friction ``mu_av`` [-], constant from each ``times[i]`` [s] to the next.
 
     At a change point the lower of the two values holds (paper-claims.md, scenario 2).
+
+    Attributes:
+        times: [s] change points, increasing, the first 0.
+        mu: [-] ``mu_av`` from each time on, one per time, > 0.
     """
 
     times: tuple[float, ...] = (0.0,)
@@ -56,6 +60,7 @@ class FrictionSchedule:
 
     @classmethod
     def constant(cls, mu: float) -> FrictionSchedule:
+        """``mu`` [-] from t = 0 on."""
         return cls((0.0,), (mu,))
 
     def at(self, t: float) -> float:
@@ -73,7 +78,13 @@ class FrictionSchedule:
 
 @dataclass(frozen=True)
 class CommandSchedule:
-    """Commanded CoM velocity ``(vx, vy)`` [m/s] from each ``times[i]`` [s] on."""
+    """Commanded CoM velocity ``(vx, vy)`` [m/s] from each ``times[i]`` [s] on.
+
+    Attributes:
+        times: [s] change points, increasing, the first 0.
+        vx: [m/s] forward velocity from each time on.
+        vy: [m/s] lateral velocity from each time on.
+    """
 
     times: tuple[float, ...] = (0.0,)
     vx: tuple[float, ...] = (0.0,)

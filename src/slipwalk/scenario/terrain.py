@@ -24,7 +24,13 @@ from ..params import check_positive, check_real
 
 @dataclass(frozen=True)
 class Patch:
-    """An axis-aligned rectangle of ground with friction ``mu``."""
+    """An axis-aligned rectangle of ground with friction ``mu``.
+
+    Attributes:
+        x: [m] (min, max) extent along x.
+        y: [m] (min, max) extent along y.
+        mu: [-] available friction ``mu_av`` on it, > 0.
+    """
 
     x: tuple[float, float]  # [m] (min, max)
     y: tuple[float, float]  # [m] (min, max)
@@ -46,6 +52,7 @@ class Patch:
         return lo[0] < self.x[1] and hi[0] > self.x[0] and lo[1] < self.y[1] and hi[1] > self.y[0]
 
     def contains(self, lo: np.ndarray, hi: np.ndarray) -> bool:
+        """Does this patch hold the whole box ``lo <= p <= hi`` [m]?"""
         return (
             self.x[0] <= lo[0] and hi[0] <= self.x[1] and self.y[0] <= lo[1] and hi[1] <= self.y[1]
         )

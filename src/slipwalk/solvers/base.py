@@ -12,11 +12,14 @@ import numpy as np
 class QPSolution:
     """A backend's answer, before slipwalk verifies it.
 
-    x: (n,) primal solution, or None when the backend gave none.
-    status: backend status in words (``optimal``, ``infeasible``, ...).
-    code: the backend's own status code. optimal: the backend claims optimality.
-    solve_time: [s] wall time of the backend call. iterations: if the backend says.
-    raw: whatever the backend returned, untouched.
+    Attributes:
+        x: (n,) primal solution, or None when the backend gave none.
+        status: backend status in words (``optimal``, ``infeasible``, ...).
+        code: the backend's own status code.
+        optimal: the backend claims optimality.
+        solve_time: [s] wall time of the backend call.
+        iterations: the backend's iteration count, if it says.
+        raw: whatever the backend returned, untouched.
     """
 
     x: np.ndarray | None
@@ -31,10 +34,19 @@ class QPSolution:
 class Workspace(Protocol):
     """A solver set up for one constant ``(H, A)``; only ``g`` and bounds change."""
 
-    def solve(self, g: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> QPSolution: ...
+    def solve(self, g: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> QPSolution:
+        """min ``1/2 u'Hu + g'u`` s.t. ``lb <= A u <= ub``; g (n,), lb and ub (r,)
+        (``-inf``/``inf`` for a one-sided row). Never raises for a failed solve."""
+        ...
 
 
 class Backend(Protocol):
+    """A QP solver, by name; makes one :class:`Workspace` per constant ``(H, A)``.
+
+    Attributes:
+        name: the name :func:`slipwalk.solvers.get` knows it by (lower case).
+    """
+
     name: str
 
     def workspace(self, H: np.ndarray, A: np.ndarray) -> Workspace:

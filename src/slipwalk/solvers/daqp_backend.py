@@ -35,12 +35,20 @@ STATUS = {
 
 
 class DaqpWorkspace:
+    """A ``daqp.Model`` for one constant Hessian ``H`` (n, n) and row matrix ``A`` (r, n),
+    set up on the first solve and only updated after."""
+
     def __init__(self, H: np.ndarray, A: np.ndarray) -> None:
         self._H = np.array(H, dtype=float, order="C")  # daqp needs writable buffers
         self._A = np.array(A, dtype=float, order="C")
         self._model: daqp.Model | None = None
 
     def solve(self, g: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> QPSolution:
+        """min ``1/2 u'Hu + g'u`` s.t. ``lb <= A u <= ub``; g (n,), lb and ub (r,).
+
+        Warm-started from this workspace's previous solve; never raises, a failure comes
+        back in the solution's status.
+        """
         start = time.perf_counter()
         if self._model is None:
             self._model = daqp.Model()
@@ -69,9 +77,16 @@ class DaqpWorkspace:
 
 
 class DaqpBackend:
+    """DAQP through its native API, the default backend.
+
+    Attributes:
+        name: ``"daqp"``.
+    """
+
     name = "daqp"
 
     def workspace(self, H: np.ndarray, A: np.ndarray) -> DaqpWorkspace:
+        """A workspace for constant ``H`` (n, n) and ``A`` (r, n)."""
         return DaqpWorkspace(H, A)
 
 

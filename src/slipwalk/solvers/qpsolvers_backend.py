@@ -16,6 +16,7 @@ from .base import QPSolution
 
 
 def installed() -> list[str]:
+    """Names of the solvers qpsolvers finds installed, sorted (empty without qpsolvers)."""
     try:
         import qpsolvers
     except ImportError:
@@ -24,12 +25,17 @@ def installed() -> list[str]:
 
 
 class QpsolversWorkspace:
+    """One solver through ``qpsolvers.solve_problem``; keeps no state between solves."""
+
     def __init__(self, solver: str, H: np.ndarray, A: np.ndarray) -> None:
         self._solver = solver
         self._H = np.array(H, dtype=float)  # some backends need writable arrays
         self._G = np.vstack([A, -A])
 
     def solve(self, g: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> QPSolution:
+        """As :meth:`slipwalk.solvers.base.Workspace.solve`; the answer is polished on the
+        active set it identifies (:func:`polish`). A backend's own exception comes back
+        as a failed solution."""
         import qpsolvers
 
         h = np.concatenate([ub, -lb])
@@ -104,9 +110,16 @@ def _settings(solver: str) -> dict:
 
 
 class QpsolversBackend:
+    """A solver qpsolvers drives (quadprog, OSQP, Clarabel, ProxQP, ...).
+
+    Attributes:
+        name: qpsolvers' name of the solver (``"osqp"``).
+    """
+
     def __init__(self, solver: str) -> None:
         self.name = solver
         self._solver = solver
 
     def workspace(self, H: np.ndarray, A: np.ndarray) -> QpsolversWorkspace:
+        """A workspace for constant ``H`` (n, n) and ``A`` (r, n)."""
         return QpsolversWorkspace(self._solver, H, A)
