@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 
 from .. import solvers
 from .common import int_at_least
@@ -31,6 +30,7 @@ def add(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     """The ``bench`` subcommand; its exit status."""
     from ..output import prepare_file, write_json
+    from ..progress import note
     from ..scenario import load
     from ..tools import bench
 
@@ -42,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
         prepare_file(args.json, args.force, "--json")
     result = bench.run(
         scenarios, names, repeat=args.repeat, scaling=not args.no_scaling,
-        progress=lambda m: print(m, file=sys.stderr),
+        progress=note,  # on a terminal only: quiet in a pipe or a CI log
     )  # fmt: skip
     print(result.table())
     if args.json:
