@@ -10,7 +10,11 @@ from .common import int_at_least
 
 def add(sub) -> None:
     """Register ``bench`` on the subparsers ``sub``."""
-    s = sub.add_parser("bench", help="time the MPC iteration against a plain implementation")
+    s = sub.add_parser(
+        "bench",
+        help="time what a controller pays per tick (plan(), the README loop, the internal loop, "
+        "the solver, a plain assembly) and the horizon scaling",
+    )
     s.add_argument(
         "scenarios", nargs="*", help="scenario files or bundled names (default: paper ones)"
     )
@@ -30,7 +34,6 @@ def add(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     """The ``bench`` subcommand; its exit status."""
     from ..output import prepare_file, write_json
-    from ..progress import note
     from ..scenario import load
     from ..tools import bench
 
@@ -40,10 +43,7 @@ def run(args: argparse.Namespace) -> int:
         solvers.get(s)
     if args.json:
         prepare_file(args.json, args.force, "--json")
-    result = bench.run(
-        scenarios, names, repeat=args.repeat, scaling=not args.no_scaling,
-        progress=note,  # on a terminal only: quiet in a pipe or a CI log
-    )  # fmt: skip
+    result = bench.run(scenarios, names, repeat=args.repeat, scaling=not args.no_scaling)
     print(result.table())
     if args.json:
         write_json(args.json, result.to_dict())
