@@ -104,4 +104,5 @@ def test_cli_writes_control_files(tmp_path):
     csv = read_csv(out / "control.csv")
     assert np.allclose(csv["com_x"], data["com"][0], atol=1e-9)
     assert np.allclose(csv["x_LF_z"], data["x_LF"][2], atol=1e-9)
-    assert main(["run", "paper-s2", "--out", str(tmp_path / "p"), "--rate", "333"]) == 3
+    # a bad option value is a usage error, on every subcommand (cli/common.py)
+    assert main(["run", "paper-s2", "--out", str(tmp_path / "p"), "--rate", "333"]) == 2

@@ -101,9 +101,11 @@ def test_cli_validate(tmp_path, capsys):
     assert summary["total_slip"] < 1e-3 and not summary["fell"]
     assert (out / "validation.png").stat().st_size > 10_000
     assert "replay.csv" in {p.name for p in out.iterdir()}
-    assert main(["validate", "paper-s2", "--ground-mu", "0", "--out", str(tmp_path / "w")]) == 3
+    with pytest.raises(SystemExit) as usage:  # a bad option value: exit 2, while parsing
+        main(["validate", "paper-s2", "--ground-mu", "0", "--out", str(tmp_path / "w")])
+    assert usage.value.code == 2
     err = capsys.readouterr().err
-    assert "ground_mu" in err and len(err.strip().splitlines()) == 1
+    assert "--ground-mu" in err and len(err.strip().splitlines()) == 1
 
 
 def test_push_is_replayed_as_a_velocity_jump():

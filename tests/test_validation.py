@@ -300,19 +300,19 @@ def test_cli_solve_error_is_one_line_exit_4(tmp_path, capsys, monkeypatch):
     [
         (["stress", "--episodes", "0"], 2, "--episodes"),
         (["stress", "--seed", "-1"], 2, "--seed"),
-        (["stress", "--duration", "6.05"], 3, "stress.duration"),
-        (["stress", "--duration", "nan"], 3, "stress.duration"),
+        # a bad option value is a usage error on every subcommand (cli/common.py)
+        (["stress", "--duration", "6.05"], 2, "argument --duration: stress.duration"),
+        (["stress", "--duration", "nan"], 2, "argument --duration"),
         (["run"], 2, "scenario"),
         (["nonsense"], 2, "invalid choice"),
     ],
 )
 def test_cli_argument_errors_are_one_line(capsys, args, code, words):
-    if code == 2:  # argparse's usage errors exit from inside parse_args
-        with pytest.raises(SystemExit) as stop:
-            cli.main(args)
-        assert stop.value.code == 2
-    else:
-        assert cli.main(args) == code
+    try:  # argparse's usage errors exit from inside parse_args
+        status = cli.main(args)
+    except SystemExit as stop:
+        status = stop.code
+    assert status == code
     assert words in _one_line(capsys.readouterr().err)
 
 
