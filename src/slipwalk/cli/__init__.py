@@ -70,15 +70,15 @@ def _terminated(signum, frame) -> None:
     raise KeyboardInterrupt
 
 
+_show_warning = warnings.showwarning
+
+
 def _warning(message, category, filename, lineno, file=None, line=None) -> None:
     """slipwalk's own warnings on one line of stderr, like its errors; others as usual."""
     if issubclass(category, SlipwalkWarning):
         print(f"slipwalk: warning: {' '.join(str(message).split())}", file=sys.stderr)
     else:
         _show_warning(message, category, filename, lineno, file, line)
-
-
-_show_warning = warnings.showwarning
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -72,26 +72,19 @@ def _real(text: str) -> float:
     return value
 
 
-def integer(minimum: int | None = None, maximum: int | None = None) -> Callable[[str], int]:
-    """An option type: an integer in ``[minimum, maximum]`` (either bound optional)."""
+def int_at_least(minimum: int) -> Callable[[str], int]:
+    """An option type: an integer >= ``minimum``."""
 
     def parse(text: str) -> int:
         try:
             value = int(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-        if minimum is not None and value < minimum:
+        if value < minimum:
             raise argparse.ArgumentTypeError(f"{value} is below {minimum}")
-        if maximum is not None and value > maximum:
-            raise argparse.ArgumentTypeError(f"{value} is above {maximum}")
         return value
 
     return parse
-
-
-def int_at_least(minimum: int) -> Callable[[str], int]:
-    """An option type: an integer >= ``minimum``."""
-    return integer(minimum)
 
 
 def positive(text: str) -> float:

@@ -15,7 +15,7 @@ def add(sub) -> None:
         "scenario. An existing FILE is kept unless --force.",
     )
     s.add_argument(
-        "name", metavar="NAME", help="a bundled scenario's name (see slipwalk scenarios)"
+        "name", metavar="NAME", help="a bundled scenario's name (slipwalk scenarios), or a file"
     )
     s.add_argument("file", metavar="FILE", help="the scenario file to write (.toml)")
     s.add_argument("--force", action="store_true", help="overwrite an existing FILE")

@@ -241,11 +241,12 @@ def bundled() -> dict[str, Path]:
     }
 
 
-def bundled_path(name: str) -> Path:
+def bundled_path(name: str, allowed: str = "a bundled name") -> Path:
     """The file of the bundled scenario ``name``.
 
     Raises:
-        ScenarioError: no bundled scenario has that name (the nearest is suggested).
+        ScenarioError: no bundled scenario has that name; the message lists them after
+            ``allowed`` and suggests the nearest.
     """
     shipped = bundled()
     if name in shipped:
@@ -254,7 +255,7 @@ def bundled_path(name: str) -> Path:
     raise ScenarioError(
         "scenario",
         name,
-        f"a bundled name: {', '.join(shipped)}",
+        f"{allowed}: {', '.join(shipped)}",
         f"did you mean '{close[0]}'?" if close else "",
     )
 
@@ -264,16 +265,7 @@ def _path(spec: str | Path) -> Path:
     path = Path(spec)
     if path.exists():
         return path
-    shipped = bundled()
-    if str(spec) in shipped:
-        return shipped[str(spec)]
-    close = difflib.get_close_matches(str(spec), list(shipped), n=1)
-    raise ScenarioError(
-        "scenario",
-        str(spec),
-        f"an existing .toml file or a bundled name: {', '.join(shipped)}",
-        f"did you mean '{close[0]}'?" if close else "",
-    )
+    return bundled_path(str(spec), "an existing .toml file or a bundled name")
 
 
 def leading_comments(spec: str | Path) -> list[str]:
