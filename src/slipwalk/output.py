@@ -6,6 +6,7 @@ import csv
 import io
 import json
 import os
+import secrets
 import shutil
 import tempfile
 from collections.abc import Iterator, Mapping, Sequence
@@ -58,20 +59,38 @@ def staged_dir(path: str | Path, force: bool) -> Iterator[Path]:
         )
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
-        work = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}.partial-"))
     except OSError as exc:
         raise OutputError(f"--out {target}: cannot create it ({exc.strerror})") from exc
+    # The name is chosen before the try, so that an interrupt arriving at any point after
+    # the folder exists (even inside mkdir) finds the cleanup that removes it.
+    work = target.parent / f".{target.name}.partial-{secrets.token_hex(6)}"
     try:
+        try:
+            work.mkdir()
+        except OSError as exc:
+            raise OutputError(f"--out {target}: cannot create it ({exc.strerror})") from exc
         yield work
         if target.is_dir() and not any(target.iterdir()):
             target.rmdir()
         if not target.exists():
-            os.chmod(work, 0o777 & ~_umask())  # mkdtemp makes 0700
             os.replace(work, target)
         else:
             _merge(work, target)
     finally:
-        shutil.rmtree(work, ignore_errors=True)
+        _remove(work)
+
+
+def _remove(path: Path) -> None:
+    """Remove the folder ``path`` if it exists, finishing even if Ctrl-C comes meanwhile
+    (the interrupt is raised again once it is gone)."""
+    interrupted = False
+    while path.exists():
+        try:
+            shutil.rmtree(path, ignore_errors=True)
+        except KeyboardInterrupt:
+            interrupted = True
+    if interrupted:
+        raise KeyboardInterrupt
 
 
 def _merge(src: Path, dst: Path) -> None:
