@@ -101,7 +101,9 @@ def test_mirror_symmetry_of_lateral_commands():
     assert a["com_y"][-1] > 0.2  # it did walk sideways
 
 
-@pytest.mark.filterwarnings("ignore:friction.schedule:slipwalk.errors.SlipwalkWarning")  # cut short on purpose
+@pytest.mark.filterwarnings(
+    "ignore:friction.schedule:slipwalk.errors.SlipwalkWarning"
+)  # cut short on purpose
 def test_push_degrades_gracefully_and_is_recorded():
     """A lateral push too big for the ZMP box gives flagged degraded samples, not a crash."""
     from slipwalk.scenario import Push

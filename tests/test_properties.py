@@ -214,7 +214,9 @@ def _scenarios():
     return [dataclasses.replace(s2, duration=3.0), pushed, mid]
 
 
-@pytest.mark.filterwarnings("ignore:friction.schedule:slipwalk.errors.SlipwalkWarning")  # cut short on purpose
+@pytest.mark.filterwarnings(
+    "ignore:friction.schedule:slipwalk.errors.SlipwalkWarning"
+)  # cut short on purpose
 @pytest.mark.parametrize("scenario", _scenarios(), ids=["s2", "push", "midpoint-terminal"])
 def test_runs_are_deterministic_to_the_bit(scenario):
     a, b = simulate(scenario), simulate(scenario)
