@@ -9,6 +9,7 @@ from .common import int_at_least
 
 
 def add(sub) -> None:
+    """Register ``bench`` on the subparsers ``sub``."""
     s = sub.add_parser(
         "bench",
         help="time what a controller pays per tick (plan(), the README loop, the internal loop, "
@@ -34,6 +35,7 @@ def add(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """The ``bench`` subcommand; its exit status."""
     from ..output import prepare_file, write_json
     from ..scenario import load
     from ..tools import bench

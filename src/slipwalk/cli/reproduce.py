@@ -10,6 +10,7 @@ from .common import add_out_dir, add_solver, int_at_least
 
 
 def add(sub) -> None:
+    """Register ``reproduce`` on the subparsers ``sub``."""
     s = sub.add_parser(
         "reproduce",
         help="run every paper scenario, redraw the paper's figures, check its claims",
@@ -36,6 +37,7 @@ def add(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """The ``reproduce`` subcommand; its exit status."""
     from ..paper.reproduce import readme_markers, reproduce, update_readme
 
     solvers.get(args.solver)  # fail before any work if the solver is missing
@@ -45,7 +47,6 @@ def run(args: argparse.Namespace) -> int:
         args.out,
         solver=args.solver,
         force=args.force,
-        progress=lambda msg: print(msg, file=sys.stderr, flush=True),
         jobs=args.jobs,
         mujoco=not args.no_mujoco,
     )
@@ -58,6 +59,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"{n - len(rep.failed)} of {n} claims inside their bands, {rep.elapsed:.1f} s")
     if rep.experiment is not None:
         print(f"MuJoCo: {rep.experiment.verdict[1]}")
+    elif not args.no_mujoco:
+        print("MuJoCo: not installed (pip install 'slipwalk[mujoco]'): the replay was skipped")
     html = rep.report_html.name if rep.report_html else "report.html"
     print(f"report: {rep.report_md} (and {html}, figures embedded)")
     if rep.failed:

@@ -6,17 +6,18 @@ import argparse
 from pathlib import Path
 
 from .. import solvers
-from .common import add_out_dir, add_scenario, add_solver
+from .common import add_out_dir, add_scenario, add_solver, positive
 
 
 def add(sub) -> None:
+    """Register ``validate`` on the subparsers ``sub``."""
     s = sub.add_parser(
         "validate", help="plan a scenario, replay it in MuJoCo on a real floor, measure slip"
     )
     add_scenario(s)
     s.add_argument(
         "--ground-mu",
-        type=float,
+        type=positive,
         default=None,
         help="floor friction (> 0); default: the scenario's own ground",
     )
@@ -27,6 +28,7 @@ def add(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """The ``validate`` subcommand; its exit status."""
     from ..output import staged_dir
     from ..physics.replay import ReplayParams, check_mu
     from ..physics.validation import validate, write_validation

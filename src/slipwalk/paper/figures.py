@@ -6,7 +6,7 @@ import multiprocessing
 import os
 import sys
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -15,12 +15,18 @@ from . import claims
 from .claims import AFTER, BEFORE, DELTAS, STEADY
 
 FORMATS = ("png", "svg")
-Progress = Callable[[str], None]
+Done = Callable[[str], None]  # called with each figure's name once it is written
 
 
 @dataclass(frozen=True)
 class Figure:
-    """One of the paper's figures: its file stem, number and the runs it is drawn from."""
+    """One of the paper's figures: its file stem, number and the runs it is drawn from.
+
+    Attributes:
+        name: file stem, ``"fig3"``.
+        number: the paper's figure number.
+        scenarios: the bundled scenarios it is drawn from.
+    """
 
     name: str  # file stem, "fig3"
     number: int
@@ -34,6 +40,14 @@ FIGURES: tuple[Figure, ...] = (
     Figure("fig6", 6, ("paper-s1-delta-100",)),
     Figure("fig7", 7, (claims.S2,)),
 )
+
+
+# The windows [s] the claims are measured in, shaded and named for a reader who has not
+# read the claims.
+WINDOWS: dict[str, list[tuple[tuple[float, float], str]]] = {
+    "scenario 1": [(STEADY, "steady walking: compared with the paper")],
+    "scenario 2": [(BEFORE, "before the drop"), (AFTER, "after the drop, steady")],
+}
 
 
 def _weights(run: Run, skip: str = "") -> str:
@@ -70,41 +84,61 @@ def _draw(fig: Figure, runs: dict[str, Run], out: Path) -> list[Path]:
     """Draw ``fig`` from ``runs`` and write it in every format of ``FORMATS``."""
     from .. import plotting  # the only matplotlib user; imported when figures are drawn
 
-    steady = [(STEADY, "steady window (C1-C3)")]
-    title = f"{caption(fig, runs)} (redrawn from slipwalk's run)"
+    title = f"{caption(fig, runs)} (redrawn by slipwalk)"
     if fig.name in ("fig3", "fig4", "fig7"):
-        windows = steady if fig.name != "fig7" else [(BEFORE, "before (C4)"), (AFTER, "after (C4)")]
+        windows = WINDOWS["scenario 1"] if fig.name != "fig7" else WINDOWS["scenario 2"]
         drawn = plotting.three_panels(runs[fig.scenarios[0]], title, windows)
     elif fig.name == "fig5":
-        drawn = plotting.delta_sweep([(d, runs[n]) for d, n in DELTAS], title, steady)
+        drawn = plotting.delta_sweep(
+            [(d, runs[n]) for d, n in DELTAS], title, WINDOWS["scenario 1"]
+        )
     else:
         drawn = plotting.feet_com_zmp(runs[fig.scenarios[0]], title)
     return plotting.save(drawn, out / fig.name, FORMATS)
 
 
 def draw_all(
-    figures: Sequence[Figure], runs: dict[str, Run], out: Path, jobs: int, say: Progress
+    figures: Sequence[Figure],
+    runs: dict[str, Run],
+    out: Path,
+    jobs: int,
+    done: Done | None = None,
 ) -> dict[str, list[Path]]:
-    """Draw every figure; with ``jobs`` > 1, in that many forked processes (matplotlib
-    spends about a second per figure here, the runs together about one)."""
+    """Draw every figure into ``out``, in every format of ``FORMATS``.
+
+    Args:
+        figures: the figures to draw.
+        runs: scenario name -> run, holding at least every figure's scenarios.
+        out: the folder the files go to.
+        jobs: with more than 1, draw in that many forked processes (matplotlib spends
+            about a second per figure here, the runs together about one).
+        done: called with each figure's name once its files are written.
+
+    Returns:
+        Figure name -> the files written, in the order of ``figures``.
+    """
+    tick = done or (lambda _name: None)
+    drawn: dict[str, list[Path]] = {}
     if jobs <= 1 or sys.platform != "linux":
-        drawn = {}
         for fig in figures:
-            say(f"drawing {fig.name} ...")
             drawn[fig.name] = _draw(fig, runs, out)
+            tick(fig.name)
         return drawn
     from .. import plotting  # noqa: F401  imported once here, inherited by the workers
 
-    say(f"drawing {', '.join(f.name for f in figures)} in {jobs} processes ...")
     ctx = multiprocessing.get_context("fork")
     with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
         futures = {
-            f.name: pool.submit(_draw, f, {n: runs[n] for n in f.scenarios}, out) for f in figures
+            pool.submit(_draw, f, {n: runs[n] for n in f.scenarios}, out): f.name for f in figures
         }
-        return {name: fut.result() for name, fut in futures.items()}
+        for fut in as_completed(futures):
+            drawn[futures[fut]] = fut.result()
+            tick(futures[fut])
+    return {f.name: drawn[f.name] for f in figures}
 
 
 def default_jobs() -> int:
+    """Processes for :func:`draw_all`: one per available core, at most one per figure."""
     return max(
         1,
         min(
