@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import ParameterError
+from .common import OptionError
 from .sweep import add_folder, add_where, execute
 
 
@@ -32,9 +33,10 @@ def run(args: argparse.Namespace) -> int:
     spec = sweep.load(args.spec)
     missing = [k for k in (envelope.MU, envelope.TIMING) if k not in spec.axes]
     if missing:
-        raise ParameterError(
-            "--spec", args.spec, f"a sweep over {envelope.MU} and {envelope.TIMING}"
+        wrong = ParameterError(
+            "spec", args.spec, f"a sweep over {envelope.MU} and {envelope.TIMING}"
         )
+        raise OptionError("--spec", wrong)
     status = execute(spec, args, plots=False)
     if status == 130:
         return status

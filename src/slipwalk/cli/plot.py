@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from .common import option_errors
+
 
 def add(sub) -> None:
     s = sub.add_parser(
@@ -42,10 +44,12 @@ def run(args: argparse.Namespace) -> int:
     from ..sweep.spec import Plot
 
     df = read(args.results)
-    for condition in args.where:
-        df = _where(df, condition)
     plot = Plot(x=args.x, y=args.y, hue=args.hue, color=args.color, title=args.title)
-    check_columns(df, x=plot.x, y=plot.y, hue=plot.hue, color=plot.color)
+    options = {f"--{o}": f"--{o}" for o in ("x", "y", "hue", "color", "where")}
+    with option_errors(options):  # a bad value of one of them is a usage error (exit 2)
+        for condition in args.where:
+            df = _where(df, condition)
+        check_columns(df, x=plot.x, y=plot.y, hue=plot.hue, color=plot.color)
     folder = Path(args.results) if Path(args.results).is_dir() else Path(args.results).parent
     out = prepare_file(args.out or folder / plot.name, args.force)
     path = save(figure(df, plot), out)[0]

@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .common import int_at_least
+from .common import int_at_least, option_errors
 
 
 def add_where(s: argparse.ArgumentParser) -> None:
@@ -72,6 +72,8 @@ def run(args: argparse.Namespace) -> int:
         return _usage("a sweep file or bundled name is required (or --list)")
     spec = sweep.load(args.spec)
     if args.show_point is not None:
+        with option_errors({"point": "--show-point"}):
+            spec.values(args.show_point)
         return _show_point(spec, args.show_point)
     if args.dry_run:
         spec.check()

@@ -24,7 +24,7 @@ from .._version import __version__
 from ..errors import OutputError, ParameterError
 from ..output import json_safe, prepare_dir, write_json
 from ..progress import note
-from .executor import ItemFailed, default_workers, map_unordered
+from .executor import ItemFailed, check_scheduler, default_workers, map_unordered
 from .runner import cell, failed_row, run_point
 from .spec import SweepSpec
 from .store import ResultStore, status_counts
@@ -113,12 +113,15 @@ def run(
     Raises:
         SweepError: a point's scenario is invalid (before anything runs).
         OutputError: ``out`` holds other work, or resume finds another sweep there.
+        ExecutorError: ``scheduler`` cannot be reached or has no worker.
     """
     started = time.perf_counter()
     solvers.get(spec.solver)
     if resume and force:
         raise ParameterError("resume", True, "resume or force, not both")
     spec.check(progress)
+    if scheduler is not None:
+        check_scheduler(scheduler)  # before anything is written
     out = Path(out)
     resolved = json.loads(json.dumps(json_safe(spec.to_dict())))  # as sweep.json reads back
     if resume:

@@ -134,6 +134,25 @@ def map_unordered(
     return _counted(results, bar(total, desc, unit=unit, progress=progress), failed)
 
 
+def check_scheduler(address: str) -> int:
+    """Connect to the Dask scheduler at ``address`` and count its worker threads.
+
+    Raises:
+        ExecutorError: it cannot be reached (10 s), or has no worker.
+    """
+    distributed = _distributed()
+    try:
+        with distributed.Client(address, set_as_default=False, timeout="10s") as client:
+            threads = sum(client.nthreads().values())
+    except (OSError, TimeoutError) as exc:
+        raise ExecutorError(
+            f"cannot reach the Dask scheduler at {address}: {_describe(exc)}"
+        ) from exc
+    if not threads:
+        raise ExecutorError(f"the Dask scheduler at {address} has no worker yet")
+    return threads
+
+
 def _counted(results, b, failed) -> Iterator[tuple[int, Any]]:
     """``results`` passed through, counted on the bar ``b`` (closed at the end)."""
     is_failed = failed if failed is not None else (lambda r: isinstance(r, ItemFailed))
@@ -346,4 +365,4 @@ def _on_cluster(distributed, fn, items, workers, scheduler, on_error) -> Iterato
             cluster.close(timeout=CLOSE_TIMEOUT)
 
 
-__all__ = ["ExecutorError", "ItemFailed", "default_workers", "map_unordered"]
+__all__ = ["ExecutorError", "ItemFailed", "check_scheduler", "default_workers", "map_unordered"]
