@@ -454,7 +454,7 @@ def test_plot_draws_lines_and_heatmaps(small_serial, tmp_path, capsys):
     args = ["plot", str(result.out), "--x", "mu", "--y", "vx", "--color", "rcof_max"]
     assert main([*args, "--where", "weights.delta=10", "--out", str(heat)]) == 0
     assert heat.stat().st_size > 10_000 and "(2 rows)" not in capsys.readouterr().out
-    assert main(["plot", str(result.out), "--x", "mu", "--y", "nope", "--out", str(heat)]) == 3
+    assert main(["plot", str(result.out), "--x", "mu", "--y", "nope", "--out", str(heat)]) == 2
     assert "--y" in capsys.readouterr().err
 
 
