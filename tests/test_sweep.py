@@ -115,6 +115,19 @@ mu = [0.2, 0.6]
     assert [other.values(p)["mu"] for p in range(5)] != [d["mu"] for d in first]
 
 
+def test_random_without_ranges_samples_the_grid(tmp_path):
+    text = SMALL + "[random]\nn = 40\nseed = 3\n"
+    spec = spec_of(tmp_path, text)
+    assert len(spec) == 40 and spec.axes == ("weights.delta", "mu", "vx")
+    draws = [spec.values(p) for p in range(40)]
+    assert all(
+        d["weights.delta"] in (0.0, 10.0) and d["mu"] in (0.2, 0.5) and d["vx"] in (0.5, 1.0)
+        for d in draws
+    )
+    assert len({tuple(d.values()) for d in draws}) == 8  # 40 draws reach all 8 combinations
+    assert [spec_of(tmp_path, text).values(p) for p in range(40)] == draws
+
+
 HAND = """
 name = "paper-s2"
 description = "{description}"

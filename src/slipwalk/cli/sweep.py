@@ -92,7 +92,9 @@ def _usage(message: str) -> int:
 def describe(spec) -> str:
     """One line: points and what is swept."""
     axes = [f"{k} x {len(v)}" for k, v in spec.grid.items()]
-    if spec.n:
+    if spec.samples_grid:
+        axes = [f"{spec.n} random draws from the grid of " + ", ".join(axes)]
+    elif spec.n:
         axes.append(f"{spec.n} random draws of {', '.join(spec.random)}")
     return f"{Path(spec.source).stem}: {len(spec)} points ({'; '.join(axes)}), every one valid"
 

@@ -42,7 +42,7 @@ TOP_KEYS: dict[str, tuple[type, str]] = {
     "steady_from": (float, "the start [s] of the window of the steady_* columns"),
     "set": (dict, "a table of values set on every point"),
     "grid": (dict, "a table of value lists, every combination a point"),
-    "random": (dict, "a table: n, seed and the ranges to draw from"),
+    "random": (dict, "a table: n, seed and the ranges to draw from (none: from the grid)"),
     "plot": (list, "an array of tables [[plot]] (x, y, hue or color, file, title)"),
 }
 SHORTHANDS: dict[str, str] = {
@@ -184,19 +184,29 @@ class SweepSpec:
     def grid_size(self) -> int:
         return math.prod(len(v) for v in self.grid.values())
 
+    @property
+    def samples_grid(self) -> bool:
+        """``[random] n > 0`` without ranges: the points are ``n`` draws from the grid."""
+        return self.n > 0 and not self.random
+
     def __len__(self) -> int:
-        return self.grid_size * max(self.n, 1)
+        return self.n if self.samples_grid else self.grid_size * max(self.n, 1)
 
     def values(self, point: int) -> dict[str, Any]:
         """The swept values of ``point`` (0 <= point < len): key -> value.
 
         Points run through the grid like ``itertools.product`` (the last key fastest);
-        with ``[random] n > 0`` each grid combination has ``n`` points, draw ``r`` of them
-        made by a generator seeded with ``(seed, r)``: every combination gets the same
-        draws, so comparisons across the grid are paired.
+        with ``[random] n > 0`` and ranges, each grid combination has ``n`` points, draw
+        ``r`` of them made by a generator seeded with ``(seed, r)``: every combination
+        gets the same draws, so comparisons across the grid are paired. With ``n > 0`` and
+        no ranges, point ``i`` is one combination of the grid drawn uniformly (each key's
+        value independently) by a generator seeded with ``(seed, i)``.
         """
         if not 0 <= point < len(self):
             raise SweepError(self.source, "point", f"{point} is not in 0..{len(self) - 1}")
+        if self.samples_grid:
+            rng = np.random.default_rng([self.seed, point])
+            return {k: v[int(rng.integers(len(v)))] for k, v in self.grid.items()}
         g, r = divmod(point, max(self.n, 1))
         out: dict[str, Any] = {}
         for key, vals in reversed(self.grid.items()):
@@ -448,8 +458,8 @@ def parse_sweep(data: dict[str, Any], source: str = "<sweep>") -> SweepSpec:
             _check_new_key(source, f"[grid] {key}", key, doc, vals[0])
     if not grid_values and n == 0:
         raise SweepError(source, "[grid]", "nothing to sweep: give [grid] values or [random] n > 0")
-    if n and not distributions:
-        raise SweepError(source, "[random]", f"n = {n} but no key to draw")
+    if n and not distributions and not grid_values:
+        raise SweepError(source, "[random]", f"n = {n} but no range and no [grid] to draw from")
     if distributions and not n:
         raise SweepError(source, "[random] n", "0 with keys to draw: set n > 0")
     spec = SweepSpec(
