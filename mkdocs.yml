@@ -50,6 +50,7 @@ nav:
       - Validation in MuJoCo: guide/validate.md
       - Failure handling: guide/failures.md
       - Stress campaign: guide/stress.md
+      - Sweeps and the friction-speed envelope: guide/sweeps.md
       - Solvers: guide/solvers.md
       - Benchmark: guide/bench.md
   - Figures: figures.md
@@ -61,6 +62,7 @@ nav:
       - slipwalk.scenario: reference/scenario.md
       - slipwalk.physics: reference/physics.md
       - slipwalk.paper: reference/paper.md
+      - slipwalk.sweep: reference/sweep.md
       - slipwalk.tools: reference/tools.md
       - slipwalk.solvers: reference/solvers.md
       - slipwalk.plotting: reference/plotting.md

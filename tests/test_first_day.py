@@ -41,15 +41,23 @@ def test_every_subcommand_into_a_closed_pipe_ends_quietly(tmp_path):
     pytest.importorskip("mujoco")
     short = tmp_path / "short.toml"
     short.write_text(SHORT)
+    grid = tmp_path / "grid.toml"
+    grid.write_text(f'base = "{short}"\n[grid]\nmu = [0.3, 0.5]\n"gait.single_support" = [0.5]\n')
+    from slipwalk import sweep
+
+    sweep.run(sweep.load(grid), tmp_path / "swept", workers=1, progress=False)
     commands = {
         "scenarios": ["scenarios"],
         "scenarios --show": ["scenarios", "--show", "paper-s2"],
         "init": ["init", "paper-s2", str(tmp_path / "copy.toml")],
         "run": ["run", str(short), "--out", str(tmp_path / "run")],
-        "bench": ["bench", str(short), "--repeat", "1", "--no-scaling"],
+        "bench": ["bench", str(short), "--repeat", "1", "--no-scaling", "--no-sweep"],
         "reproduce": ["reproduce", "--out", str(tmp_path / "rep"), "--no-mujoco", "--jobs", "1"],
         "validate": ["validate", str(short), "--out", str(tmp_path / "val"), "--no-figure"],
         "stress": ["stress", "--episodes", "1", "--duration", "4", "--out", str(tmp_path / "s.json")],
+        "sweep": ["sweep", str(grid), "--out", str(tmp_path / "sw"), "--workers", "1"],
+        "envelope": ["envelope", "--out", str(tmp_path / "env"), "--spec", str(grid), "--workers", "1"],
+        "plot": ["plot", str(tmp_path / "swept"), "--x", "mu", "--y", "vx_mean"],
         "--help": ["--help"],
         "run --help": ["run", "--help"],
     }  # fmt: skip

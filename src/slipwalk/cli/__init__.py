@@ -22,10 +22,10 @@ from ..errors import (
     SolveError,
     SolverNotFoundError,
 )
-from . import bench, init, reproduce, run, scenarios, stress, validate
+from . import bench, envelope, init, plot, reproduce, run, scenarios, stress, sweep, validate
 from .common import OptionError, Parser
 
-COMMANDS = (scenarios, init, run, bench, reproduce, validate, stress)
+COMMANDS = (scenarios, init, run, bench, reproduce, validate, stress, sweep, envelope, plot)
 
 # Exit status per error branch; 1 is reserved for "ran, but a check failed".
 EXIT_CODES: dict[type, int] = {
