@@ -408,7 +408,13 @@ class FixedFeet:
 
     @classmethod
     def of(
-        cls, H: np.ndarray, P: np.ndarray, Q: np.ndarray, blocks: tuple[RowBlock, ...], N: int, m: int
+        cls,
+        H: np.ndarray,
+        P: np.ndarray,
+        Q: np.ndarray,
+        blocks: tuple[RowBlock, ...],
+        N: int,
+        m: int,
     ) -> FixedFeet:
         n = H.shape[0]
         feet = np.concatenate([np.arange(N, N + m), np.arange(2 * N + m, n)])

@@ -12,11 +12,12 @@ robot comes to rest once the plan's last footstep has landed: no foot lifts agai
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ParameterError, SolveError
+from ..errors import ParameterError, SlipwalkError, SlipwalkWarning, SolveError
 from ..mpc.controller import Plan, Violation, WalkingMPC, as_com
 from ..mpc.gait import Side, SupportState, initial_support, layout
 from ..mpc.lipm import transition, zmp
@@ -70,6 +71,17 @@ class Run:
     def n(self) -> int:
         return len(self.samples["t"])
 
+    def to_pandas(self):
+        """The samples as a pandas DataFrame: one row per executed sample, the columns of
+        ``samples`` (see ``COLUMNS``). Needs pandas (``pip install 'slipwalk[pandas]'``)."""
+        try:
+            import pandas as pd
+        except ImportError as exc:
+            raise SlipwalkError(
+                "Run.to_pandas needs pandas: pip install 'slipwalk[pandas]'"
+            ) from exc
+        return pd.DataFrame(self.samples)
+
 
 def simulate(
     scenario: Scenario,
@@ -88,6 +100,8 @@ def simulate(
     """
     if not isinstance(scenario, Scenario):
         raise ParameterError("scenario", scenario, "a Scenario (slipwalk.load(...))")
+    for message in scenario.late_changes():
+        warnings.warn(message, SlipwalkWarning, stacklevel=2)
     params = scenario.params
     gait = params.gait
     mpc = mpc if mpc is not None else WalkingMPC(params, solver)

@@ -40,6 +40,10 @@ class FrictionSchedule:
     """Available friction ``mu_av`` [-], constant from each ``times[i]`` [s] to the next.
 
     At a change point the lower of the two values holds (paper-claims.md, scenario 2).
+
+    Attributes:
+        times: [s] change points, increasing, the first 0.
+        mu: [-] ``mu_av`` from each time on, one per time, > 0.
     """
 
     times: tuple[float, ...] = (0.0,)
@@ -56,6 +60,7 @@ class FrictionSchedule:
 
     @classmethod
     def constant(cls, mu: float) -> FrictionSchedule:
+        """``mu`` [-] from t = 0 on."""
         return cls((0.0,), (mu,))
 
     def at(self, t: float) -> float:
@@ -73,9 +78,15 @@ class FrictionSchedule:
 
 @dataclass(frozen=True)
 class CommandSchedule:
-    """Commanded velocity from each ``times[i]`` [s] on, in the robot's heading frame:
-    ``vx`` forward and ``vy`` to the left [m/s], ``wz`` the yaw rate [rad/s]
-    (counter-clockwise), as a joystick or ROS ``cmd_vel``."""
+    """Commanded velocity from each ``times[i]`` [s] on, in the robot's heading frame
+    (as a joystick or ROS ``cmd_vel``).
+
+    Attributes:
+        times: [s] change points, increasing, the first 0.
+        vx: [m/s] forward velocity from each time on.
+        vy: [m/s] velocity to the left from each time on.
+        wz: [rad/s] yaw rate (counter-clockwise) from each time on; None: zero throughout.
+    """
 
     times: tuple[float, ...] = (0.0,)
     vx: tuple[float, ...] = (0.0,)
