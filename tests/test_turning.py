@@ -173,7 +173,8 @@ def test_stride_tracking_fixes_the_lateral_command_the_sample_cost_loses():
 
 
 def test_stride_tracking_saturates_at_what_the_steps_reach():
-    """0.25 m/s sideways with the paper's widths (they reach 0.167 m/s): the walk stays
+    """0.25 m/s sideways with the paper's widths (they reach 0.167 m/s; a stride command
+    is held within 95 % of that), and 1.2 m/s forward (they reach 1 m/s): the walk stays
     inside every constraint at that limit instead of losing feasibility."""
     run = simulate(
         parse(
@@ -186,7 +187,15 @@ def test_stride_tracking_saturates_at_what_the_steps_reach():
     )
     assert run["degraded"].sum() == 0 and check(run) == []
     lateral = _stride_means(run, 4.8, 9.6)[0][1]
-    assert lateral == pytest.approx((0.4 - 0.2) / 1.2, rel=0.03)
+    assert lateral == pytest.approx(0.95 * (0.4 - 0.2) / 1.2, rel=0.03)
+    fast = {
+        "duration": 9.6,
+        "mpc": {"velocity_tracking": "stride"},
+        "command": [{"t": 0.0, "vx": 1.2}],
+    }
+    run = simulate(parse(fast))
+    assert run["degraded"].sum() == 0 and check(run) == []
+    assert _stride_means(run, 4.8, 9.6)[0][0] == pytest.approx(0.95 * 0.6 / 0.6, rel=0.03)
 
 
 def test_slippery_floor_slows_the_turn_and_the_grippy_one_does_not():
@@ -260,8 +269,15 @@ def test_the_oriented_path_at_zero_yaw_is_the_paper_path():
 def test_the_api_loop_is_the_closed_loop():
     """The README's receding-horizon loop with (vx, vy, wz), turned feet and a plan per
     tick gives the closed loop of ``simulate`` (stride memory included)."""
-    for name, kwargs in (("sideways-stride", {}), ("plan-turn-in-place", {"plan": True})):
-        sc = dataclasses.replace(load(name), duration=6.0)
+    stride = parse(
+        {
+            "duration": 6.0,
+            "mpc": {"velocity_tracking": "stride"},
+            "command": [{"t": 0.0, "vy": 0.1}, {"t": 3.0, "vx": 0.3, "vy": 0.1, "wz": 0.3}],
+        }
+    )
+    plan = dataclasses.replace(load("plan-turn-in-place"), duration=6.0)
+    for sc, kwargs in ((stride, {}), (plan, {"plan": True})):
         ref = simulate(sc)
         mpc = WalkingMPC(sc.params)
         g = sc.params.gait

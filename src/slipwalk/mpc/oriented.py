@@ -192,6 +192,30 @@ def cost_terms(octx: OrientedContext, x: TickInputs) -> Iterator[tuple[float, Af
                 params.footstep_plan.weight,
                 Affine(ctx.on_foot(axis, sel), -x.plan[axis][tracked]),
             )
+        if axis == 0 and params.velocity_tracking == "stride" and STRIDE_EVEN > 0 and m > 1:
+            yield STRIDE_EVEN * w.beta, even_steps(ctx, x)
+
+
+# [1/m^2] per unit beta, "stride" mode: a stride window holds the mean of two steps, not
+# how they share it. Without this term circle-grippy limped (steps of 0.6 and 0.35 m,
+# 0.47 m apart at (0.5, 0.1, 0.2)); at 0.1 the steps differ by 0.14 m at most, tracking
+# unchanged. Larger weights extrapolate the steps' growth: from 0.15 on, a start to
+# 0.9 m/s drove the steps to their bound and the CoM past its feet.
+STRIDE_EVEN = 0.1
+
+
+def even_steps(ctx: Context, x: TickInputs) -> Affine:
+    """The second difference of the step lengths along the stance foot, (1,) [m]:
+    ``s_2 - 2 s_1 + s_0`` with ``s_j = (F_j - F_j-1)_x`` in the QP's frame (the stance
+    foot's; ``F_0`` the stance, ``F_-1`` the previous foot). A stride window holds the mean
+    of two steps only, so a long and a short step (a limp) cost nothing; this term does
+    not mind steps that grow or shrink steadily, only alternation."""
+    m = ctx.idx.m
+    row = np.zeros((1, m))
+    row[0, :2] = (-3.0, 1.0)  # F_1, F_2
+    e = _zeros(x, 1)
+    e[0] = e[0] + 3 * x.stance[0] - x.previous[0]
+    return Affine(ctx.on_foot(0, row), e)
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ the reference exactly, where the per-sample cost trades it against the rest: a s
 the command from rest to 1 m/s drove the CoM to its friction and reach limits within the
 first step, and a command beyond what the steps can reach kept pushing until the QP had
 no solution. So in ``"stride"`` mode the command is first brought within the gait's reach
-(:func:`reach_limits`) and followed at most at :data:`STRIDE_ACCELERATION`.
+(:func:`stride_limits`) and followed at most at :data:`STRIDE_ACCELERATION`.
 """
 
 from __future__ import annotations
@@ -27,6 +27,9 @@ import numpy as np
 from ..params import GaitParams
 
 STRIDE_ACCELERATION = 1.0  # [m/s^2] per axis of the heading frame, "stride" mode
+# A stride window keeps pushing while its mean lags: at exactly what the steps reach, a lag
+# (the first steps from rest) is never made up and the CoM outruns its feet.
+REACH_MARGIN = 0.95  # [-] share of the steps' reach a "stride" command is brought within
 
 
 def turned(heading: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -45,6 +48,12 @@ def reach_limits(gait: GaitParams) -> np.ndarray:
     )
 
 
+def stride_limits(gait: GaitParams) -> np.ndarray:
+    """(2,) [m/s] what a ``"stride"`` command is brought within: :data:`REACH_MARGIN` of
+    :func:`reach_limits`."""
+    return REACH_MARGIN * reach_limits(gait)
+
+
 class StrideMemory:
     """What the stride windows of the coming ticks need from the past.
 
@@ -58,14 +67,14 @@ class StrideMemory:
     def __init__(self, gait: GaitParams) -> None:
         self.stride = 2 * gait.step_samples  # [samples]
         self.sample_time = gait.sample_time
-        self.limits = reach_limits(gait)
+        self.limits = stride_limits(gait)
         self.starts: np.ndarray | None = None
         self.velocity = (0.0, 0.0)
         self._steady: dict[tuple[float, float, int], np.ndarray] = {}
 
     def ramp(self, command: tuple[float, float], N: int) -> tuple[np.ndarray, bool]:
         """(2, N) [m/s] the heading-frame reference of each horizon sample: the command
-        within :func:`reach_limits`, approached from the last reference at most at
+        within :func:`stride_limits`, approached from the last reference at most at
         :data:`STRIDE_ACCELERATION`; and whether it is the command throughout (steady)."""
         lx, ly = self.limits
         target = (min(max(command[0], -lx), lx), min(max(command[1], -ly), ly))
@@ -105,4 +114,11 @@ class StrideMemory:
         self.velocity = (float(velocity[0]), float(velocity[1]))
 
 
-__all__ = ["STRIDE_ACCELERATION", "StrideMemory", "reach_limits", "turned"]
+__all__ = [
+    "REACH_MARGIN",
+    "STRIDE_ACCELERATION",
+    "StrideMemory",
+    "reach_limits",
+    "stride_limits",
+    "turned",
+]

@@ -174,7 +174,7 @@ def _top_rows(fig, row_axes, run: Run, rows, title: str):
     part = f" (walk split into {len(rows)} rows, true scale)" if len(rows) > 1 else " (true scale)"
     axes[0].set_title(title + part)
     handles, labels = axes[0].get_legend_handles_labels()
-    side = next(side for side, *_, initial in _feet(run) if initial)
+    side = next(side for side, _, _, initial, _ in _feet(run) if initial)
     handles.insert(2, Patch(fill=False, ls="--", ec=FOOT_COLOURS[side]))
     labels.insert(2, f"{side} foot at t = 0")
     fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 0.0), fontsize=9, ncol=6)
