@@ -45,6 +45,7 @@ nav:
   - Guides:
       - The MPC from Python: guide/mpc.md
       - Scenario files: guide/scenarios.md
+      - Turning and footstep plans: guide/turning.md
       - Closed-loop runs: guide/run.md
       - Reproducing the paper: guide/reproduce.md
       - Validation in MuJoCo: guide/validate.md

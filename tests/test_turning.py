@@ -174,7 +174,7 @@ def test_stride_tracking_fixes_the_lateral_command_the_sample_cost_loses():
 
 def test_stride_tracking_saturates_at_what_the_steps_reach():
     """0.25 m/s sideways with the paper's widths (they reach 0.167 m/s; a stride command
-    is held within 95 % of that), and 1.2 m/s forward (they reach 1 m/s): the walk stays
+    is held within 90 % of that sideways, 95 % forward), and 1.2 m/s forward (they reach 1 m/s): the walk stays
     inside every constraint at that limit instead of losing feasibility."""
     run = simulate(
         parse(
@@ -187,7 +187,7 @@ def test_stride_tracking_saturates_at_what_the_steps_reach():
     )
     assert run["degraded"].sum() == 0 and check(run) == []
     lateral = _stride_means(run, 4.8, 9.6)[0][1]
-    assert lateral == pytest.approx(0.95 * (0.4 - 0.2) / 1.2, rel=0.03)
+    assert lateral == pytest.approx(0.9 * (0.4 - 0.2) / 1.2, rel=0.03)
     fast = {
         "duration": 9.6,
         "mpc": {"velocity_tracking": "stride"},
@@ -450,3 +450,23 @@ def test_run_files_carry_the_yaw_columns(tmp_path):
     yaw = run.footsteps["yaw"]
     turning = run.footsteps["t_land"] > 6.0
     np.testing.assert_allclose(np.diff(yaw)[turning[1:]], 0.33, atol=1e-12)
+
+
+@pytest.mark.parametrize("tracking", ["sample", "stride"])
+def test_random_commands_keep_every_constraint(tracking):
+    """Seeded commands in every direction, some past what the steps reach, from random
+    headings: no plan is degraded (stride commands are brought within the steps' reach,
+    turning included) and the feet-frame checks hold."""
+    rng = np.random.default_rng(20171213)
+    for _ in range(8):
+        vx, vy, wz = rng.uniform(-0.3, 1.1), rng.uniform(-0.25, 0.25), rng.uniform(-0.7, 0.7)
+        d = {
+            "duration": 6.0,
+            "weights": {"gamma": float(rng.choice([0.0, 10.0, 100.0]))},
+            "start": {"yaw": float(rng.uniform(-3.0, 3.0))},
+            "mpc": {"velocity_tracking": tracking},
+            "command": [{"t": 0.0, "vx": vx, "vy": vy, "wz": wz}],
+        }
+        run = simulate(parse(d))
+        assert run["degraded"].sum() == 0, (vx, vy, wz)
+        assert check(run) == [], (vx, vy, wz)

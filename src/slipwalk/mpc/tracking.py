@@ -16,11 +16,13 @@ A stride window holds the CoM to the reference's displacement, so it follows a c
 the reference exactly, where the per-sample cost trades it against the rest: a step of
 the command from rest to 1 m/s drove the CoM to its friction and reach limits within the
 first step, and a command beyond what the steps can reach kept pushing until the QP had
-no solution. So in ``"stride"`` mode the command is first brought within the gait's reach
-(:func:`stride_limits`) and followed at most at :data:`STRIDE_ACCELERATION`.
+no solution. So in ``"stride"`` mode the command is first brought within the steps' reach
+(:func:`within_reach`) and followed at most at :data:`STRIDE_ACCELERATION`.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -28,8 +30,10 @@ from ..params import GaitParams
 
 STRIDE_ACCELERATION = 1.0  # [m/s^2] per axis of the heading frame, "stride" mode
 # A stride window keeps pushing while its mean lags: at exactly what the steps reach, a lag
-# (the first steps from rest) is never made up and the CoM outruns its feet.
-REACH_MARGIN = 0.95  # [-] share of the steps' reach a "stride" command is brought within
+# (the first steps from rest) is never made up and the CoM outruns its feet. Shares of the
+# reach a "stride" command is brought within, along the step and across it (measured: at
+# 0.95 across, 0.8 m/s forward, 0.05 m/s to the left and 0.5 rad/s still lost feasibility).
+REACH_MARGIN = (0.95, 0.9)  # [-] (along, across)
 
 
 def turned(heading: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -40,18 +44,38 @@ def turned(heading: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 def reach_limits(gait: GaitParams) -> np.ndarray:
-    """(2,) [m/s] the fastest mean (forward, lateral) velocity the steps allow: a step of
-    ``max_step_length`` per step, and ``max_step_width - min_step_width`` per stride."""
+    """(2,) [m/s] the fastest mean (forward, lateral) velocity the steps allow walking
+    straight: a step of ``max_step_length`` per step, and ``max_step_width -
+    min_step_width`` per stride."""
     T = gait.step_duration
     return np.array(
         [gait.max_step_length / T, (gait.max_step_width - gait.min_step_width) / (2 * T)]
     )
 
 
-def stride_limits(gait: GaitParams) -> np.ndarray:
-    """(2,) [m/s] what a ``"stride"`` command is brought within: :data:`REACH_MARGIN` of
-    :func:`reach_limits`."""
-    return REACH_MARGIN * reach_limits(gait)
+def within_reach(v: tuple[float, float], d: float, gait: GaitParams) -> tuple[float, float]:
+    """The heading-frame command ``v`` [m/s], scaled down (direction kept) to
+    :data:`REACH_MARGIN` of what the steps reach when each turns by ``d`` [rad].
+
+    A step of length ``L = |v| S T`` along the path is seen from the foot it is placed
+    from at the angle ``phi = atan2(vy, vx) + d/2`` (the chord of a turn leans by half
+    the turn): both feet, left and right, must fit ``|L cos phi| <= max_step_length`` and
+    ``|L sin phi| <= (max_step_width - min_step_width) / 2``. Walking straight this is
+    :func:`reach_limits`; turning towards a sideways command it is less (at 0.5 rad/s,
+    0.6 m/s forward and 0.1 m/s to the left reach past the paper's widths).
+    """
+    vx, vy = v
+    L = math.hypot(vx, vy) * gait.step_duration
+    if L == 0.0:
+        return v
+    phi = math.atan2(vy, vx) + d / 2
+    along, across = abs(L * math.cos(phi)), abs(L * math.sin(phi))
+    k = 1.0
+    if along > 0.0:
+        k = min(k, REACH_MARGIN[0] * gait.max_step_length / along)
+    if across > 0.0:
+        k = min(k, REACH_MARGIN[1] * (gait.max_step_width - gait.min_step_width) / 2 / across)
+    return (k * vx, k * vy) if k < 1.0 else v
 
 
 class StrideMemory:
@@ -67,17 +91,17 @@ class StrideMemory:
     def __init__(self, gait: GaitParams) -> None:
         self.stride = 2 * gait.step_samples  # [samples]
         self.sample_time = gait.sample_time
-        self.limits = stride_limits(gait)
+        self.gait = gait
         self.starts: np.ndarray | None = None
         self.velocity = (0.0, 0.0)
         self._steady: dict[tuple[float, float, int], np.ndarray] = {}
 
-    def ramp(self, command: tuple[float, float], N: int) -> tuple[np.ndarray, bool]:
+    def ramp(self, command: tuple[float, float], d: float, N: int) -> tuple[np.ndarray, bool]:
         """(2, N) [m/s] the heading-frame reference of each horizon sample: the command
-        within :func:`stride_limits`, approached from the last reference at most at
-        :data:`STRIDE_ACCELERATION`; and whether it is the command throughout (steady)."""
-        lx, ly = self.limits
-        target = (min(max(command[0], -lx), lx), min(max(command[1], -ly), ly))
+        within the steps' reach (:func:`within_reach`, each step turning by ``d`` [rad]),
+        approached from the last reference at most at :data:`STRIDE_ACCELERATION`; and
+        whether it is that command throughout (steady)."""
+        target = within_reach(command, d, self.gait)
         if target == self.velocity:
             key = (*target, N)
             steady = self._steady.get(key)
@@ -119,6 +143,6 @@ __all__ = [
     "STRIDE_ACCELERATION",
     "StrideMemory",
     "reach_limits",
-    "stride_limits",
     "turned",
+    "within_reach",
 ]

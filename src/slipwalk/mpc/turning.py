@@ -142,7 +142,7 @@ def prepare(
         if planned:
             step = T * footplan.plan_velocity(win.feet, phase, N, S, T).T  # world
         else:
-            ramp, steady = memory.ramp(v, N)
+            ramp, steady = memory.ramp(v, d, N)
             heading_v = ramp[:, 0]
             if steady and memo is not None and memo.step is not None:
                 local = memo.step
