@@ -495,6 +495,8 @@ class TurnedMap:
 
     def same(self, o: Orientation) -> bool:
         """Whether ``o`` turns the rows as this map does (within :data:`SAME_ANGLE`)."""
+        if o.phi is self.phi and o.scale is self.scale:  # a memo's (turning.prepare)
+            return True
         if np.abs(o.phi - self.phi).max() > SAME_ANGLE:
             return False
         return o.scale is self.scale or np.abs(o.scale - self.scale).max() <= SAME_ANGLE

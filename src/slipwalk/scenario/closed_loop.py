@@ -272,8 +272,7 @@ def _oriented(
     phases, sides = np.empty(K, dtype=int), np.empty(K, dtype=int)
     solve_us, iterations = np.empty(K), np.empty(K)
     status = np.empty(K, dtype=object)
-    support_yaw, target_yaw, wz_ref, heading = np.empty(K), np.empty(K), np.empty(K), np.empty(K)
-    layouts = []
+    ticks: list = []  # each tick's Tick: its yaws, layout and command, read after the loop
     feet = [(0, Side(side).label, *stance, yaws[1], 0.0)]
     degraded, plans = [], []
     step = np.zeros((6, 6 + n))
@@ -314,10 +313,7 @@ def _oriented(
         us[k], phases[k], sides[k] = u, phase, side
         status[k], solve_us[k] = plan.status, plan.solve_time * 1e6
         iterations[k] = -1 if plan.iterations is None else plan.iterations
-        o = t.orientation
-        support_yaw[k], target_yaw[k], wz_ref[k] = o.phi[0] + o.frame, o.yaws[2], t.wz
-        heading[k] = o.heading_end[0] + o.frame
-        layouts.append(t.layout)
+        ticks.append(t)
         if plan.violations:
             degraded.append((k * T, plan.violations))
         if keep_plans:
@@ -329,7 +325,7 @@ def _oriented(
             phase = 0
             if plan_steps is None or landed < len(plan_steps):
                 previous, stance = stance, np.array([u[N], u[2 * N + m]])
-                yaws = (yaws[1], float(o.yaws[2]))
+                yaws = (yaws[1], float(t.orientation.yaws[2]))
                 side = -side
                 landed += 1
                 feet.append((len(feet), Side(side).label, *stance, yaws[1], (k + 1) * T))
@@ -339,9 +335,12 @@ def _oriented(
         tick = now
     wall = clock() - started
     idx = Indexing(N, m)
-    samples = _columns(scenario, thetas, us, coms, phases, sides, idx, layouts)
-    samples["support_yaw"], samples["target_yaw"] = support_yaw, target_yaw
-    samples["wz_ref"], samples["heading"] = wz_ref, heading
+    samples = _columns(scenario, thetas, us, coms, phases, sides, idx, [t.layout for t in ticks])
+    o = [t.orientation for t in ticks]
+    samples["support_yaw"] = np.array([q.phi[0] + q.frame for q in o])
+    samples["target_yaw"] = np.array([q.yaws[2] for q in o])
+    samples["wz_ref"] = np.array([t.wz for t in ticks])
+    samples["heading"] = np.array([q.heading_end[0] + q.frame for q in o])
     return _finish(
         scenario, mpc, samples, status, solve_us, iterations, degraded, plans, feet,
         np.array(support.previous), support.previous_yaw, wall, tick_us,
