@@ -7,7 +7,7 @@ from collections.abc import Sequence
 
 import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.patches import Patch, Polygon, Rectangle
+from matplotlib.patches import Patch, Rectangle
 
 from ..scenario import Run, metrics
 from .base import LEFT, RIGHT, WIDTH, Windows, headroom, shade, stack, suptitle
@@ -87,13 +87,6 @@ def _feet(run: Run) -> list[tuple[str, float, float, bool, float]]:
     ]
 
 
-def _corners(x: float, y: float, yaw: float, L: float, W: float) -> np.ndarray:
-    """(4, 2) [m] corners of a sole of ``L`` x ``W`` centred at (x, y), turned by ``yaw``."""
-    c, s = np.cos(yaw), np.sin(yaw)
-    local = np.array([[-L, -W], [L, -W], [L, W], [-L, W]]) / 2
-    return np.array([x, y]) + local @ np.array([[c, s], [-s, c]])
-
-
 def _patches(ax, run: Run) -> None:
     """The terrain's friction patches, shaded, labelled once."""
     for i, p in enumerate(run.scenario.terrain.patches):
@@ -117,9 +110,12 @@ def top_view(ax, run: Run, com: bool = True, xlim: tuple[float, float] | None = 
     _patches(ax, run)
     for side, x, y, initial, yaw in feet:
         ax.add_patch(
-            Polygon(
-                _corners(x, y, yaw, L, W),
-                closed=True,
+            Rectangle(
+                (x - L / 2, y - W / 2),
+                L,
+                W,
+                angle=float(np.degrees(yaw)),
+                rotation_point="center",
                 fill=not initial,
                 ls="--" if initial else "-",
                 alpha=0.25 if not initial else 1.0,
