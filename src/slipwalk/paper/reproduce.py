@@ -21,7 +21,7 @@ from tqdm import tqdm
 
 from ..output import staged_dir, write_json, write_text
 from ..progress import bar
-from ..scenario import load, simulate
+from ..scenario import Run, load, simulate
 from ..scenario.export import write_run
 from . import beyond, claims, report
 from .claims import RunData
@@ -93,24 +93,8 @@ def reproduce(
 def _reproduce(
     out: Path, solver: str, tick: tqdm, jobs: int | None, replay: bool, started: float
 ) -> Reproduction:
-    runs = {}
-    for name in claims.SCENARIOS:
-        tick.set_postfix_str(f"running {name}")
-        run = simulate(load(name), solver=solver)
-        folder = out / name
-        folder.mkdir(exist_ok=True)
-        write_run(run, folder)
-        runs[name] = run
-        tick.update()
-    extras = {}
-    for name in beyond.SCENARIOS:  # beyond the paper: turning, sideways, a footstep plan
-        tick.set_postfix_str(f"running {name}")
-        run = simulate(load(name), solver=solver)
-        folder = out / name
-        folder.mkdir(exist_ok=True)
-        write_run(run, folder)
-        extras[name] = run
-        tick.update()
+    runs = _runs(claims.SCENARIOS, out, solver, tick)
+    extras = _runs(beyond.SCENARIOS, out, solver, tick)  # turning, sideways, a plan
     results = claims.evaluate({n: RunData.from_run(r) for n, r in runs.items()})
     rep = Reproduction(out, next(iter(runs.values())).solver, runs, results, beyond=extras)
     rep.captions = {f.name: caption(f, runs) for f in FIGURES}
@@ -141,6 +125,20 @@ def _reproduce(
     rep.elapsed = time.perf_counter() - started
     tick.update()
     return rep
+
+
+def _runs(names, out: Path, solver: str, tick: tqdm) -> dict[str, Run]:
+    """Run each scenario of ``names`` and write its files into ``out/<name>/``."""
+    runs = {}
+    for name in names:
+        tick.set_postfix_str(f"running {name}")
+        run = simulate(load(name), solver=solver)
+        folder = out / name
+        folder.mkdir(exist_ok=True)
+        write_run(run, folder)
+        runs[name] = run
+        tick.update()
+    return runs
 
 
 def readme_markers(readme: str | Path) -> tuple[str, int, int]:

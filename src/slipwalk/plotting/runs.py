@@ -61,11 +61,20 @@ def speed_panel(
 
 
 def rcof_panel(ax, run: Run) -> None:
-    """RCoF per axis (CoM acceleration / g) against the pyramid's per-axis bound."""
+    """RCoF per axis (CoM acceleration / g) against the pyramid's per-axis bound; for a
+    run that turns, along and across the frame of each sample's friction polygon (its
+    stance foot's, or the world's)."""
     t = run["t"]
     limit = metrics.mu_ap(run)
-    ax.plot(t, run["rcof_x"], lw=1.3, color="tab:purple", label="RCoF x ($\\ddot c_x/g$)")
-    ax.plot(t, run["rcof_y"], lw=1.3, color="tab:green", label="RCoF y ($\\ddot c_y/g$)")
+    if run.scenario.turning:
+        r = metrics.rcof_in_support(run)
+        frame = "world" if run.scenario.params.cone.orientation == "world" else "stance foot"
+        labels = (f"RCoF along the {frame}", f"RCoF across the {frame}")
+    else:
+        r = np.column_stack([run["rcof_x"], run["rcof_y"]])
+        labels = ("RCoF x ($\\ddot c_x/g$)", "RCoF y ($\\ddot c_y/g$)")
+    ax.plot(t, r[:, 0], lw=1.3, color="tab:purple", label=labels[0])
+    ax.plot(t, r[:, 1], lw=1.3, color="tab:green", label=labels[1])
     # the limit holds at each sample end t, from t until the next one
     ax.step(t, limit, where="post", color="k", lw=1.2, label="friction limit $\\pm\\mu_{ap}$")
     ax.step(t, -limit, where="post", color="k", lw=1.2)
@@ -246,22 +255,6 @@ def heading_speed_panel(ax, run: Run, compare: tuple[str, Run] | None = None) ->
     ax.grid(alpha=0.3)
 
 
-def stance_rcof_panel(ax, run: Run) -> None:
-    """RCoF in the frame of each sample's friction polygon against its bound."""
-    t = run["t"]
-    r = metrics.rcof_in_support(run)
-    limit = metrics.mu_ap(run)
-    frame = "world" if run.scenario.params.cone.orientation == "world" else "stance foot"
-    ax.plot(t, r[:, 0], lw=1.2, color="tab:purple", label=f"RCoF along the {frame}")
-    ax.plot(t, r[:, 1], lw=1.2, color="tab:green", label=f"RCoF across the {frame}")
-    ax.step(t, limit, where="post", color="k", lw=1.2, label="friction limit $\\pm\\mu_{ap}$")
-    ax.step(t, -limit, where="post", color="k", lw=1.2)
-    ax.set_ylabel("required friction [-]")
-    ax.set_xlabel("time [s]")
-    ax.set_xlim(0, run.scenario.duration)
-    ax.grid(alpha=0.3)
-
-
 def _turning(ax, run: Run) -> None:
     """Shade the time the command turns (wz != 0)."""
     t, wz = run["t"], run["wz_ref"]
@@ -298,7 +291,7 @@ def turning_panels(run: Run, title: str, compare: tuple[str, Run] | None = None)
     ax_v, ax_r, ax_t = axes
     heading_speed_panel(ax_v, run, compare)
     ax_v.set_title("(a) CoM velocity in the heading frame (vx forward, vy left) and command")
-    stance_rcof_panel(ax_r, run)
+    rcof_panel(ax_r, run)
     ax_r.set_title("(b) required friction in the frame of each sample's stance foot")
     for ax in (ax_v, ax_r):
         _turning(ax, run)
