@@ -26,8 +26,9 @@ def feet_of(run):
     return [first] + list(zip(fs["x"], fs["y"], fs["yaw"], strict=True))
 
 
-def supports(run):
-    """For each sample: the feet (indices into :func:`feet_of`) its ZMP box is on."""
+def supports(run, zmp=True):
+    """For each sample: the feet (indices into :func:`feet_of`) its ZMP box is on, or
+    (``zmp=False``) that stand on the floor: both in double support and at rest."""
     g = run.scenario.params.gait
     T, ds = g.sample_time, g.ds_samples
     lands = np.round(run.footsteps["t_land"] / T).astype(int)
@@ -42,7 +43,7 @@ def supports(run):
             out.append((f - 1, f))
         elif q < ds:
             mode = g.double_support_zmp
-            out.append((f - 1,) if mode == "previous-foot" else (f - 1, f))
+            out.append((f - 1,) if zmp and mode == "previous-foot" else (f - 1, f))
         else:
             out.append((f,))
     return out
@@ -65,6 +66,7 @@ def check(run):
     zmp = np.column_stack([run["zmp_x"], run["zmp_y"]])
     rcof = np.column_stack([run["rcof_x"], run["rcof_y"]])
     n = cone.facets
+    on_floor = supports(run, zmp=False)
     for k, which in enumerate(supports(run)):
         centre, yaw = box(feet, which)
         local = _rot(yaw, zmp[k] - centre)
@@ -73,12 +75,15 @@ def check(run):
         if abs(run["support_yaw"][k] - yaw) > 1e-9:
             bad.append(f"sample {k}: support_yaw {run['support_yaw'][k]} != {yaw}")
         if p.friction_constraints:
-            frame = yaw if cone.orientation == "stance" else 0.0
+            # the polygon of every foot on the floor (the stance foot; both in double
+            # support), or the world's
+            frames = [feet[i][2] for i in on_floor[k]] if cone.orientation == "stance" else [0.0]
             mu = run["mu_av"][k] * math.cos(math.pi / n)
-            for i in range(n):
-                a = frame + 2 * math.pi * i / n
-                if math.cos(a) * rcof[k, 0] + math.sin(a) * rcof[k, 1] > mu + TOL:
-                    bad.append(f"sample {k}: friction facet {i} exceeded")
+            for frame in frames:
+                for i in range(n):
+                    a = frame + 2 * math.pi * i / n
+                    if math.cos(a) * rcof[k, 0] + math.sin(a) * rcof[k, 1] > mu + TOL:
+                        bad.append(f"sample {k}: friction facet {i} of yaw {frame} exceeded")
     for j in range(2, len(feet)):  # footstep j - 1 of the run placed from the foot before
         x0, y0, t0 = feet[j - 1]
         x1, y1, t1 = feet[j]

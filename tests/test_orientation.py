@@ -213,8 +213,42 @@ def test_rows_are_the_projections_on_the_feet_axes(rng):
     along = np.cos(yaw) * step[:, 0] + np.sin(yaw) * step[:, 1]
     np.testing.assert_allclose(params.gait.max_step_length - e["step_x"], along, atol=1e-9)
     acc = np.column_stack([p.as_ @ com[0] + p.au @ jx, p.as_ @ com[1] + p.au @ jy])
-    bound = 9.81 * params.cone.inner_factor * mu
+    # the polygon: on the stance foot, or midway between two feet, shrunk to fit both
+    fr = slice(N + m + 1, 2 * N + m + 1)
+    bound = 9.81 * params.cone.inner_factor * mu * o.scale[fr]
+    L = ctx.layout
+    for i in range(N):
+        feet = (L.step[i], L.step[i] + 1) if L.double_support[i] else (L.step[i] + 1,)
+        assert o.phi[fr][i] == pytest.approx(np.mean(o.yaws[list(feet)] - o.frame), abs=1e-12)
     for k, (cx, cy) in enumerate(params.cone.normals):
-        a = np.arctan2(cy, cx) + psi
+        a = np.arctan2(cy, cx) + o.phi[fr]
         facet = np.cos(a) * acc[:, 0] + np.sin(a) * acc[:, 1]
         np.testing.assert_allclose(bound - e[f"friction_{k}"], facet, atol=1e-9)
+
+
+@pytest.mark.parametrize("facets", [4, 6, 8])
+@pytest.mark.parametrize("delta", [0.0, 0.1, 0.175, 0.3])
+def test_polygon_between_two_turned_feet_fits_in_both(facets, delta):
+    """The friction polygon at the mean yaw, scaled by ``polygon_scale``, lies inside the
+    polygon of each foot (turned by +-delta), and no larger one does."""
+    from slipwalk.mpc.orientation import polygon_scale
+
+    s = float(polygon_scale(np.array(delta), facets))
+    apothem = math.cos(math.pi / facets)
+    # vertices of the scaled polygon (apothem s * cos(pi/n)), at the mean yaw 0
+    k = np.arange(facets)
+    r = s * apothem / math.cos(math.pi / facets)
+    vertices = r * np.column_stack(
+        [np.cos((2 * k + 1) * math.pi / facets), np.sin((2 * k + 1) * math.pi / facets)]
+    )
+    worst = 0.0
+    for turn in (delta, -delta):
+        normals = np.column_stack(
+            [np.cos(2 * np.pi * k / facets + turn), np.sin(2 * np.pi * k / facets + turn)]
+        )
+        along = (vertices @ normals.T).max()
+        assert along <= apothem + 1e-12
+        worst = max(worst, along)
+    assert worst == pytest.approx(apothem, abs=1e-12)
+    if delta == 0.0:
+        assert s == 1.0

@@ -72,6 +72,7 @@ def check_plan(
         x0, y0, yaw0, place = x, y, yaw, -place
 
 
+@lru_cache(maxsize=512)
 def rest_layout(gait: GaitParams, phase: int, steps_left: int | None) -> tuple[Layout, np.ndarray]:
     """The layout of a horizon whose plan has ``steps_left`` footsteps to land, and the
     weights (m + 2,) of the support the terminal constraint uses.
@@ -81,11 +82,6 @@ def rest_layout(gait: GaitParams, phase: int, steps_left: int | None) -> tuple[L
     stands on feet ``steps_left - 1`` and ``steps_left`` (weights 1/2 each; marked double
     support), and so does the terminal constraint.
     """
-    return _rest_layout(gait, phase, steps_left)
-
-
-@lru_cache(maxsize=512)
-def _rest_layout(gait: GaitParams, phase: int, steps_left: int | None) -> tuple[Layout, np.ndarray]:
     base = layout(gait, phase)
     m = gait.footsteps
     if steps_left is None or steps_left > int(base.step[-1]):

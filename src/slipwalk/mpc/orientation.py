@@ -67,19 +67,22 @@ class YawWeights:
     """What the yaws of one phase's horizon are made of; all act on the extended yaw
     vector ``[previous, stance, F_1 .. F_m+2]`` (m + 4,).
 
-    angles: (N + m + 1, m + 4) the yaws of the rows' frames: each sample's ZMP box (the
+    angles: (2 N + m + 1, m + 4) the yaws of the rows' frames: each sample's ZMP box (the
     layout's weights: one foot, or the mean of two), the foot each planned footstep is
-    placed from, and the terminal constraint's box. spread: (N + m + 1, m + 4) half the
-    yaw difference of a two-foot box (zero rows otherwise); two_feet: whether any row has
-    two feet. headings: (2 N, m + 4) the heading at the end of each sample, then at its
-    middle. Each row of ``angles`` and ``headings`` sums to 1, so they commute with a
-    change of frame.
+    placed from, the terminal constraint's box, and each sample's friction polygon (its
+    stance foot in single support; midway between both feet in double support, whichever
+    the ZMP box is on). spread: the same shape, half the yaw difference of the two feet a
+    row mixes (zero rows otherwise); two_feet: whether any row has two feet. headings:
+    (2 N, m + 4) the heading at the end of each sample, then at its middle. Each row of
+    ``angles`` and ``headings`` sums to 1, so they commute with a change of frame.
+    facets: the friction polygon's, for :func:`polygon_scale`.
     """
 
     angles: np.ndarray
     spread: np.ndarray
     two_feet: bool
     headings: np.ndarray
+    facets: int
     # A command turns every planned foot by the same d: relative to the stance the yaw
     # vector is ``delta e_0 + d (0, 0, 1, 2, ...)`` (delta: previous minus stance), so the
     # angles and headings are ``delta a0 + d a1`` (with a trailing 0 for the world entry).
@@ -101,19 +104,28 @@ def _heading_row(q: float, S: int, width: int) -> np.ndarray:
     return row
 
 
-def yaw_weights(gait: GaitParams, phase: int, layout: Layout, terminal: np.ndarray) -> YawWeights:
+def yaw_weights(
+    gait: GaitParams, phase: int, layout: Layout, terminal: np.ndarray, facets: int = 4
+) -> YawWeights:
     """The :class:`YawWeights` of a horizon starting ``phase`` samples into a step.
 
     layout: the support layout of the horizon; terminal: (m + 2,) weights of the support
-    that the terminal constraint uses (one foot, or two for a robot at rest).
+    that the terminal constraint uses (one foot, or two for a robot at rest); facets: of
+    the friction polygon.
     """
     W = layout.weights
     N, m2 = W.shape
     width = m2 + EXTRA_YAWS
     S = gait.step_samples
     reach = np.eye(m2)[1 : m2 - 1]  # footstep j is placed from foot j - 1
-    angles = np.zeros((N + m2 - 1, width))
-    angles[:, :m2] = np.vstack([W, reach, terminal[None]])
+    # the friction polygon of a sample on two feet (double support, at rest) is midway
+    # between them, shrunk to fit both (:func:`polygon_scale`), whatever the ZMP box is on
+    friction = np.zeros((N, m2))
+    for i, (step, two) in enumerate(zip(layout.step, layout.double_support, strict=True)):
+        cols = (step, step + 1) if two else (step + 1,)
+        friction[i, list(cols)] = 1.0 / len(cols)
+    angles = np.zeros((2 * N + m2 - 1, width))
+    angles[:, :m2] = np.vstack([W, reach, terminal[None], friction])
     spread = np.array([_spread(row) for row in angles])
     headings = np.array(
         [_heading_row(phase + i + 1, S, width) for i in range(N)]
@@ -122,7 +134,7 @@ def yaw_weights(gait: GaitParams, phase: int, layout: Layout, terminal: np.ndarr
     e0 = np.eye(width)[0]
     inc = np.concatenate([[0.0, 0.0], np.arange(1.0, width - 1)])
     out = YawWeights(
-        angles, spread, bool(spread.any()), headings,
+        angles, spread, bool(spread.any()), headings, facets,
         np.append(angles @ e0, 0.0), np.append(angles @ inc, 0.0), headings @ e0, headings @ inc,
     )  # fmt: skip
     for a in (out.angles, out.spread, out.headings, out.a0, out.a1, out.h0, out.h1):
@@ -150,11 +162,13 @@ class Orientation:
     Attributes:
         yaws: (m + 2,) [rad] previous, stance, planned footsteps 1..m (world).
         frame: [rad] the stance foot's yaw, the frame of the QP.
-        phi: (N + m + 2,) [rad] the rows' yaws relative to :attr:`frame`: each sample's
-            ZMP box, the foot each footstep is placed from, the terminal box, and the
-            world (``-frame``, for ``orientation = "world"`` friction).
-        scale: (N + m + 2,) [-] the size of each of those boxes relative to the sole
-            (:func:`box_scale`; 1 unless a box lies between two feet that differ).
+        phi: (2 N + m + 2,) [rad] the rows' yaws relative to :attr:`frame`: each
+            sample's ZMP box, the foot each footstep is placed from, the terminal box,
+            each sample's friction polygon, and the world (``-frame``, for
+            ``orientation = "world"`` friction).
+        scale: (2 N + m + 2,) [-] the size of each of those boxes relative to the sole
+            (:func:`box_scale`) and of each polygon relative to the cone's
+            (:func:`polygon_scale`); 1 unless it lies between two feet that differ.
         heading_end, heading_mid: (N,) [rad] the robot's heading relative to
             :attr:`frame` at the end and in the middle of each sample.
     """
@@ -167,19 +181,20 @@ class Orientation:
 
     @property
     def support(self) -> np.ndarray:
-        """(N,) [rad] world yaw of each sample's ZMP box (the CSV column ``support_yaw``,
-        and the yaw of its friction polygon with ``orientation = "stance"``)."""
+        """(N,) [rad] world yaw of each sample's ZMP box (the CSV column ``support_yaw``)."""
         return self.phi[: len(self.heading_end)] + self.frame
+
+    @property
+    def friction(self) -> np.ndarray:
+        """(N,) [rad] world yaw of each sample's friction polygon (``orientation =
+        "stance"``; ``"world"`` keeps it at 0)."""
+        N = len(self.heading_end)
+        return self.phi[-1 - N : -1] + self.frame
 
     @property
     def planned(self) -> np.ndarray:
         """(m,) [rad] world yaws of the planned footsteps."""
         return self.yaws[2:]
-
-    @property
-    def turning(self) -> bool:
-        """Whether some row is turned against the stance foot (a non-zero relative yaw)."""
-        return bool(np.any(self.phi[:-1] != 0.0))
 
 
 def orient(
@@ -225,24 +240,34 @@ def orient_turn(
 _ONES: dict[int, np.ndarray] = {}
 
 
+def polygon_scale(delta: np.ndarray, facets: int) -> np.ndarray:
+    """Scale of the friction polygon that fits, turned by ``+-delta`` [rad], inside the
+    polygon: ``cos(pi/n) / cos(pi/n - |delta|)`` (its vertices, at ``pi/n`` from each
+    facet's normal, come closest to a turned facet). So the polygon midway between two
+    feet whose yaws differ by ``2 delta`` lies inside the polygon of either foot. 1 when
+    ``delta = 0``."""
+    a = math.pi / facets
+    return math.cos(a) / np.cos(np.maximum(a - np.abs(delta), 0.0))
+
+
 def _scale(weights: YawWeights, rel: np.ndarray | None, half: np.ndarray, n: int) -> np.ndarray:
-    """(n,) the box scales of the rows: :func:`box_scale` of their spread where a box lies
-    between two feet (``rel`` the yaw vector relative to the stance), else ones (shared)."""
+    """(n,) the scales of the rows: :func:`box_scale` and :func:`polygon_scale` of their
+    spread where a box or a polygon lies between two feet (``rel`` the yaw vector relative
+    to the stance), else ones (shared)."""
     if weights.two_feet and rel is not None:
-        out = np.ones(n)
-        out[:-1] = box_scale(weights.spread @ rel, half)
-        return out
+        spread = weights.spread @ rel
+        if spread.any():
+            N = len(weights.headings) // 2
+            f = len(spread) - N  # the friction polygons' rows
+            out = np.ones(n)
+            out[:f] = box_scale(spread[:f], half)
+            out[f:-1] = polygon_scale(spread[f:], weights.facets)
+            return out
     ones = _ONES.get(n)
     if ones is None:
         ones = _ONES[n] = np.ones(n)
         ones.setflags(write=False)
     return ones
-
-
-def rotation(yaw: float) -> np.ndarray:
-    """(2, 2) the rotation by ``yaw`` [rad]: heading frame -> world."""
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([[c, -s], [s, c]])
 
 
 __all__ = [
@@ -251,9 +276,9 @@ __all__ = [
     "YawWeights",
     "box_scale",
     "orient",
+    "polygon_scale",
     "orient_turn",
     "planned_yaws",
-    "rotation",
     "step_turn",
     "yaw_weights",
 ]

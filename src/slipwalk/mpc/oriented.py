@@ -18,8 +18,9 @@ that path.
 Which yaw each row takes (``docs/guide/turning.md``): a ZMP row its sample's box (the foot
 it stands on, or the mean of two feet for a box between them, shrunk to fit, see
 :func:`orientation.box_scale`); a reach row the foot the step is placed from; a friction
-row its sample's box too (``orientation = "stance"``) or the world's (``"world"``); the
-terminal DCM row its box. The QP is written in the frame of the stance foot (every
+row its stance foot in single support and, in double support, the mean of both feet's
+yaws with the polygon shrunk to fit inside either's (:func:`orientation.polygon_scale`;
+``orientation = "stance"``), or the world's (``"world"``); the terminal DCM row its box. The QP is written in the frame of the stance foot (every
 position and velocity of the tick turned by minus its yaw), so its rows depend on the
 yaws relative to that foot only.
 
@@ -129,7 +130,7 @@ class OrientedContext:
         half = params.robot.half_foot
         half.setflags(write=False)
         fixed = planned and params.footstep_plan.mode == "fixed"
-        yaw = yaw_weights(g, phase, lay, terminal)
+        yaw = yaw_weights(g, phase, lay, terminal, params.cone.facets)
         return cls(ctx, terminal, yaw, steps_left, tracked, half, fixed)
 
 
@@ -318,11 +319,11 @@ class Pieces:
 
 
 def _angle_index(fam: Family, rows: int, N: int, m: int, world_friction: bool) -> np.ndarray:
-    """(rows,) where the rows of ``fam`` read their yaw in :attr:`Orientation.phi`
-    ``[support (N), reach (m), terminal, world]``."""
-    if fam.angle == "friction":
-        return np.full(rows, N + m + 1) if world_friction else np.arange(rows)
-    start = {"support": 0, "reach": N, "terminal": N + m}[fam.angle]
+    """(rows,) where the rows of ``fam`` read their yaw (and scale) in
+    :attr:`Orientation.phi` ``[support (N), reach (m), terminal, friction (N), world]``."""
+    if fam.angle == "friction" and world_friction:
+        return np.full(rows, 2 * N + m + 1)
+    start = {"support": 0, "reach": N, "terminal": N + m, "friction": N + m + 1}[fam.angle]
     return start + np.arange(rows)
 
 

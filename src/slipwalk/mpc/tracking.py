@@ -43,16 +43,6 @@ def turned(heading: np.ndarray, v: np.ndarray) -> np.ndarray:
     return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
 
 
-def reach_limits(gait: GaitParams) -> np.ndarray:
-    """(2,) [m/s] the fastest mean (forward, lateral) velocity the steps allow walking
-    straight: a step of ``max_step_length`` per step, and ``max_step_width -
-    min_step_width`` per stride."""
-    T = gait.step_duration
-    return np.array(
-        [gait.max_step_length / T, (gait.max_step_width - gait.min_step_width) / (2 * T)]
-    )
-
-
 def within_reach(v: tuple[float, float], d: float, gait: GaitParams) -> tuple[float, float]:
     """The heading-frame command ``v`` [m/s], scaled down (direction kept) to
     :data:`REACH_MARGIN` of what the steps reach when each turns by ``d`` [rad].
@@ -60,9 +50,10 @@ def within_reach(v: tuple[float, float], d: float, gait: GaitParams) -> tuple[fl
     A step of length ``L = |v| S T`` along the path is seen from the foot it is placed
     from at the angle ``phi = atan2(vy, vx) + d/2`` (the chord of a turn leans by half
     the turn): both feet, left and right, must fit ``|L cos phi| <= max_step_length`` and
-    ``|L sin phi| <= (max_step_width - min_step_width) / 2``. Walking straight this is
-    :func:`reach_limits`; turning towards a sideways command it is less (at 0.5 rad/s,
-    0.6 m/s forward and 0.1 m/s to the left reach past the paper's widths).
+    ``|L sin phi| <= (max_step_width - min_step_width) / 2``. Walking straight forward this
+    is ``max_step_length / (S T)``, sideways ``(max_step_width - min_step_width) / (2 S T)``;
+    turning towards a sideways command it is less (at 0.5 rad/s, 0.6 m/s forward and
+    0.1 m/s to the left reach past the paper's widths).
     """
     vx, vy = v
     L = math.hypot(vx, vy) * gait.step_duration
@@ -142,7 +133,6 @@ __all__ = [
     "REACH_MARGIN",
     "STRIDE_ACCELERATION",
     "StrideMemory",
-    "reach_limits",
     "turned",
     "within_reach",
 ]

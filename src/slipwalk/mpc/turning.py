@@ -81,8 +81,10 @@ def prepare(
     com (2, 3); stance, previous (2,) [m]; yaws: (previous, stance) [rad]; command:
     (vx, vy, wz) in the heading frame; mu (N,); steps: (k, 3) the plan's next footsteps
     (x, y, yaw), None without a plan; memory: the stride memory (stride tracking only),
-    which records the tick's CoM position. ``contexts(key)`` returns the key's
-    :class:`OrientedContext`. Inputs are trusted (validated by the caller).
+    which records the tick's CoM position. ``contexts(key)`` returns the key's entry: its
+    :class:`~slipwalk.mpc.oriented.OrientedContext` as ``ctx`` and a ``memo`` slot this
+    function keeps (:class:`TurnMemo`, :class:`PlanMemo`). Inputs are trusted (validated
+    by the caller).
     """
     g = params.gait
     N, m, S, T = g.horizon, g.footsteps, g.step_samples, g.sample_time
