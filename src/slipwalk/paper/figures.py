@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..scenario import Run
-from . import claims
+from . import beyond, claims
 from .claims import AFTER, BEFORE, DELTAS, STEADY
 
 FORMATS = ("png", "svg")
@@ -80,10 +80,12 @@ def caption(fig: Figure, runs: dict[str, Run]) -> str:
     return f"Fig. {fig.number}: scenario 1, {_weights(first)} (mu_av = {mu})"
 
 
-def _draw(fig: Figure, runs: dict[str, Run], out: Path) -> list[Path]:
+def _draw(fig: Figure | beyond.Extra, runs: dict[str, Run], out: Path) -> list[Path]:
     """Draw ``fig`` from ``runs`` and write it in every format of ``FORMATS``."""
     from .. import plotting  # the only matplotlib user; imported when figures are drawn
 
+    if isinstance(fig, beyond.Extra):
+        return beyond.draw(fig, runs, out, FORMATS)
     title = f"{caption(fig, runs)} (redrawn by slipwalk)"
     if fig.name in ("fig3", "fig4", "fig7"):
         windows = WINDOWS["scenario 1"] if fig.name != "fig7" else WINDOWS["scenario 2"]
@@ -98,7 +100,7 @@ def _draw(fig: Figure, runs: dict[str, Run], out: Path) -> list[Path]:
 
 
 def draw_all(
-    figures: Sequence[Figure],
+    figures: Sequence[Figure | beyond.Extra],
     runs: dict[str, Run],
     out: Path,
     jobs: int,
@@ -107,7 +109,7 @@ def draw_all(
     """Draw every figure into ``out``, in every format of ``FORMATS``.
 
     Args:
-        figures: the figures to draw.
+        figures: the figures to draw (the paper's, and those beyond it).
         runs: scenario name -> run, holding at least every figure's scenarios.
         out: the folder the files go to.
         jobs: with more than 1, draw in that many forked processes (matplotlib spends
@@ -142,7 +144,7 @@ def default_jobs() -> int:
     return max(
         1,
         min(
-            len(FIGURES),
+            len(FIGURES) + len(beyond.EXTRAS),
             len(os.sched_getaffinity(0))
             if hasattr(os, "sched_getaffinity")
             else os.cpu_count() or 1,

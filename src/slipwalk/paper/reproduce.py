@@ -5,6 +5,7 @@ Layout of the output folder::
 
     DIR/<scenario>/trajectory.csv, footsteps.csv, summary.json   one folder per run
     DIR/fig3.png, fig3.svg, ... fig7.png, fig7.svg                the paper's figures
+    DIR/turn-circle.png, turn-circle.svg, ...                     beyond the paper (turning)
     DIR/claims.json                                               the claims table, as data
     DIR/report.md, DIR/report.html                                the report (HTML embeds the PNGs)
 """
@@ -20,11 +21,11 @@ from tqdm import tqdm
 
 from ..output import staged_dir, write_json, write_text
 from ..progress import bar
-from ..scenario import load, simulate
+from ..scenario import Run, load, simulate
 from ..scenario.export import write_run
-from . import claims, report
+from . import beyond, claims, report
 from .claims import RunData
-from .figures import FIGURES, FORMATS, caption, default_jobs, draw_all
+from .figures import FIGURES, FORMATS, Figure, caption, default_jobs, draw_all
 from .reproduction import Reproduction
 
 README_FIGURE = "fig7"  # the figure the README shows
@@ -72,7 +73,14 @@ def reproduce(
     started = time.perf_counter()
     final = Path(out)
     replay = mujoco and importlib.util.find_spec("mujoco") is not None
-    steps = len(claims.SCENARIOS) + len(FIGURES) + (1 if replay else 0) + 1  # + the report
+    steps = (
+        len(claims.SCENARIOS)
+        + len(beyond.SCENARIOS)
+        + len(FIGURES)
+        + len(beyond.EXTRAS)
+        + (1 if replay else 0)
+        + 1
+    )  # fmt: skip  (+ the report)
     with staged_dir(final, force) as work, bar(steps, "reproduce", "step", progress) as tick:
         rep = _reproduce(work, solver, tick, jobs, replay, started)
     # the files were written into ``work`` and have moved to ``final``
@@ -85,23 +93,20 @@ def reproduce(
 def _reproduce(
     out: Path, solver: str, tick: tqdm, jobs: int | None, replay: bool, started: float
 ) -> Reproduction:
-    runs = {}
-    for name in claims.SCENARIOS:
-        tick.set_postfix_str(f"running {name}")
-        run = simulate(load(name), solver=solver)
-        folder = out / name
-        folder.mkdir(exist_ok=True)
-        write_run(run, folder)
-        runs[name] = run
-        tick.update()
+    runs = _runs(claims.SCENARIOS, out, solver, tick)
+    extras = _runs(beyond.SCENARIOS, out, solver, tick)  # turning, sideways, a plan
     results = claims.evaluate({n: RunData.from_run(r) for n, r in runs.items()})
-    rep = Reproduction(out, next(iter(runs.values())).solver, runs, results)
+    rep = Reproduction(out, next(iter(runs.values())).solver, runs, results, beyond=extras)
     rep.captions = {f.name: caption(f, runs) for f in FIGURES}
+    rep.captions.update({e.name: beyond.caption(e) for e in beyond.EXTRAS})
+    rep.notes = {e.name: beyond.measured(e, extras) for e in beyond.EXTRAS}
     write_json(out / "claims.json", [r.row() for r in results])
     tick.set_postfix_str("drawing the figures")
+    figures: list[Figure | beyond.Extra] = [*FIGURES, *beyond.EXTRAS]
     rep.figures = draw_all(
-        FIGURES, runs, out, default_jobs() if jobs is None else jobs, lambda _: tick.update()
-    )
+        figures, {**runs, **extras}, out, default_jobs() if jobs is None else jobs,
+        lambda _: tick.update(),
+    )  # fmt: skip
     if replay:
         from .. import plotting
         from .experiment import experiment_rows_csv, slippery_floor_experiment
@@ -120,6 +125,20 @@ def _reproduce(
     rep.elapsed = time.perf_counter() - started
     tick.update()
     return rep
+
+
+def _runs(names, out: Path, solver: str, tick: tqdm) -> dict[str, Run]:
+    """Run each scenario of ``names`` and write its files into ``out/<name>/``."""
+    runs = {}
+    for name in names:
+        tick.set_postfix_str(f"running {name}")
+        run = simulate(load(name), solver=solver)
+        folder = out / name
+        folder.mkdir(exist_ok=True)
+        write_run(run, folder)
+        runs[name] = run
+        tick.update()
+    return runs
 
 
 def readme_markers(readme: str | Path) -> tuple[str, int, int]:

@@ -29,28 +29,74 @@ def mu_ap(run: Run) -> np.ndarray:
     return run["mu_av"] * run.scenario.params.cone.inner_factor
 
 
+def in_frame(vx: np.ndarray, vy: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+    """(K, 2) world vectors ``(vx, vy)`` expressed in frames turned by ``yaw`` [rad]
+    (unchanged, not recomputed, where every yaw is 0)."""
+    if not np.any(yaw):
+        return np.column_stack([vx, vy])
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.column_stack([c * vx + s * vy, -s * vx + c * vy])
+
+
+def heading_velocity(run: Run) -> np.ndarray:
+    """(K, 2) [m/s] the CoM velocity in the robot's heading frame (forward, left): what
+    ``vx_ref, vy_ref`` command."""
+    return in_frame(run["com_vx"], run["com_vy"], run["heading"])
+
+
+def stride_mean(values: np.ndarray, run: Run) -> np.ndarray:
+    """(K,) the mean of ``values`` (K,) over the stride (two steps) ending at each sample;
+    NaN for the first samples."""
+    w = 2 * run.scenario.params.gait.step_samples
+    out = np.full(len(values), np.nan)
+    if len(values) >= w:
+        c = np.cumsum(np.concatenate([[0.0], values]))
+        out[w - 1 :] = (c[w:] - c[:-w]) / w
+    return out
+
+
 def friction_usage(run: Run) -> np.ndarray:
     """(K,) [-] each sample's RCoF as a share of the friction constraint, 1 on its edge.
 
     The largest ``|n_k . rcof| / (mu_av cos(pi/n))`` over the cone's facet normals
-    ``n_k``: for the paper's pyramid ``max(|rcof_x|, |rcof_y|) / mu_ap``.
+    ``n_k`` in the polygon's frame (:func:`rcof_in_support`): for the paper's pyramid
+    ``max(|rcof_x|, |rcof_y|) / mu_ap``.
     """
     cone = run.scenario.params.cone
-    rcof = np.column_stack([run["rcof_x"], run["rcof_y"]])
+    rcof = rcof_in_support(run)
     along = np.abs(rcof @ np.array(cone.normals).T).max(axis=1)
     return along / mu_ap(run)
 
 
 def zmp_margins(run: Run) -> np.ndarray:
-    """(K, 2) distance [m] from the ZMP to the edge of its box, per axis; < 0 is outside."""
+    """(K, 2) distance [m] from the ZMP to the edge of its box, along and across the box's
+    foot (its ``support_yaw``); < 0 is outside."""
     half = run.scenario.params.robot.half_foot
-    off = np.column_stack([run["zmp_x"] - run["support_x"], run["zmp_y"] - run["support_y"]])
+    off = in_frame(
+        run["zmp_x"] - run["support_x"], run["zmp_y"] - run["support_y"], run["support_yaw"]
+    )
     return half - np.abs(off)
 
 
+def rcof_in_support(run: Run) -> np.ndarray:
+    """(K, 2) the RCoF in the frame of each sample's friction polygon (its support foot
+    with ``orientation = "stance"``, the world with ``"world"``)."""
+    world = run.scenario.params.cone.orientation == "world"
+    yaw = np.zeros(run.n) if world else run["support_yaw"]
+    return in_frame(run["rcof_x"], run["rcof_y"], yaw)
+
+
 def step_lengths(run: Run) -> np.ndarray:
-    """(F - 1,) forward length [m] of each step, landing foot minus the one before."""
-    return np.diff(run.footsteps["x"])
+    """(F - 1,) forward length [m] of each step, along the foot it is placed from."""
+    fs = run.footsteps
+    return in_frame(np.diff(fs["x"]), np.diff(fs["y"]), fs["yaw"][:-1])[:, 0]
+
+
+def step_widths(run: Run) -> np.ndarray:
+    """(F - 1,) lateral distance [m] of each step from the foot it is placed from, in that
+    foot's frame."""
+    fs = run.footsteps
+    return np.abs(in_frame(np.diff(fs["x"]), np.diff(fs["y"]), fs["yaw"][:-1])[:, 1])
 
 
 def in_window(t: np.ndarray, start: float, stop: float) -> np.ndarray:
@@ -66,7 +112,10 @@ def summary(run: Run) -> dict[str, Any]:
     rcof = np.hypot(run["rcof_x"], run["rcof_y"])
     margins = zmp_margins(run)
     steps = step_lengths(run)
-    widths = np.abs(np.diff(run.footsteps["y"]))
+    widths = step_widths(run)
+    heading = heading_velocity(run)
+    T = run.scenario.params.gait.sample_time
+    turned = float(run["heading"][-1] - run["heading"][0])
     return {
         "samples": run.n,
         "speed": {
@@ -75,6 +124,9 @@ def summary(run: Run) -> dict[str, Any]:
             "max": float(speed.max()),
             "mean_vx": float(vx.mean()),
             "mean_vy": float(vy.mean()),
+            "mean_forward": float(heading[:, 0].mean()),  # heading frame
+            "mean_lateral": float(heading[:, 1].mean()),
+            "mean_yaw_rate": turned / (T * max(run.n - 1, 1)),  # [rad/s]
         },
         "rcof": {
             "max": float(rcof.max()),

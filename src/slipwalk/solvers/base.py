@@ -32,11 +32,16 @@ class QPSolution:
 
 
 class Workspace(Protocol):
-    """A solver set up for one constant ``(H, A)``; only ``g`` and bounds change."""
+    """A solver set up for one ``H`` (constant) and ``A``; ``g`` and the bounds change at
+    every solve, ``A`` when given (same shape; rows turned with the feet)."""
 
-    def solve(self, g: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> QPSolution:
+    def solve(
+        self, g: np.ndarray, lb: np.ndarray, ub: np.ndarray, A: np.ndarray | None = None
+    ) -> QPSolution:
         """min ``1/2 u'Hu + g'u`` s.t. ``lb <= A u <= ub``; g (n,), lb and ub (r,)
-        (``-inf``/``inf`` for a one-sided row). Never raises for a failed solve."""
+        (``-inf``/``inf`` for a one-sided row); ``A`` (r, n), when given, replaces the
+        constraint matrix from this solve on (same shape). Never raises for a failed
+        solve."""
         ...
 
 

@@ -44,13 +44,18 @@ class DaqpWorkspace:
         self._A = np.require(A, dtype=float, requirements=["C", "W"])
         self._model: daqp.Model | None = None
 
-    def solve(self, g: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> QPSolution:
-        """min ``1/2 u'Hu + g'u`` s.t. ``lb <= A u <= ub``; g (n,), lb and ub (r,).
+    def solve(
+        self, g: np.ndarray, lb: np.ndarray, ub: np.ndarray, A: np.ndarray | None = None
+    ) -> QPSolution:
+        """min ``1/2 u'Hu + g'u`` s.t. ``lb <= A u <= ub``; g (n,), lb and ub (r,); ``A``
+        (r, n), when given, replaces the rows (DAQP refreshes its factor of A only).
 
         Warm-started from this workspace's previous solve; never raises, a failure comes
         back in the solution's status.
         """
         start = time.perf_counter()
+        if A is not None:  # new constraint rows: copied into the buffer DAQP was set up on
+            self._A[...] = A
         if self._model is None:
             self._model = daqp.Model()
             code = self._model.setup(self._H, g, self._A, ub, lb)
@@ -62,6 +67,9 @@ class DaqpWorkspace:
                     None, f"setup-failed ({STATUS.get(code, code)})", code, False, elapsed
                 )
             self._model.settings = {"primal_tol": PRIMAL_TOL}
+        elif A is not None:
+            # refreshes DAQP's factor of A only (H's stays); the active set is kept
+            self._model.update(A=self._A, f=g, bupper=ub, blower=lb)
         else:
             self._model.update(f=g, bupper=ub, blower=lb)
         x, _, code, info = self._model.solve()  # x: a fresh float64 array
