@@ -70,18 +70,40 @@ def samples_of(name: str, duration: float, sample_time: float) -> int:
     return n
 
 
+# LIPM numbers of the robot models that ``[robot] model = NAME`` selects (the physics
+# model is ``slipwalk.physics.humanoid.robots``; tests/test_humanoid.py checks these
+# against it): mass [kg], com_height [m] the standing CoM height above the soles in the
+# robot's standing posture (knees bent), foot_length, foot_width [m] the sole box.
+ROBOT_MODELS: dict[str, dict[str, float]] = {
+    "talos": {"mass": 90.272, "com_height": 0.88, "foot_length": 0.21, "foot_width": 0.13},
+}
+
+
 @dataclass(frozen=True)
 class RobotParams:
-    """The LIPM abstraction of the robot."""
+    """The LIPM abstraction of the robot; ``model`` names the simulated robot that walks
+    it ("" for the abstract biped, else a key of :data:`ROBOT_MODELS`)."""
 
     com_height: float = 0.8  # [m] constant CoM height h
     foot_length: float = 0.20  # [m] sole size along x
     foot_width: float = 0.10  # [m] sole size along y
     mass: float = 60.0  # [kg] used only to turn impulses into velocity changes
+    model: str = ""  # the robot model, "" (none) or a key of ROBOT_MODELS
 
     def __post_init__(self) -> None:
         for name in ("com_height", "foot_length", "foot_width", "mass"):
             check_positive(f"robot.{name}", getattr(self, name))
+        if self.model != "" and self.model not in ROBOT_MODELS:
+            raise ParameterError(
+                "robot.model", self.model, f"one of {sorted(ROBOT_MODELS)} (or no model)"
+            )
+
+    @classmethod
+    def of_model(cls, model: str, **given: float) -> RobotParams:
+        """The robot ``model``'s numbers, with those in ``given`` kept instead."""
+        if model not in ROBOT_MODELS:
+            raise ParameterError("robot.model", model, f"one of {sorted(ROBOT_MODELS)}")
+        return cls(**{**ROBOT_MODELS[model], **given}, model=model)
 
     @property
     def half_foot(self) -> np.ndarray:

@@ -96,7 +96,10 @@ class Scenario:
         out: dict[str, Any] = {"name": self.name, "duration": self.duration}
         if self.description:
             out["description"] = self.description
-        out["robot"] = asdict(p.robot)
+        robot = asdict(p.robot)
+        model = robot.pop("model")
+        # the abstract biped is written without the key; a model comes first
+        out["robot"] = {"model": model, **robot} if model else robot
         out["gait"] = asdict(p.gait)
         out["weights"] = asdict(p.weights)
         out["friction"] = {

@@ -12,6 +12,7 @@ import math
 import tomllib
 from importlib import resources
 from pathlib import Path
+from collections.abc import Callable
 from typing import Any
 
 from ..errors import ScenarioError, SlipwalkError
@@ -29,7 +30,13 @@ from .terrain import Patch, Terrain
 # table -> key -> expected type; float keys accept integers.
 _SCHEMA: dict[str, dict[str, type]] = {
     "": {"name": str, "duration": float, "description": str},
-    "robot": {"com_height": float, "foot_length": float, "foot_width": float, "mass": float},
+    "robot": {
+        "model": str,
+        "com_height": float,
+        "foot_length": float,
+        "foot_width": float,
+        "mass": float,
+    },
     "gait": {
         "sample_time": float,
         "single_support": float,
@@ -130,7 +137,7 @@ def _terrain(value: Any) -> Terrain:
 
 
 def _build(
-    cls: type, where: str, table: dict[str, Any], rename: tuple[str, str] | None = None
+    cls: Callable[..., Any], where: str, table: dict[str, Any], rename: tuple[str, str] | None = None
 ) -> Any:
     """``cls(**table)``; a parameter error comes back as a ScenarioError, same text.
 
@@ -151,6 +158,14 @@ def _build(
             getattr(exc, "allowed", str(exc)),
             getattr(exc, "hint", ""),
         ) from exc
+
+
+def _robot(table: dict[str, Any]) -> RobotParams:
+    """``[robot]``: a ``model`` fills the keys the table does not give."""
+    if "model" not in table:
+        return _build(RobotParams, "robot", table)
+    given = {k: v for k, v in table.items() if k != "model"}
+    return _build(RobotParams.of_model, "robot", {"model": table["model"], **given})
 
 
 def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
@@ -177,7 +192,7 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
     cone = _build(FrictionCone, "friction", {"kind": kind, **friction})
     try:
         params = MPCParams(
-            robot=_build(RobotParams, "robot", data.get("robot", {})),
+            robot=_robot(data.get("robot", {})),
             gait=_build(GaitParams, "gait", data.get("gait", {})),
             weights=_build(Weights, "weights", data.get("weights", {})),
             cone=cone,

@@ -1,0 +1,301 @@
+"""What the humanoid replay measures, per control tick and per stance contact.
+
+Per tick: the whole robot's CoM and DCM (``c + c'/omega``) against the plan's, each
+sole's centre, yaw, contact force (floor on sole, world frame) and centre of pressure,
+the torso's and the pelvis' tilt from upright, the pelvis height. Per planned stance
+contact (``steps``, the columns of :data:`STEP_COLUMNS`): slip = the distance the sole
+centre travels while it carries at least ``min_load`` of the weight; the force ratio
+``|f_t| / f_n`` and its share of the floor's friction under that sole; the CoP margin =
+the distance from the CoP to the nearest sole edge (in the sole's frame; negative:
+outside, i.e. the sole tips); the first ``impact_window`` after each touch-down reported
+apart (``impact_slip``, part of ``slip``; ``impact_load`` in weights; ``impact_ratio``).
+
+A fall ends the run: the pelvis below ``fall_height`` or tilted beyond ``fall_tilt``
+(the robot description's bounds), or the floor touching any body but a sole.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ...params import GRAVITY
+from ...scenario.closed_loop import Run
+from ..control import ControlTrajectory
+from ..replay import STEP_COLUMNS, Replay, _contacts
+from .model import FEET, FLOOR, mujoco_module
+from .robots import RobotDescription
+
+EPS = 1e-9
+
+
+@dataclass
+class HumanoidReplay(Replay):
+    """A run walked by a humanoid; n control ticks at ``t``. As :class:`Replay`
+    (``com``, ``com_ref``, ``feet`` = sole centres, ``force``, ``cop``, ``mu``,
+    ``mu_feet``, ``steps``, the fall), plus:
+
+    Attributes:
+        robot: the robot model's name.
+        dcm, dcm_ref: (n, 2) [m] measured and planned DCM ``c + c'/omega``.
+        com_cmd: (n, 3) [m] the CoM sent to the IK (plan + balance correction).
+        zmp_des: (n, 2) [m] the desired ZMP of the DCM feedback.
+        yaw: side -> (n,) [rad] each sole's yaw.
+        torso_tilt, pelvis_tilt: (n,) [rad] angle of the body's z axis from vertical.
+        pelvis_height: (n,) [m] above the floor.
+    """
+
+    robot: str = ""
+    dcm: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    dcm_ref: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    com_cmd: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    zmp_des: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    yaw: dict[str, np.ndarray] = field(default_factory=dict)
+    torso_tilt: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    pelvis_tilt: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    pelvis_height: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    @property
+    def weight(self) -> float:
+        return self.run.scenario.params.robot.mass * GRAVITY
+
+    @property
+    def dcm_error(self) -> np.ndarray:
+        """(n,) [m] horizontal distance between measured and planned DCM."""
+        return np.hypot(*(self.dcm - self.dcm_ref).T)
+
+    def summary(self) -> dict[str, Any]:
+        out = super().summary()
+        s = self.steps
+        out.update(
+            robot=self.robot,
+            balance=bool(getattr(self.params, "balance").enabled),
+            max_dcm_error=float(np.max(self.dcm_error)),  # [m]
+            max_torso_tilt=float(np.max(self.torso_tilt)),  # [rad]
+            walked=float(self.t[-1]),  # [s] until the end or the fall
+            duration=float(self.run.n * self.run.scenario.params.gait.sample_time),  # [s]
+            steady_slip=float(np.sum(s["slip"]) - np.sum(s["impact_slip"])),  # [m]
+        )
+        return out
+
+    def sample_columns(self) -> dict[str, np.ndarray]:
+        cols = super().sample_columns()
+        for k, a in enumerate("xy"):
+            cols[f"dcm_{a}"] = self.dcm[:, k]
+            cols[f"dcm_ref_{a}"] = self.dcm_ref[:, k]
+            cols[f"zmp_des_{a}"] = self.zmp_des[:, k]
+        for k, a in enumerate("xyz"):
+            cols[f"com_cmd_{a}"] = self.com_cmd[:, k]
+        for side in FEET:
+            cols[f"{side[0]}yaw"] = self.yaw[side]
+        cols["torso_tilt"] = self.torso_tilt
+        cols["pelvis_tilt"] = self.pelvis_tilt
+        cols["pelvis_height"] = self.pelvis_height
+        return cols
+
+
+def _tilt(xmat: np.ndarray) -> float:
+    """[rad] angle of a body's z axis from the vertical (xmat row-major (9,))."""
+    return float(np.arccos(np.clip(xmat[8], -1.0, 1.0)))
+
+
+class Recorder:
+    """Measures the humanoid's state every control tick into preallocated arrays."""
+
+    def __init__(
+        self,
+        model: Any,
+        data: Any,
+        robot: RobotDescription,
+        run: Run,
+        params: Any,
+        ref: ControlTrajectory,
+        mu: np.ndarray,
+    ) -> None:
+        self._mj = mujoco_module()
+        self.model, self.data, self.robot, self.run, self.params, self.ref = (
+            model, data, robot, run, params, ref,
+        )  # fmt: skip
+        n = ref.n
+        self.site = {s: model.site(f"{s}_sole").id for s in FEET}
+        self.sole_side = {model.geom(f"{s}_sole").id: s for s in FEET}
+        self.floor = model.geom(FLOOR).id
+        self.pelvis = model.body(robot.pelvis).id
+        self.torso = model.body(robot.torso).id
+        self.omega = run.scenario.params.robot.omega
+        self.mu_feet = {s: np.asarray(mu, dtype=float).copy() for s in FEET}
+        self.com = np.full((n, 3), np.nan)
+        self.dcm = np.full((n, 2), np.nan)
+        self.com_cmd = ref.com.copy()
+        self.zmp_des = ref.cop.copy()
+        self.feet = {s: np.full((n, 3), np.nan) for s in FEET}
+        self.yaw = {s: np.full(n, np.nan) for s in FEET}
+        self.force = {s: np.zeros((n, 3)) for s in FEET}
+        self.cop = {s: np.full((n, 2), np.nan) for s in FEET}
+        self.torso_tilt = np.full(n, np.nan)
+        self.pelvis_tilt = np.full(n, np.nan)
+        self.pelvis_height = np.full(n, np.nan)
+        self.fell, self.fall_time, self.reason = False, float("nan"), ""
+        self.last = n - 1
+        self._f6 = np.zeros(6)
+        self.weight = float(np.sum(model.body_mass)) * GRAVITY
+        self._load = {s: self.weight / 2 for s in FEET}  # standing, before the first tick
+
+    def start(self) -> None:
+        """The run starts now (after the settling)."""
+
+    def com_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """The whole robot's CoM (3,) [m] and its velocity (3,) [m/s]."""
+        self._mj.mj_subtreeVel(self.model, self.data)
+        return self.data.subtree_com[0].copy(), self.data.subtree_linvel[0].copy()
+
+    def loaded(self, side: str) -> bool:
+        """Whether the sole carries at least ``min_load`` of the weight (last measured)."""
+        return bool(self._load[side] > self.params.min_load * self.weight)
+
+    def sole_yaw(self, side: str) -> float:
+        """[rad] the sole's yaw now."""
+        R = self.data.site_xmat[self.site[side]]
+        return float(np.arctan2(R[3], R[0]))
+
+    def command(self, i: int, com: np.ndarray, zmp: np.ndarray) -> None:
+        self.com_cmd[i] = com
+        self.zmp_des[i] = zmp
+
+    def measure(self, i: int) -> None:
+        """Record tick ``i``; flag a fall."""
+        mj, model, data = self._mj, self.model, self.data
+        c, v = self.com_state()
+        self.com[i] = c
+        self.dcm[i] = c[:2] + v[:2] / self.omega
+        for s in FEET:
+            self.feet[s][i] = data.site_xpos[self.site[s]]
+            R = data.site_xmat[self.site[s]]
+            self.yaw[s][i] = np.arctan2(R[3], R[0])
+        moment = {s: np.zeros(2) for s in FEET}
+        other = ""
+        for k in range(data.ncon):
+            con = data.contact[k]
+            g1, g2 = int(con.geom1), int(con.geom2)
+            if self.floor not in (g1, g2):
+                continue
+            g = g2 if g1 == self.floor else g1
+            side = self.sole_side.get(g)
+            if side is None:
+                other = other or model.body(int(model.geom_bodyid[g])).name
+                continue
+            mj.mj_contactForce(model, data, k, self._f6)
+            fw = con.frame.reshape(3, 3).T @ self._f6[:3]  # on geom2 from geom1, world
+            fw = fw if g2 != self.floor else -fw
+            self.force[side][i] += fw
+            moment[side] += fw[2] * con.pos[:2]
+        for s in FEET:
+            self._load[s] = self.force[s][i, 2]
+            if self.force[s][i, 2] > 0:
+                self.cop[s][i] = moment[s] / self.force[s][i, 2]
+        self.torso_tilt[i] = _tilt(data.xmat[self.torso])
+        self.pelvis_tilt[i] = _tilt(data.xmat[self.pelvis])
+        self.pelvis_height[i] = data.xpos[self.pelvis][2]
+        r = self.robot
+        if other:
+            self.reason = f"{other} touched the floor"
+        elif self.pelvis_height[i] < r.fall_height:
+            self.reason = f"pelvis below {r.fall_height:g} m"
+        elif self.pelvis_tilt[i] > r.fall_tilt:
+            self.reason = f"pelvis tilted beyond {r.fall_tilt:g} rad"
+        if self.reason:
+            self.fell, self.fall_time, self.last = True, float(self.ref.t[i]), i
+
+    def result(self) -> HumanoidReplay:
+        keep = slice(0, self.last + 1)
+        ref, omega = self.ref, self.omega
+        out = HumanoidReplay(
+            run=self.run,
+            params=self.params,
+            t=ref.t[keep],
+            com=self.com[keep],
+            com_ref=ref.com[keep],
+            feet={s: self.feet[s][keep] for s in FEET},
+            force={s: self.force[s][keep] for s in FEET},
+            cop={s: self.cop[s][keep] for s in FEET},
+            mu=np.minimum(self.mu_feet["right"], self.mu_feet["left"])[keep],
+            steps={},
+            fell=self.fell,
+            fall_time=self.fall_time,
+            fall_reason=self.reason,
+            mu_feet={s: self.mu_feet[s][keep] for s in FEET},
+            robot=self.robot.name,
+            dcm=self.dcm[keep],
+            dcm_ref=(ref.com[:, :2] + ref.dcom[:, :2] / omega)[keep],
+            com_cmd=self.com_cmd[keep],
+            zmp_des=self.zmp_des[keep],
+            yaw={s: self.yaw[s][keep] for s in FEET},
+            torso_tilt=self.torso_tilt[keep],
+            pelvis_tilt=self.pelvis_tilt[keep],
+            pelvis_height=self.pelvis_height[keep],
+        )
+        out.steps = step_table(out, self.robot)
+        return out
+
+
+def _path(p: np.ndarray) -> float:
+    """[m] length of the horizontal path through the rows of p (k, 2)."""
+    return float(np.sum(np.hypot(*np.diff(p, axis=0).T))) if len(p) > 1 else 0.0
+
+
+def step_table(rep: HumanoidReplay, robot: RobotDescription) -> dict[str, np.ndarray]:
+    """One row per planned stance contact reached (columns :data:`STEP_COLUMNS`)."""
+    half = np.array([robot.sole_size[0] / 2, robot.sole_size[1] / 2])
+    t, w = rep.t, rep.weight
+    rows: list[tuple] = []
+    for index, side, t_on, t_off in _contacts(rep.run):
+        if t_on > t[-1] + EPS:
+            break
+        f = rep.force[side]
+        inside = (t >= t_on - EPS) & (t <= t_off + EPS)
+        loaded = inside & (f[:, 2] > rep.params.min_load * w)
+        impact = inside & (t < t_on + rep.params.impact_window) if index > 0 else inside & False
+        steady = loaded & ~impact
+        p = rep.feet[side][:, :2]
+        # slip: the sole's path over runs of consecutive loaded ticks
+        moved = np.hypot(*np.diff(p, axis=0).T)
+        both = loaded[1:] & loaded[:-1]
+        slip = float(np.sum(moved[both]))
+        impact_slip = float(np.sum(moved[both & impact[1:]]))
+        idx = np.flatnonzero(loaded)
+        disp = float(np.hypot(*(p[idx[-1]] - p[idx[0]]))) if len(idx) else 0.0
+        ratio = rep.ratio(side)
+        ok = steady & ~np.isnan(ratio)
+        yaw = rep.yaw[side]
+        c, s = np.cos(yaw), np.sin(yaw)
+        d = rep.cop[side] - p
+        local = np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]])
+        margin = np.min(half - np.abs(local), axis=1)
+        hit = impact & ~np.isnan(ratio)
+        rows.append(
+            (
+                index,
+                side,
+                t_on,
+                t_off,
+                float(np.min(rep.mu_feet[side][inside])) if inside.any() else float("nan"),
+                slip,
+                impact_slip,
+                disp,
+                float(np.max(ratio[ok])) if ok.any() else float("nan"),
+                float(np.max(ratio[ok] / rep.mu_feet[side][ok])) if ok.any() else float("nan"),
+                float(np.min(margin[ok])) if ok.any() else float("nan"),
+                float(np.max(f[impact, 2]) / w) if impact.any() else float("nan"),
+                float(np.max(ratio[hit])) if hit.any() else float("nan"),
+            )
+        )
+    cols = list(zip(*rows, strict=True))
+    return {
+        name: np.array(col, dtype=object if name == "side" else (int if name == "index" else float))
+        for name, col in zip(STEP_COLUMNS, cols, strict=True)
+    }
+
+
+__all__ = ["HumanoidReplay", "Recorder", "step_table"]

@@ -1,0 +1,168 @@
+"""A robot description as a MuJoCo model on a floor.
+
+From the URDF: mesh paths made absolute (``package://example-robot-data/...``), a
+``<mujoco><compiler/>`` block so that MuJoCo keeps the visual meshes, and, before
+compiling, a free joint on the base (without it ``fusestatic`` welds the base to the
+world). Then: a site at the centre of each sole (the bottom face of the ankle link's
+box), a position servo on every hinge (the description's gains, the URDF's effort
+limits kept as joint force limits), a floor of the requested friction, and contact bits
+so that nothing of the robot collides with itself and only the floor touches it (a
+contact of the floor with anything but a sole is a fall, see :mod:`.measure`).
+
+Only this package imports ``mujoco`` and ``mink``, on first use.
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+import re
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ...errors import ParameterError, SlipwalkError
+from ...params import GRAVITY, check_positive
+from .robots import RobotDescription, robot_data_root
+
+FEET = ("right", "left")
+FLOOR = "floor"
+ROBOT_BITS = (2, 1)  # (contype, conaffinity) of robot geoms: they touch the floor only
+FLOOR_BITS = (1, 2)
+
+
+class HumanoidMissingError(SlipwalkError, ImportError):
+    """An optional package of the humanoid replay is missing."""
+
+
+def mujoco_module() -> Any:
+    """``import mujoco``, or a clear error naming the extra to install."""
+    try:
+        import mujoco
+    except ImportError as exc:
+        raise HumanoidMissingError(
+            "the humanoid replay needs 'mujoco': pip install 'slipwalk[humanoid]'"
+        ) from exc
+    return mujoco
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """Physics settings of the humanoid's world."""
+
+    timestep: float = 1e-3  # [s] physics step
+    contact_timeconst: float = 0.005  # [s] MuJoCo solref time constant of the floor
+    noslip_iterations: int = 10  # [-] keeps a sole loaded below mu from creeping
+    joint_damping: float = 1.0  # [N m s/rad] passive damping of every joint
+
+    def __post_init__(self) -> None:
+        check_positive("simulation.timestep", self.timestep)
+        check_positive("simulation.joint_damping", self.joint_damping)
+        if self.contact_timeconst < 2 * self.timestep:
+            raise ParameterError(
+                "simulation.contact_timeconst",
+                self.contact_timeconst,
+                f"at least 2 timesteps = {2 * self.timestep:g} s (MuJoCo's stability rule)",
+            )
+        if not isinstance(self.noslip_iterations, int) or self.noslip_iterations < 0:
+            raise ParameterError(
+                "simulation.noslip_iterations", self.noslip_iterations, "an integer >= 0"
+            )
+
+
+def urdf_text(robot: RobotDescription) -> str:
+    """The robot's URDF with absolute mesh paths and a MuJoCo compiler block."""
+    path = robot.urdf_path()
+    share = robot_data_root().as_posix()
+    text = path.read_text(encoding="utf-8")
+    # package://example-robot-data/robots/... (some files write three slashes)
+    text = re.sub(r"package:/+example-robot-data/", share + "/", text)
+    block = (
+        '<mujoco><compiler discardvisual="false" strippath="false" '
+        'balanceinertia="true" fusestatic="true"/></mujoco>'
+    )
+    text, n = re.subn(r"(<robot\b[^>]*>)", r"\1" + block, text, count=1)
+    if n != 1:
+        raise HumanoidMissingError(f"{path}: no <robot> element")
+    return text
+
+
+def _sole_box(spec: Any, mj: Any, link: str) -> Any:
+    body = spec.body(link)
+    if body is None:
+        raise HumanoidMissingError(f"the URDF has no link {link!r}")
+    boxes = [g for g in body.geoms if g.type == mj.mjtGeom.mjGEOM_BOX and g.contype]
+    if len(boxes) != 1:
+        raise HumanoidMissingError(f"link {link!r}: expected one box collision sole, {len(boxes)}")
+    return boxes[0]
+
+
+@functools.lru_cache(maxsize=4)
+def _compiled(robot: RobotDescription, sim: Simulation) -> Any:
+    mj = mujoco_module()
+    spec = mj.MjSpec.from_string(urdf_text(robot))
+    spec.modelname = robot.name
+    o = spec.option
+    o.timestep = sim.timestep
+    o.integrator = mj.mjtIntegrator.mjINT_IMPLICITFAST
+    o.cone = mj.mjtCone.mjCONE_ELLIPTIC
+    o.noslip_iterations = sim.noslip_iterations
+    o.gravity = [0.0, 0.0, -GRAVITY]
+    base = spec.body(robot.base)
+    if base is None:
+        raise HumanoidMissingError(f"the URDF has no base link {robot.base!r}")
+    base.add_freejoint(name="root")
+    soles = {side: _sole_box(spec, mj, link) for side, link in robot.ankles.items()}
+    for g in spec.geoms:
+        if g.contype or g.conaffinity:
+            g.contype, g.conaffinity = ROBOT_BITS
+            g.condim = 3
+    for side, g in soles.items():
+        g.name = f"{side}_sole"
+        g.rgba = [0.2, 0.3, 0.8, 1.0]
+        spec.body(robot.ankles[side]).add_site(
+            name=f"{side}_sole",
+            pos=[g.pos[0], g.pos[1], g.pos[2] - g.size[2]],
+            size=[0.01, 0.01, 0.01],
+        )
+    for j in spec.joints:
+        if j.type != mj.mjtJoint.mjJNT_HINGE:
+            continue
+        gains = robot.joint_gains(j.name)
+        j.armature = robot.armature
+        j.damping = [sim.joint_damping, 0.0, 0.0] if np.ndim(j.damping) else sim.joint_damping
+        a = spec.add_actuator(name=j.name, target=j.name, trntype=mj.mjtTrn.mjTRN_JOINT)
+        a.set_to_position(kp=gains.kp, kv=gains.kd)
+    world = spec.worldbody
+    spec.add_texture(
+        name="grid", type=mj.mjtTexture.mjTEXTURE_2D, builtin=mj.mjtBuiltin.mjBUILTIN_CHECKER,
+        rgb1=[0.82, 0.84, 0.86], rgb2=[0.70, 0.72, 0.75], width=256, height=256,
+    )  # fmt: skip
+    spec.add_material(name="grid", texrepeat=[1, 1], reflectance=0.0).textures[
+        mj.mjtTextureRole.mjTEXROLE_RGB
+    ] = "grid"
+    floor = world.add_geom(
+        name=FLOOR, type=mj.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05], material="grid",
+        friction=[1.0, 0.005, 0.0001], priority=1, condim=3,
+        solref=[sim.contact_timeconst, 1.0],
+    )  # fmt: skip
+    floor.contype, floor.conaffinity = FLOOR_BITS
+    world.add_light(name="sun", pos=[0, 0, 5], dir=[0, 0.2, -1], diffuse=[0.8, 0.8, 0.8])
+    return spec.compile()
+
+
+def build_model(robot: RobotDescription, mu: float = 1.0, sim: Simulation | None = None) -> Any:
+    """A fresh ``mujoco.MjModel`` of ``robot`` on a floor of friction ``mu`` (soles too:
+    the floor's priority makes its friction the contact's)."""
+    model = copy.copy(_compiled(robot, sim if sim is not None else Simulation()))
+    model.geom_friction[model.geom(FLOOR).id, 0] = check_positive("ground_mu", mu)
+    return model
+
+
+def model_mass(model: Any) -> float:
+    """[kg] the sum of every body's mass."""
+    return float(np.sum(model.body_mass))
+
+
+__all__ = ["FEET", "FLOOR", "HumanoidMissingError", "Simulation", "build_model", "model_mass"]

@@ -1,0 +1,225 @@
+"""Walk a planned run on a simulated humanoid: references -> balance -> IK -> servos.
+
+Every control tick (``rate``, a multiple of 1/T): read the control-rate references
+(:func:`slipwalk.physics.control.control_trajectory`: CoM, ZMP, both soles with their
+yaw), correct the CoM reference with the DCM feedback (:mod:`.balance`), solve the
+whole-body IK (:mod:`.ik`) and send its joint angles to the position servos; then step
+the physics to the next tick and measure (:mod:`.measure`). Each sole gets the friction
+of the floor under it (the scenario's schedule and patches, or the given floor). The run
+starts from the IK's solution of the first references, soles flat on the floor, held
+``settle`` seconds; it stops at a fall.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ... import progress as _progress
+from ...errors import ParameterError
+from ...params import check_nonnegative, check_positive
+from ...scenario.closed_loop import Run
+from ...scenario.schedule import FrictionSchedule
+from ...scenario.terrain import Terrain
+from ..control import ControlTrajectory, SwingParams, control_trajectory, per_sample
+from ..replay import _shares, check_mu
+from .balance import BalanceParams, DCMFeedback
+from .ik import IKParams, WholeBodyIK
+from .measure import HumanoidReplay, Recorder
+from .model import FEET, Simulation, build_model, mujoco_module
+from .robots import RobotDescription, robot
+
+Frame = Callable[[Any, Any, float], None]  # (model, data, t) after each control tick
+
+
+@dataclass(frozen=True)
+class HumanoidParams:
+    """The humanoid replay: control rate, physics, controller, measurement rules."""
+
+    rate: float = 500.0  # [Hz] control and measurement rate, a multiple of 1/T
+    simulation: Simulation = field(default_factory=Simulation)
+    ik: IKParams = field(default_factory=IKParams)
+    balance: BalanceParams = field(default_factory=BalanceParams)
+    swing: SwingParams = field(default_factory=SwingParams)
+    settle: float = 0.5  # [s] held at the first references before the run starts
+    impact_window: float = 0.03  # [s] after each touch-down: reported apart
+    min_load: float = 0.05  # [-] fraction of the weight below which a sole is not loaded
+
+    def __post_init__(self) -> None:
+        check_positive("humanoid.rate", self.rate)
+        check_nonnegative("humanoid.settle", self.settle)
+        check_positive("humanoid.impact_window", self.impact_window)
+        check_positive("humanoid.min_load", self.min_load)
+        sub = round(1.0 / (self.rate * self.simulation.timestep))
+        if sub < 1 or abs(sub * self.rate * self.simulation.timestep - 1.0) > 1e-9:
+            raise ParameterError(
+                "humanoid.simulation.timestep",
+                self.simulation.timestep,
+                f"1/rate = {1 / self.rate:g} s divided by an integer",
+            )
+
+    @property
+    def substeps(self) -> int:
+        """Physics steps per control tick."""
+        return round(1.0 / (self.rate * self.simulation.timestep))
+
+
+def foot_yaws(ref: ControlTrajectory) -> dict[str, np.ndarray]:
+    """side -> (n,) [rad] each sole's yaw reference: the trajectory's when it has them
+    (``ref.yaw``, once the MPC plans turning), else 0."""
+    yaw = getattr(ref, "yaw", None)
+    if isinstance(yaw, dict) and all(s in yaw for s in FEET):
+        return {s: np.asarray(yaw[s], dtype=float) for s in FEET}
+    return {s: np.zeros(ref.n) for s in FEET}
+
+
+def _support(feet: dict[str, np.ndarray], yaw: dict[str, float], on: list[str], half):
+    """Lower and upper corners (2,) of the box around the corners of the soles ``on``."""
+    corners = []
+    for s in on:
+        c, w = np.cos(yaw[s]), np.sin(yaw[s])
+        R = np.array([[c, -w], [w, c]])
+        for sx in (-1, 1):
+            for sy in (-1, 1):
+                corners.append(feet[s][:2] + R @ (half * (sx, sy)))
+    pts = np.array(corners)
+    return pts.min(axis=0), pts.max(axis=0)
+
+
+def walk(
+    run: Run,
+    model_name: str | None = None,
+    ground_mu: float | FrictionSchedule | None = None,
+    params: HumanoidParams | None = None,
+    frame: Frame | None = None,
+    progress: bool | None = None,
+) -> HumanoidReplay:
+    """Walk ``run`` with the humanoid ``model_name`` (default: the scenario's
+    ``robot.model``) on a floor of friction ``ground_mu`` (a number, a schedule, or None
+    for the scenario's own floor, patches included), and measure it.
+
+    ``frame(model, data, t)`` is called after every control tick (a video recorder).
+    Raises :class:`~slipwalk.errors.ParameterError` for an unknown robot or a bad rate.
+    """
+    mj = mujoco_module()
+    params = params if params is not None else HumanoidParams()
+    name = model_name or run.scenario.params.robot.model
+    if not name:
+        raise ParameterError(
+            "robot.model", "", "a robot model for the humanoid replay, e.g. 'talos'"
+        )
+    desc = robot(name)
+    gait = run.scenario.params.gait
+    lipm = run.scenario.params.robot
+    per_sample(params.rate, gait.sample_time)
+    if ground_mu is None:
+        ground: FrictionSchedule = run.scenario.real_ground
+    elif isinstance(ground_mu, FrictionSchedule):
+        ground = ground_mu
+    else:
+        ground = FrictionSchedule.constant(check_mu(ground_mu))
+    terrain = run.scenario.terrain if ground_mu is None else Terrain()
+
+    ref = control_trajectory(run, params.rate, params.swing)
+    yaws = foot_yaws(ref)
+    _, swing, swing_time = _shares(ref, run)
+    mu = ground.sampled(ref.t)
+    model = build_model(desc, float(mu[0]), params.simulation)
+    data = mj.MjData(model)
+    dt = 1.0 / params.rate
+    sole_geom = {s: model.geom(f"{s}_sole").id for s in FEET}
+    half = np.array([desc.sole_size[0] / 2, desc.sole_size[1] / 2])
+    omega = lipm.omega
+
+    ik = WholeBodyIK(model, desc, _standing(model, desc, mj), params.ik)
+    target = {s: ref.feet[s][0][0].copy() for s in FEET}
+    yaw0 = {s: float(yaws[s][0]) for s in FEET}
+    for _ in range(300):  # the first references, solved to rest
+        ik.step(ref.com[0], target, yaw0, 0.05)
+    data.qpos[:] = ik.q
+    mj.mj_forward(model, data)
+    data.qpos[2] -= min(data.site_xpos[model.site(f"{s}_sole").id][2] for s in FEET)
+    ik.configuration.update(data.qpos.copy())
+    ik.set_posture(data.qpos.copy())
+    data.ctrl[:] = ik.joint_targets()
+    mj.mj_forward(model, data)
+
+    balance = DCMFeedback(params.balance, omega, dt)
+    rec = Recorder(model, data, desc, run, params, ref, mu)
+    T = gait.sample_time
+    r = round(params.rate * T)
+    pushes = {round(q.t / T) * r: np.array(q.dv) for q in run.scenario.pushes}
+
+    offset = {s: np.zeros(3) for s in FEET}  # where a lifting sole is off its plan [m]
+    held = {s: target[s].copy() for s in FEET}
+    held_yaw = dict(yaw0)
+    T_swing = gait.single_support
+
+    def tick(i: int, settling: bool) -> None:
+        feet, yaw = {}, {}
+        for k, s in enumerate(FEET):
+            if not swing[i, k]:
+                # A sole on the floor is held where it is: two feet on the floor never
+                # fight over their distance, and a sliding sole is not dragged back.
+                p = data.site_xpos[rec.site[s]]
+                held[s] = np.array([p[0], p[1], 0.0])
+                held_yaw[s] = rec.sole_yaw(s)
+                offset[s] = held[s] - ref.feet[s][0][i]
+                offset[s][2] = 0.0
+                feet[s], yaw[s] = held[s], held_yaw[s]
+            else:
+                # A sole that lifted off away from its plan rejoins it by touch-down:
+                # offset times 1 - smoothstep, at rest at both ends.
+                u = min(swing_time[i, k] / T_swing, 1.0)
+                w = 1.0 - (10 * u**3 - 15 * u**4 + 6 * u**5)
+                feet[s] = ref.feet[s][0][i] + w * offset[s]
+                yaw[s] = float(yaws[s][i])
+        on = [s for k, s in enumerate(FEET) if not swing[i, k]]
+        c, v = rec.com_state()
+        dc = balance.step(
+            c[:2], v[:2], ref.com[i, :2], ref.dcom[i, :2], ref.cop[i], _support(feet, yaw, on, half)
+        )
+        com = ref.com[i].copy()
+        com[:2] += dc
+        data.ctrl[:] = ik.step(com, feet, yaw, dt)
+        if not settling:
+            rec.command(i, com, balance.zmp)
+        for s in FEET:  # the friction under each sole for the coming tick
+            m = terrain.foot(data.site_xpos[rec.site[s]][:2], half, mu[i]) if terrain else mu[i]
+            model.geom_friction[sole_geom[s], 0] = rec.mu_feet[s][i] = m
+        for _ in range(params.substeps):
+            mj.mj_step(model, data)
+
+    for _ in range(round(params.settle / dt)):
+        tick(0, True)
+    rec.start()
+    n = ref.n
+    with _progress.bar(n, f"{run.scenario.name} on {desc.name}", "tick", progress) as bar:
+        for i in range(n):
+            if i in pushes:
+                # the scenario's push: the whole robot's velocity jumps by dv
+                data.qvel[0:2] += pushes[i]
+            rec.measure(i)
+            if frame is not None:
+                frame(model, data, float(ref.t[i]))
+            if rec.fell or i == n - 1:
+                break
+            tick(i, False)
+            if (i + 1) % 100 == 0:
+                bar.update(100)
+    return rec.result()
+
+
+def _standing(model: Any, desc: RobotDescription, mj: Any) -> np.ndarray:
+    """(nq,) the standing posture, base upright at the origin."""
+    q = model.qpos0.copy()
+    q[3:7] = (1.0, 0.0, 0.0, 0.0)
+    for joint, angle in desc.posture.items():
+        q[model.jnt_qposadr[model.joint(joint).id]] = angle
+    return q
+
+
+__all__ = ["HumanoidParams", "foot_yaws", "walk"]
