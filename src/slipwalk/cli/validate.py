@@ -1,4 +1,8 @@
-"""``slipwalk validate``: plan a scenario, replay it in MuJoCo, measure slip."""
+"""``slipwalk validate``: plan a scenario, replay it in MuJoCo, measure slip.
+
+Without a robot the pattern is replayed on the point-mass biped; with ``--robot NAME``
+(or ``[robot] model`` in the file) a real humanoid walks it (``slipwalk[humanoid]``).
+"""
 
 from __future__ import annotations
 
@@ -11,7 +15,9 @@ from .common import add_out_dir, add_scenario, add_solver
 
 def add(sub) -> None:
     s = sub.add_parser(
-        "validate", help="plan a scenario, replay it in MuJoCo on a real floor, measure slip"
+        "validate",
+        help="plan a scenario, replay it in MuJoCo on a real floor (point-mass biped or a "
+        "humanoid), measure slip",
     )
     add_scenario(s)
     s.add_argument(
@@ -20,6 +26,23 @@ def add(sub) -> None:
         default=None,
         help="floor friction (> 0); default: the scenario's own ground",
     )
+    s.add_argument(
+        "--robot",
+        default=None,
+        help="walk it with this humanoid (e.g. talos): the plan is made for its mass, CoM "
+        "height and soles; default: the scenario's [robot] model, else the point-mass biped",
+    )
+    s.add_argument(
+        "--video",
+        metavar="FILE.mp4",
+        default=None,
+        help="humanoid only: render the run to this MP4 (MuJoCo offscreen, MUJOCO_GL=egl)",
+    )
+    s.add_argument(
+        "--no-balance",
+        action="store_true",
+        help="humanoid only: send the plan's CoM to the IK without the DCM feedback",
+    )
     add_out_dir(s)
     add_solver(s)
     s.add_argument("--no-figure", action="store_true", help="skip validation.png")
@@ -27,32 +50,69 @@ def add(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..output import staged_dir
-    from ..physics.replay import ReplayParams, check_mu
-    from ..physics.validation import validate, write_validation
+    from ..errors import ParameterError
+    from ..output import prepare_file, staged_dir
+    from ..params import ROBOT_MODELS
+    from ..physics.replay import check_mu
     from ..scenario import load
 
     scenario = load(args.scenario)
     solvers.get(args.solver)
     if args.ground_mu is not None:
         check_mu(args.ground_mu)
+    if args.robot is not None and args.robot not in ROBOT_MODELS:
+        raise ParameterError("--robot", args.robot, f"one of {sorted(ROBOT_MODELS)}")
+    robot = args.robot or scenario.params.robot.model
+    if not robot and (args.video or args.no_balance):
+        raise ParameterError(
+            "--video" if args.video else "--no-balance",
+            args.video or True,
+            "a humanoid run: add --robot talos (or [robot] model in the scenario)",
+        )
+    params, recorder = None, None
+    if robot:
+        import dataclasses
+
+        from ..physics.humanoid import BalanceParams, HumanoidParams
+        from ..physics.humanoid.render import VideoRecorder, use_offscreen_gl
+
+        params = HumanoidParams(balance=BalanceParams(enabled=not args.no_balance))
+        if args.video:
+            prepare_file(args.video, args.force)
+            use_offscreen_gl()  # before mujoco is first imported
+            recorder = VideoRecorder()
+        del dataclasses
+    from ..physics.validation import validate, worst_contact, write_validation
+
     with staged_dir(args.out, args.force) as work:
-        rep = validate(scenario, args.ground_mu, args.solver, ReplayParams())
+        rep = validate(
+            scenario, args.ground_mu, args.solver, params, args.robot, recorder, None
+        )
         paths = write_validation(rep, work)
         if not args.no_figure:
             from .. import plotting
 
-            title = f"{scenario.name}: slip and force ratio in MuJoCo"
-            paths += plotting.save(
-                plotting.validation([(scenario.name, rep)], title), work / "validation.png"
-            )
+            title = f"{rep.run.scenario.name}: slip and force ratio in MuJoCo"
+            if robot:
+                title = f"{rep.run.scenario.name} walked by {robot}"
+                fig = plotting.humanoid_run(rep, title)
+            else:
+                fig = plotting.validation([(scenario.name, rep)], title)
+            paths += plotting.save(fig, work / "validation.png")
     paths = [Path(args.out) / p.relative_to(work) for p in paths]
+    if recorder is not None:
+        paths.append(recorder.write(args.video))
+        recorder.close()
     s = rep.summary()
+    w = worst_contact(rep)
     floor = f"mu {args.ground_mu:g}" if args.ground_mu is not None else "the scenario's floor"
+    who = f" by {robot}" if robot else ""
+    fell = f"fell at {s['fall_time']:.2f} s ({s['fall_reason']})" if s["fell"] else "fell: False"
     print(
-        f"{scenario.name} on {floor}: total slip {1e3 * s['total_slip']:.3f} mm, "
-        f"max force ratio {s['max_ratio']:.3f} ({100 * s['max_usage']:.0f}% of mu), "
-        f"max CoM error {1e3 * s['max_com_error']:.2f} mm, fell: {s['fell']}"
+        f"{rep.run.scenario.name}{who} on {floor}: total slip {1e3 * s['total_slip']:.3f} mm, "
+        f"worst force ratio {w['ratio']:.3f} against mu {w['mu']:g} under that sole "
+        f"({100 * w['usage']:.0f}%: contact {w['index']}, {w['side']} foot from "
+        f"{w['t_on']:.1f} s), max CoM error {1e3 * s['max_com_error']:.2f} mm, {fell}"
     )
     for p in paths:
         print(f"  wrote {p}")

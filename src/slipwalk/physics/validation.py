@@ -6,11 +6,14 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .._version import __version__
 from ..output import write_csv, write_json
 from ..scenario.closed_loop import simulate
 from ..scenario.files import Scenario, load
-from .replay import STEP_COLUMNS, Replay, ReplayParams, check_mu, replay
+from ..params import RobotParams
+from .replay import STEP_COLUMNS, Replay, check_mu, replay
 
 
 def friction_blind(scenario: Scenario) -> Scenario:
@@ -26,17 +29,43 @@ def friction_blind(scenario: Scenario) -> Scenario:
     )
 
 
+def with_robot(scenario: Scenario, model: str) -> Scenario:
+    """``scenario`` planned for the robot ``model`` (its mass, CoM height and sole size;
+    a scenario already written for that model keeps its own numbers)."""
+    p = scenario.params
+    if p.robot.model == model:
+        return scenario
+    return dataclasses.replace(
+        scenario, params=dataclasses.replace(p, robot=RobotParams.of_model(model))
+    )
+
+
 def validate(
     scenario: Scenario | str,
     ground_mu: float | None = None,
     solver: str = "daqp",
-    params: ReplayParams | None = None,
+    params: Any = None,
+    robot: str | None = None,
+    frame: Any = None,
+    progress: bool | None = None,
 ) -> Replay:
     """Plan ``scenario`` in closed loop and replay it on a floor of friction ``ground_mu``
-    (None: the scenario's own ground, ``friction.ground`` or else ``friction.schedule``)."""
+    (None: the scenario's own ground, ``friction.ground`` or else ``friction.schedule``).
+
+    With a robot (``robot``, or the scenario's ``[robot] model``) the plan is made for
+    that robot and walked by it (:func:`slipwalk.physics.humanoid.walk`; ``params`` a
+    ``HumanoidParams``, ``frame`` a video recorder); otherwise it is replayed on the
+    point-mass biped (:func:`.replay.replay`, ``params`` a :class:`ReplayParams`).
+    """
     s = load(scenario) if isinstance(scenario, (str, Path)) else scenario
     if ground_mu is not None:
         check_mu(ground_mu)
+    if robot:
+        s = with_robot(s, robot)
+    if s.params.robot.model:
+        from .humanoid import walk
+
+        return walk(simulate(s, solver=solver), None, ground_mu, params, frame, progress)
     return replay(simulate(s, solver=solver), ground_mu, params)
 
 
@@ -47,7 +76,9 @@ def report(rep: Replay) -> dict[str, Any]:
         "scenario": rep.run.scenario.to_dict(),
         "replay": dataclasses.asdict(rep.params),
         "summary": rep.summary(),
-        "units": "slip, displacement, cop_margin, com error [m]; ratios [-]; loads [weights]",
+        "worst_contact": worst_contact(rep),
+        "units": "slip, displacement, cop_margin, com and dcm error [m]; ratios [-]; "
+        "loads [weights]; tilt [rad]",
     }
 
 
@@ -62,4 +93,22 @@ def write_validation(rep: Replay, out: str | Path) -> list[Path]:
     ]
 
 
-__all__ = ["friction_blind", "report", "validate", "write_validation"]
+def worst_contact(rep: Replay) -> dict[str, Any]:
+    """The stance contact whose force ratio came closest to (or beyond) the floor's
+    friction under it: index, side, t_on [s], ratio (its largest ``|f_t|/f_n``), mu (the
+    lowest floor friction under that sole during the contact), usage (the largest
+    ratio / friction under the sole at the same instant)."""
+    st = rep.steps
+    usage = np.where(np.isnan(st["max_usage"]), -np.inf, st["max_usage"])
+    k = int(np.argmax(usage))
+    return {
+        "index": int(st["index"][k]),
+        "side": str(st["side"][k]),
+        "t_on": float(st["t_on"][k]),
+        "ratio": float(st["max_ratio"][k]),
+        "mu": float(st["mu"][k]),
+        "usage": float(st["max_usage"][k]),
+    }
+
+
+__all__ = ["friction_blind", "report", "validate", "with_robot", "worst_contact", "write_validation"]

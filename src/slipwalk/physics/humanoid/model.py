@@ -121,6 +121,8 @@ def _compiled(robot: RobotDescription, sim: Simulation) -> Any:
     for side, g in soles.items():
         g.name = f"{side}_sole"
         g.rgba = [0.2, 0.3, 0.8, 1.0]
+        g.priority = 2  # a sole's own friction is the floor's under it (set every tick)
+        g.solref = [sim.contact_timeconst, 1.0]  # the contact's, as the floor's
         spec.body(robot.ankles[side]).add_site(
             name=f"{side}_sole",
             pos=[g.pos[0], g.pos[1], g.pos[2] - g.size[2]],
@@ -153,10 +155,15 @@ def _compiled(robot: RobotDescription, sim: Simulation) -> Any:
 
 
 def build_model(robot: RobotDescription, mu: float = 1.0, sim: Simulation | None = None) -> Any:
-    """A fresh ``mujoco.MjModel`` of ``robot`` on a floor of friction ``mu`` (soles too:
-    the floor's priority makes its friction the contact's)."""
+    """A fresh ``mujoco.MjModel`` of ``robot`` on a floor of friction ``mu``.
+
+    Contact friction is that of the geom with the higher priority: each sole's own
+    (priority 2, so that a friction patch under one sole reaches it), else the floor's
+    (priority 1)."""
     model = copy.copy(_compiled(robot, sim if sim is not None else Simulation()))
-    model.geom_friction[model.geom(FLOOR).id, 0] = check_positive("ground_mu", mu)
+    mu = check_positive("ground_mu", mu)
+    for name in (FLOOR, *(f"{s}_sole" for s in FEET)):
+        model.geom_friction[model.geom(name).id, 0] = mu
     return model
 
 

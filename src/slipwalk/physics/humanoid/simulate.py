@@ -29,7 +29,7 @@ from ..replay import _shares, check_mu
 from .balance import BalanceParams, DCMFeedback
 from .ik import IKParams, WholeBodyIK
 from .measure import HumanoidReplay, Recorder
-from .model import FEET, Simulation, build_model, mujoco_module
+from .model import FEET, FLOOR, Simulation, build_model, mujoco_module
 from .robots import RobotDescription, robot
 
 Frame = Callable[[Any, Any, float], None]  # (model, data, t) after each control tick
@@ -131,6 +131,7 @@ def walk(
     data = mj.MjData(model)
     dt = 1.0 / params.rate
     sole_geom = {s: model.geom(f"{s}_sole").id for s in FEET}
+    floor = model.geom(FLOOR).id
     half = np.array([desc.sole_size[0] / 2, desc.sole_size[1] / 2])
     omega = lipm.omega
 
@@ -187,6 +188,7 @@ def walk(
         data.ctrl[:] = ik.step(com, feet, yaw, dt)
         if not settling:
             rec.command(i, com, balance.zmp)
+        model.geom_friction[floor, 0] = mu[i]
         for s in FEET:  # the friction under each sole for the coming tick
             m = terrain.foot(data.site_xpos[rec.site[s]][:2], half, mu[i]) if terrain else mu[i]
             model.geom_friction[sole_geom[s], 0] = rec.mu_feet[s][i] = m
