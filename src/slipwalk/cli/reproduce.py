@@ -32,6 +32,11 @@ def add(sub) -> None:
         "'<!-- reproduce:claims:start/end -->' markers, copying the figure to docs/",
     )
     s.add_argument("--no-mujoco", action="store_true", help="skip the MuJoCo replay of scenario 2")
+    s.add_argument(
+        "--no-humanoid",
+        action="store_true",
+        help="skip Talos walking talos-s2 (slipwalk[humanoid]; about 30 s)",
+    )
     s.set_defaults(func=run)
 
 
@@ -48,6 +53,7 @@ def run(args: argparse.Namespace) -> int:
         progress=lambda msg: print(msg, file=sys.stderr, flush=True),
         jobs=args.jobs,
         mujoco=not args.no_mujoco,
+        humanoid=not args.no_humanoid,
     )
     for r in rep.results:
         print(f"  {r.id:4s} {'pass' if r.passed else 'FAIL'}  {r.measured}  [band: {r.band}]")
@@ -58,6 +64,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"{n - len(rep.failed)} of {n} claims inside their bands, {rep.elapsed:.1f} s")
     if rep.experiment is not None:
         print(f"MuJoCo: {rep.experiment.verdict[1]}")
+    if rep.humanoid is not None:
+        print(f"Talos: {rep.humanoid.verdict[1]}")
     html = rep.report_html.name if rep.report_html else "report.html"
     print(f"report: {rep.report_md} (and {html}, figures embedded)")
     if rep.failed:

@@ -144,6 +144,7 @@ def markdown(rep: Reproduction, figures: Sequence[Figure]) -> str:
         parts += [table_md(exp.table()), f"{_experiment_verdict(exp)}."]
         png = _png(rep, "validation")
         parts += [f"![slip per contact and force ratio against mu]({png.name})"]
+    parts += humanoid_markdown(rep)
     parts += [
         "## Files",
         "Each run's `trajectory.csv`, `footsteps.csv` and `summary.json` are in the folder "
@@ -159,6 +160,44 @@ EXPERIMENT_TEXT = (
     "on a simulated biped whose ground reaction forces come from MuJoCo's contact solver, "
     "on the scenario's own floor. Slip is the distance a foot travels while on the floor."
 )
+
+
+HUMANOID_TEXT = (
+    "Talos (PAL Robotics, 90 kg, from example-robot-data) in MuJoCo walks the Talos version "
+    "of scenario 2 (0.3 m/s; floor mu 0.56, then 0.07 from 4.8 s, known in advance) with the "
+    "friction-aware pattern and with the friction-blind one (delta = 0, no friction rows). "
+    "Whole-body IK (mink) at 500 Hz on position servos, DCM feedback on; contact forces "
+    "from MuJoCo's solver. Slip: distance a sole travels while it carries at least 5 % of "
+    "the weight. See docs/guide/humanoid.md."
+)
+
+
+def humanoid_markdown(rep: Reproduction) -> list[str]:
+    """The Talos experiment's section, or nothing when it did not run."""
+    exp = rep.humanoid
+    if exp is None:
+        return []
+    ok, text = exp.verdict
+    parts = ["## Does a humanoid slip, or fall? Talos in MuJoCo", HUMANOID_TEXT]
+    parts += [table_md(exp.table()), ("As expected: " if ok else "NOT as expected: ") + text + "."]
+    parts += [f"![Talos: slip, force ratio, CoP margin, DCM error]({_png(rep, 'humanoid').name})"]
+    if "humanoid-frames" in rep.figures:
+        parts += [f"![frames of both walks]({_png(rep, 'humanoid-frames').name})"]
+    return parts
+
+
+def _humanoid_html(rep: Reproduction) -> list[str]:
+    exp = rep.humanoid
+    if exp is None:
+        return []
+    e = _html.escape
+    ok, text = exp.verdict
+    body = ["<h2>Does a humanoid slip, or fall? Talos in MuJoCo</h2>", f"<p>{e(HUMANOID_TEXT)}</p>"]
+    body += [table_html(exp.table()), f"<p>{e(('As expected: ' if ok else 'NOT as expected: ') + text)}.</p>"]
+    body.append(_figure_html(_png(rep, "humanoid"), "Talos: slip, force ratio, CoP margin, DCM error"))
+    if "humanoid-frames" in rep.figures:
+        body.append(_figure_html(_png(rep, "humanoid-frames"), "frames of both walks"))
+    return body
 
 
 def _experiment_verdict(exp) -> str:
@@ -213,6 +252,7 @@ def html(rep: Reproduction, figures: Sequence[Figure]) -> str:
         body.append(
             _figure_html(_png(rep, "validation"), "slip per contact and force ratio against mu")
         )
+    body += _humanoid_html(rep)
     return (
         '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
         f"<title>slipwalk: reproduction of Khadiv et al. 2017</title><style>{_CSS}</style>"

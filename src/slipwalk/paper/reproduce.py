@@ -38,6 +38,7 @@ def reproduce(
     progress: Progress | None = None,
     jobs: int | None = None,
     mujoco: bool = True,
+    humanoid: bool = True,
 ) -> Reproduction:
     """Run every paper scenario once, write runs, figures, claims and the report into ``out``.
 
@@ -49,12 +50,14 @@ def reproduce(
     drawing the figures (default: one per available core, at most one per figure).
     ``mujoco``: also replay scenario 2 in MuJoCo, friction-aware against friction-blind
     (:func:`validation.slippery_floor_experiment`), when the ``mujoco`` extra is installed.
+    ``humanoid``: also walk Talos through its scenario 2, friction-aware against
+    friction-blind (:func:`.humanoid.talos_experiment`), when ``slipwalk[humanoid]`` is.
     """
     say = progress or (lambda _msg: None)
     started = time.perf_counter()
     final = Path(out)
     with staged_dir(final, force) as work:
-        rep = _reproduce(work, solver, say, jobs, mujoco, started)
+        rep = _reproduce(work, solver, say, jobs, mujoco, started, humanoid)
     # the files were written into ``work`` and have moved to ``final``
     rep.out = final
     rep.figures = {k: [final / p.relative_to(work) for p in v] for k, v in rep.figures.items()}
@@ -63,7 +66,13 @@ def reproduce(
 
 
 def _reproduce(
-    out: Path, solver: str, say: Progress, jobs: int | None, mujoco: bool, started: float
+    out: Path,
+    solver: str,
+    say: Progress,
+    jobs: int | None,
+    mujoco: bool,
+    started: float,
+    humanoid: bool = True,
 ) -> Reproduction:
     runs = {}
     total = len(claims.SCENARIOS)
@@ -94,11 +103,38 @@ def _reproduce(
         )
     elif mujoco:
         say("[MuJoCo] not installed (pip install 'slipwalk[mujoco]'): replay skipped")
+    if humanoid:
+        _humanoid(rep, out, solver, say)
     rep.elapsed = time.perf_counter() - started
     rep.report_md = write_text(out / "report.md", report.markdown(rep, FIGURES))
     rep.report_html = write_text(out / "report.html", report.html(rep, FIGURES))
     rep.elapsed = time.perf_counter() - started
     return rep
+
+
+HUMANOID_FIGURE = "humanoid"  # the Talos experiment's figure
+HUMANOID_FRAMES = "humanoid-frames"  # its frame strip
+
+
+def _humanoid(rep: Reproduction, out: Path, solver: str, say: Progress) -> None:
+    """The Talos experiment into ``rep`` and ``out``, when slipwalk[humanoid] is installed."""
+    if any(importlib.util.find_spec(m) is None for m in ("mujoco", "mink", "cmeel")):
+        say("[humanoid] not installed (pip install 'slipwalk[humanoid]'): Talos skipped")
+        return
+    from .. import plotting
+    from ..physics.humanoid import use_offscreen_gl
+    from .humanoid import experiment_rows_csv, talos_experiment
+
+    use_offscreen_gl()
+    say("[humanoid] Talos walks talos-s2: friction-aware and friction-blind (about 30 s) ...")
+    exp = rep.humanoid = talos_experiment(solver=solver)
+    experiment_rows_csv(exp, out / "humanoid.csv")
+    rep.figures[HUMANOID_FIGURE] = plotting.save(exp.figure(), out / HUMANOID_FIGURE, FORMATS)
+    strip = exp.strip()
+    if strip is not None:
+        rep.figures[HUMANOID_FRAMES] = plotting.save(strip, out / HUMANOID_FRAMES, ("png",))
+    elif exp.note:
+        say(f"[humanoid] no frame strip: {exp.note}")
 
 
 def readme_markers(readme: str | Path) -> tuple[str, int, int]:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from .._version import __version__
 from ..scenario import Run
@@ -23,6 +24,7 @@ class Reproduction:
     figures: dict[str, list[Path]] = field(default_factory=dict)  # name -> [png, svg]
     captions: dict[str, str] = field(default_factory=dict)  # name -> caption
     experiment: SlipperyFloorExperiment | None = None  # MuJoCo replay, if installed
+    humanoid: Any = None  # humanoid.TalosExperiment, if slipwalk[humanoid] is installed
     report_md: Path | None = None
     report_html: Path | None = None
     elapsed: float = 0.0  # [s] the whole call

@@ -2,16 +2,20 @@
 
 ``base`` holds what every figure shares (layout in inches, atomic saving); one module
 per kind of figure: ``runs`` (closed-loop runs, the paper's figures), ``validation``
-(MuJoCo replays).
+(MuJoCo replays), ``humanoid`` (humanoid runs, frame strips).
 """
 
 from .base import save
+from .humanoid import frame_strip, humanoid_run, humanoid_runs
 from .runs import delta_sweep, feet_com_zmp, overview, three_panels, top_view
 from .validation import validation
 
 __all__ = [
     "delta_sweep",
     "feet_com_zmp",
+    "frame_strip",
+    "humanoid_run",
+    "humanoid_runs",
     "overview",
     "save",
     "three_panels",

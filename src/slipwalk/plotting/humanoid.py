@@ -1,0 +1,83 @@
+"""Figures of humanoid runs: slip, force ratio against the floor, CoP margin, balance."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.figure import Figure
+
+from ..physics.replay import Replay
+
+SLIP_FLOOR = 1e-3  # [mm] log-scale floor of the slip bars
+
+
+def humanoid_runs(runs: Sequence[tuple[str, Replay]], title: str) -> Figure:
+    """Humanoid runs side by side: (a) sole slip per stance contact, (b) force ratio per
+    contact against the floor's friction, (c) CoP margin per contact, (d) DCM error
+    and torso tilt over time, a cross where a run fell."""
+    fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
+    width = 0.8 / max(len(runs), 1)
+    for k, (name, rep) in enumerate(runs):
+        st = rep.steps
+        x = st["t_on"] + (k - (len(runs) - 1) / 2) * width * 0.5
+        line = axes[1].plot(st["t_on"], st["max_ratio"], "o-", ms=4, lw=1.2, label=name)[0]
+        color = line.get_color()
+        axes[0].bar(x, np.maximum(st["slip"] * 1e3, SLIP_FLOOR), width=width * 0.5, label=name,
+                    color=color)  # fmt: skip
+        axes[2].plot(st["t_on"], 1e3 * st["cop_margin"], "o-", ms=4, lw=1.2, color=color,
+                     label=name)  # fmt: skip
+        dcm = getattr(rep, "dcm_error", rep.com_error)
+        axes[3].plot(rep.t, 1e3 * dcm, lw=1.2, color=color, label=f"{name}: DCM error")
+        tilt = getattr(rep, "torso_tilt", None)
+        if tilt is not None:
+            axes[3].plot(rep.t, 1e3 * tilt, lw=0.8, ls="--", color=color,
+                         label=f"{name}: torso tilt [mrad]")  # fmt: skip
+        if rep.fell:
+            for ax in axes:
+                ax.axvline(rep.fall_time, color=color, ls=":", lw=1.2)
+            axes[3].plot([rep.fall_time], [1e3 * dcm[-1]], "x", ms=10, mew=2, color=color)
+    rep = runs[0][1]
+    axes[1].step(rep.t, rep.mu, where="post", color="k", lw=1.4, label="floor $\\mu$")
+    axes[0].set_yscale("log")
+    axes[0].set_ylabel("sole slip per contact [mm]")
+    axes[0].set_title("(a) distance each loaded sole slides; dotted: the fall")
+    axes[1].set_ylabel("$|f_t| / f_n$ (max per contact)")
+    axes[1].set_title("(b) measured force ratio (touch-down impacts apart) against the floor")
+    axes[2].set_ylabel("CoP margin [mm]")
+    axes[2].set_title("(c) smallest distance from the CoP to a sole edge (0: the sole tips)")
+    axes[3].set_ylabel("[mm], [mrad]")
+    axes[3].set_yscale("symlog", linthresh=10)
+    axes[3].set_title("(d) DCM tracking error and torso tilt")
+    axes[3].set_xlabel("time [s]")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def humanoid_run(rep: Replay, title: str) -> Figure:
+    """One humanoid run (:func:`humanoid_runs` of one)."""
+    return humanoid_runs([(rep.run.scenario.name, rep)], title)
+
+
+def frame_strip(frames: Sequence[tuple[str, Sequence[np.ndarray], Sequence[float]]],
+                count: int = 6) -> Figure:  # fmt: skip
+    """Rows of ``count`` video frames, one row per run: (name, frames, times [s])."""
+    fig, axes = plt.subplots(len(frames), count, figsize=(2.2 * count, 1.9 * len(frames)),
+                             squeeze=False)  # fmt: skip
+    for r, (name, imgs, times) in enumerate(frames):
+        pick = np.linspace(0, len(imgs) - 1, count).round().astype(int) if imgs else []
+        for c in range(count):
+            ax = axes[r][c]
+            ax.axis("off")
+            if len(pick):
+                ax.imshow(imgs[pick[c]])
+                ax.set_title(f"{times[pick[c]]:.1f} s", fontsize=8)
+        axes[r][0].text(-0.05, 0.5, name, transform=axes[r][0].transAxes, rotation=90,
+                        ha="right", va="center", fontsize=9)  # fmt: skip
+    fig.tight_layout()
+    return fig
