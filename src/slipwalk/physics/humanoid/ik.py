@@ -47,13 +47,38 @@ class IKParams:
     pelvis: float = 1.0  # [1/rad²] pelvis orientation
     torso: float = 1.0  # [1/rad²] torso orientation
     posture: float = 0.05  # [1/rad²] every joint towards the standing posture
+    yaw_momentum: float = 1.0  # [s²/(kg m²)²·...] angular momentum about z
     damping: float = 1e-6  # [-] velocity regulariser (Levenberg-Marquardt)
 
     def __post_init__(self) -> None:
         for name in ("com", "sole_position", "sole_orientation", "damping"):
             check_positive(f"ik.{name}", getattr(self, name))
-        for name in ("pelvis", "torso", "posture"):
+        for name in ("pelvis", "torso", "posture", "yaw_momentum"):
             check_nonnegative(f"ik.{name}", getattr(self, name))
+
+
+def _yaw_momentum_task(mink: Any, model: Any, cost: float) -> Any:
+    """A mink task that keeps the robot's angular momentum about the vertical near zero:
+    residual ``L_z = A_z(q) v`` (the z row of MuJoCo's subtree angular momentum matrix
+    about the CoM), so that the swinging legs are countered by the upper body instead of
+    twisting the stance sole on the floor."""
+    import mujoco
+
+    class YawMomentumTask(mink.Task):
+        k = 1
+
+        def __init__(self) -> None:
+            super().__init__(cost=np.full(1, cost), gain=1.0)
+            self._mat = np.zeros((3, model.nv))
+
+        def compute_error(self, configuration: Any) -> np.ndarray:
+            return np.zeros(1)
+
+        def compute_jacobian(self, configuration: Any) -> np.ndarray:
+            mujoco.mj_angmomMat(configuration.model, configuration.data, self._mat, 1)
+            return self._mat[2:3].copy()
+
+    return YawMomentumTask()
 
 
 def yaw_rotation(yaw: float) -> np.ndarray:
@@ -92,9 +117,14 @@ class WholeBodyIK:
             self.com_task, *self.sole_tasks.values(), self.pelvis_task, self.torso_task,
             self.posture_task,
         ]  # fmt: skip
+        if p.yaw_momentum > 0:
+            self.tasks.append(_yaw_momentum_task(mink, model, p.yaw_momentum))
         self.limits = [mink.ConfigurationLimit(model)]
         # the hinge joints in actuator order: what the position servos take
-        self.actuated = np.array([model.jnt_qposadr[model.actuator_trnid[a, 0]] for a in range(model.nu)])
+        joints = model.actuator_trnid[:, 0]
+        self.actuated = np.asarray(model.jnt_qposadr[joints])
+        self.actuated_dof = np.asarray(model.jnt_dofadr[joints])
+        self.velocity = np.zeros(model.nv)
 
     def set_posture(self, q: np.ndarray) -> None:
         """(nq,) the posture task's target."""
@@ -109,6 +139,10 @@ class WholeBodyIK:
         """(nu,) [rad] the actuated joints of :attr:`q`, in actuator order."""
         return self.configuration.q[self.actuated]
 
+    def body_rotation(self, body: int) -> np.ndarray:
+        """(3, 3) a body's orientation in the IK's configuration."""
+        return self.configuration.data.xmat[body].reshape(3, 3).copy()
+
     def com(self) -> np.ndarray:
         """(3,) [m] the CoM of the IK's configuration."""
         return self.configuration.data.subtree_com[0].copy()
@@ -119,16 +153,19 @@ class WholeBodyIK:
         soles: dict[str, np.ndarray],
         yaws: dict[str, float],
         dt: float,
+        tilt: dict[str, np.ndarray] | None = None,
     ) -> np.ndarray:
         """One IK tick towards the CoM (3,) [m], the sole centres side -> (3,) [m] with
-        their yaws [rad]; returns the joint targets (nu,) [rad]."""
+        their yaws [rad] (flat, or pre-rotated by ``tilt[side]`` (3, 3)); returns the joint
+        targets (nu,) [rad]."""
         mink = self._mink
         self.com_task.set_target(com)
         for s in FEET:
+            R = yaw_rotation(yaws[s])
+            if tilt is not None and s in tilt:
+                R = tilt[s] @ R
             self.sole_tasks[s].set_target(
-                mink.SE3.from_rotation_and_translation(
-                    mink.SO3.from_matrix(yaw_rotation(yaws[s])), soles[s]
-                )
+                mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(R), soles[s])
             )
         heading = mink.SO3.from_matrix(yaw_rotation(_mean_angle(yaws["right"], yaws["left"])))
         upright = mink.SE3.from_rotation_and_translation(heading, np.zeros(3))
@@ -138,7 +175,12 @@ class WholeBodyIK:
             self.configuration, self.tasks, dt, "daqp", self.params.damping, limits=self.limits
         )
         self.configuration.integrate_inplace(v, dt)
+        self.velocity = v
         return self.joint_targets()
+
+    def joint_velocities(self) -> np.ndarray:
+        """(nu,) [rad/s] the actuated joints' velocity of the last tick, actuator order."""
+        return self.velocity[self.actuated_dof]
 
 
 def _mean_angle(a: float, b: float) -> float:

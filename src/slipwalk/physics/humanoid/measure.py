@@ -142,6 +142,8 @@ class Recorder:
         self._f6 = np.zeros(6)
         self.weight = float(np.sum(model.body_mass)) * GRAVITY
         self._load = {s: self.weight / 2 for s in FEET}  # standing, before the first tick
+        self._tangential = {s: np.zeros(2) for s in FEET}
+        self._cop = {s: np.zeros(2) for s in FEET}
 
     def start(self) -> None:
         """The run starts now (after the settling)."""
@@ -154,6 +156,18 @@ class Recorder:
     def loaded(self, side: str) -> bool:
         """Whether the sole carries at least ``min_load`` of the weight (last measured)."""
         return bool(self._load[side] > self.params.min_load * self.weight)
+
+    def load(self, side: str) -> float:
+        """[N] the sole's normal force, last measured."""
+        return float(self._load[side])
+
+    def cop_now(self, side: str) -> np.ndarray:
+        """(2,) [m] the sole's CoP, last measured (the sole centre without contact)."""
+        return self._cop[side]
+
+    def tangential(self, side: str) -> np.ndarray:
+        """(2,) [N] the floor's tangential force on the sole, last measured."""
+        return self._tangential[side]
 
     def sole_yaw(self, side: str) -> float:
         """[rad] the sole's yaw now."""
@@ -193,8 +207,10 @@ class Recorder:
             moment[side] += fw[2] * con.pos[:2]
         for s in FEET:
             self._load[s] = self.force[s][i, 2]
+            self._tangential[s] = self.force[s][i, :2].copy()
             if self.force[s][i, 2] > 0:
                 self.cop[s][i] = moment[s] / self.force[s][i, 2]
+            self._cop[s] = self.cop[s][i] if self.force[s][i, 2] > 0 else self.feet[s][i, :2]
         self.torso_tilt[i] = _tilt(data.xmat[self.torso])
         self.pelvis_tilt[i] = _tilt(data.xmat[self.pelvis])
         self.pelvis_height[i] = data.xpos[self.pelvis][2]
