@@ -10,10 +10,11 @@ import argparse
 from pathlib import Path
 
 from .. import solvers
-from .common import add_out_dir, add_scenario, add_solver
+from .common import add_out_dir, add_scenario, add_solver, positive
 
 
 def add(sub) -> None:
+    """Register ``validate`` on the subparsers ``sub``."""
     s = sub.add_parser(
         "validate",
         help="plan a scenario, replay it in MuJoCo on a real floor (point-mass biped or a "
@@ -22,7 +23,7 @@ def add(sub) -> None:
     add_scenario(s)
     s.add_argument(
         "--ground-mu",
-        type=float,
+        type=positive,
         default=None,
         help="floor friction (> 0); default: the scenario's own ground",
     )
@@ -50,6 +51,7 @@ def add(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """The ``validate`` subcommand; its exit status."""
     from ..errors import ParameterError
     from ..output import prepare_file, staged_dir
     from ..params import ROBOT_MODELS
@@ -71,8 +73,6 @@ def run(args: argparse.Namespace) -> int:
         )
     params, recorder = None, None
     if robot:
-        import dataclasses
-
         from ..physics.humanoid import BalanceParams, HumanoidParams
         from ..physics.humanoid.render import VideoRecorder, use_offscreen_gl
 
@@ -81,7 +81,6 @@ def run(args: argparse.Namespace) -> int:
             prepare_file(args.video, args.force)
             use_offscreen_gl()  # before mujoco is first imported
             recorder = VideoRecorder()
-        del dataclasses
     from ..physics.validation import validate, worst_contact, write_validation
 
     with staged_dir(args.out, args.force) as work:

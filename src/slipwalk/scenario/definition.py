@@ -13,7 +13,12 @@ from .terrain import Terrain
 
 @dataclass(frozen=True)
 class Push:
-    """A velocity change of the CoM applied at the start of the sample at ``t``."""
+    """A velocity change of the CoM applied at the start of the sample at ``t``.
+
+    Attributes:
+        t: [s] when, on the sample grid.
+        dv: [m/s] (dvx, dvy), the CoM velocity change (an impulse [N s] over the mass).
+    """
 
     t: float  # [s]
     dv: tuple[float, float]  # [m/s]
@@ -31,8 +36,19 @@ class Push:
 class Scenario:
     """A closed-loop run: parameters, schedules, duration.
 
-    ``friction`` is what the MPC is told; ``ground`` the real floor (equal to
-    ``friction`` unless the file sets ``friction.ground``).
+    Every time is on the sample grid of ``params.gait.sample_time``.
+
+    Attributes:
+        name: shown in outputs and figures.
+        duration: [s] length of the run.
+        params: the MPC's parameters (robot, gait, weights, cone, options).
+        friction: ``mu_av`` over time, what the MPC is told.
+        command: the commanded velocity over time.
+        ground: the real floor over time, when it differs from ``friction`` (an unknown
+            friction drop); None: the floor is what the MPC is told.
+        terrain: friction patches on the floor (empty: friction by time only).
+        pushes: disturbances, at most one per sample, inside the run.
+        description: one line, shown by ``slipwalk scenarios``.
     """
 
     name: str
@@ -84,11 +100,43 @@ class Scenario:
 
     @property
     def samples(self) -> int:
+        """Samples in the run, ``duration / T``."""
         return samples_of("duration", self.duration, self.params.gait.sample_time)
 
     @property
     def real_ground(self) -> FrictionSchedule:
+        """The floor the robot walks on: ``ground``, else what the MPC is told."""
         return self.ground if self.ground is not None else self.friction
+
+    def late_changes(self) -> list[str]:
+        """One message per command or friction change at or after the end of the run.
+
+        Such a change never acts on the robot (a friction change is at most previewed by
+        the MPC in the last samples), so it is most likely a mistake in ``duration`` or in
+        the time; :func:`~slipwalk.scenario.simulate` warns about each.
+        """
+        end = self.duration - 1e-9
+        out = []
+        for where, times, effect in (
+            ("command", self.command.times, "the command never takes effect"),
+            (
+                "friction.schedule",
+                self.friction.times,
+                "the robot never walks on it (the MPC at most previews it)",
+            ),
+            (
+                "friction.ground",
+                self.ground.times if self.ground is not None else (),
+                "the robot never walks on it",
+            ),
+        ):
+            for i, t in enumerate(times):
+                if t >= end:
+                    out.append(
+                        f"{where}[{i}].t = {t:g} s is at or after the end of the run "
+                        f"(duration = {self.duration:g} s): {effect}"
+                    )
+        return out
 
     def to_dict(self) -> dict[str, Any]:
         """The scenario as resolved, every default filled in (same layout as the file)."""

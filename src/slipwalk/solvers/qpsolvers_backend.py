@@ -16,6 +16,7 @@ from .base import QPSolution
 
 
 def installed() -> list[str]:
+    """Names of the solvers qpsolvers finds installed, sorted (empty without qpsolvers)."""
     try:
         import qpsolvers
     except ImportError:
@@ -24,12 +25,17 @@ def installed() -> list[str]:
 
 
 class QpsolversWorkspace:
+    """One solver through ``qpsolvers.solve_problem``; keeps no state between solves."""
+
     def __init__(self, solver: str, H: np.ndarray, A: np.ndarray) -> None:
         self._solver = solver
         self._H = np.array(H, dtype=float)  # some backends need writable arrays
         self._G = np.vstack([A, -A])
 
     def solve(self, g: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> QPSolution:
+        """As :meth:`slipwalk.solvers.base.Workspace.solve`; the answer is polished on the
+        active set it identifies (:func:`polish`). A backend's own exception comes back
+        as a failed solution."""
         import qpsolvers
 
         h = np.concatenate([ub, -lb])
@@ -90,9 +96,13 @@ def polish(H, g, A, lb, ub, x: np.ndarray) -> np.ndarray:
 
 
 def _settings(solver: str) -> dict:
-    """Tolerances tight enough for :func:`polish` to find the active set, not tighter."""
+    """Tolerances tight enough for :func:`polish` to find the active set, not tighter.
+
+    OSQP's own polishing is off: :func:`polish` does the same, and OSQP's prints a line
+    to stdout (from C, verbose or not) that would end up in a user's piped output.
+    """
     return {
-        "osqp": {"eps_abs": 1e-7, "eps_rel": 1e-7, "max_iter": 100000, "polish": True},
+        "osqp": {"eps_abs": 1e-7, "eps_rel": 1e-7, "max_iter": 100000, "polish": False},
         "proxqp": {"eps_abs": 1e-9, "eps_rel": 0.0},
         "clarabel": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
         "scs": {"eps_abs": 1e-9, "eps_rel": 1e-9},
@@ -100,9 +110,16 @@ def _settings(solver: str) -> dict:
 
 
 class QpsolversBackend:
+    """A solver qpsolvers drives (quadprog, OSQP, Clarabel, ProxQP, ...).
+
+    Attributes:
+        name: qpsolvers' name of the solver (``"osqp"``).
+    """
+
     def __init__(self, solver: str) -> None:
         self.name = solver
         self._solver = solver
 
     def workspace(self, H: np.ndarray, A: np.ndarray) -> QpsolversWorkspace:
+        """A workspace for constant ``H`` (n, n) and ``A`` (r, n)."""
         return QpsolversWorkspace(self._solver, H, A)
