@@ -167,9 +167,44 @@ def build_model(robot: RobotDescription, mu: float = 1.0, sim: Simulation | None
     return model
 
 
+def standing(model: Any, robot: RobotDescription) -> np.ndarray:
+    """(nq,) the robot's standing posture, base upright above the origin, the lower sole
+    on the floor (z = 0)."""
+    mj = mujoco_module()
+    q = model.qpos0.copy()
+    q[3:7] = (1.0, 0.0, 0.0, 0.0)
+    for joint, angle in robot.posture.items():
+        q[model.jnt_qposadr[model.joint(joint).id]] = angle
+    data = mj.MjData(model)
+    data.qpos[:] = q
+    mj.mj_kinematics(model, data)
+    q[2] -= min(data.site_xpos[model.site(f"{s}_sole").id][2] for s in FEET)
+    return q
+
+
+def com_height(model: Any, robot: RobotDescription) -> float:
+    """[m] the standing CoM's height above the soles (the LIPM's ``h``), from the
+    model's own kinematics in the standing posture."""
+    mj = mujoco_module()
+    data = mj.MjData(model)
+    data.qpos[:] = standing(model, robot)
+    mj.mj_kinematics(model, data)
+    mj.mj_comPos(model, data)
+    return float(data.subtree_com[0][2])
+
+
 def model_mass(model: Any) -> float:
     """[kg] the sum of every body's mass."""
     return float(np.sum(model.body_mass))
 
 
-__all__ = ["FEET", "FLOOR", "HumanoidMissingError", "Simulation", "build_model", "model_mass"]
+__all__ = [
+    "FEET",
+    "FLOOR",
+    "HumanoidMissingError",
+    "Simulation",
+    "build_model",
+    "com_height",
+    "model_mass",
+    "standing",
+]

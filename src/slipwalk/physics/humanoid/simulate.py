@@ -29,8 +29,8 @@ from ..replay import _shares, check_mu
 from .balance import BalanceParams, DCMFeedback
 from .ik import IKParams, WholeBodyIK, yaw_rotation
 from .measure import HumanoidReplay, Recorder
-from .model import FEET, FLOOR, Simulation, build_model, mujoco_module
-from .robots import RobotDescription, robot
+from .model import FEET, FLOOR, Simulation, build_model, mujoco_module, standing
+from .robots import robot
 
 Frame = Callable[[Any, Any, float], None]  # (model, data, t) after each control tick
 
@@ -154,7 +154,7 @@ def walk(
     half = np.array([desc.sole_size[0] / 2, desc.sole_size[1] / 2])
     omega = lipm.omega
 
-    ik = WholeBodyIK(model, desc, _standing(model, desc, mj), params.ik)
+    ik = WholeBodyIK(model, desc, standing(model, desc), params.ik)
     target = {s: ref.feet[s][0][0].copy() for s in FEET}
     yaw0 = {s: float(yaws[s][0]) for s in FEET}
     for _ in range(300):  # the first references, solved to rest
@@ -290,15 +290,6 @@ def walk(
             if (i + 1) % 100 == 0:
                 bar.update(100)
     return rec.result()
-
-
-def _standing(model: Any, desc: RobotDescription, mj: Any) -> np.ndarray:
-    """(nq,) the standing posture, base upright at the origin."""
-    q = model.qpos0.copy()
-    q[3:7] = (1.0, 0.0, 0.0, 0.0)
-    for joint, angle in desc.posture.items():
-        q[model.jnt_qposadr[model.joint(joint).id]] = angle
-    return q
 
 
 __all__ = ["HumanoidParams", "foot_yaws", "walk"]

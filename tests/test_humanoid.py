@@ -1,0 +1,255 @@
+"""Talos in MuJoCo (issue 11): the model, standing, whole-body IK, a short walk, the
+headline experiment's finding, validate's files, a video.
+
+Skipped as a whole without ``slipwalk[humanoid]`` (mujoco, mink, example-robot-data).
+Walks are short (a few seconds); the full 12 s experiment runs in ``slipwalk reproduce``.
+"""
+
+import dataclasses
+import json
+import os
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.filterwarnings("ignore:friction.schedule.*end of the run")
+
+pytest.importorskip("mujoco")
+pytest.importorskip("mink")
+pytest.importorskip("cmeel")
+
+import mujoco  # noqa: E402
+
+from slipwalk.errors import ParameterError, ScenarioError  # noqa: E402
+from slipwalk.params import ROBOT_MODELS, RobotParams  # noqa: E402
+from slipwalk.physics.humanoid import (  # noqa: E402
+    TALOS,
+    HumanoidParams,
+    IKParams,
+    build_model,
+    robot,
+    walk,
+)
+from slipwalk.physics.humanoid.ik import WholeBodyIK  # noqa: E402
+from slipwalk.physics.humanoid.model import com_height, model_mass, standing  # noqa: E402
+from slipwalk.physics.validation import friction_blind, with_robot  # noqa: E402
+from slipwalk.scenario import load, parse, simulate  # noqa: E402
+from slipwalk.scenario.schedule import FrictionSchedule  # noqa: E402
+from slipwalk.scenario.writer import dumps  # noqa: E402
+
+import tomllib  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def model():
+    return build_model(TALOS, 0.56)
+
+
+def test_model_mass_and_soles_are_the_urdfs(model):
+    # the URDF's own numbers, read without MuJoCo: the sum of every link's inertial mass
+    # and the ankle links' box collision geometry
+    root = ET.parse(TALOS.urdf_path()).getroot()
+    mass = sum(float(m.get("value")) for m in root.iter("mass"))
+    assert model_mass(model) == pytest.approx(mass, rel=1e-9)  # no link welded to the world
+    assert mass == pytest.approx(90.27, abs=0.01)
+    for link in root.iter("link"):
+        if link.get("name") in TALOS.ankles.values():
+            box = link.find("collision/geometry/box").get("size").split()
+            assert tuple(map(float, box[:2])) == TALOS.sole_size
+    t = ROBOT_MODELS["talos"]
+    assert t["mass"] == pytest.approx(mass, abs=1e-3)
+    assert (t["foot_length"], t["foot_width"]) == TALOS.sole_size
+
+
+def test_com_height_is_the_robots_own_kinematics(model):
+    # the standing posture (knees bent, talos.srdf half_sitting) through MuJoCo's
+    # forward kinematics: the CoM above the sole boxes' bottom faces
+    h = com_height(model, TALOS)
+    assert h == pytest.approx(ROBOT_MODELS["talos"]["com_height"], abs=2e-3)
+    # both soles on the floor, flat, 0.17 m apart (the hips' width)
+    data = mujoco.MjData(model)
+    data.qpos[:] = standing(model, TALOS)
+    mujoco.mj_kinematics(model, data)
+    soles = [data.site_xpos[model.site(f"{s}_sole").id] for s in ("right", "left")]
+    assert max(abs(p[2]) for p in soles) < 1e-9
+    assert soles[1][1] - soles[0][1] == pytest.approx(0.17, abs=1e-3)
+
+
+def test_only_soles_touch_the_floor_and_every_hinge_has_a_servo(model):
+    hinges = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
+    assert model.nu == len(hinges) == 32
+    assert model.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE
+    floor = model.geom("floor").id
+    for g in range(model.ngeom):
+        if g == floor or not (model.geom_contype[g] or model.geom_conaffinity[g]):
+            continue
+        # every robot geom collides with the floor (a fall is seen) but with no other geom
+        assert model.geom_contype[g] & model.geom_conaffinity[floor]
+        assert not model.geom_contype[g] & model.geom_conaffinity[g]
+    assert model.geom_priority[model.geom("right_sole").id] > model.geom_priority[floor]
+
+
+def test_robot_model_in_a_scenario_fills_its_numbers_and_round_trips():
+    s = parse({"duration": 1.6, "robot": {"model": "talos", "com_height": 0.85}})
+    r = s.params.robot
+    assert (r.model, r.com_height, r.mass) == ("talos", 0.85, ROBOT_MODELS["talos"]["mass"])
+    assert (r.foot_length, r.foot_width) == (0.21, 0.13)
+    again = parse(tomllib.loads(dumps(s)))
+    assert again == s and again.to_dict() == s.to_dict()
+    assert "model" not in parse({"duration": 1.2}).to_dict()["robot"]  # abstract biped
+    with pytest.raises(ScenarioError, match="robot.model"):
+        parse({"duration": 1.2, "robot": {"model": "asimo"}})
+    with pytest.raises(ParameterError, match="one of"):
+        robot("asimo")
+    # --robot on a scenario written for the abstract biped plans for Talos instead
+    assert with_robot(load("paper-s2"), "talos").params.robot == RobotParams.of_model("talos")
+
+
+def test_stands_five_seconds_under_the_controller():
+    # the controller holds the first references of a run for `settle` = 5 s: the robot
+    # must still be up, its CoM where the plan says, before the walk starts
+    s = dataclasses.replace(load("talos-s2"), duration=0.1)
+    rep = walk(simulate(s), params=HumanoidParams(settle=5.0))
+    assert not rep.fell
+    assert rep.com_error[0] < 5e-3  # [m] after 5 s of standing
+    assert rep.pelvis_tilt[0] < 0.02  # [rad]
+    assert rep.pelvis_height[0] > 0.95  # [m] standing height about 1.02 m
+
+
+def test_ik_tracks_a_com_shift_over_one_foot():
+    # 2 s smooth shift of the CoM onto the right sole's centre (8.5 cm sideways), held 1 s;
+    # IK at 1 kHz on the servos: the IK's own CoM within 0.1 mm, the robot's within 5 mm
+    m = build_model(TALOS, 0.8)
+    d = mujoco.MjData(m)
+    d.qpos[:] = standing(m, TALOS)
+    mujoco.mj_forward(m, d)
+    ik = WholeBodyIK(m, TALOS, d.qpos.copy(), IKParams())
+    soles = {s: d.site_xpos[m.site(f"{s}_sole").id].copy() for s in ("right", "left")}
+    c0 = d.subtree_com[0].copy()
+    d.ctrl[:] = ik.joint_targets()
+    ik_err, err = 0.0, 0.0
+    for i in range(3000):
+        u = min(i / 2000, 1.0)
+        u = 10 * u**3 - 15 * u**4 + 6 * u**5
+        target = c0.copy()
+        target[:2] += u * (soles["right"][:2] - c0[:2])
+        d.ctrl[:] = ik.step(target, soles, {"right": 0.0, "left": 0.0}, m.opt.timestep)
+        mujoco.mj_step(m, d)
+        ik_err = max(ik_err, float(np.linalg.norm(ik.com() - target)))
+        err = max(err, float(np.hypot(*(d.subtree_com[0][:2] - target[:2]))))
+    assert ik_err < 1e-4
+    assert err < 5e-3
+    assert np.hypot(*(d.subtree_com[0][:2] - soles["right"][:2])) < 5e-3  # over the foot
+
+
+def _short(name: str, duration: float, ground: float | None = None):
+    s = dataclasses.replace(load(name), duration=duration)
+    if ground is not None:
+        s = dataclasses.replace(s, ground=FrictionSchedule.constant(ground))
+    return s
+
+
+def test_short_walk_on_a_grippy_floor_does_not_fall():
+    # four steps of talos-s2 at 0.3 m/s on mu 0.56 everywhere
+    rep = walk(simulate(_short("talos-s2", 3.2, ground=0.56)))
+    s = rep.summary()
+    assert not s["fell"], s["fall_reason"]
+    assert s["walked"] == pytest.approx(3.2)
+    assert s["max_com_error"] < 0.02  # [m]
+    assert s["max_dcm_error"] < 0.05  # [m]
+    assert s["total_slip"] < 0.01  # [m] over 6 contacts (measured: about 1 mm each)
+    assert rep.steps["index"][-1] >= 3
+    # the robot moved on: its CoM followed the plan forward
+    assert rep.com[-1, 0] == pytest.approx(rep.com_ref[-1, 0], abs=0.02)
+    assert rep.com[-1, 0] > 0.5
+
+
+def test_headline_blind_pattern_falls_on_the_ice_the_aware_one_does_not():
+    """Issue 11, item 6, on the first 2.4 s of ice (talos-s2 to 7.2 s, mu 0.07 from 4.8 s).
+
+    What we measure (docs/guide/humanoid.md): the friction-blind pattern (delta = 0, no
+    friction rows) needs about 0.10 where the floor gives 0.07 and Talos falls within a
+    second of the drop; the friction-aware one is still walking at 7.2 s. Expectation (a)
+    of the issue, no fall and under 2 mm of slip over the whole 12 s, is NOT met (the
+    controller's own force excursions exceed the friction the plan leaves, see the guide):
+    this test asserts what holds, reproduce reports the rest.
+    """
+    s = _short("talos-s2", 7.2)
+    aware = walk(simulate(s))
+    blind = walk(simulate(friction_blind(s)))
+    assert not aware.fell, aware.fall_reason
+    assert blind.fell
+    assert 4.8 < blind.fall_time < 7.2
+    before = blind.t <= 4.8 + 1e-9
+    assert np.max(blind.com_error[before]) < 0.02  # it walked as well as the aware one before
+
+
+def _cli(*args, env=None, cwd=None):
+    return subprocess.run(
+        [sys.executable, "-m", "slipwalk", *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=cwd,
+        timeout=600,
+    )
+
+
+def _short_file(tmp_path, duration=1.6):
+    s = dataclasses.replace(load("talos-s2"), name="talos-short", duration=duration)
+    path = tmp_path / "talos-short.toml"
+    path.write_text(dumps(s), encoding="utf-8")
+    return path
+
+
+def test_validate_writes_the_humanoid_measurements(tmp_path):
+    # model = "talos" in the file, no --robot flag: the humanoid walks it
+    path = _short_file(tmp_path)
+    out = tmp_path / "v"
+    r = _cli("validate", str(path), "--out", str(out), "--no-figure")
+    assert r.returncode == 0, r.stderr
+    assert "by talos" in r.stdout and "against mu 0.56 under that sole" in r.stdout
+    v = json.loads((out / "validation.json").read_text())
+    s = v["summary"]
+    assert isinstance(s["total_slip"], float) and s["total_slip"] >= 0
+    assert s["fell"] is False and s["robot"] == "talos"
+    for key in ("max_dcm_error", "max_torso_tilt", "min_cop_margin", "impact_slip"):
+        assert key in s
+    assert v["worst_contact"]["side"] in ("left", "right")
+    header = (out / "replay.csv").read_text().splitlines()[0].split(",")
+    assert {"dcm_x", "dcm_ref_x", "torso_tilt", "pelvis_height", "rcop_x"} <= set(header)
+    steps = (out / "steps.csv").read_text().splitlines()
+    assert steps[0].startswith("index,side,t_on,t_off,mu,slip,impact_slip")
+    assert len(steps) >= 4
+
+
+def test_validate_robot_flag_and_bad_values(tmp_path):
+    r = _cli("validate", "paper-s1-beta", "--robot", "asimo", "--out", str(tmp_path / "x"))
+    assert r.returncode in (2, 3) and "--robot" in r.stderr and "talos" in r.stderr
+    assert "Traceback" not in r.stderr
+    r = _cli("validate", "paper-s1-beta", "--video", "w.mp4", "--out", str(tmp_path / "y"))
+    assert r.returncode == 3 and "--robot talos" in r.stderr
+
+
+def test_video_of_a_short_run(tmp_path):
+    """A short walk rendered with MuJoCo's offscreen renderer (EGL on a CPU); skipped,
+    with the reason, where no OpenGL backend works."""
+    path = _short_file(tmp_path, duration=0.4)
+    video = tmp_path / "walk.mp4"
+    env = {k: v for k, v in os.environ.items() if k != "MUJOCO_GL"}
+    r = _cli(
+        "validate", str(path), "--out", str(tmp_path / "v"), "--no-figure", "--video",
+        str(video), env=env,
+    )  # fmt: skip
+    if r.returncode == 5 and "no OpenGL backend" in r.stderr:
+        pytest.skip(r.stderr.strip())
+    assert r.returncode == 0, r.stderr
+    import imageio.v2 as imageio
+
+    frames = [f for f in imageio.get_reader(video)]
+    assert len(frames) >= 10  # 30 frames a second of 0.4 s (plus the first)
+    assert frames[0].shape == (480, 640, 3)
+    assert np.std(frames[-1]) > 5  # a picture, not a blank frame
