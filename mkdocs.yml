@@ -48,6 +48,7 @@ nav:
       - Closed-loop runs: guide/run.md
       - Reproducing the paper: guide/reproduce.md
       - Validation in MuJoCo: guide/validate.md
+      - A humanoid walks it (Talos): guide/humanoid.md
       - Failure handling: guide/failures.md
       - Stress campaign: guide/stress.md
       - Solvers: guide/solvers.md

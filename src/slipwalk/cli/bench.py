@@ -26,6 +26,9 @@ def add(sub) -> None:
         help="closed-loop runs per scenario (default 5)",
     )
     s.add_argument("--no-scaling", action="store_true", help="skip the horizon-scaling table")
+    s.add_argument(
+        "--no-humanoid", action="store_true", help="skip the Talos walk (slipwalk[humanoid])"
+    )
     s.add_argument("--json", help="also write the results to this JSON file")
     s.add_argument("--force", action="store_true", help="overwrite an existing --json file")
     s.set_defaults(func=run)
@@ -43,7 +46,13 @@ def run(args: argparse.Namespace) -> int:
         solvers.get(s)
     if args.json:
         prepare_file(args.json, args.force, "--json")
-    result = bench.run(scenarios, names, repeat=args.repeat, scaling=not args.no_scaling)
+    result = bench.run(
+        scenarios,
+        names,
+        repeat=args.repeat,
+        scaling=not args.no_scaling,
+        humanoid=not args.no_humanoid,
+    )
     print(result.table())
     if args.json:
         write_json(args.json, result.to_dict())

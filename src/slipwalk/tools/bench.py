@@ -382,6 +382,49 @@ def reproduce_section(repeat: int = 5) -> Section:
     )
 
 
+def humanoid_section(scenario: str = "talos-s2", ground: float = 0.56) -> Section | None:
+    """Wall time of a humanoid walk without video: ``scenario`` (12 s) on a floor of
+    ``ground`` everywhere (so that it walks to the end), planned, then walked by its robot
+    (IK, balance, physics, measurements at the control rate). None without
+    ``slipwalk[humanoid]``."""
+    import dataclasses
+    import importlib.util
+
+    if any(importlib.util.find_spec(m) is None for m in ("mujoco", "mink", "cmeel")):
+        return None
+    from ..physics.humanoid import HumanoidParams, walk
+    from ..scenario.schedule import FrictionSchedule
+
+    s = load(scenario)
+    s = dataclasses.replace(s, ground=FrictionSchedule.constant(ground))
+    start = time.perf_counter()
+    run = simulate(s)
+    plan = time.perf_counter() - start
+    params = HumanoidParams()
+    walk(run, params=params, progress=False)  # first call: model compiled and cached
+    start = time.perf_counter()
+    rep = walk(run, params=params, progress=False)
+    wall = time.perf_counter() - start
+    simulated = float(rep.t[-1])
+    rt = simulated / wall
+    return Section(
+        "humanoid",
+        f"{rep.robot} walks {scenario} on mu {ground:g} (no video): real-time factor = "
+        "simulated / wall time",
+        ["robot", "simulated [s]", "control ticks", "plan [s]", "walk [s]", "per tick [ms]",
+         "real-time factor", "fell"],
+        [[rep.robot, f"{simulated:g}", str(len(rep.t)), f"{plan:.2f}", f"{wall:.2f}",
+          f"{1e3 * wall / len(rep.t):.2f}", f"{rt:.2f}", str(rep.fell)]],
+        {"simulated_s": simulated, "plan_s": plan, "walk_s": wall, "realtime_factor": rt,
+         "ticks": len(rep.t), "rate_hz": params.rate, "fell": rep.fell},
+        notes=[
+            f"per tick at {params.rate:g} Hz: DCM feedback, mink IK (DAQP), "
+            f"{params.substeps} MuJoCo steps, contact forces and the fall checks; the model "
+            "is compiled once per process (the first walk, not timed)"
+        ],
+    )  # fmt: skip
+
+
 def machine() -> dict[str, Any]:
     import os
     from importlib.metadata import version
@@ -402,8 +445,10 @@ def run(
     repeat: int = 5,
     scaling: bool = True,
     progress: bool | None = None,
+    humanoid: bool = True,
 ) -> BenchResult:
-    """Every case of ``scenarios`` x ``solvers``, then the scaling and reproduce sections."""
+    """Every case of ``scenarios`` x ``solvers``, then the scaling and reproduce sections
+    (and the humanoid's, when ``slipwalk[humanoid]`` is installed)."""
     cases = []
     with bar(len(scenarios) * len(solvers), "bench: scenarios", "case", progress) as b:
         for sc in scenarios:
@@ -413,4 +458,7 @@ def run(
                 b.update()
     sections = [scaling_section(progress=progress)] if scaling else []
     sections.append(reproduce_section(repeat))
+    walked = humanoid_section() if humanoid else None
+    if walked is not None:
+        sections.append(walked)
     return BenchResult(cases, sections, machine())
