@@ -21,6 +21,8 @@ pytest.importorskip("mujoco")
 pytest.importorskip("mink")
 pytest.importorskip("cmeel")
 
+import tomllib  # noqa: E402
+
 import mujoco  # noqa: E402
 
 from slipwalk.errors import ParameterError, ScenarioError  # noqa: E402
@@ -39,8 +41,6 @@ from slipwalk.physics.validation import friction_blind, with_robot  # noqa: E402
 from slipwalk.scenario import load, parse, simulate  # noqa: E402
 from slipwalk.scenario.schedule import FrictionSchedule  # noqa: E402
 from slipwalk.scenario.writer import dumps  # noqa: E402
-
-import tomllib  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -84,9 +84,7 @@ def run(args: argparse.Namespace) -> int:
     from ..physics.validation import validate, worst_contact, write_validation
 
     with staged_dir(args.out, args.force) as work:
-        rep = validate(
-            scenario, args.ground_mu, args.solver, params, args.robot, recorder, None
-        )
+        rep = validate(scenario, args.ground_mu, args.solver, params, args.robot, recorder, None)
         paths = write_validation(rep, work)
         if not args.no_figure:
             from .. import plotting

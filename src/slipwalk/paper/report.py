@@ -196,8 +196,13 @@ def _humanoid_html(rep: Reproduction) -> list[str]:
     e = _html.escape
     ok, text = exp.verdict
     body = ["<h2>Does a humanoid slip, or fall? Talos in MuJoCo</h2>", f"<p>{e(HUMANOID_TEXT)}</p>"]
-    body += [table_html(exp.table()), f"<p>{e(('As expected: ' if ok else 'NOT as expected: ') + text)}.</p>"]
-    body.append(_figure_html(_png(rep, "humanoid"), "Talos: slip, force ratio, CoP margin, DCM error"))
+    body += [
+        table_html(exp.table()),
+        f"<p>{e(('As expected: ' if ok else 'NOT as expected: ') + text)}.</p>",
+    ]
+    body.append(
+        _figure_html(_png(rep, "humanoid"), "Talos: slip, force ratio, CoP margin, DCM error")
+    )
     if "humanoid-frames" in rep.figures:
         body.append(_figure_html(_png(rep, "humanoid-frames"), "frames of both walks"))
     return body

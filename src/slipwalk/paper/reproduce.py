@@ -75,8 +75,12 @@ def reproduce(
     """
     started = time.perf_counter()
     final = Path(out)
-    replay = mujoco and importlib.util.find_spec("mujoco") is not None
     walk = humanoid and humanoid_installed()
+    if walk:
+        from ..physics.humanoid import use_offscreen_gl
+
+        use_offscreen_gl()  # before the first import of mujoco (the replay's)
+    replay = mujoco and importlib.util.find_spec("mujoco") is not None
     steps = len(claims.SCENARIOS) + len(FIGURES) + (1 if replay else 0) + 1  # + the report
     steps += 1 if walk else 0
     with staged_dir(final, force) as work, bar(steps, "reproduce", "step", progress) as tick:
@@ -147,10 +151,8 @@ def humanoid_installed() -> bool:
 def _humanoid(rep: Reproduction, out: Path, solver: str) -> None:
     """The Talos experiment into ``rep`` and its files into ``out``."""
     from .. import plotting
-    from ..physics.humanoid import use_offscreen_gl
     from .humanoid import experiment_rows_csv, talos_experiment
 
-    use_offscreen_gl()
     exp = rep.humanoid = talos_experiment(solver=solver, progress=False)
     experiment_rows_csv(exp, out / "humanoid.csv")
     rep.figures[HUMANOID_FIGURE] = plotting.save(exp.figure(), out / HUMANOID_FIGURE, FORMATS)

@@ -10,9 +10,9 @@ import numpy as np
 
 from .._version import __version__
 from ..output import write_csv, write_json
+from ..params import RobotParams
 from ..scenario.closed_loop import simulate
 from ..scenario.files import Scenario, load
-from ..params import RobotParams
 from .replay import STEP_COLUMNS, Replay, check_mu, replay
 
 
@@ -111,4 +111,11 @@ def worst_contact(rep: Replay) -> dict[str, Any]:
     }
 
 
-__all__ = ["friction_blind", "report", "validate", "with_robot", "worst_contact", "write_validation"]
+__all__ = [
+    "friction_blind",
+    "report",
+    "validate",
+    "with_robot",
+    "worst_contact",
+    "write_validation",
+]

@@ -46,7 +46,7 @@ def humanoid_runs(runs: Sequence[tuple[str, Replay]], title: str) -> Figure:
     axes[1].set_ylabel("$|f_t| / f_n$ (max per contact)")
     axes[1].set_title("(b) measured force ratio (touch-down impacts apart) against the floor")
     axes[2].set_ylabel("CoP margin [mm]")
-    axes[2].set_title("(c) smallest distance from the CoP to a sole edge (0: the sole tips)")
+    axes[2].set_title("(c) smallest CoP distance to a sole edge in single support (0: it tips)")
     axes[3].set_ylabel("[mm], [mrad]")
     axes[3].set_yscale("symlog", linthresh=10)
     axes[3].set_title("(d) DCM tracking error and torso tilt")
@@ -70,7 +70,9 @@ def frame_strip(frames: Sequence[tuple[str, Sequence[np.ndarray], Sequence[float
     fig, axes = plt.subplots(len(frames), count, figsize=(2.2 * count, 1.9 * len(frames)),
                              squeeze=False)  # fmt: skip
     for r, (name, imgs, times) in enumerate(frames):
-        pick = np.linspace(0, len(imgs) - 1, count).round().astype(int) if imgs else []
+        pick: list[int] = (
+            np.linspace(0, len(imgs) - 1, count).round().astype(int).tolist() if imgs else []
+        )
         for c in range(count):
             ax = axes[r][c]
             ax.axis("off")

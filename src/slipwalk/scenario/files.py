@@ -10,9 +10,9 @@ from __future__ import annotations
 import difflib
 import math
 import tomllib
+from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
-from collections.abc import Callable
 from typing import Any
 
 from ..errors import ScenarioError, SlipwalkError
@@ -137,7 +137,10 @@ def _terrain(value: Any) -> Terrain:
 
 
 def _build(
-    cls: Callable[..., Any], where: str, table: dict[str, Any], rename: tuple[str, str] | None = None
+    cls: Callable[..., Any],
+    where: str,
+    table: dict[str, Any],
+    rename: tuple[str, str] | None = None,
 ) -> Any:
     """``cls(**table)``; a parameter error comes back as a ScenarioError, same text.
 

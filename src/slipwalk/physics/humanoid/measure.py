@@ -6,8 +6,8 @@ the torso's and the pelvis' tilt from upright, the pelvis height. Per planned st
 contact (``steps``, the columns of :data:`STEP_COLUMNS`): slip = the distance the sole
 centre travels while it carries at least ``min_load`` of the weight; the force ratio
 ``|f_t| / f_n`` and its share of the floor's friction under that sole; the CoP margin =
-the distance from the CoP to the nearest sole edge (in the sole's frame; negative:
-outside, i.e. the sole tips); the first ``impact_window`` after each touch-down reported
+the distance from the CoP to the nearest sole edge (in the sole's frame) kept during 99 %
+of the single support (the sole carries the robot alone); 0: it rests on an edge, tips; the first ``impact_window`` after each touch-down reported
 apart (``impact_slip``, part of ``slip``; ``impact_load`` in weights; ``impact_ratio``).
 
 A fall ends the run: the pelvis below ``fall_height`` or tilted beyond ``fall_tilt``
@@ -16,6 +16,7 @@ A fall ends the run: the pelvis below ``fall_height`` or tilted beyond ``fall_ti
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -67,11 +68,16 @@ class HumanoidReplay(Replay):
         return np.hypot(*(self.dcm - self.dcm_ref).T)
 
     def summary(self) -> dict[str, Any]:
-        out = super().summary()
+        """The point-mass replay's summary (NaN where no contact had a value) plus the
+        humanoid's: robot, balance, max_dcm_error [m], max_torso_tilt [rad], walked [s],
+        duration [s], steady_slip [m] (slip outside the touch-down windows)."""
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", "All-NaN", RuntimeWarning)
+            out = super().summary()
         s = self.steps
         out.update(
             robot=self.robot,
-            balance=bool(getattr(self.params, "balance").enabled),
+            balance=bool(getattr(getattr(self.params, "balance", None), "enabled", False)),
             max_dcm_error=float(np.max(self.dcm_error)),  # [m]
             max_torso_tilt=float(np.max(self.torso_tilt)),  # [rad]
             walked=float(self.t[-1]),  # [s] until the end or the fall
@@ -289,6 +295,11 @@ def step_table(rep: HumanoidReplay, robot: RobotDescription) -> dict[str, np.nda
         d = rep.cop[side] - p
         local = np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]])
         margin = np.min(half - np.abs(local), axis=1)
+        # the CoP margin kept 99 % of the time this sole carries the robot alone (single
+        # support): at touch-down and lift-off a sole rolls over its edge by design, and
+        # a few ticks on an edge as the other sole leaves are not a tip
+        other = FEET[1 - FEET.index(side)]
+        alone = ok & (rep.force[other][:, 2] < rep.params.min_load * w)
         hit = impact & ~np.isnan(ratio)
         rows.append(
             (
@@ -302,7 +313,7 @@ def step_table(rep: HumanoidReplay, robot: RobotDescription) -> dict[str, np.nda
                 disp,
                 float(np.max(ratio[ok])) if ok.any() else float("nan"),
                 float(np.max(ratio[ok] / rep.mu_feet[side][ok])) if ok.any() else float("nan"),
-                float(np.min(margin[ok])) if ok.any() else float("nan"),
+                float(np.percentile(margin[alone], 1)) if alone.any() else float("nan"),
                 float(np.max(f[impact, 2]) / w) if impact.any() else float("nan"),
                 float(np.max(ratio[hit])) if hit.any() else float("nan"),
             )

@@ -99,7 +99,7 @@ class VideoRecorder:
         try:
             with imageio.get_writer(tmp, fps=self.fps, codec="libx264", macro_block_size=8) as w:
                 for f in self.frames:
-                    w.append_data(f)
+                    w.append_data(f)  # type: ignore[attr-defined]
             tmp.replace(path)
         except (OSError, RuntimeError, ValueError) as exc:
             tmp.unlink(missing_ok=True)
@@ -123,4 +123,11 @@ def side_by_side(a: list[np.ndarray], b: list[np.ndarray]) -> list[np.ndarray]:
     return out
 
 
-__all__ = ["Camera", "RenderingError", "VideoRecorder", "renderer", "side_by_side", "use_offscreen_gl"]
+__all__ = [
+    "Camera",
+    "RenderingError",
+    "VideoRecorder",
+    "renderer",
+    "side_by_side",
+    "use_offscreen_gl",
+]

@@ -11,10 +11,10 @@ from __future__ import annotations
 
 import importlib.util
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Mapping
 
 from ...errors import ParameterError, SlipwalkError
 from ...params import check_positive
@@ -127,12 +127,18 @@ TALOS = RobotDescription(
     ankles={"right": "leg_right_6_link", "left": "leg_left_6_link"},
     sole_size=(0.21, 0.13),
     posture={
-        **{f"arm_{s}_{j}_joint": sign * v for s, sign in (("left", 1), ("right", -1))
-           for j, v in ((1, 0.25847), (2, 0.173046), (3, -0.0002))},
+        **{
+            f"arm_{s}_{j}_joint": sign * v
+            for s, sign in (("left", 1), ("right", -1))
+            for j, v in ((1, 0.25847), (2, 0.173046), (3, -0.0002))
+        },
         **{f"arm_{s}_4_joint": -0.525366 for s in ("left", "right")},
         **{f"arm_{s}_7_joint": 0.1 for s in ("left", "right")},
-        **{f"leg_{s}_{j}_joint": v for s in ("left", "right")
-           for j, v in ((3, -0.411354), (4, 0.859395), (5, -0.448041), (6, -0.001708))},
+        **{
+            f"leg_{s}_{j}_joint": v
+            for s in ("left", "right")
+            for j, v in ((3, -0.411354), (4, 0.859395), (5, -0.448041), (6, -0.001708))
+        },
         "torso_2_joint": 0.006761,
     },  # fmt: skip
     gains={
