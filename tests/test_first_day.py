@@ -46,7 +46,7 @@ def test_every_subcommand_into_a_closed_pipe_ends_quietly(tmp_path):
         "scenarios --show": ["scenarios", "--show", "paper-s2"],
         "init": ["init", "paper-s2", str(tmp_path / "copy.toml")],
         "run": ["run", str(short), "--out", str(tmp_path / "run")],
-        "bench": ["bench", str(short), "--repeat", "1", "--no-scaling"],
+        "bench": ["bench", str(short), "--repeat", "1", "--no-scaling", "--no-humanoid"],
         "reproduce": ["reproduce", "--out", str(tmp_path / "rep"), "--no-mujoco", "--jobs", "1"],
         "validate": ["validate", str(short), "--out", str(tmp_path / "val"), "--no-figure"],
         "stress": ["stress", "--episodes", "1", "--duration", "4", "--out", str(tmp_path / "s.json")],

@@ -253,3 +253,43 @@ def test_video_of_a_short_run(tmp_path):
     assert len(frames) >= 10  # 30 frames a second of 0.4 s (plus the first)
     assert frames[0].shape == (480, 640, 3)
     assert np.std(frames[-1]) > 5  # a picture, not a blank frame
+
+
+def test_experiment_table_report_and_figure(tmp_path):
+    """The headline experiment's pieces on a short walk (the full one runs in reproduce)."""
+    from slipwalk import plotting
+    from slipwalk.paper import report
+    from slipwalk.paper.humanoid import talos_experiment
+    from slipwalk.paper.reproduction import Reproduction
+
+    exp = talos_experiment(_short("talos-s2", 1.6), frames=False, progress=False)
+    header, rows = exp.table()
+    assert [r[0] for r in rows] == ["friction-aware", "friction-blind (delta=0)"]
+    assert "total slip [mm]" in header and "fell" in header and "when [s]" in header
+    total = float(rows[0][header.index("total slip [mm]")])
+    assert total == pytest.approx(1e3 * exp.aware.summary()["total_slip"], rel=1e-2)
+    ok, text = exp.verdict
+    assert ok is False and "friction-blind" in text  # 1.6 s: nobody falls, blind no worse
+    rep = Reproduction(tmp_path, "daqp", {}, [])
+    rep.humanoid = exp
+    rep.figures["humanoid"] = plotting.save(exp.figure(), tmp_path / "humanoid")
+    md = "\n".join(report.humanoid_markdown(rep))
+    assert "Talos" in md and "| friction-aware |" in md and "(humanoid.png)" in md
+
+
+def test_point_mass_validate_names_the_worst_contact(tmp_path, capsys):
+    """Issue 9, item 2: the summary line gives the worst force ratio against the floor
+    under that same contact, and which contact (the point-mass replay too)."""
+    from slipwalk.cli import main
+
+    s = dataclasses.replace(load("slippery-patch"), duration=4.8)
+    path = tmp_path / "patch.toml"
+    path.write_text(dumps(s), encoding="utf-8")
+    assert main(["validate", str(path), "--out", str(tmp_path / "v"), "--no-figure"]) == 0
+    line = capsys.readouterr().out.splitlines()[0]
+    v = json.loads((tmp_path / "v" / "validation.json").read_text())
+    w = v["worst_contact"]
+    assert f"worst force ratio {w['ratio']:.3f} against mu {w['mu']:g} under that sole" in line
+    assert f"contact {w['index']}, {w['side']} foot from {w['t_on']:.1f} s" in line
+    steps = v["summary"]["contacts"]
+    assert steps >= 8 and 0 < w["usage"] <= 1.0 + 1e-6

@@ -25,7 +25,8 @@ def reproduced(tmp_path_factory):
         f"# title\n\nintro\n\n{reproduce.README_START}\nold table\n{reproduce.README_END}\n\nrest\n"
     )
     out = root / "results"
-    code = main(["reproduce", "--out", str(out), "--readme", str(readme)])
+    # the Talos walks are tested in test_humanoid.py
+    code = main(["reproduce", "--out", str(out), "--readme", str(readme), "--no-humanoid"])
     return code, out, readme
 
 

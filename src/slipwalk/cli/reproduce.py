@@ -32,11 +32,15 @@ def add(sub) -> None:
         help="also rewrite the figure and claims table between the README's "
         "'<!-- reproduce:claims:start/end -->' markers, copying the figure to docs/",
     )
-    s.add_argument("--no-mujoco", action="store_true", help="skip the MuJoCo replay of scenario 2")
+    s.add_argument(
+        "--no-mujoco",
+        action="store_true",
+        help="skip everything in MuJoCo: the replay of scenario 2 and the Talos walks",
+    )
     s.add_argument(
         "--no-humanoid",
         action="store_true",
-        help="skip Talos walking talos-s2 (slipwalk[humanoid]; about 30 s)",
+        help="skip Talos walking talos-s2 both ways (slipwalk[humanoid]; about a minute)",
     )
     s.set_defaults(func=run)
 
@@ -54,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
         force=args.force,
         jobs=args.jobs,
         mujoco=not args.no_mujoco,
-        humanoid=not args.no_humanoid,
+        humanoid=not (args.no_humanoid or args.no_mujoco),
     )
     for r in rep.results:
         print(f"  {r.id:4s} {'pass' if r.passed else 'FAIL'}  {r.measured}  [band: {r.band}]")

@@ -62,9 +62,9 @@ def reproduce(
         mujoco: also replay scenario 2 in MuJoCo, friction-aware against friction-blind
             (:func:`~slipwalk.paper.experiment.slippery_floor_experiment`), when the
             ``mujoco`` extra is installed.
-        humanoid: also walk Talos through ``talos-s2``, friction-aware against
-            friction-blind (:func:`~slipwalk.paper.humanoid.talos_experiment`), when
-            ``slipwalk[humanoid]`` is installed.
+        humanoid: with ``mujoco``, also walk Talos through ``talos-s2``, friction-aware
+            against friction-blind (:func:`~slipwalk.paper.humanoid.talos_experiment`),
+            when ``slipwalk[humanoid]`` is installed.
 
     Returns:
         What was done: the runs, the claims, the files written, the time it took.
@@ -75,7 +75,7 @@ def reproduce(
     """
     started = time.perf_counter()
     final = Path(out)
-    walk = humanoid and humanoid_installed()
+    walk = humanoid and mujoco and humanoid_installed()
     if walk:
         from ..physics.humanoid import use_offscreen_gl
 
