@@ -109,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
         f"{rep.run.scenario.name}{who} on {floor}: total slip {1e3 * s['total_slip']:.3f} mm, "
         f"worst force ratio {w['ratio']:.3f} against mu {w['mu']:g} under that sole "
         f"({100 * w['usage']:.0f}%: contact {w['index']}, {w['side']} foot from "
-        f"{w['t_on']:.1f} s), max CoM error {1e3 * s['max_com_error']:.2f} mm, {fell}"
+        f"{w['t_on']:.1f} s, at {w['t']:.2f} s), max CoM error {1e3 * s['max_com_error']:.2f} mm, {fell}"
     )
     for p in paths:
         print(f"  wrote {p}")

@@ -95,19 +95,26 @@ def write_validation(rep: Replay, out: str | Path) -> list[Path]:
 
 def worst_contact(rep: Replay) -> dict[str, Any]:
     """The stance contact whose force ratio came closest to (or beyond) the floor's
-    friction under it: index, side, t_on [s], ratio (its largest ``|f_t|/f_n``), mu (the
-    lowest floor friction under that sole during the contact), usage (the largest
-    ratio / friction under the sole at the same instant)."""
+    friction under that sole, and the instant it did: index, side, t_on [s], t [s], ratio
+    ``|f_t|/f_n`` then, mu (the floor's friction under that sole then), usage = ratio / mu
+    (the contact's ``max_usage``)."""
     st = rep.steps
     usage = np.where(np.isnan(st["max_usage"]), -np.inf, st["max_usage"])
     k = int(np.argmax(usage))
+    side, t_on, t_off = str(st["side"][k]), float(st["t_on"][k]), float(st["t_off"][k])
+    start = t_on + (rep.params.impact_window if st["index"][k] > 0 else 0.0)
+    window = (rep.t >= start - 1e-9) & (rep.t <= t_off + 1e-9)
+    ratio, mu = rep.ratio(side), rep.mu_feet[side]
+    u = np.where(window & ~np.isnan(ratio), ratio / mu, -np.inf)
+    i = int(np.argmax(u))
     return {
         "index": int(st["index"][k]),
-        "side": str(st["side"][k]),
-        "t_on": float(st["t_on"][k]),
-        "ratio": float(st["max_ratio"][k]),
-        "mu": float(st["mu"][k]),
-        "usage": float(st["max_usage"][k]),
+        "side": side,
+        "t_on": t_on,
+        "t": float(rep.t[i]),
+        "ratio": float(ratio[i]),
+        "mu": float(mu[i]),
+        "usage": float(u[i]),
     }
 
 

@@ -268,7 +268,9 @@ def walk(
         model.geom_friction[floor, 0] = mu[i]
         for s in FEET:  # the friction under each sole for the coming tick
             m = terrain.foot(data.site_xpos[rec.site[s]][:2], half, mu[i]) if terrain else mu[i]
-            model.geom_friction[sole_geom[s], 0] = rec.mu_feet[s][i] = m
+            model.geom_friction[sole_geom[s], 0] = m
+            if not settling and i + 1 < ref.n:
+                rec.mu_feet[s][i + 1] = m  # what the forces measured at i + 1 met
         for _ in range(params.substeps):
             mj.mj_step(model, data)
 
