@@ -108,6 +108,27 @@ def test_robot_model_in_a_scenario_fills_its_numbers_and_round_trips():
     assert with_robot(load("paper-s2"), "talos").params.robot == RobotParams.of_model("talos")
 
 
+def test_dcm_feedback_law():
+    """c_cmd - c_ref = -K (xi - xi_ref), bounded; the desired ZMP
+    z_ref + (1 + K/omega)(xi - xi_ref) clamped to the support less the margin."""
+    from slipwalk.physics.humanoid import BalanceParams
+    from slipwalk.physics.humanoid.balance import DCMFeedback
+
+    w = 3.34
+    fb = DCMFeedback(BalanceParams(dcm_gain=1.0, zmp_margin=0.02, max_offset=0.08), w)
+    support = (np.array([-0.1, -0.2]), np.array([0.1, 0.2]))
+    c, v = np.array([0.01, -0.02]), np.array([0.0334, 0.0])
+    dc = fb.step(c, v, np.zeros(2), np.zeros(2), np.zeros(2), support)
+    err = c + v / w  # xi - xi_ref
+    assert dc == pytest.approx(-err)
+    assert fb.zmp == pytest.approx((1 + 1 / w) * err)
+    far = fb.step(np.array([0.5, 0.0]), np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2), support)
+    assert far == pytest.approx([-0.08, 0.0])  # bounded
+    assert fb.zmp[0] == pytest.approx(0.08)  # clamped to the support less 2 cm
+    off = DCMFeedback(BalanceParams(enabled=False), w)
+    assert off.step(c, v, np.zeros(2), np.zeros(2), np.zeros(2), support) == pytest.approx(0)
+
+
 def test_stands_five_seconds_under_the_controller():
     # the controller holds the first references of a run for `settle` = 5 s: the robot
     # must still be up, its CoM where the plan says, before the walk starts

@@ -1,22 +1,19 @@
-"""DCM balance feedback for a position-controlled humanoid (Englsberger et al. 2015,
-in the form used with position control by Caron et al.'s lipm_walking_controller).
+"""DCM balance feedback for a position-controlled humanoid (after Englsberger et al.
+2015 and Caron et al.'s lipm_walking_controller).
 
 The LIPM's divergent component of motion ``xi = c + c'/omega`` obeys
-``xi' = omega (xi - z)``. From the measured CoM ``c`` and velocity ``c'`` and the
-plan's ``c_ref, c'_ref, z_ref``, the desired ZMP
+``xi' = omega (xi - z)``. A position-controlled robot makes its ZMP by moving its CoM,
+so the feedback corrects the CoM the IK is given, from the measured CoM ``c``, ``c'``
+(the whole robot's) and the plan's ``c_ref``, ``c'_ref``:
 
-    z_d = clamp( z_ref + (1 + k / omega) (xi - xi_ref),  support shrunk by margin )
+    c_cmd = c_ref - K (xi - xi_ref),     |c_cmd - c_ref| <= max_offset per axis
 
-makes the DCM error decay as ``exp(-k t)`` (while the clamp is inactive). A
-position-controlled robot produces a ZMP by moving its CoM, so the IK's CoM reference is
-the plan plus a correction ``dc`` that follows the LIPM whose ZMP is ``z_d - z_ref``:
-
-    dc'' = omega² (dc - (z_d - z_ref)),    c_cmd = c_ref + dc
-
-integrated every control tick (semi-implicit Euler) and bounded by ``max_offset``. With
-perfect tracking the correction's own DCM error obeys the same ``-k`` decay, so the loop
-settles; what it corrects are the LIPM's modelling errors (the swing leg's and the arms'
-inertia, servo sag, a sliding foot) as seen in the measured CoM.
+With the CoM tracking its command, ``e = c - c_ref`` obeys ``e = -K (e + e'/omega)``:
+``e' = -omega (1 + K) / K e``, an error decaying at ``omega (1 + K)/K`` (13 1/s for
+K = 1 on Talos). What it corrects are the LIPM's modelling errors as the measured CoM
+shows them (servo sag, the swing leg's and the arms' inertia, a sliding sole). The desired
+ZMP of the DCM law ``z_d = z_ref + (1 + K/omega)(xi - xi_ref)``, clamped to the support
+soles less a margin, is kept for the foot damping (:mod:`.simulate`) and the logs.
 """
 
 from __future__ import annotations
@@ -31,7 +28,8 @@ from ...params import check_nonnegative, check_positive
 
 @dataclass(frozen=True)
 class BalanceParams:
-    """The DCM feedback; ``enabled = False`` sends the plan's CoM unchanged."""
+    """The DCM feedback; ``enabled = False`` sends the plan's CoM unchanged (the desired
+    ZMP is still computed)."""
 
     enabled: bool = True
     dcm_gain: float = 1.0  # [-] K: CoM correction per metre of DCM error
@@ -47,20 +45,17 @@ class BalanceParams:
 
 
 class DCMFeedback:
-    """The feedback's state (``dc``, ``dc'``) and one tick of it.
+    """One tick of the feedback: the CoM correction and the desired ZMP.
 
     Args:
         params: gains and bounds.
         omega: [1/s] the LIPM's ``sqrt(g / h)``.
-        dt: [s] the control period.
     """
 
-    def __init__(self, params: BalanceParams, omega: float, dt: float) -> None:
+    def __init__(self, params: BalanceParams, omega: float) -> None:
         self.params = params
         self.omega = float(omega)
-        self.dt = float(dt)
-        self.offset = np.zeros(2)  # [m] dc
-        self.rate = np.zeros(2)  # [m/s] dc'
+        self.offset = np.zeros(2)  # [m] c_cmd - c_ref
         self.zmp = np.zeros(2)  # [m] the last desired ZMP
 
     def step(
@@ -72,7 +67,7 @@ class DCMFeedback:
         zmp_ref: np.ndarray,
         support: tuple[np.ndarray, np.ndarray],
     ) -> np.ndarray:
-        """The CoM correction dc (2,) [m] for this tick.
+        """The CoM correction ``c_cmd - c_ref`` (2,) [m] for this tick.
 
         com, dcom: (2,) measured CoM [m] and velocity [m/s]; com_ref, dcom_ref, zmp_ref:
         (2,) the plan's; support: ((2,), (2,)) lower and upper corner [m] of the support
@@ -88,9 +83,4 @@ class DCMFeedback:
         return self.offset
 
 
-def dcm(com: np.ndarray, dcom: np.ndarray, omega: float) -> np.ndarray:
-    """``c + c'/omega`` [m] for (..., 2) arrays."""
-    return com + dcom / omega
-
-
-__all__ = ["BalanceParams", "DCMFeedback", "dcm"]
+__all__ = ["BalanceParams", "DCMFeedback"]

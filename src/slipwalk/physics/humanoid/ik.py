@@ -9,8 +9,9 @@ one tick ``dt``, then integrates ``q <- q + v dt``:
 
 Tasks ``k``: the CoM position (3), each sole's pose (position and yaw: the sole site's
 full frame, flat on the floor), the pelvis and torso orientation (upright, facing the
-feet's mean yaw), and a posture task towards the standing posture (it fixes the null
-space: arms, head, the knee bend). ``q`` is the IK's own model of the robot (floating base
+feet's mean yaw), a posture task towards the standing posture (it fixes the null
+space: arms, head, the knee bend) and the angular momentum about the vertical (the upper
+body counters the swinging leg instead of the stance sole twisting on the floor). ``q`` is the IK's own model of the robot (floating base
 included), not the measured state: it is the reference the position servos track, the
 usual arrangement for a position-controlled humanoid.
 """
@@ -47,7 +48,7 @@ class IKParams:
     pelvis: float = 1.0  # [1/rad²] pelvis orientation
     torso: float = 1.0  # [1/rad²] torso orientation
     posture: float = 0.05  # [1/rad²] every joint towards the standing posture
-    yaw_momentum: float = 1.0  # [s²/(kg m²)²·...] angular momentum about z
+    yaw_momentum: float = 1.0  # [1/(kg m²/s)²] the angular momentum about the vertical
     damping: float = 1e-6  # [-] velocity regulariser (Levenberg-Marquardt)
 
     def __post_init__(self) -> None:
@@ -121,10 +122,7 @@ class WholeBodyIK:
             self.tasks.append(_yaw_momentum_task(mink, model, p.yaw_momentum))
         self.limits = [mink.ConfigurationLimit(model)]
         # the hinge joints in actuator order: what the position servos take
-        joints = model.actuator_trnid[:, 0]
-        self.actuated = np.asarray(model.jnt_qposadr[joints])
-        self.actuated_dof = np.asarray(model.jnt_dofadr[joints])
-        self.velocity = np.zeros(model.nv)
+        self.actuated = np.asarray(model.jnt_qposadr[model.actuator_trnid[:, 0]])
 
     def set_posture(self, q: np.ndarray) -> None:
         """(nq,) the posture task's target."""
@@ -175,12 +173,7 @@ class WholeBodyIK:
             self.configuration, self.tasks, dt, "daqp", self.params.damping, limits=self.limits
         )
         self.configuration.integrate_inplace(v, dt)
-        self.velocity = v
         return self.joint_targets()
-
-    def joint_velocities(self) -> np.ndarray:
-        """(nu,) [rad/s] the actuated joints' velocity of the last tick, actuator order."""
-        return self.velocity[self.actuated_dof]
 
 
 def _mean_angle(a: float, b: float) -> float:

@@ -151,9 +151,6 @@ class Recorder:
         self._tangential = {s: np.zeros(2) for s in FEET}
         self._cop = {s: np.zeros(2) for s in FEET}
 
-    def start(self) -> None:
-        """The run starts now (after the settling)."""
-
     def com_state(self) -> tuple[np.ndarray, np.ndarray]:
         """The whole robot's CoM (3,) [m] and its velocity (3,) [m/s]."""
         self._mj.mj_subtreeVel(self.model, self.data)

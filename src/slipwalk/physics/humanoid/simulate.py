@@ -37,7 +37,10 @@ Frame = Callable[[Any, Any, float], None]  # (model, data, t) after each control
 
 @dataclass(frozen=True)
 class HumanoidParams:
-    """The humanoid replay: control rate, physics, controller, measurement rules."""
+    """The humanoid replay: control rate, physics, controller, measurement rules.
+
+    The controller's parts and their gains are explained in ``docs/guide/humanoid.md``.
+    """
 
     rate: float = 500.0  # [Hz] control and measurement rate, a multiple of 1/T
     simulation: Simulation = field(default_factory=Simulation)
@@ -50,7 +53,6 @@ class HumanoidParams:
     admittance: float = 2e-3  # [m/(N s)] double support: a sole yields to its internal force
     max_yield: float = 0.02  # [m] bound on that yield
     tilt_compensation: bool = True  # swing soles land flat on a robot tilted off the IK's
-    velocity_feedforward: bool = False  # servos track the IK's joint velocity
     foot_damping: float = 0.002  # [rad/(N m s)] sole rotation per CoP error moment
     foot_leak: float = 0.2  # [s] time constant of the return to flat
     cop_margin: float = 0.02  # [m] desired CoP kept this far inside the sole
@@ -63,6 +65,14 @@ class HumanoidParams:
         check_positive("humanoid.min_load", self.min_load)
         check_nonnegative("humanoid.admittance", self.admittance)
         check_positive("humanoid.max_yield", self.max_yield)
+        check_nonnegative("humanoid.foot_damping", self.foot_damping)
+        check_positive("humanoid.foot_leak", self.foot_leak)
+        check_nonnegative("humanoid.cop_margin", self.cop_margin)
+        check_nonnegative("humanoid.liftoff_delay", self.liftoff_delay)
+        if not isinstance(self.tilt_compensation, bool):
+            raise ParameterError(
+                "humanoid.tilt_compensation", self.tilt_compensation, "true or false"
+            )
         sub = round(1.0 / (self.rate * self.simulation.timestep))
         if sub < 1 or abs(sub * self.rate * self.simulation.timestep - 1.0) > 1e-9:
             raise ParameterError(
@@ -167,7 +177,7 @@ def walk(
     data.ctrl[:] = ik.joint_targets()
     mj.mj_forward(model, data)
 
-    balance = DCMFeedback(params.balance, omega, dt)
+    balance = DCMFeedback(params.balance, omega)
     rec = Recorder(model, data, desc, run, params, ref, mu)
     T = gait.sample_time
     r = round(params.rate * T)
@@ -181,7 +191,6 @@ def walk(
     contact = {s: True for s in FEET}  # the sole is held on the floor
     T_swing = gait.single_support
     pelvis = model.body(desc.pelvis).id
-    lead = -model.actuator_biasprm[:, 2] / model.actuator_gainprm[:, 0]  # kd / kp [s]
 
     def tick(i: int, settling: bool) -> None:
         feet, yaw = {}, {}
@@ -248,7 +257,6 @@ def walk(
             # target is turned back about the stance sole so that it lands flat, on time.
             d = data.xmat[pelvis].reshape(3, 3) @ ik.body_rotation(pelvis).T
             a = feet[on[0]]
-            tilt = {}
             for s in FEET:
                 if s not in on:
                     feet[s] = a + d.T @ (feet[s] - a)
@@ -259,10 +267,7 @@ def walk(
         )
         com = ref.com[i].copy()
         com[:2] += dc
-        q = ik.step(com, feet, yaw, dt, tilt or None)
-        # kp (ctrl - q) - kd q' with ctrl = q_ref + (kd/kp) q'_ref: the servo tracks the
-        # IK's velocity too, without the lag kd/kp of a pure position reference
-        data.ctrl[:] = q + lead * ik.joint_velocities() if params.velocity_feedforward else q
+        data.ctrl[:] = ik.step(com, feet, yaw, dt, tilt or None)
         if not settling:
             rec.command(i, com, balance.zmp)
         model.geom_friction[floor, 0] = mu[i]
@@ -276,7 +281,6 @@ def walk(
 
     for _ in range(round(params.settle / dt)):
         tick(0, True)
-    rec.start()
     n = ref.n
     with _progress.bar(n, f"{run.scenario.name} on {desc.name}", "tick", progress) as bar:
         for i in range(n):
