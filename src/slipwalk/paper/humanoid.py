@@ -21,7 +21,7 @@ EXPECTED_FACTOR = 10.0  # [-] and the friction-blind one at least this many time
 
 
 def _mm(x: float) -> float:
-    return round(1e3 * x, 3)
+    return round(1e3 * x, 3) + 0.0  # no "-0"
 
 
 @dataclass
