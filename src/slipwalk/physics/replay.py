@@ -276,6 +276,18 @@ def _shares(ref: ControlTrajectory, run: Run) -> tuple[np.ndarray, np.ndarray, n
     return share, swing, since
 
 
+def floor_of(
+    run: Run, ground_mu: float | FrictionSchedule | None
+) -> tuple[FrictionSchedule, Terrain]:
+    """The floor a replay walks on: the friction over time and the patches. None: the
+    scenario's real ground with its patches; a number or a schedule replaces both."""
+    if ground_mu is None:
+        return run.scenario.real_ground, run.scenario.terrain
+    if isinstance(ground_mu, FrictionSchedule):
+        return ground_mu, Terrain()
+    return FrictionSchedule.constant(check_mu(ground_mu)), Terrain()
+
+
 def replay(
     run: Run, ground_mu: float | FrictionSchedule | None = None, params: ReplayParams | None = None
 ) -> Replay:
@@ -284,19 +296,12 @@ def replay(
     measure it."""
     mj = _mujoco()
     params = params if params is not None else ReplayParams()
-    if ground_mu is None:
-        ground: FrictionSchedule = run.scenario.real_ground
-    elif isinstance(ground_mu, FrictionSchedule):
-        ground = ground_mu
-    else:
-        ground = FrictionSchedule.constant(check_mu(ground_mu))
+    ground, terrain = floor_of(run, ground_mu)
     robot = run.scenario.params.robot
     per_sample(params.rate, run.scenario.params.gait.sample_time)
     ref = control_trajectory(run, params.rate, params.swing)
     share, swing, swing_time = _shares(ref, run)
     mu = ground.sampled(ref.t)
-    # an explicit floor friction replaces the scenario's floor, patches too
-    terrain = run.scenario.terrain if ground_mu is None else Terrain()
 
     model = mj.MjModel.from_xml_string(model_xml(robot, params, float(mu[0])))
     data = mj.MjData(model)

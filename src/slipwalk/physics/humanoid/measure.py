@@ -40,6 +40,7 @@ class HumanoidReplay(Replay):
 
     Attributes:
         robot: the robot model's name.
+        mass: [kg] the simulated robot's mass.
         dcm, dcm_ref: (n, 2) [m] measured and planned DCM ``c + c'/omega``.
         com_cmd: (n, 3) [m] the CoM sent to the IK (plan + balance correction).
         zmp_des: (n, 2) [m] the desired ZMP of the DCM feedback.
@@ -49,6 +50,7 @@ class HumanoidReplay(Replay):
     """
 
     robot: str = ""
+    mass: float = 0.0  # [kg] the simulated robot's (the scenario's may differ)
     dcm: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     dcm_ref: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     com_cmd: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
@@ -60,7 +62,8 @@ class HumanoidReplay(Replay):
 
     @property
     def weight(self) -> float:
-        return self.run.scenario.params.robot.mass * GRAVITY
+        """[N] the simulated robot's weight (what "loaded" is a share of)."""
+        return self.mass * GRAVITY if self.mass > 0 else super().weight
 
     @property
     def dcm_error(self) -> np.ndarray:
@@ -246,6 +249,7 @@ class Recorder:
             fall_reason=self.reason,
             mu_feet={s: self.mu_feet[s][keep] for s in FEET},
             robot=self.robot.name,
+            mass=self.weight / GRAVITY,
             dcm=self.dcm[keep],
             dcm_ref=(ref.com[:, :2] + ref.dcom[:, :2] / omega)[keep],
             com_cmd=self.com_cmd[keep],

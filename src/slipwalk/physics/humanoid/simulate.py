@@ -23,9 +23,8 @@ from ...errors import ParameterError
 from ...params import check_nonnegative, check_positive
 from ...scenario.closed_loop import Run
 from ...scenario.schedule import FrictionSchedule
-from ...scenario.terrain import Terrain
 from ..control import ControlTrajectory, SwingParams, control_trajectory, per_sample
-from ..replay import _shares, check_mu
+from ..replay import _shares, floor_of
 from .balance import BalanceParams, DCMFeedback
 from .ik import IKParams, WholeBodyIK, yaw_rotation
 from .measure import HumanoidReplay, Recorder
@@ -144,13 +143,7 @@ def walk(
     gait = run.scenario.params.gait
     lipm = run.scenario.params.robot
     per_sample(params.rate, gait.sample_time)
-    if ground_mu is None:
-        ground: FrictionSchedule = run.scenario.real_ground
-    elif isinstance(ground_mu, FrictionSchedule):
-        ground = ground_mu
-    else:
-        ground = FrictionSchedule.constant(check_mu(ground_mu))
-    terrain = run.scenario.terrain if ground_mu is None else Terrain()
+    ground, terrain = floor_of(run, ground_mu)
 
     ref = control_trajectory(run, params.rate, params.swing)
     yaws = foot_yaws(ref)
