@@ -64,6 +64,34 @@ def test_model_mass_and_soles_are_the_urdfs(model):
     assert (t["foot_length"], t["foot_width"]) == TALOS.sole_size
 
 
+def test_g1_model_mass_com_height_and_point_contact_soles():
+    """The second robot (a small addition: one description): the Unitree G1's mass is its
+    URDF's, its CoM height its own kinematics', its box sole spans the four contact
+    spheres of each ankle link."""
+    from slipwalk.physics.humanoid import G1
+
+    root = ET.parse(G1.urdf_path()).getroot()
+    m = build_model(G1, 0.56)
+    mass = sum(float(x.get("value")) for x in root.iter("mass"))
+    assert model_mass(m) == pytest.approx(mass, rel=1e-9)
+    assert ROBOT_MODELS["g1"]["mass"] == pytest.approx(mass, abs=1e-3)
+    assert com_height(m, G1) == pytest.approx(ROBOT_MODELS["g1"]["com_height"], abs=2e-3)
+    link = next(x for x in root.iter("link") if x.get("name") == G1.ankles["left"])
+    pts = np.array(
+        [list(map(float, c.find("origin").get("xyz").split())) for c in link.iter("collision")]
+    )
+    r = 0.005  # the spheres' radius
+    x, y, z, length, width = G1.sole_box
+    assert (x - length / 2, x + length / 2) == pytest.approx(
+        (pts[:, 0].min() - r, pts[:, 0].max() + r), abs=1e-3
+    )
+    assert width >= np.ptp(pts[:, 1]) and z == pytest.approx(pts[:, 2].min() - r)
+    assert G1.sole_size == (length, width) == (
+        ROBOT_MODELS["g1"]["foot_length"], ROBOT_MODELS["g1"]["foot_width"],
+    )  # fmt: skip
+    assert m.nu == 29
+
+
 def test_com_height_is_the_robots_own_kinematics(model):
     # the standing posture (knees bent, talos.srdf half_sitting) through MuJoCo's
     # forward kinematics: the CoM above the sole boxes' bottom faces
@@ -129,15 +157,17 @@ def test_dcm_feedback_law():
     assert off.step(c, v, np.zeros(2), np.zeros(2), np.zeros(2), support) == pytest.approx(0)
 
 
-def test_stands_five_seconds_under_the_controller():
+@pytest.mark.parametrize("name, height", [("talos", 1.02), ("g1", 0.75)])
+def test_stands_five_seconds_under_the_controller(name, height):
     # the controller holds the first references of a run for `settle` = 5 s: the robot
     # must still be up, its CoM where the plan says, before the walk starts
-    s = dataclasses.replace(load("talos-s2"), duration=0.1)
-    rep = walk(simulate(s), params=HumanoidParams(settle=5.0))
+    gait = {"single_support": 0.6, "double_support": 0.2, "horizon": 16}
+    s = parse({"duration": 0.1, "robot": {"model": name}, "gait": gait})
+    rep = walk(simulate(s), params=HumanoidParams(settle=5.0), progress=False)
     assert not rep.fell
     assert rep.com_error[0] < 5e-3  # [m] after 5 s of standing
     assert rep.pelvis_tilt[0] < 0.02  # [rad]
-    assert rep.pelvis_height[0] > 0.95  # [m] standing height about 1.02 m
+    assert rep.pelvis_height[0] == pytest.approx(height, abs=0.05)  # [m] standing
 
 
 def test_ik_tracks_a_com_shift_over_one_foot():

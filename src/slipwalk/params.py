@@ -77,6 +77,7 @@ def samples_of(name: str, duration: float, sample_time: float) -> int:
 # robot's standing posture (knees bent), foot_length, foot_width [m] the sole box.
 ROBOT_MODELS: dict[str, dict[str, float]] = {
     "talos": {"mass": 90.272, "com_height": 0.88, "foot_length": 0.21, "foot_width": 0.13},
+    "g1": {"mass": 33.341, "com_height": 0.666, "foot_length": 0.18, "foot_width": 0.07},
 }
 
 

@@ -18,7 +18,7 @@ from .definition import Scenario
 # dotted key -> comment (unit first, in brackets, as in the bundled files)
 COMMENTS: dict[str, str] = {
     "duration": "[s] a multiple of the sample time",
-    "robot.model": 'the robot that walks it ("talos"); fills the keys it is not given',
+    "robot.model": 'the robot that walks it ("talos", "g1"); fills the keys it is not given',
     "robot.com_height": "[m] constant CoM height h of the LIPM",
     "robot.foot_length": "[m] sole length (x): the ZMP box",
     "robot.foot_width": "[m] sole width (y)",

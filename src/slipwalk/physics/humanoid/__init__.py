@@ -12,10 +12,11 @@ from .ik import IKParams
 from .measure import HumanoidReplay
 from .model import HumanoidMissingError, Simulation, build_model
 from .render import RenderingError, VideoRecorder, use_offscreen_gl
-from .robots import ROBOTS, TALOS, Gains, RobotDataMissingError, RobotDescription, robot
+from .robots import G1, ROBOTS, TALOS, Gains, RobotDataMissingError, RobotDescription, robot
 from .simulate import HumanoidParams, walk
 
 __all__ = [
+    "G1",
     "ROBOTS",
     "TALOS",
     "BalanceParams",

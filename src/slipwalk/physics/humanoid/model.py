@@ -88,10 +88,22 @@ def urdf_text(robot: RobotDescription) -> str:
     return text
 
 
-def _sole_box(spec: Any, mj: Any, link: str) -> Any:
+def _sole_box(spec: Any, mj: Any, link: str, box: tuple[float, ...] | None) -> Any:
+    """The box collision geom of ``link`` that is its sole; with ``box`` = (x, y, z, length,
+    width) in the link's frame (z: the sole's bottom), it replaces the link's collision
+    geoms (a robot whose feet touch through points, like the G1's four spheres)."""
     body = spec.body(link)
     if body is None:
         raise HumanoidMissingError(f"the URDF has no link {link!r}")
+    if box is not None:
+        for g in list(body.geoms):
+            if g.contype or g.conaffinity:
+                spec.delete(g)
+        x, y, z, length, width = box
+        return body.add_geom(
+            type=mj.mjtGeom.mjGEOM_BOX, pos=[x, y, z + 0.005],
+            size=[length / 2, width / 2, 0.005], contype=1, conaffinity=1, mass=0.0,
+        )  # fmt: skip
     boxes = [g for g in body.geoms if g.type == mj.mjtGeom.mjGEOM_BOX and g.contype]
     if len(boxes) != 1:
         raise HumanoidMissingError(f"link {link!r}: expected one box collision sole, {len(boxes)}")
@@ -113,7 +125,7 @@ def _compiled(robot: RobotDescription, sim: Simulation) -> Any:
     if base is None:
         raise HumanoidMissingError(f"the URDF has no base link {robot.base!r}")
     base.add_freejoint(name="root")
-    soles = {side: _sole_box(spec, mj, link) for side, link in robot.ankles.items()}
+    soles = {side: _sole_box(spec, mj, link, robot.sole_box) for side, link in robot.ankles.items()}
     for g in spec.geoms:
         if g.contype or g.conaffinity:
             g.contype, g.conaffinity = ROBOT_BITS

@@ -67,6 +67,9 @@ class RobotDescription:
         fall_height: [m] pelvis height above the floor below which the robot has fallen.
         fall_tilt: [rad] pelvis tilt from upright beyond which it has fallen.
         armature: [kg m²] reflected rotor inertia added to every actuated joint.
+        sole_box: None: the ankle link's box collision geom is the sole; else
+            (x, y, z, length, width) [m] in the ankle link's frame (z: the bottom face),
+            a box that replaces the link's collision geoms.
     """
 
     name: str
@@ -81,6 +84,7 @@ class RobotDescription:
     fall_height: float
     fall_tilt: float
     armature: float = 0.1
+    sole_box: tuple[float, float, float, float, float] | None = None
     notes: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:
@@ -152,7 +156,45 @@ TALOS = RobotDescription(
     notes="PAL Robotics Talos, talos_reduced_box.urdf: box soles, 32 joints, 90.3 kg",
 )
 
-ROBOTS: dict[str, RobotDescription] = {TALOS.name: TALOS}
+# Unitree G1 (29 joints): its feet touch through four 5 mm spheres per ankle link, at
+# x = -0.05 and 0.12 m, y = +-0.025 to 0.03 m, 0.03 m below the link; the sole is the box
+# around them, 0.18 x 0.07 m, its bottom 0.035 m below the ankle roll joint.
+G1 = RobotDescription(
+    name="g1",
+    urdf="robots/g1_description/urdf/g1_29dof_rev_1_0.urdf",
+    base="pelvis",
+    pelvis="pelvis",
+    torso="torso_link",
+    ankles={"right": "right_ankle_roll_link", "left": "left_ankle_roll_link"},
+    sole_size=(0.18, 0.07),
+    sole_box=(0.035, 0.0, -0.035, 0.18, 0.07),
+    posture={
+        **{
+            f"{s}_{j}_joint": v
+            for s in ("left", "right")
+            for j, v in (
+                ("hip_pitch", -0.35),
+                ("knee", 0.7),
+                ("ankle_pitch", -0.35),
+                ("elbow", 0.9),
+            )
+        },
+        "left_shoulder_roll_joint": 0.2,
+        "right_shoulder_roll_joint": -0.2,
+    },  # fmt: skip
+    gains={
+        r".*_(hip|knee|ankle)_.*": Gains(kp=8000.0, kd=80.0),
+        r"waist_.*": Gains(kp=2000.0, kd=20.0),
+        r".*_(shoulder|elbow)_.*": Gains(kp=200.0, kd=2.0),
+        r".*": Gains(kp=50.0, kd=0.5),  # wrists
+    },
+    fall_height=0.45,
+    fall_tilt=0.5,
+    armature=0.05,
+    notes="Unitree G1, g1_29dof_rev_1_0.urdf: 29 joints, point-contact feet as a box sole",
+)
+
+ROBOTS: dict[str, RobotDescription] = {r.name: r for r in (TALOS, G1)}
 
 
 def robot(name: str) -> RobotDescription:
@@ -163,4 +205,4 @@ def robot(name: str) -> RobotDescription:
         raise ParameterError("robot", name, f"one of {sorted(ROBOTS)}") from None
 
 
-__all__ = ["ROBOTS", "TALOS", "Gains", "RobotDataMissingError", "RobotDescription", "robot"]
+__all__ = ["G1", "ROBOTS", "TALOS", "Gains", "RobotDataMissingError", "RobotDescription", "robot"]
