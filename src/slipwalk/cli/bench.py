@@ -29,6 +29,9 @@ def add(sub) -> None:
     s.add_argument(
         "--no-humanoid", action="store_true", help="skip the Talos walk (slipwalk[humanoid])"
     )
+    s.add_argument(
+        "--no-sweep", action="store_true", help="skip the sweep table (serial and 2 workers)"
+    )
     s.add_argument("--json", help="also write the results to this JSON file")
     s.add_argument("--force", action="store_true", help="overwrite an existing --json file")
     s.set_defaults(func=run)
@@ -51,6 +54,7 @@ def run(args: argparse.Namespace) -> int:
         names,
         repeat=args.repeat,
         scaling=not args.no_scaling,
+        sweeps=not args.no_sweep,
         humanoid=not args.no_humanoid,
     )
     print(result.table())
