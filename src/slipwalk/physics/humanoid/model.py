@@ -130,9 +130,11 @@ def _compiled(robot: RobotDescription, sim: Simulation) -> Any:
         if g.contype or g.conaffinity:
             g.contype, g.conaffinity = ROBOT_BITS
             g.condim = 3
+            g.group = 3  # collision shapes are not drawn (the visual meshes are)
     for side, g in soles.items():
         g.name = f"{side}_sole"
         g.rgba = [0.2, 0.3, 0.8, 1.0]
+        g.group = 2  # drawn: the blue soles
         g.priority = 2  # a sole's own friction is the floor's under it (set every tick)
         g.solref = [sim.contact_timeconst, 1.0]  # the contact's, as the floor's
         spec.body(robot.ankles[side]).add_site(

@@ -70,6 +70,7 @@ class VideoRecorder:
         self.frames: list[np.ndarray] = []
         self.times: list[float] = []
         self._renderer: Any = None
+        self._mj = mujoco_module()
         self._camera: Camera | None = None
         self._next = 0.0
 
@@ -81,6 +82,10 @@ class VideoRecorder:
             self._camera = Camera()
         assert self._camera is not None
         self._renderer.update_scene(data, self._camera.follow(data))
+        # no shadows or reflections: on a CPU (Mesa) they cost most of a frame
+        flags = self._renderer.scene.flags
+        flags[self._mj.mjtRndFlag.mjRND_SHADOW] = False
+        flags[self._mj.mjtRndFlag.mjRND_REFLECTION] = False
         self.frames.append(self._renderer.render().copy())
         self.times.append(t)
         self._next = t + 1.0 / self.fps
