@@ -40,7 +40,7 @@ def add(sub) -> None:
     s.add_argument(
         "--no-humanoid",
         action="store_true",
-        help="skip Talos walking talos-s2 both ways (slipwalk[humanoid]; about a minute)",
+        help="skip Talos walking talos-s2 both ways (slipwalk[humanoid]; about 25 s)",
     )
     s.set_defaults(func=run)
 

@@ -86,7 +86,7 @@ def reproduce(
     with staged_dir(final, force) as work, bar(steps, "reproduce", "step", progress) as tick:
         rep = _reproduce(work, solver, tick, jobs, replay, started)
         if walk:
-            tick.set_postfix_str("Talos walks talos-s2 (about a minute)")
+            tick.set_postfix_str("Talos walks talos-s2 (about 25 s)")
             _humanoid(rep, work, solver)
             tick.update()
             rep.report_md = write_text(work / "report.md", report.markdown(rep, FIGURES))
