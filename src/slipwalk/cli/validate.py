@@ -105,11 +105,16 @@ def run(args: argparse.Namespace) -> int:
     floor = f"mu {args.ground_mu:g}" if args.ground_mu is not None else "the scenario's floor"
     who = f" by {robot}" if robot else ""
     fell = f"fell at {s['fall_time']:.2f} s ({s['fall_reason']})" if s["fell"] else "fell: False"
-    print(
-        f"{rep.run.scenario.name}{who} on {floor}: total slip {1e3 * s['total_slip']:.3f} mm, "
+    worst = (
         f"worst force ratio {w['ratio']:.3f} against mu {w['mu']:g} under that sole "
         f"({100 * w['usage']:.0f}%: contact {w['index']}, {w['side']} foot from "
-        f"{w['t_on']:.1f} s, at {w['t']:.2f} s), max CoM error {1e3 * s['max_com_error']:.2f} mm, {fell}"
+        f"{w['t_on']:.1f} s, at {w['t']:.2f} s)"
+        if w["index"] is not None
+        else "no loaded contact"
+    )
+    print(
+        f"{rep.run.scenario.name}{who} on {floor}: total slip {1e3 * s['total_slip']:.3f} mm, "
+        f"{worst}, max CoM error {1e3 * s['max_com_error']:.2f} mm, {fell}"
     )
     for p in paths:
         print(f"  wrote {p}")

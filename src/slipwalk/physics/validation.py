@@ -97,10 +97,12 @@ def worst_contact(rep: Replay) -> dict[str, Any]:
     """The stance contact whose force ratio came closest to (or beyond) the floor's
     friction under that sole, and the instant it did: index, side, t_on [s], t [s], ratio
     ``|f_t|/f_n`` then, mu (the floor's friction under that sole then), usage = ratio / mu
-    (the contact's ``max_usage``)."""
+    (the contact's ``max_usage``); every value None when no contact carried a load."""
     st = rep.steps
     usage = np.where(np.isnan(st["max_usage"]), -np.inf, st["max_usage"])
     k = int(np.argmax(usage))
+    if not np.isfinite(usage[k]):
+        return dict.fromkeys(("index", "side", "t_on", "t", "ratio", "mu", "usage"))
     side, t_on, t_off = str(st["side"][k]), float(st["t_on"][k]), float(st["t_off"][k])
     start = t_on + (rep.params.impact_window if st["index"][k] > 0 else 0.0)
     window = (rep.t >= start - 1e-9) & (rep.t <= t_off + 1e-9)
