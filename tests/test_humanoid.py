@@ -344,3 +344,37 @@ def test_point_mass_validate_names_the_worst_contact(tmp_path, capsys):
     assert f"contact {w['index']}, {w['side']} foot from {w['t_on']:.1f} s" in line
     steps = v["summary"]["contacts"]
     assert steps >= 8 and 0 < w["usage"] <= 1.0 + 1e-6
+
+
+def test_sole_yaw_references_reach_the_ik():
+    """Turning: the controller takes each sole's yaw from the control-rate trajectory
+    when it has them (0 otherwise), and the IK turns a sole to its yaw (the IK alone, the
+    left sole lifted 3 cm and turned by 0.2 rad)."""
+    from types import SimpleNamespace
+
+    from slipwalk.physics.humanoid.simulate import foot_yaws
+
+    plain = SimpleNamespace(n=4)
+    assert all(np.all(y == 0) for y in foot_yaws(plain).values())
+    turning = SimpleNamespace(n=2, yaw={"right": [0.0, 0.1], "left": [0.0, 0.2]})
+    assert foot_yaws(turning)["left"][1] == pytest.approx(0.2)
+
+    m = build_model(TALOS)
+    q0 = standing(m, TALOS)
+    ik = WholeBodyIK(m, TALOS, q0)
+    d = mujoco.MjData(m)
+    d.qpos[:] = q0
+    mujoco.mj_kinematics(m, d)
+    soles = {s: d.site_xpos[m.site(f"{s}_sole").id].copy() for s in ("right", "left")}
+    soles["left"][2] = 0.03
+    com = d.subtree_com[0].copy()
+    com[:2] = soles["right"][:2]
+    for _ in range(200):
+        ik.step(com, soles, {"right": 0.0, "left": 0.2}, 0.02)
+    R = ik.configuration.data.site_xmat[m.site("left_sole").id].reshape(3, 3)
+    # within 15 mrad: the posture task (weight 0.05 against 5) holds the hip yaw back a
+    # little (measured 10 mrad short)
+    assert np.arctan2(R[1, 0], R[0, 0]) == pytest.approx(0.2, abs=0.015)
+    assert ik.configuration.data.site_xpos[m.site("left_sole").id] == pytest.approx(
+        soles["left"], abs=2e-3
+    )
