@@ -365,16 +365,16 @@ def test_sole_yaw_references_reach_the_ik():
     d = mujoco.MjData(m)
     d.qpos[:] = q0
     mujoco.mj_kinematics(m, d)
+    mujoco.mj_comPos(m, d)
     soles = {s: d.site_xpos[m.site(f"{s}_sole").id].copy() for s in ("right", "left")}
     soles["left"][2] = 0.03
     com = d.subtree_com[0].copy()
     com[:2] = soles["right"][:2]
-    for _ in range(200):
-        ik.step(com, soles, {"right": 0.0, "left": 0.2}, 0.02)
+    for _ in range(1000):  # 2 s of control ticks at 500 Hz towards fixed targets
+        ik.step(com, soles, {"right": 0.0, "left": 0.2}, 0.002)
     R = ik.configuration.data.site_xmat[m.site("left_sole").id].reshape(3, 3)
-    # within 15 mrad: the posture task (weight 0.05 against 5) holds the hip yaw back a
-    # little (measured 10 mrad short)
-    assert np.arctan2(R[1, 0], R[0, 0]) == pytest.approx(0.2, abs=0.015)
+    assert np.arctan2(R[1, 0], R[0, 0]) == pytest.approx(0.2, abs=1e-3)
     assert ik.configuration.data.site_xpos[m.site("left_sole").id] == pytest.approx(
-        soles["left"], abs=2e-3
+        soles["left"], abs=1e-3
     )
+    assert ik.com() == pytest.approx(com, abs=1e-3)

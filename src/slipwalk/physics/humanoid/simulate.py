@@ -160,8 +160,8 @@ def walk(
     ik = WholeBodyIK(model, desc, standing(model, desc), params.ik)
     target = {s: ref.feet[s][0][0].copy() for s in FEET}
     yaw0 = {s: float(yaws[s][0]) for s in FEET}
-    for _ in range(300):  # the first references, solved to rest
-        ik.step(ref.com[0], target, yaw0, 0.05)
+    for _ in range(round(0.5 / dt)):  # the first references, half a second of IK ticks
+        ik.step(ref.com[0], target, yaw0, dt)
     data.qpos[:] = ik.q
     mj.mj_forward(model, data)
     data.qpos[2] -= min(data.site_xpos[model.site(f"{s}_sole").id][2] for s in FEET)
