@@ -2,8 +2,10 @@
 DCM balance feedback, slip, falls and videos (``pip install 'slipwalk[humanoid]'``).
 
 ``robots`` (descriptions: URDF, soles, posture, gains, fall bounds), ``model`` (the
-MuJoCo model on a floor), ``ik`` (mink), ``balance`` (DCM feedback), ``simulate`` (the
-control loop), ``measure`` (what is measured), ``render`` (videos). Only this package
+MuJoCo model on a floor), ``ik`` (mink), ``balance`` (DCM feedback), ``controller`` (one
+control tick: contacts, sole targets, foot damping, balance, IK), ``simulate`` (the loop:
+controller, friction, physics, measurements), ``measure`` (what is measured), ``render``
+(videos). Only this package
 and :mod:`slipwalk.physics.replay` import ``mujoco``; each on first use.
 """
 

@@ -175,6 +175,14 @@ class Recorder:
         """(2,) [N] the floor's tangential force on the sole, last measured."""
         return self._tangential[side]
 
+    def sole_position(self, side: str) -> np.ndarray:
+        """(3,) [m] the sole's centre now."""
+        return self.data.site_xpos[self.site[side]]
+
+    def body_rotation(self, body: int) -> np.ndarray:
+        """(3, 3) a body's orientation now."""
+        return self.data.xmat[body].reshape(3, 3)
+
     def sole_yaw(self, side: str) -> float:
         """[rad] the sole's yaw now."""
         R = self.data.site_xmat[self.site[side]]

@@ -26,7 +26,8 @@ from ...scenario.schedule import FrictionSchedule
 from ..control import ControlTrajectory, SwingParams, control_trajectory, per_sample
 from ..replay import _shares, floor_of
 from .balance import BalanceParams, DCMFeedback
-from .ik import IKParams, WholeBodyIK, yaw_rotation
+from .controller import Controller
+from .ik import IKParams, WholeBodyIK
 from .measure import HumanoidReplay, Recorder
 from .model import FEET, FLOOR, Simulation, build_model, mujoco_module, standing
 from .robots import robot
@@ -95,28 +96,6 @@ def foot_yaws(ref: ControlTrajectory) -> dict[str, np.ndarray]:
     return {s: np.zeros(ref.n) for s in FEET}
 
 
-def _rotation_xy(angles: np.ndarray) -> np.ndarray:
-    """(3, 3) rotation by angles[0] about x, then angles[1] about y [rad]."""
-    cx, sx = np.cos(angles[0]), np.sin(angles[0])
-    cy, sy = np.cos(angles[1]), np.sin(angles[1])
-    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cx, -sx], [0.0, sx, cx]])
-    Ry = np.array([[cy, 0.0, sy], [0.0, 1.0, 0.0], [-sy, 0.0, cy]])
-    return Rx @ Ry
-
-
-def _support(feet: dict[str, np.ndarray], yaw: dict[str, float], on: list[str], half):
-    """Lower and upper corners (2,) of the box around the corners of the soles ``on``."""
-    corners = []
-    for s in on:
-        c, w = np.cos(yaw[s]), np.sin(yaw[s])
-        R = np.array([[c, -w], [w, c]])
-        for sx in (-1, 1):
-            for sy in (-1, 1):
-                corners.append(feet[s][:2] + R @ (half * (sx, sy)))
-    pts = np.array(corners)
-    return pts.min(axis=0), pts.max(axis=0)
-
-
 def walk(
     run: Run,
     model_name: str | None = None,
@@ -158,7 +137,7 @@ def walk(
     omega = lipm.omega
 
     ik = WholeBodyIK(model, desc, standing(model, desc), params.ik)
-    target = {s: ref.feet[s][0][0].copy() for s in FEET}
+    target = {s: ref.feet[s][0][0] for s in FEET}
     yaw0 = {s: float(yaws[s][0]) for s in FEET}
     for _ in range(round(0.5 / dt)):  # the first references, half a second of IK ticks
         ik.step(ref.com[0], target, yaw0, dt)
@@ -176,91 +155,12 @@ def walk(
     r = round(params.rate * T)
     pushes = {round(q.t / T) * r: np.array(q.dv) for q in run.scenario.pushes}
 
-    offset = {s: np.zeros(3) for s in FEET}  # where a lifting sole is off its plan [m]
-    held = {s: target[s].copy() for s in FEET}
-    held_yaw = dict(yaw0)
-    give = {s: np.zeros(3) for s in FEET}  # double-support yield of each sole [m]
-    ankle = {s: np.zeros(2) for s in FEET}  # foot-damping roll, pitch of each sole [rad]
-    contact = {s: True for s in FEET}  # the sole is held on the floor
-    T_swing = gait.single_support
-    pelvis = model.body(desc.pelvis).id
+    control = Controller(
+        params, ref, yaws, swing, swing_time, gait.single_support, rec, ik, balance, half
+    )
 
     def tick(i: int, settling: bool) -> None:
-        feet, yaw = {}, {}
-        for k, s in enumerate(FEET):
-            # Contact as it is, not only as planned: a sole that should lift keeps its hold
-            # while still loaded (up to ``liftoff_delay``); a swinging sole that touches the
-            # floor in the second half of its swing is on the floor from then on.
-            if not swing[i, k]:
-                contact[s] = True
-            elif contact[s] and swing_time[i, k] > 0:
-                if not rec.loaded(s) or swing_time[i, k] >= params.liftoff_delay:
-                    contact[s] = False
-            elif not contact[s] and swing_time[i, k] > T_swing / 2 and rec.loaded(s):
-                contact[s] = True
-        on = [s for s in FEET if contact[s]]
-        load = {s: max(rec.load(s), 0.0) for s in on}
-        total = sum(load.values())
-        for k, s in enumerate(FEET):
-            if contact[s]:
-                # A sole on the floor is held where it is: two feet on the floor never
-                # fight over their distance, and a sliding sole is not dragged back.
-                p = data.site_xpos[rec.site[s]]
-                held[s] = np.array([p[0], p[1], 0.0])
-                held_yaw[s] = rec.sole_yaw(s)
-                if len(on) == 2 and total > 0:
-                    # ... and yields to the tangential force it carries beyond its share
-                    # of the pair's (by load): the internal force of the closed chain.
-                    f = rec.tangential(s) - load[s] / total * sum(rec.tangential(x) for x in on)
-                    give[s][:2] += params.admittance * f * dt
-                    np.clip(give[s], -params.max_yield, params.max_yield, out=give[s])
-                offset[s] = held[s] - ref.feet[s][0][i]
-                offset[s][2] = 0.0
-                feet[s], yaw[s] = held[s] + give[s], held_yaw[s]
-            else:
-                # A sole that lifted off away from its plan rejoins it by touch-down:
-                # offset times 1 - smoothstep, at rest at both ends.
-                give[s][:] = 0.0
-                u = min(swing_time[i, k] / T_swing, 1.0)
-                w = 1.0 - (10 * u**3 - 15 * u**4 + 6 * u**5)
-                feet[s] = ref.feet[s][0][i] + w * offset[s]
-                yaw[s] = float(yaws[s][i])
-        tilt: dict[str, np.ndarray] = {}
-        for s in FEET:
-            if s in on and rec.loaded(s) and params.foot_damping > 0:
-                # Foot damping (Caron et al. 2019): a loaded sole turns so that its CoP moves
-                # to the desired one (the desired ZMP in single support, its centre in
-                # double support); it leaks back to flat.
-                c, w = np.cos(yaw[s]), np.sin(yaw[s])
-                R2 = np.array([[c, w], [-w, c]])  # world -> sole
-                d = R2 @ (rec.cop_now(s) - feet[s][:2])
-                want = R2 @ (balance.zmp - feet[s][:2]) if len(on) == 1 else np.zeros(2)
-                want = np.clip(want, -half + params.cop_margin, half - params.cop_margin)
-                fz = rec.load(s)
-                rate = params.foot_damping * fz * np.array([d[1] - want[1], -(d[0] - want[0])])
-                ankle[s] += (rate - ankle[s] / params.foot_leak) * dt
-                np.clip(ankle[s], -0.1, 0.1, out=ankle[s])
-            elif s not in on:
-                ankle[s][:] = 0.0
-            if np.any(ankle[s]):
-                Ry = yaw_rotation(yaw[s])
-                tilt[s] = Ry @ _rotation_xy(ankle[s]) @ Ry.T
-        if params.tilt_compensation and len(on) == 1:
-            # The real robot leans off the IK's model (servo compliance): the swing sole's
-            # target is turned back about the stance sole so that it lands flat, on time.
-            d = data.xmat[pelvis].reshape(3, 3) @ ik.body_rotation(pelvis).T
-            a = feet[on[0]]
-            for s in FEET:
-                if s not in on:
-                    feet[s] = a + d.T @ (feet[s] - a)
-                    tilt[s] = d.T
-        c, v = rec.com_state()
-        dc = balance.step(
-            c[:2], v[:2], ref.com[i, :2], ref.dcom[i, :2], ref.cop[i], _support(feet, yaw, on, half)
-        )
-        com = ref.com[i].copy()
-        com[:2] += dc
-        data.ctrl[:] = ik.step(com, feet, yaw, dt, tilt or None)
+        data.ctrl[:], com = control.step(i)
         if not settling:
             rec.command(i, com, balance.zmp)
         model.geom_friction[floor, 0] = mu[i]

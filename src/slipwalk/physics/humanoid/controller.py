@@ -1,0 +1,191 @@
+"""The whole-body controller of a walk, one control tick at a time.
+
+From the control-rate references and the last measurements: which soles are on the floor
+(as measured, not only as planned), where each sole goes (held where it is on the floor,
+yielding to the double-support internal force; rejoining its plan in swing), how each
+loaded sole turns (foot damping), how a swinging sole is turned back for the robot's
+lean, the DCM feedback on the CoM, and the whole-body IK that turns all of it into joint
+targets. Equations and gains: ``docs/guide/humanoid.md``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..control import ControlTrajectory
+from .balance import DCMFeedback
+from .ik import WholeBodyIK, yaw_rotation
+from .measure import Recorder
+from .model import FEET
+
+
+def _rotation_xy(angles: np.ndarray) -> np.ndarray:
+    """(3, 3) rotation by angles[0] about x, then angles[1] about y [rad]."""
+    cx, sx = np.cos(angles[0]), np.sin(angles[0])
+    cy, sy = np.cos(angles[1]), np.sin(angles[1])
+    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cx, -sx], [0.0, sx, cx]])
+    Ry = np.array([[cy, 0.0, sy], [0.0, 1.0, 0.0], [-sy, 0.0, cy]])
+    return Rx @ Ry
+
+
+def support_box(
+    feet: dict[str, np.ndarray], yaw: dict[str, float], on: list[str], half: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper corners (2,) [m] of the box around the corners of the soles ``on``
+    (centres ``feet`` (3,), yaws [rad], half sizes ``half`` (2,))."""
+    corners = []
+    for s in on:
+        c, w = np.cos(yaw[s]), np.sin(yaw[s])
+        R = np.array([[c, -w], [w, c]])
+        for sx in (-1, 1):
+            for sy in (-1, 1):
+                corners.append(feet[s][:2] + R @ (half * (sx, sy)))
+    pts = np.array(corners)
+    return pts.min(axis=0), pts.max(axis=0)
+
+
+class Controller:
+    """One walk's controller state (contacts, sole offsets, yields, foot rotations).
+
+    Args:
+        params: the ``HumanoidParams``.
+        ref: the control-rate references; yaws: side -> (n,) [rad] the soles' yaws.
+        swing, swing_time: (n, 2) the planned swing flags and time since lift-off [s]
+            per (right, left).
+        single_support: [s] the planned swing duration.
+        rec: the measurements; ik: the whole-body IK; balance: the DCM feedback.
+        half: (2,) [m] half the sole's length and width.
+    """
+
+    def __init__(
+        self,
+        params: Any,
+        ref: ControlTrajectory,
+        yaws: dict[str, np.ndarray],
+        swing: np.ndarray,
+        swing_time: np.ndarray,
+        single_support: float,
+        rec: Recorder,
+        ik: WholeBodyIK,
+        balance: DCMFeedback,
+        half: np.ndarray,
+    ) -> None:
+        self.params, self.ref, self.yaws = params, ref, yaws
+        self.swing, self.swing_time, self.T_swing = swing, swing_time, single_support
+        self.rec, self.ik, self.balance, self.half = rec, ik, balance, half
+        self.dt = 1.0 / params.rate
+        self.contact = {s: True for s in FEET}  # the sole is held on the floor
+        self.offset = {s: np.zeros(3) for s in FEET}  # [m] a lifting sole off its plan
+        self.give = {s: np.zeros(3) for s in FEET}  # [m] double-support yield
+        self.ankle = {s: np.zeros(2) for s in FEET}  # [rad] foot-damping roll, pitch
+
+    def step(self, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """Tick ``i``: the joint targets (nu,) [rad] and the CoM sent to the IK (3,) [m]."""
+        on = self._contacts(i)
+        feet, yaw = self._soles(i, on)
+        tilt = self._foot_damping(feet, yaw, on)
+        if self.params.tilt_compensation and len(on) == 1:
+            self._lean(feet, on, tilt)
+        ref, rec = self.ref, self.rec
+        c, v = rec.com_state()
+        dc = self.balance.step(
+            c[:2], v[:2], ref.com[i, :2], ref.dcom[i, :2], ref.cop[i],
+            support_box(feet, yaw, on, self.half),
+        )  # fmt: skip
+        com = ref.com[i].copy()
+        com[:2] += dc
+        return self.ik.step(com, feet, yaw, self.dt, tilt or None), com
+
+    def _contacts(self, i: int) -> list[str]:
+        """The soles on the floor at tick ``i``. Contact as it is, not only as planned: a
+        sole that should lift keeps its hold while still loaded (up to
+        ``liftoff_delay``); a swinging sole loaded in the second half of its swing is on
+        the floor from then on (early touch-down)."""
+        rec, p = self.rec, self.params
+        for k, s in enumerate(FEET):
+            since = self.swing_time[i, k]
+            if not self.swing[i, k]:
+                self.contact[s] = True
+            elif self.contact[s] and since > 0:
+                if not rec.loaded(s) or since >= p.liftoff_delay:
+                    self.contact[s] = False
+            elif not self.contact[s] and since > self.T_swing / 2 and rec.loaded(s):
+                self.contact[s] = True
+        return [s for s in FEET if self.contact[s]]
+
+    def _soles(self, i: int, on: list[str]) -> tuple[dict[str, np.ndarray], dict[str, float]]:
+        """Each sole's target centre (3,) [m] and yaw [rad]."""
+        rec, p, ref = self.rec, self.params, self.ref
+        load = {s: max(rec.load(s), 0.0) for s in on}
+        total = sum(load.values())
+        feet: dict[str, np.ndarray] = {}
+        yaw: dict[str, float] = {}
+        for k, s in enumerate(FEET):
+            give = self.give[s]
+            if self.contact[s]:
+                # A sole on the floor is held where it is: two feet on the floor never
+                # fight over their distance, and a sliding sole is not dragged back ...
+                x, y, _ = rec.sole_position(s)
+                held = np.array([x, y, 0.0])
+                if len(on) == 2 and total > 0:
+                    # ... and yields to the tangential force it carries beyond its share
+                    # of the pair's (by load): the internal force of the closed chain.
+                    f = rec.tangential(s) - load[s] / total * sum(rec.tangential(x) for x in on)
+                    give[:2] += p.admittance * f * self.dt
+                    np.clip(give, -p.max_yield, p.max_yield, out=give)
+                self.offset[s] = held - ref.feet[s][0][i]
+                self.offset[s][2] = 0.0
+                feet[s], yaw[s] = held + give, rec.sole_yaw(s)
+            else:
+                # A sole that lifted off away from its plan rejoins it by touch-down:
+                # offset times 1 - smoothstep, at rest at both ends.
+                give[:] = 0.0
+                u = min(self.swing_time[i, k] / self.T_swing, 1.0)
+                w = 1.0 - (10 * u**3 - 15 * u**4 + 6 * u**5)
+                feet[s] = ref.feet[s][0][i] + w * self.offset[s]
+                yaw[s] = float(self.yaws[s][i])
+        return feet, yaw
+
+    def _foot_damping(
+        self, feet: dict[str, np.ndarray], yaw: dict[str, float], on: list[str]
+    ) -> dict[str, np.ndarray]:
+        """side -> (3, 3) the rotation of a loaded sole's target (Caron et al. 2019): it
+        turns so that its CoP moves to the desired one (the desired ZMP in single
+        support, its centre in double support), leaking back to flat."""
+        rec, p, half = self.rec, self.params, self.half
+        tilt: dict[str, np.ndarray] = {}
+        for s in FEET:
+            ankle = self.ankle[s]
+            if s in on and rec.loaded(s) and p.foot_damping > 0:
+                c, w = np.cos(yaw[s]), np.sin(yaw[s])
+                R2 = np.array([[c, w], [-w, c]])  # world -> sole
+                d = R2 @ (rec.cop_now(s) - feet[s][:2])
+                want = R2 @ (self.balance.zmp - feet[s][:2]) if len(on) == 1 else np.zeros(2)
+                want = np.clip(want, -half + p.cop_margin, half - p.cop_margin)
+                rate = p.foot_damping * rec.load(s) * np.array([d[1] - want[1], -(d[0] - want[0])])
+                ankle += (rate - ankle / p.foot_leak) * self.dt
+                np.clip(ankle, -0.1, 0.1, out=ankle)
+            elif s not in on:
+                ankle[:] = 0.0
+            if np.any(ankle):
+                Ry = yaw_rotation(yaw[s])
+                tilt[s] = Ry @ _rotation_xy(ankle) @ Ry.T
+        return tilt
+
+    def _lean(
+        self, feet: dict[str, np.ndarray], on: list[str], tilt: dict[str, np.ndarray]
+    ) -> None:
+        """The real robot leans off the IK's model (servo compliance): the swing sole's
+        target is turned back about the stance sole so that it lands flat, on time."""
+        pelvis = self.rec.pelvis
+        d = self.rec.body_rotation(pelvis) @ self.ik.body_rotation(pelvis).T
+        a = feet[on[0]]
+        for s in FEET:
+            if s not in on:
+                feet[s] = a + d.T @ (feet[s] - a)
+                tilt[s] = d.T
+
+
+__all__ = ["Controller", "support_box"]
