@@ -13,6 +13,7 @@ import numpy as np
 from ..output import write_csv
 from ..physics.validation import friction_blind, worst_contact
 from ..scenario import Scenario, load, simulate
+from .experiment import _fmt
 from .tables import Table
 
 SCENARIO = "talos-s2"
@@ -43,6 +44,7 @@ class TalosExperiment:
 
     @property
     def replays(self) -> list[tuple[str, Any]]:
+        """(label, walk) of both patterns, friction-aware first."""
         return [("friction-aware", self.aware), ("friction-blind (delta=0)", self.blind)]
 
     def table_rows(self) -> list[dict[str, Any]]:
@@ -118,12 +120,6 @@ class TalosExperiment:
         from .. import plotting
 
         return plotting.frame_strip([(n, *self.frames[n]) for n, _ in self.replays])
-
-
-def _fmt(v: Any) -> str:
-    if isinstance(v, float):
-        return f"{v:.3g}" if abs(v) < 1000 else f"{v:.0f}"
-    return str(v)
 
 
 def talos_experiment(
