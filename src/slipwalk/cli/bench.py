@@ -27,6 +27,9 @@ def add(sub) -> None:
     )
     s.add_argument("--no-scaling", action="store_true", help="skip the horizon-scaling table")
     s.add_argument(
+        "--no-humanoid", action="store_true", help="skip the Talos walk (slipwalk[humanoid])"
+    )
+    s.add_argument(
         "--no-sweep", action="store_true", help="skip the sweep table (serial and 2 workers)"
     )
     s.add_argument("--json", help="also write the results to this JSON file")
@@ -47,7 +50,12 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         prepare_file(args.json, args.force, "--json")
     result = bench.run(
-        scenarios, names, repeat=args.repeat, scaling=not args.no_scaling, sweeps=not args.no_sweep
+        scenarios,
+        names,
+        repeat=args.repeat,
+        scaling=not args.no_scaling,
+        sweeps=not args.no_sweep,
+        humanoid=not args.no_humanoid,
     )
     print(result.table())
     if args.json:

@@ -43,6 +43,7 @@ def reproduce(
     progress: bool | None = None,
     jobs: int | None = None,
     mujoco: bool = True,
+    humanoid: bool = True,
 ) -> Reproduction:
     """Run every paper scenario once, write runs, figures, claims and the report into ``out``.
 
@@ -62,6 +63,9 @@ def reproduce(
         mujoco: also replay scenario 2 in MuJoCo, friction-aware against friction-blind
             (:func:`~slipwalk.paper.experiment.slippery_floor_experiment`), when the
             ``mujoco`` extra is installed.
+        humanoid: with ``mujoco``, also walk Talos through ``talos-s2``, friction-aware
+            against friction-blind (:func:`~slipwalk.paper.humanoid.talos_experiment`),
+            when ``slipwalk[humanoid]`` is installed.
 
     Returns:
         What was done: the runs, the claims, the files written, the time it took.
@@ -72,6 +76,11 @@ def reproduce(
     """
     started = time.perf_counter()
     final = Path(out)
+    walk = humanoid and mujoco and humanoid_installed()
+    if walk:
+        from ..physics.humanoid import use_offscreen_gl
+
+        use_offscreen_gl()  # before the first import of mujoco (the replay's)
     replay = mujoco and importlib.util.find_spec("mujoco") is not None
     steps = (
         len(claims.SCENARIOS)
@@ -81,8 +90,16 @@ def reproduce(
         + (1 if replay else 0)
         + 1
     )  # fmt: skip  (+ the report)
+    steps += 1 if walk else 0
     with staged_dir(final, force) as work, bar(steps, "reproduce", "step", progress) as tick:
         rep = _reproduce(work, solver, tick, jobs, replay, started)
+        if walk:
+            tick.set_postfix_str("Talos walks talos-s2 (about 25 s)")
+            _humanoid(rep, work, solver)
+            tick.update()
+            rep.report_md = write_text(work / "report.md", report.markdown(rep, FIGURES))
+            rep.report_html = write_text(work / "report.html", report.html(rep, FIGURES))
+            rep.elapsed = time.perf_counter() - started
     # the files were written into ``work`` and have moved to ``final``
     rep.out = final
     rep.figures = {k: [final / p.relative_to(work) for p in v] for k, v in rep.figures.items()}
@@ -139,6 +156,28 @@ def _runs(names, out: Path, solver: str, tick: tqdm) -> dict[str, Run]:
         runs[name] = run
         tick.update()
     return runs
+
+
+HUMANOID_FIGURE = "humanoid"  # the Talos experiment's figure
+HUMANOID_FRAMES = "humanoid-frames"  # its frame strip
+
+
+def humanoid_installed() -> bool:
+    """Whether ``slipwalk[humanoid]`` (mujoco, mink, example-robot-data) is installed."""
+    return all(importlib.util.find_spec(m) is not None for m in ("mujoco", "mink", "cmeel"))
+
+
+def _humanoid(rep: Reproduction, out: Path, solver: str) -> None:
+    """The Talos experiment into ``rep`` and its files into ``out``."""
+    from .. import plotting
+    from .humanoid import experiment_rows_csv, talos_experiment
+
+    exp = rep.humanoid = talos_experiment(solver=solver, progress=False)
+    experiment_rows_csv(exp, out / "humanoid.csv")
+    rep.figures[HUMANOID_FIGURE] = plotting.save(exp.figure(), out / HUMANOID_FIGURE, FORMATS)
+    strip = exp.strip()
+    if strip is not None:
+        rep.figures[HUMANOID_FRAMES] = plotting.save(strip, out / HUMANOID_FRAMES, ("png",))
 
 
 def readme_markers(readme: str | Path) -> tuple[str, int, int]:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from .._version import __version__
 from ..scenario import Run
@@ -39,6 +40,7 @@ class Reproduction:
     experiment: SlipperyFloorExperiment | None = None  # MuJoCo replay, if installed
     beyond: dict[str, Run] = field(default_factory=dict)  # runs of the extras (beyond.py)
     notes: dict[str, str] = field(default_factory=dict)  # extra -> what its runs measured
+    humanoid: Any = None  # humanoid.TalosExperiment, if slipwalk[humanoid] is installed
     report_md: Path | None = None
     report_html: Path | None = None
     elapsed: float = 0.0  # [s] the whole call

@@ -10,6 +10,7 @@ from __future__ import annotations
 import difflib
 import math
 import tomllib
+from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -30,7 +31,13 @@ from .terrain import Patch, Terrain
 # table -> key -> expected type; float keys accept integers.
 _SCHEMA: dict[str, dict[str, type]] = {
     "": {"name": str, "duration": float, "description": str},
-    "robot": {"com_height": float, "foot_length": float, "foot_width": float, "mass": float},
+    "robot": {
+        "model": str,
+        "com_height": float,
+        "foot_length": float,
+        "foot_width": float,
+        "mass": float,
+    },
     "gait": {
         "sample_time": float,
         "single_support": float,
@@ -142,7 +149,10 @@ def _terrain(value: Any) -> Terrain:
 
 
 def _build(
-    cls: type, where: str, table: dict[str, Any], rename: tuple[str, str] | None = None
+    cls: Callable[..., Any],
+    where: str,
+    table: dict[str, Any],
+    rename: tuple[str, str] | None = None,
 ) -> Any:
     """``cls(**table)``; a parameter error comes back as a ScenarioError, same text.
 
@@ -163,6 +173,14 @@ def _build(
             getattr(exc, "allowed", str(exc)),
             getattr(exc, "hint", ""),
         ) from exc
+
+
+def _robot(table: dict[str, Any]) -> RobotParams:
+    """``[robot]``: a ``model`` fills the keys the table does not give."""
+    if "model" not in table:
+        return _build(RobotParams, "robot", table)
+    given = {k: v for k, v in table.items() if k != "model"}
+    return _build(RobotParams.of_model, "robot", {"model": table["model"], **given})
 
 
 def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
@@ -197,7 +215,7 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
         MPCParams,
         "mpc",
         {
-            "robot": _build(RobotParams, "robot", data.get("robot", {})),
+            "robot": _robot(data.get("robot", {})),
             "gait": _build(GaitParams, "gait", data.get("gait", {})),
             "weights": _build(Weights, "weights", data.get("weights", {})),
             "cone": cone,
