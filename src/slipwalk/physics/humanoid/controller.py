@@ -108,7 +108,7 @@ class Controller:
             since = self.swing_time[i, k]
             if not self.swing[i, k]:
                 self.contact[s] = True
-            elif self.contact[s] and since > 0:
+            elif self.contact[s] and 0 < since < self.T_swing / 2:
                 if not rec.loaded(s) or since >= p.liftoff_delay:
                     self.contact[s] = False
             elif not self.contact[s] and since > self.T_swing / 2 and rec.loaded(s):
