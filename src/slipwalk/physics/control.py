@@ -35,18 +35,12 @@ class SwingParams:
 
     Attributes:
         apex: [m] sole height above the floor at mid-swing, >= 0.
-        landing: [s] the end of the swing in which the sole only descends: its x, y and
-            yaw reach the landing pose this long before touch-down (0: together with z).
-            A sole that lands a few milliseconds early then touches down at rest
-            horizontally (a humanoid's, whose height errors are millimetres).
     """
 
     apex: float = 0.05  # [m] sole height above the floor at mid-swing
-    landing: float = 0.0  # [s] descent at the end of the swing, x, y and yaw at rest
 
     def __post_init__(self) -> None:
         check_nonnegative("swing.apex", self.apex)
-        check_nonnegative("swing.landing", self.landing)
 
 
 def per_sample(rate: float, sample_time: float) -> int:
@@ -235,8 +229,6 @@ def _soles(run: Run, rate: float, swing: SwingParams | None):
     planar[other][0][:] = (*run.initial_previous, run.initial_previous_yaw)
     single = np.asarray(run["phase"]) == "SS"
     lands = np.round(np.asarray(fs["t_land"]) / T).astype(int)
-    # the descent, at most the swing less one sample (the sole must get somewhere)
-    landing = min(swing.landing, (S - ds - 1) * T)
     for j, k0 in enumerate(lands):  # step j: footstep j is the stance, the other foot swings
         if k0 >= K or k0 + ds >= K or not single[k0 + ds]:
             continue  # no swing in this step (the run ends, or the robot is at rest)
@@ -247,15 +239,10 @@ def _soles(run: Run, rate: float, swing: SwingParams | None):
         v = np.zeros(3)
         a = np.zeros(3)
         for k in range(k0 + ds, min(k0 + S, K)):
-            i = np.arange(k * r, min((k + 1) * r, n - 1) + 1)
-            D = (k0 + S - k) * T - landing
-            if D <= 1e-9:  # the descent: at rest over the landing pose
-                pos[i], vel[i], acc[i] = p, 0.0, 0.0
-                continue
+            D = (k0 + S - k) * T
             c = _quintic(p, v, a, target[k], D)
-            tau = (i - k * r) * (T / r)
-            pp, vv, aa = _poly(c, np.minimum(tau, D))
-            vv[tau > D], aa[tau > D] = 0.0, 0.0
+            i = np.arange(k * r, min((k + 1) * r, n - 1) + 1)
+            pp, vv, aa = _poly(c, (i - k * r) * (T / r))
             pos[i], vel[i], acc[i] = pp, vv, aa
             p, v, a = pp[-1], vv[-1], aa[-1]
         tail = min(land, n - 1)
