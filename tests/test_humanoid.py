@@ -203,39 +203,76 @@ def _short(name: str, duration: float, ground: float | None = None):
     return s
 
 
-def test_short_walk_on_a_grippy_floor_does_not_fall():
-    # four steps of talos-s2 at 0.3 m/s on mu 0.56 everywhere
-    rep = walk(simulate(_short("talos-s2", 3.2, ground=0.56)))
+def _grippy(duration):
+    """talos-s2 with the paper's delta = 1 on 0.56 everywhere (the MPC told so too)."""
+    s = load("talos-s2")
+    weights = dataclasses.replace(s.params.weights, delta=1.0)
+    return dataclasses.replace(
+        s,
+        duration=duration,
+        friction=FrictionSchedule.constant(0.56),
+        params=dataclasses.replace(s.params, weights=weights),
+    )
+
+
+def test_short_walk_on_a_grippy_floor_holds_its_soles():
+    """Four steps at 0.3 m/s on mu 0.56: no fall, and the stance soles stay put.
+
+    Measured (docs/guide/humanoid.md): 0.4 to 0.6 mm of slip per contact while loaded,
+    at most 0.2 mm between the first and the last loaded tick, force ratio at most 0.17.
+    Before the early touch-down fix a landing sole chattered between its swing target and
+    its hold: it bounced, slid 10 to 20 mm while lightly loaded, ratio peaks at 0.56."""
+    rep = walk(simulate(_grippy(3.2)))
     s = rep.summary()
     assert not s["fell"], s["fall_reason"]
     assert s["walked"] == pytest.approx(3.2)
     assert s["max_com_error"] < 0.02  # [m]
     assert s["max_dcm_error"] < 0.05  # [m]
-    assert s["total_slip"] < 0.01  # [m] over 6 contacts (measured: about 1 mm each)
-    assert rep.steps["index"][-1] >= 3
+    st = rep.steps
+    assert st["index"][-1] >= 3
+    assert np.all(st["slip"] < 1e-3)  # [m] per contact while loaded
+    assert np.all(st["displacement"] < 1e-3)  # [m] no landing slides away
+    assert np.nanmax(st["max_ratio"]) < 0.3  # well inside mu = 0.56
     # the robot moved on: its CoM followed the plan forward
     assert rep.com[-1, 0] == pytest.approx(rep.com_ref[-1, 0], abs=0.02)
     assert rep.com[-1, 0] > 0.5
 
 
 def test_headline_blind_pattern_falls_on_the_ice_the_aware_one_does_not():
-    """Issue 11, item 6, on the first 2.4 s of ice (talos-s2 to 7.2 s, mu 0.07 from 4.8 s).
+    """Issue 11, item 6: talos-s2 (0.56, then 0.07 from 4.8 s), the whole 12 s.
 
     What we measure (docs/guide/humanoid.md): the friction-blind pattern (delta = 0, no
     friction rows) needs about 0.10 where the floor gives 0.07 and Talos falls within a
-    second of the drop; the friction-aware one is still walking at 7.2 s. Expectation (a)
-    of the issue, no fall and under 2 mm of slip over the whole 12 s, is NOT met (the
-    controller's own force excursions exceed the friction the plan leaves, see the guide):
-    this test asserts what holds, reproduce reports the rest.
+    second of the drop; the friction-aware one (delta = 50: its plan keeps the force ratio
+    at 0.060 or less) walks to the end. Expectation (a) of the issue, under 2 mm of slip
+    in all, is NOT met (about 100 mm: the stance soles creep and twist on the ice, see
+    the guide): this test asserts what holds, reproduce reports the rest.
     """
-    s = _short("talos-s2", 7.2)
+    s = load("talos-s2")
     aware = walk(simulate(s))
     blind = walk(simulate(friction_blind(s)))
     assert not aware.fell, aware.fall_reason
+    assert aware.summary()["walked"] == pytest.approx(12.0)
     assert blind.fell
     assert 4.8 < blind.fall_time < 7.2
     before = blind.t <= 4.8 + 1e-9
     assert np.max(blind.com_error[before]) < 0.02  # it walked as well as the aware one before
+
+
+def test_talos_turns_a_curve():
+    """talos-turn: 2 s straight, then a left curve (wz 0.3 rad/s); 4 s of it. The soles'
+    yaw references (ControlTrajectory.yaw) reach the IK: the soles turn with the plan."""
+    rep = walk(simulate(_short("talos-turn", 4.0)))
+    s = rep.summary()
+    assert not s["fell"], s["fall_reason"]
+    ref = rep.run  # the plan's last footstep yaws
+    fs = ref.footsteps
+    for side in ("right", "left"):
+        planned = float(fs["yaw"][np.flatnonzero(fs["side"] == side)[-1]])
+        if fs["t_land"][np.flatnonzero(fs["side"] == side)[-1]] <= 4.0:
+            assert rep.yaw[side][-1] == pytest.approx(planned, abs=0.02)
+    assert max(rep.yaw["left"][-1], rep.yaw["right"][-1]) > 0.4  # [rad] it turned
+    assert np.all(rep.steps["slip"] < 2e-3)  # [m] per contact (measured: at most 1.4 mm)
 
 
 def _cli(*args, env=None, cwd=None):
@@ -347,18 +384,8 @@ def test_point_mass_validate_names_the_worst_contact(tmp_path, capsys):
 
 
 def test_sole_yaw_references_reach_the_ik():
-    """Turning: the controller takes each sole's yaw from the control-rate trajectory
-    when it has them (0 otherwise), and the IK turns a sole to its yaw (the IK alone, the
-    left sole lifted 3 cm and turned by 0.2 rad)."""
-    from types import SimpleNamespace
-
-    from slipwalk.physics.humanoid.simulate import foot_yaws
-
-    plain = SimpleNamespace(n=4)
-    assert all(np.all(y == 0) for y in foot_yaws(plain).values())
-    turning = SimpleNamespace(n=2, yaw={"right": [0.0, 0.1], "left": [0.0, 0.2]})
-    assert foot_yaws(turning)["left"][1] == pytest.approx(0.2)
-
+    """The IK turns a sole to its yaw (the IK alone, the left sole lifted 3 cm and turned
+    by 0.2 rad); test_talos_turns_a_curve walks it."""
     m = build_model(TALOS)
     q0 = standing(m, TALOS)
     ik = WholeBodyIK(m, TALOS, q0)

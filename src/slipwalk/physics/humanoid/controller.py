@@ -51,7 +51,7 @@ class Controller:
 
     Args:
         params: the ``HumanoidParams``.
-        ref: the control-rate references; yaws: side -> (n,) [rad] the soles' yaws.
+        ref: the control-rate references (the soles' yaws in ``ref.yaw``).
         swing, swing_time: (n, 2) the planned swing flags and time since lift-off [s]
             per (right, left).
         single_support: [s] the planned swing duration.
@@ -63,7 +63,6 @@ class Controller:
         self,
         params: Any,
         ref: ControlTrajectory,
-        yaws: dict[str, np.ndarray],
         swing: np.ndarray,
         swing_time: np.ndarray,
         single_support: float,
@@ -72,7 +71,7 @@ class Controller:
         balance: DCMFeedback,
         half: np.ndarray,
     ) -> None:
-        self.params, self.ref, self.yaws = params, ref, yaws
+        self.params, self.ref = params, ref
         self.swing, self.swing_time, self.T_swing = swing, swing_time, single_support
         self.rec, self.ik, self.balance, self.half = rec, ik, balance, half
         self.dt = 1.0 / params.rate
@@ -145,7 +144,7 @@ class Controller:
                 u = min(self.swing_time[i, k] / self.T_swing, 1.0)
                 w = 1.0 - (10 * u**3 - 15 * u**4 + 6 * u**5)
                 feet[s] = ref.feet[s][0][i] + w * self.offset[s]
-                yaw[s] = float(self.yaws[s][i])
+                yaw[s] = float(ref.yaw[s][i])
         return feet, yaw
 
     def _foot_damping(

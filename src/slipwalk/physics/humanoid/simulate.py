@@ -23,7 +23,7 @@ from ...errors import ParameterError
 from ...params import check_nonnegative, check_positive
 from ...scenario.closed_loop import Run
 from ...scenario.schedule import FrictionSchedule
-from ..control import ControlTrajectory, SwingParams, control_trajectory, per_sample
+from ..control import SwingParams, control_trajectory, per_sample
 from ..replay import _shares, floor_of
 from .balance import BalanceParams, DCMFeedback
 from .controller import Controller
@@ -87,15 +87,6 @@ class HumanoidParams:
         return round(1.0 / (self.rate * self.simulation.timestep))
 
 
-def foot_yaws(ref: ControlTrajectory) -> dict[str, np.ndarray]:
-    """side -> (n,) [rad] each sole's yaw reference: the trajectory's when it has them
-    (``ref.yaw``, once the MPC plans turning), else 0."""
-    yaw = getattr(ref, "yaw", None)
-    if isinstance(yaw, dict) and all(s in yaw for s in FEET):
-        return {s: np.asarray(yaw[s], dtype=float) for s in FEET}
-    return {s: np.zeros(ref.n) for s in FEET}
-
-
 def walk(
     run: Run,
     model_name: str | None = None,
@@ -125,7 +116,6 @@ def walk(
     ground, terrain = floor_of(run, ground_mu)
 
     ref = control_trajectory(run, params.rate, params.swing)
-    yaws = foot_yaws(ref)
     _, swing, swing_time = _shares(ref, run)
     mu = ground.sampled(ref.t)
     model = build_model(desc, float(mu[0]), params.simulation)
@@ -138,7 +128,7 @@ def walk(
 
     ik = WholeBodyIK(model, desc, standing(model, desc), params.ik)
     target = {s: ref.feet[s][0][0] for s in FEET}
-    yaw0 = {s: float(yaws[s][0]) for s in FEET}
+    yaw0 = {s: float(ref.yaw[s][0]) for s in FEET}
     for _ in range(round(0.5 / dt)):  # the first references, half a second of IK ticks
         ik.step(ref.com[0], target, yaw0, dt)
     data.qpos[:] = ik.q
@@ -156,7 +146,7 @@ def walk(
     pushes = {round(q.t / T) * r: np.array(q.dv) for q in run.scenario.pushes}
 
     control = Controller(
-        params, ref, yaws, swing, swing_time, gait.single_support, rec, ik, balance, half
+        params, ref, swing, swing_time, gait.single_support, rec, ik, balance, half
     )
 
     def tick(i: int, settling: bool) -> None:
@@ -191,4 +181,4 @@ def walk(
     return rec.result()
 
 
-__all__ = ["HumanoidParams", "foot_yaws", "walk"]
+__all__ = ["HumanoidParams", "walk"]
