@@ -188,11 +188,14 @@ EXPERIMENT_TEXT = (
 
 HUMANOID_TEXT = (
     "Talos (PAL Robotics, 90 kg, from example-robot-data) in MuJoCo walks the Talos version "
-    "of scenario 2 (0.3 m/s; floor mu 0.56, then 0.07 from 4.8 s, known in advance) with the "
-    "friction-aware pattern and with the friction-blind one (delta = 0, no friction rows). "
+    "of scenario 2 (0.3 m/s asked; floor mu 0.56, then 0.07 from 4.8 s, known in advance) "
+    "with the friction-aware pattern (delta = 50: its force ratio stays 14 % below the ice, "
+    "at 0.18 m/s) and with the friction-blind one (delta = 0, no friction rows). "
     "Whole-body IK (mink) at 500 Hz on position servos, DCM feedback on; contact forces "
     "from MuJoCo's solver. Slip: distance a sole travels while it carries at least 5 % of "
-    "the weight. See docs/guide/humanoid.md."
+    "the weight. Finding: the friction-aware walk stays up but its stance soles twist "
+    "about the vertical at each lift-off on the ice (about 20 mrad, 5 mm), which no force "
+    "ratio below mu prevents; see docs/guide/humanoid.md."
 )
 
 
