@@ -108,6 +108,8 @@ class Controller:
             if not self.swing[i, k]:
                 self.contact[s] = True
             elif self.contact[s] and 0 < since < self.T_swing / 2:
+                # the lift-off hold, of the first half of the swing only: past it, this
+                # rule would release an early touch-down the tick after it landed
                 if not rec.loaded(s) or since >= p.liftoff_delay:
                     self.contact[s] = False
             elif not self.contact[s] and since > self.T_swing / 2 and rec.loaded(s):
