@@ -60,6 +60,7 @@ nav:
   - Known limits: limits.md
   - API reference:
       - slipwalk: reference/slipwalk.md
+      - slipwalk.params: reference/params.md
       - slipwalk.mpc: reference/mpc.md
       - slipwalk.scenario: reference/scenario.md
       - slipwalk.physics: reference/physics.md

@@ -38,7 +38,7 @@ for k in range(40):  # 4 s of walking
     # the robot applies the first jerk for one sample, not quite as planned
     true_state = true_state @ A.T + plan.jerk[:, None] * B
     true_state[:, 2] *= 1.04
-    support = support.advanced(params.gait, tuple(plan.footsteps[0]))  # lands at step end
+    support = support.advanced(params.gait, plan.landing)  # (x, y, yaw): lands at step end
     if support.phase == 0:
         print(f"t = {(k + 1) * T:.1f} s: {support.side.label} foot lands at "
               f"x = {support.stance[0]:.3f} m, y = {support.stance[1]:+.3f} m")  # fmt: skip

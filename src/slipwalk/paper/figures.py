@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 import sys
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -129,14 +130,33 @@ def draw_all(
     from .. import plotting  # noqa: F401  imported once here, inherited by the workers
 
     ctx = multiprocessing.get_context("fork")
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+    # The workers leave Ctrl-C and SIGTERM to this process: on an interrupt it cancels
+    # what has not started and ends the workers itself, so that no worker prints a
+    # traceback and none is left waiting on a pipe.
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_quiet_worker)
+    try:
         futures = {
             pool.submit(_draw, f, {n: runs[n] for n in f.scenarios}, out): f.name for f in figures
         }
         for fut in as_completed(futures):
             drawn[futures[fut]] = fut.result()
             tick(futures[fut])
+    except BaseException:
+        workers = list(getattr(pool, "_processes", {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for w in workers:
+            w.kill()
+        for w in workers:
+            w.join(timeout=5)
+        raise
+    pool.shutdown()
     return {f.name: drawn[f.name] for f in figures}
+
+
+def _quiet_worker() -> None:
+    """In a figure worker: ignore the signals the parent process handles."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
 
 
 def default_jobs() -> int:

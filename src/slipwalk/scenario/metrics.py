@@ -160,14 +160,28 @@ def describe(run: Run) -> list[str]:
     against the command, the largest required friction against its limit, degraded
     samples, steps and solve time."""
     s, T = summary(run), run.scenario.params.gait.sample_time
-    vx, vy = s["speed"]["mean_vx"], s["speed"]["mean_vy"]
+    sp = s["speed"]
+    # commands are in the robot's heading frame (vx forward, vy left): so is the speed
+    vx, vy, wz = sp["mean_forward"], sp["mean_lateral"], sp["mean_yaw_rate"]
     cx, cy = float(run["vx_ref"].mean()), float(run["vy_ref"].mean())
+    cw = float(run["wz_ref"].mean())
     lateral = bool(np.any(run["vy_ref"] != 0))
-    speed = (
-        f"mean vx {vx:.3f}, vy {vy:.3f} m/s against a mean command of {cx:.3f}, {cy:.3f} m/s"
-        if lateral
-        else f"mean vx {vx:.3f} m/s against a mean command of {cx:.3f} m/s"
-    )
+    turning = bool(np.any(run["wz_ref"] != 0))
+    if run.scenario.footsteps:
+        speed = (
+            f"mean forward {vx:.3f}, lateral {vy:.3f} m/s, yaw rate {wz:.3f} rad/s, "
+            f"following a plan of {len(run.scenario.footsteps)} footsteps"
+        )
+    elif lateral or turning:
+        speed = (
+            f"mean forward {vx:.3f}, lateral {vy:.3f} m/s"
+            + (f", yaw rate {wz:.3f} rad/s" if turning else "")
+            + f" against a mean command of {cx:.3f}, {cy:.3f} m/s"
+            + (f", {cw:.3f} rad/s" if turning else "")
+            + " (heading frame)"
+        )
+    else:
+        speed = f"mean forward {vx:.3f} m/s against a mean command of {cx:.3f} m/s"
     usage, limit = friction_usage(run), mu_ap(run)
     k = int(np.argmax(usage))
     worst = (

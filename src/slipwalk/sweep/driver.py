@@ -96,10 +96,11 @@ def run(
     Args:
         spec: the sweep (:func:`slipwalk.sweep.load`).
         out: its folder: new or empty; a non-empty one needs ``resume`` or ``force``.
-        workers, scheduler: where the points run (:func:`executor.map_unordered`);
-            ``workers=None`` uses this machine's cores, or this process alone when the
-            sweep would take less than :data:`AUTO_SERIAL_S` seconds serially (timed on
-            its first two points) and a cluster's start-up would not pay off.
+        workers: how many local processes run the points (:func:`executor.map_unordered`);
+            None uses this machine's cores, or this process alone when the sweep would
+            take less than :data:`AUTO_SERIAL_S` seconds serially (timed on its first
+            two points) and a cluster's start-up would not pay off.
+        scheduler: address of a running Dask scheduler to send the points to.
         resume: skip the points already in ``out`` (the spec must resolve as before).
         force: start again in a folder that holds an earlier sweep (its results go).
         progress: bars for the checks and the points (done, failed, rate, ETA).

@@ -96,7 +96,8 @@ def map_unordered(
             thread each) for this call. Ignored with ``scheduler``.
         scheduler: address of a running Dask distributed scheduler to send the items to.
         progress: draw a bar (done, failed, rate, ETA) per :func:`slipwalk.progress.enabled`.
-        desc, unit: the bar's label and unit.
+        desc: the bar's label.
+        unit: the bar's unit.
         on_error: what happens when ``fn`` raises or the item's worker dies:
             ``"raise"`` (default) stops, cancels the items not yet done and re-raises
             ``fn``'s exception (a dead worker raises :class:`ExecutorError`);

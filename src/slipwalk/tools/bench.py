@@ -72,7 +72,7 @@ def receding_horizon(
         plan = mpc.plan(com, support, commands[k], mus[k])
         t1 = clock()
         com = com @ A.T + plan.jerk[:, None] * B
-        support = support.advanced(g, tuple(plan.footsteps[0]))
+        support = support.advanced(g, plan.landing)
         t2 = clock()
         plan_us[k], loop_us[k] = (t1 - t0) * 1e6, (t2 - t0) * 1e6
     return plan_us, loop_us, com

@@ -52,10 +52,12 @@ class Controller:
     Args:
         params: the ``HumanoidParams``.
         ref: the control-rate references (the soles' yaws in ``ref.yaw``).
-        swing, swing_time: (n, 2) the planned swing flags and time since lift-off [s]
-            per (right, left).
+        swing: (n, 2) the planned swing flags per (right, left).
+        swing_time: (n, 2) [s] the planned time since lift-off per (right, left).
         single_support: [s] the planned swing duration.
-        rec: the measurements; ik: the whole-body IK; balance: the DCM feedback.
+        rec: the measurements.
+        ik: the whole-body IK.
+        balance: the DCM feedback.
         half: (2,) [m] half the sole's length and width.
     """
 
