@@ -19,6 +19,7 @@ from ..solvers.base import QPSolution
 from .gait import Side, SupportState
 from .plan import Plan, Violation
 from .qp import QP, ParametricQP
+from .fallback import stop_in_place
 from .soften import soften
 from .terms import Context
 
@@ -51,7 +52,10 @@ class WalkingMPC:
     is built on first use of each phase and side and kept. A plan is always checked
     against the hard constraints; if the solver fails or the check does,
     ``on_infeasible = "soften"`` re-solves with slack (:func:`soften`) and returns a plan
-    flagged ``degraded`` with every violation, ``"raise"`` raises :class:`SolveError`.
+    flagged ``degraded`` with every violation (``recovered`` if it violates none); if
+    even that fails, the last resort :func:`fallback.stop_in_place` (status
+    ``fallback``), so a plan is returned for any finite input. ``"raise"`` raises
+    :class:`SolveError` instead.
     """
 
     def __init__(
@@ -132,8 +136,9 @@ class WalkingMPC:
         com: (2, 3) CoM state, rows x and y, columns position [m], velocity [m/s],
         acceleration [m/s^2]. command: (vx, vy) [m/s], held over the horizon.
         mu: available friction ``mu_av`` at the end of each horizon sample, (N,) or one
-        number. Raises :class:`SolveError` if the solver does not return a verified
-        optimum.
+        number. With ``on_infeasible="raise"``, raises :class:`SolveError` if the solver
+        does not return a verified optimum; otherwise always returns a plan (see the
+        class docstring for its statuses).
         """
         theta = self.theta(com, support, command, mu)
         return self.solve(theta, support.phase, int(support.side))
@@ -176,19 +181,17 @@ class WalkingMPC:
         """Re-solve with slack on the ZMP, friction and terminal rows (exact L1 penalty)."""
         soft = soften(qp)
         sol = self.backend.workspace(soft.H, soft.A).solve(soft.g, soft.lb, soft.ub)
-        if self._problem(soft, sol) is not None:
-            raise SolveError(
-                f"{problem}; the softened QP failed too: {self._problem(soft, sol)}",
-                sol.status,
-                qp,
-                first,
-                _worst(soft, sol),
-            )
-        u = cast(np.ndarray, sol.x)[: qp.H.shape[0]]
+        status = "recovered"
+        if self._problem(soft, sol) is None:
+            u = cast(np.ndarray, sol.x)[: qp.H.shape[0]]
+        else:  # the last resort, always defined: stop on the current feet
+            u, status = stop_in_place(self._contexts[key], theta), "fallback"
         violations = tuple(Violation(*v) for v in qp.violations(u, VERIFY_TOL))
+        if violations and status == "recovered":
+            status = "degraded"
         return Plan(
-            u, theta.copy(), self._contexts[key], "degraded" if violations else "recovered",
-            self.backend.name, first.solve_time + sol.solve_time, sol.iterations, violations, qp, sol,
+            u, theta.copy(), self._contexts[key], status, self.backend.name,
+            first.solve_time + sol.solve_time, sol.iterations, violations, qp, sol,
         )  # fmt: skip
 
 

@@ -74,7 +74,7 @@ def simulate(
     mpc: reuse a controller (its precomputation) instead of building one.
     initial, com0: start from another support state or (2, 3) CoM state than the
     default start (tests use this for mirrored runs). Raises :class:`SolveError`, with
-    the time, only if even the softened QP fails.
+    the time, only for a controller built with ``on_infeasible="raise"``.
     """
     if not isinstance(scenario, Scenario):
         raise ParameterError("scenario", scenario, "a Scenario (slipwalk.load(...))")
@@ -165,7 +165,8 @@ def simulate(
     wall = clock() - started
     samples = _columns(scenario, thetas, us, coms, phases, sides, idx)
     samples["qp_status"], samples["solve_us"], samples["iterations"] = status, solve_us, iterations
-    samples["degraded"] = np.array([s == "degraded" for s in status], dtype=int)
+    # a fallback plan (even the softened QP failed) counts as degraded, violations or not
+    samples["degraded"] = np.array([s in ("degraded", "fallback") for s in status], dtype=int)
     worst = {round(t / T): max(v, key=lambda v: v.amount) for t, v in degraded}
     samples["violation"] = np.array(
         [
@@ -221,7 +222,8 @@ def _on_terrain(mpc, scenario, theta, phase, side, guesses, schedule):
     plan.violations += tuple(
         Violation("terrain_friction", int(i), float(e)) for i, e in enumerate(over) if e > 0
     )
-    plan.status = "degraded"
+    if plan.status != "fallback":
+        plan.status = "degraded"
     return plan, plan.footsteps.copy()
 
 

@@ -1,0 +1,57 @@
+"""The last resort: a plan that stops on the current feet, defined for any finite input.
+
+Used only when even the softened QP fails (the solver returns no verified optimum of a
+problem that is feasible by construction). No solver is involved: the swing foot goes
+back where it was and the feet then alternate in place, so every reach constraint holds
+(the reverse of a step that was inside its box is inside the other side's box); the
+jerks are the least-squares answer to "ZMP on the centre of each sample's support, CoM
+velocity to zero", a fixed full-rank linear system. The plan is flagged ``fallback``
+with every hard row it violates.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .terms import Context
+
+ZMP_WEIGHT = 1.0  # [1/m^2] ZMP on the support centre
+VELOCITY_WEIGHT = 0.1  # [s^2/m^2] CoM velocity to rest
+JERK_WEIGHT = 1e-6  # [s^6/m^2] keeps the system full rank
+
+
+def stop_in_place(ctx: Context, theta: np.ndarray) -> np.ndarray:
+    """(n,) decision vector ``[J_x, F_x, J_y, F_y]`` of the stopping plan for ``theta``.
+
+    Finite for every finite ``theta`` (zero jerks if the least squares overflows).
+    """
+    idx, p, L = ctx.idx, ctx.pred, ctx.layout
+    com, stance, previous = theta[:6].reshape(2, 3), theta[6:8], theta[8:10]
+    u = np.zeros(idx.n)
+    # planned footsteps: previous, stance, previous, ... (in place, sides alternating)
+    feet = np.array([previous if j % 2 == 0 else stance for j in range(idx.m)])
+    lhs = np.vstack(
+        [
+            np.sqrt(ZMP_WEIGHT) * p.zu,
+            np.sqrt(VELOCITY_WEIGHT) * p.vu,
+            np.sqrt(JERK_WEIGHT) * np.eye(idx.N),
+        ]
+    )
+    for axis in (0, 1):
+        centre = L.weights @ np.concatenate([[previous[axis], stance[axis]], feet[:, axis]])
+        rhs = np.concatenate(
+            [
+                np.sqrt(ZMP_WEIGHT) * (centre - p.zs @ com[axis]),
+                -np.sqrt(VELOCITY_WEIGHT) * (p.vs @ com[axis]),
+                np.zeros(idx.N),
+            ]
+        )
+        with np.errstate(all="ignore"):
+            jerk = np.linalg.lstsq(lhs, rhs, rcond=None)[0] if np.all(np.isfinite(rhs)) else None
+        if jerk is not None and np.all(np.isfinite(jerk)):
+            u[idx.jerk(axis)] = jerk
+        u[idx.foot(axis)] = feet[:, axis]
+    return u
+
+
+__all__ = ["stop_in_place"]

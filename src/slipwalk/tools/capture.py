@@ -1,0 +1,131 @@
+"""The largest push any controller could survive: N-step capturability on the LIPM.
+
+Koolen et al. 2012 ("Capturability-based analysis and control of legged locomotion,
+part 1") bound what any controller of the linear inverted pendulum can do with given
+step timing and reach. Their argument, for the gait of slipwalk (per axis, fixed step
+times, a ZMP box around each foot, a box of reach between consecutive feet):
+
+* The divergent component (capture point) ``xi = c + c'/omega`` obeys
+  ``xi' = omega (xi - p)`` for the ZMP ``p``: with ``p`` constant over ``tau``,
+  ``xi(tau) = p + (xi(0) - p) exp(omega tau)``. The convergent part needs no control.
+* The state is *captured* (the robot can stop) once ``xi`` lies in the current support:
+  put the ZMP on ``xi`` and it stays.
+* Work in coordinates along the push (``z = sign * y`` for a push of sign ``sign``).
+  ``xi`` at any later time is increasing in ``xi(0)`` and decreasing in every ZMP and
+  foot position, so the best any controller can do against a push is: the ZMP on the
+  support's front edge ``E`` at every instant, every foot as far along the push as its
+  reach allows. Only which edge is available when is left, and the gait fixes that.
+* Backward recursion over the intervals ``j`` (edge ``E_j``, duration ``tau_j``) of the
+  remaining step and the next ``N`` steps: the largest capturable ``xi`` at the start of
+  interval ``j`` is ``X_j = E_j + max(0, X_{j+1} - E_j) exp(-omega tau_j)`` with
+  ``X = E`` on the last foot (standing). For one point-foot-free step pattern with no
+  double support this is Koolen's ``d_N = r + (d_{N-1} + l - r) exp(-omega dt)``, whose
+  limit is ``d_inf = r + l b / (1 - b)``, ``b = exp(-omega dt)``.
+* The push changes the velocity by ``dv`` and so ``xi`` by ``dv / omega``: the largest
+  survivable push is ``dv_max = omega (X_1 - xi_0)`` (0 if the state was not capturable).
+
+Double support: the ZMP may be anywhere in the hull of both feet (a superset of both of
+slipwalk's double-support modes), so the bound holds for either. Friction is ignored
+and the ZMP is bounded at every instant (the MPC bounds it at the samples only): both
+make it an upper bound of what the friction-aware MPC can reach, never a lower one.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..params import GaitParams, RobotParams
+
+STEPS = 12  # [-] steps ahead: the bound converges by exp(-omega * step) per step (< 1e-10)
+
+
+@dataclass(frozen=True)
+class PushState:
+    """Where the push finds the robot, on one axis.
+
+    ``axis`` 0 (x, sagittal) or 1 (y, lateral); ``sign`` +1 or -1, the push's direction
+    on that axis; ``phase`` the sample of the step the push hits (0 = the first
+    double-support sample of ``stance``); ``side`` +1 if ``stance`` is the left foot.
+    """
+
+    axis: int
+    sign: int
+    com: float  # [m] CoM position on the axis, before the push
+    velocity: float  # [m/s] CoM velocity on the axis, before the push
+    stance: float  # [m] stance foot centre on the axis
+    previous: float  # [m] previous stance foot centre on the axis
+    phase: int  # [samples]
+    side: int  # +1 left, -1 right
+
+    def __post_init__(self) -> None:
+        if self.axis not in (0, 1):
+            raise ParameterError("axis", self.axis, "0 (x) or 1 (y)")
+        if self.sign not in (1, -1):
+            raise ParameterError("sign", self.sign, "+1 or -1")
+        if self.side not in (1, -1):
+            raise ParameterError("side", self.side, "+1 (left) or -1 (right)")
+
+
+def intervals(
+    state: PushState, gait: GaitParams, robot: RobotParams, steps: int = STEPS
+) -> tuple[np.ndarray, np.ndarray]:
+    """The best front edge ``E`` (K,) [m, along the push] and its duration ``tau`` (K,) [s]
+    of every interval from the push on; the last entry is the last foot (tau = inf)."""
+    T, ds, S = gait.sample_time, gait.ds_samples, gait.step_samples
+    if not 0 <= state.phase < S:
+        raise ParameterError("phase", state.phase, f"an integer in [0, {S})")
+    r = float(robot.half_foot[state.axis])
+    s = state.sign
+    prev, foot = s * state.previous, s * state.stance
+    edges, taus = [], []
+    if state.phase < ds:
+        edges.append(max(prev, foot) + r)
+        taus.append((ds - state.phase) * T)
+    edges.append(foot + r)
+    taus.append((S - max(state.phase, ds)) * T)
+    side = state.side
+    for _ in range(steps):
+        side = -side  # the swing foot lands
+        prev, foot = foot, foot + _reach(gait, state.axis, s, side)
+        if ds:
+            edges.append(max(prev, foot) + r)
+            taus.append(ds * T)
+        edges.append(foot + r)
+        taus.append(gait.ss_samples * T)
+    taus[-1] = math.inf
+    return np.array(edges), np.array(taus)
+
+
+def _reach(gait: GaitParams, axis: int, sign: int, side: int) -> float:
+    """[m] the farthest a foot of ``side`` can land along the push from the stance foot."""
+    if axis == 0:
+        return gait.max_step_length
+    lo, hi = (gait.min_step_width, gait.max_step_width) if side > 0 else (
+        -gait.max_step_width, -gait.min_step_width)  # fmt: skip
+    return hi if sign > 0 else -lo
+
+
+def capturable(edges: np.ndarray, taus: np.ndarray, omega: float) -> float:
+    """[m] the largest capture point (along the push) from which the robot can stop."""
+    X = float(edges[-1])
+    for E, tau in zip(edges[-2::-1], taus[-2::-1]):
+        X = E + max(0.0, X - E) * math.exp(-omega * tau)
+    return X
+
+
+def largest_push(
+    state: PushState, gait: GaitParams, robot: RobotParams, steps: int = STEPS
+) -> float:
+    """[m/s] the largest velocity change along the push that some controller with this
+    step timing and reach survives (N-step capturable, N = ``steps``); 0 if none."""
+    omega = robot.omega
+    xi0 = state.sign * (state.com + state.velocity / omega)
+    X = capturable(*intervals(state, gait, robot, steps), omega)
+    return max(0.0, omega * (X - xi0))
+
+
+__all__ = ["STEPS", "PushState", "capturable", "intervals", "largest_push"]
