@@ -179,6 +179,39 @@ def write_json(path: str | Path, data: Any) -> Path:
     return write_text(path, text + "\n")
 
 
+@contextmanager
+def streamed_json(path: str | Path, head: Mapping[str, Any], key: str) -> Iterator[Any]:
+    """A JSON object ``{**head, key: [items...], **tail}`` written as it comes.
+
+    Yields ``(add, tail)``: ``add(item)`` appends one item to the list (memory stays
+    flat however many), ``tail`` is a dict filled before the block ends. The file is
+    written beside ``path`` and moved there only when the block ends without error, so
+    an interrupted run leaves nothing half-written.
+    """
+    p = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
+    dump = lambda o: json.dumps(json_safe(o), default=_json_default, allow_nan=False)  # noqa: E731
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write("{\n" + "".join(f"{json.dumps(k)}: {dump(v)},\n" for k, v in head.items()))
+            f.write(f"{json.dumps(key)}: [")
+            first = [True]
+
+            def add(item: Any) -> None:
+                f.write(("\n  " if first[0] else ",\n  ") + dump(item))
+                first[0] = False
+
+            tail: dict[str, Any] = {}
+            yield add, tail
+            f.write("\n]" + "".join(f",\n{json.dumps(k)}: {dump(v)}" for k, v in tail.items()))
+            f.write("\n}\n")
+        os.chmod(tmp, _mode(p))
+        os.replace(tmp, p)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
 def read_csv(path: str | Path) -> dict[str, np.ndarray]:
     """A CSV written by :func:`write_csv`, numeric columns as float arrays."""
     with open(path, newline="", encoding="utf-8") as f:

@@ -1,4 +1,4 @@
-"""``slipwalk stress``: the seeded failure campaign."""
+"""``slipwalk stress``: the seeded failure campaign, and replaying or exporting one episode."""
 
 from __future__ import annotations
 
@@ -6,8 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..errors import OutputError
-from .common import int_at_least
+from ..errors import OutputError, ParameterError
 
 
 def add(sub) -> None:
@@ -16,14 +15,63 @@ def add(sub) -> None:
         help="seeded campaign of randomised episodes; prints the table of failures",
         description="Randomised episodes (commands, friction drops known and unknown, pushes "
         "of growing size, both double-support modes), each without and with the terminal "
-        "constraint. Exit status 1 if any exception was not handled.",
+        "constraint, on several worker processes. Exit status 1 if any episode was left "
+        "without a plan or raised an unhandled exception. --replay and --export re-run "
+        "one episode of the same campaign (same --seed, --episodes, --duration).",
     )
-    s.add_argument("--episodes", type=int_at_least(1), default=150, help="default: 150")
-    s.add_argument("--seed", type=int_at_least(0), default=2017, help="default: 2017")
+    s.add_argument("--episodes", type=int, default=150, help="default: 150")
+    s.add_argument("--seed", type=int, default=2017, help="default: 2017")
     s.add_argument("--duration", type=float, default=6.0, help="[s] per episode, default 6.0")
+    s.add_argument(
+        "--workers", type=int, default=None, help="worker processes (default: every core)"
+    )
+    s.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
     s.add_argument("--out", help="results file (.json); default: a new slipwalk-stress-*.json here")
-    s.add_argument("--force", action="store_true", help="overwrite an existing --out file")
+    s.add_argument("--force", action="store_true", help="overwrite an existing --out or --export")
+    s.add_argument(
+        "--replay", type=int, metavar="INDEX", help="re-run episode INDEX, print every tick"
+    )
+    s.add_argument(
+        "--export",
+        nargs=2,
+        metavar=("INDEX", "FILE"),
+        help="write episode INDEX as a scenario file that 'slipwalk run' reproduces",
+    )
+    s.add_argument(
+        "--terminal",
+        choices=("off", "on"),
+        default="off",
+        help="terminal constraint of the --export scenario (default: off)",
+    )
     s.set_defaults(func=run)
+
+
+def _campaign(args: argparse.Namespace):
+    """The campaign of ``args``; a value out of range names its option (exit 3)."""
+    from ..params import check_real
+    from ..tools import stress
+
+    if not 1 <= args.episodes <= stress.MAX_EPISODES:
+        raise ParameterError("--episodes", args.episodes, f"an integer in [1, {stress.MAX_EPISODES}]")
+    if args.seed < 0:
+        raise ParameterError("--seed", args.seed, "an integer >= 0")
+    duration = check_real("--duration", args.duration)
+    try:
+        return stress.Campaign(seed=args.seed, episodes=args.episodes, duration=duration)
+    except ParameterError as exc:
+        if exc.field == "stress.duration":  # the same error, named as the user wrote it
+            raise ParameterError("--duration", exc.value, exc.allowed, exc.hint) from None
+        raise
+
+
+def _index(option: str, text: object, episodes: int) -> int:
+    try:
+        index = int(str(text))
+    except ValueError:
+        raise ParameterError(option, text, f"an episode index in [0, {episodes - 1}]") from None
+    if not 0 <= index < episodes:
+        raise ParameterError(option, index, f"an episode index in [0, {episodes - 1}]")
+    return index
 
 
 def _out(path: str | None, force: bool, seed: int, episodes: int) -> Path:
@@ -44,22 +92,63 @@ def _out(path: str | None, force: bool, seed: int, episodes: int) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..output import write_json
+    from dataclasses import asdict
+
+    from ..output import streamed_json
     from ..tools import stress
 
-    campaign = stress.Campaign(seed=args.seed, episodes=args.episodes, duration=args.duration)
+    campaign = _campaign(args)
+    if args.workers is not None and args.workers < 1:
+        raise ParameterError("--workers", args.workers, "an integer >= 1")
+    if args.replay is not None and args.export is not None:
+        raise ParameterError("--replay", args.replay, "either --replay or --export, not both")
+    if args.replay is not None:
+        print(stress.replay_table(campaign, _index("--replay", args.replay, campaign.episodes)))
+        return 0
+    if args.export is not None:
+        return _export(campaign, args)
     out = _out(args.out, args.force, args.seed, args.episodes)
-    result = stress.run(campaign)
     try:
-        write_json(out, result.to_dict())
+        with streamed_json(out, {"campaign": asdict(campaign)}, "episodes") as (add, tail):
+            result = stress.run(
+                campaign,
+                workers=args.workers,
+                scheduler=args.scheduler,
+                sink=lambda r: add(r.to_dict()),
+            )
+            tail.update({k: v for k, v in result.to_dict().items() if k != "campaign"})
     except OSError as exc:
         raise OutputError(f"--out {out}: cannot write it ({exc.strerror})") from exc
     print(result.table())
     print(f"  wrote {out}")
-    for r in result.unhandled:
-        print(
-            f"slipwalk: unhandled exception in episode {r.episode.index} (seed {r.episode.seed},"
-            f" terminal {r.terminal}): {r.error}",
-            file=sys.stderr,
-        )
-    return 1 if result.unhandled else 0
+    off, on = result.counts(False), result.counts(True)
+    errors = off["solve_errors"] + on["solve_errors"]
+    for n in result.notable:
+        if n["error"]:
+            print(
+                f"slipwalk: episode {n['episode']} (seed {n['seed']}, terminal {n['terminal']}) "
+                f"failed: {n['error']}; replay: {n['replay']}",
+                file=sys.stderr,
+            )
+    return 1 if errors or result.unhandled else 0
+
+
+def _export(campaign, args: argparse.Namespace) -> int:
+    from ..output import prepare_file, write_text
+    from ..scenario.writer import dumps
+
+    index = _index("--export", args.export[0], campaign.episodes)
+    path = prepare_file(args.export[1], args.force, option="--export")
+    terminal = args.terminal == "on"
+    scenario = campaign.episode(index).scenario(terminal)
+    replay = campaign.command(f"--replay {index}")
+    header = (
+        f"episode {index} of {campaign.command('')}(terminal {args.terminal}); "
+        f"'slipwalk run' reproduces it bit for bit; ticks: {replay}"
+    )
+    try:
+        write_text(path, dumps(scenario, header=header))
+    except OSError as exc:
+        raise OutputError(f"--export {path}: cannot write it ({exc.strerror})") from exc
+    print(f"  wrote {path} (episode {index}, terminal {args.terminal}); run it: slipwalk run {path} --out DIR")
+    return 0

@@ -9,14 +9,24 @@ DCM constraint, so the two infeasibility counts are on matched episodes.
 What is counted, per terminal setting:
 
 * infeasible QPs: ticks whose hard QP the solver did not return as a verified optimum,
-  so the softened re-solve ran (plan status ``degraded`` or ``recovered``);
-  ``degraded``: the softened plan violates a hard row by more than the tolerance
-  (the hard QP really was infeasible); ``recovered``: it does not (the solver failed
-  on a feasible QP);
+  so the softened re-solve ran (plan status ``degraded``, ``recovered`` or
+  ``fallback``); ``degraded``: the softened plan violates a hard row by more than the
+  tolerance (the hard QP really was infeasible); ``recovered``: it does not (the solver
+  failed on a feasible QP); ``fallback``: the softened QP failed too and the controller
+  returned its last resort (:func:`slipwalk.mpc.fallback.stop_in_place`);
 * ground exceeded: samples whose required friction ``|c''|/g`` is above the real
   ground's ``mu`` (an unknown drop, or a degraded friction row);
-* solve errors: even the softened QP failed (``SolveError``, the documented last
-  resort); unhandled: any other exception, which is a bug and must be 0.
+* solve errors: an episode left without a plan (``SolveError``); unhandled: any other
+  exception, which is a bug. Both must be 0.
+
+Each push is also set against the capture bound (:mod:`slipwalk.tools.capture`): the
+largest push that any controller with the same step timing and reach survives on the
+LIPM from the state the push met.
+
+Episodes are independent to the bit (each starts from a reset controller), so they run
+in blocks on any number of workers (:func:`run_block`, through the sweep executor) and
+the counts, gathered one result at a time in episode order (:class:`Tally`), do not
+depend on how many.
 
 A push is survived when, from the sample it hits to the end of the episode, no plan is
 degraded (ZMP in the foot and required friction inside the cone the MPC was told, on
@@ -28,10 +38,13 @@ exceedance is the drop's, not the push's.
 from __future__ import annotations
 
 import math
+import shlex
 import time
 import traceback
 from collections import Counter
+from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass, field
+from functools import lru_cache
 from typing import Any, cast
 
 import numpy as np
@@ -50,9 +63,11 @@ from ..params import (
     check_real,
     samples_of,
 )
-from ..scenario.closed_loop import simulate
+from ..progress import bar
+from ..scenario.closed_loop import Run, simulate
 from ..scenario.files import Push, Scenario
 from ..scenario.schedule import CommandSchedule, FrictionSchedule
+from . import capture
 
 # Cost sets of the paper's scenarios (bundled paper-s1-*, paper-s2).
 WEIGHTS: dict[str, Weights] = {
@@ -66,7 +81,7 @@ FRICTION_EVENTS = ("none", "known", "unknown")
 # does not depend on the real ground's friction (it is only logged).
 CAUSES = ("start-up", "push", "known friction drop", "other")
 PUSH_DIRECTIONS = ("sagittal", "lateral")  # alternate with the rank at each speed
-MAX_EPISODES = 10_000  # keeps a campaign bounded
+MAX_EPISODES = 1_000_000  # keeps a campaign bounded (10^5 take about 20 min on 2 cores)
 
 
 @dataclass(frozen=True)
@@ -116,6 +131,14 @@ class Campaign:
     @property
     def per_speed(self) -> int:
         return math.ceil(self.episodes / len(self.speeds))
+
+    def command(self, action: str) -> str:
+        """The ``slipwalk stress`` command line that rebuilds this campaign, plus ``action``
+        (e.g. ``--replay 12``). Speeds and ranges other than the defaults have no option."""
+        words = ["slipwalk", "stress", "--seed", str(self.seed), "--episodes", str(self.episodes)]
+        if self.duration != Campaign.duration:
+            words += ["--duration", f"{self.duration:g}"]
+        return shlex.join(words) + " " + action
 
     def seeds(self) -> np.ndarray:
         """(episodes,) the seed of each episode, drawn from ``default_rng(seed)``."""
@@ -222,13 +245,15 @@ class EpisodeResult:
     episode: Episode
     terminal: bool
     ticks: int = 0  # hard QPs solved
-    infeasible: int = 0  # ticks whose hard QP failed (degraded + recovered)
+    infeasible: int = 0  # ticks whose hard QP failed (degraded + recovered + fallback)
     degraded: int = 0
     recovered: int = 0
+    fallback: int = 0  # ticks where even the softened QP failed: the last-resort plan
     causes: dict[str, int] = field(default_factory=dict)  # infeasible ticks by cause
     ground_exceeded: int = 0  # samples with |rcof| > mu of the real ground
     worst_violation: float = 0.0  # [m] or [m/s^2]
     survived: bool | None = None  # the push; None when the episode failed
+    push_bound: float = float("nan")  # [N s] the largest push any controller survives here
     final_speed_error: float = float("nan")  # [m/s] mean |v - v_ref| over the last step
     error: str = ""  # "Type: message" of an exception, if any
     error_kind: str = ""  # "solve" (SolveError) or "unhandled"
@@ -238,6 +263,11 @@ class EpisodeResult:
         d = asdict(self)
         d["episode"] = asdict(self.episode)
         return d
+
+    @property
+    def notable(self) -> bool:
+        """Failed, degraded or on the last resort somewhere: worth replaying."""
+        return bool(self.error or self.degraded or self.fallback)
 
 
 def _cause(t_start: float, ep: Episode, step: float, preview: float) -> str:
@@ -249,6 +279,28 @@ def _cause(t_start: float, ep: Episode, step: float, preview: float) -> str:
     if past:
         return max(past)[1]
     return "start-up" if t_start < step - 1e-9 else "other"
+
+
+def push_bound(run: Run, ep: Episode) -> float:
+    """[N s] :func:`capture.largest_push` for the state the push meets in ``run``."""
+    params = run.scenario.params
+    g, T = params.gait, params.gait.sample_time
+    k = round(ep.push_t / T)
+    axis = 0 if ep.push_direction == "sagittal" else 1
+    c = "xy"[axis]
+    com, vel = (0.0, 0.0) if k == 0 else (run[f"com_{c}"][k - 1], run[f"com_v{c}"][k - 1])
+    feet = run.footsteps
+    j = int(np.searchsorted(feet["t_land"], k * T + 1e-9, side="right")) - 1  # stance index
+    stance = float(feet["xy"[axis]][j])
+    previous = float(feet["xy"[axis]][j - 1]) if j > 0 else float(run.initial_previous[axis])
+    state = capture.PushState(
+        axis, 1 if ep.impulse[axis] > 0 else -1, float(com), float(vel), stance, previous,
+        k % g.step_samples, 1 if feet["side"][j] == "left" else -1,
+    )  # fmt: skip
+    return ep.mass * capture.largest_push(state, g, params.robot)
+
+
+_MPCS: dict = {}  # per worker process: one controller (and its precomputation) per params
 
 
 def run_episode(ep: Episode, terminal: bool, mpcs: dict | None = None) -> EpisodeResult:
@@ -271,7 +323,8 @@ def run_episode(ep: Episode, terminal: bool, mpcs: dict | None = None) -> Episod
         res.ticks = run.n
         res.degraded = int(np.sum(status == "degraded"))
         res.recovered = int(np.sum(status == "recovered"))
-        res.infeasible = res.degraded + res.recovered
+        res.fallback = int(np.sum(status == "fallback"))
+        res.infeasible = res.degraded + res.recovered + res.fallback
         t_start = run["t"] - g.sample_time
         causes = Counter(
             _cause(t, ep, g.step_duration, g.horizon * g.sample_time)
@@ -284,6 +337,7 @@ def run_episode(ep: Episode, terminal: bool, mpcs: dict | None = None) -> Episod
         res.worst_violation = max((v.amount for _, vs in run.degraded for v in vs), default=0.0)
         after = t_start >= ep.push_t - 1e-9
         res.survived = not (run["degraded"][after].any() or exceeded[after].any())
+        res.push_bound = push_bound(run, ep)
         last = slice(-g.step_samples, None)
         res.final_speed_error = float(
             np.mean(np.hypot(run["com_vx"][last] - ep.vx, run["com_vy"][last] - ep.vy))
@@ -299,73 +353,160 @@ def run_episode(ep: Episode, terminal: bool, mpcs: dict | None = None) -> Episod
     return res
 
 
+def run_block(campaign: Campaign, start: int, stop: int) -> list[EpisodeResult]:
+    """Episodes ``start..stop-1``, each without then with the terminal constraint.
+
+    The unit of work of :func:`run`: a top-level function of picklable arguments, so
+    any executor can ship it to another process; controllers are kept per process.
+    """
+    seeds = _seeds(campaign)
+    out = []
+    for i in range(start, stop):
+        ep = campaign.episode(i, int(seeds[i]))
+        out += [run_episode(ep, terminal, _MPCS) for terminal in (False, True)]
+    return out
+
+
+@lru_cache(maxsize=2)
+def _seeds(campaign: Campaign) -> np.ndarray:
+    return campaign.seeds()
+
+
 @dataclass
-class StressResult:
-    """Every episode's result under both terminal settings, and the table of counts."""
+class _Push:
+    """Running extremes of one (speed, direction) push row."""
 
-    campaign: Campaign
-    results: list[EpisodeResult]
-    wall_time: float = 0.0  # [s]
+    episodes: int = 0
+    survived: int = 0
+    largest_survived: float = float("nan")  # [N s]
+    smallest_failed: float = float("nan")  # [N s]
+    bound: float = float("nan")  # [N s] largest capture bound among these episodes
+    above_bound: int = 0  # survived pushes larger than their own bound (must be 0)
 
-    def of(self, terminal: bool) -> list[EpisodeResult]:
-        return [r for r in self.results if r.terminal == terminal]
+    def add(self, r: EpisodeResult) -> None:
+        size = r.episode.impulse_size
+        self.episodes += 1
+        self.bound = float(np.fmax(self.bound, r.push_bound))
+        if r.survived:
+            self.survived += 1
+            self.largest_survived = float(np.fmax(self.largest_survived, size))
+            self.above_bound += int(size > r.push_bound * (1 + 1e-9))
+        else:
+            self.smallest_failed = float(np.fmin(self.smallest_failed, size))
+
+
+class Tally:
+    """The campaign's counts, built one episode result at a time (memory flat)."""
+
+    def __init__(self, campaign: Campaign) -> None:
+        self.campaign = campaign
+        self._sums = {t: Counter() for t in (False, True)}  # type: dict[bool, Counter[str]]
+        self._worst = {False: 0.0, True: 0.0}
+        self._pushes = {
+            t: {(v, d): _Push() for v in campaign.speeds for d in PUSH_DIRECTIONS}
+            for t in (False, True)
+        }
+        self.notable: list[dict[str, Any]] = []  # failed or degraded runs, in episode order
+
+    def add(self, r: EpisodeResult) -> None:
+        c, t, ep = self._sums[r.terminal], r.terminal, r.episode
+        c["episodes"] += 1
+        c["solve_errors"] += r.error_kind == "solve"
+        c["unhandled_exceptions"] += r.error_kind == "unhandled"
+        if r.notable:
+            self.notable.append(self._entry(r))
+        if r.error:
+            return
+        c["qps_solved"] += r.ticks
+        c["infeasible_qps"] += r.infeasible
+        for cause, n in r.causes.items():
+            c[f"cause:{cause}"] += n
+        c[f"mode:{ep.double_support_zmp}"] += r.infeasible
+        c["degraded_samples"] += r.degraded
+        c["recovered_samples"] += r.recovered
+        c["fallback_samples"] += r.fallback
+        c["episodes_degraded"] += r.degraded > 0 or r.fallback > 0
+        c["episodes_fallback"] += r.fallback > 0
+        c["episodes_ground_exceeded"] += r.ground_exceeded > 0
+        c["episodes_ground_exceeded_unknown_drop"] += (
+            r.ground_exceeded > 0 and ep.friction_event == "unknown"
+        )
+        self._worst[t] = max(self._worst[t], r.worst_violation)
+        if ep.friction_event != "unknown":
+            self._pushes[t][(ep.vx, ep.push_direction)].add(r)
+
+    def _entry(self, r: EpisodeResult) -> dict[str, Any]:
+        ep, c = r.episode, self.campaign
+        mode = "on" if r.terminal else "off"
+        return {
+            "episode": ep.index,
+            "seed": ep.seed,
+            "terminal": r.terminal,
+            "degraded": r.degraded,
+            "fallback": r.fallback,
+            "error": r.error,
+            "replay": c.command(f"--replay {ep.index}"),
+            "export": c.command(f"--export {ep.index} stress-{ep.index}-{mode}.toml --terminal {mode}"),
+        }
 
     def counts(self, terminal: bool) -> dict[str, Any]:
-        rs = self.of(terminal)
-        ok = [r for r in rs if not r.error]
-        causes: Counter[str] = Counter()
-        for r in ok:
-            causes.update(r.causes)
+        c = self._sums[terminal]
         return {
-            "episodes": len(rs),
-            "qps_solved": sum(r.ticks for r in ok),
-            "infeasible_qps": sum(r.infeasible for r in ok),
-            "infeasible_by_cause": {c: causes.get(c, 0) for c in CAUSES},
-            "infeasible_by_mode": {
-                mode: sum(r.infeasible for r in ok if r.episode.double_support_zmp == mode)
-                for mode in ("previous-foot", "midpoint")
-            },
-            "degraded_samples": sum(r.degraded for r in ok),
-            "recovered_samples": sum(r.recovered for r in ok),
-            "episodes_degraded": sum(r.degraded > 0 for r in ok),
-            "episodes_ground_exceeded": sum(r.ground_exceeded > 0 for r in ok),
-            "episodes_ground_exceeded_unknown_drop": sum(
-                r.ground_exceeded > 0 and r.episode.friction_event == "unknown" for r in ok
-            ),
-            "worst_violation": max((r.worst_violation for r in ok), default=0.0),
-            "solve_errors": sum(r.error_kind == "solve" for r in rs),
-            "unhandled_exceptions": sum(r.error_kind == "unhandled" for r in rs),
+            "episodes": c["episodes"],
+            "qps_solved": c["qps_solved"],
+            "infeasible_qps": c["infeasible_qps"],
+            "infeasible_by_cause": {k: c[f"cause:{k}"] for k in CAUSES},
+            "infeasible_by_mode": {m: c[f"mode:{m}"] for m in ("previous-foot", "midpoint")},
+            "degraded_samples": c["degraded_samples"],
+            "recovered_samples": c["recovered_samples"],
+            "fallback_samples": c["fallback_samples"],
+            "episodes_degraded": c["episodes_degraded"],
+            "episodes_fallback": c["episodes_fallback"],
+            "episodes_ground_exceeded": c["episodes_ground_exceeded"],
+            "episodes_ground_exceeded_unknown_drop": c["episodes_ground_exceeded_unknown_drop"],
+            "worst_violation": self._worst[terminal],
+            "solve_errors": c["solve_errors"],
+            "unhandled_exceptions": c["unhandled_exceptions"],
             "pushes": self.pushes(terminal),
         }
 
     def pushes(self, terminal: bool) -> dict[str, dict[str, Any]]:
-        """Per speed and direction: largest impulse survived, smallest not [N s]."""
+        """Per speed and direction: largest impulse survived, smallest not, and the
+        capture bound (largest push any controller survives) [N s]."""
         out = {}
-        for v in self.campaign.speeds:
-            for d in PUSH_DIRECTIONS:
-                rs = [
-                    r
-                    for r in self.of(terminal)
-                    if r.episode.vx == v
-                    and r.episode.push_direction == d
-                    and r.episode.friction_event != "unknown"
-                    and not r.error
-                ]
-                won = [r.episode.impulse_size for r in rs if r.survived]
-                lost = [r.episode.impulse_size for r in rs if not r.survived]
-                out[f"{v:g} {d}"] = {
-                    "speed": v,
-                    "direction": d,
-                    "episodes": len(rs),
-                    "survived": len(won),
-                    "largest_survived": max(won, default=float("nan")),
-                    "smallest_failed": min(lost, default=float("nan")),
-                }
+        for (v, d), p in self._pushes[terminal].items():
+            ratio = p.largest_survived / p.bound if p.bound > 0 else float("nan")
+            out[f"{v:g} {d}"] = {"speed": v, "direction": d, **asdict(p), "ratio": ratio}
         return out
 
+
+@dataclass
+class StressResult:
+    """The counts of a campaign under both terminal settings, and its notable runs.
+
+    Per-episode results are not kept (10^5 episodes stay in flat memory): :func:`run`
+    passes each to its ``sink`` as it comes.
+    """
+
+    campaign: Campaign
+    tally: Tally
+    wall_time: float = 0.0  # [s]
+    workers: int = 1
+
+    def counts(self, terminal: bool) -> dict[str, Any]:
+        return self.tally.counts(terminal)
+
+    def pushes(self, terminal: bool) -> dict[str, dict[str, Any]]:
+        return self.tally.pushes(terminal)
+
     @property
-    def unhandled(self) -> list[EpisodeResult]:
-        return [r for r in self.results if r.error_kind == "unhandled"]
+    def notable(self) -> list[dict[str, Any]]:
+        """Every failed or degraded run, with the commands that replay and export it."""
+        return self.tally.notable
+
+    @property
+    def unhandled(self) -> list[dict[str, Any]]:
+        return [n for n in self.notable if n["error"] and not n["error"].startswith("SolveError")]
 
     def table(self) -> str:
         c = self.campaign
@@ -385,6 +526,7 @@ class StressResult:
             row(f"  in {mode} mode", "infeasible_by_mode", mode)
         row("degraded samples (violation > 1e-6)", "degraded_samples")
         row("recovered (solver failed, no violation)", "recovered_samples")
+        row("fallback plans (softened QP failed)", "fallback_samples")
         row("episodes with a degraded sample", "episodes_degraded")
         row("episodes with RCoF > real ground mu", "episodes_ground_exceeded")
         row("  of which with an unknown drop", "episodes_ground_exceeded_unknown_drop")
@@ -392,12 +534,13 @@ class StressResult:
             ("largest violation [m or m/s^2]", f"{off['worst_violation']:.3g}",
              f"{on['worst_violation']:.3g}")
         )  # fmt: skip
-        row("solve errors (softened QP failed)", "solve_errors")
+        row("solve errors (no plan)", "solve_errors")
         row("unhandled exceptions", "unhandled_exceptions")
         for key, p_off in off["pushes"].items():
             v, d = key.split()
-            label = f"push at {v} m/s, {d} [N s]"
-            rows.append((label, _push(p_off), _push(on["pushes"][key])))
+            p_on = on["pushes"][key]
+            rows.append((f"push at {v} m/s, {d} [N s]", _push(p_off), _push(p_on)))
+            rows.append(("  capture bound [N s] (survived/bound)", _bound(p_off), _bound(p_on)))
         w = max(len(r[0]) for r in rows)
         head = (
             f"slipwalk stress: seed {c.seed}, {c.episodes} episodes of {c.duration:g} s, "
@@ -408,27 +551,23 @@ class StressResult:
         lines.append(
             "push: largest impulse survived / smallest not survived, episodes without an "
             "unknown drop ('none': no push survived, '-': none failed);\n"
-            "  survived = no degraded sample and RCoF <= ground mu from the push on"
+            "  survived = no degraded sample and RCoF <= ground mu from the push on;\n"
+            "  capture bound: the largest push any controller with this step timing and "
+            "reach survives on the LIPM\n  (N-step capturability, Koolen et al. 2012), "
+            "largest over these episodes"
         )
         return "\n".join(lines)
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain data for JSON; NaN (nothing survived, nothing failed) becomes None."""
+        """Plain data for JSON (without the per-episode results); NaN becomes None."""
         return json_safe(
             {
                 "campaign": asdict(self.campaign),
                 "wall_time_s": self.wall_time,
+                "workers": self.workers,
                 "summary": {"terminal_off": self.counts(False), "terminal_on": self.counts(True)},
-                "unhandled": [
-                    {
-                        "episode": r.episode.index,
-                        "seed": r.episode.seed,
-                        "terminal": r.terminal,
-                        "error": r.error,
-                    }
-                    for r in self.unhandled
-                ],  # fmt: skip
-                "episodes": [r.to_dict() for r in self.results],
+                "unhandled": self.unhandled,
+                "failed_or_degraded": self.notable,
             }
         )
 
@@ -442,19 +581,134 @@ def _push(p: dict[str, Any]) -> str:
     return f"{a} / {b}"
 
 
-def run(campaign: Campaign | None = None) -> StressResult:
-    """Run every episode of ``campaign`` without and with the terminal constraint."""
+def _bound(p: dict[str, Any]) -> str:
+    if not p["episodes"] or math.isnan(p["bound"]):
+        return "-"
+    ratio = "-" if math.isnan(p["ratio"]) else f"{p['ratio']:.2f}"
+    return f"{p['bound']:.0f} ({ratio})"
+
+
+BLOCK = 25  # [episodes] per task: amortises shipping work to a process, keeps order local
+
+
+def run(
+    campaign: Campaign | None = None,
+    *,
+    workers: int | None = 1,
+    scheduler: str | None = None,
+    progress: bool | None = None,
+    sink: Callable[[EpisodeResult], None] | None = None,
+) -> StressResult:
+    """Run every episode of ``campaign`` without and with the terminal constraint.
+
+    workers: processes (1: in this process; None: the executor's default); scheduler: a
+    Dask scheduler address. sink: called with every :class:`EpisodeResult`, in episode
+    order, as they come. The counts do not depend on ``workers`` or ``scheduler``.
+    """
     campaign = campaign if campaign is not None else Campaign()
     if not isinstance(campaign, Campaign):
         raise ParameterError("campaign", campaign, "a stress.Campaign")
+    if workers is not None:
+        check_int("workers", workers, 1)
     started = time.perf_counter()
-    mpcs: dict = {}  # one controller (and its precomputation) per parameter set
-    results = []
-    for i, seed in enumerate(campaign.seeds()):
-        ep = campaign.episode(i, int(seed))
-        for terminal in (False, True):
-            results.append(run_episode(ep, terminal, mpcs))
-    return StressResult(campaign, results, time.perf_counter() - started)
+    tally = Tally(campaign)
+    blocks = [(s, min(s + BLOCK, campaign.episodes)) for s in range(0, campaign.episodes, BLOCK)]
+    pending: dict[int, list[EpisodeResult]] = {}
+    nxt = 0
+    with bar(campaign.episodes, "stress", unit="episode", progress=progress) as b:
+        for i, results in _map(blocks, campaign, workers, scheduler):
+            pending[i] = results
+            b.update(blocks[i][1] - blocks[i][0])
+            while nxt in pending:  # in episode order, whatever order the workers finish
+                for r in pending.pop(nxt):
+                    tally.add(r)
+                    if sink is not None:
+                        sink(r)
+                nxt += 1
+    used = 1 if workers == 1 and scheduler is None else (workers or 0)
+    return StressResult(campaign, tally, time.perf_counter() - started, used)
 
 
-__all__ = ["Campaign", "Episode", "EpisodeResult", "StressResult", "run", "run_episode"]
+def _block(args: tuple[Campaign, int, int]) -> list[EpisodeResult]:
+    return run_block(*args)
+
+
+def _map(
+    blocks: list[tuple[int, int]], campaign: Campaign, workers: int | None, scheduler: str | None
+) -> Iterator[tuple[int, list[EpisodeResult]]]:
+    """``(block index, results)`` as blocks finish: here, or on the sweep executor."""
+    items = [(campaign, a, b) for a, b in blocks]
+    if workers == 1 and scheduler is None:
+        return ((i, _block(it)) for i, it in enumerate(items))
+    try:
+        from ..sweep.executor import map_unordered
+    except ImportError:  # until the sweep executor (issue 12) is in: local processes only
+        if scheduler is not None:
+            raise ParameterError("scheduler", scheduler, "no scheduler: the sweep executor is not installed") from None
+        return _local(items, workers)
+    return map_unordered(_block, items, workers=workers, scheduler=scheduler, progress=False)
+
+
+def _local(items: list, workers: int | None) -> Iterator[tuple[int, list[EpisodeResult]]]:
+    """``(index, _block(item))`` from a pool of local processes, at most a few tasks
+    ahead of the consumer (memory flat)."""
+    import concurrent.futures as cf
+    import multiprocessing
+    import os
+
+    n = workers or os.cpu_count() or 1
+    ctx = multiprocessing.get_context("spawn")  # no fork of a threaded parent
+    with cf.ProcessPoolExecutor(n, mp_context=ctx) as pool:
+        todo = iter(enumerate(items))
+        running: dict[cf.Future, int] = {}
+        for i, item in todo:
+            running[pool.submit(_block, item)] = i
+            if len(running) >= 4 * n:
+                break
+        while running:
+            done, _ = cf.wait(running, return_when=cf.FIRST_COMPLETED)
+            for f in done:
+                yield running.pop(f), f.result()
+                nxt = next(todo, None)
+                if nxt is not None:
+                    running[pool.submit(_block, nxt[1])] = nxt[0]
+
+
+def replay(campaign: Campaign, index: int) -> tuple[Run, Run]:
+    """Episode ``index`` run again (fresh controllers), without and with the terminal
+    constraint; a failed softened QP shows as ``fallback`` ticks, never an exception."""
+    check_int("index", index, 0)
+    if index >= campaign.episodes:
+        raise ParameterError("index", index, f"an episode in [0, {campaign.episodes - 1}]")
+    ep = campaign.episode(index)
+    return simulate(ep.scenario(False)), simulate(ep.scenario(True))
+
+
+def replay_table(campaign: Campaign, index: int) -> str:
+    """Every tick's QP status of :func:`replay`, both terminal settings side by side."""
+    ep = campaign.episode(index)
+    off, on = replay(campaign, index)
+    head = (
+        f"episode {index} of seed {campaign.seed} (episode seed {ep.seed}): {ep.weights} "
+        f"weights, {ep.double_support_zmp}, vx {ep.vx:g} m/s, vy {ep.vy:.3g} m/s from "
+        f"{ep.command_t:g} s, mu {ep.mu0:.3f}"
+        + (f", {ep.friction_event} drop to {ep.mu1:.3f} at {ep.drop_t:g} s" if ep.drop_t else "")
+        + f", {ep.push_direction} push of {ep.impulse_size:.1f} N s at {ep.push_t:g} s"
+    )
+    lines = [head, f"{'t [s]':>6}  {'phase':5}  {'terminal off':<13} {'':24}  terminal on"]
+    for k in range(off.n):
+        t0 = k * campaign.duration / off.n
+        lines.append(
+            f"{t0:6.1f}  {off['phase'][k]:5}  {off['qp_status'][k]:<13} "
+            f"{off['violation'][k]:24}  {on['qp_status'][k]:<13} {on['violation'][k]}".rstrip()
+        )
+    for name, r in (("terminal off", off), ("terminal on", on)):
+        counts = Counter(r["qp_status"].tolist())
+        lines.append(f"{name}: " + ", ".join(f"{s} {n}" for s, n in sorted(counts.items())))
+    return "\n".join(lines)
+
+
+__all__ = [
+    "Campaign", "Episode", "EpisodeResult", "StressResult", "Tally", "push_bound", "replay",
+    "replay_table", "run", "run_block", "run_episode",
+]  # fmt: skip
