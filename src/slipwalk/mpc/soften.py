@@ -7,11 +7,18 @@ import numpy as np
 from .qp import QP, RowBlock
 
 SOFT_BLOCKS = ("zmp_", "friction", "terminal")
-SLACK_PENALTY = 1e5  # [1/m, s^2/m] exact-penalty weight: 30 times the largest multiplier seen
-# Keeps the softened Hessian positive definite. Its size does not touch exactness (the
-# gradient of rho/2 s^2 vanishes at s = 0), but 1e-8 made the slack block so
-# ill-conditioned that DAQP failed on most softened QPs (exit code 4, garbage slacks).
-SLACK_REGULARISER = 1e-2
+SLACK_PENALTY = 1e5  # [1/m, s^2/m] exact-penalty weight: 25 times the largest multiplier seen
+# Keeps the softened Hessian positive definite; its size does not touch exactness (the
+# gradient of reg/2 s^2 vanishes at s = 0, and above 0 it only adds to the penalty).
+# It sets the scale of the numbers a dual active-set solver works with: DAQP starts
+# from the unconstrained minimiser, where every slack is -SLACK_PENALTY/reg, and reaches
+# s = 0 by cancellation. At 1e-8 DAQP failed on most softened QPs; at 1e-2 (slacks at
+# -1e7 m) it still returned, once in 120 000 softened QPs of seed 7, a point violating
+# s >= 0 by 2e-4 with a cost below the true optimum (stress episode 9095: beta-only
+# weights, whose footsteps have only the 1e-6 regulariser as curvature and carry
+# multipliers of 3e5). At 1 no softened QP of those 120 276 fails, the largest residual
+# is 5e-10, and 138 solutions are more accurate (docs/guide/stress.md, "Root cause").
+SLACK_REGULARISER = 1.0  # [1/m^2, s^4/m^2]
 
 
 def soften(qp: QP) -> QP:
