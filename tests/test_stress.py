@@ -13,9 +13,20 @@ from slipwalk.tools import stress
 SMALL = stress.Campaign(seed=7, episodes=24)
 
 
+class Small:
+    """A finished small campaign and every result its sink received."""
+
+    def __init__(self, **kw):
+        self.results: list[stress.EpisodeResult] = []
+        self.res = stress.run(SMALL, sink=self.results.append, **kw)
+
+    def of(self, terminal):
+        return [r for r in self.results if r.terminal == terminal]
+
+
 @pytest.fixture(scope="module")
 def small():
-    return stress.run(SMALL)
+    return Small()
 
 
 def _without_wall_times(d):
@@ -29,14 +40,19 @@ def _without_wall_times(d):
 
 
 def test_no_unhandled_exception_and_consistent_counts(small):
-    assert small.unhandled == []
+    assert small.res.unhandled == []
+    assert [(r.episode.index, r.terminal) for r in small.results] == [
+        (i, t) for i in range(SMALL.episodes) for t in (False, True)
+    ]
     for terminal in (False, True):
-        c = small.counts(terminal)
+        c = small.res.counts(terminal)
         rs = small.of(terminal)
         assert c["episodes"] == SMALL.episodes == len(rs)
         assert c["unhandled_exceptions"] == 0 and c["solve_errors"] == 0
         assert c["qps_solved"] == SMALL.episodes * 60  # 6 s at 0.1 s
-        assert c["infeasible_qps"] == c["degraded_samples"] + c["recovered_samples"]
+        assert c["infeasible_qps"] == (
+            c["degraded_samples"] + c["recovered_samples"] + c["fallback_samples"]
+        )
         assert sum(c["infeasible_by_cause"].values()) == c["infeasible_qps"]
         assert sum(c["infeasible_by_mode"].values()) == c["infeasible_qps"]
         assert c["episodes_ground_exceeded"] >= c["episodes_ground_exceeded_unknown_drop"]
@@ -54,15 +70,43 @@ def test_counts_match_the_runs_they_come_from(small):
         status = run["qp_status"]
         assert r.degraded == int(np.sum(status == "degraded")) == run["degraded"].sum()
         assert r.infeasible == int(np.sum(status != "optimal"))
+        assert r.push_bound > 0
         assert r.ground_exceeded == int(run["ground_exceeded"].sum())
         alone = stress.run_episode(r.episode, r.terminal)
         assert dataclasses.replace(alone, wall_time=0) == dataclasses.replace(r, wall_time=0)
 
 
-def test_campaign_is_deterministic(small):
-    again = stress.run(SMALL)
-    assert _without_wall_times(again.to_dict()) == _without_wall_times(small.to_dict())
-    assert again.table().splitlines()[1:] == small.table().splitlines()[1:]
+def test_campaign_is_deterministic_whatever_the_number_of_workers(small):
+    two = Small(workers=2)
+    assert two.res.workers == 2
+    assert two.res.table().splitlines()[1:] == small.res.table().splitlines()[1:]
+    assert _without_wall_times(two.res.to_dict()) | {"workers": 1} == _without_wall_times(
+        small.res.to_dict()
+    )
+    assert [dataclasses.replace(r, wall_time=0) for r in two.results] == [
+        dataclasses.replace(r, wall_time=0) for r in small.results
+    ]
+
+
+def test_every_failed_or_degraded_run_names_its_replay(small):
+    notable = small.res.notable
+    assert notable == sorted(notable, key=lambda n: (n["episode"], n["terminal"]))
+    expected = [(r.episode.index, r.terminal) for r in small.results if r.notable]
+    assert [(n["episode"], n["terminal"]) for n in notable] == expected and expected
+    n = notable[0]
+    assert n["replay"] == f"slipwalk stress --seed 7 --episodes 24 --replay {n['episode']}"
+    assert n["export"].startswith(f"slipwalk stress --seed 7 --episodes 24 --export {n['episode']} ")
+
+
+def test_survived_pushes_never_exceed_the_capture_bound(small):
+    for terminal in (False, True):
+        for p in small.res.pushes(terminal).values():
+            assert p["above_bound"] == 0
+            if p["survived"]:
+                assert 0 < p["ratio"] <= 1
+    for r in small.results:
+        if r.survived and r.episode.friction_event != "unknown":
+            assert r.episode.impulse_size <= r.push_bound
 
 
 def test_episodes_follow_from_the_seed_and_cover_the_cases():
@@ -89,7 +133,7 @@ def test_episodes_follow_from_the_seed_and_cover_the_cases():
 
 def test_terminal_constraint_lowers_infeasibility_on_matched_episodes(small):
     """Measured, not guaranteed: with the DCM terminal constraint fewer QPs fail."""
-    off, on = small.counts(False), small.counts(True)
+    off, on = small.res.counts(False), small.res.counts(True)
     assert on["infeasible_qps"] < off["infeasible_qps"]
     assert off["infeasible_by_cause"]["start-up"] == on["infeasible_by_cause"]["start-up"] == 0
 
@@ -107,24 +151,23 @@ def test_unhandled_exceptions_are_counted_not_raised(monkeypatch):
         return real(scenario, **kw)
 
     monkeypatch.setattr(stress, "simulate", flaky)
-    res = stress.run(stress.Campaign(seed=1, episodes=3))
-    assert [r.error_kind for r in res.results] == ["", "unhandled", "solve", "", "", ""]
+    results = []
+    res = stress.run(stress.Campaign(seed=1, episodes=3), sink=results.append)
+    assert [r.error_kind for r in results] == ["", "unhandled", "solve", "", "", ""]
     bad = res.unhandled[0]
-    assert bad.error.startswith("ZeroDivisionError: injected") and bad.terminal is True
+    assert bad["error"].startswith("ZeroDivisionError: injected") and bad["terminal"] is True
     d = res.to_dict()
-    assert d["unhandled"] == [
-        {"episode": 0, "seed": bad.episode.seed, "terminal": True, "error": bad.error}
-    ]
+    assert [(u["episode"], u["terminal"]) for u in d["unhandled"]] == [(0, True)]
+    assert d["unhandled"][0]["replay"].endswith("--replay 0")
     assert d["summary"]["terminal_on"]["unhandled_exceptions"] == 1
     assert d["summary"]["terminal_off"]["solve_errors"] == 1
     assert "unhandled exceptions" in res.table()
 
 
 def test_results_are_strict_json_and_the_table_has_every_row(small):
-    text = json.dumps(small.to_dict(), allow_nan=False)
-    back = json.loads(text)
-    assert len(back["episodes"]) == 2 * SMALL.episodes
-    table = small.table()
+    back = json.loads(json.dumps(small.res.to_dict(), allow_nan=False))
+    assert back["summary"]["terminal_off"]["episodes"] == SMALL.episodes
+    table = small.res.table()
     for row in (
         "episodes",
         "QPs solved",
@@ -132,6 +175,8 @@ def test_results_are_strict_json_and_the_table_has_every_row(small):
         "degraded samples",
         "RCoF > real ground mu",
         "unhandled exceptions",
+        "fallback plans",
+        "capture bound",
         "push at 0 m/s",
         "push at 1 m/s",
         "terminal off",
@@ -142,12 +187,14 @@ def test_results_are_strict_json_and_the_table_has_every_row(small):
 
 def test_cli_stress_writes_and_refuses_to_overwrite(tmp_path, capsys):
     out = tmp_path / "deep" / "s.json"
-    args = ["stress", "--episodes", "3", "--seed", "5", "--out", str(out)]
+    args = ["stress", "--episodes", "3", "--seed", "5", "--workers", "1", "--out", str(out)]
     assert cli.main(args) == 0
     printed = capsys.readouterr().out
     assert "unhandled exceptions" in printed and str(out) in printed
     first = out.read_text()
-    assert json.loads(first)["campaign"]["episodes"] == 3
+    back = json.loads(first)
+    assert back["campaign"]["episodes"] == 3 and len(back["episodes"]) == 6
+    assert back["summary"]["terminal_on"]["episodes"] == 3
     assert cli.main(args) == 5
     err = capsys.readouterr().err
     assert "--force" in err and len(err.strip().splitlines()) == 1
@@ -159,7 +206,7 @@ def test_cli_stress_writes_and_refuses_to_overwrite(tmp_path, capsys):
 def test_cli_stress_default_file_never_overwrites(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "slipwalk-stress-seed2017-n3.json").write_text("mine")
-    assert cli.main(["stress", "--episodes", "3"]) == 0
+    assert cli.main(["stress", "--episodes", "3", "--workers", "1"]) == 0
     assert (tmp_path / "slipwalk-stress-seed2017-n3.json").read_text() == "mine"
     assert json.loads((tmp_path / "slipwalk-stress-seed2017-n3-1.json").read_text())
 
@@ -169,6 +216,93 @@ def test_cli_stress_exit_status_1_on_unhandled(tmp_path, capsys, monkeypatch):
         raise KeyError("bug")
 
     monkeypatch.setattr(stress, "simulate", broken)
-    assert cli.main(["stress", "--episodes", "1", "--out", str(tmp_path / "s.json")]) == 1
+    args = ["stress", "--episodes", "1", "--workers", "1", "--out", str(tmp_path / "s.json")]
+    assert cli.main(args) == 1  # (in this process: the patch does not reach other ones)
     err = capsys.readouterr().err
     assert "unhandled exception in episode 0" in err and "KeyError" in err
+
+
+@pytest.mark.parametrize(
+    "args, option",
+    [
+        (["--episodes", "0"], "--episodes"),
+        (["--episodes", "2000000"], "--episodes"),
+        (["--duration", "-1"], "--duration"),
+        (["--duration", "3"], "--duration"),
+        (["--duration", "nan"], "--duration"),
+        (["--seed", "-2"], "--seed"),
+        (["--workers", "0"], "--workers"),
+        (["--episodes", "5", "--replay", "5"], "--replay"),
+        (["--episodes", "5", "--export", "x", "f.toml"], "--export"),
+    ],
+)
+def test_cli_stress_values_out_of_range_name_the_option(args, option, capsys, tmp_path):
+    assert cli.main(["stress", *args, "--out", str(tmp_path / "s.json")]) == 3
+    err = capsys.readouterr().err
+    assert err.startswith(f"slipwalk: error: {option} = ") and len(err.splitlines()) == 1
+    assert not (tmp_path / "s.json").exists()
+
+
+def test_cli_replay_prints_every_tick(capsys):
+    assert cli.main(["stress", "--seed", "7", "--episodes", "24", "--replay", "3"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith("episode 3 of seed 7")
+    ticks = [line for line in out if line[:6].strip().replace(".", "").isdigit()]
+    assert len(ticks) == 60 and ticks[0].split()[:2] == ["0.0", "DS"]
+    off, on = stress.replay(SMALL, 3)
+    assert [t.split()[2] for t in ticks] == list(off["qp_status"])
+    assert out[-1].startswith("terminal on: ")
+
+
+EPISODE_9095 = stress.Campaign(seed=7, episodes=10000)
+
+
+def test_episode_9095_exported_reproduces_bit_for_bit_and_has_a_plan(tmp_path, capsys):
+    """Issue 14: the episode whose softened QP failed (beta-only, previous-foot, 1 m/s,
+    known drop to mu 0.29 at 2.7 s, lateral push of 54.6 N s at 2.9 s)."""
+    from slipwalk.output import read_csv
+    from slipwalk.scenario import load
+    from slipwalk.scenario.closed_loop import COLUMNS, simulate
+    from slipwalk.scenario.export import write_run
+
+    path = tmp_path / "e.toml"
+    args = ["stress", "--seed", "7", "--episodes", "10000", "--export", "9095", str(path)]
+    assert cli.main(args) == 0
+    assert cli.main(args) == 5  # never overwritten without --force
+    capsys.readouterr()
+    ep = EPISODE_9095.episode(9095)
+    assert (ep.weights, ep.double_support_zmp, ep.push_direction) == ("beta", "previous-foot", "lateral")
+    direct = simulate(ep.scenario(False))
+    again = simulate(load(str(path)))
+    for c in COLUMNS:  # every column but the solver's wall time, to the bit
+        assert c == "solve_us" or np.array_equal(again[c], direct[c]), c
+    status = direct["qp_status"]
+    assert "fallback" not in set(status)  # the softened QP solves (root-cause fix)
+    after = direct["t"] > ep.push_t
+    assert set(status[~after]) == {"optimal"} and direct["degraded"][after].sum() > 0
+    assert np.array_equal(direct["degraded"], np.isin(status, ["degraded", "fallback"]))
+    # and through the command line, file for file
+    (tmp_path / "direct").mkdir()
+    write_run(direct, tmp_path / "direct")
+    assert cli.main(["run", str(path), "--out", str(tmp_path / "cli"), "--no-figure"]) == 1
+    f = "footsteps.csv"
+    assert (tmp_path / "cli" / f).read_bytes() == (tmp_path / "direct" / f).read_bytes()
+    cli_run, ours = (read_csv(tmp_path / d / "trajectory.csv") for d in ("cli", "direct"))
+    assert cli_run.keys() == ours.keys()
+    for c in cli_run:
+        assert c == "solve_us" or np.array_equal(cli_run[c], ours[c]), c
+    assert list(cli_run["qp_status"]) == list(status)
+
+
+def test_exported_episodes_with_unknown_drops_reproduce(tmp_path, capsys):
+    from slipwalk.scenario import load
+    from slipwalk.scenario.closed_loop import simulate
+
+    index = next(i for i in range(SMALL.episodes) if SMALL.episode(i).friction_event == "unknown")
+    path = tmp_path / "u.toml"
+    base = ["stress", "--seed", "7", "--episodes", "24", "--export", str(index), str(path)]
+    assert cli.main([*base, "--terminal", "on"]) == 0
+    sc = load(str(path))
+    assert sc == SMALL.episode(index).scenario(True) and sc.ground is not None
+    a, b = simulate(sc), simulate(SMALL.episode(index).scenario(True))
+    assert all(c == "solve_us" or np.array_equal(a[c], b[c]) for c in a.samples)

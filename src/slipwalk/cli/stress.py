@@ -121,16 +121,15 @@ def run(args: argparse.Namespace) -> int:
         raise OutputError(f"--out {out}: cannot write it ({exc.strerror})") from exc
     print(result.table())
     print(f"  wrote {out}")
-    off, on = result.counts(False), result.counts(True)
-    errors = off["solve_errors"] + on["solve_errors"]
     for n in result.notable:
         if n["error"]:
+            what = "left without a plan" if n in result.solve_errors else "unhandled exception"
             print(
-                f"slipwalk: episode {n['episode']} (seed {n['seed']}, terminal {n['terminal']}) "
-                f"failed: {n['error']}; replay: {n['replay']}",
+                f"slipwalk: {what} in episode {n['episode']} (seed {n['seed']}, terminal "
+                f"{n['terminal']}): {n['error']}; replay: {n['replay']}",
                 file=sys.stderr,
             )
-    return 1 if errors or result.unhandled else 0
+    return 1 if result.solve_errors or result.unhandled else 0
 
 
 def _export(campaign, args: argparse.Namespace) -> int:

@@ -445,6 +445,7 @@ class Tally:
             "degraded": r.degraded,
             "fallback": r.fallback,
             "error": r.error,
+            "error_kind": r.error_kind,
             "replay": c.command(f"--replay {ep.index}"),
             "export": c.command(f"--export {ep.index} stress-{ep.index}-{mode}.toml --terminal {mode}"),
         }
@@ -506,7 +507,13 @@ class StressResult:
 
     @property
     def unhandled(self) -> list[dict[str, Any]]:
-        return [n for n in self.notable if n["error"] and not n["error"].startswith("SolveError")]
+        """The runs that raised anything but a :class:`SolveError` (a bug)."""
+        return [n for n in self.notable if n["error_kind"] == "unhandled"]
+
+    @property
+    def solve_errors(self) -> list[dict[str, Any]]:
+        """The runs left without a plan (:class:`SolveError`)."""
+        return [n for n in self.notable if n["error_kind"] == "solve"]
 
     def table(self) -> str:
         c = self.campaign
