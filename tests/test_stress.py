@@ -236,10 +236,11 @@ def test_cli_stress_exit_status_1_on_unhandled(tmp_path, capsys, monkeypatch):
         (["--episodes", "5", "--export", "x", "f.toml"], "--export"),
     ],
 )
-def test_cli_stress_values_out_of_range_name_the_option(args, option, capsys, tmp_path):
-    assert cli.main(["stress", *args, "--out", str(tmp_path / "s.json")]) == 3
+def test_cli_stress_bad_values_are_usage_errors_naming_the_option(args, option, capsys, tmp_path):
+    """The one rule of cli/common.py: exit status 2, one line naming the option."""
+    assert cli.main(["stress", *args, "--out", str(tmp_path / "s.json")]) == 2
     err = capsys.readouterr().err
-    assert err.startswith(f"slipwalk: error: {option} = ") and len(err.splitlines()) == 1
+    assert err.startswith(f"slipwalk: error: argument {option}: ") and len(err.splitlines()) == 1
     assert not (tmp_path / "s.json").exists()
 
 

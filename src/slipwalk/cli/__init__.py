@@ -10,17 +10,26 @@ import os
 import signal
 import sys
 import threading
+import warnings
 from collections.abc import Sequence
 
 from .._version import __version__
-from ..errors import OutputError, ParameterError, SlipwalkError, SolveError, SolverNotFoundError
-from . import bench, reproduce, run, scenarios, stress, validate
-from .common import Parser
+from ..errors import (
+    OutputError,
+    ParameterError,
+    SlipwalkError,
+    SlipwalkWarning,
+    SolveError,
+    SolverNotFoundError,
+)
+from . import bench, init, reproduce, run, scenarios, stress, validate
+from .common import OptionError, Parser
 
-COMMANDS = (scenarios, run, bench, reproduce, validate, stress)
+COMMANDS = (scenarios, init, run, bench, reproduce, validate, stress)
 
 # Exit status per error branch; 1 is reserved for "ran, but a check failed".
 EXIT_CODES: dict[type, int] = {
+    OptionError: 2,  # a bad option value is a usage error (cli/common.py), before ParameterError
     ParameterError: 3,
     SolveError: 4,
     OutputError: 5,
@@ -29,7 +38,11 @@ EXIT_CODES: dict[type, int] = {
 }
 
 
+DEBUG = "SLIPWALK_DEBUG"  # set to 1: an unexpected exception shows its traceback
+
+
 def parser() -> Parser:
+    """The ``slipwalk`` argument parser, every subcommand of ``COMMANDS`` registered."""
     p = Parser(prog="slipwalk", description="Friction-aware walking pattern generation.")
     p.add_argument("--version", action="version", version=f"slipwalk {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
@@ -57,12 +70,26 @@ def _terminated(signum, frame) -> None:
     raise KeyboardInterrupt
 
 
+_show_warning = warnings.showwarning
+
+
+def _warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """slipwalk's own warnings on one line of stderr, like its errors; others as usual."""
+    if issubclass(category, SlipwalkWarning):
+        print(f"slipwalk: warning: {' '.join(str(message).split())}", file=sys.stderr)
+    else:
+        _show_warning(message, category, filename, lineno, file, line)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line with ``argv`` (default: ``sys.argv[1:]``); the exit status."""
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _terminated)
     try:
-        args = parser().parse_args(argv)
-        return args.func(args)
+        with warnings.catch_warnings():
+            warnings.showwarning = _warning
+            args = parser().parse_args(argv)
+            return args.func(args)
     except BrokenPipeError:
         return _closed_pipe()
     except SlipwalkError as exc:
@@ -72,6 +99,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("slipwalk: interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:  # a bug: still one line, the traceback only when asked for
+        if os.environ.get(DEBUG, "") not in ("", "0"):
+            raise
+        print(
+            f"slipwalk: internal error: {type(exc).__name__}: {' '.join(str(exc).split())} "
+            f"(a bug in slipwalk: please report it with the command; {DEBUG}=1 shows the "
+            "traceback)",
+            file=sys.stderr,
+        )
+        return EXIT_CODES[SlipwalkError]
 
 
 if __name__ == "__main__":

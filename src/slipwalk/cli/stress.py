@@ -7,9 +7,11 @@ import sys
 from pathlib import Path
 
 from ..errors import OutputError, ParameterError
+from .common import OptionError, int_at_least, option_errors, positive
 
 
 def add(sub) -> None:
+    """Register ``stress`` on the subparsers ``sub``."""
     s = sub.add_parser(
         "stress",
         help="seeded campaign of randomised episodes; prints the table of failures",
@@ -19,17 +21,20 @@ def add(sub) -> None:
         "without a plan or raised an unhandled exception. --replay and --export re-run "
         "one episode of the same campaign (same --seed, --episodes, --duration).",
     )
-    s.add_argument("--episodes", type=int, default=150, help="default: 150")
-    s.add_argument("--seed", type=int, default=2017, help="default: 2017")
-    s.add_argument("--duration", type=float, default=6.0, help="[s] per episode, default 6.0")
+    s.add_argument("--episodes", type=int_at_least(1), default=150, help="default: 150")
+    s.add_argument("--seed", type=int_at_least(0), default=2017, help="default: 2017")
+    s.add_argument("--duration", type=positive, default=6.0, help="[s] per episode, default 6.0")
     s.add_argument(
-        "--workers", type=int, default=None, help="worker processes (default: every core)"
+        "--workers", type=int_at_least(1), default=None, help="worker processes (default: every core)"
     )
     s.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
     s.add_argument("--out", help="results file (.json); default: a new slipwalk-stress-*.json here")
     s.add_argument("--force", action="store_true", help="overwrite an existing --out or --export")
     s.add_argument(
-        "--replay", type=int, metavar="INDEX", help="re-run episode INDEX, print every tick"
+        "--replay",
+        type=int_at_least(0),
+        metavar="INDEX",
+        help="re-run episode INDEX, print every tick's status",
     )
     s.add_argument(
         "--export",
@@ -46,31 +51,32 @@ def add(sub) -> None:
     s.set_defaults(func=run)
 
 
+OPTIONS = {
+    "stress.seed": "--seed",
+    "stress.episodes": "--episodes",
+    "stress.duration": "--duration",
+    "workers": "--workers",
+    "scheduler": "--scheduler",
+}
+
+
 def _campaign(args: argparse.Namespace):
-    """The campaign of ``args``; a value out of range names its option (exit 3)."""
-    from ..params import check_real
+    """The campaign of ``args``; a value the library rules out names its option."""
     from ..tools import stress
 
-    if not 1 <= args.episodes <= stress.MAX_EPISODES:
-        raise ParameterError("--episodes", args.episodes, f"an integer in [1, {stress.MAX_EPISODES}]")
-    if args.seed < 0:
-        raise ParameterError("--seed", args.seed, "an integer >= 0")
-    duration = check_real("--duration", args.duration)
-    try:
-        return stress.Campaign(seed=args.seed, episodes=args.episodes, duration=duration)
-    except ParameterError as exc:
-        if exc.field == "stress.duration":  # the same error, named as the user wrote it
-            raise ParameterError("--duration", exc.value, exc.allowed, exc.hint) from None
-        raise
+    with option_errors(OPTIONS):
+        return stress.Campaign(seed=args.seed, episodes=args.episodes, duration=args.duration)
 
 
 def _index(option: str, text: object, episodes: int) -> int:
+    """An episode index of the campaign, or the usage error naming ``option``."""
+    allowed = f"an episode index in [0, {episodes - 1}]"
     try:
         index = int(str(text))
     except ValueError:
-        raise ParameterError(option, text, f"an episode index in [0, {episodes - 1}]") from None
+        raise OptionError(option, ParameterError("index", text, allowed)) from None
     if not 0 <= index < episodes:
-        raise ParameterError(option, index, f"an episode index in [0, {episodes - 1}]")
+        raise OptionError(option, ParameterError("index", index, allowed))
     return index
 
 
@@ -92,16 +98,17 @@ def _out(path: str | None, force: bool, seed: int, episodes: int) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
+    """The ``stress`` subcommand; its exit status."""
     from dataclasses import asdict
 
     from ..output import streamed_json
     from ..tools import stress
 
     campaign = _campaign(args)
-    if args.workers is not None and args.workers < 1:
-        raise ParameterError("--workers", args.workers, "an integer >= 1")
     if args.replay is not None and args.export is not None:
-        raise ParameterError("--replay", args.replay, "either --replay or --export, not both")
+        raise OptionError(
+            "--replay", ParameterError("replay", args.replay, "either --replay or --export")
+        )
     if args.replay is not None:
         print(stress.replay_table(campaign, _index("--replay", args.replay, campaign.episodes)))
         return 0
@@ -110,12 +117,13 @@ def run(args: argparse.Namespace) -> int:
     out = _out(args.out, args.force, args.seed, args.episodes)
     try:
         with streamed_json(out, {"campaign": asdict(campaign)}, "episodes") as (add, tail):
-            result = stress.run(
-                campaign,
-                workers=args.workers,
-                scheduler=args.scheduler,
-                sink=lambda r: add(r.to_dict()),
-            )
+            with option_errors(OPTIONS):
+                result = stress.run(
+                    campaign,
+                    workers=args.workers,
+                    scheduler=args.scheduler,
+                    sink=lambda r: add(r.to_dict()),
+                )
             tail.update({k: v for k, v in result.to_dict().items() if k != "campaign"})
     except OSError as exc:
         raise OutputError(f"--out {out}: cannot write it ({exc.strerror})") from exc
