@@ -238,7 +238,11 @@ def test_cli_stress_exit_status_1_on_unhandled(tmp_path, capsys, monkeypatch):
 )
 def test_cli_stress_bad_values_are_usage_errors_naming_the_option(args, option, capsys, tmp_path):
     """The one rule of cli/common.py: exit status 2, one line naming the option."""
-    assert cli.main(["stress", *args, "--out", str(tmp_path / "s.json")]) == 2
+    try:
+        status = cli.main(["stress", *args, "--out", str(tmp_path / "s.json")])
+    except SystemExit as exc:  # argparse's own checks exit while parsing
+        status = exc.code
+    assert status == 2
     err = capsys.readouterr().err
     assert err.startswith(f"slipwalk: error: argument {option}: ") and len(err.splitlines()) == 1
     assert not (tmp_path / "s.json").exists()
