@@ -95,7 +95,9 @@ def test_every_failed_or_degraded_run_names_its_replay(small):
     assert [(n["episode"], n["terminal"]) for n in notable] == expected and expected
     n = notable[0]
     assert n["replay"] == f"slipwalk stress --seed 7 --episodes 24 --replay {n['episode']}"
-    assert n["export"].startswith(f"slipwalk stress --seed 7 --episodes 24 --export {n['episode']} ")
+    assert n["export"].startswith(
+        f"slipwalk stress --seed 7 --episodes 24 --export {n['episode']} "
+    )
 
 
 def test_survived_pushes_never_exceed_the_capture_bound(small):
@@ -276,7 +278,11 @@ def test_episode_9095_exported_reproduces_bit_for_bit_and_has_a_plan(tmp_path, c
     assert cli.main(args) == 5  # never overwritten without --force
     capsys.readouterr()
     ep = EPISODE_9095.episode(9095)
-    assert (ep.weights, ep.double_support_zmp, ep.push_direction) == ("beta", "previous-foot", "lateral")
+    assert (ep.weights, ep.double_support_zmp, ep.push_direction) == (
+        "beta",
+        "previous-foot",
+        "lateral",
+    )
     direct = simulate(ep.scenario(False))
     again = simulate(load(str(path)))
     for c in COLUMNS:  # every column but the solver's wall time, to the bit

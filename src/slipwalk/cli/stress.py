@@ -25,7 +25,10 @@ def add(sub) -> None:
     s.add_argument("--seed", type=int_at_least(0), default=2017, help="default: 2017")
     s.add_argument("--duration", type=positive, default=6.0, help="[s] per episode, default 6.0")
     s.add_argument(
-        "--workers", type=int_at_least(1), default=None, help="worker processes (default: every core)"
+        "--workers",
+        type=int_at_least(1),
+        default=None,
+        help="worker processes (default: every core)",
     )
     s.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
     s.add_argument("--out", help="results file (.json); default: a new slipwalk-stress-*.json here")
@@ -157,5 +160,7 @@ def _export(campaign, args: argparse.Namespace) -> int:
         write_text(path, dumps(scenario, header=header))
     except OSError as exc:
         raise OutputError(f"--export {path}: cannot write it ({exc.strerror})") from exc
-    print(f"  wrote {path} (episode {index}, terminal {args.terminal}); run it: slipwalk run {path} --out DIR")
+    print(
+        f"  wrote {path} (episode {index}, terminal {args.terminal}); run it: slipwalk run {path} --out DIR"
+    )
     return 0

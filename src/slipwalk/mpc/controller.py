@@ -19,10 +19,10 @@ from .. import solvers
 from ..errors import ParameterError, SolveError
 from ..params import MPCParams
 from ..solvers.base import QPSolution
+from .fallback import stop_in_place
 from .gait import Side, SupportState
 from .plan import Plan, Violation
 from .qp import QP, ParametricQP
-from .fallback import stop_in_place
 from .soften import soften
 from .terms import Context
 

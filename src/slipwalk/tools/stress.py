@@ -447,7 +447,9 @@ class Tally:
             "error": r.error,
             "error_kind": r.error_kind,
             "replay": c.command(f"--replay {ep.index}"),
-            "export": c.command(f"--export {ep.index} stress-{ep.index}-{mode}.toml --terminal {mode}"),
+            "export": c.command(
+                f"--export {ep.index} stress-{ep.index}-{mode}.toml --terminal {mode}"
+            ),
         }
 
     def counts(self, terminal: bool) -> dict[str, Any]:
@@ -651,7 +653,9 @@ def _map(
         from ..sweep.executor import map_unordered
     except ImportError:  # until the sweep executor (issue 12) is in: local processes only
         if scheduler is not None:
-            raise ParameterError("scheduler", scheduler, "no scheduler: the sweep executor is not installed") from None
+            raise ParameterError(
+                "scheduler", scheduler, "no scheduler: the sweep executor is not installed"
+            ) from None
         return _local(items, workers)
     return map_unordered(_block, items, workers=workers, scheduler=scheduler, progress=False)
 
