@@ -19,9 +19,11 @@ class Small:
     def __init__(self, **kw):
         self.results: list[stress.EpisodeResult] = []
         self.res = stress.run(SMALL, sink=self.results.append, **kw)
+        assert self.res.results == self.results  # kept too: a small campaign
 
     def of(self, terminal):
-        return [r for r in self.results if r.terminal == terminal]
+        assert self.res.of(terminal) == [r for r in self.results if r.terminal == terminal]
+        return self.res.of(terminal)
 
 
 @pytest.fixture(scope="module")
@@ -154,7 +156,8 @@ def test_unhandled_exceptions_are_counted_not_raised(monkeypatch):
 
     monkeypatch.setattr(stress, "simulate", flaky)
     results = []
-    res = stress.run(stress.Campaign(seed=1, episodes=3), sink=results.append)
+    res = stress.run(stress.Campaign(seed=1, episodes=3), sink=results.append, keep=False)
+    assert res.results == []
     assert [r.error_kind for r in results] == ["", "unhandled", "solve", "", "", ""]
     bad = res.unhandled[0]
     assert bad["error"].startswith("ZeroDivisionError: injected") and bad["terminal"] is True

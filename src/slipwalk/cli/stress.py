@@ -126,6 +126,7 @@ def run(args: argparse.Namespace) -> int:
                     workers=args.workers,
                     scheduler=args.scheduler,
                     sink=lambda r: add(r.to_dict()),
+                    keep=False,
                 )
             tail.update({k: v for k, v in result.to_dict().items() if k != "campaign"})
     except OSError as exc:

@@ -487,14 +487,21 @@ class Tally:
 class StressResult:
     """The counts of a campaign under both terminal settings, and its notable runs.
 
-    Per-episode results are not kept (10^5 episodes stay in flat memory): :func:`run`
-    passes each to its ``sink`` as it comes.
+    Per-episode results are kept in ``results`` only for campaigns of up to
+    ``KEEP_EPISODES`` episodes (or as :func:`run` is told), so that 10^5 episodes stay in
+    flat memory; :func:`run` passes each to its ``sink`` as it comes.
     """
 
     campaign: Campaign
     tally: Tally
     wall_time: float = 0.0  # [s]
-    workers: int = 1
+    workers: int | None = 1  # as asked (None: the executor's default)
+    scheduler: str | None = None  # Dask scheduler address, if one was used
+    results: list[EpisodeResult] = field(default_factory=list)  # only if kept, see run()
+
+    def of(self, terminal: bool) -> list[EpisodeResult]:
+        """The kept results under one terminal setting, in episode order."""
+        return [r for r in self.results if r.terminal == terminal]
 
     def counts(self, terminal: bool) -> dict[str, Any]:
         return self.tally.counts(terminal)
@@ -574,6 +581,7 @@ class StressResult:
                 "campaign": asdict(self.campaign),
                 "wall_time_s": self.wall_time,
                 "workers": self.workers,
+                "scheduler": self.scheduler,
                 "summary": {"terminal_off": self.counts(False), "terminal_on": self.counts(True)},
                 "unhandled": self.unhandled,
                 "failed_or_degraded": self.notable,
@@ -598,6 +606,7 @@ def _bound(p: dict[str, Any]) -> str:
 
 
 BLOCK = 25  # [episodes] per task: amortises shipping work to a process, keeps order local
+KEEP_EPISODES = 10_000  # campaigns up to this size keep every result in memory by default
 
 
 def run(
@@ -607,12 +616,25 @@ def run(
     scheduler: str | None = None,
     progress: bool | None = None,
     sink: Callable[[EpisodeResult], None] | None = None,
+    keep: bool | None = None,
 ) -> StressResult:
     """Run every episode of ``campaign`` without and with the terminal constraint.
 
-    workers: processes (1: in this process; None: the executor's default); scheduler: a
-    Dask scheduler address. sink: called with every :class:`EpisodeResult`, in episode
-    order, as they come. The counts do not depend on ``workers`` or ``scheduler``.
+    Args:
+        campaign: what to run (default: ``Campaign()``).
+        workers: worker processes; 1 runs in this process, None takes the executor's
+            default (every core).
+        scheduler: a Dask scheduler address (the sweep executor's cluster mode).
+        progress: a progress bar (None: on a terminal only).
+        sink: called with every :class:`EpisodeResult`, in episode order, as they come.
+        keep: keep every result in ``StressResult.results`` (None: up to
+            ``KEEP_EPISODES`` episodes).
+
+    Returns:
+        The counts, the same whatever ``workers`` and ``scheduler``.
+
+    Raises:
+        ParameterError: a bad campaign, worker count or scheduler.
     """
     campaign = campaign if campaign is not None else Campaign()
     if not isinstance(campaign, Campaign):
@@ -624,6 +646,9 @@ def run(
     blocks = [(s, min(s + BLOCK, campaign.episodes)) for s in range(0, campaign.episodes, BLOCK)]
     pending: dict[int, list[EpisodeResult]] = {}
     nxt = 0
+    kept: list[EpisodeResult] = []
+    if keep or (keep is None and campaign.episodes <= KEEP_EPISODES):
+        sink = _tee(kept.append, sink)
     with bar(campaign.episodes, "stress", unit="episode", progress=progress) as b:
         for i, results in _map(blocks, campaign, workers, scheduler):
             pending[i] = results
@@ -634,8 +659,16 @@ def run(
                     if sink is not None:
                         sink(r)
                 nxt += 1
-    used = 1 if workers == 1 and scheduler is None else (workers or 0)
-    return StressResult(campaign, tally, time.perf_counter() - started, used)
+    return StressResult(campaign, tally, time.perf_counter() - started, workers, scheduler, kept)
+
+
+def _tee(first: Callable, then: Callable | None) -> Callable[[EpisodeResult], None]:
+    def both(r: EpisodeResult) -> None:
+        first(r)
+        if then is not None:
+            then(r)
+
+    return both
 
 
 def _block(args: tuple[Campaign, int, int]) -> list[EpisodeResult]:
