@@ -16,8 +16,8 @@ import numpy as np
 from .terms import Context
 
 ZMP_WEIGHT = 1.0  # [1/m^2] ZMP on the support centre
-VELOCITY_WEIGHT = 0.1  # [s^2/m^2] CoM velocity to rest
-JERK_WEIGHT = 1e-6  # [s^6/m^2] keeps the system full rank
+VELOCITY_WEIGHT = 1.0  # [s^2/m^2] CoM velocity to rest
+JERK_WEIGHT = 1e-3  # [s^6/m^2] full rank, and accelerations of a few m/s^2, not 10
 
 
 def stop_in_place(ctx: Context, theta: np.ndarray) -> np.ndarray:

@@ -702,7 +702,8 @@ def _local(items: list, workers: int | None) -> Iterator[tuple[int, list[Episode
 
     n = workers or os.cpu_count() or 1
     ctx = multiprocessing.get_context("spawn")  # no fork of a threaded parent
-    with cf.ProcessPoolExecutor(n, mp_context=ctx) as pool:
+    pool = cf.ProcessPoolExecutor(n, mp_context=ctx)
+    try:
         todo = iter(enumerate(items))
         running: dict[cf.Future, int] = {}
         for i, item in todo:
@@ -716,6 +717,8 @@ def _local(items: list, workers: int | None) -> Iterator[tuple[int, list[Episode
                 nxt = next(todo, None)
                 if nxt is not None:
                     running[pool.submit(_block, nxt[1])] = nxt[0]
+    finally:  # also on Ctrl-C or an abandoned generator: nothing left queued
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def replay(campaign: Campaign, index: int) -> tuple[Run, Run]:
