@@ -124,3 +124,18 @@ def test_fallback_in_every_output(failing, tmp_path, capsys, monkeypatch):
     assert d["summary"]["terminal_off"]["fallback_samples"] == 120
     assert d["summary"]["terminal_on"]["solve_errors"] == 0
     assert {n["fallback"] for n in d["failed_or_degraded"]} == {60}
+
+
+def test_episode_9095_exported_runs_on_the_last_resort_alone(failing):
+    """The exported episode whose softened QP once failed (issue 14), with a solver that
+    never answers: a plan on every tick, all flagged, the walk stays finite."""
+    import tomllib
+
+    from slipwalk.scenario import parse
+    from slipwalk.scenario.writer import dumps
+
+    ep = stress.Campaign(seed=7, episodes=10000).episode(9095)
+    sc = parse(tomllib.loads(dumps(ep.scenario(False))))
+    run = simulate(sc, solver="always-fails")
+    assert set(run["qp_status"]) == {"fallback"} and run.n == 60
+    assert all(np.all(np.isfinite(run[c])) for c in ("com_x", "com_y", "zmp_x", "zmp_y"))
