@@ -21,9 +21,15 @@ JERK_WEIGHT = 1e-3  # [s^6/m^2] full rank, and accelerations of a few m/s^2, not
 
 
 def stop_in_place(ctx: Context, theta: np.ndarray) -> np.ndarray:
-    """(n,) decision vector ``[J_x, F_x, J_y, F_y]`` of the stopping plan for ``theta``.
+    """The decision vector of the plan that stops on the current feet.
 
-    Finite for every finite ``theta`` (zero jerks if the least squares overflows).
+    Args:
+        ctx: the tick's (phase, side) context.
+        theta: (12 + N,) the tick's parameter vector (:meth:`terms.Inputs.theta`).
+
+    Returns:
+        (n,) ``[J_x, F_x, J_y, F_y]``, finite for every finite ``theta`` (zero jerks
+        where the least squares would overflow).
     """
     idx, p, L = ctx.idx, ctx.pred, ctx.layout
     com, stance, previous = theta[:6].reshape(2, 3), theta[6:8], theta[8:10]

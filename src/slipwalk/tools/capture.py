@@ -73,8 +73,20 @@ class PushState:
 def intervals(
     state: PushState, gait: GaitParams, robot: RobotParams, steps: int = STEPS
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The best front edge ``E`` (K,) [m, along the push] and its duration ``tau`` (K,) [s]
-    of every interval from the push on; the last entry is the last foot (tau = inf)."""
+    """The support intervals from the push on, as the best controller uses them.
+
+    Args:
+        state: where the push finds the robot.
+        gait: step timing and reach. robot: the foot's size.
+        steps: how many steps after the current one.
+
+    Returns:
+        ``(E, tau)``: the front edge (K,) [m, along the push] of the support in each
+        interval and its duration (K,) [s]; the last entry is the last foot, tau = inf.
+
+    Raises:
+        ParameterError: ``state.phase`` is not a sample of the step.
+    """
     T, ds, S = gait.sample_time, gait.ds_samples, gait.step_samples
     if not 0 <= state.phase < S:
         raise ParameterError("phase", state.phase, f"an integer in [0, {S})")
@@ -110,7 +122,14 @@ def _reach(gait: GaitParams, axis: int, sign: int, side: int) -> float:
 
 
 def capturable(edges: np.ndarray, taus: np.ndarray, omega: float) -> float:
-    """[m] the largest capture point (along the push) from which the robot can stop."""
+    """The largest capture point from which the robot can still stop.
+
+    Args:
+        edges, taus: (K,) :func:`intervals`. omega: the LIPM's frequency [1/s].
+
+    Returns:
+        [m, along the push] ``X_1`` of the backward recursion.
+    """
     X = float(edges[-1])
     for E, tau in zip(edges[-2::-1], taus[-2::-1]):
         X = E + max(0.0, X - E) * math.exp(-omega * tau)
@@ -120,8 +139,16 @@ def capturable(edges: np.ndarray, taus: np.ndarray, omega: float) -> float:
 def largest_push(
     state: PushState, gait: GaitParams, robot: RobotParams, steps: int = STEPS
 ) -> float:
-    """[m/s] the largest velocity change along the push that some controller with this
-    step timing and reach survives (N-step capturable, N = ``steps``); 0 if none."""
+    """The largest push some controller with this step timing and reach survives.
+
+    Args:
+        state: where the push finds the robot. gait, robot: the gait and the foot.
+        steps: N of N-step capturability (the default has converged).
+
+    Returns:
+        [m/s] the largest velocity change along the push after which the state is
+        N-step capturable; 0 if it is not capturable even without a push.
+    """
     omega = robot.omega
     xi0 = state.sign * (state.com + state.velocity / omega)
     X = capturable(*intervals(state, gait, robot, steps), omega)
