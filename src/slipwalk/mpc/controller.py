@@ -23,7 +23,7 @@ from .fallback import stop_in_place
 from .gait import Side, SupportState
 from .plan import Plan, Violation
 from .qp import QP, ParametricQP
-from .soften import soften
+from .soften import penalty_for, soften
 from .terms import Context
 
 _SCALARS = (float, int, np.float64)
@@ -261,20 +261,25 @@ class WalkingMPC:
         return None
 
     def _soften(self, qp: QP, first: QPSolution, theta, key, problem: str) -> Plan:
-        """Re-solve with slack on the ZMP, friction and terminal rows (exact L1 penalty)."""
-        soft = soften(qp)
-        sol = self.backend.workspace(soft.H, soft.A).solve(soft.g, soft.lb, soft.ub)
-        status = "recovered"
-        if self._problem(soft, sol) is None:
-            u = cast(np.ndarray, sol.x)[: qp.H.shape[0]]
+        """Re-solve with slack on the ZMP, friction and terminal rows (exact L1 penalty);
+        if the solver fails on that, once more with a tenth of the penalty (its
+        multipliers, and so its round-off, ten times smaller), then the last resort."""
+        status, penalty, spent = "recovered", penalty_for(self.params.weights), first.solve_time
+        for attempt in (penalty, penalty / 10):
+            soft = soften(qp, attempt)
+            sol = self.backend.workspace(soft.H, soft.A).solve(soft.g, soft.lb, soft.ub)
+            spent += sol.solve_time
+            if self._problem(soft, sol) is None:
+                u = cast(np.ndarray, sol.x)[: qp.H.shape[0]]
+                break
         else:  # the last resort, always defined: stop on the current feet
             u, status = stop_in_place(self._contexts[key], theta), "fallback"
         violations = tuple(Violation(*v) for v in qp.violations(u, VERIFY_TOL))
         if violations and status == "recovered":
             status = "degraded"
         return Plan(
-            u, theta, self._contexts[key], status, self.backend.name,
-            first.solve_time + sol.solve_time, sol.iterations, violations, qp, sol,
+            u, theta, self._contexts[key], status, self.backend.name, spent, sol.iterations,
+            violations, qp, sol,
         )  # fmt: skip
 
 

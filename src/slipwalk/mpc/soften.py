@@ -4,29 +4,43 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..params import Weights
 from .qp import QP, RowBlock
 
 SOFT_BLOCKS = ("zmp_", "friction", "terminal")
-SLACK_PENALTY = 1e5  # [1/m, s^2/m] exact-penalty weight: 25 times the largest multiplier seen
+# [1/m, s^2/m] exact-penalty weights, each about 30 times the largest Lagrange multiplier
+# seen on feasible ticks of its kind of cost (3.9e3 with ZMP-centring or CoM-ZMP terms,
+# 342 with velocity tracking alone). The penalty must stay above the multipliers (then
+# a feasible hard QP's solution is the softened one's), but not far above them: the
+# softened QP's multipliers are of the penalty's size, and with velocity tracking alone
+# the footsteps have no curvature but their 1e-6 regulariser (a nearly-LP QP), so a dual
+# active-set solver recovers them from multipliers of 1e5 through an inverse curvature
+# of 1e6; DAQP then returned, about once in 57 000 such softened QPs, a point that
+# violates s >= 0 by up to 0.2 as "optimal" (stress episode 9095 of seed 7, and 21
+# more in 10^5 episodes, every one with velocity tracking alone). 1e4 there: see
+# docs/guide/stress.md, "Why episode 9095 ...".
+SLACK_PENALTY = 1e5
+NEARLY_LP_PENALTY = 1e4
 # Keeps the softened Hessian positive definite; its size does not touch exactness (the
 # gradient of reg/2 s^2 vanishes at s = 0, and above 0 it only adds to the penalty).
-# It sets the scale of the numbers a dual active-set solver works with: DAQP starts
-# from the unconstrained minimiser, where every slack is -SLACK_PENALTY/reg, and reaches
-# s = 0 by cancellation. At 1e-8 DAQP failed on most softened QPs; at 1e-2 (slacks at
-# -1e7 m) it still returned, once in 120 000 softened QPs of seed 7, a point violating
-# s >= 0 by 2e-4 with a cost below the true optimum (stress episode 9095: beta-only
-# weights, whose footsteps have only the 1e-6 regulariser as curvature and carry
-# multipliers of 3e5). At 1 no softened QP of those 120 276 fails, the largest residual
-# is 5e-10, and 138 solutions are more accurate (docs/guide/stress.md, "Root cause").
+# At 1e-8 DAQP failed on most softened QPs; 1 gives fewer inaccurate answers than 1e-2.
 SLACK_REGULARISER = 1.0  # [1/m^2, s^4/m^2]
 
 
-def soften(qp: QP) -> QP:
+def penalty_for(weights: Weights) -> float:
+    """The slack penalty for a cost: :data:`NEARLY_LP_PENALTY` when nothing but the
+    regulariser gives the footsteps curvature (``gamma = delta = 0``), else
+    :data:`SLACK_PENALTY`."""
+    return NEARLY_LP_PENALTY if weights.gamma == 0 and weights.delta == 0 else SLACK_PENALTY
+
+
+def soften(qp: QP, penalty: float = SLACK_PENALTY) -> QP:
     """``qp`` with a slack ``s >= 0`` on every ZMP, friction and terminal row.
 
     Variables ``[u (n); s (ks)]``; rows ``A_i u - s_i <= ub_i`` and ``A_i u + s_i >= lb_i``;
-    cost ``+ SLACK_PENALTY * sum(s)``: an exact penalty, so whenever the hard QP is
-    feasible its solution is the softened one's (penalty above the multipliers).
+    cost ``+ penalty * sum(s) + SLACK_REGULARISER/2 ||s||^2``: an exact penalty, so
+    whenever the hard QP is feasible its solution is the softened one's (as long as the
+    penalty is above the multipliers; see :func:`penalty_for`).
     """
     n = qp.H.shape[0]
     soft = np.zeros(qp.A.shape[0], dtype=bool)
@@ -37,7 +51,7 @@ def soften(qp: QP) -> QP:
     As, hard = qp.A[soft], ~soft
     Is = np.eye(ks)
     H = np.block([[qp.H, np.zeros((n, ks))], [np.zeros((ks, n)), SLACK_REGULARISER * Is]])
-    g = np.concatenate([qp.g, np.full(ks, SLACK_PENALTY)])
+    g = np.concatenate([qp.g, np.full(ks, penalty)])
     inf = np.full(ks, np.inf)
     A = np.vstack(
         [
