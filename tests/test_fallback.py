@@ -139,3 +139,44 @@ def test_episode_9095_exported_runs_on_the_last_resort_alone(failing):
     run = simulate(sc, solver="always-fails")
     assert set(run["qp_status"]) == {"fallback"} and run.n == 60
     assert all(np.all(np.isfinite(run[c])) for c in ("com_x", "com_y", "zmp_x", "zmp_y"))
+
+
+def test_a_failed_softened_solve_is_retried_before_the_last_resort(monkeypatch):
+    """The hard QP and the first softened QP fail; the retry (a tenth of the penalty) is
+    solved by DAQP, so the plan is a verified softened one, not the last resort."""
+    from slipwalk.mpc import soften as soften_module
+
+    real = solvers.get(solvers.DEFAULT)
+    penalties = []
+
+    class FailsTwice:
+        name = "fails-twice"
+
+        def __init__(self):
+            self.calls = 0
+
+        def workspace(self, H, A):
+            self.calls += 1
+            return _Failing() if self.calls <= 2 else real.workspace(H, A)
+
+    backend = FailsTwice()
+    monkeypatch.setattr(solvers, "get", lambda name=solvers.DEFAULT: backend)
+    spy = soften_module.soften
+    monkeypatch.setattr(
+        "slipwalk.mpc.controller.soften", lambda qp, p: penalties.append(p) or spy(qp, p)
+    )
+    mpc = WalkingMPC(MPCParams())  # velocity tracking alone: the nearly-LP penalty
+    plan = mpc.plan(np.zeros((2, 3)), _support(), (0.3, 0.0), 0.5)
+    assert plan.status == "recovered" and not plan.violations
+    assert penalties == [soften_module.NEARLY_LP_PENALTY, soften_module.NEARLY_LP_PENALTY / 10]
+    ref = WalkingMPC(MPCParams()).plan(np.zeros((2, 3)), _support(), (0.3, 0.0), 0.5)
+    assert np.allclose(plan.u, ref.u, atol=1e-6)  # exact: the hard optimum comes back
+
+
+def test_the_penalty_follows_the_cost():
+    from slipwalk.mpc.soften import NEARLY_LP_PENALTY, SLACK_PENALTY, penalty_for
+    from slipwalk.params import Weights
+
+    assert penalty_for(Weights(beta=1.0)) == NEARLY_LP_PENALTY
+    assert penalty_for(Weights(beta=1.0, gamma=100.0)) == SLACK_PENALTY
+    assert penalty_for(Weights(beta=1.0, delta=1.0)) == SLACK_PENALTY
