@@ -135,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"  wrote {out}")
     for n in result.notable:
         if n["error"]:
-            what = "left without a plan" if n in result.solve_errors else "unhandled exception"
+            what = "left without a plan" if n["error_kind"] == "solve" else "unhandled exception"
             print(
                 f"slipwalk: {what} in episode {n['episode']} (seed {n['seed']}, terminal "
                 f"{n['terminal']}): {n['error']}; replay: {n['replay']}",
