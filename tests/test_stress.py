@@ -102,7 +102,9 @@ def test_every_failed_or_degraded_run_names_its_replay(small):
     )
 
 
-def test_survived_pushes_never_exceed_the_capture_bound(small):
+def test_survived_pushes_stay_below_the_capture_bound_on_this_campaign(small):
+    """Measured, not guaranteed: the MPC bounds the ZMP at the samples only, so in 10^5
+    episodes 18 backward pushes at 1 m/s beat their bound by up to 10% (stress guide)."""
     for terminal in (False, True):
         for p in small.res.pushes(terminal).values():
             assert p["above_bound"] == 0
