@@ -45,11 +45,14 @@ nav:
   - Guides:
       - The MPC from Python: guide/mpc.md
       - Scenario files: guide/scenarios.md
+      - Turning and footstep plans: guide/turning.md
       - Closed-loop runs: guide/run.md
       - Reproducing the paper: guide/reproduce.md
       - Validation in MuJoCo: guide/validate.md
+      - A humanoid walks it (Talos): guide/humanoid.md
       - Failure handling: guide/failures.md
       - Stress campaign: guide/stress.md
+      - Sweeps and the friction-speed envelope: guide/sweeps.md
       - Solvers: guide/solvers.md
       - Benchmark: guide/bench.md
   - Figures: figures.md
@@ -61,6 +64,7 @@ nav:
       - slipwalk.scenario: reference/scenario.md
       - slipwalk.physics: reference/physics.md
       - slipwalk.paper: reference/paper.md
+      - slipwalk.sweep: reference/sweep.md
       - slipwalk.tools: reference/tools.md
       - slipwalk.solvers: reference/solvers.md
       - slipwalk.plotting: reference/plotting.md

@@ -18,7 +18,7 @@ from slipwalk.tools import stress
 
 
 class _Failing:
-    def solve(self, g, lb, ub):
+    def solve(self, g, lb, ub, A=None):
         return QPSolution(None, "infeasible", -1, False, 0.0)
 
 
@@ -28,7 +28,7 @@ class _Garbage:
     def __init__(self, n):
         self.n = n
 
-    def solve(self, g, lb, ub):
+    def solve(self, g, lb, ub, A=None):
         return QPSolution(np.full(self.n, 1e3), "optimal", 1, True, 0.0)
 
 
@@ -180,3 +180,12 @@ def test_the_penalty_follows_the_cost():
     assert penalty_for(Weights(beta=1.0)) == NEARLY_LP_PENALTY
     assert penalty_for(Weights(beta=1.0, gamma=100.0)) == SLACK_PENALTY
     assert penalty_for(Weights(beta=1.0, delta=1.0)) == SLACK_PENALTY
+
+
+@pytest.mark.parametrize("name", ["circle-slippery", "plan-turn-in-place"])
+def test_turning_runs_have_a_plan_on_every_tick_with_a_failing_solver(failing, name):
+    """The oriented (turning) path has its own last resort (the cost's unconstrained
+    minimiser in the stance frame): a failing solver never leaves it without a plan."""
+    run = simulate(load(name), solver="always-fails")
+    assert set(run["qp_status"]) == {"fallback"} and run["degraded"].all()
+    assert all(np.all(np.isfinite(run[c])) for c in ("com_x", "com_y", "zmp_x", "zmp_y"))

@@ -32,7 +32,16 @@ def add(sub) -> None:
         help="also rewrite the figure and claims table between the README's "
         "'<!-- reproduce:claims:start/end -->' markers, copying the figure to docs/",
     )
-    s.add_argument("--no-mujoco", action="store_true", help="skip the MuJoCo replay of scenario 2")
+    s.add_argument(
+        "--no-mujoco",
+        action="store_true",
+        help="skip everything in MuJoCo: the replay of scenario 2 and the Talos walks",
+    )
+    s.add_argument(
+        "--no-humanoid",
+        action="store_true",
+        help="skip Talos walking talos-s2 both ways (slipwalk[humanoid]; about 25 s)",
+    )
     s.set_defaults(func=run)
 
 
@@ -49,6 +58,7 @@ def run(args: argparse.Namespace) -> int:
         force=args.force,
         jobs=args.jobs,
         mujoco=not args.no_mujoco,
+        humanoid=not (args.no_humanoid or args.no_mujoco),
     )
     for r in rep.results:
         print(f"  {r.id:4s} {'pass' if r.passed else 'FAIL'}  {r.measured}  [band: {r.band}]")
@@ -61,6 +71,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"MuJoCo: {rep.experiment.verdict[1]}")
     elif not args.no_mujoco:
         print("MuJoCo: not installed (pip install 'slipwalk[mujoco]'): the replay was skipped")
+    if rep.humanoid is not None:
+        print(f"Talos: {rep.humanoid.verdict[1]}")
     html = rep.report_html.name if rep.report_html else "report.html"
     print(f"report: {rep.report_md} (and {html}, figures embedded)")
     if rep.failed:

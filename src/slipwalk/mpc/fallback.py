@@ -6,7 +6,8 @@ back where it was and the feet then alternate in place, so every reach constrain
 (the reverse of a step that was inside its box is inside the other side's box); the
 jerks are the least-squares answer to "ZMP on the centre of each sample's support, CoM
 velocity to zero", a fixed full-rank linear system. The plan is flagged ``fallback``
-with every hard row it violates.
+with every hard row it violates. The turning path, whose QP lives in the stance foot's
+frame, uses :func:`unconstrained` instead.
 """
 
 from __future__ import annotations
@@ -60,4 +61,23 @@ def stop_in_place(ctx: Context, theta: np.ndarray) -> np.ndarray:
     return u
 
 
-__all__ = ["stop_in_place"]
+def unconstrained(H: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """The minimiser of a QP's cost with no constraint, ``-H^-1 g`` (H is positive
+    definite by its regularisers): the last resort of the oriented (turning) path, whose
+    QP is in the stance foot's frame and may have the footsteps fixed.
+
+    Args:
+        H: (n, n) the QP's Hessian. g: (n,) its gradient.
+
+    Returns:
+        (n,) finite for every finite ``g`` (zeros where the solve would overflow).
+    """
+    with np.errstate(all="ignore"):
+        try:
+            x = np.linalg.solve(H, -g)
+        except np.linalg.LinAlgError:
+            x = np.zeros(len(g))
+    return x if np.all(np.isfinite(x)) else np.zeros(len(g))
+
+
+__all__ = ["stop_in_place", "unconstrained"]

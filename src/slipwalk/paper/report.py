@@ -10,6 +10,7 @@ import base64
 import html as _html
 from collections.abc import Sequence
 
+from . import beyond
 from .claims import AFTER, BEFORE, STEADY
 from .figures import Figure
 from .reproduction import Reproduction
@@ -141,20 +142,41 @@ def markdown(rep: Reproduction, figures: Sequence[Figure]) -> str:
         files = ", ".join(f"[{p.suffix[1:].upper()}]({p.name})" for p in rep.figures[f.name])
         text = rep.captions[f.name]
         parts += [f"### {text}", f"![{text}]({_png(rep, f.name).name})", files]
+    if rep.beyond:
+        parts += ["## Beyond the paper: turning, start pose, footstep plans", BEYOND_TEXT]
+        for e in beyond.EXTRAS:
+            files = ", ".join(f"[{p.suffix[1:].upper()}]({p.name})" for p in rep.figures[e.name])
+            text = rep.captions[e.name]
+            parts += [
+                f"### {text}",
+                rep.notes[e.name],
+                f"![{text}]({_png(rep, e.name).name})",
+                files,
+            ]
     exp = rep.experiment
     if exp is not None:
         parts += ["## Does it slip? Scenario 2 replayed in MuJoCo", EXPERIMENT_TEXT]
         parts += [table_md(exp.table()), f"{_experiment_verdict(exp)}."]
         png = _png(rep, "validation")
         parts += [f"![slip per contact and force ratio against mu]({png.name})"]
+    parts += humanoid_markdown(rep)
     parts += [
         "## Files",
         "Each run's `trajectory.csv`, `footsteps.csv` and `summary.json` are in the folder "
-        "named after its scenario; `claims.json` holds the table above as data"
+        "named after its scenario (those beyond the paper too); `claims.json` holds the "
+        "table above as data"
         + ("; `validation.csv` the MuJoCo table." if exp is not None else "."),
     ]
     return "\n\n".join(parts) + "\n"
 
+
+BEYOND_TEXT = (
+    "Not in the paper: the same MPC with feet that turn (yaws decided first, every "
+    "constraint in the frame of its foot, the friction pyramid turned with the stance "
+    "foot), commands in the robot's heading frame, stride tracking and a footstep plan "
+    "(docs/guide/turning.md). Every sample of these runs is inside its turned ZMP box and "
+    "friction pyramid; each figure's numbers are measured from its runs."
+)
 
 EXPERIMENT_TEXT = (
     "The pattern of scenario 2 (friction-aware) and the same MPC with the friction terms "
@@ -162,6 +184,52 @@ EXPERIMENT_TEXT = (
     "on a simulated biped whose ground reaction forces come from MuJoCo's contact solver, "
     "on the scenario's own floor. Slip is the distance a foot travels while on the floor."
 )
+
+
+HUMANOID_TEXT = (
+    "Talos (PAL Robotics, 90 kg, from example-robot-data) in MuJoCo walks the Talos version "
+    "of scenario 2 (0.3 m/s asked; floor mu 0.56, then 0.07 from 4.8 s, known in advance) "
+    "with the friction-aware pattern (delta = 50: its force ratio stays 14 % below the ice, "
+    "at 0.18 m/s) and with the friction-blind one (delta = 0, no friction rows). "
+    "Whole-body IK (mink) at 500 Hz on position servos, DCM feedback on; contact forces "
+    "from MuJoCo's solver. Slip: distance a sole travels while it carries at least 5 % of "
+    "the weight. Finding: the friction-aware walk stays up but its stance soles twist "
+    "about the vertical at each lift-off on the ice (about 20 mrad, 5 mm), which no force "
+    "ratio below mu prevents; see docs/guide/humanoid.md."
+)
+
+
+def humanoid_markdown(rep: Reproduction) -> list[str]:
+    """The Talos experiment's section, or nothing when it did not run."""
+    exp = rep.humanoid
+    if exp is None:
+        return []
+    ok, text = exp.verdict
+    parts = ["## Does a humanoid slip, or fall? Talos in MuJoCo", HUMANOID_TEXT]
+    parts += [table_md(exp.table()), ("As expected: " if ok else "NOT as expected: ") + text + "."]
+    parts += [f"![Talos: slip, force ratio, CoP margin, DCM error]({_png(rep, 'humanoid').name})"]
+    if "humanoid-frames" in rep.figures:
+        parts += [f"![frames of both walks]({_png(rep, 'humanoid-frames').name})"]
+    return parts
+
+
+def _humanoid_html(rep: Reproduction) -> list[str]:
+    exp = rep.humanoid
+    if exp is None:
+        return []
+    e = _html.escape
+    ok, text = exp.verdict
+    body = ["<h2>Does a humanoid slip, or fall? Talos in MuJoCo</h2>", f"<p>{e(HUMANOID_TEXT)}</p>"]
+    body += [
+        table_html(exp.table()),
+        f"<p>{e(('As expected: ' if ok else 'NOT as expected: ') + text)}.</p>",
+    ]
+    body.append(
+        _figure_html(_png(rep, "humanoid"), "Talos: slip, force ratio, CoP margin, DCM error")
+    )
+    if "humanoid-frames" in rep.figures:
+        body.append(_figure_html(_png(rep, "humanoid-frames"), "frames of both walks"))
+    return body
 
 
 def _experiment_verdict(exp) -> str:
@@ -204,6 +272,14 @@ def html(rep: Reproduction, figures: Sequence[Figure]) -> str:
     body += [table_html(scenario_parameters(rep)), "<h2>Claims</h2>", claims_h, "<h2>Figures</h2>"]
     for f in figures:
         body.append(_figure_html(_png(rep, f.name), rep.captions[f.name]))
+    if rep.beyond:
+        body += [
+            "<h2>Beyond the paper: turning, start pose, footstep plans</h2>",
+            f"<p>{e(BEYOND_TEXT)}</p>",
+        ]
+        for x in beyond.EXTRAS:
+            body += [f"<p>{e(rep.notes[x.name])}</p>"]
+            body.append(_figure_html(_png(rep, x.name), rep.captions[x.name]))
     if rep.experiment is not None:
         body += [
             "<h2>Does it slip? Scenario 2 replayed in MuJoCo</h2>",
@@ -216,6 +292,7 @@ def html(rep: Reproduction, figures: Sequence[Figure]) -> str:
         body.append(
             _figure_html(_png(rep, "validation"), "slip per contact and force ratio against mu")
         )
+    body += _humanoid_html(rep)
     return (
         '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
         f"<title>slipwalk: reproduction of Khadiv et al. 2017</title><style>{_CSS}</style>"
@@ -240,6 +317,16 @@ def readme_block(
             f"{_experiment_verdict(rep.experiment)}.",
             f"![slip per contact and force ratio against mu]({validation_image})",
         ]
+    if rep.humanoid is not None and "humanoid" in rep.figures:
+        ok, text = rep.humanoid.verdict
+        parts += [
+            "**Does a humanoid slip, or fall?** " + HUMANOID_TEXT,
+            table_md(rep.humanoid.table()),
+            ("As expected: " if ok else "NOT as expected: ") + text + ".",
+            "![Talos: slip, force ratio, CoP margin, DCM error](docs/figures/humanoid.png)",
+        ]
+        if "humanoid-frames" in rep.figures:
+            parts.append("![frames of both walks](docs/figures/humanoid-frames.png)")
     parts.append(
         f"Generated by `{command}` (slipwalk {rep.version}, solver {rep.solver}): {_verdict(rep)}."
     )

@@ -5,6 +5,7 @@ Layout of the output folder::
 
     DIR/<scenario>/trajectory.csv, footsteps.csv, summary.json   one folder per run
     DIR/fig3.png, fig3.svg, ... fig7.png, fig7.svg                the paper's figures
+    DIR/turn-circle.png, turn-circle.svg, ...                     beyond the paper (turning)
     DIR/claims.json                                               the claims table, as data
     DIR/report.md, DIR/report.html                                the report (HTML embeds the PNGs)
 """
@@ -20,11 +21,11 @@ from tqdm import tqdm
 
 from ..output import staged_dir, write_json, write_text
 from ..progress import bar
-from ..scenario import load, simulate
+from ..scenario import Run, load, simulate
 from ..scenario.export import write_run
-from . import claims, report
+from . import beyond, claims, report
 from .claims import RunData
-from .figures import FIGURES, FORMATS, caption, default_jobs, draw_all
+from .figures import FIGURES, FORMATS, Figure, caption, default_jobs, draw_all
 from .reproduction import Reproduction
 
 README_FIGURE = "fig7"  # the figure the README shows
@@ -42,6 +43,7 @@ def reproduce(
     progress: bool | None = None,
     jobs: int | None = None,
     mujoco: bool = True,
+    humanoid: bool = True,
 ) -> Reproduction:
     """Run every paper scenario once, write runs, figures, claims and the report into ``out``.
 
@@ -61,6 +63,9 @@ def reproduce(
         mujoco: also replay scenario 2 in MuJoCo, friction-aware against friction-blind
             (:func:`~slipwalk.paper.experiment.slippery_floor_experiment`), when the
             ``mujoco`` extra is installed.
+        humanoid: with ``mujoco``, also walk Talos through ``talos-s2``, friction-aware
+            against friction-blind (:func:`~slipwalk.paper.humanoid.talos_experiment`),
+            when ``slipwalk[humanoid]`` is installed.
 
     Returns:
         What was done: the runs, the claims, the files written, the time it took.
@@ -71,10 +76,30 @@ def reproduce(
     """
     started = time.perf_counter()
     final = Path(out)
+    walk = humanoid and mujoco and humanoid_installed()
+    if walk:
+        from ..physics.humanoid import use_offscreen_gl
+
+        use_offscreen_gl()  # before the first import of mujoco (the replay's)
     replay = mujoco and importlib.util.find_spec("mujoco") is not None
-    steps = len(claims.SCENARIOS) + len(FIGURES) + (1 if replay else 0) + 1  # + the report
+    steps = (
+        len(claims.SCENARIOS)
+        + len(beyond.SCENARIOS)
+        + len(FIGURES)
+        + len(beyond.EXTRAS)
+        + (1 if replay else 0)
+        + 1
+    )  # fmt: skip  (+ the report)
+    steps += 1 if walk else 0
     with staged_dir(final, force) as work, bar(steps, "reproduce", "step", progress) as tick:
         rep = _reproduce(work, solver, tick, jobs, replay, started)
+        if walk:
+            tick.set_postfix_str("Talos walks talos-s2 (about 25 s)")
+            _humanoid(rep, work, solver)
+            tick.update()
+            rep.report_md = write_text(work / "report.md", report.markdown(rep, FIGURES))
+            rep.report_html = write_text(work / "report.html", report.html(rep, FIGURES))
+            rep.elapsed = time.perf_counter() - started
     # the files were written into ``work`` and have moved to ``final``
     rep.out = final
     rep.figures = {k: [final / p.relative_to(work) for p in v] for k, v in rep.figures.items()}
@@ -85,23 +110,20 @@ def reproduce(
 def _reproduce(
     out: Path, solver: str, tick: tqdm, jobs: int | None, replay: bool, started: float
 ) -> Reproduction:
-    runs = {}
-    for name in claims.SCENARIOS:
-        tick.set_postfix_str(f"running {name}")
-        run = simulate(load(name), solver=solver)
-        folder = out / name
-        folder.mkdir(exist_ok=True)
-        write_run(run, folder)
-        runs[name] = run
-        tick.update()
+    runs = _runs(claims.SCENARIOS, out, solver, tick)
+    extras = _runs(beyond.SCENARIOS, out, solver, tick)  # turning, sideways, a plan
     results = claims.evaluate({n: RunData.from_run(r) for n, r in runs.items()})
-    rep = Reproduction(out, next(iter(runs.values())).solver, runs, results)
+    rep = Reproduction(out, next(iter(runs.values())).solver, runs, results, beyond=extras)
     rep.captions = {f.name: caption(f, runs) for f in FIGURES}
+    rep.captions.update({e.name: beyond.caption(e) for e in beyond.EXTRAS})
+    rep.notes = {e.name: beyond.measured(e, extras) for e in beyond.EXTRAS}
     write_json(out / "claims.json", [r.row() for r in results])
     tick.set_postfix_str("drawing the figures")
+    figures: list[Figure | beyond.Extra] = [*FIGURES, *beyond.EXTRAS]
     rep.figures = draw_all(
-        FIGURES, runs, out, default_jobs() if jobs is None else jobs, lambda _: tick.update()
-    )
+        figures, {**runs, **extras}, out, default_jobs() if jobs is None else jobs,
+        lambda _: tick.update(),
+    )  # fmt: skip
     if replay:
         from .. import plotting
         from .experiment import experiment_rows_csv, slippery_floor_experiment
@@ -120,6 +142,42 @@ def _reproduce(
     rep.elapsed = time.perf_counter() - started
     tick.update()
     return rep
+
+
+def _runs(names, out: Path, solver: str, tick: tqdm) -> dict[str, Run]:
+    """Run each scenario of ``names`` and write its files into ``out/<name>/``."""
+    runs = {}
+    for name in names:
+        tick.set_postfix_str(f"running {name}")
+        run = simulate(load(name), solver=solver)
+        folder = out / name
+        folder.mkdir(exist_ok=True)
+        write_run(run, folder)
+        runs[name] = run
+        tick.update()
+    return runs
+
+
+HUMANOID_FIGURE = "humanoid"  # the Talos experiment's figure
+HUMANOID_FRAMES = "humanoid-frames"  # its frame strip
+
+
+def humanoid_installed() -> bool:
+    """Whether ``slipwalk[humanoid]`` (mujoco, mink, example-robot-data) is installed."""
+    return all(importlib.util.find_spec(m) is not None for m in ("mujoco", "mink", "cmeel"))
+
+
+def _humanoid(rep: Reproduction, out: Path, solver: str) -> None:
+    """The Talos experiment into ``rep`` and its files into ``out``."""
+    from .. import plotting
+    from .humanoid import experiment_rows_csv, talos_experiment
+
+    exp = rep.humanoid = talos_experiment(solver=solver, progress=False)
+    experiment_rows_csv(exp, out / "humanoid.csv")
+    rep.figures[HUMANOID_FIGURE] = plotting.save(exp.figure(), out / HUMANOID_FIGURE, FORMATS)
+    strip = exp.strip()
+    if strip is not None:
+        rep.figures[HUMANOID_FRAMES] = plotting.save(strip, out / HUMANOID_FRAMES, ("png",))
 
 
 def readme_markers(readme: str | Path) -> tuple[str, int, int]:

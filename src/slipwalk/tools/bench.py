@@ -47,7 +47,9 @@ def receding_horizon(
 
     Returns (plan_us (K,), loop_us (K,), the final (2, 3) CoM state): the time of each
     ``plan()`` call and of each whole iteration [us]. Terrain patches are not read (the
-    README loop has no footstep-dependent friction): use a scenario without them.
+    README loop has no footstep-dependent friction): use a scenario without them. A
+    scenario that turns, starts at a heading or follows a plan takes the yaw rate, the
+    landing yaw (:attr:`Plan.landing`) and the plan's footsteps too.
     """
     g = mpc.params.gait
     T, N, K = g.sample_time, g.horizon, scenario.samples
@@ -55,10 +57,14 @@ def receding_horizon(
     times = np.arange(K + N + 1) * T
     mu_all = scenario.friction.sampled(times)
     mus = [mu_all[k + 1 : k + 1 + N] for k in range(K)]  # the preview, as a controller has it
-    commands = [scenario.command.at(k * T) for k in range(K)]
     pushes = {round(p.t / T): np.array(p.dv) for p in scenario.pushes}
-    com, support = np.zeros((2, 3)), initial_support(g)
+    start = scenario.start
+    com, support = np.zeros((2, 3)), initial_support(g, start.x, start.y, start.yaw)
+    com[:, 0] = start.x, start.y
     plan_us, loop_us = np.empty(K), np.empty(K)
+    if scenario.turning:
+        return _oriented_horizon(scenario, mpc, clock, mus, pushes, com, support)
+    commands = [scenario.command.at(k * T) for k in range(K)]
     for k in range(K):
         if k in pushes:
             com[:, 1] += pushes[k]
@@ -67,6 +73,34 @@ def receding_horizon(
         t1 = clock()
         com = com @ A.T + plan.jerk[:, None] * B
         support = support.advanced(g, tuple(plan.footsteps[0]))
+        t2 = clock()
+        plan_us[k], loop_us[k] = (t1 - t0) * 1e6, (t2 - t0) * 1e6
+    return plan_us, loop_us, com
+
+
+def _oriented_horizon(scenario, mpc, clock, mus, pushes, com, support):
+    """:func:`receding_horizon` of a walk that turns or follows a plan."""
+    g = mpc.params.gait
+    T, K, S = g.sample_time, scenario.samples, g.step_samples
+    A, B = transition(T)
+    commands = [scenario.command.full(k * T) for k in range(K)]
+    plan_steps = np.array([(f.x, f.y, f.yaw) for f in scenario.footsteps])
+    landed = 0
+    mpc.new_walk()
+    plan_us, loop_us = np.empty(K), np.empty(K)
+    for k in range(K):
+        if k in pushes:
+            com[:, 1] += pushes[k]
+        t0 = clock()
+        steps = plan_steps[landed:] if scenario.footsteps else None
+        plan = mpc.plan(com, support, commands[k], mus[k], footsteps=steps)
+        t1 = clock()
+        com = com @ A.T + plan.jerk[:, None] * B
+        if support.phase < S - 1 or not scenario.footsteps or landed < len(plan_steps):
+            landed += support.phase == S - 1
+            support = support.advanced(g, plan.landing)
+        else:  # the plan is done: at rest, no foot lifts
+            support = dataclasses.replace(support, phase=0)
         t2 = clock()
         plan_us[k], loop_us[k] = (t1 - t0) * 1e6, (t2 - t0) * 1e6
     return plan_us, loop_us, com
@@ -168,7 +202,7 @@ class BenchResult:
         return out
 
     def table(self) -> str:
-        fmt = lambda d: "-" if d is None else f"{d['median']:.1f}"  # noqa: E731
+        fmt = lambda d: "-" if d is None or not np.isfinite(d["median"]) else f"{d['median']:.1f}"  # noqa: E731
         rows = []
         for c in self.cases:
             r = c.ratios()
@@ -259,7 +293,10 @@ def bench_case(scenario: Scenario, solver: str = "daqp", repeat: int = 5) -> Cas
             plan_us.append(p)
             loop_us.append(loop)
     kept = simulate(scenario, mpc=mpc, keep_plans=True)  # one more, for the parts
-    plain, diff = _plain(mpc, kept) if solver == "daqp" else (np.array([np.nan]), float("nan"))
+    nan = (np.array([np.nan]), float("nan"))
+    # the plain path and the build are the axis-aligned ones: not timed for a turning walk
+    straight = not scenario.turning
+    plain, diff = _plain(mpc, kept) if solver == "daqp" and straight else nan
     dist = metrics.distribution
     return CaseResult(
         scenario=scenario.name,
@@ -268,7 +305,7 @@ def bench_case(scenario: Scenario, solver: str = "daqp", repeat: int = 5) -> Cas
         iteration_us=dist(np.concatenate(internal)),
         plan_us=dist(np.concatenate(plan_us)) if public else None,
         loop_us=dist(np.concatenate(loop_us)) if public else None,
-        build_us=dist(_build_times(mpc, kept)),
+        build_us=dist(_build_times(mpc, kept) if straight else nan[0]),
         solve_us=dist(kept["solve_us"]),
         solver_us=dist(_solver_own(kept)),
         plain_iteration_us=dist(plain),
@@ -382,6 +419,236 @@ def reproduce_section(repeat: int = 5) -> Section:
     )
 
 
+TURNING_CASES = (
+    ("circle-grippy", "sample"),  # the paper's per-sample tracking on a circle
+    ("circle-grippy", "stride"),
+    ("s-curve-oil", "sample"),  # terrain: friction read under the planned feet
+    ("plan-turn-in-place", "sample"),  # a fixed footstep plan (the jerks alone)
+)
+
+
+def straight_twin(scenario: Scenario) -> Scenario:
+    """``scenario`` walked straight the paper's way: no yaw rate, no start yaw, no plan,
+    per-sample tracking (a plan becomes a 0.4 m/s walk); weights, floor, terrain kept."""
+    c = scenario.command
+    command = c if not scenario.footsteps else dataclasses.replace(c, vx=(0.4,) * len(c.times))
+    return dataclasses.replace(
+        scenario,
+        name=f"{scenario.name}-straight",
+        params=dataclasses.replace(scenario.params, velocity_tracking="sample"),
+        command=dataclasses.replace(command, wz=(0.0,) * len(c.times)),
+        start=dataclasses.replace(scenario.start, yaw=0.0),
+        footsteps=(),
+    )
+
+
+def turning_section(repeat: int = 5, progress: bool | None = None) -> Section:
+    """Turning against walking straight (issue 10): each case's median iteration of the
+    internal loop and that of its straight twin (:func:`straight_twin`, the axis-aligned
+    fast path), interleaved round by round in this run."""
+    rows, data = [], []
+    with bar(len(TURNING_CASES), "bench: turning", "case", progress) as b:
+        for name, tracking in TURNING_CASES:
+            sc = load(name)
+            sc = dataclasses.replace(
+                sc, params=dataclasses.replace(sc.params, velocity_tracking=tracking)
+            )
+            twin = straight_twin(sc)
+            pairs = [
+                (sc, WalkingMPC(sc.params).prepare()),
+                (twin, WalkingMPC(twin.params).prepare()),
+            ]
+            for scenario, mpc in pairs:  # warm-up
+                simulate(scenario, mpc=mpc)
+            times: list[list[np.ndarray]] = [[], []]
+            for _ in range(repeat):
+                for i, (scenario, mpc) in enumerate(pairs):
+                    times[i].append(_iterations(simulate(scenario, mpc=mpc)))
+            turn, straight = (float(np.median(np.concatenate(t))) for t in times)
+            row = {"scenario": name, "velocity_tracking": tracking, "iteration_us": turn,
+                   "straight_iteration_us": straight, "ratio": turn / straight}  # fmt: skip
+            data.append(row)
+            rows.append([name, tracking, f"{turn:.1f}", f"{straight:.1f}", _x(turn / straight)])
+            b.update()
+    return Section(
+        "turning",
+        "Turning against walking straight, internal loop medians [us], same run",
+        ["scenario", "tracking", "turning", "straight", "turning/straight"],
+        rows,
+        {"cases": data},
+        [
+            "straight: the same scenario without yaw rate, start yaw or plan, per-sample "
+            "tracking (the paper's axis-aligned path; a plan's twin walks at 0.4 m/s)"
+        ],
+    )
+
+
+def humanoid_section(scenario: str = "talos-s2", ground: float = 0.56) -> Section | None:
+    """Wall time of a humanoid walk without video: ``scenario`` (12 s) on a floor of
+    ``ground`` everywhere (so that it walks to the end), planned, then walked by its robot
+    (IK, balance, physics, measurements at the control rate). None without
+    ``slipwalk[humanoid]``."""
+    import dataclasses
+    import importlib.util
+
+    if any(importlib.util.find_spec(m) is None for m in ("mujoco", "mink", "cmeel")):
+        return None
+    from ..physics.humanoid import HumanoidParams, walk
+    from ..scenario.schedule import FrictionSchedule
+
+    s = load(scenario)
+    s = dataclasses.replace(s, ground=FrictionSchedule.constant(ground))
+    start = time.perf_counter()
+    run = simulate(s)
+    plan = time.perf_counter() - start
+    params = HumanoidParams()
+    walk(run, params=params, progress=False)  # first call: model compiled and cached
+    start = time.perf_counter()
+    rep = walk(run, params=params, progress=False)
+    wall = time.perf_counter() - start
+    simulated = float(rep.t[-1])
+    rt = simulated / wall
+    return Section(
+        "humanoid",
+        f"{rep.robot} walks {scenario} on mu {ground:g} (no video): real-time factor = "
+        "simulated / wall time",
+        ["robot", "simulated [s]", "control ticks", "plan [s]", "walk [s]", "per tick [ms]",
+         "real-time factor", "fell"],
+        [[rep.robot, f"{simulated:g}", str(len(rep.t)), f"{plan:.2f}", f"{wall:.2f}",
+          f"{1e3 * wall / len(rep.t):.2f}", f"{rt:.2f}", str(rep.fell)]],
+        {"simulated_s": simulated, "plan_s": plan, "walk_s": wall, "realtime_factor": rt,
+         "ticks": len(rep.t), "rate_hz": params.rate, "fell": rep.fell},
+        notes=[
+            f"per tick at {params.rate:g} Hz: DCM feedback, mink IK (DAQP), "
+            f"{params.substeps} MuJoCo steps, contact forces and the fall checks; the model "
+            "is compiled once per process (the first walk, not timed)"
+        ],
+    )  # fmt: skip
+
+
+BENCH_SWEEP = """
+base = "paper-s2"
+[set]
+duration = 12.0
+"gait.footsteps" = 3
+[grid]
+"gait.single_support" = [0.3, 0.4, 0.5, 0.7]
+vx = [1.0, 1.5, 2.0]
+mu = [0.1, 0.125, 0.15, 0.175, 0.2, 0.225, 0.25, 0.275, 0.3, 0.35, 0.4, 0.5, 0.6, 0.7]
+"""  # 168 points of 120 samples: the envelope's grid at three commands
+
+
+def sweep_section(workers: int = 2, progress: bool | None = None) -> Section:
+    """Points per second of a sweep (:data:`BENCH_SWEEP`) run by :func:`slipwalk.sweep.run`
+    in this process and on a local Dask cluster of ``workers`` processes (already up; its
+    start-up is timed apart), their ratio, and a point's overhead against its closed loop
+    (on every fourth point: ``run_point`` beside ``simulate`` with a reused controller)."""
+    import os
+    import tempfile
+    import tomllib
+    from pathlib import Path
+
+    import pyarrow.parquet  # noqa: F401  (imported once per process, not a cost per point)
+
+    from .. import sweep
+    from ..sweep.executor import _distributed, _local_cluster
+
+    spec = sweep.parse_sweep(tomllib.loads(BENCH_SWEEP), "<bench>")
+    with tempfile.TemporaryDirectory() as tmp:
+        serial = sweep.run(spec, Path(tmp) / "serial", workers=1, progress=progress)
+        in_points = float(sweep.read(serial.results)["point_time_s"].sum())
+        start = time.perf_counter()
+        cluster = _local_cluster(_distributed(), workers)
+        startup = time.perf_counter() - start
+        try:
+            address = cluster.scheduler_address
+            parallel = sweep.run(spec, Path(tmp) / "dask", scheduler=address, progress=progress)
+            on_workers = float(sweep.read(parallel.results)["point_time_s"].median())
+        finally:
+            cluster.close()
+        on_here = float(sweep.read(serial.results)["point_time_s"].median())
+    # a point against its closed loop, interleaved on the same points (a noisy machine
+    # slows both alike): run_point (scenario, controller reset, run, metrics) vs simulate
+    from ..sweep.runner import run_point
+
+    mpcs: dict[Any, WalkingMPC] = {}
+    runs, points = [], []
+    for p in range(0, len(spec), 4):
+        scenario = spec.scenario(p)
+        mpc = mpcs.setdefault(scenario.params, WalkingMPC(scenario.params)).reset()
+        begin = time.perf_counter()
+        simulate(scenario, mpc=mpc)
+        middle = time.perf_counter()
+        run_point(spec, p)
+        points.append(time.perf_counter() - middle)
+        runs.append(middle - begin)
+    run_ms = float(np.median(runs)) * 1e3
+    extra_ms = float(np.median(np.subtract(points, runs))) * 1e3
+    per_point_ms = 1e3 / serial.rate
+    driver_ms = (serial.elapsed_s - in_points) / serial.points * 1e3  # same run
+    ratio = parallel.rate / serial.rate
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    data = {
+        "points": serial.points,
+        "serial_points_per_s": serial.rate,
+        "dask_points_per_s": parallel.rate,
+        "workers": workers,
+        "ratio": ratio,
+        "cluster_startup_s": startup,
+        "run_ms": run_ms,
+        "point_extra_ms": extra_ms,
+        "driver_ms_per_point": driver_ms,
+        "serial_ms_per_point": per_point_ms,
+        "load_average": load,
+        "point_ms_here": on_here * 1e3,
+        "point_ms_on_workers": on_workers * 1e3,
+    }
+    return Section(  # fmt: skip
+        "sweep",
+        f"Sweep of {serial.points} points (12 s walks) by slipwalk.sweep.run, checks and "
+        "files included",
+        [
+            "where",
+            "points/s",
+            "ratio",
+            "ms/point",
+            "run [ms]",
+            "point extra [ms]",
+            "driver [ms/point]",
+        ],
+        [
+            [
+                "this process",
+                f"{serial.rate:.1f}",
+                "1.00x",
+                f"{per_point_ms:.1f}",
+                f"{run_ms:.1f}",
+                f"{extra_ms:.2f} ({extra_ms / run_ms:.0%})",
+                f"{driver_ms:.2f}",
+            ],
+            [
+                f"Dask, {workers} local workers",
+                f"{parallel.rate:.1f}",
+                _x(ratio),
+                f"{1e3 / parallel.rate:.1f}",
+                "",
+                "",
+                "",
+            ],
+        ],
+        data,
+        notes=[
+            f"Dask: the cluster already up (its start-up, {startup:.1f} s, is paid once per "
+            "--workers call); run: the closed loop (simulate, reused controller); point "
+            "extra: the rest of a point (scenario, metrics), timed beside it; driver: the "
+            "rest of the serial sweep per point (checks, files)",
+            f"load average during the bench: {load:.1f} on {os.cpu_count()} cores; a point "
+            f"took {on_here * 1e3:.1f} ms here, {on_workers * 1e3:.1f} ms on a worker (other "
+            "work on the machine slows the workers and lowers the ratio)",
+        ],
+    )
+
+
 def machine() -> dict[str, Any]:
     import os
     from importlib.metadata import version
@@ -402,8 +669,12 @@ def run(
     repeat: int = 5,
     scaling: bool = True,
     progress: bool | None = None,
+    sweeps: bool = True,
+    humanoid: bool = True,
 ) -> BenchResult:
-    """Every case of ``scenarios`` x ``solvers``, then the scaling and reproduce sections."""
+    """Every case of ``scenarios`` x ``solvers``, then the scaling, reproduce and sweep
+    sections (the sweep one only with ``dask.distributed`` installed) and the humanoid's
+    (only with ``slipwalk[humanoid]``)."""
     cases = []
     with bar(len(scenarios) * len(solvers), "bench: scenarios", "case", progress) as b:
         for sc in scenarios:
@@ -412,5 +683,17 @@ def run(
                 cases.append(bench_case(sc, solver, repeat if solver == "daqp" else 1))
                 b.update()
     sections = [scaling_section(progress=progress)] if scaling else []
+    sections.append(turning_section(repeat, progress))
     sections.append(reproduce_section(repeat))
+    if sweeps and _has_dask():
+        sections.append(sweep_section(progress=progress))
+    walked = humanoid_section() if humanoid else None
+    if walked is not None:
+        sections.append(walked)
     return BenchResult(cases, sections, machine())
+
+
+def _has_dask() -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("distributed") is not None

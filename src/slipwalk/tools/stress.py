@@ -37,6 +37,7 @@ exceedance is the drop's, not the push's.
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import shlex
 import time
@@ -682,20 +683,18 @@ def _map(
     items = [(campaign, a, b) for a, b in blocks]
     if workers == 1 and scheduler is None:
         return ((i, _block(it)) for i, it in enumerate(items))
-    try:
-        from ..sweep.executor import map_unordered
-    except ImportError:  # until the sweep executor (issue 12) is in: local processes only
-        if scheduler is not None:
-            raise ParameterError(
-                "scheduler", scheduler, "no scheduler: the sweep executor is not installed"
-            ) from None
-        return _local(items, workers)
-    return map_unordered(_block, items, workers=workers, scheduler=scheduler, progress=False)
+    if scheduler is None and importlib.util.find_spec("distributed") is None:
+        return _local(items, workers)  # without the sweep extra (Dask): local processes
+    from ..sweep.executor import map_unordered
+
+    # _block never raises (run_episode records every exception), so no ItemFailed comes
+    out = map_unordered(_block, items, workers=workers, scheduler=scheduler, progress=False)
+    return cast(Iterator[tuple[int, list[EpisodeResult]]], out)
 
 
 def _local(items: list, workers: int | None) -> Iterator[tuple[int, list[EpisodeResult]]]:
     """``(index, _block(item))`` from a pool of local processes, at most a few tasks
-    ahead of the consumer (memory flat)."""
+    ahead of the consumer (memory flat): the campaign's workers without Dask."""
     import concurrent.futures as cf
     import multiprocessing
     import os
