@@ -107,7 +107,6 @@ def test_fallback_in_every_output(failing, tmp_path, capsys, monkeypatch):
     write_run(run, tmp_path / "run")
     assert set(read_csv(tmp_path / "run" / "trajectory.csv")["qp_status"]) == {"fallback"}
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
-    assert summary["metrics"]["fallback_samples"] == run.n
     assert summary["metrics"]["qp_status"] == {"fallback": run.n}
 
     # the campaign's controllers use the default solver: make every solver fail

@@ -151,7 +151,6 @@ def summary(run: Run) -> dict[str, Any]:
         "solve_us": distribution(run["solve_us"]),
         "qp_status": dict(Counter(run["qp_status"].tolist())),
         "degraded_samples": int(run["degraded"].sum()),
-        "fallback_samples": int((run["qp_status"] == "fallback").sum()),
         "wall_time_s": run.wall_time,
     }
 

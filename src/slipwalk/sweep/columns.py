@@ -78,7 +78,8 @@ METRICS: tuple[Column, ...] = (
     _c("qp_optimal", "-", "qp_status.optimal", "ticks solved at the first try", True),
     _c("qp_recovered", "-", "qp_status.recovered", "ticks re-solved softened, no violation", True),
     _c("qp_degraded", "-", "qp_status.degraded", "ticks whose plan violates a hard row", True),
-    _c("infeasible_qps", "-", "sweep", "qp_recovered + qp_degraded: the hard QP failed", True),
+    _c("qp_fallback", "-", "qp_status.fallback", "ticks on the last resort: the softened QP failed", True),
+    _c("infeasible_qps", "-", "sweep", "qp_recovered + qp_degraded + qp_fallback: the hard QP failed", True),
     _c("degraded_samples", "-", "degraded_samples", "samples whose plan was degraded", True),
     _c("solve_us_median", "us", "solve_us.median", "median QP solve time (timing)"),
     _c("solve_us_p90", "us", "solve_us.p90", "90th percentile solve time (timing)"),
@@ -121,7 +122,7 @@ def flatten(summary: Mapping[str, Any]) -> dict[str, Any]:
                 out[_BY_SOURCE.get(path, path.replace(".", "_"))] = value
 
     walk("", summary)
-    out["infeasible_qps"] = out["qp_recovered"] + out["qp_degraded"]
+    out["infeasible_qps"] = out["qp_recovered"] + out["qp_degraded"] + out["qp_fallback"]
     return out
 
 
