@@ -397,10 +397,10 @@ class WalkingMPC:
                 cast(np.ndarray, sol.x), theta, self._contexts[key], sol.status, self.backend.name,
                 sol.solve_time, sol.iterations, (), qp, sol,
             )  # fmt: skip
-        where = f"phase {phase}, stance {Side(side).label}"
         if self.on_infeasible == "raise":
+            where = f"phase {phase}, stance {Side(side).label}"
             raise SolveError(f"{problem} ({where})", sol.status, qp, sol, _worst(qp, sol))
-        return self._soften(qp, sol, theta, key, f"{problem} ({where})")
+        return self._soften(qp, sol, theta, key)
 
     def _problem(self, qp: QP, sol: QPSolution) -> str | None:
         """Why ``sol`` is not a verified optimum of ``qp``, or None if it is."""
@@ -417,7 +417,7 @@ class WalkingMPC:
             return f"{name} said {sol.status!r} but {block}[{row}] is violated by {amount:.3g}"
         return None
 
-    def _soften(self, qp: QP, first: QPSolution, theta, key, problem: str) -> Plan:
+    def _soften(self, qp: QP, first: QPSolution, theta, key) -> Plan:
         """Re-solve with slack on the ZMP, friction and terminal rows (exact L1 penalty);
         the last resort stops on the current feet."""
         ctx = self._contexts[key]
