@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from typing import cast
 
 import numpy as np
@@ -25,11 +26,12 @@ from ..errors import ParameterError, SolveError
 from ..params import MPCParams
 from ..solvers.base import QPSolution
 from . import footplan
+from .fallback import stop_in_place, unconstrained
 from .gait import Side, SupportState
 from .oriented import OrientedContext, OrientedQP, TurnedMap
 from .plan import Plan, Violation
 from .qp import QP, ParametricQP
-from .soften import soften
+from .soften import penalty_for, soften
 from .terms import Context
 from .tracking import StrideMemory
 from .turning import PlanMemo, Tick, TurnMemo, prepare
@@ -77,7 +79,10 @@ class WalkingMPC:
     is built on first use of each phase and side and kept. A plan is always checked
     against the hard constraints; if the solver fails or the check does,
     ``on_infeasible = "soften"`` re-solves with slack (:func:`soften`) and returns a plan
-    flagged ``degraded`` with every violation, ``"raise"`` raises :class:`SolveError`.
+    flagged ``degraded`` with every violation (``recovered`` if it violates none); if
+    even that fails, the last resort :func:`fallback.stop_in_place` (status
+    ``fallback``), so a plan is returned for any finite input. ``"raise"`` raises
+    :class:`SolveError` instead.
     """
 
     def __init__(
@@ -252,12 +257,13 @@ class WalkingMPC:
             The verified :class:`Plan`. By default (``on_infeasible="soften"``) a tick
             whose hard QP has no verified solution is re-solved with slack and returned
             with ``status = "degraded"`` and its ``violations`` (``"recovered"`` when the
-            re-solve violates nothing); check ``plan.status``.
+            re-solve violates nothing); if even that fails, the last resort
+            :func:`fallback.stop_in_place` with ``status = "fallback"``. So a plan is
+            returned for any finite input; check ``plan.status``.
 
         Raises:
             ParameterError: an input is malformed (the error names it).
-            SolveError: with ``on_infeasible="raise"``, instead of degrading; in any mode
-                if even the softened QP fails.
+            SolveError: with ``on_infeasible="raise"``, instead of degrading.
         """
         if footsteps is None and self._sample_tracking and not getattr(support, "turned", False):
             if type(command) is tuple and len(command) == 3 and command[2] == 0:
@@ -360,9 +366,10 @@ class WalkingMPC:
             where = f"phase {phase}, stance {Side(side).label}"
             if self.on_infeasible == "raise":
                 raise SolveError(f"{problem} ({where})", sol.status, qp, sol, _worst(qp, sol))
-            first = sol
-            x, status, sol, violations = self._softened(qp, sol, f"{problem} ({where})")
-            time, iterations = first.solve_time + sol.solve_time, sol.iterations
+            x, status, sol, time, violations = self._softened(
+                qp, sol, lambda: unconstrained(qp.H, qp.g)
+            )
+            iterations = sol.iterations
         fixed = entry.qp.fixed
         if fixed is not None:
             x = fixed.expand(x, tick.theta, entry.qp.n)
@@ -390,10 +397,10 @@ class WalkingMPC:
                 cast(np.ndarray, sol.x), theta, self._contexts[key], sol.status, self.backend.name,
                 sol.solve_time, sol.iterations, (), qp, sol,
             )  # fmt: skip
-        where = f"phase {phase}, stance {Side(side).label}"
         if self.on_infeasible == "raise":
+            where = f"phase {phase}, stance {Side(side).label}"
             raise SolveError(f"{problem} ({where})", sol.status, qp, sol, _worst(qp, sol))
-        return self._soften(qp, sol, theta, key, f"{problem} ({where})")
+        return self._soften(qp, sol, theta, key)
 
     def _problem(self, qp: QP, sol: QPSolution) -> str | None:
         """Why ``sol`` is not a verified optimum of ``qp``, or None if it is."""
@@ -410,31 +417,41 @@ class WalkingMPC:
             return f"{name} said {sol.status!r} but {block}[{row}] is violated by {amount:.3g}"
         return None
 
-    def _soften(self, qp: QP, first: QPSolution, theta, key, problem: str) -> Plan:
-        """Re-solve with slack on the ZMP, friction and terminal rows (exact L1 penalty)."""
-        u, status, sol, violations = self._softened(qp, first, problem)
+    def _soften(self, qp: QP, first: QPSolution, theta, key) -> Plan:
+        """Re-solve with slack on the ZMP, friction and terminal rows (exact L1 penalty);
+        the last resort stops on the current feet."""
+        ctx = self._contexts[key]
+        u, status, sol, spent, violations = self._softened(
+            qp, first, lambda: stop_in_place(ctx, theta)
+        )
         return Plan(
-            u, theta, self._contexts[key], status, self.backend.name,
-            first.solve_time + sol.solve_time, sol.iterations, violations, qp, sol,
+            u, theta, ctx, status, self.backend.name, spent, sol.iterations, violations, qp, sol,
         )  # fmt: skip
 
     def _softened(
-        self, qp: QP, first: QPSolution, problem: str
-    ) -> tuple[np.ndarray, str, QPSolution, tuple[Violation, ...]]:
-        """The softened re-solve: (u, status, its solution, violations of the hard QP)."""
-        soft = soften(qp)
-        sol = self.backend.workspace(soft.H, soft.A).solve(soft.g, soft.lb, soft.ub)
-        if self._problem(soft, sol) is not None:
-            raise SolveError(
-                f"{problem}; the softened QP failed too: {self._problem(soft, sol)}",
-                sol.status,
-                qp,
-                first,
-                _worst(soft, sol),
-            )
-        u = cast(np.ndarray, sol.x)[: qp.H.shape[0]]
+        self, qp: QP, first: QPSolution, last_resort: Callable[[], np.ndarray]
+    ) -> tuple[np.ndarray, str, QPSolution, float, tuple[Violation, ...]]:
+        """The softened re-solve: (u, status, its solution, the solve time of every
+        attempt, violations of the hard QP).
+
+        If the solver fails on it, once more with a tenth of the penalty (its
+        multipliers, and so its round-off, ten times smaller); if that fails too,
+        ``last_resort()`` (status ``fallback``): a plan is always returned.
+        """
+        status, penalty, spent = "recovered", penalty_for(self.params.weights), first.solve_time
+        for attempt in (penalty, penalty / 10):
+            soft = soften(qp, attempt)
+            sol = self.backend.workspace(soft.H, soft.A).solve(soft.g, soft.lb, soft.ub)
+            spent += sol.solve_time
+            if self._problem(soft, sol) is None:
+                u = cast(np.ndarray, sol.x)[: qp.H.shape[0]]
+                break
+        else:  # the last resort, always defined
+            u, status = last_resort(), "fallback"
         violations = tuple(Violation(*v) for v in qp.violations(u, VERIFY_TOL))
-        return u, "degraded" if violations else "recovered", sol, violations
+        if violations and status == "recovered":
+            status = "degraded"
+        return u, status, sol, spent, violations
 
 
 def _worst(qp: QP, sol: QPSolution) -> list[tuple[str, int, float]] | None:

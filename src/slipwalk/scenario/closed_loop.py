@@ -96,7 +96,7 @@ def simulate(
     mpc: reuse a controller (its precomputation) instead of building one.
     initial, com0: start from another support state or (2, 3) CoM state than the
     scenario's start (tests use this for mirrored runs). Raises :class:`SolveError`, with
-    the time, only if even the softened QP fails.
+    the time, only for a controller built with ``on_infeasible="raise"``.
     """
     if not isinstance(scenario, Scenario):
         raise ParameterError("scenario", scenario, "a Scenario (slipwalk.load(...))")
@@ -210,7 +210,8 @@ def _finish(
     """The :class:`Run` from what a loop logged."""
     T, K = scenario.params.gait.sample_time, len(status)
     samples["qp_status"], samples["solve_us"], samples["iterations"] = status, solve_us, iterations
-    samples["degraded"] = np.array([s == "degraded" for s in status], dtype=int)
+    # a fallback plan (even the softened QP failed) counts as degraded, violations or not
+    samples["degraded"] = np.array([s in ("degraded", "fallback") for s in status], dtype=int)
     worst = {round(t / T): max(v, key=lambda v: v.amount) for t, v in degraded}
     samples["violation"] = np.array(
         [
@@ -396,7 +397,8 @@ def _terrain_resolve(solve, scenario, layout_, stance, previous, guesses, schedu
     plan.violations += tuple(
         Violation("terrain_friction", int(i), float(e)) for i, e in enumerate(over) if e > 0
     )
-    plan.status = "degraded"
+    if plan.status != "fallback":
+        plan.status = "degraded"
     return plan, plan.footsteps.copy()
 
 
