@@ -144,12 +144,25 @@ def test_run_says_the_result(tmp_path, capsys):
     out = capsys.readouterr().out
     run = simulate(load("paper-s2"))
     m = summary(run)
-    assert f"mean vx {m['speed']['mean_vx']:.3f} m/s against a mean command of 1.000 m/s" in out
+    forward = m["speed"]["mean_forward"]  # the heading frame, as the command is
+    assert forward == pytest.approx(m["speed"]["mean_vx"], abs=1e-12)  # it walks straight
+    assert f"mean forward {forward:.3f} m/s against a mean command of 1.000 m/s" in out
     assert f"RCoF      max {m['rcof']['max']:.3f}" in out
     assert f"{100 * friction_usage(run).max():.0f} % of the limit" in out
     assert "mu_ap 0.163 (mu_av 0.23)" in out  # the binding limit is the slippery part's
     assert "degraded  none of 120 samples" in out
     assert f"steps     {m['steps']['count']}," in out and "us per QP" in out
+
+
+def test_run_says_a_turning_result_in_the_heading_frame(tmp_path, capsys):
+    """On a circle the world-frame mean velocity is near zero; the summary compares the
+    heading-frame speed and the yaw rate with the command, which is in that frame."""
+    assert main(["run", "circle-grippy", "--out", str(tmp_path / "o"), "--no-figure"]) == 0
+    out = capsys.readouterr().out
+    m = summary(simulate(load("circle-grippy")))["speed"]
+    assert abs(m["mean_vx"]) < 0.5 * m["mean_forward"]
+    assert f"mean forward {m['mean_forward']:.3f}" in out and "(heading frame)" in out
+    assert f"yaw rate {m['mean_yaw_rate']:.3f} rad/s" in out
 
 
 def test_friction_usage_is_the_constraint_row_share():

@@ -125,7 +125,9 @@ def capturable(edges: np.ndarray, taus: np.ndarray, omega: float) -> float:
     """The largest capture point from which the robot can still stop.
 
     Args:
-        edges, taus: (K,) :func:`intervals`. omega: the LIPM's frequency [1/s].
+        edges: (K,) [m] the support edges of :func:`intervals`.
+        taus: (K,) [s] their durations, from :func:`intervals`.
+        omega: the LIPM's frequency [1/s].
 
     Returns:
         [m, along the push] ``X_1`` of the backward recursion.
