@@ -10,6 +10,7 @@ import subprocess
 import sys
 import time
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -257,3 +258,16 @@ def test_a_change_after_the_end_of_the_run_is_warned_naming_the_key(tmp_path, ca
     with warnings.catch_warnings():
         warnings.simplefilter("error", SlipwalkWarning)
         simulate(load("paper-s2"))  # a bundled scenario has no such change
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs a folder no one may write")
+@pytest.mark.parametrize(
+    "args",
+    [["init", "paper-s2", "/proc/x.toml"], ["bench", "--no-scaling", "--json", "/proc/b.json"]],
+    ids=["init", "bench"],
+)
+def test_a_folder_that_cannot_be_written_is_an_output_error(args, capsys):
+    """Writing where the folder exists but refuses files: one line, exit 5 (before work)."""
+    assert main(args) == 5
+    err = capsys.readouterr().err
+    assert "cannot write" in err and len(err.strip().splitlines()) == 1

@@ -240,6 +240,15 @@ def test_mu_without_ground_is_the_floor_too_and_ground_factor_scales_it(tmp_path
         ("[gird]\nmu = [0.3]\n", ["gird", "did you mean 'grid'"]),
         ("[set]\nduration = 2.4\n", ["nothing to sweep"]),
         ("[random]\nn = 3\nmu = [0.5, 0.2]\n", ["[random] mu", "low"]),
+        (
+            '[grid]\nmu = [0.3]\n[[plot]]\nx = "mu"\ny = "vx_meen"\n',
+            ["[[plot]] 0.y", "vx_meen", "did you mean 'vx_mean'"],
+        ),
+        (
+            '[grid]\nmu = [0.3]\n[[plot]]\nx = "mu"\ny = "vx_mean"\n'
+            '[[plot]]\nx = "mu"\ny = "vx_mean"\n',
+            ["[[plot]] 1", "writes vx_mean-vs-mu.png"],
+        ),
     ],
 )
 def test_bad_specs_are_refused_naming_the_path(tmp_path, capsys, body, words):
@@ -251,6 +260,21 @@ def test_bad_specs_are_refused_naming_the_path(tmp_path, capsys, body, words):
     for w in words:
         assert w in err, (w, err)
     assert not out.exists()  # refused before anything ran
+
+
+def test_plots_of_one_pair_of_columns_get_their_own_files():
+    a = sweep.spec.Plot(x="mu", y="vx_mean")
+    b = sweep.spec.Plot(x="mu", y="vx_mean", hue="vx")
+    c = sweep.spec.Plot(x="mu", y="vx", color="vx_mean")
+    assert len({a.name, b.name, c.name}) == 3 and "vx" in b.name
+
+
+def test_plot_refuses_a_column_that_is_not_a_number(small_serial, tmp_path, capsys):
+    _, result, _ = small_serial
+    args = ["plot", str(result.results), "--x", "mu", "--y", "status"]
+    code = main([*args, "--out", str(tmp_path / "p.png")])
+    assert code == 2 and "a numeric column" in capsys.readouterr().err
+    assert not (tmp_path / "p.png").exists()
 
 
 def test_a_missing_base_is_named(tmp_path, capsys):

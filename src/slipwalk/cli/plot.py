@@ -37,6 +37,7 @@ def add(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..errors import ParameterError
     from ..output import prepare_file
     from ..plotting import save
     from ..sweep import read
@@ -51,10 +52,17 @@ def run(args: argparse.Namespace) -> int:
             df = _where(df, condition)
         check_columns(df, x=plot.x, y=plot.y, hue=plot.hue, color=plot.color)
     folder = Path(args.results) if Path(args.results).is_dir() else Path(args.results).parent
-    out = prepare_file(args.out or folder / plot.name, args.force)
-    path = save(figure(df, plot), out)[0]
+    out = Path(args.out) if args.out else folder / plot.name
+    fmt = out.suffix.lower().lstrip(".") or "png"
+    if fmt not in FORMATS:
+        raise ParameterError("--out", str(out), f"a file name ending in {', '.join(FORMATS)}")
+    out = prepare_file(out.with_suffix("." + fmt), args.force)
+    path = save(figure(df, plot, ", ".join(args.where)), out, (fmt,))[0]
     print(f"wrote {path} ({len(df)} rows)")
     return 0
+
+
+FORMATS = ("png", "svg", "pdf")
 
 
 def _where(df, condition: str):

@@ -73,6 +73,8 @@ def run(args: argparse.Namespace) -> int:
         print("MuJoCo: not installed (pip install 'slipwalk[mujoco]'): the replay was skipped")
     if rep.humanoid is not None:
         print(f"Talos: {rep.humanoid.verdict[1]}")
+    elif not (args.no_humanoid or args.no_mujoco):
+        print("Talos: not installed (pip install 'slipwalk[humanoid]'): the walks were skipped")
     html = rep.report_html.name if rep.report_html else "report.html"
     print(f"report: {rep.report_md} (and {html}, figures embedded)")
     if rep.failed:

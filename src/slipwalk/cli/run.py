@@ -7,7 +7,16 @@ import sys
 from pathlib import Path
 
 from .. import solvers
-from .common import add_out_dir, add_scenario, add_solver, nonnegative, option_errors, positive
+from ..errors import ParameterError
+from .common import (
+    OptionError,
+    add_out_dir,
+    add_scenario,
+    add_solver,
+    nonnegative,
+    option_errors,
+    positive,
+)
 
 
 def add(sub) -> None:
@@ -29,7 +38,10 @@ def add(sub) -> None:
         help="also write control.npz/control.csv at this rate [Hz], a multiple of 1/T (e.g. 1000)",
     )
     s.add_argument(
-        "--swing-apex", type=nonnegative, default=0.05, help="swing-foot apex height [m] for --rate"
+        "--swing-apex",
+        type=nonnegative,
+        default=None,
+        help="swing-foot apex height [m] of the --rate output (default 0.05)",
     )
     s.set_defaults(func=run)
 
@@ -41,6 +53,12 @@ def run(args: argparse.Namespace) -> int:
     from ..scenario.export import write_run
     from ..scenario.metrics import describe
 
+    if args.swing_apex is not None and args.rate is None:
+        raise OptionError(
+            "--swing-apex",
+            ParameterError("swing.apex", args.swing_apex, "--rate too: it shapes that output"),
+        )
+    args.swing_apex = 0.05 if args.swing_apex is None else args.swing_apex
     scenario = load(args.scenario)
     solvers.get(args.solver)  # fail before any work if the solver is missing
     if args.rate is not None:
@@ -69,7 +87,8 @@ def report_degraded(run, allowed: bool) -> int:
     t, worst = max(((t, v) for t, vs in run.degraded for v in vs), key=lambda tv: tv[1].amount)
     print(
         f"slipwalk: {len(run.degraded)} of {run.n} samples degraded (constraints violated); "
-        f"worst {worst.constraint}[{worst.sample}] by {worst.amount:.3g} in the plan of "
+        f"worst {worst.constraint}[{worst.sample}] by {worst.amount:.3g} "
+        f"{'m/s^2' if worst.constraint.startswith('friction') else 'm'} in the plan of "
         f"t = {t:.2f} s; see the degraded/violation columns of trajectory.csv",
         file=sys.stderr,
     )

@@ -19,6 +19,10 @@ def add(sub) -> None:
         "validate",
         help="plan a scenario, replay it in MuJoCo on a real floor (point-mass biped or a "
         "humanoid), measure slip",
+        description="Plan a scenario in closed loop, replay it in MuJoCo on a floor of its "
+        "own friction, and write the measurements. Exit status 0 when it ran: a fall or a "
+        "large slip is a measurement (validation.json: summary.fell, total_slip), not an "
+        "error.",
     )
     add_scenario(s)
     s.add_argument(

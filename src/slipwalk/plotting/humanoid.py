@@ -48,7 +48,8 @@ def humanoid_runs(runs: Sequence[tuple[str, Replay]], title: str) -> Figure:
     axes[2].set_ylabel("CoP margin [mm]")
     axes[2].set_title("(c) smallest CoP distance to a sole edge in single support (0: it tips)")
     axes[3].set_ylabel("[mm], [mrad]")
-    axes[3].set_yscale("symlog", linthresh=10)
+    axes[3].set_yscale("log")  # both are >= 0 and span decades before a fall
+    axes[3].set_ylim(bottom=0.1)
     axes[3].set_title("(d) DCM tracking error and torso tilt")
     axes[3].set_xlabel("time [s]")
     for ax in axes:

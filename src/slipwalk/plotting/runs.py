@@ -35,6 +35,22 @@ def _mark_friction_changes(ax, run: Run, label: bool = True) -> None:
         ax.axvline(t, color="tab:brown", ls=":", lw=1.5, label=text if label and j == 0 else None)
 
 
+def _mark_events(ax, run: Run, label: bool = True) -> None:
+    """Pushes (a dashed line at the sample they hit) and degraded samples (red bands:
+    a plan that violated a hard constraint), so a reader sees why the curves jump."""
+    for j, p in enumerate(run.scenario.pushes):
+        text = (
+            f"push, $\\Delta v$ = ({p.dv[0]:.2g}, {p.dv[1]:.2g}) m/s" if label and j == 0 else None
+        )
+        ax.axvline(p.t, color="tab:purple", ls="--", lw=1.2, label=text)
+    T = run.scenario.params.gait.sample_time
+    bad = np.flatnonzero(run["degraded"] > 0)
+    for j, k in enumerate(bad):
+        t = float(run["t"][k])
+        text = "degraded plan (constraint violated)" if label and j == 0 else None
+        ax.axvspan(t - T, t, color="tab:red", alpha=0.18, lw=0, label=text)
+
+
 def speed_panel(
     ax, run: Run, label: str = "actual $\\dot c_x$", colour=None, reference=True
 ) -> None:
@@ -213,6 +229,7 @@ def three_panels(run: Run, title: str, windows: Windows = ()) -> Figure:
     for ax in (ax_v, ax_r):
         shade(ax, windows, text=ax is ax_v)
         _mark_friction_changes(ax, run)
+        _mark_events(ax, run)
         headroom(ax, 1.3)
         ax.legend(loc="upper left", fontsize=8, ncol=5)
     _top_rows(fig, axes[2:], run, rows, "(c) footsteps, ZMP and CoM, top view")
@@ -296,6 +313,7 @@ def turning_panels(run: Run, title: str, compare: tuple[str, Run] | None = None)
     for ax in (ax_v, ax_r):
         _turning(ax, run)
         _mark_friction_changes(ax, run)
+        _mark_events(ax, run)
         headroom(ax, 1.3)
         ax.legend(loc="upper left", fontsize=8, ncol=4)
     if compare is not None:

@@ -31,11 +31,17 @@ def _averaged(df: Any, keys: Sequence[str], value: str) -> tuple[Any, int]:
     return groups.mean().reset_index(), int(groups.size().max()) if len(df) else 0
 
 
-def _title(fig: Figure, title: str, rows: int) -> None:
+def _title(fig: Figure, title: str, rows: int, over: Sequence[str], where: str) -> None:
+    """The title, then what the reader cannot see: the rows kept and what was averaged."""
+    notes = [f"rows with {where}"] if where else []
     if rows > 1:
-        title = f"{title} (each value the mean of up to {rows} rows)".strip()
-    if title:
-        fig.suptitle(textwrap.fill(title, width=int(9 * fig.get_figwidth())), fontsize=12)
+        what = f" over {', '.join(over)}" if over else ""
+        notes.append(f"each value the mean of up to {rows} rows{what}")
+    text = "\n".join(
+        textwrap.fill(t, width=int(9 * fig.get_figwidth())) for t in [title, *notes] if t
+    )
+    if text:
+        fig.suptitle(text, fontsize=11)
 
 
 def _numeric(values: Any) -> bool:
@@ -50,8 +56,14 @@ def line(
     *,
     labels: Labels | None = None,
     title: str = "",
+    over: Sequence[str] = (),
+    where: str = "",
 ) -> Figure:
-    """``y`` against ``x``, one line per value of ``hue`` (or one line)."""
+    """``y`` against ``x``, one line per value of ``hue`` (or one line).
+
+    ``over``: the other swept columns the means run over; ``where``: the filter the rows
+    passed (both said under the title).
+    """
     keys = [x] if hue is None else [hue, x]
     data, rows = _averaged(df, keys, y)
     fig, ax = plt.subplots(figsize=(8, 5), layout="constrained")
@@ -65,7 +77,7 @@ def line(
     ax.grid(alpha=0.3)
     if hue is not None:
         ax.legend(fontsize=9)
-    _title(fig, title, rows)
+    _title(fig, title, rows, over, where)
     return fig
 
 
@@ -78,6 +90,8 @@ def heatmap(
     labels: Labels | None = None,
     title: str = "",
     cmap: str = "viridis",
+    over: Sequence[str] = (),
+    where: str = "",
 ) -> Figure:
     """``color`` over the grid of ``x`` (columns) and ``y`` (rows), each cell written in.
 
@@ -111,7 +125,7 @@ def heatmap(
                     color="white" if dark else "black",
                 )  # fmt: skip
     fig.colorbar(image, ax=ax, label=_label(labels, color))
-    _title(fig, title, rows)
+    _title(fig, title, rows, over, where)
     return fig
 
 

@@ -36,23 +36,47 @@ def labels(columns: Iterable[str]) -> dict[str, str]:
 
 
 def check_columns(df: Any, **names: str | None) -> None:
-    """Every named column is in ``df`` (a ParameterError names the option and the column)."""
+    """Every named column is in ``df``, and the plotted values (``y`` of a line plot,
+    ``color`` of a heatmap) are numbers; a ParameterError names the option and column."""
     for option, name in names.items():
         if name is not None and name not in df.columns:
             raise ParameterError(
                 f"--{option}", name, f"a column of the results: {', '.join(map(str, df.columns))}"
             )
+    value = "color" if names.get("color") else "y"
+    name = names.get(value)
+    if name is not None and not _numeric(df[name]):
+        numbers = [str(c) for c in df.columns if _numeric(df[c])]
+        raise ParameterError(f"--{value}", name, f"a numeric column: {', '.join(numbers)}")
 
 
-def figure(df: Any, plot: Plot):
-    """The matplotlib figure of ``plot`` drawn from the results ``df``."""
+def _numeric(column: Any) -> bool:
+    return column.dtype.kind in "biuf"
+
+
+def swept(df: Any) -> list[str]:
+    """The columns of ``df`` that are swept values (not documented metric columns)."""
+    documented = {c.name for c in describe()}
+    return [str(c) for c in df.columns if c not in documented]
+
+
+def figure(df: Any, plot: Plot, where: str = ""):
+    """The matplotlib figure of ``plot`` drawn from the results ``df``; ``where`` names
+    the filter its rows passed (said on the figure)."""
     from ..plotting import sweep as figures
 
     check_columns(df, x=plot.x, y=plot.y, hue=plot.hue, color=plot.color)
     names = labels(df.columns)
+    shown = {plot.x, plot.y, plot.hue}
+    over = [c for c in swept(df) if c not in shown and df[c].nunique(dropna=False) > 1]
     if plot.color is not None:
-        return figures.heatmap(df, plot.x, plot.y, plot.color, labels=names, title=plot.title)
-    return figures.line(df, plot.x, plot.y, plot.hue, labels=names, title=plot.title)
+        return figures.heatmap(
+            df, plot.x, plot.y, plot.color, labels=names, title=plot.title, over=over,
+            where=where,
+        )  # fmt: skip
+    return figures.line(
+        df, plot.x, plot.y, plot.hue, labels=names, title=plot.title, over=over, where=where
+    )
 
 
 def draw(results: str | Path, plot: Plot, path: str | Path) -> list[Path]:

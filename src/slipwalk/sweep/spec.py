@@ -142,8 +142,10 @@ class Plot:
         """The figure's file name (PNG)."""
         if self.file:
             return self.file if self.file.endswith(".png") else self.file + ".png"
-        what = self.color if self.color else self.y
-        return re.sub(r"[^A-Za-z0-9_.-]+", "_", f"{what}-vs-{self.x}-{self.y}") + ".png"
+        name = f"{self.color}-over-{self.x}-{self.y}" if self.color else f"{self.y}-vs-{self.x}"
+        if self.hue:
+            name += f"-by-{self.hue}"
+        return re.sub(r"[^A-Za-z0-9_.-]+", "_", name) + ".png"
 
 
 @dataclass(frozen=True)
@@ -476,6 +478,7 @@ def parse_sweep(data: dict[str, Any], source: str = "<sweep>") -> SweepSpec:
         plots=tuple(_plot(source, i, p) for i, p in enumerate(data.get("plot", []))),
         description=data.get("description", ""),
     )
+    _check_plots(source, spec)
     if len(spec) > MAX_POINTS:
         raise SweepError(source, "[grid]", f"{len(spec)} points: at most {MAX_POINTS}")
     if spec.steady_from is not None and spec.steady_from < 0:
@@ -622,6 +625,32 @@ def _distribution(source: str, key: str, v: Any, base_doc: dict[str, Any]) -> Di
     if "step" in nums and nums["step"] <= 0:
         raise SweepError(source, f"{where}.step", f"{nums['step']} is not > 0")
     return Distribution(low=nums["low"], high=nums["high"], step=nums.get("step"), integer=integer)
+
+
+def _check_plots(source: str, spec: SweepSpec) -> None:
+    """Every ``[[plot]]`` names columns the table will have, and no two write one file:
+    checked before anything runs."""
+    from .columns import describe
+
+    known = [c.name for c in describe()] + list(spec.grid) + list(spec.random)
+    files: dict[str, int] = {}
+    for i, p in enumerate(spec.plots):
+        for key in ("x", "y", "hue", "color"):
+            column = getattr(p, key)
+            if column is not None and column not in known:
+                close = difflib.get_close_matches(column, known, n=1)
+                hint = f" (did you mean {close[0]!r}?)" if close else ""
+                raise SweepError(
+                    source, f"[[plot]] {i}.{key}",
+                    f"{column!r} is not a column of the results{hint}: swept keys "
+                    f"{list(spec.grid) + list(spec.random)} or a metric (docs/guide/sweeps.md)",
+                )  # fmt: skip
+        if p.name in files:
+            raise SweepError(
+                source, f"[[plot]] {i}", f"writes {p.name} as [[plot]] {files[p.name]} does: "
+                "give it its own file",
+            )  # fmt: skip
+        files[p.name] = i
 
 
 def _plot(source: str, i: int, p: Any) -> Plot:
