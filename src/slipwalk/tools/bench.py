@@ -317,9 +317,10 @@ def bench_case(scenario: Scenario, solver: str = "daqp", repeat: int = 5) -> Cas
 SCALING = [(n, 0.1) for n in (12, 24, 48, 96)] + [(24, 0.05), (60, 0.02), (120, 0.01), (160, 0.01)]
 
 
-def scaling_scenarios(base: str = "paper-s2", duration: float = 6.0) -> list[Scenario]:
+def scaling_scenarios(base: str = "paper-s2", duration: float = 12.0) -> list[Scenario]:
     """The paper gait (0.6 s steps) with N in {12, 24, 48, 96} at T = 0.1 s, and finer
-    sample times up to N = 160 at T = 0.01 s; ``duration`` [s] of walking each."""
+    sample times up to N = 160 at T = 0.01 s; ``duration`` [s] of walking each (the
+    whole of scenario 2: its second half is steady walking, where warm starts match)."""
     sc = load(base)
     out = []
     for N, T in SCALING:
@@ -387,7 +388,7 @@ def scaling_section(repeat: int = 3, progress: bool | None = None) -> Section:
     )
     return Section(
         "scaling",
-        "Horizon scaling (paper-s2 gait, 0.6 s steps, 6 s walks; medians [us])",
+        "Horizon scaling (paper-s2 gait, 0.6 s steps, 12 s walks; medians [us])",
         ["N", "T [s]", "m", "vars", "rows", "models", "iteration", "solve", "solver", "build",
          "check", "plain", "plain/it"],
         rows,
