@@ -123,6 +123,7 @@ def reference_run(sc):
     return np.array(out), np.array(feet)
 
 
+@pytest.mark.filterwarnings("ignore:command:slipwalk.errors.SlipwalkWarning")  # cut to 6 s
 @pytest.mark.parametrize("name", ["paper-s2", "paper-s1-delta-10"])
 def test_closed_loop_matches_independent_implementation(name):
     sc = load(name)
