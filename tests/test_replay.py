@@ -10,6 +10,7 @@ pytest.importorskip("mujoco")
 
 from slipwalk.errors import ParameterError, SlipwalkError  # noqa: E402
 from slipwalk.paper.experiment import slippery_floor_experiment  # noqa: E402
+from slipwalk.paper.tables import table_md  # noqa: E402
 from slipwalk.physics.replay import ReplayParams, calibrate_friction, replay  # noqa: E402
 
 CREEP = 1e-4  # [m] over 1 s: a box foot loaded below mu W may creep at most this much
@@ -40,7 +41,7 @@ def test_friction_aware_pattern_does_not_slip(experiment):
     assert aware["max_usage"] < 0.95 and blind["max_usage"] > 0.99
     rows = {r["pattern"]: r for r in experiment.table_rows()}
     assert rows["friction-aware"]["max_ratio_on_slippery"] <= 0.23 * 0.95
-    assert "| friction-aware |" in experiment.markdown()
+    assert "| friction-aware |" in table_md(experiment.table())
 
 
 def test_measured_ratio_follows_the_plan(experiment):

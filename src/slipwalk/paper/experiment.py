@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from ..output import write_csv
-from ..physics.replay import Replay, ReplayParams, replay
+from ..physics.replay import ReplayParams, replay
 from ..physics.validation import friction_blind
 from ..scenario import Scenario, load, simulate
 from .tables import Table
@@ -21,24 +21,45 @@ def _mm(x: float) -> float:
 
 
 @dataclass
-class SlipperyFloorExperiment:
-    """Scenario 2 walked by the friction-aware and the friction-blind pattern on the
-    floor of the scenario (mu 0.56, then 0.23 from 4.2 s), replayed in MuJoCo.
+class PatternPair:
+    """One scenario walked by two patterns: the friction-aware one and the friction-blind
+    one (delta = 0, no friction rows); a subclass says what its table shows.
 
     Attributes:
-        aware: the replay of the friction-aware pattern.
-        blind: the replay of the friction-blind one (delta = 0, no friction rows).
+        aware: the walk of the friction-aware pattern.
+        blind: the walk of the friction-blind one.
         slippery_mu: [-] the lowest floor friction of the run.
     """
 
-    aware: Replay
-    blind: Replay
-    slippery_mu: float  # [-] the lowest floor friction of the run
+    aware: Any
+    blind: Any
+    slippery_mu: float
 
     @property
-    def replays(self) -> list[tuple[str, Replay]]:
-        """(label, replay) of both patterns, friction-aware first."""
+    def replays(self) -> list[tuple[str, Any]]:
+        """(label, walk) of both patterns, friction-aware first."""
         return [("friction-aware", self.aware), ("friction-blind (delta=0)", self.blind)]
+
+    def table_rows(self) -> list[dict[str, Any]]:
+        """One row per pattern, keyed as :meth:`columns`."""
+        raise NotImplementedError
+
+    def columns(self) -> tuple[tuple[str, str], ...]:
+        """(row key, header) of each column of :meth:`table`."""
+        raise NotImplementedError
+
+    def table(self) -> Table:
+        """(header, rows) as text, the form :mod:`slipwalk.paper.tables` renders."""
+        cols = self.columns()
+        rows = [[_fmt(r[k]) for k, _ in cols] for r in self.table_rows()]
+        return [h for _, h in cols], rows
+
+
+@dataclass
+class SlipperyFloorExperiment(PatternPair):
+    """Scenario 2 walked by the friction-aware and the friction-blind pattern on the
+    floor of the scenario (mu 0.56, then 0.23 from 4.2 s), replayed on the point-mass
+    biped in MuJoCo (:class:`~slipwalk.physics.replay.Replay` each)."""
 
     def table_rows(self) -> list[dict[str, Any]]:
         """One row per pattern; lengths in mm."""
@@ -65,9 +86,8 @@ class SlipperyFloorExperiment:
             )
         return rows
 
-    def table(self) -> Table:
-        """(header, rows) as text, the form :mod:`slipwalk.report` renders."""
-        cols = (
+    def columns(self) -> tuple[tuple[str, str], ...]:
+        return (
             ("pattern", "pattern"),
             ("total_slip_mm", "total slip [mm]"),
             ("slip_on_slippery_mm", f"slip on mu {self.slippery_mu:g} [mm]"),
@@ -77,8 +97,6 @@ class SlipperyFloorExperiment:
             ("max_com_error_mm", "max CoM error [mm]"),
             ("fell", "fell"),
         )
-        rows = [[_fmt(r[k]) for k, _ in cols] for r in self.table_rows()]
-        return [h for _, h in cols], rows
 
     @property
     def verdict(self) -> tuple[bool, str]:
@@ -89,12 +107,6 @@ class SlipperyFloorExperiment:
             f"friction-aware total slip {_mm(a):g} mm (expected below 1 mm), friction-blind "
             f"{_mm(b):g} mm ({b / a:.0f} times more; expected at least 10)"
         )
-
-    def markdown(self) -> str:
-        """The table of :meth:`table` in Markdown."""
-        from ..paper.report import table_md
-
-        return table_md(self.table())
 
     def figure(self):
         """The figure of both replays (:func:`slipwalk.plotting.validation`)."""
@@ -130,4 +142,9 @@ def experiment_rows_csv(exp: SlipperyFloorExperiment, path: str | Path) -> Path:
     return write_csv(path, {k: [r[k] for r in rows] for k in rows[0]})
 
 
-__all__ = ["SlipperyFloorExperiment", "experiment_rows_csv", "slippery_floor_experiment"]
+__all__ = [
+    "PatternPair",
+    "SlipperyFloorExperiment",
+    "experiment_rows_csv",
+    "slippery_floor_experiment",
+]

@@ -13,8 +13,7 @@ import numpy as np
 from ..output import write_csv
 from ..physics.validation import friction_blind, worst_contact
 from ..scenario import Scenario, load, simulate
-from .experiment import _fmt
-from .tables import Table
+from .experiment import PatternPair
 
 SCENARIO = "talos-s2"
 EXPECTED_SLIP = 2e-3  # [m] issue 11: the friction-aware walk slips less than this in total
@@ -26,26 +25,17 @@ def _mm(x: float) -> float:
 
 
 @dataclass
-class TalosExperiment:
-    """Both walks and, where an OpenGL backend exists, a few frames of each.
+class TalosExperiment(PatternPair):
+    """Both Talos walks (:class:`~slipwalk.physics.humanoid.HumanoidReplay` each) and,
+    where an OpenGL backend exists, a few frames of each.
 
     Attributes:
-        aware, blind: the two :class:`~slipwalk.physics.humanoid.HumanoidReplay`.
-        slippery_mu: the lowest floor friction of the run.
         frames: pattern -> (frames (h, w, 3) uint8, times [s]); empty without OpenGL.
         note: why there are no frames, if there are none.
     """
 
-    aware: Any
-    blind: Any
-    slippery_mu: float
     frames: dict[str, tuple[list[np.ndarray], list[float]]] = field(default_factory=dict)
     note: str = ""
-
-    @property
-    def replays(self) -> list[tuple[str, Any]]:
-        """(label, walk) of both patterns, friction-aware first."""
-        return [("friction-aware", self.aware), ("friction-blind (delta=0)", self.blind)]
 
     def table_rows(self) -> list[dict[str, Any]]:
         """One row per pattern; lengths in mm."""
@@ -73,8 +63,8 @@ class TalosExperiment:
             )
         return rows
 
-    def table(self) -> Table:
-        cols = (
+    def columns(self) -> tuple[tuple[str, str], ...]:
+        return (
             ("pattern", "pattern"),
             ("total_slip_mm", "total slip [mm]"),
             ("slip_on_slippery_mm", f"slip on mu {self.slippery_mu:g} [mm]"),
@@ -87,8 +77,6 @@ class TalosExperiment:
             ("fall_time", "when [s]"),
             ("fall_reason", "cause"),
         )
-        rows = [[_fmt(r[k]) for k, _ in cols] for r in self.table_rows()]
-        return [h for _, h in cols], rows
 
     @property
     def verdict(self) -> tuple[bool, str]:

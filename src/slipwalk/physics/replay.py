@@ -207,7 +207,7 @@ class Replay:
         touch-down impact windows; NaN elsewhere (what ``max_ratio`` is taken over)."""
         out = np.full((len(self.t), 2), np.nan)
         eps = 1e-9
-        for index, side, t_on, t_off in _contacts(self.run):
+        for index, side, t_on, t_off in contacts(self.run):
             k = FEET.index(side)
             start = t_on + (self.params.impact_window if index > 0 else 0.0)
             m = (self.t >= start - eps) & (self.t <= t_off + eps)
@@ -256,7 +256,7 @@ class Replay:
         return cols
 
 
-def _contacts(run: Run) -> list[tuple[int, str, float, float]]:
+def contacts(run: Run) -> list[tuple[int, str, float, float]]:
     """(footstep index, side, t_on, t_off) of every foot contact; -1 the initial left foot."""
     gait = run.scenario.params.gait
     T, S, ds = gait.sample_time, gait.step_samples, gait.ds_samples
@@ -271,7 +271,7 @@ def _contacts(run: Run) -> list[tuple[int, str, float, float]]:
     return out
 
 
-def _shares(ref: ControlTrajectory, run: Run) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def weight_shares(ref: ControlTrajectory, run: Run) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """On ref's grid, per foot (right, left): (n, 2) weight share, (n, 2) bool in swing,
     (n, 2) [s] time since lift-off (0 when not in swing)."""
     gait = run.scenario.params.gait
@@ -314,7 +314,7 @@ def replay(
     robot = run.scenario.params.robot
     per_sample(params.rate, run.scenario.params.gait.sample_time)
     ref = control_trajectory(run, params.rate, params.swing)
-    share, swing, swing_time = _shares(ref, run)
+    share, swing, swing_time = weight_shares(ref, run)
     mu = ground.sampled(ref.t)
 
     model = mj.MjModel.from_xml_string(model_xml(robot, params, float(mu[0])))
@@ -480,7 +480,7 @@ def _step_table(rep: Replay) -> dict[str, np.ndarray]:
     rows: list[tuple] = []
     t = rep.t
     eps = 1e-9
-    for index, side, t_on, t_off in _contacts(rep.run):
+    for index, side, t_on, t_off in contacts(rep.run):
         if t_on > t[-1] + eps:
             break
         inside = (t >= t_on - eps) & (t <= t_off + eps)
@@ -493,7 +493,7 @@ def _step_table(rep: Replay) -> dict[str, np.ndarray]:
         steady = inside & ~impact
         ratio = rep.ratio(side)
         f = rep.force[side]
-        margin = half - np.abs(_in_sole(rep.cop[side] - rep.feet[side][:, :2], rep.yaw[side]))
+        margin = half - np.abs(in_sole(rep.cop[side] - rep.feet[side][:, :2], rep.yaw[side]))
         loaded = steady & ~np.isnan(ratio)
         q = rep.feet[side][impact, :2]
         impact_slip = float(np.sum(np.hypot(*np.diff(q, axis=0).T))) if len(q) > 1 else 0.0
@@ -518,6 +518,11 @@ def _step_table(rep: Replay) -> dict[str, np.ndarray]:
                 else float("nan"),
             )
         )
+    return step_columns(rows)
+
+
+def step_columns(rows: list[tuple]) -> dict[str, np.ndarray]:
+    """Rows of :data:`STEP_COLUMNS` values (one per contact) as named columns."""
     cols = list(zip(*rows, strict=True))
     return {
         name: np.array(col, dtype=object if name == "side" else (int if name == "index" else float))
@@ -525,7 +530,7 @@ def _step_table(rep: Replay) -> dict[str, np.ndarray]:
     }
 
 
-def _in_sole(v: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+def in_sole(v: np.ndarray, yaw: np.ndarray) -> np.ndarray:
     """(n, 2) world offsets ``v`` in the frames of a sole turned by ``yaw`` (n,) [rad]."""
     if not np.any(yaw):
         return v

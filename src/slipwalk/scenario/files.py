@@ -108,23 +108,29 @@ def _check_keys(where: str, table: dict[str, Any], allowed: dict[str, type]) -> 
             raise ScenarioError(name, value, "a finite number")
 
 
-def _array_of_tables(where: str, value: Any, keys: dict[str, type]) -> list[dict[str, Any]]:
+def _array_of_tables(
+    where: str,
+    value: Any,
+    keys: dict[str, type],
+    required: dict[str, str] | None = None,
+    form: str = "an array of tables, e.g. [{ t = 0.0, ... }]",
+) -> list[dict[str, Any]]:
+    """``value`` checked as an array of tables with ``keys``; ``required``: key -> what
+    it is, for the message when an entry lacks it (default: the time ``t``)."""
     if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
-        raise ScenarioError(where, value, "an array of tables, e.g. [{ t = 0.0, ... }]")
+        raise ScenarioError(where, value, form)
+    required = {"t": "a time [s]"} if required is None else required
     for i, entry in enumerate(value):
         _check_keys(f"{where}[{i}]", entry, keys)
-        if "t" not in entry:
-            raise ScenarioError(f"{where}[{i}].t", None, "a time [s] (missing key)")
+        for key, what in required.items():
+            if key not in entry:
+                raise ScenarioError(f"{where}[{i}].{key}", None, f"{what} (missing key)")
     return value
 
 
 def _schedule(where: str, value: Any) -> FrictionSchedule:
-    entries = _array_of_tables(where, value, _SCHEMA["friction.schedule"])
-    for i, e in enumerate(entries):
-        if "mu" not in e:
-            raise ScenarioError(
-                f"{where}[{i}].mu", None, "the available friction mu_av (missing key)"
-            )
+    required = {"t": "a time [s]", "mu": "the available friction mu_av"}
+    entries = _array_of_tables(where, value, _SCHEMA["friction.schedule"], required)
     return _build(
         FrictionSchedule,
         where,
@@ -134,15 +140,12 @@ def _schedule(where: str, value: Any) -> FrictionSchedule:
 
 
 def _terrain(value: Any) -> Terrain:
-    if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
-        raise ScenarioError("friction.patch", value, "an array of tables [[friction.patch]]")
+    required = {"x": "a value", "mu": "a value"}
+    form = "an array of tables [[friction.patch]]"
+    entries = _array_of_tables("friction.patch", value, _SCHEMA["friction.patch"], required, form)
     patches = []
-    for i, p in enumerate(value):
+    for i, p in enumerate(entries):
         where = f"friction.patch[{i}]"
-        _check_keys(where, p, _SCHEMA["friction.patch"])
-        for key in ("x", "mu"):
-            if key not in p:
-                raise ScenarioError(f"{where}.{key}", None, "a value (missing key)")
         y = p.get("y", [-WHOLE_WIDTH, WHOLE_WIDTH])
         patches.append(_build(Patch, where, {"x": tuple(p["x"]), "y": tuple(y), "mu": p["mu"]}))
     return _build(Terrain, "friction.patch", {"patches": tuple(patches)})
@@ -277,15 +280,11 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
 
 def _footsteps(value: Any, start_yaw: Any) -> tuple[Footstep, ...]:
     """The ``[[footstep]]`` plan; ``yaw`` defaults to the start's."""
-    if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
-        raise ScenarioError("footstep", value, "an array of tables [[footstep]] with x, y, yaw")
+    required = {"x": "a position [m]", "y": "a position [m]"}
+    form = "an array of tables [[footstep]] with x, y, yaw"
     out = []
-    for i, f in enumerate(value):
+    for i, f in enumerate(_array_of_tables("footstep", value, _SCHEMA["footstep"], required, form)):
         where = f"footstep[{i}]"
-        _check_keys(where, f, _SCHEMA["footstep"])
-        for key in ("x", "y"):
-            if key not in f:
-                raise ScenarioError(f"{where}.{key}", None, "a position [m] (missing key)")
         step = {"x": f["x"], "y": f["y"], "yaw": f.get("yaw", start_yaw)}
         out.append(_build(Footstep, where, step, rename=("footstep", where)))
     return tuple(out)

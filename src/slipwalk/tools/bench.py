@@ -61,9 +61,9 @@ def receding_horizon(
     start = scenario.start
     com, support = np.zeros((2, 3)), initial_support(g, start.x, start.y, start.yaw)
     com[:, 0] = start.x, start.y
-    plan_us, loop_us = np.empty(K), np.empty(K)
     if scenario.turning:
         return _oriented_horizon(scenario, mpc, clock, mus, pushes, com, support)
+    plan_us, loop_us = np.empty(K), np.empty(K)
     commands = [scenario.command.at(k * T) for k in range(K)]
     for k in range(K):
         if k in pushes:

@@ -25,7 +25,7 @@ import numpy as np
 from ...params import GRAVITY
 from ...scenario.closed_loop import Run
 from ..control import ControlTrajectory
-from ..replay import STEP_COLUMNS, Replay, _contacts
+from ..replay import Replay, contacts, in_sole, step_columns
 from .model import FEET, FLOOR, mujoco_module
 from .robots import RobotDescription
 
@@ -281,7 +281,7 @@ def step_table(rep: HumanoidReplay, robot: RobotDescription) -> dict[str, np.nda
     half = np.array([robot.sole_size[0] / 2, robot.sole_size[1] / 2])
     t, w = rep.t, rep.weight
     rows: list[tuple] = []
-    for index, side, t_on, t_off in _contacts(rep.run):
+    for index, side, t_on, t_off in contacts(rep.run):
         if t_on > t[-1] + EPS:
             break
         f = rep.force[side]
@@ -299,11 +299,7 @@ def step_table(rep: HumanoidReplay, robot: RobotDescription) -> dict[str, np.nda
         disp = float(np.hypot(*(p[idx[-1]] - p[idx[0]]))) if len(idx) else 0.0
         ratio = rep.ratio(side)
         ok = steady & ~np.isnan(ratio)
-        yaw = rep.yaw[side]
-        c, s = np.cos(yaw), np.sin(yaw)
-        d = rep.cop[side] - p
-        local = np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]])
-        margin = np.min(half - np.abs(local), axis=1)
+        margin = np.min(half - np.abs(in_sole(rep.cop[side] - p, rep.yaw[side])), axis=1)
         # the CoP margin kept 99 % of the time this sole carries the robot alone (single
         # support): at touch-down and lift-off a sole rolls over its edge by design, and
         # a few ticks on an edge as the other sole leaves are not a tip
@@ -327,11 +323,7 @@ def step_table(rep: HumanoidReplay, robot: RobotDescription) -> dict[str, np.nda
                 float(np.max(ratio[hit])) if hit.any() else float("nan"),
             )
         )
-    cols = list(zip(*rows, strict=True))
-    return {
-        name: np.array(col, dtype=object if name == "side" else (int if name == "index" else float))
-        for name, col in zip(STEP_COLUMNS, cols, strict=True)
-    }
+    return step_columns(rows)
 
 
 __all__ = ["HumanoidReplay", "Recorder", "step_table"]

@@ -24,7 +24,7 @@ from ...params import check_nonnegative, check_positive
 from ...scenario.closed_loop import Run
 from ...scenario.schedule import FrictionSchedule
 from ..control import SwingParams, control_trajectory, per_sample
-from ..replay import _shares, floor_of
+from ..replay import floor_of, weight_shares
 from .balance import BalanceParams, DCMFeedback
 from .controller import Controller
 from .ik import IKParams, WholeBodyIK
@@ -116,7 +116,7 @@ def walk(
     ground, terrain = floor_of(run, ground_mu)
 
     ref = control_trajectory(run, params.rate, params.swing)
-    _, swing, swing_time = _shares(ref, run)
+    _, swing, swing_time = weight_shares(ref, run)
     mu = ground.sampled(ref.t)
     model = build_model(desc, float(mu[0]), params.simulation)
     data = mj.MjData(model)
