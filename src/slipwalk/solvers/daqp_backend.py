@@ -100,11 +100,26 @@ class DaqpBackend:
 
 
 def solve_once(
-    H: np.ndarray, g: np.ndarray, A: np.ndarray, lb: np.ndarray, ub: np.ndarray
+    H: np.ndarray,
+    g: np.ndarray,
+    A: np.ndarray,
+    lb: np.ndarray,
+    ub: np.ndarray,
+    sense: np.ndarray | None = None,
+    primal_tol: float = PRIMAL_TOL,
 ) -> QPSolution:
-    """One-shot ``daqp.solve`` with no workspace: the plain way, for comparison."""
+    """One-shot ``daqp.solve`` with no workspace: the plain way, for comparison, and for
+    QPs whose ``H`` changes at every solve (the whole-body controller's).
+
+    ``lb``, ``ub`` (ms + r,): their first ms entries bound ``u[:ms]`` directly (DAQP's
+    simple bounds), the rest the rows of ``A`` (r, n); ``sense`` (ms + r,) int32 DAQP's
+    constraint types (0 inequality, 5 equality), None: all inequalities.
+    """
     start = time.perf_counter()
-    x, _, code, info = daqp.solve(np.array(H), g, np.array(A), ub, lb, primal_tol=PRIMAL_TOL)
+    x, _, code, info = daqp.solve(
+        np.array(H, dtype=float), g, np.array(A, dtype=float), ub, lb, sense,
+        primal_tol=primal_tol,
+    )  # fmt: skip
     elapsed = time.perf_counter() - start
     return QPSolution(
         np.asarray(x, dtype=float), STATUS.get(code, f"code {code}"), int(code), code == 1, elapsed,

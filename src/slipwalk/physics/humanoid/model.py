@@ -4,10 +4,13 @@ From the URDF: mesh paths made absolute (``package://example-robot-data/...``), 
 ``<mujoco><compiler/>`` block so that MuJoCo keeps the visual meshes, and, before
 compiling, a free joint on the base (without it ``fusestatic`` welds the base to the
 world). Then: a site at the centre of each sole (the bottom face of the ankle link's
-box), a position servo on every hinge (the description's gains, the URDF's effort
-limits kept as joint force limits), a floor of the requested friction, and contact bits
+box), an actuator on every hinge (``actuators = "position"``: a position servo with the
+description's gains, the URDF's effort limits kept as joint force limits;
+``"torque"``: a motor, torque = control, its control range the URDF's effort limit), a
+floor of the requested friction, and contact bits
 so that nothing of the robot collides with itself and only the floor touches it (a
-contact of the floor with anything but a sole is a fall, see :mod:`.measure`).
+contact of the floor with anything but a sole is a fall, see :mod:`.measure`), and a touch
+sensor on each sole (``{side}_touch``: the floor's normal force on it).
 
 Only this package imports ``mujoco`` and ``mink``, on first use.
 """
@@ -30,6 +33,7 @@ FEET = ("right", "left")
 FLOOR = "floor"
 ROBOT_BITS = (2, 1)  # (contype, conaffinity) of robot geoms: they touch the floor only
 FLOOR_BITS = (1, 2)
+ACTUATORS = ("position", "torque")
 
 
 class HumanoidMissingError(SlipwalkError, ImportError):
@@ -111,7 +115,7 @@ def _sole_box(spec: Any, mj: Any, link: str, box: tuple[float, ...] | None) -> A
 
 
 @functools.lru_cache(maxsize=4)
-def _compiled(robot: RobotDescription, sim: Simulation) -> Any:
+def _compiled(robot: RobotDescription, sim: Simulation, actuators: str) -> Any:
     mj = mujoco_module()
     spec = mj.MjSpec.from_string(urdf_text(robot))
     spec.modelname = robot.name
@@ -137,11 +141,22 @@ def _compiled(robot: RobotDescription, sim: Simulation) -> Any:
         g.group = 2  # drawn: the blue soles
         g.priority = 2  # a sole's own friction is the floor's under it (set every tick)
         g.solref = [sim.contact_timeconst, 1.0]  # the contact's, as the floor's
-        spec.body(robot.ankles[side]).add_site(
+        ankle = spec.body(robot.ankles[side])
+        ankle.add_site(
             name=f"{side}_sole",
             pos=[g.pos[0], g.pos[1], g.pos[2] - g.size[2]],
             size=[0.01, 0.01, 0.01],
         )
+        # a touch sensor: the floor's normal force on the sole, as the last physics step
+        # solved it (sensordata stays valid across mj_step1)
+        ankle.add_site(
+            name=f"{side}_touch", type=mj.mjtGeom.mjGEOM_BOX, pos=list(g.pos),
+            size=[g.size[0] + 0.01, g.size[1] + 0.01, g.size[2] + 0.01], group=5,
+        )  # fmt: skip
+        spec.add_sensor(
+            name=f"{side}_touch", type=mj.mjtSensor.mjSENS_TOUCH,
+            objtype=mj.mjtObj.mjOBJ_SITE, objname=f"{side}_touch",
+        )  # fmt: skip
     for j in spec.joints:
         if j.type != mj.mjtJoint.mjJNT_HINGE:
             continue
@@ -149,7 +164,12 @@ def _compiled(robot: RobotDescription, sim: Simulation) -> Any:
         j.armature = robot.armature
         j.damping = [sim.joint_damping, 0.0, 0.0] if np.ndim(j.damping) else sim.joint_damping
         a = spec.add_actuator(name=j.name, target=j.name, trntype=mj.mjtTrn.mjTRN_JOINT)
-        a.set_to_position(kp=gains.kp, kv=gains.kd)
+        if actuators == "position":
+            a.set_to_position(kp=gains.kp, kv=gains.kd)
+        else:  # a motor within the URDF's effort limit (the joint's force range)
+            a.set_to_motor()
+            a.ctrllimited = 1
+            a.ctrlrange = j.actfrcrange
     world = spec.worldbody
     spec.add_texture(
         name="grid", type=mj.mjtTexture.mjTEXTURE_2D, builtin=mj.mjtBuiltin.mjBUILTIN_CHECKER,
@@ -168,13 +188,21 @@ def _compiled(robot: RobotDescription, sim: Simulation) -> Any:
     return spec.compile()
 
 
-def build_model(robot: RobotDescription, mu: float = 1.0, sim: Simulation | None = None) -> Any:
-    """A fresh ``mujoco.MjModel`` of ``robot`` on a floor of friction ``mu``.
+def build_model(
+    robot: RobotDescription,
+    mu: float = 1.0,
+    sim: Simulation | None = None,
+    actuators: str = "position",
+) -> Any:
+    """A fresh ``mujoco.MjModel`` of ``robot`` on a floor of friction ``mu``, its hinges
+    driven by position servos or by motors (``actuators``, one of :data:`ACTUATORS`).
 
     Contact friction is that of the geom with the higher priority: each sole's own
     (priority 2, so that a friction patch under one sole reaches it), else the floor's
     (priority 1)."""
-    model = copy.copy(_compiled(robot, sim if sim is not None else Simulation()))
+    if actuators not in ACTUATORS:
+        raise ParameterError("actuators", actuators, f"one of {list(ACTUATORS)}")
+    model = copy.copy(_compiled(robot, sim if sim is not None else Simulation(), actuators))
     mu = check_positive("ground_mu", mu)
     for name in (FLOOR, *(f"{s}_sole" for s in FEET)):
         model.geom_friction[model.geom(name).id, 0] = mu
@@ -213,6 +241,7 @@ def model_mass(model: Any) -> float:
 
 
 __all__ = [
+    "ACTUATORS",
     "FEET",
     "FLOOR",
     "HumanoidMissingError",

@@ -1,0 +1,146 @@
+"""The contact model: each sole on the floor is its four corner points, each point's
+force in a linearised friction cone, and the switching of a sole on and off the floor.
+
+A corner force ``f_k`` (world axes) acts at ``r_k`` from the sole site; the sole's
+wrench at the site is ``w = W f`` with ``W = [I I I I; [r_1]x ... [r_4]x]`` (6, 12),
+and its generalised force ``J^T W f`` (``J`` the site's 6-row Jacobian). The cone of a
+corner is the polygon of ``facets`` sides circumscribing the circle of radius
+``mu' = mu * margin``: ``n_j . f_t <= mu' f_z`` for the outward normals ``n_j`` (turned
+with the sole), so the tangential force is at most ``mu'`` along every normal and at most
+``mu' / cos(pi / facets)`` (its vertices) in any direction, which stays inside the told
+cone when ``margin <= cos(pi / facets)``. Four such corners bound the twist about the
+vertical: ``|M_z| <= sum_k mu' f_zk |r_k| / cos(pi / facets)``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..model import FEET
+
+
+def corners(length: float, width: float) -> np.ndarray:
+    """(4, 3) [m] the sole's corners in its own frame (site at the centre, z = 0)."""
+    a, b = length / 2, width / 2
+    return np.array([[a, b, 0.0], [a, -b, 0.0], [-a, -b, 0.0], [-a, b, 0.0]])
+
+
+def cone_normals(facets: int) -> np.ndarray:
+    """(facets, 2) unit outward normals of the cone's sides, in the sole's frame."""
+    a = 2 * np.pi * (np.arange(facets) + 0.5) / facets
+    return np.column_stack([np.cos(a), np.sin(a)])
+
+
+def skew(v: np.ndarray) -> np.ndarray:
+    """(3, 3) ``[v]x``: ``skew(v) @ u = v x u``."""
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def wrench_map(offsets: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """``W`` (6, 3k) into ``out``: corner forces (world) at ``offsets`` (k, 3) [m] from the
+    site -> the wrench at the site (force [N], moment [N m])."""
+    out[:3] = 0.0
+    for k, r in enumerate(offsets):
+        c = 3 * k
+        out[0, c] = out[1, c + 1] = out[2, c + 2] = 1.0
+        out[3:, c : c + 3] = (
+            (0.0, -r[2], r[1]),
+            (r[2], 0.0, -r[0]),
+            (-r[1], r[0], 0.0),
+        )
+    return out
+
+
+def cone_rows(normals: np.ndarray, yaw: float, mu: float, out: np.ndarray) -> np.ndarray:
+    """The cone of one corner, ``G f <= 0``: (facets, 3) rows into ``out``, the normals
+    (facets, 2) turned by the sole's ``yaw`` [rad], friction ``mu`` (margin included)."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    out[:, 0] = c * normals[:, 0] - s * normals[:, 1]
+    out[:, 1] = s * normals[:, 0] + c * normals[:, 1]
+    out[:, 2] = -mu
+    return out
+
+
+def twist_capacity(offsets: np.ndarray, fz: np.ndarray, mu: float) -> float:
+    """[N m] the largest twist about the vertical that corner forces with normal parts
+    ``fz`` (k,) at ``offsets`` (k, 3) can carry within a circular cone ``mu``:
+    ``sum_k mu fz_k |r_k|`` (horizontal distances)."""
+    return float(mu * np.sum(fz * np.hypot(offsets[:, 0], offsets[:, 1])))
+
+
+class ContactSwitch:
+    """Which soles the QP holds on the floor, and the cap on their normal force.
+
+    A sole planned to lift is unloaded before it does: its corners' largest normal force
+    ramps linearly to zero over the last ``lift_ramp`` [s] before the planned lift-off,
+    then the sole becomes a swing task. A swinging sole lands when the floor pushes it
+    (its measured normal force above ``touchdown_force`` [N]) in the second half of its
+    swing or after its planned landing, or at the latest ``late_landing`` [s] after the
+    planned landing; its cap then ramps up from ``land_floor`` of the full cap over
+    ``land_ramp`` [s]. The ramps keep the forces continuous: no sole gets or loses its
+    load in one tick.
+    """
+
+    def __init__(
+        self,
+        dt: float,
+        full: float,
+        lift_ramp: float,
+        land_ramp: float,
+        land_floor: float,
+        touchdown_force: float,
+        late_landing: float,
+    ) -> None:
+        self.dt, self.full = dt, full
+        self.lift_ramp, self.land_ramp, self.land_floor = lift_ramp, land_ramp, land_floor
+        self.touchdown_force, self.late_landing = touchdown_force, late_landing
+        self.on = dict.fromkeys(FEET, True)
+        self.since_landing = dict.fromkeys(FEET, np.inf)  # [s] since touch-down
+        self.late = dict.fromkeys(FEET, 0.0)  # [s] planned on the floor, still in the air
+        self.cap = dict.fromkeys(FEET, full)  # [N] largest normal force per corner
+        self.events: list[tuple[str, str]] = []  # (side, "lift" | "land") this tick
+
+    def reset(self) -> None:
+        """Both soles on the floor, fully loaded."""
+        for s in FEET:
+            self.on[s], self.since_landing[s], self.late[s] = True, np.inf, 0.0
+            self.cap[s] = self.full
+
+    def update(self, soles, normal: dict[str, float]) -> None:
+        """One tick: ``soles`` side -> :class:`~.reference.SoleReference`, ``normal``
+        side -> [N] the measured normal force."""
+        self.events.clear()
+        for s in FEET:
+            r = soles[s]
+            if self.on[s]:
+                if r.swing:
+                    self.on[s] = False
+                    self.late[s] = 0.0
+                    self.events.append((s, "lift"))
+                else:
+                    self.since_landing[s] += self.dt
+            else:
+                landing = r.swing_progress > 0.5 or not r.swing
+                if not r.swing:
+                    self.late[s] += self.dt
+                if (landing and normal[s] > self.touchdown_force) or (
+                    self.late[s] > self.late_landing
+                ):
+                    self.on[s], self.since_landing[s] = True, 0.0
+                    self.events.append((s, "land"))
+            if self.on[s]:
+                lift = min(max(r.liftoff_in / self.lift_ramp, 0.0), 1.0)
+                land = self.land_floor + (1.0 - self.land_floor) * min(
+                    self.since_landing[s] / self.land_ramp, 1.0
+                )
+                self.cap[s] = self.full * min(lift, land)
+            else:
+                self.cap[s] = 0.0
+
+    @property
+    def contacts(self) -> list[str]:
+        """The soles held on the floor, in :data:`FEET` order."""
+        return [s for s in FEET if self.on[s]]
+
+
+__all__ = ["ContactSwitch", "cone_normals", "cone_rows", "corners", "twist_capacity", "wrench_map"]

@@ -1,0 +1,249 @@
+"""The torque-level whole-body controller: one inverse-dynamics QP per control tick.
+
+Each tick: read the dynamics from MuJoCo (:mod:`.dynamics`), decide which soles are
+held on the floor and how much they may carry (:class:`~.contact.ContactSwitch`),
+turn the references into desired accelerations (DCM feedback on the CoM, PD plus
+feed-forward on the swing soles, the pelvis, the torso and the posture, damping of the
+centroidal angular momentum), assemble the QP (:mod:`.qp`), solve it (DAQP) and return
+the joint torques. The formulation and its measurements: ``docs/guide/humanoid-torque.md``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+
+from ....errors import ParameterError, SolveError
+from ....params import GRAVITY, check_nonnegative, check_positive
+from ....solvers.daqp_backend import solve_once
+from ..model import FEET, standing
+from ..robots import RobotDescription
+from .contact import ContactSwitch, cone_normals, corners
+from .dynamics import Dynamics
+from .qp import QP, QPBuilder
+from .reference import TickReference
+from .tasks import pd, rotation_error, yaw_matrix
+
+
+@dataclass(frozen=True)
+class TorqueParams:
+    """Gains, weights and contact rules of the torque controller.
+
+    Task weights multiply squared residuals in [m/s²]² (CoM, soles' positions), in
+    [rad/s²]² (orientations, posture) and [(N m)/kg]² (the momentum rate).
+    """
+
+    rate: float = 1000.0  # [Hz] control rate
+    friction_margin: float = 0.9  # [-] the cones use mu_told * margin
+    cone_facets: int = 8  # [-] sides of each corner's friction polygon
+    min_force: float = 0.005  # [-] of the weight: the least normal force on a corner
+    max_force: float = 1.0  # [-] of the weight: the most on one corner
+    lift_ramp: float = 0.05  # [s] a lifting sole is unloaded over this long before lift-off
+    land_ramp: float = 0.03  # [s] a landing sole's cap rises over this long
+    land_floor: float = 0.05  # [-] share of the full cap at touch-down
+    touchdown_force: float = 0.05  # [-] of the weight: measured force that means touch-down
+    late_landing: float = 0.05  # [s] after the planned landing, a sole is on the floor anyway
+    hard_contacts: bool = True  # soles in contact: equality (True) or a task of weight contact
+    contact_damping: float = 0.0  # [1/s] a sole in contact: a_des = -k v (its sliding damped)
+    dcm_gain: float = 3.0  # [1/s] k of the DCM law: xi' error decays at k
+    zmp_margin: float = 0.0  # [m] desired ZMP kept this far inside the support box
+    height_kp: float = 100.0  # [1/s²] CoM height
+    height_kd: float = 20.0  # [1/s]
+    momentum_kd: tuple[float, float, float] = (5.0, 5.0, 10.0)  # [1/s] L' = -k L per axis
+    sole_kp: float = 400.0  # [1/s²] swing sole position and orientation
+    sole_kd: float = 40.0  # [1/s]
+    body_kp: float = 200.0  # [1/s²] pelvis and torso orientation
+    body_kd: float = 28.0  # [1/s]
+    posture_kp: float = 50.0  # [1/s²] every hinge towards the standing posture
+    posture_kd: float = 14.0  # [1/s]
+    com: float = 1000.0  # weight: CoM acceleration
+    momentum: tuple[float, float, float] = (1.0, 1.0, 10.0)  # weight: L' about x, y, z
+    sole_position: float = 100.0  # weight: swing sole position
+    sole_orientation: float = 50.0  # weight: swing sole orientation
+    pelvis: float = 10.0  # weight: pelvis orientation
+    torso: float = 10.0  # weight: torso orientation
+    posture: float = 0.01  # weight: posture
+    contact: float = 1e4  # weight: sole acceleration when hard_contacts is off
+    force_regularisation: float = 3e-4  # [1/N²] spreads the forces over the corners
+    acceleration_regularisation: float = 1e-6
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name in ("hard_contacts",):
+                if not isinstance(v, bool):
+                    raise ParameterError(f"torque.{f.name}", v, "true or false")
+            elif f.name == "cone_facets":
+                if isinstance(v, bool) or not isinstance(v, int) or v < 3:
+                    raise ParameterError("torque.cone_facets", v, "an integer >= 3")
+            elif isinstance(v, tuple):
+                if len(v) != 3:
+                    raise ParameterError(f"torque.{f.name}", v, "three numbers (x, y, z)")
+                for x in v:
+                    check_nonnegative(f"torque.{f.name}", x)
+            elif f.name in ("rate", "lift_ramp", "land_ramp", "friction_margin"):
+                check_positive(f"torque.{f.name}", v)
+            else:
+                check_nonnegative(f"torque.{f.name}", v)
+        bound = float(np.cos(np.pi / self.cone_facets))
+        if self.friction_margin > bound + 1e-12:
+            raise ParameterError(
+                "torque.friction_margin",
+                self.friction_margin,
+                f"at most cos(pi / cone_facets) = {bound:.3f}, so that the polygon's vertices "
+                "stay inside the told friction cone",
+                "more cone_facets allow a larger margin",
+            )
+        if self.min_force >= self.max_force:
+            raise ParameterError("torque.min_force", self.min_force, f"below max_force = {self.max_force}")
+
+
+class _Targets:
+    """The desired accelerations of one tick (filled in place)."""
+
+    def __init__(self, nu: int) -> None:
+        self.com = np.zeros(3)
+        self.momentum_rate = np.zeros(3)
+        self.sole = {s: np.zeros(6) for s in FEET}
+        self.contact = {s: np.zeros(6) for s in FEET}
+        self.pelvis = np.zeros(3)
+        self.torso = np.zeros(3)
+        self.posture = np.zeros(nu)
+
+
+class TorqueController:
+    """Joint torques from one inverse-dynamics QP per tick.
+
+    Args:
+        model: the robot's ``MjModel`` with motors (``build_model(..., actuators="torque")``).
+        robot: its description (soles, pelvis, torso, posture).
+        params: gains, weights, contact rules.
+        omega: [1/s] the LIPM's ``sqrt(g / h)`` of the plan (the DCM's time constant).
+
+    ``step(data, ref)`` reads ``data`` with its position and velocity stages current
+    (after ``mj_step1``, or ``mj_forward``) and returns the torques (nu,) [N m] in
+    actuator order (``data.ctrl``). The last QP, its solution and the contact state stay
+    readable (``qp``, ``x``, ``switch``, ``forces``) for measurements and tests.
+    """
+
+    def __init__(
+        self, model: Any, robot: RobotDescription, params: TorqueParams | None = None,
+        omega: float | None = None,
+    ) -> None:  # fmt: skip
+        self.params = p = params if params is not None else TorqueParams()
+        self.model, self.robot = model, robot
+        if not np.all(model.actuator_biastype == 0) or not np.all(model.actuator_gainprm[:, 0] == 1):
+            raise ParameterError(
+                "model.actuators", "position", "motors: build_model(..., actuators='torque')"
+            )
+        self.dyn = Dynamics(model, robot)
+        nu = self.dyn.nu
+        ctrl = np.asarray(model.actuator_ctrlrange)
+        limit = np.zeros(nu)
+        limit[self.dyn.act_dof] = np.minimum(-ctrl[:, 0], ctrl[:, 1])
+        self.tau_limit = limit  # [N m] dof order
+        self.ctrl_range = ctrl
+        self.weight = self.dyn.mass * GRAVITY
+        self.dt = 1.0 / p.rate
+        self.sole = corners(*robot.sole_size)
+        self.builder = QPBuilder(model.nv, self.sole, cone_normals(p.cone_facets), limit)
+        self.switch = ContactSwitch(
+            self.dt, p.max_force * self.weight, p.lift_ramp, p.land_ramp, p.land_floor,
+            p.touchdown_force * self.weight, p.late_landing,
+        )  # fmt: skip
+        self.posture = standing(model, robot)[7:].copy()  # hinge angles, dof order
+        self.omega = float(omega) if omega is not None else None
+        self.targets = _Targets(nu)
+        self.qp: QP | None = None
+        self.x: np.ndarray | None = None
+        self.tau = np.zeros(nu)  # dof order
+        self.ctrl = np.zeros(model.nu)
+        self.zmp_des = np.zeros(2)  # [m] the DCM law's desired ZMP, this tick
+        self.solve_time = 0.0  # [s] the last QP solve
+        self.iterations = 0
+        self._mu: dict[str, float] = dict.fromkeys(FEET, 1.0)
+
+    def set_posture(self, q: np.ndarray) -> None:
+        """(nq,) the configuration whose hinge angles the posture task holds."""
+        self.posture[:] = q[7:]
+
+    def forces(self, side: str) -> np.ndarray:
+        """(4, 3) [N] the QP's corner forces on a sole (zeros in swing), world axes."""
+        if self.qp is None or side not in self.qp.contacts:
+            return np.zeros((4, 3))
+        j = self.qp.contacts.index(side)
+        return self.x[12 * j : 12 * j + 12].reshape(4, 3)
+
+    def step(self, data: Any, ref: TickReference) -> np.ndarray:
+        """The torques (nu,) [N m] in actuator order for this tick."""
+        p, dyn, tg = self.params, self.dyn, self.targets
+        dyn.update(data)
+        sw = self.switch
+        sw.update(ref.soles, dyn.normal)
+        contacts = tuple(sw.contacts)
+        for s in FEET:
+            self._mu[s] = ref.soles[s].mu * p.friction_margin
+        self._centroidal(ref, contacts)
+        self._frames(ref, contacts)
+        qp = self.builder.build(
+            dyn, contacts, sw.cap, p.min_force * self.weight / 4, self._mu, tg, p,
+            p.hard_contacts,
+        )  # fmt: skip
+        sol = solve_once(qp.H, qp.g, qp.A, qp.lb, qp.ub, qp.sense)
+        self.solve_time, self.iterations = sol.solve_time, sol.iterations or 0
+        if not sol.optimal or sol.x is None:
+            raise SolveError(
+                f"the whole-body QP at t = {ref.t:.3f} s failed: {sol.status} "
+                f"(contacts {list(contacts)})",
+                sol.status, qp, sol,
+            )  # fmt: skip
+        self.qp, self.x = qp, sol.x
+        self.tau[:] = qp.torques(sol.x, dyn)
+        np.clip(self.tau[dyn.act_dof], self.ctrl_range[:, 0], self.ctrl_range[:, 1], out=self.ctrl)
+        return self.ctrl
+
+    def _centroidal(self, ref: TickReference, contacts: tuple[str, ...]) -> None:
+        """The CoM acceleration (DCM law) and the angular momentum's rate."""
+        p, dyn, tg = self.params, self.dyn, self.targets
+        w = self.omega if self.omega is not None else np.sqrt(GRAVITY / ref.com[2])
+        c, v = dyn.com, dyn.com_vel
+        xi = c[:2] + v[:2] / w
+        xi_ref = ref.com[:2] + ref.com_velocity[:2] / w
+        z = ref.zmp + (1.0 + p.dcm_gain / w) * (xi - xi_ref)
+        if contacts:
+            pts = np.concatenate([dyn.sole_pos[s][None, :2] + self.sole[:, :2] @ dyn.sole_rot[s][:2, :2].T for s in contacts])
+            lo, hi = pts.min(axis=0) + p.zmp_margin, pts.max(axis=0) - p.zmp_margin
+            np.clip(z, np.minimum(lo, hi), np.maximum(lo, hi), out=z)
+        self.zmp_des[:] = z
+        tg.com[:2] = w * w * (c[:2] - z)
+        tg.com[2] = (
+            ref.com_acceleration[2]
+            + p.height_kp * (ref.com[2] - c[2])
+            + p.height_kd * (ref.com_velocity[2] - v[2])
+        )
+        tg.momentum_rate[:] = -np.asarray(p.momentum_kd) * dyn.L
+
+    def _frames(self, ref: TickReference, contacts: tuple[str, ...]) -> None:
+        """The soles', pelvis', torso's and hinges' desired accelerations."""
+        p, dyn, tg = self.params, self.dyn, self.targets
+        for s in FEET:
+            if s in contacts:
+                tg.contact[s][:] = -p.contact_damping * dyn.sole_vel[s]
+                continue
+            r = ref.soles[s]
+            a = tg.sole[s]
+            vel = dyn.sole_vel[s]
+            a[:3] = pd(p.sole_kp, p.sole_kd, r.position - dyn.sole_pos[s], r.velocity - vel[:3], r.acceleration)
+            e = rotation_error(yaw_matrix(r.yaw), dyn.sole_rot[s])
+            a[3:] = p.sole_kp * e + p.sole_kd * (np.array([0.0, 0.0, r.yaw_rate]) - vel[3:])
+            a[5] += r.yaw_acceleration
+        R = yaw_matrix(ref.heading)
+        for b in ("pelvis", "torso"):
+            e = rotation_error(R, dyn.body_rot[b])
+            getattr(tg, b)[:] = p.body_kp * e - p.body_kd * dyn.body_omega[b]
+        tg.posture[:] = p.posture_kp * (self.posture - dyn.q) - p.posture_kd * dyn.qd
+
+
+__all__ = ["TorqueController", "TorqueParams"]

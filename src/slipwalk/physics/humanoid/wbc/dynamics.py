@@ -1,0 +1,112 @@
+"""The robot's dynamics as MuJoCo computes them, read into preallocated arrays.
+
+``M(q) qdd + h(q, qd) = S^T tau + J_c^T f``: ``M`` the joint-space inertia (armature
+included, :func:`mujoco.mj_fullM`), ``h = qfrc_bias - qfrc_passive`` (Coriolis,
+centrifugal, gravity, less the joints' passive damping), the sole sites' 6-row
+Jacobians ``J = [J_p; J_r]`` (world axes, at the site) and their drift ``Jdot qd``
+(:func:`mujoco.mj_jacDot`), the pelvis' and torso's rotation Jacobians, the CoM and the
+centroidal angular momentum ``L = A(q) qd`` (:func:`mujoco.mj_angmomMat`, about the
+CoM). Everything is read from one ``MjData`` whose position and velocity stages are
+current (after ``mj_step1`` or ``mj_forward``): one model, no second copy of the robot.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ....errors import ParameterError
+from ..model import FEET, mujoco_module
+from ..robots import RobotDescription
+
+
+class Dynamics:
+    """The arrays one QP tick reads; :meth:`update` refreshes them from ``data``.
+
+    Attributes:
+        M: (nv, nv) [kg, kg m, kg m²] joint-space inertia.
+        h: (nv,) [N, N m] bias forces less passive forces.
+        J, Jdot_qd: side -> (6, nv) sole-site Jacobian, (6,) its drift [m/s², rad/s²].
+        sole_pos: side -> (3,) [m]; sole_rot: side -> (3, 3); sole_vel: side -> (6,)
+            [m/s, rad/s] linear then angular, world axes.
+        Jr, Jrdot_qd: body -> (3, nv), (3,) for the pelvis and the torso.
+        body_rot: body -> (3, 3); body_omega: body -> (3,) [rad/s].
+        com, com_vel: (3,) [m], [m/s] the whole robot's; L: (3,) [kg m²/s] about it.
+        q, qd: the hinge joints' angles (nu,) [rad] and rates (nu,) [rad/s], in dof order.
+        normal: side -> [N] the floor's normal force on the sole, measured (its touch
+            sensor, as the last physics step solved it).
+    """
+
+    def __init__(self, model: Any, robot: RobotDescription) -> None:
+        mj = mujoco_module()
+        self._mj, self.model = mj, model
+        nv = model.nv
+        if model.nq != nv + 1 or model.jnt_type[0] != mj.mjtJoint.mjJNT_FREE:
+            raise ParameterError("model", model.nq, "a free base joint first, then hinges")
+        self.nv, self.nu = nv, nv - 6
+        # hinge dofs 6.. in order; actuator a drives dof act_dof[a]
+        act_dof = model.jnt_dofadr[model.actuator_trnid[:, 0]] - 6
+        if model.nu != self.nu or sorted(act_dof.tolist()) != list(range(self.nu)):
+            raise ParameterError("model.actuators", model.nu, f"one actuator per hinge ({self.nu})")
+        self.act_dof = np.asarray(act_dof)
+        self.mass = float(np.sum(model.body_mass))
+        self.site = {s: model.site(f"{s}_sole").id for s in FEET}
+        self.site_body = {s: int(model.site_bodyid[self.site[s]]) for s in FEET}
+        self.bodies = {"pelvis": model.body(robot.pelvis).id, "torso": model.body(robot.torso).id}
+        self.M = np.zeros((nv, nv))
+        self.h = np.zeros(nv)
+        self.J = {s: np.zeros((6, nv)) for s in FEET}
+        self._Jdot = {s: np.zeros((6, nv)) for s in FEET}
+        self.Jdot_qd = {s: np.zeros(6) for s in FEET}
+        self.sole_pos = {s: np.zeros(3) for s in FEET}
+        self.sole_rot = {s: np.eye(3) for s in FEET}
+        self.sole_vel = {s: np.zeros(6) for s in FEET}
+        self.Jr = {b: np.zeros((3, nv)) for b in self.bodies}
+        self._Jrdot = {b: np.zeros((3, nv)) for b in self.bodies}
+        self.Jrdot_qd = {b: np.zeros(3) for b in self.bodies}
+        self.body_rot = {b: np.eye(3) for b in self.bodies}
+        self.body_omega = {b: np.zeros(3) for b in self.bodies}
+        self._A = np.zeros((3, nv))
+        self.com = np.zeros(3)
+        self.com_vel = np.zeros(3)
+        self.L = np.zeros(3)
+        self.q = np.zeros(self.nu)
+        self.qd = np.zeros(self.nu)
+        self.normal = dict.fromkeys(FEET, 0.0)
+        self._touch = {s: int(model.sensor_adr[model.sensor(f"{s}_touch").id]) for s in FEET}
+
+    def update(self, data: Any) -> None:
+        """Read everything from ``data`` (position and velocity stages current)."""
+        mj, m = self._mj, self.model
+        mj.mj_fullM(m, data, self.M)
+        np.subtract(data.qfrc_bias, data.qfrc_passive, out=self.h)
+        qd = data.qvel
+        for s in FEET:
+            site, body = self.site[s], self.site_body[s]
+            J, Jd = self.J[s], self._Jdot[s]
+            mj.mj_jacSite(m, data, J[:3], J[3:], site)
+            self.sole_pos[s][:] = data.site_xpos[site]
+            mj.mj_jacDot(m, data, Jd[:3], Jd[3:], self.sole_pos[s], body)
+            np.dot(Jd, qd, out=self.Jdot_qd[s])
+            np.dot(J, qd, out=self.sole_vel[s])
+            self.sole_rot[s][:] = data.site_xmat[site].reshape(3, 3)
+        for b, body in self.bodies.items():
+            Jr, Jd = self.Jr[b], self._Jrdot[b]
+            mj.mj_jacBody(m, data, None, Jr, body)
+            mj.mj_jacDot(m, data, None, Jd, data.xpos[body], body)
+            np.dot(Jd, qd, out=self.Jrdot_qd[b])
+            np.dot(Jr, qd, out=self.body_omega[b])
+            self.body_rot[b][:] = data.xmat[body].reshape(3, 3)
+        mj.mj_subtreeVel(m, data)
+        self.com[:] = data.subtree_com[0]
+        self.com_vel[:] = data.subtree_linvel[0]
+        mj.mj_angmomMat(m, data, self._A, 0)
+        np.dot(self._A, qd, out=self.L)
+        self.q[:] = data.qpos[7:]
+        self.qd[:] = qd[6:]
+        for s in FEET:  # the touch sensors: as the last physics step solved the contacts
+            self.normal[s] = float(data.sensordata[self._touch[s]])
+
+
+__all__ = ["Dynamics"]
