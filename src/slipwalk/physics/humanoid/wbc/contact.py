@@ -31,23 +31,16 @@ def cone_normals(facets: int) -> np.ndarray:
     return np.column_stack([np.cos(a), np.sin(a)])
 
 
-def skew(v: np.ndarray) -> np.ndarray:
-    """(3, 3) ``[v]x``: ``skew(v) @ u = v x u``."""
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-
-
-def wrench_map(offsets: np.ndarray, out: np.ndarray) -> np.ndarray:
+def wrench_map(offsets: np.ndarray, out: np.ndarray, forces: bool = False) -> np.ndarray:
     """``W`` (6, 3k) into ``out``: corner forces (world) at ``offsets`` (k, 3) [m] from the
-    site -> the wrench at the site (force [N], moment [N m])."""
-    out[:3] = 0.0
-    for k, r in enumerate(offsets):
-        c = 3 * k
-        out[0, c] = out[1, c + 1] = out[2, c + 2] = 1.0
-        out[3:, c : c + 3] = (
-            (0.0, -r[2], r[1]),
-            (r[2], 0.0, -r[0]),
-            (-r[1], r[0], 0.0),
-        )
+    site -> the wrench at the site (force [N], moment [N m]). Only the moment rows are
+    written unless ``forces`` (the force rows, ``[I I ... I]``, never change)."""
+    if forces:
+        out[:3] = np.tile(np.eye(3), len(offsets))
+    r = offsets
+    out[3, 1::3], out[3, 2::3] = -r[:, 2], r[:, 1]
+    out[4, 0::3], out[4, 2::3] = r[:, 2], -r[:, 0]
+    out[5, 0::3], out[5, 1::3] = -r[:, 1], r[:, 0]
     return out
 
 

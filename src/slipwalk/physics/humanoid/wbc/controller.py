@@ -24,7 +24,7 @@ from .contact import ContactSwitch, cone_normals, corners
 from .dynamics import Dynamics
 from .qp import QP, QPBuilder
 from .reference import TickReference
-from .tasks import pd, rotation_error, yaw_matrix
+from .tasks import rotation_error, yaw_matrix
 
 
 @dataclass(frozen=True)
@@ -101,9 +101,9 @@ class TorqueParams:
 
 
 class _Targets:
-    """The desired accelerations of one tick (filled in place)."""
+    """The desired accelerations of one tick (filled in place) and their weights."""
 
-    def __init__(self, nu: int) -> None:
+    def __init__(self, nu: int, p: TorqueParams) -> None:
         self.com = np.zeros(3)
         self.momentum_rate = np.zeros(3)
         self.sole = {s: np.zeros(6) for s in FEET}
@@ -111,6 +111,11 @@ class _Targets:
         self.pelvis = np.zeros(3)
         self.torso = np.zeros(3)
         self.posture = np.zeros(nu)
+        self.w_momentum = np.asarray(p.momentum, dtype=float)
+        self.w_sole = np.array([p.sole_position] * 3 + [p.sole_orientation] * 3)
+        self.w_pelvis = np.full(3, p.pelvis)
+        self.w_torso = np.full(3, p.torso)
+        self.w_contact = np.full(6, p.contact)
 
 
 class TorqueController:
@@ -125,7 +130,10 @@ class TorqueController:
     ``step(data, ref)`` reads ``data`` with its position and velocity stages current
     (after ``mj_step1``, or ``mj_forward``) and returns the torques (nu,) [N m] in
     actuator order (``data.ctrl``). The last QP, its solution and the contact state stay
-    readable (``qp``, ``x``, ``switch``, ``forces``) for measurements and tests.
+    readable (``qp``, ``x``, ``switch``, ``forces``, ``mu_cone``) for measurements and
+    tests. When the torque limits make the held soles infeasible, that tick is solved
+    again with the soles' accelerations as a task of weight ``contact`` (``fallbacks``
+    counts them); a QP that still fails raises :class:`~slipwalk.errors.SolveError`.
     """
 
     def __init__(
@@ -155,7 +163,7 @@ class TorqueController:
         )  # fmt: skip
         self.posture = standing(model, robot)[7:].copy()  # hinge angles, dof order
         self.omega = float(omega) if omega is not None else None
-        self.targets = _Targets(nu)
+        self.targets = _Targets(nu, p)
         self.qp: QP | None = None
         self.x: np.ndarray | None = None
         self.tau = np.zeros(nu)  # dof order
@@ -163,7 +171,9 @@ class TorqueController:
         self.zmp_des = np.zeros(2)  # [m] the DCM law's desired ZMP, this tick
         self.solve_time = 0.0  # [s] the last QP solve
         self.iterations = 0
-        self._mu: dict[str, float] = dict.fromkeys(FEET, 1.0)
+        self._e, self._R = np.zeros(3), np.zeros((3, 3))
+        self.mu_cone: dict[str, float] = dict.fromkeys(FEET, 1.0)  # the cones' friction
+        self.fallbacks = 0  # ticks solved with weighted contacts (hard ones infeasible)
 
     def set_posture(self, q: np.ndarray) -> None:
         """(nq,) the configuration whose hinge angles the posture task holds."""
@@ -184,15 +194,22 @@ class TorqueController:
         sw.update(ref.soles, dyn.normal)
         contacts = tuple(sw.contacts)
         for s in FEET:
-            self._mu[s] = ref.soles[s].mu * p.friction_margin
-        self._centroidal(ref, contacts)
+            self.mu_cone[s] = ref.soles[s].mu * p.friction_margin
+        buf = self.builder.place(dyn, contacts, p.hard_contacts)
+        self._centroidal(ref, buf["points"])
         self._frames(ref, contacts)
-        qp = self.builder.build(
-            dyn, contacts, sw.cap, p.min_force * self.weight / 4, self._mu, tg, p,
-            p.hard_contacts,
-        )  # fmt: skip
+        f_min = p.min_force * self.weight / 4
+        args = (dyn, contacts, sw.cap, f_min, self.mu_cone, tg, p)
+        qp = self.builder.build(buf, *args)
         sol = solve_once(qp.H, qp.g, qp.A, qp.lb, qp.ub, qp.sense)
         self.solve_time, self.iterations = sol.solve_time, sol.iterations or 0
+        if not sol.optimal and p.hard_contacts:
+            # the torque limits and the held soles cannot both hold: this tick the soles'
+            # accelerations become a heavy task instead
+            qp = self.builder.build(self.builder.place(dyn, contacts, False), *args)
+            sol = solve_once(qp.H, qp.g, qp.A, qp.lb, qp.ub, qp.sense)
+            self.solve_time += sol.solve_time
+            self.fallbacks += 1
         if not sol.optimal or sol.x is None:
             raise SolveError(
                 f"the whole-body QP at t = {ref.t:.3f} s failed: {sol.status} "
@@ -200,11 +217,11 @@ class TorqueController:
                 sol.status, qp, sol,
             )  # fmt: skip
         self.qp, self.x = qp, sol.x
-        self.tau[:] = qp.torques(sol.x, dyn)
+        qp.torques(sol.x, dyn, self.tau)
         np.clip(self.tau[dyn.act_dof], self.ctrl_range[:, 0], self.ctrl_range[:, 1], out=self.ctrl)
         return self.ctrl
 
-    def _centroidal(self, ref: TickReference, contacts: tuple[str, ...]) -> None:
+    def _centroidal(self, ref: TickReference, points: np.ndarray) -> None:
         """The CoM acceleration (DCM law) and the angular momentum's rate."""
         p, dyn, tg = self.params, self.dyn, self.targets
         w = self.omega if self.omega is not None else np.sqrt(GRAVITY / ref.com[2])
@@ -212,9 +229,9 @@ class TorqueController:
         xi = c[:2] + v[:2] / w
         xi_ref = ref.com[:2] + ref.com_velocity[:2] / w
         z = ref.zmp + (1.0 + p.dcm_gain / w) * (xi - xi_ref)
-        if contacts:
-            pts = np.concatenate([dyn.sole_pos[s][None, :2] + self.sole[:, :2] @ dyn.sole_rot[s][:2, :2].T for s in contacts])
-            lo, hi = pts.min(axis=0) + p.zmp_margin, pts.max(axis=0) - p.zmp_margin
+        if len(points):  # the box around the corners in contact, less the margin
+            lo = points[:, :2].min(axis=0) + p.zmp_margin
+            hi = points[:, :2].max(axis=0) - p.zmp_margin
             np.clip(z, np.minimum(lo, hi), np.maximum(lo, hi), out=z)
         self.zmp_des[:] = z
         tg.com[:2] = w * w * (c[:2] - z)
@@ -228,22 +245,25 @@ class TorqueController:
     def _frames(self, ref: TickReference, contacts: tuple[str, ...]) -> None:
         """The soles', pelvis', torso's and hinges' desired accelerations."""
         p, dyn, tg = self.params, self.dyn, self.targets
+        e, R = self._e, self._R
         for s in FEET:
             if s in contacts:
-                tg.contact[s][:] = -p.contact_damping * dyn.sole_vel[s]
+                np.multiply(dyn.sole_vel[s], -p.contact_damping, out=tg.contact[s])
                 continue
             r = ref.soles[s]
-            a = tg.sole[s]
-            vel = dyn.sole_vel[s]
-            a[:3] = pd(p.sole_kp, p.sole_kd, r.position - dyn.sole_pos[s], r.velocity - vel[:3], r.acceleration)
-            e = rotation_error(yaw_matrix(r.yaw), dyn.sole_rot[s])
-            a[3:] = p.sole_kp * e + p.sole_kd * (np.array([0.0, 0.0, r.yaw_rate]) - vel[3:])
-            a[5] += r.yaw_acceleration
-        R = yaw_matrix(ref.heading)
-        for b in ("pelvis", "torso"):
-            e = rotation_error(R, dyn.body_rot[b])
-            getattr(tg, b)[:] = p.body_kp * e - p.body_kd * dyn.body_omega[b]
-        tg.posture[:] = p.posture_kp * (self.posture - dyn.q) - p.posture_kd * dyn.qd
-
+            a, vel = tg.sole[s], dyn.sole_vel[s]
+            # a = a_ref + kp (p_ref - p) + kd (v_ref - v), the angular part likewise
+            a[:3] = r.acceleration + p.sole_kp * (r.position - dyn.sole_pos[s])
+            a[:3] += p.sole_kd * (r.velocity - vel[:3])
+            rotation_error(yaw_matrix(r.yaw, R), dyn.sole_rot[s], e)
+            a[3:] = p.sole_kp * e - p.sole_kd * vel[3:]
+            a[5] += p.sole_kd * r.yaw_rate + r.yaw_acceleration
+        yaw_matrix(ref.heading, R)
+        for b, out in (("pelvis", tg.pelvis), ("torso", tg.torso)):
+            rotation_error(R, dyn.body_rot[b], e)
+            np.multiply(e, p.body_kp, out=out)
+            out -= p.body_kd * dyn.body_omega[b]
+        np.multiply(self.posture - dyn.q, p.posture_kp, out=tg.posture)
+        tg.posture -= p.posture_kd * dyn.qd
 
 __all__ = ["TorqueController", "TorqueParams"]

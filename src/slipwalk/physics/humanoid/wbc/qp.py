@@ -13,8 +13,9 @@ through the actuated rows of the dynamics, ``tau = M_a qdd + h_a - (J_c^T W f)_a
            f_min <= f_zk <= cap                                        (simple bounds)
 
 The sole-contact rows are 6 per sole (the site's acceleration), not 3 per corner: the
-corners of one rigid sole would give 12 dependent equalities. With ``hard_contacts`` off
-they are a task of weight ``contact`` instead.
+corners of one rigid sole would give 12 dependent equalities. With ``hard`` off they
+are a task of weight ``contact`` instead. Every contact set (both soles, one, none) has
+its own buffers, allocated on first use; a tick writes only the entries that change.
 """
 
 from __future__ import annotations
@@ -25,8 +26,8 @@ from typing import Any
 import numpy as np
 
 from ..model import FEET
-from .contact import cone_rows, wrench_map
-from .tasks import com_rows, frame_rows, momentum_rows, posture_rows
+from .contact import wrench_map
+from .tasks import add_com, add_frame, add_posture, add_rows, com_block, momentum_rows
 
 INF = 1e30  # DAQP's infinity
 EQUALITY = 5  # DAQP's sense of an equality row
@@ -34,7 +35,8 @@ EQUALITY = 5  # DAQP's sense of an equality row
 
 @dataclass(eq=False)
 class QP:
-    """One tick's QP over ``x = [f (nf,); qdd (nv,)]``, n = nf + nv.
+    """One tick's QP over ``x = [f (nf,); qdd (nv,)]``, n = nf + nv (the builder's
+    buffers: valid until the next tick with the same contacts).
 
     Attributes:
         H: (n, n), g: (n,) the cost ``1/2 x'Hx + g'x``.
@@ -44,7 +46,8 @@ class QP:
         points: (nf / 3, 3) [m] the corners in contact (world).
         offsets: (nf / 3, 3) [m] each corner from its sole site.
         JW: side -> (nv, 12) ``J^T W`` of each sole in contact.
-        torque_rows: slice of ``A``'s torque rows; eq_rows: slice of its equalities.
+        torque_rows: slice of ``A``'s torque rows; eq_rows: slice of its equalities;
+        cone_rows: slice of its friction rows.
     """
 
     H: np.ndarray
@@ -60,22 +63,23 @@ class QP:
     JW: dict[str, np.ndarray]
     torque_rows: slice
     eq_rows: slice
+    cone_rows: slice
 
-    def torques(self, x: np.ndarray, dyn: Any) -> np.ndarray:
-        """(nu,) [N m] the joint torques of a solution ``x``, in dof order."""
-        qdd = x[self.nf :]
-        tau = dyn.M[6:] @ qdd + dyn.h[6:]
+    def torques(self, x: np.ndarray, dyn: Any, out: np.ndarray) -> np.ndarray:
+        """(nu,) [N m] into ``out``: the joint torques of a solution ``x``, in dof order."""
+        np.dot(dyn.M[6:], x[self.nf :], out=out)
+        out += dyn.h[6:]
         for j, s in enumerate(self.contacts):
-            tau -= self.JW[s][6:] @ x[12 * j : 12 * j + 12]
-        return tau
+            out -= self.JW[s][6:] @ x[12 * j : 12 * j + 12]
+        return out
 
 
 class QPBuilder:
-    """Buffers for each contact set (both soles, one, none), reused tick after tick.
+    """The QP's buffers for each contact set, reused tick after tick.
 
     Args:
         nv: generalised velocities; sole: (4, 3) [m] the corners in the sole's frame;
-        facets: sides of each corner's friction polygon (normals ``normals`` (facets, 2));
+        normals: (facets, 2) the cone sides' normals in the sole's frame;
         tau_limit: (nu,) [N m] in dof order.
     """
 
@@ -84,36 +88,64 @@ class QPBuilder:
     ) -> None:
         self.nv, self.nu = nv, nv - 6
         self.sole, self.normals, self.tau_limit = sole, normals, tau_limit
-        self._buffers: dict[tuple[str, ...], dict[str, Any]] = {}
+        self._buffers: dict[tuple, dict[str, Any]] = {}
 
-    def _buffer(self, contacts: tuple[str, ...], hard: bool) -> dict[str, Any]:
-        key = (*contacts, "hard" if hard else "soft")
+    def buffer(self, contacts: tuple[str, ...], hard: bool) -> dict[str, Any]:
+        """The buffers of one contact set (allocated and their constant parts written on
+        first use)."""
+        key = (contacts, hard)
         buf = self._buffers.get(key)
         if buf is not None:
             return buf
         nc, nv, nu = len(contacts), self.nv, self.nu
         nf = 12 * nc
         n = nf + nv
-        swing = [s for s in FEET if s not in contacts]
-        rows = (6 if nc else 0) + 6 * len(swing) + 6 + nu + (0 if hard else 6 * nc)
         nfac = len(self.normals)
         m_eq = 6 + (6 * nc if hard else 0)
-        m = m_eq + nu + nfac * 4 * nc
+        ncone = nfac * 4 * nc
+        m = m_eq + nu + ncone
+        H = np.zeros((n, n))
+        lb, ub = np.zeros(nf + m), np.zeros(nf + m)
+        sense = np.zeros(nf + m, dtype=np.int32)
+        sense[nf : nf + m_eq] = EQUALITY
+        fz = np.arange(2, nf, 3)
+        ft = np.setdiff1d(np.arange(nf), fz)
+        lb[ft], ub[ft] = -INF, INF
+        c0 = nf + m_eq + nu  # where the cone rows' bounds start
+        lb[c0:], ub[c0:] = -INF, 0.0
+        # cone entries: row r of corner k has (nx, ny, -mu) in the columns of f_k
+        rows = m_eq + nu + np.arange(ncone)
+        corner = np.repeat(np.arange(4 * nc), nfac)
         buf = {
-            "T": np.zeros((rows, n)), "tb": np.zeros(rows), "w": np.zeros(rows),
-            "A": np.zeros((m, n)), "lb": np.zeros(nf + m), "ub": np.zeros(nf + m),
-            "sense": np.zeros(nf + m, dtype=np.int32),
+            "n": n, "nf": nf, "m_eq": m_eq, "hard": hard,
+            "H": H, "Hf": H[:nf, :nf], "Hq": H[nf:, nf:], "g": np.zeros(n),
+            "A": np.zeros((m, n)), "lb": lb, "ub": ub, "sense": sense, "fz": fz,
+            "cone": (rows, 3 * corner, 3 * corner + 1, 3 * corner + 2),
+            "com": com_block(nf), "L": np.zeros((3, nf)),
             "points": np.zeros((4 * nc, 3)), "offsets": np.zeros((4 * nc, 3)),
-            "W": {s: np.zeros((6, 12)) for s in contacts},
+            "W": {s: wrench_map(np.zeros((4, 3)), np.zeros((6, 12)), True) for s in contacts},
             "JW": {s: np.zeros((nv, 12)) for s in contacts},
-            "swing": swing, "nf": nf, "m_eq": m_eq, "hard": hard,
+            "swing": [s for s in FEET if s not in contacts],
+            "torque": slice(m_eq, m_eq + nu), "cones": slice(m_eq + nu, m),
         }  # fmt: skip
-        buf["sense"][nf : nf + m_eq] = EQUALITY
         self._buffers[key] = buf
+        return buf
+
+    def place(self, dyn: Any, contacts: tuple[str, ...], hard: bool) -> dict[str, Any]:
+        """The buffers of this tick's contacts with the corners placed where the soles
+        are (``points``, ``offsets``, ``W``, ``JW``)."""
+        buf = self.buffer(contacts, hard)
+        points, offsets = buf["points"], buf["offsets"]
+        for j, s in enumerate(contacts):
+            off = offsets[4 * j : 4 * j + 4]
+            np.dot(self.sole, dyn.sole_rot[s].T, out=off)
+            np.add(off, dyn.sole_pos[s], out=points[4 * j : 4 * j + 4])
+            np.dot(dyn.J[s].T, wrench_map(off, buf["W"][s]), out=buf["JW"][s])
         return buf
 
     def build(
         self,
+        buf: dict[str, Any],
         dyn: Any,
         contacts: tuple[str, ...],
         cap: dict[str, float],
@@ -121,103 +153,85 @@ class QPBuilder:
         mu: dict[str, float],
         targets: Any,
         weights: Any,
-        hard: bool,
     ) -> QP:
-        """The QP of this tick.
+        """The QP of this tick, in ``buf`` (from :meth:`place`).
 
         dyn: the :class:`~.dynamics.Dynamics` (current); contacts: soles held on the
         floor; cap: side -> [N] largest normal force per corner; f_min: [N] the least;
         mu: side -> the cones' friction (margin included); targets: the desired
         accelerations (``com`` (3,), ``momentum_rate`` (3,), ``sole`` side -> (6,),
-        ``pelvis``, ``torso`` (3,), ``posture`` (nu,), ``contact`` side -> (6,));
-        weights: the :class:`~.controller.TorqueParams` (task weights).
+        ``pelvis``, ``torso`` (3,), ``posture`` (nu,), ``contact`` side -> (6,), and
+        their weights ``w_sole``, ``w_pelvis``, ``w_torso``, ``w_contact``, ``w_momentum``
+        (arrays)); weights: the :class:`~.controller.TorqueParams` (scalar weights).
         """
-        buf = self._buffer(contacts, hard)
-        nv, nu, nf = self.nv, self.nu, buf["nf"]
-        T, tb, w = buf["T"], buf["tb"], buf["w"]
-        points, offsets = buf["points"], buf["offsets"]
-        for j, s in enumerate(contacts):
-            R, p = dyn.sole_rot[s], dyn.sole_pos[s]
-            off = offsets[4 * j : 4 * j + 4]
-            np.dot(self.sole, R.T, out=off)
-            np.add(off, p, out=points[4 * j : 4 * j + 4])
-            wrench_map(off, buf["W"][s])
-            np.dot(dyn.J[s].T, buf["W"][s], out=buf["JW"][s])
-        r = 0
+        nu, nf, hard = self.nu, buf["nf"], buf["hard"]
+        H, g, Hf, Hq = buf["H"], buf["g"], buf["Hf"], buf["Hq"]
+        gf, gq = g[:nf], g[nf:]
+        H.fill(0.0)
+        g.fill(0.0)
         if contacts:
-            com_rows(T[0:3], tb[0:3], nf, dyn.mass, targets.com)
-            w[0:3] = weights.com
-            momentum_rows(T[3:6], tb[3:6], points, dyn.com, dyn.mass, targets.momentum_rate)
-            w[3:6] = weights.momentum
-            r = 6
+            add_com(Hf, gf, buf["com"], dyn.mass, targets.com, weights.com)
+            lever = buf["points"] - dyn.com
+            L = momentum_rows(lever, dyn.mass, buf["L"])
+            add_rows(Hf, gf, L, targets.momentum_rate / dyn.mass, targets.w_momentum)
         for s in buf["swing"]:
-            frame_rows(T[r : r + 6], tb[r : r + 6], nf, dyn.J[s], dyn.Jdot_qd[s], targets.sole[s])
-            w[r : r + 3] = weights.sole_position
-            w[r + 3 : r + 6] = weights.sole_orientation
-            r += 6
-        for b in ("pelvis", "torso"):
-            frame_rows(
-                T[r : r + 3], tb[r : r + 3], nf, dyn.Jr[b], dyn.Jrdot_qd[b], getattr(targets, b)
-            )
-            w[r : r + 3] = getattr(weights, b)
-            r += 3
-        posture_rows(T[r : r + nu], tb[r : r + nu], nf, targets.posture)
-        w[r : r + nu] = weights.posture
-        r += nu
+            add_frame(Hq, gq, dyn.J[s], dyn.Jdot_qd[s], targets.sole[s], targets.w_sole)
+        add_frame(Hq, gq, dyn.Jr["pelvis"], dyn.Jrdot_qd["pelvis"], targets.pelvis, targets.w_pelvis)
+        add_frame(Hq, gq, dyn.Jr["torso"], dyn.Jrdot_qd["torso"], targets.torso, targets.w_torso)
+        add_posture(Hq, gq, targets.posture, weights.posture)
         if not hard:
             for s in contacts:
-                frame_rows(
-                    T[r : r + 6], tb[r : r + 6], nf, dyn.J[s], dyn.Jdot_qd[s], targets.contact[s]
-                )
-                w[r : r + 6] = weights.contact
-                r += 6
-        WT = T * w[:, None]
-        H = T.T @ WT
-        g = -(WT.T @ tb)
+                add_frame(Hq, gq, dyn.J[s], dyn.Jdot_qd[s], targets.contact[s], targets.w_contact)
         d = np.einsum("ii->i", H)
         d[:nf] += weights.force_regularisation
         d[nf:] += weights.acceleration_regularisation
 
         A, lb, ub = buf["A"], buf["lb"], buf["ub"]
-        A[:] = 0.0
-        # simple bounds: fx, fy free, fz in [f_min, cap]
+        fz = buf["fz"]
         for j, s in enumerate(contacts):
-            for k in range(4):
-                c = 12 * j + 3 * k
-                lb[c : c + 2], ub[c : c + 2] = -INF, INF
-                lb[c + 2], ub[c + 2] = min(f_min, cap[s]), cap[s]
+            k = fz[4 * j : 4 * j + 4]
+            lb[k], ub[k] = min(f_min, cap[s]), cap[s]
         o = nf  # where A's bounds start in lb/ub
         A[0:6, nf:] = dyn.M[:6]
         for j, s in enumerate(contacts):
-            A[0:6, 12 * j : 12 * j + 12] = -buf["JW"][s][:6]
-        lb[o : o + 6] = ub[o : o + 6] = -dyn.h[:6]
+            A[0:6, 12 * j : 12 * j + 12] = buf["JW"][s][:6]
+            A[0:6, 12 * j : 12 * j + 12] *= -1.0
+        np.negative(dyn.h[:6], out=lb[o : o + 6])
+        ub[o : o + 6] = lb[o : o + 6]
         row = 6
         if hard:
             for s in contacts:
                 A[row : row + 6, nf:] = dyn.J[s]
-                lb[o + row : o + row + 6] = targets.contact[s] - dyn.Jdot_qd[s]
+                np.subtract(targets.contact[s], dyn.Jdot_qd[s], out=lb[o + row : o + row + 6])
                 ub[o + row : o + row + 6] = lb[o + row : o + row + 6]
                 row += 6
-        tr = slice(row, row + nu)
+        tr = buf["torque"]
         A[tr, nf:] = dyn.M[6:]
         for j, s in enumerate(contacts):
-            A[tr, 12 * j : 12 * j + 12] = -buf["JW"][s][6:]
-        lb[o + row : o + row + nu] = -self.tau_limit - dyn.h[6:]
-        ub[o + row : o + row + nu] = self.tau_limit - dyn.h[6:]
-        row += nu
-        nfac = len(self.normals)
-        for j, s in enumerate(contacts):
-            yaw = float(np.arctan2(dyn.sole_rot[s][1, 0], dyn.sole_rot[s][0, 0]))
-            for k in range(4):
-                c = 12 * j + 3 * k
-                cone_rows(self.normals, yaw, mu[s], A[row : row + nfac, c : c + 3])
-                lb[o + row : o + row + nfac] = -INF
-                ub[o + row : o + row + nfac] = 0.0
-                row += nfac
+            np.negative(buf["JW"][s][6:], out=A[tr, 12 * j : 12 * j + 12])
+        np.subtract(-self.tau_limit, dyn.h[6:], out=lb[o + tr.start : o + tr.stop])
+        np.subtract(self.tau_limit, dyn.h[6:], out=ub[o + tr.start : o + tr.stop])
+        if contacts:
+            rows, cx, cy, cz = buf["cone"]
+            nfac = len(self.normals)
+            nx = np.empty(len(rows))
+            ny = np.empty(len(rows))
+            muv = np.empty(len(rows))
+            for j, s in enumerate(contacts):
+                R = dyn.sole_rot[s]
+                yaw = np.arctan2(R[1, 0], R[0, 0])
+                c, si = np.cos(yaw), np.sin(yaw)
+                sl = slice(4 * nfac * j, 4 * nfac * (j + 1))
+                nx[sl] = np.tile(c * self.normals[:, 0] - si * self.normals[:, 1], 4)
+                ny[sl] = np.tile(si * self.normals[:, 0] + c * self.normals[:, 1], 4)
+                muv[sl] = -mu[s]
+            A[rows, cx] = nx
+            A[rows, cy] = ny
+            A[rows, cz] = muv
         return QP(
             H=H, g=g, A=A, lb=lb, ub=ub, sense=buf["sense"], nf=nf, contacts=contacts,
-            points=points, offsets=offsets, JW=buf["JW"], torque_rows=tr,
-            eq_rows=slice(0, buf["m_eq"]),
+            points=buf["points"], offsets=buf["offsets"], JW=buf["JW"], torque_rows=tr,
+            eq_rows=slice(0, buf["m_eq"]), cone_rows=buf["cones"],
         )  # fmt: skip
 
 

@@ -1,96 +1,107 @@
-"""The controller's tasks, each a least-squares term ``|| A x - b ||²`` over the decision
-vector ``x = [f (3 per corner in contact); qdd (nv)]``, written in place into a block of
-rows of ``A`` and ``b``; the assembler weights and sums them, ``H = A^T diag(w) A``,
-``g = -A^T diag(w) b``.
+"""The controller's tasks, each a weighted least-squares term ``|| A x - b ||²_W`` over
+the decision vector ``x = [f (3 per corner in contact); qdd (nv)]``, added as its
+``(H, g)`` pair, ``H += A^T W A``, ``g -= A^T W b``, into the block of ``x`` it acts on:
+the centroidal tasks act on the forces alone, the others on the accelerations alone,
+so the QP's Hessian is block-diagonal and each block is summed in place.
 
-The centroidal tasks act on the contact forces alone, which is exact under the
-floating-base equality: ``m c'' = sum f + m g`` and ``L' = sum (p_k - c) x f_k``
-(about the CoM), so neither needs the CoM Jacobian's drift. The others are task-space
-accelerations, ``J qdd + Jdot qd = a_des``, with ``a_des`` a PD towards the reference
-plus its feed-forward.
+The centroidal tasks are exact under the floating-base equality:
+``m c'' = sum f + m g`` and ``L' = sum (p_k - c) x f_k`` (about the CoM), so neither
+needs the CoM Jacobian's drift. The others are task-space accelerations,
+``J qdd + Jdot qd = a_des``, with ``a_des`` a PD towards the reference plus its
+feed-forward.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
 from ....params import GRAVITY
 
 
-def com_rows(
-    A: np.ndarray, b: np.ndarray, nf: int, mass: float, acceleration: np.ndarray
-) -> None:
-    """(3, n) rows: the CoM acceleration ``sum f / m - g = c''_des`` (3,) [m/s²]."""
-    A[:] = 0.0
-    for c in range(0, nf, 3):
-        A[0, c] = A[1, c + 1] = A[2, c + 2] = 1.0 / mass
-    b[:] = acceleration
-    b[2] += GRAVITY
+def com_block(nf: int) -> np.ndarray:
+    """(nf, nf) ``A^T A`` of the CoM rows ``A = [I I ... I]`` (constant per contact set)."""
+    k = nf // 3
+    return np.kron(np.ones((k, k)), np.eye(3))
 
 
-def momentum_rows(
-    A: np.ndarray, b: np.ndarray, points: np.ndarray, com: np.ndarray, mass: float,
-    rate: np.ndarray,
+def add_com(
+    Hf: np.ndarray, gf: np.ndarray, block: np.ndarray, mass: float, acceleration: np.ndarray,
+    weight: float,
 ) -> None:  # fmt: skip
-    """(3, n) rows: the rate of the angular momentum about the CoM,
-    ``sum (p_k - c) x f_k / m = L'_des / m``; points (k, 3) [m] the corners in contact,
-    rate (3,) [N m] the desired ``L'``."""
-    A[:] = 0.0
-    for k, p in enumerate(points):
-        r = (p - com) / mass
-        A[:, 3 * k : 3 * k + 3] = ((0.0, -r[2], r[1]), (r[2], 0.0, -r[0]), (-r[1], r[0], 0.0))
-    b[:] = rate / mass
+    """The CoM acceleration ``sum f / m - g = c''_des`` (3,) [m/s²]: ``block`` from
+    :func:`com_block`."""
+    Hf += (weight / mass**2) * block
+    b = acceleration.copy()
+    b[2] += GRAVITY
+    gf -= np.tile(weight * b / mass, len(gf) // 3)
 
 
-def rotation_error(R_des: np.ndarray, R: np.ndarray) -> np.ndarray:
+def momentum_rows(lever: np.ndarray, mass: float, out: np.ndarray) -> np.ndarray:
+    """(3, 3k) into ``out``: ``sum (p_k - c) x f_k / m`` as rows over the corner forces,
+    ``lever`` (k, 3) [m] the corners from the CoM."""
+    r = lever / mass
+    out[0, 1::3], out[0, 2::3] = -r[:, 2], r[:, 1]
+    out[1, 0::3], out[1, 2::3] = r[:, 2], -r[:, 0]
+    out[2, 0::3], out[2, 1::3] = -r[:, 1], r[:, 0]
+    return out
+
+
+def add_rows(
+    H: np.ndarray, g: np.ndarray, A: np.ndarray, b: np.ndarray, weight: np.ndarray
+) -> None:
+    """A general term: rows ``A`` (k, n) of target ``b`` (k,), weights (k,)."""
+    WA = A * weight[:, None]
+    H += A.T @ WA
+    g -= WA.T @ b
+
+
+def add_frame(
+    Hq: np.ndarray, gq: np.ndarray, J: np.ndarray, Jdot_qd: np.ndarray,
+    acceleration: np.ndarray, weight: np.ndarray,
+) -> None:  # fmt: skip
+    """A frame's acceleration ``J qdd + Jdot qd = a_des``: J (k, nv), Jdot_qd,
+    acceleration and weight (k,)."""
+    add_rows(Hq, gq, J, acceleration - Jdot_qd, weight)
+
+
+def add_posture(Hq: np.ndarray, gq: np.ndarray, acceleration: np.ndarray, weight: float) -> None:
+    """Every hinge's acceleration ``qdd_j = a_j`` (nu,) [rad/s²] (the last nu of qdd)."""
+    nu = len(acceleration)
+    d = np.einsum("ii->i", Hq)
+    d[-nu:] += weight
+    gq[-nu:] -= weight * acceleration
+
+
+def rotation_error(R_des: np.ndarray, R: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     """(3,) [rad] the rotation vector taking ``R`` (3, 3) to ``R_des`` (world axes)."""
     E = R_des @ R.T
-    v = 0.5 * np.array([E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]])
-    s = np.linalg.norm(v)
-    if s < 1e-9:
-        return v
-    angle = np.arctan2(s, 0.5 * (E[0, 0] + E[1, 1] + E[2, 2] - 1.0))
-    return v * (angle / s)
+    x, y, z = 0.5 * (E[2, 1] - E[1, 2]), 0.5 * (E[0, 2] - E[2, 0]), 0.5 * (E[1, 0] - E[0, 1])
+    s = math.sqrt(x * x + y * y + z * z)
+    k = 1.0
+    if s > 1e-9:
+        k = math.atan2(s, 0.5 * (E[0, 0] + E[1, 1] + E[2, 2] - 1.0)) / s
+    out = np.empty(3) if out is None else out
+    out[0], out[1], out[2] = k * x, k * y, k * z
+    return out
 
 
-def yaw_matrix(yaw: float) -> np.ndarray:
+def yaw_matrix(yaw: float, out: np.ndarray | None = None) -> np.ndarray:
     """(3, 3) the rotation by ``yaw`` [rad] about the vertical."""
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def frame_rows(
-    A: np.ndarray, b: np.ndarray, nf: int, J: np.ndarray, Jdot_qd: np.ndarray,
-    acceleration: np.ndarray,
-) -> None:  # fmt: skip
-    """(k, n) rows: a frame's acceleration ``J qdd + Jdot qd = a_des``; J (k, nv),
-    Jdot_qd and acceleration (k,)."""
-    A[:, :nf] = 0.0
-    A[:, nf:] = J
-    np.subtract(acceleration, Jdot_qd, out=b)
-
-
-def posture_rows(A: np.ndarray, b: np.ndarray, nf: int, acceleration: np.ndarray) -> None:
-    """(nu, n) rows: every hinge's acceleration ``qdd_j = a_j`` (nu,) [rad/s²]."""
-    A[:] = 0.0
-    nu = len(acceleration)
-    A[:, nf + 6 :][np.arange(nu), np.arange(nu)] = 1.0
-    b[:] = acceleration
-
-
-def pd(
-    kp: float, kd: float, error: np.ndarray, velocity_error: np.ndarray, feedforward: np.ndarray
-) -> np.ndarray:
-    """``a = a_ff + kp e + kd e'``."""
-    return feedforward + kp * error + kd * velocity_error
+    c, s = math.cos(yaw), math.sin(yaw)
+    out = np.zeros((3, 3)) if out is None else out
+    out[0, 0], out[0, 1], out[1, 0], out[1, 1], out[2, 2] = c, -s, s, c, 1.0
+    return out
 
 
 __all__ = [
-    "com_rows",
-    "frame_rows",
+    "add_com",
+    "add_frame",
+    "add_posture",
+    "add_rows",
+    "com_block",
     "momentum_rows",
-    "pd",
-    "posture_rows",
     "rotation_error",
     "yaw_matrix",
 ]
