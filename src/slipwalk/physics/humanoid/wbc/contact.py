@@ -106,7 +106,9 @@ class ContactSwitch:
         for s in FEET:
             r = soles[s]
             if self.on[s]:
-                if r.swing:
+                # the plan's lift-off; a sole that landed early (the second half of its
+                # planned swing) stays down
+                if r.swing and r.swing_progress < 0.5:
                     self.on[s] = False
                     self.late[s] = 0.0
                     self.events.append((s, "lift"))
@@ -122,7 +124,7 @@ class ContactSwitch:
                     self.on[s], self.since_landing[s] = True, 0.0
                     self.events.append((s, "land"))
             if self.on[s]:
-                lift = min(max(r.liftoff_in / self.lift_ramp, 0.0), 1.0)
+                lift = 1.0 if r.swing else min(max(r.liftoff_in / self.lift_ramp, 0.0), 1.0)
                 land = self.land_floor + (1.0 - self.land_floor) * min(
                     self.since_landing[s] / self.land_ramp, 1.0
                 )

@@ -67,6 +67,7 @@ class TorqueParams:
     posture: float = 0.01  # weight: posture
     contact: float = 1e4  # weight: sole acceleration when hard_contacts is off
     force_regularisation: float = 3e-4  # [1/N²] spreads the forces over the corners
+    force_alignment: float = 3e-3  # [1/N²] each corner force across the total's direction
     acceleration_regularisation: float = 1e-6
 
     def __post_init__(self) -> None:

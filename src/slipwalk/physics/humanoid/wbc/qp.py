@@ -25,9 +25,18 @@ from typing import Any
 
 import numpy as np
 
+from ....params import GRAVITY
 from ..model import FEET
 from .contact import wrench_map
-from .tasks import add_com, add_frame, add_posture, add_rows, com_block, momentum_rows
+from .tasks import (
+    add_com,
+    add_force_alignment,
+    add_frame,
+    add_posture,
+    add_rows,
+    com_block,
+    momentum_rows,
+)
 
 INF = 1e30  # DAQP's infinity
 EQUALITY = 5  # DAQP's sense of an equality row
@@ -174,6 +183,9 @@ class QPBuilder:
             lever = buf["points"] - dyn.com
             L = momentum_rows(lever, dyn.mass, buf["L"])
             add_rows(Hf, gf, L, targets.momentum_rate / dyn.mass, targets.w_momentum)
+            force = targets.com.copy()
+            force[2] += GRAVITY
+            add_force_alignment(Hf, force, weights.force_regularisation, weights.force_alignment)
         for s in buf["swing"]:
             add_frame(Hq, gq, dyn.J[s], dyn.Jdot_qd[s], targets.sole[s], targets.w_sole)
         add_frame(Hq, gq, dyn.Jr["pelvis"], dyn.Jrdot_qd["pelvis"], targets.pelvis, targets.w_pelvis)
@@ -183,7 +195,6 @@ class QPBuilder:
             for s in contacts:
                 add_frame(Hq, gq, dyn.J[s], dyn.Jdot_qd[s], targets.contact[s], targets.w_contact)
         d = np.einsum("ii->i", H)
-        d[:nf] += weights.force_regularisation
         d[nf:] += weights.acceleration_regularisation
 
         A, lb, ub = buf["A"], buf["lb"], buf["ub"]

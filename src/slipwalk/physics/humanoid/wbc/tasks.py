@@ -66,6 +66,20 @@ def add_frame(
     add_rows(Hq, gq, J, acceleration - Jdot_qd, weight)
 
 
+def add_force_alignment(
+    Hf: np.ndarray, direction: np.ndarray, along: float, across: float
+) -> None:
+    """Every corner force towards the direction (3,) of the desired total force:
+    ``sum_k f_k' (along d d' + across (I - d d')) f_k``. With ``across`` above
+    ``along`` the corners share the total force's ratio ``|f_t| / f_z`` instead of
+    sharing its tangential part equally (which would load a lightly pressed corner to
+    its cone first)."""
+    d = direction / np.linalg.norm(direction)
+    R = across * np.eye(3) + (along - across) * np.outer(d, d)
+    for c in range(0, len(Hf), 3):
+        Hf[c : c + 3, c : c + 3] += R
+
+
 def add_posture(Hq: np.ndarray, gq: np.ndarray, acceleration: np.ndarray, weight: float) -> None:
     """Every hinge's acceleration ``qdd_j = a_j`` (nu,) [rad/s²] (the last nu of qdd)."""
     nu = len(acceleration)
@@ -97,6 +111,7 @@ def yaw_matrix(yaw: float, out: np.ndarray | None = None) -> np.ndarray:
 
 __all__ = [
     "add_com",
+    "add_force_alignment",
     "add_frame",
     "add_posture",
     "add_rows",
