@@ -18,7 +18,7 @@ import numpy as np
 from ....errors import ParameterError, SolveError
 from ....params import GRAVITY, check_nonnegative, check_positive
 from ....solvers.daqp_backend import solve_once
-from ..model import FEET, standing
+from ..model import FEET, com_height, standing
 from ..robots import RobotDescription
 from .contact import ContactSwitch, cone_normals, corners
 from .dynamics import Dynamics
@@ -126,7 +126,8 @@ class TorqueController:
         model: the robot's ``MjModel`` with motors (``build_model(..., actuators="torque")``).
         robot: its description (soles, pelvis, torso, posture).
         params: gains, weights, contact rules.
-        omega: [1/s] the LIPM's ``sqrt(g / h)`` of the plan (the DCM's time constant).
+        omega: [1/s] the LIPM's ``sqrt(g / h)`` of the plan (the DCM's time constant);
+            None: from the robot's standing CoM height.
 
     ``step(data, ref)`` reads ``data`` with its position and velocity stages current
     (after ``mj_step1``, or ``mj_forward``) and returns the torques (nu,) [N m] in
@@ -163,7 +164,10 @@ class TorqueController:
             p.touchdown_force * self.weight, p.late_landing,
         )  # fmt: skip
         self.posture = standing(model, robot)[7:].copy()  # hinge angles, dof order
-        self.omega = float(omega) if omega is not None else None
+        self.omega = float(
+            check_positive("omega", omega) if omega is not None
+            else np.sqrt(GRAVITY / com_height(model, robot))
+        )  # fmt: skip
         self.targets = _Targets(nu, p)
         self.qp: QP | None = None
         self.x: np.ndarray | None = None
@@ -225,7 +229,7 @@ class TorqueController:
     def _centroidal(self, ref: TickReference, points: np.ndarray) -> None:
         """The CoM acceleration (DCM law) and the angular momentum's rate."""
         p, dyn, tg = self.params, self.dyn, self.targets
-        w = self.omega if self.omega is not None else np.sqrt(GRAVITY / ref.com[2])
+        w = self.omega
         c, v = dyn.com, dyn.com_vel
         xi = c[:2] + v[:2] / w
         xi_ref = ref.com[:2] + ref.com_velocity[:2] / w
