@@ -33,7 +33,6 @@ from .measure import HumanoidReplay, Recorder
 from .model import FEET, FLOOR, Simulation, build_model, mujoco_module, standing
 from .robots import RobotDescription, robot
 from .wbc import PatternReferences, TorqueController, TorqueParams
-from .wbc.contact import twist_capacity
 from .wbc.tasks import rotation_error, yaw_matrix
 
 Frame = Callable[[Any, Any, float], None]  # (model, data, t) after each control tick
@@ -227,19 +226,13 @@ def walk_torque(
         mj.mj_step1(model, data)
         start = time.perf_counter()
         data.ctrl[:] = ctl.step(data, r)
-        used = ctl
         if not settling:
             tick_time[i] = time.perf_counter() - start
-            solve_time[i] = used.solve_time
-            usage[i] = np.max(np.abs(used.tau) / used.tau_limit)
-            rec.command(i, ref.com[i], used.zmp_des)
+            solve_time[i] = ctl.solve_time
+            usage[i] = np.max(np.abs(ctl.tau) / ctl.tau_limit)
+            rec.command(i, ref.com[i], ctl.zmp_des)
             for k, s in enumerate(FEET):
-                if s in used.qp.contacts:
-                    j = used.qp.contacts.index(s)
-                    f = used.x[12 * j : 12 * j + 12].reshape(4, 3)
-                    off = used.qp.offsets[4 * j : 4 * j + 4]
-                    twist[i, k] = float(np.sum(off[:, 0] * f[:, 1] - off[:, 1] * f[:, 0]))
-                    capacity[i, k] = twist_capacity(off, f[:, 2], used.mu_cone[s])
+                twist[i, k], capacity[i, k] = ctl.twist(s)
         model.geom_friction[floor, 0] = mu[i]
         for s in FEET:  # the friction under each sole for the coming tick
             m = terrain.foot(data.site_xpos[rec.site[s]][:2], half, mu[i]) if terrain else mu[i]

@@ -10,4 +10,10 @@ is :class:`TorqueController` with :class:`TorqueParams` and :class:`TickReferenc
 from .controller import TorqueController, TorqueParams
 from .reference import PatternReferences, SoleReference, TickReference
 
-__all__ = ["PatternReferences", "SoleReference", "TickReference", "TorqueController", "TorqueParams"]
+__all__ = [
+    "PatternReferences",
+    "SoleReference",
+    "TickReference",
+    "TorqueController",
+    "TorqueParams",
+]

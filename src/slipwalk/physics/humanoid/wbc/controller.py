@@ -20,7 +20,7 @@ from ....params import GRAVITY, check_nonnegative, check_positive
 from ....solvers.daqp_backend import solve_once
 from ..model import FEET, com_height, standing
 from ..robots import RobotDescription
-from .contact import ContactSwitch, cone_normals, corners
+from .contact import ContactSwitch, cone_normals, corners, twist_capacity
 from .dynamics import Dynamics
 from .qp import QP, QPBuilder
 from .reference import TickReference
@@ -98,7 +98,9 @@ class TorqueParams:
                 "more cone_facets allow a larger margin",
             )
         if self.min_force >= self.max_force:
-            raise ParameterError("torque.min_force", self.min_force, f"below max_force = {self.max_force}")
+            raise ParameterError(
+                "torque.min_force", self.min_force, f"below max_force = {self.max_force}"
+            )
 
 
 class _Targets:
@@ -144,7 +146,9 @@ class TorqueController:
     ) -> None:  # fmt: skip
         self.params = p = params if params is not None else TorqueParams()
         self.model, self.robot = model, robot
-        if not np.all(model.actuator_biastype == 0) or not np.all(model.actuator_gainprm[:, 0] == 1):
+        if not np.all(model.actuator_biastype == 0) or not np.all(
+            model.actuator_gainprm[:, 0] == 1
+        ):
             raise ParameterError(
                 "model.actuators", "position", "motors: build_model(..., actuators='torque')"
             )
@@ -186,10 +190,20 @@ class TorqueController:
 
     def forces(self, side: str) -> np.ndarray:
         """(4, 3) [N] the QP's corner forces on a sole (zeros in swing), world axes."""
-        if self.qp is None or side not in self.qp.contacts:
+        if self.qp is None or self.x is None or side not in self.qp.contacts:
             return np.zeros((4, 3))
         j = self.qp.contacts.index(side)
         return self.x[12 * j : 12 * j + 12].reshape(4, 3)
+
+    def twist(self, side: str) -> tuple[float, float]:
+        """The QP's moment about the vertical through a sole's centre [N m] and its
+        capacity ``sum_k mu' f_zk |r_k|`` [N m] (both NaN in swing)."""
+        if self.qp is None or side not in self.qp.contacts:
+            return float("nan"), float("nan")
+        j = self.qp.contacts.index(side)
+        f, r = self.forces(side), self.qp.offsets[4 * j : 4 * j + 4]
+        mz = float(np.sum(r[:, 0] * f[:, 1] - r[:, 1] * f[:, 0]))
+        return mz, twist_capacity(r, f[:, 2], self.mu_cone[side])
 
     def step(self, data: Any, ref: TickReference) -> np.ndarray:
         """The torques (nu,) [N m] in actuator order for this tick."""
@@ -270,5 +284,6 @@ class TorqueController:
             out -= p.body_kd * dyn.body_omega[b]
         np.multiply(self.posture - dyn.q, p.posture_kp, out=tg.posture)
         tg.posture -= p.posture_kd * dyn.qd
+
 
 __all__ = ["TorqueController", "TorqueParams"]

@@ -173,7 +173,7 @@ class QPBuilder:
         their weights ``w_sole``, ``w_pelvis``, ``w_torso``, ``w_contact``, ``w_momentum``
         (arrays)); weights: the :class:`~.controller.TorqueParams` (scalar weights).
         """
-        nu, nf, hard = self.nu, buf["nf"], buf["hard"]
+        nf, hard = buf["nf"], buf["hard"]
         H, g, Hf, Hq = buf["H"], buf["g"], buf["Hf"], buf["Hq"]
         gf, gq = g[:nf], g[nf:]
         H.fill(0.0)
@@ -188,7 +188,9 @@ class QPBuilder:
             add_force_alignment(Hf, force, weights.force_regularisation, weights.force_alignment)
         for s in buf["swing"]:
             add_frame(Hq, gq, dyn.J[s], dyn.Jdot_qd[s], targets.sole[s], targets.w_sole)
-        add_frame(Hq, gq, dyn.Jr["pelvis"], dyn.Jrdot_qd["pelvis"], targets.pelvis, targets.w_pelvis)
+        add_frame(
+            Hq, gq, dyn.Jr["pelvis"], dyn.Jrdot_qd["pelvis"], targets.pelvis, targets.w_pelvis
+        )
         add_frame(Hq, gq, dyn.Jr["torso"], dyn.Jrdot_qd["torso"], targets.torso, targets.w_torso)
         add_posture(Hq, gq, targets.posture, weights.posture)
         if not hard:

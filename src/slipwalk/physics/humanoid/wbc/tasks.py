@@ -66,9 +66,7 @@ def add_frame(
     add_rows(Hq, gq, J, acceleration - Jdot_qd, weight)
 
 
-def add_force_alignment(
-    Hf: np.ndarray, direction: np.ndarray, along: float, across: float
-) -> None:
+def add_force_alignment(Hf: np.ndarray, direction: np.ndarray, along: float, across: float) -> None:
     """Every corner force towards the direction (3,) of the desired total force:
     ``sum_k f_k' (along d d' + across (I - d d')) f_k``. With ``across`` above
     ``along`` the corners share the total force's ratio ``|f_t| / f_z`` instead of
