@@ -22,7 +22,7 @@ from ..model import FEET, com_height, standing
 from ..robots import RobotDescription
 from .contact import ContactSwitch, cone_normals, corners, twist_capacity
 from .dynamics import Dynamics
-from .qp import QP, QPBuilder
+from .qp import INF, QP, QPBuilder
 from .reference import TickReference
 from .tasks import rotation_error, yaw_matrix
 
@@ -32,7 +32,9 @@ class TorqueParams:
     """Gains, weights and contact rules of the torque controller.
 
     Task weights multiply squared residuals in [m/s²]² (CoM, soles' positions), in
-    [rad/s²]² (orientations, posture) and [(N m)/kg]² (the momentum rate).
+    [rad/s²]² (orientations, posture), [(N m)/kg]² (the momentum rate) and [N/kg]² (the
+    corner forces' regularisation: forces over the robot's mass, so that one set of
+    weights suits robots of any size).
     """
 
     rate: float = 1000.0  # [Hz] control rate
@@ -49,6 +51,7 @@ class TorqueParams:
     contact_damping: float = 0.0  # [1/s] a sole in contact: a_des = -k v (its sliding damped)
     dcm_gain: float = 3.0  # [1/s] k of the DCM law: xi' error decays at k
     zmp_margin: float = 0.0  # [m] desired ZMP kept this far inside the support box
+    zmp_clamp: bool = False  # clamp the desired ZMP to that box (else the upper body helps)
     height_kp: float = 100.0  # [1/s²] CoM height
     height_kd: float = 20.0  # [1/s]
     momentum_kd: tuple[float, float, float] = (5.0, 5.0, 10.0)  # [1/s] L' = -k L per axis
@@ -58,6 +61,8 @@ class TorqueParams:
     body_kd: float = 28.0  # [1/s]
     posture_kp: float = 50.0  # [1/s²] every hinge towards the standing posture
     posture_kd: float = 14.0  # [1/s]
+    limit_horizon: float = 0.05  # [s] a hinge brakes so as to stay in its range this far ahead
+    limit_acceleration: float = 200.0  # [rad/s²] the most a bound asks to come back in range
     com: float = 1000.0  # weight: CoM acceleration
     momentum: tuple[float, float, float] = (1.0, 1.0, 10.0)  # weight: L' about x, y, z
     sole_position: float = 100.0  # weight: swing sole position
@@ -66,14 +71,14 @@ class TorqueParams:
     torso: float = 10.0  # weight: torso orientation
     posture: float = 0.01  # weight: posture
     contact: float = 1e4  # weight: sole acceleration when hard_contacts is off
-    force_regularisation: float = 3e-4  # [1/N²] spreads the forces over the corners
-    force_alignment: float = 3e-3  # [1/N²] each corner force across the total's direction
+    force_regularisation: float = 2.5  # [1/(N/kg)²] spreads the forces over the corners
+    force_alignment: float = 25.0  # [1/(N/kg)²] each corner force across the total's direction
     acceleration_regularisation: float = 1e-6
 
     def __post_init__(self) -> None:
         for f in fields(self):
             v = getattr(self, f.name)
-            if f.name in ("hard_contacts",):
+            if f.name in ("hard_contacts", "zmp_clamp"):
                 if not isinstance(v, bool):
                     raise ParameterError(f"torque.{f.name}", v, "true or false")
             elif f.name == "cone_facets":
@@ -84,7 +89,10 @@ class TorqueParams:
                     raise ParameterError(f"torque.{f.name}", v, "three numbers (x, y, z)")
                 for x in v:
                     check_nonnegative(f"torque.{f.name}", x)
-            elif f.name in ("rate", "lift_ramp", "land_ramp", "friction_margin"):
+            elif f.name in (
+                "rate", "lift_ramp", "land_ramp", "friction_margin", "limit_horizon",
+                "limit_acceleration",
+            ):  # fmt: skip
                 check_positive(f"torque.{f.name}", v)
             else:
                 check_nonnegative(f"torque.{f.name}", v)
@@ -114,6 +122,8 @@ class _Targets:
         self.pelvis = np.zeros(3)
         self.torso = np.zeros(3)
         self.posture = np.zeros(nu)
+        self.qdd_min = np.zeros(nu)
+        self.qdd_max = np.zeros(nu)
         self.w_momentum = np.asarray(p.momentum, dtype=float)
         self.w_sole = np.array([p.sole_position] * 3 + [p.sole_orientation] * 3)
         self.w_pelvis = np.full(3, p.pelvis)
@@ -168,6 +178,11 @@ class TorqueController:
             p.touchdown_force * self.weight, p.late_landing,
         )  # fmt: skip
         self.posture = standing(model, robot)[7:].copy()  # hinge angles, dof order
+        jnt = model.dof_jntid[6:]
+        limited = np.asarray(model.jnt_limited[jnt], dtype=bool)
+        rng = np.asarray(model.jnt_range[jnt], dtype=float)
+        self.q_min = np.where(limited, rng[:, 0], -np.inf)  # [rad] dof order
+        self.q_max = np.where(limited, rng[:, 1], np.inf)
         self.omega = float(
             check_positive("omega", omega) if omega is not None
             else np.sqrt(GRAVITY / com_height(model, robot))
@@ -248,7 +263,7 @@ class TorqueController:
         xi = c[:2] + v[:2] / w
         xi_ref = ref.com[:2] + ref.com_velocity[:2] / w
         z = ref.zmp + (1.0 + p.dcm_gain / w) * (xi - xi_ref)
-        if len(points):  # the box around the corners in contact, less the margin
+        if p.zmp_clamp and len(points):  # the box around the corners in contact, less the margin
             lo = points[:, :2].min(axis=0) + p.zmp_margin
             hi = points[:, :2].max(axis=0) - p.zmp_margin
             np.clip(z, np.minimum(lo, hi), np.maximum(lo, hi), out=z)
@@ -284,6 +299,15 @@ class TorqueController:
             out -= p.body_kd * dyn.body_omega[b]
         np.multiply(self.posture - dyn.q, p.posture_kp, out=tg.posture)
         tg.posture -= p.posture_kd * dyn.qd
+        # q + h qd + h²/2 qdd within the range, h the braking horizon; a hinge past its
+        # range is asked back by at most limit_acceleration
+        h, cap = p.limit_horizon, p.limit_acceleration
+        ahead = dyn.q + h * dyn.qd
+        np.clip(2.0 * (self.q_min - ahead) / h**2, -np.inf, cap, out=tg.qdd_min)
+        np.clip(2.0 * (self.q_max - ahead) / h**2, -cap, np.inf, out=tg.qdd_max)
+        np.maximum(tg.qdd_max, tg.qdd_min, out=tg.qdd_max)
+        np.maximum(tg.qdd_min, -INF, out=tg.qdd_min)
+        np.minimum(tg.qdd_max, INF, out=tg.qdd_max)
 
 
 __all__ = ["TorqueController", "TorqueParams"]

@@ -10,6 +10,7 @@ through the actuated rows of the dynamics, ``tau = M_a qdd + h_a - (J_c^T W f)_a
            J_s qdd + Jdot_s qd = -k_c v_s   per sole in contact        (6 rows, =)
            tau_min <= M_a qdd + h_a - (J_c^T W f)_a <= tau_max         (nu rows)
            n_j . f_tk <= mu' f_zk  for each corner k, side j           (facets rows)
+           qdd_min <= qdd_a <= qdd_max      the joint limits            (nu rows)
            f_min <= f_zk <= cap                                        (simple bounds)
 
 The sole-contact rows are 6 per sole (the site's acceleration), not 3 per corner: the
@@ -56,7 +57,7 @@ class QP:
         offsets: (nf / 3, 3) [m] each corner from its sole site.
         JW: side -> (nv, 12) ``J^T W`` of each sole in contact.
         torque_rows: slice of ``A``'s torque rows; eq_rows: slice of its equalities;
-        cone_rows: slice of its friction rows.
+        cone_rows: slice of its friction rows; limit_rows: slice of its joint limits.
     """
 
     H: np.ndarray
@@ -73,6 +74,7 @@ class QP:
     torque_rows: slice
     eq_rows: slice
     cone_rows: slice
+    limit_rows: slice
 
     def torques(self, x: np.ndarray, dyn: Any, out: np.ndarray) -> np.ndarray:
         """(nu,) [N m] into ``out``: the joint torques of a solution ``x``, in dof order."""
@@ -112,7 +114,7 @@ class QPBuilder:
         nfac = len(self.normals)
         m_eq = 6 + (6 * nc if hard else 0)
         ncone = nfac * 4 * nc
-        m = m_eq + nu + ncone
+        m = m_eq + nu + ncone + nu
         H = np.zeros((n, n))
         lb, ub = np.zeros(nf + m), np.zeros(nf + m)
         sense = np.zeros(nf + m, dtype=np.int32)
@@ -121,21 +123,25 @@ class QPBuilder:
         ft = np.setdiff1d(np.arange(nf), fz)
         lb[ft], ub[ft] = -INF, INF
         c0 = nf + m_eq + nu  # where the cone rows' bounds start
-        lb[c0:], ub[c0:] = -INF, 0.0
+        lb[c0 : c0 + ncone], ub[c0 : c0 + ncone] = -INF, 0.0
         # cone entries: row r of corner k has (nx, ny, -mu) in the columns of f_k
         rows = m_eq + nu + np.arange(ncone)
         corner = np.repeat(np.arange(4 * nc), nfac)
+        A = np.zeros((m, n))
+        lim = m_eq + nu + ncone  # the joint-limit rows: qdd of each hinge
+        A[lim + np.arange(nu), nf + 6 + np.arange(nu)] = 1.0
         buf = {
             "n": n, "nf": nf, "m_eq": m_eq, "hard": hard,
             "H": H, "Hf": H[:nf, :nf], "Hq": H[nf:, nf:], "g": np.zeros(n),
-            "A": np.zeros((m, n)), "lb": lb, "ub": ub, "sense": sense, "fz": fz,
+            "A": A, "lb": lb, "ub": ub, "sense": sense, "fz": fz,
             "cone": (rows, 3 * corner, 3 * corner + 1, 3 * corner + 2),
             "com": com_block(nf), "L": np.zeros((3, nf)),
             "points": np.zeros((4 * nc, 3)), "offsets": np.zeros((4 * nc, 3)),
             "W": {s: wrench_map(np.zeros((4, 3)), np.zeros((6, 12)), True) for s in contacts},
             "JW": {s: np.zeros((nv, 12)) for s in contacts},
             "swing": [s for s in FEET if s not in contacts],
-            "torque": slice(m_eq, m_eq + nu), "cones": slice(m_eq + nu, m),
+            "torque": slice(m_eq, m_eq + nu), "cones": slice(m_eq + nu, lim),
+            "limits": slice(lim, m),
         }  # fmt: skip
         self._buffers[key] = buf
         return buf
@@ -169,7 +175,8 @@ class QPBuilder:
         floor; cap: side -> [N] largest normal force per corner; f_min: [N] the least;
         mu: side -> the cones' friction (margin included); targets: the desired
         accelerations (``com`` (3,), ``momentum_rate`` (3,), ``sole`` side -> (6,),
-        ``pelvis``, ``torso`` (3,), ``posture`` (nu,), ``contact`` side -> (6,), and
+        ``pelvis``, ``torso`` (3,), ``posture`` (nu,), ``contact`` side -> (6,), the
+        hinges' acceleration bounds ``qdd_min``, ``qdd_max`` (nu,), and
         their weights ``w_sole``, ``w_pelvis``, ``w_torso``, ``w_contact``, ``w_momentum``
         (arrays)); weights: the :class:`~.controller.TorqueParams` (scalar weights).
         """
@@ -185,7 +192,10 @@ class QPBuilder:
             add_rows(Hf, gf, L, targets.momentum_rate / dyn.mass, targets.w_momentum)
             force = targets.com.copy()
             force[2] += GRAVITY
-            add_force_alignment(Hf, force, weights.force_regularisation, weights.force_alignment)
+            m2 = dyn.mass**2
+            add_force_alignment(
+                Hf, force, weights.force_regularisation / m2, weights.force_alignment / m2
+            )
         for s in buf["swing"]:
             add_frame(Hq, gq, dyn.J[s], dyn.Jdot_qd[s], targets.sole[s], targets.w_sole)
         add_frame(
@@ -224,6 +234,9 @@ class QPBuilder:
             np.negative(buf["JW"][s][6:], out=A[tr, 12 * j : 12 * j + 12])
         np.subtract(-self.tau_limit, dyn.h[6:], out=lb[o + tr.start : o + tr.stop])
         np.subtract(self.tau_limit, dyn.h[6:], out=ub[o + tr.start : o + tr.stop])
+        lim = buf["limits"]
+        lb[o + lim.start : o + lim.stop] = targets.qdd_min
+        ub[o + lim.start : o + lim.stop] = targets.qdd_max
         if contacts:
             rows, cx, cy, cz = buf["cone"]
             nfac = len(self.normals)
@@ -244,7 +257,7 @@ class QPBuilder:
         return QP(
             H=H, g=g, A=A, lb=lb, ub=ub, sense=buf["sense"], nf=nf, contacts=contacts,
             points=buf["points"], offsets=buf["offsets"], JW=buf["JW"], torque_rows=tr,
-            eq_rows=slice(0, buf["m_eq"]), cone_rows=buf["cones"],
+            eq_rows=slice(0, buf["m_eq"]), cone_rows=buf["cones"], limit_rows=lim,
         )  # fmt: skip
 
 
