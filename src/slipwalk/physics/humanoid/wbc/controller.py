@@ -48,8 +48,10 @@ class TorqueParams:
     touchdown_force: float = 0.05  # [-] of the weight: measured force that means touch-down
     late_landing: float = 0.05  # [s] after the planned landing, a sole is on the floor anyway
     hard_contacts: bool = True  # soles in contact: equality (True) or a task of weight contact
-    contact_damping: float = 0.0  # [1/s] a sole in contact: a_des = -k v (its sliding damped)
+    contact_damping: float = 20.0  # [1/s] a sole in contact: a_des = -k v (drift damped)
+    contact_flat: float = 100.0  # [1/s²] a sole in contact turned back flat (roll, pitch)
     dcm_gain: float = 3.0  # [1/s] k of the DCM law: xi' error decays at k
+    cop_margin: float = 0.0  # [m] the QP's corner points this far inside the sole's edges
     zmp_margin: float = 0.0  # [m] desired ZMP kept this far inside the support box
     zmp_clamp: bool = False  # clamp the desired ZMP to that box (else the upper body helps)
     height_kp: float = 100.0  # [1/s²] CoM height
@@ -171,7 +173,14 @@ class TorqueController:
         self.ctrl_range = ctrl
         self.weight = self.dyn.mass * GRAVITY
         self.dt = 1.0 / p.rate
-        self.sole = corners(*robot.sole_size)
+        length, width = robot.sole_size
+        if min(length, width) <= 2 * p.cop_margin:
+            raise ParameterError(
+                "torque.cop_margin", p.cop_margin, f"below half the sole's size {robot.sole_size}"
+            )
+        # the corner points, cop_margin inside the sole's edges: the CoP never reaches an
+        # edge, where the sole would start to roll and leave two corners in the air
+        self.sole = corners(length - 2 * p.cop_margin, width - 2 * p.cop_margin)
         self.builder = QPBuilder(model.nv, self.sole, cone_normals(p.cone_facets), limit)
         self.switch = ContactSwitch(
             self.dt, p.max_force * self.weight, p.lift_ramp, p.land_ramp, p.land_floor,
@@ -282,7 +291,14 @@ class TorqueController:
         e, R = self._e, self._R
         for s in FEET:
             if s in contacts:
-                np.multiply(dyn.sole_vel[s], -p.contact_damping, out=tg.contact[s])
+                # held: no acceleration but a damping of its drift and, about the
+                # horizontal axes, a pull back to flat (a sole left rolling on an edge
+                # carries on two corners and twists)
+                c = tg.contact[s]
+                np.multiply(dyn.sole_vel[s], -p.contact_damping, out=c)
+                Rs = dyn.sole_rot[s]
+                rotation_error(yaw_matrix(float(np.arctan2(Rs[1, 0], Rs[0, 0])), R), Rs, e)
+                c[3:5] += p.contact_flat * e[:2]
                 continue
             r = ref.soles[s]
             a, vel = tg.sole[s], dyn.sole_vel[s]
