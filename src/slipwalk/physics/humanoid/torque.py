@@ -89,6 +89,8 @@ class TorqueWalk:
         fallbacks: ticks whose QP with hard contacts was infeasible and were solved with
             weighted contacts instead.
         wall_time: [s] the loop's wall time (physics, control, measurement).
+        cpu_time: [s] the process's CPU time over the loop (the same work, less the
+            time other programs took from this one on a shared machine).
     """
 
     replay: HumanoidReplay
@@ -99,11 +101,17 @@ class TorqueWalk:
     torque_usage: np.ndarray
     fallbacks: int
     wall_time: float
+    cpu_time: float
 
     @property
     def real_time_factor(self) -> float:
         """[-] wall time over simulated time (below 1: faster than real time)."""
         return self.wall_time / max(float(self.replay.t[-1]), 1e-9)
+
+    @property
+    def cpu_real_time_factor(self) -> float:
+        """[-] CPU time over simulated time: the real-time factor on an idle core."""
+        return self.cpu_time / max(float(self.replay.t[-1]), 1e-9)
 
 
 def told_friction(run: Run, ref: ControlTrajectory) -> dict[str, np.ndarray]:
@@ -252,7 +260,7 @@ def walk_torque(
         tick(0, True)
     ctl.switch.reset()
     ctl.fallbacks = 0
-    wall = time.perf_counter()
+    wall, cpu = time.perf_counter(), time.process_time()
     with _progress.bar(n, f"{run.scenario.name} on {desc.name} (torque)", "tick", progress) as bar:
         for i in range(n):
             rec.measure(i)
@@ -268,13 +276,13 @@ def walk_torque(
                 break
             if (i + 1) % 100 == 0:
                 bar.update(100)
-    wall = time.perf_counter() - wall
+    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
     out = rec.result()
     keep = slice(0, len(out.t))
     return TorqueWalk(
         replay=out, solve_time=solve_time[keep], tick_time=tick_time[keep], twist=twist[keep],
         twist_capacity=capacity[keep], torque_usage=usage[keep], fallbacks=ctl.fallbacks,
-        wall_time=wall,
+        wall_time=wall, cpu_time=cpu,
     )  # fmt: skip
 
 

@@ -33,9 +33,11 @@ def add_com(
     """The CoM acceleration ``sum f / m - g = c''_des`` (3,) [m/s²]: ``block`` from
     :func:`com_block`."""
     Hf += (weight / mass**2) * block
-    b = acceleration.copy()
-    b[2] += GRAVITY
-    gf -= np.tile(weight * b / mass, len(gf) // 3)
+    k = weight / mass
+    g3 = gf.reshape(-1, 3)  # one row per corner
+    g3[:, 0] -= k * acceleration[0]
+    g3[:, 1] -= k * acceleration[1]
+    g3[:, 2] -= k * (acceleration[2] + GRAVITY)
 
 
 def momentum_rows(lever: np.ndarray, mass: float, out: np.ndarray) -> np.ndarray:
@@ -74,8 +76,12 @@ def add_force_alignment(Hf: np.ndarray, direction: np.ndarray, along: float, acr
     its cone first)."""
     d = direction / np.linalg.norm(direction)
     R = across * np.eye(3) + (along - across) * np.outer(d, d)
-    for c in range(0, len(Hf), 3):
-        Hf[c : c + 3, c : c + 3] += R
+    k = len(Hf) // 3
+    # the 3 x 3 diagonal blocks of Hf as one (k, 3, 3) strided view
+    blocks = np.lib.stride_tricks.as_strided(
+        Hf, shape=(k, 3, 3), strides=(3 * (Hf.strides[0] + Hf.strides[1]), *Hf.strides)
+    )
+    blocks += R
 
 
 def add_posture(Hq: np.ndarray, gq: np.ndarray, acceleration: np.ndarray, weight: float) -> None:
