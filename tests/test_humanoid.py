@@ -37,7 +37,7 @@ from slipwalk.physics.humanoid import (  # noqa: E402
 )
 from slipwalk.physics.humanoid.ik import WholeBodyIK  # noqa: E402
 from slipwalk.physics.humanoid.model import com_height, model_mass, standing  # noqa: E402
-from slipwalk.physics.validation import friction_blind, with_robot  # noqa: E402
+from slipwalk.physics.validation import with_robot  # noqa: E402
 from slipwalk.scenario import load, parse, simulate  # noqa: E402
 from slipwalk.scenario.schedule import FrictionSchedule  # noqa: E402
 from slipwalk.scenario.writer import dumps  # noqa: E402
@@ -238,25 +238,25 @@ def test_short_walk_on_a_grippy_floor_holds_its_soles():
     assert rep.com[-1, 0] > 0.5
 
 
-def test_headline_blind_pattern_falls_on_the_ice_the_aware_one_does_not():
-    """Issue 11, item 6: talos-s2 (0.56, then 0.07 from 4.8 s), the whole 12 s.
+def test_headline_the_mended_position_controller_on_the_ice():
+    """Issue 17, item 1: talos-s2 (0.56, then 0.07 from 4.8 s), the whole 12 s, the
+    position controller (IK on servos) with each stance sole held at its pose of
+    touch-down (yaw included) and the lifting sole's yaw blended back to the plan; the
+    MPC re-plans in the loop from the measured state.
 
-    What we measure (docs/guide/humanoid.md): the friction-blind pattern (delta = 0, no
-    friction rows) needs about 0.10 where the floor gives 0.07 and Talos falls within a
-    second of the drop; the friction-aware one (delta = 50: its plan keeps the force ratio
-    at 0.060 or less) walks to the end. Expectation (a) of the issue, under 2 mm of slip
-    in all, is NOT met (about 100 mm: the stance soles creep and twist on the ice, see
-    the guide): this test asserts what holds, reproduce reports the rest.
+    Measured (docs/guide/humanoid.md): aware 13 mm of slip (109 mm before the mend),
+    friction-blind 42 mm, neither falls: the 2 mm target of the issue is the torque
+    controller's; this test guards the mend.
     """
     s = load("talos-s2")
-    aware = walk(simulate(s))
-    blind = walk(simulate(friction_blind(s)))
+    aware = walk(s)
+    assert aware.in_loop
     assert not aware.fell, aware.fall_reason
     assert aware.summary()["walked"] == pytest.approx(12.0)
-    assert blind.fell
-    assert 4.8 < blind.fall_time < 7.2
-    before = blind.t <= 4.8 + 1e-9
-    assert np.max(blind.com_error[before]) < 0.02  # it walked as well as the aware one before
+    assert aware.summary()["total_slip"] < 0.03  # [m]
+    st = aware.steps
+    grippy = st["t_off"] <= 4.8
+    assert np.all(st["slip"][grippy] < 1e-3)  # [m] per contact on 0.56
 
 
 def test_talos_turns_a_curve():

@@ -109,24 +109,33 @@ def test_cli_validate(tmp_path, capsys):
     assert "--ground-mu" in err and len(err.strip().splitlines()) == 1
 
 
-def test_push_is_replayed_as_a_velocity_jump():
-    """A push in the scenario is applied to the MuJoCo body too, so the body does not have
-    to catch up with a reference that jumped (which would need an unbounded force)."""
+def test_a_push_is_a_force_on_the_body_felt_through_the_measurements():
+    """A push is an impulse on the body (``mass dv`` over ``push_duration``), recorded in
+    ``replay.csv``'s ``push_x``, ``push_y``; with the MPC in the loop it acts on the plan
+    only through the measured state: the footsteps planned after it move with it."""
     from slipwalk.scenario import load, parse
-    from slipwalk.scenario.closed_loop import simulate
 
     d = load("paper-s2").to_dict()
     d["duration"] = 3.0
     d["friction"]["schedule"] = [{"t": 0.0, "mu": 0.7}]
     d["command"] = [{"t": 0.0, "vx": 0.5, "vy": 0.0}]
+    calm = replay(parse(d))
     d["push"] = [{"t": 1.5, "dvx": 0.2, "dvy": 0.1}]
-    rep = replay(simulate(parse(d)))
+    rep = replay(parse(d))
+    assert rep.in_loop
     s = rep.summary()
-    assert s["total_slip"] < 1e-3 and s["max_com_error"] < 5e-3
-    i = round(1.5 * 1000)
-    before = (rep.com[i] - rep.com[i - 1])[:2] / 1e-3
-    after = (rep.com[i + 2] - rep.com[i + 1])[:2] / 1e-3  # one tick later: settled
-    assert after - before == pytest.approx([0.2, 0.1], abs=0.02)
+    assert s["total_slip"] < 1e-3 and not s["fell"]
+    dt = 1e-3
+    assert rep.push.sum(axis=0) * dt == pytest.approx(60.0 * np.array([0.2, 0.1]))
+    cols = rep.sample_columns()
+    assert np.sum(cols["push_x"]) * dt == pytest.approx(12.0)
+    i = round(1.5 / dt)
+    jump = rep.dcom[i + 10, :2] - rep.dcom[i, :2]  # [m/s] over the 10 ms of the push
+    assert jump == pytest.approx([0.2, 0.1], rel=0.25)
+    # the plan never saw the push itself: the next footsteps move with the measured state
+    ahead = rep.run.footsteps["x"][3:6] - calm.run.footsteps["x"][3:6]
+    assert np.all(ahead > 1e-3)
+    assert np.all(calm.run.footsteps["x"][:3] == rep.run.footsteps["x"][:3])  # before it
 
 
 def test_friction_patches_reach_the_physics():

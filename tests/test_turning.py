@@ -17,7 +17,7 @@ from slipwalk.mpc.controller import WalkingMPC
 from slipwalk.mpc.gait import Side, SupportState, initial_support
 from slipwalk.mpc.lipm import transition
 from slipwalk.scenario import bundled, load, metrics, parse
-from slipwalk.scenario.closed_loop import _oriented, simulate
+from slipwalk.scenario.closed_loop import Walker, simulate
 
 TURNING = (
     "circle-grippy",
@@ -255,11 +255,17 @@ def test_the_oriented_path_at_zero_yaw_is_the_paper_path():
         if sc.turning:
             continue
         a = simulate(sc)
-        mpc = WalkingMPC(sc.params)
-        T, N = sc.params.gait.sample_time, sc.params.gait.horizon
-        mu = sc.friction.sampled(np.arange(sc.samples + N + 1) * T)
+        T = sc.params.gait.sample_time
         pushes = {round(p.t / T): np.array(p.dv) for p in sc.pushes}
-        b = _oriented(sc, mpc, False, initial_support(sc.params.gait), np.zeros(6), mu, pushes)
+        walker, com = Walker(sc, WalkingMPC(sc.params), oriented=True), np.zeros(6)
+        assert walker.oriented
+        while not walker.done:
+            if walker.k in pushes:
+                com[[1, 4]] += pushes[walker.k]
+            walker.plan(com)
+            com = walker.predict(com)
+            walker.end(com)
+        b = walker.run()
         for c in ("com_x", "com_y", "zmp_x", "zmp_y", "com_vx", "com_vy"):
             np.testing.assert_allclose(b[c], a[c], atol=1e-9, err_msg=f"{name} {c}")
         for c in ("x", "y"):

@@ -12,7 +12,7 @@ import numpy as np
 from ..output import write_csv
 from ..physics.replay import ReplayParams, replay
 from ..physics.validation import friction_blind
-from ..scenario import Scenario, load, simulate
+from ..scenario import Scenario, load
 from .tables import Table
 
 
@@ -128,10 +128,11 @@ def slippery_floor_experiment(
     solver: str = "daqp",
     params: ReplayParams | None = None,
 ) -> SlipperyFloorExperiment:
-    """Both patterns of ``scenario`` replayed on its own floor (for scenario 2: 0.56,
-    then 0.23 from 4.2 s); the friction-blind one is :func:`friction_blind`."""
+    """Both MPCs of ``scenario`` walking the point-mass biped on its own floor (for
+    scenario 2: 0.56, then 0.23 from 4.2 s), each planning in the loop from the
+    measurements; the friction-blind one is :func:`friction_blind`."""
     s = load(scenario) if isinstance(scenario, (str, Path)) else scenario
-    reps = [replay(simulate(x, solver=solver), None, params) for x in (s, friction_blind(s))]
+    reps = [replay(x, None, params, solver) for x in (s, friction_blind(s))]
     lowest = min(s.real_ground.mu)
     return SlipperyFloorExperiment(reps[0], reps[1], float(lowest))
 

@@ -160,7 +160,7 @@ def com_states(run: Run, rate: float = DEFAULT_RATE) -> tuple[np.ndarray, np.nda
     return i * (T / r), integrate(end[k], jerk[k], dt)
 
 
-def _quintic(p0, v0, a0, pf, D: float) -> np.ndarray:
+def quintic(p0, v0, a0, pf, D: float) -> np.ndarray:
     """(6, d) coefficients from (p0, v0, a0) at 0 to (pf, 0, 0) at D; inputs (d,)."""
     dp = pf - p0 - v0 * D - a0 * D * D / 2
     dv = -v0 - a0 * D
@@ -172,7 +172,7 @@ def _quintic(p0, v0, a0, pf, D: float) -> np.ndarray:
     return np.vstack([p0, v0, a0 / 2, c345])
 
 
-def _poly(c: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def poly(c: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Position, velocity, acceleration (len(tau), d) of the polynomial c (6, d)."""
     P = np.vander(tau, 6, increasing=True)
     k = np.arange(6)
@@ -183,7 +183,7 @@ def _poly(c: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nd
     return P @ c, V @ c, A @ c
 
 
-def _lift(s: np.ndarray, duration: float, apex: float):
+def lift(s: np.ndarray, duration: float, apex: float):
     """Swing height ``64 apex s³(1-s)³`` and its time derivatives, s in [0, 1]."""
     z = 64 * apex * s**3 * (1 - s) ** 3
     dz = 64 * apex * (3 * s**2 * (1 - s) ** 3 - 3 * s**3 * (1 - s) ** 2) / duration
@@ -234,15 +234,15 @@ def _soles(run: Run, rate: float, swing: SwingParams | None):
             continue  # no swing in this step (the run ends, or the robot is at rest)
         side = "left" if str(fs["side"][j]) == "right" else "right"  # the swing foot
         pos, vel, acc = planar[side]
-        lift, land = (k0 + ds) * r, (k0 + S) * r  # grid indices
-        p = pos[min(lift, n - 1)].copy()
+        off, land = (k0 + ds) * r, (k0 + S) * r  # grid indices of lift-off and landing
+        p = pos[min(off, n - 1)].copy()
         v = np.zeros(3)
         a = np.zeros(3)
         for k in range(k0 + ds, min(k0 + S, K)):
             D = (k0 + S - k) * T
-            c = _quintic(p, v, a, target[k], D)
+            c = quintic(p, v, a, target[k], D)
             i = np.arange(k * r, min((k + 1) * r, n - 1) + 1)
-            pp, vv, aa = _poly(c, (i - k * r) * (T / r))
+            pp, vv, aa = poly(c, (i - k * r) * (T / r))
             pos[i], vel[i], acc[i] = pp, vv, aa
             p, v, a = pp[-1], vv[-1], aa[-1]
         tail = min(land, n - 1)
@@ -250,10 +250,10 @@ def _soles(run: Run, rate: float, swing: SwingParams | None):
             pos[land:] = pos[land]
             vel[land:] = 0.0
             acc[land:] = 0.0
-        i = np.arange(min(lift, n - 1), tail + 1)
-        u = (i - lift) / ((S - ds) * r)
+        i = np.arange(min(off, n - 1), tail + 1)
+        u = (i - off) / ((S - ds) * r)
         z, dz, ddz = height[side]
-        z[i], dz[i], ddz[i] = _lift(u, (S - ds) * T, swing.apex)
+        z[i], dz[i], ddz[i] = lift(u, (S - ds) * T, swing.apex)
     feet, yaws = {}, {}
     for s in FEET:
         feet[s] = tuple(
@@ -261,6 +261,25 @@ def _soles(run: Run, rate: float, swing: SwingParams | None):
         )
         yaws[s] = tuple(np.ascontiguousarray(xy[:, 2]) for xy in planar[s])
     return feet, yaws
+
+
+def weight_shares(ref: ControlTrajectory, run: Run) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """On ref's grid, per foot (right, left): (n, 2) weight share, (n, 2) bool in swing,
+    (n, 2) [s] time since lift-off (0 when not in swing)."""
+    gait = run.scenario.params.gait
+    T, S, ds = gait.sample_time, gait.step_samples, gait.ds_samples
+    r = round(ref.rate * T)
+    i = np.arange(ref.n)
+    k = np.minimum(i // r, run.n - 1)  # MPC sample starting at t_i
+    into = i - (k - k % S) * r  # control samples into the step
+    stance_left = ref.side == "left"
+    lead = np.where(into < ds * r, into / max(ds * r, 1), 1.0)
+    share = np.where(
+        stance_left[:, None], np.column_stack([1 - lead, lead]), np.column_stack([lead, 1 - lead])
+    )
+    swing = np.column_stack([stance_left, ~stance_left]) & (into >= ds * r)[:, None]
+    since = np.where(swing, ((into - ds * r) * (T / r))[:, None], 0.0)
+    return share, swing, since
 
 
 def control_trajectory(
@@ -302,5 +321,9 @@ __all__ = [
     "control_trajectory",
     "foot_trajectories",
     "foot_yaws",
+    "lift",
     "per_sample",
+    "poly",
+    "weight_shares",
+    "quintic",
 ]

@@ -25,9 +25,11 @@ import numpy as np
 from ..errors import ParameterError, SlipwalkError
 from ..params import GRAVITY, RobotParams, check_int, check_positive
 from ..scenario.closed_loop import Run
+from ..scenario.files import Scenario
 from ..scenario.schedule import FrictionSchedule
 from ..scenario.terrain import Terrain
-from .control import ControlTrajectory, SwingParams, control_trajectory, per_sample
+from .control import SwingParams
+from .loop import Pattern
 
 FEET = ("right", "left")
 STEP_COLUMNS = (
@@ -71,13 +73,14 @@ class ReplayParams:
     impact_window: float = 0.02  # [s] after each touch-down: reported apart from the ratio
     min_load: float = 0.05  # [-] fraction of the weight below which no ratio is measured
     fall_error: float = 0.05  # [m] horizontal CoM error beyond which the robot has fallen
+    push_duration: float = 0.01  # [s] a push's impulse is a constant force this long
 
     def __post_init__(self) -> None:
         for name in (
             "timestep", "rate", "leg_mass", "kp", "kv", "yaw_kp", "yaw_kv", "body_kp", "body_kv",
             "foot_thickness",
             "contact_timeconst",
-            "impact_window", "min_load", "fall_error",
+            "impact_window", "min_load", "fall_error", "push_duration",
         ):  # fmt: skip
             check_positive(f"replay.{name}", getattr(self, name))
         if self.settle < 0:
@@ -172,6 +175,9 @@ class Replay:
     mu: (n,) floor friction, the lower under the two feet. mu_feet: side -> (n,) the
     floor friction under that foot. steps: column -> (F,) one row per foot contact (``index``
     -1 is the initial left foot), see ``STEP_COLUMNS``; slip and displacement [m].
+    dcom: (n, 3) [m/s] the CoM's velocity, measured. push: (n, 2) [N] the pushes' force
+    on the robot. in_loop: whether the MPC planned in the loop from the measurements
+    (else ``run`` was replayed as planned beforehand).
     """
 
     run: Run
@@ -189,6 +195,9 @@ class Replay:
     fall_reason: str = ""
     mu_feet: dict[str, np.ndarray] = field(default_factory=dict)
     yaw: dict[str, np.ndarray] = field(default_factory=dict)
+    dcom: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    push: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    in_loop: bool = False
 
     @property
     def weight(self) -> float:
@@ -244,6 +253,9 @@ class Replay:
         for k, a in enumerate("xyz"):
             cols[f"com_{a}"] = self.com[:, k]
             cols[f"com_ref_{a}"] = self.com_ref[:, k]
+        for k, a in enumerate("xy"):
+            cols[f"com_v{a}"] = self.dcom[:, k]
+            cols[f"push_{a}"] = self.push[:, k]
         for side in FEET:
             f = side[0]
             for k, a in enumerate("xyz"):
@@ -271,56 +283,49 @@ def contacts(run: Run) -> list[tuple[int, str, float, float]]:
     return out
 
 
-def weight_shares(ref: ControlTrajectory, run: Run) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """On ref's grid, per foot (right, left): (n, 2) weight share, (n, 2) bool in swing,
-    (n, 2) [s] time since lift-off (0 when not in swing)."""
-    gait = run.scenario.params.gait
-    T, S, ds = gait.sample_time, gait.step_samples, gait.ds_samples
-    r = round(ref.rate * T)
-    i = np.arange(ref.n)
-    k = np.minimum(i // r, run.n - 1)  # MPC sample starting at t_i
-    into = i - (k - k % S) * r  # control samples into the step
-    stance_left = ref.side == "left"
-    lead = np.where(into < ds * r, into / max(ds * r, 1), 1.0)
-    share = np.where(
-        stance_left[:, None], np.column_stack([1 - lead, lead]), np.column_stack([lead, 1 - lead])
-    )
-    swing = np.column_stack([stance_left, ~stance_left]) & (into >= ds * r)[:, None]
-    since = np.where(swing, ((into - ds * r) * (T / r))[:, None], 0.0)
-    return share, swing, since
-
-
 def floor_of(
-    run: Run, ground_mu: float | FrictionSchedule | None
+    scenario: Scenario, ground_mu: float | FrictionSchedule | None
 ) -> tuple[FrictionSchedule, Terrain]:
     """The floor a replay walks on: the friction over time and the patches. None: the
     scenario's real ground with its patches; a number or a schedule replaces both."""
     if ground_mu is None:
-        return run.scenario.real_ground, run.scenario.terrain
+        return scenario.real_ground, scenario.terrain
     if isinstance(ground_mu, FrictionSchedule):
         return ground_mu, Terrain()
     return FrictionSchedule.constant(check_mu(ground_mu)), Terrain()
 
 
 def replay(
-    run: Run, ground_mu: float | FrictionSchedule | None = None, params: ReplayParams | None = None
+    source: Scenario | Run,
+    ground_mu: float | FrictionSchedule | None = None,
+    params: ReplayParams | None = None,
+    solver: str = "daqp",
 ) -> Replay:
-    """Replay ``run`` on a floor of friction ``ground_mu`` (a number, a schedule over
-    time, or None for the scenario's real ground, friction patches included) and
-    measure it."""
+    """Walk ``source`` on the point-mass biped on a floor of friction ``ground_mu`` (a
+    number, a schedule over time, or None for the scenario's real ground, friction
+    patches included) and measure it.
+
+    A :class:`Scenario` is planned in the loop: at every MPC sample the MPC (``solver``)
+    re-plans from the measured CoM and the feet where they landed
+    (:class:`.loop.PlanningLoop`). A :class:`Run`, a pattern planned beforehand, is
+    replayed as it is. Pushes are forces on the body (:attr:`.loop.Pattern.push`).
+    """
     mj = _mujoco()
     params = params if params is not None else ReplayParams()
-    ground, terrain = floor_of(run, ground_mu)
-    robot = run.scenario.params.robot
-    per_sample(params.rate, run.scenario.params.gait.sample_time)
-    ref = control_trajectory(run, params.rate, params.swing)
-    share, swing, swing_time = weight_shares(ref, run)
+    robot = (source.scenario if isinstance(source, Run) else source).params.robot
+    pattern = Pattern.of(
+        source, params.rate, params.swing, robot.mass, params.push_duration, solver
+    )
+    scenario, ref = pattern.scenario, pattern.ref
+    ground, terrain = floor_of(scenario, ground_mu)
+    share, swing, swing_time = pattern.share, pattern.swing, pattern.since
     mu = ground.sampled(ref.t)
 
     model = mj.MjModel.from_xml_string(model_xml(robot, params, float(mu[0])))
     data = mj.MjData(model)
     floor = model.geom("floor").id
     body_geom = model.geom("body").id
+    body = model.body("body").id
     bid = {s: model.body(s).id for s in FEET}
     foot_geom = {model.geom(f"{s}_foot").id: s for s in FEET}
     foot_gid = {s: g for g, s in foot_geom.items()}
@@ -337,7 +342,7 @@ def replay(
     dof = {s: model.jnt_dofadr[model.joint(f"{s}_x").id] for s in FEET}
     hinge = {s: model.jnt_qposadr[model.joint(f"{s}_yaw").id] for s in FEET}
     offset = {s: np.zeros(3) for s in FEET}  # where a lifting foot is off its plan [m]
-    T_swing = run.scenario.params.gait.single_support
+    T_swing = scenario.params.gait.single_support
 
     def command(i: int) -> None:
         p = {s: ref.feet[s][0][i].copy() for s in FEET}
@@ -382,8 +387,21 @@ def replay(
             # yaw servo (actuators 6, 7): the feet's slide joints do not turn with it
             data.ctrl[6 + k] = params.yaw_kp * ref.yaw[s][i] + params.yaw_kv * ref.yaw_rate[s][i]
 
+    def com_state() -> tuple[np.ndarray, np.ndarray]:
+        """The whole robot's CoM (3,) [m] and velocity (3,) [m/s], measured."""
+        pos = {s: data.xpos[bid[s]] for s in FEET}
+        vel = {s: data.qvel[0:3] + data.qvel[dof[s] : dof[s] + 3] for s in FEET}
+        c = (Mb * data.xpos[body] + ml * (pos["right"] + pos["left"] + 2 * lift)) / M
+        v = (Mb * data.qvel[0:3] + ml * (vel["right"] + vel["left"])) / M
+        return c, v
+
+    def soles() -> dict[str, np.ndarray]:
+        return {s: np.array([*data.xpos[bid[s]][:2], data.qpos[hinge[s]]]) for s in FEET}
+
     # Start at the t = 0 references (the start pose: the body and soles placed there, the
     # soles turned), feet on the floor, and let the contacts settle.
+    if pattern.replans(0):  # the first sample, from the start at rest
+        pattern.plan(np.array([scenario.start.x, scenario.start.y]), np.zeros(2), None)
     data.qpos[:] = 0.0
     start = (
         M * ref.com[0] - ml * (ref.feet["right"][0][0] + ref.feet["left"][0][0] + 2 * lift)
@@ -400,6 +418,7 @@ def replay(
 
     n = ref.n
     com = np.full((n, 3), np.nan)
+    dcom = np.full((n, 3), np.nan)
     feet = {s: np.full((n, 3), np.nan) for s in FEET}
     yaw = {s: np.full(n, np.nan) for s in FEET}
     force = {s: np.zeros((n, 3)) for s in FEET}
@@ -407,27 +426,18 @@ def replay(
     f6 = np.zeros(6)
     fell, fall_time, reason = False, float("nan"), ""
     last = n - 1
-    r = round(params.rate * run.scenario.params.gait.sample_time)
-    T = run.scenario.params.gait.sample_time
-    pushes = {round(q.t / T) * r: np.array(q.dv) for q in run.scenario.pushes}
     for i in range(n):
         if i > 0:
-            if i - 1 in pushes:
-                # The scenario's push: the CoM velocity jumps by dv, the feet keep theirs.
-                jump = M / Mb * pushes[i - 1]
-                data.qvel[0:2] += jump
-                for s in FEET:
-                    data.qvel[dof[s] : dof[s] + 2] -= jump
+            data.xfrc_applied[body, :2] = pattern.push[i - 1]
             command(i - 1)
             for s in FEET:  # the friction under each sole for the coming step
                 m = terrain.foot(data.xpos[bid[s]][:2], half, mu[i - 1]) if terrain else mu[i - 1]
                 model.geom_friction[foot_gid[s], 0] = mu_feet[s][i] = m
             for _ in range(params.substeps):
                 mj.mj_step(model, data)
-        pos = {s: data.xpos[bid[s]].copy() for s in FEET}
-        com[i] = (
-            Mb * data.xpos[model.body("body").id] + ml * (pos["right"] + pos["left"] + 2 * lift)
-        ) / M
+        com[i], dcom[i] = com_state()
+        if i > 0 and pattern.replans(i):
+            pattern.plan(com[i, :2], dcom[i, :2], soles())
         moment = {s: np.zeros(2) for s in FEET}
         for c in range(data.ncon):
             con = data.contact[c]
@@ -443,7 +453,7 @@ def replay(
             force[side][i] += fw
             moment[side] += fw[2] * con.pos[:2]
         for s in FEET:
-            feet[s][i] = pos[s]
+            feet[s][i] = data.xpos[bid[s]]
             yaw[s][i] = data.qpos[hinge[s]]
             if force[s][i, 2] > 0:
                 cop[s][i] = moment[s] / force[s][i, 2]
@@ -454,7 +464,7 @@ def replay(
             break
     keep = slice(0, last + 1)
     out = Replay(
-        run=run,
+        run=pattern.run(),
         params=params,
         t=ref.t[keep],
         com=com[keep],
@@ -469,6 +479,9 @@ def replay(
         fall_reason=reason,
         mu_feet={s: mu_feet[s][keep] for s in FEET},
         yaw={s: yaw[s][keep] for s in FEET},
+        dcom=dcom[keep],
+        push=pattern.push[keep],
+        in_loop=pattern.loop is not None,
     )
     out.steps = _step_table(out)
     return out

@@ -11,7 +11,6 @@ import numpy as np
 from .._version import __version__
 from ..output import write_csv, write_json
 from ..params import RobotParams
-from ..scenario.closed_loop import simulate
 from ..scenario.files import Scenario, load
 from .replay import STEP_COLUMNS, Replay, check_mu, replay
 
@@ -49,13 +48,14 @@ def validate(
     frame: Any = None,
     progress: bool | None = None,
 ) -> Replay:
-    """Plan ``scenario`` in closed loop and replay it on a floor of friction ``ground_mu``
-    (None: the scenario's own ground, ``friction.ground`` or else ``friction.schedule``).
+    """Walk ``scenario`` in MuJoCo on a floor of friction ``ground_mu`` (None: the
+    scenario's own ground, ``friction.ground`` or else ``friction.schedule``), the MPC
+    re-planning every sample from the measured state (:class:`.loop.PlanningLoop`).
 
-    With a robot (``robot``, or the scenario's ``[robot] model``) the plan is made for
-    that robot and walked by it (:func:`slipwalk.physics.humanoid.walk`; ``params`` a
-    ``HumanoidParams``, ``frame`` a video recorder); otherwise it is replayed on the
-    point-mass biped (:func:`.replay.replay`, ``params`` a :class:`ReplayParams`).
+    With a robot (``robot``, or the scenario's ``[robot] model``) the MPC plans for that
+    robot and it walks (:func:`slipwalk.physics.humanoid.walk`; ``params`` a
+    ``HumanoidParams``, ``frame`` a video recorder); otherwise the point-mass biped
+    walks (:func:`.replay.replay`, ``params`` a :class:`ReplayParams`).
     """
     s = load(scenario) if isinstance(scenario, (str, Path)) else scenario
     if ground_mu is not None:
@@ -65,8 +65,8 @@ def validate(
     if s.params.robot.model:
         from .humanoid import walk
 
-        return walk(simulate(s, solver=solver), None, ground_mu, params, frame, progress)
-    return replay(simulate(s, solver=solver), ground_mu, params)
+        return walk(s, None, ground_mu, params, frame, progress, solver)
+    return replay(s, ground_mu, params, solver)
 
 
 def report(rep: Replay) -> dict[str, Any]:

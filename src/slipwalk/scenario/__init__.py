@@ -4,8 +4,8 @@ terrain, the closed-loop simulation on the LIPM, its metrics and its files.
 Imports :mod:`slipwalk.mpc` and the bottom layer, nothing above.
 """
 
-from .closed_loop import Run, simulate
+from .closed_loop import Run, Walker, simulate
 from .definition import Push, Scenario
 from .files import bundled, load, parse
 
-__all__ = ["Push", "Run", "Scenario", "bundled", "load", "parse", "simulate"]
+__all__ = ["Push", "Run", "Scenario", "Walker", "bundled", "load", "parse", "simulate"]

@@ -1,4 +1,5 @@
-"""Closed loop on the LIPM with exact integration.
+"""The closed loop: the MPC planned one sample at a time (:class:`Walker`), and
+:func:`simulate`, the loop on the LIPM with exact integration.
 
 Each sample: plan from the current state, apply the plan's first jerk for one sample,
 advance the state exactly, log the state at the END of the sample; when a step ends,
@@ -7,6 +8,8 @@ gave it), and sides switch. Start (issue 2): at rest, CoM at ``[start] x, y`` (t
 origin), feet ``+-min_step_width/2`` across the heading ``[start] yaw``, the right foot
 just became stance, so sample 0 is its double-support sample. With a footstep plan the
 robot comes to rest once the plan's last footstep has landed: no foot lifts again.
+On a simulated robot (:mod:`slipwalk.physics`) the state each sample starts from is the
+measured one, and the swing foot lands where it was measured to land.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from ..mpc.gait import Side, SupportState, initial_support, layout
 from ..mpc.lipm import transition, zmp
 from ..mpc.terms import Indexing
 from ..mpc.tracking import StrideMemory
+from ..mpc.turning import Tick
 from ..params import GRAVITY
 from .files import Scenario
 from .terrain import consistent, horizon_friction
@@ -83,6 +87,244 @@ class Run:
         return pd.DataFrame(self.samples)
 
 
+class Walker:
+    """The MPC side of a closed loop, one sample at a time.
+
+    :meth:`plan` plans the next sample from the CoM state at its start (measured, on a
+    robot); :meth:`end` logs the state at its end and, when the step ends, lands the
+    swing foot (on the plan's footstep, or where it was measured to land); :meth:`run`
+    is the :class:`Run` of the samples executed so far. :func:`simulate` drives it on the
+    LIPM; :mod:`slipwalk.physics` drives it from MuJoCo's measurements.
+
+    Args:
+        scenario: what to walk.
+        mpc: a controller built with the scenario's params (None: a new one).
+        keep_plans: keep every :class:`Plan` in :attr:`Run.plans`.
+        support: where the feet start (None: the scenario's start).
+        solver: the backend of a new controller.
+        oriented: plan every tick the oriented way (None: only when the scenario
+            turns, follows a footstep plan or tracks per stride, or a foot has a yaw).
+    """
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        mpc: WalkingMPC | None = None,
+        keep_plans: bool = False,
+        support: SupportState | None = None,
+        solver: str = "daqp",
+        oriented: bool | None = None,
+    ) -> None:
+        params = scenario.params
+        gait = params.gait
+        mpc = mpc if mpc is not None else WalkingMPC(params, solver)
+        if not isinstance(mpc, WalkingMPC) or mpc.params != params:
+            raise ParameterError(
+                "mpc", mpc, "None or a WalkingMPC built with the scenario's params"
+            )
+        start = scenario.start
+        support = (
+            support if support is not None else initial_support(gait, start.x, start.y, start.yaw)
+        )
+        if not isinstance(support, SupportState):
+            raise ParameterError("initial", support, "a SupportState or None")
+        support.check_phase(gait)
+        self.scenario, self.mpc, self.keep_plans = scenario, mpc, keep_plans
+        self.first = support
+        T, N, K, m = gait.sample_time, gait.horizon, scenario.samples, gait.footsteps
+        self.T, self.N, self.K, self.S, self.m = T, N, K, gait.step_samples, m
+        self.oriented = bool(scenario.turning or support.turned) if oriented is None else oriented
+        self.mu_plan = scenario.friction.sampled(np.arange(K + N + 1) * T)
+        self.stance, self.previous = np.array(support.stance), np.array(support.previous)
+        self.yaws = (support.previous_yaw, support.stance_yaw)
+        self.side, self.phase = int(support.side), support.phase
+        self.k = 0  # samples executed
+        self.idx = Indexing(N, m)
+        n = self.idx.n
+        self.thetas = np.empty((K, 12 + N))  # what each tick planned from
+        self.us, self.coms = np.empty((K, n)), np.empty((K, 2, 3))
+        self.phases, self.sides = np.empty(K, dtype=int), np.empty(K, dtype=int)
+        self.solve_us, self.iterations = np.empty(K), np.empty(K)
+        self.status = np.empty(K, dtype=object)
+        self.tick_us = np.empty(K)
+        self.degraded: list = []
+        self.plans: list[Plan] = []
+        self.ticks: list = []  # oriented: each tick's Tick (yaws, layout, command)
+        self.feet = [(0, Side(self.side).label, *self.stance, self.yaws[1], 0.0)]
+        self.guesses = np.tile(self.stance, (m, 1))  # planned footsteps, for terrain friction
+        self._plan: Plan | None = None
+        self._tick: Tick | None = None
+        if self.oriented:
+            self.plan_steps = (
+                np.array([(f.x, f.y, f.yaw) for f in scenario.footsteps])
+                if scenario.footsteps
+                else None
+            )
+            self.landed = 0  # footsteps of the plan that have landed
+            self.memory = StrideMemory(gait) if params.velocity_tracking == "stride" else None
+            self.commands = [scenario.command.full(k * T) for k in range(K)]
+        else:
+            commands = np.array([scenario.command.at(k * T) for k in range(K)]).reshape(K, 2)
+            self.thetas[:, 10:12] = commands
+            for i in range(N):
+                self.thetas[:, 12 + i] = self.mu_plan[1 + i : 1 + i + K]
+        A, B = transition(T)
+        # one sample of both axes as one product: [s_x; s_y] <- step @ [s_x; s_y; u]
+        self.step_matrix = step = np.zeros((6, 6 + n))
+        step[:3, :3] = step[3:, 3:6] = A
+        step[:3, 6 + self.idx.jerk(0).start], step[3:, 6 + self.idx.jerk(1).start] = B, B
+        self._clock = time.perf_counter
+        self._started = self._last = self._clock()
+
+    @property
+    def done(self) -> bool:
+        """Whether every sample of the scenario has been executed."""
+        return self.k >= self.K
+
+    @property
+    def single_support(self) -> bool:
+        """Whether the sample about to be planned is a single-support one."""
+        return self.phase >= self.scenario.params.gait.ds_samples
+
+    @property
+    def at_rest(self) -> bool:
+        """Whether the footstep plan has run out (no foot lifts any more)."""
+        return self.oriented and self.plan_steps is not None and self.landed >= len(self.plan_steps)
+
+    @property
+    def current(self) -> Plan:
+        """The last plan."""
+        if self._plan is None:
+            raise SlipwalkError("the walker has not planned yet: call plan() first")
+        return self._plan
+
+    def target(self) -> np.ndarray:
+        """(3,) [m, m, rad] where the last plan puts the swing foot (x, y, yaw)."""
+        u = self.current.u
+        fx, fy = self.idx.foot(0).start, self.idx.foot(1).start
+        yaw = float(self._tick.orientation.yaws[2]) if self._tick is not None else 0.0
+        return np.array([u[fx], u[fy], yaw])
+
+    def plan(self, com: np.ndarray) -> Plan:
+        """Plan sample :attr:`k` from the CoM state ``com`` (6,) ``[x, x', x'', y, y',
+        y'']`` at its start. Raises :class:`SolveError`, with the time, only for a
+        controller built with ``on_infeasible="raise"``."""
+        k, mpc, scenario = self.k, self.mpc, self.scenario
+        try:
+            if self.oriented:
+                plan = self._plan_oriented(k, com)
+            else:
+                theta = self.thetas[k]
+                theta[:6] = com
+                theta[6:8] = self.stance
+                theta[8:10] = self.previous
+                if scenario.terrain:
+                    self.guesses = _shifted(self.guesses, self.phase == 0)
+                    plan, self.guesses = _on_terrain(
+                        mpc, scenario, theta, self.phase, self.side, self.guesses,
+                        self.mu_plan[k + 1 : k + 1 + self.N],
+                    )  # fmt: skip
+                else:
+                    plan = mpc.solve(theta, self.phase, self.side)
+        except SolveError as exc:
+            raise SolveError(
+                f"at t = {k * self.T:.3f} s: {exc}", exc.status, exc.problem, exc.solution,
+                exc.violations,
+            ) from exc  # fmt: skip
+        self.us[k], self.phases[k], self.sides[k] = plan.u, self.phase, self.side
+        self.status[k], self.solve_us[k] = plan.status, plan.solve_time * 1e6
+        self.iterations[k] = -1 if plan.iterations is None else plan.iterations
+        if plan.violations:
+            self.degraded.append((k * self.T, plan.violations))
+        if self.keep_plans:
+            self.plans.append(plan)
+        self._plan = plan
+        return plan
+
+    def _plan_oriented(self, k: int, com: np.ndarray) -> Plan:
+        mpc, scenario = self.mpc, self.scenario
+        steps = None if self.plan_steps is None else self.plan_steps[self.landed :]
+        mu = self.mu_plan[k + 1 : k + 1 + self.N]
+        t = mpc.prepare_tick(
+            com.reshape(2, 3), self.stance, self.previous, self.yaws, self.phase, self.side,
+            self.commands[k], mu, steps, self.memory,
+        )  # fmt: skip
+        if scenario.terrain:
+            self.guesses = _shifted(self.guesses, self.phase == 0)
+            plan, self.guesses = _terrain_resolve(
+                lambda mu, t=t: _retick(mpc, t, mu), scenario, t.layout, self.stance,
+                self.previous, self.guesses, mu,
+            )  # fmt: skip
+        else:
+            plan = mpc.solve_tick(t)
+        if self.memory is not None:
+            self.memory.executed(t.displacement, t.heading_velocity)
+        self.thetas[k] = plan.theta
+        self.ticks.append(t)
+        self._tick = t
+        return plan
+
+    def predict(self, com: np.ndarray) -> np.ndarray:
+        """(6,) the LIPM's state at the end of the sample from ``com`` (6,) at its start,
+        under the last plan's jerk."""
+        return self.step_matrix @ np.concatenate([com, self.current.u])
+
+    def end(self, com: np.ndarray, landed: np.ndarray | None = None) -> None:
+        """The sample planned last ends with the CoM state ``com`` (6,); when the step
+        ends the swing foot lands at ``landed`` (x, y[, yaw]) [m, m, rad] (a measured
+        landing; None: on the plan's footstep)."""
+        k = self.k
+        self.coms[k] = com.reshape(2, 3)
+        self.phase += 1
+        if self.phase == self.S:  # the step ends: the swing foot lands
+            self.phase = 0
+            if not self.at_rest:
+                target = self.target() if landed is None else np.asarray(landed, dtype=float)
+                self.previous, self.stance = self.stance, target[:2].copy()
+                if self.oriented:
+                    yaw = float(target[2]) if len(target) > 2 else 0.0
+                    self.yaws = (self.yaws[1], yaw)
+                    self.landed += 1
+                self.side = -self.side
+                self.feet.append(
+                    (len(self.feet), Side(self.side).label, *self.stance, self.yaws[1],
+                     (k + 1) * self.T)
+                )  # fmt: skip
+            # else: at rest on the plan's last two feet, no foot lifts
+        self.k += 1
+        now = self._clock()
+        self.tick_us[k] = (now - self._last) * 1e6
+        self._last = now
+
+    def run(self) -> Run:
+        """The :class:`Run` of the samples executed so far."""
+        K, scenario = self.k, self.scenario
+        wall = self._last - self._started
+        thetas, us, coms = self.thetas[:K], self.us[:K], self.coms[:K]
+        if self.oriented:
+            samples = _columns(
+                scenario, thetas, us, coms, self.phases[:K], self.sides[:K], self.idx,
+                [t.layout for t in self.ticks[:K]],
+            )  # fmt: skip
+            o = [t.orientation for t in self.ticks[:K]]
+            samples["support_yaw"] = np.array([q.phi[0] + q.frame for q in o])
+            samples["target_yaw"] = np.array([q.yaws[2] for q in o])
+            samples["wz_ref"] = np.array([t.wz for t in self.ticks[:K]])
+            samples["heading"] = np.array([q.heading_end[0] + q.frame for q in o])
+        else:
+            samples = _columns(
+                scenario, thetas, us, coms, self.phases[:K], self.sides[:K], self.idx
+            )
+            zeros = np.zeros(K)
+            for c in ("support_yaw", "wz_ref", "target_yaw", "heading"):
+                samples[c] = zeros
+        return _finish(
+            scenario, self.mpc, samples, self.status[:K], self.solve_us[:K], self.iterations[:K],
+            self.degraded, self.plans, self.feet, np.array(self.first.previous),
+            self.first.previous_yaw, wall, self.tick_us[:K],
+        )  # fmt: skip
+
+
 def simulate(
     scenario: Scenario,
     solver: str = "daqp",
@@ -91,7 +333,8 @@ def simulate(
     initial: SupportState | None = None,
     com0: np.ndarray | None = None,
 ) -> Run:
-    """Run ``scenario`` in closed loop.
+    """Run ``scenario`` in closed loop on the LIPM (a :class:`Walker` whose state is
+    advanced exactly; the scenario's pushes jump the CoM velocity).
 
     mpc: reuse a controller (its precomputation) instead of building one.
     initial, com0: start from another support state or (2, 3) CoM state than the
@@ -102,105 +345,20 @@ def simulate(
         raise ParameterError("scenario", scenario, "a Scenario (slipwalk.load(...))")
     for message in scenario.late_changes():
         warnings.warn(message, SlipwalkWarning, stacklevel=2)
-    params = scenario.params
-    gait = params.gait
-    mpc = mpc if mpc is not None else WalkingMPC(params, solver)
-    if not isinstance(mpc, WalkingMPC) or mpc.params != params:
-        raise ParameterError("mpc", mpc, "None or a WalkingMPC built with the scenario's params")
-    T, N, K, S = gait.sample_time, gait.horizon, scenario.samples, gait.step_samples
-    A, B = transition(T)
-
-    times = np.arange(K + N + 1) * T
-    mu_plan = scenario.friction.sampled(times)
-    commands = np.array([scenario.command.at(k * T) for k in range(K)]).reshape(K, 2)
-    pushes = {round(p.t / T): np.array(p.dv) for p in scenario.pushes}
-
+    walker = Walker(scenario, mpc, keep_plans, initial, solver)
     start = scenario.start
-    support = initial if initial is not None else initial_support(gait, start.x, start.y, start.yaw)
-    if not isinstance(support, SupportState):
-        raise ParameterError("initial", initial, "a SupportState or None")
-    support.check_phase(gait)
     com = np.zeros(6)  # [x, x', x'', y, y', y'']
     com[0], com[3] = start.x, start.y
     com = com if com0 is None else as_com(com0).ravel()
-    if scenario.turning or support.turned:
-        return _oriented(scenario, mpc, keep_plans, support, com, mu_plan, pushes)
-    stance, previous = np.array(support.stance), np.array(support.previous)
-    side, phase = int(support.side), support.phase
-
-    thetas = np.empty((K, 12 + N))  # what each tick planned from
-    thetas[:, 10:12] = commands
-    for i in range(N):
-        thetas[:, 12 + i] = mu_plan[1 + i : 1 + i + K]
-    us = np.empty((K, mpc.parametric(phase, side).n))
-    coms = np.empty((K, 2, 3))
-    phases, sides = np.empty(K, dtype=int), np.empty(K, dtype=int)
-    solve_us, iterations = np.empty(K), np.empty(K)
-    status = np.empty(K, dtype=object)
-    feet = [(0, Side(side).label, *stance, 0.0)]
-    degraded, plans = [], []
-    idx = Indexing(N, gait.footsteps)
-    jx, jy, fx, fy = idx.jerk(0).start, idx.jerk(1).start, idx.foot(0).start, idx.foot(1).start
-    # one sample of both axes as one product: [s_x; s_y] <- step @ [s_x; s_y; u]
-    step = np.zeros((6, 6 + idx.n))
-    step[:3, :3] = step[3:, 3:6] = A
-    step[:3, 6 + jx], step[3:, 6 + jy] = B, B
-    terrain = scenario.terrain
-    guesses = np.tile(stance, (gait.footsteps, 1))  # planned footsteps, for terrain friction
-    tick_us = np.empty(K)
-    clock = time.perf_counter
-    started = tick = clock()
-    for k in range(K):
-        if k in pushes:
-            com[[1, 4]] += pushes[k]
-        theta = thetas[k]
-        theta[:6] = com
-        theta[6:8] = stance
-        theta[8:10] = previous
-        try:
-            if terrain:
-                guesses = _shifted(guesses, phase == 0)
-                plan, guesses = _on_terrain(
-                    mpc, scenario, theta, phase, side, guesses, mu_plan[k + 1 : k + 1 + N]
-                )
-            else:
-                plan = mpc.solve(theta, phase, side)
-        except SolveError as exc:
-            raise SolveError(
-                f"at t = {k * T:.3f} s: {exc}",
-                exc.status,
-                exc.problem,
-                exc.solution,
-                exc.violations,
-            ) from exc
-        u = plan.u
-        us[k], phases[k], sides[k] = u, phase, side
-        status[k], solve_us[k] = plan.status, plan.solve_time * 1e6
-        iterations[k] = -1 if plan.iterations is None else plan.iterations
-        if plan.violations:
-            degraded.append((k * T, plan.violations))
-        if keep_plans:
-            plans.append(plan)
-        com = step @ np.concatenate([com, u])
-        coms[k] = com.reshape(2, 3)
-        phase += 1
-        if phase == S:  # the step ends: the swing foot lands on the plan's next footstep
-            previous, stance = stance, np.array([u[fx], u[fy]])
-            side, phase = -side, 0
-            feet.append((len(feet), Side(side).label, *stance, (k + 1) * T))
-        now = clock()
-        tick_us[k] = (now - tick) * 1e6
-        tick = now
-    wall = clock() - started
-    samples = _columns(scenario, thetas, us, coms, phases, sides, idx)
-    zeros = np.zeros(K)
-    for c in ("support_yaw", "wz_ref", "target_yaw", "heading"):
-        samples[c] = zeros
-    feet = [(i, side, x, y, 0.0, t) for i, side, x, y, t in feet]
-    return _finish(
-        scenario, mpc, samples, status, solve_us, iterations, degraded, plans, feet,
-        thetas[0, 8:10].copy(), 0.0, wall, tick_us,
-    )  # fmt: skip
+    T = scenario.params.gait.sample_time
+    pushes = {round(p.t / T): np.array(p.dv) for p in scenario.pushes}
+    while not walker.done:
+        if walker.k in pushes:
+            com[[1, 4]] += pushes[walker.k]
+        walker.plan(com)
+        com = walker.predict(com)
+        walker.end(com)
+    return walker.run()
 
 
 def _finish(
@@ -235,117 +393,6 @@ def _finish(
     )  # fmt: skip
     run.samples = {c: samples[c] for c in COLUMNS}
     return run
-
-
-def _oriented(
-    scenario: Scenario,
-    mpc: WalkingMPC,
-    keep_plans: bool,
-    support: SupportState,
-    com: np.ndarray,
-    mu_plan: np.ndarray,
-    pushes: dict[int, np.ndarray],
-) -> Run:
-    """The closed loop of a scenario that turns, follows a plan or tracks per stride."""
-    params = scenario.params
-    gait = params.gait
-    T, N, K, S, m = (
-        gait.sample_time,
-        gait.horizon,
-        scenario.samples,
-        gait.step_samples,
-        gait.footsteps,
-    )
-    A, B = transition(T)
-    stance, previous = np.array(support.stance), np.array(support.previous)
-    yaws = (support.previous_yaw, support.stance_yaw)
-    side, phase = int(support.side), support.phase
-    plan_steps = (
-        np.array([(f.x, f.y, f.yaw) for f in scenario.footsteps]) if scenario.footsteps else None
-    )
-    landed = 0  # footsteps of the plan that have landed
-    memory = StrideMemory(gait) if params.velocity_tracking == "stride" else None
-    commands = [scenario.command.full(k * T) for k in range(K)]
-
-    thetas = np.empty((K, 12 + N))
-    n = 2 * (N + m)
-    us, coms = np.empty((K, n)), np.empty((K, 2, 3))
-    phases, sides = np.empty(K, dtype=int), np.empty(K, dtype=int)
-    solve_us, iterations = np.empty(K), np.empty(K)
-    status = np.empty(K, dtype=object)
-    ticks: list = []  # each tick's Tick: its yaws, layout and command, read after the loop
-    feet = [(0, Side(side).label, *stance, yaws[1], 0.0)]
-    degraded, plans = [], []
-    step = np.zeros((6, 6 + n))
-    step[:3, :3] = step[3:, 3:6] = A
-    step[:3, 6], step[3:, 6 + N + m] = B, B
-    terrain = scenario.terrain
-    guesses = np.tile(stance, (m, 1))
-    tick_us = np.empty(K)
-    clock = time.perf_counter
-    started = tick = clock()
-    for k in range(K):
-        if k in pushes:
-            com[[1, 4]] += pushes[k]
-        state = com.reshape(2, 3)
-        steps = None if plan_steps is None else plan_steps[landed:]
-        mu = mu_plan[k + 1 : k + 1 + N]
-        try:
-            t = mpc.prepare_tick(
-                state, stance, previous, yaws, phase, side, commands[k], mu, steps, memory
-            )
-            if terrain:
-                guesses = _shifted(guesses, phase == 0)
-                plan, guesses = _terrain_resolve(
-                    lambda mu, t=t: _retick(mpc, t, mu), scenario, t.layout, stance,
-                    previous, guesses, mu,
-                )  # fmt: skip
-            else:
-                plan = mpc.solve_tick(t)
-        except SolveError as exc:
-            raise SolveError(
-                f"at t = {k * T:.3f} s: {exc}", exc.status, exc.problem, exc.solution,
-                exc.violations,
-            ) from exc  # fmt: skip
-        if memory is not None:
-            memory.executed(t.displacement, t.heading_velocity)
-        u = plan.u
-        thetas[k] = plan.theta
-        us[k], phases[k], sides[k] = u, phase, side
-        status[k], solve_us[k] = plan.status, plan.solve_time * 1e6
-        iterations[k] = -1 if plan.iterations is None else plan.iterations
-        ticks.append(t)
-        if plan.violations:
-            degraded.append((k * T, plan.violations))
-        if keep_plans:
-            plans.append(plan)
-        com = step @ np.concatenate([com, u])
-        coms[k] = com.reshape(2, 3)
-        phase += 1
-        if phase == S:
-            phase = 0
-            if plan_steps is None or landed < len(plan_steps):
-                previous, stance = stance, np.array([u[N], u[2 * N + m]])
-                yaws = (yaws[1], float(t.orientation.yaws[2]))
-                side = -side
-                landed += 1
-                feet.append((len(feet), Side(side).label, *stance, yaws[1], (k + 1) * T))
-            # else: at rest on the plan's last two feet, no foot lifts
-        now = clock()
-        tick_us[k] = (now - tick) * 1e6
-        tick = now
-    wall = clock() - started
-    idx = Indexing(N, m)
-    samples = _columns(scenario, thetas, us, coms, phases, sides, idx, [t.layout for t in ticks])
-    o = [t.orientation for t in ticks]
-    samples["support_yaw"] = np.array([q.phi[0] + q.frame for q in o])
-    samples["target_yaw"] = np.array([q.yaws[2] for q in o])
-    samples["wz_ref"] = np.array([t.wz for t in ticks])
-    samples["heading"] = np.array([q.heading_end[0] + q.frame for q in o])
-    return _finish(
-        scenario, mpc, samples, status, solve_us, iterations, degraded, plans, feet,
-        np.array(support.previous), support.previous_yaw, wall, tick_us,
-    )  # fmt: skip
 
 
 def _retick(mpc: WalkingMPC, tick, mu: np.ndarray) -> Plan:
@@ -441,4 +488,4 @@ def _columns(scenario, thetas, us, coms, phases, sides, idx, layouts=None) -> di
     return out
 
 
-__all__ = ["COLUMNS", "FOOTSTEP_COLUMNS", "Run", "simulate"]
+__all__ = ["COLUMNS", "FOOTSTEP_COLUMNS", "Run", "Walker", "simulate"]

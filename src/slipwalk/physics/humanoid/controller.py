@@ -1,11 +1,12 @@
-"""The whole-body controller of a walk, one control tick at a time.
+"""The position-level whole-body controller of a walk, one control tick at a time.
 
 From the control-rate references and the last measurements: which soles are on the floor
-(as measured, not only as planned), where each sole goes (held where it is on the floor,
-yielding to the double-support internal force; rejoining its plan in swing), how each
-loaded sole turns (foot damping), how a swinging sole is turned back for the robot's
-lean, the DCM feedback on the CoM, and the whole-body IK that turns all of it into joint
-targets. Equations and gains: ``docs/guide/humanoid.md``.
+(as measured, not only as planned), where each sole goes (held at its pose of touch-down,
+yaw included, yielding to the double-support internal force; rejoining its plan in swing,
+position and yaw alike, so that no target jumps at lift-off), how each loaded sole turns
+(foot damping), how a swinging sole is turned back for the robot's lean, the DCM feedback
+on the CoM, and the whole-body IK that turns all of it into joint targets for the
+position servos. Equations and gains: ``docs/guide/humanoid.md``.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from ..control import ControlTrajectory
+from ..loop import Pattern
 from .balance import DCMFeedback
 from .ik import WholeBodyIK, yaw_rotation
 from .measure import Recorder
@@ -51,9 +52,8 @@ class Controller:
 
     Args:
         params: the ``HumanoidParams``.
-        ref: the control-rate references (the soles' yaws in ``ref.yaw``).
-        swing: (n, 2) the planned swing flags per (right, left).
-        swing_time: (n, 2) [s] the planned time since lift-off per (right, left).
+        pattern: the control-rate references (the soles' yaws in ``ref.yaw``), the
+            planned swing flags and times since lift-off per (right, left).
         single_support: [s] the planned swing duration.
         rec: the measurements.
         ik: the whole-body IK.
@@ -64,23 +64,27 @@ class Controller:
     def __init__(
         self,
         params: Any,
-        ref: ControlTrajectory,
-        swing: np.ndarray,
-        swing_time: np.ndarray,
+        pattern: Pattern,
         single_support: float,
         rec: Recorder,
         ik: WholeBodyIK,
         balance: DCMFeedback,
         half: np.ndarray,
     ) -> None:
-        self.params, self.ref = params, ref
-        self.swing, self.swing_time, self.T_swing = swing, swing_time, single_support
+        self.params, self.ref = params, pattern.ref
+        # ticks per MPC sample when the MPC re-plans in the loop (0: a replayed pattern)
+        self.r = pattern.loop.r if pattern.loop is not None else 0
+        self.swing, self.swing_time, self.T_swing = pattern.swing, pattern.since, single_support
         self.rec, self.ik, self.balance, self.half = rec, ik, balance, half
         self.dt = 1.0 / params.rate
         self.contact = {s: True for s in FEET}  # the sole is held on the floor
-        self.offset = {s: np.zeros(3) for s in FEET}  # [m] a lifting sole off its plan
+        self.anchor: dict[str, np.ndarray | None] = dict.fromkeys(FEET)  # (x, y, yaw) held
+        self.offset = {s: np.zeros(3) for s in FEET}  # [m, m, rad] a lifting sole off its plan
         self.give = {s: np.zeros(3) for s in FEET}  # [m] double-support yield
         self.ankle = {s: np.zeros(2) for s in FEET}  # [rad] foot-damping roll, pitch
+        self.blend = np.zeros(3)  # [m] the CoM command's share of a re-planning jump
+        self._last_cmd: np.ndarray | None = None
+        self._last_i = -2
 
     def step(self, i: int) -> tuple[np.ndarray, np.ndarray]:
         """Tick ``i``: the joint targets (nu,) [rad] and the CoM sent to the IK (3,) [m]."""
@@ -97,6 +101,18 @@ class Controller:
         )  # fmt: skip
         com = ref.com[i].copy()
         com[:2] += dc
+        if self.params.replan_blend > 0 and self.r:
+            # Bumpless re-planning: when the MPC re-plans from the measured state its
+            # reference jumps by the last sample's tracking error; the CoM sent to the IK
+            # does not (a step in it is a step in every leg joint's target): the jump is
+            # carried by an offset that fades with the time constant replan_blend.
+            if self._last_cmd is not None and i == self._last_i + 1 and i % self.r == 0:
+                # continuous: the last command moved on at the reference's velocity
+                self.blend[:2] = self._last_cmd[:2] + ref.dcom[i - 1, :2] * self.dt - com[:2]
+            else:
+                self.blend *= np.exp(-self.dt / self.params.replan_blend)
+            com += self.blend
+            self._last_cmd, self._last_i = com.copy(), i
         return self.ik.step(com, feet, yaw, self.dt, tilt or None), com
 
     def _contacts(self, i: int) -> list[str]:
@@ -116,6 +132,10 @@ class Controller:
                     self.contact[s] = False
             elif not self.contact[s] and since > self.T_swing / 2 and rec.loaded(s):
                 self.contact[s] = True
+            if not self.contact[s]:
+                self.anchor[s] = None
+            elif self.anchor[s] is None:  # touch-down: the sole is held at this pose
+                self.anchor[s] = np.array([*rec.sole_position(s)[:2], rec.sole_yaw(s)])
         return [s for s in FEET if self.contact[s]]
 
     def _soles(self, i: int, on: list[str]) -> tuple[dict[str, np.ndarray], dict[str, float]]:
@@ -127,28 +147,32 @@ class Controller:
         yaw: dict[str, float] = {}
         for k, s in enumerate(FEET):
             give = self.give[s]
-            if self.contact[s]:
-                # A sole on the floor is held where it is: two feet on the floor never
-                # fight over their distance, and a sliding sole is not dragged back ...
-                x, y, _ = rec.sole_position(s)
-                held = np.array([x, y, 0.0])
+            anchor = self.anchor[s]
+            if anchor is not None:
+                # A sole on the floor is held at its pose of touch-down: its target does
+                # not follow a twist or a slide (that would leave the contact no restoring
+                # stiffness), and two feet on the floor never fight over their distance ...
                 if len(on) == 2 and total > 0:
-                    # ... and yields to the tangential force it carries beyond its share
+                    # ... as it yields to the tangential force it carries beyond its share
                     # of the pair's (by load): the internal force of the closed chain.
                     f = rec.tangential(s) - load[s] / total * sum(rec.tangential(x) for x in on)
                     give[:2] += p.admittance * f * self.dt
                     np.clip(give, -p.max_yield, p.max_yield, out=give)
-                self.offset[s] = held - ref.feet[s][0][i]
-                self.offset[s][2] = 0.0
-                feet[s], yaw[s] = held + give, rec.sole_yaw(s)
+                held = np.array([anchor[0], anchor[1], 0.0]) + give
+                self.offset[s] = np.array(
+                    [held[0] - ref.feet[s][0][i][0], held[1] - ref.feet[s][0][i][1],
+                     anchor[2] - ref.yaw[s][i]]
+                )  # fmt: skip
+                feet[s], yaw[s] = held, float(anchor[2])
             else:
-                # A sole that lifted off away from its plan rejoins it by touch-down:
-                # offset times 1 - smoothstep, at rest at both ends.
+                # A sole that lifted off away from its plan rejoins it by touch-down, in
+                # position and yaw: offset times 1 - smoothstep, at rest at both ends.
                 give[:] = 0.0
                 u = min(self.swing_time[i, k] / self.T_swing, 1.0)
                 w = 1.0 - (10 * u**3 - 15 * u**4 + 6 * u**5)
-                feet[s] = ref.feet[s][0][i] + w * self.offset[s]
-                yaw[s] = float(ref.yaw[s][i])
+                o = self.offset[s]
+                feet[s] = ref.feet[s][0][i] + w * np.array([o[0], o[1], 0.0])
+                yaw[s] = float(ref.yaw[s][i] + w * o[2])
         return feet, yaw
 
     def _foot_damping(

@@ -24,6 +24,7 @@ import numpy as np
 
 from ...params import GRAVITY
 from ...scenario.closed_loop import Run
+from ...scenario.files import Scenario
 from ..control import ControlTrajectory
 from ..replay import Replay, contacts, in_sole, step_columns
 from .model import FEET, FLOOR, mujoco_module
@@ -47,6 +48,11 @@ class HumanoidReplay(Replay):
         yaw: side -> (n,) [rad] each sole's yaw.
         torso_tilt, pelvis_tilt: (n,) [rad] angle of the body's z axis from vertical.
         pelvis_height: (n,) [m] above the floor.
+        twist: side -> (n,) [N m] the floor's moment on the sole about the vertical
+            through its CoP; twist_capacity: side -> (n,) [N m] the most the floor can
+            give there, ``mu sum(f_n |p - CoP|)`` over MuJoCo's contact points.
+        torque_usage: (n,) [-] the largest joint torque over its URDF limit.
+        plan_ratio: (n,) [-] the force ratio the plan asks, ``|c''| / g`` (the LIPM's).
     """
 
     robot: str = ""
@@ -59,6 +65,10 @@ class HumanoidReplay(Replay):
     torso_tilt: np.ndarray = field(default_factory=lambda: np.zeros(0))
     pelvis_tilt: np.ndarray = field(default_factory=lambda: np.zeros(0))
     pelvis_height: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    twist: dict[str, np.ndarray] = field(default_factory=dict)
+    twist_capacity: dict[str, np.ndarray] = field(default_factory=dict)
+    torque_usage: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    plan_ratio: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def weight(self) -> float:
@@ -102,6 +112,11 @@ class HumanoidReplay(Replay):
         cols["torso_tilt"] = self.torso_tilt
         cols["pelvis_tilt"] = self.pelvis_tilt
         cols["pelvis_height"] = self.pelvis_height
+        cols["plan_ratio"] = self.plan_ratio
+        for side in FEET:
+            cols[f"{side[0]}twist"] = self.twist[side]
+            cols[f"{side[0]}twist_capacity"] = self.twist_capacity[side]
+        cols["torque_usage"] = self.torque_usage
         return cols
 
 
@@ -118,14 +133,14 @@ class Recorder:
         model: Any,
         data: Any,
         robot: RobotDescription,
-        run: Run,
+        scenario: Scenario,
         params: Any,
         ref: ControlTrajectory,
         mu: np.ndarray,
     ) -> None:
         self._mj = mujoco_module()
-        self.model, self.data, self.robot, self.run, self.params, self.ref = (
-            model, data, robot, run, params, ref,
+        self.model, self.data, self.robot, self.scenario, self.params, self.ref = (
+            model, data, robot, scenario, params, ref,
         )  # fmt: skip
         n = ref.n
         self.site = {s: model.site(f"{s}_sole").id for s in FEET}
@@ -133,10 +148,18 @@ class Recorder:
         self.floor = model.geom(FLOOR).id
         self.pelvis = model.body(robot.pelvis).id
         self.torso = model.body(robot.torso).id
-        self.omega = run.scenario.params.robot.omega
+        self.omega = scenario.params.robot.omega
         self.mu_feet = {s: np.asarray(mu, dtype=float).copy() for s in FEET}
         self.com = np.full((n, 3), np.nan)
+        self.dcom = np.full((n, 3), np.nan)
         self.dcm = np.full((n, 2), np.nan)
+        self.twist = {s: np.zeros(n) for s in FEET}
+        self.twist_capacity = {s: np.zeros(n) for s in FEET}
+        nu = model.nu
+        limit = np.abs(model.jnt_actfrcrange[model.actuator_trnid[:, 0]]).max(axis=1)
+        self.torque_limit = np.where(limit > 0, limit, np.inf)  # (nu,) [N m]
+        self.torque_usage = np.full(n, np.nan)
+        self._nu = nu
         self.com_cmd = ref.com.copy()
         self.zmp_des = ref.cop.copy()
         self.feet = {s: np.full((n, 3), np.nan) for s in FEET}
@@ -188,6 +211,10 @@ class Recorder:
         R = self.data.site_xmat[self.site[side]]
         return float(np.arctan2(R[3], R[0]))
 
+    def sole_poses(self) -> dict[str, np.ndarray]:
+        """side -> (x, y, yaw) [m, m, rad] of each sole now (where a swing foot landed)."""
+        return {s: np.array([*self.sole_position(s)[:2], self.sole_yaw(s)]) for s in FEET}
+
     def command(self, i: int, com: np.ndarray, zmp: np.ndarray) -> None:
         self.com_cmd[i] = com
         self.zmp_des[i] = zmp
@@ -196,13 +223,14 @@ class Recorder:
         """Record tick ``i``; flag a fall."""
         mj, model, data = self._mj, self.model, self.data
         c, v = self.com_state()
-        self.com[i] = c
+        self.com[i], self.dcom[i] = c, v
         self.dcm[i] = c[:2] + v[:2] / self.omega
         for s in FEET:
             self.feet[s][i] = data.site_xpos[self.site[s]]
             R = data.site_xmat[self.site[s]]
             self.yaw[s][i] = np.arctan2(R[3], R[0])
         moment = {s: np.zeros(2) for s in FEET}
+        hits: dict[str, list] = {s: [] for s in FEET}  # (point (2,), force (3,)) per contact
         other = ""
         for k in range(data.ncon):
             con = data.contact[k]
@@ -219,12 +247,23 @@ class Recorder:
             fw = fw if g2 != self.floor else -fw
             self.force[side][i] += fw
             moment[side] += fw[2] * con.pos[:2]
+            hits[side].append((con.pos[:2].copy(), fw))
         for s in FEET:
             self._load[s] = self.force[s][i, 2]
             self._tangential[s] = self.force[s][i, :2].copy()
             if self.force[s][i, 2] > 0:
                 self.cop[s][i] = moment[s] / self.force[s][i, 2]
             self._cop[s] = self.cop[s][i] if self.force[s][i, 2] > 0 else self.feet[s][i, :2]
+            if hits[s]:
+                # the moment about the vertical through the CoP, and the most the floor can
+                # give at these contact points: mu sum(f_n |p - CoP|) (Coulomb, per point)
+                p = np.array([h[0] for h in hits[s]]) - self._cop[s]
+                f = np.array([h[1] for h in hits[s]])
+                self.twist[s][i] = float(np.sum(p[:, 0] * f[:, 1] - p[:, 1] * f[:, 0]))
+                self.twist_capacity[s][i] = float(
+                    self.mu_feet[s][i] * np.sum(np.maximum(f[:, 2], 0.0) * np.hypot(*p.T))
+                )
+        self.torque_usage[i] = float(np.max(np.abs(data.actuator_force) / self.torque_limit))
         self.torso_tilt[i] = _tilt(data.xmat[self.torso])
         self.pelvis_tilt[i] = _tilt(data.xmat[self.pelvis])
         self.pelvis_height[i] = data.xpos[self.pelvis][2]
@@ -238,11 +277,13 @@ class Recorder:
         if self.reason:
             self.fell, self.fall_time, self.last = True, float(self.ref.t[i]), i
 
-    def result(self) -> HumanoidReplay:
+    def result(self, run: Run, push: np.ndarray, in_loop: bool) -> HumanoidReplay:
+        """What was measured, up to the end or the fall, of ``run`` (the run walked;
+        ``push`` (n, 2) [N] the pushes' force; ``in_loop``: planned in the loop)."""
         keep = slice(0, self.last + 1)
         ref, omega = self.ref, self.omega
         out = HumanoidReplay(
-            run=self.run,
+            run=run,
             params=self.params,
             t=ref.t[keep],
             com=self.com[keep],
@@ -266,6 +307,13 @@ class Recorder:
             torso_tilt=self.torso_tilt[keep],
             pelvis_tilt=self.pelvis_tilt[keep],
             pelvis_height=self.pelvis_height[keep],
+            dcom=self.dcom[keep],
+            push=push[keep],
+            in_loop=in_loop,
+            twist={s: self.twist[s][keep] for s in FEET},
+            twist_capacity={s: self.twist_capacity[s][keep] for s in FEET},
+            torque_usage=self.torque_usage[keep],
+            plan_ratio=np.hypot(*ref.ddcom[keep, :2].T) / GRAVITY,
         )
         out.steps = step_table(out, self.robot)
         return out

@@ -1,13 +1,14 @@
-"""Walk a planned run on a simulated humanoid: references -> balance -> IK -> servos.
+"""Walk a scenario on a simulated humanoid: MPC -> references -> whole-body control.
 
-Every control tick (``rate``, a multiple of 1/T): read the control-rate references
-(:func:`slipwalk.physics.control.control_trajectory`: CoM, ZMP, both soles with their
-yaw), correct the CoM reference with the DCM feedback (:mod:`.balance`), solve the
-whole-body IK (:mod:`.ik`) and send its joint angles to the position servos; then step
-the physics to the next tick and measure (:mod:`.measure`). Each sole gets the friction
-of the floor under it (the scenario's schedule and patches, or the given floor). The run
-starts from the IK's solution of the first references, soles flat on the floor, held
-``settle`` seconds; it stops at a fall.
+Every control tick (``rate``, a multiple of 1/T): measure (:mod:`.measure`); at the
+start of each MPC sample, re-plan from the measured CoM and the soles where they landed
+(:class:`slipwalk.physics.loop.PlanningLoop`: CoM, ZMP, both soles with their yaw, as
+control-rate references); the whole-body controller turns the references and the
+measurements into the actuators' commands (:mod:`.controller`: DCM feedback, IK, position
+servos); then step the physics to the next tick. Each sole gets the friction of the floor
+under it (the scenario's schedule and patches, or the given floor); a push is a force on
+the pelvis. The run starts from the IK's solution of the first references, soles flat on
+the floor, held ``settle`` seconds; it stops at a fall.
 """
 
 from __future__ import annotations
@@ -22,14 +23,16 @@ from ... import progress as _progress
 from ...errors import ParameterError
 from ...params import check_nonnegative, check_positive
 from ...scenario.closed_loop import Run
+from ...scenario.files import Scenario
 from ...scenario.schedule import FrictionSchedule
-from ..control import SwingParams, control_trajectory, per_sample
-from ..replay import floor_of, weight_shares
+from ..control import SwingParams, per_sample
+from ..loop import Pattern
+from ..replay import floor_of
 from .balance import BalanceParams, DCMFeedback
 from .controller import Controller
 from .ik import IKParams, WholeBodyIK
 from .measure import HumanoidReplay, Recorder
-from .model import FEET, FLOOR, Simulation, build_model, mujoco_module, standing
+from .model import FEET, FLOOR, Simulation, build_model, model_mass, mujoco_module, standing
 from .robots import robot
 
 Frame = Callable[[Any, Any, float], None]  # (model, data, t) after each control tick
@@ -57,6 +60,8 @@ class HumanoidParams:
     foot_leak: float = 0.2  # [s] time constant of the return to flat
     cop_margin: float = 0.02  # [m] desired CoP kept this far inside the sole
     liftoff_delay: float = 0.05  # [s] at most: a still loaded sole waits this long to lift
+    push_duration: float = 0.01  # [s] a push's impulse is a constant force on the pelvis
+    replan_blend: float = 0.03  # [s] a re-planning jump of the CoM reference fades this fast
 
     def __post_init__(self) -> None:
         check_positive("humanoid.rate", self.rate)
@@ -69,6 +74,7 @@ class HumanoidParams:
         check_positive("humanoid.foot_leak", self.foot_leak)
         check_nonnegative("humanoid.cop_margin", self.cop_margin)
         check_nonnegative("humanoid.liftoff_delay", self.liftoff_delay)
+        check_positive("humanoid.push_duration", self.push_duration)
         if not isinstance(self.tilt_compensation, bool):
             raise ParameterError(
                 "humanoid.tilt_compensation", self.tilt_compensation, "true or false"
@@ -88,43 +94,51 @@ class HumanoidParams:
 
 
 def walk(
-    run: Run,
+    source: Scenario | Run,
     model_name: str | None = None,
     ground_mu: float | FrictionSchedule | None = None,
     params: HumanoidParams | None = None,
     frame: Frame | None = None,
     progress: bool | None = None,
+    solver: str = "daqp",
 ) -> HumanoidReplay:
-    """Walk ``run`` with the humanoid ``model_name`` (default: the scenario's
+    """Walk ``source`` with the humanoid ``model_name`` (default: the scenario's
     ``robot.model``) on a floor of friction ``ground_mu`` (a number, a schedule, or None
     for the scenario's own floor, patches included), and measure it.
 
-    ``frame(model, data, t)`` is called after every control tick (a video recorder).
-    Raises :class:`~slipwalk.errors.ParameterError` for an unknown robot or a bad rate.
+    A :class:`Scenario` is planned in the loop: the MPC (``solver``) re-plans every
+    sample from the measured CoM and the soles where they landed
+    (:class:`~slipwalk.physics.loop.PlanningLoop`); a :class:`Run` planned beforehand is
+    walked as it is. ``frame(model, data, t)`` is called after every control tick (a
+    video recorder). Raises :class:`~slipwalk.errors.ParameterError` for an unknown
+    robot or a bad rate.
     """
     mj = mujoco_module()
     params = params if params is not None else HumanoidParams()
-    name = model_name or run.scenario.params.robot.model
+    scenario = source.scenario if isinstance(source, Run) else source
+    name = model_name or scenario.params.robot.model
     if not name:
         raise ParameterError(
             "robot.model", "", "a robot model for the humanoid replay, e.g. 'talos'"
         )
     desc = robot(name)
-    gait = run.scenario.params.gait
-    lipm = run.scenario.params.robot
+    gait = scenario.params.gait
+    lipm = scenario.params.robot
     per_sample(params.rate, gait.sample_time)
-    ground, terrain = floor_of(run, ground_mu)
-
-    ref = control_trajectory(run, params.rate, params.swing)
-    _, swing, swing_time = weight_shares(ref, run)
+    ground, terrain = floor_of(scenario, ground_mu)
+    model = build_model(desc, 1.0, params.simulation)
+    pattern = Pattern.of(
+        source, params.rate, params.swing, model_mass(model), params.push_duration, solver
+    )
+    if pattern.replans(0):  # the first sample, from the start at rest
+        pattern.plan(np.array([scenario.start.x, scenario.start.y]), np.zeros(2), None)
+    ref = pattern.ref
     mu = ground.sampled(ref.t)
-    model = build_model(desc, float(mu[0]), params.simulation)
     data = mj.MjData(model)
     dt = 1.0 / params.rate
     sole_geom = {s: model.geom(f"{s}_sole").id for s in FEET}
     floor = model.geom(FLOOR).id
     half = np.array([desc.sole_size[0] / 2, desc.sole_size[1] / 2])
-    omega = lipm.omega
 
     ik = WholeBodyIK(model, desc, standing(model, desc), params.ik)
     target = {s: ref.feet[s][0][0] for s in FEET}
@@ -139,15 +153,10 @@ def walk(
     data.ctrl[:] = ik.joint_targets()
     mj.mj_forward(model, data)
 
-    balance = DCMFeedback(params.balance, omega)
-    rec = Recorder(model, data, desc, run, params, ref, mu)
-    T = gait.sample_time
-    r = round(params.rate * T)
-    pushes = {round(q.t / T) * r: np.array(q.dv) for q in run.scenario.pushes}
-
-    control = Controller(
-        params, ref, swing, swing_time, gait.single_support, rec, ik, balance, half
-    )
+    balance = DCMFeedback(params.balance, lipm.omega)
+    rec = Recorder(model, data, desc, scenario, params, ref, mu)
+    control = Controller(params, pattern, gait.single_support, rec, ik, balance, half)
+    pelvis = model.body(desc.pelvis).id
 
     def tick(i: int, settling: bool) -> None:
         data.ctrl[:], com = control.step(i)
@@ -159,18 +168,20 @@ def walk(
             model.geom_friction[sole_geom[s], 0] = m
             if not settling and i + 1 < ref.n:
                 rec.mu_feet[s][i + 1] = m  # what the forces measured at i + 1 met
+        data.xfrc_applied[pelvis, :2] = 0.0 if settling else pattern.push[i]
         for _ in range(params.substeps):
             mj.mj_step(model, data)
 
     for _ in range(round(params.settle / dt)):
         tick(0, True)
     n = ref.n
-    with _progress.bar(n, f"{run.scenario.name} on {desc.name}", "tick", progress) as bar:
+    label = f"{scenario.name} on {desc.name}"
+    with _progress.bar(n, label, "tick", progress) as bar:
         for i in range(n):
-            if i in pushes:
-                # the scenario's push: the whole robot's velocity jumps by dv
-                data.qvel[0:2] += pushes[i]
             rec.measure(i)
+            if i > 0 and pattern.replans(i):
+                c, v = rec.com_state()
+                pattern.plan(c[:2], v[:2], rec.sole_poses())
             if frame is not None:
                 frame(model, data, float(ref.t[i]))
             if rec.fell or i == n - 1:
@@ -178,7 +189,7 @@ def walk(
             tick(i, False)
             if (i + 1) % 100 == 0:
                 bar.update(100)
-    return rec.result()
+    return rec.result(pattern.run(), pattern.push, pattern.loop is not None)
 
 
 __all__ = ["HumanoidParams", "walk"]

@@ -1,0 +1,296 @@
+"""The MPC in the physics loop: plans from the measured state, references made online.
+
+A robot runs its MPC at the sample rate from what it measures. This is that loop's MPC
+side for the simulated robots (:mod:`.replay`, :mod:`.humanoid`): at the start of every
+MPC sample the measured CoM position and velocity (the acceleration is the last plan's:
+the jerk MPC's own state) and the soles' measured poses go to a
+:class:`~slipwalk.scenario.closed_loop.Walker`; when a step ends, the swing foot is
+taken to have landed where it is measured to be. The plan's first sample becomes the
+control-rate references of that sample: the CoM's exact cubic (integrated back from
+the plan's predicted end state, as :func:`.control.com_states` does for a finished run),
+the swing foot's quintic from where its reference is towards the plan's target (as
+:func:`.control.control_trajectory`), the stance feet held where they landed. The
+arrays of a :class:`~.control.ControlTrajectory` of the whole run are allocated once and
+filled one sample at a time.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..mpc.controller import Plan, WalkingMPC
+from ..mpc.gait import Side
+from ..mpc.lipm import integrate, zmp
+from ..params import check_positive
+from ..scenario.closed_loop import Run, Walker
+from ..scenario.files import Scenario
+from .control import (
+    FEET,
+    ControlTrajectory,
+    SwingParams,
+    control_trajectory,
+    lift,
+    per_sample,
+    poly,
+    quintic,
+    weight_shares,
+)
+
+
+class PlanningLoop:
+    """The MPC of a simulated walk, planned from measurements one sample at a time.
+
+    Call :meth:`sample` at every control tick ``k r`` (``r = rate T``) until
+    :attr:`done`, read the references of the coming ticks from :attr:`ref` (and
+    :attr:`swing`, :attr:`since`, :attr:`share`), and :meth:`finish` for the
+    :class:`Run` that was walked.
+
+    Args:
+        scenario: what to walk.
+        rate: [Hz] the control rate, a whole multiple of 1/T.
+        swing: the swing-foot shape.
+        mpc: a controller built with the scenario's params (None: a new one).
+        solver: the backend of a new controller.
+
+    Attributes:
+        ref: the references, rows ``0 .. k r`` filled (n = K r + 1 rows).
+        swing: (n, 2) bool, the foot (right, left) is in swing.
+        since: (n, 2) [s] time since its lift-off (0 when not in swing).
+        share: (n, 2) [-] its planned share of the weight.
+    """
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        rate: float,
+        swing: SwingParams | None = None,
+        mpc: WalkingMPC | None = None,
+        solver: str = "daqp",
+    ) -> None:
+        gait, robot = scenario.params.gait, scenario.params.robot
+        self.walker = w = Walker(scenario, mpc, solver=solver)
+        self.apex = (swing if swing is not None else SwingParams()).apex
+        self.T = gait.sample_time
+        self.r = r = per_sample(rate, self.T)
+        self.ds, self.S = gait.ds_samples, gait.step_samples
+        self.h = robot.com_height
+        n = scenario.samples * r + 1
+
+        def planar() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+            return np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
+
+        com = np.zeros((n, 3))
+        com[:, 2] = self.h
+        self.ref = ControlTrajectory(
+            t=np.arange(n) * (self.T / r),
+            com=com,
+            dcom=np.zeros((n, 3)),
+            ddcom=np.zeros((n, 3)),
+            cop=np.zeros((n, 2)),
+            feet={s: planar() for s in FEET},
+            phase=np.full(n, "DS", dtype=object),
+            side=np.full(n, Side(w.side).label, dtype=object),
+            rate=float(rate),
+            yaw={s: np.zeros(n) for s in FEET},
+            yaw_rate={s: np.zeros(n) for s in FEET},
+            yaw_acceleration={s: np.zeros(n) for s in FEET},
+        )
+        self.swing = np.zeros((n, 2), dtype=bool)
+        self.since = np.zeros((n, 2))
+        self.share = np.full((n, 2), 0.5)
+        stance, other = Side(w.side).label, Side(-w.side).label
+        self.pose = {  # (x, y, yaw) where each foot's reference rests on the floor
+            stance: np.array([*w.stance, w.yaws[1]]),
+            other: np.array([*w.previous, w.yaws[0]]),
+        }
+        self._swing_state: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._start: np.ndarray | None = None  # (6,) the current sample's start state
+        self._j = np.arange(r + 1)
+
+    @property
+    def done(self) -> bool:
+        """Whether every sample has been planned."""
+        return self.walker.done or (self._start is not None and self.walker.k + 1 >= self.walker.K)
+
+    @property
+    def k(self) -> int:
+        """The sample planned last (-1 before the first)."""
+        return self.walker.k if self._start is not None else -1
+
+    def sample(
+        self,
+        position: np.ndarray,
+        velocity: np.ndarray,
+        feet: dict[str, np.ndarray] | None,
+    ) -> Plan:
+        """Plan the next sample from the measured CoM ``position`` (2,) [m] and
+        ``velocity`` (2,) [m/s] and each sole's measured pose ``feet[side]`` (x, y, yaw)
+        [m, m, rad] (the landing of a step that just ended; None: it landed on the
+        plan); fill its references."""
+        w = self.walker
+        if self._start is not None:
+            end = w.predict(self._start)
+            lands = w.phase + 1 == w.S and not w.at_rest
+            side = Side(-w.side).label  # the swing foot of the step that ends
+            landed = None if feet is None or not lands else np.asarray(feet[side], dtype=float)
+            if lands:
+                self.pose[side] = w.target() if landed is None else landed.copy()
+                self._swing_state = None
+            w.end(end, landed)
+            acceleration = end[[2, 5]]
+        else:
+            acceleration = np.zeros(2)
+        com = np.array(
+            [position[0], velocity[0], acceleration[0], position[1], velocity[1], acceleration[1]]
+        )
+        plan = w.plan(com)
+        self._start = com
+        self._fill(plan, com)
+        return plan
+
+    def finish(self) -> Run:
+        """The :class:`Run` walked: every sample planned, the last one ended as planned."""
+        w = self.walker
+        if self._start is not None and w.k < w.K:
+            w.end(w.predict(self._start))
+            self._start = None
+        return w.run()
+
+    def _fill(self, plan: Plan, start: np.ndarray) -> None:
+        """References of the ticks of the sample just planned from ``start`` (6,) (rows
+        k r .. (k + 1) r)."""
+        w, r, T, ref = self.walker, self.r, self.T, self.ref
+        k, phase = w.k, w.phase
+        rows = slice(k * r, (k + 1) * r + 1)
+        tau = self._j * (T / r)
+        end = w.predict(start).reshape(2, 3)
+        s = integrate(end[None], plan.jerk[None], (tau - T)[:, None])  # (r + 1, 2, 3)
+        ref.com[rows, :2] = s[..., 0]
+        ref.dcom[rows, :2] = s[..., 1]
+        ref.ddcom[rows, :2] = s[..., 2]
+        ref.cop[rows] = zmp(s, self.h)
+        single = phase >= self.ds and not w.at_rest
+        stance, swing = Side(w.side).label, Side(-w.side).label
+        ref.phase[rows] = "SS" if single else "DS"
+        ref.side[rows] = stance
+        into = phase * r + self._j  # control samples into the step
+        lead = np.clip(into / max(self.ds * r, 1), 0.0, 1.0) if not w.at_rest else 0.5
+        a, b = FEET.index(stance), FEET.index(swing)
+        self.share[rows, a], self.share[rows, b] = lead, 1.0 - lead
+        self.swing[rows, a], self.swing[rows, b] = False, single
+        self.since[rows, a] = 0.0
+        self.since[rows, b] = (into - self.ds * r) * (T / r) if single else 0.0
+        for side in FEET:
+            if side == swing and single:
+                self._swing(side, rows, tau, phase, w.target())
+            else:
+                self._hold(side, rows)
+
+    def _hold(self, side: str, rows: slice) -> None:
+        p, v, a = self.ref.feet[side]
+        pose = self.pose[side]
+        p[rows, :2], p[rows, 2] = pose[:2], 0.0
+        v[rows], a[rows] = 0.0, 0.0
+        self.ref.yaw[side][rows] = pose[2]
+        self.ref.yaw_rate[side][rows] = 0.0
+        self.ref.yaw_acceleration[side][rows] = 0.0
+
+    def _swing(
+        self, side: str, rows: slice, tau: np.ndarray, phase: int, target: np.ndarray
+    ) -> None:
+        """The swing foot's quintic towards ``target`` (x, y, yaw), at rest on landing."""
+        if self._swing_state is None:  # lift-off: from rest where the foot stands
+            self._swing_state = (self.pose[side].copy(), np.zeros(3), np.zeros(3))
+        p0, v0, a0 = self._swing_state
+        D = (self.S - phase) * self.T
+        pp, vv, aa = poly(quintic(p0, v0, a0, target, D), tau)
+        self._swing_state = (pp[-1].copy(), vv[-1].copy(), aa[-1].copy())
+        duration = (self.S - self.ds) * self.T
+        u = ((phase - self.ds) * self.r + self._j) / ((self.S - self.ds) * self.r)
+        z, dz, ddz = lift(u, duration, self.apex)
+        p, v, a = self.ref.feet[side]
+        p[rows, :2], v[rows, :2], a[rows, :2] = pp[:, :2], vv[:, :2], aa[:, :2]
+        p[rows, 2], v[rows, 2], a[rows, 2] = z, dz, ddz
+        self.ref.yaw[side][rows] = pp[:, 2]
+        self.ref.yaw_rate[side][rows] = vv[:, 2]
+        self.ref.yaw_acceleration[side][rows] = aa[:, 2]
+
+
+@dataclass
+class Pattern:
+    """What a simulated robot walks: control-rate references planned in the loop from a
+    scenario (:class:`PlanningLoop`), or those of a run planned beforehand, replayed as
+    they are; and the scenario's pushes as forces on the robot.
+
+    Attributes:
+        scenario: what is walked.
+        ref: the references (filled as the loop plans, when it does).
+        swing, since, share: (n, 2) per foot (right, left): in swing, [s] since its
+            lift-off, [-] planned share of the weight.
+        push: (n, 2) [N] the horizontal force of the scenario's pushes at each tick:
+            ``mass dv / push_duration`` from each push's sample on.
+        loop: the planning loop, None when a finished run is replayed.
+    """
+
+    scenario: Scenario
+    ref: ControlTrajectory
+    swing: np.ndarray
+    since: np.ndarray
+    share: np.ndarray
+    push: np.ndarray
+    loop: PlanningLoop | None
+    planned: Run | None = None
+
+    @classmethod
+    def of(
+        cls,
+        source: Scenario | Run,
+        rate: float,
+        swing: SwingParams | None,
+        mass: float,
+        push_duration: float,
+        solver: str = "daqp",
+    ) -> Pattern:
+        """The pattern of a scenario (planned in the loop) or of a run (replayed)."""
+        planned: Run | None = None
+        if isinstance(source, Run):
+            scenario, loop, planned = source.scenario, None, source
+            ref = control_trajectory(source, rate, swing)
+            share, swinging, since = weight_shares(ref, source)
+        elif isinstance(source, Scenario):
+            scenario = source
+            loop = PlanningLoop(source, rate, swing, solver=solver)
+            ref, share, swinging, since = loop.ref, loop.share, loop.swing, loop.since
+        else:
+            raise ParameterError("source", source, "a Scenario (planned in the loop) or a Run")
+        dt = 1.0 / rate
+        push = np.zeros((ref.n, 2))
+        ticks = max(round(check_positive("push_duration", push_duration) / dt), 1)
+        for p in scenario.pushes:
+            i = round(p.t / dt)
+            push[i : i + ticks] += mass * np.asarray(p.dv) / (ticks * dt)
+        return cls(scenario, ref, swinging, since, share, push, loop, planned)
+
+    def replans(self, i: int) -> bool:
+        """Whether tick ``i`` starts an MPC sample to be planned from the measurements."""
+        return self.loop is not None and i % self.loop.r == 0 and not self.loop.done
+
+    def plan(
+        self, position: np.ndarray, velocity: np.ndarray, feet: dict[str, np.ndarray] | None
+    ) -> None:
+        """Plan the sample that starts now (:meth:`PlanningLoop.sample`)."""
+        assert self.loop is not None
+        self.loop.sample(position, velocity, feet)
+
+    def run(self) -> Run:
+        """The run walked (the loop's, or the one replayed)."""
+        if self.loop is not None:
+            return self.loop.finish()
+        assert self.planned is not None
+        return self.planned
+
+
+__all__ = ["Pattern", "PlanningLoop"]
