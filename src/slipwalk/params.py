@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -84,6 +84,11 @@ ROBOT_MODELS: dict[str, dict[str, float]] = {
 }
 
 
+# A humanoid's whole-body controllers (slipwalk.physics.humanoid.controllers): inverse
+# dynamics with the contact forces in their friction cones, or IK on position servos.
+CONTROLLERS = ("torque", "position")
+
+
 @dataclass(frozen=True)
 class RobotParams:
     """The LIPM abstraction of the robot; ``model`` names the simulated robot that walks
@@ -94,6 +99,8 @@ class RobotParams:
     foot_width: float = 0.10  # [m] sole size along y
     mass: float = 60.0  # [kg] used only to turn impulses into velocity changes
     model: str = ""  # the robot model, "" (none) or a key of ROBOT_MODELS
+    controller: str = "torque"  # a humanoid's whole-body control: "torque" or "position"
+    friction_margin: float = 0.9  # [-] torque control: its cones use the mu told times this
 
     def __post_init__(self) -> None:
         for name in ("com_height", "foot_length", "foot_width", "mass"):
@@ -102,9 +109,14 @@ class RobotParams:
             raise ParameterError(
                 "robot.model", self.model, f"one of {sorted(ROBOT_MODELS)} (or no model)"
             )
+        if self.controller not in CONTROLLERS:
+            raise ParameterError("robot.controller", self.controller, f"one of {CONTROLLERS}")
+        margin = check_positive("robot.friction_margin", self.friction_margin)
+        if margin > 1.0:
+            raise ParameterError("robot.friction_margin", margin, "a factor in (0, 1]")
 
     @classmethod
-    def of_model(cls, model: str, **given: float) -> RobotParams:
+    def of_model(cls, model: str, **given: Any) -> RobotParams:
         """The robot ``model``'s numbers, with those in ``given`` kept instead."""
         if model not in ROBOT_MODELS:
             raise ParameterError("robot.model", model, f"one of {sorted(ROBOT_MODELS)}")

@@ -37,6 +37,8 @@ _SCHEMA: dict[str, dict[str, type]] = {
         "foot_length": float,
         "foot_width": float,
         "mass": float,
+        "controller": str,
+        "friction_margin": float,
     },
     "gait": {
         "sample_time": float,

@@ -23,6 +23,8 @@ COMMENTS: dict[str, str] = {
     "robot.foot_length": "[m] sole length (x): the ZMP box",
     "robot.foot_width": "[m] sole width (y)",
     "robot.mass": "[kg] turns push impulses into velocity changes",
+    "robot.controller": 'a humanoid\'s whole-body control: "torque" or "position" (IK)',
+    "robot.friction_margin": "[-] torque control: contact cones at the mu told times this",
     "gait.sample_time": "[s] T",
     "gait.single_support": "[s] a multiple of T",
     "gait.double_support": "[s] a multiple of T",
