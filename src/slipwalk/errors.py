@@ -76,6 +76,11 @@ class SolveError(SlipwalkError, RuntimeError):
         super().__init__(message)
 
 
+class ExportError(SlipwalkError):
+    """A C export could not be generated, built or run: no C compiler, a compile error,
+    a program that failed, or prepared QPs not of the form the C core takes."""
+
+
 class OutputError(SlipwalkError, OSError):
     """An output directory or file cannot be written without losing user data."""
 

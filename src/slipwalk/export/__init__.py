@@ -1,0 +1,66 @@
+"""The C export: the fixed-timing walking MPC as a self-contained C99 library.
+
+:func:`export_c` writes, for one controller's settings, ``slipwalk_mpc.h``, the per-tick
+code, every (phase, side)'s prepared QP as constant data (read from the Python
+controller's own :meth:`WalkingMPC.parametric`, so the two cannot drift apart), DAQP's C
+sources and a Makefile. :class:`Ticks`, :func:`reference_walk` and :class:`Walk` run the
+README loop in Python and read a C program's answers back, to check an export;
+:func:`build` and :func:`program` compile with the system's ``cc``
+(docs/guide/export.md).
+
+Imports :mod:`slipwalk.mpc`, :mod:`slipwalk.solvers`, :mod:`slipwalk.scenario` and the
+bottom layers.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import ExportError, ParameterError
+from ..params import MPCParams
+from ..scenario import Scenario, load
+from .build import build, compiler, program, run
+from .generate import DAQP_VERSION, CExport
+from .generate import write as _write
+from .loop import STATUS, Ticks, Walk, reference_walk
+from .tables import check_exportable
+
+
+def export_c(source: str | Path | Scenario | MPCParams, out: str | Path,
+             force: bool = False) -> CExport:  # fmt: skip
+    """Write the C library of a scenario's controller (or of ``MPCParams``) into ``out``.
+
+    Args:
+        source: a bundled scenario's name, a scenario file, a :class:`Scenario` or
+            :class:`MPCParams`; its robot, gait, weights, cone and MPC settings are baked in.
+        out: the folder to write; created, or empty unless ``force`` (which overwrites
+            the files an export writes and leaves others alone).
+
+    Raises:
+        ParameterError: settings the C core does not run (``velocity_tracking =
+            "stride"``; adaptive step timing).
+        OutputError: ``out`` is not empty (without ``force``) or cannot be written.
+    """
+    if isinstance(source, MPCParams):
+        return _write(source, out, force)
+    scenario = source if isinstance(source, Scenario) else load(source)
+    if not isinstance(scenario, Scenario):
+        raise ParameterError("source", source, "a scenario name or file, a Scenario or MPCParams")
+    return _write(scenario.params, out, force, scenario.name)
+
+
+__all__ = [
+    "DAQP_VERSION",
+    "STATUS",
+    "CExport",
+    "ExportError",
+    "Ticks",
+    "Walk",
+    "build",
+    "check_exportable",
+    "compiler",
+    "export_c",
+    "program",
+    "reference_walk",
+    "run",
+]
