@@ -60,6 +60,7 @@ def test_every_subcommand_into_a_closed_pipe_ends_quietly(tmp_path):
         "sweep": ["sweep", str(grid), "--out", str(tmp_path / "sw"), "--workers", "1"],
         "envelope": ["envelope", "--out", str(tmp_path / "env"), "--spec", str(grid), "--workers", "1"],
         "plot": ["plot", str(tmp_path / "swept"), "--x", "mu", "--y", "vx_mean"],
+        "export-c": ["export-c", "paper-s2", "--out", str(tmp_path / "c")],
         "--help": ["--help"],
         "run --help": ["run", "--help"],
     }  # fmt: skip

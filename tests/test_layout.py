@@ -19,7 +19,7 @@ LAYERS = {
     "solvers": 2,
     "mpc": 3,
     "scenario": 4,
-    "physics": 5,
+    "physics": 5, "export": 5,
     "plotting": 6,
     "paper": 7,
     "sweep": 8,

@@ -22,10 +22,24 @@ from ..errors import (
     SolveError,
     SolverNotFoundError,
 )
-from . import bench, envelope, init, plot, reproduce, run, scenarios, stress, sweep, validate
+from . import (
+    bench,
+    envelope,
+    export_c,
+    init,
+    plot,
+    reproduce,
+    run,
+    scenarios,
+    stress,
+    sweep,
+    validate,
+)
 from .common import OptionError, Parser
 
-COMMANDS = (scenarios, init, run, bench, reproduce, validate, stress, sweep, envelope, plot)
+COMMANDS = (
+    scenarios, init, run, bench, reproduce, validate, stress, sweep, envelope, plot, export_c,
+)  # fmt: skip
 
 # Exit status per error branch; 1 is reserved for "ran, but a check failed".
 EXIT_CODES: dict[type, int] = {

@@ -13,7 +13,7 @@ def add(sub) -> None:
     s = sub.add_parser(
         "bench",
         help="time what a controller pays per tick (plan(), the README loop, the internal loop, "
-        "the solver, a plain assembly) and the horizon scaling",
+        "the solver, a plain assembly, the exported C core) and the horizon scaling",
     )
     s.add_argument(
         "scenarios", nargs="*", help="scenario files or bundled names (default: paper ones)"
@@ -31,6 +31,9 @@ def add(sub) -> None:
     )
     s.add_argument(
         "--no-sweep", action="store_true", help="skip the sweep table (serial and 2 workers)"
+    )
+    s.add_argument(
+        "--no-c", action="store_true", help="skip the exported C core (built with cc when found)"
     )
     s.add_argument("--json", help="also write the results to this JSON file")
     s.add_argument("--force", action="store_true", help="overwrite an existing --json file")
@@ -56,6 +59,7 @@ def run(args: argparse.Namespace) -> int:
         scaling=not args.no_scaling,
         sweeps=not args.no_sweep,
         humanoid=not args.no_humanoid,
+        c=not args.no_c,
     )
     print(result.table())
     if args.json:

@@ -14,9 +14,10 @@ bottom layers.
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
-from ..errors import ExportError, ParameterError
+from ..errors import ExportError, ParameterError, SlipwalkWarning
 from ..params import MPCParams
 from ..scenario import Scenario, load
 from .build import build, compiler, program, run
@@ -46,6 +47,14 @@ def export_c(source: str | Path | Scenario | MPCParams, out: str | Path,
     scenario = source if isinstance(source, Scenario) else load(source)
     if not isinstance(scenario, Scenario):
         raise ParameterError("source", source, "a scenario name or file, a Scenario or MPCParams")
+    if scenario.turning or scenario.footsteps or scenario.start.yaw != 0.0:
+        warnings.warn(
+            f"scenario {scenario.name} turns, starts at a yaw or follows a footstep plan: only "
+            "its settings are exported, and the C core rejects a tick with a yaw or a yaw "
+            "rate (SW_E_TURNING)",
+            SlipwalkWarning,
+            stacklevel=2,
+        )
     return _write(scenario.params, out, force, scenario.name)
 
 

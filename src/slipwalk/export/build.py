@@ -46,10 +46,11 @@ def _daqp_key() -> str:
 
 
 def build(directory: str | Path, target: str = "all", cache: str | Path | None = None,
-          clock: bool = False) -> Path:  # fmt: skip
+          clock: bool = False, flags: tuple[str, ...] = ()) -> Path:  # fmt: skip
     """``make target`` in an export's ``directory`` (``all``: the static library,
-    ``shared``: the shared one); ``clock`` builds with ``CLOCK=1``. ``cache``: a folder
-    that keeps DAQP's objects for the next build. Returns the library's path.
+    ``shared``: the shared one); ``clock`` builds with ``CLOCK=1``, ``flags`` go to
+    slipwalk's own files (``SW_CFLAGS``). ``cache``: a folder that keeps DAQP's objects
+    for the next build. Returns the library's path.
 
     Raises:
         ExportError: no ``cc`` or ``make``, or the build failed (the compiler's last lines).
@@ -65,6 +66,8 @@ def build(directory: str | Path, target: str = "all", cache: str | Path | None =
         for o in store.glob("*.o"):
             shutil.copy(o, objects / o.name)  # newer than the sources: make keeps them
     args = ["make", "-s", target] + (["CLOCK=1"] if clock else [])
+    if flags:
+        args.append("SW_CFLAGS=" + " ".join(flags))
     _run(args, f"make {target} in {d}", cwd=d)
     if store is not None and not store.is_dir():
         tmp = store.with_name(f"{store.name}.{os.getpid()}")

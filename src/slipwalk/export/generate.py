@@ -76,7 +76,9 @@ class _Arrays:
             items = [str(int(v)) for v in a] if ints else [c_double(v) for v in a]
             body = ",\n    ".join(", ".join(items[i : i + 6]) for i in range(0, len(items), 6))
             ctype = "int" if ints else "double"
-            self.lines.append(f"static const {ctype} {name}[{max(1, len(a))}] = {{\n    {body or '0'}}};")
+            self.lines.append(
+                f"static const {ctype} {name}[{max(1, len(a))}] = {{\n    {body or '0'}}};"
+            )
         return name
 
     def csr(self, s: Sparse) -> str:

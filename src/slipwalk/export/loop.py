@@ -118,9 +118,9 @@ class Walk:
         }
 
 
-def reference_walk(params: MPCParams, ticks: Ticks) -> Walk:
-    """Python's ``plan()`` loop (the README's) over ``ticks``, with DAQP."""
-    mpc = WalkingMPC(params)
+def reference_walk(params: MPCParams, ticks: Ticks, solver: str = "daqp") -> Walk:
+    """Python's ``plan()`` loop (the README's) over ``ticks``, with a fresh controller."""
+    mpc = WalkingMPC(params, solver)
     g = params.gait
     A, B = transition(g.sample_time)
     com = np.zeros((2, 3))

@@ -79,7 +79,9 @@ class SoftForm:
         moved = a != b
         source = np.full(a.shape, -1, dtype=np.int64)
         source[moved] = np.rint(a[moved] - 0.5).astype(np.int64)
-        value = np.vstack([np.where(moved, 0.0, softened(codes, p)[1]) for p in (penalty, penalty / 10)])
+        value = np.vstack(
+            [np.where(moved, 0.0, softened(codes, p)[1]) for p in (penalty, penalty / 10)]
+        )
         rng = np.random.default_rng(0)
         for p, row in zip((penalty, penalty / 10), value, strict=True):
             vec = rng.normal(size=size)

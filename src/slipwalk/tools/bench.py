@@ -11,7 +11,11 @@ machine slows every path alike):
 * ``solve``: the backend call (DAQP's update and solve, with our wrapper);
 * ``solver``: the backend's own solve time as it reports it (DAQP ``info["solve_time"]``);
 * ``plain``: a deliberately plain path (H, g, A and the bounds assembled from the terms
-  every tick, ``daqp.solve`` without a workspace).
+  every tick, ``daqp.solve`` without a workspace);
+* ``c``: the exported C core's ``sw_mpc_plan`` (``slipwalk export-c``, built with ``cc``),
+  timed call by call in a C harness on the README loop's ticks, one harness run per round
+  (what a C caller pays; skipped without a C compiler or for a walk the export does not
+  run).
 
 Further sections (horizon scaling, reproduce's simulations, and those other modules
 add) are :class:`Section` tables: a title, a header, text rows and their data for JSON.
@@ -24,6 +28,7 @@ import platform
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, cast
 
 import numpy as np
@@ -36,7 +41,7 @@ from ..scenario import Run, Scenario, load, metrics, simulate
 from ..solvers.daqp_backend import solve_once
 
 DEFAULT_SCENARIOS = ("paper-s1-beta", "paper-s1-gamma", "paper-s1-delta-100", "paper-s2")
-PATHS = ("plan", "loop", "iteration", "solve", "solver", "plain")  # see the module docstring
+PATHS = ("plan", "loop", "iteration", "solve", "solver", "plain", "c")  # see the module docstring
 PLAIN_TICKS = 60  # ticks of the plain path timed per case (it is slow at long horizons)
 
 
@@ -127,6 +132,9 @@ class CaseResult:
     plain_iteration_us: dict[str, float]
     setup_ms: float  # [ms] precomputing every phase's QP and workspace
     max_plain_difference: float  # [-] max |u_fast - u_plain| over the ticks timed
+    c_us: dict[str, float] | None = None  # the C core's sw_mpc_plan; None: not timed
+    c_note: str = ""  # why the C core was not timed
+    c_difference: float = float("nan")  # [m] |final CoM, C - Python| of the README loop
 
     @property
     def speedup_vs_plain(self) -> float:
@@ -144,6 +152,8 @@ class CaseResult:
             "iteration_vs_solve": it / med["solve"],
             "plan_vs_solver": med.get("plan", nan) / med["solver"],
             "plain_vs_iteration": med["plain"] / it,
+            "c_vs_solver": med.get("c", nan) / med["solver"],
+            "plan_vs_c": med.get("plan", nan) / med.get("c", nan),
         }
 
     def _paths(self) -> dict[str, dict[str, float] | None]:
@@ -154,6 +164,7 @@ class CaseResult:
             "solve": self.solve_us,
             "solver": self.solver_us,
             "plain": self.plain_iteration_us,
+            "c": self.c_us,
         }
 
     def to_dict(self) -> dict[str, Any]:
@@ -210,20 +221,24 @@ class BenchResult:
                 [c.scenario, c.solver]
                 + [fmt(d) for d in c._paths().values()]
                 + [_x(r["plan_vs_iteration"]), _x(r["loop_vs_iteration"]),
-                   _x(r["plan_vs_solver"]), _x(r["plain_vs_iteration"])]
+                   _x(r["plan_vs_solver"]), _x(r["plain_vs_iteration"]), _x(r["c_vs_solver"])]
             )  # fmt: skip
         main = Section(
             "scenarios",
             "Per MPC tick, medians [us], same ticks, measured in this run",
-            ["scenario", "solver", *PATHS, "plan/it", "loop/it", "plan/solver", "plain/it"],
+            ["scenario", "solver", *PATHS, "plan/it", "loop/it", "plan/solver", "plain/it",
+             "c/solver"],
             rows,
             notes=[
                 "plan: WalkingMPC.plan(); loop: the README loop (plan, state step, footsteps, "
                 "advanced); it: simulate's iteration;",
                 "solve: the backend call; solver: the backend's own solve time; plain: terms "
-                "assembled every tick + daqp.solve without a workspace",
+                "assembled every tick + daqp.solve without a workspace;",
+                "c: the exported C core's sw_mpc_plan (slipwalk export-c, cc -O2), timed in a C "
+                "harness on the README loop's ticks, in the same rounds",
+                *(f"c not timed for {c.scenario}: {c.c_note}" for c in self.cases if c.c_note),
             ],
-        )
+        )  # fmt: skip
         return "\n\n".join(s.table() for s in [main, *self.sections])
 
 
@@ -275,23 +290,78 @@ def _solver_own(run: Run) -> np.ndarray:
     return np.array(vals) * 1e6 if vals else np.array([np.nan])
 
 
-def bench_case(scenario: Scenario, solver: str = "daqp", repeat: int = 5) -> CaseResult:
+class CHarness:
+    """The exported C core of a scenario, built with its timing harness
+    (``export/templates/sw_bench.c``), in a temporary folder; :meth:`round` runs the
+    README loop's ticks once after a warm-up run and returns each ``sw_mpc_plan`` call's
+    time [us] and the final CoM position."""
+
+    def __init__(self, scenario: Scenario, folder: Path, cache: Path) -> None:
+        from ..export import Ticks, build, export_c, program
+        from ..export.generate import package_file
+
+        self.ticks = Ticks.of(scenario).text()
+        e = export_c(scenario, folder / "export")
+        build(e.directory, cache=cache)
+        source = folder / "sw_bench.c"
+        source.write_text(package_file("templates", "sw_bench.c").read_text(encoding="utf-8"))
+        self.exe = program(source, e.directory, folder / "sw_bench")
+
+    def round(self) -> tuple[np.ndarray, np.ndarray]:
+        from ..export import run as run_program
+
+        lines = run_program(self.exe, self.ticks, "1").splitlines()
+        final = next(line for line in lines if line.startswith("final")).split()[1:]
+        ns = [float(line) for line in lines if line[:1].isdigit()]
+        return np.array(ns) / 1e3, np.array([float(v) for v in final])
+
+
+def c_harness(scenario: Scenario, solver: str, folder: Path) -> tuple[CHarness | None, str]:
+    """The scenario's :class:`CHarness`, or None and why it is not timed."""
+    from ..errors import ExportError, ParameterError
+    from ..export import check_exportable, compiler
+
+    if solver != "daqp":
+        return None, "the C core runs DAQP"
+    if compiler() is None:
+        return None, "no C compiler (cc and make)"
+    try:
+        check_exportable(scenario.params)
+        return CHarness(scenario, folder, Path(folder).parent / "daqp-objects"), ""
+    except ParameterError as exc:
+        return None, f"not exported ({exc.field} = {exc.value!r})"
+    except ExportError as exc:
+        return None, str(exc)
+
+
+def bench_case(
+    scenario: Scenario, solver: str = "daqp", repeat: int = 5, c_folder: Path | None = None
+) -> CaseResult:
     """Time every path of :data:`PATHS` on ``scenario``: ``repeat`` interleaved rounds
-    after one warm-up round (caches, allocator, warm starts)."""
+    after one warm-up round (caches, allocator, warm starts). ``c_folder``: where to
+    build the C core (None: not timed)."""
     start = time.perf_counter()
     mpc = WalkingMPC(scenario.params, solver).prepare()
     setup_ms = (time.perf_counter() - start) * 1e3
     public = not scenario.terrain
+    harness, c_note = (None, "--no-c") if c_folder is None else (None, "")
+    if c_folder is not None:
+        harness, c_note = c_harness(scenario, solver, c_folder) if public else (None, "terrain")
     simulate(scenario, mpc=mpc)
     if public:
         receding_horizon(scenario, mpc)
-    internal, plan_us, loop_us = [], [], []
+    internal, plan_us, loop_us, c_us = [], [], [], []
+    c_difference = float("nan")
     for _ in range(repeat):
         internal.append(_iterations(simulate(scenario, mpc=mpc)))
         if public:
-            p, loop, _ = receding_horizon(scenario, mpc)
+            p, loop, final = receding_horizon(scenario, mpc)
             plan_us.append(p)
             loop_us.append(loop)
+        if harness is not None:
+            ticks_us, c_final = harness.round()
+            c_us.append(ticks_us)
+            c_difference = float(np.abs(c_final - final[:, 0]).max())
     kept = simulate(scenario, mpc=mpc, keep_plans=True)  # one more, for the parts
     nan = (np.array([np.nan]), float("nan"))
     # the plain path and the build are the axis-aligned ones: not timed for a turning walk
@@ -311,6 +381,9 @@ def bench_case(scenario: Scenario, solver: str = "daqp", repeat: int = 5) -> Cas
         plain_iteration_us=dist(plain),
         setup_ms=setup_ms,
         max_plain_difference=diff,
+        c_us=dist(np.concatenate(c_us)) if c_us else None,
+        c_note=c_note if harness is None else "",
+        c_difference=c_difference,
     )
 
 
@@ -672,16 +745,24 @@ def run(
     progress: bool | None = None,
     sweeps: bool = True,
     humanoid: bool = True,
+    c: bool = True,
 ) -> BenchResult:
-    """Every case of ``scenarios`` x ``solvers``, then the scaling, reproduce and sweep
-    sections (the sweep one only with ``dask.distributed`` installed) and the humanoid's
-    (only with ``slipwalk[humanoid]``)."""
+    """Every case of ``scenarios`` x ``solvers`` (``c``: with the exported C core, where
+    a C compiler is found), then the scaling, reproduce and sweep sections (the sweep one
+    only with ``dask.distributed`` installed) and the humanoid's (only with
+    ``slipwalk[humanoid]``)."""
+    import tempfile
+
     cases = []
-    with bar(len(scenarios) * len(solvers), "bench: scenarios", "case", progress) as b:
-        for sc in scenarios:
+    with (
+        tempfile.TemporaryDirectory(prefix="slipwalk-bench-c-") as tmp,
+        bar(len(scenarios) * len(solvers), "bench: scenarios", "case", progress) as b,
+    ):
+        for i, sc in enumerate(scenarios):
             for solver in solvers:
                 b.set_postfix_str(f"{sc.name} / {solver}")
-                cases.append(bench_case(sc, solver, repeat if solver == "daqp" else 1))
+                folder = Path(tmp) / f"{i}-{solver}" if c else None
+                cases.append(bench_case(sc, solver, repeat if solver == "daqp" else 1, folder))
                 b.update()
     sections = [scaling_section(progress=progress)] if scaling else []
     sections.append(turning_section(repeat, progress))

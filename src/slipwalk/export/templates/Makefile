@@ -6,6 +6,8 @@ AR = ar
 CFLAGS = @CFLAGS@
 # DAQP is compiled as its Python wheel is (the same answers to the last bits, mostly)
 DAQP_CFLAGS = @DAQP_CFLAGS@
+# more flags for slipwalk's own two files (not DAQP's)
+SW_CFLAGS =
 CLOCK = 0
 ifeq ($(CLOCK),1)
 CFLAGS += -DSW_CLOCK
@@ -28,11 +30,11 @@ libslipwalk_mpc.so: $(PIC)
 
 build/%.o: %.c $(HEADERS)
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) -Idaqp/include -c $< -o $@
+	$(CC) $(CFLAGS) $(SW_CFLAGS) -Idaqp/include -c $< -o $@
 
 build/pic/%.o: %.c $(HEADERS)
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) -fPIC -Idaqp/include -c $< -o $@
+	$(CC) $(CFLAGS) $(SW_CFLAGS) -fPIC -Idaqp/include -c $< -o $@
 
 build/daqp/%.o: daqp/src/%.c
 	@mkdir -p $(dir $@)

@@ -212,6 +212,11 @@ void sw_mpc_reset(sw_mpc *m) {
 /* DAQP on a prepared workspace; its exit flag (1: optimal), the answer in m->x. */
 static int sw_daqp(sw_mpc *m, DAQPWorkspace *w) {
     DAQPResult res;
+#ifdef SW_TEST_FAILING_SOLVER /* tests only: every solve fails (tests/test_fallback.py's backend) */
+    (void)m;
+    (void)w;
+    return -1;
+#endif
     memset(&res, 0, sizeof(res));
     res.x = m->x;
     res.lam = m->lam;

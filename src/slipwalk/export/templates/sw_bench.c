@@ -1,0 +1,74 @@
+/* sw_bench.c: what a C caller pays per tick, for `slipwalk bench`.
+ *
+ * Reads a walk as examples/c/receding_horizon.c does (stdin), runs it once to warm up
+ * (caches, every phase's first set-up), then ROUNDS more times on the same controller
+ * (warm starts carried on, as Python's bench does), timing each sw_mpc_plan call with
+ * CLOCK_MONOTONIC. Prints every timed tick's nanoseconds, one per line, then
+ * "final x y" (the CoM at the end of the last round) and "status n0 n1 n2 n3".
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+
+#include "slipwalk_mpc.h"
+
+static double now_ns(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return 1e9 * (double)t.tv_sec + (double)t.tv_nsec;
+}
+
+int main(int argc, char **argv) {
+    int K, N, k, a, i, j, round, rounds = argc > 1 ? atoi(argv[1]) : 1, counts[4] = {0};
+    double x0, y0, A[3][3], B[3], com[2][3], next[2][3], command[3] = {0.0, 0.0, 0.0};
+    double *input, *ns;
+    sw_support support;
+    sw_plan plan;
+    sw_mpc *mpc = sw_mpc_new();
+    if (mpc == NULL || scanf("%d %d %lf %lf", &K, &N, &x0, &y0) != 4 || N != SW_N || K < 1)
+        return 2;
+    input = (double *)malloc(sizeof(double) * (size_t)K * (4 + SW_N));
+    ns = (double *)malloc(sizeof(double) * (size_t)K * (size_t)(rounds > 0 ? rounds : 1));
+    if (input == NULL || ns == NULL) return 2;
+    for (i = 0; i < K * (4 + SW_N); i++)
+        if (scanf("%lf", &input[i]) != 1) return 2;
+    sw_transition(mpc, A, B);
+    for (round = -1; round < rounds; round++) {
+        for (a = 0; a < 2; a++)
+            for (i = 0; i < 3; i++) com[a][i] = 0.0;
+        com[0][0] = x0;
+        com[1][0] = y0;
+        sw_support_initial(&support, x0, y0);
+        for (k = 0; k < K; k++) {
+            const double *row = input + (size_t)k * (4 + SW_N);
+            double t0, t1;
+            command[0] = row[0];
+            command[1] = row[1];
+            com[0][1] += row[2];
+            com[1][1] += row[3];
+            t0 = now_ns();
+            if (sw_mpc_plan(mpc, (const double(*)[3])com, &support, command, row + 4, &plan) < 0)
+                return 1;
+            t1 = now_ns();
+            if (round >= 0) {
+                ns[round * K + k] = t1 - t0;
+                counts[plan.status]++;
+            }
+            for (a = 0; a < 2; a++)
+                for (i = 0; i < 3; i++) {
+                    next[a][i] = B[i] * plan.jerk[a];
+                    for (j = 0; j < 3; j++) next[a][i] += A[i][j] * com[a][j];
+                }
+            for (a = 0; a < 2; a++)
+                for (i = 0; i < 3; i++) com[a][i] = next[a][i];
+            sw_support_advance(mpc, &support, plan.footsteps[0]);
+        }
+    }
+    for (i = 0; i < K * rounds; i++) printf("%.0f\n", ns[i]);
+    printf("final %.17g %.17g\n", com[0][0], com[1][0]);
+    printf("status %d %d %d %d\n", counts[0], counts[1], counts[2], counts[3]);
+    free(input);
+    free(ns);
+    sw_mpc_free(mpc);
+    return 0;
+}
