@@ -55,6 +55,7 @@ nav:
       - Sweeps and the friction-speed envelope: guide/sweeps.md
       - Solvers: guide/solvers.md
       - Benchmark: guide/bench.md
+      - The MPC in C (export-c): guide/export.md
   - Figures: figures.md
   - Examples: examples.md
   - Known limits: limits.md
@@ -67,6 +68,7 @@ nav:
       - slipwalk.paper: reference/paper.md
       - slipwalk.sweep: reference/sweep.md
       - slipwalk.tools: reference/tools.md
+      - slipwalk.export: reference/export.md
       - slipwalk.solvers: reference/solvers.md
       - slipwalk.plotting: reference/plotting.md
       - slipwalk.cli: reference/cli.md

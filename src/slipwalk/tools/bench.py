@@ -237,6 +237,9 @@ class BenchResult:
                 "c: the exported C core's sw_mpc_plan (slipwalk export-c, cc -O2), timed in a C "
                 "harness on the README loop's ticks, in the same rounds",
                 *(f"c not timed for {c.scenario}: {c.c_note}" for c in self.cases if c.c_note),
+                *(f"c against Python, final CoM of the README loop: at most {d:.1e} m"
+                  for d in [max((c.c_difference for c in self.cases if c.c_us), default=None)]
+                  if d is not None),
             ],
         )  # fmt: skip
         return "\n\n".join(s.table() for s in [main, *self.sections])
