@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from slipwalk import MPCParams, Side, SupportState, WalkingMPC, cli, load
+from slipwalk import MPCParams, Side, SupportState, WalkingMPC, cli, load, transition
 from slipwalk.errors import ExportError, ParameterError
 from slipwalk.export import (
     STATUS,
@@ -269,6 +269,16 @@ def test_bad_input_gets_a_negative_code(tmp_path, cache):
     py = WalkingMPC(load("paper-s2").params).plan(np.zeros((2, 3)), support, (0.5, 0.0), 0.5)
     assert np.abs(np.array(out.jerk) - py.jerk).max() <= 1e-9
     assert np.abs(np.array(out.footsteps)[:, :2] - py.footsteps).max() <= TOL
+    # the model: sw_transition is transition(T); sw_lipm_step the README loop's step
+    A, B = (ctypes.c_double * 9)(), (ctypes.c_double * 3)()
+    lib.sw_transition(ctypes.c_void_p(mpc), ctypes.byref(A), ctypes.byref(B))
+    want_A, want_B = transition(0.1)
+    assert np.array_equal(np.reshape(A, (3, 3)), want_A) and np.array_equal(list(B), want_B)
+    state = np.array([[0.1, 0.5, -0.2], [0.0, -0.1, 0.3]])
+    c = (ctypes.c_double * 6)(*state.ravel())
+    lib.sw_lipm_step(ctypes.c_void_p(mpc), ctypes.byref(c), ctypes.byref(out.jerk))
+    want = state @ want_A.T + np.array(out.jerk)[:, None] * want_B
+    np.testing.assert_allclose(np.reshape(c, (2, 3)), want, rtol=0, atol=1e-15)
     lib.sw_mpc_free(mpc)
 
 

@@ -15,7 +15,7 @@
 
 int main(void) {
     int K, N, k, a, i, j;
-    double x0, y0, A[3][3], B[3], com[2][3] = {{0}}, next[2][3];
+    double x0, y0, com[2][3] = {{0}};
     double command[3] = {0.0, 0.0, 0.0}, push[2], mu[SW_N];
     sw_support support;
     sw_plan plan;
@@ -24,7 +24,6 @@ int main(void) {
         fprintf(stderr, "receding_horizon: no controller, or input not \"K %d\" then x0 y0\n", SW_N);
         return 2;
     }
-    sw_transition(mpc, A, B);
     sw_support_initial(&support, x0, y0);
     com[0][0] = x0;
     com[1][0] = y0;
@@ -38,13 +37,7 @@ int main(void) {
             fprintf(stderr, "tick %d: %s\n", k, sw_status_string(plan.status));
             return 1;
         }
-        for (a = 0; a < 2; a++)  /* state+ = A state + B jerk, per axis */
-            for (i = 0; i < 3; i++) {
-                next[a][i] = B[i] * plan.jerk[a];
-                for (j = 0; j < 3; j++) next[a][i] += A[i][j] * com[a][j];
-            }
-        for (a = 0; a < 2; a++)
-            for (i = 0; i < 3; i++) com[a][i] = next[a][i];
+        sw_lipm_step(mpc, com, plan.jerk);  /* com = A com + B jerk */
         sw_support_advance(mpc, &support, plan.footsteps[0]);
         printf("%d", plan.status);
         for (a = 0; a < 2; a++)

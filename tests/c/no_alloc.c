@@ -23,8 +23,8 @@ void *__wrap_realloc(void *p, size_t n) { allocations += counting; return __real
 void __wrap_free(void *p) { frees += counting; __real_free(p); }
 
 int main(void) {
-    int K, N, k, a, i, j, statuses[4] = {0};
-    double x0, y0, A[3][3], B[3], com[2][3] = {{0}}, next[2][3], command[3] = {0, 0, 0};
+    int K, N, k, i, statuses[4] = {0};
+    double x0, y0, com[2][3] = {{0}}, command[3] = {0, 0, 0};
     static double input[20000 * (4 + SW_N)];
     sw_support support;
     sw_plan plan;
@@ -33,7 +33,6 @@ int main(void) {
         return 2;
     for (i = 0; i < K * (4 + SW_N); i++)
         if (scanf("%lf", &input[i]) != 1) return 2;
-    sw_transition(mpc, A, B);
     sw_support_initial(&support, x0, y0);
     com[0][0] = x0;
     com[1][0] = y0;
@@ -48,13 +47,7 @@ int main(void) {
         if (sw_mpc_plan(mpc, (const double(*)[3])com, &support, command, row + 4, &plan) < 0)
             return 1;
         statuses[plan.status]++;
-        for (a = 0; a < 2; a++)
-            for (i = 0; i < 3; i++) {
-                next[a][i] = B[i] * plan.jerk[a];
-                for (j = 0; j < 3; j++) next[a][i] += A[i][j] * com[a][j];
-            }
-        for (a = 0; a < 2; a++)
-            for (i = 0; i < 3; i++) com[a][i] = next[a][i];
+        sw_lipm_step(mpc, com, plan.jerk);  /* com = A com + B jerk */
         sw_support_advance(mpc, &support, plan.footsteps[0]);
     }
     counting = 0;

@@ -349,6 +349,19 @@ void sw_transition(const sw_mpc *m, double A[3][3], double B[3]) {
     }
 }
 
+void sw_lipm_step(const sw_mpc *m, double com[2][3], const double jerk[2]) {
+    int a, i, j;
+    double next[3];
+    (void)m;
+    for (a = 0; a < 2; a++) {
+        for (i = 0; i < 3; i++) {
+            next[i] = sw_lipm_B[i] * jerk[a];
+            for (j = 0; j < 3; j++) next[i] += sw_lipm_A[i][j] * com[a][j];
+        }
+        for (i = 0; i < 3; i++) com[a][i] = next[i];
+    }
+}
+
 void sw_support_initial(sw_support *s, double x, double y) {
     s->stance[0] = x;
     s->stance[1] = y - SW_HALF_WIDTH;

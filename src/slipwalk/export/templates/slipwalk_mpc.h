@@ -71,6 +71,9 @@ void sw_support_advance(const sw_mpc *m, sw_support *s, const double landing[3])
 void sw_transition(const sw_mpc *m, double A[3][3], double B[3]);
 
 /* Beyond the Python API's per-tick calls: */
+/* The CoM state one sample later under the plan's jerk, per axis: com = A com + B jerk
+ * (sw_transition's A and B; the README loop's state step, in place). */
+void sw_lipm_step(const sw_mpc *m, double com[2][3], const double jerk[2]);
 /* The start of a walk at (x, y): right foot stance, phase 0 (initial_support in Python). */
 void sw_support_initial(sw_support *s, double x, double y);
 /* Forget the solvers' warm starts (WalkingMPC.reset() in Python). */

@@ -19,8 +19,8 @@ static double now_ns(void) {
 }
 
 int main(int argc, char **argv) {
-    int K, N, k, a, i, j, round, rounds = argc > 1 ? atoi(argv[1]) : 1, counts[4] = {0};
-    double x0, y0, A[3][3], B[3], com[2][3], next[2][3], command[3] = {0.0, 0.0, 0.0};
+    int K, N, k, a, i, round, rounds = argc > 1 ? atoi(argv[1]) : 1, counts[4] = {0};
+    double x0, y0, com[2][3], command[3] = {0.0, 0.0, 0.0};
     double *input, *ns;
     sw_support support;
     sw_plan plan;
@@ -32,7 +32,6 @@ int main(int argc, char **argv) {
     if (input == NULL || ns == NULL) return 2;
     for (i = 0; i < K * (4 + SW_N); i++)
         if (scanf("%lf", &input[i]) != 1) return 2;
-    sw_transition(mpc, A, B);
     for (round = -1; round < rounds; round++) {
         for (a = 0; a < 2; a++)
             for (i = 0; i < 3; i++) com[a][i] = 0.0;
@@ -54,13 +53,7 @@ int main(int argc, char **argv) {
                 ns[round * K + k] = t1 - t0;
                 counts[plan.status]++;
             }
-            for (a = 0; a < 2; a++)
-                for (i = 0; i < 3; i++) {
-                    next[a][i] = B[i] * plan.jerk[a];
-                    for (j = 0; j < 3; j++) next[a][i] += A[i][j] * com[a][j];
-                }
-            for (a = 0; a < 2; a++)
-                for (i = 0; i < 3; i++) com[a][i] = next[a][i];
+            sw_lipm_step(mpc, com, plan.jerk);  /* com = A com + B jerk */
             sw_support_advance(mpc, &support, plan.footsteps[0]);
         }
     }
