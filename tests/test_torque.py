@@ -150,12 +150,13 @@ def test_standing_still_holds():
         assert np.linalg.norm(data.site_xpos[model.site(f"{s}_sole").id] - feet0[s]) < 5e-5
 
 
-def test_a_short_walk_on_ice_does_not_slip():
+@pytest.mark.parametrize("planned", ["beforehand", "in the loop"])
+def test_a_short_walk_on_ice_does_not_slip(planned):
     # talos-s2's gait and delta on a floor of 0.07 from the start, 2 s: the first step
-    # and a half on ice, planned within the friction the MPC is told
+    # and a half on ice, the pattern replayed or planned in the loop from the measurements
     s = load("talos-s2")
     s = dataclasses.replace(s, duration=2.0, friction=FrictionSchedule.constant(0.07))
-    walk = walk_torque(simulate(s), progress=False)
+    walk = walk_torque(simulate(s) if planned == "beforehand" else s, progress=False)
     summary = walk.replay.summary()
     assert not summary["fell"]
     assert summary["walked"] == pytest.approx(2.0)

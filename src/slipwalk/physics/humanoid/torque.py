@@ -5,16 +5,20 @@ Every tick: ``mj_step1`` (positions, velocities, Jacobians current), the control
 torques into ``data.ctrl``, the floor's friction under each sole, ``mj_step2`` (contact
 solve, integration), further physics steps at the same torques when the physics step is
 shorter than the control period; then measure (:class:`.measure.Recorder`, as the
-position-controlled walk). The cones use the friction the MPC was told under each sole
-(the schedule and the patches) times ``friction_margin``; a friction-blind scenario
-(``friction_constraints = false``) is blind in both layers: its cones use the schedule's
-first value everywhere. A ``[[push]]`` is an impulse on the pelvis (``mass * dv`` over
-``push_duration``), felt through the physics only. The run starts from a kinematic
-solve of the first references, soles flat on the floor, held ``settle`` seconds.
+position-controlled walk) and, at the start of every MPC sample when the scenario is
+planned in the loop, re-plan from the measured CoM and soles
+(:class:`~slipwalk.physics.loop.Pattern`). The cones use the friction the MPC is told
+under each planned sole (the schedule and the patches) times the scenario's
+``[robot] friction_margin``; a friction-blind scenario (``friction_constraints = false``)
+is blind in both layers: its cones use the schedule's first value everywhere. A push is a
+force on the pelvis (``mass * dv`` over ``push_duration``), felt through the physics only.
+The run starts from a kinematic solve of the first references, soles flat on the floor,
+held ``settle`` seconds.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -26,11 +30,13 @@ from ... import progress as _progress
 from ...errors import ParameterError, SolveError
 from ...params import check_nonnegative, check_positive
 from ...scenario.closed_loop import Run
+from ...scenario.files import Scenario
 from ...scenario.schedule import FrictionSchedule
-from ..control import ControlTrajectory, SwingParams, control_trajectory, per_sample
-from ..replay import floor_of, weight_shares
+from ..control import SwingParams, per_sample
+from ..loop import Pattern
+from ..replay import floor_of
 from .measure import HumanoidReplay, Recorder
-from .model import FEET, FLOOR, Simulation, build_model, mujoco_module, standing
+from .model import FEET, FLOOR, Simulation, build_model, model_mass, mujoco_module, standing
 from .robots import RobotDescription, robot
 from .wbc import PatternReferences, TorqueController, TorqueParams
 from .wbc.tasks import rotation_error, yaw_matrix
@@ -46,7 +52,7 @@ class TorqueWalkParams:
     simulation: Simulation = field(default_factory=Simulation)
     swing: SwingParams = field(default_factory=SwingParams)
     settle: float = 0.5  # [s] held at the first references before the run starts
-    push_duration: float = 0.015  # [s] a push's impulse is spread over this long
+    push_duration: float = 0.01  # [s] a push's impulse is a constant force this long
     impact_window: float = 0.03  # [s] after each touch-down: reported apart
     min_load: float = 0.05  # [-] fraction of the weight below which a sole is not loaded
 
@@ -114,22 +120,26 @@ class TorqueWalk:
         return self.cpu_time / max(float(self.replay.t[-1]), 1e-9)
 
 
-def told_friction(run: Run, ref: ControlTrajectory) -> dict[str, np.ndarray]:
-    """side -> (n,) the friction the MPC was told under each planned sole: the schedule
-    and the patches under the sole's planned centre; a friction-blind run's schedule's
-    first value everywhere."""
-    sc = run.scenario
-    if not sc.params.friction_constraints:
-        return {s: np.full(ref.n, float(sc.friction.mu[0])) for s in FEET}
-    sched = sc.friction.sampled(ref.t)
-    if not sc.terrain:
-        return {s: sched.copy() for s in FEET}
-    half = np.array([sc.params.robot.foot_length / 2, sc.params.robot.foot_width / 2])
-    out = {}
-    for s in FEET:
-        pos = ref.feet[s][0]
-        out[s] = np.array([sc.terrain.foot(pos[i, :2], half, sched[i]) for i in range(ref.n)])
-    return out
+def told(scenario: Scenario, t: float, centre: np.ndarray, half: np.ndarray) -> float:
+    """The friction the MPC is told under a sole at ``centre`` (2,) [m] at ``t`` [s]: the
+    schedule and the patches; a friction-blind scenario's schedule's first value."""
+    if not scenario.params.friction_constraints:
+        return float(scenario.friction.mu[0])
+    mu = float(scenario.friction.at(t))
+    return scenario.terrain.foot(centre, half, mu) if scenario.terrain else mu
+
+
+def cone_facets(margin: float) -> int:
+    """The fewest sides (at least 8) of a corner's friction polygon whose vertices stay
+    inside the told cone at ``friction_margin`` = margin."""
+    for n in range(8, 33):
+        if margin <= np.cos(np.pi / n) + 1e-12:
+            return n
+    raise ParameterError(
+        "robot.friction_margin", margin,
+        f"at most cos(pi / 32) = {np.cos(np.pi / 32):.4f} for torque control (its cones are "
+        "polygons inside the told cone)",
+    )  # fmt: skip
 
 
 def start_pose(
@@ -175,61 +185,74 @@ def start_pose(
 
 
 def walk_torque(
-    run: Run,
+    source: Scenario | Run,
     model_name: str | None = None,
     ground_mu: float | FrictionSchedule | None = None,
     params: TorqueWalkParams | None = None,
     frame: Frame | None = None,
     progress: bool | None = None,
+    solver: str = "daqp",
 ) -> TorqueWalk:
-    """Walk ``run`` with the torque-controlled humanoid ``model_name`` (default: the
+    """Walk ``source`` with the torque-controlled humanoid ``model_name`` (default: the
     scenario's ``robot.model``) on a floor of friction ``ground_mu`` (a number, a
     schedule, or None for the scenario's own floor, patches included), and measure it.
 
-    ``frame(model, data, t)`` is called after every control tick (a video recorder). A
-    QP that no fallback solves ends the walk as a fall (``fall_reason`` says so).
+    A :class:`Scenario` is planned in the loop (the MPC re-plans every sample from the
+    measured CoM and the landed soles, :class:`~slipwalk.physics.loop.PlanningLoop`); a
+    :class:`Run` planned beforehand is replayed. The cones use the scenario's
+    ``[robot] friction_margin``. ``frame(model, data, t)`` is called after every control
+    tick (a video recorder). A QP that no fallback solves ends the walk as a fall
+    (``fall_reason`` says so).
     """
     mj = mujoco_module()
     params = params if params is not None else TorqueWalkParams()
-    name = model_name or run.scenario.params.robot.model
+    scenario = source.scenario if isinstance(source, Run) else source
+    name = model_name or scenario.params.robot.model
     if not name:
         raise ParameterError("robot.model", "", "a robot model for the humanoid walk, e.g. 'talos'")
     desc = robot(name)
-    gait, lipm = run.scenario.params.gait, run.scenario.params.robot
+    gait, lipm = scenario.params.gait, scenario.params.robot
     rate = params.rate
     per_sample(rate, gait.sample_time)
-    ground, terrain = floor_of(run, ground_mu)
-    ref = control_trajectory(run, rate, params.swing)
-    _, swing, since = weight_shares(ref, run)
+    margin = lipm.friction_margin
+    tp = dataclasses.replace(params.torque, friction_margin=margin, cone_facets=max(
+        params.torque.cone_facets, cone_facets(margin)))  # fmt: skip
+    ground, terrain = floor_of(scenario, ground_mu)
+    model = build_model(desc, 1.0, params.simulation, actuators="torque")
+    mass = model_mass(model)
+    pattern = Pattern.of(source, rate, params.swing, mass, params.push_duration, solver)
+    if pattern.replans(0):  # the first sample, from the start at rest
+        pattern.plan(np.array([scenario.start.x, scenario.start.y]), np.zeros(2), None)
+    ref = pattern.ref
     mu = ground.sampled(ref.t)
-    model = build_model(desc, float(mu[0]), params.simulation, actuators="torque")
     data = mj.MjData(model)
     data.qpos[:] = start_pose(
         model, desc, ref.com[0], {s: ref.feet[s][0][0] for s in FEET},
         {s: float(ref.yaw[s][0]) for s in FEET},
     )  # fmt: skip
     mj.mj_forward(model, data)
-    refs = PatternReferences(ref, swing, since, gait.single_support, told_friction(run, ref))
-    ctl = TorqueController(model, desc, params.torque, omega=lipm.omega)
+    n = ref.n
+    mu_told = {s: np.zeros(n) for s in FEET}
+    refs = PatternReferences(
+        ref, pattern.swing, pattern.since, pattern.share, gait.single_support,
+        gait.double_support, mu_told,
+    )  # fmt: skip
+    ctl = TorqueController(model, desc, tp, omega=lipm.omega)
     ctl.set_posture(data.qpos)
-    rec = Recorder(model, data, desc, run, params, ref, mu)
+    rec = Recorder(model, data, desc, scenario, params, ref, mu)
     sole_geom = {s: model.geom(f"{s}_sole").id for s in FEET}
     floor = model.geom(FLOOR).id
     half = np.array([desc.sole_size[0] / 2, desc.sole_size[1] / 2])
+    half_plan = np.array([lipm.foot_length / 2, lipm.foot_width / 2])
     pelvis = model.body(desc.pelvis).id
-    mass = float(np.sum(model.body_mass))
     dt = 1.0 / rate
-    pushes = [
-        (round(q.t * rate), mass * np.asarray(q.dv) / params.push_duration)
-        for q in run.scenario.pushes
-    ]
-    push_ticks = max(1, round(params.push_duration * rate))
-    n = ref.n
     solve_time, tick_time = np.zeros(n), np.zeros(n)
     twist, capacity = np.full((n, 2), np.nan), np.full((n, 2), np.nan)
     usage = np.zeros(n)
 
     def tick(i: int, settling: bool) -> None:
+        for s in FEET:  # what the MPC was told under each planned sole
+            mu_told[s][i] = told(scenario, float(ref.t[i]), ref.feet[s][0][i, :2], half_plan)
         r = refs.at(i)
         mj.mj_step1(model, data)
         start = time.perf_counter()
@@ -247,11 +270,7 @@ def walk_torque(
             model.geom_friction[sole_geom[s], 0] = m
             if not settling and i + 1 < n:
                 rec.mu_feet[s][i + 1] = m
-        data.xfrc_applied[pelvis, :3] = 0.0
-        if not settling:
-            for k0, force in pushes:
-                if k0 <= i < k0 + push_ticks:
-                    data.xfrc_applied[pelvis, :2] = force
+        data.xfrc_applied[pelvis, :2] = 0.0 if settling else pattern.push[i]
         mj.mj_step2(model, data)
         for _ in range(params.substeps - 1):
             mj.mj_step(model, data)
@@ -261,9 +280,13 @@ def walk_torque(
     ctl.switch.reset()
     ctl.fallbacks = 0
     wall, cpu = time.perf_counter(), time.process_time()
-    with _progress.bar(n, f"{run.scenario.name} on {desc.name} (torque)", "tick", progress) as bar:
+    label = f"{scenario.name} on {desc.name} (torque)"
+    with _progress.bar(n, label, "tick", progress) as bar:
         for i in range(n):
             rec.measure(i)
+            if i > 0 and pattern.replans(i):
+                c, v = rec.com_state()
+                pattern.plan(c[:2], v[:2], rec.sole_poses())
             if frame is not None:
                 frame(model, data, float(ref.t[i]))
             if rec.fell or i == n - 1:
@@ -277,7 +300,7 @@ def walk_torque(
             if (i + 1) % 100 == 0:
                 bar.update(100)
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
-    out = rec.result()
+    out = rec.result(pattern.run(), pattern.push, pattern.loop is not None)
     keep = slice(0, len(out.t))
     return TorqueWalk(
         replay=out, solve_time=solve_time[keep], tick_time=tick_time[keep], twist=twist[keep],
@@ -286,4 +309,4 @@ def walk_torque(
     )  # fmt: skip
 
 
-__all__ = ["TorqueWalk", "TorqueWalkParams", "start_pose", "told_friction", "walk_torque"]
+__all__ = ["TorqueWalk", "TorqueWalkParams", "cone_facets", "start_pose", "told", "walk_torque"]

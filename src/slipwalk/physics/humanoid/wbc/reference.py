@@ -8,6 +8,7 @@ are made per tick): from a pattern computed beforehand
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -76,43 +77,40 @@ def mean_angle(a: float, b: float) -> float:
 
 
 class PatternReferences:
-    """:class:`TickReference` at every tick of a pattern computed beforehand.
+    """:class:`TickReference` at every tick of a pattern: a run planned beforehand, or
+    one the MPC plans in the loop (its arrays filled one sample ahead of the ticks).
 
     Args:
         ref: the control-rate references (``slipwalk.physics.control.ControlTrajectory``).
-        swing: (n, 2) planned swing flags per (right, left).
-        swing_time: (n, 2) [s] time since lift-off per (right, left).
-        single_support: [s] the planned swing duration.
-        mu: side -> (n,) [-] the friction the planner was told under each sole, or one
-            (n,) array for both.
+        swing: (n, 2) the planned swing flags per (right, left).
+        since: (n, 2) [s] time since lift-off per (right, left).
+        share: (n, 2) [-] the planned share of the weight per (right, left).
+        single_support, double_support: [s] the planned phase durations.
+        mu: side -> (n,) [-] the friction the planner was told under each sole.
+
+    A sole's time to its lift-off is read from the plan's weight share: in double support
+    the trailing sole (not ``ref.side``) hands its share over linearly and lifts when it
+    reaches zero, so ``liftoff_in = share * double_support``; a robot at rest keeps both
+    shares at 1/2 and lifts nothing.
     """
 
     def __init__(
         self,
-        ref,
+        ref: Any,
         swing: np.ndarray,
-        swing_time: np.ndarray,
+        since: np.ndarray,
+        share: np.ndarray,
         single_support: float,
-        mu,
+        double_support: float,
+        mu: dict[str, np.ndarray],
     ) -> None:
-        self.ref, self.swing, self.since, self.T = ref, swing, swing_time, single_support
-        self.mu = mu if isinstance(mu, dict) else {s: np.asarray(mu) for s in FEET}
-        n = ref.n
-        dt = 1.0 / ref.rate
-        # [s] to each sole's next lift-off: ticks to the next False -> True swing edge
-        self.liftoff_in = {}
-        for k, s in enumerate(FEET):
-            out = np.full(n, np.inf)
-            nxt = np.inf
-            for i in range(n - 1, -1, -1):
-                if swing[i, k] and (i == 0 or not swing[i - 1, k]):
-                    nxt = i
-                out[i] = (nxt - i) * dt if not swing[i, k] else 0.0
-            self.liftoff_in[s] = out
+        self.ref, self.swing, self.since, self.share = ref, swing, since, share
+        self.T, self.ds = single_support, double_support
+        self.mu = mu
         self.tick = TickReference()
 
     def __len__(self) -> int:
-        return self.ref.n
+        return int(self.ref.n)
 
     def at(self, i: int) -> TickReference:
         """The references of tick ``i`` (the same object, refilled)."""
@@ -122,6 +120,7 @@ class PatternReferences:
         out.com_velocity[:] = r.dcom[i]
         out.com_acceleration[:] = r.ddcom[i]
         out.zmp[:] = r.cop[i]
+        double = r.phase[i] == "DS"
         for k, s in enumerate(FEET):
             o = out.soles[s]
             p, v, a = r.feet[s]
@@ -133,7 +132,8 @@ class PatternReferences:
             o.yaw_rate = float(r.yaw_rate[s][i])
             o.yaw_acceleration = float(r.yaw_acceleration[s][i])
             o.mu = float(self.mu[s][i])
-            o.liftoff_in = float(self.liftoff_in[s][i])
+            trailing = double and r.side[i] != s
+            o.liftoff_in = float(self.share[i, k]) * self.ds if trailing else float("inf")
             o.swing_progress = min(float(self.since[i, k]) / self.T, 1.0) if o.swing else 0.0
         out.heading = mean_angle(out.soles["right"].yaw, out.soles["left"].yaw)
         return out
