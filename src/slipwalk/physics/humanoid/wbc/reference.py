@@ -85,7 +85,8 @@ class PatternReferences:
         swing: (n, 2) the planned swing flags per (right, left).
         since: (n, 2) [s] time since lift-off per (right, left).
         share: (n, 2) [-] the planned share of the weight per (right, left).
-        single_support, double_support: [s] the planned phase durations.
+        single_support: [s] the planned swing duration.
+        double_support: [s] the planned double-support duration.
         mu: side -> (n,) [-] the friction the planner was told under each sole.
 
     A sole's time to its lift-off is read from the plan's weight share: in double support
