@@ -16,7 +16,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "slipwalk"
 # top-level module or subpackage -> layer (lower imports nothing higher)
 LAYERS = {
     "_version": 0, "errors": 0, "params": 1, "output": 1, "progress": 1,
-    "solvers": 2,
+    "solvers": 2, "estimation": 2,
     "mpc": 3,
     "scenario": 4,
     "physics": 5,

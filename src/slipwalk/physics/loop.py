@@ -16,11 +16,14 @@ filled one sample at a time.
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import ParameterError
+from ..estimation import Slip, SoleReading
 from ..mpc.controller import Plan, WalkingMPC
 from ..mpc.gait import Side
 from ..mpc.lipm import integrate, zmp
@@ -38,6 +41,7 @@ from .control import (
     quintic,
     weight_shares,
 )
+from .estimate import OnlineEstimate
 
 
 class PlanningLoop:
@@ -54,12 +58,15 @@ class PlanningLoop:
         swing: the swing-foot shape.
         mpc: a controller built with the scenario's params (None: a new one).
         solver: the backend of a new controller.
+        estimate: the friction estimator the MPC plans with (None: the friction as told).
 
     Attributes:
         ref: the references, rows ``0 .. k r`` filled (n = K r + 1 rows).
         swing: (n, 2) bool, the foot (right, left) is in swing.
         since: (n, 2) [s] time since its lift-off (0 when not in swing).
         share: (n, 2) [-] its planned share of the weight.
+        adapted: (K,) bool, the sample was planned with ``adapt_delta`` (the estimate
+            was uncertain).
     """
 
     def __init__(
@@ -69,9 +76,19 @@ class PlanningLoop:
         swing: SwingParams | None = None,
         mpc: WalkingMPC | None = None,
         solver: str = "daqp",
+        estimate: OnlineEstimate | None = None,
     ) -> None:
         gait, robot = scenario.params.gait, scenario.params.robot
-        self.walker = w = Walker(scenario, mpc, solver=solver)
+        belief = estimate.estimator if estimate is not None else None
+        self.walker = w = Walker(scenario, mpc, solver=solver, friction=belief)
+        self.estimate = estimate
+        self.adapted = np.zeros(scenario.samples, dtype=bool)
+        self._mpcs: tuple[WalkingMPC, WalkingMPC] | None = None
+        adapt = scenario.estimation.adapt_delta
+        if belief is not None and adapt:
+            p = scenario.params
+            boosted = dataclasses.replace(p, weights=dataclasses.replace(p.weights, delta=adapt))
+            self._mpcs = (w.mpc, WalkingMPC(boosted, solver))
         self.apex = (swing if swing is not None else SwingParams()).apex
         self.T = gait.sample_time
         self.r = r = per_sample(rate, self.T)
@@ -146,6 +163,10 @@ class PlanningLoop:
         com = np.array(
             [position[0], velocity[0], acceleration[0], position[1], velocity[1], acceleration[1]]
         )
+        if self._mpcs is not None:  # adapt_delta: the raised delta while uncertain
+            assert self.estimate is not None
+            self.adapted[w.k] = unsure = self.estimate.estimator.uncertain()
+            w.mpc = self._mpcs[int(unsure)]
         plan = w.plan(com)
         self._start = com
         self._fill(plan, com)
@@ -233,6 +254,8 @@ class Pattern:
         push: (n, 2) [N] the horizontal force of the scenario's pushes at each tick:
             ``mass dv / push_duration`` from each push's sample on.
         loop: the planning loop, None when a finished run is replayed.
+        estimate: the friction estimator of the walk (``[friction] estimate =
+            "online"``, planned in the loop), else None.
     """
 
     scenario: Scenario
@@ -243,6 +266,7 @@ class Pattern:
     push: np.ndarray
     loop: PlanningLoop | None
     planned: Run | None = None
+    estimate: OnlineEstimate | None = None
 
     @classmethod
     def of(
@@ -256,13 +280,17 @@ class Pattern:
     ) -> Pattern:
         """The pattern of a scenario (planned in the loop) or of a run (replayed)."""
         planned: Run | None = None
+        estimate: OnlineEstimate | None = None
         if isinstance(source, Run):
             scenario, loop, planned = source.scenario, None, source
             ref = control_trajectory(source, rate, swing)
             share, swinging, since = weight_shares(ref, source)
         elif isinstance(source, Scenario):
             scenario = source
-            loop = PlanningLoop(source, rate, swing, solver=solver)
+            if scenario.estimation.online:
+                r = per_sample(rate, scenario.params.gait.sample_time)
+                estimate = OnlineEstimate(scenario, scenario.samples * r + 1, mass)
+            loop = PlanningLoop(source, rate, swing, solver=solver, estimate=estimate)
             ref, share, swinging, since = loop.ref, loop.share, loop.swing, loop.since
         else:
             raise ParameterError("source", source, "a Scenario (planned in the loop) or a Run")
@@ -272,7 +300,7 @@ class Pattern:
         for p in scenario.pushes:
             i = round(p.t / dt)
             push[i : i + ticks] += mass * np.asarray(p.dv) / (ticks * dt)
-        return cls(scenario, ref, swinging, since, share, push, loop, planned)
+        return cls(scenario, ref, swinging, since, share, push, loop, planned, estimate)
 
     def replans(self, i: int) -> bool:
         """Whether tick ``i`` starts an MPC sample to be planned from the measurements."""
@@ -284,6 +312,22 @@ class Pattern:
         """Plan the sample that starts now (:meth:`PlanningLoop.sample`)."""
         assert self.loop is not None
         self.loop.sample(position, velocity, feet)
+
+    def observe(self, i: int, soles: Mapping[str, SoleReading]) -> list[Slip]:
+        """Tick ``i``'s readings of the soles (``"right"``, ``"left"``: the measured
+        force, horizontal velocity and position, whether the sole is meant to stand) to
+        the friction estimator; the slips it detected now (none when not estimating)."""
+        if self.estimate is None:
+            return []
+        return self.estimate.observe(i, float(self.ref.t[i]), soles)
+
+    def cone(self, centre: np.ndarray, i: int) -> float:
+        """[-] the friction a controller's cone assumes for a sole at ``centre`` (2,) [m]
+        at tick ``i``: the estimate there (inf when not estimating: the controller keeps
+        its own cone)."""
+        if self.estimate is None:
+            return float("inf")
+        return self.estimate.cone(centre, float(self.ref.t[i]))
 
     def run(self) -> Run:
         """The run walked (the loop's, or the one replayed)."""

@@ -23,12 +23,14 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError, SlipwalkError
+from ..estimation import SoleReading
 from ..params import GRAVITY, RobotParams, check_int, check_positive
 from ..scenario.closed_loop import Run
 from ..scenario.files import Scenario
 from ..scenario.schedule import FrictionSchedule
 from ..scenario.terrain import Terrain
 from .control import SwingParams
+from .estimate import OnlineEstimate
 from .loop import Pattern
 
 FEET = ("right", "left")
@@ -177,7 +179,8 @@ class Replay:
     -1 is the initial left foot), see ``STEP_COLUMNS``; slip and displacement [m].
     dcom: (n, 3) [m/s] the CoM's velocity, measured. push: (n, 2) [N] the pushes' force
     on the robot. in_loop: whether the MPC planned in the loop from the measurements
-    (else ``run`` was replayed as planned beforehand).
+    (else ``run`` was replayed as planned beforehand). estimate: the friction estimator
+    of the walk and its log (``[friction] estimate = "online"``), else None.
     """
 
     run: Run
@@ -198,6 +201,7 @@ class Replay:
     dcom: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     push: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     in_loop: bool = False
+    estimate: OnlineEstimate | None = None
 
     @property
     def weight(self) -> float:
@@ -265,7 +269,16 @@ class Replay:
                 cols[f"{f}force_{a}"] = self.force[side][:, k]
             cols[f"{f}ratio"] = self.ratio(side)
             cols[f"{f}cop_x"], cols[f"{f}cop_y"] = self.cop[side].T
+        if self.estimate is not None:
+            cols.update(self.estimate.columns(self.run, self.t, stance_sides(self.run, self.t)))
         return cols
+
+
+def stance_sides(run: Run, t: np.ndarray) -> np.ndarray:
+    """(n,) the stance side ("right", "left") of the MPC sample each time ``t`` [s] is in."""
+    T = run.scenario.params.gait.sample_time
+    k = np.minimum(np.floor(t / T + 1e-9).astype(int), run.n - 1)
+    return np.asarray(run["side"], dtype=object)[k]
 
 
 def contacts(run: Run) -> list[tuple[int, str, float, float]]:
@@ -287,9 +300,10 @@ def floor_of(
     scenario: Scenario, ground_mu: float | FrictionSchedule | None
 ) -> tuple[FrictionSchedule, Terrain]:
     """The floor a replay walks on: the friction over time and the patches. None: the
-    scenario's real ground with its patches; a number or a schedule replaces both."""
+    scenario's real ground with its patches (told and not told: ``ground_patch``); a
+    number or a schedule replaces both."""
     if ground_mu is None:
-        return scenario.real_ground, scenario.terrain
+        return scenario.real_ground, scenario.real_terrain
     if isinstance(ground_mu, FrictionSchedule):
         return ground_mu, Terrain()
     return FrictionSchedule.constant(check_mu(ground_mu)), Terrain()
@@ -309,6 +323,12 @@ def replay(
     re-plans from the measured CoM and the feet where they landed
     (:class:`.loop.PlanningLoop`). A :class:`Run`, a pattern planned beforehand, is
     replayed as it is. Pushes are forces on the body (:attr:`.loop.Pattern.push`).
+
+    With ``[friction] estimate = "online"`` every tick's soles (the contact force, the
+    velocity, the position, whether the sole is meant to stand) go to the friction
+    estimator (:meth:`.loop.Pattern.observe`) before the MPC plans, and each standing
+    foot's servo force is kept inside the estimated cone (:meth:`.loop.Pattern.cone`):
+    its horizontal part at most ``mu`` times its push on the floor.
     """
     mj = _mujoco()
     params = params if params is not None else ReplayParams()
@@ -341,8 +361,11 @@ def replay(
 
     dof = {s: model.jnt_dofadr[model.joint(f"{s}_x").id] for s in FEET}
     hinge = {s: model.jnt_qposadr[model.joint(f"{s}_yaw").id] for s in FEET}
+    slides = {s: model.jnt_qposadr[model.joint(f"{s}_x").id] for s in FEET}
+    qpos = {s: slice(slides[s], slides[s] + 3) for s in FEET}  # a foot's x, y, z slides
     offset = {s: np.zeros(3) for s in FEET}  # where a lifting foot is off its plan [m]
     T_swing = scenario.params.gait.single_support
+    estimating = pattern.estimate is not None
 
     def command(i: int) -> None:
         p = {s: ref.feet[s][0][i].copy() for s in FEET}
@@ -384,6 +407,17 @@ def replay(
             q = p[s] - pb - default[s]
             sl = slice(3 * k, 3 * k + 3)
             data.ctrl[sl] = kp[sl] * q + kv[sl] * (v[s] - vb) + ff
+            if estimating and not swing[i, k]:  # the standing foot's force in the cone
+                # the servo's force: ctrl - kp q - kv q' (the affine bias of its joints)
+                f = (
+                    data.ctrl[sl]
+                    - kp[sl] * data.qpos[qpos[s]]
+                    - kv[sl] * data.qvel[dof[s] : dof[s] + 3]
+                )
+                limit = pattern.cone(data.xpos[bid[s]][:2], i) * max(-f[2], 0.0)
+                tangential = np.hypot(f[0], f[1])
+                if tangential > limit:
+                    data.ctrl[3 * k : 3 * k + 2] -= f[:2] * (1.0 - limit / tangential)
             # yaw servo (actuators 6, 7): the feet's slide joints do not turn with it
             data.ctrl[6 + k] = params.yaw_kp * ref.yaw[s][i] + params.yaw_kv * ref.yaw_rate[s][i]
 
@@ -436,8 +470,6 @@ def replay(
             for _ in range(params.substeps):
                 mj.mj_step(model, data)
         com[i], dcom[i] = com_state()
-        if i > 0 and pattern.replans(i):
-            pattern.plan(com[i, :2], dcom[i, :2], soles())
         moment = {s: np.zeros(2) for s in FEET}
         for c in range(data.ncon):
             con = data.contact[c]
@@ -457,6 +489,21 @@ def replay(
             yaw[s][i] = data.qpos[hinge[s]]
             if force[s][i, 2] > 0:
                 cop[s][i] = moment[s] / force[s][i, 2]
+        if estimating:
+            pattern.observe(
+                i,
+                {
+                    s: SoleReading(
+                        force[s][i],
+                        (data.qvel[0:2] + data.qvel[dof[s] : dof[s] + 2]).copy(),
+                        feet[s][i][:2].copy(),
+                        bool(not swing[i, k] and force[s][i, 2] > 0),
+                    )  # fmt: skip
+                    for k, s in enumerate(FEET)
+                },
+            )
+        if i > 0 and pattern.replans(i):
+            pattern.plan(com[i, :2], dcom[i, :2], soles())
         if not fell and np.hypot(*(com[i, :2] - ref.com[i, :2])) > params.fall_error:
             fell, reason = True, f"CoM error above {params.fall_error:g} m"
         if fell:
@@ -482,6 +529,7 @@ def replay(
         dcom=dcom[keep],
         push=pattern.push[keep],
         in_loop=pattern.loop is not None,
+        estimate=pattern.estimate,
     )
     out.steps = _step_table(out)
     return out

@@ -12,7 +12,8 @@ from .._version import __version__
 from ..output import write_csv, write_json
 from ..params import RobotParams
 from ..scenario.files import Scenario, load
-from .replay import STEP_COLUMNS, Replay, check_mu, replay
+from .estimate import summary as estimate_summary
+from .replay import STEP_COLUMNS, Replay, check_mu, contacts, replay
 
 
 def friction_blind(scenario: Scenario) -> Scenario:
@@ -70,16 +71,22 @@ def validate(
 
 
 def report(rep: Replay) -> dict[str, Any]:
-    """What ``validation.json`` holds: the scenario, the replay settings, the summary."""
-    return {
+    """What ``validation.json`` holds: the scenario, the replay settings, the summary,
+    and with ``[friction] estimate = "online"`` the estimator's (``estimation``:
+    :func:`.estimate.summary`)."""
+    out = {
         "slipwalk_version": __version__,
         "scenario": rep.run.scenario.to_dict(),
         "replay": dataclasses.asdict(rep.params),
         "summary": rep.summary(),
         "worst_contact": worst_contact(rep),
         "units": "slip, displacement, cop_margin, com and dcm error [m]; ratios [-]; "
-        "loads [weights]; tilt [rad]",
+        "loads [weights]; tilt [rad]; times [s]",
     }
+    estimate = getattr(rep, "estimate", None)
+    if estimate is not None:
+        out["estimation"] = estimate_summary(estimate, rep, contacts(rep.run))
+    return out
 
 
 def write_validation(rep: Replay, out: str | Path) -> list[Path]:

@@ -29,7 +29,7 @@ from ..mpc.tracking import StrideMemory
 from ..mpc.turning import Tick
 from ..params import GRAVITY
 from .files import Scenario
-from .terrain import consistent, horizon_friction
+from .terrain import FloorBelief, consistent, horizon_friction
 
 # trajectory.csv, in this order; one row per executed sample, state at its end.
 COLUMNS = (
@@ -104,6 +104,9 @@ class Walker:
         solver: the backend of a new controller.
         oriented: plan every tick the oriented way (None: only when the scenario
             turns, follows a footstep plan or tracks per stride, or a foot has a yaw).
+        friction: what the loop believes of the floor (a friction estimator): each
+            tick's horizon friction is what it says under the feet, the scenario's
+            schedule and patches its prior (None: the scenario's, as told).
     """
 
     def __init__(
@@ -114,6 +117,7 @@ class Walker:
         support: SupportState | None = None,
         solver: str = "daqp",
         oriented: bool | None = None,
+        friction: FloorBelief | None = None,
     ) -> None:
         params = scenario.params
         gait = params.gait
@@ -130,6 +134,7 @@ class Walker:
             raise ParameterError("initial", support, "a SupportState or None")
         support.check_phase(gait)
         self.scenario, self.mpc, self.keep_plans = scenario, mpc, keep_plans
+        self.friction = friction
         self.first = support
         T, N, K, m = gait.sample_time, gait.horizon, scenario.samples, gait.footsteps
         self.T, self.N, self.K, self.S, self.m = T, N, K, gait.step_samples, m
@@ -218,11 +223,11 @@ class Walker:
                 theta[:6] = com
                 theta[6:8] = self.stance
                 theta[8:10] = self.previous
-                if scenario.terrain:
+                if scenario.terrain or self.friction is not None:
                     self.guesses = _shifted(self.guesses, self.phase == 0)
                     plan, self.guesses = _on_terrain(
                         mpc, scenario, theta, self.phase, self.side, self.guesses,
-                        self.mu_plan[k + 1 : k + 1 + self.N],
+                        self.mu_plan[k + 1 : k + 1 + self.N], self.friction,
                     )  # fmt: skip
                 else:
                     plan = mpc.solve(theta, self.phase, self.side)
@@ -249,11 +254,11 @@ class Walker:
             com.reshape(2, 3), self.stance, self.previous, self.yaws, self.phase, self.side,
             self.commands[k], mu, steps, self.memory,
         )  # fmt: skip
-        if scenario.terrain:
+        if scenario.terrain or self.friction is not None:
             self.guesses = _shifted(self.guesses, self.phase == 0)
             plan, self.guesses = _terrain_resolve(
                 lambda mu, t=t: _retick(mpc, t, mu), scenario, t.layout, self.stance,
-                self.previous, self.guesses, mu,
+                self.previous, self.guesses, mu, self.friction,
             )  # fmt: skip
         else:
             plan = mpc.solve_tick(t)
@@ -412,7 +417,7 @@ def _shifted(guesses: np.ndarray, new_step: bool) -> np.ndarray:
     return np.vstack([guesses[1:], guesses[-1:]])
 
 
-def _on_terrain(mpc, scenario, theta, phase, side, guesses, schedule):
+def _on_terrain(mpc, scenario, theta, phase, side, guesses, schedule, belief=None):
     """Solve with friction read under footstep guesses (:func:`_terrain_resolve`)."""
 
     def solve(mu: np.ndarray) -> Plan:
@@ -420,22 +425,25 @@ def _on_terrain(mpc, scenario, theta, phase, side, guesses, schedule):
         return mpc.solve(theta, phase, side)
 
     layout_ = mpc.context(phase, side).layout
-    return _terrain_resolve(solve, scenario, layout_, theta[6:8], theta[8:10], guesses, schedule)
+    return _terrain_resolve(
+        solve, scenario, layout_, theta[6:8], theta[8:10], guesses, schedule, belief
+    )
 
 
-def _terrain_resolve(solve, scenario, layout_, stance, previous, guesses, schedule):
+def _terrain_resolve(solve, scenario, layout_, stance, previous, guesses, schedule, belief=None):
     """Solve with friction read under footstep guesses, re-solving while the plan's own
     footsteps stand on less friction than assumed (values only decrease: it ends). A plan
     still inconsistent after the last re-solve is flagged degraded (``terrain_friction``).
-    ``solve(mu)`` solves the tick with the friction ``mu`` (N,)."""
+    ``solve(mu)`` solves the tick with the friction ``mu`` (N,); ``belief``: the
+    friction the loop believes under each foot (:func:`horizon_friction`)."""
     terrain, half = scenario.terrain, scenario.params.robot.half_foot
     known = np.vstack([previous, stance])
-    mu = horizon_friction(terrain, layout_, np.vstack([known, guesses]), half, schedule)
+    mu = horizon_friction(terrain, layout_, np.vstack([known, guesses]), half, schedule, belief)
     for _ in range(TERRAIN_ITERATIONS + 2 * len(terrain.patches)):
         plan = solve(mu)
         used = mu
         actual = horizon_friction(
-            terrain, layout_, np.vstack([known, plan.footsteps]), half, schedule
+            terrain, layout_, np.vstack([known, plan.footsteps]), half, schedule, belief
         )
         if consistent(mu, actual):
             return plan, plan.footsteps.copy()
@@ -471,15 +479,14 @@ def _columns(scenario, thetas, us, coms, phases, sides, idx, layouts=None) -> di
         out[f"support_{ax}"] = np.einsum("kj,kj->k", w0, feet)
     out["mu_av"] = thetas[:, 12]
     out["mu_ground"] = scenario.real_ground.sampled(t)
-    if scenario.terrain:  # the floor under the feet each executed sample stood on
+    terrain = scenario.real_terrain
+    if terrain:  # the floor under the feet each executed sample stood on
         half, N = params.robot.half_foot, params.gait.horizon
         for k in range(K):  # row 0 of the horizon rule: the executed sample's own feet
             planned = np.column_stack([us[k, idx.foot(0)], us[k, idx.foot(1)]])
             feet = np.vstack([thetas[k, 8:10], thetas[k, 6:8], planned])
             ground = np.full(N, out["mu_ground"][k])
-            out["mu_ground"][k] = horizon_friction(
-                scenario.terrain, layouts[k], feet, half, ground
-            )[0]
+            out["mu_ground"][k] = horizon_friction(terrain, layouts[k], feet, half, ground)[0]
     ds = np.array([lay.double_support[0] for lay in layouts], dtype=bool)
     out["phase"] = np.where(ds, "DS", "SS").astype(object)
     out["side"] = np.array([Side(int(s)).label for s in sides], dtype=object)

@@ -9,10 +9,11 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError, ScenarioError
+from ..estimation import Estimation, EstimatorParams
 from ..mpc.footplan import check_plan
 from ..params import MPCParams, check_nonnegative, check_positive, check_real, samples_of
 from .schedule import CommandSchedule, FrictionSchedule
-from .terrain import Terrain
+from .terrain import Patch, Terrain
 
 
 @dataclass(frozen=True)
@@ -91,6 +92,11 @@ class Scenario:
         footsteps: a footstep plan, the steps after the initial stance (right) foot,
             sides alternating from the left; with a plan the command is not used (the
             plan sets the velocity reference) and must be zero.
+        ground_patches: friction patches of the real floor the MPC is not told about
+            (``[[friction.ground_patch]]``, the floor-fixed version of ``ground``); they
+            may not overlap each other or ``terrain``'s.
+        estimation: whether the friction is estimated on line from the contacts
+            (``[friction] estimate``, ``adapt_delta``, ``[estimator]``).
     """
 
     name: str
@@ -104,6 +110,8 @@ class Scenario:
     description: str = ""
     start: Start = field(default_factory=Start)
     footsteps: tuple[Footstep, ...] = ()
+    ground_patches: tuple[Patch, ...] = ()
+    estimation: Estimation = field(default_factory=Estimation)
 
     def __post_init__(self) -> None:
         for name, cls in (
@@ -162,6 +170,36 @@ class Scenario:
                 )  # fmt: skip
             except ParameterError as exc:
                 raise ScenarioError(exc.field, exc.value, exc.allowed, exc.hint) from exc
+        self._check_floor()
+
+    def _check_floor(self) -> None:
+        """The ground patches and the estimation settings."""
+        if not isinstance(self.ground_patches, tuple) or not all(
+            isinstance(p, Patch) for p in self.ground_patches
+        ):
+            raise ScenarioError("friction.ground_patch", self.ground_patches, "a tuple of Patch")
+        told = self.terrain.patches
+        for i, a in enumerate(self.ground_patches):
+            lo, hi = np.array([a.x[0], a.y[0]]), np.array([a.x[1], a.y[1]])
+            others = [(f"friction.patch[{j}]", b) for j, b in enumerate(told)]
+            others += [
+                (f"friction.ground_patch[{j}]", b) for j, b in enumerate(self.ground_patches[:i])
+            ]
+            for other, b in others:
+                if b.overlaps(lo, hi):
+                    raise ScenarioError(
+                        f"friction.ground_patch[{i}]", {"x": list(a.x), "y": list(a.y)},
+                        f"a rectangle that does not overlap {other}",
+                    )  # fmt: skip
+        e = self.estimation
+        if not isinstance(e, Estimation):
+            raise ScenarioError("friction.estimate", e, "an Estimation")
+        delta = self.params.weights.delta
+        if e.adapt_delta and e.adapt_delta < delta:
+            raise ScenarioError(
+                "friction.adapt_delta", e.adapt_delta,
+                f"0 (off) or at least weights.delta = {delta:g}",
+            )  # fmt: skip
 
     @property
     def turning(self) -> bool:
@@ -178,6 +216,14 @@ class Scenario:
     def samples(self) -> int:
         """Samples in the run, ``duration / T``."""
         return samples_of("duration", self.duration, self.params.gait.sample_time)
+
+    @property
+    def real_terrain(self) -> Terrain:
+        """The patches of the floor the robot walks on: ``terrain`` and the ground
+        patches the MPC is not told about."""
+        if not self.ground_patches:
+            return self.terrain
+        return Terrain(self.terrain.patches + self.ground_patches)
 
     @property
     def real_ground(self) -> FrictionSchedule:
@@ -243,6 +289,14 @@ class Scenario:
             out["friction"]["ground"] = [
                 {"t": t, "mu": m} for t, m in zip(self.ground.times, self.ground.mu, strict=True)
             ]
+        if self.ground_patches:
+            out["friction"]["ground_patch"] = [
+                {"x": list(p.x), "y": list(p.y), "mu": p.mu} for p in self.ground_patches
+            ]
+        e = self.estimation
+        out["friction"]["estimate"] = e.mode
+        if e.online:
+            out["friction"]["adapt_delta"] = e.adapt_delta
         out["mpc"] = {
             "terminal_constraint": p.terminal_constraint,
             "friction_constraints": p.friction_constraints,
@@ -260,4 +314,6 @@ class Scenario:
             out["push"] = [{"t": q.t, "dvx": q.dv[0], "dvy": q.dv[1]} for q in self.pushes]
         if self.footsteps:
             out["footstep"] = [asdict(f) for f in self.footsteps]
+        if e.online or e.params != EstimatorParams():
+            out["estimator"] = asdict(e.params)
         return out

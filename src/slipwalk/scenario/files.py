@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import ScenarioError, SlipwalkError
+from ..estimation import Estimation, EstimatorParams
 from ..params import (
     FootstepPlanParams,
     FrictionCone,
@@ -58,8 +59,23 @@ _SCHEMA: dict[str, dict[str, type]] = {
         "schedule": list,
         "ground": list,
         "patch": list,
+        "ground_patch": list,
+        "estimate": str,
+        "adapt_delta": float,
     },
     "friction.patch": {"x": list, "y": list, "mu": float},
+    "estimator": {
+        "cell": float,
+        "min_load": float,
+        "slip_speed": float,
+        "slip_ticks": int,
+        "stick_speed": float,
+        "hold_ticks": int,
+        "margin": float,
+        "tolerance": float,
+        "recall": float,
+        "unsure": float,
+    },
     "mpc": {"terminal_constraint": bool, "friction_constraints": bool, "velocity_tracking": str},
     "start": {"x": float, "y": float, "yaw": float},
     "footstep_plan": {"mode": str, "weight": float},
@@ -68,8 +84,9 @@ _SCHEMA: dict[str, dict[str, type]] = {
     "friction.schedule": {"t": float, "mu": float},
     "push": {"t": float, "impulse_x": float, "impulse_y": float, "dvx": float, "dvy": float},
 }
+_INFINITE = {"estimator.recall"}  # float keys that may be inf
 WHOLE_WIDTH = 1e6  # [m] a patch without y spans the floor's whole width
-_TABLES = ("robot", "gait", "weights", "friction", "mpc", "start", "footstep_plan")
+_TABLES = ("robot", "gait", "weights", "friction", "mpc", "start", "footstep_plan", "estimator")
 _ARRAYS = ("command", "push", "footstep")
 
 
@@ -104,7 +121,7 @@ def _check_keys(where: str, table: dict[str, Any], allowed: dict[str, type]) -> 
         )
         if not ok:
             raise ScenarioError(name, value, _type_name(want))
-        if want is float and not math.isfinite(value):
+        if want is float and not math.isfinite(value) and name not in _INFINITE:
             raise ScenarioError(name, value, "a finite number")
 
 
@@ -139,16 +156,24 @@ def _schedule(where: str, value: Any) -> FrictionSchedule:
     )
 
 
-def _terrain(value: Any) -> Terrain:
+def _patches(value: Any, key: str = "patch") -> tuple[Patch, ...]:
+    """``[[friction.<key>]]``: the rectangles, each checked (errors name the entry)."""
     required = {"x": "a value", "mu": "a value"}
-    form = "an array of tables [[friction.patch]]"
-    entries = _array_of_tables("friction.patch", value, _SCHEMA["friction.patch"], required, form)
+    name = f"friction.{key}"
+    form = f"an array of tables [[{name}]]"
+    entries = _array_of_tables(name, value, _SCHEMA["friction.patch"], required, form)
     patches = []
     for i, p in enumerate(entries):
-        where = f"friction.patch[{i}]"
+        where = f"{name}[{i}]"
         y = p.get("y", [-WHOLE_WIDTH, WHOLE_WIDTH])
-        patches.append(_build(Patch, where, {"x": tuple(p["x"]), "y": tuple(y), "mu": p["mu"]}))
-    return _build(Terrain, "friction.patch", {"patches": tuple(patches)})
+        table = {"x": tuple(p["x"]), "y": tuple(y), "mu": p["mu"]}
+        rename = None if key == "patch" else ("friction.patch", where)
+        patches.append(_build(Patch, where, table, rename=rename))
+    return tuple(patches)
+
+
+def _terrain(value: Any) -> Terrain:
+    return _build(Terrain, "friction.patch", {"patches": _patches(value)})
 
 
 def _build(
@@ -204,6 +229,16 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
     )
     ground = _schedule("friction.ground", friction.pop("ground")) if "ground" in friction else None
     terrain = _terrain(friction.pop("patch", []))
+    ground_patches = _patches(friction.pop("ground_patch", []), "ground_patch")
+    estimation = _build(
+        Estimation,
+        "friction",
+        {
+            "mode": friction.pop("estimate", "off"),
+            "adapt_delta": friction.pop("adapt_delta", 0.0),
+            "params": _build(EstimatorParams, "estimator", data.get("estimator", {})),
+        },
+    )
     kind = friction.pop("cone", "pyramid")
     if kind == "polygon":
         friction.setdefault("facets", 8)
@@ -274,6 +309,8 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
             "description": data.get("description", ""),
             "start": _build(Start, "start", data.get("start", {})),
             "footsteps": steps,
+            "ground_patches": ground_patches,
+            "estimation": estimation,
         },
     )
 

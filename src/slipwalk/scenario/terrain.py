@@ -14,6 +14,7 @@ footsteps stand on at least the friction it assumed, so the caller can re-solve.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -100,24 +101,48 @@ def _sole(under: tuple[float, bool], default: float) -> float:
     return patch if inside else min(patch, default)
 
 
+class FloorBelief(Protocol):
+    """What a closed loop believes of the floor beyond what it was told (an estimator,
+    :class:`slipwalk.estimation.FrictionEstimator`): the friction to assume for a sole."""
+
+    def value(self, centre: np.ndarray, prior: float) -> float:
+        """[-] the friction to assume for a sole at ``centre`` (2,) [m], now, where the
+        MPC was told ``prior``."""
+        ...
+
+
 def horizon_friction(
     terrain: Terrain,
     layout: Layout,
     feet: np.ndarray,
     half: np.ndarray,
     schedule: np.ndarray,
+    belief: FloorBelief | None = None,
 ) -> np.ndarray:
     """(N,) friction for each horizon sample from the feet it stands on.
 
     feet: (m + 2, 2) [previous, stance, F_1..F_m] positions (guesses for the planned
     ones). schedule: (N,) the time schedule's friction at each sample. A sample of step
     s stands on foot s in single support and on feet s - 1 and s in double support,
-    whichever ZMP mode is used (columns s + 1 and s of ``feet``).
+    whichever ZMP mode is used (columns s + 1 and s of ``feet``). belief: each foot's
+    friction is what it says for the foot's prior (patches and schedule, as told).
     """
     under = [terrain.under(f, half) for f in feet]
     out = np.empty(len(schedule))
+    if belief is None:
+        for i, (s, ds, default) in enumerate(zip(layout.step, layout.double_support, schedule)):
+            out[i] = min(_sole(under[col], default) for col in ((s, s + 1) if ds else (s + 1,)))
+        return out
+    seen: dict[tuple[int, float], float] = {}
     for i, (s, ds, default) in enumerate(zip(layout.step, layout.double_support, schedule)):
-        out[i] = min(_sole(under[col], default) for col in ((s, s + 1) if ds else (s + 1,)))
+        values = []
+        for col in (s, s + 1) if ds else (s + 1,):
+            prior = _sole(under[col], default)
+            v = seen.get((col, prior))
+            if v is None:
+                v = seen[(col, prior)] = belief.value(feet[col], prior)
+            values.append(v)
+        out[i] = min(values)
     return out
 
 

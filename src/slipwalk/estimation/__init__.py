@@ -1,0 +1,28 @@
+"""Friction estimation from measured contacts: a friction map learned as the robot walks.
+
+Pure (numpy only) and testable on synthetic contact data; the physics loops
+(:mod:`slipwalk.physics`) and the LIPM's slip model feed it one :class:`SoleReading`
+per sole per tick, and the MPC and the controllers' friction cones read
+:meth:`FrictionEstimator.value`. The model and the slip detection rule are in
+``docs/guide/estimation.md``.
+
+Imports the bottom layer only (errors, params).
+"""
+
+from .estimator import FrictionEstimator, Slip, SoleReading
+from .map import Cell, FrictionMap, MapTable
+from .params import ESTIMATE_MODES, Estimation, EstimatorParams
+from .synthetic import coulomb
+
+__all__ = [
+    "ESTIMATE_MODES",
+    "Cell",
+    "Estimation",
+    "EstimatorParams",
+    "FrictionEstimator",
+    "FrictionMap",
+    "MapTable",
+    "Slip",
+    "SoleReading",
+    "coulomb",
+]

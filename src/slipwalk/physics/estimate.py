@@ -1,0 +1,200 @@
+"""The friction estimator in a simulated robot's loop (``[friction] estimate = "online"``).
+
+One :class:`OnlineEstimate` per walk, kept by the :class:`~.loop.Pattern`: the robot's
+loop hands it every control tick the soles' readings (:meth:`OnlineEstimate.observe`:
+measured force, velocity and position, whether the sole is meant to stand), the MPC
+reads the estimator through its :class:`~slipwalk.scenario.closed_loop.Walker` (the
+horizon friction under the planned footsteps), and the controller's friction cones read
+:meth:`OnlineEstimate.cone`. It logs what it believed at every tick, for ``replay.csv``
+(:meth:`OnlineEstimate.columns`) and ``validation.json`` (:func:`summary`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from ..estimation import FrictionEstimator, Slip, SoleReading
+from ..scenario.closed_loop import Run
+from ..scenario.files import Scenario
+
+FEET = ("right", "left")
+TRUE_SLIP_SPEED = 1e-3  # [m/s] a stance sole faster than this slides (the truth, for reports)
+
+
+class OnlineEstimate:
+    """The estimator of one walk and its per-tick log.
+
+    Args:
+        scenario: what is walked (its ``estimation`` settings, its prior: the friction
+            schedule and the patches the MPC is told).
+        n: control ticks of the walk.
+        mass: [kg] the simulated robot's mass.
+
+    Attributes:
+        estimator: the :class:`~slipwalk.estimation.FrictionEstimator`.
+        lower, upper: side -> (n,) [-] the bounds under that sole at each tick (NaN
+            before its first reading).
+        value: side -> (n,) [-] what the cones assumed under that sole at each tick.
+    """
+
+    def __init__(self, scenario: Scenario, n: int, mass: float) -> None:
+        robot = scenario.params.robot
+        self.scenario = scenario
+        self.half = robot.half_foot
+        self.estimator = FrictionEstimator(scenario.estimation.params, self.half, mass)
+        self.lower = {s: np.full(n, np.nan) for s in FEET}
+        self.upper = {s: np.full(n, np.nan) for s in FEET}
+        self.value = {s: np.full(n, np.nan) for s in FEET}
+
+    def prior(self, centre: np.ndarray, t: float) -> float:
+        """[-] what the MPC was told of the floor under a sole at ``centre`` at ``t``."""
+        mu = self.scenario.friction.at(t)
+        terrain = self.scenario.terrain
+        return terrain.foot(centre, self.half, mu) if terrain else mu
+
+    def cone(self, centre: np.ndarray, t: float) -> float:
+        """[-] the friction the controller's cone assumes for a sole at ``centre`` (2,)
+        [m] at ``t`` [s]: the estimator's value over the prior there."""
+        return self.estimator.value(centre, self.prior(centre, t), t)
+
+    def observe(self, i: int, t: float, soles: Mapping[str, SoleReading]) -> list[Slip]:
+        """Tick ``i`` at ``t`` [s]: every sole's reading (keys ``"right"``, ``"left"``);
+        the slips detected now."""
+        slips = self.estimator.observe(t, soles)
+        for side, s in soles.items():
+            self.lower[side][i], self.upper[side][i] = self.estimator.bounds(s.position)
+            self.value[side][i] = self.cone(s.position, t)
+        return slips
+
+    def columns(self, run: Run, t: np.ndarray, side: np.ndarray) -> dict[str, np.ndarray]:
+        """``replay.csv``'s estimate columns at the ticks ``t`` (n,) [s], ``side`` (n,) the
+        stance side of each tick: ``mu_estimate`` the friction the MPC used for the
+        current sample (its first horizon sample, the stance foot's), ``mu_lower`` and
+        ``mu_upper`` the estimator's bounds under the stance sole (upper inf: nothing
+        slid there), ``slip_detected`` 1 at the ticks a slip was detected."""
+        T = run.scenario.params.gait.sample_time
+        k = np.minimum(np.floor(t / T + 1e-9).astype(int), run.n - 1)
+        n = len(t)
+        right = side == "right"
+        out = {
+            "mu_estimate": np.asarray(run["mu_av"], dtype=float)[k],
+            "mu_lower": np.where(right, self.lower["right"][:n], self.lower["left"][:n]),
+            "mu_upper": np.where(right, self.upper["right"][:n], self.upper["left"][:n]),
+        }
+        detected = np.zeros(n, dtype=int)
+        for slip in self.estimator.slips:
+            j = int(np.searchsorted(t, slip.t - 1e-9))
+            if j < n:
+                detected[j] = 1
+        out["slip_detected"] = detected
+        return out
+
+
+def tick_slip(t: np.ndarray, feet: dict[str, np.ndarray], windows) -> np.ndarray:
+    """(n,) [m] how far the stance soles slid during each tick (the distance a sole
+    travels inside its contact windows ``(index, side, t_on, t_off)``, as ``steps.csv``
+    counts slip), tick ``i`` covering ``(t[i-1], t[i]]``."""
+    out = np.zeros(len(t))
+    eps = 1e-9
+    for _, side, t_on, t_off in windows:
+        inside = np.flatnonzero((t >= t_on - eps) & (t <= t_off + eps))
+        if len(inside) < 2:
+            continue
+        d = np.hypot(*np.diff(feet[side][inside, :2], axis=0).T)
+        out[inside[1:]] += d
+    return out
+
+
+def first_true_slip(t: np.ndarray, feet: dict[str, np.ndarray], windows, impact: float) -> float:
+    """[s] the first tick a stance sole moved faster than :data:`TRUE_SLIP_SPEED`
+    outside the touch-down windows (``impact`` [s] after each landing); NaN if never."""
+    first = math.inf
+    eps = 1e-9
+    for index, side, t_on, t_off in windows:
+        start = t_on + (impact if index > 0 else 0.0)
+        inside = np.flatnonzero((t >= start - eps) & (t <= t_off + eps))
+        if len(inside) < 2:
+            continue
+        v = np.hypot(*np.diff(feet[side][inside, :2], axis=0).T) / np.diff(t[inside])
+        fast = np.flatnonzero(v > TRUE_SLIP_SPEED)
+        if len(fast):
+            first = min(first, float(t[inside[fast[0] + 1]]))
+    return first if math.isfinite(first) else math.nan
+
+
+def regions(estimate: OnlineEstimate) -> list[dict[str, Any]]:
+    """The final estimate per region of the real floor: each patch of it (told or not),
+    and each piece of the ground's schedule elsewhere (a cell counts for the piece in
+    force at its last reading). Per region: its ``mu``, the cells walked, how many slid,
+    ``lower`` (the largest ratio that held: mu is at least this), ``upper`` (the least
+    that slid: mu is at most this; None if none slid) and ``estimate`` (the median of its
+    cells' estimates, the ratios that slid; None if none slid)."""
+    s = estimate.scenario
+    table = estimate.estimator.map.table()
+    ground = s.real_ground
+    patches = [("friction.patch", i, p) for i, p in enumerate(s.terrain.patches)]
+    patches += [("friction.ground_patch", i, p) for i, p in enumerate(s.ground_patches)]
+    owner = np.full(len(table), -1)
+    names: list[tuple[str, float]] = []
+    for key, i, p in patches:
+        inside = (
+            (table.x >= p.x[0]) & (table.x <= p.x[1]) & (table.y >= p.y[0]) & (table.y <= p.y[1])
+        )
+        owner[inside & (owner < 0)] = len(names)
+        names.append((f"{key}[{i}]", p.mu))
+    times = np.asarray(ground.times, dtype=float)
+    piece = np.searchsorted(times, table.t_last + 1e-9, side="right") - 1
+    for j, (t0, mu) in enumerate(zip(ground.times, ground.mu, strict=True)):
+        owner[(owner < 0) & (piece == j)] = len(names)
+        end = ground.times[j + 1] if j + 1 < len(ground.times) else None
+        span = f"from {t0:g} s" + (f" to {end:g} s" if end is not None else "")
+        names.append((f"ground {span}", mu))
+    out = []
+    for r, (name, mu) in enumerate(names):
+        m = owner == r
+        if not m.any():
+            continue
+        slid = m & (table.slid > 0)
+        out.append(
+            {
+                "region": name,
+                "mu": float(mu),
+                "cells": int(m.sum()),
+                "slid_cells": int(slid.sum()),
+                "lower": float(np.max(table.lower[m])),
+                "upper": float(np.min(table.upper[slid])) if slid.any() else None,
+                "estimate": float(np.median(table.estimate[slid])) if slid.any() else None,
+            }
+        )
+    return out
+
+
+def summary(estimate: OnlineEstimate, rep: Any, windows) -> dict[str, Any]:
+    """``validation.json``'s ``estimation``: when the first slip happened and when it was
+    detected [s], the delay, the slip before and after the detection [m], the slips
+    detected, the last ``mu_estimate`` and the final estimate per floor region
+    (:func:`regions`)."""
+    slips = estimate.estimator.slips
+    t = rep.t
+    first = first_true_slip(t, rep.feet, windows, rep.params.impact_window)
+    detected = slips[0].t if slips else math.nan
+    per_tick = tick_slip(t, rep.feet, windows)
+    before = float(per_tick[t <= detected + 1e-9].sum()) if slips else float(per_tick.sum())
+    cols = rep.sample_columns()
+    return {
+        "first_slip": first,
+        "detected": detected,
+        "detection_delay": detected - first,
+        "slip_before_detection": before,
+        "slip_after_detection": float(per_tick.sum()) - before,
+        "slips_detected": len(slips),
+        "final_mu_estimate": float(cols["mu_estimate"][-1]),
+        "regions": regions(estimate),
+    }
+
+
+__all__ = ["OnlineEstimate", "first_true_slip", "regions", "summary", "tick_slip"]
