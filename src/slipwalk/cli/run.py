@@ -19,6 +19,13 @@ from .common import (
 )
 
 
+ESTIMATE_NOTE = (
+    'estimate = "online": the LIPM has no measured contacts, so the estimator read the '
+    "soles of the stated slip model (docs/guide/estimation.md); for measured contacts "
+    "run slipwalk validate"
+)
+
+
 def add(sub) -> None:
     """Register ``run`` on the subparsers ``sub``."""
     s = sub.add_parser("run", help="simulate one scenario in closed loop and write its files")
@@ -74,6 +81,8 @@ def run(args: argparse.Namespace) -> int:
         if args.rate is not None:
             paths += _write_control(result, work, args.rate, args.swing_apex)
     paths = [Path(args.out) / p.relative_to(work) for p in paths]
+    if scenario.estimation.online:
+        print(ESTIMATE_NOTE)
     print("\n".join(describe(result)))
     for p in paths:
         print(f"  wrote {p}")

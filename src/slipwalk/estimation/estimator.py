@@ -12,8 +12,9 @@ What the MPC and the controller's friction cones are given for a sole at a place
 
 - a cell where a sole slid: ``(1 - margin) * upper``;
 - a cell walked on without a slip: ``max(lower, u)``, ``u`` the unknown cells' value;
-- a cell nobody walked on: ``u = p``, or for ``recall`` seconds after the last slip
-  ``min(p, (1 - margin) * r_last)``, ``r_last`` the ratio of that slip;
+- a cell nobody walked on: ``u = p``, or after a slip ``min(p, (1 - margin) r_last
+  exp(recovery (t - t_last)))``, ``r_last`` the ratio of the last slip, ``t_last`` when it
+  was detected (the walk speeds up again past a slippery stretch);
 
 and for a sole, the least over the cells under it.
 """
@@ -163,9 +164,10 @@ class FrictionEstimator:
         (default: the last reading's time)."""
         t = self.t if t is None else t
         last = self.last_slip
-        if last is None or t - last.t > self.params.recall:
+        if last is None:
             return prior
-        return min(prior, (1.0 - self.params.margin) * last.ratio)
+        rise = math.exp(self.params.recovery * max(t - last.t, 0.0))
+        return min(prior, (1.0 - self.params.margin) * last.ratio * rise)
 
     def value(self, centre: np.ndarray, prior: float, t: float | None = None) -> float:
         """The friction [-] the MPC and the cones assume for a sole at ``centre`` (2,)

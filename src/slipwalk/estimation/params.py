@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 from ..errors import ParameterError
@@ -30,8 +29,9 @@ class EstimatorParams:
         margin: [-] the MPC is given ``(1 - margin)`` times a ratio that slid.
         tolerance: [-] by how much a new ratio must contradict a bound to replace it
             (the floor changed: the newest evidence wins).
-        recall: [s] how long after the last slip the cells nobody has walked on get the
-            slip's value instead of the prior (inf: the rest of the walk).
+        recovery: [1/s] after the last slip the cells nobody has walked on get the slip's
+            value, rising by this fraction per second (exponentially) back to the prior,
+            so the walk speeds up again past a slippery stretch; 0: it stays careful.
         unsure: [s] how long after a slip the estimate counts as uncertain (the MPC's
             ``adapt_delta`` applies).
     """
@@ -42,15 +42,15 @@ class EstimatorParams:
     slip_ticks: int = 3  # [-]
     stick_speed: float = 0.002  # [m/s]
     hold_ticks: int = 5  # [-]
-    margin: float = 0.1  # [-]
+    margin: float = 0.05  # [-]
     tolerance: float = 0.02  # [-] force ratio
-    recall: float = math.inf  # [s]
+    recovery: float = 0.0  # [1/s]
     unsure: float = 2.0  # [s]
 
     def __post_init__(self) -> None:
         for name in ("cell", "slip_speed", "stick_speed"):
             check_positive(f"estimator.{name}", getattr(self, name))
-        for name in ("tolerance", "unsure"):
+        for name in ("tolerance", "unsure", "recovery"):
             check_nonnegative(f"estimator.{name}", getattr(self, name))
         for name in ("slip_ticks", "hold_ticks"):
             check_int(f"estimator.{name}", getattr(self, name), 1)
@@ -63,10 +63,6 @@ class EstimatorParams:
                 "estimator.stick_speed", self.stick_speed,
                 f"below estimator.slip_speed = {self.slip_speed:g} m/s",
             )  # fmt: skip
-        r = self.recall
-        if isinstance(r, bool) or not isinstance(r, (int, float)) or math.isnan(r) or r < 0:
-            raise ParameterError("estimator.recall", r, "a duration >= 0 [s], or inf")
-        object.__setattr__(self, "recall", float(r))
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,10 @@ from ..scenario.closed_loop import Run
 from ..scenario.files import Scenario
 
 FEET = ("right", "left")
-TRUE_SLIP_SPEED = 1e-3  # [m/s] a stance sole faster than this slides (the truth, for reports)
+# the simulator's truth of a slip, for the reports: a loaded sole moving faster than this
+# [m/s] over a stretch longer than this [m] (a touch-down settles by about 0.04 mm)
+TRUE_SLIP_SPEED = 1e-3
+TRUE_SLIP_DISTANCE = 1e-4
 
 
 class OnlineEstimate:
@@ -109,20 +112,36 @@ def tick_slip(t: np.ndarray, feet: dict[str, np.ndarray], windows) -> np.ndarray
     return out
 
 
-def first_true_slip(t: np.ndarray, feet: dict[str, np.ndarray], windows, impact: float) -> float:
-    """[s] the first tick a stance sole moved faster than :data:`TRUE_SLIP_SPEED`
-    outside the touch-down windows (``impact`` [s] after each landing); NaN if never."""
+def first_true_slip(
+    t: np.ndarray, feet: dict[str, np.ndarray], force: dict[str, np.ndarray], windows,
+    min_force: float,
+) -> float:  # fmt: skip
+    """[s] when the first slip began, as the simulator knows it (the estimator does not):
+    the start of the first stretch of ticks in which a sole inside its contact window,
+    loaded with at least ``min_force`` [N], moves faster than :data:`TRUE_SLIP_SPEED`
+    and travels more than :data:`TRUE_SLIP_DISTANCE` in all (a touch-down settles by
+    less); NaN if none."""
     first = math.inf
     eps = 1e-9
-    for index, side, t_on, t_off in windows:
-        start = t_on + (impact if index > 0 else 0.0)
-        inside = np.flatnonzero((t >= start - eps) & (t <= t_off + eps))
+    for _, side, t_on, t_off in windows:
+        inside = np.flatnonzero((t >= t_on - eps) & (t <= t_off + eps))
         if len(inside) < 2:
             continue
-        v = np.hypot(*np.diff(feet[side][inside, :2], axis=0).T) / np.diff(t[inside])
-        fast = np.flatnonzero(v > TRUE_SLIP_SPEED)
-        if len(fast):
-            first = min(first, float(t[inside[fast[0] + 1]]))
+        d = np.hypot(*np.diff(feet[side][inside, :2], axis=0).T)
+        moving = (d / np.diff(t[inside]) > TRUE_SLIP_SPEED) & (
+            force[side][inside[1:], 2] >= min_force
+        )
+        start, travel = -1, 0.0
+        for j in range(len(d)):
+            if not moving[j]:
+                start, travel = -1, 0.0
+                continue
+            if start < 0:
+                start = j
+            travel += d[j]
+            if travel > TRUE_SLIP_DISTANCE:
+                first = min(first, float(t[inside[start + 1]]))
+                break
     return first if math.isfinite(first) else math.nan
 
 
@@ -180,7 +199,7 @@ def summary(estimate: OnlineEstimate, rep: Any, windows) -> dict[str, Any]:
     (:func:`regions`)."""
     slips = estimate.estimator.slips
     t = rep.t
-    first = first_true_slip(t, rep.feet, windows, rep.params.impact_window)
+    first = first_true_slip(t, rep.feet, rep.force, windows, estimate.estimator.min_force)
     detected = slips[0].t if slips else math.nan
     per_tick = tick_slip(t, rep.feet, windows)
     before = float(per_tick[t <= detected + 1e-9].sum()) if slips else float(per_tick.sum())

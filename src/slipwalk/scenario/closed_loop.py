@@ -28,6 +28,7 @@ from ..mpc.terms import Indexing
 from ..mpc.tracking import StrideMemory
 from ..mpc.turning import Tick
 from ..params import GRAVITY
+from . import estimated
 from .files import Scenario
 from .terrain import FloorBelief, consistent, horizon_friction
 
@@ -343,25 +344,41 @@ def simulate(
 
     mpc: reuse a controller (its precomputation) instead of building one.
     initial, com0: start from another support state or (2, 3) CoM state than the
-    scenario's start (tests use this for mirrored runs). Raises :class:`SolveError`, with
+    scenario's start (tests use this for mirrored runs). With ``[friction] estimate =
+    "online"`` the MPC plans with the friction estimator, which reads the soles of the
+    LIPM's slip model (:mod:`.estimated`). Raises :class:`SolveError`, with
     the time, only for a controller built with ``on_infeasible="raise"``.
     """
     if not isinstance(scenario, Scenario):
         raise ParameterError("scenario", scenario, "a Scenario (slipwalk.load(...))")
     for message in scenario.late_changes():
         warnings.warn(message, SlipwalkWarning, stacklevel=2)
-    walker = Walker(scenario, mpc, keep_plans, initial, solver)
+    estimator = estimated.estimator_of(scenario)
+    walker = Walker(scenario, mpc, keep_plans, initial, solver, friction=estimator)
     start = scenario.start
     com = np.zeros(6)  # [x, x', x'', y, y', y'']
     com[0], com[3] = start.x, start.y
     com = com if com0 is None else as_com(com0).ravel()
     T = scenario.params.gait.sample_time
     pushes = {round(p.t / T): np.array(p.dv) for p in scenario.pushes}
+    if estimator is not None:
+        mpcs = (walker.mpc, estimated.adapted_mpc(scenario, solver))
+        readings = estimated.repeat(scenario.estimation.params)
     while not walker.done:
         if walker.k in pushes:
             com[[1, 4]] += pushes[walker.k]
+        if estimator is not None and mpcs[1] is not None:  # adapt_delta while uncertain
+            walker.mpc = mpcs[1] if estimator.uncertain() else mpcs[0]
         walker.plan(com)
         com = walker.predict(com)
+        if estimator is not None:  # the slip model's readings of the sample's soles
+            feet = {"stance": walker.stance.copy()}
+            if not walker.single_support:
+                feet["previous"] = walker.previous.copy()
+            t = (walker.k + 1) * T
+            soles = estimated.lipm_readings(scenario, feet, com[[2, 5]], t)
+            for _ in range(readings):
+                estimator.observe(t, soles)
         walker.end(com)
     return walker.run()
 

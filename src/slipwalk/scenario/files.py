@@ -73,7 +73,7 @@ _SCHEMA: dict[str, dict[str, type]] = {
         "hold_ticks": int,
         "margin": float,
         "tolerance": float,
-        "recall": float,
+        "recovery": float,
         "unsure": float,
     },
     "mpc": {"terminal_constraint": bool, "friction_constraints": bool, "velocity_tracking": str},
@@ -84,7 +84,6 @@ _SCHEMA: dict[str, dict[str, type]] = {
     "friction.schedule": {"t": float, "mu": float},
     "push": {"t": float, "impulse_x": float, "impulse_y": float, "dvx": float, "dvy": float},
 }
-_INFINITE = {"estimator.recall"}  # float keys that may be inf
 WHOLE_WIDTH = 1e6  # [m] a patch without y spans the floor's whole width
 _TABLES = ("robot", "gait", "weights", "friction", "mpc", "start", "footstep_plan", "estimator")
 _ARRAYS = ("command", "push", "footstep")
@@ -121,7 +120,7 @@ def _check_keys(where: str, table: dict[str, Any], allowed: dict[str, type]) -> 
         )
         if not ok:
             raise ScenarioError(name, value, _type_name(want))
-        if want is float and not math.isfinite(value) and name not in _INFINITE:
+        if want is float and not math.isfinite(value):
             raise ScenarioError(name, value, "a finite number")
 
 

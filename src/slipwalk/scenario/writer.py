@@ -59,7 +59,7 @@ COMMENTS: dict[str, str] = {
     "estimator.hold_ticks": "[-] readings in a row that prove a hold",
     "estimator.margin": "[-] the MPC gets (1 - margin) x a ratio that slid",
     "estimator.tolerance": "[-] contradicting evidence replaces a bound beyond this",
-    "estimator.recall": "[s] after a slip, unwalked cells get its value this long",
+    "estimator.recovery": "[1/s] after a slip, unwalked cells' value rises back this fast",
     "estimator.unsure": "[s] after a slip the estimate is uncertain (adapt_delta)",
     "mpc.terminal_constraint": "DCM at the horizon end inside the last planned foot",
     "mpc.friction_constraints": "false: no friction rows (with delta = 0: Herdt 2010)",
