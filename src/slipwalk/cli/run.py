@@ -18,7 +18,6 @@ from .common import (
     positive,
 )
 
-
 ESTIMATE_NOTE = (
     'estimate = "online": the LIPM has no measured contacts, so the estimator read the '
     "soles of the stated slip model (docs/guide/estimation.md); for measured contacts "

@@ -31,6 +31,13 @@ def add(sub) -> None:
         help="worker processes (default: every core)",
     )
     s.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
+    s.add_argument(
+        "--estimate",
+        choices=("off", "online"),
+        default="off",
+        help="online: also walk every unknown drop with the friction estimator, on the "
+        "LIPM's slip model (docs/guide/estimation.md), and count both ways",
+    )
     s.add_argument("--out", help="results file (.json); default: a new slipwalk-stress-*.json here")
     s.add_argument("--force", action="store_true", help="overwrite an existing --out or --export")
     s.add_argument(
@@ -58,6 +65,7 @@ OPTIONS = {
     "stress.seed": "--seed",
     "stress.episodes": "--episodes",
     "stress.duration": "--duration",
+    "stress.estimate": "--estimate",
     "workers": "--workers",
     "scheduler": "--scheduler",
 }
@@ -68,7 +76,9 @@ def _campaign(args: argparse.Namespace):
     from ..tools import stress
 
     with option_errors(OPTIONS):
-        return stress.Campaign(seed=args.seed, episodes=args.episodes, duration=args.duration)
+        return stress.Campaign(
+            seed=args.seed, episodes=args.episodes, duration=args.duration, estimate=args.estimate
+        )
 
 
 def _index(option: str, text: object, episodes: int) -> int:

@@ -179,7 +179,7 @@ class FrictionEstimator:
         for cell in self.map.under(centre, self.half):
             if cell is None:
                 v = u
-            elif cell.slid:
+            elif cell.slips:
                 v = keep * cell.upper
             else:
                 v = max(cell.lower, u)

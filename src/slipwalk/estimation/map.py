@@ -5,14 +5,16 @@ sole covers the cells its axis-aligned box overlaps with positive area (the rule
 :mod:`slipwalk.scenario.terrain`, where a sole meets the lowest friction under it). A
 sole that held a force ratio ``r`` proves ``mu >= r`` in every cell under it; a sole that
 slid at ``r`` proves that the lowest ``mu`` under it is at most ``r``, which the map
-writes into every cell under it (the conservative reading). Each cell keeps the bounds
-``lower <= mu <= upper``; evidence that contradicts a bound by more than ``tolerance``
-replaces it (the floor changed since: the newest evidence wins), so ``lower <= upper``
-always holds.
+writes into every cell under it that can be that lowest one (the conservative reading:
+a cell already proven grippier is spared). Each cell keeps ``lower <= upper`` (``lower``
+a bound on its ``mu``, ``upper`` a ratio that slid over it); evidence that contradicts
+what a cell holds by more than ``tolerance`` replaces it (the floor changed since: the
+newest evidence wins).
 """
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 
@@ -21,24 +23,47 @@ import numpy as np
 from ..params import check_positive
 
 
-class Cell:
-    """What is known of one cell: ``lower <= mu <= upper`` (``upper`` inf: nothing slid
-    there), how many readings held and slid, and when the last one came [s]."""
+RESOLUTION = 1e-3  # [-] ratios that slid closer than this are kept as one (the lower)
 
-    __slots__ = ("lower", "upper", "held", "slid", "t_first", "t_last")
+
+class Cell:
+    """What is known of one cell: ``lower <= mu`` (the largest ratio that held there),
+    ``upper`` (the least ratio that slid over it; inf: none), how many readings held and
+    slid, and when the first and the last came [s].
+
+    ``slips`` keeps every distinct ratio that slid over the cell, sorted, so that a hold
+    that contradicts the least of them drops only those below it (a slide straddling an
+    icier cell next door), not what the cell's own slides proved."""
+
+    __slots__ = ("lower", "slips", "held", "slid", "t_first", "t_last")
 
     def __init__(self, t: float) -> None:
         self.lower = 0.0
-        self.upper = math.inf
+        self.slips: list[float] = []
         self.held = 0
         self.slid = 0
         self.t_first = self.t_last = t
 
     @property
+    def upper(self) -> float:
+        return self.slips[0] if self.slips else math.inf
+
+    @property
     def estimate(self) -> float:
-        """The cell's point estimate: the ratio that slid (Coulomb: sliding friction is
-        the ratio measured), else NaN (only ``mu >= lower`` is known)."""
-        return self.upper if self.slid else math.nan
+        """The cell's point estimate: the least ratio that slid over it (Coulomb: a
+        sliding sole carries the floor's ``mu``), else NaN (only ``mu >= lower`` is
+        known)."""
+        return self.slips[0] if self.slips else math.nan
+
+    def add_slip(self, ratio: float) -> None:
+        i = bisect.bisect_left(self.slips, ratio)
+        if i < len(self.slips) and self.slips[i] - ratio < RESOLUTION:
+            self.slips[i] = ratio
+        elif not (i > 0 and ratio - self.slips[i - 1] < RESOLUTION):
+            self.slips.insert(i, ratio)
+
+    def forget_slips_below(self, ratio: float) -> None:
+        del self.slips[: bisect.bisect_left(self.slips, ratio)]
 
 
 @dataclass(frozen=True)
@@ -88,29 +113,40 @@ class FrictionMap:
 
     def held(self, centre: np.ndarray, half: np.ndarray, ratio: float, t: float) -> None:
         """A sole at ``centre`` held the force ratio ``ratio`` at ``t`` [s]: ``mu >=
-        ratio`` under it (an upper bound below ``ratio - tolerance`` is dropped)."""
+        ratio`` under it (ratios that slid over a cell below ``ratio - tolerance`` are
+        not its own, or no longer true: they are dropped)."""
         for key in self.keys(centre, half):
             cell = self.cells.get(key)
             if cell is None:
                 cell = self.cells[key] = Cell(t)
             if ratio > cell.upper + self.tolerance:
-                cell.upper, cell.slid = math.inf, 0  # stale: the floor got grippier
+                cell.forget_slips_below(ratio - self.tolerance)
             cell.lower = max(cell.lower, min(ratio, cell.upper))
             cell.held += 1
             cell.t_last = t
 
     def slid(self, centre: np.ndarray, half: np.ndarray, ratio: float, t: float) -> None:
-        """A sole at ``centre`` slid at the force ratio ``ratio`` at ``t`` [s]: ``mu <=
-        ratio`` under it (a lower bound above ``ratio + tolerance`` is dropped)."""
+        """A sole at ``centre`` slid at the force ratio ``ratio`` at ``t`` [s]: the lowest
+        ``mu`` under it is at most ``ratio``. It is written into the cells under it that
+        may be that lowest one (``lower <= ratio + tolerance``); if none may, the floor
+        changed: every cell under the sole forgets its lower bound and takes it."""
+        cells = []
         for key in self.keys(centre, half):
             cell = self.cells.get(key)
             if cell is None:
                 cell = self.cells[key] = Cell(t)
-            cell.upper = min(cell.upper, ratio)
-            if cell.lower > ratio + self.tolerance:
-                cell.lower = 0.0  # stale: the floor got more slippery
+            cells.append(cell)
+        could = [c for c in cells if c.lower <= ratio + self.tolerance]
+        if not could:  # stale: the floor got more slippery
+            for c in cells:
+                c.lower = 0.0
+            could = cells
+        for cell in could:
+            cell.add_slip(ratio)
             cell.lower = min(cell.lower, cell.upper)
             cell.slid += 1
+            cell.t_last = t
+        for cell in cells:
             cell.t_last = t
 
     def under(self, centre: np.ndarray, half: np.ndarray) -> list[Cell | None]:

@@ -177,7 +177,7 @@ def regions(estimate: OnlineEstimate) -> list[dict[str, Any]]:
         m = owner == r
         if not m.any():
             continue
-        slid = m & (table.slid > 0)
+        slid = m & np.isfinite(table.upper)
         out.append(
             {
                 "region": name,

@@ -19,6 +19,13 @@ What is counted, per terminal setting:
 * solve errors: an episode left without a plan (``SolveError``); unhandled: any other
   exception, which is a bug. Both must be 0.
 
+With ``estimate = "online"`` every episode with an unknown drop also runs with the
+friction estimator (``[friction] estimate = "online"``) on the LIPM's slip model
+(:mod:`slipwalk.scenario.estimated`: the soles read what a Coulomb floor gives, the CoM
+follows the plan), and the table counts, with and without it, the episodes and samples
+whose required friction exceeds the real ground's, and those still exceeding after the
+first such sample (the slip model detects a slip at the end of that sample).
+
 Each push is also set against the capture bound (:mod:`slipwalk.tools.capture`): the
 largest push that any controller with the same step timing and reach survives on the
 LIPM from the state the push met.
@@ -51,6 +58,7 @@ from typing import Any, cast
 import numpy as np
 
 from ..errors import ParameterError, SolveError
+from ..estimation import ESTIMATE_MODES, Estimation
 from ..output import json_safe
 from ..params import (
     DoubleSupportMode,
@@ -98,8 +106,11 @@ class Campaign:
     min_mu: float = 0.15  # [-] lowest mu_av after a drop
     max_vy: float = 0.15  # [m/s] bound of the random lateral command
     mass: float = 60.0  # [kg] robot mass, turns impulses into velocity changes
+    estimate: str = "off"  # "online": unknown drops also walked with the estimator
 
     def __post_init__(self) -> None:
+        if self.estimate not in ESTIMATE_MODES:
+            raise ParameterError("stress.estimate", self.estimate, f"one of {list(ESTIMATE_MODES)}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ParameterError("stress.seed", self.seed, "an integer >= 0")
         check_int("stress.episodes", self.episodes, 1)
@@ -139,6 +150,8 @@ class Campaign:
         words = ["slipwalk", "stress", "--seed", str(self.seed), "--episodes", str(self.episodes)]
         if self.duration != Campaign.duration:
             words += ["--duration", f"{self.duration:g}"]
+        if self.estimate != Campaign.estimate:
+            words += ["--estimate", self.estimate]
         return shlex.join(words) + " " + action
 
     def seeds(self) -> np.ndarray:
@@ -208,7 +221,8 @@ class Episode:
     def push_direction(self) -> str:
         return "sagittal" if self.impulse[1] == 0.0 else "lateral"
 
-    def scenario(self, terminal: bool) -> Scenario:
+    def scenario(self, terminal: bool, estimate: bool = False) -> Scenario:
+        """The episode as a scenario; ``estimate``: with the friction estimator on."""
         params = MPCParams(
             robot=RobotParams(mass=self.mass),
             gait=GaitParams(double_support_zmp=cast(DoubleSupportMode, self.double_support_zmp)),
@@ -236,6 +250,7 @@ class Episode:
             ground=ground if self.friction_event == "unknown" else None,
             pushes=(Push(self.push_t, dv),),
             description=f"stress episode {self.index}, seed {self.seed}",
+            estimation=Estimation("online") if estimate else Estimation(),
         )
 
 
@@ -252,6 +267,10 @@ class EpisodeResult:
     fallback: int = 0  # ticks where even the softened QP failed: the last-resort plan
     causes: dict[str, int] = field(default_factory=dict)  # infeasible ticks by cause
     ground_exceeded: int = 0  # samples with |rcof| > mu of the real ground
+    # campaign.estimate = "online", unknown drops: the same episode walked with the
+    # estimator on the LIPM's slip model; -1 when not run
+    estimated_exceeded: int = -1  # samples with |rcof| > mu of the real ground
+    estimated_exceeded_after: int = -1  # of which after the first (its detection)
     worst_violation: float = 0.0  # [m] or [m/s^2]
     survived: bool | None = None  # the push; None when the episode failed
     push_bound: float = float("nan")  # [N s] the largest push any controller survives here
@@ -304,8 +323,11 @@ def push_bound(run: Run, ep: Episode) -> float:
 _MPCS: dict = {}  # per worker process: one controller (and its precomputation) per params
 
 
-def run_episode(ep: Episode, terminal: bool, mpcs: dict | None = None) -> EpisodeResult:
-    """Run one episode; exceptions are caught, classified and recorded, never raised."""
+def run_episode(
+    ep: Episode, terminal: bool, mpcs: dict | None = None, estimate: bool = False
+) -> EpisodeResult:
+    """Run one episode; exceptions are caught, classified and recorded, never raised.
+    ``estimate``: an episode with an unknown drop is also walked with the estimator."""
     from ..mpc.controller import WalkingMPC
 
     res = EpisodeResult(ep, terminal)
@@ -343,6 +365,11 @@ def run_episode(ep: Episode, terminal: bool, mpcs: dict | None = None) -> Episod
         res.final_speed_error = float(
             np.mean(np.hypot(run["com_vx"][last] - ep.vx, run["com_vy"][last] - ep.vy))
         )
+        if estimate and ep.friction_event == "unknown":
+            if mpc is not None:
+                mpc.reset()
+            walked = simulate(ep.scenario(terminal, estimate=True), mpc=mpc)
+            res.estimated_exceeded, res.estimated_exceeded_after = _exceeded(walked)
     except SolveError as exc:
         res.error, res.error_kind = f"SolveError: {' '.join(str(exc).split())}", "solve"
     except Exception as exc:  # noqa: BLE001 - counted and reported, never hidden
@@ -352,6 +379,13 @@ def run_episode(ep: Episode, terminal: bool, mpcs: dict | None = None) -> Episod
         res.error_kind = "unhandled"
     res.wall_time = time.perf_counter() - started
     return res
+
+
+def _exceeded(run: Run) -> tuple[int, int]:
+    """Samples whose required friction exceeds the real ground's, and of those the ones
+    after the first."""
+    k = np.flatnonzero(run["ground_exceeded"])
+    return len(k), max(len(k) - 1, 0)
 
 
 def run_block(campaign: Campaign, start: int, stop: int) -> list[EpisodeResult]:
@@ -364,7 +398,8 @@ def run_block(campaign: Campaign, start: int, stop: int) -> list[EpisodeResult]:
     out = []
     for i in range(start, stop):
         ep = campaign.episode(i, int(seeds[i]))
-        out += [run_episode(ep, terminal, _MPCS) for terminal in (False, True)]
+        online = campaign.estimate == "online"
+        out += [run_episode(ep, terminal, _MPCS, online) for terminal in (False, True)]
     return out
 
 
@@ -432,6 +467,14 @@ class Tally:
         c["episodes_ground_exceeded_unknown_drop"] += (
             r.ground_exceeded > 0 and ep.friction_event == "unknown"
         )
+        if r.estimated_exceeded >= 0:
+            c["unknown_drops_estimated"] += 1
+            c["episodes_exceeded_unknown_drop"] += r.ground_exceeded > 0
+            c["samples_exceeded_unknown_drop"] += r.ground_exceeded
+            c["episodes_exceeded_after_first"] += _exceeded_after_first(r)
+            c["estimated_episodes_exceeded"] += r.estimated_exceeded > 0
+            c["estimated_samples_exceeded"] += r.estimated_exceeded
+            c["estimated_episodes_exceeded_after_first"] += r.estimated_exceeded_after > 0
         self._worst[t] = max(self._worst[t], r.worst_violation)
         if ep.friction_event != "unknown":
             self._pushes[t][(ep.vx, ep.push_direction)].add(r)
@@ -455,7 +498,7 @@ class Tally:
 
     def counts(self, terminal: bool) -> dict[str, Any]:
         c = self._sums[terminal]
-        return {
+        out = {
             "episodes": c["episodes"],
             "qps_solved": c["qps_solved"],
             "infeasible_qps": c["infeasible_qps"],
@@ -473,6 +516,21 @@ class Tally:
             "unhandled_exceptions": c["unhandled_exceptions"],
             "pushes": self.pushes(terminal),
         }
+        if self.campaign.estimate == "online":  # the unknown drops, both ways
+            out["estimated"] = {
+                "episodes": c["unknown_drops_estimated"],
+                "without": {
+                    "episodes_exceeded": c["episodes_exceeded_unknown_drop"],
+                    "samples_exceeded": c["samples_exceeded_unknown_drop"],
+                    "episodes_exceeded_after_first": c["episodes_exceeded_after_first"],
+                },
+                "with": {
+                    "episodes_exceeded": c["estimated_episodes_exceeded"],
+                    "samples_exceeded": c["estimated_samples_exceeded"],
+                    "episodes_exceeded_after_first": c["estimated_episodes_exceeded_after_first"],
+                },
+            }
+        return out
 
     def pushes(self, terminal: bool) -> dict[str, dict[str, Any]]:
         """Per speed and direction: largest impulse survived, smallest not, and the
@@ -547,6 +605,19 @@ class StressResult:
         row("episodes with a degraded sample", "episodes_degraded")
         row("episodes with RCoF > real ground mu", "episodes_ground_exceeded")
         row("  of which with an unknown drop", "episodes_ground_exceeded_unknown_drop")
+        if c.estimate == "online":
+            for way in ("without", "with"):
+                e_off, e_on = off["estimated"][way], on["estimated"][way]
+                rows.append(
+                    (f"unknown drops, {way} the estimator: episodes / samples above",
+                     f"{e_off['episodes_exceeded']} / {e_off['samples_exceeded']}",
+                     f"{e_on['episodes_exceeded']} / {e_on['samples_exceeded']}")
+                )  # fmt: skip
+                rows.append(
+                    ("  episodes still above after the first sample",
+                     str(e_off["episodes_exceeded_after_first"]),
+                     str(e_on["episodes_exceeded_after_first"]))
+                )  # fmt: skip
         rows.append(
             ("largest violation [m or m/s^2]", f"{off['worst_violation']:.3g}",
              f"{on['worst_violation']:.3g}")
@@ -588,6 +659,12 @@ class StressResult:
                 "failed_or_degraded": self.notable,
             }
         )
+
+
+def _exceeded_after_first(r: EpisodeResult) -> int:
+    """1 if the episode (without the estimator) exceeded the ground after its first
+    exceeding sample."""
+    return int(r.ground_exceeded > 1)
 
 
 def _push(p: dict[str, Any]) -> str:
