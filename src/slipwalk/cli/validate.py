@@ -7,6 +7,7 @@ Without a robot the pattern is replayed on the point-mass biped; with ``--robot 
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
 from .. import solvers
@@ -100,6 +101,11 @@ def run(args: argparse.Namespace) -> int:
             else:
                 fig = plotting.validation([(scenario.name, rep)], title)
             paths += plotting.save(fig, work / "validation.png")
+            if getattr(rep, "estimate", None) is not None:
+                fig = plotting.estimate(
+                    rep, f"{rep.run.scenario.name}: the friction estimate against the real floor"
+                )
+                paths += plotting.save(fig, work / "estimate.png")
     paths = [Path(args.out) / p.relative_to(work) for p in paths]
     if recorder is not None:
         paths.append(recorder.write(args.video))
@@ -120,6 +126,32 @@ def run(args: argparse.Namespace) -> int:
         f"{rep.run.scenario.name}{who} on {floor}: total slip {1e3 * s['total_slip']:.3f} mm, "
         f"{worst}, max CoM error {1e3 * s['max_com_error']:.2f} mm, {fell}"
     )
+    if getattr(rep, "estimate", None) is not None:
+        print(_estimate_line(rep))
     for p in paths:
         print(f"  wrote {p}")
     return 0
+
+
+def _estimate_line(rep) -> str:
+    """One line on what the friction estimator did."""
+    from ..physics.estimate import summary
+    from ..physics.replay import contacts
+
+    e = summary(rep.estimate, rep, contacts(rep.run))
+    if not e["slips_detected"]:
+        return (
+            f"  estimate: no slip detected; last mu_estimate {e['final_mu_estimate']:.3g} "
+            "(validation.json: estimation)"
+        )
+    first = (
+        "no slip"
+        if e["first_slip"] is None or e["first_slip"] != e["first_slip"]
+        else (f"first slip at {e['first_slip']:.3f} s")
+    )
+    return (
+        f"  estimate: {first}, detected at {e['detected']:.3f} s; slip "
+        f"{1e3 * e['slip_before_detection']:.3f} mm before, "
+        f"{1e3 * e['slip_after_detection']:.3f} mm after; {e['slips_detected']} slips "
+        f"detected; last mu_estimate {e['final_mu_estimate']:.3g} (validation.json: estimation)"
+    )

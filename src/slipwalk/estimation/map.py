@@ -22,7 +22,6 @@ import numpy as np
 
 from ..params import check_positive
 
-
 RESOLUTION = 1e-3  # [-] ratios that slid closer than this are kept as one (the lower)
 
 
