@@ -144,11 +144,8 @@ def _estimate_line(rep) -> str:
             f"  estimate: no slip detected; last mu_estimate {e['final_mu_estimate']:.3g} "
             "(validation.json: estimation)"
         )
-    first = (
-        "no slip"
-        if e["first_slip"] is None or e["first_slip"] != e["first_slip"]
-        else (f"first slip at {e['first_slip']:.3f} s")
-    )
+    t = e["first_slip"]
+    first = "no slip measured" if math.isnan(t) else f"first slip at {t:.3f} s"
     return (
         f"  estimate: {first}, detected at {e['detected']:.3f} s; slip "
         f"{1e3 * e['slip_before_detection']:.3f} mm before, "
