@@ -76,7 +76,8 @@ def test_html_is_self_contained(reproduced):
     _, out, _ = reproduced
     html = (out / "report.html").read_text()
     images = re.findall(r'<img [^>]*src="([^"]+)"', html)
-    assert len(images) == len(FIGURES) + len(beyond.EXTRAS) + HAVE_MUJOCO
+    # with mujoco: the slippery-floor and the unknown-floor experiments' figures
+    assert len(images) == len(FIGURES) + len(beyond.EXTRAS) + 2 * HAVE_MUJOCO
     assert all(src.startswith("data:image/png;base64,") for src in images)
     first = base64.b64decode(images[0].split(",", 1)[1])
     assert first == (out / "fig3.png").read_bytes()
@@ -191,3 +192,18 @@ def test_reproduce_force_keeps_foreign_files(tmp_path):
         p.exists() for paths in rep.figures.values() for p in paths
     )
     assert [p.name for p in tmp_path.iterdir()] == ["results"]
+
+
+@pytest.mark.skipif(not HAVE_MUJOCO, reason="the mujoco extra is not installed")
+def test_report_holds_the_unknown_floor_experiment(reproduced):
+    """Issue 18, item 4: the unknown floor walked three ways, in the report and the README."""
+    _, out, readme = reproduced
+    md = (out / "report.md").read_text()
+    section = md.partition("\n## Unknown floor")[2].split("\n## ")[0]
+    for case in ("| oracle |", "| unknown |", "| estimated |"):
+        assert case in section
+    assert "(unknown-floor.png)" in section and (out / "unknown-floor.png").stat().st_size > 10_000
+    rows = (out / "unknown-floor.csv").read_text().splitlines()
+    assert rows[0].startswith("robot,walk,total_slip_mm") and len(rows) == 4
+    assert "**Unknown floor?**" in readme.read_text()
+    assert (readme.parent / "docs" / "figures" / "unknown-floor.png").exists()

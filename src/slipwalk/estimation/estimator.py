@@ -16,7 +16,9 @@ What the MPC and the controller's friction cones are given for a sole at a place
   exp(recovery (t - t_last)))``, ``r_last`` the ratio of the last slip, ``t_last`` when it
   was detected (the walk speeds up again past a slippery stretch);
 
-and for a sole, the least over the cells under it.
+and for a sole, the least over the cells under it, never above the prior there (what the
+MPC was told stays an upper bound: a drop it was told of in advance holds, however
+grippy the cell was before).
 """
 
 from __future__ import annotations
@@ -184,7 +186,7 @@ class FrictionEstimator:
             else:
                 v = max(cell.lower, u)
             out = min(out, v)
-        return out
+        return min(out, prior)
 
     def uncertain(self, t: float | None = None) -> bool:
         """Whether a slip was detected within the last ``unsure`` seconds at ``t`` [s]

@@ -6,6 +6,7 @@ Layout of the output folder::
     DIR/<scenario>/trajectory.csv, footsteps.csv, summary.json   one folder per run
     DIR/fig3.png, fig3.svg, ... fig7.png, fig7.svg                the paper's figures
     DIR/turn-circle.png, turn-circle.svg, ...                     beyond the paper (turning)
+    DIR/validation.csv, validation.png, unknown-floor.csv/.png    MuJoCo experiments (mujoco)
     DIR/claims.json                                               the claims table, as data
     DIR/report.md, DIR/report.html                                the report (HTML embeds the PNGs)
 """
@@ -31,6 +32,7 @@ from .reproduction import Reproduction
 README_FIGURE = "fig7"  # the figure the README shows
 VALIDATION_FIGURE = "validation"  # the MuJoCo experiment's figure
 README_VALIDATION_FIGURE = "validation-s2.png"  # its copy under docs/
+UNKNOWN_FIGURE = "unknown-floor"  # the unknown-floor experiment's figure (docs/figures/)
 README_FIGURES = "figures"  # every figure's PNG is copied to docs/figures/ (the figures page)
 README_START = "<!-- reproduce:claims:start -->"
 README_END = "<!-- reproduce:claims:end -->"
@@ -61,8 +63,10 @@ def reproduce(
         jobs: processes drawing the figures (default: one per available core, at most
             one per figure).
         mujoco: also replay scenario 2 in MuJoCo, friction-aware against friction-blind
-            (:func:`~slipwalk.paper.experiment.slippery_floor_experiment`), when the
-            ``mujoco`` extra is installed.
+            (:func:`~slipwalk.paper.experiment.slippery_floor_experiment`), and walk the
+            unknown floor three ways (:func:`~slipwalk.paper.unknown.unknown_floor_experiment`:
+            known in advance, unknown, estimated on line), when the ``mujoco`` extra is
+            installed.
         humanoid: with ``mujoco``, also walk Talos through ``talos-s2``, friction-aware
             against friction-blind (:func:`~slipwalk.paper.humanoid.talos_experiment`),
             when ``slipwalk[humanoid]`` is installed.
@@ -87,7 +91,7 @@ def reproduce(
         + len(beyond.SCENARIOS)
         + len(FIGURES)
         + len(beyond.EXTRAS)
-        + (1 if replay else 0)
+        + (2 if replay else 0)
         + 1
     )  # fmt: skip  (+ the report)
     steps += 1 if walk else 0
@@ -133,6 +137,16 @@ def _reproduce(
         experiment_rows_csv(rep.experiment, out / "validation.csv")
         rep.figures[VALIDATION_FIGURE] = plotting.save(
             rep.experiment.figure(), out / VALIDATION_FIGURE, FORMATS
+        )
+        tick.update()
+        from .unknown import experiment_rows_csv as unknown_rows_csv
+        from .unknown import unknown_floor_experiment
+
+        tick.set_postfix_str("walking the unknown floor three ways")
+        rep.unknown_floor = unknown_floor_experiment(solver=solver)
+        unknown_rows_csv(rep.unknown_floor, out / "unknown-floor.csv")
+        rep.figures[UNKNOWN_FIGURE] = plotting.save(
+            rep.unknown_floor.figure(), out / UNKNOWN_FIGURE, FORMATS
         )
         tick.update()
     tick.set_postfix_str("writing the report")

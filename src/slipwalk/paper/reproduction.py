@@ -25,6 +25,7 @@ class Reproduction:
         figures: figure name -> the files written (PNG, SVG).
         captions: figure name -> its caption.
         experiment: the MuJoCo replay of scenario 2, if it was run.
+        unknown_floor: the unknown-floor experiment (oracle, unknown, estimated), if run.
         report_md: ``report.md``.
         report_html: ``report.html``.
         elapsed: [s] the whole call.
@@ -41,6 +42,7 @@ class Reproduction:
     beyond: dict[str, Run] = field(default_factory=dict)  # runs of the extras (beyond.py)
     notes: dict[str, str] = field(default_factory=dict)  # extra -> what its runs measured
     humanoid: Any = None  # humanoid.TalosExperiment, if slipwalk[humanoid] is installed
+    unknown_floor: Any = None  # unknown.UnknownFloorExperiment, with the mujoco extra
     report_md: Path | None = None
     report_html: Path | None = None
     elapsed: float = 0.0  # [s] the whole call
