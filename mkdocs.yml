@@ -50,6 +50,7 @@ nav:
       - Reproducing the paper: guide/reproduce.md
       - Validation in MuJoCo: guide/validate.md
       - A humanoid walks it (Talos): guide/humanoid.md
+      - "Unknown floors: friction estimated on line": guide/estimation.md
       - Failure handling: guide/failures.md
       - Stress campaign: guide/stress.md
       - Sweeps and the friction-speed envelope: guide/sweeps.md
@@ -63,6 +64,7 @@ nav:
       - slipwalk.params: reference/params.md
       - slipwalk.mpc: reference/mpc.md
       - slipwalk.scenario: reference/scenario.md
+      - slipwalk.estimation: reference/estimation.md
       - slipwalk.physics: reference/physics.md
       - slipwalk.paper: reference/paper.md
       - slipwalk.sweep: reference/sweep.md

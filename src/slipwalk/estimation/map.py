@@ -106,9 +106,10 @@ class FrictionMap:
     def keys(self, centre: np.ndarray, half: np.ndarray) -> list[tuple[int, int]]:
         """The cells the box ``centre +- half`` (2,) [m] overlaps with positive area."""
         c = self.size
-        lo = np.floor((np.asarray(centre) - half) / c).astype(int)
-        hi = np.ceil((np.asarray(centre) + half) / c).astype(int)  # exclusive
-        return [(i, j) for i in range(lo[0], hi[0]) for j in range(lo[1], hi[1])]
+        x, y, hx, hy = float(centre[0]), float(centre[1]), float(half[0]), float(half[1])
+        i0, i1 = math.floor((x - hx) / c), math.ceil((x + hx) / c)  # i1, j1 exclusive
+        j0, j1 = math.floor((y - hy) / c), math.ceil((y + hy) / c)
+        return [(i, j) for i in range(i0, i1) for j in range(j0, j1)]
 
     def held(self, centre: np.ndarray, half: np.ndarray, ratio: float, t: float) -> None:
         """A sole at ``centre`` held the force ratio ``ratio`` at ``t`` [s]: ``mu >=

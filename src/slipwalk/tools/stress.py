@@ -609,7 +609,8 @@ class StressResult:
             for way in ("without", "with"):
                 e_off, e_on = off["estimated"][way], on["estimated"][way]
                 rows.append(
-                    (f"unknown drops, {way} the estimator: episodes / samples above",
+                    (f"{off['estimated']['episodes']} unknown drops, {way} the estimator: "
+                     "episodes / samples above",
                      f"{e_off['episodes_exceeded']} / {e_off['samples_exceeded']}",
                      f"{e_on['episodes_exceeded']} / {e_on['samples_exceeded']}")
                 )  # fmt: skip
