@@ -55,6 +55,9 @@ def test_paper_scenarios_satisfy_every_constraint(paper_runs):
     for name, run in paper_runs.items():
         if run.scenario.turning:  # checked in the feet's frames in test_turning.py
             continue
+        s = run.scenario
+        if s.ground is not None or s.ground_patches:  # a floor the MPC is not told about:
+            continue  # a test of robustness, not of planning (test_estimation_loop.py)
         assert set(run["qp_status"]) == {"optimal"}, name
         assert_constraints_hold(run)
 

@@ -109,6 +109,11 @@ def test_the_lipm_slip_model_adapts_after_the_first_exceeding_sample():
     ice = with_["t"] > 4.5
     assert np.all(with_["mu_av"][ice] <= 0.23)
     assert with_["mu_av"][-1] == pytest.approx(0.23, rel=0.2)
+    # the CoM of the LIPM followed the old plan through the revealing sample, so the next
+    # plan cannot meet the lower friction and its ZMP box at once: one plan is degraded
+    # (by 1.75 mm of ZMP), none after it
+    ((t, (violation,)),) = with_.degraded
+    assert t == pytest.approx(4.3) and violation.amount < 2e-3
 
 
 def test_run_says_the_lipm_has_no_measured_contacts(tmp_path, capsys):

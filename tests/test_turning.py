@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from footframes import check
+from slipwalk.estimation import Estimation
 from slipwalk.mpc.controller import WalkingMPC
 from slipwalk.mpc.gait import Side, SupportState, initial_support
 from slipwalk.mpc.lipm import transition
@@ -254,6 +255,9 @@ def test_the_oriented_path_at_zero_yaw_is_the_paper_path():
         sc = load(name)
         if sc.turning:
             continue
+        # this hand-written loop has no friction estimator (the LIPM's slip model of
+        # simulate): both walks without it
+        sc = dataclasses.replace(sc, estimation=Estimation())
         a = simulate(sc)
         T = sc.params.gait.sample_time
         pushes = {round(p.t / T): np.array(p.dv) for p in sc.pushes}

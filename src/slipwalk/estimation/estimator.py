@@ -148,7 +148,8 @@ class FrictionEstimator:
                 elif streak.fast >= p.slip_ticks:
                     streak.sliding = True
                     self.map.slid(s.position, self.half, streak.low, t)
-                    slip = Slip(name, streak.start, t, (*map(float, s.position),), streak.low)
+                    where = (float(s.position[0]), float(s.position[1]))
+                    slip = Slip(name, streak.start, t, where, streak.low)
                     self.slips.append(slip)
                     new.append(slip)
             else:

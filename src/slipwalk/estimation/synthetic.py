@@ -7,7 +7,6 @@ import numpy as np
 
 from .estimator import SoleReading
 
-
 TOLERANCE = 1e-9  # [-] a ratio this close above mu still holds (as ``ground_exceeded``)
 
 
