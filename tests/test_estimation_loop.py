@@ -116,6 +116,23 @@ def test_the_lipm_slip_model_adapts_after_the_first_exceeding_sample():
     assert t == pytest.approx(4.3) and violation.amount < 2e-3
 
 
+def test_adapt_delta_plans_with_more_delta_while_the_estimate_is_uncertain():
+    """For ``unsure`` (2 s) after the slip the MPC plans with delta = 50: slower, the CoM
+    nearer the ZMP (the paper's fig. 5 and 6); afterwards as before."""
+    s = load(ICE)
+    plain = simulate(s)
+    adapted = simulate(
+        dataclasses.replace(s, estimation=dataclasses.replace(s.estimation, adapt_delta=50.0))
+    )
+    t = plain["t"]
+    unsure, later = (t > 4.3) & (t <= 6.3), t > 8.0
+    assert np.array_equal(plain["com_x"][t <= 4.3], adapted["com_x"][t <= 4.3])
+    assert adapted["com_vx"][unsure].mean() < plain["com_vx"][unsure].mean() - 0.02
+    gap = lambda r: np.abs(r["com_x"] - r["zmp_x"])[unsure].mean()  # noqa: E731
+    assert gap(adapted) < gap(plain)
+    assert adapted["com_vx"][later].mean() == pytest.approx(plain["com_vx"][later].mean(), abs=0.01)
+
+
 def test_run_says_the_lipm_has_no_measured_contacts(tmp_path, capsys):
     main(["run", ICE, "--out", str(tmp_path / "r"), "--no-figure", "--allow-degraded"])
     out = capsys.readouterr().out.splitlines()
