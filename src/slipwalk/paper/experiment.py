@@ -137,8 +137,9 @@ def slippery_floor_experiment(
     return SlipperyFloorExperiment(reps[0], reps[1], float(lowest))
 
 
-def experiment_rows_csv(exp: SlipperyFloorExperiment, path: str | Path) -> Path:
-    """``validation.csv``: one row per pattern (lengths in mm); the path written."""
+def experiment_rows_csv(exp: Any, path: str | Path) -> Path:
+    """An experiment's ``table_rows()`` as CSV (``validation.csv``: one row per pattern,
+    lengths in mm); the path written."""
     rows = exp.table_rows()
     return write_csv(path, {k: [r[k] for r in rows] for k in rows[0]})
 

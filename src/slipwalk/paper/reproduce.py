@@ -129,26 +129,18 @@ def _reproduce(
         lambda _: tick.update(),
     )  # fmt: skip
     if replay:
-        from .. import plotting
-        from .experiment import experiment_rows_csv, slippery_floor_experiment
-
-        tick.set_postfix_str("replaying scenario 2 in MuJoCo")
-        rep.experiment = slippery_floor_experiment(solver=solver)
-        experiment_rows_csv(rep.experiment, out / "validation.csv")
-        rep.figures[VALIDATION_FIGURE] = plotting.save(
-            rep.experiment.figure(), out / VALIDATION_FIGURE, FORMATS
-        )
-        tick.update()
-        from .unknown import experiment_rows_csv as unknown_rows_csv
+        from .experiment import slippery_floor_experiment
         from .unknown import unknown_floor_experiment
 
-        tick.set_postfix_str("walking the unknown floor three ways")
-        rep.unknown_floor = unknown_floor_experiment(solver=solver)
-        unknown_rows_csv(rep.unknown_floor, out / "unknown-floor.csv")
-        rep.figures[UNKNOWN_FIGURE] = plotting.save(
-            rep.unknown_floor.figure(), out / UNKNOWN_FIGURE, FORMATS
-        )
-        tick.update()
+        for label, attr, walk, csv, figure in (
+            ("replaying scenario 2 in MuJoCo", "experiment", slippery_floor_experiment,
+             "validation.csv", VALIDATION_FIGURE),
+            ("walking the unknown floor three ways", "unknown_floor", unknown_floor_experiment,
+             "unknown-floor.csv", UNKNOWN_FIGURE),
+        ):  # fmt: skip
+            tick.set_postfix_str(label)
+            setattr(rep, attr, _experiment(walk(solver=solver), out, csv, figure, rep))
+            tick.update()
     tick.set_postfix_str("writing the report")
     rep.elapsed = time.perf_counter() - started
     rep.report_md = write_text(out / "report.md", report.markdown(rep, FIGURES))
@@ -156,6 +148,16 @@ def _reproduce(
     rep.elapsed = time.perf_counter() - started
     tick.update()
     return rep
+
+
+def _experiment(exp, out: Path, csv: str, figure: str, rep: Reproduction):
+    """A MuJoCo experiment's table into ``out/csv`` and its figure into ``rep.figures``."""
+    from .. import plotting
+    from .experiment import experiment_rows_csv
+
+    experiment_rows_csv(exp, out / csv)
+    rep.figures[figure] = plotting.save(exp.figure(), out / figure, FORMATS)
+    return exp
 
 
 def _runs(names, out: Path, solver: str, tick: tqdm) -> dict[str, Run]:

@@ -13,13 +13,11 @@ import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..estimation import Estimation
-from ..output import write_csv
 from ..physics.estimate import summary as estimate_summary
 from ..physics.replay import contacts, replay, stance_sides
 from ..scenario import Scenario, load
@@ -92,7 +90,7 @@ class UnknownFloorExperiment:
     walks: dict[str, dict[str, Any]] = field(default_factory=dict)
     robots: dict[str, Robot] = field(default_factory=dict)
 
-    def rows(self) -> list[dict[str, Any]]:
+    def table_rows(self) -> list[dict[str, Any]]:
         """One row per robot and case; lengths in mm."""
         out = []
         for key, cases in self.walks.items():
@@ -137,7 +135,7 @@ class UnknownFloorExperiment:
     )
 
     def table(self) -> Table:
-        rows = [[_fmt(r[k]) for k, _ in self.COLUMNS] for r in self.rows()]
+        rows = [[_fmt(r[k]) for k, _ in self.COLUMNS] for r in self.table_rows()]
         return [h for _, h in self.COLUMNS], rows
 
     @property
@@ -208,19 +206,12 @@ def unknown_floor_experiment(
     return exp
 
 
-def experiment_rows_csv(exp: UnknownFloorExperiment, path: str | Path) -> Path:
-    """``unknown-floor.csv``: one row per robot and walk (lengths in mm); the path."""
-    rows = exp.rows()
-    return write_csv(path, {k: [r[k] for r in rows] for k in rows[0]})
-
-
 __all__ = [
     "CASES",
     "ROBOTS",
     "Robot",
     "UnknownFloorExperiment",
     "estimated",
-    "experiment_rows_csv",
     "oracle",
     "unknown",
     "unknown_floor_experiment",

@@ -97,17 +97,22 @@ class OnlineEstimate:
         return out
 
 
+def _strides(t: np.ndarray, feet: dict[str, np.ndarray], windows):
+    """Per contact window ``(index, side, t_on, t_off)``: its side, the ticks inside it
+    (k,) and the distance [m] the sole travels into each tick after the first (k - 1,)."""
+    eps = 1e-9
+    for _, side, t_on, t_off in windows:
+        inside = np.flatnonzero((t >= t_on - eps) & (t <= t_off + eps))
+        if len(inside) >= 2:
+            yield side, inside, np.hypot(*np.diff(feet[side][inside, :2], axis=0).T)
+
+
 def tick_slip(t: np.ndarray, feet: dict[str, np.ndarray], windows) -> np.ndarray:
     """(n,) [m] how far the stance soles slid during each tick (the distance a sole
     travels inside its contact windows ``(index, side, t_on, t_off)``, as ``steps.csv``
     counts slip), tick ``i`` covering ``(t[i-1], t[i]]``."""
     out = np.zeros(len(t))
-    eps = 1e-9
-    for _, side, t_on, t_off in windows:
-        inside = np.flatnonzero((t >= t_on - eps) & (t <= t_off + eps))
-        if len(inside) < 2:
-            continue
-        d = np.hypot(*np.diff(feet[side][inside, :2], axis=0).T)
+    for _, inside, d in _strides(t, feet, windows):
         out[inside[1:]] += d
     return out
 
@@ -122,12 +127,7 @@ def first_true_slip(
     and travels more than :data:`TRUE_SLIP_DISTANCE` in all (a touch-down settles by
     less); NaN if none."""
     first = math.inf
-    eps = 1e-9
-    for _, side, t_on, t_off in windows:
-        inside = np.flatnonzero((t >= t_on - eps) & (t <= t_off + eps))
-        if len(inside) < 2:
-            continue
-        d = np.hypot(*np.diff(feet[side][inside, :2], axis=0).T)
+    for side, inside, d in _strides(t, feet, windows):
         moving = (d / np.diff(t[inside]) > TRUE_SLIP_SPEED) & (
             force[side][inside[1:], 2] >= min_force
         )
