@@ -50,7 +50,6 @@ nav:
       - Reproducing the paper: guide/reproduce.md
       - Validation in MuJoCo: guide/validate.md
       - A humanoid walks it (Talos): guide/humanoid.md
-      - Torque control (whole-body QP): guide/humanoid-torque.md
       - "Unknown floors: friction estimated on line": guide/estimation.md
       - Failure handling: guide/failures.md
       - Stress campaign: guide/stress.md

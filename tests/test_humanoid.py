@@ -31,6 +31,7 @@ from slipwalk.physics.humanoid import (  # noqa: E402
     TALOS,
     HumanoidParams,
     IKParams,
+    Simulation,
     build_model,
     robot,
     walk,
@@ -221,8 +222,14 @@ def test_short_walk_on_a_grippy_floor_holds_its_soles():
     Measured (docs/guide/humanoid.md): 0.4 to 0.6 mm of slip per contact while loaded,
     at most 0.2 mm between the first and the last loaded tick, force ratio at most 0.17.
     Before the early touch-down fix a landing sole chattered between its swing target and
-    its hold: it bounced, slid 10 to 20 mm while lightly loaded, ratio peaks at 0.56."""
-    rep = walk(simulate(_grippy(3.2)))
+    its hold: it bounced, slid 10 to 20 mm while lightly loaded, ratio peaks at 0.56.
+
+    On the floor of 5 ms contact time constant it was measured on: on today's default of
+    2 ms (the torque controller's, issue 17) the position servos' touch-downs are stiffer
+    and their force ratio peaks reach 0.56 for a few ticks (no slip: 0.0 mm per contact),
+    a finding of docs/guide/humanoid.md."""
+    soft = HumanoidParams(simulation=Simulation(contact_timeconst=0.005))
+    rep = walk(simulate(_grippy(3.2)), controller="position", params=soft)
     s = rep.summary()
     assert not s["fell"], s["fall_reason"]
     assert s["walked"] == pytest.approx(3.2)
@@ -249,7 +256,7 @@ def test_headline_the_mended_position_controller_on_the_ice():
     controller's; this test guards the mend.
     """
     s = load("talos-s2")
-    aware = walk(s)
+    aware = walk(s, controller="position")
     assert aware.in_loop
     assert not aware.fell, aware.fall_reason
     assert aware.summary()["walked"] == pytest.approx(12.0)
@@ -355,7 +362,7 @@ def test_experiment_table_report_and_figure(tmp_path):
     assert [r[0] for r in rows] == ["friction-aware", "friction-blind (delta=0)"]
     assert "total slip [mm]" in header and "fell" in header and "when [s]" in header
     total = float(rows[0][header.index("total slip [mm]")])
-    assert total == pytest.approx(1e3 * exp.aware.summary()["total_slip"], rel=1e-2)
+    assert total == pytest.approx(1e3 * exp.aware.summary()["total_slip"], abs=5e-4)  # µm
     ok, text = exp.verdict
     assert ok is False and "friction-blind" in text  # 1.6 s: nobody falls, blind no worse
     rep = Reproduction(tmp_path, "daqp", {}, [])

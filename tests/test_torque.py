@@ -16,9 +16,8 @@ pytest.importorskip("cmeel")
 import mujoco  # noqa: E402
 
 from slipwalk.errors import ParameterError  # noqa: E402
-from slipwalk.physics.humanoid import TALOS, build_model  # noqa: E402
+from slipwalk.physics.humanoid import TALOS, build_model, walk  # noqa: E402
 from slipwalk.physics.humanoid.model import FEET, standing  # noqa: E402
-from slipwalk.physics.humanoid.torque import walk_torque  # noqa: E402
 from slipwalk.physics.humanoid.wbc import (  # noqa: E402
     SoleReference,
     TickReference,
@@ -156,13 +155,15 @@ def test_a_short_walk_on_ice_does_not_slip(planned):
     # and a half on ice, the pattern replayed or planned in the loop from the measurements
     s = load("talos-s2")
     s = dataclasses.replace(s, duration=2.0, friction=FrictionSchedule.constant(0.07))
-    walk = walk_torque(simulate(s) if planned == "beforehand" else s, progress=False)
-    summary = walk.replay.summary()
+    rep = walk(simulate(s) if planned == "beforehand" else s, controller="torque", progress=False)
+    summary = rep.summary()
+    assert rep.controller == "torque"
     assert not summary["fell"]
     assert summary["walked"] == pytest.approx(2.0)
     assert summary["total_slip"] < 1e-3  # [m]
-    assert walk.replay.steps["index"].max() >= 1  # a step was taken
-    assert walk.fallbacks == 0
+    assert rep.steps["index"].max() >= 1  # a step was taken
+    assert rep.fallbacks == 0
+    assert rep.in_loop == (planned == "in the loop")
 
 
 def test_friction_margin_must_keep_the_polygon_inside_the_cone():
@@ -213,3 +214,64 @@ def sole_yaw(data, site):
 
 
 TALOS_EFFORT = {"leg_left_4_joint": 300.0, "leg_right_4_joint": 300.0}  # the URDF's knees [N m]
+
+
+# --- the walk: the MPC in the loop, the torque controller by default (issue 17) -----------
+
+
+def test_headline_talos_s2_does_not_slip_and_the_blind_one_does():
+    """Issue 17, item 6: talos-s2 (0.56, then 0.07 from 4.8 s), the whole 12 s, the MPC
+    re-planning in the loop from the measured state, the default (torque) controller:
+    the friction-aware walk neither falls nor slips 2 mm in all; the friction-blind one
+    (delta 0, no friction rows, its cones at 0.56 everywhere) slips at least ten times
+    more, or falls. Measured (docs/guide/humanoid.md): 0.12 mm against about 600 mm."""
+    from slipwalk.physics.validation import friction_blind
+
+    s = load("talos-s2")
+    aware = walk(s, progress=False)
+    assert aware.controller == "torque" and aware.in_loop
+    a = aware.summary()
+    assert not a["fell"], a["fall_reason"]
+    assert a["walked"] == pytest.approx(12.0)
+    assert a["total_slip"] < 2e-3  # [m]
+    assert np.nanmax(aware.torque_usage) <= 1.0 + 1e-9  # never beyond the URDF's limits
+    blind = walk(friction_blind(s), progress=False).summary()
+    assert blind["fell"] or blind["total_slip"] >= 10 * a["total_slip"]
+
+
+@pytest.mark.parametrize("impulse", [(0.0, 15.0), (0.0, -15.0), (20.0, 0.0)])
+def test_a_push_moves_the_next_footsteps_and_is_survived(impulse):
+    """Issue 17, items 3 and 6: on a grippy floor a push on the pelvis (15 N s sideways,
+    20 N s forward, over 10 ms in single support), felt through the measurements only
+    (the MPC is not told), is survived; the forward one moves the footsteps the MPC plans
+    next forward. (The sideways one moves them by less than 5 mm: its DCM offset,
+    0.17 m/s / omega = 5 cm, stays within the sole's half width, so the ankles and the
+    upper body take it before the MPC's next sample.)"""
+    from slipwalk.scenario.definition import Push
+
+    s = dataclasses.replace(
+        load("talos-s2"), duration=4.0, friction=FrictionSchedule.constant(0.56)
+    )
+    calm = walk(s, progress=False)
+    mass = calm.mass
+    pushed_s = dataclasses.replace(s, pushes=(Push(2.3, (impulse[0] / mass, impulse[1] / mass)),))
+    pushed = walk(pushed_s, progress=False)
+    summary = pushed.summary()
+    assert not summary["fell"], summary["fall_reason"]
+    # the impulse reached the robot: the pushes' force over the walk, integrated
+    got = np.sum(pushed.push, axis=0) / 1000.0  # [N s] at 1 kHz
+    assert got == pytest.approx(impulse, abs=0.5)
+    k = int(np.argmax(np.abs(impulse)))
+    axis = "xy"[k]
+
+    def next_two(rep):
+        fs = rep.run.footsteps
+        return np.asarray(fs[axis])[np.asarray(fs["t_land"]) > 2.3][:2]
+
+    moved = next_two(pushed) - next_two(calm)
+    if k == 0:
+        assert np.max(moved) > 0.02  # [m] the next footsteps moved forward
+    # the CoM felt it: its velocity along the push rose by most of impulse / mass
+    i = int(np.searchsorted(pushed.t, 2.32))
+    dv = pushed.dcom[i, k] - calm.dcom[i, k]
+    assert np.sign(impulse[k]) * dv > 0.5 * abs(impulse[k]) / mass

@@ -45,9 +45,17 @@ def add(sub) -> None:
         help="humanoid only: render the run to this MP4 (MuJoCo offscreen, MUJOCO_GL=egl)",
     )
     s.add_argument(
+        "--controller",
+        choices=("torque", "position"),
+        default=None,
+        help="humanoid only: the whole-body controller, torque (inverse-dynamics QP, "
+        "contact forces in the friction cones) or position (IK on servos); default: the "
+        "scenario's [robot] controller (torque unless it says otherwise)",
+    )
+    s.add_argument(
         "--no-balance",
         action="store_true",
-        help="humanoid only: send the plan's CoM to the IK without the DCM feedback",
+        help="humanoid only: no DCM feedback (the controller tracks the plan's CoM as it is)",
     )
     add_out_dir(s)
     add_solver(s)
@@ -70,18 +78,22 @@ def run(args: argparse.Namespace) -> int:
     if args.robot is not None and args.robot not in ROBOT_MODELS:
         raise ParameterError("--robot", args.robot, f"one of {sorted(ROBOT_MODELS)}")
     robot = args.robot or scenario.params.robot.model
-    if not robot and (args.video or args.no_balance):
-        raise ParameterError(
-            "--video" if args.video else "--no-balance",
-            args.video or True,
-            "a humanoid run: add --robot talos (or [robot] model in the scenario)",
-        )
+    for flag, value in (("--video", args.video), ("--no-balance", args.no_balance),
+                        ("--controller", args.controller)):  # fmt: skip
+        if value and not robot:
+            raise ParameterError(
+                flag, value, "a humanoid run: add --robot talos (or [robot] model in the scenario)"
+            )
     params, recorder = None, None
     if robot:
         from ..physics.humanoid import BalanceParams, HumanoidParams
         from ..physics.humanoid.render import VideoRecorder, use_offscreen_gl
+        from ..physics.humanoid.wbc import TorqueParams
 
-        params = HumanoidParams(balance=BalanceParams(enabled=not args.no_balance))
+        params = HumanoidParams(
+            balance=BalanceParams(enabled=not args.no_balance),
+            torque=TorqueParams(dcm_gain=0.0) if args.no_balance else TorqueParams(),
+        )
         if args.video:
             prepare_file(args.video, args.force)
             use_offscreen_gl()  # before mujoco is first imported
@@ -89,7 +101,16 @@ def run(args: argparse.Namespace) -> int:
     from ..physics.validation import validate, worst_contact, write_validation
 
     with staged_dir(args.out, args.force) as work:
-        rep = validate(scenario, args.ground_mu, args.solver, params, args.robot, recorder, None)
+        rep = validate(
+            scenario,
+            args.ground_mu,
+            args.solver,
+            params,
+            args.robot,
+            recorder,
+            None,
+            args.controller,
+        )
         paths = write_validation(rep, work)
         if not args.no_figure:
             from .. import plotting
@@ -113,7 +134,7 @@ def run(args: argparse.Namespace) -> int:
     s = rep.summary()
     w = worst_contact(rep)
     floor = f"mu {args.ground_mu:g}" if args.ground_mu is not None else "the scenario's floor"
-    who = f" by {robot}" if robot else ""
+    who = f" by {robot} ({s['controller']} control)" if robot else ""
     fell = f"fell at {s['fall_time']:.2f} s ({s['fall_reason']})" if s["fell"] else "fell: False"
     worst = (
         f"worst force ratio {w['ratio']:.3f} against mu {w['mu']:g} under that sole "

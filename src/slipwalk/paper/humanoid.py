@@ -1,6 +1,8 @@
 """The headline humanoid experiment: Talos walks the Talos version of scenario 2 with
 the friction-aware pattern and with the friction-blind one (delta = 0, no friction
-rows), on the scenario's own floor, in MuJoCo (``slipwalk[humanoid]``)."""
+rows), on the scenario's own floor, in MuJoCo (``slipwalk[humanoid]``), the MPC in the
+loop; and the same for every Talos scenario of :data:`SCENARIOS` with both whole-body
+controllers side by side (:class:`ControllerComparison`)."""
 
 from __future__ import annotations
 
@@ -12,11 +14,13 @@ import numpy as np
 
 from ..output import write_csv
 from ..physics.validation import friction_blind, worst_contact
-from ..scenario import Scenario, load, simulate
+from ..scenario import Scenario, load
 from .experiment import PatternPair
 
 SCENARIO = "talos-s2"
-EXPECTED_SLIP = 2e-3  # [m] issue 11: the friction-aware walk slips less than this in total
+SCENARIOS = ("talos-s2", "talos-slippery-patch", "talos-turn", "talos-turn-ice")
+CONTROLLERS = ("torque", "position")
+EXPECTED_SLIP = 2e-3  # [m] issues 11, 17: the friction-aware walk slips less than this
 EXPECTED_FACTOR = 10.0  # [-] and the friction-blind one at least this many times more
 
 
@@ -79,13 +83,19 @@ class TalosExperiment(PatternPair):
         )
 
     @property
-    def verdict(self) -> tuple[bool, str]:
-        """Issue 11's expectation: (a) the friction-aware walk ends without a fall and
-        slips less than 2 mm in all; (b) the friction-blind one slips at least ten times
-        more, or falls."""
+    def met(self) -> tuple[bool, bool]:
+        """(a) the friction-aware walk ends without a fall and slips less than 2 mm in
+        all; (b) the friction-blind one slips at least ten times more, or falls."""
         a, b = self.aware.summary(), self.blind.summary()
         ok_a = not a["fell"] and a["total_slip"] < EXPECTED_SLIP
         ok_b = b["fell"] or b["total_slip"] >= EXPECTED_FACTOR * a["total_slip"]
+        return ok_a, ok_b
+
+    @property
+    def verdict(self) -> tuple[bool, str]:
+        """Issue 11's expectation, :attr:`met`, and what was measured."""
+        a, b = self.aware.summary(), self.blind.summary()
+        ok_a, ok_b = self.met
         fa = f"fell at {a['fall_time']:.2f} s" if a["fell"] else "walked to the end"
         fb = f"fell at {b['fall_time']:.2f} s" if b["fell"] else "walked to the end"
         return ok_a and ok_b, (
@@ -116,8 +126,10 @@ def talos_experiment(
     params: Any = None,
     frames: bool = True,
     progress: bool | None = None,
+    controller: str | None = None,
 ) -> TalosExperiment:
-    """Both patterns of ``scenario`` walked by its robot on its own floor; with
+    """Both patterns of ``scenario`` walked by its robot on its own floor, the MPC in the
+    loop, with ``controller`` (default: the scenario's ``[robot] controller``); with
     ``frames``, two frames a second of each (skipped, with a note, without OpenGL)."""
     from ..physics.humanoid import RenderingError, VideoRecorder, walk
 
@@ -125,17 +137,96 @@ def talos_experiment(
     reps, shots, note = [], {}, ""
     for name, x in (("friction-aware", s), ("friction-blind (delta=0)", friction_blind(s))):
         rec = VideoRecorder(fps=2.0, width=320, height=240) if frames and not note else None
-        run = simulate(x, solver=solver)
         try:
-            reps.append(walk(run, None, None, params, rec, progress))
+            reps.append(walk(x, None, None, params, rec, progress, solver, controller))
         except RenderingError as exc:
             note = str(exc)
             rec = None
-            reps.append(walk(run, None, None, params, None, progress))
+            reps.append(walk(x, None, None, params, None, progress, solver, controller))
         if rec is not None:
             shots[name] = (rec.frames, rec.times)
             rec.close()
     return TalosExperiment(reps[0], reps[1], float(min(s.real_ground.mu)), shots, note)
+
+
+@dataclass
+class ControllerComparison:
+    """Every Talos scenario walked friction-aware and friction-blind by each whole-body
+    controller (issue 17, item 6).
+
+    Attributes:
+        pairs: (scenario, controller) -> its :class:`TalosExperiment`.
+    """
+
+    pairs: dict[tuple[str, str], TalosExperiment]
+
+    def table_rows(self) -> list[dict[str, Any]]:
+        """One row per scenario and controller; lengths in mm."""
+        rows = []
+        for (name, controller), exp in self.pairs.items():
+            a, b = exp.aware.summary(), exp.blind.summary()
+            ok_a, ok_b = exp.met
+            rows.append({
+                "scenario": name,
+                "controller": controller,
+                "aware_slip_mm": _mm(a["total_slip"]),
+                "aware_fell": a["fell"],
+                "blind_slip_mm": _mm(b["total_slip"]),
+                "blind_fell": round(b["fall_time"], 2) if b["fell"] else False,
+                "aware_met": ok_a,
+                "blind_met": ok_b,
+                "cpu_real_time_factor": round(a["cpu_real_time_factor"], 2),
+            })  # fmt: skip
+        return rows
+
+    def table(self) -> Any:
+        """(header, rows) as text."""
+        cols = (
+            ("scenario", "scenario"), ("controller", "controller"),
+            ("aware_slip_mm", "aware: total slip [mm]"), ("aware_fell", "fell"),
+            ("blind_slip_mm", "blind: total slip [mm]"), ("blind_fell", "fell at [s]"),
+            ("aware_met", "aware < 2 mm, no fall"), ("blind_met", "blind 10x or falls"),
+            ("cpu_real_time_factor", "real-time factor (CPU)"),
+        )  # fmt: skip
+        rows = [[_text(r[k]) for k, _ in cols] for r in self.table_rows()]
+        return [h for _, h in cols], rows
+
+    @property
+    def verdict(self) -> tuple[bool, str]:
+        """Whether the torque controller met both expectations on every scenario, and
+        which rows did not."""
+        missed = [
+            f"{n} ({c}: {'aware' if not exp.met[0] else 'blind'})"
+            for (n, c), exp in self.pairs.items()
+            if c == "torque" and not all(exp.met)
+        ]
+        return not missed, (
+            "torque control met both expectations on every scenario" if not missed
+            else "missed on " + ", ".join(missed)
+        )  # fmt: skip
+
+
+def _text(v: Any) -> str:
+    return "yes" if v is True else "no" if v is False else str(v)
+
+
+def compare_controllers(
+    scenarios: tuple[str, ...] = SCENARIOS,
+    controllers: tuple[str, ...] = CONTROLLERS,
+    solver: str = "daqp",
+    progress: bool | None = None,
+    done: dict[tuple[str, str], TalosExperiment] | None = None,
+) -> ControllerComparison:
+    """:class:`ControllerComparison` of ``scenarios`` x ``controllers`` (walks already in
+    ``done`` are not walked again)."""
+    pairs = dict(done or {})
+    for name in scenarios:
+        for c in controllers:
+            if (name, c) not in pairs:
+                pairs[(name, c)] = talos_experiment(
+                    name, solver, None, False, progress, controller=c
+                )
+    return ControllerComparison({(n, c): pairs[(n, c)] for n in scenarios for c in controllers})
 
 
 def experiment_rows_csv(exp: TalosExperiment, path: str | Path) -> Path:
@@ -143,4 +234,13 @@ def experiment_rows_csv(exp: TalosExperiment, path: str | Path) -> Path:
     return write_csv(path, {k: [r[k] for r in rows] for k in rows[0]})
 
 
-__all__ = ["SCENARIO", "TalosExperiment", "experiment_rows_csv", "talos_experiment"]
+__all__ = [
+    "CONTROLLERS",
+    "SCENARIO",
+    "SCENARIOS",
+    "ControllerComparison",
+    "TalosExperiment",
+    "compare_controllers",
+    "experiment_rows_csv",
+    "talos_experiment",
+]

@@ -194,13 +194,23 @@ EXPERIMENT_TEXT = (
 HUMANOID_TEXT = (
     "Talos (PAL Robotics, 90 kg, from example-robot-data) in MuJoCo walks the Talos version "
     "of scenario 2 (0.3 m/s asked; floor mu 0.56, then 0.07 from 4.8 s, known in advance) "
-    "with the friction-aware pattern (delta = 50: its force ratio stays 14 % below the ice, "
-    "at 0.18 m/s) and with the friction-blind one (delta = 0, no friction rows). "
-    "Whole-body IK (mink) at 500 Hz on position servos, DCM feedback on; contact forces "
-    "from MuJoCo's solver. Slip: distance a sole travels while it carries at least 5 % of "
-    "the weight. Finding: the friction-aware walk stays up but its stance soles twist "
-    "about the vertical at each lift-off on the ice (about 20 mrad, 5 mm), which no force "
-    "ratio below mu prevents; see docs/guide/humanoid.md."
+    "with the friction-aware pattern (delta = 50: the plan's force ratio stays 14 % below "
+    "the ice, at 0.18 m/s) and with the friction-blind one (delta = 0, no friction rows, "
+    "its whole-body cones at the first floor's 0.56). The MPC re-plans every 0.1 s from the "
+    "measured CoM and the soles where they landed; the torque-level whole-body controller "
+    "solves an inverse-dynamics QP at 1 kHz, each sole's four corners in the told friction "
+    "times 0.9, and drives MuJoCo's motors (1 ms physics, 2 ms contact time constant). "
+    "Slip: the distance a sole travels while it carries at least 5 % of the weight; the "
+    "force ratios are the robot's, measured from MuJoCo's contact forces; see "
+    "docs/guide/humanoid.md."
+)
+
+CONTROLLERS_TEXT = (
+    "Every Talos scenario, friction-aware and friction-blind, with both whole-body "
+    "controllers: torque (the default: inverse dynamics, contact forces in the friction "
+    "cones) and position (whole-body IK on position servos, which cannot bound the contact "
+    "forces). talos-turn is on 0.56 throughout: there the blind plan asks no more than the "
+    "floor gives, so it cannot slip ten times more; talos-turn-ice turns onto ice."
 )
 
 
@@ -246,7 +256,21 @@ def humanoid_markdown(rep: Reproduction) -> list[str]:
     parts += [f"![Talos: slip, force ratio, CoP margin, DCM error]({_png(rep, 'humanoid').name})"]
     if "humanoid-frames" in rep.figures:
         parts += [f"![frames of both walks]({_png(rep, 'humanoid-frames').name})"]
-    return parts
+    return parts + controllers_markdown(rep)
+
+
+def controllers_markdown(rep: Reproduction) -> list[str]:
+    """The two controllers' table, or nothing when it did not run."""
+    cmp = rep.controllers
+    if cmp is None:
+        return []
+    ok, text = cmp.verdict
+    return [
+        "### Torque and position control, every Talos scenario",
+        CONTROLLERS_TEXT,
+        table_md(cmp.table()),
+        ("As expected: " if ok else "NOT as expected: ") + text + ".",
+    ]
 
 
 def _humanoid_html(rep: Reproduction) -> list[str]:
@@ -265,6 +289,14 @@ def _humanoid_html(rep: Reproduction) -> list[str]:
     )
     if "humanoid-frames" in rep.figures:
         body.append(_figure_html(_png(rep, "humanoid-frames"), "frames of both walks"))
+    if rep.controllers is not None:
+        ok, text = rep.controllers.verdict
+        body += [
+            "<h3>Torque and position control, every Talos scenario</h3>",
+            f"<p>{e(CONTROLLERS_TEXT)}</p>",
+            table_html(rep.controllers.table()),
+            f"<p>{e(('As expected: ' if ok else 'NOT as expected: ') + text)}.</p>",
+        ]
     return body
 
 
@@ -374,6 +406,13 @@ def readme_block(
         ]
         if "humanoid-frames" in rep.figures:
             parts.append("![frames of both walks](docs/figures/humanoid-frames.png)")
+        if rep.controllers is not None:
+            ok, text = rep.controllers.verdict
+            parts += [
+                "**Torque and position control, every Talos scenario.** " + CONTROLLERS_TEXT,
+                table_md(rep.controllers.table()),
+                ("As expected: " if ok else "NOT as expected: ") + text + ".",
+            ]
     if rep.unknown_floor is not None and "unknown-floor" in rep.figures:
         parts += [
             "**Unknown floor?** " + UNKNOWN_TEXT,

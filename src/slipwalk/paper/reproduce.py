@@ -13,6 +13,7 @@ Layout of the output folder::
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 import shutil
 import time
@@ -96,9 +97,9 @@ def reproduce(
     )  # fmt: skip  (+ the report)
     steps += 1 if walk else 0
     with staged_dir(final, force) as work, bar(steps, "reproduce", "step", progress) as tick:
-        rep = _reproduce(work, solver, tick, jobs, replay, started)
+        rep = _reproduce(work, solver, tick, jobs, replay, started, walk)
         if walk:
-            tick.set_postfix_str("Talos walks talos-s2 (about 25 s)")
+            tick.set_postfix_str("Talos walks its scenarios with both controllers (about 2 min)")
             _humanoid(rep, work, solver)
             tick.update()
             rep.report_md = write_text(work / "report.md", report.markdown(rep, FIGURES))
@@ -112,7 +113,13 @@ def reproduce(
 
 
 def _reproduce(
-    out: Path, solver: str, tick: tqdm, jobs: int | None, replay: bool, started: float
+    out: Path,
+    solver: str,
+    tick: tqdm,
+    jobs: int | None,
+    replay: bool,
+    started: float,
+    humanoid: bool = False,
 ) -> Reproduction:
     runs = _runs(claims.SCENARIOS, out, solver, tick)
     extras = _runs(beyond.SCENARIOS, out, solver, tick)  # turning, sideways, a plan
@@ -130,12 +137,15 @@ def _reproduce(
     )  # fmt: skip
     if replay:
         from .experiment import slippery_floor_experiment
-        from .unknown import unknown_floor_experiment
+        from .unknown import ROBOTS, unknown_floor_experiment
+
+        robots = tuple(ROBOTS) if humanoid else ("point-mass",)
 
         for label, attr, walk, csv, figure in (
             ("replaying scenario 2 in MuJoCo", "experiment", slippery_floor_experiment,
              "validation.csv", VALIDATION_FIGURE),
-            ("walking the unknown floor three ways", "unknown_floor", unknown_floor_experiment,
+            ("walking the unknown floor three ways", "unknown_floor",
+             functools.partial(unknown_floor_experiment, robots),
              "unknown-floor.csv", UNKNOWN_FIGURE),
         ):  # fmt: skip
             tick.set_postfix_str(label)
@@ -186,10 +196,14 @@ def humanoid_installed() -> bool:
 def _humanoid(rep: Reproduction, out: Path, solver: str) -> None:
     """The Talos experiment into ``rep`` and its files into ``out``."""
     from .. import plotting
-    from .humanoid import experiment_rows_csv, talos_experiment
+    from .humanoid import SCENARIO, compare_controllers, experiment_rows_csv, talos_experiment
 
     exp = rep.humanoid = talos_experiment(solver=solver, progress=False)
     experiment_rows_csv(exp, out / "humanoid.csv")
+    rep.controllers = compare_controllers(
+        solver=solver, progress=False, done={(SCENARIO, exp.aware.controller): exp}
+    )
+    experiment_rows_csv(rep.controllers, out / "controllers.csv")
     rep.figures[HUMANOID_FIGURE] = plotting.save(exp.figure(), out / HUMANOID_FIGURE, FORMATS)
     strip = exp.strip()
     if strip is not None:

@@ -42,6 +42,7 @@ class Reproduction:
     beyond: dict[str, Run] = field(default_factory=dict)  # runs of the extras (beyond.py)
     notes: dict[str, str] = field(default_factory=dict)  # extra -> what its runs measured
     humanoid: Any = None  # humanoid.TalosExperiment, if slipwalk[humanoid] is installed
+    controllers: Any = None  # humanoid.ControllerComparison, likewise
     unknown_floor: Any = None  # unknown.UnknownFloorExperiment, with the mujoco extra
     report_md: Path | None = None
     report_html: Path | None = None

@@ -2,9 +2,9 @@
 in advance (the oracle), unknown, and unknown but estimated on line from the contacts.
 
 One row per robot (:data:`ROBOTS`): its scenario and the function that walks it. The
-point-mass biped walks :func:`slipwalk.physics.replay.replay`; a humanoid joins as
-another row whose walk is :func:`slipwalk.physics.humanoid.walk`, once its loop hands
-the estimator its soles (:meth:`slipwalk.physics.loop.Pattern.observe`).
+point-mass biped walks :func:`slipwalk.physics.replay.replay`, Talos
+:func:`slipwalk.physics.humanoid.walk` (the torque controller; its loop hands the
+estimator the soles' measured forces and velocities, and its cones use the estimate).
 """
 
 from __future__ import annotations
@@ -30,6 +30,12 @@ def _point_mass(s: Scenario, solver: str) -> Any:
     return replay(s, None, None, solver)
 
 
+def _humanoid(s: Scenario, solver: str) -> Any:
+    from ..physics.humanoid import walk  # slipwalk[humanoid]
+
+    return walk(s, solver=solver, progress=False)
+
+
 @dataclass(frozen=True)
 class Robot:
     """A row of the experiment: who walks, which scenario, the target.
@@ -50,8 +56,7 @@ class Robot:
 
 ROBOTS: dict[str, Robot] = {
     "point-mass": Robot("point-mass biped", "unknown-ice", _point_mass, 0.020),
-    # Talos: Robot("Talos", "talos-unknown-ice", <physics.humanoid.walk>, 0.030), once the
-    # humanoid loop feeds the estimator (issue 17)
+    "talos": Robot("Talos", "talos-unknown-ice", _humanoid, 0.030),
 }
 EXPECTED_FACTOR = 10.0  # [-] estimated slips at most a tenth of unknown (or unknown falls)
 

@@ -48,6 +48,7 @@ def validate(
     robot: str | None = None,
     frame: Any = None,
     progress: bool | None = None,
+    controller: str | None = None,
 ) -> Replay:
     """Walk ``scenario`` in MuJoCo on a floor of friction ``ground_mu`` (None: the
     scenario's own ground, ``friction.ground`` or else ``friction.schedule``), the MPC
@@ -55,7 +56,8 @@ def validate(
 
     With a robot (``robot``, or the scenario's ``[robot] model``) the MPC plans for that
     robot and it walks (:func:`slipwalk.physics.humanoid.walk`; ``params`` a
-    ``HumanoidParams``, ``frame`` a video recorder); otherwise the point-mass biped
+    ``HumanoidParams``, ``frame`` a video recorder, ``controller`` ``"torque"`` or
+    ``"position"``, default the scenario's ``[robot] controller``); otherwise the point-mass biped
     walks (:func:`.replay.replay`, ``params`` a :class:`ReplayParams`).
     """
     s = load(scenario) if isinstance(scenario, (str, Path)) else scenario
@@ -66,7 +68,7 @@ def validate(
     if s.params.robot.model:
         from .humanoid import walk
 
-        return walk(s, None, ground_mu, params, frame, progress, solver)
+        return walk(s, None, ground_mu, params, frame, progress, solver, controller)
     return replay(s, ground_mu, params, solver)
 
 

@@ -22,8 +22,13 @@ def humanoid_runs(runs: Sequence[tuple[str, Replay]], title: str) -> Figure:
     for k, (name, rep) in enumerate(runs):
         st = rep.steps
         x = st["t_on"] + (k - (len(runs) - 1) / 2) * width * 0.5
-        line = axes[1].plot(st["t_on"], st["max_ratio"], "o-", ms=4, lw=1.2, label=name)[0]
+        line = axes[1].plot(st["t_on"], st["max_ratio"], "o-", ms=4, lw=1.2,
+                            label=f"{name}: robot (MuJoCo)")[0]  # fmt: skip
         color = line.get_color()
+        plan = plan_ratio_per_contact(rep)
+        if plan is not None:
+            axes[1].plot(st["t_on"], plan, "s--", ms=3, lw=0.9, color=color, alpha=0.8,
+                         label=f"{name}: plan (LIPM)")  # fmt: skip
         axes[0].bar(x, np.maximum(st["slip"] * 1e3, SLIP_FLOOR), width=width * 0.5, label=name,
                     color=color)  # fmt: skip
         axes[2].plot(st["t_on"], 1e3 * st["cop_margin"], "o-", ms=4, lw=1.2, color=color,
@@ -44,7 +49,8 @@ def humanoid_runs(runs: Sequence[tuple[str, Replay]], title: str) -> Figure:
     axes[0].set_ylabel("sole slip per contact [mm]")
     axes[0].set_title("(a) distance each loaded sole slides; dotted: the fall")
     axes[1].set_ylabel("$|f_t| / f_n$ (max per contact)")
-    axes[1].set_title("(b) measured force ratio (touch-down impacts apart) against the floor")
+    axes[1].set_title("(b) force ratio per contact, the robot's (measured, touch-downs apart) "
+                      "and the plan's, against the floor")  # fmt: skip
     axes[2].set_ylabel("CoP margin [mm]")
     axes[2].set_title("(c) smallest CoP distance to a sole edge in single support (0: it tips)")
     axes[3].set_ylabel("[mm], [mrad]")
@@ -58,6 +64,21 @@ def humanoid_runs(runs: Sequence[tuple[str, Replay]], title: str) -> Figure:
     fig.suptitle(title)
     fig.tight_layout()
     return fig
+
+
+def plan_ratio_per_contact(rep: Replay) -> np.ndarray | None:
+    """(contacts,) [-] the largest force ratio the plan asks (``|c''| / g``) while each
+    contact of ``rep.steps`` stands; None for a replay that does not log it."""
+    ratio = getattr(rep, "plan_ratio", None)
+    if ratio is None or not len(ratio):
+        return None
+    st, t = rep.steps, rep.t
+    out = np.full(len(st["t_on"]), np.nan)
+    for k, (a, b) in enumerate(zip(st["t_on"], st["t_off"], strict=True)):
+        inside = (t >= a) & (t <= (b if np.isfinite(b) else t[-1]))
+        if inside.any():
+            out[k] = float(np.max(ratio[inside]))
+    return out
 
 
 def humanoid_run(rep: Replay, title: str) -> Figure:

@@ -561,10 +561,12 @@ def turning_section(repeat: int = 5, progress: bool | None = None) -> Section:
 
 
 def humanoid_section(scenario: str = "talos-s2", ground: float = 0.56) -> Section | None:
-    """Wall time of a humanoid walk without video: ``scenario`` (12 s) on a floor of
-    ``ground`` everywhere (so that it walks to the end), planned, then walked by its robot
-    (IK, balance, physics, measurements at the control rate). None without
-    ``slipwalk[humanoid]``."""
+    """Wall time of a humanoid walk without video, as a user pays it (``walk`` of the
+    scenario: the MPC in the loop, the whole-body controller, physics, measurements),
+    with each controller: ``scenario`` (12 s) on a floor of ``ground`` everywhere (so
+    that it walks to the end). Real-time factor: simulated over wall time, and over the
+    process's CPU time (what an idle core would give on this shared machine). None
+    without ``slipwalk[humanoid]``."""
     import dataclasses
     import importlib.util
 
@@ -575,30 +577,42 @@ def humanoid_section(scenario: str = "talos-s2", ground: float = 0.56) -> Sectio
 
     s = load(scenario)
     s = dataclasses.replace(s, ground=FrictionSchedule.constant(ground))
-    start = time.perf_counter()
-    run = simulate(s)
-    plan = time.perf_counter() - start
     params = HumanoidParams()
-    walk(run, params=params, progress=False)  # first call: model compiled and cached
-    start = time.perf_counter()
-    rep = walk(run, params=params, progress=False)
-    wall = time.perf_counter() - start
-    simulated = float(rep.t[-1])
-    rt = simulated / wall
+    rows, data = [], {}
+    for controller in ("torque", "position"):
+        short = dataclasses.replace(s, duration=0.2)
+        walk(short, params=params, progress=False, controller=controller)  # model compiled
+        start = time.perf_counter()
+        rep = walk(s, params=params, progress=False, controller=controller)
+        wall = time.perf_counter() - start
+        simulated = float(rep.t[-1])
+        tick = float(np.median(rep.control_time[:-1]))
+        rows.append([
+            controller, rep.robot, f"{simulated:g}", str(len(rep.t)),
+            f"{params.rate_of(controller):g}", f"{wall:.2f}", f"{1e3 * wall / len(rep.t):.3f}",
+            f"{1e3 * tick:.3f}", f"{simulated / wall:.2f}", f"{rep.cpu_real_time_factor:.2f}",
+            str(rep.fell),
+        ])  # fmt: skip
+        data[controller] = {
+            "simulated_s": simulated, "walk_s": wall, "realtime_factor": simulated / wall,
+            "cpu_realtime_factor": rep.cpu_real_time_factor, "ticks": len(rep.t),
+            "rate_hz": params.rate_of(controller), "solver_tick_s": tick, "fell": rep.fell,
+        }  # fmt: skip
     return Section(
         "humanoid",
-        f"{rep.robot} walks {scenario} on mu {ground:g} (no video): real-time factor = "
-        "simulated / wall time",
-        ["robot", "simulated [s]", "control ticks", "plan [s]", "walk [s]", "per tick [ms]",
-         "real-time factor", "fell"],
-        [[rep.robot, f"{simulated:g}", str(len(rep.t)), f"{plan:.2f}", f"{wall:.2f}",
-          f"{1e3 * wall / len(rep.t):.2f}", f"{rt:.2f}", str(rep.fell)]],
-        {"simulated_s": simulated, "plan_s": plan, "walk_s": wall, "realtime_factor": rt,
-         "ticks": len(rep.t), "rate_hz": params.rate, "fell": rep.fell},
+        f"{rows[0][1]} walks {scenario} on mu {ground:g} (no video), the MPC in the loop: "
+        "real-time factor = simulated / wall time",
+        ["controller", "robot", "simulated [s]", "control ticks", "rate [Hz]", "walk [s]",
+         "per tick [ms]", "QP or IK, median [ms]", "real-time factor", "(CPU time)", "fell"],
+        rows,
+        data,
         notes=[
-            f"per tick at {params.rate:g} Hz: DCM feedback, mink IK (DAQP), "
-            f"{params.substeps} MuJoCo steps, contact forces and the fall checks; the model "
-            "is compiled once per process (the first walk, not timed)"
+            "the whole call a user makes (slipwalk.physics.humanoid.walk of the scenario): "
+            "the MPC re-planning every sample from the measured state, the whole-body "
+            "controller every tick (torque: one inverse-dynamics QP, DAQP; position: DCM "
+            "feedback and mink IK), the MuJoCo steps, contact forces and fall checks; the "
+            f"model is compiled once per process (a 0.2 s walk first, not timed); physics "
+            f"step {1e3 * params.simulation.timestep:g} ms"
         ],
     )  # fmt: skip
 

@@ -23,9 +23,9 @@ from typing import Any
 import numpy as np
 
 from ...params import GRAVITY
-from ...scenario.closed_loop import Run
 from ...scenario.files import Scenario
 from ..control import ControlTrajectory
+from ..loop import Pattern
 from ..replay import Replay, contacts, in_sole, step_columns
 from .model import FEET, FLOOR, mujoco_module
 from .robots import RobotDescription
@@ -53,6 +53,10 @@ class HumanoidReplay(Replay):
             give there, ``mu sum(f_n |p - CoP|)`` over MuJoCo's contact points.
         torque_usage: (n,) [-] the largest joint torque over its URDF limit.
         plan_ratio: (n,) [-] the force ratio the plan asks, ``|c''| / g`` (the LIPM's).
+        controller: the whole-body controller, ``"torque"`` or ``"position"``.
+        control_time: (n,) [s] its solver's time per tick (the QP's or the IK's).
+        fallbacks: ticks its fallback solved (the torque QP with weighted contacts).
+        wall_time, cpu_time: [s] the walk loop's wall and process CPU time.
     """
 
     robot: str = ""
@@ -69,6 +73,22 @@ class HumanoidReplay(Replay):
     twist_capacity: dict[str, np.ndarray] = field(default_factory=dict)
     torque_usage: np.ndarray = field(default_factory=lambda: np.zeros(0))
     plan_ratio: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    controller: str = ""
+    control_time: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    fallbacks: int = 0
+    wall_time: float = 0.0  # [s]
+    cpu_time: float = 0.0  # [s]
+
+    @property
+    def real_time_factor(self) -> float:
+        """[-] the simulated time over the loop's wall time (above 1: faster than real
+        time; on a shared machine, see :attr:`cpu_real_time_factor`)."""
+        return float(self.t[-1]) / max(self.wall_time, 1e-9)
+
+    @property
+    def cpu_real_time_factor(self) -> float:
+        """[-] the simulated time over the loop's CPU time: the factor on an idle core."""
+        return float(self.t[-1]) / max(self.cpu_time, 1e-9)
 
     @property
     def weight(self) -> float:
@@ -96,6 +116,11 @@ class HumanoidReplay(Replay):
             walked=float(self.t[-1]),  # [s] until the end or the fall
             duration=float(self.run.n * self.run.scenario.params.gait.sample_time),  # [s]
             steady_slip=float(np.sum(s["slip"]) - np.sum(s["impact_slip"])),  # [m]
+            controller=self.controller,
+            max_torque_usage=float(np.nanmax(self.torque_usage, initial=0.0)),  # [-]
+            fallbacks=self.fallbacks,
+            real_time_factor=self.real_time_factor,
+            cpu_real_time_factor=self.cpu_real_time_factor,
         )
         return out
 
@@ -117,6 +142,7 @@ class HumanoidReplay(Replay):
             cols[f"{side[0]}twist"] = self.twist[side]
             cols[f"{side[0]}twist_capacity"] = self.twist_capacity[side]
         cols["torque_usage"] = self.torque_usage
+        cols["control_time"] = self.control_time
         return cols
 
 
@@ -172,6 +198,7 @@ class Recorder:
         self.fell, self.fall_time, self.reason = False, float("nan"), ""
         self.last = n - 1
         self._f6 = np.zeros(6)
+        self._v6 = np.zeros(6)
         self.weight = float(np.sum(model.body_mass)) * GRAVITY
         self._load = {s: self.weight / 2 for s in FEET}  # standing, before the first tick
         self._tangential = {s: np.zeros(2) for s in FEET}
@@ -210,6 +237,13 @@ class Recorder:
         """[rad] the sole's yaw now."""
         R = self.data.site_xmat[self.site[side]]
         return float(np.arctan2(R[3], R[0]))
+
+    def sole_velocity(self, side: str) -> np.ndarray:
+        """(2,) [m/s] the sole centre's horizontal velocity now (kinematics)."""
+        self._mj.mj_objectVelocity(
+            self.model, self.data, self._mj.mjtObj.mjOBJ_SITE, self.site[side], self._v6, 0
+        )
+        return self._v6[3:5].copy()
 
     def sole_poses(self) -> dict[str, np.ndarray]:
         """side -> (x, y, yaw) [m, m, rad] of each sole now (where a swing foot landed)."""
@@ -277,13 +311,17 @@ class Recorder:
         if self.reason:
             self.fell, self.fall_time, self.last = True, float(self.ref.t[i]), i
 
-    def result(self, run: Run, push: np.ndarray, in_loop: bool) -> HumanoidReplay:
-        """What was measured, up to the end or the fall, of ``run`` (the run walked;
-        ``push`` (n, 2) [N] the pushes' force; ``in_loop``: planned in the loop)."""
+    def result(self, pattern: Pattern, **extra: Any) -> HumanoidReplay:
+        """What was measured, up to the end or the fall, of the walked ``pattern``;
+        ``extra``: the controller's fields of :class:`HumanoidReplay` (``controller``,
+        ``control_time`` (n,) cut to the walk here, ``fallbacks``, ``wall_time``,
+        ``cpu_time``)."""
         keep = slice(0, self.last + 1)
+        if "control_time" in extra:
+            extra["control_time"] = extra["control_time"][keep]
         ref, omega = self.ref, self.omega
         out = HumanoidReplay(
-            run=run,
+            run=pattern.run(),
             params=self.params,
             t=ref.t[keep],
             com=self.com[keep],
@@ -308,12 +346,14 @@ class Recorder:
             pelvis_tilt=self.pelvis_tilt[keep],
             pelvis_height=self.pelvis_height[keep],
             dcom=self.dcom[keep],
-            push=push[keep],
-            in_loop=in_loop,
+            push=pattern.push[keep],
+            in_loop=pattern.loop is not None,
+            estimate=pattern.estimate,
             twist={s: self.twist[s][keep] for s in FEET},
             twist_capacity={s: self.twist_capacity[s][keep] for s in FEET},
             torque_usage=self.torque_usage[keep],
             plan_ratio=np.hypot(*ref.ddcom[keep, :2].T) / GRAVITY,
+            **extra,
         )
         out.steps = step_table(out, self.robot)
         return out

@@ -56,7 +56,7 @@ class Simulation:
     """Physics settings of the humanoid's world."""
 
     timestep: float = 1e-3  # [s] physics step
-    contact_timeconst: float = 0.005  # [s] MuJoCo solref time constant of the floor
+    contact_timeconst: float = 0.002  # [s] MuJoCo solref time constant of the floor
     noslip_iterations: int = 10  # [-] keeps a sole loaded below mu from creeping
     joint_damping: float = 1.0  # [N m s/rad] passive damping of every joint
 

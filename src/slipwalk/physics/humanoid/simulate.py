@@ -1,18 +1,20 @@
 """Walk a scenario on a simulated humanoid: MPC -> references -> whole-body control.
 
-Every control tick (``rate``, a multiple of 1/T): measure (:mod:`.measure`); at the
-start of each MPC sample, re-plan from the measured CoM and the soles where they landed
+Every control tick (a multiple of 1/T): measure (:mod:`.measure`); hand the soles'
+readings to the friction estimator when the walk estimates the floor; at the start of
+each MPC sample, re-plan from the measured CoM and the soles where they landed
 (:class:`slipwalk.physics.loop.PlanningLoop`: CoM, ZMP, both soles with their yaw, as
-control-rate references); the whole-body controller turns the references and the
-measurements into the actuators' commands (:mod:`.controller`: DCM feedback, IK, position
-servos); then step the physics to the next tick. Each sole gets the friction of the floor
-under it (the scenario's schedule and patches, or the given floor); a push is a force on
-the pelvis. The run starts from the IK's solution of the first references, soles flat on
-the floor, held ``settle`` seconds; it stops at a fall.
+control-rate references); give each sole the friction of the floor under it (the
+scenario's schedule and patches, or the given floor) and the pushes' force on the pelvis;
+``mj_step1``; the whole-body controller (:mod:`.controllers`: ``"torque"``, an
+inverse-dynamics QP, or ``"position"``, IK and servos) writes the actuators' commands;
+``mj_step2`` and the remaining physics steps of the tick. The run starts from the first
+references, soles flat on the floor, held ``settle`` seconds; it stops at a fall.
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -20,20 +22,22 @@ from typing import Any
 import numpy as np
 
 from ... import progress as _progress
-from ...errors import ParameterError
-from ...params import check_nonnegative, check_positive
+from ...errors import ParameterError, SolveError
+from ...estimation import SoleReading
+from ...params import CONTROLLERS, check_nonnegative, check_positive
 from ...scenario.closed_loop import Run
 from ...scenario.files import Scenario
 from ...scenario.schedule import FrictionSchedule
 from ..control import SwingParams, per_sample
 from ..loop import Pattern
 from ..replay import floor_of
-from .balance import BalanceParams, DCMFeedback
-from .controller import Controller
-from .ik import IKParams, WholeBodyIK
+from .balance import BalanceParams
+from .controllers import CONTROL
+from .ik import IKParams
 from .measure import HumanoidReplay, Recorder
-from .model import FEET, FLOOR, Simulation, build_model, model_mass, mujoco_module, standing
+from .model import FEET, FLOOR, Simulation, build_model, model_mass, mujoco_module
 from .robots import robot
+from .wbc import TorqueParams
 
 Frame = Callable[[Any, Any, float], None]  # (model, data, t) after each control tick
 
@@ -45,7 +49,8 @@ class HumanoidParams:
     The controller's parts and their gains are explained in ``docs/guide/humanoid.md``.
     """
 
-    rate: float = 500.0  # [Hz] control and measurement rate, a multiple of 1/T
+    rate: float = 500.0  # [Hz] the position controller's rate, a multiple of 1/T
+    torque: TorqueParams = field(default_factory=TorqueParams)  # its rate: torque.rate
     simulation: Simulation = field(default_factory=Simulation)
     ik: IKParams = field(default_factory=IKParams)
     balance: BalanceParams = field(default_factory=BalanceParams)
@@ -79,18 +84,18 @@ class HumanoidParams:
             raise ParameterError(
                 "humanoid.tilt_compensation", self.tilt_compensation, "true or false"
             )
-        sub = round(1.0 / (self.rate * self.simulation.timestep))
-        if sub < 1 or abs(sub * self.rate * self.simulation.timestep - 1.0) > 1e-9:
-            raise ParameterError(
-                "humanoid.simulation.timestep",
-                self.simulation.timestep,
-                f"1/rate = {1 / self.rate:g} s divided by an integer",
-            )
+        for rate in (self.rate, self.torque.rate):
+            sub = round(1.0 / (rate * self.simulation.timestep))
+            if sub < 1 or abs(sub * rate * self.simulation.timestep - 1.0) > 1e-9:
+                raise ParameterError(
+                    "humanoid.simulation.timestep",
+                    self.simulation.timestep,
+                    f"1/rate = {1 / rate:g} s divided by an integer",
+                )
 
-    @property
-    def substeps(self) -> int:
-        """Physics steps per control tick."""
-        return round(1.0 / (self.rate * self.simulation.timestep))
+    def rate_of(self, controller: str) -> float:
+        """[Hz] the control rate of ``controller`` (``"torque"`` or ``"position"``)."""
+        return self.torque.rate if controller == "torque" else self.rate
 
 
 def walk(
@@ -101,6 +106,7 @@ def walk(
     frame: Frame | None = None,
     progress: bool | None = None,
     solver: str = "daqp",
+    controller: str | None = None,
 ) -> HumanoidReplay:
     """Walk ``source`` with the humanoid ``model_name`` (default: the scenario's
     ``robot.model``) on a floor of friction ``ground_mu`` (a number, a schedule, or None
@@ -109,76 +115,81 @@ def walk(
     A :class:`Scenario` is planned in the loop: the MPC (``solver``) re-plans every
     sample from the measured CoM and the soles where they landed
     (:class:`~slipwalk.physics.loop.PlanningLoop`); a :class:`Run` planned beforehand is
-    walked as it is. ``frame(model, data, t)`` is called after every control tick (a
-    video recorder). Raises :class:`~slipwalk.errors.ParameterError` for an unknown
-    robot or a bad rate.
+    walked as it is. ``controller``: ``"torque"`` or ``"position"`` (default: the
+    scenario's ``[robot] controller``). ``frame(model, data, t)`` is called after every
+    control tick (a video recorder). A torque QP that no fallback solves ends the walk as
+    a fall (``fall_reason`` says so). Raises :class:`~slipwalk.errors.ParameterError` for
+    an unknown robot or controller, or a bad rate.
     """
     mj = mujoco_module()
     params = params if params is not None else HumanoidParams()
     scenario = source.scenario if isinstance(source, Run) else source
     name = model_name or scenario.params.robot.model
     if not name:
-        raise ParameterError(
-            "robot.model", "", "a robot model for the humanoid replay, e.g. 'talos'"
-        )
+        raise ParameterError("robot.model", "", "a robot model for the humanoid walk, e.g. 'talos'")
+    kind = controller if controller is not None else scenario.params.robot.controller
+    if kind not in CONTROLLERS:
+        raise ParameterError("controller", kind, f"one of {CONTROLLERS}")
     desc = robot(name)
-    gait = scenario.params.gait
-    lipm = scenario.params.robot
-    per_sample(params.rate, gait.sample_time)
+    rate = params.rate_of(kind)
+    per_sample(rate, scenario.params.gait.sample_time)
     ground, terrain = floor_of(scenario, ground_mu)
-    model = build_model(desc, 1.0, params.simulation)
+    model = build_model(desc, 1.0, params.simulation, actuators=CONTROL[kind].actuators)
     pattern = Pattern.of(
-        source, params.rate, params.swing, model_mass(model), params.push_duration, solver
+        source, rate, params.swing, model_mass(model), params.push_duration, solver
     )
     if pattern.replans(0):  # the first sample, from the start at rest
         pattern.plan(np.array([scenario.start.x, scenario.start.y]), np.zeros(2), None)
     ref = pattern.ref
+    n = ref.n
     mu = ground.sampled(ref.t)
     data = mj.MjData(model)
-    dt = 1.0 / params.rate
+    control = CONTROL[kind](model, desc, scenario, params, pattern)
+    rec = Recorder(model, data, desc, scenario, params, ref, mu)
+    control.start(data, rec)
+    mj.mj_forward(model, data)
+    substeps = round(1.0 / (rate * params.simulation.timestep))
     sole_geom = {s: model.geom(f"{s}_sole").id for s in FEET}
     floor = model.geom(FLOOR).id
     half = np.array([desc.sole_size[0] / 2, desc.sole_size[1] / 2])
-
-    ik = WholeBodyIK(model, desc, standing(model, desc), params.ik)
-    target = {s: ref.feet[s][0][0] for s in FEET}
-    yaw0 = {s: float(ref.yaw[s][0]) for s in FEET}
-    for _ in range(round(0.5 / dt)):  # the first references, half a second of IK ticks
-        ik.step(ref.com[0], target, yaw0, dt)
-    data.qpos[:] = ik.q
-    mj.mj_forward(model, data)
-    data.qpos[2] -= min(data.site_xpos[model.site(f"{s}_sole").id][2] for s in FEET)
-    ik.configuration.update(data.qpos.copy())
-    ik.set_posture(data.qpos.copy())
-    data.ctrl[:] = ik.joint_targets()
-    mj.mj_forward(model, data)
-
-    balance = DCMFeedback(params.balance, lipm.omega)
-    rec = Recorder(model, data, desc, scenario, params, ref, mu)
-    control = Controller(params, pattern, gait.single_support, rec, ik, balance, half)
     pelvis = model.body(desc.pelvis).id
+    control_time = np.zeros(n)
 
     def tick(i: int, settling: bool) -> None:
-        data.ctrl[:], com = control.step(i)
-        if not settling:
-            rec.command(i, com, balance.zmp)
         model.geom_friction[floor, 0] = mu[i]
         for s in FEET:  # the friction under each sole for the coming tick
             m = terrain.foot(data.site_xpos[rec.site[s]][:2], half, mu[i]) if terrain else mu[i]
             model.geom_friction[sole_geom[s], 0] = m
-            if not settling and i + 1 < ref.n:
+            if not settling and i + 1 < n:
                 rec.mu_feet[s][i + 1] = m  # what the forces measured at i + 1 met
         data.xfrc_applied[pelvis, :2] = 0.0 if settling else pattern.push[i]
-        for _ in range(params.substeps):
+        mj.mj_step1(model, data)
+        control.step(i, data)
+        if not settling:
+            rec.command(i, control.com, control.zmp)
+            control_time[i] = control.solve_time
+        mj.mj_step2(model, data)
+        for _ in range(substeps - 1):
             mj.mj_step(model, data)
 
+    dt = 1.0 / rate
     for _ in range(round(params.settle / dt)):
         tick(0, True)
-    n = ref.n
-    label = f"{scenario.name} on {desc.name}"
+    control.begin()
+    estimating = pattern.estimate is not None
+    wall, cpu = time.perf_counter(), time.process_time()
+    label = f"{scenario.name} on {desc.name} ({kind} control)"
     with _progress.bar(n, label, "tick", progress) as bar:
         for i in range(n):
             rec.measure(i)
+            if estimating:
+                pattern.observe(i, {
+                    s: SoleReading(
+                        rec.force[s][i].copy(), rec.sole_velocity(s), rec.feet[s][i, :2].copy(),
+                        bool(not pattern.swing[i, k] and rec.force[s][i, 2] > 0),
+                    )
+                    for k, s in enumerate(FEET)
+                })  # fmt: skip
             if i > 0 and pattern.replans(i):
                 c, v = rec.com_state()
                 pattern.plan(c[:2], v[:2], rec.sole_poses())
@@ -186,10 +197,19 @@ def walk(
                 frame(model, data, float(ref.t[i]))
             if rec.fell or i == n - 1:
                 break
-            tick(i, False)
+            try:
+                tick(i, False)
+            except SolveError as exc:
+                rec.fell, rec.fall_time, rec.last = True, float(ref.t[i]), i
+                rec.reason = f"the whole-body QP failed ({exc.status})"
+                break
             if (i + 1) % 100 == 0:
                 bar.update(100)
-    return rec.result(pattern.run(), pattern.push, pattern.loop is not None)
+    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    return rec.result(
+        pattern, controller=kind, control_time=control_time, fallbacks=control.fallbacks,
+        wall_time=wall, cpu_time=cpu,
+    )  # fmt: skip
 
 
 __all__ = ["HumanoidParams", "walk"]

@@ -5,7 +5,7 @@ held on the floor and how much they may carry (:class:`~.contact.ContactSwitch`)
 turn the references into desired accelerations (DCM feedback on the CoM, PD plus
 feed-forward on the swing soles, the pelvis, the torso and the posture, damping of the
 centroidal angular momentum), assemble the QP (:mod:`.qp`), solve it (DAQP) and return
-the joint torques. The formulation and its measurements: ``docs/guide/humanoid-torque.md``.
+the joint torques. The formulation and its measurements: ``docs/guide/humanoid.md``.
 """
 
 from __future__ import annotations

@@ -11,15 +11,17 @@ position servos. Equations and gains: ``docs/guide/humanoid.md``.
 
 from __future__ import annotations
 
+import time
 from typing import Any
 
 import numpy as np
 
-from ..loop import Pattern
-from .balance import DCMFeedback
-from .ik import WholeBodyIK, yaw_rotation
-from .measure import Recorder
-from .model import FEET
+from ...loop import Pattern
+from ..balance import DCMFeedback
+from ..ik import WholeBodyIK, yaw_rotation
+from ..measure import Recorder
+from ..model import FEET, mujoco_module, standing
+from ..robots import RobotDescription
 
 
 def _rotation_xy(angles: np.ndarray) -> np.ndarray:
@@ -47,8 +49,8 @@ def support_box(
     return pts.min(axis=0), pts.max(axis=0)
 
 
-class Controller:
-    """One walk's controller state (contacts, sole offsets, yields, foot rotations).
+class _Tick:
+    """One walk's position-controller state (contacts, sole offsets, yields, foot rotations).
 
     Args:
         params: the ``HumanoidParams``.
@@ -215,4 +217,58 @@ class Controller:
                 tilt[s] = d.T
 
 
-__all__ = ["Controller", "support_box"]
+class PositionControl:
+    """The position-level controller: DCM feedback, whole-body IK (mink), position servos
+    (:class:`~slipwalk.physics.humanoid.controllers.base.WholeBodyController`).
+
+    Args:
+        model: the robot's ``MjModel`` with position servos.
+        robot: its description.
+        scenario: the walk's scenario (the LIPM's omega, the gait).
+        params: the ``HumanoidParams``.
+        pattern: the control-rate references.
+    """
+
+    actuators = "position"
+
+    def __init__(
+        self, model: Any, robot: RobotDescription, scenario: Any, params: Any, pattern: Pattern
+    ) -> None:
+        self.model, self.robot, self.params, self.pattern = model, robot, params, pattern
+        self.T = scenario.params.gait.single_support
+        self.balance = DCMFeedback(params.balance, scenario.params.robot.omega)
+        self.ik = WholeBodyIK(model, robot, standing(model, robot), params.ik)
+        self.half = np.array([robot.sole_size[0] / 2, robot.sole_size[1] / 2])
+        self.com = pattern.ref.com[0].copy()
+        self.zmp = self.balance.zmp
+        self.solve_time = 0.0
+        self.fallbacks = 0
+        self._tick: _Tick | None = None
+
+    def start(self, data: Any, rec: Recorder) -> None:
+        mj, model, ik, ref = mujoco_module(), self.model, self.ik, self.pattern.ref
+        dt = 1.0 / self.params.rate
+        target = {s: ref.feet[s][0][0] for s in FEET}
+        yaw0 = {s: float(ref.yaw[s][0]) for s in FEET}
+        for _ in range(round(0.5 / dt)):  # the first references, half a second of IK ticks
+            ik.step(ref.com[0], target, yaw0, dt)
+        data.qpos[:] = ik.q
+        mj.mj_forward(model, data)
+        data.qpos[2] -= min(data.site_xpos[model.site(f"{s}_sole").id][2] for s in FEET)
+        ik.configuration.update(data.qpos.copy())
+        ik.set_posture(data.qpos.copy())
+        data.ctrl[:] = ik.joint_targets()
+        self._tick = _Tick(self.params, self.pattern, self.T, rec, ik, self.balance, self.half)
+
+    def begin(self) -> None:
+        self.fallbacks = 0
+
+    def step(self, i: int, data: Any) -> None:
+        assert self._tick is not None, "start() first"
+        start = time.perf_counter()
+        data.ctrl[:], self.com = self._tick.step(i)
+        self.zmp = self.balance.zmp
+        self.solve_time = time.perf_counter() - start
+
+
+__all__ = ["PositionControl", "support_box"]

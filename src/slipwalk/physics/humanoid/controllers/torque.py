@@ -1,0 +1,164 @@
+"""The torque-level controller of a walk: one inverse-dynamics QP per control tick
+(:mod:`..wbc`), joint torques to MuJoCo's motors.
+
+The cones use the friction the MPC is told under each planned sole (the schedule and the
+patches; the estimate when the walk estimates the floor) times the scenario's
+``[robot] friction_margin``; a friction-blind scenario (``friction_constraints = false``)
+is blind in both layers: its cones use the schedule's first value everywhere.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+
+from ....errors import ParameterError
+from ....scenario.files import Scenario
+from ...loop import Pattern
+from ..measure import Recorder
+from ..model import FEET, mujoco_module, standing
+from ..robots import RobotDescription
+from ..wbc import PatternReferences, TorqueController
+from ..wbc.tasks import rotation_error, yaw_matrix
+
+
+def told(scenario: Scenario, t: float, centre: np.ndarray, half: np.ndarray) -> float:
+    """The friction the MPC is told under a sole at ``centre`` (2,) [m] at ``t`` [s]: the
+    schedule and the patches; a friction-blind scenario's schedule's first value."""
+    if not scenario.params.friction_constraints:
+        return float(scenario.friction.mu[0])
+    mu = float(scenario.friction.at(t))
+    return scenario.terrain.foot(centre, half, mu) if scenario.terrain else mu
+
+
+def cone_facets(margin: float) -> int:
+    """The fewest sides (at least 8) of a corner's friction polygon whose vertices stay
+    inside the told cone at ``friction_margin`` = margin."""
+    for n in range(8, 33):
+        if margin <= np.cos(np.pi / n) + 1e-12:
+            return n
+    raise ParameterError(
+        "robot.friction_margin", margin,
+        f"at most cos(pi / 32) = {np.cos(np.pi / 32):.4f} for torque control (its cones are "
+        "polygons inside the told cone)",
+    )  # fmt: skip
+
+
+def start_pose(
+    model: Any,
+    desc: RobotDescription,
+    com: np.ndarray,
+    feet: dict[str, np.ndarray],
+    yaws: dict[str, float],
+    iterations: int = 200,
+) -> np.ndarray:
+    """(nq,) a configuration with the CoM at ``com`` (3,) [m] and each sole flat at
+    ``feet[side]`` (3,) [m] with its yaw [rad], near the standing posture (damped least
+    squares on MuJoCo's Jacobians)."""
+    mj = mujoco_module()
+    data = mj.MjData(model)
+    q_stand = standing(model, desc)
+    data.qpos[:] = q_stand
+    nv = model.nv
+    sites = {s: model.site(f"{s}_sole").id for s in FEET}
+    J = np.zeros((15, nv))
+    e = np.zeros(15)
+    dq = np.zeros(nv)
+    for _ in range(iterations):
+        mj.mj_forward(model, data)
+        for k, s in enumerate(FEET):
+            r = slice(6 * k, 6 * k + 6)
+            mj.mj_jacSite(model, data, J[r][:3], J[r][3:], sites[s])
+            e[6 * k : 6 * k + 3] = feet[s] - data.site_xpos[sites[s]]
+            R = data.site_xmat[sites[s]].reshape(3, 3)
+            e[6 * k + 3 : 6 * k + 6] = rotation_error(yaw_matrix(yaws[s]), R)
+        mj.mj_jacSubtreeCom(model, data, J[12:15], 0)
+        e[12:15] = com - data.subtree_com[0]
+        if np.max(np.abs(e)) < 1e-7:
+            break
+        mj.mj_differentiatePos(model, dq, 1.0, data.qpos, q_stand)  # posture pull
+        lam = 1e-3
+        dq = np.linalg.solve(J.T @ J + lam * np.eye(nv), J.T @ e + lam * 1e-2 * dq)
+        mj.mj_integratePos(model, data.qpos, dq, 1.0)
+    mj.mj_forward(model, data)
+    q = data.qpos.copy()
+    q[2] -= min(data.site_xpos[sites[s]][2] for s in FEET)
+    return q
+
+
+class TorqueControl:
+    """The torque-level controller (:class:`~..wbc.TorqueController`) fed from the
+    walk's pattern (:class:`~slipwalk.physics.humanoid.controllers.base.WholeBodyController`).
+
+    Args:
+        model: the robot's ``MjModel`` with motors.
+        robot: its description.
+        scenario: the walk's scenario (what the MPC is told, the margin, the gait).
+        params: the ``HumanoidParams`` (its ``torque`` part).
+        pattern: the control-rate references (and the friction estimate, if any).
+    """
+
+    actuators = "torque"
+
+    def __init__(
+        self, model: Any, robot: RobotDescription, scenario: Scenario, params: Any,
+        pattern: Pattern,
+    ) -> None:  # fmt: skip
+        lipm, gait = scenario.params.robot, scenario.params.gait
+        margin = lipm.friction_margin
+        tp = dataclasses.replace(
+            params.torque, friction_margin=margin,
+            cone_facets=max(params.torque.cone_facets, cone_facets(margin)),
+        )  # fmt: skip
+        self.model, self.robot, self.scenario, self.pattern = model, robot, scenario, pattern
+        self.ctl = TorqueController(model, robot, tp, omega=lipm.omega)
+        ref = pattern.ref
+        self.mu_told = {s: np.zeros(ref.n) for s in FEET}
+        self.refs = PatternReferences(
+            ref, pattern.swing, pattern.since, pattern.share, gait.single_support,
+            gait.double_support, self.mu_told,
+        )  # fmt: skip
+        self.half_plan = np.array([lipm.foot_length / 2, lipm.foot_width / 2])
+        self.estimating = scenario.params.friction_constraints and pattern.estimate is not None
+        self.com = ref.com[0].copy()
+        self.zmp = self.ctl.zmp_des
+        self.solve_time = 0.0
+
+    @property
+    def fallbacks(self) -> int:
+        return self.ctl.fallbacks
+
+    def start(self, data: Any, rec: Recorder) -> None:
+        ref = self.pattern.ref
+        data.qpos[:] = start_pose(
+            self.model, self.robot, ref.com[0], {s: ref.feet[s][0][0] for s in FEET},
+            {s: float(ref.yaw[s][0]) for s in FEET},
+        )  # fmt: skip
+        mujoco_module().mj_forward(self.model, data)
+        self.ctl.set_posture(data.qpos)
+
+    def begin(self) -> None:
+        self.ctl.switch.reset()
+        self.ctl.fallbacks = 0
+
+    def step(self, i: int, data: Any) -> None:
+        ref, pattern = self.pattern.ref, self.pattern
+        t = float(ref.t[i])
+        for s in FEET:  # the friction the MPC plans with under each planned sole
+            centre = ref.feet[s][0][i, :2]
+            self.mu_told[s][i] = (
+                pattern.cone(centre, i) if self.estimating
+                else told(self.scenario, t, centre, self.half_plan)
+            )  # fmt: skip
+        data.ctrl[:] = self.ctl.step(data, self.refs.at(i))
+        self.com = ref.com[i]
+        self.solve_time = self.ctl.solve_time
+
+    def twist(self, side: str) -> tuple[float, float]:
+        """The QP's twist moment on a sole and its capacity [N m] (NaN in swing)."""
+        return self.ctl.twist(side)
+
+
+__all__ = ["TorqueControl", "cone_facets", "start_pose", "told"]
