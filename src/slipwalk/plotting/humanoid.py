@@ -49,8 +49,7 @@ def humanoid_runs(runs: Sequence[tuple[str, Replay]], title: str) -> Figure:
     axes[0].set_ylabel("sole slip per contact [mm]")
     axes[0].set_title("(a) distance each loaded sole slides; dotted: the fall")
     axes[1].set_ylabel("$|f_t| / f_n$ (max per contact)")
-    axes[1].set_title("(b) force ratio per contact, the robot's (measured, touch-downs apart) "
-                      "and the plan's, against the floor")  # fmt: skip
+    axes[1].set_title("(b) force ratio per contact: the robot's (measured) and the plan's")
     axes[2].set_ylabel("CoP margin [mm]")
     axes[2].set_title("(c) smallest CoP distance to a sole edge in single support (0: it tips)")
     axes[3].set_ylabel("[mm], [mrad]")
