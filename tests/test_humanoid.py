@@ -311,11 +311,14 @@ def test_validate_writes_the_humanoid_measurements(tmp_path):
     s = v["summary"]
     assert isinstance(s["total_slip"], float) and s["total_slip"] >= 0
     assert s["fell"] is False and s["robot"] == "talos"
+    assert s["controller"] == "torque" and "(torque control)" in r.stdout  # the default
     for key in ("max_dcm_error", "max_torso_tilt", "min_cop_margin", "impact_slip"):
         assert key in s
     assert v["worst_contact"]["side"] in ("left", "right")
     header = (out / "replay.csv").read_text().splitlines()[0].split(",")
     assert {"dcm_x", "dcm_ref_x", "torso_tilt", "pelvis_height", "rcop_x"} <= set(header)
+    assert {"com_vx", "com_vy", "push_x", "plan_ratio", "rtwist", "rtwist_capacity",
+            "torque_usage", "control_time"} <= set(header)  # fmt: skip
     steps = (out / "steps.csv").read_text().splitlines()
     assert steps[0].startswith("index,side,t_on,t_off,mu,slip,impact_slip")
     assert len(steps) >= 4
@@ -327,6 +330,19 @@ def test_validate_robot_flag_and_bad_values(tmp_path):
     assert "Traceback" not in r.stderr
     r = _cli("validate", "paper-s1-beta", "--video", "w.mp4", "--out", str(tmp_path / "y"))
     assert r.returncode == 3 and "--robot talos" in r.stderr
+    r = _cli("validate", "paper-s1-beta", "--controller", "torque", "--out", str(tmp_path / "z"))
+    assert r.returncode == 3 and "--controller" in r.stderr and "--robot talos" in r.stderr
+    r = _cli("validate", "talos-s2", "--controller", "servo", "--out", str(tmp_path / "w"))
+    assert r.returncode == 2 and "position" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_validate_with_the_position_controller(tmp_path):
+    path = _short_file(tmp_path, duration=0.8)
+    out = tmp_path / "p"
+    r = _cli("validate", str(path), "--controller", "position", "--out", str(out), "--no-figure")
+    assert r.returncode == 0, r.stderr
+    assert "(position control)" in r.stdout
+    assert json.loads((out / "validation.json").read_text())["summary"]["controller"] == "position"
 
 
 def test_video_of_a_short_run(tmp_path):
