@@ -30,6 +30,9 @@ plugins:
           paths: [src]
           options:
             docstring_style: google
+            docstring_options:
+              # a Returns: section is one value; its lines continue one description
+              returns_multiple_items: false
             show_source: false
             show_root_heading: true
             members_order: source

@@ -11,17 +11,53 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_docs_build_strict(tmp_path):
+@pytest.fixture(scope="module")
+def site(tmp_path_factory):
+    """The documentation site, built once in MkDocs strict mode."""
     pytest.importorskip("mkdocs")
     pytest.importorskip("mkdocstrings")
+    out = tmp_path_factory.mktemp("docs") / "site"
     env = {**os.environ, "NO_MKDOCS_2_WARNING": "1"}
     done = subprocess.run(
-        [sys.executable, "-m", "mkdocs", "build", "--strict", "-d", str(tmp_path / "site")],
+        [sys.executable, "-m", "mkdocs", "build", "--strict", "-d", str(out)],
         cwd=ROOT, capture_output=True, text=True, timeout=600, env=env,
     )  # fmt: skip
     assert done.returncode == 0, done.stdout + done.stderr
-    api = (tmp_path / "site" / "reference" / "mpc" / "index.html").read_text(encoding="utf-8")
+    return out
+
+
+def test_docs_build_strict(site):
+    api = (site / "reference" / "mpc" / "index.html").read_text(encoding="utf-8")
     assert "WalkingMPC" in api and "plan" in api  # generated from the docstrings
+
+
+def test_cross_references_are_links(site):
+    """No docstring's cross-reference reaches the site as literal text (issue 19, item 3):
+    no Sphinx role (``:class:`` ...) and no unresolved ``[`Name`][path]``; they are links."""
+    import re
+
+    role = re.compile(r":(?:py:)?(?:class|func|meth|mod|attr|data|exc|obj|const):(?:`|<code>)")
+    unresolved = re.compile(r"\[<code>[^<]*</code>\]\[[\w.]*\]|\]\[slipwalk\.")
+    found, links = [], 0
+    for page in sorted(site.rglob("*.html")):
+        text = page.read_text(encoding="utf-8")
+        found += [f"{page.relative_to(site)}: {m.group(0)}" for m in role.finditer(text)]
+        if page.is_relative_to(site / "reference"):  # the guides may show the syntax
+            found += [f"{page.relative_to(site)}: {m.group(0)}" for m in unresolved.finditer(text)]
+        links += text.count('class="autorefs autorefs-internal"')
+    assert not found, found[:20]
+    api = (site / "reference" / "mpc" / "index.html").read_text(encoding="utf-8")
+    assert 'href="#slipwalk.mpc.fallback.stop_in_place"><code>' in api  # a docstring's link
+    assert links > 100
+
+
+def test_multi_line_returns_is_one_row(site):
+    """A ``Returns:`` over several lines is one value, not a row per line (issue 19, item 3)."""
+    api = (site / "reference" / "mpc" / "index.html").read_text(encoding="utf-8")
+    plan = api[api.index('id="slipwalk.mpc.controller.WalkingMPC.plan"') :]
+    returns = plan[plan.index(">Returns:<") : plan.index(">Raises:<")]
+    assert returns.count('class="doc-section-item"') == 1
+    assert "returned for any finite input" in returns
 
 
 SCENARIOS_GUIDE = ROOT / "docs" / "guide" / "scenarios.md"

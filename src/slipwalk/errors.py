@@ -1,8 +1,8 @@
 """The one exception tree of slipwalk.
 
-Everything slipwalk raises on purpose derives from :class:`SlipwalkError`, so a
-controller can catch one type; the command line maps each branch to its own exit
-status (see ``cli.EXIT_CODES``).
+Everything slipwalk raises on purpose derives from [`SlipwalkError`][slipwalk.errors.SlipwalkError],
+so a controller can catch one type; the command line maps each branch to its own exit status (see
+``cli.EXIT_CODES``).
 """
 
 from __future__ import annotations
@@ -56,8 +56,8 @@ class SolveError(SlipwalkError, RuntimeError):
 
     Attributes:
         status: the solver's own status name (``infeasible``, ...).
-        problem: the :class:`slipwalk.mpc.qp.QP` that failed, for post-mortem.
-        solution: the raw :class:`slipwalk.solvers.QPSolution`, if any.
+        problem: the [`slipwalk.mpc.qp.QP`][slipwalk.mpc.qp.QP] that failed, for post-mortem.
+        solution: the raw [`slipwalk.solvers.QPSolution`][slipwalk.solvers.QPSolution], if any.
         violations: the worst constraint violations found, if the check failed.
     """
 

@@ -42,12 +42,12 @@ def prepare_dir(path: str | Path, force: bool) -> Path:
 def staged_dir(path: str | Path, force: bool) -> Iterator[Path]:
     """A folder to write ``path``'s files into, moved into place only when the block ends.
 
-    Checked as :func:`prepare_dir` before anything is written. The files go to a hidden
-    temporary folder beside ``path``; on success they replace ``path`` (an existing
-    folder, with ``force``, keeps every file slipwalk did not write again). If the block
-    raises, is interrupted (Ctrl-C) or the process is terminated (the command line turns
-    SIGTERM into an exit), the temporary folder is removed and ``path`` is untouched, so
-    no half-written output is left behind.
+    Checked as [`prepare_dir`][slipwalk.output.prepare_dir] before anything is written. The files go
+    to a hidden temporary folder beside ``path``; on success they replace ``path`` (an existing
+    folder, with ``force``, keeps every file slipwalk did not write again). If the block raises, is
+    interrupted (Ctrl-C) or the process is terminated (the command line turns SIGTERM into an exit),
+    the temporary folder is removed and ``path`` is untouched, so no half-written output is left
+    behind.
     """
     target = Path(path)
     if target.exists() and not target.is_dir():
@@ -159,7 +159,8 @@ def _mode(p: Path) -> int:
 
 
 def write_text(path: str | Path, text: str) -> Path:
-    """Write ``text`` to ``path`` as UTF-8, atomically (see :func:`write_bytes`)."""
+    """Write ``text`` to ``path`` as UTF-8, atomically (see
+    [`write_bytes`][slipwalk.output.write_bytes])."""
     return write_bytes(path, text.encode("utf-8"))
 
 
@@ -245,7 +246,8 @@ def streamed_json(path: str | Path, head: Mapping[str, Any], key: str) -> Iterat
 
 
 def read_csv(path: str | Path) -> dict[str, np.ndarray]:
-    """A CSV written by :func:`write_csv`, numeric columns as float arrays."""
+    """A CSV written by [`write_csv`][slipwalk.output.write_csv], numeric columns as float
+    arrays."""
     with open(path, newline="", encoding="utf-8") as f:
         rows = list(csv.reader(f))
     header, body = rows[0], rows[1:]

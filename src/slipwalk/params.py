@@ -87,7 +87,7 @@ ROBOT_MODELS: dict[str, dict[str, float]] = {
 @dataclass(frozen=True)
 class RobotParams:
     """The LIPM abstraction of the robot; ``model`` names the simulated robot that walks
-    it ("" for the abstract biped, else a key of :data:`ROBOT_MODELS`)."""
+    it ("" for the abstract biped, else a key of `ROBOT_MODELS`)."""
 
     com_height: float = 0.8  # [m] constant CoM height h
     foot_length: float = 0.20  # [m] sole size along x

@@ -35,7 +35,8 @@ def enabled(progress: bool | None = None) -> bool:
 def bar(
     total: int | None, desc: str, unit: str = "run", progress: bool | None = None, **kw: Any
 ) -> tqdm:
-    """A tqdm bar on stderr counting ``total`` units (disabled per :func:`enabled`).
+    """A tqdm bar on stderr counting ``total`` units (disabled per
+    [`enabled`][slipwalk.progress.enabled]).
 
     Use it as a context manager (``with bar(...) as b: ... b.update()``) so that it is
     closed, and its line cleared, also when the work is interrupted.

@@ -5,10 +5,11 @@ said on one line that names the option (``slipwalk: error: argument --episodes: 
 below 1``). A value the option alone rules out (not a number, out of range, not finite)
 is caught while parsing, by the option types below. A value that only the library can
 judge (a ``--rate`` that is not a multiple of the scenario's ``1/T``, a ``--duration``
-off the sample grid) is checked before any work, inside :func:`option_errors`, which
-turns the library's :class:`~slipwalk.errors.ParameterError` into an
-:class:`OptionError` naming the option. Errors in a scenario file or a parameter are
-exit status 3; see ``cli.EXIT_CODES``.
+off the sample grid) is checked before any work, inside
+[`option_errors`][slipwalk.cli.common.option_errors], which turns the library's
+[`ParameterError`][slipwalk.errors.ParameterError] into an
+[`OptionError`][slipwalk.cli.common.OptionError] naming the option. Errors in a scenario file or a
+parameter are exit status 3; see ``cli.EXIT_CODES``.
 """
 
 from __future__ import annotations
@@ -46,8 +47,9 @@ class OptionError(ParameterError):
 
 @contextmanager
 def option_errors(options: Mapping[str, str]) -> Iterator[None]:
-    """Turn a :class:`ParameterError` on one of ``options`` (field name -> option, such as
-    ``{"stress.duration": "--duration"}``) raised in the block into an :class:`OptionError`.
+    """Turn a [`ParameterError`][slipwalk.errors.ParameterError] on one of ``options`` (field name
+    -> option, such as ``{"stress.duration": "--duration"}``) raised in the block into an
+    [`OptionError`][slipwalk.cli.common.OptionError].
 
     Any other error passes unchanged.
     """

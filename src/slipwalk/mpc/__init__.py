@@ -1,7 +1,8 @@
 """The model and the per-tick QP: the LIPM, the step timeline, the cost and constraint
 terms, the QP (plain and parametric), the softened QP, and the walking MPC itself.
 
-Imports only :mod:`slipwalk.params`, :mod:`slipwalk.errors` and :mod:`slipwalk.solvers`.
+Imports only [`slipwalk.params`][slipwalk.params], [`slipwalk.errors`][slipwalk.errors] and
+[`slipwalk.solvers`][slipwalk.solvers].
 """
 
 from .controller import WalkingMPC

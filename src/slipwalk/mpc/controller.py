@@ -1,13 +1,13 @@
 """The walking MPC: measured state + support + command + friction -> verified Plan.
 
-Per (phase, side) the QP is precomputed in parametric form (:class:`qp.ParametricQP`);
-H and A depend on the phase only; one solver workspace per (phase, side) keeps its
-factorisation and warm start across steps. A tick builds ``theta``, one
-matrix-vector product (gradient and bounds), one solve and a residual check.
+Per (phase, side) the QP is precomputed in parametric form
+([`qp.ParametricQP`][slipwalk.mpc.qp.ParametricQP]); H and A depend on the phase only; one solver
+workspace per (phase, side) keeps its factorisation and warm start across steps. A tick builds
+``theta``, one matrix-vector product (gradient and bounds), one solve and a residual check.
 
 A tick whose feet have yaws, whose command turns, that follows a footstep plan or tracks
-the velocity per stride goes the oriented way (:mod:`slipwalk.mpc.turning`): the yaws are
-decided first, then the rows of A are turned into the feet's frames (H stays constant, so
+the velocity per stride goes the oriented way ([`slipwalk.mpc.turning`][slipwalk.mpc.turning]): the
+yaws are decided first, then the rows of A are turned into the feet's frames (H stays constant, so
 the solver refreshes its factor of A only, and only when the angles changed).
 """
 
@@ -78,11 +78,11 @@ class WalkingMPC:
     ``plan`` is the per-tick call; everything that does not depend on the tick's state
     is built on first use of each phase and side and kept. A plan is always checked
     against the hard constraints; if the solver fails or the check does,
-    ``on_infeasible = "soften"`` re-solves with slack (:func:`soften`) and returns a plan
-    flagged ``degraded`` with every violation (``recovered`` if it violates none); if
-    even that fails, the last resort :func:`fallback.stop_in_place` (status
-    ``fallback``), so a plan is returned for any finite input. ``"raise"`` raises
-    :class:`SolveError` instead.
+    ``on_infeasible = "soften"`` re-solves with slack ([`soften`][slipwalk.mpc.soften.soften]) and
+    returns a plan flagged ``degraded`` with every violation (``recovered`` if it violates none); if
+    even that fails, the last resort [`fallback.stop_in_place`][slipwalk.mpc.fallback.stop_in_place]
+    (status ``fallback``), so a plan is returned for any finite input. ``"raise"`` raises
+    [`SolveError`][slipwalk.errors.SolveError] instead.
     """
 
     def __init__(
@@ -141,9 +141,9 @@ class WalkingMPC:
         return self
 
     def reset(self) -> WalkingMPC:
-        """Forget the solvers' warm starts and the stride memory of :meth:`plan` (keeps the
-        precomputed QP data), so that the next run does not depend on what this
-        controller solved before."""
+        """Forget the solvers' warm starts and the stride memory of
+        [`plan`][slipwalk.mpc.controller.WalkingMPC.plan] (keeps the precomputed QP data), so that
+        the next run does not depend on what this controller solved before."""
         self._workspaces.clear()
         self._writable.clear()
         for entry in self._oriented.values():
@@ -151,8 +151,9 @@ class WalkingMPC:
         return self.new_walk()
 
     def new_walk(self) -> WalkingMPC:
-        """Forget what :meth:`plan` remembers of the walk so far (the CoM's last stride,
-        for ``velocity_tracking = "stride"``): the next call starts a walk from rest."""
+        """Forget what [`plan`][slipwalk.mpc.controller.WalkingMPC.plan] remembers of the walk so
+        far (the CoM's last stride, for ``velocity_tracking = "stride"``): the next call starts a
+        walk from rest."""
         if self._stride is not None:
             self._stride = StrideMemory(self.params.gait)
         return self
@@ -174,12 +175,14 @@ class WalkingMPC:
     def theta(
         self, com: ArrayLike, support: SupportState, command: ArrayLike, mu: float | ArrayLike
     ) -> np.ndarray:
-        """Validated parameter vector of a tick, (12 + N,) (see :meth:`terms.Inputs.theta`).
+        """Validated parameter vector of a tick, (12 + N,) (see
+        [`terms.Inputs.theta`][slipwalk.mpc.terms.Inputs.theta]).
 
         Inputs already of the usual types (a (2, 3) float array, a SupportState, a pair,
         a number or an (N,) array) are copied into one vector and checked once; anything
         else, and any vector that fails the check, goes through the field-by-field
-        validation, which raises the :class:`ParameterError` naming the field.
+        validation, which raises the [`ParameterError`][slipwalk.errors.ParameterError] naming the
+        field.
         """
         fast = self._fast_theta(com, support, command, mu)
         return fast if fast is not None else self._checked_theta(com, support, command, mu)
@@ -213,7 +216,8 @@ class WalkingMPC:
         return out if math.isfinite(out @ out) else None
 
     def _checked_theta(self, com, support, command, mu) -> np.ndarray:
-        """:meth:`theta` field by field: raises the error that names the bad input."""
+        """[`theta`][slipwalk.mpc.controller.WalkingMPC.theta] field by field: raises the error that
+        names the bad input."""
         com = as_com(com)
         if not isinstance(support, SupportState):
             raise ParameterError("support", support, "a SupportState")
@@ -254,12 +258,12 @@ class WalkingMPC:
                 feet. Followed as ``params.footstep_plan.mode`` says.
 
         Returns:
-            The verified :class:`Plan`. By default (``on_infeasible="soften"``) a tick
-            whose hard QP has no verified solution is re-solved with slack and returned
-            with ``status = "degraded"`` and its ``violations`` (``"recovered"`` when the
-            re-solve violates nothing); if even that fails, the last resort
-            :func:`fallback.stop_in_place` with ``status = "fallback"``. So a plan is
-            returned for any finite input; check ``plan.status``.
+            The verified [`Plan`][slipwalk.mpc.plan.Plan]. By default (``on_infeasible="soften"``) a
+            tick whose hard QP has no verified solution is re-solved with slack and returned with
+            ``status = "degraded"`` and its ``violations`` (``"recovered"`` when the re-solve
+            violates nothing); if even that fails, the last resort
+            [`fallback.stop_in_place`][slipwalk.mpc.fallback.stop_in_place] with ``status =
+            "fallback"``. So a plan is returned for any finite input; check ``plan.status``.
 
         Raises:
             ParameterError: an input is malformed (the error names it).
@@ -276,7 +280,8 @@ class WalkingMPC:
         return self._plan_oriented(com, support, command, mu, footsteps)
 
     def _plan_oriented(self, com, support, command, mu, footsteps) -> Plan:
-        """:meth:`plan` the oriented way: inputs validated, the tick prepared and solved."""
+        """[`plan`][slipwalk.mpc.controller.WalkingMPC.plan] the oriented way: inputs validated, the
+        tick prepared and solved."""
         allowed = "a finite (vx, vy) [m/s] or (vx, vy, wz) [m/s, m/s, rad/s]"
         c = _floats("command", command, allowed)
         if c.shape not in ((2,), (3,)) or not np.all(np.isfinite(c)):
@@ -324,8 +329,9 @@ class WalkingMPC:
         steps: np.ndarray | None,
         memory: StrideMemory | None,
     ) -> Tick:
-        """The oriented tick of already validated inputs (:func:`turning.prepare`); the
-        closed loop's entry point, with its own stride ``memory``."""
+        """The oriented tick of already validated inputs
+        ([`turning.prepare`][slipwalk.mpc.turning.prepare]); the closed loop's entry point, with its
+        own stride ``memory``."""
         return prepare(
             self.params, com, stance, previous, yaws, phase, side, command, mu, steps,
             memory, self._oriented_get,
@@ -379,13 +385,14 @@ class WalkingMPC:
         )  # fmt: skip
 
     def solve(self, theta: np.ndarray, phase: int, side: int) -> Plan:
-        """:meth:`plan` on an already validated ``theta`` (12 + N,), which the plan keeps
-        a copy of; ``side`` a :class:`Side` or its value (+1 left, -1 right; plain ints
-        are the faster dictionary keys)."""
+        """[`plan`][slipwalk.mpc.controller.WalkingMPC.plan] on an already validated ``theta`` (12 +
+        N,), which the plan keeps a copy of; ``side`` a [`Side`][slipwalk.mpc.gait.Side] or its
+        value (+1 left, -1 right; plain ints are the faster dictionary keys)."""
         return self._solve(theta.copy(), phase, side)
 
     def _solve(self, theta: np.ndarray, phase: int, side: int) -> Plan:
-        """:meth:`solve` on a ``theta`` the plan may keep as it is (not copied)."""
+        """[`solve`][slipwalk.mpc.controller.WalkingMPC.solve] on a ``theta`` the plan may keep as
+        it is (not copied)."""
         key = (phase, side)
         pqp = self._qps.get(key) or self.parametric(phase, side)
         ws = self._workspaces.get(key) or self._workspace(key, pqp)

@@ -7,7 +7,7 @@ back where it was and the feet then alternate in place, so every reach constrain
 jerks are the least-squares answer to "ZMP on the centre of each sample's support, CoM
 velocity to zero", a fixed full-rank linear system. The plan is flagged ``fallback``
 with every hard row it violates. The turning path, whose QP lives in the stance foot's
-frame, uses :func:`unconstrained` instead.
+frame, uses [`unconstrained`][slipwalk.mpc.fallback.unconstrained] instead.
 """
 
 from __future__ import annotations
@@ -26,7 +26,8 @@ def stop_in_place(ctx: Context, theta: np.ndarray) -> np.ndarray:
 
     Args:
         ctx: the tick's (phase, side) context.
-        theta: (12 + N,) the tick's parameter vector (:meth:`terms.Inputs.theta`).
+        theta: (12 + N,) the tick's parameter vector
+            ([`terms.Inputs.theta`][slipwalk.mpc.terms.Inputs.theta]).
 
     Returns:
         (n,) ``[J_x, F_x, J_y, F_y]``, finite for every finite ``theta`` (zero jerks

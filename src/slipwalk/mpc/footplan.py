@@ -29,7 +29,8 @@ def check_plan(
     positions: bool = True,
     tol: float = 1e-9,
 ) -> None:
-    """Raise a :class:`ParameterError` naming the first step the reach rules forbid.
+    """Raise a [`ParameterError`][slipwalk.errors.ParameterError] naming the first step the reach
+    rules forbid.
 
     steps: (k, 3) the plan's footsteps; stance: (x, y, yaw) of the foot the first one is
     placed from, of side ``side`` (+1 left, -1 right). Each footstep must lie in the reach
@@ -132,8 +133,8 @@ def window(
     steps: np.ndarray,
     width: int,
 ) -> PlanWindow:
-    """The :class:`PlanWindow` of ``steps`` (k, 3) seen from the feet ``previous`` and
-    ``stance`` (x, y, yaw), ``width`` entries long (m + 2 + extra)."""
+    """The [`PlanWindow`][slipwalk.mpc.footplan.PlanWindow] of ``steps`` (k, 3) seen from the feet
+    ``previous`` and ``stance`` (x, y, yaw), ``width`` entries long (m + 2 + extra)."""
     k = len(steps)
     rows = np.empty((width, 3))
     rows[0], rows[1] = previous, stance
@@ -150,8 +151,9 @@ def plan_velocity(feet: np.ndarray, phase: int, N: int, S: int, T: float) -> np.
     """(N, 2) [m/s] the velocity of the feet's midpoint over each horizon sample.
 
     The midpoint of the two feet is taken at each landing and joined linearly: over step
-    ``s`` it moves by ``(F_s+1 - F_s-1) / 2`` in ``S T`` (``feet`` as in :class:`PlanWindow`;
-    zero once the robot is at rest). The reference a plan gives the CoM.
+    ``s`` it moves by ``(F_s+1 - F_s-1) / 2`` in ``S T`` (``feet`` as in
+    [`PlanWindow`][slipwalk.mpc.footplan.PlanWindow]; zero once the robot is at rest). The reference
+    a plan gives the CoM.
     """
     before, after = _steps_of(phase, N, S)
     out = feet[after] - feet[before]

@@ -112,8 +112,8 @@ class SupportState:
 
     def advanced(self, gait: GaitParams, landing: tuple[float, ...]) -> SupportState:
         """Support one sample later; ``landing`` (x, y) [m] or (x, y, yaw) [m, m, rad]
-        (:attr:`Plan.landing`), where the swing foot lands, is used (and checked) only when
-        the step ends; without a yaw the foot lands with yaw 0."""
+        ([`Plan.landing`][slipwalk.mpc.plan.Plan.landing]), where the swing foot lands, is used (and
+        checked) only when the step ends; without a yaw the foot lands with yaw 0."""
         if self.phase + 1 < gait.step_samples:
             return SupportState._trusted(
                 self.stance, self.previous, self.side, self.phase + 1,

@@ -2,9 +2,9 @@
 
 The yaws of the next footsteps come first (Herdt et al. 2010 do the same with a small
 QP on the trunk and feet yaws); every constraint row of the position QP is then written
-in the frame of the foot it belongs to (:mod:`slipwalk.mpc.oriented`). Yaws are in
-radians, counter-clockwise from the world x axis, and never wrapped: a robot walking
-circles accumulates yaw.
+in the frame of the foot it belongs to ([`slipwalk.mpc.oriented`][slipwalk.mpc.oriented]). Yaws are
+in radians, counter-clockwise from the world x axis, and never wrapped: a robot walking circles
+accumulates yaw.
 
 The planner solves, exactly,
 ``min sum_j (theta_j - theta_{j-1} - wz S T)²  s.t.  |theta_j - theta_{j-1}| <= max_step_yaw``
@@ -44,7 +44,8 @@ def step_turn(wz: float, gait: GaitParams) -> float:
 
 def planned_yaws(stance_yaw: float, wz: float, gait: GaitParams) -> np.ndarray:
     """(m + 2,) [rad] yaws of the next footsteps, the first being where the swing foot
-    lands: ``stance_yaw + j d`` with ``d`` = :func:`step_turn` (the exact optimum above)."""
+    lands: ``stance_yaw + j d`` with ``d`` = [`step_turn`][slipwalk.mpc.orientation.step_turn] (the
+    exact optimum above)."""
     d = step_turn(wz, gait)
     return stance_yaw + d * np.arange(1.0, gait.footsteps + EXTRA_YAWS + 1)
 
@@ -75,7 +76,7 @@ class YawWeights:
     row mixes (zero rows otherwise); two_feet: whether any row has two feet. headings:
     (2 N, m + 4) the heading at the end of each sample, then at its middle. Each row of
     ``angles`` and ``headings`` sums to 1, so they commute with a change of frame.
-    facets: the friction polygon's, for :func:`polygon_scale`.
+    facets: the friction polygon's, for [`polygon_scale`][slipwalk.mpc.orientation.polygon_scale].
     """
 
     angles: np.ndarray
@@ -107,7 +108,8 @@ def _heading_row(q: float, S: int, width: int) -> np.ndarray:
 def yaw_weights(
     gait: GaitParams, phase: int, layout: Layout, terminal: np.ndarray, facets: int = 4
 ) -> YawWeights:
-    """The :class:`YawWeights` of a horizon starting ``phase`` samples into a step.
+    """The [`YawWeights`][slipwalk.mpc.orientation.YawWeights] of a horizon starting ``phase``
+    samples into a step.
 
     layout: the support layout of the horizon; terminal: (m + 2,) weights of the support
     that the terminal constraint uses (one foot, or two for a robot at rest); facets: of
@@ -119,7 +121,7 @@ def yaw_weights(
     S = gait.step_samples
     reach = np.eye(m2)[1 : m2 - 1]  # footstep j is placed from foot j - 1
     # the friction polygon of a sample on two feet (double support, at rest) is midway
-    # between them, shrunk to fit both (:func:`polygon_scale`), whatever the ZMP box is on
+    # between them, shrunk to fit both (`polygon_scale`), whatever the ZMP box is on
     friction = np.zeros((N, m2))
     for i, (step, two) in enumerate(zip(layout.step, layout.double_support, strict=True)):
         cols = (step, step + 1) if two else (step + 1,)
@@ -155,22 +157,23 @@ def _spread(weights: np.ndarray) -> np.ndarray:
 class Orientation:
     """The yaws of one tick and the frames they give each constraint row.
 
-    The position QP is solved in the frame of the stance foot (yaw :attr:`frame`): its
+    The position QP is solved in the frame of the stance foot (yaw `frame`): its
     rows depend only on the yaws relative to it, which repeat from step to step on a
     steady turn, so the constraint matrix (and the solver's factor of it) is reused.
 
     Attributes:
         yaws: (m + 2,) [rad] previous, stance, planned footsteps 1..m (world).
         frame: [rad] the stance foot's yaw, the frame of the QP.
-        phi: (2 N + m + 2,) [rad] the rows' yaws relative to :attr:`frame`: each
+        phi: (2 N + m + 2,) [rad] the rows' yaws relative to `frame`: each
             sample's ZMP box, the foot each footstep is placed from, the terminal box,
             each sample's friction polygon, and the world (``-frame``, for
             ``orientation = "world"`` friction).
         scale: (2 N + m + 2,) [-] the size of each of those boxes relative to the sole
-            (:func:`box_scale`) and of each polygon relative to the cone's
-            (:func:`polygon_scale`); 1 unless it lies between two feet that differ.
+            ([`box_scale`][slipwalk.mpc.orientation.box_scale]) and of each polygon relative to the
+            cone's ([`polygon_scale`][slipwalk.mpc.orientation.polygon_scale]); 1 unless it lies
+            between two feet that differ.
         heading_end, heading_mid: (N,) [rad] the robot's heading relative to
-            :attr:`frame` at the end and in the middle of each sample.
+            `frame` at the end and in the middle of each sample.
     """
 
     __slots__ = ("yaws", "frame", "phi", "scale", "heading_end", "heading_mid")
@@ -200,9 +203,9 @@ class Orientation:
 def orient(
     weights: YawWeights, yaws: np.ndarray, half: np.ndarray, world: bool = False
 ) -> Orientation:
-    """The :class:`Orientation` of a tick from its extended yaw vector (m + 4,) [rad]
-    ``[previous, stance, F_1 .. F_m+2]`` (the last two only shape the heading); half:
-    (2,) [m] the half sole; world: friction polygons stay in the world's axes."""
+    """The [`Orientation`][slipwalk.mpc.orientation.Orientation] of a tick from its extended yaw
+    vector (m + 4,) [rad] ``[previous, stance, F_1 .. F_m+2]`` (the last two only shape the
+    heading); half: (2,) [m] the half sole; world: friction polygons stay in the world's axes."""
     frame = float(yaws[1])
     rel = yaws - frame
     phi = np.empty(weights.angles.shape[0] + 1)
@@ -217,9 +220,10 @@ def orient(
 def orient_turn(
     weights: YawWeights, previous: float, stance: float, d: float, half: np.ndarray, world: bool
 ) -> Orientation:
-    """:func:`orient` for a command that turns every planned foot by ``d`` [rad] from the
-    one before (:func:`planned_yaws`), from the previous and stance yaws [rad]; the same
-    numbers with a few operations (the hot path of a turning command)."""
+    """[`orient`][slipwalk.mpc.orientation.orient] for a command that turns every planned foot by
+    ``d`` [rad] from the one before ([`planned_yaws`][slipwalk.mpc.orientation.planned_yaws]), from
+    the previous and stance yaws [rad]; the same numbers with a few operations (the hot path of a
+    turning command)."""
     delta = previous - stance
     phi = weights.a0 * delta
     phi += weights.a1 * d
@@ -251,9 +255,10 @@ def polygon_scale(delta: np.ndarray, facets: int) -> np.ndarray:
 
 
 def _scale(weights: YawWeights, rel: np.ndarray | None, half: np.ndarray, n: int) -> np.ndarray:
-    """(n,) the scales of the rows: :func:`box_scale` and :func:`polygon_scale` of their
-    spread where a box or a polygon lies between two feet (``rel`` the yaw vector relative
-    to the stance), else ones (shared)."""
+    """(n,) the scales of the rows: [`box_scale`][slipwalk.mpc.orientation.box_scale] and
+    [`polygon_scale`][slipwalk.mpc.orientation.polygon_scale] of their spread where a box or a
+    polygon lies between two feet (``rel`` the yaw vector relative to the stance), else ones
+    (shared)."""
     if weights.two_feet and rel is not None:
         spread = weights.spread @ rel
         if spread.any():

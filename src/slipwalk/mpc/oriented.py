@@ -1,10 +1,10 @@
 """The QP of a tick whose feet turn: every constraint row in the frame of its foot.
 
 The decision vector is the paper's, ``u = [J_x, F_x, J_y, F_y]`` in world axes; the yaws
-are decided first (:mod:`slipwalk.mpc.orientation`). Each constraint bounds a projection
-of a world vector ``v = (X u + e_x, Y u + e_y)`` (the ZMP minus its box centre, a step
-between two feet, the CoM acceleration, the DCM minus its box centre) on a normal
-``(a, b)`` given in a foot's frame turned by the yaw ``phi`` of that row's foot:
+are decided first ([`slipwalk.mpc.orientation`][slipwalk.mpc.orientation]). Each constraint bounds a
+projection of a world vector ``v = (X u + e_x, Y u + e_y)`` (the ZMP minus its box centre, a step
+between two feet, the CoM acceleration, the DCM minus its box centre) on a normal ``(a, b)`` given
+in a foot's frame turned by the yaw ``phi`` of that row's foot:
 
     ``n = R(phi) (a, b)``,  ``n . v = cos(phi) (P u + e_P) + sin(phi) (Q u + e_Q)``
 
@@ -12,19 +12,20 @@ with ``P = a X + b Y`` and ``Q = -b X + a Y``. ``P``, ``Q`` (and H) do not depen
 tick; ``e_P``, ``e_Q``, the gradient and the bounds are affine in the tick's parameter
 vector. So the per-tick work is one matrix-vector product (as on the straight path), the
 cosines and sines of one angle per sample, and ``A = diag(c) P + diag(s) Q``. With every
-yaw zero this is the QP of :func:`slipwalk.mpc.qp.build` (tested); straight walking keeps
-that path.
+yaw zero this is the QP of [`slipwalk.mpc.qp.build`][slipwalk.mpc.qp.build] (tested); straight
+walking keeps that path.
 
 Which yaw each row takes (``docs/guide/turning.md``): a ZMP row its sample's box (the foot
 it stands on, or the mean of two feet for a box between them, shrunk to fit, see
-:func:`orientation.box_scale`); a reach row the foot the step is placed from; a friction
-row its stance foot in single support and, in double support, the mean of both feet's
-yaws with the polygon shrunk to fit inside either's (:func:`orientation.polygon_scale`;
-``orientation = "stance"``), or the world's (``"world"``); the terminal DCM row its box. The QP is written in the frame of the stance foot (every
-position and velocity of the tick turned by minus its yaw), so its rows depend on the
-yaws relative to that foot only.
+[`orientation.box_scale`][slipwalk.mpc.orientation.box_scale]); a reach row the foot the step is
+placed from; a friction row its stance foot in single support and, in double support, the mean of
+both feet's yaws with the polygon shrunk to fit inside either's
+([`orientation.polygon_scale`][slipwalk.mpc.orientation.polygon_scale]; ``orientation = "stance"``),
+or the world's (``"world"``); the terminal DCM row its box. The QP is written in the frame of the
+stance foot (every position and velocity of the tick turned by minus its yaw), so its rows depend on
+the yaws relative to that foot only.
 
-Parameter vector of a tick (:meth:`TickInputs.theta`):
+Parameter vector of a tick ([`TickInputs.theta`][slipwalk.mpc.oriented.TickInputs.theta]):
 ``[com (6), stance (2), previous (2), reference (2 N), mu (N), plan (2 m)]``.
 """
 
@@ -81,7 +82,8 @@ class TickInputs:
 
     @classmethod
     def from_theta(cls, theta: np.ndarray, N: int, m: int) -> TickInputs:
-        """Inverse of :meth:`theta`; theta (10 + 3 N + 2 m,) or a batch (..., B)."""
+        """Inverse of [`theta`][slipwalk.mpc.oriented.TickInputs.theta]; theta (10 + 3 N + 2 m,) or
+        a batch (..., B)."""
         rest = theta.shape[1:]
         r, f = 10 + 2 * N, 10 + 3 * N
         return cls(
@@ -102,8 +104,8 @@ def theta_size(N: int, m: int) -> int:
 @dataclass(frozen=True)
 class OrientedContext:
     """What is fixed for one (phase, side, plan end): the straight context with the layout
-    of a plan that ends (:func:`footplan.rest_layout`), the terminal support, the yaw
-    weights and which planned footsteps a plan pulls (``track`` mode).
+    of a plan that ends ([`footplan.rest_layout`][slipwalk.mpc.footplan.rest_layout]), the terminal
+    support, the yaw weights and which planned footsteps a plan pulls (``track`` mode).
     """
 
     ctx: Context
@@ -168,8 +170,8 @@ def stride_velocity(ctx: Context, x: TickInputs, axis: int) -> Affine:
 
 def cost_terms(octx: OrientedContext, x: TickInputs) -> Iterator[tuple[float, Affine]]:
     """Every weighted cost term over both axes; zero weights skipped. The paper's terms
-    (:mod:`slipwalk.mpc.costs`) with a velocity reference per sample (or per stride) and
-    the pull of a plan (``track``)."""
+    ([`slipwalk.mpc.costs`][slipwalk.mpc.costs]) with a velocity reference per sample (or per
+    stride) and the pull of a plan (``track``)."""
     ctx = octx.ctx
     params = ctx.params
     w = params.weights
@@ -250,7 +252,8 @@ def _terminal_support(octx: OrientedContext, x: TickInputs, axis: int) -> Affine
 
 
 def families(octx: OrientedContext, x: TickInputs) -> Iterator[Family]:
-    """Every constraint family, in the order of :func:`constraints.blocks`."""
+    """Every constraint family, in the order of
+    [`constraints.blocks`][slipwalk.mpc.constraints.blocks]."""
     ctx = octx.ctx
     params = ctx.params
     r, g, m = params.robot, params.gait, ctx.idx.m
@@ -300,7 +303,7 @@ class Pieces:
     """The QP of a tick before its rows are turned: ``A = diag(c) P + diag(s) Q``,
     ``lb = lo scale - (c e_P + s e_Q)`` and likewise ``ub``, with ``c, s`` the cosine
     and sine of each row's yaw ``phi[index]`` and ``scale = scale[index]``
-    (:class:`~slipwalk.mpc.orientation.Orientation`).
+    ([`Orientation`][slipwalk.mpc.orientation.Orientation]).
 
     H (n, n), g (n,), P and Q (k, n), e_P, e_Q, lo, hi (k,) (or (., B) when probed);
     index: (k,) row -> entry of the tick's angle vector.
@@ -320,7 +323,7 @@ class Pieces:
 
 def _angle_index(fam: Family, rows: int, N: int, m: int, world_friction: bool) -> np.ndarray:
     """(rows,) where the rows of ``fam`` read their yaw (and scale) in
-    :attr:`Orientation.phi` ``[support (N), reach (m), terminal, friction (N), world]``."""
+    `Orientation.phi` ``[support (N), reach (m), terminal, friction (N), world]``."""
     if fam.angle == "friction" and world_friction:
         return np.full(rows, 2 * N + m + 1)
     start = {"support": 0, "reach": N, "terminal": N + m, "friction": N + m + 1}[fam.angle]
@@ -328,7 +331,8 @@ def _angle_index(fam: Family, rows: int, N: int, m: int, world_friction: bool) -
 
 
 def pieces(octx: OrientedContext, x: TickInputs) -> Pieces:
-    """The :class:`Pieces` of a tick, assembled from the terms (the reference path)."""
+    """The [`Pieces`][slipwalk.mpc.oriented.Pieces] of a tick, assembled from the terms (the
+    reference path)."""
     ctx = octx.ctx
     n = ctx.idx.n
     H = np.zeros((n, n))
@@ -393,15 +397,15 @@ def turn(
     scale: np.ndarray,
     blocks: tuple[RowBlock, ...],
 ) -> QP:
-    """The QP with every row turned into its foot's frame (the formula of :class:`Pieces`;
-    ``scale`` (k,) the box scale of each row)."""
+    """The QP with every row turned into its foot's frame (the formula of
+    [`Pieces`][slipwalk.mpc.oriented.Pieces]; ``scale`` (k,) the box scale of each row)."""
     e = rows.c * e_p + rows.s * e_q
     return QP(H, g, rows.A, lo * scale - e, hi * scale - e, blocks)
 
 
 def build(octx: OrientedContext, x: TickInputs, o: Orientation) -> QP:
     """The oriented QP of one tick from the terms (the plain reference path); ``x`` in
-    the frame of the stance foot (:attr:`Orientation.frame`), as the QP is."""
+    the frame of the stance foot (`Orientation.frame`), as the QP is."""
     p = pieces(octx, x)
     rows = turned_rows(p.P, p.Q, p.index, o.phi)
     return turn(p.H, p.g, rows, p.e_p, p.e_q, p.lo, p.hi, o.scale[p.index], p.blocks)
@@ -425,7 +429,7 @@ class FixedFeet:
     H_feet: np.ndarray
     blocks: tuple[RowBlock, ...]
     plan: int  # where the plan starts in theta
-    # the row parts P, Q (:class:`Pieces`) of the kept rows, on the jerks and on the feet
+    # the row parts P, Q (`Pieces`) of the kept rows, on the jerks and on the feet
     P: np.ndarray | None = None
     Q: np.ndarray | None = None
     P_feet: np.ndarray | None = None
@@ -478,11 +482,11 @@ class TurnedMap:
     """The rows of one key for one set of yaws, and once they repeat, the whole tick as
     one map ``[g; lb; ub] = S @ theta + s0`` (as on the straight path).
 
-    phi, scale: the yaws and box scales (:class:`Orientation`) it is for; c, s, sc: (k,)
-    each row's cosine, sine and box scale; A: the turned rows (over the jerks alone for a
-    ``fixed`` plan), A_feet their footstep columns (``fixed`` only); uses: ticks it
-    served; S, s0: the folded map, None until it served :data:`FOLD_AFTER` ticks
-    (:meth:`OrientedQP.qp`).
+    phi, scale: the yaws and box scales ([`Orientation`][slipwalk.mpc.orientation.Orientation]) it
+    is for; c, s, sc: (k,) each row's cosine, sine and box scale; A: the turned rows (over the jerks
+    alone for a ``fixed`` plan), A_feet their footstep columns (``fixed`` only); uses: ticks it
+    served; S, s0: the folded map, None until it served `FOLD_AFTER` ticks
+    ([`OrientedQP.qp`][slipwalk.mpc.oriented.OrientedQP.qp]).
     """
 
     __slots__ = ("phi", "scale", "c", "s", "sc", "A", "A_feet", "uses", "S", "s0")
@@ -495,7 +499,7 @@ class TurnedMap:
         self.s0: np.ndarray | None = None
 
     def same(self, o: Orientation) -> bool:
-        """Whether ``o`` turns the rows as this map does (within :data:`SAME_ANGLE`)."""
+        """Whether ``o`` turns the rows as this map does (within `SAME_ANGLE`)."""
         if o.phi is self.phi and o.scale is self.scale:  # a memo's (turning.prepare)
             return True
         if np.abs(o.phi - self.phi).max() > SAME_ANGLE:
@@ -508,9 +512,9 @@ class OrientedQP:
     """The oriented QP of one (phase, side, plan end) as a function of the tick.
 
     ``[g; e_P; e_Q; lo; hi] = S @ theta + s0`` (S (n + 4k, p)); H, P, Q constant. A tick
-    turns the rows (:class:`TurnedMap`); when a key's yaws repeat (a steady turn), the
-    turn is folded into one map of ``theta`` to ``[g; lb; ub]``, so such a tick costs one
-    product, as on the straight path. fixed: the reduction of a ``fixed`` plan.
+    turns the rows ([`TurnedMap`][slipwalk.mpc.oriented.TurnedMap]); when a key's yaws repeat (a
+    steady turn), the turn is folded into one map of ``theta`` to ``[g; lb; ub]``, so such a tick
+    costs one product, as on the straight path. fixed: the reduction of a ``fixed`` plan.
     """
 
     H: np.ndarray
@@ -524,7 +528,8 @@ class OrientedQP:
 
     @classmethod
     def probe(cls, octx: OrientedContext) -> OrientedQP:
-        """Evaluate :func:`pieces` on the batch ``[0, e_1, ..., e_p]`` in one pass."""
+        """Evaluate [`pieces`][slipwalk.mpc.oriented.pieces] on the batch ``[0, e_1, ..., e_p]`` in
+        one pass."""
         N, m = octx.ctx.idx.N, octx.ctx.idx.m
         p = theta_size(N, m)
         batch = pieces(octx, TickInputs.from_theta(np.hstack([np.zeros((p, 1)), np.eye(p)]), N, m))

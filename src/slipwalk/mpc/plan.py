@@ -29,16 +29,17 @@ class Plan:
     """The MPC's answer for one tick.
 
     Everything but the decision vector is derived from it when first read (and kept),
-    so a controller that reads only :attr:`jerk` and :attr:`footsteps` pays for those.
-    Arrays are per horizon sample (N rows, the state at the END of each sample) and
-    axis (x, y) columns.
+    so a controller that reads only [`jerk`][slipwalk.mpc.plan.Plan.jerk] and
+    [`footsteps`][slipwalk.mpc.plan.Plan.footsteps] pays for those. Arrays are per horizon sample (N
+    rows, the state at the END of each sample) and axis (x, y) columns.
 
     Attributes:
         u: (2 (N + m),) decision vector ``[J_x, F_x, J_y, F_y]`` [m/s^3, m].
-        theta: (12 + N,) what it was planned from (:meth:`terms.Inputs.theta`).
+        theta: (12 + N,) what it was planned from
+            ([`terms.Inputs.theta`][slipwalk.mpc.terms.Inputs.theta]).
         ctx: the (phase, side) context: prediction matrices, support layout.
         status: ``"optimal"``; ``"degraded"`` (the hard QP had no verified solution:
-            re-solved with slack, see :attr:`violations`); ``"recovered"`` (the solver
+            re-solved with slack, see `violations`); ``"recovered"`` (the solver
             failed but the re-solve violates nothing).
         solver: name of the backend that solved it.
         solve_time: [s] the backend's time, re-solves included.
@@ -98,7 +99,7 @@ class Plan:
 
     @property
     def degraded(self) -> bool:
-        """Whether some hard constraint is violated (see :attr:`violations`)."""
+        """Whether some hard constraint is violated (see `violations`)."""
         return bool(self.violations)
 
     def _axis(self, axis: int) -> tuple[np.ndarray, np.ndarray]:
@@ -119,9 +120,10 @@ class Plan:
     def footsteps(self) -> np.ndarray:
         """(m, 2) [m] planned footstep positions, the next one first.
 
-        A footstep that no horizon sample stands on (see :attr:`used_footsteps`; e.g.
-        the second one right after a landing, in ``previous-foot`` mode) is set only by
-        its reach constraint and the tiny regulariser, which pulls it to the stance foot.
+        A footstep that no horizon sample stands on (see
+        [`used_footsteps`][slipwalk.mpc.plan.Plan.used_footsteps]; e.g. the second one right after a
+        landing, in ``previous-foot`` mode) is set only by its reach constraint and the tiny
+        regulariser, which pulls it to the stance foot.
         """
         return self.u[self.ctx.foot_index]
 
@@ -189,7 +191,8 @@ class Plan:
     @property
     def landing(self) -> tuple[float, float, float]:
         """(x, y, yaw) [m, m, rad] where the swing foot lands (the next footstep): what
-        :meth:`SupportState.advanced` takes when the step ends."""
+        [`SupportState.advanced`][slipwalk.mpc.gait.SupportState.advanced] takes when the step
+        ends."""
         x, y = self.footsteps[0]
         o = self.orientation
         return (float(x), float(y), float(o.planned[0]) if o is not None else 0.0)

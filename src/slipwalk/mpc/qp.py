@@ -2,13 +2,15 @@
 
 Two paths give the same numbers:
 
-* :func:`build` assembles from the cost and constraint terms for one tick (the plain,
+* [`build`][slipwalk.mpc.qp.build] assembles from the cost and constraint terms for one tick (the
+plain,
   readable reference);
-* :class:`ParametricQP` holds, for one (phase, side), the constant ``H`` and ``A`` and
-  the matrices that map the tick's parameter vector ``theta`` (:meth:`Inputs.theta`) to
-  ``g``, ``lb`` and ``ub``. The QP data are affine in ``theta``, so probing
-  :func:`build` at ``theta = 0`` and at each unit vector recovers them exactly; the
-  per-tick work is then three small matrix-vector products.
+* [`ParametricQP`][slipwalk.mpc.qp.ParametricQP] holds, for one (phase, side), the constant ``H``
+and ``A`` and
+  the matrices that map the tick's parameter vector ``theta``
+  ([`Inputs.theta`][slipwalk.mpc.terms.Inputs.theta]) to ``g``, ``lb`` and ``ub``. The QP data are
+  affine in ``theta``, so probing [`build`][slipwalk.mpc.qp.build] at ``theta = 0`` and at each unit
+  vector recovers them exactly; the per-tick work is then three small matrix-vector products.
 """
 
 from __future__ import annotations
@@ -79,7 +81,8 @@ def _column(bound: np.ndarray, e: np.ndarray) -> np.ndarray:
 def build(ctx: Context, x: Inputs) -> QP:
     """The QP of one tick, assembled from the terms (reference path).
 
-    With batched inputs (see :class:`Inputs`) g, lb and ub get a trailing batch axis.
+    With batched inputs (see [`Inputs`][slipwalk.mpc.terms.Inputs]) g, lb and ub get a trailing
+    batch axis.
     """
     n = ctx.idx.n
     H = np.zeros((n, n))
@@ -130,7 +133,8 @@ class ParametricQP:
 
     @classmethod
     def probe(cls, ctx: Context) -> ParametricQP:
-        """Evaluate :func:`build` on the batch ``[0, e_1, ..., e_p]`` in one pass."""
+        """Evaluate [`build`][slipwalk.mpc.qp.build] on the batch ``[0, e_1, ..., e_p]`` in one
+        pass."""
         p = 12 + ctx.idx.N
         batch = build(ctx, Inputs.from_theta(np.hstack([np.zeros((p, 1)), np.eye(p)])))
         data = np.vstack([batch.g, batch.lb, batch.ub])  # (n + 2k, 1 + p)

@@ -28,9 +28,9 @@ SLACK_REGULARISER = 1.0  # [1/m^2, s^4/m^2]
 
 
 def penalty_for(weights: Weights) -> float:
-    """The slack penalty for a cost: :data:`NEARLY_LP_PENALTY` when nothing but the
+    """The slack penalty for a cost: `NEARLY_LP_PENALTY` when nothing but the
     regulariser gives the footsteps curvature (``gamma = delta = 0``), else
-    :data:`SLACK_PENALTY`."""
+    `SLACK_PENALTY`."""
     return NEARLY_LP_PENALTY if weights.gamma == 0 and weights.delta == 0 else SLACK_PENALTY
 
 
@@ -40,7 +40,7 @@ def soften(qp: QP, penalty: float = SLACK_PENALTY) -> QP:
     Variables ``[u (n); s (ks)]``; rows ``A_i u - s_i <= ub_i`` and ``A_i u + s_i >= lb_i``;
     cost ``+ penalty * sum(s) + SLACK_REGULARISER/2 ||s||^2``: an exact penalty, so
     whenever the hard QP is feasible its solution is the softened one's (as long as the
-    penalty is above the multipliers; see :func:`penalty_for`).
+    penalty is above the multipliers; see [`penalty_for`][slipwalk.mpc.soften.penalty_for]).
     """
     n = qp.H.shape[0]
     soft = np.zeros(qp.A.shape[0], dtype=bool)

@@ -2,8 +2,8 @@
 
 The decision vector is ``u = [J_x (N), F_x (m), J_y (N), F_y (m)]``: jerks [m/s^3]
 over the horizon and planned footstep positions [m]. Every cost is ``w/2 ||M u + e||²``
-and every constraint ``lo <= M u + e <= hi`` for an :class:`Affine` ``(M, e)``, so the
-assembler in :mod:`slipwalk.qp` only sums and stacks.
+and every constraint ``lo <= M u + e <= hi`` for an [`Affine`][slipwalk.mpc.terms.Affine] ``(M,
+e)``, so the assembler in [`slipwalk.mpc.qp`][slipwalk.mpc.qp] only sums and stacks.
 """
 
 from __future__ import annotations
@@ -68,7 +68,8 @@ class Inputs:
 
     @classmethod
     def from_theta(cls, theta: np.ndarray) -> Inputs:
-        """Inverse of :meth:`theta`; theta (12 + N,) or a batch (12 + N, B)."""
+        """Inverse of [`theta`][slipwalk.mpc.terms.Inputs.theta]; theta (12 + N,) or a batch (12 +
+        N, B)."""
         rest = theta.shape[1:]
         return cls(
             theta[:6].reshape(2, 3, *rest), theta[6:8], theta[8:10], theta[10:12], theta[12:]

@@ -2,7 +2,7 @@
 
 A command ``(vx, vy)`` is in the robot's heading frame (vx forward, vy to the left, as a
 joystick or ROS ``cmd_vel``); the heading turns over the horizon
-(:mod:`slipwalk.mpc.orientation`), so the reference turns with it:
+([`slipwalk.mpc.orientation`][slipwalk.mpc.orientation]), so the reference turns with it:
 
 * ``"sample"``: the CoM velocity wanted at the end of each sample, ``R(h_i) v``;
 * ``"stride"``: the CoM's displacement over the stride (two steps, ``2 S`` samples)
@@ -10,14 +10,16 @@ joystick or ROS ``cmd_vel``); the heading turns over the horizon
   a whole period of the sway of walking (the CoM swings towards each stance foot in turn),
   so asking its mean velocity to match leaves the sway free, where the per-sample cost
   fights it (and loses most of a lateral command). The windows reach up to ``2 S - 1``
-  samples into the past: :class:`StrideMemory` keeps those positions and displacements.
+  samples into the past: [`StrideMemory`][slipwalk.mpc.tracking.StrideMemory] keeps those positions
+  and displacements.
 
 A stride window holds the CoM to the reference's displacement, so it follows a change of
 the reference exactly, where the per-sample cost trades it against the rest: a step of
 the command from rest to 1 m/s drove the CoM to its friction and reach limits within the
 first step, and a command beyond what the steps can reach kept pushing until the QP had
 no solution. So in ``"stride"`` mode the command is first brought within the steps' reach
-(:func:`within_reach`) and followed at most at :data:`STRIDE_ACCELERATION`.
+([`within_reach`][slipwalk.mpc.tracking.within_reach]) and followed at most at
+`STRIDE_ACCELERATION`.
 """
 
 from __future__ import annotations
@@ -45,7 +47,7 @@ def turned(heading: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 def within_reach(v: tuple[float, float], d: float, gait: GaitParams) -> tuple[float, float]:
     """The heading-frame command ``v`` [m/s], scaled down (direction kept) to
-    :data:`REACH_MARGIN` of what the steps reach when each turns by ``d`` [rad].
+    `REACH_MARGIN` of what the steps reach when each turns by ``d`` [rad].
 
     A step of length ``L = |v| S T`` along the path is seen from the foot it is placed
     from at the angle ``phi = atan2(vy, vx) + d/2`` (the chord of a turn leans by half
@@ -89,9 +91,9 @@ class StrideMemory:
 
     def ramp(self, command: tuple[float, float], d: float, N: int) -> tuple[np.ndarray, bool]:
         """(2, N) [m/s] the heading-frame reference of each horizon sample: the command
-        within the steps' reach (:func:`within_reach`, each step turning by ``d`` [rad]),
-        approached from the last reference at most at :data:`STRIDE_ACCELERATION`; and
-        whether it is that command throughout (steady)."""
+        within the steps' reach ([`within_reach`][slipwalk.mpc.tracking.within_reach], each step
+        turning by ``d`` [rad]), approached from the last reference at most at
+        `STRIDE_ACCELERATION`; and whether it is that command throughout (steady)."""
         target = within_reach(command, d, self.gait)
         if target == self.velocity:
             key = (*target, N)
@@ -106,9 +108,10 @@ class StrideMemory:
         return last[:, None] + change, False
 
     def reference(self, position: np.ndarray, displacements: np.ndarray) -> np.ndarray:
-        """(2, N) :class:`~slipwalk.mpc.oriented.TickInputs` ``reference`` of the tick
+        """(2, N) [`TickInputs`][slipwalk.mpc.oriented.TickInputs] ``reference`` of the tick
         whose CoM is at ``position`` (2,) [m] and whose samples' reference displacements
-        are ``displacements`` (2, N) [m] (call once per tick, then :meth:`executed`)."""
+        are ``displacements`` (2, N) [m] (call once per tick, then
+        [`executed`][slipwalk.mpc.tracking.StrideMemory.executed])."""
         D = self.stride
         if self.starts is None:
             self.starts = np.repeat(np.asarray(position, float)[:, None], D, axis=1)

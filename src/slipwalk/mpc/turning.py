@@ -1,10 +1,11 @@
 """One tick of the oriented MPC: yaws first, then the references, then the position QP.
 
-:class:`WalkingMPC` sends a tick here when its feet have yaws, the command turns, a
-footstep plan is given, or ``velocity_tracking = "stride"``; otherwise it keeps the
-paper's axis-aligned path. This module prepares the tick (:func:`prepare`); its QP is
-:class:`~slipwalk.mpc.oriented.OrientedQP`'s, solving and checking the controller's, as
-on the straight path.
+[`WalkingMPC`][slipwalk.mpc.controller.WalkingMPC] sends a tick here when its feet have yaws, the
+command turns, a footstep plan is given, or ``velocity_tracking = "stride"``; otherwise it keeps the
+paper's axis-aligned path. This module prepares the tick
+([`prepare`][slipwalk.mpc.turning.prepare]); its QP is
+[`OrientedQP`][slipwalk.mpc.oriented.OrientedQP]'s, solving and checking the controller's, as on the
+straight path.
 """
 
 from __future__ import annotations
@@ -27,14 +28,14 @@ class Tick:
     """A prepared tick of the oriented path, in the frame of the stance foot.
 
     key: (phase, side, plan footsteps left in the horizon or None, planned). theta: the
-    oriented parameter vector (:class:`~slipwalk.mpc.oriented.TickInputs`) in the stance
-    frame, whose ``mu`` part a terrain re-solve may overwrite (:attr:`mu`). base: (12 + N,)
-    the axis-aligned parameter vector in the world (what :attr:`Plan.theta` reports).
-    orientation: the yaws (:attr:`Orientation.frame` the stance foot's). displacement: (2,)
-    [m] the world reference displacement of the sample about to be executed and
-    heading_velocity (2,) [m/s] its heading-frame reference (stride memory:
-    :meth:`StrideMemory.executed`). wz: [rad/s] the commanded yaw rate. layout: the
-    tick's support layout (a plan that ends changes it).
+    oriented parameter vector ([`TickInputs`][slipwalk.mpc.oriented.TickInputs]) in the stance
+    frame, whose ``mu`` part a terrain re-solve may overwrite
+    ([`mu`][slipwalk.mpc.turning.Tick.mu]). base: (12 + N,) the axis-aligned parameter vector in the
+    world (what `Plan.theta` reports). orientation: the yaws (`Orientation.frame` the stance
+    foot's). displacement: (2,) [m] the world reference displacement of the sample about to be
+    executed and heading_velocity (2,) [m/s] its heading-frame reference (stride memory:
+    [`StrideMemory.executed`][slipwalk.mpc.tracking.StrideMemory.executed]). wz: [rad/s] the
+    commanded yaw rate. layout: the tick's support layout (a plan that ends changes it).
     """
 
     key: tuple[int, int, int | None, bool]
@@ -50,7 +51,7 @@ class Tick:
 
     @property
     def mu(self) -> np.ndarray:
-        """(N,) view of the ``mu`` part of :attr:`theta`."""
+        """(N,) view of the ``mu`` part of `theta`."""
         r = 10 + 2 * self.N
         return self.theta[r : r + self.N]
 
@@ -82,9 +83,9 @@ def prepare(
     (vx, vy, wz) in the heading frame; mu (N,); steps: (k, 3) the plan's next footsteps
     (x, y, yaw), None without a plan; memory: the stride memory (stride tracking only),
     which records the tick's CoM position. ``contexts(key)`` returns the key's entry: its
-    :class:`~slipwalk.mpc.oriented.OrientedContext` as ``ctx`` and a ``memo`` slot this
-    function keeps (:class:`TurnMemo`, :class:`PlanMemo`). Inputs are trusted (validated
-    by the caller).
+    [`OrientedContext`][slipwalk.mpc.oriented.OrientedContext] as ``ctx`` and a ``memo`` slot this
+    function keeps ([`TurnMemo`][slipwalk.mpc.turning.TurnMemo],
+    [`PlanMemo`][slipwalk.mpc.turning.PlanMemo]). Inputs are trusted (validated by the caller).
     """
     g = params.gait
     N, m, S, T = g.horizon, g.footsteps, g.step_samples, g.sample_time

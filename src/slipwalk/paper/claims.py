@@ -2,11 +2,12 @@
 
 One function per claim id, each implementing the "measured as" column and the band of
 the claims table on plain column data, so a claim reads the same from an in-memory
-:class:`~slipwalk.simulation.Run` and from the CSV files that ``slipwalk reproduce``
-writes (:meth:`RunData.from_run`, :meth:`RunData.from_dir`).
+[`Run`][slipwalk.scenario.closed_loop.Run] and from the CSV files that ``slipwalk reproduce``
+writes ([`RunData.from_run`][slipwalk.paper.claims.RunData.from_run],
+[`RunData.from_dir`][slipwalk.paper.claims.RunData.from_dir]).
 
 Windows are on the sample END time ``t``: ``start <= t < stop`` [s]
-(:func:`slipwalk.metrics.in_window`). The RCoF of a sample is
+([`in_window`][slipwalk.scenario.metrics.in_window]). The RCoF of a sample is
 ``(rcof_x, rcof_y) = com_a / g`` at its end.
 """
 
@@ -382,7 +383,8 @@ def c4c(s2: RunData) -> tuple[str, dict[str, float], bool]:
 
 
 def c4d(s2: RunData) -> tuple[str, dict[str, float], bool]:
-    """Mean ZMP x travel per foot (:func:`zmp_travel`): >= 0.05 m after and >= 3 x before.
+    """Mean ZMP x travel per foot ([`zmp_travel`][slipwalk.paper.claims.zmp_travel]): >= 0.05 m
+    after and >= 3 x before.
 
     The double-support sample that ends a foot's stay counts (previous-foot mode assigns
     it to that foot); the ZMP still moves forward on it, so leaving it out roughly halves

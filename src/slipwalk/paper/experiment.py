@@ -41,15 +41,18 @@ class PatternPair:
         return [("friction-aware", self.aware), ("friction-blind (delta=0)", self.blind)]
 
     def table_rows(self) -> list[dict[str, Any]]:
-        """One row per pattern, keyed as :meth:`columns`."""
+        """One row per pattern, keyed as
+        [`columns`][slipwalk.paper.experiment.PatternPair.columns]."""
         raise NotImplementedError
 
     def columns(self) -> tuple[tuple[str, str], ...]:
-        """(row key, header) of each column of :meth:`table`."""
+        """(row key, header) of each column of
+        [`table`][slipwalk.paper.experiment.PatternPair.table]."""
         raise NotImplementedError
 
     def table(self) -> Table:
-        """(header, rows) as text, the form :mod:`slipwalk.paper.tables` renders."""
+        """(header, rows) as text, the form [`slipwalk.paper.tables`][slipwalk.paper.tables]
+        renders."""
         cols = self.columns()
         rows = [[_fmt(r[k]) for k, _ in cols] for r in self.table_rows()]
         return [h for _, h in cols], rows
@@ -59,7 +62,7 @@ class PatternPair:
 class SlipperyFloorExperiment(PatternPair):
     """Scenario 2 walked by the friction-aware and the friction-blind pattern on the
     floor of the scenario (mu 0.56, then 0.23 from 4.2 s), replayed on the point-mass
-    biped in MuJoCo (:class:`~slipwalk.physics.replay.Replay` each)."""
+    biped in MuJoCo ([`Replay`][slipwalk.physics.replay.Replay] each)."""
 
     def table_rows(self) -> list[dict[str, Any]]:
         """One row per pattern; lengths in mm."""
@@ -109,7 +112,8 @@ class SlipperyFloorExperiment(PatternPair):
         )
 
     def figure(self):
-        """The figure of both replays (:func:`slipwalk.plotting.validation`)."""
+        """The figure of both replays
+        ([`slipwalk.plotting.validation`][slipwalk.plotting.validation])."""
         from .. import plotting
 
         return plotting.validation(
@@ -129,7 +133,8 @@ def slippery_floor_experiment(
     params: ReplayParams | None = None,
 ) -> SlipperyFloorExperiment:
     """Both patterns of ``scenario`` replayed on its own floor (for scenario 2: 0.56,
-    then 0.23 from 4.2 s); the friction-blind one is :func:`friction_blind`."""
+    then 0.23 from 4.2 s); the friction-blind one is
+    [`friction_blind`][slipwalk.physics.validation.friction_blind]."""
     s = load(scenario) if isinstance(scenario, (str, Path)) else scenario
     reps = [replay(simulate(x, solver=solver), None, params) for x in (s, friction_blind(s))]
     lowest = min(s.real_ground.mu)

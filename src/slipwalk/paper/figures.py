@@ -160,7 +160,8 @@ def _quiet_worker() -> None:
 
 
 def default_jobs() -> int:
-    """Processes for :func:`draw_all`: one per available core, at most one per figure."""
+    """Processes for [`draw_all`][slipwalk.paper.figures.draw_all]: one per available core, at most
+    one per figure."""
     return max(
         1,
         min(

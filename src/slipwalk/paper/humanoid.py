@@ -26,7 +26,7 @@ def _mm(x: float) -> float:
 
 @dataclass
 class TalosExperiment(PatternPair):
-    """Both Talos walks (:class:`~slipwalk.physics.humanoid.HumanoidReplay` each) and,
+    """Both Talos walks ([`HumanoidReplay`][slipwalk.physics.humanoid.HumanoidReplay] each) and,
     where an OpenGL backend exists, a few frames of each.
 
     Attributes:

@@ -49,22 +49,23 @@ def reproduce(
 
     Refuses a non-empty ``out`` unless ``force`` (which overwrites only slipwalk's files);
     everything is written beside ``out`` first and moved there at the end, so an
-    interrupted call leaves no partial folder (:func:`~slipwalk.output.staged_dir`).
-    A claim outside its band is not an error, it is reported (:attr:`Reproduction.failed`).
+    interrupted call leaves no partial folder ([`staged_dir`][slipwalk.output.staged_dir]).
+    A claim outside its band is not an error, it is reported
+    ([`Reproduction.failed`][slipwalk.paper.reproduction.Reproduction.failed]).
 
     Args:
         out: the output folder.
         solver: QP solver name (any case).
         force: write into a non-empty ``out``, replacing only slipwalk's files.
         progress: a progress bar on stderr; ``None``: only on a terminal
-            (:mod:`slipwalk.progress`).
+            ([`slipwalk.progress`][slipwalk.progress]).
         jobs: processes drawing the figures (default: one per available core, at most
             one per figure).
         mujoco: also replay scenario 2 in MuJoCo, friction-aware against friction-blind
-            (:func:`~slipwalk.paper.experiment.slippery_floor_experiment`), when the
-            ``mujoco`` extra is installed.
+            ([`slippery_floor_experiment`][slipwalk.paper.experiment.slippery_floor_experiment]),
+            when the ``mujoco`` extra is installed.
         humanoid: with ``mujoco``, also walk Talos through ``talos-s2``, friction-aware
-            against friction-blind (:func:`~slipwalk.paper.humanoid.talos_experiment`),
+            against friction-blind ([`talos_experiment`][slipwalk.paper.humanoid.talos_experiment]),
             when ``slipwalk[humanoid]`` is installed.
 
     Returns:

@@ -1,13 +1,13 @@
 """Control-rate references from an executed run: CoM, ZMP, feet, contact phase.
 
 The CoM jerk is piecewise constant over each sample, so the CoM state between samples
-is the exact cubic of :func:`lipm.integrate` (not a fit): the value at every sample time
-is the logged state itself. Swing feet follow a quintic in x, y and yaw from lift-off to
-the landing pose that is re-planned at every MPC tick from the foot's current position,
-yaw, their rates and accelerations towards that tick's target (continuous up to
-acceleration when the target moves), and a fixed sextic ``64 apex s³(1 - s)³`` in z.
-Both start and end at rest (zero velocity and acceleration). A foot on the floor keeps
-its pose; once a footstep plan has run out, no foot lifts.
+is the exact cubic of [`lipm.integrate`][slipwalk.mpc.lipm.integrate] (not a fit): the value at
+every sample time is the logged state itself. Swing feet follow a quintic in x, y and yaw from
+lift-off to the landing pose that is re-planned at every MPC tick from the foot's current position,
+yaw, their rates and accelerations towards that tick's target (continuous up to acceleration when
+the target moves), and a fixed sextic ``64 apex s³(1 - s)³`` in z. Both start and end at rest (zero
+velocity and acceleration). A foot on the floor keeps its pose; once a footstep plan has run out, no
+foot lifts.
 
 Time grid: ``t_i = i / rate``, ``i = 0..K r`` with ``r = rate T`` control samples per MPC
 sample (so both ends of the run are included, as in TSID's LIPM examples).
@@ -199,13 +199,14 @@ def _lift(s: np.ndarray, duration: float, apex: float):
 def foot_trajectories(
     run: Run, rate: float = DEFAULT_RATE, swing: SwingParams | None = None
 ) -> dict[str, tuple[np.ndarray, ...]]:
-    """side -> (pos, vel, acc), each (n, 3), on the grid of :func:`com_states`."""
+    """side -> (pos, vel, acc), each (n, 3), on the grid of
+    [`com_states`][slipwalk.physics.control.com_states]."""
     return _soles(run, rate, swing)[0]
 
 
 def foot_yaws(run: Run, rate: float = DEFAULT_RATE) -> dict[str, tuple[np.ndarray, ...]]:
     """side -> (yaw [rad], yaw rate [rad/s], yaw acceleration [rad/s²]), each (n,), on the
-    grid of :func:`com_states`."""
+    grid of [`com_states`][slipwalk.physics.control.com_states]."""
     return _soles(run, rate, None)[1]
 
 

@@ -522,7 +522,7 @@ def _step_table(rep: Replay) -> dict[str, np.ndarray]:
 
 
 def step_columns(rows: list[tuple]) -> dict[str, np.ndarray]:
-    """Rows of :data:`STEP_COLUMNS` values (one per contact) as named columns."""
+    """Rows of `STEP_COLUMNS` values (one per contact) as named columns."""
     cols = list(zip(*rows, strict=True))
     return {
         name: np.array(col, dtype=object if name == "side" else (int if name == "index" else float))
@@ -547,7 +547,8 @@ def calibrate_friction(
     robot: RobotParams | None = None,
 ) -> dict[float, float]:
     """Slide [m] of one loaded foot box over ``duration`` under a horizontal force of
-    ``ratio * mu * load`` [N], for each ratio; the floor and solver as in :func:`replay`."""
+    ``ratio * mu * load`` [N], for each ratio; the floor and solver as in
+    [`replay`][slipwalk.physics.replay.replay]."""
     mj = _mujoco()
     params = params if params is not None else ReplayParams()
     robot = robot if robot is not None else RobotParams()

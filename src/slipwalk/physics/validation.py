@@ -53,9 +53,10 @@ def validate(
     (None: the scenario's own ground, ``friction.ground`` or else ``friction.schedule``).
 
     With a robot (``robot``, or the scenario's ``[robot] model``) the plan is made for
-    that robot and walked by it (:func:`slipwalk.physics.humanoid.walk`; ``params`` a
-    ``HumanoidParams``, ``frame`` a video recorder); otherwise it is replayed on the
-    point-mass biped (:func:`.replay.replay`, ``params`` a :class:`ReplayParams`).
+    that robot and walked by it ([`slipwalk.physics.humanoid.walk`][slipwalk.physics.humanoid.walk];
+    ``params`` a ``HumanoidParams``, ``frame`` a video recorder); otherwise it is replayed on the
+    point-mass biped ([`.replay.replay`][slipwalk.physics.replay.replay], ``params`` a
+    [`ReplayParams`][slipwalk.physics.replay.ReplayParams]).
     """
     s = load(scenario) if isinstance(scenario, (str, Path)) else scenario
     if ground_mu is not None:

@@ -61,7 +61,7 @@ def humanoid_runs(runs: Sequence[tuple[str, Replay]], title: str) -> Figure:
 
 
 def humanoid_run(rep: Replay, title: str) -> Figure:
-    """One humanoid run (:func:`humanoid_runs` of one)."""
+    """One humanoid run ([`humanoid_runs`][slipwalk.plotting.humanoid.humanoid_runs] of one)."""
     return humanoid_runs([(rep.run.scenario.name, rep)], title)
 
 

@@ -238,9 +238,10 @@ def three_panels(run: Run, title: str, windows: Windows = ()) -> Figure:
 
 
 def overview(run: Run) -> Figure:
-    """``overview.png`` of ``slipwalk run``: :func:`three_panels` titled with the
-    scenario's name and weights, or :func:`turning_panels` for a run that turns, starts at
-    a heading, follows a plan or tracks per stride."""
+    """``overview.png`` of ``slipwalk run``: [`three_panels`][slipwalk.plotting.runs.three_panels]
+    titled with the scenario's name and weights, or
+    [`turning_panels`][slipwalk.plotting.runs.turning_panels] for a run that turns, starts at a
+    heading, follows a plan or tracks per stride."""
     s = run.scenario
     w = s.params.weights
     title = f"{s.name}: $\\beta$ = {w.beta:g}, $\\gamma$ = {w.gamma:g}, $\\delta$ = {w.delta:g}"

@@ -1,7 +1,7 @@
 """Scenarios and the closed loop: scenario files, friction and command schedules, the
 terrain, the closed-loop simulation on the LIPM, its metrics and its files.
 
-Imports :mod:`slipwalk.mpc` and the bottom layer, nothing above.
+Imports [`slipwalk.mpc`][slipwalk.mpc] and the bottom layer, nothing above.
 """
 
 from .closed_loop import Run, simulate

@@ -95,8 +95,9 @@ def simulate(
 
     mpc: reuse a controller (its precomputation) instead of building one.
     initial, com0: start from another support state or (2, 3) CoM state than the
-    scenario's start (tests use this for mirrored runs). Raises :class:`SolveError`, with
-    the time, only for a controller built with ``on_infeasible="raise"``.
+    scenario's start (tests use this for mirrored runs). Raises
+    [`SolveError`][slipwalk.errors.SolveError], with the time, only for a controller built with
+    ``on_infeasible="raise"``.
     """
     if not isinstance(scenario, Scenario):
         raise ParameterError("scenario", scenario, "a Scenario (slipwalk.load(...))")
@@ -207,7 +208,7 @@ def _finish(
     scenario, mpc, samples, status, solve_us, iterations, degraded, plans, feet,
     first_previous, first_previous_yaw, wall, tick_us,
 ) -> Run:  # fmt: skip
-    """The :class:`Run` from what a loop logged."""
+    """The [`Run`][slipwalk.scenario.closed_loop.Run] from what a loop logged."""
     T, K = scenario.params.gait.sample_time, len(status)
     samples["qp_status"], samples["solve_us"], samples["iterations"] = status, solve_us, iterations
     # a fallback plan (even the softened QP failed) counts as degraded, violations or not
@@ -366,7 +367,7 @@ def _shifted(guesses: np.ndarray, new_step: bool) -> np.ndarray:
 
 
 def _on_terrain(mpc, scenario, theta, phase, side, guesses, schedule):
-    """Solve with friction read under footstep guesses (:func:`_terrain_resolve`)."""
+    """Solve with friction read under footstep guesses (`_terrain_resolve`)."""
 
     def solve(mu: np.ndarray) -> Plan:
         theta[12:] = mu

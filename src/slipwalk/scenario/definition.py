@@ -189,7 +189,7 @@ class Scenario:
 
         Such a change never acts on the robot (a friction change is at most previewed by
         the MPC in the last samples), so it is most likely a mistake in ``duration`` or in
-        the time; :func:`~slipwalk.scenario.simulate` warns about each.
+        the time; [`simulate`][slipwalk.scenario.simulate] warns about each.
         """
         end = self.duration - 1e-9
         out = []

@@ -38,8 +38,8 @@ def summary(run: Run) -> dict[str, Any]:
 def write_run(run: Run, out: str | Path) -> list[Path]:
     """Write the run's data files into the existing folder ``out``; returns their paths.
 
-    The figure (``overview.png``) is drawn by the caller: :mod:`slipwalk.plotting` sits
-    above this layer.
+    The figure (``overview.png``) is drawn by the caller: [`slipwalk.plotting`][slipwalk.plotting]
+    sits above this layer.
     """
     out = Path(out)
     return [

@@ -187,7 +187,8 @@ def _robot(table: dict[str, Any]) -> RobotParams:
 
 
 def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
-    """A validated :class:`Scenario` from a parsed TOML document."""
+    """A validated [`Scenario`][slipwalk.scenario.definition.Scenario] from a parsed TOML
+    document."""
     # top-level keys, tables and arrays of tables together, so that a misspelt table
     # name gets the nearest table suggested
     top = {**_SCHEMA[""], **dict.fromkeys(_TABLES, dict), **dict.fromkeys(_ARRAYS, list)}

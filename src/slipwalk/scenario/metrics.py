@@ -59,8 +59,8 @@ def friction_usage(run: Run) -> np.ndarray:
     """(K,) [-] each sample's RCoF as a share of the friction constraint, 1 on its edge.
 
     The largest ``|n_k . rcof| / (mu_av cos(pi/n))`` over the cone's facet normals
-    ``n_k`` in the polygon's frame (:func:`rcof_in_support`): for the paper's pyramid
-    ``max(|rcof_x|, |rcof_y|) / mu_ap``.
+    ``n_k`` in the polygon's frame ([`rcof_in_support`][slipwalk.scenario.metrics.rcof_in_support]):
+    for the paper's pyramid ``max(|rcof_x|, |rcof_y|) / mu_ap``.
     """
     cone = run.scenario.params.cone
     rcof = rcof_in_support(run)

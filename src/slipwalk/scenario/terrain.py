@@ -6,9 +6,10 @@ its sole overlaps, and the schedule's value unless the sole lies inside one patc
 Patches may not overlap (so this is exact, with no order to remember).
 
 Spatial friction makes each sample's ``mu`` depend on where the footsteps are, which are
-decision variables. :func:`horizon_friction` keeps the QP linear by evaluating it at
-footstep guesses (the previous plan's); :func:`consistent` tells whether a plan's own
-footsteps stand on at least the friction it assumed, so the caller can re-solve.
+decision variables. [`horizon_friction`][slipwalk.scenario.terrain.horizon_friction] keeps the QP
+linear by evaluating it at footstep guesses (the previous plan's);
+[`consistent`][slipwalk.scenario.terrain.consistent] tells whether a plan's own footsteps stand on
+at least the friction it assumed, so the caller can re-solve.
 """
 
 from __future__ import annotations
@@ -94,8 +95,8 @@ class Terrain:
 
 
 def _sole(under: tuple[float, bool], default: float) -> float:
-    """A sole's friction from :meth:`Terrain.under`: the schedule's counts unless one
-    patch holds the whole sole."""
+    """A sole's friction from [`Terrain.under`][slipwalk.scenario.terrain.Terrain.under]: the
+    schedule's counts unless one patch holds the whole sole."""
     patch, inside = under
     return patch if inside else min(patch, default)
 

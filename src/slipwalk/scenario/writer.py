@@ -1,10 +1,11 @@
-"""Scenario files written back: a :class:`Scenario` as commented TOML that loads to the
-same scenario, value for value (floats are written with ``repr``, which round-trips).
+"""Scenario files written back: a [`Scenario`][slipwalk.scenario.definition.Scenario] as commented
+TOML that loads to the same scenario, value for value (floats are written with ``repr``, which
+round-trips).
 
 Used by ``slipwalk init`` (a bundled scenario with every default spelled out) and by the
 stress campaign's ``--export`` (an episode as a file that ``slipwalk run`` replays bit for
-bit). The layout follows :meth:`Scenario.to_dict`; a key without an entry in
-:data:`COMMENTS` is written without a comment.
+bit). The layout follows [`Scenario.to_dict`][slipwalk.scenario.definition.Scenario.to_dict]; a key
+without an entry in `COMMENTS` is written without a comment.
 """
 
 from __future__ import annotations
@@ -117,8 +118,9 @@ def _body(table: dict[str, Any], prefix: str, comments: bool) -> tuple[list[str]
 
 
 def dumps(scenario: Scenario, header: str = "", comments: bool = True) -> str:
-    """``scenario`` as a TOML document that :func:`slipwalk.scenario.load` reads back to
-    an equal :class:`Scenario`. ``header``: comment lines put first (without ``#``)."""
+    """``scenario`` as a TOML document that [`slipwalk.scenario.load`][slipwalk.scenario.load] reads
+    back to an equal [`Scenario`][slipwalk.scenario.definition.Scenario]. ``header``: comment lines
+    put first (without ``#``)."""
     data = scenario.to_dict()
     out = [f"# {h}".rstrip() for h in header.splitlines()]
     top, tail = _body(data, "", comments)

@@ -21,7 +21,7 @@ INSTALL_HINT = "pip install 'slipwalk[solvers]'"
 
 
 def available() -> list[str]:
-    """Names accepted by :func:`get`, the default first."""
+    """Names accepted by [`get`][slipwalk.solvers.get], the default first."""
     return [DEFAULT] + [s for s in installed() if s != DEFAULT]
 
 

@@ -46,10 +46,11 @@ class Workspace(Protocol):
 
 
 class Backend(Protocol):
-    """A QP solver, by name; makes one :class:`Workspace` per constant ``(H, A)``.
+    """A QP solver, by name; makes one [`Workspace`][slipwalk.solvers.base.Workspace] per constant
+    ``(H, A)``.
 
     Attributes:
-        name: the name :func:`slipwalk.solvers.get` knows it by (lower case).
+        name: the name [`slipwalk.solvers.get`][slipwalk.solvers.get] knows it by (lower case).
     """
 
     name: str

@@ -35,9 +35,10 @@ class QpsolversWorkspace:
     def solve(
         self, g: np.ndarray, lb: np.ndarray, ub: np.ndarray, A: np.ndarray | None = None
     ) -> QPSolution:
-        """As :meth:`slipwalk.solvers.base.Workspace.solve`; the answer is polished on the
-        active set it identifies (:func:`polish`). A backend's own exception comes back
-        as a failed solution."""
+        """As [`slipwalk.solvers.base.Workspace.solve`][slipwalk.solvers.base.Workspace.solve]; the
+        answer is polished on the active set it identifies
+        ([`polish`][slipwalk.solvers.qpsolvers_backend.polish]). A backend's own exception comes
+        back as a failed solution."""
         import qpsolvers
 
         if A is not None:
@@ -100,10 +101,12 @@ def polish(H, g, A, lb, ub, x: np.ndarray) -> np.ndarray:
 
 
 def _settings(solver: str) -> dict:
-    """Tolerances tight enough for :func:`polish` to find the active set, not tighter.
+    """Tolerances tight enough for [`polish`][slipwalk.solvers.qpsolvers_backend.polish] to find the
+    active set, not tighter.
 
-    OSQP's own polishing is off: :func:`polish` does the same, and OSQP's prints a line
-    to stdout (from C, verbose or not) that would end up in a user's piped output.
+    OSQP's own polishing is off: [`polish`][slipwalk.solvers.qpsolvers_backend.polish] does the
+    same, and OSQP's prints a line to stdout (from C, verbose or not) that would end up in a user's
+    piped output.
     """
     return {
         "osqp": {"eps_abs": 1e-7, "eps_rel": 1e-7, "max_iter": 100000, "polish": False},

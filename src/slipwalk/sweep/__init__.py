@@ -1,8 +1,9 @@
 """Sweeps: many closed-loop runs over a grid of scenario values, here or on a cluster.
 
 ``load`` a sweep file (or a bundled sweep by name), ``run`` it into a folder, ``read``
-the results as a DataFrame. :func:`map_unordered` (in :mod:`.executor`) is the engine,
-also for other campaigns. Layer 8: imports the layers below it, nothing above.
+the results as a DataFrame. [`map_unordered`][slipwalk.sweep.executor.map_unordered] (in
+[`.executor`][slipwalk.sweep.executor]) is the engine, also for other campaigns. Layer 8: imports
+the layers below it, nothing above.
 """
 
 from .columns import METRICS, TIMING_COLUMNS, Column

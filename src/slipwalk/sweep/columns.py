@@ -1,9 +1,10 @@
 """The columns of ``results.parquet``: names, units, and where each value comes from.
 
-Every run metric is a leaf of :func:`slipwalk.scenario.metrics.summary` (the ``metrics``
-block of ``slipwalk run``'s ``summary.json``), flattened under the name given in
-:data:`METRICS`; a leaf without an entry there (a metric added later) gets its path joined
-with ``_``. The ``steady_*`` columns are computed by the sweep over the steady window.
+Every run metric is a leaf of
+[`slipwalk.scenario.metrics.summary`][slipwalk.scenario.metrics.summary] (the ``metrics`` block of
+``slipwalk run``'s ``summary.json``), flattened under the name given in `METRICS`; a leaf without an
+entry there (a metric added later) gets its path joined with ``_``. The ``steady_*`` columns are
+computed by the sweep over the steady window.
 """
 
 from __future__ import annotations
@@ -110,7 +111,8 @@ _BY_SOURCE = {c.source: c.name for c in METRICS if c.source != "sweep"}
 
 
 def flatten(summary: Mapping[str, Any]) -> dict[str, Any]:
-    """The metric columns of a run from its summary (:func:`metrics.summary`)."""
+    """The metric columns of a run from its summary
+    ([`metrics.summary`][slipwalk.scenario.metrics.summary])."""
     out: dict[str, Any] = {c.name: 0 for c in METRICS if c.source.startswith("qp_status.")}
 
     def walk(prefix: str, node: Mapping[str, Any]) -> None:

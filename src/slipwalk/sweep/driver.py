@@ -1,6 +1,6 @@
 """A whole sweep: check every point, run the ones not done, write the folder.
 
-The folder holds ``results.parquet`` (one row per point, see :mod:`.columns`),
+The folder holds ``results.parquet`` (one row per point, see [`.columns`][slipwalk.sweep.columns]),
 ``sweep.json`` (the resolved spec, the package version, the state: ``running``,
 ``interrupted`` or ``complete``) and the figures the spec's ``[[plot]]`` tables ask for.
 It is written in place, not staged: an interrupted sweep keeps every row it wrote, and
@@ -36,7 +36,7 @@ AUTO_SERIAL_S = 10.0  # [s] less serial work than this stays in this process (no
 
 @dataclass
 class SweepResult:
-    """What a call of :func:`run` did.
+    """What a call of [`run`][slipwalk.sweep.driver.run] did.
 
     Attributes:
         out: the sweep's folder; results: its ``results.parquet``.
@@ -94,12 +94,13 @@ def run(
     """Run every point of ``spec`` into the folder ``out``.
 
     Args:
-        spec: the sweep (:func:`slipwalk.sweep.load`).
+        spec: the sweep ([`slipwalk.sweep.load`][slipwalk.sweep.load]).
         out: its folder: new or empty; a non-empty one needs ``resume`` or ``force``.
-        workers: how many local processes run the points (:func:`executor.map_unordered`);
-            None uses this machine's cores, or this process alone when the sweep would
-            take less than :data:`AUTO_SERIAL_S` seconds serially (timed on its first
-            two points) and a cluster's start-up would not pay off.
+        workers: how many local processes run the points
+            ([`executor.map_unordered`][slipwalk.sweep.executor.map_unordered]); None uses this
+            machine's cores, or this process alone when the sweep would take less than
+            `AUTO_SERIAL_S` seconds serially (timed on its first two points) and a cluster's
+            start-up would not pay off.
         scheduler: address of a running Dask scheduler to send the points to.
         resume: skip the points already in ``out`` (the spec must resolve as before).
         force: start again in a folder that holds an earlier sweep (its results go).
@@ -108,8 +109,8 @@ def run(
         plots: draw the figures of the spec's ``[[plot]]`` tables at the end.
 
     Returns:
-        A :class:`SweepResult`. A point that fails is a row with status ``failed``; it
-        does not stop the others.
+        A [`SweepResult`][slipwalk.sweep.driver.SweepResult]. A point that fails is a row with
+        status ``failed``; it does not stop the others.
 
     Raises:
         SweepError: a point's scenario is invalid (before anything runs).
@@ -195,8 +196,8 @@ def run(
 
 def _choose_workers(spec: SweepSpec, pending: _Pending, store: ResultStore) -> tuple[int, set[int]]:
     """Workers for ``workers=None``: this machine's cores, unless the sweep is too short
-    for a cluster to pay off. The first :data:`PROBE` points run here to tell (their
-    rows are kept); a cluster starts if the rest would take over :data:`AUTO_SERIAL_S`."""
+    for a cluster to pay off. The first `PROBE` points run here to tell (their
+    rows are kept); a cluster starts if the rest would take over `AUTO_SERIAL_S`."""
     cores = default_workers()
     if cores == 1 or len(pending) <= PROBE:
         return 1, set()

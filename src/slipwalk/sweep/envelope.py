@@ -2,8 +2,9 @@
 friction mu, per step timing, when it is asked for more than it can reach.
 
 The bundled sweep ``envelope`` runs a grid of mu and single-support times with a 2 m/s
-command; :func:`table` reads the steady columns of its results, :func:`figure` draws
-speed, step length and RCoF margin against mu with the paper's two floors marked.
+command; [`table`][slipwalk.sweep.envelope.table] reads the steady columns of its results,
+[`figure`][slipwalk.sweep.envelope.figure] draws speed, step length and RCoF margin against mu with
+the paper's two floors marked.
 """
 
 from __future__ import annotations
@@ -65,7 +66,8 @@ def reach(spec: SweepSpec, df: Any) -> dict[Any, float]:
 
 
 def figure(df: Any, spec: SweepSpec, title: str = ""):
-    """The envelope figure (see :func:`slipwalk.plotting.sweep.envelope`)."""
+    """The envelope figure (see
+    [`slipwalk.plotting.sweep.envelope`][slipwalk.plotting.sweep.envelope])."""
     from ..plotting import sweep as figures
 
     check(df)

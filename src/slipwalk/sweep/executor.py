@@ -1,6 +1,7 @@
 """Run one function over many items, here or on a Dask cluster, results as they complete.
 
-:func:`map_unordered` is the one entry point (sweeps and the stress campaign use it):
+[`map_unordered`][slipwalk.sweep.executor.map_unordered] is the one entry point (sweeps and the
+stress campaign use it):
 
 * ``workers=1`` and no ``scheduler``: a plain loop in this process; Dask is not imported.
 * ``workers=N > 1``: a local Dask distributed cluster of ``N`` worker processes with one
@@ -87,21 +88,24 @@ def map_unordered(
     Args:
         fn: a picklable top-level function (or a ``functools.partial`` of one) of one item.
         items: any iterable, read lazily: on a cluster, items go out in tasks of a few
-            (grouped so that a task takes about :data:`TASK_SECONDS`, which amortises
+            (grouped so that a task takes about `TASK_SECONDS`, which amortises
             Dask's per-task cost) and at most 2 tasks per worker thread are in flight, so
             10^5 items never sit in memory at once. Its ``len()``, if it has one, is the
             progress bar's total.
-        workers: processes to use; ``None`` is :func:`default_workers`. ``1`` runs in
-            this process without Dask; ``> 1`` starts a local Dask cluster (processes, one
-            thread each) for this call. Ignored with ``scheduler``.
+        workers: processes to use; ``None`` is
+            [`default_workers`][slipwalk.sweep.executor.default_workers]. ``1`` runs in this process
+            without Dask; ``> 1`` starts a local Dask cluster (processes, one thread each) for this
+            call. Ignored with ``scheduler``.
         scheduler: address of a running Dask distributed scheduler to send the items to.
-        progress: draw a bar (done, failed, rate, ETA) per :func:`slipwalk.progress.enabled`.
+        progress: draw a bar (done, failed, rate, ETA) per
+            [`slipwalk.progress.enabled`][slipwalk.progress.enabled].
         desc: the bar's label.
         unit: the bar's unit.
         on_error: what happens when ``fn`` raises or the item's worker dies:
             ``"raise"`` (default) stops, cancels the items not yet done and re-raises
-            ``fn``'s exception (a dead worker raises :class:`ExecutorError`);
-            ``"yield"`` yields an :class:`ItemFailed` for that item and goes on.
+            ``fn``'s exception (a dead worker raises
+            [`ExecutorError`][slipwalk.sweep.executor.ExecutorError]); ``"yield"`` yields an
+            [`ItemFailed`][slipwalk.sweep.executor.ItemFailed] for that item and goes on.
         failed: which results the bar counts as failed (default: the ItemFailed ones).
 
     Returns:
@@ -117,7 +121,7 @@ def map_unordered(
 
     Stopping the iteration early (``break``, an exception, Ctrl-C) cancels every pending
     item and shuts a local cluster down, in about a second (at most about
-    :data:`CLOSE_TIMEOUT` seconds). A local cluster's worker processes ignore Ctrl-C,
+    `CLOSE_TIMEOUT` seconds). A local cluster's worker processes ignore Ctrl-C,
     which this process handles; a Ctrl-C pressed while the cluster starts takes effect
     as soon as it is up.
     """
@@ -257,7 +261,7 @@ def _spawned_ignore_ctrl_c() -> Iterator[None]:
 def _chunk(fn: Callable[[Any], Any], items: list[Any]) -> tuple[list[Any], float]:
     """Run on a worker: ``fn`` over a few items (one task), each failure caught alone.
 
-    Returns the results (a raised exception as :class:`_Raised`) and the seconds taken.
+    Returns the results (a raised exception as `_Raised`) and the seconds taken.
     """
     started = time.perf_counter()
     out: list[Any] = []

@@ -1,9 +1,9 @@
 """One point of a sweep: its scenario, the closed loop of ``slipwalk run``, one row.
 
-:func:`run_point` is what a worker runs; it depends on the spec and the point id only,
-so a row is the same wherever it is computed. Each worker keeps a few controllers (their
-precomputed QPs), reset before every point: no warm start crosses from one point to
-the next, and the plans are those of a fresh controller, as ``slipwalk run`` builds.
+[`run_point`][slipwalk.sweep.runner.run_point] is what a worker runs; it depends on the spec and the
+point id only, so a row is the same wherever it is computed. Each worker keeps a few controllers
+(their precomputed QPs), reset before every point: no warm start crosses from one point to the next,
+and the plans are those of a fresh controller, as ``slipwalk run`` builds.
 """
 
 from __future__ import annotations

@@ -1,9 +1,10 @@
 """Sweep files (TOML): a base scenario, values set on every point, a grid, random draws.
 
 A point's scenario is made the way a user would edit a file: the base scenario as a
-document (:meth:`Scenario.to_dict`, every default filled in), values written into it at
-dotted paths, and the result validated by :func:`slipwalk.scenario.parse`. So any key
-that parse accepts can be swept, including keys added after this module was written.
+document ([`Scenario.to_dict`][slipwalk.scenario.definition.Scenario.to_dict], every default filled
+in), values written into it at dotted paths, and the result validated by
+[`slipwalk.scenario.parse`][slipwalk.scenario.parse]. So any key that parse accepts can be swept,
+including keys added after this module was written.
 
 In what order a point's values are written (later wins):
 
@@ -158,8 +159,8 @@ class SweepSpec:
             ``[set]`` applied.
         set: path or shorthand -> value, as written.
         grid: key -> its values (numbers of a float key as floats).
-        random: key -> :class:`Distribution`; n: random points per grid combination
-            (0: none); seed: the draws' seed.
+        random: key -> [`Distribution`][slipwalk.sweep.spec.Distribution]; n: random points per grid
+            combination (0: none); seed: the draws' seed.
         solver, steady_from, plots, description: as in the file (steady_from None:
             half of each point's duration).
     """
@@ -221,7 +222,8 @@ class SweepSpec:
         return out
 
     def document(self, point: int) -> dict[str, Any]:
-        """``point``'s scenario document (what :func:`slipwalk.scenario.parse` reads)."""
+        """``point``'s scenario document (what [`slipwalk.scenario.parse`][slipwalk.scenario.parse]
+        reads)."""
         values = self.values(point)
         doc = copy.deepcopy(self.base_document)
         _apply(doc, values)
@@ -231,7 +233,8 @@ class SweepSpec:
         return doc
 
     def scenario(self, point: int) -> Scenario:
-        """``point``'s validated scenario; :class:`SweepError` names the key and point."""
+        """``point``'s validated scenario; [`SweepError`][slipwalk.sweep.spec.SweepError] names the
+        key and point."""
         values = self.values(point)
         try:
             return parse(self.document(point), self.source)
@@ -326,7 +329,7 @@ def set_path(doc: dict[str, Any], path: str, value: Any) -> None:
 
 
 def _joined(parts: list[str | int]) -> str:
-    """The inverse of :func:`split_path`."""
+    """The inverse of [`split_path`][slipwalk.sweep.spec.split_path]."""
     return "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in parts).lstrip(".")
 
 
@@ -399,9 +402,10 @@ def load(spec: str | Path) -> SweepSpec:
 
 
 def parse_sweep(data: dict[str, Any], source: str = "<sweep>") -> SweepSpec:
-    """A checked :class:`SweepSpec` from a parsed TOML document (its points are checked
-    by :meth:`SweepSpec.check`). Relative ``base`` paths are taken from ``source``'s
-    folder first, then the current folder, then the bundled scenarios."""
+    """A checked [`SweepSpec`][slipwalk.sweep.spec.SweepSpec] from a parsed TOML document (its
+    points are checked by [`SweepSpec.check`][slipwalk.sweep.spec.SweepSpec.check]). Relative
+    ``base`` paths are taken from ``source``'s folder first, then the current folder, then the
+    bundled scenarios."""
     for key, value in data.items():
         if key not in TOP_KEYS:
             close = difflib.get_close_matches(key, list(TOP_KEYS), n=1)

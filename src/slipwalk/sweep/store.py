@@ -1,11 +1,11 @@
 """The results table on disk: rows written in chunks as they come, one file at the end.
 
 While a sweep runs, every ``chunk`` rows (or every ``flush_seconds``) go to a new file
-``results.parts/part-NNNNNN.parquet``, written atomically; :meth:`ResultStore.finish`
-merges what ``results.parquet`` already held with every part into a new
-``results.parquet``, sorted by point, and removes the parts. So a sweep that is
-interrupted, even killed, loses at most the rows not yet flushed, and memory holds one
-chunk of rows, not the sweep.
+``results.parts/part-NNNNNN.parquet``, written atomically;
+[`ResultStore.finish`][slipwalk.sweep.store.ResultStore.finish] merges what ``results.parquet``
+already held with every part into a new ``results.parquet``, sorted by point, and removes the parts.
+So a sweep that is interrupted, even killed, loses at most the rows not yet flushed, and memory
+holds one chunk of rows, not the sweep.
 """
 
 from __future__ import annotations

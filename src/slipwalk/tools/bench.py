@@ -4,17 +4,21 @@ Timings are measured, never asserted: this module prints and returns distributio
 Per scenario, on the same ticks and interleaved repeat by repeat (so that a noisy
 machine slows every path alike):
 
-* ``plan``: the public :meth:`WalkingMPC.plan` call (validation, solve, check, Plan);
+* ``plan``: the public [`WalkingMPC.plan`][slipwalk.mpc.controller.WalkingMPC.plan] call
+(validation, solve, check, Plan);
 * ``loop``: the README's receding-horizon loop around it (``plan()``, the state step,
-  ``plan.footsteps``, :meth:`SupportState.advanced`), what a controller pays;
-* ``iteration``: one iteration of :func:`simulate`'s internal closed loop;
+  ``plan.footsteps``, [`SupportState.advanced`][slipwalk.mpc.gait.SupportState.advanced]), what a
+  controller pays;
+* ``iteration``: one iteration of [`simulate`][slipwalk.scenario.closed_loop.simulate]'s internal
+closed loop;
 * ``solve``: the backend call (DAQP's update and solve, with our wrapper);
 * ``solver``: the backend's own solve time as it reports it (DAQP ``info["solve_time"]``);
 * ``plain``: a deliberately plain path (H, g, A and the bounds assembled from the terms
   every tick, ``daqp.solve`` without a workspace).
 
 Further sections (horizon scaling, reproduce's simulations, and those other modules
-add) are :class:`Section` tables: a title, a header, text rows and their data for JSON.
+add) are [`Section`][slipwalk.tools.bench.Section] tables: a title, a header, text rows and their
+data for JSON.
 """
 
 from __future__ import annotations
@@ -49,7 +53,7 @@ def receding_horizon(
     ``plan()`` call and of each whole iteration [us]. Terrain patches are not read (the
     README loop has no footstep-dependent friction): use a scenario without them. A
     scenario that turns, starts at a heading or follows a plan takes the yaw rate, the
-    landing yaw (:attr:`Plan.landing`) and the plan's footsteps too.
+    landing yaw ([`Plan.landing`][slipwalk.mpc.plan.Plan.landing]) and the plan's footsteps too.
     """
     g = mpc.params.gait
     T, N, K = g.sample_time, g.horizon, scenario.samples
@@ -79,7 +83,8 @@ def receding_horizon(
 
 
 def _oriented_horizon(scenario, mpc, clock, mus, pushes, com, support):
-    """:func:`receding_horizon` of a walk that turns or follows a plan."""
+    """[`receding_horizon`][slipwalk.tools.bench.receding_horizon] of a walk that turns or follows a
+    plan."""
     g = mpc.params.gait
     T, K, S = g.sample_time, scenario.samples, g.step_samples
     A, B = transition(T)
@@ -276,7 +281,7 @@ def _solver_own(run: Run) -> np.ndarray:
 
 
 def bench_case(scenario: Scenario, solver: str = "daqp", repeat: int = 5) -> CaseResult:
-    """Time every path of :data:`PATHS` on ``scenario``: ``repeat`` interleaved rounds
+    """Time every path of `PATHS` on ``scenario``: ``repeat`` interleaved rounds
     after one warm-up round (caches, allocator, warm starts)."""
     start = time.perf_counter()
     mpc = WalkingMPC(scenario.params, solver).prepare()
@@ -445,8 +450,9 @@ def straight_twin(scenario: Scenario) -> Scenario:
 
 def turning_section(repeat: int = 5, progress: bool | None = None) -> Section:
     """Turning against walking straight (issue 10): each case's median iteration of the
-    internal loop and that of its straight twin (:func:`straight_twin`, the axis-aligned
-    fast path), interleaved round by round in this run."""
+    internal loop and that of its straight twin
+    ([`straight_twin`][slipwalk.tools.bench.straight_twin], the axis-aligned fast path), interleaved
+    round by round in this run."""
     rows, data = [], []
     with bar(len(TURNING_CASES), "bench: turning", "case", progress) as b:
         for name, tracking in TURNING_CASES:
@@ -540,10 +546,11 @@ mu = [0.1, 0.125, 0.15, 0.175, 0.2, 0.225, 0.25, 0.275, 0.3, 0.35, 0.4, 0.5, 0.6
 
 
 def sweep_section(workers: int = 2, progress: bool | None = None) -> Section:
-    """Points per second of a sweep (:data:`BENCH_SWEEP`) run by :func:`slipwalk.sweep.run`
-    in this process and on a local Dask cluster of ``workers`` processes (already up; its
-    start-up is timed apart), their ratio, and a point's overhead against its closed loop
-    (on every fourth point: ``run_point`` beside ``simulate`` with a reused controller)."""
+    """Points per second of a sweep (`BENCH_SWEEP`) run by
+    [`slipwalk.sweep.run`][slipwalk.sweep.run] in this process and on a local Dask cluster of
+    ``workers`` processes (already up; its start-up is timed apart), their ratio, and a point's
+    overhead against its closed loop (on every fourth point: ``run_point`` beside ``simulate`` with
+    a reused controller)."""
     import os
     import tempfile
     import tomllib

@@ -125,8 +125,8 @@ def capturable(edges: np.ndarray, taus: np.ndarray, omega: float) -> float:
     """The largest capture point from which the robot can still stop.
 
     Args:
-        edges: (K,) [m] the support edges of :func:`intervals`.
-        taus: (K,) [s] their durations, from :func:`intervals`.
+        edges: (K,) [m] the support edges of [`intervals`][slipwalk.tools.capture.intervals].
+        taus: (K,) [s] their durations, from [`intervals`][slipwalk.tools.capture.intervals].
         omega: the LIPM's frequency [1/s].
 
     Returns:

@@ -13,20 +13,21 @@ What is counted, per terminal setting:
   ``fallback``); ``degraded``: the softened plan violates a hard row by more than the
   tolerance (the hard QP really was infeasible); ``recovered``: it does not (the solver
   failed on a feasible QP); ``fallback``: the softened QP failed too and the controller
-  returned its last resort (:func:`slipwalk.mpc.fallback.stop_in_place`);
+  returned its last resort
+  ([`slipwalk.mpc.fallback.stop_in_place`][slipwalk.mpc.fallback.stop_in_place]);
 * ground exceeded: samples whose required friction ``|c''|/g`` is above the real
   ground's ``mu`` (an unknown drop, or a degraded friction row);
 * solve errors: an episode left without a plan (``SolveError``); unhandled: any other
   exception, which is a bug. Both must be 0.
 
-Each push is also set against the capture bound (:mod:`slipwalk.tools.capture`): the
-largest push that any controller with the same step timing and reach survives on the
-LIPM from the state the push met.
+Each push is also set against the capture bound
+([`slipwalk.tools.capture`][slipwalk.tools.capture]): the largest push that any controller with the
+same step timing and reach survives on the LIPM from the state the push met.
 
 Episodes are independent to the bit (each starts from a reset controller), so they run
-in blocks on any number of workers (:func:`run_block`, through the sweep executor) and
-the counts, gathered one result at a time in episode order (:class:`Tally`), do not
-depend on how many.
+in blocks on any number of workers ([`run_block`][slipwalk.tools.stress.run_block], through the
+sweep executor) and the counts, gathered one result at a time in episode order
+([`Tally`][slipwalk.tools.stress.Tally]), do not depend on how many.
 
 A push is survived when, from the sample it hits to the end of the episode, no plan is
 degraded (ZMP in the foot and required friction inside the cone the MPC was told, on
@@ -146,7 +147,8 @@ class Campaign:
         return np.random.default_rng(self.seed).integers(0, 2**32, size=self.episodes)
 
     def episode(self, index: int, seed: int | None = None) -> Episode:
-        """Episode ``index`` of the campaign (its seed from :meth:`seeds` unless given)."""
+        """Episode ``index`` of the campaign (its seed from
+        [`seeds`][slipwalk.tools.stress.Campaign.seeds] unless given)."""
         seed = int(self.seeds()[index]) if seed is None else int(seed)
         rng = np.random.default_rng(seed)
         T = GaitParams().sample_time
@@ -181,7 +183,7 @@ class Campaign:
 
 @dataclass(frozen=True)
 class Episode:
-    """One randomised episode; :meth:`scenario` turns it into a run."""
+    """One randomised episode; `scenario` turns it into a run."""
 
     index: int
     seed: int
@@ -283,7 +285,9 @@ def _cause(t_start: float, ep: Episode, step: float, preview: float) -> str:
 
 
 def push_bound(run: Run, ep: Episode) -> float:
-    """[N s] :func:`capture.largest_push` for the state the push meets in ``run``."""
+    """The largest capturable impulse [N s]: the mass times
+    [`capture.largest_push`][slipwalk.tools.capture.largest_push] for the state the push meets in
+    ``run``."""
     params = run.scenario.params
     g, T = params.gait, params.gait.sample_time
     k = round(ep.push_t / T)
@@ -357,8 +361,8 @@ def run_episode(ep: Episode, terminal: bool, mpcs: dict | None = None) -> Episod
 def run_block(campaign: Campaign, start: int, stop: int) -> list[EpisodeResult]:
     """Episodes ``start..stop-1``, each without then with the terminal constraint.
 
-    The unit of work of :func:`run`: a top-level function of picklable arguments, so
-    any executor can ship it to another process; controllers are kept per process.
+    The unit of work of [`run`][slipwalk.tools.stress.run]: a top-level function of picklable
+    arguments, so any executor can ship it to another process; controllers are kept per process.
     """
     seeds = _seeds(campaign)
     out = []
@@ -489,8 +493,9 @@ class StressResult:
     """The counts of a campaign under both terminal settings, and its notable runs.
 
     Per-episode results are kept in ``results`` only for campaigns of up to
-    ``KEEP_EPISODES`` episodes (or as :func:`run` is told), so that 10^5 episodes stay in
-    flat memory; :func:`run` passes each to its ``sink`` as it comes.
+    ``KEEP_EPISODES`` episodes (or as [`run`][slipwalk.tools.stress.run] is told), so that 10^5
+    episodes stay in flat memory; [`run`][slipwalk.tools.stress.run] passes each to its ``sink`` as
+    it comes.
     """
 
     campaign: Campaign
@@ -517,12 +522,13 @@ class StressResult:
 
     @property
     def unhandled(self) -> list[dict[str, Any]]:
-        """The runs that raised anything but a :class:`SolveError` (a bug)."""
+        """The runs that raised anything but a [`SolveError`][slipwalk.errors.SolveError] (a
+        bug)."""
         return [n for n in self.notable if n["error_kind"] == "unhandled"]
 
     @property
     def solve_errors(self) -> list[dict[str, Any]]:
-        """The runs left without a plan (:class:`SolveError`)."""
+        """The runs left without a plan ([`SolveError`][slipwalk.errors.SolveError])."""
         return [n for n in self.notable if n["error_kind"] == "solve"]
 
     def table(self) -> str:
@@ -627,7 +633,8 @@ def run(
             default (every core).
         scheduler: a Dask scheduler address (the sweep executor's cluster mode).
         progress: a progress bar (None: on a terminal only).
-        sink: called with every :class:`EpisodeResult`, in episode order, as they come.
+        sink: called with every [`EpisodeResult`][slipwalk.tools.stress.EpisodeResult], in episode
+            order, as they come.
         keep: keep every result in ``StressResult.results`` (None: up to
             ``KEEP_EPISODES`` episodes).
 
@@ -731,7 +738,8 @@ def replay(campaign: Campaign, index: int) -> tuple[Run, Run]:
 
 
 def replay_table(campaign: Campaign, index: int) -> str:
-    """Every tick's QP status of :func:`replay`, both terminal settings side by side."""
+    """Every tick's QP status of [`replay`][slipwalk.tools.stress.replay], both terminal settings
+    side by side."""
     ep = campaign.episode(index)
     off, on = replay(campaign, index)
     head = (

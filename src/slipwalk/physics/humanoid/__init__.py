@@ -6,7 +6,7 @@ MuJoCo model on a floor), ``ik`` (mink), ``balance`` (DCM feedback), ``controlle
 control tick: contacts, sole targets, foot damping, balance, IK), ``simulate`` (the loop:
 controller, friction, physics, measurements), ``measure`` (what is measured), ``render``
 (videos). Only this package
-and :mod:`slipwalk.physics.replay` import ``mujoco``; each on first use.
+and [`slipwalk.physics.replay`][slipwalk.physics.replay] import ``mujoco``; each on first use.
 """
 
 from .balance import BalanceParams

@@ -13,7 +13,8 @@ With the CoM tracking its command, ``e = c - c_ref`` obeys ``e = -K (e + e'/omeg
 K = 1 on Talos). What it corrects are the LIPM's modelling errors as the measured CoM
 shows them (servo sag, the swing leg's and the arms' inertia, a sliding sole). The desired
 ZMP of the DCM law ``z_d = z_ref + (1 + K/omega)(xi - xi_ref)``, clamped to the support
-soles less a margin, is kept for the foot damping (:mod:`.simulate`) and the logs.
+soles less a margin, is kept for the foot damping
+([`.simulate`][slipwalk.physics.humanoid.simulate]) and the logs.
 """
 
 from __future__ import annotations

@@ -92,7 +92,8 @@ class WholeBodyIK:
     """The IK of one robot: ``step(com, soles, yaws, dt)`` -> the joint targets.
 
     Args:
-        model: the robot's ``MjModel`` (from :func:`.model.build_model`).
+        model: the robot's ``MjModel`` (from
+            [`.model.build_model`][slipwalk.physics.humanoid.model.build_model]).
         robot: its description (names of the soles, pelvis, torso; the posture).
         q0: (nq,) the starting configuration.
         params: task weights.
@@ -134,7 +135,8 @@ class WholeBodyIK:
         return self.configuration.q
 
     def joint_targets(self) -> np.ndarray:
-        """(nu,) [rad] the actuated joints of :attr:`q`, in actuator order."""
+        """(nu,) [rad] the actuated joints of [`q`][slipwalk.physics.humanoid.ik.WholeBodyIK.q], in
+        actuator order."""
         return self.configuration.q[self.actuated]
 
     def body_rotation(self, body: int) -> np.ndarray:

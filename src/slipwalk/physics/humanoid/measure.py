@@ -3,7 +3,7 @@
 Per tick: the whole robot's CoM and DCM (``c + c'/omega``) against the plan's, each
 sole's centre, yaw, contact force (floor on sole, world frame) and centre of pressure,
 the torso's and the pelvis' tilt from upright, the pelvis height. Per planned stance
-contact (``steps``, the columns of :data:`STEP_COLUMNS`): slip = the distance the sole
+contact (``steps``, the columns of `STEP_COLUMNS`): slip = the distance the sole
 centre travels while it carries at least ``min_load`` of the weight; the force ratio
 ``|f_t| / f_n`` and its share of the floor's friction under that sole; the CoP margin =
 the distance from the CoP to the nearest sole edge (in the sole's frame) kept during 99 %
@@ -34,9 +34,9 @@ EPS = 1e-9
 
 @dataclass
 class HumanoidReplay(Replay):
-    """A run walked by a humanoid; n control ticks at ``t``. As :class:`Replay`
-    (``com``, ``com_ref``, ``feet`` = sole centres, ``force``, ``cop``, ``mu``,
-    ``mu_feet``, ``steps``, the fall), plus:
+    """A run walked by a humanoid; n control ticks at ``t``. As
+    [`Replay`][slipwalk.physics.replay.Replay] (``com``, ``com_ref``, ``feet`` = sole centres,
+    ``force``, ``cop``, ``mu``, ``mu_feet``, ``steps``, the fall), plus:
 
     Attributes:
         robot: the robot model's name.
@@ -277,7 +277,7 @@ def _path(p: np.ndarray) -> float:
 
 
 def step_table(rep: HumanoidReplay, robot: RobotDescription) -> dict[str, np.ndarray]:
-    """One row per planned stance contact reached (columns :data:`STEP_COLUMNS`)."""
+    """One row per planned stance contact reached (columns `STEP_COLUMNS`)."""
     half = np.array([robot.sole_size[0] / 2, robot.sole_size[1] / 2])
     t, w = rep.t, rep.weight
     rows: list[tuple] = []

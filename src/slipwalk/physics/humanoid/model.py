@@ -7,7 +7,8 @@ world). Then: a site at the centre of each sole (the bottom face of the ankle li
 box), a position servo on every hinge (the description's gains, the URDF's effort
 limits kept as joint force limits), a floor of the requested friction, and contact bits
 so that nothing of the robot collides with itself and only the floor touches it (a
-contact of the floor with anything but a sole is a fall, see :mod:`.measure`).
+contact of the floor with anything but a sole is a fall, see
+[`.measure`][slipwalk.physics.humanoid.measure]).
 
 Only this package imports ``mujoco`` and ``mink``, on first use.
 """

@@ -2,9 +2,10 @@
 
 MuJoCo picks its OpenGL backend from ``MUJOCO_GL`` when it is first imported: ``egl``
 (libEGL, works on a CPU through Mesa) or ``osmesa`` (the ``libosmesa6`` package).
-:func:`use_offscreen_gl` sets ``egl`` unless the user chose one, and must run before
-``mujoco`` is imported; where no backend works, :class:`RenderingError` says so.
-imageio with imageio-ffmpeg writes the H.264 MP4.
+[`use_offscreen_gl`][slipwalk.physics.humanoid.render.use_offscreen_gl] sets ``egl`` unless the user
+chose one, and must run before ``mujoco`` is imported; where no backend works,
+[`RenderingError`][slipwalk.physics.humanoid.render.RenderingError] says so. imageio with
+imageio-ffmpeg writes the H.264 MP4.
 """
 
 from __future__ import annotations
@@ -30,7 +31,8 @@ def use_offscreen_gl() -> None:
 
 
 def renderer(model: Any, width: int, height: int) -> Any:
-    """A ``mujoco.Renderer`` (height x width), or a :class:`RenderingError` naming the fix."""
+    """A ``mujoco.Renderer`` (height x width), or a
+    [`RenderingError`][slipwalk.physics.humanoid.render.RenderingError] naming the fix."""
     mj = mujoco_module()
     model.vis.global_.offwidth = max(int(model.vis.global_.offwidth), width)
     model.vis.global_.offheight = max(int(model.vis.global_.offheight), height)
@@ -61,8 +63,9 @@ class Camera:
 
 
 class VideoRecorder:
-    """Frames of a run at ``fps``: pass it as ``frame=`` to :func:`.simulate.walk`, then
-    :meth:`write` the MP4 (or take :attr:`frames`)."""
+    """Frames of a run at ``fps``: pass it as ``frame=`` to
+    [`.simulate.walk`][slipwalk.physics.humanoid.simulate.walk], then
+    [`write`][slipwalk.physics.humanoid.render.VideoRecorder.write] the MP4 (or take `frames`)."""
 
     def __init__(self, fps: float = 30.0, width: int = 640, height: int = 480) -> None:
         self.fps = check_positive("video.fps", fps)

@@ -3,8 +3,8 @@
 A robot is a URDF shipped inside the ``example-robot-data`` wheel (no download at run
 time), the links that carry its soles, its standing posture, its joint gains and the
 bounds beyond which it has fallen. Adding a robot is adding one
-:class:`RobotDescription` to :data:`ROBOTS` (and its LIPM numbers to
-:data:`slipwalk.params.ROBOT_MODELS`, which a test checks against the model).
+[`RobotDescription`][slipwalk.physics.humanoid.robots.RobotDescription] to `ROBOTS` (and its LIPM
+numbers to `slipwalk.params.ROBOT_MODELS`, which a test checks against the model).
 """
 
 from __future__ import annotations
@@ -112,7 +112,7 @@ class RobotDescription:
         return path
 
     def joint_gains(self, joint: str) -> Gains:
-        """The gains of ``joint`` (the first pattern of :attr:`gains` that matches)."""
+        """The gains of ``joint`` (the first pattern of `gains` that matches)."""
         for pattern, g in self.gains.items():
             if re.fullmatch(pattern, joint):
                 return g

@@ -1,12 +1,13 @@
 """Walk a planned run on a simulated humanoid: references -> balance -> IK -> servos.
 
 Every control tick (``rate``, a multiple of 1/T): read the control-rate references
-(:func:`slipwalk.physics.control.control_trajectory`: CoM, ZMP, both soles with their
-yaw), correct the CoM reference with the DCM feedback (:mod:`.balance`), solve the
-whole-body IK (:mod:`.ik`) and send its joint angles to the position servos; then step
-the physics to the next tick and measure (:mod:`.measure`). Each sole gets the friction
-of the floor under it (the scenario's schedule and patches, or the given floor). The run
-starts from the IK's solution of the first references, soles flat on the floor, held
+([`slipwalk.physics.control.control_trajectory`][slipwalk.physics.control.control_trajectory]: CoM,
+ZMP, both soles with their yaw), correct the CoM reference with the DCM feedback
+([`.balance`][slipwalk.physics.humanoid.balance]), solve the whole-body IK
+([`.ik`][slipwalk.physics.humanoid.ik]) and send its joint angles to the position servos; then step
+the physics to the next tick and measure ([`.measure`][slipwalk.physics.humanoid.measure]). Each
+sole gets the friction of the floor under it (the scenario's schedule and patches, or the given
+floor). The run starts from the IK's solution of the first references, soles flat on the floor, held
 ``settle`` seconds; it stops at a fall.
 """
 
@@ -100,7 +101,7 @@ def walk(
     for the scenario's own floor, patches included), and measure it.
 
     ``frame(model, data, t)`` is called after every control tick (a video recorder).
-    Raises :class:`~slipwalk.errors.ParameterError` for an unknown robot or a bad rate.
+    Raises [`ParameterError`][slipwalk.errors.ParameterError] for an unknown robot or a bad rate.
     """
     mj = mujoco_module()
     params = params if params is not None else HumanoidParams()
