@@ -470,3 +470,75 @@ def test_random_commands_keep_every_constraint(tracking):
         run = simulate(parse(d))
         assert run["degraded"].sum() == 0, (vx, vy, wz)
         assert check(run) == [], (vx, vy, wz)
+
+
+def _velocity_cost_of_a_deficit(tracking, N, dv, beta):
+    """The rise of the cost at u = 0 when a walk that meets its reference exactly (no
+    acceleration) is ``dv`` slower on both axes at every planned sample."""
+    from slipwalk.mpc import oriented
+
+    base = load("paper-s2").params
+    gait = dataclasses.replace(base.gait, horizon=N, footsteps=N // 6)
+    weights = dataclasses.replace(base.weights, beta=beta, gamma=0.0, delta=0.0)
+    params = dataclasses.replace(base, gait=gait, weights=weights, velocity_tracking=tracking)
+    octx = oriented.OrientedContext.create(params, 2, 1, None, False)
+    p = octx.ctx.pred
+    com = np.array([[0.3, 0.1, 0.0], [-0.2, 0.05, 0.0]])
+    # per sample the walk's velocity; per stride its positions, the walked part of each
+    # window included
+    reference = np.array([(p.vs if tracking == "sample" else p.ps) @ c for c in com])
+    if tracking == "stride":
+        D = 2 * gait.step_samples
+        reference[:, D:] -= reference[:, : N - D]
+    slow = com.copy()
+    slow[:, 1] -= dv
+    total = []
+    for c in (com, slow):
+        x = oriented.TickInputs(
+            c, np.zeros(2), np.array([0.0, 0.2]), reference, np.full(N, 0.7), np.zeros((2, N // 6))
+        )
+        total.append(sum(w / 2 * float(a.e @ a.e) for w, a in oriented.cost_terms(octx, x)))
+    return total[1] - total[0]
+
+
+@pytest.mark.parametrize("N", [12, 24])
+def test_stride_cost_prices_a_velocity_deficit_as_beta_does_per_sample(N):
+    """Issue 19, item 6: a deficit dv on every planned sample costs beta/2 N dv² per axis
+    on both paths. The part of a stride window already walked is fixed, so unscaled the
+    stride cost priced it at beta/2 sum_i (min(i, 2 S) / 2 S)² dv² (4.5 instead of 12 at
+    N = 12)."""
+    dv, beta = 0.03, 2.0
+    sample = _velocity_cost_of_a_deficit("sample", N, dv, beta)
+    assert sample == pytest.approx(2 * beta / 2 * N * dv**2, rel=1e-9)
+    assert _velocity_cost_of_a_deficit("stride", N, dv, beta) == pytest.approx(sample, rel=1e-9)
+
+
+def _lateral(gamma, delta, N=12):
+    """Mean sideways velocity over whole strides of a 0.1 m/s command, stride tracking,
+    the paper's gait on a grippy floor (mu_av 0.7)."""
+    run = simulate(
+        parse(
+            {
+                "duration": 9.6,
+                "gait": {"horizon": N, "footsteps": N // 6},
+                "weights": {"gamma": gamma, "delta": delta},
+                "mpc": {"velocity_tracking": "stride"},
+                "command": [{"t": 0.0, "vy": 0.1}],
+            }
+        )
+    )
+    assert run["degraded"].sum() == 0 and check(run) == []
+    return _stride_means(run, 4.8, 9.6)[0][1]
+
+
+def test_lateral_stride_tracking_with_the_papers_weights():
+    """Issue 19, item 6. With gamma = 100 a 0.1 m/s sideways command is walked within
+    10 %. With the paper's delta = 1 as well the cost itself trades lateral speed for
+    required friction (its optimum, with a horizon of 48 samples that sees whole strides
+    ahead, is 0.08 m/s; docs/guide/turning.md); the paper's 12 samples walk within 10 % of
+    that (they walked 0.052 against 0.077 when the stride cost was priced a third of the
+    per-sample one)."""
+    assert _lateral(100.0, 0.0) == pytest.approx(0.1, rel=0.1)
+    short, long = _lateral(100.0, 1.0), _lateral(100.0, 1.0, N=48)
+    assert long < 0.09  # the paper's cost does not allow within 10 % (0.081 measured)
+    assert short == pytest.approx(long, rel=0.1)

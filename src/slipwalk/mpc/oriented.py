@@ -168,6 +168,23 @@ def stride_velocity(ctx: Context, x: TickInputs, axis: int) -> Affine:
     return Affine(k * ctx.on_jerk(axis, Mu), k * (Ms @ x.com[axis] - x.reference[axis]))
 
 
+def stride_weight(N: int, D: int) -> float:
+    """[-] what beta is multiplied by on the stride cost, so that it prices a velocity
+    deficit the plan can change as the per-sample cost does: ``N / sum_i s_i²``, with
+    ``s_i = min(i, D) / D`` the share of window ``i`` (of ``D = 2 S`` samples) that lies
+    in the horizon (N samples).
+
+    A deficit ``dv`` on every planned sample costs ``beta/2 N dv²`` per sample, but only
+    ``beta/2 sum_i (s_i dv)²`` per stride window, since the part of a window already
+    walked is fixed: 4.5 instead of 12 with the paper's N = 2 S = 12. Unscaled, the
+    plan saw a third of the price and gave the velocity away to the other terms first:
+    with gamma = 100, delta = 1 a 0.1 m/s sideways command was walked at 0.052 m/s with
+    N = 12 and at 0.077 with N = 48, where windows in the past weigh little; scaled
+    (2.66 at N = 12, 1.19 at N = 48) at 0.074 and 0.081.
+    """
+    return N / sum((min(i, D) / D) ** 2 for i in range(1, N + 1))
+
+
 def cost_terms(octx: OrientedContext, x: TickInputs) -> Iterator[tuple[float, Affine]]:
     """Every weighted cost term over both axes; zero weights skipped. The paper's terms
     ([`slipwalk.mpc.costs`][slipwalk.mpc.costs]) with a velocity reference per sample (or per
@@ -175,13 +192,16 @@ def cost_terms(octx: OrientedContext, x: TickInputs) -> Iterator[tuple[float, Af
     ctx = octx.ctx
     params = ctx.params
     w = params.weights
-    velocity = stride_velocity if params.velocity_tracking == "stride" else sample_velocity
     N, m = ctx.idx.N, ctx.idx.m
+    velocity, beta = sample_velocity, w.beta
+    if params.velocity_tracking == "stride":
+        velocity = stride_velocity
+        beta = w.beta * stride_weight(N, 2 * params.gait.step_samples)
     k = ctx.rcof_scale()
     tracked = octx.tracked
     for axis in (0, 1):
-        if w.beta > 0:
-            yield w.beta, velocity(ctx, x, axis)
+        if beta > 0:
+            yield beta, velocity(ctx, x, axis)
         if w.gamma > 0:
             yield w.gamma, ctx.zmp_offset(x, axis)  # type: ignore[arg-type]
         if w.delta > 0:
@@ -633,6 +653,7 @@ __all__ = [
     "families",
     "pieces",
     "theta_size",
+    "stride_weight",
     "turn",
     "turned_rows",
 ]
