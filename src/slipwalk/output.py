@@ -38,16 +38,25 @@ def prepare_dir(path: str | Path, force: bool) -> Path:
     return p
 
 
+MANIFEST = ".slipwalk-outputs"  # in a folder staged_dir wrote: the files it put there
+_MANIFEST_HEAD = (
+    "# The files slipwalk wrote in this folder. The next run into it with --force removes\n"
+    "# those it does not write again; any file not listed here is left alone.\n"
+)
+
+
 @contextmanager
 def staged_dir(path: str | Path, force: bool) -> Iterator[Path]:
     """A folder to write ``path``'s files into, moved into place only when the block ends.
 
     Checked as [`prepare_dir`][slipwalk.output.prepare_dir] before anything is written. The files go
-    to a hidden temporary folder beside ``path``; on success they replace ``path`` (an existing
-    folder, with ``force``, keeps every file slipwalk did not write again). If the block raises, is
-    interrupted (Ctrl-C) or the process is terminated (the command line turns SIGTERM into an exit),
-    the temporary folder is removed and ``path`` is untouched, so no half-written output is left
-    behind.
+    to a hidden temporary folder beside ``path``; on success they replace ``path``. An existing
+    folder (with ``force``) then holds this block's files and every file slipwalk did not write:
+    the files an earlier block wrote there (listed in its `MANIFEST`) that this one did not write
+    again are removed, so the outputs of two runs never mix, and a file the user put there stays.
+    If the block raises, is interrupted (Ctrl-C) or the process is terminated (the command line
+    turns SIGTERM into an exit), the temporary folder is removed and ``path`` is untouched, so no
+    half-written output is left behind.
     """
     target = Path(path)
     if target.exists() and not target.is_dir():
@@ -70,14 +79,47 @@ def staged_dir(path: str | Path, force: bool) -> Iterator[Path]:
         except OSError as exc:
             raise OutputError(f"--out {target}: cannot create it ({exc.strerror})") from exc
         yield work
+        written = sorted(p.relative_to(work).as_posix() for p in work.rglob("*") if p.is_file())
+        write_text(work / MANIFEST, _MANIFEST_HEAD + "".join(f"{f}\n" for f in written))
         if target.is_dir() and not any(target.iterdir()):
             target.rmdir()
         if not target.exists():
             os.replace(work, target)
         else:
+            stale = _listed(target) - set(written)
             _merge(work, target)
+            _remove_listed(target, stale)
     finally:
         _remove(work)
+
+
+def _listed(folder: Path) -> set[str]:
+    """The files ``folder``'s `MANIFEST` lists, each inside ``folder`` (others ignored)."""
+    try:
+        text = (folder / MANIFEST).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return set()
+    names = set()
+    for line in text.splitlines():
+        parts = Path(line).parts
+        if line and not line.startswith("#") and ".." not in parts and not Path(line).is_absolute():
+            names.add(Path(line).as_posix())
+    names.discard(MANIFEST)
+    return names
+
+
+def _remove_listed(folder: Path, names: set[str]) -> None:
+    """Remove the files ``names`` (relative to ``folder``) and the folders they leave empty."""
+    root = folder.resolve()
+    for name in sorted(names):
+        p = folder / name
+        if p.is_symlink() or not p.is_file() or not p.resolve().is_relative_to(root):
+            continue  # gone, or replaced by something slipwalk did not write
+        p.unlink()
+        parent = p.parent
+        while parent != folder and parent.is_dir() and not any(parent.iterdir()):
+            parent.rmdir()
+            parent = parent.parent
 
 
 def _remove(path: Path) -> None:
@@ -94,8 +136,9 @@ def _remove(path: Path) -> None:
 
 
 def _merge(src: Path, dst: Path) -> None:
-    """Move every file under ``src`` to the same place under ``dst`` (replacing it)."""
-    for item in sorted(src.rglob("*")):
+    """Move every file under ``src`` to the same place under ``dst`` (replacing it), the
+    `MANIFEST` last."""
+    for item in sorted(src.rglob("*"), key=lambda p: p == src / MANIFEST):
         if item.is_file():
             to = dst / item.relative_to(src)
             to.parent.mkdir(parents=True, exist_ok=True)

@@ -24,10 +24,17 @@ from .._version import __version__
 from ..errors import OutputError, ParameterError
 from ..output import json_safe, prepare_dir, write_json
 from ..progress import note
-from .executor import ItemFailed, check_scheduler, default_workers, map_unordered
+from .executor import (
+    ItemFailed,
+    check_scheduler,
+    default_workers,
+    distributed_installed,
+    map_unordered,
+    require_distributed,
+)
 from .runner import cell, failed_row, run_point
 from .spec import SweepSpec
-from .store import ResultStore, status_counts
+from .store import ResultStore, require, status_counts
 
 SPEC_FILE = "sweep.json"
 PROBE = 2  # points run here first when workers=None, to time one
@@ -121,6 +128,11 @@ def run(
     solvers.get(spec.solver)
     if resume and force:
         raise ParameterError("resume", True, "resume or force, not both")
+    require()  # the results table's libraries: a missing extra leaves nothing behind
+    if scheduler is not None or (workers or 1) > 1:
+        require_distributed()
+    elif workers is None and not distributed_installed():
+        workers = 1  # the sweep runs here; a cluster is only a speed-up
     spec.check(progress)
     if scheduler is not None:
         check_scheduler(scheduler)  # before anything is written

@@ -186,6 +186,20 @@ def _describe(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {' '.join(str(exc).split())}"
 
 
+def distributed_installed() -> bool:
+    """Whether dask.distributed can be imported."""
+    try:
+        _distributed()
+    except SlipwalkError:
+        return False
+    return True
+
+
+def require_distributed() -> None:
+    """Raise the error that names the ``sweep`` extra if dask.distributed is missing."""
+    _distributed()
+
+
 def _distributed():
     try:
         import distributed
@@ -370,4 +384,12 @@ def _on_cluster(distributed, fn, items, workers, scheduler, on_error) -> Iterato
             cluster.close(timeout=CLOSE_TIMEOUT)
 
 
-__all__ = ["ExecutorError", "ItemFailed", "check_scheduler", "default_workers", "map_unordered"]
+__all__ = [
+    "ExecutorError",
+    "ItemFailed",
+    "check_scheduler",
+    "default_workers",
+    "distributed_installed",
+    "map_unordered",
+    "require_distributed",
+]

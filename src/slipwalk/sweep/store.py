@@ -172,14 +172,26 @@ def status_counts(path: str | Path) -> dict[str, int]:
     }
 
 
-def read(path: str | Path):
-    """A sweep's results as a pandas DataFrame: ``results.parquet``, or its folder."""
+def require() -> None:
+    """Raise the error that names the ``sweep`` extra if pyarrow or pandas (the results
+    table) is missing: called before a sweep writes anything."""
+    _arrow()
+    _pandas()
+
+
+def _pandas():
     try:
         import pandas as pd
     except ImportError as exc:
         raise SlipwalkError(
             "reading sweep results needs pandas: pip install 'slipwalk[sweep]'"
         ) from exc
+    return pd
+
+
+def read(path: str | Path):
+    """A sweep's results as a pandas DataFrame: ``results.parquet``, or its folder."""
+    pd = _pandas()
     p = Path(path)
     if p.is_dir():
         p = p / RESULTS
@@ -189,4 +201,4 @@ def read(path: str | Path):
     return pd.read_parquet(p)
 
 
-__all__ = ["PARTS", "RESULTS", "ResultStore", "read", "status_counts"]
+__all__ = ["PARTS", "RESULTS", "ResultStore", "read", "require", "status_counts"]

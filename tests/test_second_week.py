@@ -1,0 +1,97 @@
+"""A careful user's second week (issue 19): outputs that never mix, results said plainly,
+messages that name what to do."""
+
+import subprocess
+import sys
+
+import pytest
+
+from slipwalk.cli import main
+from slipwalk.output import MANIFEST
+
+SHORT = "duration = 1.2\n[[command]]\nt = 0.0\nvx = 0.5\n"  # 12 samples: quick to run
+
+
+def _short(tmp_path):
+    path = tmp_path / "short.toml"
+    path.write_text(SHORT)
+    return str(path)
+
+
+# -- item 2: outputs that mix or stay half-written -------------------------------------
+
+
+def test_run_force_removes_the_previous_runs_outputs_and_keeps_a_users_file(tmp_path):
+    out = tmp_path / "out"
+    short = _short(tmp_path)
+    assert main(["run", short, "--out", str(out), "--rate", "1000"]) == 0
+    first = {p.name for p in out.iterdir()}
+    assert {"control.csv", "control.npz", "overview.png", "trajectory.csv"} <= first
+    (out / "notes.txt").write_text("mine")
+    (out / "mine").mkdir()
+    (out / "mine" / "overview.png").write_text("also mine")
+    assert main(["run", short, "--out", str(out), "--force", "--no-figure"]) == 0
+    assert {p.name for p in out.iterdir()} == {
+        "trajectory.csv", "footsteps.csv", "summary.json", MANIFEST, "notes.txt", "mine",
+    }  # fmt: skip
+    assert (out / "notes.txt").read_text() == "mine"
+    assert (out / "mine" / "overview.png").read_text() == "also mine"
+
+
+def test_force_removes_nothing_outside_the_folder(tmp_path):
+    """A manifest naming a path outside the folder (edited by hand) removes nothing there."""
+    out, outside = tmp_path / "out", tmp_path / "keep.txt"
+    short = _short(tmp_path)
+    outside.write_text("keep")
+    assert main(["run", short, "--out", str(out), "--no-figure"]) == 0
+    with open(out / MANIFEST, "a", encoding="utf-8") as f:
+        f.write(f"../keep.txt\n{outside}\n")
+    assert main(["run", short, "--out", str(out), "--force", "--no-figure"]) == 0
+    assert outside.read_text() == "keep"
+
+
+def test_reproduce_force_removes_the_files_a_run_did_not_write_again(tmp_path):
+    from slipwalk.paper import reproduce
+
+    out = tmp_path / "results"
+    reproduce.reproduce(out, mujoco=False, jobs=1, progress=False)
+    # as an earlier reproduce with the humanoid would have left them
+    (out / "humanoid.csv").write_text("old")
+    (out / "talos-s2").mkdir()
+    (out / "talos-s2" / "trajectory.csv").write_text("old")
+    with open(out / MANIFEST, "a", encoding="utf-8") as f:
+        f.write("humanoid.csv\ntalos-s2/trajectory.csv\n")
+    (out / "notes.txt").write_text("mine")
+    reproduce.reproduce(out, force=True, mujoco=False, jobs=1, progress=False)
+    assert not (out / "humanoid.csv").exists() and not (out / "talos-s2").exists()
+    assert (out / "notes.txt").read_text() == "mine"
+    assert (out / "report.md").is_file()
+
+
+_WITHOUT_SWEEP_EXTRA = (
+    "import sys\n"
+    "for m in ('pyarrow', 'pandas', 'dask', 'distributed'):\n"
+    "    sys.modules[m] = None\n"
+    "from slipwalk.cli import main\n"
+    "sys.exit(main(sys.argv[1:]))\n"
+)
+
+
+@pytest.mark.parametrize("command", ["sweep", "envelope"])
+def test_a_sweep_refused_for_its_missing_extra_leaves_nothing(tmp_path, command):
+    pytest.importorskip("pyarrow")
+    grid = tmp_path / "grid.toml"
+    grid.write_text(
+        f'base = "{_short(tmp_path)}"\n[grid]\nmu = [0.3]\n"gait.single_support" = [0.5]\n'
+    )
+    out = tmp_path / "swept"
+    args = [command, str(grid), "--out", str(out), "--workers", "1"]
+    if command == "envelope":
+        args = [command, "--spec", str(grid), "--out", str(out), "--workers", "1"]
+    done = subprocess.run(
+        [sys.executable, "-c", _WITHOUT_SWEEP_EXTRA, *args], capture_output=True, text=True
+    )
+    assert done.returncode == 7, done.stderr
+    assert "slipwalk[sweep]" in done.stderr and len(done.stderr.strip().splitlines()) == 1
+    assert not out.exists()
+    assert main(args) == 0  # the retry, the extra installed, is not refused
