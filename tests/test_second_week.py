@@ -95,3 +95,43 @@ def test_a_sweep_refused_for_its_missing_extra_leaves_nothing(tmp_path, command)
     assert "slipwalk[sweep]" in done.stderr and len(done.stderr.strip().splitlines()) == 1
     assert not out.exists()
     assert main(args) == 0  # the retry, the extra installed, is not refused
+
+
+# -- item 4: report.html renders its Markdown, each title once ----------------------------
+
+
+class _Text(__import__("html.parser").parser.HTMLParser):
+    """The visible text of a page (no tags, no style) and the images' alt texts."""
+
+    def __init__(self):
+        super().__init__()
+        self.text, self.alts, self._skip = [], [], False
+
+    def handle_starttag(self, tag, attrs):
+        self._skip = tag == "style"
+        if tag == "img":
+            self.alts.append(dict(attrs)["alt"])
+
+    def handle_endtag(self, tag):
+        self._skip = False
+
+    def handle_data(self, data):
+        if not self._skip:
+            self.text.append(data)
+
+
+def test_report_html_shows_no_raw_markdown_and_each_title_once(tmp_path):
+    from slipwalk.paper import reproduce
+
+    rep = reproduce.reproduce(tmp_path / "r", mujoco=False, jobs=1, progress=False)
+    page = _Text()
+    page.feed(rep.report_html.read_text(encoding="utf-8"))
+    text = "\n".join(page.text)
+    for raw in ("*", "`", "![", "](", "|---", "#"):
+        assert raw not in text, raw
+    assert "Pattern Generation for Walking on Slippery Terrains" in text
+    assert "<em>Pattern Generation" in rep.report_html.read_text(encoding="utf-8")
+    # a figure's title is drawn in its image; the page does not print it again
+    assert set(rep.captions.values()) <= set(page.alts)
+    for caption in rep.captions.values():
+        assert caption not in text, caption

@@ -1,20 +1,25 @@
 """The reproduction report as Markdown and as self-contained HTML (figures embedded).
 
-Both are rendered from the same data (the runs' resolved scenarios and the claim
-results); no number is typed in here.
+The HTML is the Markdown rendered by Python-Markdown, every PNG embedded as a data URI;
+both come from the same data (the runs' resolved scenarios and the claim results), no
+number is typed in here. A figure's title is drawn in its image; the report's heading
+over it is the short label (``Fig. 3``), not the title again.
 """
 
 from __future__ import annotations
 
 import base64
-import html as _html
+import re
 from collections.abc import Sequence
+from pathlib import Path
+
+import markdown as _markdown
 
 from . import beyond
 from .claims import AFTER, BEFORE, STEADY
 from .figures import Figure
 from .reproduction import Reproduction
-from .tables import Table, table_html, table_md
+from .tables import Table, table_md
 
 
 def claims_table(rep: Reproduction) -> Table:
@@ -141,14 +146,14 @@ def markdown(rep: Reproduction, figures: Sequence[Figure]) -> str:
     for f in figures:
         files = ", ".join(f"[{p.suffix[1:].upper()}]({p.name})" for p in rep.figures[f.name])
         text = rep.captions[f.name]
-        parts += [f"### {text}", f"![{text}]({_png(rep, f.name).name})", files]
+        parts += [f"### Fig. {f.number}", f"![{text}]({_png(rep, f.name).name})", files]
     if rep.beyond:
         parts += ["## Beyond the paper: turning, start pose, footstep plans", BEYOND_TEXT]
         for e in beyond.EXTRAS:
             files = ", ".join(f"[{p.suffix[1:].upper()}]({p.name})" for p in rep.figures[e.name])
             text = rep.captions[e.name]
             parts += [
-                f"### {text}",
+                f"### {', '.join(e.scenarios)}",
                 rep.notes[e.name],
                 f"![{text}]({_png(rep, e.name).name})",
                 files,
@@ -213,25 +218,6 @@ def humanoid_markdown(rep: Reproduction) -> list[str]:
     return parts
 
 
-def _humanoid_html(rep: Reproduction) -> list[str]:
-    exp = rep.humanoid
-    if exp is None:
-        return []
-    e = _html.escape
-    ok, text = exp.verdict
-    body = ["<h2>Does a humanoid slip, or fall? Talos in MuJoCo</h2>", f"<p>{e(HUMANOID_TEXT)}</p>"]
-    body += [
-        table_html(exp.table()),
-        f"<p>{e(('As expected: ' if ok else 'NOT as expected: ') + text)}.</p>",
-    ]
-    body.append(
-        _figure_html(_png(rep, "humanoid"), "Talos: slip, force ratio, CoP margin, DCM error")
-    )
-    if "humanoid-frames" in rep.figures:
-        body.append(_figure_html(_png(rep, "humanoid-frames"), "frames of both walks"))
-    return body
-
-
 def _experiment_verdict(exp) -> str:
     ok, text = exp.verdict
     return ("As expected: " if ok else "NOT as expected: ") + text
@@ -245,58 +231,26 @@ th, td { border: 1px solid #bbb; padding: 0.3em 0.6em; text-align: left; vertica
 th { background: #eee; }
 td.pass { color: #1a7f37; font-weight: bold; } td.fail { color: #c62828; font-weight: bold; }
 img { max-width: 100%; border: 1px solid #ddd; }
-figure { margin: 2em 0; } figcaption { font-weight: bold; margin-bottom: 0.5em; }
 """
 
 
-def _figure_html(png, caption: str) -> str:
-    e = _html.escape
-    data = base64.b64encode(png.read_bytes()).decode("ascii")
-    return (
-        f"<figure><figcaption>{e(caption)}</figcaption>"
-        f'<img alt="{e(caption)}" src="data:image/png;base64,{data}"></figure>'
-    )
-
-
 def html(rep: Reproduction, figures: Sequence[Figure]) -> str:
-    """The report as one HTML file; every PNG embedded as a base64 data URI."""
-    e = _html.escape
-    intro = [e(t).replace("**", "") for t in _intro(rep)]
-    claims_h = table_html(claims_table(rep))
+    """The report as one HTML file: ``report.md`` rendered (Python-Markdown, tables), every
+    PNG it shows embedded as a base64 data URI."""
+    body = _markdown.markdown(markdown(rep, figures), extensions=["tables"], output_format="html")
     for word, cls in (("<td>pass</td>", "pass"), ("<td>FAIL</td>", "fail")):
-        claims_h = claims_h.replace(word, f'<td class="{cls}">{word[4:-5]}</td>')
-    body = ["<h1>Reproduction of Khadiv et al. 2017</h1>"]
-    body += [f"<p>{t}</p>" for t in intro]
-    body += ["<h2>Parameters</h2>", "<p>Shared by every run (the paper's Table I and ours):</p>"]
-    body += [table_html(common_parameters(rep)), "<p>Per scenario:</p>"]
-    body += [table_html(scenario_parameters(rep)), "<h2>Claims</h2>", claims_h, "<h2>Figures</h2>"]
-    for f in figures:
-        body.append(_figure_html(_png(rep, f.name), rep.captions[f.name]))
-    if rep.beyond:
-        body += [
-            "<h2>Beyond the paper: turning, start pose, footstep plans</h2>",
-            f"<p>{e(BEYOND_TEXT)}</p>",
-        ]
-        for x in beyond.EXTRAS:
-            body += [f"<p>{e(rep.notes[x.name])}</p>"]
-            body.append(_figure_html(_png(rep, x.name), rep.captions[x.name]))
-    if rep.experiment is not None:
-        body += [
-            "<h2>Does it slip? Scenario 2 replayed in MuJoCo</h2>",
-            f"<p>{e(EXPERIMENT_TEXT)}</p>",
-        ]
-        body += [
-            table_html(rep.experiment.table()),
-            f"<p>{e(_experiment_verdict(rep.experiment))}.</p>",
-        ]
-        body.append(
-            _figure_html(_png(rep, "validation"), "slip per contact and force ratio against mu")
-        )
-    body += _humanoid_html(rep)
+        body = body.replace(word, f'<td class="{cls}">{word[4:-5]}</td>')
+    pngs = {p.name: p for paths in rep.figures.values() for p in paths if p.suffix == ".png"}
+
+    def embed(m: re.Match[str]) -> str:
+        data = base64.b64encode(Path(pngs[m.group(2)]).read_bytes()).decode("ascii")
+        return f'{m.group(1)}"data:image/png;base64,{data}"'
+
+    body = re.sub(r'(<img [^>]*src=)"([^"]+\.png)"', embed, body)
     return (
         '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
         f"<title>slipwalk: reproduction of Khadiv et al. 2017</title><style>{_CSS}</style>"
-        "</head><body>\n" + "\n".join(body) + "\n</body></html>\n"
+        "</head><body>\n" + body + "\n</body></html>\n"
     )
 
 
