@@ -135,3 +135,74 @@ def test_report_html_shows_no_raw_markdown_and_each_title_once(tmp_path):
     assert set(rep.captions.values()) <= set(page.alts)
     for caption in rep.captions.values():
         assert caption not in text, caption
+
+
+# -- item 5: silent surprises ----------------------------------------------------------
+
+
+def test_a_footstep_plan_longer_than_the_run_says_which_steps_are_not_walked():
+    import dataclasses
+
+    from slipwalk import SlipwalkWarning, load, simulate
+
+    plan = load("plan-turn-in-place")
+    n, step = len(plan.footsteps), plan.params.gait.step_duration
+    with pytest.warns(SlipwalkWarning, match=r"footstep\[7\] to footstep\[14\] \(8 of") as got:
+        run = simulate(dataclasses.replace(plan, duration=7 * step))
+    assert len(run.footsteps["x"]) - 1 == 7  # the warning's count is what was walked
+    assert f"duration = {n * step:g} s" in str(got[0].message)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SlipwalkWarning)
+        simulate(dataclasses.replace(plan, duration=n * step))  # every step walked: silent
+
+
+def test_a_scenario_beyond_the_robot_warns_and_names_its_own_scenarios():
+    import dataclasses
+    import warnings
+
+    from slipwalk import SlipwalkWarning, load
+    from slipwalk.physics.validation import with_robot
+
+    with pytest.warns(SlipwalkWarning, match="talos-s2") as got:
+        with_robot(load("paper-s2"), "talos")
+    assert "1 m/s asked" in str(got[0].message) and "max_step_length = 0.6" in str(got[0].message)
+    slow = load("paper-s2")
+    slow = dataclasses.replace(
+        slow,
+        command=dataclasses.replace(slow.command, vx=(0.3,)),
+        params=dataclasses.replace(
+            slow.params, gait=dataclasses.replace(slow.params.gait, max_step_length=0.35)
+        ),
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SlipwalkWarning)
+        with_robot(slow, "talos")
+        with_robot(load("talos-s2"), "talos")
+
+
+def test_the_envelope_table_marks_its_degraded_points(tmp_path, capsys):
+    pytest.importorskip("pyarrow")
+    spec = tmp_path / "env.toml"
+    spec.write_text(
+        'base = "paper-s2"\nsteady_from = 6.0\n[set]\nduration = 12.0\nvx = 2.0\n'
+        '"gait.footsteps" = 3\n"gait.double_support" = 0.1\n'
+        '[grid]\n"gait.single_support" = [0.3, 0.5]\nmu = [0.1, 0.3]\n'
+    )
+    out = tmp_path / "env"
+    assert main(["envelope", "--spec", str(spec), "--out", str(out), "--workers", "1"]) == 0
+    from slipwalk import sweep
+
+    df = sweep.read(out)
+    degraded = df[df["degraded_samples"] > 0]
+    assert len(degraded)  # the case the mark is for
+    lines = capsys.readouterr().out.splitlines()
+    rows = {line.split()[0]: line for line in lines if line.startswith("    0.")}
+    for _, point in df.iterrows():
+        mu, timing = point["mu"], point["gait.single_support"]
+        cell = rows[f"{mu:g}"].split()[1 + sorted(df["gait.single_support"].unique()).index(timing)]
+        assert cell.endswith("*") == (point["degraded_samples"] > 0), (mu, timing, cell)
+    assert any(
+        line.startswith(f"* {len(degraded)} of 4 points had degraded plans") for line in lines
+    )

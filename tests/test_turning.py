@@ -266,6 +266,7 @@ def test_the_oriented_path_at_zero_yaw_is_the_paper_path():
             np.testing.assert_allclose(b.footsteps[c], a.footsteps[c], atol=1e-9, err_msg=name)
 
 
+@pytest.mark.filterwarnings("ignore:footstep.*not walked")  # the plan cut to 6 s on purpose
 def test_the_api_loop_is_the_closed_loop():
     """The README's receding-horizon loop with (vx, vy, wz), turned feet and a plan per
     tick gives the closed loop of ``simulate`` (stride memory included)."""

@@ -50,9 +50,21 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _table(t) -> str:
-    """mu down, single-support times across: the steady speed [m/s]."""
-    pivot = t.pivot(index="mu", columns="gait.single_support", values="steady_vx_mean")
+    """mu down, single-support times across: the steady speed [m/s]; a point with degraded
+    plans marked ``*``."""
+    from ..sweep.envelope import DEGRADED, MU, SPEED, TIMING
+
+    pivot = t.pivot(index=MU, columns=TIMING, values=SPEED)
+    bad = t.pivot(index=MU, columns=TIMING, values=DEGRADED) > 0
     lines = ["steady speed [m/s] by floor friction mu (rows) and single support [s] (columns)"]
-    lines.append(f"{'mu':>7s}" + "".join(f"{c:>8g}" for c in pivot.columns))
-    lines += [f"{mu:>7g}" + "".join(f"{v:8.3f}" for v in r) for mu, r in pivot.iterrows()]
+    lines.append(f"{'mu':>7s}" + "".join(f"{c:>9g}" for c in pivot.columns))
+    for mu, r in pivot.iterrows():
+        cells = (f"{v:8.3f}" + ("*" if bad.loc[mu, c] else " ") for c, v in r.items())
+        lines.append(f"{mu:>7g}" + "".join(cells))
+    n = int(bad.to_numpy().sum())
+    if n:
+        lines.append(
+            f"* {n} of {bad.size} points had degraded plans (a constraint violated; "
+            f"column {DEGRADED} of the results)"
+        )
     return "\n".join(lines)

@@ -3,16 +3,19 @@
 from __future__ import annotations
 
 import dataclasses
+import math
+import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .._version import __version__
+from ..errors import SlipwalkWarning
 from ..output import write_csv, write_json
 from ..params import RobotParams
 from ..scenario.closed_loop import simulate
-from ..scenario.files import Scenario, load
+from ..scenario.files import Scenario, bundled, load
 from .replay import STEP_COLUMNS, Replay, check_mu, replay
 
 
@@ -31,12 +34,50 @@ def friction_blind(scenario: Scenario) -> Scenario:
 
 def with_robot(scenario: Scenario, model: str) -> Scenario:
     """``scenario`` planned for the robot ``model`` (its mass, CoM height and sole size;
-    a scenario already written for that model keeps its own numbers)."""
+    a scenario already written for that model keeps its own numbers).
+
+    Only the robot's numbers change, not the gait or the command: a scenario that asks for
+    more speed or longer steps than any bundled scenario written for ``model`` warns (a
+    [`SlipwalkWarning`][slipwalk.errors.SlipwalkWarning] naming those scenarios)."""
     p = scenario.params
     if p.robot.model == model:
         return scenario
+    beyond = beyond_robot(scenario, model)
+    if beyond:
+        warnings.warn(beyond, SlipwalkWarning, stacklevel=2)
     return dataclasses.replace(
         scenario, params=dataclasses.replace(p, robot=RobotParams.of_model(model))
+    )
+
+
+def _fastest(s: Scenario) -> float:
+    """[m/s] the largest commanded speed of ``s`` (a footstep plan: 0, it sets its own)."""
+    return max(math.hypot(vx, vy) for vx, vy in zip(s.command.vx, s.command.vy, strict=True))
+
+
+def beyond_robot(scenario: Scenario, model: str) -> str:
+    """Why ``scenario`` asks more of ``model`` than its bundled scenarios do, or "".
+
+    Compared: the largest commanded speed [m/s] and ``max_step_length`` [m] against the
+    largest of the bundled scenarios whose ``[robot] model`` is ``model`` (nothing is
+    said for a model without one)."""
+    own = [load(path) for path in bundled().values()]
+    own = [s for s in own if s.params.robot.model == model]
+    if not own:
+        return ""
+    speed, length = max(_fastest(s) for s in own), max(s.params.gait.max_step_length for s in own)
+    asked, reach = _fastest(scenario), scenario.params.gait.max_step_length
+    over = []
+    if asked > speed + 1e-9:
+        over.append(f"{asked:g} m/s asked (its scenarios: at most {speed:g})")
+    if reach > length + 1e-9:
+        over.append(f"max_step_length = {reach:g} m (its scenarios: at most {length:g})")
+    if not over:
+        return ""
+    return (
+        f"{scenario.name} keeps its gait and command for {model}: {' and '.join(over)}; "
+        f"{model} will likely fall. Scenarios written for {model}: "
+        f"{', '.join(s.name for s in own)}"
     )
 
 
@@ -122,6 +163,7 @@ def worst_contact(rep: Replay) -> dict[str, Any]:
 
 
 __all__ = [
+    "beyond_robot",
     "friction_blind",
     "report",
     "validate",

@@ -185,11 +185,13 @@ class Scenario:
         return self.ground if self.ground is not None else self.friction
 
     def late_changes(self) -> list[str]:
-        """One message per command or friction change at or after the end of the run.
+        """One message per command or friction change at or after the end of the run, and
+        one for the steps of a footstep plan that land after it.
 
         Such a change never acts on the robot (a friction change is at most previewed by
-        the MPC in the last samples), so it is most likely a mistake in ``duration`` or in
-        the time; [`simulate`][slipwalk.scenario.simulate] warns about each.
+        the MPC in the last samples), and a step that lands after the end is never walked,
+        so it is most likely a mistake in ``duration`` or in the time;
+        [`simulate`][slipwalk.scenario.simulate] warns about each.
         """
         end = self.duration - 1e-9
         out = []
@@ -212,6 +214,17 @@ class Scenario:
                         f"{where}[{i}].t = {t:g} s is at or after the end of the run "
                         f"(duration = {self.duration:g} s): {effect}"
                     )
+        n = len(self.footsteps)
+        walked = min(self.samples // self.params.gait.step_samples, n)  # each lands as a step ends
+        if walked < n:
+            step = self.params.gait.step_duration
+            first = f"footstep[{walked}]" + (f" to footstep[{n - 1}]" if n - walked > 1 else "")
+            out.append(
+                f"{first} ({n - walked} of the plan's {n} steps) "
+                f"{'is' if n - walked == 1 else 'are'} not walked: the run ends "
+                f"at {self.duration:g} s (duration), before they land; duration = "
+                f"{n * step:g} s lands the last one"
+            )
         return out
 
     def to_dict(self) -> dict[str, Any]:

@@ -34,12 +34,18 @@ def check(df: Any) -> None:
         )
 
 
+DEGRADED = "degraded_samples"
+
+
 def table(df: Any) -> Any:
     """One row per (single-support time, mu): speed [m/s], step length [m], RCoF margin
-    [-] (means over the rows of the same pair), sorted."""
+    [-] (means over the rows of the same pair) and ``degraded_samples`` (their sum: samples
+    whose plan violated a constraint), sorted."""
     check(df)
-    cols = [SPEED, STEP, MARGIN]
-    return df.groupby([TIMING, MU], sort=True)[cols].mean().reset_index()
+    groups = df.groupby([TIMING, MU], sort=True)
+    out = groups[[SPEED, STEP, MARGIN]].mean()
+    out[DEGRADED] = groups[DEGRADED].sum() if DEGRADED in df.columns else 0
+    return out.reset_index()
 
 
 def speed_at(df: Any, mu: float) -> dict[float, float]:
@@ -91,4 +97,4 @@ def figure(df: Any, spec: SweepSpec, title: str = ""):
     )  # fmt: skip
 
 
-__all__ = ["FLOORS", "FLOORS_LABEL", "NAME", "check", "figure", "reach", "speed_at", "table"]
+__all__ = ["DEGRADED", "FLOORS", "FLOORS_LABEL", "NAME", "check", "figure", "reach", "speed_at", "table"]
