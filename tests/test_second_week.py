@@ -206,3 +206,89 @@ def test_the_envelope_table_marks_its_degraded_points(tmp_path, capsys):
     assert any(
         line.startswith(f"* {len(degraded)} of 4 points had degraded plans") for line in lines
     )
+
+
+# -- item 7: messages that name what to do ----------------------------------------------
+
+
+def _error(capsys, args, status):
+    assert main(args) == status
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1, err
+    return err
+
+
+def test_video_that_exists_is_named_as_video(tmp_path, capsys):
+    video = tmp_path / "walk.mp4"
+    video.write_bytes(b"mine")
+    args = ["validate", "talos-s2", "--out", str(tmp_path / "v"), "--video", str(video)]
+    err = _error(capsys, args, 5)
+    assert f"--video {video}: file exists" in err and "--out" not in err
+    assert video.read_bytes() == b"mine" and not (tmp_path / "v").exists()
+
+
+def test_init_names_the_file_and_says_when_it_made_its_folder(tmp_path, capsys):
+    path = tmp_path / "my.toml"
+    assert main(["init", "paper-s2", str(path)]) == 0
+    assert "new folder" not in capsys.readouterr().out
+    err = _error(capsys, ["init", "paper-s2", str(path)], 5)
+    assert err.startswith(f"slipwalk: error: {path}: file exists") and "FILE" not in err
+    deep = tmp_path / "new" / "my.toml"
+    assert main(["init", "paper-s2", str(deep)]) == 0
+    assert f"in the new folder {deep.parent}" in capsys.readouterr().out
+
+
+def test_a_plan_with_a_command_names_the_command_and_the_fix(tmp_path, capsys):
+    path = tmp_path / "plan.toml"
+    path.write_text(
+        "duration = 2.4\n[[footstep]]\nx = 0.1\ny = 0.1\n"
+        "[[command]]\nt = 0.0\nvx = 0.0\n[[command]]\nt = 1.0\nvx = 0.0\nvy = 0.2\n"
+    )
+    err = _error(capsys, ["run", str(path), "--out", str(tmp_path / "o")], 3)
+    assert "command[1].vy = 0.2" in err
+    assert "a footstep plan sets the speed: remove [[command]]" in err
+    assert "non-zero" not in err
+
+
+def test_a_bool_is_echoed_as_the_file_spells_it(tmp_path, capsys):
+    path = tmp_path / "b.toml"
+    path.write_text("duration = 1.2\n[weights]\nbeta = true\n")
+    err = _error(capsys, ["run", str(path), "--out", str(tmp_path / "o")], 3)
+    assert "weights.beta = true is invalid" in err and "True" not in err
+
+
+@pytest.mark.parametrize("command", [(1.0, 2.0, 3.0, 4.0), "fast", (0.3, float("nan"))])
+def test_the_api_command_error_gives_both_forms(command):
+    import numpy as np
+
+    from slipwalk import MPCParams, ParameterError, WalkingMPC
+    from slipwalk.mpc.gait import initial_support
+
+    mpc = WalkingMPC(MPCParams())
+    with pytest.raises(ParameterError, match=r"\(vx, vy\) \[m/s\] or \(vx, vy, wz\)") as got:
+        mpc.plan(np.zeros((2, 3)), initial_support(mpc.params.gait), command, 0.7)
+    assert got.value.field == "command"
+
+
+def test_plot_on_a_missing_input_is_exit_3_and_a_typo_gets_a_guess(tmp_path, capsys):
+    pytest.importorskip("pyarrow")
+    err = _error(capsys, ["plot", str(tmp_path / "nowhere"), "--x", "mu", "--y", "vx_mean"], 3)
+    assert "nowhere" in err and "results.parquet" in err
+    from slipwalk import sweep
+
+    grid = tmp_path / "grid.toml"
+    grid.write_text(f'base = "{_short(tmp_path)}"\n[grid]\nmu = [0.3, 0.5]\n')
+    sweep.run(sweep.load(grid), tmp_path / "sw", workers=1, progress=False)
+    err = _error(capsys, ["plot", str(tmp_path / "sw"), "--x", "mu", "--y", "vxmean"], 2)
+    assert "did you mean 'vx_mean'?" in err
+
+
+def test_readme_lists_the_interrupted_exit_status():
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    from slipwalk.cli import EXIT_CODES
+
+    for code in {0, 1, 2, 130, *EXIT_CODES.values()}:
+        assert f"{code} " in readme, code
+    assert "130 interrupted" in readme

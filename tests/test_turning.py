@@ -371,8 +371,8 @@ def test_plan_api_checks_its_inputs():
         ("[[footstep]]\nx = 0.0\ny = 0.1\nyaw = 0.5\n", "footstep[0]", "max_step_yaw"),
         (
             "[[command]]\nt = 0.0\nvx = 0.3\n[[footstep]]\nx = 0.0\ny = 0.1\n",
-            "command",
-            "footstep plan",
+            "command[0].vx",
+            "a footstep plan sets the speed: remove [[command]]",
         ),
     ],
 )

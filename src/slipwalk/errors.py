@@ -11,9 +11,12 @@ from typing import Any
 
 
 def _shown(value: Any, limit: int = 160) -> str:
-    """A one-line, bounded repr of ``value`` (arrays as lists)."""
+    """A one-line, bounded repr of ``value`` (arrays as lists; a bool as a scenario file
+    spells it, ``true``)."""
     if hasattr(value, "tolist") and not isinstance(value, (str, bytes)):
         value = value.tolist()
+    if isinstance(value, bool):
+        return "true" if value else "false"
     text = " ".join(repr(value).split())
     return text if len(text) <= limit else text[: limit - 4] + " ..."
 

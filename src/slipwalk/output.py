@@ -153,22 +153,24 @@ def _umask() -> int:
 
 def prepare_file(path: str | Path, force: bool, option: str = "--out") -> Path:
     """Accept ``path`` for a new file (its folder created); an existing one only with
-    ``force``. ``option`` names the command-line option in the messages."""
+    ``force``. ``option`` names the command-line option in the messages ("": none, the
+    file is a positional argument)."""
     p = Path(path)
+    shown = f"{option} {p}" if option else str(p)
     if p.is_dir():
-        raise OutputError(f"{option} {p}: is a directory; give a file name")
+        raise OutputError(f"{shown}: is a directory; give a file name")
     if p.exists() and not force:
-        raise OutputError(f"{option} {p}: file exists; pass --force to overwrite it")
+        raise OutputError(f"{shown}: file exists; pass --force to overwrite it")
     try:
         p.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise OutputError(f"{option} {p}: cannot create its folder ({exc.strerror})") from exc
+        raise OutputError(f"{shown}: cannot create its folder ({exc.strerror})") from exc
     try:  # the folder takes files: found out now, not after the work
         fd, probe = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".probe")
         os.close(fd)
         os.unlink(probe)
     except OSError as exc:
-        raise OutputError(f"{option} {p}: cannot write it ({exc.strerror})") from exc
+        raise OutputError(f"{shown}: cannot write it ({exc.strerror})") from exc
     return p
 
 

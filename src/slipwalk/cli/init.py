@@ -24,6 +24,8 @@ def add(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Write the copy; exit status 0."""
+    from pathlib import Path
+
     from .._version import __version__
     from ..output import prepare_file, write_text
     from ..scenario import load
@@ -31,7 +33,9 @@ def run(args: argparse.Namespace) -> int:
     from ..scenario.writer import dumps
 
     scenario = load(args.name)
-    path = prepare_file(args.file, args.force, "FILE")
+    folder = Path(args.file).parent
+    new_folder = not folder.exists()
+    path = prepare_file(args.file, args.force, "")
     header = leading_comments(args.name)
     header += [
         "",
@@ -44,5 +48,6 @@ def run(args: argparse.Namespace) -> int:
         "unit: docs/guide/scenarios.md.",
     ]
     write_text(path, dumps(scenario, header="\n".join(header)))
-    print(f"wrote {path} (scenario {scenario.name}); run it: slipwalk run {path} --out DIR")
+    made = f", in the new folder {folder}" if new_folder else ""
+    print(f"wrote {path} (scenario {scenario.name}{made}); run it: slipwalk run {path} --out DIR")
     return 0

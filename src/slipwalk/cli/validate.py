@@ -82,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
 
         params = HumanoidParams(balance=BalanceParams(enabled=not args.no_balance))
         if args.video:
-            prepare_file(args.video, args.force)
+            prepare_file(args.video, args.force, "--video")
             use_offscreen_gl()  # before mujoco is first imported
             recorder = VideoRecorder()
     from ..physics.validation import validate, worst_contact, write_validation

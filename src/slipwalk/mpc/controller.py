@@ -38,6 +38,7 @@ from .turning import PlanMemo, Tick, TurnMemo, prepare
 
 _SCALARS = (float, int, np.float64)
 VERIFY_TOL = 1e-6  # [m], [m/s^2]: constraint residual accepted from a solver
+COMMAND_FORMS = "a finite (vx, vy) [m/s] or (vx, vy, wz) [m/s, m/s, rad/s]"  # plan()'s command
 
 
 def _floats(name: str, value: object, allowed: str) -> np.ndarray:
@@ -275,17 +276,21 @@ class WalkingMPC:
             elif type(command) is np.ndarray and command.shape == (3,) and command[2] == 0:
                 command = command[:2]
             if not (hasattr(command, "__len__") and len(command) == 3):  # type: ignore[arg-type]
-                theta = self.theta(com, support, command, mu)
+                try:
+                    theta = self.theta(com, support, command, mu)
+                except ParameterError as exc:
+                    if exc.field != "command":
+                        raise
+                    raise ParameterError("command", command, COMMAND_FORMS) from None
                 return self._solve(theta, support.phase, int(support.side))
         return self._plan_oriented(com, support, command, mu, footsteps)
 
     def _plan_oriented(self, com, support, command, mu, footsteps) -> Plan:
         """[`plan`][slipwalk.mpc.controller.WalkingMPC.plan] the oriented way: inputs validated, the
         tick prepared and solved."""
-        allowed = "a finite (vx, vy) [m/s] or (vx, vy, wz) [m/s, m/s, rad/s]"
-        c = _floats("command", command, allowed)
+        c = _floats("command", command, COMMAND_FORMS)
         if c.shape not in ((2,), (3,)) or not np.all(np.isfinite(c)):
-            raise ParameterError("command", command, allowed)
+            raise ParameterError("command", command, COMMAND_FORMS)
         theta = self.theta(com, support, c[:2], mu)
         steps = None if footsteps is None else self._check_footsteps(footsteps, support)
         wz = float(c[2]) if c.shape == (3,) else 0.0

@@ -149,11 +149,13 @@ class Scenario:
             raise ScenarioError("footstep", self.footsteps, "a tuple of Footstep")
         if self.footsteps:
             c = self.command
-            if any(v != 0.0 for v in (*c.vx, *c.vy, *c.wz)):  # type: ignore[misc]
-                raise ScenarioError(
-                    "command", "non-zero", "no velocity command with a footstep plan",
-                    "the plan sets the CoM's velocity reference; remove [[command]]",
-                )  # fmt: skip
+            for i, v in enumerate(zip(c.vx, c.vy, c.wz, strict=True)):  # type: ignore[arg-type]
+                for key, value in zip(("vx", "vy", "wz"), v, strict=True):
+                    if value != 0.0:
+                        raise ScenarioError(
+                            f"command[{i}].{key}", value, "0 with a footstep plan",
+                            "a footstep plan sets the speed: remove [[command]]",
+                        )  # fmt: skip
             right, _ = self.start.feet(self.params.gait.min_step_width / 2)
             try:
                 check_plan(

@@ -97,4 +97,14 @@ def figure(df: Any, spec: SweepSpec, title: str = ""):
     )  # fmt: skip
 
 
-__all__ = ["DEGRADED", "FLOORS", "FLOORS_LABEL", "NAME", "check", "figure", "reach", "speed_at", "table"]
+__all__ = [
+    "DEGRADED",
+    "FLOORS",
+    "FLOORS_LABEL",
+    "NAME",
+    "check",
+    "figure",
+    "reach",
+    "speed_at",
+    "table",
+]

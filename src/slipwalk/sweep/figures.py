@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import difflib
 import re
 from collections.abc import Iterable
 from pathlib import Path
@@ -40,9 +41,13 @@ def check_columns(df: Any, **names: str | None) -> None:
     ``color`` of a heatmap) are numbers; a ParameterError names the option and column."""
     for option, name in names.items():
         if name is not None and name not in df.columns:
+            columns = [str(c) for c in df.columns]
+            close = difflib.get_close_matches(str(name), columns, n=1)
+            guess = f"did you mean '{close[0]}'? " if close else ""
             raise ParameterError(
-                f"--{option}", name, f"a column of the results: {', '.join(map(str, df.columns))}"
-            )
+                f"--{option}", name, "a column of the results",
+                f"{guess}the columns: {', '.join(columns)}",
+            )  # fmt: skip
     value = "color" if names.get("color") else "y"
     name = names.get(value)
     if name is not None and not _numeric(df[name]):

@@ -17,7 +17,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from ..errors import OutputError, SlipwalkError
+from ..errors import OutputError, ParameterError, SlipwalkError
 from ..output import write_bytes
 from .columns import METRICS, POINT_COLUMNS, STATUS_COLUMNS, STEADY, TIMING
 
@@ -196,7 +196,11 @@ def read(path: str | Path):
     if p.is_dir():
         p = p / RESULTS
     if not p.is_file():
-        raise OutputError(f"{p}: no such results file (a sweep writes DIR/{RESULTS})")
+        raise ParameterError(
+            "results",
+            str(path),
+            f"a {RESULTS} or a sweep's folder holding one (a sweep writes DIR/{RESULTS})",
+        )
     _arrow()
     return pd.read_parquet(p)
 
