@@ -292,3 +292,21 @@ def test_readme_lists_the_interrupted_exit_status():
     for code in {0, 1, 2, 130, *EXIT_CODES.values()}:
         assert f"{code} " in readme, code
     assert "130 interrupted" in readme
+
+
+# -- item 9: docstrings that say what is returned ----------------------------------------
+
+
+@pytest.mark.parametrize("command", [(0.3, 0.0), (0.3, 0.05, 0.4)])
+def test_plan_command_is_the_whole_command_it_tracked(command):
+    import numpy as np
+
+    from slipwalk import MPCParams, WalkingMPC
+    from slipwalk.mpc.gait import initial_support
+
+    mpc = WalkingMPC(MPCParams())
+    plan = mpc.plan(np.zeros((2, 3)), initial_support(mpc.params.gait), command, 0.7)
+    np.testing.assert_array_equal(plan.command, [*command, 0.0][:3])
+    assert plan.status in ("optimal", "degraded", "recovered", "fallback")
+    for status in ("optimal", "degraded", "recovered", "fallback"):
+        assert f'``"{status}"``' in type(plan).__doc__  # every status documented

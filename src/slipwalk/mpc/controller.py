@@ -386,7 +386,7 @@ class WalkingMPC:
             x = fixed.expand(x, tick.theta, entry.qp.n)
         return Plan(
             tick.to_world(x), tick.base, entry.ctx.ctx, status, self.backend.name, time,
-            iterations, violations, qp, sol, tick.orientation,
+            iterations, violations, qp, sol, tick.orientation, tick.wz,
         )  # fmt: skip
 
     def solve(self, theta: np.ndarray, phase: int, side: int) -> Plan:

@@ -14,7 +14,14 @@ from ..params import GRAVITY
 
 
 def transition(T: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact discrete step ``s+ = A s + B j``: A (3, 3), B (3,)."""
+    """Exact discrete step ``s+ = A s + B j`` of one axis over a sample of ``T`` [s].
+
+    ``s = (c, c', c'')`` is the CoM's state on that axis at the start of the sample [m,
+    m/s, m/s^2], ``j`` the jerk [m/s^3] held over it, ``s+`` the state at its end.
+
+    Returns:
+        ``(A, B)``: A (3, 3), B (3,).
+    """
     A = np.array([[1.0, T, T * T / 2], [0.0, 1.0, T], [0.0, 0.0, 1.0]])
     B = np.array([T**3 / 6, T * T / 2, T])
     return A, B

@@ -40,7 +40,9 @@ class Plan:
         ctx: the (phase, side) context: prediction matrices, support layout.
         status: ``"optimal"``; ``"degraded"`` (the hard QP had no verified solution:
             re-solved with slack, see `violations`); ``"recovered"`` (the solver
-            failed but the re-solve violates nothing).
+            failed but the re-solve violates nothing); ``"fallback"`` (even the re-solve
+            failed: the last resort, [`fallback.stop_in_place`][slipwalk.mpc.fallback.stop_in_place],
+            no solver; see `violations`).
         solver: name of the backend that solved it.
         solve_time: [s] the backend's time, re-solves included.
         iterations: the backend's iteration count, if it reports one.
@@ -49,6 +51,8 @@ class Plan:
             alone). solution: the backend's raw answer.
         orientation: the yaws of the tick and of each constraint row's frame, None for
             the paper's axis-aligned feet (then every yaw is 0).
+        yaw_rate: [rad/s] the commanded yaw rate ``wz`` it tracked (0 on the paper's
+            axis-aligned path).
     """
 
     u: np.ndarray
@@ -62,6 +66,7 @@ class Plan:
     qp: QP | None = None
     solution: QPSolution | None = None
     orientation: Orientation | None = None
+    yaw_rate: float = 0.0  # [rad/s]
 
     def __repr__(self) -> str:
         jx, jy = self.jerk
@@ -89,8 +94,10 @@ class Plan:
 
     @property
     def command(self) -> np.ndarray:
-        """(2,) [m/s] the velocity command it tracked."""
-        return self.theta[10:12]
+        """(3,) the command it tracked, ``(vx, vy, wz)`` [m/s, m/s, rad/s] in the robot's
+        heading frame (the form [`WalkingMPC.plan`][slipwalk.mpc.controller.WalkingMPC.plan]
+        takes)."""
+        return np.array([self.theta[10], self.theta[11], self.yaw_rate])
 
     @property
     def mu(self) -> np.ndarray:

@@ -91,13 +91,32 @@ def simulate(
     initial: SupportState | None = None,
     com0: np.ndarray | None = None,
 ) -> Run:
-    """Run ``scenario`` in closed loop.
+    """Run ``scenario`` in closed loop: plan every sample from the state the last one
+    left, apply the plan's first jerk, land each step where its last plan put it.
 
-    mpc: reuse a controller (its precomputation) instead of building one.
-    initial, com0: start from another support state or (2, 3) CoM state than the
-    scenario's start (tests use this for mirrored runs). Raises
-    [`SolveError`][slipwalk.errors.SolveError], with the time, only for a controller built with
-    ``on_infeasible="raise"``.
+    Args:
+        scenario: what to walk: robot, gait, weights, friction, commands or a footstep
+            plan, pushes, duration ([`slipwalk.scenario.load`][slipwalk.scenario.load] reads
+            one from a file).
+        solver: QP solver name (any case).
+        mpc: reuse a controller (its precomputation) instead of building one; it must
+            have been built with the scenario's params.
+        keep_plans: keep every tick's [`Plan`][slipwalk.mpc.plan.Plan] in ``Run.plans``.
+        initial: start from another support state than the scenario's start (tests use
+            this for mirrored runs).
+        com0: start from another (2, 3) CoM state than the scenario's rest.
+
+    Returns:
+        The [`Run`][slipwalk.scenario.closed_loop.Run]: one row per executed sample (K =
+        duration / T, the state at the END of each sample; columns ``COLUMNS``), the
+        landed footsteps, the degraded plans. Warns
+        ([`SlipwalkWarning`][slipwalk.errors.SlipwalkWarning]) about a change after the end of
+        the run or plan steps it does not reach.
+
+    Raises:
+        ParameterError: ``scenario``, ``mpc`` or ``initial`` is not what it should be.
+        SolveError: with the time, only for a controller built with
+            ``on_infeasible="raise"``.
     """
     if not isinstance(scenario, Scenario):
         raise ParameterError("scenario", scenario, "a Scenario (slipwalk.load(...))")
