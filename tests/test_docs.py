@@ -76,6 +76,15 @@ def test_scenario_guide_documents_every_key():
     assert keys <= documented, sorted(keys - documented)
 
 
+def test_scenario_guide_gives_every_range():
+    """The guide's range table is `slipwalk.params.RANGES`, key for key (issue 19, item 10)."""
+    from slipwalk.params import RANGES
+
+    text = SCENARIOS_GUIDE.read_text(encoding="utf-8")
+    for key, r in RANGES.items():
+        assert f"| `{key}` | {r.text()} |" in text, key
+
+
 def test_toml_examples_in_the_docs_load():
     """A scenario shown in the docs is one slipwalk reads."""
     import re

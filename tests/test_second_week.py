@@ -5,6 +5,8 @@ import subprocess
 import sys
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from slipwalk.cli import main
 from slipwalk.output import MANIFEST
@@ -310,3 +312,139 @@ def test_plan_command_is_the_whole_command_it_tracked(command):
     assert plan.status in ("optimal", "degraded", "recovered", "fallback")
     for status in ("optimal", "degraded", "recovered", "fallback"):
         assert f'``"{status}"``' in type(plan).__doc__  # every status documented
+
+
+# -- item 10: extreme values name their key ----------------------------------------------
+
+
+def _numeric_keys():
+    """Every numeric key of a scenario file (dotted, no index) and how to set it."""
+    from slipwalk.scenario.files import _SCHEMA
+
+    keys = []
+    for table, entries in _SCHEMA.items():
+        for key, kind in entries.items():
+            dotted = f"{table}.{key}" if table else key
+            if kind in (float, int) or dotted in ("friction.patch.x", "friction.patch.y"):
+                keys.append(dotted)
+    keys += ["friction.ground.t", "friction.ground.mu"]  # the ground is a schedule too
+    return sorted(keys)
+
+
+def _scenario_with(key, value):
+    """A short valid scenario (1.2 s) with ``key`` set to ``value``."""
+    d = {"duration": 1.2, "command": [{"t": 0.0, "vx": 0.3}]}
+    table, _, name = key.rpartition(".")
+    if key == "duration":
+        d["duration"] = value
+    elif table in ("robot", "gait", "weights", "start"):
+        d[table] = {name: value}
+    elif key == "friction.facets":
+        d["friction"] = {"cone": "polygon", "facets": value}
+    elif table in ("friction.schedule", "friction.ground"):
+        entry = {"t": 0.6, "mu": 0.4, name: value}
+        d["friction"] = {table.split(".")[1]: [{"t": 0.0, "mu": 0.5}, entry]}
+    elif table == "friction.patch":
+        patch = {"x": [1.0, 2.0], "mu": 0.3}
+        if name == "mu":
+            patch[name] = value
+        else:  # the value as the extent's min, or as its max when it is the larger
+            patch[name] = [value, 1e6] if value != value or value < 1e6 else [-1e6, value]
+        d["friction"] = {"patch": [patch]}
+    elif table == "command":
+        d["command"] = [{"t": 0.0, "vx": 0.3}, {"t": 0.6, name: value}]
+        if name == "t":
+            d["command"][1]["vx"] = 0.2
+    elif table == "push":
+        d["push"] = [{"t": 0.6, "dvx": 0.1} if name != "dvx" else {"t": 0.6}]
+        if name.startswith("impulse"):
+            d["push"][0] = {"t": 0.6}
+        d["push"][0][name] = value
+    elif table in ("footstep", "footstep_plan"):
+        d.pop("command")
+        d["footstep"] = [{"x": 0.1, "y": 0.1}]
+        if table == "footstep":
+            d["footstep"][0][name] = value
+        else:
+            d["footstep_plan"] = {"mode": "track", "weight": value}
+    else:
+        raise AssertionError(key)
+    return d
+
+
+_EXTREMES = [0, 0.0, 1e-300, -1e-300, 5e-324, 1e308, -1e308, 1.7976931348623157e308,
+             float("inf"), float("-inf"), float("nan"), 10**30, -(10**30), 2**63, 10**400,
+             -(10**400)]  # fmt: skip
+
+
+def test_every_numeric_key_has_a_range():
+    from slipwalk.params import RANGES
+
+    assert set(_numeric_keys()) == set(RANGES)
+
+
+@settings(max_examples=400, deadline=None, derandomize=True)
+@given(
+    key=st.sampled_from(_numeric_keys()),
+    value=st.one_of(
+        st.sampled_from(_EXTREMES),
+        st.floats(allow_nan=True, allow_infinity=True),
+        st.integers(-(10**400), 10**400),
+    ),
+)
+def test_extreme_values_are_refused_naming_their_key(key, value):
+    """Issue 19, item 10: a value outside its key's range (tiny, huge, infinite, NaN,
+    an integer beyond float range) is a ParameterError naming the key; one inside is a
+    valid scenario or a ParameterError, and a short run of it never an internal error."""
+    import math
+    import re
+
+    from slipwalk.errors import ParameterError, SlipwalkError
+    from slipwalk.params import RANGES
+    from slipwalk.scenario import parse, simulate
+
+    r = RANGES[key]
+    number = value if isinstance(value, int) else (value if math.isfinite(value) else None)
+    inside = number is not None and r.holds(number) and (not r.integer or isinstance(value, int))
+    try:
+        scenario = parse(_scenario_with(key, value))
+    except ParameterError as exc:
+        named = re.sub(r"\[\d+\]", "", exc.field)
+        assert inside or named == key, (key, value, exc.field, str(exc))
+        assert len(str(exc).splitlines()) == 1
+        return
+    assert inside, (key, value, "accepted")
+    if scenario.samples <= 200:  # a longer one (a duration up to 1e7 s) is only checked
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            try:
+                simulate(scenario)
+            except SlipwalkError:
+                pass
+
+
+def test_a_huge_run_says_what_it_needs_and_refuses_beyond_free_memory(
+    tmp_path, monkeypatch, capsys
+):
+    import slipwalk.scenario.closed_loop as loop
+    from slipwalk import SlipwalkWarning
+    from slipwalk.errors import ParameterError
+    from slipwalk.scenario import parse
+
+    huge = parse({"duration": 1e6, "command": [{"t": 0.0, "vx": 0.5}]})
+    need = loop.memory_needed(huge)
+    assert need > 5 * 2**30  # 10^7 samples: several GB
+    monkeypatch.setattr(loop, "_available_memory", lambda: 4 * need)
+    with pytest.warns(SlipwalkWarning, match=r"10,000,000 samples .* about \d+\.\d GB"):
+        loop.check_memory(huge)
+    monkeypatch.setattr(loop, "_available_memory", lambda: need // 2)
+    with pytest.raises(ParameterError) as err:
+        loop.check_memory(huge)
+    assert err.value.field == "duration" and "GB free" in str(err.value)
+    path = tmp_path / "huge.toml"
+    path.write_text("duration = 1e6\n[[command]]\nt = 0.0\nvx = 0.5\n")
+    out = tmp_path / "out"
+    err = _error(capsys, ["run", str(path), "--out", str(out)], 3)
+    assert "duration" in err and "GB of memory" in err and not out.exists()

@@ -8,6 +8,7 @@ the paper's Table I (Khadiv et al. 2017) with the conventions of
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Literal
@@ -26,26 +27,148 @@ VELOCITY_TRACKING: tuple[str, ...] = ("sample", "stride")
 PLAN_MODES: tuple[str, ...] = ("fixed", "track")
 
 
+@dataclass(frozen=True)
+class Range:
+    """The values a numeric key may take: ``lo <= x <= hi`` (``lo < x`` if ``lo_open``,
+    ``x < hi`` if ``hi_open``).
+
+    Every range excludes what would overflow in the MPC's arithmetic or round to nothing
+    on its grid; within it, a value is checked further where it is used (a time on the
+    sample grid, ``min_step_width <= max_step_width``, ...)."""
+
+    lo: float
+    hi: float
+    unit: str = ""
+    lo_open: bool = False
+    integer: bool = False
+    hi_open: bool = False
+    shown: str = ""  # what the error says, when the numbers alone say it badly
+
+    def holds(self, value: float | int) -> bool:
+        """Whether ``value`` is inside (exact for integers of any size)."""
+        above = value > self.lo if self.lo_open else value >= self.lo
+        below = value < self.hi if self.hi_open else value <= self.hi
+        return bool(above and below)
+
+    def text(self) -> str:
+        """What the error says is allowed, e.g. ``a number > 0, at most 1e+07 [s]``."""
+        if self.shown:
+            return self.shown
+        unit = f" [{self.unit}]" if self.unit else ""
+        what = "an integer" if self.integer else "a number"
+        most = f"{'below' if self.hi_open else 'at most'} {self.hi:g}"
+        if self.integer:
+            return f"an integer >= {self.lo:g}, {most}{unit}"
+        if self.lo > 0:
+            return f"{what} > 0: {self.lo:g} to {self.hi:g}{unit}"
+        if self.lo == 0:
+            return f"{what} {'>' if self.lo_open else '>='} 0, {most}{unit}"
+        return f"{what} from {self.lo:g} to {self.hi:g}{unit}"
+
+
+_TIME = Range(0.0, 1e7, "s")
+_PLACE = Range(-1e6, 1e6, "m")
+_YAW = Range(-1e3, 1e3, "rad")
+_MU = Range(1e-3, 10.0)
+_WEIGHT = Range(0.0, 1e6)
+_REGULARISER = Range(1e-12, 1e6)
+# Every numeric key of a scenario file, by its dotted name (an array entry's index left
+# out: ``command[2].vx`` is ``command.vx``). docs/guide/scenarios.md lists them (tested).
+RANGES: dict[str, Range] = {
+    "duration": Range(0.0, 1e7, "s", lo_open=True),
+    "robot.com_height": Range(0.01, 100.0, "m"),
+    "robot.foot_length": Range(1e-3, 10.0, "m"),
+    "robot.foot_width": Range(1e-3, 10.0, "m"),
+    "robot.mass": Range(1e-3, 1e6, "kg"),
+    "gait.sample_time": Range(1e-3, 10.0, "s"),
+    "gait.single_support": Range(0.0, 1e3, "s", lo_open=True),
+    "gait.double_support": Range(0.0, 1e3, "s"),
+    "gait.horizon": Range(1, 1000, "samples", integer=True),
+    "gait.footsteps": Range(1, 100, integer=True),
+    "gait.max_step_length": Range(0.0, 100.0, "m", lo_open=True),
+    "gait.min_step_width": Range(0.0, 100.0, "m"),
+    "gait.max_step_width": Range(0.0, 100.0, "m", lo_open=True),
+    "gait.max_step_yaw": Range(
+        0.0, math.pi / 2, "rad", hi_open=True, shown="a yaw >= 0, below pi/2 [rad]"
+    ),
+    "weights.beta": _WEIGHT,
+    "weights.gamma": _WEIGHT,
+    "weights.delta": _WEIGHT,
+    "weights.alpha": _REGULARISER,
+    "weights.footstep": _REGULARISER,
+    "friction.facets": Range(4, 360, integer=True),
+    "friction.schedule.t": _TIME,
+    "friction.schedule.mu": _MU,
+    "friction.ground.t": _TIME,
+    "friction.ground.mu": _MU,
+    "friction.patch.x": _PLACE,
+    "friction.patch.y": _PLACE,
+    "friction.patch.mu": _MU,
+    "start.x": _PLACE,
+    "start.y": _PLACE,
+    "start.yaw": _YAW,
+    "footstep_plan.weight": Range(1e-6, 1e9),
+    "footstep.x": _PLACE,
+    "footstep.y": _PLACE,
+    "footstep.yaw": _YAW,
+    "command.t": _TIME,
+    "command.vx": Range(-10.0, 10.0, "m/s"),
+    "command.vy": Range(-10.0, 10.0, "m/s"),
+    "command.wz": Range(-10.0, 10.0, "rad/s"),
+    "push.t": _TIME,
+    "push.impulse_x": Range(-1e5, 1e5, "N s"),
+    "push.impulse_y": Range(-1e5, 1e5, "N s"),
+    "push.dvx": Range(-100.0, 100.0, "m/s"),
+    "push.dvy": Range(-100.0, 100.0, "m/s"),
+}
+_INDEX = re.compile(r"\[\d+\]")
+
+
+def range_of(name: str) -> Range | None:
+    """The range of the key ``name`` (``command[2].vx``: that of ``command.vx``), if any."""
+    return RANGES.get(_INDEX.sub("", name))
+
+
+def check_range(name: str, value: float | int) -> None:
+    """Raise the ParameterError naming ``name`` if ``value`` is outside its key's range
+    (`RANGES`); a name without a range passes."""
+    r = range_of(name)
+    if r is not None and not r.holds(value):
+        raise ParameterError(name, value, r.text())
+
+
 def check_real(name: str, value: object) -> float:
-    """Return ``value`` as a finite float or raise naming ``name``."""
+    """Return ``value`` as a finite float inside its key's range (`RANGES`), or raise
+    naming ``name``."""
+    v = _finite(name, value)
+    check_range(name, v)
+    return v
+
+
+def _finite(name: str, value: object) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ParameterError(name, value, "a real number")
+    if isinstance(value, int) and not -1e308 < value < 1e308:  # beyond float range
+        r = range_of(name)
+        raise ParameterError(name, value, r.text() if r else "a number within float range")
     if not math.isfinite(value):
         raise ParameterError(name, value, "a finite number")
     return float(value)
 
 
 def check_positive(name: str, value: object) -> float:
-    v = check_real(name, value)
+    v = _finite(name, value)
     if v <= 0.0:
         raise ParameterError(name, value, "a number > 0")
+    check_range(name, v)
     return v
 
 
 def check_nonnegative(name: str, value: object) -> float:
-    v = check_real(name, value)
+    v = _finite(name, value)
     if v < 0.0:
         raise ParameterError(name, value, "a number >= 0")
+    check_range(name, v)
     return v
 
 
@@ -54,11 +177,13 @@ def check_int(name: str, value: object, minimum: int) -> int:
         raise ParameterError(name, value, f"an integer >= {minimum}")
     if value < minimum:
         raise ParameterError(name, value, f"an integer >= {minimum}")
+    check_range(name, value)
     return value
 
 
-def samples_of(name: str, duration: float, sample_time: float) -> int:
-    """Number of samples in ``duration``; raise unless it is a whole multiple."""
+def samples_of(name: str, duration: float, sample_time: float, minimum: int = 0) -> int:
+    """Number of samples in ``duration``; raise unless it is a whole multiple, of at least
+    ``minimum`` samples, and not a positive duration that rounds to none."""
     duration = check_real(name, duration)
     n = round(duration / sample_time)
     if abs(n * sample_time - duration) > 1e-9 * max(1.0, duration):
@@ -70,6 +195,14 @@ def samples_of(name: str, duration: float, sample_time: float) -> int:
             duration,
             f"a whole multiple of the sample time {sample_time:g} s",
             f"nearest valid value: {nearest:.6g}",
+        )
+    if n < minimum or (n == 0 and duration > 0):
+        least = max(minimum, 1)
+        raise ParameterError(
+            name,
+            duration,
+            f"{'0 or ' if minimum == 0 else ''}at least {least} sample time"
+            f"{'s' if least > 1 else ''} of {sample_time:g} s",
         )
     return n
 
@@ -145,7 +278,7 @@ class GaitParams:
         T = check_positive("gait.sample_time", self.sample_time)
         check_positive("gait.single_support", self.single_support)
         check_nonnegative("gait.double_support", self.double_support)
-        samples_of("gait.single_support", self.single_support, T)
+        samples_of("gait.single_support", self.single_support, T, minimum=1)
         samples_of("gait.double_support", self.double_support, T)
         check_int("gait.horizon", self.horizon, 1)
         check_int("gait.footsteps", self.footsteps, 1)
@@ -161,7 +294,9 @@ class GaitParams:
         check_nonnegative("gait.max_step_yaw", self.max_step_yaw)
         if self.max_step_yaw >= math.pi / 2:
             # the reach box and the double-support box assume feet that face the same way
-            raise ParameterError("gait.max_step_yaw", self.max_step_yaw, "a yaw in [0, pi/2) [rad]")
+            raise ParameterError(
+                "gait.max_step_yaw", self.max_step_yaw, RANGES["gait.max_step_yaw"].text()
+            )
         if self.double_support_zmp not in DOUBLE_SUPPORT_MODES:
             raise ParameterError(
                 "gait.double_support_zmp", self.double_support_zmp, f"one of {DOUBLE_SUPPORT_MODES}"

@@ -11,6 +11,7 @@ robot comes to rest once the plan's last footstep has landed: no foot lifts agai
 
 from __future__ import annotations
 
+import os
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -37,6 +38,57 @@ COLUMNS = (
     "ground_exceeded",
 )  # fmt: skip
 FOOTSTEP_COLUMNS = ("index", "side", "x", "y", "yaw", "t_land")
+# [B] per sample, a run and its files (trajectory.csv is written from memory), less what
+# grows with the horizon: the peaks measured with tracemalloc at N = 12, m = 2 were 1.4 kB
+# (the paper's straight path) and 3.1 kB (turned feet, stride tracking) per sample.
+RUN_BYTES = {False: 800, True: 2500}  # straight, turning
+SAY_ABOVE = 1 << 30  # [B] a run that needs more says so before it starts
+
+
+def memory_needed(scenario: Scenario) -> int:
+    """[B] about what [`simulate`][slipwalk.scenario.closed_loop.simulate] and the run's files
+    need in memory: `RUN_BYTES` per sample, plus the parameter vector and the plan it logs
+    per tick (16 B per horizon sample and footstep)."""
+    g = scenario.params.gait
+    per_sample = RUN_BYTES[scenario.turning] + 16 * (3 * g.horizon + 4 * g.footsteps)
+    return scenario.samples * per_sample
+
+
+def _available_memory() -> int | None:
+    """[B] the memory the system can give now (Linux: MemAvailable), None if unknown."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, ValueError, OSError):
+        return None
+
+
+def check_memory(scenario: Scenario) -> None:
+    """Say what a long run will need before it starts (a
+    [`SlipwalkWarning`][slipwalk.errors.SlipwalkWarning] above `SAY_ABOVE`), and refuse one
+    that needs more memory than the system has free (a ParameterError naming ``duration``).
+    """
+    need = memory_needed(scenario)
+    if need <= SAY_ABOVE:
+        return
+    K, T = scenario.samples, scenario.params.gait.sample_time
+    what = (
+        f"duration = {scenario.duration:g} s is {K:,} samples of {T:g} s: the run and its "
+        f"files need about {need / 2**30:.1f} GB of memory"
+    )
+    free = _available_memory()
+    if free is not None and need > free:
+        raise ParameterError(
+            "duration", scenario.duration, f"a run that fits in memory ({what}; "
+            f"{free / 2**30:.1f} GB free)", "shorten it, or split the run",
+        )  # fmt: skip
+    warnings.warn(what, SlipwalkWarning, stacklevel=3)
 
 
 @dataclass
@@ -120,6 +172,7 @@ def simulate(
     """
     if not isinstance(scenario, Scenario):
         raise ParameterError("scenario", scenario, "a Scenario (slipwalk.load(...))")
+    check_memory(scenario)
     for message in scenario.late_changes():
         warnings.warn(message, SlipwalkWarning, stacklevel=2)
     params = scenario.params

@@ -119,7 +119,7 @@ class Scenario:
             raise ScenarioError("push", self.pushes, "a tuple of Push")
         T = self.params.gait.sample_time
         check_positive("duration", self.duration)
-        samples_of("duration", self.duration, T)
+        samples_of("duration", self.duration, T, minimum=1)
         # Every time is on the sample grid: a change between samples would silently act
         # at the next one.
         for where, times in (

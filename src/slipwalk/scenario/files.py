@@ -15,7 +15,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ..errors import ScenarioError, SlipwalkError
+from ..errors import ParameterError, ScenarioError, SlipwalkError
 from ..params import (
     FootstepPlanParams,
     FrictionCone,
@@ -23,6 +23,8 @@ from ..params import (
     MPCParams,
     RobotParams,
     Weights,
+    check_range,
+    range_of,
 )
 from .definition import Footstep, Push, Scenario, Start
 from .schedule import CommandSchedule, FrictionSchedule
@@ -104,8 +106,21 @@ def _check_keys(where: str, table: dict[str, Any], allowed: dict[str, type]) -> 
         )
         if not ok:
             raise ScenarioError(name, value, _type_name(want))
-        if want is float and not math.isfinite(value):
-            raise ScenarioError(name, value, "a finite number")
+        if want in (float, int):
+            _in_range(name, value)
+
+
+def _in_range(name: str, value: int | float) -> None:
+    """``value`` finite and inside the range of the key ``name`` (`RANGES`), exactly:
+    an integer beyond float range is refused before anything converts it."""
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ScenarioError(name, value, "a finite number")
+    if range_of(name) is None and not -1e308 < value < 1e308:
+        raise ScenarioError(name, value, "a number within float range")
+    try:
+        check_range(name, value)
+    except ParameterError as exc:
+        raise ScenarioError(exc.field, exc.value, exc.allowed) from exc
 
 
 def _array_of_tables(
@@ -147,7 +162,8 @@ def _terrain(value: Any) -> Terrain:
     for i, p in enumerate(entries):
         where = f"friction.patch[{i}]"
         y = p.get("y", [-WHOLE_WIDTH, WHOLE_WIDTH])
-        patches.append(_build(Patch, where, {"x": tuple(p["x"]), "y": tuple(y), "mu": p["mu"]}))
+        patch = {"x": tuple(p["x"]), "y": tuple(y), "mu": p["mu"]}
+        patches.append(_build(Patch, where, patch, rename=("friction.patch", where)))
     return _build(Terrain, "friction.patch", {"patches": tuple(patches)})
 
 
