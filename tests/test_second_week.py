@@ -448,3 +448,72 @@ def test_a_huge_run_says_what_it_needs_and_refuses_beyond_free_memory(
     out = tmp_path / "out"
     err = _error(capsys, ["run", str(path), "--out", str(out)], 3)
     assert "duration" in err and "GB of memory" in err and not out.exists()
+
+
+# -- item 1: the humanoid headline said plainly ------------------------------------------
+
+
+def test_generated_blocks_record_the_versions_they_were_made_with(tmp_path):
+    from importlib import metadata
+
+    from slipwalk.paper import report
+    from slipwalk.paper.figures import FIGURES
+    from slipwalk.paper.reproduction import Reproduction
+
+    rep = Reproduction(tmp_path, "daqp", {}, [])
+    rep.captions = {"fig7": "Fig. 7"}
+    for name in ("numpy", "daqp"):
+        assert metadata.version(name) in rep.made_with
+    assert f"DAQP {metadata.version('daqp')}" in rep.made_with and "Python 3." in rep.made_with
+    mujoco = rep.versions["MuJoCo"]
+    assert mujoco == "not installed" or mujoco == metadata.version("mujoco")
+    fig7 = next(f for f in FIGURES if f.name == "fig7")
+    block = report.readme_block(rep, fig7, "docs/fig7.png", "slipwalk reproduce")
+    assert rep.made_with in block.splitlines()[-1]
+    assert f"MuJoCo {mujoco}" in block
+
+
+def test_the_console_says_the_reports_verdict_and_plan_and_robot_apart(
+    tmp_path, monkeypatch, capsys
+):
+    pytest.importorskip("mujoco")
+    pytest.importorskip("mink")
+    pytest.importorskip("cmeel")
+    import dataclasses
+
+    import numpy as np
+
+    from slipwalk import load
+    from slipwalk.paper import report, reproduce
+    from slipwalk.paper.humanoid import talos_experiment
+    from slipwalk.scenario.schedule import FrictionSchedule
+
+    # talos-s2 with its drop to 0.07 at 1.6 s, 3.2 s long: quick, and the ice is reached
+    s = load("talos-s2")
+    s = dataclasses.replace(s, duration=3.2, friction=FrictionSchedule((0.0, 1.6), (0.56, 0.07)))
+    exp = talos_experiment(s, frames=False, progress=False)
+    fake = reproduce.Reproduction(tmp_path, "daqp", {}, [])
+    fake.report_md, fake.report_html = tmp_path / "report.md", tmp_path / "report.html"
+    fake.humanoid = exp
+    from slipwalk import plotting
+
+    fake.figures["humanoid"] = plotting.save(exp.figure(), tmp_path / "humanoid")
+    monkeypatch.setattr(reproduce, "reproduce", lambda *a, **k: fake)
+    main(["reproduce", "--out", str(tmp_path / "o")])
+    out = capsys.readouterr().out
+    talos = next(line for line in out.splitlines() if line.startswith("Talos: "))
+    section = "\n".join(report.humanoid_markdown(fake))
+    verdict = talos.removeprefix("Talos: ")
+    assert verdict.startswith(("As expected: ", "NOT as expected: "))
+    assert f"{verdict}." in section  # the same words in the report
+    assert "made with" in out and "MuJoCo" in out
+    # the plan's figure (LIPM) and the robot's (measured) are told apart, and the plan's is
+    # the LIPM run's own
+    header, rows = exp.table()
+    assert any("(LIPM)" in h for h in header) and any("(measured)" in h for h in header)
+    run = exp.aware.run
+    ice = run["mu_ground"] <= 0.07 + 1e-9
+    plan = float(np.hypot(run["rcof_x"], run["rcof_y"])[ice].max())
+    assert f"largest force ratio on mu 0.07 is {plan:.3f}" in section
+    column = next(i for i, h in enumerate(header) if "(LIPM)" in h)
+    assert float(rows[0][column]) == pytest.approx(plan, abs=1e-3)

@@ -67,12 +67,13 @@ def run(args: argparse.Namespace) -> int:
         print(f"updated {update_readme(args.readme, rep, command)}")
     n = len(rep.results)
     print(f"{n - len(rep.failed)} of {n} claims inside their bands, {rep.elapsed:.1f} s")
+    print(f"made with {rep.made_with}")
     if rep.experiment is not None:
-        print(f"MuJoCo: {rep.experiment.verdict[1]}")
+        print(f"MuJoCo: {rep.experiment.verdict_line}")
     elif not args.no_mujoco:
         print("MuJoCo: not installed (pip install 'slipwalk[mujoco]'): the replay was skipped")
     if rep.humanoid is not None:
-        print(f"Talos: {rep.humanoid.verdict[1]}")
+        print(f"Talos: {rep.humanoid.verdict_line}")
     elif not (args.no_humanoid or args.no_mujoco):
         print("Talos: not installed (pip install 'slipwalk[humanoid]'): the walks were skipped")
     html = rep.report_html.name if rep.report_html else "report.html"

@@ -20,6 +20,13 @@ def _mm(x: float) -> float:
     return round(1e3 * x, 4)
 
 
+def said(verdict: tuple[bool, str]) -> str:
+    """A verdict ``(ok, text)`` as every output says it: ``As expected: ...`` or
+    ``NOT as expected: ...`` (the console, the report and the README alike)."""
+    ok, text = verdict
+    return ("As expected: " if ok else "NOT as expected: ") + text
+
+
 @dataclass
 class PatternPair:
     """One scenario walked by two patterns: the friction-aware one and the friction-blind
@@ -49,6 +56,16 @@ class PatternPair:
         """(row key, header) of each column of
         [`table`][slipwalk.paper.experiment.PatternPair.table]."""
         raise NotImplementedError
+
+    @property
+    def verdict(self) -> tuple[bool, str]:
+        """(whether the walks came out as expected, what was expected and measured)."""
+        raise NotImplementedError
+
+    @property
+    def verdict_line(self) -> str:
+        """The verdict as every output says it ([`said`][slipwalk.paper.experiment.said])."""
+        return said(self.verdict)
 
     def table(self) -> Table:
         """(header, rows) as text, the form [`slipwalk.paper.tables`][slipwalk.paper.tables]
@@ -152,4 +169,5 @@ __all__ = [
     "SlipperyFloorExperiment",
     "experiment_rows_csv",
     "slippery_floor_experiment",
+    "said",
 ]

@@ -4,6 +4,7 @@ rows), on the scenario's own floor, in MuJoCo (``slipwalk[humanoid]``)."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -24,6 +25,10 @@ def _mm(x: float) -> float:
     return round(1e3 * x, 3) + 0.0  # no "-0"
 
 
+def _rounded(x: float, digits: int) -> float | str:
+    return round(x, digits) if math.isfinite(x) else ""  # "": not reached
+
+
 @dataclass
 class TalosExperiment(PatternPair):
     """Both Talos walks ([`HumanoidReplay`][slipwalk.physics.humanoid.HumanoidReplay] each) and,
@@ -37,8 +42,21 @@ class TalosExperiment(PatternPair):
     frames: dict[str, tuple[list[np.ndarray], list[float]]] = field(default_factory=dict)
     note: str = ""
 
+    def plan_on_slippery(self, rep: Any) -> tuple[float, float]:
+        """The plan's (the LIPM's) largest force ratio ``|c''| / g`` on the slippery floor
+        and its mean forward speed there [m/s], for the walk ``rep``; NaN if the run ends
+        before it reaches that floor."""
+        run = rep.run
+        ice = run["mu_ground"] <= self.slippery_mu + 1e-9
+        if not ice.any():
+            return math.nan, math.nan
+        ratio = float(np.hypot(run["rcof_x"], run["rcof_y"])[ice].max())
+        return ratio, float(np.mean(run["com_vx"][ice]))
+
     def table_rows(self) -> list[dict[str, Any]]:
-        """One row per pattern; lengths in mm."""
+        """One row per pattern; lengths in mm. Every column is the robot's, measured in
+        MuJoCo, except ``plan_ratio``: the plan's (LIPM) largest force ratio on the slippery
+        floor."""
         rows = []
         for name, rep in self.replays:
             s = rep.summary()
@@ -47,6 +65,7 @@ class TalosExperiment(PatternPair):
             rows.append(
                 {
                     "pattern": name,
+                    "plan_ratio": _rounded(self.plan_on_slippery(rep)[0], 3),
                     "total_slip_mm": _mm(s["total_slip"]),
                     "slip_on_slippery_mm": _mm(float(np.sum(rep.steps["slip"][slippery]))),
                     "impact_slip_mm": _mm(s["impact_slip"]),
@@ -69,7 +88,8 @@ class TalosExperiment(PatternPair):
             ("total_slip_mm", "total slip [mm]"),
             ("slip_on_slippery_mm", f"slip on mu {self.slippery_mu:g} [mm]"),
             ("impact_slip_mm", "of which touch-down [mm]"),
-            ("worst_ratio", "worst force ratio"),
+            ("plan_ratio", f"plan's force ratio on mu {self.slippery_mu:g} (LIPM)"),
+            ("worst_ratio", "robot's worst force ratio (measured)"),
             ("worst_ratio_mu", "floor mu there"),
             ("min_cop_margin_mm", "min CoP margin [mm]"),
             ("max_dcm_error_mm", "max DCM error [mm]"),

@@ -126,8 +126,7 @@ def _intro(rep: Reproduction) -> list[str]:
     return [
         "Khadiv, Moosavian, Herzog, Righetti, *Pattern Generation for Walking on Slippery "
         "Terrains* (2017), section IV, redrawn from slipwalk's own closed-loop runs.",
-        f"slipwalk {rep.version}, solver {rep.solver}, {len(rep.runs)} runs, "
-        f"{rep.elapsed:.1f} s in all. **{_verdict(rep)}.**",
+        f"{rep.made_with}: {len(rep.runs)} runs, {rep.elapsed:.1f} s in all. **{_verdict(rep)}.**",
         "Windows are on the sample end time t (start <= t < stop): steady walking "
         f"{_span(STEADY)} in scenario 1; {_span(BEFORE)} (before) and {_span(AFTER)} (after) "
         "in scenario 2. "
@@ -161,7 +160,7 @@ def markdown(rep: Reproduction, figures: Sequence[Figure]) -> str:
     exp = rep.experiment
     if exp is not None:
         parts += ["## Does it slip? Scenario 2 replayed in MuJoCo", EXPERIMENT_TEXT]
-        parts += [table_md(exp.table()), f"{_experiment_verdict(exp)}."]
+        parts += [table_md(exp.table()), f"{exp.verdict_line}."]
         png = _png(rep, "validation")
         parts += [f"![slip per contact and force ratio against mu]({png.name})"]
     parts += humanoid_markdown(rep)
@@ -191,17 +190,36 @@ EXPERIMENT_TEXT = (
 )
 
 
-HUMANOID_TEXT = (
-    "Talos (PAL Robotics, 90 kg, from example-robot-data) in MuJoCo walks the Talos version "
-    "of scenario 2 (0.3 m/s asked; floor mu 0.56, then 0.07 from 4.8 s, known in advance) "
-    "with the friction-aware pattern (delta = 50: its force ratio stays 14 % below the ice, "
-    "at 0.18 m/s) and with the friction-blind one (delta = 0, no friction rows). "
-    "Whole-body IK (mink) at 500 Hz on position servos, DCM feedback on; contact forces "
-    "from MuJoCo's solver. Slip: distance a sole travels while it carries at least 5 % of "
-    "the weight. Finding: the friction-aware walk stays up but its stance soles twist "
-    "about the vertical at each lift-off on the ice (about 20 mrad, 5 mm), which no force "
-    "ratio below mu prevents; see docs/guide/humanoid.md."
-)
+def humanoid_text(exp) -> str:
+    """What the Talos section says above its table: the plan's figures (the LIPM's, on the
+    slippery floor, read from the friction-aware run) apart from the robot's (measured in
+    MuJoCo, in the table)."""
+    s = exp.aware.run.scenario
+    ratio, speed = exp.plan_on_slippery(exp.aware)
+    ground = s.real_ground
+    floor = ", then ".join(
+        f"{m:g}" + (f" from {t:g} s" if t else "")
+        for t, m in zip(ground.times, ground.mu, strict=True)
+    )
+    mu = f"mu {exp.slippery_mu:g}"
+    plan = (
+        f"the friction-aware plan's largest force ratio on {mu} is {ratio:.3f}, "
+        f"{100 * (1 - ratio / exp.slippery_mu):.0f} % below it, at {speed:.2f} m/s"
+        if ratio == ratio
+        else f"the run ends before the plan reaches {mu}"
+    )
+    return (
+        "Talos (PAL Robotics, 90 kg, from example-robot-data) in MuJoCo walks the Talos version "
+        f"of scenario 2 ({s.command.vx[0]:g} m/s asked; floor mu {floor}, known in advance) "
+        f"with the friction-aware pattern (delta = {s.params.weights.delta:g}) and with the "
+        "friction-blind one (delta = 0, no friction rows). The plan's figures are the LIPM's: "
+        f"{plan}. The table's are the robot's, measured in MuJoCo (contact forces from its "
+        "solver), but for the plan's ratio beside them: whole-body IK (mink) at 500 Hz on "
+        "position servos, DCM feedback on. Slip: distance a sole travels while it carries at "
+        "least 5 % of the weight. Finding: the friction-aware walk stays up but its stance "
+        "soles twist about the vertical at each lift-off on the ice (about 20 mrad, 5 mm), "
+        "which no force ratio below mu prevents; see docs/guide/humanoid.md."
+    )
 
 
 def humanoid_markdown(rep: Reproduction) -> list[str]:
@@ -209,18 +227,12 @@ def humanoid_markdown(rep: Reproduction) -> list[str]:
     exp = rep.humanoid
     if exp is None:
         return []
-    ok, text = exp.verdict
-    parts = ["## Does a humanoid slip, or fall? Talos in MuJoCo", HUMANOID_TEXT]
-    parts += [table_md(exp.table()), ("As expected: " if ok else "NOT as expected: ") + text + "."]
+    parts = ["## Does a humanoid slip, or fall? Talos in MuJoCo", humanoid_text(exp)]
+    parts += [table_md(exp.table()), f"{exp.verdict_line}."]
     parts += [f"![Talos: slip, force ratio, CoP margin, DCM error]({_png(rep, 'humanoid').name})"]
     if "humanoid-frames" in rep.figures:
         parts += [f"![frames of both walks]({_png(rep, 'humanoid-frames').name})"]
     return parts
-
-
-def _experiment_verdict(exp) -> str:
-    ok, text = exp.verdict
-    return ("As expected: " if ok else "NOT as expected: ") + text
 
 
 _CSS = """
@@ -268,20 +280,20 @@ def readme_block(
         parts += [
             "**Does it slip?** " + EXPERIMENT_TEXT,
             table_md(rep.experiment.table()),
-            f"{_experiment_verdict(rep.experiment)}.",
+            f"{rep.experiment.verdict_line}.",
             f"![slip per contact and force ratio against mu]({validation_image})",
         ]
     if rep.humanoid is not None and "humanoid" in rep.figures:
-        ok, text = rep.humanoid.verdict
         parts += [
-            "**Does a humanoid slip, or fall?** " + HUMANOID_TEXT,
+            "**Does a humanoid slip, or fall?** " + humanoid_text(rep.humanoid),
             table_md(rep.humanoid.table()),
-            ("As expected: " if ok else "NOT as expected: ") + text + ".",
+            f"{rep.humanoid.verdict_line}.",
             "![Talos: slip, force ratio, CoP margin, DCM error](docs/figures/humanoid.png)",
         ]
         if "humanoid-frames" in rep.figures:
             parts.append("![frames of both walks](docs/figures/humanoid-frames.png)")
     parts.append(
-        f"Generated by `{command}` (slipwalk {rep.version}, solver {rep.solver}): {_verdict(rep)}."
+        f"Generated by `{command}` ({rep.made_with}): {_verdict(rep)}. Another MuJoCo or "
+        "DAQP moves the MuJoCo figures (by a few mm of slip)."
     )
     return "\n\n".join(parts)

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import platform
 from dataclasses import dataclass, field
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -11,6 +13,20 @@ from ..scenario import Run
 from . import claims
 from .claims import ClaimResult
 from .experiment import SlipperyFloorExperiment
+
+TOOLS = (("numpy", "numpy"), ("daqp", "DAQP"), ("mujoco", "MuJoCo"))  # distribution, name
+
+
+def tool_versions() -> dict[str, str]:
+    """The versions the numbers depend on: Python, numpy, DAQP, MuJoCo (``"not
+    installed"`` for one that is not), by name."""
+    out = {"Python": platform.python_version()}
+    for dist, name in TOOLS:
+        try:
+            out[name] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    return out
 
 
 @dataclass
@@ -29,6 +45,8 @@ class Reproduction:
         report_html: ``report.html``.
         elapsed: [s] the whole call.
         version: the slipwalk version that made it.
+        versions: the versions of Python, numpy, DAQP and MuJoCo it ran with
+            ([`tool_versions`][slipwalk.paper.reproduction.tool_versions]).
     """
 
     out: Path
@@ -45,6 +63,14 @@ class Reproduction:
     report_html: Path | None = None
     elapsed: float = 0.0  # [s] the whole call
     version: str = __version__
+    versions: dict[str, str] = field(default_factory=tool_versions)
+
+    @property
+    def made_with(self) -> str:
+        """``slipwalk 0.1.0, solver daqp; Python 3.12.3, numpy 2.4.6, DAQP 0.11.0, MuJoCo
+        3.2.0``: what every generated block says it was produced with."""
+        tools = ", ".join(f"{k} {v}" for k, v in self.versions.items())
+        return f"slipwalk {self.version}, solver {self.solver}; {tools}"
 
     @property
     def failed(self) -> list[str]:
