@@ -517,3 +517,85 @@ def test_the_console_says_the_reports_verdict_and_plan_and_robot_apart(
     assert f"largest force ratio on mu 0.07 is {plan:.3f}" in section
     column = next(i for i, h in enumerate(header) if "(LIPM)" in h)
     assert float(rows[0][column]) == pytest.approx(plan, abs=1e-3)
+
+
+# -- item 8: the video and the frames say the time and the friction --------------------
+
+# MuJoCo picks its OpenGL backend when it is first imported: the rendering runs in a fresh
+# process with MUJOCO_GL=egl (this one may have imported it already), and reports back.
+_RENDER = r"""
+import dataclasses, json, sys
+import numpy as np
+from slipwalk.physics.humanoid.render import use_offscreen_gl
+use_offscreen_gl()
+from slipwalk import load
+from slipwalk.paper.humanoid import talos_experiment
+from slipwalk.physics.humanoid import RenderingError, VideoRecorder, walk
+from slipwalk.physics.humanoid.render import friction_colour
+from slipwalk.physics.replay import scenario_floor
+from slipwalk.scenario import simulate
+from slipwalk.scenario.schedule import FrictionSchedule
+
+s = load("talos-s2")  # its drop to 0.07 at 1.6 s instead of 4.8 s, 3.2 s long
+s = dataclasses.replace(s, duration=3.2, friction=FrictionSchedule((0.0, 1.6), (0.56, 0.07)))
+exp = talos_experiment(s, progress=False)
+if not exp.frames:
+    print(json.dumps({"skip": exp.note}))
+    sys.exit()
+floor = lambda f: f[-40:].reshape(-1, 3).astype(float).mean(axis=0).tolist()
+aware, aware_t = exp.frames["friction-aware"]
+blind, blind_t = exp.frames["friction-blind (delta=0)"]
+out = {
+    "blind_fell": bool(exp.blind.fell), "blind_fall": exp.blind.fall_time,
+    "blind_last": blind_t[-1], "aware_end": float(exp.aware.t[-1]), "aware_last": aware_t[-1],
+    "floor_before": floor(aware[0]), "floor_after": floor(aware[-1]),
+}
+run = simulate(dataclasses.replace(s, duration=2.4))
+plain, told = VideoRecorder(fps=2.0), VideoRecorder(fps=2.0, floor=scenario_floor(s))
+walk(run, frame=plain, progress=False)
+walk(run, frame=told, progress=False)
+top = slice(0, 30)
+ice = (255 * friction_colour(0.07)[:3]).astype(int)
+out.update(
+    same_times=told.times == plain.times,
+    text=[int(np.abs(a[top].astype(int) - b[top].astype(int)).max())
+          for a, b in zip(plain.frames, told.frames)],
+    ice_key=int((np.abs(told.frames[-1][top].reshape(-1, 3).astype(int) - ice).max(axis=1) <= 2).sum()),
+)
+print(json.dumps(out))
+"""
+
+
+@pytest.fixture(scope="module")
+def rendered():
+    pytest.importorskip("mujoco")
+    pytest.importorskip("mink")
+    pytest.importorskip("cmeel")
+    import json
+    import os
+
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    done = subprocess.run(
+        [sys.executable, "-c", _RENDER], capture_output=True, text=True, env=env, timeout=600
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    out = json.loads(done.stdout.strip().splitlines()[-1])
+    if "skip" in out:
+        pytest.skip(out["skip"])
+    return out
+
+
+def test_the_frame_strip_ends_at_the_fall_and_the_floor_shows_its_friction(rendered):
+    r = rendered
+    assert r["blind_fell"]
+    assert r["blind_last"] == pytest.approx(r["blind_fall"], abs=2e-3)  # the fall, in the strip
+    assert r["aware_last"] == pytest.approx(r["aware_end"], abs=2e-3)  # and the end
+    # the floor's tint (the bottom rows: floor): icy blue once the friction dropped
+    before, after = r["floor_before"], r["floor_after"]
+    assert after[2] - after[0] > before[2] - before[0] + 20
+
+
+def test_the_video_says_the_time_and_the_friction(rendered):
+    assert rendered["same_times"]
+    assert min(rendered["text"]) > 100  # every frame has its line of text
+    assert rendered["ice_key"] > 50  # and, on the ice, the ice's colour as its key

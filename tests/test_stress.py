@@ -322,3 +322,29 @@ def test_exported_episodes_with_unknown_drops_reproduce(tmp_path, capsys):
     assert sc == SMALL.episode(index).scenario(True) and sc.ground is not None
     a, b = simulate(sc), simulate(SMALL.episode(index).scenario(True))
     assert all(c == "solve_us" or np.array_equal(a[c], b[c]) for c in a.samples)
+
+
+def test_push_rows_say_what_their_two_numbers_are(small):
+    """Issue 19, item 8: a push row reads "survived / failed", and a survived push larger
+    than the smallest failed one is marked and explained under the table."""
+    table = small.res.table()
+    rows = [line for line in table.splitlines() if line.startswith("push at ")]
+    assert rows and all("survived / failed [N s]" in r for r in rows)
+    counts = [small.res.counts(t)["pushes"] for t in (False, True)]
+    overlap = False
+    for row, key in zip(rows, counts[0], strict=True):
+        cells = row.split("[N s]")[1].split()  # "a / b [*]" twice
+        marks = [c == "*" for c in cells]
+        crossed = [
+            bool(c[key]["episodes"]) and c[key]["largest_survived"] > c[key]["smallest_failed"]
+            for c in counts
+        ]
+        assert sum(marks) == sum(crossed), row
+        assert row.rstrip().endswith("*") == crossed[1], row
+        overlap |= any(crossed)
+    assert ("* a larger push was survived than the smallest that failed" in table) == overlap
+    # the mark itself, on the counts of a campaign where sizes overlap (seed 2017, 40 runs)
+    crossed = {"episodes": 7, "largest_survived": 47.0, "smallest_failed": 21.0}
+    assert stress._push(crossed) == "47 / 21 *"
+    assert stress._push({**crossed, "largest_survived": 13.0}) == "13 / 21"
+    assert stress._push({**crossed, "smallest_failed": float("nan")}) == "47 / -"

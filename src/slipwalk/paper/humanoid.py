@@ -127,7 +127,11 @@ class TalosExperiment(PatternPair):
             return None
         from .. import plotting
 
-        return plotting.frame_strip([(n, *self.frames[n]) for n, _ in self.replays])
+        rows = []
+        for n, rep in self.replays:  # the last frame is the fall's, when it fell
+            label = f"{n}\nfell at {rep.fall_time:.2f} s" if rep.fell else n
+            rows.append((label, *self.frames[n]))
+        return plotting.frame_strip(rows)
 
 
 def talos_experiment(
@@ -140,11 +144,14 @@ def talos_experiment(
     """Both patterns of ``scenario`` walked by its robot on its own floor; with
     ``frames``, two frames a second of each (skipped, with a note, without OpenGL)."""
     from ..physics.humanoid import RenderingError, VideoRecorder, walk
+    from ..physics.replay import scenario_floor
 
     s = load(scenario) if isinstance(scenario, (str, Path)) else scenario
     reps, shots, note = [], {}, ""
     for name, x in (("friction-aware", s), ("friction-blind (delta=0)", friction_blind(s))):
-        rec = VideoRecorder(fps=2.0, width=320, height=240) if frames and not note else None
+        rec = None
+        if frames and not note:  # the floor tinted by its friction; the strip says the time
+            rec = VideoRecorder(2.0, 320, 240, floor=scenario_floor(s), overlay=False)
         run = simulate(x, solver=solver)
         try:
             reps.append(walk(run, None, None, params, rec, progress))

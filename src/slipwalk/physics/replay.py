@@ -25,6 +25,7 @@ import numpy as np
 from ..errors import ParameterError, SlipwalkError
 from ..params import GRAVITY, RobotParams, check_int, check_positive
 from ..scenario.closed_loop import Run
+from ..scenario.files import Scenario
 from ..scenario.schedule import FrictionSchedule
 from ..scenario.terrain import Terrain
 from .control import ControlTrajectory, SwingParams, control_trajectory, per_sample
@@ -295,8 +296,15 @@ def floor_of(
 ) -> tuple[FrictionSchedule, Terrain]:
     """The floor a replay walks on: the friction over time and the patches. None: the
     scenario's real ground with its patches; a number or a schedule replaces both."""
+    return scenario_floor(run.scenario, ground_mu)
+
+
+def scenario_floor(
+    scenario: Scenario, ground_mu: float | FrictionSchedule | None = None
+) -> tuple[FrictionSchedule, Terrain]:
+    """[`floor_of`][slipwalk.physics.replay.floor_of] from the scenario, before it is run."""
     if ground_mu is None:
-        return run.scenario.real_ground, run.scenario.terrain
+        return scenario.real_ground, scenario.terrain
     if isinstance(ground_mu, FrictionSchedule):
         return ground_mu, Terrain()
     return FrictionSchedule.constant(check_mu(ground_mu)), Terrain()

@@ -15,9 +15,9 @@ SLIP_FLOOR = 1e-3  # [mm] log-scale floor of the slip bars
 
 def humanoid_runs(runs: Sequence[tuple[str, Replay]], title: str) -> Figure:
     """Humanoid runs side by side: (a) sole slip per stance contact, (b) force ratio per
-    contact against the floor's friction, (c) CoP margin per contact, (d) DCM error
-    and torso tilt over time, a cross where a run fell."""
-    fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
+    contact against the floor's friction, (c) CoP margin per contact, (d) DCM error [mm]
+    and (e) torso tilt [mrad] over time, a cross where a run fell."""
+    fig, axes = plt.subplots(5, 1, figsize=(9, 12), sharex=True)
     width = 0.8 / max(len(runs), 1)
     for k, (name, rep) in enumerate(runs):
         st = rep.steps
@@ -32,12 +32,13 @@ def humanoid_runs(runs: Sequence[tuple[str, Replay]], title: str) -> Figure:
         axes[3].plot(rep.t, 1e3 * dcm, lw=1.2, color=color, label=f"{name}: DCM error")
         tilt = getattr(rep, "torso_tilt", None)
         if tilt is not None:
-            axes[3].plot(rep.t, 1e3 * tilt, lw=0.8, ls="--", color=color,
-                         label=f"{name}: torso tilt [mrad]")  # fmt: skip
+            axes[4].plot(rep.t, 1e3 * tilt, lw=1.2, color=color, label=f"{name}: torso tilt")
         if rep.fell:
             for ax in axes:
                 ax.axvline(rep.fall_time, color=color, ls=":", lw=1.2)
             axes[3].plot([rep.fall_time], [1e3 * dcm[-1]], "x", ms=10, mew=2, color=color)
+            if tilt is not None:
+                axes[4].plot([rep.fall_time], [1e3 * tilt[-1]], "x", ms=10, mew=2, color=color)
     rep = runs[0][1]
     axes[1].step(rep.t, rep.mu, where="post", color="k", lw=1.4, label="floor $\\mu$")
     axes[0].set_yscale("log")
@@ -47,11 +48,13 @@ def humanoid_runs(runs: Sequence[tuple[str, Replay]], title: str) -> Figure:
     axes[1].set_title("(b) measured force ratio (touch-down impacts apart) against the floor")
     axes[2].set_ylabel("CoP margin [mm]")
     axes[2].set_title("(c) smallest CoP distance to a sole edge in single support (0: it tips)")
-    axes[3].set_ylabel("[mm], [mrad]")
-    axes[3].set_yscale("log")  # both are >= 0 and span decades before a fall
-    axes[3].set_ylim(bottom=0.1)
-    axes[3].set_title("(d) DCM tracking error and torso tilt")
-    axes[3].set_xlabel("time [s]")
+    for ax, unit in ((axes[3], "DCM error [mm]"), (axes[4], "torso tilt [mrad]")):
+        ax.set_ylabel(unit)
+        ax.set_yscale("log")  # >= 0, and spans decades before a fall
+        ax.set_ylim(bottom=0.1)
+    axes[3].set_title("(d) DCM tracking error: the whole robot's DCM against the plan's")
+    axes[4].set_title("(e) torso tilt from upright")
+    axes[4].set_xlabel("time [s]")
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)

@@ -562,7 +562,9 @@ class StressResult:
         for key, p_off in off["pushes"].items():
             v, d = key.split()
             p_on = on["pushes"][key]
-            rows.append((f"push at {v} m/s, {d} [N s]", _push(p_off), _push(p_on)))
+            rows.append(
+                (f"push at {v} m/s, {d}: survived / failed [N s]", _push(p_off), _push(p_on))
+            )
             rows.append(("  capture bound [N s] (survived/bound)", _bound(p_off), _bound(p_on)))
         w = max(len(r[0]) for r in rows)
         head = (
@@ -571,9 +573,19 @@ class StressResult:
         )
         lines = [head, f"{'':{w}}  {'terminal off':>16}  {'terminal on':>16}"]
         lines += [f"{a:{w}}  {b:>16}  {d:>16}" for a, b, d in rows]
+        overlap = any(_overlaps(p[key]) for p in (off["pushes"], on["pushes"]) for key in p)
         lines.append(
-            "push: largest impulse survived / smallest not survived, episodes without an "
-            "unknown drop ('none': no push survived, '-': none failed);\n"
+            "push: survived / failed = the largest impulse survived / the smallest not "
+            "survived, episodes without an\n  unknown drop ('none': no push survived, '-': "
+            "none failed)"
+            + (
+                ";\n  * a larger push was survived than the smallest that failed: the impulse "
+                "alone does not decide (its time\n  and sign, the floor, the weights and the "
+                "command differ between episodes)"
+                if overlap
+                else ""
+            )
+            + ";\n"
             "  survived = no degraded sample and RCoF <= ground mu from the push on;\n"
             "  capture bound: the largest push any controller with this step timing and "
             "reach survives on the LIPM\n  (N-step capturability, Koolen et al. 2012), "
@@ -602,7 +614,13 @@ def _push(p: dict[str, Any]) -> str:
     won, lost = p["largest_survived"], p["smallest_failed"]
     a = "none" if math.isnan(won) else f"{won:.0f}"
     b = "-" if math.isnan(lost) else f"{lost:.0f}"
-    return f"{a} / {b}"
+    return f"{a} / {b}" + (" *" if _overlaps(p) else "")
+
+
+def _overlaps(p: dict[str, Any]) -> bool:
+    """Whether a larger push was survived than the smallest that failed."""
+    won, lost = p["largest_survived"], p["smallest_failed"]
+    return bool(p["episodes"]) and won > lost  # NaN compares False
 
 
 def _bound(p: dict[str, Any]) -> str:

@@ -6,6 +6,12 @@ MuJoCo picks its OpenGL backend from ``MUJOCO_GL`` when it is first imported: ``
 chose one, and must run before ``mujoco`` is imported; where no backend works,
 [`RenderingError`][slipwalk.physics.humanoid.render.RenderingError] says so. imageio with
 imageio-ffmpeg writes the H.264 MP4.
+
+Given the floor a run walks on, each frame shows its friction: the floor tinted by the
+friction of the moment (icy blue at mu 0.1 and below, earth brown from 0.8 up), each
+friction patch drawn on it in its own tint, and a line with the time and the friction
+under the robot. The tints are visual geoms added to the rendered scene only (the model,
+its contacts and the physics are untouched); the line is drawn on the image (Pillow).
 """
 
 from __future__ import annotations
@@ -18,7 +24,19 @@ import numpy as np
 
 from ...errors import OutputError
 from ...params import check_positive
+from ...scenario.schedule import FrictionSchedule
+from ...scenario.terrain import Terrain
 from .model import HumanoidMissingError, mujoco_module
+
+ICE, EARTH = np.array([0.55, 0.80, 1.00]), np.array([0.55, 0.42, 0.30])  # rgb at mu 0.1, 0.8
+TINT_ALPHA = 0.45  # the floor's own grid shows through
+TINT_SIZE = 30.0  # [m] half the side of the tinted square around the robot
+
+
+def friction_colour(mu: float) -> np.ndarray:
+    """(4,) rgba of a floor of friction ``mu``: ICE at 0.1 and below, EARTH from 0.8 up."""
+    s = float(np.clip((mu - 0.1) / 0.7, 0.0, 1.0))
+    return np.array([*(ICE + s * (EARTH - ICE)), TINT_ALPHA])
 
 
 class RenderingError(OutputError):
@@ -65,11 +83,30 @@ class Camera:
 class VideoRecorder:
     """Frames of a run at ``fps``: pass it as ``frame=`` to
     [`.simulate.walk`][slipwalk.physics.humanoid.simulate.walk], then
-    [`write`][slipwalk.physics.humanoid.render.VideoRecorder.write] the MP4 (or take `frames`)."""
+    [`write`][slipwalk.physics.humanoid.render.VideoRecorder.write] the MP4 (or take `frames`).
 
-    def __init__(self, fps: float = 30.0, width: int = 640, height: int = 480) -> None:
+    Args:
+        fps: frames a second [1/s].
+        width: the frame's width [px].
+        height: the frame's height [px].
+        floor: the floor the run walks on, ``(friction over time, patches)``
+            ([`scenario_floor`][slipwalk.physics.replay.scenario_floor]): each frame shows
+            its friction (tint, patches, a line of text); None: a plain floor.
+        overlay: write the time and the friction under the robot on each frame.
+    """
+
+    def __init__(
+        self,
+        fps: float = 30.0,
+        width: int = 640,
+        height: int = 480,
+        floor: tuple[FrictionSchedule, Terrain] | None = None,
+        overlay: bool = True,
+    ) -> None:
         self.fps = check_positive("video.fps", fps)
         self.width, self.height = int(width), int(height)
+        self.floor = floor
+        self.overlay = overlay
         self.frames: list[np.ndarray] = []
         self.times: list[float] = []
         self._renderer: Any = None
@@ -80,6 +117,15 @@ class VideoRecorder:
     def __call__(self, model: Any, data: Any, t: float) -> None:
         if t + 1e-9 < self._next:
             return
+        self._capture(model, data, t)
+        self._next = t + 1.0 / self.fps
+
+    def final(self, model: Any, data: Any, t: float) -> None:
+        """The walk's last instant (its end, or the fall), captured whatever the frame rate."""
+        if not self.times or self.times[-1] < t - 1e-9:
+            self._capture(model, data, t)
+
+    def _capture(self, model: Any, data: Any, t: float) -> None:
         if self._renderer is None:
             self._renderer = renderer(model, self.width, self.height)
             self._camera = Camera()
@@ -89,9 +135,62 @@ class VideoRecorder:
         flags = self._renderer.scene.flags
         flags[self._mj.mjtRndFlag.mjRND_SHADOW] = False
         flags[self._mj.mjtRndFlag.mjRND_REFLECTION] = False
-        self.frames.append(self._renderer.render().copy())
+        where = np.array(data.subtree_com[0][:2], dtype=float)
+        if self.floor is not None:
+            self._tint(self._renderer.scene, where, t)
+        image = self._renderer.render().copy()
+        if self.floor is not None and self.overlay:
+            image = self._caption(image, where, t)
+        self.frames.append(image)
         self.times.append(t)
-        self._next = t + 1.0 / self.fps
+
+    def _tint(self, scene: Any, where: np.ndarray, t: float) -> None:
+        """Flat boxes on the floor, coloured by friction: the floor's of the moment around
+        the robot, each patch above it (visual only: added to the scene, not the model)."""
+        assert self.floor is not None
+        schedule, terrain = self.floor
+        lo, hi = where - TINT_SIZE, where + TINT_SIZE
+        boxes = [((lo, hi), schedule.at(t), 0.001)]
+        for p in terrain.patches:
+            a = np.maximum(lo, (p.x[0], p.y[0]))
+            b = np.minimum(hi, (p.x[1], p.y[1]))
+            if np.all(a < b):
+                boxes.append(((a, b), p.mu, 0.002))
+        mj = self._mj
+        for (a, b), mu, z in boxes:
+            if scene.ngeom >= scene.maxgeom:
+                break
+            centre, half = (a + b) / 2, (b - a) / 2
+            mj.mjv_initGeom(
+                scene.geoms[scene.ngeom], mj.mjtGeom.mjGEOM_BOX,
+                np.array([half[0], half[1], 0.0005]), np.array([*centre, z - 0.0005]),
+                np.eye(3).ravel(), friction_colour(mu).astype(np.float32),
+            )  # fmt: skip
+            scene.ngeom += 1
+
+    def _caption(self, image: np.ndarray, where: np.ndarray, t: float) -> np.ndarray:
+        """``image`` with the time and the floor's friction under the robot at its top."""
+        assert self.floor is not None
+        from PIL import Image, ImageDraw, ImageFont
+
+        schedule, terrain = self.floor
+        mu = terrain.foot(where, np.zeros(2), schedule.at(t))  # at the point under the CoM
+        text = f"t = {t:5.2f} s   floor mu {mu:.2f} under the robot"
+        size = max(10, self.height // 28)
+        try:
+            font: Any = ImageFont.load_default(size=size)
+        except TypeError:  # Pillow < 10.1: the fixed bitmap font
+            font = ImageFont.load_default()
+        picture = Image.fromarray(image)
+        draw = ImageDraw.Draw(picture)
+        box = draw.textbbox((8, 6), text, font=font)
+        draw.rectangle((box[0] - 4, box[1] - 3, box[2] + 4, box[3] + 3), fill=(0, 0, 0))
+        draw.rectangle(
+            (box[2] + 10, box[1] - 3, box[2] + 10 + (box[3] - box[1]) + 6, box[3] + 3),
+            fill=tuple(int(255 * c) for c in friction_colour(mu)[:3]),
+        )  # the floor's tint, as a key
+        draw.text((8, 6), text, fill=(255, 255, 255), font=font)
+        return np.asarray(picture)
 
     def write(self, path: str | Path) -> Path:
         """The frames as an H.264 MP4 at ``path`` (atomic: a temporary file beside it)."""
@@ -133,6 +232,7 @@ def side_by_side(a: list[np.ndarray], b: list[np.ndarray]) -> list[np.ndarray]:
 
 __all__ = [
     "Camera",
+    "friction_colour",
     "RenderingError",
     "VideoRecorder",
     "renderer",

@@ -175,6 +175,9 @@ def walk(
             if frame is not None:
                 frame(model, data, float(ref.t[i]))
             if rec.fell or i == n - 1:
+                final = getattr(frame, "final", None)  # a recorder's: the fall (or end) in view
+                if final is not None:
+                    final(model, data, float(ref.t[i]))
                 break
             tick(i, False)
             if (i + 1) % 100 == 0:
