@@ -532,26 +532,28 @@ from slipwalk import load
 from slipwalk.paper.humanoid import talos_experiment
 from slipwalk.physics.humanoid import RenderingError, VideoRecorder, walk
 from slipwalk.physics.humanoid.render import friction_colour
-from slipwalk.physics.replay import scenario_floor
+from slipwalk.physics.replay import floor_of
 from slipwalk.scenario import simulate
+from slipwalk.scenario.definition import Push
 from slipwalk.scenario.schedule import FrictionSchedule
 
 s = load("talos-s2")  # its drop to 0.07 at 1.6 s instead of 4.8 s, 3.2 s long
 s = dataclasses.replace(s, duration=3.2, friction=FrictionSchedule((0.0, 1.6), (0.56, 0.07)))
-exp = talos_experiment(s, progress=False)
+# a push of 0.6 m/s to the left at 1 s: both walks fall, on the ice (measured: 1.7, 1.8 s)
+exp = talos_experiment(dataclasses.replace(s, pushes=(Push(1.0, (0.0, 0.6)),)), progress=False)
 if not exp.frames:
     print(json.dumps({"skip": exp.note}))
     sys.exit()
 floor = lambda f: f[-40:].reshape(-1, 3).astype(float).mean(axis=0).tolist()
-aware, aware_t = exp.frames["friction-aware"]
-blind, blind_t = exp.frames["friction-blind (delta=0)"]
-out = {
-    "blind_fell": bool(exp.blind.fell), "blind_fall": exp.blind.fall_time,
-    "blind_last": blind_t[-1], "aware_end": float(exp.aware.t[-1]), "aware_last": aware_t[-1],
-    "floor_before": floor(aware[0]), "floor_after": floor(aware[-1]),
-}
+out = {"walks": []}
+for name, rep in exp.replays:
+    frames, times = exp.frames[name]
+    out["walks"].append({
+        "fell": bool(rep.fell), "end": float(rep.fall_time if rep.fell else rep.t[-1]),
+        "last": times[-1], "floor_before": floor(frames[0]), "floor_after": floor(frames[-1]),
+    })
 run = simulate(dataclasses.replace(s, duration=2.4))
-plain, told = VideoRecorder(fps=2.0), VideoRecorder(fps=2.0, floor=scenario_floor(s))
+plain, told = VideoRecorder(fps=2.0), VideoRecorder(fps=2.0, floor=floor_of(s, None))
 walk(run, frame=plain, progress=False)
 walk(run, frame=told, progress=False)
 top = slice(0, 30)
@@ -586,13 +588,13 @@ def rendered():
 
 
 def test_the_frame_strip_ends_at_the_fall_and_the_floor_shows_its_friction(rendered):
-    r = rendered
-    assert r["blind_fell"]
-    assert r["blind_last"] == pytest.approx(r["blind_fall"], abs=2e-3)  # the fall, in the strip
-    assert r["aware_last"] == pytest.approx(r["aware_end"], abs=2e-3)  # and the end
-    # the floor's tint (the bottom rows: floor): icy blue once the friction dropped
-    before, after = r["floor_before"], r["floor_after"]
-    assert after[2] - after[0] > before[2] - before[0] + 20
+    walks = rendered["walks"]
+    assert any(w["fell"] for w in walks)  # the case the last frame is for
+    for w in walks:
+        assert w["last"] == pytest.approx(w["end"], abs=2e-3)  # the fall (or the end), in view
+        # the floor's tint (the bottom rows: floor): icy blue once the friction dropped
+        before, after = w["floor_before"], w["floor_after"]
+        assert w["end"] > 1.6 and after[2] - after[0] > before[2] - before[0] + 20
 
 
 def test_the_video_says_the_time_and_the_friction(rendered):

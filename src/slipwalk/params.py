@@ -80,6 +80,7 @@ RANGES: dict[str, Range] = {
     "robot.foot_length": Range(1e-3, 10.0, "m"),
     "robot.foot_width": Range(1e-3, 10.0, "m"),
     "robot.mass": Range(1e-3, 1e6, "kg"),
+    "robot.friction_margin": Range(0.0, 1.0, lo_open=True, shown="a factor in (0, 1]"),
     "gait.sample_time": Range(1e-3, 10.0, "s"),
     "gait.single_support": Range(0.0, 1e3, "s", lo_open=True),
     "gait.double_support": Range(0.0, 1e3, "s"),

@@ -82,11 +82,11 @@ def run(args: argparse.Namespace) -> int:
 
         params = HumanoidParams(balance=BalanceParams(enabled=not args.no_balance))
         if args.video:
-            from ..physics.replay import scenario_floor
+            from ..physics.replay import floor_of
 
             prepare_file(args.video, args.force, "--video")
             use_offscreen_gl()  # before mujoco is first imported
-            recorder = VideoRecorder(floor=scenario_floor(scenario, args.ground_mu))
+            recorder = VideoRecorder(floor=floor_of(scenario, args.ground_mu))
     from ..physics.validation import validate, worst_contact, write_validation
 
     with staged_dir(args.out, args.force) as work:

@@ -1,15 +1,16 @@
 """The C export: the fixed-timing walking MPC as a self-contained C99 library.
 
-:func:`export_c` writes, for one controller's settings, ``slipwalk_mpc.h``, the per-tick
-code, every (phase, side)'s prepared QP as constant data (read from the Python
-controller's own :meth:`WalkingMPC.parametric`, so the two cannot drift apart), DAQP's C
-sources and a Makefile. :class:`Ticks`, :func:`reference_walk` and :class:`Walk` run the
-README loop in Python and read a C program's answers back, to check an export;
-:func:`build` and :func:`program` compile with the system's ``cc``
-(docs/guide/export.md).
+[`export_c`][slipwalk.export.export_c] writes, for one controller's settings, ``slipwalk_mpc.h``,
+the per-tick code, every (phase, side)'s prepared QP as constant data (read from the Python
+controller's own [`WalkingMPC.parametric`][slipwalk.mpc.controller.WalkingMPC.parametric], so the
+two cannot drift apart), DAQP's C sources and a Makefile. [`Ticks`][slipwalk.export.loop.Ticks],
+[`reference_walk`][slipwalk.export.loop.reference_walk] and [`Walk`][slipwalk.export.loop.Walk] run
+the README loop in Python and read a C program's answers back, to check an export;
+[`build`][slipwalk.export.build] and [`program`][slipwalk.export.build.program] compile with the
+system's ``cc`` (docs/guide/export.md).
 
-Imports :mod:`slipwalk.mpc`, :mod:`slipwalk.solvers`, :mod:`slipwalk.scenario` and the
-bottom layers.
+Imports [`slipwalk.mpc`][slipwalk.mpc], [`slipwalk.solvers`][slipwalk.solvers],
+[`slipwalk.scenario`][slipwalk.scenario] and the bottom layers.
 """
 
 from __future__ import annotations
@@ -32,8 +33,10 @@ def export_c(source: str | Path | Scenario | MPCParams, out: str | Path,
     """Write the C library of a scenario's controller (or of ``MPCParams``) into ``out``.
 
     Args:
-        source: a bundled scenario's name, a scenario file, a :class:`Scenario` or
-            :class:`MPCParams`; its robot, gait, weights, cone and MPC settings are baked in.
+        source: a bundled scenario's name, a scenario file, a
+            [`Scenario`][slipwalk.scenario.definition.Scenario] or
+            [`MPCParams`][slipwalk.params.MPCParams]; its robot, gait, weights, cone and MPC
+            settings are baked in.
         out: the folder to write; created, or empty unless ``force`` (which overwrites
             the files an export writes and leaves others alone).
 

@@ -84,7 +84,8 @@ def build(directory: str | Path, target: str = "all", cache: str | Path | None =
 def program(source: str | Path, directory: str | Path, out: str | Path,
             flags: tuple[str, ...] = ()) -> Path:  # fmt: skip
     """Compile the C program ``source`` against the export in ``directory`` (built first
-    with :func:`build`) with ``cc -std=c99 -Wall -Werror``; the executable's path."""
+    with [`build`][slipwalk.export.build.build]) with ``cc -std=c99 -Wall -Werror``; the
+    executable's path."""
     d = Path(directory)
     args = ["cc", *CFLAGS, "-D_POSIX_C_SOURCE=199309L", f"-I{d}", str(source),
             str(d / LIBRARY), *flags, "-lm", "-o", str(out)]  # fmt: skip

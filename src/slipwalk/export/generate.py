@@ -1,7 +1,7 @@
 """Write the C library of one controller: the templates filled in, the tables as C data.
 
 The C sources are data files of this package (``templates/``, DAQP's in ``daqp/``); this
-module only fills their ``@NAME@`` fields and writes :class:`~.tables.Tables` as
+module only fills their ``@NAME@`` fields and writes [`Tables`][slipwalk.export.tables.Tables] as
 constant arrays (``sw_data.c``).
 """
 

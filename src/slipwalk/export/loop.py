@@ -87,7 +87,7 @@ class Ticks:
 
 @dataclass(frozen=True)
 class Walk:
-    """The answers of a walk of K ticks: status (K,) (:data:`STATUS` codes); com (K, 2, 3)
+    """The answers of a walk of K ticks: status (K,) (`STATUS` codes); com (K, 2, 3)
     the state after each tick's sample; jerk (K, 2) [m/s^3]; footsteps (K, m, 2) [m] each
     tick's planned footsteps."""
 

@@ -1,11 +1,12 @@
 """What the C core needs, read from the Python controller's own prepared QPs.
 
 One source of truth: for every (phase, side) the hard QP is
-:meth:`WalkingMPC.parametric`'s (``H``, ``A`` and the affine map ``[g; lb; ub] = S theta +
-s0``); the softened QP is :func:`~slipwalk.mpc.soften.soften` applied to it, read back as
-constant ``H``, ``A`` and a gather of the hard vectors (probed, then checked); the last
-resort is :func:`~slipwalk.mpc.fallback.stop_in_place`, linear in ``theta`` (probed at
-the unit vectors, then checked). Nothing here re-derives the maths.
+[`WalkingMPC.parametric`][slipwalk.mpc.controller.WalkingMPC.parametric]'s (``H``, ``A`` and the
+affine map ``[g; lb; ub] = S theta + s0``); the softened QP is
+[`soften`][slipwalk.mpc.soften.soften] applied to it, read back as constant ``H``, ``A`` and a
+gather of the hard vectors (probed, then checked); the last resort is
+[`stop_in_place`][slipwalk.mpc.fallback.stop_in_place], linear in ``theta`` (probed at the unit
+vectors, then checked). Nothing here re-derives the maths.
 """
 
 from __future__ import annotations
@@ -64,7 +65,8 @@ class SoftForm:
 
     @classmethod
     def probe(cls, pqp: ParametricQP, penalty: float) -> SoftForm:
-        """Read :func:`soften` back on coded vectors, then check the gather on random ones."""
+        """Read [`soften`][slipwalk.mpc.soften.soften] back on coded vectors, then check the gather
+        on random ones."""
         n, k = pqp.n, pqp.A.shape[0]
         size = n + 2 * k
 
@@ -107,7 +109,8 @@ class KeyTables:
 
 
 def _last_resort(mpc: WalkingMPC, phase: int, side: Side) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`stop_in_place` as ``(F, f0)``, probed at 0 and the unit vectors of theta."""
+    """[`stop_in_place`][slipwalk.mpc.fallback.stop_in_place] as ``(F, f0)``, probed at 0 and the
+    unit vectors of theta."""
     ctx = mpc.context(phase, side)
     p = 12 + mpc.horizon
     f0 = stop_in_place(ctx, np.zeros(p))
@@ -121,8 +124,8 @@ def _last_resort(mpc: WalkingMPC, phase: int, side: Side) -> tuple[np.ndarray, n
 
 
 def check_exportable(params: MPCParams) -> None:
-    """Raise :class:`ParameterError` unless the fixed-timing, axis-aligned MPC of
-    ``params`` is what the C core runs (the oriented path is not exported)."""
+    """Raise [`ParameterError`][slipwalk.errors.ParameterError] unless the fixed-timing,
+    axis-aligned MPC of ``params`` is what the C core runs (the oriented path is not exported)."""
     if not isinstance(params, MPCParams):
         raise ParameterError("params", params, "an MPCParams")
     if params.velocity_tracking != "sample":
@@ -169,7 +172,8 @@ class Tables:
 
     @classmethod
     def of(cls, params: MPCParams) -> Tables:
-        """Read every (phase, side) from a :class:`WalkingMPC` of ``params``."""
+        """Read every (phase, side) from a [`WalkingMPC`][slipwalk.mpc.controller.WalkingMPC] of
+        ``params``."""
         check_exportable(params)
         mpc = WalkingMPC(params)
         penalty = penalty_for(params.weights)

@@ -151,7 +151,8 @@ def slippery_floor_experiment(
 ) -> SlipperyFloorExperiment:
     """Both MPCs of ``scenario`` walking the point-mass biped on its own floor (for
     scenario 2: 0.56, then 0.23 from 4.2 s), each planning in the loop from the
-    measurements; the friction-blind one is :func:`friction_blind`."""
+    measurements; the friction-blind one is
+    [`friction_blind`][slipwalk.physics.validation.friction_blind]."""
     s = load(scenario) if isinstance(scenario, (str, Path)) else scenario
     reps = [replay(x, None, params, solver) for x in (s, friction_blind(s))]
     lowest = min(s.real_ground.mu)

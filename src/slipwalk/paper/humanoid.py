@@ -144,14 +144,14 @@ def talos_experiment(
     """Both patterns of ``scenario`` walked by its robot on its own floor; with
     ``frames``, two frames a second of each (skipped, with a note, without OpenGL)."""
     from ..physics.humanoid import RenderingError, VideoRecorder, walk
-    from ..physics.replay import scenario_floor
+    from ..physics.replay import floor_of
 
     s = load(scenario) if isinstance(scenario, (str, Path)) else scenario
     reps, shots, note = [], {}, ""
     for name, x in (("friction-aware", s), ("friction-blind (delta=0)", friction_blind(s))):
         rec = None
         if frames and not note:  # the floor tinted by its friction; the strip says the time
-            rec = VideoRecorder(2.0, 320, 240, floor=scenario_floor(s), overlay=False)
+            rec = VideoRecorder(2.0, 320, 240, floor=floor_of(s, None), overlay=False)
         run = simulate(x, solver=solver)
         try:
             reps.append(walk(run, None, None, params, rec, progress))

@@ -1,17 +1,17 @@
 """The MPC in the physics loop: plans from the measured state, references made online.
 
 A robot runs its MPC at the sample rate from what it measures. This is that loop's MPC
-side for the simulated robots (:mod:`.replay`, :mod:`.humanoid`): at the start of every
-MPC sample the measured CoM position and velocity (the acceleration is the last plan's:
-the jerk MPC's own state) and the soles' measured poses go to a
-:class:`~slipwalk.scenario.closed_loop.Walker`; when a step ends, the swing foot is
-taken to have landed where it is measured to be. The plan's first sample becomes the
-control-rate references of that sample: the CoM's exact cubic (integrated back from
-the plan's predicted end state, as :func:`.control.com_states` does for a finished run),
-the swing foot's quintic from where its reference is towards the plan's target (as
-:func:`.control.control_trajectory`), the stance feet held where they landed. The
-arrays of a :class:`~.control.ControlTrajectory` of the whole run are allocated once and
-filled one sample at a time.
+side for the simulated robots ([`.replay`][slipwalk.physics.replay],
+[`.humanoid`][slipwalk.physics.humanoid]): at the start of every MPC sample the measured CoM
+position and velocity (the acceleration is the last plan's: the jerk MPC's own state) and the soles'
+measured poses go to a [`Walker`][slipwalk.scenario.closed_loop.Walker]; when a step ends, the swing
+foot is taken to have landed where it is measured to be. The plan's first sample becomes the
+control-rate references of that sample: the CoM's exact cubic (integrated back from the plan's
+predicted end state, as [`.control.com_states`][slipwalk.physics.control.com_states] does for a
+finished run), the swing foot's quintic from where its reference is towards the plan's target (as
+[`.control.control_trajectory`][slipwalk.physics.control.control_trajectory]), the stance feet held
+where they landed. The arrays of a [`ControlTrajectory`][slipwalk.physics.control.ControlTrajectory]
+of the whole run are allocated once and filled one sample at a time.
 """
 
 from __future__ import annotations
@@ -43,10 +43,11 @@ from .control import (
 class PlanningLoop:
     """The MPC of a simulated walk, planned from measurements one sample at a time.
 
-    Call :meth:`sample` at every control tick ``k r`` (``r = rate T``) until
-    :attr:`done`, read the references of the coming ticks from :attr:`ref` (and
-    :attr:`swing`, :attr:`since`, :attr:`share`), and :meth:`finish` for the
-    :class:`Run` that was walked.
+    Call [`sample`][slipwalk.physics.loop.PlanningLoop.sample] at every control tick ``k r`` (``r =
+    rate T``) until [`done`][slipwalk.physics.loop.PlanningLoop.done], read the references of the
+    coming ticks from `ref` (and `swing`, `since`, `share`), and
+    [`finish`][slipwalk.physics.loop.PlanningLoop.finish] for the
+    [`Run`][slipwalk.scenario.closed_loop.Run] that was walked.
 
     Args:
         scenario: what to walk.
@@ -152,7 +153,8 @@ class PlanningLoop:
         return plan
 
     def finish(self) -> Run:
-        """The :class:`Run` walked: every sample planned, the last one ended as planned."""
+        """The [`Run`][slipwalk.scenario.closed_loop.Run] walked: every sample planned, the last one
+        ended as planned."""
         w = self.walker
         if self._start is not None and w.k < w.K:
             w.end(w.predict(self._start))
@@ -222,8 +224,8 @@ class PlanningLoop:
 @dataclass
 class Pattern:
     """What a simulated robot walks: control-rate references planned in the loop from a
-    scenario (:class:`PlanningLoop`), or those of a run planned beforehand, replayed as
-    they are; and the scenario's pushes as forces on the robot.
+    scenario ([`PlanningLoop`][slipwalk.physics.loop.PlanningLoop]), or those of a run planned
+    beforehand, replayed as they are; and the scenario's pushes as forces on the robot.
 
     Attributes:
         scenario: what is walked.
@@ -281,7 +283,8 @@ class Pattern:
     def plan(
         self, position: np.ndarray, velocity: np.ndarray, feet: dict[str, np.ndarray] | None
     ) -> None:
-        """Plan the sample that starts now (:meth:`PlanningLoop.sample`)."""
+        """Plan the sample that starts now
+        ([`PlanningLoop.sample`][slipwalk.physics.loop.PlanningLoop.sample])."""
         assert self.loop is not None
         self.loop.sample(position, velocity, feet)
 

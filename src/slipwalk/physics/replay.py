@@ -288,13 +288,6 @@ def floor_of(
 ) -> tuple[FrictionSchedule, Terrain]:
     """The floor a replay walks on: the friction over time and the patches. None: the
     scenario's real ground with its patches; a number or a schedule replaces both."""
-    return scenario_floor(run.scenario, ground_mu)
-
-
-def scenario_floor(
-    scenario: Scenario, ground_mu: float | FrictionSchedule | None = None
-) -> tuple[FrictionSchedule, Terrain]:
-    """[`floor_of`][slipwalk.physics.replay.floor_of] from the scenario, before it is run."""
     if ground_mu is None:
         return scenario.real_ground, scenario.terrain
     if isinstance(ground_mu, FrictionSchedule):
@@ -312,10 +305,11 @@ def replay(
     number, a schedule over time, or None for the scenario's real ground, friction
     patches included) and measure it.
 
-    A :class:`Scenario` is planned in the loop: at every MPC sample the MPC (``solver``)
-    re-plans from the measured CoM and the feet where they landed
-    (:class:`.loop.PlanningLoop`). A :class:`Run`, a pattern planned beforehand, is
-    replayed as it is. Pushes are forces on the body (:attr:`.loop.Pattern.push`).
+    A [`Scenario`][slipwalk.scenario.definition.Scenario] is planned in the loop: at every MPC
+    sample the MPC (``solver``) re-plans from the measured CoM and the feet where they landed
+    ([`.loop.PlanningLoop`][slipwalk.physics.loop.PlanningLoop]). A
+    [`Run`][slipwalk.scenario.closed_loop.Run], a pattern planned beforehand, is replayed as it is.
+    Pushes are forces on the body (`.loop.Pattern.push`).
     """
     mj = _mujoco()
     params = params if params is not None else ReplayParams()

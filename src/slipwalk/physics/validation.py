@@ -91,12 +91,14 @@ def validate(
 ) -> Replay:
     """Walk ``scenario`` in MuJoCo on a floor of friction ``ground_mu`` (None: the
     scenario's own ground, ``friction.ground`` or else ``friction.schedule``), the MPC
-    re-planning every sample from the measured state (:class:`.loop.PlanningLoop`).
+    re-planning every sample from the measured state
+    ([`.loop.PlanningLoop`][slipwalk.physics.loop.PlanningLoop]).
 
     With a robot (``robot``, or the scenario's ``[robot] model``) the MPC plans for that
-    robot and it walks (:func:`slipwalk.physics.humanoid.walk`; ``params`` a
-    ``HumanoidParams``, ``frame`` a video recorder); otherwise the point-mass biped
-    walks (:func:`.replay.replay`, ``params`` a :class:`ReplayParams`).
+    robot and it walks ([`slipwalk.physics.humanoid.walk`][slipwalk.physics.humanoid.walk];
+    ``params`` a ``HumanoidParams``, ``frame`` a video recorder); otherwise the point-mass biped
+    walks ([`.replay.replay`][slipwalk.physics.replay.replay], ``params`` a
+    [`ReplayParams`][slipwalk.physics.replay.ReplayParams]).
     """
     s = load(scenario) if isinstance(scenario, (str, Path)) else scenario
     if ground_mu is not None:

@@ -1,5 +1,6 @@
-"""The closed loop: the MPC planned one sample at a time (:class:`Walker`), and
-:func:`simulate`, the loop on the LIPM with exact integration.
+"""The closed loop: the MPC planned one sample at a time
+([`Walker`][slipwalk.scenario.closed_loop.Walker]), and
+[`simulate`][slipwalk.scenario.closed_loop.simulate], the loop on the LIPM with exact integration.
 
 Each sample: plan from the current state, apply the plan's first jerk for one sample,
 advance the state exactly, log the state at the END of the sample; when a step ends,
@@ -8,8 +9,8 @@ gave it), and sides switch. Start (issue 2): at rest, CoM at ``[start] x, y`` (t
 origin), feet ``+-min_step_width/2`` across the heading ``[start] yaw``, the right foot
 just became stance, so sample 0 is its double-support sample. With a footstep plan the
 robot comes to rest once the plan's last footstep has landed: no foot lifts again.
-On a simulated robot (:mod:`slipwalk.physics`) the state each sample starts from is the
-measured one, and the swing foot lands where it was measured to land.
+On a simulated robot ([`slipwalk.physics`][slipwalk.physics]) the state each sample starts from is
+the measured one, and the swing foot lands where it was measured to land.
 """
 
 from __future__ import annotations
@@ -142,16 +143,18 @@ class Run:
 class Walker:
     """The MPC side of a closed loop, one sample at a time.
 
-    :meth:`plan` plans the next sample from the CoM state at its start (measured, on a
-    robot); :meth:`end` logs the state at its end and, when the step ends, lands the
-    swing foot (on the plan's footstep, or where it was measured to land); :meth:`run`
-    is the :class:`Run` of the samples executed so far. :func:`simulate` drives it on the
-    LIPM; :mod:`slipwalk.physics` drives it from MuJoCo's measurements.
+    [`plan`][slipwalk.scenario.closed_loop.Walker.plan] plans the next sample from the CoM state at
+    its start (measured, on a robot); [`end`][slipwalk.scenario.closed_loop.Walker.end] logs the
+    state at its end and, when the step ends, lands the swing foot (on the plan's footstep, or where
+    it was measured to land); [`run`][slipwalk.scenario.closed_loop.Walker.run] is the
+    [`Run`][slipwalk.scenario.closed_loop.Run] of the samples executed so far.
+    [`simulate`][slipwalk.scenario.closed_loop.simulate] drives it on the LIPM;
+    [`slipwalk.physics`][slipwalk.physics] drives it from MuJoCo's measurements.
 
     Args:
         scenario: what to walk.
         mpc: a controller built with the scenario's params (None: a new one).
-        keep_plans: keep every :class:`Plan` in :attr:`Run.plans`.
+        keep_plans: keep every [`Plan`][slipwalk.mpc.plan.Plan] in `Run.plans`.
         support: where the feet start (None: the scenario's start).
         solver: the backend of a new controller.
         oriented: plan every tick the oriented way (None: only when the scenario
@@ -261,9 +264,9 @@ class Walker:
         return np.array([u[fx], u[fy], yaw])
 
     def plan(self, com: np.ndarray) -> Plan:
-        """Plan sample :attr:`k` from the CoM state ``com`` (6,) ``[x, x', x'', y, y',
-        y'']`` at its start. Raises :class:`SolveError`, with the time, only for a
-        controller built with ``on_infeasible="raise"``."""
+        """Plan sample `k` from the CoM state ``com`` (6,) ``[x, x', x'', y, y',
+        y'']`` at its start. Raises [`SolveError`][slipwalk.errors.SolveError], with the time, only
+        for a controller built with ``on_infeasible="raise"``."""
         k, mpc, scenario = self.k, self.mpc, self.scenario
         try:
             if self.oriented:
@@ -352,7 +355,7 @@ class Walker:
         self._last = now
 
     def run(self) -> Run:
-        """The :class:`Run` of the samples executed so far."""
+        """The [`Run`][slipwalk.scenario.closed_loop.Run] of the samples executed so far."""
         K, scenario = self.k, self.scenario
         wall = self._last - self._started
         thetas, us, coms = self.thetas[:K], self.us[:K], self.coms[:K]
@@ -388,8 +391,9 @@ def simulate(
     initial: SupportState | None = None,
     com0: np.ndarray | None = None,
 ) -> Run:
-    """Run ``scenario`` in closed loop on the LIPM (a :class:`Walker` whose state is
-    advanced exactly; the scenario's pushes jump the CoM velocity).
+    """Run ``scenario`` in closed loop on the LIPM (a
+    [`Walker`][slipwalk.scenario.closed_loop.Walker] whose state is advanced exactly; the scenario's
+    pushes jump the CoM velocity).
 
     Args:
         scenario: what to walk: robot, gait, weights, friction, commands or a footstep

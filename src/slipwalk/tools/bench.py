@@ -300,7 +300,7 @@ def _solver_own(run: Run) -> np.ndarray:
 
 class CHarness:
     """The exported C core of a scenario, built with its timing harness
-    (``export/templates/sw_bench.c``), in a temporary folder; :meth:`round` runs the
+    (``export/templates/sw_bench.c``), in a temporary folder; `round` runs the
     README loop's ticks once after a warm-up run and returns each ``sw_mpc_plan`` call's
     time [us] and the final CoM position."""
 
@@ -325,7 +325,8 @@ class CHarness:
 
 
 def c_harness(scenario: Scenario, solver: str, folder: Path) -> tuple[CHarness | None, str]:
-    """The scenario's :class:`CHarness`, or None and why it is not timed."""
+    """The scenario's [`CHarness`][slipwalk.tools.bench.CHarness], or None and why it is not
+    timed."""
     from ..errors import ExportError, ParameterError
     from ..export import check_exportable, compiler
 
@@ -345,7 +346,7 @@ def c_harness(scenario: Scenario, solver: str, folder: Path) -> tuple[CHarness |
 def bench_case(
     scenario: Scenario, solver: str = "daqp", repeat: int = 5, c_folder: Path | None = None
 ) -> CaseResult:
-    """Time every path of :data:`PATHS` on ``scenario``: ``repeat`` interleaved rounds
+    """Time every path of `PATHS` on ``scenario``: ``repeat`` interleaved rounds
     after one warm-up round (caches, allocator, warm starts). ``c_folder``: where to
     build the C core (None: not timed)."""
     start = time.perf_counter()

@@ -90,7 +90,7 @@ class VideoRecorder:
         width: the frame's width [px].
         height: the frame's height [px].
         floor: the floor the run walks on, ``(friction over time, patches)``
-            ([`scenario_floor`][slipwalk.physics.replay.scenario_floor]): each frame shows
+            ([`floor_of`][slipwalk.physics.replay.floor_of]): each frame shows
             its friction (tint, patches, a line of text); None: a plain floor.
         overlay: write the time and the friction under the robot on each frame.
     """

@@ -1,13 +1,14 @@
 """Walk a scenario on a simulated humanoid: MPC -> references -> whole-body control.
 
-Every control tick (``rate``, a multiple of 1/T): measure (:mod:`.measure`); at the
-start of each MPC sample, re-plan from the measured CoM and the soles where they landed
-(:class:`slipwalk.physics.loop.PlanningLoop`: CoM, ZMP, both soles with their yaw, as
-control-rate references); the whole-body controller turns the references and the
-measurements into the actuators' commands (:mod:`.controller`: DCM feedback, IK, position
-servos); then step the physics to the next tick. Each sole gets the friction of the floor
-under it (the scenario's schedule and patches, or the given floor); a push is a force on
-the pelvis. The run starts from the IK's solution of the first references, soles flat on
+Every control tick (``rate``, a multiple of 1/T): measure
+([`.measure`][slipwalk.physics.humanoid.measure]); at the start of each MPC sample, re-plan from the
+measured CoM and the soles where they landed
+([`slipwalk.physics.loop.PlanningLoop`][slipwalk.physics.loop.PlanningLoop]: CoM, ZMP, both soles
+with their yaw, as control-rate references); the whole-body controller turns the references and the
+measurements into the actuators' commands ([`.controller`][slipwalk.physics.humanoid.controller]:
+DCM feedback, IK, position servos); then step the physics to the next tick. Each sole gets the
+friction of the floor under it (the scenario's schedule and patches, or the given floor); a push is
+a force on the pelvis. The run starts from the IK's solution of the first references, soles flat on
 the floor, held ``settle`` seconds; it stops at a fall.
 """
 
@@ -106,12 +107,12 @@ def walk(
     ``robot.model``) on a floor of friction ``ground_mu`` (a number, a schedule, or None
     for the scenario's own floor, patches included), and measure it.
 
-    A :class:`Scenario` is planned in the loop: the MPC (``solver``) re-plans every
-    sample from the measured CoM and the soles where they landed
-    (:class:`~slipwalk.physics.loop.PlanningLoop`); a :class:`Run` planned beforehand is
-    walked as it is. ``frame(model, data, t)`` is called after every control tick (a
-    video recorder). Raises :class:`~slipwalk.errors.ParameterError` for an unknown
-    robot or a bad rate.
+    A [`Scenario`][slipwalk.scenario.definition.Scenario] is planned in the loop: the MPC
+    (``solver``) re-plans every sample from the measured CoM and the soles where they landed
+    ([`PlanningLoop`][slipwalk.physics.loop.PlanningLoop]); a
+    [`Run`][slipwalk.scenario.closed_loop.Run] planned beforehand is walked as it is. ``frame(model,
+    data, t)`` is called after every control tick (a video recorder). Raises
+    [`ParameterError`][slipwalk.errors.ParameterError] for an unknown robot or a bad rate.
     """
     mj = mujoco_module()
     params = params if params is not None else HumanoidParams()
