@@ -328,6 +328,7 @@ def _numeric_keys():
             if kind in (float, int) or dotted in ("friction.patch.x", "friction.patch.y"):
                 keys.append(dotted)
     keys += ["friction.ground.t", "friction.ground.mu"]  # the ground is a schedule too
+    keys += [f"friction.ground_patch.{k}" for k in ("x", "y", "mu")]  # and has patches
     return sorted(keys)
 
 
@@ -339,18 +340,23 @@ def _scenario_with(key, value):
         d["duration"] = value
     elif table in ("robot", "gait", "weights", "start"):
         d[table] = {name: value}
+    elif table == "estimator":
+        d["friction"] = {"estimate": "online"}
+        d[table] = {name: value}
+    elif key == "friction.adapt_delta":
+        d["friction"] = {"estimate": "online", "adapt_delta": value}
     elif key == "friction.facets":
         d["friction"] = {"cone": "polygon", "facets": value}
     elif table in ("friction.schedule", "friction.ground"):
         entry = {"t": 0.6, "mu": 0.4, name: value}
         d["friction"] = {table.split(".")[1]: [{"t": 0.0, "mu": 0.5}, entry]}
-    elif table == "friction.patch":
+    elif table in ("friction.patch", "friction.ground_patch"):
         patch = {"x": [1.0, 2.0], "mu": 0.3}
         if name == "mu":
             patch[name] = value
         else:  # the value as the extent's min, or as its max when it is the larger
             patch[name] = [value, 1e6] if value != value or value < 1e6 else [-1e6, value]
-        d["friction"] = {"patch": [patch]}
+        d["friction"] = {table.split(".")[1]: [patch]}
     elif table == "command":
         d["command"] = [{"t": 0.0, "vx": 0.3}, {"t": 0.6, name: value}]
         if name == "t":

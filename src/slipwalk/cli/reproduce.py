@@ -47,6 +47,7 @@ def add(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """The ``reproduce`` subcommand; its exit status."""
+    from ..paper.experiment import said
     from ..paper.reproduce import readme_markers, reproduce, update_readme
 
     solvers.get(args.solver)  # fail before any work if the solver is missing
@@ -72,6 +73,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"MuJoCo: {rep.experiment.verdict_line}")
     elif not args.no_mujoco:
         print("MuJoCo: not installed (pip install 'slipwalk[mujoco]'): the replay was skipped")
+    if rep.unknown_floor is not None:
+        print(f"Unknown floor: {said(rep.unknown_floor.verdict)}")
     if rep.humanoid is not None:
         print(f"Talos: {rep.humanoid.verdict_line}")
     elif not (args.no_humanoid or args.no_mujoco):
