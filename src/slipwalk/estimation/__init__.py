@@ -1,10 +1,11 @@
 """Friction estimation from measured contacts: a friction map learned as the robot walks.
 
 Pure (numpy only) and testable on synthetic contact data; the physics loops
-(:mod:`slipwalk.physics`) and the LIPM's slip model feed it one :class:`SoleReading`
-per sole per tick, and the MPC and the controllers' friction cones read
-:meth:`FrictionEstimator.value`. The model and the slip detection rule are in
-``docs/guide/estimation.md``.
+([`slipwalk.physics`][slipwalk.physics]) and the LIPM's slip model feed it one
+[`SoleReading`][slipwalk.estimation.SoleReading] per sole per tick, and the MPC and the
+controllers' friction cones read
+[`FrictionEstimator.value`][slipwalk.estimation.FrictionEstimator.value]. The model and the
+slip detection rule are in ``docs/guide/estimation.md``.
 
 Imports the bottom layer only (errors, params).
 """

@@ -1,14 +1,17 @@
 """The friction estimator: contact readings in, a friction map and conservative values out.
 
-Every control tick the robot's loop hands :meth:`FrictionEstimator.observe` one
-:class:`SoleReading` per sole: what a force-torque sensor and the kinematics measure.
-A loaded sole's force ratio ``r = |f_xy| / f_z`` is evidence about the floor under it
-(the rule of :class:`~.params.EstimatorParams`): held still, ``mu >= r``; sliding,
-``mu <= r`` (Coulomb: a sliding sole carries exactly the floor's ``mu``), written into
-the :class:`~.map.FrictionMap`.
+Every control tick the robot's loop hands
+[`FrictionEstimator.observe`][slipwalk.estimation.estimator.FrictionEstimator.observe] one
+[`SoleReading`][slipwalk.estimation.estimator.SoleReading] per sole: what a force-torque sensor
+and the kinematics measure. A loaded sole's force ratio ``r = |f_xy| / f_z`` is evidence about
+the floor under it (the rule of
+[`EstimatorParams`][slipwalk.estimation.params.EstimatorParams]): held still, ``mu >= r``;
+sliding, ``mu <= r`` (Coulomb: a sliding sole carries exactly the floor's ``mu``), written into
+the [`FrictionMap`][slipwalk.estimation.map.FrictionMap].
 
 What the MPC and the controller's friction cones are given for a sole at a place
-(:meth:`FrictionEstimator.value`), from the prior ``p`` there (what the MPC was told):
+([`FrictionEstimator.value`][slipwalk.estimation.estimator.FrictionEstimator.value]), from the
+prior ``p`` there (what the MPC was told):
 
 - a cell where a sole slid: ``(1 - margin) * upper``;
 - a cell walked on without a slip: ``max(lower, u)``, ``u`` the unknown cells' value;

@@ -2,14 +2,14 @@
 
 The floor is cut into square cells of side ``cell`` (a grid from the world origin). A
 sole covers the cells its axis-aligned box overlaps with positive area (the rule of
-:mod:`slipwalk.scenario.terrain`, where a sole meets the lowest friction under it). A
-sole that held a force ratio ``r`` proves ``mu >= r`` in every cell under it; a sole that
-slid at ``r`` proves that the lowest ``mu`` under it is at most ``r``, which the map
-writes into every cell under it that can be that lowest one (the conservative reading:
-a cell already proven grippier is spared). Each cell keeps ``lower <= upper`` (``lower``
-a bound on its ``mu``, ``upper`` a ratio that slid over it); evidence that contradicts
-what a cell holds by more than ``tolerance`` replaces it (the floor changed since: the
-newest evidence wins).
+[`slipwalk.scenario.terrain`][slipwalk.scenario.terrain], where a sole meets the lowest
+friction under it). A sole that held a force ratio ``r`` proves ``mu >= r`` in every cell under
+it; a sole that slid at ``r`` proves that the lowest ``mu`` under it is at most ``r``, which
+the map writes into every cell under it that can be that lowest one (the conservative reading:
+a cell already proven grippier is spared). Each cell keeps ``lower <= upper`` (``lower`` a
+bound on its ``mu``, ``upper`` a ratio that slid over it); evidence that contradicts what a
+cell holds by more than ``tolerance`` replaces it (the floor changed since: the newest evidence
+wins).
 """
 
 from __future__ import annotations
@@ -94,8 +94,10 @@ class MapTable:
 class FrictionMap:
     """Cells of side ``cell`` [m] with the bounds their contacts proved.
 
-    :meth:`held` and :meth:`slid` write a sole's reading into the cells under it;
-    :meth:`bounds` reads them back for a sole; :meth:`table` is every cell walked on.
+    [`held`][slipwalk.estimation.map.FrictionMap.held] and
+    [`slid`][slipwalk.estimation.map.FrictionMap.slid] write a sole's reading into the cells
+    under it; [`bounds`][slipwalk.estimation.map.FrictionMap.bounds] reads them back for a
+    sole; [`table`][slipwalk.estimation.map.FrictionMap.table] is every cell walked on.
     """
 
     def __init__(self, cell: float, tolerance: float = 0.0) -> None:

@@ -64,8 +64,9 @@ def reproduce(
         jobs: processes drawing the figures (default: one per available core, at most
             one per figure).
         mujoco: also replay scenario 2 in MuJoCo, friction-aware against friction-blind
-            (:func:`~slipwalk.paper.experiment.slippery_floor_experiment`), and walk the
-            unknown floor three ways (:func:`~slipwalk.paper.unknown.unknown_floor_experiment`:
+            ([`slippery_floor_experiment`][slipwalk.paper.experiment.slippery_floor_experiment]),
+            and walk the unknown floor three ways
+            ([`unknown_floor_experiment`][slipwalk.paper.unknown.unknown_floor_experiment]:
             known in advance, unknown, estimated on line), when the ``mujoco`` extra is
             installed.
         humanoid: with ``mujoco``, also walk Talos through ``talos-s2``, friction-aware

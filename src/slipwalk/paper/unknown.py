@@ -1,10 +1,12 @@
 """Unknown floors (issue 18): one scenario walked three ways in MuJoCo, the friction known
 in advance (the oracle), unknown, and unknown but estimated on line from the contacts.
 
-One row per robot (:data:`ROBOTS`): its scenario and the function that walks it. The
-point-mass biped walks :func:`slipwalk.physics.replay.replay`; a humanoid joins as
-another row whose walk is :func:`slipwalk.physics.humanoid.walk`, once its loop hands
-the estimator its soles (:meth:`slipwalk.physics.loop.Pattern.observe`).
+One row per robot (`ROBOTS`): its scenario and the function that walks it. The
+point-mass biped walks [`slipwalk.physics.replay.replay`][slipwalk.physics.replay.replay]; a
+humanoid joins as another row whose walk is
+[`slipwalk.physics.humanoid.walk`][slipwalk.physics.humanoid.walk], once its loop hands the
+estimator its soles
+([`slipwalk.physics.loop.Pattern.observe`][slipwalk.physics.loop.Pattern.observe]).
 """
 
 from __future__ import annotations
@@ -162,7 +164,8 @@ class UnknownFloorExperiment:
         return ok, "; ".join(parts)
 
     def figure(self):
-        """The experiment's figure (:func:`slipwalk.plotting.unknown_floor`)."""
+        """The experiment's figure
+        ([`slipwalk.plotting.unknown_floor`][slipwalk.plotting.unknown_floor])."""
         from .. import plotting
 
         rows = [(self.robots[k].name, cases) for k, cases in self.walks.items()]
@@ -194,7 +197,7 @@ def _final_mu(rep: Any) -> float:
 def unknown_floor_experiment(
     robots: tuple[str, ...] = tuple(ROBOTS), solver: str = "daqp"
 ) -> UnknownFloorExperiment:
-    """Each robot of ``robots`` (keys of :data:`ROBOTS`) walks its scenario three ways."""
+    """Each robot of ``robots`` (keys of `ROBOTS`) walks its scenario three ways."""
     exp = UnknownFloorExperiment(robots={k: ROBOTS[k] for k in robots})
     for key in robots:
         robot = ROBOTS[key]

@@ -1,12 +1,15 @@
 """The friction estimator in a simulated robot's loop (``[friction] estimate = "online"``).
 
-One :class:`OnlineEstimate` per walk, kept by the :class:`~.loop.Pattern`: the robot's
-loop hands it every control tick the soles' readings (:meth:`OnlineEstimate.observe`:
-measured force, velocity and position, whether the sole is meant to stand), the MPC
-reads the estimator through its :class:`~slipwalk.scenario.closed_loop.Walker` (the
-horizon friction under the planned footsteps), and the controller's friction cones read
-:meth:`OnlineEstimate.cone`. It logs what it believed at every tick, for ``replay.csv``
-(:meth:`OnlineEstimate.columns`) and ``validation.json`` (:func:`summary`).
+One [`OnlineEstimate`][slipwalk.physics.estimate.OnlineEstimate] per walk, kept by the
+[`Pattern`][slipwalk.physics.loop.Pattern]: the robot's loop hands it every control tick the
+soles' readings ([`OnlineEstimate.observe`][slipwalk.physics.estimate.OnlineEstimate.observe]:
+measured force, velocity and position, whether the sole is meant to stand), the MPC reads the
+estimator through its [`Walker`][slipwalk.scenario.closed_loop.Walker] (the horizon friction
+under the planned footsteps), and the controller's friction cones read
+[`OnlineEstimate.cone`][slipwalk.physics.estimate.OnlineEstimate.cone]. It logs what it
+believed at every tick, for ``replay.csv``
+([`OnlineEstimate.columns`][slipwalk.physics.estimate.OnlineEstimate.columns]) and
+``validation.json`` ([`summary`][slipwalk.physics.estimate.summary]).
 """
 
 from __future__ import annotations
@@ -38,7 +41,7 @@ class OnlineEstimate:
         mass: [kg] the simulated robot's mass.
 
     Attributes:
-        estimator: the :class:`~slipwalk.estimation.FrictionEstimator`.
+        estimator: the [`FrictionEstimator`][slipwalk.estimation.FrictionEstimator].
         lower, upper: side -> (n,) [-] the bounds under that sole at each tick (NaN
             before its first reading).
         value: side -> (n,) [-] what the cones assumed under that sole at each tick.
@@ -123,8 +126,8 @@ def first_true_slip(
 ) -> float:  # fmt: skip
     """[s] when the first slip began, as the simulator knows it (the estimator does not):
     the start of the first stretch of ticks in which a sole inside its contact window,
-    loaded with at least ``min_force`` [N], moves faster than :data:`TRUE_SLIP_SPEED`
-    and travels more than :data:`TRUE_SLIP_DISTANCE` in all (a touch-down settles by
+    loaded with at least ``min_force`` [N], moves faster than `TRUE_SLIP_SPEED`
+    and travels more than `TRUE_SLIP_DISTANCE` in all (a touch-down settles by
     less); NaN if none."""
     first = math.inf
     for side, inside, d in _strides(t, feet, windows):
@@ -196,7 +199,7 @@ def summary(estimate: OnlineEstimate, rep: Any, windows) -> dict[str, Any]:
     """``validation.json``'s ``estimation``: when the first slip happened and when it was
     detected [s], the delay, the slip before and after the detection [m], the slips
     detected, the last ``mu_estimate`` and the final estimate per floor region
-    (:func:`regions`)."""
+    ([`regions`][slipwalk.physics.estimate.regions])."""
     slips = estimate.estimator.slips
     t = rep.t
     first = first_true_slip(t, rep.feet, rep.force, windows, estimate.estimator.min_force)

@@ -319,16 +319,18 @@ def replay(
     number, a schedule over time, or None for the scenario's real ground, friction
     patches included) and measure it.
 
-    A :class:`Scenario` is planned in the loop: at every MPC sample the MPC (``solver``)
-    re-plans from the measured CoM and the feet where they landed
-    (:class:`.loop.PlanningLoop`). A :class:`Run`, a pattern planned beforehand, is
-    replayed as it is. Pushes are forces on the body (:attr:`.loop.Pattern.push`).
+    A [`Scenario`][slipwalk.physics.replay.Scenario] is planned in the loop: at every MPC
+    sample the MPC (``solver``) re-plans from the measured CoM and the feet where they landed
+    ([`PlanningLoop`][slipwalk.physics.loop.PlanningLoop]). A
+    [`Run`][slipwalk.physics.replay.Run], a pattern planned beforehand, is replayed as it is.
+    Pushes are forces on the body ([`Pattern.push`][slipwalk.physics.loop.Pattern]).
 
     With ``[friction] estimate = "online"`` every tick's soles (the contact force, the
     velocity, the position, whether the sole is meant to stand) go to the friction
-    estimator (:meth:`.loop.Pattern.observe`) before the MPC plans, and each standing
-    foot's servo force is kept inside the estimated cone (:meth:`.loop.Pattern.cone`):
-    its horizontal part at most ``mu`` times its push on the floor.
+    estimator ([`Pattern.observe`][slipwalk.physics.loop.Pattern.observe]) before the MPC
+    plans, and each standing foot's servo force is kept inside the estimated cone
+    ([`Pattern.cone`][slipwalk.physics.loop.Pattern.cone]): its horizontal part at most ``mu``
+    times its push on the floor.
     """
     mj = _mujoco()
     params = params if params is not None else ReplayParams()

@@ -116,7 +116,7 @@ def validate(
 def report(rep: Replay) -> dict[str, Any]:
     """What ``validation.json`` holds: the scenario, the replay settings, the summary,
     and with ``[friction] estimate = "online"`` the estimator's (``estimation``:
-    :func:`.estimate.summary`)."""
+    [`summary`][slipwalk.physics.estimate.summary])."""
     out = {
         "slipwalk_version": __version__,
         "scenario": rep.run.scenario.to_dict(),

@@ -406,7 +406,7 @@ def simulate(
             plan, pushes, duration ([`slipwalk.scenario.load`][slipwalk.scenario.load] reads
             one from a file). With ``[friction] estimate = "online"`` the MPC plans with the
             friction estimator, which reads the soles of the LIPM's slip model
-            (:mod:`.estimated`).
+            ([`estimated`][slipwalk.scenario.estimated]).
         solver: QP solver name (any case).
         mpc: reuse a controller (its precomputation) instead of building one; it must
             have been built with the scenario's params.
@@ -511,7 +511,7 @@ def _shifted(guesses: np.ndarray, new_step: bool) -> np.ndarray:
 
 
 def _on_terrain(mpc, scenario, theta, phase, side, guesses, schedule, belief=None):
-    """Solve with friction read under footstep guesses (:func:`_terrain_resolve`)."""
+    """Solve with friction read under footstep guesses (`_terrain_resolve`)."""
 
     def solve(mu: np.ndarray) -> Plan:
         theta[12:] = mu
@@ -528,7 +528,8 @@ def _terrain_resolve(solve, scenario, layout_, stance, previous, guesses, schedu
     footsteps stand on less friction than assumed (values only decrease: it ends). A plan
     still inconsistent after the last re-solve is flagged degraded (``terrain_friction``).
     ``solve(mu)`` solves the tick with the friction ``mu`` (N,); ``belief``: the
-    friction the loop believes under each foot (:func:`horizon_friction`)."""
+    friction the loop believes under each foot
+    ([`horizon_friction`][slipwalk.scenario.closed_loop.horizon_friction])."""
     terrain, half = scenario.terrain, scenario.params.robot.half_foot
     known = np.vstack([previous, stance])
     mu = horizon_friction(terrain, layout_, np.vstack([known, guesses]), half, schedule, belief)

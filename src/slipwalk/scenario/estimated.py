@@ -1,15 +1,18 @@
-"""Friction estimation in a closed loop: the estimator a :class:`~.closed_loop.Walker`
-plans with, ``adapt_delta``'s second controller, and the LIPM's slip model.
+"""Friction estimation in a closed loop: the estimator a
+[`Walker`][slipwalk.scenario.closed_loop.Walker] plans with, ``adapt_delta``'s second
+controller, and the LIPM's slip model.
 
-The LIPM has no contacts to measure, so :func:`simulate` with ``[friction] estimate =
-"online"`` gives the estimator what the soles of a robot on a Coulomb floor would read
-(the slip model, :func:`lipm_readings`): at the end of every sample the force the plan
-asks of the floor, ``m (c''_x, c''_y, g)``, on the sample's stance sole (both soles in
-double support, each at that ratio), against the real floor under it (``ground`` and
-every patch, ``ground_patch`` included); within the cone it holds, beyond it it slides
-and reads the force saturated on the cone (:func:`slipwalk.estimation.coulomb`). The
-CoM follows the plan regardless (the LIPM has no slip dynamics): the model tells the
-estimator, and ``ground_exceeded`` counts, where a real robot would have slid.
+The LIPM has no contacts to measure, so [`simulate`][slipwalk.scenario.closed_loop.simulate]
+with ``[friction] estimate = "online"`` gives the estimator what the soles of a robot on a
+Coulomb floor would read (the slip model,
+[`lipm_readings`][slipwalk.scenario.estimated.lipm_readings]): at the end of every sample the
+force the plan asks of the floor, ``m (c''_x, c''_y, g)``, on the sample's stance sole (both
+soles in double support, each at that ratio), against the real floor under it (``ground`` and
+every patch, ``ground_patch`` included); within the cone it holds, beyond it it slides and
+reads the force saturated on the cone
+([`slipwalk.estimation.coulomb`][slipwalk.estimation.coulomb]). The CoM follows the plan
+regardless (the LIPM has no slip dynamics): the model tells the estimator, and
+``ground_exceeded`` counts, where a real robot would have slid.
 """
 
 from __future__ import annotations

@@ -104,7 +104,8 @@ def _sole(under: tuple[float, bool], default: float) -> float:
 
 class FloorBelief(Protocol):
     """What a closed loop believes of the floor beyond what it was told (an estimator,
-    :class:`slipwalk.estimation.FrictionEstimator`): the friction to assume for a sole."""
+    [`slipwalk.estimation.FrictionEstimator`][slipwalk.estimation.FrictionEstimator]): the
+    friction to assume for a sole."""
 
     def value(self, centre: np.ndarray, prior: float) -> float:
         """[-] the friction to assume for a sole at ``centre`` (2,) [m], now, where the

@@ -22,14 +22,14 @@ What is counted, per terminal setting:
 
 With ``estimate = "online"`` every episode with an unknown drop also runs with the
 friction estimator (``[friction] estimate = "online"``) on the LIPM's slip model
-(:mod:`slipwalk.scenario.estimated`: the soles read what a Coulomb floor gives, the CoM
-follows the plan), and the table counts, with and without it, the episodes and samples
-whose required friction exceeds the real ground's, and those still exceeding after the
-first such sample (the slip model detects a slip at the end of that sample).
+([`slipwalk.scenario.estimated`][slipwalk.scenario.estimated]: the soles read what a Coulomb
+floor gives, the CoM follows the plan), and the table counts, with and without it, the episodes
+and samples whose required friction exceeds the real ground's, and those still exceeding after
+the first such sample (the slip model detects a slip at the end of that sample).
 
-Each push is also set against the capture bound (:mod:`slipwalk.tools.capture`): the
-largest push that any controller with the same step timing and reach survives on the
-LIPM from the state the push met.
+Each push is also set against the capture bound
+([`slipwalk.tools.capture`][slipwalk.tools.capture]): the largest push that any controller with
+the same step timing and reach survives on the LIPM from the state the push met.
 
 Episodes are independent to the bit (each starts from a reset controller), so they run
 in blocks on any number of workers ([`run_block`][slipwalk.tools.stress.run_block], through the
