@@ -1,11 +1,12 @@
 """The headline humanoid experiment: Talos walks the Talos version of scenario 2 with
 the friction-aware pattern and with the friction-blind one (delta = 0, no friction
 rows), on the scenario's own floor, in MuJoCo (``slipwalk[humanoid]``), the MPC in the
-loop; and the same for every Talos scenario of :data:`SCENARIOS` with both whole-body
-controllers side by side (:class:`ControllerComparison`)."""
+loop; and the same for every Talos scenario of [`SCENARIOS`][slipwalk.paper.humanoid.SCENARIOS] with both whole-body
+controllers side by side ([`ControllerComparison`][slipwalk.paper.humanoid.ControllerComparison])."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -15,7 +16,7 @@ import numpy as np
 from ..output import write_csv
 from ..physics.validation import friction_blind, worst_contact
 from ..scenario import Scenario, load
-from .experiment import PatternPair
+from .experiment import PatternPair, said
 
 SCENARIO = "talos-s2"
 SCENARIOS = ("talos-s2", "talos-slippery-patch", "talos-turn", "talos-turn-ice")
@@ -28,9 +29,13 @@ def _mm(x: float) -> float:
     return round(1e3 * x, 3) + 0.0  # no "-0"
 
 
+def _rounded(x: float, digits: int) -> float | str:
+    return round(x, digits) if math.isfinite(x) else ""  # "": not reached
+
+
 @dataclass
 class TalosExperiment(PatternPair):
-    """Both Talos walks (:class:`~slipwalk.physics.humanoid.HumanoidReplay` each) and,
+    """Both Talos walks ([`HumanoidReplay`][slipwalk.physics.humanoid.HumanoidReplay] each) and,
     where an OpenGL backend exists, a few frames of each.
 
     Attributes:
@@ -41,8 +46,21 @@ class TalosExperiment(PatternPair):
     frames: dict[str, tuple[list[np.ndarray], list[float]]] = field(default_factory=dict)
     note: str = ""
 
+    def plan_on_slippery(self, rep: Any) -> tuple[float, float]:
+        """The plan's (the LIPM's) largest force ratio ``|c''| / g`` on the slippery floor
+        and its mean forward speed there [m/s], for the walk ``rep``; NaN if the run ends
+        before it reaches that floor."""
+        run = rep.run
+        ice = run["mu_ground"] <= self.slippery_mu + 1e-9
+        if not ice.any():
+            return math.nan, math.nan
+        ratio = float(np.hypot(run["rcof_x"], run["rcof_y"])[ice].max())
+        return ratio, float(np.mean(run["com_vx"][ice]))
+
     def table_rows(self) -> list[dict[str, Any]]:
-        """One row per pattern; lengths in mm."""
+        """One row per pattern; lengths in mm. Every column is the robot's, measured in
+        MuJoCo, except ``plan_ratio``: the plan's (LIPM) largest force ratio on the slippery
+        floor."""
         rows = []
         for name, rep in self.replays:
             s = rep.summary()
@@ -51,6 +69,7 @@ class TalosExperiment(PatternPair):
             rows.append(
                 {
                     "pattern": name,
+                    "plan_ratio": _rounded(self.plan_on_slippery(rep)[0], 3),
                     "total_slip_mm": _mm(s["total_slip"]),
                     "slip_on_slippery_mm": _mm(float(np.sum(rep.steps["slip"][slippery]))),
                     "impact_slip_mm": _mm(s["impact_slip"]),
@@ -73,7 +92,8 @@ class TalosExperiment(PatternPair):
             ("total_slip_mm", "total slip [mm]"),
             ("slip_on_slippery_mm", f"slip on mu {self.slippery_mu:g} [mm]"),
             ("impact_slip_mm", "of which touch-down [mm]"),
-            ("worst_ratio", "worst force ratio"),
+            ("plan_ratio", f"plan's force ratio on mu {self.slippery_mu:g} (LIPM)"),
+            ("worst_ratio", "robot's worst force ratio (measured)"),
             ("worst_ratio_mu", "floor mu there"),
             ("min_cop_margin_mm", "min CoP margin [mm]"),
             ("max_dcm_error_mm", "max DCM error [mm]"),
@@ -93,7 +113,8 @@ class TalosExperiment(PatternPair):
 
     @property
     def verdict(self) -> tuple[bool, str]:
-        """Issue 11's expectation, :attr:`met`, and what was measured."""
+        """Issue 11's expectation, [`met`][slipwalk.paper.humanoid.TalosExperiment.met], and
+        what was measured."""
         a, b = self.aware.summary(), self.blind.summary()
         ok_a, ok_b = self.met
         fa = f"fell at {a['fall_time']:.2f} s" if a["fell"] else "walked to the end"
@@ -117,7 +138,11 @@ class TalosExperiment(PatternPair):
             return None
         from .. import plotting
 
-        return plotting.frame_strip([(n, *self.frames[n]) for n, _ in self.replays])
+        rows = []
+        for n, rep in self.replays:  # the last frame is the fall's, when it fell
+            label = f"{n}\nfell at {rep.fall_time:.2f} s" if rep.fell else n
+            rows.append((label, *self.frames[n]))
+        return plotting.frame_strip(rows)
 
 
 def talos_experiment(
@@ -132,11 +157,14 @@ def talos_experiment(
     loop, with ``controller`` (default: the scenario's ``[robot] controller``); with
     ``frames``, two frames a second of each (skipped, with a note, without OpenGL)."""
     from ..physics.humanoid import RenderingError, VideoRecorder, walk
+    from ..physics.replay import floor_of
 
     s = load(scenario) if isinstance(scenario, (str, Path)) else scenario
     reps, shots, note = [], {}, ""
     for name, x in (("friction-aware", s), ("friction-blind (delta=0)", friction_blind(s))):
-        rec = VideoRecorder(fps=2.0, width=320, height=240) if frames and not note else None
+        rec = None
+        if frames and not note:  # the floor tinted by its friction; the strip says the time
+            rec = VideoRecorder(2.0, 320, 240, floor=floor_of(s, None), overlay=False)
         try:
             reps.append(walk(x, None, None, params, rec, progress, solver, controller))
         except RenderingError as exc:
@@ -155,7 +183,7 @@ class ControllerComparison:
     controller (issue 17, item 6).
 
     Attributes:
-        pairs: (scenario, controller) -> its :class:`TalosExperiment`.
+        pairs: (scenario, controller) -> its [`TalosExperiment`][slipwalk.paper.humanoid.TalosExperiment].
     """
 
     pairs: dict[tuple[str, str], TalosExperiment]
@@ -205,6 +233,11 @@ class ControllerComparison:
             else "missed on " + ", ".join(missed)
         )  # fmt: skip
 
+    @property
+    def verdict_line(self) -> str:
+        """The verdict as every output says it ([`said`][slipwalk.paper.experiment.said])."""
+        return said(self.verdict)
+
 
 def _text(v: Any) -> str:
     return "yes" if v is True else "no" if v is False else str(v)
@@ -217,7 +250,7 @@ def compare_controllers(
     progress: bool | None = None,
     done: dict[tuple[str, str], TalosExperiment] | None = None,
 ) -> ControllerComparison:
-    """:class:`ControllerComparison` of ``scenarios`` x ``controllers`` (walks already in
+    """[`ControllerComparison`][slipwalk.paper.humanoid.ControllerComparison] of ``scenarios`` x ``controllers`` (walks already in
     ``done`` are not walked again)."""
     pairs = dict(done or {})
     for name in scenarios:

@@ -1,20 +1,26 @@
 """The reproduction report as Markdown and as self-contained HTML (figures embedded).
 
-Both are rendered from the same data (the runs' resolved scenarios and the claim
-results); no number is typed in here.
+The HTML is the Markdown rendered by Python-Markdown, every PNG embedded as a data URI;
+both come from the same data (the runs' resolved scenarios and the claim results), no
+number is typed in here. A figure's title is drawn in its image; the report's heading
+over it is the short label (``Fig. 3``), not the title again.
 """
 
 from __future__ import annotations
 
 import base64
-import html as _html
+import re
 from collections.abc import Sequence
+from pathlib import Path
+
+import markdown as _markdown
 
 from . import beyond
 from .claims import AFTER, BEFORE, STEADY
+from .experiment import said
 from .figures import Figure
 from .reproduction import Reproduction
-from .tables import Table, table_html, table_md
+from .tables import Table, table_md
 
 
 def claims_table(rep: Reproduction) -> Table:
@@ -121,8 +127,7 @@ def _intro(rep: Reproduction) -> list[str]:
     return [
         "Khadiv, Moosavian, Herzog, Righetti, *Pattern Generation for Walking on Slippery "
         "Terrains* (2017), section IV, redrawn from slipwalk's own closed-loop runs.",
-        f"slipwalk {rep.version}, solver {rep.solver}, {len(rep.runs)} runs, "
-        f"{rep.elapsed:.1f} s in all. **{_verdict(rep)}.**",
+        f"{rep.made_with}: {len(rep.runs)} runs, {rep.elapsed:.1f} s in all. **{_verdict(rep)}.**",
         "Windows are on the sample end time t (start <= t < stop): steady walking "
         f"{_span(STEADY)} in scenario 1; {_span(BEFORE)} (before) and {_span(AFTER)} (after) "
         "in scenario 2. "
@@ -141,14 +146,14 @@ def markdown(rep: Reproduction, figures: Sequence[Figure]) -> str:
     for f in figures:
         files = ", ".join(f"[{p.suffix[1:].upper()}]({p.name})" for p in rep.figures[f.name])
         text = rep.captions[f.name]
-        parts += [f"### {text}", f"![{text}]({_png(rep, f.name).name})", files]
+        parts += [f"### Fig. {f.number}", f"![{text}]({_png(rep, f.name).name})", files]
     if rep.beyond:
         parts += ["## Beyond the paper: turning, start pose, footstep plans", BEYOND_TEXT]
         for e in beyond.EXTRAS:
             files = ", ".join(f"[{p.suffix[1:].upper()}]({p.name})" for p in rep.figures[e.name])
             text = rep.captions[e.name]
             parts += [
-                f"### {text}",
+                f"### {', '.join(e.scenarios)}",
                 rep.notes[e.name],
                 f"![{text}]({_png(rep, e.name).name})",
                 files,
@@ -156,7 +161,7 @@ def markdown(rep: Reproduction, figures: Sequence[Figure]) -> str:
     exp = rep.experiment
     if exp is not None:
         parts += ["## Does it slip? Scenario 2 replayed in MuJoCo", EXPERIMENT_TEXT]
-        parts += [table_md(exp.table()), f"{_experiment_verdict(exp)}."]
+        parts += [table_md(exp.table()), f"{exp.verdict_line}."]
         png = _png(rep, "validation")
         parts += [f"![slip per contact and force ratio against mu]({png.name})"]
     parts += humanoid_markdown(rep)
@@ -191,19 +196,46 @@ EXPERIMENT_TEXT = (
 )
 
 
-HUMANOID_TEXT = (
-    "Talos (PAL Robotics, 90 kg, from example-robot-data) in MuJoCo walks the Talos version "
-    "of scenario 2 (0.3 m/s asked; floor mu 0.56, then 0.07 from 4.8 s, known in advance) "
-    "with the friction-aware pattern (delta = 50: the plan's force ratio stays 14 % below "
-    "the ice, at 0.18 m/s) and with the friction-blind one (delta = 0, no friction rows, "
-    "its whole-body cones at the first floor's 0.56). The MPC re-plans every 0.1 s from the "
-    "measured CoM and the soles where they landed; the torque-level whole-body controller "
-    "solves an inverse-dynamics QP at 1 kHz, each sole's four corners in the told friction "
-    "times 0.9, and drives MuJoCo's motors (1 ms physics, 2 ms contact time constant). "
-    "Slip: the distance a sole travels while it carries at least 5 % of the weight; the "
-    "force ratios are the robot's, measured from MuJoCo's contact forces; see "
-    "docs/guide/humanoid.md."
-)
+def humanoid_text(exp) -> str:
+    """What the Talos section says above its table: the plan's figures (the LIPM's, on the
+    slippery floor, read from the friction-aware run) apart from the robot's (measured in
+    MuJoCo, in the table)."""
+    s = exp.aware.run.scenario
+    ratio, speed = exp.plan_on_slippery(exp.aware)
+    ground = s.real_ground
+    floor = ", then ".join(
+        f"{m:g}" + (f" from {t:g} s" if t else "")
+        for t, m in zip(ground.times, ground.mu, strict=True)
+    )
+    mu = f"mu {exp.slippery_mu:g}"
+    plan = (
+        f"the friction-aware plan's largest force ratio on {mu} is {ratio:.3f}, "
+        f"{100 * (1 - ratio / exp.slippery_mu):.0f} % below it, at {speed:.2f} m/s"
+        if ratio == ratio
+        else f"the run ends before the plan reaches {mu}"
+    )
+    return (
+        "Talos (PAL Robotics, 90 kg, from example-robot-data) in MuJoCo walks the Talos version "
+        f"of scenario 2 ({s.command.vx[0]:g} m/s asked; floor mu {floor}, known in advance) "
+        f"with the friction-aware pattern (delta = {s.params.weights.delta:g}) and with the "
+        "friction-blind one (delta = 0, no friction rows). The plan's figures are the LIPM's: "
+        f"{plan}. The table's are the robot's, measured in MuJoCo (contact forces from its "
+        f"solver), but for the plan's ratio beside them. {_CONTROL[exp.aware.controller]} "
+        "Slip: distance a sole travels while it carries at least 5 % of the weight; see "
+        "docs/guide/humanoid.md."
+    )
+
+
+_CONTROL = {
+    "torque": "The MPC re-plans every 0.1 s from the measured CoM and the soles where they "
+    "landed; the torque-level whole-body controller solves an inverse-dynamics QP at 1 kHz, "
+    "each sole's four corners in the told friction times 0.9 (the friction-blind robot's at "
+    "the first floor's), and drives MuJoCo's motors (1 ms physics, 2 ms contact time "
+    "constant).",
+    "position": "The MPC re-plans every 0.1 s from the measured state; whole-body IK (mink) "
+    "at 500 Hz on position servos, DCM feedback on.",
+}
+
 
 CONTROLLERS_TEXT = (
     "Every Talos scenario, friction-aware and friction-blind, with both whole-body "
@@ -226,8 +258,7 @@ UNKNOWN_TEXT = (
 
 
 def _unknown_verdict(exp) -> str:
-    ok, text = exp.verdict
-    return ("As expected: " if ok else "NOT as expected: ") + text
+    return said(exp.verdict)
 
 
 def unknown_markdown(rep: Reproduction) -> list[str]:
@@ -250,9 +281,8 @@ def humanoid_markdown(rep: Reproduction) -> list[str]:
     exp = rep.humanoid
     if exp is None:
         return []
-    ok, text = exp.verdict
-    parts = ["## Does a humanoid slip, or fall? Talos in MuJoCo", HUMANOID_TEXT]
-    parts += [table_md(exp.table()), ("As expected: " if ok else "NOT as expected: ") + text + "."]
+    parts = ["## Does a humanoid slip, or fall? Talos in MuJoCo", humanoid_text(exp)]
+    parts += [table_md(exp.table()), f"{exp.verdict_line}."]
     parts += [f"![Talos: slip, force ratio, CoP margin, DCM error]({_png(rep, 'humanoid').name})"]
     if "humanoid-frames" in rep.figures:
         parts += [f"![frames of both walks]({_png(rep, 'humanoid-frames').name})"]
@@ -264,45 +294,12 @@ def controllers_markdown(rep: Reproduction) -> list[str]:
     cmp = rep.controllers
     if cmp is None:
         return []
-    ok, text = cmp.verdict
     return [
         "### Torque and position control, every Talos scenario",
         CONTROLLERS_TEXT,
         table_md(cmp.table()),
-        ("As expected: " if ok else "NOT as expected: ") + text + ".",
+        f"{cmp.verdict_line}.",
     ]
-
-
-def _humanoid_html(rep: Reproduction) -> list[str]:
-    exp = rep.humanoid
-    if exp is None:
-        return []
-    e = _html.escape
-    ok, text = exp.verdict
-    body = ["<h2>Does a humanoid slip, or fall? Talos in MuJoCo</h2>", f"<p>{e(HUMANOID_TEXT)}</p>"]
-    body += [
-        table_html(exp.table()),
-        f"<p>{e(('As expected: ' if ok else 'NOT as expected: ') + text)}.</p>",
-    ]
-    body.append(
-        _figure_html(_png(rep, "humanoid"), "Talos: slip, force ratio, CoP margin, DCM error")
-    )
-    if "humanoid-frames" in rep.figures:
-        body.append(_figure_html(_png(rep, "humanoid-frames"), "frames of both walks"))
-    if rep.controllers is not None:
-        ok, text = rep.controllers.verdict
-        body += [
-            "<h3>Torque and position control, every Talos scenario</h3>",
-            f"<p>{e(CONTROLLERS_TEXT)}</p>",
-            table_html(rep.controllers.table()),
-            f"<p>{e(('As expected: ' if ok else 'NOT as expected: ') + text)}.</p>",
-        ]
-    return body
-
-
-def _experiment_verdict(exp) -> str:
-    ok, text = exp.verdict
-    return ("As expected: " if ok else "NOT as expected: ") + text
 
 
 _CSS = """
@@ -313,69 +310,26 @@ th, td { border: 1px solid #bbb; padding: 0.3em 0.6em; text-align: left; vertica
 th { background: #eee; }
 td.pass { color: #1a7f37; font-weight: bold; } td.fail { color: #c62828; font-weight: bold; }
 img { max-width: 100%; border: 1px solid #ddd; }
-figure { margin: 2em 0; } figcaption { font-weight: bold; margin-bottom: 0.5em; }
 """
 
 
-def _figure_html(png, caption: str) -> str:
-    e = _html.escape
-    data = base64.b64encode(png.read_bytes()).decode("ascii")
-    return (
-        f"<figure><figcaption>{e(caption)}</figcaption>"
-        f'<img alt="{e(caption)}" src="data:image/png;base64,{data}"></figure>'
-    )
-
-
 def html(rep: Reproduction, figures: Sequence[Figure]) -> str:
-    """The report as one HTML file; every PNG embedded as a base64 data URI."""
-    e = _html.escape
-    intro = [e(t).replace("**", "") for t in _intro(rep)]
-    claims_h = table_html(claims_table(rep))
+    """The report as one HTML file: ``report.md`` rendered (Python-Markdown, tables), every
+    PNG it shows embedded as a base64 data URI."""
+    body = _markdown.markdown(markdown(rep, figures), extensions=["tables"], output_format="html")
     for word, cls in (("<td>pass</td>", "pass"), ("<td>FAIL</td>", "fail")):
-        claims_h = claims_h.replace(word, f'<td class="{cls}">{word[4:-5]}</td>')
-    body = ["<h1>Reproduction of Khadiv et al. 2017</h1>"]
-    body += [f"<p>{t}</p>" for t in intro]
-    body += ["<h2>Parameters</h2>", "<p>Shared by every run (the paper's Table I and ours):</p>"]
-    body += [table_html(common_parameters(rep)), "<p>Per scenario:</p>"]
-    body += [table_html(scenario_parameters(rep)), "<h2>Claims</h2>", claims_h, "<h2>Figures</h2>"]
-    for f in figures:
-        body.append(_figure_html(_png(rep, f.name), rep.captions[f.name]))
-    if rep.beyond:
-        body += [
-            "<h2>Beyond the paper: turning, start pose, footstep plans</h2>",
-            f"<p>{e(BEYOND_TEXT)}</p>",
-        ]
-        for x in beyond.EXTRAS:
-            body += [f"<p>{e(rep.notes[x.name])}</p>"]
-            body.append(_figure_html(_png(rep, x.name), rep.captions[x.name]))
-    if rep.experiment is not None:
-        body += [
-            "<h2>Does it slip? Scenario 2 replayed in MuJoCo</h2>",
-            f"<p>{e(EXPERIMENT_TEXT)}</p>",
-        ]
-        body += [
-            table_html(rep.experiment.table()),
-            f"<p>{e(_experiment_verdict(rep.experiment))}.</p>",
-        ]
-        body.append(
-            _figure_html(_png(rep, "validation"), "slip per contact and force ratio against mu")
-        )
-    body += _humanoid_html(rep)
-    if rep.unknown_floor is not None:
-        body += [
-            "<h2>Unknown floor: the friction estimated on line</h2>",
-            f"<p>{e(UNKNOWN_TEXT)}</p>",
-            table_html(rep.unknown_floor.table()),
-            f"<p>{e(_unknown_verdict(rep.unknown_floor))}.</p>",
-            _figure_html(
-                _png(rep, "unknown-floor"),
-                "the estimate against the real floor; slip and speed of the three walks",
-            ),
-        ]
+        body = body.replace(word, f'<td class="{cls}">{word[4:-5]}</td>')
+    pngs = {p.name: p for paths in rep.figures.values() for p in paths if p.suffix == ".png"}
+
+    def embed(m: re.Match[str]) -> str:
+        data = base64.b64encode(Path(pngs[m.group(2)]).read_bytes()).decode("ascii")
+        return f'{m.group(1)}"data:image/png;base64,{data}"'
+
+    body = re.sub(r'(<img [^>]*src=)"([^"]+\.png)"', embed, body)
     return (
         '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
         f"<title>slipwalk: reproduction of Khadiv et al. 2017</title><style>{_CSS}</style>"
-        "</head><body>\n" + "\n".join(body) + "\n</body></html>\n"
+        "</head><body>\n" + body + "\n</body></html>\n"
     )
 
 
@@ -393,25 +347,23 @@ def readme_block(
         parts += [
             "**Does it slip?** " + EXPERIMENT_TEXT,
             table_md(rep.experiment.table()),
-            f"{_experiment_verdict(rep.experiment)}.",
+            f"{rep.experiment.verdict_line}.",
             f"![slip per contact and force ratio against mu]({validation_image})",
         ]
     if rep.humanoid is not None and "humanoid" in rep.figures:
-        ok, text = rep.humanoid.verdict
         parts += [
-            "**Does a humanoid slip, or fall?** " + HUMANOID_TEXT,
+            "**Does a humanoid slip, or fall?** " + humanoid_text(rep.humanoid),
             table_md(rep.humanoid.table()),
-            ("As expected: " if ok else "NOT as expected: ") + text + ".",
+            f"{rep.humanoid.verdict_line}.",
             "![Talos: slip, force ratio, CoP margin, DCM error](docs/figures/humanoid.png)",
         ]
         if "humanoid-frames" in rep.figures:
             parts.append("![frames of both walks](docs/figures/humanoid-frames.png)")
         if rep.controllers is not None:
-            ok, text = rep.controllers.verdict
             parts += [
                 "**Torque and position control, every Talos scenario.** " + CONTROLLERS_TEXT,
                 table_md(rep.controllers.table()),
-                ("As expected: " if ok else "NOT as expected: ") + text + ".",
+                f"{rep.controllers.verdict_line}.",
             ]
     if rep.unknown_floor is not None and "unknown-floor" in rep.figures:
         parts += [
@@ -422,6 +374,7 @@ def readme_block(
             "(docs/figures/unknown-floor.png)",
         ]
     parts.append(
-        f"Generated by `{command}` (slipwalk {rep.version}, solver {rep.solver}): {_verdict(rep)}."
+        f"Generated by `{command}` ({rep.made_with}): {_verdict(rep)}. Another MuJoCo or "
+        "DAQP moves the MuJoCo figures (by a few mm of slip)."
     )
     return "\n\n".join(parts)

@@ -1,11 +1,11 @@
 """The results table on disk: rows written in chunks as they come, one file at the end.
 
 While a sweep runs, every ``chunk`` rows (or every ``flush_seconds``) go to a new file
-``results.parts/part-NNNNNN.parquet``, written atomically; :meth:`ResultStore.finish`
-merges what ``results.parquet`` already held with every part into a new
-``results.parquet``, sorted by point, and removes the parts. So a sweep that is
-interrupted, even killed, loses at most the rows not yet flushed, and memory holds one
-chunk of rows, not the sweep.
+``results.parts/part-NNNNNN.parquet``, written atomically;
+[`ResultStore.finish`][slipwalk.sweep.store.ResultStore.finish] merges what ``results.parquet``
+already held with every part into a new ``results.parquet``, sorted by point, and removes the parts.
+So a sweep that is interrupted, even killed, loses at most the rows not yet flushed, and memory
+holds one chunk of rows, not the sweep.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from ..errors import OutputError, SlipwalkError
+from ..errors import OutputError, ParameterError, SlipwalkError
 from ..output import write_bytes
 from .columns import METRICS, POINT_COLUMNS, STATUS_COLUMNS, STEADY, TIMING
 
@@ -172,21 +172,37 @@ def status_counts(path: str | Path) -> dict[str, int]:
     }
 
 
-def read(path: str | Path):
-    """A sweep's results as a pandas DataFrame: ``results.parquet``, or its folder."""
+def require() -> None:
+    """Raise the error that names the ``sweep`` extra if pyarrow or pandas (the results
+    table) is missing: called before a sweep writes anything."""
+    _arrow()
+    _pandas()
+
+
+def _pandas():
     try:
         import pandas as pd
     except ImportError as exc:
         raise SlipwalkError(
             "reading sweep results needs pandas: pip install 'slipwalk[sweep]'"
         ) from exc
+    return pd
+
+
+def read(path: str | Path):
+    """A sweep's results as a pandas DataFrame: ``results.parquet``, or its folder."""
+    pd = _pandas()
     p = Path(path)
     if p.is_dir():
         p = p / RESULTS
     if not p.is_file():
-        raise OutputError(f"{p}: no such results file (a sweep writes DIR/{RESULTS})")
+        raise ParameterError(
+            "results",
+            str(path),
+            f"a {RESULTS} or a sweep's folder holding one (a sweep writes DIR/{RESULTS})",
+        )
     _arrow()
     return pd.read_parquet(p)
 
 
-__all__ = ["PARTS", "RESULTS", "ResultStore", "read", "status_counts"]
+__all__ = ["PARTS", "RESULTS", "ResultStore", "read", "require", "status_counts"]

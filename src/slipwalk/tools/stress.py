@@ -13,7 +13,8 @@ What is counted, per terminal setting:
   ``fallback``); ``degraded``: the softened plan violates a hard row by more than the
   tolerance (the hard QP really was infeasible); ``recovered``: it does not (the solver
   failed on a feasible QP); ``fallback``: the softened QP failed too and the controller
-  returned its last resort (:func:`slipwalk.mpc.fallback.stop_in_place`);
+  returned its last resort
+  ([`slipwalk.mpc.fallback.stop_in_place`][slipwalk.mpc.fallback.stop_in_place]);
 * ground exceeded: samples whose required friction ``|c''|/g`` is above the real
   ground's ``mu`` (an unknown drop, or a degraded friction row);
 * solve errors: an episode left without a plan (``SolveError``); unhandled: any other
@@ -21,19 +22,19 @@ What is counted, per terminal setting:
 
 With ``estimate = "online"`` every episode with an unknown drop also runs with the
 friction estimator (``[friction] estimate = "online"``) on the LIPM's slip model
-(:mod:`slipwalk.scenario.estimated`: the soles read what a Coulomb floor gives, the CoM
-follows the plan), and the table counts, with and without it, the episodes and samples
-whose required friction exceeds the real ground's, and those still exceeding after the
-first such sample (the slip model detects a slip at the end of that sample).
+([`slipwalk.scenario.estimated`][slipwalk.scenario.estimated]: the soles read what a Coulomb
+floor gives, the CoM follows the plan), and the table counts, with and without it, the episodes
+and samples whose required friction exceeds the real ground's, and those still exceeding after
+the first such sample (the slip model detects a slip at the end of that sample).
 
-Each push is also set against the capture bound (:mod:`slipwalk.tools.capture`): the
-largest push that any controller with the same step timing and reach survives on the
-LIPM from the state the push met.
+Each push is also set against the capture bound
+([`slipwalk.tools.capture`][slipwalk.tools.capture]): the largest push that any controller with
+the same step timing and reach survives on the LIPM from the state the push met.
 
 Episodes are independent to the bit (each starts from a reset controller), so they run
-in blocks on any number of workers (:func:`run_block`, through the sweep executor) and
-the counts, gathered one result at a time in episode order (:class:`Tally`), do not
-depend on how many.
+in blocks on any number of workers ([`run_block`][slipwalk.tools.stress.run_block], through the
+sweep executor) and the counts, gathered one result at a time in episode order
+([`Tally`][slipwalk.tools.stress.Tally]), do not depend on how many.
 
 A push is survived when, from the sample it hits to the end of the episode, no plan is
 degraded (ZMP in the foot and required friction inside the cone the MPC was told, on
@@ -159,7 +160,8 @@ class Campaign:
         return np.random.default_rng(self.seed).integers(0, 2**32, size=self.episodes)
 
     def episode(self, index: int, seed: int | None = None) -> Episode:
-        """Episode ``index`` of the campaign (its seed from :meth:`seeds` unless given)."""
+        """Episode ``index`` of the campaign (its seed from
+        [`seeds`][slipwalk.tools.stress.Campaign.seeds] unless given)."""
         seed = int(self.seeds()[index]) if seed is None else int(seed)
         rng = np.random.default_rng(seed)
         T = GaitParams().sample_time
@@ -194,7 +196,7 @@ class Campaign:
 
 @dataclass(frozen=True)
 class Episode:
-    """One randomised episode; :meth:`scenario` turns it into a run."""
+    """One randomised episode; `scenario` turns it into a run."""
 
     index: int
     seed: int
@@ -302,7 +304,9 @@ def _cause(t_start: float, ep: Episode, step: float, preview: float) -> str:
 
 
 def push_bound(run: Run, ep: Episode) -> float:
-    """[N s] :func:`capture.largest_push` for the state the push meets in ``run``."""
+    """The largest capturable impulse [N s]: the mass times
+    [`capture.largest_push`][slipwalk.tools.capture.largest_push] for the state the push meets in
+    ``run``."""
     params = run.scenario.params
     g, T = params.gait, params.gait.sample_time
     k = round(ep.push_t / T)
@@ -391,8 +395,8 @@ def _exceeded(run: Run) -> tuple[int, int]:
 def run_block(campaign: Campaign, start: int, stop: int) -> list[EpisodeResult]:
     """Episodes ``start..stop-1``, each without then with the terminal constraint.
 
-    The unit of work of :func:`run`: a top-level function of picklable arguments, so
-    any executor can ship it to another process; controllers are kept per process.
+    The unit of work of [`run`][slipwalk.tools.stress.run]: a top-level function of picklable
+    arguments, so any executor can ship it to another process; controllers are kept per process.
     """
     seeds = _seeds(campaign)
     out = []
@@ -547,8 +551,9 @@ class StressResult:
     """The counts of a campaign under both terminal settings, and its notable runs.
 
     Per-episode results are kept in ``results`` only for campaigns of up to
-    ``KEEP_EPISODES`` episodes (or as :func:`run` is told), so that 10^5 episodes stay in
-    flat memory; :func:`run` passes each to its ``sink`` as it comes.
+    ``KEEP_EPISODES`` episodes (or as [`run`][slipwalk.tools.stress.run] is told), so that 10^5
+    episodes stay in flat memory; [`run`][slipwalk.tools.stress.run] passes each to its ``sink`` as
+    it comes.
     """
 
     campaign: Campaign
@@ -575,12 +580,13 @@ class StressResult:
 
     @property
     def unhandled(self) -> list[dict[str, Any]]:
-        """The runs that raised anything but a :class:`SolveError` (a bug)."""
+        """The runs that raised anything but a [`SolveError`][slipwalk.errors.SolveError] (a
+        bug)."""
         return [n for n in self.notable if n["error_kind"] == "unhandled"]
 
     @property
     def solve_errors(self) -> list[dict[str, Any]]:
-        """The runs left without a plan (:class:`SolveError`)."""
+        """The runs left without a plan ([`SolveError`][slipwalk.errors.SolveError])."""
         return [n for n in self.notable if n["error_kind"] == "solve"]
 
     def table(self) -> str:
@@ -628,7 +634,9 @@ class StressResult:
         for key, p_off in off["pushes"].items():
             v, d = key.split()
             p_on = on["pushes"][key]
-            rows.append((f"push at {v} m/s, {d} [N s]", _push(p_off), _push(p_on)))
+            rows.append(
+                (f"push at {v} m/s, {d}: survived / failed [N s]", _push(p_off), _push(p_on))
+            )
             rows.append(("  capture bound [N s] (survived/bound)", _bound(p_off), _bound(p_on)))
         w = max(len(r[0]) for r in rows)
         head = (
@@ -637,9 +645,19 @@ class StressResult:
         )
         lines = [head, f"{'':{w}}  {'terminal off':>16}  {'terminal on':>16}"]
         lines += [f"{a:{w}}  {b:>16}  {d:>16}" for a, b, d in rows]
+        overlap = any(_overlaps(p[key]) for p in (off["pushes"], on["pushes"]) for key in p)
         lines.append(
-            "push: largest impulse survived / smallest not survived, episodes without an "
-            "unknown drop ('none': no push survived, '-': none failed);\n"
+            "push: survived / failed = the largest impulse survived / the smallest not "
+            "survived, episodes without an\n  unknown drop ('none': no push survived, '-': "
+            "none failed)"
+            + (
+                ";\n  * a larger push was survived than the smallest that failed: the impulse "
+                "alone does not decide (its time\n  and sign, the floor, the weights and the "
+                "command differ between episodes)"
+                if overlap
+                else ""
+            )
+            + ";\n"
             "  survived = no degraded sample and RCoF <= ground mu from the push on;\n"
             "  capture bound: the largest push any controller with this step timing and "
             "reach survives on the LIPM\n  (N-step capturability, Koolen et al. 2012), "
@@ -674,7 +692,13 @@ def _push(p: dict[str, Any]) -> str:
     won, lost = p["largest_survived"], p["smallest_failed"]
     a = "none" if math.isnan(won) else f"{won:.0f}"
     b = "-" if math.isnan(lost) else f"{lost:.0f}"
-    return f"{a} / {b}"
+    return f"{a} / {b}" + (" *" if _overlaps(p) else "")
+
+
+def _overlaps(p: dict[str, Any]) -> bool:
+    """Whether a larger push was survived than the smallest that failed."""
+    won, lost = p["largest_survived"], p["smallest_failed"]
+    return bool(p["episodes"]) and won > lost  # NaN compares False
 
 
 def _bound(p: dict[str, Any]) -> str:
@@ -705,7 +729,8 @@ def run(
             default (every core).
         scheduler: a Dask scheduler address (the sweep executor's cluster mode).
         progress: a progress bar (None: on a terminal only).
-        sink: called with every :class:`EpisodeResult`, in episode order, as they come.
+        sink: called with every [`EpisodeResult`][slipwalk.tools.stress.EpisodeResult], in episode
+            order, as they come.
         keep: keep every result in ``StressResult.results`` (None: up to
             ``KEEP_EPISODES`` episodes).
 
@@ -809,7 +834,8 @@ def replay(campaign: Campaign, index: int) -> tuple[Run, Run]:
 
 
 def replay_table(campaign: Campaign, index: int) -> str:
-    """Every tick's QP status of :func:`replay`, both terminal settings side by side."""
+    """Every tick's QP status of [`replay`][slipwalk.tools.stress.replay], both terminal settings
+    side by side."""
     ep = campaign.episode(index)
     off, on = replay(campaign, index)
     head = (

@@ -9,8 +9,9 @@ description's gains, the URDF's effort limits kept as joint force limits;
 ``"torque"``: a motor, torque = control, its control range the URDF's effort limit), a
 floor of the requested friction, and contact bits
 so that nothing of the robot collides with itself and only the floor touches it (a
-contact of the floor with anything but a sole is a fall, see :mod:`.measure`), and a touch
-sensor on each sole (``{side}_touch``: the floor's normal force on it).
+contact of the floor with anything but a sole is a fall, see
+[`.measure`][slipwalk.physics.humanoid.measure]), and a touch sensor on each sole
+(``{side}_touch``: the floor's normal force on it).
 
 Only this package imports ``mujoco`` and ``mink``, on first use.
 """
@@ -195,7 +196,7 @@ def build_model(
     actuators: str = "position",
 ) -> Any:
     """A fresh ``mujoco.MjModel`` of ``robot`` on a floor of friction ``mu``, its hinges
-    driven by position servos or by motors (``actuators``, one of :data:`ACTUATORS`).
+    driven by position servos or by motors (``actuators``, one of [`ACTUATORS`][slipwalk.physics.humanoid.model.ACTUATORS]).
 
     Contact friction is that of the geom with the higher priority: each sole's own
     (priority 2, so that a friction patch under one sole reaches it), else the floor's

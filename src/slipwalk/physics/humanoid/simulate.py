@@ -1,15 +1,17 @@
 """Walk a scenario on a simulated humanoid: MPC -> references -> whole-body control.
 
-Every control tick (a multiple of 1/T): measure (:mod:`.measure`); hand the soles'
-readings to the friction estimator when the walk estimates the floor; at the start of
-each MPC sample, re-plan from the measured CoM and the soles where they landed
-(:class:`slipwalk.physics.loop.PlanningLoop`: CoM, ZMP, both soles with their yaw, as
-control-rate references); give each sole the friction of the floor under it (the
-scenario's schedule and patches, or the given floor) and the pushes' force on the pelvis;
-``mj_step1``; the whole-body controller (:mod:`.controllers`: ``"torque"``, an
-inverse-dynamics QP, or ``"position"``, IK and servos) writes the actuators' commands;
-``mj_step2`` and the remaining physics steps of the tick. The run starts from the first
-references, soles flat on the floor, held ``settle`` seconds; it stops at a fall.
+Every control tick (a multiple of 1/T): measure
+([`.measure`][slipwalk.physics.humanoid.measure]); hand the soles' readings to the friction
+estimator when the walk estimates the floor; at the start of each MPC sample, re-plan from the
+measured CoM and the soles where they landed
+([`slipwalk.physics.loop.PlanningLoop`][slipwalk.physics.loop.PlanningLoop]: CoM, ZMP, both soles
+with their yaw, as control-rate references); give each sole the friction of the floor under it
+(the scenario's schedule and patches, or the given floor) and the pushes' force on the pelvis;
+``mj_step1``; the whole-body controller
+([`.controllers`][slipwalk.physics.humanoid.controllers]: ``"torque"``, an inverse-dynamics QP,
+or ``"position"``, IK and servos) writes the actuators' commands; ``mj_step2`` and the remaining
+physics steps of the tick. The run starts from the first references, soles flat on the floor,
+held ``settle`` seconds; it stops at a fall.
 """
 
 from __future__ import annotations
@@ -112,14 +114,15 @@ def walk(
     ``robot.model``) on a floor of friction ``ground_mu`` (a number, a schedule, or None
     for the scenario's own floor, patches included), and measure it.
 
-    A :class:`Scenario` is planned in the loop: the MPC (``solver``) re-plans every
-    sample from the measured CoM and the soles where they landed
-    (:class:`~slipwalk.physics.loop.PlanningLoop`); a :class:`Run` planned beforehand is
-    walked as it is. ``controller``: ``"torque"`` or ``"position"`` (default: the
-    scenario's ``[robot] controller``). ``frame(model, data, t)`` is called after every
-    control tick (a video recorder). A torque QP that no fallback solves ends the walk as
-    a fall (``fall_reason`` says so). Raises :class:`~slipwalk.errors.ParameterError` for
-    an unknown robot or controller, or a bad rate.
+    A [`Scenario`][slipwalk.scenario.definition.Scenario] is planned in the loop: the MPC
+    (``solver``) re-plans every sample from the measured CoM and the soles where they landed
+    ([`PlanningLoop`][slipwalk.physics.loop.PlanningLoop]); a
+    [`Run`][slipwalk.scenario.closed_loop.Run] planned beforehand is walked as it is.
+    ``controller``: ``"torque"`` or ``"position"`` (default: the scenario's ``[robot]
+    controller``). ``frame(model, data, t)`` is called after every control tick (a video
+    recorder). A torque QP that no fallback solves ends the walk as a fall (``fall_reason``
+    says so). Raises [`ParameterError`][slipwalk.errors.ParameterError] for an unknown robot
+    or controller, or a bad rate.
     """
     mj = mujoco_module()
     params = params if params is not None else HumanoidParams()
@@ -196,6 +199,9 @@ def walk(
             if frame is not None:
                 frame(model, data, float(ref.t[i]))
             if rec.fell or i == n - 1:
+                final = getattr(frame, "final", None)  # a recorder's: the fall (or end) in view
+                if final is not None:
+                    final(model, data, float(ref.t[i]))
                 break
             try:
                 tick(i, False)

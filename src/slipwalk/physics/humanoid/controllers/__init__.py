@@ -1,8 +1,8 @@
 """A humanoid walk's whole-body controllers: one interface
-(:class:`~.base.WholeBodyController`), two implementations, chosen by ``[robot]
-controller``: ``"torque"`` (:class:`~.torque.TorqueControl`, an inverse-dynamics QP per
+([`WholeBodyController`][slipwalk.physics.humanoid.controllers.base.WholeBodyController]), two implementations, chosen by ``[robot]
+controller``: ``"torque"`` ([`TorqueControl`][slipwalk.physics.humanoid.controllers.torque.TorqueControl], an inverse-dynamics QP per
 tick, contact forces in the floor's friction cones, motors) and ``"position"``
-(:class:`~.position.PositionControl`, DCM feedback and whole-body IK, position servos).
+([`PositionControl`][slipwalk.physics.humanoid.controllers.position.PositionControl], DCM feedback and whole-body IK, position servos).
 """
 
 from .base import WholeBodyController

@@ -1,6 +1,6 @@
 """What a humanoid walk asks of its whole-body controller, whichever its level.
 
-The walk loop (:func:`slipwalk.physics.humanoid.walk`) owns the physics, the
+The walk loop ([`slipwalk.physics.humanoid.walk`][slipwalk.physics.humanoid.walk]) owns the physics, the
 measurements and the MPC; a controller turns the control-rate references and the
 measurements into the actuators' commands, one tick at a time.
 """

@@ -219,7 +219,7 @@ class _Tick:
 
 class PositionControl:
     """The position-level controller: DCM feedback, whole-body IK (mink), position servos
-    (:class:`~slipwalk.physics.humanoid.controllers.base.WholeBodyController`).
+    ([`WholeBodyController`][slipwalk.physics.humanoid.controllers.base.WholeBodyController]).
 
     Args:
         model: the robot's ``MjModel`` with position servos.

@@ -1,5 +1,5 @@
 """The torque-level controller of a walk: one inverse-dynamics QP per control tick
-(:mod:`..wbc`), joint torques to MuJoCo's motors.
+([`..wbc`][slipwalk.physics.humanoid.wbc]), joint torques to MuJoCo's motors.
 
 The cones use the friction the MPC is told under each planned sole (the schedule and the
 patches; the estimate when the walk estimates the floor) times the scenario's
@@ -89,8 +89,8 @@ def start_pose(
 
 
 class TorqueControl:
-    """The torque-level controller (:class:`~..wbc.TorqueController`) fed from the
-    walk's pattern (:class:`~slipwalk.physics.humanoid.controllers.base.WholeBodyController`).
+    """The torque-level controller ([`TorqueController`][slipwalk.physics.humanoid.wbc.TorqueController]) fed from the
+    walk's pattern ([`WholeBodyController`][slipwalk.physics.humanoid.controllers.base.WholeBodyController]).
 
     Args:
         model: the robot's ``MjModel`` with motors.

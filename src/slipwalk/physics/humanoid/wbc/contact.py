@@ -100,7 +100,7 @@ class ContactSwitch:
             self.cap[s] = self.full
 
     def update(self, soles, normal: dict[str, float]) -> None:
-        """One tick: ``soles`` side -> :class:`~.reference.SoleReference`, ``normal``
+        """One tick: ``soles`` side -> [`SoleReference`][slipwalk.physics.humanoid.wbc.reference.SoleReference], ``normal``
         side -> [N] the measured normal force."""
         self.events.clear()
         for s in FEET:
@@ -134,7 +134,7 @@ class ContactSwitch:
 
     @property
     def contacts(self) -> list[str]:
-        """The soles held on the floor, in :data:`FEET` order."""
+        """The soles held on the floor, in [`FEET`][slipwalk.physics.humanoid.wbc.contact.FEET] order."""
         return [s for s in FEET if self.on[s]]
 
 

@@ -1,10 +1,10 @@
 """The torque-level whole-body controller: one inverse-dynamics QP per control tick.
 
-Each tick: read the dynamics from MuJoCo (:mod:`.dynamics`), decide which soles are
-held on the floor and how much they may carry (:class:`~.contact.ContactSwitch`),
+Each tick: read the dynamics from MuJoCo ([`.dynamics`][slipwalk.physics.humanoid.wbc.dynamics]), decide which soles are
+held on the floor and how much they may carry ([`ContactSwitch`][slipwalk.physics.humanoid.wbc.contact.ContactSwitch]),
 turn the references into desired accelerations (DCM feedback on the CoM, PD plus
 feed-forward on the swing soles, the pelvis, the torso and the posture, damping of the
-centroidal angular momentum), assemble the QP (:mod:`.qp`), solve it (DAQP) and return
+centroidal angular momentum), assemble the QP ([`.qp`][slipwalk.physics.humanoid.wbc.qp]), solve it (DAQP) and return
 the joint torques. The formulation and its measurements: ``docs/guide/humanoid.md``.
 """
 
@@ -149,7 +149,7 @@ class TorqueController:
     readable (``qp``, ``x``, ``switch``, ``forces``, ``mu_cone``) for measurements and
     tests. When the torque limits make the held soles infeasible, that tick is solved
     again with the soles' accelerations as a task of weight ``contact`` (``fallbacks``
-    counts them); a QP that still fails raises :class:`~slipwalk.errors.SolveError`.
+    counts them); a QP that still fails raises [`SolveError`][slipwalk.errors.SolveError].
     """
 
     def __init__(

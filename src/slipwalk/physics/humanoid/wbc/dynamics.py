@@ -1,11 +1,11 @@
 """The robot's dynamics as MuJoCo computes them, read into preallocated arrays.
 
 ``M(q) qdd + h(q, qd) = S^T tau + J_c^T f``: ``M`` the joint-space inertia (armature
-included, :func:`mujoco.mj_fullM`), ``h = qfrc_bias - qfrc_passive`` (Coriolis,
+included, `mujoco.mj_fullM`), ``h = qfrc_bias - qfrc_passive`` (Coriolis,
 centrifugal, gravity, less the joints' passive damping), the sole sites' 6-row
 Jacobians ``J = [J_p; J_r]`` (world axes, at the site) and their drift ``Jdot qd``
-(:func:`mujoco.mj_jacDot`), the pelvis' and torso's rotation Jacobians, the CoM and the
-centroidal angular momentum ``L = A(q) qd`` (:func:`mujoco.mj_angmomMat`, about the
+(`mujoco.mj_jacDot`), the pelvis' and torso's rotation Jacobians, the CoM and the
+centroidal angular momentum ``L = A(q) qd`` (`mujoco.mj_angmomMat`, about the
 CoM). Everything is read from one ``MjData`` whose position and velocity stages are
 current (after ``mj_step1`` or ``mj_forward``): one model, no second copy of the robot.
 """
@@ -22,7 +22,7 @@ from ..robots import RobotDescription
 
 
 class Dynamics:
-    """The arrays one QP tick reads; :meth:`update` refreshes them from ``data``.
+    """The arrays one QP tick reads; `update` refreshes them from ``data``.
 
     Attributes:
         M: (nv, nv) [kg, kg m, kg m²] joint-space inertia.

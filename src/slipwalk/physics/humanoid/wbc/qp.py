@@ -169,16 +169,16 @@ class QPBuilder:
         targets: Any,
         weights: Any,
     ) -> QP:
-        """The QP of this tick, in ``buf`` (from :meth:`place`).
+        """The QP of this tick, in ``buf`` (from `place`).
 
-        dyn: the :class:`~.dynamics.Dynamics` (current); contacts: soles held on the
+        dyn: the [`Dynamics`][slipwalk.physics.humanoid.wbc.dynamics.Dynamics] (current); contacts: soles held on the
         floor; cap: side -> [N] largest normal force per corner; f_min: [N] the least;
         mu: side -> the cones' friction (margin included); targets: the desired
         accelerations (``com`` (3,), ``momentum_rate`` (3,), ``sole`` side -> (6,),
         ``pelvis``, ``torso`` (3,), ``posture`` (nu,), ``contact`` side -> (6,), the
         hinges' acceleration bounds ``qdd_min``, ``qdd_max`` (nu,), and
         their weights ``w_sole``, ``w_pelvis``, ``w_torso``, ``w_contact``, ``w_momentum``
-        (arrays)); weights: the :class:`~.controller.TorqueParams` (scalar weights).
+        (arrays)); weights: the [`TorqueParams`][slipwalk.physics.humanoid.wbc.controller.TorqueParams] (scalar weights).
         """
         nf, hard = buf["nf"], buf["hard"]
         H, g, Hf, Hq = buf["H"], buf["g"], buf["Hf"], buf["Hq"]

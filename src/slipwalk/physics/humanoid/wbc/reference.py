@@ -2,7 +2,7 @@
 
 The references are plain arrays that the caller fills in place every tick (no objects
 are made per tick): from a pattern computed beforehand
-(:func:`tick_references`) or from an MPC running in the loop.
+(`tick_references`) or from an MPC running in the loop.
 """
 
 from __future__ import annotations
@@ -56,7 +56,7 @@ class TickReference:
             (z: the LIPM's constant height).
         zmp: (2,) [m] the planned ZMP (the DCM feedback moves it).
         heading: [rad] the yaw the pelvis and the torso face.
-        soles: side -> :class:`SoleReference` (``right``, ``left``).
+        soles: side -> [`SoleReference`][slipwalk.physics.humanoid.wbc.reference.SoleReference] (``right``, ``left``).
         t: [s] the reference's time (for logs).
     """
 
@@ -77,7 +77,7 @@ def mean_angle(a: float, b: float) -> float:
 
 
 class PatternReferences:
-    """:class:`TickReference` at every tick of a pattern: a run planned beforehand, or
+    """[`TickReference`][slipwalk.physics.humanoid.wbc.reference.TickReference] at every tick of a pattern: a run planned beforehand, or
     one the MPC plans in the loop (its arrays filled one sample ahead of the ticks).
 
     Args:

@@ -31,7 +31,7 @@ def add_com(
     weight: float,
 ) -> None:  # fmt: skip
     """The CoM acceleration ``sum f / m - g = c''_des`` (3,) [m/s²]: ``block`` from
-    :func:`com_block`."""
+    [`com_block`][slipwalk.physics.humanoid.wbc.tasks.com_block]."""
     Hf += (weight / mass**2) * block
     k = weight / mass
     g3 = gf.reshape(-1, 3)  # one row per corner
