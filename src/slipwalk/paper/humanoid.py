@@ -1,7 +1,7 @@
 """The headline humanoid experiment: Talos walks the Talos version of scenario 2 with
 the friction-aware pattern and with the friction-blind one (delta = 0, no friction
 rows), on the scenario's own floor, in MuJoCo (``slipwalk[humanoid]``), the MPC in the
-loop; and the same for every Talos scenario of [`SCENARIOS`][slipwalk.paper.humanoid.SCENARIOS] with both whole-body
+loop; and the same for every Talos scenario of `SCENARIOS` with both whole-body
 controllers side by side ([`ControllerComparison`][slipwalk.paper.humanoid.ControllerComparison])."""
 
 from __future__ import annotations

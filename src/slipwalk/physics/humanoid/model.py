@@ -196,7 +196,7 @@ def build_model(
     actuators: str = "position",
 ) -> Any:
     """A fresh ``mujoco.MjModel`` of ``robot`` on a floor of friction ``mu``, its hinges
-    driven by position servos or by motors (``actuators``, one of [`ACTUATORS`][slipwalk.physics.humanoid.model.ACTUATORS]).
+    driven by position servos or by motors (``actuators``, one of `ACTUATORS`).
 
     Contact friction is that of the geom with the higher priority: each sole's own
     (priority 2, so that a friction patch under one sole reaches it), else the floor's

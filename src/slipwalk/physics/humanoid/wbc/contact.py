@@ -134,7 +134,7 @@ class ContactSwitch:
 
     @property
     def contacts(self) -> list[str]:
-        """The soles held on the floor, in [`FEET`][slipwalk.physics.humanoid.wbc.contact.FEET] order."""
+        """The soles held on the floor, in `FEET` order."""
         return [s for s in FEET if self.on[s]]
 
 
