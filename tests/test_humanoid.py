@@ -269,10 +269,13 @@ def test_headline_the_mended_position_controller_on_the_ice():
     assert np.all(st["slip"][grippy] < 1e-3)  # [m] per contact on 0.56
 
 
-def test_talos_turns_a_curve():
+@pytest.mark.parametrize("controller", ["torque", "position"])
+def test_talos_turns_a_curve(controller):
     """talos-turn: 2 s straight, then a left curve (wz 0.3 rad/s); 4 s of it. The soles'
-    yaw references (ControlTrajectory.yaw) reach the IK: the soles turn with the plan."""
-    rep = walk(simulate(_short("talos-turn", 4.0)))
+    yaw references (ControlTrajectory.yaw) reach the whole-body controller (the torque
+    QP's swing task, or the IK with the position controller's yaw blend at lift-off): the
+    soles turn with the plan."""
+    rep = walk(simulate(_short("talos-turn", 4.0)), controller=controller)
     s = rep.summary()
     assert not s["fell"], s["fall_reason"]
     ref = rep.run  # the plan's last footstep yaws

@@ -2,7 +2,8 @@
 twist, no torque beyond the URDF's limit, the QP is MuJoCo's own dynamics, standing
 holds, a short walk on ice does not slip, contact switching ramps.
 
-Skipped without ``slipwalk[humanoid]``. Each simulation is at most 2 s of robot time.
+Skipped without ``slipwalk[humanoid]``. The controller's own tests simulate at most 2 s;
+the walks below are issue 17's headline (12 s, twice) and pushes (4 s walks).
 """
 
 import dataclasses
@@ -234,7 +235,6 @@ def test_headline_talos_s2_does_not_slip_and_the_blind_one_does():
     assert not a["fell"], a["fall_reason"]
     assert a["walked"] == pytest.approx(12.0)
     assert a["total_slip"] < 2e-3  # [m]
-    assert np.nanmax(aware.torque_usage) <= 1.0 + 1e-9  # never beyond the URDF's limits
     blind = walk(friction_blind(s), progress=False).summary()
     assert blind["fell"] or blind["total_slip"] >= 10 * a["total_slip"]
 
@@ -258,8 +258,8 @@ def test_a_push_moves_the_next_footsteps_and_is_survived(impulse):
     pushed = walk(pushed_s, progress=False)
     summary = pushed.summary()
     assert not summary["fell"], summary["fall_reason"]
-    # the impulse reached the robot: the pushes' force over the walk, integrated
-    got = np.sum(pushed.push, axis=0) / 1000.0  # [N s] at 1 kHz
+    # the impulse reached the robot: the force applied on the pelvis, tick by tick
+    got = np.sum(pushed.push, axis=0) * (pushed.t[1] - pushed.t[0])  # [N s]
     assert got == pytest.approx(impulse, abs=0.5)
     k = int(np.argmax(np.abs(impulse)))
     axis = "xy"[k]

@@ -80,7 +80,13 @@ RANGES: dict[str, Range] = {
     "robot.foot_length": Range(1e-3, 10.0, "m"),
     "robot.foot_width": Range(1e-3, 10.0, "m"),
     "robot.mass": Range(1e-3, 1e6, "kg"),
-    "robot.friction_margin": Range(0.0, 1.0, lo_open=True, shown="a factor in (0, 1]"),
+    "robot.friction_margin": Range(
+        0.0,
+        0.995,
+        lo_open=True,
+        shown="a factor in (0, 0.995] (torque control's friction polygons, of at most 32 "
+        "sides, keep their corners inside the told cone: margin <= cos(pi / 32))",
+    ),
     "gait.sample_time": Range(1e-3, 10.0, "s"),
     "gait.single_support": Range(0.0, 1e3, "s", lo_open=True),
     "gait.double_support": Range(0.0, 1e3, "s"),
@@ -260,8 +266,10 @@ class RobotParams:
         if self.controller not in CONTROLLERS:
             raise ParameterError("robot.controller", self.controller, f"one of {CONTROLLERS}")
         margin = check_positive("robot.friction_margin", self.friction_margin)
-        if margin > 1.0:
-            raise ParameterError("robot.friction_margin", margin, "a factor in (0, 1]")
+        if not RANGES["robot.friction_margin"].holds(margin):
+            raise ParameterError(
+                "robot.friction_margin", margin, RANGES["robot.friction_margin"].text()
+            )
 
     @classmethod
     def of_model(cls, model: str, **given: Any) -> RobotParams:

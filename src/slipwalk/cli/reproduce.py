@@ -78,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
     if rep.humanoid is not None:
         print(f"Talos: {rep.humanoid.verdict_line}")
         if rep.controllers is not None:
-            print(f"Talos, both controllers, every scenario: {rep.controllers.verdict_line}")
+            print(f"Both controllers, every humanoid scenario: {rep.controllers.verdict_line}")
     elif not (args.no_humanoid or args.no_mujoco):
         print("Talos: not installed (pip install 'slipwalk[humanoid]'): the walks were skipped")
     html = rep.report_html.name if rep.report_html else "report.html"

@@ -11,6 +11,7 @@ import math
 from pathlib import Path
 
 from .. import solvers
+from ..params import CONTROLLERS
 from .common import add_out_dir, add_scenario, add_solver, positive
 
 
@@ -46,7 +47,7 @@ def add(sub) -> None:
     )
     s.add_argument(
         "--controller",
-        choices=("torque", "position"),
+        choices=CONTROLLERS,
         default=None,
         help="humanoid only: the whole-body controller, torque (inverse-dynamics QP, "
         "contact forces in the friction cones) or position (IK on servos); default: the "
@@ -92,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
 
         params = HumanoidParams(
             balance=BalanceParams(enabled=not args.no_balance),
-            torque=TorqueParams(dcm_gain=0.0) if args.no_balance else TorqueParams(),
+            torque=TorqueParams(dcm_feedback=not args.no_balance),
         )
         if args.video:
             from ..physics.replay import floor_of

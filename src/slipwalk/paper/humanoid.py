@@ -14,13 +14,13 @@ from typing import Any
 import numpy as np
 
 from ..output import write_csv
+from ..params import CONTROLLERS
 from ..physics.validation import friction_blind, worst_contact
 from ..scenario import Scenario, load
 from .experiment import PatternPair, said
 
 SCENARIO = "talos-s2"
-SCENARIOS = ("talos-s2", "talos-slippery-patch", "talos-turn", "talos-turn-ice")
-CONTROLLERS = ("torque", "position")
+SCENARIOS = ("talos-s2", "talos-slippery-patch", "talos-turn", "talos-turn-ice", "g1-walk")
 EXPECTED_SLIP = 2e-3  # [m] issues 11, 17: the friction-aware walk slips less than this
 EXPECTED_FACTOR = 10.0  # [-] and the friction-blind one at least this many times more
 
@@ -179,8 +179,8 @@ def talos_experiment(
 
 @dataclass
 class ControllerComparison:
-    """Every Talos scenario walked friction-aware and friction-blind by each whole-body
-    controller (issue 17, item 6).
+    """Every humanoid scenario (Talos' and G1's) walked friction-aware and friction-blind
+    by each whole-body controller (issue 17, items 6 and 7).
 
     Attributes:
         pairs: (scenario, controller) -> its [`TalosExperiment`][slipwalk.paper.humanoid.TalosExperiment].
@@ -224,7 +224,7 @@ class ControllerComparison:
         """Whether the torque controller met both expectations on every scenario, and
         which rows did not."""
         missed = [
-            f"{n} ({c}: {'aware' if not exp.met[0] else 'blind'})"
+            f"{n} ({c}: {' and '.join(w for w, ok in zip(('aware', 'blind'), exp.met) if not ok)})"
             for (n, c), exp in self.pairs.items()
             if c == "torque" and not all(exp.met)
         ]
@@ -268,7 +268,6 @@ def experiment_rows_csv(exp: TalosExperiment, path: str | Path) -> Path:
 
 
 __all__ = [
-    "CONTROLLERS",
     "SCENARIO",
     "SCENARIOS",
     "ControllerComparison",

@@ -220,25 +220,42 @@ def humanoid_text(exp) -> str:
         f"with the friction-aware pattern (delta = {s.params.weights.delta:g}) and with the "
         "friction-blind one (delta = 0, no friction rows). The plan's figures are the LIPM's: "
         f"{plan}. The table's are the robot's, measured in MuJoCo (contact forces from its "
-        f"solver), but for the plan's ratio beside them. {_CONTROL[exp.aware.controller]} "
+        f"solver), but for the plan's ratio beside them. {_control_text(exp.aware)} "
         "Slip: distance a sole travels while it carries at least 5 % of the weight; see "
         "docs/guide/humanoid.md."
     )
 
 
-_CONTROL = {
-    "torque": "The MPC re-plans every 0.1 s from the measured CoM and the soles where they "
-    "landed; the torque-level whole-body controller solves an inverse-dynamics QP at 1 kHz, "
-    "each sole's four corners in the told friction times 0.9 (the friction-blind robot's at "
-    "the first floor's), and drives MuJoCo's motors (1 ms physics, 2 ms contact time "
-    "constant).",
-    "position": "The MPC re-plans every 0.1 s from the measured state; whole-body IK (mink) "
-    "at 500 Hz on position servos, DCM feedback on.",
-}
+def _control_text(walk) -> str:
+    """How a humanoid walk was controlled, read from its parameters."""
+    p, s = walk.params, walk.run.scenario
+    sim = p.simulation
+    plan = (
+        f"The MPC re-plans every {s.params.gait.sample_time:g} s from the measured CoM and the "
+        "soles where they landed"
+        if walk.in_loop
+        else "The pattern was planned beforehand and is replayed"
+    )
+    physics = (
+        f"{1e3 * sim.timestep:g} ms physics, {1e3 * sim.contact_timeconst:g} ms contact time "
+        "constant"
+    )
+    if walk.controller == "torque":
+        return (
+            f"{plan}; the torque-level whole-body controller solves an inverse-dynamics QP at "
+            f"{p.torque.rate:g} Hz, each sole's four corners in the told friction times "
+            f"{p.torque.friction_margin:g} (the friction-blind robot's at the first floor's), "
+            f"and drives MuJoCo's motors ({physics})."
+        )
+    return (
+        f"{plan}; whole-body IK (mink) at {p.rate:g} Hz on position servos, DCM feedback "
+        f"{'on' if p.balance.enabled else 'off'} ({physics})."
+    )
 
 
 CONTROLLERS_TEXT = (
-    "Every Talos scenario, friction-aware and friction-blind, with both whole-body "
+    "Every humanoid scenario (Talos; G1 in g1-walk), friction-aware and friction-blind, "
+    "with both whole-body "
     "controllers: torque (the default: inverse dynamics, contact forces in the friction "
     "cones) and position (whole-body IK on position servos, which cannot bound the contact "
     "forces). talos-turn is on 0.56 throughout: there the blind plan asks no more than the "
@@ -248,8 +265,10 @@ CONTROLLERS_TEXT = (
 
 UNKNOWN_TEXT = (
     "Scenario 2's drop to mu 0.23 at 4.2 s, but unannounced (`unknown-ice`: the MPC is told "
-    "0.56 throughout), walked in MuJoCo three ways: the friction known in advance (the "
-    "oracle: scenario 2 itself), unknown, and unknown but estimated on line from what the "
+    "0.56 throughout), walked by the point-mass biped, and talos-s2's drop to 0.07 at 4.8 s, "
+    "unannounced (`talos-unknown-ice`: the MPC and the torque controller's cones are told "
+    "0.56), walked by Talos, each in MuJoCo three ways: the friction known in advance (the "
+    "oracle), unknown, and unknown but estimated on line from what the "
     'robot measures (contact forces, sole velocities: `[friction] estimate = "online"`, '
     "docs/guide/estimation.md). Slip detection is the estimator's rule (a loaded sole above "
     "10 mm/s for 3 ms); the first slip is the simulator's truth (a loaded sole moving above "
@@ -295,7 +314,7 @@ def controllers_markdown(rep: Reproduction) -> list[str]:
     if cmp is None:
         return []
     return [
-        "### Torque and position control, every Talos scenario",
+        "### Torque and position control, every humanoid scenario",
         CONTROLLERS_TEXT,
         table_md(cmp.table()),
         f"{cmp.verdict_line}.",
@@ -361,7 +380,7 @@ def readme_block(
             parts.append("![frames of both walks](docs/figures/humanoid-frames.png)")
         if rep.controllers is not None:
             parts += [
-                "**Torque and position control, every Talos scenario.** " + CONTROLLERS_TEXT,
+                "**Torque and position control, every humanoid scenario.** " + CONTROLLERS_TEXT,
                 table_md(rep.controllers.table()),
                 f"{rep.controllers.verdict_line}.",
             ]

@@ -587,39 +587,43 @@ def humanoid_section(scenario: str = "talos-s2", ground: float = 0.56) -> Sectio
     params = HumanoidParams()
     rows, data = [], {}
     for controller in ("torque", "position"):
-        short = dataclasses.replace(s, duration=0.2)
+        short = dataclasses.replace(s, duration=0.2, friction=FrictionSchedule.constant(ground))
         walk(short, params=params, progress=False, controller=controller)  # model compiled
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         rep = walk(s, params=params, progress=False, controller=controller)
-        wall = time.perf_counter() - start
+        wall, cpu = time.perf_counter() - start, time.process_time() - cpu
         simulated = float(rep.t[-1])
         tick = float(np.median(rep.control_time[:-1]))
+        solve = float(np.median(rep.solve_time[:-1]))
         rows.append([
             controller, rep.robot, f"{simulated:g}", str(len(rep.t)),
             f"{params.rate_of(controller):g}", f"{wall:.2f}", f"{1e3 * wall / len(rep.t):.3f}",
-            f"{1e3 * tick:.3f}", f"{simulated / wall:.2f}", f"{rep.cpu_real_time_factor:.2f}",
-            str(rep.fell),
+            f"{1e3 * tick:.3f}", f"{1e3 * solve:.3f}", f"{simulated / wall:.2f}",
+            f"{simulated / cpu:.2f}", str(rep.fell),
         ])  # fmt: skip
         data[controller] = {
-            "simulated_s": simulated, "walk_s": wall, "realtime_factor": simulated / wall,
-            "cpu_realtime_factor": rep.cpu_real_time_factor, "ticks": len(rep.t),
-            "rate_hz": params.rate_of(controller), "solver_tick_s": tick, "fell": rep.fell,
+            "simulated_s": simulated, "walk_s": wall, "cpu_s": cpu,
+            "realtime_factor": simulated / wall, "cpu_realtime_factor": simulated / cpu,
+            "ticks": len(rep.t), "rate_hz": params.rate_of(controller),
+            "controller_tick_s": tick, "solver_s": solve, "fell": rep.fell,
         }  # fmt: skip
     return Section(
         "humanoid",
         f"{rows[0][1]} walks {scenario} on mu {ground:g} (no video), the MPC in the loop: "
         "real-time factor = simulated / wall time",
         ["controller", "robot", "simulated [s]", "control ticks", "rate [Hz]", "walk [s]",
-         "per tick [ms]", "QP or IK, median [ms]", "real-time factor", "(CPU time)", "fell"],
+         "per tick [ms]", "controller, median [ms]", "its QP or IK [ms]",
+         "real-time factor", "(CPU time)", "fell"],
         rows,
         data,
         notes=[
             "the whole call a user makes (slipwalk.physics.humanoid.walk of the scenario): "
             "the MPC re-planning every sample from the measured state, the whole-body "
             "controller every tick (torque: one inverse-dynamics QP, DAQP; position: DCM "
-            "feedback and mink IK), the MuJoCo steps, contact forces and fall checks; the "
-            f"model is compiled once per process (a 0.2 s walk first, not timed); physics "
-            f"step {1e3 * params.simulation.timestep:g} ms"
+            "feedback and mink IK), the MuJoCo steps, contact forces and fall checks, the "
+            "start pose and the settling; both factors over the same call (the CPU one is what "
+            "an idle core gives on a shared machine); the model is compiled once per process "
+            f"(a 0.2 s walk first, not timed); physics step {1e3 * params.simulation.timestep:g} ms"
         ],
     )  # fmt: skip
 

@@ -51,10 +51,13 @@ class HumanoidReplay(Replay):
         twist: side -> (n,) [N m] the floor's moment on the sole about the vertical
             through its CoP; twist_capacity: side -> (n,) [N m] the most the floor can
             give there, ``mu sum(f_n |p - CoP|)`` over MuJoCo's contact points.
-        torque_usage: (n,) [-] the largest joint torque over its URDF limit.
+        torque_usage: (n,) [-] the largest joint torque MuJoCo applied (``qfrc_actuator``)
+            over its URDF limit.
         plan_ratio: (n,) [-] the force ratio the plan asks, ``|c''| / g`` (the LIPM's).
         controller: the whole-body controller, ``"torque"`` or ``"position"``.
-        control_time: (n,) [s] its solver's time per tick (the QP's or the IK's).
+        control_time: (n,) [s] the whole-body controller's time per tick (wall).
+        solve_time: (n,) [s] its solver's share of it: the torque QP's DAQP solve, or the
+            position controller's IK step (mink's QP and its model update).
         fallbacks: ticks its fallback solved (the torque QP with weighted contacts).
         wall_time, cpu_time: [s] the walk loop's wall and process CPU time.
     """
@@ -75,6 +78,7 @@ class HumanoidReplay(Replay):
     plan_ratio: np.ndarray = field(default_factory=lambda: np.zeros(0))
     controller: str = ""
     control_time: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    solve_time: np.ndarray = field(default_factory=lambda: np.zeros(0))
     fallbacks: int = 0
     wall_time: float = 0.0  # [s]
     cpu_time: float = 0.0  # [s]
@@ -110,7 +114,7 @@ class HumanoidReplay(Replay):
         s = self.steps
         out.update(
             robot=self.robot,
-            balance=bool(getattr(getattr(self.params, "balance", None), "enabled", False)),
+            balance=_balance(self.params, self.controller),
             max_dcm_error=float(np.max(self.dcm_error)),  # [m]
             max_torso_tilt=float(np.max(self.torso_tilt)),  # [rad]
             walked=float(self.t[-1]),  # [s] until the end or the fall
@@ -143,7 +147,15 @@ class HumanoidReplay(Replay):
             cols[f"{side[0]}twist_capacity"] = self.twist_capacity[side]
         cols["torque_usage"] = self.torque_usage
         cols["control_time"] = self.control_time
+        cols["solve_time"] = self.solve_time
         return cols
+
+
+def _balance(params: Any, controller: str) -> bool:
+    """Whether the walk's DCM feedback was on (the torque or the position controller's)."""
+    if controller == "torque":
+        return bool(getattr(getattr(params, "torque", None), "dcm_feedback", False))
+    return bool(getattr(getattr(params, "balance", None), "enabled", False))
 
 
 def _tilt(xmat: np.ndarray) -> float:
@@ -181,11 +193,11 @@ class Recorder:
         self.dcm = np.full((n, 2), np.nan)
         self.twist = {s: np.zeros(n) for s in FEET}
         self.twist_capacity = {s: np.zeros(n) for s in FEET}
-        nu = model.nu
         limit = np.abs(model.jnt_actfrcrange[model.actuator_trnid[:, 0]]).max(axis=1)
         self.torque_limit = np.where(limit > 0, limit, np.inf)  # (nu,) [N m]
         self.torque_usage = np.full(n, np.nan)
-        self._nu = nu
+        self._act_dof = model.jnt_dofadr[model.actuator_trnid[:, 0]]  # (nu,) each hinge's dof
+        self.push = np.zeros((n, 2))  # [N] the force applied on the pelvis over each tick
         self.com_cmd = ref.com.copy()
         self.zmp_des = ref.cop.copy()
         self.feet = {s: np.full((n, 3), np.nan) for s in FEET}
@@ -297,7 +309,9 @@ class Recorder:
                 self.twist_capacity[s][i] = float(
                     self.mu_feet[s][i] * np.sum(np.maximum(f[:, 2], 0.0) * np.hypot(*p.T))
                 )
-        self.torque_usage[i] = float(np.max(np.abs(data.actuator_force) / self.torque_limit))
+        # what MuJoCo applied (a servo's request beyond the joint's force limit is cut)
+        applied = data.qfrc_actuator[self._act_dof]
+        self.torque_usage[i] = float(np.max(np.abs(applied) / self.torque_limit))
         self.torso_tilt[i] = _tilt(data.xmat[self.torso])
         self.pelvis_tilt[i] = _tilt(data.xmat[self.pelvis])
         self.pelvis_height[i] = data.xpos[self.pelvis][2]
@@ -317,8 +331,9 @@ class Recorder:
         ``control_time`` (n,) cut to the walk here, ``fallbacks``, ``wall_time``,
         ``cpu_time``)."""
         keep = slice(0, self.last + 1)
-        if "control_time" in extra:
-            extra["control_time"] = extra["control_time"][keep]
+        for key in ("control_time", "solve_time"):
+            if key in extra:
+                extra[key] = extra[key][keep]
         ref, omega = self.ref, self.omega
         out = HumanoidReplay(
             run=pattern.run(),
@@ -346,7 +361,7 @@ class Recorder:
             pelvis_tilt=self.pelvis_tilt[keep],
             pelvis_height=self.pelvis_height[keep],
             dcom=self.dcom[keep],
-            push=pattern.push[keep],
+            push=self.push[keep],
             in_loop=pattern.loop is not None,
             estimate=pattern.estimate,
             twist={s: self.twist[s][keep] for s in FEET},

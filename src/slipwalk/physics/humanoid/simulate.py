@@ -86,13 +86,13 @@ class HumanoidParams:
             raise ParameterError(
                 "humanoid.tilt_compensation", self.tilt_compensation, "true or false"
             )
-        for rate in (self.rate, self.torque.rate):
+        for key, rate in (("humanoid.rate", self.rate), ("humanoid.torque.rate", self.torque.rate)):
             sub = round(1.0 / (rate * self.simulation.timestep))
             if sub < 1 or abs(sub * rate * self.simulation.timestep - 1.0) > 1e-9:
                 raise ParameterError(
                     "humanoid.simulation.timestep",
                     self.simulation.timestep,
-                    f"1/rate = {1 / rate:g} s divided by an integer",
+                    f"1/{key} = {1 / rate:g} s divided by an integer",
                 )
 
     def rate_of(self, controller: str) -> float:
@@ -148,6 +148,7 @@ def walk(
     mu = ground.sampled(ref.t)
     data = mj.MjData(model)
     control = CONTROL[kind](model, desc, scenario, params, pattern)
+    params = control.params  # as walked (the torque cones' margin is the scenario's)
     rec = Recorder(model, data, desc, scenario, params, ref, mu)
     control.start(data, rec)
     mj.mj_forward(model, data)
@@ -156,7 +157,7 @@ def walk(
     floor = model.geom(FLOOR).id
     half = np.array([desc.sole_size[0] / 2, desc.sole_size[1] / 2])
     pelvis = model.body(desc.pelvis).id
-    control_time = np.zeros(n)
+    control_time, solve_time = np.zeros(n), np.zeros(n)
 
     def tick(i: int, settling: bool) -> None:
         model.geom_friction[floor, 0] = mu[i]
@@ -167,10 +168,13 @@ def walk(
                 rec.mu_feet[s][i + 1] = m  # what the forces measured at i + 1 met
         data.xfrc_applied[pelvis, :2] = 0.0 if settling else pattern.push[i]
         mj.mj_step1(model, data)
+        start = time.perf_counter()
         control.step(i, data)
         if not settling:
+            control_time[i] = time.perf_counter() - start
+            solve_time[i] = control.solve_time
             rec.command(i, control.com, control.zmp)
-            control_time[i] = control.solve_time
+            rec.push[i] = data.xfrc_applied[pelvis, :2]
         mj.mj_step2(model, data)
         for _ in range(substeps - 1):
             mj.mj_step(model, data)
@@ -213,7 +217,8 @@ def walk(
                 bar.update(100)
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
     return rec.result(
-        pattern, controller=kind, control_time=control_time, fallbacks=control.fallbacks,
+        pattern, controller=kind, control_time=control_time, solve_time=solve_time,
+        fallbacks=control.fallbacks,
         wall_time=wall, cpu_time=cpu,
     )  # fmt: skip
 

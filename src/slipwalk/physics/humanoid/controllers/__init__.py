@@ -9,7 +9,7 @@ from .base import WholeBodyController
 from .position import PositionControl
 from .torque import TorqueControl
 
-CONTROL: dict[str, type[PositionControl] | type[TorqueControl]] = {
+CONTROL: dict[str, type[PositionControl] | type[TorqueControl]] = {  # [robot] controller ->
     "torque": TorqueControl,
     "position": PositionControl,
 }

@@ -23,9 +23,11 @@ class WholeBodyController(Protocol):
         zmp: (2,) [m] the ZMP it aimed at at the last tick (the DCM law's).
         solve_time: [s] its solver's time at the last tick (the IK's or the QP's).
         fallbacks: ticks solved by a fallback (the torque QP's weighted contacts).
+        params: the ``HumanoidParams`` as walked (what ``validation.json`` records).
     """
 
     actuators: ClassVar[str]
+    params: Any
     com: np.ndarray
     zmp: np.ndarray
     solve_time: float

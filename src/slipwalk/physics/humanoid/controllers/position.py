@@ -87,6 +87,7 @@ class _Tick:
         self.blend = np.zeros(3)  # [m] the CoM command's share of a re-planning jump
         self._last_cmd: np.ndarray | None = None
         self._last_i = -2
+        self.ik_time = 0.0  # [s] the last tick's IK step
 
     def step(self, i: int) -> tuple[np.ndarray, np.ndarray]:
         """Tick ``i``: the joint targets (nu,) [rad] and the CoM sent to the IK (3,) [m]."""
@@ -115,7 +116,10 @@ class _Tick:
                 self.blend *= np.exp(-self.dt / self.params.replan_blend)
             com += self.blend
             self._last_cmd, self._last_i = com.copy(), i
-        return self.ik.step(com, feet, yaw, self.dt, tilt or None), com
+        start = time.perf_counter()
+        q = self.ik.step(com, feet, yaw, self.dt, tilt or None)
+        self.ik_time = time.perf_counter() - start  # [s]
+        return q, com
 
     def _contacts(self, i: int) -> list[str]:
         """The soles on the floor at tick ``i``. Contact as it is, not only as planned: a
@@ -265,10 +269,9 @@ class PositionControl:
 
     def step(self, i: int, data: Any) -> None:
         assert self._tick is not None, "start() first"
-        start = time.perf_counter()
         data.ctrl[:], self.com = self._tick.step(i)
         self.zmp = self.balance.zmp
-        self.solve_time = time.perf_counter() - start
+        self.solve_time = self._tick.ik_time
 
 
 __all__ = ["PositionControl", "support_box"]

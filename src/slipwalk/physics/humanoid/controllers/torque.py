@@ -113,6 +113,7 @@ class TorqueControl:
             cone_facets=max(params.torque.cone_facets, cone_facets(margin)),
         )  # fmt: skip
         self.model, self.robot, self.scenario, self.pattern = model, robot, scenario, pattern
+        self.params = dataclasses.replace(params, torque=tp)  # as walked
         self.ctl = TorqueController(model, robot, tp, omega=lipm.omega)
         ref = pattern.ref
         self.mu_told = {s: np.zeros(ref.n) for s in FEET}
@@ -155,10 +156,6 @@ class TorqueControl:
         data.ctrl[:] = self.ctl.step(data, self.refs.at(i))
         self.com = ref.com[i]
         self.solve_time = self.ctl.solve_time
-
-    def twist(self, side: str) -> tuple[float, float]:
-        """The QP's twist moment on a sole and its capacity [N m] (NaN in swing)."""
-        return self.ctl.twist(side)
 
 
 __all__ = ["TorqueControl", "cone_facets", "start_pose", "told"]

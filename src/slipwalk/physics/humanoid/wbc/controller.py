@@ -50,6 +50,7 @@ class TorqueParams:
     hard_contacts: bool = True  # soles in contact: equality (True) or a task of weight contact
     contact_damping: float = 20.0  # [1/s] a sole in contact: a_des = -k v (drift damped)
     contact_flat: float = 100.0  # [1/s²] a sole in contact turned back flat (roll, pitch)
+    dcm_feedback: bool = True  # the DCM law moves the desired ZMP (off: the plan's ZMP)
     dcm_gain: float = 3.0  # [1/s] k of the DCM law: xi' error decays at k
     cop_margin: float = 0.0  # [m] the QP's corner points this far inside the sole's edges
     zmp_margin: float = 0.0  # [m] desired ZMP kept this far inside the support box
@@ -80,7 +81,7 @@ class TorqueParams:
     def __post_init__(self) -> None:
         for f in fields(self):
             v = getattr(self, f.name)
-            if f.name in ("hard_contacts", "zmp_clamp"):
+            if f.name in ("hard_contacts", "zmp_clamp", "dcm_feedback"):
                 if not isinstance(v, bool):
                     raise ParameterError(f"torque.{f.name}", v, "true or false")
             elif f.name == "cone_facets":
@@ -271,7 +272,7 @@ class TorqueController:
         c, v = dyn.com, dyn.com_vel
         xi = c[:2] + v[:2] / w
         xi_ref = ref.com[:2] + ref.com_velocity[:2] / w
-        z = ref.zmp + (1.0 + p.dcm_gain / w) * (xi - xi_ref)
+        z = ref.zmp + (1.0 + p.dcm_gain / w) * (xi - xi_ref) if p.dcm_feedback else ref.zmp.copy()
         if p.zmp_clamp and len(points):  # the box around the corners in contact, less the margin
             lo = points[:, :2].min(axis=0) + p.zmp_margin
             hi = points[:, :2].max(axis=0) - p.zmp_margin

@@ -1,8 +1,8 @@
 """What the torque controller is asked to do at one control tick.
 
 The references are plain arrays that the caller fills in place every tick (no objects
-are made per tick): from a pattern computed beforehand
-(`tick_references`) or from an MPC running in the loop.
+are made per tick), e.g. [`PatternReferences`][slipwalk.physics.humanoid.wbc.reference.PatternReferences]
+from the walk's control-rate references (a pattern replayed or planned in the loop).
 """
 
 from __future__ import annotations
