@@ -24,6 +24,7 @@ CONE_KINDS: tuple[str, ...] = ("pyramid", "polygon")
 CONE_ORIENTATIONS: tuple[str, ...] = ("stance", "world")
 VELOCITY_TRACKING: tuple[str, ...] = ("sample", "stride")
 PLAN_MODES: tuple[str, ...] = ("fixed", "track")
+STEP_TIMINGS: tuple[str, ...] = ("fixed", "adaptive")
 
 
 def check_real(name: str, value: object) -> float:
@@ -140,6 +141,8 @@ class GaitParams:
     max_step_width: float = 0.4  # [m] lateral distance between feet centres, upper bound
     double_support_zmp: DoubleSupportMode = "previous-foot"
     max_step_yaw: float = 0.35  # [rad] |yaw of a foot - yaw of the foot it is placed from|
+    min_single_support: float = 0.2  # [s] shortest single support, step_timing = "adaptive"
+    max_single_support: float = 0.8  # [s] longest single support, step_timing = "adaptive"
 
     def __post_init__(self) -> None:
         T = check_positive("gait.sample_time", self.sample_time)
@@ -147,6 +150,16 @@ class GaitParams:
         check_nonnegative("gait.double_support", self.double_support)
         samples_of("gait.single_support", self.single_support, T)
         samples_of("gait.double_support", self.double_support, T)
+        # whole multiples of T are checked with step_timing = "adaptive" only (MPCParams):
+        # a fixed-timing gait of any sample time never uses them
+        check_positive("gait.min_single_support", self.min_single_support)
+        check_positive("gait.max_single_support", self.max_single_support)
+        if self.max_single_support < self.min_single_support:
+            raise ParameterError(
+                "gait.max_single_support",
+                self.max_single_support,
+                f"a value >= gait.min_single_support = {self.min_single_support}",
+            )
         check_int("gait.horizon", self.horizon, 1)
         check_int("gait.footsteps", self.footsteps, 1)
         check_positive("gait.max_step_length", self.max_step_length)
@@ -197,6 +210,16 @@ class GaitParams:
     def step_samples(self) -> int:
         """[samples] per step (double + single support)."""
         return self.ss_samples + self.ds_samples
+
+    @cached_property
+    def min_ss_samples(self) -> int:
+        """[samples] shortest single support an adapted step may have."""
+        return samples_of("gait.min_single_support", self.min_single_support, self.sample_time)
+
+    @cached_property
+    def max_ss_samples(self) -> int:
+        """[samples] longest single support an adapted step may have."""
+        return samples_of("gait.max_single_support", self.max_single_support, self.sample_time)
 
     @property
     def step_duration(self) -> float:
@@ -301,6 +324,10 @@ class MPCParams:
     ``velocity_tracking``: ``"sample"`` is the paper's cost on the CoM velocity at every
     sample; ``"stride"`` a cost on the CoM's mean velocity over the stride (two steps)
     that ends at each sample, which leaves the sway of walking free (turning.md).
+    ``step_timing``: ``"fixed"`` (the paper: every single support lasts
+    ``gait.single_support``) or ``"adaptive"`` (each tick also chooses when the swing foot
+    lands, within ``gait.min_single_support`` and ``gait.max_single_support``; the
+    axis-aligned MPC only, see docs/guide/step-timing.md).
     """
 
     robot: RobotParams = field(default_factory=RobotParams)
@@ -311,6 +338,7 @@ class MPCParams:
     friction_constraints: bool = True  # False: no friction rows at all (Herdt 2010 with delta = 0)
     velocity_tracking: str = "sample"  # "sample" (the paper) or "stride"
     footstep_plan: FootstepPlanParams = field(default_factory=FootstepPlanParams)
+    step_timing: str = "fixed"  # "fixed" (the paper) or "adaptive"
 
     def __post_init__(self) -> None:
         for name, cls in (
@@ -329,3 +357,23 @@ class MPCParams:
             raise ParameterError(
                 "mpc.velocity_tracking", self.velocity_tracking, f"one of {VELOCITY_TRACKING}"
             )
+        if self.step_timing not in STEP_TIMINGS:
+            raise ParameterError("mpc.step_timing", self.step_timing, f"one of {STEP_TIMINGS}")
+        if self.step_timing == "adaptive":
+            g = self.gait
+            g.min_ss_samples, g.max_ss_samples  # noqa: B018 - whole multiples of T, or raise
+            if not g.min_single_support <= g.single_support <= g.max_single_support:
+                raise ParameterError(
+                    "gait.single_support",
+                    g.single_support,
+                    f"a value in [min_single_support, max_single_support] = "
+                    f"[{g.min_single_support:g}, {g.max_single_support:g}] s with "
+                    "step_timing = 'adaptive'",
+                )
+            if self.velocity_tracking != "sample":
+                raise ParameterError(
+                    "mpc.step_timing",
+                    self.step_timing,
+                    "'fixed' with velocity_tracking = 'stride' (stride tracking assumes "
+                    "the fixed step duration)",
+                )

@@ -16,14 +16,20 @@ def add(sub) -> None:
         "stress",
         help="seeded campaign of randomised episodes; prints the table of failures",
         description="Randomised episodes (commands, friction drops known and unknown, pushes "
-        "of growing size, both double-support modes), each without and with the terminal "
+        "sized against the capture bound of the state they meet, up to 1.2 times it, both double-support modes), each without and with the terminal "
         "constraint, on several worker processes. Exit status 1 if any episode was left "
         "without a plan or raised an unhandled exception. --replay and --export re-run "
-        "one episode of the same campaign (same --seed, --episodes, --duration).",
+        "one episode of the same campaign (same --seed, --episodes, --duration, --step-timing).",
     )
     s.add_argument("--episodes", type=int_at_least(1), default=150, help="default: 150")
     s.add_argument("--seed", type=int_at_least(0), default=2017, help="default: 2017")
     s.add_argument("--duration", type=positive, default=6.0, help="[s] per episode, default 6.0")
+    s.add_argument(
+        "--step-timing",
+        choices=("fixed", "adaptive"),
+        default="fixed",
+        help="the MPC's step timing (default: fixed, the paper's)",
+    )
     s.add_argument(
         "--workers",
         type=int_at_least(1),
@@ -68,7 +74,12 @@ def _campaign(args: argparse.Namespace):
     from ..tools import stress
 
     with option_errors(OPTIONS):
-        return stress.Campaign(seed=args.seed, episodes=args.episodes, duration=args.duration)
+        return stress.Campaign(
+            seed=args.seed,
+            episodes=args.episodes,
+            duration=args.duration,
+            step_timing=args.step_timing,
+        )
 
 
 def _index(option: str, text: object, episodes: int) -> int:
@@ -151,7 +162,7 @@ def _export(campaign, args: argparse.Namespace) -> int:
     index = _index("--export", args.export[0], campaign.episodes)
     path = prepare_file(args.export[1], args.force, option="--export")
     terminal = args.terminal == "on"
-    scenario = campaign.episode(index).scenario(terminal)
+    scenario = campaign.episode(index).sized(terminal).scenario(terminal)
     replay = campaign.command(f"--replay {index}")
     header = (
         f"episode {index} of {campaign.command('')}(terminal {args.terminal}); "

@@ -33,6 +33,7 @@ from .plan import Plan, Violation
 from .qp import QP, ParametricQP
 from .soften import penalty_for, soften
 from .terms import Context
+from .timing import CostConstant
 from .tracking import StrideMemory
 from .turning import PlanMemo, Tick, TurnMemo, prepare
 
@@ -46,6 +47,17 @@ def _floats(name: str, value: object, allowed: str) -> np.ndarray:
         return np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
         raise ParameterError(name, value, allowed) from exc
+
+
+class _Timed:
+    """What a landing time keeps (:meth:`WalkingMPC.solve_timed`): its context,
+    parametric QP, cost constant and the key of its workspace; a nominal layout is its
+    phase's (the same QP and workspace)."""
+
+    __slots__ = ("ctx", "qp", "constant", "key")
+
+    def __init__(self, ctx: Context, qp: ParametricQP, constant: CostConstant, key) -> None:
+        self.ctx, self.qp, self.constant, self.key = ctx, qp, constant, key
 
 
 class _Oriented:
@@ -107,6 +119,7 @@ class WalkingMPC:
         self._step_samples = self.params.gait.step_samples
         self._writable: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # id(A) -> (H, A)
         self._oriented: dict[tuple, _Oriented] = {}
+        self._timed: dict[tuple[int, int, int, int], _Timed] = {}
         self._sample_tracking = self.params.velocity_tracking == "sample"
         self._stride = None if self._sample_tracking else StrideMemory(self.params.gait)
 
@@ -400,7 +413,81 @@ class WalkingMPC:
         if self.on_infeasible == "raise":
             where = f"phase {phase}, stance {Side(side).label}"
             raise SolveError(f"{problem} ({where})", sol.status, qp, sol, _worst(qp, sol))
-        return self._soften(qp, sol, theta, key)
+        return self._soften(qp, sol, theta, self._contexts[key])
+
+    def timed(self, timing: tuple[int, int, int], side: int) -> _Timed:
+        """The QP of an adapted step ``timing = (left, remaining, next_single)``
+        [samples] (see :class:`terms.Context`), stance ``side``: a layout of the fixed
+        timing is its phase's (same QP, same workspace and warm start); any other one is
+        built on first use and kept (:meth:`reset` keeps it too)."""
+        key = (*timing, side)
+        entry = self._timed.get(key)
+        if entry is not None:
+            return entry
+        g = self.params.gait
+        left, remaining, next_single = timing
+        p = self._step_samples - remaining
+        if next_single == g.ss_samples and p >= 0 and max(g.ds_samples - p, 0) == left:
+            ctx, pqp, where = self.context(p, side), self.parametric(p, side), (p, side)
+        else:
+            ctx = Context.create(self.params, g.ds_samples - left, Side(side), timing)
+            pqp, where = ParametricQP.probe(ctx), (timing, side)
+        entry = self._timed[key] = _Timed(ctx, pqp, CostConstant.probe(ctx), where)
+        return entry
+
+    def solve_timed(
+        self,
+        theta: np.ndarray,
+        side: int,
+        timings: tuple[tuple[int, int, int], ...],
+        more: Callable[[float | None], bool] | None = None,
+    ) -> Plan:
+        """:meth:`solve` for the adapted steps ``timings`` (the planned one first, see
+        :class:`timing.StepClock`): the verified plan of least cost ``J`` (the QP's
+        objective plus :class:`timing.CostConstant`), its timing in :attr:`Plan.timing`
+        and ``J`` in :attr:`Plan.cost`. ``more(J)`` (J of the first, None if it has no
+        optimum) says whether the others are solved too (None: always). If no candidate
+        has a verified optimum, the first one is softened as :meth:`solve` does.
+        ``theta`` is kept by the plan (not copied)."""
+        found = []
+        first = None
+        spent = 0.0
+        for timing in timings:
+            entry = self._timed.get((*timing, side)) or self.timed(timing, side)
+            pqp = entry.qp
+            ws = self._workspaces.get(entry.key) or self._workspace(entry.key, pqp)
+            qp = pqp.qp(theta)
+            sol = ws.solve(qp.g, qp.lb, qp.ub)
+            spent += sol.solve_time
+            cost = None
+            if sol.optimal and sol.x is not None:
+                cost = sol.objective
+                if cost is None:
+                    x = sol.x
+                    cost = 0.5 * float(x @ (pqp.H @ x)) + float(qp.g @ x)
+                cost += entry.constant.value(theta)
+                if math.isfinite(cost):
+                    found.append((cost, len(found), entry, qp, sol))
+            if first is None:
+                first = (entry, qp, sol)
+                if more is not None and not more(cost):
+                    break
+        for cost, _, entry, qp, sol in sorted(found, key=lambda f: f[:2]):
+            if self._problem(qp, sol) is None:
+                return Plan(
+                    cast(np.ndarray, sol.x), theta, entry.ctx, sol.status, self.backend.name,
+                    spent, sol.iterations, (), qp, sol, cost=cost,
+                )  # fmt: skip
+        if first is None:
+            raise ParameterError("timings", timings, "at least one (left, remaining, next) timing")
+        entry, qp, sol = first
+        if self.on_infeasible == "raise":
+            problem = self._problem(qp, sol) or "no candidate step timing verified"
+            where = f"timing {timings[0]}, stance {Side(side).label}"
+            raise SolveError(f"{problem} ({where})", sol.status, qp, sol, _worst(qp, sol))
+        plan = self._soften(qp, sol, theta, entry.ctx)
+        plan.solve_time += spent - sol.solve_time
+        return plan
 
     def _problem(self, qp: QP, sol: QPSolution) -> str | None:
         """Why ``sol`` is not a verified optimum of ``qp``, or None if it is."""
@@ -417,10 +504,9 @@ class WalkingMPC:
             return f"{name} said {sol.status!r} but {block}[{row}] is violated by {amount:.3g}"
         return None
 
-    def _soften(self, qp: QP, first: QPSolution, theta, key) -> Plan:
+    def _soften(self, qp: QP, first: QPSolution, theta, ctx: Context) -> Plan:
         """Re-solve with slack on the ZMP, friction and terminal rows (exact L1 penalty);
         the last resort stops on the current feet."""
-        ctx = self._contexts[key]
         u, status, sol, spent, violations = self._softened(
             qp, first, lambda: stop_in_place(ctx, theta)
         )

@@ -167,13 +167,36 @@ class Layout:
         return self.weights[:, 2:]
 
 
-@lru_cache(maxsize=256)
-def layout(gait: GaitParams, phase: int) -> Layout:
-    """The support layout of the horizon that starts ``phase`` samples into a step."""
+@lru_cache(maxsize=1024)
+def layout(
+    gait: GaitParams, phase: int, remaining: int | None = None, next_single: int | None = None
+) -> Layout:
+    """The support layout of the horizon that starts ``phase`` samples into a step.
+
+    ``remaining`` [samples]: how many horizon samples (the first included) the current
+    step still has; None: ``S - phase``, the fixed timing. An adapted step (step timing,
+    :mod:`.timing`) ends earlier or later; its own samples are double support while
+    ``phase + i < ds``. ``next_single`` [samples]: the single support of the step after
+    it (None: nominal); every later step is nominal.
+    """
     N, m, S, ds = gait.horizon, gait.footsteps, gait.step_samples, gait.ds_samples
-    q = phase + np.arange(N)
-    step = q // S
-    is_ds = (q % S) < ds
+    if remaining is None:
+        q = phase + np.arange(N)
+        step = q // S
+        is_ds = (q % S) < ds
+    else:  # samples counted from the end of the current step, then of the next one
+        i = np.arange(N)
+        after = i - remaining
+        nxt = ds + (gait.ss_samples if next_single is None else next_single)
+        later = np.maximum(after - nxt, 0)
+        step = np.where(after < 0, 0, np.where(after < nxt, 1, 2 + later // S))
+        is_ds = np.where(
+            after < 0, phase + i < ds, np.where(after < nxt, after < ds, later % S < ds)
+        )
+        # shortened steps may reach beyond the m planned footsteps: the last one then
+        # stays the support to the horizon's end (its step lasts longer)
+        is_ds &= step <= m
+        step = np.minimum(step, m)
     W = np.zeros((N, m + 2))
     col = step + 1  # column of the foot of that step: step 0 -> stance (column 1)
     rows = np.arange(N)

@@ -48,6 +48,8 @@ class Plan:
             alone). solution: the backend's raw answer.
         orientation: the yaws of the tick and of each constraint row's frame, None for
             the paper's axis-aligned feet (then every yaw is 0).
+        cost: with adaptive step timing, the plan's cost ``J`` (the QP's objective and
+            its constant, :class:`timing.CostConstant`); None otherwise.
     """
 
     u: np.ndarray
@@ -61,6 +63,7 @@ class Plan:
     qp: QP | None = None
     solution: QPSolution | None = None
     orientation: Orientation | None = None
+    cost: float | None = None  # the cost J of an adapted step's plan (step timing)
 
     def __repr__(self) -> str:
         jx, jy = self.jerk
@@ -95,6 +98,23 @@ class Plan:
     def mu(self) -> np.ndarray:
         """(N,) [-] the available friction ``mu_av`` it was told, per horizon sample."""
         return self.theta[12:]
+
+    @property
+    def remaining(self) -> int:
+        """[samples] until the swing foot lands, this tick's sample included (1: at its
+        end): ``S - phase`` with fixed timing, the chosen candidate's with adaptive."""
+        t = self.ctx.timing
+        return self.ctx.params.gait.step_samples - self.ctx.phase if t is None else t[1]
+
+    @property
+    def timing(self) -> tuple[int, int, int]:
+        """``(left, remaining, next_single)`` [samples]: the double-support samples the
+        current step still has, :attr:`remaining`, the next step's single support."""
+        t = self.ctx.timing
+        if t is not None:
+            return t
+        g, p = self.ctx.params.gait, self.ctx.phase
+        return (max(g.ds_samples - p, 0), g.step_samples - p, g.ss_samples)
 
     @property
     def degraded(self) -> bool:

@@ -77,7 +77,13 @@ class Inputs:
 
 @dataclass(frozen=True)
 class Context:
-    """What is fixed for a given (phase, side): prediction, support layout, params."""
+    """What is fixed for a given (phase, side): prediction, support layout, params.
+
+    ``timing``: an adapted step (:mod:`.timing`), ``(left, remaining, next_single)``
+    [samples]: double-support samples the current step still has, samples it still has
+    (its landing, the first included), the next step's single support; None for the fixed
+    timing (``phase`` says it all).
+    """
 
     params: MPCParams
     phase: int
@@ -85,14 +91,20 @@ class Context:
     pred: Prediction
     layout: Layout
     idx: Indexing
+    timing: tuple[int, int, int] | None = None
 
     @classmethod
-    def create(cls, params: MPCParams, phase: int, side: Side) -> Context:
+    def create(
+        cls, params: MPCParams, phase: int, side: Side, timing: tuple[int, int, int] | None = None
+    ) -> Context:
         g = params.gait
         pred = prediction(g.horizon, g.sample_time, params.robot.com_height)
-        return cls(
-            params, phase, Side(side), pred, layout(g, phase), Indexing(g.horizon, g.footsteps)
-        )
+        if timing is None:
+            lay = layout(g, phase)
+        else:
+            left, remaining, next_single = timing
+            lay = layout(g, g.ds_samples - left, remaining, next_single)
+        return cls(params, phase, Side(side), pred, lay, Indexing(g.horizon, g.footsteps), timing)
 
     @cached_property
     def jerk_index(self) -> np.ndarray:

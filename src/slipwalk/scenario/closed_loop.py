@@ -25,6 +25,7 @@ from ..mpc.controller import Plan, Violation, WalkingMPC, as_com
 from ..mpc.gait import Side, SupportState, initial_support, layout
 from ..mpc.lipm import transition, zmp
 from ..mpc.terms import Indexing
+from ..mpc.timing import StepClock
 from ..mpc.tracking import StrideMemory
 from ..mpc.turning import Tick
 from ..params import GRAVITY
@@ -37,7 +38,7 @@ COLUMNS = (
     "rcof_x", "rcof_y", "mu_av", "mu_ground", "support_x", "support_y", "support_yaw",
     "phase", "side", "heading", "vx_ref", "vy_ref", "wz_ref", "jerk_x", "jerk_y", "target_x",
     "target_y",
-    "target_yaw", "qp_status", "solve_us", "iterations", "degraded", "violation",
+    "target_yaw", "t_land", "qp_status", "solve_us", "iterations", "degraded", "violation",
     "ground_exceeded",
 )  # fmt: skip
 FOOTSTEP_COLUMNS = ("index", "side", "x", "y", "yaw", "t_land")
@@ -50,7 +51,7 @@ class Run:
     samples: column name -> (K,) array, K executed samples (see ``COLUMNS``; the
     commands ``vx_ref, vy_ref`` are in the frame of the robot's ``heading`` [rad],
     ``support_yaw`` is the yaw of the sample's ZMP box and friction polygon, ``target_*``
-    the next footstep planned).
+    the next footstep planned, ``t_land`` [s] when that sample's plan lands it).
     footsteps: column name -> (F,) array; index 0 is the initial stance foot.
     initial_previous: (2,) [m] the foot that was the previous stance foot at t = 0;
     initial_previous_yaw [rad] its yaw.
@@ -134,10 +135,22 @@ class Walker:
         T, N, K, m = gait.sample_time, gait.horizon, scenario.samples, gait.footsteps
         self.T, self.N, self.K, self.S, self.m = T, N, K, gait.step_samples, m
         self.oriented = bool(scenario.turning or support.turned) if oriented is None else oriented
+        self.adaptive = params.step_timing == "adaptive"
+        if self.adaptive and (self.oriented or scenario.terrain):
+            raise ParameterError(
+                "mpc.step_timing",
+                params.step_timing,
+                "'fixed' for a run that turns, follows a footstep plan or has friction "
+                "patches (adaptive step timing plans the axis-aligned MPC only)",
+            )
         self.mu_plan = scenario.friction.sampled(np.arange(K + N + 1) * T)
         self.stance, self.previous = np.array(support.stance), np.array(support.previous)
         self.yaws = (support.previous_yaw, support.stance_yaw)
         self.side, self.phase = int(support.side), support.phase
+        # adaptive: the step's timing as the plans choose it; the phase then counts the
+        # step's samples so far (beyond S if it is longer)
+        self.step_clock = StepClock(gait, self.phase) if self.adaptive else None
+        self.timings = np.empty((K, 3), dtype=int)
         self.k = 0  # samples executed
         self.idx = Indexing(N, m)
         n = self.idx.n
@@ -183,8 +196,18 @@ class Walker:
 
     @property
     def single_support(self) -> bool:
-        """Whether the sample about to be planned is a single-support one."""
+        """Whether the sample planned last (about to be planned, before it is) is a
+        single-support one."""
+        if self.step_clock is not None:
+            return self.step_clock.single
         return self.phase >= self.scenario.params.gait.ds_samples
+
+    @property
+    def lands(self) -> bool:
+        """Whether the swing foot lands at the end of the sample planned last."""
+        if self.step_clock is not None:
+            return self.step_clock.lands
+        return self.phase + 1 == self.S and not self.at_rest
 
     @property
     def at_rest(self) -> bool:
@@ -224,6 +247,11 @@ class Walker:
                         mpc, scenario, theta, self.phase, self.side, self.guesses,
                         self.mu_plan[k + 1 : k + 1 + self.N],
                     )  # fmt: skip
+                elif self.step_clock is not None:
+                    c = self.step_clock
+                    plan = mpc.solve_timed(theta.copy(), self.side, c.candidates(), c.more)
+                    c.chose(plan.timing, plan.cost)
+                    self.timings[k] = plan.timing
                 else:
                     plan = mpc.solve(theta, self.phase, self.side)
         except SolveError as exc:
@@ -276,7 +304,8 @@ class Walker:
         k = self.k
         self.coms[k] = com.reshape(2, 3)
         self.phase += 1
-        if self.phase == self.S:  # the step ends: the swing foot lands
+        ends = self.phase == self.S if self.step_clock is None else self.step_clock.advance()
+        if ends:  # the step ends: the swing foot lands
             self.phase = 0
             if not self.at_rest:
                 target = self.target() if landed is None else np.asarray(landed, dtype=float)
@@ -311,10 +340,21 @@ class Walker:
             samples["target_yaw"] = np.array([q.yaws[2] for q in o])
             samples["wz_ref"] = np.array([t.wz for t in self.ticks[:K]])
             samples["heading"] = np.array([q.heading_end[0] + q.frame for q in o])
+            samples["t_land"] = (np.arange(K) + self.S - self.phases[:K]) * self.T
         else:
+            gait = scenario.params.gait
+            if self.adaptive:
+                ts = self.timings[:K]
+                remaining = ts[:, 1]
+                layouts = [
+                    layout(gait, gait.ds_samples - int(a), int(b), int(c)) for a, b, c in ts
+                ]
+            else:
+                remaining, layouts = self.S - self.phases[:K], None
             samples = _columns(
-                scenario, thetas, us, coms, self.phases[:K], self.sides[:K], self.idx
+                scenario, thetas, us, coms, self.phases[:K], self.sides[:K], self.idx, layouts
             )
+            samples["t_land"] = (np.arange(K) + remaining) * self.T
             zeros = np.zeros(K)
             for c in ("support_yaw", "wz_ref", "target_yaw", "heading"):
                 samples[c] = zeros

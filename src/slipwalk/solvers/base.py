@@ -20,6 +20,7 @@ class QPSolution:
         solve_time: [s] wall time of the backend call.
         iterations: the backend's iteration count, if it says.
         raw: whatever the backend returned, untouched.
+        objective: ``1/2 x'Hx + g'x`` at ``x``, if the backend says (None: compute it).
     """
 
     x: np.ndarray | None
@@ -29,6 +30,7 @@ class QPSolution:
     solve_time: float
     iterations: int | None = None
     raw: Any = None
+    objective: float | None = None
 
 
 class Workspace(Protocol):

@@ -72,7 +72,7 @@ class DaqpWorkspace:
             self._model.update(A=self._A, f=g, bupper=ub, blower=lb)
         else:
             self._model.update(f=g, bupper=ub, blower=lb)
-        x, _, code, info = self._model.solve()  # x: a fresh float64 array
+        x, fval, code, info = self._model.solve()  # x: a fresh float64 array
         elapsed = time.perf_counter() - start
         return QPSolution(
             x,
@@ -82,6 +82,7 @@ class DaqpWorkspace:
             elapsed,
             info["iterations"],
             info,
+            fval,
         )
 
 

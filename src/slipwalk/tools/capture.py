@@ -24,6 +24,11 @@ times, a ZMP box around each foot, a box of reach between consecutive feet):
 * The push changes the velocity by ``dv`` and so ``xi`` by ``dv / omega``: the largest
   survivable push is ``dv_max = omega (X_1 - xi_0)`` (0 if the state was not capturable).
 
+Step timing: the bound is that of one timing, the gait's (``single_support``) by default;
+``single_support = gait.min_ss_samples`` gives the bound for the shortest step adaptive
+timing allows (the current step landing as soon as its single support may, every later
+one as short), which is larger: a foot that lands sooner moves the support's edge sooner.
+
 Double support: the ZMP may be anywhere in the hull of both feet (a superset of both of
 slipwalk's double-support modes), so the bound holds for either. Friction is ignored
 and the ZMP is bounded at every instant (the MPC bounds it at the samples only): both
@@ -71,7 +76,11 @@ class PushState:
 
 
 def intervals(
-    state: PushState, gait: GaitParams, robot: RobotParams, steps: int = STEPS
+    state: PushState,
+    gait: GaitParams,
+    robot: RobotParams,
+    steps: int = STEPS,
+    single_support: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The support intervals from the push on, as the best controller uses them.
 
@@ -79,6 +88,9 @@ def intervals(
         state: where the push finds the robot.
         gait: step timing and reach. robot: the foot's size.
         steps: how many steps after the current one.
+        single_support: [samples] the single support of every step (the current one
+            lands once it has lasted that long, or after the current sample if it has
+            already); None: the gait's, and ``state.phase`` must be a sample of its step.
 
     Returns:
         ``(E, tau)``: the front edge (K,) [m, along the push] of the support in each
@@ -88,8 +100,14 @@ def intervals(
         ParameterError: ``state.phase`` is not a sample of the step.
     """
     T, ds, S = gait.sample_time, gait.ds_samples, gait.step_samples
-    if not 0 <= state.phase < S:
-        raise ParameterError("phase", state.phase, f"an integer in [0, {S})")
+    if single_support is None:
+        if not 0 <= state.phase < S:
+            raise ParameterError("phase", state.phase, f"an integer in [0, {S})")
+        ss = gait.ss_samples
+    else:
+        if state.phase < 0:
+            raise ParameterError("phase", state.phase, "an integer >= 0 [samples]")
+        ss = single_support
     r = float(robot.half_foot[state.axis])
     s = state.sign
     prev, foot = s * state.previous, s * state.stance
@@ -98,7 +116,7 @@ def intervals(
         edges.append(max(prev, foot) + r)
         taus.append((ds - state.phase) * T)
     edges.append(foot + r)
-    taus.append((S - max(state.phase, ds)) * T)
+    taus.append(max(ss - max(state.phase - ds, 0), 1) * T)
     side = state.side
     for _ in range(steps):
         side = -side  # the swing foot lands
@@ -107,7 +125,7 @@ def intervals(
             edges.append(max(prev, foot) + r)
             taus.append(ds * T)
         edges.append(foot + r)
-        taus.append(gait.ss_samples * T)
+        taus.append(ss * T)
     taus[-1] = math.inf
     return np.array(edges), np.array(taus)
 
@@ -139,13 +157,19 @@ def capturable(edges: np.ndarray, taus: np.ndarray, omega: float) -> float:
 
 
 def largest_push(
-    state: PushState, gait: GaitParams, robot: RobotParams, steps: int = STEPS
+    state: PushState,
+    gait: GaitParams,
+    robot: RobotParams,
+    steps: int = STEPS,
+    single_support: int | None = None,
 ) -> float:
     """The largest push some controller with this step timing and reach survives.
 
     Args:
         state: where the push finds the robot. gait, robot: the gait and the foot.
         steps: N of N-step capturability (the default has converged).
+        single_support: [samples] every step's single support (see :func:`intervals`;
+            None: the gait's).
 
     Returns:
         [m/s] the largest velocity change along the push after which the state is
@@ -153,7 +177,7 @@ def largest_push(
     """
     omega = robot.omega
     xi0 = state.sign * (state.com + state.velocity / omega)
-    X = capturable(*intervals(state, gait, robot, steps), omega)
+    X = capturable(*intervals(state, gait, robot, steps, single_support), omega)
     return max(0.0, omega * (X - xi0))
 
 

@@ -1,10 +1,14 @@
 """Stress campaign: seeded, bounded, randomised closed-loop episodes that count failures.
 
 An episode is one short run (default 6 s) with a random command, a random floor, maybe
-a friction drop (known to the MPC in advance, or only under the feet), one push whose
-size grows with the episode's rank among those at the same speed, a random cost set and
-a random double-support mode. Every episode runs twice, without and with the terminal
-DCM constraint, so the two infeasibility counts are on matched episodes.
+a friction drop (known to the MPC in advance, or only under the feet), one push, a random
+cost set and a random double-support mode. The push is sized against the physical limit
+of the state it meets: a fraction, growing with the episode's rank among those at the same
+speed up to ``max_push`` (1.2), of the capture bound for the gait's fixed timing
+(:mod:`slipwalk.tools.capture`), computed from the run's own state at the push (the run
+up to the push does not depend on it). Every episode runs twice, without and with the
+terminal DCM constraint, so the two infeasibility counts are on matched episodes; the
+MPC's step timing (``"fixed"`` or ``"adaptive"``) is the campaign's.
 
 What is counted, per terminal setting:
 
@@ -19,9 +23,11 @@ What is counted, per terminal setting:
 * solve errors: an episode left without a plan (``SolveError``); unhandled: any other
   exception, which is a bug. Both must be 0.
 
-Each push is also set against the capture bound (:mod:`slipwalk.tools.capture`): the
-largest push that any controller with the same step timing and reach survives on the
-LIPM from the state the push met.
+Each push is set against the capture bound (:mod:`slipwalk.tools.capture`): the largest
+push that any controller with the gait's fixed step timing and reach survives on the LIPM
+from the state the push met, and the same for the shortest step the adaptive timing
+allows. Per speed and direction the table reports the push, as a fraction of the
+fixed-timing bound, at which half of the episodes survive (:func:`half_survival`).
 
 Episodes are independent to the bit (each starts from a reset controller), so they run
 in blocks on any number of workers (:func:`run_block`, through the sweep executor) and
@@ -44,6 +50,7 @@ import time
 import traceback
 from collections import Counter
 from collections.abc import Callable, Iterator
+import dataclasses
 from dataclasses import asdict, dataclass, field
 from functools import lru_cache
 from typing import Any, cast
@@ -64,8 +71,9 @@ from ..params import (
     check_real,
     samples_of,
 )
+from ..params import STEP_TIMINGS
 from ..progress import bar
-from ..scenario.closed_loop import Run, simulate
+from ..scenario.closed_loop import Run, Walker, simulate
 from ..scenario.files import Push, Scenario
 from ..scenario.schedule import CommandSchedule, FrictionSchedule
 from . import capture
@@ -93,11 +101,12 @@ class Campaign:
     episodes: int = 150  # [-] each run without and with the terminal constraint
     duration: float = 6.0  # [s] per episode
     speeds: tuple[float, ...] = (0.0, 0.5, 1.0)  # [m/s] forward commands, in turn
-    max_impulse: float = 60.0  # [N s] push of the last episode at each speed
+    max_push: float = 1.2  # [-] push of the last episode at each speed / its capture bound
     mu_range: tuple[float, float] = (0.35, 0.9)  # [-] mu_av of the floor at the start
     min_mu: float = 0.15  # [-] lowest mu_av after a drop
     max_vy: float = 0.15  # [m/s] bound of the random lateral command
     mass: float = 60.0  # [kg] robot mass, turns impulses into velocity changes
+    step_timing: str = "fixed"  # the MPC's: "fixed" (the paper) or "adaptive"
 
     def __post_init__(self) -> None:
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
@@ -118,7 +127,9 @@ class Campaign:
             raise ParameterError("stress.speeds", self.speeds, "at least one speed [m/s]")
         for i, v in enumerate(self.speeds):
             check_real(f"stress.speeds[{i}]", v)
-        check_positive("stress.max_impulse", self.max_impulse)
+        check_positive("stress.max_push", self.max_push)
+        if self.step_timing not in STEP_TIMINGS:
+            raise ParameterError("stress.step_timing", self.step_timing, f"one of {STEP_TIMINGS}")
         lo, hi = self.mu_range
         check_positive("stress.mu_range[0]", lo)
         if hi < lo:
@@ -139,6 +150,8 @@ class Campaign:
         words = ["slipwalk", "stress", "--seed", str(self.seed), "--episodes", str(self.episodes)]
         if self.duration != Campaign.duration:
             words += ["--duration", f"{self.duration:g}"]
+        if self.step_timing != Campaign.step_timing:
+            words += ["--step-timing", self.step_timing]
         return shlex.join(words) + " " + action
 
     def seeds(self) -> np.ndarray:
@@ -153,7 +166,7 @@ class Campaign:
         grid = lambda lo, hi: round(float(rng.uniform(lo, hi)) / T) * T  # noqa: E731
         speed = self.speeds[index % len(self.speeds)]
         rank = index // len(self.speeds)
-        impulse = self.max_impulse * (rank + 1) / self.per_speed
+        fraction = self.max_push * (rank + 1) / self.per_speed
         sign = 1.0 if rng.random() < 0.5 else -1.0
         direction = PUSH_DIRECTIONS[rank % 2]
         mu0 = float(rng.uniform(*self.mu_range))
@@ -174,14 +187,22 @@ class Campaign:
             drop_t=drop_t if event != "none" else None,
             mu1=mu1 if event != "none" else None,
             push_t=grid(2.0, self.duration - 2.0),
-            impulse=(sign * impulse, 0.0) if direction == "sagittal" else (0.0, sign * impulse),
+            push_direction=direction,
+            push_sign=sign,
+            push_fraction=fraction,
             mass=self.mass,
+            step_timing=self.step_timing,
         )
 
 
 @dataclass(frozen=True)
 class Episode:
-    """One randomised episode; :meth:`scenario` turns it into a run."""
+    """One randomised episode; :meth:`scenario` turns it into a run.
+
+    The push is drawn as a direction and a fraction of the fixed-timing capture bound of
+    the state it will meet; :meth:`sized` runs the episode up to the push and returns it
+    with its ``impulse`` [N s] (None until then).
+    """
 
     index: int
     seed: int
@@ -196,25 +217,36 @@ class Episode:
     drop_t: float | None  # [s]
     mu1: float | None  # [-] mu_av after the drop
     push_t: float  # [s]
-    impulse: tuple[float, float]  # [N s]
+    push_direction: str  # "sagittal" (x) or "lateral" (y)
+    push_sign: float  # +1 or -1 along that axis
+    push_fraction: float  # [-] the push / the fixed-timing capture bound of its state
     mass: float  # [kg]
+    step_timing: str = "fixed"  # the MPC's
+    impulse: tuple[float, float] | None = None  # [N s] once sized (see sized())
 
     @property
     def impulse_size(self) -> float:
-        """[N s]"""
-        return math.hypot(*self.impulse)
+        """[N s] (NaN before :meth:`sized`)."""
+        return math.hypot(*self.impulse) if self.impulse is not None else math.nan
 
     @property
-    def push_direction(self) -> str:
-        return "sagittal" if self.impulse[1] == 0.0 else "lateral"
+    def axis(self) -> int:
+        """0 (x) for a sagittal push, 1 (y) for a lateral one."""
+        return 0 if self.push_direction == "sagittal" else 1
 
-    def scenario(self, terminal: bool) -> Scenario:
-        params = MPCParams(
+    def params(self, terminal: bool) -> MPCParams:
+        """The MPC's parameters in this episode."""
+        return MPCParams(
             robot=RobotParams(mass=self.mass),
             gait=GaitParams(double_support_zmp=cast(DoubleSupportMode, self.double_support_zmp)),
             weights=WEIGHTS[self.weights],
             terminal_constraint=terminal,
+            step_timing=self.step_timing,
         )
+
+    def scenario(self, terminal: bool) -> Scenario:
+        """The episode as a scenario; its push is ``impulse`` (none before :meth:`sized`)."""
+        params = self.params(terminal)
         if self.command_t > 0:
             command = CommandSchedule((0.0, self.command_t), (0.0, self.vx), (0.0, self.vy))
         else:
@@ -226,7 +258,9 @@ class Episode:
             ground = dropped
             if self.friction_event == "known":
                 told = dropped
-        dv = (self.impulse[0] / self.mass, self.impulse[1] / self.mass)
+        pushes = ()
+        if self.impulse is not None:
+            pushes = (Push(self.push_t, (self.impulse[0] / self.mass, self.impulse[1] / self.mass)),)
         return Scenario(
             name=f"stress-{self.index}-{'terminal' if terminal else 'plain'}",
             duration=self.duration,
@@ -234,9 +268,30 @@ class Episode:
             friction=told,
             command=command,
             ground=ground if self.friction_event == "unknown" else None,
-            pushes=(Push(self.push_t, dv),),
+            pushes=pushes,
             description=f"stress episode {self.index}, seed {self.seed}",
         )
+
+    def sized(self, terminal: bool, mpc: Any = None) -> Episode:
+        """The episode with its ``impulse``: ``push_fraction`` times the fixed-timing
+        capture bound of the state the run (under ``terminal``) meets at ``push_t``.
+
+        The run is walked up to the push (a reset controller, so it is the same as the
+        whole run's first part); ``mpc``: a controller to reuse (None: a new one).
+        """
+        if self.impulse is not None:
+            return self
+        walker = Walker(self.scenario(terminal), mpc.reset() if mpc is not None else None)
+        k = round(self.push_t / walker.T)
+        com = np.zeros(6)
+        while walker.k < k:  # the LIPM loop of simulate(), without a push yet
+            walker.plan(com)
+            com = walker.predict(com)
+            walker.end(com)
+        bound = push_bounds(walker.run(), self)[0]
+        size = self.push_fraction * bound
+        impulse = (self.push_sign * size, 0.0) if self.axis == 0 else (0.0, self.push_sign * size)
+        return dataclasses.replace(self, impulse=impulse)
 
 
 @dataclass
@@ -252,9 +307,11 @@ class EpisodeResult:
     fallback: int = 0  # ticks where even the softened QP failed: the last-resort plan
     causes: dict[str, int] = field(default_factory=dict)  # infeasible ticks by cause
     ground_exceeded: int = 0  # samples with |rcof| > mu of the real ground
+    ground_exceeded_verified: int = 0  # of those, on a plan that is not degraded
     worst_violation: float = 0.0  # [m] or [m/s^2]
     survived: bool | None = None  # the push; None when the episode failed
-    push_bound: float = float("nan")  # [N s] the largest push any controller survives here
+    push_bound: float = float("nan")  # [N s] the largest push any fixed-timing controller survives
+    push_bound_shortest: float = float("nan")  # [N s] the same with the shortest steps allowed
     final_speed_error: float = float("nan")  # [m/s] mean |v - v_ref| over the last step
     error: str = ""  # "Type: message" of an exception, if any
     error_kind: str = ""  # "solve" (SolveError) or "unhandled"
@@ -271,6 +328,13 @@ class EpisodeResult:
         return bool(self.error or self.degraded or self.fallback)
 
 
+def _mu_at_push(ep: Episode) -> float:
+    """[-] the friction the MPC is told at the push."""
+    if ep.friction_event == "known" and ep.drop_t is not None and ep.drop_t <= ep.push_t:
+        return float(ep.mu1)  # type: ignore[arg-type]
+    return ep.mu0
+
+
 def _cause(t_start: float, ep: Episode, step: float, preview: float) -> str:
     """Most recent event the MPC could react to before a tick that starts at ``t_start``."""
     events = [(ep.push_t, "push")]
@@ -282,23 +346,29 @@ def _cause(t_start: float, ep: Episode, step: float, preview: float) -> str:
     return "start-up" if t_start < step - 1e-9 else "other"
 
 
-def push_bound(run: Run, ep: Episode) -> float:
-    """[N s] :func:`capture.largest_push` for the state the push meets in ``run``."""
+def push_bounds(run: Run, ep: Episode) -> tuple[float, float]:
+    """[N s] :func:`capture.largest_push` for the state the push meets in ``run``: for the
+    gait's fixed timing, and for the shortest single support adaptive timing allows."""
     params = run.scenario.params
     g, T = params.gait, params.gait.sample_time
     k = round(ep.push_t / T)
-    axis = 0 if ep.push_direction == "sagittal" else 1
+    axis = ep.axis
     c = "xy"[axis]
     com, vel = (0.0, 0.0) if k == 0 else (run[f"com_{c}"][k - 1], run[f"com_v{c}"][k - 1])
     feet = run.footsteps
     j = int(np.searchsorted(feet["t_land"], k * T + 1e-9, side="right")) - 1  # stance index
     stance = float(feet["xy"[axis]][j])
     previous = float(feet["xy"[axis]][j - 1]) if j > 0 else float(run.initial_previous[axis])
+    phase = k - round(float(feet["t_land"][j]) / T)  # samples into the step (adapted: >= S)
     state = capture.PushState(
-        axis, 1 if ep.impulse[axis] > 0 else -1, float(com), float(vel), stance, previous,
-        k % g.step_samples, 1 if feet["side"][j] == "left" else -1,
+        axis, 1 if ep.push_sign > 0 else -1, float(com), float(vel), stance, previous, phase,
+        1 if feet["side"][j] == "left" else -1,
     )  # fmt: skip
-    return ep.mass * capture.largest_push(state, g, params.robot)
+    fixed = capture.largest_push(
+        state, g, params.robot, single_support=None if phase < g.step_samples else g.ss_samples
+    )
+    shortest = capture.largest_push(state, g, params.robot, single_support=g.min_ss_samples)
+    return ep.mass * fixed, ep.mass * shortest
 
 
 _MPCS: dict = {}  # per worker process: one controller (and its precomputation) per params
@@ -311,13 +381,16 @@ def run_episode(ep: Episode, terminal: bool, mpcs: dict | None = None) -> Episod
     res = EpisodeResult(ep, terminal)
     started = time.perf_counter()
     try:
-        sc = ep.scenario(terminal)
+        params = ep.params(terminal)
         mpc = None
         if mpcs is not None:
-            mpc = mpcs.get(sc.params)
+            mpc = mpcs.get(params)
             if mpc is None:
-                mpc = mpcs[sc.params] = WalkingMPC(sc.params)
+                mpc = mpcs[params] = WalkingMPC(params)
+        ep = res.episode = ep.sized(terminal, mpc)
+        if mpc is not None:
             mpc.reset()  # episodes independent of each other, to the bit
+        sc = ep.scenario(terminal)
         run = simulate(sc, mpc=mpc)
         g = sc.params.gait
         status = run["qp_status"]
@@ -335,10 +408,11 @@ def run_episode(ep: Episode, terminal: bool, mpcs: dict | None = None) -> Episod
         res.causes = {c: causes.get(c, 0) for c in CAUSES}
         exceeded = run["ground_exceeded"].astype(bool)
         res.ground_exceeded = int(exceeded.sum())
+        res.ground_exceeded_verified = int((exceeded & (run["degraded"] == 0)).sum())
         res.worst_violation = max((v.amount for _, vs in run.degraded for v in vs), default=0.0)
         after = t_start >= ep.push_t - 1e-9
         res.survived = not (run["degraded"][after].any() or exceeded[after].any())
-        res.push_bound = push_bound(run, ep)
+        res.push_bound, res.push_bound_shortest = push_bounds(run, ep)
         last = slice(-g.step_samples, None)
         res.final_speed_error = float(
             np.mean(np.hypot(run["com_vx"][last] - ep.vx, run["com_vy"][last] - ep.vy))
@@ -373,27 +447,78 @@ def _seeds(campaign: Campaign) -> np.ndarray:
     return campaign.seeds()
 
 
+SLIPPERY = 0.3  # [-] mu_av at the push at or below which an episode also counts as "on ice"
+
+
+def half_survival(fraction: np.ndarray, survived: np.ndarray) -> tuple[float, str]:
+    """The push, as a fraction of its bound, at which half of the episodes survive.
+
+    The survival rate is fitted as a non-increasing function of the fraction (isotonic
+    regression, pool-adjacent-violators: no shape assumed beyond "a larger push is not
+    easier"); the answer is midway between the largest fraction whose fitted rate is at
+    least 1/2 and the next fraction drawn. Returns ``(value, qualifier)``: ``""``, or
+    ``">="`` when even the largest push drawn is survived at a rate of 1/2 or more (then
+    the value is that push), ``"<"`` when none is (the value is the smallest push drawn);
+    ``(nan, "")`` without episodes.
+    """
+    order = np.argsort(fraction, kind="stable")
+    f, y = np.asarray(fraction, float)[order], np.asarray(survived, float)[order]
+    if f.size == 0:
+        return math.nan, ""
+    blocks: list[list[float]] = []  # [sum, count, index of the block's last element]
+    for i, v in enumerate(y):
+        blocks.append([v, 1.0, i])
+        while len(blocks) > 1 and blocks[-2][0] / blocks[-2][1] < blocks[-1][0] / blocks[-1][1]:
+            top = blocks.pop()
+            blocks[-1][0] += top[0]
+            blocks[-1][1] += top[1]
+            blocks[-1][2] = top[2]
+    rates = [b[0] / b[1] for b in blocks]
+    if rates[0] < 0.5:
+        return float(f[0]), "<"
+    last = max(i for i, r in enumerate(rates) if r >= 0.5)
+    if last == len(blocks) - 1:
+        return float(f[-1]), ">="
+    i = int(blocks[last][2])
+    return float((f[i] + f[i + 1]) / 2), ""
+
+
 @dataclass
 class _Push:
-    """Running extremes of one (speed, direction) push row."""
+    """The pushes of one row (speed and direction, or the floor's class): per episode,
+    the push as a fraction of its fixed-timing bound, survived or not, both bounds."""
 
-    episodes: int = 0
-    survived: int = 0
-    largest_survived: float = float("nan")  # [N s]
-    smallest_failed: float = float("nan")  # [N s]
-    bound: float = float("nan")  # [N s] largest capture bound among these episodes
-    above_bound: int = 0  # survived pushes larger than their own bound (must be 0)
+    fraction: list[float] = field(default_factory=list)
+    survived: list[bool] = field(default_factory=list)
+    bound: list[float] = field(default_factory=list)  # [N s] fixed timing
+    shortest: list[float] = field(default_factory=list)  # [N s] shortest steps allowed
+    size: list[float] = field(default_factory=list)  # [N s]
 
     def add(self, r: EpisodeResult) -> None:
-        size = r.episode.impulse_size
-        self.episodes += 1
-        self.bound = float(np.fmax(self.bound, r.push_bound))
-        if r.survived:
-            self.survived += 1
-            self.largest_survived = float(np.fmax(self.largest_survived, size))
-            self.above_bound += int(size > r.push_bound * (1 + 1e-9))
-        else:
-            self.smallest_failed = float(np.fmin(self.smallest_failed, size))
+        self.fraction.append(r.episode.push_fraction)
+        self.survived.append(bool(r.survived))
+        self.bound.append(r.push_bound)
+        self.shortest.append(r.push_bound_shortest)
+        self.size.append(r.episode.impulse_size)
+
+    def summary(self) -> dict[str, Any]:
+        won = np.array(self.survived, dtype=bool)
+        size, shortest = np.array(self.size), np.array(self.shortest)
+        half, qualifier = half_survival(np.array(self.fraction), won)
+        median = lambda a: float(np.median(a)) if len(a) else math.nan  # noqa: E731
+        return {
+            "episodes": len(won),
+            "survived": int(won.sum()),
+            "half_survival": half,  # [-] of the fixed-timing bound
+            "half_survival_qualifier": qualifier,
+            "bound_median": median(self.bound),  # [N s]
+            "bound_shortest_median": median(self.shortest),  # [N s]
+            "largest_survived": float(size[won].max()) if won.any() else math.nan,  # [N s]
+            "smallest_failed": float(size[~won].min()) if (~won).any() else math.nan,  # [N s]
+            # survived pushes above the shortest-step bound: beyond any controller's reach
+            # (the inter-sample ZMP, see the stress guide); must stay rare
+            "above_shortest_bound": int(np.sum(won & (size > shortest * (1 + 1e-9)))),
+        }
 
 
 class Tally:
@@ -404,7 +529,10 @@ class Tally:
         self._sums = {t: Counter() for t in (False, True)}  # type: dict[bool, Counter[str]]
         self._worst = {False: 0.0, True: 0.0}
         self._pushes = {
-            t: {(v, d): _Push() for v in campaign.speeds for d in PUSH_DIRECTIONS}
+            t: {
+                **{(v, d): _Push() for v in campaign.speeds for d in PUSH_DIRECTIONS},
+                **{("ice", d): _Push() for d in PUSH_DIRECTIONS},
+            }
             for t in (False, True)
         }
         self.notable: list[dict[str, Any]] = []  # failed or degraded runs, in episode order
@@ -432,9 +560,13 @@ class Tally:
         c["episodes_ground_exceeded_unknown_drop"] += (
             r.ground_exceeded > 0 and ep.friction_event == "unknown"
         )
+        if ep.friction_event != "unknown":
+            c["ground_exceeded_verified"] += r.ground_exceeded_verified
         self._worst[t] = max(self._worst[t], r.worst_violation)
         if ep.friction_event != "unknown":
             self._pushes[t][(ep.vx, ep.push_direction)].add(r)
+            if _mu_at_push(ep) <= SLIPPERY:
+                self._pushes[t][("ice", ep.push_direction)].add(r)
 
     def _entry(self, r: EpisodeResult) -> dict[str, Any]:
         ep, c = r.episode, self.campaign
@@ -468,6 +600,7 @@ class Tally:
             "episodes_fallback": c["episodes_fallback"],
             "episodes_ground_exceeded": c["episodes_ground_exceeded"],
             "episodes_ground_exceeded_unknown_drop": c["episodes_ground_exceeded_unknown_drop"],
+            "ground_exceeded_verified": c["ground_exceeded_verified"],
             "worst_violation": self._worst[terminal],
             "solve_errors": c["solve_errors"],
             "unhandled_exceptions": c["unhandled_exceptions"],
@@ -475,12 +608,14 @@ class Tally:
         }
 
     def pushes(self, terminal: bool) -> dict[str, dict[str, Any]]:
-        """Per speed and direction: largest impulse survived, smallest not, and the
-        capture bound (largest push any controller survives) [N s]."""
+        """Per speed and direction (and on ice, ``mu_av <= SLIPPERY`` at the push, all
+        speeds): the push at which half survive as a fraction of the fixed-timing bound,
+        the median bounds [N s] (fixed timing, shortest steps), the largest push survived
+        and the smallest lost [N s]."""
         out = {}
         for (v, d), p in self._pushes[terminal].items():
-            ratio = p.largest_survived / p.bound if p.bound > 0 else float("nan")
-            out[f"{v:g} {d}"] = {"speed": v, "direction": d, **asdict(p), "ratio": ratio}
+            key = f"ice {d}" if v == "ice" else f"{v:g} {d}"
+            out[key] = {"speed": None if v == "ice" else v, "direction": d, **p.summary()}
         return out
 
 
@@ -553,25 +688,31 @@ class StressResult:
         )  # fmt: skip
         row("solve errors (no plan)", "solve_errors")
         row("unhandled exceptions", "unhandled_exceptions")
+        row("RCoF > ground mu on a verified plan, known floors", "ground_exceeded_verified")
         for key, p_off in off["pushes"].items():
             v, d = key.split()
             p_on = on["pushes"][key]
-            rows.append((f"push at {v} m/s, {d} [N s]", _push(p_off), _push(p_on)))
-            rows.append(("  capture bound [N s] (survived/bound)", _bound(p_off), _bound(p_on)))
+            where = f"on mu_av <= {SLIPPERY:g}" if v == "ice" else f"at {v} m/s"
+            rows.append((f"push {where}, {d}: half survive up to", _half(p_off), _half(p_on)))
+            rows.append(("  capture bound [N s] fixed / shortest", _bound(p_off), _bound(p_on)))
+            rows.append(("  largest survived / smallest lost [N s]", _push(p_off), _push(p_on)))
         w = max(len(r[0]) for r in rows)
         head = (
             f"slipwalk stress: seed {c.seed}, {c.episodes} episodes of {c.duration:g} s, "
-            f"each without and with the terminal constraint ({self.wall_time:.1f} s)"
+            f"{c.step_timing} step timing, each without and with the terminal constraint "
+            f"({self.wall_time:.1f} s)"
         )
         lines = [head, f"{'':{w}}  {'terminal off':>16}  {'terminal on':>16}"]
         lines += [f"{a:{w}}  {b:>16}  {d:>16}" for a, b, d in rows]
         lines.append(
-            "push: largest impulse survived / smallest not survived, episodes without an "
-            "unknown drop ('none': no push survived, '-': none failed);\n"
-            "  survived = no degraded sample and RCoF <= ground mu from the push on;\n"
-            "  capture bound: the largest push any controller with this step timing and "
-            "reach survives on the LIPM\n  (N-step capturability, Koolen et al. 2012), "
-            "largest over these episodes"
+            "push rows: episodes without an unknown drop; each push is a fraction (up to "
+            f"{c.max_push:g}) of the capture bound\n"
+            "  for the fixed timing of the state it meets; 'half survive up to': that fraction "
+            "where half of the episodes\n  survive (isotonic fit; n episodes); survived = no "
+            "degraded sample and RCoF <= ground mu from the push on;\n"
+            "  capture bound: the largest push any controller with the gait's fixed timing, "
+            "or with the shortest single\n  support allowed, and the same reach survives on "
+            "the LIPM (N-step capturability, Koolen et al. 2012),\n  median over the row"
         )
         return "\n".join(lines)
 
@@ -599,11 +740,17 @@ def _push(p: dict[str, Any]) -> str:
     return f"{a} / {b}"
 
 
+def _half(p: dict[str, Any]) -> str:
+    if not p["episodes"]:
+        return "no episode"
+    q = p["half_survival_qualifier"]
+    return f"{q}{p['half_survival']:.2f} (n {p['episodes']})"
+
+
 def _bound(p: dict[str, Any]) -> str:
-    if not p["episodes"] or math.isnan(p["bound"]):
+    if not p["episodes"]:
         return "-"
-    ratio = "-" if math.isnan(p["ratio"]) else f"{p['ratio']:.2f}"
-    return f"{p['bound']:.0f} ({ratio})"
+    return f"{p['bound_median']:.0f} / {p['bound_shortest_median']:.0f}"
 
 
 BLOCK = 25  # [episodes] per task: amortises shipping work to a process, keeps order local
@@ -727,7 +874,7 @@ def replay(campaign: Campaign, index: int) -> tuple[Run, Run]:
     if index >= campaign.episodes:
         raise ParameterError("index", index, f"an episode in [0, {campaign.episodes - 1}]")
     ep = campaign.episode(index)
-    return simulate(ep.scenario(False)), simulate(ep.scenario(True))
+    return tuple(simulate(ep.sized(t).scenario(t)) for t in (False, True))  # type: ignore[return-value]
 
 
 def replay_table(campaign: Campaign, index: int) -> str:
@@ -739,7 +886,10 @@ def replay_table(campaign: Campaign, index: int) -> str:
         f"weights, {ep.double_support_zmp}, vx {ep.vx:g} m/s, vy {ep.vy:.3g} m/s from "
         f"{ep.command_t:g} s, mu {ep.mu0:.3f}"
         + (f", {ep.friction_event} drop to {ep.mu1:.3f} at {ep.drop_t:g} s" if ep.drop_t else "")
-        + f", {ep.push_direction} push of {ep.impulse_size:.1f} N s at {ep.push_t:g} s"
+        + f", {ep.push_direction} push of {ep.push_fraction:.3f} of its fixed-timing bound "
+        f"({ep.sized(False).impulse_size:.1f} N s without the terminal constraint, "
+        f"{ep.sized(True).impulse_size:.1f} N s with it) at {ep.push_t:g} s, "
+        f"{ep.step_timing} step timing"
     )
     lines = [head, f"{'t [s]':>6}  {'phase':5}  {'terminal off':<13} {'':24}  terminal on"]
     for k in range(off.n):
@@ -755,6 +905,6 @@ def replay_table(campaign: Campaign, index: int) -> str:
 
 
 __all__ = [
-    "Campaign", "Episode", "EpisodeResult", "StressResult", "Tally", "push_bound", "replay",
+    "Campaign", "Episode", "EpisodeResult", "StressResult", "Tally", "half_survival", "push_bounds", "replay",
     "replay_table", "run", "run_block", "run_episode",
 ]  # fmt: skip

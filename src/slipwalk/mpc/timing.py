@@ -1,0 +1,160 @@
+"""Step timing adaptation: each tick also chooses when the swing foot lands.
+
+A landing time is a support layout: the prepared QP of phase ``p`` says "the current step
+ends ``S - p`` samples from now", so landing ``r`` samples from now (the current sample
+included: ``r = 1`` lands at its end) is the QP whose current step keeps ``r`` horizon
+samples (:func:`gait.layout` with ``remaining = r``), the steps after it nominal. Every
+cost term and constraint row of the fixed-timing QP is in it unchanged, friction
+included. A tick solves a few such candidates from the same parameter vector ``theta``
+and keeps the one of least cost; the costs are comparable (the same weights over the
+same N samples), once the constant part of each one, which depends on the layout, is
+added (:class:`CostConstant`). docs/formulation.md explains the choice and its
+measurements.
+
+The candidates (:func:`candidates`) are the last plan's landing time (one sample nearer
+now) and one sample earlier and later, within the gait's single-support window
+(:func:`window`): the timing moves by at most a sample per tick, so a step shortens from
+five single-support samples to two in two ticks. Landing is final only when the chosen
+candidate is ``r = 1``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..params import GaitParams
+from .costs import terms
+from .terms import Context, Inputs
+
+
+Timing = tuple[int, int, int]  # (left, remaining, next_single) [samples], see Context
+
+
+def window(gait: GaitParams, left: int, done: int) -> tuple[int, int]:
+    """``(lo, hi)`` [samples]: the landing times allowed for a step with ``left``
+    double-support samples still to come and ``done`` single-support samples walked.
+
+    Counted from the current sample (1: at its end); the step's single support then lasts
+    within ``[min_ss_samples, max_ss_samples]``.
+    """
+    return max(1, left + gait.min_ss_samples - done), left + gait.max_ss_samples - done
+
+
+RISE = 1.5  # [-] a tick whose planned timing costs this many times the last plan's ...
+FLOOR = 0.01  # [-] ... plus this, or has no optimum, compares every landing time allowed
+
+
+class StepClock:
+    """The timing of the step being walked, as the plans choose it (one per walk).
+
+    ``timing`` is the last plan's (as seen from the sample about to be planned), ``walked``
+    the single-support samples the step has had. Each tick solves the planned timing;
+    only when it has no verified optimum or its cost ``J`` rose above ``RISE`` times the
+    last plan's plus ``FLOOR`` (a push, a friction drop: the plan the robot was following
+    no longer fits) are the other landing times of the window solved too, nearest first
+    (:meth:`candidates`), and the cheapest kept. Undisturbed walking keeps the gait's
+    timing and pays one solve per tick.
+    """
+
+    def __init__(self, gait: GaitParams, phase: int = 0) -> None:
+        self.gait = gait
+        ds = gait.ds_samples
+        self.timing: Timing = (max(ds - phase, 0), gait.step_samples - phase, gait.ss_samples)
+        self.walked = max(phase - ds, 0)
+        self.cost: float | None = None  # J of the last plan
+
+    @property
+    def lands(self) -> bool:
+        """Whether the step ends with the sample planned last."""
+        return self.timing[1] == 1
+
+    @property
+    def single(self) -> bool:
+        """Whether the sample planned last is a single-support one."""
+        return self.timing[0] == 0
+
+    def candidates(self) -> tuple[Timing, ...]:
+        """The planned timing (its landing clipped into :func:`window`) first, then the
+        others a disturbed tick compares: every landing time of the window (nearest
+        first), each also with the shortest next single support, and, in double support,
+        the same with the double support ended now (the swing foot lifts at once)."""
+        g = self.gait
+        left, remaining, following = self.timing
+        lo, hi = window(g, left, self.walked)
+        r = min(max(remaining, lo), hi)
+        out = [(left, r, following)]
+        for lift in (left, 0) if left > 0 else (left,):
+            lo, hi = window(g, lift, self.walked)
+            for q in sorted(range(lo, hi + 1), key=lambda q: (abs(q - r), q)):
+                for nxt in dict.fromkeys((following, g.min_ss_samples)):
+                    if (lift, q, nxt) != out[0]:
+                        out.append((lift, q, nxt))
+        return tuple(out)
+
+    def more(self, cost: float | None) -> bool:
+        """Whether a tick whose planned timing costs ``cost`` (None: no optimum) compares
+        the others too."""
+        return cost is None or self.cost is None or cost > RISE * self.cost + FLOOR
+
+    def chose(self, timing: Timing, cost: float | None) -> None:
+        """The tick's plan has ``timing`` and cost ``cost`` (None: a softened plan)."""
+        self.timing, self.cost = timing, cost
+
+    def advance(self) -> bool:
+        """The sample planned last has been walked; True if the step ended with it (the
+        next one starts as the last plan had it)."""
+        left, remaining, following = self.timing
+        if remaining == 1:
+            g = self.gait
+            self.timing, self.walked = (g.ds_samples, g.ds_samples + following, g.ss_samples), 0
+            return True
+        self.walked += left == 0
+        self.timing = (max(left - 1, 0), remaining - 1, following)
+        return False
+
+
+@dataclass(frozen=True)
+class CostConstant:
+    """The part of a tick's cost ``J`` that the QP leaves out: ``J = 1/2 u'Hu + g'u +
+    value(theta)``.
+
+    The QP's objective omits the terms of ``J`` that do not depend on ``u``; with ZMP
+    centring they depend on the layout (the known feet's weights), so candidates of
+    different timings are compared on ``J`` itself. Every cost residual is affine in
+    ``theta`` (in its first 12 entries: the friction enters no cost), so the constant is a
+    quadratic ``1/2 h'Qh + q'h + c`` of ``h = theta[:12]``.
+    """
+
+    Q: np.ndarray  # (12, 12)
+    q: np.ndarray  # (12,)
+    c: float
+
+    @classmethod
+    def probe(cls, ctx: Context) -> CostConstant:
+        """Evaluate the cost residuals at ``theta = 0`` and each unit vector (exact: they
+        are affine in ``theta``)."""
+        r = _residuals(ctx)
+        e0, E = r[:, 0], r[:, 1:] - r[:, :1]
+        Q, q = E.T @ E, E.T @ e0
+        for arr in (Q, q):
+            arr.setflags(write=False)
+        return cls(Q, q, 0.5 * float(e0 @ e0))
+
+    def value(self, theta: np.ndarray) -> float:
+        """The constant for ``theta`` (12 + N,)."""
+        h = theta[:12]
+        return float(h @ (0.5 * (self.Q @ h) + self.q)) + self.c
+
+
+def _residuals(ctx: Context) -> np.ndarray:
+    """(k, 13) every cost residual at ``theta = 0`` and at each of the 12 unit vectors of
+    the CoM, feet and command, scaled by the square root of its weight."""
+    N, head = ctx.idx.N, 12
+    batch = np.zeros((head + N, 1 + head))
+    batch[:head, 1:] = np.eye(head)
+    return np.vstack([np.sqrt(w) * t.e for w, t in terms(ctx, Inputs.from_theta(batch))])
+
+
+__all__ = ["CostConstant", "StepClock", "Timing", "window"]
