@@ -143,6 +143,7 @@ class GaitParams:
     max_step_yaw: float = 0.35  # [rad] |yaw of a foot - yaw of the foot it is placed from|
     min_single_support: float = 0.2  # [s] shortest single support, step_timing = "adaptive"
     max_single_support: float = 0.8  # [s] longest single support, step_timing = "adaptive"
+    min_double_support: float = 0.0  # [s] shortest double support, step_timing = "adaptive"
 
     def __post_init__(self) -> None:
         T = check_positive("gait.sample_time", self.sample_time)
@@ -154,6 +155,13 @@ class GaitParams:
         # a fixed-timing gait of any sample time never uses them
         check_positive("gait.min_single_support", self.min_single_support)
         check_positive("gait.max_single_support", self.max_single_support)
+        check_nonnegative("gait.min_double_support", self.min_double_support)
+        if self.min_double_support > self.double_support:
+            raise ParameterError(
+                "gait.min_double_support",
+                self.min_double_support,
+                f"a value <= gait.double_support = {self.double_support}",
+            )
         if self.max_single_support < self.min_single_support:
             raise ParameterError(
                 "gait.max_single_support",
@@ -220,6 +228,11 @@ class GaitParams:
     def max_ss_samples(self) -> int:
         """[samples] longest single support an adapted step may have."""
         return samples_of("gait.max_single_support", self.max_single_support, self.sample_time)
+
+    @cached_property
+    def min_ds_samples(self) -> int:
+        """[samples] shortest double support an adapted step may have."""
+        return samples_of("gait.min_double_support", self.min_double_support, self.sample_time)
 
     @property
     def step_duration(self) -> float:
@@ -361,7 +374,7 @@ class MPCParams:
             raise ParameterError("mpc.step_timing", self.step_timing, f"one of {STEP_TIMINGS}")
         if self.step_timing == "adaptive":
             g = self.gait
-            g.min_ss_samples, g.max_ss_samples  # noqa: B018 - whole multiples of T, or raise
+            g.min_ss_samples, g.max_ss_samples, g.min_ds_samples  # noqa: B018 - multiples of T
             if not g.min_single_support <= g.single_support <= g.max_single_support:
                 raise ParameterError(
                     "gait.single_support",

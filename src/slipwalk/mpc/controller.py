@@ -119,7 +119,7 @@ class WalkingMPC:
         self._step_samples = self.params.gait.step_samples
         self._writable: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # id(A) -> (H, A)
         self._oriented: dict[tuple, _Oriented] = {}
-        self._timed: dict[tuple[int, int, int, int], _Timed] = {}
+        self._timed: dict[tuple[int, int, int, int, int], _Timed] = {}
         self._sample_tracking = self.params.velocity_tracking == "sample"
         self._stride = None if self._sample_tracking else StrideMemory(self.params.gait)
 
@@ -415,9 +415,9 @@ class WalkingMPC:
             raise SolveError(f"{problem} ({where})", sol.status, qp, sol, _worst(qp, sol))
         return self._soften(qp, sol, theta, self._contexts[key])
 
-    def timed(self, timing: tuple[int, int, int], side: int) -> _Timed:
-        """The QP of an adapted step ``timing = (left, remaining, next_single)``
-        [samples] (see :class:`terms.Context`), stance ``side``: a layout of the fixed
+    def timed(self, timing: tuple[int, int, int, int], side: int) -> _Timed:
+        """The QP of an adapted step ``timing = (left, remaining, next_double,
+        next_single)`` [samples] (see :class:`terms.Context`), stance ``side``: a layout of the fixed
         timing is its phase's (same QP, same workspace and warm start); any other one is
         built on first use and kept (:meth:`reset` keeps it too)."""
         key = (*timing, side)
@@ -425,9 +425,10 @@ class WalkingMPC:
         if entry is not None:
             return entry
         g = self.params.gait
-        left, remaining, next_single = timing
+        left, remaining, next_double, next_single = timing
         p = self._step_samples - remaining
-        if next_single == g.ss_samples and p >= 0 and max(g.ds_samples - p, 0) == left:
+        nominal_next = next_double == g.ds_samples and next_single == g.ss_samples
+        if nominal_next and p >= 0 and max(g.ds_samples - p, 0) == left:
             ctx, pqp, where = self.context(p, side), self.parametric(p, side), (p, side)
         else:
             ctx = Context.create(self.params, g.ds_samples - left, Side(side), timing)
@@ -439,7 +440,7 @@ class WalkingMPC:
         self,
         theta: np.ndarray,
         side: int,
-        timings: tuple[tuple[int, int, int], ...],
+        timings: tuple[tuple[int, int, int, int], ...],
         more: Callable[[float | None], bool] | None = None,
     ) -> Plan:
         """:meth:`solve` for the adapted steps ``timings`` (the planned one first, see
@@ -479,7 +480,7 @@ class WalkingMPC:
                     spent, sol.iterations, (), qp, sol, cost=cost,
                 )  # fmt: skip
         if first is None:
-            raise ParameterError("timings", timings, "at least one (left, remaining, next) timing")
+            raise ParameterError("timings", timings, "at least one step timing (timing.StepClock)")
         entry, qp, sol = first
         if self.on_infeasible == "raise":
             problem = self._problem(qp, sol) or "no candidate step timing verified"

@@ -169,15 +169,19 @@ class Layout:
 
 @lru_cache(maxsize=1024)
 def layout(
-    gait: GaitParams, phase: int, remaining: int | None = None, next_single: int | None = None
+    gait: GaitParams,
+    phase: int,
+    remaining: int | None = None,
+    next_double: int | None = None,
+    next_single: int | None = None,
 ) -> Layout:
     """The support layout of the horizon that starts ``phase`` samples into a step.
 
     ``remaining`` [samples]: how many horizon samples (the first included) the current
     step still has; None: ``S - phase``, the fixed timing. An adapted step (step timing,
     :mod:`.timing`) ends earlier or later; its own samples are double support while
-    ``phase + i < ds``. ``next_single`` [samples]: the single support of the step after
-    it (None: nominal); every later step is nominal.
+    ``phase + i < ds``. ``next_double``, ``next_single`` [samples]: the double and single
+    support of the step after it (None: the gait's); every later step is nominal.
     """
     N, m, S, ds = gait.horizon, gait.footsteps, gait.step_samples, gait.ds_samples
     if remaining is None:
@@ -187,11 +191,12 @@ def layout(
     else:  # samples counted from the end of the current step, then of the next one
         i = np.arange(N)
         after = i - remaining
-        nxt = ds + (gait.ss_samples if next_single is None else next_single)
+        nds = ds if next_double is None else next_double
+        nxt = nds + (gait.ss_samples if next_single is None else next_single)
         later = np.maximum(after - nxt, 0)
         step = np.where(after < 0, 0, np.where(after < nxt, 1, 2 + later // S))
         is_ds = np.where(
-            after < 0, phase + i < ds, np.where(after < nxt, after < ds, later % S < ds)
+            after < 0, phase + i < ds, np.where(after < nxt, after < nds, later % S < ds)
         )
         # shortened steps may reach beyond the m planned footsteps: the last one then
         # stays the support to the horizon's end (its step lasts longer)

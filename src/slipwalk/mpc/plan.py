@@ -107,14 +107,15 @@ class Plan:
         return self.ctx.params.gait.step_samples - self.ctx.phase if t is None else t[1]
 
     @property
-    def timing(self) -> tuple[int, int, int]:
-        """``(left, remaining, next_single)`` [samples]: the double-support samples the
-        current step still has, :attr:`remaining`, the next step's single support."""
+    def timing(self) -> tuple[int, int, int, int]:
+        """``(left, remaining, next_double, next_single)`` [samples]: the double-support
+        samples the current step still has, :attr:`remaining`, the next step's double and
+        single support (:mod:`timing`; the gait's with fixed timing)."""
         t = self.ctx.timing
         if t is not None:
             return t
         g, p = self.ctx.params.gait, self.ctx.phase
-        return (max(g.ds_samples - p, 0), g.step_samples - p, g.ss_samples)
+        return (max(g.ds_samples - p, 0), g.step_samples - p, g.ds_samples, g.ss_samples)
 
     @property
     def degraded(self) -> bool:

@@ -79,10 +79,10 @@ class Inputs:
 class Context:
     """What is fixed for a given (phase, side): prediction, support layout, params.
 
-    ``timing``: an adapted step (:mod:`.timing`), ``(left, remaining, next_single)``
-    [samples]: double-support samples the current step still has, samples it still has
-    (its landing, the first included), the next step's single support; None for the fixed
-    timing (``phase`` says it all).
+    ``timing``: an adapted step (:mod:`.timing`), ``(left, remaining, next_double,
+    next_single)`` [samples]: double-support samples the current step still has, samples
+    it still has (its landing, the first included), the next step's double and single
+    support; None for the fixed timing (``phase`` says it all).
     """
 
     params: MPCParams
@@ -91,19 +91,23 @@ class Context:
     pred: Prediction
     layout: Layout
     idx: Indexing
-    timing: tuple[int, int, int] | None = None
+    timing: tuple[int, int, int, int] | None = None
 
     @classmethod
     def create(
-        cls, params: MPCParams, phase: int, side: Side, timing: tuple[int, int, int] | None = None
+        cls,
+        params: MPCParams,
+        phase: int,
+        side: Side,
+        timing: tuple[int, int, int, int] | None = None,
     ) -> Context:
         g = params.gait
         pred = prediction(g.horizon, g.sample_time, params.robot.com_height)
         if timing is None:
             lay = layout(g, phase)
         else:
-            left, remaining, next_single = timing
-            lay = layout(g, g.ds_samples - left, remaining, next_single)
+            left, remaining, next_double, next_single = timing
+            lay = layout(g, g.ds_samples - left, remaining, next_double, next_single)
         return cls(params, phase, Side(side), pred, lay, Indexing(g.horizon, g.footsteps), timing)
 
     @cached_property

@@ -29,7 +29,7 @@ from .costs import terms
 from .terms import Context, Inputs
 
 
-Timing = tuple[int, int, int]  # (left, remaining, next_single) [samples], see Context
+Timing = tuple[int, int, int, int]  # (left, remaining, next_double, next_single), Context
 
 
 def window(gait: GaitParams, left: int, done: int) -> tuple[int, int]:
@@ -43,7 +43,7 @@ def window(gait: GaitParams, left: int, done: int) -> tuple[int, int]:
 
 
 RISE = 1.5  # [-] a tick whose planned timing costs this many times the last plan's ...
-FLOOR = 0.01  # [-] ... plus this, or has no optimum, compares every landing time allowed
+FLOOR = 0.01  # [-] ... plus this, or has no optimum, compares the other timings
 
 
 class StepClock:
@@ -52,18 +52,21 @@ class StepClock:
     ``timing`` is the last plan's (as seen from the sample about to be planned), ``walked``
     the single-support samples the step has had. Each tick solves the planned timing;
     only when it has no verified optimum or its cost ``J`` rose above ``RISE`` times the
-    last plan's plus ``FLOOR`` (a push, a friction drop: the plan the robot was following
-    no longer fits) are the other landing times of the window solved too, nearest first
-    (:meth:`candidates`), and the cheapest kept. Undisturbed walking keeps the gait's
-    timing and pays one solve per tick.
+    last plan's plus ``FLOOR`` (a push, a friction drop, a new command: the plan the
+    robot was following no longer fits) are the other timings solved too
+    (:meth:`candidates`) and the cheapest kept. Undisturbed walking keeps the gait's
+    timing and pays one solve per tick; so does the first tick of a walk (no cost to
+    compare with yet) unless its planned timing has no optimum.
     """
 
     def __init__(self, gait: GaitParams, phase: int = 0) -> None:
         self.gait = gait
-        ds = gait.ds_samples
-        self.timing: Timing = (max(ds - phase, 0), gait.step_samples - phase, gait.ss_samples)
+        ds, ss = gait.ds_samples, gait.ss_samples
+        self.timing: Timing = (max(ds - phase, 0), gait.step_samples - phase, ds, ss)
         self.walked = max(phase - ds, 0)
         self.cost: float | None = None  # J of the last plan
+        self._softened = False  # the last plan was softened (no cost)
+        self._lifts = range(gait.min_ds_samples, ds + 1)  # double supports allowed
 
     @property
     def lands(self) -> bool:
@@ -78,40 +81,47 @@ class StepClock:
     def candidates(self) -> tuple[Timing, ...]:
         """The planned timing (its landing clipped into :func:`window`) first, then the
         others a disturbed tick compares: every landing time of the window (nearest
-        first), each also with the shortest next single support, and, in double support,
-        the same with the double support ended now (the swing foot lifts at once)."""
+        first); in double support, also with the double support ended now (if
+        ``min_double_support`` allows: the swing foot lifts at once); each with the next
+        step's double and single support as planned or the shortest allowed."""
         g = self.gait
-        left, remaining, following = self.timing
+        left, remaining, nd, ns = self.timing
         lo, hi = window(g, left, self.walked)
         r = min(max(remaining, lo), hi)
-        out = [(left, r, following)]
-        for lift in (left, 0) if left > 0 else (left,):
+        first = (left, r, nd, ns)
+        out = [first]
+        nexts = [(d, q) for d in dict.fromkeys((nd, g.min_ds_samples))
+                 for q in dict.fromkeys((ns, g.min_ss_samples))]  # fmt: skip
+        elapsed = g.ds_samples - left  # double-support samples walked (left > 0)
+        lifts = [x for x in range(left, -1, -1) if x == left or x + elapsed in self._lifts]
+        for lift in lifts:
             lo, hi = window(g, lift, self.walked)
             for q in sorted(range(lo, hi + 1), key=lambda q: (abs(q - r), q)):
-                for nxt in dict.fromkeys((following, g.min_ss_samples)):
-                    if (lift, q, nxt) != out[0]:
-                        out.append((lift, q, nxt))
+                out += [(lift, q, d, s) for d, s in nexts if (lift, q, d, s) != first]
         return tuple(out)
 
     def more(self, cost: float | None) -> bool:
         """Whether a tick whose planned timing costs ``cost`` (None: no optimum) compares
         the others too."""
-        return cost is None or self.cost is None or cost > RISE * self.cost + FLOOR
+        if cost is None or self._softened:
+            return True
+        return self.cost is not None and cost > RISE * self.cost + FLOOR
 
     def chose(self, timing: Timing, cost: float | None) -> None:
-        """The tick's plan has ``timing`` and cost ``cost`` (None: a softened plan)."""
-        self.timing, self.cost = timing, cost
+        """The tick's plan has ``timing`` and cost ``cost`` (None: a softened plan, after
+        which the next tick compares every timing)."""
+        self.timing, self.cost, self._softened = timing, cost, cost is None
 
     def advance(self) -> bool:
         """The sample planned last has been walked; True if the step ended with it (the
         next one starts as the last plan had it)."""
-        left, remaining, following = self.timing
+        left, remaining, nd, ns = self.timing
         if remaining == 1:
             g = self.gait
-            self.timing, self.walked = (g.ds_samples, g.ds_samples + following, g.ss_samples), 0
+            self.timing, self.walked = (nd, nd + ns, g.ds_samples, g.ss_samples), 0
             return True
         self.walked += left == 0
-        self.timing = (max(left - 1, 0), remaining - 1, following)
+        self.timing = (max(left - 1, 0), remaining - 1, nd, ns)
         return False
 
 

@@ -150,7 +150,7 @@ class Walker:
         # adaptive: the step's timing as the plans choose it; the phase then counts the
         # step's samples so far (beyond S if it is longer)
         self.step_clock = StepClock(gait, self.phase) if self.adaptive else None
-        self.timings = np.empty((K, 3), dtype=int)
+        self.timings = np.empty((K, 4), dtype=int)
         self.k = 0  # samples executed
         self.idx = Indexing(N, m)
         n = self.idx.n
@@ -347,7 +347,8 @@ class Walker:
                 ts = self.timings[:K]
                 remaining = ts[:, 1]
                 layouts = [
-                    layout(gait, gait.ds_samples - int(a), int(b), int(c)) for a, b, c in ts
+                    layout(gait, gait.ds_samples - int(a), int(b), int(c), int(d))
+                    for a, b, c, d in ts
                 ]
             else:
                 remaining, layouts = self.S - self.phases[:K], None
