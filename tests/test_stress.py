@@ -107,12 +107,26 @@ def test_survived_pushes_stay_below_the_capture_bound_on_this_campaign(small):
     episodes 18 backward pushes at 1 m/s beat their bound by up to 10% (stress guide)."""
     for terminal in (False, True):
         for p in small.res.pushes(terminal).values():
-            assert p["above_bound"] == 0
-            if p["survived"]:
-                assert 0 < p["ratio"] <= 1
+            assert p["above_shortest_bound"] == 0
     for r in small.results:
-        if r.survived and r.episode.friction_event != "unknown":
-            assert r.episode.impulse_size <= r.push_bound
+        ep = r.episode
+        # the push is its fraction of the fixed-timing bound of the state it met
+        assert ep.impulse_size == pytest.approx(ep.push_fraction * r.push_bound, rel=1e-9)
+        assert r.push_bound_shortest >= r.push_bound - 1e-9  # shorter steps reach further
+        if r.survived and ep.friction_event != "unknown":
+            assert ep.impulse_size <= r.push_bound * (1 + 1e-9)  # fixed timing: its bound
+
+
+def test_half_survival_is_the_isotonic_crossing():
+    f = np.array([0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
+    assert stress.half_survival(f, np.array([1, 1, 1, 0, 0, 0], bool)) == (0.35, "")
+    # a violator pooled: (0.4, 0.5) -> 1/2 each, still >= 1/2: the crossing moves on
+    assert stress.half_survival(f, np.array([1, 1, 1, 0, 1, 0], bool)) == (0.55, "")
+    assert stress.half_survival(f, np.ones(6, bool)) == (0.6, ">=")
+    assert stress.half_survival(f, np.zeros(6, bool)) == (0.1, "<")
+    assert stress.half_survival(f[::-1], np.array([0, 0, 0, 1, 1, 1], bool)) == (0.35, "")
+    value, q = stress.half_survival(np.array([]), np.array([], bool))
+    assert np.isnan(value) and q == ""
 
 
 def test_episodes_follow_from_the_seed_and_cover_the_cases():
@@ -123,18 +137,24 @@ def test_episodes_follow_from_the_seed_and_cover_the_cases():
     assert {e.friction_event for e in eps} == {"none", "known", "unknown"}
     assert {e.weights for e in eps} == set(stress.WEIGHTS)
     assert {e.push_direction for e in eps} == {"sagittal", "lateral"}
-    for v in c.speeds:  # pushes grow with the rank at each speed
-        sizes = [e.impulse_size for e in eps if e.vx == v]
-        assert sizes == sorted(sizes) and sizes[-1] == pytest.approx(c.max_impulse)
-    for e in eps:
-        sc = e.scenario(terminal=True)
+    for v in c.speeds:  # pushes grow with the rank at each speed, up to max_push
+        sizes = [e.push_fraction for e in eps if e.vx == v]
+        assert sizes == sorted(sizes) and sizes[-1] == pytest.approx(c.max_push)
+    for e in eps[:12]:
+        assert e.impulse is None and e.scenario(True).pushes == ()  # sized by a run
+        sized = e.sized(True)
+        sc = sized.scenario(terminal=True)
         assert sc.params.terminal_constraint and not e.scenario(False).params.terminal_constraint
         if e.friction_event == "unknown":  # the plan sees mu0, the ground drops
             assert sc.friction.mu == (e.mu0,) and sc.real_ground.at(e.drop_t + 0.1) == e.mu1
         if e.friction_event == "known":
             assert sc.ground is None and sc.friction.at(e.drop_t + 0.1) == e.mu1
-        assert sc.pushes[0].dv == pytest.approx(np.array(e.impulse) / sc.params.robot.mass)
+        assert sc.pushes[0].dv == pytest.approx(np.array(sized.impulse) / sc.params.robot.mass)
+        assert sized.impulse[1 - sized.axis] == 0.0 and np.sign(sized.impulse[sized.axis]) == e.push_sign
     assert stress.Campaign(seed=4, episodes=60).episode(0) != eps[0]
+    adaptive = stress.Campaign(seed=3, episodes=60, step_timing="adaptive")
+    assert adaptive.episode(5).scenario(False).params.step_timing == "adaptive"
+    assert "--step-timing adaptive" in adaptive.command("--replay 5")
 
 
 def test_terminal_constraint_lowers_infeasibility_on_matched_episodes(small):
@@ -288,15 +308,24 @@ def test_episode_9095_exported_reproduces_bit_for_bit_and_has_a_plan(tmp_path, c
         "previous-foot",
         "lateral",
     )
-    direct = simulate(ep.scenario(False))
-    again = simulate(load(str(path)))
-    for c in COLUMNS:  # every column but the solver's wall time, to the bit
-        assert c == "solve_us" or np.array_equal(again[c], direct[c]), c
+    # since issue 20 the campaign sizes its pushes against the capture bound; the issue-14
+    # episode had the push of its rank, 60 N s (rank + 1) / per_speed (54.6 N s)
+    size = 60.0 * (9095 // 3 + 1) / EPISODE_9095.per_speed
+    assert size == pytest.approx(54.6, abs=0.05)
+    old = dataclasses.replace(ep, impulse=(0.0, ep.push_sign * size))
+    direct = simulate(old.scenario(False))
     status = direct["qp_status"]
     assert "fallback" not in set(status)  # the softened QP solves (root-cause fix)
     after = direct["t"] > ep.push_t
     assert set(status[~after]) == {"optimal"} and direct["degraded"][after].sum() > 0
     assert np.array_equal(direct["degraded"], np.isin(status, ["degraded", "fallback"]))
+    # the exported episode (its push sized by the campaign) is run bit for bit
+    sized = ep.sized(False)
+    direct = simulate(sized.scenario(False))
+    again = simulate(load(str(path)))
+    for c in COLUMNS:  # every column but the solver's wall time, to the bit
+        assert c == "solve_us" or np.array_equal(again[c], direct[c]), c
+    status = direct["qp_status"]
     # and through the command line, file for file
     (tmp_path / "direct").mkdir()
     write_run(direct, tmp_path / "direct")
@@ -319,6 +348,7 @@ def test_exported_episodes_with_unknown_drops_reproduce(tmp_path, capsys):
     base = ["stress", "--seed", "7", "--episodes", "24", "--export", str(index), str(path)]
     assert cli.main([*base, "--terminal", "on"]) == 0
     sc = load(str(path))
-    assert sc == SMALL.episode(index).scenario(True) and sc.ground is not None
-    a, b = simulate(sc), simulate(SMALL.episode(index).scenario(True))
+    sized = SMALL.episode(index).sized(True)
+    assert sc == sized.scenario(True) and sc.ground is not None and sc.pushes
+    a, b = simulate(sc), simulate(sized.scenario(True))
     assert all(c == "solve_us" or np.array_equal(a[c], b[c]) for c in a.samples)

@@ -25,7 +25,7 @@ def test_stress_episodes_round_trip_with_pushes_and_unknown_drops():
         ep = c.episode(i)
         events.add(ep.friction_event)
         for terminal in (False, True):
-            s = ep.scenario(terminal)
+            s = ep.sized(terminal).scenario(terminal)  # the push sized to its state
             back = parse(tomllib.loads(dumps(s)))
             assert back == s, (i, terminal)
             assert back.pushes and back.pushes[0].dv == s.pushes[0].dv

@@ -115,7 +115,7 @@ class WalkingMPC:
         # One workspace per (phase, side), not per phase: H and A do not depend on the
         # side, but the active set does (lateral rows mirror), so the warm start from
         # the same phase two steps back is the one that matches.
-        self._workspaces: dict[tuple[int, int], solvers.Workspace] = {}
+        self._workspaces: dict[tuple, solvers.Workspace] = {}
         self._step_samples = self.params.gait.step_samples
         self._writable: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # id(A) -> (H, A)
         self._oriented: dict[tuple, _Oriented] = {}
@@ -170,7 +170,7 @@ class WalkingMPC:
             self._stride = StrideMemory(self.params.gait)
         return self
 
-    def _workspace(self, key: tuple[int, int], pqp: ParametricQP) -> solvers.Workspace:
+    def _workspace(self, key: tuple, pqp: ParametricQP) -> solvers.Workspace:
         ws = self._workspaces.get(key)
         if ws is None:
             # one writable copy of (H, A) per phase, shared by both sides' workspaces
@@ -428,6 +428,7 @@ class WalkingMPC:
         left, remaining, next_double, next_single = timing
         p = self._step_samples - remaining
         nominal_next = next_double == g.ds_samples and next_single == g.ss_samples
+        where: tuple
         if nominal_next and p >= 0 and max(g.ds_samples - p, 0) == left:
             ctx, pqp, where = self.context(p, side), self.parametric(p, side), (p, side)
         else:
@@ -450,7 +451,7 @@ class WalkingMPC:
         optimum) says whether the others are solved too (None: always). If no candidate
         has a verified optimum, the first one is softened as :meth:`solve` does.
         ``theta`` is kept by the plan (not copied)."""
-        found = []
+        found: list[tuple[float, int, _Timed, QP, QPSolution]] = []
         first = None
         spent = 0.0
         for timing in timings:

@@ -28,7 +28,6 @@ from ..params import GaitParams
 from .costs import terms
 from .terms import Context, Inputs
 
-
 Timing = tuple[int, int, int, int]  # (left, remaining, next_double, next_single), Context
 
 

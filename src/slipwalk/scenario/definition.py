@@ -247,6 +247,7 @@ class Scenario:
             "terminal_constraint": p.terminal_constraint,
             "friction_constraints": p.friction_constraints,
             "velocity_tracking": p.velocity_tracking,
+            "step_timing": p.step_timing,
         }
         out["start"] = asdict(self.start)
         if self.footsteps:

@@ -49,6 +49,9 @@ _SCHEMA: dict[str, dict[str, type]] = {
         "max_step_width": float,
         "double_support_zmp": str,
         "max_step_yaw": float,
+        "min_single_support": float,
+        "max_single_support": float,
+        "min_double_support": float,
     },
     "weights": {"beta": float, "gamma": float, "delta": float, "alpha": float, "footstep": float},
     "friction": {
@@ -60,7 +63,12 @@ _SCHEMA: dict[str, dict[str, type]] = {
         "patch": list,
     },
     "friction.patch": {"x": list, "y": list, "mu": float},
-    "mpc": {"terminal_constraint": bool, "friction_constraints": bool, "velocity_tracking": str},
+    "mpc": {
+        "terminal_constraint": bool,
+        "friction_constraints": bool,
+        "velocity_tracking": str,
+        "step_timing": str,
+    },
     "start": {"x": float, "y": float, "yaw": float},
     "footstep_plan": {"mode": str, "weight": float},
     "footstep": {"x": float, "y": float, "yaw": float},
@@ -225,6 +233,7 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
             "terminal_constraint": mpc.get("terminal_constraint", False),
             "friction_constraints": mpc.get("friction_constraints", True),
             "velocity_tracking": mpc.get("velocity_tracking", "sample"),
+            "step_timing": mpc.get("step_timing", "fixed"),
             "footstep_plan": _build(
                 FootstepPlanParams, "footstep_plan", data.get("footstep_plan", {})
             ),

@@ -43,6 +43,7 @@ exceedance is the drop's, not the push's.
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 import math
 import shlex
@@ -50,7 +51,6 @@ import time
 import traceback
 from collections import Counter
 from collections.abc import Callable, Iterator
-import dataclasses
 from dataclasses import asdict, dataclass, field
 from functools import lru_cache
 from typing import Any, cast
@@ -60,6 +60,7 @@ import numpy as np
 from ..errors import ParameterError, SolveError
 from ..output import json_safe
 from ..params import (
+    STEP_TIMINGS,
     DoubleSupportMode,
     GaitParams,
     MPCParams,
@@ -71,7 +72,6 @@ from ..params import (
     check_real,
     samples_of,
 )
-from ..params import STEP_TIMINGS
 from ..progress import bar
 from ..scenario.closed_loop import Run, Walker, simulate
 from ..scenario.files import Push, Scenario
@@ -258,9 +258,10 @@ class Episode:
             ground = dropped
             if self.friction_event == "known":
                 told = dropped
-        pushes = ()
+        pushes: tuple[Push, ...] = ()
         if self.impulse is not None:
-            pushes = (Push(self.push_t, (self.impulse[0] / self.mass, self.impulse[1] / self.mass)),)
+            dv = (self.impulse[0] / self.mass, self.impulse[1] / self.mass)
+            pushes = (Push(self.push_t, dv),)
         return Scenario(
             name=f"stress-{self.index}-{'terminal' if terminal else 'plain'}",
             duration=self.duration,
