@@ -150,7 +150,10 @@ def test_episodes_follow_from_the_seed_and_cover_the_cases():
         if e.friction_event == "known":
             assert sc.ground is None and sc.friction.at(e.drop_t + 0.1) == e.mu1
         assert sc.pushes[0].dv == pytest.approx(np.array(sized.impulse) / sc.params.robot.mass)
-        assert sized.impulse[1 - sized.axis] == 0.0 and np.sign(sized.impulse[sized.axis]) == e.push_sign
+        assert (
+            sized.impulse[1 - sized.axis] == 0.0
+            and np.sign(sized.impulse[sized.axis]) == e.push_sign
+        )
     assert stress.Campaign(seed=4, episodes=60).episode(0) != eps[0]
     adaptive = stress.Campaign(seed=3, episodes=60, step_timing="adaptive")
     assert adaptive.episode(5).scenario(False).params.step_timing == "adaptive"

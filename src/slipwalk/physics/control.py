@@ -7,7 +7,12 @@ the landing pose that is re-planned at every MPC tick from the foot's current po
 yaw, their rates and accelerations towards that tick's target (continuous up to
 acceleration when the target moves), and a fixed sextic ``64 apex s³(1 - s)³`` in z.
 Both start and end at rest (zero velocity and acceleration). A foot on the floor keeps
-its pose; once a footstep plan has run out, no foot lifts.
+its pose; once a footstep plan has run out, no foot lifts. With adaptive step timing
+(docs/guide/step-timing.md) each sample's plan says when the foot lands (``t_land``): the
+quintic aims at that time, and the sextic is that of the newest swing duration plus a
+quintic blend, from the jump a changed duration makes to zero at touch-down (continuous
+up to acceleration; none while the duration does not change, so fixed timing is
+untouched).
 
 Time grid: ``t_i = i / rate``, ``i = 0..K r`` with ``r = rate T`` control samples per MPC
 sample (so both ends of the run are included, as in TSID's LIPM examples).
@@ -21,7 +26,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..mpc.lipm import integrate, zmp
-from ..params import check_nonnegative, check_positive
+from ..params import GaitParams, check_nonnegative, check_positive
 from ..scenario.closed_loop import Run
 
 DEFAULT_RATE = 1000.0  # [Hz]
@@ -196,6 +201,46 @@ def lift(s: np.ndarray, duration: float, apex: float):
     return z, dz, ddz
 
 
+def swing_time(gait: GaitParams, samples: int) -> float:
+    """[s] a swing of ``samples`` MPC samples: ``gait.single_support`` itself when it is
+    the gait's (so fixed timing reads the parameter, to the bit)."""
+    return gait.single_support if samples == gait.ss_samples else samples * gait.sample_time
+
+
+class SwingLift:
+    """The height of one swing whose duration may change at MPC samples.
+
+    :meth:`tick` gives the rows of one MPC sample: the sextic :func:`lift` of the newest
+    duration plus a blend, a quintic from the jump each change of duration made (height,
+    rate and acceleration against the reference up to then) to rest at zero by
+    touch-down. While the duration stays the same the blend is zero: the sextic alone.
+    """
+
+    def __init__(self, apex: float, r: int, T: float) -> None:
+        self.apex, self.r, self.T = apex, r, T
+        self._j = np.arange(r + 1)
+        self._last: int | None = None  # the duration [samples] of the last sample
+        self._end = np.zeros(3)  # (z, dz, ddz) of the reference at the end of it
+        self._blend = np.zeros(3)  # the blend's state there
+
+    def tick(self, lifted: int, duration: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(z, dz, ddz), each (r + 1,), of the sample ``lifted`` samples after lift-off in a
+        swing of ``duration`` samples."""
+        r, T = self.r, self.T
+        u = (lifted * r + self._j) / (duration * r)
+        z, dz, ddz = lift(u, duration * T, self.apex)
+        if self._last is not None and duration != self._last:
+            self._blend += self._end - np.array([z[0], dz[0], ddz[0]])
+        if self._blend.any():
+            D = (duration - lifted) * T
+            c = quintic(self._blend[:1], self._blend[1:2], self._blend[2:], np.zeros(1), D)
+            bz, bdz, bddz = poly(c, self._j * (T / r))
+            z, dz, ddz = z + bz[:, 0], dz + bdz[:, 0], ddz + bddz[:, 0]
+            self._blend = np.array([bz[-1, 0], bdz[-1, 0], bddz[-1, 0]])
+        self._last, self._end = duration, np.array([z[-1], dz[-1], ddz[-1]])
+        return z, dz, ddz
+
+
 def foot_trajectories(
     run: Run, rate: float = DEFAULT_RATE, swing: SwingParams | None = None
 ) -> dict[str, tuple[np.ndarray, ...]]:
@@ -213,7 +258,7 @@ def _soles(run: Run, rate: float, swing: SwingParams | None):
     """(side -> (pos, vel, acc) (n, 3), side -> (yaw, rate, acc) (n,)) of both soles."""
     swing = swing if swing is not None else SwingParams()
     gait = run.scenario.params.gait
-    T, S, ds = gait.sample_time, gait.step_samples, gait.ds_samples
+    T = gait.sample_time
     r = per_sample(rate, T)
     K = run.n
     n = K * r + 1
@@ -229,31 +274,35 @@ def _soles(run: Run, rate: float, swing: SwingParams | None):
     planar[other][0][:] = (*run.initial_previous, run.initial_previous_yaw)
     single = np.asarray(run["phase"]) == "SS"
     lands = np.round(np.asarray(fs["t_land"]) / T).astype(int)
+    # samples from each sample to its plan's touch-down (its own included)
+    remaining = np.round(np.asarray(run["t_land"]) / T).astype(int) - np.arange(K)
     for j, k0 in enumerate(lands):  # step j: footstep j is the stance, the other foot swings
-        if k0 >= K or k0 + ds >= K or not single[k0 + ds]:
+        stop = min(int(lands[j + 1]) if j + 1 < len(lands) else K, K)  # its samples walked
+        lifted = np.flatnonzero(single[k0:stop])
+        if k0 >= K or not lifted.size:
             continue  # no swing in this step (the run ends, or the robot is at rest)
+        k_off = int(k0 + lifted[0])  # the swing foot's lift-off sample
         side = "left" if str(fs["side"][j]) == "right" else "right"  # the swing foot
         pos, vel, acc = planar[side]
-        off, land = (k0 + ds) * r, (k0 + S) * r  # grid indices of lift-off and landing
+        z, dz, ddz = height[side]
+        rise = SwingLift(swing.apex, r, T)
+        off = k_off * r  # grid index of lift-off
         p = pos[min(off, n - 1)].copy()
         v = np.zeros(3)
         a = np.zeros(3)
-        for k in range(k0 + ds, min(k0 + S, K)):
-            D = (k0 + S - k) * T
-            c = quintic(p, v, a, target[k], D)
+        for k in range(k_off, stop):
+            c = quintic(p, v, a, target[k], remaining[k] * T)
             i = np.arange(k * r, min((k + 1) * r, n - 1) + 1)
             pp, vv, aa = poly(c, (i - k * r) * (T / r))
             pos[i], vel[i], acc[i] = pp, vv, aa
             p, v, a = pp[-1], vv[-1], aa[-1]
-        tail = min(land, n - 1)
+            h = rise.tick(k - k_off, k - k_off + int(remaining[k]))
+            z[i], dz[i], ddz[i] = (x[: len(i)] for x in h)
+        land = stop * r if j + 1 < len(lands) else n  # grid index of touch-down, if any
         if land <= n - 1:
             pos[land:] = pos[land]
             vel[land:] = 0.0
             acc[land:] = 0.0
-        i = np.arange(min(off, n - 1), tail + 1)
-        u = (i - off) / ((S - ds) * r)
-        z, dz, ddz = height[side]
-        z[i], dz[i], ddz[i] = lift(u, (S - ds) * T, swing.apex)
     feet, yaws = {}, {}
     for s in FEET:
         feet[s] = tuple(
@@ -271,15 +320,57 @@ def weight_shares(ref: ControlTrajectory, run: Run) -> tuple[np.ndarray, np.ndar
     r = round(ref.rate * T)
     i = np.arange(ref.n)
     k = np.minimum(i // r, run.n - 1)  # MPC sample starting at t_i
-    into = i - (k - k % S) * r  # control samples into the step
     stance_left = ref.side == "left"
-    lead = np.where(into < ds * r, into / max(ds * r, 1), 1.0)
+    if run.scenario.params.step_timing == "fixed":
+        into = i - (k - k % S) * r  # control samples into the step
+        lead = np.where(into < ds * r, into / max(ds * r, 1), 1.0)
+        lifted = into >= ds * r
+        since_lift = (into - ds * r) * (T / r)
+    else:  # steps start at the landings, swings at the step's first single-support sample
+        k0, k_off = _step_starts(run)
+        single = np.asarray(run["phase"]) == "SS"
+        into = i - k0[k] * r
+        lifted = single[k]
+        lead = np.where(lifted, 1.0, into / max(ds * r, 1))
+        since_lift = (i - k_off[k] * r) * (T / r)
     share = np.where(
         stance_left[:, None], np.column_stack([1 - lead, lead]), np.column_stack([lead, 1 - lead])
     )
-    swing = np.column_stack([stance_left, ~stance_left]) & (into >= ds * r)[:, None]
-    since = np.where(swing, ((into - ds * r) * (T / r))[:, None], 0.0)
+    swing = np.column_stack([stance_left, ~stance_left]) & lifted[:, None]
+    since = np.where(swing, since_lift[:, None], 0.0)
     return share, swing, since
+
+
+def _step_starts(run: Run) -> tuple[np.ndarray, np.ndarray]:
+    """(K,) each sample's step start (the landing it follows) and its first
+    single-support sample (the step's lift-off; K if it has none), [samples]."""
+    T, K = run.scenario.params.gait.sample_time, run.n
+    lands = np.round(np.asarray(run.footsteps["t_land"]) / T).astype(int)
+    k0 = lands[np.searchsorted(lands, np.arange(K), side="right") - 1]
+    single = np.asarray(run["phase"]) == "SS"
+    k_off = np.full(K, K)
+    for a, b in zip(lands, [*lands[1:], K], strict=True):
+        s = np.flatnonzero(single[a:b])
+        if s.size:
+            k_off[a:b] = a + s[0]
+    return k0, k_off
+
+
+def swing_durations(ref: ControlTrajectory, run: Run) -> np.ndarray:
+    """(n, 2) [s] on ref's grid, per foot (right, left): the duration, lift-off to
+    touch-down, of its swing as planned at that tick (0 when not in swing), as
+    :class:`~.loop.PlanningLoop` has it."""
+    gait = run.scenario.params.gait
+    T = gait.sample_time
+    r = round(ref.rate * T)
+    i = np.arange(ref.n)
+    k = np.minimum(i // r, run.n - 1)
+    _, k_off = _step_starts(run)
+    remaining = np.round(np.asarray(run["t_land"]) / T).astype(int) - np.arange(run.n)
+    samples = (k - k_off[k] + remaining[k]).astype(int)
+    duration = np.array([swing_time(gait, int(q)) for q in samples])
+    _, swing, _ = weight_shares(ref, run)
+    return np.where(swing, duration[:, None], 0.0)
 
 
 def control_trajectory(
@@ -324,6 +415,9 @@ __all__ = [
     "lift",
     "per_sample",
     "poly",
-    "weight_shares",
     "quintic",
+    "SwingLift",
+    "swing_durations",
+    "swing_time",
+    "weight_shares",
 ]

@@ -30,12 +30,14 @@ from ..scenario.files import Scenario
 from .control import (
     FEET,
     ControlTrajectory,
+    SwingLift,
     SwingParams,
     control_trajectory,
-    lift,
     per_sample,
     poly,
     quintic,
+    swing_durations,
+    swing_time,
     weight_shares,
 )
 
@@ -45,8 +47,11 @@ class PlanningLoop:
 
     Call :meth:`sample` at every control tick ``k r`` (``r = rate T``) until
     :attr:`done`, read the references of the coming ticks from :attr:`ref` (and
-    :attr:`swing`, :attr:`since`, :attr:`share`), and :meth:`finish` for the
-    :class:`Run` that was walked.
+    :attr:`swing`, :attr:`since`, :attr:`share`, :attr:`swing_duration`), and
+    :meth:`finish` for the :class:`Run` that was walked. With adaptive step timing each
+    sample's plan says when the swing foot lands: the swing foot's quintic aims at that
+    time, its lift profile stretches to the new duration (a quintic blend takes the jump
+    away by touch-down), and the double support may be skipped.
 
     Args:
         scenario: what to walk.
@@ -60,6 +65,9 @@ class PlanningLoop:
         swing: (n, 2) bool, the foot (right, left) is in swing.
         since: (n, 2) [s] time since its lift-off (0 when not in swing).
         share: (n, 2) [-] its planned share of the weight.
+        swing_duration: (n, 2) [s] the swing's duration as planned at that tick, lift-off
+            to touch-down (0 when not in swing): ``gait.single_support`` with fixed
+            timing, the adapted one's otherwise.
     """
 
     def __init__(
@@ -75,7 +83,7 @@ class PlanningLoop:
         self.apex = (swing if swing is not None else SwingParams()).apex
         self.T = gait.sample_time
         self.r = r = per_sample(rate, self.T)
-        self.ds, self.S = gait.ds_samples, gait.step_samples
+        self.ds, self.S, self.gait = gait.ds_samples, gait.step_samples, gait
         self.h = robot.com_height
         n = scenario.samples * r + 1
 
@@ -101,12 +109,15 @@ class PlanningLoop:
         self.swing = np.zeros((n, 2), dtype=bool)
         self.since = np.zeros((n, 2))
         self.share = np.full((n, 2), 0.5)
+        self.swing_duration = np.zeros((n, 2))
         stance, other = Side(w.side).label, Side(-w.side).label
         self.pose = {  # (x, y, yaw) where each foot's reference rests on the floor
             stance: np.array([*w.stance, w.yaws[1]]),
             other: np.array([*w.previous, w.yaws[0]]),
         }
         self._swing_state: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._lift: SwingLift | None = None  # the swing's height, from its lift-off
+        self._lift_k = 0  # the sample the swing foot lifted at
         self._start: np.ndarray | None = None  # (6,) the current sample's start state
         self._j = np.arange(r + 1)
 
@@ -133,12 +144,12 @@ class PlanningLoop:
         w = self.walker
         if self._start is not None:
             end = w.predict(self._start)
-            lands = w.phase + 1 == w.S and not w.at_rest
+            lands = w.lands
             side = Side(-w.side).label  # the swing foot of the step that ends
             landed = None if feet is None or not lands else np.asarray(feet[side], dtype=float)
             if lands:
                 self.pose[side] = w.target() if landed is None else landed.copy()
-                self._swing_state = None
+                self._swing_state = self._lift = None
             w.end(end, landed)
             acceleration = end[[2, 5]]
         else:
@@ -172,20 +183,28 @@ class PlanningLoop:
         ref.dcom[rows, :2] = s[..., 1]
         ref.ddcom[rows, :2] = s[..., 2]
         ref.cop[rows] = zmp(s, self.h)
-        single = phase >= self.ds and not w.at_rest
+        single = w.single_support and not w.at_rest
         stance, swing = Side(w.side).label, Side(-w.side).label
         ref.phase[rows] = "SS" if single else "DS"
         ref.side[rows] = stance
         into = phase * r + self._j  # control samples into the step
-        lead = np.clip(into / max(self.ds * r, 1), 0.0, 1.0) if not w.at_rest else 0.5
+        if w.at_rest:
+            lead = 0.5
+        else:  # (in single support, 1: also when the double support was skipped)
+            lead = 1.0 if single else np.clip(into / max(self.ds * r, 1), 0.0, 1.0)
         a, b = FEET.index(stance), FEET.index(swing)
         self.share[rows, a], self.share[rows, b] = lead, 1.0 - lead
         self.swing[rows, a], self.swing[rows, b] = False, single
-        self.since[rows, a] = 0.0
-        self.since[rows, b] = (into - self.ds * r) * (T / r) if single else 0.0
+        self.since[rows, a] = self.swing_duration[rows, a] = 0.0
+        if single and self._lift is None:  # lift-off
+            self._lift, self._lift_k = SwingLift(self.apex, r, T), k
+        lifted = k - self._lift_k  # samples in swing so far
+        self.since[rows, b] = (lifted * r + self._j) * (T / r) if single else 0.0
+        remaining = plan.remaining  # samples to touch-down, this one included
+        self.swing_duration[rows, b] = swing_time(self.gait, lifted + remaining) if single else 0.0
         for side in FEET:
             if side == swing and single:
-                self._swing(side, rows, tau, phase, w.target())
+                self._swing(side, rows, tau, remaining, lifted, w.target())
             else:
                 self._hold(side, rows)
 
@@ -199,18 +218,19 @@ class PlanningLoop:
         self.ref.yaw_acceleration[side][rows] = 0.0
 
     def _swing(
-        self, side: str, rows: slice, tau: np.ndarray, phase: int, target: np.ndarray
-    ) -> None:
-        """The swing foot's quintic towards ``target`` (x, y, yaw), at rest on landing."""
+        self, side: str, rows: slice, tau: np.ndarray, remaining: int, lifted: int,
+        target: np.ndarray,
+    ) -> None:  # fmt: skip
+        """The swing foot's quintic towards ``target`` (x, y, yaw), at rest on landing
+        ``remaining`` samples from now; ``lifted`` samples since its lift-off."""
         if self._swing_state is None:  # lift-off: from rest where the foot stands
             self._swing_state = (self.pose[side].copy(), np.zeros(3), np.zeros(3))
         p0, v0, a0 = self._swing_state
-        D = (self.S - phase) * self.T
+        D = remaining * self.T
         pp, vv, aa = poly(quintic(p0, v0, a0, target, D), tau)
         self._swing_state = (pp[-1].copy(), vv[-1].copy(), aa[-1].copy())
-        duration = (self.S - self.ds) * self.T
-        u = ((phase - self.ds) * self.r + self._j) / ((self.S - self.ds) * self.r)
-        z, dz, ddz = lift(u, duration, self.apex)
+        assert self._lift is not None  # set at lift-off
+        z, dz, ddz = self._lift.tick(lifted, lifted + remaining)
         p, v, a = self.ref.feet[side]
         p[rows, :2], v[rows, :2], a[rows, :2] = pp[:, :2], vv[:, :2], aa[:, :2]
         p[rows, 2], v[rows, 2], a[rows, 2] = z, dz, ddz
@@ -228,8 +248,9 @@ class Pattern:
     Attributes:
         scenario: what is walked.
         ref: the references (filled as the loop plans, when it does).
-        swing, since, share: (n, 2) per foot (right, left): in swing, [s] since its
-            lift-off, [-] planned share of the weight.
+        swing, since, share, swing_duration: (n, 2) per foot (right, left): in swing, [s]
+            since its lift-off, [-] planned share of the weight, [s] the swing's planned
+            duration (0 when not in swing).
         push: (n, 2) [N] the horizontal force of the scenario's pushes at each tick:
             ``mass dv / push_duration`` from each push's sample on.
         loop: the planning loop, None when a finished run is replayed.
@@ -242,6 +263,7 @@ class Pattern:
     share: np.ndarray
     push: np.ndarray
     loop: PlanningLoop | None
+    swing_duration: np.ndarray  # (n, 2) [s], see above
     planned: Run | None = None
 
     @classmethod
@@ -260,10 +282,12 @@ class Pattern:
             scenario, loop, planned = source.scenario, None, source
             ref = control_trajectory(source, rate, swing)
             share, swinging, since = weight_shares(ref, source)
+            durations = swing_durations(ref, source)
         elif isinstance(source, Scenario):
             scenario = source
             loop = PlanningLoop(source, rate, swing, solver=solver)
             ref, share, swinging, since = loop.ref, loop.share, loop.swing, loop.since
+            durations = loop.swing_duration
         else:
             raise ParameterError("source", source, "a Scenario (planned in the loop) or a Run")
         dt = 1.0 / rate
@@ -272,7 +296,7 @@ class Pattern:
         for p in scenario.pushes:
             i = round(p.t / dt)
             push[i : i + ticks] += mass * np.asarray(p.dv) / (ticks * dt)
-        return cls(scenario, ref, swinging, since, share, push, loop, planned)
+        return cls(scenario, ref, swinging, since, share, push, loop, durations, planned)
 
     def replans(self, i: int) -> bool:
         """Whether tick ``i`` starts an MPC sample to be planned from the measurements."""

@@ -342,7 +342,7 @@ def replay(
     dof = {s: model.jnt_dofadr[model.joint(f"{s}_x").id] for s in FEET}
     hinge = {s: model.jnt_qposadr[model.joint(f"{s}_yaw").id] for s in FEET}
     offset = {s: np.zeros(3) for s in FEET}  # where a lifting foot is off its plan [m]
-    T_swing = scenario.params.gait.single_support
+    durations = pattern.swing_duration  # [s] each swing's planned duration, per tick
 
     def command(i: int) -> None:
         p = {s: ref.feet[s][0][i].copy() for s in FEET}
@@ -368,6 +368,7 @@ def replay(
             else:
                 # A foot that lifted off away from its plan (it slipped) rejoins the plan
                 # smoothly by touch-down: offset times 1 - smoothstep, at rest at both ends.
+                T_swing = durations[i, k]
                 u = min(swing_time[i, k] / T_swing, 1.0)
                 w = 1 - (10 * u**3 - 15 * u**4 + 6 * u**5)
                 dw = -(30 * u**2 - 60 * u**3 + 30 * u**4) / T_swing

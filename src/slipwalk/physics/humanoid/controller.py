@@ -54,7 +54,8 @@ class Controller:
         params: the ``HumanoidParams``.
         pattern: the control-rate references (the soles' yaws in ``ref.yaw``), the
             planned swing flags and times since lift-off per (right, left).
-        single_support: [s] the planned swing duration.
+        single_support: [s] the gait's swing duration (a tick in swing reads its own
+            planned one, ``pattern.swing_duration``: adaptive step timing).
         rec: the measurements.
         ik: the whole-body IK.
         balance: the DCM feedback.
@@ -75,6 +76,7 @@ class Controller:
         # ticks per MPC sample when the MPC re-plans in the loop (0: a replayed pattern)
         self.r = pattern.loop.r if pattern.loop is not None else 0
         self.swing, self.swing_time, self.T_swing = pattern.swing, pattern.since, single_support
+        self.durations = pattern.swing_duration  # (n, 2) [s], 0 when not in swing
         self.rec, self.ik, self.balance, self.half = rec, ik, balance, half
         self.dt = 1.0 / params.rate
         self.contact = {s: True for s in FEET}  # the sole is held on the floor
@@ -123,14 +125,15 @@ class Controller:
         rec, p = self.rec, self.params
         for k, s in enumerate(FEET):
             since = self.swing_time[i, k]
+            T_swing = self.durations[i, k] or self.T_swing
             if not self.swing[i, k]:
                 self.contact[s] = True
-            elif self.contact[s] and 0 < since < self.T_swing / 2:
+            elif self.contact[s] and 0 < since < T_swing / 2:
                 # the lift-off hold, of the first half of the swing only: past it, this
                 # rule would release an early touch-down the tick after it landed
                 if not rec.loaded(s) or since >= p.liftoff_delay:
                     self.contact[s] = False
-            elif not self.contact[s] and since > self.T_swing / 2 and rec.loaded(s):
+            elif not self.contact[s] and since > T_swing / 2 and rec.loaded(s):
                 self.contact[s] = True
             if not self.contact[s]:
                 self.anchor[s] = None
@@ -168,7 +171,7 @@ class Controller:
                 # A sole that lifted off away from its plan rejoins it by touch-down, in
                 # position and yaw: offset times 1 - smoothstep, at rest at both ends.
                 give[:] = 0.0
-                u = min(self.swing_time[i, k] / self.T_swing, 1.0)
+                u = min(self.swing_time[i, k] / (self.durations[i, k] or self.T_swing), 1.0)
                 w = 1.0 - (10 * u**3 - 15 * u**4 + 6 * u**5)
                 o = self.offset[s]
                 feet[s] = ref.feet[s][0][i] + w * np.array([o[0], o[1], 0.0])
