@@ -1,0 +1,230 @@
+"""Adaptive step timing (issue 20): the MPC also chooses when the swing foot lifts and
+lands. Fixed timing is the paper's to the bit; adapted steps stay in their bounds and keep
+every row of the fixed-timing QP, friction included; the bundled push is lost with fixed
+timing and survived with adaptive timing."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from slipwalk import load, simulate
+from slipwalk.errors import ParameterError
+from slipwalk.mpc import WalkingMPC
+from slipwalk.mpc.costs import terms
+from slipwalk.mpc.gait import layout
+from slipwalk.mpc.terms import Context, Inputs
+from slipwalk.mpc.timing import CostConstant, StepClock, window
+from slipwalk.paper.claims import SCENARIOS
+from slipwalk.params import GaitParams, MPCParams, Weights
+from slipwalk.scenario.closed_loop import COLUMNS
+from slipwalk.scenario.files import Push
+
+GRIPPY, ICE = "push-timing", "push-timing-ice"
+
+
+def _timed(scenario, timing, **gait):
+    params = dataclasses.replace(
+        scenario.params,
+        step_timing=timing,
+        gait=dataclasses.replace(scenario.params.gait, **gait),
+    )
+    return dataclasses.replace(scenario, params=params)
+
+
+def _same(a, b):
+    return [c for c in COLUMNS if c != "solve_us" and not np.array_equal(a[c], b[c])]
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_fixed_reproduces_every_paper_scenario_bit_for_bit(name):
+    """The paper's scenarios (figures 4 to 7): ``step_timing = "fixed"`` is the default's
+    run to the bit, and so is adaptive timing whose window holds the gait's timing alone
+    (one candidate per tick: the same prepared QPs and workspaces, the same per-tick path)."""
+    sc = load(name)
+    assert sc.params.step_timing == "fixed"
+    default = simulate(sc)
+    assert _same(simulate(_timed(sc, "fixed")), default) == []
+    g = sc.params.gait
+    pinned = _timed(
+        sc, "adaptive", min_single_support=g.single_support,
+        max_single_support=g.single_support, min_double_support=g.double_support,
+    )  # fmt: skip
+    again = simulate(pinned)
+    assert _same(again, default) == []
+    for c in default.footsteps:
+        assert np.array_equal(again.footsteps[c], default.footsteps[c]), c
+
+
+def test_the_bundled_push_is_lost_with_fixed_timing_and_survived_with_adaptive():
+    """Bundled push-timing (issue 20's figure): 36 N s to the right at 2.3 s, walking at
+    0.5 m/s on mu_av 0.7."""
+    sc = load(GRIPPY)
+    k = round(sc.pushes[0].t / sc.params.gait.sample_time)
+    fixed, adaptive = simulate(_timed(sc, "fixed")), simulate(sc)
+    assert fixed["degraded"][k:].sum() > 10  # lost: the plans violate the ZMP box
+    assert adaptive["degraded"].sum() == 0 and adaptive["ground_exceeded"].sum() == 0
+    steps = np.diff(adaptive.footsteps["t_land"])
+    assert not np.allclose(steps, sc.params.gait.step_duration)  # the timing did adapt
+
+
+def test_on_ice_timing_helps_less():
+    """push-timing-ice: the same push on mu_av 0.2 is lost with either timing; the
+    adapted steps never ask for more friction than the floor has."""
+    sc = load(ICE)
+    k = round(sc.pushes[0].t / sc.params.gait.sample_time)
+    for run in (simulate(_timed(sc, "fixed")), simulate(sc)):
+        assert run["degraded"][k:].sum() > 0
+        assert run["ground_exceeded"].sum() == 0
+
+
+def _adapted_runs():
+    """Adapted runs: the bundled pair and pushes of every direction at several phases."""
+    out = [simulate(load(GRIPPY)), simulate(load(ICE))]
+    base = load(GRIPPY)
+    for mu in (0.7, 0.25):
+        for t, dv in ((2.0, (0.0, 0.45)), (2.1, (0.5, 0.0)), (2.4, (0.0, -0.3)), (2.6, (-0.4, 0.2))):
+            sc = dataclasses.replace(
+                base, pushes=(Push(t, dv),),
+                friction=dataclasses.replace(base.friction, mu=(mu,)),
+            )  # fmt: skip
+            out.append(simulate(sc, keep_plans=True))
+    return out
+
+
+@pytest.fixture(scope="module")
+def adapted():
+    return _adapted_runs()
+
+
+def test_adapted_landing_times_stay_within_their_bounds(adapted):
+    g = load(GRIPPY).params.gait
+    T = g.sample_time
+    changed = 0
+    for run in adapted:
+        lands = np.round(run.footsteps["t_land"] / T).astype(int)
+        single = run["phase"] == "SS"
+        for a, b in zip(lands[:-1], lands[1:]):
+            ss, ds = int(single[a:b].sum()), int((~single[a:b]).sum())
+            assert g.min_ss_samples <= ss <= g.max_ss_samples, (a, b)
+            assert g.min_ds_samples <= ds <= g.ds_samples, (a, b)
+            assert not single[a:b][:ds].any()  # the double support first, then single
+            changed += (ss, ds) != (g.ss_samples, g.ds_samples)
+        # each sample's planned landing is ahead of it, and the next landing is the plan's
+        k = np.arange(run.n)
+        ahead = np.round(run["t_land"] / T).astype(int) - k
+        assert (ahead >= 1).all()
+        for land in lands[1:]:
+            if land <= run.n:
+                assert round(run["t_land"][land - 1] / T) == land
+    assert changed >= 5  # the timing adapted in these runs
+
+
+def test_the_friction_rows_hold_at_every_sample_of_adapted_runs(adapted):
+    """On every executed sample the required friction is inside the floor's pyramid; on
+    every sample of every verified plan's horizon, inside the pyramid it was told."""
+    inner = MPCParams().cone.inner_factor
+    for run in adapted:
+        mu = run["mu_ground"]
+        for ax in "xy":
+            assert np.all(np.abs(run[f"rcof_{ax}"]) <= inner * mu + 1e-9), ax
+        for plan in run.plans:
+            if plan.status != "optimal":
+                continue
+            assert np.all(np.abs(plan.rcof) <= inner * plan.mu[:, None] + 1e-6)
+
+
+def test_each_tick_keeps_the_cheapest_candidate():
+    sc = load(GRIPPY)
+    mpc = WalkingMPC(sc.params)
+    run = simulate(sc, mpc=mpc, keep_plans=True)
+    k = round(sc.pushes[0].t / sc.params.gait.sample_time)
+    plan = run.plans[k]
+    clock = StepClock(sc.params.gait, 0)
+    clock.timing, clock.walked = (0, 1, 1, 5), 4  # the push's tick: the step ends with it
+    costs = {}
+    for timing in clock.candidates():
+        alone = mpc.solve_timed(plan.theta.copy(), int(plan.ctx.side), (timing,))
+        if alone.status == "optimal":
+            costs[timing] = alone.cost
+    assert len(costs) >= 2 and plan.timing == min(costs, key=costs.get)
+    assert plan.cost == pytest.approx(min(costs.values()), rel=1e-12)
+
+
+@pytest.mark.parametrize("weights", [Weights(), Weights(beta=1.0, gamma=100.0, delta=1.0)])
+def test_the_cost_is_the_sum_of_its_terms_for_every_layout(weights):
+    """J = QP objective + CostConstant equals the terms evaluated directly, so the costs
+    of different timings compare."""
+    params = MPCParams(weights=weights, step_timing="adaptive")
+    rng = np.random.default_rng(3)
+    for timing in ((1, 6, 1, 5), (0, 3, 0, 2), (1, 2, 1, 8), (0, 1, 0, 5)):
+        ctx = Context.create(params, 1 - timing[0], 1, timing)
+        c = CostConstant.probe(ctx)
+        from slipwalk.mpc.qp import ParametricQP
+
+        pqp = ParametricQP.probe(ctx)
+        for _ in range(3):
+            theta = np.concatenate([rng.normal(size=12), np.full(12, 0.5)])
+            u = rng.normal(size=pqp.n)
+            g = pqp.data(theta)[0]
+            J = 0.5 * u @ pqp.H @ u + g @ u + c.value(theta)
+            direct = sum(
+                w / 2 * np.sum((t.M @ u + t.e) ** 2)
+                for w, t in terms(ctx, Inputs.from_theta(theta))
+            )
+            assert J == pytest.approx(direct, rel=1e-9)
+
+
+def test_layouts_of_adapted_steps():
+    g = GaitParams()
+    for phase in range(g.step_samples):  # the fixed timing's, as a remaining count
+        a, b = layout(g, phase), layout(g, phase, g.step_samples - phase, 1, 5)
+        assert np.array_equal(a.weights, b.weights) and np.array_equal(a.step, b.step)
+    lay = layout(g, 1, 2, 0, 2)  # land in 2, no double support after, then 2 single samples
+    # (the third step would need a third footstep: the second stays the support)
+    assert list(lay.step) == [0, 0, 1, 1, 2, 2, 2, 2, 2, 2, 2, 2]
+    assert list(lay.double_support) == [0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0]
+    lay = layout(g, 0, 9, 1, 5)  # a long step: double support, then 8 single samples
+    assert list(lay.step) == [0] * 9 + [1] * 3
+    assert list(lay.double_support) == [1] + [0] * 8 + [1, 0, 0]
+
+
+def test_the_clock_keeps_its_window_and_compares_only_when_disturbed():
+    g = GaitParams()
+    clock = StepClock(g)
+    assert clock.timing == (1, 6, 1, 5)
+    for timing in clock.candidates():
+        left, r, nd, ns = timing
+        assert left in (0, 1) and nd in (0, 1) and ns in (2, 5)
+        lo, hi = window(g, left, 0)
+        assert lo <= r <= hi
+    assert clock.candidates()[0] == (1, 6, 1, 5)
+    assert not clock.more(0.1)  # the first tick: nothing to compare with
+    assert clock.more(None)  # no optimum: compare
+    clock.chose((1, 6, 1, 5), 0.1)
+    assert not clock.more(0.12) and clock.more(1.0)
+    assert not clock.advance() and clock.timing == (0, 5, 1, 5) and clock.single
+    clock.chose((0, 1, 0, 2), None)  # softened: the next tick compares
+    assert clock.more(0.01)
+    assert clock.lands and clock.advance() and clock.timing == (0, 2, 1, 5)
+
+
+def test_bad_settings_are_named():
+    with pytest.raises(ParameterError, match="mpc.step_timing"):
+        MPCParams(step_timing="sometimes")
+    with pytest.raises(ParameterError, match="gait.max_single_support"):
+        GaitParams(min_single_support=0.5, max_single_support=0.4)
+    with pytest.raises(ParameterError, match="gait.single_support"):
+        MPCParams(gait=GaitParams(min_single_support=0.6), step_timing="adaptive")
+    with pytest.raises(ParameterError, match="gait.min_single_support"):
+        MPCParams(gait=GaitParams(min_single_support=0.25), step_timing="adaptive")
+    with pytest.raises(ParameterError, match="gait.min_double_support"):
+        GaitParams(min_double_support=0.2)
+    with pytest.raises(ParameterError, match="mpc.step_timing"):
+        MPCParams(velocity_tracking="stride", step_timing="adaptive")
+    # a fixed-timing gait whose T does not divide the adaptive bounds: not checked
+    GaitParams(sample_time=0.15, single_support=0.45, double_support=0.15, horizon=8)
+    sc = load(GRIPPY)
+    turned = dataclasses.replace(sc, start=dataclasses.replace(sc.start, yaw=0.3))
+    with pytest.raises(ParameterError, match="mpc.step_timing"):
+        simulate(turned)  # the oriented MPC plans a turned walk: fixed timing only
