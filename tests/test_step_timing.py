@@ -228,3 +228,81 @@ def test_bad_settings_are_named():
     turned = dataclasses.replace(sc, start=dataclasses.replace(sc.start, yaw=0.3))
     with pytest.raises(ParameterError, match="mpc.step_timing"):
         simulate(turned)  # the oriented MPC plans a turned walk: fixed timing only
+
+
+def _lipm_loop(scenario, rate=1000.0):
+    """A PlanningLoop fed the exact LIPM state (pushes as simulate applies them); the
+    feet land where their references end."""
+    from slipwalk.physics.control import FEET
+    from slipwalk.physics.loop import PlanningLoop
+
+    loop = PlanningLoop(scenario, rate)
+    T = scenario.params.gait.sample_time
+    pushes = {round(p.t / T): np.array(p.dv) for p in scenario.pushes}
+    com = np.zeros(6)
+    while not loop.done:
+        k = loop.k + 1
+        if k in pushes:
+            com[[1, 4]] += pushes[k]
+        i = k * loop.r
+        feet = {s: np.array([*loop.ref.feet[s][0][i, :2], loop.ref.yaw[s][i]]) for s in FEET}
+        loop.sample(com[[0, 3]], com[[1, 4]], feet)
+        com = loop.walker.predict(com)
+    return loop, loop.finish()
+
+
+def test_the_physics_loop_carries_the_adapted_timing():
+    """PlanningLoop on the LIPM is simulate's adapted run, and its online references are
+    the offline ones of that run: the swing aims at each plan's landing time, the lift
+    stretches to the new duration and is back on the floor at every touch-down."""
+    from slipwalk.physics.control import FEET, control_trajectory, swing_durations, weight_shares
+
+    # a forward push of 30 N s in single support: the swing is cut short while in the air
+    sc = dataclasses.replace(load(GRIPPY), pushes=(Push(2.1, (0.5, 0.0)),))
+    run = simulate(sc)
+    assert run["degraded"].sum() == 0
+    loop, walked = _lipm_loop(sc)
+    for c in ("com_x", "com_y", "target_x", "target_y", "t_land"):
+        np.testing.assert_allclose(walked[c], run[c], atol=1e-9, err_msg=c)
+    np.testing.assert_allclose(walked.footsteps["t_land"], run.footsteps["t_land"], atol=1e-12)
+    ref = control_trajectory(run, 1000.0)
+    for s in FEET:
+        for q in range(3):
+            np.testing.assert_allclose(loop.ref.feet[s][q], ref.feet[s][q], atol=1e-8)
+    share, swing, since = weight_shares(ref, run)
+    assert np.array_equal(loop.swing, swing)
+    np.testing.assert_allclose(loop.since, since, atol=1e-12)
+    np.testing.assert_allclose(loop.share, share, atol=1e-12)
+    np.testing.assert_allclose(loop.swing_duration, swing_durations(ref, run), atol=1e-12)
+    # every touch-down: the swinging sole is on the floor, at rest, where it lands
+    T, r = sc.params.gait.sample_time, loop.r
+    for j, t in enumerate(run.footsteps["t_land"][1:], start=1):
+        i = round(t / T) * r
+        side = str(run.footsteps["side"][j])
+        p, v, a = ref.feet[side]
+        assert abs(p[i, 2]) < 1e-12 and np.abs(v[i]).max() < 1e-9
+        assert p[i, :2] == pytest.approx([run.footsteps["x"][j], run.footsteps["y"][j]])
+        assert np.all(p[i - r : i, 2] >= -1e-12)  # (lifted before it)
+    # the swing durations the plans gave differ from the gait's, and the lift follows them
+    durations = loop.swing_duration[loop.swing]
+    assert set(np.round(durations, 6)) > {sc.params.gait.single_support}
+    d, sw = loop.swing_duration, loop.swing
+    assert np.any((np.diff(d, axis=0) != 0) & sw[1:] & sw[:-1])  # changed in the air
+    z = np.concatenate([ref.feet[s][0][:, 2] for s in FEET])
+    assert z.max() <= 1.2 * 0.05 and np.all(z >= -1e-9)
+
+
+def test_the_point_mass_biped_walks_adapted_timing():
+    """The MuJoCo replay planned in the loop: a 54 N s push (measured one sample after it
+    starts, so larger than the LIPM's 36) is lost with fixed timing and survived with
+    adaptive timing, 0.2 s steps, without a fall."""
+    pytest.importorskip("mujoco")
+    from slipwalk.physics.replay import replay
+
+    sc = dataclasses.replace(load(GRIPPY), pushes=(Push(2.3, (0.0, -0.9)),))
+    fixed, adaptive = replay(_timed(sc, "fixed")), replay(sc)
+    assert not fixed.fell and not adaptive.fell
+    assert fixed.run["degraded"].sum() > 10 and adaptive.run["degraded"].sum() == 0
+    steps = np.diff(adaptive.run.footsteps["t_land"])
+    assert steps.min() == pytest.approx(0.2)  # the shortest step the gait allows
+    assert np.nanmax(adaptive.com_error) < 0.05
