@@ -83,7 +83,12 @@ def _adapted_runs():
     out = [simulate(load(GRIPPY)), simulate(load(ICE))]
     base = load(GRIPPY)
     for mu in (0.7, 0.25):
-        for t, dv in ((2.0, (0.0, 0.45)), (2.1, (0.5, 0.0)), (2.4, (0.0, -0.3)), (2.6, (-0.4, 0.2))):
+        for t, dv in (
+            (2.0, (0.0, 0.45)),
+            (2.1, (0.5, 0.0)),
+            (2.4, (0.0, -0.3)),
+            (2.6, (-0.4, 0.2)),
+        ):
             sc = dataclasses.replace(
                 base, pushes=(Push(t, dv),),
                 friction=dataclasses.replace(base.friction, mu=(mu,)),
@@ -198,7 +203,7 @@ def test_the_clock_keeps_its_window_and_compares_only_when_disturbed():
         assert left in (0, 1) and nd in (0, 1) and ns in (2, 5)
         lo, hi = window(g, left, 0)
         assert lo <= r <= hi
-    assert clock.candidates()[0] == (1, 6, 1, 5)
+    assert next(clock.candidates()) == (1, 6, 1, 5)
     assert not clock.more(0.1)  # the first tick: nothing to compare with
     assert clock.more(None)  # no optimum: compare
     clock.chose((1, 6, 1, 5), 0.1)

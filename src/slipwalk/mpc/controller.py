@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from typing import cast
 
 import numpy as np
@@ -441,11 +441,11 @@ class WalkingMPC:
         self,
         theta: np.ndarray,
         side: int,
-        timings: tuple[tuple[int, int, int, int], ...],
+        timings: Iterable[tuple[int, int, int, int]],
         more: Callable[[float | None], bool] | None = None,
     ) -> Plan:
-        """:meth:`solve` for the adapted steps ``timings`` (the planned one first, see
-        :class:`timing.StepClock`): the verified plan of least cost ``J`` (the QP's
+        """:meth:`solve` for the adapted steps ``timings`` (the planned one first; any
+        iterable, taken lazily: :meth:`timing.StepClock.candidates`): the verified plan of least cost ``J`` (the QP's
         objective plus :class:`timing.CostConstant`), its timing in :attr:`Plan.timing`
         and ``J`` in :attr:`Plan.cost`. ``more(J)`` (J of the first, None if it has no
         optimum) says whether the others are solved too (None: always). If no candidate
@@ -471,7 +471,7 @@ class WalkingMPC:
                 if math.isfinite(cost):
                     found.append((cost, len(found), entry, qp, sol))
             if first is None:
-                first = (entry, qp, sol)
+                first = (entry, qp, sol, timing)
                 if more is not None and not more(cost):
                     break
         for cost, _, entry, qp, sol in sorted(found, key=lambda f: f[:2]):
@@ -482,10 +482,10 @@ class WalkingMPC:
                 )  # fmt: skip
         if first is None:
             raise ParameterError("timings", timings, "at least one step timing (timing.StepClock)")
-        entry, qp, sol = first
+        entry, qp, sol, timing = first
         if self.on_infeasible == "raise":
             problem = self._problem(qp, sol) or "no candidate step timing verified"
-            where = f"timing {timings[0]}, stance {Side(side).label}"
+            where = f"timing {timing}, stance {Side(side).label}"
             raise SolveError(f"{problem} ({where})", sol.status, qp, sol, _worst(qp, sol))
         plan = self._soften(qp, sol, theta, entry.ctx)
         plan.solve_time += spent - sol.solve_time

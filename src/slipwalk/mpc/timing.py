@@ -20,6 +20,7 @@ candidate is ``r = 1``.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -77,18 +78,19 @@ class StepClock:
         """Whether the sample planned last is a single-support one."""
         return self.timing[0] == 0
 
-    def candidates(self) -> tuple[Timing, ...]:
+    def candidates(self) -> Iterator[Timing]:
         """The planned timing (its landing clipped into :func:`window`) first, then the
         others a disturbed tick compares: every landing time of the window (nearest
         first); in double support, also with the double support ended now (if
         ``min_double_support`` allows: the swing foot lifts at once); each with the next
-        step's double and single support as planned or the shortest allowed."""
+        step's double and single support as planned or the shortest allowed. Lazily:
+        an undisturbed tick takes the first alone."""
         g = self.gait
         left, remaining, nd, ns = self.timing
         lo, hi = window(g, left, self.walked)
         r = min(max(remaining, lo), hi)
         first = (left, r, nd, ns)
-        out = [first]
+        yield first
         nexts = [(d, q) for d in dict.fromkeys((nd, g.min_ds_samples))
                  for q in dict.fromkeys((ns, g.min_ss_samples))]  # fmt: skip
         elapsed = g.ds_samples - left  # double-support samples walked (left > 0)
@@ -96,8 +98,9 @@ class StepClock:
         for lift in lifts:
             lo, hi = window(g, lift, self.walked)
             for q in sorted(range(lo, hi + 1), key=lambda q: (abs(q - r), q)):
-                out += [(lift, q, d, s) for d, s in nexts if (lift, q, d, s) != first]
-        return tuple(out)
+                for d, s in nexts:
+                    if (lift, q, d, s) != first:
+                        yield (lift, q, d, s)
 
     def more(self, cost: float | None) -> bool:
         """Whether a tick whose planned timing costs ``cost`` (None: no optimum) compares

@@ -1,4 +1,5 @@
-"""Beyond the paper: the bundled turning, sideways and footstep-plan walks (issue 10).
+"""Beyond the paper: the bundled turning, sideways and footstep-plan walks (issue 10), and
+the same push with fixed and adaptive step timing on a grippy floor and on ice (issue 20).
 
 ``reproduce`` runs them after the paper's scenarios and puts each figure in its report
 with a line of numbers measured from the runs (nothing typed in here but the windows).
@@ -6,6 +7,7 @@ with a line of numbers measured from the runs (nothing typed in here but the win
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -13,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..scenario import Run, metrics
+from ..scenario import Run, Scenario, load, metrics
 
 TURN_STRAIGHT = (2.4, 5.0)  # [s] the circles' straight walk, after the start
 TURN_STEADY = (9.0, 20.0)  # [s] their steady turn (it starts at 5 s)
@@ -38,8 +40,42 @@ EXTRAS: tuple[Extra, ...] = (
     Extra("turn-s-curve", ("s-curve-oil",), "an S-curve through an oily strip"),
     Extra("turn-sideways", ("sideways-stride",), "sideways and omnidirectional walking, stride tracking"),
     Extra("turn-plan", ("plan-turn-in-place",), "a fixed footstep plan: turn in place, walk, stop"),
+    Extra(
+        "push-timing", ("push-timing", "push-timing-ice"),
+        "the same 36 N s lateral push at 2.3 s with fixed step timing and with adaptive "
+        "timing, on a grippy floor (mu_av 0.7) and on ice (mu_av 0.2)",
+    ),
 )  # fmt: skip
+FIXED = "-fixed"  # a bundled adaptive scenario's fixed-timing twin: its name + this
 SCENARIOS: tuple[str, ...] = tuple(dict.fromkeys(n for e in EXTRAS for n in e.scenarios))
+TIMING_SPAN = (1.2, 6.0)  # [s] the top view of the push-timing figure
+
+
+def scenarios() -> list[Scenario]:
+    """Every scenario the figures are drawn from: the bundled ones, and the fixed-timing
+    twin (``name + FIXED``) of each that adapts its step timing."""
+    out = []
+    for name in SCENARIOS:
+        sc = load(name)
+        out.append(sc)
+        if sc.params.step_timing == "adaptive":
+            params = dataclasses.replace(sc.params, step_timing="fixed")
+            out.append(dataclasses.replace(sc, name=name + FIXED, params=params))
+    return out
+
+
+def _lost(run: Run) -> tuple[int, float]:
+    """(degraded samples from the push on, [-] largest required friction / the floor's)."""
+    k = round(run.scenario.pushes[0].t / run.scenario.params.gait.sample_time)
+    need = np.hypot(run["rcof_x"], run["rcof_y"]) / run["mu_ground"]
+    return int(run["degraded"][k:].sum()), float(need.max())
+
+
+def _steps(run: Run, after: float) -> str:
+    """The durations [s] of the first steps that land after ``after`` [s]."""
+    t = run.footsteps["t_land"]
+    d = np.diff(t)[t[1:] > after][:3]
+    return ", ".join(f"{x:.1f}" for x in d)
 
 
 def _forward(run: Run, span: tuple[float, float]) -> float:
@@ -107,6 +143,19 @@ def measured(extra: Extra, runs: dict[str, Run]) -> str:
         return (
             "Mean over whole strides, (vx [m/s], vy [m/s], wz [rad/s]): " + "; ".join(parts) + "."
         )
+    if extra.name == "push-timing":
+        parts = []
+        for name in extra.scenarios:
+            adaptive, fixed = runs[name], runs[name + FIXED]
+            t = adaptive.scenario.pushes[0].t
+            (lost_f, _), (lost_a, need) = _lost(fixed), _lost(adaptive)
+            mu = adaptive.scenario.friction.mu[0]
+            parts.append(
+                f"mu_av {mu:g}: {lost_f} degraded samples after the push with fixed timing, "
+                f"{lost_a} with adaptive timing (steps of {_steps(adaptive, t)} s after the "
+                f"push), required friction at most {need:.2f} of the floor's"
+            )
+        return "; ".join(parts) + "."
     plan = np.array([(s.x, s.y, s.yaw) for s in first.scenario.footsteps])
     fs = first.footsteps
     landed = np.column_stack([fs["x"][1:], fs["y"][1:], fs["yaw"][1:]])
@@ -129,6 +178,14 @@ def draw(extra: Extra, runs: dict[str, Run], out: Path, formats: Sequence[str]) 
     from .. import plotting
 
     run = runs[extra.scenarios[0]]
+    if extra.name == "push-timing":
+        cases = [
+            (f"{'ice' if i else 'grippy floor'}, mu_av {runs[n].scenario.friction.mu[0]:g}",
+             {"fixed": runs[n + FIXED], "adaptive": runs[n]})
+            for i, n in enumerate(extra.scenarios)
+        ]  # fmt: skip
+        fig = plotting.step_timing(cases, caption(extra), TIMING_SPAN)
+        return plotting.save(fig, out / extra.name, formats)
     compare = None
     if len(extra.scenarios) > 1:
         compare = ("grippy floor", runs[extra.scenarios[1]])
@@ -136,4 +193,4 @@ def draw(extra: Extra, runs: dict[str, Run], out: Path, formats: Sequence[str]) 
     return plotting.save(fig, out / extra.name, formats)
 
 
-__all__ = ["EXTRAS", "SCENARIOS", "Extra", "caption", "draw", "measured"]
+__all__ = ["EXTRAS", "FIXED", "SCENARIOS", "Extra", "caption", "draw", "measured", "scenarios"]

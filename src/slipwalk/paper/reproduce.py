@@ -84,7 +84,7 @@ def reproduce(
     replay = mujoco and importlib.util.find_spec("mujoco") is not None
     steps = (
         len(claims.SCENARIOS)
-        + len(beyond.SCENARIOS)
+        + len(beyond.scenarios())
         + len(FIGURES)
         + len(beyond.EXTRAS)
         + (1 if replay else 0)
@@ -111,7 +111,7 @@ def _reproduce(
     out: Path, solver: str, tick: tqdm, jobs: int | None, replay: bool, started: float
 ) -> Reproduction:
     runs = _runs(claims.SCENARIOS, out, solver, tick)
-    extras = _runs(beyond.SCENARIOS, out, solver, tick)  # turning, sideways, a plan
+    extras = _runs(beyond.scenarios(), out, solver, tick)  # turning, timing, their twins
     results = claims.evaluate({n: RunData.from_run(r) for n, r in runs.items()})
     rep = Reproduction(out, next(iter(runs.values())).solver, runs, results, beyond=extras)
     rep.captions = {f.name: caption(f, runs) for f in FIGURES}
@@ -145,11 +145,14 @@ def _reproduce(
 
 
 def _runs(names, out: Path, solver: str, tick: tqdm) -> dict[str, Run]:
-    """Run each scenario of ``names`` and write its files into ``out/<name>/``."""
+    """Run each scenario of ``names`` (names or scenarios) and write its files into
+    ``out/<name>/``."""
     runs = {}
-    for name in names:
+    for entry in names:
+        scenario = load(entry) if isinstance(entry, str) else entry
+        name = scenario.name
         tick.set_postfix_str(f"running {name}")
-        run = simulate(load(name), solver=solver)
+        run = simulate(scenario, solver=solver)
         folder = out / name
         folder.mkdir(exist_ok=True)
         write_run(run, folder)

@@ -2,12 +2,14 @@
 
 ``base`` holds what every figure shares (layout in inches, atomic saving); one module
 per kind of figure: ``runs`` (closed-loop runs, the paper's figures), ``validation``
-(MuJoCo replays), ``humanoid`` (humanoid runs, frame strips).
+(MuJoCo replays), ``humanoid`` (humanoid runs, frame strips), ``timing`` (fixed against
+adaptive step timing).
 """
 
 from .base import save
 from .humanoid import frame_strip, humanoid_run, humanoid_runs
 from .runs import delta_sweep, feet_com_zmp, overview, three_panels, top_view, turning_panels
+from .timing import step_timing
 from .validation import validation
 
 __all__ = [
@@ -18,6 +20,7 @@ __all__ = [
     "humanoid_runs",
     "overview",
     "save",
+    "step_timing",
     "three_panels",
     "top_view",
     "turning_panels",

@@ -560,6 +560,92 @@ def turning_section(repeat: int = 5, progress: bool | None = None) -> Section:
     )
 
 
+TIMING_CASES = (("paper-s2", 0.1), ("push-timing", 0.1), ("paper-s2", 0.05), ("push-timing", 0.05))
+
+
+def finer(scenario: Scenario, T: float) -> Scenario:
+    """``scenario`` at sample time ``T`` [s]: the same timings, horizon (in seconds) and
+    step bounds, more samples."""
+    g = scenario.params.gait
+    if T == g.sample_time:
+        return scenario
+    S, N = round(g.step_duration / T), round(g.horizon * g.sample_time / T)
+    gait = dataclasses.replace(g, sample_time=T, horizon=N, footsteps=(S + N - 2) // S)
+    params = dataclasses.replace(scenario.params, gait=gait)
+    return dataclasses.replace(scenario, name=f"{scenario.name}-T{T:g}", params=params)
+
+
+def timing_section(repeat: int = 5, progress: bool | None = None) -> Section:
+    """Adaptive step timing against the fixed timing (issue 20): each case's median and
+    mean iteration of the internal loop with ``step_timing = "adaptive"`` and with
+    ``"fixed"``, interleaved round by round in this run, and how many QPs an adaptive tick
+    solved (one while undisturbed; every candidate timing after a push)."""
+    rows, data = [], []
+    with bar(len(TIMING_CASES), "bench: step timing", "case", progress) as b:
+        for name, T in TIMING_CASES:
+            base = finer(load(name), T)
+            pairs = []
+            for timing in ("fixed", "adaptive"):
+                sc = dataclasses.replace(
+                    base, params=dataclasses.replace(base.params, step_timing=timing)
+                )
+                pairs.append((sc, WalkingMPC(sc.params).prepare()))
+            solved: list[int] = []
+            adaptive = pairs[1][1]
+            plain = adaptive.solve_timed
+
+            def counted(theta, side, timings, more=None, _plain=plain):
+                solved.append(0)
+
+                def each():
+                    for timing in timings:
+                        solved[-1] += 1
+                        yield timing
+
+                return _plain(theta, side, each(), more)
+
+            for scenario, mpc in pairs:  # warm-up (and every QP an escalation uses)
+                simulate(scenario, mpc=mpc)
+            times: list[list[np.ndarray]] = [[], []]
+            for _ in range(repeat):
+                for i, (scenario, mpc) in enumerate(pairs):
+                    times[i].append(_iterations(simulate(scenario, mpc=mpc)))
+            adaptive.solve_timed = counted  # type: ignore[method-assign]
+            simulate(pairs[1][0], mpc=adaptive)
+            del adaptive.solve_timed
+            fixed, adapt = (np.concatenate(t) for t in times)
+            med = lambda a: float(np.median(a))  # noqa: E731
+            row = {
+                "scenario": name, "sample_time": T, "fixed_us": med(fixed),
+                "adaptive_us": med(adapt), "ratio": med(adapt) / med(fixed),
+                "mean_ratio": float(adapt.mean() / fixed.mean()),
+                "p99_ratio": float(np.percentile(adapt, 99) / np.percentile(fixed, 99)),
+                "qps_per_tick": float(np.mean(solved)), "max_qps": int(max(solved)),
+                "compared": float(np.mean(np.array(solved) > 1)),
+            }  # fmt: skip
+            data.append(row)
+            rows.append(
+                [name, f"{T:g}", f"{row['fixed_us']:.1f}", f"{row['adaptive_us']:.1f}",
+                 _x(row["ratio"]), _x(row["mean_ratio"]), _x(row["p99_ratio"]),
+                 f"{row['qps_per_tick']:.2f}", str(row["max_qps"]),
+                 f"{100 * row['compared']:.0f}%"]
+            )  # fmt: skip
+            b.update()
+    return Section(
+        "step_timing",
+        "Adaptive step timing against fixed, internal loop [us], same run",
+        ["scenario", "T [s]", "fixed", "adaptive", "median", "mean", "p99", "QPs/tick",
+         "max QPs", "compared"],
+        rows,
+        {"cases": data},
+        [
+            "median, mean, p99: adaptive / fixed per tick; QPs/tick: QPs an adaptive tick "
+            "solved, on average and at most; compared: ticks that solved every candidate "
+            "timing (a cost rise: the push, a new command)"
+        ],
+    )  # fmt: skip
+
+
 def humanoid_section(scenario: str = "talos-s2", ground: float = 0.56) -> Section | None:
     """Wall time of a humanoid walk without video: ``scenario`` (12 s) on a floor of
     ``ground`` everywhere (so that it walks to the end), planned, then walked by its robot
@@ -769,6 +855,7 @@ def run(
                 b.update()
     sections = [scaling_section(progress=progress)] if scaling else []
     sections.append(turning_section(repeat, progress))
+    sections.append(timing_section(repeat, progress))
     sections.append(reproduce_section(repeat))
     if sweeps and _has_dask():
         sections.append(sweep_section(progress=progress))
