@@ -50,6 +50,7 @@ nav:
       - Reproducing the paper: guide/reproduce.md
       - Validation in MuJoCo: guide/validate.md
       - A humanoid walks it (Talos): guide/humanoid.md
+      - Step timing: guide/step-timing.md
       - Failure handling: guide/failures.md
       - Stress campaign: guide/stress.md
       - Sweeps and the friction-speed envelope: guide/sweeps.md

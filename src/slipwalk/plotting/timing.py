@@ -40,7 +40,7 @@ def _phases(ax, runs: dict[str, Run], label: bool) -> None:
     """(b) each timing's support phases over time: single support as a bar of the stance
     foot's colour, double support blank; a tick at every landing, the step's duration
     above it; degraded plans (a hard constraint violated) hatched in red."""
-    for row, (timing, run) in enumerate(runs.items()):
+    for row, run in enumerate(runs.values()):
         T = run.scenario.params.gait.sample_time
         y = len(runs) - 1 - row
         single = run["phase"] == "SS"

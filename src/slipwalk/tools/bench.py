@@ -560,6 +560,22 @@ def turning_section(repeat: int = 5, progress: bool | None = None) -> Section:
     )
 
 
+class _Counted:
+    """:meth:`WalkingMPC.solve_timed` of ``mpc``, counting the QPs each tick solves."""
+
+    def __init__(self, mpc: WalkingMPC) -> None:
+        self.solve, self.solved = mpc.solve_timed, []  # type: list[int]
+
+    def __call__(self, theta, side, timings, more=None):
+        self.solved.append(0)
+        return self.solve(theta, side, self._each(timings), more)
+
+    def _each(self, timings):
+        for timing in timings:
+            self.solved[-1] += 1
+            yield timing
+
+
 TIMING_CASES = (("paper-s2", 0.1), ("push-timing", 0.1), ("paper-s2", 0.05), ("push-timing", 0.05))
 
 
@@ -576,43 +592,36 @@ def finer(scenario: Scenario, T: float) -> Scenario:
 
 
 def timing_section(repeat: int = 5, progress: bool | None = None) -> Section:
-    """Adaptive step timing against the fixed timing (issue 20): each case's median and
-    mean iteration of the internal loop with ``step_timing = "adaptive"`` and with
-    ``"fixed"``, interleaved round by round in this run, and how many QPs an adaptive tick
-    solved (one while undisturbed; every candidate timing after a push)."""
+    """Adaptive step timing against the fixed timing (issue 20): each case's median,
+    mean and p99 iteration of the internal loop with ``step_timing = "adaptive"``, and
+    with ``"fixed"`` on the same walk without its pushes, interleaved round by round in
+    this run; and how many QPs an adaptive tick solved (one while undisturbed; every
+    candidate timing after a push)."""
     rows, data = [], []
     with bar(len(TIMING_CASES), "bench: step timing", "case", progress) as b:
         for name, T in TIMING_CASES:
             base = finer(load(name), T)
             pairs = []
-            for timing in ("fixed", "adaptive"):
+            for timing, pushes in (("fixed", ()), ("adaptive", base.pushes)):
+                # the fixed reference walks without the pushes: its ticks are never the
+                # softened re-solves of a push it loses (push-timing's fixed twin does)
                 sc = dataclasses.replace(
-                    base, params=dataclasses.replace(base.params, step_timing=timing)
-                )
+                    base, pushes=pushes,
+                    params=dataclasses.replace(base.params, step_timing=timing),
+                )  # fmt: skip
                 pairs.append((sc, WalkingMPC(sc.params).prepare()))
-            solved: list[int] = []
             adaptive = pairs[1][1]
-            plain = adaptive.solve_timed
-
-            def counted(theta, side, timings, more=None, _plain=plain):
-                solved.append(0)
-
-                def each():
-                    for timing in timings:
-                        solved[-1] += 1
-                        yield timing
-
-                return _plain(theta, side, each(), more)
-
             for scenario, mpc in pairs:  # warm-up (and every QP an escalation uses)
                 simulate(scenario, mpc=mpc)
             times: list[list[np.ndarray]] = [[], []]
             for _ in range(repeat):
                 for i, (scenario, mpc) in enumerate(pairs):
                     times[i].append(_iterations(simulate(scenario, mpc=mpc)))
-            adaptive.solve_timed = counted  # type: ignore[method-assign]
+            counter = _Counted(adaptive)
+            adaptive.solve_timed = counter  # type: ignore[method-assign]
             simulate(pairs[1][0], mpc=adaptive)
             del adaptive.solve_timed
+            solved = counter.solved
             fixed, adapt = (np.concatenate(t) for t in times)
             med = lambda a: float(np.median(a))  # noqa: E731
             row = {
@@ -639,9 +648,9 @@ def timing_section(repeat: int = 5, progress: bool | None = None) -> Section:
         rows,
         {"cases": data},
         [
-            "median, mean, p99: adaptive / fixed per tick; QPs/tick: QPs an adaptive tick "
-            "solved, on average and at most; compared: ticks that solved every candidate "
-            "timing (a cost rise: the push, a new command)"
+            "median, mean, p99: adaptive / fixed per tick (fixed: the same walk without its "
+            "pushes); QPs/tick: QPs an adaptive tick solved, on average and at most; "
+            "compared: ticks that solved every candidate timing (a cost rise: the push)"
         ],
     )  # fmt: skip
 
