@@ -37,6 +37,13 @@ def add(sub) -> None:
         help="worker processes (default: every core)",
     )
     s.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
+    s.add_argument(
+        "--estimate",
+        choices=("off", "online"),
+        default="off",
+        help="online: also walk every unknown drop with the friction estimator, on the "
+        "LIPM's slip model (docs/guide/estimation.md), and count both ways",
+    )
     s.add_argument("--out", help="results file (.json); default: a new slipwalk-stress-*.json here")
     s.add_argument("--force", action="store_true", help="overwrite an existing --out or --export")
     s.add_argument(
@@ -64,6 +71,7 @@ OPTIONS = {
     "stress.seed": "--seed",
     "stress.episodes": "--episodes",
     "stress.duration": "--duration",
+    "stress.estimate": "--estimate",
     "workers": "--workers",
     "scheduler": "--scheduler",
 }
@@ -79,6 +87,7 @@ def _campaign(args: argparse.Namespace):
             episodes=args.episodes,
             duration=args.duration,
             step_timing=args.step_timing,
+            estimate=args.estimate,
         )
 
 

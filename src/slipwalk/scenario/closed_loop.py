@@ -29,8 +29,9 @@ from ..mpc.timing import StepClock
 from ..mpc.tracking import StrideMemory
 from ..mpc.turning import Tick
 from ..params import GRAVITY
+from . import estimated
 from .files import Scenario
-from .terrain import consistent, horizon_friction
+from .terrain import FloorBelief, consistent, horizon_friction
 
 # trajectory.csv, in this order; one row per executed sample, state at its end.
 COLUMNS = (
@@ -105,6 +106,9 @@ class Walker:
         solver: the backend of a new controller.
         oriented: plan every tick the oriented way (None: only when the scenario
             turns, follows a footstep plan or tracks per stride, or a foot has a yaw).
+        friction: what the loop believes of the floor (a friction estimator): each
+            tick's horizon friction is what it says under the feet, the scenario's
+            schedule and patches its prior (None: the scenario's, as told).
     """
 
     def __init__(
@@ -115,6 +119,7 @@ class Walker:
         support: SupportState | None = None,
         solver: str = "daqp",
         oriented: bool | None = None,
+        friction: FloorBelief | None = None,
     ) -> None:
         params = scenario.params
         gait = params.gait
@@ -131,6 +136,7 @@ class Walker:
             raise ParameterError("initial", support, "a SupportState or None")
         support.check_phase(gait)
         self.scenario, self.mpc, self.keep_plans = scenario, mpc, keep_plans
+        self.friction = friction
         self.first = support
         T, N, K, m = gait.sample_time, gait.horizon, scenario.samples, gait.footsteps
         self.T, self.N, self.K, self.S, self.m = T, N, K, gait.step_samples, m
@@ -241,11 +247,11 @@ class Walker:
                 theta[:6] = com
                 theta[6:8] = self.stance
                 theta[8:10] = self.previous
-                if scenario.terrain:
+                if scenario.terrain or self.friction is not None:
                     self.guesses = _shifted(self.guesses, self.phase == 0)
                     plan, self.guesses = _on_terrain(
                         mpc, scenario, theta, self.phase, self.side, self.guesses,
-                        self.mu_plan[k + 1 : k + 1 + self.N],
+                        self.mu_plan[k + 1 : k + 1 + self.N], self.friction,
                     )  # fmt: skip
                 elif self.step_clock is not None:
                     c = self.step_clock
@@ -277,11 +283,11 @@ class Walker:
             com.reshape(2, 3), self.stance, self.previous, self.yaws, self.phase, self.side,
             self.commands[k], mu, steps, self.memory,
         )  # fmt: skip
-        if scenario.terrain:
+        if scenario.terrain or self.friction is not None:
             self.guesses = _shifted(self.guesses, self.phase == 0)
             plan, self.guesses = _terrain_resolve(
                 lambda mu, t=t: _retick(mpc, t, mu), scenario, t.layout, self.stance,
-                self.previous, self.guesses, mu,
+                self.previous, self.guesses, mu, self.friction,
             )  # fmt: skip
         else:
             plan = mpc.solve_tick(t)
@@ -379,25 +385,41 @@ def simulate(
 
     mpc: reuse a controller (its precomputation) instead of building one.
     initial, com0: start from another support state or (2, 3) CoM state than the
-    scenario's start (tests use this for mirrored runs). Raises :class:`SolveError`, with
+    scenario's start (tests use this for mirrored runs). With ``[friction] estimate =
+    "online"`` the MPC plans with the friction estimator, which reads the soles of the
+    LIPM's slip model (:mod:`.estimated`). Raises :class:`SolveError`, with
     the time, only for a controller built with ``on_infeasible="raise"``.
     """
     if not isinstance(scenario, Scenario):
         raise ParameterError("scenario", scenario, "a Scenario (slipwalk.load(...))")
     for message in scenario.late_changes():
         warnings.warn(message, SlipwalkWarning, stacklevel=2)
-    walker = Walker(scenario, mpc, keep_plans, initial, solver)
+    estimator = estimated.estimator_of(scenario)
+    walker = Walker(scenario, mpc, keep_plans, initial, solver, friction=estimator)
     start = scenario.start
     com = np.zeros(6)  # [x, x', x'', y, y', y'']
     com[0], com[3] = start.x, start.y
     com = com if com0 is None else as_com(com0).ravel()
     T = scenario.params.gait.sample_time
     pushes = {round(p.t / T): np.array(p.dv) for p in scenario.pushes}
+    if estimator is not None:
+        mpcs = (walker.mpc, estimated.adapted_mpc(scenario, solver))
+        readings = estimated.repeat(scenario.estimation.params)
     while not walker.done:
         if walker.k in pushes:
             com[[1, 4]] += pushes[walker.k]
+        if estimator is not None and mpcs[1] is not None:  # adapt_delta while uncertain
+            walker.mpc = mpcs[1] if estimator.uncertain() else mpcs[0]
         walker.plan(com)
         com = walker.predict(com)
+        if estimator is not None:  # the slip model's readings of the sample's soles
+            feet = {"stance": walker.stance.copy()}
+            if not walker.single_support:
+                feet["previous"] = walker.previous.copy()
+            t = (walker.k + 1) * T
+            soles = estimated.lipm_readings(scenario, feet, com[[2, 5]], t)
+            for _ in range(readings):
+                estimator.observe(t, soles)
         walker.end(com)
     return walker.run()
 
@@ -453,7 +475,7 @@ def _shifted(guesses: np.ndarray, new_step: bool) -> np.ndarray:
     return np.vstack([guesses[1:], guesses[-1:]])
 
 
-def _on_terrain(mpc, scenario, theta, phase, side, guesses, schedule):
+def _on_terrain(mpc, scenario, theta, phase, side, guesses, schedule, belief=None):
     """Solve with friction read under footstep guesses (:func:`_terrain_resolve`)."""
 
     def solve(mu: np.ndarray) -> Plan:
@@ -461,22 +483,25 @@ def _on_terrain(mpc, scenario, theta, phase, side, guesses, schedule):
         return mpc.solve(theta, phase, side)
 
     layout_ = mpc.context(phase, side).layout
-    return _terrain_resolve(solve, scenario, layout_, theta[6:8], theta[8:10], guesses, schedule)
+    return _terrain_resolve(
+        solve, scenario, layout_, theta[6:8], theta[8:10], guesses, schedule, belief
+    )
 
 
-def _terrain_resolve(solve, scenario, layout_, stance, previous, guesses, schedule):
+def _terrain_resolve(solve, scenario, layout_, stance, previous, guesses, schedule, belief=None):
     """Solve with friction read under footstep guesses, re-solving while the plan's own
     footsteps stand on less friction than assumed (values only decrease: it ends). A plan
     still inconsistent after the last re-solve is flagged degraded (``terrain_friction``).
-    ``solve(mu)`` solves the tick with the friction ``mu`` (N,)."""
+    ``solve(mu)`` solves the tick with the friction ``mu`` (N,); ``belief``: the
+    friction the loop believes under each foot (:func:`horizon_friction`)."""
     terrain, half = scenario.terrain, scenario.params.robot.half_foot
     known = np.vstack([previous, stance])
-    mu = horizon_friction(terrain, layout_, np.vstack([known, guesses]), half, schedule)
+    mu = horizon_friction(terrain, layout_, np.vstack([known, guesses]), half, schedule, belief)
     for _ in range(TERRAIN_ITERATIONS + 2 * len(terrain.patches)):
         plan = solve(mu)
         used = mu
         actual = horizon_friction(
-            terrain, layout_, np.vstack([known, plan.footsteps]), half, schedule
+            terrain, layout_, np.vstack([known, plan.footsteps]), half, schedule, belief
         )
         if consistent(mu, actual):
             return plan, plan.footsteps.copy()
@@ -512,15 +537,14 @@ def _columns(scenario, thetas, us, coms, phases, sides, idx, layouts=None) -> di
         out[f"support_{ax}"] = np.einsum("kj,kj->k", w0, feet)
     out["mu_av"] = thetas[:, 12]
     out["mu_ground"] = scenario.real_ground.sampled(t)
-    if scenario.terrain:  # the floor under the feet each executed sample stood on
+    terrain = scenario.real_terrain
+    if terrain:  # the floor under the feet each executed sample stood on
         half, N = params.robot.half_foot, params.gait.horizon
         for k in range(K):  # row 0 of the horizon rule: the executed sample's own feet
             planned = np.column_stack([us[k, idx.foot(0)], us[k, idx.foot(1)]])
             feet = np.vstack([thetas[k, 8:10], thetas[k, 6:8], planned])
             ground = np.full(N, out["mu_ground"][k])
-            out["mu_ground"][k] = horizon_friction(
-                scenario.terrain, layouts[k], feet, half, ground
-            )[0]
+            out["mu_ground"][k] = horizon_friction(terrain, layouts[k], feet, half, ground)[0]
     ds = np.array([lay.double_support[0] for lay in layouts], dtype=bool)
     out["phase"] = np.where(ds, "DS", "SS").astype(object)
     out["side"] = np.array([Side(int(s)).label for s in sides], dtype=object)
