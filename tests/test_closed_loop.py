@@ -16,19 +16,31 @@ TOL = 1e-6
 
 def support_from_footsteps(run):
     """(K, 2) centre of each executed sample's ZMP box, rebuilt from footsteps.csv and the
-    timing alone (not from slipwalk's layout): sample k is in step k // S, phase k % S."""
+    timing alone (not from slipwalk's layout): sample k is in step k // S, phase k % S.
+
+    With adaptive step timing the step of sample k is the last footstep landed by its
+    start (``t_land``), and whether it is double support is the run's ``phase`` column,
+    which must lie within the gait's double support of that step."""
     g = run.scenario.params.gait
-    S, ds = g.step_samples, g.ds_samples
+    S, ds, T = g.step_samples, g.ds_samples, g.sample_time
     feet = np.column_stack([run.footsteps["x"], run.footsteps["y"]])
-    k = np.round(run["t"] / g.sample_time).astype(int) - 1
-    step, phase = k // S, k % S
+    k = np.round(run["t"] / T).astype(int) - 1
+    if run.scenario.params.step_timing == "fixed":
+        step, phase = k // S, k % S
+        is_ds = phase < ds
+    else:
+        landed = np.round(run.footsteps["t_land"] / T).astype(int)
+        step = np.searchsorted(landed, k, side="right") - 1
+        phase = k - landed[step]
+        is_ds = run["phase"] == "DS"
+        assert np.all(phase[is_ds] < ds), "a double support longer than the gait's"
     stance = feet[step]
     previous = np.where((step > 0)[:, None], feet[np.maximum(step - 1, 0)], run.initial_previous)
     if g.double_support_zmp == "previous-foot":
         ds_centre = previous
     else:
         ds_centre = (previous + stance) / 2
-    return np.where((phase < ds)[:, None], ds_centre, stance)
+    return np.where(is_ds[:, None], ds_centre, stance)
 
 
 def assert_constraints_hold(run):
@@ -58,6 +70,8 @@ def test_paper_scenarios_satisfy_every_constraint(paper_runs):
         s = run.scenario
         if s.ground is not None or s.ground_patches:  # a floor the MPC is not told about:
             continue  # a test of robustness, not of planning (test_estimation_loop.py)
+        if name == "push-timing-ice":  # a push it loses on purpose: test_step_timing.py
+            continue  # asserts its degraded samples and its friction rows at every sample
         assert set(run["qp_status"]) == {"optimal"}, name
         assert_constraints_hold(run)
 

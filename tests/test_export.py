@@ -82,6 +82,17 @@ def test_only_the_fixed_axis_aligned_mpc_is_exported(tmp_path):
     assert not (tmp_path / "x").exists()
 
 
+def test_export_c_refuses_adaptive_step_timing(tmp_path, capsys):
+    """Issue 20: the C core is the fixed-timing MPC; a scenario that adapts its step
+    timing is refused with one line naming the key, nothing written."""
+    out = tmp_path / "pt"
+    assert cli.main(["export-c", "push-timing", "--out", str(out)]) != 0
+    err = capsys.readouterr().err
+    assert "mpc.step_timing" in err and "'fixed'" in err and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
+    assert not out.exists()
+
+
 def test_export_c_writes_and_never_overwrites(tmp_path, capsys):
     out = tmp_path / "s2"
     assert cli.main(["export-c", "paper-s2", "--out", str(out)]) == 0

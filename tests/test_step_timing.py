@@ -233,6 +233,12 @@ def test_bad_settings_are_named():
     turned = dataclasses.replace(sc, start=dataclasses.replace(sc.start, yaw=0.3))
     with pytest.raises(ParameterError, match="mpc.step_timing"):
         simulate(turned)  # the oriented MPC plans a turned walk: fixed timing only
+    # plan() is one tick without a step clock: it refuses adaptive timing (Walker plans it)
+    from slipwalk.mpc import initial_support
+
+    mpc = WalkingMPC(sc.params)
+    with pytest.raises(ParameterError, match="mpc.step_timing.*Walker"):
+        mpc.plan(np.zeros((2, 3)), initial_support(sc.params.gait), (0.5, 0.0), 0.7)
 
 
 def _lipm_loop(scenario, rate=1000.0):

@@ -253,7 +253,7 @@ def test_the_oriented_path_at_zero_yaw_is_the_paper_path():
     stance frame, per-sample references) equals the axis-aligned one to 1e-9 m."""
     for name in sorted(bundled()):
         sc = load(name)
-        if sc.turning:
+        if sc.turning or sc.params.step_timing != "fixed":  # the oriented MPC: fixed timing
             continue
         # this hand-written loop has no friction estimator (the LIPM's slip model of
         # simulate): both walks without it

@@ -122,6 +122,8 @@ class WalkingMPC:
         self._timed: dict[tuple[int, int, int, int, int], _Timed] = {}
         self._sample_tracking = self.params.velocity_tracking == "sample"
         self._stride = None if self._sample_tracking else StrideMemory(self.params.gait)
+        # plan()'s axis-aligned path; adaptive step timing is refused on the other one
+        self._planar = self._sample_tracking and self.params.step_timing == "fixed"
 
     @property
     def horizon(self) -> int:
@@ -275,10 +277,12 @@ class WalkingMPC:
             returned for any finite input; check ``plan.status``.
 
         Raises:
-            ParameterError: an input is malformed (the error names it).
+            ParameterError: an input is malformed (the error names it), or the
+                parameters adapt the step timing (``step_timing = "adaptive"``: a step's
+                timing is chosen across ticks, plan with :class:`slipwalk.scenario.Walker`).
             SolveError: with ``on_infeasible="raise"``, instead of degrading.
         """
-        if footsteps is None and self._sample_tracking and not getattr(support, "turned", False):
+        if footsteps is None and self._planar and not getattr(support, "turned", False):
             if type(command) is tuple and len(command) == 3 and command[2] == 0:
                 command = command[:2]
             elif type(command) is np.ndarray and command.shape == (3,) and command[2] == 0:
@@ -290,6 +294,13 @@ class WalkingMPC:
 
     def _plan_oriented(self, com, support, command, mu, footsteps) -> Plan:
         """:meth:`plan` the oriented way: inputs validated, the tick prepared and solved."""
+        if self.params.step_timing != "fixed":
+            raise ParameterError(
+                "mpc.step_timing", self.params.step_timing,
+                "'fixed' for WalkingMPC.plan(): an adaptive step's timing is chosen across "
+                "ticks, so plan it with slipwalk.scenario.Walker (or solve_timed and a "
+                "timing.StepClock), which keeps the step's clock",
+            )  # fmt: skip
         allowed = "a finite (vx, vy) [m/s] or (vx, vy, wz) [m/s, m/s, rad/s]"
         c = _floats("command", command, allowed)
         if c.shape not in ((2,), (3,)) or not np.all(np.isfinite(c)):

@@ -3,19 +3,19 @@
 A landing time is a support layout: the prepared QP of phase ``p`` says "the current step
 ends ``S - p`` samples from now", so landing ``r`` samples from now (the current sample
 included: ``r = 1`` lands at its end) is the QP whose current step keeps ``r`` horizon
-samples (:func:`gait.layout` with ``remaining = r``), the steps after it nominal. Every
-cost term and constraint row of the fixed-timing QP is in it unchanged, friction
-included. A tick solves a few such candidates from the same parameter vector ``theta``
-and keeps the one of least cost; the costs are comparable (the same weights over the
-same N samples), once the constant part of each one, which depends on the layout, is
-added (:class:`CostConstant`). docs/formulation.md explains the choice and its
-measurements.
+samples (:func:`gait.layout` with ``remaining = r``; the next step as the candidate says,
+later steps the gait's). Every cost term and constraint row of the fixed-timing QP is in
+it unchanged, friction included. A tick solves a few such candidates from the same
+parameter vector ``theta`` and keeps the one of least cost; the costs are comparable (the
+same weights over the same N samples), once the constant part of each one, which depends
+on the layout, is added (:class:`CostConstant`). docs/formulation.md explains the choice
+and its measurements.
 
-The candidates (:func:`candidates`) are the last plan's landing time (one sample nearer
-now) and one sample earlier and later, within the gait's single-support window
-(:func:`window`): the timing moves by at most a sample per tick, so a step shortens from
-five single-support samples to two in two ticks. Landing is final only when the chosen
-candidate is ``r = 1``.
+The candidates (:meth:`StepClock.candidates`): the last plan's timing first (one sample
+nearer now), which an undisturbed tick solves alone; when its cost rose or it has no
+verified optimum, every landing time of the single-support window (:func:`window`), with
+the double support ended now, and the next step's double and single support as planned
+or the shortest. Landing is final only when the chosen candidate is ``r = 1``.
 """
 
 from __future__ import annotations

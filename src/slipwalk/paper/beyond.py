@@ -24,11 +24,18 @@ SIDEWAYS = ((2.4, 6.0), (8.4, 12.0), (14.4, 19.2))  # [s] whole strides of each 
 
 @dataclass(frozen=True)
 class Extra:
-    """One figure beyond the paper: its file stem, the runs it is drawn from, its title."""
+    """One figure beyond the paper: its file stem, the scenarios it is drawn from, its
+    title; ``twins``: also from each one's fixed-timing twin (``name + FIXED``)."""
 
     name: str
     scenarios: tuple[str, ...]
     title: str
+    twins: bool = False
+
+    @property
+    def runs(self) -> tuple[str, ...]:
+        """The names of every run it is drawn from."""
+        return self.scenarios + tuple(n + FIXED for n in self.scenarios if self.twins)
 
 
 EXTRAS: tuple[Extra, ...] = (
@@ -43,7 +50,7 @@ EXTRAS: tuple[Extra, ...] = (
     Extra(
         "push-timing", ("push-timing", "push-timing-ice"),
         "the same 36 N s lateral push at 2.3 s with fixed step timing and with adaptive "
-        "timing, on a grippy floor (mu_av 0.7) and on ice (mu_av 0.2)",
+        "timing, on a grippy floor (mu_av 0.7) and on ice (mu_av 0.2)", twins=True,
     ),
 )  # fmt: skip
 FIXED = "-fixed"  # a bundled adaptive scenario's fixed-timing twin: its name + this
@@ -148,12 +155,12 @@ def measured(extra: Extra, runs: dict[str, Run]) -> str:
         for name in extra.scenarios:
             adaptive, fixed = runs[name], runs[name + FIXED]
             t = adaptive.scenario.pushes[0].t
-            (lost_f, _), (lost_a, need) = _lost(fixed), _lost(adaptive)
-            mu = adaptive.scenario.friction.mu[0]
+            (lost_f, _), (lost_a, needed) = _lost(fixed), _lost(adaptive)
+            floor = adaptive.scenario.friction.mu[0]
             parts.append(
-                f"mu_av {mu:g}: {lost_f} degraded samples after the push with fixed timing, "
+                f"mu_av {floor:g}: {lost_f} degraded samples after the push with fixed timing, "
                 f"{lost_a} with adaptive timing (steps of {_steps(adaptive, t)} s after the "
-                f"push), required friction at most {need:.2f} of the floor's"
+                f"push), required friction at most {needed:.2f} of the floor's"
             )
         return "; ".join(parts) + "."
     plan = np.array([(s.x, s.y, s.yaw) for s in first.scenario.footsteps])

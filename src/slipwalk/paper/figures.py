@@ -33,6 +33,11 @@ class Figure:
     number: int
     scenarios: tuple[str, ...]
 
+    @property
+    def runs(self) -> tuple[str, ...]:
+        """The names of every run it is drawn from (its scenarios)."""
+        return self.scenarios
+
 
 FIGURES: tuple[Figure, ...] = (
     Figure("fig3", 3, (claims.BETA,)),
@@ -136,7 +141,7 @@ def draw_all(
     pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_quiet_worker)
     try:
         futures = {
-            pool.submit(_draw, f, {n: runs[n] for n in f.scenarios}, out): f.name for f in figures
+            pool.submit(_draw, f, {n: runs[n] for n in f.runs}, out): f.name for f in figures
         }
         for fut in as_completed(futures):
             drawn[futures[fut]] = fut.result()

@@ -209,9 +209,8 @@ class PlanningLoop:
         ref.phase[rows] = "SS" if single else "DS"
         ref.side[rows] = stance
         into = phase * r + self._j  # control samples into the step
-        if w.at_rest:
-            lead = 0.5
-        else:  # (in single support, 1: also when the double support was skipped)
+        lead: float | np.ndarray = 0.5  # at rest
+        if not w.at_rest:  # (in single support, 1: also when the double support was skipped)
             lead = 1.0 if single else np.clip(into / max(self.ds * r, 1), 0.0, 1.0)
         a, b = FEET.index(stance), FEET.index(swing)
         self.share[rows, a], self.share[rows, b] = lead, 1.0 - lead

@@ -37,7 +37,7 @@ from ..mpc import Side, WalkingMPC, initial_support, transition
 from ..mpc.qp import build
 from ..mpc.terms import Inputs
 from ..progress import bar
-from ..scenario import Run, Scenario, load, metrics, simulate
+from ..scenario import Run, Scenario, Walker, load, metrics, simulate
 from ..solvers.daqp_backend import solve_once
 
 DEFAULT_SCENARIOS = ("paper-s1-beta", "paper-s1-gamma", "paper-s1-delta-100", "paper-s2")
@@ -433,7 +433,7 @@ def scaling_section(repeat: int = 3, progress: bool | None = None) -> Section:
             g = sc.params.gait
             pqp = mpc.parametric(0, Side.RIGHT)
             med = lambda a: float(np.median(a))  # noqa: E731
-            row = {
+            row: dict[str, Any] = {
                 "horizon": g.horizon,
                 "sample_time": g.sample_time,
                 "footsteps": g.footsteps,
@@ -560,11 +560,32 @@ def turning_section(repeat: int = 5, progress: bool | None = None) -> Section:
     )
 
 
+def walker_plan_us(scenario: Scenario, mpc: WalkingMPC) -> np.ndarray:
+    """(K,) [us] each public :meth:`Walker.plan` call of ``scenario``'s LIPM walk (the loop
+    of :func:`simulate`: its pushes, the state stepped exactly), the controller reset."""
+    walker = Walker(scenario, mpc.reset())
+    T = scenario.params.gait.sample_time
+    pushes = {round(p.t / T): np.array(p.dv) for p in scenario.pushes}
+    com = np.zeros(6)
+    com[0], com[3] = scenario.start.x, scenario.start.y
+    out, clock = np.empty(scenario.samples), time.perf_counter
+    while not walker.done:
+        if walker.k in pushes:
+            com[[1, 4]] += pushes[walker.k]
+        t0 = clock()
+        walker.plan(com)
+        out[walker.k] = (clock() - t0) * 1e6
+        com = walker.predict(com)
+        walker.end(com)
+    return out
+
+
 class _Counted:
     """:meth:`WalkingMPC.solve_timed` of ``mpc``, counting the QPs each tick solves."""
 
     def __init__(self, mpc: WalkingMPC) -> None:
-        self.solve, self.solved = mpc.solve_timed, []  # type: list[int]
+        self.solve = mpc.solve_timed
+        self.solved: list[int] = []
 
     def __call__(self, theta, side, timings, more=None):
         self.solved.append(0)
@@ -593,10 +614,10 @@ def finer(scenario: Scenario, T: float) -> Scenario:
 
 def timing_section(repeat: int = 5, progress: bool | None = None) -> Section:
     """Adaptive step timing against the fixed timing (issue 20): each case's median,
-    mean and p99 iteration of the internal loop with ``step_timing = "adaptive"``, and
-    with ``"fixed"`` on the same walk without its pushes, interleaved round by round in
-    this run; and how many QPs an adaptive tick solved (one while undisturbed; every
-    candidate timing after a push)."""
+    mean and p99 public per-tick call (:func:`walker_plan_us`) with ``step_timing =
+    "adaptive"``, and with ``"fixed"`` on the same walk without its pushes, interleaved
+    round by round in this run; and how many QPs an adaptive tick solved (one while
+    undisturbed; every candidate timing after a push)."""
     rows, data = [], []
     with bar(len(TIMING_CASES), "bench: step timing", "case", progress) as b:
         for name, T in TIMING_CASES:
@@ -612,11 +633,11 @@ def timing_section(repeat: int = 5, progress: bool | None = None) -> Section:
                 pairs.append((sc, WalkingMPC(sc.params).prepare()))
             adaptive = pairs[1][1]
             for scenario, mpc in pairs:  # warm-up (and every QP an escalation uses)
-                simulate(scenario, mpc=mpc)
+                walker_plan_us(scenario, mpc)
             times: list[list[np.ndarray]] = [[], []]
             for _ in range(repeat):
                 for i, (scenario, mpc) in enumerate(pairs):
-                    times[i].append(_iterations(simulate(scenario, mpc=mpc)))
+                    times[i].append(walker_plan_us(scenario, mpc))
             counter = _Counted(adaptive)
             adaptive.solve_timed = counter  # type: ignore[method-assign]
             simulate(pairs[1][0], mpc=adaptive)
@@ -624,7 +645,7 @@ def timing_section(repeat: int = 5, progress: bool | None = None) -> Section:
             solved = counter.solved
             fixed, adapt = (np.concatenate(t) for t in times)
             med = lambda a: float(np.median(a))  # noqa: E731
-            row = {
+            row: dict[str, Any] = {
                 "scenario": name, "sample_time": T, "fixed_us": med(fixed),
                 "adaptive_us": med(adapt), "ratio": med(adapt) / med(fixed),
                 "mean_ratio": float(adapt.mean() / fixed.mean()),
@@ -642,7 +663,7 @@ def timing_section(repeat: int = 5, progress: bool | None = None) -> Section:
             b.update()
     return Section(
         "step_timing",
-        "Adaptive step timing against fixed, internal loop [us], same run",
+        "Adaptive step timing against fixed, public Walker.plan() per tick [us], same run",
         ["scenario", "T [s]", "fixed", "adaptive", "median", "mean", "p99", "QPs/tick",
          "max QPs", "compared"],
         rows,
