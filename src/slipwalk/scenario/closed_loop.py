@@ -256,8 +256,8 @@ class Walker:
                 elif self.step_clock is not None:
                     c = self.step_clock
                     plan = mpc.solve_timed(theta.copy(), self.side, c.candidates(), c.more)
-                    c.chose(plan.timing, plan.cost)
-                    self.timings[k] = plan.timing
+                    self.timings[k] = timing = plan.timing
+                    c.chose(timing, plan.cost)
                 else:
                     plan = mpc.solve(theta, self.phase, self.side)
         except SolveError as exc:

@@ -483,7 +483,7 @@ def _seeds(campaign: Campaign) -> np.ndarray:
     return campaign.seeds()
 
 
-SLIPPERY = 0.3  # [-] mu_av at the push at or below which an episode also counts as "on ice"
+SLIPPERY = 0.2  # [-] mu_av at the push at or below which an episode also counts as "on ice"
 
 
 def half_survival(fraction: np.ndarray, survived: np.ndarray) -> tuple[float, str]:
