@@ -112,8 +112,8 @@ class SupportState:
 
     def advanced(self, gait: GaitParams, landing: tuple[float, ...]) -> SupportState:
         """Support one sample later; ``landing`` (x, y) [m] or (x, y, yaw) [m, m, rad]
-        (:attr:`Plan.landing`), where the swing foot lands, is used (and checked) only when
-        the step ends; without a yaw the foot lands with yaw 0."""
+        ([`Plan.landing`][slipwalk.mpc.plan.Plan.landing]), where the swing foot lands, is used (and
+        checked) only when the step ends; without a yaw the foot lands with yaw 0."""
         if self.phase + 1 < gait.step_samples:
             return SupportState._trusted(
                 self.stance, self.previous, self.side, self.phase + 1,
@@ -179,7 +179,7 @@ def layout(
 
     ``remaining`` [samples]: how many horizon samples (the first included) the current
     step still has; None: ``S - phase``, the fixed timing. An adapted step (step timing,
-    :mod:`.timing`) ends earlier or later; its own samples are double support while
+    [`timing`][slipwalk.mpc.timing]) ends earlier or later; its own samples are double support while
     ``phase + i < ds``. ``next_double``, ``next_single`` [samples]: the double and single
     support of the step after it (None: the gait's); every later step is nominal.
     """

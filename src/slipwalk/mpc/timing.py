@@ -3,17 +3,17 @@
 A landing time is a support layout: the prepared QP of phase ``p`` says "the current step
 ends ``S - p`` samples from now", so landing ``r`` samples from now (the current sample
 included: ``r = 1`` lands at its end) is the QP whose current step keeps ``r`` horizon
-samples (:func:`gait.layout` with ``remaining = r``; the next step as the candidate says,
+samples ([`gait.layout`][slipwalk.mpc.gait.layout] with ``remaining = r``; the next step as the candidate says,
 later steps the gait's). Every cost term and constraint row of the fixed-timing QP is in
 it unchanged, friction included. A tick solves a few such candidates from the same
 parameter vector ``theta`` and keeps the one of least cost; the costs are comparable (the
 same weights over the same N samples), once the constant part of each one, which depends
-on the layout, is added (:class:`CostConstant`). docs/formulation.md explains the choice
+on the layout, is added ([`CostConstant`][slipwalk.mpc.timing.CostConstant]). docs/formulation.md explains the choice
 and its measurements.
 
-The candidates (:meth:`StepClock.candidates`): the last plan's timing first (one sample
+The candidates ([`StepClock.candidates`][slipwalk.mpc.timing.StepClock.candidates]): the last plan's timing first (one sample
 nearer now), which an undisturbed tick solves alone; when its cost rose or it has no
-verified optimum, every landing time of the single-support window (:func:`window`), with
+verified optimum, every landing time of the single-support window ([`window`][slipwalk.mpc.timing.window]), with
 the double support ended now, and the next step's double and single support as planned
 or the shortest. Landing is final only when the chosen candidate is ``r = 1``.
 """
@@ -54,7 +54,7 @@ class StepClock:
     only when it has no verified optimum or its cost ``J`` rose above ``RISE`` times the
     last plan's plus ``FLOOR`` (a push, a friction drop, a new command: the plan the
     robot was following no longer fits) are the other timings solved too
-    (:meth:`candidates`) and the cheapest kept. Undisturbed walking keeps the gait's
+    ([`candidates`][slipwalk.mpc.timing.StepClock.candidates]) and the cheapest kept. Undisturbed walking keeps the gait's
     timing and pays one solve per tick; so does the first tick of a walk (no cost to
     compare with yet) unless its planned timing has no optimum.
     """
@@ -79,7 +79,7 @@ class StepClock:
         return self.timing[0] == 0
 
     def candidates(self) -> Iterator[Timing]:
-        """The planned timing (its landing clipped into :func:`window`) first, then the
+        """The planned timing (its landing clipped into [`window`][slipwalk.mpc.timing.window]) first, then the
         others a disturbed tick compares: every landing time of the window (nearest
         first); in double support, also with the double support ended now (if
         ``min_double_support`` allows: the swing foot lifts at once); each with the next

@@ -4,6 +4,7 @@ rows), on the scenario's own floor, in MuJoCo (``slipwalk[humanoid]``)."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -24,9 +25,13 @@ def _mm(x: float) -> float:
     return round(1e3 * x, 3) + 0.0  # no "-0"
 
 
+def _rounded(x: float, digits: int) -> float | str:
+    return round(x, digits) if math.isfinite(x) else ""  # "": not reached
+
+
 @dataclass
 class TalosExperiment(PatternPair):
-    """Both Talos walks (:class:`~slipwalk.physics.humanoid.HumanoidReplay` each) and,
+    """Both Talos walks ([`HumanoidReplay`][slipwalk.physics.humanoid.HumanoidReplay] each) and,
     where an OpenGL backend exists, a few frames of each.
 
     Attributes:
@@ -37,8 +42,21 @@ class TalosExperiment(PatternPair):
     frames: dict[str, tuple[list[np.ndarray], list[float]]] = field(default_factory=dict)
     note: str = ""
 
+    def plan_on_slippery(self, rep: Any) -> tuple[float, float]:
+        """The plan's (the LIPM's) largest force ratio ``|c''| / g`` on the slippery floor
+        and its mean forward speed there [m/s], for the walk ``rep``; NaN if the run ends
+        before it reaches that floor."""
+        run = rep.run
+        ice = run["mu_ground"] <= self.slippery_mu + 1e-9
+        if not ice.any():
+            return math.nan, math.nan
+        ratio = float(np.hypot(run["rcof_x"], run["rcof_y"])[ice].max())
+        return ratio, float(np.mean(run["com_vx"][ice]))
+
     def table_rows(self) -> list[dict[str, Any]]:
-        """One row per pattern; lengths in mm."""
+        """One row per pattern; lengths in mm. Every column is the robot's, measured in
+        MuJoCo, except ``plan_ratio``: the plan's (LIPM) largest force ratio on the slippery
+        floor."""
         rows = []
         for name, rep in self.replays:
             s = rep.summary()
@@ -47,6 +65,7 @@ class TalosExperiment(PatternPair):
             rows.append(
                 {
                     "pattern": name,
+                    "plan_ratio": _rounded(self.plan_on_slippery(rep)[0], 3),
                     "total_slip_mm": _mm(s["total_slip"]),
                     "slip_on_slippery_mm": _mm(float(np.sum(rep.steps["slip"][slippery]))),
                     "impact_slip_mm": _mm(s["impact_slip"]),
@@ -69,7 +88,8 @@ class TalosExperiment(PatternPair):
             ("total_slip_mm", "total slip [mm]"),
             ("slip_on_slippery_mm", f"slip on mu {self.slippery_mu:g} [mm]"),
             ("impact_slip_mm", "of which touch-down [mm]"),
-            ("worst_ratio", "worst force ratio"),
+            ("plan_ratio", f"plan's force ratio on mu {self.slippery_mu:g} (LIPM)"),
+            ("worst_ratio", "robot's worst force ratio (measured)"),
             ("worst_ratio_mu", "floor mu there"),
             ("min_cop_margin_mm", "min CoP margin [mm]"),
             ("max_dcm_error_mm", "max DCM error [mm]"),
@@ -107,7 +127,11 @@ class TalosExperiment(PatternPair):
             return None
         from .. import plotting
 
-        return plotting.frame_strip([(n, *self.frames[n]) for n, _ in self.replays])
+        rows = []
+        for n, rep in self.replays:  # the last frame is the fall's, when it fell
+            label = f"{n}\nfell at {rep.fall_time:.2f} s" if rep.fell else n
+            rows.append((label, *self.frames[n]))
+        return plotting.frame_strip(rows)
 
 
 def talos_experiment(
@@ -120,11 +144,14 @@ def talos_experiment(
     """Both patterns of ``scenario`` walked by its robot on its own floor; with
     ``frames``, two frames a second of each (skipped, with a note, without OpenGL)."""
     from ..physics.humanoid import RenderingError, VideoRecorder, walk
+    from ..physics.replay import floor_of
 
     s = load(scenario) if isinstance(scenario, (str, Path)) else scenario
     reps, shots, note = [], {}, ""
     for name, x in (("friction-aware", s), ("friction-blind (delta=0)", friction_blind(s))):
-        rec = VideoRecorder(fps=2.0, width=320, height=240) if frames and not note else None
+        rec = None
+        if frames and not note:  # the floor tinted by its friction; the strip says the time
+            rec = VideoRecorder(2.0, 320, 240, floor=floor_of(s, None), overlay=False)
         run = simulate(x, solver=solver)
         try:
             reps.append(walk(run, None, None, params, rec, progress))

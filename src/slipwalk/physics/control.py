@@ -1,18 +1,17 @@
 """Control-rate references from an executed run: CoM, ZMP, feet, contact phase.
 
 The CoM jerk is piecewise constant over each sample, so the CoM state between samples
-is the exact cubic of :func:`lipm.integrate` (not a fit): the value at every sample time
-is the logged state itself. Swing feet follow a quintic in x, y and yaw from lift-off to
-the landing pose that is re-planned at every MPC tick from the foot's current position,
-yaw, their rates and accelerations towards that tick's target (continuous up to
-acceleration when the target moves), and a fixed sextic ``64 apex s³(1 - s)³`` in z.
-Both start and end at rest (zero velocity and acceleration). A foot on the floor keeps
-its pose; once a footstep plan has run out, no foot lifts. With adaptive step timing
-(docs/guide/step-timing.md) each sample's plan says when the foot lands (``t_land``): the
-quintic aims at that time, and the sextic is that of the newest swing duration plus a
-quintic blend, from the jump a changed duration makes to zero at touch-down (continuous
-up to acceleration; none while the duration does not change, so fixed timing is
-untouched).
+is the exact cubic of [`lipm.integrate`][slipwalk.mpc.lipm.integrate] (not a fit): the value at
+every sample time is the logged state itself. Swing feet follow a quintic in x, y and yaw from
+lift-off to the landing pose that is re-planned at every MPC tick from the foot's current position,
+yaw, their rates and accelerations towards that tick's target (continuous up to acceleration when
+the target moves), and a fixed sextic ``64 apex s³(1 - s)³`` in z. Both start and end at rest (zero
+velocity and acceleration). A foot on the floor keeps its pose; once a footstep plan has run out, no
+foot lifts. With adaptive step timing (docs/guide/step-timing.md) each sample's plan says
+when the foot lands (``t_land``): the quintic aims at that time, and the sextic is that of the
+newest swing duration plus a quintic blend, from the jump a changed duration makes to zero at
+touch-down (continuous up to acceleration; none while the duration does not change, so fixed
+timing is untouched).
 
 Time grid: ``t_i = i / rate``, ``i = 0..K r`` with ``r = rate T`` control samples per MPC
 sample (so both ends of the run are included, as in TSID's LIPM examples).
@@ -210,7 +209,7 @@ def swing_time(gait: GaitParams, samples: int) -> float:
 class SwingLift:
     """The height of one swing whose duration may change at MPC samples.
 
-    :meth:`tick` gives the rows of one MPC sample: the sextic :func:`lift` of the newest
+    `tick` gives the rows of one MPC sample: the sextic [`lift`][slipwalk.physics.control.lift] of the newest
     duration plus a blend, a quintic from the jump each change of duration made (height,
     rate and acceleration against the reference up to then) to rest at zero by
     touch-down. While the duration stays the same the blend is zero: the sextic alone.
@@ -244,13 +243,14 @@ class SwingLift:
 def foot_trajectories(
     run: Run, rate: float = DEFAULT_RATE, swing: SwingParams | None = None
 ) -> dict[str, tuple[np.ndarray, ...]]:
-    """side -> (pos, vel, acc), each (n, 3), on the grid of :func:`com_states`."""
+    """side -> (pos, vel, acc), each (n, 3), on the grid of
+    [`com_states`][slipwalk.physics.control.com_states]."""
     return _soles(run, rate, swing)[0]
 
 
 def foot_yaws(run: Run, rate: float = DEFAULT_RATE) -> dict[str, tuple[np.ndarray, ...]]:
     """side -> (yaw [rad], yaw rate [rad/s], yaw acceleration [rad/s²]), each (n,), on the
-    grid of :func:`com_states`."""
+    grid of [`com_states`][slipwalk.physics.control.com_states]."""
     return _soles(run, rate, None)[1]
 
 
@@ -359,7 +359,7 @@ def _step_starts(run: Run) -> tuple[np.ndarray, np.ndarray]:
 def swing_durations(ref: ControlTrajectory, run: Run) -> np.ndarray:
     """(n, 2) [s] on ref's grid, per foot (right, left): the duration, lift-off to
     touch-down, of its swing as planned at that tick (0 when not in swing), as
-    :class:`~.loop.PlanningLoop` has it."""
+    [`PlanningLoop`][slipwalk.physics.loop.PlanningLoop] has it."""
     gait = run.scenario.params.gait
     T = gait.sample_time
     r = round(ref.rate * T)

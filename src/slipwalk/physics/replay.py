@@ -319,16 +319,18 @@ def replay(
     number, a schedule over time, or None for the scenario's real ground, friction
     patches included) and measure it.
 
-    A :class:`Scenario` is planned in the loop: at every MPC sample the MPC (``solver``)
-    re-plans from the measured CoM and the feet where they landed
-    (:class:`.loop.PlanningLoop`). A :class:`Run`, a pattern planned beforehand, is
-    replayed as it is. Pushes are forces on the body (:attr:`.loop.Pattern.push`).
+    A [`Scenario`][slipwalk.physics.replay.Scenario] is planned in the loop: at every MPC
+    sample the MPC (``solver``) re-plans from the measured CoM and the feet where they landed
+    ([`PlanningLoop`][slipwalk.physics.loop.PlanningLoop]). A
+    [`Run`][slipwalk.physics.replay.Run], a pattern planned beforehand, is replayed as it is.
+    Pushes are forces on the body ([`Pattern.push`][slipwalk.physics.loop.Pattern]).
 
     With ``[friction] estimate = "online"`` every tick's soles (the contact force, the
     velocity, the position, whether the sole is meant to stand) go to the friction
-    estimator (:meth:`.loop.Pattern.observe`) before the MPC plans, and each standing
-    foot's servo force is kept inside the estimated cone (:meth:`.loop.Pattern.cone`):
-    its horizontal part at most ``mu`` times its push on the floor.
+    estimator ([`Pattern.observe`][slipwalk.physics.loop.Pattern.observe]) before the MPC
+    plans, and each standing foot's servo force is kept inside the estimated cone
+    ([`Pattern.cone`][slipwalk.physics.loop.Pattern.cone]): its horizontal part at most ``mu``
+    times its push on the floor.
     """
     mj = _mujoco()
     params = params if params is not None else ReplayParams()
@@ -584,7 +586,7 @@ def _step_table(rep: Replay) -> dict[str, np.ndarray]:
 
 
 def step_columns(rows: list[tuple]) -> dict[str, np.ndarray]:
-    """Rows of :data:`STEP_COLUMNS` values (one per contact) as named columns."""
+    """Rows of `STEP_COLUMNS` values (one per contact) as named columns."""
     cols = list(zip(*rows, strict=True))
     return {
         name: np.array(col, dtype=object if name == "side" else (int if name == "index" else float))
@@ -609,7 +611,8 @@ def calibrate_friction(
     robot: RobotParams | None = None,
 ) -> dict[float, float]:
     """Slide [m] of one loaded foot box over ``duration`` under a horizontal force of
-    ``ratio * mu * load`` [N], for each ratio; the floor and solver as in :func:`replay`."""
+    ``ratio * mu * load`` [N], for each ratio; the floor and solver as in
+    [`replay`][slipwalk.physics.replay.replay]."""
     mj = _mujoco()
     params = params if params is not None else ReplayParams()
     robot = robot if robot is not None else RobotParams()

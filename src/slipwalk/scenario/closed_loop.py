@@ -1,5 +1,6 @@
-"""The closed loop: the MPC planned one sample at a time (:class:`Walker`), and
-:func:`simulate`, the loop on the LIPM with exact integration.
+"""The closed loop: the MPC planned one sample at a time
+([`Walker`][slipwalk.scenario.closed_loop.Walker]), and
+[`simulate`][slipwalk.scenario.closed_loop.simulate], the loop on the LIPM with exact integration.
 
 Each sample: plan from the current state, apply the plan's first jerk for one sample,
 advance the state exactly, log the state at the END of the sample; when a step ends,
@@ -8,12 +9,13 @@ gave it), and sides switch. Start (issue 2): at rest, CoM at ``[start] x, y`` (t
 origin), feet ``+-min_step_width/2`` across the heading ``[start] yaw``, the right foot
 just became stance, so sample 0 is its double-support sample. With a footstep plan the
 robot comes to rest once the plan's last footstep has landed: no foot lifts again.
-On a simulated robot (:mod:`slipwalk.physics`) the state each sample starts from is the
-measured one, and the swing foot lands where it was measured to land.
+On a simulated robot ([`slipwalk.physics`][slipwalk.physics]) the state each sample starts from is
+the measured one, and the swing foot lands where it was measured to land.
 """
 
 from __future__ import annotations
 
+import os
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -43,6 +45,57 @@ COLUMNS = (
     "ground_exceeded",
 )  # fmt: skip
 FOOTSTEP_COLUMNS = ("index", "side", "x", "y", "yaw", "t_land")
+# [B] per sample, a run and its files (trajectory.csv is written from memory), less what
+# grows with the horizon: the peaks measured with tracemalloc at N = 12, m = 2 were 1.4 kB
+# (the paper's straight path) and 3.1 kB (turned feet, stride tracking) per sample.
+RUN_BYTES = {False: 800, True: 2500}  # straight, turning
+SAY_ABOVE = 1 << 30  # [B] a run that needs more says so before it starts
+
+
+def memory_needed(scenario: Scenario) -> int:
+    """[B] about what [`simulate`][slipwalk.scenario.closed_loop.simulate] and the run's files
+    need in memory: `RUN_BYTES` per sample, plus the parameter vector and the plan it logs
+    per tick (16 B per horizon sample and footstep)."""
+    g = scenario.params.gait
+    per_sample = RUN_BYTES[scenario.turning] + 16 * (3 * g.horizon + 4 * g.footsteps)
+    return scenario.samples * per_sample
+
+
+def _available_memory() -> int | None:
+    """[B] the memory the system can give now (Linux: MemAvailable), None if unknown."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, ValueError, OSError):
+        return None
+
+
+def check_memory(scenario: Scenario) -> None:
+    """Say what a long run will need before it starts (a
+    [`SlipwalkWarning`][slipwalk.errors.SlipwalkWarning] above `SAY_ABOVE`), and refuse one
+    that needs more memory than the system has free (a ParameterError naming ``duration``).
+    """
+    need = memory_needed(scenario)
+    if need <= SAY_ABOVE:
+        return
+    K, T = scenario.samples, scenario.params.gait.sample_time
+    what = (
+        f"duration = {scenario.duration:g} s is {K:,} samples of {T:g} s: the run and its "
+        f"files need about {need / 2**30:.1f} GB of memory"
+    )
+    free = _available_memory()
+    if free is not None and need > free:
+        raise ParameterError(
+            "duration", scenario.duration, f"a run that fits in memory ({what}; "
+            f"{free / 2**30:.1f} GB free)", "shorten it, or split the run",
+        )  # fmt: skip
+    warnings.warn(what, SlipwalkWarning, stacklevel=4)
 
 
 @dataclass
@@ -92,16 +145,18 @@ class Run:
 class Walker:
     """The MPC side of a closed loop, one sample at a time.
 
-    :meth:`plan` plans the next sample from the CoM state at its start (measured, on a
-    robot); :meth:`end` logs the state at its end and, when the step ends, lands the
-    swing foot (on the plan's footstep, or where it was measured to land); :meth:`run`
-    is the :class:`Run` of the samples executed so far. :func:`simulate` drives it on the
-    LIPM; :mod:`slipwalk.physics` drives it from MuJoCo's measurements.
+    [`plan`][slipwalk.scenario.closed_loop.Walker.plan] plans the next sample from the CoM state at
+    its start (measured, on a robot); [`end`][slipwalk.scenario.closed_loop.Walker.end] logs the
+    state at its end and, when the step ends, lands the swing foot (on the plan's footstep, or where
+    it was measured to land); [`run`][slipwalk.scenario.closed_loop.Walker.run] is the
+    [`Run`][slipwalk.scenario.closed_loop.Run] of the samples executed so far.
+    [`simulate`][slipwalk.scenario.closed_loop.simulate] drives it on the LIPM;
+    [`slipwalk.physics`][slipwalk.physics] drives it from MuJoCo's measurements.
 
     Args:
         scenario: what to walk.
         mpc: a controller built with the scenario's params (None: a new one).
-        keep_plans: keep every :class:`Plan` in :attr:`Run.plans`.
+        keep_plans: keep every [`Plan`][slipwalk.mpc.plan.Plan] in `Run.plans`.
         support: where the feet start (None: the scenario's start).
         solver: the backend of a new controller.
         oriented: plan every tick the oriented way (None: only when the scenario
@@ -123,6 +178,9 @@ class Walker:
     ) -> None:
         params = scenario.params
         gait = params.gait
+        check_memory(scenario)  # before anything of the run's size is allocated
+        for message in scenario.late_changes():
+            warnings.warn(message, SlipwalkWarning, stacklevel=3)
         mpc = mpc if mpc is not None else WalkingMPC(params, solver)
         if not isinstance(mpc, WalkingMPC) or mpc.params != params:
             raise ParameterError(
@@ -235,9 +293,9 @@ class Walker:
         return np.array([u[fx], u[fy], yaw])
 
     def plan(self, com: np.ndarray) -> Plan:
-        """Plan sample :attr:`k` from the CoM state ``com`` (6,) ``[x, x', x'', y, y',
-        y'']`` at its start. Raises :class:`SolveError`, with the time, only for a
-        controller built with ``on_infeasible="raise"``."""
+        """Plan sample `k` from the CoM state ``com`` (6,) ``[x, x', x'', y, y',
+        y'']`` at its start. Raises [`SolveError`][slipwalk.errors.SolveError], with the time, only
+        for a controller built with ``on_infeasible="raise"``."""
         k, mpc, scenario = self.k, self.mpc, self.scenario
         try:
             if self.oriented:
@@ -332,7 +390,7 @@ class Walker:
         self._last = now
 
     def run(self) -> Run:
-        """The :class:`Run` of the samples executed so far."""
+        """The [`Run`][slipwalk.scenario.closed_loop.Run] of the samples executed so far."""
         K, scenario = self.k, self.scenario
         wall = self._last - self._started
         thetas, us, coms = self.thetas[:K], self.us[:K], self.coms[:K]
@@ -380,20 +438,38 @@ def simulate(
     initial: SupportState | None = None,
     com0: np.ndarray | None = None,
 ) -> Run:
-    """Run ``scenario`` in closed loop on the LIPM (a :class:`Walker` whose state is
-    advanced exactly; the scenario's pushes jump the CoM velocity).
+    """Run ``scenario`` in closed loop on the LIPM (a
+    [`Walker`][slipwalk.scenario.closed_loop.Walker] whose state is advanced exactly; the scenario's
+    pushes jump the CoM velocity).
 
-    mpc: reuse a controller (its precomputation) instead of building one.
-    initial, com0: start from another support state or (2, 3) CoM state than the
-    scenario's start (tests use this for mirrored runs). With ``[friction] estimate =
-    "online"`` the MPC plans with the friction estimator, which reads the soles of the
-    LIPM's slip model (:mod:`.estimated`). Raises :class:`SolveError`, with
-    the time, only for a controller built with ``on_infeasible="raise"``.
+    Args:
+        scenario: what to walk: robot, gait, weights, friction, commands or a footstep
+            plan, pushes, duration ([`slipwalk.scenario.load`][slipwalk.scenario.load] reads
+            one from a file). With ``[friction] estimate = "online"`` the MPC plans with the
+            friction estimator, which reads the soles of the LIPM's slip model
+            ([`estimated`][slipwalk.scenario.estimated]).
+        solver: QP solver name (any case).
+        mpc: reuse a controller (its precomputation) instead of building one; it must
+            have been built with the scenario's params.
+        keep_plans: keep every tick's [`Plan`][slipwalk.mpc.plan.Plan] in ``Run.plans``.
+        initial: start from another support state than the scenario's start (tests use
+            this for mirrored runs).
+        com0: start from another (2, 3) CoM state than the scenario's rest.
+
+    Returns:
+        The [`Run`][slipwalk.scenario.closed_loop.Run]: one row per executed sample (K =
+        duration / T, the state at the END of each sample; columns ``COLUMNS``), the
+        landed footsteps, the degraded plans. Warns
+        ([`SlipwalkWarning`][slipwalk.errors.SlipwalkWarning]) about a change after the end of
+        the run or plan steps it does not reach.
+
+    Raises:
+        ParameterError: ``scenario``, ``mpc`` or ``initial`` is not what it should be.
+        SolveError: with the time, only for a controller built with
+            ``on_infeasible="raise"``.
     """
     if not isinstance(scenario, Scenario):
         raise ParameterError("scenario", scenario, "a Scenario (slipwalk.load(...))")
-    for message in scenario.late_changes():
-        warnings.warn(message, SlipwalkWarning, stacklevel=2)
     estimator = estimated.estimator_of(scenario)
     walker = Walker(scenario, mpc, keep_plans, initial, solver, friction=estimator)
     start = scenario.start
@@ -428,7 +504,7 @@ def _finish(
     scenario, mpc, samples, status, solve_us, iterations, degraded, plans, feet,
     first_previous, first_previous_yaw, wall, tick_us,
 ) -> Run:  # fmt: skip
-    """The :class:`Run` from what a loop logged."""
+    """The [`Run`][slipwalk.scenario.closed_loop.Run] from what a loop logged."""
     T, K = scenario.params.gait.sample_time, len(status)
     samples["qp_status"], samples["solve_us"], samples["iterations"] = status, solve_us, iterations
     # a fallback plan (even the softened QP failed) counts as degraded, violations or not
@@ -476,7 +552,7 @@ def _shifted(guesses: np.ndarray, new_step: bool) -> np.ndarray:
 
 
 def _on_terrain(mpc, scenario, theta, phase, side, guesses, schedule, belief=None):
-    """Solve with friction read under footstep guesses (:func:`_terrain_resolve`)."""
+    """Solve with friction read under footstep guesses (`_terrain_resolve`)."""
 
     def solve(mu: np.ndarray) -> Plan:
         theta[12:] = mu
@@ -493,7 +569,8 @@ def _terrain_resolve(solve, scenario, layout_, stance, previous, guesses, schedu
     footsteps stand on less friction than assumed (values only decrease: it ends). A plan
     still inconsistent after the last re-solve is flagged degraded (``terrain_friction``).
     ``solve(mu)`` solves the tick with the friction ``mu`` (N,); ``belief``: the
-    friction the loop believes under each foot (:func:`horizon_friction`)."""
+    friction the loop believes under each foot
+    ([`horizon_friction`][slipwalk.scenario.closed_loop.horizon_friction])."""
     terrain, half = scenario.terrain, scenario.params.robot.half_foot
     known = np.vstack([previous, stance])
     mu = horizon_friction(terrain, layout_, np.vstack([known, guesses]), half, schedule, belief)

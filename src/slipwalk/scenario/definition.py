@@ -127,7 +127,7 @@ class Scenario:
             raise ScenarioError("push", self.pushes, "a tuple of Push")
         T = self.params.gait.sample_time
         check_positive("duration", self.duration)
-        samples_of("duration", self.duration, T)
+        samples_of("duration", self.duration, T, minimum=1)
         # Every time is on the sample grid: a change between samples would silently act
         # at the next one.
         for where, times in (
@@ -157,11 +157,13 @@ class Scenario:
             raise ScenarioError("footstep", self.footsteps, "a tuple of Footstep")
         if self.footsteps:
             c = self.command
-            if any(v != 0.0 for v in (*c.vx, *c.vy, *c.wz)):  # type: ignore[misc]
-                raise ScenarioError(
-                    "command", "non-zero", "no velocity command with a footstep plan",
-                    "the plan sets the CoM's velocity reference; remove [[command]]",
-                )  # fmt: skip
+            for i, v in enumerate(zip(c.vx, c.vy, c.wz, strict=True)):  # type: ignore[arg-type]
+                for key, value in zip(("vx", "vy", "wz"), v, strict=True):
+                    if value != 0.0:
+                        raise ScenarioError(
+                            f"command[{i}].{key}", value, "0 with a footstep plan",
+                            "a footstep plan sets the speed: remove [[command]]",
+                        )  # fmt: skip
             right, _ = self.start.feet(self.params.gait.min_step_width / 2)
             try:
                 check_plan(
@@ -231,11 +233,13 @@ class Scenario:
         return self.ground if self.ground is not None else self.friction
 
     def late_changes(self) -> list[str]:
-        """One message per command or friction change at or after the end of the run.
+        """One message per command or friction change at or after the end of the run, and
+        one for the steps of a footstep plan that land after it.
 
         Such a change never acts on the robot (a friction change is at most previewed by
-        the MPC in the last samples), so it is most likely a mistake in ``duration`` or in
-        the time; :func:`~slipwalk.scenario.simulate` warns about each.
+        the MPC in the last samples), and a step that lands after the end is never walked,
+        so it is most likely a mistake in ``duration`` or in the time;
+        [`simulate`][slipwalk.scenario.simulate] warns about each.
         """
         end = self.duration - 1e-9
         out = []
@@ -258,6 +262,17 @@ class Scenario:
                         f"{where}[{i}].t = {t:g} s is at or after the end of the run "
                         f"(duration = {self.duration:g} s): {effect}"
                     )
+        n = len(self.footsteps)
+        walked = min(self.samples // self.params.gait.step_samples, n)  # each lands as a step ends
+        if walked < n:
+            step = self.params.gait.step_duration
+            first = f"footstep[{walked}]" + (f" to footstep[{n - 1}]" if n - walked > 1 else "")
+            out.append(
+                f"{first} ({n - walked} of the plan's {n} steps) "
+                f"{'is' if n - walked == 1 else 'are'} not walked: the run ends "
+                f"at {self.duration:g} s (duration), before they land; duration = "
+                f"{n * step:g} s lands the last one"
+            )
         return out
 
     def to_dict(self) -> dict[str, Any]:

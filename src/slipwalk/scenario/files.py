@@ -15,7 +15,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ..errors import ScenarioError, SlipwalkError
+from ..errors import ParameterError, ScenarioError, SlipwalkError
 from ..estimation import Estimation, EstimatorParams
 from ..params import (
     FootstepPlanParams,
@@ -24,6 +24,8 @@ from ..params import (
     MPCParams,
     RobotParams,
     Weights,
+    check_range,
+    range_of,
 )
 from .definition import Footstep, Push, Scenario, Start
 from .schedule import CommandSchedule, FrictionSchedule
@@ -130,8 +132,21 @@ def _check_keys(where: str, table: dict[str, Any], allowed: dict[str, type]) -> 
         )
         if not ok:
             raise ScenarioError(name, value, _type_name(want))
-        if want is float and not math.isfinite(value):
-            raise ScenarioError(name, value, "a finite number")
+        if want in (float, int):
+            _in_range(name, value)
+
+
+def _in_range(name: str, value: int | float) -> None:
+    """``value`` finite and inside the range of the key ``name`` (`RANGES`), exactly:
+    an integer beyond float range is refused before anything converts it."""
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ScenarioError(name, value, "a finite number")
+    if range_of(name) is None and not -1e308 < value < 1e308:
+        raise ScenarioError(name, value, "a number within float range")
+    try:
+        check_range(name, value)
+    except ParameterError as exc:
+        raise ScenarioError(exc.field, exc.value, exc.allowed) from exc
 
 
 def _array_of_tables(
@@ -176,8 +191,7 @@ def _patches(value: Any, key: str = "patch") -> tuple[Patch, ...]:
         where = f"{name}[{i}]"
         y = p.get("y", [-WHOLE_WIDTH, WHOLE_WIDTH])
         table = {"x": tuple(p["x"]), "y": tuple(y), "mu": p["mu"]}
-        rename = None if key == "patch" else ("friction.patch", where)
-        patches.append(_build(Patch, where, table, rename=rename))
+        patches.append(_build(Patch, where, table, rename=("friction.patch", where)))
     return tuple(patches)
 
 
@@ -221,7 +235,8 @@ def _robot(table: dict[str, Any]) -> RobotParams:
 
 
 def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
-    """A validated :class:`Scenario` from a parsed TOML document."""
+    """A validated [`Scenario`][slipwalk.scenario.definition.Scenario] from a parsed TOML
+    document."""
     # top-level keys, tables and arrays of tables together, so that a misspelt table
     # name gets the nearest table suggested
     top = {**_SCHEMA[""], **dict.fromkeys(_TABLES, dict), **dict.fromkeys(_ARRAYS, list)}

@@ -2,8 +2,9 @@
 friction mu, per step timing, when it is asked for more than it can reach.
 
 The bundled sweep ``envelope`` runs a grid of mu and single-support times with a 2 m/s
-command; :func:`table` reads the steady columns of its results, :func:`figure` draws
-speed, step length and RCoF margin against mu with the paper's two floors marked.
+command; [`table`][slipwalk.sweep.envelope.table] reads the steady columns of its results,
+[`figure`][slipwalk.sweep.envelope.figure] draws speed, step length and RCoF margin against mu with
+the paper's two floors marked.
 """
 
 from __future__ import annotations
@@ -33,12 +34,18 @@ def check(df: Any) -> None:
         )
 
 
+DEGRADED = "degraded_samples"
+
+
 def table(df: Any) -> Any:
     """One row per (single-support time, mu): speed [m/s], step length [m], RCoF margin
-    [-] (means over the rows of the same pair), sorted."""
+    [-] (means over the rows of the same pair) and ``degraded_samples`` (their sum: samples
+    whose plan violated a constraint), sorted."""
     check(df)
-    cols = [SPEED, STEP, MARGIN]
-    return df.groupby([TIMING, MU], sort=True)[cols].mean().reset_index()
+    groups = df.groupby([TIMING, MU], sort=True)
+    out = groups[[SPEED, STEP, MARGIN]].mean()
+    out[DEGRADED] = groups[DEGRADED].sum() if DEGRADED in df.columns else 0
+    return out.reset_index()
 
 
 def speed_at(df: Any, mu: float) -> dict[float, float]:
@@ -65,7 +72,8 @@ def reach(spec: SweepSpec, df: Any) -> dict[Any, float]:
 
 
 def figure(df: Any, spec: SweepSpec, title: str = ""):
-    """The envelope figure (see :func:`slipwalk.plotting.sweep.envelope`)."""
+    """The envelope figure (see
+    [`slipwalk.plotting.sweep.envelope`][slipwalk.plotting.sweep.envelope])."""
     from ..plotting import sweep as figures
 
     check(df)
@@ -89,4 +97,14 @@ def figure(df: Any, spec: SweepSpec, title: str = ""):
     )  # fmt: skip
 
 
-__all__ = ["FLOORS", "FLOORS_LABEL", "NAME", "check", "figure", "reach", "speed_at", "table"]
+__all__ = [
+    "DEGRADED",
+    "FLOORS",
+    "FLOORS_LABEL",
+    "NAME",
+    "check",
+    "figure",
+    "reach",
+    "speed_at",
+    "table",
+]

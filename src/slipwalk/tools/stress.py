@@ -5,7 +5,7 @@ a friction drop (known to the MPC in advance, or only under the feet), one push,
 cost set and a random double-support mode. The push is sized against the physical limit
 of the state it meets: a fraction, growing with the episode's rank among those at the same
 speed up to ``max_push`` (1.2), of the capture bound for the gait's fixed timing
-(:mod:`slipwalk.tools.capture`), computed from the run's own state at the push (the run
+([`slipwalk.tools.capture`][slipwalk.tools.capture]), computed from the run's own state at the push (the run
 up to the push does not depend on it). Every episode runs twice, without and with the
 terminal DCM constraint, so the two infeasibility counts are on matched episodes; the
 MPC's step timing (``"fixed"`` or ``"adaptive"``) is the campaign's.
@@ -17,7 +17,8 @@ What is counted, per terminal setting:
   ``fallback``); ``degraded``: the softened plan violates a hard row by more than the
   tolerance (the hard QP really was infeasible); ``recovered``: it does not (the solver
   failed on a feasible QP); ``fallback``: the softened QP failed too and the controller
-  returned its last resort (:func:`slipwalk.mpc.fallback.stop_in_place`);
+  returned its last resort
+  ([`slipwalk.mpc.fallback.stop_in_place`][slipwalk.mpc.fallback.stop_in_place]);
 * ground exceeded: samples whose required friction ``|c''|/g`` is above the real
   ground's ``mu`` (an unknown drop, or a degraded friction row);
 * solve errors: an episode left without a plan (``SolveError``); unhandled: any other
@@ -25,21 +26,22 @@ What is counted, per terminal setting:
 
 With ``estimate = "online"`` every episode with an unknown drop also runs with the
 friction estimator (``[friction] estimate = "online"``) on the LIPM's slip model
-(:mod:`slipwalk.scenario.estimated`: the soles read what a Coulomb floor gives, the CoM
-follows the plan), and the table counts, with and without it, the episodes and samples
-whose required friction exceeds the real ground's, and those still exceeding after the
-first such sample (the slip model detects a slip at the end of that sample).
+([`slipwalk.scenario.estimated`][slipwalk.scenario.estimated]: the soles read what a Coulomb
+floor gives, the CoM follows the plan), and the table counts, with and without it, the episodes
+and samples whose required friction exceeds the real ground's, and those still exceeding after
+the first such sample (the slip model detects a slip at the end of that sample).
 
-Each push is set against the capture bound (:mod:`slipwalk.tools.capture`): the largest
-push that any controller with the gait's fixed step timing and reach survives on the LIPM
-from the state the push met, and the same for the shortest step the adaptive timing
-allows. Per speed and direction the table reports the push, as a fraction of the
-fixed-timing bound, at which half of the episodes survive (:func:`half_survival`).
+Each push is set against the capture bound
+([`slipwalk.tools.capture`][slipwalk.tools.capture]): the largest push that any controller with
+the gait's fixed step timing and reach survives on the LIPM from the state the push met, and
+the same for the shortest step the adaptive timing allows. Per speed and direction the table
+reports the push, as a fraction of the fixed-timing bound, at which half of the episodes
+survive ([`half_survival`][slipwalk.tools.stress.half_survival]).
 
 Episodes are independent to the bit (each starts from a reset controller), so they run
-in blocks on any number of workers (:func:`run_block`, through the sweep executor) and
-the counts, gathered one result at a time in episode order (:class:`Tally`), do not
-depend on how many.
+in blocks on any number of workers ([`run_block`][slipwalk.tools.stress.run_block], through the
+sweep executor) and the counts, gathered one result at a time in episode order
+([`Tally`][slipwalk.tools.stress.Tally]), do not depend on how many.
 
 A push is survived when, from the sample it hits to the end of the episode, no plan is
 degraded (ZMP in the foot and required friction inside the cone the MPC was told, on
@@ -172,7 +174,8 @@ class Campaign:
         return np.random.default_rng(self.seed).integers(0, 2**32, size=self.episodes)
 
     def episode(self, index: int, seed: int | None = None) -> Episode:
-        """Episode ``index`` of the campaign (its seed from :meth:`seeds` unless given)."""
+        """Episode ``index`` of the campaign (its seed from
+        [`seeds`][slipwalk.tools.stress.Campaign.seeds] unless given)."""
         seed = int(self.seeds()[index]) if seed is None else int(seed)
         rng = np.random.default_rng(seed)
         T = GaitParams().sample_time
@@ -210,11 +213,12 @@ class Campaign:
 
 @dataclass(frozen=True)
 class Episode:
-    """One randomised episode; :meth:`scenario` turns it into a run.
+    """One randomised episode; [`scenario`][slipwalk.tools.stress.Episode.scenario] turns it
+    into a run.
 
     The push is drawn as a direction and a fraction of the fixed-timing capture bound of
-    the state it will meet; :meth:`sized` runs the episode up to the push and returns it
-    with its ``impulse`` [N s] (None until then).
+    the state it will meet; [`sized`][slipwalk.tools.stress.Episode.sized] runs the episode
+    up to the push and returns it with its ``impulse`` [N s] (None until then).
     """
 
     index: int
@@ -239,7 +243,7 @@ class Episode:
 
     @property
     def impulse_size(self) -> float:
-        """[N s] (NaN before :meth:`sized`)."""
+        """[N s] (NaN before [`sized`][slipwalk.tools.stress.Episode.sized])."""
         return math.hypot(*self.impulse) if self.impulse is not None else math.nan
 
     @property
@@ -258,7 +262,7 @@ class Episode:
         )
 
     def scenario(self, terminal: bool, estimate: bool = False) -> Scenario:
-        """The episode as a scenario; its push is ``impulse`` (none before :meth:`sized`);
+        """The episode as a scenario; its push is ``impulse`` (none before [`sized`][slipwalk.tools.stress.Episode.sized]);
         ``estimate``: with the friction estimator on."""
         params = self.params(terminal)
         if self.command_t > 0:
@@ -367,8 +371,10 @@ def _cause(t_start: float, ep: Episode, step: float, preview: float) -> str:
 
 
 def push_bounds(run: Run, ep: Episode) -> tuple[float, float]:
-    """[N s] :func:`capture.largest_push` for the state the push meets in ``run``: for the
-    gait's fixed timing, and for the shortest single support adaptive timing allows."""
+    """The largest capturable impulses [N s]: the mass times
+    [`capture.largest_push`][slipwalk.tools.capture.largest_push] for the state the push meets in
+    ``run``, for the gait's fixed timing and for the shortest single support adaptive timing
+    allows."""
     params = run.scenario.params
     g, T = params.gait, params.gait.sample_time
     k = round(ep.push_t / T)
@@ -466,8 +472,8 @@ def _exceeded(run: Run) -> tuple[int, int]:
 def run_block(campaign: Campaign, start: int, stop: int) -> list[EpisodeResult]:
     """Episodes ``start..stop-1``, each without then with the terminal constraint.
 
-    The unit of work of :func:`run`: a top-level function of picklable arguments, so
-    any executor can ship it to another process; controllers are kept per process.
+    The unit of work of [`run`][slipwalk.tools.stress.run]: a top-level function of picklable
+    arguments, so any executor can ship it to another process; controllers are kept per process.
     """
     seeds = _seeds(campaign)
     out = []
@@ -683,8 +689,9 @@ class StressResult:
     """The counts of a campaign under both terminal settings, and its notable runs.
 
     Per-episode results are kept in ``results`` only for campaigns of up to
-    ``KEEP_EPISODES`` episodes (or as :func:`run` is told), so that 10^5 episodes stay in
-    flat memory; :func:`run` passes each to its ``sink`` as it comes.
+    ``KEEP_EPISODES`` episodes (or as [`run`][slipwalk.tools.stress.run] is told), so that 10^5
+    episodes stay in flat memory; [`run`][slipwalk.tools.stress.run] passes each to its ``sink`` as
+    it comes.
     """
 
     campaign: Campaign
@@ -711,12 +718,13 @@ class StressResult:
 
     @property
     def unhandled(self) -> list[dict[str, Any]]:
-        """The runs that raised anything but a :class:`SolveError` (a bug)."""
+        """The runs that raised anything but a [`SolveError`][slipwalk.errors.SolveError] (a
+        bug)."""
         return [n for n in self.notable if n["error_kind"] == "unhandled"]
 
     @property
     def solve_errors(self) -> list[dict[str, Any]]:
-        """The runs left without a plan (:class:`SolveError`)."""
+        """The runs left without a plan ([`SolveError`][slipwalk.errors.SolveError])."""
         return [n for n in self.notable if n["error_kind"] == "solve"]
 
     def table(self) -> str:
@@ -768,7 +776,7 @@ class StressResult:
             where = f"on mu_av <= {SLIPPERY:g}" if v == "ice" else f"at {v} m/s"
             rows.append((f"push {where}, {d}: half survive up to", _half(p_off), _half(p_on)))
             rows.append(("  capture bound [N s] fixed / shortest", _bound(p_off), _bound(p_on)))
-            rows.append(("  largest survived / smallest lost [N s]", _push(p_off), _push(p_on)))
+            rows.append(("  survived / failed [N s]", _push(p_off), _push(p_on)))
         w = max(len(r[0]) for r in rows)
         head = (
             f"slipwalk stress: seed {c.seed}, {c.episodes} episodes of {c.duration:g} s, "
@@ -777,12 +785,23 @@ class StressResult:
         )
         lines = [head, f"{'':{w}}  {'terminal off':>16}  {'terminal on':>16}"]
         lines += [f"{a:{w}}  {b:>16}  {d:>16}" for a, b, d in rows]
+        overlap = any(_overlaps(p[key]) for p in (off["pushes"], on["pushes"]) for key in p)
         lines.append(
             "push rows: episodes without an unknown drop; each push is a fraction (up to "
             f"{c.max_push:g}) of the capture bound\n"
             "  for the fixed timing of the state it meets; 'half survive up to': that fraction "
-            "where half of the episodes\n  survive (isotonic fit; n episodes); survived = no "
-            "degraded sample and RCoF <= ground mu from the push on;\n"
+            "where half of the episodes\n  survive (isotonic fit; n episodes); survived / failed "
+            "= the largest impulse survived / the smallest\n  not survived ('none': no push "
+            "survived, '-': none failed)"
+            + (
+                ";\n  * a larger push was survived than the smallest that failed: the impulse "
+                "alone does not decide (its time\n  and sign, the floor, the weights and the "
+                "command differ between episodes)"
+                if overlap
+                else ""
+            )
+            + ";\n"
+            "  survived = no degraded sample and RCoF <= ground mu from the push on;\n"
             "  capture bound: the largest push any controller with the gait's fixed timing, "
             "or with the shortest single\n  support allowed, and the same reach survives on "
             "the LIPM (N-step capturability, Koolen et al. 2012),\n  median over the row"
@@ -816,7 +835,13 @@ def _push(p: dict[str, Any]) -> str:
     won, lost = p["largest_survived"], p["smallest_failed"]
     a = "none" if math.isnan(won) else f"{won:.0f}"
     b = "-" if math.isnan(lost) else f"{lost:.0f}"
-    return f"{a} / {b}"
+    return f"{a} / {b}" + (" *" if _overlaps(p) else "")
+
+
+def _overlaps(p: dict[str, Any]) -> bool:
+    """Whether a larger push was survived than the smallest that failed."""
+    won, lost = p["largest_survived"], p["smallest_failed"]
+    return bool(p["episodes"]) and won > lost  # NaN compares False
 
 
 def _half(p: dict[str, Any]) -> str:
@@ -853,7 +878,8 @@ def run(
             default (every core).
         scheduler: a Dask scheduler address (the sweep executor's cluster mode).
         progress: a progress bar (None: on a terminal only).
-        sink: called with every :class:`EpisodeResult`, in episode order, as they come.
+        sink: called with every [`EpisodeResult`][slipwalk.tools.stress.EpisodeResult], in episode
+            order, as they come.
         keep: keep every result in ``StressResult.results`` (None: up to
             ``KEEP_EPISODES`` episodes).
 
@@ -957,7 +983,8 @@ def replay(campaign: Campaign, index: int) -> tuple[Run, Run]:
 
 
 def replay_table(campaign: Campaign, index: int) -> str:
-    """Every tick's QP status of :func:`replay`, both terminal settings side by side."""
+    """Every tick's QP status of [`replay`][slipwalk.tools.stress.replay], both terminal settings
+    side by side."""
     ep = campaign.episode(index)
     off, on = replay(campaign, index)
     head = (
