@@ -361,8 +361,11 @@ def test_push_rows_say_what_their_two_numbers_are(small):
     """Issue 19, item 8: a push row reads "survived / failed", and a survived push larger
     than the smallest failed one is marked and explained under the table."""
     table = small.res.table()
-    rows = [line for line in table.splitlines() if line.startswith("push at ")]
-    assert rows and all("survived / failed [N s]" in r for r in rows)
+    lines = table.splitlines()
+    heads = [i for i, line in enumerate(lines) if line.startswith(("push at ", "push on "))]
+    # issue 20: each push row (its half-survival point) has its survived / failed line
+    rows = [lines[i + 2] for i in heads]
+    assert rows and all(r.startswith("  survived / failed [N s]") for r in rows)
     counts = [small.res.counts(t)["pushes"] for t in (False, True)]
     overlap = False
     for row, key in zip(rows, counts[0], strict=True):
