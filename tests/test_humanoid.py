@@ -31,6 +31,7 @@ from slipwalk.physics.humanoid import (  # noqa: E402
     TALOS,
     HumanoidParams,
     IKParams,
+    Simulation,
     build_model,
     robot,
     walk,
@@ -224,8 +225,14 @@ def test_short_walk_on_a_grippy_floor_holds_its_soles():
     Measured (docs/guide/humanoid.md): 0.4 to 0.6 mm of slip per contact while loaded,
     at most 0.2 mm between the first and the last loaded tick, force ratio at most 0.17.
     Before the early touch-down fix a landing sole chattered between its swing target and
-    its hold: it bounced, slid 10 to 20 mm while lightly loaded, ratio peaks at 0.56."""
-    rep = walk(simulate(_grippy(3.2)))
+    its hold: it bounced, slid 10 to 20 mm while lightly loaded, ratio peaks at 0.56.
+
+    On the floor of 5 ms contact time constant it was measured on: on today's default of
+    2 ms (the torque controller's, issue 17) the position servos' touch-downs are stiffer
+    and their force ratio peaks reach 0.56 for a few ticks (no slip: 0.0 mm per contact),
+    a finding of docs/guide/humanoid.md."""
+    soft = HumanoidParams(simulation=Simulation(contact_timeconst=0.005))
+    rep = walk(simulate(_grippy(3.2)), controller="position", params=soft)
     s = rep.summary()
     assert not s["fell"], s["fall_reason"]
     assert s["walked"] == pytest.approx(3.2)
@@ -252,7 +259,7 @@ def test_headline_the_mended_position_controller_on_the_ice():
     controller's; this test guards the mend.
     """
     s = load("talos-s2")
-    aware = walk(s)
+    aware = walk(s, controller="position")
     assert aware.in_loop
     assert not aware.fell, aware.fall_reason
     assert aware.summary()["walked"] == pytest.approx(12.0)
@@ -307,11 +314,14 @@ def test_validate_writes_the_humanoid_measurements(tmp_path):
     s = v["summary"]
     assert isinstance(s["total_slip"], float) and s["total_slip"] >= 0
     assert s["fell"] is False and s["robot"] == "talos"
+    assert s["controller"] == "torque" and "(torque control)" in r.stdout  # the default
     for key in ("max_dcm_error", "max_torso_tilt", "min_cop_margin", "impact_slip"):
         assert key in s
     assert v["worst_contact"]["side"] in ("left", "right")
     header = (out / "replay.csv").read_text().splitlines()[0].split(",")
     assert {"dcm_x", "dcm_ref_x", "torso_tilt", "pelvis_height", "rcop_x"} <= set(header)
+    assert {"com_vx", "com_vy", "push_x", "plan_ratio", "rtwist", "rtwist_capacity",
+            "torque_usage", "control_time"} <= set(header)  # fmt: skip
     steps = (out / "steps.csv").read_text().splitlines()
     assert steps[0].startswith("index,side,t_on,t_off,mu,slip,impact_slip")
     assert len(steps) >= 4
@@ -323,6 +333,19 @@ def test_validate_robot_flag_and_bad_values(tmp_path):
     assert "Traceback" not in r.stderr
     r = _cli("validate", "paper-s1-beta", "--video", "w.mp4", "--out", str(tmp_path / "y"))
     assert r.returncode == 3 and "--robot talos" in r.stderr
+    r = _cli("validate", "paper-s1-beta", "--controller", "torque", "--out", str(tmp_path / "z"))
+    assert r.returncode == 3 and "--controller" in r.stderr and "--robot talos" in r.stderr
+    r = _cli("validate", "talos-s2", "--controller", "servo", "--out", str(tmp_path / "w"))
+    assert r.returncode == 2 and "position" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_validate_with_the_position_controller(tmp_path):
+    path = _short_file(tmp_path, duration=0.8)
+    out = tmp_path / "p"
+    r = _cli("validate", str(path), "--controller", "position", "--out", str(out), "--no-figure")
+    assert r.returncode == 0, r.stderr
+    assert "(position control)" in r.stdout
+    assert json.loads((out / "validation.json").read_text())["summary"]["controller"] == "position"
 
 
 def test_video_of_a_short_run(tmp_path):
@@ -358,7 +381,7 @@ def test_experiment_table_report_and_figure(tmp_path):
     assert [r[0] for r in rows] == ["friction-aware", "friction-blind (delta=0)"]
     assert "total slip [mm]" in header and "fell" in header and "when [s]" in header
     total = float(rows[0][header.index("total slip [mm]")])
-    assert total == pytest.approx(1e3 * exp.aware.summary()["total_slip"], rel=1e-2)
+    assert total == pytest.approx(1e3 * exp.aware.summary()["total_slip"], abs=5e-4)  # µm
     ok, text = exp.verdict
     assert ok is False and "friction-blind" in text  # 1.6 s: nobody falls, blind no worse
     rep = Reproduction(tmp_path, "daqp", {}, [])

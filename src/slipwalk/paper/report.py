@@ -220,12 +220,30 @@ def humanoid_text(exp) -> str:
         f"with the friction-aware pattern (delta = {s.params.weights.delta:g}) and with the "
         "friction-blind one (delta = 0, no friction rows). The plan's figures are the LIPM's: "
         f"{plan}. The table's are the robot's, measured in MuJoCo (contact forces from its "
-        "solver), but for the plan's ratio beside them: whole-body IK (mink) at 500 Hz on "
-        "position servos, DCM feedback on. Slip: distance a sole travels while it carries at "
-        "least 5 % of the weight. Finding: the friction-aware walk stays up but its stance "
-        "soles twist about the vertical at each lift-off on the ice (about 20 mrad, 5 mm), "
-        "which no force ratio below mu prevents; see docs/guide/humanoid.md."
+        f"solver), but for the plan's ratio beside them. {_CONTROL[exp.aware.controller]} "
+        "Slip: distance a sole travels while it carries at least 5 % of the weight; see "
+        "docs/guide/humanoid.md."
     )
+
+
+_CONTROL = {
+    "torque": "The MPC re-plans every 0.1 s from the measured CoM and the soles where they "
+    "landed; the torque-level whole-body controller solves an inverse-dynamics QP at 1 kHz, "
+    "each sole's four corners in the told friction times 0.9 (the friction-blind robot's at "
+    "the first floor's), and drives MuJoCo's motors (1 ms physics, 2 ms contact time "
+    "constant).",
+    "position": "The MPC re-plans every 0.1 s from the measured state; whole-body IK (mink) "
+    "at 500 Hz on position servos, DCM feedback on.",
+}
+
+
+CONTROLLERS_TEXT = (
+    "Every Talos scenario, friction-aware and friction-blind, with both whole-body "
+    "controllers: torque (the default: inverse dynamics, contact forces in the friction "
+    "cones) and position (whole-body IK on position servos, which cannot bound the contact "
+    "forces). talos-turn is on 0.56 throughout: there the blind plan asks no more than the "
+    "floor gives, so it cannot slip ten times more; talos-turn-ice turns onto ice."
+)
 
 
 UNKNOWN_TEXT = (
@@ -268,7 +286,20 @@ def humanoid_markdown(rep: Reproduction) -> list[str]:
     parts += [f"![Talos: slip, force ratio, CoP margin, DCM error]({_png(rep, 'humanoid').name})"]
     if "humanoid-frames" in rep.figures:
         parts += [f"![frames of both walks]({_png(rep, 'humanoid-frames').name})"]
-    return parts
+    return parts + controllers_markdown(rep)
+
+
+def controllers_markdown(rep: Reproduction) -> list[str]:
+    """The two controllers' table, or nothing when it did not run."""
+    cmp = rep.controllers
+    if cmp is None:
+        return []
+    return [
+        "### Torque and position control, every Talos scenario",
+        CONTROLLERS_TEXT,
+        table_md(cmp.table()),
+        f"{cmp.verdict_line}.",
+    ]
 
 
 _CSS = """
@@ -328,6 +359,12 @@ def readme_block(
         ]
         if "humanoid-frames" in rep.figures:
             parts.append("![frames of both walks](docs/figures/humanoid-frames.png)")
+        if rep.controllers is not None:
+            parts += [
+                "**Torque and position control, every Talos scenario.** " + CONTROLLERS_TEXT,
+                table_md(rep.controllers.table()),
+                f"{rep.controllers.verdict_line}.",
+            ]
     if rep.unknown_floor is not None and "unknown-floor" in rep.figures:
         parts += [
             "**Unknown floor?** " + UNKNOWN_TEXT,

@@ -89,6 +89,7 @@ def validate(
     robot: str | None = None,
     frame: Any = None,
     progress: bool | None = None,
+    controller: str | None = None,
 ) -> Replay:
     """Walk ``scenario`` in MuJoCo on a floor of friction ``ground_mu`` (None: the
     scenario's own ground, ``friction.ground`` or else ``friction.schedule``), the MPC
@@ -97,8 +98,9 @@ def validate(
 
     With a robot (``robot``, or the scenario's ``[robot] model``) the MPC plans for that
     robot and it walks ([`slipwalk.physics.humanoid.walk`][slipwalk.physics.humanoid.walk];
-    ``params`` a ``HumanoidParams``, ``frame`` a video recorder); otherwise the point-mass biped
-    walks ([`.replay.replay`][slipwalk.physics.replay.replay], ``params`` a
+    ``params`` a ``HumanoidParams``, ``frame`` a video recorder, ``controller`` ``"torque"``
+    or ``"position"``, default the scenario's ``[robot] controller``); otherwise the
+    point-mass biped walks ([`.replay.replay`][slipwalk.physics.replay.replay], ``params`` a
     [`ReplayParams`][slipwalk.physics.replay.ReplayParams]).
     """
     s = load(scenario) if isinstance(scenario, (str, Path)) else scenario
@@ -109,7 +111,7 @@ def validate(
     if s.params.robot.model:
         from .humanoid import walk
 
-        return walk(s, None, ground_mu, params, frame, progress, solver)
+        return walk(s, None, ground_mu, params, frame, progress, solver, controller)
     return replay(s, ground_mu, params, solver)
 
 

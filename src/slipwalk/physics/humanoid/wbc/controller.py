@@ -1,0 +1,329 @@
+"""The torque-level whole-body controller: one inverse-dynamics QP per control tick.
+
+Each tick: read the dynamics from MuJoCo ([`.dynamics`][slipwalk.physics.humanoid.wbc.dynamics]), decide which soles are
+held on the floor and how much they may carry ([`ContactSwitch`][slipwalk.physics.humanoid.wbc.contact.ContactSwitch]),
+turn the references into desired accelerations (DCM feedback on the CoM, PD plus
+feed-forward on the swing soles, the pelvis, the torso and the posture, damping of the
+centroidal angular momentum), assemble the QP ([`.qp`][slipwalk.physics.humanoid.wbc.qp]), solve it (DAQP) and return
+the joint torques. The formulation and its measurements: ``docs/guide/humanoid.md``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+
+from ....errors import ParameterError, SolveError
+from ....params import GRAVITY, check_nonnegative, check_positive
+from ....solvers.daqp_backend import solve_once
+from ..model import FEET, com_height, standing
+from ..robots import RobotDescription
+from .contact import ContactSwitch, cone_normals, corners, twist_capacity
+from .dynamics import Dynamics
+from .qp import INF, QP, QPBuilder
+from .reference import TickReference
+from .tasks import rotation_error, yaw_matrix
+
+
+@dataclass(frozen=True)
+class TorqueParams:
+    """Gains, weights and contact rules of the torque controller.
+
+    Task weights multiply squared residuals in [m/s²]² (CoM, soles' positions), in
+    [rad/s²]² (orientations, posture), [(N m)/kg]² (the momentum rate) and [N/kg]² (the
+    corner forces' regularisation: forces over the robot's mass, so that one set of
+    weights suits robots of any size).
+    """
+
+    rate: float = 1000.0  # [Hz] control rate
+    friction_margin: float = 0.9  # [-] the cones use mu_told * margin
+    cone_facets: int = 8  # [-] sides of each corner's friction polygon
+    min_force: float = 0.005  # [-] of the weight: the least normal force on a corner
+    max_force: float = 1.0  # [-] of the weight: the most on one corner
+    lift_ramp: float = 0.05  # [s] a lifting sole is unloaded over this long before lift-off
+    land_ramp: float = 0.03  # [s] a landing sole's cap rises over this long
+    land_floor: float = 0.05  # [-] share of the full cap at touch-down
+    touchdown_force: float = 0.05  # [-] of the weight: measured force that means touch-down
+    late_landing: float = 0.05  # [s] after the planned landing, a sole is on the floor anyway
+    hard_contacts: bool = True  # soles in contact: equality (True) or a task of weight contact
+    contact_damping: float = 20.0  # [1/s] a sole in contact: a_des = -k v (drift damped)
+    contact_flat: float = 100.0  # [1/s²] a sole in contact turned back flat (roll, pitch)
+    dcm_gain: float = 3.0  # [1/s] k of the DCM law: xi' error decays at k
+    cop_margin: float = 0.0  # [m] the QP's corner points this far inside the sole's edges
+    zmp_margin: float = 0.0  # [m] desired ZMP kept this far inside the support box
+    zmp_clamp: bool = False  # clamp the desired ZMP to that box (else the upper body helps)
+    height_kp: float = 100.0  # [1/s²] CoM height
+    height_kd: float = 20.0  # [1/s]
+    momentum_kd: tuple[float, float, float] = (5.0, 5.0, 10.0)  # [1/s] L' = -k L per axis
+    sole_kp: float = 400.0  # [1/s²] swing sole position and orientation
+    sole_kd: float = 40.0  # [1/s]
+    body_kp: float = 200.0  # [1/s²] pelvis and torso orientation
+    body_kd: float = 28.0  # [1/s]
+    posture_kp: float = 50.0  # [1/s²] every hinge towards the standing posture
+    posture_kd: float = 14.0  # [1/s]
+    limit_horizon: float = 0.05  # [s] a hinge brakes so as to stay in its range this far ahead
+    limit_acceleration: float = 200.0  # [rad/s²] the most a bound asks to come back in range
+    com: float = 1000.0  # weight: CoM acceleration
+    momentum: tuple[float, float, float] = (1.0, 1.0, 10.0)  # weight: L' about x, y, z
+    sole_position: float = 100.0  # weight: swing sole position
+    sole_orientation: float = 50.0  # weight: swing sole orientation
+    pelvis: float = 10.0  # weight: pelvis orientation
+    torso: float = 10.0  # weight: torso orientation
+    posture: float = 0.01  # weight: posture
+    contact: float = 1e4  # weight: sole acceleration when hard_contacts is off
+    force_regularisation: float = 2.5  # [1/(N/kg)²] spreads the forces over the corners
+    force_alignment: float = 25.0  # [1/(N/kg)²] each corner force across the total's direction
+    acceleration_regularisation: float = 1e-6
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name in ("hard_contacts", "zmp_clamp"):
+                if not isinstance(v, bool):
+                    raise ParameterError(f"torque.{f.name}", v, "true or false")
+            elif f.name == "cone_facets":
+                if isinstance(v, bool) or not isinstance(v, int) or v < 3:
+                    raise ParameterError("torque.cone_facets", v, "an integer >= 3")
+            elif isinstance(v, tuple):
+                if len(v) != 3:
+                    raise ParameterError(f"torque.{f.name}", v, "three numbers (x, y, z)")
+                for x in v:
+                    check_nonnegative(f"torque.{f.name}", x)
+            elif f.name in (
+                "rate", "lift_ramp", "land_ramp", "friction_margin", "limit_horizon",
+                "limit_acceleration",
+            ):  # fmt: skip
+                check_positive(f"torque.{f.name}", v)
+            else:
+                check_nonnegative(f"torque.{f.name}", v)
+        bound = float(np.cos(np.pi / self.cone_facets))
+        if self.friction_margin > bound + 1e-12:
+            raise ParameterError(
+                "torque.friction_margin",
+                self.friction_margin,
+                f"at most cos(pi / cone_facets) = {bound:.3f}, so that the polygon's vertices "
+                "stay inside the told friction cone",
+                "more cone_facets allow a larger margin",
+            )
+        if self.min_force >= self.max_force:
+            raise ParameterError(
+                "torque.min_force", self.min_force, f"below max_force = {self.max_force}"
+            )
+
+
+class _Targets:
+    """The desired accelerations of one tick (filled in place) and their weights."""
+
+    def __init__(self, nu: int, p: TorqueParams) -> None:
+        self.com = np.zeros(3)
+        self.momentum_rate = np.zeros(3)
+        self.sole = {s: np.zeros(6) for s in FEET}
+        self.contact = {s: np.zeros(6) for s in FEET}
+        self.pelvis = np.zeros(3)
+        self.torso = np.zeros(3)
+        self.posture = np.zeros(nu)
+        self.qdd_min = np.zeros(nu)
+        self.qdd_max = np.zeros(nu)
+        self.w_momentum = np.asarray(p.momentum, dtype=float)
+        self.w_sole = np.array([p.sole_position] * 3 + [p.sole_orientation] * 3)
+        self.w_pelvis = np.full(3, p.pelvis)
+        self.w_torso = np.full(3, p.torso)
+        self.w_contact = np.full(6, p.contact)
+
+
+class TorqueController:
+    """Joint torques from one inverse-dynamics QP per tick.
+
+    Args:
+        model: the robot's ``MjModel`` with motors (``build_model(..., actuators="torque")``).
+        robot: its description (soles, pelvis, torso, posture).
+        params: gains, weights, contact rules.
+        omega: [1/s] the LIPM's ``sqrt(g / h)`` of the plan (the DCM's time constant);
+            None: from the robot's standing CoM height.
+
+    ``step(data, ref)`` reads ``data`` with its position and velocity stages current
+    (after ``mj_step1``, or ``mj_forward``) and returns the torques (nu,) [N m] in
+    actuator order (``data.ctrl``). The last QP, its solution and the contact state stay
+    readable (``qp``, ``x``, ``switch``, ``forces``, ``mu_cone``) for measurements and
+    tests. When the torque limits make the held soles infeasible, that tick is solved
+    again with the soles' accelerations as a task of weight ``contact`` (``fallbacks``
+    counts them); a QP that still fails raises [`SolveError`][slipwalk.errors.SolveError].
+    """
+
+    def __init__(
+        self, model: Any, robot: RobotDescription, params: TorqueParams | None = None,
+        omega: float | None = None,
+    ) -> None:  # fmt: skip
+        self.params = p = params if params is not None else TorqueParams()
+        self.model, self.robot = model, robot
+        if not np.all(model.actuator_biastype == 0) or not np.all(
+            model.actuator_gainprm[:, 0] == 1
+        ):
+            raise ParameterError(
+                "model.actuators", "position", "motors: build_model(..., actuators='torque')"
+            )
+        self.dyn = Dynamics(model, robot)
+        nu = self.dyn.nu
+        ctrl = np.asarray(model.actuator_ctrlrange)
+        limit = np.zeros(nu)
+        limit[self.dyn.act_dof] = np.minimum(-ctrl[:, 0], ctrl[:, 1])
+        self.tau_limit = limit  # [N m] dof order
+        self.ctrl_range = ctrl
+        self.weight = self.dyn.mass * GRAVITY
+        self.dt = 1.0 / p.rate
+        length, width = robot.sole_size
+        if min(length, width) <= 2 * p.cop_margin:
+            raise ParameterError(
+                "torque.cop_margin", p.cop_margin, f"below half the sole's size {robot.sole_size}"
+            )
+        # the corner points, cop_margin inside the sole's edges: the CoP never reaches an
+        # edge, where the sole would start to roll and leave two corners in the air
+        self.sole = corners(length - 2 * p.cop_margin, width - 2 * p.cop_margin)
+        self.builder = QPBuilder(model.nv, self.sole, cone_normals(p.cone_facets), limit)
+        self.switch = ContactSwitch(
+            self.dt, p.max_force * self.weight, p.lift_ramp, p.land_ramp, p.land_floor,
+            p.touchdown_force * self.weight, p.late_landing,
+        )  # fmt: skip
+        self.posture = standing(model, robot)[7:].copy()  # hinge angles, dof order
+        jnt = model.dof_jntid[6:]
+        limited = np.asarray(model.jnt_limited[jnt], dtype=bool)
+        rng = np.asarray(model.jnt_range[jnt], dtype=float)
+        self.q_min = np.where(limited, rng[:, 0], -np.inf)  # [rad] dof order
+        self.q_max = np.where(limited, rng[:, 1], np.inf)
+        self.omega = float(
+            check_positive("omega", omega) if omega is not None
+            else np.sqrt(GRAVITY / com_height(model, robot))
+        )  # fmt: skip
+        self.targets = _Targets(nu, p)
+        self.qp: QP | None = None
+        self.x: np.ndarray | None = None
+        self.tau = np.zeros(nu)  # dof order
+        self.ctrl = np.zeros(model.nu)
+        self.zmp_des = np.zeros(2)  # [m] the DCM law's desired ZMP, this tick
+        self.solve_time = 0.0  # [s] the last QP solve
+        self.iterations = 0
+        self._e, self._R = np.zeros(3), np.zeros((3, 3))
+        self.mu_cone: dict[str, float] = dict.fromkeys(FEET, 1.0)  # the cones' friction
+        self.fallbacks = 0  # ticks solved with weighted contacts (hard ones infeasible)
+
+    def set_posture(self, q: np.ndarray) -> None:
+        """(nq,) the configuration whose hinge angles the posture task holds."""
+        self.posture[:] = q[7:]
+
+    def forces(self, side: str) -> np.ndarray:
+        """(4, 3) [N] the QP's corner forces on a sole (zeros in swing), world axes."""
+        if self.qp is None or self.x is None or side not in self.qp.contacts:
+            return np.zeros((4, 3))
+        j = self.qp.contacts.index(side)
+        return self.x[12 * j : 12 * j + 12].reshape(4, 3)
+
+    def twist(self, side: str) -> tuple[float, float]:
+        """The QP's moment about the vertical through a sole's centre [N m] and its
+        capacity ``sum_k mu' f_zk |r_k|`` [N m] (both NaN in swing)."""
+        if self.qp is None or side not in self.qp.contacts:
+            return float("nan"), float("nan")
+        j = self.qp.contacts.index(side)
+        f, r = self.forces(side), self.qp.offsets[4 * j : 4 * j + 4]
+        mz = float(np.sum(r[:, 0] * f[:, 1] - r[:, 1] * f[:, 0]))
+        return mz, twist_capacity(r, f[:, 2], self.mu_cone[side])
+
+    def step(self, data: Any, ref: TickReference) -> np.ndarray:
+        """The torques (nu,) [N m] in actuator order for this tick."""
+        p, dyn, tg = self.params, self.dyn, self.targets
+        dyn.update(data)
+        sw = self.switch
+        sw.update(ref.soles, dyn.normal)
+        contacts = tuple(sw.contacts)
+        for s in FEET:
+            self.mu_cone[s] = ref.soles[s].mu * p.friction_margin
+        buf = self.builder.place(dyn, contacts, p.hard_contacts)
+        self._centroidal(ref, buf["points"])
+        self._frames(ref, contacts)
+        f_min = p.min_force * self.weight / 4
+        args = (dyn, contacts, sw.cap, f_min, self.mu_cone, tg, p)
+        qp = self.builder.build(buf, *args)
+        sol = solve_once(qp.H, qp.g, qp.A, qp.lb, qp.ub, qp.sense)
+        self.solve_time, self.iterations = sol.solve_time, sol.iterations or 0
+        if not sol.optimal and p.hard_contacts:
+            # the torque limits and the held soles cannot both hold: this tick the soles'
+            # accelerations become a heavy task instead
+            qp = self.builder.build(self.builder.place(dyn, contacts, False), *args)
+            sol = solve_once(qp.H, qp.g, qp.A, qp.lb, qp.ub, qp.sense)
+            self.solve_time += sol.solve_time
+            self.fallbacks += 1
+        if not sol.optimal or sol.x is None:
+            raise SolveError(
+                f"the whole-body QP at t = {ref.t:.3f} s failed: {sol.status} "
+                f"(contacts {list(contacts)})",
+                sol.status, qp, sol,
+            )  # fmt: skip
+        self.qp, self.x = qp, sol.x
+        qp.torques(sol.x, dyn, self.tau)
+        np.clip(self.tau[dyn.act_dof], self.ctrl_range[:, 0], self.ctrl_range[:, 1], out=self.ctrl)
+        return self.ctrl
+
+    def _centroidal(self, ref: TickReference, points: np.ndarray) -> None:
+        """The CoM acceleration (DCM law) and the angular momentum's rate."""
+        p, dyn, tg = self.params, self.dyn, self.targets
+        w = self.omega
+        c, v = dyn.com, dyn.com_vel
+        xi = c[:2] + v[:2] / w
+        xi_ref = ref.com[:2] + ref.com_velocity[:2] / w
+        z = ref.zmp + (1.0 + p.dcm_gain / w) * (xi - xi_ref)
+        if p.zmp_clamp and len(points):  # the box around the corners in contact, less the margin
+            lo = points[:, :2].min(axis=0) + p.zmp_margin
+            hi = points[:, :2].max(axis=0) - p.zmp_margin
+            np.clip(z, np.minimum(lo, hi), np.maximum(lo, hi), out=z)
+        self.zmp_des[:] = z
+        tg.com[:2] = w * w * (c[:2] - z)
+        tg.com[2] = (
+            ref.com_acceleration[2]
+            + p.height_kp * (ref.com[2] - c[2])
+            + p.height_kd * (ref.com_velocity[2] - v[2])
+        )
+        tg.momentum_rate[:] = -np.asarray(p.momentum_kd) * dyn.L
+
+    def _frames(self, ref: TickReference, contacts: tuple[str, ...]) -> None:
+        """The soles', pelvis', torso's and hinges' desired accelerations."""
+        p, dyn, tg = self.params, self.dyn, self.targets
+        e, R = self._e, self._R
+        for s in FEET:
+            if s in contacts:
+                # held: no acceleration but a damping of its drift and, about the
+                # horizontal axes, a pull back to flat (a sole left rolling on an edge
+                # carries on two corners and twists)
+                c = tg.contact[s]
+                np.multiply(dyn.sole_vel[s], -p.contact_damping, out=c)
+                Rs = dyn.sole_rot[s]
+                rotation_error(yaw_matrix(float(np.arctan2(Rs[1, 0], Rs[0, 0])), R), Rs, e)
+                c[3:5] += p.contact_flat * e[:2]
+                continue
+            r = ref.soles[s]
+            a, vel = tg.sole[s], dyn.sole_vel[s]
+            # a = a_ref + kp (p_ref - p) + kd (v_ref - v), the angular part likewise
+            a[:3] = r.acceleration + p.sole_kp * (r.position - dyn.sole_pos[s])
+            a[:3] += p.sole_kd * (r.velocity - vel[:3])
+            rotation_error(yaw_matrix(r.yaw, R), dyn.sole_rot[s], e)
+            a[3:] = p.sole_kp * e - p.sole_kd * vel[3:]
+            a[5] += p.sole_kd * r.yaw_rate + r.yaw_acceleration
+        yaw_matrix(ref.heading, R)
+        for b, out in (("pelvis", tg.pelvis), ("torso", tg.torso)):
+            rotation_error(R, dyn.body_rot[b], e)
+            np.multiply(e, p.body_kp, out=out)
+            out -= p.body_kd * dyn.body_omega[b]
+        np.multiply(self.posture - dyn.q, p.posture_kp, out=tg.posture)
+        tg.posture -= p.posture_kd * dyn.qd
+        # q + h qd + h²/2 qdd within the range, h the braking horizon; a hinge past its
+        # range is asked back by at most limit_acceleration
+        h, cap = p.limit_horizon, p.limit_acceleration
+        ahead = dyn.q + h * dyn.qd
+        np.clip(2.0 * (self.q_min - ahead) / h**2, -np.inf, cap, out=tg.qdd_min)
+        np.clip(2.0 * (self.q_max - ahead) / h**2, -cap, np.inf, out=tg.qdd_max)
+        np.maximum(tg.qdd_max, tg.qdd_min, out=tg.qdd_max)
+        np.maximum(tg.qdd_min, -INF, out=tg.qdd_min)
+        np.minimum(tg.qdd_max, INF, out=tg.qdd_max)
+
+
+__all__ = ["TorqueController", "TorqueParams"]

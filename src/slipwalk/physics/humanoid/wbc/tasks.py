@@ -1,0 +1,126 @@
+"""The controller's tasks, each a weighted least-squares term ``|| A x - b ||²_W`` over
+the decision vector ``x = [f (3 per corner in contact); qdd (nv)]``, added as its
+``(H, g)`` pair, ``H += A^T W A``, ``g -= A^T W b``, into the block of ``x`` it acts on:
+the centroidal tasks act on the forces alone, the others on the accelerations alone,
+so the QP's Hessian is block-diagonal and each block is summed in place.
+
+The centroidal tasks are exact under the floating-base equality:
+``m c'' = sum f + m g`` and ``L' = sum (p_k - c) x f_k`` (about the CoM), so neither
+needs the CoM Jacobian's drift. The others are task-space accelerations,
+``J qdd + Jdot qd = a_des``, with ``a_des`` a PD towards the reference plus its
+feed-forward.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ....params import GRAVITY
+
+
+def com_block(nf: int) -> np.ndarray:
+    """(nf, nf) ``A^T A`` of the CoM rows ``A = [I I ... I]`` (constant per contact set)."""
+    k = nf // 3
+    return np.kron(np.ones((k, k)), np.eye(3))
+
+
+def add_com(
+    Hf: np.ndarray, gf: np.ndarray, block: np.ndarray, mass: float, acceleration: np.ndarray,
+    weight: float,
+) -> None:  # fmt: skip
+    """The CoM acceleration ``sum f / m - g = c''_des`` (3,) [m/s²]: ``block`` from
+    [`com_block`][slipwalk.physics.humanoid.wbc.tasks.com_block]."""
+    Hf += (weight / mass**2) * block
+    k = weight / mass
+    g3 = gf.reshape(-1, 3)  # one row per corner
+    g3[:, 0] -= k * acceleration[0]
+    g3[:, 1] -= k * acceleration[1]
+    g3[:, 2] -= k * (acceleration[2] + GRAVITY)
+
+
+def momentum_rows(lever: np.ndarray, mass: float, out: np.ndarray) -> np.ndarray:
+    """(3, 3k) into ``out``: ``sum (p_k - c) x f_k / m`` as rows over the corner forces,
+    ``lever`` (k, 3) [m] the corners from the CoM."""
+    r = lever / mass
+    out[0, 1::3], out[0, 2::3] = -r[:, 2], r[:, 1]
+    out[1, 0::3], out[1, 2::3] = r[:, 2], -r[:, 0]
+    out[2, 0::3], out[2, 1::3] = -r[:, 1], r[:, 0]
+    return out
+
+
+def add_rows(
+    H: np.ndarray, g: np.ndarray, A: np.ndarray, b: np.ndarray, weight: np.ndarray
+) -> None:
+    """A general term: rows ``A`` (k, n) of target ``b`` (k,), weights (k,)."""
+    WA = A * weight[:, None]
+    H += A.T @ WA
+    g -= WA.T @ b
+
+
+def add_frame(
+    Hq: np.ndarray, gq: np.ndarray, J: np.ndarray, Jdot_qd: np.ndarray,
+    acceleration: np.ndarray, weight: np.ndarray,
+) -> None:  # fmt: skip
+    """A frame's acceleration ``J qdd + Jdot qd = a_des``: J (k, nv), Jdot_qd,
+    acceleration and weight (k,)."""
+    add_rows(Hq, gq, J, acceleration - Jdot_qd, weight)
+
+
+def add_force_alignment(Hf: np.ndarray, direction: np.ndarray, along: float, across: float) -> None:
+    """Every corner force towards the direction (3,) of the desired total force:
+    ``sum_k f_k' (along d d' + across (I - d d')) f_k``. With ``across`` above
+    ``along`` the corners share the total force's ratio ``|f_t| / f_z`` instead of
+    sharing its tangential part equally (which would load a lightly pressed corner to
+    its cone first)."""
+    d = direction / np.linalg.norm(direction)
+    R = across * np.eye(3) + (along - across) * np.outer(d, d)
+    k = len(Hf) // 3
+    # the 3 x 3 diagonal blocks of Hf as one (k, 3, 3) strided view
+    blocks = np.lib.stride_tricks.as_strided(
+        Hf, shape=(k, 3, 3), strides=(3 * (Hf.strides[0] + Hf.strides[1]), *Hf.strides)
+    )
+    blocks += R
+
+
+def add_posture(Hq: np.ndarray, gq: np.ndarray, acceleration: np.ndarray, weight: float) -> None:
+    """Every hinge's acceleration ``qdd_j = a_j`` (nu,) [rad/s²] (the last nu of qdd)."""
+    nu = len(acceleration)
+    d = np.einsum("ii->i", Hq)
+    d[-nu:] += weight
+    gq[-nu:] -= weight * acceleration
+
+
+def rotation_error(R_des: np.ndarray, R: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """(3,) [rad] the rotation vector taking ``R`` (3, 3) to ``R_des`` (world axes)."""
+    E = R_des @ R.T
+    x, y, z = 0.5 * (E[2, 1] - E[1, 2]), 0.5 * (E[0, 2] - E[2, 0]), 0.5 * (E[1, 0] - E[0, 1])
+    s = math.sqrt(x * x + y * y + z * z)
+    k = 1.0
+    if s > 1e-9:
+        k = math.atan2(s, 0.5 * (E[0, 0] + E[1, 1] + E[2, 2] - 1.0)) / s
+    out = np.empty(3) if out is None else out
+    out[0], out[1], out[2] = k * x, k * y, k * z
+    return out
+
+
+def yaw_matrix(yaw: float, out: np.ndarray | None = None) -> np.ndarray:
+    """(3, 3) the rotation by ``yaw`` [rad] about the vertical."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    out = np.zeros((3, 3)) if out is None else out
+    out[0, 0], out[0, 1], out[1, 0], out[1, 1], out[2, 2] = c, -s, s, c, 1.0
+    return out
+
+
+__all__ = [
+    "add_com",
+    "add_force_alignment",
+    "add_frame",
+    "add_posture",
+    "add_rows",
+    "com_block",
+    "momentum_rows",
+    "rotation_error",
+    "yaw_matrix",
+]
