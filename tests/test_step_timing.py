@@ -317,3 +317,28 @@ def test_the_point_mass_biped_walks_adapted_timing():
     steps = np.diff(adaptive.run.footsteps["t_land"])
     assert steps.min() == pytest.approx(0.2)  # the shortest step the gait allows
     assert np.nanmax(adaptive.com_error) < 0.05
+
+
+def test_the_torque_controller_reads_each_swing_its_own_duration():
+    """The torque controller's references (issue 17's wbc) measure a swing's progress
+    against that swing's planned duration: with adaptive timing (push-timing-ice: a 0.7 s
+    then a 0.3 s step) a swing is half done halfway through it, not at the gait's single
+    support."""
+    pytest.importorskip("mujoco")
+    from slipwalk.physics.humanoid.wbc.reference import PatternReferences
+    from slipwalk.physics.loop import Pattern
+
+    sc = load(ICE)
+    pattern = Pattern.of(simulate(sc), 1000.0, None, 60.0, 0.01)  # the run, replayed
+    durations, g = pattern.swing_duration, sc.params.gait
+    mu = {s: np.zeros(pattern.ref.n) for s in ("right", "left")}
+    refs = PatternReferences(
+        pattern.ref, pattern.swing, pattern.since, pattern.share, g.single_support,
+        g.double_support, mu, durations,
+    )  # fmt: skip
+    adapted = pattern.swing & (np.abs(durations - g.single_support) > 1e-9)
+    assert {d < g.single_support for d in durations[adapted]} == {True, False}
+    for i, k in np.argwhere(adapted)[::25]:
+        side = ("right", "left")[k]
+        want = min(pattern.since[i, k] / durations[i, k], 1.0)
+        assert refs.at(int(i)).soles[side].swing_progress == pytest.approx(want)

@@ -116,9 +116,10 @@ class TorqueControl:
         self.ctl = TorqueController(model, robot, tp, omega=lipm.omega)
         ref = pattern.ref
         self.mu_told = {s: np.zeros(ref.n) for s in FEET}
+        adaptive = scenario.params.step_timing == "adaptive"  # each swing its own duration
         self.refs = PatternReferences(
             ref, pattern.swing, pattern.since, pattern.share, gait.single_support,
-            gait.double_support, self.mu_told,
+            gait.double_support, self.mu_told, pattern.swing_duration if adaptive else None,
         )  # fmt: skip
         self.half_plan = np.array([lipm.foot_length / 2, lipm.foot_width / 2])
         self.estimating = scenario.params.friction_constraints and pattern.estimate is not None

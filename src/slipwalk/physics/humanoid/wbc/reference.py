@@ -88,6 +88,9 @@ class PatternReferences:
         single_support: [s] the planned swing duration.
         double_support: [s] the planned double-support duration.
         mu: side -> (n,) [-] the friction the planner was told under each sole.
+        durations: (n, 2) [s] each tick's planned swing duration per (right, left), 0 when
+            not in swing (adaptive step timing: `Pattern.swing_duration`); None: every
+            swing lasts ``single_support``.
 
     A sole's time to its lift-off is read from the plan's weight share: in double support
     the trailing sole (not ``ref.side``) hands its share over linearly and lifts when it
@@ -104,9 +107,11 @@ class PatternReferences:
         single_support: float,
         double_support: float,
         mu: dict[str, np.ndarray],
+        durations: np.ndarray | None = None,
     ) -> None:
         self.ref, self.swing, self.since, self.share = ref, swing, since, share
         self.T, self.ds = single_support, double_support
+        self.durations = durations
         self.mu = mu
         self.tick = TickReference()
 
@@ -135,7 +140,8 @@ class PatternReferences:
             o.mu = float(self.mu[s][i])
             trailing = double and r.side[i] != s
             o.liftoff_in = float(self.share[i, k]) * self.ds if trailing else float("inf")
-            o.swing_progress = min(float(self.since[i, k]) / self.T, 1.0) if o.swing else 0.0
+            T = self.T if self.durations is None else float(self.durations[i, k]) or self.T
+            o.swing_progress = min(float(self.since[i, k]) / T, 1.0) if o.swing else 0.0
         out.heading = mean_angle(out.soles["right"].yaw, out.soles["left"].yaw)
         return out
 
