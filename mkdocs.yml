@@ -54,6 +54,7 @@ nav:
       - Validation in MuJoCo: guide/validate.md
       - A humanoid walks it (Talos): guide/humanoid.md
       - "Unknown floors: friction estimated on line": guide/estimation.md
+      - Step timing: guide/step-timing.md
       - Failure handling: guide/failures.md
       - Stress campaign: guide/stress.md
       - Sweeps and the friction-speed envelope: guide/sweeps.md

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from typing import cast
 
 import numpy as np
@@ -33,6 +33,7 @@ from .plan import Plan, Violation
 from .qp import QP, ParametricQP
 from .soften import penalty_for, soften
 from .terms import Context
+from .timing import CostConstant
 from .tracking import StrideMemory
 from .turning import PlanMemo, Tick, TurnMemo, prepare
 
@@ -47,6 +48,17 @@ def _floats(name: str, value: object, allowed: str) -> np.ndarray:
         return np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
         raise ParameterError(name, value, allowed) from exc
+
+
+class _Timed:
+    """What a landing time keeps (`WalkingMPC.solve_timed`): its context,
+    parametric QP, cost constant and the key of its workspace; a nominal layout is its
+    phase's (the same QP and workspace)."""
+
+    __slots__ = ("ctx", "qp", "constant", "key")
+
+    def __init__(self, ctx: Context, qp: ParametricQP, constant: CostConstant, key) -> None:
+        self.ctx, self.qp, self.constant, self.key = ctx, qp, constant, key
 
 
 class _Oriented:
@@ -104,12 +116,15 @@ class WalkingMPC:
         # One workspace per (phase, side), not per phase: H and A do not depend on the
         # side, but the active set does (lateral rows mirror), so the warm start from
         # the same phase two steps back is the one that matches.
-        self._workspaces: dict[tuple[int, int], solvers.Workspace] = {}
+        self._workspaces: dict[tuple, solvers.Workspace] = {}
         self._step_samples = self.params.gait.step_samples
         self._writable: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # id(A) -> (H, A)
         self._oriented: dict[tuple, _Oriented] = {}
+        self._timed: dict[tuple[int, int, int, int, int], _Timed] = {}
         self._sample_tracking = self.params.velocity_tracking == "sample"
         self._stride = None if self._sample_tracking else StrideMemory(self.params.gait)
+        # plan()'s axis-aligned path; adaptive step timing is refused on the other one
+        self._planar = self._sample_tracking and self.params.step_timing == "fixed"
 
     @property
     def horizon(self) -> int:
@@ -159,7 +174,7 @@ class WalkingMPC:
             self._stride = StrideMemory(self.params.gait)
         return self
 
-    def _workspace(self, key: tuple[int, int], pqp: ParametricQP) -> solvers.Workspace:
+    def _workspace(self, key: tuple, pqp: ParametricQP) -> solvers.Workspace:
         ws = self._workspaces.get(key)
         if ws is None:
             # one writable copy of (H, A) per phase, shared by both sides' workspaces
@@ -267,10 +282,12 @@ class WalkingMPC:
             "fallback"``. So a plan is returned for any finite input; check ``plan.status``.
 
         Raises:
-            ParameterError: an input is malformed (the error names it).
+            ParameterError: an input is malformed (the error names it), or the
+                parameters adapt the step timing (``step_timing = "adaptive"``: a step's
+                timing is chosen across ticks, plan with [`Walker`][slipwalk.scenario.closed_loop.Walker]).
             SolveError: with ``on_infeasible="raise"``, instead of degrading.
         """
-        if footsteps is None and self._sample_tracking and not getattr(support, "turned", False):
+        if footsteps is None and self._planar and not getattr(support, "turned", False):
             if type(command) is tuple and len(command) == 3 and command[2] == 0:
                 command = command[:2]
             elif type(command) is np.ndarray and command.shape == (3,) and command[2] == 0:
@@ -288,6 +305,13 @@ class WalkingMPC:
     def _plan_oriented(self, com, support, command, mu, footsteps) -> Plan:
         """[`plan`][slipwalk.mpc.controller.WalkingMPC.plan] the oriented way: inputs validated, the
         tick prepared and solved."""
+        if self.params.step_timing != "fixed":
+            raise ParameterError(
+                "mpc.step_timing", self.params.step_timing,
+                "'fixed' for WalkingMPC.plan(): an adaptive step's timing is chosen across "
+                "ticks, so plan it with slipwalk.scenario.Walker (or solve_timed and a "
+                "timing.StepClock), which keeps the step's clock",
+            )  # fmt: skip
         c = _floats("command", command, COMMAND_FORMS)
         if c.shape not in ((2,), (3,)) or not np.all(np.isfinite(c)):
             raise ParameterError("command", command, COMMAND_FORMS)
@@ -412,7 +436,83 @@ class WalkingMPC:
         if self.on_infeasible == "raise":
             where = f"phase {phase}, stance {Side(side).label}"
             raise SolveError(f"{problem} ({where})", sol.status, qp, sol, _worst(qp, sol))
-        return self._soften(qp, sol, theta, key)
+        return self._soften(qp, sol, theta, self._contexts[key])
+
+    def timed(self, timing: tuple[int, int, int, int], side: int) -> _Timed:
+        """The QP of an adapted step ``timing = (left, remaining, next_double,
+        next_single)`` [samples] (see [`Context`][slipwalk.mpc.terms.Context]), stance ``side``: a layout of the fixed
+        timing is its phase's (same QP, same workspace and warm start); any other one is
+        built on first use and kept ([`reset`][slipwalk.mpc.controller.WalkingMPC.reset] keeps it too)."""
+        key = (*timing, side)
+        entry = self._timed.get(key)
+        if entry is not None:
+            return entry
+        g = self.params.gait
+        left, remaining, next_double, next_single = timing
+        p = self._step_samples - remaining
+        nominal_next = next_double == g.ds_samples and next_single == g.ss_samples
+        where: tuple
+        if nominal_next and p >= 0 and max(g.ds_samples - p, 0) == left:
+            ctx, pqp, where = self.context(p, side), self.parametric(p, side), (p, side)
+        else:
+            ctx = Context.create(self.params, g.ds_samples - left, Side(side), timing)
+            pqp, where = ParametricQP.probe(ctx), (timing, side)
+        entry = self._timed[key] = _Timed(ctx, pqp, CostConstant.probe(ctx), where)
+        return entry
+
+    def solve_timed(
+        self,
+        theta: np.ndarray,
+        side: int,
+        timings: Iterable[tuple[int, int, int, int]],
+        more: Callable[[float | None], bool] | None = None,
+    ) -> Plan:
+        """[`solve`][slipwalk.mpc.controller.WalkingMPC.solve] for the adapted steps ``timings`` (the planned one first; any
+        iterable, taken lazily: [`StepClock.candidates`][slipwalk.mpc.timing.StepClock.candidates]): the verified plan of least cost ``J`` (the QP's
+        objective plus [`CostConstant`][slipwalk.mpc.timing.CostConstant]), its timing in [`Plan.timing`][slipwalk.mpc.plan.Plan.timing]
+        and ``J`` in `Plan.cost`. ``more(J)`` (J of the first, None if it has no
+        optimum) says whether the others are solved too (None: always). If no candidate
+        has a verified optimum, the first one is softened as [`solve`][slipwalk.mpc.controller.WalkingMPC.solve] does.
+        ``theta`` is kept by the plan (not copied)."""
+        found: list[tuple[float, int, _Timed, QP, QPSolution]] = []
+        first = None
+        spent = 0.0
+        for timing in timings:
+            entry = self._timed.get((*timing, side)) or self.timed(timing, side)
+            pqp = entry.qp
+            ws = self._workspaces.get(entry.key) or self._workspace(entry.key, pqp)
+            qp = pqp.qp(theta)
+            sol = ws.solve(qp.g, qp.lb, qp.ub)
+            spent += sol.solve_time
+            cost = None
+            if sol.optimal and sol.x is not None:
+                cost = sol.objective
+                if cost is None:
+                    x = sol.x
+                    cost = 0.5 * float(x @ (pqp.H @ x)) + float(qp.g @ x)
+                cost += entry.constant.value(theta)
+                if math.isfinite(cost):
+                    found.append((cost, len(found), entry, qp, sol))
+            if first is None:
+                first = (entry, qp, sol, timing)
+                if more is not None and not more(cost):
+                    break
+        for cost, _, entry, qp, sol in sorted(found, key=lambda f: f[:2]):
+            if self._problem(qp, sol) is None:
+                return Plan(
+                    cast(np.ndarray, sol.x), theta, entry.ctx, sol.status, self.backend.name,
+                    spent, sol.iterations, (), qp, sol, cost=cost,
+                )  # fmt: skip
+        if first is None:
+            raise ParameterError("timings", timings, "at least one step timing (timing.StepClock)")
+        entry, qp, sol, timing = first
+        if self.on_infeasible == "raise":
+            problem = self._problem(qp, sol) or "no candidate step timing verified"
+            where = f"timing {timing}, stance {Side(side).label}"
+            raise SolveError(f"{problem} ({where})", sol.status, qp, sol, _worst(qp, sol))
+        plan = self._soften(qp, sol, theta, entry.ctx)
+        plan.solve_time += spent - sol.solve_time
+        return plan
 
     def _problem(self, qp: QP, sol: QPSolution) -> str | None:
         """Why ``sol`` is not a verified optimum of ``qp``, or None if it is."""
@@ -429,10 +529,9 @@ class WalkingMPC:
             return f"{name} said {sol.status!r} but {block}[{row}] is violated by {amount:.3g}"
         return None
 
-    def _soften(self, qp: QP, first: QPSolution, theta, key) -> Plan:
+    def _soften(self, qp: QP, first: QPSolution, theta, ctx: Context) -> Plan:
         """Re-solve with slack on the ZMP, friction and terminal rows (exact L1 penalty);
         the last resort stops on the current feet."""
-        ctx = self._contexts[key]
         u, status, sol, spent, violations = self._softened(
             qp, first, lambda: stop_in_place(ctx, theta)
         )

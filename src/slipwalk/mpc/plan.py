@@ -53,6 +53,8 @@ class Plan:
             the paper's axis-aligned feet (then every yaw is 0).
         yaw_rate: [rad/s] the commanded yaw rate ``wz`` it tracked (0 on the paper's
             axis-aligned path).
+        cost: with adaptive step timing, the plan's cost ``J`` (the QP's objective and
+            its constant, [`CostConstant`][slipwalk.mpc.timing.CostConstant]); None otherwise.
     """
 
     u: np.ndarray
@@ -67,6 +69,7 @@ class Plan:
     solution: QPSolution | None = None
     orientation: Orientation | None = None
     yaw_rate: float = 0.0  # [rad/s]
+    cost: float | None = None  # the cost J of an adapted step's plan (step timing)
 
     def __repr__(self) -> str:
         jx, jy = self.jerk
@@ -103,6 +106,24 @@ class Plan:
     def mu(self) -> np.ndarray:
         """(N,) [-] the available friction ``mu_av`` it was told, per horizon sample."""
         return self.theta[12:]
+
+    @property
+    def remaining(self) -> int:
+        """[samples] until the swing foot lands, this tick's sample included (1: at its
+        end): ``S - phase`` with fixed timing, the chosen candidate's with adaptive."""
+        t = self.ctx.timing
+        return self.ctx.params.gait.step_samples - self.ctx.phase if t is None else t[1]
+
+    @property
+    def timing(self) -> tuple[int, int, int, int]:
+        """``(left, remaining, next_double, next_single)`` [samples]: the double-support
+        samples the current step still has, [`remaining`][slipwalk.mpc.plan.Plan.remaining], the next step's double and
+        single support ([`timing`][slipwalk.mpc.timing]; the gait's with fixed timing)."""
+        t = self.ctx.timing
+        if t is not None:
+            return t
+        g, p = self.ctx.params.gait, self.ctx.phase
+        return (max(g.ds_samples - p, 0), g.step_samples - p, g.ds_samples, g.ss_samples)
 
     @property
     def degraded(self) -> bool:

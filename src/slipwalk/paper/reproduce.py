@@ -91,7 +91,7 @@ def reproduce(
     replay = mujoco and importlib.util.find_spec("mujoco") is not None
     steps = (
         len(claims.SCENARIOS)
-        + len(beyond.SCENARIOS)
+        + len(beyond.scenarios())
         + len(FIGURES)
         + len(beyond.EXTRAS)
         + (2 if replay else 0)
@@ -124,7 +124,7 @@ def _reproduce(
     humanoid: bool = False,
 ) -> Reproduction:
     runs = _runs(claims.SCENARIOS, out, solver, tick)
-    extras = _runs(beyond.SCENARIOS, out, solver, tick)  # turning, sideways, a plan
+    extras = _runs(beyond.scenarios(), out, solver, tick)  # turning, timing, their twins
     results = claims.evaluate({n: RunData.from_run(r) for n, r in runs.items()})
     rep = Reproduction(out, next(iter(runs.values())).solver, runs, results, beyond=extras)
     rep.captions = {f.name: caption(f, runs) for f in FIGURES}
@@ -173,11 +173,14 @@ def _experiment(exp, out: Path, csv: str, figure: str, rep: Reproduction):
 
 
 def _runs(names, out: Path, solver: str, tick: tqdm) -> dict[str, Run]:
-    """Run each scenario of ``names`` and write its files into ``out/<name>/``."""
+    """Run each scenario of ``names`` (names or scenarios) and write its files into
+    ``out/<name>/``."""
     runs = {}
-    for name in names:
+    for entry in names:
+        scenario = load(entry) if isinstance(entry, str) else entry
+        name = scenario.name
         tick.set_postfix_str(f"running {name}")
-        run = simulate(load(name), solver=solver)
+        run = simulate(scenario, solver=solver)
         folder = out / name
         folder.mkdir(exist_ok=True)
         write_run(run, folder)

@@ -41,7 +41,7 @@ from ..mpc import Side, WalkingMPC, initial_support, transition
 from ..mpc.qp import build
 from ..mpc.terms import Inputs
 from ..progress import bar
-from ..scenario import Run, Scenario, load, metrics, simulate
+from ..scenario import Run, Scenario, Walker, load, metrics, simulate
 from ..solvers.daqp_backend import solve_once
 
 DEFAULT_SCENARIOS = ("paper-s1-beta", "paper-s1-gamma", "paper-s1-delta-100", "paper-s2")
@@ -439,7 +439,7 @@ def scaling_section(repeat: int = 3, progress: bool | None = None) -> Section:
             g = sc.params.gait
             pqp = mpc.parametric(0, Side.RIGHT)
             med = lambda a: float(np.median(a))  # noqa: E731
-            row = {
+            row: dict[str, Any] = {
                 "horizon": g.horizon,
                 "sample_time": g.sample_time,
                 "footsteps": g.footsteps,
@@ -565,6 +565,122 @@ def turning_section(repeat: int = 5, progress: bool | None = None) -> Section:
             "tracking (the paper's axis-aligned path; a plan's twin walks at 0.4 m/s)"
         ],
     )
+
+
+def walker_plan_us(scenario: Scenario, mpc: WalkingMPC) -> np.ndarray:
+    """(K,) [us] each public [`Walker.plan`][slipwalk.scenario.closed_loop.Walker.plan] call of ``scenario``'s LIPM walk (the loop
+    of [`simulate`][slipwalk.scenario.closed_loop.simulate]: its pushes, the state stepped exactly), the controller reset."""
+    walker = Walker(scenario, mpc.reset())
+    T = scenario.params.gait.sample_time
+    pushes = {round(p.t / T): np.array(p.dv) for p in scenario.pushes}
+    com = np.zeros(6)
+    com[0], com[3] = scenario.start.x, scenario.start.y
+    out, clock = np.empty(scenario.samples), time.perf_counter
+    while not walker.done:
+        if walker.k in pushes:
+            com[[1, 4]] += pushes[walker.k]
+        t0 = clock()
+        walker.plan(com)
+        out[walker.k] = (clock() - t0) * 1e6
+        com = walker.predict(com)
+        walker.end(com)
+    return out
+
+
+class _Counted:
+    """`WalkingMPC.solve_timed` of ``mpc``, counting the QPs each tick solves."""
+
+    def __init__(self, mpc: WalkingMPC) -> None:
+        self.solve = mpc.solve_timed
+        self.solved: list[int] = []
+
+    def __call__(self, theta, side, timings, more=None):
+        self.solved.append(0)
+        return self.solve(theta, side, self._each(timings), more)
+
+    def _each(self, timings):
+        for timing in timings:
+            self.solved[-1] += 1
+            yield timing
+
+
+TIMING_CASES = (("paper-s2", 0.1), ("push-timing", 0.1), ("paper-s2", 0.05), ("push-timing", 0.05))
+
+
+def finer(scenario: Scenario, T: float) -> Scenario:
+    """``scenario`` at sample time ``T`` [s]: the same timings, horizon (in seconds) and
+    step bounds, more samples."""
+    g = scenario.params.gait
+    if T == g.sample_time:
+        return scenario
+    S, N = round(g.step_duration / T), round(g.horizon * g.sample_time / T)
+    gait = dataclasses.replace(g, sample_time=T, horizon=N, footsteps=(S + N - 2) // S)
+    params = dataclasses.replace(scenario.params, gait=gait)
+    return dataclasses.replace(scenario, name=f"{scenario.name}-T{T:g}", params=params)
+
+
+def timing_section(repeat: int = 5, progress: bool | None = None) -> Section:
+    """Adaptive step timing against the fixed timing (issue 20): each case's median,
+    mean and p99 public per-tick call ([`walker_plan_us`][slipwalk.tools.bench.walker_plan_us]) with ``step_timing =
+    "adaptive"``, and with ``"fixed"`` on the same walk without its pushes, interleaved
+    round by round in this run; and how many QPs an adaptive tick solved (one while
+    undisturbed; every candidate timing after a push)."""
+    rows, data = [], []
+    with bar(len(TIMING_CASES), "bench: step timing", "case", progress) as b:
+        for name, T in TIMING_CASES:
+            base = finer(load(name), T)
+            pairs = []
+            for timing, pushes in (("fixed", ()), ("adaptive", base.pushes)):
+                # the fixed reference walks without the pushes: its ticks are never the
+                # softened re-solves of a push it loses (push-timing's fixed twin does)
+                sc = dataclasses.replace(
+                    base, pushes=pushes,
+                    params=dataclasses.replace(base.params, step_timing=timing),
+                )  # fmt: skip
+                pairs.append((sc, WalkingMPC(sc.params).prepare()))
+            adaptive = pairs[1][1]
+            for scenario, mpc in pairs:  # warm-up (and every QP an escalation uses)
+                walker_plan_us(scenario, mpc)
+            times: list[list[np.ndarray]] = [[], []]
+            for _ in range(repeat):
+                for i, (scenario, mpc) in enumerate(pairs):
+                    times[i].append(walker_plan_us(scenario, mpc))
+            counter = _Counted(adaptive)
+            adaptive.solve_timed = counter  # type: ignore[method-assign]
+            simulate(pairs[1][0], mpc=adaptive)
+            del adaptive.solve_timed
+            solved = counter.solved
+            fixed, adapt = (np.concatenate(t) for t in times)
+            med = lambda a: float(np.median(a))  # noqa: E731
+            row: dict[str, Any] = {
+                "scenario": name, "sample_time": T, "fixed_us": med(fixed),
+                "adaptive_us": med(adapt), "ratio": med(adapt) / med(fixed),
+                "mean_ratio": float(adapt.mean() / fixed.mean()),
+                "p99_ratio": float(np.percentile(adapt, 99) / np.percentile(fixed, 99)),
+                "qps_per_tick": float(np.mean(solved)), "max_qps": int(max(solved)),
+                "compared": float(np.mean(np.array(solved) > 1)),
+            }  # fmt: skip
+            data.append(row)
+            rows.append(
+                [name, f"{T:g}", f"{row['fixed_us']:.1f}", f"{row['adaptive_us']:.1f}",
+                 _x(row["ratio"]), _x(row["mean_ratio"]), _x(row["p99_ratio"]),
+                 f"{row['qps_per_tick']:.2f}", str(row["max_qps"]),
+                 f"{100 * row['compared']:.0f}%"]
+            )  # fmt: skip
+            b.update()
+    return Section(
+        "step_timing",
+        "Adaptive step timing against fixed, public Walker.plan() per tick [us], same run",
+        ["scenario", "T [s]", "fixed", "adaptive", "median", "mean", "p99", "QPs/tick",
+         "max QPs", "compared"],
+        rows,
+        {"cases": data},
+        [
+            "median, mean, p99: adaptive / fixed per tick (fixed: the same walk without its "
+            "pushes); QPs/tick: QPs an adaptive tick solved, on average and at most; "
+            "compared: ticks that solved every candidate timing (a cost rise: the push)"
+        ],
+    )  # fmt: skip
 
 
 def humanoid_section(scenario: str = "talos-s2", ground: float = 0.56) -> Section | None:
@@ -795,6 +911,7 @@ def run(
                 b.update()
     sections = [scaling_section(progress=progress)] if scaling else []
     sections.append(turning_section(repeat, progress))
+    sections.append(timing_section(repeat, progress))
     sections.append(reproduce_section(repeat))
     if sweeps and _has_dask():
         sections.append(sweep_section(progress=progress))
