@@ -17,6 +17,7 @@ Only this module imports ``mujoco``, on first use.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -274,6 +275,22 @@ class Replay:
         return cols
 
 
+def floor_contacts(
+    mj: Any, model: Any, data: Any, floor: int, f6: np.ndarray
+) -> Iterator[tuple[int, np.ndarray, np.ndarray]]:
+    """Every contact of the floor geom ``floor`` now, as (the other geom's id, the contact
+    point (3,) [m], the floor's force on that geom (3,) [N], world frame); ``f6`` (6,) is
+    scratch for ``mj_contactForce``."""
+    for c in range(data.ncon):
+        con = data.contact[c]
+        g1, g2 = int(con.geom1), int(con.geom2)
+        if floor not in (g1, g2):
+            continue
+        mj.mj_contactForce(model, data, c, f6)
+        fw = con.frame.reshape(3, 3).T @ f6[:3]  # on geom2, from geom1, world frame
+        yield (g2, con.pos, fw) if g1 == floor else (g1, con.pos, -fw)
+
+
 def stance_sides(run: Run, t: np.ndarray) -> np.ndarray:
     """(n,) the stance side ("right", "left") of the MPC sample each time ``t`` [s] is in."""
     T = run.scenario.params.gait.sample_time
@@ -474,19 +491,14 @@ def replay(
                 mj.mj_step(model, data)
         com[i], dcom[i] = com_state()
         moment = {s: np.zeros(2) for s in FEET}
-        for c in range(data.ncon):
-            con = data.contact[c]
-            g1, g2 = int(con.geom1), int(con.geom2)
-            if body_geom in (g1, g2):
+        for g, pos, fw in floor_contacts(mj, model, data, floor, f6):
+            if g == body_geom:  # the body collides with nothing else
                 fell, reason = True, "body touched the floor"
-            side = foot_geom.get(g1) or foot_geom.get(g2)
-            if side is None or floor not in (g1, g2):
+            side = foot_geom.get(g)
+            if side is None:
                 continue
-            mj.mj_contactForce(model, data, c, f6)
-            fw = con.frame.reshape(3, 3).T @ f6[:3]  # on geom2, from geom1, world frame
-            fw = fw if g2 != floor else -fw
             force[side][i] += fw
-            moment[side] += fw[2] * con.pos[:2]
+            moment[side] += fw[2] * pos[:2]
         for s in FEET:
             feet[s][i] = data.xpos[bid[s]]
             yaw[s][i] = data.qpos[hinge[s]]

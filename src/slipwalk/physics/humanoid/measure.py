@@ -26,7 +26,7 @@ from ...params import GRAVITY
 from ...scenario.files import Scenario
 from ..control import ControlTrajectory
 from ..loop import Pattern
-from ..replay import Replay, contacts, in_sole, step_columns
+from ..replay import Replay, contacts, floor_contacts, in_sole, step_columns
 from .model import FEET, FLOOR, mujoco_module
 from .robots import RobotDescription
 
@@ -278,22 +278,14 @@ class Recorder:
         moment = {s: np.zeros(2) for s in FEET}
         hits: dict[str, list] = {s: [] for s in FEET}  # (point (2,), force (3,)) per contact
         other = ""
-        for k in range(data.ncon):
-            con = data.contact[k]
-            g1, g2 = int(con.geom1), int(con.geom2)
-            if self.floor not in (g1, g2):
-                continue
-            g = g2 if g1 == self.floor else g1
+        for g, pos, fw in floor_contacts(mj, model, data, self.floor, self._f6):
             side = self.sole_side.get(g)
             if side is None:
                 other = other or model.body(int(model.geom_bodyid[g])).name
                 continue
-            mj.mj_contactForce(model, data, k, self._f6)
-            fw = con.frame.reshape(3, 3).T @ self._f6[:3]  # on geom2 from geom1, world
-            fw = fw if g2 != self.floor else -fw
             self.force[side][i] += fw
-            moment[side] += fw[2] * con.pos[:2]
-            hits[side].append((con.pos[:2].copy(), fw))
+            moment[side] += fw[2] * pos[:2]
+            hits[side].append((pos[:2].copy(), fw))
         for s in FEET:
             self._load[s] = self.force[s][i, 2]
             self._tangential[s] = self.force[s][i, :2].copy()
