@@ -56,7 +56,8 @@ def add(sub) -> None:
     s.add_argument(
         "--no-balance",
         action="store_true",
-        help="humanoid only: no DCM feedback (the controller tracks the plan's CoM as it is)",
+        help="humanoid only: no DCM feedback (torque control: the QP aims at the plan's ZMP; "
+        "position control: the IK gets the plan's CoM as it is)",
     )
     add_out_dir(s)
     add_solver(s)
@@ -120,7 +121,10 @@ def run(args: argparse.Namespace) -> int:
 
             title = f"{rep.run.scenario.name}: slip and force ratio in MuJoCo"
             if robot:
-                title = f"{rep.run.scenario.name} walked by {robot}"
+                how = [f"{rep.controller} control"]
+                how += [] if _balanced(rep) else ["no DCM feedback"]
+                how += [] if rep.run.scenario.params.step_timing == "fixed" else ["adaptive timing"]
+                title = f"{rep.run.scenario.name} walked by {robot} ({', '.join(how)})"
                 fig = plotting.humanoid_run(rep, title)
             else:
                 fig = plotting.validation([(scenario.name, rep)], title)
@@ -146,15 +150,29 @@ def run(args: argparse.Namespace) -> int:
         if w["index"] is not None
         else "no loaded contact"
     )
+    plans = s["plan_status"]
+    off = {k: v for k, v in plans.items() if k != "optimal"}
+    mpc = (
+        ", MPC plans not optimal: "
+        + ", ".join(f"{v} {k}" for k, v in off.items())
+        + f" of {sum(plans.values())} samples"
+        if off
+        else ""
+    )
     print(
         f"{rep.run.scenario.name}{who} on {floor}: total slip {1e3 * s['total_slip']:.3f} mm, "
-        f"{worst}, max CoM error {1e3 * s['max_com_error']:.2f} mm, {fell}"
+        f"{worst}, max CoM error {1e3 * s['max_com_error']:.2f} mm, {fell}{mpc}"
     )
     if getattr(rep, "estimate", None) is not None:
         print(_estimate_line(rep))
     for p in paths:
         print(f"  wrote {p}")
     return 0
+
+
+def _balanced(rep) -> bool:
+    """Whether the humanoid walk had its DCM feedback on."""
+    return bool(rep.summary()["balance"])
 
 
 def _estimate_line(rep) -> str:
@@ -173,6 +191,6 @@ def _estimate_line(rep) -> str:
     return (
         f"  estimate: {first}, detected at {e['detected']:.3f} s; slip "
         f"{1e3 * e['slip_before_detection']:.3f} mm before, "
-        f"{1e3 * e['slip_after_detection']:.3f} mm after; {e['slips_detected']} slips "
+        f"{1e3 * e['slip_after_detection']:.3f} mm after; {e['slips_detected']} slip{'s' if e['slips_detected'] != 1 else ''} "
         f"detected; last mu_estimate {e['final_mu_estimate']:.3g} (validation.json: estimation)"
     )

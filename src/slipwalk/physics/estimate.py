@@ -154,7 +154,9 @@ def regions(estimate: OnlineEstimate) -> list[dict[str, Any]]:
     force at its last reading). Per region: its ``mu``, the cells walked, how many slid,
     ``lower`` (the largest ratio that held: mu is at least this), ``upper`` (the least
     that slid: mu is at most this; None if none slid) and ``estimate`` (the median of its
-    cells' estimates, the ratios that slid; None if none slid)."""
+    cells' estimates, the ratios that slid; None if none slid). A cell that slid below a
+    ratio it held before stood on a floor that changed under it (a drop in time): its older
+    hold does not count for ``lower``."""
     s = estimate.scenario
     table = estimate.estimator.map.table()
     ground = s.real_ground
@@ -181,13 +183,14 @@ def regions(estimate: OnlineEstimate) -> list[dict[str, Any]]:
         if not m.any():
             continue
         slid = m & np.isfinite(table.upper)
+        current = m & ~(slid & (table.lower > table.upper))  # holds not contradicted since
         out.append(
             {
                 "region": name,
                 "mu": float(mu),
                 "cells": int(m.sum()),
                 "slid_cells": int(slid.sum()),
-                "lower": float(np.max(table.lower[m])),
+                "lower": float(np.max(table.lower[current])) if current.any() else 0.0,
                 "upper": float(np.min(table.upper[slid])) if slid.any() else None,
                 "estimate": float(np.median(table.estimate[slid])) if slid.any() else None,
             }

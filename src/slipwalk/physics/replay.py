@@ -250,11 +250,29 @@ class Replay:
             "fall_time": self.fall_time,
             "fall_reason": self.fall_reason,
             "contacts": len(s["index"]),
+            "plan_status": self.plan_status(),
         }
+
+    def plan_status(self) -> dict[str, int]:
+        """How many of the MPC's samples walked (up to the end or the fall) had each
+        ``Plan.status`` (``optimal``, ``recovered``, ``degraded``, ``fallback``)."""
+        status = self._sample_status()
+        names, counts = np.unique(status, return_counts=True)
+        return {str(k): int(c) for k, c in zip(names, counts, strict=True)}
+
+    def _sample_status(self) -> np.ndarray:
+        """(samples walked,) the MPC's status of each sample up to the last tick."""
+        run = self.run
+        T = run.scenario.params.gait.sample_time
+        k = min(int(np.floor(float(self.t[-1]) / T + 1e-9)) + 1, run.n)
+        return np.asarray(run["qp_status"][:k]).astype(str)
 
     def sample_columns(self) -> dict[str, np.ndarray]:
         """Per control sample, for ``replay.csv``."""
         cols: dict[str, np.ndarray] = {"t": self.t, "mu": self.mu}
+        T = self.run.scenario.params.gait.sample_time
+        status = self._sample_status()
+        cols["plan_status"] = status[np.minimum((self.t / T + 1e-9).astype(int), len(status) - 1)]
         for k, a in enumerate("xyz"):
             cols[f"com_{a}"] = self.com[:, k]
             cols[f"com_ref_{a}"] = self.com_ref[:, k]

@@ -29,8 +29,17 @@ def humanoid_runs(runs: Sequence[tuple[str, Replay]], title: str) -> Figure:
         if plan is not None:
             axes[1].plot(st["t_on"], plan, "s--", ms=3, lw=0.9, color=color, alpha=0.8,
                          label=f"{name}: plan (LIPM)")  # fmt: skip
-        axes[0].bar(x, np.maximum(st["slip"] * 1e3, SLIP_FLOOR), width=width * 0.5, label=name,
-                    color=color)  # fmt: skip
+        stood = st["t_off"] > st["t_on"]  # the last contact, just begun, has nothing to show
+        axes[0].bar(x[stood], np.maximum(st["slip"][stood] * 1e3, SLIP_FLOOR), width=width * 0.5,
+                    label=name, color=color)  # fmt: skip
+        push = getattr(rep, "push", None)
+        if push is not None and len(push) and np.any(push):
+            on = np.flatnonzero(np.any(push != 0, axis=1))
+            starts = on[np.r_[True, np.diff(on) > 1]]
+            for j, i in enumerate(starts):
+                for ax in axes:
+                    ax.axvline(rep.t[i], color=color, ls="-.", lw=0.9, alpha=0.7,
+                               label=f"{name}: push" if (j == 0 and ax is axes[0]) else None)  # fmt: skip
         axes[2].plot(st["t_on"], 1e3 * st["cop_margin"], "o-", ms=4, lw=1.2, color=color,
                      label=name)  # fmt: skip
         dcm = getattr(rep, "dcm_error", rep.com_error)
@@ -52,7 +61,7 @@ def humanoid_runs(runs: Sequence[tuple[str, Replay]], title: str) -> Figure:
     axes[1].set_ylabel("$|f_t| / f_n$ (max per contact)")
     axes[1].set_title("(b) force ratio per contact: the robot's (measured) and the plan's")
     axes[2].set_ylabel("CoP margin [mm]")
-    axes[2].set_title("(c) smallest CoP distance to a sole edge in single support (0: it tips)")
+    axes[2].set_title("(c) smallest CoP distance to a sole edge in single support (0: on the edge)")
     for ax, unit in ((axes[3], "DCM error [mm]"), (axes[4], "torso tilt [mrad]")):
         ax.set_ylabel(unit)
         ax.set_yscale("log")  # >= 0, and spans decades before a fall
