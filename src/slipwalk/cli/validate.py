@@ -121,7 +121,7 @@ def run(args: argparse.Namespace) -> int:
 
             title = f"{rep.run.scenario.name}: slip and force ratio in MuJoCo"
             if robot:
-                how = [f"{rep.controller} control"]
+                how = [f"{getattr(rep, 'controller', '')} control"]
                 how += [] if _balanced(rep) else ["no DCM feedback"]
                 how += [] if rep.run.scenario.params.step_timing == "fixed" else ["adaptive timing"]
                 title = f"{rep.run.scenario.name} walked by {robot} ({', '.join(how)})"
