@@ -338,6 +338,11 @@ def test_validate_robot_flag_and_bad_values(tmp_path):
     assert r.returncode == 3 and "--robot talos" in r.stderr
     r = _cli("validate", "paper-s1-beta", "--controller", "torque", "--out", str(tmp_path / "z"))
     assert r.returncode == 3 and "--controller" in r.stderr and "--robot talos" in r.stderr
+    full = tmp_path / "full"
+    full.mkdir()
+    (full / "mine.txt").write_text("a user's file")
+    r = _cli("validate", "paper-s1-beta", "--robot", "TALOS", "--out", str(full))
+    assert r.returncode == 5 and "--robot" not in r.stderr  # any case, as --solver
     r = _cli("validate", "talos-s2", "--controller", "servo", "--out", str(tmp_path / "w"))
     assert r.returncode == 2 and "position" in r.stderr and "Traceback" not in r.stderr
 

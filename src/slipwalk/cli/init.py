@@ -49,5 +49,10 @@ def run(args: argparse.Namespace) -> int:
     ]
     write_text(path, dumps(scenario, header="\n".join(header)))
     made = f", in the new folder {folder}" if new_folder else ""
-    print(f"wrote {path} (scenario {scenario.name}{made}); run it: slipwalk run {path} --out DIR")
+    walk = (
+        f"slipwalk validate {path} --out DIR (its robot walks it in MuJoCo; slipwalk run plans it)"
+        if scenario.params.robot.model
+        else f"slipwalk run {path} --out DIR"
+    )
+    print(f"wrote {path} (scenario {scenario.name}{made}); run it: {walk}")
     return 0

@@ -77,6 +77,8 @@ def run(args: argparse.Namespace) -> int:
     solvers.get(args.solver)
     if args.ground_mu is not None:
         check_mu(args.ground_mu)
+    if args.robot is not None:
+        args.robot = args.robot.lower()  # as --solver: any case
     if args.robot is not None and args.robot not in ROBOT_MODELS:
         raise ParameterError("--robot", args.robot, f"one of {sorted(ROBOT_MODELS)}")
     robot = args.robot or scenario.params.robot.model
