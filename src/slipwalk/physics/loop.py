@@ -16,7 +16,6 @@ of the whole run are allocated once and filled one sample at a time.
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -91,13 +90,7 @@ class PlanningLoop:
         belief = estimate.estimator if estimate is not None else None
         self.walker = w = Walker(scenario, mpc, solver=solver, friction=belief)
         self.estimate = estimate
-        self.adapted = np.zeros(scenario.samples, dtype=bool)
-        self._mpcs: tuple[WalkingMPC, WalkingMPC] | None = None
-        adapt = scenario.estimation.adapt_delta
-        if belief is not None and adapt:
-            p = scenario.params
-            boosted = dataclasses.replace(p, weights=dataclasses.replace(p.weights, delta=adapt))
-            self._mpcs = (w.mpc, WalkingMPC(boosted, solver))
+        self.adapted = w.adapted  # (K,) planned with adapt_delta (the walker chooses)
         self.apex = (swing if swing is not None else SwingParams()).apex
         self.T = gait.sample_time
         self.r = r = per_sample(rate, self.T)
@@ -175,10 +168,6 @@ class PlanningLoop:
         com = np.array(
             [position[0], velocity[0], acceleration[0], position[1], velocity[1], acceleration[1]]
         )
-        if self._mpcs is not None:  # adapt_delta: the raised delta while uncertain
-            assert self.estimate is not None
-            self.adapted[w.k] = unsure = self.estimate.estimator.uncertain()
-            w.mpc = self._mpcs[int(unsure)]
         plan = w.plan(com)
         self._start = com
         self._fill(plan, com)

@@ -163,7 +163,9 @@ class Walker:
             turns, follows a footstep plan or tracks per stride, or a foot has a yaw).
         friction: what the loop believes of the floor (a friction estimator): each
             tick's horizon friction is what it says under the feet, the scenario's
-            schedule and patches its prior (None: the scenario's, as told).
+            schedule and patches its prior (None: the scenario's, as told). With
+            ``[friction] adapt_delta`` a sample is planned with that delta while the
+            belief is uncertain (``adapted`` (K,) bool says which were).
     """
 
     def __init__(
@@ -195,17 +197,21 @@ class Walker:
         support.check_phase(gait)
         self.scenario, self.mpc, self.keep_plans = scenario, mpc, keep_plans
         self.friction = friction
+        # adapt_delta: a second controller, planned with while the estimate is uncertain
+        self.cautious = estimated.adapted_mpc(scenario, solver) if friction is not None else None
+        self.adapted = np.zeros(scenario.samples, dtype=bool)
         self.first = support
         T, N, K, m = gait.sample_time, gait.horizon, scenario.samples, gait.footsteps
         self.T, self.N, self.K, self.S, self.m = T, N, K, gait.step_samples, m
         self.oriented = bool(scenario.turning or support.turned) if oriented is None else oriented
         self.adaptive = params.step_timing == "adaptive"
-        if self.adaptive and (self.oriented or scenario.terrain):
+        if self.adaptive and (self.oriented or scenario.terrain or friction is not None):
             raise ParameterError(
                 "mpc.step_timing",
                 params.step_timing,
-                "'fixed' for a run that turns, follows a footstep plan or has friction "
-                "patches (adaptive step timing plans the axis-aligned MPC only)",
+                "'fixed' for a run that turns, follows a footstep plan, has friction patches "
+                "or estimates the floor on line (adaptive step timing plans the axis-aligned "
+                "MPC on a known floor only)",
             )
         self.mu_plan = scenario.friction.sampled(np.arange(K + N + 1) * T)
         self.stance, self.previous = np.array(support.stance), np.array(support.previous)
@@ -297,9 +303,12 @@ class Walker:
         y'']`` at its start. Raises [`SolveError`][slipwalk.errors.SolveError], with the time, only
         for a controller built with ``on_infeasible="raise"``."""
         k, mpc, scenario = self.k, self.mpc, self.scenario
+        if self.cautious is not None and self.friction is not None:
+            if self.friction.uncertain():
+                mpc, self.adapted[k] = self.cautious, True
         try:
             if self.oriented:
-                plan = self._plan_oriented(k, com)
+                plan = self._plan_oriented(mpc, k, com)
             else:
                 theta = self.thetas[k]
                 theta[:6] = com
@@ -333,8 +342,8 @@ class Walker:
         self._plan = plan
         return plan
 
-    def _plan_oriented(self, k: int, com: np.ndarray) -> Plan:
-        mpc, scenario = self.mpc, self.scenario
+    def _plan_oriented(self, mpc: WalkingMPC, k: int, com: np.ndarray) -> Plan:
+        scenario = self.scenario
         steps = None if self.plan_steps is None else self.plan_steps[self.landed :]
         mu = self.mu_plan[k + 1 : k + 1 + self.N]
         t = mpc.prepare_tick(
@@ -479,13 +488,10 @@ def simulate(
     T = scenario.params.gait.sample_time
     pushes = {round(p.t / T): np.array(p.dv) for p in scenario.pushes}
     if estimator is not None:
-        mpcs = (walker.mpc, estimated.adapted_mpc(scenario, solver))
         readings = estimated.repeat(scenario.estimation.params)
     while not walker.done:
         if walker.k in pushes:
             com[[1, 4]] += pushes[walker.k]
-        if estimator is not None and mpcs[1] is not None:  # adapt_delta while uncertain
-            walker.mpc = mpcs[1] if estimator.uncertain() else mpcs[0]
         walker.plan(com)
         com = walker.predict(com)
         if estimator is not None:  # the slip model's readings of the sample's soles
