@@ -130,7 +130,10 @@ class PlanningLoop:
         self._lift: SwingLift | None = None  # the swing's height, from its lift-off
         self._lift_k = 0  # the sample the swing foot lifted at
         self._start: np.ndarray | None = None  # (6,) the current sample's start state
+        self._end = np.zeros(6)  # the LIPM's state at its end, under its plan
         self._j = np.arange(r + 1)
+        self._ticks = self._j * (self.T / r)  # [s] each tick's time into the sample
+        self._tau = self._ticks - self.T  # [s] and from its end
 
     @property
     def done(self) -> bool:
@@ -154,7 +157,7 @@ class PlanningLoop:
         plan); fill its references."""
         w = self.walker
         if self._start is not None:
-            end = w.predict(self._start)
+            end = self._end
             lands = w.lands
             side = Side(-w.side).label  # the swing foot of the step that ends
             landed = None if feet is None or not lands else np.asarray(feet[side], dtype=float)
@@ -178,7 +181,7 @@ class PlanningLoop:
         ended as planned."""
         w = self.walker
         if self._start is not None and w.k < w.K:
-            w.end(w.predict(self._start))
+            w.end(self._end)
             self._start = None
         return w.run()
 
@@ -188,9 +191,9 @@ class PlanningLoop:
         w, r, T, ref = self.walker, self.r, self.T, self.ref
         k, phase = w.k, w.phase
         rows = slice(k * r, (k + 1) * r + 1)
-        tau = self._j * (T / r)
-        end = w.predict(start).reshape(2, 3)
-        s = integrate(end[None], plan.jerk[None], (tau - T)[:, None])  # (r + 1, 2, 3)
+        self._end = w.predict(start)
+        end = self._end.reshape(2, 3)
+        s = integrate(end[None], plan.jerk[None], self._tau[:, None])  # (r + 1, 2, 3)
         ref.com[rows, :2] = s[..., 0]
         ref.dcom[rows, :2] = s[..., 1]
         ref.ddcom[rows, :2] = s[..., 2]
@@ -215,7 +218,7 @@ class PlanningLoop:
         self.swing_duration[rows, b] = swing_time(self.gait, lifted + remaining) if single else 0.0
         for side in FEET:
             if side == swing and single:
-                self._swing(side, rows, tau, remaining, lifted, w.target())
+                self._swing(side, rows, self._ticks, remaining, lifted, w.target())
             else:
                 self._hold(side, rows)
 
