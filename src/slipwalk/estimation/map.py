@@ -27,32 +27,24 @@ RESOLUTION = 1e-3  # [-] ratios that slid closer than this are kept as one (the 
 
 class Cell:
     """What is known of one cell: ``lower <= mu`` (the largest ratio that held there),
-    ``upper`` (the least ratio that slid over it; inf: none), how many readings held and
-    slid, and when the first and the last came [s].
+    ``upper`` (the least ratio that slid over it; inf: none: Coulomb, a sliding sole
+    carries the floor's ``mu``, so it is also the cell's point estimate), and when the first
+    and the last reading came [s].
 
     ``slips`` keeps every distinct ratio that slid over the cell, sorted, so that a hold
     that contradicts the least of them drops only those below it (a slide straddling an
     icier cell next door), not what the cell's own slides proved."""
 
-    __slots__ = ("lower", "slips", "held", "slid", "t_first", "t_last")
+    __slots__ = ("lower", "slips", "t_first", "t_last")
 
     def __init__(self, t: float) -> None:
         self.lower = 0.0
         self.slips: list[float] = []
-        self.held = 0
-        self.slid = 0
         self.t_first = self.t_last = t
 
     @property
     def upper(self) -> float:
         return self.slips[0] if self.slips else math.inf
-
-    @property
-    def estimate(self) -> float:
-        """The cell's point estimate: the least ratio that slid over it (Coulomb: a
-        sliding sole carries the floor's ``mu``), else NaN (only ``mu >= lower`` is
-        known)."""
-        return self.slips[0] if self.slips else math.nan
 
     def add_slip(self, ratio: float) -> None:
         i = bisect.bisect_left(self.slips, ratio)
@@ -71,9 +63,8 @@ class MapTable:
 
     Attributes:
         x, y: (C,) [m] the cell's centre.
-        lower, upper: (C,) [-] the bounds on its friction (upper inf: nothing slid).
-        estimate: (C,) [-] the point estimate (the ratio that slid), NaN if none slid.
-        held, slid: (C,) readings that held, that slid.
+        lower, upper: (C,) [-] the bounds on its friction (upper inf: nothing slid; else
+            also its point estimate, the least ratio that slid).
         t_first, t_last: (C,) [s] the first and the last reading.
     """
 
@@ -81,9 +72,6 @@ class MapTable:
     y: np.ndarray
     lower: np.ndarray
     upper: np.ndarray
-    estimate: np.ndarray
-    held: np.ndarray
-    slid: np.ndarray
     t_first: np.ndarray
     t_last: np.ndarray
 
@@ -124,7 +112,6 @@ class FrictionMap:
             if ratio > cell.upper + self.tolerance:
                 cell.forget_slips_below(ratio - self.tolerance)
             cell.lower = max(cell.lower, min(ratio, cell.upper))
-            cell.held += 1
             cell.t_last = t
 
     def slid(self, centre: np.ndarray, half: np.ndarray, ratio: float, t: float) -> None:
@@ -146,7 +133,6 @@ class FrictionMap:
         for cell in could:
             cell.add_slip(ratio)
             cell.lower = min(cell.lower, cell.upper)
-            cell.slid += 1
             cell.t_last = t
         for cell in cells:
             cell.t_last = t
@@ -168,17 +154,14 @@ class FrictionMap:
         items = sorted(self.cells.items(), key=lambda kv: (kv[1].t_first, kv[0]))
         c = self.size
 
-        def col(f, dtype=float) -> np.ndarray:
-            return np.array([f(k, v) for k, v in items], dtype=dtype).reshape(len(items))
+        def col(f) -> np.ndarray:
+            return np.array([f(k, v) for k, v in items], dtype=float).reshape(len(items))
 
         return MapTable(
             x=col(lambda k, v: (k[0] + 0.5) * c),
             y=col(lambda k, v: (k[1] + 0.5) * c),
             lower=col(lambda k, v: v.lower),
             upper=col(lambda k, v: v.upper),
-            estimate=col(lambda k, v: v.estimate),
-            held=col(lambda k, v: v.held, int),
-            slid=col(lambda k, v: v.slid, int),
             t_first=col(lambda k, v: v.t_first),
             t_last=col(lambda k, v: v.t_last),
         )

@@ -192,7 +192,7 @@ def regions(estimate: OnlineEstimate) -> list[dict[str, Any]]:
                 "slid_cells": int(slid.sum()),
                 "lower": float(np.max(table.lower[current])) if current.any() else 0.0,
                 "upper": float(np.min(table.upper[slid])) if slid.any() else None,
-                "estimate": float(np.median(table.estimate[slid])) if slid.any() else None,
+                "estimate": float(np.median(table.upper[slid])) if slid.any() else None,
             }
         )
     return out

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -219,7 +220,7 @@ class Scenario:
         """Samples in the run, ``duration / T``."""
         return samples_of("duration", self.duration, self.params.gait.sample_time)
 
-    @property
+    @cached_property  # read every sample by the slip model; the fields are frozen
     def real_terrain(self) -> Terrain:
         """The patches of the floor the robot walks on: ``terrain`` and the ground
         patches the MPC is not told about."""

@@ -130,21 +130,20 @@ def horizon_friction(
     friction is what it says for the foot's prior (patches and schedule, as told).
     """
     under = [terrain.under(f, half) for f in feet]
+    seen: dict[tuple[int, float], float] = {}  # the belief asked once per foot and prior
+
+    def friction(col: int, default: float) -> float:
+        prior = _sole(under[col], default)
+        if belief is None:
+            return prior
+        v = seen.get((col, prior))
+        if v is None:
+            v = seen[(col, prior)] = belief.value(feet[col], prior)
+        return v
+
     out = np.empty(len(schedule))
-    if belief is None:
-        for i, (s, ds, default) in enumerate(zip(layout.step, layout.double_support, schedule)):
-            out[i] = min(_sole(under[col], default) for col in ((s, s + 1) if ds else (s + 1,)))
-        return out
-    seen: dict[tuple[int, float], float] = {}
     for i, (s, ds, default) in enumerate(zip(layout.step, layout.double_support, schedule)):
-        values = []
-        for col in (s, s + 1) if ds else (s + 1,):
-            prior = _sole(under[col], default)
-            v = seen.get((col, prior))
-            if v is None:
-                v = seen[(col, prior)] = belief.value(feet[col], prior)
-            values.append(v)
-        out[i] = min(values)
+        out[i] = min(friction(col, default) for col in ((s, s + 1) if ds else (s + 1,)))
     return out
 
 
