@@ -273,8 +273,7 @@ class Recorder:
         self.dcm[i] = c[:2] + v[:2] / self.omega
         for s in FEET:
             self.feet[s][i] = data.site_xpos[self.site[s]]
-            R = data.site_xmat[self.site[s]]
-            self.yaw[s][i] = np.arctan2(R[3], R[0])
+            self.yaw[s][i] = self.sole_yaw(s)
         moment = {s: np.zeros(2) for s in FEET}
         hits: dict[str, list] = {s: [] for s in FEET}  # (point (2,), force (3,)) per contact
         other = ""

@@ -54,13 +54,6 @@ def cone_rows(normals: np.ndarray, yaw: float, mu: float, out: np.ndarray) -> np
     return out
 
 
-def twist_capacity(offsets: np.ndarray, fz: np.ndarray, mu: float) -> float:
-    """[N m] the largest twist about the vertical that corner forces with normal parts
-    ``fz`` (k,) at ``offsets`` (k, 3) can carry within a circular cone ``mu``:
-    ``sum_k mu fz_k |r_k|`` (horizontal distances)."""
-    return float(mu * np.sum(fz * np.hypot(offsets[:, 0], offsets[:, 1])))
-
-
 class ContactSwitch:
     """Which soles the QP holds on the floor, and the cap on their normal force.
 
@@ -91,7 +84,6 @@ class ContactSwitch:
         self.since_landing = dict.fromkeys(FEET, np.inf)  # [s] since touch-down
         self.late = dict.fromkeys(FEET, 0.0)  # [s] planned on the floor, still in the air
         self.cap = dict.fromkeys(FEET, full)  # [N] largest normal force per corner
-        self.events: list[tuple[str, str]] = []  # (side, "lift" | "land") this tick
 
     def reset(self) -> None:
         """Both soles on the floor, fully loaded."""
@@ -102,7 +94,6 @@ class ContactSwitch:
     def update(self, soles, normal: dict[str, float]) -> None:
         """One tick: ``soles`` side -> [`SoleReference`][slipwalk.physics.humanoid.wbc.reference.SoleReference], ``normal``
         side -> [N] the measured normal force."""
-        self.events.clear()
         for s in FEET:
             r = soles[s]
             if self.on[s]:
@@ -111,7 +102,6 @@ class ContactSwitch:
                 if r.swing and r.swing_progress < 0.5:
                     self.on[s] = False
                     self.late[s] = 0.0
-                    self.events.append((s, "lift"))
                 else:
                     self.since_landing[s] += self.dt
             else:
@@ -122,7 +112,6 @@ class ContactSwitch:
                     self.late[s] > self.late_landing
                 ):
                     self.on[s], self.since_landing[s] = True, 0.0
-                    self.events.append((s, "land"))
             if self.on[s]:
                 lift = 1.0 if r.swing else min(max(r.liftoff_in / self.lift_ramp, 0.0), 1.0)
                 land = self.land_floor + (1.0 - self.land_floor) * min(
@@ -138,4 +127,4 @@ class ContactSwitch:
         return [s for s in FEET if self.on[s]]
 
 
-__all__ = ["ContactSwitch", "cone_normals", "cone_rows", "corners", "twist_capacity", "wrench_map"]
+__all__ = ["ContactSwitch", "cone_normals", "cone_rows", "corners", "wrench_map"]

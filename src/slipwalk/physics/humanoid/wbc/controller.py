@@ -20,11 +20,11 @@ from ....params import GRAVITY, check_nonnegative, check_positive
 from ....solvers.daqp_backend import solve_once
 from ..model import FEET, com_height, standing
 from ..robots import RobotDescription
-from .contact import ContactSwitch, cone_normals, corners, twist_capacity
+from .contact import ContactSwitch, cone_normals, corners
 from .dynamics import Dynamics
 from .qp import INF, QP, QPBuilder
 from .reference import TickReference
-from .tasks import rotation_error, yaw_matrix
+from .tasks import rotation_error, yaw_matrix, yaw_of
 
 
 @dataclass(frozen=True)
@@ -204,7 +204,6 @@ class TorqueController:
         self.ctrl = np.zeros(model.nu)
         self.zmp_des = np.zeros(2)  # [m] the DCM law's desired ZMP, this tick
         self.solve_time = 0.0  # [s] the last QP solve
-        self.iterations = 0
         self._e, self._R = np.zeros(3), np.zeros((3, 3))
         self.mu_cone: dict[str, float] = dict.fromkeys(FEET, 1.0)  # the cones' friction
         self.fallbacks = 0  # ticks solved with weighted contacts (hard ones infeasible)
@@ -219,16 +218,6 @@ class TorqueController:
             return np.zeros((4, 3))
         j = self.qp.contacts.index(side)
         return self.x[12 * j : 12 * j + 12].reshape(4, 3)
-
-    def twist(self, side: str) -> tuple[float, float]:
-        """The QP's moment about the vertical through a sole's centre [N m] and its
-        capacity ``sum_k mu' f_zk |r_k|`` [N m] (both NaN in swing)."""
-        if self.qp is None or side not in self.qp.contacts:
-            return float("nan"), float("nan")
-        j = self.qp.contacts.index(side)
-        f, r = self.forces(side), self.qp.offsets[4 * j : 4 * j + 4]
-        mz = float(np.sum(r[:, 0] * f[:, 1] - r[:, 1] * f[:, 0]))
-        return mz, twist_capacity(r, f[:, 2], self.mu_cone[side])
 
     def step(self, data: Any, ref: TickReference) -> np.ndarray:
         """The torques (nu,) [N m] in actuator order for this tick."""
@@ -246,7 +235,7 @@ class TorqueController:
         args = (dyn, contacts, sw.cap, f_min, self.mu_cone, tg, p)
         qp = self.builder.build(buf, *args)
         sol = solve_once(qp.H, qp.g, qp.A, qp.lb, qp.ub, qp.sense)
-        self.solve_time, self.iterations = sol.solve_time, sol.iterations or 0
+        self.solve_time = sol.solve_time
         if not sol.optimal and p.hard_contacts:
             # the torque limits and the held soles cannot both hold: this tick the soles'
             # accelerations become a heavy task instead
@@ -298,7 +287,7 @@ class TorqueController:
                 c = tg.contact[s]
                 np.multiply(dyn.sole_vel[s], -p.contact_damping, out=c)
                 Rs = dyn.sole_rot[s]
-                rotation_error(yaw_matrix(float(np.arctan2(Rs[1, 0], Rs[0, 0])), R), Rs, e)
+                rotation_error(yaw_matrix(yaw_of(Rs), R), Rs, e)
                 c[3:5] += p.contact_flat * e[:2]
                 continue
             r = ref.soles[s]

@@ -28,7 +28,7 @@ import numpy as np
 
 from ....params import GRAVITY
 from ..model import FEET
-from .contact import wrench_map
+from .contact import cone_rows, wrench_map
 from .tasks import (
     add_com,
     add_force_alignment,
@@ -37,6 +37,7 @@ from .tasks import (
     add_rows,
     com_block,
     momentum_rows,
+    yaw_of,
 )
 
 INF = 1e30  # DAQP's infinity
@@ -56,8 +57,6 @@ class QP:
         points: (nf / 3, 3) [m] the corners in contact (world).
         offsets: (nf / 3, 3) [m] each corner from its sole site.
         JW: side -> (nv, 12) ``J^T W`` of each sole in contact.
-        torque_rows: slice of ``A``'s torque rows; eq_rows: slice of its equalities;
-        cone_rows: slice of its friction rows; limit_rows: slice of its joint limits.
     """
 
     H: np.ndarray
@@ -71,10 +70,6 @@ class QP:
     points: np.ndarray
     offsets: np.ndarray
     JW: dict[str, np.ndarray]
-    torque_rows: slice
-    eq_rows: slice
-    cone_rows: slice
-    limit_rows: slice
 
     def torques(self, x: np.ndarray, dyn: Any, out: np.ndarray) -> np.ndarray:
         """(nu,) [N m] into ``out``: the joint torques of a solution ``x``, in dof order."""
@@ -99,6 +94,7 @@ class QPBuilder:
     ) -> None:
         self.nv, self.nu = nv, nv - 6
         self.sole, self.normals, self.tau_limit = sole, normals, tau_limit
+        self._cone = np.empty((len(normals), 3))  # one corner's cone rows, this tick
         self._buffers: dict[tuple, dict[str, Any]] = {}
 
     def buffer(self, contacts: tuple[str, ...], hard: bool) -> dict[str, Any]:
@@ -140,7 +136,7 @@ class QPBuilder:
             "W": {s: wrench_map(np.zeros((4, 3)), np.zeros((6, 12)), True) for s in contacts},
             "JW": {s: np.zeros((nv, 12)) for s in contacts},
             "swing": [s for s in FEET if s not in contacts],
-            "torque": slice(m_eq, m_eq + nu), "cones": slice(m_eq + nu, lim),
+            "torque": slice(m_eq, m_eq + nu),
             "limits": slice(lim, m),
         }  # fmt: skip
         self._buffers[key] = buf
@@ -239,25 +235,15 @@ class QPBuilder:
         ub[o + lim.start : o + lim.stop] = targets.qdd_max
         if contacts:
             rows, cx, cy, cz = buf["cone"]
-            nfac = len(self.normals)
-            nx = np.empty(len(rows))
-            ny = np.empty(len(rows))
-            muv = np.empty(len(rows))
+            per = 4 * len(self.normals)  # rows per sole: its corners' cones, corner by corner
             for j, s in enumerate(contacts):
-                R = dyn.sole_rot[s]
-                yaw = np.arctan2(R[1, 0], R[0, 0])
-                c, si = np.cos(yaw), np.sin(yaw)
-                sl = slice(4 * nfac * j, 4 * nfac * (j + 1))
-                nx[sl] = np.tile(c * self.normals[:, 0] - si * self.normals[:, 1], 4)
-                ny[sl] = np.tile(si * self.normals[:, 0] + c * self.normals[:, 1], 4)
-                muv[sl] = -mu[s]
-            A[rows, cx] = nx
-            A[rows, cy] = ny
-            A[rows, cz] = muv
+                G = cone_rows(self.normals, yaw_of(dyn.sole_rot[s]), mu[s], self._cone)
+                sl = slice(per * j, per * (j + 1))
+                for col, axis in ((cx, 0), (cy, 1), (cz, 2)):
+                    A[rows[sl], col[sl]] = np.tile(G[:, axis], 4)
         return QP(
             H=H, g=g, A=A, lb=lb, ub=ub, sense=buf["sense"], nf=nf, contacts=contacts,
-            points=buf["points"], offsets=buf["offsets"], JW=buf["JW"], torque_rows=tr,
-            eq_rows=slice(0, buf["m_eq"]), cone_rows=buf["cones"], limit_rows=lim,
+            points=buf["points"], offsets=buf["offsets"], JW=buf["JW"],
         )  # fmt: skip
 
 

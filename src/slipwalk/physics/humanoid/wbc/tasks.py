@@ -105,6 +105,11 @@ def rotation_error(R_des: np.ndarray, R: np.ndarray, out: np.ndarray | None = No
     return out
 
 
+def yaw_of(R: np.ndarray) -> float:
+    """[rad] the heading of the rotation ``R`` (3, 3): where it turns the x axis."""
+    return float(np.arctan2(R[1, 0], R[0, 0]))
+
+
 def yaw_matrix(yaw: float, out: np.ndarray | None = None) -> np.ndarray:
     """(3, 3) the rotation by ``yaw`` [rad] about the vertical."""
     c, s = math.cos(yaw), math.sin(yaw)
@@ -114,6 +119,7 @@ def yaw_matrix(yaw: float, out: np.ndarray | None = None) -> np.ndarray:
 
 
 __all__ = [
+    "yaw_of",
     "add_com",
     "add_force_alignment",
     "add_frame",
