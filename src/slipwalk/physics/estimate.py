@@ -58,9 +58,7 @@ class OnlineEstimate:
 
     def prior(self, centre: np.ndarray, t: float) -> float:
         """[-] what the MPC was told of the floor under a sole at ``centre`` at ``t``."""
-        mu = self.scenario.friction.at(t)
-        terrain = self.scenario.terrain
-        return terrain.foot(centre, self.half, mu) if terrain else mu
+        return self.scenario.told(centre, self.half, t)
 
     def cone(self, centre: np.ndarray, t: float) -> float:
         """[-] the friction the controller's cone assumes for a sole at ``centre`` (2,)

@@ -220,6 +220,12 @@ class Scenario:
         """Samples in the run, ``duration / T``."""
         return samples_of("duration", self.duration, self.params.gait.sample_time)
 
+    def told(self, centre: np.ndarray, half: np.ndarray, t: float) -> float:
+        """[-] the friction the MPC is told under a sole of half size ``half`` (2,) [m] at
+        ``centre`` (2,) [m] at ``t`` [s]: the schedule's, the patches over it."""
+        mu = float(self.friction.at(t))
+        return self.terrain.foot(centre, half, mu) if self.terrain else mu
+
     @cached_property  # read every sample by the slip model; the fields are frozen
     def real_terrain(self) -> Terrain:
         """The patches of the floor the robot walks on: ``terrain`` and the ground

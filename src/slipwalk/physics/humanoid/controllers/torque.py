@@ -29,8 +29,7 @@ def told(scenario: Scenario, t: float, centre: np.ndarray, half: np.ndarray) -> 
     schedule and the patches; a friction-blind scenario's schedule's first value."""
     if not scenario.params.friction_constraints:
         return float(scenario.friction.mu[0])
-    mu = float(scenario.friction.at(t))
-    return scenario.terrain.foot(centre, half, mu) if scenario.terrain else mu
+    return scenario.told(centre, half, t)
 
 
 def cone_facets(margin: float) -> int:
@@ -122,7 +121,7 @@ class TorqueControl:
             ref, pattern.swing, pattern.since, pattern.share, gait.single_support,
             gait.double_support, self.mu_told, pattern.swing_duration if adaptive else None,
         )  # fmt: skip
-        self.half_plan = np.array([lipm.foot_length / 2, lipm.foot_width / 2])
+        self.half_plan = lipm.half_foot
         self.estimating = scenario.params.friction_constraints and pattern.estimate is not None
         self.com = ref.com[0].copy()
         self.zmp = self.ctl.zmp_des
