@@ -118,20 +118,21 @@ def run(args: argparse.Namespace) -> int:
             args.controller,
         )
         paths = write_validation(rep, work)
+        s = rep.summary()
         if not args.no_figure:
             from .. import plotting
 
             title = f"{rep.run.scenario.name}: slip and force ratio in MuJoCo"
             if robot:
-                how = [f"{getattr(rep, 'controller', '')} control"]
-                how += [] if _balanced(rep) else ["no DCM feedback"]
+                how = [f"{s['controller']} control"]
+                how += [] if s["balance"] else ["no DCM feedback"]
                 how += [] if rep.run.scenario.params.step_timing == "fixed" else ["adaptive timing"]
                 title = f"{rep.run.scenario.name} walked by {robot} ({', '.join(how)})"
                 fig = plotting.humanoid_run(rep, title)
             else:
                 fig = plotting.validation([(scenario.name, rep)], title)
             paths += plotting.save(fig, work / "validation.png")
-            if getattr(rep, "estimate", None) is not None:
+            if rep.estimate is not None:
                 fig = plotting.estimate(
                     rep, f"{rep.run.scenario.name}: the friction estimate against the real floor"
                 )
@@ -140,7 +141,6 @@ def run(args: argparse.Namespace) -> int:
     if recorder is not None:
         paths.append(recorder.write(args.video))
         recorder.close()
-    s = rep.summary()
     w = worst_contact(rep)
     floor = f"mu {args.ground_mu:g}" if args.ground_mu is not None else "the scenario's floor"
     who = f" by {robot} ({s['controller']} control)" if robot else ""
@@ -165,16 +165,11 @@ def run(args: argparse.Namespace) -> int:
         f"{rep.run.scenario.name}{who} on {floor}: total slip {1e3 * s['total_slip']:.3f} mm, "
         f"{worst}, max CoM error {1e3 * s['max_com_error']:.2f} mm, {fell}{mpc}"
     )
-    if getattr(rep, "estimate", None) is not None:
+    if rep.estimate is not None:
         print(_estimate_line(rep))
     for p in paths:
         print(f"  wrote {p}")
     return 0
-
-
-def _balanced(rep) -> bool:
-    """Whether the humanoid walk had its DCM feedback on."""
-    return bool(rep.summary()["balance"])
 
 
 def _estimate_line(rep) -> str:

@@ -7,12 +7,10 @@ constant arrays (``sw_data.c``).
 
 from __future__ import annotations
 
-import hashlib
 import math
 import re
 from dataclasses import dataclass
 from importlib import resources
-from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 import numpy as np
@@ -147,35 +145,29 @@ class CExport:
     Attributes:
         directory: where it is.
         files: every file written, relative to ``directory``.
-        horizon, footsteps: ``SW_N`` and ``SW_M``.
-        step_samples: ``SW_STEP_SAMPLES``.
         params: what it was generated from.
         source: the scenario name (or ``"MPCParams"``) it names in its files.
     """
 
     directory: Path
     files: tuple[str, ...]
-    horizon: int
-    footsteps: int
-    step_samples: int
     params: MPCParams
     source: str
 
     @property
-    def fingerprint(self) -> str:
-        """A hash of every file written (what a build cache can key on)."""
-        h = hashlib.sha256()
-        for name in self.files:
-            h.update(name.encode())
-            h.update((self.directory / name).read_bytes())
-        return h.hexdigest()[:16]
+    def horizon(self) -> int:
+        """``SW_N``: the horizon [samples]."""
+        return self.params.gait.horizon
 
+    @property
+    def footsteps(self) -> int:
+        """``SW_M``: the footsteps planned."""
+        return self.params.gait.footsteps
 
-def installed_daqp() -> str:
-    try:
-        return version("daqp")
-    except PackageNotFoundError:  # pragma: no cover - daqp is a dependency
-        return "unknown"
+    @property
+    def step_samples(self) -> int:
+        """The phases of a step [samples]: the prepared QPs per side."""
+        return self.params.gait.step_samples
 
 
 def write(params: MPCParams, out: str | Path, force: bool = False, source: str = "") -> CExport:
@@ -209,6 +201,4 @@ def write(params: MPCParams, out: str | Path, force: bool = False, source: str =
         for name, text in texts.items():
             (work / name).parent.mkdir(parents=True, exist_ok=True)
             write_text(work / name, text)
-    return CExport(
-        target, tuple(sorted(texts)), g.horizon, g.footsteps, g.step_samples, params, source
-    )
+    return CExport(target, tuple(sorted(texts)), params, source)

@@ -21,7 +21,7 @@ from ..mpc.controller import VERIFY_TOL
 from ..mpc.fallback import stop_in_place
 from ..mpc.gait import Side
 from ..mpc.qp import QP, ParametricQP
-from ..mpc.soften import penalty_for, soften
+from ..mpc.soften import attempts, penalty_for, soften
 from ..params import MPCParams
 from ..solvers.daqp_backend import PRIMAL_TOL
 
@@ -82,10 +82,10 @@ class SoftForm:
         source = np.full(a.shape, -1, dtype=np.int64)
         source[moved] = np.rint(a[moved] - 0.5).astype(np.int64)
         value = np.vstack(
-            [np.where(moved, 0.0, softened(codes, p)[1]) for p in (penalty, penalty / 10)]
+            [np.where(moved, 0.0, softened(codes, p)[1]) for p in attempts(penalty)]
         )
         rng = np.random.default_rng(0)
-        for p, row in zip((penalty, penalty / 10), value, strict=True):
+        for p, row in zip(attempts(penalty), value, strict=True):
             vec = rng.normal(size=size)
             s, got = softened(vec, p)
             gathered = np.where(source >= 0, vec[np.maximum(source, 0)], row)
@@ -134,7 +134,7 @@ def check_exportable(params: MPCParams) -> None:
             "'sample' for a C export (stride tracking plans every tick the oriented way, "
             "which is not exported)",
         )  # fmt: skip
-    timing = getattr(params, "step_timing", "fixed")
+    timing = params.step_timing
     if timing != "fixed":
         raise ParameterError(
             "mpc.step_timing", timing, "'fixed' for a C export (adaptive timing is not exported)"

@@ -31,7 +31,7 @@ from .gait import Side, SupportState
 from .oriented import OrientedContext, OrientedQP, TurnedMap
 from .plan import Plan, Violation
 from .qp import QP, ParametricQP
-from .soften import penalty_for, soften
+from .soften import attempts, penalty_for, soften
 from .terms import Context
 from .timing import CostConstant
 from .tracking import StrideMemory
@@ -550,7 +550,7 @@ class WalkingMPC:
         ``last_resort()`` (status ``fallback``): a plan is always returned.
         """
         status, penalty, spent = "recovered", penalty_for(self.params.weights), first.solve_time
-        for attempt in (penalty, penalty / 10):
+        for attempt in attempts(penalty):
             soft = soften(qp, attempt)
             sol = self.backend.workspace(soft.H, soft.A).solve(soft.g, soft.lb, soft.ub)
             spent += sol.solve_time

@@ -34,6 +34,13 @@ def penalty_for(weights: Weights) -> float:
     return NEARLY_LP_PENALTY if weights.gamma == 0 and weights.delta == 0 else SLACK_PENALTY
 
 
+def attempts(penalty: float) -> tuple[float, float]:
+    """The penalties the softened re-solve tries in turn: ``penalty``, then a tenth of it
+    (its multipliers, and so its round-off, ten times smaller). The exported C core tries
+    the same two (``sw_data.h``)."""
+    return penalty, penalty / 10
+
+
 def soften(qp: QP, penalty: float = SLACK_PENALTY) -> QP:
     """``qp`` with a slack ``s >= 0`` on every ZMP, friction and terminal row.
 

@@ -99,14 +99,16 @@ def reproduce(
     )  # fmt: skip  (+ the report)
     steps += 1 if walk else 0
     with staged_dir(final, force) as work, bar(steps, "reproduce", "step", progress) as tick:
-        rep = _reproduce(work, solver, tick, jobs, replay, started, walk)
+        rep = _reproduce(work, solver, tick, jobs, replay, walk)
         if walk:
             tick.set_postfix_str("Talos walks its scenarios with both controllers (about 2 min)")
             _humanoid(rep, work, solver)
             tick.update()
-            rep.report_md = write_text(work / "report.md", report.markdown(rep, FIGURES))
-            rep.report_html = write_text(work / "report.html", report.html(rep, FIGURES))
-            rep.elapsed = time.perf_counter() - started
+        tick.set_postfix_str("writing the report")
+        rep.elapsed = time.perf_counter() - started
+        rep.report_md = write_text(work / "report.md", report.markdown(rep, FIGURES))
+        rep.report_html = write_text(work / "report.html", report.html(rep, FIGURES))
+        tick.update()
     # the files were written into ``work`` and have moved to ``final``
     rep.out = final
     rep.figures = {k: [final / p.relative_to(work) for p in v] for k, v in rep.figures.items()}
@@ -120,7 +122,6 @@ def _reproduce(
     tick: tqdm,
     jobs: int | None,
     replay: bool,
-    started: float,
     humanoid: bool = False,
 ) -> Reproduction:
     runs = _runs(claims.SCENARIOS, out, solver, tick)
@@ -153,12 +154,6 @@ def _reproduce(
             tick.set_postfix_str(label)
             setattr(rep, attr, _experiment(walk(solver=solver), out, csv, figure, rep))
             tick.update()
-    tick.set_postfix_str("writing the report")
-    rep.elapsed = time.perf_counter() - started
-    rep.report_md = write_text(out / "report.md", report.markdown(rep, FIGURES))
-    rep.report_html = write_text(out / "report.html", report.html(rep, FIGURES))
-    rep.elapsed = time.perf_counter() - started
-    tick.update()
     return rep
 
 

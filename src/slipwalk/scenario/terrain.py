@@ -112,6 +112,10 @@ class FloorBelief(Protocol):
         MPC was told ``prior``."""
         ...
 
+    def uncertain(self) -> bool:
+        """Whether the belief is still unsure (``adapt_delta`` plans with its delta)."""
+        ...
+
 
 def horizon_friction(
     terrain: Terrain,
