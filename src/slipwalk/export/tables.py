@@ -81,9 +81,7 @@ class SoftForm:
         moved = a != b
         source = np.full(a.shape, -1, dtype=np.int64)
         source[moved] = np.rint(a[moved] - 0.5).astype(np.int64)
-        value = np.vstack(
-            [np.where(moved, 0.0, softened(codes, p)[1]) for p in attempts(penalty)]
-        )
+        value = np.vstack([np.where(moved, 0.0, softened(codes, p)[1]) for p in attempts(penalty)])
         rng = np.random.default_rng(0)
         for p, row in zip(attempts(penalty), value, strict=True):
             vec = rng.normal(size=size)
