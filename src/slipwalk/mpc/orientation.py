@@ -35,6 +35,12 @@ from .gait import Layout
 EXTRA_YAWS = 2
 
 
+def nearest_yaw(yaw: float, reference: float) -> float:
+    """[rad] the angle equal to ``yaw`` modulo 2 pi nearest to ``reference``: a measured yaw
+    (an ``atan2``, in [-pi, pi]) brought onto the plan's unwrapped yaws."""
+    return reference + math.remainder(yaw - reference, 2.0 * math.pi)
+
+
 def step_turn(wz: float, gait: GaitParams) -> float:
     """[rad] the yaw increment of each footstep for a yaw rate ``wz`` [rad/s]: ``wz S T``
     clipped to ``+-max_step_yaw``."""

@@ -26,6 +26,7 @@ from ..estimation import Slip, SoleReading
 from ..mpc.controller import Plan, WalkingMPC
 from ..mpc.gait import Side
 from ..mpc.lipm import integrate, zmp
+from ..mpc.orientation import nearest_yaw
 from ..params import check_positive
 from ..scenario.closed_loop import Run, Walker
 from ..scenario.files import Scenario
@@ -160,7 +161,10 @@ class PlanningLoop:
             end = self._end
             lands = w.lands
             side = Side(-w.side).label  # the swing foot of the step that ends
-            landed = None if feet is None or not lands else np.asarray(feet[side], dtype=float)
+            landed = None
+            if feet is not None and lands:
+                landed = np.array(feet[side], dtype=float)
+                landed[2] = nearest_yaw(landed[2], w.target()[2])  # onto the plan's yaws
             if lands:
                 self.pose[side] = w.target() if landed is None else landed.copy()
                 self._swing_state = self._lift = None

@@ -26,6 +26,7 @@ from ..errors import ParameterError, SlipwalkError, SlipwalkWarning, SolveError
 from ..mpc.controller import Plan, Violation, WalkingMPC, as_com
 from ..mpc.gait import Side, SupportState, initial_support, layout
 from ..mpc.lipm import transition, zmp
+from ..mpc.orientation import nearest_yaw
 from ..mpc.terms import Indexing
 from ..mpc.timing import StepClock
 from ..mpc.tracking import StrideMemory
@@ -381,10 +382,12 @@ class Walker:
         if ends:  # the step ends: the swing foot lands
             self.phase = 0
             if not self.at_rest:
-                target = self.target() if landed is None else np.asarray(landed, dtype=float)
+                planned = self.target()
+                target = planned if landed is None else np.asarray(landed, dtype=float)
                 self.previous, self.stance = self.stance, target[:2].copy()
                 if self.oriented:
-                    yaw = float(target[2]) if len(target) > 2 else 0.0
+                    # a measured yaw is known modulo 2 pi; the plan's yaws are unwrapped
+                    yaw = nearest_yaw(float(target[2]), planned[2]) if len(target) > 2 else 0.0
                     self.yaws = (self.yaws[1], yaw)
                     self.landed += 1
                 self.side = -self.side

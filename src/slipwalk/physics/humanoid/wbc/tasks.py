@@ -96,11 +96,21 @@ def rotation_error(R_des: np.ndarray, R: np.ndarray, out: np.ndarray | None = No
     """(3,) [rad] the rotation vector taking ``R`` (3, 3) to ``R_des`` (world axes)."""
     E = R_des @ R.T
     x, y, z = 0.5 * (E[2, 1] - E[1, 2]), 0.5 * (E[0, 2] - E[2, 0]), 0.5 * (E[1, 0] - E[0, 1])
-    s = math.sqrt(x * x + y * y + z * z)
-    k = 1.0
-    if s > 1e-9:
-        k = math.atan2(s, 0.5 * (E[0, 0] + E[1, 1] + E[2, 2] - 1.0)) / s
+    s = math.sqrt(x * x + y * y + z * z)  # sin of the angle
+    c = 0.5 * (E[0, 0] + E[1, 1] + E[2, 2] - 1.0)  # its cos
     out = np.empty(3) if out is None else out
+    if c < 0.0:
+        # beyond 90 degrees the skew part (sin) vanishes towards 180: the axis n comes from
+        # the symmetric part, (E + E') / 2 - c I = (1 - c) n n', its sign from the skew part
+        B = 0.5 * (E + E.T) - c * np.eye(3)
+        j = int(np.argmax(np.diag(B)))
+        n = B[j] / math.sqrt(B[j, j])
+        n /= math.sqrt(float(n @ n))
+        if n[0] * x + n[1] * y + n[2] * z < 0.0:
+            n = -n
+        np.multiply(n, math.atan2(s, c), out=out)
+        return out
+    k = math.atan2(s, c) / s if s > 1e-9 else 1.0
     out[0], out[1], out[2] = k * x, k * y, k * z
     return out
 

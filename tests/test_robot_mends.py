@@ -1,0 +1,75 @@
+"""Falls and slips the robot campaign found (issue 24), each mended at its cause: one short
+walk per cause, named after it.
+
+Skipped without ``slipwalk[humanoid]``. Each walk is at most a few seconds.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+pytest.importorskip("cmeel")
+
+from slipwalk.physics.humanoid import walk  # noqa: E402
+from slipwalk.physics.humanoid.wbc.tasks import rotation_error, yaw_matrix  # noqa: E402
+from slipwalk.scenario import parse  # noqa: E402
+
+TALOS_GAIT = {
+    "sample_time": 0.1, "single_support": 0.6, "double_support": 0.2, "horizon": 16,
+    "footsteps": 2, "max_step_length": 0.35, "min_step_width": 0.17, "max_step_width": 0.30,
+    "double_support_zmp": "midpoint",
+}  # fmt: skip
+
+
+def talos(duration: float, command: dict, **more) -> dict:
+    """A Talos scenario as a user writes it: talos-s2's gait, delta 50, a 0.56 floor."""
+    return {
+        "name": "mend",
+        "duration": duration,
+        "robot": {"model": "talos"},
+        "gait": dict(TALOS_GAIT),
+        "weights": {"beta": 1.0, "gamma": 100.0, "delta": 50.0},
+        "friction": {"cone": "pyramid", "schedule": [{"t": 0.0, "mu": 0.56}]},
+        "command": [{"t": 0.0, **command}],
+        **more,
+    }
+
+
+def test_measured_yaw_past_pi_is_brought_onto_the_plans_unwrapped_yaw():
+    # a left turn whose heading passes +pi at about 0.6 s: the soles' measured yaws (atan2,
+    # in [-pi, pi]) were handed to the plan as where they landed, so the next swing went the
+    # long way round (2.9 -> -3.1 rad) and the robot fell (issue 24: 11.0 s on a 12 s walk)
+    d = talos(2.6, {"vx": 0.2, "wz": 0.4}, start={"yaw": 2.9})
+    d["mpc"] = {"velocity_tracking": "stride"}
+    d["friction"]["orientation"] = "stance"
+    rep = walk(parse(d), progress=False)
+    assert not rep.fell, rep.fall_reason
+    assert rep.summary()["total_slip"] < 0.5e-3
+    yaws = rep.run.footsteps["yaw"]
+    assert yaws.max() > math.pi  # the walk did turn past pi, with unwrapped yaws
+    assert np.all(np.abs(np.diff(yaws[1:])) < 0.35 + 1e-9)  # max_step_yaw: no 2 pi jump
+    # the soles turn the short way: no tick turns a sole by more than 5 mrad
+    for side in ("left", "right"):
+        assert np.max(np.abs(np.diff(np.unwrap(rep.yaw[side])))) < 5e-3
+
+
+def test_a_half_turn_has_a_rotation_error_of_pi():
+    # rotation_error read a 180 degree rotation as none (its sine vanishes), so a robot
+    # asked to start facing -x was never turned there: the first QP was infeasible
+    e = rotation_error(yaw_matrix(math.pi), np.eye(3))
+    np.testing.assert_allclose(np.abs(e), [0.0, 0.0, math.pi], atol=1e-12)
+    for angle in (math.pi - 1e-9, math.pi - 1e-3, 2.0, -2.5):
+        e = rotation_error(yaw_matrix(angle), np.eye(3))
+        np.testing.assert_allclose(e, [0.0, 0.0, angle], atol=1e-9)
+    R = yaw_matrix(0.3) @ np.array([[1, 0, 0], [0, -1, 0], [0, 0, -1.0]])  # pi about x, turned
+    e = rotation_error(R, yaw_matrix(0.3))
+    np.testing.assert_allclose(np.linalg.norm(e), math.pi, atol=1e-12)
+
+
+def test_talos_starts_facing_minus_x():
+    rep = walk(parse(talos(1.2, {"vx": 0.2}, start={"yaw": math.pi})), progress=False)
+    assert not rep.fell, rep.fall_reason
+    assert rep.summary()["total_slip"] < 0.2e-3
+    assert rep.com[-1, 0] < rep.com[0, 0] - 0.05  # it walks towards -x
