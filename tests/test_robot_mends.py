@@ -37,16 +37,18 @@ def talos(duration: float, command: dict, **more) -> dict:
     }
 
 
-def test_measured_yaw_past_pi_is_brought_onto_the_plans_unwrapped_yaw():
+@pytest.mark.parametrize("controller", ["torque", "position"])
+def test_measured_yaw_past_pi_is_brought_onto_the_plans_unwrapped_yaw(controller):
     # a left turn whose heading passes +pi at about 0.6 s: the soles' measured yaws (atan2,
     # in [-pi, pi]) were handed to the plan as where they landed, so the next swing went the
-    # long way round (2.9 -> -3.1 rad) and the robot fell (issue 24: 11.0 s on a 12 s walk)
+    # long way round (2.9 -> -3.1 rad) and the robot fell (issue 24: 11.0 s on a 12 s walk);
+    # the position controller held a landed sole at its wrapped yaw the same way
     d = talos(2.6, {"vx": 0.2, "wz": 0.4}, start={"yaw": 2.9})
     d["mpc"] = {"velocity_tracking": "stride"}
     d["friction"]["orientation"] = "stance"
-    rep = walk(parse(d), progress=False)
+    rep = walk(parse(d), progress=False, controller=controller)
     assert not rep.fell, rep.fall_reason
-    assert rep.summary()["total_slip"] < 0.5e-3
+    assert rep.summary()["total_slip"] < (0.5e-3 if controller == "torque" else 3e-3)
     yaws = rep.run.footsteps["yaw"]
     assert yaws.max() > math.pi  # the walk did turn past pi, with unwrapped yaws
     assert np.all(np.abs(np.diff(yaws[1:])) < 0.35 + 1e-9)  # max_step_yaw: no 2 pi jump

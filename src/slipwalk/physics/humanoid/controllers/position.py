@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from ....mpc.orientation import nearest_yaw
 from ...loop import Pattern
 from ..balance import DCMFeedback
 from ..ik import WholeBodyIK, yaw_rotation
@@ -144,7 +145,8 @@ class _Tick:
             if not self.contact[s]:
                 self.anchor[s] = None
             elif self.anchor[s] is None:  # touch-down: the sole is held at this pose
-                self.anchor[s] = np.array([*rec.sole_position(s)[:2], rec.sole_yaw(s)])
+                yaw = nearest_yaw(rec.sole_yaw(s), float(self.ref.yaw[s][i]))  # unwrapped
+                self.anchor[s] = np.array([*rec.sole_position(s)[:2], yaw])
         return [s for s in FEET if self.contact[s]]
 
     def _soles(self, i: int, on: list[str]) -> tuple[dict[str, np.ndarray], dict[str, float]]:
