@@ -1,4 +1,4 @@
-"""The capture bound (tools.capture) against a brute-force search and Koolen et al. 2012."""
+"""The capture bound (mpc.capture) against a brute-force search and Koolen et al. 2012."""
 
 import itertools
 import math
@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from slipwalk.errors import ParameterError
+from slipwalk.mpc.capture import PushState, intervals, largest_push
 from slipwalk.params import GaitParams, RobotParams
-from slipwalk.tools.capture import PushState, intervals, largest_push
 
 GAIT, ROBOT = GaitParams(), RobotParams()
 

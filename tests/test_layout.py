@@ -23,9 +23,10 @@ LAYERS = {
     "plotting": 6,
     "paper": 7,
     "sweep": 8,
-    "tools": 9,
-    "cli": 10,
-    "__main__": 11,
+    "campaign": 9,
+    "tools": 10,
+    "cli": 11,
+    "__main__": 12,
 }  # fmt: skip
 
 

@@ -1,5 +1,6 @@
 """The model and the per-tick QP: the LIPM, the step timeline, the cost and constraint
-terms, the QP (plain and parametric), the softened QP, and the walking MPC itself.
+terms, the QP (plain and parametric), the softened QP, the walking MPC itself, and the
+capture bound of the LIPM (``capture``: the largest push any controller survives).
 
 Imports only [`slipwalk.params`][slipwalk.params], [`slipwalk.errors`][slipwalk.errors] and
 [`slipwalk.solvers`][slipwalk.solvers].

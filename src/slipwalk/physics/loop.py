@@ -17,7 +17,7 @@ of the whole run are allocated once and filled one sample at a time.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -274,6 +274,9 @@ class Pattern:
         loop: the planning loop, None when a finished run is replayed.
         estimate: the friction estimator of the walk (``[friction] estimate =
             "online"``, planned in the loop), else None.
+        told: side -> (n,) [-] the friction the MPC plans with under each sole's
+            reference at each tick (filled by [`tell`][slipwalk.physics.loop.Pattern.tell]):
+            what a whole-body controller's cones are given.
     """
 
     scenario: Scenario
@@ -286,6 +289,10 @@ class Pattern:
     swing_duration: np.ndarray  # (n, 2) [s], see above
     planned: Run | None = None
     estimate: OnlineEstimate | None = None
+    told: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.told = {s: np.zeros(self.ref.n) for s in FEET}
 
     @classmethod
     def of(
@@ -350,6 +357,21 @@ class Pattern:
         if self.estimate is None:
             return float("inf")
         return self.estimate.cone(centre, float(self.ref.t[i]))
+
+    def tell(self, i: int) -> None:
+        """``told[side][i]``: the friction the MPC plans with under each sole's reference
+        at tick ``i``: the estimate there when estimating, else the schedule and the
+        patches; a friction-blind scenario's schedule's first value everywhere."""
+        sc, t = self.scenario, float(self.ref.t[i])
+        for s in FEET:
+            centre = self.ref.feet[s][0][i, :2]
+            if not sc.params.friction_constraints:
+                mu = float(sc.friction.mu[0])
+            elif self.estimate is not None:
+                mu = self.estimate.cone(centre, t)
+            else:
+                mu = sc.told(centre, sc.params.robot.half_foot, t)
+            self.told[s][i] = mu
 
     def run(self) -> Run:
         """The run walked (the loop's, or the one replayed)."""

@@ -1,2 +1,2 @@
-"""Tools around the MPC: the benchmark (``slipwalk bench``), the stress campaign
-(``slipwalk stress``) and the capture bound it measures pushes against (``capture``)."""
+"""Tools around the MPC: the benchmark (``slipwalk bench``) and the point-mass stress
+campaign (``slipwalk stress``; the robot campaign is [`slipwalk.campaign`][slipwalk.campaign])."""

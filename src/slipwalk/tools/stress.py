@@ -5,7 +5,7 @@ a friction drop (known to the MPC in advance, or only under the feet), one push,
 cost set and a random double-support mode. The push is sized against the physical limit
 of the state it meets: a fraction, growing with the episode's rank among those at the same
 speed up to ``max_push`` (1.2), of the capture bound for the gait's fixed timing
-([`slipwalk.tools.capture`][slipwalk.tools.capture]), computed from the run's own state at the push (the run
+([`slipwalk.mpc.capture`][slipwalk.mpc.capture]), computed from the run's own state at the push (the run
 up to the push does not depend on it). Every episode runs twice, without and with the
 terminal DCM constraint, so the two infeasibility counts are on matched episodes; the
 MPC's step timing (``"fixed"`` or ``"adaptive"``) is the campaign's.
@@ -32,7 +32,7 @@ and samples whose required friction exceeds the real ground's, and those still e
 the first such sample (the slip model detects a slip at the end of that sample).
 
 Each push is set against the capture bound
-([`slipwalk.tools.capture`][slipwalk.tools.capture]): the largest push that any controller with
+([`slipwalk.mpc.capture`][slipwalk.mpc.capture]): the largest push that any controller with
 the gait's fixed step timing and reach survives on the LIPM from the state the push met, and
 the same for the shortest step the adaptive timing allows. Per speed and direction the table
 reports the push, as a fraction of the fixed-timing bound, at which half of the episodes
@@ -68,6 +68,7 @@ import numpy as np
 
 from ..errors import ParameterError, SolveError
 from ..estimation import ESTIMATE_MODES, Estimation
+from ..mpc import capture
 from ..output import json_safe
 from ..params import (
     STEP_TIMINGS,
@@ -86,7 +87,6 @@ from ..progress import bar
 from ..scenario.closed_loop import Run, Walker, simulate
 from ..scenario.files import Push, Scenario
 from ..scenario.schedule import CommandSchedule, FrictionSchedule
-from . import capture
 
 # Cost sets of the paper's scenarios (bundled paper-s1-*, paper-s2).
 WEIGHTS: dict[str, Weights] = {
@@ -372,7 +372,7 @@ def _cause(t_start: float, ep: Episode, step: float, preview: float) -> str:
 
 def push_bounds(run: Run, ep: Episode) -> tuple[float, float]:
     """The largest capturable impulses [N s]: the mass times
-    [`capture.largest_push`][slipwalk.tools.capture.largest_push] for the state the push meets in
+    [`capture.largest_push`][slipwalk.mpc.capture.largest_push] for the state the push meets in
     ``run``, for the gait's fixed timing and for the shortest single support adaptive timing
     allows."""
     params = run.scenario.params

@@ -54,6 +54,10 @@ class HumanoidReplay(Replay):
         torque_usage: (n,) [-] the largest joint torque MuJoCo applied (``qfrc_actuator``)
             over its URDF limit.
         plan_ratio: (n,) [-] the force ratio the plan asks, ``|c''| / g`` (the LIPM's).
+        mu_cone: side -> (n,) [-] the cone the whole-body controller was given under the
+            sole: ``[robot] friction_margin`` times the friction the MPC was told there
+            (the torque controller's corner cones; the position controller has none, its
+            figure is the same number for comparison).
         controller: the whole-body controller, ``"torque"`` or ``"position"``.
         control_time: (n,) [s] the whole-body controller's time per tick (wall).
         solve_time: (n,) [s] its solver's share of it: the torque QP's DAQP solve, or the
@@ -76,6 +80,7 @@ class HumanoidReplay(Replay):
     twist_capacity: dict[str, np.ndarray] = field(default_factory=dict)
     torque_usage: np.ndarray = field(default_factory=lambda: np.zeros(0))
     plan_ratio: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    mu_cone: dict[str, np.ndarray] = field(default_factory=dict)
     controller: str = ""
     control_time: np.ndarray = field(default_factory=lambda: np.zeros(0))
     solve_time: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -98,6 +103,16 @@ class HumanoidReplay(Replay):
     def weight(self) -> float:
         """[N] the simulated robot's weight (what "loaded" is a share of)."""
         return self.mass * GRAVITY if self.mass > 0 else super().weight
+
+    def cone_usage(self, steady: bool = True) -> np.ndarray:
+        """(n, 2) [-] the measured force ratio of (right, left) over the cone the
+        controller was given (`mu_cone`), on loaded ticks of its planned contacts
+        (``steady``: outside the touch-down windows, as ``max_ratio``); NaN elsewhere."""
+        if steady:
+            ratio = self.steady_ratio()
+        else:
+            ratio = np.column_stack([self.ratio(s) for s in FEET])
+        return ratio / np.column_stack([self.mu_cone[s] for s in FEET])
 
     @property
     def dcm_error(self) -> np.ndarray:
@@ -122,6 +137,8 @@ class HumanoidReplay(Replay):
             steady_slip=float(np.sum(s["slip"]) - np.sum(s["impact_slip"])),  # [m]
             controller=self.controller,
             max_torque_usage=float(np.nanmax(self.torque_usage, initial=0.0)),  # [-]
+            max_cone_usage=_nanmax(self.cone_usage()),  # [-] outside touch-down
+            max_touchdown_cone_usage=_nanmax(self.cone_usage(steady=False)),  # [-] all loaded
             fallbacks=self.fallbacks,
             real_time_factor=self.real_time_factor,
             cpu_real_time_factor=self.cpu_real_time_factor,
@@ -143,12 +160,19 @@ class HumanoidReplay(Replay):
         cols["pelvis_height"] = self.pelvis_height
         cols["plan_ratio"] = self.plan_ratio
         for side in FEET:
+            cols[f"{side[0]}mu_cone"] = self.mu_cone[side]
+        for side in FEET:
             cols[f"{side[0]}twist"] = self.twist[side]
             cols[f"{side[0]}twist_capacity"] = self.twist_capacity[side]
         cols["torque_usage"] = self.torque_usage
         cols["control_time"] = self.control_time
         cols["solve_time"] = self.solve_time
         return cols
+
+
+def _nanmax(a: np.ndarray) -> float:
+    """The largest value that is not NaN (NaN if none)."""
+    return float(np.nanmax(a)) if np.any(~np.isnan(a)) else float("nan")
 
 
 def _balance(params: Any, controller: str) -> bool:
@@ -359,6 +383,9 @@ class Recorder:
             twist_capacity={s: self.twist_capacity[s][keep] for s in FEET},
             torque_usage=self.torque_usage[keep],
             plan_ratio=np.hypot(*ref.ddcom[keep, :2].T) / GRAVITY,
+            mu_cone={
+                s: self.scenario.params.robot.friction_margin * pattern.told[s][keep] for s in FEET
+            },
             **extra,
         )
         out.steps = step_table(out, self.robot)

@@ -180,6 +180,7 @@ def walk(
             mj.mj_step(model, data)
 
     dt = 1.0 / rate
+    pattern.tell(0)
     for _ in range(round(params.settle / dt)):
         tick(0, True)
     control.begin()
@@ -200,6 +201,7 @@ def walk(
             if i > 0 and pattern.replans(i):
                 c, v = rec.com_state()
                 pattern.plan(c[:2], v[:2], rec.sole_poses())
+            pattern.tell(i)  # after the estimate's update and the plan of this tick
             if frame is not None:
                 frame(model, data, float(ref.t[i]))
             if rec.fell or i == n - 1:

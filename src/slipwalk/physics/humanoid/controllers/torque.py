@@ -1,10 +1,11 @@
 """The torque-level controller of a walk: one inverse-dynamics QP per control tick
 ([`..wbc`][slipwalk.physics.humanoid.wbc]), joint torques to MuJoCo's motors.
 
-The cones use the friction the MPC is told under each planned sole (the schedule and the
-patches; the estimate when the walk estimates the floor) times the scenario's
-``[robot] friction_margin``; a friction-blind scenario (``friction_constraints = false``)
-is blind in both layers: its cones use the schedule's first value everywhere.
+The cones use the friction the MPC is told under each planned sole
+([`Pattern.tell`][slipwalk.physics.loop.Pattern.tell]: the schedule and the patches; the
+estimate when the walk estimates the floor) times the scenario's ``[robot]
+friction_margin``; a friction-blind scenario (``friction_constraints = false``) is blind in
+both layers: its cones use the schedule's first value everywhere.
 """
 
 from __future__ import annotations
@@ -22,14 +23,6 @@ from ..model import FEET, mujoco_module, standing
 from ..robots import RobotDescription
 from ..wbc import PatternReferences, TorqueController
 from ..wbc.tasks import rotation_error, yaw_matrix
-
-
-def told(scenario: Scenario, t: float, centre: np.ndarray, half: np.ndarray) -> float:
-    """The friction the MPC is told under a sole at ``centre`` (2,) [m] at ``t`` [s]: the
-    schedule and the patches; a friction-blind scenario's schedule's first value."""
-    if not scenario.params.friction_constraints:
-        return float(scenario.friction.mu[0])
-    return scenario.told(centre, half, t)
 
 
 def cone_facets(margin: float) -> int:
@@ -115,14 +108,12 @@ class TorqueControl:
         self.params = dataclasses.replace(params, torque=tp)  # as walked
         self.ctl = TorqueController(model, robot, tp, omega=lipm.omega)
         ref = pattern.ref
-        self.mu_told = {s: np.zeros(ref.n) for s in FEET}
+        self.mu_told = pattern.told  # filled by the walk loop before each tick
         adaptive = scenario.params.step_timing == "adaptive"  # each swing its own duration
         self.refs = PatternReferences(
             ref, pattern.swing, pattern.since, pattern.share, gait.single_support,
             gait.double_support, self.mu_told, pattern.swing_duration if adaptive else None,
         )  # fmt: skip
-        self.half_plan = lipm.half_foot
-        self.estimating = scenario.params.friction_constraints and pattern.estimate is not None
         self.com = ref.com[0].copy()
         self.zmp = self.ctl.zmp_des
         self.solve_time = 0.0
@@ -145,17 +136,9 @@ class TorqueControl:
         self.ctl.fallbacks = 0
 
     def step(self, i: int, data: Any) -> None:
-        ref, pattern = self.pattern.ref, self.pattern
-        t = float(ref.t[i])
-        for s in FEET:  # the friction the MPC plans with under each planned sole
-            centre = ref.feet[s][0][i, :2]
-            self.mu_told[s][i] = (
-                pattern.cone(centre, i) if self.estimating
-                else told(self.scenario, t, centre, self.half_plan)
-            )  # fmt: skip
         data.ctrl[:] = self.ctl.step(data, self.refs.at(i))
-        self.com = ref.com[i]
+        self.com = self.pattern.ref.com[i]
         self.solve_time = self.ctl.solve_time
 
 
-__all__ = ["TorqueControl", "cone_facets", "start_pose", "told"]
+__all__ = ["TorqueControl", "cone_facets", "start_pose"]

@@ -143,8 +143,8 @@ def capturable(edges: np.ndarray, taus: np.ndarray, omega: float) -> float:
     """The largest capture point from which the robot can still stop.
 
     Args:
-        edges: (K,) [m] the support edges of [`intervals`][slipwalk.tools.capture.intervals].
-        taus: (K,) [s] their durations, from [`intervals`][slipwalk.tools.capture.intervals].
+        edges: (K,) [m] the support edges of [`intervals`][slipwalk.mpc.capture.intervals].
+        taus: (K,) [s] their durations, from [`intervals`][slipwalk.mpc.capture.intervals].
         omega: the LIPM's frequency [1/s].
 
     Returns:
@@ -168,7 +168,7 @@ def largest_push(
     Args:
         state: where the push finds the robot. gait, robot: the gait and the foot.
         steps: N of N-step capturability (the default has converged).
-        single_support: [samples] every step's single support (see [`intervals`][slipwalk.tools.capture.intervals];
+        single_support: [samples] every step's single support (see [`intervals`][slipwalk.mpc.capture.intervals];
             None: the gait's).
 
     Returns:

@@ -1,0 +1,194 @@
+"""The robot campaign (issue 24, items 1 and 2): what it draws, its records, the same table
+on one worker, after an interruption and on a Dask cluster, and any episode as a scenario
+file that ``slipwalk validate`` walks to the same figures.
+
+The draws are checked on 300 episodes without walking; the walks are a few episodes of
+4 s (the full campaign is a benchmark: docs/guide/stress.md).
+"""
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from slipwalk.campaign import RANGES, RobotCampaign, journal_of, run
+from slipwalk.campaign.robot import COMMANDS, KNOWN_FLOORS, UNKNOWN_FLOORS
+from slipwalk.errors import OutputError, ParameterError
+
+
+@pytest.mark.parametrize("robot", sorted(RANGES))
+def test_every_draw_is_a_scenario_within_the_robots_ranges(robot):
+    c = RobotCampaign(robot=robot, seed=11, episodes=300)
+    r = RANGES[robot]
+    seen = {"floor": set(), "command": set(), "timing": set(), "yaw": []}
+    for i in range(c.episodes):
+        ep = c.episode(i)
+        sc = ep.scenario()  # parses: every key in its range
+        g = sc.params.gait
+        assert g.sample_time in r.sample_times
+        assert r.single_support[0] - 1e-9 <= g.single_support <= r.single_support[1] + 1e-9
+        assert g.double_support <= r.double_support[1] + 1e-9
+        assert r.max_step_length[0] <= g.max_step_length <= r.max_step_length[1]
+        assert r.min_step_width[0] <= g.min_step_width <= r.min_step_width[1]
+        assert r.max_step_width[0] <= g.max_step_width <= r.max_step_width[1]
+        assert r.delta[0] <= sc.params.weights.delta <= r.delta[1]
+        assert r.duration[0] <= sc.duration <= r.duration[1]
+        assert sc.params.robot.model == robot
+        assert sc.estimation.online == (not ep.known)
+        if ep.push_t is not None:
+            assert 0.0 <= ep.push_fraction <= c.max_push
+            assert 1.5 - 1e-9 <= ep.push_t <= sc.duration - 2.0 + 1e-9
+        if ep.timing == "adaptive":  # only where the tool plans it
+            assert ep.known and ep.floor != "patch" and sc.start.yaw == 0.0
+        seen["floor"].add(ep.category)
+        seen["command"].add(ep.command)
+        seen["timing"].add(ep.timing)
+        seen["yaw"].append(sc.start.yaw)
+    assert seen["floor"] == {f"known {f}" for f in KNOWN_FLOORS} | {
+        f"unknown {f}" for f in UNKNOWN_FLOORS
+    }
+    assert seen["command"] == set(COMMANDS)
+    assert seen["timing"] == {"fixed", "adaptive"}
+    yaws = np.array(seen["yaw"])
+    assert yaws.min() < -2.5 and yaws.max() > 2.5  # start yaws anywhere in [-pi, pi]
+
+
+def test_a_past_pi_episode_turns_across_pi():
+    c = RobotCampaign(robot="talos", seed=11, episodes=300)
+    ep = next(c.episode(i) for i in range(300) if c.episode(i).command == "past-pi")
+    sc = ep.scenario()
+    wz = sc.command.wz[0]
+    # starts within 0.55 rad of +-pi, turning towards it: crosses it within the walk
+    assert abs(sc.start.yaw) > 2.5 and np.sign(wz) == np.sign(sc.start.yaw)
+    assert abs(wz) * sc.duration > math.pi - abs(sc.start.yaw)
+
+
+def test_pushes_are_sized_against_the_capture_bound_of_their_state():
+    c = RobotCampaign(robot="g1", seed=3, episodes=40)
+    ep = next(c.episode(i) for i in range(40) if c.episode(i).push_t is not None)
+    sized = ep.sized()
+    assert sized.push_bound > 0
+    size = math.hypot(*sized.impulse)
+    assert size == pytest.approx(ep.push_fraction * sized.push_bound, rel=1e-12)
+    assert sized.sized() is sized
+
+
+def test_bad_campaigns_name_the_field():
+    for kw, field in (
+        ({"robot": "atlas"}, "stress.robot"),
+        ({"controller": "servo"}, "stress.controller"),
+        ({"episodes": 0}, "stress.episodes"),
+        ({"duration": 2.0}, "stress.duration"),
+        ({"max_push": -1.0}, "stress.max_push"),
+        ({"seed": -3}, "stress.seed"),
+    ):
+        with pytest.raises(ParameterError) as e:
+            RobotCampaign(**kw)
+        assert e.value.field == field
+    with pytest.raises(ParameterError, match="index"):
+        RobotCampaign(episodes=3).episode(3)
+
+
+pytest.importorskip("mujoco")
+pytest.importorskip("cmeel")
+
+SHORT = RobotCampaign(robot="g1", seed=5, episodes=2, duration=4.0)
+
+
+class HaltError(Exception):
+    pass
+
+
+@pytest.fixture(scope="module")
+def resumed(tmp_path_factory):
+    """SHORT interrupted after its first episode, then resumed."""
+    out = tmp_path_factory.mktemp("resumed") / "r.json"
+
+    def stop_after_first(r):
+        raise HaltError
+
+    with pytest.raises(HaltError):
+        run(SHORT, out, each=stop_after_first)
+    kept = journal_of(out).read_text().splitlines()
+    assert len(kept) == 2 and not out.exists()  # the campaign's line and one episode
+    summary = run(SHORT, out, resume=True)
+    assert not journal_of(out).exists()
+    return out, summary
+
+
+def test_an_interrupted_campaign_resumes_and_keeps_every_record(resumed):
+    out, summary = resumed
+    data = json.loads(out.read_text())
+    assert [e["index"] for e in data["episodes"]] == [0, 1]
+    for e in data["episodes"]:
+        assert not e["error"], e["error"]
+        assert e["robot"] == "g1" and e["controller"] == "torque"
+        assert e["walked"] > 0 and e["cpu_time"] > 0
+        assert e["max_cone_usage"] > 0 and e["max_usage"] > 0
+        assert sum(e["plan_status"].values()) > 0
+        if e["fell"]:
+            assert e["fall_cause"]
+    assert data["summary"] == json.loads(json.dumps(summary.to_dict()))
+    assert summary.groups["all"].episodes == 2
+
+
+def test_a_campaign_on_a_dask_cluster_gives_the_same_table(resumed, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    import logging
+
+    _, serial = resumed
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
+        silence_logs=logging.CRITICAL,
+    ) as cluster:  # fmt: skip
+        summary = run(SHORT, tmp_path / "d.json", scheduler=cluster.scheduler_address)
+    assert summary.to_dict() == serial.to_dict()
+    assert summary.table() == serial.table()
+
+
+def test_a_journal_is_not_overwritten_nor_resumed_as_another_campaign(tmp_path):
+    out = tmp_path / "r.json"
+    journal_of(out).write_text('{"campaign": "another"}\n')
+    with pytest.raises(OutputError, match="--resume"):
+        run(SHORT, out)
+    with pytest.raises(OutputError, match="another campaign"):
+        run(SHORT, out, resume=True)
+    assert journal_of(out).read_text() == '{"campaign": "another"}\n'
+
+
+def slipwalk(*args, cwd):
+    return subprocess.run(
+        [sys.executable, "-m", "slipwalk", *args], capture_output=True, text=True, cwd=cwd
+    )
+
+
+def test_an_exported_episode_is_walked_by_validate_to_the_campaigns_figures(resumed, tmp_path):
+    out, _ = resumed
+    record = json.loads(out.read_text())["episodes"][1]
+    opts = ["stress", "--robot", "g1", "--seed", "5", "--episodes", "2", "--duration", "4"]
+    p = slipwalk(*opts, "--export", "1", "ep.toml", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    p = slipwalk("validate", "ep.toml", "--out", "v", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    walked = json.loads((tmp_path / "v" / "validation.json").read_text())["summary"]
+    for key in ("total_slip", "max_usage", "max_cone_usage", "fell", "max_dcm_error"):
+        assert walked[key] == record[key], key  # bit for bit
+
+
+def test_robot_options_are_checked_before_any_walk(tmp_path):
+    for args, option in (
+        (["--robot", "talos", "--step-timing", "adaptive"], "--step-timing"),
+        (["--robot", "g1", "--terminal", "on"], "--terminal"),
+        (["--controller", "torque"], "--controller"),
+        (["--resume"], "--resume"),
+        (["--robot", "g1", "--resume"], "--resume"),
+        (["--robot", "g1", "--duration", "2"], "--duration"),
+    ):
+        p = slipwalk("stress", *args, cwd=tmp_path)
+        assert p.returncode == 2, (args, p.stderr)
+        assert option in p.stderr and "Traceback" not in p.stderr
+        assert len(p.stderr.strip().splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []
