@@ -92,6 +92,20 @@ def test_bad_campaigns_name_the_field():
         RobotCampaign(episodes=3).episode(3)
 
 
+def test_a_push_beyond_its_capture_bound_is_named():
+    from slipwalk.scenario import parse
+    from slipwalk.scenario.pushes import beyond_bound, push_sizes
+
+    d = {"duration": 4.0, "command": [{"t": 0.0, "vx": 0.5}]}
+    within = parse({**d, "push": [{"t": 2.0, "impulse_y": 5.0}]})
+    beyond = parse({**d, "push": [{"t": 2.0, "impulse_y": 5.0}, {"t": 1.0, "impulse_x": 300.0}]})
+    assert push_sizes(within)[0].fraction < 1.0 and beyond_bound(within) == []
+    (line,) = beyond_bound(beyond)
+    assert line.startswith("push[1] at 1 s is ") and "sagittal" in line
+    sizes = push_sizes(beyond)  # in time order
+    assert [s.push.t for s in sizes] == [1.0, 2.0] and sizes[0].fraction > 1.0
+
+
 pytest.importorskip("mujoco")
 pytest.importorskip("cmeel")
 
@@ -176,6 +190,17 @@ def test_an_exported_episode_is_walked_by_validate_to_the_campaigns_figures(resu
     walked = json.loads((tmp_path / "v" / "validation.json").read_text())["summary"]
     for key in ("total_slip", "max_usage", "max_cone_usage", "fell", "max_dcm_error"):
         assert walked[key] == record[key], key  # bit for bit
+
+
+def test_validate_says_a_push_is_beyond_its_bound_before_walking(tmp_path):
+    (tmp_path / "p.toml").write_text(
+        "duration = 3.0\n[[command]]\nt = 0.0\nvx = 0.5\n"
+        "[[push]]\nt = 1.0\nimpulse_x = 300.0\nimpulse_y = 0.0\n"
+    )
+    p = slipwalk("validate", "p.toml", "--out", "v", "--no-figure", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    (warning,) = [line for line in p.stderr.splitlines() if "capture bound" in line]
+    assert warning.startswith("slipwalk: warning: push[0] at 1 s is ")
 
 
 def test_robot_options_are_checked_before_any_walk(tmp_path):

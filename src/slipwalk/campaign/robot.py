@@ -7,8 +7,8 @@ floor (known: even, a drop, a patch, a drop and back; or unknown, estimated on l
 drop, a strip, a drop and back), a command (forward, backward, sideways, turning, a turn
 whose heading passes +-pi, a footstep plan; a start yaw anywhere) and maybe one push on
 the pelvis, a fraction (0 to ``max_push``) of the robot's own capture bound for the state
-the push meets ([`slipwalk.mpc.capture`][slipwalk.mpc.capture], on the LIPM of the same
-episode walked up to the push, in the heading frame).
+the push meets ([`slipwalk.scenario.pushes`][slipwalk.scenario.pushes]: on the LIPM of the
+same episode walked up to the push, in the heading frame).
 
 [`walk_episode`][slipwalk.campaign.robot.walk_episode] walks it: the LIPM-only closed loop
 (``lipm_feasible``: no degraded sample), the robot in MuJoCo with the MPC in the loop and
@@ -31,11 +31,11 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError, SolveError
-from ..mpc import capture
 from ..params import CONTROLLERS, ROBOT_MODELS, check_int
 from ..scenario import parse
-from ..scenario.closed_loop import Run, Walker, simulate
+from ..scenario.closed_loop import Run, simulate
 from ..scenario.files import Scenario
+from ..scenario.pushes import heading_at, push_bound, walked_until
 
 
 @dataclass(frozen=True)
@@ -237,17 +237,11 @@ class RobotEpisode:
         if self.push_t is None or self.impulse is not None:
             return self
         sc = self.scenario()
-        walker = Walker(sc)
-        k = round(self.push_t / walker.T)
-        com = np.zeros(6)
-        com[0], com[3] = sc.start.x, sc.start.y
-        while walker.k < k:  # the LIPM loop of simulate(), before the push
-            walker.plan(com)
-            com = walker.predict(com)
-            walker.end(com)
-        bound = push_bound(walker.run(), k, self.push_axis, self.push_sign)
+        k = round(self.push_t / sc.params.gait.sample_time)
+        run = walked_until(sc, k)
+        bound = push_bound(run, k, self.push_axis, self.push_sign)
         size = self.push_fraction * bound * ROBOT_MODELS[self.robot]["mass"]
-        heading = _heading(walker.run(), k)
+        heading = heading_at(run, k)
         u = np.array([math.cos(heading), math.sin(heading)])
         if self.push_axis == 1:
             u = np.array([-u[1], u[0]])
@@ -270,45 +264,6 @@ def _copy(d: Any) -> Any:
     if isinstance(d, list):
         return [_copy(v) for v in d]
     return d
-
-
-def _heading(run: Run, k: int) -> float:
-    """[rad] the robot's heading at the start of sample ``k`` of ``run``."""
-    if k == 0 or "heading" not in run.samples:
-        return float(run.scenario.start.yaw)
-    return float(run["heading"][k - 1])
-
-
-def push_bound(run: Run, k: int, axis: int, sign: int) -> float:
-    """[m/s] the largest velocity change along ``axis`` (0 sagittal, 1 lateral, in the
-    heading frame) and ``sign`` that any controller with the gait's fixed timing and reach
-    survives from the state of ``run`` at the start of sample ``k``
-    ([`capture.largest_push`][slipwalk.mpc.capture.largest_push], positions in that frame)."""
-    params = run.scenario.params
-    g, T = params.gait, params.gait.sample_time
-    h = _heading(run, k)
-    c, s = math.cos(h), math.sin(h)
-
-    def along(x: float, y: float) -> float:  # the heading frame's axis
-        return c * x + s * y if axis == 0 else -s * x + c * y
-
-    if k == 0:
-        com, vel = along(run.scenario.start.x, run.scenario.start.y), 0.0
-    else:
-        com = along(run["com_x"][k - 1], run["com_y"][k - 1])
-        vel = along(run["com_vx"][k - 1], run["com_vy"][k - 1])
-    feet = run.footsteps
-    j = int(np.searchsorted(feet["t_land"], k * T + 1e-9, side="right")) - 1  # stance index
-    stance = along(feet["x"][j], feet["y"][j])
-    prev = run.initial_previous if j == 0 else (feet["x"][j - 1], feet["y"][j - 1])
-    previous = along(float(prev[0]), float(prev[1]))
-    phase = k - round(float(feet["t_land"][j]) / T)
-    state = capture.PushState(
-        axis, sign, float(com), float(vel), float(stance), float(previous), phase,
-        1 if feet["side"][j] == "left" else -1,
-    )  # fmt: skip
-    ss = None if phase < g.step_samples else g.ss_samples
-    return capture.largest_push(state, g, params.robot, single_support=ss)
 
 
 def _grid(rng: np.random.Generator, lo: float, hi: float, step: float) -> float:
@@ -639,6 +594,5 @@ def walk_episode(item: tuple[RobotCampaign, int]) -> dict[str, Any]:
 
 __all__ = [
     "COMMANDS", "KNOWN_FLOORS", "PUSH_LIMIT", "RANGES", "SLIP_LIMIT", "UNKNOWN_FLOORS", "Ranges",
-    "RobotCampaign", "RobotEpisode", "RobotRecord", "draw", "fall_cause", "push_bound",
-    "walk_episode",
+    "RobotCampaign", "RobotEpisode", "RobotRecord", "draw", "fall_cause", "walk_episode",
 ]  # fmt: skip

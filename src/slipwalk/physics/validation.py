@@ -15,6 +15,7 @@ from ..errors import SlipwalkWarning
 from ..output import write_csv, write_json
 from ..params import RobotParams
 from ..scenario.files import Scenario, bundled, load
+from ..scenario.pushes import beyond_bound
 from .estimate import summary as estimate_summary
 from .replay import STEP_COLUMNS, Replay, check_mu, contacts, replay
 
@@ -101,13 +102,17 @@ def validate(
     ``params`` a ``HumanoidParams``, ``frame`` a video recorder, ``controller`` ``"torque"``
     or ``"position"``, default the scenario's ``[robot] controller``); otherwise the
     point-mass biped walks ([`.replay.replay`][slipwalk.physics.replay.replay], ``params`` a
-    [`ReplayParams`][slipwalk.physics.replay.ReplayParams]).
+    [`ReplayParams`][slipwalk.physics.replay.ReplayParams]). A push beyond the capture
+    bound of the state it meets ([`beyond_bound`][slipwalk.scenario.pushes.beyond_bound]) is
+    said first, in a [`SlipwalkWarning`][slipwalk.errors.SlipwalkWarning].
     """
     s = load(scenario) if isinstance(scenario, (str, Path)) else scenario
     if ground_mu is not None:
         check_mu(ground_mu)
     if robot:
         s = with_robot(s, robot)
+    for line in beyond_bound(s):  # the user's choice, said before walking
+        warnings.warn(line, SlipwalkWarning, stacklevel=2)
     if s.params.robot.model:
         from .humanoid import walk
 

@@ -1,0 +1,141 @@
+"""How big a scenario's pushes are against the capture bound of the state they meet.
+
+A push's bound is the largest velocity change any controller with the scenario's gait
+(its fixed step timing and reach) survives on the LIPM from the state the push finds
+([`slipwalk.mpc.capture`][slipwalk.mpc.capture]), taken in the robot's heading frame at the
+push: sagittal and lateral are independent on the LIPM, so a push is survivable only if
+both its components are. The state is that of the scenario's own LIPM closed loop walked
+up to the push (earlier pushes applied; the friction as told, no estimator).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..mpc import capture
+from .closed_loop import Run, Walker
+from .definition import Push, Scenario
+
+
+def heading_at(run: Run, k: int) -> float:
+    """[rad] the robot's heading at the start of sample ``k`` of ``run``."""
+    return float(run.scenario.start.yaw) if k == 0 else float(run["heading"][k - 1])
+
+
+def push_bound(run: Run, k: int, axis: int, sign: int) -> float:
+    """[m/s] the largest velocity change along ``axis`` (0 sagittal, 1 lateral, in the
+    heading frame) and ``sign`` (+1, -1) that any controller with the gait's step timing
+    (fixed; with ``step_timing = "adaptive"`` steps as short as ``min_single_support``)
+    and reach survives from the state of ``run`` at the start of sample ``k``
+    ([`capture.largest_push`][slipwalk.mpc.capture.largest_push], positions in that frame)."""
+    params = run.scenario.params
+    g, T = params.gait, params.gait.sample_time
+    h = heading_at(run, k)
+    c, s = math.cos(h), math.sin(h)
+
+    def along(x: float, y: float) -> float:
+        return c * x + s * y if axis == 0 else -s * x + c * y
+
+    if k == 0:
+        com, vel = along(run.scenario.start.x, run.scenario.start.y), 0.0
+    else:
+        com = along(run["com_x"][k - 1], run["com_y"][k - 1])
+        vel = along(run["com_vx"][k - 1], run["com_vy"][k - 1])
+    feet = run.footsteps
+    j = int(np.searchsorted(feet["t_land"], k * T + 1e-9, side="right")) - 1  # the stance
+    stance = along(feet["x"][j], feet["y"][j])
+    prev = run.initial_previous if j == 0 else (feet["x"][j - 1], feet["y"][j - 1])
+    phase = k - round(float(feet["t_land"][j]) / T)  # samples into the step
+    state = capture.PushState(
+        axis, sign, float(com), float(vel), float(stance), along(float(prev[0]), float(prev[1])),
+        phase, 1 if feet["side"][j] == "left" else -1,
+    )  # fmt: skip
+    ss = None if phase < g.step_samples else g.ss_samples
+    if params.step_timing == "adaptive":  # its steps may be as short as the gait allows
+        ss = g.min_ss_samples
+    return capture.largest_push(state, g, params.robot, single_support=ss)
+
+
+def walked_until(scenario: Scenario, k: int) -> Run:
+    """The scenario's LIPM closed loop over its first ``k`` samples (its pushes before
+    sample ``k`` applied, the friction as told)."""
+    walker = Walker(scenario)
+    T = scenario.params.gait.sample_time
+    pushes = {round(p.t / T): np.array(p.dv) for p in scenario.pushes}
+    com = np.zeros(6)
+    com[0], com[3] = scenario.start.x, scenario.start.y
+    while walker.k < k and not walker.done:
+        if walker.k in pushes:
+            com[[1, 4]] += pushes[walker.k]
+        walker.plan(com)
+        com = walker.predict(com)
+        walker.end(com)
+    return walker.run()
+
+
+@dataclass(frozen=True)
+class PushSize:
+    """One push against its bound.
+
+    Attributes:
+        push: the scenario's push.
+        sagittal, lateral: [m/s] its components in the heading frame at the push.
+        bounds: [m/s] (sagittal, lateral) the capture bounds along its components' signs.
+        fraction: [-] the larger of component over bound (above 1: no controller with this
+            gait survives it on the LIPM).
+    """
+
+    push: Push
+    sagittal: float
+    lateral: float
+    bounds: tuple[float, float]
+
+    @property
+    def fraction(self) -> float:
+        parts = [abs(v) / b if b > 0 else (math.inf if v else 0.0)
+                 for v, b in zip((self.sagittal, self.lateral), self.bounds, strict=True)]  # fmt: skip
+        return float(max(parts))
+
+
+def push_sizes(scenario: Scenario) -> list[PushSize]:
+    """Every push of ``scenario`` against the capture bound of the state it meets."""
+    T = scenario.params.gait.sample_time
+    out = []
+    for p in sorted(scenario.pushes, key=lambda p: p.t):
+        k = round(p.t / T)
+        run = walked_until(scenario, k)
+        h = heading_at(run, k)
+        c, s = math.cos(h), math.sin(h)
+        v = (c * p.dv[0] + s * p.dv[1], -s * p.dv[0] + c * p.dv[1])
+        bounds = tuple(push_bound(run, k, axis, 1 if v[axis] >= 0 else -1) for axis in (0, 1))
+        out.append(PushSize(p, v[0], v[1], (bounds[0], bounds[1])))
+    return out
+
+
+def beyond_bound(scenario: Scenario) -> list[str]:
+    """One line for every push of ``scenario`` beyond the capture bound of the state it
+    meets (no controller with its gait survives it), naming the push; empty if none."""
+    out = []
+    order = sorted(range(len(scenario.pushes)), key=lambda i: scenario.pushes[i].t)
+    for i, size in zip(order, push_sizes(scenario), strict=True):
+        if size.fraction <= 1.0:
+            continue
+        m = scenario.params.robot.mass
+        axis = 0 if abs(size.sagittal) / max(size.bounds[0], 1e-12) >= abs(size.lateral) / max(
+            size.bounds[1], 1e-12
+        ) else 1  # fmt: skip
+        name = ("sagittal", "lateral")[axis]
+        part = (size.sagittal, size.lateral)[axis]
+        out.append(
+            f"push[{i}] at {size.push.t:g} s is {size.fraction:.2f} times the capture bound of "
+            f"the state it meets ({name}: {abs(part) * m:.1f} N s against {size.bounds[axis] * m:.1f} "
+            f"N s for this gait's step timing and reach, robot.mass {m:g} kg): no controller "
+            "survives it on the LIPM"
+        )
+    return out
+
+
+__all__ = ["PushSize", "beyond_bound", "heading_at", "push_bound", "push_sizes", "walked_until"]
