@@ -24,13 +24,14 @@ import math
 import shlex
 import time
 import traceback
+import warnings
 from collections import Counter
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
 
-from ..errors import ParameterError, SolveError
+from ..errors import ParameterError, SlipwalkWarning, SolveError
 from ..params import CONTROLLERS, ROBOT_MODELS, check_int
 from ..scenario import parse
 from ..scenario.closed_loop import Run, simulate
@@ -444,6 +445,7 @@ class RobotRecord:
         without_slip [m], without_fell: the same unknown-floor walk without the estimator.
         cpu_time: [s] the episode's CPU time (every walk of it); walk_cpu_time the
             robot walk's.
+        warnings: what slipwalk warned of while walking it (each once).
         error, error_kind: an exception (``"solve"`` a SolveError, ``"unhandled"`` any
             other), empty when none.
     """
@@ -481,6 +483,7 @@ class RobotRecord:
     without_fell: bool | None = None
     cpu_time: float = 0.0
     walk_cpu_time: float = 0.0
+    warnings: list[str] = field(default_factory=list)
     error: str = ""
     error_kind: str = ""
 
@@ -533,8 +536,6 @@ def _status_counts(run: Run) -> dict[str, int]:
 def walk_episode(item: tuple[RobotCampaign, int]) -> dict[str, Any]:
     """Walk episode ``index`` of ``campaign`` (``item = (campaign, index)``) and return its
     [`RobotRecord`][slipwalk.campaign.robot.RobotRecord] as plain data; never raises."""
-    from ..physics.humanoid import walk
-
     campaign, index = item
     cpu = time.process_time()
     rec = RobotRecord(
@@ -542,6 +543,18 @@ def walk_episode(item: tuple[RobotCampaign, int]) -> dict[str, Any]:
         controller=campaign.controller, category="", known_floor=True, estimate="off",
         command="", timing="", push_fraction=0.0, push_t=None,
     )  # fmt: skip
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always", SlipwalkWarning)
+        _walk(campaign, index, rec)
+    rec.warnings = list(dict.fromkeys(str(w.message) for w in said))
+    rec.cpu_time = time.process_time() - cpu
+    return rec.to_dict()
+
+
+def _walk(campaign: RobotCampaign, index: int, rec: RobotRecord) -> None:
+    """Fill ``rec`` with episode ``index`` walked; exceptions recorded, never raised."""
+    from ..physics.humanoid import walk
+
     try:
         ep = campaign.episode(index)
         rec.category, rec.known_floor, rec.command, rec.timing = (
@@ -588,8 +601,6 @@ def walk_episode(item: tuple[RobotCampaign, int]) -> dict[str, Any]:
         where = f" at {tb.filename.rsplit('/', 1)[-1]}:{tb.lineno}" if tb else ""
         rec.error = f"{type(exc).__name__}: {' '.join(str(exc).split())}{where}"
         rec.error_kind = "unhandled"
-    rec.cpu_time = time.process_time() - cpu
-    return rec.to_dict()
 
 
 __all__ = [
