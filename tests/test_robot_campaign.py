@@ -94,7 +94,7 @@ def test_bad_campaigns_name_the_field():
 
 def test_a_push_beyond_its_capture_bound_is_named():
     from slipwalk.scenario import parse
-    from slipwalk.scenario.pushes import beyond_bound, push_sizes
+    from slipwalk.scenario.limits import beyond_bound, push_sizes
 
     d = {"duration": 4.0, "command": [{"t": 0.0, "vx": 0.5}]}
     within = parse({**d, "push": [{"t": 2.0, "impulse_y": 5.0}]})
@@ -104,6 +104,36 @@ def test_a_push_beyond_its_capture_bound_is_named():
     assert line.startswith("push[1] at 1 s is ") and "sagittal" in line
     sizes = push_sizes(beyond)  # in time order
     assert [s.push.t for s in sizes] == [1.0, 2.0] and sizes[0].fraction > 1.0
+
+
+G1_GAIT = {
+    "sample_time": 0.1, "single_support": 0.6, "double_support": 0.2, "horizon": 15,
+    "footsteps": 2, "max_step_length": 0.26, "min_step_width": 0.17, "max_step_width": 0.29,
+    "double_support_zmp": "midpoint",
+}  # fmt: skip
+
+
+def g1(**gait) -> dict:
+    return {
+        "duration": 4.0, "robot": {"model": "g1"}, "gait": {**G1_GAIT, **gait},
+        "friction": {"schedule": [{"t": 0.0, "mu": 0.7}]}, "command": [{"t": 0.0, "vx": 0.1}],
+    }  # fmt: skip
+
+
+def test_a_plan_that_degrades_on_the_lipm_names_the_keys_that_decide_it():
+    from slipwalk.scenario import parse
+    from slipwalk.scenario.limits import degraded_plans
+
+    assert degraded_plans(parse(g1())) == ""
+    # G1's sole is narrower than half its step width: the midpoint box of a one-sample
+    # double support lies off both soles, and the weight cannot shift from rest
+    line = degraded_plans(parse(g1(double_support=0.1)))
+    assert 'gait.double_support_zmp = "midpoint"' in line and "0.1 s (1 samples)" in line
+    assert degraded_plans(parse(g1(double_support=0.1, double_support_zmp="previous-foot"))) == ""
+    icy = g1()
+    icy["friction"]["schedule"] = [{"t": 0.0, "mu": 0.05}]
+    line = degraded_plans(parse(icy))
+    assert "without the friction rows it holds" in line and "mu 0.05 at 0 s" in line
 
 
 pytest.importorskip("mujoco")

@@ -7,7 +7,7 @@ floor (known: even, a drop, a patch, a drop and back; or unknown, estimated on l
 drop, a strip, a drop and back), a command (forward, backward, sideways, turning, a turn
 whose heading passes +-pi, a footstep plan; a start yaw anywhere) and maybe one push on
 the pelvis, a fraction (0 to ``max_push``) of the robot's own capture bound for the state
-the push meets ([`slipwalk.scenario.pushes`][slipwalk.scenario.pushes]: on the LIPM of the
+the push meets ([`slipwalk.scenario.limits`][slipwalk.scenario.limits]: on the LIPM of the
 same episode walked up to the push, in the heading frame).
 
 [`walk_episode`][slipwalk.campaign.robot.walk_episode] walks it: the LIPM-only closed loop
@@ -25,6 +25,7 @@ import shlex
 import time
 import traceback
 import warnings
+import zlib
 from collections import Counter
 from dataclasses import asdict, dataclass, field
 from typing import Any
@@ -36,7 +37,7 @@ from ..params import CONTROLLERS, ROBOT_MODELS, check_int
 from ..scenario import parse
 from ..scenario.closed_loop import Run, simulate
 from ..scenario.files import Scenario
-from ..scenario.pushes import heading_at, push_bound, walked_until
+from ..scenario.limits import degraded_plans, heading_at, push_bound, walked_until
 
 
 @dataclass(frozen=True)
@@ -79,7 +80,7 @@ RANGES: dict[str, Ranges] = {
     "g1": Ranges(
         sample_times=(0.1, 0.05),
         single_support=(0.4, 0.7),
-        double_support=(0.1, 0.3),
+        double_support=(0.2, 0.3),  # midpoint mode shifts the weight on its narrow sole in 0.2 s
         horizon_steps=(1.5, 2.5),
         max_step_length=(0.15, 0.3),
         min_step_width=(0.14, 0.18),
@@ -144,8 +145,11 @@ class RobotCampaign:
         return RANGES[self.robot]
 
     def seeds(self) -> np.ndarray:
-        """(episodes,) each episode's seed, drawn from ``default_rng(seed)``."""
-        return np.random.default_rng(self.seed).integers(0, 2**32, size=self.episodes)
+        """(episodes,) each episode's seed, drawn from the campaign's seed and the robot's
+        name (two robots' campaigns of one seed draw independently)."""
+        entropy = [self.seed, zlib.crc32(self.robot.encode())]
+        rng = np.random.default_rng(np.random.SeedSequence(entropy))
+        return rng.integers(0, 2**32, size=self.episodes)
 
     def episode(self, index: int) -> RobotEpisode:
         """Episode ``index`` (0 to ``episodes - 1``)."""
@@ -433,7 +437,8 @@ class RobotRecord:
         push_fraction: [-] its push over its capture bound (0: no push); push_t [s];
         impulse: [N s] the push's size; push_bound [N s] the bound.
         lipm_feasible: the same episode's LIPM-only closed loop had no degraded sample;
-        lipm_degraded: its degraded samples.
+        lipm_degraded: its degraded samples; lipm_cause: why, naming the keys
+        ([`degraded_plans`][slipwalk.scenario.limits.degraded_plans]).
         fell, fall_time [s], fall_reason (what the walk saw), fall_cause (its named cause,
         [`fall_cause`][slipwalk.campaign.robot.fall_cause]); walked [s].
         total_slip: [m] of the walk; max_step_slip [m] the most of one contact.
@@ -465,6 +470,7 @@ class RobotRecord:
     push_bound: float = math.nan
     lipm_feasible: bool = False
     lipm_degraded: int = 0
+    lipm_cause: str = ""
     fell: bool = False
     fall_time: float = math.nan
     fall_reason: str = ""
@@ -496,17 +502,18 @@ class RobotRecord:
         return asdict(self)
 
 
-def fall_cause(rep: Any, ep: RobotEpisode, lipm_feasible: bool) -> str:
+def fall_cause(rep: Any, ep: RobotEpisode, lipm_cause: str) -> str:
     """The named cause of a fall, from what the walk measured (the first that applies):
-    the whole-body QP failed; the plan was infeasible already on the LIPM; a push beyond
+    the whole-body QP failed; the plan was infeasible already on the LIPM (``lipm_cause``,
+    the user's choice); a push beyond
     ``PUSH_LIMIT`` of its bound came before the fall; a sole slid (2 mm or more in the
     second before); the joints' torques saturated; the robot's own plans degraded; else
     the balance was lost without any of those (the DCM error's size says how)."""
     t = rep.fall_time
     if "whole-body QP" in rep.fall_reason:
         return "controller: the whole-body QP failed"
-    if not lipm_feasible:
-        return "plan: infeasible on the LIPM already (user's gait or push)"
+    if lipm_cause:
+        return f"plan: {lipm_cause}"
     if ep.push_t is not None and ep.push_t <= t and ep.push_fraction > PUSH_LIMIT:
         return f"push: {ep.push_fraction:.2f} of its capture bound (beyond {PUSH_LIMIT})"
     before = (rep.t >= t - 1.0) & (rep.t <= t)
@@ -575,6 +582,7 @@ def _walk(campaign: RobotCampaign, index: int, rec: RobotRecord) -> None:
         status = lipm["qp_status"]
         rec.lipm_degraded = int(np.sum((status == "degraded") | (status == "fallback")))
         rec.lipm_feasible = rec.lipm_degraded == 0
+        rec.lipm_cause = degraded_plans(sc, lipm)
         rep = walk(sc, progress=False)
         s = rep.summary()
         rec.fell, rec.fall_time, rec.fall_reason = rep.fell, rep.fall_time, rep.fall_reason
@@ -589,7 +597,7 @@ def _walk(campaign: RobotCampaign, index: int, rec: RobotRecord) -> None:
         if rep.estimate is not None:
             rec.detections = len(rep.estimate.estimator.slips)
         if rep.fell:
-            rec.fall_cause = fall_cause(rep, ep, rec.lipm_feasible)
+            rec.fall_cause = fall_cause(rep, ep, rec.lipm_cause)
         if not ep.known:
             without = walk(ep.scenario(estimate=False), progress=False)
             rec.without_slip = without.summary()["total_slip"]

@@ -15,7 +15,7 @@ from ..errors import SlipwalkWarning
 from ..output import write_csv, write_json
 from ..params import RobotParams
 from ..scenario.files import Scenario, bundled, load
-from ..scenario.pushes import beyond_bound
+from ..scenario.limits import beyond_bound, degraded_plans
 from .estimate import summary as estimate_summary
 from .replay import STEP_COLUMNS, Replay, check_mu, contacts, replay
 
@@ -103,16 +103,19 @@ def validate(
     or ``"position"``, default the scenario's ``[robot] controller``); otherwise the
     point-mass biped walks ([`.replay.replay`][slipwalk.physics.replay.replay], ``params`` a
     [`ReplayParams`][slipwalk.physics.replay.ReplayParams]). A push beyond the capture
-    bound of the state it meets ([`beyond_bound`][slipwalk.scenario.pushes.beyond_bound]) is
-    said first, in a [`SlipwalkWarning`][slipwalk.errors.SlipwalkWarning].
+    bound of the state it meets ([`beyond_bound`][slipwalk.scenario.limits.beyond_bound]) and
+    a plan that degrades on the LIPM alone
+    ([`degraded_plans`][slipwalk.scenario.limits.degraded_plans]) are said first, each in one
+    [`SlipwalkWarning`][slipwalk.errors.SlipwalkWarning].
     """
     s = load(scenario) if isinstance(scenario, (str, Path)) else scenario
     if ground_mu is not None:
         check_mu(ground_mu)
     if robot:
         s = with_robot(s, robot)
-    for line in beyond_bound(s):  # the user's choice, said before walking
-        warnings.warn(line, SlipwalkWarning, stacklevel=2)
+    for line in [*beyond_bound(s), degraded_plans(s)]:  # the user's choice, said first
+        if line:
+            warnings.warn(line, SlipwalkWarning, stacklevel=2)
     if s.params.robot.model:
         from .humanoid import walk
 

@@ -1,22 +1,28 @@
-"""How big a scenario's pushes are against the capture bound of the state they meet.
+"""What a scenario asks beyond what its gait allows, said before a robot walks it: pushes
+beyond the capture bound of the state they meet, and plans the MPC cannot keep feasible
+even on the LIPM.
 
 A push's bound is the largest velocity change any controller with the scenario's gait
 (its fixed step timing and reach) survives on the LIPM from the state the push finds
 ([`slipwalk.mpc.capture`][slipwalk.mpc.capture]), taken in the robot's heading frame at the
 push: sagittal and lateral are independent on the LIPM, so a push is survivable only if
 both its components are. The state is that of the scenario's own LIPM closed loop walked
-up to the push (earlier pushes applied; the friction as told, no estimator).
+up to the push (earlier pushes applied; the friction as told, no estimator). A plan's
+feasibility is that of the same closed loop over the whole run
+([`degraded_plans`][slipwalk.scenario.limits.degraded_plans]): a sample degraded there is
+degraded on any robot.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..mpc import capture
-from .closed_loop import Run, Walker
+from .closed_loop import Run, Walker, simulate
 from .definition import Push, Scenario
 
 
@@ -138,4 +144,68 @@ def beyond_bound(scenario: Scenario) -> list[str]:
     return out
 
 
-__all__ = ["PushSize", "beyond_bound", "heading_at", "push_bound", "push_sizes", "walked_until"]
+# which keys decide each block of the MPC's constraint rows (what a degraded plan violates)
+KEYS = {
+    "zmp": "gait.single_support, gait.double_support and the command (the ZMP leaves the sole)",
+    "friction": "friction.schedule (the floor) against the command and weights.delta",
+    "step": "gait.max_step_length, gait.min_step_width, gait.max_step_width (the reach)",
+    "terminal": "mpc.terminal_constraint",
+}
+
+
+def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
+    """One line if the scenario's LIPM closed loop (``run``, None: simulated here) has
+    degraded samples (the MPC's hard rows cannot all hold even without a robot: no robot
+    walks it as planned), naming the rows that bind and the keys that decide them; ""
+    if none."""
+    run = simulate(scenario) if run is None else run
+    if not run.degraded:
+        return ""
+    worst: dict[str, float] = {}
+    for _, violations in run.degraded:
+        for v in violations:
+            block = v.constraint.split("_")[0]
+            worst[block] = max(worst.get(block, 0.0), v.amount)
+    rows = sorted(worst, key=lambda b: -worst[b])
+    first = run.degraded[0][0]
+    T = scenario.params.gait.sample_time
+    after = [
+        f"push[{i}] at {q.t:g} s" for i, q in enumerate(scenario.pushes)
+        if q.t - 1e-9 <= first <= q.t + scenario.params.gait.step_duration
+    ]  # fmt: skip
+    head = (
+        f"the MPC's plan degrades on the LIPM alone ({len(run.degraded)} of {run.n} samples "
+        f"from {first:g} s{', after ' + after[0] if after else ''}: the {', '.join(rows)} "
+        "rows cannot all hold)"
+    )
+    p = scenario.params
+    g = p.gait
+    if "zmp" in worst and g.double_support_zmp == "midpoint":
+        # the midpoint box can be too far from both feet to shift the weight in a short
+        # double support (a narrow sole): the previous foot's box can
+        other = dataclasses.replace(g, double_support_zmp="previous-foot")
+        if not simulate(
+            dataclasses.replace(scenario, params=dataclasses.replace(p, gait=other))
+        ).degraded:
+            return (
+                f'{head}: gait.double_support_zmp = "midpoint" cannot shift the weight in a '
+                f"double support of {g.double_support:g} s ({g.ds_samples} samples) on this sole: "
+                '"previous-foot" or a longer gait.double_support holds'
+            )
+    # the softened re-solve spreads a friction shortfall over every row: without the
+    # friction rows the plan holds if the floor is what it cannot walk on
+    blind = dataclasses.replace(scenario, params=dataclasses.replace(p, friction_constraints=False))
+    if p.friction_constraints and not simulate(blind).degraded:
+        mu = scenario.friction.at(first + T)
+        what = "the push's recovery needs" if after else "this gait's sway and the command need"
+        return (
+            f"{head}: without the friction rows it holds: friction.schedule (mu {mu:g} at "
+            f"{first:g} s) is below what {what}"
+        )
+    return f"{head}: " + "; ".join(KEYS.get(b, b) for b in rows) + " ask more than they allow"
+
+
+__all__ = [
+    "KEYS", "PushSize", "beyond_bound", "degraded_plans", "heading_at", "push_bound", "push_sizes",
+    "walked_until",
+]  # fmt: skip
