@@ -309,6 +309,41 @@ def floor_contacts(
         yield (g2, con.pos, fw) if g1 == floor else (g1, con.pos, -fw)
 
 
+def floor_contact_arrays(
+    mj: Any, model: Any, data: Any, floor: int, elliptic: bool | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every contact of the floor geom ``floor`` now, as arrays (the same contacts and
+    order as [`floor_contacts`][slipwalk.physics.replay.floor_contacts]): the other geom's
+    ids (k,), the contact points (k, 3) [m] and the floor's forces on those geoms (k, 3)
+    [N], world frame. Elliptic cones of 3 or more dimensions are read from ``efc_force``
+    in one pass (what ``mj_contactForce`` returns for them); others contact by contact.
+    ``elliptic``: whether the model's cones are (None: read ``model.opt.cone``)."""
+    if elliptic is None:
+        elliptic = model.opt.cone == mj.mjtCone.mjCONE_ELLIPTIC
+    con = data.contact
+    g1, g2 = con.geom1, con.geom2
+    k = np.flatnonzero((g1 == floor) | (g2 == floor))
+    first = g1[k] == floor
+    other = np.where(first, g2[k], g1[k])
+    adr = con.efc_address[k]
+    if len(k) and elliptic and adr.min() >= 0 and con.dim[k].min() >= 3:
+        # efc_force[efc_address :] is the normal, then the tangents
+        f = data.efc_force[adr[:, None] + _AXES]
+    else:
+        f = np.zeros((len(k), 3))
+        f6 = np.zeros(6)
+        for j, c in enumerate(k):
+            mj.mj_contactForce(model, data, int(c), f6)
+            f[j] = f6[:3]
+    # on geom2 from geom1 in the contact frame (rows: normal, tangents) -> world frame
+    fw = np.matmul(f[:, None, :], con.frame[k].reshape(-1, 3, 3))[:, 0]
+    fw[~first] *= -1.0
+    return other, con.pos[k], fw
+
+
+_AXES = np.arange(3)
+
+
 def stance_sides(run: Run, t: np.ndarray) -> np.ndarray:
     """(n,) the stance side ("right", "left") of the MPC sample each time ``t`` [s] is in."""
     T = run.scenario.params.gait.sample_time

@@ -16,6 +16,7 @@ A fall ends the run: the pelvis below ``fall_height`` or tilted beyond ``fall_ti
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass, field
 from typing import Any
@@ -26,7 +27,7 @@ from ...params import GRAVITY
 from ...scenario.files import Scenario
 from ..control import ControlTrajectory
 from ..loop import Pattern
-from ..replay import Replay, contacts, floor_contacts, in_sole, step_columns
+from ..replay import Replay, contacts, floor_contact_arrays, in_sole, step_columns
 from .model import FEET, FLOOR, mujoco_module
 from .robots import RobotDescription
 
@@ -160,7 +161,7 @@ def _balance(params: Any, controller: str) -> bool:
 
 def _tilt(xmat: np.ndarray) -> float:
     """[rad] angle of a body's z axis from the vertical (xmat row-major (9,))."""
-    return float(np.arccos(np.clip(xmat[8], -1.0, 1.0)))
+    return math.acos(min(max(float(xmat[8]), -1.0), 1.0))
 
 
 class Recorder:
@@ -183,6 +184,10 @@ class Recorder:
         n = ref.n
         self.site = {s: model.site(f"{s}_sole").id for s in FEET}
         self.sole_side = {model.geom(f"{s}_sole").id: s for s in FEET}
+        self._elliptic = bool(model.opt.cone == self._mj.mjtCone.mjCONE_ELLIPTIC)
+        self._geom_sole = np.full(model.ngeom, 2, dtype=np.intp)  # geom -> its sole (2: none)
+        for k, s in enumerate(FEET):
+            self._geom_sole[model.geom(f"{s}_sole").id] = k
         self.floor = model.geom(FLOOR).id
         self.pelvis = model.body(robot.pelvis).id
         self.torso = model.body(robot.torso).id
@@ -248,7 +253,7 @@ class Recorder:
     def sole_yaw(self, side: str) -> float:
         """[rad] the sole's yaw now."""
         R = self.data.site_xmat[self.site[side]]
-        return float(np.arctan2(R[3], R[0]))
+        return math.atan2(R[3], R[0])
 
     def sole_velocity(self, side: str) -> np.ndarray:
         """(2,) [m/s] the sole centre's horizontal velocity now (kinematics)."""
@@ -268,38 +273,45 @@ class Recorder:
     def measure(self, i: int) -> None:
         """Record tick ``i``; flag a fall."""
         mj, model, data = self._mj, self.model, self.data
-        c, v = self.com_state()
-        self.com[i], self.dcom[i] = c, v
+        mj.mj_subtreeVel(model, data)
+        c, v = self.com[i], self.dcom[i]
+        c[:], v[:] = data.subtree_com[0], data.subtree_linvel[0]
         self.dcm[i] = c[:2] + v[:2] / self.omega
         for s in FEET:
             self.feet[s][i] = data.site_xpos[self.site[s]]
             self.yaw[s][i] = self.sole_yaw(s)
-        moment = {s: np.zeros(2) for s in FEET}
-        hits: dict[str, list] = {s: [] for s in FEET}  # (point (2,), force (3,)) per contact
+        geom, pos, fw = floor_contact_arrays(mj, model, data, self.floor, self._elliptic)
+        # per contact: its sole (0 right, 1 left) or 2 (another body); sums per sole in
+        # the contacts' order
+        sole = self._geom_sole[geom]
+        force = np.zeros((3, 3))
+        np.add.at(force, sole, fw)
+        moment = np.zeros((3, 2))
+        np.add.at(moment, sole, fw[:, 2:3] * pos[:, :2])
+        cop = np.empty((3, 2))
+        for k, s in enumerate(FEET):
+            self.force[s][i] = force[k]
+            if force[k, 2] > 0:
+                self.cop[s][i] = cop[k] = moment[k] / force[k, 2]
+                self._cop[s] = self.cop[s][i]
+            else:
+                self._cop[s] = cop[k] = self.feet[s][i, :2]
+            self._load[s] = force[k, 2]
+            self._tangential[s] = force[k, :2].copy()
+        if len(sole):
+            # the moment about the vertical through the CoP, and the most the floor can
+            # give at these contact points: mu sum(f_n |p - CoP|) (Coulomb, per point)
+            cop[2] = 0.0
+            p = pos[:, :2] - cop[sole]
+            twist, capacity = np.zeros(3), np.zeros(3)
+            np.add.at(twist, sole, p[:, 0] * fw[:, 1] - p[:, 1] * fw[:, 0])
+            np.add.at(capacity, sole, np.maximum(fw[:, 2], 0.0) * np.hypot(p[:, 0], p[:, 1]))
+            for k, s in enumerate(FEET):
+                self.twist[s][i] = twist[k]
+                self.twist_capacity[s][i] = self.mu_feet[s][i] * capacity[k]
         other = ""
-        for g, pos, fw in floor_contacts(mj, model, data, self.floor, self._f6):
-            side = self.sole_side.get(g)
-            if side is None:
-                other = other or model.body(int(model.geom_bodyid[g])).name
-                continue
-            self.force[side][i] += fw
-            moment[side] += fw[2] * pos[:2]
-            hits[side].append((pos[:2].copy(), fw))
-        for s in FEET:
-            self._load[s] = self.force[s][i, 2]
-            self._tangential[s] = self.force[s][i, :2].copy()
-            if self.force[s][i, 2] > 0:
-                self.cop[s][i] = moment[s] / self.force[s][i, 2]
-            self._cop[s] = self.cop[s][i] if self.force[s][i, 2] > 0 else self.feet[s][i, :2]
-            if hits[s]:
-                # the moment about the vertical through the CoP, and the most the floor can
-                # give at these contact points: mu sum(f_n |p - CoP|) (Coulomb, per point)
-                p = np.array([h[0] for h in hits[s]]) - self._cop[s]
-                f = np.array([h[1] for h in hits[s]])
-                self.twist[s][i] = float(np.sum(p[:, 0] * f[:, 1] - p[:, 1] * f[:, 0]))
-                self.twist_capacity[s][i] = float(
-                    self.mu_feet[s][i] * np.sum(np.maximum(f[:, 2], 0.0) * np.hypot(*p.T))
-                )
+        if (sole == 2).any():
+            other = model.body(int(model.geom_bodyid[geom[np.argmax(sole == 2)]])).name
         # what MuJoCo applied (a servo's request beyond the joint's force limit is cut)
         applied = data.qfrc_actuator[self._act_dof]
         self.torque_usage[i] = float(np.max(np.abs(applied) / self.torque_limit))
