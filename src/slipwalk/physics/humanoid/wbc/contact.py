@@ -14,6 +14,8 @@ vertical: ``|M_z| <= sum_k mu' f_zk |r_k| / cos(pi / facets)``.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..model import FEET
@@ -47,9 +49,8 @@ def wrench_map(offsets: np.ndarray, out: np.ndarray, forces: bool = False) -> np
 def cone_rows(normals: np.ndarray, yaw: float, mu: float, out: np.ndarray) -> np.ndarray:
     """The cone of one corner, ``G f <= 0``: (facets, 3) rows into ``out``, the normals
     (facets, 2) turned by the sole's ``yaw`` [rad], friction ``mu`` (margin included)."""
-    c, s = np.cos(yaw), np.sin(yaw)
-    out[:, 0] = c * normals[:, 0] - s * normals[:, 1]
-    out[:, 1] = s * normals[:, 0] + c * normals[:, 1]
+    c, s = math.cos(yaw), math.sin(yaw)
+    np.matmul(normals, ((c, s), (-s, c)), out=out[:, :2])
     out[:, 2] = -mu
     return out
 

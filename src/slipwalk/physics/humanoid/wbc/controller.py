@@ -120,10 +120,12 @@ class _Targets:
     def __init__(self, nu: int, p: TorqueParams) -> None:
         self.com = np.zeros(3)
         self.momentum_rate = np.zeros(3)
-        self.sole = {s: np.zeros(6) for s in FEET}
+        # the frames' rows in Dynamics.rows order: right and left sole (6 each), pelvis,
+        # torso (3 each); sole, pelvis and torso are views
+        self.frames = np.zeros(18)
+        self.sole = {s: self.frames[6 * k : 6 * k + 6] for k, s in enumerate(FEET)}
+        self.pelvis, self.torso = self.frames[12:15], self.frames[15:18]
         self.contact = {s: np.zeros(6) for s in FEET}
-        self.pelvis = np.zeros(3)
-        self.torso = np.zeros(3)
         self.posture = np.zeros(nu)
         self.qdd_min = np.zeros(nu)
         self.qdd_max = np.zeros(nu)
@@ -131,6 +133,7 @@ class _Targets:
         self.w_sole = np.array([p.sole_position] * 3 + [p.sole_orientation] * 3)
         self.w_pelvis = np.full(3, p.pelvis)
         self.w_torso = np.full(3, p.torso)
+        self.w_frames = np.concatenate([self.w_sole, self.w_sole, self.w_pelvis, self.w_torso])
         self.w_contact = np.full(6, p.contact)
 
 

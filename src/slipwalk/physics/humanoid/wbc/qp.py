@@ -6,17 +6,22 @@ world axes), ``qdd`` (nv,) the generalised accelerations. The torques are elimin
 through the actuated rows of the dynamics, ``tau = M_a qdd + h_a - (J_c^T W f)_a``.
 
     min_x  sum_k w_k || A_k x - b_k ||²  +  eps_f ||f||² + eps_a ||qdd||²
-    s.t.   M_u qdd + h_u = (J_c^T W f)_u                     floating base (6 rows, =)
-           J_s qdd + Jdot_s qd = -k_c v_s   per sole in contact        (6 rows, =)
+    s.t.   f_min <= f_zk <= cap                                        (simple bounds)
+           qdd_min <= qdd_a <= qdd_max      the joint limits            (simple bounds)
+           M_u qdd + h_u = (J_c^T W f)_u                     floating base (6 rows, =)
            tau_min <= M_a qdd + h_a - (J_c^T W f)_a <= tau_max         (nu rows)
+           J_s qdd + Jdot_s qd = -k_c v_s   per sole in contact        (6 rows, =)
            n_j . f_tk <= mu' f_zk  for each corner k, side j           (facets rows)
-           qdd_min <= qdd_a <= qdd_max      the joint limits            (nu rows)
-           f_min <= f_zk <= cap                                        (simple bounds)
 
 The sole-contact rows are 6 per sole (the site's acceleration), not 3 per corner: the
 corners of one rigid sole would give 12 dependent equalities. With ``hard`` off they
-are a task of weight ``contact`` instead. Every contact set (both soles, one, none) has
-its own buffers, allocated on first use; a tick writes only the entries that change.
+are a task of weight ``contact`` instead. The joint limits bound ``qdd`` itself, so they
+are DAQP's simple bounds (every variable has one: the tangential forces and the floating
+base's accelerations are unbounded, +-`INF`), and the floating base's and the torques'
+rows are together ``[M | -J_c^T W]``, the dynamics' nv rows. Every contact set (both
+soles, one, none) has its own buffers, allocated on first use, with views of the blocks
+a tick writes (each corner's cone rows, the 3 x 3 blocks of the forces' Hessian); a tick
+writes only the entries that change, mostly in one numpy call per block.
 """
 
 from __future__ import annotations
@@ -28,11 +33,10 @@ import numpy as np
 
 from ....params import GRAVITY
 from ..model import FEET
-from .contact import cone_rows, wrench_map
+from .contact import cone_rows
 from .tasks import (
-    add_com,
+    SKEW,
     add_force_alignment,
-    add_frame,
     add_posture,
     add_rows,
     com_block,
@@ -51,12 +55,13 @@ class QP:
 
     Attributes:
         H: (n, n), g: (n,) the cost ``1/2 x'Hx + g'x``.
-        A: (m, n) the rows; lb, ub: (nf + m,) bounds, the first nf on ``f`` itself.
-        sense: (nf + m,) int32 DAQP's constraint types (5: equality).
+        A: (m, n) the rows; lb, ub: (n + m,) bounds, the first n on ``x`` itself.
+        sense: (n + m,) int32 DAQP's constraint types (5: equality).
         nf: force variables; contacts: the soles in contact, in the order of ``f``.
         points: (nf / 3, 3) [m] the corners in contact (world).
         offsets: (nf / 3, 3) [m] each corner from its sole site.
-        JW: side -> (nv, 12) ``J^T W`` of each sole in contact.
+        dynamics: (nv,) rows of ``A``: ``[M | -J_c^T W]``, the floating base's then the
+            torques' (``tau_a = A_a x + h_a``).
     """
 
     H: np.ndarray
@@ -69,15 +74,23 @@ class QP:
     contacts: tuple[str, ...]
     points: np.ndarray
     offsets: np.ndarray
-    JW: dict[str, np.ndarray]
+    dynamics: slice
 
     def torques(self, x: np.ndarray, dyn: Any, out: np.ndarray) -> np.ndarray:
         """(nu,) [N m] into ``out``: the joint torques of a solution ``x``, in dof order."""
-        np.dot(dyn.M[6:], x[self.nf :], out=out)
+        np.dot(self.A[6 : self.dynamics.stop], x, out=out)
         out += dyn.h[6:]
-        for j, s in enumerate(self.contacts):
-            out -= self.JW[s][6:] @ x[12 * j : 12 * j + 12]
         return out
+
+
+def _blocks(
+    a: np.ndarray, k: int, rows: int, cols: int, row_step: int, col_step: int
+) -> np.ndarray:
+    """A (k, rows, cols) view of ``a`` (2-D): block j at (j row_step, j col_step)."""
+    s0, s1 = a.strides
+    return np.lib.stride_tricks.as_strided(
+        a, shape=(k, rows, cols), strides=(row_step * s0 + col_step * s1, s0, s1)
+    )
 
 
 class QPBuilder:
@@ -94,6 +107,9 @@ class QPBuilder:
     ) -> None:
         self.nv, self.nu = nv, nv - 6
         self.sole, self.normals, self.tau_limit = sole, normals, tau_limit
+        # the dynamics rows' bounds: the floating base's = -h_u, the torques' +-tau - h_a
+        self._upper = np.concatenate([np.zeros(6), tau_limit])
+        self._lower = -self._upper
         self._cone = np.empty((len(normals), 3))  # one corner's cone rows, this tick
         self._buffers: dict[tuple, dict[str, Any]] = {}
 
@@ -104,54 +120,73 @@ class QPBuilder:
         buf = self._buffers.get(key)
         if buf is not None:
             return buf
-        nc, nv, nu = len(contacts), self.nv, self.nu
+        nc, nv = len(contacts), self.nv
         nf = 12 * nc
         n = nf + nv
         nfac = len(self.normals)
-        m_eq = 6 + (6 * nc if hard else 0)
+        n_hard = 6 * nc if hard else 0
         ncone = nfac * 4 * nc
-        m = m_eq + nu + ncone + nu
+        m = nv + n_hard + ncone  # rows: dynamics (6 + nu), held soles, cones
         H = np.zeros((n, n))
-        lb, ub = np.zeros(nf + m), np.zeros(nf + m)
-        sense = np.zeros(nf + m, dtype=np.int32)
-        sense[nf : nf + m_eq] = EQUALITY
-        fz = np.arange(2, nf, 3)
-        ft = np.setdiff1d(np.arange(nf), fz)
-        lb[ft], ub[ft] = -INF, INF
-        c0 = nf + m_eq + nu  # where the cone rows' bounds start
-        lb[c0 : c0 + ncone], ub[c0 : c0 + ncone] = -INF, 0.0
-        # cone entries: row r of corner k has (nx, ny, -mu) in the columns of f_k
-        rows = m_eq + nu + np.arange(ncone)
-        corner = np.repeat(np.arange(4 * nc), nfac)
+        lb, ub = np.full(n + m, -INF), np.full(n + m, INF)
+        sense = np.zeros(n + m, dtype=np.int32)
+        sense[n : n + 6] = EQUALITY
+        sense[n + nv : n + nv + n_hard] = EQUALITY
+        c0 = n + nv + n_hard  # where the cone rows' bounds start
+        ub[c0 : c0 + ncone] = 0.0
         A = np.zeros((m, n))
-        lim = m_eq + nu + ncone  # the joint-limit rows: qdd of each hinge
-        A[lim + np.arange(nu), nf + 6 + np.arange(nu)] = 1.0
+        r0 = nv + n_hard  # the first cone row; sole j's corner k: rows of its nfac facets
+        points = np.zeros((4 * nc, 3))
+        W = {s: np.zeros((6, 12)) for s in contacts}  # -W: the wrench map, negated
+        for s in contacts:
+            W[s][:3] = -np.tile(np.eye(3), 4)
+        # task rows (of Dynamics.rows) weighted on qdd: the swinging soles' (and the held
+        # ones' with soft contacts), the pelvis', the torso's
+        frames = [FEET.index(s) for s in FEET if s not in contacts or not hard]
+        tasks = np.array(
+            [6 * k + i for k in frames for i in range(6)] + list(range(12, 18)), dtype=np.intp
+        )
         buf = {
-            "n": n, "nf": nf, "m_eq": m_eq, "hard": hard,
+            "n": n, "nf": nf, "hard": hard, "contacts": contacts,
             "H": H, "Hf": H[:nf, :nf], "Hq": H[nf:, nf:], "g": np.zeros(n),
-            "A": A, "lb": lb, "ub": ub, "sense": sense, "fz": fz,
-            "cone": (rows, 3 * corner, 3 * corner + 1, 3 * corner + 2),
-            "com": com_block(nf), "L": np.zeros((3, nf)),
-            "points": np.zeros((4 * nc, 3)), "offsets": np.zeros((4 * nc, 3)),
-            "W": {s: wrench_map(np.zeros((4, 3)), np.zeros((6, 12)), True) for s in contacts},
-            "JW": {s: np.zeros((nv, 12)) for s in contacts},
-            "swing": [s for s in FEET if s not in contacts],
-            "torque": slice(m_eq, m_eq + nu),
-            "limits": slice(lim, m),
+            "A": A, "lb": lb, "ub": ub, "sense": sense,
+            "Aq": A[:nv, nf:], "Af": A[:nv, :nf],
+            "cone": [_blocks(A[r0 + 4 * nfac * j :, 12 * j :], 4, nfac, 3, nfac, 3) for j in range(nc)],
+            "Hblocks": _blocks(H, 4 * nc, 3, 3, 3, 3),
+            "lbz": lb[2:nf:3], "ubz": ub[2:nf:3],
+            "com": com_block(nf), "com_scaled": None, "L": np.zeros((3, nf)),
+            "lever": np.zeros((4 * nc, 3)), "skew": np.zeros((4 * nc, 9)),
+            "points": points, "offsets": np.zeros((4 * nc, 3)), "W": W,
+            "tasks": tasks, "T": np.zeros((len(tasks), nv)), "WT": np.zeros((len(tasks), nv)),
+            "b": np.zeros(len(tasks)), "b_all": np.zeros(18), "weights": None,
+            "diag": np.einsum("ii->i", H)[nf:],
+            "dynamics": slice(0, nv),
         }  # fmt: skip
+        buf["qp"] = QP(
+            H=H, g=buf["g"], A=A, lb=lb, ub=ub, sense=sense, nf=nf, contacts=contacts,
+            points=points, offsets=buf["offsets"], dynamics=slice(0, nv),
+        )  # fmt: skip
         self._buffers[key] = buf
         return buf
 
     def place(self, dyn: Any, contacts: tuple[str, ...], hard: bool) -> dict[str, Any]:
         """The buffers of this tick's contacts with the corners placed where the soles
-        are (``points``, ``offsets``, ``W``, ``JW``)."""
+        are (``points``, ``offsets``, the rows ``-J^T W`` of their forces in the dynamics)."""
         buf = self.buffer(contacts, hard)
-        points, offsets = buf["points"], buf["offsets"]
+        points, offsets, skew = buf["points"], buf["offsets"], buf["skew"]
+        Af = buf["Af"]
         for j, s in enumerate(contacts):
             off = offsets[4 * j : 4 * j + 4]
             np.dot(self.sole, dyn.sole_rot[s].T, out=off)
             np.add(off, dyn.sole_pos[s], out=points[4 * j : 4 * j + 4])
-            np.dot(dyn.J[s].T, wrench_map(off, buf["W"][s]), out=buf["JW"][s])
+            # the moment rows of -W: -[r_k]x for each corner k, one product
+            W = buf["W"][s]
+            np.dot(off, SKEW, out=skew[4 * j : 4 * j + 4])
+            np.negative(
+                skew[4 * j : 4 * j + 4].reshape(4, 3, 3).transpose(1, 0, 2),
+                out=W[3:].reshape(3, 4, 3),
+            )
+            np.matmul(dyn.J[s].T, W, out=Af[:, 12 * j : 12 * j + 12])
         return buf
 
     def build(
@@ -170,81 +205,81 @@ class QPBuilder:
         dyn: the [`Dynamics`][slipwalk.physics.humanoid.wbc.dynamics.Dynamics] (current); contacts: soles held on the
         floor; cap: side -> [N] largest normal force per corner; f_min: [N] the least;
         mu: side -> the cones' friction (margin included); targets: the desired
-        accelerations (``com`` (3,), ``momentum_rate`` (3,), ``sole`` side -> (6,),
-        ``pelvis``, ``torso`` (3,), ``posture`` (nu,), ``contact`` side -> (6,), the
-        hinges' acceleration bounds ``qdd_min``, ``qdd_max`` (nu,), and
-        their weights ``w_sole``, ``w_pelvis``, ``w_torso``, ``w_contact``, ``w_momentum``
-        (arrays)); weights: the [`TorqueParams`][slipwalk.physics.humanoid.wbc.controller.TorqueParams] (scalar weights).
+        accelerations (``com`` (3,), ``momentum_rate`` (3,), ``frames`` (18,) the rows of
+        ``Dynamics.rows`` (``sole`` side -> (6,), ``pelvis``, ``torso`` (3,) its views),
+        ``posture`` (nu,), ``contact`` side -> (6,), the hinges' acceleration bounds
+        ``qdd_min``, ``qdd_max`` (nu,), and their weights ``w_frames`` (18,),
+        ``w_contact``, ``w_momentum`` (arrays)); weights: the [`TorqueParams`][slipwalk.physics.humanoid.wbc.controller.TorqueParams] (scalar weights).
         """
-        nf, hard = buf["nf"], buf["hard"]
-        H, g, Hf, Hq = buf["H"], buf["g"], buf["Hf"], buf["Hq"]
+        nf, hard, nv = buf["nf"], buf["hard"], self.nv
+        g, Hf, Hq = buf["g"], buf["Hf"], buf["Hq"]
         gf, gq = g[:nf], g[nf:]
-        H.fill(0.0)
-        g.fill(0.0)
         if contacts:
-            add_com(Hf, gf, buf["com"], dyn.mass, targets.com, weights.com)
-            lever = buf["points"] - dyn.com
+            m2 = dyn.mass**2
+            scaled = buf["com_scaled"]
+            if scaled is None or scaled[0] != (weights.com, dyn.mass):
+                scaled = buf["com_scaled"] = (
+                    (weights.com, dyn.mass),
+                    (weights.com / m2) * buf["com"],
+                )
+            Hf[...] = scaled[1]
+            k = weights.com / dyn.mass
+            a = targets.com
+            g3 = gf.reshape(-1, 3)  # one row per corner
+            g3[:, 0], g3[:, 1], g3[:, 2] = -k * a[0], -k * a[1], -k * (a[2] + GRAVITY)
+            lever = np.subtract(buf["points"], dyn.com, out=buf["lever"])
             L = momentum_rows(lever, dyn.mass, buf["L"])
             add_rows(Hf, gf, L, targets.momentum_rate / dyn.mass, targets.w_momentum)
-            force = targets.com.copy()
-            force[2] += GRAVITY
-            m2 = dyn.mass**2
+            force = (a[0], a[1], a[2] + GRAVITY)
             add_force_alignment(
-                Hf, force, weights.force_regularisation / m2, weights.force_alignment / m2
-            )
-        for s in buf["swing"]:
-            add_frame(Hq, gq, dyn.J[s], dyn.Jdot_qd[s], targets.sole[s], targets.w_sole)
-        add_frame(
-            Hq, gq, dyn.Jr["pelvis"], dyn.Jrdot_qd["pelvis"], targets.pelvis, targets.w_pelvis
-        )
-        add_frame(Hq, gq, dyn.Jr["torso"], dyn.Jrdot_qd["torso"], targets.torso, targets.w_torso)
-        add_posture(Hq, gq, targets.posture, weights.posture)
+                buf["Hblocks"], force, weights.force_regularisation / m2,
+                weights.force_alignment / m2,
+            )  # fmt: skip
+        # the frames' tasks, J qdd + Jdot qd = a_des, all in one product
+        tasks, T, WT, b = buf["tasks"], buf["T"], buf["WT"], buf["b"]
+        w = buf["weights"]
+        if w is None or w[0] is not targets:
+            wt = targets.w_frames.copy()
+            if not hard:
+                for s in contacts:
+                    k0 = 6 * FEET.index(s)
+                    wt[k0 : k0 + 6] = targets.w_contact
+            w = buf["weights"] = (targets, wt[tasks][:, None])
+        b_all = np.subtract(targets.frames, dyn.rows_drift, out=buf["b_all"])
         if not hard:
             for s in contacts:
-                add_frame(Hq, gq, dyn.J[s], dyn.Jdot_qd[s], targets.contact[s], targets.w_contact)
-        d = np.einsum("ii->i", H)
-        d[nf:] += weights.acceleration_regularisation
+                k0 = 6 * FEET.index(s)
+                np.subtract(targets.contact[s], dyn.Jdot_qd[s], out=b_all[k0 : k0 + 6])
+        np.take(dyn.rows, tasks, axis=0, out=T)
+        np.take(b_all, tasks, out=b)
+        np.multiply(T, w[1], out=WT)
+        np.matmul(T.T, WT, out=Hq)
+        np.dot(b, WT, out=gq)
+        np.negative(gq, out=gq)
+        add_posture(Hq, gq, targets.posture, weights.posture, buf["diag"])
+        buf["diag"] += weights.acceleration_regularisation
 
         A, lb, ub = buf["A"], buf["lb"], buf["ub"]
-        fz = buf["fz"]
+        lbz, ubz = buf["lbz"], buf["ubz"]
         for j, s in enumerate(contacts):
-            k = fz[4 * j : 4 * j + 4]
-            lb[k], ub[k] = min(f_min, cap[s]), cap[s]
-        o = nf  # where A's bounds start in lb/ub
-        A[0:6, nf:] = dyn.M[:6]
-        for j, s in enumerate(contacts):
-            A[0:6, 12 * j : 12 * j + 12] = buf["JW"][s][:6]
-            A[0:6, 12 * j : 12 * j + 12] *= -1.0
-        np.negative(dyn.h[:6], out=lb[o : o + 6])
-        ub[o : o + 6] = lb[o : o + 6]
-        row = 6
+            lbz[4 * j : 4 * j + 4], ubz[4 * j : 4 * j + 4] = min(f_min, cap[s]), cap[s]
+        n = nf + nv
+        lb[nf + 6 : n], ub[nf + 6 : n] = targets.qdd_min, targets.qdd_max
+        buf["Aq"][...] = dyn.M
+        np.subtract(self._lower, dyn.h, out=lb[n : n + nv])
+        np.subtract(self._upper, dyn.h, out=ub[n : n + nv])
         if hard:
+            row = nv
             for s in contacts:
                 A[row : row + 6, nf:] = dyn.J[s]
-                np.subtract(targets.contact[s], dyn.Jdot_qd[s], out=lb[o + row : o + row + 6])
-                ub[o + row : o + row + 6] = lb[o + row : o + row + 6]
+                np.subtract(targets.contact[s], dyn.Jdot_qd[s], out=lb[n + row : n + row + 6])
+                ub[n + row : n + row + 6] = lb[n + row : n + row + 6]
                 row += 6
-        tr = buf["torque"]
-        A[tr, nf:] = dyn.M[6:]
         for j, s in enumerate(contacts):
-            np.negative(buf["JW"][s][6:], out=A[tr, 12 * j : 12 * j + 12])
-        np.subtract(-self.tau_limit, dyn.h[6:], out=lb[o + tr.start : o + tr.stop])
-        np.subtract(self.tau_limit, dyn.h[6:], out=ub[o + tr.start : o + tr.stop])
-        lim = buf["limits"]
-        lb[o + lim.start : o + lim.stop] = targets.qdd_min
-        ub[o + lim.start : o + lim.stop] = targets.qdd_max
-        if contacts:
-            rows, cx, cy, cz = buf["cone"]
-            per = 4 * len(self.normals)  # rows per sole: its corners' cones, corner by corner
-            for j, s in enumerate(contacts):
-                G = cone_rows(self.normals, yaw_of(dyn.sole_rot[s]), mu[s], self._cone)
-                sl = slice(per * j, per * (j + 1))
-                for col, axis in ((cx, 0), (cy, 1), (cz, 2)):
-                    A[rows[sl], col[sl]] = np.tile(G[:, axis], 4)
-        return QP(
-            H=H, g=g, A=A, lb=lb, ub=ub, sense=buf["sense"], nf=nf, contacts=contacts,
-            points=buf["points"], offsets=buf["offsets"], JW=buf["JW"],
-        )  # fmt: skip
+            buf["cone"][j][...] = cone_rows(
+                self.normals, yaw_of(dyn.sole_rot[s]), mu[s], self._cone
+            )
+        return buf["qp"]
 
 
 __all__ = ["EQUALITY", "INF", "QP", "QPBuilder"]

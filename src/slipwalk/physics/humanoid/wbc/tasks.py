@@ -19,6 +19,11 @@ import numpy as np
 
 from ....params import GRAVITY
 
+# [r]x[a, b] = sum_c r_c SKEW[c, 3 a + b]: the cross product r x (.) as a matrix
+SKEW = np.zeros((3, 9))
+for _a, _b, _c, _sign in ((0, 1, 2, -1.0), (0, 2, 1, 1.0), (1, 0, 2, 1.0), (1, 2, 0, -1.0), (2, 0, 1, -1.0), (2, 1, 0, 1.0)):  # fmt: skip
+    SKEW[_c, 3 * _a + _b] = _sign
+
 
 def com_block(nf: int) -> np.ndarray:
     """(nf, nf) ``A^T A`` of the CoM rows ``A = [I I ... I]`` (constant per contact set)."""
@@ -43,10 +48,9 @@ def add_com(
 def momentum_rows(lever: np.ndarray, mass: float, out: np.ndarray) -> np.ndarray:
     """(3, 3k) into ``out``: ``sum (p_k - c) x f_k / m`` as rows over the corner forces,
     ``lever`` (k, 3) [m] the corners from the CoM."""
-    r = lever / mass
-    out[0, 1::3], out[0, 2::3] = -r[:, 2], r[:, 1]
-    out[1, 0::3], out[1, 2::3] = r[:, 2], -r[:, 0]
-    out[2, 0::3], out[2, 1::3] = -r[:, 1], r[:, 0]
+    k = len(lever)
+    skew = (lever / mass) @ SKEW  # (k, 9): each corner's [r_k / m]x, row by row
+    out.reshape(3, k, 3)[...] = skew.reshape(k, 3, 3).transpose(1, 0, 2)
     return out
 
 
@@ -68,26 +72,34 @@ def add_frame(
     add_rows(Hq, gq, J, acceleration - Jdot_qd, weight)
 
 
-def add_force_alignment(Hf: np.ndarray, direction: np.ndarray, along: float, across: float) -> None:
+def add_force_alignment(
+    blocks: np.ndarray, direction: tuple[float, float, float], along: float, across: float
+) -> None:
     """Every corner force towards the direction (3,) of the desired total force:
-    ``sum_k f_k' (along d d' + across (I - d d')) f_k``. With ``across`` above
+    ``sum_k f_k' (along d d' + across (I - d d')) f_k``, added to ``blocks`` (k, 3, 3), the
+    3 x 3 diagonal blocks of the forces' Hessian (a strided view). With ``across`` above
     ``along`` the corners share the total force's ratio ``|f_t| / f_z`` instead of
     sharing its tangential part equally (which would load a lightly pressed corner to
     its cone first)."""
-    d = direction / np.linalg.norm(direction)
-    R = across * np.eye(3) + (along - across) * np.outer(d, d)
-    k = len(Hf) // 3
-    # the 3 x 3 diagonal blocks of Hf as one (k, 3, 3) strided view
-    blocks = np.lib.stride_tricks.as_strided(
-        Hf, shape=(k, 3, 3), strides=(3 * (Hf.strides[0] + Hf.strides[1]), *Hf.strides)
+    x, y, z = direction
+    norm = math.sqrt(x * x + y * y + z * z)
+    x, y, z = x / norm, y / norm, z / norm
+    c = along - across
+    blocks += (
+        (across + c * (x * x), c * (x * y), c * (x * z)),
+        (c * (y * x), across + c * (y * y), c * (y * z)),
+        (c * (z * x), c * (z * y), across + c * (z * z)),
     )
-    blocks += R
 
 
-def add_posture(Hq: np.ndarray, gq: np.ndarray, acceleration: np.ndarray, weight: float) -> None:
-    """Every hinge's acceleration ``qdd_j = a_j`` (nu,) [rad/s²] (the last nu of qdd)."""
+def add_posture(
+    Hq: np.ndarray, gq: np.ndarray, acceleration: np.ndarray, weight: float,
+    diagonal: np.ndarray | None = None,
+) -> None:  # fmt: skip
+    """Every hinge's acceleration ``qdd_j = a_j`` (nu,) [rad/s²] (the last nu of qdd);
+    ``diagonal``: Hq's diagonal as a view, if the caller keeps one."""
     nu = len(acceleration)
-    d = np.einsum("ii->i", Hq)
+    d = np.einsum("ii->i", Hq) if diagonal is None else diagonal
     d[-nu:] += weight
     gq[-nu:] -= weight * acceleration
 
@@ -139,4 +151,5 @@ __all__ = [
     "momentum_rows",
     "rotation_error",
     "yaw_matrix",
+    "SKEW",
 ]
