@@ -117,9 +117,11 @@ def solve_once(
     constraint types (0 inequality, 5 equality), None: all inequalities.
     """
     start = time.perf_counter()
+    # daqp reads H and A in place and writes neither: C-contiguous float arrays pass as
+    # they are (no copy)
     x, _, code, info = daqp.solve(
-        np.array(H, dtype=float), g, np.array(A, dtype=float), ub, lb, sense,
-        primal_tol=primal_tol,
+        np.ascontiguousarray(H, dtype=float), g, np.ascontiguousarray(A, dtype=float), ub, lb,
+        sense, primal_tol=primal_tol,
     )  # fmt: skip
     elapsed = time.perf_counter() - start
     return QPSolution(

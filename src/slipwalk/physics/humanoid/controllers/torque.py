@@ -122,6 +122,11 @@ class TorqueControl:
             gait.double_support, self.mu_told, pattern.swing_duration if adaptive else None,
         )  # fmt: skip
         self.half_plan = lipm.half_foot
+        # told(): the schedule at every tick (the first value for a friction-blind scenario)
+        sched = scenario.friction
+        blind = not scenario.params.friction_constraints
+        self._schedule = np.full(ref.n, float(sched.mu[0])) if blind else sched.sampled(ref.t)
+        self._terrain = None if blind else scenario.terrain
         self.estimating = scenario.params.friction_constraints and pattern.estimate is not None
         self.com = ref.com[0].copy()
         self.zmp = self.ctl.zmp_des
@@ -146,13 +151,14 @@ class TorqueControl:
 
     def step(self, i: int, data: Any) -> None:
         ref, pattern = self.pattern.ref, self.pattern
-        t = float(ref.t[i])
+        terrain = self._terrain
         for s in FEET:  # the friction the MPC plans with under each planned sole
             centre = ref.feet[s][0][i, :2]
-            self.mu_told[s][i] = (
-                pattern.cone(centre, i) if self.estimating
-                else told(self.scenario, t, centre, self.half_plan)
-            )  # fmt: skip
+            if self.estimating:
+                self.mu_told[s][i] = pattern.cone(centre, i)
+            else:  # told(): the schedule's (sampled once) with the patches over it
+                mu = self._schedule[i]
+                self.mu_told[s][i] = terrain.foot(centre, self.half_plan, mu) if terrain else mu
         data.ctrl[:] = self.ctl.step(data, self.refs.at(i))
         self.com = ref.com[i]
         self.solve_time = self.ctl.solve_time

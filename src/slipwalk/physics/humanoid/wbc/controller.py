@@ -24,7 +24,7 @@ from .contact import ContactSwitch, cone_normals, corners
 from .dynamics import Dynamics
 from .qp import INF, QP, QPBuilder
 from .reference import TickReference
-from .tasks import rotation_error, yaw_matrix, yaw_of
+from .tasks import yaw_error, yaw_of
 
 
 @dataclass(frozen=True)
@@ -207,7 +207,9 @@ class TorqueController:
         self.ctrl = np.zeros(model.nu)
         self.zmp_des = np.zeros(2)  # [m] the DCM law's desired ZMP, this tick
         self.solve_time = 0.0  # [s] the last QP solve
-        self._e, self._R = np.zeros(3), np.zeros((3, 3))
+        self._e = np.zeros(3)
+        self._ahead = np.zeros(nu)
+        self._momentum_gain = -np.asarray(p.momentum_kd, dtype=float)
         self.mu_cone: dict[str, float] = dict.fromkeys(FEET, 1.0)  # the cones' friction
         self.fallbacks = 0  # ticks solved with weighted contacts (hard ones infeasible)
 
@@ -261,27 +263,30 @@ class TorqueController:
         """The CoM acceleration (DCM law) and the angular momentum's rate."""
         p, dyn, tg = self.params, self.dyn, self.targets
         w = self.omega
-        c, v = dyn.com, dyn.com_vel
-        xi = c[:2] + v[:2] / w
-        xi_ref = ref.com[:2] + ref.com_velocity[:2] / w
-        z = ref.zmp + (1.0 + p.dcm_gain / w) * (xi - xi_ref) if p.dcm_feedback else ref.zmp.copy()
+        (cx, cy, cz), (vx, vy, vz) = dyn.com.tolist(), dyn.com_vel.tolist()
+        rc, rv = ref.com.tolist(), ref.com_velocity.tolist()
+        zx, zy = ref.zmp.tolist()
+        if p.dcm_feedback:
+            gain = 1.0 + p.dcm_gain / w
+            zx += gain * ((cx + vx / w) - (rc[0] + rv[0] / w))
+            zy += gain * ((cy + vy / w) - (rc[1] + rv[1] / w))
+        z = self.zmp_des
+        z[0], z[1] = zx, zy
         if p.zmp_clamp and len(points):  # the box around the corners in contact, less the margin
             lo = points[:, :2].min(axis=0) + p.zmp_margin
             hi = points[:, :2].max(axis=0) - p.zmp_margin
             np.clip(z, np.minimum(lo, hi), np.maximum(lo, hi), out=z)
-        self.zmp_des[:] = z
-        tg.com[:2] = w * w * (c[:2] - z)
+            zx, zy = z.tolist()
+        tg.com[0], tg.com[1] = w * w * (cx - zx), w * w * (cy - zy)
         tg.com[2] = (
-            ref.com_acceleration[2]
-            + p.height_kp * (ref.com[2] - c[2])
-            + p.height_kd * (ref.com_velocity[2] - v[2])
+            float(ref.com_acceleration[2]) + p.height_kp * (rc[2] - cz) + p.height_kd * (rv[2] - vz)
         )
-        tg.momentum_rate[:] = -np.asarray(p.momentum_kd) * dyn.L
+        np.multiply(self._momentum_gain, dyn.L, out=tg.momentum_rate)
 
     def _frames(self, ref: TickReference, contacts: tuple[str, ...]) -> None:
         """The soles', pelvis', torso's and hinges' desired accelerations."""
         p, dyn, tg = self.params, self.dyn, self.targets
-        e, R = self._e, self._R
+        e = self._e
         for s in FEET:
             if s in contacts:
                 # held: no acceleration but a damping of its drift and, about the
@@ -290,33 +295,40 @@ class TorqueController:
                 c = tg.contact[s]
                 np.multiply(dyn.sole_vel[s], -p.contact_damping, out=c)
                 Rs = dyn.sole_rot[s]
-                rotation_error(yaw_matrix(yaw_of(Rs), R), Rs, e)
-                c[3:5] += p.contact_flat * e[:2]
+                ex, ey, _ = yaw_error(yaw_of(Rs), Rs, e).tolist()
+                c[3] += p.contact_flat * ex
+                c[4] += p.contact_flat * ey
                 continue
             r = ref.soles[s]
             a, vel = tg.sole[s], dyn.sole_vel[s]
             # a = a_ref + kp (p_ref - p) + kd (v_ref - v), the angular part likewise
             a[:3] = r.acceleration + p.sole_kp * (r.position - dyn.sole_pos[s])
             a[:3] += p.sole_kd * (r.velocity - vel[:3])
-            rotation_error(yaw_matrix(r.yaw, R), dyn.sole_rot[s], e)
+            yaw_error(r.yaw, dyn.sole_rot[s], e)
             a[3:] = p.sole_kp * e - p.sole_kd * vel[3:]
             a[5] += p.sole_kd * r.yaw_rate + r.yaw_acceleration
-        yaw_matrix(ref.heading, R)
         for b, out in (("pelvis", tg.pelvis), ("torso", tg.torso)):
-            rotation_error(R, dyn.body_rot[b], e)
-            np.multiply(e, p.body_kp, out=out)
+            np.multiply(yaw_error(ref.heading, dyn.body_rot[b], e), p.body_kp, out=out)
             out -= p.body_kd * dyn.body_omega[b]
-        np.multiply(self.posture - dyn.q, p.posture_kp, out=tg.posture)
+        np.subtract(self.posture, dyn.q, out=tg.posture)
+        tg.posture *= p.posture_kp
         tg.posture -= p.posture_kd * dyn.qd
         # q + h qd + h²/2 qdd within the range, h the braking horizon; a hinge past its
         # range is asked back by at most limit_acceleration
         h, cap = p.limit_horizon, p.limit_acceleration
-        ahead = dyn.q + h * dyn.qd
-        np.clip(2.0 * (self.q_min - ahead) / h**2, -np.inf, cap, out=tg.qdd_min)
-        np.clip(2.0 * (self.q_max - ahead) / h**2, -cap, np.inf, out=tg.qdd_max)
-        np.maximum(tg.qdd_max, tg.qdd_min, out=tg.qdd_max)
-        np.maximum(tg.qdd_min, -INF, out=tg.qdd_min)
-        np.minimum(tg.qdd_max, INF, out=tg.qdd_max)
+        ahead = self._ahead
+        np.multiply(dyn.qd, h, out=ahead)
+        ahead += dyn.q
+        lo, hi = tg.qdd_min, tg.qdd_max
+        np.subtract(self.q_min, ahead, out=lo)
+        lo *= 2.0 / h**2
+        np.minimum(lo, cap, out=lo)
+        np.subtract(self.q_max, ahead, out=hi)
+        hi *= 2.0 / h**2
+        np.maximum(hi, -cap, out=hi)
+        np.maximum(hi, lo, out=hi)
+        np.maximum(lo, -INF, out=lo)
+        np.minimum(hi, INF, out=hi)
 
 
 __all__ = ["TorqueController", "TorqueParams"]

@@ -7,6 +7,7 @@ from the walk's control-rate references (a pattern replayed or planned in the lo
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -73,7 +74,7 @@ class TickReference:
 
 def mean_angle(a: float, b: float) -> float:
     """[rad] the circular mean of two angles."""
-    return float(np.arctan2(np.sin(a) + np.sin(b), np.cos(a) + np.cos(b)))
+    return math.atan2(math.sin(a) + math.sin(b), math.cos(a) + math.cos(b))
 
 
 class PatternReferences:

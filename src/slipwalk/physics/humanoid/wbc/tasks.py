@@ -127,9 +127,28 @@ def rotation_error(R_des: np.ndarray, R: np.ndarray, out: np.ndarray | None = No
     return out
 
 
+def yaw_error(yaw: float, R: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """(3,) [rad] into ``out``: ``rotation_error(yaw_matrix(yaw), R)``, the rotation vector
+    taking ``R`` (3, 3) to the heading ``yaw`` [rad] (upright), in floats: one tick asks
+    for several."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
+    # E = Rz(yaw) R': E[0] = c R[:, 0] - s R[:, 1], E[1] = s R[:, 0] + c R[:, 1], E[2] = R[:, 2]
+    x = 0.5 * (r12 - (s * r20 + c * r21))
+    y = 0.5 * ((c * r20 - s * r21) - r02)
+    z = 0.5 * ((s * r00 + c * r01) - (c * r10 - s * r11))
+    cos = 0.5 * ((c * r00 - s * r01) + (s * r10 + c * r11) + r22 - 1.0)
+    if cos < 0.0:  # beyond 90 degrees: the general case
+        return rotation_error(yaw_matrix(yaw), R, out)
+    sin = math.sqrt(x * x + y * y + z * z)
+    k = math.atan2(sin, cos) / sin if sin > 1e-9 else 1.0
+    out[0], out[1], out[2] = k * x, k * y, k * z
+    return out
+
+
 def yaw_of(R: np.ndarray) -> float:
     """[rad] the heading of the rotation ``R`` (3, 3): where it turns the x axis."""
-    return float(np.arctan2(R[1, 0], R[0, 0]))
+    return math.atan2(R[1, 0], R[0, 0])
 
 
 def yaw_matrix(yaw: float, out: np.ndarray | None = None) -> np.ndarray:
@@ -150,6 +169,7 @@ __all__ = [
     "com_block",
     "momentum_rows",
     "rotation_error",
+    "yaw_error",
     "yaw_matrix",
     "SKEW",
 ]
