@@ -683,63 +683,128 @@ def timing_section(repeat: int = 5, progress: bool | None = None) -> Section:
     )  # fmt: skip
 
 
-def humanoid_section(scenario: str = "talos-s2", ground: float = 0.56) -> Section | None:
-    """Wall time of a humanoid walk without video, as a user pays it (``walk`` of the
+class _StepRecorder:
+    """A walk's ``frame``: the physics state before each control tick and the inputs the
+    tick applied (``mj_getState``), to step MuJoCo alone over the same ticks afterwards;
+    its own CPU time is kept apart (``cpu``), to be taken off the walk's."""
+
+    def __init__(self, mj: Any) -> None:
+        self.mj, self.model, self.cpu = mj, None, 0.0
+        self.full = mj.mjtState.mjSTATE_INTEGRATION
+        self.inputs = mj.mjtState.mjSTATE_CTRL | mj.mjtState.mjSTATE_XFRC_APPLIED
+        self.states: list[np.ndarray] = []
+        self.applied: list[np.ndarray] = []
+
+    def __call__(self, model: Any, data: Any, t: float) -> None:
+        start = time.process_time()
+        mj = self.mj
+        if self.model is None:
+            self.model = model
+            self._nfull = mj.mj_stateSize(model, self.full)
+            self._ninputs = mj.mj_stateSize(model, self.inputs)
+        state, applied = np.empty(self._nfull), np.empty(self._ninputs)
+        mj.mj_getState(model, data, state, self.full)
+        mj.mj_getState(model, data, applied, self.inputs)
+        self.states.append(state)
+        self.applied.append(applied)  # what the previous tick applied
+        self.cpu += time.process_time() - start
+
+    def step_alone(self, substeps: int) -> float:
+        """[s] CPU time of ``mj_step`` alone (``substeps`` per tick) from each recorded
+        state with the inputs its tick applied: the physics of the walk, nothing else."""
+        mj, model = self.mj, self.model
+        data = mj.MjData(model)
+        total = 0.0
+        for state, applied in zip(self.states[:-1], self.applied[1:]):
+            mj.mj_setState(model, data, state, self.full)
+            mj.mj_setState(model, data, applied, self.inputs)
+            start = time.process_time()
+            for _ in range(substeps):
+                mj.mj_step(model, data)
+            total += time.process_time() - start
+        return total
+
+
+def humanoid_section(
+    scenarios: tuple[str, ...] = ("talos-s2", "g1-walk"), ground: float = 0.56
+) -> Section | None:
+    """CPU time of humanoid walks without video, as a user pays them (``walk`` of the
     scenario: the MPC in the loop, the whole-body controller, physics, measurements),
-    with each controller: ``scenario`` (12 s) on a floor of ``ground`` everywhere (so
-    that it walks to the end). Real-time factor: simulated over wall time, and over the
-    process's CPU time (what an idle core would give on this shared machine). None
-    without ``slipwalk[humanoid]``."""
-    import dataclasses
+    beside MuJoCo's own ``mj_step`` over the same ticks (same model and settings, from each
+    tick's recorded state): each of ``scenarios`` (12 s) under torque control, the first
+    also under position control, on a floor of ``ground`` everywhere (so that it walks to
+    the end). Per control tick: the controller's median, its QP (or IK) solve's, the
+    controller outside it, the whole walk's; the walk over ``mj_step``; the real-time
+    factor over wall and over CPU time. None without ``slipwalk[humanoid]``."""
     import importlib.util
 
     if any(importlib.util.find_spec(m) is None for m in ("mujoco", "mink", "cmeel")):
         return None
     from ..physics.humanoid import HumanoidParams, walk
+    from ..physics.humanoid.model import mujoco_module
     from ..scenario.schedule import FrictionSchedule
 
-    s = load(scenario)
-    s = dataclasses.replace(s, ground=FrictionSchedule.constant(ground))
+    mj = mujoco_module()
     params = HumanoidParams()
     rows, data = [], {}
-    for controller in ("torque", "position"):
+    runs = [(name, "torque") for name in scenarios] + [(scenarios[0], "position")]
+    for name, controller in runs:
+        s = dataclasses.replace(load(name), ground=FrictionSchedule.constant(ground))
         short = dataclasses.replace(s, duration=0.2, friction=FrictionSchedule.constant(ground))
         walk(short, params=params, progress=False, controller=controller)  # model compiled
+        recorder = _StepRecorder(mj)
         start, cpu = time.perf_counter(), time.process_time()
-        rep = walk(s, params=params, progress=False, controller=controller)
+        rep = walk(s, params=params, progress=False, controller=controller, frame=recorder)
         wall, cpu = time.perf_counter() - start, time.process_time() - cpu
+        loop_cpu = rep.cpu_time - recorder.cpu  # the walk loop, less the recording
+        ticks = len(rep.t)
+        substeps = round(1.0 / (params.rate_of(controller) * params.simulation.timestep))
+        physics = recorder.step_alone(substeps)  # over ticks - 1 ticks
+        physics_tick = physics / max(ticks - 1, 1)
+        walk_tick = loop_cpu / ticks
         simulated = float(rep.t[-1])
         tick = float(np.median(rep.control_time[:-1]))
         solve = float(np.median(rep.solve_time[:-1]))
+        outside = float(np.median(rep.control_time[:-1] - rep.solve_time[:-1]))
         rows.append([
-            controller, rep.robot, f"{simulated:g}", str(len(rep.t)),
-            f"{params.rate_of(controller):g}", f"{wall:.2f}", f"{1e3 * wall / len(rep.t):.3f}",
-            f"{1e3 * tick:.3f}", f"{1e3 * solve:.3f}", f"{simulated / wall:.2f}",
-            f"{simulated / cpu:.2f}", str(rep.fell),
+            f"{name} ({controller})", rep.robot, str(ticks),
+            f"{1e6 * physics_tick:.0f}", f"{1e6 * solve:.0f}", f"{1e6 * outside:.0f}",
+            f"{1e6 * tick:.0f}", f"{1e6 * walk_tick:.0f}", f"{walk_tick / physics_tick:.1f}",
+            f"{simulated / wall:.2f}", f"{simulated / cpu:.2f}", str(rep.fell),
         ])  # fmt: skip
-        data[controller] = {
-            "simulated_s": simulated, "walk_s": wall, "cpu_s": cpu,
+        data[f"{name}/{controller}"] = {
+            "robot": rep.robot, "controller": controller, "simulated_s": simulated,
+            "walk_s": wall, "cpu_s": cpu, "loop_cpu_s": loop_cpu,
             "realtime_factor": simulated / wall, "cpu_realtime_factor": simulated / cpu,
-            "ticks": len(rep.t), "rate_hz": params.rate_of(controller),
-            "controller_tick_s": tick, "solver_s": solve, "fell": rep.fell,
+            "ticks": ticks, "rate_hz": params.rate_of(controller),
+            "mj_step_tick_s": physics_tick, "walk_tick_s": walk_tick,
+            "walk_over_mj_step": walk_tick / physics_tick,
+            "controller_tick_s": tick, "solver_s": solve, "outside_solver_s": outside,
+            "fell": rep.fell,
         }  # fmt: skip
+    data["torque"] = data[f"{scenarios[0]}/torque"]  # the keys of before: Talos
+    data["position"] = data[f"{scenarios[0]}/position"]
     return Section(
         "humanoid",
-        f"{rows[0][1]} walks {scenario} on mu {ground:g} (no video), the MPC in the loop: "
-        "real-time factor = simulated / wall time",
-        ["controller", "robot", "simulated [s]", "control ticks", "rate [Hz]", "walk [s]",
-         "per tick [ms]", "controller, median [ms]", "its QP or IK [ms]",
-         "real-time factor", "(CPU time)", "fell"],
+        f"humanoid walks on mu {ground:g} (no video), the MPC in the loop; per control tick [us], "
+        "CPU time for mj_step and the walk, medians of the controller's own clock",
+        ["walk", "robot", "ticks", "mj_step", "QP or IK", "controller outside it",
+         "controller", "whole walk", "walk / mj_step", "real-time factor", "(CPU time)",
+         "fell"],
         rows,
         data,
         notes=[
-            "the whole call a user makes (slipwalk.physics.humanoid.walk of the scenario): "
+            "whole walk: the walk loop's CPU time per tick (slipwalk.physics.humanoid.walk: "
             "the MPC re-planning every sample from the measured state, the whole-body "
             "controller every tick (torque: one inverse-dynamics QP, DAQP; position: DCM "
-            "feedback and mink IK), the MuJoCo steps, contact forces and fall checks, the "
-            "start pose and the settling; both factors over the same call (the CPU one is what "
-            "an idle core gives on a shared machine); the model is compiled once per process "
-            f"(a 0.2 s walk first, not timed); physics step {1e3 * params.simulation.timestep:g} ms"
+            "feedback and mink IK), the MuJoCo steps, contact forces and fall checks); "
+            "mj_step: MuJoCo alone, the same model and settings, stepped from each tick's "
+            "recorded state with the inputs that tick applied, CPU time, the same run; "
+            "controller, QP or IK, and the controller outside it: medians over the walk of "
+            "the controller's clock (wall time per tick, robust to a busy machine); the "
+            "real-time factors over the whole call, start pose and settling included; the "
+            "model is compiled once per process (a 0.2 s walk first, not timed); physics "
+            f"step {1e3 * params.simulation.timestep:g} ms"
         ],
     )  # fmt: skip
 
