@@ -293,6 +293,14 @@ class Pattern:
 
     def __post_init__(self) -> None:
         self.told = {s: np.zeros(self.ref.n) for s in FEET}
+        sc = self.scenario
+        blind = not sc.params.friction_constraints
+        # the schedule at every tick, sampled once (a friction-blind scenario: its first value)
+        self._schedule = (
+            np.full(self.ref.n, float(sc.friction.mu[0]))
+            if blind
+            else sc.friction.sampled(self.ref.t)
+        )
 
     @classmethod
     def of(
@@ -362,15 +370,15 @@ class Pattern:
         """``told[side][i]``: the friction the MPC plans with under each sole's reference
         at tick ``i``: the estimate there when estimating, else the schedule and the
         patches; a friction-blind scenario's schedule's first value everywhere."""
-        sc, t = self.scenario, float(self.ref.t[i])
+        sc = self.scenario
+        aware = sc.params.friction_constraints
         for s in FEET:
             centre = self.ref.feet[s][0][i, :2]
-            if not sc.params.friction_constraints:
-                mu = float(sc.friction.mu[0])
-            elif self.estimate is not None:
-                mu = self.estimate.cone(centre, t)
-            else:
-                mu = sc.told(centre, sc.params.robot.half_foot, t)
+            mu = float(self._schedule[i])
+            if aware and self.estimate is not None:
+                mu = self.estimate.cone(centre, float(self.ref.t[i]))
+            elif aware and sc.terrain:  # the scenario's told(): the patches over the schedule
+                mu = sc.terrain.foot(centre, sc.params.robot.half_foot, mu)
             self.told[s][i] = mu
 
     def run(self) -> Run:
