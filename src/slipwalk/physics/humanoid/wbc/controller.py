@@ -152,8 +152,10 @@ class TorqueController:
     actuator order (``data.ctrl``). The last QP, its solution and the contact state stay
     readable (``qp``, ``x``, ``switch``, ``forces``, ``mu_cone``) for measurements and
     tests. When the torque limits make the held soles infeasible, that tick is solved
-    again with the soles' accelerations as a task of weight ``contact`` (``fallbacks``
-    counts them); a QP that still fails raises [`SolveError`][slipwalk.errors.SolveError].
+    again with the soles' accelerations as a task of weight ``contact``, and if the hinges'
+    range bounds cannot hold either (a joint braking faster than its torque allows),
+    without them (``fallbacks`` counts both); a QP that still fails raises
+    [`SolveError`][slipwalk.errors.SolveError].
     """
 
     def __init__(
@@ -245,6 +247,13 @@ class TorqueController:
             # the torque limits and the held soles cannot both hold: this tick the soles'
             # accelerations become a heavy task instead
             qp = self.builder.build(self.builder.place(dyn, contacts, False), *args)
+            sol = solve_once(qp.H, qp.g, qp.A, qp.lb, qp.ub, qp.sense)
+            self.solve_time += sol.solve_time
+            self.fallbacks += 1
+        if not sol.optimal:
+            # a hinge braking for the end of its range faster than its torque allows: its
+            # range gives way this tick (the joint's own stop, in the physics, holds it)
+            qp.release_limits()
             sol = solve_once(qp.H, qp.g, qp.A, qp.lb, qp.ub, qp.sense)
             self.solve_time += sol.solve_time
             self.fallbacks += 1

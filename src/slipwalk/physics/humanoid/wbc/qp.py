@@ -76,6 +76,11 @@ class QP:
     offsets: np.ndarray
     dynamics: slice
 
+    def release_limits(self) -> None:
+        """The hinges' range bounds on ``qdd`` left out (until the next build writes them)."""
+        n = len(self.g)
+        self.lb[self.nf + 6 : n], self.ub[self.nf + 6 : n] = -INF, INF
+
     def torques(self, x: np.ndarray, dyn: Any, out: np.ndarray) -> np.ndarray:
         """(nu,) [N m] into ``out``: the joint torques of a solution ``x``, in dof order."""
         np.dot(self.A[6 : self.dynamics.stop], x, out=out)
