@@ -6,7 +6,7 @@ step limits, double-support mode), the weights (delta from 0.5 to 100), step tim
 floor (known: even, a drop, a patch, a drop and back; or unknown, estimated on line: a
 drop, a strip, a drop and back), a command (forward, backward, sideways, turning, a turn
 whose heading passes +-pi, a footstep plan; a start yaw anywhere) and maybe one push on
-the pelvis, a fraction (0 to ``max_push``) of the robot's own capture bound for the state
+the pelvis (not on a fixed footstep plan, whose feet cannot move to catch it), a fraction (0 to ``max_push``) of the robot's own capture bound for the state
 the push meets ([`slipwalk.scenario.limits`][slipwalk.scenario.limits]: on the LIPM of the
 same episode walked up to the push, in the heading frame).
 
@@ -353,7 +353,8 @@ def draw(rng: np.random.Generator, c: RobotCampaign, index: int, seed: int) -> R
     _floor(rng, spec, r, floor, known, duration, T, start, v)
     push_t = None
     fraction, axis, sign = 0.0, 0, 1
-    if rng.random() < 0.75:
+    fixed_plan = spec.get("footstep_plan", {}).get("mode") == "fixed"
+    if rng.random() < 0.75 and not fixed_plan:  # a fixed plan's feet cannot catch a push
         push_t = _grid(rng, 1.5, duration - 2.0, T)
         axis = int(rng.integers(2))
         sign = 1 if rng.random() < 0.5 else -1

@@ -135,8 +135,11 @@ def beyond_bound(scenario: Scenario) -> list[str]:
         ) else 1  # fmt: skip
         name = ("sagittal", "lateral")[axis]
         part = (size.sagittal, size.lateral)[axis]
+        fixed = " (a bound for free footsteps: this plan's are fixed, so even less)" if (
+            scenario.footsteps and scenario.params.footstep_plan.mode == "fixed"
+        ) else ""  # fmt: skip
         out.append(
-            f"push[{i}] at {size.push.t:g} s is {size.fraction:.2f} times the capture bound of "
+            f"push[{i}] at {size.push.t:g} s is {size.fraction:.2f} times the capture bound{fixed} of "
             f"the state it meets ({name}: {abs(part) * m:.1f} N s against {size.bounds[axis] * m:.1f} "
             f"N s for this gait's step timing and reach, robot.mass {m:g} kg): no controller "
             "survives it on the LIPM"
