@@ -391,7 +391,8 @@ def test_experiment_table_report_and_figure(tmp_path):
     total = float(rows[0][header.index("total slip [mm]")])
     assert total == pytest.approx(1e3 * exp.aware.summary()["total_slip"], abs=5e-4)  # µm
     ok, text = exp.verdict
-    assert ok is False and "friction-blind" in text  # 1.6 s: nobody falls, blind no worse
+    # 1.6 s on 0.56: the floor gives the blind plan all it asks, nothing is expected of it
+    assert exp.met[1] is None and ok is exp.met[0] and "nothing expected" in text
     rep = Reproduction(tmp_path, "daqp", {}, [])
     rep.humanoid = exp
     rep.figures["humanoid"] = plotting.save(exp.figure(), tmp_path / "humanoid")

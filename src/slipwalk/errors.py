@@ -21,8 +21,22 @@ def _shown(value: Any, limit: int = 160) -> str:
     return text if len(text) <= limit else text[: limit - 4] + " ..."
 
 
+def _rebuilt(cls: type, args: tuple, state: dict) -> Exception:
+    """An error of ``cls`` with ``args`` and attributes ``state``, its ``__init__`` not
+    called again (its signature is its own)."""
+    error = cls.__new__(cls)
+    Exception.__init__(error, *args)
+    error.__dict__.update(state)
+    return error
+
+
 class SlipwalkError(Exception):
     """Root of every error slipwalk raises on purpose."""
+
+    def __reduce__(self) -> tuple:
+        # a worker process's error reaches the parent pickled, whatever the subclass's
+        # __init__ takes
+        return _rebuilt, (type(self), self.args, dict(self.__dict__))
 
 
 class ParameterError(SlipwalkError, ValueError):

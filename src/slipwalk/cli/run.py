@@ -80,12 +80,26 @@ def run(args: argparse.Namespace) -> int:
         if args.rate is not None:
             paths += _write_control(result, work, args.rate, args.swing_apex)
     paths = [Path(args.out) / p.relative_to(work) for p in paths]
+    warn_shortfall(result, args.solver)
     if scenario.estimation.online:
         print(ESTIMATE_NOTE)
     print("\n".join(describe(result)))
     for p in paths:
         print(f"  wrote {p}")
     return report_degraded(result, args.allow_degraded)
+
+
+def warn_shortfall(run, solver: str) -> None:
+    """A walk that reaches less than 90 % of its command says so, with what holds it back
+    ([`slipwalk.scenario.shortfall`][slipwalk.scenario.shortfall])."""
+    import warnings
+
+    from ..errors import SlipwalkWarning
+    from ..scenario.shortfall import warning
+
+    text = warning(run, solver)
+    if text:
+        warnings.warn(text, SlipwalkWarning, stacklevel=2)
 
 
 def report_degraded(run, allowed: bool) -> int:

@@ -13,6 +13,7 @@ from pathlib import Path
 from .. import solvers
 from ..params import CONTROLLERS
 from .common import add_out_dir, add_scenario, add_solver, positive
+from .run import warn_shortfall
 
 
 def add(sub) -> None:
@@ -138,6 +139,7 @@ def run(args: argparse.Namespace) -> int:
                 )
                 paths += plotting.save(fig, work / "estimate.png")
     paths = [Path(args.out) / p.relative_to(work) for p in paths]
+    warn_shortfall(rep.run, args.solver)
     if recorder is not None:
         paths.append(recorder.write(args.video))
         recorder.close()

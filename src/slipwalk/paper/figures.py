@@ -2,18 +2,14 @@
 
 from __future__ import annotations
 
-import multiprocessing
-import os
-import signal
-import sys
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..scenario import Run
 from . import beyond, claims
 from .claims import AFTER, BEFORE, DELTAS, STEADY
+from .workers import available_cores, fork_map
 
 FORMATS = ("png", "svg")
 Done = Callable[[str], None]  # called with each figure's name once it is written
@@ -125,54 +121,20 @@ def draw_all(
     Returns:
         Figure name -> the files written, in the order of ``figures``.
     """
-    tick = done or (lambda _name: None)
-    drawn: dict[str, list[Path]] = {}
-    if jobs <= 1 or sys.platform != "linux":
-        for fig in figures:
-            drawn[fig.name] = _draw(fig, runs, out)
-            tick(fig.name)
-        return drawn
-    from .. import plotting  # noqa: F401  imported once here, inherited by the workers
-
-    ctx = multiprocessing.get_context("fork")
-    # The workers leave Ctrl-C and SIGTERM to this process: on an interrupt it cancels
-    # what has not started and ends the workers itself, so that no worker prints a
-    # traceback and none is left waiting on a pipe.
-    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_quiet_worker)
-    try:
-        futures = {
-            pool.submit(_draw, f, {n: runs[n] for n in f.runs}, out): f.name for f in figures
-        }
-        for fut in as_completed(futures):
-            drawn[futures[fut]] = fut.result()
-            tick(futures[fut])
-    except BaseException:
-        workers = list(getattr(pool, "_processes", {}).values())
-        pool.shutdown(wait=False, cancel_futures=True)
-        for w in workers:
-            w.kill()
-        for w in workers:
-            w.join(timeout=5)
-        raise
-    pool.shutdown()
-    return {f.name: drawn[f.name] for f in figures}
+    if jobs > 1:
+        from .. import plotting  # noqa: F401  imported once here, inherited by the workers
+    paths = fork_map(
+        _draw_item, [(f, {n: runs[n] for n in f.runs}, out) for f in figures], jobs,
+        lambda i: done(figures[i].name) if done else None,
+    )  # fmt: skip
+    return {f.name: p for f, p in zip(figures, paths)}
 
 
-def _quiet_worker() -> None:
-    """In a figure worker: ignore the signals the parent process handles."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+def _draw_item(item: tuple[Figure | beyond.Extra, dict[str, Run], Path]) -> list[Path]:
+    return _draw(*item)
 
 
 def default_jobs() -> int:
     """Processes for [`draw_all`][slipwalk.paper.figures.draw_all]: one per available core, at most
     one per figure."""
-    return max(
-        1,
-        min(
-            len(FIGURES) + len(beyond.EXTRAS),
-            len(os.sched_getaffinity(0))
-            if hasattr(os, "sched_getaffinity")
-            else os.cpu_count() or 1,
-        ),
-    )
+    return max(1, min(len(FIGURES) + len(beyond.EXTRAS), available_cores()))

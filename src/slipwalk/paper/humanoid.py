@@ -7,6 +7,7 @@ controllers side by side ([`ControllerComparison`][slipwalk.paper.humanoid.Contr
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -103,13 +104,42 @@ class TalosExperiment(PatternPair):
         )
 
     @property
-    def met(self) -> tuple[bool, bool]:
+    def blind_asks(self) -> tuple[float, float]:
+        """(the friction-blind plan's largest force ratio over the floor's friction under the
+        robot, that ratio) over its walk: at most 1, the floor gives everything the blind
+        plan asks, and nothing makes it slip more than the friction-aware one."""
+        b = self.blind
+        over = b.plan_ratio / b.mu
+        k = int(np.argmax(over))
+        return float(over[k]), float(b.plan_ratio[k])
+
+    @property
+    def floor_limits(self) -> bool:
+        """Whether the floor limits the friction-blind plan anywhere (it asks more than the
+        floor's friction somewhere): only then can it be expected to slip or fall."""
+        return self.blind_asks[0] > 1.0
+
+    @property
+    def met(self) -> tuple[bool, bool | None]:
         """(a) the friction-aware walk ends without a fall and slips less than 2 mm in
-        all; (b) the friction-blind one slips at least ten times more, or falls."""
+        all; (b) the friction-blind one slips at least ten times more, or falls; None where
+        the floor never limits the blind plan (no expectation:
+        [`floor_limits`][slipwalk.paper.humanoid.TalosExperiment.floor_limits])."""
         a, b = self.aware.summary(), self.blind.summary()
         ok_a = not a["fell"] and a["total_slip"] < EXPECTED_SLIP
         ok_b = b["fell"] or b["total_slip"] >= EXPECTED_FACTOR * a["total_slip"]
-        return ok_a, ok_b
+        return ok_a, (ok_b if self.floor_limits else None)
+
+    @property
+    def blind_asks_text(self) -> str:
+        """``asks at most 0.14, 25 % of the floor's mu``."""
+        share, ratio = self.blind_asks
+        return f"asks at most {ratio:.2f}, {100 * share:.0f} % of the floor's mu"
+
+    @property
+    def blind_note(self) -> str:
+        """What the blind column shows where nothing is expected of it."""
+        return f"n/a: {self.blind_asks_text}"
 
     @property
     def verdict(self) -> tuple[bool, str]:
@@ -119,10 +149,15 @@ class TalosExperiment(PatternPair):
         ok_a, ok_b = self.met
         fa = f"fell at {a['fall_time']:.2f} s" if a["fell"] else "walked to the end"
         fb = f"fell at {b['fall_time']:.2f} s" if b["fell"] else "walked to the end"
-        return ok_a and ok_b, (
+        expected = (
+            f"expected: {EXPECTED_FACTOR:g} times more, or a fall"
+            if ok_b is not None
+            else f"nothing expected: its plan {self.blind_asks_text}"
+        )
+        return ok_a and ok_b is not False, (
             f"friction-aware: {fa}, total slip {_mm(a['total_slip']):g} mm (expected: no fall, "
             f"below {_mm(EXPECTED_SLIP):g} mm); friction-blind: {fb}, total slip "
-            f"{_mm(b['total_slip']):g} mm (expected: {EXPECTED_FACTOR:g} times more, or a fall)"
+            f"{_mm(b['total_slip']):g} mm ({expected})"
         )
 
     def figure(self):
@@ -202,8 +237,8 @@ class ControllerComparison:
                 "blind_slip_mm": _mm(b["total_slip"]),
                 "blind_fell": round(b["fall_time"], 2) if b["fell"] else False,
                 "aware_met": ok_a,
-                "blind_met": ok_b,
-                "cpu_real_time_factor": round(a["cpu_real_time_factor"], 2),
+                "blind_met": ok_b if ok_b is not None else exp.blind_note,
+                "cpu_over_physics": _rounded(a["cpu_over_physics"], 1),
             })  # fmt: skip
         return rows
 
@@ -214,7 +249,7 @@ class ControllerComparison:
             ("aware_slip_mm", "aware: total slip [mm]"), ("aware_fell", "fell"),
             ("blind_slip_mm", "blind: total slip [mm]"), ("blind_fell", "fell at [s]"),
             ("aware_met", "aware < 2 mm, no fall"), ("blind_met", "blind 10x or falls"),
-            ("cpu_real_time_factor", "real-time factor (CPU)"),
+            ("cpu_over_physics", "aware: CPU over bare physics"),
         )  # fmt: skip
         rows = [[_text(r[k]) for k, _ in cols] for r in self.table_rows()]
         return [h for _, h in cols], rows
@@ -224,13 +259,20 @@ class ControllerComparison:
         """Whether the torque controller met both expectations on every scenario, and
         which rows did not."""
         missed = [
-            f"{n} ({c}: {' and '.join(w for w, ok in zip(('aware', 'blind'), exp.met) if not ok)})"
+            f"{n} ({c}: {' and '.join(w for w, ok in zip(('aware', 'blind'), exp.met) if ok is False)})"
             for (n, c), exp in self.pairs.items()
-            if c == "torque" and not all(exp.met)
+            if c == "torque" and False in exp.met
         ]
+        free = sorted({n for (n, c), exp in self.pairs.items() if exp.met[1] is None})
+        where = (
+            f" (of the blind walk nothing is expected on {', '.join(free)}: the floor gives "
+            "all its plan asks)"
+            if free
+            else ""
+        )
         return not missed, (
-            "torque control met both expectations on every scenario" if not missed
-            else "missed on " + ", ".join(missed)
+            f"torque control met every expectation on every scenario{where}" if not missed
+            else "missed on " + ", ".join(missed) + where
         )  # fmt: skip
 
     @property
@@ -249,17 +291,62 @@ def compare_controllers(
     solver: str = "daqp",
     progress: bool | None = None,
     done: dict[tuple[str, str], TalosExperiment] | None = None,
+    jobs: int = 1,
 ) -> ControllerComparison:
-    """[`ControllerComparison`][slipwalk.paper.humanoid.ControllerComparison] of ``scenarios`` x ``controllers`` (walks already in
-    ``done`` are not walked again)."""
+    """[`ControllerComparison`][slipwalk.paper.humanoid.ControllerComparison] of ``scenarios``
+    x ``controllers`` (walks already in ``done`` are not walked again), in ``jobs`` processes
+    ([`fork_map`][slipwalk.paper.workers.fork_map]: the same walks as one process walks)."""
+    return humanoid_experiments(scenarios, controllers, solver, progress, done, jobs)[1]
+
+
+def humanoid_experiments(
+    scenarios: tuple[str | Scenario, ...] = SCENARIOS,
+    controllers: tuple[str, ...] = CONTROLLERS,
+    solver: str = "daqp",
+    progress: bool | None = None,
+    done: dict[tuple[str, str], TalosExperiment] | None = None,
+    jobs: int = 1,
+    headline: bool = False,
+    walked: Callable[[int], Any] | None = None,
+) -> tuple[TalosExperiment | None, ControllerComparison]:
+    """With ``headline``, the headline experiment (`SCENARIO` with its frames,
+    [`talos_experiment`][slipwalk.paper.humanoid.talos_experiment]), and every pair of
+    ``scenarios`` x ``controllers`` walked friction-aware and friction-blind, in ``jobs``
+    forked processes; ``walked(i)`` is called as each experiment is done.
+
+    The headline walk is also the comparison's (`SCENARIO`, its controller); a process that
+    has rendered before walks it itself (a forked one could not render).
+    """
+    from ..physics.humanoid.render import rendered_here
+    from .workers import fork_map
+
+    named = {(s if isinstance(s, str) else s.name): s for s in scenarios}
     pairs = dict(done or {})
-    for name in scenarios:
-        for c in controllers:
-            if (name, c) not in pairs:
-                pairs[(name, c)] = talos_experiment(
-                    name, solver, None, False, progress, controller=c
-                )
-    return ControllerComparison({(n, c): pairs[(n, c)] for n in scenarios for c in controllers})
+    todo = [(n, c) for n in named for c in controllers if (n, c) not in pairs]
+    frames_here = headline and jobs > 1 and rendered_here()
+    if headline:
+        default = load(SCENARIO).params.robot.controller
+        todo = [pair for pair in todo if pair != (SCENARIO, default)]
+    specs = [(named[n], solver, False, progress, c) for n, c in todo]
+    if headline and not frames_here:
+        specs.insert(0, (SCENARIO, solver, True, progress, None))
+    results = fork_map(_experiment, specs, jobs, walked)
+    if frames_here:
+        results.insert(0, _experiment((SCENARIO, solver, True, progress, None)))
+    head = results.pop(0) if headline else None
+    if head is not None:
+        pairs[(SCENARIO, head.aware.controller)] = head
+    pairs.update(zip(todo, results, strict=True))
+    comparison = ControllerComparison({(n, c): pairs[(n, c)] for n in named for c in controllers})
+    return head, comparison
+
+
+def _experiment(
+    spec: tuple[str | Scenario, str, bool, bool | None, str | None],
+) -> TalosExperiment:
+    """``talos_experiment(scenario, solver, frames=, progress=, controller=)`` of ``spec``."""
+    name, solver, frames, progress, controller = spec
+    return talos_experiment(name, solver, None, frames, progress, controller=controller)
 
 
 def experiment_rows_csv(exp: TalosExperiment, path: str | Path) -> Path:
@@ -274,5 +361,6 @@ __all__ = [
     "TalosExperiment",
     "compare_controllers",
     "experiment_rows_csv",
+    "humanoid_experiments",
     "talos_experiment",
 ]

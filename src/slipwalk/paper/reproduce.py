@@ -13,22 +13,26 @@ Layout of the output folder::
 
 from __future__ import annotations
 
-import functools
+import contextlib
 import importlib.util
+import os
 import shutil
+import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 from tqdm import tqdm
 
 from ..output import staged_dir, write_json, write_text
-from ..progress import bar
+from ..progress import bar, enabled
 from ..scenario import Run, load, simulate
 from ..scenario.export import write_run
 from . import beyond, claims, report
 from .claims import RunData
 from .figures import FIGURES, FORMATS, Figure, caption, default_jobs, draw_all
-from .reproduction import Reproduction
+from .humanoid import SCENARIOS as HUMANOID_SCENARIOS
+from .reproduction import Reproduction, Timing
 
 README_FIGURE = "fig7"  # the figure the README shows
 VALIDATION_FIGURE = "validation"  # the MuJoCo experiment's figure
@@ -37,6 +41,10 @@ UNKNOWN_FIGURE = "unknown-floor"  # the unknown-floor experiment's figure (docs/
 README_FIGURES = "figures"  # every figure's PNG is copied to docs/figures/ (the figures page)
 README_START = "<!-- reproduce:claims:start -->"
 README_END = "<!-- reproduce:claims:end -->"
+# the quick start's sentence on the time reproduce takes (optional in a README); the docs
+# include it as the snippet section "times" (pymdownx.snippets)
+TIMES_START = "<!-- reproduce:times:start --8<-- [start:times] -->"
+TIMES_END = "<!-- reproduce:times:end --8<-- [end:times] -->"
 
 
 def reproduce(
@@ -89,6 +97,7 @@ def reproduce(
 
         use_offscreen_gl()  # before the first import of mujoco (the replay's)
     replay = mujoco and importlib.util.find_spec("mujoco") is not None
+    jobs = default_jobs() if jobs is None else jobs
     steps = (
         len(claims.SCENARIOS)
         + len(beyond.scenarios())
@@ -97,23 +106,57 @@ def reproduce(
         + (2 if replay else 0)
         + 1
     )  # fmt: skip  (+ the report)
-    steps += 1 if walk else 0
+    steps += len(humanoid_pairs()) if walk else 0
+    lines = progress is None and not enabled(None)  # a pipe or a log: a line per stage
     with staged_dir(final, force) as work, bar(steps, "reproduce", "step", progress) as tick:
-        rep = _reproduce(work, solver, tick, jobs, replay, walk)
+        stages = Stages(tick, lines)
+        rep = _reproduce(work, solver, tick, jobs, replay, walk, stages)
         if walk:
-            tick.set_postfix_str("Talos walks its scenarios with both controllers (about 2 min)")
-            _humanoid(rep, work, solver)
+            n = len(humanoid_pairs())
+            with stages(
+                f"Talos and G1 walk {len(HUMANOID_SCENARIOS)} scenarios friction-aware and "
+                f"friction-blind with both controllers ({2 * n} walks, {jobs} processes)",
+                True,
+            ):
+                _humanoid(rep, work, solver, jobs, tick)
+        with stages("writing the report"):
+            rep.elapsed = time.perf_counter() - started
+            rep.timings = stages.done
+            rep.report_md = write_text(work / "report.md", report.markdown(rep, FIGURES))
+            rep.report_html = write_text(work / "report.html", report.html(rep, FIGURES))
             tick.update()
-        tick.set_postfix_str("writing the report")
-        rep.elapsed = time.perf_counter() - started
-        rep.report_md = write_text(work / "report.md", report.markdown(rep, FIGURES))
-        rep.report_html = write_text(work / "report.html", report.html(rep, FIGURES))
-        tick.update()
+        rep.timings = stages.done
     # the files were written into ``work`` and have moved to ``final``
     rep.out = final
     rep.figures = {k: [final / p.relative_to(work) for p in v] for k, v in rep.figures.items()}
     rep.report_md, rep.report_html = final / "report.md", final / "report.html"
     return rep
+
+
+def cpu_time() -> float:
+    """[s] the CPU time of this process and of its children that have ended (the workers
+    of [`fork_map`][slipwalk.paper.workers.fork_map] once their pool is shut down)."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
+class Stages:
+    """``with stages(label, humanoid):`` times a stage of ``reproduce`` (CPU and wall) into
+    ``done``; the bar shows the label; with ``lines`` (no bar: a pipe, a log) a line on
+    stderr says it as it starts. ``humanoid``: a stage that ``--no-humanoid`` skips."""
+
+    def __init__(self, tick: tqdm, lines: bool) -> None:
+        self.tick, self.lines = tick, lines
+        self.done: list[Timing] = []
+
+    @contextlib.contextmanager
+    def __call__(self, label: str, humanoid: bool = False) -> Iterator[None]:
+        self.tick.set_postfix_str(label)
+        if self.lines:
+            print(f"slipwalk reproduce: {label} ...", file=sys.stderr, flush=True)
+        cpu, wall = cpu_time(), time.perf_counter()
+        yield
+        self.done.append(Timing(label, cpu_time() - cpu, time.perf_counter() - wall, humanoid))
 
 
 def _reproduce(
@@ -123,37 +166,46 @@ def _reproduce(
     jobs: int | None,
     replay: bool,
     humanoid: bool = False,
+    stages: Stages | None = None,
 ) -> Reproduction:
-    runs = _runs(claims.SCENARIOS, out, solver, tick)
-    extras = _runs(beyond.scenarios(), out, solver, tick)  # turning, timing, their twins
+    stages = stages if stages is not None else Stages(tick, False)
+    jobs = default_jobs() if jobs is None else jobs
+    extra = beyond.scenarios()
+    with stages(
+        f"running the {len(claims.SCENARIOS)} paper scenarios and {len(extra)} beyond the paper"
+    ):
+        runs = _runs(claims.SCENARIOS, out, solver, tick)
+        extras = _runs(extra, out, solver, tick)  # turning, timing, their twins
     results = claims.evaluate({n: RunData.from_run(r) for n, r in runs.items()})
     rep = Reproduction(out, next(iter(runs.values())).solver, runs, results, beyond=extras)
     rep.captions = {f.name: caption(f, runs) for f in FIGURES}
     rep.captions.update({e.name: beyond.caption(e) for e in beyond.EXTRAS})
     rep.notes = {e.name: beyond.measured(e, extras) for e in beyond.EXTRAS}
     write_json(out / "claims.json", [r.row() for r in results])
-    tick.set_postfix_str("drawing the figures")
     figures: list[Figure | beyond.Extra] = [*FIGURES, *beyond.EXTRAS]
-    rep.figures = draw_all(
-        figures, {**runs, **extras}, out, default_jobs() if jobs is None else jobs,
-        lambda _: tick.update(),
-    )  # fmt: skip
+    with stages(f"drawing {len(figures)} figures ({jobs} processes)"):
+        rep.figures = draw_all(
+            figures, {**runs, **extras}, out, jobs, lambda _: tick.update()
+        )  # fmt: skip
     if replay:
         from .experiment import slippery_floor_experiment
         from .unknown import ROBOTS, unknown_floor_experiment
 
-        robots = tuple(ROBOTS) if humanoid else ("point-mass",)
-
-        for label, attr, walk, csv, figure in (
-            ("replaying scenario 2 in MuJoCo", "experiment", slippery_floor_experiment,
-             "validation.csv", VALIDATION_FIGURE),
-            ("walking the unknown floor three ways", "unknown_floor",
-             functools.partial(unknown_floor_experiment, robots),
-             "unknown-floor.csv", UNKNOWN_FIGURE),
-        ):  # fmt: skip
-            tick.set_postfix_str(label)
-            setattr(rep, attr, _experiment(walk(solver=solver), out, csv, figure, rep))
+        with stages("replaying scenario 2 in MuJoCo, friction-aware and friction-blind"):
+            exp = slippery_floor_experiment(solver=solver)
+            rep.experiment = _experiment(exp, out, "validation.csv", VALIDATION_FIGURE, rep)
             tick.update()
+        with stages("the point-mass biped walks the unknown floor three ways"):
+            unknown = unknown_floor_experiment(("point-mass",), solver, jobs)
+        if humanoid:
+            with stages(f"Talos walks the unknown floor three ways ({jobs} processes)", True):
+                talos = unknown_floor_experiment(("talos",), solver, jobs)
+            unknown.walks.update(talos.walks)
+            unknown.robots.update(talos.robots)
+        with stages("drawing the unknown floor's figure"):
+            rep.unknown_floor = _experiment(unknown, out, "unknown-floor.csv", UNKNOWN_FIGURE, rep)
+            tick.update()
+        assert set(unknown.robots) <= set(ROBOTS)
     return rep
 
 
@@ -193,16 +245,25 @@ def humanoid_installed() -> bool:
     return all(importlib.util.find_spec(m) is not None for m in ("mujoco", "mink", "cmeel"))
 
 
-def _humanoid(rep: Reproduction, out: Path, solver: str) -> None:
-    """The Talos experiment into ``rep`` and its files into ``out``."""
-    from .. import plotting
-    from .humanoid import SCENARIO, compare_controllers, experiment_rows_csv, talos_experiment
+def humanoid_pairs() -> list[tuple[str, str]]:
+    """(scenario, controller) of every humanoid experiment ``reproduce`` walks."""
+    from ..params import CONTROLLERS
 
-    exp = rep.humanoid = talos_experiment(solver=solver, progress=False)
-    experiment_rows_csv(exp, out / "humanoid.csv")
-    rep.controllers = compare_controllers(
-        solver=solver, progress=False, done={(SCENARIO, exp.aware.controller): exp}
+    return [(n, c) for n in HUMANOID_SCENARIOS for c in CONTROLLERS]
+
+
+def _humanoid(rep: Reproduction, out: Path, solver: str, jobs: int, tick: tqdm) -> None:
+    """The Talos experiment and every humanoid scenario with both controllers into ``rep``,
+    walked in ``jobs`` processes, and their files into ``out``."""
+    from .. import plotting
+    from .humanoid import experiment_rows_csv, humanoid_experiments
+
+    exp, rep.controllers = humanoid_experiments(
+        solver=solver, progress=False, jobs=jobs, headline=True, walked=lambda _: tick.update()
     )
+    assert exp is not None
+    rep.humanoid = exp
+    experiment_rows_csv(exp, out / "humanoid.csv")
     experiment_rows_csv(rep.controllers, out / "controllers.csv")
     rep.figures[HUMANOID_FIGURE] = plotting.save(exp.figure(), out / HUMANOID_FIGURE, FORMATS)
     strip = exp.strip()
@@ -231,8 +292,10 @@ def readme_markers(readme: str | Path) -> tuple[str, int, int]:
 def update_readme(readme: str | Path, rep: Reproduction, command: str) -> Path:
     """Rewrite the text between the README's reproduce markers; copy the figures to docs/.
 
-    Only the block between ``README_START`` and ``README_END`` changes; the README must
-    already hold both markers (an error says where to put them otherwise). Fig. 7 and the
+    Only the block between ``README_START`` and ``README_END`` changes, and the sentence
+    between ``TIMES_START`` and ``TIMES_END`` (the time this ``reproduce`` took) where the
+    README has those; it must hold the first two (an error says where to put them
+    otherwise). Fig. 7 and the
     MuJoCo figure go to ``docs/`` (the README shows them), every figure's PNG to
     ``docs/figures/`` (the documentation's figures page).
     """
@@ -256,4 +319,8 @@ def update_readme(readme: str | Path, rep: Reproduction, command: str) -> Path:
         rep, figure, target.relative_to(path.parent).as_posix(), command, validation
     )
     new = text[: a + len(README_START)] + "\n" + block + "\n" + text[b:]
+    a, b = new.find(TIMES_START), new.find(TIMES_END)
+    if 0 <= a < b and rep.timings:
+        sentence = report.times_sentence(rep)
+        new = new[: a + len(TIMES_START)] + "\n" + sentence + "\n" + new[b:]
     return write_text(path, new)

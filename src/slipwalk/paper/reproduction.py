@@ -29,6 +29,24 @@ def tool_versions() -> dict[str, str]:
     return out
 
 
+@dataclass(frozen=True)
+class Timing:
+    """One stage of ``reproduce`` and what it took.
+
+    Attributes:
+        stage: what was done.
+        cpu: [s] CPU time, this process's and its workers' (the work: it does not grow
+            with the machine's load as much as the wall time does).
+        wall: [s] wall time (the work over the cores it got).
+        humanoid: a stage of the humanoid walks (``--no-humanoid`` skips it).
+    """
+
+    stage: str
+    cpu: float  # [s]
+    wall: float  # [s]
+    humanoid: bool = False
+
+
 @dataclass
 class Reproduction:
     """What ``reproduce`` did: the runs, the claims, the files, how long it took.
@@ -45,6 +63,7 @@ class Reproduction:
         report_md: ``report.md``.
         report_html: ``report.html``.
         elapsed: [s] the whole call.
+        timings: each stage's CPU and wall time, in order.
         version: the slipwalk version that made it.
         versions: the versions of Python, numpy, DAQP and MuJoCo it ran with
             ([`tool_versions`][slipwalk.paper.reproduction.tool_versions]).
@@ -65,6 +84,7 @@ class Reproduction:
     report_md: Path | None = None
     report_html: Path | None = None
     elapsed: float = 0.0  # [s] the whole call
+    timings: list[Timing] = field(default_factory=list)
     version: str = __version__
     versions: dict[str, str] = field(default_factory=tool_versions)
 
@@ -74,6 +94,11 @@ class Reproduction:
         3.2.0``: what every generated block says it was produced with."""
         tools = ", ".join(f"{k} {v}" for k, v in self.versions.items())
         return f"slipwalk {self.version}, solver {self.solver}; {tools}"
+
+    @property
+    def cpu(self) -> float:
+        """[s] the CPU time of every stage."""
+        return sum(t.cpu for t in self.timings)
 
     @property
     def failed(self) -> list[str]:

@@ -199,18 +199,31 @@ def _final_mu(rep: Any) -> float:
 
 
 def unknown_floor_experiment(
-    robots: tuple[str, ...] = tuple(ROBOTS), solver: str = "daqp"
+    robots: tuple[str, ...] = tuple(ROBOTS), solver: str = "daqp", jobs: int = 1
 ) -> UnknownFloorExperiment:
-    """Each robot of ``robots`` (keys of `ROBOTS`) walks its scenario three ways."""
+    """Each robot of ``robots`` (keys of `ROBOTS`) walks its scenario three ways, the walks
+    in ``jobs`` processes ([`fork_map`][slipwalk.paper.workers.fork_map]: the same walks as
+    one process walks)."""
+    from .workers import fork_map
+
     exp = UnknownFloorExperiment(robots={k: ROBOTS[k] for k in robots})
-    for key in robots:
-        robot = ROBOTS[key]
-        s = load(robot.scenario)
-        exp.walks[key] = {
-            case: robot.walk(make(s), solver)
-            for case, make in zip(CASES, (oracle, unknown, estimated), strict=True)
-        }
+    specs = [
+        (key, make(load(ROBOTS[key].scenario)), solver)
+        for key in robots
+        for make in (oracle, unknown, estimated)
+    ]
+    # the slowest (a humanoid's) first, so that the last walk to start is a short one
+    order = sorted(range(len(specs)), key=lambda i: ROBOTS[specs[i][0]].walk is _point_mass)
+    walked = fork_map(_walk, [specs[i] for i in order], jobs)
+    replays = dict(zip(order, walked, strict=True))
+    for i, (key, _, _) in enumerate(specs):
+        exp.walks.setdefault(key, {})[CASES[i % len(CASES)]] = replays[i]
     return exp
+
+
+def _walk(spec: tuple[str, Scenario, str]) -> Any:
+    key, scenario, solver = spec
+    return ROBOTS[key].walk(scenario, solver)
 
 
 __all__ = [

@@ -60,6 +60,11 @@ class HumanoidReplay(Replay):
             position controller's IK step (mink's QP and its model update).
         fallbacks: ticks its fallback solved (the torque QP with weighted contacts).
         wall_time, cpu_time: [s] the walk loop's wall and process CPU time.
+        step_time: [s] the CPU time of one bare ``mj_step`` of this robot on its floor,
+            the mean of samples taken along the walk (its states, the load of the moment;
+            [`step_time`][slipwalk.physics.humanoid.model.step_time]), their cost not in
+            ``cpu_time``.
+        substeps: physics steps per control tick.
     """
 
     robot: str = ""
@@ -82,6 +87,8 @@ class HumanoidReplay(Replay):
     fallbacks: int = 0
     wall_time: float = 0.0  # [s]
     cpu_time: float = 0.0  # [s]
+    step_time: float = 0.0  # [s]
+    substeps: int = 1
 
     @property
     def real_time_factor(self) -> float:
@@ -93,6 +100,14 @@ class HumanoidReplay(Replay):
     def cpu_real_time_factor(self) -> float:
         """[-] the simulated time over the loop's CPU time: the factor on an idle core."""
         return float(self.t[-1]) / max(self.cpu_time, 1e-9)
+
+    @property
+    def cpu_over_physics(self) -> float:
+        """[-] the walk loop's CPU time over MuJoCo's own stepping of it (its physics steps
+        times `step_time`): what the walk costs per unit of bare physics, a figure that
+        does not move with the machine's load as the CPU time does (NaN if not measured)."""
+        physics = len(self.t) * self.substeps * self.step_time
+        return self.cpu_time / physics if physics > 0 else float("nan")
 
     @property
     def weight(self) -> float:
@@ -125,6 +140,7 @@ class HumanoidReplay(Replay):
             fallbacks=self.fallbacks,
             real_time_factor=self.real_time_factor,
             cpu_real_time_factor=self.cpu_real_time_factor,
+            cpu_over_physics=self.cpu_over_physics,
         )
         return out
 

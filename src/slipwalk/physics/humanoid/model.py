@@ -21,6 +21,7 @@ from __future__ import annotations
 import copy
 import functools
 import re
+import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -241,6 +242,23 @@ def model_mass(model: Any) -> float:
     return float(np.sum(model.body_mass))
 
 
+def step_time(model: Any, data: Any, steps: int = 20) -> float:
+    """[s] the CPU time of one bare ``mj_step`` of ``model`` from the state ``data`` (its
+    controls held), the mean over ``steps`` steps from a copy; ``data`` is left as it was.
+
+    A walk samples it along the way (its states, the machine's load of the moment): the
+    walk's CPU time over these times its physics steps is what the walk costs beyond
+    MuJoCo's own stepping, a ratio that the machine's load moves little.
+    """
+    mj = mujoco_module()
+    work = mj.MjData(model)
+    mj.mj_copyData(work, model, data)
+    start = time.process_time()
+    for _ in range(steps):
+        mj.mj_step(model, work)
+    return (time.process_time() - start) / steps
+
+
 __all__ = [
     "ACTUATORS",
     "FEET",
@@ -251,4 +269,5 @@ __all__ = [
     "com_height",
     "model_mass",
     "standing",
+    "step_time",
 ]

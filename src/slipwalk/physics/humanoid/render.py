@@ -48,12 +48,23 @@ def use_offscreen_gl() -> None:
     os.environ.setdefault("MUJOCO_GL", "egl")
 
 
+_rendered = False  # a renderer was tried in this process (a forked child's would hang)
+
+
+def rendered_here() -> bool:
+    """Whether this process has tried an OpenGL renderer: a process forked after that must
+    not render (EGL's state does not survive the fork; its first frame never comes)."""
+    return _rendered
+
+
 def renderer(model: Any, width: int, height: int) -> Any:
     """A ``mujoco.Renderer`` (height x width), or a
     [`RenderingError`][slipwalk.physics.humanoid.render.RenderingError] naming the fix."""
     mj = mujoco_module()
     model.vis.global_.offwidth = max(int(model.vis.global_.offwidth), width)
     model.vis.global_.offheight = max(int(model.vis.global_.offheight), height)
+    global _rendered
+    _rendered = True  # also when it fails: OpenGL may have been touched
     try:
         return mj.Renderer(model, height, width)
     except Exception as exc:  # the backends raise their own types (GLError, RuntimeError, ...)

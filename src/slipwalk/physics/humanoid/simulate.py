@@ -37,11 +37,12 @@ from .balance import BalanceParams
 from .controllers import CONTROL
 from .ik import IKParams
 from .measure import HumanoidReplay, Recorder
-from .model import FEET, FLOOR, Simulation, build_model, model_mass, mujoco_module
+from .model import FEET, FLOOR, Simulation, build_model, model_mass, mujoco_module, step_time
 from .robots import robot
 from .wbc import TorqueParams
 
 Frame = Callable[[Any, Any, float], None]  # (model, data, t) after each control tick
+STEP_SAMPLE = 500  # [ticks] a bare mj_step timing every this many (about 0.4 % of the CPU)
 
 
 @dataclass(frozen=True)
@@ -183,6 +184,7 @@ def walk(
     for _ in range(round(params.settle / dt)):
         tick(0, True)
     control.begin()
+    bare, sampling = [], 0.0  # bare mj_step times along the walk (cpu_over_physics)
     estimating = pattern.estimate is not None
     wall, cpu = time.perf_counter(), time.process_time()
     label = f"{scenario.name} on {desc.name} ({kind} control)"
@@ -207,6 +209,10 @@ def walk(
                 if final is not None:
                     final(model, data, float(ref.t[i]))
                 break
+            if i % STEP_SAMPLE == 0:
+                t = time.process_time()
+                bare.append(step_time(model, data))
+                sampling += time.process_time() - t
             try:
                 tick(i, False)
             except SolveError as exc:
@@ -215,11 +221,12 @@ def walk(
                 break
             if (i + 1) % 100 == 0:
                 bar.update(100)
-    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu - sampling
     return rec.result(
         pattern, controller=kind, control_time=control_time, solve_time=solve_time,
         fallbacks=control.fallbacks,
-        wall_time=wall, cpu_time=cpu,
+        wall_time=wall, cpu_time=cpu, step_time=float(np.mean(bare)) if bare else 0.0,
+        substeps=substeps,
     )  # fmt: skip
 
 

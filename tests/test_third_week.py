@@ -1,0 +1,145 @@
+"""Issue 27 ("Third week with slipwalk"): what the docs say is what a user measures, and no
+input reaches a traceback. One section per item of the issue."""
+
+import dataclasses
+import importlib.util
+import math
+
+import numpy as np
+import pytest
+
+from slipwalk.scenario import load
+
+HAVE_HUMANOID = all(importlib.util.find_spec(m) for m in ("mujoco", "mink", "cmeel"))
+humanoid = pytest.mark.skipif(not HAVE_HUMANOID, reason="needs slipwalk[humanoid]")
+
+
+# -- item 1: times and sizes ---------------------------------------------------------------
+
+
+def _short(name, duration):
+    return dataclasses.replace(load(name), name=f"{name}-short", duration=duration)
+
+
+@humanoid
+def test_humanoid_walks_in_processes_are_the_serial_walks():
+    """`reproduce --jobs` walks the humanoid experiments in forked processes: every
+    measured array is the one process's, bit for bit."""
+    from slipwalk.paper.humanoid import humanoid_experiments
+
+    scenarios = (_short("talos-s2", 0.6), _short("g1-walk", 0.6))
+    _, serial = humanoid_experiments(scenarios, ("torque",), jobs=1, progress=False)
+    _, forked = humanoid_experiments(scenarios, ("torque",), jobs=2, progress=False)
+    assert (
+        list(serial.pairs)
+        == list(forked.pairs)
+        == [
+            ("talos-s2-short", "torque"),
+            ("g1-walk-short", "torque"),
+        ]
+    )
+    for key, a in serial.pairs.items():
+        b = forked.pairs[key]
+        for (_, x), (_, y) in zip(a.replays, b.replays, strict=True):
+            assert x.robot == y.robot and len(x.t) == len(y.t) > 100
+            for field in ("com", "dcom", "dcm", "torque_usage"):
+                np.testing.assert_array_equal(getattr(x, field), getattr(y, field))
+            for side in ("right", "left"):
+                np.testing.assert_array_equal(x.force[side], y.force[side])
+                np.testing.assert_array_equal(x.feet[side], y.feet[side])
+            assert x.summary()["total_slip"] == y.summary()["total_slip"]
+
+
+@humanoid
+def test_cpu_over_physics_is_the_walk_over_bare_mujoco_stepping():
+    """The controllers table's speed figure: the walk's CPU time over MuJoCo's own
+    stepping of it, measured in the same walk; the walk does more than step."""
+    from slipwalk.paper.humanoid import talos_experiment
+
+    exp = talos_experiment(_short("talos-s2", 0.4), frames=False, progress=False)
+    for _, rep in exp.replays:
+        s = rep.summary()
+        assert rep.step_time > 0 and rep.substeps == 1
+        expected = rep.cpu_time / (len(rep.t) * rep.step_time)
+        assert s["cpu_over_physics"] == pytest.approx(expected)
+        assert math.isfinite(s["cpu_over_physics"]) and s["cpu_over_physics"] > 1.0
+
+
+# -- item 3: said, not silent -------------------------------------------------------------
+
+
+def _walk_stub(plan_ratio, mu, slip, fell=False):
+    from types import SimpleNamespace
+
+    summary = {"fell": fell, "fall_time": 1.0, "total_slip": slip, "cpu_over_physics": 20.0}
+    return SimpleNamespace(
+        plan_ratio=np.asarray(plan_ratio), mu=np.asarray(mu), summary=lambda: summary
+    )
+
+
+def test_no_expectation_of_a_blind_walk_the_floor_never_limits():
+    """Issue 27, item 3: on a floor that gives all the blind plan asks (talos-turn on 0.56)
+    'blind 10x or falls' cannot hold; the row says n/a and what the plan asked, and the
+    verdict does not count it as missed. Where the floor limits it, it is expected."""
+    from slipwalk.paper.humanoid import ControllerComparison, TalosExperiment
+
+    aware = _walk_stub([0.1, 0.12], [0.56, 0.56], 0.7e-3)
+    grippy = TalosExperiment(aware, _walk_stub([0.1, 0.14], [0.56, 0.56], 0.6e-3), 0.56)
+    assert not grippy.floor_limits and grippy.met == (True, None)
+    assert grippy.blind_note == "n/a: asks at most 0.14, 25 % of the floor's mu"
+    ok, text = grippy.verdict
+    assert ok and "nothing expected" in text
+    ice = TalosExperiment(aware, _walk_stub([0.1, 0.105], [0.56, 0.07], 0.6e-3), 0.07)
+    assert ice.floor_limits and ice.met == (True, False)
+    cmp = ControllerComparison({("talos-turn", "torque"): grippy, ("talos-s2", "torque"): ice})
+    ok, text = cmp.verdict
+    assert not ok and "missed on talos-s2 (torque: blind)" in text
+    assert "talos-turn (" not in text and "nothing is expected on talos-turn" in text
+    rows = {r["scenario"]: r for r in cmp.table_rows()}
+    assert rows["talos-turn"]["blind_met"] == grippy.blind_note
+    assert rows["talos-s2"]["blind_met"] is False
+
+
+def _g1_sideways(tmp_path=None, **weights):
+    from slipwalk.scenario import parse
+
+    d = load("g1-walk").to_dict()
+    d["duration"] = 6.0
+    d["weights"] = dict(d["weights"], **weights)
+    d["mpc"] = dict(d.get("mpc", {}), velocity_tracking="stride")
+    d["command"] = [{"t": 0.0, "vx": 0.0, "vy": 0.1, "wz": 0.0}]
+    d["friction"] = dict(d["friction"], schedule=[{"t": 0.0, "mu": 0.56}])
+    return parse(d)
+
+
+def test_a_walk_short_of_its_command_names_the_weight_that_prices_it():
+    """Issue 27 item 3 and issue 28 item 3 (one check for both): G1 sideways with
+    g1-walk's delta 50 barely moves; the warning names delta and what delta = 0 reaches."""
+    from slipwalk.scenario import simulate
+    from slipwalk.scenario.shortfall import TRACKED, shortfalls, warning
+
+    run = simulate(_g1_sideways())
+    (short,) = shortfalls(run)
+    assert short.axis == "vy" and short.asked == 0.1 and short.reached < 0.02
+    # delta prices nearly all of it (0.089 without it); gamma's ZMP pull the last 1 %
+    assert short.causes[0] == "delta" and short.without >= TRACKED * 0.1
+    assert short.alone > 0.8 * 0.1 if len(short.causes) > 1 else short.causes == ("delta",)
+    text = warning(run)
+    assert "sideways (vy) reaches" in text and "[weights] delta = 50" in text
+    assert f"the same walk reaches {short.without:.3g} m/s" in text
+    assert shortfalls(simulate(_g1_sideways(delta=0.0, gamma=0.0))) == []  # tracks: no word
+
+
+def test_run_prints_the_shortfall_once_and_a_tracked_walk_nothing(tmp_path, capsys):
+    from slipwalk.cli import main
+    from slipwalk.scenario.writer import dumps
+
+    path = tmp_path / "g1-side.toml"
+    path.write_text(dumps(_g1_sideways()), encoding="utf-8")
+    assert main(["run", str(path), "--out", str(tmp_path / "a"), "--no-figure"]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert [line for line in err if "does not reach its command" in line] == [
+        next(line for line in err if line.startswith("slipwalk: warning: g1-walk does not"))
+    ]
+    assert main(["run", "paper-s1-beta", "--out", str(tmp_path / "b"), "--no-figure"]) == 0
+    assert "does not reach" not in capsys.readouterr().err
