@@ -9,6 +9,11 @@ theme:
   features:
     - navigation.sections
     - content.code.copy
+hooks:
+  - mkdocs_hooks.py  # MathJax from the installed package into the site
+extra_javascript:
+  - javascripts/mathjax.js
+  - javascripts/mathjax/tex-svg.js
 markdown_extensions:
   - admonition
   - tables

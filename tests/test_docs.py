@@ -12,8 +12,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
-def site(tmp_path_factory):
-    """The documentation site, built once in MkDocs strict mode."""
+def built(tmp_path_factory):
+    """The documentation site, built once in MkDocs strict mode, and its build's log."""
     pytest.importorskip("mkdocs")
     pytest.importorskip("mkdocstrings")
     out = tmp_path_factory.mktemp("docs") / "site"
@@ -23,7 +23,17 @@ def site(tmp_path_factory):
         cwd=ROOT, capture_output=True, text=True, timeout=600, env=env,
     )  # fmt: skip
     assert done.returncode == 0, done.stdout + done.stderr
-    return out
+    return out, done.stdout + done.stderr
+
+
+@pytest.fixture(scope="module")
+def site(built):
+    return built[0]
+
+
+@pytest.fixture(scope="module")
+def site_log(built):
+    return built[1]
 
 
 def test_docs_build_strict(site):
@@ -96,3 +106,100 @@ def test_toml_examples_in_the_docs_load():
     assert blocks
     for block in blocks:
         parse(tomllib.loads(block))
+
+
+class _Visible:
+    """The text of an HTML page a reader sees before any script runs (outside ``script``,
+    ``style``, ``code`` and ``pre``), the formulas (``arithmatex`` elements) apart, and the
+    scripts the page loads."""
+
+    SKIP = {"script", "style", "code", "pre", "textarea"}
+    VOID = {"br", "img", "hr", "meta", "link", "input", "source", "wbr", "col", "area"}
+
+    def __init__(self, html: str) -> None:
+        from html.parser import HTMLParser
+
+        self.text, self.math, self.scripts = [], [], []
+        stack: list[tuple[str, bool, bool]] = []  # tag, skipped, inside a formula
+
+        outer = self
+
+        class Parser(HTMLParser):
+            def handle_starttag(self, tag, attrs):
+                a = dict(attrs)
+                if tag == "script" and a.get("src"):
+                    outer.scripts.append(a["src"])
+                if tag in _Visible.VOID:
+                    return
+                skip = (stack[-1][1] if stack else False) or tag in _Visible.SKIP
+                math = (stack[-1][2] if stack else False) or "arithmatex" in (
+                    a.get("class") or ""
+                ).split()
+                stack.append((tag, skip, math))
+
+            def handle_endtag(self, tag):
+                while stack:
+                    if stack.pop()[0] == tag:
+                        break
+
+            def handle_data(self, data):
+                if stack and stack[-1][1]:
+                    return
+                (outer.math if stack and stack[-1][2] else outer.text).append(data)
+
+        Parser(convert_charrefs=True).feed(html)
+
+
+def test_every_formula_is_typeset_by_a_local_mathjax(site):
+    """Issue 27, item 2: no page shows raw LaTeX (``\\[`` or ``\\(``) in its text: every
+    formula is an arithmatex element, and every page with one loads MathJax's configuration
+    and MathJax itself from a file of the site (no network when the page is read)."""
+    from urllib.parse import urljoin
+
+    raw, pages_with_math = [], 0
+    for page in sorted(site.rglob("*.html")):
+        seen = _Visible(page.read_text(encoding="utf-8"))
+        text = "".join(seen.text)
+        for mark in ("\\[", "\\("):
+            if mark in text:
+                i = text.index(mark)
+                raw.append(f"{page.relative_to(site)}: ...{text[max(0, i - 40) : i + 40]}...")
+        if not seen.math:
+            continue
+        pages_with_math += 1
+        rel = page.relative_to(site).as_posix()
+        local = {urljoin(rel, s) for s in seen.scripts if "://" not in s}
+        assert "javascripts/mathjax.js" in local, rel
+        assert "javascripts/mathjax/tex-svg.js" in local, rel
+        assert all("://" not in s for s in seen.scripts), (rel, seen.scripts)
+        formulas = "".join(seen.math)
+        assert formulas.count("\\[") == formulas.count("\\]"), rel
+    assert not raw, raw[:10]
+    assert pages_with_math >= 1  # the humanoid guide's DCM law and IK problem
+    mathjax = (site / "javascripts" / "mathjax" / "tex-svg.js").read_text(encoding="utf-8")
+    assert "MathJax" in mathjax and len(mathjax) > 1_000_000  # MathJax 3's own build
+    config = (site / "javascripts" / "mathjax.js").read_text(encoding="utf-8")
+    assert 'processHtmlClass: "arithmatex"' in config and '["\\\\(", "\\\\)"]' in config
+
+
+def test_raw_latex_in_a_page_is_caught():
+    """The check above fails where a formula is not typeset: outside an arithmatex span."""
+    page = '<p>the law \\[\\xi = c\\] here</p><div class="arithmatex">\\[x\\]</div>'
+    seen = _Visible(page)
+    assert "\\[" in "".join(seen.text) and "".join(seen.math) == "\\[x\\]"
+    assert "\\[" not in "".join(_Visible("<pre><code>\\[x\\]</code></pre>").text)
+
+
+def test_the_docs_extra_formats_signatures():
+    """The docs extra brings what mkdocstrings formats signatures with (ruff or black);
+    without it the build logs 'Formatting signatures requires either Black or Ruff'."""
+    import tomllib
+
+    extra = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    docs = " ".join(extra["optional-dependencies"]["docs"])
+    assert "ruff" in docs or "black" in docs
+    assert "django-static-mathjax" in docs  # the site's MathJax (mkdocs_hooks.py)
+
+
+def test_the_build_says_nothing_of_black_or_ruff(site_log):
+    assert "Formatting signatures requires" not in site_log
