@@ -16,17 +16,28 @@ FIGURES = ("fig3", "fig4", "fig5", "fig6", "fig7")
 HAVE_MUJOCO = importlib.util.find_spec("mujoco") is not None
 
 
+STDERR: dict[str, str] = {}  # what the fixture's reproduce printed on stderr
+
+
 @pytest.fixture(scope="module")
 def reproduced(tmp_path_factory):
-    """One `slipwalk reproduce` through the command line, with a README to update."""
+    """One `slipwalk reproduce` through the command line, with a README to update, its
+    stderr a pipe (kept in STDERR)."""
+    import contextlib
+    import io
+
     root = tmp_path_factory.mktemp("repro")
     readme = root / "README.md"
     readme.write_text(
-        f"# title\n\nintro\n\n{reproduce.README_START}\nold table\n{reproduce.README_END}\n\nrest\n"
+        f"# title\n\nintro\n\n{reproduce.TIMES_START}\nold times\n{reproduce.TIMES_END}\n\n"
+        f"{reproduce.README_START}\nold table\n{reproduce.README_END}\n\nrest\n"
     )
     out = root / "results"
+    err = io.StringIO()
     # the Talos walks are tested in test_humanoid.py
-    code = main(["reproduce", "--out", str(out), "--readme", str(readme), "--no-humanoid"])
+    with contextlib.redirect_stderr(err):
+        code = main(["reproduce", "--out", str(out), "--readme", str(readme), "--no-humanoid"])
+    STDERR["text"] = err.getvalue()
     return code, out, readme
 
 
@@ -207,3 +218,36 @@ def test_report_holds_the_unknown_floor_experiment(reproduced):
     assert rows[0].startswith("robot,walk,total_slip_mm") and len(rows) == 4
     assert "**Unknown floor?**" in readme.read_text()
     assert (readme.parent / "docs" / "figures" / "unknown-floor.png").exists()
+
+
+def test_in_a_pipe_each_stage_says_itself(reproduced):
+    """Issue 27, item 8: in a pipe (no progress bar) reproduce prints a line as each
+    stage starts, instead of minutes of silence."""
+    lines = [x for x in STDERR["text"].splitlines() if x.startswith("slipwalk reproduce: ")]
+    assert lines[0].startswith("slipwalk reproduce: running the 8 paper scenarios")
+    assert any("drawing" in x and "figures" in x for x in lines)
+    assert lines[-1] == "slipwalk reproduce: writing the report ..."
+    assert len(lines) >= 3 + 3 * HAVE_MUJOCO
+
+
+def test_report_gives_cpu_and_wall_time_of_each_stage(reproduced):
+    """Issue 27, items 1 and 4: the report says what each stage cost in CPU and in wall
+    time; its intro gives the runs' own times, not the whole reproduce's as theirs."""
+    _, out, readme = reproduced
+    md = (out / "report.md").read_text()
+    loops = [
+        json.loads((out / n / "summary.json").read_text())["metrics"]["wall_time_s"]
+        for n in claims.SCENARIOS
+    ]
+    assert f"8 paper runs (their closed loops {min(loops):.2f} to {max(loops):.2f} s each)" in md
+    assert "s in all" not in md.split("## Parameters")[0]
+    time = md.split("\n## Time\n")[1].split("\n## ")[0]
+    rows = [r for r in time.splitlines() if r.startswith("| ") and "---" not in r][1:]
+    assert rows[0].startswith("| running the 8 paper scenarios and ")
+    assert rows[-1].startswith("| in all |") and len(rows) >= 3
+    cpu = [float(r.split("|")[2]) for r in rows[:-1]]
+    assert float(rows[-1].split("|")[2]) == pytest.approx(sum(cpu), abs=0.1 * len(cpu))
+    text = readme.read_text()
+    times = text.split(reproduce.TIMES_START)[1].split(reproduce.TIMES_END)[0]
+    assert "old times" not in times and "s of CPU time without the Talos and G1 walks" in times
+    assert "more on a loaded machine" in times

@@ -50,14 +50,20 @@ def test_humanoid_walks_in_processes_are_the_serial_walks():
             assert x.summary()["total_slip"] == y.summary()["total_slip"]
 
 
-@humanoid
-def test_cpu_over_physics_is_the_walk_over_bare_mujoco_stepping():
-    """The controllers table's speed figure: the walk's CPU time over MuJoCo's own
-    stepping of it, measured in the same walk; the walk does more than step."""
+@pytest.fixture(scope="module")
+def talos_short():
+    """talos-s2's first 0.6 s walked both ways (the torque controller)."""
+    if not HAVE_HUMANOID:
+        pytest.skip("needs slipwalk[humanoid]")
     from slipwalk.paper.humanoid import talos_experiment
 
-    exp = talos_experiment(_short("talos-s2", 0.4), frames=False, progress=False)
-    for _, rep in exp.replays:
+    return talos_experiment(_short("talos-s2", 0.6), frames=False, progress=False)
+
+
+def test_cpu_over_physics_is_the_walk_over_bare_mujoco_stepping(talos_short):
+    """The controllers table's speed figure: the walk's CPU time over MuJoCo's own
+    stepping of it, measured in the same walk; the walk does more than step."""
+    for _, rep in talos_short.replays:
         s = rep.summary()
         assert rep.step_time > 0 and rep.substeps == 1
         expected = rep.cpu_time / (len(rep.t) * rep.step_time)
@@ -143,3 +149,42 @@ def test_run_prints_the_shortfall_once_and_a_tracked_walk_nothing(tmp_path, caps
     ]
     assert main(["run", "paper-s1-beta", "--out", str(tmp_path / "b"), "--no-figure"]) == 0
     assert "does not reach" not in capsys.readouterr().err
+
+
+# -- item 4: numbers that add up ----------------------------------------------------------
+
+
+def test_slip_per_tick_adds_up_to_the_total_slip_of_a_humanoid(talos_short):
+    """Issue 27, item 4: validate's "slip before/after the detection" is split from the
+    per-tick slip; a humanoid's counts only loaded soles, as its total slip does."""
+    for _, rep in talos_short.replays:
+        per_tick = rep.slip_per_tick()
+        assert per_tick.shape == rep.t.shape and per_tick.sum() > 0
+        assert per_tick.sum() == pytest.approx(rep.summary()["total_slip"], rel=1e-12)
+
+
+def test_validate_estimate_line_adds_up(tmp_path, capsys):
+    """The point-mass biped on unannounced ice, estimated on line: the line's before and
+    after sum to the total slip it names, which is validation.json's."""
+    import json
+    import re
+
+    from slipwalk.cli import main
+    from slipwalk.scenario.writer import dumps
+
+    pytest.importorskip("mujoco")
+    path = tmp_path / "ice.toml"
+    path.write_text(dumps(dataclasses.replace(load("unknown-ice"), duration=6.0)), "utf-8")
+    out = tmp_path / "v"
+    assert main(["validate", str(path), "--out", str(out), "--no-figure"]) == 0
+    line = next(x for x in capsys.readouterr().out.splitlines() if "estimate:" in x)
+    total, before, after = map(
+        float,
+        re.search(
+            r"total slip ([\d.]+) mm, ([\d.]+) mm before .* ([\d.]+) mm after", line
+        ).groups(),
+    )
+    assert before + after == pytest.approx(total, abs=2e-3)  # rounded to 1 µm each
+    v = json.loads((out / "validation.json").read_text())
+    assert total == pytest.approx(1e3 * v["summary"]["total_slip"], abs=1e-3)
+    assert "detected at" in line and "no slip measured" not in line

@@ -175,21 +175,34 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _estimate_line(rep) -> str:
-    """One line on what the friction estimator did."""
-    from ..physics.estimate import summary
+    """One line on what the friction estimator did, its numbers adding up to the walk's
+    (the slip before and after the detection sum to the total slip)."""
+    from ..physics.estimate import TRUE_SLIP_DISTANCE, TRUE_SLIP_SPEED, summary
     from ..physics.replay import contacts
 
     e = summary(rep.estimate, rep, contacts(rep.run))
-    if not e["slips_detected"]:
-        return (
-            f"  estimate: no slip detected; last mu_estimate {e['final_mu_estimate']:.3g} "
-            "(validation.json: estimation)"
-        )
     t = e["first_slip"]
-    first = "no slip measured" if math.isnan(t) else f"first slip at {t:.3f} s"
+    truth = (
+        f"a loaded sole above {1e3 * TRUE_SLIP_SPEED:g} mm/s for more than "
+        f"{1e3 * TRUE_SLIP_DISTANCE:g} mm"
+    )
+    last = f"last mu_estimate {e['final_mu_estimate']:.3g} (validation.json: estimation)"
+    if not e["slips_detected"]:
+        seen = (
+            f"though the simulator measured one from {t:.3f} s ({truth})"
+            if not math.isnan(t)
+            else f"none measured either ({truth})"
+        )
+        return f"  estimate: no slip detected, {seen}; {last}"
+    n = e["slips_detected"]
+    first = (
+        f"first slip at {t:.3f} s ({truth}), detected at {e['detected']:.3f} s"
+        if not math.isnan(t)
+        else f"a slip detected at {e['detected']:.3f} s where the simulator measured none ({truth})"
+    )
     return (
-        f"  estimate: {first}, detected at {e['detected']:.3f} s; slip "
-        f"{1e3 * e['slip_before_detection']:.3f} mm before, "
-        f"{1e3 * e['slip_after_detection']:.3f} mm after; {e['slips_detected']} slip{'s' if e['slips_detected'] != 1 else ''} "
-        f"detected; last mu_estimate {e['final_mu_estimate']:.3g} (validation.json: estimation)"
+        f"  estimate: {first}; of the total slip {1e3 * rep.summary()['total_slip']:.3f} mm, "
+        f"{1e3 * e['slip_before_detection']:.3f} mm before the detection and "
+        f"{1e3 * e['slip_after_detection']:.3f} mm after; {n} slip{'s' if n != 1 else ''} "
+        f"detected in all; {last}"
     )

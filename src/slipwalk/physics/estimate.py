@@ -200,12 +200,13 @@ def summary(estimate: OnlineEstimate, rep: Any, windows) -> dict[str, Any]:
     """``validation.json``'s ``estimation``: when the first slip happened and when it was
     detected [s], the delay, the slip before and after the detection [m], the slips
     detected, the last ``mu_estimate`` and the final estimate per floor region
-    ([`regions`][slipwalk.physics.estimate.regions])."""
+    ([`regions`][slipwalk.physics.estimate.regions]). The slip before and after add up to
+    the walk's total slip (``rep.slip_per_tick()``, counted as its steps count it)."""
     slips = estimate.estimator.slips
     t = rep.t
     first = first_true_slip(t, rep.feet, rep.force, windows, estimate.estimator.min_force)
     detected = slips[0].t if slips else math.nan
-    per_tick = tick_slip(t, rep.feet, windows)
+    per_tick = rep.slip_per_tick()  # as the walk's total slip counts it: they add up
     before = float(per_tick[t <= detected + 1e-9].sum()) if slips else float(per_tick.sum())
     cols = rep.sample_columns()
     return {

@@ -216,6 +216,13 @@ class Replay:
         out[loaded] = np.hypot(f[loaded, 0], f[loaded, 1]) / f[loaded, 2]
         return out
 
+    def slip_per_tick(self) -> np.ndarray:
+        """(n,) [m] how far the feet on the floor slid into each tick, counted as `steps`
+        counts slip (a foot's path inside its contact window): sums to ``total_slip``."""
+        from .estimate import tick_slip
+
+        return tick_slip(self.t, self.feet, contacts(self.run))
+
     def steady_ratio(self) -> np.ndarray:
         """(n, 2) ratio of (right, left) while that foot is on the floor, outside the
         touch-down impact windows; NaN elsewhere (what ``max_ratio`` is taken over)."""

@@ -114,6 +114,19 @@ class HumanoidReplay(Replay):
         """[N] the simulated robot's weight (what "loaded" is a share of)."""
         return self.mass * GRAVITY if self.mass > 0 else super().weight
 
+    def slip_per_tick(self) -> np.ndarray:
+        """(n,) [m] how far the loaded soles slid into each tick, counted as `steps` counts
+        slip (a sole's move between two ticks of its contact window on which it carries
+        at least ``min_load`` of the weight): sums to ``total_slip``."""
+        out = np.zeros(len(self.t))
+        eps, load = 1e-9, self.params.min_load * self.weight
+        for _, side, t_on, t_off in contacts(self.run):
+            inside = (self.t >= t_on - eps) & (self.t <= t_off + eps)
+            loaded = inside & (self.force[side][:, 2] > load)
+            moved = np.hypot(*np.diff(self.feet[side][:, :2], axis=0).T)
+            out[1:] += np.where(loaded[1:] & loaded[:-1], moved, 0.0)
+        return out
+
     @property
     def dcm_error(self) -> np.ndarray:
         """(n,) [m] horizontal distance between measured and planned DCM."""
