@@ -203,3 +203,73 @@ def test_the_docs_extra_formats_signatures():
 
 def test_the_build_says_nothing_of_black_or_ruff(site_log):
     assert "Formatting signatures requires" not in site_log
+
+
+def _documented(site) -> dict[int, list[str]]:
+    """Every class and function of the API reference: id(object) -> the anchors that
+    document it."""
+    import importlib
+    import inspect
+    import re
+
+    out: dict[int, list[str]] = {}
+    for page in sorted((site / "reference").rglob("*.html")):
+        text = page.read_text(encoding="utf-8")
+        for anchor in re.findall(r'<h[2-6] id="(slipwalk(?:\.\w+)+)"', text):
+            parts = anchor.split(".")
+            obj = None
+            for i in range(len(parts), 0, -1):  # the longest importable module
+                try:
+                    obj = importlib.import_module(".".join(parts[:i]))
+                except ImportError:
+                    continue
+                for name in parts[i:]:
+                    obj = getattr(obj, name, None)
+                break
+            if inspect.isclass(obj) or inspect.isfunction(obj):
+                out.setdefault(id(obj), []).append(anchor)
+    return out
+
+
+def test_each_object_is_documented_once(site):
+    """Issue 27, item 5: a class the package re-exports is documented where it is defined,
+    not again under the package (`slipwalk.mpc.WalkingMPC` and
+    `slipwalk.mpc.controller.WalkingMPC`)."""
+    seen = _documented(site)
+    twice = [anchors for anchors in seen.values() if len(anchors) > 1]
+    assert not twice, twice[:10]
+    assert len(seen) > 200
+
+
+def test_the_api_reference_lists_every_module():
+    """Each reference page lists its package's modules and own members (the packages'
+    re-exports are left out, so nothing is documented twice): a new module is added here."""
+    import ast
+    import re
+
+    src = ROOT / "src" / "slipwalk"
+    listed: dict[str, set[str]] = {}
+    for page in (ROOT / "docs" / "reference").glob("*.md"):
+        text = page.read_text(encoding="utf-8")
+        for name, options in re.findall(r"^::: (\S+)\n((?:    .*\n)*)", text, re.M):
+            m = re.search(r"members: \[(.*)\]", options)
+            listed[name] = set(m.group(1).split(", ")) if m else set()
+    for init in sorted(src.rglob("__init__.py")):
+        package = ".".join(init.parent.relative_to(src.parent).parts)
+        if package == "slipwalk":
+            continue
+        tree = ast.parse(init.read_text(encoding="utf-8"))
+        own = {
+            getattr(t, "id", "")
+            for node in tree.body
+            if isinstance(node, (ast.Assign, ast.AnnAssign))
+            for t in (node.targets if isinstance(node, ast.Assign) else [node.target])
+        } | {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+        subs = {
+            p.stem
+            for p in init.parent.iterdir()
+            if p.suffix == ".py" and not p.name.startswith("_")
+        }
+        expected = {n for n in own | subs if n and not n.startswith("_")}
+        assert package in listed, f"{package}: no '::: {package}' in docs/reference"
+        assert listed[package] == expected, (package, sorted(expected ^ listed[package]))

@@ -4,12 +4,14 @@ input reaches a traceback. One section per item of the issue."""
 import dataclasses
 import importlib.util
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from slipwalk.scenario import load
 
+ROOT = Path(__file__).resolve().parents[1]
 HAVE_HUMANOID = all(importlib.util.find_spec(m) for m in ("mujoco", "mink", "cmeel"))
 humanoid = pytest.mark.skipif(not HAVE_HUMANOID, reason="needs slipwalk[humanoid]")
 
@@ -188,3 +190,97 @@ def test_validate_estimate_line_adds_up(tmp_path, capsys):
     v = json.loads((out / "validation.json").read_text())
     assert total == pytest.approx(1e3 * v["summary"]["total_slip"], abs=1e-3)
     assert "detected at" in line and "no slip measured" not in line
+
+
+# -- item 5: the docs say what the tool does ---------------------------------------------
+
+
+def _subcommands():
+    import argparse
+
+    from slipwalk.cli import parser
+
+    sub = next(a for a in parser()._actions if isinstance(a, argparse._SubParsersAction))
+    return sub.choices
+
+
+def test_every_subcommand_has_a_description():
+    missing = [name for name, p in _subcommands().items() if not p.description]
+    assert not missing
+
+
+@pytest.mark.parametrize(
+    "command,guide",
+    [("bench", "bench"), ("export-c", "export"), ("reproduce", "reproduce"), ("stress", "stress")],
+)
+def test_a_guides_synopsis_lists_every_option(command, guide):
+    """Issue 27, item 5: the synopsis at the top of a guide names every option of its
+    subcommand (``bench``'s lacked --no-humanoid and --no-sweep)."""
+    import re
+
+    text = (ROOT / "docs" / "guide" / f"{guide}.md").read_text()
+    synopsis = re.search(r"```bash\n(.*?)```", text, re.S).group(1)
+    assert synopsis.startswith(f"slipwalk {command}")
+    shown = set(re.findall(r"--[a-z][a-z-]*", synopsis))
+    p = _subcommands()[command]
+    options = {o for a in p._actions for o in a.option_strings if o.startswith("--")}
+    assert options - {"--help"} <= shown, sorted(options - {"--help"} - shown)
+
+
+def test_export_c_help_names_what_is_not_exported(capsys):
+    from slipwalk.cli import main
+
+    with pytest.raises(SystemExit):
+        main(["export-c", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    for what in ("turning", "stride tracking", "adaptive step timing", "friction patches",
+                 "online estimation"):  # fmt: skip
+        assert what in text, what
+
+
+def test_adaptive_timing_refusal_names_which_of_the_five(tmp_path):
+    """The refusal says which of the five things that keep the fixed timing the file has."""
+    from slipwalk.errors import ParameterError
+    from slipwalk.scenario import simulate
+
+    s = load("unknown-ice")
+    s = dataclasses.replace(s, params=dataclasses.replace(s.params, step_timing="adaptive"))
+    with pytest.raises(ParameterError, match="mpc.step_timing") as e:
+        simulate(s)
+    assert "it estimates the floor on line" in str(e.value)
+    assert "turns" not in str(e.value).split("(adaptive")[0]
+    guide = (ROOT / "docs" / "guide" / "step-timing.md").read_text()
+    assert "online estimation" in guide and "which of the five" in guide
+
+
+def test_export_of_estimation_or_patches_says_mu_is_the_callers(tmp_path, recwarn):
+    """Issue 27, item 3: export-c of a scenario that estimates or has patches succeeds and
+    says the estimate and the patches' friction are the caller's mu input; a refused export
+    (stride tracking) warns of nothing before it refuses."""
+    from slipwalk.errors import ParameterError, SlipwalkWarning
+    from slipwalk.export import export_c
+
+    export_c("unknown-ice", tmp_path / "a")
+    export_c("slippery-patch", tmp_path / "b")
+    said = [str(w.message) for w in recwarn if issubclass(w.category, SlipwalkWarning)]
+    assert any("unknown-ice estimates the floor on line" in t and "the estimate is the "
+               "caller's to give" in t for t in said)  # fmt: skip
+    assert any("slippery-patch has friction patches" in t and "caller's" in t for t in said)
+    recwarn.clear()
+    with pytest.raises(ParameterError, match="velocity_tracking"):
+        export_c("circle-grippy", tmp_path / "c")
+    assert not [w for w in recwarn if issubclass(w.category, SlipwalkWarning)]
+
+
+def test_the_docs_index_links_every_guide():
+    """Issue 27, item 5: the docs' home page links every guide of the site's nav."""
+    import re
+
+    nav = re.findall(r"(guide/[a-z-]+\.md)", (ROOT / "mkdocs.yml").read_text())
+    index = (ROOT / "docs" / "index.md").read_text()
+    guides = sorted(
+        p.relative_to(ROOT / "docs").as_posix() for p in (ROOT / "docs/guide").glob("*.md")
+    )
+    assert sorted(nav) == guides
+    missing = [g for g in guides if f"]({g})" not in index]
+    assert not missing

@@ -74,7 +74,7 @@ class SolveError(SlipwalkError, RuntimeError):
     Attributes:
         status: the solver's own status name (``infeasible``, ...).
         problem: the [`slipwalk.mpc.qp.QP`][slipwalk.mpc.qp.QP] that failed, for post-mortem.
-        solution: the raw [`slipwalk.solvers.QPSolution`][slipwalk.solvers.QPSolution], if any.
+        solution: the raw [`slipwalk.solvers.QPSolution`][slipwalk.solvers.base.QPSolution], if any.
         violations: the worst constraint violations found, if the check failed.
     """
 

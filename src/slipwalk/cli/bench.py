@@ -14,6 +14,13 @@ def add(sub) -> None:
         "bench",
         help="time what a controller pays per tick (plan(), the README loop, the internal loop, "
         "the solver, a plain assembly, the exported C core) and the horizon scaling",
+        description="Time what a controller pays per MPC tick, every path on the same ticks "
+        "and interleaved repeat by repeat in one run: the public plan(), the README's "
+        "receding-horizon loop, simulate's internal loop, the solver call, a plain per-tick "
+        "assembly and the exported C core; then the horizon scaling, a sweep serial and on "
+        "2 workers, and a Talos walk with each whole-body controller (each skipped by its "
+        "--no- option). Prints the tables; --json writes them. Timings are never a pass or "
+        "fail: exit status 0 (docs/guide/bench.md).",
     )
     s.add_argument(
         "scenarios", nargs="*", help="scenario files or bundled names (default: paper ones)"

@@ -15,8 +15,10 @@ def add(sub) -> None:
         description="Write the fixed-timing walking MPC of SCENARIO (its robot, gait, weights, "
         "friction cone and MPC settings baked in) as a self-contained C99 library: "
         "slipwalk_mpc.h, its sources, DAQP's sources and a Makefile whose default target "
-        "builds libslipwalk_mpc.a with cc. Turning, footstep plans and stride tracking are "
-        "not exported (docs/guide/export.md).",
+        "builds libslipwalk_mpc.a with cc. Not exported (docs/guide/export.md): turning and "
+        "footstep plans (a warning; the C core rejects a tick with a yaw), stride tracking "
+        "and adaptive step timing (refused), friction patches and online estimation (a "
+        "warning: the C MPC takes mu as its input).",
     )
     add_scenario(s)
     add_out_dir(s)

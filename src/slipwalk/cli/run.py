@@ -27,7 +27,16 @@ ESTIMATE_NOTE = (
 
 def add(sub) -> None:
     """Register ``run`` on the subparsers ``sub``."""
-    s = sub.add_parser("run", help="simulate one scenario in closed loop and write its files")
+    s = sub.add_parser(
+        "run",
+        help="simulate one scenario in closed loop and write its files",
+        description="Simulate SCENARIO in closed loop on the LIPM (the MPC re-planning every "
+        "sample), print a summary and write trajectory.csv, footsteps.csv, summary.json and "
+        "overview.png into --out; with --rate, also control-rate references (control.npz, "
+        "control.csv) for a whole-body controller. A walk that reaches less than 90 %% of its "
+        "command says so, naming what holds it back. Exit status 0, or 1 when plans were "
+        "degraded (unless --allow-degraded).",
+    )
     add_scenario(s)
     add_out_dir(s)
     add_solver(s)

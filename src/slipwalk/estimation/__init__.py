@@ -2,9 +2,9 @@
 
 Pure (numpy only) and testable on synthetic contact data; the physics loops
 ([`slipwalk.physics`][slipwalk.physics]) and the LIPM's slip model feed it one
-[`SoleReading`][slipwalk.estimation.SoleReading] per sole per tick, and the MPC and the
+[`SoleReading`][slipwalk.estimation.estimator.SoleReading] per sole per tick, and the MPC and the
 controllers' friction cones read
-[`FrictionEstimator.value`][slipwalk.estimation.FrictionEstimator.value]. The model and the
+[`FrictionEstimator.value`][slipwalk.estimation.estimator.FrictionEstimator.value]. The model and the
 slip detection rule are in ``docs/guide/estimation.md``.
 
 Imports the bottom layer only (errors, params).

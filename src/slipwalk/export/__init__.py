@@ -50,15 +50,43 @@ def export_c(source: str | Path | Scenario | MPCParams, out: str | Path,
     scenario = source if isinstance(source, Scenario) else load(source)
     if not isinstance(scenario, Scenario):
         raise ParameterError("source", source, "a scenario name or file, a Scenario or MPCParams")
+    check_exportable(scenario.params)  # refused before any warning on what is exported
+    for text in export_notes(scenario):
+        warnings.warn(text, SlipwalkWarning, stacklevel=2)
+    return _write(scenario.params, out, force, scenario.name)
+
+
+def export_notes(scenario: Scenario) -> list[str]:
+    """What an export of ``scenario`` leaves to its caller, one sentence each: its turning
+    (the C core rejects a tick with a yaw or a yaw rate), and its friction patches and
+    online estimate (the C MPC takes ``mu`` per horizon sample as its input)."""
+    out = []
     if scenario.turning or scenario.footsteps or scenario.start.yaw != 0.0:
-        warnings.warn(
+        out.append(
             f"scenario {scenario.name} turns, starts at a yaw or follows a footstep plan: only "
             "its settings are exported, and the C core rejects a tick with a yaw or a yaw "
-            "rate (SW_E_TURNING)",
-            SlipwalkWarning,
-            stacklevel=2,
+            "rate (SW_E_TURNING)"
         )
-    return _write(scenario.params, out, force, scenario.name)
+    told = [
+        (what, given)
+        for what, given, has in (
+            ('estimates the floor on line ([friction] estimate = "online")', "the estimate",
+             scenario.estimation.online),
+            ("has friction patches ([[friction.patch]])",
+             "the patches' friction under the planned footsteps", bool(scenario.terrain)),
+        )
+        if has
+    ]  # fmt: skip
+    if told:
+        which = "neither is" if len(told) > 1 else "that is not"
+        given = " and ".join(g for _, g in told)
+        out.append(
+            f"scenario {scenario.name} {' and '.join(w for w, _ in told)}: {which} exported; "
+            "the C MPC plans with the mu it is given each tick (sw_mpc_plan's mu, one per "
+            f"horizon sample), so {given} {'are' if len(told) > 1 else 'is'} the caller's to "
+            "give (docs/guide/export.md)"
+        )
+    return out
 
 
 __all__ = [
@@ -72,6 +100,7 @@ __all__ = [
     "check_exportable",
     "compiler",
     "export_c",
+    "export_notes",
     "program",
     "reference_walk",
     "run",

@@ -41,7 +41,7 @@ class OnlineEstimate:
         mass: [kg] the simulated robot's mass.
 
     Attributes:
-        estimator: the [`FrictionEstimator`][slipwalk.estimation.FrictionEstimator].
+        estimator: the [`FrictionEstimator`][slipwalk.estimation.estimator.FrictionEstimator].
         lower, upper: side -> (n,) [-] the bounds under that sole at each tick (NaN
             before its first reading).
         value: side -> (n,) [-] what the cones assumed under that sole at each tick.

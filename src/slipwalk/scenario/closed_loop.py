@@ -143,6 +143,25 @@ class Run:
         return pd.DataFrame(self.samples)
 
 
+def fixed_timing_reasons(
+    scenario: Scenario, support: SupportState | None = None, estimated: object = None
+) -> list[str]:
+    """Why ``scenario`` keeps the fixed step timing, in words (empty: it may adapt it):
+    the five things adaptive timing does not plan (issue 27, item 5)."""
+    out = []
+    if scenario.start.yaw != 0.0 or scenario.command.turns or (support and support.turned):
+        out.append("turns (a start yaw or a yaw rate wz)")
+    if scenario.footsteps:
+        out.append("follows a footstep plan ([[footstep]])")
+    if scenario.params.velocity_tracking != "sample":
+        out.append("tracks its velocity per stride ([mpc] velocity_tracking)")
+    if scenario.terrain:
+        out.append("has friction patches ([[friction.patch]])")
+    if estimated is not None or scenario.estimation.online:
+        out.append('estimates the floor on line ([friction] estimate = "online")')
+    return out
+
+
 class Walker:
     """The MPC side of a closed loop, one sample at a time.
 
@@ -210,9 +229,10 @@ class Walker:
             raise ParameterError(
                 "mpc.step_timing",
                 params.step_timing,
-                "'fixed' for a run that turns, follows a footstep plan, has friction patches "
-                "or estimates the floor on line (adaptive step timing plans the axis-aligned "
-                "MPC on a known floor only)",
+                f"'fixed' for this run: it {' and '.join(fixed_timing_reasons(scenario, support, friction))} "
+                "(adaptive step timing plans the axis-aligned MPC on a known floor only: "
+                "no turning, footstep plan, stride tracking, friction patches or online "
+                "estimation)",
             )
         self.mu_plan = scenario.friction.sampled(np.arange(K + N + 1) * T)
         self.stance, self.previous = np.array(support.stance), np.array(support.previous)

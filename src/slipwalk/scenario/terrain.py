@@ -104,7 +104,7 @@ def _sole(under: tuple[float, bool], default: float) -> float:
 
 class FloorBelief(Protocol):
     """What a closed loop believes of the floor beyond what it was told (an estimator,
-    [`slipwalk.estimation.FrictionEstimator`][slipwalk.estimation.FrictionEstimator]): the
+    [`slipwalk.estimation.FrictionEstimator`][slipwalk.estimation.estimator.FrictionEstimator]): the
     friction to assume for a sole."""
 
     def value(self, centre: np.ndarray, prior: float) -> float:
