@@ -284,3 +284,39 @@ def test_the_docs_index_links_every_guide():
     assert sorted(nav) == guides
     missing = [g for g in guides if f"]({g})" not in index]
     assert not missing
+
+
+# -- item 6: an interrupted command leaves no folder it made --------------------------------
+
+
+def test_interrupted_run_leaves_no_folder_it_made(tmp_path, monkeypatch):
+    """Issue 27, item 6: `--out o22/deep` interrupted (Ctrl-C, SIGTERM) leaves no `o22/`;
+    a folder that was there stays."""
+    import slipwalk.scenario as sc
+    from slipwalk.cli import main
+
+    def interrupt(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sc, "simulate", interrupt)
+    (tmp_path / "kept").mkdir()
+    assert main(["run", "paper-s2", "--out", str(tmp_path / "o22" / "deep")]) == 130
+    assert main(["run", "paper-s2", "--out", str(tmp_path / "kept" / "a" / "b")]) == 130
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["kept"]
+    assert list((tmp_path / "kept").iterdir()) == []
+
+
+def test_a_file_option_makes_its_folder_only_when_it_writes(tmp_path):
+    """`--video vids/w.mp4` (any file option checked by prepare_file) makes `vids/` when the
+    file is written, not before the work; a folder that cannot be made is refused first."""
+    from slipwalk.errors import OutputError
+    from slipwalk.output import prepare_file, write_text
+
+    target = tmp_path / "vids" / "deep" / "w.mp4"
+    assert prepare_file(target, False, "--video") == target
+    assert not (tmp_path / "vids").exists()
+    write_text(target, "x")
+    assert target.read_text() == "x"
+    (tmp_path / "file").write_text("")
+    with pytest.raises(OutputError, match="--video .*not a directory"):
+        prepare_file(tmp_path / "file" / "w.mp4", False, "--video")

@@ -66,9 +66,11 @@ def staged_dir(path: str | Path, force: bool) -> Iterator[Path]:
             f"--out {target}: directory is not empty; pass --force to overwrite slipwalk's "
             "files in it"
         )
+    made: list[Path] = []  # the missing folders above ``path``, removed again on failure
     try:
-        target.parent.mkdir(parents=True, exist_ok=True)
+        _make_parents(target, made)
     except OSError as exc:
+        _remove_empty(made)
         raise OutputError(f"--out {target}: cannot create it ({exc.strerror})") from exc
     # The name is chosen before the try, so that an interrupt arriving at any point after
     # the folder exists (even inside mkdir) finds the cleanup that removes it.
@@ -90,7 +92,41 @@ def staged_dir(path: str | Path, force: bool) -> Iterator[Path]:
             _merge(work, target)
             _remove_listed(target, stale)
     finally:
-        _remove(work)
+        try:
+            _remove(work)
+        finally:
+            _remove_empty(made)  # those it made and left empty: the block failed
+
+
+def _make_parents(path: Path, made: list[Path]) -> None:
+    """Create the missing folders above ``path``, each appended to ``made`` as it is
+    made (outermost first), so that a cleanup finds every one, even after an interrupt."""
+    missing = []
+    parent = path.parent
+    while not parent.exists() and parent != parent.parent:
+        missing.append(parent)
+        parent = parent.parent
+    for folder in reversed(missing):
+        folder.mkdir()
+        made.append(folder)
+
+
+def _remove_empty(made: list[Path]) -> None:
+    """Remove the folders of ``made`` that are empty, innermost first (an interrupt
+    waits until it is done)."""
+    interrupted = False
+    for folder in reversed(made):
+        while True:
+            try:
+                if folder.is_dir() and not any(folder.iterdir()):
+                    folder.rmdir()
+                break
+            except KeyboardInterrupt:
+                interrupted = True
+            except OSError:
+                break
+    if interrupted:
+        raise KeyboardInterrupt
 
 
 def _listed(folder: Path) -> set[str]:
@@ -152,8 +188,8 @@ def _umask() -> int:
 
 
 def prepare_file(path: str | Path, force: bool, option: str = "--out") -> Path:
-    """Accept ``path`` for a new file (its folder created); an existing one only with
-    ``force``. ``option`` names the command-line option in the messages ("": none, the
+    """Accept ``path`` for a new file (its folder is made when the file is written); an
+    existing one only with ``force``. ``option`` names the command-line option in the messages ("": none, the
     file is a positional argument)."""
     p = Path(path)
     shown = f"{option} {p}" if option else str(p)
@@ -161,12 +197,15 @@ def prepare_file(path: str | Path, force: bool, option: str = "--out") -> Path:
         raise OutputError(f"{shown}: is a directory; give a file name")
     if p.exists() and not force:
         raise OutputError(f"{shown}: file exists; pass --force to overwrite it")
+    # the folder takes files: found out now, not after the work; a missing folder is made
+    # only when the file is written (an interrupted command leaves no empty folder)
+    folder = p.parent
+    while not folder.exists() and folder != folder.parent:
+        folder = folder.parent
+    if not folder.is_dir():
+        raise OutputError(f"{shown}: cannot create its folder ({folder} is not a directory)")
     try:
-        p.parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise OutputError(f"{shown}: cannot create its folder ({exc.strerror})") from exc
-    try:  # the folder takes files: found out now, not after the work
-        fd, probe = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".probe")
+        fd, probe = tempfile.mkstemp(dir=folder, prefix=".slipwalk.", suffix=".probe")
         os.close(fd)
         os.unlink(probe)
     except OSError as exc:
@@ -177,10 +216,16 @@ def prepare_file(path: str | Path, force: bool, option: str = "--out") -> Path:
 def write_bytes(path: str | Path, data: bytes) -> Path:
     """Write ``data`` to ``path`` atomically (temporary file in the same folder, rename)."""
     p = Path(path)
+    made: list[Path] = []
     try:
+        _make_parents(p, made)
         fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
     except OSError as exc:
+        _remove_empty(made)
         raise OutputError(f"{p}: cannot write it ({exc.strerror})") from exc
+    except BaseException:
+        _remove_empty(made)
+        raise
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
@@ -188,9 +233,11 @@ def write_bytes(path: str | Path, data: bytes) -> Path:
         os.replace(tmp, p)
     except OSError as exc:
         Path(tmp).unlink(missing_ok=True)
+        _remove_empty(made)
         raise OutputError(f"{p}: cannot write it ({exc.strerror})") from exc
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
+        _remove_empty(made)
         raise
     return p
 
@@ -267,7 +314,13 @@ def streamed_json(path: str | Path, head: Mapping[str, Any], key: str) -> Iterat
     an interrupted run leaves nothing half-written.
     """
     p = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
+    made: list[Path] = []
+    try:
+        _make_parents(p, made)
+        fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
+    except BaseException:
+        _remove_empty(made)
+        raise
     dump = lambda o: json.dumps(json_safe(o), default=_json_default, allow_nan=False)  # noqa: E731
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
@@ -287,6 +340,7 @@ def streamed_json(path: str | Path, head: Mapping[str, Any], key: str) -> Iterat
         os.replace(tmp, p)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
+        _remove_empty(made)
         raise
 
 

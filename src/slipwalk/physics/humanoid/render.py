@@ -215,6 +215,7 @@ class VideoRecorder:
         path = Path(path)
         tmp = path.with_name(f".{path.stem}.partial{path.suffix}")
         try:
+            path.parent.mkdir(parents=True, exist_ok=True)  # made only now, with the file
             with imageio.get_writer(tmp, fps=self.fps, codec="libx264", macro_block_size=8) as w:
                 for f in self.frames:
                     w.append_data(f)  # type: ignore[attr-defined]
