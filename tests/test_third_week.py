@@ -320,3 +320,43 @@ def test_a_file_option_makes_its_folder_only_when_it_writes(tmp_path):
     (tmp_path / "file").write_text("")
     with pytest.raises(OutputError, match="--video .*not a directory"):
         prepare_file(tmp_path / "file" / "w.mp4", False, "--video")
+
+
+# -- item 8: small ones ---------------------------------------------------------------------
+
+CODE_WIDTH = 84  # [characters] of a code block on the site in a 1280 px wide window
+
+
+def test_the_step_timing_pages_code_fits_the_page():
+    """Issue 27, item 8: no line of the step-timing guide's code blocks is wider than the
+    site shows without scrolling (688 px of code at 1280 px, measured in Chromium)."""
+    import re
+
+    text = (ROOT / "docs" / "guide" / "step-timing.md").read_text()
+    blocks = re.findall(r"```[a-z]*\n(.*?)```", text, re.S)
+    wide = [line for b in blocks for line in b.splitlines() if len(line) > CODE_WIDTH]
+    assert blocks and not wide, wide
+
+
+def test_init_dash_writes_the_scenario_to_standard_output(tmp_path, capsys, monkeypatch):
+    import tomllib
+
+    from slipwalk.cli import main
+    from slipwalk.scenario import parse
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["init", "paper-s2", "-"]) == 0
+    out = capsys.readouterr().out
+    assert parse(tomllib.loads(out)) == load("paper-s2")
+    assert list(tmp_path.iterdir()) == []  # no file named "-"
+
+
+def test_a_duplicated_toml_key_is_named(tmp_path, capsys):
+    from slipwalk.cli import main
+
+    path = tmp_path / "dup.toml"
+    path.write_text('name = "a"\nduration = 1.2\n[gait]\nhorizon = 16\nhorizon = 12\n')
+    assert main(["run", str(path), "--out", str(tmp_path / "o")]) == 3
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1
+    assert "the key horizon is given twice (line 5: horizon = 12)" in err

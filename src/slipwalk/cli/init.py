@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 
 def add(sub) -> None:
@@ -11,13 +12,16 @@ def add(sub) -> None:
         "init",
         help="copy a bundled scenario to a file to edit, every default spelled out",
         description="Write NAME (a bundled scenario, or a scenario file) to FILE as commented "
-        "TOML with every key and its value, defaults included. FILE loads back to the same "
-        "scenario. An existing FILE is kept unless --force.",
+        "TOML with every key and its value, defaults included (FILE '-': to standard "
+        "output). FILE loads back to the same scenario. An existing FILE is kept unless "
+        "--force.",
     )
     s.add_argument(
         "name", metavar="NAME", help="a bundled scenario's name (slipwalk scenarios), or a file"
     )
-    s.add_argument("file", metavar="FILE", help="the scenario file to write (.toml)")
+    s.add_argument(
+        "file", metavar="FILE", help="the scenario file to write (.toml); '-': standard output"
+    )
     s.add_argument("--force", action="store_true", help="overwrite an existing FILE")
     s.set_defaults(func=run)
 
@@ -33,21 +37,27 @@ def run(args: argparse.Namespace) -> int:
     from ..scenario.writer import dumps
 
     scenario = load(args.name)
-    folder = Path(args.file).parent
-    new_folder = not folder.exists()
-    path = prepare_file(args.file, args.force, "")
+    to_stdout = args.file == "-"
+    if not to_stdout:
+        folder = Path(args.file).parent
+        new_folder = not folder.exists()
+        path = prepare_file(args.file, args.force, "")
     header = leading_comments(args.name)
     header += [
         "",
         f"Written by `slipwalk init {args.name} {args.file}` (slipwalk {__version__}): every",
         "key with its value, defaults included. Edit it, then run it:",
-        f"    slipwalk run {args.file} --out DIR",
+        f"    slipwalk run {'FILE' if to_stdout else args.file} --out DIR",
         "Optional keys not used here: friction.ground = [ { t = 0.0, mu = 0.3 } ] (the real",
         "floor, when it differs from what the MPC is told), [[friction.patch]] (x, y [m], mu),",
         "[[push]] (t [s]; impulse_x, impulse_y [N s] or dvx, dvy [m/s]). Every key and its",
         "unit: docs/guide/scenarios.md.",
     ]
-    write_text(path, dumps(scenario, header="\n".join(header)))
+    text = dumps(scenario, header="\n".join(header))
+    if to_stdout:  # as '-' means everywhere else; nothing else on stdout
+        sys.stdout.write(text)
+        return 0
+    write_text(path, text)
     made = f", in the new folder {folder}" if new_folder else ""
     walk = (
         f"slipwalk validate {path} --out DIR (its robot walks it in MuJoCo; slipwalk run plans it)"

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 import tomllib
 from collections.abc import Callable
 from importlib import resources
@@ -399,6 +400,29 @@ def leading_comments(spec: str | Path) -> list[str]:
     return lines
 
 
+_AT = re.compile(r"\(at line (\d+), column (\d+)\)")
+
+
+def toml_error(text: str, exc: Exception) -> str:
+    """What is wrong in the TOML ``text``, on one line: the parser's message, the line's
+    text and, for a key given twice, the key."""
+    if isinstance(exc, RecursionError):
+        return "tables or arrays nested too deeply for a scenario"
+    message = " ".join(str(exc).split())
+    if isinstance(exc, ValueError) and not isinstance(exc, tomllib.TOMLDecodeError):
+        return f"a number too long to read: {message}"  # int() of more than 4300 digits
+    m = _AT.search(message)
+    lines = text.splitlines()
+    if not m or not 1 <= int(m.group(1)) <= len(lines):
+        return message
+    line = lines[int(m.group(1)) - 1].strip()
+    shown = line if len(line) <= 80 else line[:76] + " ..."
+    if message.startswith("Cannot overwrite a value") and "=" in line:
+        key = line.split("=", 1)[0].strip()
+        return f"the key {key} is given twice (line {m.group(1)}: {shown}): {message}"
+    return f"{message}: {shown}"
+
+
 def load(spec: str | Path) -> Scenario:
     """Load a scenario from a file path, or a bundled one by name.
 
@@ -413,9 +437,12 @@ def load(spec: str | Path) -> Scenario:
     """
     path = _path(spec)
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError("file", str(path), f"valid TOML ({exc})") from exc
+        text = path.read_text(encoding="utf-8")
+        data = tomllib.loads(text)
+    except (tomllib.TOMLDecodeError, ValueError, RecursionError) as exc:
+        if isinstance(exc, UnicodeDecodeError):
+            raise ScenarioError(str(path), "<file>", f"a UTF-8 text file ({exc.reason})") from exc
+        raise ScenarioError("file", str(path), f"valid TOML ({toml_error(text, exc)})") from exc
     except OSError as exc:
         raise ScenarioError("file", str(path), f"a readable file ({exc.strerror})") from exc
     except UnicodeDecodeError as exc:
