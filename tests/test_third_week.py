@@ -360,3 +360,23 @@ def test_a_duplicated_toml_key_is_named(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1
     assert "the key horizon is given twice (line 5: horizon = 12)" in err
+
+
+# -- item 9: no input reaches a traceback -------------------------------------------------
+
+
+@humanoid
+@pytest.mark.parametrize("x", [60.0, 1e6])
+def test_a_humanoid_starts_far_from_the_origin(x):
+    """`[start] x = 60` (or 1e6) failed its first whole-body QP: the start pose's IK began
+    at the origin; it begins under the first CoM now, and the walk is the origin's."""
+    from slipwalk.physics.humanoid import walk
+
+    d = load("talos-s2").to_dict()
+    d["duration"] = 0.3
+    d["start"] = dict(d.get("start", {}), x=x)
+    from slipwalk.scenario import parse
+
+    rep = walk(parse(d), progress=False)
+    assert not rep.fell and abs(rep.com[-1, 0] - x) < 0.05
+    assert rep.summary()["total_slip"] < 1e-5

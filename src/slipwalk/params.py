@@ -89,11 +89,13 @@ RANGES: dict[str, Range] = {
         "sides, keep their corners inside the told cone: margin <= cos(pi / 32))",
     ),
     "gait.sample_time": Range(1e-3, 10.0, "s"),
-    "gait.single_support": Range(0.0, 1e3, "s", lo_open=True),
-    "gait.double_support": Range(0.0, 1e3, "s"),
-    "gait.min_single_support": Range(0.0, 1e3, "s", lo_open=True),
-    "gait.max_single_support": Range(0.0, 1e3, "s", lo_open=True),
-    "gait.min_double_support": Range(0.0, 1e3, "s"),
+    # a step's phases: at most 10 s (longer is standing, not walking; the prepared QPs
+    # and adaptive timing's candidates grow with them: 1000 s cost minutes a tick)
+    "gait.single_support": Range(0.0, 10.0, "s", lo_open=True),
+    "gait.double_support": Range(0.0, 10.0, "s"),
+    "gait.min_single_support": Range(0.0, 10.0, "s", lo_open=True),
+    "gait.max_single_support": Range(0.0, 10.0, "s", lo_open=True),
+    "gait.min_double_support": Range(0.0, 10.0, "s"),
     "gait.horizon": Range(1, 1000, "samples", integer=True),
     "gait.footsteps": Range(1, 100, integer=True),
     "gait.max_step_length": Range(0.0, 100.0, "m", lo_open=True),
@@ -107,7 +109,9 @@ RANGES: dict[str, Range] = {
     "weights.delta": _WEIGHT,
     "weights.alpha": _REGULARISER,
     "weights.footstep": _REGULARISER,
-    "friction.facets": Range(4, 360, integer=True),
+    # 64 facets keep cos(pi/64) = 0.9988 of mu; more add rows, not friction (360 cost a
+    # minute per degraded tick)
+    "friction.facets": Range(4, 64, integer=True),
     "friction.schedule.t": _TIME,
     "friction.schedule.mu": _MU,
     "friction.ground.t": _TIME,
@@ -122,9 +126,11 @@ RANGES: dict[str, Range] = {
     "estimator.cell": Range(1e-3, 100.0, "m"),
     "estimator.min_load": Range(0.0, 1.0, hi_open=True, shown="a fraction in [0, 1)"),
     "estimator.slip_speed": Range(0.0, 100.0, "m/s", lo_open=True),
-    "estimator.slip_ticks": Range(1, 10**6, integer=True),
+    # readings in a row: at most 1 s at 1 kHz (the LIPM's slip model hands this many
+    # readings per sample, so the work grows with it)
+    "estimator.slip_ticks": Range(1, 1000, integer=True),
     "estimator.stick_speed": Range(0.0, 100.0, "m/s", lo_open=True),
-    "estimator.hold_ticks": Range(1, 10**6, integer=True),
+    "estimator.hold_ticks": Range(1, 1000, integer=True),
     "estimator.margin": Range(0.0, 1.0, hi_open=True, shown="a fraction in [0, 1)"),
     "estimator.tolerance": Range(0.0, 10.0),
     "estimator.recovery": Range(0.0, 1e3, "1/s"),

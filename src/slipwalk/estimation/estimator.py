@@ -172,7 +172,8 @@ class FrictionEstimator:
         last = self.last_slip
         if last is None:
             return prior
-        rise = math.exp(self.params.recovery * max(t - last.t, 0.0))
+        # capped: past e^700 the rise has long reached the prior (and exp would overflow)
+        rise = math.exp(min(self.params.recovery * max(t - last.t, 0.0), 700.0))
         return min(prior, (1.0 - self.params.margin) * last.ratio * rise)
 
     def value(self, centre: np.ndarray, prior: float, t: float | None = None) -> float:

@@ -226,6 +226,19 @@ def standing(model: Any, robot: RobotDescription) -> np.ndarray:
     return q
 
 
+def moved_under(model: Any, q: np.ndarray, com: np.ndarray) -> np.ndarray:
+    """(nq,) the configuration ``q`` moved horizontally so that its CoM is above ``com``
+    (2 or 3,) [m]: where a start far from the origin begins its IK."""
+    mj = mujoco_module()
+    data = mj.MjData(model)
+    data.qpos[:] = q
+    mj.mj_kinematics(model, data)
+    mj.mj_comPos(model, data)
+    out = np.array(q, dtype=float)
+    out[:2] += np.asarray(com, dtype=float)[:2] - data.subtree_com[0][:2]
+    return out
+
+
 def com_height(model: Any, robot: RobotDescription) -> float:
     """[m] the standing CoM's height above the soles (the LIPM's ``h``), from the
     model's own kinematics in the standing posture."""
@@ -268,6 +281,7 @@ __all__ = [
     "build_model",
     "com_height",
     "model_mass",
+    "moved_under",
     "standing",
     "step_time",
 ]

@@ -21,7 +21,7 @@ from ...loop import Pattern
 from ..balance import DCMFeedback
 from ..ik import WholeBodyIK, yaw_rotation
 from ..measure import Recorder
-from ..model import FEET, mujoco_module, standing
+from ..model import FEET, moved_under, mujoco_module, standing
 from ..robots import RobotDescription
 
 
@@ -259,6 +259,9 @@ class PositionControl:
         dt = 1.0 / self.params.rate
         target = {s: ref.feet[s][0][0] for s in FEET}
         yaw0 = {s: float(ref.yaw[s][0]) for s in FEET}
+        # from the standing posture moved under the first CoM: a start far from the
+        # origin is not a 60 m reach for half a second of IK ticks
+        ik.configuration.update(moved_under(model, ik.q, ref.com[0]))
         for _ in range(round(0.5 / dt)):  # the first references, half a second of IK ticks
             ik.step(ref.com[0], target, yaw0, dt)
         data.qpos[:] = ik.q

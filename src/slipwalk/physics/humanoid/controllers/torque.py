@@ -18,7 +18,7 @@ from ....errors import ParameterError
 from ....scenario.files import Scenario
 from ...loop import Pattern
 from ..measure import Recorder
-from ..model import FEET, mujoco_module, standing
+from ..model import FEET, moved_under, mujoco_module, standing
 from ..robots import RobotDescription
 from ..wbc import PatternReferences, TorqueController
 from ..wbc.tasks import rotation_error, yaw_matrix
@@ -58,7 +58,7 @@ def start_pose(
     squares on MuJoCo's Jacobians)."""
     mj = mujoco_module()
     data = mj.MjData(model)
-    q_stand = standing(model, desc)
+    q_stand = moved_under(model, standing(model, desc), com)  # a start far away converges
     data.qpos[:] = q_stand
     nv = model.nv
     sites = {s: model.site(f"{s}_sole").id for s in FEET}
