@@ -380,3 +380,152 @@ def test_a_humanoid_starts_far_from_the_origin(x):
     rep = walk(parse(d), progress=False)
     assert not rep.fell and abs(rep.com[-1, 0] - x) < 0.05
     assert rep.summary()["total_slip"] < 1e-5
+
+
+@pytest.mark.skipif(
+    __import__("shutil").which("cc") is None or __import__("shutil").which("make") is None,
+    reason="no C compiler (cc and make)",
+)
+def test_the_c_core_under_address_and_undefined_behaviour_sanitizers(tmp_path):
+    """Issue 27, item 9: the exported C core, built with -fsanitize=address,undefined,
+    walks random ticks (pushes, commands, frictions) and refuses every bad input with
+    its code: no sanitizer finding (any ends the program), no bad input accepted."""
+    import subprocess
+
+    from slipwalk.errors import ExportError
+    from slipwalk.export import build, export_c, program
+
+    flags = ("-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer")
+    e = export_c("paper-s2", tmp_path / "export")
+    try:
+        build(e.directory, flags=flags)
+        exe = program(ROOT / "tests" / "c" / "sanitized.c", e.directory, tmp_path / "san", flags)
+    except ExportError as exc:  # a compiler without the sanitizers' runtime
+        pytest.skip(f"no sanitizer build here: {exc}")
+    done = subprocess.run(
+        [str(exe), "20000"], capture_output=True, text=True, timeout=600,
+        env={"ASAN_OPTIONS": "detect_leaks=1", "UBSAN_OPTIONS": "print_stacktrace=1"},
+    )  # fmt: skip
+    assert done.returncode == 0, done.stdout + done.stderr[-2000:]
+    said = done.stdout.split()
+    assert said[:2] == ["ticks", "20000"] and said[-2:] == ["refused", "17"]
+    statuses = list(map(int, said[3:7]))
+    assert sum(statuses) == 20000 and statuses[0] > 1000 and statuses[2] > 0  # pushed
+    assert "runtime error" not in done.stderr and "Sanitizer" not in done.stderr
+
+
+LONG = "a" * 300  # a path component over the file system's 255 bytes
+
+
+@pytest.mark.parametrize(
+    "argv,code,named",
+    [
+        (["validate", "paper-s2", "--ground-mu", "1e308", "--out", "{tmp}/v"], 2, "--ground-mu"),
+        (["run", "paper-s2", "--rate", "1e12", "--out", "{tmp}/r"], 2, "--rate"),
+        (["run", "paper-s2", "--rate", "1000", "--swing-apex", "1e308", "--out", "{tmp}/r"],
+         2, "--swing-apex"),
+        (["run", "paper-s2", "--out", "{tmp}/" + LONG], 2, "--out"),
+        (["init", "paper-s2", "{tmp}/" + LONG + ".toml"], 2, "FILE"),
+        (["validate", "talos-s2", "--out", "{tmp}/v", "--video", "{tmp}/" + LONG + ".mp4"],
+         2, "--video"),
+        (["run", LONG, "--out", "{tmp}/r"], 3, "file"),
+    ],
+)  # fmt: skip
+def test_bad_options_are_one_line_naming_the_option(tmp_path, capsys, argv, code, named):
+    """Issue 27, item 9: each gets one line naming the option (exit 2) or the scenario
+    (exit 3), never an internal error (7); nothing is written."""
+    from slipwalk.cli import main
+
+    try:
+        got = main([a.replace("{tmp}", str(tmp_path)) for a in argv])
+    except SystemExit as exc:  # argparse's usage errors
+        got = exc.code
+    assert got == code
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "internal error" not in err
+    assert named in err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    "key,value,field",
+    [
+        ("[estimator]\nslip_ticks", "100000", "estimator.slip_ticks"),
+        ("[estimator]\nhold_ticks", "100000", "estimator.hold_ticks"),
+        ("[gait]\nmax_single_support", "500.0", "gait.max_single_support"),
+        ("[friction]\ncone = 'polygon'\nfacets", "360", "friction.facets"),
+    ],
+)
+def test_keys_whose_work_grew_with_them_have_a_walkable_range(tmp_path, capsys, key, value, field):
+    """Values that ran for minutes (the LIPM's slip model reads slip_ticks readings a
+    sample; adaptive timing's candidates grow with max_single_support; the polygon's rows
+    with its facets) are refused, naming the key and its range (exit 3)."""
+    from slipwalk.cli import main
+
+    path = tmp_path / "s.toml"
+    path.write_text(f'name = "s"\nduration = 1.2\n{key} = {value}\n')
+    assert main(["run", str(path), "--out", str(tmp_path / "o")]) == 3
+    err = capsys.readouterr().err
+    assert f"{field} = {value}" in err and "at most" in err
+
+
+def test_estimator_recovery_near_its_bound_does_not_overflow():
+    """`[estimator] recovery` near 1000 1/s overflowed math.exp (exit 7)."""
+    from slipwalk.estimation import EstimatorParams, FrictionEstimator
+
+    est = FrictionEstimator(EstimatorParams(recovery=999.0), np.array([0.1, 0.05]), 60.0)
+    from slipwalk.estimation.estimator import Slip
+
+    est.slips.append(Slip("right", 0.0, 0.01, (0.0, 0.0), 0.2))
+    assert est.unknown(0.5, t=10.0) == 0.5  # risen all the way back to the prior
+    assert est.unknown(0.5, t=0.01) == pytest.approx(0.95 * 0.2)
+
+
+def _api_probes():
+    from slipwalk import MPCParams, Side, SupportState, WalkingMPC, initial_support, transition
+    from slipwalk.params import RobotParams
+    from slipwalk.scenario import Walker
+
+    mpc = WalkingMPC(MPCParams())
+    com = np.zeros((2, 3))
+    support = SupportState(stance=(0.0, -0.1), previous=(0.0, 0.1), side=Side.RIGHT, phase=0)
+    walker = Walker(load("paper-s2"))
+    return [
+        ("T", lambda: transition(0)),
+        ("T", lambda: transition(float("nan"))),
+        ("T", lambda: transition(-1)),
+        ("spec", lambda: load(None)),
+        ("spec", lambda: load(123)),
+        ("spec", lambda: load(b"paper-s2")),
+        ("scenario", lambda: Walker("x")),
+        ("gait", lambda: initial_support("x")),
+        ("robot.model", lambda: RobotParams(model=["talos"])),
+        ("mu", lambda: mpc.plan(com, support, (1.0, 0.0), 10**400)),
+        ("mu", lambda: mpc.plan(com, support, (1.0, 0.0), "0.5")),
+        ("command", lambda: mpc.plan(com, support, (10**400, 0.0), 0.5)),
+        ("com", lambda: walker.plan(np.full(6, np.nan))),
+        ("com", lambda: walker.plan(np.full((2, 3), np.inf))),
+        ("com", lambda: walker.plan(None)),
+        ("com", lambda: walker.plan(np.zeros(5))),
+    ]
+
+
+def test_every_public_call_refuses_a_bad_argument_the_same_way():
+    """Issue 27, item 9: one rule for every public call: the project's own error
+    (ParameterError) naming the argument, where a bare TypeError, AttributeError or
+    OverflowError came, or a silent answer (transition(0), a NaN CoM to Walker.plan)."""
+    from slipwalk.errors import ParameterError
+
+    for name, call in _api_probes():
+        with pytest.raises(ParameterError) as e:
+            call()
+        assert e.value.field == name, (name, str(e.value))
+
+
+def test_walker_plan_takes_the_com_as_walking_mpc_does():
+    """Walker.plan takes the (2, 3) CoM state of WalkingMPC.plan (and its own (6,))."""
+    from slipwalk.scenario import Walker
+
+    a, b = Walker(load("paper-s2")), Walker(load("paper-s2"))
+    state = np.array([[0.0, 0.1, 0.0], [0.0, 0.0, 0.2]])
+    np.testing.assert_array_equal(a.plan(state).u, b.plan(state.reshape(6)).u)

@@ -17,7 +17,10 @@ def _shown(value: Any, limit: int = 160) -> str:
         value = value.tolist()
     if isinstance(value, bool):
         return "true" if value else "false"
-    text = " ".join(repr(value).split())
+    try:
+        text = " ".join(repr(value).split())
+    except ValueError:  # an integer past Python's int-to-string limit (4300 digits)
+        return f"an integer of {value.bit_length()} bits" if isinstance(value, int) else "?"
     return text if len(text) <= limit else text[: limit - 4] + " ..."
 
 

@@ -269,7 +269,7 @@ class RobotParams:
     def __post_init__(self) -> None:
         for name in ("com_height", "foot_length", "foot_width", "mass"):
             check_positive(f"robot.{name}", getattr(self, name))
-        if self.model != "" and self.model not in ROBOT_MODELS:
+        if not isinstance(self.model, str) or (self.model != "" and self.model not in ROBOT_MODELS):
             raise ParameterError(
                 "robot.model", self.model, f"one of {sorted(ROBOT_MODELS)} (or no model)"
             )

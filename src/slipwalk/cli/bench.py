@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from .. import solvers
-from .common import int_at_least
+from .common import int_at_least, path
 
 
 def add(sub) -> None:
@@ -42,7 +42,7 @@ def add(sub) -> None:
     s.add_argument(
         "--no-c", action="store_true", help="skip the exported C core (built with cc when found)"
     )
-    s.add_argument("--json", help="also write the results to this JSON file")
+    s.add_argument("--json", type=path, help="also write the results to this JSON file")
     s.add_argument("--force", action="store_true", help="overwrite an existing --json file")
     s.set_defaults(func=run)
 

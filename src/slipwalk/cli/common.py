@@ -105,6 +105,34 @@ def nonnegative(text: str) -> float:
     return value
 
 
+def path(text: str) -> str:
+    """An option type: a path the file system can hold (each component at most its
+    ``NAME_MAX`` bytes, the whole at most ``PATH_MAX``), refused while parsing rather than
+    as an ``OSError`` after the work."""
+    import os
+
+    try:
+        name_max = os.pathconf(".", "PC_NAME_MAX")
+        path_max = os.pathconf(".", "PC_PATH_MAX")
+    except (OSError, ValueError, AttributeError):
+        name_max, path_max = 255, 4096
+    raw = os.fsencode(text)
+    if not raw:
+        raise argparse.ArgumentTypeError("an empty path")
+    if len(raw) >= path_max:
+        raise argparse.ArgumentTypeError(
+            f"a path of {len(raw)} bytes: the file system takes at most {path_max - 1}"
+        )
+    for part in raw.split(b"/"):
+        if len(part) > name_max:
+            shown = part[:24].decode(errors="replace")
+            raise argparse.ArgumentTypeError(
+                f"the name {shown}... is {len(part)} bytes: the file system takes at most "
+                f"{name_max} per name"
+            )
+    return text
+
+
 def add_scenario(s: argparse.ArgumentParser) -> None:
     """The positional scenario argument: a file or a bundled name."""
     s.add_argument("scenario", help="a scenario .toml file, or a bundled scenario's name")
@@ -112,7 +140,9 @@ def add_scenario(s: argparse.ArgumentParser) -> None:
 
 def add_out_dir(s: argparse.ArgumentParser) -> None:
     """``--out DIR`` (required) and ``--force``."""
-    s.add_argument("--out", required=True, help="output directory (must be empty unless --force)")
+    s.add_argument(
+        "--out", required=True, type=path, help="output directory (must be empty unless --force)"
+    )
     s.add_argument(
         "--force", action="store_true", help="overwrite slipwalk's files in a non-empty --out"
     )

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .common import path
+
 
 def add(sub) -> None:
     """Register ``init`` on the subparsers ``sub``."""
@@ -20,7 +22,10 @@ def add(sub) -> None:
         "name", metavar="NAME", help="a bundled scenario's name (slipwalk scenarios), or a file"
     )
     s.add_argument(
-        "file", metavar="FILE", help="the scenario file to write (.toml); '-': standard output"
+        "file",
+        metavar="FILE",
+        type=path,
+        help="the scenario file to write (.toml); '-': standard output",
     )
     s.add_argument("--force", action="store_true", help="overwrite an existing FILE")
     s.set_defaults(func=run)

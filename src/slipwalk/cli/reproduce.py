@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from .. import solvers
-from .common import add_out_dir, add_solver, int_at_least
+from .common import add_out_dir, add_solver, int_at_least, path
 
 
 def add(sub) -> None:
@@ -29,6 +29,7 @@ def add(sub) -> None:
     s.add_argument(
         "--readme",
         metavar="README.md",
+        type=path,
         help="also rewrite the figure and claims table between the README's "
         "'<!-- reproduce:claims:start/end -->' markers, copying the figure to docs/",
     )

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from .. import solvers
 from ..params import CONTROLLERS
-from .common import add_out_dir, add_scenario, add_solver, positive
+from .common import add_out_dir, add_scenario, add_solver, option_errors, path, positive
 from .run import warn_shortfall
 
 
@@ -43,6 +43,7 @@ def add(sub) -> None:
     s.add_argument(
         "--video",
         metavar="FILE.mp4",
+        type=path,
         default=None,
         help="humanoid only: render the run to this MP4 (MuJoCo offscreen, MUJOCO_GL=egl)",
     )
@@ -77,7 +78,8 @@ def run(args: argparse.Namespace) -> int:
     scenario = load(args.scenario)
     solvers.get(args.solver)
     if args.ground_mu is not None:
-        check_mu(args.ground_mu)
+        with option_errors({"ground_mu": "--ground-mu"}):
+            check_mu(args.ground_mu)
     if args.robot is not None:
         args.robot = args.robot.lower()  # as --solver: any case
     if args.robot is not None and args.robot not in ROBOT_MODELS:

@@ -43,10 +43,14 @@ COMMAND_FORMS = "a finite (vx, vy) [m/s] or (vx, vy, wz) [m/s, m/s, rad/s]"  # p
 
 
 def _floats(name: str, value: object, allowed: str) -> np.ndarray:
-    """``value`` as a float array, or a ParameterError naming ``name``."""
+    """``value`` as a float array, or a ParameterError naming ``name``: numbers only (a
+    string such as ``"0.5"`` is not one, nor an integer beyond float range)."""
     try:
-        return np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
+        raw = np.asarray(value)
+        if raw.dtype.kind not in "biuf":  # str, bytes, None, objects, huge ints
+            raise TypeError(f"not numbers: {raw.dtype}")
+        return raw.astype(float)
+    except (TypeError, ValueError, OverflowError) as exc:
         raise ParameterError(name, value, allowed) from exc
 
 
@@ -226,7 +230,7 @@ class WalkingMPC:
             out[8:10] = support.previous
             out[10:12] = command
             out[12:] = mu
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             return None
         # one pass: a NaN or inf anywhere makes the dot product non-finite
         return out if math.isfinite(out @ out) else None

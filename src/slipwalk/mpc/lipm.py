@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..params import GRAVITY
+from ..params import GRAVITY, check_positive
 
 
 def transition(T: float) -> tuple[np.ndarray, np.ndarray]:
@@ -21,7 +21,11 @@ def transition(T: float) -> tuple[np.ndarray, np.ndarray]:
 
     Returns:
         ``(A, B)``: A (3, 3), B (3,).
+
+    Raises:
+        ParameterError: ``T`` is not a finite number > 0.
     """
+    T = check_positive("T", T)
     A = np.array([[1.0, T, T * T / 2], [0.0, 1.0, T], [0.0, 0.0, 1.0]])
     B = np.array([T**3 / 6, T * T / 2, T])
     return A, B

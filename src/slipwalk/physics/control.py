@@ -38,18 +38,25 @@ class SwingParams:
     """Shape of the swing-foot trajectory.
 
     Attributes:
-        apex: [m] sole height above the floor at mid-swing, >= 0.
+        apex: [m] sole height above the floor at mid-swing, in [0, `MAX_APEX`].
     """
 
     apex: float = 0.05  # [m] sole height above the floor at mid-swing
 
     def __post_init__(self) -> None:
-        check_nonnegative("swing.apex", self.apex)
+        if check_nonnegative("swing.apex", self.apex) > MAX_APEX:
+            raise ParameterError("swing.apex", self.apex, f"a height in [0, {MAX_APEX:g}] m")
+
+
+MAX_APEX = 2.0  # [m] a swing apex higher than this is not a step (1e308 overflowed to NaN)
+MAX_RATE = 1e5  # [Hz] control rates above this: a reference array per 10 µs is no controller's
 
 
 def per_sample(rate: float, sample_time: float) -> int:
     """Control samples per MPC sample, ``rate T``; raise unless a whole number >= 1."""
     r = check_positive("rate", rate)
+    if r > MAX_RATE:  # (1e12 asked for 4 TiB of references)
+        raise ParameterError("rate", rate, f"a rate [Hz] of at most {MAX_RATE:g}")
     n = round(r * sample_time)
     if n < 1 or abs(n - r * sample_time) > 1e-9 * max(1.0, r * sample_time):
         raise ParameterError(

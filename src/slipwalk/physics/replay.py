@@ -109,8 +109,13 @@ class ReplayParams:
 
 
 def check_mu(mu: object) -> float:
-    """A floor friction: a finite number > 0."""
-    return check_positive("ground_mu", mu)
+    """A floor friction: a finite number > 0 in a scenario friction's range."""
+    from ..params import RANGES
+
+    value = check_positive("ground_mu", mu)
+    if not RANGES["friction.ground.mu"].holds(value):
+        raise ParameterError("ground_mu", mu, RANGES["friction.ground.mu"].text())
+    return value
 
 
 def model_xml(robot: RobotParams, params: ReplayParams, mu: float) -> str:

@@ -15,6 +15,7 @@ the measured one, and the swing foot lands where it was measured to land.
 
 from __future__ import annotations
 
+import math
 import os
 import time
 import warnings
@@ -143,6 +144,30 @@ class Run:
         return pd.DataFrame(self.samples)
 
 
+COM_FORMS = (
+    "a finite CoM state: (2, 3), rows x, y of (position, velocity, acceleration), or (6,) "
+    "[x, x', x'', y, y', y''] [m, m/s, m/s^2]"
+)
+
+
+def com_state(com: object) -> np.ndarray:
+    """(6,) ``[x, x', x'', y, y', y'']`` of a (2, 3) or (6,) CoM state, or a
+    [`ParameterError`][slipwalk.errors.ParameterError] naming ``com``."""
+    if type(com) is np.ndarray and com.dtype == np.float64 and com.size == 6:
+        c = com  # the usual case, checked below in one pass
+    else:
+        try:
+            c = np.asarray(com)
+            if c.dtype.kind not in "biuf":
+                raise TypeError(c.dtype)
+            c = c.astype(float)
+        except (TypeError, ValueError, OverflowError):
+            raise ParameterError("com", com, COM_FORMS) from None
+    if c.shape not in ((6,), (2, 3)) or not math.isfinite(float(c.reshape(-1) @ c.reshape(-1))):
+        raise ParameterError("com", com, COM_FORMS)
+    return c.reshape(6)
+
+
 def fixed_timing_reasons(
     scenario: Scenario, support: SupportState | None = None, estimated: object = None
 ) -> list[str]:
@@ -198,6 +223,8 @@ class Walker:
         oriented: bool | None = None,
         friction: FloorBelief | None = None,
     ) -> None:
+        if not isinstance(scenario, Scenario):
+            raise ParameterError("scenario", scenario, "a Scenario (slipwalk.load(name or path))")
         params = scenario.params
         gait = params.gait
         check_memory(scenario)  # before anything of the run's size is allocated
@@ -320,9 +347,13 @@ class Walker:
         return np.array([u[fx], u[fy], yaw])
 
     def plan(self, com: np.ndarray) -> Plan:
-        """Plan sample `k` from the CoM state ``com`` (6,) ``[x, x', x'', y, y',
-        y'']`` at its start. Raises [`SolveError`][slipwalk.errors.SolveError], with the time, only
-        for a controller built with ``on_infeasible="raise"``."""
+        """Plan sample `k` from the CoM state ``com`` at its start: (2, 3), rows x, y of
+        (position, velocity, acceleration), as [`WalkingMPC.plan`][slipwalk.mpc.controller.WalkingMPC.plan]
+        takes it, or (6,) ``[x, x', x'', y, y', y'']``. Raises
+        [`ParameterError`][slipwalk.errors.ParameterError] naming ``com`` for any other shape or
+        a non-finite value, [`SolveError`][slipwalk.errors.SolveError], with the time, only for a
+        controller built with ``on_infeasible="raise"``."""
+        com = com_state(com)
         k, mpc, scenario = self.k, self.mpc, self.scenario
         if self.cautious is not None and self.friction is not None:
             if self.friction.uncertain():

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import os
 import re
 import tomllib
 from collections.abc import Callable
@@ -385,8 +386,13 @@ def bundled_path(name: str, allowed: str = "a bundled name") -> Path:
 def _path(spec: str | Path) -> Path:
     """The file ``spec`` names: a path, else a bundled scenario's name."""
     path = Path(spec)
-    if path.exists():
-        return path
+    try:
+        if path.exists():
+            return path
+    except OSError as exc:  # a name longer than the file system takes, ...
+        raise ScenarioError(
+            "file", str(spec), f"a path the file system can open ({exc.strerror})"
+        ) from exc
     return bundled_path(str(spec), "an existing .toml file or a bundled name")
 
 
@@ -435,6 +441,10 @@ def load(spec: str | Path) -> Scenario:
     Raises:
         ScenarioError: the file is missing, not TOML, or has a bad key or value.
     """
+    if isinstance(spec, bytes) or not isinstance(spec, (str, os.PathLike)):
+        raise ScenarioError(
+            "spec", spec, "a bundled scenario's name or a path to a .toml file (a str or a Path)"
+        )
     path = _path(spec)
     try:
         text = path.read_text(encoding="utf-8")
