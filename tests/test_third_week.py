@@ -529,3 +529,89 @@ def test_walker_plan_takes_the_com_as_walking_mpc_does():
     a, b = Walker(load("paper-s2")), Walker(load("paper-s2"))
     state = np.array([[0.0, 0.1, 0.0], [0.0, 0.0, 0.2]])
     np.testing.assert_array_equal(a.plan(state).u, b.plan(state.reshape(6)).u)
+
+
+# -- item 7: figures ----------------------------------------------------------------------
+
+
+def _overlaps(a, b) -> bool:
+    return a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
+
+
+def test_figure_legends_hide_no_tick_label_and_zero_bars_say_so(talos_short):
+    """Issue 27, item 7: in unknown-floor.png no legend covers a tick label (the (a)
+    panels hid 0.7 and 0.8); bars at the log floor carry validation.png's note; the
+    per-step speed does not drop at the end (the running mean's zero padding)."""
+    from slipwalk.plotting.estimation import _speed, unknown_floor
+
+    rep = talos_short.aware
+    from slipwalk.physics.replay import replay
+
+    s = dataclasses.replace(load("unknown-ice"), duration=4.8)
+    from slipwalk.paper.unknown import estimated, oracle, unknown
+
+    walks = {c: replay(f(s)) for c, f in (("oracle", oracle), ("unknown", unknown),
+                                            ("estimated", estimated))}  # fmt: skip
+    fig = unknown_floor([("point-mass biped", walks)], "test")
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    for ax in fig.axes:
+        legend = ax.get_legend()
+        if legend is None:
+            continue
+        box = legend.get_window_extent(r)
+        labels = [t for t in ax.get_yticklabels() + ax.get_xticklabels() if t.get_text()]
+        hidden = [t.get_text() for t in labels if _overlaps(box, t.get_window_extent(r))]
+        assert not hidden, (ax.get_title(), hidden)
+    notes = [t.get_text() for ax in fig.axes for t in ax.texts]
+    assert any("no slip measured" in n for n in notes)
+    from types import SimpleNamespace
+
+    steady = SimpleNamespace(t=rep.t, dcom=np.full((len(rep.t), 3), 0.18))
+    np.testing.assert_allclose(_speed(steady, 0.8), 0.18, rtol=1e-12)  # to its last tick
+
+
+def test_overview_draws_an_unannounced_ground_patch():
+    from slipwalk import plotting
+    from slipwalk.scenario import simulate
+
+    s = load("unknown-ice")
+    names = [p for p in ("talos-unknown-ice", "unknown-ice") if load(p).ground_patches]
+    if not names:
+        from slipwalk.scenario import parse
+
+        d = s.to_dict()
+        d["duration"] = 2.4
+        d["friction"]["ground_patch"] = [{"x": [1.0, 2.0], "y": [-1.0, 1.0], "mu": 0.1}]
+        s = parse(d)
+    else:
+        s = dataclasses.replace(load(names[0]), duration=2.4)
+    fig = plotting.overview(simulate(s))
+    labels = [h.get_label() or "" for ax in fig.axes for h in ax.patches]
+    assert any("unannounced patch" in lab for lab in labels)
+
+
+def test_the_cop_margin_column_leaves_the_start_apart(talos_short):
+    """The README's "min CoP margin 0 mm" came from the t = 0 contact alone (the weight
+    shift from standing): the column is the walk's after it, the first step's beside."""
+    header, rows = talos_short.table()
+    col = header.index("min CoP margin after the first step [mm]")
+    first = header.index("first step's [mm]")
+    for (_, rep), row in zip(talos_short.replays, rows, strict=True):
+        st = rep.steps
+        after = st["cop_margin"][st["index"] > 0]
+        want = np.nanmin(after) if np.isfinite(after).any() else float("nan")
+        assert row[col] == (f"{1e3 * want:.3g}" if np.isfinite(want) else "nan")
+        assert row[first] != ""
+
+
+@humanoid
+def test_the_frame_strip_camera_is_fixed_on_the_walk():
+    """humanoid-frames.png: the camera looks at the middle of the walk asked, not at the
+    robot, so that a slide shows as the robot's place in the picture."""
+    from slipwalk.paper.humanoid import strip_camera
+
+    (x, y), distance = strip_camera(load("talos-s2"))
+    s = load("talos-s2")
+    assert x == pytest.approx(s.start.x + 0.3 * 12.0 / 2) and y == s.start.y
+    assert distance > 0.3 * 12.0  # the whole walk in view

@@ -30,6 +30,12 @@ def _mm(x: float) -> float:
     return round(1e3 * x, 3) + 0.0  # no "-0"
 
 
+def _first_margin(rep: Any) -> float:
+    """[m] the CoP margin of the first stance contact (the weight shift from standing)."""
+    m = np.asarray(rep.steps["cop_margin"], dtype=float)[np.asarray(rep.steps["index"]) == 0]
+    return float(np.nanmin(m)) if np.isfinite(m).any() else float("nan")
+
+
 def _rounded(x: float, digits: int) -> float | str:
     return round(x, digits) if math.isfinite(x) else ""  # "": not reached
 
@@ -77,7 +83,8 @@ class TalosExperiment(PatternPair):
                     "worst_ratio": round(w["ratio"], 3),
                     "worst_ratio_mu": w["mu"],
                     "worst_usage": round(w["usage"], 3),
-                    "min_cop_margin_mm": _mm(s["min_cop_margin"]),
+                    "min_cop_margin_mm": _mm(s["min_cop_margin_walking"]),
+                    "start_cop_margin_mm": _mm(_first_margin(rep)),
                     "max_dcm_error_mm": _mm(s["max_dcm_error"]),
                     "fell": s["fell"],
                     "fall_time": round(s["fall_time"], 2) if s["fell"] else "",
@@ -96,7 +103,8 @@ class TalosExperiment(PatternPair):
             ("plan_ratio", f"plan's force ratio on mu {self.slippery_mu:g} (LIPM)"),
             ("worst_ratio", "robot's worst force ratio (measured)"),
             ("worst_ratio_mu", "floor mu there"),
-            ("min_cop_margin_mm", "min CoP margin [mm]"),
+            ("min_cop_margin_mm", "min CoP margin after the first step [mm]"),
+            ("start_cop_margin_mm", "first step's [mm]"),
             ("max_dcm_error_mm", "max DCM error [mm]"),
             ("fell", "fell"),
             ("fall_time", "when [s]"),
@@ -180,6 +188,16 @@ class TalosExperiment(PatternPair):
         return plotting.frame_strip(rows)
 
 
+def strip_camera(s: Scenario) -> tuple[tuple[float, float], float]:
+    """A fixed camera for the frame strip: the middle of the walk the command asks for,
+    from far enough to see all of it, so that a slide shows as the robot's place in the
+    picture (a camera that follows the robot hides it)."""
+    c = s.command
+    stops = [*c.times[1:], s.duration]
+    length = sum(vx * (b - a) for a, b, vx in zip(c.times, stops, c.vx, strict=True))
+    return (s.start.x + length / 2, s.start.y), max(3.2, 1.3 * abs(length) + 1.5)
+
+
 def talos_experiment(
     scenario: Scenario | str = SCENARIO,
     solver: str = "daqp",
@@ -196,10 +214,14 @@ def talos_experiment(
 
     s = load(scenario) if isinstance(scenario, (str, Path)) else scenario
     reps, shots, note = [], {}, ""
+    lookat, distance = strip_camera(s)
     for name, x in (("friction-aware", s), ("friction-blind (delta=0)", friction_blind(s))):
         rec = None
         if frames and not note:  # the floor tinted by its friction; the strip says the time
-            rec = VideoRecorder(2.0, 320, 240, floor=floor_of(s, None), overlay=False)
+            rec = VideoRecorder(
+                2.0, 320, 240, floor=floor_of(s, None), overlay=False, lookat=lookat,
+                distance=distance,
+            )  # fmt: skip
         try:
             reps.append(walk(x, None, None, params, rec, progress, solver, controller))
         except RenderingError as exc:

@@ -55,12 +55,12 @@ def time_panel(ax, rep: Replay) -> None:
         ax.axvline(
             slip.t, color="tab:red", lw=0.8, ls=":", label="slip detected" if j == 0 else None
         )
-    ax.set_ylim(0, 1.45 * high)
+    ax.set_ylim(0, 1.8 * high)  # the legend's room above the curves
     ax.set_xlim(0, float(t[-1]))
     ax.set_xlabel("time [s]")
     ax.set_ylabel("friction [-]")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="upper right", ncol=3)
+    ax.legend(fontsize=7, loc="upper right", ncol=2)  # inside the axes: no tick label hidden
 
 
 def path_panel(ax, rep: Replay) -> None:
@@ -83,7 +83,7 @@ def path_panel(ax, rep: Replay) -> None:
     slid = np.isfinite(table.upper)
     ax.plot(table.x[slid], table.upper[slid], "v", color="tab:red", ms=5,
             label="cell: least ratio that slid ($\\mu \\approx$)")  # fmt: skip
-    ax.set_ylim(0, 1.45 * max(max(mus), float(np.max(table.lower, initial=0.0))))
+    ax.set_ylim(0, 1.6 * max(max(mus), float(np.max(table.lower, initial=0.0))))
     ax.set_xlabel("x along the path [m]")
     ax.set_ylabel("friction [-]")
     ax.grid(alpha=0.3)
@@ -104,10 +104,12 @@ def estimate(rep: Replay, title: str) -> Figure:
 
 
 def _speed(rep: Replay, window: float) -> np.ndarray:
-    """(n,) [m/s] the measured forward CoM speed, a running mean over ``window`` [s]."""
+    """(n,) [m/s] the measured forward CoM speed, a running mean over ``window`` [s]
+    (centred; at the ends over the part of the window inside the walk, not its zeros)."""
     v = rep.dcom[:, 0]
     k = max(int(round(window / float(rep.t[1] - rep.t[0]))), 1)
-    return np.convolve(v, np.ones(k) / k, mode="same")
+    box = np.ones(k)
+    return np.convolve(v, box, mode="same") / np.convolve(np.ones_like(v), box, mode="same")
 
 
 def unknown_floor(rows: Sequence[tuple[str, Mapping[str, Replay]]], title: str) -> Figure:
@@ -129,6 +131,10 @@ def unknown_floor(rows: Sequence[tuple[str, Mapping[str, Replay]]], title: str) 
         for k, case in enumerate(CASES):
             rep = walks[case]
             st = rep.steps
+            ended = (
+                st["t_on"] < rep.t[-1] - 1e-9
+            )  # a contact the walk's end cut at touch-down: none
+            st = {key: v[ended] for key, v in st.items()}
             x = st["t_on"] + (k - 1) * width * 0.6
             s = rep.summary()
             label = f"{LABELS[case]}: {1e3 * s['total_slip']:.3g} mm" + (
@@ -138,6 +144,12 @@ def unknown_floor(rows: Sequence[tuple[str, Mapping[str, Replay]]], title: str) 
                      color=COLOURS[case], label=label)  # fmt: skip
             b[1].plot(rep.t, _speed(rep, step), color=COLOURS[case], lw=1.3, label=LABELS[case])
         b[0].set_yscale("log")
+        top = max(1e3 * float(np.max(walks[c].steps["slip"], initial=0.0)) for c in CASES)
+        b[0].set_ylim(SLIP_FLOOR / 2, max(top, SLIP_FLOOR) * 300)  # room for the note
+        b[0].text(
+            0.99, 0.97, f"bars at {SLIP_FLOOR:g} mm: no slip measured (below {SLIP_FLOOR:g} mm)",
+            transform=b[0].transAxes, ha="right", va="top", fontsize=7, color="0.3",
+        )  # fmt: skip
         b[0].set_ylabel("slip per contact [mm], log scale")
         b[0].set_xlabel("touch-down time of the contact [s]")
         b[0].set_title(f"{robot} (c) slip per contact; total in the legend")

@@ -7,6 +7,7 @@ from collections.abc import Sequence
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter, NullFormatter
 
 from ..physics.replay import Replay
 
@@ -66,6 +67,9 @@ def humanoid_runs(runs: Sequence[tuple[str, Replay]], title: str) -> Figure:
         ax.set_ylabel(unit)
         ax.set_yscale("log")  # >= 0, and spans decades before a fall
         ax.set_ylim(bottom=0.1)
+        # decades only: within one decade, minor labels (6 x 10^0, 4 x 10^0 ...) clutter
+        ax.yaxis.set_minor_formatter(NullFormatter())
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     axes[3].set_title("(d) DCM tracking error: the whole robot's DCM against the plan's")
     axes[4].set_title("(e) torso tilt from upright")
     axes[4].set_xlabel("time [s]")

@@ -113,12 +113,21 @@ def _feet(run: Run) -> list[tuple[str, float, float, bool, float]]:
 
 
 def _patches(ax, run: Run) -> None:
-    """The terrain's friction patches, shaded, labelled once."""
+    """The terrain's friction patches, shaded, labelled once, and the patches of the real
+    floor the MPC is not told (``ground_patch``), hatched, labelled once."""
     for i, p in enumerate(run.scenario.terrain.patches):
         ax.add_patch(
             Rectangle(
                 (p.x[0], p.y[0]), p.x[1] - p.x[0], p.y[1] - p.y[0], color="tab:brown",
                 alpha=0.15, lw=0, label=f"friction patch (mu_av = {p.mu:g})" if i == 0 else None,
+            )
+        )  # fmt: skip
+    for i, p in enumerate(run.scenario.ground_patches):
+        ax.add_patch(
+            Rectangle(
+                (p.x[0], p.y[0]), p.x[1] - p.x[0], p.y[1] - p.y[0], fill=False,
+                edgecolor="tab:purple", hatch="//", lw=0.8,
+                label=f"unannounced patch (real mu {p.mu:g}, not told)" if i == 0 else None,
             )
         )  # fmt: skip
 

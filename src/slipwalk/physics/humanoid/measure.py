@@ -135,11 +135,14 @@ class HumanoidReplay(Replay):
     def summary(self) -> dict[str, Any]:
         """The point-mass replay's summary (NaN where no contact had a value) plus the
         humanoid's: robot, balance, max_dcm_error [m], max_torso_tilt [rad], walked [s],
-        duration [s], steady_slip [m] (slip outside the touch-down windows)."""
+        duration [s], steady_slip [m] (slip outside the touch-down windows),
+        min_cop_margin_walking [m] (as min_cop_margin, the first stance contact, the weight
+        shift from standing, left out)."""
         with warnings.catch_warnings():
             warnings.filterwarnings("ignore", "All-NaN", RuntimeWarning)
             out = super().summary()
         s = self.steps
+        walking = np.asarray(s["cop_margin"], dtype=float)[np.asarray(s["index"]) > 0]
         out.update(
             robot=self.robot,
             balance=_balance(self.params, self.controller),
@@ -154,6 +157,10 @@ class HumanoidReplay(Replay):
             real_time_factor=self.real_time_factor,
             cpu_real_time_factor=self.cpu_real_time_factor,
             cpu_over_physics=self.cpu_over_physics,
+            # the start's first stance (the weight shift from standing) apart: the walk's own
+            min_cop_margin_walking=float(np.nanmin(walking, initial=np.inf))
+            if np.isfinite(walking).any()
+            else float("nan"),
         )
         return out
 

@@ -85,9 +85,12 @@ class Camera:
         self.cam.type = mj.mjtCamera.mjCAMERA_FREE
         self.cam.azimuth, self.cam.elevation, self.cam.distance = azimuth, elevation, distance
 
-    def follow(self, data: Any) -> Any:
+    def follow(self, data: Any, fixed: tuple[float, float] | None = None) -> Any:
+        """The camera on the robot's CoM, or on the floor point ``fixed`` (x, y) [m] at the
+        CoM's height (a fixed camera: the robot moves, and slides, in the picture)."""
         c = data.subtree_com[0]
-        self.cam.lookat[:] = (c[0], c[1], 0.75 * c[2])
+        x, y = (c[0], c[1]) if fixed is None else fixed
+        self.cam.lookat[:] = (x, y, 0.75 * c[2])
         return self.cam
 
 
@@ -104,6 +107,9 @@ class VideoRecorder:
             ([`floor_of`][slipwalk.physics.replay.floor_of]): each frame shows
             its friction (tint, patches, a line of text); None: a plain floor.
         overlay: write the time and the friction under the robot on each frame.
+        lookat: (x, y) [m] a fixed point the camera looks at (a frame strip in which a
+            slide shows as the robot's place in the picture); None: it follows the CoM.
+        distance: [m] the camera's distance from what it looks at.
     """
 
     def __init__(
@@ -113,7 +119,11 @@ class VideoRecorder:
         height: int = 480,
         floor: tuple[FrictionSchedule, Terrain] | None = None,
         overlay: bool = True,
+        lookat: tuple[float, float] | None = None,
+        distance: float = 3.2,
     ) -> None:
+        self.lookat = lookat
+        self.distance = check_positive("video.distance", distance)
         self.fps = check_positive("video.fps", fps)
         self.width, self.height = int(width), int(height)
         self.floor = floor
@@ -139,9 +149,9 @@ class VideoRecorder:
     def _capture(self, model: Any, data: Any, t: float) -> None:
         if self._renderer is None:
             self._renderer = renderer(model, self.width, self.height)
-            self._camera = Camera()
+            self._camera = Camera(distance=self.distance)
         assert self._camera is not None
-        self._renderer.update_scene(data, self._camera.follow(data))
+        self._renderer.update_scene(data, self._camera.follow(data, self.lookat))
         # no shadows or reflections: on a CPU (Mesa) they cost most of a frame
         flags = self._renderer.scene.flags
         flags[self._mj.mjtRndFlag.mjRND_SHADOW] = False
