@@ -24,7 +24,7 @@ def _shown(value: Any, limit: int = 160) -> str:
     return text if len(text) <= limit else text[: limit - 4] + " ..."
 
 
-def _rebuilt(cls: type, args: tuple, state: dict) -> Exception:
+def _rebuilt(cls: type[Exception], args: tuple, state: dict) -> Exception:
     """An error of ``cls`` with ``args`` and attributes ``state``, its ``__init__`` not
     called again (its signature is its own)."""
     error = cls.__new__(cls)

@@ -24,7 +24,8 @@ def add(sub) -> None:
         "--jobs",
         type=int_at_least(1),
         default=None,
-        help="processes drawing the figures (default: one per available core)",
+        help="processes drawing the figures and walking the humanoid experiments (default: "
+        "one per available core; the results are those of one process)",
     )
     s.add_argument(
         "--readme",
@@ -41,7 +42,7 @@ def add(sub) -> None:
     s.add_argument(
         "--no-humanoid",
         action="store_true",
-        help="skip Talos walking talos-s2 both ways (slipwalk[humanoid]; about 25 s)",
+        help="skip the Talos and G1 walks (slipwalk[humanoid]; most of reproduce's CPU time)",
     )
     s.set_defaults(func=run)
 

@@ -349,7 +349,9 @@ def humanoid_experiments(
     if headline:
         default = load(SCENARIO).params.robot.controller
         todo = [pair for pair in todo if pair != (SCENARIO, default)]
-    specs = [(named[n], solver, False, progress, c) for n, c in todo]
+    specs: list[tuple[str | Scenario, str, bool, bool | None, str | None]] = [
+        (named[n], solver, False, progress, c) for n, c in todo
+    ]
     if headline and not frames_here:
         specs.insert(0, (SCENARIO, solver, True, progress, None))
     results = fork_map(_experiment, specs, jobs, walked)
