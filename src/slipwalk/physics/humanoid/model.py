@@ -226,16 +226,22 @@ def standing(model: Any, robot: RobotDescription) -> np.ndarray:
     return q
 
 
+MOVE_STEP = 10.0  # [m] moved_under moves by whole multiples of this
+
+
 def moved_under(model: Any, q: np.ndarray, com: np.ndarray) -> np.ndarray:
-    """(nq,) the configuration ``q`` moved horizontally so that its CoM is above ``com``
-    (2 or 3,) [m]: where a start far from the origin begins its IK."""
+    """(nq,) the configuration ``q`` moved horizontally, by whole multiples of
+    `MOVE_STEP`, to within 5 m of having its CoM above ``com`` (2 or 3,) [m]: where a start
+    far from the origin begins its IK (the IK converges from 50 m away, not from 55). A
+    start within 5 m of ``q``'s CoM is not moved: its IK, and so its walk, is as before."""
     mj = mujoco_module()
     data = mj.MjData(model)
     data.qpos[:] = q
     mj.mj_kinematics(model, data)
     mj.mj_comPos(model, data)
     out = np.array(q, dtype=float)
-    out[:2] += np.asarray(com, dtype=float)[:2] - data.subtree_com[0][:2]
+    offset = np.asarray(com, dtype=float)[:2] - data.subtree_com[0][:2]
+    out[:2] += np.round(offset / MOVE_STEP) * MOVE_STEP
     return out
 
 
