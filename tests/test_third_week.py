@@ -615,3 +615,15 @@ def test_the_frame_strip_camera_is_fixed_on_the_walk():
     s = load("talos-s2")
     assert x == pytest.approx(s.start.x + 0.3 * 12.0 / 2) and y == s.start.y
     assert distance > 0.3 * 12.0  # the whole walk in view
+
+
+def test_humanoid_figures_log_axes_label_decades_only(talos_short):
+    """humanoid.png panel (e) (and (d)): no minor labels (6 x 10^0, 4 x 10^0 ...)."""
+    from slipwalk import plotting
+
+    fig = plotting.humanoid_runs(talos_short.replays, "test")
+    fig.canvas.draw()
+    for ax in fig.axes[3:5]:
+        minor = [t.get_text() for t in ax.yaxis.get_minorticklabels() if t.get_text()]
+        major = [t.get_text() for t in ax.yaxis.get_majorticklabels() if t.get_text()]
+        assert not minor and major and all("times" not in m and "^" not in m for m in major)
