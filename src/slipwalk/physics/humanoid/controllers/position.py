@@ -261,7 +261,9 @@ class PositionControl:
         yaw0 = {s: float(ref.yaw[s][0]) for s in FEET}
         # from the standing posture moved under the first CoM: a start far from the
         # origin is not a 60 m reach for half a second of IK ticks
-        ik.configuration.update(moved_under(model, ik.q, ref.com[0]))
+        near = moved_under(model, ik.q, ref.com[0])
+        if not np.array_equal(near, ik.q):  # (a start near the origin: as it always was)
+            ik.configuration.update(near)
         for _ in range(round(0.5 / dt)):  # the first references, half a second of IK ticks
             ik.step(ref.com[0], target, yaw0, dt)
         data.qpos[:] = ik.q
