@@ -11,6 +11,10 @@ import pytest
 
 from slipwalk.scenario import load
 
+# the short walks end before their scenarios' later friction changes, and say so
+pytestmark = pytest.mark.filterwarnings(
+    "ignore:.*at or after the end of the run:slipwalk.errors.SlipwalkWarning"
+)
 ROOT = Path(__file__).resolve().parents[1]
 HAVE_HUMANOID = all(importlib.util.find_spec(m) for m in ("mujoco", "mink", "cmeel"))
 humanoid = pytest.mark.skipif(not HAVE_HUMANOID, reason="needs slipwalk[humanoid]")
