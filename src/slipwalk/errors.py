@@ -17,12 +17,29 @@ def _shown(value: Any, limit: int = 160) -> str:
         value = value.tolist()
     if isinstance(value, bool):
         return "true" if value else "false"
-    text = " ".join(repr(value).split())
+    try:
+        text = " ".join(repr(value).split())
+    except ValueError:  # an integer past Python's int-to-string limit (4300 digits)
+        return f"an integer of {value.bit_length()} bits" if isinstance(value, int) else "?"
     return text if len(text) <= limit else text[: limit - 4] + " ..."
+
+
+def _rebuilt(cls: type[Exception], args: tuple, state: dict) -> Exception:
+    """An error of ``cls`` with ``args`` and attributes ``state``, its ``__init__`` not
+    called again (its signature is its own)."""
+    error = cls.__new__(cls)
+    Exception.__init__(error, *args)
+    error.__dict__.update(state)
+    return error
 
 
 class SlipwalkError(Exception):
     """Root of every error slipwalk raises on purpose."""
+
+    def __reduce__(self) -> tuple:
+        # a worker process's error reaches the parent pickled, whatever the subclass's
+        # __init__ takes
+        return _rebuilt, (type(self), self.args, dict(self.__dict__))
 
 
 class ParameterError(SlipwalkError, ValueError):
@@ -60,7 +77,7 @@ class SolveError(SlipwalkError, RuntimeError):
     Attributes:
         status: the solver's own status name (``infeasible``, ...).
         problem: the [`slipwalk.mpc.qp.QP`][slipwalk.mpc.qp.QP] that failed, for post-mortem.
-        solution: the raw [`slipwalk.solvers.QPSolution`][slipwalk.solvers.QPSolution], if any.
+        solution: the raw [`slipwalk.solvers.QPSolution`][slipwalk.solvers.base.QPSolution], if any.
         violations: the worst constraint violations found, if the check failed.
     """
 

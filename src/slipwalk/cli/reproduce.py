@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from .. import solvers
-from .common import add_out_dir, add_solver, int_at_least
+from .common import add_out_dir, add_solver, int_at_least, path
 
 
 def add(sub) -> None:
@@ -24,11 +24,13 @@ def add(sub) -> None:
         "--jobs",
         type=int_at_least(1),
         default=None,
-        help="processes drawing the figures (default: one per available core)",
+        help="processes drawing the figures and walking the humanoid experiments (default: "
+        "one per available core; the results are those of one process)",
     )
     s.add_argument(
         "--readme",
         metavar="README.md",
+        type=path,
         help="also rewrite the figure and claims table between the README's "
         "'<!-- reproduce:claims:start/end -->' markers, copying the figure to docs/",
     )
@@ -40,7 +42,7 @@ def add(sub) -> None:
     s.add_argument(
         "--no-humanoid",
         action="store_true",
-        help="skip Talos walking talos-s2 both ways (slipwalk[humanoid]; about 25 s)",
+        help="skip the Talos and G1 walks (slipwalk[humanoid]; most of reproduce's CPU time)",
     )
     s.set_defaults(func=run)
 

@@ -27,7 +27,16 @@ ESTIMATE_NOTE = (
 
 def add(sub) -> None:
     """Register ``run`` on the subparsers ``sub``."""
-    s = sub.add_parser("run", help="simulate one scenario in closed loop and write its files")
+    s = sub.add_parser(
+        "run",
+        help="simulate one scenario in closed loop and write its files",
+        description="Simulate SCENARIO in closed loop on the LIPM (the MPC re-planning every "
+        "sample), print a summary and write trajectory.csv, footsteps.csv, summary.json and "
+        "overview.png into --out; with --rate, also control-rate references (control.npz, "
+        "control.csv) for a whole-body controller. A walk that reaches less than 90 %% of its "
+        "command says so, naming what holds it back. Exit status 0, or 1 when plans were "
+        "degraded (unless --allow-degraded).",
+    )
     add_scenario(s)
     add_out_dir(s)
     add_solver(s)
@@ -80,12 +89,26 @@ def run(args: argparse.Namespace) -> int:
         if args.rate is not None:
             paths += _write_control(result, work, args.rate, args.swing_apex)
     paths = [Path(args.out) / p.relative_to(work) for p in paths]
+    warn_shortfall(result, args.solver)
     if scenario.estimation.online:
         print(ESTIMATE_NOTE)
     print("\n".join(describe(result)))
     for p in paths:
         print(f"  wrote {p}")
     return report_degraded(result, args.allow_degraded)
+
+
+def warn_shortfall(run, solver: str) -> None:
+    """A walk that reaches less than 90 % of its command says so, with what holds it back
+    ([`slipwalk.scenario.shortfall`][slipwalk.scenario.shortfall])."""
+    import warnings
+
+    from ..errors import SlipwalkWarning
+    from ..scenario.shortfall import warning
+
+    text = warning(run, solver)
+    if text:
+        warnings.warn(text, SlipwalkWarning, stacklevel=2)
 
 
 def report_degraded(run, allowed: bool) -> int:

@@ -109,8 +109,13 @@ class ReplayParams:
 
 
 def check_mu(mu: object) -> float:
-    """A floor friction: a finite number > 0."""
-    return check_positive("ground_mu", mu)
+    """A floor friction: a finite number > 0 in a scenario friction's range."""
+    from ..params import RANGES
+
+    value = check_positive("ground_mu", mu)
+    if not RANGES["friction.ground.mu"].holds(value):
+        raise ParameterError("ground_mu", mu, RANGES["friction.ground.mu"].text())
+    return value
 
 
 def model_xml(robot: RobotParams, params: ReplayParams, mu: float) -> str:
@@ -215,6 +220,13 @@ class Replay:
         out = np.full(len(f), np.nan)
         out[loaded] = np.hypot(f[loaded, 0], f[loaded, 1]) / f[loaded, 2]
         return out
+
+    def slip_per_tick(self) -> np.ndarray:
+        """(n,) [m] how far the feet on the floor slid into each tick, counted as `steps`
+        counts slip (a foot's path inside its contact window): sums to ``total_slip``."""
+        from .estimate import tick_slip
+
+        return tick_slip(self.t, self.feet, contacts(self.run))
 
     def steady_ratio(self) -> np.ndarray:
         """(n, 2) ratio of (right, left) while that foot is on the floor, outside the

@@ -15,6 +15,7 @@ the measured one, and the swing foot lands where it was measured to land.
 
 from __future__ import annotations
 
+import math
 import os
 import time
 import warnings
@@ -143,6 +144,49 @@ class Run:
         return pd.DataFrame(self.samples)
 
 
+COM_FORMS = (
+    "a finite CoM state: (2, 3), rows x, y of (position, velocity, acceleration), or (6,) "
+    "[x, x', x'', y, y', y''] [m, m/s, m/s^2]"
+)
+
+
+def com_state(com: object) -> np.ndarray:
+    """(6,) ``[x, x', x'', y, y', y'']`` of a (2, 3) or (6,) CoM state, or a
+    [`ParameterError`][slipwalk.errors.ParameterError] naming ``com``."""
+    if type(com) is np.ndarray and com.dtype == np.float64 and com.size == 6:
+        c = com  # the usual case, checked below in one pass
+    else:
+        try:
+            c = np.asarray(com)
+            if c.dtype.kind not in "biuf":
+                raise TypeError(c.dtype)
+            c = c.astype(float)
+        except (TypeError, ValueError, OverflowError):
+            raise ParameterError("com", com, COM_FORMS) from None
+    if c.shape not in ((6,), (2, 3)) or not math.isfinite(float(c.reshape(-1) @ c.reshape(-1))):
+        raise ParameterError("com", com, COM_FORMS)
+    return c.reshape(6)
+
+
+def fixed_timing_reasons(
+    scenario: Scenario, support: SupportState | None = None, estimated: object = None
+) -> list[str]:
+    """Why ``scenario`` keeps the fixed step timing, in words (empty: it may adapt it):
+    the five things adaptive timing does not plan (issue 27, item 5)."""
+    out = []
+    if scenario.start.yaw != 0.0 or scenario.command.turns or (support and support.turned):
+        out.append("turns (a start yaw or a yaw rate wz)")
+    if scenario.footsteps:
+        out.append("follows a footstep plan ([[footstep]])")
+    if scenario.params.velocity_tracking != "sample":
+        out.append("tracks its velocity per stride ([mpc] velocity_tracking)")
+    if scenario.terrain:
+        out.append("has friction patches ([[friction.patch]])")
+    if estimated is not None or scenario.estimation.online:
+        out.append('estimates the floor on line ([friction] estimate = "online")')
+    return out
+
+
 class Walker:
     """The MPC side of a closed loop, one sample at a time.
 
@@ -179,6 +223,8 @@ class Walker:
         oriented: bool | None = None,
         friction: FloorBelief | None = None,
     ) -> None:
+        if not isinstance(scenario, Scenario):
+            raise ParameterError("scenario", scenario, "a Scenario (slipwalk.load(name or path))")
         params = scenario.params
         gait = params.gait
         check_memory(scenario)  # before anything of the run's size is allocated
@@ -210,9 +256,10 @@ class Walker:
             raise ParameterError(
                 "mpc.step_timing",
                 params.step_timing,
-                "'fixed' for a run that turns, follows a footstep plan, has friction patches "
-                "or estimates the floor on line (adaptive step timing plans the axis-aligned "
-                "MPC on a known floor only)",
+                f"'fixed' for this run: it {' and '.join(fixed_timing_reasons(scenario, support, friction))} "
+                "(adaptive step timing plans the axis-aligned MPC on a known floor only: "
+                "no turning, footstep plan, stride tracking, friction patches or online "
+                "estimation)",
             )
         self.mu_plan = scenario.friction.sampled(np.arange(K + N + 1) * T)
         self.stance, self.previous = np.array(support.stance), np.array(support.previous)
@@ -300,9 +347,13 @@ class Walker:
         return np.array([u[fx], u[fy], yaw])
 
     def plan(self, com: np.ndarray) -> Plan:
-        """Plan sample `k` from the CoM state ``com`` (6,) ``[x, x', x'', y, y',
-        y'']`` at its start. Raises [`SolveError`][slipwalk.errors.SolveError], with the time, only
-        for a controller built with ``on_infeasible="raise"``."""
+        """Plan sample `k` from the CoM state ``com`` at its start: (2, 3), rows x, y of
+        (position, velocity, acceleration), as [`WalkingMPC.plan`][slipwalk.mpc.controller.WalkingMPC.plan]
+        takes it, or (6,) ``[x, x', x'', y, y', y'']``. Raises
+        [`ParameterError`][slipwalk.errors.ParameterError] naming ``com`` for any other shape or
+        a non-finite value, [`SolveError`][slipwalk.errors.SolveError], with the time, only for a
+        controller built with ``on_infeasible="raise"``."""
+        com = com_state(com)
         k, mpc, scenario = self.k, self.mpc, self.scenario
         if self.cautious is not None and self.friction is not None:
             if self.friction.uncertain():

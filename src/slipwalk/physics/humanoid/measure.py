@@ -65,6 +65,11 @@ class HumanoidReplay(Replay):
             position controller's IK step (mink's QP and its model update).
         fallbacks: ticks its fallback solved (the torque QP with weighted contacts).
         wall_time, cpu_time: [s] the walk loop's wall and process CPU time.
+        step_time: [s] the CPU time of one bare ``mj_step`` of this robot on its floor,
+            the mean of samples taken along the walk (its states, the load of the moment;
+            [`step_time`][slipwalk.physics.humanoid.model.step_time]), their cost not in
+            ``cpu_time``.
+        substeps: physics steps per control tick.
     """
 
     robot: str = ""
@@ -88,6 +93,8 @@ class HumanoidReplay(Replay):
     fallbacks: int = 0
     wall_time: float = 0.0  # [s]
     cpu_time: float = 0.0  # [s]
+    step_time: float = 0.0  # [s]
+    substeps: int = 1
 
     @property
     def real_time_factor(self) -> float:
@@ -99,6 +106,14 @@ class HumanoidReplay(Replay):
     def cpu_real_time_factor(self) -> float:
         """[-] the simulated time over the loop's CPU time: the factor on an idle core."""
         return float(self.t[-1]) / max(self.cpu_time, 1e-9)
+
+    @property
+    def cpu_over_physics(self) -> float:
+        """[-] the walk loop's CPU time over MuJoCo's own stepping of it (its physics steps
+        times `step_time`): what the walk costs per unit of bare physics, a figure that
+        does not move with the machine's load as the CPU time does (NaN if not measured)."""
+        physics = len(self.t) * self.substeps * self.step_time
+        return self.cpu_time / physics if physics > 0 else float("nan")
 
     @property
     def weight(self) -> float:
@@ -115,6 +130,19 @@ class HumanoidReplay(Replay):
             ratio = np.column_stack([self.ratio(s) for s in FEET])
         return ratio / np.column_stack([self.mu_cone[s] for s in FEET])
 
+    def slip_per_tick(self) -> np.ndarray:
+        """(n,) [m] how far the loaded soles slid into each tick, counted as `steps` counts
+        slip (a sole's move between two ticks of its contact window on which it carries
+        at least ``min_load`` of the weight): sums to ``total_slip``."""
+        out = np.zeros(len(self.t))
+        eps, load = 1e-9, self.params.min_load * self.weight
+        for _, side, t_on, t_off in contacts(self.run):
+            inside = (self.t >= t_on - eps) & (self.t <= t_off + eps)
+            loaded = inside & (self.force[side][:, 2] > load)
+            moved = np.hypot(*np.diff(self.feet[side][:, :2], axis=0).T)
+            out[1:] += np.where(loaded[1:] & loaded[:-1], moved, 0.0)
+        return out
+
     @property
     def dcm_error(self) -> np.ndarray:
         """(n,) [m] horizontal distance between measured and planned DCM."""
@@ -123,11 +151,14 @@ class HumanoidReplay(Replay):
     def summary(self) -> dict[str, Any]:
         """The point-mass replay's summary (NaN where no contact had a value) plus the
         humanoid's: robot, balance, max_dcm_error [m], max_torso_tilt [rad], walked [s],
-        duration [s], steady_slip [m] (slip outside the touch-down windows)."""
+        duration [s], steady_slip [m] (slip outside the touch-down windows),
+        min_cop_margin_walking [m] (as min_cop_margin, the first stance contact, the weight
+        shift from standing, left out)."""
         with warnings.catch_warnings():
             warnings.filterwarnings("ignore", "All-NaN", RuntimeWarning)
             out = super().summary()
         s = self.steps
+        walking = np.asarray(s["cop_margin"], dtype=float)[np.asarray(s["index"]) > 0]
         out.update(
             robot=self.robot,
             balance=_balance(self.params, self.controller),
@@ -143,6 +174,11 @@ class HumanoidReplay(Replay):
             fallbacks=self.fallbacks,
             real_time_factor=self.real_time_factor,
             cpu_real_time_factor=self.cpu_real_time_factor,
+            cpu_over_physics=self.cpu_over_physics,
+            # the start's first stance (the weight shift from standing) apart: the walk's own
+            min_cop_margin_walking=float(np.nanmin(walking, initial=np.inf))
+            if np.isfinite(walking).any()
+            else float("nan"),
         )
         return out
 
