@@ -78,6 +78,7 @@ nav:
       - slipwalk.physics: reference/physics.md
       - slipwalk.paper: reference/paper.md
       - slipwalk.sweep: reference/sweep.md
+      - slipwalk.campaign: reference/campaign.md
       - slipwalk.tools: reference/tools.md
       - slipwalk.export: reference/export.md
       - slipwalk.solvers: reference/solvers.md

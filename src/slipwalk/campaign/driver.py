@@ -37,7 +37,7 @@ def run(
     """Walk every episode of ``campaign`` and write ``out`` (JSON: the campaign, every
     episode's record in order, the summary).
 
-    Each record is appended to the journal (:func:`journal_of`) as it is made; the
+    Each record is appended to the journal ([`journal_of`][slipwalk.campaign.driver.journal_of]) as it is made; the
     results file is written once every episode is done, and the journal removed. After an
     interruption the journal stays, and ``resume=True`` walks only the episodes missing
     from it (the table is the same as an uninterrupted run's).

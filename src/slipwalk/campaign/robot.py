@@ -1,6 +1,6 @@
 """The robot campaign: seeded randomised humanoid walks, written as users write them.
 
-Each episode draws, within the ranges of [`RANGES`][slipwalk.campaign.robot.RANGES] for its
+Each episode draws, within the ranges of `RANGES` for its
 robot (the stress guide's table), a gait (sample time, single and double support, horizon,
 step limits, double-support mode), the weights (delta from 0.5 to 100), step timing, a
 floor (known: even, a drop, a patch, a drop and back; or unknown, estimated on line: a
@@ -433,27 +433,36 @@ class RobotRecord:
     """What one episode did (one row of the campaign's results).
 
     Attributes:
-        index, seed, robot, controller, category (the floor), known_floor, estimate,
-        command, timing: the episode, as drawn.
-        push_fraction: [-] its push over its capture bound (0: no push); push_t [s];
-        impulse: [N s] the push's size; push_bound [N s] the bound.
-        lipm_feasible: the same episode's LIPM-only closed loop had no degraded sample;
-        lipm_degraded: its degraded samples; lipm_cause: why, naming the keys
-        ([`degraded_plans`][slipwalk.scenario.limits.degraded_plans]).
-        fell, fall_time [s], fall_reason (what the walk saw), fall_cause (its named cause,
-        [`fall_cause`][slipwalk.campaign.robot.fall_cause]); walked [s].
-        total_slip: [m] of the walk; max_step_slip [m] the most of one contact.
+        index: the episode's index in its campaign; seed: its own seed.
+        robot: who walked it; controller: how (``"torque"`` or ``"position"``).
+        category: the floor (``"known even"`` ... ``"unknown regrip"``); known_floor:
+            whether the MPC was told it; estimate: ``"online"`` on an unknown floor.
+        command: one of `COMMANDS`; timing: ``"fixed"`` or ``"adaptive"``.
+        push_fraction: [-] its push over its capture bound (0: no push); push_t: [s] when.
+        impulse: [N s] the push's size; push_bound: [N s] the bound.
+        lipm_feasible: the same episode's LIPM-only closed loop had no degraded sample.
+        lipm_degraded: its degraded samples.
+        lipm_cause: why, naming the keys
+            ([`degraded_plans`][slipwalk.scenario.limits.degraded_plans]).
+        fell: the robot fell; fall_time: [s] when; fall_reason: what the walk saw.
+        fall_cause: the fall's named cause
+            ([`fall_cause`][slipwalk.campaign.robot.fall_cause]).
+        walked: [s] until the end or the fall; duration: [s] the episode's.
+        total_slip: [m] of the walk; max_step_slip: [m] the most of one contact.
         max_usage: [-] the measured force ratio over the floor's mu, loaded ticks outside
-            touch-down; max_cone_usage: over the cone the controller was given (margin x
-            told mu), the same ticks; max_touchdown_cone_usage: on every loaded tick.
+            touch-down.
+        max_cone_usage: [-] the same over the cone the controller was given (margin x
+            told mu); max_touchdown_cone_usage: on every loaded tick.
+        max_dcm_error: [m] the measured DCM's largest distance from the plan's.
         plan_status: the robot walk's MPC samples by status.
         detections: slips the estimator detected (unknown floors, else 0).
-        without_slip [m], without_fell: the same unknown-floor walk without the estimator.
-        cpu_time: [s] the episode's CPU time (every walk of it); walk_cpu_time the
-            robot walk's.
+        without_slip: [m] the same unknown-floor walk without the estimator;
+            without_fell: whether it fell.
+        cpu_time: [s] the episode's CPU time (every walk of it); walk_cpu_time: the robot
+            walk's.
         warnings: what slipwalk warned of while walking it (each once).
-        error, error_kind: an exception (``"solve"`` a SolveError, ``"unhandled"`` any
-            other), empty when none.
+        error: an exception (empty when none); error_kind: ``"solve"`` (a SolveError) or
+            ``"unhandled"`` (any other).
     """
 
     index: int
