@@ -57,27 +57,25 @@ def tick(model, data, ctl, ref):
 
 
 def sole_twist(ctl, side):
-    """The QP's moment about the vertical through the sole centre [N m] and the
-    polygon's bound on it, ``sum_k mu' f_zk |r_k| / cos(pi / facets)`` [N m]."""
+    """The QP's moment about the vertical through the sole centre [N m], the inscribed
+    polygons' bound on it, ``sum_k mu' f_zk |r_k|``, and the least that they allow
+    along their facets' normals, ``cos(pi / facets)`` of it [N m]."""
     j = ctl.qp.contacts.index(side)
     f = ctl.x[12 * j : 12 * j + 12].reshape(4, 3)
     r = ctl.qp.offsets[4 * j : 4 * j + 4]
     mz = float(np.sum(r[:, 0] * f[:, 1] - r[:, 1] * f[:, 0]))
     radius = np.hypot(r[:, 0], r[:, 1])
-    vertex = ctl.mu_cone[side] / np.cos(np.pi / ctl.params.cone_facets)
-    return (
-        mz,
-        float(np.sum(vertex * f[:, 2] * radius)),
-        float(np.sum(ctl.mu_cone[side] * f[:, 2] * radius)),
-    )
+    bound = float(np.sum(ctl.mu_cone[side] * f[:, 2] * radius))
+    return mz, bound, bound * np.cos(np.pi / ctl.params.cone_facets)
 
 
 def test_corner_cones_bound_the_twist():
     # the upper body is asked to turn 0.3 rad on a floor of friction 0.05 (the yaw
     # momentum left free): the torque for it goes into the floor as a twist of the soles,
-    # which only the corners' friction carries. The QP's twist stays within the corner
-    # polygons' bound and rides the circle's (sum mu' f_z r) within 10 %: the floor's
-    # friction is what limits it; and the soles do not turn on the floor.
+    # which only the corners' friction carries. The QP's twist stays within the inscribed
+    # corner polygons' bound (sum mu' f_z r) and reaches at least 90 % of what they
+    # allow along their facets: the floor's friction is what limits it; and the soles do
+    # not turn on the floor.
     model, data, ctl, ref = standing_robot(0.05, TorqueParams(momentum=(1.0, 1.0, 0.0)))
     ref.heading = 0.3
     site = {s: model.site(f"{s}_sole").id for s in FEET}
@@ -86,9 +84,9 @@ def test_corner_cones_bound_the_twist():
     for _ in range(300):
         tick(model, data, ctl, ref)
         for s in FEET:
-            mz, bound, circle = sole_twist(ctl, s)
+            mz, bound, facet = sole_twist(ctl, s)
             assert abs(mz) <= bound * (1 + 1e-6) + 1e-6
-            reached = max(reached, abs(mz) / circle)
+            reached = max(reached, abs(mz) / facet)
     assert reached > 0.9
     pelvis = data.xmat[model.body(TALOS.pelvis).id]
     assert np.arctan2(pelvis[3], pelvis[0]) > 0.2  # [rad] the upper body did turn

@@ -4,12 +4,14 @@ force in a linearised friction cone, and the switching of a sole on and off the 
 A corner force ``f_k`` (world axes) acts at ``r_k`` from the sole site; the sole's
 wrench at the site is ``w = W f`` with ``W = [I I I I; [r_1]x ... [r_4]x]`` (6, 12),
 and its generalised force ``J^T W f`` (``J`` the site's 6-row Jacobian). The cone of a
-corner is the polygon of ``facets`` sides circumscribing the circle of radius
-``mu' = mu * margin``: ``n_j . f_t <= mu' f_z`` for the outward normals ``n_j`` (turned
-with the sole), so the tangential force is at most ``mu'`` along every normal and at most
-``mu' / cos(pi / facets)`` (its vertices) in any direction, which stays inside the told
-cone when ``margin <= cos(pi / facets)``. Four such corners bound the twist about the
-vertical: ``|M_z| <= sum_k mu' f_zk |r_k| / cos(pi / facets)``.
+corner is the polygon of ``facets`` sides inscribed in the circle of radius
+``mu' = mu * margin``: ``n_j . f_t <= mu' cos(pi / facets) f_z`` for the outward normals
+``n_j`` (turned with the sole). Inscribed, its vertices are on the circle, so a corner's
+ratio and therefore a sole's total (a sum of vectors in one convex cone) stay within
+``mu'``, the cone the controller was given; circumscribed, the vertices reached
+``mu' / cos(pi / facets)`` (1.08 mu' with 8 sides), and the forward direction is a
+vertex. Four such corners bound the twist about the vertical:
+``|M_z| <= sum_k mu' f_zk |r_k|``.
 """
 
 from __future__ import annotations
@@ -46,11 +48,12 @@ def wrench_map(offsets: np.ndarray, out: np.ndarray, forces: bool = False) -> np
 
 def cone_rows(normals: np.ndarray, yaw: float, mu: float, out: np.ndarray) -> np.ndarray:
     """The cone of one corner, ``G f <= 0``: (facets, 3) rows into ``out``, the normals
-    (facets, 2) turned by the sole's ``yaw`` [rad], friction ``mu`` (margin included)."""
+    (facets, 2) turned by the sole's ``yaw`` [rad], the polygon inscribed in the circle of
+    friction ``mu`` (margin included): ``G[:, 2] = -mu cos(pi / facets)``."""
     c, s = np.cos(yaw), np.sin(yaw)
     out[:, 0] = c * normals[:, 0] - s * normals[:, 1]
     out[:, 1] = s * normals[:, 0] + c * normals[:, 1]
-    out[:, 2] = -mu
+    out[:, 2] = -mu * np.cos(np.pi / len(normals))
     return out
 
 

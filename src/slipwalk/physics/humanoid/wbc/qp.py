@@ -9,7 +9,7 @@ through the actuated rows of the dynamics, ``tau = M_a qdd + h_a - (J_c^T W f)_a
     s.t.   M_u qdd + h_u = (J_c^T W f)_u                     floating base (6 rows, =)
            J_s qdd + Jdot_s qd = -k_c v_s   per sole in contact        (6 rows, =)
            tau_min <= M_a qdd + h_a - (J_c^T W f)_a <= tau_max         (nu rows)
-           n_j . f_tk <= mu' f_zk  for each corner k, side j           (facets rows)
+           n_j . f_tk <= mu' cos(pi/facets) f_zk  each corner k, side j (facets rows)
            qdd_min <= qdd_a <= qdd_max      the joint limits            (nu rows)
            f_min <= f_zk <= cap                                        (simple bounds)
 
