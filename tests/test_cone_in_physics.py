@@ -2,8 +2,8 @@
 is given (``friction_margin`` times the told mu, per sole) bounds the force ratio that
 MuJoCo measures, outside touch-down transients.
 
-Skipped without ``slipwalk[humanoid]``. The QP's own bound is checked standing (0.1 s);
-the physics on short walks (3 s) of the kind that broke it.
+Skipped without ``slipwalk[humanoid]``. The QP's own bounds are checked standing (0.1 s);
+the physics on two short walks (3 s) of the kind that broke it.
 """
 
 import numpy as np
@@ -15,17 +15,15 @@ pytest.importorskip("cmeel")
 import mujoco  # noqa: E402
 
 from slipwalk.params import GRAVITY  # noqa: E402
-from slipwalk.physics.humanoid import TALOS, build_model  # noqa: E402
+from slipwalk.physics.humanoid import TALOS, build_model, walk  # noqa: E402
 from slipwalk.physics.humanoid.model import FEET, standing  # noqa: E402
 from slipwalk.physics.humanoid.wbc import TickReference, TorqueController  # noqa: E402
+from slipwalk.scenario import parse  # noqa: E402
 
 
-def test_inscribed_polygons_keep_each_soles_total_within_the_margin_cone():
-    # standing on 0.13, the CoM asked forward at 0.2 g: beyond the cone, the QP rides it.
-    # Forward is a vertex direction of the octagons: circumscribed about the margin's
-    # circle, they let each sole's total ratio reach mu' / cos(pi / 8) = 1.08 mu'.
-    # Inscribed, it stays within mu' and reaches it.
-    mu = 0.13
+def pushed_forward(mu: float, ticks: int = 100):
+    """Talos standing on a floor of friction ``mu``, its CoM asked forward at 0.2 g (beyond
+    the cone: the QP rides it, the CoP at the heels); yields the controller each tick."""
     model = build_model(TALOS, mu, actuators="torque")
     data = mujoco.MjData(model)
     data.qpos[:] = standing(model, TALOS)
@@ -35,16 +33,95 @@ def test_inscribed_polygons_keep_each_soles_total_within_the_margin_cone():
     for s in FEET:
         ref.soles[s].position[:] = data.site_xpos[model.site(f"{s}_sole").id]
         ref.soles[s].mu = mu
-    reached = 0.0
-    for _ in range(100):
+    for _ in range(ticks):
         mujoco.mj_step1(model, data)
         ref.com[:] = data.subtree_com[0]
         ref.zmp[:] = ref.com[:2] - np.array([0.2 * GRAVITY / ctl.omega**2, 0.0])
         data.ctrl[:] = ctl.step(data, ref)
         mujoco.mj_step2(model, data)
+        yield ctl
+
+
+def test_inscribed_polygons_keep_each_soles_total_within_the_margin_cone():
+    # forward is a vertex direction of the octagons: circumscribed about the margin's
+    # circle, they let each sole's total ratio reach mu' / cos(pi / 8) = 1.08 mu' (the
+    # issue's held-out walk asked 1.073 of the cone on ice). Inscribed, it stays within
+    # mu', and reaches what the corners' apexes at f_min leave of it, mu' (1 - 4 f_min / F_z)
+    reached = 0.0
+    for ctl in pushed_forward(0.13):
+        f_min = ctl.params.min_force * ctl.weight / 4
         for s in FEET:
             f = ctl.forces(s).sum(axis=0)
             ratio = np.hypot(f[0], f[1]) / f[2]
             assert ratio <= ctl.mu_cone[s] * (1 + 1e-9)
-            reached = max(reached, ratio / ctl.mu_cone[s])
-    assert reached > 0.99
+            reached = max(reached, ratio / (ctl.mu_cone[s] * (1 - 4 * f_min / f[2])))
+    assert reached > 0.98
+
+
+def test_a_barely_pressed_corner_holds_no_friction():
+    # the CoP at the heels: the toes at their least normal force f_min carry no tangential
+    # force (each corner's cone has its apex at f_min), and every corner stays within
+    # mu' (f_z - f_min); the heels carry the friction
+    toes = 0
+    for ctl in pushed_forward(0.13):
+        f_min = ctl.params.min_force * ctl.weight / 4
+        for s in FEET:
+            f = ctl.forces(s)
+            ft = np.hypot(f[:, 0], f[:, 1])
+            assert np.all(ft <= ctl.mu_cone[s] * (f[:, 2] - f_min) + 1e-6)
+            front = ctl.sole[:, 0] > 0  # corners in the sole's frame
+            at_min = front & (f[:, 2] < f_min + 1e-6)
+            toes += int(np.sum(at_min))
+            assert np.all(ft[at_min] < 1e-6)
+    assert toes > 100  # the toes were at f_min for most of the ticks
+
+
+def ice_walk(robot: str) -> dict:
+    """delta 1 (the plan rides the told cone), the default double-support ZMP (it stays
+    on the previous foot: the new sole carries a few percent of the weight), known ice
+    from the start, 3 s."""
+    if robot == "talos":
+        gait = {"single_support": 0.6, "horizon": 16, "max_step_length": 0.35,
+                "min_step_width": 0.17}  # fmt: skip
+        mu, vx = 0.13, 0.4
+    else:
+        gait = {"single_support": 0.5, "horizon": 14, "max_step_length": 0.25,
+                "min_step_width": 0.16}  # fmt: skip
+        mu, vx = 0.1, 0.3
+    return {
+        "name": f"{robot}-ice-delta-1",
+        "duration": 3.0,
+        "robot": {"model": robot},
+        "gait": {
+            "sample_time": 0.1,
+            "double_support": 0.2,
+            "footsteps": 2,
+            "max_step_width": 0.30,
+            **gait,
+        },  # fmt: skip
+        "weights": {"beta": 1.0, "gamma": 100.0, "delta": 1.0},
+        "friction": {"cone": "pyramid", "schedule": [{"t": 0.0, "mu": mu}]},
+        "command": [{"t": 0.0, "vx": vx}],
+    }
+
+
+def cone_usage(rep) -> float:
+    """max over loaded ticks outside the touch-down windows of the measured ratio over
+    the cone the controller was given, friction_margin x told mu (a known floor: the
+    floor's mu under each sole, as the forces met it)."""
+    margin = rep.run.scenario.params.robot.friction_margin
+    told = np.column_stack([rep.mu_feet[s] for s in FEET])
+    return float(np.nanmax(rep.steady_ratio() / (margin * told)))
+
+
+@pytest.mark.parametrize("robot", ["talos", "g1"])
+def test_a_light_sole_in_double_support_stays_within_its_cone(robot):
+    # the new sole in double support carried 8-10 % of the weight on one corner with the
+    # total's ratio (0.9 mu'); MuJoCo's soft contact lifted the others off, it pivoted
+    # about that corner and slid at mu: measured 1.11 of the cone (mu itself) at every
+    # double support's end. The cones' apex at f_min leaves a light sole the margin
+    # mu' 4 f_min / F_z against those few newtons.
+    rep = walk(parse(ice_walk(robot)), progress=False, controller="torque")
+    assert not rep.fell, rep.fall_reason
+    assert cone_usage(rep) <= 1.0
+    assert rep.summary()["total_slip"] < 0.35e-3  # [m] 0.4 to 0.7 mm when it slid

@@ -58,14 +58,15 @@ def tick(model, data, ctl, ref):
 
 def sole_twist(ctl, side):
     """The QP's moment about the vertical through the sole centre [N m], the inscribed
-    polygons' bound on it, ``sum_k mu' f_zk |r_k|``, and the least that they allow
-    along their facets' normals, ``cos(pi / facets)`` of it [N m]."""
+    polygons' bound on it, ``sum_k mu' (f_zk - f_min) |r_k|``, and the least that they
+    allow along their facets' normals, ``cos(pi / facets)`` of it [N m]."""
     j = ctl.qp.contacts.index(side)
     f = ctl.x[12 * j : 12 * j + 12].reshape(4, 3)
     r = ctl.qp.offsets[4 * j : 4 * j + 4]
     mz = float(np.sum(r[:, 0] * f[:, 1] - r[:, 1] * f[:, 0]))
     radius = np.hypot(r[:, 0], r[:, 1])
-    bound = float(np.sum(ctl.mu_cone[side] * f[:, 2] * radius))
+    f_min = ctl.params.min_force * ctl.weight / 4
+    bound = float(np.sum(ctl.mu_cone[side] * (f[:, 2] - f_min) * radius))
     return mz, bound, bound * np.cos(np.pi / ctl.params.cone_facets)
 
 
@@ -73,7 +74,7 @@ def test_corner_cones_bound_the_twist():
     # the upper body is asked to turn 0.3 rad on a floor of friction 0.05 (the yaw
     # momentum left free): the torque for it goes into the floor as a twist of the soles,
     # which only the corners' friction carries. The QP's twist stays within the inscribed
-    # corner polygons' bound (sum mu' f_z r) and reaches at least 90 % of what they
+    # corner polygons' bound (sum mu' (f_z - f_min) r) and reaches at least 90 % of what they
     # allow along their facets: the floor's friction is what limits it; and the soles do
     # not turn on the floor.
     model, data, ctl, ref = standing_robot(0.05, TorqueParams(momentum=(1.0, 1.0, 0.0)))

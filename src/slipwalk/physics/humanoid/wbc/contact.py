@@ -5,13 +5,20 @@ A corner force ``f_k`` (world axes) acts at ``r_k`` from the sole site; the sole
 wrench at the site is ``w = W f`` with ``W = [I I I I; [r_1]x ... [r_4]x]`` (6, 12),
 and its generalised force ``J^T W f`` (``J`` the site's 6-row Jacobian). The cone of a
 corner is the polygon of ``facets`` sides inscribed in the circle of radius
-``mu' = mu * margin``: ``n_j . f_t <= mu' cos(pi / facets) f_z`` for the outward normals
-``n_j`` (turned with the sole). Inscribed, its vertices are on the circle, so a corner's
-ratio and therefore a sole's total (a sum of vectors in one convex cone) stay within
-``mu'``, the cone the controller was given; circumscribed, the vertices reached
+``mu' = mu * margin``, its apex at the corner's least normal force ``f_min``:
+``n_j . f_t <= mu' cos(pi / facets) (f_z - f_min)`` for the outward normals ``n_j``
+(turned with the sole). Inscribed, its vertices are on the circle, so a corner's ratio
+and therefore a sole's total (a sum of vectors in one convex cone) stay within ``mu'``,
+the cone the controller was given; circumscribed, the vertices reached
 ``mu' / cos(pi / facets)`` (1.08 mu' with 8 sides), and the forward direction is a
-vertex. Four such corners bound the twist about the vertical:
-``|M_z| <= sum_k mu' f_zk |r_k|``.
+vertex. The apex at ``f_min``: a corner barely pressed holds no friction, and a sole's
+total ratio stays ``mu' 4 f_min / F_z`` below ``mu'``, a margin against an absolute
+error of the tangential force that grows as the sole's load ``F_z`` shrinks. The
+simulator's soft contact lifts a barely pressed corner off and shares the internal
+forces between soles its own way (a few newtons); a light sole in double support, its
+load on one corner and its ratio the total's, then pivots about that corner and slides
+at mu. Four such corners bound the twist about the vertical:
+``|M_z| <= sum_k mu' (f_zk - f_min) |r_k|``.
 """
 
 from __future__ import annotations

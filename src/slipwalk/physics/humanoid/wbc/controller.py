@@ -40,7 +40,9 @@ class TorqueParams:
     rate: float = 1000.0  # [Hz] control rate
     friction_margin: float = 0.9  # [-] the cones use mu_told * margin
     cone_facets: int = 8  # [-] sides of each corner's friction polygon
-    min_force: float = 0.005  # [-] of the weight: the least normal force on a corner
+    min_force: float = (
+        0.04  # [-] of the weight over 4: a corner's least normal force, its cone's apex
+    )
     max_force: float = 1.0  # [-] of the weight: the most on one corner
     lift_ramp: float = 0.05  # [s] a lifting sole is unloaded over this long before lift-off
     land_ramp: float = 0.03  # [s] a landing sole's cap rises over this long

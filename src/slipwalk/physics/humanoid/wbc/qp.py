@@ -9,7 +9,7 @@ through the actuated rows of the dynamics, ``tau = M_a qdd + h_a - (J_c^T W f)_a
     s.t.   M_u qdd + h_u = (J_c^T W f)_u                     floating base (6 rows, =)
            J_s qdd + Jdot_s qd = -k_c v_s   per sole in contact        (6 rows, =)
            tau_min <= M_a qdd + h_a - (J_c^T W f)_a <= tau_max         (nu rows)
-           n_j . f_tk <= mu' cos(pi/facets) f_zk  each corner k, side j (facets rows)
+           n_j . f_tk <= mu' cos(pi/facets) (f_zk - f_min)  corner k, j (facets rows)
            qdd_min <= qdd_a <= qdd_max      the joint limits            (nu rows)
            f_min <= f_zk <= cap                                        (simple bounds)
 
@@ -131,6 +131,7 @@ class QPBuilder:
             "H": H, "Hf": H[:nf, :nf], "Hq": H[nf:, nf:], "g": np.zeros(n),
             "A": A, "lb": lb, "ub": ub, "sense": sense, "fz": fz,
             "cone": (rows, 3 * corner, 3 * corner + 1, 3 * corner + 2),
+            "cone_bounds": c0,
             "com": com_block(nf), "L": np.zeros((3, nf)),
             "points": np.zeros((4 * nc, 3)), "offsets": np.zeros((4 * nc, 3)),
             "W": {s: wrench_map(np.zeros((4, 3)), np.zeros((6, 12)), True) for s in contacts},
@@ -236,11 +237,15 @@ class QPBuilder:
         if contacts:
             rows, cx, cy, cz = buf["cone"]
             per = 4 * len(self.normals)  # rows per sole: its corners' cones, corner by corner
+            c0 = buf["cone_bounds"]
             for j, s in enumerate(contacts):
                 G = cone_rows(self.normals, yaw_of(dyn.sole_rot[s]), mu[s], self._cone)
                 sl = slice(per * j, per * (j + 1))
                 for col, axis in ((cx, 0), (cy, 1), (cz, 2)):
                     A[rows[sl], col[sl]] = np.tile(G[:, axis], 4)
+                # the apex at the corner's least normal force: a corner barely pressed
+                # holds no friction (G[:, 2] < 0, so the bound is <= 0 and f_t = 0 at it)
+                ub[c0 + per * j : c0 + per * (j + 1)] = G[0, 2] * min(f_min, cap[s])
         return QP(
             H=H, g=g, A=A, lb=lb, ub=ub, sense=buf["sense"], nf=nf, contacts=contacts,
             points=buf["points"], offsets=buf["offsets"], JW=buf["JW"],
