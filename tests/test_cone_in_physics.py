@@ -125,3 +125,10 @@ def test_a_light_sole_in_double_support_stays_within_its_cone(robot):
     assert not rep.fell, rep.fall_reason
     assert cone_usage(rep) <= 1.0
     assert rep.summary()["total_slip"] < 0.35e-3  # [m] 0.4 to 0.7 mm when it slid
+    # the campaign's metric: each force against the cone its commands were given, outside
+    # the windows of the measured touch-downs (of either sole), one at every landing
+    assert rep.summary()["max_cone_usage"] <= 1.0
+    td = rep.touchdowns()
+    for t in rep.run.footsteps["t_land"][1:]:
+        if t < rep.t[-1] - 0.1:
+            assert td[np.abs(rep.t - t) < 0.05].any(), t

@@ -56,9 +56,10 @@ class HumanoidReplay(Replay):
             over its URDF limit.
         plan_ratio: (n,) [-] the force ratio the plan asks, ``|c''| / g`` (the LIPM's).
         mu_cone: side -> (n,) [-] the cone the whole-body controller was given under the
-            sole: ``[robot] friction_margin`` times the friction the MPC was told there
-            (the torque controller's corner cones; the position controller has none, its
-            figure is the same number for comparison).
+            sole for the forces measured at each tick (those of the tick before's
+            commands): ``[robot] friction_margin`` times the friction the MPC was told
+            there (the torque controller's corner cones; the position controller has none,
+            its figure is the same number for comparison).
         controller: the whole-body controller, ``"torque"`` or ``"position"``.
         control_time: (n,) [s] the whole-body controller's time per tick (wall).
         solve_time: (n,) [s] its solver's share of it: the torque QP's DAQP solve, or the
@@ -120,14 +121,29 @@ class HumanoidReplay(Replay):
         """[N] the simulated robot's weight (what "loaded" is a share of)."""
         return self.mass * GRAVITY if self.mass > 0 else super().weight
 
+    def touchdowns(self) -> np.ndarray:
+        """(n,) bool: the ticks within ``impact_window`` of a touch-down of either sole,
+        planned (a landing of the plan) or measured (its load rising through ``min_load``
+        of the weight): the impact shares the load between both soles anew."""
+        t, w = self.t, self.params.impact_window
+        load = self.params.min_load * self.weight
+        starts = [float(x) for x in self.run.footsteps["t_land"][1:]]
+        for s in FEET:
+            loaded = self.force[s][:, 2] > load
+            starts += t[np.flatnonzero(loaded[1:] & ~loaded[:-1]) + 1].tolist()
+        out = np.zeros(len(t), dtype=bool)
+        for t0 in starts:
+            out[(t >= t0 - 1e-9) & (t < t0 + w)] = True
+        return out
+
     def cone_usage(self, steady: bool = True) -> np.ndarray:
         """(n, 2) [-] the measured force ratio of (right, left) over the cone the
-        controller was given (`mu_cone`), on loaded ticks of its planned contacts
-        (``steady``: outside the touch-down windows, as ``max_ratio``); NaN elsewhere."""
+        controller was given (`mu_cone`), on its loaded ticks (``steady``: outside the
+        touch-down windows, [`touchdowns`][slipwalk.physics.humanoid.measure.HumanoidReplay.touchdowns]);
+        NaN elsewhere."""
+        ratio = np.column_stack([self.ratio(s) for s in FEET])
         if steady:
-            ratio = self.steady_ratio()
-        else:
-            ratio = np.column_stack([self.ratio(s) for s in FEET])
+            ratio[self.touchdowns()] = np.nan
         return ratio / np.column_stack([self.mu_cone[s] for s in FEET])
 
     def slip_per_tick(self) -> np.ndarray:
@@ -388,6 +404,13 @@ class Recorder:
         if self.reason:
             self.fell, self.fall_time, self.last = True, float(self.ref.t[i]), i
 
+    def _cone(self, told: np.ndarray) -> np.ndarray:
+        """(n,) the cone the forces measured at each tick met: the force read at tick i is
+        the physics' answer to the commands of tick i - 1, under that tick's cone."""
+        out = np.empty_like(told)
+        out[0], out[1:] = told[0], told[:-1]
+        return self.scenario.params.robot.friction_margin * out
+
     def result(self, pattern: Pattern, **extra: Any) -> HumanoidReplay:
         """What was measured, up to the end or the fall, of the walked ``pattern``;
         ``extra``: the controller's fields of [`HumanoidReplay`][slipwalk.physics.humanoid.measure.HumanoidReplay] (``controller``,
@@ -431,9 +454,7 @@ class Recorder:
             twist_capacity={s: self.twist_capacity[s][keep] for s in FEET},
             torque_usage=self.torque_usage[keep],
             plan_ratio=np.hypot(*ref.ddcom[keep, :2].T) / GRAVITY,
-            mu_cone={
-                s: self.scenario.params.robot.friction_margin * pattern.told[s][keep] for s in FEET
-            },
+            mu_cone={s: self._cone(pattern.told[s])[keep] for s in FEET},
             **extra,
         )
         out.steps = step_table(out, self.robot)
