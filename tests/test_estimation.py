@@ -68,10 +68,12 @@ def test_a_light_or_swinging_sole_proves_nothing():
     assert not est.map.cells
 
 
-def test_readings_between_stick_and_slip_speed_prove_nothing():
+def test_readings_between_stick_and_slip_speed_prove_nothing_before_creep_distance():
+    # 8 readings after the first at 5 mm/s: 0.04 mm, below creep_distance (0.05 mm); what
+    # a longer creep proves is tests/test_slip_detection.py's
     est = FrictionEstimator(EstimatorParams(stick_speed=0.002, slip_speed=0.01), HALF, MASS)
     creeping = SoleReading(np.array([0.3 * W, 0, W]), np.array([0.005, 0.0]), np.zeros(2))
-    for i in range(20):
+    for i in range(9):
         assert est.observe(i * 1e-3, {"r": creeping}) == []
     assert not est.map.cells
 

@@ -125,6 +125,7 @@ RANGES: dict[str, Range] = {
     "estimator.slip_ticks": Range(1, 10**6, integer=True),
     "estimator.stick_speed": Range(0.0, 100.0, "m/s", lo_open=True),
     "estimator.hold_ticks": Range(1, 10**6, integer=True),
+    "estimator.creep_distance": Range(0.0, 100.0, "m", lo_open=True),
     "estimator.margin": Range(0.0, 1.0, hi_open=True, shown="a fraction in [0, 1)"),
     "estimator.tolerance": Range(0.0, 10.0),
     "estimator.recovery": Range(0.0, 1e3, "1/s"),

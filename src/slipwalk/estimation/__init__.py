@@ -10,13 +10,14 @@ slip detection rule are in ``docs/guide/estimation.md``.
 Imports the bottom layer only (errors, params).
 """
 
-from .estimator import FrictionEstimator, Slip, SoleReading
+from .estimator import SLIP_KINDS, FrictionEstimator, Slip, SoleReading, contact_motion
 from .map import Cell, FrictionMap, MapTable
 from .params import ESTIMATE_MODES, Estimation, EstimatorParams
 from .synthetic import coulomb
 
 __all__ = [
     "ESTIMATE_MODES",
+    "SLIP_KINDS",
     "Cell",
     "Estimation",
     "EstimatorParams",
@@ -25,5 +26,6 @@ __all__ = [
     "MapTable",
     "Slip",
     "SoleReading",
+    "contact_motion",
     "coulomb",
 ]

@@ -3,11 +3,13 @@
 Every control tick the robot's loop hands
 [`FrictionEstimator.observe`][slipwalk.estimation.estimator.FrictionEstimator.observe] one
 [`SoleReading`][slipwalk.estimation.estimator.SoleReading] per sole: what a force-torque sensor
-and the kinematics measure. A loaded sole's force ratio ``r = |f_xy| / f_z`` is evidence about
-the floor under it (the rule of
-[`EstimatorParams`][slipwalk.estimation.params.EstimatorParams]): held still, ``mu >= r``;
-sliding, ``mu <= r`` (Coulomb: a sliding sole carries exactly the floor's ``mu``), written into
-the [`FrictionMap`][slipwalk.estimation.map.FrictionMap].
+and the kinematics measure. A loaded sole is evidence about the floor under it (the rule of
+[`EstimatorParams`][slipwalk.estimation.params.EstimatorParams]): held still, ``mu >= r``
+with ``r = |f_xy| / f_z`` its force ratio; sliding, ``mu`` is the friction its contact
+dissipates at ([`contact_motion`][slipwalk.estimation.estimator.contact_motion]: Coulomb, a
+sliding contact point carries exactly the floor's ``mu``; a sole that twists while it slides
+carries less than ``mu`` as a net force, the rest as a moment), written into the
+[`FrictionMap`][slipwalk.estimation.map.FrictionMap].
 
 What the MPC and the controller's friction cones are given for a sole at a place
 ([`FrictionEstimator.value`][slipwalk.estimation.estimator.FrictionEstimator.value]), from the
@@ -16,8 +18,8 @@ prior ``p`` there (what the MPC was told):
 - a cell where a sole slid: ``(1 - margin) * upper``;
 - a cell walked on without a slip: ``max(lower, u)``, ``u`` the unknown cells' value;
 - a cell nobody walked on: ``u = p``, or after a slip ``min(p, (1 - margin) r_last
-  exp(recovery (t - t_last)))``, ``r_last`` the ratio of the last slip, ``t_last`` when it
-  was detected (the walk speeds up again past a slippery stretch);
+  exp(recovery (t - t_last)))``, ``r_last`` the friction of the last slip, ``t_last`` when
+  it was detected (the walk speeds up again past a slippery stretch);
 
 and for a sole, the least over the cells under it, never above the prior there (what the
 MPC was told stays an upper bound: a drop it was told of in advance holds, however
@@ -42,17 +44,32 @@ from .params import EstimatorParams
 class SoleReading:
     """One sole at one control tick, as the robot measures it.
 
+    The sole is a rigid rectangle on the floor (its half sizes are the estimator's): its
+    material at a point ``p`` of the floor moves at ``velocity + spin z x (p - position)``
+    (horizontally; a sole rolling about an edge moves its bottom face up and down there,
+    not along the floor).
+
     Attributes:
         force: (3,) [N] the floor's force on the sole, world frame (z up).
-        velocity: (2,) [m/s] the sole's horizontal velocity (kinematics).
-        position: (2,) [m] the sole's centre.
+        velocity: (2,) [m/s] the horizontal velocity of the centre of the sole's bottom
+            face (kinematics).
+        position: (2,) [m] that centre.
         contact: the sole is meant to stand (not in swing) and touches the floor.
+        spin: [rad/s] the sole's yaw rate (kinematics).
+        cop: (2,) [m] its centre of pressure (force-torque sensor); None: its centre.
+        moment: [N m] the floor's moment on the sole about the vertical through its CoP
+            (force-torque sensor).
+        yaw: [rad] the sole's heading (its corners).
     """
 
     force: np.ndarray
     velocity: np.ndarray
     position: np.ndarray
     contact: bool = True
+    spin: float = 0.0  # [rad/s]
+    cop: np.ndarray | None = None
+    moment: float = 0.0  # [N m]
+    yaw: float = 0.0  # [rad]
 
     @property
     def ratio(self) -> float:
@@ -62,8 +79,66 @@ class SoleReading:
 
     @property
     def speed(self) -> float:
-        """[m/s] horizontal speed."""
+        """[m/s] the horizontal speed of the sole's centre."""
         return math.hypot(float(self.velocity[0]), float(self.velocity[1]))
+
+    def velocity_at(self, point: np.ndarray) -> np.ndarray:
+        """(2,) [m/s] the velocity of the sole's material at ``point`` (2,) [m] of the floor."""
+        d = np.asarray(point, dtype=float) - self.position
+        return self.velocity + self.spin * np.array([-d[1], d[0]])
+
+
+_SIGNS = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])  # the corners
+
+
+def contact_motion(reading: SoleReading, half: np.ndarray) -> tuple[float, float]:
+    """How fast a sole's contact slides [m/s], and the friction [-] it slides at.
+
+    The load is spread over the sole's four corners so that it presses at the CoP (the
+    CoP's bilinear weights ``w_i`` in the sole, ``sum w_i = 1``; a CoP on an edge loads
+    that edge's two corners only). The contact's speed is ``S = sum w_i |v_i|``, ``v_i``
+    the sole's velocity at corner ``i``: a sole turning about the corner it stands on, or
+    rolling about the edge it stands on, has ``S = 0`` however fast its centre moves.
+
+    Each corner that slides carries ``mu`` times its load (Coulomb), so the power the
+    floor's friction dissipates, ``D = -(f_xy . v_cop + moment spin)``, is ``mu f_z S``:
+    the friction is ``D / (f_z S)``, never below the force ratio ``r`` (``|f_xy| <= mu f_z``
+    whatever the motion). In translation it is ``r``; a sole pivoting on its heel while
+    its toe slides carries far less than ``mu`` as a net force (its ratio mixes the corner
+    that holds with the one that slides). Whatever the pressure under the sole,
+    ``r <= mu <= D / (f_z |v_cop|)`` (the load-weighted mean of the contact points'
+    velocities is ``v_cop``); the corner model reads a value in between, ``mu`` itself when
+    the corners carry the CoP's share.
+
+    Args:
+        reading: the sole's reading.
+        half: (2,) [m] the sole's half length and half width.
+    """
+    c = reading.position
+    cop = c if reading.cop is None else np.asarray(reading.cop, dtype=float)
+    cy, sy = math.cos(reading.yaw), math.sin(reading.yaw)
+    d = cop - c
+    local = np.array([cy * d[0] + sy * d[1], -sy * d[0] + cy * d[1]])
+    u = np.clip(0.5 * (1.0 + local / half), 0.0, 1.0)  # (2,) the CoP in the sole, 0 to 1
+    speed = 0.0
+    for sx, sgn in _SIGNS:
+        w = (u[0] if sx > 0 else 1.0 - u[0]) * (u[1] if sgn > 0 else 1.0 - u[1])
+        if w > 0.0:
+            corner = np.array([sx * half[0], sgn * half[1]])
+            p = c + np.array([cy * corner[0] - sy * corner[1], sy * corner[0] + cy * corner[1]])
+            v = reading.velocity_at(p)
+            speed += w * math.hypot(float(v[0]), float(v[1]))
+    r = reading.ratio
+    fz = float(reading.force[2])
+    if reading.spin == 0.0 or speed <= 0.0 or fz <= 0.0:
+        return speed, r  # without a spin the friction dissipated is at most r (Cauchy-Schwarz)
+    v_cop = reading.velocity_at(cop)
+    f = reading.force
+    dissipated = -(float(f[0] * v_cop[0] + f[1] * v_cop[1]) + reading.moment * reading.spin)
+    return speed, max(r, dissipated / (fz * speed))
+
+
+SLIP_KINDS = ("slide", "creep")
 
 
 @dataclass(frozen=True)
@@ -72,10 +147,14 @@ class Slip:
 
     Attributes:
         sole: which sole (the key it was observed under).
-        t_start: [s] the first reading above ``slip_speed`` of the streak.
-        t: [s] when it was detected (``slip_ticks`` readings later).
+        t_start: [s] a slide: the first reading above ``slip_speed`` of the streak; a
+            creep: the first reading that counted in its path.
+        t: [s] when it was detected.
         position: (2,) [m] where the sole was.
-        ratio: [-] the least force ratio of the streak (the floor's ``mu`` or below).
+        ratio: [-] the friction it slid at
+            ([`contact_motion`][slipwalk.estimation.estimator.contact_motion]): a slide,
+            the least of its streak; a creep, the mean over its path (weighted by distance).
+        kind: ``"slide"`` (the speed rule) or ``"creep"`` (the distance rule).
     """
 
     sole: str
@@ -83,18 +162,26 @@ class Slip:
     t: float
     position: tuple[float, float]
     ratio: float
+    kind: str = "slide"
 
 
 class _Streak:
-    """One sole's readings in a row: fast ones (a slip in the making), still ones."""
+    """One sole's readings while it stands: fast ones in a row (a slide in the making),
+    still ones in a row, and the creep path of the contact (slower than a slide)."""
 
-    __slots__ = ("fast", "still", "low", "start", "sliding")
+    __slots__ = ("fast", "still", "low", "start", "sliding", "path", "work", "since", "last")
 
     def __init__(self) -> None:
         self.fast = self.still = 0
-        self.low = math.inf  # least ratio of the fast streak
+        self.low = math.inf  # least friction read in the fast streak
         self.start = 0.0
         self.sliding = False
+        self.lift()
+
+    def lift(self) -> None:
+        """A new contact begins (the sole is unloaded or in swing): no creep yet."""
+        self.path = self.work = 0.0  # [m], [m] the creep's distance and friction x distance
+        self.since = self.last = math.nan  # [s] its first counted reading, the last reading
 
 
 class FrictionEstimator:
@@ -138,32 +225,50 @@ class FrictionEstimator:
             if not s.contact or s.force[2] < self.min_force:
                 streak.fast = streak.still = 0
                 streak.low, streak.sliding = math.inf, False
+                streak.lift()
                 continue
-            r, v = s.ratio, s.speed
+            v, mu = contact_motion(s, self.half)
+            dt, streak.last = t - streak.last, t  # NaN at the contact's first reading
             if v > p.slip_speed:
                 streak.still = 0
                 if streak.fast == 0:
                     streak.start, streak.low = t, math.inf
                 streak.fast += 1
-                streak.low = min(streak.low, r)
+                streak.low = min(streak.low, mu)
                 if streak.sliding:  # a slide goes on: every reading bounds mu
-                    self.map.slid(s.position, self.half, r, t)
+                    self.map.slid(s.position, self.half, mu, t)
                 elif streak.fast >= p.slip_ticks:
                     streak.sliding = True
-                    self.map.slid(s.position, self.half, streak.low, t)
-                    where = (float(s.position[0]), float(s.position[1]))
-                    slip = Slip(name, streak.start, t, where, streak.low)
-                    self.slips.append(slip)
-                    new.append(slip)
-            else:
-                streak.fast, streak.sliding, streak.low = 0, False, math.inf
-                if v < p.stick_speed:
-                    streak.still += 1
-                    if streak.still >= p.hold_ticks:
-                        self.map.held(s.position, self.half, r, t)
-                else:
-                    streak.still = 0
+                    streak.path = streak.work = 0.0  # what crept so far is part of the slide
+                    new.append(self._slip(name, s, streak.start, t, streak.low, "slide"))
+                continue
+            streak.fast, streak.sliding, streak.low = 0, False, math.inf
+            if v < p.stick_speed:
+                streak.still += 1
+                if streak.still >= p.hold_ticks:
+                    self.map.held(s.position, self.half, s.ratio, t)
+                continue
+            streak.still = 0
+            if dt > 0.0:  # a creep: slower than a slide, not still; its path adds up
+                if streak.path == 0.0:
+                    streak.since = t
+                streak.path += v * dt
+                streak.work += mu * v * dt
+                if streak.path >= p.creep_distance:
+                    ratio = streak.work / streak.path
+                    new.append(self._slip(name, s, streak.since, t, ratio, "creep"))
+                    streak.path = streak.work = 0.0
         return new
+
+    def _slip(
+        self, name: str, s: SoleReading, start: float, t: float, ratio: float, kind: str
+    ) -> Slip:
+        """Record a slip of sole ``name`` read as ``s`` at ``t`` [s] at friction ``ratio``."""
+        self.map.slid(s.position, self.half, ratio, t)
+        where = (float(s.position[0]), float(s.position[1]))
+        slip = Slip(name, start, t, where, ratio, kind)
+        self.slips.append(slip)
+        return slip
 
     def unknown(self, prior: float, t: float | None = None) -> float:
         """The value of a cell nobody walked on, whose prior is ``prior``, at ``t`` [s]
@@ -204,4 +309,4 @@ class FrictionEstimator:
         return self.map.bounds(centre, self.half)
 
 
-__all__ = ["FrictionEstimator", "Slip", "SoleReading"]
+__all__ = ["SLIP_KINDS", "FrictionEstimator", "Slip", "SoleReading", "contact_motion"]

@@ -14,10 +14,15 @@ ESTIMATE_MODES: tuple[str, ...] = ("off", "online")
 class EstimatorParams:
     """The estimator's numbers (``[estimator]`` in a scenario file).
 
-    The slip detection rule: a sole in contact carrying at least ``min_load`` of the
-    weight *slides* once its horizontal speed stays above ``slip_speed`` for
-    ``slip_ticks`` readings in a row, and *holds* once it stays below ``stick_speed``
-    for ``hold_ticks`` readings in a row; readings in between prove nothing.
+    The slip detection rule, on the speed of a sole's contact (its corners' speeds
+    weighted by the load its CoP puts on them, `contact_motion`: a sole rolling about an
+    edge does not slide): a sole in contact carrying at least ``min_load`` of the weight
+    *slides* once that speed stays above ``slip_speed`` for ``slip_ticks`` readings in a
+    row, and *holds* once it stays below ``stick_speed`` for ``hold_ticks`` readings in a
+    row. Readings in between are a *creep*: their distance adds up over the contact (from
+    its touch-down, or its last slip) and once it reaches ``creep_distance`` the sole has
+    slipped (a soft contact, or a sole whose corners ride their cones, creeps below the
+    speed of a slide).
 
     Attributes:
         cell: [m] side of a square cell of the friction map (a grid from the origin).
@@ -26,6 +31,8 @@ class EstimatorParams:
         slip_ticks: [-] readings in a row above ``slip_speed`` that detect a slip.
         stick_speed: [m/s] a loaded sole slower than this holds its force ratio.
         hold_ticks: [-] readings in a row below ``stick_speed`` that prove a hold.
+        creep_distance: [m] the distance a contact creeps (readings between
+            ``stick_speed`` and ``slip_speed``) before it counts as a slip.
         margin: [-] the MPC is given ``(1 - margin)`` times a ratio that slid.
         tolerance: [-] by how much a new ratio must contradict a bound to replace it
             (the floor changed: the newest evidence wins).
@@ -42,13 +49,14 @@ class EstimatorParams:
     slip_ticks: int = 3  # [-]
     stick_speed: float = 0.002  # [m/s]
     hold_ticks: int = 5  # [-]
+    creep_distance: float = 5e-5  # [m]
     margin: float = 0.05  # [-]
     tolerance: float = 0.02  # [-] force ratio
     recovery: float = 0.0  # [1/s]
     unsure: float = 2.0  # [s]
 
     def __post_init__(self) -> None:
-        for name in ("cell", "slip_speed", "stick_speed"):
+        for name in ("cell", "slip_speed", "stick_speed", "creep_distance"):
             check_positive(f"estimator.{name}", getattr(self, name))
         for name in ("tolerance", "unsure", "recovery"):
             check_nonnegative(f"estimator.{name}", getattr(self, name))

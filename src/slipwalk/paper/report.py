@@ -269,9 +269,10 @@ UNKNOWN_TEXT = (
     "unannounced (`talos-unknown-ice`: the MPC and the torque controller's cones are told "
     "0.56), walked by Talos, each in MuJoCo three ways: the friction known in advance (the "
     "oracle), unknown, and unknown but estimated on line from what the "
-    'robot measures (contact forces, sole velocities: `[friction] estimate = "online"`, '
-    "docs/guide/estimation.md). Slip detection is the estimator's rule (a loaded sole above "
-    "10 mm/s for 3 ms); the first slip is the simulator's truth (a loaded sole moving above "
+    "robot measures (contact forces and moments, the soles' velocities: "
+    '`[friction] estimate = "online"`, docs/guide/estimation.md). Slip detection is the '
+    "estimator's rule (a loaded sole's contact above 10 mm/s for 3 ms, or creeping 0.05 mm "
+    "below that); the first slip is the simulator's truth (a loaded sole moving above "
     "1 mm/s for more than 0.1 mm)."
 )
 

@@ -398,6 +398,7 @@ def replay(
 
     dof = {s: model.jnt_dofadr[model.joint(f"{s}_x").id] for s in FEET}
     hinge = {s: model.jnt_qposadr[model.joint(f"{s}_yaw").id] for s in FEET}
+    yaw_dof = {s: model.jnt_dofadr[model.joint(f"{s}_yaw").id] for s in FEET}
     slides = {s: model.jnt_qposadr[model.joint(f"{s}_x").id] for s in FEET}
     qpos = {s: slice(slides[s], slides[s] + 3) for s in FEET}  # a foot's x, y, z slides
     offset = {s: np.zeros(3) for s in FEET}  # where a lifting foot is off its plan [m]
@@ -509,6 +510,7 @@ def replay(
                 mj.mj_step(model, data)
         com[i], dcom[i] = com_state()
         moment = {s: np.zeros(2) for s in FEET}
+        hits: dict[str, list] = {s: [] for s in FEET}  # (point (2,), force (3,)) per contact
         for g, pos, fw in floor_contacts(mj, model, data, floor, f6):
             if g == body_geom:  # the body collides with nothing else
                 fell, reason = True, "body touched the floor"
@@ -517,6 +519,8 @@ def replay(
                 continue
             force[side][i] += fw
             moment[side] += fw[2] * pos[:2]
+            if estimating:
+                hits[side].append((pos[:2].copy(), fw))
         for s in FEET:
             feet[s][i] = data.xpos[bid[s]]
             yaw[s][i] = data.qpos[hinge[s]]
@@ -531,6 +535,10 @@ def replay(
                         (data.qvel[0:2] + data.qvel[dof[s] : dof[s] + 2]).copy(),
                         feet[s][i][:2].copy(),
                         bool(not swing[i, k] and force[s][i, 2] > 0),
+                        spin=float(data.qvel[yaw_dof[s]]),
+                        cop=cop[s][i].copy() if force[s][i, 2] > 0 else None,
+                        moment=_twist(hits[s], cop[s][i]) if force[s][i, 2] > 0 else 0.0,
+                        yaw=float(yaw[s][i]),
                     )  # fmt: skip
                     for k, s in enumerate(FEET)
                 },
@@ -566,6 +574,12 @@ def replay(
     )
     out.steps = _step_table(out)
     return out
+
+
+def _twist(hits: list[tuple[np.ndarray, np.ndarray]], cop: np.ndarray) -> float:
+    """[N m] the floor's moment about the vertical through ``cop`` (2,) [m] of the forces
+    ``(point (2,), force (3,))`` at its contact points."""
+    return float(sum((p[0] - cop[0]) * f[1] - (p[1] - cop[1]) * f[0] for p, f in hits))
 
 
 def _step_table(rep: Replay) -> dict[str, np.ndarray]:

@@ -78,6 +78,7 @@ _SCHEMA: dict[str, dict[str, type]] = {
         "slip_ticks": int,
         "stick_speed": float,
         "hold_ticks": int,
+        "creep_distance": float,
         "margin": float,
         "tolerance": float,
         "recovery": float,

@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from ...estimation import SoleReading
 from ...params import GRAVITY
 from ...scenario.files import Scenario
 from ..control import ControlTrajectory
@@ -250,12 +251,24 @@ class Recorder:
         R = self.data.site_xmat[self.site[side]]
         return float(np.arctan2(R[3], R[0]))
 
-    def sole_velocity(self, side: str) -> np.ndarray:
-        """(2,) [m/s] the sole centre's horizontal velocity now (kinematics)."""
+    def sole_velocity(self, side: str) -> tuple[np.ndarray, float]:
+        """The sole centre's horizontal velocity (2,) [m/s] and the sole's yaw rate
+        [rad/s] now (kinematics; the centre of its bottom face)."""
         self._mj.mj_objectVelocity(
             self.model, self.data, self._mj.mjtObj.mjOBJ_SITE, self.site[side], self._v6, 0
         )
-        return self._v6[3:5].copy()
+        return self._v6[3:5].copy(), float(self._v6[2])
+
+    def reading(self, i: int, side: str, contact: bool) -> SoleReading:
+        """What the estimator reads of a sole at tick ``i`` (after `measure`): the
+        floor's force and moment about the vertical through the CoP (a force-torque
+        sensor), the sole's velocity, yaw rate and heading (kinematics)."""
+        v, spin = self.sole_velocity(side)
+        return SoleReading(
+            self.force[side][i].copy(), v, self.feet[side][i, :2].copy(), contact,
+            spin=spin, cop=self._cop[side].copy(), moment=float(self.twist[side][i]),
+            yaw=float(self.yaw[side][i]),
+        )  # fmt: skip
 
     def sole_poses(self) -> dict[str, np.ndarray]:
         """side -> (x, y, yaw) [m, m, rad] of each sole now (where a swing foot landed)."""

@@ -25,7 +25,6 @@ import numpy as np
 
 from ... import progress as _progress
 from ...errors import ParameterError, SolveError
-from ...estimation import SoleReading
 from ...params import CONTROLLERS, check_nonnegative, check_positive
 from ...scenario.closed_loop import Run
 from ...scenario.files import Scenario
@@ -191,10 +190,7 @@ def walk(
             rec.measure(i)
             if estimating:
                 pattern.observe(i, {
-                    s: SoleReading(
-                        rec.force[s][i].copy(), rec.sole_velocity(s), rec.feet[s][i, :2].copy(),
-                        bool(not pattern.swing[i, k] and rec.force[s][i, 2] > 0),
-                    )
+                    s: rec.reading(i, s, bool(not pattern.swing[i, k] and rec.force[s][i, 2] > 0))
                     for k, s in enumerate(FEET)
                 })  # fmt: skip
             if i > 0 and pattern.replans(i):
