@@ -88,7 +88,7 @@ class SoleReading:
         return self.velocity + self.spin * np.array([-d[1], d[0]])
 
 
-_SIGNS = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])  # the corners
+_SIGNS = ((-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0))  # the corners, in the sole
 
 
 def contact_motion(reading: SoleReading, half: np.ndarray) -> tuple[float, float]:
@@ -114,27 +114,27 @@ def contact_motion(reading: SoleReading, half: np.ndarray) -> tuple[float, float
         reading: the sole's reading.
         half: (2,) [m] the sole's half length and half width.
     """
-    c = reading.position
-    cop = c if reading.cop is None else np.asarray(reading.cop, dtype=float)
-    cy, sy = math.cos(reading.yaw), math.sin(reading.yaw)
-    d = cop - c
-    local = np.array([cy * d[0] + sy * d[1], -sy * d[0] + cy * d[1]])
-    u = np.clip(0.5 * (1.0 + local / half), 0.0, 1.0)  # (2,) the CoP in the sole, 0 to 1
+    # scalar arithmetic: this runs for every sole at every control tick
+    cx, cy = float(reading.position[0]), float(reading.position[1])
+    px, py = (cx, cy) if reading.cop is None else (float(reading.cop[0]), float(reading.cop[1]))
+    vx, vy, w = float(reading.velocity[0]), float(reading.velocity[1]), float(reading.spin)
+    hx, hy = float(half[0]), float(half[1])
+    co, si = math.cos(reading.yaw), math.sin(reading.yaw)
+    dx, dy = px - cx, py - cy
+    ux = min(max(0.5 * (1.0 + (co * dx + si * dy) / hx), 0.0), 1.0)  # the CoP in the sole
+    uy = min(max(0.5 * (1.0 + (-si * dx + co * dy) / hy), 0.0), 1.0)
     speed = 0.0
-    for sx, sgn in _SIGNS:
-        w = (u[0] if sx > 0 else 1.0 - u[0]) * (u[1] if sgn > 0 else 1.0 - u[1])
-        if w > 0.0:
-            corner = np.array([sx * half[0], sgn * half[1]])
-            p = c + np.array([cy * corner[0] - sy * corner[1], sy * corner[0] + cy * corner[1]])
-            v = reading.velocity_at(p)
-            speed += w * math.hypot(float(v[0]), float(v[1]))
+    for sx, sy in _SIGNS:
+        weight = (ux if sx > 0 else 1.0 - ux) * (uy if sy > 0 else 1.0 - uy)
+        if weight > 0.0:
+            ox, oy = co * sx * hx - si * sy * hy, si * sx * hx + co * sy * hy  # corner - centre
+            speed += weight * math.hypot(vx - w * oy, vy + w * ox)
     r = reading.ratio
     fz = float(reading.force[2])
-    if reading.spin == 0.0 or speed <= 0.0 or fz <= 0.0:
+    if w == 0.0 or speed <= 0.0 or fz <= 0.0:
         return speed, r  # without a spin the friction dissipated is at most r (Cauchy-Schwarz)
-    v_cop = reading.velocity_at(cop)
     f = reading.force
-    dissipated = -(float(f[0] * v_cop[0] + f[1] * v_cop[1]) + reading.moment * reading.spin)
+    dissipated = -(float(f[0]) * (vx - w * dy) + float(f[1]) * (vy + w * dx) + reading.moment * w)
     return speed, max(r, dissipated / (fz * speed))
 
 
