@@ -185,9 +185,12 @@ def _estimate_line(rep) -> str:
         )
     t = e["first_slip"]
     first = "no slip measured" if math.isnan(t) else f"first slip at {t:.3f} s"
+    n, creeps = e["slips_detected"], e["creeps_detected"]
+    crept = f" ({creeps} creeping below a slide's speed)" if creeps else ""
     return (
         f"  estimate: {first}, detected at {e['detected']:.3f} s; slip "
         f"{1e3 * e['slip_before_detection']:.3f} mm before, "
-        f"{1e3 * e['slip_after_detection']:.3f} mm after; {e['slips_detected']} slip{'s' if e['slips_detected'] != 1 else ''} "
-        f"detected; last mu_estimate {e['final_mu_estimate']:.3g} (validation.json: estimation)"
+        f"{1e3 * e['slip_after_detection']:.3f} mm after; {n} slip{'s' if n != 1 else ''} "
+        f"detected{crept}; last mu_estimate {e['final_mu_estimate']:.3g} "
+        "(validation.json: estimation)"
     )

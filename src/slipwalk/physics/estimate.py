@@ -199,7 +199,8 @@ def regions(estimate: OnlineEstimate) -> list[dict[str, Any]]:
 def summary(estimate: OnlineEstimate, rep: Any, windows) -> dict[str, Any]:
     """``validation.json``'s ``estimation``: when the first slip happened and when it was
     detected [s], the delay, the slip before and after the detection [m], the slips
-    detected, the last ``mu_estimate`` and the final estimate per floor region
+    detected (and how many crept below the speed of a slide), the last ``mu_estimate``
+    and the final estimate per floor region
     ([`regions`][slipwalk.physics.estimate.regions])."""
     slips = estimate.estimator.slips
     t = rep.t
@@ -215,6 +216,7 @@ def summary(estimate: OnlineEstimate, rep: Any, windows) -> dict[str, Any]:
         "slip_before_detection": before,
         "slip_after_detection": float(per_tick.sum()) - before,
         "slips_detected": len(slips),
+        "creeps_detected": sum(s.kind == "creep" for s in slips),
         "final_mu_estimate": float(cols["mu_estimate"][-1]),
         "regions": regions(estimate),
     }
