@@ -115,7 +115,7 @@ class FrictionMap:
             cell.t_last = t
 
     def slid(self, centre: np.ndarray, half: np.ndarray, ratio: float, t: float) -> None:
-        """A sole at ``centre`` slid at the force ratio ``ratio`` at ``t`` [s]: the lowest
+        """A sole at ``centre`` slid at the friction ``ratio`` at ``t`` [s]: the lowest
         ``mu`` under it is at most ``ratio``. It is written into the cells under it that
         may be that lowest one (``lower <= ratio + tolerance``); if none may, the floor
         changed: every cell under the sole forgets its lower bound and takes it."""

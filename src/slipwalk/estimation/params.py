@@ -33,7 +33,7 @@ class EstimatorParams:
         hold_ticks: [-] readings in a row below ``stick_speed`` that prove a hold.
         creep_distance: [m] the distance a contact creeps (readings between
             ``stick_speed`` and ``slip_speed``) before it counts as a slip.
-        margin: [-] the MPC is given ``(1 - margin)`` times a ratio that slid.
+        margin: [-] the MPC is given ``(1 - margin)`` times the friction a slip read.
         tolerance: [-] by how much a new ratio must contradict a bound to replace it
             (the floor changed: the newest evidence wins).
         recovery: [1/s] after the last slip the cells nobody has walked on get the slip's

@@ -50,7 +50,7 @@ def time_panel(ax, rep: Replay) -> None:
             label="bound: largest ratio that held ($\\mu \\geq$)")  # fmt: skip
     upper = np.where(np.isfinite(cols["mu_upper"]), cols["mu_upper"], np.nan)
     ax.step(t, upper, where="post", color="tab:red", lw=0.9, ls="--",
-            label="bound: least ratio that slid ($\\mu \\leq$)")  # fmt: skip
+            label="bound: least friction that slid ($\\mu \\leq$)")  # fmt: skip
     for j, slip in enumerate(rep.estimate.estimator.slips):
         ax.axvline(
             slip.t, color="tab:red", lw=0.8, ls=":", label="slip detected" if j == 0 else None
@@ -65,7 +65,7 @@ def time_panel(ax, rep: Replay) -> None:
 
 def path_panel(ax, rep: Replay) -> None:
     """The estimate along the path: each friction-map cell walked on (its lower bound,
-    the ratio that slid there) at its x, and the real floor under each stance contact."""
+    the friction that slid there) at its x, and the real floor under each stance contact."""
     assert rep.estimate is not None
     table = rep.estimate.estimator.map.table()
     xs, mus = [], []
@@ -82,7 +82,7 @@ def path_panel(ax, rep: Replay) -> None:
             label="cell: largest ratio that held ($\\mu \\geq$)")  # fmt: skip
     slid = np.isfinite(table.upper)
     ax.plot(table.x[slid], table.upper[slid], "v", color="tab:red", ms=5,
-            label="cell: least ratio that slid ($\\mu \\approx$)")  # fmt: skip
+            label="cell: least friction that slid ($\\mu \\approx$)")  # fmt: skip
     ax.set_ylim(0, 1.45 * max(max(mus), float(np.max(table.lower, initial=0.0))))
     ax.set_xlabel("x along the path [m]")
     ax.set_ylabel("friction [-]")

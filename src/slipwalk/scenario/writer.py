@@ -64,7 +64,7 @@ COMMENTS: dict[str, str] = {
     "estimator.stick_speed": "[m/s] a loaded sole slower than this holds",
     "estimator.hold_ticks": "[-] readings in a row that prove a hold",
     "estimator.creep_distance": "[m] a contact creeping this far (slower than a slide) slipped",
-    "estimator.margin": "[-] the MPC gets (1 - margin) x a ratio that slid",
+    "estimator.margin": "[-] the MPC gets (1 - margin) x the friction a slip read",
     "estimator.tolerance": "[-] contradicting evidence replaces a bound beyond this",
     "estimator.recovery": "[1/s] after a slip, unwalked cells' value rises back this fast",
     "estimator.unsure": "[s] after a slip the estimate is uncertain (adapt_delta)",
