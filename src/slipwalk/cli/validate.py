@@ -196,7 +196,8 @@ def _estimate_line(rep) -> str:
             else f"none measured either ({truth})"
         )
         return f"  estimate: no slip detected, {seen}; {last}"
-    n = e["slips_detected"]
+    n, creeps = e["slips_detected"], e["creeps_detected"]
+    crept = f" ({creeps} creeping below a slide's speed)" if creeps else ""
     first = (
         f"first slip at {t:.3f} s ({truth}), detected at {e['detected']:.3f} s"
         if not math.isnan(t)
@@ -206,5 +207,5 @@ def _estimate_line(rep) -> str:
         f"  estimate: {first}; of the total slip {1e3 * rep.summary()['total_slip']:.3f} mm, "
         f"{1e3 * e['slip_before_detection']:.3f} mm before the detection and "
         f"{1e3 * e['slip_after_detection']:.3f} mm after; {n} slip{'s' if n != 1 else ''} "
-        f"detected in all; {last}"
+        f"detected in all{crept}; {last}"
     )
