@@ -275,15 +275,16 @@ def test_g1_pivoting_on_its_inner_edge_on_unannounced_ice_is_read_at_the_floors_
 
 def test_talos_creeping_below_the_speed_rule_on_an_unannounced_drop_is_detected(humanoid):
     # issue 24: on 0.1 each contact crept at a few mm/s, under the 10 mm/s rule, and
-    # nothing was detected until the next drop (here: nothing in the walk, 0.29 mm of
-    # slip); the creep rule finds it in the first contact that lands on it (2.4 s) and
-    # reads the floor within 5 %
-    rep = humanoid(unannounced_drop("talos", 3.6, 2.2, 0.1, 0.3), progress=False)
+    # nothing was detected until the next drop. Since the corner cones hold (apex at the
+    # least normal force) Talos asks 0.085 there and no longer creeps on 0.1; on 0.09 it
+    # still does, at a few mm/s: the creep rule finds it in the first contact that lands
+    # on it (2.4 s) and reads the floor within 5 % (the speed rule alone: nothing)
+    rep = humanoid(unannounced_drop("talos", 3.6, 2.2, 0.09, 0.3), progress=False)
     assert not rep.fell, rep.fall_reason
     slips = rep.estimate.estimator.slips
     assert slips and slips[0].kind == "creep"
     assert 2.2 < slips[0].t < 2.45
-    assert slips[0].ratio == pytest.approx(0.1, rel=0.05)
+    assert slips[0].ratio == pytest.approx(0.09, rel=0.05)
     assert rep.summary()["total_slip"] < 0.2e-3
 
 
