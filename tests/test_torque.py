@@ -166,10 +166,11 @@ def test_a_short_walk_on_ice_does_not_slip(planned):
     assert rep.in_loop == (planned == "in the loop")
 
 
-def test_friction_margin_must_keep_the_polygon_inside_the_cone():
+def test_friction_margin_is_a_share_of_the_told_friction():
+    # the polygons are inscribed in margin x mu told: any share up to 1 keeps them inside
     with pytest.raises(ParameterError, match="torque.friction_margin"):
-        TorqueParams(cone_facets=4, friction_margin=0.9)  # vertices at 1.27 mu
-    TorqueParams(cone_facets=4, friction_margin=0.7)
+        TorqueParams(friction_margin=1.01)
+    TorqueParams(cone_facets=4, friction_margin=1.0)
     with pytest.raises(ParameterError, match="model.actuators"):
         TorqueController(build_model(TALOS, 0.56), TALOS)  # position servos, not motors
 

@@ -83,10 +83,10 @@ RANGES: dict[str, Range] = {
     "robot.mass": Range(1e-3, 1e6, "kg"),
     "robot.friction_margin": Range(
         0.0,
-        0.995,
+        1.0,
         lo_open=True,
-        shown="a factor in (0, 0.995] (torque control's friction polygons, of at most 32 "
-        "sides, keep their corners inside the told cone: margin <= cos(pi / 32))",
+        shown="a share in (0, 1] (a humanoid's plan and its torque controller's cones use "
+        "the mu told times this)",
     ),
     "gait.sample_time": Range(1e-3, 10.0, "s"),
     # a step's phases: at most 10 s (longer is standing, not walking; the prepared QPs
@@ -265,7 +265,9 @@ class RobotParams:
     mass: float = 60.0  # [kg] used only to turn impulses into velocity changes
     model: str = ""  # the robot model, "" (none) or a key of ROBOT_MODELS
     controller: str = "torque"  # a humanoid's whole-body control: "torque" or "position"
-    friction_margin: float = 0.9  # [-] torque control: its cones use the mu told times this
+    friction_margin: float = (
+        0.9  # [-] a humanoid plans, and its torque cones hold, within this share of mu told
+    )
 
     def __post_init__(self) -> None:
         for name in ("com_height", "foot_length", "foot_width", "mass"):
@@ -532,6 +534,14 @@ class MPCParams:
     velocity_tracking: str = "sample"  # "sample" (the paper) or "stride"
     footstep_plan: FootstepPlanParams = field(default_factory=FootstepPlanParams)
     step_timing: str = "fixed"  # "fixed" (the paper) or "adaptive"
+
+    @property
+    def planned_friction(self) -> float:
+        """[-] the share of the told ``mu`` the friction rows plan with:
+        ``robot.friction_margin`` for a humanoid (``robot.model`` set; its whole-body
+        controller's cones use the same share, so the plan never asks more of a sole than
+        its cone gives), 1 for the point-mass biped (the paper's)."""
+        return self.robot.friction_margin if self.robot.model else 1.0
 
     def __post_init__(self) -> None:
         for name, cls in (

@@ -59,7 +59,7 @@ def footstep_reach(ctx: Context, x: Inputs) -> Iterator[Block]:
 def friction(ctx: Context, x: Inputs) -> Iterator[Block]:
     cone = ctx.params.cone
     ax, ay = ctx.acceleration(x, 0), ctx.acceleration(x, 1)
-    bound = GRAVITY * cone.inner_factor * x.mu
+    bound = GRAVITY * cone.inner_factor * ctx.params.planned_friction * x.mu
     for k, (cx, cy) in enumerate(cone.normals):
         expr = Affine(cx * ax.M + cy * ay.M, cx * ax.e + cy * ay.e)
         name = ("friction_x", "friction_y")[k] if cone.kind == "pyramid" else f"friction_{k}"

@@ -300,7 +300,7 @@ def families(octx: OrientedContext, x: TickInputs) -> Iterator[Family]:
     )  # fmt: skip
     if params.friction_constraints:
         cone = params.cone
-        bound = GRAVITY * cone.inner_factor * x.mu
+        bound = GRAVITY * cone.inner_factor * params.planned_friction * x.mu
         k = len(cone.normals)
         names = ("friction_x", "friction_y") if cone.kind == "pyramid" else tuple(
             f"friction_{i}" for i in range(k)

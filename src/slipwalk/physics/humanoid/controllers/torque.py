@@ -15,7 +15,6 @@ from typing import Any
 
 import numpy as np
 
-from ....errors import ParameterError
 from ....scenario.files import Scenario
 from ...loop import Pattern
 from ..measure import Recorder
@@ -23,19 +22,6 @@ from ..model import FEET, moved_under, mujoco_module, standing
 from ..robots import RobotDescription
 from ..wbc import PatternReferences, TorqueController
 from ..wbc.tasks import rotation_error, yaw_matrix
-
-
-def cone_facets(margin: float) -> int:
-    """The fewest sides (at least 8) of a corner's friction polygon whose vertices stay
-    inside the told cone at ``friction_margin`` = margin."""
-    for n in range(8, 33):
-        if margin <= np.cos(np.pi / n) + 1e-12:
-            return n
-    raise ParameterError(
-        "robot.friction_margin", margin,
-        f"at most cos(pi / 32) = {np.cos(np.pi / 32):.4f} for torque control (its cones are "
-        "polygons inside the told cone)",
-    )  # fmt: skip
 
 
 def start_pose(
@@ -99,11 +85,7 @@ class TorqueControl:
         pattern: Pattern,
     ) -> None:  # fmt: skip
         lipm, gait = scenario.params.robot, scenario.params.gait
-        margin = lipm.friction_margin
-        tp = dataclasses.replace(
-            params.torque, friction_margin=margin,
-            cone_facets=max(params.torque.cone_facets, cone_facets(margin)),
-        )  # fmt: skip
+        tp = dataclasses.replace(params.torque, friction_margin=lipm.friction_margin)
         self.model, self.robot, self.scenario, self.pattern = model, robot, scenario, pattern
         self.params = dataclasses.replace(params, torque=tp)  # as walked
         self.ctl = TorqueController(model, robot, tp, omega=lipm.omega)
@@ -141,4 +123,4 @@ class TorqueControl:
         self.solve_time = self.ctl.solve_time
 
 
-__all__ = ["TorqueControl", "cone_facets", "start_pose"]
+__all__ = ["TorqueControl", "start_pose"]

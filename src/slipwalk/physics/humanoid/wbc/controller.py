@@ -101,14 +101,9 @@ class TorqueParams:
                 check_positive(f"torque.{f.name}", v)
             else:
                 check_nonnegative(f"torque.{f.name}", v)
-        bound = float(np.cos(np.pi / self.cone_facets))
-        if self.friction_margin > bound + 1e-12:
+        if self.friction_margin > 1.0:  # its polygons are inscribed in margin x mu told
             raise ParameterError(
-                "torque.friction_margin",
-                self.friction_margin,
-                f"at most cos(pi / cone_facets) = {bound:.3f}, so that the polygon's vertices "
-                "stay inside the told friction cone",
-                "more cone_facets allow a larger margin",
+                "torque.friction_margin", self.friction_margin, "a share in (0, 1] of mu told"
             )
         if self.min_force >= self.max_force:
             raise ParameterError(
