@@ -117,9 +117,12 @@ class TorqueControl:
         ref = pattern.ref
         self.mu_told = {s: np.zeros(ref.n) for s in FEET}
         adaptive = scenario.params.step_timing == "adaptive"  # each swing its own duration
+        # a lift-off waits at most one sample: by its end the plan's ZMP is in the stance
+        # sole (the MPC bounds it there), and the next sample's rows are not planned yet
         self.refs = PatternReferences(
             ref, pattern.swing, pattern.since, pattern.share, gait.single_support,
             gait.double_support, self.mu_told, pattern.swing_duration if adaptive else None,
+            min(tp.liftoff_wait, gait.sample_time), lipm.half_foot,
         )  # fmt: skip
         self.half_plan = lipm.half_foot
         self.estimating = scenario.params.friction_constraints and pattern.estimate is not None

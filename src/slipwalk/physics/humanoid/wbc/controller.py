@@ -47,6 +47,7 @@ class TorqueParams:
     land_floor: float = 0.05  # [-] share of the full cap at touch-down
     touchdown_force: float = 0.05  # [-] of the weight: measured force that means touch-down
     late_landing: float = 0.05  # [s] after the planned landing, a sole is on the floor anyway
+    liftoff_wait: float = 0.1  # [s] at most (and one sample): a lift-off waits for the ZMP
     hard_contacts: bool = True  # soles in contact: equality (True) or a task of weight contact
     contact_damping: float = 20.0  # [1/s] a sole in contact: a_des = -k v (drift damped)
     contact_flat: float = 100.0  # [1/s²] a sole in contact turned back flat (roll, pitch)

@@ -7,6 +7,7 @@ from the walk's control-rate references (a pattern replayed or planned in the lo
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -91,11 +92,24 @@ class PatternReferences:
         durations: (n, 2) [s] each tick's planned swing duration per (right, left), 0 when
             not in swing (adaptive step timing: `Pattern.swing_duration`); None: every
             swing lasts ``single_support``.
+        liftoff_wait: [s] at most, at most one MPC sample: how long a planned lift-off
+            waits for the plan's ZMP to enter the stance sole (0: it lifts on time).
+        half_foot: (2,) [m] the half length and width of the sole box the plan's ZMP is
+            bounded in (the LIPM's ``half_foot``); None: no wait.
 
     A sole's time to its lift-off is read from the plan's weight share: in double support
     the trailing sole (not ``ref.side``) hands its share over linearly and lifts when it
     reaches zero, so ``liftoff_in = share * double_support``; a robot at rest keeps both
     shares at 1/2 and lifts nothing.
+
+    The jerk MPC's ZMP is continuous and bounded at the sample instants only: over the
+    first single-support sample it moves from the double-support box into the stance sole,
+    outside that sole at first (the whole sample on G1: 6 to 9 cm at lift-off). A robot on
+    one sole cannot put its CoP there, so the lifting sole stays on the floor (a contact)
+    until the plan's ZMP is in the stance sole, at most ``liftoff_wait``; its force ramps
+    down over the controller's ``lift_ramp`` before that instant instead of before the
+    double support's end. The swing then runs on the plan's swing references compressed
+    into the time left: ``tau = (since - wait) D / (D - wait)`` for a swing of ``D``.
     """
 
     def __init__(
@@ -108,12 +122,20 @@ class PatternReferences:
         double_support: float,
         mu: dict[str, np.ndarray],
         durations: np.ndarray | None = None,
+        liftoff_wait: float = 0.0,
+        half_foot: Any = None,
     ) -> None:
         self.ref, self.swing, self.since, self.share = ref, swing, since, share
         self.T, self.ds = single_support, double_support
         self.durations = durations
         self.mu = mu
         self.tick = TickReference()
+        self.wait = float(liftoff_wait) if half_foot is not None else 0.0
+        self.half = np.array(half_foot if half_foot is not None else (0.0, 0.0), dtype=float)
+        # per sole (right, left), this swing: the tick its lift-off waits for (None: not
+        # known yet) and [s] the planned swing's time when it lifted (None: not yet)
+        self.entry: list[int | None] = [None, None]
+        self.lifted: list[float | None] = [None, None]
 
     def __len__(self) -> int:
         return int(self.ref.n)
@@ -140,10 +162,75 @@ class PatternReferences:
             o.mu = float(self.mu[s][i])
             trailing = double and r.side[i] != s
             o.liftoff_in = float(self.share[i, k]) * self.ds if trailing else float("inf")
+            if trailing and o.liftoff_in < self.wait:
+                # the double support ends within this sample: if its plan's ZMP is outside
+                # the leading sole then, the lift-off will wait (the sole is not unloaded yet)
+                end = min(i + round(o.liftoff_in * r.rate), r.n - 1)
+                if not self._inside(end, r.side[i]):
+                    o.liftoff_in += self.wait
             T = self.T if self.durations is None else float(self.durations[i, k]) or self.T
             o.swing_progress = min(float(self.since[i, k]) / T, 1.0) if o.swing else 0.0
+            if self.wait > 0.0:
+                self._wait(i, k, o, T)
         out.heading = mean_angle(out.soles["right"].yaw, out.soles["left"].yaw)
         return out
+
+    def _inside(self, i: int, stance: str) -> bool:
+        """Whether the plan's ZMP at tick ``i`` is in the ``stance`` sole's box."""
+        r = self.ref
+        dx, dy = r.cop[i] - r.feet[stance][0][i, :2]
+        c, s = math.cos(r.yaw[stance][i]), math.sin(r.yaw[stance][i])
+        tol = 1e-6  # [m] the MPC's own bound is met to its solver's tolerance
+        return (
+            abs(c * dx + s * dy) <= self.half[0] + tol
+            and abs(c * dy - s * dx) <= self.half[1] + tol
+        )
+
+    def _wait(self, i: int, k: int, o: SoleReference, D: float) -> None:
+        """Sole ``k`` planned in swing: held until the plan's ZMP is in the stance sole, then
+        on the swing references compressed into the time left (see the class)."""
+        if not o.swing:
+            self.entry[k] = self.lifted[k] = None
+            return
+        r, side, since = self.ref, FEET[k], float(self.since[i, k])
+        rate = float(r.rate)
+        if self.lifted[k] is None:
+            if self.entry[k] is None:  # the swing's first tick: the rows of its sample are planned
+                stance, j = FEET[1 - k], i
+                end = min(i + round((self.wait - since) * rate), r.n - 1)
+                while j < end and not self._inside(j, stance):
+                    j += 1
+                self.entry[k] = j
+            entry = self.entry[k]
+            assert entry is not None  # set above
+            if i < entry:
+                i0 = i - round(since * rate)  # the planned lift-off: the sole rests there
+                o.swing, o.swing_progress = False, 0.0
+                o.position[:] = r.feet[side][0][i0]
+                o.velocity[:] = 0.0
+                o.acceleration[:] = 0.0
+                o.yaw, o.yaw_rate, o.yaw_acceleration = float(r.yaw[side][i0]), 0.0, 0.0
+                o.liftoff_in = (entry - i) / rate
+                return
+            self.lifted[k] = since
+        wait = self.lifted[k]
+        if not wait:
+            return
+        f = D / max(D - wait, 1.0 / rate)  # the swing's speed-up
+        tau = min((since - wait) * f, since)
+        x = i - (since - tau) * rate  # the tick of the plan's swing at tau, between two rows
+        j0 = int(x)
+        w = x - j0
+        j1 = min(j0 + 1, i)
+        p, v, a = r.feet[side]
+        o.position[:] = (1.0 - w) * p[j0] + w * p[j1]
+        o.velocity[:] = f * ((1.0 - w) * v[j0] + w * v[j1])
+        o.acceleration[:] = f * f * ((1.0 - w) * a[j0] + w * a[j1])
+        y, dy, ddy = r.yaw[side], r.yaw_rate[side], r.yaw_acceleration[side]
+        o.yaw = float((1.0 - w) * y[j0] + w * y[j1])
+        o.yaw_rate = f * float((1.0 - w) * dy[j0] + w * dy[j1])
+        o.yaw_acceleration = f * f * float((1.0 - w) * ddy[j0] + w * ddy[j1])
+        o.swing_progress = min(tau / D, 1.0)
 
 
 __all__ = ["PatternReferences", "SoleReference", "TickReference", "mean_angle"]
