@@ -4,6 +4,8 @@ cause, as one short walk named after it.
 Skipped without ``slipwalk[humanoid]``. Each walk is at most a few seconds.
 """
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -12,7 +14,7 @@ pytest.importorskip("cmeel")
 
 from slipwalk.physics.humanoid import HumanoidParams, walk  # noqa: E402
 from slipwalk.physics.humanoid.wbc import TorqueParams  # noqa: E402
-from slipwalk.scenario import parse  # noqa: E402
+from slipwalk.scenario import parse, simulate  # noqa: E402
 
 
 def g1(duration: float, **gait) -> dict:
@@ -62,3 +64,82 @@ def test_lift_off_waits_for_the_plans_zmp_to_enter_the_stance_sole():
     before = walk(parse(g1(1.0)), progress=False, params=on_time)
     j = int(np.searchsorted(before.t, 0.3 - 1e-6)) - 1
     assert abs(before.dcm[j, 1] - before.dcm_ref[j, 1]) > 10e-3
+
+
+def g1_push(t: float, impulse_y: float, duration: float = 6.0) -> dict:
+    """g1-walk's gait (0.5 + 0.2 s steps, 0.16 to 0.3 m apart, delta 50) at 0.3 m/s on a
+    0.56 floor, with one lateral push on the pelvis."""
+    d = g1(duration, single_support=0.5, horizon=14, max_step_length=0.25, min_step_width=0.16)
+    d["weights"]["delta"] = 50.0
+    d["friction"]["schedule"] = [{"t": 0.0, "mu": 0.56}]
+    d["command"] = [{"t": 0.0, "vx": 0.3, "vy": 0.0}]
+    d["push"] = [{"t": t, "impulse_x": 0.0, "impulse_y": impulse_y}]
+    return d
+
+
+def test_a_push_in_a_swings_last_sample_meets_a_committed_landing():
+    # issue 24: 10 N s lateral on G1 at 0.3 m/s. In the swing's last sample, towards the
+    # swing foot, largest_push allows 22.2 N s: the foot can land wider. The walk re-plans
+    # only at the next sample, once that foot has landed where planned: from the state the
+    # push meets G1's bound is 10.0 N s, and the robot fell at 4.98 s
+    from slipwalk.tools import capture
+    from slipwalk.tools.prewalk import checks, push_bound
+
+    sc = parse(g1_push(3.4, 10.0))
+    run = simulate(dataclasses.replace(sc, pushes=()))
+    k = 34
+    assert round(run["t_land"][k] / 0.1) == k + 1  # the swing foot lands at the sample's end
+    bound, committed = push_bound(run, k, 1, 1)
+    assert committed
+    mass = sc.params.robot.mass
+    assert 9.9 < bound * mass < 10.0
+    free = dataclasses.replace(_state(run, k), landing=None)
+    assert capture.largest_push(free, sc.params.gait, sc.params.robot) * mass > 22.0
+    (line,) = checks(sc)
+    assert line.startswith("push[0].impulse_y = 10 N s at t = 3.4 s is beyond g1's capture")
+    assert "9.995 N s along +y" in line
+    assert checks(parse(g1_push(3.4, 8.0))) == []  # within: nothing said
+    # at the start of a single support towards the swing side the bound is 5.5 N s
+    assert "5.464 N s" in checks(parse(g1_push(3.0, 10.0)))[0]
+
+
+def _state(run, k):
+    """The capture state of a push along +y at sample ``k`` of ``run`` (committed landing
+    as `push_bound` has it)."""
+    from slipwalk.tools import capture
+
+    feet, T = run.footsteps, 0.1
+    j = int(np.searchsorted(feet["t_land"], k * T + 1e-9, side="right")) - 1
+    return capture.PushState(
+        1, 1, float(run["com_y"][k - 1]), float(run["com_vy"][k - 1]), float(feet["y"][j]),
+        float(feet["y"][j - 1]), k - round(float(feet["t_land"][j]) / T),
+        1 if feet["side"][j] == "left" else -1, float(feet["y"][j + 1]),
+    )  # fmt: skip
+
+
+def test_a_gait_whose_plan_cannot_keep_it_is_named_before_walking():
+    # G1's 0.07 m soles in midpoint double support: with 0.1 s of double support and 0.6 s
+    # of single support the plan alone is degraded from its first sample (the robot fell
+    # at 1.8 s); at 0.7 + 0.2 s and 0.18 m its first step is 0.30 m, the whole
+    # max_step_width (G1 fell at 2.5 s, 4 mm of DCM error is all it takes)
+    from slipwalk.tools.prewalk import checks
+
+    (line,) = checks(parse(g1(3.0, double_support=0.1, horizon=14)))
+    assert line.startswith("the plan alone (the MPC on the LIPM, no robot) is degraded at")
+    assert "double_support 0.1 s" in line
+    (line,) = checks(parse(g1(3.0, single_support=0.7, horizon=18)))
+    assert line.startswith("gait.max_step_width = 0.3 m: the plan's own step 1")
+    assert checks(parse(g1(3.0))) == []  # issue 24's gait: walkable, nothing to say
+
+
+def test_validate_says_so_before_walking(tmp_path, capsys):
+    from slipwalk.cli import main
+    from slipwalk.scenario.writer import dumps
+
+    path = tmp_path / "push.toml"
+    path.write_text(dumps(parse(g1_push(0.2, 6.0, duration=1.0))))
+    assert main(["validate", str(path), "--out", str(tmp_path / "o"), "--no-figure"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith("before walking: push[0].impulse_y = 6 N s at t = 0.2 s is beyond")
+    assert out[1].startswith("before walking: the plan alone")
+    assert out[2].startswith("g1-gait by g1 (torque control)")

@@ -106,6 +106,7 @@ def run(args: argparse.Namespace) -> int:
             recorder = VideoRecorder(floor=floor_of(scenario, args.ground_mu))
     from ..physics.validation import validate, worst_contact, write_validation
 
+    _before_walking(scenario, robot)
     with staged_dir(args.out, args.force) as work:
         rep = validate(
             scenario,
@@ -170,6 +171,23 @@ def run(args: argparse.Namespace) -> int:
     for p in paths:
         print(f"  wrote {p}")
     return 0
+
+
+def _before_walking(scenario, robot: str) -> None:
+    """Print, before the walk, one line per thing the scenario asks that no controller
+    can give its robot (a push beyond its capture bound, a plan its own model cannot keep)."""
+    import dataclasses
+
+    from ..params import RobotParams
+    from ..tools.prewalk import checks
+
+    p = scenario.params
+    if robot and p.robot.model != robot:  # planned for the robot that walks it
+        scenario = dataclasses.replace(
+            scenario, params=dataclasses.replace(p, robot=RobotParams.of_model(robot))
+        )
+    for line in checks(scenario):
+        print(f"before walking: {line}", flush=True)
 
 
 def _estimate_line(rep) -> str:

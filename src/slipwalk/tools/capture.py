@@ -54,7 +54,10 @@ class PushState:
 
     ``axis`` 0 (x, sagittal) or 1 (y, lateral); ``sign`` +1 or -1, the push's direction
     on that axis; ``phase`` the sample of the step the push hits (0 = the first
-    double-support sample of ``stance``); ``side`` +1 if ``stance`` is the left foot.
+    double-support sample of ``stance``); ``side`` +1 if ``stance`` is the left foot;
+    ``landing`` the swing foot's landing on the axis when it is committed (a robot that
+    re-plans at the samples sees a push in the step's last sample only once that foot
+    has landed where the plan put it), None: wherever its reach allows.
     """
 
     axis: int
@@ -65,6 +68,7 @@ class PushState:
     previous: float  # [m] previous stance foot centre on the axis
     phase: int  # [samples]
     side: int  # +1 left, -1 right
+    landing: float | None = None  # [m] the swing foot's committed landing on the axis
 
     def __post_init__(self) -> None:
         if self.axis not in (0, 1):
@@ -118,9 +122,12 @@ def intervals(
     edges.append(foot + r)
     taus.append(max(ss - max(state.phase - ds, 0), 1) * T)
     side = state.side
-    for _ in range(steps):
+    for n in range(steps):
         side = -side  # the swing foot lands
-        prev, foot = foot, foot + _reach(gait, state.axis, s, side)
+        if n == 0 and state.landing is not None:
+            prev, foot = foot, s * state.landing
+        else:
+            prev, foot = foot, foot + _reach(gait, state.axis, s, side)
         if ds:
             edges.append(max(prev, foot) + r)
             taus.append(ds * T)
