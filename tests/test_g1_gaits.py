@@ -66,6 +66,21 @@ def test_lift_off_waits_for_the_plans_zmp_to_enter_the_stance_sole():
     assert abs(before.dcm[j, 1] - before.dcm_ref[j, 1]) > 10e-3
 
 
+def test_a_long_steps_lift_off_does_not_wait_its_swing_has_no_time_to_give():
+    # 0.4 s + 0.2 s steps at 0.45 m/s: 0.26 m steps, a 0.5 m swing in 0.4 s, the swing leg
+    # at its torque limits already. Waiting up to 0.1 s for the plan's ZMP as well (an
+    # unbounded swing_speed) left it short: G1 fell at 2.3 s. The wait is bounded by the
+    # time the swing can give at swing_speed (1 m/s: none here)
+    d = g1(3.0, single_support=0.4, horizon=12, max_step_length=0.4, min_step_width=0.16)
+    d["command"] = [{"t": 0.0, "vx": 0.45, "vy": 0.0}]
+    rep = walk(parse(d), progress=False)
+    assert not rep.fell, rep.fall_reason
+    assert len(rep.run.degraded) == 0
+    assert rep.summary()["total_slip"] < 0.5e-3
+    always = HumanoidParams(torque=TorqueParams(swing_speed=1e3))
+    assert walk(parse(d), progress=False, params=always).fell  # the test could fail
+
+
 def g1_push(t: float, impulse_y: float, duration: float = 6.0) -> dict:
     """g1-walk's gait (0.5 + 0.2 s steps, 0.16 to 0.3 m apart, delta 50) at 0.3 m/s on a
     0.56 floor, with one lateral push on the pelvis."""

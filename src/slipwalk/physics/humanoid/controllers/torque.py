@@ -122,7 +122,7 @@ class TorqueControl:
         self.refs = PatternReferences(
             ref, pattern.swing, pattern.since, pattern.share, gait.single_support,
             gait.double_support, self.mu_told, pattern.swing_duration if adaptive else None,
-            min(tp.liftoff_wait, gait.sample_time), lipm.half_foot,
+            min(tp.liftoff_wait, gait.sample_time), lipm.half_foot, tp.swing_speed,
         )  # fmt: skip
         self.half_plan = lipm.half_foot
         self.estimating = scenario.params.friction_constraints and pattern.estimate is not None

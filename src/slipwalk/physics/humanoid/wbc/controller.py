@@ -48,6 +48,7 @@ class TorqueParams:
     touchdown_force: float = 0.05  # [-] of the weight: measured force that means touch-down
     late_landing: float = 0.05  # [s] after the planned landing, a sole is on the floor anyway
     liftoff_wait: float = 0.1  # [s] at most (and one sample): a lift-off waits for the ZMP
+    swing_speed: float = 1.0  # [m/s] ... while the swing still covers its travel at this speed
     hard_contacts: bool = True  # soles in contact: equality (True) or a task of weight contact
     contact_damping: float = 20.0  # [1/s] a sole in contact: a_des = -k v (drift damped)
     contact_flat: float = 100.0  # [1/s²] a sole in contact turned back flat (roll, pitch)
@@ -95,7 +96,7 @@ class TorqueParams:
                     check_nonnegative(f"torque.{f.name}", x)
             elif f.name in (
                 "rate", "lift_ramp", "land_ramp", "friction_margin", "limit_horizon",
-                "limit_acceleration",
+                "limit_acceleration", "swing_speed",
             ):  # fmt: skip
                 check_positive(f"torque.{f.name}", v)
             else:

@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from ....params import check_positive
 from ..model import FEET
 
 
@@ -96,6 +97,8 @@ class PatternReferences:
             waits for the plan's ZMP to enter the stance sole (0: it lifts on time).
         half_foot: (2,) [m] the half length and width of the sole box the plan's ZMP is
             bounded in (the LIPM's ``half_foot``); None: no wait.
+        swing_speed: [m/s] a lift-off waits only while the swing can still cover its
+            travel (twice the feet's distance along the stance sole) at this mean speed.
 
     A sole's time to its lift-off is read from the plan's weight share: in double support
     the trailing sole (not ``ref.side``) hands its share over linearly and lifts when it
@@ -106,7 +109,9 @@ class PatternReferences:
     first single-support sample it moves from the double-support box into the stance sole,
     outside that sole at first (the whole sample on G1: 6 to 9 cm at lift-off). A robot on
     one sole cannot put its CoP there, so the lifting sole stays on the floor (a contact)
-    until the plan's ZMP is in the stance sole, at most ``liftoff_wait``; its force ramps
+    until the plan's ZMP is in the stance sole, at most ``liftoff_wait`` and as long as
+    the swing still covers its travel at ``swing_speed`` (a long step's swing has no time
+    to give: on G1 the wait then made the swing leg's torques saturate); its force ramps
     down over the controller's ``lift_ramp`` before that instant instead of before the
     double support's end. The swing then runs on the plan's swing references compressed
     into the time left: ``tau = (since - wait) D / (D - wait)`` for a swing of ``D``.
@@ -124,6 +129,7 @@ class PatternReferences:
         durations: np.ndarray | None = None,
         liftoff_wait: float = 0.0,
         half_foot: Any = None,
+        swing_speed: float = 1.0,
     ) -> None:
         self.ref, self.swing, self.since, self.share = ref, swing, since, share
         self.T, self.ds = single_support, double_support
@@ -131,6 +137,7 @@ class PatternReferences:
         self.mu = mu
         self.tick = TickReference()
         self.wait = float(liftoff_wait) if half_foot is not None else 0.0
+        self.swing_speed = check_positive("swing_speed", swing_speed)
         self.half = np.array(half_foot if half_foot is not None else (0.0, 0.0), dtype=float)
         # per sole (right, left), this swing: the tick its lift-off waits for (None: not
         # known yet) and [s] the planned swing's time when it lifted (None: not yet)
@@ -166,7 +173,8 @@ class PatternReferences:
                 # the double support ends within this sample: if its plan's ZMP is outside
                 # the leading sole then, the lift-off will wait (the sole is not unloaded yet)
                 end = min(i + round(o.liftoff_in * r.rate), r.n - 1)
-                if not self._inside(end, r.side[i]):
+                lead = r.side[i]
+                if not self._inside(end, lead) and self._slack(i, i, s, lead, self.T) > 0.0:
                     o.liftoff_in += self.wait
             T = self.T if self.durations is None else float(self.durations[i, k]) or self.T
             o.swing_progress = min(float(self.since[i, k]) / T, 1.0) if o.swing else 0.0
@@ -186,6 +194,16 @@ class PatternReferences:
             and abs(c * dy - s * dx) <= self.half[1] + tol
         )
 
+    def _slack(self, i: int, i0: int, side: str, stance: str, D: float) -> float:
+        """[s] how long the lift-off of ``side`` (at rest at tick ``i0``) may wait: its
+        swing of ``D`` still covers its travel, about twice the feet's distance along the
+        ``stance`` sole, at ``swing_speed``."""
+        r = self.ref
+        dx, dy = r.feet[side][0][i0, :2] - r.feet[stance][0][i, :2]
+        yaw = r.yaw[stance][i]
+        along = abs(math.cos(yaw) * dx + math.sin(yaw) * dy)
+        return D - 2.0 * along / self.swing_speed
+
     def _wait(self, i: int, k: int, o: SoleReference, D: float) -> None:
         """Sole ``k`` planned in swing: held until the plan's ZMP is in the stance sole, then
         on the swing references compressed into the time left (see the class)."""
@@ -197,7 +215,8 @@ class PatternReferences:
         if self.lifted[k] is None:
             if self.entry[k] is None:  # the swing's first tick: the rows of its sample are planned
                 stance, j = FEET[1 - k], i
-                end = min(i + round((self.wait - since) * rate), r.n - 1)
+                slack = self._slack(i, i - round(since * rate), side, stance, D)
+                end = min(i + round((min(self.wait, slack) - since) * rate), r.n - 1)
                 while j < end and not self._inside(j, stance):
                     j += 1
                 self.entry[k] = j
