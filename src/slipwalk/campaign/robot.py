@@ -243,8 +243,8 @@ class RobotEpisode:
             return self
         sc = self.scenario()
         k = round(self.push_t / sc.params.gait.sample_time)
-        run = walked_until(sc, k)
-        bound = push_bound(run, k, self.push_axis, self.push_sign)
+        run = walked_until(sc, k + 1)  # sample k's plan: is the swing's landing committed?
+        bound, _ = push_bound(run, k, self.push_axis, self.push_sign)
         size = self.push_fraction * bound * ROBOT_MODELS[self.robot]["mass"]
         heading = heading_at(run, k)
         u = np.array([math.cos(heading), math.sin(heading)])

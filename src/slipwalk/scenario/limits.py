@@ -1,6 +1,7 @@
-"""What a scenario asks beyond what its gait allows, said before a robot walks it: pushes
-beyond the capture bound of the state they meet, and plans the MPC cannot keep feasible
-even on the LIPM.
+"""What a scenario asks beyond what its gait allows, said before a robot walks it
+([`before_walking`][slipwalk.scenario.limits.before_walking]): pushes beyond the capture
+bound of the state they meet, plans the MPC cannot keep feasible even on the LIPM, and a
+humanoid's plan whose steps leave no lateral margin.
 
 A push's bound is the largest velocity change any controller with the scenario's gait
 (its fixed step timing and reach) survives on the LIPM from the state the push finds
@@ -31,12 +32,15 @@ def heading_at(run: Run, k: int) -> float:
     return float(run.scenario.start.yaw) if k == 0 else float(run["heading"][k - 1])
 
 
-def push_bound(run: Run, k: int, axis: int, sign: int) -> float:
+def push_bound(run: Run, k: int, axis: int, sign: int) -> tuple[float, bool]:
     """[m/s] the largest velocity change along ``axis`` (0 sagittal, 1 lateral, in the
     heading frame) and ``sign`` (+1, -1) that any controller with the gait's step timing
     (fixed; with ``step_timing = "adaptive"`` steps as short as ``min_single_support``)
     and reach survives from the state of ``run`` at the start of sample ``k``
-    ([`capture.largest_push`][slipwalk.mpc.capture.largest_push], positions in that frame)."""
+    ([`capture.largest_push`][slipwalk.mpc.capture.largest_push], positions in that frame),
+    and whether the swing foot's landing was committed then: when sample ``k``'s plan lands
+    it at the sample's end (``run`` holds sample ``k``), the walk re-plans only once it is
+    down, where the plan put it."""
     params = run.scenario.params
     g, T = params.gait, params.gait.sample_time
     h = heading_at(run, k)
@@ -55,14 +59,16 @@ def push_bound(run: Run, k: int, axis: int, sign: int) -> float:
     stance = along(feet["x"][j], feet["y"][j])
     prev = run.initial_previous if j == 0 else (feet["x"][j - 1], feet["y"][j - 1])
     phase = k - round(float(feet["t_land"][j]) / T)  # samples into the step
+    committed = k < run.n and j + 1 < len(feet["t_land"]) and round(run["t_land"][k] / T) == k + 1
+    landing = along(feet["x"][j + 1], feet["y"][j + 1]) if committed else None
     state = capture.PushState(
         axis, sign, float(com), float(vel), float(stance), along(float(prev[0]), float(prev[1])),
-        phase, 1 if feet["side"][j] == "left" else -1,
+        phase, 1 if feet["side"][j] == "left" else -1, landing,
     )  # fmt: skip
     ss = None if phase < g.step_samples else g.ss_samples
     if params.step_timing == "adaptive":  # its steps may be as short as the gait allows
         ss = g.min_ss_samples
-    return capture.largest_push(state, g, params.robot, single_support=ss)
+    return capture.largest_push(state, g, params.robot, single_support=ss), committed
 
 
 def walked_until(scenario: Scenario, k: int) -> Run:
@@ -87,37 +93,53 @@ class PushSize:
     """One push against its bound.
 
     Attributes:
+        index: the push's index in the scenario (``push[index]``).
         push: the scenario's push.
         sagittal, lateral: [m/s] its components in the heading frame at the push.
         bounds: [m/s] (sagittal, lateral) the capture bounds along its components' signs.
+        committed: the swing foot's landing was committed when it came (see
+            [`push_bound`][slipwalk.scenario.limits.push_bound]).
         fraction: [-] the larger of component over bound (above 1: no controller with this
             gait survives it on the LIPM).
     """
 
+    index: int
     push: Push
     sagittal: float
     lateral: float
     bounds: tuple[float, float]
+    committed: bool = False
+
+    @property
+    def parts(self) -> tuple[float, float]:
+        """[-] (sagittal, lateral): each component over its bound."""
+        return tuple(  # type: ignore[return-value]
+            abs(v) / b if b > 0 else (math.inf if v else 0.0)
+            for v, b in zip((self.sagittal, self.lateral), self.bounds, strict=True)
+        )
 
     @property
     def fraction(self) -> float:
-        parts = [abs(v) / b if b > 0 else (math.inf if v else 0.0)
-                 for v, b in zip((self.sagittal, self.lateral), self.bounds, strict=True)]  # fmt: skip
-        return float(max(parts))
+        return float(max(self.parts))
 
 
 def push_sizes(scenario: Scenario) -> list[PushSize]:
-    """Every push of ``scenario`` against the capture bound of the state it meets."""
+    """Every push of ``scenario``, in time order, against the capture bound of the state
+    it meets (the walk with the pushes before it)."""
     T = scenario.params.gait.sample_time
+    order = sorted(range(len(scenario.pushes)), key=lambda i: scenario.pushes[i].t)
     out = []
-    for p in sorted(scenario.pushes, key=lambda p: p.t):
+    for i in order:
+        p = scenario.pushes[i]
         k = round(p.t / T)
-        run = walked_until(scenario, k)
+        before = tuple(q for q in scenario.pushes if q.t < p.t - T / 2)
+        run = walked_until(dataclasses.replace(scenario, pushes=before), k + 1)
         h = heading_at(run, k)
         c, s = math.cos(h), math.sin(h)
         v = (c * p.dv[0] + s * p.dv[1], -s * p.dv[0] + c * p.dv[1])
-        bounds = tuple(push_bound(run, k, axis, 1 if v[axis] >= 0 else -1) for axis in (0, 1))
-        out.append(PushSize(p, v[0], v[1], (bounds[0], bounds[1])))
+        bounds = [push_bound(run, k, axis, 1 if v[axis] >= 0 else -1) for axis in (0, 1)]
+        committed = any(c for (_, c), x in zip(bounds, v, strict=True) if x)
+        out.append(PushSize(i, p, v[0], v[1], (bounds[0][0], bounds[1][0]), committed))
     return out
 
 
@@ -125,26 +147,62 @@ def beyond_bound(scenario: Scenario) -> list[str]:
     """One line for every push of ``scenario`` beyond the capture bound of the state it
     meets (no controller with its gait survives it), naming the push; empty if none."""
     out = []
-    order = sorted(range(len(scenario.pushes)), key=lambda i: scenario.pushes[i].t)
-    for i, size in zip(order, push_sizes(scenario), strict=True):
+    m = scenario.params.robot.mass
+    who = scenario.params.robot.model or "the robot"
+    fixed = scenario.footsteps and scenario.params.footstep_plan.mode == "fixed"
+    for size in push_sizes(scenario):
         if size.fraction <= 1.0:
             continue
-        m = scenario.params.robot.mass
-        axis = 0 if abs(size.sagittal) / max(size.bounds[0], 1e-12) >= abs(size.lateral) / max(
-            size.bounds[1], 1e-12
-        ) else 1  # fmt: skip
-        name = ("sagittal", "lateral")[axis]
+        axis = 0 if size.parts[0] >= size.parts[1] else 1
         part = (size.sagittal, size.lateral)[axis]
-        fixed = " (a bound for free footsteps: this plan's are fixed, so even less)" if (
-            scenario.footsteps and scenario.params.footstep_plan.mode == "fixed"
-        ) else ""  # fmt: skip
+        why = " (its swing foot lands where planned at the sample's end)" if size.committed else ""
+        free = " (a bound for free footsteps: this plan's are fixed, so it is lower still)"
         out.append(
-            f"push[{i}] at {size.push.t:g} s is {size.fraction:.2f} times the capture bound{fixed} of "
-            f"the state it meets ({name}: {abs(part) * m:.1f} N s against {size.bounds[axis] * m:.1f} "
-            f"N s for this gait's step timing and reach, robot.mass {m:g} kg): no controller "
-            "survives it on the LIPM"
+            f"push[{size.index}] at t = {size.push.t:g} s is beyond {who}'s capture bound from "
+            f"the state it meets: {abs(part) * m:.4g} N s {('sagittal', 'lateral')[axis]} (in "
+            f"its heading frame) against {size.bounds[axis] * m:.4g} N s{why}"
+            f"{free if fixed else ''}: no controller with this gait's step timing and reach "
+            f"recovers from it (robot.mass {m:g} kg)"
         )
     return out
+
+
+WIDTH_TOLERANCE = 2e-3  # [m] a step this close to max_step_width uses all of it
+
+
+def no_width_margin(scenario: Scenario, run: Run | None = None) -> str:
+    """A humanoid's: one line if the plan's own steps (``run``, None: the LIPM closed
+    loop without the pushes) use the whole ``gait.max_step_width``, leaving no room for the
+    robot's tracking errors (a few mm of DCM at every step: G1 fell on every such gait of
+    issue 24's grid, and on no other the LIPM walks); "" if not, or without a robot."""
+    if not scenario.params.robot.model:
+        return ""
+    if run is None:
+        run = simulate(dataclasses.replace(scenario, pushes=()))
+    g, fs = scenario.params.gait, run.footsteps
+    for j in range(1, len(fs["x"])):
+        yaw = float(fs["yaw"][j - 1])
+        dx, dy = fs["x"][j] - fs["x"][j - 1], fs["y"][j] - fs["y"][j - 1]
+        across = abs(-math.sin(yaw) * dx + math.cos(yaw) * dy)
+        if across >= g.max_step_width - WIDTH_TOLERANCE:
+            return (
+                f"gait.max_step_width = {g.max_step_width:g} m: the plan's own step "
+                f"{fs['index'][j]} (landing at {fs['t_land'][j]:.1f} s) is {across:.3f} m wide, "
+                "no margin left for the robot's tracking errors; a larger max_step_width or a "
+                "longer double_support leaves some"
+            )
+    return ""
+
+
+def before_walking(scenario: Scenario) -> list[str]:
+    """What a robot walking ``scenario`` cannot be given, one line each naming the key
+    (empty: nothing to say): pushes beyond their bound, a plan that degrades on the LIPM
+    alone, a humanoid's plan without lateral margin."""
+    run = simulate(scenario)
+    lines = [*beyond_bound(scenario), degraded_plans(scenario, run)]
+    if not run.degraded and scenario.estimation.mode == "off":
+        lines.append(no_width_margin(scenario, None if scenario.pushes else run))
+    return [line for line in lines if line]
 
 
 # which keys decide each block of the MPC's constraint rows (what a degraded plan violates)
@@ -209,6 +267,6 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
 
 
 __all__ = [
-    "KEYS", "PushSize", "beyond_bound", "degraded_plans", "heading_at", "push_bound", "push_sizes",
-    "walked_until",
+    "KEYS", "WIDTH_TOLERANCE", "PushSize", "before_walking", "beyond_bound", "degraded_plans",
+    "heading_at", "no_width_margin", "push_bound", "push_sizes", "walked_until",
 ]  # fmt: skip
