@@ -6,6 +6,8 @@ Skipped without ``slipwalk[humanoid]``. The QP's own bounds are checked standing
 the physics on two short walks (3 s) of the kind that broke it.
 """
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -132,3 +134,23 @@ def test_a_light_sole_in_double_support_stays_within_its_cone(robot):
     for t in rep.run.footsteps["t_land"][1:]:
         if t < rep.t[-1] - 0.1:
             assert td[np.abs(rep.t - t) < 0.05].any(), t
+
+
+def test_a_lifting_sole_is_unloaded_from_a_corners_share_of_the_weight():
+    # the lift ramp capped each corner from max_force (the whole weight per corner): it
+    # bound only in its last ticks, and a sole still carrying 9 % of the weight when its
+    # lift-off waited for the plan's ZMP dropped it in two, the stance sole's ratio 1.1 of
+    # its cone on g1-walk's ice (from 5.19 s, at every lift-off)
+    from slipwalk.physics.humanoid.wbc.contact import ContactSwitch
+    from slipwalk.physics.humanoid.wbc.reference import SoleReference
+    from slipwalk.scenario import load
+
+    sw = ContactSwitch(1e-3, 1000.0, 0.05, 0.03, 0.05, 10.0, 0.05, lift_from=80.0)
+    soles = {s: SoleReference() for s in FEET}
+    soles["right"].liftoff_in = 0.025
+    sw.update(soles, {"right": 100.0, "left": 100.0})
+    assert sw.cap["right"] == pytest.approx(40.0) and sw.cap["left"] == 1000.0
+    sc = dataclasses.replace(load("g1-walk"), duration=6.0)
+    rep = walk(sc, progress=False)
+    assert not rep.fell
+    assert rep.summary()["max_cone_usage"] <= 1.0

@@ -70,6 +70,9 @@ class ContactSwitch:
 
     A sole planned to lift is unloaded before it does: its corners' largest normal force
     ramps linearly to zero over the last ``lift_ramp`` [s] before the planned lift-off,
+    from ``lift_from`` [N] (a corner's share of the whole weight: the ramp then unloads
+    the sole whatever it carries; from the loose ``full`` cap it would bind only in its
+    last ticks, and a sole still carrying a tenth of the weight would drop it in two),
     then the sole becomes a swing task. A swinging sole lands when the floor pushes it
     (its measured normal force above ``touchdown_force`` [N]) in the second half of its
     swing or after its planned landing, or at the latest ``late_landing`` [s] after the
@@ -87,8 +90,10 @@ class ContactSwitch:
         land_floor: float,
         touchdown_force: float,
         late_landing: float,
+        lift_from: float | None = None,
     ) -> None:
         self.dt, self.full = dt, full
+        self.lift_from = full if lift_from is None else min(lift_from, full)
         self.lift_ramp, self.land_ramp, self.land_floor = lift_ramp, land_ramp, land_floor
         self.touchdown_force, self.late_landing = touchdown_force, late_landing
         self.on = dict.fromkeys(FEET, True)
@@ -124,11 +129,13 @@ class ContactSwitch:
                 ):
                     self.on[s], self.since_landing[s] = True, 0.0
             if self.on[s]:
-                lift = 1.0 if r.swing else min(max(r.liftoff_in / self.lift_ramp, 0.0), 1.0)
                 land = self.land_floor + (1.0 - self.land_floor) * min(
                     self.since_landing[s] / self.land_ramp, 1.0
                 )
-                self.cap[s] = self.full * min(lift, land)
+                self.cap[s] = self.full * land
+                if not r.swing and r.liftoff_in < self.lift_ramp:
+                    lift = max(r.liftoff_in / self.lift_ramp, 0.0)
+                    self.cap[s] = min(self.cap[s], self.lift_from * lift)
             else:
                 self.cap[s] = 0.0
 

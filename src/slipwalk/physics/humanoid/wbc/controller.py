@@ -189,7 +189,7 @@ class TorqueController:
         self.builder = QPBuilder(model.nv, self.sole, cone_normals(p.cone_facets), limit)
         self.switch = ContactSwitch(
             self.dt, p.max_force * self.weight, p.lift_ramp, p.land_ramp, p.land_floor,
-            p.touchdown_force * self.weight, p.late_landing,
+            p.touchdown_force * self.weight, p.late_landing, self.weight / 4,
         )  # fmt: skip
         self.posture = standing(model, robot)[7:].copy()  # hinge angles, dof order
         jnt = model.dof_jntid[6:]
