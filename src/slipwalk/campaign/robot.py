@@ -291,7 +291,7 @@ def draw(rng: np.random.Generator, c: RobotCampaign, index: int, seed: int) -> R
     horizon = max(math.ceil(float(rng.uniform(*r.horizon_steps)) * S), S)
     footsteps = (S - 1 + horizon - 1) // S
     duration = c.duration if c.duration is not None else _grid(rng, *r.duration, T)
-    gait = {
+    gait: dict[str, Any] = {
         "sample_time": T, "single_support": ss, "double_support": ds, "horizon": horizon,
         "footsteps": footsteps,
         "max_step_length": round(float(rng.uniform(*r.max_step_length)), 3),

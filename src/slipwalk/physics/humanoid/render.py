@@ -226,9 +226,10 @@ class VideoRecorder:
         tmp = path.with_name(f".{path.stem}.partial{path.suffix}")
         try:
             path.parent.mkdir(parents=True, exist_ok=True)  # made only now, with the file
-            with imageio.get_writer(tmp, fps=self.fps, codec="libx264", macro_block_size=8) as w:
+            writer: Any = imageio.get_writer(tmp, fps=self.fps, codec="libx264", macro_block_size=8)
+            with writer as w:  # typed Any: imageio's stubs differ between versions
                 for f in self.frames:
-                    w.append_data(f)  # type: ignore[attr-defined]
+                    w.append_data(f)
             tmp.replace(path)
         except (OSError, RuntimeError, ValueError) as exc:
             tmp.unlink(missing_ok=True)
