@@ -75,3 +75,56 @@ def test_talos_starts_facing_minus_x():
     assert not rep.fell, rep.fall_reason
     assert rep.summary()["total_slip"] < 0.2e-3
     assert rep.com[-1, 0] < rep.com[0, 0] - 0.05  # it walks towards -x
+
+
+def g1_sideways(duration: float) -> dict:
+    """Issue 24's g1-303-9 (seed 303, episode 9): G1 asked 0.1 m/s to the left on a 0.82
+    floor, steps at their least width; its plan holds the ZMP on the stance sole's outer
+    edge through every single support."""
+    return {
+        "name": "mend",
+        "duration": duration,
+        "robot": {"model": "g1"},
+        "gait": {
+            "sample_time": 0.1, "single_support": 0.5, "double_support": 0.3, "horizon": 13,
+            "footsteps": 2, "max_step_length": 0.216, "min_step_width": 0.174,
+            "max_step_width": 0.278, "double_support_zmp": "previous-foot",
+        },
+        "weights": {"beta": 1.0, "gamma": 15.924, "delta": 83.849},
+        "friction": {"cone": "pyramid", "schedule": [{"t": 0.0, "mu": 0.8213}]},
+        "mpc": {"velocity_tracking": "stride"},
+        "command": [{"t": 0.0, "vy": 0.0996}],
+    }  # fmt: skip
+
+
+def test_g1_plans_on_the_pendulum_its_limbs_momentum_makes():
+    # G1's limbs carry angular momentum about its CoM that follows the CoM's velocity
+    # (L = m l c', l = 0.09 to 0.11 m: the legs tilt under an upright pelvis), so the CoP
+    # the robot needs for the plan's acceleration is (l / g) c'' beyond the plan's ZMP
+    # when the LIPM is com_height long: 10 mm at 1 m/s². On a plan whose ZMP rides the
+    # sole's edge the CoP could not follow, the DCM drifted 4 to 5 mm a sample, every plan
+    # from 0.7 s was degraded and the robot fell at 2.78 s, its arms flailing (2 to 14
+    # rad/s) for the momentum the sole could not give. The MPC now plans on a pendulum
+    # com_height + momentum_length long.
+    import mujoco
+
+    taken: list[tuple[float, float, float]] = []
+
+    def frame(model, data, t):
+        if t < 0.28:  # the first double support: both soles flat
+            mujoco.mj_subtreeVel(model, data)
+            taken.append((t, float(data.subtree_linvel[0][1]), float(data.subtree_angmom[0][0])))
+
+    scenario = parse(g1_sideways(3.0))
+    rep = walk(scenario, progress=False, frame=frame)
+    robot = scenario.params.robot
+    assert robot.pendulum_height == pytest.approx(0.766)
+    assert not rep.fell, rep.fall_reason
+    s = rep.summary()
+    assert s["max_dcm_error"] < 0.02  # 219 mm as it fell
+    assert s["total_slip"] < 0.5e-3
+    assert len(rep.run.degraded) <= 1  # 21 of 28 samples degraded as it fell
+    # the momentum it plans with is the robot's: L_x = -m l v_y on double support
+    _, vy, lx = np.array(taken).T
+    slope = float(np.polyfit(vy, lx, 1)[0])
+    assert -slope / robot.mass == pytest.approx(robot.momentum_length, rel=0.15)

@@ -78,6 +78,7 @@ _REGULARISER = Range(1e-12, 1e6)
 RANGES: dict[str, Range] = {
     "duration": Range(0.0, 1e7, "s", lo_open=True),
     "robot.com_height": Range(0.01, 100.0, "m"),
+    "robot.momentum_length": Range(0.0, 100.0, "m"),
     "robot.foot_length": Range(1e-3, 10.0, "m"),
     "robot.foot_width": Range(1e-3, 10.0, "m"),
     "robot.mass": Range(1e-3, 1e6, "kg"),
@@ -242,11 +243,21 @@ def samples_of(name: str, duration: float, sample_time: float, minimum: int = 0)
 # LIPM numbers of the robot models that ``[robot] model = NAME`` selects (the physics
 # model is ``slipwalk.physics.humanoid.robots``; tests/test_humanoid.py checks these
 # against it): mass [kg], com_height [m] the standing CoM height above the soles in the
-# robot's standing posture (knees bent), foot_length, foot_width [m] the sole box.
+# robot's standing posture (knees bent), foot_length, foot_width [m] the sole box,
+# momentum_length [m] the centroidal angular momentum that goes with the CoM's velocity
+# under the torque controller (pelvis and torso upright, soles flat), ``|L| = m l |c'|``:
+# measured on double support (tests/test_robot_mends.py), G1 0.091 across, 0.110 along
+# (g1-walk), Talos 0.085 and 0.122 (talos-s2); the mean of the two axes.
 ROBOT_MODELS: dict[str, dict[str, float]] = {
-    "talos": {"mass": 90.272, "com_height": 0.88, "foot_length": 0.21, "foot_width": 0.13},
-    "g1": {"mass": 33.341, "com_height": 0.666, "foot_length": 0.18, "foot_width": 0.07},
-}
+    "talos": {
+        "mass": 90.272, "com_height": 0.88, "foot_length": 0.21, "foot_width": 0.13,
+        "momentum_length": 0.1,
+    },
+    "g1": {
+        "mass": 33.341, "com_height": 0.666, "foot_length": 0.18, "foot_width": 0.07,
+        "momentum_length": 0.1,
+    },
+}  # fmt: skip
 
 
 # A humanoid's whole-body controllers (slipwalk.physics.humanoid.controllers): inverse
@@ -257,7 +268,13 @@ CONTROLLERS = ("torque", "position")
 @dataclass(frozen=True)
 class RobotParams:
     """The LIPM abstraction of the robot; ``model`` names the simulated robot that walks
-    it ("" for the abstract biped, else a key of `ROBOT_MODELS`)."""
+    it ("" for the abstract biped, else a key of `ROBOT_MODELS`).
+
+    A robot's limbs carry angular momentum about its CoM that grows with the CoM's
+    velocity, ``L = m l c'`` (``l`` = ``momentum_length``): moment balance about the CoP
+    then gives ``c'' = g (c - p) / (h + l)``, the LIPM of a pendulum ``h + l`` long
+    (`pendulum_height`), which the MPC plans on; the CoM itself stays at ``h``.
+    """
 
     com_height: float = 0.8  # [m] constant CoM height h
     foot_length: float = 0.20  # [m] sole size along x
@@ -268,10 +285,12 @@ class RobotParams:
     friction_margin: float = (
         0.9  # [-] a humanoid plans, and its torque cones hold, within this share of mu told
     )
+    momentum_length: float = 0.0  # [m] l: centroidal angular momentum m l c' (point mass: 0)
 
     def __post_init__(self) -> None:
         for name in ("com_height", "foot_length", "foot_width", "mass"):
             check_positive(f"robot.{name}", getattr(self, name))
+        check_nonnegative("robot.momentum_length", self.momentum_length)
         if not isinstance(self.model, str) or (self.model != "" and self.model not in ROBOT_MODELS):
             raise ParameterError(
                 "robot.model", self.model, f"one of {sorted(ROBOT_MODELS)} (or no model)"
@@ -297,9 +316,14 @@ class RobotParams:
         return np.array([self.foot_length / 2, self.foot_width / 2])
 
     @property
+    def pendulum_height(self) -> float:
+        """[m] the LIPM's pendulum, ``com_height + momentum_length``: ``z = c - (h + l) c'' / g``."""
+        return self.com_height + self.momentum_length
+
+    @property
     def omega(self) -> float:
-        """LIPM natural frequency sqrt(g/h) [1/s]."""
-        return math.sqrt(GRAVITY / self.com_height)
+        """LIPM natural frequency sqrt(g / (h + l)) [1/s]."""
+        return math.sqrt(GRAVITY / self.pendulum_height)
 
 
 @dataclass(frozen=True)

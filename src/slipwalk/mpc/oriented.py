@@ -123,7 +123,7 @@ class OrientedContext:
         """planned: a plan is given (its footsteps are pulled in ``track`` mode)."""
         g = params.gait
         lay, terminal = rest_layout(g, phase, steps_left)
-        pred = prediction(g.horizon, g.sample_time, params.robot.com_height)
+        pred = prediction(g.horizon, g.sample_time, params.robot.pendulum_height)
         ctx = Context(params, phase, Side(side), pred, lay, Indexing(g.horizon, g.footsteps))
         m = g.footsteps
         track = planned and params.footstep_plan.mode == "track"

@@ -103,7 +103,7 @@ class Context:
         timing: tuple[int, int, int, int] | None = None,
     ) -> Context:
         g = params.gait
-        pred = prediction(g.horizon, g.sample_time, params.robot.com_height)
+        pred = prediction(g.horizon, g.sample_time, params.robot.pendulum_height)
         if timing is None:
             lay = layout(g, phase)
         else:
@@ -153,4 +153,4 @@ class Context:
 
     def rcof_scale(self) -> float:
         """``C - Z = (h/g) C''``: the factor from acceleration to CoM-ZMP distance [s^2]."""
-        return self.params.robot.com_height / GRAVITY
+        return self.params.robot.pendulum_height / GRAVITY

@@ -392,7 +392,7 @@ def control_trajectory(
     com = np.column_stack([s[:, 0, 0], s[:, 1, 0], np.full(n, h)])
     dcom = np.column_stack([s[:, 0, 1], s[:, 1, 1], np.zeros(n)])
     ddcom = np.column_stack([s[:, 0, 2], s[:, 1, 2], np.zeros(n)])
-    cop = zmp(s, h)  # (n, 2)
+    cop = zmp(s, robot.pendulum_height)  # (n, 2)
     k = np.minimum(np.arange(n) // r, run.n - 1)
     feet, yaws = _soles(run, rate, swing)
     return ControlTrajectory(

@@ -96,7 +96,7 @@ class PlanningLoop:
         self.T = gait.sample_time
         self.r = r = per_sample(rate, self.T)
         self.ds, self.S, self.gait = gait.ds_samples, gait.step_samples, gait
-        self.h = robot.com_height
+        self.h, self.pendulum = robot.com_height, robot.pendulum_height
         n = scenario.samples * r + 1
 
         def planar() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -201,7 +201,7 @@ class PlanningLoop:
         ref.com[rows, :2] = s[..., 0]
         ref.dcom[rows, :2] = s[..., 1]
         ref.ddcom[rows, :2] = s[..., 2]
-        ref.cop[rows] = zmp(s, self.h)
+        ref.cop[rows] = zmp(s, self.pendulum)  # the CoP the plan asks (ZMP of its LIPM)
         single = w.single_support and not w.at_rest
         stance, swing = Side(w.side).label, Side(-w.side).label
         ref.phase[rows] = "SS" if single else "DS"

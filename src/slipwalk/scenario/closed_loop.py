@@ -665,7 +665,7 @@ def _columns(scenario, thetas, us, coms, phases, sides, idx, layouts=None) -> di
     w0 = np.array([lay.weights[0] for lay in layouts])
     for a, ax in enumerate("xy"):
         out[f"com_{ax}"], out[f"com_v{ax}"], out[f"com_a{ax}"] = coms[:, a].T
-        out[f"zmp_{ax}"] = zmp(coms[:, a], params.robot.com_height)
+        out[f"zmp_{ax}"] = zmp(coms[:, a], params.robot.pendulum_height)
         out[f"rcof_{ax}"] = coms[:, a, 2] / GRAVITY
         out[f"v{ax}_ref"] = thetas[:, 10 + a]
         out[f"jerk_{ax}"] = us[:, idx.jerk(a).start]

@@ -44,6 +44,7 @@ _SCHEMA: dict[str, dict[str, type]] = {
         "mass": float,
         "controller": str,
         "friction_margin": float,
+        "momentum_length": float,
     },
     "gait": {
         "sample_time": float,

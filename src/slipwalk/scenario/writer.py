@@ -26,6 +26,7 @@ COMMENTS: dict[str, str] = {
     "robot.mass": "[kg] turns push impulses into velocity changes",
     "robot.controller": 'a humanoid\'s whole-body control: "torque" or "position" (IK)',
     "robot.friction_margin": "[-] torque control: contact cones at the mu told times this",
+    "robot.momentum_length": "[m] limbs' angular momentum m l c': the LIPM is com_height + l long",
     "gait.sample_time": "[s] T",
     "gait.single_support": "[s] a multiple of T",
     "gait.double_support": "[s] a multiple of T",
