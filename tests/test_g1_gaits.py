@@ -94,9 +94,10 @@ def g1_push(t: float, impulse_y: float, duration: float = 6.0) -> dict:
 
 def test_a_push_in_a_swings_last_sample_meets_a_committed_landing():
     # issue 24: 10 N s lateral on G1 at 0.3 m/s. In the swing's last sample, towards the
-    # swing foot, largest_push allows 22.2 N s: the foot can land wider. The walk re-plans
+    # swing foot, largest_push allows 21.0 N s: the foot can land wider. The walk re-plans
     # only at the next sample, once that foot has landed where planned: from the state the
-    # push meets G1's bound is 10.0 N s, and the robot fell at 4.98 s
+    # push meets G1's bound is 9.36 N s (10.0 on the LIPM without the limbs' momentum), and
+    # the robot fell at 4.98 s
     from slipwalk.mpc import capture
     from slipwalk.scenario.limits import before_walking as checks
     from slipwalk.scenario.limits import push_bound
@@ -108,15 +109,15 @@ def test_a_push_in_a_swings_last_sample_meets_a_committed_landing():
     bound, committed = push_bound(run, k, 1, 1)
     assert committed
     mass = sc.params.robot.mass
-    assert 9.9 < bound * mass < 10.0
+    assert 9.3 < bound * mass < 9.4
     free = dataclasses.replace(_state(run, k), landing=None)
-    assert capture.largest_push(free, sc.params.gait, sc.params.robot) * mass > 22.0
+    assert capture.largest_push(free, sc.params.gait, sc.params.robot) * mass > 21.0
     line = checks(sc)[0]
     assert line.startswith("push[0] at t = 3.4 s is beyond g1's capture bound")
-    assert "10 N s lateral (in its heading frame) against 9.995 N s (its swing foot" in line
+    assert "10 N s lateral (in its heading frame) against 9.358 N s (its swing foot" in line
     assert not any("push[0]" in x for x in checks(parse(g1_push(3.4, 8.0))))  # within
-    # at the start of a single support towards the swing side the bound is 5.5 N s
-    assert "5.464 N s" in checks(parse(g1_push(3.0, 10.0)))[0]
+    # at the start of a single support towards the swing side the bound is 5.6 N s
+    assert "5.601 N s" in checks(parse(g1_push(3.0, 10.0)))[0]
 
 
 def _state(run, k):
@@ -136,15 +137,20 @@ def _state(run, k):
 def test_a_gait_whose_plan_cannot_keep_it_is_named_before_walking():
     # G1's 0.07 m soles in midpoint double support: with 0.1 s of double support and 0.6 s
     # of single support the plan alone is degraded from its first sample (the robot fell
-    # at 1.8 s); at 0.7 + 0.2 s and 0.18 m its first step is 0.30 m, the whole
-    # max_step_width (G1 fell at 2.5 s, 4 mm of DCM error is all it takes)
+    # at 1.8 s); at 0.7 + 0.2 s and 0.18 m it is degraded from 0.5 s on the pendulum the
+    # limbs' momentum makes (on the LIPM of com_height its first step was 0.30 m, the
+    # whole max_step_width; G1 fell at 2.4 s, now at 2.8 s); with max_step_width 0.26 m the
+    # first step takes all of it (G1 fell at 2.7 s on the LIPM of com_height)
     from slipwalk.scenario.limits import before_walking as checks
 
     (line,) = checks(parse(g1(3.0, double_support=0.1, horizon=14)))
     assert line.startswith("the MPC's plan degrades on the LIPM alone")
     assert 'gait.double_support_zmp = "midpoint" cannot shift the weight' in line
     (line,) = checks(parse(g1(3.0, single_support=0.7, horizon=18)))
-    assert line.startswith("gait.max_step_width = 0.3 m: the plan's own step 1")
+    assert line.startswith("the MPC's plan degrades on the LIPM alone (25 of 30 samples from 0.5")
+    assert "cannot shift the weight in a double support of 0.2 s" in line
+    (line,) = checks(parse(g1(3.0, max_step_width=0.26)))
+    assert line.startswith("gait.max_step_width = 0.26 m: the plan's own step 1")
     assert checks(parse(g1(3.0))) == []  # issue 24's gait: walkable, nothing to say
 
 
