@@ -13,7 +13,7 @@ import subprocess
 from pathlib import Path
 
 from ..errors import ExportError
-from .generate import CFLAGS, DAQP_CFLAGS, daqp_sources, package_file
+from .generate import CFLAGS, DAQP_CFLAGS, daqp_file, daqp_sources
 
 LIBRARY = "libslipwalk_mpc.a"
 SHARED = "libslipwalk_mpc.so"
@@ -41,7 +41,7 @@ def _run(args: list[str], what: str, cwd: Path | None = None, stdin: str | None 
 def _daqp_key() -> str:
     h = hashlib.sha256(" ".join(CFLAGS + DAQP_CFLAGS).encode())
     for name in daqp_sources():
-        h.update(package_file("daqp", "src", f"{name}.c").read_bytes())
+        h.update(daqp_file("src", f"{name}.c").read_bytes())
     return h.hexdigest()[:16]
 
 
