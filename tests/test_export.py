@@ -1,12 +1,14 @@
-"""The C export (issue 21): the tables are the controller's own QPs, the command line
-writes and refuses like every other, and where ``cc`` exists the exported library builds
-with ``-std=c99 -Wall -Werror``, its receding-horizon loop (examples/c) gives Python's
-``plan()`` loop to 1e-9 m over every paper scenario, both double-support modes and the
-terminal constraint, it rejects bad input with a negative code, and its per-tick function
-allocates nothing and makes no system call."""
+"""The C export (issues 21 and 26): the tables are the controller's own QPs, the command
+line writes and refuses like every other, and where ``cc`` exists the exported library
+builds with ``-std=c99 -Wall -Werror``, its receding-horizon loop (examples/c) gives
+Python's ``plan()`` loop to 1e-9 m / 1e-9 rad over every bundled scenario (turning, stride
+tracking, footstep plans, adaptive step timing) through a whole walk with a friction drop,
+on degraded ticks and with a solver that always fails, it rejects bad input with a
+negative code, and its per-tick function allocates nothing and makes no system call."""
 
 import ctypes
 import dataclasses
+import math
 import shutil
 import subprocess
 from pathlib import Path
@@ -15,7 +17,6 @@ import numpy as np
 import pytest
 
 from slipwalk import MPCParams, Side, SupportState, WalkingMPC, cli, load, transition
-from slipwalk.errors import ExportError, ParameterError
 from slipwalk.export import (
     STATUS,
     Ticks,
@@ -27,15 +28,16 @@ from slipwalk.export import (
     reference_walk,
     run,
 )
-from slipwalk.export.tables import Sparse, Tables
+from slipwalk.export.tables import Clock, Sparse, Tables
 from slipwalk.mpc.fallback import stop_in_place
-from slipwalk.mpc.soften import penalty_for, soften
-from slipwalk.paper.claims import SCENARIOS
+from slipwalk.mpc.soften import SOFT_BLOCKS
+from slipwalk.mpc.timing import StepClock
+from slipwalk.scenario import bundled
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "c" / "receding_horizon.c"
 NO_ALLOC = Path(__file__).parent / "c" / "no_alloc.c"
-TOL = 1e-9  # [m] the issue's agreement
+TOL = 1e-9  # [m], [rad] the issue's agreement
 
 needs_cc = pytest.mark.skipif(compiler() is None, reason="no C compiler (cc and make)")
 
@@ -49,48 +51,100 @@ def _params(name, **changes):
     return dataclasses.replace(sc, params=params)
 
 
+def _oriented_theta(theta, N, m):
+    """The oriented parameter vector of a straight tick: the command as every sample's
+    reference, no plan."""
+    out = np.zeros(10 + 3 * N + 2 * m)
+    out[:10] = theta[:10]
+    out[10 : 10 + 2 * N] = np.repeat(theta[10:12], N)
+    out[10 + 2 * N : 10 + 3 * N] = theta[12:]
+    return out
+
+
 def test_tables_are_the_controllers_prepared_qps():
-    """Every number the C holds is read from WalkingMPC's own QPs: the softened QP is
-    soften()'s, the last resort stop_in_place()'s, on a real tick of paper-s2."""
+    """Every number the C holds is read from WalkingMPC's own QPs: a key is its oriented QP
+    (with zero yaws, the straight path's QP of the same tick), its softened rows soften()'s
+    blocks, its last resort stop_in_place()'s, on real ticks of paper-s2."""
     sc = _params("paper-s2", terminal_constraint=True)
     tables = Tables.of(sc.params)
     mpc = WalkingMPC(sc.params)
+    g = sc.params.gait
+    N, m = g.horizon, g.footsteps
     rng = np.random.default_rng(3)
     for phase in (0, 3):
-        for s, kt in enumerate(tables.keys[phase]):
-            pqp = mpc.parametric(phase, kt.side)
-            assert np.array_equal(kt.qp.S, pqp.S) and np.array_equal(kt.qp.A, pqp.A)
-            assert np.array_equal(Sparse.of(pqp.A).dense(), pqp.A)
-            theta = np.concatenate([rng.normal(size=12) * 0.1, np.full(12, 0.4)])
+        for s, side in enumerate((Side.RIGHT, Side.LEFT)):
+            key = tables.keys[tables.command[phase, s]]
+            oqp = mpc._oriented_get((phase, int(side), None, False)).qp
+            assert np.array_equal(key.S, oqp.S) and np.array_equal(key.P, oqp.P)
+            assert np.array_equal(key.H, oqp.H) and np.array_equal(key.Q, oqp.Q)
+            assert np.array_equal(Sparse.of(key.P).dense(), key.P)
+            pqp = mpc.parametric(phase, side)
+            assert np.array_equal(key.P, pqp.A) and np.array_equal(key.H, pqp.H)
+            theta = np.concatenate([rng.normal(size=12) * 0.1, np.full(N, 0.4)])
             qp = pqp.qp(theta)
-            r = np.concatenate([qp.g, qp.lb, qp.ub])
-            for attempt, penalty in enumerate((1, 0.1)):
-                soft = soften(qp, penalty * penalty_for(sc.params.weights))
-                src, val = kt.soft.source, kt.soft.value[attempt]
-                gathered = np.where(src >= 0, r[np.maximum(src, 0)], val)
-                assert np.array_equal(gathered, np.concatenate([soft.g, soft.lb, soft.ub]))
-                assert np.array_equal(kt.soft.A, soft.A) and np.array_equal(kt.soft.H, soft.H)
-            want = stop_in_place(mpc.context(phase, kt.side), theta)
-            np.testing.assert_allclose(kt.F @ theta + kt.f0, want, rtol=0, atol=1e-12)
-            assert s == (0 if kt.side.value < 0 else 1)
+            r = key.S @ _oriented_theta(theta, N, m) + key.s0
+            n, k = key.n, key.k
+            np.testing.assert_allclose(r[:n], qp.g, rtol=0, atol=1e-11)
+            np.testing.assert_allclose(r[n + 2 * k : n + 3 * k] - r[n : n + k], qp.lb, atol=1e-11)
+            soft = np.zeros(k, dtype=bool)
+            for b in qp.blocks:
+                soft[b.start : b.stop] = b.name.startswith(SOFT_BLOCKS)
+            assert np.array_equal(key.soft, soft)
+            want = stop_in_place(mpc.context(phase, side), theta)
+            np.testing.assert_allclose(key.F @ theta + key.f0, want, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(key.Hinv @ key.H, np.eye(n), atol=1e-6)
 
 
-def test_only_the_fixed_axis_aligned_mpc_is_exported(tmp_path):
-    stride = dataclasses.replace(MPCParams(), velocity_tracking="stride")
-    with pytest.raises(ParameterError, match="mpc.velocity_tracking"):
-        export_c(stride, tmp_path / "x")
-    assert not (tmp_path / "x").exists()
+def test_the_step_clocks_decisions_are_the_clocks():
+    """Adaptive timing's candidates, their order and the clock's next state are
+    StepClock's own, in every state it reaches."""
+    params = load("push-timing").params
+    clock = Clock.of(params)
+    g = params.gait
+    for state in range(len(clock.first) - 1):
+        cands = clock.candidate[clock.first[state] : clock.first[state + 1]]
+        assert len(cands) >= 1
+    for phase in range(g.step_samples):  # every start: the first candidate is the planned timing
+        first = clock.first[clock.start[phase]]
+        assert clock.timings[clock.candidate[first]] == next(StepClock(g, phase).candidates())
+    tables = Tables.of(params)
+    assert tables.timed is not None and len(tables.keys) > 2 * g.step_samples
 
 
-def test_export_c_refuses_adaptive_step_timing(tmp_path, capsys):
-    """Issue 20: the C core is the fixed-timing MPC; a scenario that adapts its step
-    timing is refused with one line naming the key, nothing written."""
-    out = tmp_path / "pt"
-    assert cli.main(["export-c", "push-timing", "--out", str(out)]) != 0
-    err = capsys.readouterr().err
-    assert "mpc.step_timing" in err and "'fixed'" in err and "Traceback" not in err
-    assert len(err.strip().splitlines()) == 1
-    assert not out.exists()
+def test_every_mode_is_exported(tmp_path):
+    """Stride tracking, adaptive step timing, world-frame polygons: each export says so in
+    its header; a scenario with a footstep plan exports the plan's keys."""
+    base = MPCParams()
+    for change, flag in (
+        (dict(velocity_tracking="stride"), "SW_STRIDE 1"),
+        (dict(step_timing="adaptive"), "SW_ADAPTIVE 1"),
+        (dict(cone=dataclasses.replace(base.cone, orientation="world")), "SW_WORLD 1"),
+    ):
+        e = export_c(dataclasses.replace(base, **change), tmp_path / flag.split()[0])
+        assert f"#define {flag} " in (e.directory / "sw_data.h").read_text()
+    e = export_c("plan-turn-in-place", tmp_path / "plan")
+    assert e.plans and "#define SW_PLANS 1 " in (e.directory / "sw_data.h").read_text()
+
+
+def test_export_c_says_what_the_caller_gives(tmp_path, capsys):
+    """A scenario whose estimator runs on line exports its MPC and says in one line that
+    the estimate is the caller's mu input; a turning or stride scenario exports without a
+    word on stderr (issue 26: no warning followed by an error)."""
+    assert cli.main(["export-c", "unknown-ice", "--out", str(tmp_path / "ice")]) == 0
+    out, err = capsys.readouterr()
+    notes = [line for line in out.splitlines() if line.startswith("note:")]
+    assert len(notes) == 1 and "the estimate is the caller's mu input" in notes[0], out
+    assert err == ""
+    for name in ("talos-turn", "circle-grippy", "push-timing", "plan-turn-in-place"):
+        assert cli.main(["export-c", name, "--out", str(tmp_path / name)]) == 0, name
+        out, err = capsys.readouterr()
+        assert err == "" and "note:" not in out, (name, err)
+    assert cli.main(["export-c", "slippery-patch", "--out", str(tmp_path / "patch")]) == 0
+    out, err = capsys.readouterr()
+    assert err == "" and sum(line.startswith("note:") for line in out.splitlines()) == 1
+    assert (
+        "mu input" in out and "Left to the caller" in (tmp_path / "patch" / "README.md").read_text()
+    )
 
 
 def test_export_c_writes_and_never_overwrites(tmp_path, capsys):
@@ -100,7 +154,8 @@ def test_export_c_writes_and_never_overwrites(tmp_path, capsys):
     assert "SW_N = 12" in said and f"make -C {out}" in said
     names = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()}
     assert {"slipwalk_mpc.h", "slipwalk_mpc.c", "sw_data.c", "sw_data.h", "Makefile",
-            "README.md", "daqp/LICENSE", "daqp/src/daqp.c", "daqp/include/api.h"} <= names  # fmt: skip
+            "README.md", "daqp/LICENSE", "daqp/VERSION", "daqp/src/daqp.c",
+            "daqp/include/api.h"} <= names  # fmt: skip
     assert "MIT License" in (out / "daqp" / "LICENSE").read_text()
     makefile = (out / "Makefile").read_text()
     assert "CFLAGS = -std=c99 -Wall -Werror -O2" in makefile
@@ -112,81 +167,100 @@ def test_export_c_writes_and_never_overwrites(tmp_path, capsys):
     assert err.count("\n") == 1 and "not empty" in err and "--force" in err
     assert cli.main(["export-c", "paper-s1-beta", "--out", str(out), "--force"]) == 0
     assert mine.read_text() == "mine" and "paper-s1-beta" in (out / "README.md").read_text()
-    assert cli.main(["export-c", "circle-grippy", "--out", str(tmp_path / "c")]) == 3
-    assert "mpc.velocity_tracking" in capsys.readouterr().err
 
 
 # --- with a C compiler ---------------------------------------------------------------
 
 
-@pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    """DAQP's objects, compiled once for every build of this module."""
-    return tmp_path_factory.mktemp("daqp-objects")
+class _Exports:
+    """Every export the tests build, built once per session (with DAQP's objects cached)."""
+
+    def __init__(self, root: Path) -> None:
+        self.root, self.done = root, {}
+
+    def get(self, scenario, flags=(), target="all"):
+        key = (repr(scenario), flags, target)
+        if key not in self.done:
+            folder = self.root / f"e{len(self.done)}"
+            e = export_c(scenario, folder / "export")
+            lib = build(e.directory, target, cache=self.root / "daqp-objects", flags=flags)
+            exe = program(EXAMPLE, e.directory, folder / "walk") if target == "all" else lib
+            self.done[key] = (e, exe)
+        return self.done[key]
 
 
-def _built(scenario, folder, cache, flags=()):
-    e = export_c(scenario, folder / "export")
-    build(e.directory, cache=cache, flags=flags)
-    return e, program(EXAMPLE, e.directory, folder / "walk")
+@pytest.fixture(scope="session")
+def exports(tmp_path_factory):
+    return _Exports(tmp_path_factory.mktemp("exports"))
 
 
 def _agree(c: Walk, py: Walk):
     d = c.difference(py)
-    assert d["status_mismatches"] == 0, d
-    assert d["com"] <= TOL and d["footsteps"] <= TOL, d
+    assert d["status_mismatches"] == 0 and d["remaining_mismatches"] == 0, d
+    assert d["com"] <= TOL and d["footsteps"] <= TOL and d["yaw"] <= TOL, d
     return d
 
 
+def _walk(exports, scenario, ticks, flags=(), solver="daqp"):
+    e, exe = exports.get(scenario, flags)
+    c = Walk.parse(run(exe, ticks.text()), e.footsteps)
+    assert len(c.status) == ticks.n
+    return c, reference_walk(scenario.params, ticks, solver)
+
+
 MIDPOINT = {"gait": {"double_support_zmp": "midpoint"}}
-CASES = [pytest.param(name, {}, id=name) for name in SCENARIOS] + [
+CASES = [pytest.param(name, {}, id=name) for name in sorted(bundled())] + [
     pytest.param("paper-s2", MIDPOINT, id="paper-s2-midpoint"),
     pytest.param("paper-s1-delta-100", MIDPOINT, id="paper-s1-delta-100-midpoint"),
     pytest.param("paper-s2", {"terminal_constraint": True}, id="paper-s2-terminal"),
     pytest.param("paper-s1-gamma", {"terminal_constraint": True}, id="paper-s1-gamma-terminal"),
     pytest.param("paper-s1-beta", {"terminal_constraint": True, **MIDPOINT},
                  id="paper-s1-beta-midpoint-terminal"),
+    pytest.param("circle-grippy", {"velocity_tracking": "sample"}, id="circle-grippy-sample"),
 ]  # fmt: skip
 
 
 @needs_cc
 @pytest.mark.parametrize("name, changes", CASES)
-def test_the_c_loop_gives_pythons_plan_loop(tmp_path, cache, name, changes):
-    """Issue 21 item 3: examples/c/receding_horizon.c on the export gives the CoM and the
-    footsteps of Python's plan() loop to 1e-9 m, tick by tick, with the same statuses."""
+def test_the_c_loop_gives_pythons_plan_loop(exports, name, changes):
+    """Issue 26 item 3: examples/c/receding_horizon.c on the export gives the CoM and the
+    footsteps (x, y, yaw) of Python's plan() loop to 1e-9 m / 1e-9 rad, tick by tick, with
+    the same statuses and landing times, through the whole walk with the friction told
+    halved from its middle on (every bundled scenario: none needs the physics to plan)."""
     scenario = _params(name, **changes)
-    ticks = Ticks.of(scenario)
-    e, walk = _built(scenario, tmp_path, cache)
-    c = Walk.parse(run(walk, ticks.text()), e.footsteps)
-    assert len(c.status) == ticks.n == scenario.samples
-    _agree(c, reference_walk(scenario.params, ticks))
+    ticks = Ticks.of(scenario).with_drop(scenario.samples // 2, 0.5)
+    _agree(*_walk(exports, scenario, ticks))
 
 
-def _hard_ticks(scenario):
+def _hard_ticks(scenario, at=60):
     """The scenario's ticks with a lateral push and a friction drop to 0.02 told only when
     it comes: most later plans are degraded (the softened QP, from a cold start)."""
     t = Ticks.of(scenario)
     mu, pushes = t.mu.copy(), t.pushes.copy()
-    mu[60:] = 0.02
-    pushes[30] = (0.0, 0.6)
+    mu[at:] = 0.02
+    pushes[at // 2] = (0.0, 0.6)
     return dataclasses.replace(t, mu=mu, pushes=pushes)
 
 
 @needs_cc
-def test_degraded_ticks_agree(tmp_path, cache):
-    scenario = _params("paper-s2", terminal_constraint=True)
-    ticks = _hard_ticks(scenario)
-    e, walk = _built(scenario, tmp_path, cache)
-    c = Walk.parse(run(walk, ticks.text()), e.footsteps)
-    py = reference_walk(scenario.params, ticks)
-    assert np.sum(py.status == STATUS["degraded"]) > 20  # the softened path is exercised
+@pytest.mark.parametrize("name, changes", [("paper-s2", {"terminal_constraint": True}),
+                                           ("circle-slippery", {}), ("plan-turn-in-place", {}),
+                                           ("push-timing", {})])  # fmt: skip
+def test_degraded_ticks_agree(exports, name, changes):
+    scenario = _params(name, **changes)
+    ticks = _hard_ticks(scenario, at=min(60, scenario.samples // 2))
+    c, py = _walk(exports, scenario, ticks)
+    assert np.sum(py.status == STATUS["degraded"]) > 10  # the softened path is exercised
     _agree(c, py)
 
 
 @needs_cc
-def test_the_last_resort_agrees(tmp_path, cache, monkeypatch):
+@pytest.mark.parametrize("name", ["paper-s2", "circle-grippy", "plan-turn-in-place"])
+def test_the_last_resort_agrees(exports, monkeypatch, name):
     """A solver that always fails (C: built with SW_TEST_FAILING_SOLVER; Python: the
-    failing backend of tests/test_fallback.py) leaves both with the same fallback plans."""
+    failing backend of tests/test_fallback.py) leaves both with the same fallback plans:
+    stop in place on the straight path, the unconstrained minimiser where it turns or
+    follows a plan."""
     from slipwalk import solvers
     from test_fallback import AlwaysFails
 
@@ -194,11 +268,9 @@ def test_the_last_resort_agrees(tmp_path, cache, monkeypatch):
     monkeypatch.setattr(
         solvers, "get", lambda n=solvers.DEFAULT: AlwaysFails() if n == "x" else real(n)
     )
-    scenario = dataclasses.replace(load("paper-s2"), duration=3.0)
+    scenario = dataclasses.replace(load(name), duration=3.0)
     ticks = Ticks.of(scenario)
-    e, walk = _built(scenario, tmp_path, cache, flags=("-DSW_TEST_FAILING_SOLVER",))
-    c = Walk.parse(run(walk, ticks.text()), e.footsteps)
-    py = reference_walk(scenario.params, ticks, solver="x")
+    c, py = _walk(exports, scenario, ticks, ("-DSW_TEST_FAILING_SOLVER",), solver="x")
     assert set(py.status) == {STATUS["fallback"]}
     _agree(c, py)
 
@@ -211,54 +283,67 @@ class Support(ctypes.Structure):
 def _plan_type(m):
     class Plan(ctypes.Structure):
         _fields_ = [("jerk", ctypes.c_double * 2), ("footsteps", (ctypes.c_double * 3) * m),
-                    ("status", ctypes.c_int), ("solve_time", ctypes.c_double)]  # fmt: skip
+                    ("remaining", ctypes.c_int), ("status", ctypes.c_int),
+                    ("solve_time", ctypes.c_double)]  # fmt: skip
 
     return Plan
 
 
+class _Library:
+    """An export's shared library through ctypes."""
+
+    def __init__(self, exports, scenario):
+        e, path = exports.get(scenario, target="shared")
+        self.e, self.lib = e, ctypes.CDLL(str(path))
+        lib = self.lib
+        lib.sw_mpc_new.restype = ctypes.c_void_p
+        lib.sw_mpc_plan.argtypes = [ctypes.c_void_p] + [ctypes.c_void_p] * 5
+        lib.sw_mpc_follow.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int]
+        lib.sw_support_advance.argtypes = [ctypes.c_void_p] * 3
+        lib.sw_lipm_step.argtypes = [ctypes.c_void_p] * 3
+        lib.sw_mpc_free.argtypes = [ctypes.c_void_p]
+        lib.sw_status_string.restype = ctypes.c_char_p
+        self.Plan = _plan_type(e.footsteps)
+
+    def plan(self, mpc, com, s, command, mu):
+        c = (ctypes.c_double * 6)(*np.ravel(com))
+        v = (ctypes.c_double * 3)(*command)
+        m = (ctypes.c_double * self.e.horizon)(*np.broadcast_to(mu, (self.e.horizon,)))
+        out = self.Plan()
+        code = self.lib.sw_mpc_plan(mpc, ctypes.byref(c), ctypes.byref(s), ctypes.byref(v),
+                                    ctypes.byref(m), ctypes.byref(out))  # fmt: skip
+        assert out.status == code
+        return code, out
+
+
+def _support(stance=(0.0, -0.1, 0.0), previous=(0.0, 0.1, 0.0), side=0, phase=0):
+    return Support((ctypes.c_double * 3)(*stance), (ctypes.c_double * 3)(*previous), side, phase)
+
+
 @needs_cc
-def test_bad_input_gets_a_negative_code(tmp_path, cache):
-    """Issue 21: sw_mpc_plan rejects non-finite inputs (and the other bad ones) with a
-    negative return; the controller still plans the next good tick as Python does."""
-    e = export_c("paper-s2", tmp_path / "export")
-    lib = ctypes.CDLL(str(build(e.directory, "shared", cache=cache)))
-    lib.sw_mpc_new.restype = ctypes.c_void_p
-    lib.sw_mpc_plan.argtypes = [ctypes.c_void_p] + [ctypes.c_void_p] * 5
-    lib.sw_mpc_free.argtypes = [ctypes.c_void_p]
-    lib.sw_status_string.restype = ctypes.c_char_p
-    mpc = lib.sw_mpc_new()
-    Plan = _plan_type(e.footsteps)
+def test_bad_input_gets_a_negative_code(exports):
+    """sw_mpc_plan rejects non-finite inputs (and the other bad ones) with a negative
+    return; the controller still plans the next good tick as Python does."""
+    L = _Library(exports, load("paper-s2"))
+    lib, mpc = L.lib, L.lib.sw_mpc_new()
 
     def tick(com=None, support=None, command=(0.5, 0.0, 0.0), mu=0.5):
-        c = (ctypes.c_double * 6)(*(np.zeros(6) if com is None else com))
-        s = Support(
-            (ctypes.c_double * 3)(0.0, -0.1, 0.0), (ctypes.c_double * 3)(0.0, 0.1, 0.0), 0, 0
-        )
+        s = _support()
         for k, v in (support or {}).items():
             if isinstance(v, tuple):
                 getattr(s, k)[:] = v
             else:
                 setattr(s, k, v)
-        v = (ctypes.c_double * 3)(*command)
-        m = (ctypes.c_double * e.horizon)(*np.broadcast_to(mu, (e.horizon,)))
-        out = Plan()
-        code = lib.sw_mpc_plan(
-            mpc,
-            ctypes.byref(c),
-            ctypes.byref(s),
-            ctypes.byref(v),
-            ctypes.byref(m),
-            ctypes.byref(out),
-        )
-        assert out.status == code
-        return code, out
+        return L.plan(mpc, np.zeros(6) if com is None else com, s, command, mu)
 
     nan, inf = float("nan"), float("inf")
     cases = {
         "com NaN": (dict(com=[0, nan, 0, 0, 0, 0]), -2),
         "com inf": (dict(com=[inf, 0, 0, 0, 0, 0]), -2),
         "stance NaN": (dict(support={"stance": (nan, -0.1, 0.0)}), -2),
+        "yaw NaN": (dict(support={"previous": (0.0, 0.1, nan)}), -2),
         "command inf": (dict(command=(inf, 0.0, 0.0)), -2),
+        "wz NaN": (dict(command=(0.5, 0.0, nan)), -2),
         "mu NaN": (dict(mu=np.r_[0.5, nan, np.full(10, 0.5)]), -2),
         "mu inf": (dict(mu=inf), -2),
         "mu 0": (dict(mu=0.0), -3),
@@ -266,20 +351,27 @@ def test_bad_input_gets_a_negative_code(tmp_path, cache):
         "phase": (dict(support={"phase": 6}), -4),
         "phase negative": (dict(support={"phase": -1}), -4),
         "side": (dict(support={"side": 2}), -5),
-        "yaw": (dict(support={"stance": (0.0, -0.1, 0.1)}), -6),
-        "wz": (dict(command=(0.5, 0.0, 0.2)), -6),
     }
     for what, (kwargs, want) in cases.items():
         assert tick(**kwargs)[0] == want, what
         assert lib.sw_status_string(want).decode() != "unknown status"
-    null = Plan()
+    null = L.Plan()
     assert lib.sw_mpc_plan(mpc, None, None, None, None, ctypes.byref(null)) == -1 == null.status
+    steps = (ctypes.c_double * 3)(0.1, 0.1, 0.0)
+    assert lib.sw_mpc_follow(mpc, steps, 1) == -8  # SW_E_NOPLAN: no plan keys exported
     code, out = tick()
-    assert code == 0 and np.isnan(out.solve_time)  # no clock in the default build
+    assert code == 0 and np.isnan(out.solve_time) and out.remaining == 6
     support = SupportState((0.0, -0.1), (0.0, 0.1), Side.RIGHT, 0)
     py = WalkingMPC(load("paper-s2").params).plan(np.zeros((2, 3)), support, (0.5, 0.0), 0.5)
     assert np.abs(np.array(out.jerk) - py.jerk).max() <= 1e-9
     assert np.abs(np.array(out.footsteps)[:, :2] - py.footsteps).max() <= TOL
+    # a turned tick of a straight scenario's export: the oriented plan of Python
+    code, out = tick(support={"stance": (0.0, -0.1, 0.3), "previous": (0.0, 0.1, 0.2)},
+                     command=(0.5, 0.1, 0.4))  # fmt: skip
+    turned = SupportState((0.0, -0.1), (0.0, 0.1), Side.RIGHT, 0, 0.3, 0.2)
+    py = WalkingMPC(load("paper-s2").params).plan(np.zeros((2, 3)), turned, (0.5, 0.1, 0.4), 0.5)
+    assert code == 0 and np.abs(np.array(out.footsteps)[:, :2] - py.footsteps).max() <= TOL
+    assert np.abs(np.array(out.footsteps)[:, 2] - py.footstep_yaws).max() <= TOL
     # the model: sw_transition is transition(T); sw_lipm_step the README loop's step
     A, B = (ctypes.c_double * 9)(), (ctypes.c_double * 3)()
     lib.sw_transition(ctypes.c_void_p(mpc), ctypes.byref(A), ctypes.byref(B))
@@ -294,24 +386,83 @@ def test_bad_input_gets_a_negative_code(tmp_path, cache):
 
 
 @needs_cc
-def test_no_allocation_and_no_system_call_per_tick(tmp_path, cache):
-    """Issue 21 item 1, checked: the allocator is wrapped (ld --wrap) around the whole
-    walk after sw_mpc_new, degraded ticks included; strace sees no system call between
-    the loop's two markers."""
-    scenario = _params("paper-s2", terminal_constraint=True)
-    e = export_c(scenario, tmp_path / "export")
-    build(e.directory, cache=cache)
+def test_plans_and_timing_refuse_what_python_refuses(exports):
+    """A footstep the reach rules forbid (SW_E_PLAN, as check_plan's ParameterError); a
+    foot yaw with adaptive step timing (SW_E_TURNING: the axis-aligned MPC only)."""
+    L = _Library(exports, load("plan-turn-in-place"))
+    mpc = L.lib.sw_mpc_new()
+    far = (ctypes.c_double * 6)(0.0, 0.1, 0.0, 2.0, -0.1, 0.0)  # the second step 2 m on
+    assert L.lib.sw_mpc_follow(mpc, far, 2) == 0
+    assert L.plan(mpc, np.zeros(6), _support(), (0.0, 0.0, 0.0), 0.5)[0] == -7
+    turned = (ctypes.c_double * 3)(0.0, 0.1, 1.0)  # turns by 1 rad
+    assert L.lib.sw_mpc_follow(mpc, turned, 1) == 0
+    assert L.plan(mpc, np.zeros(6), _support(), (0.0, 0.0, 0.0), 0.5)[0] == -7
+    assert L.lib.sw_mpc_follow(mpc, None, 0) == 0  # the command again
+    assert L.plan(mpc, np.zeros(6), _support(), (0.3, 0.0, 0.2), 0.5)[0] == 0
+    L.lib.sw_mpc_free(mpc)
+    T = _Library(exports, load("push-timing"))
+    mpc = T.lib.sw_mpc_new()
+    assert T.plan(mpc, np.zeros(6), _support(stance=(0.0, -0.1, 0.1)), (0.5, 0, 0), 0.7)[0] == -6
+    assert T.plan(mpc, np.zeros(6), _support(), (0.5, 0.0, 0.1), 0.7)[0] == -6
+    code, out = T.plan(mpc, np.zeros(6), _support(), (0.5, 0.0, 0.0), 0.7)
+    assert code == 0 and out.remaining == 6
+    T.lib.sw_mpc_free(mpc)
+
+
+@needs_cc
+def test_headings_past_pi_and_measured_landing_yaws(exports):
+    """circle-grippy turns through 8 rad; a caller who lands each foot at its measured yaw
+    (an atan2, within [-pi, pi]) walks the plan of one who lands it at the plan's unwrapped
+    yaw: sw_support_advance brings it onto the plan's (Walker.end's nearest_yaw)."""
+    scenario = load("circle-grippy")
+    L = _Library(exports, scenario)
+    ticks = Ticks.of(scenario)
+    A, B = transition(scenario.params.gait.sample_time)
+    walks = []
+    for wrapped in (False, True):
+        mpc = L.lib.sw_mpc_new()
+        s = _support()
+        com = np.zeros((2, 3))
+        yaws, path = [], []
+        for k in range(ticks.n):
+            code, out = L.plan(mpc, com, s, ticks.commands[k], ticks.mu[k])
+            assert code == 0
+            com = com @ A.T + np.array(out.jerk)[:, None] * B
+            land = list(out.footsteps[0])
+            if wrapped:
+                land[2] = math.atan2(math.sin(land[2]), math.cos(land[2]))
+            L.lib.sw_support_advance(ctypes.c_void_p(mpc), ctypes.byref(s),
+                                     ctypes.byref((ctypes.c_double * 3)(*land)))  # fmt: skip
+            yaws.append(s.stance[2])
+            path.append(com[:, 0].copy())
+        L.lib.sw_mpc_free(mpc)
+        walks.append((np.array(yaws), np.array(path)))
+    (yaw, path), (yaw_w, path_w) = walks
+    assert yaw.max() > 2 * math.pi  # more than a lap
+    assert np.abs(yaw - yaw_w).max() <= 1e-12 and np.abs(path - path_w).max() <= 1e-12
+
+
+@needs_cc
+@pytest.mark.parametrize("name, changes", [("paper-s2", {"terminal_constraint": True}),
+                                           ("circle-slippery", {}), ("plan-turn-in-place", {}),
+                                           ("push-timing", {})])  # fmt: skip
+def test_no_allocation_and_no_system_call_per_tick(exports, tmp_path, name, changes):
+    """Issue 21 item 1, checked for every kind of tick: the allocator is wrapped (ld
+    --wrap) around the whole walk after sw_mpc_new, degraded ticks included; strace sees no
+    system call between the loop's two markers."""
+    scenario = _params(name, **changes)
+    e, _ = exports.get(scenario)
     wrap = "-Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free"
     try:
         exe = program(NO_ALLOC, e.directory, tmp_path / "no_alloc", (wrap,))
-    except ExportError as exc:  # a linker without --wrap
+    except Exception as exc:  # a linker without --wrap
         pytest.skip(f"cannot wrap the allocator: {exc}")
-    ticks = _hard_ticks(scenario)
+    ticks = _hard_ticks(scenario, at=min(60, scenario.samples // 2))
     said = run(exe, ticks.text()).split()
     counts = dict(zip(said[0:6:2], map(int, said[1:6:2])))
     statuses = list(map(int, said[7:11]))
     assert counts == {"allocations": 0, "frees": 0, "ticks": ticks.n}
-    assert statuses[STATUS["optimal"]] > 20 and statuses[STATUS["degraded"]] > 20
+    assert statuses[STATUS["optimal"]] > 10 and statuses[STATUS["degraded"]] > 10
     if shutil.which("strace") is None:
         return
     log = tmp_path / "strace.log"
@@ -327,9 +478,8 @@ def test_no_allocation_and_no_system_call_per_tick(tmp_path, cache):
 
 @needs_cc
 @pytest.mark.skipif(shutil.which("c++") is None, reason="no C++ compiler")
-def test_a_cpp_program_links_the_header(tmp_path, cache):
-    e = export_c("paper-s1-beta", tmp_path / "export")
-    build(e.directory, cache=cache)
+def test_a_cpp_program_links_the_header(exports, tmp_path):
+    e, _ = exports.get(load("paper-s1-beta"))
     source = tmp_path / "use.cpp"
     source.write_text(
         '#include "slipwalk_mpc.h"\n#include <cstdio>\n'

@@ -2,7 +2,8 @@
  *
  * Linked with -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free: every call the
  * library makes to the allocator goes through the counters below. The walk (stdin, as
- * examples/c/receding_horizon.c reads it) is read first; between the two marker writes
+ * examples/c/receding_horizon.c reads it; a footstep plan is handed over before the loop)
+ * is read first; between the two marker writes
  * the program runs only the loop, so `strace` shows any system call the loop makes.
  * Prints "allocations N frees N ticks K statuses s0 s1 s2 s3".
  */
@@ -23,28 +24,30 @@ void *__wrap_realloc(void *p, size_t n) { allocations += counting; return __real
 void __wrap_free(void *p) { frees += counting; __real_free(p); }
 
 int main(void) {
-    int K, N, k, i, statuses[4] = {0};
-    double x0, y0, com[2][3] = {{0}}, command[3] = {0, 0, 0};
-    static double input[20000 * (4 + SW_N)];
+    int K, N, P, k, i, statuses[4] = {0};
+    double x0, y0, yaw0, com[2][3] = {{0}};
+    static double input[20000 * (5 + SW_N)], steps[1000][3];
     sw_support support;
     sw_plan plan;
     sw_mpc *mpc = sw_mpc_new();
-    if (mpc == NULL || scanf("%d %d %lf %lf", &K, &N, &x0, &y0) != 4 || N != SW_N || K > 20000)
+    if (mpc == NULL || scanf("%d %d %d %lf %lf %lf", &K, &N, &P, &x0, &y0, &yaw0) != 6 ||
+        N != SW_N || K > 20000 || P > 1000)
         return 2;
-    for (i = 0; i < K * (4 + SW_N); i++)
+    for (i = 0; i < 3 * P; i++)
+        if (scanf("%lf", &steps[i / 3][i % 3]) != 1) return 2;
+    for (i = 0; i < K * (5 + SW_N); i++)
         if (scanf("%lf", &input[i]) != 1) return 2;
-    sw_support_initial(&support, x0, y0);
+    if (P >= 0 && sw_mpc_follow(mpc, (const double(*)[3])steps, P) < 0) return 2;
+    sw_support_heading(&support, x0, y0, yaw0);
     com[0][0] = x0;
     com[1][0] = y0;
     if (write(2, "loop-begin\n", 11) != 11) return 2;
     counting = 1;
     for (k = 0; k < K; k++) {
-        const double *row = input + k * (4 + SW_N);
-        command[0] = row[0];
-        command[1] = row[1];
-        com[0][1] += row[2];
-        com[1][1] += row[3];
-        if (sw_mpc_plan(mpc, (const double(*)[3])com, &support, command, row + 4, &plan) < 0)
+        const double *row = input + k * (5 + SW_N);
+        com[0][1] += row[3];
+        com[1][1] += row[4];
+        if (sw_mpc_plan(mpc, (const double(*)[3])com, &support, row, row + 5, &plan) < 0)
             return 1;
         statuses[plan.status]++;
         sw_lipm_step(mpc, com, plan.jerk);  /* com = A com + B jerk */

@@ -12,11 +12,12 @@ def add(sub) -> None:
     s = sub.add_parser(
         "export-c",
         help="write a scenario's MPC as a C99 library (header, sources, DAQP, Makefile)",
-        description="Write the fixed-timing walking MPC of SCENARIO (its robot, gait, weights, "
-        "friction cone and MPC settings baked in) as a self-contained C99 library: "
-        "slipwalk_mpc.h, its sources, DAQP's sources and a Makefile whose default target "
-        "builds libslipwalk_mpc.a with cc. Turning, footstep plans and stride tracking are "
-        "not exported (docs/guide/export.md).",
+        description="Write the walking MPC of SCENARIO (its robot, gait, weights, friction "
+        "cone and MPC settings baked in; turning, footstep plans, stride tracking and adaptive "
+        "step timing included) as a self-contained C99 library: slipwalk_mpc.h, its sources, "
+        "DAQP's sources and a Makefile whose default target builds libslipwalk_mpc.a with cc "
+        "(docs/guide/export.md). The friction under the horizon (a floor map's, an "
+        "estimator's) is the caller's input of every tick.",
     )
     add_scenario(s)
     add_out_dir(s)
@@ -33,4 +34,6 @@ def run(args: argparse.Namespace) -> int:
         f"(scenario {e.source}: SW_N = {e.horizon}, SW_M = {e.footsteps}, "
         f"{e.step_samples} phases x 2 sides); build it: make -C {e.directory}"
     )
+    for note in e.notes:
+        print(f"note: {note}")
     return 0

@@ -1,9 +1,11 @@
-"""The C export: the fixed-timing walking MPC as a self-contained C99 library.
+"""The C export: the walking MPC as a self-contained C99 library, for every mode the Python
+MPC plans (straight and turning walks, yaw rates, headings past +-pi, footstep plans
+followed or tracked, stride tracking, adaptive step timing).
 
 [`export_c`][slipwalk.export.export_c] writes, for one controller's settings, ``slipwalk_mpc.h``,
-the per-tick code, every (phase, side)'s prepared QP as constant data (read from the Python
-controller's own [`WalkingMPC.parametric`][slipwalk.mpc.controller.WalkingMPC.parametric], so the
-two cannot drift apart), DAQP's C sources and a Makefile. [`Ticks`][slipwalk.export.loop.Ticks],
+the per-tick code, every key's prepared QP as constant data (read from the Python controller's
+own [`OrientedQP`][slipwalk.mpc.oriented.OrientedQP]s, so the two cannot drift apart), DAQP's C
+sources (vendored, ``vendor/daqp/``) and a Makefile. [`Ticks`][slipwalk.export.loop.Ticks],
 [`reference_walk`][slipwalk.export.loop.reference_walk] and [`Walk`][slipwalk.export.loop.Walk] run
 the README loop in Python and read a C program's answers back, to check an export;
 [`build`][slipwalk.export.build] and [`program`][slipwalk.export.build.program] compile with the
@@ -15,10 +17,9 @@ Imports [`slipwalk.mpc`][slipwalk.mpc], [`slipwalk.solvers`][slipwalk.solvers],
 
 from __future__ import annotations
 
-import warnings
 from pathlib import Path
 
-from ..errors import ExportError, ParameterError, SlipwalkWarning
+from ..errors import ExportError, ParameterError
 from ..params import MPCParams
 from ..scenario import Scenario, load
 from .build import build, compiler, program, run
@@ -26,6 +27,23 @@ from .generate import DAQP_VERSION, CExport
 from .generate import write as _write
 from .loop import STATUS, Ticks, Walk, reference_walk
 from .tables import check_exportable
+
+
+def notes(scenario: Scenario) -> tuple[str, ...]:
+    """What of ``scenario`` the C core leaves to its caller, one line each: the friction
+    under the horizon is the caller's ``mu`` input (a floor map's patches, an estimate)."""
+    out = []
+    if scenario.estimation.online:
+        out.append(
+            "the friction estimator is not exported: the estimate is the caller's mu input "
+            "(sw_mpc_plan's friction under each horizon sample)"
+        )
+    if scenario.terrain:
+        out.append(
+            f"the {len(scenario.terrain.patches)} friction patch(es) are not baked in: the "
+            "friction under each horizon sample, from the caller's floor map, is its mu input"
+        )
+    return tuple(out)
 
 
 def export_c(source: str | Path | Scenario | MPCParams, out: str | Path,
@@ -36,13 +54,13 @@ def export_c(source: str | Path | Scenario | MPCParams, out: str | Path,
         source: a bundled scenario's name, a scenario file, a
             [`Scenario`][slipwalk.scenario.definition.Scenario] or
             [`MPCParams`][slipwalk.params.MPCParams]; its robot, gait, weights, cone and MPC
-            settings are baked in.
+            settings are baked in (a scenario with a footstep plan: the keys of plans too,
+            for ``sw_mpc_follow``). What the C leaves to its caller is in ``CExport.notes``.
         out: the folder to write; created, or empty unless ``force`` (which overwrites
             the files an export writes and leaves others alone).
 
     Raises:
-        ParameterError: settings the C core does not run (``velocity_tracking =
-            "stride"``; adaptive step timing).
+        ParameterError: ``source`` is none of those.
         OutputError: ``out`` is not empty (without ``force``) or cannot be written.
     """
     if isinstance(source, MPCParams):
@@ -50,15 +68,9 @@ def export_c(source: str | Path | Scenario | MPCParams, out: str | Path,
     scenario = source if isinstance(source, Scenario) else load(source)
     if not isinstance(scenario, Scenario):
         raise ParameterError("source", source, "a scenario name or file, a Scenario or MPCParams")
-    if scenario.turning or scenario.footsteps or scenario.start.yaw != 0.0:
-        warnings.warn(
-            f"scenario {scenario.name} turns, starts at a yaw or follows a footstep plan: only "
-            "its settings are exported, and the C core rejects a tick with a yaw or a yaw "
-            "rate (SW_E_TURNING)",
-            SlipwalkWarning,
-            stacklevel=2,
-        )
-    return _write(scenario.params, out, force, scenario.name)
+    e = _write(scenario.params, out, force, scenario.name, bool(scenario.footsteps),
+               notes(scenario))  # fmt: skip
+    return e
 
 
 __all__ = [
@@ -72,6 +84,7 @@ __all__ = [
     "check_exportable",
     "compiler",
     "export_c",
+    "notes",
     "program",
     "reference_walk",
     "run",

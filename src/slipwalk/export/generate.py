@@ -19,6 +19,7 @@ import numpy as np
 
 from .._version import __version__
 from ..errors import ExportError
+from ..mpc.orientation import EXTRA_YAWS, YawWeights
 from ..output import staged_dir, write_text
 from ..params import MPCParams
 from .tables import Sparse, Tables
@@ -94,42 +95,94 @@ class _Arrays:
         return f"{{{s.shape[0]}, {s.shape[1]}, {ptr}, {col}, {val}}}"
 
 
+def _ints(values) -> str:
+    return ", ".join(str(int(v)) for v in np.ravel(values))
+
+
+def _yaws(arrays: _Arrays, yaw: YawWeights | None, cache: dict) -> str:
+    """A key's yaw weights as a ``static const sw_yaws`` (written once per content); its
+    address, or NULL (zero yaws)."""
+    if yaw is None:
+        return "NULL"
+    fields = [
+        arrays.add(yaw.a0, "double"), arrays.add(yaw.a1, "double"), arrays.add(yaw.h0, "double"),
+        arrays.add(yaw.h1, "double"), arrays.csr(Sparse.of(yaw.angles)),
+        arrays.csr(Sparse.of(yaw.spread)), arrays.csr(Sparse.of(yaw.headings)),
+        str(int(yaw.two_feet)),
+    ]  # fmt: skip
+    body = "{" + ", ".join(fields) + "}"
+    if body not in cache:
+        cache[body] = f"sw_yaws{len(cache)}"
+        arrays.lines.append(f"static const sw_yaws {cache[body]} = {body};")
+    return "&" + cache[body]
+
+
+def soft_shapes(tables: Tables) -> list[tuple[int, int, int]]:
+    """The distinct (n, k, softened rows) of the keys: one softened workspace each."""
+    return sorted({(k.n, k.k, int(k.soft.sum())) for k in tables.keys})
+
+
 def data_source(tables: Tables, header: str) -> str:
-    """sw_data.c: every (phase, side)'s tables and the model constants."""
+    """sw_data.c: every key's tables, the key maps and the model constants."""
     arrays = _Arrays()
-    phases = []
-    for pair in tables.keys:
-        sides = []
-        for kt in pair:
-            q, s = kt.qp, kt.soft
-            fields = [
-                arrays.csr(Sparse.of(q.H)), arrays.csr(Sparse.of(q.A)), arrays.csr(Sparse.of(q.S)),
-                arrays.add(q.s0, "double"), arrays.csr(Sparse.of(s.H)), arrays.csr(Sparse.of(s.A)),
-                arrays.add(s.source, "int"),
-                "{" + ", ".join(arrays.add(v, "double") for v in s.value) + "}",
-                arrays.csr(Sparse.of(kt.F)), arrays.add(kt.f0, "double"),
-            ]  # fmt: skip
-            label = f"phase {kt.phase}, {kt.side.label}"
-            sides.append(f"    {{ /* {label} */\n        " + ",\n        ".join(fields) + "}")
-        phases.append("  {\n" + ",\n".join(sides) + "}")
+    yaws: dict[str, str] = {}
+    shapes = soft_shapes(tables)
+    keys = []
+    none = "{0, 0, NULL, NULL, NULL}"
+    for k in tables.keys:
+        csr = lambda a: none if a is None else arrays.csr(Sparse.of(a))  # noqa: E731
+        c = k.constant
+        fields = [
+            str(k.n), str(k.k), str(k.remaining), str(shapes.index((k.n, k.k, int(k.soft.sum())))),
+            csr(k.H), csr(k.P), csr(k.Q), csr(k.S), arrays.add(k.s0, "double"),
+            arrays.add(k.angle, "int"), arrays.add(k.soft, "int"), _yaws(arrays, k.yaw, yaws),
+            arrays.add(k.Hinv, "double"), str(int(k.fixed)), csr(k.Hf), csr(k.Pf), csr(k.Qf),
+            "NULL" if k.jerks is None else arrays.add(k.jerks, "int"), str(int(k.F is not None)),
+            csr(k.F), "NULL" if k.f0 is None else arrays.add(k.f0, "double"),
+            str(int(c is not None)), "NULL" if c is None else arrays.add(c.Q, "double"),
+            "NULL" if c is None else arrays.add(c.q, "double"), c_double(0.0 if c is None else c.c),
+        ]  # fmt: skip
+        keys.append(f"    {{ /* {k.label} */\n        " + ",\n        ".join(fields) + "}")
     A, B = tables.lipm
     rows = ", ".join("{" + ", ".join(c_double(v) for v in row) + "}" for row in A)
-    feet = ", ".join("{" + ", ".join(str(int(v)) for v in row) + "}" for row in tables.foot_index)
-    return "\n".join(
-        [
-            header,
-            "#include <math.h>\n",
-            '#include "sw_data.h"\n',
-            *arrays.lines,
-            "",
-            "const sw_key sw_keys[SW_STEP_SAMPLES][2] = {\n" + ",\n".join(phases) + "};",
-            f"const double sw_lipm_A[3][3] = {{{rows}}};",
-            f"const double sw_lipm_B[3] = {{{', '.join(c_double(v) for v in B)}}};",
-            f"const int sw_jerk_index[2] = {{{', '.join(str(int(v)) for v in tables.jerk_index)}}};",
-            f"const int sw_foot_index[SW_M][2] = {{{feet}}};",
-            "",
+    feet = ", ".join("{" + _ints(row) + "}" for row in tables.foot_index)
+    out = [
+        header, "#include <math.h>\n", "#include <stddef.h>\n", '#include "sw_data.h"\n',
+        *arrays.lines, "",
+        "const sw_key sw_keys[SW_KEYS] = {\n" + ",\n".join(keys) + "};",
+        "const int sw_command_key[SW_STEP_SAMPLES][2] = {"
+        + ", ".join("{" + _ints(r) + "}" for r in tables.command) + "};",
+        "const int sw_soft_shape[SW_SOFT_SHAPES][3] = {"
+        + ", ".join("{" + _ints(s) + "}" for s in shapes) + "};",
+        f"const double sw_lipm_A[3][3] = {{{rows}}};",
+        f"const double sw_lipm_B[3] = {{{', '.join(c_double(v) for v in B)}}};",
+        f"const int sw_jerk_index[2] = {{{_ints(tables.jerk_index)}}};",
+        f"const int sw_foot_index[SW_M][2] = {{{feet}}};",
+    ]  # fmt: skip
+    if tables.plan is not None:
+        out.append(
+            "const int sw_plan_key[SW_STEP_SAMPLES][2][SW_M + 3] = {"
+            + ", ".join(
+                "{" + ", ".join("{" + _ints(r) + "}" for r in ph) + "}" for ph in tables.plan
+            )
+            + "};"
+        )
+    if tables.clock is not None:
+        clk = tables.clock
+        timings = ", ".join("{" + _ints(t) + "}" for t in clk.timings)
+        assert tables.timed is not None
+        out += [
+            f"const int sw_timing[SW_TIMINGS][4] = {{{timings}}};",
+            "const int sw_timed_key[SW_TIMINGS][2] = {"
+            + ", ".join("{" + _ints(r) + "}" for r in tables.timed)
+            + "};",
+            f"const int sw_clock_start[SW_STEP_SAMPLES] = {{{_ints(clk.start)}}};",
+            f"const int sw_clock_first[SW_STATES + 1] = {{{_ints(clk.first)}}};",
+            f"const int sw_clock_candidate[SW_CANDIDATES] = {{{_ints(clk.candidate)}}};",
+            f"const int sw_clock_next[SW_CANDIDATES] = {{{_ints(clk.next)}}};",
+            f"const int sw_clock_lands[SW_CANDIDATES] = {{{_ints(clk.lands)}}};",
         ]
-    )
+    return "\n".join([*out, ""])
 
 
 def settings_summary(params: MPCParams) -> str:
@@ -143,8 +196,9 @@ def settings_summary(params: MPCParams) -> str:
         f"{g.max_step_width:g} m; beta {w.beta:g}, gamma {w.gamma:g}, delta {w.delta:g}, "
         f"alpha {w.alpha:g}, footstep {w.footstep:g}; cone {c.kind} ({c.facets} facets); "
         f"friction constraints {'on' if params.friction_constraints else 'off'}, terminal "
-        f"constraint {'on' if params.terminal_constraint else 'off'}; fixed step timing; "
-        "solver DAQP"
+        f"constraint {'on' if params.terminal_constraint else 'off'}; velocity tracking "
+        f"{params.velocity_tracking}, {params.step_timing} step timing, friction polygons in "
+        f"the {c.orientation} frame, footstep plans {params.footstep_plan.mode}; solver DAQP"
     )
 
 
@@ -163,6 +217,8 @@ class CExport:
     files: tuple[str, ...]
     params: MPCParams
     source: str
+    plans: bool = False  # with the keys of footstep plans (sw_mpc_follow)
+    notes: tuple[str, ...] = ()  # what the C leaves to its caller, one line each
 
     @property
     def horizon(self) -> int:
@@ -180,22 +236,46 @@ class CExport:
         return self.params.gait.step_samples
 
 
-def write(params: MPCParams, out: str | Path, force: bool = False, source: str = "") -> CExport:
+def write(
+    params: MPCParams,
+    out: str | Path,
+    force: bool = False,
+    source: str = "",
+    plans: bool = False,
+    notes: tuple[str, ...] = (),
+) -> CExport:
     """Generate the library of ``params`` into ``out`` (created, or empty unless ``force``;
-    written atomically: nothing is left half-written)."""
-    tables = Tables.of(params)
+    written atomically: nothing is left half-written); ``plans``: with the keys of footstep
+    plans (``sw_mpc_follow``); ``notes``: what the C leaves to its caller (README)."""
+    tables = Tables.of(params, plans)
     g = params.gait
-    ns, ks = tables.soft_size
+    shapes = soft_shapes(tables)
     source = source or "MPCParams"
+    clock = tables.clock
+    flag = lambda b: "1" if b else "0"  # noqa: E731
+    constants = {f"C_{k}": c_double(v) for k, v in tables.constants().items()}
     fields = {
         "VERSION": __version__, "SOURCE": source, "SETTINGS": settings_summary(params),
         "N": str(g.horizon), "M": str(g.footsteps), "STEP_SAMPLES": str(g.step_samples),
         "DS_SAMPLES": str(g.ds_samples), "SAMPLE_TIME": c_double(g.sample_time),
-        "NV": str(tables.n), "NC": str(tables.k), "NP": str(12 + g.horizon),
-        "NSV": str(ns), "NSC": str(ks), "VERIFY_TOL": c_double(tables.verify_tol),
+        "NV": str(tables.n), "NP": str(tables.theta_size), "K": str(tables.angles),
+        "W": str(g.footsteps + 2 + EXTRA_YAWS), "KEYS": str(len(tables.keys)),
+        "NMAX": str(max(k.n for k in tables.keys)), "KMAX": str(max(k.k for k in tables.keys)),
+        "NSV": str(max(n + s for n, _, s in shapes)), "NSC": str(max(k + 2 * s for _, k, s in shapes)),
+        "SOFT_SHAPES": str(len(shapes)), "PLANS": flag(tables.plan is not None),
+        "PLAN_FIXED": flag(params.footstep_plan.mode == "fixed"),
+        "ADAPTIVE": flag(clock is not None), "STRIDE": flag(params.velocity_tracking == "stride"),
+        "WORLD": flag(params.cone.orientation == "world"),
+        "STOP": flag(params.velocity_tracking == "sample" and params.step_timing == "fixed"),
+        "TIMINGS": str(len(clock.timings) if clock else 0),
+        "STATES": str(len(clock.first) - 1 if clock else 0),
+        "CANDIDATES": str(len(clock.candidate) if clock else 0),
+        "PENALTY": c_double(tables.penalties[0]), "PENALTY_TENTH": c_double(tables.penalties[1]),
+        "VERIFY_TOL": c_double(tables.verify_tol),
         "PRIMAL_TOL": c_double(tables.primal_tol), "HALF_WIDTH": c_double(g.min_step_width / 2),
         "CFLAGS": " ".join(CFLAGS), "DAQP_CFLAGS": " ".join(DAQP_CFLAGS),
-        "DAQP_SOURCES": " ".join(daqp_sources()), "DAQP_VERSION": DAQP_VERSION,
+        "DAQP_SOURCES": " ".join(daqp_sources()), "DAQP_VERSION": DAQP_VERSION, **constants,
+        "NOTES": "".join(f"\n\nLeft to the caller: {n}." for n in notes),
     }  # fmt: skip
     texts = {name: render(name, fields) for name in TEMPLATES}
     header = f"/* sw_data.c: generated by slipwalk {__version__} from {source}; do not edit. */"
@@ -212,4 +292,4 @@ def write(params: MPCParams, out: str | Path, force: bool = False, source: str =
         for name, text in texts.items():
             (work / name).parent.mkdir(parents=True, exist_ok=True)
             write_text(work / name, text)
-    return CExport(target, tuple(sorted(texts)), params, source)
+    return CExport(target, tuple(sorted(texts)), params, source, plans, notes)

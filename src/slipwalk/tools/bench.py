@@ -17,8 +17,8 @@ closed loop;
   every tick, ``daqp.solve`` without a workspace);
 * ``c``: the exported C core's ``sw_mpc_plan`` (``slipwalk export-c``, built with ``cc``),
   timed call by call in a C harness on the README loop's ticks, one harness run per round
-  (what a C caller pays; skipped without a C compiler or for a walk the export does not
-  run).
+  (what a C caller pays; skipped without a C compiler; with friction patches the C core
+  is told the schedule, the caller's ``mu``).
 
 Further sections (horizon scaling, reproduce's simulations, and those other modules
 add) are [`Section`][slipwalk.tools.bench.Section] tables: a title, a header, text rows and their
@@ -327,18 +327,15 @@ class CHarness:
 def c_harness(scenario: Scenario, solver: str, folder: Path) -> tuple[CHarness | None, str]:
     """The scenario's [`CHarness`][slipwalk.tools.bench.CHarness], or None and why it is not
     timed."""
-    from ..errors import ExportError, ParameterError
-    from ..export import check_exportable, compiler
+    from ..errors import ExportError
+    from ..export import compiler
 
     if solver != "daqp":
         return None, "the C core runs DAQP"
     if compiler() is None:
         return None, "no C compiler (cc and make)"
     try:
-        check_exportable(scenario.params)
         return CHarness(scenario, folder, Path(folder).parent / "daqp-objects"), ""
-    except ParameterError as exc:
-        return None, f"not exported ({exc.field} = {exc.value!r})"
     except ExportError as exc:
         return None, str(exc)
 
@@ -352,10 +349,12 @@ def bench_case(
     start = time.perf_counter()
     mpc = WalkingMPC(scenario.params, solver).prepare()
     setup_ms = (time.perf_counter() - start) * 1e3
-    public = not scenario.terrain
+    public = (
+        not scenario.terrain and scenario.params.step_timing == "fixed"
+    )  # plan() refuses adaptive
     harness, c_note = (None, "--no-c") if c_folder is None else (None, "")
-    if c_folder is not None:
-        harness, c_note = c_harness(scenario, solver, c_folder) if public else (None, "terrain")
+    if c_folder is not None:  # with patches, the C core is told the schedule (the caller's mu)
+        harness, c_note = c_harness(scenario, solver, c_folder)
     simulate(scenario, mpc=mpc)
     if public:
         receding_horizon(scenario, mpc)
@@ -370,7 +369,8 @@ def bench_case(
         if harness is not None:
             ticks_us, c_final = harness.round()
             c_us.append(ticks_us)
-            c_difference = float(np.abs(c_final - final[:, 0]).max())
+            if public:
+                c_difference = float(np.abs(c_final - final[:, 0]).max())
     kept = simulate(scenario, mpc=mpc, keep_plans=True)  # one more, for the parts
     nan = (np.array([np.nan]), float("nan"))
     # the plain path and the build are the axis-aligned ones: not timed for a turning walk

@@ -1,14 +1,24 @@
-/* slipwalk_mpc.c: one tick of slipwalk's walking MPC on the prepared parametric QPs.
+/* slipwalk_mpc.c: one tick of slipwalk's walking MPC on the prepared QPs.
  *
- * The same steps as WalkingMPC.plan in Python (src/slipwalk/mpc/controller.py) on the
- * same data (sw_data.c) with the same solver (DAQP, vendored in daqp/):
- *   1. theta = [com (6), stance (2), previous (2), command (2), mu (N)], checked;
- *   2. [g; lb; ub] = S theta + s0 for the tick's (phase, side);
- *   3. DAQP on that (phase, side)'s own workspace (its factorisation and warm start);
- *   4. the answer is accepted only if DAQP says optimal and every row holds to
- *      SW_VERIFY_TOL; otherwise the softened QP (slack on the ZMP, friction and
- *      terminal rows) is solved from a cold start, with the penalty and then a tenth
- *      of it, and if both fail the last resort u = F theta + f0 (stop on the feet).
+ * The steps of WalkingMPC.plan in Python (src/slipwalk/mpc/) on the same data (sw_data.c)
+ * with the same solver (DAQP, vendored in daqp/):
+ *   1. the tick's key: (phase, side) for a command; (phase, side, the plan's footsteps left
+ *      in the horizon) for a footstep plan; with adaptive step timing every candidate
+ *      timing the step clock solves (sw_clock_*);
+ *   2. the yaws: each planned footstep turns by the command's yaw rate (clipped to
+ *      SW_MAX_STEP_YAW), or takes the plan's yaw; every row's frame is an affine function
+ *      of them (sw_yaws), in the frame of the stance foot;
+ *   3. the references: the command in the heading frame per sample, its stride windows
+ *      (the CoM's last stride is kept here) or the plan's feet's midpoints;
+ *   4. theta = [com, stance, previous, reference, mu, plan] in the stance foot's frame,
+ *      [g; e_P; e_Q; lo; hi] = S theta + s0, A = diag(c) P + diag(s) Q (turned again only
+ *      when the yaws moved: DAQP then refreshes its factor of A, the active set kept);
+ *   5. DAQP on the key's own workspace (its factorisation and warm start); the answer is
+ *      accepted only if DAQP says optimal and every row holds to SW_VERIFY_TOL; otherwise
+ *      the softened QP (slack on the ZMP, friction and terminal rows) from a cold start,
+ *      with the penalty and then a tenth of it, and if both fail the last resort (stop on
+ *      the current feet for an axis-aligned tick, the unconstrained minimiser otherwise);
+ *   6. the plan back in the world frame; the stride memory moves one sample on.
  * After sw_mpc_new nothing is allocated and no system call is made (unless built with
  * SW_CLOCK, which reads clock_gettime for sw_plan.solve_time).
  *
@@ -31,19 +41,55 @@
 #include "slipwalk_mpc.h"
 #include "sw_data.h"
 
-#define SW_KEYS (2 * SW_STEP_SAMPLES)
+#define SW_NR (SW_NMAX + 4 * SW_KMAX) /* [g; e_P; e_Q; lo; hi] */
+#define SW_NS (12 + SW_N)             /* the straight theta: [com, stance, previous, command, mu] */
+#define SW_D (2 * SW_STEP_SAMPLES)    /* a stride [samples] */
+#define SW_REF 10                     /* where theta's reference starts */
+#define SW_MU (10 + 2 * SW_N)
+#define SW_PLAN_AT (10 + 3 * SW_N)
+#define SW_TWO_PI 6.283185307179586 /* 2 math.pi */
+#if defined(__GNUC__)
+#define SW_MAYBE_UNUSED __attribute__((unused)) /* helpers some exports do not call */
+#else
+#define SW_MAYBE_UNUSED
+#endif
+
+typedef struct {
+    DAQPWorkspace work;
+    DAQPProblem qp;
+    double *H, *A, *Af;                /* what DAQP reads (H shared where equal); Af: a fixed plan's footstep columns */
+    double c[SW_KMAX], s[SW_KMAX], sc[SW_KMAX]; /* each row's cosine, sine and box scale */
+    double phi[SW_K], scale[SW_K];     /* the yaws and scales the rows were turned by */
+    int rows;                          /* A holds rows turned by phi */
+    int fresh;                         /* not solved since set up or reset */
+} sw_slot;
 
 struct sw_mpc {
-    DAQPWorkspace work[SW_KEYS];    /* one per (phase, side), as in Python */
-    DAQPProblem qp[SW_KEYS];
-    int fresh[SW_KEYS];             /* not solved since set up or reset */
-    double *H[SW_KEYS], *A[SW_KEYS]; /* dense copies DAQP reads (shared where equal) */
-    DAQPWorkspace soft_work;        /* the softened QP, set up again for each attempt */
-    DAQPProblem soft_qp;
-    double soft_H[SW_NSV * SW_NSV], soft_A[SW_NSC * SW_NSV], soft_r[SW_NSR];
-    double theta[SW_NP], r[SW_NR], u[SW_NV];
-    double x[SW_NSV], lam[SW_NSV + SW_NSC];  /* DAQP's answer (either QP) */
-    int sense[SW_NSC];              /* zeros: every row an inequality */
+    sw_slot slot[SW_KEYS];
+    DAQPWorkspace soft_work[SW_SOFT_SHAPES]; /* the softened QPs, set up again per attempt */
+    DAQPProblem soft_qp[SW_SOFT_SHAPES];
+    double *soft_H[SW_SOFT_SHAPES], *soft_A[SW_SOFT_SHAPES];
+    double soft_r[SW_NSV + 2 * SW_NSC];
+    double theta[SW_NP], theta_s[SW_NS], r[SW_NR];
+    double g[SW_NMAX], lb[SW_KMAX], ub[SW_KMAX];  /* the QP DAQP solves (every slot reads them) */
+    double x[SW_NSV], lam[SW_NSV + SW_NSC], u[SW_NV];
+    int sense[SW_NSC];                 /* zeros: every row an inequality */
+    /* the tick */
+    double phi[SW_K], scale[SW_K], heading[2 * SW_N], yaws[SW_W], feet[SW_W][2];
+    double rotation[2][2];             /* world -> stance frame */
+    int turned;                        /* the stance foot has a yaw */
+    /* what the controller remembers of the walk */
+    double starts[2][SW_D], velocity[2]; /* the stride windows (tracking.StrideMemory) */
+    int started;
+    double (*steps)[3];                /* the footstep plan followed (sw_mpc_follow) */
+    int count, landed, following;
+    double landing_yaw;                /* the last plan's landing yaw */
+    int landing_known;
+#if SW_ADAPTIVE
+    int clock, chosen, has_cost, softened; /* the step clock (timing.StepClock) */
+    double cost;
+    double xbest[SW_NMAX], first_g[SW_NMAX], first_lb[SW_KMAX], first_ub[SW_KMAX];
+#endif
 };
 
 static void sw_dense(const sw_csr *s, double *out) {
@@ -63,20 +109,9 @@ static void sw_product(const sw_csr *s, const double *v, const double *c, double
     }
 }
 
-/* Whether lb - tol <= A u <= ub + tol on every row (a NaN anywhere fails, as in Python). */
-static int sw_holds(const sw_csr *A, const double *u, const double *lb, const double *ub) {
-    int i, j;
-    for (i = 0; i < A->rows; i++) {
-        double a = 0.0;
-        for (j = A->ptr[i]; j < A->ptr[i + 1]; j++) a += A->val[j] * u[A->col[j]];
-        if (!(a - ub[i] <= SW_VERIFY_TOL) || !(lb[i] - a <= SW_VERIFY_TOL)) return 0;
-    }
-    return 1;
-}
-
-/* sw_holds on a dense A (rows x cols). */
-static int sw_holds_dense(const double *A, int rows, int cols, const double *u, const double *lb,
-                          const double *ub) {
+/* Whether lb - tol <= A u <= ub + tol on every row of a dense A (a NaN anywhere fails). */
+static int sw_holds(const double *A, int rows, int cols, const double *u, const double *lb,
+                    const double *ub) {
     int i, j;
     for (i = 0; i < rows; i++) {
         double a = 0.0;
@@ -90,7 +125,7 @@ static int sw_holds_dense(const double *A, int rows, int cols, const double *u, 
  * then setup_daqp_ldp's update), on the buffers it already has: what Python's
  * daqp.Model().setup() gives a new model, without allocating. Setup runs with DAQP's
  * default settings; slipwalk's primal tolerance is set after it, as in Python. */
-static int sw_fresh(DAQPWorkspace *w, DAQPProblem *qp) {
+static int sw_fresh(DAQPWorkspace *w, DAQPProblem *qp, int *zeros) {
     int i, flag;
     w->settings->primal_tol = DAQP_DEFAULT_PRIM_TOL;
     for (i = 0; i < qp->n; i++) {
@@ -103,6 +138,7 @@ static int sw_fresh(DAQPWorkspace *w, DAQPProblem *qp) {
     w->soft_slack = 0;
     w->outer_iter = 1;
     reset_daqp_workspace(w);
+    qp->sense = zeros; /* a new model starts from an empty active set */
     flag = daqp_update_ldp(DAQP_UPDATE_Rinv | DAQP_UPDATE_M | DAQP_UPDATE_v | DAQP_UPDATE_d |
                                DAQP_UPDATE_sense,
                            w, qp);
@@ -111,21 +147,21 @@ static int sw_fresh(DAQPWorkspace *w, DAQPProblem *qp) {
 }
 
 static int sw_setup(DAQPWorkspace *w, DAQPProblem *qp, int n, int rows, double *H, double *A,
-                    double *r, int *sense) {
+                    double *g, double *lb, double *ub, int *sense) {
     int i;
-    for (i = 0; i < n; i++) r[i] = 0.0;
-    for (i = 0; i < rows; i++) {  /* placeholder bounds, feasible at u = 0 */
-        r[n + i] = -1.0;
-        r[n + rows + i] = 1.0;
+    for (i = 0; i < n; i++) g[i] = 0.0;
+    for (i = 0; i < rows; i++) { /* placeholder bounds, feasible at u = 0 */
+        lb[i] = -1.0;
+        ub[i] = 1.0;
     }
     qp->n = n;
     qp->m = rows;
     qp->ms = 0;
     qp->H = H;
-    qp->f = r;
+    qp->f = g;
     qp->A = A;
-    qp->blower = r + n;
-    qp->bupper = r + n + rows;
+    qp->blower = lb;
+    qp->bupper = ub;
     qp->sense = sense;
     qp->break_points = NULL;
     qp->nh = 0;
@@ -143,27 +179,32 @@ static double sw_now(void) {
 #endif
 }
 
+static void sw_free_work(DAQPWorkspace *w) {
+    if (w->settings != NULL || w->sense != NULL) {
+        free_daqp_workspace(w);
+        free_daqp_ldp(w);
+    }
+}
+
 void sw_mpc_free(sw_mpc *m) {
     int k, j;
     if (m == NULL) return;
     for (k = 0; k < SW_KEYS; k++) {
-        if (m->work[k].settings != NULL || m->work[k].sense != NULL) {
-            free_daqp_workspace(&m->work[k]);
-            free_daqp_ldp(&m->work[k]);
-        }
-        for (j = 0; j < k; j++) {  /* shared copies are freed once */
-            if (m->H[j] == m->H[k]) m->H[k] = NULL;
-            if (m->A[j] == m->A[k]) m->A[k] = NULL;
-        }
+        sw_free_work(&m->slot[k].work);
+        for (j = 0; j < k; j++) /* shared copies are freed once */
+            if (m->slot[j].H == m->slot[k].H) m->slot[k].H = NULL;
     }
     for (k = 0; k < SW_KEYS; k++) {
-        free(m->H[k]);
-        free(m->A[k]);
+        free(m->slot[k].H);
+        free(m->slot[k].A);
+        free(m->slot[k].Af);
     }
-    if (m->soft_work.settings != NULL || m->soft_work.sense != NULL) {
-        free_daqp_workspace(&m->soft_work);
-        free_daqp_ldp(&m->soft_work);
+    for (k = 0; k < SW_SOFT_SHAPES; k++) {
+        sw_free_work(&m->soft_work[k]);
+        free(m->soft_H[k]);
+        free(m->soft_A[k]);
     }
+    free(m->steps);
     free(m);
 }
 
@@ -172,172 +213,838 @@ sw_mpc *sw_mpc_new(void) {
     sw_mpc *m = (sw_mpc *)calloc(1, sizeof(sw_mpc));
     if (m == NULL) return NULL;
     for (k = 0; k < SW_KEYS; k++) {
-        const sw_key *d = &sw_keys[k / 2][k % 2];
-        for (j = 0; j < k; j++) {  /* both sides of a phase share H and A */
-            const sw_key *e = &sw_keys[j / 2][j % 2];
-            if (e->H.val == d->H.val && e->H.ptr == d->H.ptr) m->H[k] = m->H[j];
-            if (e->A.val == d->A.val && e->A.ptr == d->A.ptr) m->A[k] = m->A[j];
+        const sw_key *d = &sw_keys[k];
+        sw_slot *t = &m->slot[k];
+        for (j = 0; j < k && t->H == NULL; j++) { /* keys with the same Hessian share it */
+            const sw_key *e = &sw_keys[j];
+            if (e->H.val == d->H.val && e->H.ptr == d->H.ptr && e->n == d->n) t->H = m->slot[j].H;
         }
-        if (m->H[k] == NULL) {
-            m->H[k] = (double *)malloc(sizeof(double) * SW_NV * SW_NV);
-            if (m->H[k] == NULL) goto fail;
-            sw_dense(&d->H, m->H[k]);
+        if (t->H == NULL) {
+            t->H = (double *)malloc(sizeof(double) * (size_t)d->n * (size_t)d->n);
+            if (t->H == NULL) goto fail;
+            sw_dense(&d->H, t->H);
         }
-        if (m->A[k] == NULL) {
-            m->A[k] = (double *)malloc(sizeof(double) * SW_NC * SW_NV);
-            if (m->A[k] == NULL) goto fail;
-            sw_dense(&d->A, m->A[k]);
+        t->A = (double *)malloc(sizeof(double) * (size_t)d->k * (size_t)d->n);
+        if (t->A == NULL) goto fail;
+        sw_dense(&d->P, t->A); /* placeholder rows: replaced by the first tick's */
+        if (d->fixed) {
+            t->Af = (double *)malloc(sizeof(double) * (size_t)d->k * 2 * SW_M);
+            if (t->Af == NULL) goto fail;
         }
-        if (sw_setup(&m->work[k], &m->qp[k], SW_NV, SW_NC, m->H[k], m->A[k], m->r, m->sense) < 0)
+        if (sw_setup(&t->work, &t->qp, d->n, d->k, t->H, t->A, m->g, m->lb, m->ub, m->sense) < 0)
             goto fail;
-        m->fresh[k] = 1;
+        t->fresh = 1;
     }
-    sw_dense(&sw_keys[0][0].soft_H, m->soft_H);
-    sw_dense(&sw_keys[0][0].soft_A, m->soft_A);
-    if (sw_setup(&m->soft_work, &m->soft_qp, SW_NSV, SW_NSC, m->soft_H, m->soft_A, m->soft_r,
-                 m->sense) < 0)
-        goto fail;
+    for (k = 0; k < SW_SOFT_SHAPES; k++) {
+        int n = sw_soft_shape[k][0], rows = sw_soft_shape[k][1], ks = sw_soft_shape[k][2];
+        int ns = n + ks, nc = rows + 2 * ks, i;
+        m->soft_H[k] = (double *)calloc((size_t)ns * (size_t)ns, sizeof(double));
+        m->soft_A[k] = (double *)calloc((size_t)nc * (size_t)ns, sizeof(double));
+        if (m->soft_H[k] == NULL || m->soft_A[k] == NULL) goto fail;
+        for (i = 0; i < ns; i++) m->soft_H[k][i * ns + i] = 1.0; /* placeholders */
+        for (i = 0; i < nc && i < ns; i++) m->soft_A[k][i * ns + i] = 1.0;
+        if (sw_setup(&m->soft_work[k], &m->soft_qp[k], ns, nc, m->soft_H[k], m->soft_A[k],
+                     m->soft_r, m->soft_r + ns, m->soft_r + ns + nc, m->sense) < 0)
+            goto fail;
+    }
+    sw_mpc_new_walk(m);
     return m;
 fail:
     sw_mpc_free(m);
     return NULL;
 }
 
+void sw_mpc_new_walk(sw_mpc *m) {
+    if (m == NULL) return;
+    m->started = 0;
+    m->velocity[0] = m->velocity[1] = 0.0;
+    m->landed = 0;
+    m->landing_known = 0;
+#if SW_ADAPTIVE
+    m->clock = m->chosen = -1;
+    m->has_cost = m->softened = 0;
+    m->cost = 0.0;
+#endif
+}
+
 void sw_mpc_reset(sw_mpc *m) {
     int k;
     if (m == NULL) return;
-    for (k = 0; k < SW_KEYS; k++) m->fresh[k] = 1;
+    for (k = 0; k < SW_KEYS; k++) {
+        m->slot[k].fresh = 1;
+        m->slot[k].rows = 0;
+    }
+    sw_mpc_new_walk(m);
 }
 
 /* DAQP on a prepared workspace; its exit flag (1: optimal), the answer in m->x. */
-static int sw_daqp(sw_mpc *m, DAQPWorkspace *w) {
+static int sw_daqp(sw_mpc *m, DAQPWorkspace *w, double *fval) {
     DAQPResult res;
 #ifdef SW_TEST_FAILING_SOLVER /* tests only: every solve fails (tests/test_fallback.py's backend) */
     (void)m;
     (void)w;
+    *fval = NAN;
     return -1;
 #endif
     memset(&res, 0, sizeof(res));
     res.x = m->x;
     res.lam = m->lam;
     daqp_solve(&res, w);
+    *fval = res.fval;
     return res.exitflag;
 }
 
-/* The softened re-solve of key d (m->r holds the hard QP's [g; lb; ub]); the status,
- * m->u the plan. As WalkingMPC._softened: a cold start per attempt, the penalty and a
- * tenth of it, then the last resort. */
-static int sw_soften(sw_mpc *m, const sw_key *d, double *spent) {
-    int attempt, i, status = -1;
-    const double *lb = m->soft_r + SW_NSV, *ub = m->soft_r + SW_NSV + SW_NSC;
-    sw_dense(&d->soft_H, m->soft_H);
-    sw_dense(&d->soft_A, m->soft_A);
-    for (attempt = 0; attempt < 2 && status < 0; attempt++) {
-        double start = sw_now();
-        for (i = 0; i < SW_NSR; i++)
-            m->soft_r[i] = d->soft_from[i] >= 0 ? m->r[d->soft_from[i]] : d->soft_value[attempt][i];
-        if (sw_fresh(&m->soft_work, &m->soft_qp) >= 0 && sw_daqp(m, &m->soft_work) == 1 &&
-            sw_holds_dense(m->soft_A, SW_NSC, SW_NSV, m->x, lb, ub)) {
-            memcpy(m->u, m->x, sizeof(double) * SW_NV);
-            status = SW_RECOVERED;
+/* --- the yaws of a tick (orientation.py) -------------------------------------------- */
+
+SW_MAYBE_UNUSED static double sw_box_scale(double delta) { /* orientation.box_scale */
+    double a = SW_HALF_LENGTH, b = SW_HALF_SOLE_WIDTH, c = fabs(cos(delta)), s = fabs(sin(delta));
+    double x = a / (a * c + b * s), y = b / (a * s + b * c);
+    return y < x ? y : x;
+}
+
+SW_MAYBE_UNUSED static double sw_polygon_scale(double delta) { /* orientation.polygon_scale */
+    double t = SW_POLYGON_ANGLE - fabs(delta);
+    return cos(SW_POLYGON_ANGLE) / cos(t > 0.0 ? t : 0.0);
+}
+
+/* The rows' scales from the yaws relative to the stance foot (orientation._scale). */
+SW_MAYBE_UNUSED static void sw_scales(sw_mpc *m, const sw_yaws *y, const double rel[SW_W]) {
+    double spread[SW_K];
+    int i, any = 0;
+    for (i = 0; i < SW_K; i++) m->scale[i] = 1.0;
+    if (!y->two_feet) return;
+    sw_product(&y->spread, rel, NULL, spread);
+    for (i = 0; i < SW_K - 1; i++) any = any || spread[i] != 0.0;
+    if (!any) return;
+    for (i = 0; i < SW_K - 1 - SW_N; i++) m->scale[i] = sw_box_scale(spread[i]);
+    for (; i < SW_K - 1; i++) m->scale[i] = sw_polygon_scale(spread[i]);
+}
+
+/* A command's yaws (orientation.orient_turn): every planned foot turns by d [rad]. */
+SW_MAYBE_UNUSED static void sw_orient_turn(sw_mpc *m, const sw_yaws *y, double previous, double stance, double d) {
+    double delta = previous - stance, rel[SW_W];
+    int i;
+    for (i = 0; i < SW_K; i++) {
+        m->phi[i] = y->a0[i] * delta;
+        m->phi[i] += y->a1[i] * d;
+    }
+#if SW_WORLD
+    m->phi[SW_K - 1] = -stance;
+#endif
+    rel[0] = delta;
+    rel[1] = 0.0;
+    for (i = 2; i < SW_W; i++) rel[i] = d * (double)(i - 1);
+    sw_scales(m, y, rel);
+    for (i = 0; i < 2 * SW_N; i++) {
+        m->heading[i] = y->h0[i] * delta;
+        m->heading[i] += y->h1[i] * d;
+    }
+    m->yaws[0] = previous;
+    m->yaws[1] = stance;
+    for (i = 2; i < SW_W; i++) m->yaws[i] = stance + d * (double)(i - 1);
+}
+
+#if SW_PLANS
+/* A plan's yaws (orientation.orient) from m->yaws, the extended yaw vector. */
+static void sw_orient(sw_mpc *m, const sw_yaws *y) {
+    double rel[SW_W];
+    int i;
+    for (i = 0; i < SW_W; i++) rel[i] = m->yaws[i] - m->yaws[1];
+    sw_product(&y->angles, rel, NULL, m->phi);
+    m->phi[SW_K - 1] = SW_WORLD ? -m->yaws[1] : 0.0;
+    sw_scales(m, y, rel);
+    sw_product(&y->headings, rel, NULL, m->heading);
+}
+
+/* The part of the plan the tick sees, past its end at rest on its last two feet
+ * (footplan.window): m->feet and m->yaws. */
+static void sw_window(sw_mpc *m, const sw_support *s) {
+    int i, used = m->count - m->landed;
+    double row[SW_W][3];
+    for (i = 0; i < 3; i++) {
+        row[0][i] = s->previous[i];
+        row[1][i] = s->stance[i];
+    }
+    if (used > SW_W - 2) used = SW_W - 2;
+    for (i = 0; i < used; i++) memcpy(row[2 + i], m->steps[m->landed + i], sizeof(row[0]));
+    for (i = 2 + used; i < SW_W; i++) /* at rest: the last two feet repeat, alternately */
+        memcpy(row[i], row[(i - (2 + used)) % 2 == 0 ? 2 + used - 2 : 2 + used - 1], sizeof(row[0]));
+    for (i = 0; i < SW_W; i++) {
+        m->feet[i][0] = row[i][0];
+        m->feet[i][1] = row[i][1];
+        m->yaws[i] = row[i][2];
+    }
+}
+
+/* (2, N) [m/s] the velocity of the feet's midpoint over each sample (footplan.plan_velocity). */
+static void sw_plan_velocity(const sw_mpc *m, int phase, double out[2][SW_N]) {
+    int i, a;
+    double k = 1.0 / (2 * SW_STEP_SAMPLES * SW_SAMPLE_TIME);
+    for (i = 0; i < SW_N; i++) {
+        int step = (phase + i) / SW_STEP_SAMPLES;
+        for (a = 0; a < 2; a++) out[a][i] = (m->feet[step + 2][a] - m->feet[step][a]) * k;
+    }
+}
+
+/* Whether the plan's footsteps still to land keep the reach rules from the stance foot
+ * (footplan.check_plan; a tracked plan its yaws only). */
+static int sw_plan_reaches(const sw_mpc *m, const sw_support *s) {
+    const double tol = 1e-9;
+    double x0 = s->stance[0], y0 = s->stance[1], yaw0 = s->stance[2];
+    int j, place = s->side ? -1 : 1;
+    for (j = m->landed; j < m->count; j++) {
+        double x = m->steps[j][0], y = m->steps[j][1], yaw = m->steps[j][2];
+        double c = cos(yaw0), sn = sin(yaw0), dx = x - x0, dy = y - y0;
+        double forward = c * dx + sn * dy, lat = place * (-sn * dx + c * dy);
+        if (fabs(yaw - yaw0) > SW_MAX_STEP_YAW + tol) return 0;
+        if (SW_PLAN_FIXED && (fabs(forward) > SW_MAX_STEP_LENGTH + tol ||
+                              !(SW_MIN_STEP_WIDTH - tol <= lat && lat <= SW_MAX_STEP_WIDTH + tol)))
+            return 0;
+        x0 = x;
+        y0 = y;
+        yaw0 = yaw;
+        place = -place;
+    }
+    return 1;
+}
+#endif
+
+/* --- references (tracking.py) -------------------------------------------------------- */
+
+/* (2, N) world vectors v in the stance frame, in place. */
+SW_MAYBE_UNUSED static void sw_to_stance(const sw_mpc *m, double v[2][SW_N]) {
+    int i;
+    if (!m->turned) return;
+    for (i = 0; i < SW_N; i++) {
+        double x = v[0][i], y = v[1][i];
+        v[0][i] = m->rotation[0][0] * x + m->rotation[0][1] * y;
+        v[1][i] = m->rotation[1][0] * x + m->rotation[1][1] * y;
+    }
+}
+
+#if SW_STRIDE
+/* The heading-frame command brought within the steps' reach (tracking.within_reach). */
+static void sw_within_reach(const double v[2], double d, double out[2]) {
+    double L = hypot(v[0], v[1]) * SW_STEP_DURATION, phi, along, across, k = 1.0;
+    out[0] = v[0];
+    out[1] = v[1];
+    if (L == 0.0) return;
+    phi = atan2(v[1], v[0]) + d / 2;
+    along = fabs(L * cos(phi));
+    across = fabs(L * sin(phi));
+    if (along > 0.0 && SW_REACH_ALONG * SW_MAX_STEP_LENGTH / along < k)
+        k = SW_REACH_ALONG * SW_MAX_STEP_LENGTH / along;
+    if (across > 0.0 && SW_REACH_ACROSS * (SW_MAX_STEP_WIDTH - SW_MIN_STEP_WIDTH) / 2 / across < k)
+        k = SW_REACH_ACROSS * (SW_MAX_STEP_WIDTH - SW_MIN_STEP_WIDTH) / 2 / across;
+    if (k < 1.0) {
+        out[0] = k * v[0];
+        out[1] = k * v[1];
+    }
+}
+
+/* The heading-frame reference of each sample (StrideMemory.ramp). */
+static void sw_ramp(const sw_mpc *m, const double v[2], double d, double ramp[2][SW_N]) {
+    double target[2];
+    int i, a;
+    sw_within_reach(v, d, target);
+    for (i = 0; i < SW_N; i++)
+        for (a = 0; a < 2; a++) {
+            double change = target[a] - m->velocity[a], step = SW_STRIDE_ACCELERATION *
+                                                                SW_SAMPLE_TIME * (double)(i + 1);
+            if (target[0] == m->velocity[0] && target[1] == m->velocity[1]) {
+                ramp[a][i] = target[a];
+                continue;
+            }
+            change = change > step ? step : change;
+            change = change < -step ? -step : change;
+            ramp[a][i] = m->velocity[a] + change;
         }
+}
+
+/* The stride windows' reference from the samples' displacements (2, N) [m] (world; the
+ * StrideMemory.reference of the CoM position p (2,)), in ref. */
+static void sw_stride_reference(sw_mpc *m, const double p[2], double step[2][SW_N],
+                                double ref[2][SW_N]) {
+    int i, a;
+    for (a = 0; a < 2; a++) {
+        double ahead[SW_N];
+        if (!m->started)
+            for (i = 0; i < SW_D; i++) m->starts[a][i] = p[a];
+        m->starts[a][SW_D - 1] = p[a];
+        for (i = 0; i < SW_N; i++) ahead[i] = (i ? ahead[i - 1] : 0.0) + step[a][i];
+        for (i = 0; i < SW_N; i++)
+            ref[a][i] = i < SW_D ? m->starts[a][i] + ahead[i] : ahead[i] - ahead[i - SW_D];
+    }
+    m->started = 1;
+}
+
+/* The sample just planned is executed: every window moves one sample on. */
+static void sw_stride_executed(sw_mpc *m, const double displacement[2], const double v[2]) {
+    int i, a;
+    for (a = 0; a < 2; a++)
+        for (i = 0; i < SW_D - 1; i++) m->starts[a][i] = m->starts[a][i + 1] + displacement[a];
+    m->velocity[0] = v[0];
+    m->velocity[1] = v[1];
+}
+#endif
+
+/* --- one key's QP: rows, data, solve, check ------------------------------------------ */
+
+/* Whether the key's rows were turned by the tick's yaws (within SW_SAME_ANGLE). */
+static int sw_same(const sw_slot *t, const sw_mpc *m) {
+    int i;
+    for (i = 0; i < SW_K; i++)
+        if (fabs(m->phi[i] - t->phi[i]) > SW_SAME_ANGLE || fabs(m->scale[i] - t->scale[i]) > SW_SAME_ANGLE)
+            return 0;
+    return 1;
+}
+
+/* The key's QP on m->theta and the tick's yaws, solved: 1 if DAQP says optimal and every
+ * row holds (x in m->x, the QP in m->g, m->lb, m->ub and the slot's A), else 0; *optimal
+ * DAQP's exit flag was 1, *fval its objective. */
+static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double *fval) {
+    const sw_key *d = &sw_keys[key];
+    sw_slot *t = &m->slot[key];
+    int n = d->n, k = d->k, i, j, rows = 0, flag = 0;
+    double start;
+    if (!t->rows || !sw_same(t, m)) { /* the rows' frames moved: turn them */
+        for (i = 0; i < k; i++) {
+            t->c[i] = cos(m->phi[d->angle[i]]);
+            t->s[i] = sin(m->phi[d->angle[i]]);
+            t->sc[i] = m->scale[d->angle[i]];
+        }
+        memset(t->A, 0, sizeof(double) * (size_t)k * (size_t)n);
+        for (i = 0; i < k; i++) { /* A = diag(c) P + diag(s) Q */
+            for (j = d->P.ptr[i]; j < d->P.ptr[i + 1]; j++) t->A[i * n + d->P.col[j]] = t->c[i] * d->P.val[j];
+            for (j = d->Q.ptr[i]; j < d->Q.ptr[i + 1]; j++) t->A[i * n + d->Q.col[j]] += t->s[i] * d->Q.val[j];
+        }
+        if (d->fixed) {
+            memset(t->Af, 0, sizeof(double) * (size_t)k * 2 * SW_M);
+            for (i = 0; i < k; i++) {
+                for (j = d->Pf.ptr[i]; j < d->Pf.ptr[i + 1]; j++)
+                    t->Af[i * 2 * SW_M + d->Pf.col[j]] = t->c[i] * d->Pf.val[j];
+                for (j = d->Qf.ptr[i]; j < d->Qf.ptr[i + 1]; j++)
+                    t->Af[i * 2 * SW_M + d->Qf.col[j]] += t->s[i] * d->Qf.val[j];
+            }
+        }
+        memcpy(t->phi, m->phi, sizeof(t->phi));
+        memcpy(t->scale, m->scale, sizeof(t->scale));
+        t->rows = rows = 1;
+    }
+    sw_product(&d->S, m->theta, d->s0, m->r);
+    for (i = 0; i < n; i++) m->g[i] = m->r[i];
+    for (i = 0; i < k; i++) {
+        double e = t->c[i] * m->r[n + i] + t->s[i] * m->r[n + k + i];
+        m->lb[i] = t->sc[i] * m->r[n + 2 * k + i] - e;
+        m->ub[i] = t->sc[i] * m->r[n + 3 * k + i] - e;
+    }
+    if (d->fixed) { /* the footsteps are theta's plan part: the gradient and bounds shift */
+        const double *v = m->theta + SW_PLAN_AT;
+        double add[SW_NMAX];
+        sw_product(&d->Hf, v, NULL, add);
+        for (i = 0; i < n; i++) m->g[i] += add[i];
+        for (i = 0; i < k; i++) {
+            double shift = 0.0;
+            for (j = 0; j < 2 * SW_M; j++) shift += t->Af[i * 2 * SW_M + j] * v[j];
+            m->lb[i] -= shift;
+            m->ub[i] -= shift;
+        }
+    }
+    t->qp.f = m->g;
+    t->qp.blower = m->lb;
+    t->qp.bupper = m->ub;
+    start = sw_now();
+    *fval = NAN;
+    if (t->fresh) { /* Python sets a model up on its first solve (and after reset) */
+        if (sw_fresh(&t->work, &t->qp, m->sense) >= 0) {
+            t->fresh = 0;
+            flag = sw_daqp(m, &t->work, fval);
+        }
+    } else {
+        if (rows) t->qp.sense = t->work.sense; /* the rows change, the active set is kept */
+        daqp_update_ldp(rows ? DAQP_UPDATE_M | DAQP_UPDATE_v | DAQP_UPDATE_d | DAQP_UPDATE_sense
+                             : DAQP_UPDATE_v | DAQP_UPDATE_d,
+                        &t->work, &t->qp);
+        flag = sw_daqp(m, &t->work, fval);
+    }
+    *spent += sw_now() - start;
+    *optimal = flag == 1;
+    return flag == 1 && sw_holds(t->A, k, n, m->x, m->lb, m->ub);
+}
+
+/* The softened re-solve of key's QP (g, lb, ub and the slot's rows): SW_RECOVERED with x in
+ * m->x, or -1. As WalkingMPC._softened: a cold start per attempt, the penalty and then a
+ * tenth of it. */
+static int sw_soften(sw_mpc *m, int key, const double *g, const double *lb, const double *ub,
+                     double *spent) {
+    const sw_key *d = &sw_keys[key];
+    const sw_slot *t = &m->slot[key];
+    int sh = d->soft_shape, n = d->n, k = d->k, ks = sw_soft_shape[sh][2];
+    int ns = n + ks, nc = k + 2 * ks, i, j, row, attempt;
+    double *H = m->soft_H[sh], *A = m->soft_A[sh], fval;
+    double *rg = m->soft_r, *rl = m->soft_r + ns, *ru = m->soft_r + ns + nc;
+    memset(H, 0, sizeof(double) * (size_t)ns * (size_t)ns);
+    for (i = 0; i < n; i++)
+        for (j = 0; j < n; j++) H[i * ns + j] = t->H[i * n + j];
+    for (i = n; i < ns; i++) H[i * ns + i] = SW_SLACK_REGULARISER;
+    memset(A, 0, sizeof(double) * (size_t)nc * (size_t)ns);
+    for (i = 0, row = 0; i < k; i++) /* the hard rows, then each soft row twice, then s >= 0 */
+        if (!d->soft[i]) memcpy(A + (row++) * ns, t->A + i * n, sizeof(double) * (size_t)n);
+    for (i = 0, j = 0; i < k; i++)
+        if (d->soft[i]) {
+            memcpy(A + (row + j) * ns, t->A + i * n, sizeof(double) * (size_t)n);
+            A[(row + j) * ns + n + j] = -1.0;
+            memcpy(A + (row + ks + j) * ns, t->A + i * n, sizeof(double) * (size_t)n);
+            A[(row + ks + j) * ns + n + j] = 1.0;
+            A[(row + 2 * ks + j) * ns + n + j] = 1.0;
+            j++;
+        }
+    for (attempt = 0; attempt < 2; attempt++) {
+        double start = sw_now(), penalty = attempt ? SW_PENALTY_2 : SW_PENALTY;
+        int ok;
+        for (i = 0; i < n; i++) rg[i] = g[i];
+        for (i = n; i < ns; i++) rg[i] = penalty;
+        for (i = 0, row = 0; i < k; i++)
+            if (!d->soft[i]) {
+                rl[row] = lb[i];
+                ru[row++] = ub[i];
+            }
+        for (i = 0, j = 0; i < k; i++)
+            if (d->soft[i]) {
+                rl[row + j] = -INFINITY;
+                ru[row + j] = ub[i];
+                rl[row + ks + j] = lb[i];
+                ru[row + ks + j] = INFINITY;
+                rl[row + 2 * ks + j] = 0.0;
+                ru[row + 2 * ks + j] = INFINITY;
+                j++;
+            }
+        m->soft_qp[sh].n = ns;
+        m->soft_qp[sh].m = nc;
+        ok = sw_fresh(&m->soft_work[sh], &m->soft_qp[sh], m->sense) >= 0 &&
+             sw_daqp(m, &m->soft_work[sh], &fval) == 1 && sw_holds(A, nc, ns, m->x, rl, ru);
         *spent += sw_now() - start;
+        if (ok) return SW_RECOVERED;
     }
-    if (status < 0) {  /* the last resort: stop on the current feet, no solver */
-        int axis;
-        sw_product(&d->F, m->theta, d->f0, m->u);
-        for (axis = 0; axis < 2; axis++) {
-            int first = sw_jerk_index[axis], finite = 1;
-            for (i = first; i < first + SW_N; i++) finite = finite && isfinite(m->u[i]);
-            if (!finite)
-                for (i = first; i < first + SW_N; i++) m->u[i] = 0.0;
-        }
-        status = SW_FALLBACK;
-    }
-    if (status == SW_RECOVERED && !sw_holds(&d->A, m->u, m->r + SW_NV, m->r + SW_NV + SW_NC))
-        status = SW_DEGRADED;
+    return -1;
+}
+
+/* The hard QP's verdict on m->x after a softened re-solve or the last resort. */
+static int sw_verdict(sw_mpc *m, int key, int status, const double *lb, const double *ub) {
+    const sw_key *d = &sw_keys[key];
+    if (status == SW_RECOVERED && !sw_holds(m->slot[key].A, d->k, d->n, m->x, lb, ub))
+        return SW_DEGRADED;
     return status;
 }
 
-int sw_mpc_plan(sw_mpc *m, const double com[2][3], const sw_support *s, const double command[3],
-                const double mu[SW_N], sw_plan *out) {
-    int i, j, k, status;
-    double spent = 0.0, start;
-    const sw_key *d;
-    if (m == NULL || com == NULL || s == NULL || command == NULL || mu == NULL || out == NULL) {
-        if (out != NULL) out->status = SW_E_NULL;
-        return SW_E_NULL;
+/* The last resort of a tick that turns or follows a plan: x = -Hinv g (fallback.unconstrained). */
+SW_MAYBE_UNUSED static void sw_unconstrained(sw_mpc *m, int key, const double *g) {
+    const sw_key *d = &sw_keys[key];
+    int i, j, finite = 1;
+    for (i = 0; i < d->n; i++) {
+        double acc = 0.0;
+        for (j = 0; j < d->n; j++) acc += d->Hinv[i * d->n + j] * g[j];
+        m->x[i] = -acc;
+        finite = finite && isfinite(m->x[i]);
     }
-    status = 0;
-    for (i = 0; i < 6; i++) status |= !isfinite(com[i / 3][i % 3]);
-    for (i = 0; i < 3; i++)
-        status |= !isfinite(s->stance[i]) || !isfinite(s->previous[i]) || !isfinite(command[i]);
-    for (i = 0; i < SW_N; i++) status |= !isfinite(mu[i]);
-    if (status) return out->status = SW_E_NONFINITE;
-    for (i = 0; i < SW_N; i++)
-        if (!(mu[i] > 0.0)) return out->status = SW_E_MU;
-    if (s->phase < 0 || s->phase >= SW_STEP_SAMPLES) return out->status = SW_E_PHASE;
-    if (s->side != 0 && s->side != 1) return out->status = SW_E_SIDE;
-    if (s->stance[2] != 0.0 || s->previous[2] != 0.0 || command[2] != 0.0)
-        return out->status = SW_E_TURNING;
+    if (!finite)
+        for (i = 0; i < d->n; i++) m->x[i] = 0.0;
+}
 
-    for (i = 0; i < 6; i++) m->theta[i] = com[i / 3][i % 3];
-    for (i = 0; i < 2; i++) {
-        m->theta[6 + i] = s->stance[i];
-        m->theta[8 + i] = s->previous[i];
-        m->theta[10 + i] = command[i];
+/* The last resort of an axis-aligned tick: stop on the current feet, u = F theta_s + f0
+ * (fallback.stop_in_place), in the world. */
+SW_MAYBE_UNUSED static void sw_stop(sw_mpc *m, int key) {
+    const sw_key *d = &sw_keys[key];
+    int axis, i;
+    sw_product(&d->F, m->theta_s, d->f0, m->u);
+    for (axis = 0; axis < 2; axis++) {
+        int first = sw_jerk_index[axis], finite = 1;
+        for (i = first; i < first + SW_N; i++) finite = finite && isfinite(m->u[i]);
+        if (!finite)
+            for (i = first; i < first + SW_N; i++) m->u[i] = 0.0;
     }
-    for (i = 0; i < SW_N; i++) m->theta[12 + i] = mu[i];
+}
 
-    k = 2 * s->phase + s->side;
-    d = &sw_keys[s->phase][s->side];
-    sw_product(&d->S, m->theta, d->s0, m->r);
-    start = sw_now();
-    if (m->fresh[k]) {  /* Python sets a model up on its first solve (and after reset) */
-        status = 0;       /* a failed set-up: not solved, set up again next time */
-        if (sw_fresh(&m->work[k], &m->qp[k]) >= 0) {
-            m->fresh[k] = 0;
-            status = sw_daqp(m, &m->work[k]);
+/* u (the world) from the key's x (the stance frame; a fixed plan's jerks alone). */
+SW_MAYBE_UNUSED static void sw_world(sw_mpc *m, int key) {
+    const sw_key *d = &sw_keys[key];
+    int i;
+    if (d->fixed) { /* the footsteps: theta's plan part, [F_x (m), F_y (m)] */
+        for (i = 0; i < SW_NV; i++) m->u[i] = NAN;
+        for (i = 0; i < d->n; i++) m->u[d->jerks[i]] = m->x[i];
+        for (i = 0; i < SW_M; i++) {
+            m->u[sw_foot_index[i][0]] = m->theta[SW_PLAN_AT + i];
+            m->u[sw_foot_index[i][1]] = m->theta[SW_PLAN_AT + SW_M + i];
         }
     } else {
-        daqp_update_ldp(DAQP_UPDATE_v | DAQP_UPDATE_d, &m->work[k], &m->qp[k]);
-        status = sw_daqp(m, &m->work[k]);
-    }
-    spent += sw_now() - start;
-    if (status == 1 && sw_holds(&d->A, m->x, m->r + SW_NV, m->r + SW_NV + SW_NC)) {
         memcpy(m->u, m->x, sizeof(double) * SW_NV);
-        status = SW_OPTIMAL;
-    } else {
-        status = sw_soften(m, d, &spent);
     }
+    if (m->turned) { /* rows x and y of [J, F] back by the stance yaw */
+        const int half = SW_NV / 2;
+        for (i = 0; i < half; i++) {
+            double a = m->u[i], b = m->u[half + i];
+            m->u[i] = m->rotation[0][0] * a + m->rotation[1][0] * b;
+            m->u[half + i] = m->rotation[0][1] * a + m->rotation[1][1] * b;
+        }
+    }
+}
+
+/* --- the tick ------------------------------------------------------------------------- */
+
+/* theta's com, stance and previous in the stance frame; theta_s in the world. */
+static void sw_theta_state(sw_mpc *m, const double com[2][3], const sw_support *s,
+                           const double command[3], const double mu[SW_N]) {
+    double world[2][5];
+    int i, a;
+    for (a = 0; a < 2; a++) {
+        for (i = 0; i < 3; i++) world[a][i] = com[a][i];
+        world[a][3] = s->stance[a];
+        world[a][4] = s->previous[a];
+    }
+    for (i = 0; i < 5; i++) {
+        double x = world[0][i], y = world[1][i];
+        if (m->turned) {
+            world[0][i] = m->rotation[0][0] * x + m->rotation[0][1] * y;
+            world[1][i] = m->rotation[1][0] * x + m->rotation[1][1] * y;
+        }
+    }
+    for (a = 0; a < 2; a++) {
+        for (i = 0; i < 3; i++) m->theta[3 * a + i] = world[a][i];
+        m->theta[6 + a] = world[a][3];
+        m->theta[8 + a] = world[a][4];
+    }
+    for (i = 0; i < SW_N; i++) m->theta[SW_MU + i] = mu[i];
+    for (i = 0; i < 6; i++) m->theta_s[i] = com[i / 3][i % 3];
+    for (a = 0; a < 2; a++) {
+        m->theta_s[6 + a] = s->stance[a];
+        m->theta_s[8 + a] = s->previous[a];
+        m->theta_s[10 + a] = command[a];
+    }
+    for (i = 0; i < SW_N; i++) m->theta_s[12 + i] = mu[i];
+}
+
+static void sw_frame(sw_mpc *m, double yaw) {
+    double c = cos(yaw), s = sin(yaw);
+    m->turned = yaw != 0.0;
+    m->rotation[0][0] = c;
+    m->rotation[0][1] = s;
+    m->rotation[1][0] = -s;
+    m->rotation[1][1] = c;
+}
+
+static int sw_check(const sw_mpc *m, const double com[2][3], const sw_support *s,
+                    const double command[3], const double mu[SW_N]) {
+    int i, bad = 0;
+    for (i = 0; i < 6; i++) bad |= !isfinite(com[i / 3][i % 3]);
+    for (i = 0; i < 3; i++)
+        bad |= !isfinite(s->stance[i]) || !isfinite(s->previous[i]) || !isfinite(command[i]);
+    for (i = 0; i < SW_N; i++) bad |= !isfinite(mu[i]);
+    if (bad) return SW_E_NONFINITE;
+    for (i = 0; i < SW_N; i++)
+        if (!(mu[i] > 0.0)) return SW_E_MU;
+    if (s->phase < 0 || (!SW_ADAPTIVE && s->phase >= SW_STEP_SAMPLES)) return SW_E_PHASE;
+    if (s->side != 0 && s->side != 1) return SW_E_SIDE;
+    if (SW_ADAPTIVE && (s->stance[2] != 0.0 || s->previous[2] != 0.0 || command[2] != 0.0))
+        return SW_E_TURNING;
+#if SW_PLANS
+    if (m->following && !sw_plan_reaches(m, s)) return SW_E_PLAN;
+#else
+    (void)m;
+#endif
+    return 0;
+}
+
+static void sw_answer(sw_mpc *m, int status, int remaining, double spent, sw_plan *out) {
+    int i, j;
     for (i = 0; i < 2; i++) out->jerk[i] = m->u[sw_jerk_index[i]];
     for (j = 0; j < SW_M; j++) {
         out->footsteps[j][0] = m->u[sw_foot_index[j][0]];
         out->footsteps[j][1] = m->u[sw_foot_index[j][1]];
-        out->footsteps[j][2] = 0.0;
+        out->footsteps[j][2] = m->yaws[2 + j];
     }
+    out->remaining = remaining;
     out->status = status;
+    m->landing_yaw = m->yaws[2];
+    m->landing_known = 1;
 #ifdef SW_CLOCK
     out->solve_time = spent;
 #else
+    (void)spent;
     out->solve_time = NAN;
+#endif
+}
+
+#if SW_ADAPTIVE
+/* An adaptive step timing's tick (WalkingMPC.solve_timed and the step clock): the planned
+ * timing first, the others when its cost rose or it failed; the verified plan of least cost
+ * J (the QP's objective and the timing's cost constant). Zero yaws only. */
+static int sw_plan_timed(sw_mpc *m, const sw_support *s, double *spent, int *remaining) {
+    int state, c, first, last, best = -1, first_key = -1, side = s->side, status, i;
+    double best_cost = 0.0, h[12];
+    if (m->clock < 0) m->clock = sw_clock_start[s->phase < SW_STEP_SAMPLES ? s->phase : 0];
+    state = m->clock;
+    first = sw_clock_first[state];
+    last = sw_clock_first[state + 1];
+    for (i = 0; i < 12; i++) h[i] = m->theta_s[i];
+    for (c = first; c < last; c++) {
+        int key = sw_timed_key[sw_clock_candidate[c]][side], optimal, verified;
+        const sw_key *d = &sw_keys[key];
+        double fval, cost = NAN, qh;
+        verified = sw_solve_key(m, key, spent, &optimal, &fval);
+        if (optimal) { /* J = the objective + 1/2 h'Qh + q'h + c */
+            double v = 0.0;
+            int a, b;
+            for (a = 0; a < 12; a++) {
+                for (qh = 0.0, b = 0; b < 12; b++) qh += d->cQ[a * 12 + b] * h[b];
+                v += h[a] * (0.5 * qh + d->cq[a]);
+            }
+            cost = fval + (v + d->cc);
+        }
+        if (optimal && isfinite(cost) && verified && (best < 0 || cost < best_cost)) {
+            best = c;
+            best_cost = cost;
+            memcpy(m->xbest, m->x, sizeof(double) * (size_t)d->n);
+        }
+        if (c == first) { /* timing.StepClock.more: compare the others? */
+            first_key = key;
+            memcpy(m->first_g, m->g, sizeof(double) * (size_t)d->n);
+            memcpy(m->first_lb, m->lb, sizeof(double) * (size_t)d->k);
+            memcpy(m->first_ub, m->ub, sizeof(double) * (size_t)d->k);
+            if (optimal && !m->softened && !(m->has_cost && cost > SW_RISE * m->cost + SW_FLOOR))
+                break;
+        }
+    }
+    if (best >= 0) {
+        memcpy(m->u, m->xbest, sizeof(double) * SW_NV);
+        m->chosen = best;
+        m->cost = best_cost;
+        m->has_cost = 1;
+        m->softened = 0;
+        *remaining = sw_timing[sw_clock_candidate[best]][1];
+        return SW_OPTIMAL;
+    }
+    status = sw_soften(m, first_key, m->first_g, m->first_lb, m->first_ub, spent);
+    if (status < 0) {
+        sw_stop(m, first_key);
+        status = SW_FALLBACK;
+    } else {
+        status = sw_verdict(m, first_key, status, m->first_lb, m->first_ub);
+        memcpy(m->u, m->x, sizeof(double) * SW_NV);
+    }
+    m->chosen = first;
+    m->has_cost = 0;
+    m->softened = 1;
+    *remaining = sw_timing[sw_clock_candidate[first]][1];
+    return status;
+}
+#endif
+
+#if SW_ADAPTIVE
+/* A tick with adaptive step timing: axis-aligned feet, the command's reference per sample. */
+static int sw_tick(sw_mpc *m, const double com[2][3], const sw_support *s,
+                   const double command[3], const double mu[SW_N], sw_plan *out) {
+    int i, status, remaining;
+    double spent = 0.0;
+    sw_frame(m, 0.0);
+    for (i = 0; i < SW_K; i++) {
+        m->phi[i] = 0.0;
+        m->scale[i] = 1.0;
+    }
+    for (i = 0; i < SW_W; i++) m->yaws[i] = 0.0;
+    sw_theta_state(m, com, s, command, mu);
+    for (i = 0; i < SW_N; i++) {
+        m->theta[SW_REF + i] = command[0];
+        m->theta[SW_REF + SW_N + i] = command[1];
+    }
+    for (i = SW_PLAN_AT; i < SW_NP; i++) m->theta[i] = 0.0;
+    status = sw_plan_timed(m, s, &spent, &remaining);
+    sw_answer(m, status, remaining, spent, out);
+    return status;
+}
+#else
+/* A tick with fixed step timing: the yaws, the references, theta, the key's QP. */
+static int sw_tick(sw_mpc *m, const double com[2][3], const sw_support *s,
+                   const double command[3], const double mu[SW_N], sw_plan *out) {
+    int i, key, status, optimal, planned = SW_PLANS && m->following, straight;
+    double spent = 0.0, fval, ref[2][SW_N];
+    const sw_key *d;
+#if SW_STRIDE
+    double step[2][SW_N], displacement[2], heading_v[2] = {0.0, 0.0};
+#endif
+#if SW_PLANS
+    if (planned) { /* the plan's window, its yaws, the key of its end in the horizon */
+        int left = m->count - m->landed, last = (s->phase + SW_N - 1) / SW_STEP_SAMPLES;
+        sw_window(m, s);
+        key = sw_plan_key[s->phase][s->side][(left <= last ? left : -1) + 1];
+        if (key < 0) return out->status = SW_E_PLAN;
+        sw_orient(m, sw_keys[key].yaws);
+    } else
+#endif
+    { /* a command: every planned foot turns by the clipped yaw increment */
+        double d_turn = command[2] * SW_STEP_DURATION;
+        d_turn = d_turn < -SW_MAX_STEP_YAW ? -SW_MAX_STEP_YAW : d_turn;
+        d_turn = d_turn > SW_MAX_STEP_YAW ? SW_MAX_STEP_YAW : d_turn;
+        key = sw_command_key[s->phase][s->side];
+        sw_orient_turn(m, sw_keys[key].yaws, s->previous[2], s->stance[2], d_turn);
+#if SW_STRIDE
+        sw_ramp(m, command, d_turn, step); /* step holds the ramp until turned below */
+#endif
+    }
+    d = &sw_keys[key];
+    sw_frame(m, m->yaws[1]);
+    sw_theta_state(m, com, s, command, mu);
+#if SW_STRIDE
+    if (planned) {
+#if SW_PLANS
+        sw_plan_velocity(m, s->phase, step);
+        for (i = 0; i < SW_N; i++) {
+            step[0][i] *= SW_SAMPLE_TIME;
+            step[1][i] *= SW_SAMPLE_TIME;
+        }
+#endif
+    } else { /* the samples' displacements: the ramp turned by the headings, in the world */
+        heading_v[0] = step[0][0];
+        heading_v[1] = step[1][0];
+        for (i = 0; i < SW_N; i++) {
+            double c = cos(m->heading[SW_N + i]), sn = sin(m->heading[SW_N + i]);
+            double vx = step[0][i], vy = step[1][i];
+            step[0][i] = SW_SAMPLE_TIME * (c * vx - sn * vy);
+            step[1][i] = SW_SAMPLE_TIME * (sn * vx + c * vy);
+            if (m->turned) { /* back to the world: R^T */
+                double x = step[0][i], y = step[1][i];
+                step[0][i] = m->rotation[0][0] * x + m->rotation[1][0] * y;
+                step[1][i] = m->rotation[0][1] * x + m->rotation[1][1] * y;
+            }
+        }
+    }
+    displacement[0] = step[0][0];
+    displacement[1] = step[1][0];
+    {
+        const double p[2] = {com[0][0], com[1][0]};
+        sw_stride_reference(m, p, step, ref);
+    }
+    sw_to_stance(m, ref);
+#else
+    if (planned) {
+#if SW_PLANS
+        sw_plan_velocity(m, s->phase, ref);
+        sw_to_stance(m, ref);
+#endif
+    } else { /* the command in the heading frame, turned by each sample's heading */
+        for (i = 0; i < SW_N; i++) {
+            double c = cos(m->heading[i]), sn = sin(m->heading[i]);
+            ref[0][i] = c * command[0] - sn * command[1];
+            ref[1][i] = sn * command[0] + c * command[1];
+        }
+    }
+#endif
+    for (i = 0; i < SW_N; i++) {
+        m->theta[SW_REF + i] = ref[0][i];
+        m->theta[SW_REF + SW_N + i] = ref[1][i];
+    }
+    for (i = 0; i < SW_M; i++) { /* a plan's footsteps in the stance frame (zeros without one) */
+        double x = planned ? m->feet[2 + i][0] : 0.0, y = planned ? m->feet[2 + i][1] : 0.0;
+        m->theta[SW_PLAN_AT + i] = m->turned ? m->rotation[0][0] * x + m->rotation[0][1] * y : x;
+        m->theta[SW_PLAN_AT + SW_M + i] =
+            m->turned ? m->rotation[1][0] * x + m->rotation[1][1] * y : y;
+    }
+    /* Python plans such a tick on its axis-aligned path, whose last resort stops in place */
+    straight = SW_STOP && d->stop && !planned && s->stance[2] == 0.0 && s->previous[2] == 0.0 &&
+               command[2] == 0.0;
+    if (sw_solve_key(m, key, &spent, &optimal, &fval)) {
+        status = SW_OPTIMAL;
+        sw_world(m, key);
+    } else {
+        double g[SW_NMAX], lb[SW_KMAX], ub[SW_KMAX];
+        memcpy(g, m->g, sizeof(double) * (size_t)d->n);
+        memcpy(lb, m->lb, sizeof(double) * (size_t)d->k);
+        memcpy(ub, m->ub, sizeof(double) * (size_t)d->k);
+        status = sw_soften(m, key, g, lb, ub, &spent);
+        if (status < 0 && straight) {
+            sw_stop(m, key);
+            status = SW_FALLBACK;
+        } else {
+            if (status < 0) {
+                sw_unconstrained(m, key, g);
+                status = SW_FALLBACK;
+            }
+            status = sw_verdict(m, key, status, lb, ub);
+            sw_world(m, key);
+        }
+    }
+    sw_answer(m, status, SW_STEP_SAMPLES - s->phase, spent, out);
+#if SW_STRIDE
+    sw_stride_executed(m, displacement, heading_v);
 #endif
     return status;
 }
+#endif
 
-void sw_support_advance(const sw_mpc *m, sw_support *s, const double landing[3]) {
+int sw_mpc_plan(sw_mpc *m, const double com[2][3], const sw_support *s, const double command[3],
+                const double mu[SW_N], sw_plan *out) {
+    int status;
+    if (m == NULL || com == NULL || s == NULL || command == NULL || mu == NULL || out == NULL) {
+        if (out != NULL) out->status = SW_E_NULL;
+        return SW_E_NULL;
+    }
+    status = sw_check(m, com, s, command, mu);
+    if (status < 0) return out->status = status;
+    return sw_tick(m, com, s, command, mu, out);
+}
+
+int sw_mpc_follow(sw_mpc *m, const double (*steps)[3], int count) {
+#if SW_PLANS
     int i;
+    double(*copy)[3];
+    if (m == NULL) return SW_E_NULL;
+    if (steps == NULL) {
+        m->following = 0;
+        return 0;
+    }
+    if (count < 0) return SW_E_PLAN;
+    for (i = 0; i < 3 * count; i++)
+        if (!isfinite(steps[i / 3][i % 3])) return SW_E_PLAN;
+    copy = (double(*)[3])malloc(sizeof(double) * 3 * (size_t)(count > 0 ? count : 1));
+    if (copy == NULL) return SW_E_MEMORY;
+    if (count > 0) memcpy(copy, steps, sizeof(double) * 3 * (size_t)count);
+    free(m->steps);
+    m->steps = copy;
+    m->count = count;
+    m->landed = 0;
+    m->following = 1;
+    return 0;
+#else
     (void)m;
-    if (s->phase + 1 < SW_STEP_SAMPLES) {
+    (void)steps;
+    (void)count;
+    return SW_E_NOPLAN;
+#endif
+}
+
+void sw_support_advance(sw_mpc *m, sw_support *s, const double landing[3]) {
+    int i, ends = s->phase + 1 >= SW_STEP_SAMPLES;
+    double yaw = landing[2];
+#if SW_ADAPTIVE
+    if (m != NULL && m->chosen >= 0) { /* the step clock: as the last plan timed the step */
+        ends = sw_clock_lands[m->chosen];
+        m->clock = sw_clock_next[m->chosen];
+        m->chosen = -1;
+    }
+#endif
+    if (!ends) {
         s->phase += 1;
         return;
     }
-    for (i = 0; i < 3; i++) {
-        s->previous[i] = s->stance[i];
-        s->stance[i] = landing[i];
-    }
-    s->side = 1 - s->side;
     s->phase = 0;
+    if (m != NULL && m->following && m->landed >= m->count) return; /* at rest: no foot lifts */
+    if (m != NULL && m->landing_known) /* a measured yaw is known modulo 2 pi */
+        yaw = m->landing_yaw + remainder(yaw - m->landing_yaw, SW_TWO_PI);
+    for (i = 0; i < 3; i++) s->previous[i] = s->stance[i];
+    s->stance[0] = landing[0];
+    s->stance[1] = landing[1];
+    s->stance[2] = yaw;
+    s->side = 1 - s->side;
+    if (m != NULL && m->following) m->landed += 1;
 }
 
 void sw_transition(const sw_mpc *m, double A[3][3], double B[3]) {
@@ -362,15 +1069,22 @@ void sw_lipm_step(const sw_mpc *m, double com[2][3], const double jerk[2]) {
     }
 }
 
-void sw_support_initial(sw_support *s, double x, double y) {
-    s->stance[0] = x;
-    s->stance[1] = y - SW_HALF_WIDTH;
-    s->previous[0] = x;
-    s->previous[1] = y + SW_HALF_WIDTH;
-    s->stance[2] = s->previous[2] = 0.0;
+void sw_support_heading(sw_support *s, double x, double y, double yaw) {
+    double c = cos(yaw), sn = sin(yaw);
+    if (yaw == 0.0) { /* initial_support: exactly the axis-aligned feet */
+        c = 1.0;
+        sn = 0.0;
+    }
+    s->stance[0] = x + sn * SW_HALF_WIDTH;
+    s->stance[1] = y - c * SW_HALF_WIDTH;
+    s->previous[0] = x - sn * SW_HALF_WIDTH;
+    s->previous[1] = y + c * SW_HALF_WIDTH;
+    s->stance[2] = s->previous[2] = yaw;
     s->side = 0;
     s->phase = 0;
 }
+
+void sw_support_initial(sw_support *s, double x, double y) { sw_support_heading(s, x, y, 0.0); }
 
 const char *sw_status_string(int code) {
     switch (code) {
@@ -383,7 +1097,10 @@ const char *sw_status_string(int code) {
     case SW_E_MU: return "friction mu <= 0";
     case SW_E_PHASE: return "support phase outside [0, SW_STEP_SAMPLES)";
     case SW_E_SIDE: return "support side neither 0 (right) nor 1 (left)";
-    case SW_E_TURNING: return "a foot yaw or a yaw rate: turning is not exported";
+    case SW_E_TURNING: return "a foot yaw or a yaw rate: adaptive step timing plans axis-aligned feet";
+    case SW_E_PLAN: return "a footstep plan the reach rules forbid";
+    case SW_E_NOPLAN: return "this export follows no footstep plan (export a scenario with one)";
+    case SW_E_MEMORY: return "out of memory";
     default: return "unknown status";
     }
 }
