@@ -74,7 +74,7 @@ def test_tables_are_the_controllers_prepared_qps():
     for phase in (0, 3):
         for s, side in enumerate((Side.RIGHT, Side.LEFT)):
             key = tables.keys[tables.command[phase, s]]
-            oqp = mpc._oriented_get((phase, int(side), None, False)).qp
+            oqp = mpc.horizon_keys.command(phase, int(side)).oriented()
             assert np.array_equal(key.S, oqp.S) and np.array_equal(key.P, oqp.P)
             assert np.array_equal(key.H, oqp.H) and np.array_equal(key.Q, oqp.Q)
             assert np.array_equal(Sparse.of(key.P).dense(), key.P)

@@ -162,7 +162,7 @@ def test_a_failed_softened_solve_is_retried_before_the_last_resort(monkeypatch):
     monkeypatch.setattr(solvers, "get", lambda name=solvers.DEFAULT: backend)
     spy = soften_module.soften
     monkeypatch.setattr(
-        "slipwalk.mpc.controller.soften", lambda qp, p: penalties.append(p) or spy(qp, p)
+        "slipwalk.mpc.solve.soften", lambda qp, p: penalties.append(p) or spy(qp, p)
     )
     mpc = WalkingMPC(MPCParams())  # velocity tracking alone: the nearly-LP penalty
     plan = mpc.plan(np.zeros((2, 3)), _support(), (0.3, 0.0), 0.5)

@@ -29,8 +29,8 @@ from ..mpc.controller import VERIFY_TOL
 from ..mpc.fallback import stop_in_place
 from ..mpc.footplan import variant
 from ..mpc.gait import Side
-from ..mpc.orientation import EXTRA_YAWS, YawWeights, yaw_weights
-from ..mpc.oriented import SAME_ANGLE, OrientedContext, OrientedQP, theta_size
+from ..mpc.orientation import EXTRA_YAWS, YawWeights
+from ..mpc.oriented import SAME_ANGLE, OrientedQP, theta_size
 from ..mpc.soften import SLACK_REGULARISER, SOFT_BLOCKS, attempts, penalty_for
 from ..mpc.terms import Context
 from ..mpc.timing import FLOOR, RISE, CostConstant, StepClock, Timing
@@ -279,10 +279,10 @@ class Tables:
         straight = params.velocity_tracking == "sample" and params.step_timing == "fixed"
         for phase in range(S):
             for s, side in enumerate(SIDES):
-                entry = mpc._oriented_get((phase, int(side), None, False))
-                stop = _stop(mpc.context(phase, side), p) if straight else None
+                entry = mpc.horizon_keys.command(phase, int(side))
+                stop = _stop(entry.ctx, p) if straight else None
                 command[phase, s] = len(keys)
-                keys.append(key_of(entry.qp, entry.ctx.yaw, S - phase,
+                keys.append(key_of(entry.oriented(), entry.octx.yaw, S - phase,
                                    f"phase {phase}, {side.label}", stop))  # fmt: skip
         plan = None
         if plans:
@@ -293,10 +293,10 @@ class Tables:
                     for left in [None, *range(0, min(last, m + 1) + 1)]:
                         if variant(g, phase, left) != left:
                             continue
-                        entry = mpc._oriented_get((phase, int(side), left, True))
+                        entry = mpc.horizon_keys.plan(phase, int(side), left)
                         plan[phase, s, 0 if left is None else left + 1] = len(keys)
                         what = "beyond the horizon" if left is None else f"{left} left"
-                        keys.append(key_of(entry.qp, entry.ctx.yaw, S - phase,
+                        keys.append(key_of(entry.oriented(), entry.octx.yaw, S - phase,
                                            f"phase {phase}, {side.label}, plan {what}"))  # fmt: skip
         timed, clock = None, None
         if params.step_timing == "adaptive":
@@ -305,15 +305,14 @@ class Tables:
             for t, timing in enumerate(clock.timings):
                 for s, side in enumerate(SIDES):
                     at = mpc.timed(timing, int(side))
-                    if isinstance(at.key[0], int):  # the phase's own QP and workspace
+                    if len(at.key) == 2:  # the phase's own QP and workspace
                         phase = at.key[0]
                         timed[t, s] = command[phase, s]
                         k0 = keys[command[phase, s]]
                         keys[command[phase, s]] = _with(k0, at.constant, _stop(at.ctx, p))
                         continue
-                    octx = _timed_context(params, at.ctx)
                     timed[t, s] = len(keys)
-                    keys.append(key_of(OrientedQP.probe(octx), None, timing[1],
+                    keys.append(key_of(at.oriented(), None, timing[1],
                                        f"timing {timing}, {side.label}", _stop(at.ctx, p),
                                        at.constant))  # fmt: skip
         shapes = {(k.H.shape, k.P.shape) for k in keys}
@@ -339,23 +338,11 @@ class Tables:
         }  # fmt: skip
 
 
-def _with(key: Key, constant: CostConstant, stop: tuple[np.ndarray, np.ndarray]) -> Key:
+def _with(key: Key, constant: CostConstant | None, stop: tuple[np.ndarray, np.ndarray]) -> Key:
     """``key`` with a step timing's cost constant (a nominal timing is its phase's key)."""
     from dataclasses import replace
 
     return replace(key, constant=constant, F=stop[0], f0=stop[1])
-
-
-def _timed_context(params: MPCParams, ctx: Context) -> OrientedContext:
-    """The oriented context of a step timing's layout, zero yaws (adaptive timing plans the
-    axis-aligned MPC only): the terminal support is the last sample's foot."""
-    g, lay = params.gait, ctx.layout
-    m = g.footsteps
-    terminal = np.zeros(m + 2)
-    terminal[int(lay.step[-1]) + 1] = 1.0
-    yaw = yaw_weights(g, ctx.phase, lay, terminal, params.cone.facets)
-    half = params.robot.half_foot
-    return OrientedContext(ctx, terminal, yaw, None, np.zeros(m, dtype=bool), half, False)
 
 
 __all__ = ["EXTRA_YAWS", "Clock", "Key", "Sparse", "Tables", "check_exportable", "key_of"]

@@ -1,45 +1,43 @@
 """The walking MPC: measured state + support + command + friction -> verified Plan.
 
-Per (phase, side) the QP is precomputed in parametric form
-([`qp.ParametricQP`][slipwalk.mpc.qp.ParametricQP]); H and A depend on the phase only; one solver
-workspace per (phase, side) keeps its factorisation and warm start across steps. A tick builds
-``theta``, one matrix-vector product (gradient and bounds), one solve and a residual check.
-
-A tick whose feet have yaws, whose command turns, that follows a footstep plan or tracks
-the velocity per stride goes the oriented way ([`slipwalk.mpc.turning`][slipwalk.mpc.turning]): the
-yaws are decided first, then the rows of A are turned into the feet's frames (H stays constant, so
-the solver refreshes its factor of A only, and only when the angles changed).
+One per-tick path, a module per stage, entered once each and in order:
+[`horizon`][slipwalk.mpc.horizon] (the layout of the horizon: the tick's key and what it
+keeps), [`friction`][slipwalk.mpc.friction] (the friction under it),
+[`rows`][slipwalk.mpc.rows] (the yaws, and the rows turned into the feet's frames),
+[`problem`][slipwalk.mpc.problem] (the QP from the tick's parameters),
+[`solve`][slipwalk.mpc.solve] (the solve and its verification) and
+[`plan`][slipwalk.mpc.plan] (the plan, in the world). Walking straight is the turning walk
+with zero yaws: its rows are the key's own and its parameters the compact ``[com, stance,
+previous, command, mu]``, so it costs one matrix-vector product, one solve and a residual
+check, as does a steady turn once its rows repeat.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Callable, Iterable
-from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import solvers
-from ..errors import ParameterError, SolveError
+from ..errors import ParameterError
 from ..params import MPCParams
-from ..solvers.base import QPSolution
-from . import footplan
+from . import footplan, problem, rows
 from .fallback import stop_in_place, unconstrained
+from .friction import Floor
 from .gait import Side, SupportState
-from .oriented import OrientedContext, OrientedQP, TurnedMap
-from .plan import Plan, Violation
-from .qp import QP, ParametricQP
-from .soften import attempts, penalty_for, soften
+from .horizon import Entry, Horizon
+from .orientation import EXTRA_YAWS
+from .plan import Plan
+from .qp import ParametricQP
+from .solve import VERIFY_TOL, Solver
 from .terms import Context
-from .timing import CostConstant
 from .tracking import StrideMemory
-from .turning import PlanMemo, Tick, TurnMemo, prepare
 
 _SCALARS = (float, int, np.float64)
-VERIFY_TOL = 1e-6  # [m], [m/s^2]: constraint residual accepted from a solver
 COMMAND_FORMS = "a finite (vx, vy) [m/s] or (vx, vy, wz) [m/s, m/s, rad/s]"  # plan()'s command
+__all__ = ["COMMAND_FORMS", "VERIFY_TOL", "WalkingMPC", "as_com"]
 
 
 def _floats(name: str, value: object, allowed: str) -> np.ndarray:
@@ -48,30 +46,6 @@ def _floats(name: str, value: object, allowed: str) -> np.ndarray:
         return np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
         raise ParameterError(name, value, allowed) from exc
-
-
-class _Timed:
-    """What a landing time keeps (`WalkingMPC.solve_timed`): its context,
-    parametric QP, cost constant and the key of its workspace; a nominal layout is its
-    phase's (the same QP and workspace)."""
-
-    __slots__ = ("ctx", "qp", "constant", "key")
-
-    def __init__(self, ctx: Context, qp: ParametricQP, constant: CostConstant, key) -> None:
-        self.ctx, self.qp, self.constant, self.key = ctx, qp, constant, key
-
-
-class _Oriented:
-    """What the oriented path keeps per key: context, parametric QP, the rows of the key's
-    last tick and the solver workspace set up with them."""
-
-    __slots__ = ("ctx", "qp", "last", "workspace", "memo")
-
-    def __init__(self, ctx: OrientedContext, qp: OrientedQP) -> None:
-        self.ctx, self.qp = ctx, qp
-        self.last: TurnedMap | None = None
-        self.workspace: solvers.Workspace | None = None
-        self.memo: TurnMemo | PlanMemo | None = None  # see turning.prepare
 
 
 def as_com(com: object) -> np.ndarray:
@@ -110,60 +84,51 @@ class WalkingMPC:
         if on_infeasible not in ("soften", "raise"):
             raise ParameterError("on_infeasible", on_infeasible, "'soften' or 'raise'")
         self.on_infeasible = on_infeasible
-        self.backend = solvers.get(solver)
-        self._qps: dict[tuple[int, int], ParametricQP] = {}
-        self._contexts: dict[tuple[int, int], Context] = {}
-        # One workspace per (phase, side), not per phase: H and A do not depend on the
-        # side, but the active set does (lateral rows mirror), so the warm start from
-        # the same phase two steps back is the one that matches.
-        self._workspaces: dict[tuple, solvers.Workspace] = {}
-        self._step_samples = self.params.gait.step_samples
-        self._writable: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # id(A) -> (H, A)
-        self._oriented: dict[tuple, _Oriented] = {}
-        self._timed: dict[tuple[int, int, int, int, int], _Timed] = {}
-        self._sample_tracking = self.params.velocity_tracking == "sample"
-        self._stride = None if self._sample_tracking else StrideMemory(self.params.gait)
-        # plan()'s axis-aligned path; adaptive step timing is refused on the other one
-        self._planar = self._sample_tracking and self.params.step_timing == "fixed"
+        # One key per (phase, side), not per phase: H and A do not depend on the side, but
+        # the active set does (lateral rows mirror), so the warm start from the same phase
+        # two steps back is the one that matches.
+        self.horizon_keys = Horizon(self.params)
+        self.solver = Solver(self.params, solver, on_infeasible)
+        self.backend = self.solver.backend
+        p = self.params
+        self._step_samples = p.gait.step_samples
+        self._sample_tracking = p.velocity_tracking == "sample"
+        self._stride = None if self._sample_tracking else StrideMemory(p.gait)
+        self._world = p.cone.orientation == "world"
+        self._half = p.robot.half_foot
+        self._half.setflags(write=False)
+        self._step_duration = p.gait.step_duration
+        self._frame: problem.PlanFrame | None = None  # the last plan tick's window
+        self._R: tuple[float, np.ndarray | None] = (0.0, None)  # the last stance yaw's rotation
 
     @property
     def horizon(self) -> int:
         return self.params.gait.horizon
 
     def context(self, phase: int, side: int) -> Context:
-        key = (phase, int(side))  # int keys: an IntEnum hashes through Python code
-        if key not in self._contexts:
-            self._contexts[key] = Context.create(self.params, phase, Side(side))
-        return self._contexts[key]
+        """The (phase, side) context: prediction matrices, support layout."""
+        return self.horizon_keys.command(phase, int(side)).ctx
 
     def parametric(self, phase: int, side: int) -> ParametricQP:
-        """The precomputed QP of ``phase`` [samples] with stance ``side``."""
-        key = (phase, int(side))
-        if key not in self._qps:
-            pqp = ParametricQP.probe(self.context(phase, side))
-            twin = self._qps.get((phase, -int(side)))
-            # H and A do not depend on the side: both sides share one copy (half the
-            # memory, which is what long horizons at fine sample times run out of)
-            if twin is not None and np.array_equal(twin.H, pqp.H) and np.array_equal(twin.A, pqp.A):
-                pqp = dataclasses.replace(pqp, H=twin.H, A=twin.A)
-            self._qps[key] = pqp
-        return self._qps[key]
+        """The prepared QP of ``phase`` [samples] with stance ``side`` at zero yaws, a map of
+        the compact parameters (see [`theta`][slipwalk.mpc.controller.WalkingMPC.theta])."""
+        return self.horizon_keys.zero(phase, int(side))
 
     def prepare(self) -> WalkingMPC:
         """Build every phase's QP data and workspace now rather than on first use."""
         for phase in range(self.params.gait.step_samples):
             for side in Side:
-                self._workspace((phase, int(side)), self.parametric(phase, side))
+                entry = self.horizon_keys.command(phase, int(side))
+                zero = self.horizon_keys.zero(phase, int(side))
+                self.solver.workspace(entry, zero.qp(np.zeros(12 + self.horizon)))
         return self
 
     def reset(self) -> WalkingMPC:
         """Forget the solvers' warm starts and the stride memory of
         [`plan`][slipwalk.mpc.controller.WalkingMPC.plan] (keeps the precomputed QP data), so that
         the next run does not depend on what this controller solved before."""
-        self._workspaces.clear()
-        self._writable.clear()
-        for entry in self._oriented.values():
-            entry.last = entry.workspace = entry.memo = None
+        self.horizon_keys.reset()
+        self.solver.reset()
         return self.new_walk()
 
     def new_walk(self) -> WalkingMPC:
@@ -173,20 +138,6 @@ class WalkingMPC:
         if self._stride is not None:
             self._stride = StrideMemory(self.params.gait)
         return self
-
-    def _workspace(self, key: tuple, pqp: ParametricQP) -> solvers.Workspace:
-        ws = self._workspaces.get(key)
-        if ws is None:
-            # one writable copy of (H, A) per phase, shared by both sides' workspaces
-            # (DAQP reads them in place and never writes them)
-            copies = self._writable.get(id(pqp.A))
-            if copies is None:
-                copies = self._writable[id(pqp.A)] = (
-                    np.array(pqp.H, dtype=float, order="C"),
-                    np.array(pqp.A, dtype=float, order="C"),
-                )
-            ws = self._workspaces[key] = self.backend.workspace(*copies)
-        return ws
 
     def theta(
         self, com: ArrayLike, support: SupportState, command: ArrayLike, mu: float | ArrayLike
@@ -287,24 +238,33 @@ class WalkingMPC:
                 timing is chosen across ticks, plan with [`Walker`][slipwalk.scenario.closed_loop.Walker]).
             SolveError: with ``on_infeasible="raise"``, instead of degrading.
         """
-        if footsteps is None and self._planar and not getattr(support, "turned", False):
+        if footsteps is None and self._sample_tracking and not getattr(support, "turned", False):
             if type(command) is tuple and len(command) == 3 and command[2] == 0:
                 command = command[:2]
             elif type(command) is np.ndarray and command.shape == (3,) and command[2] == 0:
                 command = command[:2]
             if not (hasattr(command, "__len__") and len(command) == 3):  # type: ignore[arg-type]
+                self._fixed_timing()
                 try:
                     theta = self.theta(com, support, command, mu)
                 except ParameterError as exc:
                     if exc.field != "command":
                         raise
                     raise ParameterError("command", command, COMMAND_FORMS) from None
-                return self._solve(theta, support.phase, int(support.side))
-        return self._plan_oriented(com, support, command, mu, footsteps)
+                return self._straight(theta, support.phase, int(support.side))
+        self._fixed_timing()
+        c = _floats("command", command, COMMAND_FORMS)
+        if c.shape not in ((2,), (3,)) or not np.all(np.isfinite(c)):
+            raise ParameterError("command", command, COMMAND_FORMS)
+        theta = self.theta(com, support, c[:2], mu)
+        steps = None if footsteps is None else self._check_footsteps(footsteps, support)
+        wz = float(c[2]) if c.shape == (3,) else 0.0
+        return self.tick(
+            theta, (support.previous_yaw, support.stance_yaw), support.phase,
+            int(support.side), wz, steps, self._stride,
+        )  # fmt: skip
 
-    def _plan_oriented(self, com, support, command, mu, footsteps) -> Plan:
-        """[`plan`][slipwalk.mpc.controller.WalkingMPC.plan] the oriented way: inputs validated, the
-        tick prepared and solved."""
+    def _fixed_timing(self) -> None:
         if self.params.step_timing != "fixed":
             raise ParameterError(
                 "mpc.step_timing", self.params.step_timing,
@@ -312,21 +272,6 @@ class WalkingMPC:
                 "ticks, so plan it with slipwalk.scenario.Walker (or solve_timed and a "
                 "timing.StepClock), which keeps the step's clock",
             )  # fmt: skip
-        c = _floats("command", command, COMMAND_FORMS)
-        if c.shape not in ((2,), (3,)) or not np.all(np.isfinite(c)):
-            raise ParameterError("command", command, COMMAND_FORMS)
-        theta = self.theta(com, support, c[:2], mu)
-        steps = None if footsteps is None else self._check_footsteps(footsteps, support)
-        wz = float(c[2]) if c.shape == (3,) else 0.0
-        tick = self.prepare_tick(
-            theta[:6].reshape(2, 3), theta[6:8], theta[8:10],
-            (support.previous_yaw, support.stance_yaw), support.phase, int(support.side),
-            (float(c[0]), float(c[1]), wz), theta[12:], steps, self._stride,
-        )  # fmt: skip
-        plan = self.solve_tick(tick)
-        if self._stride is not None:
-            self._stride.executed(tick.displacement, tick.heading_velocity)
-        return plan
 
     def _check_footsteps(self, footsteps: ArrayLike, support: SupportState) -> np.ndarray:
         """The plan as a (k, 3) float array, or the ParameterError naming the bad step."""
@@ -345,120 +290,155 @@ class WalkingMPC:
         )  # fmt: skip
         return f
 
-    def prepare_tick(
+    def tick(
         self,
-        com: np.ndarray,
-        stance: np.ndarray,
-        previous: np.ndarray,
+        base: np.ndarray,
         yaws: tuple[float, float],
         phase: int,
         side: int,
-        command: tuple[float, float, float],
-        mu: np.ndarray,
-        steps: np.ndarray | None,
-        memory: StrideMemory | None,
-    ) -> Tick:
-        """The oriented tick of already validated inputs
-        ([`turning.prepare`][slipwalk.mpc.turning.prepare]); the closed loop's entry point, with its
-        own stride ``memory``."""
-        return prepare(
-            self.params, com, stance, previous, yaws, phase, side, command, mu, steps,
-            memory, self._oriented_get,
-        )  # fmt: skip
+        wz: float = 0.0,
+        steps: np.ndarray | None = None,
+        memory: StrideMemory | None = None,
+        floor: Floor | None = None,
+    ) -> Plan:
+        """One tick on already validated inputs, through the stages in order (the closed
+        loop's entry point, with its own stride ``memory`` and ``floor``).
 
-    def _oriented_get(self, key: tuple) -> _Oriented:
-        return self._oriented.get(key) or self._oriented_entry(key)
-
-    def _oriented_entry(self, key: tuple) -> _Oriented:
-        phase, side, left, planned = key
-        octx = OrientedContext.create(self.params, phase, side, left, planned)
-        entry = self._oriented[key] = _Oriented(octx, OrientedQP.probe(octx))
-        return entry
-
-    def solve_tick(self, tick: Tick) -> Plan:
-        """Solve a prepared oriented tick; the plan is in the world frame, its ``qp`` in
-        the stance foot's."""
-        key = tick.key
-        entry = self._oriented.get(key) or self._oriented_entry(key)
-        qp, rows = entry.qp.qp(tick.theta, tick.orientation, entry.last)
-        new_rows = rows is not entry.last
-        entry.last = rows
-        ws = entry.workspace
-        if ws is None:
-            ws = entry.workspace = self.backend.workspace(qp.H, np.array(qp.A))
-        sol = ws.solve(qp.g, qp.lb, qp.ub, qp.A if new_rows else None)
-        problem = self._problem(qp, sol)
-        violations: tuple[Violation, ...] = ()
-        if problem is None:
-            x, status, time, iterations = (
-                cast(np.ndarray, sol.x),
-                sol.status,
-                sol.solve_time,
-                sol.iterations,
-            )
+        base: (12 + N,) ``[com (6), stance (2), previous (2), command (vx, vy), mu (N)]``
+        in the world (the command in the heading frame, the friction told at each sample:
+        a ``floor`` reads its patches under the feet instead), kept by the plan (not
+        copied); yaws: (previous, stance) [rad]; phase [samples]; side +1 left, -1 right;
+        wz [rad/s] the commanded yaw rate; steps: (k, 3) a footstep plan's next footsteps
+        (x, y, yaw), None without one (with one, the command is not used).
+        """
+        if steps is None and memory is None and wz == 0.0 and yaws[0] == 0.0 and yaws[1] == 0.0:
+            return self._straight(base, phase, side, floor)
+        H = self.horizon_keys
+        g = self.params.gait
+        # 1. the layout of the horizon
+        frame = None
+        if steps is not None:
+            base[10:12] = 0.0
+            frame = self._plan_frame(base, yaws, steps)
+            entry = H.plan(phase, side, frame.win.steps_left)
         else:
-            phase, side = key[0], key[1]
-            where = f"phase {phase}, stance {Side(side).label}"
-            if self.on_infeasible == "raise":
-                raise SolveError(f"{problem} ({where})", sol.status, qp, sol, _worst(qp, sol))
-            x, status, sol, time, violations = self._softened(
-                qp, sol, lambda: unconstrained(qp.H, qp.g)
+            entry = H._entries.get((phase, side)) or H.command(phase, side)
+        # 2. the friction under it
+        if floor is not None:
+            base[12:] = floor.assumed(
+                entry.ctx.layout, base[6:8], base[8:10], base[12:], phase == 0
             )
-            iterations = sol.iterations
-        fixed = entry.qp.fixed
-        if fixed is not None:
-            x = fixed.expand(x, tick.theta, entry.qp.n)
-        return Plan(
-            tick.to_world(x), tick.base, entry.ctx.ctx, status, self.backend.name, time,
-            iterations, violations, qp, sol, tick.orientation, tick.wz,
+        # 3. the rows
+        if frame is not None:
+            o = rows.of_plan(entry, frame.win.yaws, self._half, self._world)
+            memo = None
+        else:
+            b, x = g.max_step_yaw, wz * self._step_duration
+            d = b if x > b else (-b if x < -b else x)  # orientation.step_turn
+            memo = rows.of_command(entry, yaws[0], yaws[1], d, self._half, self._world)
+            o = memo.orientation
+        t, new_rows = rows.turned(entry, o)
+        # 4. the QP
+        if frame is not None:
+            tq = problem.plan(entry, o, t, base, frame, phase, memory, g.sample_time,
+                              g.step_samples)  # fmt: skip
+        else:
+            assert memo is not None
+            R = self._R[1] if o.frame == self._R[0] else self._rotation(o.frame)
+            tq = problem.command(entry, memo, t, base, R, memory, g.sample_time)
+        # 5. the solve and its verification
+        oqp = entry.oriented()
+        fixed = oqp.fixed
+
+        def world(x: np.ndarray) -> np.ndarray:
+            return tq.to_world(x if fixed is None else fixed.expand(x, tq.theta, oqp.n))
+
+        last_resort = lambda: unconstrained(tq.qp.H, tq.qp.g)  # noqa: E731
+        if floor is None:
+            out = self.solver.verified(entry, tq.qp, new_rows, last_resort)
+        else:
+            idx = entry.ctx.foot_index
+            out, used, actual = self.solver.on_floor(
+                entry, tq, floor, base[12:].copy(), new_rows, last_resort,
+                lambda x: world(x)[idx],
+            )  # fmt: skip
+        # 6. the plan
+        plan = Plan(
+            world(out.x), base, entry.ctx, out.status, self.backend.name, out.time,
+            out.iterations, out.violations, tq.qp, out.solution, o, wz,
         )  # fmt: skip
+        if floor is not None:
+            plan = floor.settle(plan, used, actual)
+        if memory is not None:
+            memory.executed(tq.displacement, tq.heading_velocity)
+        return plan
+
+    def _rotation(self, frame: float) -> np.ndarray | None:
+        """world -> the stance frame at yaw ``frame`` (kept: every tick of a step has it)."""
+        R = problem.rotation(frame)
+        self._R = (frame, R)
+        return R
+
+    def _plan_frame(self, base: np.ndarray, yaws: tuple[float, float], steps: np.ndarray):
+        """The plan's window seen from the stance foot (the same every tick of a step: kept
+        while the plan and the feet are)."""
+        key = (steps.tobytes(), *base[6:10], *yaws)  # the plan's content, not its identity
+        last = self._frame
+        if last is not None and last.key == key:
+            return last
+        g = self.params.gait
+        win = footplan.window(
+            (base[8], base[9], yaws[0]), (base[6], base[7], yaws[1]), steps,
+            g.footsteps + 2 + EXTRA_YAWS,
+        )  # fmt: skip
+        R = problem.rotation(float(win.yaws[1]))
+        self._frame = frame = problem.PlanFrame(key, win, R, g.footsteps)
+        return frame
+
+    def _straight(
+        self, base: np.ndarray, phase: int, side: int, floor: Floor | None = None
+    ) -> Plan:
+        """[`tick`][slipwalk.mpc.controller.WalkingMPC.tick] of feet with zero yaws and a
+        per-sample reference, on its compact parameters ``base`` (12 + N,), which the plan
+        keeps (not copied): the key's own rows, nothing turned."""
+        entry = self.horizon_keys._entries.get((phase, side)) or self.horizon_keys.command(
+            phase, side
+        )
+        if floor is not None:
+            base[12:] = floor.assumed(
+                entry.ctx.layout, base[6:8], base[8:10], base[12:], phase == 0
+            )
+        new_rows = rows.zero(entry)
+        tq = problem.zero(entry, base)
+
+        def last_resort() -> np.ndarray:
+            return stop_in_place(entry.ctx, base)
+
+        if floor is None:
+            out = self.solver.verified(entry, tq.qp, new_rows, last_resort)
+        else:
+            idx = entry.ctx.foot_index
+            out, used, actual = self.solver.on_floor(
+                entry, tq, floor, base[12:].copy(), new_rows, last_resort, lambda x: x[idx]
+            )
+        plan = Plan(
+            out.x, base, entry.ctx, out.status, self.backend.name, out.time, out.iterations,
+            out.violations, tq.qp, out.solution,
+        )  # fmt: skip
+        return plan if floor is None else floor.settle(plan, used, actual)
 
     def solve(self, theta: np.ndarray, phase: int, side: int) -> Plan:
-        """[`plan`][slipwalk.mpc.controller.WalkingMPC.plan] on an already validated ``theta`` (12 +
-        N,), which the plan keeps a copy of; ``side`` a [`Side`][slipwalk.mpc.gait.Side] or its
-        value (+1 left, -1 right; plain ints are the faster dictionary keys)."""
-        return self._solve(theta.copy(), phase, side)
+        """[`plan`][slipwalk.mpc.controller.WalkingMPC.plan] of feet with zero yaws on an already
+        validated ``theta`` (12 + N,), which the plan keeps a copy of; ``side`` a
+        [`Side`][slipwalk.mpc.gait.Side] or its value (+1 left, -1 right)."""
+        return self._straight(theta.copy(), phase, int(side))
 
-    def _solve(self, theta: np.ndarray, phase: int, side: int) -> Plan:
-        """[`solve`][slipwalk.mpc.controller.WalkingMPC.solve] on a ``theta`` the plan may keep as
-        it is (not copied)."""
-        key = (phase, side)
-        pqp = self._qps.get(key) or self.parametric(phase, side)
-        ws = self._workspaces.get(key) or self._workspace(key, pqp)
-        qp = pqp.qp(theta)
-        sol = ws.solve(qp.g, qp.lb, qp.ub)
-        problem = self._problem(qp, sol)
-        if problem is None:
-            return Plan(
-                cast(np.ndarray, sol.x), theta, self._contexts[key], sol.status, self.backend.name,
-                sol.solve_time, sol.iterations, (), qp, sol,
-            )  # fmt: skip
-        if self.on_infeasible == "raise":
-            where = f"phase {phase}, stance {Side(side).label}"
-            raise SolveError(f"{problem} ({where})", sol.status, qp, sol, _worst(qp, sol))
-        return self._soften(qp, sol, theta, self._contexts[key])
-
-    def timed(self, timing: tuple[int, int, int, int], side: int) -> _Timed:
-        """The QP of an adapted step ``timing = (left, remaining, next_double,
-        next_single)`` [samples] (see [`Context`][slipwalk.mpc.terms.Context]), stance ``side``: a layout of the fixed
-        timing is its phase's (same QP, same workspace and warm start); any other one is
-        built on first use and kept ([`reset`][slipwalk.mpc.controller.WalkingMPC.reset] keeps it too)."""
-        key = (*timing, side)
-        entry = self._timed.get(key)
-        if entry is not None:
-            return entry
-        g = self.params.gait
-        left, remaining, next_double, next_single = timing
-        p = self._step_samples - remaining
-        nominal_next = next_double == g.ds_samples and next_single == g.ss_samples
-        where: tuple
-        if nominal_next and p >= 0 and max(g.ds_samples - p, 0) == left:
-            ctx, pqp, where = self.context(p, side), self.parametric(p, side), (p, side)
-        else:
-            ctx = Context.create(self.params, g.ds_samples - left, Side(side), timing)
-            pqp, where = ParametricQP.probe(ctx), (timing, side)
-        entry = self._timed[key] = _Timed(ctx, pqp, CostConstant.probe(ctx), where)
-        return entry
+    def timed(self, timing: tuple[int, int, int, int], side: int) -> Entry:
+        """The key of an adapted step ``timing = (left, remaining, next_double,
+        next_single)`` [samples] (see [`Context`][slipwalk.mpc.terms.Context]), stance
+        ``side``: a layout of the fixed timing is its phase's (same QP, same workspace and
+        warm start); any other one is built on first use and kept."""
+        return self.horizon_keys.timed(timing, int(side))
 
     def solve_timed(
         self,
@@ -467,105 +447,34 @@ class WalkingMPC:
         timings: Iterable[tuple[int, int, int, int]],
         more: Callable[[float | None], bool] | None = None,
     ) -> Plan:
-        """[`solve`][slipwalk.mpc.controller.WalkingMPC.solve] for the adapted steps ``timings`` (the planned one first; any
-        iterable, taken lazily: [`StepClock.candidates`][slipwalk.mpc.timing.StepClock.candidates]): the verified plan of least cost ``J`` (the QP's
-        objective plus [`CostConstant`][slipwalk.mpc.timing.CostConstant]), its timing in [`Plan.timing`][slipwalk.mpc.plan.Plan.timing]
-        and ``J`` in `Plan.cost`. ``more(J)`` (J of the first, None if it has no
-        optimum) says whether the others are solved too (None: always). If no candidate
-        has a verified optimum, the first one is softened as [`solve`][slipwalk.mpc.controller.WalkingMPC.solve] does.
-        ``theta`` is kept by the plan (not copied)."""
-        found: list[tuple[float, int, _Timed, QP, QPSolution]] = []
-        first = None
-        spent = 0.0
-        for timing in timings:
-            entry = self._timed.get((*timing, side)) or self.timed(timing, side)
-            pqp = entry.qp
-            ws = self._workspaces.get(entry.key) or self._workspace(entry.key, pqp)
-            qp = pqp.qp(theta)
-            sol = ws.solve(qp.g, qp.lb, qp.ub)
-            spent += sol.solve_time
-            cost = None
-            if sol.optimal and sol.x is not None:
-                cost = sol.objective
-                if cost is None:
-                    x = sol.x
-                    cost = 0.5 * float(x @ (pqp.H @ x)) + float(qp.g @ x)
-                cost += entry.constant.value(theta)
-                if math.isfinite(cost):
-                    found.append((cost, len(found), entry, qp, sol))
-            if first is None:
-                first = (entry, qp, sol, timing)
-                if more is not None and not more(cost):
-                    break
-        for cost, _, entry, qp, sol in sorted(found, key=lambda f: f[:2]):
-            if self._problem(qp, sol) is None:
-                return Plan(
-                    cast(np.ndarray, sol.x), theta, entry.ctx, sol.status, self.backend.name,
-                    spent, sol.iterations, (), qp, sol, cost=cost,
-                )  # fmt: skip
-        if first is None:
-            raise ParameterError("timings", timings, "at least one step timing (timing.StepClock)")
-        entry, qp, sol, timing = first
-        if self.on_infeasible == "raise":
-            problem = self._problem(qp, sol) or "no candidate step timing verified"
-            where = f"timing {timing}, stance {Side(side).label}"
-            raise SolveError(f"{problem} ({where})", sol.status, qp, sol, _worst(qp, sol))
-        plan = self._soften(qp, sol, theta, entry.ctx)
-        plan.solve_time += spent - sol.solve_time
-        return plan
+        """[`solve`][slipwalk.mpc.controller.WalkingMPC.solve] for the adapted steps ``timings``
+        (the planned one first; any iterable, taken lazily:
+        [`StepClock.candidates`][slipwalk.mpc.timing.StepClock.candidates]): the verified plan of
+        least cost ``J`` (the QP's objective plus
+        [`CostConstant`][slipwalk.mpc.timing.CostConstant]), its timing in
+        [`Plan.timing`][slipwalk.mpc.plan.Plan.timing] and ``J`` in `Plan.cost`. ``more(J)`` (J
+        of the first, None if it has no optimum) says whether the others are solved too (None:
+        always). If no candidate has a verified optimum, the first one is softened as
+        [`solve`][slipwalk.mpc.controller.WalkingMPC.solve] does. ``theta`` is kept by the plan
+        (not copied)."""
+        H = self.horizon_keys
+        side = int(side)
 
-    def _problem(self, qp: QP, sol: QPSolution) -> str | None:
-        """Why ``sol`` is not a verified optimum of ``qp``, or None if it is."""
-        name = self.backend.name
-        if not sol.optimal or sol.x is None:
-            return f"{name} returned status {sol.status!r}"
-        # A NaN or inf anywhere in x reaches some row (every variable is in one), and
-        # makes the worst excess NaN or inf, which fails the comparison.
-        worst = np.maximum.reduce(qp.excess(sol.x))
-        if not worst <= VERIFY_TOL:
-            if not np.all(np.isfinite(sol.x)):
-                return f"{name} returned a non-finite solution with status {sol.status!r}"
-            block, row, amount = qp.violations(sol.x, VERIFY_TOL)[0]
-            return f"{name} said {sol.status!r} but {block}[{row}] is violated by {amount:.3g}"
-        return None
+        def candidates():
+            for timing in timings:
+                entry = H._entries.get((*timing, side)) or H.timed(timing, side)
+                rows.zero(entry)
+                yield entry, entry.zero.qp(theta)
 
-    def _soften(self, qp: QP, first: QPSolution, theta, ctx: Context) -> Plan:
-        """Re-solve with slack on the ZMP, friction and terminal rows (exact L1 penalty);
-        the last resort stops on the current feet."""
-        u, status, sol, spent, violations = self._softened(
-            qp, first, lambda: stop_in_place(ctx, theta)
-        )
+        try:
+            out, entry, qp = self.solver.timed(
+                candidates(), theta, more, lambda e: stop_in_place(e.ctx, theta)
+            )
+        except ValueError:
+            raise ParameterError(
+                "timings", timings, "at least one step timing (timing.StepClock)"
+            ) from None
         return Plan(
-            u, theta, ctx, status, self.backend.name, spent, sol.iterations, violations, qp, sol,
+            out.x, theta, entry.ctx, out.status, self.backend.name, out.time, out.iterations,
+            out.violations, qp, out.solution, cost=out.cost,
         )  # fmt: skip
-
-    def _softened(
-        self, qp: QP, first: QPSolution, last_resort: Callable[[], np.ndarray]
-    ) -> tuple[np.ndarray, str, QPSolution, float, tuple[Violation, ...]]:
-        """The softened re-solve: (u, status, its solution, the solve time of every
-        attempt, violations of the hard QP).
-
-        If the solver fails on it, once more with a tenth of the penalty (its
-        multipliers, and so its round-off, ten times smaller); if that fails too,
-        ``last_resort()`` (status ``fallback``): a plan is always returned.
-        """
-        status, penalty, spent = "recovered", penalty_for(self.params.weights), first.solve_time
-        for attempt in attempts(penalty):
-            soft = soften(qp, attempt)
-            sol = self.backend.workspace(soft.H, soft.A).solve(soft.g, soft.lb, soft.ub)
-            spent += sol.solve_time
-            if self._problem(soft, sol) is None:
-                u = cast(np.ndarray, sol.x)[: qp.H.shape[0]]
-                break
-        else:  # the last resort, always defined
-            u, status = last_resort(), "fallback"
-        violations = tuple(Violation(*v) for v in qp.violations(u, VERIFY_TOL))
-        if violations and status == "recovered":
-            status = "degraded"
-        return u, status, sol, spent, violations
-
-
-def _worst(qp: QP, sol: QPSolution) -> list[tuple[str, int, float]] | None:
-    if sol.x is None or not np.all(np.isfinite(sol.x)):
-        return None
-    return qp.violations(sol.x, VERIFY_TOL)

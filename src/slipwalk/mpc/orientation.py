@@ -182,11 +182,21 @@ class Orientation:
             `frame` at the end and in the middle of each sample.
     """
 
-    __slots__ = ("yaws", "frame", "phi", "scale", "heading_end", "heading_mid")
+    __slots__ = ("_yaws", "frame", "phi", "scale", "heading_end", "heading_mid", "_turn")
 
-    def __init__(self, yaws, frame, phi, scale, heading_end, heading_mid) -> None:
-        self.yaws, self.frame, self.phi, self.scale = yaws, frame, phi, scale
+    def __init__(self, yaws, frame, phi, scale, heading_end, heading_mid, turn=None) -> None:
+        self._yaws, self.frame, self.phi, self.scale = yaws, frame, phi, scale
         self.heading_end, self.heading_mid = heading_end, heading_mid
+        self._turn = turn  # (previous, d, m): a command's yaws, formed when first read
+
+    @property
+    def yaws(self) -> np.ndarray:
+        if self._yaws is None:
+            previous, d, m = self._turn
+            y = self.frame + d * np.arange(-1.0, m + 1)
+            y[:2] = previous, self.frame
+            self._yaws = y
+        return self._yaws
 
     @property
     def support(self) -> np.ndarray:

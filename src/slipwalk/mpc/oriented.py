@@ -12,8 +12,8 @@ with ``P = a X + b Y`` and ``Q = -b X + a Y``. ``P``, ``Q`` (and H) do not depen
 tick; ``e_P``, ``e_Q``, the gradient and the bounds are affine in the tick's parameter
 vector. So the per-tick work is one matrix-vector product (as on the straight path), the
 cosines and sines of one angle per sample, and ``A = diag(c) P + diag(s) Q``. With every
-yaw zero this is the QP of [`slipwalk.mpc.qp.build`][slipwalk.mpc.qp.build] (tested); straight
-walking keeps that path.
+yaw zero this is the QP of [`slipwalk.mpc.qp.build`][slipwalk.mpc.qp.build] (tested): the
+controller's QP of a key at zero yaws is this one's ([`horizon.zero_qp`][slipwalk.mpc.horizon.zero_qp]).
 
 Which yaw each row takes (``docs/guide/turning.md``): a ZMP row its sample's box (the foot
 it stands on, or the mean of two feet for a box between them, shrunk to fit, see
@@ -520,7 +520,7 @@ class TurnedMap:
 
     def same(self, o: Orientation) -> bool:
         """Whether ``o`` turns the rows as this map does (within `SAME_ANGLE`)."""
-        if o.phi is self.phi and o.scale is self.scale:  # a memo's (turning.prepare)
+        if o.phi is self.phi and o.scale is self.scale:  # a memo's (rows.of_command)
             return True
         if np.abs(o.phi - self.phi).max() > SAME_ANGLE:
             return False
@@ -610,22 +610,27 @@ class OrientedQP:
     ) -> tuple[QP, TurnedMap]:
         """The QP of the tick ``theta`` whose yaws are ``o`` (over the jerks alone for a
         ``fixed`` plan), and its rows; ``last``: the key's rows of its previous tick,
-        reused (and folded, the second time) if the yaws are the same."""
-        f = self.fixed
-        H, blocks = (self.H, self.blocks) if f is None else (f.H, f.blocks)
-        reuse = last is not None and last.same(o)
-        if reuse:
-            t = cast(TurnedMap, last)
+        reused (and folded, once they served `FOLD_AFTER` ticks) if the yaws are the same
+        (what [`rows.turned`][slipwalk.mpc.rows.turned] decides for a controller's key)."""
+        if last is not None and last.same(o):
+            t = last
             t.uses += 1
             if t.S is None and t.uses > FOLD_AFTER:
                 self.fold(t)
-            if t.S is not None:
-                r = t.S @ theta
-                r += cast(np.ndarray, t.s0)
-                n, k = H.shape[0], t.A.shape[0]
-                return QP(H, r[:n], t.A, r[n : n + k], r[n + k :], blocks), t
         else:
             t = self.rows(o)
+        return self.evaluate(theta, t), t
+
+    def evaluate(self, theta: np.ndarray, t: TurnedMap) -> QP:
+        """The QP of the tick ``theta`` on the rows ``t``: one product with the folded map
+        when ``t`` has one, else ``S @ theta`` turned row by row."""
+        f = self.fixed
+        H, blocks = (self.H, self.blocks) if f is None else (f.H, f.blocks)
+        if t.S is not None:
+            r = t.S @ theta
+            r += cast(np.ndarray, t.s0)
+            n, k = H.shape[0], t.A.shape[0]
+            return QP(H, r[:n], t.A, r[n : n + k], r[n + k :], blocks)
         n, k = self.n, self.P.shape[0]
         r = self.S @ theta
         r += self.s0
@@ -636,7 +641,7 @@ class OrientedQP:
             shift = t.A_feet @ v
             g = g[f.jerks] + f.H_feet @ v
             lb, ub = lb[f.rows] - shift, ub[f.rows] - shift
-        return QP(H, g, t.A, lb, ub, blocks), t
+        return QP(H, g, t.A, lb, ub, blocks)
 
 
 __all__ = [

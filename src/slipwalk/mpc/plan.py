@@ -51,8 +51,8 @@ class Plan:
             alone). solution: the backend's raw answer.
         orientation: the yaws of the tick and of each constraint row's frame, None for
             the paper's axis-aligned feet (then every yaw is 0).
-        yaw_rate: [rad/s] the commanded yaw rate ``wz`` it tracked (0 on the paper's
-            axis-aligned path).
+        yaw_rate: [rad/s] the commanded yaw rate ``wz`` it tracked (0 for the paper's
+            axis-aligned feet).
         cost: with adaptive step timing, the plan's cost ``J`` (the QP's objective and
             its constant, [`CostConstant`][slipwalk.mpc.timing.CostConstant]); None otherwise.
     """

@@ -134,12 +134,22 @@ class ParametricQP:
     @classmethod
     def probe(cls, ctx: Context) -> ParametricQP:
         """Evaluate [`build`][slipwalk.mpc.qp.build] on the batch ``[0, e_1, ..., e_p]`` in one
-        pass."""
+        pass (the plain reference; the controller's own is
+        [`horizon.zero_qp`][slipwalk.mpc.horizon.zero_qp], from the oriented terms)."""
         p = 12 + ctx.idx.N
         batch = build(ctx, Inputs.from_theta(np.hstack([np.zeros((p, 1)), np.eye(p)])))
         data = np.vstack([batch.g, batch.lb, batch.ub])  # (n + 2k, 1 + p)
+        return cls.of_data(batch.H, batch.A, data, batch.blocks)
+
+    @classmethod
+    def of_data(
+        cls, H: np.ndarray, A: np.ndarray, data: np.ndarray, blocks: tuple[RowBlock, ...]
+    ) -> ParametricQP:
+        """The map from ``data`` (n + 2k, 1 + p): ``[g; lb; ub]`` at ``theta = 0`` and at each
+        unit vector."""
         if not np.all(np.isfinite(data)):
             raise AssertionError("the parametric form needs finite bounds")
+        p = data.shape[1] - 1
         s0 = data[:, 0].copy()
         S = data[:, 1:] - s0[:, None]
         head = 12
@@ -150,10 +160,10 @@ class ParametricQP:
             head, rows, cols = p, rows[:0], cols[:0]
         S_head = np.ascontiguousarray(S[:, :head])
         vals = S[rows, head + cols]
-        arrays = (batch.H, batch.A, S, s0, S_head, rows, cols, vals)
+        arrays = (H, A, S, s0, S_head, rows, cols, vals)
         for a in arrays:
             a.setflags(write=False)
-        return cls(batch.H, batch.A, S, s0, batch.blocks, head, S_head, rows, cols, vals)
+        return cls(H, A, S, s0, blocks, head, S_head, rows, cols, vals)
 
     @property
     def n(self) -> int:

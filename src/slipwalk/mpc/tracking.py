@@ -88,13 +88,18 @@ class StrideMemory:
         self.starts: np.ndarray | None = None
         self.velocity = (0.0, 0.0)
         self._steady: dict[tuple[float, float, int], np.ndarray] = {}
+        self._reach: dict[tuple[tuple[float, float], float], tuple[float, float]] = {}
 
     def ramp(self, command: tuple[float, float], d: float, N: int) -> tuple[np.ndarray, bool]:
         """(2, N) [m/s] the heading-frame reference of each horizon sample: the command
         within the steps' reach ([`within_reach`][slipwalk.mpc.tracking.within_reach], each step
         turning by ``d`` [rad]), approached from the last reference at most at
         `STRIDE_ACCELERATION`; and whether it is that command throughout (steady)."""
-        target = within_reach(command, d, self.gait)
+        target = self._reach.get((command, d))
+        if target is None:
+            if len(self._reach) > 256:  # a command that keeps changing
+                self._reach.clear()
+            target = self._reach[(command, d)] = within_reach(command, d, self.gait)
         if target == self.velocity:
             key = (*target, N)
             steady = self._steady.get(key)
@@ -122,6 +127,26 @@ class StrideMemory:
             return self.starts[:, :N] + ahead
         # windows that start at a predicted sample (long horizons): the displacement alone
         return np.concatenate([self.starts + ahead[:, :D], ahead[:, D:] - ahead[:, : N - D]], 1)
+
+    def reference_in(
+        self, position: np.ndarray, ahead: np.ndarray, R: np.ndarray | None
+    ) -> np.ndarray:
+        """[`reference`][slipwalk.mpc.tracking.StrideMemory.reference] in another frame: ``R``
+        (2, 2) world -> that frame (None: the world), ``ahead`` (2, N) [m] the cumulative
+        reference displacements from now to the end of each sample, in that frame."""
+        D = self.stride
+        if self.starts is None:
+            self.starts = np.repeat(np.asarray(position, float)[:, None], D, axis=1)
+        self.starts[:, -1] = position
+        N = ahead.shape[1]
+        if N <= D:
+            s = self.starts[:, :N]
+            return (s if R is None else R @ s) + ahead
+        # windows that start at a predicted sample (long horizons): the displacement alone
+        out = ahead.copy()
+        out[:, :D] += self.starts if R is None else R @ self.starts
+        out[:, D:] -= ahead[:, : N - D]
+        return out
 
     def executed(self, displacement: np.ndarray, velocity: np.ndarray) -> None:
         """Record the reference displacement (2,) [m] and heading-frame velocity (2,)

@@ -23,18 +23,18 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ParameterError, SlipwalkError, SlipwalkWarning, SolveError
-from ..mpc.controller import Plan, Violation, WalkingMPC, as_com
+from ..mpc.controller import WalkingMPC, as_com
+from ..mpc.friction import Floor, FloorBelief, horizon_friction
 from ..mpc.gait import Side, SupportState, initial_support, layout
 from ..mpc.lipm import transition, zmp
 from ..mpc.orientation import nearest_yaw
+from ..mpc.plan import Plan, Violation
 from ..mpc.terms import Indexing
 from ..mpc.timing import StepClock
 from ..mpc.tracking import StrideMemory
-from ..mpc.turning import Tick
 from ..params import GRAVITY
 from . import estimated
 from .files import Scenario
-from .terrain import FloorBelief, consistent, horizon_friction
 
 # trajectory.csv, in this order; one row per executed sample, state at its end.
 COLUMNS = (
@@ -160,8 +160,10 @@ class Walker:
         keep_plans: keep every [`Plan`][slipwalk.mpc.plan.Plan] in `Run.plans`.
         support: where the feet start (None: the scenario's start).
         solver: the backend of a new controller.
-        oriented: plan every tick the oriented way (None: only when the scenario
-            turns, follows a footstep plan or tracks per stride, or a foot has a yaw).
+        oriented: log every tick's yaws and turned frames (None: only when the scenario
+            turns, follows a footstep plan or tracks per stride, or a foot has a yaw); every
+            tick is planned by the one per-tick path of
+            [`WalkingMPC.tick`][slipwalk.mpc.controller.WalkingMPC.tick] either way.
         friction: what the loop believes of the floor (a friction estimator): each
             tick's horizon friction is what it says under the feet, the scenario's
             schedule and patches its prior (None: the scenario's, as told). With
@@ -233,11 +235,13 @@ class Walker:
         self.tick_us = np.empty(K)
         self.degraded: list = []
         self.plans: list[Plan] = []
-        self.ticks: list = []  # oriented: each tick's Tick (yaws, layout, command)
+        self.ticks: list = []  # oriented: each tick's (orientation, layout, yaw rate)
         self.feet = [(0, Side(self.side).label, *self.stance, self.yaws[1], 0.0)]
-        self.guesses = np.tile(self.stance, (m, 1))  # planned footsteps, for terrain friction
+        self.floor = None  # the friction under the horizon read on a floor of patches
+        if scenario.terrain or friction is not None:
+            half = params.robot.half_foot
+            self.floor = Floor(scenario.terrain, half, friction, np.tile(self.stance, (m, 1)))
         self._plan: Plan | None = None
-        self._tick: Tick | None = None
         if self.oriented:
             self.plan_steps = (
                 np.array([(f.x, f.y, f.yaw) for f in scenario.footsteps])
@@ -247,11 +251,12 @@ class Walker:
             self.landed = 0  # footsteps of the plan that have landed
             self.memory = StrideMemory(gait) if params.velocity_tracking == "stride" else None
             self.commands = [scenario.command.full(k * T) for k in range(K)]
+            commands = np.array([c[:2] for c in self.commands]).reshape(K, 2)
         else:
             commands = np.array([scenario.command.at(k * T) for k in range(K)]).reshape(K, 2)
-            self.thetas[:, 10:12] = commands
-            for i in range(N):
-                self.thetas[:, 12 + i] = self.mu_plan[1 + i : 1 + i + K]
+        self.thetas[:, 10:12] = commands  # each tick's parameters, filled as it plans
+        for i in range(N):
+            self.thetas[:, 12 + i] = self.mu_plan[1 + i : 1 + i + K]
         A, B = transition(T)
         # one sample of both axes as one product: [s_x; s_y] <- step @ [s_x; s_y; u]
         self.step_matrix = step = np.zeros((6, 6 + n))
@@ -296,14 +301,15 @@ class Walker:
         """(3,) [m, m, rad] where the last plan puts the swing foot (x, y, yaw)."""
         u = self.current.u
         fx, fy = self.idx.foot(0).start, self.idx.foot(1).start
-        yaw = float(self._tick.orientation.yaws[2]) if self._tick is not None else 0.0
+        o = self.current.orientation
+        yaw = float(o.yaws[2]) if o is not None else 0.0
         return np.array([u[fx], u[fy], yaw])
 
     def plan(self, com: np.ndarray) -> Plan:
         """Plan sample `k` from the CoM state ``com`` (6,) ``[x, x', x'', y, y',
         y'']`` at its start. Raises [`SolveError`][slipwalk.errors.SolveError], with the time, only
         for a controller built with ``on_infeasible="raise"``."""
-        k, mpc, scenario = self.k, self.mpc, self.scenario
+        k, mpc = self.k, self.mpc
         if self.cautious is not None and self.friction is not None:
             if self.friction.uncertain():
                 mpc, self.adapted[k] = self.cautious, True
@@ -315,19 +321,13 @@ class Walker:
                 theta[:6] = com
                 theta[6:8] = self.stance
                 theta[8:10] = self.previous
-                if scenario.terrain or self.friction is not None:
-                    self.guesses = _shifted(self.guesses, self.phase == 0)
-                    plan, self.guesses = _on_terrain(
-                        mpc, scenario, theta, self.phase, self.side, self.guesses,
-                        self.mu_plan[k + 1 : k + 1 + self.N], self.friction,
-                    )  # fmt: skip
-                elif self.step_clock is not None:
+                if self.step_clock is not None:
                     c = self.step_clock
                     plan = mpc.solve_timed(theta.copy(), self.side, c.candidates(), c.more)
                     self.timings[k] = timing = plan.timing
                     c.chose(timing, plan.cost)
-                else:
-                    plan = mpc.solve(theta, self.phase, self.side)
+                else:  # the tick of zero yaws, on the parameters kept in thetas[k]
+                    plan = mpc._straight(theta, self.phase, self.side, self.floor)
         except SolveError as exc:
             raise SolveError(
                 f"at t = {k * self.T:.3f} s: {exc}", exc.status, exc.problem, exc.solution,
@@ -344,26 +344,16 @@ class Walker:
         return plan
 
     def _plan_oriented(self, mpc: WalkingMPC, k: int, com: np.ndarray) -> Plan:
-        scenario = self.scenario
         steps = None if self.plan_steps is None else self.plan_steps[self.landed :]
-        mu = self.mu_plan[k + 1 : k + 1 + self.N]
-        t = mpc.prepare_tick(
-            com.reshape(2, 3), self.stance, self.previous, self.yaws, self.phase, self.side,
-            self.commands[k], mu, steps, self.memory,
+        theta = self.thetas[k]
+        theta[:6] = com
+        theta[6:8] = self.stance
+        theta[8:10] = self.previous
+        plan = mpc.tick(
+            theta, self.yaws, self.phase, self.side, self.commands[k][2], steps, self.memory,
+            self.floor,
         )  # fmt: skip
-        if scenario.terrain or self.friction is not None:
-            self.guesses = _shifted(self.guesses, self.phase == 0)
-            plan, self.guesses = _terrain_resolve(
-                lambda mu, t=t: _retick(mpc, t, mu), scenario, t.layout, self.stance,
-                self.previous, self.guesses, mu, self.friction,
-            )  # fmt: skip
-        else:
-            plan = mpc.solve_tick(t)
-        if self.memory is not None:
-            self.memory.executed(t.displacement, t.heading_velocity)
-        self.thetas[k] = plan.theta
-        self.ticks.append(t)
-        self._tick = t
+        self.ticks.append((plan.orientation, plan.ctx.layout, plan.yaw_rate))
         return plan
 
     def predict(self, com: np.ndarray) -> np.ndarray:
@@ -409,13 +399,13 @@ class Walker:
         if self.oriented:
             samples = _columns(
                 scenario, thetas, us, coms, self.phases[:K], self.sides[:K], self.idx,
-                [t.layout for t in self.ticks[:K]],
+                [t[1] for t in self.ticks[:K]],
             )  # fmt: skip
-            o = [t.orientation for t in self.ticks[:K]]
-            samples["support_yaw"] = np.array([q.phi[0] + q.frame for q in o])
-            samples["target_yaw"] = np.array([q.yaws[2] for q in o])
-            samples["wz_ref"] = np.array([t.wz for t in self.ticks[:K]])
-            samples["heading"] = np.array([q.heading_end[0] + q.frame for q in o])
+            o = [t[0] for t in self.ticks[:K]]  # None: zero yaws
+            samples["support_yaw"] = np.array([q.phi[0] + q.frame if q else 0.0 for q in o])
+            samples["target_yaw"] = np.array([q.yaws[2] if q else 0.0 for q in o])
+            samples["wz_ref"] = np.array([t[2] for t in self.ticks[:K]])
+            samples["heading"] = np.array([q.heading_end[0] + q.frame if q else 0.0 for q in o])
             samples["t_land"] = (np.arange(K) + self.S - self.phases[:K]) * self.T
         else:
             gait = scenario.params.gait
@@ -541,64 +531,6 @@ def _finish(
     )  # fmt: skip
     run.samples = {c: samples[c] for c in COLUMNS}
     return run
-
-
-def _retick(mpc: WalkingMPC, tick, mu: np.ndarray) -> Plan:
-    """Solve ``tick`` again with the friction ``mu`` (N,) (a terrain re-solve)."""
-    tick.mu[:] = mu
-    tick.base[12:] = mu
-    return mpc.solve_tick(tick)
-
-
-TERRAIN_ITERATIONS = 5  # re-solves (plus two per patch) until the feet stand on the mu assumed
-
-
-def _shifted(guesses: np.ndarray, new_step: bool) -> np.ndarray:
-    """The previous plan's footsteps as seen from this tick (one fewer after a landing)."""
-    if not new_step:
-        return guesses
-    return np.vstack([guesses[1:], guesses[-1:]])
-
-
-def _on_terrain(mpc, scenario, theta, phase, side, guesses, schedule, belief=None):
-    """Solve with friction read under footstep guesses (`_terrain_resolve`)."""
-
-    def solve(mu: np.ndarray) -> Plan:
-        theta[12:] = mu
-        return mpc.solve(theta, phase, side)
-
-    layout_ = mpc.context(phase, side).layout
-    return _terrain_resolve(
-        solve, scenario, layout_, theta[6:8], theta[8:10], guesses, schedule, belief
-    )
-
-
-def _terrain_resolve(solve, scenario, layout_, stance, previous, guesses, schedule, belief=None):
-    """Solve with friction read under footstep guesses, re-solving while the plan's own
-    footsteps stand on less friction than assumed (values only decrease: it ends). A plan
-    still inconsistent after the last re-solve is flagged degraded (``terrain_friction``).
-    ``solve(mu)`` solves the tick with the friction ``mu`` (N,); ``belief``: the
-    friction the loop believes under each foot
-    ([`horizon_friction`][slipwalk.scenario.closed_loop.horizon_friction])."""
-    terrain, half = scenario.terrain, scenario.params.robot.half_foot
-    known = np.vstack([previous, stance])
-    mu = horizon_friction(terrain, layout_, np.vstack([known, guesses]), half, schedule, belief)
-    for _ in range(TERRAIN_ITERATIONS + 2 * len(terrain.patches)):
-        plan = solve(mu)
-        used = mu
-        actual = horizon_friction(
-            terrain, layout_, np.vstack([known, plan.footsteps]), half, schedule, belief
-        )
-        if consistent(mu, actual):
-            return plan, plan.footsteps.copy()
-        mu = np.minimum(mu, actual)
-    over = used - actual  # what the last plan assumed above what its feet stand on
-    plan.violations += tuple(
-        Violation("terrain_friction", int(i), float(e)) for i, e in enumerate(over) if e > 0
-    )
-    if plan.status != "fallback":
-        plan.status = "degraded"
-    return plan, plan.footsteps.copy()
 
 
 def _columns(scenario, thetas, us, coms, phases, sides, idx, layouts=None) -> dict[str, np.ndarray]:

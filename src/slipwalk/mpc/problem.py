@@ -1,0 +1,229 @@
+"""Stage 4 of a tick: the QP, from the tick's parameters.
+
+The parameters are the CoM state, the feet, the references and the friction, in the frame
+of the stance foot. The references: the command in the robot's heading frame, per sample
+(turned by each sample's heading) or per stride ([`tracking`][slipwalk.mpc.tracking]: the
+windows reach into the CoM's last stride, which its memory keeps), or a footstep plan's
+feet's midpoints ([`footplan.plan_velocity`][slipwalk.mpc.footplan.plan_velocity]). The QP's
+gradient and bounds are one affine map of them:
+
+* zero yaws, per-sample reference: the key's own parametric QP of the compact parameters
+  ``[com, stance, previous, command, mu]`` (the paper's; the command is every sample's
+  reference);
+* turned feet, per-sample reference: the same compact map once the key's rows repeat (the
+  turn folded in, the reference through the headings: a steady turn costs one product, as
+  walking straight does), the oriented map before;
+* per-stride reference or a plan: the oriented map of the whole parameter vector
+  ([`oriented.TickInputs`][slipwalk.mpc.oriented.TickInputs]), folded once its rows repeat.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import cast
+
+import numpy as np
+
+from . import footplan
+from .horizon import Entry
+from .orientation import Orientation
+from .oriented import OrientedQP, TurnedMap
+from .qp import BLOCKWISE_ABOVE, QP, ParametricQP
+from .rows import TurnMemo
+from .tracking import StrideMemory, turned
+
+_XY = np.array([0, 1, 2, 6, 8, 3, 4, 5, 7, 9])  # the x entries of theta[:10], then the y
+_ZERO2 = np.zeros(2)
+_ZERO2.setflags(write=False)
+
+
+class TickQP:
+    """The QP of one tick and what the plan needs of it.
+
+    qp: the QP solved (in the stance foot's frame; over the jerks alone for a ``fixed``
+    plan). theta: what it was evaluated at (the compact or the whole parameter vector).
+    base: (12 + N,) the compact parameters in the world (what `Plan.theta` reports).
+    rotation: (2, 2) world -> stance frame, None when the stance yaw is 0. displacement and
+    heading_velocity: (2,) the reference of the sample about to be executed (stride memory:
+    [`StrideMemory.executed`][slipwalk.mpc.tracking.StrideMemory.executed]). mode: ``"zero"``,
+    ``"compact"`` or ``"full"`` (the module docstring).
+    """
+
+    __slots__ = ("qp", "theta", "base", "rotation", "displacement", "heading_velocity", "mode",
+                 "entry", "rows", "compact", "N")  # fmt: skip
+
+    def __init__(self, qp, theta, base, rotation, mode, entry, rows=None, compact=None) -> None:
+        self.qp, self.theta, self.base, self.rotation, self.mode = qp, theta, base, rotation, mode
+        self.entry, self.rows, self.compact = entry, rows, compact
+        self.displacement = self.heading_velocity = _ZERO2
+        self.N = len(base) - 12
+
+    def with_mu(self, mu: np.ndarray) -> QP:
+        """The QP again with the friction ``mu`` (N,) (a floor's re-solve)."""
+        N = self.N
+        self.base[12:] = mu
+        if self.mode == "zero":
+            self.qp = cast(ParametricQP, self.entry.zero).qp(self.base)
+        elif self.mode == "compact":
+            self.theta[12:] = mu
+            self.qp = self.compact.qp(self.theta)
+        else:
+            self.theta[10 + 2 * N : 10 + 3 * N] = mu
+            self.qp = self.entry.oriented().evaluate(self.theta, self.rows)
+        return self.qp
+
+    def to_world(self, u: np.ndarray) -> np.ndarray:
+        """The decision vector ``[J_x, F_x, J_y, F_y]`` (2 (N + m),) from the stance frame
+        to the world."""
+        if self.rotation is None:
+            return u
+        return (self.rotation.T @ u.reshape(2, -1)).reshape(-1)
+
+
+def rotation(frame: float) -> np.ndarray | None:
+    """(2, 2) world -> the frame at yaw ``frame`` [rad]; None at 0."""
+    if frame == 0.0:
+        return None
+    c, s = math.cos(frame), math.sin(frame)
+    return np.array([[c, s], [-s, c]])
+
+
+def zero(entry: Entry, base: np.ndarray) -> TickQP:
+    """A tick with zero yaws and a per-sample reference: the key's own QP of the compact
+    parameters ``base`` (12 + N,)."""
+    assert entry.zero is not None  # a command key's
+    return TickQP(entry.zero.qp(base), base, base, None, "zero", entry)
+
+
+def _turned_state(base: np.ndarray, R: np.ndarray | None, out: np.ndarray) -> None:
+    """``out[:10]``: ``base[:10]`` (com, stance, previous) in the stance frame."""
+    if R is None:
+        out[:10] = base[:10]
+    else:  # [c_x (3), c_y (3), stance, previous] as (2, 5) rows x and y, turned at once
+        out[_XY] = (R @ base[_XY].reshape(2, 5)).ravel()
+
+
+class Compact:
+    """Folded rows ``t`` as one map of the compact parameters, their state entries in the
+    order ``[x of c, c', c'', stance, previous; y of the same]`` (one product turns them):
+    the reference of a command ``v`` in the heading frame is ``R(heading_i) v`` at each
+    sample, folded in."""
+
+    __slots__ = ("rows", "S", "s0", "H", "A", "blocks", "n", "k", "blockwise", "p", "state")
+
+    def __init__(self, oqp: OrientedQP, t: TurnedMap, heading: np.ndarray) -> None:
+        S = t.S
+        assert S is not None and t.s0 is not None
+        N = len(heading)
+        C = np.empty((S.shape[0], 12 + N))
+        C[:, :10] = S[:, _XY]
+        Sx, Sy = S[:, 10 : 10 + N], S[:, 10 + N : 10 + 2 * N]
+        ch, sh = np.cos(heading), np.sin(heading)
+        C[:, 10] = Sx @ ch + Sy @ sh
+        C[:, 11] = Sy @ ch - Sx @ sh
+        C[:, 12:] = S[:, 10 + 2 * N : 10 + 3 * N]
+        f = oqp.fixed
+        self.H, self.blocks = (oqp.H, oqp.blocks) if f is None else (f.H, f.blocks)
+        self.rows, self.S, self.s0, self.A = t, np.ascontiguousarray(C), t.s0, t.A
+        self.n, self.k = self.H.shape[0], t.A.shape[0]
+        self.blockwise = t.A.size > BLOCKWISE_ABOVE
+        self.p = np.empty(12 + N)
+        self.state = self.p[:10].reshape(2, 5)  # the state's entries, written by one product
+
+    def qp(self, p: np.ndarray) -> QP:
+        r = self.S @ p
+        r += self.s0
+        n, k = self.n, self.k
+        return QP(self.H, r[:n], self.A, r[n : n + k], r[n + k :], self.blocks, self.blockwise)
+
+
+def command(
+    entry: Entry, memo: TurnMemo, t: TurnedMap, base: np.ndarray, R: np.ndarray | None,
+    stride: StrideMemory | None, sample_time: float,
+) -> TickQP:  # fmt: skip
+    """A command tick whose feet turn (or that tracks per stride): its parameters in the
+    stance frame and its QP on the rows ``t`` decided from ``memo``."""
+    o = memo.orientation
+    if stride is None and t.S is not None:  # the compact map of the folded rows
+        c = memo.compact
+        if c is None or c.rows is not t:
+            c = memo.compact = Compact(entry.oriented(), t, o.heading_end)
+        p = c.p
+        if R is None:
+            p[:10] = base[_XY]
+        else:
+            np.matmul(R, base[_XY].reshape(2, 5), out=c.state)
+        p[10:] = base[10:]
+        return TickQP(c.qp(p), p, base, R, "compact", entry, t, c)
+    oqp = entry.oriented()
+    N = len(o.heading_end)
+    theta = np.empty(oqp.S.shape[1])
+    ref = theta[10 : 10 + 2 * N].reshape(2, N)
+    disp = heading_v = _ZERO2
+    v = (float(base[10]), float(base[11]))
+    if stride is not None:
+        ramp, steady = stride.ramp(v, memo.d, N)
+        heading_v = ramp[:, 0]
+        if steady and memo.step is not None and memo.v == v:
+            local0, ahead = memo.step
+        else:  # the samples' displacements in the stance frame, and their sums
+            local = sample_time * turned(o.heading_mid, ramp)
+            local0, ahead = local[:, 0].copy(), np.cumsum(local, axis=1)
+            if steady:
+                memo.step, memo.v = (local0, ahead), v
+        disp = local0 if R is None else R.T @ local0
+        ref[:] = stride.reference_in(base[[0, 3]], ahead, R)
+    elif memo.reference is not None and memo.v == v:
+        ref[:] = memo.reference
+    else:  # the heading relative to the stance foot: already in the QP's frame
+        ref[:] = turned(o.heading_end, np.asarray(v))
+        memo.reference, memo.v = ref.copy(), v
+    theta[10 + 3 * N :] = 0.0
+    _turned_state(base, R, theta)
+    theta[10 + 2 * N : 10 + 3 * N] = base[12:]
+    tq = TickQP(oqp.evaluate(theta, t), theta, base, R, "full", entry, t)
+    tq.displacement, tq.heading_velocity = disp, heading_v
+    return tq
+
+
+class PlanFrame:
+    """A footstep plan's window seen from one step's stance foot (it is the same for every
+    tick of the step): the window's feet in the stance frame and the plan's part of the
+    parameters."""
+
+    __slots__ = ("key", "win", "R", "feet", "plan")
+
+    def __init__(self, key, win: footplan.PlanWindow, R: np.ndarray | None, m: int) -> None:
+        self.key, self.win, self.R = key, win, R
+        self.feet = win.feet if R is None else win.feet @ R.T  # (m + 4, 2)
+        self.plan = self.feet[2 : 2 + m].T.ravel()
+
+
+def plan(
+    entry: Entry, o: Orientation, t: TurnedMap, base: np.ndarray, frame: PlanFrame,
+    phase: int, stride: StrideMemory | None, sample_time: float, step_samples: int,
+) -> TickQP:  # fmt: skip
+    """A footstep plan's tick: the reference of the plan's feet's midpoints (per sample or
+    per stride), the plan's footsteps (pulled toward, or the ones landed), its QP."""
+    oqp = entry.oriented()
+    N = len(o.heading_end)
+    T, S, R = sample_time, step_samples, frame.R
+    theta = np.empty(oqp.S.shape[1])
+    ref = theta[10 : 10 + 2 * N].reshape(2, N)
+    velocity = footplan.plan_velocity(frame.feet, phase, N, S, T).T  # the stance frame
+    disp = _ZERO2
+    if stride is not None:
+        step = T * velocity
+        disp = step[:, 0] if R is None else R.T @ step[:, 0]
+        ref[:] = stride.reference_in(base[[0, 3]], np.cumsum(step, axis=1), R)
+    else:
+        ref[:] = velocity
+    theta[10 + 3 * N :] = frame.plan
+    _turned_state(base, R, theta)
+    theta[10 + 2 * N : 10 + 3 * N] = base[12:]
+    tq = TickQP(oqp.evaluate(theta, t), theta, base, R, "full", entry, t)
+    tq.displacement = disp
+    return tq
+
+
+__all__ = ["Compact", "PlanFrame", "TickQP", "command", "plan", "rotation", "zero"]
