@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterable
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -24,6 +25,7 @@ from .. import solvers
 from ..errors import ParameterError
 from ..params import MPCParams
 from . import footplan, problem, rows
+from . import problem as problem_
 from .fallback import stop_in_place, unconstrained
 from .friction import Floor
 from .gait import Side, SupportState
@@ -99,7 +101,7 @@ class WalkingMPC:
         self._half.setflags(write=False)
         self._step_duration = p.gait.step_duration
         self._frame: problem.PlanFrame | None = None  # the last plan tick's window
-        self._R: tuple[float, np.ndarray | None] = (0.0, None)  # the last stance yaw's rotation
+        self._R: tuple[float, np.ndarray | None, np.ndarray | None] = (0.0, None, None)
 
     @property
     def horizon(self) -> int:
@@ -333,18 +335,34 @@ class WalkingMPC:
             o = rows.of_plan(entry, frame.win.yaws, self._half, self._world)
             memo = None
         else:
-            b, x = g.max_step_yaw, wz * self._step_duration
-            d = b if x > b else (-b if x < -b else x)  # orientation.step_turn
+            b, turn_wz = g.max_step_yaw, wz * self._step_duration
+            d = b if turn_wz > b else (-b if turn_wz < -b else turn_wz)  # orientation.step_turn
             memo = rows.of_command(entry, yaws[0], yaws[1], d, self._half, self._world)
             o = memo.orientation
-        t, new_rows = rows.turned(entry, o)
+        t, new_rows = rows.turned(entry, o, rows.FOLD_AFTER if frame is not None else 1)
         # 4. the QP
+        if memo is not None and memory is None and floor is None and t.S is not None:
+            # a steady turn: the compact map of its folded rows, as walking straight
+            last = self._R
+            R, turn = (last[1], last[2]) if o.frame == last[0] else self._rotation(o.frame)
+            c = memo.compact
+            if c is None or c.rows is not t:
+                c = memo.compact = problem.Compact(entry.oriented(), t, o.heading_end)
+            qp = c.of(base, turn)
+            sol, trouble = self.solver.first(entry, qp, new_rows)  # 5.
+            if trouble is None:  # 6. the plan, in the world
+                x = cast(np.ndarray, sol.x)
+                u = x if R is None else (R.T @ x.reshape(2, -1)).reshape(-1)
+                return Plan(
+                    u, base, entry.ctx, sol.status, self.backend.name, sol.solve_time,
+                    sol.iterations, (), qp, sol, o, wz,
+                )  # fmt: skip
         if frame is not None:
             tq = problem.plan(entry, o, t, base, frame, phase, memory, g.sample_time,
                               g.step_samples)  # fmt: skip
         else:
             assert memo is not None
-            R = self._R[1] if o.frame == self._R[0] else self._rotation(o.frame)
+            R = self._R[1] if o.frame == self._R[0] else self._rotation(o.frame)[0]
             tq = problem.command(entry, memo, t, base, R, memory, g.sample_time)
         # 5. the solve and its verification
         oqp = entry.oriented()
@@ -373,11 +391,14 @@ class WalkingMPC:
             memory.executed(tq.displacement, tq.heading_velocity)
         return plan
 
-    def _rotation(self, frame: float) -> np.ndarray | None:
-        """world -> the stance frame at yaw ``frame`` (kept: every tick of a step has it)."""
+    def _rotation(self, frame: float) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """world -> the stance frame at yaw ``frame``, and on the compact state
+        ([`problem.turner`][slipwalk.mpc.problem.turner]); kept: every tick of a step has
+        them."""
         R = problem.rotation(frame)
-        self._R = (frame, R)
-        return R
+        turn = None if R is None else problem.turner(R)
+        self._R = (frame, R, turn)
+        return R, turn
 
     def _plan_frame(self, base: np.ndarray, yaws: tuple[float, float], steps: np.ndarray):
         """The plan's window seen from the stance foot (the same every tick of a step: kept
@@ -400,30 +421,38 @@ class WalkingMPC:
     ) -> Plan:
         """[`tick`][slipwalk.mpc.controller.WalkingMPC.tick] of feet with zero yaws and a
         per-sample reference, on its compact parameters ``base`` (12 + N,), which the plan
-        keeps (not copied): the key's own rows, nothing turned."""
-        entry = self.horizon_keys._entries.get((phase, side)) or self.horizon_keys.command(
-            phase, side
-        )
-        if floor is not None:
+        keeps (not copied): the key's own rows, nothing turned, the parameters as they are."""
+        H = self.horizon_keys
+        entry = H._entries.get((phase, side)) or H.command(phase, side)  # 1. the layout
+        zero = entry.zero
+        if floor is not None:  # 2. the friction under it
             base[12:] = floor.assumed(
                 entry.ctx.layout, base[6:8], base[8:10], base[12:], phase == 0
             )
-        new_rows = rows.zero(entry)
-        tq = problem.zero(entry, base)
-
-        def last_resort() -> np.ndarray:
-            return stop_in_place(entry.ctx, base)
-
+        new_rows = entry.last is not zero and rows.zero(entry)  # 3. the rows: the key's own
+        assert zero is not None  # a command key's
+        qp = zero.qp(base)  # 4. the QP
+        solver = self.solver  # 5. the solve and its verification
         if floor is None:
-            out = self.solver.verified(entry, tq.qp, new_rows, last_resort)
+            sol, problem = solver.first(entry, qp, new_rows)
+            if problem is None:
+                return Plan(
+                    cast(np.ndarray, sol.x), base, entry.ctx, sol.status, self.backend.name,
+                    sol.solve_time, sol.iterations, (), qp, sol,
+                )  # fmt: skip
+            solver.check(problem, entry, qp, sol)
+            out = solver.softened(qp, sol, lambda: stop_in_place(entry.ctx, base))
         else:
             idx = entry.ctx.foot_index
-            out, used, actual = self.solver.on_floor(
-                entry, tq, floor, base[12:].copy(), new_rows, last_resort, lambda x: x[idx]
-            )
-        plan = Plan(
+            tq = problem_.zero(entry, base)
+            out, used, actual = solver.on_floor(
+                entry, tq, floor, base[12:].copy(), new_rows,
+                lambda: stop_in_place(entry.ctx, base), lambda x: x[idx],
+            )  # fmt: skip
+            qp = tq.qp
+        plan = Plan(  # 6. the plan
             out.x, base, entry.ctx, out.status, self.backend.name, out.time, out.iterations,
-            out.violations, tq.qp, out.solution,
+            out.violations, qp, out.solution,
         )  # fmt: skip
         return plan if floor is None else floor.settle(plan, used, actual)
 

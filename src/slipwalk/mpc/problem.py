@@ -103,20 +103,29 @@ def _turned_state(base: np.ndarray, R: np.ndarray | None, out: np.ndarray) -> No
         out[_XY] = (R @ base[_XY].reshape(2, 5)).ravel()
 
 
-class Compact:
-    """Folded rows ``t`` as one map of the compact parameters, their state entries in the
-    order ``[x of c, c', c'', stance, previous; y of the same]`` (one product turns them):
-    the reference of a command ``v`` in the heading frame is ``R(heading_i) v`` at each
-    sample, folded in."""
+def turner(R: np.ndarray) -> np.ndarray:
+    """(10, 10) ``R`` on each (x, y) pair of ``[com (6), stance, previous]``."""
+    c, s = R[0, 0], R[0, 1]
+    out = np.zeros((10, 10))
+    for i, j in ((0, 3), (1, 4), (2, 5), (6, 7), (8, 9)):
+        out[i, i] = out[j, j] = c
+        out[i, j], out[j, i] = s, -s
+    return out
 
-    __slots__ = ("rows", "S", "s0", "H", "A", "blocks", "n", "k", "blockwise", "p", "state")
+
+class Compact:
+    """Folded rows ``t`` as one map of the compact parameters ``[com, stance, previous,
+    command, mu]`` in the stance frame: the reference of a command ``v`` in the heading
+    frame is ``R(heading_i) v`` at each sample, folded in."""
+
+    __slots__ = ("rows", "S", "s0", "H", "A", "blocks", "n", "k", "blockwise", "p")
 
     def __init__(self, oqp: OrientedQP, t: TurnedMap, heading: np.ndarray) -> None:
         S = t.S
         assert S is not None and t.s0 is not None
         N = len(heading)
         C = np.empty((S.shape[0], 12 + N))
-        C[:, :10] = S[:, _XY]
+        C[:, :10] = S[:, :10]
         Sx, Sy = S[:, 10 : 10 + N], S[:, 10 + N : 10 + 2 * N]
         ch, sh = np.cos(heading), np.sin(heading)
         C[:, 10] = Sx @ ch + Sy @ sh
@@ -128,7 +137,18 @@ class Compact:
         self.n, self.k = self.H.shape[0], t.A.shape[0]
         self.blockwise = t.A.size > BLOCKWISE_ABOVE
         self.p = np.empty(12 + N)
-        self.state = self.p[:10].reshape(2, 5)  # the state's entries, written by one product
+
+    def of(self, base: np.ndarray, turn: np.ndarray | None) -> QP:
+        """The QP of the compact parameters ``base`` (world), their state turned into the
+        stance frame by ``turn`` ([`turner`][slipwalk.mpc.problem.turner]; None: the same
+        frame)."""
+        p = self.p
+        if turn is None:
+            p[:10] = base[:10]
+        else:
+            np.matmul(turn, base[:10], out=p[:10])
+        p[10:] = base[10:]
+        return self.qp(p)
 
     def qp(self, p: np.ndarray) -> QP:
         r = self.S @ p
@@ -148,13 +168,8 @@ def command(
         c = memo.compact
         if c is None or c.rows is not t:
             c = memo.compact = Compact(entry.oriented(), t, o.heading_end)
-        p = c.p
-        if R is None:
-            p[:10] = base[_XY]
-        else:
-            np.matmul(R, base[_XY].reshape(2, 5), out=c.state)
-        p[10:] = base[10:]
-        return TickQP(c.qp(p), p, base, R, "compact", entry, t, c)
+        qp = c.of(base, None if R is None else turner(R))
+        return TickQP(qp, c.p, base, R, "compact", entry, t, c)
     oqp = entry.oriented()
     N = len(o.heading_end)
     theta = np.empty(oqp.S.shape[1])
@@ -226,4 +241,4 @@ def plan(
     return tq
 
 
-__all__ = ["Compact", "PlanFrame", "TickQP", "command", "plan", "rotation", "zero"]
+__all__ = ["Compact", "PlanFrame", "TickQP", "command", "plan", "rotation", "turner", "zero"]

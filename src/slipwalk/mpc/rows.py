@@ -109,15 +109,15 @@ def of_plan(entry: Entry, yaws: np.ndarray, half: np.ndarray, world: bool) -> Or
     return o
 
 
-def turned(entry: Entry, o: Orientation) -> tuple[TurnedMap, bool]:
+def turned(entry: Entry, o: Orientation, fold_after: int = FOLD_AFTER) -> tuple[TurnedMap, bool]:
     """The key's rows turned by ``o``, and whether they are new (the solver refreshes its
     factor of them): the rows of its last tick when the yaws are the same (within
-    `SAME_ANGLE`), folded into one map of the parameters once they served `FOLD_AFTER`
-    ticks."""
+    `SAME_ANGLE`), folded into one map of the parameters once they served ``fold_after``
+    ticks (a command's steady turn folds on the first reuse: its rows keep serving)."""
     last = entry.last
     if type(last) is TurnedMap and last.same(o):
         last.uses += 1
-        if last.S is None and last.uses > FOLD_AFTER:
+        if last.S is None and last.uses > fold_after:
             entry.oriented().fold(last)
         return last, False
     t = entry.last = entry.oriented().rows(o)

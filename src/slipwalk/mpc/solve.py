@@ -107,10 +107,12 @@ class Solver:
         sol, problem = self.first(entry, qp, new_rows)
         if problem is None:
             return Solved(cast(np.ndarray, sol.x), sol.status, sol, sol.solve_time, sol.iterations)
-        self._raise(problem, entry, qp, sol)
+        self.check(problem, entry, qp, sol)
         return self.softened(qp, sol, last_resort)
 
-    def _raise(self, problem: str, entry: Entry, qp: QP, sol: QPSolution) -> None:
+    def check(self, problem: str, entry: Entry, qp: QP, sol: QPSolution) -> None:
+        """Raise the [`SolveError`][slipwalk.errors.SolveError] of ``problem`` with
+        ``on_infeasible = "raise"`` (else nothing: the caller softens)."""
         if self.on_infeasible != "raise":
             return
         key = entry.key
@@ -199,7 +201,7 @@ class Solver:
             raise ValueError("at least one step timing")
         entry, qp, sol = first
         problem = self.problem(qp, sol) or "no candidate step timing verified"
-        self._raise(problem, entry, qp, sol)
+        self.check(problem, entry, qp, sol)
         out = self.softened(qp, sol, lambda: last_resort(entry))
         out.time += spent - sol.solve_time
         return out, entry, qp
