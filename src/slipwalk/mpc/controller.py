@@ -357,6 +357,11 @@ class WalkingMPC:
                     u, base, entry.ctx, sol.status, self.backend.name, sol.solve_time,
                     sol.iterations, (), qp, sol, o, wz,
                 )  # fmt: skip
+        if memo is not None and memory is not None and t.S is not None:
+            # a steady stride command: its reference folded in (the windows' starts)
+            plan = self._steady_stride(entry, memo, t, base, memory, new_rows, o, wz, floor)
+            if plan is not None:
+                return plan
         if frame is not None:
             tq = problem.plan(entry, o, t, base, frame, phase, memory, g.sample_time,
                               g.step_samples)  # fmt: skip
@@ -389,6 +394,43 @@ class WalkingMPC:
             plan = floor.settle(plan, used, actual)
         if memory is not None:
             memory.executed(tq.displacement, tq.heading_velocity)
+        return plan
+
+    def _steady_stride(
+        self, entry: Entry, memo: rows.TurnMemo, t, base: np.ndarray, memory: StrideMemory,
+        new_rows: bool, o, wz: float, floor: Floor | None,
+    ) -> Plan | None:  # fmt: skip
+        """A stride command tick whose reference is steady and whose rows are folded, on
+        [`problem.StrideCompact`][slipwalk.mpc.problem.StrideCompact]; None when it is not
+        such a tick, or not verified, or its feet stand on less friction than it assumed
+        (the general path plans it)."""
+        N = len(o.heading_end)
+        v = (float(base[10]), float(base[11]))
+        ramp, steady = memory.ramp(v, memo.d, N)
+        if not (steady and memo.step is not None and memo.v == v and N <= memory.stride):
+            return None
+        c = memo.compact
+        if c is None or c.rows is not t or c.step is not memo.step:
+            c = memo.compact = problem.StrideCompact(entry.oriented(), t, memo.step)
+        last = self._R
+        R, turn = (last[1], last[2]) if o.frame == last[0] else self._rotation(o.frame)
+        qp = c.of(base, turn, R, memory.window_starts(base[[0, 3]], N))
+        sol, trouble = self.solver.first(entry, qp, new_rows)
+        if trouble is not None:
+            return None
+        x = cast(np.ndarray, sol.x)
+        u = x if R is None else (R.T @ x.reshape(2, -1)).reshape(-1)
+        plan = Plan(
+            u, base, entry.ctx, sol.status, self.backend.name, sol.solve_time, sol.iterations,
+            (), qp, sol, o, wz,
+        )  # fmt: skip
+        if floor is not None:  # verified only if its feet stand on what it assumed
+            used = base[12:].copy()
+            actual = floor.actual(plan.footsteps)
+            if not np.all(actual >= used - 1e-12):
+                return None
+            plan = floor.settle(plan, used, actual)
+        memory.executed(c.displacement(o.frame, R), ramp[:, 0])
         return plan
 
     def _rotation(self, frame: float) -> tuple[np.ndarray | None, np.ndarray | None]:

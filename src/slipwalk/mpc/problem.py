@@ -157,6 +157,59 @@ class Compact:
         return QP(self.H, r[:n], self.A, r[n : n + k], r[n + k :], self.blocks, self.blockwise)
 
 
+class StrideCompact:
+    """Folded rows ``t`` of a steady stride command as one map of ``[com, stance, previous,
+    the windows' starts (2 N), mu]`` in the stance frame: the reference ``R starts + ahead``
+    with the samples' summed displacements ``ahead`` (2, N) [m] (stance frame) folded in."""
+
+    __slots__ = ("rows", "S", "s0", "H", "A", "blocks", "n", "k", "blockwise", "p", "starts",
+                 "local0", "disp", "step")  # fmt: skip
+
+    def __init__(self, oqp: OrientedQP, t: TurnedMap, step: tuple[np.ndarray, np.ndarray]) -> None:
+        local0, ahead = step
+        self.step = step  # what it folded in (the memo's steady displacements)
+        S = t.S
+        assert S is not None and t.s0 is not None
+        N = ahead.shape[1]
+        self.S = np.ascontiguousarray(S[:, : 10 + 3 * N])
+        self.s0 = t.s0 + S[:, 10 : 10 + 2 * N] @ ahead.ravel()
+        f = oqp.fixed
+        self.H, self.blocks = (oqp.H, oqp.blocks) if f is None else (f.H, f.blocks)
+        self.rows, self.A = t, t.A
+        self.n, self.k = self.H.shape[0], t.A.shape[0]
+        self.blockwise = t.A.size > BLOCKWISE_ABOVE
+        self.p = np.empty(10 + 3 * N)
+        self.starts = self.p[10 : 10 + 2 * N].reshape(2, N)
+        self.local0 = local0
+        self.disp: tuple[float, np.ndarray] | None = None  # (stance yaw, displacement in the world)
+
+    def of(
+        self, base: np.ndarray, turn: np.ndarray | None, R: np.ndarray | None, starts: np.ndarray
+    ) -> QP:
+        """The QP of the compact parameters ``base`` (world) and the windows' ``starts``
+        (2, N) [m] (world), turned into the stance frame (``turn``, ``R``; None: the same
+        frame)."""
+        p = self.p
+        if turn is None or R is None:
+            p[:10] = base[:10]
+            self.starts[:] = starts
+        else:
+            np.matmul(turn, base[:10], out=p[:10])
+            np.matmul(R, starts, out=self.starts)
+        p[10 + self.starts.size :] = base[12:]
+        r = self.S @ p
+        r += self.s0
+        n, k = self.n, self.k
+        return QP(self.H, r[:n], self.A, r[n : n + k], r[n + k :], self.blocks, self.blockwise)
+
+    def displacement(self, frame: float, R: np.ndarray | None) -> np.ndarray:
+        """(2,) [m] the executed sample's reference displacement in the world."""
+        d = self.disp
+        if d is None or d[0] != frame:
+            d = self.disp = (frame, self.local0 if R is None else R.T @ self.local0)
+        return d[1]
+
+
 def command(
     entry: Entry, memo: TurnMemo, t: TurnedMap, base: np.ndarray, R: np.ndarray | None,
     stride: StrideMemory | None, sample_time: float,
@@ -241,4 +294,14 @@ def plan(
     return tq
 
 
-__all__ = ["Compact", "PlanFrame", "TickQP", "command", "plan", "rotation", "turner", "zero"]
+__all__ = [
+    "Compact",
+    "PlanFrame",
+    "StrideCompact",
+    "TickQP",
+    "command",
+    "plan",
+    "rotation",
+    "turner",
+    "zero",
+]

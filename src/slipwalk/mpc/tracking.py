@@ -128,6 +128,14 @@ class StrideMemory:
         # windows that start at a predicted sample (long horizons): the displacement alone
         return np.concatenate([self.starts + ahead[:, :D], ahead[:, D:] - ahead[:, : N - D]], 1)
 
+    def window_starts(self, position: np.ndarray, N: int) -> np.ndarray:
+        """(2, N) [m] where the windows ending at the coming tick's first N samples start
+        (``N <= 2 S``), the tick's CoM at ``position`` (2,) [m] the last one."""
+        if self.starts is None:
+            self.starts = np.repeat(np.asarray(position, float)[:, None], self.stride, axis=1)
+        self.starts[:, -1] = position
+        return self.starts[:, :N]
+
     def reference_in(
         self, position: np.ndarray, ahead: np.ndarray, R: np.ndarray | None
     ) -> np.ndarray:
