@@ -158,7 +158,7 @@ def test_export_c_writes_and_never_overwrites(tmp_path, capsys):
             "daqp/include/api.h"} <= names  # fmt: skip
     assert "MIT License" in (out / "daqp" / "LICENSE").read_text()
     makefile = (out / "Makefile").read_text()
-    assert "CFLAGS = -std=c99 -Wall -Werror -O2" in makefile
+    assert "CFLAGS = -std=c99 -Wall -Werror -O3" in makefile
     assert "#define SW_N 12" in (out / "slipwalk_mpc.h").read_text()
     mine = out / "notes.txt"
     mine.write_text("mine")

@@ -25,7 +25,7 @@ from ..params import MPCParams
 from .tables import Sparse, Tables
 
 TEMPLATES = ("slipwalk_mpc.h", "sw_data.h", "slipwalk_mpc.c", "Makefile", "README.md")
-CFLAGS = ("-std=c99", "-Wall", "-Werror", "-O2")
+CFLAGS = ("-std=c99", "-Wall", "-Werror", "-O3")
 DAQP_CFLAGS = ("-O3", "-fassociative-math", "-fno-signed-zeros", "-fno-trapping-math")
 DAQP = ("vendor", "daqp")  # the vendored DAQP, relative to this package
 _FIELD = re.compile(r"@([A-Z_]+)@")

@@ -62,7 +62,22 @@ typedef struct {
     double phi[SW_K], scale[SW_K];     /* the yaws and scales the rows were turned by */
     int rows;                          /* A holds rows turned by phi */
     int fresh;                         /* not solved since set up or reset */
+    int turned;                        /* some row's sine is not 0 */
+    /* the rows whose residual DAQP cannot vouch for (sw_vouch): by decreasing bound */
+    double bound[SW_KMAX];             /* a row's rounding error per unit of max |x| */
+    int order[SW_KMAX];
+    int vouched;                       /* bound and order are those of the rows and factor */
+    /* Between refreshes only what changed since the key's last tick is updated: the QP's
+     * [g; lb; ub] (r) and DAQP's [v; dupper; dlower] (vd) by the columns of their maps
+     * F (the rows' turn folded in) and W (DAQP's LDP of F) of the parameters that moved. */
+    double *F, *W;                     /* (n + 2 k, SW_NP), column-major; W's columns on demand */
+    double *r, *vd, *theta;            /* [g; ub; lb], [v; dupper; dlower], theta: the last tick's */
+    int *known, *same;                 /* (SW_NP) W's column is formed; F's moves ub and lb alike */
+    int ready, uses;                   /* r, vd and theta hold; ticks since the refresh */
 } sw_slot;
+
+#define SW_REFRESH 1024 /* ticks of a key between two full evaluations (rounding does not pile up) */
+#define SW_MIN_WIDTH 1e-6 /* [m], [m/s^2] narrower bounds go through DAQP's own update (its equality test) */
 
 struct sw_mpc {
     sw_slot slot[SW_KEYS];
@@ -71,7 +86,8 @@ struct sw_mpc {
     double *soft_H[SW_SOFT_SHAPES], *soft_A[SW_SOFT_SHAPES];
     double soft_r[SW_NSV + 2 * SW_NSC];
     double theta[SW_NP], theta_s[SW_NS], r[SW_NR];
-    double g[SW_NMAX], lb[SW_KMAX], ub[SW_KMAX];  /* the QP DAQP solves (every slot reads them) */
+    double *g, *lb, *ub;               /* the QP of the last key solved (its slot's r) */
+    double gpl[SW_NMAX], lbpl[SW_KMAX], ubpl[SW_KMAX]; /* placeholders of the set-up */
     double x[SW_NSV], lam[SW_NSV + SW_NSC], u[SW_NV];
     int sense[SW_NSC];                 /* zeros: every row an inequality */
     /* the tick */
@@ -107,6 +123,47 @@ static void sw_product(const sw_csr *s, const double *v, const double *c, double
         for (j = s->ptr[i]; j < s->ptr[i + 1]; j++) acc += s->val[j] * v[s->col[j]];
         out[i] = acc;
     }
+}
+
+/* DAQP accepts a solution only when every row holds to its primal tolerance in the QP's
+ * own units (it scales its test by each row's norm in the LDP), so the rows need a check
+ * only where the rounding of x = Rinv (u - v) and of A x can reach SW_VERIFY_TOL: a row's
+ * error is at most SW_GAMMA (|A_j| r + |A_j|_1) max|x| with r_i the row sums of |Rinv|
+ * and max|u - v| <= sqrt(n hmax) max|x| (hmax: H's largest row sum, Gershgorin). The
+ * bound of each row, computed when its factor or rows change, and the rows by decreasing
+ * bound. */
+#define SW_GAMMA (64.0 * SW_NSV * 2.220446049250313e-16)
+#define SW_MARGIN (0.5 * (SW_VERIFY_TOL - SW_PRIMAL_TOL))
+
+static void sw_vouch(sw_slot *t, int n, int k) {
+    const DAQPWorkspace *w = &t->work;
+    double r1[SW_NMAX], hmax = 0.0, scale;
+    int i, j, disp;
+    t->vouched = 0;
+    if (w->Rinv == NULL) return;  /* a diagonal H: check every row */
+    for (i = 0; i < n; i++) {
+        double h = 0.0;
+        for (j = 0; j < n; j++) h += fabs(t->H[i * n + j]);
+        hmax = h > hmax ? h : hmax;
+    }
+    for (i = 0, disp = 0; i < n; i++) {  /* Rinv: upper triangular, packed by rows */
+        double acc = 0.0;
+        for (j = i; j < n; j++) acc += fabs(w->Rinv[disp++]);
+        r1[i] = acc;
+    }
+    scale = sqrt(hmax * (double)n);
+    for (j = 0; j < k; j++) {
+        double a = 0.0, a1 = 0.0;
+        int m;
+        for (i = 0; i < n; i++) {
+            a += fabs(t->A[j * n + i]) * r1[i];
+            a1 += fabs(t->A[j * n + i]);
+        }
+        t->bound[j] = a * scale + a1;
+        for (m = j; m > 0 && t->bound[t->order[m - 1]] < t->bound[j]; m--) t->order[m] = t->order[m - 1];
+        t->order[m] = j;
+    }
+    t->vouched = 1;
 }
 
 /* Whether lb - tol <= A u <= ub + tol on every row of a dense A (a NaN anywhere fails). */
@@ -195,9 +252,17 @@ void sw_mpc_free(sw_mpc *m) {
             if (m->slot[j].H == m->slot[k].H) m->slot[k].H = NULL;
     }
     for (k = 0; k < SW_KEYS; k++) {
-        free(m->slot[k].H);
-        free(m->slot[k].A);
-        free(m->slot[k].Af);
+        sw_slot *t = &m->slot[k];
+        free(t->H);
+        free(t->A);
+        free(t->Af);
+        free(t->F);
+        free(t->W);
+        free(t->r);
+        free(t->vd);
+        free(t->theta);
+        free(t->known);
+        free(t->same);
     }
     for (k = 0; k < SW_SOFT_SHAPES; k++) {
         sw_free_work(&m->soft_work[k]);
@@ -231,7 +296,19 @@ sw_mpc *sw_mpc_new(void) {
             t->Af = (double *)malloc(sizeof(double) * (size_t)d->k * 2 * SW_M);
             if (t->Af == NULL) goto fail;
         }
-        if (sw_setup(&t->work, &t->qp, d->n, d->k, t->H, t->A, m->g, m->lb, m->ub, m->sense) < 0)
+        {
+            size_t rows = (size_t)(d->n + 2 * d->k);
+            t->F = (double *)malloc(sizeof(double) * rows * SW_NP);
+            t->W = (double *)malloc(sizeof(double) * rows * SW_NP);
+            t->r = (double *)malloc(sizeof(double) * rows);
+            t->vd = (double *)malloc(sizeof(double) * rows);
+            t->theta = (double *)malloc(sizeof(double) * SW_NP);
+            t->known = (int *)calloc(SW_NP, sizeof(int));
+            t->same = (int *)calloc(SW_NP, sizeof(int));
+            if (!t->F || !t->W || !t->r || !t->vd || !t->theta || !t->known || !t->same) goto fail;
+        }
+        if (sw_setup(&t->work, &t->qp, d->n, d->k, t->H, t->A, m->gpl, m->lbpl, m->ubpl,
+                     m->sense) < 0)
             goto fail;
         t->fresh = 1;
     }
@@ -273,6 +350,7 @@ void sw_mpc_reset(sw_mpc *m) {
     for (k = 0; k < SW_KEYS; k++) {
         m->slot[k].fresh = 1;
         m->slot[k].rows = 0;
+        m->slot[k].ready = 0;
     }
     sw_mpc_new_walk(m);
 }
@@ -324,6 +402,20 @@ SW_MAYBE_UNUSED static void sw_scales(sw_mpc *m, const sw_yaws *y, const double 
 SW_MAYBE_UNUSED static void sw_orient_turn(sw_mpc *m, const sw_yaws *y, double previous, double stance, double d) {
     double delta = previous - stance, rel[SW_W];
     int i;
+    if (delta == 0.0 && d == 0.0) { /* every foot at the stance's yaw: nothing turns */
+        for (i = 0; i < SW_K; i++) {
+            m->phi[i] = 0.0;
+            m->scale[i] = 1.0;
+        }
+#if SW_WORLD
+        m->phi[SW_K - 1] = -stance;
+#endif
+        for (i = 0; i < 2 * SW_N; i++) m->heading[i] = 0.0;
+        for (i = 0; i < SW_W; i++) m->yaws[i] = stance;
+        m->yaws[0] = previous;
+        (void)y;
+        return;
+    }
     for (i = 0; i < SW_K; i++) {
         m->phi[i] = y->a0[i] * delta;
         m->phi[i] += y->a1[i] * d;
@@ -499,77 +591,260 @@ static int sw_same(const sw_slot *t, const sw_mpc *m) {
     return 1;
 }
 
-/* The key's QP on m->theta and the tick's yaws, solved: 1 if DAQP says optimal and every
- * row holds (x in m->x, the QP in m->g, m->lb, m->ub and the slot's A), else 0; *optimal
- * DAQP's exit flag was 1, *fval its objective. */
-static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double *fval) {
-    const sw_key *d = &sw_keys[key];
-    sw_slot *t = &m->slot[key];
-    int n = d->n, k = d->k, i, j, rows = 0, flag = 0;
-    double start;
-    if (!t->rows || !sw_same(t, m)) { /* the rows' frames moved: turn them */
-        for (i = 0; i < k; i++) {
-            t->c[i] = cos(m->phi[d->angle[i]]);
-            t->s[i] = sin(m->phi[d->angle[i]]);
-            t->sc[i] = m->scale[d->angle[i]];
+/* Whether every row DAQP cannot vouch for holds (sw_vouch); all of them when it cannot
+ * vouch for any (no factor, or the unconstrained optimum). */
+static int sw_holds_unvouched(const sw_slot *t, int n, int k, const double *x, const double *lb,
+                              const double *ub) {
+    double xmax = 0.0, limit;
+    int i, r;
+    if (!t->vouched || (t->work.state & DAQP_STATE_UNCONSTRAINED))
+        return sw_holds(t->A, k, n, x, lb, ub);
+    for (i = 0; i < n; i++) xmax = fabs(x[i]) > xmax ? fabs(x[i]) : xmax;
+    if (!(xmax < INFINITY)) return 0;  /* a NaN or an infinity, as Python's check finds */
+    limit = SW_MARGIN / (SW_GAMMA * (xmax > 1.0 ? xmax : 1.0));
+    for (r = 0; r < k && t->bound[t->order[r]] > limit; r++) {
+        int j = t->order[r];
+        if (!sw_holds(t->A + j * n, 1, n, x, lb + j, ub + j)) return 0;
+    }
+    return 1;
+}
+
+/* F: the map of the parameters to the QP's [g; ub; lb] with the rows' turn folded in
+ * (column-major), from S, the rows' c, s, sc and a fixed plan's footstep columns; same[j]:
+ * the parameter moves ub and lb alike (only the friction's widen or narrow them). */
+static void sw_fold(sw_slot *t, const sw_key *d) {
+    const int n = d->n, k = d->k, R = n + 2 * k;
+    int i, j, q;
+    memset(t->F, 0, sizeof(double) * (size_t)R * SW_NP);
+    for (i = 0; i < n; i++)
+        for (q = d->S.ptr[i]; q < d->S.ptr[i + 1]; q++) t->F[d->S.col[q] * R + i] = d->S.val[q];
+    for (i = 0; i < k; i++) { /* ub = sc hi - (c e_P + s e_Q), lb alike */
+        const double c = t->c[i], sn = t->s[i], sc = t->sc[i];
+        for (q = d->S.ptr[n + i]; q < d->S.ptr[n + i + 1]; q++) {
+            t->F[d->S.col[q] * R + n + i] -= c * d->S.val[q];
+            t->F[d->S.col[q] * R + n + k + i] -= c * d->S.val[q];
         }
-        memset(t->A, 0, sizeof(double) * (size_t)k * (size_t)n);
-        for (i = 0; i < k; i++) { /* A = diag(c) P + diag(s) Q */
-            for (j = d->P.ptr[i]; j < d->P.ptr[i + 1]; j++) t->A[i * n + d->P.col[j]] = t->c[i] * d->P.val[j];
-            for (j = d->Q.ptr[i]; j < d->Q.ptr[i + 1]; j++) t->A[i * n + d->Q.col[j]] += t->s[i] * d->Q.val[j];
-        }
-        if (d->fixed) {
-            memset(t->Af, 0, sizeof(double) * (size_t)k * 2 * SW_M);
+        if (sn != 0.0)
+            for (q = d->S.ptr[n + k + i]; q < d->S.ptr[n + k + i + 1]; q++) {
+                t->F[d->S.col[q] * R + n + i] -= sn * d->S.val[q];
+                t->F[d->S.col[q] * R + n + k + i] -= sn * d->S.val[q];
+            }
+        for (q = d->S.ptr[n + 3 * k + i]; q < d->S.ptr[n + 3 * k + i + 1]; q++)
+            t->F[d->S.col[q] * R + n + i] += sc * d->S.val[q];
+        for (q = d->S.ptr[n + 2 * k + i]; q < d->S.ptr[n + 2 * k + i + 1]; q++)
+            t->F[d->S.col[q] * R + n + k + i] += sc * d->S.val[q];
+    }
+    if (d->fixed) /* the footsteps are theta's plan part */
+        for (j = 0; j < 2 * SW_M; j++) {
+            double *col = t->F + (size_t)(SW_PLAN_AT + j) * R;
+            for (i = 0; i < n; i++)
+                for (q = d->Hf.ptr[i]; q < d->Hf.ptr[i + 1]; q++)
+                    if (d->Hf.col[q] == j) col[i] += d->Hf.val[q];
             for (i = 0; i < k; i++) {
-                for (j = d->Pf.ptr[i]; j < d->Pf.ptr[i + 1]; j++)
-                    t->Af[i * 2 * SW_M + d->Pf.col[j]] = t->c[i] * d->Pf.val[j];
-                for (j = d->Qf.ptr[i]; j < d->Qf.ptr[i + 1]; j++)
-                    t->Af[i * 2 * SW_M + d->Qf.col[j]] += t->s[i] * d->Qf.val[j];
+                col[n + i] -= t->Af[i * 2 * SW_M + j];
+                col[n + k + i] -= t->Af[i * 2 * SW_M + j];
             }
         }
-        memcpy(t->phi, m->phi, sizeof(t->phi));
-        memcpy(t->scale, m->scale, sizeof(t->scale));
-        t->rows = rows = 1;
+    for (j = 0; j < SW_NP; j++) {
+        const double *col = t->F + (size_t)j * R;
+        t->known[j] = 0;
+        t->same[j] = memcmp(col + n, col + n + k, sizeof(double) * (size_t)k) == 0;
     }
-    sw_product(&d->S, m->theta, d->s0, m->r);
-    for (i = 0; i < n; i++) m->g[i] = m->r[i];
+}
+
+/* y += a x */
+static void sw_axpy(int n, double a, const double *restrict x, double *restrict y) {
+    int i;
+    for (i = 0; i < n; i++) y[i] += a * x[i];
+}
+
+/* W's column j: DAQP's LDP of F's, v = Rinv' g and d = scaling b + M v (utils.c), rows
+ * [v; dupper; dlower]. */
+static void sw_ldp_column(sw_slot *t, int n, int k, int j) {
+    const DAQPWorkspace *w = &t->work;
+    const int R = n + 2 * k;
+    const double *f = t->F + (size_t)j * R;
+    double *out = t->W + (size_t)j * R;
+    int a, b, disp;
+    for (a = 0; a < n; a++) out[a] = 0.0;
+    for (a = 0, disp = 0; a < n; a++) /* Rinv packed upper triangular by rows */
+        for (b = a; b < n; b++) out[b] += w->Rinv[disp++] * f[a];
+    for (a = 0; a < k; a++) {
+        double mv = 0.0;
+        for (b = 0; b < n; b++) mv += w->M[a * n + b] * out[b];
+        out[n + a] = w->scaling[a] * f[n + a] + mv;
+        out[n + k + a] = w->scaling[a] * f[n + k + a] + mv;
+    }
+    t->known[j] = 1;
+}
+
+/* The rows of the key turned by the tick's yaws, when they moved; whether they did. */
+static int sw_turn(sw_mpc *m, const sw_key *d, sw_slot *t) {
+    int n = d->n, k = d->k, i, j;
+    if (t->rows && sw_same(t, m)) return 0;
+    t->turned = 0;
+    for (i = 0; i < k; i++) {
+        t->c[i] = cos(m->phi[d->angle[i]]);
+        t->s[i] = sin(m->phi[d->angle[i]]);
+        t->sc[i] = m->scale[d->angle[i]];
+        t->turned |= t->s[i] != 0.0;
+    }
+    memset(t->A, 0, sizeof(double) * (size_t)k * (size_t)n);
+    for (i = 0; i < k; i++) { /* A = diag(c) P + diag(s) Q */
+        for (j = d->P.ptr[i]; j < d->P.ptr[i + 1]; j++) t->A[i * n + d->P.col[j]] = t->c[i] * d->P.val[j];
+        for (j = d->Q.ptr[i]; j < d->Q.ptr[i + 1]; j++) t->A[i * n + d->Q.col[j]] += t->s[i] * d->Q.val[j];
+    }
+    if (d->fixed) {
+        memset(t->Af, 0, sizeof(double) * (size_t)k * 2 * SW_M);
+        for (i = 0; i < k; i++) {
+            for (j = d->Pf.ptr[i]; j < d->Pf.ptr[i + 1]; j++)
+                t->Af[i * 2 * SW_M + d->Pf.col[j]] = t->c[i] * d->Pf.val[j];
+            for (j = d->Qf.ptr[i]; j < d->Qf.ptr[i + 1]; j++)
+                t->Af[i * 2 * SW_M + d->Qf.col[j]] += t->s[i] * d->Qf.val[j];
+        }
+    }
+    memcpy(t->phi, m->phi, sizeof(t->phi));
+    memcpy(t->scale, m->scale, sizeof(t->scale));
+    t->rows = 1;
+    t->ready = 0;
+    return 1;
+}
+
+/* The QP's [g; ub; lb] of m->theta in full (S theta + s0, turned), into t->r. */
+static void sw_evaluate(sw_mpc *m, const sw_key *d, sw_slot *t) {
+    int n = d->n, k = d->k, i, j;
+    if (t->turned) {
+        sw_product(&d->S, m->theta, d->s0, m->r);
+    } else { /* every sine 0: the rows of e_Q are not needed */
+        sw_csr part = d->S;
+        part.rows = n + k;
+        sw_product(&part, m->theta, d->s0, m->r);
+        part.rows = 2 * k;
+        part.ptr = d->S.ptr + n + 2 * k;
+        sw_product(&part, m->theta, d->s0 + n + 2 * k, m->r + n + 2 * k);
+        for (i = 0; i < k; i++) m->r[n + k + i] = 0.0;
+    }
+    for (i = 0; i < n; i++) t->r[i] = m->r[i];
     for (i = 0; i < k; i++) {
         double e = t->c[i] * m->r[n + i] + t->s[i] * m->r[n + k + i];
-        m->lb[i] = t->sc[i] * m->r[n + 2 * k + i] - e;
-        m->ub[i] = t->sc[i] * m->r[n + 3 * k + i] - e;
+        t->r[n + k + i] = t->sc[i] * m->r[n + 2 * k + i] - e;
+        t->r[n + i] = t->sc[i] * m->r[n + 3 * k + i] - e;
     }
     if (d->fixed) { /* the footsteps are theta's plan part: the gradient and bounds shift */
         const double *v = m->theta + SW_PLAN_AT;
         double add[SW_NMAX];
         sw_product(&d->Hf, v, NULL, add);
-        for (i = 0; i < n; i++) m->g[i] += add[i];
+        for (i = 0; i < n; i++) t->r[i] += add[i];
         for (i = 0; i < k; i++) {
             double shift = 0.0;
             for (j = 0; j < 2 * SW_M; j++) shift += t->Af[i * 2 * SW_M + j] * v[j];
-            m->lb[i] -= shift;
-            m->ub[i] -= shift;
+            t->r[n + i] -= shift;
+            t->r[n + k + i] -= shift;
         }
     }
-    t->qp.f = m->g;
-    t->qp.blower = m->lb;
-    t->qp.bupper = m->ub;
+}
+
+/* Whether updating by what moved costs less than evaluating the QP in full and DAQP's own
+ * update (a stride's reference moves every sample: then it does not). */
+static int sw_few_moved(const sw_slot *t, const sw_mpc *m, const sw_key *d) {
+    const int n = d->n, k = d->k;
+    long moved = 0, full = (long)d->S.ptr[d->S.rows] + (long)n * n / 2 + (long)k * n;
+    int j;
+    for (j = 0; j < SW_NP; j++) moved += m->theta[j] != t->theta[j];
+    return moved * 2 * (n + k) < full;
+}
+
+/* The key's QP on m->theta and the tick's yaws, solved: 1 if DAQP says optimal and every
+ * row holds (x in m->x, the QP in m->g, m->lb, m->ub and the slot's A), else 0; *optimal
+ * DAQP's exit flag was 1, *fval its objective. A key's first tick, a tick whose rows moved
+ * and every SW_REFRESH-th one evaluate the QP in full and let DAQP update its LDP; the
+ * others update both by the parameters that moved since the key's last tick (F and W),
+ * where DAQP's own update would not do otherwise (no proximal iterations, no narrow or
+ * zero rows, its working set formed). */
+static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double *fval) {
+    const sw_key *d = &sw_keys[key];
+    sw_slot *t = &m->slot[key];
+    const int n = d->n, k = d->k, R = n + 2 * k;
+    int i, j, rows = sw_turn(m, d, t), flag = 0, incremental = 0;
+    DAQPWorkspace *w = &t->work;
+    double start;
+    if (t->ready && !t->fresh && !rows && t->uses < SW_REFRESH && w->n_prox == 0 &&
+        !(w->state & DAQP_STATE_PENDING) && w->n_active > 0 && sw_few_moved(t, m, d)) {
+        double acc[SW_NMAX + SW_KMAX], accw[SW_NMAX + SW_KMAX];
+        int moved = 0;
+        for (i = 0; i < n + k; i++) acc[i] = accw[i] = 0.0;
+        for (j = 0; j < SW_NP; j++) { /* what moved since the key's last tick */
+            double step = m->theta[j] - t->theta[j];
+            if (step == 0.0) continue;
+            if (!t->known[j]) sw_ldp_column(t, n, k, j);
+            if (t->same[j]) { /* ub and lb alike: added to both below */
+                sw_axpy(n + k, step, t->F + (size_t)j * R, acc);
+                sw_axpy(n + k, step, t->W + (size_t)j * R, accw);
+                moved = 1;
+            } else {
+                sw_axpy(R, step, t->F + (size_t)j * R, t->r);
+                sw_axpy(R, step, t->W + (size_t)j * R, t->vd);
+            }
+        }
+        if (moved) {
+            sw_axpy(n + k, 1.0, acc, t->r);
+            sw_axpy(k, 1.0, acc + n, t->r + n + k);
+            sw_axpy(n + k, 1.0, accw, t->vd);
+            sw_axpy(k, 1.0, accw + n, t->vd + n + k);
+        }
+        incremental = 1;
+        for (i = 0; i < k && incremental; i++) /* what DAQP's update tests (check_bounds) */
+            incremental = t->r[n + i] - t->r[n + k + i] >= SW_MIN_WIDTH &&
+                          !(w->sense[i] & (DAQP_ZERO_ROW | DAQP_AUTO_EQUALITY));
+    }
+    if (!incremental) {
+        sw_evaluate(m, d, t);
+        if (!t->ready || rows) sw_fold(t, d);
+        t->uses = 0;
+    }
+    memcpy(t->theta, m->theta, sizeof(double) * SW_NP);
+    t->qp.f = t->r;
+    t->qp.bupper = t->r + n;
+    t->qp.blower = t->r + n + k;
     start = sw_now();
     *fval = NAN;
     if (t->fresh) { /* Python sets a model up on its first solve (and after reset) */
-        if (sw_fresh(&t->work, &t->qp, m->sense) >= 0) {
+        if (sw_fresh(w, &t->qp, m->sense) >= 0) {
             t->fresh = 0;
-            flag = sw_daqp(m, &t->work, fval);
+            sw_vouch(t, n, k);
+            t->ready = flag = 1;
         }
-    } else {
-        if (rows) t->qp.sense = t->work.sense; /* the rows change, the active set is kept */
-        daqp_update_ldp(rows ? DAQP_UPDATE_M | DAQP_UPDATE_v | DAQP_UPDATE_d | DAQP_UPDATE_sense
-                             : DAQP_UPDATE_v | DAQP_UPDATE_d,
-                        &t->work, &t->qp);
-        flag = sw_daqp(m, &t->work, fval);
+    } else if (incremental) { /* DAQP's LDP updated by what moved: v and d written */
+        memcpy(w->v, t->vd, sizeof(double) * (size_t)n);
+        memcpy(w->dupper, t->vd + n, sizeof(double) * (size_t)k);
+        memcpy(w->dlower, t->vd + n + k, sizeof(double) * (size_t)k);
+        w->reuse_ind = 0;
+        w->qp = &t->qp;
+        t->uses += 1;
+        flag = 1;
+    } else { /* as Python's Model.update: solved whatever the update says */
+        int formed;
+        if (rows) t->qp.sense = w->sense; /* the rows change, the active set is kept */
+        formed = daqp_update_ldp(rows ? DAQP_UPDATE_M | DAQP_UPDATE_v | DAQP_UPDATE_d |
+                                            DAQP_UPDATE_sense
+                                      : DAQP_UPDATE_v | DAQP_UPDATE_d,
+                                 w, &t->qp) >= 0;
+        if (rows) sw_vouch(t, n, k);
+        t->ready = formed;
+        flag = 1;
     }
+    if (flag && !incremental && t->ready) { /* what the next ticks update from */
+        memcpy(t->vd, w->v, sizeof(double) * (size_t)n);
+        memcpy(t->vd + n, w->dupper, sizeof(double) * (size_t)k);
+        memcpy(t->vd + n + k, w->dlower, sizeof(double) * (size_t)k);
+    }
+    if (flag) flag = sw_daqp(m, w, fval);
     *spent += sw_now() - start;
+    m->g = t->r;
+    m->ub = t->r + n;
+    m->lb = t->r + n + k;
     *optimal = flag == 1;
-    return flag == 1 && sw_holds(t->A, k, n, m->x, m->lb, m->ub);
+    return flag == 1 && sw_holds_unvouched(t, n, k, m->x, m->lb, m->ub);
 }
 
 /* The softened re-solve of key's QP (g, lb, ub and the slot's rows): SW_RECOVERED with x in
