@@ -9,6 +9,11 @@ theme:
   features:
     - navigation.sections
     - content.code.copy
+hooks:
+  - mkdocs_hooks.py  # MathJax from the installed package into the site
+extra_javascript:
+  - javascripts/mathjax.js
+  - javascripts/mathjax/tex-svg.js
 markdown_extensions:
   - admonition
   - tables
@@ -73,6 +78,7 @@ nav:
       - slipwalk.physics: reference/physics.md
       - slipwalk.paper: reference/paper.md
       - slipwalk.sweep: reference/sweep.md
+      - slipwalk.campaign: reference/campaign.md
       - slipwalk.tools: reference/tools.md
       - slipwalk.export: reference/export.md
       - slipwalk.solvers: reference/solvers.md

@@ -101,7 +101,8 @@ def test_a_push_beyond_its_capture_bound_is_named():
     beyond = parse({**d, "push": [{"t": 2.0, "impulse_y": 5.0}, {"t": 1.0, "impulse_x": 300.0}]})
     assert push_sizes(within)[0].fraction < 1.0 and beyond_bound(within) == []
     (line,) = beyond_bound(beyond)
-    assert line.startswith("push[1] at 1 s is ") and "sagittal" in line
+    assert line.startswith("push[1] at t = 1 s is beyond the robot's capture bound")
+    assert "sagittal" in line
     sizes = push_sizes(beyond)  # in time order
     assert [s.push.t for s in sizes] == [1.0, 2.0] and sizes[0].fraction > 1.0
 
@@ -230,7 +231,7 @@ def test_validate_says_a_push_is_beyond_its_bound_before_walking(tmp_path):
     p = slipwalk("validate", "p.toml", "--out", "v", "--no-figure", cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     (warning,) = [line for line in p.stderr.splitlines() if "capture bound" in line]
-    assert warning.startswith("slipwalk: warning: push[0] at 1 s is ")
+    assert warning.startswith("slipwalk: warning: before walking: push[0] at t = 1 s is beyond")
 
 
 def test_robot_options_are_checked_before_any_walk(tmp_path):

@@ -83,17 +83,19 @@ RANGES: dict[str, Range] = {
     "robot.mass": Range(1e-3, 1e6, "kg"),
     "robot.friction_margin": Range(
         0.0,
-        0.995,
+        1.0,
         lo_open=True,
-        shown="a factor in (0, 0.995] (torque control's friction polygons, of at most 32 "
-        "sides, keep their corners inside the told cone: margin <= cos(pi / 32))",
+        shown="a share in (0, 1] (a humanoid's plan and its torque controller's cones use "
+        "the mu told times this)",
     ),
     "gait.sample_time": Range(1e-3, 10.0, "s"),
-    "gait.single_support": Range(0.0, 1e3, "s", lo_open=True),
-    "gait.double_support": Range(0.0, 1e3, "s"),
-    "gait.min_single_support": Range(0.0, 1e3, "s", lo_open=True),
-    "gait.max_single_support": Range(0.0, 1e3, "s", lo_open=True),
-    "gait.min_double_support": Range(0.0, 1e3, "s"),
+    # a step's phases: at most 10 s (longer is standing, not walking; the prepared QPs
+    # and adaptive timing's candidates grow with them: 1000 s cost minutes a tick)
+    "gait.single_support": Range(0.0, 10.0, "s", lo_open=True),
+    "gait.double_support": Range(0.0, 10.0, "s"),
+    "gait.min_single_support": Range(0.0, 10.0, "s", lo_open=True),
+    "gait.max_single_support": Range(0.0, 10.0, "s", lo_open=True),
+    "gait.min_double_support": Range(0.0, 10.0, "s"),
     "gait.horizon": Range(1, 1000, "samples", integer=True),
     "gait.footsteps": Range(1, 100, integer=True),
     "gait.max_step_length": Range(0.0, 100.0, "m", lo_open=True),
@@ -107,7 +109,9 @@ RANGES: dict[str, Range] = {
     "weights.delta": _WEIGHT,
     "weights.alpha": _REGULARISER,
     "weights.footstep": _REGULARISER,
-    "friction.facets": Range(4, 360, integer=True),
+    # 64 facets keep cos(pi/64) = 0.9988 of mu; more add rows, not friction (360 cost a
+    # minute per degraded tick)
+    "friction.facets": Range(4, 64, integer=True),
     "friction.schedule.t": _TIME,
     "friction.schedule.mu": _MU,
     "friction.ground.t": _TIME,
@@ -122,9 +126,12 @@ RANGES: dict[str, Range] = {
     "estimator.cell": Range(1e-3, 100.0, "m"),
     "estimator.min_load": Range(0.0, 1.0, hi_open=True, shown="a fraction in [0, 1)"),
     "estimator.slip_speed": Range(0.0, 100.0, "m/s", lo_open=True),
-    "estimator.slip_ticks": Range(1, 10**6, integer=True),
+    # readings in a row: at most 1 s at 1 kHz (the LIPM's slip model hands this many
+    # readings per sample, so the work grows with it)
+    "estimator.slip_ticks": Range(1, 1000, integer=True),
     "estimator.stick_speed": Range(0.0, 100.0, "m/s", lo_open=True),
-    "estimator.hold_ticks": Range(1, 10**6, integer=True),
+    "estimator.hold_ticks": Range(1, 1000, integer=True),
+    "estimator.creep_distance": Range(0.0, 100.0, "m", lo_open=True),
     "estimator.margin": Range(0.0, 1.0, hi_open=True, shown="a fraction in [0, 1)"),
     "estimator.tolerance": Range(0.0, 10.0),
     "estimator.recovery": Range(0.0, 1e3, "1/s"),
@@ -258,12 +265,14 @@ class RobotParams:
     mass: float = 60.0  # [kg] used only to turn impulses into velocity changes
     model: str = ""  # the robot model, "" (none) or a key of ROBOT_MODELS
     controller: str = "torque"  # a humanoid's whole-body control: "torque" or "position"
-    friction_margin: float = 0.9  # [-] torque control: its cones use the mu told times this
+    friction_margin: float = (
+        0.9  # [-] a humanoid plans, and its torque cones hold, within this share of mu told
+    )
 
     def __post_init__(self) -> None:
         for name in ("com_height", "foot_length", "foot_width", "mass"):
             check_positive(f"robot.{name}", getattr(self, name))
-        if self.model != "" and self.model not in ROBOT_MODELS:
+        if not isinstance(self.model, str) or (self.model != "" and self.model not in ROBOT_MODELS):
             raise ParameterError(
                 "robot.model", self.model, f"one of {sorted(ROBOT_MODELS)} (or no model)"
             )
@@ -525,6 +534,14 @@ class MPCParams:
     velocity_tracking: str = "sample"  # "sample" (the paper) or "stride"
     footstep_plan: FootstepPlanParams = field(default_factory=FootstepPlanParams)
     step_timing: str = "fixed"  # "fixed" (the paper) or "adaptive"
+
+    @property
+    def planned_friction(self) -> float:
+        """[-] the share of the told ``mu`` the friction rows plan with:
+        ``robot.friction_margin`` for a humanoid (``robot.model`` set; its whole-body
+        controller's cones use the same share, so the plan never asks more of a sole than
+        its cone gives), 1 for the point-mass biped (the paper's)."""
+        return self.robot.friction_margin if self.robot.model else 1.0
 
     def __post_init__(self) -> None:
         for name, cls in (

@@ -2,21 +2,22 @@
 
 Pure (numpy only) and testable on synthetic contact data; the physics loops
 ([`slipwalk.physics`][slipwalk.physics]) and the LIPM's slip model feed it one
-[`SoleReading`][slipwalk.estimation.SoleReading] per sole per tick, and the MPC and the
+[`SoleReading`][slipwalk.estimation.estimator.SoleReading] per sole per tick, and the MPC and the
 controllers' friction cones read
-[`FrictionEstimator.value`][slipwalk.estimation.FrictionEstimator.value]. The model and the
+[`FrictionEstimator.value`][slipwalk.estimation.estimator.FrictionEstimator.value]. The model and the
 slip detection rule are in ``docs/guide/estimation.md``.
 
 Imports the bottom layer only (errors, params).
 """
 
-from .estimator import FrictionEstimator, Slip, SoleReading
+from .estimator import SLIP_KINDS, FrictionEstimator, Slip, SoleReading, contact_motion
 from .map import Cell, FrictionMap, MapTable
 from .params import ESTIMATE_MODES, Estimation, EstimatorParams
 from .synthetic import coulomb
 
 __all__ = [
     "ESTIMATE_MODES",
+    "SLIP_KINDS",
     "Cell",
     "Estimation",
     "EstimatorParams",
@@ -25,5 +26,6 @@ __all__ = [
     "MapTable",
     "Slip",
     "SoleReading",
+    "contact_motion",
     "coulomb",
 ]

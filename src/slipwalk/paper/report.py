@@ -124,10 +124,19 @@ def _span(span: tuple[float, float]) -> str:
 
 
 def _intro(rep: Reproduction) -> list[str]:
+    loops = [r.wall_time for r in rep.runs.values()]
+    took = f"{min(loops):.2f} to {max(loops):.2f} s each" if loops else "none"
+    whole = (
+        f"the whole `reproduce` {rep.cpu:.0f} s of CPU time, {rep.elapsed:.0f} s of wall time "
+        "(see [Time](#time))"
+        if rep.timings
+        else f"the whole `reproduce` {rep.elapsed:.1f} s of wall time"
+    )
     return [
         "Khadiv, Moosavian, Herzog, Righetti, *Pattern Generation for Walking on Slippery "
         "Terrains* (2017), section IV, redrawn from slipwalk's own closed-loop runs.",
-        f"{rep.made_with}: {len(rep.runs)} runs, {rep.elapsed:.1f} s in all. **{_verdict(rep)}.**",
+        f"{rep.made_with}: {len(rep.runs)} paper runs (their closed loops {took}); {whole}. "
+        f"**{_verdict(rep)}.**",
         "Windows are on the sample end time t (start <= t < stop): steady walking "
         f"{_span(STEADY)} in scenario 1; {_span(BEFORE)} (before) and {_span(AFTER)} (after) "
         "in scenario 2. "
@@ -166,6 +175,7 @@ def markdown(rep: Reproduction, figures: Sequence[Figure]) -> str:
         parts += [f"![slip per contact and force ratio against mu]({png.name})"]
     parts += humanoid_markdown(rep)
     parts += unknown_markdown(rep)
+    parts += time_markdown(rep)
     parts += [
         "## Files",
         "Each run's `trajectory.csv`, `footsteps.csv` and `summary.json` are in the folder "
@@ -258,8 +268,12 @@ CONTROLLERS_TEXT = (
     "with both whole-body "
     "controllers: torque (the default: inverse dynamics, contact forces in the friction "
     "cones) and position (whole-body IK on position servos, which cannot bound the contact "
-    "forces). talos-turn is on 0.56 throughout: there the blind plan asks no more than the "
-    "floor gives, so it cannot slip ten times more; talos-turn-ice turns onto ice."
+    "forces). Where the friction-blind plan never asks more than the floor gives (talos-turn, "
+    "on 0.56 throughout) nothing is expected of it: its column says n/a and how much of the "
+    "floor's friction it asked; talos-turn-ice turns onto ice. The last column is the "
+    "friction-aware walk's CPU time over MuJoCo's own stepping of it (bare `mj_step`s of the "
+    "same robot, timed along the walk): what the walk costs per unit of physics, which the "
+    "machine's load moves little (its CPU time over the walked time moves with the load)."
 )
 
 
@@ -269,9 +283,10 @@ UNKNOWN_TEXT = (
     "unannounced (`talos-unknown-ice`: the MPC and the torque controller's cones are told "
     "0.56), walked by Talos, each in MuJoCo three ways: the friction known in advance (the "
     "oracle), unknown, and unknown but estimated on line from what the "
-    'robot measures (contact forces, sole velocities: `[friction] estimate = "online"`, '
-    "docs/guide/estimation.md). Slip detection is the estimator's rule (a loaded sole above "
-    "10 mm/s for 3 ms); the first slip is the simulator's truth (a loaded sole moving above "
+    "robot measures (contact forces and moments, the soles' velocities: "
+    '`[friction] estimate = "online"`, docs/guide/estimation.md). Slip detection is the '
+    "estimator's rule (a loaded sole's contact above 10 mm/s for 3 ms, or creeping 0.05 mm "
+    "below that); the first slip is the simulator's truth (a loaded sole moving above "
     "1 mm/s for more than 0.1 mm)."
 )
 
@@ -319,6 +334,49 @@ def controllers_markdown(rep: Reproduction) -> list[str]:
         table_md(cmp.table()),
         f"{cmp.verdict_line}.",
     ]
+
+
+TIME_TEXT = (
+    "CPU time is the work done, by this process and its worker processes (`--jobs`); the "
+    "wall time is that work over the cores it got, and grows with whatever else the machine "
+    "runs."
+)
+
+
+def timing_table(rep: Reproduction) -> Table:
+    """One row per stage of ``reproduce``: CPU and wall time [s], and the total."""
+    rows = [[t.stage, f"{t.cpu:.1f}", f"{t.wall:.1f}"] for t in rep.timings]
+    rows.append(["in all", f"{rep.cpu:.1f}", f"{rep.elapsed:.1f}"])
+    return ["stage", "CPU time [s]", "wall time [s]"], rows
+
+
+def time_markdown(rep: Reproduction) -> list[str]:
+    """The Time section: each stage's CPU and wall time."""
+    if not rep.timings:
+        return []
+    return ["## Time", TIME_TEXT, table_md(timing_table(rep))]
+
+
+def humanoid_cpu(rep: Reproduction) -> float:
+    """[s] the CPU time of the humanoid walks (the stages ``--no-humanoid`` skips)."""
+    return sum(t.cpu for t in rep.timings if t.humanoid)
+
+
+def times_sentence(rep: Reproduction) -> str:
+    """What the README's quick start says of the time ``reproduce`` takes, measured by
+    ``rep`` (CPU time: it grows little with the machine's load, the wall time does)."""
+    walks = humanoid_cpu(rep)
+    rest = rep.cpu - walks
+    text = (
+        f"Measured by the `reproduce` that wrote the tables below: {rest:.0f} s of CPU time "
+        "without the Talos and G1 walks (`--no-humanoid`)"
+    )
+    if walks > 0:
+        text += f"; the walks add {walks:.0f} s of CPU time ({walks / 60:.0f} min)"
+    return text + (
+        f". In wall time it took {rep.elapsed:.0f} s here: the CPU time over the cores it "
+        "gets (`--jobs N`, default one process per core), more on a loaded machine."
+    )
 
 
 _CSS = """
@@ -396,4 +454,10 @@ def readme_block(
         f"Generated by `{command}` ({rep.made_with}): {_verdict(rep)}. Another MuJoCo or "
         "DAQP moves the MuJoCo figures (by a few mm of slip)."
     )
+    if rep.timings:
+        parts.append(
+            f"It took {rep.cpu:.0f} s of CPU time ("
+            + ", ".join(f"{t.stage} {t.cpu:.0f} s" for t in rep.timings)
+            + f"), {rep.elapsed:.0f} s of wall time on a machine that had other work."
+        )
     return "\n\n".join(parts)

@@ -41,7 +41,7 @@ class OnlineEstimate:
         mass: [kg] the simulated robot's mass.
 
     Attributes:
-        estimator: the [`FrictionEstimator`][slipwalk.estimation.FrictionEstimator].
+        estimator: the [`FrictionEstimator`][slipwalk.estimation.estimator.FrictionEstimator].
         lower, upper: side -> (n,) [-] the bounds under that sole at each tick (NaN
             before its first reading).
         value: side -> (n,) [-] what the cones assumed under that sole at each tick.
@@ -199,13 +199,15 @@ def regions(estimate: OnlineEstimate) -> list[dict[str, Any]]:
 def summary(estimate: OnlineEstimate, rep: Any, windows) -> dict[str, Any]:
     """``validation.json``'s ``estimation``: when the first slip happened and when it was
     detected [s], the delay, the slip before and after the detection [m], the slips
-    detected, the last ``mu_estimate`` and the final estimate per floor region
-    ([`regions`][slipwalk.physics.estimate.regions])."""
+    detected (and how many crept below the speed of a slide), the last ``mu_estimate``
+    and the final estimate per floor region
+    ([`regions`][slipwalk.physics.estimate.regions]). The slip before and after add up to
+    the walk's total slip (``rep.slip_per_tick()``, counted as its steps count it)."""
     slips = estimate.estimator.slips
     t = rep.t
     first = first_true_slip(t, rep.feet, rep.force, windows, estimate.estimator.min_force)
     detected = slips[0].t if slips else math.nan
-    per_tick = tick_slip(t, rep.feet, windows)
+    per_tick = rep.slip_per_tick()  # as the walk's total slip counts it: they add up
     before = float(per_tick[t <= detected + 1e-9].sum()) if slips else float(per_tick.sum())
     cols = rep.sample_columns()
     return {
@@ -215,6 +217,7 @@ def summary(estimate: OnlineEstimate, rep: Any, windows) -> dict[str, Any]:
         "slip_before_detection": before,
         "slip_after_detection": float(per_tick.sum()) - before,
         "slips_detected": len(slips),
+        "creeps_detected": sum(s.kind == "creep" for s in slips),
         "final_mu_estimate": float(cols["mu_estimate"][-1]),
         "regions": regions(estimate),
     }

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import difflib
 import math
+import os
+import re
 import tomllib
 from collections.abc import Callable
 from importlib import resources
@@ -78,6 +80,7 @@ _SCHEMA: dict[str, dict[str, type]] = {
         "slip_ticks": int,
         "stick_speed": float,
         "hold_ticks": int,
+        "creep_distance": float,
         "margin": float,
         "tolerance": float,
         "recovery": float,
@@ -384,8 +387,13 @@ def bundled_path(name: str, allowed: str = "a bundled name") -> Path:
 def _path(spec: str | Path) -> Path:
     """The file ``spec`` names: a path, else a bundled scenario's name."""
     path = Path(spec)
-    if path.exists():
-        return path
+    try:
+        if path.exists():
+            return path
+    except OSError as exc:  # a name longer than the file system takes, ...
+        raise ScenarioError(
+            "file", str(spec), f"a path the file system can open ({exc.strerror})"
+        ) from exc
     return bundled_path(str(spec), "an existing .toml file or a bundled name")
 
 
@@ -397,6 +405,29 @@ def leading_comments(spec: str | Path) -> list[str]:
             break
         lines.append(line[1:].removeprefix(" "))
     return lines
+
+
+_AT = re.compile(r"\(at line (\d+), column (\d+)\)")
+
+
+def toml_error(text: str, exc: Exception) -> str:
+    """What is wrong in the TOML ``text``, on one line: the parser's message, the line's
+    text and, for a key given twice, the key."""
+    if isinstance(exc, RecursionError):
+        return "tables or arrays nested too deeply for a scenario"
+    message = " ".join(str(exc).split())
+    if isinstance(exc, ValueError) and not isinstance(exc, tomllib.TOMLDecodeError):
+        return f"a number too long to read: {message}"  # int() of more than 4300 digits
+    m = _AT.search(message)
+    lines = text.splitlines()
+    if not m or not 1 <= int(m.group(1)) <= len(lines):
+        return message
+    line = lines[int(m.group(1)) - 1].strip()
+    shown = line if len(line) <= 80 else line[:76] + " ..."
+    if message.startswith("Cannot overwrite a value") and "=" in line:
+        key = line.split("=", 1)[0].strip()
+        return f"the key {key} is given twice (line {m.group(1)}: {shown}): {message}"
+    return f"{message}: {shown}"
 
 
 def load(spec: str | Path) -> Scenario:
@@ -411,11 +442,18 @@ def load(spec: str | Path) -> Scenario:
     Raises:
         ScenarioError: the file is missing, not TOML, or has a bad key or value.
     """
+    if isinstance(spec, bytes) or not isinstance(spec, (str, os.PathLike)):
+        raise ScenarioError(
+            "spec", spec, "a bundled scenario's name or a path to a .toml file (a str or a Path)"
+        )
     path = _path(spec)
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError("file", str(path), f"valid TOML ({exc})") from exc
+        text = path.read_text(encoding="utf-8")
+        data = tomllib.loads(text)
+    except (tomllib.TOMLDecodeError, ValueError, RecursionError) as exc:
+        if isinstance(exc, UnicodeDecodeError):
+            raise ScenarioError(str(path), "<file>", f"a UTF-8 text file ({exc.reason})") from exc
+        raise ScenarioError("file", str(path), f"valid TOML ({toml_error(text, exc)})") from exc
     except OSError as exc:
         raise ScenarioError("file", str(path), f"a readable file ({exc.strerror})") from exc
     except UnicodeDecodeError as exc:

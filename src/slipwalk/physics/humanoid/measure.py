@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from ...estimation import SoleReading
 from ...params import GRAVITY
 from ...scenario.files import Scenario
 from ..control import ControlTrajectory
@@ -56,15 +57,21 @@ class HumanoidReplay(Replay):
             over its URDF limit.
         plan_ratio: (n,) [-] the force ratio the plan asks, ``|c''| / g`` (the LIPM's).
         mu_cone: side -> (n,) [-] the cone the whole-body controller was given under the
-            sole: ``[robot] friction_margin`` times the friction the MPC was told there
-            (the torque controller's corner cones; the position controller has none, its
-            figure is the same number for comparison).
+            sole for the forces measured at each tick (those of the tick before's
+            commands): ``[robot] friction_margin`` times the friction the MPC was told
+            there (the torque controller's corner cones; the position controller has none,
+            its figure is the same number for comparison).
         controller: the whole-body controller, ``"torque"`` or ``"position"``.
         control_time: (n,) [s] the whole-body controller's time per tick (wall).
         solve_time: (n,) [s] its solver's share of it: the torque QP's DAQP solve, or the
             position controller's IK step (mink's QP and its model update).
         fallbacks: ticks its fallback solved (the torque QP with weighted contacts).
         wall_time, cpu_time: [s] the walk loop's wall and process CPU time.
+        step_time: [s] the CPU time of one bare ``mj_step`` of this robot on its floor,
+            the mean of samples taken along the walk (its states, the load of the moment;
+            [`step_time`][slipwalk.physics.humanoid.model.step_time]), their cost not in
+            ``cpu_time``.
+        substeps: physics steps per control tick.
     """
 
     robot: str = ""
@@ -88,6 +95,8 @@ class HumanoidReplay(Replay):
     fallbacks: int = 0
     wall_time: float = 0.0  # [s]
     cpu_time: float = 0.0  # [s]
+    step_time: float = 0.0  # [s]
+    substeps: int = 1
 
     @property
     def real_time_factor(self) -> float:
@@ -101,19 +110,55 @@ class HumanoidReplay(Replay):
         return float(self.t[-1]) / max(self.cpu_time, 1e-9)
 
     @property
+    def cpu_over_physics(self) -> float:
+        """[-] the walk loop's CPU time over MuJoCo's own stepping of it (its physics steps
+        times `step_time`): what the walk costs per unit of bare physics, a figure that
+        does not move with the machine's load as the CPU time does (NaN if not measured)."""
+        physics = len(self.t) * self.substeps * self.step_time
+        return self.cpu_time / physics if physics > 0 else float("nan")
+
+    @property
     def weight(self) -> float:
         """[N] the simulated robot's weight (what "loaded" is a share of)."""
         return self.mass * GRAVITY if self.mass > 0 else super().weight
 
+    def touchdowns(self) -> np.ndarray:
+        """(n,) bool: the ticks within ``impact_window`` of a touch-down of either sole,
+        planned (a landing of the plan) or measured (its load rising through ``min_load``
+        of the weight): the impact shares the load between both soles anew."""
+        t, w = self.t, self.params.impact_window
+        load = self.params.min_load * self.weight
+        starts = [float(x) for x in self.run.footsteps["t_land"][1:]]
+        for s in FEET:
+            loaded = self.force[s][:, 2] > load
+            starts += t[np.flatnonzero(loaded[1:] & ~loaded[:-1]) + 1].tolist()
+        out = np.zeros(len(t), dtype=bool)
+        for t0 in starts:
+            out[(t >= t0 - 1e-9) & (t < t0 + w)] = True
+        return out
+
     def cone_usage(self, steady: bool = True) -> np.ndarray:
         """(n, 2) [-] the measured force ratio of (right, left) over the cone the
-        controller was given (`mu_cone`), on loaded ticks of its planned contacts
-        (``steady``: outside the touch-down windows, as ``max_ratio``); NaN elsewhere."""
+        controller was given (`mu_cone`), on its loaded ticks (``steady``: outside the
+        touch-down windows, [`touchdowns`][slipwalk.physics.humanoid.measure.HumanoidReplay.touchdowns]);
+        NaN elsewhere."""
+        ratio = np.column_stack([self.ratio(s) for s in FEET])
         if steady:
-            ratio = self.steady_ratio()
-        else:
-            ratio = np.column_stack([self.ratio(s) for s in FEET])
+            ratio[self.touchdowns()] = np.nan
         return ratio / np.column_stack([self.mu_cone[s] for s in FEET])
+
+    def slip_per_tick(self) -> np.ndarray:
+        """(n,) [m] how far the loaded soles slid into each tick, counted as `steps` counts
+        slip (a sole's move between two ticks of its contact window on which it carries
+        at least ``min_load`` of the weight): sums to ``total_slip``."""
+        out = np.zeros(len(self.t))
+        eps, load = 1e-9, self.params.min_load * self.weight
+        for _, side, t_on, t_off in contacts(self.run):
+            inside = (self.t >= t_on - eps) & (self.t <= t_off + eps)
+            loaded = inside & (self.force[side][:, 2] > load)
+            moved = np.hypot(*np.diff(self.feet[side][:, :2], axis=0).T)
+            out[1:] += np.where(loaded[1:] & loaded[:-1], moved, 0.0)
+        return out
 
     @property
     def dcm_error(self) -> np.ndarray:
@@ -123,11 +168,14 @@ class HumanoidReplay(Replay):
     def summary(self) -> dict[str, Any]:
         """The point-mass replay's summary (NaN where no contact had a value) plus the
         humanoid's: robot, balance, max_dcm_error [m], max_torso_tilt [rad], walked [s],
-        duration [s], steady_slip [m] (slip outside the touch-down windows)."""
+        duration [s], steady_slip [m] (slip outside the touch-down windows),
+        min_cop_margin_walking [m] (as min_cop_margin, the first stance contact, the weight
+        shift from standing, left out)."""
         with warnings.catch_warnings():
             warnings.filterwarnings("ignore", "All-NaN", RuntimeWarning)
             out = super().summary()
         s = self.steps
+        walking = np.asarray(s["cop_margin"], dtype=float)[np.asarray(s["index"]) > 0]
         out.update(
             robot=self.robot,
             balance=_balance(self.params, self.controller),
@@ -143,6 +191,11 @@ class HumanoidReplay(Replay):
             fallbacks=self.fallbacks,
             real_time_factor=self.real_time_factor,
             cpu_real_time_factor=self.cpu_real_time_factor,
+            cpu_over_physics=self.cpu_over_physics,
+            # the start's first stance (the weight shift from standing) apart: the walk's own
+            min_cop_margin_walking=float(np.nanmin(walking, initial=np.inf))
+            if np.isfinite(walking).any()
+            else float("nan"),
         )
         return out
 
@@ -279,12 +332,24 @@ class Recorder:
         R = self.data.site_xmat[self.site[side]]
         return math.atan2(R[3], R[0])
 
-    def sole_velocity(self, side: str) -> np.ndarray:
-        """(2,) [m/s] the sole centre's horizontal velocity now (kinematics)."""
+    def sole_velocity(self, side: str) -> tuple[np.ndarray, float]:
+        """The sole centre's horizontal velocity (2,) [m/s] and the sole's yaw rate
+        [rad/s] now (kinematics; the centre of its bottom face)."""
         self._mj.mj_objectVelocity(
             self.model, self.data, self._mj.mjtObj.mjOBJ_SITE, self.site[side], self._v6, 0
         )
-        return self._v6[3:5].copy()
+        return self._v6[3:5].copy(), float(self._v6[2])
+
+    def reading(self, i: int, side: str, contact: bool) -> SoleReading:
+        """What the estimator reads of a sole at tick ``i`` (after `measure`): the
+        floor's force and moment about the vertical through the CoP (a force-torque
+        sensor), the sole's velocity, yaw rate and heading (kinematics)."""
+        v, spin = self.sole_velocity(side)
+        return SoleReading(
+            self.force[side][i].copy(), v, self.feet[side][i, :2].copy(), contact,
+            spin=spin, cop=self._cop[side].copy(), moment=float(self.twist[side][i]),
+            yaw=float(self.yaw[side][i]),
+        )  # fmt: skip
 
     def sole_poses(self) -> dict[str, np.ndarray]:
         """side -> (x, y, yaw) [m, m, rad] of each sole now (where a swing foot landed)."""
@@ -352,6 +417,13 @@ class Recorder:
         if self.reason:
             self.fell, self.fall_time, self.last = True, float(self.ref.t[i]), i
 
+    def _cone(self, told: np.ndarray) -> np.ndarray:
+        """(n,) the cone the forces measured at each tick met: the force read at tick i is
+        the physics' answer to the commands of tick i - 1, under that tick's cone."""
+        out = np.empty_like(told)
+        out[0], out[1:] = told[0], told[:-1]
+        return self.scenario.params.robot.friction_margin * out
+
     def result(self, pattern: Pattern, **extra: Any) -> HumanoidReplay:
         """What was measured, up to the end or the fall, of the walked ``pattern``;
         ``extra``: the controller's fields of [`HumanoidReplay`][slipwalk.physics.humanoid.measure.HumanoidReplay] (``controller``,
@@ -395,9 +467,7 @@ class Recorder:
             twist_capacity={s: self.twist_capacity[s][keep] for s in FEET},
             torque_usage=self.torque_usage[keep],
             plan_ratio=np.hypot(*ref.ddcom[keep, :2].T) / GRAVITY,
-            mu_cone={
-                s: self.scenario.params.robot.friction_margin * pattern.told[s][keep] for s in FEET
-            },
+            mu_cone={s: self._cone(pattern.told[s])[keep] for s in FEET},
             **extra,
         )
         out.steps = step_table(out, self.robot)

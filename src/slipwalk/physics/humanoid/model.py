@@ -21,6 +21,7 @@ from __future__ import annotations
 import copy
 import functools
 import re
+import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -225,6 +226,25 @@ def standing(model: Any, robot: RobotDescription) -> np.ndarray:
     return q
 
 
+MOVE_STEP = 10.0  # [m] moved_under moves by whole multiples of this
+
+
+def moved_under(model: Any, q: np.ndarray, com: np.ndarray) -> np.ndarray:
+    """(nq,) the configuration ``q`` moved horizontally, by whole multiples of
+    `MOVE_STEP`, to within 5 m of having its CoM above ``com`` (2 or 3,) [m]: where a start
+    far from the origin begins its IK (the IK converges from 50 m away, not from 55). A
+    start within 5 m of ``q``'s CoM is not moved: its IK, and so its walk, is as before."""
+    mj = mujoco_module()
+    data = mj.MjData(model)
+    data.qpos[:] = q
+    mj.mj_kinematics(model, data)
+    mj.mj_comPos(model, data)
+    out = np.array(q, dtype=float)
+    offset = np.asarray(com, dtype=float)[:2] - data.subtree_com[0][:2]
+    out[:2] += np.round(offset / MOVE_STEP) * MOVE_STEP
+    return out
+
+
 def com_height(model: Any, robot: RobotDescription) -> float:
     """[m] the standing CoM's height above the soles (the LIPM's ``h``), from the
     model's own kinematics in the standing posture."""
@@ -241,6 +261,23 @@ def model_mass(model: Any) -> float:
     return float(np.sum(model.body_mass))
 
 
+def step_time(model: Any, data: Any, steps: int = 20) -> float:
+    """[s] the CPU time of one bare ``mj_step`` of ``model`` from the state ``data`` (its
+    controls held), the mean over ``steps`` steps from a copy; ``data`` is left as it was.
+
+    A walk samples it along the way (its states, the machine's load of the moment): the
+    walk's CPU time over these times its physics steps is what the walk costs beyond
+    MuJoCo's own stepping, a ratio that the machine's load moves little.
+    """
+    mj = mujoco_module()
+    work = mj.MjData(model)
+    mj.mj_copyData(work, model, data)
+    start = time.process_time()
+    for _ in range(steps):
+        mj.mj_step(model, work)
+    return (time.process_time() - start) / steps
+
+
 __all__ = [
     "ACTUATORS",
     "FEET",
@@ -250,5 +287,7 @@ __all__ = [
     "build_model",
     "com_height",
     "model_mass",
+    "moved_under",
     "standing",
+    "step_time",
 ]

@@ -15,27 +15,13 @@ from typing import Any
 
 import numpy as np
 
-from ....errors import ParameterError
 from ....scenario.files import Scenario
 from ...loop import Pattern
 from ..measure import Recorder
-from ..model import FEET, mujoco_module, standing
+from ..model import FEET, moved_under, mujoco_module, standing
 from ..robots import RobotDescription
 from ..wbc import PatternReferences, TorqueController
 from ..wbc.tasks import rotation_error, yaw_matrix
-
-
-def cone_facets(margin: float) -> int:
-    """The fewest sides (at least 8) of a corner's friction polygon whose vertices stay
-    inside the told cone at ``friction_margin`` = margin."""
-    for n in range(8, 33):
-        if margin <= np.cos(np.pi / n) + 1e-12:
-            return n
-    raise ParameterError(
-        "robot.friction_margin", margin,
-        f"at most cos(pi / 32) = {np.cos(np.pi / 32):.4f} for torque control (its cones are "
-        "polygons inside the told cone)",
-    )  # fmt: skip
 
 
 def start_pose(
@@ -51,7 +37,7 @@ def start_pose(
     squares on MuJoCo's Jacobians)."""
     mj = mujoco_module()
     data = mj.MjData(model)
-    q_stand = standing(model, desc)
+    q_stand = moved_under(model, standing(model, desc), com)  # a start far away converges
     data.qpos[:] = q_stand
     nv = model.nv
     sites = {s: model.site(f"{s}_sole").id for s in FEET}
@@ -99,20 +85,19 @@ class TorqueControl:
         pattern: Pattern,
     ) -> None:  # fmt: skip
         lipm, gait = scenario.params.robot, scenario.params.gait
-        margin = lipm.friction_margin
-        tp = dataclasses.replace(
-            params.torque, friction_margin=margin,
-            cone_facets=max(params.torque.cone_facets, cone_facets(margin)),
-        )  # fmt: skip
+        tp = dataclasses.replace(params.torque, friction_margin=lipm.friction_margin)
         self.model, self.robot, self.scenario, self.pattern = model, robot, scenario, pattern
         self.params = dataclasses.replace(params, torque=tp)  # as walked
         self.ctl = TorqueController(model, robot, tp, omega=lipm.omega)
         ref = pattern.ref
         self.mu_told = pattern.told  # filled by the walk loop before each tick
         adaptive = scenario.params.step_timing == "adaptive"  # each swing its own duration
+        # a lift-off waits at most one sample: by its end the plan's ZMP is in the stance
+        # sole (the MPC bounds it there), and the next sample's rows are not planned yet
         self.refs = PatternReferences(
             ref, pattern.swing, pattern.since, pattern.share, gait.single_support,
             gait.double_support, self.mu_told, pattern.swing_duration if adaptive else None,
+            min(tp.liftoff_wait, gait.sample_time), lipm.half_foot, tp.swing_speed,
         )  # fmt: skip
         self.com = ref.com[0].copy()
         self.zmp = self.ctl.zmp_des
@@ -141,4 +126,4 @@ class TorqueControl:
         self.solve_time = self.ctl.solve_time
 
 
-__all__ = ["TorqueControl", "cone_facets", "start_pose"]
+__all__ = ["TorqueControl", "start_pose"]

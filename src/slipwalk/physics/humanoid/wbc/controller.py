@@ -40,13 +40,17 @@ class TorqueParams:
     rate: float = 1000.0  # [Hz] control rate
     friction_margin: float = 0.9  # [-] the cones use mu_told * margin
     cone_facets: int = 8  # [-] sides of each corner's friction polygon
-    min_force: float = 0.005  # [-] of the weight: the least normal force on a corner
+    min_force: float = (
+        0.04  # [-] of the weight over 4: a corner's least normal force, its cone's apex
+    )
     max_force: float = 1.0  # [-] of the weight: the most on one corner
     lift_ramp: float = 0.05  # [s] a lifting sole is unloaded over this long before lift-off
     land_ramp: float = 0.03  # [s] a landing sole's cap rises over this long
     land_floor: float = 0.05  # [-] share of the full cap at touch-down
     touchdown_force: float = 0.05  # [-] of the weight: measured force that means touch-down
     late_landing: float = 0.05  # [s] after the planned landing, a sole is on the floor anyway
+    liftoff_wait: float = 0.1  # [s] at most (and one sample): a lift-off waits for the ZMP
+    swing_speed: float = 1.0  # [m/s] ... while the swing still covers its travel at this speed
     hard_contacts: bool = True  # soles in contact: equality (True) or a task of weight contact
     contact_damping: float = 20.0  # [1/s] a sole in contact: a_des = -k v (drift damped)
     contact_flat: float = 100.0  # [1/s²] a sole in contact turned back flat (roll, pitch)
@@ -94,19 +98,14 @@ class TorqueParams:
                     check_nonnegative(f"torque.{f.name}", x)
             elif f.name in (
                 "rate", "lift_ramp", "land_ramp", "friction_margin", "limit_horizon",
-                "limit_acceleration",
+                "limit_acceleration", "swing_speed",
             ):  # fmt: skip
                 check_positive(f"torque.{f.name}", v)
             else:
                 check_nonnegative(f"torque.{f.name}", v)
-        bound = float(np.cos(np.pi / self.cone_facets))
-        if self.friction_margin > bound + 1e-12:
+        if self.friction_margin > 1.0:  # its polygons are inscribed in margin x mu told
             raise ParameterError(
-                "torque.friction_margin",
-                self.friction_margin,
-                f"at most cos(pi / cone_facets) = {bound:.3f}, so that the polygon's vertices "
-                "stay inside the told friction cone",
-                "more cone_facets allow a larger margin",
+                "torque.friction_margin", self.friction_margin, "a share in (0, 1] of mu told"
             )
         if self.min_force >= self.max_force:
             raise ParameterError(
@@ -190,7 +189,7 @@ class TorqueController:
         self.builder = QPBuilder(model.nv, self.sole, cone_normals(p.cone_facets), limit)
         self.switch = ContactSwitch(
             self.dt, p.max_force * self.weight, p.lift_ramp, p.land_ramp, p.land_floor,
-            p.touchdown_force * self.weight, p.late_landing,
+            p.touchdown_force * self.weight, p.late_landing, self.weight / 4,
         )  # fmt: skip
         self.posture = standing(model, robot)[7:].copy()  # hinge angles, dof order
         jnt = model.dof_jntid[6:]

@@ -11,7 +11,7 @@ through the actuated rows of the dynamics, ``tau = M_a qdd + h_a - (J_c^T W f)_a
            M_u qdd + h_u = (J_c^T W f)_u                     floating base (6 rows, =)
            tau_min <= M_a qdd + h_a - (J_c^T W f)_a <= tau_max         (nu rows)
            J_s qdd + Jdot_s qd = -k_c v_s   per sole in contact        (6 rows, =)
-           n_j . f_tk <= mu' f_zk  for each corner k, side j           (facets rows)
+           n_j . f_tk <= mu' cos(pi/facets) (f_zk - f_min)  corner k, j (facets rows)
 
 The sole-contact rows are 6 per sole (the site's acceleration), not 3 per corner: the
 corners of one rigid sole would give 12 dependent equalities. With ``hard`` off they
@@ -157,6 +157,7 @@ class QPBuilder:
             "A": A, "lb": lb, "ub": ub, "sense": sense,
             "Aq": A[:nv, nf:], "Af": A[:nv, :nf],
             "cone": [_blocks(A[r0 + 4 * nfac * j :, 12 * j :], 4, nfac, 3, nfac, 3) for j in range(nc)],
+            "cone_ub": [ub[c0 + 4 * nfac * j : c0 + 4 * nfac * (j + 1)] for j in range(nc)],
             "Hblocks": _blocks(H, 4 * nc, 3, 3, 3, 3),
             "lbz": lb[2:nf:3], "ubz": ub[2:nf:3],
             "com": com_block(nf), "com_scaled": None, "L": np.zeros((3, nf)),
@@ -281,9 +282,11 @@ class QPBuilder:
                 ub[n + row : n + row + 6] = lb[n + row : n + row + 6]
                 row += 6
         for j, s in enumerate(contacts):
-            buf["cone"][j][...] = cone_rows(
-                self.normals, yaw_of(dyn.sole_rot[s]), mu[s], self._cone
-            )
+            G = cone_rows(self.normals, yaw_of(dyn.sole_rot[s]), mu[s], self._cone)
+            buf["cone"][j][...] = G
+            # the apex at the corner's least normal force: a corner barely pressed holds
+            # no friction (G[:, 2] < 0, so the bound is <= 0 and f_t = 0 at it)
+            buf["cone_ub"][j][...] = G[0, 2] * min(f_min, cap[s])
         return buf["qp"]
 
 
