@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 from slipwalk.errors import ParameterError, ScenarioError
+from slipwalk.mpc.friction import Patch, Terrain, horizon_friction
 from slipwalk.mpc.gait import layout
 from slipwalk.params import GaitParams
 from slipwalk.scenario import load, metrics, parse
 from slipwalk.scenario.closed_loop import simulate
-from slipwalk.scenario.terrain import Patch, Terrain, horizon_friction
 
 HALF = np.array([0.1, 0.05])
 STRIP = Terrain((Patch((3.0, 6.0), (-1e6, 1e6), 0.23),))

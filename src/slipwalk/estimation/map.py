@@ -2,7 +2,7 @@
 
 The floor is cut into square cells of side ``cell`` (a grid from the world origin). A
 sole covers the cells its axis-aligned box overlaps with positive area (the rule of
-[`slipwalk.scenario.terrain`][slipwalk.scenario.terrain], where a sole meets the lowest
+[`slipwalk.mpc.friction`][slipwalk.mpc.friction], where a sole meets the lowest
 friction under it). A sole that held a force ratio ``r`` proves ``mu >= r`` in every cell under
 it; a sole that slid at ``r`` proves that the lowest ``mu`` under it is at most ``r``, which
 the map writes into every cell under it that can be that lowest one (the conservative reading:

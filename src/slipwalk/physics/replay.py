@@ -25,11 +25,11 @@ import numpy as np
 
 from ..errors import ParameterError, SlipwalkError
 from ..estimation import SoleReading
+from ..mpc.friction import Terrain
 from ..params import GRAVITY, RobotParams, check_int, check_positive
 from ..scenario.closed_loop import Run
 from ..scenario.files import Scenario
 from ..scenario.schedule import FrictionSchedule
-from ..scenario.terrain import Terrain
 from .control import SwingParams
 from .estimate import OnlineEstimate
 from .loop import Pattern

@@ -12,9 +12,9 @@ import numpy as np
 from ..errors import ParameterError, ScenarioError
 from ..estimation import Estimation, EstimatorParams
 from ..mpc.footplan import check_plan
+from ..mpc.friction import Patch, Terrain
 from ..params import MPCParams, check_nonnegative, check_positive, check_real, samples_of
 from .schedule import CommandSchedule, FrictionSchedule
-from .terrain import Patch, Terrain
 
 
 @dataclass(frozen=True)

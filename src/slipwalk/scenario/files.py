@@ -19,6 +19,7 @@ from typing import Any
 
 from ..errors import ParameterError, ScenarioError, SlipwalkError
 from ..estimation import Estimation, EstimatorParams
+from ..mpc.friction import Patch, Terrain
 from ..params import (
     FootstepPlanParams,
     FrictionCone,
@@ -31,7 +32,6 @@ from ..params import (
 )
 from .definition import Footstep, Push, Scenario, Start
 from .schedule import CommandSchedule, FrictionSchedule
-from .terrain import Patch, Terrain
 
 # table -> key -> expected type; float keys accept integers.
 _SCHEMA: dict[str, dict[str, type]] = {

@@ -23,9 +23,9 @@ from typing import Any
 import numpy as np
 
 from ...errors import OutputError
+from ...mpc.friction import Terrain
 from ...params import check_positive
 from ...scenario.schedule import FrictionSchedule
-from ...scenario.terrain import Terrain
 from .model import HumanoidMissingError, mujoco_module
 
 ICE, EARTH = np.array([0.55, 0.80, 1.00]), np.array([0.55, 0.42, 0.30])  # rgb at mu 0.1, 0.8
