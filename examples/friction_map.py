@@ -20,7 +20,7 @@ import sys
 import numpy as np
 
 from slipwalk import load, simulate
-from slipwalk.scenario.terrain import Patch, Terrain
+from slipwalk.mpc.friction import Patch, Terrain
 
 
 def read_map(path: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -231,14 +231,16 @@ def test_a_guides_synopsis_lists_every_option(command, guide):
     assert options - {"--help"} <= shown, sorted(options - {"--help"} - shown)
 
 
-def test_export_c_help_names_what_is_not_exported(capsys):
+def test_export_c_help_names_what_is_exported_and_what_is_the_callers(capsys):
+    """Issue 26, item 2 (was issue 27, item 5): --help says the modes the C core plans and
+    that the friction under the horizon (patches, an online estimate) is the caller's mu."""
     from slipwalk.cli import main
 
     with pytest.raises(SystemExit):
         main(["export-c", "--help"])
     text = " ".join(capsys.readouterr().out.split())
-    for what in ("turning", "stride tracking", "adaptive step timing", "friction patches",
-                 "online estimation"):  # fmt: skip
+    for what in ("turning", "footstep plans", "stride tracking", "adaptive step timing",
+                 "friction patches", "online estimate", "caller's mu"):  # fmt: skip
         assert what in text, what
 
 
@@ -258,21 +260,18 @@ def test_adaptive_timing_refusal_names_which_of_the_five(tmp_path):
 
 
 def test_export_of_estimation_or_patches_says_mu_is_the_callers(tmp_path, recwarn):
-    """Issue 27, item 3: export-c of a scenario that estimates or has patches succeeds and
-    says the estimate and the patches' friction are the caller's mu input; a refused export
-    (stride tracking) warns of nothing before it refuses."""
-    from slipwalk.errors import ParameterError, SlipwalkWarning
+    """Issue 26, item 2 (was issue 27, item 3): export-c of a scenario that estimates or has
+    patches succeeds and says, in one note each, that the estimate and the patches' friction
+    are the caller's mu input; an export of a stride-tracking turn (refused before issue 26)
+    succeeds with no note and no warning."""
+    from slipwalk.errors import SlipwalkWarning
     from slipwalk.export import export_c
 
-    export_c("unknown-ice", tmp_path / "a")
-    export_c("slippery-patch", tmp_path / "b")
-    said = [str(w.message) for w in recwarn if issubclass(w.category, SlipwalkWarning)]
-    assert any("unknown-ice estimates the floor on line" in t and "the estimate is the "
-               "caller's to give" in t for t in said)  # fmt: skip
-    assert any("slippery-patch has friction patches" in t and "caller's" in t for t in said)
-    recwarn.clear()
-    with pytest.raises(ParameterError, match="velocity_tracking"):
-        export_c("circle-grippy", tmp_path / "c")
+    (estimate,) = export_c("unknown-ice", tmp_path / "a").notes
+    assert "estimat" in estimate and "caller's mu" in estimate
+    (patches,) = export_c("slippery-patch", tmp_path / "b").notes
+    assert "patch" in patches and "caller's floor map" in patches and "mu input" in patches
+    assert export_c("circle-grippy", tmp_path / "c").notes == ()
     assert not [w for w in recwarn if issubclass(w.category, SlipwalkWarning)]
 
 
@@ -412,7 +411,7 @@ def test_the_c_core_under_address_and_undefined_behaviour_sanitizers(tmp_path):
     )  # fmt: skip
     assert done.returncode == 0, done.stdout + done.stderr[-2000:]
     said = done.stdout.split()
-    assert said[:2] == ["ticks", "20000"] and said[-2:] == ["refused", "17"]
+    assert said[:2] == ["ticks", "20000"] and said[-2:] == ["refused", "15"]  # 15 bad inputs
     statuses = list(map(int, said[3:7]))
     assert sum(statuses) == 20000 and statuses[0] > 1000 and statuses[2] > 0  # pushed
     assert "runtime error" not in done.stderr and "Sanitizer" not in done.stderr

@@ -91,15 +91,21 @@ int main(int argc, char **argv) {
     s.side = 2;
     bad += expect(m, c, &s, command, mu, SW_E_SIDE, "side 2");
     s = support;
-    s.stance[2] = 0.1;
-    bad += expect(m, c, &s, command, mu, SW_E_TURNING, "stance yaw");
+    s.stance[2] = 0.1; /* a yaw and a yaw rate are ticks the C core plans (issue 26) */
+    if (sw_mpc_plan(m, c, &s, command, mu, &plan) < 0) {
+        printf("a tick with a stance yaw was refused\n");
+        bad = 1;
+    }
     s = support;
     command[2] = 0.2;
-    bad += expect(m, c, &s, command, mu, SW_E_TURNING, "yaw rate");
+    if (sw_mpc_plan(m, c, &s, command, mu, &plan) < 0) {
+        printf("a tick with a yaw rate was refused\n");
+        bad = 1;
+    }
     command[2] = 0.0;
     s.stance[0] = NAN;
     bad += expect(m, c, &s, command, mu, SW_E_NONFINITE, "support NaN");
-    refused += 12;
+    refused += 10;
     s = support;
     if (!bad && sw_mpc_plan(m, c, &s, command, mu, &plan) < 0) {
         printf("a good tick after the bad ones was refused\n");

@@ -16,8 +16,8 @@ def add(sub) -> None:
         "cone and MPC settings baked in; turning, footstep plans, stride tracking and adaptive "
         "step timing included) as a self-contained C99 library: slipwalk_mpc.h, its sources, "
         "DAQP's sources and a Makefile whose default target builds libslipwalk_mpc.a with cc "
-        "(docs/guide/export.md). The friction under the horizon (a floor map's, an "
-        "estimator's) is the caller's input of every tick.",
+        "(docs/guide/export.md). The friction under the horizon (friction patches' from a floor "
+        "map, an online estimate) is the caller's mu input of every tick.",
     )
     add_scenario(s)
     add_out_dir(s)
