@@ -63,6 +63,7 @@ nav:
       - Failure handling: guide/failures.md
       - Stress campaign: guide/stress.md
       - Sweeps and the friction-speed envelope: guide/sweeps.md
+      - "Weights that fit the floor (tune)": guide/tuning.md
       - Solvers: guide/solvers.md
       - Benchmark: guide/bench.md
       - The MPC in C (export-c): guide/export.md
@@ -80,6 +81,7 @@ nav:
       - slipwalk.sweep: reference/sweep.md
       - slipwalk.campaign: reference/campaign.md
       - slipwalk.tools: reference/tools.md
+      - slipwalk.tuning: reference/tuning.md
       - slipwalk.export: reference/export.md
       - slipwalk.solvers: reference/solvers.md
       - slipwalk.plotting: reference/plotting.md

@@ -24,7 +24,7 @@ LAYERS = {
     "paper": 7,
     "sweep": 8,
     "campaign": 9,
-    "tools": 10,
+    "tools": 10, "tuning": 10,
     "cli": 11,
     "__main__": 12,
 }  # fmt: skip

@@ -33,12 +33,14 @@ from . import (
     scenarios,
     stress,
     sweep,
+    tune,
     validate,
 )
 from .common import OptionError, Parser
 
 COMMANDS = (
-    scenarios, init, run, bench, reproduce, validate, stress, sweep, envelope, plot, export_c,
+    scenarios, init, run, bench, reproduce, validate, stress, sweep, envelope, tune, plot,
+    export_c,
 )  # fmt: skip
 
 # Exit status per error branch; 1 is reserved for "ran, but a check failed".

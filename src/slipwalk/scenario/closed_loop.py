@@ -19,7 +19,7 @@ import math
 import os
 import time
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -124,6 +124,8 @@ class Run:
     degraded: list[tuple[float, tuple[Violation, ...]]] = field(default_factory=list)
     plans: list[Plan] = field(default_factory=list, repr=False)  # kept only if asked
     initial_previous_yaw: float = 0.0  # [rad]
+    # (K,) the weight table's bin each sample was planned with (None: no table)
+    weight_bins: np.ndarray | None = None
 
     def __getitem__(self, column: str) -> np.ndarray:
         return self.samples[column]
@@ -210,7 +212,11 @@ class Walker:
             tick's horizon friction is what it says under the feet, the scenario's
             schedule and patches its prior (None: the scenario's, as told). With
             ``[friction] adapt_delta`` a sample is planned with that delta while the
-            belief is uncertain (``adapted`` (K,) bool says which were).
+            belief is uncertain (``adapted`` (K,) bool says which were). With a
+            weight table (``[weights] table``) each sample is planned with the weights of
+            the bin of the lowest friction told under its horizon (on a terrain or with a
+            belief, also of the friction the last plan assumed): one controller per bin,
+            built when first needed; ``bins`` (K,) says which.
     """
 
     def __init__(
@@ -247,6 +253,9 @@ class Walker:
         # adapt_delta: a second controller, planned with while the estimate is uncertain
         self.cautious = estimated.adapted_mpc(scenario, solver) if friction is not None else None
         self.adapted = np.zeros(scenario.samples, dtype=bool)
+        self.table = scenario.weight_table
+        self.bins = np.full(scenario.samples, -1, dtype=int)
+        self._bank: dict[int, WalkingMPC] = {}
         self.first = support
         T, N, K, m = gait.sample_time, gait.horizon, scenario.samples, gait.footsteps
         self.T, self.N, self.K, self.S, self.m = T, N, K, gait.step_samples, m
@@ -355,6 +364,8 @@ class Walker:
         controller built with ``on_infeasible="raise"``."""
         com = com_state(com)
         k, mpc, scenario = self.k, self.mpc, self.scenario
+        if self.table is not None:
+            mpc = self._weighted(k)
         if self.cautious is not None and self.friction is not None:
             if self.friction.uncertain():
                 mpc, self.adapted[k] = self.cautious, True
@@ -393,6 +404,22 @@ class Walker:
             self.plans.append(plan)
         self._plan = plan
         return plan
+
+    def _weighted(self, k: int) -> WalkingMPC:
+        """The controller of sample ``k``'s weight bin (see the class's docstring)."""
+        assert self.table is not None
+        mu = float(self.mu_plan[k + 1 : k + 1 + self.N].min())
+        if k > 0 and (self.scenario.terrain or self.friction is not None):
+            mu = min(mu, float(self.thetas[k - 1, 12:].min()))  # what the last plan assumed
+        b = self.bins[k] = self.table.index(mu)
+        mpc = self._bank.get(b)
+        if mpc is None:
+            p = self.mpc.params
+            w = self.table.weights(mu, p.weights)
+            same = w == p.weights
+            mpc = self.mpc if same else WalkingMPC(replace(p, weights=w), self.mpc.backend.name)
+            self._bank[b] = mpc
+        return mpc
 
     def _plan_oriented(self, mpc: WalkingMPC, k: int, com: np.ndarray) -> Plan:
         scenario = self.scenario
@@ -486,11 +513,14 @@ class Walker:
             zeros = np.zeros(K)
             for c in ("support_yaw", "wz_ref", "target_yaw", "heading"):
                 samples[c] = zeros
-        return _finish(
+        out = _finish(
             scenario, self.mpc, samples, self.status[:K], self.solve_us[:K], self.iterations[:K],
             self.degraded, self.plans, self.feet, np.array(self.first.previous),
             self.first.previous_yaw, wall, self.tick_us[:K],
         )  # fmt: skip
+        if self.table is not None:
+            out.weight_bins = self.bins[:K].copy()
+        return out
 
 
 def simulate(

@@ -15,6 +15,7 @@ from ..mpc.footplan import check_plan
 from ..params import MPCParams, check_nonnegative, check_positive, check_real, samples_of
 from .schedule import CommandSchedule, FrictionSchedule
 from .terrain import Patch, Terrain
+from .weights import WeightTable
 
 
 @dataclass(frozen=True)
@@ -98,6 +99,10 @@ class Scenario:
             may not overlap each other or ``terrain``'s.
         estimation: whether the friction is estimated on line from the contacts
             (``[friction] estimate``, ``adapt_delta``, ``[estimator]``).
+        weight_table: friction -> weights (``[weights] table``): each sample is planned with
+            the weights of the lowest friction told under its horizon
+            ([`slipwalk.scenario.weights`][slipwalk.scenario.weights]); ``params.weights``
+            are those of the first sample. None: ``params.weights`` throughout.
     """
 
     name: str
@@ -113,6 +118,7 @@ class Scenario:
     footsteps: tuple[Footstep, ...] = ()
     ground_patches: tuple[Patch, ...] = ()
     estimation: Estimation = field(default_factory=Estimation)
+    weight_table: WeightTable | None = None
 
     def __post_init__(self) -> None:
         for name, cls in (
@@ -198,6 +204,14 @@ class Scenario:
         if not isinstance(e, Estimation):
             raise ScenarioError("friction.estimate", e, "an Estimation")
         delta = self.params.weights.delta
+        if self.weight_table is not None:
+            if not isinstance(self.weight_table, WeightTable):
+                raise ScenarioError("weights.table", self.weight_table, "a WeightTable or None")
+            if e.adapt_delta:
+                raise ScenarioError(
+                    "friction.adapt_delta", e.adapt_delta,
+                    "0 (off) with a [weights] table (the table sets delta per friction)",
+                )  # fmt: skip
         if e.adapt_delta and e.adapt_delta < delta:
             raise ScenarioError(
                 "friction.adapt_delta", e.adapt_delta,
@@ -294,6 +308,12 @@ class Scenario:
         out["robot"] = {"model": model, **robot} if model else robot
         out["gait"] = asdict(p.gait)
         out["weights"] = asdict(p.weights)
+        if self.weight_table is not None:  # the table sets beta, gamma and delta
+            out["weights"] = {
+                "table": self.weight_table.source,
+                "alpha": p.weights.alpha,
+                "footstep": p.weights.footstep,
+            }
         out["friction"] = {
             "cone": p.cone.kind,
             "facets": p.cone.facets,

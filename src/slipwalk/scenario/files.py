@@ -17,6 +17,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ..errors import ParameterError, ScenarioError, SlipwalkError
 from ..estimation import Estimation, EstimatorParams
 from ..params import (
@@ -32,6 +34,7 @@ from ..params import (
 from .definition import Footstep, Push, Scenario, Start
 from .schedule import CommandSchedule, FrictionSchedule
 from .terrain import Patch, Terrain
+from .weights import WeightTable, load_table
 
 # table -> key -> expected type; float keys accept integers.
 _SCHEMA: dict[str, dict[str, type]] = {
@@ -60,7 +63,14 @@ _SCHEMA: dict[str, dict[str, type]] = {
         "max_single_support": float,
         "min_double_support": float,
     },
-    "weights": {"beta": float, "gamma": float, "delta": float, "alpha": float, "footstep": float},
+    "weights": {
+        "beta": float,
+        "gamma": float,
+        "delta": float,
+        "alpha": float,
+        "footstep": float,
+        "table": str,
+    },
     "friction": {
         "cone": str,
         "facets": int,
@@ -271,6 +281,8 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
         friction.setdefault("facets", 8)
     cone = _build(FrictionCone, "friction", {"kind": kind, **friction})
     mpc = data.get("mpc", {})
+    weights = dict(data.get("weights", {}))
+    table = _table(weights, schedule, data.get("gait", {}), source)
     steps = _footsteps(data.get("footstep", []), data.get("start", {}).get("yaw", 0.0))
     if "footstep_plan" in data and not steps:
         raise ScenarioError(
@@ -282,7 +294,7 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
         {
             "robot": _robot(data.get("robot", {})),
             "gait": _build(GaitParams, "gait", data.get("gait", {})),
-            "weights": _build(Weights, "weights", data.get("weights", {})),
+            "weights": _build(Weights, "weights", weights),
             "cone": cone,
             "terminal_constraint": mpc.get("terminal_constraint", False),
             "friction_constraints": mpc.get("friction_constraints", True),
@@ -339,8 +351,31 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
             "footsteps": steps,
             "ground_patches": ground_patches,
             "estimation": estimation,
+            "weight_table": table,
         },
     )
+
+
+def _table(
+    weights: dict[str, Any], schedule: FrictionSchedule, gait: dict[str, Any], source: str
+) -> WeightTable | None:
+    """``[weights] table``: the table it names, its first sample's weights put in
+    ``weights`` (the lowest friction told over the first horizon picks the bin)."""
+    if "table" not in weights:
+        return None
+    given = [k for k in ("beta", "gamma", "delta") if k in weights]
+    if given:
+        raise ScenarioError(
+            f"weights.{given[0]}", weights[given[0]],
+            "no value with weights.table (the table sets beta, gamma and delta per friction)",
+        )  # fmt: skip
+    spec = weights.pop("table")
+    base = Path(source).parent if source and not source.startswith("<") else None
+    table = load_table(spec, base)
+    g = _build(GaitParams, "gait", gait)
+    mu = float(schedule.sampled(np.arange(1, g.horizon + 1) * g.sample_time).min())
+    weights.update(table.bins[table.index(mu)].weights)
+    return table
 
 
 def _footsteps(value: Any, start_yaw: Any) -> tuple[Footstep, ...]:

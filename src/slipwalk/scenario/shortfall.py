@@ -142,7 +142,7 @@ def _variant(s: Scenario, causes: tuple[str, ...]) -> Scenario:
     weights = dataclasses.replace(p.weights, **{c: 0.0 for c in causes if c != "friction"})
     rows = p.friction_constraints and "friction" not in causes
     params = dataclasses.replace(p, weights=weights, friction_constraints=rows)
-    return dataclasses.replace(s, params=params)
+    return dataclasses.replace(s, params=params, weight_table=None)  # the weights as changed
 
 
 def _removable(s: Scenario) -> list[tuple[str, ...]]:

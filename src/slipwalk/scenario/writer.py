@@ -44,6 +44,7 @@ COMMENTS: dict[str, str] = {
     "weights.delta": "required friction, delta/2 ||C - Z||^2 (the paper's scale)",
     "weights.alpha": "jerk regulariser",
     "weights.footstep": "footstep regulariser (towards the stance foot)",
+    "weights.table": 'friction -> beta, gamma, delta: a file or "biped", "talos", "g1"',
     "friction.cone": '"pyramid" (the paper: mu_ap = mu_av sqrt(2)/2) or "polygon"',
     "friction.facets": "polygon: even >= 4",
     "friction.orientation": '"stance" (facets turn with the support foot) or "world"',

@@ -1,0 +1,211 @@
+"""slipwalk tune (issue 28): seeded and resumable studies, the weight table and its use on
+line, the errors. A few trials of the point mass on the LIPM (each walk a few tens of ms)."""
+
+import math
+import tomllib
+
+import numpy as np
+import pytest
+
+pytest.importorskip("optuna")
+
+from slipwalk.errors import ParameterError, ScenarioError  # noqa: E402
+from slipwalk.scenario import files, load, simulate  # noqa: E402
+from slipwalk.scenario.weights import (  # noqa: E402
+    WeightBin,
+    WeightTable,
+    dumps_table,
+    load_table,
+    parse_table,
+)
+from slipwalk.scenario.writer import dumps  # noqa: E402
+from slipwalk.tuning import TuneParams, run, table  # noqa: E402
+from slipwalk.tuning import study as tune_study  # noqa: E402
+
+SMALL = TuneParams(commands=("forward", "sideways"), bins=2, trials=3, floors=1, duration=4.0)
+
+
+def _toml(p, out) -> str:
+    return dumps_table(table(p, run(p, out)))
+
+
+@pytest.fixture(scope="module")
+def tuned(tmp_path_factory):
+    out = tmp_path_factory.mktemp("tune")
+    return out, _toml(SMALL, out)
+
+
+def test_same_seed_same_table(tuned, tmp_path):
+    _, text = tuned
+    assert _toml(SMALL, tmp_path / "again") == text
+    other = TuneParams(**{**SMALL.__dict__, "seed": SMALL.seed + 1})
+    assert _toml(other, tmp_path / "other") != text  # the seed decides the trials
+
+
+def test_table_has_the_tune_provenance(tuned):
+    _, text = tuned
+    t = parse_table(tomllib.loads(text))
+    info = t.info
+    assert info["robot"] == "biped" and info["seed"] == SMALL.seed and info["trials"] == 3
+    assert info["commands"] == ("forward", "sideways") and "slipwalk" in info
+    assert [(b.lo, b.hi) for b in t.bins] == [(0.15, 0.375), (0.375, 0.6)]
+    for b in t.bins:  # within the searched ranges, beta held
+        assert b.beta == 1.0 and 1.0 <= b.gamma <= 300.0 and 0.5 <= b.delta <= 100.0
+
+
+def test_resume_gives_the_uninterrupted_table(tuned, tmp_path, monkeypatch):
+    _, text = tuned
+    out = tmp_path / "cut"
+    calls = {"n": 0}
+    evaluate = tune_study.evaluate
+
+    def interrupted(p, floors, weights, stop_at_fall=True):
+        calls["n"] += 1
+        if calls["n"] == 3:  # in the middle of bin 0's third trial
+            raise KeyboardInterrupt
+        return evaluate(p, floors, weights, stop_at_fall)
+
+    monkeypatch.setattr(tune_study, "evaluate", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        run(SMALL, out)
+    monkeypatch.setattr(tune_study, "evaluate", evaluate)
+    with pytest.raises(Exception, match="--resume"):
+        run(SMALL, out)  # a study is there: not silently started again
+    assert dumps_table(table(SMALL, run(SMALL, out, resume=True))) == text
+
+
+def test_table_round_trips_through_toml():
+    t = WeightTable(
+        (WeightBin(0.1, 0.3, 1.0, 50.0, 20.0, tracked=0.8, slip=0.0),
+         WeightBin(0.3, 0.7, 1.0, 5.0, 0.5, feasible=False)),
+        (("robot", "biped"), ("seed", 3), ("commands", ("forward",))),
+    )  # fmt: skip
+    back = parse_table(tomllib.loads(dumps_table(t)))
+    assert back.bins[0] == t.bins[0] and back.provenance == t.provenance
+    assert math.isnan(back.bins[1].tracked) and back.bins[1].feasible is False
+    assert [t.index(m) for m in (0.05, 0.1, 0.29, 0.3, 0.69, 2.0)] == [0, 0, 0, 1, 1, 1]
+
+
+def _scenario_with_table(tmp_path, table_text: str) -> str:
+    """paper-s2 naming a table beside it (a path relative to the scenario's folder)."""
+    (tmp_path / "tab.toml").write_text(table_text)
+    text = files.bundled()["paper-s2"].read_text()
+    text = text.replace("beta = 1.0\ngamma = 100.0\ndelta = 1.0", 'table = "tab.toml"')
+    path = tmp_path / "s.toml"
+    path.write_text(text)
+    return str(path)
+
+
+TWO_BINS = """
+[provenance]
+robot = "biped"
+[[bin]]
+mu = [0.1, 0.3]
+beta = 1.0
+gamma = 100.0
+delta = 50.0
+[[bin]]
+mu = [0.3, 0.7]
+beta = 1.0
+gamma = 10.0
+delta = 0.5
+"""
+
+
+def test_scenario_names_a_table_and_its_weights_change_with_friction(tmp_path):
+    path = _scenario_with_table(tmp_path, TWO_BINS)
+    sc = load(path)  # paper-s2: 0.56, then 0.23 from 4.2 s (told a horizon ahead)
+    assert sc.weight_table is not None and sc.params.weights.delta == 0.5
+    r = simulate(sc)
+    bins = r.weight_bins
+    T, N = sc.params.gait.sample_time, sc.params.gait.horizon
+    switch = round(4.2 / T) - N  # the first sample whose horizon reaches the drop
+    assert (bins[:switch] == 1).all() and (bins[switch:] == 0).all()
+    # the plan does not jump: the CoM acceleration's change over the switching samples is
+    # no larger than the same walk's with the scenario's own weights throughout (measured:
+    # 0.23 against 1.27 m/s^2 at the switch; the walk's largest, at a step change, 5.5)
+    fixed = simulate(load("paper-s2"))
+
+    def change(run):
+        a = np.column_stack([run["com_ax"], run["com_ay"]])
+        return np.abs(np.diff(a, axis=0)).max(axis=1)[switch - 1 : switch + 2]
+
+    assert (change(r) <= change(fixed)).all()
+    assert r["degraded"].sum() == 0
+    # after the drop the low bin's delta (50) plans a lower RCoF than paper-s2's (1)
+    k = round(4.2 / T)
+    assert np.abs(r["rcof_x"][k:]).max() < 0.9 * np.abs(fixed["rcof_x"][k:]).max()
+
+
+def test_scenario_with_a_table_writes_back_and_loads_the_same(tmp_path):
+    sc = load(_scenario_with_table(tmp_path, TWO_BINS))
+    back = files.parse(tomllib.loads(dumps(sc)))
+    assert back == sc
+
+
+def test_bundled_biped_table_is_named_by_the_robot():
+    t = load_table("biped")
+    assert t.info["robot"] == "biped" and len(t.bins) >= 3
+    assert t.bins[0].lo == pytest.approx(0.15) and t.bins[-1].hi == pytest.approx(0.6)
+
+
+@pytest.mark.parametrize(
+    "change, field",
+    [
+        ({"robot": "atlas"}, "tune.robot"),
+        ({"commands": ("forward", "jump")}, "tune.commands"),
+        ({"commands": ()}, "tune.commands"),
+        ({"friction": (0.6, 0.2)}, "tune.friction"),
+        ({"friction": (0.0, 0.5)}, "tune.friction"),
+        ({"bins": 0}, "tune.bins"),
+        ({"trials": 0}, "tune.trials"),
+        ({"trials": 2.5}, "tune.trials"),
+        ({"seed": -1}, "tune.seed"),
+        ({"slip_bound": 0.0}, "tune.slip_bound"),
+        ({"delta": (0.0, 100.0)}, "tune.delta"),
+        ({"duration": 2.0}, "tune.duration"),
+    ],
+)
+def test_bad_tune_params_name_the_field(change, field):
+    with pytest.raises(ParameterError) as e:
+        TuneParams(**change)
+    assert e.value.field == field
+
+
+def test_bad_tables_name_the_key(tmp_path):
+    with pytest.raises(ScenarioError, match=r"bin\[1\]\.mu"):
+        parse_table(tomllib.loads(TWO_BINS.replace("mu = [0.3, 0.7]", "mu = [0.35, 0.7]")))
+    with pytest.raises(ScenarioError, match=r"bin\[0\]\.delta"):
+        parse_table(tomllib.loads(TWO_BINS.replace("delta = 50.0", "delta = -1.0")))
+    with pytest.raises(ScenarioError, match=r"bin\[0\]\.alpha"):
+        parse_table(tomllib.loads(TWO_BINS.replace("delta = 50.0", "delta = 5.0\nalpha = 1.0")))
+    with pytest.raises(ScenarioError, match="weights.table"):
+        load_table("bipd")
+    d = load("paper-s2").to_dict()
+    d["weights"] = {"table": "biped", "delta": 3.0}
+    with pytest.raises(ScenarioError, match="weights.delta"):
+        files.parse(d)
+
+
+def test_cli_refuses_bad_input_and_an_existing_tune(tmp_path, capsys):
+    from slipwalk.cli import main
+
+    out = str(tmp_path / "t")
+    assert main(["tune", "--friction", "0.6", "0.2", "--out", out]) == 2
+    err = capsys.readouterr().err
+    assert "--friction" in err and "Traceback" not in err
+    args = ["tune", "--bins", "1", "--trials", "1", "--commands", "forward", "--duration", "4",
+            "--floors", "1", "--workers", "1", "--out", out]  # fmt: skip
+    assert main(args) in (0, 1)
+    assert (tmp_path / "t" / "weights.toml").exists() and (
+        tmp_path / "t" / "trials.parquet"
+    ).exists()
+    assert main(args) != 0  # not overwritten without --force
+    assert "--resume" in capsys.readouterr().err
+    assert main([*args, "--resume"]) in (0, 1)
+    assert main([*args, "--force"]) in (0, 1)
+    import pandas as pd
+
+    df = pd.read_parquet(tmp_path / "t" / "trials.parquet")
+    assert {"beta", "gamma", "delta", "mu", "command", "tracked", "fell", "slip"} <= set(df.columns)
+    assert set(df["kind"]) == {"trial", "paper", "bundled"}
