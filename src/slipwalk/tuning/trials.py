@@ -79,33 +79,50 @@ def sample_time(p: TuneParams) -> float:
 
 
 def draw_floor(
-    p: TuneParams, rng: np.random.Generator, lo: float, hi: float, change: bool
-) -> Floor:
+    p: TuneParams, rng: np.random.Generator, lo: float, hi: float, change: bool,
+    drop: float | None = None, push: float | None = None,
+) -> Floor:  # fmt: skip
     """A floor told ``mu`` in ``[lo, hi]`` (``change``: maybe a known change to a lower
-    friction of the range, the table switching on line)."""
+    friction of the range, the table switching on line). ``drop``, ``push``: the unknown
+    drop's ``e`` and the push's size [m/s] (0: none; None: drawn, each half the time)."""
     T = sample_time(p)
     mu = round(float(rng.uniform(lo, hi)), 4)
     later, change_t = mu, 0.0
     if change and rng.random() < 1 / 3:
         later = round(float(rng.uniform(p.friction[0], mu)), 4)
         change_t = _grid(rng, 1.5, p.duration - 2.0, T)
-    e, drop_t = 0.0, 0.0
-    if rng.random() < 0.5:
-        e = round(float(rng.uniform(*p.misestimate)), 4)
+    if drop is None:
+        drop = float(rng.uniform(*p.misestimate)) if rng.random() < 0.5 else 0.0
+    e, drop_t = round(drop, 4), 0.0
+    if e:
         drop_t = _grid(rng, 1.2, p.duration - 1.2, T)
-    push_t, push = None, (0.0, 0.0)
-    if p.max_push > 0 and rng.random() < 0.5:
+    if push is None:
+        push = float(rng.uniform(0, p.max_push)) if rng.random() < 0.5 else 0.0
+    push_t, dv = None, (0.0, 0.0)
+    if push > 0:
         push_t = _grid(rng, 2.0, p.duration - 2.0, T)
-        a, size = float(rng.uniform(-math.pi, math.pi)), float(rng.uniform(0, p.max_push))
-        push = (round(size * math.cos(a), 4), round(size * math.sin(a), 4))
-    return Floor(mu, later, change_t, e, drop_t, push_t, push)
+        a = float(rng.uniform(-math.pi, math.pi))
+        dv = (round(push * math.cos(a), 4), round(push * math.sin(a), 4))
+    return Floor(mu, later, change_t, e, drop_t, push_t, dv)
 
 
 def tuning_floors(p: TuneParams, b: int) -> list[Floor]:
-    """The floors every trial of bin ``b`` walks (the same for all: trials compare on them)."""
+    """The floors every trial of bin ``b`` walks (the same for all: trials compare on
+    them). As the stress campaign grows its pushes with the episode's rank, every bin
+    covers the ranges: floor i has a push if i is odd, an unknown drop if i // 2 is odd,
+    their sizes growing with their rank among the bin's up to ``max_push`` and the top
+    of ``misestimate`` (with 4 floors or more, a bin has the largest of both)."""
     e = p.edges()
     rng = _rng(p, TUNING, b)
-    return [draw_floor(p, rng, float(e[b]), float(e[b + 1]), change=False) for _ in range(p.floors)]
+    pushes = [i for i in range(p.floors) if i % 2 == 1]
+    drops = [i for i in range(p.floors) if (i // 2) % 2 == 1]
+    lo, hi = p.misestimate
+    out = []
+    for i in range(p.floors):
+        push = p.max_push * (pushes.index(i) + 1) / len(pushes) if i in pushes else 0.0
+        drop = lo + (hi - lo) * (drops.index(i) + 1) / len(drops) if i in drops else 0.0
+        out.append(draw_floor(p, rng, float(e[b]), float(e[b + 1]), False, drop, push))
+    return out
 
 
 def held_out_floors(p: TuneParams, n: int, seed: int) -> list[Floor]:
