@@ -61,6 +61,8 @@ def test_every_subcommand_into_a_closed_pipe_ends_quietly(tmp_path):
         "envelope": ["envelope", "--out", str(tmp_path / "env"), "--spec", str(grid), "--workers", "1"],
         "plot": ["plot", str(tmp_path / "swept"), "--x", "mu", "--y", "vx_mean"],
         "export-c": ["export-c", "paper-s2", "--out", str(tmp_path / "c")],
+        "tune": ["tune", "--bins", "1", "--trials", "1", "--floors", "1", "--commands", "forward",
+                 "--duration", "4", "--workers", "1", "--out", str(tmp_path / "tune")],  # fmt: skip
         "--help": ["--help"],
         "run --help": ["run", "--help"],
     }  # fmt: skip
