@@ -143,10 +143,15 @@ def test_scenario_with_a_table_writes_back_and_loads_the_same(tmp_path):
     assert back == sc
 
 
-def test_bundled_biped_table_is_named_by_the_robot():
+def test_bundled_tables_are_named_by_the_robot():
     t = load_table("biped")
     assert t.info["robot"] == "biped" and len(t.bins) >= 3
     assert t.bins[0].lo == pytest.approx(0.15) and t.bins[-1].hi == pytest.approx(0.6)
+    assert load_table("talos").info["robot"] == "talos"
+    d = load("talos-s2").to_dict()
+    d["weights"] = {"table": "talos"}
+    sc = files.parse(d)  # the first horizon is told 0.56: the top bin's weights
+    assert sc.params.weights.delta == load_table("talos").bins[-1].delta
 
 
 @pytest.mark.parametrize(
