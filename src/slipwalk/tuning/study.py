@@ -171,17 +171,21 @@ def summarise(p: TuneParams, study: Any, b: int) -> dict[str, Any]:
          "constraints": t.user_attrs["constraints"], "walks": t.user_attrs["walks"]}
         for t in trials
     ]  # fmt: skip
-    best = select(p, rows)
+    refs = study.user_attrs["references"]
+    # the reference weights walked the same floors: the table is never worse than them
+    named = [{"index": -1 - i, **refs[k]} for i, k in enumerate(("paper", "bundled"))]
+    best = select(p, rows + named)
     e = p.edges()
     return {
         "bin": b, "lo": float(e[b]), "hi": float(e[b + 1]), "best": best,
-        "references": study.user_attrs["references"], "trials": rows,
+        "references": refs, "trials": rows,
     }  # fmt: skip
 
 
 def select(p: TuneParams, rows: list[dict[str, Any]]) -> dict[str, Any]:
     """The best trial: the feasible one of the highest value (the first of equals); with
-    none feasible, the least violating."""
+    none feasible, the least violating. A row of index < 0 is a reference's (paper -1,
+    bundled -2)."""
     feasible = [r for r in rows if all(c <= 0 for c in r["constraints"])]
     if feasible:
         best = max(feasible, key=lambda r: (r["value"], -r["index"]))
