@@ -148,6 +148,7 @@ def test_bundled_tables_are_named_by_the_robot():
     assert t.info["robot"] == "biped" and len(t.bins) >= 3
     assert t.bins[0].lo == pytest.approx(0.15) and t.bins[-1].hi == pytest.approx(0.6)
     assert load_table("talos").info["robot"] == "talos"
+    assert load_table("g1").info["robot"] == "g1"
     d = load("talos-s2").to_dict()
     d["weights"] = {"table": "talos"}
     sc = files.parse(d)  # the first horizon is told 0.56: the top bin's weights
