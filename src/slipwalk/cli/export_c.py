@@ -12,13 +12,12 @@ def add(sub) -> None:
     s = sub.add_parser(
         "export-c",
         help="write a scenario's MPC as a C99 library (header, sources, DAQP, Makefile)",
-        description="Write the fixed-timing walking MPC of SCENARIO (its robot, gait, weights, "
-        "friction cone and MPC settings baked in) as a self-contained C99 library: "
-        "slipwalk_mpc.h, its sources, DAQP's sources and a Makefile whose default target "
-        "builds libslipwalk_mpc.a with cc. Not exported (docs/guide/export.md): turning and "
-        "footstep plans (a warning; the C core rejects a tick with a yaw), stride tracking "
-        "and adaptive step timing (refused), friction patches and online estimation (a "
-        "warning: the C MPC takes mu as its input).",
+        description="Write the walking MPC of SCENARIO (its robot, gait, weights, friction "
+        "cone and MPC settings baked in; turning, footstep plans, stride tracking and adaptive "
+        "step timing included) as a self-contained C99 library: slipwalk_mpc.h, its sources, "
+        "DAQP's sources and a Makefile whose default target builds libslipwalk_mpc.a with cc "
+        "(docs/guide/export.md). The friction under the horizon (friction patches' from a floor "
+        "map, an online estimate) is the caller's mu input of every tick.",
     )
     add_scenario(s)
     add_out_dir(s)
@@ -35,4 +34,6 @@ def run(args: argparse.Namespace) -> int:
         f"(scenario {e.source}: SW_N = {e.horizon}, SW_M = {e.footsteps}, "
         f"{e.step_samples} phases x 2 sides); build it: make -C {e.directory}"
     )
+    for note in e.notes:
+        print(f"note: {note}")
     return 0

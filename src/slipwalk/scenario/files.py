@@ -21,6 +21,7 @@ import numpy as np
 
 from ..errors import ParameterError, ScenarioError, SlipwalkError
 from ..estimation import Estimation, EstimatorParams
+from ..mpc.friction import Patch, Terrain
 from ..params import (
     FootstepPlanParams,
     FrictionCone,
@@ -33,7 +34,6 @@ from ..params import (
 )
 from .definition import Footstep, Push, Scenario, Start
 from .schedule import CommandSchedule, FrictionSchedule
-from .terrain import Patch, Terrain
 from .weights import WeightTable, load_table
 
 # table -> key -> expected type; float keys accept integers.
@@ -47,6 +47,7 @@ _SCHEMA: dict[str, dict[str, type]] = {
         "mass": float,
         "controller": str,
         "friction_margin": float,
+        "momentum_length": float,
     },
     "gait": {
         "sample_time": float,

@@ -1,4 +1,12 @@
-"""Friction over the ground: rectangular patches on top of the time schedule.
+"""Stage 2 of a tick: the friction under the horizon.
+
+What each horizon sample's ``mu`` is: the time schedule's (what the MPC is told), or, on a
+floor of rectangular patches, the lowest friction under the feet the sample stands on, read
+at footstep guesses (the previous plan's) and re-read under the plan's own footsteps until
+they stand on at least what was assumed ([`Floor`][slipwalk.mpc.friction.Floor]); a
+friction estimator's belief corrects what a sole was told.
+
+Friction over the ground: rectangular patches on top of the time schedule.
 
 A point's friction is that of the patch containing it, else the schedule's value at
 that time. A foot's friction is the lowest under its sole: the minimum over the patches
@@ -6,9 +14,9 @@ its sole overlaps, and the schedule's value unless the sole lies inside one patc
 Patches may not overlap (so this is exact, with no order to remember).
 
 Spatial friction makes each sample's ``mu`` depend on where the footsteps are, which are
-decision variables. [`horizon_friction`][slipwalk.scenario.terrain.horizon_friction] keeps the QP
+decision variables. [`horizon_friction`][slipwalk.mpc.friction.horizon_friction] keeps the QP
 linear by evaluating it at footstep guesses (the previous plan's);
-[`consistent`][slipwalk.scenario.terrain.consistent] tells whether a plan's own footsteps stand on
+[`consistent`][slipwalk.mpc.friction.consistent] tells whether a plan's own footsteps stand on
 at least the friction it assumed, so the caller can re-solve.
 """
 
@@ -20,8 +28,9 @@ from typing import Protocol
 import numpy as np
 
 from ..errors import ParameterError
-from ..mpc.gait import Layout
 from ..params import check_positive, check_real
+from .gait import Layout
+from .plan import Plan, Violation
 
 
 @dataclass(frozen=True)
@@ -96,7 +105,7 @@ class Terrain:
 
 
 def _sole(under: tuple[float, bool], default: float) -> float:
-    """A sole's friction from [`Terrain.under`][slipwalk.scenario.terrain.Terrain.under]: the
+    """A sole's friction from [`Terrain.under`][slipwalk.mpc.friction.Terrain.under]: the
     schedule's counts unless one patch holds the whole sole."""
     patch, inside = under
     return patch if inside else min(patch, default)
@@ -154,3 +163,62 @@ def horizon_friction(
 def consistent(used: np.ndarray, actual: np.ndarray, tol: float = 1e-12) -> bool:
     """Is the friction under the plan's own footsteps at least what it assumed?"""
     return bool(np.all(actual >= used - tol))
+
+
+TERRAIN_ITERATIONS = 5  # re-solves (plus two per patch) until the feet stand on the mu assumed
+
+
+class Floor:
+    """The friction under a walk's horizons on a floor of patches (or with a belief): what a
+    tick assumes, and whether its plan's footsteps stand on it.
+
+    terrain: the patches; half: (2,) [m] the half sole; belief: a friction estimator (None:
+    the patches and the schedule, as told). Keeps the footstep guesses of the next tick (the
+    last plan's footsteps, one fewer after a landing).
+    """
+
+    def __init__(self, terrain: Terrain, half: np.ndarray, belief: FloorBelief | None = None,
+                 guesses: np.ndarray | None = None) -> None:  # fmt: skip
+        self.terrain, self.half, self.belief = terrain, half, belief
+        self.guesses = guesses
+        self.iterations = TERRAIN_ITERATIONS + 2 * len(terrain.patches)
+
+    def assumed(
+        self, layout: Layout, stance: np.ndarray, previous: np.ndarray, schedule: np.ndarray,
+        new_step: bool,
+    ) -> np.ndarray:  # fmt: skip
+        """(N,) the friction a tick assumes: under its known feet and the guesses
+        (``new_step``: the first sample of a step, whose guesses move one footstep on)."""
+        g = self.guesses
+        if g is None:
+            g = self.guesses = np.tile(stance, (layout.weights.shape[1] - 2, 1))
+        elif new_step:
+            g = self.guesses = np.vstack([g[1:], g[-1:]])
+        self._known = np.vstack([previous, stance])
+        self._layout, self._schedule = layout, schedule
+        return horizon_friction(
+            self.terrain, layout, np.vstack([self._known, g]), self.half, schedule, self.belief
+        )
+
+    def actual(self, footsteps: np.ndarray) -> np.ndarray:
+        """(N,) the friction under the planned ``footsteps`` (m, 2) [m] of the tick last
+        [`assumed`][slipwalk.mpc.friction.Floor.assumed]."""
+        feet = np.vstack([self._known, footsteps])
+        return horizon_friction(
+            self.terrain, self._layout, feet, self.half, self._schedule, self.belief
+        )
+
+    def settle(self, plan: Plan, used: np.ndarray, actual: np.ndarray) -> Plan:
+        """The tick's plan once the re-solves are done: its footsteps are the next
+        guesses; a plan still on less friction than it assumed is flagged degraded
+        (``terrain_friction``)."""
+        self.guesses = plan.footsteps.copy()
+        if consistent(used, actual):
+            return plan
+        over = used - actual  # what the last plan assumed above what its feet stand on
+        plan.violations += tuple(
+            Violation("terrain_friction", int(i), float(e)) for i, e in enumerate(over) if e > 0
+        )
+        if plan.status != "fallback":
+            plan.status = "degraded"
+        return plan
