@@ -143,6 +143,17 @@ def test_scenario_with_a_table_writes_back_and_loads_the_same(tmp_path):
     assert back == sc
 
 
+def test_export_c_says_a_weight_table_is_not_exported(tmp_path):
+    """The C core has no weight table: export-c says it bakes the first sample's bin."""
+    from slipwalk.export import notes
+
+    sc = load(_scenario_with_table(tmp_path, TWO_BINS))
+    (note,) = notes(sc)
+    assert "weight table" in note and "not exported" in note
+    assert f"delta {sc.params.weights.delta:g}" in note
+    assert notes(load("paper-s2")) == ()
+
+
 def test_bundled_tables_are_named_by_the_robot():
     t = load_table("biped")
     assert t.info["robot"] == "biped" and len(t.bins) >= 3

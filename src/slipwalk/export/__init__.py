@@ -31,7 +31,8 @@ from .tables import check_exportable
 
 def notes(scenario: Scenario) -> tuple[str, ...]:
     """What of ``scenario`` the C core leaves to its caller, one line each: the friction
-    under the horizon is the caller's ``mu`` input (a floor map's patches, an estimate)."""
+    under the horizon is the caller's ``mu`` input (a floor map's patches, an estimate);
+    a weight table is baked in as its first sample's bin."""
     out = []
     if scenario.estimation.online:
         out.append(
@@ -42,6 +43,14 @@ def notes(scenario: Scenario) -> tuple[str, ...]:
         out.append(
             f"the {len(scenario.terrain.patches)} friction patch(es) are not baked in: the "
             "friction under each horizon sample, from the caller's floor map, is its mu input"
+        )
+    table = scenario.weight_table
+    if table is not None:
+        w = scenario.params.weights
+        out.append(
+            f"the weight table ({table.source}, {len(table.bins)} bins) is not exported: the C "
+            f"core plans with the first sample's bin throughout (beta {w.beta:g}, gamma "
+            f"{w.gamma:g}, delta {w.delta:g}); export one library per bin to switch between"
         )
     return tuple(out)
 
