@@ -95,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
     print("\n".join(describe(result)))
     for p in paths:
         print(f"  wrote {p}")
-    return report_degraded(result, args.allow_degraded)
+    return max(report_lost(result), report_degraded(result, args.allow_degraded))
 
 
 def warn_shortfall(run, solver: str) -> None:
@@ -109,6 +109,22 @@ def warn_shortfall(run, solver: str) -> None:
     text = warning(run, solver)
     if text:
         warnings.warn(text, SlipwalkWarning, stacklevel=2)
+
+
+def report_lost(run) -> int:
+    """A walk whose CoM leaves its feet behind is said so on stderr: exit 1."""
+    if run.lost is None:
+        return 0
+    t, d = run.lost
+    print(
+        f"slipwalk: {run.scenario.name} loses its balance at t = {t:.2f} s: its DCM is "
+        f"{d:.2f} m from the ZMP box, beyond what its {run.scenario.params.gait.footsteps} "
+        f"planned footsteps reach ({run.reach:.2f} m), though its plans say they hold: the "
+        "MPC's horizon does not see it ([weights] gamma > 0 keeps the ZMP centred, "
+        "[mpc] terminal_constraint = true bounds the DCM)",
+        file=sys.stderr,
+    )
+    return 1
 
 
 def report_degraded(run, allowed: bool) -> int:

@@ -134,6 +134,32 @@ class Run:
     def n(self) -> int:
         return len(self.samples["t"])
 
+    @property
+    def reach(self) -> float:
+        """[m] how far from the support the planned footsteps can take a ZMP box: the
+        gait's m steps at their longest and widest, and half the sole's diagonal."""
+        p = self.scenario.params
+        g = p.gait
+        return g.footsteps * math.hypot(g.max_step_length, g.max_step_width) + math.hypot(
+            *p.robot.half_foot
+        )
+
+    @property
+    def lost(self) -> tuple[float, float] | None:
+        """``(t [s], distance [m])`` at the first sample whose DCM (``c + c'/omega``) is
+        farther from the sample's ZMP box than the planned footsteps reach
+        ([`reach`][slipwalk.scenario.closed_loop.Run.reach]): no plan can bring the
+        ZMP under it again, whatever each plan's status says (an MPC without ZMP
+        centring or terminal constraint can plan such a walk optimally, sample after
+        sample). None: the walk kept its CoM over its feet."""
+        w = self.scenario.params.robot.omega
+        d = np.hypot(
+            self["com_x"] + self["com_vx"] / w - self["support_x"],
+            self["com_y"] + self["com_vy"] / w - self["support_y"],
+        )
+        out = np.flatnonzero(~(d <= self.reach))  # a NaN state is lost too
+        return None if not len(out) else (float(self["t"][out[0]]), float(d[out[0]]))
+
     def to_pandas(self):
         """The samples as a pandas DataFrame: one row per executed sample, the columns of
         ``samples`` (see ``COLUMNS``). Needs pandas (``pip install 'slipwalk[pandas]'``)."""
