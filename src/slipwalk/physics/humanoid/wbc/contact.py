@@ -42,19 +42,6 @@ def cone_normals(facets: int) -> np.ndarray:
     return np.column_stack([np.cos(a), np.sin(a)])
 
 
-def wrench_map(offsets: np.ndarray, out: np.ndarray, forces: bool = False) -> np.ndarray:
-    """``W`` (6, 3k) into ``out``: corner forces (world) at ``offsets`` (k, 3) [m] from the
-    site -> the wrench at the site (force [N], moment [N m]). Only the moment rows are
-    written unless ``forces`` (the force rows, ``[I I ... I]``, never change)."""
-    if forces:
-        out[:3] = np.tile(np.eye(3), len(offsets))
-    r = offsets
-    out[3, 1::3], out[3, 2::3] = -r[:, 2], r[:, 1]
-    out[4, 0::3], out[4, 2::3] = r[:, 2], -r[:, 0]
-    out[5, 0::3], out[5, 1::3] = -r[:, 1], r[:, 0]
-    return out
-
-
 def cone_rows(normals: np.ndarray, yaw: float, mu: float, out: np.ndarray) -> np.ndarray:
     """The cone of one corner, ``G f <= 0``: (facets, 3) rows into ``out``, the normals
     (facets, 2) turned by the sole's ``yaw`` [rad], the polygon inscribed in the circle of
@@ -145,4 +132,4 @@ class ContactSwitch:
         return [s for s in FEET if self.on[s]]
 
 
-__all__ = ["ContactSwitch", "cone_normals", "cone_rows", "corners", "wrench_map"]
+__all__ = ["ContactSwitch", "cone_normals", "cone_rows", "corners"]

@@ -17,8 +17,6 @@ import math
 
 import numpy as np
 
-from ....params import GRAVITY
-
 # [r]x[a, b] = sum_c r_c SKEW[c, 3 a + b]: the cross product r x (.) as a matrix
 SKEW = np.zeros((3, 9))
 for _a, _b, _c, _sign in ((0, 1, 2, -1.0), (0, 2, 1, 1.0), (1, 0, 2, 1.0), (1, 2, 0, -1.0), (2, 0, 1, -1.0), (2, 1, 0, 1.0)):  # fmt: skip
@@ -29,20 +27,6 @@ def com_block(nf: int) -> np.ndarray:
     """(nf, nf) ``A^T A`` of the CoM rows ``A = [I I ... I]`` (constant per contact set)."""
     k = nf // 3
     return np.kron(np.ones((k, k)), np.eye(3))
-
-
-def add_com(
-    Hf: np.ndarray, gf: np.ndarray, block: np.ndarray, mass: float, acceleration: np.ndarray,
-    weight: float,
-) -> None:  # fmt: skip
-    """The CoM acceleration ``sum f / m - g = c''_des`` (3,) [m/s²]: ``block`` from
-    [`com_block`][slipwalk.physics.humanoid.wbc.tasks.com_block]."""
-    Hf += (weight / mass**2) * block
-    k = weight / mass
-    g3 = gf.reshape(-1, 3)  # one row per corner
-    g3[:, 0] -= k * acceleration[0]
-    g3[:, 1] -= k * acceleration[1]
-    g3[:, 2] -= k * (acceleration[2] + GRAVITY)
 
 
 def momentum_rows(lever: np.ndarray, mass: float, out: np.ndarray) -> np.ndarray:
@@ -61,15 +45,6 @@ def add_rows(
     WA = A * weight[:, None]
     H += A.T @ WA
     g -= WA.T @ b
-
-
-def add_frame(
-    Hq: np.ndarray, gq: np.ndarray, J: np.ndarray, Jdot_qd: np.ndarray,
-    acceleration: np.ndarray, weight: np.ndarray,
-) -> None:  # fmt: skip
-    """A frame's acceleration ``J qdd + Jdot qd = a_des``: J (k, nv), Jdot_qd,
-    acceleration and weight (k,)."""
-    add_rows(Hq, gq, J, acceleration - Jdot_qd, weight)
 
 
 def add_force_alignment(
@@ -161,9 +136,7 @@ def yaw_matrix(yaw: float, out: np.ndarray | None = None) -> np.ndarray:
 
 __all__ = [
     "yaw_of",
-    "add_com",
     "add_force_alignment",
-    "add_frame",
     "add_posture",
     "add_rows",
     "com_block",
