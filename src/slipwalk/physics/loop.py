@@ -293,14 +293,6 @@ class Pattern:
 
     def __post_init__(self) -> None:
         self.told = {s: np.zeros(self.ref.n) for s in FEET}
-        sc = self.scenario
-        blind = not sc.params.friction_constraints
-        # the schedule at every tick, sampled once (a friction-blind scenario: its first value)
-        self._schedule = (
-            np.full(self.ref.n, float(sc.friction.mu[0]))
-            if blind
-            else sc.friction.sampled(self.ref.t)
-        )
 
     @classmethod
     def of(
@@ -371,15 +363,15 @@ class Pattern:
         at tick ``i``: the estimate there when estimating, else the schedule and the
         patches; a friction-blind scenario's schedule's first value everywhere."""
         sc = self.scenario
-        aware = sc.params.friction_constraints
+        t = float(self.ref.t[i])
         for s in FEET:
             centre = self.ref.feet[s][0][i, :2]
-            mu = float(self._schedule[i])
-            if aware and self.estimate is not None:
-                mu = self.estimate.cone(centre, float(self.ref.t[i]))
-            elif aware and sc.terrain:  # the scenario's told(): the patches over the schedule
-                mu = sc.terrain.foot(centre, sc.params.robot.half_foot, mu)
-            self.told[s][i] = mu
+            if not sc.params.friction_constraints:
+                self.told[s][i] = float(sc.friction.mu[0])
+            elif self.estimate is not None:
+                self.told[s][i] = self.cone(centre, i)
+            else:
+                self.told[s][i] = sc.told(centre, sc.params.robot.half_foot, t)
 
     def run(self) -> Run:
         """The run walked (the loop's, or the one replayed)."""
