@@ -152,12 +152,9 @@ class HumanoidReplay(Replay):
         slip (a sole's move between two ticks of its contact window on which it carries
         at least ``min_load`` of the weight): sums to ``total_slip``."""
         out = np.zeros(len(self.t))
-        eps, load = 1e-9, self.params.min_load * self.weight
         for _, side, t_on, t_off in contacts(self.run):
-            inside = (self.t >= t_on - eps) & (self.t <= t_off + eps)
-            loaded = inside & (self.force[side][:, 2] > load)
-            moved = np.hypot(*np.diff(self.feet[side][:, :2], axis=0).T)
-            out[1:] += np.where(loaded[1:] & loaded[:-1], moved, 0.0)
+            _, _, moved, counted = _slip_moves(self, side, t_on, t_off)
+            out[1:] += np.where(counted, moved, 0.0)
         return out
 
     @property
@@ -479,6 +476,20 @@ def _path(p: np.ndarray) -> float:
     return float(np.sum(np.hypot(*np.diff(p, axis=0).T))) if len(p) > 1 else 0.0
 
 
+def _slip_moves(
+    rep: HumanoidReplay, side: str, t_on: float, t_off: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The slip rule of one contact window of ``side`` from ``t_on`` to ``t_off`` [s]:
+    ``inside`` (n,) its ticks, ``loaded`` (n,) those on which the sole carries at least
+    ``min_load`` of the weight, ``moved`` (n - 1,) [m] the sole's move into each tick and
+    ``counted`` (n - 1,) the moves that are slip (between two loaded ticks)."""
+    t = rep.t
+    inside = (t >= t_on - EPS) & (t <= t_off + EPS)
+    loaded = inside & (rep.force[side][:, 2] > rep.params.min_load * rep.weight)
+    moved = np.hypot(*np.diff(rep.feet[side][:, :2], axis=0).T)
+    return inside, loaded, moved, loaded[1:] & loaded[:-1]
+
+
 def step_table(rep: HumanoidReplay, robot: RobotDescription) -> dict[str, np.ndarray]:
     """One row per planned stance contact reached (columns `STEP_COLUMNS`)."""
     half = np.array([robot.sole_size[0] / 2, robot.sole_size[1] / 2])
@@ -488,14 +499,11 @@ def step_table(rep: HumanoidReplay, robot: RobotDescription) -> dict[str, np.nda
         if t_on > t[-1] + EPS:
             break
         f = rep.force[side]
-        inside = (t >= t_on - EPS) & (t <= t_off + EPS)
-        loaded = inside & (f[:, 2] > rep.params.min_load * w)
+        # slip: the sole's path over runs of consecutive loaded ticks
+        inside, loaded, moved, both = _slip_moves(rep, side, t_on, t_off)
         impact = inside & (t < t_on + rep.params.impact_window) if index > 0 else inside & False
         steady = loaded & ~impact
         p = rep.feet[side][:, :2]
-        # slip: the sole's path over runs of consecutive loaded ticks
-        moved = np.hypot(*np.diff(p, axis=0).T)
-        both = loaded[1:] & loaded[:-1]
         slip = float(np.sum(moved[both]))
         impact_slip = float(np.sum(moved[both & impact[1:]]))
         idx = np.flatnonzero(loaded)
