@@ -30,12 +30,6 @@ def _mm(x: float) -> float:
     return round(1e3 * x, 3) + 0.0  # no "-0"
 
 
-def _first_margin(rep: Any) -> float:
-    """[m] the CoP margin of the first stance contact (the weight shift from standing)."""
-    m = np.asarray(rep.steps["cop_margin"], dtype=float)[np.asarray(rep.steps["index"]) == 0]
-    return float(np.nanmin(m)) if np.isfinite(m).any() else float("nan")
-
-
 def _rounded(x: float, digits: int) -> float | str:
     return round(x, digits) if math.isfinite(x) else ""  # "": not reached
 
@@ -84,7 +78,7 @@ class TalosExperiment(PatternPair):
                     "worst_ratio_mu": w["mu"],
                     "worst_usage": round(w["usage"], 3),
                     "min_cop_margin_mm": _mm(s["min_cop_margin_walking"]),
-                    "start_cop_margin_mm": _mm(_first_margin(rep)),
+                    "start_cop_margin_mm": _mm(rep.min_cop_margin(first=True)),
                     "max_dcm_error_mm": _mm(s["max_dcm_error"]),
                     "fell": s["fell"],
                     "fall_time": round(s["fall_time"], 2) if s["fell"] else "",

@@ -157,6 +157,14 @@ class HumanoidReplay(Replay):
             out[1:] += np.where(counted, moved, 0.0)
         return out
 
+    def min_cop_margin(self, first: bool = False) -> float:
+        """[m] the least CoP margin (`steps`' ``cop_margin``) of the stance contacts after
+        the first (the walk's own), or of the first alone (``first``: the weight shift from
+        standing); NaN if none has one."""
+        index = np.asarray(self.steps["index"])
+        m = np.asarray(self.steps["cop_margin"], dtype=float)[index == 0 if first else index > 0]
+        return float(np.nanmin(m)) if np.isfinite(m).any() else float("nan")
+
     @property
     def dcm_error(self) -> np.ndarray:
         """(n,) [m] horizontal distance between measured and planned DCM."""
@@ -172,7 +180,6 @@ class HumanoidReplay(Replay):
             warnings.filterwarnings("ignore", "All-NaN", RuntimeWarning)
             out = super().summary()
         s = self.steps
-        walking = np.asarray(s["cop_margin"], dtype=float)[np.asarray(s["index"]) > 0]
         out.update(
             robot=self.robot,
             balance=_balance(self.params, self.controller),
@@ -189,10 +196,7 @@ class HumanoidReplay(Replay):
             real_time_factor=self.real_time_factor,
             cpu_real_time_factor=self.cpu_real_time_factor,
             cpu_over_physics=self.cpu_over_physics,
-            # the start's first stance (the weight shift from standing) apart: the walk's own
-            min_cop_margin_walking=float(np.nanmin(walking, initial=np.inf))
-            if np.isfinite(walking).any()
-            else float("nan"),
+            min_cop_margin_walking=self.min_cop_margin(),
         )
         return out
 
