@@ -90,13 +90,12 @@ class TorqueControl:
         self.params = dataclasses.replace(params, torque=tp)  # as walked
         self.ctl = TorqueController(model, robot, tp, omega=lipm.omega)
         ref = pattern.ref
-        self.mu_told = pattern.told  # filled by the walk loop before each tick
         adaptive = scenario.params.step_timing == "adaptive"  # each swing its own duration
         # a lift-off waits at most one sample: by its end the plan's ZMP is in the stance
         # sole (the MPC bounds it there), and the next sample's rows are not planned yet
         self.refs = PatternReferences(
             ref, pattern.swing, pattern.since, pattern.share, gait.single_support,
-            gait.double_support, self.mu_told, pattern.swing_duration if adaptive else None,
+            gait.double_support, pattern.told, pattern.swing_duration if adaptive else None,
             min(tp.liftoff_wait, gait.sample_time), lipm.half_foot, tp.swing_speed,
         )  # fmt: skip
         self.com = ref.com[0].copy()
