@@ -261,7 +261,6 @@ class Recorder:
         )  # fmt: skip
         n = ref.n
         self.site = {s: model.site(f"{s}_sole").id for s in FEET}
-        self.sole_side = {model.geom(f"{s}_sole").id: s for s in FEET}
         self._elliptic = bool(model.opt.cone == self._mj.mjtCone.mjCONE_ELLIPTIC)
         self._geom_sole = np.full(model.ngeom, 2, dtype=np.intp)  # geom -> its sole (2: none)
         for k, s in enumerate(FEET):
