@@ -26,7 +26,7 @@ import numpy as np
 from ..errors import ParameterError, SlipwalkError
 from ..estimation import SoleReading
 from ..mpc.friction import Terrain
-from ..params import GRAVITY, RobotParams, check_int, check_positive
+from ..params import GRAVITY, RANGES, RobotParams, check_int, check_positive
 from ..scenario.closed_loop import Run
 from ..scenario.files import Scenario
 from ..scenario.schedule import FrictionSchedule
@@ -110,8 +110,6 @@ class ReplayParams:
 
 def check_mu(mu: object) -> float:
     """A floor friction: a finite number > 0 in a scenario friction's range."""
-    from ..params import RANGES
-
     value = check_positive("ground_mu", mu)
     if not RANGES["friction.ground.mu"].holds(value):
         raise ParameterError("ground_mu", mu, RANGES["friction.ground.mu"].text())
