@@ -154,6 +154,32 @@ def test_export_c_says_a_weight_table_is_not_exported(tmp_path):
     assert notes(load("paper-s2")) == ()
 
 
+def test_a_shortfall_names_the_bin_in_force_not_the_first(tmp_path):
+    """A user's walk (found by a fresh pair of eyes): 0.8 m/s asked, 0.56 then 0.2 from
+    5 s, a table whose ice bin prices speed (gamma 200, delta 80): the warning named the
+    first sample's grippy bin (gamma 1) though the shortfall is the ice bin's."""
+    from slipwalk.scenario.shortfall import shortfalls
+
+    (tmp_path / "tab.toml").write_text(
+        "[[bin]]\nmu = [0.05, 0.3]\nbeta = 1.0\ngamma = 200.0\ndelta = 80.0\n"
+        "[[bin]]\nmu = [0.3, 1.0]\nbeta = 1.0\ngamma = 1.0\ndelta = 0.5\n"
+    )
+    (tmp_path / "s.toml").write_text(
+        'name = "ice-table"\nduration = 10.0\n[weights]\ntable = "tab.toml"\n[friction]\n'
+        "schedule = [{ t = 0.0, mu = 0.56 }, { t = 5.0, mu = 0.2 }]\n"
+        "[[command]]\nt = 0.0\nvx = 0.8\n"
+    )
+    run = simulate(load(tmp_path / "s.toml"))
+    assert run.scenario.params.weights.gamma == 1.0  # the first sample's bin
+    (f,) = shortfalls(run)
+    assert f.axis == "vx" and f.causes and f.weights is not None
+    w, where = f.weights
+    assert (w.gamma, w.delta) == (200.0, 80.0) and "bin mu 0.05-0.3" in where
+    text = f.message(run.scenario)
+    assert "gamma = 200" in text and "gamma = 1," not in text
+    assert f.without >= 0.9 * 0.8  # the table's bins without those weights reach it
+
+
 def test_bundled_tables_are_named_by_the_robot():
     t = load_table("biped")
     assert t.info["robot"] == "biped" and len(t.bins) >= 3

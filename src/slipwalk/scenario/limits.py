@@ -214,6 +214,12 @@ KEYS = {
 }
 
 
+def _holds(run: Run) -> bool:
+    """A variant's LIPM walk holds: no degraded plan and its CoM kept over its feet (a walk
+    without friction rows can plan every sample optimally and run away: `Run.lost`)."""
+    return not run.degraded and run.lost is None
+
+
 def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
     """One line if the scenario's LIPM closed loop (``run``, None: simulated here) has
     degraded samples (the MPC's hard rows cannot all hold even without a robot: no robot
@@ -245,9 +251,9 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
         # the midpoint box can be too far from both feet to shift the weight in a short
         # double support (a narrow sole): the previous foot's box can
         other = dataclasses.replace(g, double_support_zmp="previous-foot")
-        if not simulate(
-            dataclasses.replace(scenario, params=dataclasses.replace(p, gait=other))
-        ).degraded:
+        if _holds(
+            simulate(dataclasses.replace(scenario, params=dataclasses.replace(p, gait=other)))
+        ):
             return (
                 f'{head}: gait.double_support_zmp = "midpoint" cannot shift the weight in a '
                 f"double support of {g.double_support:g} s ({g.ds_samples} samples) on this sole: "
@@ -256,12 +262,17 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
     # the softened re-solve spreads a friction shortfall over every row: without the
     # friction rows the plan holds if the floor is what it cannot walk on
     blind = dataclasses.replace(scenario, params=dataclasses.replace(p, friction_constraints=False))
-    if p.friction_constraints and not simulate(blind).degraded:
+    if p.friction_constraints and _holds(simulate(blind)):
         mu = scenario.friction.at(first + T)
         what = "the push's recovery needs" if after else "this gait's sway and the command need"
+        planned = (
+            f", planned at robot.friction_margin {p.planned_friction:g} of it"
+            if p.planned_friction < 1
+            else ""
+        )
         return (
             f"{head}: without the friction rows it holds: friction.schedule (mu {mu:g} at "
-            f"{first:g} s) is below what {what}"
+            f"{first:g} s{planned}) is below what {what}"
         )
     return f"{head}: " + "; ".join(KEYS.get(b, b) for b in rows) + " ask more than they allow"
 

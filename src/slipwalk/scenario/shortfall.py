@@ -20,8 +20,12 @@ import math
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
 
 from ..errors import SlipwalkWarning
+from ..params import Weights
 from .closed_loop import Run, simulate
 from .definition import Scenario
 from .metrics import heading_velocity
@@ -47,6 +51,8 @@ class Shortfall:
             and the ZMP's support).
         without: what the walk reaches without ``causes`` (without all three if empty).
         alone: what it reaches without the first cause alone (NaN for one cause or none).
+        weights: the weights in force over most of the window (a `[weights] table` bin's),
+            and what names them; None: the scenario's ``[weights]``.
     """
 
     axis: str
@@ -57,11 +63,12 @@ class Shortfall:
     causes: tuple[str, ...]
     without: float
     alone: float = math.nan
+    weights: tuple[Weights, str] | None = None
 
     def message(self, scenario: Scenario) -> str:
         """One sentence naming the speed reached and what holds it back."""
         unit, what = next((u, w) for a, u, w in AXES if a == self.axis)
-        w = scenario.params.weights
+        w, where = self.weights or (scenario.params.weights, "[weights]")
         head = (
             f"{what} ({self.axis}) reaches {self.reached:.3g} {unit} of the {self.asked:g} "
             f"asked ({max(0.0, 100 * self.reached / self.asked):.0f} %) from {self.start:g} "
@@ -74,7 +81,7 @@ class Shortfall:
             )
         weights = [c for c in self.causes if c != "friction"]  # the strongest first
         named = [", ".join(f"{c} = {getattr(w, c):g}" for c in weights)] if weights else []
-        named[:1] = [f"[weights] {named[0]}"] if named else []
+        named[:1] = [f"{where} {named[0]}"] if named else []
         gone = [", ".join(f"{c} = 0" for c in weights)] if weights else []
         if "friction" in self.causes:
             named.append("the floor's friction (the friction rows)")
@@ -137,26 +144,49 @@ def _short(run: Run) -> list[tuple[str, float, float, float, float]]:
 
 
 def _variant(s: Scenario, causes: tuple[str, ...]) -> Scenario:
-    """``s`` without ``causes``: those weights at zero, no friction rows for "friction"."""
+    """``s`` without ``causes``: those weights at zero (in every bin of a weight table),
+    no friction rows for "friction"."""
     p = s.params
-    weights = dataclasses.replace(p.weights, **{c: 0.0 for c in causes if c != "friction"})
+    zero: dict[str, Any] = {c: 0.0 for c in causes if c != "friction"}
+    weights = dataclasses.replace(p.weights, **zero)
     rows = p.friction_constraints and "friction" not in causes
     params = dataclasses.replace(p, weights=weights, friction_constraints=rows)
-    return dataclasses.replace(s, params=params, weight_table=None)  # the weights as changed
+    table = s.weight_table
+    if table is not None:
+        table = dataclasses.replace(
+            table, bins=tuple(dataclasses.replace(b, **zero) for b in table.bins)
+        )
+    return dataclasses.replace(s, params=params, weight_table=table)
 
 
 def _removable(s: Scenario) -> list[tuple[str, ...]]:
-    """Every non-empty set of `CAUSES` that ``s`` has, the smaller sets first."""
+    """Every non-empty set of `CAUSES` that ``s`` has (a weight: in any bin of its
+    table), the smaller sets first."""
     p = s.params
+    sets = [p.weights] + list(s.weight_table.bins if s.weight_table else ())
     have = [
         c
         for c in CAUSES
-        if (p.friction_constraints if c == "friction" else getattr(p.weights, c) > 0)
+        if (p.friction_constraints if c == "friction" else any(getattr(w, c) > 0 for w in sets))
     ]
     return [
         tuple(c for i, c in enumerate(have) if mask >> i & 1)
         for mask in sorted(range(1, 2 ** len(have)), key=lambda m: (bin(m).count("1"), m))
     ]
+
+
+def _in_force(run: Run, start: float, stop: float) -> tuple[Weights, str] | None:
+    """The weight table's bin ``run`` planned most of ``start``..``stop`` [s] with, and its
+    name; None without a table."""
+    table = run.scenario.weight_table
+    if table is None or run.weight_bins is None:
+        return None
+    T = run.scenario.params.gait.sample_time
+    used = run.weight_bins[round(start / T) : round(stop / T)]
+    i = int(np.bincount(used).argmax())
+    b = table.bins[i]
+    where = f"[weights] table {table.source} (bin mu {b.lo:g}-{b.hi:g}, most of the window):"
+    return table.weights(b.lo, run.scenario.params.weights), where
 
 
 def shortfalls(
@@ -182,18 +212,24 @@ def shortfalls(
     out = []
     for axis, asked, got, start, stop in short:
         k = [a for a, _, _ in AXES].index(axis)
-        gains = {c: reached(w, start, stop)[k] for c, w in walks.items()}
+        weights = _in_force(run, start, stop)
+        # a variant that runs away from its feet reaches any speed: it proves nothing
+        gains = {c: reached(w, start, stop)[k] for c, w in walks.items() if w.lost is None}
         enough = [c for c in gains if gains[c] / asked >= TRACKED]  # smaller sets first
         fewest = [c for c in enough if len(c) == len(enough[0])] if enough else []
         if fewest:
             causes = max(fewest, key=lambda c: gains[c] / asked)
-            causes = tuple(sorted(causes, key=lambda c: -gains[(c,)] / asked))
-            alone = gains[causes[:1]] if len(causes) > 1 else math.nan
+            causes = tuple(sorted(causes, key=lambda c: -gains.get((c,), 0.0) / asked))
+            alone = gains.get(causes[:1], math.nan) if len(causes) > 1 else math.nan
             found = gains[tuple(c for c in CAUSES if c in causes)]
-            out.append(Shortfall(axis, asked, got, start, stop, causes, found, alone))
+            out.append(Shortfall(axis, asked, got, start, stop, causes, found, alone, weights))
         else:
             every = max(gains, key=len, default=())
-            out.append(Shortfall(axis, asked, got, start, stop, (), gains.get(every, got)))
+            out.append(
+                Shortfall(
+                    axis, asked, got, start, stop, (), gains.get(every, got), math.nan, weights
+                )
+            )
     return out
 
 
