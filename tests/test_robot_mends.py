@@ -128,3 +128,14 @@ def test_g1_plans_on_the_pendulum_its_limbs_momentum_makes():
     _, vy, lx = np.array(taken).T
     slope = float(np.polyfit(vy, lx, 1)[0])
     assert -slope / robot.mass == pytest.approx(robot.momentum_length, rel=0.15)
+
+
+@pytest.mark.parametrize("yaw", [2.2, math.pi, -3.1])
+def test_the_torque_start_pose_faces_its_start_yaw(yaw):
+    """A user's walk: Talos under torque control started at yaw pi with its right sole
+    turned 0.34 rad off and 11 mm inwards (0.20 rad at 2.5, 0.14 at 2.2): the start pose's
+    IK began facing +x and its posture pull held it there. It begins turned now."""
+    rep = walk(parse(talos(0.1, {"vx": 0.0}, start={"yaw": yaw})), progress=False)
+    for side, y in (("left", 0.085), ("right", -0.085)):
+        assert abs(math.remainder(rep.yaw[side][0] - yaw, 2 * math.pi)) < 1e-3, side
+        assert abs(rep.feet[side][0][1] - math.cos(yaw) * y) < 1e-3, side

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import copy
 import functools
+import math
 import re
 import time
 from dataclasses import dataclass
@@ -245,6 +246,23 @@ def moved_under(model: Any, q: np.ndarray, com: np.ndarray) -> np.ndarray:
     return out
 
 
+def turned(model: Any, q: np.ndarray, yaw: float) -> np.ndarray:
+    """(nq,) the configuration ``q`` turned by ``yaw`` [rad] about the vertical through its
+    CoM (the floating base's position and orientation; the joints as they are): where a
+    start facing ``yaw`` begins its IK, so that its posture pull does not turn it back."""
+    mj = mujoco_module()
+    data = mj.MjData(model)
+    data.qpos[:] = q
+    mj.mj_kinematics(model, data)
+    mj.mj_comPos(model, data)
+    c, s = math.cos(yaw), math.sin(yaw)
+    out = np.array(q, dtype=float)
+    d = out[:2] - data.subtree_com[0][:2]
+    out[:2] += ((c - 1) * d[0] - s * d[1], s * d[0] + (c - 1) * d[1])  # yaw 0: q as it is
+    mj.mju_mulQuat(out[3:7], np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]), q[3:7])
+    return out
+
+
 def com_height(model: Any, robot: RobotDescription) -> float:
     """[m] the standing CoM's height above the soles (the LIPM's ``h``), from the
     model's own kinematics in the standing posture."""
@@ -288,6 +306,7 @@ __all__ = [
     "com_height",
     "model_mass",
     "moved_under",
+    "turned",
     "standing",
     "step_time",
 ]

@@ -18,9 +18,10 @@ import numpy as np
 from ....scenario.files import Scenario
 from ...loop import Pattern
 from ..measure import Recorder
-from ..model import FEET, moved_under, mujoco_module, standing
+from ..model import FEET, moved_under, mujoco_module, standing, turned
 from ..robots import RobotDescription
 from ..wbc import PatternReferences, TorqueController
+from ..wbc.reference import mean_angle
 from ..wbc.tasks import rotation_error, yaw_matrix
 
 
@@ -38,6 +39,7 @@ def start_pose(
     mj = mujoco_module()
     data = mj.MjData(model)
     q_stand = moved_under(model, standing(model, desc), com)  # a start far away converges
+    q_stand = turned(model, q_stand, mean_angle(yaws["left"], yaws["right"]))  # and facing
     data.qpos[:] = q_stand
     nv = model.nv
     sites = {s: model.site(f"{s}_sole").id for s in FEET}
