@@ -19,7 +19,7 @@ from slipwalk import SlipwalkWarning, load, simulate, solvers
 from slipwalk.cli import main, parser
 from slipwalk.errors import SolverNotFoundError
 from slipwalk.scenario import bundled
-from slipwalk.scenario.metrics import friction_usage, summary
+from slipwalk.scenario.metrics import describe, friction_usage, mu_ap, summary
 
 SHORT = "duration = 1.2\n[[command]]\nt = 0.0\nvx = 0.5\n"  # 12 samples: quick to run
 
@@ -156,6 +156,18 @@ def test_run_says_the_result(tmp_path, capsys):
     assert "mu_ap 0.163 (mu_av 0.23)" in out  # the binding limit is the slippery part's
     assert "degraded  none of 120 samples" in out
     assert f"steps     {m['steps']['count']}," in out and "us per QP" in out
+
+
+def test_run_says_the_share_of_mu_a_humanoid_plans_with():
+    """A user read 'at most 93 % of the limit' on a Talos walk whose rows plan within 0.9 of
+    mu (robot.friction_margin): the summary names the planned limit beside mu_ap."""
+    run = simulate(load("talos-s2"))
+    row = next(line for line in describe(run) if line.lstrip().startswith("RCoF"))
+    k = int(np.argmax(friction_usage(run)))
+    planned = run.scenario.params.planned_friction * mu_ap(run)[k]
+    assert run.scenario.params.planned_friction == 0.9
+    assert f"planned within robot.friction_margin 0.9 of it ({planned:.3f})" in row
+    assert "planned within" not in " ".join(describe(simulate(load("paper-s2"))))
 
 
 def test_run_says_a_turning_result_in_the_heading_frame(tmp_path, capsys):

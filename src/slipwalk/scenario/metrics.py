@@ -188,8 +188,14 @@ def describe(run: Run) -> list[str]:
         f"{usage[k] * limit[k]:.3f} against mu_ap {limit[k]:.3f} (mu_av {run['mu_av'][k]:.3g}) "
         f"at t = {run['t'][k]:.1f} s"
     )
-    if not run.scenario.params.friction_constraints:
+    params = run.scenario.params
+    if not params.friction_constraints:
         worst += ", not constrained (mpc.friction_constraints = false)"
+    elif params.planned_friction < 1:  # the rows plan within the controller's cone margin
+        worst += (
+            f", planned within robot.friction_margin {params.planned_friction:g} of it "
+            f"({params.planned_friction * limit[k]:.3f})"
+        )
     above = s["rcof"]["samples_above_ground_mu"]
     floor = f"; above the real floor's mu at {above} samples" if above else ""
     n, bad = run.n, s["degraded_samples"]
