@@ -1,6 +1,7 @@
 """Every constraint holds at every sample of closed-loop runs (issue 2)."""
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -154,3 +155,31 @@ def test_unknown_friction_drop_is_logged():
     assert run["ground_exceeded"][run["t"] > 2.0].any()
     assert not run["ground_exceeded"][run["t"] < 2.0].any()
     assert np.all(run["mu_av"] == 0.56)
+
+
+def test_every_controller_of_a_walker_raises_as_the_one_it_was_given(tmp_path):
+    """A weight table's bin controllers and ``adapt_delta``'s cautious one are built by the
+    Walker: they take the given controller's ``on_infeasible`` (and backend), so a walk with
+    ``on_infeasible="raise"`` does not soften on the samples of another bin."""
+    from slipwalk.mpc.controller import WalkingMPC
+    from slipwalk.scenario.closed_loop import Walker
+    from slipwalk.scenario.estimated import estimator_of
+
+    (tmp_path / "tab.toml").write_text(
+        '[provenance]\nrobot = "biped"\n'
+        "[[bin]]\nmu = [0.1, 0.3]\nbeta = 1.0\ngamma = 100.0\ndelta = 50.0\n"
+        "[[bin]]\nmu = [0.3, 0.7]\nbeta = 1.0\ngamma = 10.0\ndelta = 0.5\n"
+    )
+    text = (Path(__file__).parents[1] / "src/slipwalk/data/scenarios/paper-s2.toml").read_text()
+    path = tmp_path / "s.toml"
+    path.write_text(text.replace("beta = 1.0\ngamma = 100.0\ndelta = 1.0", 'table = "tab.toml"'))
+    sc = load(str(path))
+    w = Walker(sc, WalkingMPC(sc.params, on_infeasible="raise"))
+    low = w._weighted(w.K - 1)  # paper-s2's 0.23 at the end: the first bin's weights
+    assert low is not w.mpc and low.params.weights.delta == 50.0
+    assert low.on_infeasible == "raise"
+
+    ice = load("unknown-ice")
+    ice = dataclasses.replace(ice, estimation=dataclasses.replace(ice.estimation, adapt_delta=50.0))
+    w = Walker(ice, WalkingMPC(ice.params, on_infeasible="raise"), friction=estimator_of(ice))
+    assert w.cautious is not None and w.cautious.on_infeasible == "raise"

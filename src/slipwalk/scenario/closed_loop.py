@@ -279,7 +279,11 @@ class Walker:
         self.scenario, self.mpc, self.keep_plans = scenario, mpc, keep_plans
         self.friction = friction
         # adapt_delta: a second controller, planned with while the estimate is uncertain
-        self.cautious = estimated.adapted_mpc(scenario, solver) if friction is not None else None
+        self.cautious = (
+            estimated.adapted_mpc(scenario, mpc.backend.name, mpc.on_infeasible)
+            if friction is not None
+            else None
+        )
         self.adapted = np.zeros(scenario.samples, dtype=bool)
         self.table = scenario.weight_table
         self.bins = np.full(scenario.samples, -1, dtype=int)
@@ -443,7 +447,13 @@ class Walker:
             p = self.mpc.params
             w = self.table.weights(mu, p.weights)
             same = w == p.weights
-            mpc = self.mpc if same else WalkingMPC(replace(p, weights=w), self.mpc.backend.name)
+            mpc = (
+                self.mpc
+                if same
+                else WalkingMPC(
+                    replace(p, weights=w), self.mpc.backend.name, self.mpc.on_infeasible
+                )
+            )
             self._bank[b] = mpc
         return mpc
 

@@ -38,9 +38,12 @@ def estimator_of(scenario: Scenario, mass: float | None = None) -> FrictionEstim
     )
 
 
-def adapted_mpc(scenario: Scenario, solver: str) -> WalkingMPC | None:
+def adapted_mpc(
+    scenario: Scenario, solver: str, on_infeasible: str = "soften"
+) -> WalkingMPC | None:
     """The controller with ``delta = adapt_delta`` (planned with while the estimate is
-    uncertain), or None without ``adapt_delta``."""
+    uncertain), or None without ``adapt_delta``; ``solver`` and ``on_infeasible`` as the
+    loop's own controller's."""
     e = scenario.estimation
     if not (e.online and e.adapt_delta):
         return None
@@ -48,6 +51,7 @@ def adapted_mpc(scenario: Scenario, solver: str) -> WalkingMPC | None:
     return WalkingMPC(
         dataclasses.replace(p, weights=dataclasses.replace(p.weights, delta=e.adapt_delta)),
         solver,
+        on_infeasible,
     )
 
 
