@@ -20,7 +20,7 @@ import numpy as np
 from ..params import MPCParams
 from .footplan import variant
 from .gait import Side
-from .orientation import Orientation, orient_turn, yaw_weights
+from .orientation import yaw_weights
 from .oriented import OrientedContext, OrientedQP, TickInputs, pieces, theta_size
 from .qp import ParametricQP, RowBlock
 from .terms import Context
@@ -35,12 +35,10 @@ class Entry:
     whole [`OrientedQP`][slipwalk.mpc.oriented.OrientedQP] from
     [`oriented`][slipwalk.mpc.horizon.Entry.oriented]; workspace: the solver's (its
     factorisation and warm start); last, memo: the rows of its last tick and what decided
-    them (the rows stage); constant: a step timing's cost constant; still: the orientation
-    of zero yaws.
+    them (the rows stage); constant: a step timing's cost constant.
     """
 
-    __slots__ = ("key", "octx", "zero", "_oriented", "workspace", "last", "memo", "constant",
-                 "still")  # fmt: skip
+    __slots__ = ("key", "octx", "zero", "_oriented", "workspace", "last", "memo", "constant")
 
     def __init__(self, key, octx: OrientedContext, zero: ParametricQP | None) -> None:
         self.key, self.octx, self.zero = key, octx, zero
@@ -49,7 +47,6 @@ class Entry:
         self.last: Any = None  # rows.turned's TurnedMap, or zero
         self.memo: Any = None  # rows.TurnMemo or rows.PlanMemo
         self.constant: CostConstant | None = None
-        self.still: Orientation | None = None
 
     @property
     def ctx(self) -> Context:
@@ -97,9 +94,6 @@ class Horizon:
         self.gait = params.gait
         self._entries: dict = {}
         self._shared: dict[tuple[int, int], ParametricQP] = {}  # (phase, side) -> zero QP
-
-    def entries(self):
-        return self._entries.values()
 
     def command(self, phase: int, side: int) -> Entry:
         """The key of a command tick: (phase, side)."""
@@ -157,12 +151,6 @@ class Horizon:
             entry.constant = CostConstant.probe(entry.ctx)
         self._entries[key] = entry
         return entry
-
-    def still(self, entry: Entry, half: np.ndarray, world: bool) -> Orientation:
-        """The orientation of zero yaws of ``entry`` (every frame the stance foot's)."""
-        if entry.still is None:
-            entry.still = orient_turn(entry.octx.yaw, 0.0, 0.0, 0.0, half, world)
-        return entry.still
 
     def reset(self) -> None:
         for entry in self._entries.values():
