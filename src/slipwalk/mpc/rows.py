@@ -79,12 +79,7 @@ def of_command(
     nothing)."""
     delta = previous - stance
     memo = entry.memo
-    if (
-        type(memo) is TurnMemo
-        and d == memo.d
-        and abs(delta - memo.delta) <= SAME_ANGLE
-        and not world
-    ):
+    if type(memo) is TurnMemo and memo.same(d, delta) and not world:
         last = memo.orientation
         memo.orientation = Orientation(
             None, stance, last.phi, last.scale, last.heading_end, last.heading_mid,
