@@ -30,7 +30,7 @@ from .fallback import stop_in_place, unconstrained
 from .friction import Floor
 from .gait import Side, SupportState
 from .horizon import Entry, Horizon
-from .orientation import EXTRA_YAWS
+from .orientation import EXTRA_YAWS, step_turn
 from .plan import Plan
 from .qp import ParametricQP
 from .solve import VERIFY_TOL, Solver
@@ -103,7 +103,6 @@ class WalkingMPC:
         self._world = p.cone.orientation == "world"
         self._half = p.robot.half_foot
         self._half.setflags(write=False)
-        self._step_duration = p.gait.step_duration
         self._frame: problem.PlanFrame | None = None  # the last plan tick's window
         self._R: tuple[float, np.ndarray | None, np.ndarray | None] = (0.0, None, None)
 
@@ -339,8 +338,7 @@ class WalkingMPC:
             o = rows.of_plan(entry, frame.win.yaws, self._half, self._world)
             memo = None
         else:
-            b, turn_wz = g.max_step_yaw, wz * self._step_duration
-            d = b if turn_wz > b else (-b if turn_wz < -b else turn_wz)  # orientation.step_turn
+            d = step_turn(wz, g)
             memo = rows.of_command(entry, yaws[0], yaws[1], d, self._half, self._world)
             o = memo.orientation
         t, new_rows = rows.turned(entry, o, rows.FOLD_AFTER if frame is not None else 1)
