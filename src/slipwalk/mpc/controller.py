@@ -27,7 +27,7 @@ from ..params import MPCParams
 from . import footplan, problem, rows
 from . import problem as problem_
 from .fallback import stop_in_place, unconstrained
-from .friction import Floor
+from .friction import Floor, consistent
 from .gait import Side, SupportState
 from .horizon import Entry, Horizon
 from .orientation import EXTRA_YAWS, step_turn
@@ -429,7 +429,7 @@ class WalkingMPC:
         if floor is not None:  # verified only if its feet stand on what it assumed
             used = base[12:].copy()
             actual = floor.actual(plan.footsteps)
-            if not np.all(actual >= used - 1e-12):
+            if not consistent(used, actual):
                 return None
             plan = floor.settle(plan, used, actual)
         memory.executed(c.displacement(o.frame, R), ramp[:, 0])

@@ -24,6 +24,7 @@ from .. import solvers
 from ..errors import SolveError
 from ..params import MPCParams
 from ..solvers.base import QPSolution
+from .friction import consistent
 from .gait import Side
 from .horizon import Entry
 from .plan import Violation
@@ -136,7 +137,7 @@ class Solver:
             out = self.verified(entry, qp, new_rows and i == 0, last_resort)
             spent += out.time
             actual = floor.actual(footsteps(out.x))
-            if np.all(actual >= mu - 1e-12):
+            if consistent(mu, actual):
                 break
             used, mu = mu, np.minimum(mu, actual)
         else:
