@@ -25,7 +25,6 @@ from .. import solvers
 from ..errors import ParameterError
 from ..params import MPCParams
 from . import footplan, problem, rows
-from . import problem as problem_
 from .fallback import stop_in_place, unconstrained
 from .friction import Floor, consistent
 from .gait import Side, SupportState
@@ -478,17 +477,17 @@ class WalkingMPC:
         qp = zero.qp(base)  # 4. the QP
         solver = self.solver  # 5. the solve and its verification
         if floor is None:
-            sol, problem = solver.first(entry, qp, new_rows)
-            if problem is None:
+            sol, trouble = solver.first(entry, qp, new_rows)
+            if trouble is None:
                 return Plan(
                     cast(np.ndarray, sol.x), base, entry.ctx, sol.status, self.backend.name,
                     sol.solve_time, sol.iterations, (), qp, sol,
                 )  # fmt: skip
-            solver.check(problem, entry, qp, sol)
+            solver.check(trouble, entry, qp, sol)
             out = solver.softened(qp, sol, lambda: stop_in_place(entry.ctx, base))
         else:
             idx = entry.ctx.foot_index
-            tq = problem_.zero(entry, base)
+            tq = problem.zero(entry, base)
             out, used, actual = solver.on_floor(
                 entry, tq, floor, base[12:].copy(), new_rows,
                 lambda: stop_in_place(entry.ctx, base), lambda x: x[idx],
