@@ -344,16 +344,14 @@ class WalkingMPC:
         # 4. the QP
         if memo is not None and memory is None and floor is None and t.S is not None:
             # a steady turn: the compact map of its folded rows, as walking straight
-            last = self._R
-            R, turn = (last[1], last[2]) if o.frame == last[0] else self._rotation(o.frame)
+            R, turn = self._rotation(o.frame)
             c = memo.compact
             if c is None or c.rows is not t:
                 c = memo.compact = problem.Compact(entry.oriented(), t, o.heading_end)
             qp = c.of(base, turn)
             sol, trouble = self.solver.first(entry, qp, new_rows)  # 5.
             if trouble is None:  # 6. the plan, in the world
-                x = cast(np.ndarray, sol.x)
-                u = x if R is None else (R.T @ x.reshape(2, -1)).reshape(-1)
+                u = problem.to_world(cast(np.ndarray, sol.x), R)
                 return Plan(
                     u, base, entry.ctx, sol.status, self.backend.name, sol.solve_time,
                     sol.iterations, (), qp, sol, o, wz,
@@ -368,8 +366,8 @@ class WalkingMPC:
                               g.step_samples)  # fmt: skip
         else:
             assert memo is not None
-            R = self._R[1] if o.frame == self._R[0] else self._rotation(o.frame)[0]
-            tq = problem.command(entry, memo, t, base, R, memory, g.sample_time)
+            R, turn = self._rotation(o.frame)
+            tq = problem.command(entry, memo, t, base, R, turn, memory, g.sample_time)
         # 5. the solve and its verification
         oqp = entry.oriented()
         fixed = oqp.fixed
@@ -413,14 +411,12 @@ class WalkingMPC:
         c = memo.compact
         if c is None or c.rows is not t or c.step is not memo.step:
             c = memo.compact = problem.StrideCompact(entry.oriented(), t, memo.step)
-        last = self._R
-        R, turn = (last[1], last[2]) if o.frame == last[0] else self._rotation(o.frame)
+        R, turn = self._rotation(o.frame)
         qp = c.of(base, turn, R, memory.window_starts(base[[0, 3]], N))
         sol, trouble = self.solver.first(entry, qp, new_rows)
         if trouble is not None:
             return None
-        x = cast(np.ndarray, sol.x)
-        u = x if R is None else (R.T @ x.reshape(2, -1)).reshape(-1)
+        u = problem.to_world(cast(np.ndarray, sol.x), R)
         plan = Plan(
             u, base, entry.ctx, sol.status, self.backend.name, sol.solve_time, sol.iterations,
             (), qp, sol, o, wz,
@@ -438,6 +434,9 @@ class WalkingMPC:
         """world -> the stance frame at yaw ``frame``, and on the compact state
         ([`problem.turner`][slipwalk.mpc.problem.turner]); kept: every tick of a step has
         them."""
+        last = self._R
+        if frame == last[0]:
+            return last[1], last[2]
         R = problem.rotation(frame)
         turn = None if R is None else problem.turner(R)
         self._R = (frame, R, turn)

@@ -75,9 +75,13 @@ class TickQP:
     def to_world(self, u: np.ndarray) -> np.ndarray:
         """The decision vector ``[J_x, F_x, J_y, F_y]`` (2 (N + m),) from the stance frame
         to the world."""
-        if self.rotation is None:
-            return u
-        return (self.rotation.T @ u.reshape(2, -1)).reshape(-1)
+        return to_world(u, self.rotation)
+
+
+def to_world(u: np.ndarray, R: np.ndarray | None) -> np.ndarray:
+    """The decision vector ``[J_x, F_x, J_y, F_y]`` (2 (N + m),) from the stance frame of
+    ``R`` (world -> stance, None: the world's) to the world."""
+    return u if R is None else (R.T @ u.reshape(2, -1)).reshape(-1)
 
 
 def rotation(frame: float) -> np.ndarray | None:
@@ -212,16 +216,17 @@ class StrideCompact:
 
 def command(
     entry: Entry, memo: TurnMemo, t: TurnedMap, base: np.ndarray, R: np.ndarray | None,
-    stride: StrideMemory | None, sample_time: float,
+    turn: np.ndarray | None, stride: StrideMemory | None, sample_time: float,
 ) -> TickQP:  # fmt: skip
     """A command tick whose feet turn (or that tracks per stride): its parameters in the
-    stance frame and its QP on the rows ``t`` decided from ``memo``."""
+    stance frame (``R`` world -> stance, ``turn`` its [`turner`][slipwalk.mpc.problem.turner];
+    None: the same frame) and its QP on the rows ``t`` decided from ``memo``."""
     o = memo.orientation
     if stride is None and t.S is not None:  # the compact map of the folded rows
         c = memo.compact
         if c is None or c.rows is not t:
             c = memo.compact = Compact(entry.oriented(), t, o.heading_end)
-        qp = c.of(base, None if R is None else turner(R))
+        qp = c.of(base, turn)
         return TickQP(qp, c.p, base, R, "compact", entry, t, c)
     oqp = entry.oriented()
     N = len(o.heading_end)
@@ -302,6 +307,7 @@ __all__ = [
     "command",
     "plan",
     "rotation",
+    "to_world",
     "turner",
     "zero",
 ]
