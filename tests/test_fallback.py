@@ -188,3 +188,33 @@ def test_turning_runs_have_a_plan_on_every_tick_with_a_failing_solver(failing, n
     run = simulate(load(name), solver="always-fails")
     assert set(run["qp_status"]) == {"fallback"} and run["degraded"].all()
     assert all(np.all(np.isfinite(run[c])) for c in ("com_x", "com_y", "zmp_x", "zmp_y"))
+
+
+def test_a_steady_turn_that_fails_is_solved_once_then_softened(failing):
+    """A steady turn's tick (its rows folded) whose hard QP fails goes to the softened
+    re-solve at once: the hard QP is solved once, not assembled and solved again."""
+    hard = []
+
+    class Counting:
+        name = "counting-fails"
+
+        def workspace(self, H, A):
+            n = H.shape[0]
+
+            class Fails:
+                def solve(self, g, lb, ub, A=None):
+                    hard.append(n)
+                    return QPSolution(None, "infeasible", -1, False, 0.0)
+
+            return Fails()
+
+    failing["counting-fails"] = Counting()
+    mpc = WalkingMPC(MPCParams(), solver="counting-fails")
+    com = np.array([[0.0, 0.3, 0.0], [-0.05, 0.1, 0.0]])
+    mpc.plan(com, _support(2), (0.3, 0.0, 0.4), 0.5)  # the key's rows, turned anew
+    n = hard[0]
+    del hard[:]
+    plan = mpc.plan(com, _support(2), (0.3, 0.0, 0.4), 0.5)  # the same rows: folded
+    assert plan.status == "fallback" and plan.orientation is not None
+    assert hard.count(n) == 1 and len(hard) == 3  # once hard, twice softened
+    assert np.all(np.isfinite(plan.u))

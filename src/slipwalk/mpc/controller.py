@@ -356,6 +356,14 @@ class WalkingMPC:
                     u, base, entry.ctx, sol.status, self.backend.name, sol.solve_time,
                     sol.iterations, (), qp, sol, o, wz,
                 )  # fmt: skip
+            # not verified: softened as the general path would, on this same QP (it would
+            # only assemble it again and solve it a second time first)
+            self.solver.check(trouble, entry, qp, sol)
+            out = self.solver.softened(qp, sol, lambda: unconstrained(qp.H, qp.g))
+            return Plan(
+                problem.to_world(out.x, R), base, entry.ctx, out.status, self.backend.name,
+                out.time, out.iterations, out.violations, qp, out.solution, o, wz,
+            )  # fmt: skip
         if memo is not None and memory is not None and t.S is not None:
             # a steady stride command: its reference folded in (the windows' starts)
             plan = self._steady_stride(entry, memo, t, base, memory, new_rows, o, wz, floor)
