@@ -419,7 +419,7 @@ class Walker:
                     self.timings[k] = timing = plan.timing
                     c.chose(timing, plan.cost)
                 else:  # the tick of zero yaws, on the parameters kept in thetas[k]
-                    plan = mpc._straight(theta, self.phase, self.side, self.floor)
+                    plan = mpc.tick(theta, (0.0, 0.0), self.phase, self.side, floor=self.floor)
         except SolveError as exc:
             raise SolveError(
                 f"at t = {k * self.T:.3f} s: {exc}", exc.status, exc.problem, exc.solution,
