@@ -612,14 +612,20 @@ class OrientedQP:
         ``fixed`` plan), and its rows; ``last``: the key's rows of its previous tick,
         reused (and folded, once they served `FOLD_AFTER` ticks) if the yaws are the same
         (what [`rows.turned`][slipwalk.mpc.rows.turned] decides for a controller's key)."""
-        if last is not None and last.same(o):
-            t = last
-            t.uses += 1
-            if t.S is None and t.uses > FOLD_AFTER:
-                self.fold(t)
-        else:
-            t = self.rows(o)
+        t, _ = self.turned(o, last)
         return self.evaluate(theta, t), t
+
+    def turned(
+        self, o: Orientation, last: TurnedMap | None = None, fold_after: int = FOLD_AFTER
+    ) -> tuple[TurnedMap, bool]:
+        """The rows turned by ``o``, and whether they are new: ``last`` when its yaws are
+        the same (within `SAME_ANGLE`), folded once it served ``fold_after`` ticks."""
+        if last is not None and last.same(o):
+            last.uses += 1
+            if last.S is None and last.uses > fold_after:
+                self.fold(last)
+            return last, False
+        return self.rows(o), True
 
     def evaluate(self, theta: np.ndarray, t: TurnedMap) -> QP:
         """The QP of the tick ``theta`` on the rows ``t``: one product with the folded map

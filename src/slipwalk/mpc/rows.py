@@ -19,11 +19,7 @@ import numpy as np
 
 from .horizon import Entry
 from .orientation import Orientation, orient, orient_turn
-from .oriented import SAME_ANGLE, TurnedMap
-
-# Folding costs about as much as four unfolded ticks: it pays for rows that keep serving
-# (a steady turn), not for those of a plan's changing yaws (a few ticks each).
-FOLD_AFTER = 4
+from .oriented import FOLD_AFTER, SAME_ANGLE, TurnedMap
 
 
 class TurnMemo:
@@ -110,13 +106,10 @@ def turned(entry: Entry, o: Orientation, fold_after: int = FOLD_AFTER) -> tuple[
     `SAME_ANGLE`), folded into one map of the parameters once they served ``fold_after``
     ticks (a command's steady turn folds on the first reuse: its rows keep serving)."""
     last = entry.last
-    if type(last) is TurnedMap and last.same(o):
-        last.uses += 1
-        if last.S is None and last.uses > fold_after:
-            entry.oriented().fold(last)
-        return last, False
-    t = entry.last = entry.oriented().rows(o)
-    return t, True
+    t, new = entry.oriented().turned(o, last if type(last) is TurnedMap else None, fold_after)
+    if new:
+        entry.last = t
+    return t, new
 
 
 def zero(entry: Entry) -> bool:
