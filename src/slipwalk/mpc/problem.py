@@ -117,12 +117,35 @@ def turner(R: np.ndarray) -> np.ndarray:
     return out
 
 
-class Compact:
+class _Folded:
+    """Folded rows ``t`` as one affine map of a tick's compact parameters ``p``:
+    ``[g; lb; ub] = S p + s0`` (``p`` kept in ``self.p``, filled by the subclass's ``of``)."""
+
+    __slots__ = ("rows", "S", "s0", "H", "A", "blocks", "n", "k", "blockwise", "p")
+
+    def __init__(
+        self, oqp: OrientedQP, t: TurnedMap, S: np.ndarray, s0: np.ndarray, size: int
+    ) -> None:
+        f = oqp.fixed
+        self.H, self.blocks = (oqp.H, oqp.blocks) if f is None else (f.H, f.blocks)
+        self.rows, self.S, self.s0, self.A = t, S, s0, t.A
+        self.n, self.k = self.H.shape[0], t.A.shape[0]
+        self.blockwise = t.A.size > BLOCKWISE_ABOVE
+        self.p = np.empty(size)
+
+    def qp(self, p: np.ndarray) -> QP:
+        r = self.S @ p
+        r += self.s0
+        n, k = self.n, self.k
+        return QP(self.H, r[:n], self.A, r[n : n + k], r[n + k :], self.blocks, self.blockwise)
+
+
+class Compact(_Folded):
     """Folded rows ``t`` as one map of the compact parameters ``[com, stance, previous,
     command, mu]`` in the stance frame: the reference of a command ``v`` in the heading
     frame is ``R(heading_i) v`` at each sample, folded in."""
 
-    __slots__ = ("rows", "S", "s0", "H", "A", "blocks", "n", "k", "blockwise", "p")
+    __slots__ = ()
 
     def __init__(self, oqp: OrientedQP, t: TurnedMap, heading: np.ndarray) -> None:
         S = t.S
@@ -135,12 +158,7 @@ class Compact:
         C[:, 10] = Sx @ ch + Sy @ sh
         C[:, 11] = Sy @ ch - Sx @ sh
         C[:, 12:] = S[:, 10 + 2 * N : 10 + 3 * N]
-        f = oqp.fixed
-        self.H, self.blocks = (oqp.H, oqp.blocks) if f is None else (f.H, f.blocks)
-        self.rows, self.S, self.s0, self.A = t, np.ascontiguousarray(C), t.s0, t.A
-        self.n, self.k = self.H.shape[0], t.A.shape[0]
-        self.blockwise = t.A.size > BLOCKWISE_ABOVE
-        self.p = np.empty(12 + N)
+        super().__init__(oqp, t, np.ascontiguousarray(C), t.s0, 12 + N)
 
     def of(self, base: np.ndarray, turn: np.ndarray | None) -> QP:
         """The QP of the compact parameters ``base`` (world), their state turned into the
@@ -154,20 +172,13 @@ class Compact:
         p[10:] = base[10:]
         return self.qp(p)
 
-    def qp(self, p: np.ndarray) -> QP:
-        r = self.S @ p
-        r += self.s0
-        n, k = self.n, self.k
-        return QP(self.H, r[:n], self.A, r[n : n + k], r[n + k :], self.blocks, self.blockwise)
 
-
-class StrideCompact:
+class StrideCompact(_Folded):
     """Folded rows ``t`` of a steady stride command as one map of ``[com, stance, previous,
     the windows' starts (2 N), mu]`` in the stance frame: the reference ``R starts + ahead``
     with the samples' summed displacements ``ahead`` (2, N) [m] (stance frame) folded in."""
 
-    __slots__ = ("rows", "S", "s0", "H", "A", "blocks", "n", "k", "blockwise", "p", "starts",
-                 "local0", "disp", "step")  # fmt: skip
+    __slots__ = ("starts", "local0", "disp", "step")
 
     def __init__(self, oqp: OrientedQP, t: TurnedMap, step: tuple[np.ndarray, np.ndarray]) -> None:
         local0, ahead = step
@@ -175,14 +186,8 @@ class StrideCompact:
         S = t.S
         assert S is not None and t.s0 is not None
         N = ahead.shape[1]
-        self.S = np.ascontiguousarray(S[:, : 10 + 3 * N])
-        self.s0 = t.s0 + S[:, 10 : 10 + 2 * N] @ ahead.ravel()
-        f = oqp.fixed
-        self.H, self.blocks = (oqp.H, oqp.blocks) if f is None else (f.H, f.blocks)
-        self.rows, self.A = t, t.A
-        self.n, self.k = self.H.shape[0], t.A.shape[0]
-        self.blockwise = t.A.size > BLOCKWISE_ABOVE
-        self.p = np.empty(10 + 3 * N)
+        s0 = t.s0 + S[:, 10 : 10 + 2 * N] @ ahead.ravel()
+        super().__init__(oqp, t, np.ascontiguousarray(S[:, : 10 + 3 * N]), s0, 10 + 3 * N)
         self.starts = self.p[10 : 10 + 2 * N].reshape(2, N)
         self.local0 = local0
         self.disp: tuple[float, np.ndarray] | None = None  # (stance yaw, displacement in the world)
@@ -201,10 +206,7 @@ class StrideCompact:
             np.matmul(turn, base[:10], out=p[:10])
             np.matmul(R, starts, out=self.starts)
         p[10 + self.starts.size :] = base[12:]
-        r = self.S @ p
-        r += self.s0
-        n, k = self.n, self.k
-        return QP(self.H, r[:n], self.A, r[n : n + k], r[n + k :], self.blocks, self.blockwise)
+        return self.qp(p)
 
     def displacement(self, frame: float, R: np.ndarray | None) -> np.ndarray:
         """(2,) [m] the executed sample's reference displacement in the world."""
