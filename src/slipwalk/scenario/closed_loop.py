@@ -326,7 +326,7 @@ class Walker:
         self.floor = None  # the friction under the horizon read on a floor of patches
         if scenario.terrain or friction is not None:
             half = params.robot.half_foot
-            self.floor = Floor(scenario.terrain, half, friction, np.tile(self.stance, (m, 1)))
+            self.floor = Floor(scenario.terrain, half, friction)  # guesses: the stance foot
         self._plan: Plan | None = None
         if self.oriented:
             self.plan_steps = (
