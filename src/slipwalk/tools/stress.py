@@ -39,8 +39,8 @@ reports the push, as a fraction of the fixed-timing bound, at which half of the 
 survive ([`half_survival`][slipwalk.tools.stress.half_survival]).
 
 Episodes are independent to the bit (each starts from a reset controller), so they run
-in blocks on any number of workers ([`run_block`][slipwalk.tools.stress.run_block], through the
-sweep executor) and the counts, gathered one result at a time in episode order
+in blocks on any number of workers ([`run_block`][slipwalk.tools.stress.run_block], through
+[`campaign.runner.ordered`][slipwalk.campaign.runner.ordered]) and the counts, gathered one result at a time in episode order
 ([`Tally`][slipwalk.tools.stress.Tally]), do not depend on how many.
 
 A push is survived when, from the sample it hits to the end of the episode, no plan is
@@ -53,19 +53,19 @@ exceedance is the drop's, not the push's.
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 import math
 import shlex
 import time
 import traceback
 from collections import Counter
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from functools import lru_cache
 from typing import Any, cast
 
 import numpy as np
 
+from ..campaign.runner import ordered
 from ..errors import ParameterError, SolveError
 from ..estimation import ESTIMATE_MODES, Estimation
 from ..mpc import capture
@@ -897,21 +897,17 @@ def run(
     started = time.perf_counter()
     tally = Tally(campaign)
     blocks = [(s, min(s + BLOCK, campaign.episodes)) for s in range(0, campaign.episodes, BLOCK)]
-    pending: dict[int, list[EpisodeResult]] = {}
-    nxt = 0
     kept: list[EpisodeResult] = []
     if keep or (keep is None and campaign.episodes <= KEEP_EPISODES):
         sink = _tee(kept.append, sink)
+    items = [(campaign, a, b) for a, b in blocks]
     with bar(campaign.episodes, "stress", unit="episode", progress=progress) as b:
-        for i, results in _map(blocks, campaign, workers, scheduler):
-            pending[i] = results
+        for i, results in ordered(_block, items, workers=workers, scheduler=scheduler):
             b.update(blocks[i][1] - blocks[i][0])
-            while nxt in pending:  # in episode order, whatever order the workers finish
-                for r in pending.pop(nxt):
-                    tally.add(r)
-                    if sink is not None:
-                        sink(r)
-                nxt += 1
+            for r in results:  # in episode order, whatever order the workers finish
+                tally.add(r)
+                if sink is not None:
+                    sink(r)
     return StressResult(campaign, tally, time.perf_counter() - started, workers, scheduler, kept)
 
 
@@ -925,51 +921,8 @@ def _tee(first: Callable, then: Callable | None) -> Callable[[EpisodeResult], No
 
 
 def _block(args: tuple[Campaign, int, int]) -> list[EpisodeResult]:
+    """The results of one block (never raises: run_episode records every exception)."""
     return run_block(*args)
-
-
-def _map(
-    blocks: list[tuple[int, int]], campaign: Campaign, workers: int | None, scheduler: str | None
-) -> Iterator[tuple[int, list[EpisodeResult]]]:
-    """``(block index, results)`` as blocks finish: here, or on the sweep executor."""
-    items = [(campaign, a, b) for a, b in blocks]
-    if workers == 1 and scheduler is None:
-        return ((i, _block(it)) for i, it in enumerate(items))
-    if scheduler is None and importlib.util.find_spec("distributed") is None:
-        return _local(items, workers)  # without the sweep extra (Dask): local processes
-    from ..sweep.executor import map_unordered
-
-    # _block never raises (run_episode records every exception), so no ItemFailed comes
-    out = map_unordered(_block, items, workers=workers, scheduler=scheduler, progress=False)
-    return cast(Iterator[tuple[int, list[EpisodeResult]]], out)
-
-
-def _local(items: list, workers: int | None) -> Iterator[tuple[int, list[EpisodeResult]]]:
-    """``(index, _block(item))`` from a pool of local processes, at most a few tasks
-    ahead of the consumer (memory flat): the campaign's workers without Dask."""
-    import concurrent.futures as cf
-    import multiprocessing
-    import os
-
-    n = workers or os.cpu_count() or 1
-    ctx = multiprocessing.get_context("spawn")  # no fork of a threaded parent
-    pool = cf.ProcessPoolExecutor(n, mp_context=ctx)
-    try:
-        todo = iter(enumerate(items))
-        running: dict[cf.Future, int] = {}
-        for i, item in todo:
-            running[pool.submit(_block, item)] = i
-            if len(running) >= 4 * n:
-                break
-        while running:
-            done, _ = cf.wait(running, return_when=cf.FIRST_COMPLETED)
-            for f in done:
-                yield running.pop(f), f.result()
-                nxt = next(todo, None)
-                if nxt is not None:
-                    running[pool.submit(_block, nxt[1])] = nxt[0]
-    finally:  # also on Ctrl-C or an abandoned generator: nothing left queued
-        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def replay(campaign: Campaign, index: int) -> tuple[Run, Run]:
