@@ -432,6 +432,13 @@ LONG = "a" * 300  # a path component over the file system's 255 bytes
         (["validate", "talos-s2", "--out", "{tmp}/v", "--video", "{tmp}/" + LONG + ".mp4"],
          2, "--video"),
         (["run", LONG, "--out", "{tmp}/r"], 3, "file"),
+        (["tune", "--trials", "1", "--bins", "1", "--out", "{tmp}/" + LONG], 2, "--out"),
+        (["stress", "--episodes", "1", "--out", "{tmp}/" + LONG + ".json"], 2, "--out"),
+        (["stress", "--episodes", "1", "--export", "0", "{tmp}/" + LONG + ".toml"],
+         2, "--export"),
+        (["stress", "--robot", "g1", "--episodes", "1", "--export", "0",
+          "{tmp}/" + LONG + ".toml"], 2, "--export"),
+        (["sweep", "--out", "{tmp}/" + LONG], 2, "--out"),
     ],
 )  # fmt: skip
 def test_bad_options_are_one_line_naming_the_option(tmp_path, capsys, argv, code, named):

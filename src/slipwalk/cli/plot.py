@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .common import option_errors
+from .common import option_errors, path
 
 
 def add(sub) -> None:
@@ -30,7 +30,7 @@ def add(sub) -> None:
         help="keep only the rows with this value (repeatable)",
     )
     s.add_argument("--title", default="", help="the figure's title")
-    s.add_argument("--out", help="the PNG to write (default: beside the results, named "
+    s.add_argument("--out", type=path, help="the PNG to write (default: beside the results, named "
                    "after the columns)")  # fmt: skip
     s.add_argument("--force", action="store_true", help="overwrite an existing --out")
     s.set_defaults(func=run)

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from ..errors import OutputError, ParameterError
-from .common import OptionError, int_at_least, nonnegative, option_errors, positive
+from .common import OptionError, int_at_least, nonnegative, option_errors, path, positive
 
 
 def add(sub) -> None:
@@ -72,7 +72,9 @@ def add(sub) -> None:
         help="online: also walk every unknown drop with the friction estimator, on the "
         "LIPM's slip model (docs/guide/estimation.md), and count both ways",
     )
-    s.add_argument("--out", help="results file (.json); default: a new slipwalk-stress-*.json here")
+    s.add_argument(
+        "--out", type=path, help="results file (.json); default: a new slipwalk-stress-*.json here"
+    )
     s.add_argument("--force", action="store_true", help="overwrite an existing --out or --export")
     s.add_argument(
         "--replay",
@@ -165,6 +167,16 @@ def _index(option: str, text: object, episodes: int) -> int:
     return index
 
 
+def _export_file(text: str) -> str:
+    """``--export``'s FILE, refused as the ``path`` option type refuses a path (one
+    option takes both INDEX and FILE, so no option type can check FILE alone)."""
+    try:
+        return path(text)
+    except argparse.ArgumentTypeError as exc:
+        allowed = "a path the file system can hold"
+        raise OptionError("--export", ParameterError("file", text, allowed, str(exc))) from None
+
+
 def _out(path: str | None, force: bool, seed: int, episodes: int) -> Path:
     """The file the stress results go to; checked before the campaign runs.
 
@@ -233,7 +245,7 @@ def _export(campaign, args: argparse.Namespace) -> int:
     from ..scenario.writer import dumps
 
     index = _index("--export", args.export[0], campaign.episodes)
-    path = prepare_file(args.export[1], args.force, option="--export")
+    path = prepare_file(_export_file(args.export[1]), args.force, option="--export")
     terminal = args.terminal == "on"
     args.terminal = args.terminal or "off"
     scenario = campaign.episode(index).sized(terminal).scenario(terminal)
@@ -268,7 +280,7 @@ def _robot(campaign, args: argparse.Namespace) -> int:
         return 1 if r["error"] else 0
     if args.export is not None:
         index = _index("--export", args.export[0], campaign.episodes)
-        path = prepare_file(args.export[1], args.force, option="--export")
+        path = prepare_file(_export_file(args.export[1]), args.force, option="--export")
         ep = campaign.episode(index).sized()
         header = (
             f"episode {index} of {campaign.command('')}; 'slipwalk validate' walks it to the "

@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .common import int_at_least, option_errors
+from .common import int_at_least, option_errors, path
 
 
 def add_where(s: argparse.ArgumentParser) -> None:
@@ -26,7 +26,7 @@ def add_where(s: argparse.ArgumentParser) -> None:
 
 
 def add_folder(s: argparse.ArgumentParser, required: bool) -> None:
-    s.add_argument("--out", required=required, help="the sweep's folder")
+    s.add_argument("--out", required=required, type=path, help="the sweep's folder")
     again = s.add_mutually_exclusive_group()
     again.add_argument(
         "--resume", action="store_true", help="run only the points missing from --out"
@@ -65,8 +65,8 @@ def run(args: argparse.Namespace) -> int:
     from .. import sweep
 
     if args.list:
-        for name, path in sweep.bundled().items():
-            print(f"{name:14s} {sweep.load(path).description}")
+        for name, file in sweep.bundled().items():
+            print(f"{name:14s} {sweep.load(file).description}")
         return 0
     if args.spec is None:
         return _usage("a sweep file or bundled name is required (or --list)")

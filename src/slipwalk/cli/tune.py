@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 from ..errors import OutputError, ParameterError
-from .common import OptionError, int_at_least, option_errors, positive
+from .common import OptionError, int_at_least, option_errors, path, positive
 
 OUTPUTS = ("weights.toml", "trials.parquet", "tune.json", "tune.png", "heldout.parquet",
            "heldout.md")  # fmt: skip
@@ -55,7 +55,7 @@ def add(sub) -> None:
                    "weights (DIR/heldout.md)")  # fmt: skip
     s.add_argument("--heldout-seed", type=int_at_least(0), default=None,
                    help="the held-out floors' seed (default: --seed + 1)")  # fmt: skip
-    s.add_argument("--out", required=True, help="the tune's folder")
+    s.add_argument("--out", required=True, type=path, help="the tune's folder")
     s.add_argument("--resume", action="store_true", help="finish an interrupted tune in --out")
     s.add_argument("--force", action="store_true", help="start again, removing the tune in --out")
     s.set_defaults(func=run)
