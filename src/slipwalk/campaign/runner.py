@@ -38,7 +38,8 @@ def ordered(
         fn: a picklable top-level function of one item; it should not raise (a campaign
             records an episode's exception in its result): an exception stops the run.
         items: the work, read once.
-        workers: processes; 1 runs here, None every core.
+        workers: processes; 1 runs here, None every core this process may use (its
+            CPU affinity, as the sweep executor counts them).
         scheduler: the address of a Dask scheduler (its workers do the work).
     """
     items = list(items)
@@ -65,7 +66,9 @@ def _local(fn: Callable, items: list, workers: int | None) -> Iterator[tuple[int
     import concurrent.futures as cf
     import multiprocessing
 
-    n = workers or os.cpu_count() or 1
+    from ..sweep.executor import default_workers
+
+    n = workers or default_workers()
     ctx = multiprocessing.get_context("spawn")  # no fork of a threaded parent
     pool = cf.ProcessPoolExecutor(n, mp_context=ctx)
     try:
