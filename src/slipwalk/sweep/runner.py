@@ -23,8 +23,9 @@ CONTROLLERS = 4  # controllers kept per process (one per distinct MPCParams)
 _controllers: OrderedDict[tuple[MPCParams, str], WalkingMPC] = OrderedDict()
 
 
-def _controller(params: MPCParams, solver: str) -> WalkingMPC:
-    """A controller for ``params``, reset (warm starts forgotten); kept for reuse."""
+def controller(params: MPCParams, solver: str = "daqp") -> WalkingMPC:
+    """A controller for ``params``, reset (warm starts forgotten); kept per process for
+    reuse (its precomputed QPs), the last ``CONTROLLERS``."""
     key = (params, solver)
     mpc = _controllers.pop(key, None)
     if mpc is None:
@@ -54,7 +55,7 @@ def run_point(spec: SweepSpec, point: int) -> dict[str, Any]:
     row: dict[str, Any] = {"point": point, **{k: cell(v) for k, v in values.items()}}
     try:
         scenario = spec.scenario(point)
-        run = simulate(scenario, solver=spec.solver, mpc=_controller(scenario.params, spec.solver))
+        run = simulate(scenario, solver=spec.solver, mpc=controller(scenario.params, spec.solver))
         row["status"] = "degraded" if run.degraded else "ok"
         row["error"] = ""
         row.update(flatten(metrics.summary(run)))
@@ -74,4 +75,4 @@ def failed_row(error: str) -> dict[str, Any]:
     }
 
 
-__all__ = ["CONTROLLERS", "cell", "failed_row", "run_point"]
+__all__ = ["CONTROLLERS", "cell", "controller", "failed_row", "run_point"]

@@ -26,11 +26,11 @@ from typing import Any
 import numpy as np
 
 from ..errors import SlipwalkWarning
-from ..mpc.controller import WalkingMPC
-from ..params import GRAVITY, MPCParams
+from ..params import GRAVITY
 from ..scenario import load, parse
 from ..scenario.closed_loop import Run, simulate
 from ..scenario.shortfall import reached
+from ..sweep.runner import controller
 from .params import BASE, COMMANDS, TuneParams
 
 TUNING, HELD_OUT = 0, 1  # the two streams of floors: a held-out floor is never tuned on
@@ -174,18 +174,6 @@ def scenario_spec(
     return d
 
 
-_MPCS: dict[tuple[MPCParams, str], WalkingMPC] = {}
-
-
-def _controller(params: MPCParams) -> WalkingMPC:
-    """A reset controller for ``params``, kept per process (its precomputed QPs)."""
-    mpc = _MPCS.pop((params, "daqp"), None) or WalkingMPC(params)
-    _MPCS[(params, "daqp")] = mpc
-    while len(_MPCS) > 8:
-        _MPCS.pop(next(iter(_MPCS)))
-    return mpc.reset()
-
-
 def tracked(
     run: Run, asked: tuple[float, float, float]
 ) -> tuple[float, tuple[float, float, float]]:
@@ -226,7 +214,7 @@ def walk(
             run, s = rep.run, rep.summary()
             fell, slip, cone = bool(rep.fell), float(s["total_slip"]), float(s["max_cone_usage"])
         else:
-            mpc = None if sc.weight_table is not None else _controller(sc.params)
+            mpc = None if sc.weight_table is not None else controller(sc.params)
             run = simulate(sc, mpc=mpc)
             fell = bool(run["degraded"].sum() > 0)
             slip, cone = lipm_slip(run), math.nan
