@@ -23,7 +23,6 @@ from __future__ import annotations
 import math
 import shlex
 import time
-import traceback
 import warnings
 import zlib
 from collections import Counter
@@ -32,12 +31,13 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ParameterError, SlipwalkWarning, SolveError
+from ..errors import ParameterError, SlipwalkWarning
 from ..params import CONTROLLERS, ROBOT_MODELS, check_int
 from ..scenario import parse
 from ..scenario.closed_loop import Run, simulate
 from ..scenario.files import Scenario
 from ..scenario.limits import degraded_plans, heading_at, push_bound, walked_until
+from .runner import recorded
 
 
 @dataclass(frozen=True)
@@ -612,13 +612,8 @@ def _walk(campaign: RobotCampaign, index: int, rec: RobotRecord) -> None:
             without = walk(ep.scenario(estimate=False), progress=False)
             rec.without_slip = without.summary()["total_slip"]
             rec.without_fell = without.fell
-    except SolveError as exc:
-        rec.error, rec.error_kind = f"SolveError: {' '.join(str(exc).split())}", "solve"
     except Exception as exc:  # noqa: BLE001 - counted and reported, never hidden
-        tb = traceback.extract_tb(exc.__traceback__)[-1]
-        where = f" at {tb.filename.rsplit('/', 1)[-1]}:{tb.lineno}" if tb else ""
-        rec.error = f"{type(exc).__name__}: {' '.join(str(exc).split())}{where}"
-        rec.error_kind = "unhandled"
+        rec.error, rec.error_kind = recorded(exc)
 
 
 __all__ = [

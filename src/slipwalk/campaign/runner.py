@@ -14,11 +14,12 @@ from __future__ import annotations
 import importlib.util
 import json
 import os
+import traceback
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any, TypeVar, cast
 
-from ..errors import OutputError
+from ..errors import OutputError, SolveError
 from ..output import json_safe
 
 T = TypeVar("T")
@@ -87,6 +88,18 @@ def _local(fn: Callable, items: list, workers: int | None) -> Iterator[tuple[int
                     running[pool.submit(fn, nxt[1])] = nxt[0]
     finally:  # also on Ctrl-C or an abandoned generator: nothing left queued
         pool.shutdown(wait=True, cancel_futures=True)
+
+
+def recorded(exc: Exception) -> tuple[str, str]:
+    """How a campaign records an episode's exception: ``(error, kind)``, kind ``"solve"``
+    for a [`SolveError`][slipwalk.errors.SolveError] (no plan), else ``"unhandled"`` with
+    the file and line it was raised at; the message on one line."""
+    text = " ".join(str(exc).split())
+    if isinstance(exc, SolveError):
+        return f"SolveError: {text}", "solve"
+    tb = traceback.extract_tb(exc.__traceback__)[-1] if exc.__traceback__ else None
+    where = f" at {tb.filename.rsplit('/', 1)[-1]}:{tb.lineno}" if tb else ""
+    return f"{type(exc).__name__}: {text}{where}", "unhandled"
 
 
 class Journal:
@@ -161,4 +174,4 @@ class Journal:
             self.path.unlink(missing_ok=True)
 
 
-__all__ = ["Journal", "ordered"]
+__all__ = ["Journal", "ordered", "recorded"]

@@ -56,7 +56,6 @@ import dataclasses
 import math
 import shlex
 import time
-import traceback
 from collections import Counter
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
@@ -65,8 +64,8 @@ from typing import Any, cast
 
 import numpy as np
 
-from ..campaign.runner import ordered
-from ..errors import ParameterError, SolveError
+from ..campaign.runner import ordered, recorded
+from ..errors import ParameterError
 from ..estimation import ESTIMATE_MODES, Estimation
 from ..mpc import capture
 from ..output import json_safe
@@ -451,13 +450,8 @@ def run_episode(
                 mpc.reset()
             walked = simulate(ep.scenario(terminal, estimate=True), mpc=mpc)
             res.estimated_exceeded, res.estimated_exceeded_after = _exceeded(walked)
-    except SolveError as exc:
-        res.error, res.error_kind = f"SolveError: {' '.join(str(exc).split())}", "solve"
     except Exception as exc:  # noqa: BLE001 - counted and reported, never hidden
-        tb = traceback.extract_tb(exc.__traceback__)[-1]
-        where = f" at {tb.filename.rsplit('/', 1)[-1]}:{tb.lineno}" if tb else ""
-        res.error = f"{type(exc).__name__}: {' '.join(str(exc).split())}{where}"
-        res.error_kind = "unhandled"
+        res.error, res.error_kind = recorded(exc)
     res.wall_time = time.perf_counter() - started
     return res
 
