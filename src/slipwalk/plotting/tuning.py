@@ -30,26 +30,29 @@ def tuned_speed(
         bad = [(m, v) for m, v, f in zip(mu, y, ok) if not f]
         if bad:
             ax.plot(*zip(*bad), "o", mfc="white", color=color)
-    ax.set_xlabel("told friction $\\mu_{av}$ (bin centre) [-]")
-    ax.set_ylabel("command tracked, mean over walks [-]")
-    ax.set_ylim(0, 1.05)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="lower right")
-    ax.set_title("tuning floors (open: a fall or slip over the bound)", fontsize=9)
+    _axes(
+        ax, "(bin centre)", "mean over walks", "tuning floors (open: a fall or slip over the bound)"
+    )
     if held_out:
         ax2 = axes[0][1]
         for i, (label, (m, y)) in enumerate(held_out.items()):
             ax2.plot(m, y, "o", color=f"C{i}", alpha=0.6, ms=4, label=label)
-        ax2.set_xlabel("told friction $\\mu_{av}$ at the start [-]")
-        ax2.set_ylabel("command tracked, per walk [-]")
-        ax2.set_ylim(0, 1.05)
-        ax2.grid(alpha=0.3)
-        ax2.legend(fontsize=8, loc="lower right")
-        ax2.set_title("held-out floors", fontsize=9)
+        _axes(ax2, "at the start", "per walk", "held-out floors")
     if title:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     return fig
+
+
+def _axes(ax, mu: str, tracked: str, title: str) -> None:
+    """A panel's labels (told friction ``mu`` against the share tracked ``tracked``),
+    limits, grid, legend and title."""
+    ax.set_xlabel(f"told friction $\\mu_{{av}}$ {mu} [-]")
+    ax.set_ylabel(f"command tracked, {tracked} [-]")
+    ax.set_ylim(0, 1.05)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+    ax.set_title(title, fontsize=9)
 
 
 __all__ = ["tuned_speed"]
