@@ -539,8 +539,7 @@ def fall_cause(rep: Any, ep: RobotEpisode, lipm_cause: str) -> str:
     saturated = float(np.mean(rep.torque_usage[before] >= 0.999)) if before.any() else 0.0
     if saturated > 0.2:
         return f"torque: a joint at its limit on {saturated:.0%} of the last second's ticks"
-    status = rep.run["qp_status"]
-    degraded = int(np.sum((status == "degraded") | (status == "fallback")))
+    degraded = int(rep.run["degraded"].sum())
     if degraded:
         return f"plan: {degraded} of the robot's MPC samples degraded"
     return f"balance: DCM error {float(np.max(rep.dcm_error)) * 1e3:.0f} mm, no slip or limit"
@@ -589,8 +588,7 @@ def _walk(campaign: RobotCampaign, index: int, rec: RobotRecord) -> None:
         sc = ep.scenario()
         rec.duration = sc.duration
         lipm = simulate(sc)
-        status = lipm["qp_status"]
-        rec.lipm_degraded = int(np.sum((status == "degraded") | (status == "fallback")))
+        rec.lipm_degraded = int(lipm["degraded"].sum())
         rec.lipm_feasible = rec.lipm_degraded == 0
         rec.lipm_cause = degraded_plans(sc, lipm)
         rep = walk(sc, progress=False)
