@@ -24,6 +24,7 @@ import numpy as np
 
 from .._version import __version__
 from ..errors import OutputError, ParameterError, SlipwalkError
+from ..params import check_int
 from ..scenario.weights import WeightBin, WeightTable
 from .params import BUNDLED, PAPER, TuneParams
 from .trials import Floor, tuning_floors, walk
@@ -265,10 +266,8 @@ def run(
 
     if not isinstance(p, TuneParams):
         raise ParameterError("params", p, "a tuning.TuneParams")
-    if workers is not None and (
-        isinstance(workers, bool) or not isinstance(workers, int) or workers < 1
-    ):
-        raise ParameterError("workers", workers, "an integer >= 1, or None (every core)")
+    if workers is not None:
+        check_int("workers", workers, 1)
     _optuna()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
