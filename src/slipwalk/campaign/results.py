@@ -22,6 +22,7 @@ UNKNOWN_SHARE = 0.1  # [-] and at most this share of the same walk without it
 
 
 def _eligible(r: dict[str, Any]) -> bool:
+    """In the campaign's "no fall" target: a feasible plan and a push within PUSH_LIMIT."""
     return bool(r["lipm_feasible"]) and r["push_fraction"] <= PUSH_LIMIT
 
 

@@ -503,11 +503,6 @@ class RobotRecord:
     error: str = ""
     error_kind: str = ""
 
-    @property
-    def eligible(self) -> bool:
-        """In the campaign's "no fall" target: a feasible plan and a push within PUSH_LIMIT."""
-        return self.lipm_feasible and self.push_fraction <= PUSH_LIMIT
-
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
