@@ -20,13 +20,14 @@ Every exception is recorded, never raised. An episode is a scenario
 
 from __future__ import annotations
 
+import copy
 import math
 import shlex
 import time
 import warnings
 import zlib
 from collections import Counter
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -222,7 +223,7 @@ class RobotEpisode:
     def scenario_spec(self, estimate: bool = True) -> dict[str, Any]:
         """The scenario as plain data, with the push once sized; ``estimate`` False: an
         unknown floor walked without the estimator (the MPC trusts its prior)."""
-        d = _copy(self.spec)
+        d = copy.deepcopy(self.spec)
         if self.impulse is not None:
             mass = ROBOT_MODELS[self.robot]["mass"]
             d["push"] = [
@@ -251,24 +252,10 @@ class RobotEpisode:
         if self.push_axis == 1:
             u = np.array([-u[1], u[0]])
         imp = self.push_sign * size * u
-        return _replace(
+        return replace(
             self, impulse=(float(imp[0]), float(imp[1])),
             push_bound=bound * ROBOT_MODELS[self.robot]["mass"],
         )  # fmt: skip
-
-
-def _replace(ep: RobotEpisode, **changes: Any) -> RobotEpisode:
-    import dataclasses
-
-    return dataclasses.replace(ep, **changes)
-
-
-def _copy(d: Any) -> Any:
-    if isinstance(d, dict):
-        return {k: _copy(v) for k, v in d.items()}
-    if isinstance(d, list):
-        return [_copy(v) for v in d]
-    return d
 
 
 def _grid(rng: np.random.Generator, lo: float, hi: float, step: float) -> float:
