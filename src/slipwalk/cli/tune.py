@@ -24,8 +24,9 @@ OPTIONS = {
 
 def add(sub) -> None:
     """Register ``tune`` on the subparsers ``sub``."""
-    from ..tuning.params import COMMAND_NAMES, ROBOTS
+    from ..tuning.params import COMMAND_NAMES, ROBOTS, TuneParams
 
+    d = TuneParams()  # the defaults, as the library has them
     s = sub.add_parser(
         "tune",
         help="tune beta, gamma, delta per friction bin; writes a weight table",
@@ -36,17 +37,25 @@ def add(sub) -> None:
         "An interrupted tune resumes with --resume.",
     )
     s.add_argument(
-        "--robot", choices=ROBOTS, default="biped", help="default: biped (the point mass)"
+        "--robot", choices=ROBOTS, default=d.robot, help=f"default: {d.robot} (the point mass)"
     )
-    s.add_argument("--commands", nargs="+", choices=COMMAND_NAMES, help="default: all three")
+    s.add_argument("--commands", nargs="+", choices=COMMAND_NAMES, default=list(d.commands),
+                   help="default: all three")  # fmt: skip
     s.add_argument("--friction", nargs=2, type=positive, metavar=("LO", "HI"),
-                   help="the told friction range (default 0.15 0.6)")  # fmt: skip
-    s.add_argument("--bins", type=int_at_least(1), default=5, help="friction bins (default 5)")
-    s.add_argument("--trials", type=int_at_least(1), default=40, help="per bin (default 40)")
-    s.add_argument("--seed", type=int_at_least(0), default=2028, help="default 2028")
-    s.add_argument("--floors", type=int_at_least(1), default=2, help="floors per bin (default 2)")
-    s.add_argument("--duration", type=positive, default=6.0, help="[s] per walk (default 6)")
-    s.add_argument("--slip-bound", type=positive, default=2e-3, help="[m] (default 0.002)")
+                   default=list(d.friction),
+                   help=f"the told friction range (default {d.friction[0]:g} "
+                   f"{d.friction[1]:g})")  # fmt: skip
+    s.add_argument("--bins", type=int_at_least(1), default=d.bins,
+                   help=f"friction bins (default {d.bins})")  # fmt: skip
+    s.add_argument("--trials", type=int_at_least(1), default=d.trials,
+                   help=f"per bin (default {d.trials})")  # fmt: skip
+    s.add_argument("--seed", type=int_at_least(0), default=d.seed, help=f"default {d.seed}")
+    s.add_argument("--floors", type=int_at_least(1), default=d.floors,
+                   help=f"floors per bin (default {d.floors})")  # fmt: skip
+    s.add_argument("--duration", type=positive, default=d.duration,
+                   help=f"[s] per walk (default {d.duration:g})")  # fmt: skip
+    s.add_argument("--slip-bound", type=positive, default=d.slip_bound,
+                   help=f"[m] (default {d.slip_bound:g})")  # fmt: skip
     s.add_argument("--workers", type=int_at_least(1), default=None,
                    help="worker processes, one bin each (default: every core)")  # fmt: skip
     s.add_argument("--scheduler", help="Dask scheduler address (its workers must see --out)")
@@ -63,13 +72,10 @@ def add(sub) -> None:
 
 def _params(args: argparse.Namespace):
     from ..tuning import TuneParams
-    from ..tuning.params import COMMAND_NAMES
 
     with option_errors(OPTIONS):
         return TuneParams(
-            robot=args.robot,
-            commands=tuple(args.commands) if args.commands else COMMAND_NAMES,
-            friction=tuple(args.friction) if args.friction else (0.15, 0.6),
+            robot=args.robot, commands=tuple(args.commands), friction=tuple(args.friction),
             bins=args.bins, trials=args.trials, seed=args.seed, floors=args.floors,
             duration=args.duration, slip_bound=args.slip_bound,
         )  # fmt: skip
