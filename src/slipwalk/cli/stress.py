@@ -114,6 +114,16 @@ def _given(args: argparse.Namespace, option: str) -> bool:
     return value is not None and value is not False
 
 
+_CAMPAIGN = ("seed", "episodes", "duration", "step_timing", "estimate")
+_ROBOT_CAMPAIGN = ("robot", "controller", "seed", "episodes", "duration", "max_push")
+
+
+def _given_values(args: argparse.Namespace, fields: tuple[str, ...]) -> dict:
+    """The campaign's fields given on the command line; the others keep the campaign's
+    own defaults (the two campaigns' differ)."""
+    return {f: getattr(args, f) for f in fields if getattr(args, f) is not None}
+
+
 def _campaign(args: argparse.Namespace):
     """The campaign of ``args``; a value the library rules out names its option."""
     from ..tools import stress
@@ -122,13 +132,7 @@ def _campaign(args: argparse.Namespace):
         if _given(args, option):
             raise OptionError(option, ParameterError(option[2:], True, "only with --robot"))
     with option_errors(OPTIONS):
-        return stress.Campaign(
-            seed=2017 if args.seed is None else args.seed,
-            episodes=150 if args.episodes is None else args.episodes,
-            duration=6.0 if args.duration is None else args.duration,
-            step_timing=args.step_timing or "fixed",
-            estimate=args.estimate or "off",
-        )
+        return stress.Campaign(**_given_values(args, _CAMPAIGN))
 
 
 def _robot_campaign(args: argparse.Namespace):
@@ -145,14 +149,7 @@ def _robot_campaign(args: argparse.Namespace):
                 ),
             )  # fmt: skip
     with option_errors(OPTIONS):
-        return RobotCampaign(
-            robot=args.robot,
-            controller=args.controller or "torque",
-            seed=2024 if args.seed is None else args.seed,
-            episodes=400 if args.episodes is None else args.episodes,
-            duration=args.duration,
-            max_push=1.0 if args.max_push is None else args.max_push,
-        )
+        return RobotCampaign(**_given_values(args, _ROBOT_CAMPAIGN))
 
 
 def _index(option: str, text: object, episodes: int) -> int:
