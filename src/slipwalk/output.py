@@ -98,14 +98,21 @@ def staged_dir(path: str | Path, force: bool) -> Iterator[Path]:
             _remove_empty(made)  # those it made and left empty: the block failed
 
 
-def _make_parents(path: Path, made: list[Path]) -> None:
-    """Create the missing folders above ``path``, each appended to ``made`` as it is
-    made (outermost first), so that a cleanup finds every one, even after an interrupt."""
+def _missing_parents(path: Path) -> tuple[list[Path], Path]:
+    """The folders above ``path`` that do not exist (innermost first), and the nearest
+    one that does (or the root)."""
     missing = []
     parent = path.parent
     while not parent.exists() and parent != parent.parent:
         missing.append(parent)
         parent = parent.parent
+    return missing, parent
+
+
+def _make_parents(path: Path, made: list[Path]) -> None:
+    """Create the missing folders above ``path``, each appended to ``made`` as it is
+    made (outermost first), so that a cleanup finds every one, even after an interrupt."""
+    missing, _ = _missing_parents(path)
     for folder in reversed(missing):
         folder.mkdir()
         made.append(folder)
@@ -199,9 +206,7 @@ def prepare_file(path: str | Path, force: bool, option: str = "--out") -> Path:
         raise OutputError(f"{shown}: file exists; pass --force to overwrite it")
     # the folder takes files: found out now, not after the work; a missing folder is made
     # only when the file is written (an interrupted command leaves no empty folder)
-    folder = p.parent
-    while not folder.exists() and folder != folder.parent:
-        folder = folder.parent
+    _, folder = _missing_parents(p)
     if not folder.is_dir():
         raise OutputError(f"{shown}: cannot create its folder ({folder} is not a directory)")
     try:
