@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 from ..errors import OutputError, ParameterError
@@ -183,12 +184,16 @@ def _out(path: str | None, force: bool, seed: int, episodes: int) -> Path:
     from ..output import prepare_file
 
     if path is None:
-        stem = f"slipwalk-stress-seed{seed}-n{episodes}"
-        p, k = Path(f"{stem}.json"), 1
-        while p.exists():
-            p, k = Path(f"{stem}-{k}.json"), k + 1
-        return p
+        return _fresh(f"slipwalk-stress-seed{seed}-n{episodes}", Path.exists)
     return prepare_file(path, force)
+
+
+def _fresh(stem: str, taken: Callable[[Path], bool]) -> Path:
+    """``STEM.json`` here, or ``STEM-1.json``, ``STEM-2.json``, ...: the first not ``taken``."""
+    p, k = Path(f"{stem}.json"), 1
+    while taken(p):
+        p, k = Path(f"{stem}-{k}.json"), k + 1
+    return p
 
 
 def run(args: argparse.Namespace) -> int:
@@ -322,10 +327,7 @@ def _robot_out(args: argparse.Namespace, campaign) -> Path:
         )
     if args.out is None:
         stem = f"slipwalk-stress-{campaign.robot}-seed{campaign.seed}-n{campaign.episodes}"
-        p, k = Path(f"{stem}.json"), 1
-        while p.exists() or journal_of(p).exists():
-            p, k = Path(f"{stem}-{k}.json"), k + 1
-        return p
+        return _fresh(stem, lambda p: p.exists() or journal_of(p).exists())
     if args.resume:
         if not journal_of(args.out).exists():
             raise OutputError(
