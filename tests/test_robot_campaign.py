@@ -204,6 +204,16 @@ def test_a_journal_is_not_overwritten_nor_resumed_as_another_campaign(tmp_path):
     assert journal_of(out).read_text() == '{"campaign": "another"}\n'
 
 
+def test_a_refused_force_out_keeps_the_interrupted_campaigns_journal(tmp_path):
+    from slipwalk.cli import main
+
+    out = tmp_path / "r.json"
+    out.mkdir()  # not a file: --out is refused
+    journal_of(out).write_text('{"campaign": "interrupted"}\n')
+    assert main(["stress", "--robot", "g1", "--episodes", "1", "--out", str(out), "--force"]) == 5
+    assert journal_of(out).read_text() == '{"campaign": "interrupted"}\n'
+
+
 def slipwalk(*args, cwd):
     return subprocess.run(
         [sys.executable, "-m", "slipwalk", *args], capture_output=True, text=True, cwd=cwd

@@ -334,9 +334,10 @@ def _robot_out(args: argparse.Namespace, campaign) -> Path:
                 f"--out {args.out}: no {journal_of(args.out).name} beside it: nothing to resume"
             )
         return Path(args.out)
-    if args.force:
-        journal_of(args.out).unlink(missing_ok=True)
-    return prepare_file(args.out, args.force)
+    out = prepare_file(args.out, args.force)
+    if args.force:  # only once --out is known to take the results: a refused --out keeps it
+        journal_of(out).unlink(missing_ok=True)
+    return out
 
 
 def _episode_line(r: dict) -> str:
