@@ -20,24 +20,25 @@ Every exception is recorded, never raised. An episode is a scenario
 
 from __future__ import annotations
 
+import copy
 import math
 import shlex
 import time
-import traceback
 import warnings
 import zlib
 from collections import Counter
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
-from ..errors import ParameterError, SlipwalkWarning, SolveError
+from ..errors import ParameterError, SlipwalkWarning
 from ..params import CONTROLLERS, ROBOT_MODELS, check_int
 from ..scenario import parse
 from ..scenario.closed_loop import Run, simulate
 from ..scenario.files import Scenario
 from ..scenario.limits import degraded_plans, heading_at, push_bound, walked_until
+from .runner import recorded
 
 
 @dataclass(frozen=True)
@@ -222,7 +223,7 @@ class RobotEpisode:
     def scenario_spec(self, estimate: bool = True) -> dict[str, Any]:
         """The scenario as plain data, with the push once sized; ``estimate`` False: an
         unknown floor walked without the estimator (the MPC trusts its prior)."""
-        d = _copy(self.spec)
+        d = copy.deepcopy(self.spec)
         if self.impulse is not None:
             mass = ROBOT_MODELS[self.robot]["mass"]
             d["push"] = [
@@ -251,24 +252,10 @@ class RobotEpisode:
         if self.push_axis == 1:
             u = np.array([-u[1], u[0]])
         imp = self.push_sign * size * u
-        return _replace(
+        return replace(
             self, impulse=(float(imp[0]), float(imp[1])),
             push_bound=bound * ROBOT_MODELS[self.robot]["mass"],
         )  # fmt: skip
-
-
-def _replace(ep: RobotEpisode, **changes: Any) -> RobotEpisode:
-    import dataclasses
-
-    return dataclasses.replace(ep, **changes)
-
-
-def _copy(d: Any) -> Any:
-    if isinstance(d, dict):
-        return {k: _copy(v) for k, v in d.items()}
-    if isinstance(d, list):
-        return [_copy(v) for v in d]
-    return d
 
 
 def _grid(rng: np.random.Generator, lo: float, hi: float, step: float) -> float:
@@ -503,11 +490,6 @@ class RobotRecord:
     error: str = ""
     error_kind: str = ""
 
-    @property
-    def eligible(self) -> bool:
-        """In the campaign's "no fall" target: a feasible plan and a push within PUSH_LIMIT."""
-        return self.lipm_feasible and self.push_fraction <= PUSH_LIMIT
-
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
@@ -539,8 +521,7 @@ def fall_cause(rep: Any, ep: RobotEpisode, lipm_cause: str) -> str:
     saturated = float(np.mean(rep.torque_usage[before] >= 0.999)) if before.any() else 0.0
     if saturated > 0.2:
         return f"torque: a joint at its limit on {saturated:.0%} of the last second's ticks"
-    status = rep.run["qp_status"]
-    degraded = int(np.sum((status == "degraded") | (status == "fallback")))
+    degraded = int(rep.run["degraded"].sum())
     if degraded:
         return f"plan: {degraded} of the robot's MPC samples degraded"
     return f"balance: DCM error {float(np.max(rep.dcm_error)) * 1e3:.0f} mm, no slip or limit"
@@ -589,8 +570,7 @@ def _walk(campaign: RobotCampaign, index: int, rec: RobotRecord) -> None:
         sc = ep.scenario()
         rec.duration = sc.duration
         lipm = simulate(sc)
-        status = lipm["qp_status"]
-        rec.lipm_degraded = int(np.sum((status == "degraded") | (status == "fallback")))
+        rec.lipm_degraded = int(lipm["degraded"].sum())
         rec.lipm_feasible = rec.lipm_degraded == 0
         rec.lipm_cause = degraded_plans(sc, lipm)
         rep = walk(sc, progress=False)
@@ -612,13 +592,8 @@ def _walk(campaign: RobotCampaign, index: int, rec: RobotRecord) -> None:
             without = walk(ep.scenario(estimate=False), progress=False)
             rec.without_slip = without.summary()["total_slip"]
             rec.without_fell = without.fell
-    except SolveError as exc:
-        rec.error, rec.error_kind = f"SolveError: {' '.join(str(exc).split())}", "solve"
     except Exception as exc:  # noqa: BLE001 - counted and reported, never hidden
-        tb = traceback.extract_tb(exc.__traceback__)[-1]
-        where = f" at {tb.filename.rsplit('/', 1)[-1]}:{tb.lineno}" if tb else ""
-        rec.error = f"{type(exc).__name__}: {' '.join(str(exc).split())}{where}"
-        rec.error_kind = "unhandled"
+        rec.error, rec.error_kind = recorded(exc)
 
 
 __all__ = [

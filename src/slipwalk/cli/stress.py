@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 from ..errors import OutputError, ParameterError
-from .common import OptionError, int_at_least, nonnegative, option_errors, positive
+from .common import OptionError, int_at_least, nonnegative, option_errors, path, positive
 
 
 def add(sub) -> None:
@@ -72,7 +73,9 @@ def add(sub) -> None:
         help="online: also walk every unknown drop with the friction estimator, on the "
         "LIPM's slip model (docs/guide/estimation.md), and count both ways",
     )
-    s.add_argument("--out", help="results file (.json); default: a new slipwalk-stress-*.json here")
+    s.add_argument(
+        "--out", type=path, help="results file (.json); default: a new slipwalk-stress-*.json here"
+    )
     s.add_argument("--force", action="store_true", help="overwrite an existing --out or --export")
     s.add_argument(
         "--replay",
@@ -112,6 +115,16 @@ def _given(args: argparse.Namespace, option: str) -> bool:
     return value is not None and value is not False
 
 
+_CAMPAIGN = ("seed", "episodes", "duration", "step_timing", "estimate")
+_ROBOT_CAMPAIGN = ("robot", "controller", "seed", "episodes", "duration", "max_push")
+
+
+def _given_values(args: argparse.Namespace, fields: tuple[str, ...]) -> dict:
+    """The campaign's fields given on the command line; the others keep the campaign's
+    own defaults (the two campaigns' differ)."""
+    return {f: getattr(args, f) for f in fields if getattr(args, f) is not None}
+
+
 def _campaign(args: argparse.Namespace):
     """The campaign of ``args``; a value the library rules out names its option."""
     from ..tools import stress
@@ -120,13 +133,7 @@ def _campaign(args: argparse.Namespace):
         if _given(args, option):
             raise OptionError(option, ParameterError(option[2:], True, "only with --robot"))
     with option_errors(OPTIONS):
-        return stress.Campaign(
-            seed=2017 if args.seed is None else args.seed,
-            episodes=150 if args.episodes is None else args.episodes,
-            duration=6.0 if args.duration is None else args.duration,
-            step_timing=args.step_timing or "fixed",
-            estimate=args.estimate or "off",
-        )
+        return stress.Campaign(**_given_values(args, _CAMPAIGN))
 
 
 def _robot_campaign(args: argparse.Namespace):
@@ -143,14 +150,7 @@ def _robot_campaign(args: argparse.Namespace):
                 ),
             )  # fmt: skip
     with option_errors(OPTIONS):
-        return RobotCampaign(
-            robot=args.robot,
-            controller=args.controller or "torque",
-            seed=2024 if args.seed is None else args.seed,
-            episodes=400 if args.episodes is None else args.episodes,
-            duration=args.duration,
-            max_push=1.0 if args.max_push is None else args.max_push,
-        )
+        return RobotCampaign(**_given_values(args, _ROBOT_CAMPAIGN))
 
 
 def _index(option: str, text: object, episodes: int) -> int:
@@ -165,6 +165,16 @@ def _index(option: str, text: object, episodes: int) -> int:
     return index
 
 
+def _export_file(text: str) -> str:
+    """``--export``'s FILE, refused as the ``path`` option type refuses a path (one
+    option takes both INDEX and FILE, so no option type can check FILE alone)."""
+    try:
+        return path(text)
+    except argparse.ArgumentTypeError as exc:
+        allowed = "a path the file system can hold"
+        raise OptionError("--export", ParameterError("file", text, allowed, str(exc))) from None
+
+
 def _out(path: str | None, force: bool, seed: int, episodes: int) -> Path:
     """The file the stress results go to; checked before the campaign runs.
 
@@ -174,12 +184,16 @@ def _out(path: str | None, force: bool, seed: int, episodes: int) -> Path:
     from ..output import prepare_file
 
     if path is None:
-        stem = f"slipwalk-stress-seed{seed}-n{episodes}"
-        p, k = Path(f"{stem}.json"), 1
-        while p.exists():
-            p, k = Path(f"{stem}-{k}.json"), k + 1
-        return p
+        return _fresh(f"slipwalk-stress-seed{seed}-n{episodes}", Path.exists)
     return prepare_file(path, force)
+
+
+def _fresh(stem: str, taken: Callable[[Path], bool]) -> Path:
+    """``STEM.json`` here, or ``STEM-1.json``, ``STEM-2.json``, ...: the first not ``taken``."""
+    p, k = Path(f"{stem}.json"), 1
+    while taken(p):
+        p, k = Path(f"{stem}-{k}.json"), k + 1
+    return p
 
 
 def run(args: argparse.Namespace) -> int:
@@ -233,7 +247,7 @@ def _export(campaign, args: argparse.Namespace) -> int:
     from ..scenario.writer import dumps
 
     index = _index("--export", args.export[0], campaign.episodes)
-    path = prepare_file(args.export[1], args.force, option="--export")
+    path = prepare_file(_export_file(args.export[1]), args.force, option="--export")
     terminal = args.terminal == "on"
     args.terminal = args.terminal or "off"
     scenario = campaign.episode(index).sized(terminal).scenario(terminal)
@@ -268,7 +282,7 @@ def _robot(campaign, args: argparse.Namespace) -> int:
         return 1 if r["error"] else 0
     if args.export is not None:
         index = _index("--export", args.export[0], campaign.episodes)
-        path = prepare_file(args.export[1], args.force, option="--export")
+        path = prepare_file(_export_file(args.export[1]), args.force, option="--export")
         ep = campaign.episode(index).sized()
         header = (
             f"episode {index} of {campaign.command('')}; 'slipwalk validate' walks it to the "
@@ -313,19 +327,17 @@ def _robot_out(args: argparse.Namespace, campaign) -> Path:
         )
     if args.out is None:
         stem = f"slipwalk-stress-{campaign.robot}-seed{campaign.seed}-n{campaign.episodes}"
-        p, k = Path(f"{stem}.json"), 1
-        while p.exists() or journal_of(p).exists():
-            p, k = Path(f"{stem}-{k}.json"), k + 1
-        return p
+        return _fresh(stem, lambda p: p.exists() or journal_of(p).exists())
     if args.resume:
         if not journal_of(args.out).exists():
             raise OutputError(
                 f"--out {args.out}: no {journal_of(args.out).name} beside it: nothing to resume"
             )
         return Path(args.out)
-    if args.force:
-        journal_of(args.out).unlink(missing_ok=True)
-    return prepare_file(args.out, args.force)
+    out = prepare_file(args.out, args.force)
+    if args.force:  # only once --out is known to take the results: a refused --out keeps it
+        journal_of(out).unlink(missing_ok=True)
+    return out
 
 
 def _episode_line(r: dict) -> str:
