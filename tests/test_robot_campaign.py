@@ -258,3 +258,25 @@ def test_robot_options_are_checked_before_any_walk(tmp_path):
         assert option in p.stderr and "Traceback" not in p.stderr
         assert len(p.stderr.strip().splitlines()) == 1
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("walked", [0, 1])
+def test_an_interrupted_campaign_says_once_what_it_kept(tmp_path, capsys, monkeypatch, walked):
+    """A user's Ctrl-C before the first episode ended was told the episodes were 'kept in
+    r.json.partial ... --resume finishes the campaign' with no journal there, and
+    'slipwalk: interrupted' a second time."""
+    from slipwalk.cli import main
+    import slipwalk.campaign
+
+    out = tmp_path / "r.json"
+
+    def interrupted(campaign, path, **kw):
+        if walked:
+            journal_of(path).write_text('{"campaign": "head"}\n{"index": 0}\n')
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(slipwalk.campaign, "run", interrupted)
+    assert main(["stress", "--robot", "g1", "--episodes", "2", "--out", str(out)]) == 130
+    err = capsys.readouterr().err
+    assert err.count("slipwalk: interrupted") == 1 and len(err.splitlines()) == 1, err
+    assert ("--resume" in err) == bool(walked), err

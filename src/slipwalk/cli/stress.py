@@ -304,12 +304,16 @@ def _robot(campaign, args: argparse.Namespace) -> int:
         raise OutputError(f"--out {out}: cannot write it ({exc.strerror})") from exc
     except KeyboardInterrupt:
         journal = robot_campaign.journal_of(out)
-        print(
-            f"slipwalk: interrupted; the episodes walked so far are kept in {journal}: "
-            f"{campaign.command(f'--out {out} --resume')} finishes the campaign",
-            file=sys.stderr,
-        )
-        raise
+        lines = journal.read_text(encoding="utf-8").count("\n") if journal.exists() else 0
+        if lines > 1:  # the campaign's head and at least one record
+            print(
+                f"slipwalk: interrupted; the episodes walked so far are kept in {journal}: "
+                f"{campaign.command(f'--out {out} --resume')} finishes the campaign",
+                file=sys.stderr,
+            )
+        else:
+            print("slipwalk: interrupted before the first episode ended", file=sys.stderr)
+        return 130
     print(summary.table())
     print(f"  wrote {out}")
     return 1 if summary.errors else 0

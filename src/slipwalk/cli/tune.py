@@ -141,7 +141,7 @@ def run(args: argparse.Namespace) -> int:
             f"{p.command(f'--out {out} --resume')} finishes the tune",
             file=sys.stderr,
         )
-        raise
+        return 130
     table = study.table(p, bins)
     write_text(
         out / "weights.toml",
