@@ -123,6 +123,16 @@ def test_init_writes_a_file_that_runs_like_the_bundled_scenario(tmp_path, capsys
     np.testing.assert_array_equal(a.footsteps["x"], b.footsteps["x"])
 
 
+@pytest.mark.parametrize("name, command", [("paper-s2", "run"), ("talos-s2", "validate")])
+def test_init_says_in_the_file_what_walks_it(tmp_path, capsys, name, command):
+    """A user's talos-s2 copy said 'slipwalk run' in its header and 'slipwalk validate' on
+    stdout: both name the command that walks it (validate for a humanoid)."""
+    path = tmp_path / "mine.toml"
+    assert main(["init", name, str(path)]) == 0
+    assert f"run it: slipwalk {command} {path}" in capsys.readouterr().out
+    assert f"#     slipwalk {command} {path} --out DIR" in path.read_text()
+
+
 def test_init_never_overwrites_without_force(tmp_path, capsys):
     path = tmp_path / "mine.toml"
     path.write_text("# my own notes\n")

@@ -265,8 +265,8 @@ def test_an_interrupted_campaign_says_once_what_it_kept(tmp_path, capsys, monkey
     """A user's Ctrl-C before the first episode ended was told the episodes were 'kept in
     r.json.partial ... --resume finishes the campaign' with no journal there, and
     'slipwalk: interrupted' a second time."""
-    from slipwalk.cli import main
     import slipwalk.campaign
+    from slipwalk.cli import main
 
     out = tmp_path / "r.json"
 

@@ -252,3 +252,20 @@ def test_cli_refuses_bad_input_and_an_existing_tune(tmp_path, capsys):
     df = pd.read_parquet(tmp_path / "t" / "trials.parquet")
     assert {"beta", "gamma", "delta", "mu", "command", "tracked", "fell", "slip"} <= set(df.columns)
     assert set(df["kind"]) == {"trial", "paper", "bundled"}
+
+
+@pytest.mark.parametrize("friction", [(0.5, 0.3), (0.2, 3.0), (0.0, 0.5), (0.3, 0.3)])
+def test_a_bad_friction_range_gets_one_message(friction):
+    """A user was told '0 <= low <= high <= 2' for (0.5, 0.3) and '0 < low < high' for
+    (0.0, 0.5): each contradicts the other. One rule now, said the same way."""
+    with pytest.raises(ParameterError) as e:
+        TuneParams(friction=friction)
+    assert e.value.field == "tune.friction"
+    assert e.value.allowed == "(low, high) with 0 < low < high <= 2"
+
+
+def test_a_bad_table_file_is_named_in_its_error(tmp_path):
+    path = tmp_path / "mine.toml"
+    path.write_text(TWO_BINS.replace("mu = [0.3, 0.7]", "mu = [0.35, 0.7]"))
+    with pytest.raises(ScenarioError, match=r"weights.table .*mine.toml: bin\[1\]\.mu"):
+        load_table(path)

@@ -47,12 +47,15 @@ def run(args: argparse.Namespace) -> int:
         folder = Path(args.file).parent
         new_folder = not folder.exists()
         path = prepare_file(args.file, args.force, "")
+    file = "FILE" if to_stdout else args.file
+    humanoid = bool(scenario.params.robot.model)
     header = leading_comments(args.name)
     header += [
         "",
         f"Written by `slipwalk init {args.name} {args.file}` (slipwalk {__version__}): every",
         "key with its value, defaults included. Edit it, then run it:",
-        f"    slipwalk run {'FILE' if to_stdout else args.file} --out DIR",
+        f"    slipwalk {'validate' if humanoid else 'run'} {file} --out DIR"
+        + (" (its robot in MuJoCo; slipwalk run plans it)" if humanoid else ""),
         "Optional keys not used here: friction.ground = [ { t = 0.0, mu = 0.3 } ] (the real",
         "floor, when it differs from what the MPC is told), [[friction.patch]] (x, y [m], mu),",
         "[[push]] (t [s]; impulse_x, impulse_y [N s] or dvx, dvy [m/s]). Every key and its",
@@ -66,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
     made = f", in the new folder {folder}" if new_folder else ""
     walk = (
         f"slipwalk validate {path} --out DIR (its robot walks it in MuJoCo; slipwalk run plans it)"
-        if scenario.params.robot.model
+        if humanoid
         else f"slipwalk run {path} --out DIR"
     )
     print(f"wrote {path} (scenario {scenario.name}{made}); run it: {walk}")

@@ -151,12 +151,20 @@ def _resolve(spec: str, base: Path | None) -> Path:
 
 
 def parse_table(data: dict[str, Any], source: str = "") -> WeightTable:
-    """A validated table from a parsed TOML document (errors name ``bin[i].key``)."""
+    """A validated table from a parsed TOML document (errors name ``bin[i].key``, after
+    ``weights.table SOURCE:`` when the source is given)."""
+    try:
+        return _parse_table(data, source)
+    except ScenarioError as exc:
+        if not source:
+            raise
+        raise ScenarioError(f"weights.table {source}: {exc.field}", exc.value, exc.allowed) from exc
+
+
+def _parse_table(data: dict[str, Any], source: str) -> WeightTable:
     for key in data:
         if key not in TABLE_KEYS:
-            raise ScenarioError(
-                f"weights.table {source}: {key}", data[key], f"one of {sorted(TABLE_KEYS)}"
-            )
+            raise ScenarioError(key, data[key], f"one of {sorted(TABLE_KEYS)}")
     prov = data.get("provenance", {})
     if not isinstance(prov, dict):
         raise ScenarioError("provenance", prov, "a table")

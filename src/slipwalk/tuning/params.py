@@ -91,9 +91,13 @@ class TuneParams:
             raise ParameterError(
                 "tune.commands", c, f"a tuple of distinct names from {list(COMMAND_NAMES)}"
             )
-        f = _pair("tune.friction", self.friction, 0.0, 2.0)
-        if not f[0] > 0 or not f[1] > f[0]:
-            raise ParameterError("tune.friction", self.friction, "(low, high) with 0 < low < high")
+        try:
+            f = _pair("tune.friction", self.friction, 0.0, 2.0)
+        except ParameterError:
+            f = (0.0, 0.0)  # one message for every way the pair is wrong
+        if not 0 < f[0] < f[1]:
+            allowed = "(low, high) with 0 < low < high <= 2"
+            raise ParameterError("tune.friction", self.friction, allowed)
         object.__setattr__(self, "friction", f)
         check_int("tune.bins", self.bins, 1)
         if self.bins > MAX_BINS:

@@ -216,7 +216,7 @@ def walk(
         else:
             mpc = None if sc.weight_table is not None else controller(sc.params)
             run = simulate(sc, mpc=mpc)
-            fell = bool(run["degraded"].sum() > 0)
+            fell = bool(run["degraded"].sum() > 0) or run.lost is not None
             slip, cone = lipm_slip(run), math.nan
     share, got = tracked(run, asked)
     bins = run.weight_bins
