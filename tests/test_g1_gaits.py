@@ -166,3 +166,21 @@ def test_validate_says_so_before_walking(tmp_path, capsys):
     assert err[0].startswith("slipwalk: warning: before walking: push[0] at t = 0.2 s is beyond")
     assert err[1].startswith("slipwalk: warning: before walking: the MPC's plan degrades")
     assert said.out.splitlines()[0].startswith("g1-gait by g1 (torque control)")
+
+
+def test_the_checks_before_walking_leave_the_walks_own_warnings_to_it(tmp_path):
+    """A user's short talos-s2 copy was told twice that its friction change at 4.8 s comes
+    after the end of a 0.5 s walk: once by the LIPM walk of the checks, once by the robot's."""
+    import warnings
+
+    from slipwalk.scenario import load
+    from slipwalk.scenario.closed_loop import Walker
+    from slipwalk.scenario.limits import before_walking
+
+    short = dataclasses.replace(load("talos-s2"), duration=0.5)
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
+        before_walking(short)
+        assert not [w for w in said if "after the end" in str(w.message)]
+        Walker(short)
+    assert len([w for w in said if "after the end" in str(w.message)]) == 1

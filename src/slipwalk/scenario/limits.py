@@ -18,13 +18,23 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import SlipwalkWarning
 from ..mpc import capture
 from .closed_loop import Run, Walker, simulate
 from .definition import Push, Scenario
+
+
+def _lipm(scenario: Scenario) -> Run:
+    """The LIPM closed loop of ``scenario`` (or a variant), its warnings (a schedule past
+    the end, the memory) left to the walk these checks precede: said once, by that walk."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SlipwalkWarning)
+        return simulate(scenario)
 
 
 def heading_at(run: Run, k: int) -> float:
@@ -178,7 +188,7 @@ def no_width_margin(scenario: Scenario, run: Run | None = None) -> str:
     if not scenario.params.robot.model:
         return ""
     if run is None:
-        run = simulate(dataclasses.replace(scenario, pushes=()))
+        run = _lipm(dataclasses.replace(scenario, pushes=()))
     g, fs = scenario.params.gait, run.footsteps
     for j in range(1, len(fs["x"])):
         yaw = float(fs["yaw"][j - 1])
@@ -198,7 +208,7 @@ def before_walking(scenario: Scenario) -> list[str]:
     """What a robot walking ``scenario`` cannot be given, one line each naming the key
     (empty: nothing to say): pushes beyond their bound, a plan that degrades on the LIPM
     alone, a humanoid's plan without lateral margin."""
-    run = simulate(scenario)
+    run = _lipm(scenario)
     lines = [*beyond_bound(scenario), degraded_plans(scenario, run)]
     if not run.degraded and scenario.estimation.mode == "off":
         lines.append(no_width_margin(scenario, None if scenario.pushes else run))
@@ -225,7 +235,7 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
     degraded samples (the MPC's hard rows cannot all hold even without a robot: no robot
     walks it as planned), naming the rows that bind and the keys that decide them; ""
     if none."""
-    run = simulate(scenario) if run is None else run
+    run = _lipm(scenario) if run is None else run
     if not run.degraded:
         return ""
     worst: dict[str, float] = {}
@@ -251,9 +261,7 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
         # the midpoint box can be too far from both feet to shift the weight in a short
         # double support (a narrow sole): the previous foot's box can
         other = dataclasses.replace(g, double_support_zmp="previous-foot")
-        if _holds(
-            simulate(dataclasses.replace(scenario, params=dataclasses.replace(p, gait=other)))
-        ):
+        if _holds(_lipm(dataclasses.replace(scenario, params=dataclasses.replace(p, gait=other)))):
             return (
                 f'{head}: gait.double_support_zmp = "midpoint" cannot shift the weight in a '
                 f"double support of {g.double_support:g} s ({g.ds_samples} samples) on this sole: "
@@ -262,7 +270,7 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
     # the softened re-solve spreads a friction shortfall over every row: without the
     # friction rows the plan holds if the floor is what it cannot walk on
     blind = dataclasses.replace(scenario, params=dataclasses.replace(p, friction_constraints=False))
-    if p.friction_constraints and _holds(simulate(blind)):
+    if p.friction_constraints and _holds(_lipm(blind)):
         mu = scenario.friction.at(first + T)
         what = "the push's recovery needs" if after else "this gait's sway and the command need"
         planned = (
