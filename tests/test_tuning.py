@@ -269,3 +269,18 @@ def test_a_bad_table_file_is_named_in_its_error(tmp_path):
     path.write_text(TWO_BINS.replace("mu = [0.3, 0.7]", "mu = [0.35, 0.7]"))
     with pytest.raises(ScenarioError, match=r"weights.table .*mine.toml: bin\[1\]\.mu"):
         load_table(path)
+
+
+def test_a_told_friction_outside_the_table_is_said():
+    """A user's floor of 0.8 under the biped table (0.15 to 0.6) was planned with the last
+    bin's weights without a word."""
+    d = load("paper-s2").to_dict()
+    for key in ("beta", "gamma", "delta"):
+        d["weights"].pop(key)
+    d["weights"]["table"] = "biped"
+    d["friction"]["schedule"] = [{"t": 0.0, "mu": 0.8}, {"t": 4.0, "mu": 0.3}]
+    (line,) = files.parse(d).late_changes()
+    assert line.startswith("friction.schedule[0].mu = 0.8 is outside the weight table's")
+    assert "0.15 to 0.6" in line and "last bin's weights" in line
+    d["friction"]["schedule"] = [{"t": 0.0, "mu": 0.56}, {"t": 4.0, "mu": 0.23}]
+    assert files.parse(d).late_changes() == []

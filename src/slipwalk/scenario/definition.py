@@ -260,7 +260,8 @@ class Scenario:
         Such a change never acts on the robot (a friction change is at most previewed by
         the MPC in the last samples), and a step that lands after the end is never walked,
         so it is most likely a mistake in ``duration`` or in the time;
-        [`simulate`][slipwalk.scenario.simulate] warns about each.
+        [`simulate`][slipwalk.scenario.simulate] warns about each, and about each told
+        friction outside the range of the scenario's weight table (``[weights] table``).
         """
         end = self.duration - 1e-9
         out = []
@@ -294,7 +295,24 @@ class Scenario:
                 f"at {self.duration:g} s (duration), before they land; duration = "
                 f"{n * step:g} s lands the last one"
             )
-        return out
+        return out + self._outside_table()
+
+    def _outside_table(self) -> list[str]:
+        """One message per told friction outside the weight table's range: planned with
+        its nearest bin's weights, which were tuned on other floors."""
+        t = self.weight_table
+        if t is None:
+            return []
+        lo, hi = t.bins[0].lo, t.bins[-1].hi
+        told = [(f"friction.schedule[{i}].mu", m) for i, m in enumerate(self.friction.mu)]
+        told += [(f"friction.patch[{i}].mu", q.mu) for i, q in enumerate(self.terrain.patches)]
+        return [
+            f"{where} = {mu:g} is outside the weight table's friction range {lo:g} to {hi:g} "
+            f"(weights.table {t.source or 'given'}): planned with its "
+            f"{'first' if mu < lo else 'last'} bin's weights, tuned on other floors"
+            for where, mu in told
+            if not lo - 1e-9 <= mu <= hi + 1e-9
+        ]
 
     def to_dict(self) -> dict[str, Any]:
         """The scenario as resolved, every default filled in (same layout as the file)."""
