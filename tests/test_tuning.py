@@ -207,6 +207,7 @@ def test_bundled_tables_are_named_by_the_robot():
         ({"slip_bound": 0.0}, "tune.slip_bound"),
         ({"delta": (0.0, 100.0)}, "tune.delta"),
         ({"duration": 2.0}, "tune.duration"),
+        ({"velocity_tracking": "strides"}, "tune.velocity_tracking"),
     ],
 )
 def test_bad_tune_params_name_the_field(change, field):
@@ -269,3 +270,30 @@ def test_a_bad_table_file_is_named_in_its_error(tmp_path):
     path.write_text(TWO_BINS.replace("mu = [0.3, 0.7]", "mu = [0.35, 0.7]"))
     with pytest.raises(ScenarioError, match=r"weights.table .*mine.toml: bin\[1\]\.mu"):
         load_table(path)
+
+
+def test_a_stride_tune_walks_every_trial_with_stride_tracking():
+    """The sideways command is what per-sample tracking sways away (docs/guide/tuning.md,
+    the Talos table): a tune can walk its trials, its references and its held-out walks
+    with stride tracking, said in its command and provenance; the default keeps the head
+    of the tunes made before the option (they resume)."""
+    from slipwalk.tuning.trials import scenario_spec, tuning_floors
+
+    p = TuneParams(bins=1, trials=2, velocity_tracking="stride")
+    floor = tuning_floors(p, 0)[0]
+    sc = files.parse(scenario_spec(p, floor, "sideways", (1.0, 10.0, 1.0)))
+    assert sc.params.velocity_tracking == "stride"
+    assert "--velocity-tracking stride" in p.command()
+    assert ("velocity_tracking", "stride") in table(p, [_a_bin(p)]).provenance
+    d = TuneParams(bins=1, trials=2)
+    assert "velocity_tracking" not in d.head() and "--velocity-tracking" not in d.command()
+    assert (
+        files.parse(scenario_spec(d, floor, "sideways", (1.0, 10.0, 1.0))).params.velocity_tracking
+        == "sample"
+    )
+
+
+def _a_bin(p):
+    walk = {"slip": 0.0}
+    best = {"weights": (1.0, 10.0, 1.0), "value": 0.5, "feasible": True, "walks": [walk]}
+    return {"lo": p.friction[0], "hi": p.friction[1], "best": best}

@@ -24,7 +24,7 @@ OPTIONS = {
 
 def add(sub) -> None:
     """Register ``tune`` on the subparsers ``sub``."""
-    from ..tuning.params import COMMAND_NAMES, ROBOTS, TuneParams
+    from ..tuning.params import COMMAND_NAMES, ROBOTS, TRACKING, TuneParams
 
     d = TuneParams()  # the defaults, as the library has them
     s = sub.add_parser(
@@ -56,6 +56,13 @@ def add(sub) -> None:
                    help=f"[s] per walk (default {d.duration:g})")  # fmt: skip
     s.add_argument("--slip-bound", type=positive, default=d.slip_bound,
                    help=f"[m] (default {d.slip_bound:g})")  # fmt: skip
+    s.add_argument(
+        "--velocity-tracking",
+        choices=TRACKING,
+        default=d.velocity_tracking,
+        help="every walk's mpc.velocity_tracking (default: sample, the base "
+        "scenarios'; stride walks a sideways command)",
+    )
     s.add_argument("--workers", type=int_at_least(1), default=None,
                    help="worker processes, one bin each (default: every core)")  # fmt: skip
     s.add_argument("--scheduler", help="Dask scheduler address (its workers must see --out)")
@@ -78,6 +85,7 @@ def _params(args: argparse.Namespace):
             robot=args.robot, commands=tuple(args.commands), friction=tuple(args.friction),
             bins=args.bins, trials=args.trials, seed=args.seed, floors=args.floors,
             duration=args.duration, slip_bound=args.slip_bound,
+            velocity_tracking=args.velocity_tracking,
         )  # fmt: skip
 
 

@@ -27,6 +27,7 @@ PAPER = (1.0, 100.0, 1.0)  # beta, gamma, delta of the paper's scenario 2
 BUNDLED = {"biped": "paper-s1-delta-200", "talos": "talos-s2", "g1": "g1-walk"}
 MAX_TRIALS = 10_000
 MAX_BINS = 50
+TRACKING = ("sample", "stride")  # mpc.velocity_tracking, the default first
 
 
 def _pair(name: str, value: object, lo: float, hi: float) -> tuple[float, float]:
@@ -61,6 +62,9 @@ class TuneParams:
         misestimate: [-] (low, high) of an unknown drop: the floor is ``(1 - e)`` times
             what the MPC is told, e drawn in it.
         max_push: [m/s] the largest push (a CoM velocity change), drawn up to it.
+        velocity_tracking: every walk's ``mpc.velocity_tracking``, ``"sample"`` (the paper's
+            and the base scenarios') or ``"stride"`` (the mean over two steps: a sideways
+            command is walked, not swayed away).
     """
 
     robot: str = "biped"
@@ -77,6 +81,7 @@ class TuneParams:
     delta: tuple[float, float] = (0.5, 100.0)
     misestimate: tuple[float, float] = (0.05, 0.25)
     max_push: float = 0.15
+    velocity_tracking: str = "sample"
 
     def __post_init__(self) -> None:
         if self.robot not in ROBOTS:
@@ -124,6 +129,10 @@ class TuneParams:
         m = self.max_push
         if isinstance(m, bool) or not isinstance(m, (int, float)) or not 0 <= m <= 2:
             raise ParameterError("tune.max_push", m, "a CoM velocity change from 0 to 2 m/s")
+        if self.velocity_tracking not in TRACKING:
+            raise ParameterError(
+                "tune.velocity_tracking", self.velocity_tracking, f"one of {list(TRACKING)}"
+            )
 
     @property
     def humanoid(self) -> bool:
@@ -137,6 +146,8 @@ class TuneParams:
         """What a tune's studies must share to be resumed (all but ``trials``)."""
         d = asdict(self)
         d.pop("trials")
+        if self.velocity_tracking == TRACKING[0]:  # the heads of tunes made before it
+            d.pop("velocity_tracking")
         return {k: list(v) if isinstance(v, tuple) else v for k, v in d.items()}
 
     def options(self) -> list[str]:
@@ -151,6 +162,8 @@ class TuneParams:
             w += ["--duration", f"{self.duration:g}"]
         if self.slip_bound != d.slip_bound:
             w += ["--slip-bound", f"{self.slip_bound:g}"]
+        if self.velocity_tracking != d.velocity_tracking:
+            w += ["--velocity-tracking", self.velocity_tracking]
         return w
 
     def command(self, tail: str = "") -> str:
@@ -158,4 +171,13 @@ class TuneParams:
         return shlex.join(["slipwalk", "tune", *self.options()]) + (f" {tail}" if tail else "")
 
 
-__all__ = ["BASE", "BUNDLED", "COMMANDS", "COMMAND_NAMES", "PAPER", "ROBOTS", "TuneParams"]
+__all__ = [
+    "BASE",
+    "BUNDLED",
+    "COMMANDS",
+    "COMMAND_NAMES",
+    "PAPER",
+    "ROBOTS",
+    "TRACKING",
+    "TuneParams",
+]

@@ -217,8 +217,9 @@ def table(p: TuneParams, bins: list[dict[str, Any]]) -> WeightTable:
     prov = (
         ("robot", p.robot), ("commands", p.commands), ("friction", p.friction),
         ("bins", p.bins), ("trials", p.trials), ("floors", p.floors), ("seed", p.seed),
-        ("duration", p.duration), ("slip_bound", p.slip_bound), ("slipwalk", __version__),
-        ("command", p.command("--out DIR")),
+        ("duration", p.duration), ("slip_bound", p.slip_bound),
+        *((("velocity_tracking", p.velocity_tracking),) if p.velocity_tracking != "sample" else ()),
+        ("slipwalk", __version__), ("command", p.command("--out DIR")),
     )  # fmt: skip
     return WeightTable(tuple(out), prov, "")
 

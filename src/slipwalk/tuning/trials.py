@@ -160,6 +160,7 @@ def scenario_spec(
             )
         f["ground"] = real
     f["estimate"] = "off"
+    d["mpc"]["velocity_tracking"] = p.velocity_tracking
     f.pop("adapt_delta", None)
     d.pop("push", None)
     if floor.push_t is not None:
