@@ -154,6 +154,75 @@ def test_a_gait_whose_plan_cannot_keep_it_is_named_before_walking():
     assert checks(parse(g1(3.0))) == []  # issue 24's gait: walkable, nothing to say
 
 
+# episode 40 of `slipwalk stress --robot g1 --seed 20261224 --episodes 400`: a footstep
+# plan on a gentle arc, followed (fixed), widths drawn from 0.143 to 0.272 m
+EP40_STEPS = (
+    (0.106679, 0.107059, -0.071613), (0.198547, -0.103232, -0.143225),
+    (0.333289, 0.083713, -0.214838), (0.391827, -0.148415, -0.286451),
+    (0.539408, -0.024937, -0.358064), (0.569504, -0.248903, -0.429676),
+)  # fmt: skip
+
+
+def g1_plan(duration: float, gamma: float = 25.171, mode: str = "fixed") -> dict:
+    """Episode 40's scenario as its export writes it (its first six footsteps)."""
+    return {
+        "name": "g1-plan", "duration": duration, "robot": {"model": "g1"},
+        "gait": {
+            "sample_time": 0.1, "single_support": 0.5, "double_support": 0.3, "horizon": 18,
+            "footsteps": 3, "max_step_length": 0.274, "min_step_width": 0.143,
+            "max_step_width": 0.272, "double_support_zmp": "previous-foot",
+        },
+        "weights": {"beta": 1.0, "gamma": gamma, "delta": 97.968},
+        "friction": {
+            "cone": "pyramid", "orientation": "stance", "schedule": [{"t": 0.0, "mu": 0.688}],
+        },
+        "footstep": [{"x": x, "y": y, "yaw": yaw} for x, y, yaw in EP40_STEPS],
+        "footstep_plan": {"mode": mode},
+    }  # fmt: skip
+
+
+@pytest.mark.filterwarnings("ignore:footstep")  # the plan is longer than these walks
+def test_a_followed_plan_whose_zmp_has_no_room_is_named_before_walking():
+    """Issue 24, G1 episode 40 of seed 20261224 (and 43, 82, 131): a followed plan that the
+    LIPM walks without one degraded sample, yet G1 fell at 3.15 s. Its weights (delta 98
+    against gamma 25) hold the plan's ZMP on the stance sole's inner edge, the side its
+    DCM is on, through the whole single support from 1.1 to 1.6 s: the robot's DCM drifted
+    2 to 3 mm a sample towards the next foot, which fixed steps cannot catch; the plans
+    were degraded from 1.5 s, the DCM error reached 309 mm. No mend on the robot's side
+    walked it (a ZMP margin in the plan, freeing the footsteps of an infeasible tick, a
+    shorter sole for the ankle's 35 N m, the terminal constraint: G1 fell at 2.6 to
+    3.7 s); the same steps with room (gamma 101) walk. ``validate`` says so before
+    walking, and the campaign counts it as not eligible by the same rule."""
+    from slipwalk.scenario.limits import before_walking, no_room
+
+    (line,) = before_walking(parse(g1_plan(2.6)))
+    assert line.startswith(
+        'footstep_plan.mode = "fixed": through the whole single support on the left sole '
+        "from 1.1 to 1.6 s the plan holds its ZMP on the sole's inner edge, the side its DCM "
+        "is on: with the steps fixed nothing is left to catch the robot's tracking error"
+    ), line
+    assert "(weights.gamma = 25.171 ZMP centring, weights.delta = 97.968)" in line
+    assert line.endswith("with weights.gamma = 101 it leaves room")
+    spans = no_room(simulate(parse(g1_plan(3.2))))  # every other step, on the left sole
+    assert [(s.side, s.edge) for s in spans] == [("left", "inner")] * 2
+    assert [(s.start, s.land) for s in spans] == [
+        pytest.approx((1.1, 1.6)),
+        pytest.approx((2.7, 3.2)),
+    ]
+    # what it says, walked: from the end of that single support every plan is degraded
+    rep = walk(parse(g1_plan(2.6)), progress=False)
+    assert rep.run.degraded[0][0] == pytest.approx(1.5)
+    assert len(rep.run.degraded) >= 8
+    assert rep.summary()["max_dcm_error"] > 0.05  # [m]
+    # and the room it names: the same steps, no degraded plan, a few mm of DCM error
+    assert before_walking(parse(g1_plan(2.6, gamma=101.0))) == []
+    roomy = walk(parse(g1_plan(2.6, gamma=101.0)), progress=False)
+    assert not roomy.run.degraded
+    assert roomy.summary()["max_dcm_error"] < 0.01  # [m]
+    # a tracked plan may move its steps: nothing to say
+    assert before_walking(parse(g1_plan(2.6, mode="track"))) == []
+
+
 def test_validate_says_so_before_walking(tmp_path, capsys):
     from slipwalk.cli import main
     from slipwalk.scenario.writer import dumps
