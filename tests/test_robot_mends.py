@@ -139,3 +139,35 @@ def test_the_torque_start_pose_faces_its_start_yaw(yaw):
     for side, y in (("left", 0.085), ("right", -0.085)):
         assert abs(math.remainder(rep.yaw[side][0] - yaw, 2 * math.pi)) < 1e-3, side
         assert abs(rep.feet[side][0][1] - math.cos(yaw) * y) < 1e-3, side
+
+
+EP124_GAIT = {
+    "sample_time": 0.05, "single_support": 0.75, "double_support": 0.2, "horizon": 40,
+    "footsteps": 3, "max_step_length": 0.299, "min_step_width": 0.19, "max_step_width": 0.331,
+    "double_support_zmp": "previous-foot",
+}  # fmt: skip
+
+
+def test_talos_plans_its_zmp_inside_a_margin_of_the_sole():
+    """Campaign episode talos-124 (seed 20261224: a turn at 0.36 m/s with gamma 13.9): the
+    plan held the ZMP on the sole's lateral edge (0 mm) in 10 of its first 39 samples; the
+    robot's balance feedback then asked for a CoP beyond the sole, its right shoulder swung
+    out 1.2 rad at its torque limit (331 ticks of the first single support), the DCM error
+    reached 60 mm at 1.25 s and Talos fell at 3.7 s. The MPC plans the ZMP robot.zmp_margin
+    (0.01 m) inside the sole now: the first single supports hold."""
+    from slipwalk.scenario import simulate
+    from slipwalk.scenario.metrics import zmp_margins
+
+    d = talos(2.0, {"vx": 0.36, "wz": -0.39})
+    d["gait"] = dict(EP124_GAIT)
+    d["weights"] = {"beta": 1.0, "gamma": 13.864, "delta": 46.39}
+    d["mpc"] = {"velocity_tracking": "stride"}
+    d["friction"]["schedule"] = [{"t": 0.0, "mu": 0.72}]
+    sc = parse(d)
+    assert sc.params.robot.zmp_margin == 0.01
+    assert zmp_margins(simulate(sc)).min() >= 0.01 - 1e-6  # the sole's edge kept at 10 mm
+    rep = walk(sc, progress=False)
+    assert not rep.fell, rep.fall_reason
+    # without the margin (robot.zmp_margin = 0): 60 mm and 0.23 rad; with it 3.6 mm, 4 mrad
+    assert np.hypot(*(rep.dcm - rep.dcm_ref).T).max() < 0.02
+    assert rep.torso_tilt.max() < 0.05

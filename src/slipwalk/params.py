@@ -81,6 +81,7 @@ RANGES: dict[str, Range] = {
     "robot.momentum_length": Range(0.0, 100.0, "m"),
     "robot.foot_length": Range(1e-3, 10.0, "m"),
     "robot.foot_width": Range(1e-3, 10.0, "m"),
+    "robot.zmp_margin": Range(0.0, 1.0, "m"),
     "robot.mass": Range(1e-3, 1e6, "kg"),
     "robot.friction_margin": Range(
         0.0,
@@ -251,7 +252,7 @@ def samples_of(name: str, duration: float, sample_time: float, minimum: int = 0)
 ROBOT_MODELS: dict[str, dict[str, float]] = {
     "talos": {
         "mass": 90.272, "com_height": 0.88, "foot_length": 0.21, "foot_width": 0.13,
-        "momentum_length": 0.1,
+        "momentum_length": 0.1, "zmp_margin": 0.01,
     },
     "g1": {
         "mass": 33.341, "com_height": 0.666, "foot_length": 0.18, "foot_width": 0.07,
@@ -286,11 +287,17 @@ class RobotParams:
         0.9  # [-] a humanoid plans, and its torque cones hold, within this share of mu told
     )
     momentum_length: float = 0.0  # [m] l: centroidal angular momentum m l c' (point mass: 0)
+    zmp_margin: float = 0.0  # [m] the plan's ZMP stays this far inside the sole (point mass: 0)
 
     def __post_init__(self) -> None:
         for name in ("com_height", "foot_length", "foot_width", "mass"):
             check_positive(f"robot.{name}", getattr(self, name))
         check_nonnegative("robot.momentum_length", self.momentum_length)
+        margin = check_nonnegative("robot.zmp_margin", self.zmp_margin)
+        if not margin < min(self.foot_length, self.foot_width) / 2:
+            raise ParameterError(
+                "robot.zmp_margin", margin, f"below half the sole ({self.foot_width / 2:g} m)"
+            )
         if not isinstance(self.model, str) or (self.model != "" and self.model not in ROBOT_MODELS):
             raise ParameterError(
                 "robot.model", self.model, f"one of {sorted(ROBOT_MODELS)} (or no model)"
@@ -312,8 +319,15 @@ class RobotParams:
 
     @property
     def half_foot(self) -> np.ndarray:
-        """(2,) [m] half the sole's length and width: the ZMP box around a foot centre."""
+        """(2,) [m] half the sole's length and width."""
         return np.array([self.foot_length / 2, self.foot_width / 2])
+
+    @property
+    def zmp_box(self) -> np.ndarray:
+        """(2,) [m] the half sizes of the box the MPC plans the ZMP in around a foot centre:
+        the sole, ``zmp_margin`` inside its edges (a robot's balance feedback moves its CoP
+        about the plan's ZMP: a plan on the edge leaves it no room)."""
+        return self.half_foot - self.zmp_margin
 
     @property
     def pendulum_height(self) -> float:

@@ -112,7 +112,7 @@ def intervals(
         if state.phase < 0:
             raise ParameterError("phase", state.phase, "an integer >= 0 [samples]")
         ss = single_support
-    r = float(robot.half_foot[state.axis])
+    r = float(robot.zmp_box[state.axis])
     s = state.sign
     prev, foot = s * state.previous, s * state.stance
     edges, taus = [], []

@@ -29,7 +29,7 @@ class Block:
 
 def zmp_box(ctx: Context, x: Inputs) -> Iterator[Block]:
     r = ctx.params.robot
-    for axis, half in enumerate(r.half_foot):
+    for axis, half in enumerate(r.zmp_box):
         expr = ctx.zmp_offset(x, axis)
         n = expr.e.shape[0]
         yield Block(f"zmp_{'xy'[axis]}", expr, np.full(n, -half), np.full(n, half))
@@ -72,7 +72,7 @@ def terminal(ctx: Context, x: Inputs) -> Iterator[Block]:
     p = ctx.pred
     last_step = int(ctx.layout.step[-1])
     omega = r.omega
-    for axis, half in enumerate(r.half_foot):
+    for axis, half in enumerate(r.zmp_box):
         M = ctx.on_jerk(axis, (p.pu[-1:] + p.vu[-1:] / omega))
         e = np.array([(p.ps[-1] + p.vs[-1] / omega) @ x.com[axis]])
         if last_step == 0:

@@ -129,7 +129,7 @@ class OrientedContext:
         track = planned and params.footstep_plan.mode == "track"
         n_tracked = m if steps_left is None else min(steps_left, m)
         tracked = np.arange(m) < (n_tracked if track else 0)
-        half = params.robot.half_foot
+        half = params.robot.zmp_box
         half.setflags(write=False)
         fixed = planned and params.footstep_plan.mode == "fixed"
         yaw = yaw_weights(g, phase, lay, terminal, params.cone.facets)
@@ -278,7 +278,7 @@ def families(octx: OrientedContext, x: TickInputs) -> Iterator[Family]:
     params = ctx.params
     r, g, m = params.robot, params.gait, ctx.idx.m
     axes = ((1.0, 0.0), (0.0, 1.0))
-    half = r.half_foot
+    half = r.zmp_box
     N = ctx.idx.N
     hx, hy = _bound(np.full(N, half[0]), x), _bound(np.full(N, half[1]), x)
     yield Family(

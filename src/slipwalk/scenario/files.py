@@ -48,6 +48,7 @@ _SCHEMA: dict[str, dict[str, type]] = {
         "controller": str,
         "friction_margin": float,
         "momentum_length": float,
+        "zmp_margin": float,
     },
     "gait": {
         "sample_time": float,
