@@ -154,7 +154,7 @@ def test_talos_plans_its_zmp_inside_a_margin_of_the_sole():
     robot's balance feedback then asked for a CoP beyond the sole, its right shoulder swung
     out 1.2 rad at its torque limit (331 ticks of the first single support), the DCM error
     reached 60 mm at 1.25 s and Talos fell at 3.7 s. The MPC plans the ZMP robot.zmp_margin
-    (0.01 m) inside the sole now: the first single supports hold."""
+    (5 mm) inside the sole now: the first single supports hold."""
     from slipwalk.scenario import simulate
     from slipwalk.scenario.metrics import zmp_margins
 
@@ -164,10 +164,12 @@ def test_talos_plans_its_zmp_inside_a_margin_of_the_sole():
     d["mpc"] = {"velocity_tracking": "stride"}
     d["friction"]["schedule"] = [{"t": 0.0, "mu": 0.72}]
     sc = parse(d)
-    assert sc.params.robot.zmp_margin == 0.01
-    assert zmp_margins(simulate(sc)).min() >= 0.01 - 1e-6  # the sole's edge kept at 10 mm
+    assert sc.params.robot.zmp_margin == 0.005
+    assert zmp_margins(simulate(sc)).min() >= 0.005 - 1e-6  # the sole's edge kept at 5 mm
     rep = walk(sc, progress=False)
     assert not rep.fell, rep.fall_reason
-    # without the margin (robot.zmp_margin = 0): 60 mm and 0.23 rad; with it 3.6 mm, 4 mrad
-    assert np.hypot(*(rep.dcm - rep.dcm_ref).T).max() < 0.02
-    assert rep.torso_tilt.max() < 0.05
+    # DCM error and torso tilt: without the margin (robot.zmp_margin = 0) 60 mm and 0.23
+    # rad; with 5 mm 26 mm and 0.10 rad (with 10 mm 3.6 mm and 4 mrad, but 10 mm cost an
+    # icy episode its friction: talos-14 fell)
+    assert np.hypot(*(rep.dcm - rep.dcm_ref).T).max() < 0.04
+    assert rep.torso_tilt.max() < 0.15

@@ -252,7 +252,7 @@ def samples_of(name: str, duration: float, sample_time: float, minimum: int = 0)
 ROBOT_MODELS: dict[str, dict[str, float]] = {
     "talos": {
         "mass": 90.272, "com_height": 0.88, "foot_length": 0.21, "foot_width": 0.13,
-        "momentum_length": 0.1, "zmp_margin": 0.01,
+        "momentum_length": 0.1, "zmp_margin": 0.005,
     },
     "g1": {
         "mass": 33.341, "com_height": 0.666, "foot_length": 0.18, "foot_width": 0.07,
