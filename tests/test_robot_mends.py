@@ -153,8 +153,9 @@ def test_talos_plans_its_zmp_inside_a_margin_of_the_sole():
     plan held the ZMP on the sole's lateral edge (0 mm) in 10 of its first 39 samples; the
     robot's balance feedback then asked for a CoP beyond the sole, its right shoulder swung
     out 1.2 rad at its torque limit (331 ticks of the first single support), the DCM error
-    reached 60 mm at 1.25 s and Talos fell at 3.7 s. The MPC plans the ZMP robot.zmp_margin
-    (5 mm) inside the sole now: the first single supports hold."""
+    reached 60 mm at 1.25 s and Talos fell at 3.7 s. With robot.zmp_margin = 5 mm the MPC
+    plans the ZMP inside the sole: the first single supports hold (the robots' default is 0:
+    on the campaign no net gain was measured, docs/guide/humanoid.md)."""
     from slipwalk.scenario import simulate
     from slipwalk.scenario.metrics import zmp_margins
 
@@ -163,8 +164,8 @@ def test_talos_plans_its_zmp_inside_a_margin_of_the_sole():
     d["weights"] = {"beta": 1.0, "gamma": 13.864, "delta": 46.39}
     d["mpc"] = {"velocity_tracking": "stride"}
     d["friction"]["schedule"] = [{"t": 0.0, "mu": 0.72}]
+    d["robot"]["zmp_margin"] = 0.005
     sc = parse(d)
-    assert sc.params.robot.zmp_margin == 0.005
     assert zmp_margins(simulate(sc)).min() >= 0.005 - 1e-6  # the sole's edge kept at 5 mm
     rep = walk(sc, progress=False)
     assert not rep.fell, rep.fall_reason

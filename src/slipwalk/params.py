@@ -252,7 +252,7 @@ def samples_of(name: str, duration: float, sample_time: float, minimum: int = 0)
 ROBOT_MODELS: dict[str, dict[str, float]] = {
     "talos": {
         "mass": 90.272, "com_height": 0.88, "foot_length": 0.21, "foot_width": 0.13,
-        "momentum_length": 0.1, "zmp_margin": 0.005,
+        "momentum_length": 0.1,
     },
     "g1": {
         "mass": 33.341, "com_height": 0.666, "foot_length": 0.18, "foot_width": 0.07,
@@ -287,7 +287,7 @@ class RobotParams:
         0.9  # [-] a humanoid plans, and its torque cones hold, within this share of mu told
     )
     momentum_length: float = 0.0  # [m] l: centroidal angular momentum m l c' (point mass: 0)
-    zmp_margin: float = 0.0  # [m] the plan's ZMP stays this far inside the sole (point mass: 0)
+    zmp_margin: float = 0.0  # [m] the plan's ZMP stays this far inside the sole (0: all of it)
 
     def __post_init__(self) -> None:
         for name in ("com_height", "foot_length", "foot_width", "mass"):
