@@ -11,8 +11,10 @@
  *   3. the references: the command in the heading frame per sample, its stride windows
  *      (the CoM's last stride is kept here) or the plan's feet's midpoints;
  *   4. theta = [com, stance, previous, reference, mu, plan] in the stance foot's frame,
- *      [g; e_P; e_Q; lo; hi] = S theta + s0, A = diag(c) P + diag(s) Q (turned again only
- *      when the yaws moved: DAQP then refreshes its factor of A, the active set kept);
+ *      [g; e_P; e_Q; lo; hi] = S theta + s0, A = diag(c) P + diag(s) Q; a key keeps
+ *      SW_VARIANTS turned row sets, each with its own DAQP workspace, and solves on the one
+ *      its yaws turned; yaws it holds none for turn the one used longest ago (DAQP then
+ *      refreshes its factor of A, with the key's last active set);
  *   5. DAQP on the key's own workspace (its factorisation and warm start); the answer is
  *      accepted only if DAQP says optimal and every row holds to SW_VERIFY_TOL; otherwise
  *      the softened QP (slack on the ZMP, friction and terminal rows) from a cold start,
@@ -74,13 +76,29 @@ typedef struct {
     double *r, *vd, *theta;            /* [g; ub; lb], [v; dupper; dlower], theta: the last tick's */
     int *known, *same;                 /* (SW_NP) W's column is formed; F's moves ub and lb alike */
     int ready, uses;                   /* r, vd and theta hold; ticks since the refresh */
+    unsigned long used;                /* when the key last solved on these rows (0: never) */
 } sw_slot;
 
 #define SW_REFRESH 1024 /* ticks of a key between two full evaluations (rounding does not pile up) */
 #define SW_MIN_WIDTH 1e-6 /* [m], [m/s^2] narrower bounds go through DAQP's own update (its equality test) */
 
+/* The turned row sets (and DAQP workspaces) a key keeps, for yaws that come back (an
+ * S-curve's turns left and right, a footstep plan's turn and its straight steps); a step
+ * timing's keys plan zero yaws only and keep one. 1: every new yaw turns the key's rows. */
+#ifndef SW_VARIANTS
+#define SW_VARIANTS 3
+#endif
+#if SW_VARIANTS < 1
+#error "SW_VARIANTS: at least 1"
+#endif
+#define SW_SLOTS (SW_KEYS * SW_VARIANTS)
+
 struct sw_mpc {
-    sw_slot slot[SW_KEYS];
+    sw_slot slot[SW_SLOTS];            /* key k's variants at k SW_VARIANTS, ... */
+    int variants[SW_KEYS];             /* the ones set up */
+    sw_slot *last[SW_KEYS];            /* the variant the key solved on last (NULL: none yet) */
+    sw_slot *at;                       /* the variant of the last key solved */
+    unsigned long solves;              /* the clock of sw_slot.used */
     DAQPWorkspace soft_work[SW_SOFT_SHAPES]; /* the softened QPs, set up again per attempt */
     DAQPProblem soft_qp[SW_SOFT_SHAPES];
     double *soft_H[SW_SOFT_SHAPES], *soft_A[SW_SOFT_SHAPES];
@@ -181,10 +199,12 @@ static int sw_holds(const double *A, int rows, int cols, const double *u, const 
 /* The workspace as DAQP's setup leaves it (allocate_daqp_workspace's initial values,
  * then setup_daqp_ldp's update), on the buffers it already has: what Python's
  * daqp.Model().setup() gives a new model, without allocating. Setup runs with DAQP's
- * default settings; slipwalk's primal tolerance is set after it, as in Python. */
-static int sw_fresh(DAQPWorkspace *w, DAQPProblem *qp, int *zeros) {
+ * default settings; slipwalk's primal tolerance is set after it, as in Python. With
+ * start other than zeros (a key's new variant: the key's model, its rows turned anew),
+ * from that active set and with slipwalk's tolerance, as Python's update of the model. */
+static int sw_fresh(DAQPWorkspace *w, DAQPProblem *qp, int *start, int *zeros) {
     int i, flag;
-    w->settings->primal_tol = DAQP_DEFAULT_PRIM_TOL;
+    w->settings->primal_tol = start == zeros ? DAQP_DEFAULT_PRIM_TOL : SW_PRIMAL_TOL;
     for (i = 0; i < qp->n; i++) {
         w->u[i] = 0.0;
         w->prox_mask[i] = 0;
@@ -195,10 +215,11 @@ static int sw_fresh(DAQPWorkspace *w, DAQPProblem *qp, int *zeros) {
     w->soft_slack = 0;
     w->outer_iter = 1;
     reset_daqp_workspace(w);
-    qp->sense = zeros; /* a new model starts from an empty active set */
+    qp->sense = start; /* a new model starts from an empty active set (zeros) */
     flag = daqp_update_ldp(DAQP_UPDATE_Rinv | DAQP_UPDATE_M | DAQP_UPDATE_v | DAQP_UPDATE_d |
                                DAQP_UPDATE_sense,
                            w, qp);
+    qp->sense = zeros;
     w->settings->primal_tol = SW_PRIMAL_TOL;
     return flag;
 }
@@ -246,12 +267,12 @@ static void sw_free_work(DAQPWorkspace *w) {
 void sw_mpc_free(sw_mpc *m) {
     int k, j;
     if (m == NULL) return;
-    for (k = 0; k < SW_KEYS; k++) {
+    for (k = 0; k < SW_SLOTS; k++) {
         sw_free_work(&m->slot[k].work);
-        for (j = 0; j < k; j++) /* shared copies are freed once */
+        for (j = 0; j < k && m->slot[k].H != NULL; j++) /* shared copies are freed once */
             if (m->slot[j].H == m->slot[k].H) m->slot[k].H = NULL;
     }
-    for (k = 0; k < SW_KEYS; k++) {
+    for (k = 0; k < SW_SLOTS; k++) {
         sw_slot *t = &m->slot[k];
         free(t->H);
         free(t->A);
@@ -277,12 +298,17 @@ sw_mpc *sw_mpc_new(void) {
     int k, j;
     sw_mpc *m = (sw_mpc *)calloc(1, sizeof(sw_mpc));
     if (m == NULL) return NULL;
-    for (k = 0; k < SW_KEYS; k++) {
-        const sw_key *d = &sw_keys[k];
+    for (k = 0; k < SW_SLOTS; k++) {
+        const int key = k / SW_VARIANTS;
+        const sw_key *d = &sw_keys[key];
         sw_slot *t = &m->slot[k];
+        m->variants[key] = SW_ADAPTIVE || d->yaws == NULL ? 1 : SW_VARIANTS;
+        if (k % SW_VARIANTS >= m->variants[key]) continue;
         for (j = 0; j < k && t->H == NULL; j++) { /* keys with the same Hessian share it */
-            const sw_key *e = &sw_keys[j];
-            if (e->H.val == d->H.val && e->H.ptr == d->H.ptr && e->n == d->n) t->H = m->slot[j].H;
+            const sw_key *e = &sw_keys[j / SW_VARIANTS];
+            if (m->slot[j].H != NULL && e->H.val == d->H.val && e->H.ptr == d->H.ptr &&
+                e->n == d->n)
+                t->H = m->slot[j].H;
         }
         if (t->H == NULL) {
             t->H = (double *)malloc(sizeof(double) * (size_t)d->n * (size_t)d->n);
@@ -347,11 +373,15 @@ void sw_mpc_new_walk(sw_mpc *m) {
 void sw_mpc_reset(sw_mpc *m) {
     int k;
     if (m == NULL) return;
-    for (k = 0; k < SW_KEYS; k++) {
+    for (k = 0; k < SW_SLOTS; k++) {
         m->slot[k].fresh = 1;
         m->slot[k].rows = 0;
         m->slot[k].ready = 0;
+        m->slot[k].used = 0;
     }
+    for (k = 0; k < SW_KEYS; k++) m->last[k] = NULL;
+    m->at = NULL;
+    m->solves = 0;
     sw_mpc_new_walk(m);
 }
 
@@ -754,8 +784,21 @@ static int sw_few_moved(const sw_slot *t, const sw_mpc *m, const sw_key *d) {
     return moved * 2 * (n + k) < full;
 }
 
-/* The key's QP on m->theta and the tick's yaws, solved: 1 if DAQP says optimal and every
- * row holds (x in m->x, the QP in m->g, m->lb, m->ub and the slot's A), else 0; *optimal
+/* The variant of key whose rows the tick's yaws turned (within SW_SAME_ANGLE), else the one
+ * used longest ago (or never), to be turned by them. */
+static sw_slot *sw_variant(sw_mpc *m, int key) {
+    sw_slot *v = m->slot + (size_t)key * SW_VARIANTS, *pick = v;
+    int i;
+    for (i = 0; i < m->variants[key]; i++) {
+        if (v[i].rows && sw_same(&v[i], m)) return &v[i];
+        if (v[i].used < pick->used) pick = &v[i];
+    }
+    return pick;
+}
+
+/* The key's QP on m->theta and the tick's yaws, solved on its variant of those yaws (m->at):
+ * 1 if DAQP says optimal and every row holds (x in m->x, the QP in m->g, m->lb, m->ub and
+ * the variant's A), else 0; *optimal
  * DAQP's exit flag was 1, *fval its objective. A key's first tick, a tick whose rows moved
  * and every SW_REFRESH-th one evaluate the QP in full and let DAQP update its LDP; the
  * others update both by the parameters that moved since the key's last tick (F and W),
@@ -763,10 +806,12 @@ static int sw_few_moved(const sw_slot *t, const sw_mpc *m, const sw_key *d) {
  * zero rows, its working set formed). */
 static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double *fval) {
     const sw_key *d = &sw_keys[key];
-    sw_slot *t = &m->slot[key];
+    sw_slot *t = sw_variant(m, key), *last = m->last[key];
     const int n = d->n, k = d->k, R = n + 2 * k;
     int i, j, rows = sw_turn(m, d, t), flag = 0, incremental = 0;
     DAQPWorkspace *w = &t->work;
+    /* Python's one model per key keeps the key's last active set when its rows change */
+    int *kept = last != NULL && last != t && !last->fresh ? last->work.sense : NULL;
     double start;
     if (t->ready && !t->fresh && !rows && t->uses < SW_REFRESH && w->n_prox == 0 &&
         !(w->state & DAQP_STATE_PENDING) && w->n_active > 0 && sw_few_moved(t, m, d)) {
@@ -809,7 +854,7 @@ static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double 
     start = sw_now();
     *fval = NAN;
     if (t->fresh) { /* Python sets a model up on its first solve (and after reset) */
-        if (sw_fresh(w, &t->qp, m->sense) >= 0) {
+        if (sw_fresh(w, &t->qp, kept != NULL ? kept : m->sense, m->sense) >= 0) {
             t->fresh = 0;
             sw_vouch(t, n, k);
             t->ready = flag = 1;
@@ -824,11 +869,12 @@ static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double 
         flag = 1;
     } else { /* as Python's Model.update: solved whatever the update says */
         int formed;
-        if (rows) t->qp.sense = w->sense; /* the rows change, the active set is kept */
+        if (rows) t->qp.sense = kept != NULL ? kept : w->sense; /* the active set is kept */
         formed = daqp_update_ldp(rows ? DAQP_UPDATE_M | DAQP_UPDATE_v | DAQP_UPDATE_d |
                                             DAQP_UPDATE_sense
                                       : DAQP_UPDATE_v | DAQP_UPDATE_d,
                                  w, &t->qp) >= 0;
+        t->qp.sense = w->sense;
         if (rows) sw_vouch(t, n, k);
         t->ready = formed;
         flag = 1;
@@ -840,6 +886,8 @@ static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double 
     }
     if (flag) flag = sw_daqp(m, w, fval);
     *spent += sw_now() - start;
+    t->used = ++m->solves;
+    m->last[key] = m->at = t;
     m->g = t->r;
     m->ub = t->r + n;
     m->lb = t->r + n + k;
@@ -847,13 +895,12 @@ static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double 
     return flag == 1 && sw_holds_unvouched(t, n, k, m->x, m->lb, m->ub);
 }
 
-/* The softened re-solve of key's QP (g, lb, ub and the slot's rows): SW_RECOVERED with x in
+/* The softened re-solve of key's QP (g, lb, ub and the variant t's rows): SW_RECOVERED with x in
  * m->x, or -1. As WalkingMPC._softened: a cold start per attempt, the penalty and then a
  * tenth of it. */
-static int sw_soften(sw_mpc *m, int key, const double *g, const double *lb, const double *ub,
-                     double *spent) {
+static int sw_soften(sw_mpc *m, int key, const sw_slot *t, const double *g, const double *lb,
+                     const double *ub, double *spent) {
     const sw_key *d = &sw_keys[key];
-    const sw_slot *t = &m->slot[key];
     int sh = d->soft_shape, n = d->n, k = d->k, ks = sw_soft_shape[sh][2];
     int ns = n + ks, nc = k + 2 * ks, i, j, row, attempt;
     double *H = m->soft_H[sh], *A = m->soft_A[sh], fval;
@@ -896,7 +943,7 @@ static int sw_soften(sw_mpc *m, int key, const double *g, const double *lb, cons
             }
         m->soft_qp[sh].n = ns;
         m->soft_qp[sh].m = nc;
-        ok = sw_fresh(&m->soft_work[sh], &m->soft_qp[sh], m->sense) >= 0 &&
+        ok = sw_fresh(&m->soft_work[sh], &m->soft_qp[sh], m->sense, m->sense) >= 0 &&
              sw_daqp(m, &m->soft_work[sh], &fval) == 1 && sw_holds(A, nc, ns, m->x, rl, ru);
         *spent += sw_now() - start;
         if (ok) return SW_RECOVERED;
@@ -905,9 +952,10 @@ static int sw_soften(sw_mpc *m, int key, const double *g, const double *lb, cons
 }
 
 /* The hard QP's verdict on m->x after a softened re-solve or the last resort. */
-static int sw_verdict(sw_mpc *m, int key, int status, const double *lb, const double *ub) {
+static int sw_verdict(sw_mpc *m, int key, const sw_slot *t, int status, const double *lb,
+                      const double *ub) {
     const sw_key *d = &sw_keys[key];
-    if (status == SW_RECOVERED && !sw_holds(m->slot[key].A, d->k, d->n, m->x, lb, ub))
+    if (status == SW_RECOVERED && !sw_holds(t->A, d->k, d->n, m->x, lb, ub))
         return SW_DEGRADED;
     return status;
 }
@@ -1055,6 +1103,7 @@ static void sw_answer(sw_mpc *m, int status, int remaining, double spent, sw_pla
  * J (the QP's objective and the timing's cost constant). Zero yaws only. */
 static int sw_plan_timed(sw_mpc *m, const sw_support *s, double *spent, int *remaining) {
     int state, c, first, last, best = -1, first_key = -1, side = s->side, status, i;
+    const sw_slot *first_slot = NULL;
     double best_cost = 0.0, h[12];
     if (m->clock < 0) m->clock = sw_clock_start[s->phase < SW_STEP_SAMPLES ? s->phase : 0];
     state = m->clock;
@@ -1082,6 +1131,7 @@ static int sw_plan_timed(sw_mpc *m, const sw_support *s, double *spent, int *rem
         }
         if (c == first) { /* timing.StepClock.more: compare the others? */
             first_key = key;
+            first_slot = m->at;
             memcpy(m->first_g, m->g, sizeof(double) * (size_t)d->n);
             memcpy(m->first_lb, m->lb, sizeof(double) * (size_t)d->k);
             memcpy(m->first_ub, m->ub, sizeof(double) * (size_t)d->k);
@@ -1098,12 +1148,12 @@ static int sw_plan_timed(sw_mpc *m, const sw_support *s, double *spent, int *rem
         *remaining = sw_timing[sw_clock_candidate[best]][1];
         return SW_OPTIMAL;
     }
-    status = sw_soften(m, first_key, m->first_g, m->first_lb, m->first_ub, spent);
+    status = sw_soften(m, first_key, first_slot, m->first_g, m->first_lb, m->first_ub, spent);
     if (status < 0) {
         sw_stop(m, first_key);
         status = SW_FALLBACK;
     } else {
-        status = sw_verdict(m, first_key, status, m->first_lb, m->first_ub);
+        status = sw_verdict(m, first_key, first_slot, status, m->first_lb, m->first_ub);
         memcpy(m->u, m->x, sizeof(double) * SW_NV);
     }
     m->chosen = first;
@@ -1234,7 +1284,7 @@ static int sw_tick(sw_mpc *m, const double com[2][3], const sw_support *s,
         memcpy(g, m->g, sizeof(double) * (size_t)d->n);
         memcpy(lb, m->lb, sizeof(double) * (size_t)d->k);
         memcpy(ub, m->ub, sizeof(double) * (size_t)d->k);
-        status = sw_soften(m, key, g, lb, ub, &spent);
+        status = sw_soften(m, key, m->at, g, lb, ub, &spent);
         if (status < 0 && straight) {
             sw_stop(m, key);
             status = SW_FALLBACK;
@@ -1243,7 +1293,7 @@ static int sw_tick(sw_mpc *m, const double com[2][3], const sw_support *s,
                 sw_unconstrained(m, key, g);
                 status = SW_FALLBACK;
             }
-            status = sw_verdict(m, key, status, lb, ub);
+            status = sw_verdict(m, key, m->at, status, lb, ub);
             sw_world(m, key);
         }
     }
