@@ -22,7 +22,7 @@ from ..errors import ExportError
 from ..mpc.orientation import EXTRA_YAWS, YawWeights
 from ..output import staged_dir, write_text
 from ..params import MPCParams
-from .tables import Sparse, Tables
+from .tables import Key, Sparse, Tables
 
 TEMPLATES = ("slipwalk_mpc.h", "sw_data.h", "slipwalk_mpc.c", "Makefile", "README.md")
 CFLAGS = ("-std=c99", "-Wall", "-Werror", "-O3")
@@ -117,6 +117,16 @@ def _yaws(arrays: _Arrays, yaw: YawWeights | None, cache: dict) -> str:
     return "&" + cache[body]
 
 
+def _rows_q(k: Key) -> tuple[np.ndarray, np.ndarray]:
+    """A key's S split into its rows other than e_Q's and e_Q's (the others zero in each),
+    for the C core's S theta by columns (written transposed): one pass over the
+    parameters, the same sums in the same order as by rows; e_Q's only when some row
+    turns."""
+    q = np.zeros(k.S.shape[0], dtype=bool)
+    q[k.n + k.k : k.n + 2 * k.k] = True
+    return np.where(q[:, None], 0.0, k.S), np.where(q[:, None], k.S, 0.0)
+
+
 def soft_shapes(tables: Tables) -> list[tuple[int, int, int]]:
     """The distinct (n, k, softened rows) of the keys: one softened workspace each."""
     return sorted({(k.n, k.k, int(k.soft.sum())) for k in tables.keys})
@@ -134,7 +144,8 @@ def data_source(tables: Tables, header: str) -> str:
         c = k.constant
         fields = [
             str(k.n), str(k.k), str(k.remaining), str(shapes.index((k.n, k.k, int(k.soft.sum())))),
-            csr(k.H), csr(k.P), csr(k.Q), csr(k.S), arrays.add(k.s0, "double"),
+            csr(k.H), csr(k.P), csr(k.Q), *(csr(part.T) for part in _rows_q(k)),
+            arrays.add(k.s0, "double"),
             arrays.add(k.angle, "int"), arrays.add(k.soft, "int"), _yaws(arrays, k.yaw, yaws),
             arrays.add(k.Hinv, "double"), str(int(k.fixed)), csr(k.Hf), csr(k.Pf), csr(k.Qf),
             "NULL" if k.jerks is None else arrays.add(k.jerks, "int"), str(int(k.F is not None)),

@@ -143,6 +143,17 @@ static void sw_product(const sw_csr *s, const double *v, const double *c, double
     }
 }
 
+/* out += S v for S by columns (sw_key.St, Sq): per row the sum of S's row in the order of
+ * its columns, as sw_product, each parameter read once (a zero one skipped). */
+static void sw_product_by_columns(const sw_csr *st, const double *v, double *out) {
+    int j, q;
+    for (j = 0; j < st->rows; j++) {
+        const double x = v[j];
+        if (x == 0.0) continue;
+        for (q = st->ptr[j]; q < st->ptr[j + 1]; q++) out[st->col[q]] += st->val[q] * x;
+    }
+}
+
 /* DAQP accepts a solution only when every row holds to its primal tolerance in the QP's
  * own units (it scales its test by each row's norm in the LDP), so the rows need a check
  * only where the rounding of x = Rinv (u - v) and of A x can reach SW_VERIFY_TOL: a row's
@@ -646,23 +657,32 @@ static void sw_fold(sw_slot *t, const sw_key *d) {
     const int n = d->n, k = d->k, R = n + 2 * k;
     int i, j, q;
     memset(t->F, 0, sizeof(double) * (size_t)R * SW_NP);
-    for (i = 0; i < n; i++)
-        for (q = d->S.ptr[i]; q < d->S.ptr[i + 1]; q++) t->F[d->S.col[q] * R + i] = d->S.val[q];
-    for (i = 0; i < k; i++) { /* ub = sc hi - (c e_P + s e_Q), lb alike */
-        const double c = t->c[i], sn = t->s[i], sc = t->sc[i];
-        for (q = d->S.ptr[n + i]; q < d->S.ptr[n + i + 1]; q++) {
-            t->F[d->S.col[q] * R + n + i] -= c * d->S.val[q];
-            t->F[d->S.col[q] * R + n + k + i] -= c * d->S.val[q];
-        }
-        if (sn != 0.0)
-            for (q = d->S.ptr[n + k + i]; q < d->S.ptr[n + k + i + 1]; q++) {
-                t->F[d->S.col[q] * R + n + i] -= sn * d->S.val[q];
-                t->F[d->S.col[q] * R + n + k + i] -= sn * d->S.val[q];
+    for (j = 0; j < SW_NP; j++) { /* ub = sc hi - (c e_P + s e_Q), lb alike; in this order */
+        double *col = t->F + (size_t)j * R;
+        const int end = d->St.ptr[j + 1];
+        for (q = d->St.ptr[j]; q < end && d->St.col[q] < n + k; q++) { /* g, e_P */
+            const int r = d->St.col[q];
+            if (r < n) {
+                col[r] = d->St.val[q];
+            } else {
+                col[r] -= t->c[r - n] * d->St.val[q];
+                col[r + k] -= t->c[r - n] * d->St.val[q];
             }
-        for (q = d->S.ptr[n + 3 * k + i]; q < d->S.ptr[n + 3 * k + i + 1]; q++)
-            t->F[d->S.col[q] * R + n + i] += sc * d->S.val[q];
-        for (q = d->S.ptr[n + 2 * k + i]; q < d->S.ptr[n + 2 * k + i + 1]; q++)
-            t->F[d->S.col[q] * R + n + k + i] += sc * d->S.val[q];
+        }
+        for (i = d->Sq.ptr[j]; i < d->Sq.ptr[j + 1]; i++) { /* e_Q */
+            const int r = d->Sq.col[i];
+            const double sn = t->s[r - n - k];
+            if (sn == 0.0) continue;
+            col[r - k] -= sn * d->Sq.val[i];
+            col[r] -= sn * d->Sq.val[i];
+        }
+        for (; q < end; q++) { /* lo, hi */
+            const int r = d->St.col[q];
+            if (r < n + 3 * k) /* lb's row n + k + i is lo's n + 2 k + i */
+                col[r - k] += t->sc[r - n - 2 * k] * d->St.val[q];
+            else /* ub's row n + i is hi's n + 3 k + i */
+                col[r - 3 * k] += t->sc[r - n - 3 * k] * d->St.val[q];
+        }
     }
     if (d->fixed) /* the footsteps are theta's plan part */
         for (j = 0; j < 2 * SW_M; j++) {
@@ -743,17 +763,12 @@ static int sw_turn(sw_mpc *m, const sw_key *d, sw_slot *t) {
 /* The QP's [g; ub; lb] of m->theta in full (S theta + s0, turned), into t->r. */
 static void sw_evaluate(sw_mpc *m, const sw_key *d, sw_slot *t) {
     int n = d->n, k = d->k, i, j;
-    if (t->turned) {
-        sw_product(&d->S, m->theta, d->s0, m->r);
-    } else { /* every sine 0: the rows of e_Q are not needed */
-        sw_csr part = d->S;
-        part.rows = n + k;
-        sw_product(&part, m->theta, d->s0, m->r);
-        part.rows = 2 * k;
-        part.ptr = d->S.ptr + n + 2 * k;
-        sw_product(&part, m->theta, d->s0 + n + 2 * k, m->r + n + 2 * k);
+    memcpy(m->r, d->s0, sizeof(double) * (size_t)(n + 4 * k));
+    sw_product_by_columns(&d->St, m->theta, m->r);
+    if (t->turned)
+        sw_product_by_columns(&d->Sq, m->theta, m->r);
+    else /* every sine 0: the rows of e_Q are not needed */
         for (i = 0; i < k; i++) m->r[n + k + i] = 0.0;
-    }
     for (i = 0; i < n; i++) t->r[i] = m->r[i];
     for (i = 0; i < k; i++) {
         double e = t->c[i] * m->r[n + i] + t->s[i] * m->r[n + k + i];
@@ -778,7 +793,7 @@ static void sw_evaluate(sw_mpc *m, const sw_key *d, sw_slot *t) {
  * update (a stride's reference moves every sample: then it does not). */
 static int sw_few_moved(const sw_slot *t, const sw_mpc *m, const sw_key *d) {
     const int n = d->n, k = d->k;
-    long moved = 0, full = (long)d->S.ptr[d->S.rows] + (long)n * n / 2 + (long)k * n;
+    long moved = 0, full = (long)d->St.ptr[SW_NP] + (long)d->Sq.ptr[SW_NP] + (long)n * n / 2 + (long)k * n;
     int j;
     for (j = 0; j < SW_NP; j++) moved += m->theta[j] != t->theta[j];
     return moved * 2 * (n + k) < full;

@@ -72,7 +72,9 @@ typedef struct {
  * [g; e_P; e_Q; lo; hi] = S theta + s0; c, s, sc of the angle each row takes. */
 typedef struct {
     int n, k, remaining, soft_shape;
-    sw_csr H, P, Q, S;       /* (n, n), (k, n), (k, n), (n + 4 k, SW_NP) */
+    sw_csr H, P, Q;          /* (n, n), (k, n), (k, n) */
+    sw_csr St, Sq;           /* (SW_NP, n + 4 k): S by columns (transposed), its rows other
+                              * than e_Q's and e_Q's */
     const double *s0;
     const int *angle;        /* (k,) the entry of the angle vector each row takes */
     const int *soft;         /* (k,) 1: the softened re-solve relaxes the row */
