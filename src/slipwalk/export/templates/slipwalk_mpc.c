@@ -708,23 +708,45 @@ static void sw_axpy(int n, double a, const double *restrict x, double *restrict 
     for (i = 0; i < n; i++) y[i] += a * x[i];
 }
 
-/* W's column j: DAQP's LDP of F's, v = Rinv' g and d = scaling b + M v (utils.c), rows
- * [v; dupper; dlower]. */
-static void sw_ldp_column(sw_slot *t, int n, int k, int j) {
-    const DAQPWorkspace *w = &t->work;
-    const int R = n + 2 * k;
-    const double *f = t->F + (size_t)j * R;
-    double *out = t->W + (size_t)j * R;
+/* DAQP's LDP of a QP's [g; ub; lb] (f): [v; dupper; dlower] in out, v = Rinv' g and
+ * d = scaling b + M v (utils.c's update_v and update_d, without simple bounds), each row's
+ * sum in the order of its columns, four rows of M at a time. */
+static void sw_ldp(const DAQPWorkspace *w, int n, int k, const double *f, double *out) {
+    const double *M = w->M;
     int a, b, disp;
     for (a = 0; a < n; a++) out[a] = 0.0;
     for (a = 0, disp = 0; a < n; a++) /* Rinv packed upper triangular by rows */
         for (b = a; b < n; b++) out[b] += w->Rinv[disp++] * f[a];
-    for (a = 0; a < k; a++) {
+    for (a = 0; a + 4 <= k; a += 4) {
+        const double *m0 = M + (size_t)a * n, *m1 = m0 + n, *m2 = m1 + n, *m3 = m2 + n;
+        double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+        for (b = 0; b < n; b++) {
+            s0 += m0[b] * out[b];
+            s1 += m1[b] * out[b];
+            s2 += m2[b] * out[b];
+            s3 += m3[b] * out[b];
+        }
+        out[n + a] = w->scaling[a] * f[n + a] + s0;
+        out[n + k + a] = w->scaling[a] * f[n + k + a] + s0;
+        out[n + a + 1] = w->scaling[a + 1] * f[n + a + 1] + s1;
+        out[n + k + a + 1] = w->scaling[a + 1] * f[n + k + a + 1] + s1;
+        out[n + a + 2] = w->scaling[a + 2] * f[n + a + 2] + s2;
+        out[n + k + a + 2] = w->scaling[a + 2] * f[n + k + a + 2] + s2;
+        out[n + a + 3] = w->scaling[a + 3] * f[n + a + 3] + s3;
+        out[n + k + a + 3] = w->scaling[a + 3] * f[n + k + a + 3] + s3;
+    }
+    for (; a < k; a++) {
         double mv = 0.0;
-        for (b = 0; b < n; b++) mv += w->M[a * n + b] * out[b];
+        for (b = 0; b < n; b++) mv += M[(size_t)a * n + b] * out[b];
         out[n + a] = w->scaling[a] * f[n + a] + mv;
         out[n + k + a] = w->scaling[a] * f[n + k + a] + mv;
     }
+}
+
+/* W's column j: DAQP's LDP of F's (sw_ldp), rows [v; dupper; dlower]. */
+static void sw_ldp_column(sw_slot *t, int n, int k, int j) {
+    const int R = n + 2 * k;
+    sw_ldp(&t->work, n, k, t->F + (size_t)j * R, t->W + (size_t)j * R);
     t->known[j] = 1;
 }
 
@@ -814,22 +836,27 @@ static sw_slot *sw_variant(sw_mpc *m, int key) {
 /* The key's QP on m->theta and the tick's yaws, solved on its variant of those yaws (m->at):
  * 1 if DAQP says optimal and every row holds (x in m->x, the QP in m->g, m->lb, m->ub and
  * the variant's A), else 0; *optimal
- * DAQP's exit flag was 1, *fval its objective. A key's first tick, a tick whose rows moved
- * and every SW_REFRESH-th one evaluate the QP in full and let DAQP update its LDP; the
- * others update both by the parameters that moved since the key's last tick (F and W),
- * where DAQP's own update would not do otherwise (no proximal iterations, no narrow or
- * zero rows, its working set formed). */
+ * DAQP's exit flag was 1, *fval its objective. Where DAQP's own update of v and d would
+ * do nothing else (no proximal iterations, no narrow or zero rows, a working set formed or
+ * staying empty) its LDP is formed here: by the parameters that moved since the key's
+ * last tick (F and W) where that costs less, else from the QP evaluated in full (sw_ldp);
+ * otherwise DAQP updates it. A key's first tick, a tick whose rows moved and every
+ * SW_REFRESH-th one evaluate the QP in full. */
 static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double *fval) {
     const sw_key *d = &sw_keys[key];
     sw_slot *t = sw_variant(m, key), *last = m->last[key];
     const int n = d->n, k = d->k, R = n + 2 * k;
-    int i, j, rows = sw_turn(m, d, t), flag = 0, incremental = 0;
+    int i, j, rows = sw_turn(m, d, t), flag = 0, incremental = 0, own;
     DAQPWorkspace *w = &t->work;
     /* Python's one model per key keeps the key's last active set when its rows change */
     int *kept = last != NULL && last != t && !last->fresh ? last->work.sense : NULL;
     double start;
-    if (t->ready && !t->fresh && !rows && t->uses < SW_REFRESH && w->n_prox == 0 &&
-        !(w->state & DAQP_STATE_PENDING) && w->n_active > 0 && sw_few_moved(t, m, d)) {
+    /* DAQP's update of v and d alone would do nothing else: its LDP is ours to form */
+    own = t->ready && !t->fresh && !rows && w->n_prox == 0 && w->Rinv != NULL && w->ms == 0 &&
+          !(w->state & (DAQP_STATE_PENDING | DAQP_STATE_CHOLESKY_PENDING));
+    for (i = 0; i < k && own && w->n_active == 0; i++) /* an empty working set stays empty */
+        own = !(w->sense[i] & DAQP_ACTIVE);
+    if (own && t->uses < SW_REFRESH && sw_few_moved(t, m, d)) {
         double acc[SW_NMAX + SW_KMAX], accw[SW_NMAX + SW_KMAX];
         int moved = 0;
         for (i = 0; i < n + k; i++) acc[i] = accw[i] = 0.0;
@@ -853,13 +880,18 @@ static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double 
             sw_axpy(k, 1.0, accw + n, t->vd + n + k);
         }
         incremental = 1;
-        for (i = 0; i < k && incremental; i++) /* what DAQP's update tests (check_bounds) */
-            incremental = t->r[n + i] - t->r[n + k + i] >= SW_MIN_WIDTH &&
-                          !(w->sense[i] & (DAQP_ZERO_ROW | DAQP_AUTO_EQUALITY));
     }
     if (!incremental) {
         sw_evaluate(m, d, t);
         if (!t->ready || rows) sw_fold(t, d);
+        t->uses = 0;
+    }
+    for (i = 0; i < k && own; i++) /* what DAQP's update tests (check_bounds) */
+        own = t->r[n + i] - t->r[n + k + i] >= SW_MIN_WIDTH &&
+              !(w->sense[i] & (DAQP_ZERO_ROW | DAQP_AUTO_EQUALITY));
+    if (incremental && !own) { /* DAQP's own update, on the QP evaluated in full */
+        incremental = 0;
+        sw_evaluate(m, d, t);
         t->uses = 0;
     }
     memcpy(t->theta, m->theta, sizeof(double) * SW_NP);
@@ -874,13 +906,16 @@ static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double 
             sw_vouch(t, n, k);
             t->ready = flag = 1;
         }
-    } else if (incremental) { /* DAQP's LDP updated by what moved: v and d written */
+    } else if (own) { /* DAQP's LDP by what moved (incremental) or in full: v and d written */
+        if (!incremental) sw_ldp(w, n, k, t->r, t->vd);
         memcpy(w->v, t->vd, sizeof(double) * (size_t)n);
         memcpy(w->dupper, t->vd + n, sizeof(double) * (size_t)k);
         memcpy(w->dlower, t->vd + n + k, sizeof(double) * (size_t)k);
         w->reuse_ind = 0;
         w->qp = &t->qp;
-        t->uses += 1;
+        w->state &= DAQP_STATE_RINV_NORMALIZED | DAQP_STATE_ILL_CONDITIONED; /* as its update */
+        if (w->n_active == 0) daqp_reactivate_constraints(w); /* as its update: none active */
+        t->uses += incremental;
         flag = 1;
     } else { /* as Python's Model.update: solved whatever the update says */
         int formed;
@@ -894,7 +929,7 @@ static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double 
         t->ready = formed;
         flag = 1;
     }
-    if (flag && !incremental && t->ready) { /* what the next ticks update from */
+    if (flag && !own && t->ready) { /* what the next ticks update from */
         memcpy(t->vd, w->v, sizeof(double) * (size_t)n);
         memcpy(t->vd + n, w->dupper, sizeof(double) * (size_t)k);
         memcpy(t->vd + n + k, w->dlower, sizeof(double) * (size_t)k);
