@@ -93,6 +93,17 @@ typedef struct {
 #endif
 #define SW_SLOTS (SW_KEYS * SW_VARIANTS)
 
+/* What a key's last command yaws decided (sw_orient_turn): the same difference of the
+ * feet's yaws and the same increment decide the same angles, scales and headings, and
+ * the references turn by the same cosines and sines (of the headings at the middle of
+ * each sample with stride tracking, at their end otherwise). */
+#define SW_HEADING (SW_STRIDE ? SW_N : 0)
+typedef struct {
+    int known;
+    double delta, d;
+    double phi[SW_K], scale[SW_K], heading[2 * SW_N], cosine[SW_N], sine[SW_N];
+} sw_turning;
+
 struct sw_mpc {
     sw_slot slot[SW_SLOTS];            /* key k's variants at k SW_VARIANTS, ... */
     int variants[SW_KEYS];             /* the ones set up */
@@ -110,6 +121,8 @@ struct sw_mpc {
     int sense[SW_NSC];                 /* zeros: every row an inequality */
     /* the tick */
     double phi[SW_K], scale[SW_K], heading[2 * SW_N], yaws[SW_W], feet[SW_W][2];
+    double cosine[SW_N], sine[SW_N];   /* of the headings the references turn by (SW_HEADING) */
+    sw_turning turning[SW_KEYS];
     double rotation[2][2];             /* world -> stance frame */
     int turned;                        /* the stance foot has a yaw */
     /* what the controller remembers of the walk */
@@ -117,6 +130,8 @@ struct sw_mpc {
     int started;
     double (*steps)[3];                /* the footstep plan followed (sw_mpc_follow) */
     int count, landed, following;
+    int reach_known, reach_landed, reach_side, reaches; /* sw_plan_reaches' last answer */
+    double reach_stance[3];
     double landing_yaw;                /* the last plan's landing yaw */
     int landing_known;
 #if SW_ADAPTIVE
@@ -440,7 +455,10 @@ SW_MAYBE_UNUSED static void sw_scales(sw_mpc *m, const sw_yaws *y, const double 
 }
 
 /* A command's yaws (orientation.orient_turn): every planned foot turns by d [rad]. */
-SW_MAYBE_UNUSED static void sw_orient_turn(sw_mpc *m, const sw_yaws *y, double previous, double stance, double d) {
+SW_MAYBE_UNUSED static void sw_orient_turn(sw_mpc *m, int key, double previous, double stance,
+                                           double d) {
+    const sw_yaws *y = sw_keys[key].yaws;
+    sw_turning *memo = &m->turning[key];
     double delta = previous - stance, rel[SW_W];
     int i;
     if (delta == 0.0 && d == 0.0) { /* every foot at the stance's yaw: nothing turns */
@@ -452,26 +470,47 @@ SW_MAYBE_UNUSED static void sw_orient_turn(sw_mpc *m, const sw_yaws *y, double p
         m->phi[SW_K - 1] = -stance;
 #endif
         for (i = 0; i < 2 * SW_N; i++) m->heading[i] = 0.0;
+        for (i = 0; i < SW_N; i++) {
+            m->cosine[i] = 1.0; /* cos and sin of 0 */
+            m->sine[i] = 0.0;
+        }
         for (i = 0; i < SW_W; i++) m->yaws[i] = stance;
         m->yaws[0] = previous;
-        (void)y;
         return;
     }
-    for (i = 0; i < SW_K; i++) {
-        m->phi[i] = y->a0[i] * delta;
-        m->phi[i] += y->a1[i] * d;
+    if (!memo->known || memo->delta != delta || memo->d != d) {
+        for (i = 0; i < SW_K; i++) {
+            m->phi[i] = y->a0[i] * delta;
+            m->phi[i] += y->a1[i] * d;
+        }
+        rel[0] = delta;
+        rel[1] = 0.0;
+        for (i = 2; i < SW_W; i++) rel[i] = d * (double)(i - 1);
+        sw_scales(m, y, rel);
+        for (i = 0; i < 2 * SW_N; i++) {
+            m->heading[i] = y->h0[i] * delta;
+            m->heading[i] += y->h1[i] * d;
+        }
+        for (i = 0; i < SW_N; i++) {
+            memo->cosine[i] = cos(m->heading[SW_HEADING + i]);
+            memo->sine[i] = sin(m->heading[SW_HEADING + i]);
+        }
+        memcpy(memo->phi, m->phi, sizeof(m->phi));
+        memcpy(memo->scale, m->scale, sizeof(m->scale));
+        memcpy(memo->heading, m->heading, sizeof(m->heading));
+        memo->delta = delta;
+        memo->d = d;
+        memo->known = 1;
+    } else {
+        memcpy(m->phi, memo->phi, sizeof(m->phi));
+        memcpy(m->scale, memo->scale, sizeof(m->scale));
+        memcpy(m->heading, memo->heading, sizeof(m->heading));
     }
+    memcpy(m->cosine, memo->cosine, sizeof(m->cosine));
+    memcpy(m->sine, memo->sine, sizeof(m->sine));
 #if SW_WORLD
     m->phi[SW_K - 1] = -stance;
 #endif
-    rel[0] = delta;
-    rel[1] = 0.0;
-    for (i = 2; i < SW_W; i++) rel[i] = d * (double)(i - 1);
-    sw_scales(m, y, rel);
-    for (i = 0; i < 2 * SW_N; i++) {
-        m->heading[i] = y->h0[i] * delta;
-        m->heading[i] += y->h1[i] * d;
-    }
     m->yaws[0] = previous;
     m->yaws[1] = stance;
     for (i = 2; i < SW_W; i++) m->yaws[i] = stance + d * (double)(i - 1);
@@ -481,12 +520,23 @@ SW_MAYBE_UNUSED static void sw_orient_turn(sw_mpc *m, const sw_yaws *y, double p
 /* A plan's yaws (orientation.orient) from m->yaws, the extended yaw vector. */
 static void sw_orient(sw_mpc *m, const sw_yaws *y) {
     double rel[SW_W];
-    int i;
-    for (i = 0; i < SW_W; i++) rel[i] = m->yaws[i] - m->yaws[1];
-    sw_product(&y->angles, rel, NULL, m->phi);
+    int i, any = 0;
+    for (i = 0; i < SW_W; i++) {
+        rel[i] = m->yaws[i] - m->yaws[1];
+        any |= rel[i] != 0.0;
+    }
+    if (!any) { /* every foot at the stance's yaw: the products' zeros */
+        for (i = 0; i < SW_K; i++) {
+            m->phi[i] = 0.0;
+            m->scale[i] = 1.0;
+        }
+        for (i = 0; i < 2 * SW_N; i++) m->heading[i] = 0.0;
+    } else {
+        sw_product(&y->angles, rel, NULL, m->phi);
+        sw_scales(m, y, rel);
+        sw_product(&y->headings, rel, NULL, m->heading);
+    }
     m->phi[SW_K - 1] = SW_WORLD ? -m->yaws[1] : 0.0;
-    sw_scales(m, y, rel);
-    sw_product(&y->headings, rel, NULL, m->heading);
 }
 
 /* The part of the plan the tick sees, past its end at rest on its last two feet
@@ -520,11 +570,20 @@ static void sw_plan_velocity(const sw_mpc *m, int phase, double out[2][SW_N]) {
 }
 
 /* Whether the plan's footsteps still to land keep the reach rules from the stance foot
- * (footplan.check_plan; a tracked plan its yaws only). */
-static int sw_plan_reaches(const sw_mpc *m, const sw_support *s) {
+ * (footplan.check_plan; a tracked plan its yaws only); a step's ticks, on the same stance
+ * foot, side and footsteps landed, have the answer of the first. */
+static int sw_plan_reaches(sw_mpc *m, const sw_support *s) {
     const double tol = 1e-9;
     double x0 = s->stance[0], y0 = s->stance[1], yaw0 = s->stance[2];
     int j, place = s->side ? -1 : 1;
+    if (m->reach_known && m->reach_landed == m->landed && m->reach_side == s->side &&
+        memcmp(m->reach_stance, s->stance, sizeof(m->reach_stance)) == 0)
+        return m->reaches;
+    m->reach_known = 1;
+    m->reach_landed = m->landed;
+    m->reach_side = s->side;
+    memcpy(m->reach_stance, s->stance, sizeof(m->reach_stance));
+    m->reaches = 0;
     for (j = m->landed; j < m->count; j++) {
         double x = m->steps[j][0], y = m->steps[j][1], yaw = m->steps[j][2];
         double c = cos(yaw0), sn = sin(yaw0), dx = x - x0, dy = y - y0;
@@ -538,7 +597,7 @@ static int sw_plan_reaches(const sw_mpc *m, const sw_support *s) {
         yaw0 = yaw;
         place = -place;
     }
-    return 1;
+    return m->reaches = 1;
 }
 #endif
 
@@ -1105,7 +1164,7 @@ static void sw_frame(sw_mpc *m, double yaw) {
     m->rotation[1][1] = c;
 }
 
-static int sw_check(const sw_mpc *m, const double com[2][3], const sw_support *s,
+static int sw_check(sw_mpc *m, const double com[2][3], const sw_support *s,
                     const double command[3], const double mu[SW_N]) {
     int i, bad = 0;
     for (i = 0; i < 6; i++) bad |= !isfinite(com[i / 3][i % 3]);
@@ -1260,7 +1319,7 @@ static int sw_tick(sw_mpc *m, const double com[2][3], const sw_support *s,
         d_turn = d_turn < -SW_MAX_STEP_YAW ? -SW_MAX_STEP_YAW : d_turn;
         d_turn = d_turn > SW_MAX_STEP_YAW ? SW_MAX_STEP_YAW : d_turn;
         key = sw_command_key[s->phase][s->side];
-        sw_orient_turn(m, sw_keys[key].yaws, s->previous[2], s->stance[2], d_turn);
+        sw_orient_turn(m, key, s->previous[2], s->stance[2], d_turn);
 #if SW_STRIDE
         sw_ramp(m, command, d_turn, step); /* step holds the ramp until turned below */
 #endif
@@ -1281,7 +1340,7 @@ static int sw_tick(sw_mpc *m, const double com[2][3], const sw_support *s,
         heading_v[0] = step[0][0];
         heading_v[1] = step[1][0];
         for (i = 0; i < SW_N; i++) {
-            double c = cos(m->heading[SW_N + i]), sn = sin(m->heading[SW_N + i]);
+            double c = m->cosine[i], sn = m->sine[i]; /* of m->heading[SW_N + i] */
             double vx = step[0][i], vy = step[1][i];
             step[0][i] = SW_SAMPLE_TIME * (c * vx - sn * vy);
             step[1][i] = SW_SAMPLE_TIME * (sn * vx + c * vy);
@@ -1307,7 +1366,7 @@ static int sw_tick(sw_mpc *m, const double com[2][3], const sw_support *s,
 #endif
     } else { /* the command in the heading frame, turned by each sample's heading */
         for (i = 0; i < SW_N; i++) {
-            double c = cos(m->heading[i]), sn = sin(m->heading[i]);
+            double c = m->cosine[i], sn = m->sine[i]; /* of m->heading[i] */
             ref[0][i] = c * command[0] - sn * command[1];
             ref[1][i] = sn * command[0] + c * command[1];
         }
@@ -1387,6 +1446,7 @@ int sw_mpc_follow(sw_mpc *m, const double (*steps)[3], int count) {
     m->count = count;
     m->landed = 0;
     m->following = 1;
+    m->reach_known = 0;
     return 0;
 #else
     (void)m;
