@@ -769,36 +769,28 @@ static void sw_axpy(int n, double a, const double *restrict x, double *restrict 
 
 /* DAQP's LDP of a QP's [g; ub; lb] (f): [v; dupper; dlower] in out, v = Rinv' g and
  * d = scaling b + M v (utils.c's update_v and update_d, without simple bounds), each row's
- * sum in the order of its columns, four rows of M at a time. */
+ * sum in the order of its columns, eight rows of M at a time (independent sums). */
+#define SW_LDP_ROWS 8
 static void sw_ldp(const DAQPWorkspace *w, int n, int k, const double *f, double *out) {
     const double *M = w->M;
-    int a, b, disp;
+    int a, b, c, disp;
     for (a = 0; a < n; a++) out[a] = 0.0;
     for (a = 0, disp = 0; a < n; a++) /* Rinv packed upper triangular by rows */
         for (b = a; b < n; b++) out[b] += w->Rinv[disp++] * f[a];
-    for (a = 0; a + 4 <= k; a += 4) {
-        const double *m0 = M + (size_t)a * n, *m1 = m0 + n, *m2 = m1 + n, *m3 = m2 + n;
-        double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-        for (b = 0; b < n; b++) {
-            s0 += m0[b] * out[b];
-            s1 += m1[b] * out[b];
-            s2 += m2[b] * out[b];
-            s3 += m3[b] * out[b];
+    for (a = 0; a < k; a += SW_LDP_ROWS) {
+        const double *row = M + (size_t)a * n;
+        double sum[SW_LDP_ROWS] = {0.0};
+        if (a + SW_LDP_ROWS <= k) {
+            for (b = 0; b < n; b++)
+                for (c = 0; c < SW_LDP_ROWS; c++) sum[c] += row[c * n + b] * out[b];
+        } else {
+            for (c = 0; a + c < k; c++)
+                for (b = 0; b < n; b++) sum[c] += row[c * n + b] * out[b];
         }
-        out[n + a] = w->scaling[a] * f[n + a] + s0;
-        out[n + k + a] = w->scaling[a] * f[n + k + a] + s0;
-        out[n + a + 1] = w->scaling[a + 1] * f[n + a + 1] + s1;
-        out[n + k + a + 1] = w->scaling[a + 1] * f[n + k + a + 1] + s1;
-        out[n + a + 2] = w->scaling[a + 2] * f[n + a + 2] + s2;
-        out[n + k + a + 2] = w->scaling[a + 2] * f[n + k + a + 2] + s2;
-        out[n + a + 3] = w->scaling[a + 3] * f[n + a + 3] + s3;
-        out[n + k + a + 3] = w->scaling[a + 3] * f[n + k + a + 3] + s3;
-    }
-    for (; a < k; a++) {
-        double mv = 0.0;
-        for (b = 0; b < n; b++) mv += M[(size_t)a * n + b] * out[b];
-        out[n + a] = w->scaling[a] * f[n + a] + mv;
-        out[n + k + a] = w->scaling[a] * f[n + k + a] + mv;
+        for (c = 0; c < SW_LDP_ROWS && a + c < k; c++) {
+            out[n + a + c] = w->scaling[a + c] * f[n + a + c] + sum[c];
+            out[n + k + a + c] = w->scaling[a + c] * f[n + k + a + c] + sum[c];
+        }
     }
 }
 
@@ -809,10 +801,9 @@ static void sw_ldp_column(sw_slot *t, int n, int k, int j) {
     t->known[j] = 1;
 }
 
-/* The rows of the key turned by the tick's yaws, when they moved; whether they did. */
-static int sw_turn(sw_mpc *m, const sw_key *d, sw_slot *t) {
+/* The rows of the key turned by the tick's yaws. */
+static void sw_turn(sw_mpc *m, const sw_key *d, sw_slot *t) {
     int n = d->n, k = d->k, i, j;
-    if (t->rows && sw_same(t, m)) return 0;
     t->turned = 0;
     for (i = 0; i < k; i++) {
         t->c[i] = cos(m->phi[d->angle[i]]);
@@ -838,7 +829,6 @@ static int sw_turn(sw_mpc *m, const sw_key *d, sw_slot *t) {
     memcpy(t->scale, m->scale, sizeof(t->scale));
     t->rows = 1;
     t->ready = 0;
-    return 1;
 }
 
 /* The QP's [g; ub; lb] of m->theta in full (S theta + s0, turned), into t->r. */
@@ -881,14 +871,18 @@ static int sw_few_moved(const sw_slot *t, const sw_mpc *m, const sw_key *d) {
 }
 
 /* The variant of key whose rows the tick's yaws turned (within SW_SAME_ANGLE), else the one
- * used longest ago (or never), to be turned by them. */
-static sw_slot *sw_variant(sw_mpc *m, int key) {
+ * used longest ago (or never), its rows turned by them (*turned). */
+static sw_slot *sw_variant(sw_mpc *m, int key, int *turned) {
+    const sw_key *d = &sw_keys[key];
     sw_slot *v = m->slot + (size_t)key * SW_VARIANTS, *pick = v;
     int i;
+    *turned = 0;
     for (i = 0; i < m->variants[key]; i++) {
         if (v[i].rows && sw_same(&v[i], m)) return &v[i];
         if (v[i].used < pick->used) pick = &v[i];
     }
+    sw_turn(m, d, pick);
+    *turned = 1;
     return pick;
 }
 
@@ -903,9 +897,9 @@ static sw_slot *sw_variant(sw_mpc *m, int key) {
  * SW_REFRESH-th one evaluate the QP in full. */
 static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double *fval) {
     const sw_key *d = &sw_keys[key];
-    sw_slot *t = sw_variant(m, key), *last = m->last[key];
     const int n = d->n, k = d->k, R = n + 2 * k;
-    int i, j, rows = sw_turn(m, d, t), flag = 0, incremental = 0, own;
+    int i, j, rows, flag = 0, incremental = 0, own;
+    sw_slot *last = m->last[key], *t = sw_variant(m, key, &rows);
     DAQPWorkspace *w = &t->work;
     /* Python's one model per key keeps the key's last active set when its rows change */
     int *kept = last != NULL && last != t && !last->fresh ? last->work.sense : NULL;
