@@ -117,14 +117,25 @@ def _yaws(arrays: _Arrays, yaw: YawWeights | None, cache: dict) -> str:
     return "&" + cache[body]
 
 
-def _rows_q(k: Key) -> tuple[np.ndarray, np.ndarray]:
+def _s_parts(k: Key) -> tuple[np.ndarray, np.ndarray]:
     """A key's S split into its rows other than e_Q's and e_Q's (the others zero in each),
     for the C core's S theta by columns (written transposed): one pass over the
     parameters, the same sums in the same order as by rows; e_Q's only when some row
-    turns."""
-    q = np.zeros(k.S.shape[0], dtype=bool)
+    turns. A fixed plan's footsteps are theta's plan part (S's columns there are zero):
+    their columns Hf, Pf and Qf join those of g, e_P and e_Q (lb = sc lo - (c (e_P + Pf f) +
+    s (e_Q + Qf f)), ub alike)."""
+    S = np.array(k.S, dtype=float)
+    if k.fixed:
+        assert k.Hf is not None and k.Pf is not None and k.Qf is not None
+        at = S.shape[1] - k.Hf.shape[1]
+        if np.any(S[:, at:]):
+            raise ExportError(f"{k.label}: S has footstep columns beside Hf, Pf and Qf")
+        S[: k.n, at:] = k.Hf
+        S[k.n : k.n + k.k, at:] = k.Pf
+        S[k.n + k.k : k.n + 2 * k.k, at:] = k.Qf
+    q = np.zeros(S.shape[0], dtype=bool)
     q[k.n + k.k : k.n + 2 * k.k] = True
-    return np.where(q[:, None], 0.0, k.S), np.where(q[:, None], k.S, 0.0)
+    return np.where(q[:, None], 0.0, S), np.where(q[:, None], S, 0.0)
 
 
 def soft_shapes(tables: Tables) -> list[tuple[int, int, int]]:
@@ -144,10 +155,10 @@ def data_source(tables: Tables, header: str) -> str:
         c = k.constant
         fields = [
             str(k.n), str(k.k), str(k.remaining), str(shapes.index((k.n, k.k, int(k.soft.sum())))),
-            csr(k.H), csr(k.P), csr(k.Q), *(csr(part.T) for part in _rows_q(k)),
+            csr(k.H), csr(k.P), csr(k.Q), *(csr(part.T) for part in _s_parts(k)),
             arrays.add(k.s0, "double"),
             arrays.add(k.angle, "int"), arrays.add(k.soft, "int"), _yaws(arrays, k.yaw, yaws),
-            arrays.add(k.Hinv, "double"), str(int(k.fixed)), csr(k.Hf), csr(k.Pf), csr(k.Qf),
+            arrays.add(k.Hinv, "double"), str(int(k.fixed)),
             "NULL" if k.jerks is None else arrays.add(k.jerks, "int"), str(int(k.F is not None)),
             csr(k.F), "NULL" if k.f0 is None else arrays.add(k.f0, "double"),
             str(int(c is not None)), "NULL" if c is None else arrays.add(c.Q, "double"),

@@ -59,7 +59,7 @@
 typedef struct {
     DAQPWorkspace work;
     DAQPProblem qp;
-    double *H, *A, *Af;                /* what DAQP reads (H shared where equal); Af: a fixed plan's footstep columns */
+    double *H, *A;                     /* what DAQP reads (H shared where equal) */
     double c[SW_KMAX], s[SW_KMAX], sc[SW_KMAX]; /* each row's cosine, sine and box scale */
     double phi[SW_K], scale[SW_K];     /* the yaws and scales the rows were turned by */
     int rows;                          /* A holds rows turned by phi */
@@ -302,7 +302,6 @@ void sw_mpc_free(sw_mpc *m) {
         sw_slot *t = &m->slot[k];
         free(t->H);
         free(t->A);
-        free(t->Af);
         free(t->F);
         free(t->W);
         free(t->r);
@@ -344,10 +343,6 @@ sw_mpc *sw_mpc_new(void) {
         t->A = (double *)malloc(sizeof(double) * (size_t)d->k * (size_t)d->n);
         if (t->A == NULL) goto fail;
         sw_dense(&d->P, t->A); /* placeholder rows: replaced by the first tick's */
-        if (d->fixed) {
-            t->Af = (double *)malloc(sizeof(double) * (size_t)d->k * 2 * SW_M);
-            if (t->Af == NULL) goto fail;
-        }
         {
             size_t rows = (size_t)(d->n + 2 * d->k);
             t->F = (double *)malloc(sizeof(double) * rows * SW_NP);
@@ -710,7 +705,7 @@ static int sw_holds_unvouched(const sw_slot *t, int n, int k, const double *x, c
 }
 
 /* F: the map of the parameters to the QP's [g; ub; lb] with the rows' turn folded in
- * (column-major), from S, the rows' c, s, sc and a fixed plan's footstep columns; same[j]:
+ * (column-major), from S and the rows' c, s, sc; same[j]:
  * the parameter moves ub and lb alike (only the friction's widen or narrow them). */
 static void sw_fold(sw_slot *t, const sw_key *d) {
     const int n = d->n, k = d->k, R = n + 2 * k;
@@ -743,17 +738,6 @@ static void sw_fold(sw_slot *t, const sw_key *d) {
                 col[r - 3 * k] += t->sc[r - n - 3 * k] * d->St.val[q];
         }
     }
-    if (d->fixed) /* the footsteps are theta's plan part */
-        for (j = 0; j < 2 * SW_M; j++) {
-            double *col = t->F + (size_t)(SW_PLAN_AT + j) * R;
-            for (i = 0; i < n; i++)
-                for (q = d->Hf.ptr[i]; q < d->Hf.ptr[i + 1]; q++)
-                    if (d->Hf.col[q] == j) col[i] += d->Hf.val[q];
-            for (i = 0; i < k; i++) {
-                col[n + i] -= t->Af[i * 2 * SW_M + j];
-                col[n + k + i] -= t->Af[i * 2 * SW_M + j];
-            }
-        }
     for (j = 0; j < SW_NP; j++) {
         const double *col = t->F + (size_t)j * R;
         t->known[j] = 0;
@@ -816,24 +800,16 @@ static void sw_turn(sw_mpc *m, const sw_key *d, sw_slot *t) {
         for (j = d->P.ptr[i]; j < d->P.ptr[i + 1]; j++) t->A[i * n + d->P.col[j]] = t->c[i] * d->P.val[j];
         for (j = d->Q.ptr[i]; j < d->Q.ptr[i + 1]; j++) t->A[i * n + d->Q.col[j]] += t->s[i] * d->Q.val[j];
     }
-    if (d->fixed) {
-        memset(t->Af, 0, sizeof(double) * (size_t)k * 2 * SW_M);
-        for (i = 0; i < k; i++) {
-            for (j = d->Pf.ptr[i]; j < d->Pf.ptr[i + 1]; j++)
-                t->Af[i * 2 * SW_M + d->Pf.col[j]] = t->c[i] * d->Pf.val[j];
-            for (j = d->Qf.ptr[i]; j < d->Qf.ptr[i + 1]; j++)
-                t->Af[i * 2 * SW_M + d->Qf.col[j]] += t->s[i] * d->Qf.val[j];
-        }
-    }
     memcpy(t->phi, m->phi, sizeof(t->phi));
     memcpy(t->scale, m->scale, sizeof(t->scale));
     t->rows = 1;
     t->ready = 0;
 }
 
-/* The QP's [g; ub; lb] of m->theta in full (S theta + s0, turned), into t->r. */
+/* The QP's [g; ub; lb] of m->theta in full (S theta + s0, turned), into t->r (a fixed
+ * plan's footsteps shift g and the bounds through S's plan columns). */
 static void sw_evaluate(sw_mpc *m, const sw_key *d, sw_slot *t) {
-    int n = d->n, k = d->k, i, j;
+    int n = d->n, k = d->k, i;
     memcpy(m->r, d->s0, sizeof(double) * (size_t)(n + 4 * k));
     sw_product_by_columns(&d->St, m->theta, m->r);
     if (t->turned)
@@ -845,18 +821,6 @@ static void sw_evaluate(sw_mpc *m, const sw_key *d, sw_slot *t) {
         double e = t->c[i] * m->r[n + i] + t->s[i] * m->r[n + k + i];
         t->r[n + k + i] = t->sc[i] * m->r[n + 2 * k + i] - e;
         t->r[n + i] = t->sc[i] * m->r[n + 3 * k + i] - e;
-    }
-    if (d->fixed) { /* the footsteps are theta's plan part: the gradient and bounds shift */
-        const double *v = m->theta + SW_PLAN_AT;
-        double add[SW_NMAX];
-        sw_product(&d->Hf, v, NULL, add);
-        for (i = 0; i < n; i++) t->r[i] += add[i];
-        for (i = 0; i < k; i++) {
-            double shift = 0.0;
-            for (j = 0; j < 2 * SW_M; j++) shift += t->Af[i * 2 * SW_M + j] * v[j];
-            t->r[n + i] -= shift;
-            t->r[n + k + i] -= shift;
-        }
     }
 }
 

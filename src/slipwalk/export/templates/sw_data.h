@@ -74,14 +74,14 @@ typedef struct {
     int n, k, remaining, soft_shape;
     sw_csr H, P, Q;          /* (n, n), (k, n), (k, n) */
     sw_csr St, Sq;           /* (SW_NP, n + 4 k): S by columns (transposed), its rows other
-                              * than e_Q's and e_Q's */
+                              * than e_Q's and e_Q's; a fixed plan's footstep columns (Hf, Pf,
+                              * Qf of g, e_P, e_Q) in theta's plan part */
     const double *s0;
     const int *angle;        /* (k,) the entry of the angle vector each row takes */
     const int *soft;         /* (k,) 1: the softened re-solve relaxes the row */
     const sw_yaws *yaws;     /* NULL: zero yaws (a step timing's) */
     const double *Hinv;      /* (n, n) the last resort of a turned tick: x = -Hinv g */
     int fixed;               /* a fixed plan: x the jerks, the footsteps theta's plan part */
-    sw_csr Hf, Pf, Qf;       /* (n, 2 m), (k, 2 m), (k, 2 m): the footsteps' columns */
     const int *jerks;        /* (n,) where u takes x */
     int stop;                /* has the straight tick's last resort u = F theta_s + f0 */
     sw_csr F;                /* (SW_NV, 12 + SW_N) on theta_s = [com, stance, previous, command, mu] */
