@@ -70,9 +70,10 @@ typedef struct {
     int order[SW_KMAX];
     int vouched;                       /* bound and order are those of the rows and factor */
     /* Between refreshes only what changed since the key's last tick is updated: the QP's
-     * [g; lb; ub] (r) and DAQP's [v; dupper; dlower] (vd) by the columns of their maps
-     * F (the rows' turn folded in) and W (DAQP's LDP of F) of the parameters that moved. */
-    double *F, *W;                     /* (n + 2 k, SW_NP), column-major; W's columns on demand */
+     * [g; ub; lb] (r) and DAQP's [v; dupper; dlower] (vd) by the columns of their maps
+     * F (S's with the rows' turn folded in, formed from S's sparse columns when used) and
+     * W (DAQP's LDP of F, kept) of the parameters that moved. */
+    double *W;                         /* (n + 2 k, SW_NP), column-major, its columns on demand */
     double *r, *vd, *theta;            /* [g; ub; lb], [v; dupper; dlower], theta: the last tick's */
     int *known, *same;                 /* (SW_NP) W's column is formed; F's moves ub and lb alike */
     int ready, uses;                   /* r, vd and theta hold; ticks since the refresh */
@@ -302,7 +303,6 @@ void sw_mpc_free(sw_mpc *m) {
         sw_slot *t = &m->slot[k];
         free(t->H);
         free(t->A);
-        free(t->F);
         free(t->W);
         free(t->r);
         free(t->vd);
@@ -345,14 +345,13 @@ sw_mpc *sw_mpc_new(void) {
         sw_dense(&d->P, t->A); /* placeholder rows: replaced by the first tick's */
         {
             size_t rows = (size_t)(d->n + 2 * d->k);
-            t->F = (double *)malloc(sizeof(double) * rows * SW_NP);
             t->W = (double *)malloc(sizeof(double) * rows * SW_NP);
             t->r = (double *)malloc(sizeof(double) * rows);
             t->vd = (double *)malloc(sizeof(double) * rows);
             t->theta = (double *)malloc(sizeof(double) * SW_NP);
             t->known = (int *)calloc(SW_NP, sizeof(int));
             t->same = (int *)calloc(SW_NP, sizeof(int));
-            if (!t->F || !t->W || !t->r || !t->vd || !t->theta || !t->known || !t->same) goto fail;
+            if (!t->W || !t->r || !t->vd || !t->theta || !t->known || !t->same) goto fail;
         }
         if (sw_setup(&t->work, &t->qp, d->n, d->k, t->H, t->A, m->gpl, m->lbpl, m->ubpl,
                      m->sense) < 0)
@@ -707,39 +706,44 @@ static int sw_holds_unvouched(const sw_slot *t, int n, int k, const double *x, c
 /* F: the map of the parameters to the QP's [g; ub; lb] with the rows' turn folded in
  * (column-major), from S and the rows' c, s, sc; same[j]:
  * the parameter moves ub and lb alike (only the friction's widen or narrow them). */
-static void sw_fold(sw_slot *t, const sw_key *d) {
-    const int n = d->n, k = d->k, R = n + 2 * k;
-    int i, j, q;
-    memset(t->F, 0, sizeof(double) * (size_t)R * SW_NP);
-    for (j = 0; j < SW_NP; j++) { /* ub = sc hi - (c e_P + s e_Q), lb alike; in this order */
-        double *col = t->F + (size_t)j * R;
-        const int end = d->St.ptr[j + 1];
-        for (q = d->St.ptr[j]; q < end && d->St.col[q] < n + k; q++) { /* g, e_P */
-            const int r = d->St.col[q];
-            if (r < n) {
-                col[r] = d->St.val[q];
-            } else {
-                col[r] -= t->c[r - n] * d->St.val[q];
-                col[r + k] -= t->c[r - n] * d->St.val[q];
-            }
-        }
-        for (i = d->Sq.ptr[j]; i < d->Sq.ptr[j + 1]; i++) { /* e_Q */
-            const int r = d->Sq.col[i];
-            const double sn = t->s[r - n - k];
-            if (sn == 0.0) continue;
-            col[r - k] -= sn * d->Sq.val[i];
-            col[r] -= sn * d->Sq.val[i];
-        }
-        for (; q < end; q++) { /* lo, hi */
-            const int r = d->St.col[q];
-            if (r < n + 3 * k) /* lb's row n + k + i is lo's n + 2 k + i */
-                col[r - k] += t->sc[r - n - 2 * k] * d->St.val[q];
-            else /* ub's row n + i is hi's n + 3 k + i */
-                col[r - 3 * k] += t->sc[r - n - 3 * k] * d->St.val[q];
+/* out += step F_j, F_j the fold of S's column j (the rows' turn in): [g; ub; lb], or with
+ * half [g; ub] alone (the parameter moves lb as ub: same[j]). */
+static void sw_fold_column(const sw_slot *t, const sw_key *d, int j, double step, double *out,
+                           int half) {
+    const int n = d->n, k = d->k;
+    int q;
+    for (q = d->St.ptr[j]; q < d->St.ptr[j + 1]; q++) {
+        const int r = d->St.col[q];
+        const double v = step * d->St.val[q];
+        if (r < n) {
+            out[r] += v;
+        } else if (r < n + k) { /* e_P */
+            const double e = t->c[r - n] * v;
+            out[r] -= e;
+            if (!half) out[r + k] -= e;
+        } else if (r < n + 3 * k) { /* lo */
+            if (!half) out[r - k] += t->sc[r - n - 2 * k] * v;
+        } else { /* hi */
+            out[r - 3 * k] += t->sc[r - n - 3 * k] * v;
         }
     }
+    if (t->turned)
+        for (q = d->Sq.ptr[j]; q < d->Sq.ptr[j + 1]; q++) { /* e_Q */
+            const int r = d->Sq.col[q];
+            const double e = t->s[r - n - k] * (step * d->Sq.val[q]);
+            out[r - k] -= e;
+            if (!half) out[r] -= e;
+        }
+}
+
+/* same[j] of every parameter from its folded column; no LDP column formed yet. */
+static void sw_fold(sw_slot *t, const sw_key *d) {
+    const int n = d->n, k = d->k, R = n + 2 * k;
+    double col[SW_NMAX + 2 * SW_KMAX];
+    int j;
     for (j = 0; j < SW_NP; j++) {
-        const double *col = t->F + (size_t)j * R;
+        memset(col, 0, sizeof(double) * (size_t)R);
+        sw_fold_column(t, d, j, 1.0, col, 0);
         t->known[j] = 0;
         t->same[j] = memcmp(col + n, col + n + k, sizeof(double) * (size_t)k) == 0;
     }
@@ -779,9 +783,12 @@ static void sw_ldp(const DAQPWorkspace *w, int n, int k, const double *f, double
 }
 
 /* W's column j: DAQP's LDP of F's (sw_ldp), rows [v; dupper; dlower]. */
-static void sw_ldp_column(sw_slot *t, int n, int k, int j) {
+static void sw_ldp_column(sw_slot *t, const sw_key *d, int n, int k, int j) {
     const int R = n + 2 * k;
-    sw_ldp(&t->work, n, k, t->F + (size_t)j * R, t->W + (size_t)j * R);
+    double col[SW_NMAX + 2 * SW_KMAX];
+    memset(col, 0, sizeof(double) * (size_t)R);
+    sw_fold_column(t, d, j, 1.0, col, 0);
+    sw_ldp(&t->work, n, k, col, t->W + (size_t)j * R);
     t->known[j] = 1;
 }
 
@@ -856,7 +863,8 @@ static sw_slot *sw_variant(sw_mpc *m, int key, int *turned) {
  * DAQP's exit flag was 1, *fval its objective. Where DAQP's own update of v and d would
  * do nothing else (no proximal iterations, no narrow or zero rows, a working set formed or
  * staying empty) its LDP is formed here: by the parameters that moved since the key's
- * last tick (F and W) where that costs less, else from the QP evaluated in full (sw_ldp);
+ * last tick (F from S, W kept) where that costs less, else from the QP evaluated in full
+ * (sw_ldp);
  * otherwise DAQP updates it. A key's first tick, a tick whose rows moved and every
  * SW_REFRESH-th one evaluate the QP in full. */
 static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double *fval) {
@@ -880,13 +888,13 @@ static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double 
         for (j = 0; j < SW_NP; j++) { /* what moved since the key's last tick */
             double step = m->theta[j] - t->theta[j];
             if (step == 0.0) continue;
-            if (!t->known[j]) sw_ldp_column(t, n, k, j);
+            if (!t->known[j]) sw_ldp_column(t, d, n, k, j);
             if (t->same[j]) { /* ub and lb alike: added to both below */
-                sw_axpy(n + k, step, t->F + (size_t)j * R, acc);
+                sw_fold_column(t, d, j, step, acc, 1);
                 sw_axpy(n + k, step, t->W + (size_t)j * R, accw);
                 moved = 1;
             } else {
-                sw_axpy(R, step, t->F + (size_t)j * R, t->r);
+                sw_fold_column(t, d, j, step, t->r, 0);
                 sw_axpy(R, step, t->W + (size_t)j * R, t->vd);
             }
         }
