@@ -11,8 +11,10 @@
  *   3. the references: the command in the heading frame per sample, its stride windows
  *      (the CoM's last stride is kept here) or the plan's feet's midpoints;
  *   4. theta = [com, stance, previous, reference, mu, plan] in the stance foot's frame,
- *      [g; e_P; e_Q; lo; hi] = S theta + s0, A = diag(c) P + diag(s) Q (turned again only
- *      when the yaws moved: DAQP then refreshes its factor of A, the active set kept);
+ *      [g; e_P; e_Q; lo; hi] = S theta + s0, A = diag(c) P + diag(s) Q; a key keeps
+ *      SW_VARIANTS turned row sets, each with its own DAQP workspace, and solves on the one
+ *      its yaws turned; yaws it holds none for turn the one used longest ago (DAQP then
+ *      refreshes its factor of A, with the key's last active set);
  *   5. DAQP on the key's own workspace (its factorisation and warm start); the answer is
  *      accepted only if DAQP says optimal and every row holds to SW_VERIFY_TOL; otherwise
  *      the softened QP (slack on the ZMP, friction and terminal rows) from a cold start,
@@ -57,7 +59,7 @@
 typedef struct {
     DAQPWorkspace work;
     DAQPProblem qp;
-    double *H, *A, *Af;                /* what DAQP reads (H shared where equal); Af: a fixed plan's footstep columns */
+    double *H, *A;                     /* what DAQP reads (H shared where equal) */
     double c[SW_KMAX], s[SW_KMAX], sc[SW_KMAX]; /* each row's cosine, sine and box scale */
     double phi[SW_K], scale[SW_K];     /* the yaws and scales the rows were turned by */
     int rows;                          /* A holds rows turned by phi */
@@ -68,19 +70,47 @@ typedef struct {
     int order[SW_KMAX];
     int vouched;                       /* bound and order are those of the rows and factor */
     /* Between refreshes only what changed since the key's last tick is updated: the QP's
-     * [g; lb; ub] (r) and DAQP's [v; dupper; dlower] (vd) by the columns of their maps
-     * F (the rows' turn folded in) and W (DAQP's LDP of F) of the parameters that moved. */
-    double *F, *W;                     /* (n + 2 k, SW_NP), column-major; W's columns on demand */
+     * [g; ub; lb] (r) and DAQP's [v; dupper; dlower] (vd) by the columns of their maps
+     * F (S's with the rows' turn folded in, formed from S's sparse columns when used) and
+     * W (DAQP's LDP of F, kept) of the parameters that moved. */
+    double *W;                         /* (n + 2 k, SW_NP), column-major, its columns on demand */
     double *r, *vd, *theta;            /* [g; ub; lb], [v; dupper; dlower], theta: the last tick's */
     int *known, *same;                 /* (SW_NP) W's column is formed; F's moves ub and lb alike */
     int ready, uses;                   /* r, vd and theta hold; ticks since the refresh */
+    unsigned long used;                /* when the key last solved on these rows (0: never) */
 } sw_slot;
 
 #define SW_REFRESH 1024 /* ticks of a key between two full evaluations (rounding does not pile up) */
 #define SW_MIN_WIDTH 1e-6 /* [m], [m/s^2] narrower bounds go through DAQP's own update (its equality test) */
 
+/* The turned row sets (and DAQP workspaces) a key keeps, for yaws that come back (an
+ * S-curve's turns left and right, a footstep plan's turn and its straight steps); a step
+ * timing's keys plan zero yaws only and keep one. 1: every new yaw turns the key's rows. */
+#ifndef SW_VARIANTS
+#define SW_VARIANTS 3
+#endif
+#if SW_VARIANTS < 1
+#error "SW_VARIANTS: at least 1"
+#endif
+#define SW_SLOTS (SW_KEYS * SW_VARIANTS)
+
+/* What a key's last command yaws decided (sw_orient_turn): the same difference of the
+ * feet's yaws and the same increment decide the same angles, scales and headings, and
+ * the references turn by the same cosines and sines (of the headings at the middle of
+ * each sample with stride tracking, at their end otherwise). */
+#define SW_HEADING (SW_STRIDE ? SW_N : 0)
+typedef struct {
+    int known;
+    double delta, d;
+    double phi[SW_K], scale[SW_K], heading[2 * SW_N], cosine[SW_N], sine[SW_N];
+} sw_turning;
+
 struct sw_mpc {
-    sw_slot slot[SW_KEYS];
+    sw_slot slot[SW_SLOTS];            /* key k's variants at k SW_VARIANTS, ... */
+    int variants[SW_KEYS];             /* the ones set up */
+    sw_slot *last[SW_KEYS];            /* the variant the key solved on last (NULL: none yet) */
+    sw_slot *at;                       /* the variant of the last key solved */
+    unsigned long solves;              /* the clock of sw_slot.used */
     DAQPWorkspace soft_work[SW_SOFT_SHAPES]; /* the softened QPs, set up again per attempt */
     DAQPProblem soft_qp[SW_SOFT_SHAPES];
     double *soft_H[SW_SOFT_SHAPES], *soft_A[SW_SOFT_SHAPES];
@@ -92,6 +122,8 @@ struct sw_mpc {
     int sense[SW_NSC];                 /* zeros: every row an inequality */
     /* the tick */
     double phi[SW_K], scale[SW_K], heading[2 * SW_N], yaws[SW_W], feet[SW_W][2];
+    double cosine[SW_N], sine[SW_N];   /* of the headings the references turn by (SW_HEADING) */
+    sw_turning turning[SW_KEYS];
     double rotation[2][2];             /* world -> stance frame */
     int turned;                        /* the stance foot has a yaw */
     /* what the controller remembers of the walk */
@@ -99,6 +131,8 @@ struct sw_mpc {
     int started;
     double (*steps)[3];                /* the footstep plan followed (sw_mpc_follow) */
     int count, landed, following;
+    int reach_known, reach_landed, reach_side, reaches; /* sw_plan_reaches' last answer */
+    double reach_stance[3];
     double landing_yaw;                /* the last plan's landing yaw */
     int landing_known;
 #if SW_ADAPTIVE
@@ -122,6 +156,17 @@ static void sw_product(const sw_csr *s, const double *v, const double *c, double
         double acc = c != NULL ? c[i] : 0.0;
         for (j = s->ptr[i]; j < s->ptr[i + 1]; j++) acc += s->val[j] * v[s->col[j]];
         out[i] = acc;
+    }
+}
+
+/* out += S v for S by columns (sw_key.St, Sq): per row the sum of S's row in the order of
+ * its columns, as sw_product, each parameter read once (a zero one skipped). */
+static void sw_product_by_columns(const sw_csr *st, const double *v, double *out) {
+    int j, q;
+    for (j = 0; j < st->rows; j++) {
+        const double x = v[j];
+        if (x == 0.0) continue;
+        for (q = st->ptr[j]; q < st->ptr[j + 1]; q++) out[st->col[q]] += st->val[q] * x;
     }
 }
 
@@ -181,10 +226,12 @@ static int sw_holds(const double *A, int rows, int cols, const double *u, const 
 /* The workspace as DAQP's setup leaves it (allocate_daqp_workspace's initial values,
  * then setup_daqp_ldp's update), on the buffers it already has: what Python's
  * daqp.Model().setup() gives a new model, without allocating. Setup runs with DAQP's
- * default settings; slipwalk's primal tolerance is set after it, as in Python. */
-static int sw_fresh(DAQPWorkspace *w, DAQPProblem *qp, int *zeros) {
+ * default settings; slipwalk's primal tolerance is set after it, as in Python. With
+ * start other than zeros (a key's new variant: the key's model, its rows turned anew),
+ * from that active set and with slipwalk's tolerance, as Python's update of the model. */
+static int sw_fresh(DAQPWorkspace *w, DAQPProblem *qp, int *start, int *zeros) {
     int i, flag;
-    w->settings->primal_tol = DAQP_DEFAULT_PRIM_TOL;
+    w->settings->primal_tol = start == zeros ? DAQP_DEFAULT_PRIM_TOL : SW_PRIMAL_TOL;
     for (i = 0; i < qp->n; i++) {
         w->u[i] = 0.0;
         w->prox_mask[i] = 0;
@@ -195,10 +242,11 @@ static int sw_fresh(DAQPWorkspace *w, DAQPProblem *qp, int *zeros) {
     w->soft_slack = 0;
     w->outer_iter = 1;
     reset_daqp_workspace(w);
-    qp->sense = zeros; /* a new model starts from an empty active set */
+    qp->sense = start; /* a new model starts from an empty active set (zeros) */
     flag = daqp_update_ldp(DAQP_UPDATE_Rinv | DAQP_UPDATE_M | DAQP_UPDATE_v | DAQP_UPDATE_d |
                                DAQP_UPDATE_sense,
                            w, qp);
+    qp->sense = zeros;
     w->settings->primal_tol = SW_PRIMAL_TOL;
     return flag;
 }
@@ -246,17 +294,15 @@ static void sw_free_work(DAQPWorkspace *w) {
 void sw_mpc_free(sw_mpc *m) {
     int k, j;
     if (m == NULL) return;
-    for (k = 0; k < SW_KEYS; k++) {
+    for (k = 0; k < SW_SLOTS; k++) {
         sw_free_work(&m->slot[k].work);
-        for (j = 0; j < k; j++) /* shared copies are freed once */
+        for (j = 0; j < k && m->slot[k].H != NULL; j++) /* shared copies are freed once */
             if (m->slot[j].H == m->slot[k].H) m->slot[k].H = NULL;
     }
-    for (k = 0; k < SW_KEYS; k++) {
+    for (k = 0; k < SW_SLOTS; k++) {
         sw_slot *t = &m->slot[k];
         free(t->H);
         free(t->A);
-        free(t->Af);
-        free(t->F);
         free(t->W);
         free(t->r);
         free(t->vd);
@@ -277,12 +323,17 @@ sw_mpc *sw_mpc_new(void) {
     int k, j;
     sw_mpc *m = (sw_mpc *)calloc(1, sizeof(sw_mpc));
     if (m == NULL) return NULL;
-    for (k = 0; k < SW_KEYS; k++) {
-        const sw_key *d = &sw_keys[k];
+    for (k = 0; k < SW_SLOTS; k++) {
+        const int key = k / SW_VARIANTS;
+        const sw_key *d = &sw_keys[key];
         sw_slot *t = &m->slot[k];
+        m->variants[key] = SW_ADAPTIVE || d->yaws == NULL ? 1 : SW_VARIANTS;
+        if (k % SW_VARIANTS >= m->variants[key]) continue;
         for (j = 0; j < k && t->H == NULL; j++) { /* keys with the same Hessian share it */
-            const sw_key *e = &sw_keys[j];
-            if (e->H.val == d->H.val && e->H.ptr == d->H.ptr && e->n == d->n) t->H = m->slot[j].H;
+            const sw_key *e = &sw_keys[j / SW_VARIANTS];
+            if (m->slot[j].H != NULL && e->H.val == d->H.val && e->H.ptr == d->H.ptr &&
+                e->n == d->n)
+                t->H = m->slot[j].H;
         }
         if (t->H == NULL) {
             t->H = (double *)malloc(sizeof(double) * (size_t)d->n * (size_t)d->n);
@@ -292,20 +343,15 @@ sw_mpc *sw_mpc_new(void) {
         t->A = (double *)malloc(sizeof(double) * (size_t)d->k * (size_t)d->n);
         if (t->A == NULL) goto fail;
         sw_dense(&d->P, t->A); /* placeholder rows: replaced by the first tick's */
-        if (d->fixed) {
-            t->Af = (double *)malloc(sizeof(double) * (size_t)d->k * 2 * SW_M);
-            if (t->Af == NULL) goto fail;
-        }
         {
             size_t rows = (size_t)(d->n + 2 * d->k);
-            t->F = (double *)malloc(sizeof(double) * rows * SW_NP);
             t->W = (double *)malloc(sizeof(double) * rows * SW_NP);
             t->r = (double *)malloc(sizeof(double) * rows);
             t->vd = (double *)malloc(sizeof(double) * rows);
             t->theta = (double *)malloc(sizeof(double) * SW_NP);
             t->known = (int *)calloc(SW_NP, sizeof(int));
             t->same = (int *)calloc(SW_NP, sizeof(int));
-            if (!t->F || !t->W || !t->r || !t->vd || !t->theta || !t->known || !t->same) goto fail;
+            if (!t->W || !t->r || !t->vd || !t->theta || !t->known || !t->same) goto fail;
         }
         if (sw_setup(&t->work, &t->qp, d->n, d->k, t->H, t->A, m->gpl, m->lbpl, m->ubpl,
                      m->sense) < 0)
@@ -347,11 +393,15 @@ void sw_mpc_new_walk(sw_mpc *m) {
 void sw_mpc_reset(sw_mpc *m) {
     int k;
     if (m == NULL) return;
-    for (k = 0; k < SW_KEYS; k++) {
+    for (k = 0; k < SW_SLOTS; k++) {
         m->slot[k].fresh = 1;
         m->slot[k].rows = 0;
         m->slot[k].ready = 0;
+        m->slot[k].used = 0;
     }
+    for (k = 0; k < SW_KEYS; k++) m->last[k] = NULL;
+    m->at = NULL;
+    m->solves = 0;
     sw_mpc_new_walk(m);
 }
 
@@ -399,7 +449,10 @@ SW_MAYBE_UNUSED static void sw_scales(sw_mpc *m, const sw_yaws *y, const double 
 }
 
 /* A command's yaws (orientation.orient_turn): every planned foot turns by d [rad]. */
-SW_MAYBE_UNUSED static void sw_orient_turn(sw_mpc *m, const sw_yaws *y, double previous, double stance, double d) {
+SW_MAYBE_UNUSED static void sw_orient_turn(sw_mpc *m, int key, double previous, double stance,
+                                           double d) {
+    const sw_yaws *y = sw_keys[key].yaws;
+    sw_turning *memo = &m->turning[key];
     double delta = previous - stance, rel[SW_W];
     int i;
     if (delta == 0.0 && d == 0.0) { /* every foot at the stance's yaw: nothing turns */
@@ -411,26 +464,47 @@ SW_MAYBE_UNUSED static void sw_orient_turn(sw_mpc *m, const sw_yaws *y, double p
         m->phi[SW_K - 1] = -stance;
 #endif
         for (i = 0; i < 2 * SW_N; i++) m->heading[i] = 0.0;
+        for (i = 0; i < SW_N; i++) {
+            m->cosine[i] = 1.0; /* cos and sin of 0 */
+            m->sine[i] = 0.0;
+        }
         for (i = 0; i < SW_W; i++) m->yaws[i] = stance;
         m->yaws[0] = previous;
-        (void)y;
         return;
     }
-    for (i = 0; i < SW_K; i++) {
-        m->phi[i] = y->a0[i] * delta;
-        m->phi[i] += y->a1[i] * d;
+    if (!memo->known || memo->delta != delta || memo->d != d) {
+        for (i = 0; i < SW_K; i++) {
+            m->phi[i] = y->a0[i] * delta;
+            m->phi[i] += y->a1[i] * d;
+        }
+        rel[0] = delta;
+        rel[1] = 0.0;
+        for (i = 2; i < SW_W; i++) rel[i] = d * (double)(i - 1);
+        sw_scales(m, y, rel);
+        for (i = 0; i < 2 * SW_N; i++) {
+            m->heading[i] = y->h0[i] * delta;
+            m->heading[i] += y->h1[i] * d;
+        }
+        for (i = 0; i < SW_N; i++) {
+            memo->cosine[i] = cos(m->heading[SW_HEADING + i]);
+            memo->sine[i] = sin(m->heading[SW_HEADING + i]);
+        }
+        memcpy(memo->phi, m->phi, sizeof(m->phi));
+        memcpy(memo->scale, m->scale, sizeof(m->scale));
+        memcpy(memo->heading, m->heading, sizeof(m->heading));
+        memo->delta = delta;
+        memo->d = d;
+        memo->known = 1;
+    } else {
+        memcpy(m->phi, memo->phi, sizeof(m->phi));
+        memcpy(m->scale, memo->scale, sizeof(m->scale));
+        memcpy(m->heading, memo->heading, sizeof(m->heading));
     }
+    memcpy(m->cosine, memo->cosine, sizeof(m->cosine));
+    memcpy(m->sine, memo->sine, sizeof(m->sine));
 #if SW_WORLD
     m->phi[SW_K - 1] = -stance;
 #endif
-    rel[0] = delta;
-    rel[1] = 0.0;
-    for (i = 2; i < SW_W; i++) rel[i] = d * (double)(i - 1);
-    sw_scales(m, y, rel);
-    for (i = 0; i < 2 * SW_N; i++) {
-        m->heading[i] = y->h0[i] * delta;
-        m->heading[i] += y->h1[i] * d;
-    }
     m->yaws[0] = previous;
     m->yaws[1] = stance;
     for (i = 2; i < SW_W; i++) m->yaws[i] = stance + d * (double)(i - 1);
@@ -440,12 +514,23 @@ SW_MAYBE_UNUSED static void sw_orient_turn(sw_mpc *m, const sw_yaws *y, double p
 /* A plan's yaws (orientation.orient) from m->yaws, the extended yaw vector. */
 static void sw_orient(sw_mpc *m, const sw_yaws *y) {
     double rel[SW_W];
-    int i;
-    for (i = 0; i < SW_W; i++) rel[i] = m->yaws[i] - m->yaws[1];
-    sw_product(&y->angles, rel, NULL, m->phi);
+    int i, any = 0;
+    for (i = 0; i < SW_W; i++) {
+        rel[i] = m->yaws[i] - m->yaws[1];
+        any |= rel[i] != 0.0;
+    }
+    if (!any) { /* every foot at the stance's yaw: the products' zeros */
+        for (i = 0; i < SW_K; i++) {
+            m->phi[i] = 0.0;
+            m->scale[i] = 1.0;
+        }
+        for (i = 0; i < 2 * SW_N; i++) m->heading[i] = 0.0;
+    } else {
+        sw_product(&y->angles, rel, NULL, m->phi);
+        sw_scales(m, y, rel);
+        sw_product(&y->headings, rel, NULL, m->heading);
+    }
     m->phi[SW_K - 1] = SW_WORLD ? -m->yaws[1] : 0.0;
-    sw_scales(m, y, rel);
-    sw_product(&y->headings, rel, NULL, m->heading);
 }
 
 /* The part of the plan the tick sees, past its end at rest on its last two feet
@@ -479,11 +564,20 @@ static void sw_plan_velocity(const sw_mpc *m, int phase, double out[2][SW_N]) {
 }
 
 /* Whether the plan's footsteps still to land keep the reach rules from the stance foot
- * (footplan.check_plan; a tracked plan its yaws only). */
-static int sw_plan_reaches(const sw_mpc *m, const sw_support *s) {
+ * (footplan.check_plan; a tracked plan its yaws only); a step's ticks, on the same stance
+ * foot, side and footsteps landed, have the answer of the first. */
+static int sw_plan_reaches(sw_mpc *m, const sw_support *s) {
     const double tol = 1e-9;
     double x0 = s->stance[0], y0 = s->stance[1], yaw0 = s->stance[2];
     int j, place = s->side ? -1 : 1;
+    if (m->reach_known && m->reach_landed == m->landed && m->reach_side == s->side &&
+        memcmp(m->reach_stance, s->stance, sizeof(m->reach_stance)) == 0)
+        return m->reaches;
+    m->reach_known = 1;
+    m->reach_landed = m->landed;
+    m->reach_side = s->side;
+    memcpy(m->reach_stance, s->stance, sizeof(m->reach_stance));
+    m->reaches = 0;
     for (j = m->landed; j < m->count; j++) {
         double x = m->steps[j][0], y = m->steps[j][1], yaw = m->steps[j][2];
         double c = cos(yaw0), sn = sin(yaw0), dx = x - x0, dy = y - y0;
@@ -497,7 +591,7 @@ static int sw_plan_reaches(const sw_mpc *m, const sw_support *s) {
         yaw0 = yaw;
         place = -place;
     }
-    return 1;
+    return m->reaches = 1;
 }
 #endif
 
@@ -610,43 +704,46 @@ static int sw_holds_unvouched(const sw_slot *t, int n, int k, const double *x, c
 }
 
 /* F: the map of the parameters to the QP's [g; ub; lb] with the rows' turn folded in
- * (column-major), from S, the rows' c, s, sc and a fixed plan's footstep columns; same[j]:
+ * (column-major), from S and the rows' c, s, sc; same[j]:
  * the parameter moves ub and lb alike (only the friction's widen or narrow them). */
+/* out += step F_j, F_j the fold of S's column j (the rows' turn in): [g; ub; lb], or with
+ * half [g; ub] alone (the parameter moves lb as ub: same[j]). */
+static void sw_fold_column(const sw_slot *t, const sw_key *d, int j, double step, double *out,
+                           int half) {
+    const int n = d->n, k = d->k;
+    int q;
+    for (q = d->St.ptr[j]; q < d->St.ptr[j + 1]; q++) {
+        const int r = d->St.col[q];
+        const double v = step * d->St.val[q];
+        if (r < n) {
+            out[r] += v;
+        } else if (r < n + k) { /* e_P */
+            const double e = t->c[r - n] * v;
+            out[r] -= e;
+            if (!half) out[r + k] -= e;
+        } else if (r < n + 3 * k) { /* lo */
+            if (!half) out[r - k] += t->sc[r - n - 2 * k] * v;
+        } else { /* hi */
+            out[r - 3 * k] += t->sc[r - n - 3 * k] * v;
+        }
+    }
+    if (t->turned)
+        for (q = d->Sq.ptr[j]; q < d->Sq.ptr[j + 1]; q++) { /* e_Q */
+            const int r = d->Sq.col[q];
+            const double e = t->s[r - n - k] * (step * d->Sq.val[q]);
+            out[r - k] -= e;
+            if (!half) out[r] -= e;
+        }
+}
+
+/* same[j] of every parameter from its folded column; no LDP column formed yet. */
 static void sw_fold(sw_slot *t, const sw_key *d) {
     const int n = d->n, k = d->k, R = n + 2 * k;
-    int i, j, q;
-    memset(t->F, 0, sizeof(double) * (size_t)R * SW_NP);
-    for (i = 0; i < n; i++)
-        for (q = d->S.ptr[i]; q < d->S.ptr[i + 1]; q++) t->F[d->S.col[q] * R + i] = d->S.val[q];
-    for (i = 0; i < k; i++) { /* ub = sc hi - (c e_P + s e_Q), lb alike */
-        const double c = t->c[i], sn = t->s[i], sc = t->sc[i];
-        for (q = d->S.ptr[n + i]; q < d->S.ptr[n + i + 1]; q++) {
-            t->F[d->S.col[q] * R + n + i] -= c * d->S.val[q];
-            t->F[d->S.col[q] * R + n + k + i] -= c * d->S.val[q];
-        }
-        if (sn != 0.0)
-            for (q = d->S.ptr[n + k + i]; q < d->S.ptr[n + k + i + 1]; q++) {
-                t->F[d->S.col[q] * R + n + i] -= sn * d->S.val[q];
-                t->F[d->S.col[q] * R + n + k + i] -= sn * d->S.val[q];
-            }
-        for (q = d->S.ptr[n + 3 * k + i]; q < d->S.ptr[n + 3 * k + i + 1]; q++)
-            t->F[d->S.col[q] * R + n + i] += sc * d->S.val[q];
-        for (q = d->S.ptr[n + 2 * k + i]; q < d->S.ptr[n + 2 * k + i + 1]; q++)
-            t->F[d->S.col[q] * R + n + k + i] += sc * d->S.val[q];
-    }
-    if (d->fixed) /* the footsteps are theta's plan part */
-        for (j = 0; j < 2 * SW_M; j++) {
-            double *col = t->F + (size_t)(SW_PLAN_AT + j) * R;
-            for (i = 0; i < n; i++)
-                for (q = d->Hf.ptr[i]; q < d->Hf.ptr[i + 1]; q++)
-                    if (d->Hf.col[q] == j) col[i] += d->Hf.val[q];
-            for (i = 0; i < k; i++) {
-                col[n + i] -= t->Af[i * 2 * SW_M + j];
-                col[n + k + i] -= t->Af[i * 2 * SW_M + j];
-            }
-        }
+    double col[SW_NMAX + 2 * SW_KMAX];
+    int j;
     for (j = 0; j < SW_NP; j++) {
-        const double *col = t->F + (size_t)j * R;
+        memset(col, 0, sizeof(double) * (size_t)R);
+        sw_fold_column(t, d, j, 1.0, col, 0);
         t->known[j] = 0;
         t->same[j] = memcmp(col + n, col + n + k, sizeof(double) * (size_t)k) == 0;
     }
@@ -658,30 +755,46 @@ static void sw_axpy(int n, double a, const double *restrict x, double *restrict 
     for (i = 0; i < n; i++) y[i] += a * x[i];
 }
 
-/* W's column j: DAQP's LDP of F's, v = Rinv' g and d = scaling b + M v (utils.c), rows
- * [v; dupper; dlower]. */
-static void sw_ldp_column(sw_slot *t, int n, int k, int j) {
-    const DAQPWorkspace *w = &t->work;
-    const int R = n + 2 * k;
-    const double *f = t->F + (size_t)j * R;
-    double *out = t->W + (size_t)j * R;
-    int a, b, disp;
+/* DAQP's LDP of a QP's [g; ub; lb] (f): [v; dupper; dlower] in out, v = Rinv' g and
+ * d = scaling b + M v (utils.c's update_v and update_d, without simple bounds), each row's
+ * sum in the order of its columns, eight rows of M at a time (independent sums). */
+#define SW_LDP_ROWS 8
+static void sw_ldp(const DAQPWorkspace *w, int n, int k, const double *f, double *out) {
+    const double *M = w->M;
+    int a, b, c, disp;
     for (a = 0; a < n; a++) out[a] = 0.0;
     for (a = 0, disp = 0; a < n; a++) /* Rinv packed upper triangular by rows */
         for (b = a; b < n; b++) out[b] += w->Rinv[disp++] * f[a];
-    for (a = 0; a < k; a++) {
-        double mv = 0.0;
-        for (b = 0; b < n; b++) mv += w->M[a * n + b] * out[b];
-        out[n + a] = w->scaling[a] * f[n + a] + mv;
-        out[n + k + a] = w->scaling[a] * f[n + k + a] + mv;
+    for (a = 0; a < k; a += SW_LDP_ROWS) {
+        const double *row = M + (size_t)a * n;
+        double sum[SW_LDP_ROWS] = {0.0};
+        if (a + SW_LDP_ROWS <= k) {
+            for (b = 0; b < n; b++)
+                for (c = 0; c < SW_LDP_ROWS; c++) sum[c] += row[c * n + b] * out[b];
+        } else {
+            for (c = 0; a + c < k; c++)
+                for (b = 0; b < n; b++) sum[c] += row[c * n + b] * out[b];
+        }
+        for (c = 0; c < SW_LDP_ROWS && a + c < k; c++) {
+            out[n + a + c] = w->scaling[a + c] * f[n + a + c] + sum[c];
+            out[n + k + a + c] = w->scaling[a + c] * f[n + k + a + c] + sum[c];
+        }
     }
+}
+
+/* W's column j: DAQP's LDP of F's (sw_ldp), rows [v; dupper; dlower]. */
+static void sw_ldp_column(sw_slot *t, const sw_key *d, int n, int k, int j) {
+    const int R = n + 2 * k;
+    double col[SW_NMAX + 2 * SW_KMAX];
+    memset(col, 0, sizeof(double) * (size_t)R);
+    sw_fold_column(t, d, j, 1.0, col, 0);
+    sw_ldp(&t->work, n, k, col, t->W + (size_t)j * R);
     t->known[j] = 1;
 }
 
-/* The rows of the key turned by the tick's yaws, when they moved; whether they did. */
-static int sw_turn(sw_mpc *m, const sw_key *d, sw_slot *t) {
+/* The rows of the key turned by the tick's yaws. */
+static void sw_turn(sw_mpc *m, const sw_key *d, sw_slot *t) {
     int n = d->n, k = d->k, i, j;
-    if (t->rows && sw_same(t, m)) return 0;
     t->turned = 0;
     for (i = 0; i < k; i++) {
         t->c[i] = cos(m->phi[d->angle[i]]);
@@ -694,53 +807,27 @@ static int sw_turn(sw_mpc *m, const sw_key *d, sw_slot *t) {
         for (j = d->P.ptr[i]; j < d->P.ptr[i + 1]; j++) t->A[i * n + d->P.col[j]] = t->c[i] * d->P.val[j];
         for (j = d->Q.ptr[i]; j < d->Q.ptr[i + 1]; j++) t->A[i * n + d->Q.col[j]] += t->s[i] * d->Q.val[j];
     }
-    if (d->fixed) {
-        memset(t->Af, 0, sizeof(double) * (size_t)k * 2 * SW_M);
-        for (i = 0; i < k; i++) {
-            for (j = d->Pf.ptr[i]; j < d->Pf.ptr[i + 1]; j++)
-                t->Af[i * 2 * SW_M + d->Pf.col[j]] = t->c[i] * d->Pf.val[j];
-            for (j = d->Qf.ptr[i]; j < d->Qf.ptr[i + 1]; j++)
-                t->Af[i * 2 * SW_M + d->Qf.col[j]] += t->s[i] * d->Qf.val[j];
-        }
-    }
     memcpy(t->phi, m->phi, sizeof(t->phi));
     memcpy(t->scale, m->scale, sizeof(t->scale));
     t->rows = 1;
     t->ready = 0;
-    return 1;
 }
 
-/* The QP's [g; ub; lb] of m->theta in full (S theta + s0, turned), into t->r. */
+/* The QP's [g; ub; lb] of m->theta in full (S theta + s0, turned), into t->r (a fixed
+ * plan's footsteps shift g and the bounds through S's plan columns). */
 static void sw_evaluate(sw_mpc *m, const sw_key *d, sw_slot *t) {
-    int n = d->n, k = d->k, i, j;
-    if (t->turned) {
-        sw_product(&d->S, m->theta, d->s0, m->r);
-    } else { /* every sine 0: the rows of e_Q are not needed */
-        sw_csr part = d->S;
-        part.rows = n + k;
-        sw_product(&part, m->theta, d->s0, m->r);
-        part.rows = 2 * k;
-        part.ptr = d->S.ptr + n + 2 * k;
-        sw_product(&part, m->theta, d->s0 + n + 2 * k, m->r + n + 2 * k);
+    int n = d->n, k = d->k, i;
+    memcpy(m->r, d->s0, sizeof(double) * (size_t)(n + 4 * k));
+    sw_product_by_columns(&d->St, m->theta, m->r);
+    if (t->turned)
+        sw_product_by_columns(&d->Sq, m->theta, m->r);
+    else /* every sine 0: the rows of e_Q are not needed */
         for (i = 0; i < k; i++) m->r[n + k + i] = 0.0;
-    }
     for (i = 0; i < n; i++) t->r[i] = m->r[i];
     for (i = 0; i < k; i++) {
         double e = t->c[i] * m->r[n + i] + t->s[i] * m->r[n + k + i];
         t->r[n + k + i] = t->sc[i] * m->r[n + 2 * k + i] - e;
         t->r[n + i] = t->sc[i] * m->r[n + 3 * k + i] - e;
-    }
-    if (d->fixed) { /* the footsteps are theta's plan part: the gradient and bounds shift */
-        const double *v = m->theta + SW_PLAN_AT;
-        double add[SW_NMAX];
-        sw_product(&d->Hf, v, NULL, add);
-        for (i = 0; i < n; i++) t->r[i] += add[i];
-        for (i = 0; i < k; i++) {
-            double shift = 0.0;
-            for (j = 0; j < 2 * SW_M; j++) shift += t->Af[i * 2 * SW_M + j] * v[j];
-            t->r[n + i] -= shift;
-            t->r[n + k + i] -= shift;
-        }
     }
 }
 
@@ -748,41 +835,66 @@ static void sw_evaluate(sw_mpc *m, const sw_key *d, sw_slot *t) {
  * update (a stride's reference moves every sample: then it does not). */
 static int sw_few_moved(const sw_slot *t, const sw_mpc *m, const sw_key *d) {
     const int n = d->n, k = d->k;
-    long moved = 0, full = (long)d->S.ptr[d->S.rows] + (long)n * n / 2 + (long)k * n;
+    long moved = 0, full = (long)d->St.ptr[SW_NP] + (long)d->Sq.ptr[SW_NP] + (long)n * n / 2 + (long)k * n;
     int j;
     for (j = 0; j < SW_NP; j++) moved += m->theta[j] != t->theta[j];
     return moved * 2 * (n + k) < full;
 }
 
-/* The key's QP on m->theta and the tick's yaws, solved: 1 if DAQP says optimal and every
- * row holds (x in m->x, the QP in m->g, m->lb, m->ub and the slot's A), else 0; *optimal
- * DAQP's exit flag was 1, *fval its objective. A key's first tick, a tick whose rows moved
- * and every SW_REFRESH-th one evaluate the QP in full and let DAQP update its LDP; the
- * others update both by the parameters that moved since the key's last tick (F and W),
- * where DAQP's own update would not do otherwise (no proximal iterations, no narrow or
- * zero rows, its working set formed). */
+/* The variant of key whose rows the tick's yaws turned (within SW_SAME_ANGLE), else the one
+ * used longest ago (or never), its rows turned by them (*turned). */
+static sw_slot *sw_variant(sw_mpc *m, int key, int *turned) {
+    const sw_key *d = &sw_keys[key];
+    sw_slot *v = m->slot + (size_t)key * SW_VARIANTS, *pick = v;
+    int i;
+    *turned = 0;
+    for (i = 0; i < m->variants[key]; i++) {
+        if (v[i].rows && sw_same(&v[i], m)) return &v[i];
+        if (v[i].used < pick->used) pick = &v[i];
+    }
+    sw_turn(m, d, pick);
+    *turned = 1;
+    return pick;
+}
+
+/* The key's QP on m->theta and the tick's yaws, solved on its variant of those yaws (m->at):
+ * 1 if DAQP says optimal and every row holds (x in m->x, the QP in m->g, m->lb, m->ub and
+ * the variant's A), else 0; *optimal
+ * DAQP's exit flag was 1, *fval its objective. Where DAQP's own update of v and d would
+ * do nothing else (no proximal iterations, no narrow or zero rows, a working set formed or
+ * staying empty) its LDP is formed here: by the parameters that moved since the key's
+ * last tick (F from S, W kept) where that costs less, else from the QP evaluated in full
+ * (sw_ldp);
+ * otherwise DAQP updates it. A key's first tick, a tick whose rows moved and every
+ * SW_REFRESH-th one evaluate the QP in full. */
 static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double *fval) {
     const sw_key *d = &sw_keys[key];
-    sw_slot *t = &m->slot[key];
     const int n = d->n, k = d->k, R = n + 2 * k;
-    int i, j, rows = sw_turn(m, d, t), flag = 0, incremental = 0;
+    int i, j, rows, flag = 0, incremental = 0, own;
+    sw_slot *last = m->last[key], *t = sw_variant(m, key, &rows);
     DAQPWorkspace *w = &t->work;
+    /* Python's one model per key keeps the key's last active set when its rows change */
+    int *kept = last != NULL && last != t && !last->fresh ? last->work.sense : NULL;
     double start;
-    if (t->ready && !t->fresh && !rows && t->uses < SW_REFRESH && w->n_prox == 0 &&
-        !(w->state & DAQP_STATE_PENDING) && w->n_active > 0 && sw_few_moved(t, m, d)) {
+    /* DAQP's update of v and d alone would do nothing else: its LDP is ours to form */
+    own = t->ready && !t->fresh && !rows && w->n_prox == 0 && w->Rinv != NULL && w->ms == 0 &&
+          !(w->state & (DAQP_STATE_PENDING | DAQP_STATE_CHOLESKY_PENDING));
+    for (i = 0; i < k && own && w->n_active == 0; i++) /* an empty working set stays empty */
+        own = !(w->sense[i] & DAQP_ACTIVE);
+    if (own && t->uses < SW_REFRESH && sw_few_moved(t, m, d)) {
         double acc[SW_NMAX + SW_KMAX], accw[SW_NMAX + SW_KMAX];
         int moved = 0;
         for (i = 0; i < n + k; i++) acc[i] = accw[i] = 0.0;
         for (j = 0; j < SW_NP; j++) { /* what moved since the key's last tick */
             double step = m->theta[j] - t->theta[j];
             if (step == 0.0) continue;
-            if (!t->known[j]) sw_ldp_column(t, n, k, j);
+            if (!t->known[j]) sw_ldp_column(t, d, n, k, j);
             if (t->same[j]) { /* ub and lb alike: added to both below */
-                sw_axpy(n + k, step, t->F + (size_t)j * R, acc);
+                sw_fold_column(t, d, j, step, acc, 1);
                 sw_axpy(n + k, step, t->W + (size_t)j * R, accw);
                 moved = 1;
             } else {
-                sw_axpy(R, step, t->F + (size_t)j * R, t->r);
+                sw_fold_column(t, d, j, step, t->r, 0);
                 sw_axpy(R, step, t->W + (size_t)j * R, t->vd);
             }
         }
@@ -793,13 +905,18 @@ static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double 
             sw_axpy(k, 1.0, accw + n, t->vd + n + k);
         }
         incremental = 1;
-        for (i = 0; i < k && incremental; i++) /* what DAQP's update tests (check_bounds) */
-            incremental = t->r[n + i] - t->r[n + k + i] >= SW_MIN_WIDTH &&
-                          !(w->sense[i] & (DAQP_ZERO_ROW | DAQP_AUTO_EQUALITY));
     }
     if (!incremental) {
         sw_evaluate(m, d, t);
         if (!t->ready || rows) sw_fold(t, d);
+        t->uses = 0;
+    }
+    for (i = 0; i < k && own; i++) /* what DAQP's update tests (check_bounds) */
+        own = t->r[n + i] - t->r[n + k + i] >= SW_MIN_WIDTH &&
+              !(w->sense[i] & (DAQP_ZERO_ROW | DAQP_AUTO_EQUALITY));
+    if (incremental && !own) { /* DAQP's own update, on the QP evaluated in full */
+        incremental = 0;
+        sw_evaluate(m, d, t);
         t->uses = 0;
     }
     memcpy(t->theta, m->theta, sizeof(double) * SW_NP);
@@ -809,37 +926,43 @@ static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double 
     start = sw_now();
     *fval = NAN;
     if (t->fresh) { /* Python sets a model up on its first solve (and after reset) */
-        if (sw_fresh(w, &t->qp, m->sense) >= 0) {
+        if (sw_fresh(w, &t->qp, kept != NULL ? kept : m->sense, m->sense) >= 0) {
             t->fresh = 0;
             sw_vouch(t, n, k);
             t->ready = flag = 1;
         }
-    } else if (incremental) { /* DAQP's LDP updated by what moved: v and d written */
+    } else if (own) { /* DAQP's LDP by what moved (incremental) or in full: v and d written */
+        if (!incremental) sw_ldp(w, n, k, t->r, t->vd);
         memcpy(w->v, t->vd, sizeof(double) * (size_t)n);
         memcpy(w->dupper, t->vd + n, sizeof(double) * (size_t)k);
         memcpy(w->dlower, t->vd + n + k, sizeof(double) * (size_t)k);
         w->reuse_ind = 0;
         w->qp = &t->qp;
-        t->uses += 1;
+        w->state &= DAQP_STATE_RINV_NORMALIZED | DAQP_STATE_ILL_CONDITIONED; /* as its update */
+        if (w->n_active == 0) daqp_reactivate_constraints(w); /* as its update: none active */
+        t->uses += incremental;
         flag = 1;
     } else { /* as Python's Model.update: solved whatever the update says */
         int formed;
-        if (rows) t->qp.sense = w->sense; /* the rows change, the active set is kept */
+        if (rows) t->qp.sense = kept != NULL ? kept : w->sense; /* the active set is kept */
         formed = daqp_update_ldp(rows ? DAQP_UPDATE_M | DAQP_UPDATE_v | DAQP_UPDATE_d |
                                             DAQP_UPDATE_sense
                                       : DAQP_UPDATE_v | DAQP_UPDATE_d,
                                  w, &t->qp) >= 0;
+        t->qp.sense = w->sense;
         if (rows) sw_vouch(t, n, k);
         t->ready = formed;
         flag = 1;
     }
-    if (flag && !incremental && t->ready) { /* what the next ticks update from */
+    if (flag && !own && t->ready) { /* what the next ticks update from */
         memcpy(t->vd, w->v, sizeof(double) * (size_t)n);
         memcpy(t->vd + n, w->dupper, sizeof(double) * (size_t)k);
         memcpy(t->vd + n + k, w->dlower, sizeof(double) * (size_t)k);
     }
     if (flag) flag = sw_daqp(m, w, fval);
     *spent += sw_now() - start;
+    t->used = ++m->solves;
+    m->last[key] = m->at = t;
     m->g = t->r;
     m->ub = t->r + n;
     m->lb = t->r + n + k;
@@ -847,13 +970,12 @@ static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double 
     return flag == 1 && sw_holds_unvouched(t, n, k, m->x, m->lb, m->ub);
 }
 
-/* The softened re-solve of key's QP (g, lb, ub and the slot's rows): SW_RECOVERED with x in
+/* The softened re-solve of key's QP (g, lb, ub and the variant t's rows): SW_RECOVERED with x in
  * m->x, or -1. As WalkingMPC._softened: a cold start per attempt, the penalty and then a
  * tenth of it. */
-static int sw_soften(sw_mpc *m, int key, const double *g, const double *lb, const double *ub,
-                     double *spent) {
+static int sw_soften(sw_mpc *m, int key, const sw_slot *t, const double *g, const double *lb,
+                     const double *ub, double *spent) {
     const sw_key *d = &sw_keys[key];
-    const sw_slot *t = &m->slot[key];
     int sh = d->soft_shape, n = d->n, k = d->k, ks = sw_soft_shape[sh][2];
     int ns = n + ks, nc = k + 2 * ks, i, j, row, attempt;
     double *H = m->soft_H[sh], *A = m->soft_A[sh], fval;
@@ -896,7 +1018,7 @@ static int sw_soften(sw_mpc *m, int key, const double *g, const double *lb, cons
             }
         m->soft_qp[sh].n = ns;
         m->soft_qp[sh].m = nc;
-        ok = sw_fresh(&m->soft_work[sh], &m->soft_qp[sh], m->sense) >= 0 &&
+        ok = sw_fresh(&m->soft_work[sh], &m->soft_qp[sh], m->sense, m->sense) >= 0 &&
              sw_daqp(m, &m->soft_work[sh], &fval) == 1 && sw_holds(A, nc, ns, m->x, rl, ru);
         *spent += sw_now() - start;
         if (ok) return SW_RECOVERED;
@@ -905,9 +1027,10 @@ static int sw_soften(sw_mpc *m, int key, const double *g, const double *lb, cons
 }
 
 /* The hard QP's verdict on m->x after a softened re-solve or the last resort. */
-static int sw_verdict(sw_mpc *m, int key, int status, const double *lb, const double *ub) {
+static int sw_verdict(sw_mpc *m, int key, const sw_slot *t, int status, const double *lb,
+                      const double *ub) {
     const sw_key *d = &sw_keys[key];
-    if (status == SW_RECOVERED && !sw_holds(m->slot[key].A, d->k, d->n, m->x, lb, ub))
+    if (status == SW_RECOVERED && !sw_holds(t->A, d->k, d->n, m->x, lb, ub))
         return SW_DEGRADED;
     return status;
 }
@@ -1007,7 +1130,7 @@ static void sw_frame(sw_mpc *m, double yaw) {
     m->rotation[1][1] = c;
 }
 
-static int sw_check(const sw_mpc *m, const double com[2][3], const sw_support *s,
+static int sw_check(sw_mpc *m, const double com[2][3], const sw_support *s,
                     const double command[3], const double mu[SW_N]) {
     int i, bad = 0;
     for (i = 0; i < 6; i++) bad |= !isfinite(com[i / 3][i % 3]);
@@ -1055,6 +1178,7 @@ static void sw_answer(sw_mpc *m, int status, int remaining, double spent, sw_pla
  * J (the QP's objective and the timing's cost constant). Zero yaws only. */
 static int sw_plan_timed(sw_mpc *m, const sw_support *s, double *spent, int *remaining) {
     int state, c, first, last, best = -1, first_key = -1, side = s->side, status, i;
+    const sw_slot *first_slot = NULL;
     double best_cost = 0.0, h[12];
     if (m->clock < 0) m->clock = sw_clock_start[s->phase < SW_STEP_SAMPLES ? s->phase : 0];
     state = m->clock;
@@ -1082,6 +1206,7 @@ static int sw_plan_timed(sw_mpc *m, const sw_support *s, double *spent, int *rem
         }
         if (c == first) { /* timing.StepClock.more: compare the others? */
             first_key = key;
+            first_slot = m->at;
             memcpy(m->first_g, m->g, sizeof(double) * (size_t)d->n);
             memcpy(m->first_lb, m->lb, sizeof(double) * (size_t)d->k);
             memcpy(m->first_ub, m->ub, sizeof(double) * (size_t)d->k);
@@ -1098,12 +1223,12 @@ static int sw_plan_timed(sw_mpc *m, const sw_support *s, double *spent, int *rem
         *remaining = sw_timing[sw_clock_candidate[best]][1];
         return SW_OPTIMAL;
     }
-    status = sw_soften(m, first_key, m->first_g, m->first_lb, m->first_ub, spent);
+    status = sw_soften(m, first_key, first_slot, m->first_g, m->first_lb, m->first_ub, spent);
     if (status < 0) {
         sw_stop(m, first_key);
         status = SW_FALLBACK;
     } else {
-        status = sw_verdict(m, first_key, status, m->first_lb, m->first_ub);
+        status = sw_verdict(m, first_key, first_slot, status, m->first_lb, m->first_ub);
         memcpy(m->u, m->x, sizeof(double) * SW_NV);
     }
     m->chosen = first;
@@ -1160,7 +1285,7 @@ static int sw_tick(sw_mpc *m, const double com[2][3], const sw_support *s,
         d_turn = d_turn < -SW_MAX_STEP_YAW ? -SW_MAX_STEP_YAW : d_turn;
         d_turn = d_turn > SW_MAX_STEP_YAW ? SW_MAX_STEP_YAW : d_turn;
         key = sw_command_key[s->phase][s->side];
-        sw_orient_turn(m, sw_keys[key].yaws, s->previous[2], s->stance[2], d_turn);
+        sw_orient_turn(m, key, s->previous[2], s->stance[2], d_turn);
 #if SW_STRIDE
         sw_ramp(m, command, d_turn, step); /* step holds the ramp until turned below */
 #endif
@@ -1181,7 +1306,7 @@ static int sw_tick(sw_mpc *m, const double com[2][3], const sw_support *s,
         heading_v[0] = step[0][0];
         heading_v[1] = step[1][0];
         for (i = 0; i < SW_N; i++) {
-            double c = cos(m->heading[SW_N + i]), sn = sin(m->heading[SW_N + i]);
+            double c = m->cosine[i], sn = m->sine[i]; /* of m->heading[SW_N + i] */
             double vx = step[0][i], vy = step[1][i];
             step[0][i] = SW_SAMPLE_TIME * (c * vx - sn * vy);
             step[1][i] = SW_SAMPLE_TIME * (sn * vx + c * vy);
@@ -1207,7 +1332,7 @@ static int sw_tick(sw_mpc *m, const double com[2][3], const sw_support *s,
 #endif
     } else { /* the command in the heading frame, turned by each sample's heading */
         for (i = 0; i < SW_N; i++) {
-            double c = cos(m->heading[i]), sn = sin(m->heading[i]);
+            double c = m->cosine[i], sn = m->sine[i]; /* of m->heading[i] */
             ref[0][i] = c * command[0] - sn * command[1];
             ref[1][i] = sn * command[0] + c * command[1];
         }
@@ -1234,7 +1359,7 @@ static int sw_tick(sw_mpc *m, const double com[2][3], const sw_support *s,
         memcpy(g, m->g, sizeof(double) * (size_t)d->n);
         memcpy(lb, m->lb, sizeof(double) * (size_t)d->k);
         memcpy(ub, m->ub, sizeof(double) * (size_t)d->k);
-        status = sw_soften(m, key, g, lb, ub, &spent);
+        status = sw_soften(m, key, m->at, g, lb, ub, &spent);
         if (status < 0 && straight) {
             sw_stop(m, key);
             status = SW_FALLBACK;
@@ -1243,7 +1368,7 @@ static int sw_tick(sw_mpc *m, const double com[2][3], const sw_support *s,
                 sw_unconstrained(m, key, g);
                 status = SW_FALLBACK;
             }
-            status = sw_verdict(m, key, status, lb, ub);
+            status = sw_verdict(m, key, m->at, status, lb, ub);
             sw_world(m, key);
         }
     }
@@ -1287,6 +1412,7 @@ int sw_mpc_follow(sw_mpc *m, const double (*steps)[3], int count) {
     m->count = count;
     m->landed = 0;
     m->following = 1;
+    m->reach_known = 0;
     return 0;
 #else
     (void)m;
