@@ -389,9 +389,11 @@ def test_a_humanoid_starts_far_from_the_origin(x):
     __import__("shutil").which("cc") is None or __import__("shutil").which("make") is None,
     reason="no C compiler (cc and make)",
 )
-def test_the_c_core_under_address_and_undefined_behaviour_sanitizers(tmp_path):
+@pytest.mark.parametrize("wz", ["0", "0.8"], ids=["straight", "turning"])
+def test_the_c_core_under_address_and_undefined_behaviour_sanitizers(tmp_path, wz):
     """Issue 27, item 9: the exported C core, built with -fsanitize=address,undefined,
-    walks random ticks (pushes, commands, frictions) and refuses every bad input with
+    walks random ticks (pushes, commands, frictions; turning: yaw rates up to 0.8 rad/s,
+    which switch the keys' turned row sets, issue 26) and refuses every bad input with
     its code: no sanitizer finding (any ends the program), no bad input accepted."""
     import subprocess
 
@@ -406,7 +408,7 @@ def test_the_c_core_under_address_and_undefined_behaviour_sanitizers(tmp_path):
     except ExportError as exc:  # a compiler without the sanitizers' runtime
         pytest.skip(f"no sanitizer build here: {exc}")
     done = subprocess.run(
-        [str(exe), "20000"], capture_output=True, text=True, timeout=600,
+        [str(exe), "20000", wz], capture_output=True, text=True, timeout=600,
         env={"ASAN_OPTIONS": "detect_leaks=1", "UBSAN_OPTIONS": "print_stacktrace=1"},
     )  # fmt: skip
     assert done.returncode == 0, done.stdout + done.stderr[-2000:]

@@ -1,7 +1,8 @@
 /* Random ticks and every bad input, for a build under AddressSanitizer and UBSan.
  *
  * argv[1] ticks of a walk whose state, command and friction are perturbed at random
- * (a fixed LCG seed), then each bad input sw_mpc_plan must refuse with its code, the
+ * (a fixed LCG seed; argv[2], default 0: the largest yaw rate drawn [rad/s], so that a
+ * turning walk switches the keys' turned row sets and passes +-pi), then each bad input sw_mpc_plan must refuse with its code, the
  * controller and `out` untouched. Prints "ticks K statuses s0 s1 s2 s3 refused R" and
  * returns 0, or 1 with the first input that was not refused as it should be. A
  * sanitizer finding ends the program itself (-fno-sanitize-recover=all).
@@ -33,6 +34,7 @@ static int expect(sw_mpc *m, const double com[2][3], const sw_support *s, const 
 
 int main(int argc, char **argv) {
     int K = argc > 1 ? atoi(argv[1]) : 1000, k, i, statuses[4] = {0}, refused = 0, bad = 0;
+    double wz = argc > 2 ? atof(argv[2]) : 0.0;
     double com[2][3] = {{0}}, command[3] = {0, 0, 0}, mu[SW_N];
     sw_support support;
     sw_plan plan;
@@ -42,6 +44,7 @@ int main(int argc, char **argv) {
     for (k = 0; k < K; k++) {
         command[0] = uniform(-1.5, 1.5);
         command[1] = uniform(-0.5, 0.5);
+        if (wz > 0.0) command[2] = uniform(-wz, wz);
         for (i = 0; i < SW_N; i++) mu[i] = uniform(0.01, 1.5);
         com[0][1] += uniform(-0.3, 0.3);  /* pushes */
         com[1][1] += uniform(-0.3, 0.3);
