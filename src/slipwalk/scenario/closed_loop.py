@@ -137,11 +137,11 @@ class Run:
     @property
     def reach(self) -> float:
         """[m] how far from the support the planned footsteps can take a ZMP box: the
-        gait's m steps at their longest and widest, and half the sole's diagonal."""
+        gait's m steps at their longest and widest, and half the ZMP box's diagonal."""
         p = self.scenario.params
         g = p.gait
         return g.footsteps * math.hypot(g.max_step_length, g.max_step_width) + math.hypot(
-            *p.robot.half_foot
+            *p.robot.zmp_box
         )
 
     @property

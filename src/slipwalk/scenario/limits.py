@@ -230,11 +230,11 @@ def no_room(run: Run, tol: float = EDGE_TOLERANCE) -> list[NoRoom]:
     """Every single support of ``run`` (landed within it) through which the plan's ZMP
     lies within ``tol`` of an edge of the stance sole at every sample, on the side its
     DCM (``c + c'/omega``) lies: a DCM error there diverges away from a ZMP that cannot
-    follow it. Measured in the sole's frame (the sample's ZMP box: ``support_*``), per
-    axis; in time order."""
+    follow it. Measured in the sole's frame against the box the MPC plans the ZMP in
+    (``robot.zmp_box``, around ``support_*``), per axis; in time order."""
     sc = run.scenario
     p = sc.params
-    half, w, T = p.robot.half_foot, p.robot.omega, p.gait.sample_time
+    half, w, T = p.robot.zmp_box, p.robot.omega, p.gait.sample_time
     c, s = np.cos(run["support_yaw"]), np.sin(run["support_yaw"])
 
     def local(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -316,10 +316,12 @@ def before_walking(scenario: Scenario) -> list[str]:
     has no room through a single support."""
     run = _lipm(scenario)
     lines = [*beyond_bound(scenario), degraded_plans(scenario, run)]
-    if not run.degraded and scenario.estimation.mode == "off":
-        lines.append(no_width_margin(scenario, None if scenario.pushes else run))
-    if not run.degraded:
-        lines.append(no_zmp_room(scenario, None if scenario.pushes else run))
+    if not run.degraded and scenario.params.robot.model:
+        # the plan's own steps and ZMP: the walk without its pushes, walked once for both
+        still = _lipm(dataclasses.replace(scenario, pushes=())) if scenario.pushes else run
+        if scenario.estimation.mode == "off":
+            lines.append(no_width_margin(scenario, still))
+        lines.append(no_zmp_room(scenario, still))
     return [line for line in lines if line]
 
 
