@@ -1,6 +1,7 @@
 """slipwalk tune (issue 28): seeded and resumable studies, the weight table and its use on
 line, the errors. A few trials of the point mass on the LIPM (each walk a few tens of ms)."""
 
+import dataclasses
 import math
 import tomllib
 
@@ -9,7 +10,7 @@ import pytest
 
 pytest.importorskip("optuna")
 
-from slipwalk.errors import ParameterError, ScenarioError  # noqa: E402
+from slipwalk.errors import OutputError, ParameterError, ScenarioError  # noqa: E402
 from slipwalk.scenario import files, load, simulate  # noqa: E402
 from slipwalk.scenario.weights import (  # noqa: E402
     WeightBin,
@@ -72,6 +73,10 @@ def test_resume_gives_the_uninterrupted_table(tuned, tmp_path, monkeypatch):
     with pytest.raises(Exception, match="--resume"):
         run(SMALL, out)  # a study is there: not silently started again
     assert dumps_table(table(SMALL, run(SMALL, out, resume=True))) == text
+    # a user resumed with another option: the refusal names it (it only said "differ")
+    other = dataclasses.replace(SMALL, velocity_tracking="stride")
+    with pytest.raises(OutputError, match="velocity_tracking = the default there, 'stride' here"):
+        run(other, out, resume=True)
 
 
 def test_table_round_trips_through_toml():

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -114,9 +115,20 @@ def _study(p: TuneParams, out: Path, b: int, resume: bool) -> Any:
         study.set_user_attr("tune", p.head())
         study.set_user_attr("bin", b)
     elif head != p.head():
+        here = p.head()
+
+        def said(d: dict) -> Callable[[str], str]:
+            return lambda k: repr(d[k]) if k in d else "the default"
+
+        there, now = said(head), said(here)
+        differ = ", ".join(
+            f"{k} = {there(k)} there, {now(k)} here"
+            for k in sorted(set(head) | set(here))
+            if head.get(k) != here.get(k)
+        )
         raise OutputError(
-            f"{out / DB.format(b=b)}: holds another tune (its options differ from these); "
-            "pass --force to start again"
+            f"{out / DB.format(b=b)}: holds another tune ({differ}): resume it with its own "
+            "options, or pass --force to start again (its trials are removed)"
         )
     for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
         study.tell(t.number, state=optuna.trial.TrialState.FAIL)  # an interrupted trial
