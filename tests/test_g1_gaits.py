@@ -199,7 +199,7 @@ def test_a_followed_plan_whose_zmp_has_no_room_is_named_before_walking():
     assert line.startswith(
         'footstep_plan.mode = "fixed": through the whole single support on the left sole '
         "from 1.1 to 1.6 s the plan holds its ZMP on the sole's inner edge, the side its DCM "
-        "is on: with the steps fixed nothing is left to catch the robot's tracking error"
+        "is on (no room): with the steps fixed nothing is left to catch the robot's tracking error"
     ), line
     assert "(weights.gamma = 25.171 ZMP centring, weights.delta = 97.968)" in line
     assert line.endswith("with weights.gamma = 101 it leaves room")

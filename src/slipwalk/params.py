@@ -81,7 +81,9 @@ RANGES: dict[str, Range] = {
     "robot.momentum_length": Range(0.0, 100.0, "m"),
     "robot.foot_length": Range(1e-3, 10.0, "m"),
     "robot.foot_width": Range(1e-3, 10.0, "m"),
-    "robot.zmp_margin": Range(0.0, 1.0, "m"),
+    "robot.zmp_margin": Range(
+        0.0, 1.0, "m", shown="a number >= 0 [m], below half the sole's width and length"
+    ),
     "robot.mass": Range(1e-3, 1e6, "kg"),
     "robot.friction_margin": Range(
         0.0,

@@ -292,7 +292,7 @@ def no_zmp_room(scenario: Scenario, run: Run | None = None) -> str:
     head = (
         f'footstep_plan.mode = "fixed": through the whole single support on the {first.side} '
         f"sole from {first.start:g} to {first.land:g} s{more} the plan holds its ZMP on the "
-        f"sole's {first.edge} edge, the side its DCM is on: with the steps fixed nothing is "
+        f"sole's {first.edge} edge, the side its DCM is on (no room): with the steps fixed nothing is "
         "left to catch the robot's tracking error there (it grows "
         f"{math.exp(p.robot.omega * g.single_support):.1f}-fold over a {g.single_support:g} s "
         f"single support); the weights hold it there (weights.gamma = {w.gamma:g} ZMP "
