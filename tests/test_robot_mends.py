@@ -174,3 +174,37 @@ def test_talos_plans_its_zmp_inside_a_margin_of_the_sole():
     # icy episode its friction: talos-14 fell)
     assert np.hypot(*(rep.dcm - rep.dcm_ref).T).max() < 0.04
     assert rep.torso_tilt.max() < 0.15
+
+
+def test_corner_forces_spread_about_the_desired_zmp_not_the_soles_centre():
+    """Campaign episodes talos-124, -170 and -53 (seed 20261224; no push, the LIPM plan
+    optimal at every sample) fell with a joint at its torque limit: the QP's corner forces
+    were regularised towards equal shares, which pull the CoP to the sole's centre (the
+    momentum task, weight 1, could not hold it), so through each single support the QP
+    put the CoP 16 mm (up to 27) inside the desired ZMP and made the moment it lacked with
+    the arms: episode 124's right shoulder ran at its 22.3 N m limit and swung out 1.2 rad
+    in the first single support. The regularisation is now centred on shares that put the
+    CoP at the desired ZMP (``TorqueParams.force_target``): the CoP follows it to the
+    corners' reach, the arms stay well inside their limits, all three walk."""
+    d = talos(1.0, {"vx": 0.36, "wz": -0.39})
+    d["gait"] = dict(EP124_GAIT)
+    d["weights"] = {"beta": 1.0, "gamma": 13.864, "delta": 46.39}  # the ZMP on the edge
+    d["mpc"] = {"velocity_tracking": "stride"}
+    d["friction"]["schedule"] = [{"t": 0.0, "mu": 0.72}]
+    shoulder: list[tuple[float, float, float]] = []
+
+    def frame(model, data, t):
+        j = model.joint("arm_right_2_joint")
+        a = next(k for k in range(model.nu) if model.actuator_trnid[k, 0] == j.id)
+        torque = abs(float(data.actuator_force[a])) / float(model.actuator_ctrlrange[a, 1])
+        shoulder.append((t, float(data.qpos[j.qposadr[0]]), torque))
+
+    rep = walk(parse(d), progress=False, frame=frame)
+    assert not rep.fell, rep.fall_reason
+    t, q, usage = np.array(shoulder).T
+    ss = (t > 0.25) & (t < 0.9)  # the first single support (0.2 to 0.95 s)
+    # equal shares: the shoulder at its limit on 46 % of these ticks and 1.04 rad out
+    # (0.29 of its limit and 0.09 rad now)
+    assert usage[ss].max() < 0.9
+    assert np.ptp(q[ss]) < 0.5
+    assert np.hypot(*(rep.dcm - rep.dcm_ref).T).max() < 0.01

@@ -80,12 +80,13 @@ class TorqueParams:
     contact: float = 1e4  # weight: sole acceleration when hard_contacts is off
     force_regularisation: float = 2.5  # [1/(N/kg)²] spreads the forces over the corners
     force_alignment: float = 25.0  # [1/(N/kg)²] each corner force across the total's direction
+    force_target: bool = True  # the corner forces spread about the desired ZMP (else equally)
     acceleration_regularisation: float = 1e-6
 
     def __post_init__(self) -> None:
         for f in fields(self):
             v = getattr(self, f.name)
-            if f.name in ("hard_contacts", "zmp_clamp", "dcm_feedback"):
+            if f.name in ("hard_contacts", "zmp_clamp", "dcm_feedback", "force_target"):
                 if not isinstance(v, bool):
                     raise ParameterError(f"torque.{f.name}", v, "true or false")
             elif f.name == "cone_facets":
@@ -118,6 +119,7 @@ class _Targets:
 
     def __init__(self, nu: int, p: TorqueParams) -> None:
         self.com = np.zeros(3)
+        self.zmp = np.zeros(2)  # [m] the desired ZMP (the CoM's task), where the forces centre
         self.momentum_rate = np.zeros(3)
         # the frames' rows in Dynamics.rows order: right and left sole (6 each), pelvis,
         # torso (3 each); sole, pelvis and torso are views
@@ -286,6 +288,7 @@ class TorqueController:
             np.clip(z, np.minimum(lo, hi), np.maximum(lo, hi), out=z)
             zx, zy = z.tolist()
         tg.com[0], tg.com[1] = w * w * (cx - zx), w * w * (cy - zy)
+        tg.zmp[0], tg.zmp[1] = zx, zy
         tg.com[2] = (
             float(ref.com_acceleration[2]) + p.height_kp * (rc[2] - cz) + p.height_kd * (rv[2] - vz)
         )

@@ -5,13 +5,17 @@ Decision vector ``x = [f; qdd]``: ``f`` (12 per sole in contact: a force (3,) pe
 world axes), ``qdd`` (nv,) the generalised accelerations. The torques are eliminated
 through the actuated rows of the dynamics, ``tau = M_a qdd + h_a - (J_c^T W f)_a``.
 
-    min_x  sum_k w_k || A_k x - b_k ||²  +  eps_f ||f||² + eps_a ||qdd||²
+    min_x  sum_k w_k || A_k x - b_k ||²  +  eps_f ||f - f_z||² + eps_a ||qdd||²
     s.t.   f_min <= f_zk <= cap                                        (simple bounds)
            qdd_min <= qdd_a <= qdd_max      the joint limits            (simple bounds)
            M_u qdd + h_u = (J_c^T W f)_u                     floating base (6 rows, =)
            tau_min <= M_a qdd + h_a - (J_c^T W f)_a <= tau_max         (nu rows)
            J_s qdd + Jdot_s qd = -k_c v_s   per sole in contact        (6 rows, =)
            n_j . f_tk <= mu' cos(pi/facets) (f_zk - f_min)  corner k, j (facets rows)
+
+``f_z`` (along the desired total force) are the shares that put the CoP at the desired ZMP
+([`force_shares`][slipwalk.physics.humanoid.wbc.tasks.force_shares]; with
+``force_target`` off, none: equal shares, the soles' centres).
 
 The sole-contact rows are 6 per sole (the site's acceleration), not 3 per corner: the
 corners of one rigid sole would give 12 dependent equalities. With ``hard`` off they
@@ -40,6 +44,7 @@ from .tasks import (
     add_posture,
     add_rows,
     com_block,
+    force_shares,
     momentum_rows,
     yaw_of,
 )
@@ -163,6 +168,7 @@ class QPBuilder:
             "com": com_block(nf), "com_scaled": None, "L": np.zeros((3, nf)),
             "lever": np.zeros((4 * nc, 3)), "skew": np.zeros((4 * nc, 9)),
             "points": points, "offsets": np.zeros((4 * nc, 3)), "W": W,
+            "caps": np.zeros(4 * nc), "shares": np.zeros(4 * nc),
             "tasks": tasks, "T": np.zeros((len(tasks), nv)), "WT": np.zeros((len(tasks), nv)),
             "b": np.zeros(len(tasks)), "b_all": np.zeros(18), "weights": None,
             "diag": np.einsum("ii->i", H)[nf:],
@@ -211,7 +217,7 @@ class QPBuilder:
         dyn: the [`Dynamics`][slipwalk.physics.humanoid.wbc.dynamics.Dynamics] (current); contacts: soles held on the
         floor; cap: side -> [N] largest normal force per corner; f_min: [N] the least;
         mu: side -> the cones' friction (margin included); targets: the desired
-        accelerations (``com`` (3,), ``momentum_rate`` (3,), ``frames`` (18,) the rows of
+        accelerations (``com`` (3,), ``zmp`` (2,) the desired ZMP, ``momentum_rate`` (3,), ``frames`` (18,) the rows of
         ``Dynamics.rows`` (``sole`` side -> (6,), ``pelvis``, ``torso`` (3,) its views),
         ``posture`` (nu,), ``contact`` side -> (6,), the hinges' acceleration bounds
         ``qdd_min``, ``qdd_max`` (nu,), and their weights ``w_frames`` (18,),
@@ -237,10 +243,21 @@ class QPBuilder:
             L = momentum_rows(lever, dyn.mass, buf["L"])
             add_rows(Hf, gf, L, targets.momentum_rate / dyn.mass, targets.w_momentum)
             force = (a[0], a[1], a[2] + GRAVITY)
-            add_force_alignment(
-                buf["Hblocks"], force, weights.force_regularisation / m2,
-                weights.force_alignment / m2,
-            )  # fmt: skip
+            along = weights.force_regularisation / m2
+            add_force_alignment(buf["Hblocks"], force, along, weights.force_alignment / m2)
+            if weights.force_target:
+                # the forces' regularisation centred on shares that put the CoP at the
+                # desired ZMP, not on equal shares: those pull the CoP to the soles'
+                # centre, and the moment it then lacks came from the arms (issue 24)
+                caps, shares = buf["caps"], buf["shares"]
+                for j, s in enumerate(contacts):
+                    caps[4 * j : 4 * j + 4] = cap[s]
+                norm = float(np.sqrt(force[0] ** 2 + force[1] ** 2 + force[2] ** 2))
+                force_shares(buf["points"], caps, targets.zmp, dyn.mass * norm, f_min, shares)
+                shares *= along / norm
+                g3[:, 0] -= shares * force[0]
+                g3[:, 1] -= shares * force[1]
+                g3[:, 2] -= shares * force[2]
         # the frames' tasks, J qdd + Jdot qd = a_des, all in one product
         tasks, T, WT, b = buf["tasks"], buf["T"], buf["WT"], buf["b"]
         w = buf["weights"]

@@ -67,6 +67,37 @@ def add_force_alignment(
     )
 
 
+def force_shares(
+    points: np.ndarray,
+    caps: np.ndarray,
+    zmp: np.ndarray,
+    total: float,
+    low: float,
+    out: np.ndarray,
+) -> np.ndarray:
+    """(k,) [N] into ``out``: corner forces that put the CoP at ``zmp`` (2,) [m]: the
+    least ``sum f_k² / cap_k`` with ``sum f_k = total`` [N] and ``sum f_k p_k = total zmp``,
+    ``points`` (k, 3) [m] the corners, ``caps`` (k,) [N] their largest forces (a corner's
+    share scales with its cap: a lifting sole's falls with it), each then clipped into
+    ``[low, cap_k]`` (a ZMP beyond the corners: the nearest the corners give)."""
+    # f_k = cap_k (l0 + l1 x_k + l2 y_k): the normal equations of the two constraints
+    x, y = points[:, 0] - zmp[0], points[:, 1] - zmp[1]  # about the ZMP: sum f_k (p_k - z) = 0
+    c = caps
+    cx, cy = c * x, c * y
+    a00, a01, a02 = float(np.sum(c)), float(np.sum(cx)), float(np.sum(cy))
+    a11, a12, a22 = float(cx @ x), float(cx @ y), float(cy @ y)
+    M = np.array(((a00, a01, a02), (a01, a11, a12), (a02, a12, a22)))
+    try:
+        l0, l1, l2 = np.linalg.solve(M, (total, 0.0, 0.0)).tolist()
+    except np.linalg.LinAlgError:  # one corner, or none with a cap: equal shares
+        l0, l1, l2 = total / max(a00, 1e-12), 0.0, 0.0
+    np.multiply(c, l0, out=out)
+    out += l1 * cx
+    out += l2 * cy
+    np.clip(out, np.minimum(low, c), c, out=out)
+    return out
+
+
 def add_posture(
     Hq: np.ndarray, gq: np.ndarray, acceleration: np.ndarray, weight: float,
     diagonal: np.ndarray | None = None,
@@ -137,6 +168,7 @@ def yaw_matrix(yaw: float, out: np.ndarray | None = None) -> np.ndarray:
 __all__ = [
     "yaw_of",
     "add_force_alignment",
+    "force_shares",
     "add_posture",
     "add_rows",
     "com_block",
