@@ -275,3 +275,31 @@ def test_a_push_moves_the_next_footsteps_and_is_survived(impulse):
     i = int(np.searchsorted(pushed.t, 2.32))
     dv = pushed.dcom[i, k] - calm.dcom[i, k]
     assert np.sign(impulse[k]) * dv > 0.5 * abs(impulse[k]) / mass
+
+
+def test_force_shares_put_the_cop_at_the_zmp():
+    # the corner forces the QP's regularisation is centred on (issue 24): their sum is the
+    # total, their CoP the ZMP while it is within the corners' reach; a sole whose cap is
+    # 0 (lifted) carries nothing, and a ZMP beyond the sole gives the nearest the corners can
+    from slipwalk.physics.humanoid.wbc.tasks import force_shares
+
+    sole = corners(0.21, 0.13)
+    points = np.vstack([sole + (0.0, -0.1, 0.0), sole + (0.05, 0.1, 0.0)])
+    out = np.zeros(8)
+    for caps, zmp in (
+        (np.full(8, 900.0), (0.02, 0.03)),  # double support, between the soles
+        (np.r_[np.full(4, 900.0), np.full(4, 50.0)], (0.01, -0.06)),  # one sole unloading
+        (np.r_[np.full(4, 900.0), np.zeros(4)], (0.02, -0.09)),  # the left lifted
+    ):
+        f = force_shares(points, caps, np.array(zmp), 880.0, 8.8, out)
+        assert f.sum() == pytest.approx(880.0)
+        assert (f @ points[:, :2]) / f.sum() == pytest.approx(zmp, abs=1e-9)
+        assert np.all(f <= caps + 1e-9)
+    assert np.all(f[4:] == 0.0)
+    f = force_shares(
+        points[:4], np.full(4, 900.0), np.array((0.0, -0.1 + 0.065)), 880.0, 8.8, out[:4]
+    )
+    assert np.all(f >= 8.8 - 1e-9)  # on the inner edge: the outer corners at their least
+    assert (f @ points[:4, 1]) / f.sum() == pytest.approx(
+        -0.1 + 0.065 * (1 - 4 * 8.8 / 880), abs=1e-4
+    )

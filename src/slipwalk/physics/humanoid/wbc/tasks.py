@@ -80,20 +80,22 @@ def force_shares(
     ``points`` (k, 3) [m] the corners, ``caps`` (k,) [N] their largest forces (a corner's
     share scales with its cap: a lifting sole's falls with it), each then clipped into
     ``[low, cap_k]`` (a ZMP beyond the corners: the nearest the corners give)."""
-    # f_k = cap_k (l0 + l1 x_k + l2 y_k): the normal equations of the two constraints
-    x, y = points[:, 0] - zmp[0], points[:, 1] - zmp[1]  # about the ZMP: sum f_k (p_k - z) = 0
+    # f_k = cap_k (l0 + l1 x_k + l2 y_k), x, y about the ZMP: the normal equations of the
+    # two constraints, M l = (total, 0, 0), M symmetric, solved by its cofactors (floats)
+    x, y = points[:, 0] - zmp[0], points[:, 1] - zmp[1]
     c = caps
     cx, cy = c * x, c * y
     a00, a01, a02 = float(np.sum(c)), float(np.sum(cx)), float(np.sum(cy))
     a11, a12, a22 = float(cx @ x), float(cx @ y), float(cy @ y)
-    M = np.array(((a00, a01, a02), (a01, a11, a12), (a02, a12, a22)))
-    try:
-        l0, l1, l2 = np.linalg.solve(M, (total, 0.0, 0.0)).tolist()
-    except np.linalg.LinAlgError:  # one corner, or none with a cap: equal shares
-        l0, l1, l2 = total / max(a00, 1e-12), 0.0, 0.0
-    np.multiply(c, l0, out=out)
-    out += l1 * cx
-    out += l2 * cy
+    c0, c1, c2 = a11 * a22 - a12 * a12, a02 * a12 - a01 * a22, a01 * a12 - a11 * a02
+    det = a00 * c0 + a01 * c1 + a02 * c2
+    if det > 1e-12 * a00 * max(a11 * a22, 1e-300):  # det <= a00 a11 a22 (Hadamard)
+        k = total / det
+        np.multiply(cx, k * c1, out=out)
+        out += (k * c2) * cy
+        out += (k * c0) * c
+    else:  # the corners in a line (or none with a cap): equal shares
+        np.multiply(c, total / max(a00, 1e-12), out=out)
     np.clip(out, np.minimum(low, c), c, out=out)
     return out
 
