@@ -182,45 +182,26 @@ def g1_plan(duration: float, gamma: float = 25.171, mode: str = "fixed") -> dict
 
 
 @pytest.mark.filterwarnings("ignore:footstep")  # the plan is longer than these walks
-def test_a_followed_plan_whose_zmp_has_no_room_is_named_before_walking():
-    """Issue 24, G1 episode 40 of seed 20261224 (and 43, 82, 131): a followed plan that the
-    LIPM walks without one degraded sample, yet G1 fell at 3.15 s. Its weights (delta 98
-    against gamma 25) hold the plan's ZMP on the stance sole's inner edge, the side its
-    DCM is on, through the whole single support from 1.1 to 1.6 s: the robot's DCM drifted
-    2 to 3 mm a sample towards the next foot, which fixed steps cannot catch; the plans
-    were degraded from 1.5 s, the DCM error reached 309 mm. No mend on the robot's side
-    walked it (a ZMP margin in the plan, freeing the footsteps of an infeasible tick, a
-    shorter sole for the ankle's 35 N m, the terminal constraint: G1 fell at 2.6 to
-    3.7 s); the same steps with room (gamma 101) walk. ``validate`` says so before
-    walking, and the campaign counts it as not eligible by the same rule."""
-    from slipwalk.scenario.limits import before_walking, no_room
+def test_a_followed_plan_whose_zmp_rides_the_soles_edge_is_walked():
+    """Issue 24, G1 episode 40 of seed 20261224 (and 43, 131): a followed plan that the
+    LIPM walks without one degraded sample; its weights (delta 98 against gamma 25) hold
+    the plan's ZMP on the stance sole's inner edge through whole single supports. G1 fell
+    at 3.15 s: the torque QP's corner forces, regularised towards equal shares, held the
+    CoP inside the ZMP asked, the DCM drifted 2 to 3 mm a sample towards the next foot,
+    which fixed steps cannot catch; the plans were degraded from 1.5 s, the DCM error
+    reached 309 mm (``validate`` warned of such plans before walking, and the campaign left
+    them out of its "no fall" target). With the forces centred on the desired ZMP
+    (``TorqueParams.force_target``) the CoP follows it to the corners' reach: it walks."""
+    from slipwalk.scenario.limits import before_walking
+    from slipwalk.scenario.metrics import zmp_margins
 
-    (line,) = before_walking(parse(g1_plan(2.6)))
-    assert line.startswith(
-        'footstep_plan.mode = "fixed": through the whole single support on the left sole '
-        "from 1.1 to 1.6 s the plan holds its ZMP on the sole's inner edge, the side its DCM "
-        "is on (no room): with the steps fixed nothing is left to catch the robot's tracking error"
-    ), line
-    assert "(weights.gamma = 25.171 ZMP centring, weights.delta = 97.968)" in line
-    assert line.endswith("with weights.gamma = 101 it leaves room")
-    spans = no_room(simulate(parse(g1_plan(3.2))))  # every other step, on the left sole
-    assert [(s.side, s.edge) for s in spans] == [("left", "inner")] * 2
-    assert [(s.start, s.land) for s in spans] == [
-        pytest.approx((1.1, 1.6)),
-        pytest.approx((2.7, 3.2)),
-    ]
-    # what it says, walked: from the end of that single support every plan is degraded
-    rep = walk(parse(g1_plan(2.6)), progress=False)
-    assert rep.run.degraded[0][0] == pytest.approx(1.5)
-    assert len(rep.run.degraded) >= 8
-    assert rep.summary()["max_dcm_error"] > 0.05  # [m]
-    # and the room it names: the same steps, no degraded plan, a few mm of DCM error
-    assert before_walking(parse(g1_plan(2.6, gamma=101.0))) == []
-    roomy = walk(parse(g1_plan(2.6, gamma=101.0)), progress=False)
-    assert not roomy.run.degraded
-    assert roomy.summary()["max_dcm_error"] < 0.01  # [m]
-    # a tracked plan may move its steps: nothing to say
-    assert before_walking(parse(g1_plan(2.6, mode="track"))) == []
+    sc = parse(g1_plan(2.6))
+    assert zmp_margins(simulate(sc)).min() < 1e-3  # the plan's ZMP on the sole's edge
+    assert before_walking(sc) == []
+    rep = walk(sc, progress=False)
+    assert not rep.fell, rep.fall_reason
+    assert not rep.run.degraded  # degraded from 1.5 s with equal shares
+    assert rep.summary()["max_dcm_error"] < 0.01  # [m]: 309 mm as it fell
 
 
 def test_validate_says_so_before_walking(tmp_path, capsys):

@@ -137,46 +137,6 @@ def test_a_plan_that_degrades_on_the_lipm_names_the_keys_that_decide_it():
     assert "without the friction rows it holds" in line and "mu 0.05 at 0 s" in line
 
 
-def test_a_followed_plan_without_zmp_room_is_not_eligible():
-    """Issue 24: G1's episode 40 of seed 20261224, a followed plan the LIPM walks without
-    one degraded sample but whose ZMP rests on the stance sole's edge through whole single
-    supports, fell and was counted among the eligible episodes (as were 43, 82 and 131,
-    every such episode of the campaign, all fallen). The rule ``validate`` says before
-    walking (``slipwalk.scenario.limits.no_zmp_room``) is the record's
-    ``room_cause``, and takes it out of the "no fall" target."""
-    from slipwalk.campaign.results import Summary
-    from slipwalk.campaign.robot import RobotRecord
-    from slipwalk.scenario.limits import before_walking, no_zmp_room
-
-    c = RobotCampaign(robot="g1", seed=20261224, episodes=400)
-    ep = c.episode(40)
-    assert ep.command == "plan" and ep.spec["footstep_plan"]["mode"] == "fixed"
-    sc = ep.scenario()
-    line = no_zmp_room(sc)
-    assert line.startswith('footstep_plan.mode = "fixed": through the whole single support')
-    assert line in before_walking(sc)  # the same line, the same rule
-
-    def record(room_cause: str) -> dict:
-        return RobotRecord(
-            index=40, seed=ep.seed, robot="g1", controller="torque", category=ep.category,
-            known_floor=True, estimate="off", command="plan", timing="fixed",
-            push_fraction=0.0, push_t=None, lipm_feasible=True, room_cause=room_cause,
-            fell=True, fall_time=3.148, fall_cause=f"plan: {room_cause}", total_slip=5e-4,
-            max_cone_usage=1.1,
-        ).to_dict()  # fmt: skip
-
-    for cause, eligible in ((line, 0), ("", 1)):
-        s = Summary(c)
-        s.add(record(cause))
-        assert s.groups["all"].eligible == eligible
-        assert s.groups["all"].eligible_falls == eligible
-    old = record("")
-    del old["room_cause"]  # a journal written before the rule: as before
-    s = Summary(c)
-    s.add(old)
-    assert s.groups["all"].eligible == 1
-
-
 pytest.importorskip("mujoco")
 pytest.importorskip("cmeel")
 

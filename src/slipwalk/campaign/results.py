@@ -22,11 +22,9 @@ UNKNOWN_SHARE = 0.1  # [-] and at most this share of the same walk without it
 
 
 def _eligible(r: dict[str, Any]) -> bool:
-    """In the campaign's "no fall" target: a feasible plan that leaves its ZMP room (the
-    rules ``validate`` says before walking: ``lipm_feasible``, no ``room_cause``; a
-    journal written before ``room_cause`` has none) and a push within PUSH_LIMIT."""
-    feasible = bool(r["lipm_feasible"]) and not r.get("room_cause")
-    return feasible and r["push_fraction"] <= PUSH_LIMIT
+    """In the campaign's "no fall" target: a plan feasible on the LIPM alone and a push
+    within PUSH_LIMIT of its bound."""
+    return bool(r["lipm_feasible"]) and r["push_fraction"] <= PUSH_LIMIT
 
 
 def _ok(r: dict[str, Any]) -> bool:
@@ -152,8 +150,7 @@ class Summary:
         named = sum(1 for f in self.falls if not f["fall_cause"].startswith("unnamed"))
         return {
             "no fall when feasible": {
-                "asks": "0 falls among episodes with lipm_feasible, no room_cause and push "
-                f"<= {PUSH_LIMIT:g}",
+                "asks": f"0 falls among episodes with lipm_feasible and push <= {PUSH_LIMIT:g}",
                 "measured": f"{eligible_falls} of {a.eligible}",
                 "holds": eligible_falls == 0,
             },
@@ -238,7 +235,7 @@ class Summary:
         for e in self.errors:
             lines.append(f"  error in episode {e['index']}: {e['error']}; {e['replay']}")
         lines.append(
-            "eligible: lipm_feasible, no room_cause (a followed plan's ZMP on the sole's edge) "
+            "eligible: lipm_feasible "
             f"and push <= {PUSH_LIMIT:g} of its capture bound; slip: total over the walk; cone usage: "
             "the measured force ratio\n  over the controller's cone (margin x told mu), "
             "loaded ticks outside touch-down"

@@ -11,8 +11,7 @@ the push meets ([`slipwalk.scenario.limits`][slipwalk.scenario.limits]: on the L
 same episode walked up to the push, in the heading frame).
 
 [`walk_episode`][slipwalk.campaign.robot.walk_episode] walks it: the LIPM-only closed loop
-(``lipm_feasible``: no degraded sample; ``room_cause``: a followed plan's ZMP with no room
-through a single support), the robot in MuJoCo with the MPC in the loop and
+(``lipm_feasible``: no degraded sample), the robot in MuJoCo with the MPC in the loop and
 its whole-body controller, and, on an unknown floor, the same walk without the estimator.
 Every exception is recorded, never raised. An episode is a scenario
 ([`RobotEpisode.scenario`][slipwalk.campaign.robot.RobotEpisode.scenario]) that
@@ -38,7 +37,7 @@ from ..params import CONTROLLERS, ROBOT_MODELS, check_int
 from ..scenario import parse
 from ..scenario.closed_loop import Run, simulate
 from ..scenario.files import Scenario
-from ..scenario.limits import degraded_plans, heading_at, no_zmp_room, push_bound, walked_until
+from ..scenario.limits import degraded_plans, heading_at, push_bound, walked_until
 from .runner import recorded
 
 
@@ -432,9 +431,6 @@ class RobotRecord:
         lipm_degraded: its degraded samples.
         lipm_cause: why, naming the keys
             ([`degraded_plans`][slipwalk.scenario.limits.degraded_plans]).
-        room_cause: a followed footstep plan's whole single support with its ZMP on the
-            sole's edge towards its DCM, naming the keys
-            ([`no_zmp_room`][slipwalk.scenario.limits.no_zmp_room]); "" if none.
         fell: the robot fell; fall_time: [s] when; fall_reason: what the walk saw.
         fall_cause: the fall's named cause
             ([`fall_cause`][slipwalk.campaign.robot.fall_cause]).
@@ -472,7 +468,6 @@ class RobotRecord:
     lipm_feasible: bool = False
     lipm_degraded: int = 0
     lipm_cause: str = ""
-    room_cause: str = ""
     fell: bool = False
     fall_time: float = math.nan
     fall_reason: str = ""
@@ -499,10 +494,10 @@ class RobotRecord:
         return asdict(self)
 
 
-def fall_cause(rep: Any, ep: RobotEpisode, lipm_cause: str, room_cause: str = "") -> str:
+def fall_cause(rep: Any, ep: RobotEpisode, lipm_cause: str) -> str:
     """The named cause of a fall, from what the walk measured (the first that applies):
     the whole-body QP failed; the plan was infeasible already on the LIPM (``lipm_cause``,
-    the user's choice); a followed plan left its ZMP no room (``room_cause``); a push beyond
+    the user's choice); a push beyond
     ``PUSH_LIMIT`` of its bound came before the fall; a sole slid (2 mm or more in the
     second before); the joints' torques saturated; the robot's own plans degraded; else
     the balance was lost without any of those (the DCM error's size says how)."""
@@ -511,8 +506,6 @@ def fall_cause(rep: Any, ep: RobotEpisode, lipm_cause: str, room_cause: str = ""
         return "controller: the whole-body QP failed"
     if lipm_cause:
         return f"plan: {lipm_cause}"
-    if room_cause:
-        return f"plan: {room_cause}"
     if ep.push_t is not None and ep.push_t <= t and ep.push_fraction > PUSH_LIMIT:
         return f"push: {ep.push_fraction:.2f} of its capture bound (beyond {PUSH_LIMIT})"
     before = (rep.t >= t - 1.0) & (rep.t <= t)
@@ -580,7 +573,6 @@ def _walk(campaign: RobotCampaign, index: int, rec: RobotRecord) -> None:
         rec.lipm_degraded = int(lipm["degraded"].sum())
         rec.lipm_feasible = rec.lipm_degraded == 0
         rec.lipm_cause = degraded_plans(sc, lipm)
-        rec.room_cause = no_zmp_room(sc, None if sc.pushes else lipm)
         rep = walk(sc, progress=False)
         s = rep.summary()
         rec.fell, rec.fall_time, rec.fall_reason = rep.fell, rep.fall_time, rep.fall_reason
@@ -595,7 +587,7 @@ def _walk(campaign: RobotCampaign, index: int, rec: RobotRecord) -> None:
         if rep.estimate is not None:
             rec.detections = len(rep.estimate.estimator.slips)
         if rep.fell:
-            rec.fall_cause = fall_cause(rep, ep, rec.lipm_cause, rec.room_cause)
+            rec.fall_cause = fall_cause(rep, ep, rec.lipm_cause)
         if not ep.known:
             without = walk(ep.scenario(estimate=False), progress=False)
             rec.without_slip = without.summary()["total_slip"]

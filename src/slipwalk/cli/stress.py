@@ -366,8 +366,6 @@ def _episode_line(r: dict) -> str:
         f"{lipm}, "
         f"plans {r['plan_status']}",
     ]
-    if r.get("room_cause") and r["room_cause"] not in r["fall_cause"]:  # not said above
-        lines.append(f"  before walking: {r['room_cause']}")
     if not r["known_floor"]:
         lines.append(
             f"  estimator: {r['detections']} slips detected; without it: total slip "

@@ -1,8 +1,7 @@
 """What a scenario asks beyond what its gait allows, said before a robot walks it
 ([`before_walking`][slipwalk.scenario.limits.before_walking]): pushes beyond the capture
-bound of the state they meet, plans the MPC cannot keep feasible even on the LIPM, a
-humanoid's plan whose steps leave no lateral margin, and a humanoid's followed footstep plan
-whose ZMP has no room left towards its DCM through a single support.
+bound of the state they meet, plans the MPC cannot keep feasible even on the LIPM, and a
+humanoid's plan whose steps leave no lateral margin.
 
 A push's bound is the largest velocity change any controller with the scenario's gait
 (its fixed step timing and reach) survives on the LIPM from the state the push finds
@@ -205,123 +204,16 @@ def no_width_margin(scenario: Scenario, run: Run | None = None) -> str:
     return ""
 
 
-EDGE_TOLERANCE = 1e-3  # [m] a ZMP this close to the sole's edge leaves no room past it
-ROOM_GAMMAS = (2, 4, 8)  # what-ifs of no_zmp_room: weights.gamma times these
-
-
-@dataclass(frozen=True)
-class NoRoom:
-    """A single support through which the plan's ZMP rests on an edge of the stance sole,
-    the edge its DCM lies beyond (see [`no_room`][slipwalk.scenario.limits.no_room]).
-
-    Attributes:
-        start, land: [s] the single support's start and its swing foot's landing.
-        side: the stance sole, ``"left"`` or ``"right"``.
-        edge: ``"inner"``, ``"outer"``, ``"toe"`` or ``"heel"``.
-    """
-
-    start: float
-    land: float
-    side: str
-    edge: str
-
-
-def no_room(run: Run, tol: float = EDGE_TOLERANCE) -> list[NoRoom]:
-    """Every single support of ``run`` (landed within it) through which the plan's ZMP
-    lies within ``tol`` of an edge of the stance sole at every sample, on the side its
-    DCM (``c + c'/omega``) lies: a DCM error there diverges away from a ZMP that cannot
-    follow it. Measured in the sole's frame against the box the MPC plans the ZMP in
-    (``robot.zmp_box``, around ``support_*``), per axis; in time order."""
-    sc = run.scenario
-    p = sc.params
-    half, w, T = p.robot.zmp_box, p.robot.omega, p.gait.sample_time
-    c, s = np.cos(run["support_yaw"]), np.sin(run["support_yaw"])
-
-    def local(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        dx, dy = x - run["support_x"], y - run["support_y"]
-        return np.column_stack([c * dx + s * dy, -s * dx + c * dy])
-
-    z = local(run["zmp_x"], run["zmp_y"])
-    xi = local(run["com_x"] + run["com_vx"] / w, run["com_y"] + run["com_vy"] / w)
-    room = half - np.sign(xi - z) * z  # (K, 2) [m] from the ZMP to the edge past the DCM
-    ss = np.flatnonzero(run["phase"] == "SS")
-    out = []
-    for group in np.split(ss, np.flatnonzero(np.diff(ss) > 1) + 1):
-        if not len(group) or run["t_land"][group[-1]] > run["t"][-1] + 1e-9:
-            continue  # none, or the run ends before this swing foot lands
-        for axis in np.flatnonzero(np.all(room[group] < tol, axis=0)):
-            zk = z[group[-1], axis]
-            side = str(run["side"][group[-1]])
-            if axis == 0:
-                edge = "toe" if zk > 0 else "heel"
-            else:
-                edge = "inner" if zk * (1 if side == "left" else -1) < 0 else "outer"
-            start = float(run["t"][group[0]]) - T
-            out.append(NoRoom(start, float(run["t_land"][group[-1]]), side, edge))
-    return out
-
-
-def _with_gamma(scenario: Scenario, gamma: float) -> Scenario:
-    p = scenario.params
-    weights = dataclasses.replace(p.weights, gamma=gamma)
-    return dataclasses.replace(scenario, params=dataclasses.replace(p, weights=weights))
-
-
-def no_zmp_room(scenario: Scenario, run: Run | None = None) -> str:
-    """A humanoid's followed footstep plan (``footstep_plan.mode = "fixed"``): one line if
-    its plan (``run``, None: the LIPM closed loop without the pushes) holds the ZMP on an
-    edge of the stance sole, on its DCM's side, through a whole single support
-    ([`no_room`][slipwalk.scenario.limits.no_room]). Its steps are fixed and its ZMP has
-    no room to move: the robot's tracking error towards the next foot (a few mm of DCM a
-    sample) grows until that foot lands where planned (issue 24: G1 fell on all 4 such
-    plans its robot campaign counted eligible, and on 1 of the other 9 followed plans).
-    The line names the weights that hold it there and, without a weight table, the first
-    of ``weights.gamma`` times 2, 4, 8 whose plan leaves room.
-    "" if it leaves room, the plan is not followed, or the LIPM alone is degraded
-    ([`degraded_plans`][slipwalk.scenario.limits.degraded_plans] says so)."""
-    p = scenario.params
-    if not (p.robot.model and scenario.footsteps and p.footstep_plan.mode == "fixed"):
-        return ""
-    if run is None:
-        run = _lipm(dataclasses.replace(scenario, pushes=()))
-    spans = no_room(run) if not run.degraded else []
-    if not spans:
-        return ""
-    first, g, w = spans[0], p.gait, p.weights
-    more = f" (and {len(spans) - 1} more, the last from {spans[-1].start:g} s)" if spans[1:] else ""
-    head = (
-        f'footstep_plan.mode = "fixed": through the whole single support on the {first.side} '
-        f"sole from {first.start:g} to {first.land:g} s{more} the plan holds its ZMP on the "
-        f"sole's {first.edge} edge, the side its DCM is on (no room): with the steps fixed nothing is "
-        "left to catch the robot's tracking error there (it grows "
-        f"{math.exp(p.robot.omega * g.single_support):.1f}-fold over a {g.single_support:g} s "
-        f"single support); the weights hold it there (weights.gamma = {w.gamma:g} ZMP "
-        f"centring, weights.delta = {w.delta:g})"
-    )
-    if scenario.weight_table is not None:
-        return head
-    base = dataclasses.replace(scenario, pushes=())
-    for factor in ROOM_GAMMAS:
-        gamma = float(f"{max(w.gamma, 1.0) * factor:.3g}")
-        variant = _lipm(_with_gamma(base, gamma))
-        if not variant.degraded and not no_room(variant):
-            return f"{head}: with weights.gamma = {gamma:g} it leaves room"
-    return f"{head}: weights.gamma up to {gamma:g} leaves none"
-
-
 def before_walking(scenario: Scenario) -> list[str]:
     """What a robot walking ``scenario`` cannot be given, one line each naming the key
     (empty: nothing to say): pushes beyond their bound, a plan that degrades on the LIPM
-    alone, a humanoid's plan without lateral margin, a humanoid's followed plan whose ZMP
-    has no room through a single support."""
+    alone, a humanoid's plan without lateral margin."""
     run = _lipm(scenario)
     lines = [*beyond_bound(scenario), degraded_plans(scenario, run)]
-    if not run.degraded and scenario.params.robot.model:
-        # the plan's own steps and ZMP: the walk without its pushes, walked once for both
+    if not run.degraded and scenario.params.robot.model and scenario.estimation.mode == "off":
+        # the plan's own steps: the walk without its pushes
         still = _lipm(dataclasses.replace(scenario, pushes=())) if scenario.pushes else run
-        if scenario.estimation.mode == "off":
-            lines.append(no_width_margin(scenario, still))
-        lines.append(no_zmp_room(scenario, still))
+        lines.append(no_width_margin(scenario, still))
     return [line for line in lines if line]
 
 
@@ -396,7 +288,7 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
 
 
 __all__ = [
-    "EDGE_TOLERANCE", "KEYS", "ROOM_GAMMAS", "WIDTH_TOLERANCE", "NoRoom", "PushSize",
-    "before_walking", "beyond_bound", "degraded_plans", "heading_at", "no_room",
-    "no_width_margin", "no_zmp_room", "push_bound", "push_sizes", "walked_until",
+    "KEYS", "WIDTH_TOLERANCE", "PushSize",
+    "before_walking", "beyond_bound", "degraded_plans", "heading_at",
+    "no_width_margin", "push_bound", "push_sizes", "walked_until",
 ]  # fmt: skip
