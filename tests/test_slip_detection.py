@@ -108,7 +108,8 @@ def test_the_friction_read_lies_between_the_force_ratio_and_the_dissipation_boun
     mu, loads, vx, vy, spin, yaw
 ):
     # whatever the pressure under a sliding Coulomb sole: r <= mu <= D / (f_z |v_cop|),
-    # and the corner model reads a value in that bracket
+    # and the corner model reads a value in that bracket, never above mu (it reads with
+    # the corners' share of the CoP that moves fastest)
     reading = coulomb_sole(mu, np.array(loads) * W, [vx, vy], spin, (0.3, -0.2), yaw)
     v_cop = reading.velocity_at(reading.cop)
     if np.hypot(*v_cop) < 1e-6:
@@ -120,6 +121,7 @@ def test_the_friction_read_lies_between_the_force_ratio_and_the_dissipation_boun
     assert reading.ratio <= mu * (1 + 1e-9)
     assert mu <= upper * (1 + 1e-9)
     assert reading.ratio - 1e-12 <= friction <= upper * (1 + 1e-9)
+    assert friction <= mu * (1 + 1e-9)
 
 
 @settings(max_examples=200, deadline=None)
@@ -131,11 +133,27 @@ def test_the_friction_read_lies_between_the_force_ratio_and_the_dissipation_boun
     spin=st.floats(-2.0, 2.0).filter(lambda s: abs(s) > 1e-3),
     yaw=st.floats(-math.pi, math.pi),
 )
-def test_the_friction_read_is_exact_when_the_corners_carry_the_cops_share(mu, u, vx, vy, spin, yaw):
-    # the load spread on the corners as the CoP's bilinear weights (what the model
-    # assumes): the friction read is the floor's mu, in translation, twist, or both
+def test_the_friction_read_is_exact_when_the_corners_carry_the_fastest_share(
+    mu, u, vx, vy, spin, yaw
+):
+    # four corners carry a CoP in a one-parameter family of shares (the bilinear weights
+    # plus t (1, -1, 1, -1)); the load spread as the one whose corners move fastest (what
+    # the model reads with): the friction read is the floor's mu, in translation, twist,
+    # or both. G1 on 0.08 stood on three corners (issue 24), which the bilinear shares
+    # took for four: it read 0.0844.
     a, b = u
-    loads = np.array([(1 - a) * (1 - b), a * (1 - b), a * b, (1 - a) * b]) * W
+    bilinear = np.array([(1 - a) * (1 - b), a * (1 - b), a * b, (1 - a) * b])
+    c, s = np.cos(yaw), np.sin(yaw)
+    speeds = [
+        np.hypot(
+            vx - spin * (s * sx * HALF[0] + c * sy * HALF[1]),
+            vy + spin * (c * sx * HALF[0] - s * sy * HALF[1]),
+        )
+        for sx, sy in SIGNS
+    ]
+    n = np.array([1.0, -1.0, 1.0, -1.0])
+    t = min(bilinear[1], bilinear[3]) if n @ speeds > 0 else -min(bilinear[0], bilinear[2])
+    loads = (bilinear + t * n) * W
     reading = coulomb_sole(mu, loads, [vx, vy], spin, (0.3, -0.2), yaw)
     speed, friction = contact_motion(reading, HALF)
     if speed < 1e-6:
@@ -276,15 +294,16 @@ def test_g1_pivoting_on_its_inner_edge_on_unannounced_ice_is_read_at_the_floors_
 def test_talos_creeping_below_the_speed_rule_on_an_unannounced_drop_is_detected(humanoid):
     # issue 24: on 0.1 each contact crept at a few mm/s, under the 10 mm/s rule, and
     # nothing was detected until the next drop. Since the corner cones hold (apex at the
-    # least normal force) Talos asks 0.085 there and no longer creeps on 0.1; on 0.09 it
-    # still does, at a few mm/s: the creep rule finds it in the first contact that lands
-    # on it (2.4 s) and reads the floor within 5 % (the speed rule alone: nothing)
-    rep = humanoid(unannounced_drop("talos", 3.6, 2.2, 0.09, 0.3), progress=False)
+    # least normal force) and the corner forces spread about the desired ZMP
+    # (force_target), Talos asks at most 0.057 there and creeps neither on 0.1 nor on 0.07;
+    # on 0.065 it does, below the simulator's own slip rule (1 mm/s over 0.1 mm): the creep
+    # rule finds it within 0.55 s of the drop and reads the floor from below, within 10 %
+    rep = humanoid(unannounced_drop("talos", 3.6, 2.2, 0.065, 0.3), progress=False)
     assert not rep.fell, rep.fall_reason
     slips = rep.estimate.estimator.slips
     assert slips and slips[0].kind == "creep"
-    assert 2.2 < slips[0].t < 2.45
-    assert slips[0].ratio == pytest.approx(0.09, rel=0.05)
+    assert 2.2 < slips[0].t < 2.75
+    assert 0.9 * 0.065 <= slips[0].ratio <= 0.065
     assert rep.summary()["total_slip"] < 0.2e-3
 
 

@@ -107,8 +107,11 @@ def contact_motion(reading: SoleReading, half: np.ndarray) -> tuple[float, float
     its toe slides carries far less than ``mu`` as a net force (its ratio mixes the corner
     that holds with the one that slides). Whatever the pressure under the sole,
     ``r <= mu <= D / (f_z |v_cop|)`` (the load-weighted mean of the contact points'
-    velocities is ``v_cop``); the corner model reads a value in between, ``mu`` itself when
-    the corners carry the CoP's share.
+    velocities is ``v_cop``). Four corners carry a CoP in a one-parameter family of shares
+    (``w + t (1, -1, 1, -1)``, ``w`` the bilinear weights, ``S``'s); the friction is read
+    as ``D / (f_z S_max)`` with the share that moves fastest: in that bracket and never
+    above ``mu`` whatever the floor's split (a sole on three corners, or on four), ``mu``
+    itself when the corners carry that share.
 
     Args:
         reading: the sole's reading.
@@ -124,18 +127,24 @@ def contact_motion(reading: SoleReading, half: np.ndarray) -> tuple[float, float
     ux = min(max(0.5 * (1.0 + (co * dx + si * dy) / hx), 0.0), 1.0)  # the CoP in the sole
     uy = min(max(0.5 * (1.0 + (-si * dx + co * dy) / hy), 0.0), 1.0)
     speed = 0.0
-    for sx, sy in _SIGNS:
-        weight = (ux if sx > 0 else 1.0 - ux) * (uy if sy > 0 else 1.0 - uy)
-        if weight > 0.0:
-            ox, oy = co * sx * hx - si * sy * hy, si * sx * hx + co * sy * hy  # corner - centre
-            speed += weight * math.hypot(vx - w * oy, vy + w * ox)
+    weights, speeds = [0.0] * 4, [0.0] * 4
+    for i, (sx, sy) in enumerate(_SIGNS):
+        weights[i] = (ux if sx > 0 else 1.0 - ux) * (uy if sy > 0 else 1.0 - uy)
+        ox, oy = co * sx * hx - si * sy * hy, si * sx * hx + co * sy * hy  # corner - centre
+        speeds[i] = math.hypot(vx - w * oy, vy + w * ox)
+        speed += weights[i] * speeds[i]
     r = reading.ratio
     fz = float(reading.force[2])
     if w == 0.0 or speed <= 0.0 or fz <= 0.0:
         return speed, r  # without a spin the friction dissipated is at most r (Cauchy-Schwarz)
     f = reading.force
     dissipated = -(float(f[0]) * (vx - w * dy) + float(f[1]) * (vy + w * dx) + reading.moment * w)
-    return speed, max(r, dissipated / (fz * speed))
+    # four corners carry a CoP in a one-parameter family of shares, w + t (1, -1, 1, -1)
+    # (the bilinear ones at t = 0; a sole on three corners at an end): the friction is read
+    # with the share that moves fastest, never above mu whichever the floor's split is
+    c = speeds[0] - speeds[1] + speeds[2] - speeds[3]
+    most = speed + max(c * min(weights[1], weights[3]), -c * min(weights[0], weights[2]))
+    return speed, max(r, dissipated / (fz * most))
 
 
 SLIP_KINDS = ("slide", "creep")
