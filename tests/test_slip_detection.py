@@ -64,10 +64,33 @@ def test_a_sole_turning_about_the_corner_it_stands_on_does_not_slide():
     assert reading.speed > 0.03
     speed, _ = contact_motion(reading, HALF)
     assert speed == pytest.approx(0.0, abs=1e-12)
-    est = FrictionEstimator(EstimatorParams(), HALF, MASS)
+    est = FrictionEstimator(EstimatorParams(corner=0.0), HALF, MASS)
     for i in range(30):
         assert est.observe(i * 1e-3, {"r": reading}) == []
     assert est.bounds(np.zeros(2)) == (pytest.approx(0.05), math.inf)  # it held 0.05
+    # by default a sole standing on a corner is not read at all (estimator.corner)
+    est = FrictionEstimator(EstimatorParams(), HALF, MASS)
+    for i in range(30):
+        assert est.observe(i * 1e-3, {"r": reading}) == []
+    assert est.bounds(np.zeros(2)) == (0.0, math.inf)
+
+
+def test_a_sole_standing_on_a_corner_proves_nothing():
+    # campaign episode talos-44 (seed 20261224) on a 0.60 floor: the whole load (532 N) on
+    # the sole's back-right corner, that corner moving at 10.9 mm/s at a force ratio of
+    # 0.124 (MuJoCo's soft contact loaded on one point creeps at a fraction of mu; the
+    # sole pivots about it); read, it was a slide at 0.124 and the MPC planned on 0.118
+    # of a 0.60 floor. A corner's reading is not used; a point 2 mm inside still is.
+    corner = corners(np.zeros(2), 0.3)[0]
+    for cop, slides in ((corner, False), (corner * (1 - 0.002 / np.hypot(*HALF)), True)):
+        reading = SoleReading(
+            np.array([0.1 * 532, 0.07 * 532, 532.0]), np.array([0.0, 0.0109]), np.zeros(2),
+            cop=cop, yaw=0.3,
+        )
+        est = FrictionEstimator(EstimatorParams(), HALF, MASS)
+        slips = [s for i in range(5) for s in est.observe(i * 1e-3, {"r": reading})]
+        assert bool(slips) == slides
+        assert est.bounds(np.zeros(2))[1] == (pytest.approx(reading.ratio) if slides else math.inf)
 
 
 def test_a_sole_pivoting_on_its_inner_edge_reads_the_floors_mu_not_its_force_ratio():

@@ -91,6 +91,27 @@ class SoleReading:
 _SIGNS = ((-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0))  # the corners, in the sole
 
 
+def _cop_in_sole(reading: SoleReading, hx: float, hy: float) -> tuple[float, float, float, float]:
+    """The CoP [m] from the sole's centre (world axes), and in the sole (0 to 1 from its
+    back to its front, from its right to its left edge, not clipped)."""
+    cx, cy = float(reading.position[0]), float(reading.position[1])
+    px, py = (cx, cy) if reading.cop is None else (float(reading.cop[0]), float(reading.cop[1]))
+    co, si = math.cos(reading.yaw), math.sin(reading.yaw)
+    dx, dy = px - cx, py - cy
+    return dx, dy, 0.5 * (1.0 + (co * dx + si * dy) / hx), 0.5 * (1.0 + (-si * dx + co * dy) / hy)
+
+
+def on_corner(reading: SoleReading, half: np.ndarray, corner: float) -> bool:
+    """Whether the sole's CoP is nearer than ``corner`` [m] to one of its corners, along both
+    its length and its width (or beyond): it stands on that corner. ``half``: (2,) [m] its
+    half length and half width."""
+    if reading.cop is None:
+        return False
+    hx, hy = float(half[0]), float(half[1])
+    _, _, ux, uy = _cop_in_sole(reading, hx, hy)
+    return min(ux, 1.0 - ux) * 2.0 * hx < corner and min(uy, 1.0 - uy) * 2.0 * hy < corner
+
+
 def contact_motion(reading: SoleReading, half: np.ndarray) -> tuple[float, float]:
     """How fast a sole's contact slides [m/s], and the friction [-] it slides at.
 
@@ -118,14 +139,11 @@ def contact_motion(reading: SoleReading, half: np.ndarray) -> tuple[float, float
         half: (2,) [m] the sole's half length and half width.
     """
     # scalar arithmetic: this runs for every sole at every control tick
-    cx, cy = float(reading.position[0]), float(reading.position[1])
-    px, py = (cx, cy) if reading.cop is None else (float(reading.cop[0]), float(reading.cop[1]))
     vx, vy, w = float(reading.velocity[0]), float(reading.velocity[1]), float(reading.spin)
     hx, hy = float(half[0]), float(half[1])
     co, si = math.cos(reading.yaw), math.sin(reading.yaw)
-    dx, dy = px - cx, py - cy
-    ux = min(max(0.5 * (1.0 + (co * dx + si * dy) / hx), 0.0), 1.0)  # the CoP in the sole
-    uy = min(max(0.5 * (1.0 + (-si * dx + co * dy) / hy), 0.0), 1.0)
+    dx, dy, ux, uy = _cop_in_sole(reading, hx, hy)
+    ux, uy = min(max(ux, 0.0), 1.0), min(max(uy, 0.0), 1.0)
     speed = 0.0
     weights, speeds = [0.0] * 4, [0.0] * 4
     for i, (sx, sy) in enumerate(_SIGNS):
@@ -231,7 +249,7 @@ class FrictionEstimator:
             streak = self._streak.get(name)
             if streak is None:
                 streak = self._streak[name] = _Streak()
-            if not s.contact or s.force[2] < self.min_force:
+            if not s.contact or s.force[2] < self.min_force or on_corner(s, self.half, p.corner):
                 streak.fast = streak.still = 0
                 streak.low, streak.sliding = math.inf, False
                 streak.lift()
@@ -319,4 +337,4 @@ class FrictionEstimator:
         return self.map.bounds(centre, self.half)
 
 
-__all__ = ["SLIP_KINDS", "FrictionEstimator", "Slip", "SoleReading", "contact_motion"]
+__all__ = ["SLIP_KINDS", "FrictionEstimator", "Slip", "SoleReading", "contact_motion", "on_corner"]

@@ -22,7 +22,9 @@ class EstimatorParams:
     row. Readings in between are a *creep*: their distance adds up over the contact (from
     its touch-down, or its last slip) and once it reaches ``creep_distance`` the sole has
     slipped (a soft contact, or a sole whose corners ride their cones, creeps below the
-    speed of a slide).
+    speed of a slide). A sole whose CoP is within ``corner`` of one of its corners stands on
+    that corner (it pivots or tips about it, and a soft contact loaded on one point creeps
+    at a fraction of ``mu``): its readings prove nothing, as a light sole's do not.
 
     Attributes:
         cell: [m] side of a square cell of the friction map (a grid from the origin).
@@ -33,6 +35,8 @@ class EstimatorParams:
         hold_ticks: [-] readings in a row below ``stick_speed`` that prove a hold.
         creep_distance: [m] the distance a contact creeps (readings between
             ``stick_speed`` and ``slip_speed``) before it counts as a slip.
+        corner: [m] a sole whose CoP is this near one of its corners (along its length
+            and its width) stands on that corner: its readings are not used.
         margin: [-] the MPC is given ``(1 - margin)`` times the friction a slip read.
         tolerance: [-] by how much a new ratio must contradict a bound to replace it
             (the floor changed: the newest evidence wins).
@@ -50,6 +54,7 @@ class EstimatorParams:
     stick_speed: float = 0.002  # [m/s]
     hold_ticks: int = 5  # [-]
     creep_distance: float = 5e-5  # [m]
+    corner: float = 1e-3  # [m]
     margin: float = 0.05  # [-]
     tolerance: float = 0.02  # [-] force ratio
     recovery: float = 0.0  # [1/s]
@@ -58,7 +63,7 @@ class EstimatorParams:
     def __post_init__(self) -> None:
         for name in ("cell", "slip_speed", "stick_speed", "creep_distance"):
             check_positive(f"estimator.{name}", getattr(self, name))
-        for name in ("tolerance", "unsure", "recovery"):
+        for name in ("tolerance", "unsure", "recovery", "corner"):
             check_nonnegative(f"estimator.{name}", getattr(self, name))
         for name in ("slip_ticks", "hold_ticks"):
             check_int(f"estimator.{name}", getattr(self, name), 1)

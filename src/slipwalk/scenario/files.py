@@ -93,6 +93,7 @@ _SCHEMA: dict[str, dict[str, type]] = {
         "stick_speed": float,
         "hold_ticks": int,
         "creep_distance": float,
+        "corner": float,
         "margin": float,
         "tolerance": float,
         "recovery": float,

@@ -67,6 +67,7 @@ COMMENTS: dict[str, str] = {
     "estimator.stick_speed": "[m/s] a loaded sole slower than this holds",
     "estimator.hold_ticks": "[-] readings in a row that prove a hold",
     "estimator.creep_distance": "[m] a contact creeping this far (slower than a slide) slipped",
+    "estimator.corner": "[m] a sole whose CoP is this near a corner stands on it: not read",
     "estimator.margin": "[-] the MPC gets (1 - margin) x the friction a slip read",
     "estimator.tolerance": "[-] contradicting evidence replaces a bound beyond this",
     "estimator.recovery": "[1/s] after a slip, unwalked cells' value rises back this fast",
