@@ -279,9 +279,9 @@ CONTROLLERS_TEXT = (
 
 UNKNOWN_TEXT = (
     "Scenario 2's drop to mu 0.23 at 4.2 s, but unannounced (`unknown-ice`: the MPC is told "
-    "0.56 throughout), walked by the point-mass biped, and talos-s2's drop to 0.07 at 4.8 s, "
-    "unannounced (`talos-unknown-ice`: the MPC and the torque controller's cones are told "
-    "0.56), walked by Talos, each in MuJoCo three ways: the friction known in advance (the "
+    "0.56 throughout), walked by the point-mass biped, and talos-s2's gait on a floor dropping to "
+    "0.05 at 4.8 s, below the 0.054 its plan asks, unannounced (`talos-unknown-ice`: the MPC "
+    "and the torque controller's cones are told 0.56), walked by Talos, each in MuJoCo three ways: the friction known in advance (the "
     "oracle), unknown, and unknown but estimated on line from what the "
     "robot measures (contact forces and moments, the soles' velocities: "
     '`[friction] estimate = "online"`, docs/guide/estimation.md). Slip detection is the '
