@@ -84,8 +84,11 @@ def test_a_sole_standing_on_a_corner_proves_nothing():
     corner = corners(np.zeros(2), 0.3)[0]
     for cop, slides in ((corner, False), (corner * (1 - 0.002 / np.hypot(*HALF)), True)):
         reading = SoleReading(
-            np.array([0.1 * 532, 0.07 * 532, 532.0]), np.array([0.0, 0.0109]), np.zeros(2),
-            cop=cop, yaw=0.3,
+            np.array([0.1 * 532, 0.07 * 532, 532.0]),
+            np.array([0.0, 0.0109]),
+            np.zeros(2),
+            cop=cop,
+            yaw=0.3,
         )
         est = FrictionEstimator(EstimatorParams(), HALF, MASS)
         slips = [s for i in range(5) for s in est.observe(i * 1e-3, {"r": reading})]
