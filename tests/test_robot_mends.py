@@ -4,6 +4,7 @@ walk per cause, named after it.
 Skipped without ``slipwalk[humanoid]``. Each walk is at most a few seconds.
 """
 
+import dataclasses
 import math
 
 import numpy as np
@@ -208,3 +209,27 @@ def test_corner_forces_spread_about_the_desired_zmp_not_the_soles_centre():
     assert usage[ss].max() < 0.9
     assert np.ptp(q[ss]) < 0.5
     assert np.hypot(*(rep.dcm - rep.dcm_ref).T).max() < 0.01
+
+
+def test_a_sole_still_in_the_air_after_its_planned_landing_descends_onto_the_floor():
+    """talos-s2 on the ice (0.07 from 4.8 s), corner forces centred on the desired ZMP: the
+    swing reference ends at rest on the floor's height, and each landing sole stopped
+    0.04 mm above it (resting on its inner edge, rolled 0.3 mrad, a 30 N tap now and
+    then) until ``late_landing`` declared it on the floor 51 ms after its planned landing,
+    still in the air; its cap ramped up there and it came down on its inner edge at
+    11.5 mm/s with the ratio at mu (0.070): 0.035 mm of slide per contact on the ice
+    (0.004 with equal shares, which landed 12-17 ms early). A sole planned on the floor
+    but still in the air now keeps descending (``TorqueParams.land_speed``): it lands
+    9-12 ms after its planned landing and slides 0.006 to 0.027 mm per contact."""
+    from slipwalk.scenario import load
+
+    sc = load("talos-s2")
+    rep = walk(dataclasses.replace(sc, duration=6.6), progress=False)
+    assert not rep.fell, rep.fall_reason
+    weight = rep.force["left"][0, 2] + rep.force["right"][0, 2]
+    right = rep.force["right"][:, 2]
+    after = rep.t >= 6.3  # the right sole lifted at 5.6 s, is planned down at 6.4 s
+    landed = rep.t[after][np.flatnonzero(right[after] > 0.05 * weight)[0]]
+    assert landed - 6.4 < 0.025  # 0.051 s before
+    sole = rep.feet["right"][rep.t >= landed, :2]
+    assert np.hypot(*np.diff(sole, axis=0).T).sum() < 2e-5  # [m] to 6.6 s: 0.032 mm before

@@ -49,6 +49,7 @@ class TorqueParams:
     land_floor: float = 0.05  # [-] share of the full cap at touch-down
     touchdown_force: float = 0.05  # [-] of the weight: measured force that means touch-down
     late_landing: float = 0.05  # [s] after the planned landing, a sole is on the floor anyway
+    land_speed: float = 0.02  # [m/s] a sole still in the air after its planned landing descends so
     liftoff_wait: float = 0.1  # [s] at most (and one sample): a lift-off waits for the ZMP
     swing_speed: float = 1.0  # [m/s] ... while the swing still covers its travel at this speed
     hard_contacts: bool = True  # soles in contact: equality (True) or a task of weight contact
@@ -315,6 +316,13 @@ class TorqueController:
             # a = a_ref + kp (p_ref - p) + kd (v_ref - v), the angular part likewise
             a[:3] = r.acceleration + p.sole_kp * (r.position - dyn.sole_pos[s])
             a[:3] += p.sole_kd * (r.velocity - vel[:3])
+            if not r.swing:
+                # planned on the floor, still in the air: the swing reference ends at rest
+                # on the floor's height, so a sole a few hundredths of a millimetre behind
+                # it hovered (on an edge) until late_landing loaded it in the air; its
+                # height reference now goes on down at land_speed
+                late = self.switch.late[s]
+                a[2] -= p.land_speed * (p.sole_kp * late + p.sole_kd)
             yaw_error(r.yaw, dyn.sole_rot[s], e)
             a[3:] = p.sole_kp * e - p.sole_kd * vel[3:]
             a[5] += p.sole_kd * r.yaw_rate + r.yaw_acceleration
