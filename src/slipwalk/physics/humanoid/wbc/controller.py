@@ -49,7 +49,7 @@ class TorqueParams:
     land_floor: float = 0.05  # [-] share of the full cap at touch-down
     touchdown_force: float = 0.05  # [-] of the weight: measured force that means touch-down
     late_landing: float = 0.05  # [s] after the planned landing, a sole is on the floor anyway
-    land_speed: float = 0.02  # [m/s] a sole still in the air after its planned landing descends so
+    land_speed: float = 0.02  # [m/s] a sole still up after its planned landing comes down this fast
     liftoff_wait: float = 0.1  # [s] at most (and one sample): a lift-off waits for the ZMP
     swing_speed: float = 1.0  # [m/s] ... while the swing still covers its travel at this speed
     hard_contacts: bool = True  # soles in contact: equality (True) or a task of weight contact
