@@ -107,8 +107,7 @@ def _yaws(arrays: _Arrays, yaw: YawWeights | None, cache: dict) -> str:
     fields = [
         arrays.add(yaw.a0, "double"), arrays.add(yaw.a1, "double"), arrays.add(yaw.h0, "double"),
         arrays.add(yaw.h1, "double"), arrays.csr(Sparse.of(yaw.angles)),
-        arrays.csr(Sparse.of(yaw.spread)), arrays.csr(Sparse.of(yaw.headings)),
-        str(int(yaw.two_feet)),
+        arrays.csr(Sparse.of(yaw.spread)), str(int(yaw.two_feet)),
     ]  # fmt: skip
     body = "{" + ", ".join(fields) + "}"
     if body not in cache:

@@ -95,14 +95,14 @@ typedef struct {
 #define SW_SLOTS (SW_KEYS * SW_VARIANTS)
 
 /* What a key's last command yaws decided (sw_orient_turn): the same difference of the
- * feet's yaws and the same increment decide the same angles, scales and headings, and
- * the references turn by the same cosines and sines (of the headings at the middle of
- * each sample with stride tracking, at their end otherwise). */
+ * feet's yaws and the same increment decide the same angles and scales, and the
+ * references turn by the same cosines and sines of the same headings (sw_yaws.h0, h1 from
+ * SW_HEADING: at the middle of each sample with stride tracking, at their end otherwise). */
 #define SW_HEADING (SW_STRIDE ? SW_N : 0)
 typedef struct {
     int known;
     double delta, d;
-    double phi[SW_K], scale[SW_K], heading[2 * SW_N], cosine[SW_N], sine[SW_N];
+    double phi[SW_K], scale[SW_K], cosine[SW_N], sine[SW_N];
 } sw_turning;
 
 struct sw_mpc {
@@ -121,8 +121,8 @@ struct sw_mpc {
     double x[SW_NSV], lam[SW_NSV + SW_NSC], u[SW_NV];
     int sense[SW_NSC];                 /* zeros: every row an inequality */
     /* the tick */
-    double phi[SW_K], scale[SW_K], heading[2 * SW_N], yaws[SW_W], feet[SW_W][2];
-    double cosine[SW_N], sine[SW_N];   /* of the headings the references turn by (SW_HEADING) */
+    double phi[SW_K], scale[SW_K], yaws[SW_W], feet[SW_W][2];
+    double cosine[SW_N], sine[SW_N];   /* of the headings a command's references turn by */
     sw_turning turning[SW_KEYS];
     double rotation[2][2];             /* world -> stance frame */
     int turned;                        /* the stance foot has a yaw */
@@ -463,7 +463,6 @@ SW_MAYBE_UNUSED static void sw_orient_turn(sw_mpc *m, int key, double previous, 
 #if SW_WORLD
         m->phi[SW_K - 1] = -stance;
 #endif
-        for (i = 0; i < 2 * SW_N; i++) m->heading[i] = 0.0;
         for (i = 0; i < SW_N; i++) {
             m->cosine[i] = 1.0; /* cos and sin of 0 */
             m->sine[i] = 0.0;
@@ -481,24 +480,20 @@ SW_MAYBE_UNUSED static void sw_orient_turn(sw_mpc *m, int key, double previous, 
         rel[1] = 0.0;
         for (i = 2; i < SW_W; i++) rel[i] = d * (double)(i - 1);
         sw_scales(m, y, rel);
-        for (i = 0; i < 2 * SW_N; i++) {
-            m->heading[i] = y->h0[i] * delta;
-            m->heading[i] += y->h1[i] * d;
-        }
         for (i = 0; i < SW_N; i++) {
-            memo->cosine[i] = cos(m->heading[SW_HEADING + i]);
-            memo->sine[i] = sin(m->heading[SW_HEADING + i]);
+            double heading = y->h0[SW_HEADING + i] * delta;
+            heading += y->h1[SW_HEADING + i] * d;
+            memo->cosine[i] = cos(heading);
+            memo->sine[i] = sin(heading);
         }
         memcpy(memo->phi, m->phi, sizeof(m->phi));
         memcpy(memo->scale, m->scale, sizeof(m->scale));
-        memcpy(memo->heading, m->heading, sizeof(m->heading));
         memo->delta = delta;
         memo->d = d;
         memo->known = 1;
     } else {
         memcpy(m->phi, memo->phi, sizeof(m->phi));
         memcpy(m->scale, memo->scale, sizeof(m->scale));
-        memcpy(m->heading, memo->heading, sizeof(m->heading));
     }
     memcpy(m->cosine, memo->cosine, sizeof(m->cosine));
     memcpy(m->sine, memo->sine, sizeof(m->sine));
@@ -511,7 +506,8 @@ SW_MAYBE_UNUSED static void sw_orient_turn(sw_mpc *m, int key, double previous, 
 }
 
 #if SW_PLANS
-/* A plan's yaws (orientation.orient) from m->yaws, the extended yaw vector. */
+/* A plan's yaws (orientation.orient) from m->yaws, the extended yaw vector: the rows'
+ * angles and scales (a plan's references are its feet's midpoints, not headings). */
 static void sw_orient(sw_mpc *m, const sw_yaws *y) {
     double rel[SW_W];
     int i, any = 0;
@@ -524,11 +520,9 @@ static void sw_orient(sw_mpc *m, const sw_yaws *y) {
             m->phi[i] = 0.0;
             m->scale[i] = 1.0;
         }
-        for (i = 0; i < 2 * SW_N; i++) m->heading[i] = 0.0;
     } else {
         sw_product(&y->angles, rel, NULL, m->phi);
         sw_scales(m, y, rel);
-        sw_product(&y->headings, rel, NULL, m->heading);
     }
     m->phi[SW_K - 1] = SW_WORLD ? -m->yaws[1] : 0.0;
 }
@@ -1306,7 +1300,7 @@ static int sw_tick(sw_mpc *m, const double com[2][3], const sw_support *s,
         heading_v[0] = step[0][0];
         heading_v[1] = step[1][0];
         for (i = 0; i < SW_N; i++) {
-            double c = m->cosine[i], sn = m->sine[i]; /* of m->heading[SW_N + i] */
+            double c = m->cosine[i], sn = m->sine[i]; /* of each sample's middle heading */
             double vx = step[0][i], vy = step[1][i];
             step[0][i] = SW_SAMPLE_TIME * (c * vx - sn * vy);
             step[1][i] = SW_SAMPLE_TIME * (sn * vx + c * vy);
@@ -1332,7 +1326,7 @@ static int sw_tick(sw_mpc *m, const double com[2][3], const sw_support *s,
 #endif
     } else { /* the command in the heading frame, turned by each sample's heading */
         for (i = 0; i < SW_N; i++) {
-            double c = m->cosine[i], sn = m->sine[i]; /* of m->heading[i] */
+            double c = m->cosine[i], sn = m->sine[i]; /* of each sample's end heading */
             ref[0][i] = c * command[0] - sn * command[1];
             ref[1][i] = sn * command[0] + c * command[1];
         }

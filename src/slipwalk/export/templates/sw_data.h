@@ -63,7 +63,6 @@ typedef struct {
     const double *a0, *a1;   /* (SW_K,) a command's angles: phi = a0 delta + a1 d */
     const double *h0, *h1;   /* (2 SW_N,) its headings: at the end, then the middle of each sample */
     sw_csr angles, spread;   /* (SW_K - 1, SW_W) on the yaws relative to the stance foot */
-    sw_csr headings;         /* (2 SW_N, SW_W) */
     int two_feet;            /* some row lies between two feet */
 } sw_yaws;
 
