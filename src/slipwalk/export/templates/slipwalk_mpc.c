@@ -109,7 +109,6 @@ struct sw_mpc {
     sw_slot slot[SW_SLOTS];            /* key k's variants at k SW_VARIANTS, ... */
     int variants[SW_KEYS];             /* the ones set up */
     sw_slot *last[SW_KEYS];            /* the variant the key solved on last (NULL: none yet) */
-    sw_slot *at;                       /* the variant of the last key solved */
     unsigned long solves;              /* the clock of sw_slot.used */
     DAQPWorkspace soft_work[SW_SOFT_SHAPES]; /* the softened QPs, set up again per attempt */
     DAQPProblem soft_qp[SW_SOFT_SHAPES];
@@ -400,7 +399,6 @@ void sw_mpc_reset(sw_mpc *m) {
         m->slot[k].used = 0;
     }
     for (k = 0; k < SW_KEYS; k++) m->last[k] = NULL;
-    m->at = NULL;
     m->solves = 0;
     sw_mpc_new_walk(m);
 }
@@ -851,7 +849,8 @@ static sw_slot *sw_variant(sw_mpc *m, int key, int *turned) {
     return pick;
 }
 
-/* The key's QP on m->theta and the tick's yaws, solved on its variant of those yaws (m->at):
+/* The key's QP on m->theta and the tick's yaws, solved on its variant of those yaws
+ * (m->last[key] after):
  * 1 if DAQP says optimal and every row holds (x in m->x, the QP in m->g, m->lb, m->ub and
  * the variant's A), else 0; *optimal
  * DAQP's exit flag was 1, *fval its objective. Where DAQP's own update of v and d would
@@ -956,7 +955,7 @@ static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double 
     if (flag) flag = sw_daqp(m, w, fval);
     *spent += sw_now() - start;
     t->used = ++m->solves;
-    m->last[key] = m->at = t;
+    m->last[key] = t;
     m->g = t->r;
     m->ub = t->r + n;
     m->lb = t->r + n + k;
@@ -964,12 +963,13 @@ static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double 
     return flag == 1 && sw_holds_unvouched(t, n, k, m->x, m->lb, m->ub);
 }
 
-/* The softened re-solve of key's QP (g, lb, ub and the variant t's rows): SW_RECOVERED with x in
- * m->x, or -1. As WalkingMPC._softened: a cold start per attempt, the penalty and then a
- * tenth of it. */
-static int sw_soften(sw_mpc *m, int key, const sw_slot *t, const double *g, const double *lb,
-                     const double *ub, double *spent) {
+/* The softened re-solve of key's QP (g, lb, ub and the rows of the variant it solved on
+ * last): SW_RECOVERED with x in m->x, or -1. As WalkingMPC._softened: a cold start per
+ * attempt, the penalty and then a tenth of it. */
+static int sw_soften(sw_mpc *m, int key, const double *g, const double *lb, const double *ub,
+                     double *spent) {
     const sw_key *d = &sw_keys[key];
+    const sw_slot *t = m->last[key];
     int sh = d->soft_shape, n = d->n, k = d->k, ks = sw_soft_shape[sh][2];
     int ns = n + ks, nc = k + 2 * ks, i, j, row, attempt;
     double *H = m->soft_H[sh], *A = m->soft_A[sh], fval;
@@ -1021,10 +1021,9 @@ static int sw_soften(sw_mpc *m, int key, const sw_slot *t, const double *g, cons
 }
 
 /* The hard QP's verdict on m->x after a softened re-solve or the last resort. */
-static int sw_verdict(sw_mpc *m, int key, const sw_slot *t, int status, const double *lb,
-                      const double *ub) {
+static int sw_verdict(sw_mpc *m, int key, int status, const double *lb, const double *ub) {
     const sw_key *d = &sw_keys[key];
-    if (status == SW_RECOVERED && !sw_holds(t->A, d->k, d->n, m->x, lb, ub))
+    if (status == SW_RECOVERED && !sw_holds(m->last[key]->A, d->k, d->n, m->x, lb, ub))
         return SW_DEGRADED;
     return status;
 }
@@ -1172,7 +1171,6 @@ static void sw_answer(sw_mpc *m, int status, int remaining, double spent, sw_pla
  * J (the QP's objective and the timing's cost constant). Zero yaws only. */
 static int sw_plan_timed(sw_mpc *m, const sw_support *s, double *spent, int *remaining) {
     int state, c, first, last, best = -1, first_key = -1, side = s->side, status, i;
-    const sw_slot *first_slot = NULL;
     double best_cost = 0.0, h[12];
     if (m->clock < 0) m->clock = sw_clock_start[s->phase < SW_STEP_SAMPLES ? s->phase : 0];
     state = m->clock;
@@ -1200,7 +1198,6 @@ static int sw_plan_timed(sw_mpc *m, const sw_support *s, double *spent, int *rem
         }
         if (c == first) { /* timing.StepClock.more: compare the others? */
             first_key = key;
-            first_slot = m->at;
             memcpy(m->first_g, m->g, sizeof(double) * (size_t)d->n);
             memcpy(m->first_lb, m->lb, sizeof(double) * (size_t)d->k);
             memcpy(m->first_ub, m->ub, sizeof(double) * (size_t)d->k);
@@ -1217,12 +1214,12 @@ static int sw_plan_timed(sw_mpc *m, const sw_support *s, double *spent, int *rem
         *remaining = sw_timing[sw_clock_candidate[best]][1];
         return SW_OPTIMAL;
     }
-    status = sw_soften(m, first_key, first_slot, m->first_g, m->first_lb, m->first_ub, spent);
+    status = sw_soften(m, first_key, m->first_g, m->first_lb, m->first_ub, spent);
     if (status < 0) {
         sw_stop(m, first_key);
         status = SW_FALLBACK;
     } else {
-        status = sw_verdict(m, first_key, first_slot, status, m->first_lb, m->first_ub);
+        status = sw_verdict(m, first_key, status, m->first_lb, m->first_ub);
         memcpy(m->u, m->x, sizeof(double) * SW_NV);
     }
     m->chosen = first;
@@ -1353,7 +1350,7 @@ static int sw_tick(sw_mpc *m, const double com[2][3], const sw_support *s,
         memcpy(g, m->g, sizeof(double) * (size_t)d->n);
         memcpy(lb, m->lb, sizeof(double) * (size_t)d->k);
         memcpy(ub, m->ub, sizeof(double) * (size_t)d->k);
-        status = sw_soften(m, key, m->at, g, lb, ub, &spent);
+        status = sw_soften(m, key, g, lb, ub, &spent);
         if (status < 0 && straight) {
             sw_stop(m, key);
             status = SW_FALLBACK;
@@ -1362,7 +1359,7 @@ static int sw_tick(sw_mpc *m, const double com[2][3], const sw_support *s,
                 sw_unconstrained(m, key, g);
                 status = SW_FALLBACK;
             }
-            status = sw_verdict(m, key, m->at, status, lb, ub);
+            status = sw_verdict(m, key, status, lb, ub);
             sw_world(m, key);
         }
     }
