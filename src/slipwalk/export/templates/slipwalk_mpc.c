@@ -84,9 +84,13 @@ typedef struct {
 #define SW_MIN_WIDTH 1e-6 /* [m], [m/s^2] narrower bounds go through DAQP's own update (its equality test) */
 
 /* The turned row sets (and DAQP workspaces) a key keeps, for yaws that come back (an
- * S-curve's turns left and right, a footstep plan's turn and its straight steps); a step
- * timing's keys plan zero yaws only and keep one. 1: every new yaw turns the key's rows. */
-#ifndef SW_VARIANTS
+ * S-curve's turns left and right, a footstep plan's turn and its straight steps); a key
+ * of zero yaws (sw_key.yaws NULL) keeps one, and so do all of an adaptive step timing's,
+ * which plan zero yaws only. 1: every new yaw turns the key's rows. */
+#if SW_ADAPTIVE
+#undef SW_VARIANTS
+#define SW_VARIANTS 1
+#elif !defined(SW_VARIANTS)
 #define SW_VARIANTS 3
 #endif
 #if SW_VARIANTS < 1
@@ -326,7 +330,7 @@ sw_mpc *sw_mpc_new(void) {
         const int key = k / SW_VARIANTS;
         const sw_key *d = &sw_keys[key];
         sw_slot *t = &m->slot[k];
-        m->variants[key] = SW_ADAPTIVE || d->yaws == NULL ? 1 : SW_VARIANTS;
+        m->variants[key] = d->yaws == NULL ? 1 : SW_VARIANTS;
         if (k % SW_VARIANTS >= m->variants[key]) continue;
         for (j = 0; j < k && t->H == NULL; j++) { /* keys with the same Hessian share it */
             const sw_key *e = &sw_keys[j / SW_VARIANTS];
