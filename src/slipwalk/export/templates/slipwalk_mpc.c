@@ -229,12 +229,13 @@ static int sw_holds(const double *A, int rows, int cols, const double *u, const 
 /* The workspace as DAQP's setup leaves it (allocate_daqp_workspace's initial values,
  * then setup_daqp_ldp's update), on the buffers it already has: what Python's
  * daqp.Model().setup() gives a new model, without allocating. Setup runs with DAQP's
- * default settings; slipwalk's primal tolerance is set after it, as in Python. With
- * start other than zeros (a key's new variant: the key's model, its rows turned anew),
- * from that active set and with slipwalk's tolerance, as Python's update of the model. */
-static int sw_fresh(DAQPWorkspace *w, DAQPProblem *qp, int *start, int *zeros) {
+ * default settings; slipwalk's primal tolerance is set after it, as in Python. With kept
+ * not NULL (a key's new variant: the key's model, its rows turned anew), from that active
+ * set and with slipwalk's tolerance, as Python's update of the model. zeros: every row an
+ * inequality, qp->sense after. */
+static int sw_fresh(DAQPWorkspace *w, DAQPProblem *qp, int *kept, int *zeros) {
     int i, flag;
-    w->settings->primal_tol = start == zeros ? DAQP_DEFAULT_PRIM_TOL : SW_PRIMAL_TOL;
+    w->settings->primal_tol = kept == NULL ? DAQP_DEFAULT_PRIM_TOL : SW_PRIMAL_TOL;
     for (i = 0; i < qp->n; i++) {
         w->u[i] = 0.0;
         w->prox_mask[i] = 0;
@@ -245,7 +246,7 @@ static int sw_fresh(DAQPWorkspace *w, DAQPProblem *qp, int *start, int *zeros) {
     w->soft_slack = 0;
     w->outer_iter = 1;
     reset_daqp_workspace(w);
-    qp->sense = start; /* a new model starts from an empty active set (zeros) */
+    qp->sense = kept != NULL ? kept : zeros; /* a new model: an empty active set */
     flag = daqp_update_ldp(DAQP_UPDATE_Rinv | DAQP_UPDATE_M | DAQP_UPDATE_v | DAQP_UPDATE_d |
                                DAQP_UPDATE_sense,
                            w, qp);
@@ -699,11 +700,8 @@ static int sw_holds_unvouched(const sw_slot *t, int n, int k, const double *x, c
     return 1;
 }
 
-/* F: the map of the parameters to the QP's [g; ub; lb] with the rows' turn folded in
- * (column-major), from S and the rows' c, s, sc; same[j]:
- * the parameter moves ub and lb alike (only the friction's widen or narrow them). */
-/* out += step F_j, F_j the fold of S's column j (the rows' turn in): [g; ub; lb], or with
- * half [g; ub] alone (the parameter moves lb as ub: same[j]). */
+/* out += step F_j, F_j the fold of S's column j with the rows' turn (c, s, sc): its
+ * [g; ub; lb], or with half [g; ub] alone (the parameter moves lb as ub: same[j]). */
 static void sw_fold_column(const sw_slot *t, const sw_key *d, int j, double step, double *out,
                            int half) {
     const int n = d->n, k = d->k;
@@ -732,7 +730,8 @@ static void sw_fold_column(const sw_slot *t, const sw_key *d, int j, double step
         }
 }
 
-/* same[j] of every parameter from its folded column; no LDP column formed yet. */
+/* same[j] of every parameter from its folded column: it moves ub and lb alike (only the
+ * friction's widen or narrow them); no LDP column formed yet. */
 static void sw_fold(sw_slot *t, const sw_key *d) {
     const int n = d->n, k = d->k, R = n + 2 * k;
     double col[SW_NMAX + 2 * SW_KMAX];
@@ -854,16 +853,14 @@ static sw_slot *sw_variant(sw_mpc *m, int key, int *turned) {
 }
 
 /* The key's QP on m->theta and the tick's yaws, solved on its variant of those yaws
- * (m->last[key] after):
- * 1 if DAQP says optimal and every row holds (x in m->x, the QP in m->g, m->lb, m->ub and
- * the variant's A), else 0; *optimal
- * DAQP's exit flag was 1, *fval its objective. Where DAQP's own update of v and d would
- * do nothing else (no proximal iterations, no narrow or zero rows, a working set formed or
- * staying empty) its LDP is formed here: by the parameters that moved since the key's
- * last tick (F from S, W kept) where that costs less, else from the QP evaluated in full
- * (sw_ldp);
- * otherwise DAQP updates it. A key's first tick, a tick whose rows moved and every
- * SW_REFRESH-th one evaluate the QP in full. */
+ * (m->last[key] after): 1 if DAQP says optimal and every row holds (x in m->x, the QP in
+ * m->g, m->lb, m->ub and the variant's A), else 0; *optimal DAQP's exit flag was 1, *fval
+ * its objective. Where DAQP's own update of v and d would do nothing else (no proximal
+ * iterations, no narrow or zero rows, a working set formed or staying empty) its LDP is
+ * formed here: by the parameters that moved since the key's last tick (F from S, W kept)
+ * where that costs less, else from the QP evaluated in full (sw_ldp); otherwise DAQP
+ * updates it. A key's first tick, a tick whose rows moved and every SW_REFRESH-th one
+ * evaluate the QP in full. */
 static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double *fval) {
     const sw_key *d = &sw_keys[key];
     const int n = d->n, k = d->k, R = n + 2 * k;
@@ -923,7 +920,7 @@ static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double 
     start = sw_now();
     *fval = NAN;
     if (t->fresh) { /* Python sets a model up on its first solve (and after reset) */
-        if (sw_fresh(w, &t->qp, kept != NULL ? kept : m->sense, m->sense) >= 0) {
+        if (sw_fresh(w, &t->qp, kept, m->sense) >= 0) {
             t->fresh = 0;
             sw_vouch(t, n, k);
             t->ready = flag = 1;
@@ -1016,7 +1013,7 @@ static int sw_soften(sw_mpc *m, int key, const double *g, const double *lb, cons
             }
         m->soft_qp[sh].n = ns;
         m->soft_qp[sh].m = nc;
-        ok = sw_fresh(&m->soft_work[sh], &m->soft_qp[sh], m->sense, m->sense) >= 0 &&
+        ok = sw_fresh(&m->soft_work[sh], &m->soft_qp[sh], NULL, m->sense) >= 0 &&
              sw_daqp(m, &m->soft_work[sh], &fval) == 1 && sw_holds(A, nc, ns, m->x, rl, ru);
         *spent += sw_now() - start;
         if (ok) return SW_RECOVERED;
