@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -101,6 +100,11 @@ def _space(trial: Any, p: TuneParams) -> tuple[float, float, float]:
     return (out[0], out[1], out[2])
 
 
+def _shown(options: dict, key: str) -> str:
+    """A tune option as the resume message names it."""
+    return repr(options[key]) if key in options else "the default"
+
+
 def _study(p: TuneParams, out: Path, b: int, resume: bool) -> Any:
     optuna = _optuna()
     name, storage = STUDY.format(b=b), _storage(out, b)
@@ -116,13 +120,8 @@ def _study(p: TuneParams, out: Path, b: int, resume: bool) -> Any:
         study.set_user_attr("bin", b)
     elif head != p.head():
         here = p.head()
-
-        def said(d: dict) -> Callable[[str], str]:
-            return lambda k: repr(d[k]) if k in d else "the default"
-
-        there, now = said(head), said(here)
         differ = ", ".join(
-            f"{k} = {there(k)} there, {now(k)} here"
+            f"{k} = {_shown(head, k)} there, {_shown(here, k)} here"
             for k in sorted(set(head) | set(here))
             if head.get(k) != here.get(k)
         )
