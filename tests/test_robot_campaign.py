@@ -137,6 +137,32 @@ def test_a_plan_that_degrades_on_the_lipm_names_the_keys_that_decide_it():
     assert "without the friction rows it holds" in line and "mu 0.05 at 0 s" in line
 
 
+def test_a_plan_degraded_by_its_own_zmp_margin_or_by_an_untold_floor_names_them():
+    # a user's Talos with robot.zmp_margin = 0.064 m (a ZMP box 2 mm wide): the line named
+    # the gait and the command, never the margin; G1 on a floor told 0.5 that drops to 0.05
+    # unannounced: it named friction.schedule (0.5), not the floor the estimator read
+    from slipwalk.scenario import parse
+    from slipwalk.scenario.limits import degraded_plans
+
+    narrow = {"name": "narrow", "duration": 2.0, "robot": {"model": "talos", "zmp_margin": 0.064},
+              "command": [{"t": 0.0, "vx": 0.1}]}  # fmt: skip
+    line = degraded_plans(parse(narrow))
+    assert "robot.zmp_margin = 0.064 m leaves the ZMP a box of 0.082 x 0.002 m" in line
+    assert degraded_plans(parse({**narrow, "robot": {"model": "talos"}})) == ""
+    icy = {
+        "name": "icy", "duration": 4.5, "robot": {"model": "g1"},
+        "gait": {"sample_time": 0.1, "single_support": 0.5, "double_support": 0.2, "horizon": 14,
+                 "max_step_length": 0.25, "min_step_width": 0.16, "max_step_width": 0.3},
+        "weights": {"gamma": 60.0, "delta": 10.0}, "mpc": {"velocity_tracking": "stride"},
+        "friction": {"schedule": [{"t": 0.0, "mu": 0.5}], "estimate": "online",
+                     "ground": [{"t": 0.0, "mu": 0.5}, {"t": 3.5, "mu": 0.05}]},
+        "command": [{"t": 0.0, "vx": 0.15}],
+    }  # fmt: skip
+    line = degraded_plans(parse(icy))
+    assert "the real floor (friction.ground or friction.ground_patch, as the estimator" in line
+    assert "friction.schedule" not in line
+
+
 pytest.importorskip("mujoco")
 pytest.importorskip("cmeel")
 

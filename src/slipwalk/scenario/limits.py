@@ -259,6 +259,14 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
     )
     p = scenario.params
     g = p.gait
+    if "zmp" in worst and p.robot.zmp_margin > 0:
+        whole = dataclasses.replace(p.robot, zmp_margin=0.0)
+        if _holds(_lipm(dataclasses.replace(scenario, params=dataclasses.replace(p, robot=whole)))):
+            box = " x ".join(f"{2 * h:.3g}" for h in p.robot.zmp_box)
+            return (
+                f"{head}: robot.zmp_margin = {p.robot.zmp_margin:g} m leaves the ZMP a box of "
+                f"{box} m of the sole: on the whole sole (0) the plan holds"
+            )
     if "zmp" in worst and g.double_support_zmp == "midpoint":
         # the midpoint box can be too far from both feet to shift the weight in a short
         # double support (a narrow sole): the previous foot's box can
@@ -273,7 +281,15 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
     # friction rows the plan holds if the floor is what it cannot walk on
     blind = dataclasses.replace(scenario, params=dataclasses.replace(p, friction_constraints=False))
     if p.friction_constraints and _holds(_lipm(blind)):
-        mu = scenario.friction.at(first + T)
+        k = min(round(first / T), run.n - 1)
+        mu = float(run["mu_av"][k])
+        told = scenario.friction.at(first + T)
+        floor = (
+            "friction.schedule ("
+            if math.isclose(mu, told)
+            else "the real floor (friction.ground or friction.ground_patch, as the estimator "
+            "read it: "
+        )
         what = "the push's recovery needs" if after else "this gait's sway and the command need"
         planned = (
             f", planned at robot.friction_margin {p.planned_friction:g} of it"
@@ -281,7 +297,7 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
             else ""
         )
         return (
-            f"{head}: without the friction rows it holds: friction.schedule (mu {mu:g} at "
+            f"{head}: without the friction rows it holds: {floor}mu {mu:.3g} at "
             f"{first:g} s{planned}) is below what {what}"
         )
     return f"{head}: " + "; ".join(KEYS.get(b, b) for b in rows) + " ask more than they allow"
