@@ -346,3 +346,16 @@ def test_a_turning_walk_on_the_floor_it_was_told_detects_no_slip(humanoid):
     rep = humanoid(s, progress=False)
     assert not rep.fell, rep.fall_reason
     assert rep.estimate.estimator.slips == []
+
+
+def test_a_corner_is_smaller_than_half_the_sole():
+    # a user's G1 (sole 0.18 x 0.07 m) with estimator.corner = 1.0, within its range: every
+    # CoP was "on a corner", no reading was used, an unannounced strip went unseen (239 mm
+    # of slip, a fall at 3.7 s)
+    base = {"name": "c", "duration": 1.0, "robot": {"model": "g1"},
+            "friction": {"schedule": [{"t": 0.0, "mu": 0.5}], "estimate": "online"}}  # fmt: skip
+    with pytest.raises(
+        ScenarioError, match=r"estimator.corner = 0.035 .*below half the sole \(0.035 m\)"
+    ):
+        parse({**base, "estimator": {"corner": 0.035}})
+    assert parse({**base, "estimator": {"corner": 0.01}}).estimation.params.corner == 0.01

@@ -136,7 +136,9 @@ RANGES: dict[str, Range] = {
     "estimator.stick_speed": Range(0.0, 100.0, "m/s", lo_open=True),
     "estimator.hold_ticks": Range(1, 1000, integer=True),
     "estimator.creep_distance": Range(0.0, 100.0, "m", lo_open=True),
-    "estimator.corner": Range(0.0, 1.0, "m"),
+    "estimator.corner": Range(
+        0.0, 1.0, "m", shown="a number >= 0 [m], below half the sole's width and length"
+    ),
     "estimator.margin": Range(0.0, 1.0, hi_open=True, shown="a fraction in [0, 1)"),
     "estimator.tolerance": Range(0.0, 10.0),
     "estimator.recovery": Range(0.0, 1e3, "1/s"),

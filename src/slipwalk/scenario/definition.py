@@ -203,6 +203,15 @@ class Scenario:
         e = self.estimation
         if not isinstance(e, Estimation):
             raise ScenarioError("friction.estimate", e, "an Estimation")
+        half = self.params.robot.half_foot
+        if not e.params.corner < half.min():
+            # as large, a corner takes in whole edges (and at both halves every reading:
+            # the estimator reads nothing, and an unknown floor goes unseen)
+            raise ScenarioError(
+                "estimator.corner", e.params.corner,
+                f"below half the sole ({half.min():g} m): a corner that large takes in whole "
+                "edges, and the estimator misses what slides there",
+            )  # fmt: skip
         delta = self.params.weights.delta
         if self.weight_table is not None:
             if not isinstance(self.weight_table, WeightTable):
