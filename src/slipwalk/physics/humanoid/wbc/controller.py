@@ -209,7 +209,7 @@ class TorqueController:
         self.x: np.ndarray | None = None
         self.tau = np.zeros(nu)  # dof order
         self.ctrl = np.zeros(model.nu)
-        self.zmp_des = np.zeros(2)  # [m] the DCM law's desired ZMP, this tick
+        self.zmp_des = self.targets.zmp  # [m] the DCM law's desired ZMP, this tick
         self.solve_time = 0.0  # [s] the last QP solve
         self._e = np.zeros(3)
         self._ahead = np.zeros(nu)
@@ -281,7 +281,7 @@ class TorqueController:
             gain = 1.0 + p.dcm_gain / w
             zx += gain * ((cx + vx / w) - (rc[0] + rv[0] / w))
             zy += gain * ((cy + vy / w) - (rc[1] + rv[1] / w))
-        z = self.zmp_des
+        z = tg.zmp
         z[0], z[1] = zx, zy
         if p.zmp_clamp and len(points):  # the box around the corners in contact, less the margin
             lo = points[:, :2].min(axis=0) + p.zmp_margin
@@ -289,7 +289,6 @@ class TorqueController:
             np.clip(z, np.minimum(lo, hi), np.maximum(lo, hi), out=z)
             zx, zy = z.tolist()
         tg.com[0], tg.com[1] = w * w * (cx - zx), w * w * (cy - zy)
-        tg.zmp[0], tg.zmp[1] = zx, zy
         tg.com[2] = (
             float(ref.com_acceleration[2]) + p.height_kp * (rc[2] - cz) + p.height_kd * (rv[2] - vz)
         )
