@@ -168,7 +168,7 @@ class QPBuilder:
             "com": com_block(nf), "com_scaled": None, "L": np.zeros((3, nf)),
             "lever": np.zeros((4 * nc, 3)), "skew": np.zeros((4 * nc, 9)),
             "points": points, "offsets": np.zeros((4 * nc, 3)), "W": W,
-            "caps": np.zeros(4 * nc), "shares": np.zeros(4 * nc),
+            "shares": np.zeros(4 * nc),
             "tasks": tasks, "T": np.zeros((len(tasks), nv)), "WT": np.zeros((len(tasks), nv)),
             "b": np.zeros(len(tasks)), "b_all": np.zeros(18), "weights": None,
             "diag": np.einsum("ii->i", H)[nf:],
@@ -226,6 +226,10 @@ class QPBuilder:
         nf, hard, nv = buf["nf"], buf["hard"], self.nv
         g, Hf, Hq = buf["g"], buf["Hf"], buf["Hq"]
         gf, gq = g[:nf], g[nf:]
+        # the corners' normal force bounds: their caps are also the force shares' weights
+        lbz, ubz = buf["lbz"], buf["ubz"]
+        for j, s in enumerate(contacts):
+            lbz[4 * j : 4 * j + 4], ubz[4 * j : 4 * j + 4] = min(f_min, cap[s]), cap[s]
         if contacts:
             m2 = dyn.mass**2
             scaled = buf["com_scaled"]
@@ -249,15 +253,11 @@ class QPBuilder:
                 # the forces' regularisation centred on shares that put the CoP at the
                 # desired ZMP, not on equal shares: those pull the CoP to the soles'
                 # centre, and the moment it then lacks came from the arms (issue 24)
-                caps, shares = buf["caps"], buf["shares"]
-                for j, s in enumerate(contacts):
-                    caps[4 * j : 4 * j + 4] = cap[s]
+                shares = buf["shares"]
                 norm = float(np.sqrt(force[0] ** 2 + force[1] ** 2 + force[2] ** 2))
-                force_shares(buf["points"], caps, targets.zmp, dyn.mass * norm, f_min, shares)
+                force_shares(buf["points"], ubz, targets.zmp, dyn.mass * norm, f_min, shares)
                 shares *= along / norm
-                g3[:, 0] -= shares * force[0]
-                g3[:, 1] -= shares * force[1]
-                g3[:, 2] -= shares * force[2]
+                g3 -= np.outer(shares, force)
         # the frames' tasks, J qdd + Jdot qd = a_des, all in one product
         tasks, T, WT, b = buf["tasks"], buf["T"], buf["WT"], buf["b"]
         w = buf["weights"]
@@ -283,9 +283,6 @@ class QPBuilder:
         buf["diag"] += weights.acceleration_regularisation
 
         A, lb, ub = buf["A"], buf["lb"], buf["ub"]
-        lbz, ubz = buf["lbz"], buf["ubz"]
-        for j, s in enumerate(contacts):
-            lbz[4 * j : 4 * j + 4], ubz[4 * j : 4 * j + 4] = min(f_min, cap[s]), cap[s]
         n = nf + nv
         lb[nf + 6 : n], ub[nf + 6 : n] = targets.qdd_min, targets.qdd_max
         buf["Aq"][...] = dyn.M

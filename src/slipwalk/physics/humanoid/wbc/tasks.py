@@ -17,6 +17,8 @@ import math
 
 import numpy as np
 
+_sum = np.add.reduce  # np.sum's reduction, without its wrapper (per tick, on a few corners)
+
 # [r]x[a, b] = sum_c r_c SKEW[c, 3 a + b]: the cross product r x (.) as a matrix
 SKEW = np.zeros((3, 9))
 for _a, _b, _c, _sign in ((0, 1, 2, -1.0), (0, 2, 1, 1.0), (1, 0, 2, 1.0), (1, 2, 0, -1.0), (2, 0, 1, -1.0), (2, 1, 0, 1.0)):  # fmt: skip
@@ -81,22 +83,25 @@ def force_shares(
     share scales with its cap: a lifting sole's falls with it), each then clipped into
     ``[low, cap_k]`` (a ZMP beyond the corners: the nearest the corners give)."""
     # f_k = cap_k (l0 + l1 x_k + l2 y_k), x, y about the ZMP: the normal equations of the
-    # two constraints, M l = (total, 0, 0), M symmetric, solved by its cofactors (floats)
+    # two constraints, M l = (total, 0, 0), M symmetric, solved by its cofactors (floats);
+    # ufuncs into the temporaries: this runs at every control tick
     x, y = points[:, 0] - zmp[0], points[:, 1] - zmp[1]
     c = caps
     cx, cy = c * x, c * y
-    a00, a01, a02 = float(np.sum(c)), float(np.sum(cx)), float(np.sum(cy))
+    a00, a01, a02 = float(_sum(c)), float(_sum(cx)), float(_sum(cy))
     a11, a12, a22 = float(cx @ x), float(cx @ y), float(cy @ y)
     c0, c1, c2 = a11 * a22 - a12 * a12, a02 * a12 - a01 * a22, a01 * a12 - a11 * a02
     det = a00 * c0 + a01 * c1 + a02 * c2
     if det > 1e-12 * a00 * max(a11 * a22, 1e-300):  # det <= a00 a11 a22 (Hadamard)
         k = total / det
         np.multiply(cx, k * c1, out=out)
-        out += (k * c2) * cy
-        out += (k * c0) * c
+        out += np.multiply(cy, k * c2, out=cy)
+        out += np.multiply(c, k * c0, out=cx)
     else:  # the corners in a line (or none with a cap): equal shares
         np.multiply(c, total / max(a00, 1e-12), out=out)
-    np.clip(out, np.minimum(low, c), c, out=out)
+    # np.clip's own min(max(f, low), cap), without its dispatch
+    np.maximum(out, np.minimum(low, c, out=x), out=out)
+    np.minimum(out, c, out=out)
     return out
 
 
