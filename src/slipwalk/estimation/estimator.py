@@ -91,14 +91,24 @@ class SoleReading:
 _SIGNS = ((-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0))  # the corners, in the sole
 
 
-def _cop_in_sole(reading: SoleReading, hx: float, hy: float) -> tuple[float, float, float, float]:
-    """The CoP [m] from the sole's centre (world axes), and in the sole (0 to 1 from its
-    back to its front, from its right to its left edge, not clipped)."""
+_Frame = tuple[float, float, float, float, float, float]
+
+
+def _cop_in_sole(reading: SoleReading, hx: float, hy: float) -> _Frame:
+    """The sole's heading (cos, sin), its CoP [m] from its centre (world axes), and the CoP
+    in the sole (0 to 1 from its back to its front, from its right to its left edge, not
+    clipped); ``hx``, ``hy`` [m] its half length and half width."""
     cx, cy = float(reading.position[0]), float(reading.position[1])
     px, py = (cx, cy) if reading.cop is None else (float(reading.cop[0]), float(reading.cop[1]))
     co, si = math.cos(reading.yaw), math.sin(reading.yaw)
     dx, dy = px - cx, py - cy
-    return dx, dy, 0.5 * (1.0 + (co * dx + si * dy) / hx), 0.5 * (1.0 + (-si * dx + co * dy) / hy)
+    ux, uy = 0.5 * (1.0 + (co * dx + si * dy) / hx), 0.5 * (1.0 + (-si * dx + co * dy) / hy)
+    return co, si, dx, dy, ux, uy
+
+
+def _cornered(frame: _Frame, hx: float, hy: float, corner: float) -> bool:
+    ux, uy = frame[4], frame[5]
+    return min(ux, 1.0 - ux) * 2.0 * hx < corner and min(uy, 1.0 - uy) * 2.0 * hy < corner
 
 
 def on_corner(reading: SoleReading, half: np.ndarray, corner: float) -> bool:
@@ -108,8 +118,7 @@ def on_corner(reading: SoleReading, half: np.ndarray, corner: float) -> bool:
     if reading.cop is None:
         return False
     hx, hy = float(half[0]), float(half[1])
-    _, _, ux, uy = _cop_in_sole(reading, hx, hy)
-    return min(ux, 1.0 - ux) * 2.0 * hx < corner and min(uy, 1.0 - uy) * 2.0 * hy < corner
+    return _cornered(_cop_in_sole(reading, hx, hy), hx, hy, corner)
 
 
 def contact_motion(reading: SoleReading, half: np.ndarray) -> tuple[float, float]:
@@ -138,11 +147,15 @@ def contact_motion(reading: SoleReading, half: np.ndarray) -> tuple[float, float
         reading: the sole's reading.
         half: (2,) [m] the sole's half length and half width.
     """
+    hx, hy = float(half[0]), float(half[1])
+    return _motion(reading, hx, hy, _cop_in_sole(reading, hx, hy))
+
+
+def _motion(reading: SoleReading, hx: float, hy: float, frame: _Frame) -> tuple[float, float]:
+    """`contact_motion` with the sole's half sizes and its CoP in the sole given."""
     # scalar arithmetic: this runs for every sole at every control tick
     vx, vy, w = float(reading.velocity[0]), float(reading.velocity[1]), float(reading.spin)
-    hx, hy = float(half[0]), float(half[1])
-    co, si = math.cos(reading.yaw), math.sin(reading.yaw)
-    dx, dy, ux, uy = _cop_in_sole(reading, hx, hy)
+    co, si, dx, dy, ux, uy = frame
     ux, uy = min(max(ux, 0.0), 1.0), min(max(uy, 0.0), 1.0)
     speed = 0.0
     weights, speeds = [0.0] * 4, [0.0] * 4
@@ -244,17 +257,23 @@ class FrictionEstimator:
     def observe(self, t: float, soles: Mapping[str, SoleReading]) -> list[Slip]:
         """Read every sole at ``t`` [s]; the slips detected at this reading."""
         p, new = self.params, []
+        hx, hy = float(self.half[0]), float(self.half[1])
         self.t = t
         for name, s in soles.items():
             streak = self._streak.get(name)
             if streak is None:
                 streak = self._streak[name] = _Streak()
-            if not s.contact or s.force[2] < self.min_force or on_corner(s, self.half, p.corner):
+            frame = None
+            if s.contact and not s.force[2] < self.min_force:
+                frame = _cop_in_sole(s, hx, hy)
+                if s.cop is not None and _cornered(frame, hx, hy, p.corner):
+                    frame = None
+            if frame is None:  # no evidence: unloaded, in swing, or on one corner
                 streak.fast = streak.still = 0
                 streak.low, streak.sliding = math.inf, False
                 streak.lift()
                 continue
-            v, mu = contact_motion(s, self.half)
+            v, mu = _motion(s, hx, hy, frame)
             dt, streak.last = t - streak.last, t  # NaN at the contact's first reading
             if v > p.slip_speed:
                 streak.still = 0
