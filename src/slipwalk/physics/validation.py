@@ -104,9 +104,8 @@ def validate(
     point-mass biped walks ([`.replay.replay`][slipwalk.physics.replay.replay], ``params`` a
     [`ReplayParams`][slipwalk.physics.replay.ReplayParams]). What no controller can give
     the robot ([`before_walking`][slipwalk.scenario.limits.before_walking]: a push beyond its
-    capture bound, a plan that degrades on the LIPM alone, no lateral margin, a followed
-    plan whose ZMP has no room through a single support) is said first,
-    each in one [`SlipwalkWarning`][slipwalk.errors.SlipwalkWarning].
+    capture bound, a plan that degrades on the LIPM alone, no lateral margin) is said
+    first, each in one [`SlipwalkWarning`][slipwalk.errors.SlipwalkWarning].
     """
     s = load(scenario) if isinstance(scenario, (str, Path)) else scenario
     if ground_mu is not None:

@@ -210,10 +210,8 @@ def before_walking(scenario: Scenario) -> list[str]:
     alone, a humanoid's plan without lateral margin."""
     run = _lipm(scenario)
     lines = [*beyond_bound(scenario), degraded_plans(scenario, run)]
-    if not run.degraded and scenario.params.robot.model and scenario.estimation.mode == "off":
-        # the plan's own steps: the walk without its pushes
-        still = _lipm(dataclasses.replace(scenario, pushes=())) if scenario.pushes else run
-        lines.append(no_width_margin(scenario, still))
+    if not run.degraded and scenario.estimation.mode == "off":
+        lines.append(no_width_margin(scenario, None if scenario.pushes else run))
     return [line for line in lines if line]
 
 
