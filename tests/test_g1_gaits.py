@@ -163,7 +163,7 @@ EP40_STEPS = (
 )  # fmt: skip
 
 
-def g1_plan(duration: float, gamma: float = 25.171, mode: str = "fixed") -> dict:
+def g1_plan(duration: float) -> dict:
     """Episode 40's scenario as its export writes it (its first six footsteps)."""
     return {
         "name": "g1-plan", "duration": duration, "robot": {"model": "g1"},
@@ -172,12 +172,12 @@ def g1_plan(duration: float, gamma: float = 25.171, mode: str = "fixed") -> dict
             "footsteps": 3, "max_step_length": 0.274, "min_step_width": 0.143,
             "max_step_width": 0.272, "double_support_zmp": "previous-foot",
         },
-        "weights": {"beta": 1.0, "gamma": gamma, "delta": 97.968},
+        "weights": {"beta": 1.0, "gamma": 25.171, "delta": 97.968},
         "friction": {
             "cone": "pyramid", "orientation": "stance", "schedule": [{"t": 0.0, "mu": 0.688}],
         },
         "footstep": [{"x": x, "y": y, "yaw": yaw} for x, y, yaw in EP40_STEPS],
-        "footstep_plan": {"mode": mode},
+        "footstep_plan": {"mode": "fixed"},
     }  # fmt: skip
 
 
