@@ -297,10 +297,9 @@ class RobotParams:
             check_positive(f"robot.{name}", getattr(self, name))
         check_nonnegative("robot.momentum_length", self.momentum_length)
         margin = check_nonnegative("robot.zmp_margin", self.zmp_margin)
-        if not margin < min(self.foot_length, self.foot_width) / 2:
-            raise ParameterError(
-                "robot.zmp_margin", margin, f"below half the sole ({self.foot_width / 2:g} m)"
-            )
+        half = min(self.foot_length, self.foot_width) / 2
+        if not margin < half:
+            raise ParameterError("robot.zmp_margin", margin, f"below half the sole ({half:g} m)")
         if not isinstance(self.model, str) or (self.model != "" and self.model not in ROBOT_MODELS):
             raise ParameterError(
                 "robot.model", self.model, f"one of {sorted(ROBOT_MODELS)} (or no model)"
