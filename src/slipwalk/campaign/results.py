@@ -235,8 +235,8 @@ class Summary:
         for e in self.errors:
             lines.append(f"  error in episode {e['index']}: {e['error']}; {e['replay']}")
         lines.append(
-            "eligible: lipm_feasible "
-            f"and push <= {PUSH_LIMIT:g} of its capture bound; slip: total over the walk; cone usage: "
+            f"eligible: lipm_feasible and push <= {PUSH_LIMIT:g} of its capture bound; slip: "
+            "total over the walk; cone usage: "
             "the measured force ratio\n  over the controller's cone (margin x told mu), "
             "loaded ticks outside touch-down"
         )

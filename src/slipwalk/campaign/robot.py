@@ -497,10 +497,10 @@ class RobotRecord:
 def fall_cause(rep: Any, ep: RobotEpisode, lipm_cause: str) -> str:
     """The named cause of a fall, from what the walk measured (the first that applies):
     the whole-body QP failed; the plan was infeasible already on the LIPM (``lipm_cause``,
-    the user's choice); a push beyond
-    ``PUSH_LIMIT`` of its bound came before the fall; a sole slid (2 mm or more in the
-    second before); the joints' torques saturated; the robot's own plans degraded; else
-    the balance was lost without any of those (the DCM error's size says how)."""
+    the user's choice); a push beyond ``PUSH_LIMIT`` of its bound came before the fall; a
+    sole slid (2 mm or more in the second before); the joints' torques saturated; the
+    robot's own plans degraded; else the balance was lost without any of those (the DCM
+    error's size says how)."""
     t = rep.fall_time
     if "whole-body QP" in rep.fall_reason:
         return "controller: the whole-body QP failed"
