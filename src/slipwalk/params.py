@@ -136,7 +136,9 @@ RANGES: dict[str, Range] = {
     "estimator.stick_speed": Range(0.0, 100.0, "m/s", lo_open=True),
     "estimator.hold_ticks": Range(1, 1000, integer=True),
     "estimator.creep_distance": Range(0.0, 100.0, "m", lo_open=True),
-    "estimator.corner": Range(0.0, 1.0, "m"),
+    "estimator.corner": Range(
+        0.0, 1.0, "m", shown="a number >= 0 [m], below half the sole's width and length"
+    ),
     "estimator.margin": Range(0.0, 1.0, hi_open=True, shown="a fraction in [0, 1)"),
     "estimator.tolerance": Range(0.0, 10.0),
     "estimator.recovery": Range(0.0, 1e3, "1/s"),
@@ -297,10 +299,9 @@ class RobotParams:
             check_positive(f"robot.{name}", getattr(self, name))
         check_nonnegative("robot.momentum_length", self.momentum_length)
         margin = check_nonnegative("robot.zmp_margin", self.zmp_margin)
-        if not margin < min(self.foot_length, self.foot_width) / 2:
-            raise ParameterError(
-                "robot.zmp_margin", margin, f"below half the sole ({self.foot_width / 2:g} m)"
-            )
+        half = min(self.foot_length, self.foot_width) / 2
+        if not margin < half:
+            raise ParameterError("robot.zmp_margin", margin, f"below half the sole ({half:g} m)")
         if not isinstance(self.model, str) or (self.model != "" and self.model not in ROBOT_MODELS):
             raise ParameterError(
                 "robot.model", self.model, f"one of {sorted(ROBOT_MODELS)} (or no model)"
