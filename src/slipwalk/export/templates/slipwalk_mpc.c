@@ -84,9 +84,13 @@ typedef struct {
 #define SW_MIN_WIDTH 1e-6 /* [m], [m/s^2] narrower bounds go through DAQP's own update (its equality test) */
 
 /* The turned row sets (and DAQP workspaces) a key keeps, for yaws that come back (an
- * S-curve's turns left and right, a footstep plan's turn and its straight steps); a step
- * timing's keys plan zero yaws only and keep one. 1: every new yaw turns the key's rows. */
-#ifndef SW_VARIANTS
+ * S-curve's turns left and right, a footstep plan's turn and its straight steps); a key
+ * of zero yaws (sw_key.yaws NULL) keeps one, and so do all of an adaptive step timing's,
+ * which plan zero yaws only. 1: every new yaw turns the key's rows. */
+#if SW_ADAPTIVE
+#undef SW_VARIANTS
+#define SW_VARIANTS 1
+#elif !defined(SW_VARIANTS)
 #define SW_VARIANTS 3
 #endif
 #if SW_VARIANTS < 1
@@ -95,21 +99,20 @@ typedef struct {
 #define SW_SLOTS (SW_KEYS * SW_VARIANTS)
 
 /* What a key's last command yaws decided (sw_orient_turn): the same difference of the
- * feet's yaws and the same increment decide the same angles, scales and headings, and
- * the references turn by the same cosines and sines (of the headings at the middle of
- * each sample with stride tracking, at their end otherwise). */
+ * feet's yaws and the same increment decide the same angles and scales, and the
+ * references turn by the same cosines and sines of the same headings (sw_yaws.h0, h1 from
+ * SW_HEADING: at the middle of each sample with stride tracking, at their end otherwise). */
 #define SW_HEADING (SW_STRIDE ? SW_N : 0)
 typedef struct {
     int known;
     double delta, d;
-    double phi[SW_K], scale[SW_K], heading[2 * SW_N], cosine[SW_N], sine[SW_N];
+    double phi[SW_K], scale[SW_K], cosine[SW_N], sine[SW_N];
 } sw_turning;
 
 struct sw_mpc {
     sw_slot slot[SW_SLOTS];            /* key k's variants at k SW_VARIANTS, ... */
     int variants[SW_KEYS];             /* the ones set up */
     sw_slot *last[SW_KEYS];            /* the variant the key solved on last (NULL: none yet) */
-    sw_slot *at;                       /* the variant of the last key solved */
     unsigned long solves;              /* the clock of sw_slot.used */
     DAQPWorkspace soft_work[SW_SOFT_SHAPES]; /* the softened QPs, set up again per attempt */
     DAQPProblem soft_qp[SW_SOFT_SHAPES];
@@ -121,8 +124,8 @@ struct sw_mpc {
     double x[SW_NSV], lam[SW_NSV + SW_NSC], u[SW_NV];
     int sense[SW_NSC];                 /* zeros: every row an inequality */
     /* the tick */
-    double phi[SW_K], scale[SW_K], heading[2 * SW_N], yaws[SW_W], feet[SW_W][2];
-    double cosine[SW_N], sine[SW_N];   /* of the headings the references turn by (SW_HEADING) */
+    double phi[SW_K], scale[SW_K], yaws[SW_W], feet[SW_W][2];
+    double cosine[SW_N], sine[SW_N];   /* of the headings a command's references turn by */
     sw_turning turning[SW_KEYS];
     double rotation[2][2];             /* world -> stance frame */
     int turned;                        /* the stance foot has a yaw */
@@ -226,12 +229,13 @@ static int sw_holds(const double *A, int rows, int cols, const double *u, const 
 /* The workspace as DAQP's setup leaves it (allocate_daqp_workspace's initial values,
  * then setup_daqp_ldp's update), on the buffers it already has: what Python's
  * daqp.Model().setup() gives a new model, without allocating. Setup runs with DAQP's
- * default settings; slipwalk's primal tolerance is set after it, as in Python. With
- * start other than zeros (a key's new variant: the key's model, its rows turned anew),
- * from that active set and with slipwalk's tolerance, as Python's update of the model. */
-static int sw_fresh(DAQPWorkspace *w, DAQPProblem *qp, int *start, int *zeros) {
+ * default settings; slipwalk's primal tolerance is set after it, as in Python. With kept
+ * not NULL (a key's new variant: the key's model, its rows turned anew), from that active
+ * set and with slipwalk's tolerance, as Python's update of the model. zeros: every row an
+ * inequality, qp->sense after. */
+static int sw_fresh(DAQPWorkspace *w, DAQPProblem *qp, int *kept, int *zeros) {
     int i, flag;
-    w->settings->primal_tol = start == zeros ? DAQP_DEFAULT_PRIM_TOL : SW_PRIMAL_TOL;
+    w->settings->primal_tol = kept == NULL ? DAQP_DEFAULT_PRIM_TOL : SW_PRIMAL_TOL;
     for (i = 0; i < qp->n; i++) {
         w->u[i] = 0.0;
         w->prox_mask[i] = 0;
@@ -242,7 +246,7 @@ static int sw_fresh(DAQPWorkspace *w, DAQPProblem *qp, int *start, int *zeros) {
     w->soft_slack = 0;
     w->outer_iter = 1;
     reset_daqp_workspace(w);
-    qp->sense = start; /* a new model starts from an empty active set (zeros) */
+    qp->sense = kept != NULL ? kept : zeros; /* a new model: an empty active set */
     flag = daqp_update_ldp(DAQP_UPDATE_Rinv | DAQP_UPDATE_M | DAQP_UPDATE_v | DAQP_UPDATE_d |
                                DAQP_UPDATE_sense,
                            w, qp);
@@ -327,7 +331,7 @@ sw_mpc *sw_mpc_new(void) {
         const int key = k / SW_VARIANTS;
         const sw_key *d = &sw_keys[key];
         sw_slot *t = &m->slot[k];
-        m->variants[key] = SW_ADAPTIVE || d->yaws == NULL ? 1 : SW_VARIANTS;
+        m->variants[key] = d->yaws == NULL ? 1 : SW_VARIANTS;
         if (k % SW_VARIANTS >= m->variants[key]) continue;
         for (j = 0; j < k && t->H == NULL; j++) { /* keys with the same Hessian share it */
             const sw_key *e = &sw_keys[j / SW_VARIANTS];
@@ -400,7 +404,6 @@ void sw_mpc_reset(sw_mpc *m) {
         m->slot[k].used = 0;
     }
     for (k = 0; k < SW_KEYS; k++) m->last[k] = NULL;
-    m->at = NULL;
     m->solves = 0;
     sw_mpc_new_walk(m);
 }
@@ -463,7 +466,6 @@ SW_MAYBE_UNUSED static void sw_orient_turn(sw_mpc *m, int key, double previous, 
 #if SW_WORLD
         m->phi[SW_K - 1] = -stance;
 #endif
-        for (i = 0; i < 2 * SW_N; i++) m->heading[i] = 0.0;
         for (i = 0; i < SW_N; i++) {
             m->cosine[i] = 1.0; /* cos and sin of 0 */
             m->sine[i] = 0.0;
@@ -481,24 +483,20 @@ SW_MAYBE_UNUSED static void sw_orient_turn(sw_mpc *m, int key, double previous, 
         rel[1] = 0.0;
         for (i = 2; i < SW_W; i++) rel[i] = d * (double)(i - 1);
         sw_scales(m, y, rel);
-        for (i = 0; i < 2 * SW_N; i++) {
-            m->heading[i] = y->h0[i] * delta;
-            m->heading[i] += y->h1[i] * d;
-        }
         for (i = 0; i < SW_N; i++) {
-            memo->cosine[i] = cos(m->heading[SW_HEADING + i]);
-            memo->sine[i] = sin(m->heading[SW_HEADING + i]);
+            double heading = y->h0[SW_HEADING + i] * delta;
+            heading += y->h1[SW_HEADING + i] * d;
+            memo->cosine[i] = cos(heading);
+            memo->sine[i] = sin(heading);
         }
         memcpy(memo->phi, m->phi, sizeof(m->phi));
         memcpy(memo->scale, m->scale, sizeof(m->scale));
-        memcpy(memo->heading, m->heading, sizeof(m->heading));
         memo->delta = delta;
         memo->d = d;
         memo->known = 1;
     } else {
         memcpy(m->phi, memo->phi, sizeof(m->phi));
         memcpy(m->scale, memo->scale, sizeof(m->scale));
-        memcpy(m->heading, memo->heading, sizeof(m->heading));
     }
     memcpy(m->cosine, memo->cosine, sizeof(m->cosine));
     memcpy(m->sine, memo->sine, sizeof(m->sine));
@@ -511,7 +509,8 @@ SW_MAYBE_UNUSED static void sw_orient_turn(sw_mpc *m, int key, double previous, 
 }
 
 #if SW_PLANS
-/* A plan's yaws (orientation.orient) from m->yaws, the extended yaw vector. */
+/* A plan's yaws (orientation.orient) from m->yaws, the extended yaw vector: the rows'
+ * angles and scales (a plan's references are its feet's midpoints, not headings). */
 static void sw_orient(sw_mpc *m, const sw_yaws *y) {
     double rel[SW_W];
     int i, any = 0;
@@ -524,11 +523,9 @@ static void sw_orient(sw_mpc *m, const sw_yaws *y) {
             m->phi[i] = 0.0;
             m->scale[i] = 1.0;
         }
-        for (i = 0; i < 2 * SW_N; i++) m->heading[i] = 0.0;
     } else {
         sw_product(&y->angles, rel, NULL, m->phi);
         sw_scales(m, y, rel);
-        sw_product(&y->headings, rel, NULL, m->heading);
     }
     m->phi[SW_K - 1] = SW_WORLD ? -m->yaws[1] : 0.0;
 }
@@ -703,11 +700,8 @@ static int sw_holds_unvouched(const sw_slot *t, int n, int k, const double *x, c
     return 1;
 }
 
-/* F: the map of the parameters to the QP's [g; ub; lb] with the rows' turn folded in
- * (column-major), from S and the rows' c, s, sc; same[j]:
- * the parameter moves ub and lb alike (only the friction's widen or narrow them). */
-/* out += step F_j, F_j the fold of S's column j (the rows' turn in): [g; ub; lb], or with
- * half [g; ub] alone (the parameter moves lb as ub: same[j]). */
+/* out += step F_j, F_j the fold of S's column j with the rows' turn (c, s, sc): its
+ * [g; ub; lb], or with half [g; ub] alone (the parameter moves lb as ub: same[j]). */
 static void sw_fold_column(const sw_slot *t, const sw_key *d, int j, double step, double *out,
                            int half) {
     const int n = d->n, k = d->k;
@@ -736,7 +730,8 @@ static void sw_fold_column(const sw_slot *t, const sw_key *d, int j, double step
         }
 }
 
-/* same[j] of every parameter from its folded column; no LDP column formed yet. */
+/* same[j] of every parameter from its folded column: it moves ub and lb alike (only the
+ * friction's widen or narrow them); no LDP column formed yet. */
 static void sw_fold(sw_slot *t, const sw_key *d) {
     const int n = d->n, k = d->k, R = n + 2 * k;
     double col[SW_NMAX + 2 * SW_KMAX];
@@ -857,16 +852,15 @@ static sw_slot *sw_variant(sw_mpc *m, int key, int *turned) {
     return pick;
 }
 
-/* The key's QP on m->theta and the tick's yaws, solved on its variant of those yaws (m->at):
- * 1 if DAQP says optimal and every row holds (x in m->x, the QP in m->g, m->lb, m->ub and
- * the variant's A), else 0; *optimal
- * DAQP's exit flag was 1, *fval its objective. Where DAQP's own update of v and d would
- * do nothing else (no proximal iterations, no narrow or zero rows, a working set formed or
- * staying empty) its LDP is formed here: by the parameters that moved since the key's
- * last tick (F from S, W kept) where that costs less, else from the QP evaluated in full
- * (sw_ldp);
- * otherwise DAQP updates it. A key's first tick, a tick whose rows moved and every
- * SW_REFRESH-th one evaluate the QP in full. */
+/* The key's QP on m->theta and the tick's yaws, solved on its variant of those yaws
+ * (m->last[key] after): 1 if DAQP says optimal and every row holds (x in m->x, the QP in
+ * m->g, m->lb, m->ub and the variant's A), else 0; *optimal DAQP's exit flag was 1, *fval
+ * its objective. Where DAQP's own update of v and d would do nothing else (no proximal
+ * iterations, no narrow or zero rows, a working set formed or staying empty) its LDP is
+ * formed here: by the parameters that moved since the key's last tick (F from S, W kept)
+ * where that costs less, else from the QP evaluated in full (sw_ldp); otherwise DAQP
+ * updates it. A key's first tick, a tick whose rows moved and every SW_REFRESH-th one
+ * evaluate the QP in full. */
 static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double *fval) {
     const sw_key *d = &sw_keys[key];
     const int n = d->n, k = d->k, R = n + 2 * k;
@@ -926,7 +920,7 @@ static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double 
     start = sw_now();
     *fval = NAN;
     if (t->fresh) { /* Python sets a model up on its first solve (and after reset) */
-        if (sw_fresh(w, &t->qp, kept != NULL ? kept : m->sense, m->sense) >= 0) {
+        if (sw_fresh(w, &t->qp, kept, m->sense) >= 0) {
             t->fresh = 0;
             sw_vouch(t, n, k);
             t->ready = flag = 1;
@@ -962,7 +956,7 @@ static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double 
     if (flag) flag = sw_daqp(m, w, fval);
     *spent += sw_now() - start;
     t->used = ++m->solves;
-    m->last[key] = m->at = t;
+    m->last[key] = t;
     m->g = t->r;
     m->ub = t->r + n;
     m->lb = t->r + n + k;
@@ -970,12 +964,13 @@ static int sw_solve_key(sw_mpc *m, int key, double *spent, int *optimal, double 
     return flag == 1 && sw_holds_unvouched(t, n, k, m->x, m->lb, m->ub);
 }
 
-/* The softened re-solve of key's QP (g, lb, ub and the variant t's rows): SW_RECOVERED with x in
- * m->x, or -1. As WalkingMPC._softened: a cold start per attempt, the penalty and then a
- * tenth of it. */
-static int sw_soften(sw_mpc *m, int key, const sw_slot *t, const double *g, const double *lb,
-                     const double *ub, double *spent) {
+/* The softened re-solve of key's QP (g, lb, ub and the rows of the variant it solved on
+ * last): SW_RECOVERED with x in m->x, or -1. As WalkingMPC._softened: a cold start per
+ * attempt, the penalty and then a tenth of it. */
+static int sw_soften(sw_mpc *m, int key, const double *g, const double *lb, const double *ub,
+                     double *spent) {
     const sw_key *d = &sw_keys[key];
+    const sw_slot *t = m->last[key];
     int sh = d->soft_shape, n = d->n, k = d->k, ks = sw_soft_shape[sh][2];
     int ns = n + ks, nc = k + 2 * ks, i, j, row, attempt;
     double *H = m->soft_H[sh], *A = m->soft_A[sh], fval;
@@ -1018,7 +1013,7 @@ static int sw_soften(sw_mpc *m, int key, const sw_slot *t, const double *g, cons
             }
         m->soft_qp[sh].n = ns;
         m->soft_qp[sh].m = nc;
-        ok = sw_fresh(&m->soft_work[sh], &m->soft_qp[sh], m->sense, m->sense) >= 0 &&
+        ok = sw_fresh(&m->soft_work[sh], &m->soft_qp[sh], NULL, m->sense) >= 0 &&
              sw_daqp(m, &m->soft_work[sh], &fval) == 1 && sw_holds(A, nc, ns, m->x, rl, ru);
         *spent += sw_now() - start;
         if (ok) return SW_RECOVERED;
@@ -1027,10 +1022,9 @@ static int sw_soften(sw_mpc *m, int key, const sw_slot *t, const double *g, cons
 }
 
 /* The hard QP's verdict on m->x after a softened re-solve or the last resort. */
-static int sw_verdict(sw_mpc *m, int key, const sw_slot *t, int status, const double *lb,
-                      const double *ub) {
+static int sw_verdict(sw_mpc *m, int key, int status, const double *lb, const double *ub) {
     const sw_key *d = &sw_keys[key];
-    if (status == SW_RECOVERED && !sw_holds(t->A, d->k, d->n, m->x, lb, ub))
+    if (status == SW_RECOVERED && !sw_holds(m->last[key]->A, d->k, d->n, m->x, lb, ub))
         return SW_DEGRADED;
     return status;
 }
@@ -1178,7 +1172,6 @@ static void sw_answer(sw_mpc *m, int status, int remaining, double spent, sw_pla
  * J (the QP's objective and the timing's cost constant). Zero yaws only. */
 static int sw_plan_timed(sw_mpc *m, const sw_support *s, double *spent, int *remaining) {
     int state, c, first, last, best = -1, first_key = -1, side = s->side, status, i;
-    const sw_slot *first_slot = NULL;
     double best_cost = 0.0, h[12];
     if (m->clock < 0) m->clock = sw_clock_start[s->phase < SW_STEP_SAMPLES ? s->phase : 0];
     state = m->clock;
@@ -1206,7 +1199,6 @@ static int sw_plan_timed(sw_mpc *m, const sw_support *s, double *spent, int *rem
         }
         if (c == first) { /* timing.StepClock.more: compare the others? */
             first_key = key;
-            first_slot = m->at;
             memcpy(m->first_g, m->g, sizeof(double) * (size_t)d->n);
             memcpy(m->first_lb, m->lb, sizeof(double) * (size_t)d->k);
             memcpy(m->first_ub, m->ub, sizeof(double) * (size_t)d->k);
@@ -1223,12 +1215,12 @@ static int sw_plan_timed(sw_mpc *m, const sw_support *s, double *spent, int *rem
         *remaining = sw_timing[sw_clock_candidate[best]][1];
         return SW_OPTIMAL;
     }
-    status = sw_soften(m, first_key, first_slot, m->first_g, m->first_lb, m->first_ub, spent);
+    status = sw_soften(m, first_key, m->first_g, m->first_lb, m->first_ub, spent);
     if (status < 0) {
         sw_stop(m, first_key);
         status = SW_FALLBACK;
     } else {
-        status = sw_verdict(m, first_key, first_slot, status, m->first_lb, m->first_ub);
+        status = sw_verdict(m, first_key, status, m->first_lb, m->first_ub);
         memcpy(m->u, m->x, sizeof(double) * SW_NV);
     }
     m->chosen = first;
@@ -1306,7 +1298,7 @@ static int sw_tick(sw_mpc *m, const double com[2][3], const sw_support *s,
         heading_v[0] = step[0][0];
         heading_v[1] = step[1][0];
         for (i = 0; i < SW_N; i++) {
-            double c = m->cosine[i], sn = m->sine[i]; /* of m->heading[SW_N + i] */
+            double c = m->cosine[i], sn = m->sine[i]; /* of each sample's middle heading */
             double vx = step[0][i], vy = step[1][i];
             step[0][i] = SW_SAMPLE_TIME * (c * vx - sn * vy);
             step[1][i] = SW_SAMPLE_TIME * (sn * vx + c * vy);
@@ -1332,7 +1324,7 @@ static int sw_tick(sw_mpc *m, const double com[2][3], const sw_support *s,
 #endif
     } else { /* the command in the heading frame, turned by each sample's heading */
         for (i = 0; i < SW_N; i++) {
-            double c = m->cosine[i], sn = m->sine[i]; /* of m->heading[i] */
+            double c = m->cosine[i], sn = m->sine[i]; /* of each sample's end heading */
             ref[0][i] = c * command[0] - sn * command[1];
             ref[1][i] = sn * command[0] + c * command[1];
         }
@@ -1359,7 +1351,7 @@ static int sw_tick(sw_mpc *m, const double com[2][3], const sw_support *s,
         memcpy(g, m->g, sizeof(double) * (size_t)d->n);
         memcpy(lb, m->lb, sizeof(double) * (size_t)d->k);
         memcpy(ub, m->ub, sizeof(double) * (size_t)d->k);
-        status = sw_soften(m, key, m->at, g, lb, ub, &spent);
+        status = sw_soften(m, key, g, lb, ub, &spent);
         if (status < 0 && straight) {
             sw_stop(m, key);
             status = SW_FALLBACK;
@@ -1368,7 +1360,7 @@ static int sw_tick(sw_mpc *m, const double com[2][3], const sw_support *s,
                 sw_unconstrained(m, key, g);
                 status = SW_FALLBACK;
             }
-            status = sw_verdict(m, key, m->at, status, lb, ub);
+            status = sw_verdict(m, key, status, lb, ub);
             sw_world(m, key);
         }
     }
