@@ -1,6 +1,7 @@
 """Scenario files: the contract keys, strict validation, bundled scenarios."""
 
 import textwrap
+import warnings
 
 import pytest
 
@@ -53,6 +54,23 @@ def test_bad_files_name_the_key(tmp_path, extra, field, words):
         parse_text(tmp_path, text)
     assert err.value.field == field
     assert field in str(err.value) and words in str(err.value)
+
+
+def test_estimator_keys_without_the_estimator_are_said_to_do_nothing(tmp_path):
+    """A fresh user's [estimator] table (and adapt_delta) on a walk with
+    ``estimate`` left "off" was accepted silently: the walk trusted friction.schedule."""
+    from slipwalk.errors import SlipwalkWarning
+
+    text = BASE + "[estimator]\ncorner = 0.002\n[friction]\nadapt_delta = 30.0\n"
+    with pytest.warns(SlipwalkWarning) as got:
+        parse_text(tmp_path, text)
+    (w,) = got
+    assert "estimator.corner, friction.adapt_delta" in str(w.message)
+    assert 'friction.estimate = "online"' in str(w.message)
+    online = text.replace("[friction]\n", '[friction]\nestimate = "online"\n')
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert parse_text(tmp_path, online).estimation.params.corner == 0.002
 
 
 def test_duration_must_be_whole_samples(tmp_path):

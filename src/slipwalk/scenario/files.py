@@ -12,6 +12,7 @@ import math
 import os
 import re
 import tomllib
+import warnings
 from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
@@ -19,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ParameterError, ScenarioError, SlipwalkError
+from ..errors import ParameterError, ScenarioError, SlipwalkError, SlipwalkWarning
 from ..estimation import Estimation, EstimatorParams
 from ..mpc.friction import Patch, Terrain
 from ..params import (
@@ -279,6 +280,16 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
             "params": _build(EstimatorParams, "estimator", data.get("estimator", {})),
         },
     )
+    unread = [f"estimator.{k}" for k in sorted(data.get("estimator", {}))]
+    unread += ["friction.adapt_delta"] if "adapt_delta" in data.get("friction", {}) else []
+    if unread and not estimation.online:
+        # a warning, not an error: a walk compares with and without the estimator by one key
+        warnings.warn(
+            f"{', '.join(unread)}: read only with friction.estimate = \"online\"; with "
+            f'"{estimation.mode}" the MPC trusts friction.schedule and these keys do nothing',
+            SlipwalkWarning,
+            stacklevel=2,
+        )
     kind = friction.pop("cone", "pyramid")
     if kind == "polygon":
         friction.setdefault("facets", 8)
