@@ -56,6 +56,25 @@ def test_every_draw_is_a_scenario_within_the_robots_ranges(robot):
     assert yaws.min() < -2.5 and yaws.max() > 2.5  # start yaws anywhere in [-pi, pi]
 
 
+def test_the_unknown_floor_target_says_why_each_episode_misses():
+    """A fresh user's unknown-floor episode, 0.062 mm with the estimator and without, was
+    counted a miss with no word why: a tenth of a walk that hardly slips is below what a
+    touch-down settles. Still a miss (the target as written), but said apart."""
+    from slipwalk.campaign.results import Summary
+
+    s = Summary(RobotCampaign(robot="talos", seed=11, episodes=4))
+    s.unknown = [
+        {"fell": True, "slip": 1e-3, "without_slip": 0.1},
+        {"fell": False, "slip": 40e-3, "without_slip": 0.5},
+        {"fell": False, "slip": 0.062e-3, "without_slip": 0.062e-3},
+        {"fell": False, "slip": 1e-3, "without_slip": 0.1},  # a tenth: holds
+    ]
+    got = s.targets()["unknown floors"]
+    assert not got["holds"]
+    assert got["measured"].startswith("3 of 4 miss (1 fell, 1 over 30 mm, 1 above the share, ")
+    assert "1 of them where the walk without slips under 2 mm" in got["measured"]
+
+
 def test_a_past_pi_episode_turns_across_pi():
     c = RobotCampaign(robot="talos", seed=11, episodes=300)
     ep = next(c.episode(i) for i in range(300) if c.episode(i).command == "past-pi")

@@ -285,7 +285,7 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
     if unread and not estimation.online:
         # a warning, not an error: a walk compares with and without the estimator by one key
         warnings.warn(
-            f"{', '.join(unread)}: read only with friction.estimate = \"online\"; with "
+            f'{", ".join(unread)}: read only with friction.estimate = "online"; with '
             f'"{estimation.mode}" the MPC trusts friction.schedule and these keys do nothing',
             SlipwalkWarning,
             stacklevel=2,
