@@ -226,6 +226,46 @@ def test_validation_json_reports_the_estimate(ice):
     assert "estimation" not in report(ice["unknown"])
 
 
+def test_region_summaries_keep_slides_across_a_border_and_holds_before_a_drop_out():
+    """A fresh user's G1 over an unannounced 0.06 strip read "ground, mu 0.5: lower 0.0999,
+    upper 0.06": the ratio that slid under a sole across the strip's border was written
+    into the cells beside it, and counted for the ground. Nor does a hold from before a
+    drop in time bound the floor after it."""
+    from types import SimpleNamespace
+
+    from slipwalk.estimation import EstimatorParams, FrictionMap
+    from slipwalk.physics.estimate import regions
+
+    sc = parse(
+        {
+            "duration": 8.0,
+            "friction": {
+                "schedule": [{"t": 0.0, "mu": 0.5}], "estimate": "online",
+                "ground": [{"t": 0.0, "mu": 0.5}, {"t": 5.0, "mu": 0.05}],
+                "ground_patch": [{"x": [0.5, 1.1], "mu": 0.06}],
+            },
+        }
+    )  # fmt: skip
+    m = FrictionMap(0.1, EstimatorParams().tolerance)
+    half = np.array([0.1, 0.05])
+    m.held(np.array([0.1, 0.0]), half, 0.1, 1.0)  # the ground, before the strip
+    m.slid(np.array([0.52, 0.0]), half, 0.06, 2.0)  # a sole across the strip's border
+    m.slid(np.array([0.8, 0.0]), half, 0.06, 2.5)  # on the strip
+    m.held(np.array([2.0, 0.0]), half, 0.3, 3.0)  # before the drop, read again after it
+    m.held(np.array([2.0, 0.0]), half, 0.04, 6.0)
+    m.slid(np.array([2.5, 0.0]), half, 0.05, 6.5)  # after the drop
+    got = {r["region"]: r for r in regions(SimpleNamespace(
+        scenario=sc, estimator=SimpleNamespace(map=m, params=EstimatorParams())
+    ))}  # fmt: skip
+    ground = got["ground from 0 s to 5 s"]
+    assert ground["lower"] == 0.1 and ground["upper"] is None and ground["slid_cells"] == 0
+    assert got["friction.ground_patch[0]"]["upper"] == got["friction.ground_patch[0]"]["estimate"]
+    after = got["ground from 5 s"]
+    assert after["lower"] == 0.0 and after["upper"] == after["estimate"] == 0.05
+    for r in got.values():
+        assert r["upper"] is None or r["lower"] <= r["upper"]
+
+
 @needs_mujoco
 def test_a_floor_of_known_friction_is_recovered_within_20_percent_after_three_contacts():
     """Told 0.56, the floor is 0.3 from the start: after three contacts the friction the

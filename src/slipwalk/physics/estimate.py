@@ -152,43 +152,49 @@ def regions(estimate: OnlineEstimate) -> list[dict[str, Any]]:
     force at its last reading). Per region: its ``mu``, the cells walked, how many slid,
     ``lower`` (the largest ratio that held: mu is at least this), ``upper`` (the least
     that slid: mu is at most this; None if none slid) and ``estimate`` (the median of its
-    cells' estimates, the ratios that slid; None if none slid). A cell that slid below a
-    ratio it held before stood on a floor that changed under it (a drop in time): its older
-    hold does not count for ``lower``."""
+    cells' estimates, the ratios that slid; None if none slid). A hold counts for a piece
+    of the schedule only in a cell first read within it (older ones are of the floor
+    before), a slide only at most ``tolerance`` below ``lower`` (further below, it slid
+    under a sole that stood across the region's border: the map writes it into every cell
+    that may be the icier one)."""
     s = estimate.scenario
     table = estimate.estimator.map.table()
     ground = s.real_ground
     patches = [("friction.patch", i, p) for i, p in enumerate(s.terrain.patches)]
     patches += [("friction.ground_patch", i, p) for i, p in enumerate(s.ground_patches)]
     owner = np.full(len(table), -1)
-    names: list[tuple[str, float]] = []
+    names: list[tuple[str, float, float]] = []  # (region, mu, since [s])
     for key, i, p in patches:
         inside = (
             (table.x >= p.x[0]) & (table.x <= p.x[1]) & (table.y >= p.y[0]) & (table.y <= p.y[1])
         )
         owner[inside & (owner < 0)] = len(names)
-        names.append((f"{key}[{i}]", p.mu))
+        names.append((f"{key}[{i}]", p.mu, -math.inf))
     times = np.asarray(ground.times, dtype=float)
     piece = np.searchsorted(times, table.t_last + 1e-9, side="right") - 1
     for j, (t0, mu) in enumerate(zip(ground.times, ground.mu, strict=True)):
         owner[(owner < 0) & (piece == j)] = len(names)
         end = ground.times[j + 1] if j + 1 < len(ground.times) else None
         span = f"from {t0:g} s" + (f" to {end:g} s" if end is not None else "")
-        names.append((f"ground {span}", mu))
+        names.append((f"ground {span}", mu, t0))
     out = []
-    for r, (name, mu) in enumerate(names):
+    tolerance = estimate.estimator.params.tolerance
+    for r, (name, mu, since) in enumerate(names):
         m = owner == r
         if not m.any():
             continue
-        slid = m & np.isfinite(table.upper)
-        current = m & ~(slid & (table.lower > table.upper))  # holds not contradicted since
+        fresh = m & (table.t_first >= since - 1e-9)  # a hold from before the floor changed
+        lower = float(np.max(table.lower[fresh])) if fresh.any() else 0.0
+        # one floor, mu >= lower: a ratio that slid further below it slid under a sole
+        # across the region's border (the map writes it into every cell that may be icier)
+        slid = m & np.isfinite(table.upper) & (table.upper >= lower - tolerance)
         out.append(
             {
                 "region": name,
                 "mu": float(mu),
                 "cells": int(m.sum()),
                 "slid_cells": int(slid.sum()),
-                "lower": float(np.max(table.lower[current])) if current.any() else 0.0,
+                "lower": lower,
                 "upper": float(np.min(table.upper[slid])) if slid.any() else None,
                 "estimate": float(np.median(table.upper[slid])) if slid.any() else None,
             }

@@ -280,16 +280,6 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
             "params": _build(EstimatorParams, "estimator", data.get("estimator", {})),
         },
     )
-    unread = [f"estimator.{k}" for k in sorted(data.get("estimator", {}))]
-    unread += ["friction.adapt_delta"] if "adapt_delta" in data.get("friction", {}) else []
-    if unread and not estimation.online:
-        # a warning, not an error: a walk compares with and without the estimator by one key
-        warnings.warn(
-            f'{", ".join(unread)}: read only with friction.estimate = "online"; with '
-            f'"{estimation.mode}" the MPC trusts friction.schedule and these keys do nothing',
-            SlipwalkWarning,
-            stacklevel=2,
-        )
     kind = friction.pop("cone", "pyramid")
     if kind == "polygon":
         friction.setdefault("facets", 8)
@@ -348,7 +338,7 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
         )
         push = {"t": float(p["t"]), "dv": dv}
         pushes.append(_build(Push, f"push[{i}]", push, rename=("push", f"push[{i}]")))
-    return _build(
+    scenario = _build(
         Scenario,
         "",
         {
@@ -368,6 +358,17 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
             "weight_table": table,
         },
     )
+    unread = [f"estimator.{k}" for k in sorted(data.get("estimator", {}))]
+    unread += ["friction.adapt_delta"] if "adapt_delta" in data.get("friction", {}) else []
+    if unread and not estimation.online:
+        # a warning, not an error: a walk compares with and without the estimator by one key
+        warnings.warn(
+            f'{", ".join(unread)}: read only with friction.estimate = "online"; with '
+            f'"{estimation.mode}" the MPC trusts friction.schedule and these keys do nothing',
+            SlipwalkWarning,
+            stacklevel=3,
+        )
+    return scenario
 
 
 def _table(
