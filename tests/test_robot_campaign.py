@@ -6,6 +6,7 @@ The draws are checked on 300 episodes without walking; the walks are a few episo
 4 s (the full campaign is a benchmark: docs/guide/stress.md).
 """
 
+import dataclasses
 import json
 import math
 import subprocess
@@ -17,6 +18,7 @@ import pytest
 from slipwalk.campaign import RANGES, RobotCampaign, journal_of, run
 from slipwalk.campaign.robot import COMMANDS, KNOWN_FLOORS, UNKNOWN_FLOORS
 from slipwalk.errors import OutputError, ParameterError
+from slipwalk.scenario.definition import Push
 
 
 @pytest.mark.parametrize("robot", sorted(RANGES))
@@ -287,6 +289,24 @@ def test_validate_says_a_push_is_beyond_its_bound_before_walking(tmp_path):
     assert p.returncode == 0, p.stderr
     (warning,) = [line for line in p.stderr.splitlines() if "capture bound" in line]
     assert warning.startswith("slipwalk: warning: before walking: push[0] at t = 1 s is beyond")
+
+
+def test_the_checks_before_walking_leave_the_walks_warnings_to_the_walk():
+    """Campaign episode g1-0 (a footstep plan longer than the walk, a push) was told twice
+    that its last steps are not walked: the push's what-if walk said it too."""
+    import warnings
+
+    from slipwalk.errors import SlipwalkWarning
+    from slipwalk.scenario import load
+    from slipwalk.scenario.limits import before_walking
+
+    s = load("plan-turn-in-place")
+    s = dataclasses.replace(s, duration=2.0, pushes=(Push(t=1.0, dv=(0.0, 0.05)),))
+    assert any("not walked" in m for m in s.late_changes())
+    with warnings.catch_warnings(record=True) as got:
+        warnings.simplefilter("always")
+        before_walking(s)
+    assert [w for w in got if issubclass(w.category, SlipwalkWarning)] == []
 
 
 def test_robot_options_are_checked_before_any_walk(tmp_path):

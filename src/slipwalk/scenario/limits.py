@@ -83,19 +83,22 @@ def push_bound(run: Run, k: int, axis: int, sign: int) -> tuple[float, bool]:
 
 def walked_until(scenario: Scenario, k: int) -> Run:
     """The scenario's LIPM closed loop over its first ``k`` samples (its pushes before
-    sample ``k`` applied, the friction as told)."""
-    walker = Walker(scenario)
+    sample ``k`` applied, the friction as told); its warnings, as ``_lipm``'s, are left
+    to the walk."""
     T = scenario.params.gait.sample_time
     pushes = {round(p.t / T): np.array(p.dv) for p in scenario.pushes}
     com = np.zeros(6)
     com[0], com[3] = scenario.start.x, scenario.start.y
-    while walker.k < k and not walker.done:
-        if walker.k in pushes:
-            com[[1, 4]] += pushes[walker.k]
-        walker.plan(com)
-        com = walker.predict(com)
-        walker.end(com)
-    return walker.run()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SlipwalkWarning)
+        walker = Walker(scenario)
+        while walker.k < k and not walker.done:
+            if walker.k in pushes:
+                com[[1, 4]] += pushes[walker.k]
+            walker.plan(com)
+            com = walker.predict(com)
+            walker.end(com)
+        return walker.run()
 
 
 @dataclass(frozen=True)
