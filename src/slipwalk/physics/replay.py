@@ -362,17 +362,28 @@ def stance_sides(run: Run, t: np.ndarray) -> np.ndarray:
 
 
 def contacts(run: Run) -> list[tuple[int, str, float, float]]:
-    """(footstep index, side, t_on, t_off) of every foot contact; -1 the initial left foot."""
+    """(footstep index, side, t_on, t_off) of every foot contact; -1 the initial left foot.
+    A contact ends when its foot lifts: the first single-support sample of the next step
+    (adaptive timing: of the step as walked, its double support maybe shorter, or none)."""
     gait = run.scenario.params.gait
     T, S, ds = gait.sample_time, gait.step_samples, gait.ds_samples
     end = run.n * T
     fs = run.footsteps
     other = "left" if str(fs["side"][0]) == "right" else "right"
-    out = [(-1, other, 0.0, min(ds * T, end))]
-    for i in range(len(fs["x"])):
-        out.append(
-            (i, str(fs["side"][i]), float(fs["t_land"][i]), min(((i + 1) * S + ds) * T, end))
-        )
+    F = len(fs["x"])
+    if run.scenario.params.step_timing == "fixed":
+        offs = [min((j * S + ds) * T, end) for j in range(F + 1)]
+    else:
+        K = run.n
+        lands = [*np.round(np.asarray(fs["t_land"], dtype=float) / T).astype(int).tolist(), K]
+        single = np.asarray(run["phase"]) == "SS"
+        offs = []
+        for j in range(F + 1):  # step j: footstep j stands, the foot of j - 1 lifts
+            lifted = np.flatnonzero(single[lands[j] : lands[j + 1]]) if j < F else ()
+            offs.append(min((lands[j] + int(lifted[0])) * T, end) if len(lifted) else end)
+    out = [(-1, other, 0.0, offs[0])]
+    for i in range(F):
+        out.append((i, str(fs["side"][i]), float(fs["t_land"][i]), offs[i + 1]))
     return out
 
 
