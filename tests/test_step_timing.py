@@ -342,3 +342,27 @@ def test_the_torque_controller_reads_each_swing_its_own_duration():
         side = ("right", "left")[k]
         want = min(pattern.since[i, k] / durations[i, k], 1.0)
         assert refs.at(int(i)).soles[side].swing_progress == pytest.approx(want)
+
+
+def test_adapted_contact_windows_end_at_the_lift_off_as_walked(adapted):
+    """A contact of adaptive timing ends when its foot lifts in the run (the next step's
+    first single support, its double support shorter or none), not at the fixed timing's
+    end: those windows held the next swing and the landing after it (stress-talos-1: the
+    right sole's contact from 3.2 s ran to 4.25 s over a swing from 4.0 to 4.2 s, the
+    landing's ratio its worst and the landing's slip counted twice)."""
+    from slipwalk.physics.replay import contacts
+
+    shortened = 0
+    for run in adapted:
+        T, K = run.scenario.params.gait.sample_time, run.n
+        single = np.asarray(run["phase"]) == "SS"
+        stance = np.asarray(run["side"]).astype(str)
+        fixed = contacts(dataclasses.replace(run, scenario=_timed(run.scenario, "fixed")))
+        for (index, side, t_on, t_off), (*_, t_fixed) in zip(contacts(run), fixed, strict=True):
+            k_on, k_off = round(t_on / T), round(t_off / T)
+            # on the floor throughout: never the swing foot of a single support
+            assert not np.any(single[k_on:k_off] & (stance[k_on:k_off] != side)), index
+            if k_off < K:  # and it lifts there
+                assert single[k_off] and stance[k_off] != side, index
+            shortened += t_off < t_fixed - 1e-9
+    assert shortened > 0  # the pushed steps' windows end earlier than the fixed timing's
