@@ -154,3 +154,51 @@ def test_a_lifting_sole_is_unloaded_from_a_corners_share_of_the_weight():
     rep = walk(sc, progress=False)
     assert not rep.fell
     assert rep.summary()["max_cone_usage"] <= 1.0
+
+
+def weak_turn() -> dict:
+    """A fresh user's Talos walk (gamma 0.3, delta 0.5, 0.4 m/s turning 0.35 rad/s on
+    0.6), its first second and a little: the first stance sole's lift-off at 1.0 s."""
+    return {
+        "name": "e-weak2",
+        "duration": 1.2,
+        "robot": {"model": "talos"},
+        "gait": {
+            "sample_time": 0.1,
+            "single_support": 0.6,
+            "double_support": 0.2,
+            "horizon": 16,
+            "max_step_length": 0.35,
+            "min_step_width": 0.17,
+            "max_step_width": 0.30,
+            "double_support_zmp": "midpoint",
+        },  # fmt: skip
+        "weights": {"gamma": 0.3, "delta": 0.5},
+        "friction": {"schedule": [{"t": 0.0, "mu": 0.6}]},
+        "command": [{"t": 0.0, "vx": 0.4, "wz": 0.35}],
+    }
+
+
+def test_a_lifting_soles_last_newtons_are_a_lift_off_transient():
+    # the first stance sole's lift ramp ends at 1.0 s: 4 ms before it the QP asks 88.6 N
+    # at ratio 0.28 (its corners at most 0.32 of 0.54); MuJoCo's corners, a few
+    # micrometres deep, pop in and out of contact (the CoP from heel to toe edge in one
+    # tick) and give 49.8 N (5.6 % of the weight, min_load 5 %) at 0.600, the floor's mu.
+    # It was the walk's worst force ratio ("100 %: contact 0 ... at 1.00 s") and its
+    # max_cone_usage (1.11); the steady worst is 0.19 of mu.
+    from slipwalk.physics.validation import reached_mu, worst_contact, worst_transient
+
+    rep = walk(parse(weak_turn()), progress=False)
+    assert not rep.fell
+    right = rep.ratio("right") / rep.mu_feet["right"]
+    at = np.flatnonzero((rep.t > 0.9) & (rep.t < 1.0) & (right > 0.99))
+    assert len(at) and rep.liftoffs()[at].all() and not rep.touchdowns()[at].any()
+    assert np.all(rep.force["right"][at, 2] < 0.07 * rep.weight)
+    s = rep.summary()
+    assert s["max_cone_usage"] <= 1.0 and s["max_usage"] < 0.5
+    assert s["max_touchdown_cone_usage"] > 1.1  # every loaded tick still counts there
+    # what a user reads: the steady worst, then the transient at mu, warned of
+    w, tr = worst_contact(rep), worst_transient(rep)
+    assert w["usage"] == pytest.approx(s["max_usage"]) and not rep.transients()[rep.t == w["t"]]
+    assert tr["usage"] >= 0.99 and tr["usage"] == pytest.approx(s["max_transient_usage"])
+    assert "reached the floor's friction" in reached_mu(w, tr)

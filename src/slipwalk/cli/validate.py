@@ -8,9 +8,11 @@ from __future__ import annotations
 
 import argparse
 import math
+import warnings
 from pathlib import Path
 
 from .. import solvers
+from ..errors import SlipwalkWarning
 from ..params import CONTROLLERS
 from .common import add_out_dir, add_scenario, add_solver, option_errors, path, positive
 from .run import warn_shortfall
@@ -107,7 +109,13 @@ def run(args: argparse.Namespace) -> int:
             prepare_file(args.video, args.force, "--video")
             use_offscreen_gl()  # before mujoco is first imported
             recorder = VideoRecorder(floor=floor_of(scenario, args.ground_mu))
-    from ..physics.validation import validate, worst_contact, write_validation
+    from ..physics.validation import (
+        reached_mu,
+        validate,
+        worst_contact,
+        worst_transient,
+        write_validation,
+    )
 
     with staged_dir(args.out, args.force) as work:
         rep = validate(
@@ -156,6 +164,16 @@ def run(args: argparse.Namespace) -> int:
         if w["index"] is not None
         else "no loaded contact"
     )
+    tr = worst_transient(rep)
+    if tr is not None and (w["index"] is None or tr["usage"] > w["usage"]):
+        worst += (
+            f"; in a {tr['kind']} {tr['ratio']:.3f} ({100 * tr['usage']:.0f}% of mu, "
+            f"{100 * tr['cone_usage']:.0f}% of the controller's cone: {tr['side']} foot at "
+            f"{tr['t']:.3f} s on {100 * tr['load']:.0f}% of the weight)"
+        )
+    reached = reached_mu(w, tr)
+    if reached:
+        warnings.warn(reached, SlipwalkWarning, stacklevel=1)
     plans = s["plan_status"]
     off = {k: v for k, v in plans.items() if k != "optimal"}
     mpc = (

@@ -17,7 +17,7 @@ from ..params import RobotParams
 from ..scenario.files import Scenario, bundled, load
 from ..scenario.limits import before_walking
 from .estimate import summary as estimate_summary
-from .replay import STEP_COLUMNS, Replay, check_mu, contacts, replay
+from .replay import FEET, STEP_COLUMNS, Replay, check_mu, contacts, replay
 
 
 def friction_blind(scenario: Scenario) -> Scenario:
@@ -131,6 +131,7 @@ def report(rep: Replay) -> dict[str, Any]:
         "replay": dataclasses.asdict(rep.params),
         "summary": rep.summary(),
         "worst_contact": worst_contact(rep),
+        "worst_transient": worst_transient(rep),
         "units": "slip, displacement, cop_margin, com and dcm error [m]; ratios [-]; "
         "loads [weights]; tilt [rad]; times [s]",
     }
@@ -164,6 +165,9 @@ def worst_contact(rep: Replay) -> dict[str, Any]:
     side, t_on, t_off = str(st["side"][k]), float(st["t_on"][k]), float(st["t_off"][k])
     start = t_on + (rep.params.impact_window if st["index"][k] > 0 else 0.0)
     window = (rep.t >= start - 1e-9) & (rep.t <= t_off + 1e-9)
+    transients = getattr(rep, "transients", None)  # a humanoid's: lift-offs too
+    if transients is not None:
+        window &= ~transients()
     ratio, mu = rep.ratio(side), rep.mu_feet[side]
     u = np.where(window & ~np.isnan(ratio), ratio / mu, -np.inf)
     i = int(np.argmax(u))
@@ -178,12 +182,65 @@ def worst_contact(rep: Replay) -> dict[str, Any]:
     }
 
 
+def worst_transient(rep: Replay) -> dict[str, Any] | None:
+    """A humanoid's loaded tick in a touch-down or lift-off window (what `worst_contact`
+    leaves out) whose force ratio came closest to the floor's friction under its sole:
+    kind ("touch-down" or "lift-off"), side, t [s], ratio, mu, usage = ratio / mu, load
+    [weights], cone_usage (over the cone the controller was given); None without one."""
+    usage = getattr(rep, "transient_usage", None)
+    if usage is None:
+        return None
+    u = usage()
+    if not np.any(~np.isnan(u)):
+        return None
+    i, k = np.unravel_index(int(np.nanargmax(u)), u.shape)
+    side = FEET[k]
+    return {
+        "kind": "touch-down" if rep.touchdowns()[i] else "lift-off",
+        "side": side,
+        "t": float(rep.t[i]),
+        "ratio": float(rep.ratio(side)[i]),
+        "mu": float(rep.mu_feet[side][i]),
+        "usage": float(u[i, k]),
+        "load": float(rep.force[side][i, 2] / rep.weight),
+        "cone_usage": float(rep.cone_usage(steady=False)[i, k]),
+    }
+
+
+REACHED = 0.99  # [-] of the floor's mu: a sole at its friction slides
+
+
+def reached_mu(worst: dict[str, Any], transient: dict[str, Any] | None) -> str:
+    """What to warn of when a measured force ratio reached the floor's friction
+    (`REACHED` of it), in `worst_contact` or in `worst_transient`; "" if none did."""
+    out = []
+    if worst["index"] is not None and worst["usage"] >= REACHED:
+        out.append(
+            f"contact {worst['index']} ({worst['side']} foot) at {worst['t']:.3f} s, "
+            f"ratio {worst['ratio']:.3f} on mu {worst['mu']:g}"
+        )
+    if transient is not None and transient["usage"] >= REACHED:
+        out.append(
+            f"the {transient['side']} foot's {transient['kind']} at {transient['t']:.3f} s, "
+            f"ratio {transient['ratio']:.3f} on mu {transient['mu']:g} with "
+            f"{100 * transient['load']:.0f}% of the weight"
+        )
+    if not out:
+        return ""
+    return "the measured force ratio reached the floor's friction (its sole slides): " + "; ".join(
+        out
+    )
+
+
 __all__ = [
+    "REACHED",
     "beyond_robot",
     "friction_blind",
+    "reached_mu",
     "report",
     "validate",
     "with_robot",
     "worst_contact",
+    "worst_transient",
     "write_validation",
 ]

@@ -137,15 +137,46 @@ class HumanoidReplay(Replay):
             out[(t >= t0 - 1e-9) & (t < t0 + w)] = True
         return out
 
+    def liftoffs(self) -> np.ndarray:
+        """(n,) bool: the ticks within ``impact_window`` before a lift-off of either sole,
+        planned (the end of a contact window) or measured (its load falling through
+        ``min_load`` of the weight): the last newtons of a sole leaving the floor, its
+        corners in and out of MuJoCo's contact a few micrometres deep."""
+        t, w = self.t, self.params.impact_window
+        load = self.params.min_load * self.weight
+        end = self.run.n * self.run.scenario.params.gait.sample_time
+        ends = [t_off for *_, t_off in contacts(self.run) if t_off < end - 1e-9]
+        for s in FEET:
+            loaded = self.force[s][:, 2] > load
+            ends += t[np.flatnonzero(loaded[:-1] & ~loaded[1:]) + 1].tolist()
+        out = np.zeros(len(t), dtype=bool)
+        for t1 in ends:
+            out[(t > t1 - w - 1e-9) & (t <= t1 + 1e-9)] = True
+        return out
+
+    def transients(self) -> np.ndarray:
+        """(n,) bool: the touch-down and lift-off windows
+        ([`touchdowns`][slipwalk.physics.humanoid.measure.HumanoidReplay.touchdowns],
+        [`liftoffs`][slipwalk.physics.humanoid.measure.HumanoidReplay.liftoffs])."""
+        return self.touchdowns() | self.liftoffs()
+
     def cone_usage(self, steady: bool = True) -> np.ndarray:
         """(n, 2) [-] the measured force ratio of (right, left) over the cone the
         controller was given (`mu_cone`), on its loaded ticks (``steady``: outside the
-        touch-down windows, [`touchdowns`][slipwalk.physics.humanoid.measure.HumanoidReplay.touchdowns]);
+        touch-down and lift-off windows, [`transients`][slipwalk.physics.humanoid.measure.HumanoidReplay.transients]);
         NaN elsewhere."""
         ratio = np.column_stack([self.ratio(s) for s in FEET])
         if steady:
-            ratio[self.touchdowns()] = np.nan
+            ratio[self.transients()] = np.nan
         return ratio / np.column_stack([self.mu_cone[s] for s in FEET])
+
+    def transient_usage(self) -> np.ndarray:
+        """(n, 2) [-] the measured force ratio of (right, left) over the floor's friction
+        under that sole, on its loaded ticks in the touch-down and lift-off windows; NaN
+        elsewhere (what ``max_usage`` leaves out)."""
+        ratio = np.column_stack([self.ratio(s) for s in FEET])
+        ratio[~self.transients()] = np.nan
+        return ratio / np.column_stack([self.mu_feet[s] for s in FEET])
 
     def slip_per_tick(self) -> np.ndarray:
         """(n,) [m] how far the loaded soles slid into each tick, counted as `steps` counts
@@ -190,8 +221,9 @@ class HumanoidReplay(Replay):
             steady_slip=float(np.sum(s["slip"]) - np.sum(s["impact_slip"])),  # [m]
             controller=self.controller,
             max_torque_usage=float(np.nanmax(self.torque_usage, initial=0.0)),  # [-]
-            max_cone_usage=_nanmax(self.cone_usage()),  # [-] outside touch-down
+            max_cone_usage=_nanmax(self.cone_usage()),  # [-] outside touch-down, lift-off
             max_touchdown_cone_usage=_nanmax(self.cone_usage(steady=False)),  # [-] all loaded
+            max_transient_usage=_nanmax(self.transient_usage()),  # [-] of the floor's mu
             fallbacks=self.fallbacks,
             real_time_factor=self.real_time_factor,
             cpu_real_time_factor=self.cpu_real_time_factor,
@@ -497,6 +529,7 @@ def step_table(rep: HumanoidReplay, robot: RobotDescription) -> dict[str, np.nda
     """One row per planned stance contact reached (columns `STEP_COLUMNS`)."""
     half = np.array([robot.sole_size[0] / 2, robot.sole_size[1] / 2])
     t, w = rep.t, rep.weight
+    transient = rep.transients()
     rows: list[tuple] = []
     for index, side, t_on, t_off in contacts(rep.run):
         if t_on > t[-1] + EPS:
@@ -513,6 +546,7 @@ def step_table(rep: HumanoidReplay, robot: RobotDescription) -> dict[str, np.nda
         disp = float(np.hypot(*(p[idx[-1]] - p[idx[0]]))) if len(idx) else 0.0
         ratio = rep.ratio(side)
         ok = steady & ~np.isnan(ratio)
+        held = ok & ~transient  # max_ratio's ticks: those of max_cone_usage
         margin = np.min(half - np.abs(in_sole(rep.cop[side] - p, rep.yaw[side])), axis=1)
         # the CoP margin kept 99 % of the time this sole carries the robot alone (single
         # support): at touch-down and lift-off a sole rolls over its edge by design, and
@@ -530,8 +564,10 @@ def step_table(rep: HumanoidReplay, robot: RobotDescription) -> dict[str, np.nda
                 slip,
                 impact_slip,
                 disp,
-                float(np.max(ratio[ok])) if ok.any() else float("nan"),
-                float(np.max(ratio[ok] / rep.mu_feet[side][ok])) if ok.any() else float("nan"),
+                float(np.max(ratio[held])) if held.any() else float("nan"),
+                float(np.max(ratio[held] / rep.mu_feet[side][held]))
+                if held.any()
+                else float("nan"),
                 float(np.percentile(margin[alone], 1)) if alone.any() else float("nan"),
                 float(np.max(f[impact, 2]) / w) if impact.any() else float("nan"),
                 float(np.max(ratio[hit])) if hit.any() else float("nan"),
