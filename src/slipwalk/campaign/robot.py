@@ -437,7 +437,7 @@ class RobotRecord:
         walked: [s] until the end or the fall; duration: [s] the episode's.
         total_slip: [m] of the walk; max_step_slip: [m] the most of one contact.
         max_usage: [-] the measured force ratio over the floor's mu, loaded ticks outside
-            touch-down.
+            touch-down and lift-off.
         max_cone_usage: [-] the same over the cone the controller was given (margin x
             told mu); max_touchdown_cone_usage: on every loaded tick.
         max_dcm_error: [m] the measured DCM's largest distance from the plan's.
