@@ -197,8 +197,10 @@ def test_a_lifting_soles_last_newtons_are_a_lift_off_transient():
     s = rep.summary()
     assert s["max_cone_usage"] <= 1.0 and s["max_usage"] < 0.5
     assert s["max_touchdown_cone_usage"] > 1.1  # every loaded tick still counts there
-    # what a user reads: the steady worst, then the transient at mu, warned of
+    # what a user reads: the steady worst, then the transient at mu, said apart (not
+    # warned of: a touch-down skids at mu on every walk, the bundled ones too)
     w, tr = worst_contact(rep), worst_transient(rep)
     assert w["usage"] == pytest.approx(s["max_usage"]) and not rep.transients()[rep.t == w["t"]]
     assert tr["usage"] >= 0.99 and tr["usage"] == pytest.approx(s["max_transient_usage"])
-    assert "reached the floor's friction" in reached_mu(w, tr)
+    assert reached_mu(w) == ""
+    assert "reached the floor's friction" in reached_mu({**w, "usage": 1.0})

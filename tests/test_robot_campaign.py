@@ -58,6 +58,21 @@ def test_every_draw_is_a_scenario_within_the_robots_ranges(robot):
     assert yaws.min() < -2.5 and yaws.max() > 2.5  # start yaws anywhere in [-pi, pi]
 
 
+def test_the_cone_target_counts_lift_offs_and_says_them_apart():
+    """The issue's cone target leaves out touch-down only: an episode above its cone in a
+    lift-off window alone (MuJoCo's corners popping in and out under an unloading sole,
+    e-weak2) still misses it, counted apart; one without the key (an older journal) reads 0."""
+    from slipwalk.campaign.results import _Group
+
+    g = _Group()
+    base = {"error": "", "fell": False, "lipm_feasible": True, "push_fraction": 0.0}
+    for cone, lift in ((0.5, 1.11), (1.05, 0.2), (0.9, math.nan)):
+        g.add({**base, "total_slip": 1e-4, "max_cone_usage": cone, "max_liftoff_cone_usage": lift})
+    g.add({**base, "total_slip": 1e-4, "max_cone_usage": 0.3})
+    row = g.row()
+    assert (row["cone_over_1"], row["cone_over_1_liftoff"], row["max_cone_usage"]) == (2, 1, 1.11)
+
+
 def test_the_unknown_floor_target_says_why_each_episode_misses():
     """A fresh user's unknown-floor episode, 0.062 mm with the estimator and without, was
     counted a miss with no word why: a tenth of a walk that hardly slips is below what a

@@ -27,6 +27,11 @@ def _eligible(r: dict[str, Any]) -> bool:
     return bool(r["lipm_feasible"]) and r["push_fraction"] <= PUSH_LIMIT
 
 
+def _number(x: Any) -> float:
+    """A record's usage, 0 where it has none (NaN, None, a journal from before the key)."""
+    return 0.0 if x is None or math.isnan(x) else float(x)
+
+
 def _ok(r: dict[str, Any]) -> bool:
     return not r["error"]
 
@@ -42,7 +47,8 @@ class _Group:
     slips: list[float] = field(default_factory=list)  # [m] total slip per episode
     over_slip: int = 0  # total slip >= SLIP_LIMIT
     cone: float = 0.0  # the largest max_cone_usage
-    cone_over: int = 0  # episodes with max_cone_usage > 1
+    cone_over: int = 0  # episodes with max_cone_usage > 1, or in a lift-off window
+    liftoff_over: int = 0  # of those, the ones above 1 in lift-off windows alone
     errors: int = 0
 
     def add(self, r: dict[str, Any]) -> None:
@@ -57,10 +63,11 @@ class _Group:
         slip = float(r["total_slip"])
         self.slips.append(slip)
         self.over_slip += slip >= SLIP_LIMIT
-        cone = r["max_cone_usage"]
-        if cone is not None and not math.isnan(cone):
-            self.cone = max(self.cone, float(cone))
-            self.cone_over += cone > 1.0
+        cone, lift = (_number(r.get(k)) for k in ("max_cone_usage", "max_liftoff_cone_usage"))
+        self.cone = max(self.cone, cone, lift)
+        # the issue's target leaves out touch-down, not lift-off: counted, said apart
+        self.cone_over += cone > 1.0 or lift > 1.0
+        self.liftoff_over += cone <= 1.0 < lift
 
     def row(self) -> dict[str, Any]:
         s = np.array(self.slips) if self.slips else np.zeros(1)
@@ -75,6 +82,7 @@ class _Group:
             "slip_over_2mm": self.over_slip,
             "max_cone_usage": self.cone,
             "cone_over_1": self.cone_over,
+            "cone_over_1_liftoff": self.liftoff_over,
             "errors": self.errors,
         }
 
@@ -141,18 +149,19 @@ class Summary:
         under = sum(sum(s < SLIP_LIMIT for s in g.slips) for g in known)
         share = under / n_known if n_known else math.nan
         cone_over = sum(g.cone_over for g in known)
+        liftoff_over = sum(g.liftoff_over for g in known)
         u = self.unknown
         fell = [x for x in u if x["fell"]]
         over = [x for x in u if not x["fell"] and x["slip"] > UNKNOWN_SLIP]
-        share = [
+        above = [
             x for x in u
             if not x["fell"] and x["slip"] <= UNKNOWN_SLIP and x["without_slip"] is not None
             and x["slip"] > UNKNOWN_SHARE * x["without_slip"]
         ]  # fmt: skip
         # where the walk without the estimator slips less than a known floor may, a tenth
         # of it is below what a touch-down settles: said apart, still a miss
-        held = sum(1 for x in share if x["without_slip"] < SLIP_LIMIT)
-        bad = fell + over + share
+        held = sum(1 for x in above if x["without_slip"] < SLIP_LIMIT)
+        bad = fell + over + above
         named = sum(1 for f in self.falls if not f["fall_cause"].startswith("unnamed"))
         return {
             "no fall when feasible": {
@@ -166,15 +175,16 @@ class Summary:
                 "holds": bool(n_known) and share >= 0.99,
             },
             "cone holds": {
-                "asks": "max_cone_usage <= 1 outside touch-down in every known-floor episode",
-                "measured": f"{cone_over} above 1 (largest {max(g.cone for g in known):.3f})",
+                "asks": "cone usage <= 1 outside touch-down in every known-floor episode",
+                "measured": f"{cone_over} above 1 (largest {max(g.cone for g in known):.3f}; "
+                f"{liftoff_over} of them only in a lift-off window)",
                 "holds": cone_over == 0,
             },
             "unknown floors": {
                 "asks": f"no fall, slip <= {UNKNOWN_SLIP * 1e3:g} mm and <= "
                 f"{UNKNOWN_SHARE:g} x without the estimator",
                 "measured": f"{len(bad)} of {len(u)} miss ({len(fell)} fell, {len(over)} "
-                f"over {UNKNOWN_SLIP * 1e3:g} mm, {len(share)} above the share, {held} of "
+                f"over {UNKNOWN_SLIP * 1e3:g} mm, {len(above)} above the share, {held} of "
                 f"them where the walk without slips under {SLIP_LIMIT * 1e3:g} mm)",
                 "holds": not bad,
             },

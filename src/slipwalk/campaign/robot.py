@@ -439,7 +439,8 @@ class RobotRecord:
         max_usage: [-] the measured force ratio over the floor's mu, loaded ticks outside
             touch-down and lift-off.
         max_cone_usage: [-] the same over the cone the controller was given (margin x
-            told mu); max_touchdown_cone_usage: on every loaded tick.
+            told mu); max_liftoff_cone_usage: on the loaded ticks of the lift-off windows
+            alone; max_touchdown_cone_usage: on every loaded tick.
         max_dcm_error: [m] the measured DCM's largest distance from the plan's.
         plan_status: the robot walk's MPC samples by status.
         detections: slips the estimator detected (unknown floors, else 0).
@@ -478,6 +479,7 @@ class RobotRecord:
     max_step_slip: float = math.nan
     max_usage: float = math.nan
     max_cone_usage: float = math.nan
+    max_liftoff_cone_usage: float = math.nan
     max_touchdown_cone_usage: float = math.nan
     max_dcm_error: float = math.nan
     plan_status: dict[str, int] = field(default_factory=dict)
@@ -580,6 +582,7 @@ def _walk(campaign: RobotCampaign, index: int, rec: RobotRecord) -> None:
         rec.total_slip, rec.max_step_slip = s["total_slip"], s["max_step_slip"]
         rec.max_usage = s["max_usage"]
         rec.max_cone_usage = s["max_cone_usage"]
+        rec.max_liftoff_cone_usage = s["max_liftoff_cone_usage"]
         rec.max_touchdown_cone_usage = s["max_touchdown_cone_usage"]
         rec.max_dcm_error = s["max_dcm_error"]
         rec.plan_status = _status_counts(rep.run)

@@ -160,7 +160,7 @@ def run(args: argparse.Namespace) -> int:
     worst = (
         f"worst force ratio {w['ratio']:.3f} against mu {w['mu']:g} under that sole "
         f"({100 * w['usage']:.0f}%: contact {w['index']}, {w['side']} foot from "
-        f"{w['t_on']:.1f} s, at {w['t']:.2f} s)"
+        f"{w['t_on']:.1f} s, at {w['t']:.3f} s)"
         if w["index"] is not None
         else "no loaded contact"
     )
@@ -171,7 +171,7 @@ def run(args: argparse.Namespace) -> int:
             f"{100 * tr['cone_usage']:.0f}% of the controller's cone: {tr['side']} foot at "
             f"{tr['t']:.3f} s on {100 * tr['load']:.0f}% of the weight)"
         )
-    reached = reached_mu(w, tr)
+    reached = reached_mu(w)
     if reached:
         warnings.warn(reached, SlipwalkWarning, stacklevel=1)
     plans = s["plan_status"]

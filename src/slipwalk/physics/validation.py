@@ -210,25 +210,17 @@ def worst_transient(rep: Replay) -> dict[str, Any] | None:
 REACHED = 0.99  # [-] of the floor's mu: a sole at its friction slides
 
 
-def reached_mu(worst: dict[str, Any], transient: dict[str, Any] | None) -> str:
-    """What to warn of when a measured force ratio reached the floor's friction
-    (`REACHED` of it), in `worst_contact` or in `worst_transient`; "" if none did."""
-    out = []
-    if worst["index"] is not None and worst["usage"] >= REACHED:
-        out.append(
-            f"contact {worst['index']} ({worst['side']} foot) at {worst['t']:.3f} s, "
-            f"ratio {worst['ratio']:.3f} on mu {worst['mu']:g}"
-        )
-    if transient is not None and transient["usage"] >= REACHED:
-        out.append(
-            f"the {transient['side']} foot's {transient['kind']} at {transient['t']:.3f} s, "
-            f"ratio {transient['ratio']:.3f} on mu {transient['mu']:g} with "
-            f"{100 * transient['load']:.0f}% of the weight"
-        )
-    if not out:
+def reached_mu(worst: dict[str, Any]) -> str:
+    """What to warn of when a sole's steady force ratio (`worst_contact`) reached
+    `REACHED` of the floor's friction; "" if none did. A touch-down or a lift-off at mu
+    (`worst_transient`) is said in the summary line, not warned of: a landing sole skids
+    a few micrometres on every floor (``talos-s2``'s, at 0.07, on 5 % of the weight)."""
+    if worst["index"] is None or worst["usage"] < REACHED:
         return ""
-    return "the measured force ratio reached the floor's friction (its sole slides): " + "; ".join(
-        out
+    return (
+        "the measured force ratio reached the floor's friction (its sole slides): "
+        f"contact {worst['index']} ({worst['side']} foot) at {worst['t']:.3f} s, ratio "
+        f"{worst['ratio']:.3f} on mu {worst['mu']:g}, outside touch-down and lift-off"
     )
 
 

@@ -224,6 +224,9 @@ class HumanoidReplay(Replay):
             max_cone_usage=_nanmax(self.cone_usage()),  # [-] outside touch-down, lift-off
             max_touchdown_cone_usage=_nanmax(self.cone_usage(steady=False)),  # [-] all loaded
             max_transient_usage=_nanmax(self.transient_usage()),  # [-] of the floor's mu
+            max_liftoff_cone_usage=_nanmax(  # [-] the lift-off windows' alone
+                self.cone_usage(steady=False)[self.liftoffs() & ~self.touchdowns()]
+            ),
             fallbacks=self.fallbacks,
             real_time_factor=self.real_time_factor,
             cpu_real_time_factor=self.cpu_real_time_factor,
