@@ -100,20 +100,52 @@ def test_an_estimator_that_never_sees_a_slip_plans_as_the_mpc_does_without(name)
 
 def test_the_lipm_slip_model_adapts_after_the_first_exceeding_sample():
     """Unknown ice on the LIPM: without the estimator the plan exceeds the real floor at
-    every step on the ice; with it, only in the sample that reveals it."""
+    every step on the ice; with it, only in the sample that reveals it and the next, planned
+    at the instant the sole began to slide (before a robot's estimator could detect it)."""
     s = load(ICE)
     without = simulate(dataclasses.replace(s, estimation=Estimation()))
     with_ = simulate(s)
     assert without["ground_exceeded"].sum() > 10
-    assert with_["ground_exceeded"].sum() == 1
+    exceeded = with_["t"][with_["ground_exceeded"] == 1]
+    assert exceeded == pytest.approx([4.3, 4.4])
     ice = with_["t"] > 4.5
     assert np.all(with_["mu_av"][ice] <= 0.23)
     assert with_["mu_av"][-1] == pytest.approx(0.23, rel=0.2)
-    # the CoM of the LIPM followed the old plan through the revealing sample, so the next
-    # plan cannot meet the lower friction and its ZMP box at once: one plan is degraded
-    # (by 1.75 mm of ZMP), none after it
-    ((t, (violation,)),) = with_.degraded
-    assert t == pytest.approx(4.3) and violation.amount < 2e-3
+    assert not with_.degraded
+
+
+def test_the_lipm_estimate_reaches_the_plan_after_the_drop_not_at_it():
+    """A robot's estimator detects a slide milliseconds after it begins, after the plan made
+    at that instant: G1 turning onto unannounced ice at 3.5 s (detected at 3.506 s in
+    MuJoCo, fell at 6.4 s) plans 3.5 s on the prior. The LIPM's slip model knew the ice at
+    3.5 s, planned every sample optimally and the check before walking said nothing."""
+    from slipwalk.scenario.limits import before_walking
+
+    s = parse(
+        {
+            "duration": 5.0,
+            "robot": {"model": "g1"},
+            "gait": {
+                "sample_time": 0.1, "single_support": 0.5, "double_support": 0.2,
+                "horizon": 14, "max_step_length": 0.25, "min_step_width": 0.16,
+                "max_step_width": 0.3, "double_support_zmp": "midpoint",
+            },
+            "weights": {"gamma": 60.0, "delta": 10.0},
+            "friction": {
+                "schedule": [{"t": 0.0, "mu": 0.5}],
+                "ground": [{"t": 0.0, "mu": 0.5}, {"t": 3.5, "mu": 0.05}],
+                "estimate": "online",
+            },
+            "mpc": {"velocity_tracking": "stride"},
+            "start": {"yaw": 3.0},
+            "command": [{"t": 0.0, "vx": 0.15, "wz": 0.35}],
+        }
+    )  # fmt: skip
+    run = simulate(s)
+    assert run["mu_av"][35] == 0.5 and run["mu_av"][36] < 0.05  # the plans at 3.5 and 3.6 s
+    (line,) = before_walking(s)
+    assert "degrades on the LIPM alone" in line and "from 3.6 s" in line
+    assert "friction.ground" in line
 
 
 def test_adapt_delta_plans_with_more_delta_while_the_estimate_is_uncertain():

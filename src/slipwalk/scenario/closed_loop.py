@@ -599,19 +599,23 @@ def simulate(
     pushes = {round(p.t / T): np.array(p.dv) for p in scenario.pushes}
     if estimator is not None:
         readings = estimated.repeat(scenario.estimation.params)
+    seen = None  # the slip model's readings at the end of the last sample
     while not walker.done:
         if walker.k in pushes:
             com[[1, 4]] += pushes[walker.k]
         walker.plan(com)
+        if seen is not None:
+            # a sole that starts to slide at a sample's end is detected readings later,
+            # after the plan made at that instant: a robot's loop plans it without knowing
+            for _ in range(readings):
+                estimator.observe(*seen)
         com = walker.predict(com)
         if estimator is not None:  # the slip model's readings of the sample's soles
             feet = {"stance": walker.stance.copy()}
             if not walker.single_support:
                 feet["previous"] = walker.previous.copy()
             t = (walker.k + 1) * T
-            soles = estimated.lipm_readings(scenario, feet, com[[2, 5]], t)
-            for _ in range(readings):
-                estimator.observe(t, soles)
+            seen = (t, estimated.lipm_readings(scenario, feet, com[[2, 5]], t))
         walker.end(com)
     return walker.run()
 

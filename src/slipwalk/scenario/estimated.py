@@ -12,7 +12,10 @@ every patch, ``ground_patch`` included); within the cone it holds, beyond it it 
 reads the force saturated on the cone
 ([`slipwalk.estimation.coulomb`][slipwalk.estimation.coulomb]). The CoM follows the plan
 regardless (the LIPM has no slip dynamics): the model tells the estimator, and
-``ground_exceeded`` counts, where a real robot would have slid.
+``ground_exceeded`` counts, where a real robot would have slid. The readings at a sample's
+end reach the estimator after the plan made at that instant, as a robot's do (a slide that
+begins then is detected readings later): the first plan on a floor that changes there is
+made on the old belief.
 """
 
 from __future__ import annotations

@@ -330,7 +330,7 @@ class EpisodeResult:
     # campaign.estimate = "online", unknown drops: the same episode walked with the
     # estimator on the LIPM's slip model; -1 when not run
     estimated_exceeded: int = -1  # samples with |rcof| > mu of the real ground
-    estimated_exceeded_after: int = -1  # of which after the first (its detection)
+    estimated_exceeded_after: int = -1  # of which after the estimator could know
     worst_violation: float = 0.0  # [m] or [m/s^2]
     survived: bool | None = None  # the push; None when the episode failed
     push_bound: float = float("nan")  # [N s] the largest push any fixed-timing controller survives
@@ -458,9 +458,10 @@ def run_episode(
 
 def _exceeded(run: Run) -> tuple[int, int]:
     """Samples whose required friction exceeds the real ground's, and of those the ones
-    after the first."""
+    planned after the estimator could know: after the first and the next (planned at the
+    instant the first ended, before the slide it began could be detected)."""
     k = np.flatnonzero(run["ground_exceeded"])
-    return len(k), max(len(k) - 1, 0)
+    return len(k), int(np.sum(k > k[0] + 1)) if len(k) else 0
 
 
 def run_block(campaign: Campaign, start: int, stop: int) -> list[EpisodeResult]:
@@ -753,7 +754,7 @@ class StressResult:
                      f"{e_on['episodes_exceeded']} / {e_on['samples_exceeded']}")
                 )  # fmt: skip
                 rows.append(
-                    ("  episodes still above after the first sample",
+                    ("  episodes still above after the first sample (with: and the next)",
                      str(e_off["episodes_exceeded_after_first"]),
                      str(e_on["episodes_exceeded_after_first"]))
                 )  # fmt: skip
