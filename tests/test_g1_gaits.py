@@ -94,10 +94,10 @@ def g1_push(t: float, impulse_y: float, duration: float = 6.0) -> dict:
 
 def test_a_push_in_a_swings_last_sample_meets_a_committed_landing():
     # issue 24: 10 N s lateral on G1 at 0.3 m/s. In the swing's last sample, towards the
-    # swing foot, largest_push allows 21.0 N s: the foot can land wider. The walk re-plans
-    # only at the next sample, once that foot has landed where planned: from the state the
-    # push meets G1's bound is 9.36 N s (10.0 on the LIPM without the limbs' momentum), and
-    # the robot fell at 4.98 s
+    # swing foot, largest_push allows 21.0 N s: the foot can land wider. That close to the
+    # floor it cannot go where the re-plan moves it: landing where planned, from the state
+    # the push meets G1's bound is 9.36 N s (10.0 on the LIPM without the limbs' momentum),
+    # and the robot fell at 4.98 s
     from slipwalk.mpc import capture
     from slipwalk.scenario.limits import before_walking as checks
     from slipwalk.scenario.limits import push_bound

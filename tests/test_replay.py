@@ -110,7 +110,8 @@ def test_cli_validate(tmp_path, capsys):
 
 
 def test_a_push_is_a_force_on_the_body_felt_through_the_measurements():
-    """A push is an impulse on the body (``mass dv`` over ``push_duration``), recorded in
+    """A push is an impulse on the body (``mass dv`` over the ``push_duration`` that ends
+    at its time, so that the sample planned there sees it, as in the LIPM), recorded in
     ``replay.csv``'s ``push_x``, ``push_y``; with the MPC in the loop it acts on the plan
     only through the measured state: the footsteps planned after it move with it."""
     from slipwalk.scenario import load, parse
@@ -130,7 +131,7 @@ def test_a_push_is_a_force_on_the_body_felt_through_the_measurements():
     cols = rep.sample_columns()
     assert np.sum(cols["push_x"]) * dt == pytest.approx(12.0)
     i = round(1.5 / dt)
-    jump = rep.dcom[i + 10, :2] - rep.dcom[i, :2]  # [m/s] over the 10 ms of the push
+    jump = rep.dcom[i, :2] - rep.dcom[i - 10, :2]  # [m/s] over the 10 ms ending at the push
     assert jump == pytest.approx([0.2, 0.1], rel=0.25)
     # the plan never saw the push itself: the next footsteps move with the measured state
     ahead = rep.run.footsteps["x"][3:6] - calm.run.footsteps["x"][3:6]

@@ -233,3 +233,78 @@ def test_a_sole_still_in_the_air_after_its_planned_landing_descends_onto_the_flo
     assert landed - 6.4 < 0.025  # 0.051 s before
     sole = rep.feet["right"][rep.t >= landed, :2]
     assert np.hypot(*np.diff(sole, axis=0).T).sum() < 2e-5  # [m] to 6.6 s: 0.032 mm before
+
+
+def stress_episode(model: str, duration: float, gait: dict, weights: dict, mu: float,
+                   yaw: float, vx: float, push: dict, **more) -> dict:  # fmt: skip
+    """A campaign episode's scenario (``stress --export``), the keys it sets."""
+    return {
+        "name": "mend",
+        "duration": duration,
+        "robot": {"model": model},
+        "gait": gait,
+        "weights": {"alpha": 1e-6, "footstep": 1e-6, **weights},
+        "friction": {"cone": "pyramid", "schedule": [{"t": 0.0, "mu": mu}], **more},
+        "start": {"yaw": yaw},
+        "command": [{"t": 0.0, "vx": vx}],
+        "push": [push],
+    }
+
+
+def test_a_push_in_the_swings_last_sample_is_measured_before_its_touch_down():
+    """Campaign episode g1-88 (seed 20261225; even 0.52 floor, forward, LIPM optimal at
+    every sample) fell at 4.45 s, its arms at their torque limits: a push of 0.39 m/s
+    backwards (0.52 of its capture bound) at 1.55 s, the swing's last sample. The LIPM's
+    closed loop plans that sample from the pushed state and lands the right foot 197 mm
+    back (0.281 m, at its DCM); the robot's push began at 1.55 s, after that sample's
+    plan, so its plan first saw the push at 1.60 s, with the right sole already down
+    where planned (0.484 m): the DCM (0.31 to 0.36 m) stayed behind the new stance sole's
+    heel (0.392 m), 47 of 89 plans degraded. A push now ends at its time, as the LIPM's
+    closed loop has it: the plan of 1.55 s sees it and the robot walks."""
+    gait = {
+        "sample_time": 0.05, "single_support": 0.55, "double_support": 0.25, "horizon": 34,
+        "footsteps": 3, "max_step_length": 0.29, "min_step_width": 0.141,
+        "max_step_width": 0.253, "double_support_zmp": "midpoint",
+    }  # fmt: skip
+    d = stress_episode(
+        "g1", 2.5, gait, {"beta": 1.0, "gamma": 69.696, "delta": 7.502}, 0.5226,
+        2.2485469869645147, 0.274, {"t": 1.55, "dvx": 0.24447540524184946,
+                                    "dvy": -0.3037158251540802},
+    )  # fmt: skip
+    d["mpc"] = {"velocity_tracking": "stride"}
+    rep = walk(parse(d), progress=False)
+    assert not rep.fell, rep.fall_reason
+    assert len(rep.run.degraded) == 0  # 11 to 2.5 s before
+    c, s = math.cos(d["start"]["yaw"]), math.sin(d["start"]["yaw"])
+    i = round(1.55 / 1e-3)
+    assert c * rep.dcom[i, 0] + s * rep.dcom[i, 1] < -0.05  # [m/s] pushed when it plans
+    # the plan of 1.55 s moves the landing to 0.301 m; the swing covers 110 mm of it
+    landed = rep.feet["right"][round(1.7 / 1e-3), :2]
+    assert c * landed[0] + s * landed[1] < 0.4  # [m] forward: 0.368 (0.484 before)
+    assert rep.summary()["max_dcm_error"] < 0.1
+
+
+def test_a_push_in_the_last_double_support_sample_is_measured_before_the_lift_off():
+    """Campaign episode talos-221 (seed 20261225; even 0.64 floor, forward, LIPM optimal
+    at every sample) fell at 6.90 s, a joint at its torque limit: a push of 0.116 m/s to
+    the left (under 0.6 of its capture bound) at 4.2 s, the last sample of a double
+    support. The LIPM's closed loop planned that sample's ZMP from the pushed state, on
+    the left sole's outer edge, and the DCM was back over the right sole at the left's
+    lift-off; the robot's plan first saw the push at the lift-off (4.25 s), its DCM 22 mm
+    outside the right sole's inner edge, and every plan from 4.30 s on was degraded (53
+    of 138). The same push one step earlier (2.2 s): 11 degraded plans to 2.8 s before,
+    none now that a push ends at its time."""
+    gait = {
+        "sample_time": 0.05, "single_support": 0.75, "double_support": 0.25, "horizon": 36,
+        "footsteps": 2, "max_step_length": 0.384, "min_step_width": 0.177,
+        "max_step_width": 0.314, "double_support_zmp": "previous-foot",
+    }  # fmt: skip
+    d = stress_episode(
+        "talos", 2.8, gait, {"beta": 1.0, "gamma": 22.152, "delta": 54.779}, 0.6422,
+        -1.4834955045620113, 0.187, {"t": 2.2, "dvx": 0.11641633065809745,
+                                     "dvy": 0.01018913983363988}, orientation="world",
+    )  # fmt: skip
+    rep = walk(parse(d), progress=False)
+    assert not rep.fell, rep.fall_reason
+    assert len(rep.run.degraded) == 0  # from 2.25 s on before
+    assert rep.summary()["total_slip"] < 0.5e-3

@@ -270,7 +270,8 @@ class Pattern:
             since its lift-off, [-] planned share of the weight, [s] the swing's planned
             duration (0 when not in swing).
         push: (n, 2) [N] the horizontal force of the scenario's pushes at each tick:
-            ``mass dv / push_duration`` from each push's sample on.
+            ``mass dv / push_duration`` over the ``push_duration`` that ends at each
+            push's time (from 0 for a push at 0).
         loop: the planning loop, None when a finished run is replayed.
         estimate: the friction estimator of the walk (``[friction] estimate =
             "online"``, planned in the loop), else None.
@@ -326,7 +327,10 @@ class Pattern:
         push = np.zeros((ref.n, 2))
         ticks = max(round(check_positive("push_duration", push_duration) / dt), 1)
         for p in scenario.pushes:
-            i = round(p.t / dt)
+            # the impulse ends at its time: the state measured there holds it, as the LIPM's
+            # closed loop plans that sample from the pushed state (one started at it reached
+            # the plan a sample late, after a touch-down or a lift-off the LIPM had moved)
+            i = max(round(p.t / dt) - ticks, 0)
             push[i : i + ticks] += mass * np.asarray(p.dv) / (ticks * dt)
         return cls(scenario, ref, swinging, since, share, push, loop, durations, planned, estimate)
 

@@ -49,8 +49,9 @@ def push_bound(run: Run, k: int, axis: int, sign: int) -> tuple[float, bool]:
     and reach survives from the state of ``run`` at the start of sample ``k``
     ([`capture.largest_push`][slipwalk.mpc.capture.largest_push], positions in that frame),
     and whether the swing foot's landing was committed then: when sample ``k``'s plan lands
-    it at the sample's end (``run`` holds sample ``k``), the walk re-plans only once it is
-    down, where the plan put it."""
+    it at the sample's end (``run`` holds sample ``k``), the swing foot, that close to the
+    floor, cannot reach where a new plan moves it (G1 covered 110 of 180 mm): it is taken
+    to land where the plan put it."""
     params = run.scenario.params
     g, T = params.gait, params.gait.sample_time
     h = heading_at(run, k)
