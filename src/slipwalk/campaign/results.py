@@ -144,15 +144,15 @@ class Summary:
         u = self.unknown
         fell = [x for x in u if x["fell"]]
         over = [x for x in u if not x["fell"] and x["slip"] > UNKNOWN_SLIP]
-        share = [
+        above = [
             x for x in u
             if not x["fell"] and x["slip"] <= UNKNOWN_SLIP and x["without_slip"] is not None
             and x["slip"] > UNKNOWN_SHARE * x["without_slip"]
         ]  # fmt: skip
         # where the walk without the estimator slips less than a known floor may, a tenth
         # of it is below what a touch-down settles: said apart, still a miss
-        held = sum(1 for x in share if x["without_slip"] < SLIP_LIMIT)
-        bad = fell + over + share
+        held = sum(1 for x in above if x["without_slip"] < SLIP_LIMIT)
+        bad = fell + over + above
         named = sum(1 for f in self.falls if not f["fall_cause"].startswith("unnamed"))
         return {
             "no fall when feasible": {
@@ -174,7 +174,7 @@ class Summary:
                 "asks": f"no fall, slip <= {UNKNOWN_SLIP * 1e3:g} mm and <= "
                 f"{UNKNOWN_SHARE:g} x without the estimator",
                 "measured": f"{len(bad)} of {len(u)} miss ({len(fell)} fell, {len(over)} "
-                f"over {UNKNOWN_SLIP * 1e3:g} mm, {len(share)} above the share, {held} of "
+                f"over {UNKNOWN_SLIP * 1e3:g} mm, {len(above)} above the share, {held} of "
                 f"them where the walk without slips under {SLIP_LIMIT * 1e3:g} mm)",
                 "holds": not bad,
             },
