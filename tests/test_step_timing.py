@@ -304,18 +304,21 @@ def test_the_physics_loop_carries_the_adapted_timing():
 
 
 def test_the_point_mass_biped_walks_adapted_timing():
-    """The MuJoCo replay planned in the loop: a 54 N s push (measured one sample after it
-    starts, so larger than the LIPM's 36) is lost with fixed timing and survived with
-    adaptive timing, 0.2 s steps, without a fall."""
+    """The MuJoCo replay planned in the loop: the bundled 36 N s push is lost with fixed
+    timing and survived with adaptive timing, without a fall, planned as the LIPM plans it
+    (the push ends at its time: measured at the sample the LIPM's loop applies it; it was
+    measured a sample late, and the test pushed 54 N s)."""
     pytest.importorskip("mujoco")
     from slipwalk.physics.replay import replay
 
-    sc = dataclasses.replace(load(GRIPPY), pushes=(Push(2.3, (0.0, -0.9)),))
+    sc = load(GRIPPY)
     fixed, adaptive = replay(_timed(sc, "fixed")), replay(sc)
     assert not fixed.fell and not adaptive.fell
     assert fixed.run["degraded"].sum() > 10 and adaptive.run["degraded"].sum() == 0
+    lipm = simulate(_timed(sc, "fixed"))
+    assert np.array_equal(fixed.run["degraded"], lipm["degraded"])
     steps = np.diff(adaptive.run.footsteps["t_land"])
-    assert steps.min() == pytest.approx(0.2)  # the shortest step the gait allows
+    assert not np.allclose(steps, sc.params.gait.step_duration)  # the timing did adapt
     assert np.nanmax(adaptive.com_error) < 0.05
 
 

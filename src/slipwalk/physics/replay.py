@@ -379,7 +379,7 @@ def contacts(run: Run) -> list[tuple[int, str, float, float]]:
         single = np.asarray(run["phase"]) == "SS"
         offs = []
         for j in range(F + 1):  # step j: footstep j stands, the foot of j - 1 lifts
-            lifted = np.flatnonzero(single[lands[j] : lands[j + 1]]) if j < F else ()
+            lifted = np.flatnonzero(single[lands[j] : lands[j + 1]] if j < F else [])
             offs.append(min((lands[j] + int(lifted[0])) * T, end) if len(lifted) else end)
     out = [(-1, other, 0.0, offs[0])]
     for i in range(F):

@@ -187,23 +187,23 @@ def worst_transient(rep: Replay) -> dict[str, Any] | None:
     leaves out) whose force ratio came closest to the floor's friction under its sole:
     kind ("touch-down" or "lift-off"), side, t [s], ratio, mu, usage = ratio / mu, load
     [weights], cone_usage (over the cone the controller was given); None without one."""
-    usage = getattr(rep, "transient_usage", None)
-    if usage is None:
+    if not hasattr(rep, "transient_usage"):
         return None
-    u = usage()
+    hum: Any = rep  # a humanoid's (physics.humanoid.measure.HumanoidReplay)
+    u = hum.transient_usage()
     if not np.any(~np.isnan(u)):
         return None
     i, k = np.unravel_index(int(np.nanargmax(u)), u.shape)
     side = FEET[k]
     return {
-        "kind": "touch-down" if rep.touchdowns()[i] else "lift-off",
+        "kind": "touch-down" if hum.touchdowns()[i] else "lift-off",
         "side": side,
         "t": float(rep.t[i]),
         "ratio": float(rep.ratio(side)[i]),
         "mu": float(rep.mu_feet[side][i]),
         "usage": float(u[i, k]),
         "load": float(rep.force[side][i, 2] / rep.weight),
-        "cone_usage": float(rep.cone_usage(steady=False)[i, k]),
+        "cone_usage": float(hum.cone_usage(steady=False)[i, k]),
     }
 
 

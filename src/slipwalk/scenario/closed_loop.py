@@ -604,7 +604,7 @@ def simulate(
         if walker.k in pushes:
             com[[1, 4]] += pushes[walker.k]
         walker.plan(com)
-        if seen is not None:
+        if estimator is not None and seen is not None:
             # a sole that starts to slide at a sample's end is detected readings later,
             # after the plan made at that instant: a robot's loop plans it without knowing
             for _ in range(readings):
