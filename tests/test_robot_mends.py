@@ -308,3 +308,51 @@ def test_a_push_in_the_last_double_support_sample_is_measured_before_the_lift_of
     assert not rep.fell, rep.fall_reason
     assert len(rep.run.degraded) == 0  # from 2.25 s on before
     assert rep.summary()["total_slip"] < 0.5e-3
+
+
+def test_a_first_step_at_the_whole_max_step_width_is_named_before_walking_an_estimated_floor():
+    """Campaign episode g1-260 (seed 20261225; an unknown 0.23 strip under the start,
+    estimated, a turn whose heading passes -pi at 0.9 s; the LIPM optimal at every
+    sample) fell at 2.52 s. Its plan's first step, from rest, is 0.300 m wide: the whole
+    max_step_width. On the robot the DCM ran out towards the swing foot (its CoP at 33.6
+    of the sole's 35 mm), the landing went to the box's corner (0.248 m ahead, 0.300 m
+    wide) with the DCM 115 mm behind its centre, the next step 0.246 m back and every plan
+    from 0.9 s degraded. It falls as much with a start yaw that never passes pi and
+    without the strip; with max_step_width 0.34 it walks. The check that says so before
+    walking was skipped on an estimated floor."""
+    from slipwalk.scenario.limits import before_walking
+
+    def g1_strip(max_step_width: float) -> dict:
+        return {
+            "name": "mend",
+            "duration": 3.0,
+            "robot": {"model": "g1"},
+            "gait": {
+                "sample_time": 0.1, "single_support": 0.7, "double_support": 0.2,
+                "horizon": 19, "footsteps": 2, "max_step_length": 0.249,
+                "min_step_width": 0.175, "max_step_width": max_step_width,
+                "double_support_zmp": "midpoint", "max_step_yaw": 0.35,
+            },
+            "weights": {"beta": 1.0, "gamma": 69.855, "delta": 22.173},
+            "friction": {
+                "cone": "pyramid", "orientation": "stance", "estimate": "online",
+                "schedule": [{"t": 0.0, "mu": 0.5251}],
+                "ground_patch": [
+                    {"x": [-0.9997, 0.1659], "y": [-0.7512, 0.4144], "mu": 0.2302},
+                ],
+            },
+            "mpc": {"velocity_tracking": "stride"},
+            "start": {"yaw": -2.7577582945560115},
+            "command": [{"t": 0.0, "vx": 0.1873, "wz": -0.4267}],
+        }  # fmt: skip
+
+    (line,) = before_walking(parse(g1_strip(0.3)))
+    assert line.startswith("gait.max_step_width = 0.3 m: the plan's own step 1 (landing at 0.9")
+    wide = parse(g1_strip(0.34))
+    assert before_walking(wide) == []
+    rep = walk(wide, progress=False)
+    assert not rep.fell, rep.fall_reason
+    assert len(rep.run.degraded) == 0  # 17 of 25 as it fell at 0.3 m
+    s = rep.summary()
+    assert s["total_slip"] < 1e-3
+    assert s["max_dcm_error"] < 0.02  # 110 mm as it fell

@@ -214,7 +214,7 @@ def before_walking(scenario: Scenario) -> list[str]:
     alone, a humanoid's plan without lateral margin."""
     run = _lipm(scenario)
     lines = [*beyond_bound(scenario), degraded_plans(scenario, run)]
-    if not run.degraded and scenario.estimation.mode == "off":
+    if not run.degraded:  # an estimated floor too: the width is the gait's, whatever the floor
         lines.append(no_width_margin(scenario, None if scenario.pushes else run))
     return [line for line in lines if line]
 
