@@ -37,7 +37,13 @@ from ..params import CONTROLLERS, ROBOT_MODELS, check_int
 from ..scenario import parse
 from ..scenario.closed_loop import Run, simulate
 from ..scenario.files import Scenario
-from ..scenario.limits import degraded_plans, heading_at, push_bound, walked_until
+from ..scenario.limits import (
+    degraded_plans,
+    heading_at,
+    no_width_margin,
+    push_bound,
+    walked_until,
+)
 from .runner import recorded
 
 
@@ -498,8 +504,9 @@ class RobotRecord:
 
 def fall_cause(rep: Any, ep: RobotEpisode, lipm_cause: str) -> str:
     """The named cause of a fall, from what the walk measured (the first that applies):
-    the whole-body QP failed; the plan was infeasible already on the LIPM (``lipm_cause``,
-    the user's choice); a push beyond ``PUSH_LIMIT`` of its bound came before the fall; a
+    the whole-body QP failed; the plan was infeasible already on the LIPM, or its own steps
+    take the whole width (``lipm_cause``: what `validate` says before walking, the user's
+    choice); a push beyond ``PUSH_LIMIT`` of its bound came before the fall; a
     sole slid (2 mm or more in the second before); the joints' torques saturated; the
     robot's own plans degraded; else the balance was lost without any of those (the DCM
     error's size says how)."""
@@ -590,7 +597,7 @@ def _walk(campaign: RobotCampaign, index: int, rec: RobotRecord) -> None:
         if rep.estimate is not None:
             rec.detections = len(rep.estimate.estimator.slips)
         if rep.fell:
-            rec.fall_cause = fall_cause(rep, ep, rec.lipm_cause)
+            rec.fall_cause = fall_cause(rep, ep, rec.lipm_cause or no_width_margin(sc))
         if not ep.known:
             without = walk(ep.scenario(estimate=False), progress=False)
             rec.without_slip = without.summary()["total_slip"]
