@@ -392,7 +392,8 @@ def test_a_fall_after_a_first_step_at_the_whole_max_step_width_is_the_gaits_in_t
             "friction": {
                 "cone": "pyramid", "orientation": "world", "estimate": "online",
                 "schedule": [{"t": 0.0, "mu": 0.4587}],
-                "ground": [{"t": 0.0, "mu": 0.4587}, {"t": 2.8, "mu": 0.1403}],
+                "ground": [{"t": 0.0, "mu": 0.4587}]
+                + ([{"t": 2.8, "mu": 0.1403}] if duration > 2.8 else []),
             },
             "mpc": {"velocity_tracking": "stride"},
             "start": {"yaw": 0.7598946969090612},
@@ -402,7 +403,7 @@ def test_a_fall_after_a_first_step_at_the_whole_max_step_width_is_the_gaits_in_t
             ] if duration > 3.9 else [],
         }  # fmt: skip
 
-    sc = parse(g1_27(0.243, 2.5))  # it falls as much without its push (at 3.9 s)
+    sc = parse(g1_27(0.243, 2.5))  # it falls as much without its drop and push (2.8, 3.9 s)
     (line,) = before_walking(sc)
     assert line.startswith("gait.max_step_width = 0.243 m: the plan's own step 1 (landing at 0.9")
     rep = walk(sc, progress=False)
