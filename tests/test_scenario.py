@@ -71,6 +71,12 @@ def test_estimator_keys_without_the_estimator_are_said_to_do_nothing(tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert parse_text(tmp_path, online).estimation.params.corner == 0.002
+    # a dump of an online scenario (every key, at its default) turned "off": nothing to say
+    dump = load("unknown-ice").to_dict()
+    dump["friction"]["estimate"] = "off"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        parse(dump)
 
 
 def test_duration_must_be_whole_samples(tmp_path):

@@ -46,7 +46,7 @@ class _Group:
     eligible_falls: int = 0
     slips: list[float] = field(default_factory=list)  # [m] total slip per episode
     over_slip: int = 0  # total slip >= SLIP_LIMIT
-    cone: float = 0.0  # the largest max_cone_usage
+    cone: float = 0.0  # the largest cone usage outside touch-down (lift-offs counted)
     cone_over: int = 0  # episodes with max_cone_usage > 1, or in a lift-off window
     liftoff_over: int = 0  # of those, the ones above 1 in lift-off windows alone
     errors: int = 0

@@ -220,7 +220,7 @@ def reached_mu(worst: dict[str, Any]) -> str:
     return (
         "the measured force ratio reached the floor's friction (its sole slides): "
         f"contact {worst['index']} ({worst['side']} foot) at {worst['t']:.3f} s, ratio "
-        f"{worst['ratio']:.3f} on mu {worst['mu']:g}, outside touch-down and lift-off"
+        f"{worst['ratio']:.3f} on mu {worst['mu']:g}"
     )
 
 

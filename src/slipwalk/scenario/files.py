@@ -358,8 +358,13 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
             "weight_table": table,
         },
     )
-    unread = [f"estimator.{k}" for k in sorted(data.get("estimator", {}))]
-    unread += ["friction.adapt_delta"] if "adapt_delta" in data.get("friction", {}) else []
+    # keys set to their defaults say nothing (a dump of an online scenario writes them all)
+    default = EstimatorParams()
+    unread = [
+        f"estimator.{k}" for k, v in sorted(data.get("estimator", {}).items())
+        if v != getattr(default, k)
+    ]  # fmt: skip
+    unread += ["friction.adapt_delta"] if data.get("friction", {}).get("adapt_delta") else []
     if unread and not estimation.online:
         # a warning, not an error: a walk compares with and without the estimator by one key
         warnings.warn(
