@@ -186,7 +186,7 @@ def test_a_lifting_soles_last_newtons_are_a_lift_off_transient():
     # tick) and give 49.8 N (5.6 % of the weight, min_load 5 %) at 0.600, the floor's mu.
     # It was the walk's worst force ratio ("100 %: contact 0 ... at 1.00 s") and its
     # max_cone_usage (1.11); the steady worst is 0.19 of mu.
-    from slipwalk.physics.validation import reached_mu, worst_contact, worst_transient
+    from slipwalk.physics.validation import reached_mu, worst_contact
 
     rep = walk(parse(weak_turn()), progress=False)
     assert not rep.fell
@@ -199,7 +199,7 @@ def test_a_lifting_soles_last_newtons_are_a_lift_off_transient():
     assert s["max_touchdown_cone_usage"] > 1.1  # every loaded tick still counts there
     # what a user reads: the steady worst, then the transient at mu, said apart (not
     # warned of: a touch-down skids at mu on every walk, the bundled ones too)
-    w, tr = worst_contact(rep), worst_transient(rep)
+    w, tr = worst_contact(rep), rep.worst_transient()
     assert w["usage"] == pytest.approx(s["max_usage"]) and not rep.transients()[rep.t == w["t"]]
     assert tr["usage"] >= 0.99 and tr["usage"] == pytest.approx(s["max_transient_usage"])
     assert reached_mu(w) == ""

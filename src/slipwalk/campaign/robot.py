@@ -597,8 +597,7 @@ def _walk(campaign: RobotCampaign, index: int, rec: RobotRecord) -> None:
         if rep.estimate is not None:
             rec.detections = len(rep.estimate.estimator.slips)
         if rep.fell:
-            width = no_width_margin(sc, None if sc.pushes else lipm)
-            rec.fall_cause = fall_cause(rep, ep, rec.lipm_cause or width)
+            rec.fall_cause = fall_cause(rep, ep, rec.lipm_cause or no_width_margin(sc, lipm))
         if not ep.known:
             without = walk(ep.scenario(estimate=False), progress=False)
             rec.without_slip = without.summary()["total_slip"]

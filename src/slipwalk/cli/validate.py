@@ -109,13 +109,7 @@ def run(args: argparse.Namespace) -> int:
             prepare_file(args.video, args.force, "--video")
             use_offscreen_gl()  # before mujoco is first imported
             recorder = VideoRecorder(floor=floor_of(scenario, args.ground_mu))
-    from ..physics.validation import (
-        reached_mu,
-        validate,
-        worst_contact,
-        worst_transient,
-        write_validation,
-    )
+    from ..physics.validation import reached_mu, validate, worst_contact, write_validation
 
     with staged_dir(args.out, args.force) as work:
         rep = validate(
@@ -164,7 +158,7 @@ def run(args: argparse.Namespace) -> int:
         if w["index"] is not None
         else "no loaded contact"
     )
-    tr = worst_transient(rep)
+    tr = rep.worst_transient()
     if tr is not None and (w["index"] is None or tr["usage"] > w["usage"]):
         worst += (
             f"; in a {tr['kind']} {tr['ratio']:.3f} ({100 * tr['usage']:.0f}% of mu, "

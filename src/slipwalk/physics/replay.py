@@ -226,6 +226,18 @@ class Replay:
 
         return tick_slip(self.t, self.feet, contacts(self.run))
 
+    def transients(self) -> np.ndarray:
+        """(n,) bool: ticks whose force ratio is a contact's transient, beyond the
+        ``impact_window`` after each touch-down that a contact window leaves out itself;
+        the point mass has none (a humanoid: its lift-offs and both soles' touch-downs)."""
+        return np.zeros(len(self.t), dtype=bool)
+
+    def worst_transient(self) -> dict[str, Any] | None:
+        """The transient tick whose force ratio came closest to the floor's friction (see
+        [`HumanoidReplay.worst_transient`][slipwalk.physics.humanoid.measure.HumanoidReplay.worst_transient]);
+        None: the point mass has none."""
+        return None
+
     def steady_ratio(self) -> np.ndarray:
         """(n, 2) ratio of (right, left) while that foot is on the floor, outside the
         touch-down impact windows; NaN elsewhere (what ``max_ratio`` is taken over)."""

@@ -17,7 +17,7 @@ from ..params import RobotParams
 from ..scenario.files import Scenario, bundled, load
 from ..scenario.limits import before_walking
 from .estimate import summary as estimate_summary
-from .replay import FEET, STEP_COLUMNS, Replay, check_mu, contacts, replay
+from .replay import STEP_COLUMNS, Replay, check_mu, contacts, replay
 
 
 def friction_blind(scenario: Scenario) -> Scenario:
@@ -131,7 +131,7 @@ def report(rep: Replay) -> dict[str, Any]:
         "replay": dataclasses.asdict(rep.params),
         "summary": rep.summary(),
         "worst_contact": worst_contact(rep),
-        "worst_transient": worst_transient(rep),
+        "worst_transient": rep.worst_transient(),
         "units": "slip, displacement, cop_margin, com and dcm error [m]; ratios [-]; "
         "loads [weights]; tilt [rad]; times [s]",
     }
@@ -165,9 +165,7 @@ def worst_contact(rep: Replay) -> dict[str, Any]:
     side, t_on, t_off = str(st["side"][k]), float(st["t_on"][k]), float(st["t_off"][k])
     start = t_on + (rep.params.impact_window if st["index"][k] > 0 else 0.0)
     window = (rep.t >= start - 1e-9) & (rep.t <= t_off + 1e-9)
-    transients = getattr(rep, "transients", None)  # a humanoid's: lift-offs too
-    if transients is not None:
-        window &= ~transients()
+    window &= ~rep.transients()
     ratio, mu = rep.ratio(side), rep.mu_feet[side]
     u = np.where(window & ~np.isnan(ratio), ratio / mu, -np.inf)
     i = int(np.argmax(u))
@@ -182,38 +180,13 @@ def worst_contact(rep: Replay) -> dict[str, Any]:
     }
 
 
-def worst_transient(rep: Replay) -> dict[str, Any] | None:
-    """A humanoid's loaded tick in a touch-down or lift-off window (what `worst_contact`
-    leaves out) whose force ratio came closest to the floor's friction under its sole:
-    kind ("touch-down" or "lift-off"), side, t [s], ratio, mu, usage = ratio / mu, load
-    [weights], cone_usage (over the cone the controller was given); None without one."""
-    if not hasattr(rep, "transient_usage"):
-        return None
-    hum: Any = rep  # a humanoid's (physics.humanoid.measure.HumanoidReplay)
-    u = hum.transient_usage()
-    if not np.any(~np.isnan(u)):
-        return None
-    i, k = np.unravel_index(int(np.nanargmax(u)), u.shape)
-    side = FEET[k]
-    return {
-        "kind": "touch-down" if hum.touchdowns()[i] else "lift-off",
-        "side": side,
-        "t": float(rep.t[i]),
-        "ratio": float(rep.ratio(side)[i]),
-        "mu": float(rep.mu_feet[side][i]),
-        "usage": float(u[i, k]),
-        "load": float(rep.force[side][i, 2] / rep.weight),
-        "cone_usage": float(hum.cone_usage(steady=False)[i, k]),
-    }
-
-
 REACHED = 0.99  # [-] of the floor's mu: a sole at its friction slides
 
 
 def reached_mu(worst: dict[str, Any]) -> str:
     """What to warn of when a sole's steady force ratio (`worst_contact`) reached
     `REACHED` of the floor's friction; "" if none did. A touch-down or a lift-off at mu
-    (`worst_transient`) is said in the summary line, not warned of: a landing sole skids
+    (`Replay.worst_transient`) is said in the summary line, not warned of: a landing sole skids
     a few micrometres on every floor (``talos-s2``'s, at 0.07, on 5 % of the weight)."""
     if worst["index"] is None or worst["usage"] < REACHED:
         return ""
@@ -233,6 +206,5 @@ __all__ = [
     "validate",
     "with_robot",
     "worst_contact",
-    "worst_transient",
     "write_validation",
 ]

@@ -185,13 +185,14 @@ WIDTH_TOLERANCE = 2e-3  # [m] a step this close to max_step_width uses all of it
 
 
 def no_width_margin(scenario: Scenario, run: Run | None = None) -> str:
-    """A humanoid's: one line if the plan's own steps (``run``, None: the LIPM closed
-    loop without the pushes) use the whole ``gait.max_step_width``, leaving no room for the
-    robot's tracking errors (a few mm of DCM at every step: G1 fell on every such gait of
-    issue 24's grid, and on no other the LIPM walks); "" if not, or without a robot."""
+    """A humanoid's: one line if the plan's own steps use the whole ``gait.max_step_width``,
+    leaving no room for the robot's tracking errors (a few mm of DCM at every step: G1 fell
+    on every such gait of issue 24's grid, and on no other the LIPM walks); "" if not, or
+    without a robot. The plan's own steps are those of the LIPM closed loop without the
+    pushes: ``run``, the scenario's, when it has none (else walked here)."""
     if not scenario.params.robot.model:
         return ""
-    if run is None:
+    if run is None or scenario.pushes:
         run = _lipm(dataclasses.replace(scenario, pushes=()))
     g, fs = scenario.params.gait, run.footsteps
     for j in range(1, len(fs["x"])):
@@ -215,7 +216,7 @@ def before_walking(scenario: Scenario) -> list[str]:
     run = _lipm(scenario)
     lines = [*beyond_bound(scenario), degraded_plans(scenario, run)]
     if not run.degraded:  # an estimated floor too: the width is the gait's, whatever the floor
-        lines.append(no_width_margin(scenario, None if scenario.pushes else run))
+        lines.append(no_width_margin(scenario, run))
     return [line for line in lines if line]
 
 

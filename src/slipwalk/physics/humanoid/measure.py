@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -122,43 +123,45 @@ class HumanoidReplay(Replay):
         """[N] the simulated robot's weight (what "loaded" is a share of)."""
         return self.mass * GRAVITY if self.mass > 0 else super().weight
 
+    @cached_property
+    def _windows(self) -> dict[str, np.ndarray]:
+        """The touch-down and lift-off windows (read-only), found once per replay."""
+        t, w = self.t, self.params.impact_window
+        end = self.run.n * self.run.scenario.params.gait.sample_time
+        on = [float(x) for x in self.run.footsteps["t_land"][1:]]
+        off = [t_off for *_, t_off in contacts(self.run) if t_off < end - 1e-9]
+        for s in FEET:
+            loaded = self.force[s][:, 2] > self.params.min_load * self.weight
+            on += t[np.flatnonzero(loaded[1:] & ~loaded[:-1]) + 1].tolist()
+            off += t[np.flatnonzero(loaded[:-1] & ~loaded[1:]) + 1].tolist()
+        down, up = np.zeros(len(t), dtype=bool), np.zeros(len(t), dtype=bool)
+        for t0 in on:
+            down[(t >= t0 - 1e-9) & (t < t0 + w)] = True
+        for t1 in off:
+            up[(t > t1 - w - 1e-9) & (t <= t1 + 1e-9)] = True
+        out = {"touch-down": down, "lift-off": up, "both": down | up}
+        for mask in out.values():
+            mask.flags.writeable = False
+        return out
+
     def touchdowns(self) -> np.ndarray:
-        """(n,) bool: the ticks within ``impact_window`` of a touch-down of either sole,
+        """(n,) bool: the ticks within ``impact_window`` after a touch-down of either sole,
         planned (a landing of the plan) or measured (its load rising through ``min_load``
         of the weight): the impact shares the load between both soles anew."""
-        t, w = self.t, self.params.impact_window
-        load = self.params.min_load * self.weight
-        starts = [float(x) for x in self.run.footsteps["t_land"][1:]]
-        for s in FEET:
-            loaded = self.force[s][:, 2] > load
-            starts += t[np.flatnonzero(loaded[1:] & ~loaded[:-1]) + 1].tolist()
-        out = np.zeros(len(t), dtype=bool)
-        for t0 in starts:
-            out[(t >= t0 - 1e-9) & (t < t0 + w)] = True
-        return out
+        return self._windows["touch-down"]
 
     def liftoffs(self) -> np.ndarray:
         """(n,) bool: the ticks within ``impact_window`` before a lift-off of either sole,
         planned (the end of a contact window) or measured (its load falling through
         ``min_load`` of the weight): the last newtons of a sole leaving the floor, its
         corners in and out of MuJoCo's contact a few micrometres deep."""
-        t, w = self.t, self.params.impact_window
-        load = self.params.min_load * self.weight
-        end = self.run.n * self.run.scenario.params.gait.sample_time
-        ends = [t_off for *_, t_off in contacts(self.run) if t_off < end - 1e-9]
-        for s in FEET:
-            loaded = self.force[s][:, 2] > load
-            ends += t[np.flatnonzero(loaded[:-1] & ~loaded[1:]) + 1].tolist()
-        out = np.zeros(len(t), dtype=bool)
-        for t1 in ends:
-            out[(t > t1 - w - 1e-9) & (t <= t1 + 1e-9)] = True
-        return out
+        return self._windows["lift-off"]
 
     def transients(self) -> np.ndarray:
         """(n,) bool: the touch-down and lift-off windows
         ([`touchdowns`][slipwalk.physics.humanoid.measure.HumanoidReplay.touchdowns],
         [`liftoffs`][slipwalk.physics.humanoid.measure.HumanoidReplay.liftoffs])."""
-        return self.touchdowns() | self.liftoffs()
+        return self._windows["both"]
 
     def cone_usage(self, steady: bool = True) -> np.ndarray:
         """(n, 2) [-] the measured force ratio of (right, left) over the cone the
@@ -177,6 +180,28 @@ class HumanoidReplay(Replay):
         ratio = np.column_stack([self.ratio(s) for s in FEET])
         ratio[~self.transients()] = np.nan
         return ratio / np.column_stack([self.mu_feet[s] for s in FEET])
+
+    def worst_transient(self) -> dict[str, Any] | None:
+        """The loaded tick in a touch-down or lift-off window (what
+        [`worst_contact`][slipwalk.physics.validation.worst_contact] leaves out) whose force
+        ratio came closest to the floor's friction under its sole: kind ("touch-down" or
+        "lift-off"), side, t [s], ratio, mu, usage = ratio / mu, load [weights],
+        cone_usage (over the cone the controller was given); None without one."""
+        u = self.transient_usage()
+        if np.all(np.isnan(u)):
+            return None
+        i, k = np.unravel_index(int(np.nanargmax(u)), u.shape)
+        side = FEET[k]
+        return {
+            "kind": "touch-down" if self.touchdowns()[i] else "lift-off",
+            "side": side,
+            "t": float(self.t[i]),
+            "ratio": float(self.ratio(side)[i]),
+            "mu": float(self.mu_feet[side][i]),
+            "usage": float(u[i, k]),
+            "load": float(self.force[side][i, 2] / self.weight),
+            "cone_usage": float(self.cone_usage(steady=False)[i, k]),
+        }
 
     def slip_per_tick(self) -> np.ndarray:
         """(n,) [m] how far the loaded soles slid into each tick, counted as `steps` counts
