@@ -359,3 +359,28 @@ def test_a_corner_is_smaller_than_half_the_sole():
     ):
         parse({**base, "estimator": {"corner": 0.035}})
     assert parse({**base, "estimator": {"corner": 0.01}}).estimation.params.corner == 0.01
+
+
+def test_a_slip_detected_before_the_simulators_rule_saw_one_is_said_so(monkeypatch):
+    """A fresh user's Talos on an unannounced strip: a sole landing half on it slid less
+    than the simulator's rule counts (0.1 mm) and was caught at 2.417 s; the line read
+    "first slip at 4.020 s ..., detected at 2.417 s" (a delay of -1.6 s)."""
+    from types import SimpleNamespace
+
+    import slipwalk.physics.estimate as estimate
+    import slipwalk.physics.replay as replay
+    from slipwalk.cli.validate import _estimate_line
+
+    e = {
+        "first_slip": 4.02, "detected": 2.417, "slip_before_detection": 1e-5,
+        "slip_after_detection": 4.4e-4, "slips_detected": 2, "creeps_detected": 1,
+        "final_mu_estimate": 0.057,
+    }  # fmt: skip
+    monkeypatch.setattr(estimate, "summary", lambda *a: e)
+    monkeypatch.setattr(replay, "contacts", lambda run: [])
+    rep = SimpleNamespace(estimate=None, run=None, summary=lambda: {"total_slip": 4.5e-4})
+    line = _estimate_line(rep)
+    assert "a slip detected at 2.417 s, before the simulator's first" in line
+    assert "at 4.020 s: a shorter slide, caught" in line
+    e["detected"] = 4.03
+    assert "first slip at 4.020 s" in _estimate_line(rep)

@@ -160,10 +160,12 @@ def run(args: argparse.Namespace) -> int:
     )
     tr = rep.worst_transient()
     if tr is not None and (w["index"] is None or tr["usage"] > w["usage"]):
+        # position control gives its contacts no cone
+        torque = s["controller"] == "torque"
+        cone = f"{100 * tr['cone_usage']:.0f}% of the controller's cone: " if torque else ""
         worst += (
-            f"; in a {tr['kind']} {tr['ratio']:.3f} ({100 * tr['usage']:.0f}% of mu, "
-            f"{100 * tr['cone_usage']:.0f}% of the controller's cone: {tr['side']} foot at "
-            f"{tr['t']:.3f} s on {100 * tr['load']:.0f}% of the weight)"
+            f"; in a {tr['kind']} {tr['ratio']:.3f} ({100 * tr['usage']:.0f}% of mu, {cone}"
+            f"{tr['side']} foot at {tr['t']:.3f} s on {100 * tr['load']:.0f}% of the weight)"
         )
     reached = reached_mu(w)
     if reached:
@@ -210,11 +212,17 @@ def _estimate_line(rep) -> str:
         return f"  estimate: no slip detected, {seen}; {last}"
     n, creeps = e["slips_detected"], e["creeps_detected"]
     crept = f" ({creeps} creeping below a slide's speed)" if creeps else ""
-    first = (
-        f"first slip at {t:.3f} s ({truth}), detected at {e['detected']:.3f} s"
-        if not math.isnan(t)
-        else f"a slip detected at {e['detected']:.3f} s where the simulator measured none ({truth})"
-    )
+    if math.isnan(t):
+        first = (
+            f"a slip detected at {e['detected']:.3f} s where the simulator measured none ({truth})"
+        )
+    elif e["detected"] < t - 1e-9:  # a slide shorter than the simulator's rule, caught
+        first = (
+            f"a slip detected at {e['detected']:.3f} s, before the simulator's first ({truth}) "
+            f"at {t:.3f} s: a shorter slide, caught"
+        )
+    else:
+        first = f"first slip at {t:.3f} s ({truth}), detected at {e['detected']:.3f} s"
     return (
         f"  estimate: {first}; of the total slip {1e3 * rep.summary()['total_slip']:.3f} mm, "
         f"{1e3 * e['slip_before_detection']:.3f} mm before the detection and "
