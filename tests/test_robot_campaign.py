@@ -199,6 +199,26 @@ def test_a_plan_degraded_by_its_own_zmp_margin_or_by_an_untold_floor_names_them(
     assert "friction.schedule" not in line
 
 
+def test_a_plan_degraded_by_a_push_names_the_push_not_the_gait():
+    # a user's G1 on mu 0.3, pushed sideways 8 N s (0.92 of its capture bound): the one
+    # degraded sample, after the push, named "gait.single_support, gait.double_support and
+    # the command"; the same gait without the push holds
+    from slipwalk.scenario import parse
+    from slipwalk.scenario.limits import degraded_plans
+
+    gait = {"single_support": 0.5, "double_support": 0.2, "horizon": 14, "max_step_length": 0.25,
+            "min_step_width": 0.16, "max_step_width": 0.3, "double_support_zmp": "midpoint",
+            "min_single_support": 0.3, "max_single_support": 0.8, "min_double_support": 0.1}  # fmt: skip
+    pushed = {"duration": 4.0, "robot": {"model": "g1"}, "gait": gait,
+              "weights": {"gamma": 100.0, "delta": 50.0}, "mpc": {"step_timing": "adaptive"},
+              "friction": {"schedule": [{"t": 0.0, "mu": 0.3}]},
+              "command": [{"t": 0.0, "vx": 0.2}], "push": [{"t": 2.3, "impulse_y": 8.0}]}  # fmt: skip
+    line = degraded_plans(parse(pushed))
+    assert "after push[0] at 2.3 s" in line and "without push[0] it holds" in line
+    assert "gait.single_support" not in line and "of the capture bound" in line
+    assert degraded_plans(parse({**pushed, "push": []})) == ""
+
+
 pytest.importorskip("mujoco")
 pytest.importorskip("cmeel")
 
@@ -284,15 +304,19 @@ def slipwalk(*args, cwd):
 
 def test_an_exported_episode_is_walked_by_validate_to_the_campaigns_figures(resumed, tmp_path):
     out, _ = resumed
-    record = json.loads(out.read_text())["episodes"][1]
     opts = ["stress", "--robot", "g1", "--seed", "5", "--episodes", "2", "--duration", "4"]
-    p = slipwalk(*opts, "--export", "1", "ep.toml", cwd=tmp_path)
-    assert p.returncode == 0, p.stderr
-    p = slipwalk("validate", "ep.toml", "--out", "v", cwd=tmp_path)
-    assert p.returncode == 0, p.stderr
-    walked = json.loads((tmp_path / "v" / "validation.json").read_text())["summary"]
-    for key in ("total_slip", "max_usage", "max_cone_usage", "fell", "max_dcm_error"):
-        assert walked[key] == record[key], key  # bit for bit
+    for i, record in enumerate(json.loads(out.read_text())["episodes"]):
+        p = slipwalk(*opts, "--export", str(i), f"ep{i}.toml", cwd=tmp_path)
+        assert p.returncode == 0, p.stderr
+        p = slipwalk("validate", f"ep{i}.toml", "--out", f"v{i}", "--no-figure", cwd=tmp_path)
+        assert p.returncode == 0, p.stderr
+        walked = json.loads((tmp_path / f"v{i}" / "validation.json").read_text())["summary"]
+        for key in ("total_slip", "max_usage", "max_cone_usage", "fell", "max_dcm_error"):
+            assert walked[key] == record[key], key  # bit for bit
+        # the record keeps what validate warns of (episode 0: its width and its shortfall;
+        # it kept none, walked without validate's checks and warnings)
+        said = [line.removeprefix("slipwalk: warning: ") for line in p.stderr.splitlines()]
+        assert said == record["warnings"]
 
 
 def test_validate_says_a_push_is_beyond_its_bound_before_walking(tmp_path):

@@ -142,6 +142,32 @@ def test_a_walk_short_of_its_command_names_the_weight_that_prices_it():
     assert shortfalls(simulate(_g1_sideways(delta=0.0, gamma=0.0))) == []  # tracks: no word
 
 
+def test_a_weight_that_prices_most_of_a_shortfall_is_named_though_reach_limits_the_rest():
+    """A user's G1 sideways 0.1 m/s on mu 0.15 (delta 50, gamma 0, per-sample tracking)
+    reached 0: "the steps' reach and the ZMP's support hold it back, not a weight", though
+    delta = 0 reaches 0.044 m/s; the reach limits only what delta does not price."""
+    from slipwalk.scenario import simulate
+    from slipwalk.scenario import parse
+    from slipwalk.scenario.shortfall import GAIN, shortfalls, warning
+
+    gait = {"single_support": 0.5, "double_support": 0.2, "horizon": 14, "max_step_length": 0.25,
+            "min_step_width": 0.16, "max_step_width": 0.3, "double_support_zmp": "midpoint"}
+    side = {"duration": 6.0, "robot": {"model": "g1"}, "gait": gait,
+            "weights": {"gamma": 0.0, "delta": 50.0},
+            "friction": {"schedule": [{"t": 0.0, "mu": 0.15}]},
+            "command": [{"t": 0.0, "vy": 0.1}]}  # fmt: skip
+    run = simulate(parse(side))
+    (short,) = shortfalls(run)
+    assert short.reached < 0.01 and short.causes == ("delta",) and short.limited
+    assert short.without - short.reached > GAIN * 0.1
+    text = warning(run)
+    assert "[weights] delta = 50 prices it, and the steps' reach" in text
+    assert "not a weight" not in text
+    free = simulate(parse({**side, "weights": {"gamma": 0.0, "delta": 0.0}}))
+    (rest,) = shortfalls(free)  # without a weight: the reach alone
+    assert rest.causes == () and "not a weight" in warning(free)
+
+
 def test_run_prints_the_shortfall_once_and_a_tracked_walk_nothing(tmp_path, capsys):
     from slipwalk.cli import main
     from slipwalk.scenario.writer import dumps

@@ -30,7 +30,10 @@ def assert_names(exc: SlipwalkError, field: str, words: str) -> None:
     text = str(exc)
     assert isinstance(exc, ParameterError)
     assert exc.field == field, text
-    assert text.startswith(f"{field} = ") and "is invalid: expected" in text, text
+    if words == "missing":  # a key not given has no value to show ("= None" misled)
+        assert text.startswith(f"{field} is missing: expected "), text
+    else:
+        assert text.startswith(f"{field} = ") and "is invalid: expected" in text, text
     assert words in text, text
     assert "\n" not in text
 
@@ -97,6 +100,7 @@ FILES = [
     ("[[push]]\nt = 0.5\ndvx = 0.1\n[[push]]\nt = 0.5\ndvy = 0.1\n", "push[1].t", "push[0]"),
     ("[[push]]\nt = 0.5\nforce = 3.0\n", "push[0].force", "one of the keys"),
     ("[extra]\nx = 1\n", "extra", "unknown key"),
+    ("[robot]\nmodel = 'Talos'\n", "robot.model", 'the names are lower case: "talos"'),
 ]
 
 
@@ -124,6 +128,23 @@ def test_unreadable_scenario_files(tmp_path):
         load(broken)
     with pytest.raises(ScenarioError, match="readable file"):
         load(tmp_path)  # a directory
+
+
+def test_the_scenario_a_walk_wrote_loads_back_to_walk_again(tmp_path):
+    # a user re-walking what validation.json said it walked got "expected valid TOML"
+    import json
+
+    assert cli.main(["run", "paper-s2", "--out", str(tmp_path / "r"), "--no-figure"]) == 0
+    written = tmp_path / "r" / "summary.json"
+    assert load(written).to_dict() == load("paper-s2").to_dict()
+    (tmp_path / "s.json").write_text(json.dumps(load("paper-s2").to_dict()))
+    assert load(tmp_path / "s.json").to_dict() == load("paper-s2").to_dict()
+    (tmp_path / "list.json").write_text("[1, 2]")
+    with pytest.raises(ScenarioError, match="a JSON object"):
+        load(tmp_path / "list.json")
+    (tmp_path / "bad.json").write_text("{")
+    with pytest.raises(ScenarioError, match="valid JSON"):
+        load(tmp_path / "bad.json")
 
 
 SUPPORT = SupportState((0.0, -0.1), (0.0, 0.1), Side.RIGHT, 0)

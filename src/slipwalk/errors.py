@@ -42,12 +42,16 @@ class SlipwalkError(Exception):
         return _rebuilt, (type(self), self.args, dict(self.__dict__))
 
 
+MISSING: Any = type("Missing", (), {"__repr__": lambda self: "MISSING"})()
+"""The value of a [`ParameterError`][slipwalk.errors.ParameterError] whose key was not given."""
+
+
 class ParameterError(SlipwalkError, ValueError):
     """A parameter, scenario key or API argument is out of its allowed set.
 
     Attributes:
         field: dotted name of the offending field (``gait.sample_time``).
-        value: the value that was given.
+        value: the value that was given ([`MISSING`][slipwalk.errors.MISSING]: none).
         allowed: what would have been accepted.
         hint: how to fix it, when there is more to say (the nearest valid value).
     """
@@ -57,7 +61,11 @@ class ParameterError(SlipwalkError, ValueError):
         self.value = value
         self.allowed = allowed
         self.hint = hint
-        message = f"{field} = {_shown(value)} is invalid: expected {allowed}"
+        message = (
+            f"{field} is missing: expected {allowed}"
+            if value is MISSING
+            else f"{field} = {_shown(value)} is invalid: expected {allowed}"
+        )
         if hint:
             message += f" ({hint})"
         super().__init__(message)

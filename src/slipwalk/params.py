@@ -254,6 +254,13 @@ def samples_of(name: str, duration: float, sample_time: float, minimum: int = 0)
 # under the torque controller (pelvis and torso upright, soles flat), ``|L| = m l |c'|``:
 # measured on double support (tests/test_robot_mends.py), G1 0.091 across, 0.110 along
 # (g1-walk), Talos 0.085 and 0.122 (talos-s2); the mean of the two axes.
+def _lower_case(model: Any) -> str:
+    """The hint for a robot model spelt in another case (``"Talos"``), else ""."""
+    if isinstance(model, str) and model.lower() in ROBOT_MODELS and model not in ROBOT_MODELS:
+        return f'the names are lower case: "{model.lower()}"'
+    return ""
+
+
 ROBOT_MODELS: dict[str, dict[str, float]] = {
     "talos": {
         "mass": 90.272, "com_height": 0.88, "foot_length": 0.21, "foot_width": 0.13,
@@ -304,7 +311,10 @@ class RobotParams:
             raise ParameterError("robot.zmp_margin", margin, f"below half the sole ({half:g} m)")
         if not isinstance(self.model, str) or (self.model != "" and self.model not in ROBOT_MODELS):
             raise ParameterError(
-                "robot.model", self.model, f"one of {sorted(ROBOT_MODELS)} (or no model)"
+                "robot.model",
+                self.model,
+                f"one of {sorted(ROBOT_MODELS)} (or no model)",
+                _lower_case(self.model),
             )
         if self.controller not in CONTROLLERS:
             raise ParameterError("robot.controller", self.controller, f"one of {CONTROLLERS}")
@@ -318,7 +328,9 @@ class RobotParams:
     def of_model(cls, model: str, **given: Any) -> RobotParams:
         """The robot ``model``'s numbers, with those in ``given`` kept instead."""
         if model not in ROBOT_MODELS:
-            raise ParameterError("robot.model", model, f"one of {sorted(ROBOT_MODELS)}")
+            raise ParameterError(
+                "robot.model", model, f"one of {sorted(ROBOT_MODELS)}", _lower_case(model)
+            )
         return cls(**{**ROBOT_MODELS[model], **given}, model=model)
 
     @property

@@ -559,8 +559,13 @@ def walk_episode(item: tuple[RobotCampaign, int]) -> dict[str, Any]:
 
 
 def _walk(campaign: RobotCampaign, index: int, rec: RobotRecord) -> None:
-    """Fill ``rec`` with episode ``index`` walked; exceptions recorded, never raised."""
-    from ..physics.humanoid import walk
+    """Fill ``rec`` with episode ``index`` walked; exceptions recorded, never raised. The
+    walk warns as ``slipwalk validate`` of the exported episode does (before walking, the
+    command's shortfall, a steady force ratio at mu); the walk without the estimator is
+    silent."""
+    from ..physics.humanoid import HumanoidReplay, walk
+    from ..physics.validation import reached_mu, validate, worst_contact
+    from ..scenario.shortfall import warning as shortfall
 
     try:
         ep = campaign.episode(index)
@@ -582,7 +587,11 @@ def _walk(campaign: RobotCampaign, index: int, rec: RobotRecord) -> None:
         rec.lipm_degraded = int(lipm["degraded"].sum())
         rec.lipm_feasible = rec.lipm_degraded == 0
         rec.lipm_cause = degraded_plans(sc, lipm)
-        rep = walk(sc, progress=False)
+        rep = validate(sc, progress=False)
+        assert isinstance(rep, HumanoidReplay)  # a campaign's scenario names its robot
+        for said in (shortfall(rep.run), reached_mu(worst_contact(rep))):
+            if said:
+                warnings.warn(said, SlipwalkWarning, stacklevel=1)
         s = rep.summary()
         rec.fell, rec.fall_time, rec.fall_reason = rep.fell, rep.fall_time, rep.fall_reason
         rec.walked = float(rep.t[-1])
@@ -599,7 +608,9 @@ def _walk(campaign: RobotCampaign, index: int, rec: RobotRecord) -> None:
         if rep.fell:
             rec.fall_cause = fall_cause(rep, ep, rec.lipm_cause or no_width_margin(sc, lipm))
         if not ep.known:
-            without = walk(ep.scenario(estimate=False), progress=False)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", SlipwalkWarning)
+                without = walk(ep.scenario(estimate=False), progress=False)
             rec.without_slip = without.summary()["total_slip"]
             rec.without_fell = without.fell
     except Exception as exc:  # noqa: BLE001 - counted and reported, never hidden

@@ -8,6 +8,7 @@ scenarios live in ``slipwalk/data/scenarios`` and can be named without a path.
 from __future__ import annotations
 
 import difflib
+import json
 import math
 import os
 import re
@@ -20,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ParameterError, ScenarioError, SlipwalkError, SlipwalkWarning
+from ..errors import MISSING, ParameterError, ScenarioError, SlipwalkError, SlipwalkWarning
 from ..estimation import Estimation, EstimatorParams
 from ..mpc.friction import Patch, Terrain
 from ..params import (
@@ -182,7 +183,7 @@ def _array_of_tables(
         _check_keys(f"{where}[{i}]", entry, keys)
         for key, what in required.items():
             if key not in entry:
-                raise ScenarioError(f"{where}[{i}].{key}", None, f"{what} (missing key)")
+                raise ScenarioError(f"{where}[{i}].{key}", MISSING, what)
     return value
 
 
@@ -261,7 +262,7 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
     for t in _TABLES:
         _check_keys(t, data.get(t, {}), _SCHEMA[t])
     if "duration" not in data:
-        raise ScenarioError("duration", None, "the run's duration [s] (missing key)")
+        raise ScenarioError("duration", MISSING, "the run's duration [s]")
     friction = dict(data.get("friction", {}))
     schedule = (
         _schedule("friction.schedule", friction.pop("schedule"))
@@ -489,7 +490,9 @@ def load(spec: str | Path) -> Scenario:
     """Load a scenario from a file path, or a bundled one by name.
 
     Args:
-        spec: a path to a ``.toml`` file, or a bundled scenario's name (``"paper-s2"``).
+        spec: a path to a ``.toml`` file, or to a ``.json`` file: a scenario as JSON, or
+            the ``validation.json`` or ``summary.json`` a walk wrote (its ``scenario``, to
+            walk again), or a bundled scenario's name (``"paper-s2"``).
 
     Returns:
         The validated scenario, every default filled in.
@@ -502,15 +505,22 @@ def load(spec: str | Path) -> Scenario:
             "spec", spec, "a bundled scenario's name or a path to a .toml file (a str or a Path)"
         )
     path = _path(spec)
+    json_file = path.suffix.lower() == ".json"
     try:
         text = path.read_text(encoding="utf-8")
-        data = tomllib.loads(text)
+        data = json.loads(text) if json_file else tomllib.loads(text)
     except (tomllib.TOMLDecodeError, ValueError, RecursionError) as exc:
         if isinstance(exc, UnicodeDecodeError):
             raise ScenarioError(str(path), "<file>", f"a UTF-8 text file ({exc.reason})") from exc
+        if json_file:
+            raise ScenarioError("file", str(path), f"valid JSON ({exc})") from exc
         raise ScenarioError("file", str(path), f"valid TOML ({toml_error(text, exc)})") from exc
     except OSError as exc:
         raise ScenarioError("file", str(path), f"a readable file ({exc.strerror})") from exc
     except UnicodeDecodeError as exc:
         raise ScenarioError(str(path), "<file>", f"a UTF-8 text file ({exc.reason})") from exc
+    if json_file and isinstance(data, dict) and isinstance(data.get("scenario"), dict):
+        data = data["scenario"]  # what a walk wrote: the scenario it walked
+    if not isinstance(data, dict):
+        raise ScenarioError("file", str(path), "a JSON object (a scenario's tables)")
     return parse(data, str(path))

@@ -303,6 +303,17 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
             f"{head}: without the friction rows it holds: {floor}mu {mu:.3g} at "
             f"{first:g} s{planned}) is below what {what}"
         )
+    if after:  # the gait holds without the push: the push is what it cannot recover from
+        i = int(after[0][len("push[") : after[0].index("]")])
+        calm = tuple(q for j, q in enumerate(scenario.pushes) if j != i)
+        if _holds(_lipm(dataclasses.replace(scenario, pushes=calm))):
+            size = next(s for s in push_sizes(scenario) if s.index == i)
+            return (
+                f"{head}: without push[{i}] it holds: push[{i}] is {size.fraction:.2f} of "
+                "the capture bound from the state it meets, more than this gait's plan "
+                "recovers from (its ZMP moves by jerk within the sole, where the bound lets "
+                f"it jump): a smaller push[{i}], or a gait with more reach"
+            )
     return f"{head}: " + "; ".join(KEYS.get(b, b) for b in rows) + " ask more than they allow"
 
 

@@ -31,6 +31,7 @@ from .definition import Scenario
 from .metrics import heading_velocity
 
 TRACKED = 0.9  # [-] a walk that reaches less than this share of its command is said so
+GAIN = 0.1  # [-] of the command: a variant that gains less names no cause
 AXES = (("vx", "m/s", "forward"), ("vy", "m/s", "sideways"), ("wz", "rad/s", "turning"))
 CAUSES = ("delta", "gamma", "friction")  # what a variant takes away (see `_variant`)
 
@@ -51,6 +52,8 @@ class Shortfall:
             and the ZMP's support).
         without: what the walk reaches without ``causes`` (without all three if empty).
         alone: what it reaches without the first cause alone (NaN for one cause or none).
+        limited: even without ``causes`` the walk falls short (they gain more than a tenth
+            of the command, the steps' reach and the ZMP's support hold back the rest).
         weights: the weights in force over most of the window (a `[weights] table` bin's),
             and what names them; None: the scenario's ``[weights]``.
     """
@@ -64,6 +67,7 @@ class Shortfall:
     without: float
     alone: float = math.nan
     weights: tuple[Weights, str] | None = None
+    limited: bool = False
 
     def message(self, scenario: Scenario) -> str:
         """One sentence naming the speed reached and what holds it back."""
@@ -89,6 +93,8 @@ class Shortfall:
         verb = "prices it" if self.causes in (("delta",), ("gamma",)) else (
             "holds it back" if len(self.causes) == 1 else "hold it back"
         )  # fmt: skip
+        if self.limited:
+            verb += ", and the steps' reach and the ZMP's support the rest"
         first = self.causes[0]
         alone = (
             f"; with {'no friction rows' if first == 'friction' else f'{first} = 0'} alone "
@@ -223,7 +229,17 @@ def shortfalls(
             alone = gains.get(causes[:1], math.nan) if len(causes) > 1 else math.nan
             found = gains[tuple(c for c in CAUSES if c in causes)]
             out.append(Shortfall(axis, asked, got, start, stop, causes, found, alone, weights))
-        else:
+        else:  # no variant reaches it: the fewest causes within a tenth of the best gain
+            best = max(gains.values(), key=lambda v: v / asked, default=got)
+            near = [c for c in gains if (gains[c] - best) / asked >= -GAIN]
+            if near and (gains[near[0]] - got) / asked > GAIN:
+                causes = tuple(sorted(near[0], key=lambda c: -gains.get((c,), 0.0) / asked))
+                alone = gains.get(causes[:1], math.nan) if len(causes) > 1 else math.nan
+                found = gains[tuple(c for c in CAUSES if c in causes)]
+                out.append(
+                    Shortfall(axis, asked, got, start, stop, causes, found, alone, weights, True)
+                )
+                continue
             every = max(gains, key=len, default=())
             out.append(
                 Shortfall(
@@ -243,4 +259,4 @@ def warning(run: Run, solver: str = "daqp") -> str | None:
     )
 
 
-__all__ = ["TRACKED", "Shortfall", "reached", "shortfalls", "warning"]
+__all__ = ["GAIN", "TRACKED", "Shortfall", "reached", "shortfalls", "warning"]

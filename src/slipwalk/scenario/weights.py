@@ -34,7 +34,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ..errors import ParameterError, ScenarioError
+from ..errors import MISSING, ParameterError, ScenarioError
 from ..params import Weights
 
 BIN_KEYS = {"mu", "beta", "gamma", "delta", "tracked", "slip", "feasible", "trials"}
@@ -180,7 +180,7 @@ def _parse_table(data: dict[str, Any], source: str) -> WeightTable:
                 )
         for key in ("mu", "beta", "gamma", "delta"):
             if key not in e:
-                raise ScenarioError(f"bin[{i}].{key}", None, "a value (missing key)")
+                raise ScenarioError(f"bin[{i}].{key}", MISSING, "a value")
         mu = e["mu"]
         if not (isinstance(mu, list) and len(mu) == 2):
             raise ScenarioError(f"bin[{i}].mu", mu, "[lo, hi], the bin's friction")
