@@ -298,6 +298,49 @@ def test_region_summaries_keep_slides_across_a_border_and_holds_before_a_drop_ou
         assert r["upper"] is None or r["lower"] <= r["upper"]
 
 
+def test_region_summary_drops_a_touchdown_impact_slide_below_what_its_patch_held():
+    """A fresh user's Talos over an unannounced 0.06 strip (x 0.5 to 1 m) read "strip:
+    lower 0.0506, upper 0.0424", no sole across a border: both touch-downs' slides were
+    read at their impact tick (the normal force spiking, the tangential one behind), the
+    right sole's at 0.0506 (it then held 0.0521, kept at 0.0506 by the cells' own slide),
+    the left's, wholly on the strip beside it, at 0.0424. The strip held 0.0506: a ratio
+    that slid below it bounds nothing (a cell's other, higher slides still count)."""
+    from types import SimpleNamespace
+
+    from slipwalk.estimation import EstimatorParams, FrictionMap
+    from slipwalk.physics.estimate import regions
+
+    sc = parse(
+        {
+            "duration": 8.0,
+            "friction": {
+                "schedule": [{"t": 0.0, "mu": 0.6}], "estimate": "online",
+                "ground_patch": [{"x": [0.5, 1.0], "mu": 0.06}],
+            },
+        }
+    )  # fmt: skip
+    m = FrictionMap(0.1, EstimatorParams().tolerance)
+    half = np.array([0.105, 0.065])  # Talos's sole; the walk's readings
+    m.held(np.array([0.3205, -0.0818]), half, 0.0746, 2.4)  # contact 2, on the ground
+    m.slid(np.array([0.4901, 0.0882]), half, 0.0598, 2.417)  # contact 3, across x = 0.5
+    m.held(np.array([0.4901, 0.0882]), half, 0.0494, 3.202)
+    m.slid(np.array([0.6489, -0.0818]), half, 0.0506, 3.216)  # contact 4, on the strip
+    m.held(np.array([0.6489, -0.0818]), half, 0.0521, 3.401)
+    m.slid(np.array([0.7960, 0.0882]), half, 0.0424, 4.024)  # contact 5, on the strip
+    m.held(np.array([0.7960, 0.0882]), half, 0.0372, 4.82)
+    m.slid(np.array([0.9654 + 0.105, 0.0882]), half, 0.0544, 5.618)  # contact 7, x = 1
+    got = {r["region"]: r for r in regions(SimpleNamespace(
+        scenario=sc, estimator=SimpleNamespace(map=m, params=EstimatorParams())
+    ))}  # fmt: skip
+    strip = got["friction.ground_patch[0]"]
+    assert strip["lower"] == 0.0506 and strip["upper"] == 0.0506
+    # the 0.0424 cells do not count but where 0.0544 slid over them too: 2 + 6 + 2
+    assert strip["cells"] == 16 and strip["slid_cells"] == 10
+    assert strip["lower"] <= strip["estimate"] <= strip["mu"]
+    for r in got.values():
+        assert r["upper"] is None or r["lower"] <= r["upper"]
+
+
 @needs_mujoco
 def test_a_floor_of_known_friction_is_recovered_within_20_percent_after_three_contacts():
     """Told 0.56, the floor is 0.3 from the start: after three contacts the friction the

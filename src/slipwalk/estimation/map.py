@@ -66,6 +66,8 @@ class MapTable:
         lower, upper: (C,) [-] the bounds on its friction (upper inf: nothing slid; else
             also its point estimate, the least ratio that slid).
         t_first, t_last: (C,) [s] the first and the last reading.
+        slips: (C,) every distinct ratio that slid over each cell, sorted (``upper`` the
+            first).
     """
 
     x: np.ndarray
@@ -74,6 +76,7 @@ class MapTable:
     upper: np.ndarray
     t_first: np.ndarray
     t_last: np.ndarray
+    slips: tuple[tuple[float, ...], ...] = ()
 
     def __len__(self) -> int:
         return len(self.x)
@@ -164,6 +167,7 @@ class FrictionMap:
             upper=col(lambda k, v: v.upper),
             t_first=col(lambda k, v: v.t_first),
             t_last=col(lambda k, v: v.t_last),
+            slips=tuple(tuple(v.slips) for _, v in items),
         )
 
 

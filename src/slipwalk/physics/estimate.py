@@ -152,11 +152,16 @@ def regions(estimate: OnlineEstimate) -> list[dict[str, Any]]:
     force at its last reading). Per region: its ``mu``, the cells walked, how many slid,
     ``lower`` (the largest ratio that held: mu is at least this), ``upper`` (the least
     that slid: mu is at most this; None if none slid) and ``estimate`` (the median of its
-    cells' estimates, the ratios that slid; None if none slid). A hold counts for a piece
-    of the schedule only in a cell first read within it (older ones are of the floor
-    before), a slide only at most ``tolerance`` below ``lower`` (further below, it slid
-    under a sole that stood across the region's border: the map writes it into every cell
-    that may be the icier one)."""
+    cells' estimates, each cell's least ratio that counts; None if none slid). A hold
+    counts for a piece of the schedule only in a cell first read within it (older ones are
+    of the floor before), a ratio that slid only at or above ``lower``: a region is one
+    floor, whose ``mu`` is at least what held on it (a sole's force stays inside its cone),
+    so a ratio that slid below that was not read at its friction. It slid under a sole that
+    stood across the region's border (the map writes it into every cell that may be the
+    icier one), or it is a touch-down's impact reading: the sole still moving as its
+    normal force spikes, the tangential force behind (a Talos sole wholly on a 0.06 strip
+    read 0.0424 at 485 N, its ticks either side 0.0600 at 155 N and 0.0565 at 218 N, beside
+    cells of the strip that held 0.0506)."""
     s = estimate.scenario
     table = estimate.estimator.map.table()
     ground = s.real_ground
@@ -178,16 +183,16 @@ def regions(estimate: OnlineEstimate) -> list[dict[str, Any]]:
         span = f"from {t0:g} s" + (f" to {end:g} s" if end is not None else "")
         names.append((f"ground {span}", mu, t0))
     out = []
-    tolerance = estimate.estimator.params.tolerance
     for r, (name, mu, since) in enumerate(names):
         m = owner == r
         if not m.any():
             continue
         fresh = m & (table.t_first >= since - 1e-9)  # a hold from before the floor changed
         lower = float(np.max(table.lower[fresh])) if fresh.any() else 0.0
-        # one floor, mu >= lower: a ratio that slid further below it slid under a sole
-        # across the region's border (the map writes it into every cell that may be icier)
-        slid = m & np.isfinite(table.upper) & (table.upper >= lower - tolerance)
+        # one floor, mu >= lower: a ratio that slid below it was not read at mu (a sole
+        # across the region's border, or a touch-down's impact tick): it bounds nothing
+        least = np.array([next((x for x in row if x >= lower), math.inf) for row in table.slips])
+        slid = m & np.isfinite(least)
         out.append(
             {
                 "region": name,
@@ -195,8 +200,8 @@ def regions(estimate: OnlineEstimate) -> list[dict[str, Any]]:
                 "cells": int(m.sum()),
                 "slid_cells": int(slid.sum()),
                 "lower": lower,
-                "upper": float(np.min(table.upper[slid])) if slid.any() else None,
-                "estimate": float(np.median(table.upper[slid])) if slid.any() else None,
+                "upper": float(np.min(least[slid])) if slid.any() else None,
+                "estimate": float(np.median(least[slid])) if slid.any() else None,
             }
         )
     return out
