@@ -159,9 +159,7 @@ def regions(estimate: OnlineEstimate) -> list[dict[str, Any]]:
     so a ratio that slid below that was not read at its friction. It slid under a sole that
     stood across the region's border (the map writes it into every cell that may be the
     icier one), or it is a touch-down's impact reading: the sole still moving as its
-    normal force spikes, the tangential force behind (a Talos sole wholly on a 0.06 strip
-    read 0.0424 at 485 N, its ticks either side 0.0600 at 155 N and 0.0565 at 218 N, beside
-    cells of the strip that held 0.0506)."""
+    normal force spikes, the tangential force behind."""
     s = estimate.scenario
     table = estimate.estimator.map.table()
     ground = s.real_ground
