@@ -164,7 +164,8 @@ def run(args: argparse.Namespace) -> int:
         torque = s["controller"] == "torque"
         cone = f"{100 * tr['cone_usage']:.0f}% of the controller's cone: " if torque else ""
         worst += (
-            f"; in a {tr['kind']} {tr['ratio']:.3f} ({100 * tr['usage']:.0f}% of mu, {cone}"
+            f"; a {tr['kind']}'s skid, a transient not counted above: {tr['ratio']:.3f} "
+            f"({100 * tr['usage']:.0f}% of mu, {cone}"
             f"{tr['side']} foot at {tr['t']:.3f} s on {100 * tr['load']:.0f}% of the weight)"
         )
     reached = reached_mu(w)
