@@ -326,8 +326,12 @@ def test_validate_says_a_push_is_beyond_its_bound_before_walking(tmp_path):
     )
     p = slipwalk("validate", "p.toml", "--out", "v", "--no-figure", cwd=tmp_path)
     assert p.returncode == 0, p.stderr
-    (warning,) = [line for line in p.stderr.splitlines() if "capture bound" in line]
+    lines = p.stderr.splitlines()
+    (warning,) = [line for line in lines if "beyond the robot's capture bound" in line]
     assert warning.startswith("slipwalk: warning: before walking: push[0] at t = 1 s is beyond")
+    # the plan it degrades names the same push, not the gait
+    (degraded,) = [line for line in lines if "degrades on the LIPM alone" in line]
+    assert "without push[0] it holds" in degraded and "gait.single_support" not in degraded
 
 
 def test_the_checks_before_walking_leave_the_walks_warnings_to_the_walk():
