@@ -416,3 +416,67 @@ def test_a_fall_after_a_first_step_at_the_whole_max_step_width_is_the_gaits_in_t
     assert not rep.fell, rep.fall_reason
     assert len(rep.run.degraded) == 0  # 37 to 2.32 s at 0.243 m
     assert rep.summary()["max_dcm_error"] < 0.03  # 98 mm as it fell
+
+
+def test_the_joints_that_carry_talos_are_its_legs_and_torso():
+    """A fall's torque cause counts the joints on the chains from the base to the soles and
+    the torso; the arms', head's and grippers' (limits 1 to 45 N m) are the limbs'."""
+    from slipwalk.physics.humanoid.measure import support_joints
+    from slipwalk.physics.humanoid.model import build_model
+    from slipwalk.physics.humanoid.robots import TALOS
+
+    model = build_model(TALOS, actuators="torque")
+    names = [model.actuator(k).name for k in range(model.nu)]
+    carried = {n for n, s in zip(names, support_joints(model, TALOS), strict=True) if s}
+    legs = {f"leg_{s}_{j}_joint" for s in ("left", "right") for j in range(1, 7)}
+    assert carried == legs | {"torso_1_joint", "torso_2_joint"}
+
+
+def test_a_fall_with_only_the_arms_at_their_torque_limit_is_not_named_a_joints_limit():
+    """Campaign episode talos-36 (seed 20261231, 400 episodes: a tracked footstep plan,
+    single support 0.7 s, double 0.1 s, gamma 33.2; a push of 0.50 of its bound at 2.5 s;
+    the LIPM optimal at every sample) fell at 5.35 s, recorded as "torque: a joint at its
+    limit on 100% of the last second's ticks". No leg or torso joint was: leg_right_3 for
+    16 ticks at 4.9 s, every other below 0.75 of its limit. The joints at theirs were the
+    arms' (shoulder roll 22 N m, elbow 18), the head's and the grippers' (1 N m), from 2.6 s:
+    the push's recovery plans the ZMP on the toe (the LIPM for 5 samples, the robot, re-
+    planning from its state, for 27), where the QP can put the CoP only 4 mm short of the
+    edge (the heel corners keep their least force) and the DCM law asks beyond it; the QP
+    spends the arms on the moment the CoP cannot give. Without the push, with a push of 0.40
+    of its bound, with double_support 0.2 or gamma 100 it walks; without its drop to 0.27,
+    with its widest steps narrowed to 0.22 m, or a zmp_margin of 5 or 10 mm it falls."""
+    from types import SimpleNamespace
+
+    from slipwalk.campaign.robot import fall_cause
+
+    footsteps = [
+        (0.246889, 0.059107, -0.288602), (0.377902, -0.302331, -0.361017),
+        (0.705819, -0.080615, -0.433431), (0.812473, -0.394129, -0.505846),
+        (1.131218, -0.290189, -0.578261), (1.183792, -0.627635, -0.650675),
+        (1.501857, -0.587002, -0.72309), (1.489207, -0.9466, -0.795505),
+    ]  # fmt: skip
+    sc = parse({
+        "name": "talos-36", "duration": 6.5,
+        "robot": {"model": "talos", "controller": "torque"},
+        "gait": {
+            "sample_time": 0.1, "single_support": 0.7, "double_support": 0.1, "horizon": 13,
+            "footsteps": 2, "max_step_length": 0.364, "min_step_width": 0.181,
+            "max_step_width": 0.331, "double_support_zmp": "previous-foot",
+        },
+        "weights": {"beta": 1.0, "gamma": 33.199, "delta": 0.566},
+        "friction": {"cone": "pyramid", "orientation": "stance", "schedule": [
+            {"t": 0.0, "mu": 0.627}, {"t": 4.1, "mu": 0.2708}, {"t": 5.1, "mu": 0.8896}]},
+        "start": {"yaw": -0.21618751021667082},
+        "footstep_plan": {"mode": "track"},
+        "footstep": [{"x": x, "y": y, "yaw": w} for x, y, w in footsteps],
+        "push": [{"t": 2.5, "dvx": 0.2379471671916058, "dvy": -0.10236740237765554}],
+    })  # fmt: skip
+    rep = walk(sc, progress=False)
+    assert rep.fell and 5.2 < rep.fall_time < 5.5
+    assert rep.torque_usage.max() >= 0.999
+    legs = rep.joint_usage[:, rep.support_joints]
+    assert np.mean(legs.max(axis=1) >= 0.999) < 0.01  # 16 ticks of 5353
+    ep = SimpleNamespace(push_t=2.5, push_fraction=0.5031)
+    cause = fall_cause(rep, ep, "")
+    assert cause.startswith("upper body: arm_"), cause
+    assert "no leg or torso joint at its limit" in cause

@@ -104,6 +104,7 @@ UNKNOWN_FLOORS = ("drop", "strip", "regrip")
 COMMANDS = ("forward", "backward", "sideways", "turn", "past-pi", "plan")
 PUSH_LIMIT = 0.6  # [-] of the capture bound: the campaign's "no fall" target holds below
 SLIP_LIMIT = 2e-3  # [m] total slip of a known-floor episode the target holds below
+SATURATED = 0.2  # [-] share of the second before a fall with a joint at its torque limit
 MAX_EPISODES = 100_000
 
 
@@ -507,8 +508,10 @@ def fall_cause(rep: Any, ep: RobotEpisode, lipm_cause: str) -> str:
     the whole-body QP failed; the plan was infeasible already on the LIPM, or its own steps
     take the whole width (``lipm_cause``: what `validate` says before walking, the user's
     choice); a push beyond ``PUSH_LIMIT`` of its bound came before the fall; a
-    sole slid (2 mm or more in the second before); the joints' torques saturated; the
-    robot's own plans degraded; else the balance was lost without any of those (the DCM
+    sole slid (2 mm or more in the second before); a joint that carries the robot (a leg's,
+    the torso's) at its torque limit; the limbs' (arms, head) at theirs, the QP spending
+    them on the moment the stance sole's CoP could not give (the desired ZMP beyond the
+    sole: a symptom, named apart from a leg's limit); the robot's own plans degraded; else the balance was lost without any of those (the DCM
     error's size says how)."""
     t = rep.fall_time
     if "whole-body QP" in rep.fall_reason:
@@ -527,13 +530,60 @@ def fall_cause(rep: Any, ep: RobotEpisode, lipm_cause: str) -> str:
             slid = max(slid, float(np.sum(step[loaded[1:] & loaded[:-1]])))
     if slid >= SLIP_LIMIT:
         return f"slip: a loaded sole slid {slid * 1e3:.1f} mm in the last second"
-    saturated = float(np.mean(rep.torque_usage[before] >= 0.999)) if before.any() else 0.0
-    if saturated > 0.2:
-        return f"torque: a joint at its limit on {saturated:.0%} of the last second's ticks"
+    support, limbs = _saturated(rep, before)
+    if support:
+        share, joint = support
+        return f"torque: {joint} at its limit on {share:.0%} of the last second's ticks"
+    if limbs:
+        share, joint = limbs
+        beyond = _zmp_beyond_sole(rep, before)
+        return (
+            f"upper body: {joint} and the other limbs at their torque limits on {share:.0%} "
+            "of the last second's ticks, spent on the moment the stance sole's CoP could not "
+            f"give (the desired ZMP beyond the sole on {beyond:.0%} of its single-support "
+            "ticks); no leg or torso joint at its limit"
+        )
     degraded = int(rep.run["degraded"].sum())
     if degraded:
         return f"plan: {degraded} of the robot's MPC samples degraded"
     return f"balance: DCM error {float(np.max(rep.dcm_error)) * 1e3:.0f} mm, no slip or limit"
+
+
+def _saturated(rep: Any, before: np.ndarray) -> tuple[tuple[float, str] | None, ...]:
+    """(share, joint) of the ticks ``before`` with a joint at its torque limit, for the
+    joints that carry the robot (legs, torso) and for the limbs' (arms, head), each None
+    below `SATURATED`; the joint named is the one at its limit the longest."""
+    if not before.any():
+        return None, None
+    at = rep.joint_usage[before] >= 0.999
+    out = []
+    for mask in (rep.support_joints, ~rep.support_joints):
+        held = at[:, mask]
+        share = float(np.mean(held.any(axis=1))) if mask.any() else 0.0
+        if share <= SATURATED:
+            out.append(None)
+            continue
+        longest = np.flatnonzero(mask)[int(np.argmax(held.sum(axis=0)))]
+        out.append((share, rep.joint_names[longest]))
+    return tuple(out)
+
+
+def _zmp_beyond_sole(rep: Any, before: np.ndarray) -> float:
+    """[-] the share of the single-support ticks ``before`` whose desired ZMP (the DCM
+    law's) lies outside the stance sole."""
+    half = rep.run.scenario.params.robot.half_foot
+    loaded = {s: rep.force[s][:, 2] > rep.params.min_load * rep.weight for s in ("right", "left")}
+    outside, ticks = 0, 0
+    for s, o in (("right", "left"), ("left", "right")):
+        stance = before & loaded[s] & ~loaded[o]
+        if not stance.any():
+            continue
+        d = rep.zmp_des[stance] - rep.feet[s][stance, :2]
+        c, n = np.cos(rep.yaw[s][stance]), np.sin(rep.yaw[s][stance])
+        local = np.column_stack([c * d[:, 0] + n * d[:, 1], -n * d[:, 0] + c * d[:, 1]])
+        outside += int(np.sum((np.abs(local) > half + 1e-9).any(axis=1)))
+        ticks += int(stance.sum())
+    return outside / ticks if ticks else 0.0
 
 
 def _status_counts(run: Run) -> dict[str, int]:

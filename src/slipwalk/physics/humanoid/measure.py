@@ -56,6 +56,13 @@ class HumanoidReplay(Replay):
             give there, ``mu sum(f_n |p - CoP|)`` over MuJoCo's contact points.
         torque_usage: (n,) [-] the largest joint torque MuJoCo applied (``qfrc_actuator``)
             over its URDF limit.
+        joint_usage: (n, nu) [-] each actuated joint's, in actuator order
+            (``torque_usage`` is its largest).
+        joint_names: (nu,) the actuated joints' names.
+        support_joints: (nu,) bool: the joints that carry the robot, those on the chains
+            from the floating base to the soles and to the torso (legs, torso); the others
+            are the limbs' (arms, head, grippers), whose torques move the centroidal
+            momentum but hold no weight.
         plan_ratio: (n,) [-] the force ratio the plan asks, ``|c''| / g`` (the LIPM's).
         mu_cone: side -> (n,) [-] the cone the whole-body controller was given under the
             sole for the forces measured at each tick (those of the tick before's
@@ -88,6 +95,9 @@ class HumanoidReplay(Replay):
     twist: dict[str, np.ndarray] = field(default_factory=dict)
     twist_capacity: dict[str, np.ndarray] = field(default_factory=dict)
     torque_usage: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    joint_usage: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    joint_names: tuple[str, ...] = ()
+    support_joints: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
     plan_ratio: np.ndarray = field(default_factory=lambda: np.zeros(0))
     mu_cone: dict[str, np.ndarray] = field(default_factory=dict)
     controller: str = ""
@@ -297,6 +307,20 @@ def _balance(params: Any, controller: str) -> bool:
     return bool(getattr(getattr(params, "balance", None), "enabled", False))
 
 
+def support_joints(model: Any, robot: RobotDescription) -> np.ndarray:
+    """(nu,) bool: the actuators whose joint is on a chain from the floating base to a
+    sole or to the torso (the legs and the torso: what carries the robot), in actuator
+    order; the others are the limbs' (arms, head, grippers)."""
+    bodies: set[int] = set()
+    for link in (*robot.ankles.values(), robot.torso):
+        b = model.body(link).id
+        while b > 0:
+            bodies.add(b)
+            b = int(model.body_parentid[b])
+    joint_body = model.jnt_bodyid[model.actuator_trnid[:, 0]]
+    return np.array([int(b) in bodies for b in joint_body], dtype=bool)
+
+
 def _tilt(xmat: np.ndarray) -> float:
     """[rad] angle of a body's z axis from the vertical (xmat row-major (9,))."""
     return math.acos(min(max(float(xmat[8]), -1.0), 1.0))
@@ -338,6 +362,9 @@ class Recorder:
         limit = np.abs(model.jnt_actfrcrange[model.actuator_trnid[:, 0]]).max(axis=1)
         self.torque_limit = np.where(limit > 0, limit, np.inf)  # (nu,) [N m]
         self.torque_usage = np.full(n, np.nan)
+        self.joint_usage = np.full((n, model.nu), np.nan)
+        self.joint_names = tuple(model.actuator(k).name for k in range(model.nu))
+        self.support_joints = support_joints(model, robot)
         self._act_dof = model.jnt_dofadr[model.actuator_trnid[:, 0]]  # (nu,) each hinge's dof
         self.push = np.zeros((n, 2))  # [N] the force applied on the pelvis over each tick
         self.com_cmd = ref.com.copy()
@@ -463,7 +490,9 @@ class Recorder:
             other = model.body(int(model.geom_bodyid[geom[np.argmax(sole == 2)]])).name
         # what MuJoCo applied (a servo's request beyond the joint's force limit is cut)
         applied = data.qfrc_actuator[self._act_dof]
-        self.torque_usage[i] = float(np.max(np.abs(applied) / self.torque_limit))
+        usage = self.joint_usage[i]
+        np.divide(np.abs(applied), self.torque_limit, out=usage)
+        self.torque_usage[i] = float(np.max(usage))
         self.torso_tilt[i] = _tilt(data.xmat[self.torso])
         self.pelvis_tilt[i] = _tilt(data.xmat[self.pelvis])
         self.pelvis_height[i] = data.xpos[self.pelvis][2]
@@ -526,6 +555,9 @@ class Recorder:
             twist={s: self.twist[s][keep] for s in FEET},
             twist_capacity={s: self.twist_capacity[s][keep] for s in FEET},
             torque_usage=self.torque_usage[keep],
+            joint_usage=self.joint_usage[keep],
+            joint_names=self.joint_names,
+            support_joints=self.support_joints,
             plan_ratio=np.hypot(*ref.ddcom[keep, :2].T) / GRAVITY,
             mu_cone={s: self._cone(pattern.told[s])[keep] for s in FEET},
             **extra,
@@ -604,4 +636,4 @@ def step_table(rep: HumanoidReplay, robot: RobotDescription) -> dict[str, np.nda
     return step_columns(rows)
 
 
-__all__ = ["HumanoidReplay", "Recorder", "step_table"]
+__all__ = ["HumanoidReplay", "Recorder", "step_table", "support_joints"]
