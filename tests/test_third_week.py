@@ -146,12 +146,11 @@ def test_a_weight_that_prices_most_of_a_shortfall_is_named_though_reach_limits_t
     """A user's G1 sideways 0.1 m/s on mu 0.15 (delta 50, gamma 0, per-sample tracking)
     reached 0: "the steps' reach and the ZMP's support hold it back, not a weight", though
     delta = 0 reaches 0.044 m/s; the reach limits only what delta does not price."""
-    from slipwalk.scenario import simulate
-    from slipwalk.scenario import parse
+    from slipwalk.scenario import parse, simulate
     from slipwalk.scenario.shortfall import GAIN, shortfalls, warning
 
     gait = {"single_support": 0.5, "double_support": 0.2, "horizon": 14, "max_step_length": 0.25,
-            "min_step_width": 0.16, "max_step_width": 0.3, "double_support_zmp": "midpoint"}
+            "min_step_width": 0.16, "max_step_width": 0.3, "double_support_zmp": "midpoint"}  # fmt: skip
     side = {"duration": 6.0, "robot": {"model": "g1"}, "gait": gait,
             "weights": {"gamma": 0.0, "delta": 50.0},
             "friction": {"schedule": [{"t": 0.0, "mu": 0.15}]},

@@ -511,8 +511,8 @@ def fall_cause(rep: Any, ep: RobotEpisode, lipm_cause: str) -> str:
     sole slid (2 mm or more in the second before); a joint that carries the robot (a leg's,
     the torso's) at its torque limit; the limbs' (arms, head) at theirs, the QP spending
     them on the moment the stance sole's CoP could not give (the desired ZMP beyond the
-    sole: a symptom, named apart from a leg's limit); the robot's own plans degraded; else the balance was lost without any of those (the DCM
-    error's size says how)."""
+    sole: a symptom, named apart from a leg's limit); the robot's own plans degraded; else
+    the balance was lost without any of those (the DCM error's size says how)."""
     t = rep.fall_time
     if "whole-body QP" in rep.fall_reason:
         return "controller: the whole-body QP failed"
@@ -556,7 +556,7 @@ def _saturated(rep: Any, before: np.ndarray) -> tuple[tuple[float, str] | None, 
     if not before.any():
         return None, None
     at = rep.joint_usage[before] >= 0.999
-    out = []
+    out: list[tuple[float, str] | None] = []
     for mask in (rep.support_joints, ~rep.support_joints):
         held = at[:, mask]
         share = float(np.mean(held.any(axis=1))) if mask.any() else 0.0
