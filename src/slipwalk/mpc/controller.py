@@ -334,7 +334,7 @@ class WalkingMPC:
             )
         # 3. the rows
         if frame is not None:
-            o = rows.of_plan(entry, frame.win.yaws, self._half, self._world)
+            o = rows.of_plan(entry, frame.win.yaws, frame.rel, self._half, self._world)
             memo = None
         else:
             d = step_turn(wz, g)
@@ -370,8 +370,7 @@ class WalkingMPC:
             if plan is not None:
                 return plan
         if frame is not None:
-            tq = problem.plan(entry, o, t, base, frame, phase, memory, g.sample_time,
-                              g.step_samples)  # fmt: skip
+            tq = problem.plan(entry, o, t, base, frame, phase, memory, g.sample_time)
         else:
             assert memo is not None
             R, turn = self._rotation(o.frame)
@@ -453,7 +452,7 @@ class WalkingMPC:
     def _plan_frame(self, base: np.ndarray, yaws: tuple[float, float], steps: np.ndarray):
         """The plan's window seen from the stance foot (the same every tick of a step: kept
         while the plan and the feet are)."""
-        key = (steps.tobytes(), *base[6:10], *yaws)  # the plan's content, not its identity
+        key = (steps.tobytes(), base[6:10].tobytes(), yaws)  # the content, not the identity
         last = self._frame
         if last is not None and last.key == key:
             return last
@@ -463,7 +462,7 @@ class WalkingMPC:
             g.footsteps + 2 + EXTRA_YAWS,
         )  # fmt: skip
         R = problem.rotation(float(win.yaws[1]))
-        self._frame = frame = problem.PlanFrame(key, win, R, g.footsteps)
+        self._frame = frame = problem.PlanFrame(key, win, R, g)
         return frame
 
     def _straight(

@@ -147,24 +147,26 @@ def window(
     return PlanWindow(rows[:, :2], rows[:, 2], k)
 
 
-def plan_velocity(feet: np.ndarray, phase: int, N: int, S: int, T: float) -> np.ndarray:
-    """(N, 2) [m/s] the velocity of the feet's midpoint over each horizon sample.
+def plan_velocity(feet: np.ndarray, N: int, S: int, T: float) -> np.ndarray:
+    """(S + N - 1, 2) [m/s] the velocity of the feet's midpoint over each sample from the
+    start of the step (a tick ``phase`` samples into it reads rows ``phase`` to ``phase + N``).
 
     The midpoint of the two feet is taken at each landing and joined linearly: over step
     ``s`` it moves by ``(F_s+1 - F_s-1) / 2`` in ``S T`` (``feet`` as in
     [`PlanWindow`][slipwalk.mpc.footplan.PlanWindow]; zero once the robot is at rest). The reference
     a plan gives the CoM.
     """
-    before, after = _steps_of(phase, N, S)
+    before, after = _steps_of(N, S)
     out = feet[after] - feet[before]
     out *= 1.0 / (2 * S * T)
     return out
 
 
 @lru_cache(maxsize=256)
-def _steps_of(phase: int, N: int, S: int) -> tuple[np.ndarray, np.ndarray]:
-    """Rows of ``feet`` before and after the step of each horizon sample: s and s + 2."""
-    s = (phase + np.arange(N)) // S
+def _steps_of(N: int, S: int) -> tuple[np.ndarray, np.ndarray]:
+    """Rows of ``feet`` before and after the step of each sample from the step's start:
+    s and s + 2."""
+    s = np.arange(S + N - 1) // S
     return s, s + 2
 
 

@@ -439,7 +439,11 @@ class FixedFeet:
 
     jerks: (2 N,) columns of u kept; feet: (2 m,) columns removed (``[F_x, F_y]``, the
     order of the plan in ``theta``, from ``plan``); rows: rows of A kept; H (2 N, 2 N) and
-    H_feet (2 N, 2 m) the Hessian's blocks.
+    H_feet (2 N, 2 m) the Hessian's blocks. S, s0: the oriented map
+    ([`OrientedQP`][slipwalk.mpc.oriented.OrientedQP]) of the kept rows,
+    ``[g; e_P; e_Q; lo; hi] = S @ theta + s0``, with the footsteps' part of ``g`` and of the
+    rows (``H_feet``, ``P_feet``, ``Q_feet`` on the plan's columns) in it: a tick turns and
+    evaluates it as any other key's, the footsteps shifting nothing after.
     """
 
     jerks: np.ndarray
@@ -454,6 +458,8 @@ class FixedFeet:
     Q: np.ndarray | None = None
     P_feet: np.ndarray | None = None
     Q_feet: np.ndarray | None = None
+    S: np.ndarray | None = None
+    s0: np.ndarray | None = None
 
     @classmethod
     def of(
@@ -464,6 +470,8 @@ class FixedFeet:
         blocks: tuple[RowBlock, ...],
         N: int,
         m: int,
+        S: np.ndarray,
+        s0: np.ndarray,
     ) -> FixedFeet:
         n = H.shape[0]
         feet = np.concatenate([np.arange(N, N + m), np.arange(2 * N + m, n)])
@@ -484,10 +492,20 @@ class FixedFeet:
 
         for a in (jerks, feet, r):
             a.setflags(write=False)
+        H_feet, P_feet, Q_feet = block(H, jerks, feet), block(P, r, feet), block(Q, r, feet)
+        k, plan = P.shape[0], 10 + 3 * N
+        pick = np.concatenate([jerks] + [n + j * k + r for j in range(4)])
+        Sf = S[pick]
+        cols = slice(plan, plan + len(feet))
+        Sf[: len(jerks), cols] += H_feet
+        Sf[len(jerks) : len(jerks) + len(r), cols] += P_feet
+        Sf[len(jerks) + len(r) : len(jerks) + 2 * len(r), cols] += Q_feet
+        Sf, sf0 = np.ascontiguousarray(Sf), s0[pick]
+        for a in (Sf, sf0):
+            a.setflags(write=False)
         return cls(
-            jerks, feet, r, block(H, jerks, jerks), block(H, jerks, feet), tuple(kept),
-            10 + 3 * N, block(P, r, jerks), block(Q, r, jerks), block(P, r, feet),
-            block(Q, r, feet),
+            jerks, feet, r, block(H, jerks, jerks), H_feet, tuple(kept), plan,
+            block(P, r, jerks), block(Q, r, jerks), P_feet, Q_feet, Sf, sf0,
         )  # fmt: skip
 
     def expand(self, x: np.ndarray, theta: np.ndarray, n: int) -> np.ndarray:
@@ -503,17 +521,16 @@ class TurnedMap:
     one map ``[g; lb; ub] = S @ theta + s0`` (as on the straight path).
 
     phi, scale: the yaws and box scales ([`Orientation`][slipwalk.mpc.orientation.Orientation]) it
-    is for; c, s, sc: (k,) each row's cosine, sine and box scale; A: the turned rows (over the jerks
-    alone for a ``fixed`` plan), A_feet their footstep columns (``fixed`` only); uses: ticks it
-    served; S, s0: the folded map, None until it served `FOLD_AFTER` ticks
-    ([`OrientedQP.qp`][slipwalk.mpc.oriented.OrientedQP.qp]).
+    is for; c, s, sc: (k,) each row's cosine, sine and box scale; A: the turned rows (a ``fixed``
+    plan's kept rows, over the jerks alone); uses: ticks it served; S, s0: the folded map, None
+    until it served `FOLD_AFTER` ticks ([`OrientedQP.qp`][slipwalk.mpc.oriented.OrientedQP.qp]).
     """
 
-    __slots__ = ("phi", "scale", "c", "s", "sc", "A", "A_feet", "uses", "S", "s0")
+    __slots__ = ("phi", "scale", "c", "s", "sc", "A", "uses", "S", "s0")
 
-    def __init__(self, phi, scale, c, s, sc, A, A_feet) -> None:
+    def __init__(self, phi, scale, c, s, sc, A) -> None:
         self.phi, self.scale, self.c, self.s, self.sc = phi, scale, c, s, sc
-        self.A, self.A_feet = A, A_feet
+        self.A = A
         self.uses = 1
         self.S: np.ndarray | None = None
         self.s0: np.ndarray | None = None
@@ -562,7 +579,7 @@ class OrientedQP:
             a.setflags(write=False)
         fixed = None
         if octx.fixed:
-            fixed = FixedFeet.of(batch.H, batch.P, batch.Q, batch.blocks, N, m)
+            fixed = FixedFeet.of(batch.H, batch.P, batch.Q, batch.blocks, N, m, S, s0)
         return cls(batch.H, batch.P, batch.Q, S, s0, batch.index, batch.blocks, fixed)
 
     @property
@@ -571,37 +588,33 @@ class OrientedQP:
         return self.H.shape[0]
 
     def rows(self, o: Orientation) -> TurnedMap:
-        """The rows turned by the yaws ``o``."""
+        """The rows turned by the yaws ``o`` (a ``fixed`` plan's kept rows)."""
         f = self.fixed
         sc = o.scale[self.index]
         if f is None:
             t = turned_rows(self.P, self.Q, self.index, o.phi)
-            return TurnedMap(o.phi, o.scale, t.c, t.s, sc, t.A, None)
-        c, s = np.cos(o.phi)[self.index], np.sin(o.phi)[self.index]
-        ck, sk = c[f.rows, None], s[f.rows, None]
-        A = ck * f.P + sk * f.Q
-        A_feet = ck * f.P_feet + sk * f.Q_feet
-        return TurnedMap(o.phi, o.scale, c, s, sc, A, A_feet)
+            return TurnedMap(o.phi, o.scale, t.c, t.s, sc, t.A)
+        index = self.index[f.rows]
+        t = turned_rows(f.P, f.Q, index, o.phi)
+        return TurnedMap(o.phi, o.scale, t.c, t.s, sc[f.rows], t.A)
+
+    def _map(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, int]:
+        """The map ``[g; e_P; e_Q; lo; hi] = S @ theta + s0`` of the rows a tick turns (a
+        ``fixed`` plan's: its own), H, and its numbers of variables and rows."""
+        f = self.fixed
+        if f is None:
+            return self.S, self.s0, self.H, self.n, self.P.shape[0]
+        return cast(np.ndarray, f.S), cast(np.ndarray, f.s0), f.H, len(f.jerks), len(f.rows)
 
     def fold(self, t: TurnedMap) -> None:
         """Fill ``t.S, t.s0``: the map of ``theta`` to the tick's ``[g; lb; ub]``."""
-        n, k = self.n, self.P.shape[0]
-        S, s0 = self.S, self.s0
+        S, s0, _, n, k = self._map()
         c, s, sc = t.c[:, None], t.s[:, None], t.sc[:, None]
         E = c * S[n : n + k] + s * S[n + k : n + 2 * k]
         e0 = t.c * s0[n : n + k] + t.s * s0[n + k : n + 2 * k]
         lo, hi = slice(n + 2 * k, n + 3 * k), slice(n + 3 * k, n + 4 * k)
         G, L, U = S[:n], sc * S[lo] - E, sc * S[hi] - E
         g0, l0, u0 = s0[:n], t.sc * s0[lo] - e0, t.sc * s0[hi] - e0
-        f = self.fixed
-        if f is not None:  # the footsteps are theta's plan part: g and the bounds shift
-            cols = slice(f.plan, f.plan + len(f.feet))
-            G = G[f.jerks].copy()
-            G[:, cols] += f.H_feet
-            L, U = L[f.rows].copy(), U[f.rows].copy()
-            L[:, cols] -= t.A_feet
-            U[:, cols] -= t.A_feet
-            g0, l0, u0 = g0[f.jerks], l0[f.rows], u0[f.rows]
         t.S = np.ascontiguousarray(np.vstack([G, L, U]))
         t.s0 = np.concatenate([g0, l0, u0])
 
@@ -631,22 +644,18 @@ class OrientedQP:
         """The QP of the tick ``theta`` on the rows ``t``: one product with the folded map
         when ``t`` has one, else ``S @ theta`` turned row by row."""
         f = self.fixed
-        H, blocks = (self.H, self.blocks) if f is None else (f.H, f.blocks)
+        blocks = self.blocks if f is None else f.blocks
         if t.S is not None:
+            H = self.H if f is None else f.H
             r = t.S @ theta
             r += cast(np.ndarray, t.s0)
             n, k = H.shape[0], t.A.shape[0]
             return QP(H, r[:n], t.A, r[n : n + k], r[n + k :], blocks)
-        n, k = self.n, self.P.shape[0]
-        r = self.S @ theta
-        r += self.s0
+        S, s0, H, n, k = self._map()
+        r = S @ theta
+        r += s0
         e = t.c * r[n : n + k] + t.s * r[n + k : n + 2 * k]
         g, lb, ub = r[:n], t.sc * r[n + 2 * k : n + 3 * k] - e, t.sc * r[n + 3 * k :] - e
-        if f is not None:
-            v = theta[f.plan : f.plan + len(f.feet)]
-            shift = t.A_feet @ v
-            g = g[f.jerks] + f.H_feet @ v
-            lb, ub = lb[f.rows] - shift, ub[f.rows] - shift
         return QP(H, g, t.A, lb, ub, blocks)
 
 

@@ -24,6 +24,7 @@ from typing import cast
 
 import numpy as np
 
+from ..params import GaitParams
 from . import footplan
 from .horizon import Entry
 from .orientation import Orientation
@@ -263,37 +264,46 @@ def command(
 
 class PlanFrame:
     """A footstep plan's window seen from one step's stance foot (it is the same for every
-    tick of the step): the window's feet in the stance frame and the plan's part of the
-    parameters."""
+    tick of the step, so what follows from it alone is derived once, here): the window's
+    feet and the plan's part of the parameters in the stance frame, the yaws relative to
+    the stance foot, the reference velocity of every sample of the step
+    ([`footplan.plan_velocity`][slipwalk.mpc.footplan.plan_velocity], (2, S + N - 1)), and the
+    step's parameter vector, whose plan part is set here and the rest by each tick."""
 
-    __slots__ = ("key", "win", "R", "feet", "plan")
+    __slots__ = ("key", "win", "R", "feet", "plan", "rel", "velocity", "theta")
 
-    def __init__(self, key, win: footplan.PlanWindow, R: np.ndarray | None, m: int) -> None:
+    def __init__(
+        self, key, win: footplan.PlanWindow, R: np.ndarray | None, gait: GaitParams
+    ) -> None:
         self.key, self.win, self.R = key, win, R
         self.feet = win.feet if R is None else win.feet @ R.T  # (m + 4, 2)
+        m, N = gait.footsteps, gait.horizon
         self.plan = self.feet[2 : 2 + m].T.ravel()
+        self.rel = win.yaws - win.yaws[1]
+        self.velocity = footplan.plan_velocity(self.feet, N, gait.step_samples, gait.sample_time).T
+        self.theta = np.empty(10 + 3 * N + 2 * m)
+        self.theta[10 + 3 * N :] = self.plan
 
 
 def plan(
     entry: Entry, o: Orientation, t: TurnedMap, base: np.ndarray, frame: PlanFrame,
-    phase: int, stride: StrideMemory | None, sample_time: float, step_samples: int,
+    phase: int, stride: StrideMemory | None, sample_time: float,
 ) -> TickQP:  # fmt: skip
     """A footstep plan's tick: the reference of the plan's feet's midpoints (per sample or
     per stride), the plan's footsteps (pulled toward, or the ones landed), its QP."""
     oqp = entry.oriented()
     N = len(o.heading_end)
-    T, S, R = sample_time, step_samples, frame.R
-    theta = np.empty(oqp.S.shape[1])
+    R = frame.R
+    theta = frame.theta
     ref = theta[10 : 10 + 2 * N].reshape(2, N)
-    velocity = footplan.plan_velocity(frame.feet, phase, N, S, T).T  # the stance frame
+    velocity = frame.velocity[:, phase : phase + N]  # the stance frame
     disp = _ZERO2
     if stride is not None:
-        step = T * velocity
+        step = sample_time * velocity
         disp = step[:, 0] if R is None else R.T @ step[:, 0]
         ref[:] = stride.reference_in(base[[0, 3]], np.cumsum(step, axis=1), R)
     else:
         ref[:] = velocity
-    theta[10 + 3 * N :] = frame.plan
     _turned_state(base, R, theta)
     theta[10 + 2 * N : 10 + 3 * N] = base[12:]
     tq = TickQP(oqp.evaluate(theta, t), theta, base, R, "full", entry, t)

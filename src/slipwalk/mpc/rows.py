@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from .horizon import Entry
-from .orientation import Orientation, orient, orient_turn
+from .orientation import Orientation, YawWeights, orient, orient_turn
 from .oriented import FOLD_AFTER, SAME_ANGLE, TurnedMap
 
 
@@ -47,23 +47,35 @@ class TurnMemo:
 class PlanMemo:
     """A plan tick's orientation and its yaws relative to the stance foot (m + 4,): the
     rows' frames of the key's next tick with the same relative yaws (a turn in place, a
-    straight walk) are these."""
+    straight walk) are these. The rows' frames read the first m + 2 (the feet the QP
+    stands on) only; the last two shape the heading alone, so a tick whose yaws differ
+    there only (a turn that ends beyond the feet the QP places) keeps the frames, and the
+    rows with them, and takes its headings anew."""
 
     __slots__ = ("rel", "orientation")
 
     def __init__(self, rel: np.ndarray, o: Orientation) -> None:
         self.rel, self.orientation = rel, o
 
-    def same(self, rel: np.ndarray) -> bool:
-        return bool(np.abs(rel - self.rel).max() <= SAME_ANGLE)
-
-    def reuse(self, yaws: np.ndarray) -> Orientation:
-        """The orientation of the extended yaw vector ``yaws`` with this memo's frames."""
+    def of(self, weights: YawWeights, yaws: np.ndarray, rel: np.ndarray) -> Orientation | None:
+        """The orientation of the extended yaw vector ``yaws`` (``rel`` relative to the
+        stance) with this memo's frames, None if the rows' yaws moved (within
+        `SAME_ANGLE`)."""
         last = self.orientation
         m2 = len(last.yaws)
-        return Orientation(
-            yaws[:m2], float(yaws[1]), last.phi, last.scale, last.heading_end, last.heading_mid
-        )
+        moved = np.abs(rel - self.rel)
+        if moved[:m2].max() > SAME_ANGLE:
+            return None
+        if moved[m2:].max() <= SAME_ANGLE:
+            heading_end, heading_mid = last.heading_end, last.heading_mid
+        else:  # as orientation.orient takes them
+            h = weights.headings @ rel
+            N = len(h) // 2
+            heading_end, heading_mid = h[:N], h[N:]
+            self.rel = np.concatenate([self.rel[:m2], rel[m2:]])  # the frames' own
+        o = Orientation(yaws[:m2], float(yaws[1]), last.phi, last.scale, heading_end, heading_mid)
+        self.orientation = o
+        return o
 
 
 def of_command(
@@ -87,14 +99,17 @@ def of_command(
     return memo
 
 
-def of_plan(entry: Entry, yaws: np.ndarray, half: np.ndarray, world: bool) -> Orientation:
+def of_plan(
+    entry: Entry, yaws: np.ndarray, rel: np.ndarray, half: np.ndarray, world: bool
+) -> Orientation:
     """The yaws of a plan tick from its extended yaw vector (m + 4,) [rad]
-    ([`footplan.window`][slipwalk.mpc.footplan.window]), reused while they repeat relative to
-    the stance foot."""
-    rel = yaws - yaws[1]
+    ([`footplan.window`][slipwalk.mpc.footplan.window]) and the same relative to the stance
+    foot ``rel`` (``yaws - yaws[1]``), reused while those repeat."""
     memo = entry.memo
-    if type(memo) is PlanMemo and memo.same(rel) and not world:
-        return memo.reuse(yaws)
+    if type(memo) is PlanMemo and not world:
+        o = memo.of(entry.octx.yaw, yaws, rel)
+        if o is not None:
+            return o
     o = orient(entry.octx.yaw, yaws, half, world)
     entry.memo = PlanMemo(rel, o)
     return o
