@@ -454,12 +454,12 @@ class FixedFeet:
     blocks: tuple[RowBlock, ...]
     plan: int  # where the plan starts in theta
     # the row parts P, Q (`Pieces`) of the kept rows, on the jerks and on the feet
-    P: np.ndarray | None = None
-    Q: np.ndarray | None = None
-    P_feet: np.ndarray | None = None
-    Q_feet: np.ndarray | None = None
-    S: np.ndarray | None = None
-    s0: np.ndarray | None = None
+    P: np.ndarray
+    Q: np.ndarray
+    P_feet: np.ndarray
+    Q_feet: np.ndarray
+    S: np.ndarray  # the kept rows' oriented map, with the plan's columns folded in
+    s0: np.ndarray
 
     @classmethod
     def of(
@@ -604,7 +604,7 @@ class OrientedQP:
         f = self.fixed
         if f is None:
             return self.S, self.s0, self.H, self.n, self.P.shape[0]
-        return cast(np.ndarray, f.S), cast(np.ndarray, f.s0), f.H, len(f.jerks), len(f.rows)
+        return f.S, f.s0, f.H, len(f.jerks), len(f.rows)
 
     def fold(self, t: TurnedMap) -> None:
         """Fill ``t.S, t.s0``: the map of ``theta`` to the tick's ``[g; lb; ub]``."""
