@@ -71,7 +71,11 @@ class TorqueParams:
     posture_kd: float = 14.0  # [1/s]
     limit_horizon: float = 0.05  # [s] a hinge brakes so as to stay in its range this far ahead
     limit_acceleration: float = 200.0  # [rad/s²] the most a bound asks to come back in range
-    com: float = 1000.0  # weight: CoM acceleration
+    # weight: CoM acceleration. At 1000 the QP gave up 0.2 to 0.5 m/s² of it whenever the
+    # CoP sat on a sole edge (the plan's ZMP there, or the DCM law's beyond it): the moment
+    # the upper body would have to make cost more in posture, torso, pelvis, swing sole and
+    # the forces' regularisation (docs/guide/humanoid.md, "The CoM task's weight")
+    com: float = 1e4
     momentum: tuple[float, float, float] = (1.0, 1.0, 10.0)  # weight: L' about x, y, z
     sole_position: float = 100.0  # weight: swing sole position
     sole_orientation: float = 50.0  # weight: swing sole orientation
