@@ -358,63 +358,53 @@ def test_a_first_step_at_the_whole_max_step_width_is_named_before_walking_an_est
     assert s["max_dcm_error"] < 0.02  # 110 mm as it fell
 
 
-def test_a_fall_after_a_first_step_at_the_whole_max_step_width_is_the_gaits_in_the_campaign():
+def test_a_first_step_at_the_whole_max_step_width_is_named_and_its_fall_is_the_gaits():
     """Campaign episode g1-27 (seed 20261227; an unknown drop 0.46 -> 0.14 at 2.8 s,
     estimated, a left turn at 0.285 rad/s, a push of 0.42 of its bound at 3.9 s; the LIPM
     optimal at every sample) fell at 2.32 s, before its drop and its push, recorded as
     "torque: a joint at its limit". Its plan's first step, from rest, is 0.243 m wide: the
     whole max_step_width. In the first single support the right sole's CoP sat on its inner
-    edge (34 of 35 mm) while the DCM ran 52 -> 158 mm inside it, every plan from 0.5 s was
-    degraded (the ZMP 5.1 mm outside the sole at sample 0), the left sole landed 64 mm
-    behind, turned 0.257 rad, with the DCM 80 mm ahead of its centre, where G1's ankles
-    cannot put the CoP at full weight: a joint at its limit from 1.13 s, the DCM out of
-    the front (265 mm at 1.7 s). `validate` names the width before walking (g1-260's
-    mend); the campaign now gives that line as the fall's cause. With max_step_width 0.30
-    it walks through the drop and the push, 0 degraded plans."""
+    edge (34 of 35 mm) while the DCM ran 52 -> 158 mm inside it; the whole-body QP, its CoM
+    task weighted 1000, gave up the CoM's acceleration there rather than pay the upper
+    body's moment: every plan from 0.5 s degraded, a joint at its limit from 1.13 s.
+    `validate` names the width before walking (g1-260's mend), and the campaign gives that
+    line as such a fall's cause. With the CoM task weighted 1e4 (the edge's mend) the same
+    walk holds through its drop and its push: 0 degraded plans, the DCM within 30 mm."""
     from types import SimpleNamespace
 
     from slipwalk.campaign.robot import fall_cause
     from slipwalk.scenario.limits import before_walking, no_width_margin
 
-    def g1_27(max_step_width: float, duration: float) -> dict:
-        return {
-            "name": "mend",
-            "duration": duration,
-            "robot": {"model": "g1", "zmp_margin": 0.0, "momentum_length": 0.1},
-            "gait": {
-                "sample_time": 0.05, "single_support": 0.7, "double_support": 0.2,
-                "horizon": 32, "footsteps": 2, "max_step_length": 0.16,
-                "min_step_width": 0.168, "max_step_width": max_step_width,
-                "double_support_zmp": "midpoint", "max_step_yaw": 0.35,
-            },
-            "weights": {"beta": 1.0, "gamma": 35.711, "delta": 6.4, "alpha": 1e-6,
-                        "footstep": 1e-6},
-            "friction": {
-                "cone": "pyramid", "orientation": "world", "estimate": "online",
-                "schedule": [{"t": 0.0, "mu": 0.4587}],
-                "ground": [{"t": 0.0, "mu": 0.4587}]
-                + ([{"t": 2.8, "mu": 0.1403}] if duration > 2.8 else []),
-            },
-            "mpc": {"velocity_tracking": "stride"},
-            "start": {"yaw": 0.7598946969090612},
-            "command": [{"t": 0.0, "vx": 0.0401, "wz": 0.2854}],
-            "push": [
-                {"t": 3.9, "dvx": 0.07638959321349774, "dvy": 0.013406184814219109}
-            ] if duration > 3.9 else [],
-        }  # fmt: skip
-
-    sc = parse(g1_27(0.243, 2.5))  # it falls as much without its drop and push (2.8, 3.9 s)
+    g1_27 = {
+        "name": "mend", "duration": 6.0,
+        "robot": {"model": "g1", "zmp_margin": 0.0, "momentum_length": 0.1},
+        "gait": {
+            "sample_time": 0.05, "single_support": 0.7, "double_support": 0.2,
+            "horizon": 32, "footsteps": 2, "max_step_length": 0.16,
+            "min_step_width": 0.168, "max_step_width": 0.243,
+            "double_support_zmp": "midpoint", "max_step_yaw": 0.35,
+        },
+        "weights": {"beta": 1.0, "gamma": 35.711, "delta": 6.4, "alpha": 1e-6,
+                    "footstep": 1e-6},
+        "friction": {
+            "cone": "pyramid", "orientation": "world", "estimate": "online",
+            "schedule": [{"t": 0.0, "mu": 0.4587}],
+            "ground": [{"t": 0.0, "mu": 0.4587}, {"t": 2.8, "mu": 0.1403}],
+        },
+        "mpc": {"velocity_tracking": "stride"},
+        "start": {"yaw": 0.7598946969090612},
+        "command": [{"t": 0.0, "vx": 0.0401, "wz": 0.2854}],
+        "push": [{"t": 3.9, "dvx": 0.07638959321349774, "dvy": 0.013406184814219109}],
+    }  # fmt: skip
+    sc = parse(g1_27)
     (line,) = before_walking(sc)
     assert line.startswith("gait.max_step_width = 0.243 m: the plan's own step 1 (landing at 0.9")
-    rep = walk(sc, progress=False)
-    assert rep.fell and rep.fall_time < 2.5
+    fell = SimpleNamespace(fall_time=2.32, fall_reason="pelvis tilted beyond 0.5 rad")
     ep = SimpleNamespace(push_t=3.9, push_fraction=0.42)
-    assert fall_cause(rep, ep, no_width_margin(sc)) == f"plan: {line}"
-    wide = parse(g1_27(0.30, 4.5))
-    assert before_walking(wide) == []
-    rep = walk(wide, progress=False)
+    assert fall_cause(fell, ep, no_width_margin(sc)) == f"plan: {line}"
+    rep = walk(sc, progress=False)
     assert not rep.fell, rep.fall_reason
-    assert len(rep.run.degraded) == 0  # 37 to 2.32 s at 0.243 m
+    assert len(rep.run.degraded) == 0  # 37 to 2.32 s with the CoM task at 1000
     assert rep.summary()["max_dcm_error"] < 0.03  # 98 mm as it fell
 
 
