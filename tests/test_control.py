@@ -106,3 +106,79 @@ def test_cli_writes_control_files(tmp_path):
     assert np.allclose(csv["x_LF_z"], data["x_LF"][2], atol=1e-9)
     # a bad option value is a usage error, on every subcommand (cli/common.py)
     assert main(["run", "paper-s2", "--out", str(tmp_path / "p"), "--rate", "333"]) == 2
+
+
+# stress-talos-3 (campaign seed 20261231): pushed back 50 ms before the right foot's
+# touch-down, the plan moved that footstep 118 mm back; the swing's quintic asked it in
+# those 50 ms (4.4 m/s, 270 m/s² at 0.3 mm off the floor): the joints saturated, the foot
+# rose 34 mm and landed 80 ms late at 6.3 kN and slid 2.68 mm.
+TALOS_3 = {
+    "name": "talos-3",
+    "duration": 3.6,
+    "robot": {"model": "talos", "com_height": 0.88, "foot_length": 0.21, "foot_width": 0.13},
+    "gait": {
+        "sample_time": 0.05, "single_support": 0.5, "double_support": 0.3, "horizon": 40,
+        "footsteps": 3, "max_step_length": 0.335, "min_step_width": 0.177,
+        "max_step_width": 0.327, "double_support_zmp": "previous-foot",
+    },
+    "weights": {"beta": 1.0, "gamma": 71.455, "delta": 88.158},
+    "friction": {"cone": "pyramid", "schedule": [{"t": 0.0, "mu": 0.8759}]},
+    "command": [{"t": 0.0, "vx": 0.1427}],
+}  # fmt: skip
+
+
+def _pushed_swing(swing, k_push=63, dv=-0.204):
+    """The right swing's references of talos-3's pushed sample ``k_push`` (its last before
+    touch-down), the loop fed the LIPM's own state: (MPC target, the previous sample's,
+    reference rows of that sample (pos, acc))."""
+    from slipwalk.physics.control import FEET
+    from slipwalk.physics.loop import PlanningLoop
+    from slipwalk.scenario import parse
+
+    loop = PlanningLoop(parse(TALOS_3), 1000.0, swing)
+    com = np.zeros(6)
+    targets = []
+    while loop.k + 1 <= k_push:
+        i = (loop.k + 1) * loop.r
+        feet = {s: np.array([*loop.ref.feet[s][0][i, :2], loop.ref.yaw[s][i]]) for s in FEET}
+        if loop.k + 1 == k_push:
+            com[1] += dv
+        plan = loop.sample(com[[0, 3]], com[[1, 4]], feet)
+        targets.append(loop.walker.target())
+        com = loop.walker.predict(com)
+    assert plan.remaining == 1 and loop.swing[k_push * loop.r, 0]  # the right foot lands next
+    rows = slice(k_push * loop.r, (k_push + 1) * loop.r + 1)
+    p, _, a = loop.ref.feet["right"]
+    return targets[-1], targets[-2], p[rows], a[rows]
+
+
+def test_a_swing_re_aimed_beyond_its_reach_in_its_last_sample_lands_where_it_was_going():
+    """A re-aim the swing cannot reach (its extra acceleration, ``QUINTIC_PEAK move / D²``
+    over the ``D`` left, beyond ``SwingParams.reach``) is cut to what it can: the landing
+    is committed where the foot was going, as the capture bound takes it."""
+    from slipwalk.physics.control import QUINTIC_PEAK, reach
+    from slipwalk.physics.humanoid.robots import TALOS
+
+    target, before, p, a = _pushed_swing(SwingParams(reach=TALOS.swing_reach))
+    assert np.hypot(*(target - before)[:2]) > 0.1  # the plan moved the footstep 118 mm
+    most = 10.0 * 0.05**2 / QUINTIC_PEAK  # [m] 4.3 mm: what 10 m/s² more gives in 50 ms
+    assert np.hypot(*(p[-1, :2] - before[:2])) <= most + 1e-9
+    assert np.abs(a[:, 0]).max() < 12.0  # [m/s²] (it asked 270)
+    # unbounded, the reference is today's quintic to the moved footstep
+    free_target, _, free_p, free_a = _pushed_swing(SwingParams())
+    np.testing.assert_allclose(free_p[-1, :2], free_target[:2], atol=1e-12)
+    assert np.abs(free_a[:, 0]).max() > 200.0
+    # a re-aim within reach is the plan's own target, the very array
+    t = np.array([0.10, 0.0, 0.0])
+    assert reach(np.array([0.1001, 0.0, 0.0]), t, 0.05, 10.0) is t
+    assert reach(None, t, 0.05, 10.0) is t and reach(np.zeros(3), t, 0.05, None) is t
+
+
+def test_swing_reach_is_validated_and_talos_cuts_late_re_aims():
+    for bad in (0.0, -1.0, float("inf"), float("nan")):
+        with pytest.raises(ParameterError, match="swing.reach"):
+            SwingParams(reach=bad)
+    assert SwingParams().reach is None  # the point-mass biped and `run --rate`: no cut
+    from slipwalk.physics.humanoid.robots import G1, TALOS
+
+    assert TALOS.swing_reach == 10.0 and G1.swing_reach is None

@@ -6,7 +6,10 @@ every sample time is the logged state itself. Swing feet follow a quintic in x, 
 lift-off to the landing pose that is re-planned at every MPC tick from the foot's current position,
 yaw, their rates and accelerations towards that tick's target (continuous up to acceleration when
 the target moves), and a fixed sextic ``64 apex s³(1 - s)³`` in z. Both start and end at rest (zero
-velocity and acceleration). A foot on the floor keeps its pose; once a footstep plan has run out, no
+velocity and acceleration). A target moved by a re-plan further than the swing can reach in the
+time left (the move's own quintic, added to the old one, would ask more than ``SwingParams.reach``
+of acceleration) is cut to what it can (see [`reach`][slipwalk.physics.control.reach]): the
+landing is committed there, and the loop's next plan starts from where the foot lands. A foot on the floor keeps its pose; once a footstep plan has run out, no
 foot lifts. With adaptive step timing (docs/guide/step-timing.md) each sample's plan says
 when the foot lands (``t_land``): the quintic aims at that time, and the sextic is that of the
 newest swing duration plus a quintic blend, from the jump a changed duration makes to zero at
@@ -39,13 +42,44 @@ class SwingParams:
 
     Attributes:
         apex: [m] sole height above the floor at mid-swing, in [0, `MAX_APEX`].
+        reach: [m/s²] the most acceleration a re-plan's move of the target may add to the
+            swing (the move's rest-to-rest quintic over the time left peaks at
+            ``QUINTIC_PEAK move / D²``); a farther move is cut to this, its landing
+            committed (None: no cut, the target as planned; the point-mass biped's feet
+            follow any reference). A humanoid walk's None is its robot's
+            (`RobotDescription.swing_reach`: Talos 10 m/s², G1 none).
     """
 
     apex: float = 0.05  # [m] sole height above the floor at mid-swing
+    reach: float | None = None  # [m/s²] a re-aimed swing's extra acceleration, at most
 
     def __post_init__(self) -> None:
         if check_nonnegative("swing.apex", self.apex) > MAX_APEX:
             raise ParameterError("swing.apex", self.apex, f"a height in [0, {MAX_APEX:g}] m")
+        if self.reach is not None:
+            check_positive("swing.reach", self.reach)
+
+
+QUINTIC_PEAK = 10 / np.sqrt(3)  # [-] a rest-to-rest quintic's peak acceleration d / D² times this
+
+
+def reach(aim: np.ndarray | None, target: np.ndarray, D: float, accel: float | None) -> np.ndarray:
+    """The target (x, y, yaw) a swing re-aimed from ``aim`` (the target it aimed at up to
+    now; None: the first) can take with ``D`` [s] left: the quintic from the reference's
+    state is the old one plus a rest-to-rest quintic of the move, whose peak acceleration
+    is ``QUINTIC_PEAK move / D²``; a move beyond ``accel`` is cut to it along its
+    direction (the landing committed to where the foot can go). ``target`` itself when
+    within reach (or ``accel`` None)."""
+    if aim is None or accel is None:
+        return target
+    d = target[:2] - aim[:2]
+    n = float(np.hypot(d[0], d[1]))
+    most = accel * D * D / QUINTIC_PEAK
+    if n <= most:
+        return target
+    out = np.array(target, dtype=float)
+    out[:2] = aim[:2] + d * (most / n)
+    return out
 
 
 MAX_APEX = 2.0  # [m] a swing apex higher than this is not a step (1e308 overflowed to NaN)
@@ -297,8 +331,10 @@ def _soles(run: Run, rate: float, swing: SwingParams | None):
         p = pos[min(off, n - 1)].copy()
         v = np.zeros(3)
         a = np.zeros(3)
+        aim = None  # the target aimed at last (as the loop's PlanningLoop._swing)
         for k in range(k_off, stop):
-            c = quintic(p, v, a, target[k], remaining[k] * T)
+            aim = reach(aim, target[k], remaining[k] * T, swing.reach)
+            c = quintic(p, v, a, aim, remaining[k] * T)
             i = np.arange(k * r, min((k + 1) * r, n - 1) + 1)
             pp, vv, aa = poly(c, (i - k * r) * (T / r))
             pos[i], vel[i], acc[i] = pp, vv, aa

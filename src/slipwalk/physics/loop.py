@@ -9,7 +9,8 @@ foot is taken to have landed where it is measured to be. The plan's first sample
 control-rate references of that sample: the CoM's exact cubic (integrated back from the plan's
 predicted end state, as [`.control.com_states`][slipwalk.physics.control.com_states] does for a
 finished run), the swing foot's quintic from where its reference is towards the plan's target (as
-[`.control.control_trajectory`][slipwalk.physics.control.control_trajectory]), the stance feet held
+[`.control.control_trajectory`][slipwalk.physics.control.control_trajectory]; a target moved beyond
+the swing's reach is cut to it, [`.control.reach`][slipwalk.physics.control.reach]), the stance feet held
 where they landed. The arrays of a [`ControlTrajectory`][slipwalk.physics.control.ControlTrajectory]
 of the whole run are allocated once and filled one sample at a time.
 """
@@ -39,6 +40,7 @@ from .control import (
     per_sample,
     poly,
     quintic,
+    reach,
     swing_durations,
     swing_time,
     weight_shares,
@@ -92,7 +94,8 @@ class PlanningLoop:
         self.walker = w = Walker(scenario, mpc, solver=solver, friction=belief)
         self.estimate = estimate
         self.adapted = w.adapted  # (K,) planned with adapt_delta (the walker chooses)
-        self.apex = (swing if swing is not None else SwingParams()).apex
+        sp = swing if swing is not None else SwingParams()
+        self.apex, self.reach = sp.apex, sp.reach
         self.T = gait.sample_time
         self.r = r = per_sample(rate, self.T)
         self.ds, self.S, self.gait = gait.ds_samples, gait.step_samples, gait
@@ -128,6 +131,7 @@ class PlanningLoop:
             other: np.array([*w.previous, w.yaws[0]]),
         }
         self._swing_state: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._aim: np.ndarray | None = None  # (3,) the target the swing aimed at last
         self._lift: SwingLift | None = None  # the swing's height, from its lift-off
         self._lift_k = 0  # the sample the swing foot lifted at
         self._start: np.ndarray | None = None  # (6,) the current sample's start state
@@ -167,7 +171,7 @@ class PlanningLoop:
                 landed[2] = nearest_yaw(landed[2], w.target()[2])  # onto the plan's yaws
             if lands:
                 self.pose[side] = w.target() if landed is None else landed.copy()
-                self._swing_state = self._lift = None
+                self._swing_state = self._lift = self._aim = None
             w.end(end, landed)
             acceleration = end[[2, 5]]
         else:
@@ -240,11 +244,15 @@ class PlanningLoop:
         target: np.ndarray,
     ) -> None:  # fmt: skip
         """The swing foot's quintic towards ``target`` (x, y, yaw), at rest on landing
-        ``remaining`` samples from now; ``lifted`` samples since its lift-off."""
+        ``remaining`` samples from now; ``lifted`` samples since its lift-off. A target
+        moved further from the last one aimed at than the swing can reach
+        ([`reach`][slipwalk.physics.control.reach]) is cut to what it can."""
         if self._swing_state is None:  # lift-off: from rest where the foot stands
             self._swing_state = (self.pose[side].copy(), np.zeros(3), np.zeros(3))
         p0, v0, a0 = self._swing_state
         D = remaining * self.T
+        # a re-aim the swing cannot reach is cut to what it can: the landing is committed
+        target = self._aim = reach(self._aim, target, D, self.reach)
         pp, vv, aa = poly(quintic(p0, v0, a0, target, D), tau)
         self._swing_state = (pp[-1].copy(), vv[-1].copy(), aa[-1].copy())
         assert self._lift is not None  # set at lift-off

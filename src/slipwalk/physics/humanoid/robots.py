@@ -70,6 +70,13 @@ class RobotDescription:
         sole_box: None: the ankle link's box collision geom is the sole; else
             (x, y, z, length, width) [m] in the ankle link's frame (z: the bottom face),
             a box that replaces the link's collision geoms.
+        swing_reach: [m/s²] the most acceleration a re-plan's late move of a swing's
+            target may add (`SwingParams.reach`, the walk's unless it sets one); None: no
+            cut. Talos's legs: 10 m/s², which cuts no swing of its bundled walks (asked
+            28 m/s² at 1 to 2 mm off the floor its foot skimmed it and touched on a corner,
+            asked 270 its joints saturated and the foot rose 34 mm: episodes talos-78 and
+            talos-3 of campaign seed 20261231); G1's covered 110 of a 197 mm re-aim in the
+            swing's last 50 ms and walked (g1-88, seed 20261225): none.
     """
 
     name: str
@@ -85,6 +92,7 @@ class RobotDescription:
     fall_tilt: float
     armature: float = 0.1
     sole_box: tuple[float, float, float, float, float] | None = None
+    swing_reach: float | None = None
     notes: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:
@@ -153,6 +161,7 @@ TALOS = RobotDescription(
     },
     fall_height=0.6,
     fall_tilt=0.5,
+    swing_reach=10.0,  # [m/s²]
     notes="PAL Robotics Talos, talos_reduced_box.urdf: box soles, 32 joints, 90.3 kg",
 )
 
