@@ -459,6 +459,8 @@ __all__ = [
     "per_sample",
     "poly",
     "quintic",
+    "QUINTIC_PEAK",
+    "reach",
     "SwingLift",
     "swing_durations",
     "swing_time",
