@@ -185,10 +185,15 @@ def test_a_lifting_soles_last_newtons_are_a_lift_off_transient():
     # micrometres deep, pop in and out of contact (the CoP from heel to toe edge in one
     # tick) and give 49.8 N (5.6 % of the weight, min_load 5 %) at 0.600, the floor's mu.
     # It was the walk's worst force ratio ("100 %: contact 0 ... at 1.00 s") and its
-    # max_cone_usage (1.11); the steady worst is 0.19 of mu.
+    # max_cone_usage (1.11); the steady worst is 0.19 of mu. That was with the CoM task
+    # weighted 1000, kept here: at 1e4 (the default now) this lift-off stays at 0.56 of the
+    # cone, and the test is of how a lift-off's pop is counted, not of the controller.
+    from slipwalk.physics.humanoid import HumanoidParams
+    from slipwalk.physics.humanoid.wbc.controller import TorqueParams
     from slipwalk.physics.validation import reached_mu, worst_contact
 
-    rep = walk(parse(weak_turn()), progress=False)
+    old = HumanoidParams(torque=TorqueParams(com=1000.0))
+    rep = walk(parse(weak_turn()), progress=False, params=old)
     assert not rep.fell
     right = rep.ratio("right") / rep.mu_feet["right"]
     at = np.flatnonzero((rep.t > 0.9) & (rep.t < 1.0) & (right > 0.99))

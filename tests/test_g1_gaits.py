@@ -59,11 +59,14 @@ def test_lift_off_waits_for_the_plans_zmp_to_enter_the_stance_sole():
     # the swing is compressed, not late: the left sole lands when planned
     steps = rep.steps
     assert steps["t_on"][2] == pytest.approx(0.8, abs=0.02)
-    # without the wait the same walk falls: the test could fail
+    # without the wait the same walk's DCM leaves the plan there: the test could fail (17 mm
+    # with the CoM task at 1000, and G1 fell; 3.6 mm at 1e4, 27 plans degraded, the torso
+    # rolled 0.26 rad, against 0.3 mm with the wait)
     on_time = HumanoidParams(torque=TorqueParams(liftoff_wait=0.0))
     before = walk(parse(g1(1.0)), progress=False, params=on_time)
     j = int(np.searchsorted(before.t, 0.3 - 1e-6)) - 1
-    assert abs(before.dcm[j, 1] - before.dcm_ref[j, 1]) > 10e-3
+    late = abs(before.dcm[j, 1] - before.dcm_ref[j, 1])
+    assert late > 2e-3 and late > 5 * abs(rep.dcm[i, 1] - rep.dcm_ref[i, 1])
 
 
 def test_a_long_steps_lift_off_does_not_wait_its_swing_has_no_time_to_give():

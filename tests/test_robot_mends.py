@@ -434,10 +434,14 @@ def test_a_fall_with_only_the_arms_at_their_torque_limit_is_not_named_a_joints_l
     edge (the heel corners keep their least force) and the DCM law asks beyond it; the QP
     spends the arms on the moment the CoP cannot give. Without the push, with a push of 0.40
     of its bound, with double_support 0.2 or gamma 100 it walks; without its drop to 0.27,
-    with its widest steps narrowed to 0.22 m, or a zmp_margin of 5 or 10 mm it falls."""
+    with its widest steps narrowed to 0.22 m, or a zmp_margin of 5 or 10 mm it falls. That
+    was with the CoM task weighted 1000 (the QP priced the upper body's moment above the
+    CoM's acceleration on a sole edge); weighted 1e4, the default now, it walks."""
     from types import SimpleNamespace
 
     from slipwalk.campaign.robot import fall_cause
+    from slipwalk.physics.humanoid import HumanoidParams
+    from slipwalk.physics.humanoid.wbc.controller import TorqueParams
 
     footsteps = [
         (0.246889, 0.059107, -0.288602), (0.377902, -0.302331, -0.361017),
@@ -461,7 +465,7 @@ def test_a_fall_with_only_the_arms_at_their_torque_limit_is_not_named_a_joints_l
         "footstep": [{"x": x, "y": y, "yaw": w} for x, y, w in footsteps],
         "push": [{"t": 2.5, "dvx": 0.2379471671916058, "dvy": -0.10236740237765554}],
     })  # fmt: skip
-    rep = walk(sc, progress=False)
+    rep = walk(sc, progress=False, params=HumanoidParams(torque=TorqueParams(com=1000.0)))
     assert rep.fell and 5.2 < rep.fall_time < 5.5
     assert rep.torque_usage.max() >= 0.999
     legs = rep.joint_usage[:, rep.support_joints]
@@ -470,3 +474,6 @@ def test_a_fall_with_only_the_arms_at_their_torque_limit_is_not_named_a_joints_l
     cause = fall_cause(rep, ep, "")
     assert cause.startswith("upper body: arm_"), cause
     assert "no leg or torso joint at its limit" in cause
+    held = walk(sc, progress=False)  # the CoM task at 1e4
+    assert not held.fell, held.fall_reason
+    assert held.summary()["total_slip"] < 1e-3

@@ -545,9 +545,10 @@ from slipwalk.scenario.schedule import FrictionSchedule
 
 s = load("talos-s2")  # its drop to 0.07 at 1.6 s instead of 4.8 s, 3.2 s long
 s = dataclasses.replace(s, duration=3.2, friction=FrictionSchedule((0.0, 1.6), (0.56, 0.07)))
-# a push of 0.6 m/s to the left at 1.1 s: both walks fall, on the ice (measured: 1.72 s
-# blind, 1.80 s aware; at 1 s, since a push ends at its time, the blind walk fell at 1.58 s)
-exp = talos_experiment(dataclasses.replace(s, pushes=(Push(1.1, (0.0, 0.6)),)), progress=False)
+# a push of 0.6 m/s to the left at 1.4 s: both walks fall, on the ice (measured: 1.98 s
+# blind, 2.04 s aware; at 1.1 s the aware walk, its CoM task weighted 1e4, fell at 1.51 s,
+# before the ice)
+exp = talos_experiment(dataclasses.replace(s, pushes=(Push(1.4, (0.0, 0.6)),)), progress=False)
 if not exp.frames:
     print(json.dumps({"skip": exp.note}))
     sys.exit()
