@@ -157,9 +157,8 @@ def test_a_swing_re_aimed_beyond_its_reach_in_its_last_sample_lands_where_it_was
     over the ``D`` left, beyond ``SwingParams.reach``) is cut to what it can: the landing
     is committed where the foot was going, as the capture bound takes it."""
     from slipwalk.physics.control import QUINTIC_PEAK, reach
-    from slipwalk.physics.humanoid.robots import TALOS
 
-    target, before, p, a = _pushed_swing(SwingParams(reach=TALOS.swing_reach))
+    target, before, p, a = _pushed_swing(SwingParams(reach=10.0))  # [m/s²] as measured
     assert np.hypot(*(target - before)[:2]) > 0.1  # the plan moved the footstep 118 mm
     most = 10.0 * 0.05**2 / QUINTIC_PEAK  # [m] 4.3 mm: what 10 m/s² more gives in 50 ms
     assert np.hypot(*(p[-1, :2] - before[:2])) <= most + 1e-9
@@ -174,11 +173,12 @@ def test_a_swing_re_aimed_beyond_its_reach_in_its_last_sample_lands_where_it_was
     assert reach(None, t, 0.05, 10.0) is t and reach(np.zeros(3), t, 0.05, None) is t
 
 
-def test_swing_reach_is_validated_and_talos_cuts_late_re_aims():
+def test_swing_reach_is_validated_and_no_robot_cuts_by_default():
     for bad in (0.0, -1.0, float("inf"), float("nan")):
         with pytest.raises(ParameterError, match="swing.reach"):
             SwingParams(reach=bad)
     assert SwingParams().reach is None  # the point-mass biped and `run --rate`: no cut
     from slipwalk.physics.humanoid.robots import G1, TALOS
 
-    assert TALOS.swing_reach == 10.0 and G1.swing_reach is None
+    # a cut at 10 m/s² mended talos-3 and talos-78 but made talos-123 and talos-223 fall
+    assert TALOS.swing_reach is None and G1.swing_reach is None

@@ -72,11 +72,11 @@ class RobotDescription:
             a box that replaces the link's collision geoms.
         swing_reach: [m/s²] the most acceleration a re-plan's late move of a swing's
             target may add (`SwingParams.reach`, the walk's unless it sets one); None: no
-            cut. Talos's legs: 10 m/s², which cuts no swing of its bundled walks (asked
-            28 m/s² at 1 to 2 mm off the floor its foot skimmed it and touched on a corner,
-            asked 270 its joints saturated and the foot rose 34 mm: episodes talos-78 and
-            talos-3 of campaign seed 20261231); G1's covered 110 of a 197 mm re-aim in the
-            swing's last 50 ms and walked (g1-88, seed 20261225): none.
+            cut, for both robots: a cut at 10 m/s² mends Talos's late re-aims (episodes
+            talos-3 and talos-78 of campaign seed 20261231: 1.46 -> 0.19 and 2.90 -> 0.83
+            mm with the CoM task at 1e4) but makes talos-123 and talos-223 fall, which walk
+            without it (docs/guide/humanoid.md); G1's legs covered 110 of a 197 mm re-aim
+            in the swing's last 50 ms and walked (g1-88, seed 20261225).
     """
 
     name: str
@@ -161,7 +161,6 @@ TALOS = RobotDescription(
     },
     fall_height=0.6,
     fall_tilt=0.5,
-    swing_reach=10.0,  # [m/s²]
     notes="PAL Robotics Talos, talos_reduced_box.urdf: box soles, 32 joints, 90.3 kg",
 )
 
