@@ -167,6 +167,20 @@ def test_a_weight_that_prices_most_of_a_shortfall_is_named_though_reach_limits_t
     assert rest.causes == () and "not a weight" in warning(free)
 
 
+def test_a_shortfall_of_a_walk_pushed_after_its_last_window_is_still_said():
+    """The shortfall's variants stop at the last window's end: a push after it raised
+    "push[0].t = 5.0 is invalid: expected a time in [0, duration = 4)" (5 of 79 episodes of
+    a G1 campaign, whose records now keep validate's warnings)."""
+    from slipwalk.scenario import Push, simulate
+    from slipwalk.scenario.shortfall import shortfalls
+
+    s = _g1_sideways()
+    pushed = dataclasses.replace(s, pushes=(Push(t=s.duration - 0.2, dv=(0.02, 0.0)),))
+    (short,) = shortfalls(simulate(pushed))
+    assert short.axis == "vy" and short.stop < pushed.pushes[0].t
+    assert short.causes[0] == "delta"
+
+
 def test_run_prints_the_shortfall_once_and_a_tracked_walk_nothing(tmp_path, capsys):
     from slipwalk.cli import main
     from slipwalk.scenario.writer import dumps

@@ -210,11 +210,15 @@ def shortfalls(
         return []
     plan = plan or (lambda x: simulate(x, solver=solver))
     end = max(stop for *_, stop in short)
+    # the variants stop at the last window's end; a push from then on acts on none of them
+    # (and a scenario's pushes must fall inside it)
+    pushes = tuple(p for p in s.pushes if p.t < end - 1e-9)
     walks: dict[tuple[str, ...], Run] = {}
     for causes in _removable(s):
         with warnings.catch_warnings():  # said of the scenario itself already
             warnings.simplefilter("ignore", SlipwalkWarning)
-            walks[causes] = plan(dataclasses.replace(_variant(s, causes), duration=end))
+            variant = dataclasses.replace(_variant(s, causes), duration=end, pushes=pushes)
+            walks[causes] = plan(variant)
     out = []
     for axis, asked, got, start, stop in short:
         k = [a for a, _, _ in AXES].index(axis)
