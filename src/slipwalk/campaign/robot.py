@@ -37,13 +37,7 @@ from ..params import CONTROLLERS, ROBOT_MODELS, check_int
 from ..scenario import parse
 from ..scenario.closed_loop import Run, simulate
 from ..scenario.files import Scenario
-from ..scenario.limits import (
-    degraded_plans,
-    heading_at,
-    no_width_margin,
-    push_bound,
-    walked_until,
-)
+from ..scenario.limits import checks, heading_at, push_bound, walked_until
 from .runner import recorded
 
 
@@ -571,6 +565,8 @@ def _saturated(rep: Any, before: np.ndarray) -> tuple[tuple[float, str] | None, 
 def _zmp_beyond_sole(rep: Any, before: np.ndarray) -> float:
     """[-] the share of the single-support ticks ``before`` whose desired ZMP (the DCM
     law's) lies outside the stance sole."""
+    from ..physics.replay import in_sole
+
     half = rep.run.scenario.params.robot.half_foot
     loaded = {s: rep.force[s][:, 2] > rep.params.min_load * rep.weight for s in ("right", "left")}
     outside, ticks = 0, 0
@@ -578,9 +574,7 @@ def _zmp_beyond_sole(rep: Any, before: np.ndarray) -> float:
         stance = before & loaded[s] & ~loaded[o]
         if not stance.any():
             continue
-        d = rep.zmp_des[stance] - rep.feet[s][stance, :2]
-        c, n = np.cos(rep.yaw[s][stance]), np.sin(rep.yaw[s][stance])
-        local = np.column_stack([c * d[:, 0] + n * d[:, 1], -n * d[:, 0] + c * d[:, 1]])
+        local = in_sole(rep.zmp_des[stance] - rep.feet[s][stance, :2], rep.yaw[s][stance])
         outside += int(np.sum((np.abs(local) > half + 1e-9).any(axis=1)))
         ticks += int(stance.sum())
     return outside / ticks if ticks else 0.0
@@ -611,11 +605,10 @@ def walk_episode(item: tuple[RobotCampaign, int]) -> dict[str, Any]:
 def _walk(campaign: RobotCampaign, index: int, rec: RobotRecord) -> None:
     """Fill ``rec`` with episode ``index`` walked; exceptions recorded, never raised. The
     walk warns as ``slipwalk validate`` of the exported episode does (before walking, the
-    command's shortfall, a steady force ratio at mu); the walk without the estimator is
-    silent."""
-    from ..physics.humanoid import HumanoidReplay, walk
-    from ..physics.validation import reached_mu, validate, worst_contact
-    from ..scenario.shortfall import warning as shortfall
+    command's shortfall, a steady force ratio at mu), its checks on the same LIPM closed
+    loop the record keeps; the walk without the estimator is silent."""
+    from ..physics.humanoid import walk
+    from ..physics.validation import after_walking, say_before_walking
 
     try:
         ep = campaign.episode(index)
@@ -636,12 +629,12 @@ def _walk(campaign: RobotCampaign, index: int, rec: RobotRecord) -> None:
         lipm = simulate(sc)
         rec.lipm_degraded = int(lipm["degraded"].sum())
         rec.lipm_feasible = rec.lipm_degraded == 0
-        rec.lipm_cause = degraded_plans(sc, lipm)
-        rep = validate(sc, progress=False)
-        assert isinstance(rep, HumanoidReplay)  # a campaign's scenario names its robot
-        for said in (shortfall(rep.run), reached_mu(worst_contact(rep))):
-            if said:
-                warnings.warn(said, SlipwalkWarning, stacklevel=1)
+        said = checks(sc, lipm)
+        rec.lipm_cause = said.degraded
+        say_before_walking(said.lines)
+        rep = walk(sc, progress=False)
+        for line in after_walking(rep):
+            warnings.warn(line, SlipwalkWarning, stacklevel=1)
         s = rep.summary()
         rec.fell, rec.fall_time, rec.fall_reason = rep.fell, rep.fall_time, rep.fall_reason
         rec.walked = float(rep.t[-1])
@@ -656,7 +649,7 @@ def _walk(campaign: RobotCampaign, index: int, rec: RobotRecord) -> None:
         if rep.estimate is not None:
             rec.detections = len(rep.estimate.estimator.slips)
         if rep.fell:
-            rec.fall_cause = fall_cause(rep, ep, rec.lipm_cause or no_width_margin(sc, lipm))
+            rec.fall_cause = fall_cause(rep, ep, said.degraded or said.width)
         if not ep.known:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", SlipwalkWarning)

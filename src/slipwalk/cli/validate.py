@@ -15,7 +15,6 @@ from .. import solvers
 from ..errors import SlipwalkWarning
 from ..params import CONTROLLERS
 from .common import add_out_dir, add_scenario, add_solver, option_errors, path, positive
-from .run import warn_shortfall
 
 
 def add(sub) -> None:
@@ -109,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
             prepare_file(args.video, args.force, "--video")
             use_offscreen_gl()  # before mujoco is first imported
             recorder = VideoRecorder(floor=floor_of(scenario, args.ground_mu))
-    from ..physics.validation import reached_mu, validate, worst_contact, write_validation
+    from ..physics.validation import after_walking, validate, worst_contact, write_validation
 
     with staged_dir(args.out, args.force) as work:
         rep = validate(
@@ -143,7 +142,8 @@ def run(args: argparse.Namespace) -> int:
                 )
                 paths += plotting.save(fig, work / "estimate.png")
     paths = [Path(args.out) / p.relative_to(work) for p in paths]
-    warn_shortfall(rep.run, args.solver)
+    for line in after_walking(rep, args.solver):  # the command's shortfall, mu reached
+        warnings.warn(line, SlipwalkWarning, stacklevel=1)
     if recorder is not None:
         paths.append(recorder.write(args.video))
         recorder.close()
@@ -168,9 +168,6 @@ def run(args: argparse.Namespace) -> int:
             f"({100 * tr['usage']:.0f}% of mu, {cone}"
             f"{tr['side']} foot at {tr['t']:.3f} s on {100 * tr['load']:.0f}% of the weight)"
         )
-    reached = reached_mu(w)
-    if reached:
-        warnings.warn(reached, SlipwalkWarning, stacklevel=1)
     plans = s["plan_status"]
     off = {k: v for k, v in plans.items() if k != "optimal"}
     mpc = (

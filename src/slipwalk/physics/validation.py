@@ -16,6 +16,7 @@ from ..output import write_csv, write_json
 from ..params import RobotParams
 from ..scenario.files import Scenario, bundled, load
 from ..scenario.limits import before_walking
+from ..scenario.shortfall import warning as shortfall_warning
 from .estimate import summary as estimate_summary
 from .replay import STEP_COLUMNS, Replay, check_mu, contacts, replay
 
@@ -112,13 +113,27 @@ def validate(
         check_mu(ground_mu)
     if robot:
         s = with_robot(s, robot)
-    for line in before_walking(s):  # the user's choice, said first
-        warnings.warn(f"before walking: {line}", SlipwalkWarning, stacklevel=2)
+    say_before_walking(before_walking(s))  # the user's choice, said first
     if s.params.robot.model:
         from .humanoid import walk
 
         return walk(s, None, ground_mu, params, frame, progress, solver, controller)
     return replay(s, ground_mu, params, solver)
+
+
+def say_before_walking(lines: list[str]) -> None:
+    """Warn of each of ``lines`` ([`before_walking`][slipwalk.scenario.limits.before_walking]),
+    as ``validate`` does."""
+    for line in lines:
+        warnings.warn(f"before walking: {line}", SlipwalkWarning, stacklevel=3)
+
+
+def after_walking(rep: Replay, solver: str = "daqp") -> list[str]:
+    """What ``slipwalk validate`` warns of once ``rep`` is walked, one line each: the
+    command it falls short of ([`shortfall.warning`][slipwalk.scenario.shortfall.warning]),
+    a steady force ratio at the floor's mu (`reached_mu`)."""
+    lines = [shortfall_warning(rep.run, solver), reached_mu(worst_contact(rep))]
+    return [line for line in lines if line]
 
 
 def report(rep: Replay) -> dict[str, Any]:
@@ -199,10 +214,12 @@ def reached_mu(worst: dict[str, Any]) -> str:
 
 __all__ = [
     "REACHED",
+    "after_walking",
     "beyond_robot",
     "friction_blind",
     "reached_mu",
     "report",
+    "say_before_walking",
     "validate",
     "with_robot",
     "worst_contact",

@@ -209,15 +209,41 @@ def no_width_margin(scenario: Scenario, run: Run | None = None) -> str:
     return ""
 
 
+@dataclass(frozen=True)
+class Checks:
+    """What a robot walking a scenario cannot be given, each line naming the key ("": none).
+
+    Attributes:
+        beyond: one line per push beyond its capture bound (`beyond_bound`).
+        degraded: the plan degrades on the LIPM alone (`degraded_plans`).
+        width: a humanoid's plan without lateral margin (`no_width_margin`; "" when the plan
+            degrades: that is said first).
+    """
+
+    beyond: tuple[str, ...]
+    degraded: str
+    width: str
+
+    @property
+    def lines(self) -> list[str]:
+        return [line for line in (*self.beyond, self.degraded, self.width) if line]
+
+
+def checks(scenario: Scenario, run: Run | None = None) -> Checks:
+    """The [`Checks`][slipwalk.scenario.limits.Checks] of ``scenario``, ``run`` its LIPM
+    closed loop (None: simulated here)."""
+    run = _lipm(scenario) if run is None else run
+    degraded = degraded_plans(scenario, run)
+    # an estimated floor too: the width is the gait's, whatever the floor
+    width = "" if run.degraded else no_width_margin(scenario, run)
+    return Checks(tuple(beyond_bound(scenario)), degraded, width)
+
+
 def before_walking(scenario: Scenario) -> list[str]:
     """What a robot walking ``scenario`` cannot be given, one line each naming the key
     (empty: nothing to say): pushes beyond their bound, a plan that degrades on the LIPM
     alone, a humanoid's plan without lateral margin."""
-    run = _lipm(scenario)
-    lines = [*beyond_bound(scenario), degraded_plans(scenario, run)]
-    if not run.degraded:  # an estimated floor too: the width is the gait's, whatever the floor
-        lines.append(no_width_margin(scenario, run))
-    return [line for line in lines if line]
+    return checks(scenario).lines
 
 
 # which keys decide each block of the MPC's constraint rows (what a degraded plan violates)
@@ -252,13 +278,13 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
     first = run.degraded[0][0]
     T = scenario.params.gait.sample_time
     after = [
-        f"push[{i}] at {q.t:g} s" for i, q in enumerate(scenario.pushes)
+        i for i, q in enumerate(scenario.pushes)
         if q.t - 1e-9 <= first <= q.t + scenario.params.gait.step_duration
     ]  # fmt: skip
+    pushed = f", after push[{after[0]}] at {scenario.pushes[after[0]].t:g} s" if after else ""
     head = (
         f"the MPC's plan degrades on the LIPM alone ({len(run.degraded)} of {run.n} samples "
-        f"from {first:g} s{', after ' + after[0] if after else ''}: the {', '.join(rows)} "
-        "rows cannot all hold)"
+        f"from {first:g} s{pushed}: the {', '.join(rows)} rows cannot all hold)"
     )
     p = scenario.params
     g = p.gait
@@ -304,7 +330,7 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
             f"{first:g} s{planned}) is below what {what}"
         )
     if after:  # the gait holds without the push: the push is what it cannot recover from
-        i = int(after[0][len("push[") : after[0].index("]")])
+        i = after[0]
         calm = tuple(q for j, q in enumerate(scenario.pushes) if j != i)
         if _holds(_lipm(dataclasses.replace(scenario, pushes=calm))):
             size = next(s for s in push_sizes(scenario) if s.index == i)
@@ -318,7 +344,7 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
 
 
 __all__ = [
-    "KEYS", "WIDTH_TOLERANCE", "PushSize",
-    "before_walking", "beyond_bound", "degraded_plans", "heading_at",
+    "KEYS", "WIDTH_TOLERANCE", "Checks", "PushSize",
+    "before_walking", "checks", "beyond_bound", "degraded_plans", "heading_at",
     "no_width_margin", "push_bound", "push_sizes", "walked_until",
 ]  # fmt: skip
