@@ -173,12 +173,10 @@ def test_a_swing_re_aimed_beyond_its_reach_in_its_last_sample_lands_where_it_was
     assert reach(None, t, 0.05, 10.0) is t and reach(np.zeros(3), t, 0.05, None) is t
 
 
-def test_swing_reach_is_validated_and_no_robot_cuts_by_default():
+def test_swing_reach_is_validated_and_off_by_default():
     for bad in (0.0, -1.0, float("inf"), float("nan")):
         with pytest.raises(ParameterError, match="swing.reach"):
             SwingParams(reach=bad)
-    assert SwingParams().reach is None  # the point-mass biped and `run --rate`: no cut
-    from slipwalk.physics.humanoid.robots import G1, TALOS
-
-    # a cut at 10 m/s² mended talos-3 and talos-78 but made talos-123 and talos-223 fall
-    assert TALOS.swing_reach is None and G1.swing_reach is None
+    # no cut by default: at 10 m/s² it mended talos-3 and talos-78 but made talos-123 and
+    # talos-223 fall (docs/guide/humanoid.md)
+    assert SwingParams().reach is None

@@ -6,11 +6,10 @@ every sample time is the logged state itself. Swing feet follow a quintic in x, 
 lift-off to the landing pose that is re-planned at every MPC tick from the foot's current position,
 yaw, their rates and accelerations towards that tick's target (continuous up to acceleration when
 the target moves), and a fixed sextic ``64 apex s³(1 - s)³`` in z. Both start and end at rest (zero
-velocity and acceleration). A target moved by a re-plan further than the swing can reach in the
-time left (the move's own quintic, added to the old one, would ask more than ``SwingParams.reach``
-of acceleration) is cut to what it can (see [`reach`][slipwalk.physics.control.reach]): the
-landing is committed there, and the loop's next plan starts from where the foot lands. A foot on the floor keeps its pose; once a footstep plan has run out, no
-foot lifts. With adaptive step timing (docs/guide/step-timing.md) each sample's plan says
+velocity and acceleration). With ``SwingParams.reach`` set, a target moved by a re-plan further
+than the swing can reach in the time left is cut to what it can
+([`reach`][slipwalk.physics.control.reach]): the landing is committed there. A foot on the floor
+keeps its pose; once a footstep plan has run out, no foot lifts. With adaptive step timing (docs/guide/step-timing.md) each sample's plan says
 when the foot lands (``t_land``): the quintic aims at that time, and the sextic is that of the
 newest swing duration plus a quintic blend, from the jump a changed duration makes to zero at
 touch-down (continuous up to acceleration; none while the duration does not change, so fixed
@@ -45,9 +44,9 @@ class SwingParams:
         reach: [m/s²] the most acceleration a re-plan's move of the target may add to the
             swing (the move's rest-to-rest quintic over the time left peaks at
             ``QUINTIC_PEAK move / D²``); a farther move is cut to this, its landing
-            committed (None: no cut, the target as planned; the point-mass biped's feet
-            follow any reference). A humanoid walk's None is its robot's
-            (`RobotDescription.swing_reach`: Talos 10 m/s², G1 none).
+            committed (None, the default: no cut, the target as planned). At 10 m/s² it
+            mends two Talos walks pushed late in a swing and makes two others fall
+            (docs/guide/humanoid.md, "A swing re-aimed late").
     """
 
     apex: float = 0.05  # [m] sole height above the floor at mid-swing

@@ -9,8 +9,8 @@ foot is taken to have landed where it is measured to be. The plan's first sample
 control-rate references of that sample: the CoM's exact cubic (integrated back from the plan's
 predicted end state, as [`.control.com_states`][slipwalk.physics.control.com_states] does for a
 finished run), the swing foot's quintic from where its reference is towards the plan's target (as
-[`.control.control_trajectory`][slipwalk.physics.control.control_trajectory]; a target moved beyond
-the swing's reach is cut to it, [`.control.reach`][slipwalk.physics.control.reach]), the stance feet held
+[`.control.control_trajectory`][slipwalk.physics.control.control_trajectory]; with a swing reach,
+a target moved beyond it is cut to it: [`.control.reach`][slipwalk.physics.control.reach]), the stance feet held
 where they landed. The arrays of a [`ControlTrajectory`][slipwalk.physics.control.ControlTrajectory]
 of the whole run are allocated once and filled one sample at a time.
 """

@@ -70,13 +70,6 @@ class RobotDescription:
         sole_box: None: the ankle link's box collision geom is the sole; else
             (x, y, z, length, width) [m] in the ankle link's frame (z: the bottom face),
             a box that replaces the link's collision geoms.
-        swing_reach: [m/s²] the most acceleration a re-plan's late move of a swing's
-            target may add (`SwingParams.reach`, the walk's unless it sets one); None: no
-            cut, for both robots: a cut at 10 m/s² mends Talos's late re-aims (episodes
-            talos-3 and talos-78 of campaign seed 20261231: 1.46 -> 0.19 and 2.90 -> 0.83
-            mm with the CoM task at 1e4) but makes talos-123 and talos-223 fall, which walk
-            without it (docs/guide/humanoid.md); G1's legs covered 110 of a 197 mm re-aim
-            in the swing's last 50 ms and walked (g1-88, seed 20261225).
     """
 
     name: str
@@ -92,7 +85,6 @@ class RobotDescription:
     fall_tilt: float
     armature: float = 0.1
     sole_box: tuple[float, float, float, float, float] | None = None
-    swing_reach: float | None = None
     notes: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:

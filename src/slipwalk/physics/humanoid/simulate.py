@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -56,7 +56,6 @@ class HumanoidParams:
     simulation: Simulation = field(default_factory=Simulation)
     ik: IKParams = field(default_factory=IKParams)
     balance: BalanceParams = field(default_factory=BalanceParams)
-    # swing.reach None: the robot's (RobotDescription.swing_reach)
     swing: SwingParams = field(default_factory=SwingParams)
     settle: float = 0.5  # [s] held at the first references before the run starts
     impact_window: float = 0.03  # [s] after each touch-down: reported apart
@@ -138,9 +137,6 @@ def walk(
     rate = params.rate_of(kind)
     per_sample(rate, scenario.params.gait.sample_time)
     ground, terrain = floor_of(scenario, ground_mu)
-    if params.swing.reach is None and desc.swing_reach is not None:
-        # a late re-aim beyond what this robot's swing leg follows is cut to it
-        params = replace(params, swing=replace(params.swing, reach=desc.swing_reach))
     model = build_model(desc, 1.0, params.simulation, actuators=CONTROL[kind].actuators)
     pattern = Pattern.of(
         source, rate, params.swing, model_mass(model), params.push_duration, solver
