@@ -100,7 +100,7 @@ FILES = [
     ("[[push]]\nt = 0.5\ndvx = 0.1\n[[push]]\nt = 0.5\ndvy = 0.1\n", "push[1].t", "push[0]"),
     ("[[push]]\nt = 0.5\nforce = 3.0\n", "push[0].force", "one of the keys"),
     ("[extra]\nx = 1\n", "extra", "unknown key"),
-    ("[robot]\nmodel = 'Talos'\n", "robot.model", 'the names are lower case: "talos"'),
+    ("[robot]\nmodel = 'Talos'\n", "robot.model", "did you mean 'talos'?"),
 ]
 
 

@@ -7,6 +7,7 @@ the paper's Table I (Khadiv et al. 2017) with the conventions of
 
 from __future__ import annotations
 
+import difflib
 import math
 import re
 from dataclasses import dataclass, field
@@ -254,13 +255,6 @@ def samples_of(name: str, duration: float, sample_time: float, minimum: int = 0)
 # under the torque controller (pelvis and torso upright, soles flat), ``|L| = m l |c'|``:
 # measured on double support (tests/test_robot_mends.py), G1 0.091 across, 0.110 along
 # (g1-walk), Talos 0.085 and 0.122 (talos-s2); the mean of the two axes.
-def _lower_case(model: Any) -> str:
-    """The hint for a robot model spelt in another case (``"Talos"``), else ""."""
-    if isinstance(model, str) and model.lower() in ROBOT_MODELS and model not in ROBOT_MODELS:
-        return f'the names are lower case: "{model.lower()}"'
-    return ""
-
-
 ROBOT_MODELS: dict[str, dict[str, float]] = {
     "talos": {
         "mass": 90.272, "com_height": 0.88, "foot_length": 0.21, "foot_width": 0.13,
@@ -271,6 +265,13 @@ ROBOT_MODELS: dict[str, dict[str, float]] = {
         "momentum_length": 0.1,
     },
 }  # fmt: skip
+
+
+def _model_hint(model: Any) -> str:
+    """The nearest robot model to an unknown ``model`` (``"Talos"``, ``"g-1"``), as a key's
+    hint says it; "" if none is near."""
+    close = difflib.get_close_matches(str(model).lower(), list(ROBOT_MODELS), n=1, cutoff=0.75)
+    return f"did you mean '{close[0]}'?" if close else ""
 
 
 # A humanoid's whole-body controllers (slipwalk.physics.humanoid.controllers): inverse
@@ -314,7 +315,7 @@ class RobotParams:
                 "robot.model",
                 self.model,
                 f"one of {sorted(ROBOT_MODELS)} (or no model)",
-                _lower_case(self.model),
+                _model_hint(self.model),
             )
         if self.controller not in CONTROLLERS:
             raise ParameterError("robot.controller", self.controller, f"one of {CONTROLLERS}")
@@ -329,7 +330,7 @@ class RobotParams:
         """The robot ``model``'s numbers, with those in ``given`` kept instead."""
         if model not in ROBOT_MODELS:
             raise ParameterError(
-                "robot.model", model, f"one of {sorted(ROBOT_MODELS)}", _lower_case(model)
+                "robot.model", model, f"one of {sorted(ROBOT_MODELS)}", _model_hint(model)
             )
         return cls(**{**ROBOT_MODELS[model], **given}, model=model)
 
