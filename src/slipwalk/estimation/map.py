@@ -76,7 +76,7 @@ class MapTable:
     upper: np.ndarray
     t_first: np.ndarray
     t_last: np.ndarray
-    slips: tuple[tuple[float, ...], ...] = ()
+    slips: tuple[tuple[float, ...], ...]
 
     def __len__(self) -> int:
         return len(self.x)
