@@ -219,6 +219,29 @@ def test_a_plan_degraded_by_a_push_names_the_push_not_the_gait():
     assert degraded_plans(parse({**pushed, "push": []})) == ""
 
 
+def test_a_fixed_footstep_plan_a_push_degrades_names_the_mode_not_the_push():
+    # a fresh user's Talos on a fixed four-step plan, pushed -20 N s (0.36 of its bound)
+    # in its last swing: 26 of 60 plans degraded and the line asked for "a smaller push[0],
+    # or a gait with more reach"; the same plan tracked holds, not a word said
+    from slipwalk.scenario import parse
+    from slipwalk.scenario.limits import degraded_plans
+
+    plan = {"duration": 6.0, "robot": {"model": "talos"},
+            "gait": {"single_support": 0.7, "double_support": 0.2, "horizon": 18,
+                     "max_step_length": 0.3, "min_step_width": 0.17, "max_step_width": 0.32,
+                     "double_support_zmp": "midpoint"},
+            "weights": {"gamma": 100.0, "delta": 10.0},
+            "friction": {"schedule": [{"t": 0.0, "mu": 0.5}]},
+            "footstep_plan": {"mode": "fixed"},
+            "footstep": [{"x": 0.2, "y": 0.085}, {"x": 0.4, "y": -0.085},
+                         {"x": 0.6, "y": 0.085}, {"x": 0.6, "y": -0.085}],
+            "push": [{"t": 3.4, "impulse_y": -20.0}]}  # fmt: skip
+    line = degraded_plans(parse(plan))
+    assert 'footstep_plan.mode = "fixed"' in line and '"track" holds' in line
+    assert "a smaller push" not in line
+    assert degraded_plans(parse({**plan, "footstep_plan": {"mode": "track"}})) == ""
+
+
 pytest.importorskip("mujoco")
 pytest.importorskip("cmeel")
 

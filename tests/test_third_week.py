@@ -181,6 +181,20 @@ def test_a_shortfall_of_a_walk_pushed_after_its_last_window_is_still_said():
     assert short.causes[0] == "delta"
 
 
+def test_a_shortfall_that_either_weight_alone_prices_says_both():
+    # a fresh user: g1-walk's warning named gamma = 100 alone, though delta = 0 alone
+    # (the weight its description points to) reaches 91 % of the command too
+    from slipwalk.scenario import simulate
+    from slipwalk.scenario.shortfall import shortfalls, warning
+
+    run = simulate(load("g1-walk"))
+    (short,) = shortfalls(run)
+    assert short.causes == ("gamma",) and [c for c, _ in short.others] == [("delta",)]
+    v = short.others[0][1]
+    assert v >= 0.9 * short.asked
+    assert f"with delta = 0 instead, {v:.3g} m/s" in warning(run)
+
+
 def test_run_prints_the_shortfall_once_and_a_tracked_walk_nothing(tmp_path, capsys):
     from slipwalk.cli import main
     from slipwalk.scenario.writer import dumps

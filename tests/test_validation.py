@@ -139,6 +139,9 @@ def test_the_scenario_a_walk_wrote_loads_back_to_walk_again(tmp_path):
     assert load(written).to_dict() == load("paper-s2").to_dict()
     (tmp_path / "s.json").write_text(json.dumps(load("paper-s2").to_dict()))
     assert load(tmp_path / "s.json").to_dict() == load("paper-s2").to_dict()
+    (tmp_path / "c.json").write_text(json.dumps({"campaign": {"seed": 5}, "episodes": []}))
+    with pytest.raises(ScenarioError, match="--export N"):
+        load(tmp_path / "c.json")
     (tmp_path / "list.json").write_text("[1, 2]")
     with pytest.raises(ScenarioError, match="a JSON object"):
         load(tmp_path / "list.json")

@@ -229,7 +229,7 @@ class Summary:
             rows.append((
                 k, str(d["episodes"]), str(d["falls"]),
                 f"{d['eligible_falls']} of {d['eligible']}",
-                f"{d['slip_median_mm']:.2f} / {d['slip_p99_mm']:.2f} / {d['slip_max_mm']:.1f}",
+                f"{d['slip_median_mm']:.2f} / {d['slip_p99_mm']:.2f} / {d['slip_max_mm']:.2f}",
                 str(d["slip_over_2mm"]), f"{d['max_cone_usage']:.3f}", str(d["errors"]),
             ))  # fmt: skip
         w = [max(len(x) for x in col) for col in zip(("", *cols), *rows, strict=True)]

@@ -521,6 +521,13 @@ def load(spec: str | Path) -> Scenario:
         raise ScenarioError(str(path), "<file>", f"a UTF-8 text file ({exc.reason})") from exc
     if json_file and isinstance(data, dict) and isinstance(data.get("scenario"), dict):
         data = data["scenario"]  # what a walk wrote: the scenario it walked
+    elif json_file and isinstance(data, dict) and {"campaign", "episodes"} <= data.keys():
+        raise ScenarioError(
+            "file",
+            str(path),
+            "a scenario, not a stress campaign's results (slipwalk stress "
+            "... --export N FILE.toml writes its episode N as one)",
+        )
     if not isinstance(data, dict):
         raise ScenarioError("file", str(path), "a JSON object (a scenario's tables)")
     return parse(data, str(path))

@@ -329,6 +329,16 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
             f"{head}: without the friction rows it holds: {floor}mu {mu:.3g} at "
             f"{first:g} s{planned}) is below what {what}"
         )
+    if scenario.footsteps and p.footstep_plan.mode == "fixed":
+        # every step lands where the plan says: a recovery cannot move one
+        track = dataclasses.replace(p.footstep_plan, mode="track")
+        tracked = dataclasses.replace(p, footstep_plan=track)
+        if _holds(_lipm(dataclasses.replace(scenario, params=tracked))):
+            who = "the push's recovery" if after else "the plan"
+            return (
+                f'{head}: footstep_plan.mode = "fixed" lands every step where the plan says, '
+                f'which {who} cannot keep to: "track" holds'
+            )
     if after:  # the gait holds without the push: the push is what it cannot recover from
         i = after[0]
         calm = tuple(q for j, q in enumerate(scenario.pushes) if j != i)

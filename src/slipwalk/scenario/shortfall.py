@@ -56,6 +56,8 @@ class Shortfall:
             of the command, the steps' reach and the ZMP's support hold back the rest).
         weights: the weights in force over most of the window (a `[weights] table` bin's),
             and what names them; None: the scenario's ``[weights]``.
+        others: the other sets of as few causes that reach the command too, with what
+            each reaches without it (``g1-walk``: gamma = 0 or delta = 0 alone).
     """
 
     axis: str
@@ -68,6 +70,7 @@ class Shortfall:
     alone: float = math.nan
     weights: tuple[Weights, str] | None = None
     limited: bool = False
+    others: tuple[tuple[tuple[str, ...], float], ...] = ()
 
     def message(self, scenario: Scenario) -> str:
         """One sentence naming the speed reached and what holds it back."""
@@ -96,16 +99,17 @@ class Shortfall:
         if self.limited:
             verb += ", and the steps' reach and the ZMP's support the rest"
         first = self.causes[0]
-        alone = (
-            f"; with {'no friction rows' if first == 'friction' else f'{first} = 0'} alone "
-            f"{self.alone:.3g} {unit}"
-            if len(self.causes) > 1
-            else ""
-        )
+        alone = f"; with {_gone((first,))} alone {self.alone:.3g} {unit}" if self.causes[1:] else ""
+        also = "".join(f"; with {_gone(c)} instead, {v:.3g} {unit}" for c, v in self.others)
         return (
             f"{head}: {' and '.join(named)} {verb} (with {' and '.join(gone)} the same walk "
-            f"reaches {self.without:.3g} {unit}{alone})"
+            f"reaches {self.without:.3g} {unit}{alone}{also})"
         )
+
+
+def _gone(causes: tuple[str, ...]) -> str:
+    """How a message says ``causes`` taken away (``"delta = 0"``, ``"no friction rows"``)."""
+    return " and ".join("no friction rows" if c == "friction" else f"{c} = 0" for c in causes)
 
 
 def _segments(run: Run) -> list[tuple[float, float, tuple[float, float, float]]]:
@@ -231,8 +235,14 @@ def shortfalls(
             causes = max(fewest, key=lambda c: gains[c] / asked)
             causes = tuple(sorted(causes, key=lambda c: -gains.get((c,), 0.0) / asked))
             alone = gains.get(causes[:1], math.nan) if len(causes) > 1 else math.nan
-            found = gains[tuple(c for c in CAUSES if c in causes)]
-            out.append(Shortfall(axis, asked, got, start, stop, causes, found, alone, weights))
+            key = tuple(c for c in CAUSES if c in causes)
+            found = gains[key]
+            others = tuple((c, gains[c]) for c in fewest if c != key)
+            out.append(
+                Shortfall(
+                    axis, asked, got, start, stop, causes, found, alone, weights, False, others
+                )
+            )
         else:  # no variant reaches it: the fewest causes within a tenth of the best gain
             best = max(gains.values(), key=lambda v: v / asked, default=got)
             near = [c for c in gains if (gains[c] - best) / asked >= -GAIN]
