@@ -216,8 +216,8 @@ def test_validate_says_so_before_walking(tmp_path, capsys):
     assert main(["validate", str(path), "--out", str(tmp_path / "o"), "--no-figure"]) == 0
     said = capsys.readouterr()
     err = [line for line in said.err.splitlines() if "before walking" in line]
-    assert err[0].startswith("slipwalk: warning: before walking: push[0] at t = 0.2 s is beyond")
-    assert err[1].startswith("slipwalk: warning: before walking: the MPC's plan degrades")
+    (line,) = err  # the plan it degrades after is not said again
+    assert line.startswith("slipwalk: warning: before walking: push[0] at t = 0.2 s is beyond")
     assert said.out.splitlines()[0].startswith("g1-gait by g1 (torque control)")
 
 

@@ -143,6 +143,17 @@ def test_a_push_beyond_its_capture_bound_is_named():
     assert [s.push.t for s in sizes] == [1.0, 2.0] and sizes[0].fraction > 1.0
 
 
+def test_a_push_beyond_its_bound_is_named_once_before_walking():
+    from slipwalk.scenario import parse
+    from slipwalk.scenario.limits import before_walking, beyond_bound, degraded_plans
+
+    d = {"duration": 4.0, "command": [{"t": 0.0, "vx": 0.5}]}
+    sc = parse({**d, "push": [{"t": 1.0, "impulse_x": 300.0}]})
+    # the plan degrades after it too: that line would name push[0] a second time
+    assert "after push[0] at 1 s" in degraded_plans(sc)
+    assert before_walking(sc) == beyond_bound(sc)
+
+
 G1_GAIT = {
     "sample_time": 0.1, "single_support": 0.6, "double_support": 0.2, "horizon": 15,
     "footsteps": 2, "max_step_length": 0.26, "min_step_width": 0.17, "max_step_width": 0.29,
@@ -352,9 +363,8 @@ def test_validate_says_a_push_is_beyond_its_bound_before_walking(tmp_path):
     lines = p.stderr.splitlines()
     (warning,) = [line for line in lines if "beyond the robot's capture bound" in line]
     assert warning.startswith("slipwalk: warning: before walking: push[0] at t = 1 s is beyond")
-    # the plan it degrades names the same push, not the gait
-    (degraded,) = [line for line in lines if "degrades on the LIPM alone" in line]
-    assert "without push[0] it holds" in degraded and "gait.single_support" not in degraded
+    # the plan it degrades is not said again: that line named the same push
+    assert [line for line in lines if "push[0]" in line] == [warning]
 
 
 def test_the_checks_before_walking_leave_the_walks_warnings_to_the_walk():

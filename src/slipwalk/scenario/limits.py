@@ -160,7 +160,12 @@ def push_sizes(scenario: Scenario) -> list[PushSize]:
 def beyond_bound(scenario: Scenario) -> list[str]:
     """One line for every push of ``scenario`` beyond the capture bound of the state it
     meets (no controller with its gait survives it), naming the push; empty if none."""
-    out = []
+    return list(_beyond(scenario).values())
+
+
+def _beyond(scenario: Scenario) -> dict[int, str]:
+    """`beyond_bound`'s lines by push index."""
+    out = {}
     m = scenario.params.robot.mass
     who = scenario.params.robot.model or "the robot"
     fixed = scenario.footsteps and scenario.params.footstep_plan.mode == "fixed"
@@ -171,7 +176,7 @@ def beyond_bound(scenario: Scenario) -> list[str]:
         part = (size.sagittal, size.lateral)[axis]
         why = " (its swing foot lands where planned at the sample's end)" if size.committed else ""
         free = " (a bound for free footsteps: this plan's are fixed, so it is lower still)"
-        out.append(
+        out[size.index] = (
             f"push[{size.index}] at t = {size.push.t:g} s is beyond {who}'s capture bound from "
             f"the state it meets: {abs(part) * m:.4g} N s {('sagittal', 'lateral')[axis]} (in "
             f"its heading frame) against {size.bounds[axis] * m:.4g} N s{why}"
@@ -233,10 +238,13 @@ def checks(scenario: Scenario, run: Run | None = None) -> Checks:
     """The [`Checks`][slipwalk.scenario.limits.Checks] of ``scenario``, ``run`` its LIPM
     closed loop (None: simulated here)."""
     run = _lipm(scenario) if run is None else run
-    degraded = degraded_plans(scenario, run)
+    beyond = _beyond(scenario)
+    # a plan that first degrades after a push beyond its bound would name that push again
+    told = run.degraded and set(_pushes_before(scenario, run.degraded[0][0])) & beyond.keys()
+    degraded = "" if told else degraded_plans(scenario, run)
     # an estimated floor too: the width is the gait's, whatever the floor
     width = "" if run.degraded else no_width_margin(scenario, run)
-    return Checks(tuple(beyond_bound(scenario)), degraded, width)
+    return Checks(tuple(beyond.values()), degraded, width)
 
 
 def before_walking(scenario: Scenario) -> list[str]:
@@ -261,6 +269,13 @@ def _holds(run: Run) -> bool:
     return not run.degraded and run.lost is None
 
 
+def _pushes_before(scenario: Scenario, t: float) -> list[int]:
+    """The indices of the pushes whose recovery step ``t`` [s] falls in (a push at most one
+    step before it)."""
+    step = scenario.params.gait.step_duration
+    return [i for i, q in enumerate(scenario.pushes) if q.t - 1e-9 <= t <= q.t + step]
+
+
 def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
     """One line if the scenario's LIPM closed loop (``run``, None: simulated here) has
     degraded samples (the MPC's hard rows cannot all hold even without a robot: no robot
@@ -277,10 +292,7 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
     rows = sorted(worst, key=lambda b: -worst[b])
     first = run.degraded[0][0]
     T = scenario.params.gait.sample_time
-    after = [
-        i for i, q in enumerate(scenario.pushes)
-        if q.t - 1e-9 <= first <= q.t + scenario.params.gait.step_duration
-    ]  # fmt: skip
+    after = _pushes_before(scenario, first)
     pushed = f", after push[{after[0]}] at {scenario.pushes[after[0]].t:g} s" if after else ""
     head = (
         f"the MPC's plan degrades on the LIPM alone ({len(run.degraded)} of {run.n} samples "
