@@ -517,11 +517,8 @@ def fall_cause(rep: Any, ep: RobotEpisode, lipm_cause: str) -> str:
     before = (rep.t >= t - 1.0) & (rep.t <= t)
     slid = 0.0
     for s in ("right", "left"):
-        p = rep.feet[s][before, :2]
-        loaded = rep.force[s][before, 2] > rep.params.min_load * rep.weight
-        if len(p) > 1:
-            step = np.hypot(*np.diff(p, axis=0).T)
-            slid = max(slid, float(np.sum(step[loaded[1:] & loaded[:-1]])))
+        loaded = (rep.force[s][:, 2] > rep.params.min_load * rep.weight) & before
+        slid = max(slid, float(np.sum(rep.slid(s)[loaded[1:] & loaded[:-1]])))
     if slid >= SLIP_LIMIT:
         return f"slip: a loaded sole slid {slid * 1e3:.1f} mm in the last second"
     support, limbs = _saturated(rep, before)

@@ -231,8 +231,8 @@ def humanoid_text(exp) -> str:
         "friction-blind one (delta = 0, no friction rows). The plan's figures are the LIPM's: "
         f"{plan}. The table's are the robot's, measured in MuJoCo (contact forces from its "
         f"solver), but for the plan's ratio beside them. {_control_text(exp.aware)} "
-        "Slip: distance a sole travels while it carries at least 5 % of the weight; see "
-        "docs/guide/humanoid.md."
+        "Slip: how far a sole slides at its contact points while it carries at least 5 % of "
+        "the weight (a roll over an edge is not a slide); see docs/guide/humanoid.md."
     )
 
 

@@ -98,28 +98,29 @@ class OnlineEstimate:
         return out
 
 
-def _strides(t: np.ndarray, feet: dict[str, np.ndarray], windows):
+def _strides(t: np.ndarray, slid: dict[str, np.ndarray], windows):
     """Per contact window ``(index, side, t_on, t_off)``: its side, the ticks inside it
-    (k,) and the distance [m] the sole travels into each tick after the first (k - 1,)."""
+    (k,) and the distance [m] the sole slid into each tick after the first (k - 1,), of
+    ``slid``: side -> (n - 1,) [m] into each tick (a replay's ``slid``)."""
     eps = 1e-9
     for _, side, t_on, t_off in windows:
         inside = np.flatnonzero((t >= t_on - eps) & (t <= t_off + eps))
         if len(inside) >= 2:
-            yield side, inside, np.hypot(*np.diff(feet[side][inside, :2], axis=0).T)
+            yield side, inside, slid[side][inside[1:] - 1]
 
 
-def tick_slip(t: np.ndarray, feet: dict[str, np.ndarray], windows) -> np.ndarray:
-    """(n,) [m] how far the stance soles slid during each tick (the distance a sole
-    travels inside its contact windows ``(index, side, t_on, t_off)``, as ``steps.csv``
+def tick_slip(t: np.ndarray, slid: dict[str, np.ndarray], windows) -> np.ndarray:
+    """(n,) [m] how far the stance soles slid during each tick (``slid``, side -> (n - 1,)
+    [m], inside their contact windows ``(index, side, t_on, t_off)``, as ``steps.csv``
     counts slip), tick ``i`` covering ``(t[i-1], t[i]]``."""
     out = np.zeros(len(t))
-    for _, inside, d in _strides(t, feet, windows):
+    for _, inside, d in _strides(t, slid, windows):
         out[inside[1:]] += d
     return out
 
 
 def first_true_slip(
-    t: np.ndarray, feet: dict[str, np.ndarray], force: dict[str, np.ndarray], windows,
+    t: np.ndarray, slid: dict[str, np.ndarray], force: dict[str, np.ndarray], windows,
     min_force: float,
 ) -> float:  # fmt: skip
     """[s] when the first slip began, as the simulator knows it (the estimator does not):
@@ -128,7 +129,7 @@ def first_true_slip(
     and travels more than `TRUE_SLIP_DISTANCE` in all (a touch-down settles by
     less); NaN if none."""
     first = math.inf
-    for side, inside, d in _strides(t, feet, windows):
+    for side, inside, d in _strides(t, slid, windows):
         moving = (d / np.diff(t[inside]) > TRUE_SLIP_SPEED) & (
             force[side][inside[1:], 2] >= min_force
         )
@@ -214,7 +215,8 @@ def summary(estimate: OnlineEstimate, rep: Any, windows) -> dict[str, Any]:
     the walk's total slip (``rep.slip_per_tick()``, counted as its steps count it)."""
     slips = estimate.estimator.slips
     t = rep.t
-    first = first_true_slip(t, rep.feet, rep.force, windows, estimate.estimator.min_force)
+    slid = {s: rep.slid(s) for s in rep.feet}
+    first = first_true_slip(t, slid, rep.force, windows, estimate.estimator.min_force)
     detected = slips[0].t if slips else math.nan
     per_tick = rep.slip_per_tick()  # as the walk's total slip counts it: they add up
     before = float(per_tick[t <= detected + 1e-9].sum()) if slips else float(per_tick.sum())

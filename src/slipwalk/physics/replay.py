@@ -219,12 +219,17 @@ class Replay:
         out[loaded] = np.hypot(f[loaded, 0], f[loaded, 1]) / f[loaded, 2]
         return out
 
+    def slid(self, side: str) -> np.ndarray:
+        """(n - 1,) [m] how far the foot of ``side`` slid into each tick: its path (a point
+        foot; a humanoid's sole slides at its contact points)."""
+        return np.hypot(*np.diff(self.feet[side][:, :2], axis=0).T)
+
     def slip_per_tick(self) -> np.ndarray:
         """(n,) [m] how far the feet on the floor slid into each tick, counted as `steps`
         counts slip (a foot's path inside its contact window): sums to ``total_slip``."""
         from .estimate import tick_slip
 
-        return tick_slip(self.t, self.feet, contacts(self.run))
+        return tick_slip(self.t, {s: self.slid(s) for s in self.feet}, contacts(self.run))
 
     def transients(self) -> np.ndarray:
         """(n,) bool: ticks whose force ratio is a contact's transient, beyond the

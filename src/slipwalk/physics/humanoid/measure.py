@@ -51,6 +51,12 @@ class HumanoidReplay(Replay):
         yaw: side -> (n,) [rad] each sole's yaw.
         torso_tilt, pelvis_tilt: (n,) [rad] angle of the body's z axis from vertical.
         pelvis_height: (n,) [m] above the floor.
+        sole_slip: side -> (n,) [m] how far the sole slid on the floor into each tick: the
+            horizontal moves of its material points at MuJoCo's contact points since the
+            tick before, weighted by their normal forces (0 at the first tick and without
+            contact). A sole rolling over an edge slides by nothing (its points on the
+            edge stand still) while its centre moves; a sole spinning about its CoP slides
+            at its corners. Slip is counted on it.
         twist: side -> (n,) [N m] the floor's moment on the sole about the vertical
             through its CoP; twist_capacity: side -> (n,) [N m] the most the floor can
             give there, ``mu sum(f_n |p - CoP|)`` over MuJoCo's contact points.
@@ -92,6 +98,7 @@ class HumanoidReplay(Replay):
     torso_tilt: np.ndarray = field(default_factory=lambda: np.zeros(0))
     pelvis_tilt: np.ndarray = field(default_factory=lambda: np.zeros(0))
     pelvis_height: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    sole_slip: dict[str, np.ndarray] = field(default_factory=dict)
     twist: dict[str, np.ndarray] = field(default_factory=dict)
     twist_capacity: dict[str, np.ndarray] = field(default_factory=dict)
     torque_usage: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -213,6 +220,11 @@ class HumanoidReplay(Replay):
             "cone_usage": float(self.cone_usage(steady=False)[i, k]),
         }
 
+    def slid(self, side: str) -> np.ndarray:
+        """(n - 1,) [m] how far the sole of ``side`` slid into each tick after the first
+        (``sole_slip``, at its contact points)."""
+        return self.sole_slip[side][1:]
+
     def slip_per_tick(self) -> np.ndarray:
         """(n,) [m] how far the loaded soles slid into each tick, counted as `steps` counts
         slip (a sole's move between two ticks of its contact window on which it carries
@@ -287,6 +299,7 @@ class HumanoidReplay(Replay):
         for side in FEET:
             cols[f"{side[0]}mu_cone"] = self.mu_cone[side]
         for side in FEET:
+            cols[f"{side[0]}sole_slip"] = self.sole_slip[side]
             cols[f"{side[0]}twist"] = self.twist[side]
             cols[f"{side[0]}twist_capacity"] = self.twist_capacity[side]
         cols["torque_usage"] = self.torque_usage
@@ -357,6 +370,8 @@ class Recorder:
         self.com = np.full((n, 3), np.nan)
         self.dcom = np.full((n, 3), np.nan)
         self.dcm = np.full((n, 2), np.nan)
+        self.sole_slip = {s: np.zeros(n) for s in FEET}
+        self._pose: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # the tick before's
         self.twist = {s: np.zeros(n) for s in FEET}
         self.twist_capacity = {s: np.zeros(n) for s in FEET}
         limit = np.abs(model.jnt_actfrcrange[model.actuator_trnid[:, 0]]).max(axis=1)
@@ -427,6 +442,16 @@ class Recorder:
         )
         return self._v6[3:5].copy(), float(self._v6[2])
 
+    def _sole_rotation(self, side: str) -> np.ndarray:
+        """(3, 3) the sole's orientation now."""
+        return self.data.site_xmat[self.site[side]].reshape(3, 3)
+
+    def _slid(self, side: str, i: int, points: np.ndarray, normal: np.ndarray) -> float:
+        """[m] `contact_slip` of the sole of ``side`` into tick ``i``."""
+        return contact_slip(
+            points, normal, *self._pose[side], self.feet[side][i], self._sole_rotation(side)
+        )
+
     def reading(self, i: int, side: str, contact: bool) -> SoleReading:
         """What the estimator reads of a sole at tick ``i`` (after `measure`): the
         floor's force and moment about the vertical through the CoP (a force-torque
@@ -485,6 +510,11 @@ class Recorder:
             for k, s in enumerate(FEET):
                 self.twist[s][i] = twist[k]
                 self.twist_capacity[s][i] = self.mu_feet[s][i] * capacity[k]
+                on = sole == k
+                if on.any() and s in self._pose:
+                    self.sole_slip[s][i] = self._slid(s, i, pos[on], fw[on, 2])
+        for s in FEET:
+            self._pose[s] = (self.feet[s][i].copy(), self._sole_rotation(s).copy())
         other = ""
         if (sole == 2).any():
             other = model.body(int(model.geom_bodyid[geom[np.argmax(sole == 2)]])).name
@@ -552,6 +582,7 @@ class Recorder:
             push=self.push[keep],
             in_loop=pattern.loop is not None,
             estimate=pattern.estimate,
+            sole_slip={s: self.sole_slip[s][keep] for s in FEET},
             twist={s: self.twist[s][keep] for s in FEET},
             twist_capacity={s: self.twist_capacity[s][keep] for s in FEET},
             torque_usage=self.torque_usage[keep],
@@ -566,6 +597,24 @@ class Recorder:
         return out
 
 
+def contact_slip(
+    points: np.ndarray, normal: np.ndarray, p0: np.ndarray, R0: np.ndarray, p: np.ndarray,
+    R: np.ndarray,
+) -> float:  # fmt: skip
+    """[m] how far a sole slid on the floor over one tick: the horizontal moves of its
+    material points at the contact ``points`` (k, 3) [m] from its pose before (``p0``
+    (3,) [m], ``R0`` (3, 3)) to its pose now (``p``, ``R``), weighted by the points'
+    ``normal`` forces (k,) [N]; 0 without a load. Displacements, as its centre's path
+    was counted (a velocity's would add the contacts' jitter within the tick)."""
+    f = np.maximum(normal, 0.0)
+    total = float(np.sum(f))
+    if total <= 0:
+        return 0.0
+    before = p0 + ((points - p) @ R) @ R0.T  # where the points were, fixed in the sole
+    d = points[:, :2] - before[:, :2]
+    return float(np.dot(f, np.hypot(d[:, 0], d[:, 1])) / total)
+
+
 def _path(p: np.ndarray) -> float:
     """[m] length of the horizontal path through the rows of p (k, 2)."""
     return float(np.sum(np.hypot(*np.diff(p, axis=0).T))) if len(p) > 1 else 0.0
@@ -576,13 +625,13 @@ def _slip_moves(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The slip rule of one contact window of ``side`` from ``t_on`` to ``t_off`` [s]:
     ``inside`` (n,) its ticks, ``loaded`` (n,) those on which the sole carries at least
-    ``min_load`` of the weight, ``moved`` (n - 1,) [m] the sole's move into each tick and
-    ``counted`` (n - 1,) the moves that are slip (between two loaded ticks)."""
+    ``min_load`` of the weight, ``moved`` (n - 1,) [m] how far the sole slid into each
+    tick (`HumanoidReplay.slid`) and ``counted`` (n - 1,) the moves that are slip (between
+    two loaded ticks)."""
     t = rep.t
     inside = (t >= t_on - EPS) & (t <= t_off + EPS)
     loaded = inside & (rep.force[side][:, 2] > rep.params.min_load * rep.weight)
-    moved = np.hypot(*np.diff(rep.feet[side][:, :2], axis=0).T)
-    return inside, loaded, moved, loaded[1:] & loaded[:-1]
+    return inside, loaded, rep.slid(side), loaded[1:] & loaded[:-1]
 
 
 def step_table(rep: HumanoidReplay, robot: RobotDescription) -> dict[str, np.ndarray]:
@@ -636,4 +685,4 @@ def step_table(rep: HumanoidReplay, robot: RobotDescription) -> dict[str, np.nda
     return step_columns(rows)
 
 
-__all__ = ["HumanoidReplay", "Recorder", "step_table", "support_joints"]
+__all__ = ["HumanoidReplay", "Recorder", "contact_slip", "step_table", "support_joints"]
