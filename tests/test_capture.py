@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from slipwalk.errors import ParameterError
-from slipwalk.mpc.capture import PushState, intervals, largest_push
+from slipwalk.mpc.capture import STEPS, PushState, best_push, intervals, largest_push, timings
 from slipwalk.params import GaitParams, RobotParams
 
 GAIT, ROBOT = GaitParams(), RobotParams()
@@ -132,3 +132,81 @@ def test_not_capturable_is_zero_and_bad_input_is_named():
         PushState(0, 2, 0.0, 0.0, 0.0, 0.0, 0, 1)
     with pytest.raises(ParameterError, match="phase"):
         intervals(PushState(0, 1, 0.0, 0.0, 0.0, 0.0, 6, 1), GAIT, ROBOT)
+
+
+# Talos campaign episode 358 (seed 20261231): its gait, and the state a forward push met at
+# 2.8 s, the left foot 0.5 s into its 0.7 s swing, at x = 0, the robot at rest over it
+TALOS_GAIT = GaitParams(
+    sample_time=0.05, single_support=0.7, double_support=0.3, horizon=47, footsteps=3,
+    max_step_length=0.394, min_step_width=0.182, max_step_width=0.338,
+    min_single_support=0.2, max_single_support=0.8, min_double_support=0.0,
+)  # fmt: skip
+TALOS = RobotParams.of_model("talos")
+EP358 = PushState(0, 1, 0.0, 0.0, 0.0, 0.0, 16, -1, swing=0.0)
+
+
+@pytest.mark.parametrize("state", STATES)
+def test_an_unlimited_leg_is_todays_bound_to_the_bit(state):
+    swinging = PushState(**{**state.__dict__, "swing": state.previous})
+    for s in (state, swinging):
+        for ss in (None, GAIT.min_ss_samples, 8):
+            old = largest_push(s, GAIT, ROBOT, single_support=ss)
+            assert largest_push(s, GAIT, ROBOT, single_support=ss, swing_speed=1e12) == old
+    assert best_push(state, GAIT, ROBOT) == largest_push(
+        state, GAIT, ROBOT, single_support=GAIT.min_ss_samples
+    )
+
+
+@pytest.mark.parametrize("state", [*STATES, EP358])
+def test_a_slower_leg_never_raises_the_bound(state):
+    gait = TALOS_GAIT if state is EP358 else GAIT
+    swinging = PushState(**{**state.__dict__, "swing": state.previous})
+    b = [largest_push(swinging, gait, ROBOT, swing_speed=v) for v in (0.25, 0.5, 1.0, 2.0, 1e12)]
+    assert all(y >= x for x, y in zip(b, b[1:]))
+    if state.axis == 0:  # forward a quarter of a metre per second bounds every gait here
+        assert b[0] < b[-1]  # (sideways towards the stance foot the swing foot need not move)
+
+
+def test_the_swing_foot_flies_from_where_it_is():
+    # in single support the current landing is at most swing + v (time left); in double
+    # support the swing foot lifts from the previous foot and flies the whole single support
+    v, T = 1.0, TALOS_GAIT.sample_time
+    edges, _ = intervals(EP358, TALOS_GAIT, TALOS, steps=2, swing_speed=v)
+    r = TALOS.zmp_box[0]
+    left = TALOS_GAIT.step_samples - EP358.phase
+    assert edges[2] == pytest.approx(min(0.394, v * left * T) + r)  # its double support
+    ds = PushState(0, 1, 0.0, 0.0, 0.0, -0.1, 2, -1)
+    edges, _ = intervals(ds, TALOS_GAIT, TALOS, steps=1, swing_speed=v)
+    assert edges[2] == pytest.approx(max(0.0, min(0.394, -0.1 + v * 0.7)) + r)
+    # a committed landing is where the plan put it, whatever the leg (the later ones fly)
+    committed = PushState(**{**EP358.__dict__, "landing": 0.05})
+    edges, _ = intervals(committed, TALOS_GAIT, TALOS, steps=2, swing_speed=v)
+    assert edges[2] == 0.05 + r
+
+
+def test_talos_episode_358_against_a_leg_of_one_metre_per_second():
+    # the point mass's adaptive bound (feet anywhere in reach at the next sample, the
+    # shortest steps) is 150.9 N s; the pushed robot's leg went 0.35 m short. At 1 m/s the
+    # best timing lands the current swing after 0.1 s, skips double support, and steps
+    # every 0.2 s: 74.4 N s (65.2 with the double support kept)
+    m = TALOS.mass
+    assert best_push(EP358, TALOS_GAIT, TALOS) * m == pytest.approx(150.9, abs=0.05)
+    assert best_push(EP358, TALOS_GAIT, TALOS, 1.0) * m == pytest.approx(74.36, abs=0.01)
+    kept = [t for t in timings(EP358, TALOS_GAIT) if t[2] == TALOS_GAIT.ds_samples]
+    best = max(
+        largest_push(EP358, TALOS_GAIT, TALOS, STEPS, n, 1.0, f, d, h) for f, n, d, h in kept
+    )
+    assert best * m == pytest.approx(65.20, abs=0.01)
+
+
+@pytest.mark.parametrize("state", [EP358, PushState(0, 1, 0.05, 0.3, 0.0, -0.2, 3, 1)])
+def test_adaptive_timing_takes_the_best_of_its_window(state):
+    cands = timings(state, TALOS_GAIT)
+    g = TALOS_GAIT
+    assert {n for _, n, _, _ in cands} == set(range(g.min_ss_samples, g.max_ss_samples + 1))
+    assert {d for _, _, d, _ in cands} == set(range(g.min_ds_samples, g.ds_samples + 1))
+    for v in (0.5, 1.0, 2.0):
+        each = [largest_push(state, g, TALOS, STEPS, n, v, f, d, h) for f, n, d, h in cands]
+        assert best_push(state, g, TALOS, v) == max(each)
+        shortest = largest_push(state, g, TALOS, swing_speed=v, single_support=g.min_ss_samples)
+        assert best_push(state, g, TALOS, v) >= shortest

@@ -266,6 +266,15 @@ ROBOT_MODELS: dict[str, dict[str, float]] = {
     },
 }  # fmt: skip
 
+# [m/s] the fastest mean swing a robot's leg was measured to reach in MuJoCo (torque
+# control; the sole's horizontal travel from lift-off to touch-down over its time in the
+# air), rounded up: its capture bound lets no swing go faster (slipwalk.mpc.capture).
+# Talos: 2.24 m/s, 0.48 m in 0.215 s, the recovery step of campaign episode 64 (seed
+# 20261231, 69 N s), which held (cruise: 0.52 m/s on talos-s2). G1: 1.36 m/s, 0.40 m in
+# 0.29 s, a recovery swing of episode 22 (it landed; the walk fell 1.8 s later); its
+# walks that held reached 0.61 m/s (g1-walk's cruise), their pushes needing no more.
+SWING_SPEEDS: dict[str, float] = {"talos": 2.25, "g1": 1.4}
+
 
 def _model_hint(model: Any) -> str:
     """The nearest robot model to an unknown ``model`` (``"Talos"``, ``"g-1"``), as a key's
@@ -345,6 +354,12 @@ class RobotParams:
         the sole, ``zmp_margin`` inside its edges (a robot's balance feedback moves its CoP
         about the plan's ZMP: a plan on the edge leaves it no room)."""
         return self.half_foot - self.zmp_margin
+
+    @property
+    def swing_speed(self) -> float | None:
+        """[m/s] the mean speed the robot's swing foot reaches at most (`SWING_SPEEDS`);
+        None for the abstract biped, a point mass whose feet land anywhere in reach."""
+        return SWING_SPEEDS.get(self.model) if self.model else None
 
     @property
     def pendulum_height(self) -> float:

@@ -8,7 +8,8 @@ drop, a strip, a drop and back), a command (forward, backward, sideways, turning
 whose heading passes +-pi, a footstep plan; a start yaw anywhere) and maybe one push on
 the pelvis (not on a fixed footstep plan, whose feet cannot move to catch it), a fraction (0 to ``max_push``) of the robot's own capture bound for the state
 the push meets ([`slipwalk.scenario.limits`][slipwalk.scenario.limits]: on the LIPM of the
-same episode walked up to the push, in the heading frame).
+same episode walked up to the push, in the heading frame, its swing foot no faster than
+its leg, ``robot.swing_speed``).
 
 [`walk_episode`][slipwalk.campaign.robot.walk_episode] walks it: the LIPM-only closed loop
 (``lipm_feasible``: no degraded sample), the robot in MuJoCo with the MPC in the loop and

@@ -27,7 +27,20 @@ times, a ZMP box around each foot, a box of reach between consecutive feet):
 Step timing: the bound is that of one timing, the gait's (``single_support``) by default;
 ``single_support = gait.min_ss_samples`` gives the bound for the shortest step adaptive
 timing allows (the current step landing as soon as its single support may, every later
-one as short), which is larger: a foot that lands sooner moves the support's edge sooner.
+one as short), which is larger for feet that land anywhere in reach: a foot that lands
+sooner moves the support's edge sooner.
+
+Swing speed: the argument above lets the swing foot land anywhere in reach at the next
+sample, the paper's point mass. A leg whose swing foot moves at most ``swing_speed`` ``v``
+[m/s] on average (per axis: no slower than along the push) lands the current swing at
+most ``v`` times the time left from where it is (``PushState.swing``; in double support
+from the foot it lifts, ``previous``), and every later foot at most ``v`` times its single
+support from the foot it lifts, always also within reach. Feet farther along the push are
+still better, so the recursion is unchanged, on these feet: an upper bound of what any
+controller with that leg speed does. A speed-limited foot goes farther in a longer step,
+so for adaptive timing [`best_push`][slipwalk.mpc.capture.best_push] takes the best of
+every timing in the gait's window ([`timings`][slipwalk.mpc.capture.timings]): the current
+step's single support, and the later steps' single and double supports.
 
 Double support: the ZMP may be anywhere in the hull of both feet (a superset of both of
 slipwalk's double-support modes), so the bound holds for either. Friction is ignored
@@ -57,7 +70,10 @@ class PushState:
     double-support sample of ``stance``); ``side`` +1 if ``stance`` is the left foot;
     ``landing`` the swing foot's landing on the axis when it is committed (a robot that
     re-plans at the samples sees a push in the step's last sample only once that foot
-    has landed where the plan put it), None: wherever its reach allows.
+    has landed where the plan put it), None: wherever its reach allows; ``swing`` the
+    swing foot's position on the axis at the push while it is in the air (single support),
+    None: on the floor (double support: it lifts from ``previous``) or unknown (its landing
+    then limited by reach alone).
     """
 
     axis: int
@@ -69,6 +85,7 @@ class PushState:
     phase: int  # [samples]
     side: int  # +1 left, -1 right
     landing: float | None = None  # [m] the swing foot's committed landing on the axis
+    swing: float | None = None  # [m] the swing foot's position on the axis, in the air
 
     def __post_init__(self) -> None:
         if self.axis not in (0, 1):
@@ -85,6 +102,10 @@ def intervals(
     robot: RobotParams,
     steps: int = STEPS,
     single_support: int | None = None,
+    swing_speed: float | None = None,
+    first: int | None = None,
+    double_support: int | None = None,
+    first_double: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The support intervals from the push on, as the best controller uses them.
 
@@ -95,6 +116,12 @@ def intervals(
         single_support: [samples] the single support of every step (the current one
             lands once it has lasted that long, or after the current sample if it has
             already); None: the gait's, and ``state.phase`` must be a sample of its step.
+        swing_speed: [m/s] the swing foot's mean speed at most (see the module); None:
+            no limit, every foot anywhere in reach.
+        first: [samples] the current step's single support instead (None: as the others).
+        double_support: [samples] every later step's double support (None: the gait's).
+        first_double: [samples] the current step's double support (None: the gait's): a
+            push in it ends it then, or now if it has lasted that long (the foot lifts).
 
     Returns:
         ``(E, tau)``: the front edge (K,) [m, along the push] of the support in each
@@ -112,25 +139,34 @@ def intervals(
         if state.phase < 0:
             raise ParameterError("phase", state.phase, "an integer >= 0 [samples]")
         ss = single_support
+    now = ss if first is None else first
+    later = ds if double_support is None else double_support
     r = float(robot.zmp_box[state.axis])
-    s = state.sign
+    s, v = state.sign, swing_speed
     prev, foot = s * state.previous, s * state.stance
     edges, taus = [], []
-    if state.phase < ds:
+    held = ds if first_double is None else first_double
+    if state.phase < held:
         edges.append(max(prev, foot) + r)
-        taus.append((ds - state.phase) * T)
+        taus.append((held - state.phase) * T)
     edges.append(foot + r)
-    taus.append(max(ss - max(state.phase - ds, 0), 1) * T)
+    left = max(now - max(state.phase - ds, 0), 1)  # [samples] until the current landing
+    taus.append(left * T)
     side = state.side
     for n in range(steps):
         side = -side  # the swing foot lands
         if n == 0 and state.landing is not None:
-            prev, foot = foot, s * state.landing
+            new = s * state.landing
         else:
-            prev, foot = foot, foot + _reach(gait, state.axis, s, side)
-        if ds:
+            new = foot + _reach(gait, state.axis, s, side)
+            if v is not None and (n or state.phase < ds):  # lifts from prev, flies its ss
+                new = min(new, prev + v * (now if n == 0 else ss) * T)
+            elif v is not None and state.swing is not None:  # in the air: the time left
+                new = min(new, s * state.swing + v * left * T)
+        prev, foot = foot, new
+        if later:
             edges.append(max(prev, foot) + r)
-            taus.append(ds * T)
+            taus.append(later * T)
         edges.append(foot + r)
         taus.append(ss * T)
     taus[-1] = math.inf
@@ -169,14 +205,19 @@ def largest_push(
     robot: RobotParams,
     steps: int = STEPS,
     single_support: int | None = None,
+    swing_speed: float | None = None,
+    first: int | None = None,
+    double_support: int | None = None,
+    first_double: int | None = None,
 ) -> float:
-    """The largest push some controller with this step timing and reach survives.
+    """The largest push some controller with this step timing, reach and leg survives.
 
     Args:
         state: where the push finds the robot. gait, robot: the gait and the foot.
         steps: N of N-step capturability (the default has converged).
-        single_support: [samples] every step's single support (see [`intervals`][slipwalk.mpc.capture.intervals];
-            None: the gait's).
+        single_support, swing_speed, first, double_support, first_double: the timing
+            [samples] and the swing foot's mean speed [m/s] (None: no limit), as in
+            [`intervals`][slipwalk.mpc.capture.intervals].
 
     Returns:
         [m/s] the largest velocity change along the push after which the state is
@@ -184,8 +225,44 @@ def largest_push(
     """
     omega = robot.omega
     xi0 = state.sign * (state.com + state.velocity / omega)
-    X = capturable(*intervals(state, gait, robot, steps, single_support), omega)
-    return max(0.0, omega * (X - xi0))
+    support = intervals(
+        state, gait, robot, steps, single_support, swing_speed, first, double_support, first_double
+    )
+    return max(0.0, omega * (capturable(*support, omega) - xi0))
 
 
-__all__ = ["STEPS", "PushState", "capturable", "intervals", "largest_push"]
+def timings(state: PushState, gait: GaitParams) -> list[tuple[int, int, int, int]]:
+    """The step timings adaptive timing allows from ``state``, as ``(first, single, double,
+    first_double)`` [samples] of [`intervals`][slipwalk.mpc.capture.intervals]: the
+    current step's single and double support and every later step's, each within the
+    gait's window (supports the current step has outlasted end now, once)."""
+    lo, hi, ds = gait.min_ss_samples, gait.max_ss_samples, gait.ds_samples
+    doubles = range(gait.min_ds_samples, ds + 1)
+    done = max(state.phase - ds, 0)  # [samples] of single support walked
+    firsts = sorted({max(n, done + 1) for n in range(lo, hi + 1)})
+    held = sorted({max(d, state.phase) for d in doubles}) if state.phase < ds else [ds]
+    return [(f, n, d, h) for f in firsts for n in range(lo, hi + 1) for d in doubles for h in held]
+
+
+def best_push(
+    state: PushState,
+    gait: GaitParams,
+    robot: RobotParams,
+    swing_speed: float | None = None,
+    steps: int = STEPS,
+) -> float:
+    """[m/s] the largest push some controller with adaptive step timing survives: without
+    a leg's limit (``swing_speed`` None) that of the shortest steps
+    (``single_support = gait.min_ss_samples``, the double support the gait's), else the
+    best over [`timings`][slipwalk.mpc.capture.timings]."""
+    if swing_speed is None:
+        return largest_push(state, gait, robot, steps, gait.min_ss_samples)
+    return max(
+        largest_push(state, gait, robot, steps, n, swing_speed, f, d, h)
+        for f, n, d, h in timings(state, gait)
+    )
+
+
+__all__ = [
+    "STEPS", "PushState", "best_push", "capturable", "intervals", "largest_push", "timings",
+]  # fmt: skip

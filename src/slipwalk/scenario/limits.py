@@ -42,16 +42,18 @@ def heading_at(run: Run, k: int) -> float:
     return float(run.scenario.start.yaw) if k == 0 else float(run["heading"][k - 1])
 
 
-def push_bound(run: Run, k: int, axis: int, sign: int) -> tuple[float, bool]:
+def push_bound(run: Run, k: int, axis: int, sign: int, leg: bool = True) -> tuple[float, bool]:
     """[m/s] the largest velocity change along ``axis`` (0 sagittal, 1 lateral, in the
     heading frame) and ``sign`` (+1, -1) that any controller with the gait's step timing
-    (fixed; with ``step_timing = "adaptive"`` steps as short as ``min_single_support``)
-    and reach survives from the state of ``run`` at the start of sample ``k``
+    (fixed; with ``step_timing = "adaptive"`` any the gait's window allows) and reach, and
+    the robot's leg (``robot.swing_speed``; ``leg`` False: feet that land anywhere in
+    reach) survives from the state of ``run`` at the start of sample ``k``
     ([`capture.largest_push`][slipwalk.mpc.capture.largest_push], positions in that frame),
     and whether the swing foot's landing was committed then: when sample ``k``'s plan lands
     it at the sample's end (``run`` holds sample ``k``), the swing foot, that close to the
     floor, cannot reach where a new plan moves it (G1 covered 110 of 180 mm): it is taken
-    to land where the plan put it."""
+    to land where the plan put it. The swing foot in the air is where its reference puts
+    it (`swing_at`)."""
     params = run.scenario.params
     g, T = params.gait, params.gait.sample_time
     h = heading_at(run, k)
@@ -72,14 +74,40 @@ def push_bound(run: Run, k: int, axis: int, sign: int) -> tuple[float, bool]:
     phase = k - round(float(feet["t_land"][j]) / T)  # samples into the step
     committed = k < run.n and j + 1 < len(feet["t_land"]) and round(run["t_land"][k] / T) == k + 1
     landing = along(feet["x"][j + 1], feet["y"][j + 1]) if committed else None
+    v = params.robot.swing_speed if leg else None
+    at = swing_at(run, k) if v is not None else None
     state = capture.PushState(
         axis, sign, float(com), float(vel), float(stance), along(float(prev[0]), float(prev[1])),
         phase, 1 if feet["side"][j] == "left" else -1, landing,
+        None if at is None else along(*at),
     )  # fmt: skip
+    if params.step_timing == "adaptive":  # its steps may be as short, or long, as allowed
+        return capture.best_push(state, g, params.robot, v), committed
     ss = None if phase < g.step_samples else g.ss_samples
-    if params.step_timing == "adaptive":  # its steps may be as short as the gait allows
-        ss = g.min_ss_samples
-    return capture.largest_push(state, g, params.robot, single_support=ss), committed
+    return capture.largest_push(state, g, params.robot, single_support=ss, swing_speed=v), committed
+
+
+def swing_at(run: Run, k: int) -> tuple[float, float] | None:
+    """(x, y) [m] the swing foot's reference at the start of sample ``k`` of ``run`` (None:
+    both feet on the floor until then): from its lift-off foothold towards
+    the landing sample ``k - 1`` planned, along the rest-to-rest quintic ``10 u³ - 15 u⁴ + 6 u⁵`` of the
+    swing's time ``u`` (slipwalk.physics.control's swing, while its target holds; a target
+    re-planned moves the real reference from where it is)."""
+    T = run.scenario.params.gait.sample_time
+    feet = run.footsteps
+    j = int(np.searchsorted(feet["t_land"], k * T + 1e-9, side="right")) - 1
+    k0 = round(float(feet["t_land"][j]) / T)
+    single = np.flatnonzero(np.asarray(run["phase"][k0 : k + 1]) == "SS")
+    if k >= run.n or not single.size:
+        return None  # double support
+    lift = k0 + int(single[0])  # the swing's first sample
+    i = max(k - 1, lift)  # the last plan before the push (at lift-off: u = 0 anyway)
+    land = round(float(run["t_land"][i]) / T)
+    u = (k - lift) / max(land - lift, 1)
+    q = u**3 * (10 - 15 * u + 6 * u * u)
+    x0, y0 = run.initial_previous if j == 0 else (feet["x"][j - 1], feet["y"][j - 1])
+    x1, y1 = float(run["target_x"][i]), float(run["target_y"][i])
+    return float(x0 + q * (x1 - x0)), float(y0 + q * (y1 - y0))
 
 
 def walked_until(scenario: Scenario, k: int) -> Run:
@@ -113,8 +141,10 @@ class PushSize:
         bounds: [m/s] (sagittal, lateral) the capture bounds along its components' signs.
         committed: the swing foot's landing was committed when it came (see
             [`push_bound`][slipwalk.scenario.limits.push_bound]).
+        free: [m/s] (sagittal, lateral) the bounds for feet that land anywhere in reach
+            (the point mass's; ``bounds`` itself when the robot's leg has no limit).
         fraction: [-] the larger of component over bound (above 1: no controller with this
-            gait survives it on the LIPM).
+            gait and leg survives it on the LIPM).
     """
 
     index: int
@@ -123,6 +153,11 @@ class PushSize:
     lateral: float
     bounds: tuple[float, float]
     committed: bool = False
+    free: tuple[float, float] | None = None
+
+    def leg_bound(self, axis: int) -> bool:
+        """Whether the leg's swing speed, not reach, lowers the bound on ``axis``."""
+        return self.free is not None and self.bounds[axis] < self.free[axis] - 1e-12
 
     @property
     def parts(self) -> tuple[float, float]:
@@ -153,7 +188,12 @@ def push_sizes(scenario: Scenario) -> list[PushSize]:
         v = (c * p.dv[0] + s * p.dv[1], -s * p.dv[0] + c * p.dv[1])
         bounds = [push_bound(run, k, axis, 1 if v[axis] >= 0 else -1) for axis in (0, 1)]
         committed = any(c for (_, c), x in zip(bounds, v, strict=True) if x)
-        out.append(PushSize(i, p, v[0], v[1], (bounds[0][0], bounds[1][0]), committed))
+        free = None
+        if scenario.params.robot.swing_speed is not None:
+            sides = [1 if v[axis] >= 0 else -1 for axis in (0, 1)]
+            f0, f1 = (push_bound(run, k, axis, sides[axis], leg=False)[0] for axis in (0, 1))
+            free = (f0, f1)
+        out.append(PushSize(i, p, v[0], v[1], (bounds[0][0], bounds[1][0]), committed, free))
     return out
 
 
@@ -175,12 +215,18 @@ def _beyond(scenario: Scenario) -> dict[int, str]:
         axis = 0 if size.parts[0] >= size.parts[1] else 1
         part = (size.sagittal, size.lateral)[axis]
         why = " (its swing foot lands where planned at the sample's end)" if size.committed else ""
+        if size.leg_bound(axis) and size.free is not None:
+            why += (
+                f" with its swing foot at most {scenario.params.robot.swing_speed:g} m/s "
+                f"({size.free[axis] * m:.4g} N s for feet that land anywhere in reach)"
+            )
         free = " (a bound for free footsteps: this plan's are fixed, so it is lower still)"
+        leg = " and leg speed" if size.leg_bound(axis) else ""
         out[size.index] = (
             f"push[{size.index}] at t = {size.push.t:g} s is beyond {who}'s capture bound from "
             f"the state it meets: {abs(part) * m:.4g} N s {('sagittal', 'lateral')[axis]} (in "
             f"its heading frame) against {size.bounds[axis] * m:.4g} N s{why}"
-            f"{free if fixed else ''}: no controller with this gait's step timing and reach "
+            f"{free if fixed else ''}: no controller with this gait's step timing and reach{leg} "
             f"recovers from it (robot.mass {m:g} kg)"
         )
     return out
@@ -368,5 +414,5 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
 __all__ = [
     "KEYS", "WIDTH_TOLERANCE", "Checks", "PushSize",
     "before_walking", "checks", "beyond_bound", "degraded_plans", "heading_at",
-    "no_width_margin", "push_bound", "push_sizes", "walked_until",
+    "no_width_margin", "push_bound", "push_sizes", "swing_at", "walked_until",
 ]  # fmt: skip
