@@ -212,12 +212,13 @@ def largest_push(
 ) -> float:
     """The largest push some controller with this step timing, reach and leg survives.
 
+    The timing (``single_support``, ``first``, ``double_support``, ``first_double``
+    [samples]) and the swing foot's mean speed (``swing_speed`` [m/s], None: no limit)
+    are those of [`intervals`][slipwalk.mpc.capture.intervals].
+
     Args:
         state: where the push finds the robot. gait, robot: the gait and the foot.
         steps: N of N-step capturability (the default has converged).
-        single_support, swing_speed, first, double_support, first_double: the timing
-            [samples] and the swing foot's mean speed [m/s] (None: no limit), as in
-            [`intervals`][slipwalk.mpc.capture.intervals].
 
     Returns:
         [m/s] the largest velocity change along the push after which the state is
