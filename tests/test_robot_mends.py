@@ -477,3 +477,126 @@ def test_a_fall_with_only_the_arms_at_their_torque_limit_is_not_named_a_joints_l
     held = walk(sc, progress=False)  # the CoM task at 1e4
     assert not held.fell, held.fall_reason
     assert held.summary()["total_slip"] < 1e-3
+
+
+TALOS_175 = """
+name = "talos-175"
+duration = 5.0
+[robot]
+model = "talos"
+com_height = 0.88
+foot_length = 0.21
+foot_width = 0.13
+mass = 90.272
+controller = "torque"
+friction_margin = 0.9
+momentum_length = 0.1
+zmp_margin = 0.0
+[gait]
+sample_time = 0.1
+single_support = 0.6
+double_support = 0.1
+horizon = 12
+footsteps = 2
+max_step_length = 0.363
+min_step_width = 0.187
+max_step_width = 0.301
+double_support_zmp = "midpoint"
+max_step_yaw = 0.35
+min_single_support = 0.2
+max_single_support = 0.8
+min_double_support = 0.0
+[weights]
+beta = 1.0
+gamma = 60.823
+delta = 6.328
+alpha = 1e-06
+footstep = 1e-06
+[friction]
+cone = "pyramid"
+facets = 4
+orientation = "world"
+schedule = [ { t = 0.0, mu = 0.837 } ]
+estimate = "off"
+[[friction.patch]]
+x = [ -0.0208, 1.1617 ]
+y = [ -0.5912, 0.5912 ]
+mu = 0.1128
+[mpc]
+terminal_constraint = false
+friction_constraints = true
+velocity_tracking = "sample"
+step_timing = "fixed"
+[start]
+x = 0.0
+y = 0.0
+yaw = 0.0
+[footstep_plan]
+mode = "track"
+weight = 1000.0
+[[command]]
+t = 0.0
+vx = 0.0
+vy = 0.0
+wz = 0.0
+[[push]]
+t = 3.6
+dvx = 0.2907473255211473
+dvy = -0.017912356147910317
+"""
+TALOS_175_STEPS = [  # (x, y, yaw) of the episode's footstep plan, from the left
+    (0.26274, 0.109576, -0.013253), (0.522105, -0.146832, -0.026505),
+    (0.792382, 0.133935, -0.039758), (1.046563, -0.086439, -0.053011),
+    (1.321708, 0.140377, -0.066263), (1.565542, -0.153234, -0.079516),
+    (1.849563, 0.103373, -0.092769), (2.093074, -0.115505, -0.106022),
+    (2.384046, 0.135833, -0.119274),
+]  # fmt: skip
+
+
+def test_a_trailing_swing_knee_is_kept_off_straight_and_its_sole_lifts():
+    """Campaign episode talos-175 (seed 20261231; a 0.113 patch, a footstep plan tracked,
+    pushed 26.3 N s forward at 3.6 s, 0.59 of its capture bound): after the push the hip
+    ran 0.25 m ahead of the trailing left sole at its lift-off (4.3 s), the swing leg
+    stretched to its full length (the knee 0.44 -> 0 rad by 4.40 s, onto its stop) and
+    there, at the leg's singularity, no joint acceleration shortens it: the QP gave the
+    sole -0.8 to -2.7 m/s² upwards against the +6 to +30 it was asked, the straight leg
+    swung about the hip as a pendulum, the sole rose 12 mm at most (the reference 50) and
+    its toe hit the floor at 4.57 s; in the swing's second half that read as a touch-down,
+    0.42 m short of the target (1.571 for 1.995 m). The QP's range bound now keeps a
+    swinging leg's knee ``knee_margin`` (0.1 rad) bent: the knee stops at 0.14 rad, bends
+    to 1.04 rad in mid-swing, the sole rises 44 mm and lands 7 mm from its target."""
+    import tomllib
+
+    from slipwalk.scenario import parse
+
+    d = tomllib.loads(TALOS_175)
+    d["footstep"] = [{"x": x, "y": y, "yaw": yaw} for x, y, yaw in TALOS_175_STEPS]
+    rep = walk(parse(d), progress=False)
+    fs = rep.run.footsteps
+    j = int(np.flatnonzero(np.isclose(fs["t_land"], 4.9))[0])  # step 7, the left foot
+    assert fs["side"][j] == "left"
+    k = round(4.8 / 0.1)  # the swing's last sample: the target it landed on
+    target = np.array([rep.run.samples["target_x"][k], rep.run.samples["target_y"][k]])
+    assert np.hypot(fs["x"][j] - target[0], fs["y"][j] - target[1]) < 0.03  # 0.42 m before
+    swing = (rep.t > 4.3) & (rep.t < 4.9)
+    assert rep.feet["left"][swing, 2].max() > 0.03  # [m] 12 mm before
+
+
+def test_a_swinging_legs_knee_is_bounded_its_margin_off_straight_and_a_held_legs_is_not():
+    from slipwalk.physics.humanoid import G1, TALOS, build_model
+    from slipwalk.physics.humanoid.wbc import TorqueController, TorqueParams
+
+    for desc in (TALOS, G1):
+        model = build_model(desc, 1.0, actuators="torque")
+        for margin in (0.1, 0.0):
+            ctl = TorqueController(model, desc, TorqueParams(knee_margin=margin))
+            for side, name in desc.knees.items():
+                j = model.joint(name).id
+                d = int(model.jnt_dofadr[j]) - 6
+                low, high = model.jnt_range[j]  # straight at 0, bending positive
+                for held, q_min in (
+                    (("right", "left"), low), ((side,), low),
+                    ((), max(margin, low) if margin else low),
+                ):  # fmt: skip
+                    assert ctl._ranges[held][0][d] == q_min
+                    assert ctl._ranges[held][1][d] == high

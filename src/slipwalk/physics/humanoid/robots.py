@@ -70,6 +70,8 @@ class RobotDescription:
         sole_box: None: the ankle link's box collision geom is the sole; else
             (x, y, z, length, width) [m] in the ankle link's frame (z: the bottom face),
             a box that replaces the link's collision geoms.
+        knees: side -> the knee hinge of that leg (straight at 0): the torque controller
+            keeps it ``TorqueParams.knee_margin`` off straight (empty: no knee known).
     """
 
     name: str
@@ -85,6 +87,7 @@ class RobotDescription:
     fall_tilt: float
     armature: float = 0.1
     sole_box: tuple[float, float, float, float, float] | None = None
+    knees: Mapping[str, str] = field(default_factory=dict)
     notes: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:
@@ -98,6 +101,9 @@ class RobotDescription:
         object.__setattr__(self, "ankles", MappingProxyType(dict(self.ankles)))
         object.__setattr__(self, "posture", MappingProxyType(dict(self.posture)))
         object.__setattr__(self, "gains", MappingProxyType(dict(self.gains)))
+        if self.knees and set(self.knees) != {"right", "left"}:
+            raise ParameterError("robot.knees", dict(self.knees), "hinges for 'right' and 'left'")
+        object.__setattr__(self, "knees", MappingProxyType(dict(self.knees)))
 
     def __hash__(self) -> int:  # the mappings are read-only views; name and file identify it
         return hash((self.name, self.urdf))
@@ -129,6 +135,7 @@ TALOS = RobotDescription(
     pelvis="base_link",
     torso="torso_2_link",
     ankles={"right": "leg_right_6_link", "left": "leg_left_6_link"},
+    knees={"right": "leg_right_4_joint", "left": "leg_left_4_joint"},
     sole_size=(0.21, 0.13),
     posture={
         **{
@@ -166,6 +173,7 @@ G1 = RobotDescription(
     pelvis="pelvis",
     torso="torso_link",
     ankles={"right": "right_ankle_roll_link", "left": "left_ankle_roll_link"},
+    knees={"right": "right_knee_joint", "left": "left_knee_joint"},
     sole_size=(0.18, 0.07),
     sole_box=(0.035, 0.0, -0.035, 0.18, 0.07),
     posture={

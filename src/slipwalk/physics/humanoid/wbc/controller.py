@@ -71,6 +71,12 @@ class TorqueParams:
     posture_kd: float = 14.0  # [1/s]
     limit_horizon: float = 0.05  # [s] a hinge brakes so as to stay in its range this far ahead
     limit_acceleration: float = 200.0  # [rad/s²] the most a bound asks to come back in range
+    # [rad] the QP's range bound keeps a swinging leg's knee (RobotDescription.knees) this
+    # far bent: a straight knee is the leg's singularity, where no joint acceleration
+    # shortens it, and a swing leg stretched there behind the hip could not lift its sole
+    # (Talos episode 175: the knee 0.44 -> 0 rad in 0.12 s after lift-off, the sole 12 mm
+    # up at most, its toe on the floor 0.42 m short of the target); 0: the joint's range
+    knee_margin: float = 0.1
     # weight: CoM acceleration. At 1000 the QP gave up 0.2 to 0.5 m/s² of it whenever the
     # CoP sat on a sole edge (the plan's ZMP there, or the DCM law's beyond it): the moment
     # the upper body would have to make cost more in posture, torso, pelvis, swing sole and
@@ -204,6 +210,20 @@ class TorqueController:
         rng = np.asarray(model.jnt_range[jnt], dtype=float)
         self.q_min = np.where(limited, rng[:, 0], -np.inf)  # [rad] dof order
         self.q_max = np.where(limited, rng[:, 1], np.inf)
+        # the range bounds by the soles held on the floor: a swinging leg's knee is kept
+        # knee_margin bent, on its bending side (a leg on the floor may stretch)
+        self._ranges: dict[tuple[str, ...], tuple[np.ndarray, np.ndarray]] = {}
+        for held in ((), ("right",), ("left",), FEET):
+            q_min, q_max = self.q_min.copy(), self.q_max.copy()
+            for side, name in robot.knees.items():
+                if side in held or p.knee_margin == 0.0:
+                    continue
+                d = int(model.jnt_dofadr[model.joint(name).id]) - 6
+                if q_max[d] >= -q_min[d]:  # bends towards positive angles
+                    q_min[d] = max(q_min[d], min(p.knee_margin, q_max[d]))
+                else:
+                    q_max[d] = min(q_max[d], max(-p.knee_margin, q_min[d]))
+            self._ranges[held] = (q_min, q_max)
         self.omega = float(
             check_positive("omega", omega) if omega is not None
             else np.sqrt(GRAVITY / com_height(model, robot))
@@ -342,10 +362,11 @@ class TorqueController:
         np.multiply(dyn.qd, h, out=ahead)
         ahead += dyn.q
         lo, hi = tg.qdd_min, tg.qdd_max
-        np.subtract(self.q_min, ahead, out=lo)
+        q_min, q_max = self._ranges[contacts]
+        np.subtract(q_min, ahead, out=lo)
         lo *= 2.0 / h**2
         np.minimum(lo, cap, out=lo)
-        np.subtract(self.q_max, ahead, out=hi)
+        np.subtract(q_max, ahead, out=hi)
         hi *= 2.0 / h**2
         np.maximum(hi, -cap, out=hi)
         np.maximum(hi, lo, out=hi)
