@@ -582,6 +582,40 @@ def test_a_trailing_swing_knee_is_kept_off_straight_and_its_sole_lifts():
     assert rep.feet["left"][swing, 2].max() > 0.03  # [m] 12 mm before
 
 
+G1_17 = {
+    "duration": 4.3,
+    "robot": {"model": "g1"},
+    "gait": {
+        "sample_time": 0.1, "single_support": 0.5, "double_support": 0.3, "horizon": 13,
+        "footsteps": 2, "max_step_length": 0.251, "min_step_width": 0.149,
+        "max_step_width": 0.274, "double_support_zmp": "midpoint",
+    },
+    "weights": {"beta": 1.0, "gamma": 43.699, "delta": 1.517},
+    "friction": {
+        "orientation": "stance", "schedule": [{"t": 0.0, "mu": 0.3659}, {"t": 3.1, "mu": 0.183}],
+    },
+    "mpc": {"velocity_tracking": "stride"},
+    "start": {"x": 0.0, "y": 0.0, "yaw": 2.9657167375646845},
+    "command": [{"t": 0.0, "vx": 0.2803, "vy": 0.0, "wz": 0.3901}],
+    "push": [{"t": 2.3, "dvx": -0.12040096998618134, "dvy": -0.07637963259204272}],
+}  # fmt: skip
+
+
+def test_a_g1_swing_from_its_full_reach_keeps_its_knee_bent_and_walks():
+    """G1 campaign episode 17 (seed 20261231; turning past pi, a known drop to 0.183 at
+    3.1 s, pushed 4.75 N s at 2.3 s, 0.23 of its bound): the push's recovery step took the
+    whole reach, the next swing started at the leg's full length (0.641 m hip to ankle), its
+    knee sat on its stop (-0.090 rad) from 2.825 to 2.875 s, the sole rose 10 of its 50 mm,
+    dragged and was taken as landed 0.2 m short, 0.086 m behind the other sole; the plans
+    degraded from 3.2 s, the ankle pitch saturated and G1 fell at 4.00 s. With the swing
+    knee kept ``knee_margin`` bent it walks (1.0 mm of slip to 4.3 s)."""
+    from slipwalk.scenario import parse
+
+    rep = walk(parse(G1_17), progress=False)
+    assert not rep.fell, rep.fall_reason
+    assert int(np.sum(rep.run["degraded"])) == 0
+
+
 def test_a_swinging_legs_knee_is_bounded_its_margin_off_straight_and_a_held_legs_is_not():
     from slipwalk.physics.humanoid import G1, TALOS, build_model
     from slipwalk.physics.humanoid.wbc import TorqueController, TorqueParams
