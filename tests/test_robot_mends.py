@@ -553,6 +553,8 @@ TALOS_175_STEPS = [  # (x, y, yaw) of the episode's footstep plan, from the left
 ]  # fmt: skip
 
 
+# the walk is cut at 5 s, before the plan's last two steps: the horizon still sees them
+@pytest.mark.filterwarnings("ignore:footstep\\[7\\] to footstep\\[8\\]")
 def test_a_trailing_swing_knee_is_kept_off_straight_and_its_sole_lifts():
     """Campaign episode talos-175 (seed 20261231; a 0.113 patch, a footstep plan tracked,
     pushed 26.3 N s forward at 3.6 s, 0.59 of its capture bound): after the push the hip
