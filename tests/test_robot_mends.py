@@ -584,23 +584,22 @@ def test_a_trailing_swing_knee_is_kept_off_straight_and_its_sole_lifts():
     assert rep.feet["left"][swing, 2].max() > 0.03  # [m] 12 mm before
 
 
-G1_17 = {
-    "duration": 4.3,
-    "robot": {"model": "g1"},
-    "gait": {
+def g1_17() -> dict:
+    """G1 campaign episode 17 of seed 20261231, its first 4.3 s."""
+    gait = {
         "sample_time": 0.1, "single_support": 0.5, "double_support": 0.3, "horizon": 13,
         "footsteps": 2, "max_step_length": 0.251, "min_step_width": 0.149,
         "max_step_width": 0.274, "double_support_zmp": "midpoint",
-    },
-    "weights": {"beta": 1.0, "gamma": 43.699, "delta": 1.517},
-    "friction": {
-        "orientation": "stance", "schedule": [{"t": 0.0, "mu": 0.3659}, {"t": 3.1, "mu": 0.183}],
-    },
-    "mpc": {"velocity_tracking": "stride"},
-    "start": {"x": 0.0, "y": 0.0, "yaw": 2.9657167375646845},
-    "command": [{"t": 0.0, "vx": 0.2803, "vy": 0.0, "wz": 0.3901}],
-    "push": [{"t": 2.3, "dvx": -0.12040096998618134, "dvy": -0.07637963259204272}],
-}  # fmt: skip
+    }  # fmt: skip
+    push = {"t": 2.3, "dvx": -0.12040096998618134, "dvy": -0.07637963259204272}
+    drop = [{"t": 0.0, "mu": 0.3659}, {"t": 3.1, "mu": 0.183}]
+    d = stress_episode(
+        "g1", 4.3, gait, {"beta": 1.0, "gamma": 43.699, "delta": 1.517}, 0.3659,
+        2.9657167375646845, 0.2803, push, orientation="stance", schedule=drop,
+    )  # fmt: skip
+    d["command"][0]["wz"] = 0.3901
+    d["mpc"] = {"velocity_tracking": "stride"}
+    return d
 
 
 def test_a_g1_swing_from_its_full_reach_keeps_its_knee_bent_and_walks():
@@ -613,7 +612,7 @@ def test_a_g1_swing_from_its_full_reach_keeps_its_knee_bent_and_walks():
     knee kept ``knee_margin`` bent it walks (1.0 mm of slip to 4.3 s)."""
     from slipwalk.scenario import parse
 
-    rep = walk(parse(G1_17), progress=False)
+    rep = walk(parse(g1_17()), progress=False)
     assert not rep.fell, rep.fall_reason
     assert int(np.sum(rep.run["degraded"])) == 0
 

@@ -240,7 +240,7 @@ def shortfalls(
             others = tuple((c, gains[c]) for c in fewest if c != key)
             out.append(
                 Shortfall(
-                    axis, asked, got, start, stop, causes, found, alone, weights, False, others
+                    axis, asked, got, start, stop, causes, found, alone, weights, others=others
                 )
             )
         else:  # no variant reaches it: the fewest causes within a tenth of the best gain

@@ -371,7 +371,7 @@ class Recorder:
         self.dcom = np.full((n, 3), np.nan)
         self.dcm = np.full((n, 2), np.nan)
         self.sole_slip = {s: np.zeros(n) for s in FEET}
-        self._pose: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # the tick before's
+        self._rotation = {s: np.eye(3) for s in FEET}  # each sole's, at the tick before
         self.twist = {s: np.zeros(n) for s in FEET}
         self.twist_capacity = {s: np.zeros(n) for s in FEET}
         limit = np.abs(model.jnt_actfrcrange[model.actuator_trnid[:, 0]]).max(axis=1)
@@ -446,12 +446,6 @@ class Recorder:
         """(3, 3) the sole's orientation now."""
         return self.data.site_xmat[self.site[side]].reshape(3, 3)
 
-    def _slid(self, side: str, i: int, points: np.ndarray, normal: np.ndarray) -> float:
-        """[m] `contact_slip` of the sole of ``side`` into tick ``i``."""
-        return contact_slip(
-            points, normal, *self._pose[side], self.feet[side][i], self._sole_rotation(side)
-        )
-
     def reading(self, i: int, side: str, contact: bool) -> SoleReading:
         """What the estimator reads of a sole at tick ``i`` (after `measure`): the
         floor's force and moment about the vertical through the CoP (a force-torque
@@ -511,10 +505,13 @@ class Recorder:
                 self.twist[s][i] = twist[k]
                 self.twist_capacity[s][i] = self.mu_feet[s][i] * capacity[k]
                 on = sole == k
-                if on.any() and s in self._pose:
-                    self.sole_slip[s][i] = self._slid(s, i, pos[on], fw[on, 2])
+                if i and on.any():  # the pose before: feet[i - 1] and the kept rotation
+                    self.sole_slip[s][i] = contact_slip(
+                        pos[on], fw[on, 2], self.feet[s][i - 1], self._rotation[s],
+                        self.feet[s][i], self._sole_rotation(s),
+                    )  # fmt: skip
         for s in FEET:
-            self._pose[s] = (self.feet[s][i].copy(), self._sole_rotation(s).copy())
+            self._rotation[s][:] = self._sole_rotation(s)
         other = ""
         if (sole == 2).any():
             other = model.body(int(model.geom_bodyid[geom[np.argmax(sole == 2)]])).name
