@@ -152,6 +152,12 @@ def test_a_push_beyond_its_bound_is_named_once_before_walking():
     # the plan degrades after it too: that line would name push[0] a second time
     assert "after push[0] at 1 s" in degraded_plans(sc)
     assert before_walking(sc) == beyond_bound(sc)
+    # adaptive timing's bound is the best of every timing its window allows: it says so
+    adaptive = parse(
+        {**d, "mpc": {"step_timing": "adaptive"}, "push": [{"t": 1.0, "impulse_x": 300.0}]}
+    )
+    (line,) = beyond_bound(adaptive)
+    assert "no controller with any step timing its window allows" in line
 
 
 G1_GAIT = {

@@ -217,16 +217,21 @@ def _beyond(scenario: Scenario) -> dict[int, str]:
         why = " (its swing foot lands where planned at the sample's end)" if size.committed else ""
         if size.leg_bound(axis) and size.free is not None:
             why += (
-                f" with its swing foot at most {scenario.params.robot.swing_speed:g} m/s "
+                f" with its swing feet at most {scenario.params.robot.swing_speed:g} m/s "
                 f"({size.free[axis] * m:.4g} N s for feet that land anywhere in reach)"
             )
         free = " (a bound for free footsteps: this plan's are fixed, so it is lower still)"
         leg = " and leg speed" if size.leg_bound(axis) else ""
+        timing = (
+            "any step timing its window allows (min/max_single_support), its reach"
+            if scenario.params.step_timing == "adaptive"
+            else "this gait's step timing and reach"
+        )
         out[size.index] = (
             f"push[{size.index}] at t = {size.push.t:g} s is beyond {who}'s capture bound from "
             f"the state it meets: {abs(part) * m:.4g} N s {('sagittal', 'lateral')[axis]} (in "
             f"its heading frame) against {size.bounds[axis] * m:.4g} N s{why}"
-            f"{free if fixed else ''}: no controller with this gait's step timing and reach{leg} "
+            f"{free if fixed else ''}: no controller with {timing}{leg} "
             f"recovers from it (robot.mass {m:g} kg)"
         )
     return out
