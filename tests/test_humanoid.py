@@ -25,7 +25,7 @@ import tomllib  # noqa: E402
 
 import mujoco  # noqa: E402
 
-from slipwalk.errors import ParameterError, ScenarioError, SlipwalkWarning  # noqa: E402
+from slipwalk.errors import ParameterError, ScenarioError  # noqa: E402
 from slipwalk.params import ROBOT_MODELS, RobotParams  # noqa: E402
 from slipwalk.physics.humanoid import (  # noqa: E402
     TALOS,
@@ -133,11 +133,11 @@ def test_robot_model_in_a_scenario_fills_its_numbers_and_round_trips():
         parse({"duration": 1.2, "robot": {"model": "asimo"}})
     with pytest.raises(ParameterError, match="one of"):
         robot("asimo")
-    # --robot on a scenario written for the abstract biped plans for Talos instead (and
-    # says that paper-s2's gait and speed stay: issue 19, item 5)
-    with pytest.warns(SlipwalkWarning, match="talos-s2"):
-        talos = with_robot(load("paper-s2"), "talos")
+    # --robot on a scenario written for the abstract biped plans for Talos instead; its
+    # gait and speed stay (said before walking: tests/test_ranges.py)
+    talos = with_robot(load("paper-s2"), "talos")
     assert talos.params.robot == RobotParams.of_model("talos")
+    assert talos.params.gait == load("paper-s2").params.gait
 
 
 def test_dcm_feedback_law():

@@ -160,30 +160,6 @@ def test_a_footstep_plan_longer_than_the_run_says_which_steps_are_not_walked():
         simulate(dataclasses.replace(plan, duration=n * step))  # every step walked: silent
 
 
-def test_a_scenario_beyond_the_robot_warns_and_names_its_own_scenarios():
-    import dataclasses
-    import warnings
-
-    from slipwalk import SlipwalkWarning, load
-    from slipwalk.physics.validation import with_robot
-
-    with pytest.warns(SlipwalkWarning, match="talos-s2") as got:
-        with_robot(load("paper-s2"), "talos")
-    assert "1 m/s asked" in str(got[0].message) and "max_step_length = 0.6" in str(got[0].message)
-    slow = load("paper-s2")
-    slow = dataclasses.replace(
-        slow,
-        command=dataclasses.replace(slow.command, vx=(0.3,)),
-        params=dataclasses.replace(
-            slow.params, gait=dataclasses.replace(slow.params.gait, max_step_length=0.35)
-        ),
-    )
-    with warnings.catch_warnings():
-        warnings.simplefilter("error", SlipwalkWarning)
-        with_robot(slow, "talos")
-        with_robot(load("talos-s2"), "talos")
-
-
 def test_the_envelope_table_marks_its_degraded_points(tmp_path, capsys):
     pytest.importorskip("pyarrow")
     spec = tmp_path / "env.toml"

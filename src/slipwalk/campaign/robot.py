@@ -1,6 +1,7 @@
 """The robot campaign: seeded randomised humanoid walks, written as users write them.
 
-Each episode draws, within the ranges of `RANGES` for its
+Each episode draws, within the ranges of
+[`RANGES`][slipwalk.scenario.ranges.RANGES] for its
 robot (the stress guide's table), a gait (sample time, single and double support, horizon,
 step limits, double-support mode), the weights (delta from 0.5 to 100), step timing, a
 floor (known: even, a drop, a patch, a drop and back; or unknown, estimated on line: a
@@ -39,60 +40,8 @@ from ..scenario import parse
 from ..scenario.closed_loop import Run, simulate
 from ..scenario.files import Scenario
 from ..scenario.limits import checks, heading_at, push_bound, walked_until
+from ..scenario.ranges import RANGES, Ranges
 from .runner import recorded
-
-
-@dataclass(frozen=True)
-class Ranges:
-    """What a robot campaign draws for one robot: every range a user may write for it
-    (``(low, high)``, drawn uniformly unless said)."""
-
-    sample_times: tuple[float, ...]  # [s] T, one of
-    single_support: tuple[float, float]  # [s] on the sample grid
-    double_support: tuple[float, float]  # [s] on the sample grid, at least one sample
-    horizon_steps: tuple[float, float]  # [steps] the preview, in step durations
-    max_step_length: tuple[float, float]  # [m]
-    min_step_width: tuple[float, float]  # [m]
-    max_step_width: tuple[float, float]  # [m]
-    forward: tuple[float, float]  # [m/s] vx of a forward walk
-    backward: tuple[float, float]  # [m/s] -vx of a backward walk
-    sideways: tuple[float, float]  # [m/s] |vy| of a sideways walk
-    yaw_rate: tuple[float, float]  # [rad/s] |wz| of a turn
-    delta: tuple[float, float] = (0.5, 100.0)  # [1/m^2] log-uniform
-    gamma: tuple[float, float] = (10.0, 100.0)  # [1/m^2] log-uniform
-    mu: tuple[float, float] = (0.08, 0.9)  # [-] mu_av of a known floor
-    low_mu: tuple[float, float] = (0.08, 0.3)  # [-] a drop's, a patch's or a strip's
-    duration: tuple[float, float] = (6.0, 8.0)  # [s]
-
-
-RANGES: dict[str, Ranges] = {
-    "talos": Ranges(
-        sample_times=(0.1, 0.05),
-        single_support=(0.5, 0.8),
-        double_support=(0.1, 0.3),
-        horizon_steps=(1.5, 2.5),
-        max_step_length=(0.25, 0.4),
-        min_step_width=(0.17, 0.2),
-        max_step_width=(0.28, 0.35),
-        forward=(0.05, 0.4),
-        backward=(0.05, 0.2),
-        sideways=(0.03, 0.12),
-        yaw_rate=(0.1, 0.5),
-    ),
-    "g1": Ranges(
-        sample_times=(0.1, 0.05),
-        single_support=(0.4, 0.7),
-        double_support=(0.2, 0.3),  # midpoint mode shifts the weight on its narrow sole in 0.2 s
-        horizon_steps=(1.5, 2.5),
-        max_step_length=(0.15, 0.3),
-        min_step_width=(0.14, 0.18),
-        max_step_width=(0.24, 0.3),
-        forward=(0.05, 0.3),
-        backward=(0.05, 0.15),
-        sideways=(0.03, 0.1),
-        yaw_rate=(0.1, 0.5),
-    ),
-}
 
 KNOWN_FLOORS = ("even", "drop", "patch", "regrip")
 UNKNOWN_FLOORS = ("drop", "strip", "regrip")

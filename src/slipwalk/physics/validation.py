@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import math
 import warnings
 from pathlib import Path
 from typing import Any
@@ -14,7 +13,7 @@ from .._version import __version__
 from ..errors import SlipwalkWarning
 from ..output import write_csv, write_json
 from ..params import RobotParams
-from ..scenario.files import Scenario, bundled, load
+from ..scenario.files import Scenario, load
 from ..scenario.limits import before_walking
 from ..scenario.shortfall import warning as shortfall_warning
 from .estimate import summary as estimate_summary
@@ -38,48 +37,14 @@ def with_robot(scenario: Scenario, model: str) -> Scenario:
     """``scenario`` planned for the robot ``model`` (its mass, CoM height and sole size;
     a scenario already written for that model keeps its own numbers).
 
-    Only the robot's numbers change, not the gait or the command: a scenario that asks for
-    more speed or longer steps than any bundled scenario written for ``model`` warns (a
-    [`SlipwalkWarning`][slipwalk.errors.SlipwalkWarning] naming those scenarios)."""
+    Only the robot's numbers change, not the gait or the command: what goes beyond what
+    ``model`` is tested to walk ([`untested`][slipwalk.scenario.ranges.untested]) is said
+    before it walks."""
     p = scenario.params
     if p.robot.model == model:
         return scenario
-    beyond = beyond_robot(scenario, model)
-    if beyond:
-        warnings.warn(beyond, SlipwalkWarning, stacklevel=2)
     return dataclasses.replace(
         scenario, params=dataclasses.replace(p, robot=RobotParams.of_model(model))
-    )
-
-
-def _fastest(s: Scenario) -> float:
-    """[m/s] the largest commanded speed of ``s`` (a footstep plan: 0, it sets its own)."""
-    return max(math.hypot(vx, vy) for vx, vy in zip(s.command.vx, s.command.vy, strict=True))
-
-
-def beyond_robot(scenario: Scenario, model: str) -> str:
-    """Why ``scenario`` asks more of ``model`` than its bundled scenarios do, or "".
-
-    Compared: the largest commanded speed [m/s] and ``max_step_length`` [m] against the
-    largest of the bundled scenarios whose ``[robot] model`` is ``model`` (nothing is
-    said for a model without one)."""
-    own = [load(path) for path in bundled().values()]
-    own = [s for s in own if s.params.robot.model == model]
-    if not own:
-        return ""
-    speed, length = max(_fastest(s) for s in own), max(s.params.gait.max_step_length for s in own)
-    asked, reach = _fastest(scenario), scenario.params.gait.max_step_length
-    over = []
-    if asked > speed + 1e-9:
-        over.append(f"{asked:g} m/s asked (its scenarios: at most {speed:g})")
-    if reach > length + 1e-9:
-        over.append(f"max_step_length = {reach:g} m (its scenarios: at most {length:g})")
-    if not over:
-        return ""
-    return (
-        f"{scenario.name} keeps its gait and command for {model}: {' and '.join(over)}; "
-        f"{model} will likely fall. Scenarios written for {model}: "
-        f"{', '.join(s.name for s in own)}"
     )
 
 
@@ -104,8 +69,9 @@ def validate(
     or ``"position"``, default the scenario's ``[robot] controller``); otherwise the
     point-mass biped walks ([`.replay.replay`][slipwalk.physics.replay.replay], ``params`` a
     [`ReplayParams`][slipwalk.physics.replay.ReplayParams]). What no controller can give
-    the robot ([`before_walking`][slipwalk.scenario.limits.before_walking]: a push beyond its
-    capture bound, a plan that degrades on the LIPM alone, no lateral margin) is said
+    the robot ([`before_walking`][slipwalk.scenario.limits.before_walking]: a gait or command
+    beyond what the robot is tested to walk, a push beyond its capture bound, a plan that
+    degrades on the LIPM alone, no lateral margin) is said
     first, each in one [`SlipwalkWarning`][slipwalk.errors.SlipwalkWarning].
     """
     s = load(scenario) if isinstance(scenario, (str, Path)) else scenario
@@ -215,7 +181,6 @@ def reached_mu(worst: dict[str, Any]) -> str:
 __all__ = [
     "REACHED",
     "after_walking",
-    "beyond_robot",
     "friction_blind",
     "reached_mu",
     "report",

@@ -35,6 +35,7 @@ from ..params import (
     range_of,
 )
 from .definition import Footstep, Push, Scenario, Start
+from .ranges import STEP_LIMITS
 from .schedule import CommandSchedule, FrictionSchedule
 from .weights import WeightTable, load_table
 
@@ -293,12 +294,14 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
         raise ScenarioError(
             "footstep_plan", data["footstep_plan"], "[[footstep]] entries (the plan it is about)"
         )
+    robot = _robot(data.get("robot", {}))
+    reach = STEP_LIMITS.get(robot.model, {})  # a humanoid's own unless the file gives them
     params = _build(
         MPCParams,
         "mpc",
         {
-            "robot": _robot(data.get("robot", {})),
-            "gait": _build(GaitParams, "gait", data.get("gait", {})),
+            "robot": robot,
+            "gait": _build(GaitParams, "gait", {**reach, **data.get("gait", {})}),
             "weights": _build(Weights, "weights", weights),
             "cone": cone,
             "terminal_constraint": mpc.get("terminal_constraint", False),

@@ -1,7 +1,8 @@
 """What a scenario asks beyond what its gait allows, said before a robot walks it
 ([`before_walking`][slipwalk.scenario.limits.before_walking]): pushes beyond the capture
-bound of the state they meet, plans the MPC cannot keep feasible even on the LIPM, and a
-humanoid's plan whose steps leave no lateral margin.
+bound of the state they meet, plans the MPC cannot keep feasible even on the LIPM, a
+humanoid's plan whose steps leave no lateral margin, and a humanoid's gait or command
+beyond what it is tested to walk ([`slipwalk.scenario.ranges`][slipwalk.scenario.ranges]).
 
 A push's bound is the largest velocity change any controller with the scenario's gait
 (its fixed step timing and reach) survives on the LIPM from the state the push finds
@@ -27,6 +28,7 @@ from ..errors import SlipwalkWarning
 from ..mpc import capture
 from .closed_loop import Run, Walker, simulate
 from .definition import Push, Scenario
+from .ranges import untested
 
 
 def _lipm(scenario: Scenario) -> Run:
@@ -274,15 +276,18 @@ class Checks:
         degraded: the plan degrades on the LIPM alone (`degraded_plans`).
         width: a humanoid's plan without lateral margin (`no_width_margin`; "" when the plan
             degrades: that is said first).
+        untested: a humanoid's gait or command beyond what it is tested to walk
+            ([`untested`][slipwalk.scenario.ranges.untested]).
     """
 
     beyond: tuple[str, ...]
     degraded: str
     width: str
+    untested: str
 
     @property
     def lines(self) -> list[str]:
-        return [line for line in (*self.beyond, self.degraded, self.width) if line]
+        return [line for line in (self.untested, *self.beyond, self.degraded, self.width) if line]
 
 
 def checks(scenario: Scenario, run: Run | None = None) -> Checks:
@@ -295,13 +300,14 @@ def checks(scenario: Scenario, run: Run | None = None) -> Checks:
     degraded = "" if told else degraded_plans(scenario, run)
     # an estimated floor too: the width is the gait's, whatever the floor
     width = "" if run.degraded else no_width_margin(scenario, run)
-    return Checks(tuple(beyond.values()), degraded, width)
+    return Checks(tuple(beyond.values()), degraded, width, untested(scenario))
 
 
 def before_walking(scenario: Scenario) -> list[str]:
     """What a robot walking ``scenario`` cannot be given, one line each naming the key
-    (empty: nothing to say): pushes beyond their bound, a plan that degrades on the LIPM
-    alone, a humanoid's plan without lateral margin."""
+    (empty: nothing to say): a humanoid's gait or command beyond what it is tested to walk,
+    pushes beyond their bound, a plan that degrades on the LIPM alone, a humanoid's plan
+    without lateral margin."""
     return checks(scenario).lines
 
 

@@ -1,0 +1,80 @@
+"""A humanoid's gait or command beyond what its campaign tests is said before walking
+(issue 24, item 3: "where the cause is the user's choice (a gait the robot cannot walk ...),
+validate says so before walking, in one line naming the key"), and a scenario written for a
+humanoid gets the robot's own reach unless it gives one."""
+
+import dataclasses
+
+import pytest
+
+from slipwalk import SlipwalkWarning, load
+from slipwalk.campaign import RobotCampaign
+from slipwalk.physics.validation import say_before_walking, with_robot
+from slipwalk.scenario import parse
+from slipwalk.scenario.files import bundled
+from slipwalk.scenario.limits import before_walking
+from slipwalk.scenario.ranges import RANGES, STEP_LIMITS, untested
+
+
+def _talos(gait=None, command=None, footsteps=None):
+    spec = {
+        "duration": 2.0,
+        "robot": {"model": "talos"},
+        "gait": {"single_support": 0.6, "double_support": 0.2, "horizon": 16, **(gait or {})},
+        "command": [{"t": 0.0, "vx": 0.3, **(command or {})}],
+    }
+    return parse(spec)
+
+
+def test_every_bundled_humanoid_scenario_and_campaign_episode_is_within_its_tested_ranges():
+    humanoid = [load(p) for p in bundled().values()]
+    humanoid = [s for s in humanoid if s.params.robot.model]
+    assert len(humanoid) >= 6
+    assert [s.name for s in humanoid if untested(s)] == []
+    for robot in RANGES:
+        c = RobotCampaign(robot=robot, episodes=60, seed=20270101)
+        assert [i for i in range(60) if untested(c.episode(i).scenario())] == []
+
+
+def test_a_gait_or_command_beyond_the_tested_ranges_names_each_key_and_its_range():
+    assert untested(_talos()) == ""
+    line = untested(_talos({"max_step_length": 0.5}, {"vx": 0.7}))
+    assert line.startswith("gait.max_step_length = 0.5 m (tested: at most 0.4 m); command vx = 0.7")
+    assert "beyond what talos is tested to walk" in line and line.count("\n") == 0
+    assert "gait.double_support = 0.4 s (tested: 0.1 to 0.3 s)" in untested(
+        _talos({"double_support": 0.4})
+    )
+    assert "gait.min_step_width = 0.12 m (tested: at least 0.17 m)" in untested(
+        _talos({"min_step_width": 0.12})
+    )
+    assert "gait.horizon = 8 samples" in untested(_talos({"horizon": 8}))
+    assert "tested backward: at most 0.2 m/s" in untested(_talos(command={"vx": -0.3}))
+    assert "command |wz| = 0.8 rad/s" in untested(_talos(command={"wz": 0.8}))
+    # the slower side asks less of the robot: not said
+    assert untested(_talos({"max_step_length": 0.2}, {"vx": 0.02})) == ""
+    # the abstract biped has no tested ranges
+    assert untested(parse({"duration": 2.0, "command": [{"t": 0.0, "vx": 2.0}]})) == ""
+
+
+def test_a_humanoid_scenario_gets_its_robots_reach_unless_it_gives_one():
+    for robot, reach in STEP_LIMITS.items():
+        s = parse({"duration": 2.0, "robot": {"model": robot}})
+        assert {k: getattr(s.params.gait, k) for k in reach} == reach
+        assert parse(s.to_dict()) == s  # written out in full, read back the same
+    own = parse({"duration": 2.0, "robot": {"model": "g1"}, "gait": {"max_step_length": 0.2}})
+    assert own.params.gait.max_step_length == 0.2
+    assert own.params.gait.max_step_width == STEP_LIMITS["g1"]["max_step_width"]
+    assert parse({"duration": 2.0}).params.gait.max_step_length == 0.6  # the paper's biped
+
+
+def test_a_scenario_moved_onto_a_robot_keeps_its_gait_and_says_so_before_walking():
+    """``validate --robot talos paper-s2``: the robot's numbers change, the point mass's 1 m/s
+    and 0.6 m steps stay, and that is said in one line before walking."""
+    talos = with_robot(load("paper-s2"), "talos")
+    assert talos.params.gait == load("paper-s2").params.gait
+    lines = before_walking(talos)
+    assert lines[0] == untested(talos) and "command vx = 1 m/s" in lines[0]
+    with pytest.warns(SlipwalkWarning, match="before walking: gait.max_step_length = 0.6 m"):
+        say_before_walking(lines)
+    slow = dataclasses.replace(talos, command=dataclasses.replace(talos.command, vx=(0.3,)))
+    assert "command" not in untested(slow)
