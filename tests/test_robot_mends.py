@@ -436,7 +436,9 @@ def test_a_fall_with_only_the_arms_at_their_torque_limit_is_not_named_a_joints_l
     of its bound, with double_support 0.2 or gamma 100 it walks; without its drop to 0.27,
     with its widest steps narrowed to 0.22 m, or a zmp_margin of 5 or 10 mm it falls. That
     was with the CoM task weighted 1000 (the QP priced the upper body's moment above the
-    CoM's acceleration on a sole edge); weighted 1e4, the default now, it walks."""
+    CoM's acceleration on a sole edge); weighted 1e4, the default now, it walks. The fall
+    named here is walked with the single support's corners at the least force they had
+    (``single_min_force`` 0.04)."""
     from types import SimpleNamespace
 
     from slipwalk.campaign.robot import fall_cause
@@ -465,7 +467,8 @@ def test_a_fall_with_only_the_arms_at_their_torque_limit_is_not_named_a_joints_l
         "footstep": [{"x": x, "y": y, "yaw": w} for x, y, w in footsteps],
         "push": [{"t": 2.5, "dvx": 0.2379471671916058, "dvy": -0.10236740237765554}],
     })  # fmt: skip
-    rep = walk(sc, progress=False, params=HumanoidParams(torque=TorqueParams(com=1000.0)))
+    torque = TorqueParams(com=1000.0, single_min_force=0.04)
+    rep = walk(sc, progress=False, params=HumanoidParams(torque=torque))
     assert rep.fell and 5.2 < rep.fall_time < 5.5
     assert rep.torque_usage.max() >= 0.999
     legs = rep.joint_usage[:, rep.support_joints]
@@ -635,3 +638,58 @@ def test_a_swinging_legs_knee_is_bounded_its_margin_off_straight_and_a_held_legs
                 ):  # fmt: skip
                     assert ctl._ranges[held][0][d] == q_min
                     assert ctl._ranges[held][1][d] == high
+
+
+T2_FOOTSTEPS = [
+    (-0.246861, -0.080016, 2.929898), (-0.427102, 0.221491, 2.799302),
+    (-0.720716, 0.111217, 2.668705), (-0.808751, 0.465133, 2.538108),
+    (-1.149066, 0.393532, 2.407512), (-1.183968, 0.712465, 2.276915),
+    (-1.518008, 0.742449, 2.146318), (-1.43283, 1.083283, 2.015722),
+]  # fmt: skip
+
+
+def test_the_corners_least_force_leaves_the_plans_edge_zmp_within_the_qps_reach():
+    """Campaign episode talos-2 (seed 20261231, 40 episodes: a tracked footstep plan, no
+    push, its floor's drop at 4.8 s not reached here) fell at 3.90 s with the CoM task
+    weighted 1e4, "upper body", and walked at 1000. Through every single support the plan's
+    ZMP rides the sole's inner edge (62 to 65 mm off its centre); each corner's least force
+    (then 0.04 of the weight over 4, in single support too) kept the QP's CoP 2.6 mm short
+    of the edge, 2.3 N m of moment the CoM task, at 1e4, asked of the arms all single
+    support long (1000 gave up 0.03 m/s² of CoM acceleration instead): the arms wound out
+    0.9 then 1.6 rad from their posture, reached their stops at 3.0 and 3.6 s, ran at their
+    torque limits and threw the torso over. Where the desired ZMP lies beyond that reach
+    the one sole on the floor's corners now yield, down to ``single_min_force`` (0.01: the
+    CoP reaches 0.65 mm from the edge): the arms stay near their posture (2.46 rad at 0.04
+    without the floor estimate, which then stands to 4.2 s) and it walks."""
+    sc = parse({
+        "name": "talos-2", "duration": 4.2,
+        "robot": {"model": "talos", "controller": "torque"},
+        "gait": {
+            "sample_time": 0.1, "single_support": 0.6, "double_support": 0.2, "horizon": 18,
+            "footsteps": 3, "max_step_length": 0.338, "min_step_width": 0.183,
+            "max_step_width": 0.281, "double_support_zmp": "midpoint",
+        },
+        "weights": {"beta": 1.0, "gamma": 18.615, "delta": 67.054},
+        "friction": {
+            "cone": "pyramid", "schedule": [{"t": 0.0, "mu": 0.5302}],
+            "ground": [{"t": 0.0, "mu": 0.5302}, {"t": 4.8, "mu": 0.1721}],
+            "estimate": "online",
+        },
+        "start": {"yaw": 3.06049512749504},
+        "footstep_plan": {"mode": "track"},
+        "footstep": [{"x": x, "y": y, "yaw": w} for x, y, w in T2_FOOTSTEPS],
+    })  # fmt: skip
+    arms: list[float] = []
+
+    def frame(model, data, t):
+        if not arms:
+            frame.adr = [
+                model.joint(k).qposadr[0] for k in range(model.njnt)
+                if model.joint(k).name.startswith("arm_")
+            ]  # fmt: skip
+            frame.q0 = data.qpos[frame.adr].copy()  # the start: the posture task's
+        arms.append(float(np.abs(data.qpos[frame.adr] - frame.q0).max()))
+
+    rep = walk(sc, progress=False, frame=frame)
+    assert not rep.fell, rep.fall_reason
+    assert max(arms) < 1.0, max(arms)

@@ -43,6 +43,13 @@ class TorqueParams:
     min_force: float = (
         0.04  # [-] of the weight over 4: a corner's least normal force, its cone's apex
     )
+    # [-] the same, the one sole on the floor's, where the desired ZMP lies beyond the CoP
+    # min_force leaves (1 - min_force of the half sole; plans put it on the edge): at 0.04
+    # there (2.6 mm short on Talos) the CoM task, weighted 1e4, asked the arms for the
+    # 2.3 N m the CoP lacked all single support long, and they wound into their stops.
+    # Elsewhere min_force stays (the cones' apex: lowered all single support long it changed
+    # how a sole lands on ice); in double support it is a light sole's margin
+    single_min_force: float = 0.01
     max_force: float = 1.0  # [-] of the weight: the most on one corner
     lift_ramp: float = 0.05  # [s] a lifting sole is unloaded over this long before lift-off
     land_ramp: float = 0.03  # [s] a landing sole's cap rises over this long
@@ -119,10 +126,11 @@ class TorqueParams:
             raise ParameterError(
                 "torque.friction_margin", self.friction_margin, "a share in (0, 1] of mu told"
             )
-        if self.min_force >= self.max_force:
-            raise ParameterError(
-                "torque.min_force", self.min_force, f"below max_force = {self.max_force}"
-            )
+        for key in ("min_force", "single_min_force"):
+            if getattr(self, key) >= self.max_force:
+                raise ParameterError(
+                    f"torque.{key}", getattr(self, key), f"below max_force = {self.max_force}"
+                )
 
 
 class _Targets:
@@ -240,6 +248,7 @@ class TorqueController:
         self._momentum_gain = -np.asarray(p.momentum_kd, dtype=float)
         self.mu_cone: dict[str, float] = dict.fromkeys(FEET, 1.0)  # the cones' friction
         self.fallbacks = 0  # ticks solved with weighted contacts (hard ones infeasible)
+        self.f_min: dict[str, float] = {}  # [N] each sole in contact's least corner force
 
     def set_posture(self, q: np.ndarray) -> None:
         """(nq,) the configuration whose hinge angles the posture task holds."""
@@ -251,6 +260,20 @@ class TorqueController:
             return np.zeros((4, 3))
         j = self.qp.contacts.index(side)
         return self.x[12 * j : 12 * j + 12].reshape(4, 3)
+
+    def _least_share(self, points: np.ndarray, zmp: np.ndarray) -> float:
+        """[-] of the weight over 4: the least force of the one sole on the floor's corners
+        ``points`` (4, 2) [m] (`corners` order, world), ``min_force`` but where the desired
+        ``zmp`` (2,) [m] lies beyond the CoP that leaves (``1 - min_force`` of the half sole
+        from the centre along either axis): there ``1 - u``, ``u`` the ZMP's share of the
+        half sole, down to ``single_min_force``."""
+        p = self.params
+        centre = points.mean(axis=0)
+        u = 0.0
+        for a, b in ((0, 3), (0, 1)):  # along, across: an edge's two corners
+            edge = points[a] - points[b]
+            u = max(u, 2.0 * abs(float(np.dot(zmp - centre, edge))) / float(np.dot(edge, edge)))
+        return min(p.min_force, max(p.single_min_force, 1.0 - u))
 
     def step(self, data: Any, ref: TickReference) -> np.ndarray:
         """The torques (nu,) [N m] in actuator order for this tick."""
@@ -264,7 +287,14 @@ class TorqueController:
         buf = self.builder.place(dyn, contacts, p.hard_contacts)
         self._centroidal(ref, buf["points"])
         self._frames(ref, contacts)
-        f_min = p.min_force * self.weight / 4
+        # the one sole on the floor's corners yield to a desired ZMP beyond their reach;
+        # both soles' at min_force in double support
+        least = p.min_force
+        if len(contacts) == 1:
+            least = self._least_share(buf["points"][:4, :2], tg.zmp)
+        f_min = self.f_min
+        f_min.clear()
+        f_min.update(dict.fromkeys(contacts, least * self.weight / 4))
         args = (dyn, contacts, sw.cap, f_min, self.mu_cone, tg, p)
         qp = self.builder.build(buf, *args)
         sol = solve_once(qp.H, qp.g, qp.A, qp.lb, qp.ub, qp.sense)

@@ -207,7 +207,7 @@ class QPBuilder:
         dyn: Any,
         contacts: tuple[str, ...],
         cap: dict[str, float],
-        f_min: float,
+        f_min: dict[str, float],
         mu: dict[str, float],
         targets: Any,
         weights: Any,
@@ -215,7 +215,7 @@ class QPBuilder:
         """The QP of this tick, in ``buf`` (from `place`).
 
         dyn: the [`Dynamics`][slipwalk.physics.humanoid.wbc.dynamics.Dynamics] (current); contacts: soles held on the
-        floor; cap: side -> [N] largest normal force per corner; f_min: [N] the least;
+        floor; cap: side -> [N] largest normal force per corner; f_min: side -> [N] the least;
         mu: side -> the cones' friction (margin included); targets: the desired
         accelerations (``com`` (3,), ``zmp`` (2,) the desired ZMP, ``momentum_rate`` (3,), ``frames`` (18,) the rows of
         ``Dynamics.rows`` (``sole`` side -> (6,), ``pelvis``, ``torso`` (3,) its views),
@@ -229,7 +229,7 @@ class QPBuilder:
         # the corners' normal force bounds: their caps are also the force shares' weights
         lbz, ubz = buf["lbz"], buf["ubz"]
         for j, s in enumerate(contacts):
-            lbz[4 * j : 4 * j + 4], ubz[4 * j : 4 * j + 4] = min(f_min, cap[s]), cap[s]
+            lbz[4 * j : 4 * j + 4], ubz[4 * j : 4 * j + 4] = min(f_min[s], cap[s]), cap[s]
         if contacts:
             m2 = dyn.mass**2
             scaled = buf["com_scaled"]
@@ -255,7 +255,7 @@ class QPBuilder:
                 # centre, and the moment it then lacks came from the arms (issue 24)
                 shares = buf["shares"]
                 norm = float(np.sqrt(force[0] ** 2 + force[1] ** 2 + force[2] ** 2))
-                force_shares(buf["points"], ubz, targets.zmp, dyn.mass * norm, f_min, shares)
+                force_shares(buf["points"], ubz, targets.zmp, dyn.mass * norm, lbz, shares)
                 shares *= along / norm
                 g3 -= np.outer(shares, force)
         # the frames' tasks, J qdd + Jdot qd = a_des, all in one product
@@ -300,7 +300,7 @@ class QPBuilder:
             buf["cone"][j][...] = G
             # the apex at the corner's least normal force: a corner barely pressed holds
             # no friction (G[:, 2] < 0, so the bound is <= 0 and f_t = 0 at it)
-            buf["cone_ub"][j][...] = G[0, 2] * min(f_min, cap[s])
+            buf["cone_ub"][j][...] = G[0, 2] * min(f_min[s], cap[s])
         return buf["qp"]
 
 

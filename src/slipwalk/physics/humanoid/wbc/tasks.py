@@ -74,7 +74,7 @@ def force_shares(
     caps: np.ndarray,
     zmp: np.ndarray,
     total: float,
-    low: float,
+    low: float | np.ndarray,
     out: np.ndarray,
 ) -> np.ndarray:
     """(k,) [N] into ``out``: corner forces that put the CoP at ``zmp`` (2,) [m]: the
