@@ -1,7 +1,7 @@
 """The robot campaign: seeded randomised humanoid walks, written as users write them.
 
 Each episode draws, within the ranges of
-[`RANGES`][slipwalk.scenario.ranges.RANGES] for its
+[`RANGES`][slipwalk.scenario.ranges] for its
 robot (the stress guide's table), a gait (sample time, single and double support, horizon,
 step limits, double-support mode), the weights (delta from 0.5 to 100), step timing, a
 floor (known: even, a drop, a patch, a drop and back; or unknown, estimated on line: a
