@@ -188,11 +188,16 @@ def test_a_lifting_soles_last_newtons_are_a_lift_off_transient():
     # max_cone_usage (1.11); the steady worst is 0.19 of mu. That was with the CoM task
     # weighted 1000, kept here: at 1e4 (the default now) this lift-off stays at 0.56 of the
     # cone, and the test is of how a lift-off's pop is counted, not of the controller.
-    from slipwalk.physics.humanoid import HumanoidParams
+    # So is MuJoCo's impedance of then (0.9 over 1 mm): the pop was a corner leaving the
+    # contact with the force MuJoCo gives it at zero depth, a quarter of it since.
+    from slipwalk.physics.humanoid import HumanoidParams, Simulation
     from slipwalk.physics.humanoid.wbc.controller import TorqueParams
     from slipwalk.physics.validation import reached_mu, worst_contact
 
-    old = HumanoidParams(torque=TorqueParams(com=1000.0))
+    old = HumanoidParams(
+        torque=TorqueParams(com=1000.0),
+        simulation=Simulation(contact_impedance=0.9, contact_width=1e-3),
+    )
     rep = walk(parse(weak_turn()), progress=False, params=old)
     assert not rep.fell
     right = rep.ratio("right") / rep.mu_feet["right"]
@@ -209,3 +214,50 @@ def test_a_lifting_soles_last_newtons_are_a_lift_off_transient():
     assert tr["usage"] >= 0.99 and tr["usage"] == pytest.approx(s["max_transient_usage"])
     assert reached_mu(w) == ""
     assert "reached the floor's friction" in reached_mu({**w, "usage": 1.0})
+
+
+def rear_sole_walk() -> dict:
+    """A fresh user's G1 walk (0.25 m/s on 0.56, the double-support ZMP at the midpoint,
+    single support 0.5 s, double 0.2 s), its first second: the left sole lands at 0.7 s
+    and the rear (right) one unloads until its lift-off at 0.9 s."""
+    return {
+        "name": "g1-ds",
+        "duration": 1.0,
+        "robot": {"model": "g1"},
+        "gait": {"single_support": 0.5, "double_support": 0.2, "double_support_zmp": "midpoint"},
+        "mpc": {"step_timing": "fixed"},
+        "friction": {"schedule": [{"t": 0.0, "mu": 0.56}]},
+        "command": [{"t": 0.0, "vx": 0.25}],
+    }
+
+
+def test_a_corner_at_zero_depth_carries_little_force():
+    # MuJoCo's contact reference acceleration leaves out the velocity product Jdot qd of
+    # the contact point: G1's rear sole late in double support, its leg turning over it
+    # (Jdot qd 4.2 m/s² up at 0.748 s), was held at zero depth by about Jdot qd (1 - dt /
+    # (0.95 tc)) / R, R = (1 - dmin) / dmin x the foot's inverse mass: 33 N per corner at
+    # MuJoCo's dmin 0.9. Its corners, asked 30 to 40 N by a smooth QP, left the contact
+    # with it and came back the next tick (the sole's normal force 172, 180, 168, 157,
+    # 169 N, the QP's 178 to 164; up to 121 N from one tick to the next); two corners left
+    # alone slid at mu, 1.11 of the cone at 0.775 s, 125 ms before the lift-off. The
+    # ankle (9 of 35 N m) and the QP (its corners smooth, the CoP inside) were not the cause.
+    rep = walk(parse(rear_sole_walk()), progress=False, controller="torque")
+    assert not rep.fell, rep.fall_reason
+    assert np.nanmax(rep.cone_usage()[:, 0]) <= 1.0  # outside the touch-downs, lift-offs
+    assert rep.summary()["max_cone_usage"] <= 1.0
+    fz = rep.force["right"][:, 2]
+    double = (rep.t > 0.72) & (rep.t < 0.87)  # after the landing, before the lift ramp
+    assert np.max(np.abs(np.diff(fz[double]))) < 0.05 * rep.weight  # [N] 5.7 N, 1.7 %
+
+
+def test_the_contact_impedance_is_mujocos_dmin():
+    from slipwalk.errors import ParameterError
+    from slipwalk.physics.humanoid import Simulation
+
+    sim = Simulation(contact_impedance=0.6, contact_width=2e-5)
+    model = build_model(TALOS, 0.5, sim, actuators="torque")
+    for name in ("floor", "right_sole", "left_sole"):
+        assert model.geom_solimp[model.geom(name).id][:3] == pytest.approx([0.6, 0.95, 2e-5])
+    for bad in (0.0, 0.96):
+        with pytest.raises(ParameterError, match="contact_impedance"):
+            Simulation(contact_impedance=bad)

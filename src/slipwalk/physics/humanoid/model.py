@@ -37,6 +37,7 @@ FLOOR = "floor"
 ROBOT_BITS = (2, 1)  # (contype, conaffinity) of robot geoms: they touch the floor only
 FLOOR_BITS = (1, 2)
 ACTUATORS = ("position", "torque")
+CONTACT_IMPEDANCE_MAX = 0.95  # [-] the floor contacts' solimp dmax
 
 
 class HumanoidMissingError(SlipwalkError, ImportError):
@@ -62,15 +63,31 @@ class Simulation:
     contact_timeconst: float = 0.002  # [s] MuJoCo solref time constant of the floor
     noslip_iterations: int = 10  # [-] keeps a sole loaded below mu from creeping
     joint_damping: float = 1.0  # [N m s/rad] passive damping of every joint
+    # [-] MuJoCo's solimp dmin of the floor's contacts, at zero depth; it rises to dmax
+    # 0.95 over contact_width. A contact's reference acceleration leaves out the velocity
+    # product Jdot qd of its point, so a corner at zero depth still carries about
+    # Jdot qd (1 - dt / (0.95 tc)) / R, R = (1 - d) / d x the foot's inverse mass, and
+    # leaves the contact with it: at MuJoCo's 0.9 over 1 mm, 30 to 40 N on G1's rear sole
+    # late in double support (Jdot qd 4 m/s²), whose corners then popped in and out tick
+    # to tick (docs/guide/humanoid.md, "A corner at zero depth")
+    contact_impedance: float = 0.7
+    contact_width: float = 1e-5  # [m] the depth at which a contact is MuJoCo's stiffest
 
     def __post_init__(self) -> None:
         check_positive("simulation.timestep", self.timestep)
         check_positive("simulation.joint_damping", self.joint_damping)
+        check_positive("simulation.contact_width", self.contact_width)
         if self.contact_timeconst < 2 * self.timestep:
             raise ParameterError(
                 "simulation.contact_timeconst",
                 self.contact_timeconst,
                 f"at least 2 timesteps = {2 * self.timestep:g} s (MuJoCo's stability rule)",
+            )
+        if not 0.0 < self.contact_impedance <= CONTACT_IMPEDANCE_MAX:
+            raise ParameterError(
+                "simulation.contact_impedance",
+                self.contact_impedance,
+                f"in (0, {CONTACT_IMPEDANCE_MAX}] (MuJoCo's solimp dmin, at most its dmax)",
             )
         if not isinstance(self.noslip_iterations, int) or self.noslip_iterations < 0:
             raise ParameterError(
@@ -133,6 +150,7 @@ def _compiled(robot: RobotDescription, sim: Simulation, actuators: str) -> Any:
         raise HumanoidMissingError(f"the URDF has no base link {robot.base!r}")
     base.add_freejoint(name="root")
     soles = {side: _sole_box(spec, mj, link, robot.sole_box) for side, link in robot.ankles.items()}
+    solimp = [sim.contact_impedance, CONTACT_IMPEDANCE_MAX, sim.contact_width, 0.5, 2.0]
     for g in spec.geoms:
         if g.contype or g.conaffinity:
             g.contype, g.conaffinity = ROBOT_BITS
@@ -144,6 +162,7 @@ def _compiled(robot: RobotDescription, sim: Simulation, actuators: str) -> Any:
         g.group = 2  # drawn: the blue soles
         g.priority = 2  # a sole's own friction is the floor's under it (set every tick)
         g.solref = [sim.contact_timeconst, 1.0]  # the contact's, as the floor's
+        g.solimp = solimp
         ankle = spec.body(robot.ankles[side])
         ankle.add_site(
             name=f"{side}_sole",
@@ -184,7 +203,7 @@ def _compiled(robot: RobotDescription, sim: Simulation, actuators: str) -> Any:
     floor = world.add_geom(
         name=FLOOR, type=mj.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05], material="grid",
         friction=[1.0, 0.005, 0.0001], priority=1, condim=3,
-        solref=[sim.contact_timeconst, 1.0],
+        solref=[sim.contact_timeconst, 1.0], solimp=solimp,
     )  # fmt: skip
     floor.contype, floor.conaffinity = FLOOR_BITS
     world.add_light(name="sun", pos=[0, 0, 5], dir=[0, 0.2, -1], diffuse=[0.8, 0.8, 0.8])
