@@ -38,20 +38,19 @@ def test_every_bundled_humanoid_scenario_and_campaign_episode_is_within_its_test
 
 def test_a_gait_or_command_beyond_the_tested_ranges_names_each_key_and_its_range():
     assert untested(_talos()) == ""
-    line = untested(_talos({"max_step_length": 0.5}, {"vx": 0.7}))
-    assert line.startswith("gait.max_step_length = 0.5 m (tested: at most 0.4 m); command vx = 0.7")
+    line = untested(_talos({"single_support": 0.4, "footsteps": 3}, {"vx": 0.7}))
+    assert line.startswith("gait.single_support = 0.4 s (tested: 0.5 to 0.8 s); command vx = 0.7")
     assert "beyond what talos is tested to walk" in line and line.count("\n") == 0
     assert "gait.double_support = 0.4 s (tested: 0.1 to 0.3 s)" in untested(
         _talos({"double_support": 0.4})
     )
-    assert "gait.min_step_width = 0.12 m (tested: at least 0.17 m)" in untested(
-        _talos({"min_step_width": 0.12})
-    )
+    # the step limits allow steps, the plan asks them: not said
+    assert untested(_talos({"max_step_length": 0.5, "max_step_width": 0.4})) == ""
     assert "gait.horizon = 8 samples" in untested(_talos({"horizon": 8}))
     assert "tested backward: at most 0.2 m/s" in untested(_talos(command={"vx": -0.3}))
     assert "command |wz| = 0.8 rad/s" in untested(_talos(command={"wz": 0.8}))
     # the slower side asks less of the robot: not said
-    assert untested(_talos({"max_step_length": 0.2}, {"vx": 0.02})) == ""
+    assert untested(_talos({"horizon": 24, "footsteps": 3}, {"vx": 0.02})) == ""
     # the abstract biped has no tested ranges
     assert untested(parse({"duration": 2.0, "command": [{"t": 0.0, "vx": 2.0}]})) == ""
 
@@ -74,7 +73,7 @@ def test_a_scenario_moved_onto_a_robot_keeps_its_gait_and_says_so_before_walking
     assert talos.params.gait == load("paper-s2").params.gait
     lines = before_walking(talos)
     assert lines[0] == untested(talos) and "command vx = 1 m/s" in lines[0]
-    with pytest.warns(SlipwalkWarning, match="before walking: gait.max_step_length = 0.6 m"):
+    with pytest.warns(SlipwalkWarning, match="before walking: command vx = 1 m/s"):
         say_before_walking(lines)
     slow = dataclasses.replace(talos, command=dataclasses.replace(talos.command, vx=(0.3,)))
-    assert "command" not in untested(slow)
+    assert untested(slow) == ""

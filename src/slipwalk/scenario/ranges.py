@@ -80,11 +80,12 @@ def untested(scenario: Scenario) -> str:
     (`RANGES`), naming each key and its tested range; "" if not, or without a robot (or a
     robot without ranges).
 
-    Said where a value leaves its range on the side that asks more of the robot: a sample
-    time not drawn, single or double support outside their ranges, a preview shorter than
-    tested, a longer reach or wider steps than tested, narrower steps, a faster command
-    (forward, backward, sideways, turning; a footstep plan sets its own). Slower walks,
-    longer previews and shorter reaches are not said."""
+    Said where what the scenario asks leaves its range on the side that asks more of the
+    robot: a sample time not drawn, single or double support outside their ranges, a
+    preview shorter than tested, a faster command (forward, backward, sideways, turning; a
+    footstep plan sets its own). Slower walks and longer previews are not said, nor the
+    step limits: they allow steps, the plan asks them (G1 episode 260 of seed 20261225
+    fell at max_step_width 0.3 m, its first step using all of it, and walks at 0.34)."""
     r = RANGES.get(scenario.params.robot.model)
     if r is None:
         return ""
@@ -112,9 +113,6 @@ def untested(scenario: Scenario) -> str:
             f"gait.horizon = {g.horizon} samples ({steps:.3g} steps; "
             f"tested: at least {r.horizon_steps[0]:g} steps)"
         )
-    out("gait.max_step_length", g.max_step_length, " m", None, r.max_step_length[1])
-    out("gait.min_step_width", g.min_step_width, " m", r.min_step_width[0], None)
-    out("gait.max_step_width", g.max_step_width, " m", None, r.max_step_width[1])
     if not scenario.footsteps:
         out("command vx", max(c.vx), " m/s", None, r.forward[1])
         if min(c.vx) < -r.backward[1] - _EPS:
