@@ -59,6 +59,38 @@ def test_a_slip_is_detected_after_slip_ticks_fast_readings_and_bounds_mu():
     assert est.value(np.array([5.0, 0.0]), 0.2) == 0.2  # never above the prior there
 
 
+def test_a_chattering_slide_is_read_at_the_most_of_its_streak_and_raised_while_it_goes_on():
+    # every reading of a sliding sole is at most the floor's mu (contact_motion); a push
+    # makes the contact chatter (Talos campaign episode 23 of seed 20270101 read 0.134 to
+    # 0.180 tick by tick on a 0.1807 floor), and the least of the streak told the MPC
+    # 0.128, below what the push's recovery needed: the slide is read at the most
+    p = EstimatorParams(slip_speed=0.01, slip_ticks=3, margin=0.05)
+    est = FrictionEstimator(p, HALF, MASS)
+
+    def sliding(ratio):
+        return SoleReading(np.array([ratio * W, 0.0, W]), np.array([-0.02, 0.0]), np.zeros(2))
+
+    assert est.observe(0.000, {"r": sliding(0.16)}) == []
+    assert est.observe(0.001, {"r": sliding(0.18)}) == []
+    (slip,) = est.observe(0.002, {"r": sliding(0.15)})
+    assert slip.ratio == pytest.approx(0.18)
+    assert est.bounds(np.zeros(2))[1] == pytest.approx(0.18)
+    est.observe(0.003, {"r": sliding(0.13)})  # a weaker reading proves less: no change
+    assert est.bounds(np.zeros(2))[1] == pytest.approx(0.18)
+    est.observe(0.004, {"r": sliding(0.19)})  # a stronger one raises the slide
+    assert est.last_slip.ratio == pytest.approx(0.19)
+    assert est.bounds(np.zeros(2))[1] == pytest.approx(0.19)
+    assert est.value(np.zeros(2), 0.36) == pytest.approx(0.95 * 0.19)
+    assert est.value(np.array([5.0, 0.0]), 0.36) == pytest.approx(0.95 * 0.19)
+    # a new slide after the sole stopped is read on its own: the cell keeps the least
+    for i in range(5):
+        est.observe(0.005 + i * 1e-3, {"r": _still([0.05 * W, 0.0, W], [0.0, 0.0])})
+    for i in range(3):
+        est.observe(0.010 + i * 1e-3, {"r": sliding(0.17)})
+    assert est.last_slip.ratio == pytest.approx(0.17)
+    assert est.bounds(np.zeros(2))[1] == pytest.approx(0.17)
+
+
 def test_a_light_or_swinging_sole_proves_nothing():
     est = FrictionEstimator(EstimatorParams(min_load=0.05), HALF, MASS)
     light = SoleReading(np.array([0.04 * W, 0, 0.04 * W]), np.array([1.0, 0.0]), np.zeros(2))

@@ -693,3 +693,108 @@ def test_the_corners_least_force_leaves_the_plans_edge_zmp_within_the_qps_reach(
     rep = walk(sc, progress=False, frame=frame)
     assert not rep.fell, rep.fall_reason
     assert max(arms) < 1.0, max(arms)
+
+
+TALOS_23 = """
+name = "talos-23"
+duration = 4.9
+[robot]
+model = "talos"
+com_height = 0.88
+foot_length = 0.21
+foot_width = 0.13
+mass = 90.272
+controller = "torque"
+friction_margin = 0.9
+momentum_length = 0.1
+zmp_margin = 0.0
+[gait]
+sample_time = 0.1
+single_support = 0.5
+double_support = 0.1
+horizon = 10
+footsteps = 2
+max_step_length = 0.39
+min_step_width = 0.19
+max_step_width = 0.313
+double_support_zmp = "previous-foot"
+max_step_yaw = 0.35
+min_single_support = 0.2
+max_single_support = 0.8
+min_double_support = 0.0
+[weights]
+beta = 1.0
+gamma = 12.765
+delta = 4.465
+alpha = 1e-06
+footstep = 1e-06
+[friction]
+cone = "pyramid"
+facets = 4
+orientation = "stance"
+schedule = [ { t = 0.0, mu = 0.3627 } ]
+estimate = "online"
+adapt_delta = 0.0
+[[friction.ground_patch]]
+x = [ -1.4086, -0.3542 ]
+y = [ -0.4026, 0.6518 ]
+mu = 0.1807
+[mpc]
+terminal_constraint = false
+friction_constraints = true
+velocity_tracking = "stride"
+step_timing = "fixed"
+[start]
+x = 0.0
+y = 0.0
+yaw = 3.001171648735309
+[estimator]
+cell = 0.1
+min_load = 0.05
+slip_speed = 0.01
+slip_ticks = 3
+stick_speed = 0.002
+hold_ticks = 5
+creep_distance = 5e-05
+corner = 0.001
+margin = 0.05
+tolerance = 0.02
+recovery = 0.0
+unsure = 2.0
+[[command]]
+t = 0.0
+vx = 0.1935
+vy = 0.0
+wz = 0.1829
+[[push]]
+t = 3.7
+dvx = -0.08756218766414371
+dvy = 0.16760198563317555
+"""
+
+
+def test_a_slide_under_a_push_is_read_at_the_most_friction_its_streak_read():
+    """Talos campaign episode 23 (seed 20270101; an unknown 0.1807 strip, estimated on line,
+    turning past pi, pushed 17.1 N s at 3.69 s in double support, 0.48 of its capture
+    bound) fell at 4.83 s, its arms at their torque limits. The push slid both soles; their
+    contacts chattered (the right sole's load 165 to 677 N tick to tick, its CoP jumping
+    onto its edges), and the friction each reading of the slide gave lay between 0.134 and
+    0.180, never above the floor's 0.1807 (contact_motion's bound). The estimator kept the
+    least of each streak: the MPC was told 0.142 from 3.7 s and 0.128 from 3.8 s, below
+    what the push's recovery needs (the same walk told 0.128 in advance falls at 4.69 s;
+    told 0.1807 it walks, force ratio 0.126 at most), every plan from 3.8 s degraded (11),
+    the desired ZMP left the stance sole from 4.0 s and the arms saturated making up the
+    moment. A slide is now read at the most of its streak: the MPC is told 0.171 (0.95 of
+    0.1799) and the walk goes on."""
+    import tomllib
+
+    from slipwalk.scenario import parse
+
+    rep = walk(parse(tomllib.loads(TALOS_23)), progress=False)
+    assert not rep.fell, rep.fall_reason
+    assert int(np.sum(rep.run["degraded"])) == 0  # 11 of 49 before
+    slips = rep.estimate.estimator.slips
+    assert slips and all(s.ratio <= 0.1807 + 1e-3 for s in slips)  # never above the floor's
+    k = round(3.8 / 0.1)
+    told = np.asarray(rep.run["mu_av"], dtype=float)[k]
+    assert 0.9 * 0.1807 < told <= 0.1807  # 0.1277 before

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -192,8 +192,9 @@ class Slip:
         t: [s] when it was detected.
         position: (2,) [m] where the sole was.
         ratio: [-] the friction it slid at
-            ([`contact_motion`][slipwalk.estimation.estimator.contact_motion]): a slide,
-            the least of its streak; a creep, the mean over its path (weighted by distance).
+            ([`contact_motion`][slipwalk.estimation.estimator.contact_motion], never above
+            the floor's ``mu``): a slide, the most of its streak (raised while it goes on);
+            a creep, the mean over its path (weighted by distance).
         kind: ``"slide"`` (the speed rule) or ``"creep"`` (the distance rule).
     """
 
@@ -209,13 +210,16 @@ class _Streak:
     """One sole's readings while it stands: fast ones in a row (a slide in the making),
     still ones in a row, and the creep path of the contact (slower than a slide)."""
 
-    __slots__ = ("fast", "still", "low", "start", "sliding", "path", "work", "since", "last")
+    __slots__ = (
+        "fast", "still", "high", "start", "sliding", "slip", "path", "work", "since", "last"
+    )  # fmt: skip
 
     def __init__(self) -> None:
         self.fast = self.still = 0
-        self.low = math.inf  # least friction read in the fast streak
+        self.high = 0.0  # the most friction read in the fast streak
         self.start = 0.0
         self.sliding = False
+        self.slip = -1  # the slide's index in the estimator's slips, while it goes on
         self.lift()
 
     def lift(self) -> None:
@@ -270,7 +274,7 @@ class FrictionEstimator:
                     frame = None
             if frame is None:  # no evidence: unloaded, in swing, or on one corner
                 streak.fast = streak.still = 0
-                streak.low, streak.sliding = math.inf, False
+                streak.high, streak.sliding = 0.0, False
                 streak.lift()
                 continue
             v, mu = _motion(s, hx, hy, frame)
@@ -278,17 +282,24 @@ class FrictionEstimator:
             if v > p.slip_speed:
                 streak.still = 0
                 if streak.fast == 0:
-                    streak.start, streak.low = t, math.inf
+                    streak.start, streak.high = t, 0.0
                 streak.fast += 1
-                streak.low = min(streak.low, mu)
-                if streak.sliding:  # a slide goes on: every reading bounds mu
-                    self.map.slid(s.position, self.half, mu, t)
+                # every reading is at most the floor's mu (contact_motion), the nearer
+                # the more of the sole slides: a slide carries the most its streak read
+                was, streak.high = streak.high, max(streak.high, mu)
+                if streak.sliding:  # a slide goes on: a reading above it raises it
+                    self.map.slid(s.position, self.half, streak.high, t, was)
+                    if streak.high > was:
+                        self.slips[streak.slip] = replace(
+                            self.slips[streak.slip], ratio=streak.high
+                        )
                 elif streak.fast >= p.slip_ticks:
                     streak.sliding = True
                     streak.path = streak.work = 0.0  # what crept so far is part of the slide
-                    new.append(self._slip(name, s, streak.start, t, streak.low, "slide"))
+                    new.append(self._slip(name, s, streak.start, t, streak.high, "slide"))
+                    streak.slip = len(self.slips) - 1
                 continue
-            streak.fast, streak.sliding, streak.low = 0, False, math.inf
+            streak.fast, streak.sliding, streak.high = 0, False, 0.0
             if v < p.stick_speed:
                 streak.still += 1
                 if streak.still >= p.hold_ticks:

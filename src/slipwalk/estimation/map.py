@@ -53,6 +53,13 @@ class Cell:
         elif not (i > 0 and ratio - self.slips[i - 1] < RESOLUTION):
             self.slips.insert(i, ratio)
 
+    def drop_slip(self, ratio: float) -> None:
+        """Forget the ratio ``ratio`` if the cell keeps it as it is (a slide that read
+        more since; one merged into a lower ratio stays, as that one)."""
+        i = bisect.bisect_left(self.slips, ratio)
+        if i < len(self.slips) and self.slips[i] == ratio:
+            del self.slips[i]
+
     def forget_slips_below(self, ratio: float) -> None:
         del self.slips[: bisect.bisect_left(self.slips, ratio)]
 
@@ -117,11 +124,14 @@ class FrictionMap:
             cell.lower = max(cell.lower, min(ratio, cell.upper))
             cell.t_last = t
 
-    def slid(self, centre: np.ndarray, half: np.ndarray, ratio: float, t: float) -> None:
+    def slid(
+        self, centre: np.ndarray, half: np.ndarray, ratio: float, t: float, was: float = 0.0
+    ) -> None:
         """A sole at ``centre`` slid at the friction ``ratio`` at ``t`` [s]: the lowest
         ``mu`` under it is at most ``ratio``. It is written into the cells under it that
         may be that lowest one (``lower <= ratio + tolerance``); if none may, the floor
-        changed: every cell under the sole forgets its lower bound and takes it."""
+        changed: every cell under the sole forgets its lower bound and takes it. ``was``
+        (> 0): the same slide wrote that ratio before and has read more since; it goes."""
         cells = []
         for key in self.keys(centre, half):
             cell = self.cells.get(key)
@@ -134,6 +144,8 @@ class FrictionMap:
                 c.lower = 0.0
             could = cells
         for cell in could:
+            if 0.0 < was < ratio:
+                cell.drop_slip(was)
             cell.add_slip(ratio)
             cell.lower = min(cell.lower, cell.upper)
             cell.t_last = t
