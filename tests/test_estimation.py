@@ -91,6 +91,27 @@ def test_a_chattering_slide_is_read_at_the_most_of_its_streak_and_raised_while_i
     assert est.bounds(np.zeros(2))[1] == pytest.approx(0.17)
 
 
+def test_a_slide_onto_other_cells_carries_nothing_it_read_before_onto_them():
+    # a sole sliding from a grippy floor onto ice reads less as its load moves there: the
+    # most of its streak is the grippy floor's, and must not be written onto the ice
+    p = EstimatorParams(slip_speed=0.01, slip_ticks=3, margin=0.05)
+    est = FrictionEstimator(p, HALF, MASS)
+
+    def sliding(ratio, x):
+        return SoleReading(
+            np.array([ratio * W, 0.0, W]), np.array([-0.02, 0.0]), np.array([x, 0.0])
+        )
+
+    for i in range(4):
+        est.observe(i * 1e-3, {"r": sliding(0.5, 0.0)})
+    assert est.bounds(np.zeros(2))[1] == pytest.approx(0.5)
+    far = 10 * p.cell  # other cells, the same slide
+    for i in range(3):
+        est.observe(0.004 + i * 1e-3, {"r": sliding(0.07, far)})
+    assert est.bounds(np.array([far, 0.0]))[1] == pytest.approx(0.07)
+    assert est.bounds(np.zeros(2))[1] == pytest.approx(0.5)  # what it read there stays
+
+
 def test_a_light_or_swinging_sole_proves_nothing():
     est = FrictionEstimator(EstimatorParams(min_load=0.05), HALF, MASS)
     light = SoleReading(np.array([0.04 * W, 0, 0.04 * W]), np.array([1.0, 0.0]), np.zeros(2))

@@ -211,12 +211,14 @@ class _Streak:
     still ones in a row, and the creep path of the contact (slower than a slide)."""
 
     __slots__ = (
-        "fast", "still", "high", "start", "sliding", "slip", "path", "work", "since", "last"
+        "fast", "still", "high", "cells", "start", "sliding", "slip", "path", "work", "since",
+        "last",
     )  # fmt: skip
 
     def __init__(self) -> None:
         self.fast = self.still = 0
-        self.high = 0.0  # the most friction read in the fast streak
+        self.high = 0.0  # the most friction read in the fast streak, on its cells
+        self.cells: list[tuple[int, int]] = []  # the map's cells under the sole then
         self.start = 0.0
         self.sliding = False
         self.slip = -1  # the slide's index in the estimator's slips, while it goes on
@@ -284,12 +286,17 @@ class FrictionEstimator:
                 if streak.fast == 0:
                     streak.start, streak.high = t, 0.0
                 streak.fast += 1
-                # every reading is at most the floor's mu (contact_motion), the nearer
-                # the more of the sole slides: a slide carries the most its streak read
+                # every reading is at most the mu of the floor under the sole
+                # (contact_motion), the nearer the more of it slides: a slide carries the
+                # most its streak read on the same cells (moved onto others, it may be
+                # on another floor: what it read before says nothing of theirs)
+                cells = self.map.keys(s.position, self.half)
+                if cells != streak.cells:
+                    streak.cells, streak.high, streak.slip = cells, 0.0, -1
                 was, streak.high = streak.high, max(streak.high, mu)
                 if streak.sliding:  # a slide goes on: a reading above it raises it
                     self.map.slid(s.position, self.half, streak.high, t, was)
-                    if streak.high > was:
+                    if streak.high > was and streak.slip >= 0:
                         self.slips[streak.slip] = replace(
                             self.slips[streak.slip], ratio=streak.high
                         )
