@@ -133,11 +133,10 @@ def test_robot_model_in_a_scenario_fills_its_numbers_and_round_trips():
         parse({"duration": 1.2, "robot": {"model": "asimo"}})
     with pytest.raises(ParameterError, match="one of"):
         robot("asimo")
-    # --robot on a scenario written for the abstract biped plans for Talos instead; its
-    # gait and speed stay (said before walking: tests/test_ranges.py)
+    # --robot on a scenario written for the abstract biped plans for Talos instead (its
+    # step limits too; its timing and speed stay, said before walking: tests/test_ranges.py)
     talos = with_robot(load("paper-s2"), "talos")
     assert talos.params.robot == RobotParams.of_model("talos")
-    assert talos.params.gait == load("paper-s2").params.gait
 
 
 def test_dcm_feedback_law():

@@ -9,6 +9,7 @@ import pytest
 
 from slipwalk import SlipwalkWarning, load
 from slipwalk.campaign import RobotCampaign
+from slipwalk.params import ROBOT_MODELS
 from slipwalk.physics.validation import say_before_walking, with_robot
 from slipwalk.scenario import parse
 from slipwalk.scenario.files import bundled
@@ -39,7 +40,10 @@ def test_every_bundled_humanoid_scenario_and_campaign_episode_is_within_its_test
 def test_a_gait_or_command_beyond_the_tested_ranges_names_each_key_and_its_range():
     assert untested(_talos()) == ""
     line = untested(_talos({"single_support": 0.4, "footsteps": 3}, {"vx": 0.7}))
-    assert line.startswith("gait.single_support = 0.4 s (tested: 0.5 to 0.8 s); command vx = 0.7")
+    assert line.startswith(
+        "gait.single_support = 0.4 s (tested: 0.5 to 0.8 s); "
+        "command[0].vx = 0.7 m/s (tested: -0.2 to 0.4 m/s)"
+    )
     assert "beyond what talos is tested to walk" in line and line.count("\n") == 0
     assert "gait.double_support = 0.4 s (tested: 0.1 to 0.3 s)" in untested(
         _talos({"double_support": 0.4})
@@ -47,8 +51,13 @@ def test_a_gait_or_command_beyond_the_tested_ranges_names_each_key_and_its_range
     # the step limits allow steps, the plan asks them: not said
     assert untested(_talos({"max_step_length": 0.5, "max_step_width": 0.4})) == ""
     assert "gait.horizon = 8 samples" in untested(_talos({"horizon": 8}))
-    assert "tested backward: at most 0.2 m/s" in untested(_talos(command={"vx": -0.3}))
-    assert "command |wz| = 0.8 rad/s" in untested(_talos(command={"wz": 0.8}))
+    assert "command[0].vx = -0.3 m/s (tested: -0.2 to 0.4 m/s)" in untested(
+        _talos(command={"vx": -0.3})
+    )
+    assert "command[0].wz = -0.8 rad/s" in untested(_talos(command={"wz": -0.8}))
+    # a command from after the walk's end is never walked: not said
+    late = parse({**_talos().to_dict(), "command": [{"t": 0.0, "vx": 0.3}, {"t": 3.0, "vx": 2.0}]})
+    assert untested(late) == ""
     # the slower side asks less of the robot: not said
     assert untested(_talos({"horizon": 24, "footsteps": 3}, {"vx": 0.02})) == ""
     # the abstract biped has no tested ranges
@@ -66,14 +75,27 @@ def test_a_humanoid_scenario_gets_its_robots_reach_unless_it_gives_one():
     assert parse({"duration": 2.0}).params.gait.max_step_length == 0.6  # the paper's biped
 
 
-def test_a_scenario_moved_onto_a_robot_keeps_its_gait_and_says_so_before_walking():
-    """``validate --robot talos paper-s2``: the robot's numbers change, the point mass's 1 m/s
-    and 0.6 m steps stay, and that is said in one line before walking."""
-    talos = with_robot(load("paper-s2"), "talos")
-    assert talos.params.gait == load("paper-s2").params.gait
+def test_a_scenario_moved_onto_a_robot_takes_its_legs_and_says_what_it_asks_beyond_them():
+    """``validate --robot talos paper-s2``: the robot's numbers and step limits change, the
+    point mass's timing and 1 m/s stay, and that speed is said in one line before walking."""
+    point_mass = load("paper-s2")
+    talos = with_robot(point_mass, "talos")
+    g = talos.params.gait
+    assert {k: getattr(g, k) for k in STEP_LIMITS["talos"]} == STEP_LIMITS["talos"]
+    assert (g.single_support, g.double_support) == (
+        point_mass.params.gait.single_support,
+        point_mass.params.gait.double_support,
+    )
     lines = before_walking(talos)
-    assert lines[0] == untested(talos) and "command vx = 1 m/s" in lines[0]
-    with pytest.warns(SlipwalkWarning, match="before walking: command vx = 1 m/s"):
+    assert lines[0] == untested(talos) and "command[0].vx = 1 m/s" in lines[0]
+    with pytest.warns(SlipwalkWarning, match=r"before walking: command\[0\].vx = 1 m/s"):
         say_before_walking(lines)
     slow = dataclasses.replace(talos, command=dataclasses.replace(talos.command, vx=(0.3,)))
     assert untested(slow) == ""
+
+
+def test_each_robot_model_has_its_ranges_and_the_reach_of_its_bundled_scenarios():
+    assert set(RANGES) == set(STEP_LIMITS) == set(ROBOT_MODELS)
+    for name, robot in (("talos-s2", "talos"), ("g1-walk", "g1")):
+        g = load(name).params.gait
+        assert {k: getattr(g, k) for k in STEP_LIMITS[robot]} == STEP_LIMITS[robot]

@@ -7,9 +7,10 @@ humanoid episodes: what is drawn, how one is walked and what is kept of it), ``r
 its episodes to its results file).
 """
 
+from ..scenario.ranges import RANGES
 from .driver import journal_of, replay, run
 from .results import Summary
-from .robot import RANGES, RobotCampaign, RobotEpisode, RobotRecord, walk_episode
+from .robot import RobotCampaign, RobotEpisode, RobotRecord, walk_episode
 
 __all__ = [
     "RANGES",

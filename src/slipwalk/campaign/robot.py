@@ -608,6 +608,6 @@ def _walk(campaign: RobotCampaign, index: int, rec: RobotRecord) -> None:
 
 
 __all__ = [
-    "COMMANDS", "KNOWN_FLOORS", "PUSH_LIMIT", "RANGES", "SLIP_LIMIT", "UNKNOWN_FLOORS", "Ranges",
+    "COMMANDS", "KNOWN_FLOORS", "PUSH_LIMIT", "SLIP_LIMIT", "UNKNOWN_FLOORS",
     "RobotCampaign", "RobotEpisode", "RobotRecord", "draw", "fall_cause", "walk_episode",
 ]  # fmt: skip

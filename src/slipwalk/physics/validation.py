@@ -15,6 +15,7 @@ from ..output import write_csv, write_json
 from ..params import RobotParams
 from ..scenario.files import Scenario, load
 from ..scenario.limits import before_walking
+from ..scenario.ranges import STEP_LIMITS
 from ..scenario.shortfall import warning as shortfall_warning
 from .estimate import summary as estimate_summary
 from .replay import STEP_COLUMNS, Replay, check_mu, contacts, replay
@@ -34,17 +35,19 @@ def friction_blind(scenario: Scenario) -> Scenario:
 
 
 def with_robot(scenario: Scenario, model: str) -> Scenario:
-    """``scenario`` planned for the robot ``model`` (its mass, CoM height and sole size;
-    a scenario already written for that model keeps its own numbers).
+    """``scenario`` planned for the robot ``model``: its mass, CoM height and sole size,
+    and its legs' step limits ([`STEP_LIMITS`][slipwalk.scenario.ranges]); a scenario
+    already written for that model keeps its own numbers.
 
-    Only the robot's numbers change, not the gait or the command: what goes beyond what
-    ``model`` is tested to walk ([`untested`][slipwalk.scenario.ranges.untested]) is said
-    before it walks."""
+    The gait's timing and the command stay: what goes beyond what ``model`` is tested to
+    walk ([`untested`][slipwalk.scenario.ranges.untested]) is said before it walks."""
     p = scenario.params
     if p.robot.model == model:
         return scenario
+    reach: dict[str, Any] = STEP_LIMITS.get(model, {})
+    gait = dataclasses.replace(p.gait, **reach)
     return dataclasses.replace(
-        scenario, params=dataclasses.replace(p, robot=RobotParams.of_model(model))
+        scenario, params=dataclasses.replace(p, robot=RobotParams.of_model(model), gait=gait)
     )
 
 

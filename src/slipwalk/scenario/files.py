@@ -288,20 +288,21 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
     cone = _build(FrictionCone, "friction", {"kind": kind, **friction})
     mpc = data.get("mpc", {})
     weights = dict(data.get("weights", {}))
-    table = _table(weights, schedule, data.get("gait", {}), source)
+    robot = _robot(data.get("robot", {}))
+    reach = STEP_LIMITS.get(robot.model, {})  # a humanoid's own unless the file gives them
+    gait = _build(GaitParams, "gait", {**reach, **data.get("gait", {})})
+    table = _table(weights, schedule, gait, source)
     steps = _footsteps(data.get("footstep", []), data.get("start", {}).get("yaw", 0.0))
     if "footstep_plan" in data and not steps:
         raise ScenarioError(
             "footstep_plan", data["footstep_plan"], "[[footstep]] entries (the plan it is about)"
         )
-    robot = _robot(data.get("robot", {}))
-    reach = STEP_LIMITS.get(robot.model, {})  # a humanoid's own unless the file gives them
     params = _build(
         MPCParams,
         "mpc",
         {
             "robot": robot,
-            "gait": _build(GaitParams, "gait", {**reach, **data.get("gait", {})}),
+            "gait": gait,
             "weights": _build(Weights, "weights", weights),
             "cone": cone,
             "terminal_constraint": mpc.get("terminal_constraint", False),
@@ -381,7 +382,7 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
 
 
 def _table(
-    weights: dict[str, Any], schedule: FrictionSchedule, gait: dict[str, Any], source: str
+    weights: dict[str, Any], schedule: FrictionSchedule, g: GaitParams, source: str
 ) -> WeightTable | None:
     """``[weights] table``: the table it names, its first sample's weights put in
     ``weights`` (the lowest friction told over the first horizon picks the bin)."""
@@ -396,7 +397,6 @@ def _table(
     spec = weights.pop("table")
     base = Path(source).parent if source and not source.startswith("<") else None
     table = load_table(spec, base)
-    g = _build(GaitParams, "gait", gait)
     mu = float(schedule.sampled(np.arange(1, g.horizon + 1) * g.sample_time).min())
     weights.update(table.bins[table.index(mu)].weights)
     return table

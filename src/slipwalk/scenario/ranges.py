@@ -113,20 +113,20 @@ def untested(scenario: Scenario) -> str:
             f"gait.horizon = {g.horizon} samples ({steps:.3g} steps; "
             f"tested: at least {r.horizon_steps[0]:g} steps)"
         )
-    if not scenario.footsteps:
-        out("command vx", max(c.vx), " m/s", None, r.forward[1])
-        if min(c.vx) < -r.backward[1] - _EPS:
-            over.append(
-                f"command vx = {min(c.vx):g} m/s (tested backward: at most {r.backward[1]:g} m/s)"
-            )
-        out("command |vy|", max(abs(v) for v in c.vy), " m/s", None, r.sideways[1])
-        out("command |wz|", max(abs(w) for w in c.wz or (0.0,)), " rad/s", None, r.yaw_rate[1])
+    if not scenario.footsteps:  # a plan sets its own speed
+        asked = [i for i, t in enumerate(c.times) if t < scenario.duration]
+        wz = c.wz or (0.0,) * len(c.times)  # filled by CommandSchedule; None only in its type
+        for i in asked:
+            key = f"command[{i}]"
+            out(f"{key}.vx", c.vx[i], " m/s", -r.backward[1], r.forward[1])
+            out(f"{key}.vy", c.vy[i], " m/s", -r.sideways[1], r.sideways[1])
+            out(f"{key}.wz", wz[i], " rad/s", -r.yaw_rate[1], r.yaw_rate[1])
     if not over:
         return ""
     model = scenario.params.robot.model
     return (
-        f"{'; '.join(over)}: beyond what {model} is tested to walk "
-        f"(slipwalk stress --robot {model}, docs/guide/stress.md#robot-campaign); it may fall"
+        f"{'; '.join(over)}: beyond what {model} is tested to walk (the ranges "
+        f"'slipwalk stress --robot {model}' draws from); it may fall"
     )
 
 

@@ -63,13 +63,9 @@ class Simulation:
     contact_timeconst: float = 0.002  # [s] MuJoCo solref time constant of the floor
     noslip_iterations: int = 10  # [-] keeps a sole loaded below mu from creeping
     joint_damping: float = 1.0  # [N m s/rad] passive damping of every joint
-    # [-] MuJoCo's solimp dmin of the floor's contacts, at zero depth; it rises to dmax
-    # 0.95 over contact_width. A contact's reference acceleration leaves out the velocity
-    # product Jdot qd of its point, so a corner at zero depth still carries about
-    # Jdot qd (1 - dt / (0.95 tc)) / R, R = (1 - d) / d x the foot's inverse mass, and
-    # leaves the contact with it: at MuJoCo's 0.9 over 1 mm, 30 to 40 N on G1's rear sole
-    # late in double support (Jdot qd 4 m/s²), whose corners then popped in and out tick
-    # to tick (docs/guide/humanoid.md, "A corner at zero depth")
+    # [-] MuJoCo's solimp dmin of the floor's contacts, at zero depth (dmax 0.95 is reached
+    # at contact_width): MuJoCo's 0.9 left a corner at zero depth 30 to 40 N, with which it
+    # popped out and in tick to tick (humanoid guide, "A corner at zero depth")
     contact_impedance: float = 0.7
     contact_width: float = 1e-5  # [m] the depth at which a contact is MuJoCo's stiffest
 

@@ -43,12 +43,9 @@ class TorqueParams:
     min_force: float = (
         0.04  # [-] of the weight over 4: a corner's least normal force, its cone's apex
     )
-    # [-] the same, the one sole on the floor's, where the desired ZMP lies beyond the CoP
-    # min_force leaves (1 - min_force of the half sole; plans put it on the edge): at 0.04
-    # there (2.6 mm short on Talos) the CoM task, weighted 1e4, asked the arms for the
-    # 2.3 N m the CoP lacked all single support long, and they wound into their stops.
-    # Elsewhere min_force stays (the cones' apex: lowered all single support long it changed
-    # how a sole lands on ice); in double support it is a light sole's margin
+    # [-] the same, down to which the one sole on the floor's corners yield where the
+    # desired ZMP lies beyond the CoP min_force leaves (humanoid guide, "The corners' least
+    # force"); min_force stays elsewhere: it is also the cones' apex
     single_min_force: float = 0.01
     max_force: float = 1.0  # [-] of the weight: the most on one corner
     lift_ramp: float = 0.05  # [s] a lifting sole is unloaded over this long before lift-off
