@@ -242,7 +242,13 @@ def test_a_corner_at_zero_depth_carries_little_force():
     # 169 N, the QP's 178 to 164; up to 121 N from one tick to the next); two corners left
     # alone slid at mu, 1.11 of the cone at 0.775 s, 125 ms before the lift-off. The
     # ankle (9 of 35 N m) and the QP (its corners smooth, the CoP inside) were not the cause.
-    rep = walk(parse(rear_sole_walk()), progress=False, controller="torque")
+    # Opt-in, not the default: at 0.7 over 10 um talos-s2's last landing on ice slides
+    # 0.036 mm (test_robot_mends, 0.020) and a grippy Talos walk's ratio reaches 0.331
+    # (test_humanoid, 0.3)
+    from slipwalk.physics.humanoid import HumanoidParams, Simulation
+
+    soft = HumanoidParams(simulation=Simulation(contact_impedance=0.7, contact_width=1e-5))
+    rep = walk(parse(rear_sole_walk()), progress=False, controller="torque", params=soft)
     assert not rep.fell, rep.fall_reason
     assert np.nanmax(rep.cone_usage()[:, 0]) <= 1.0  # outside the touch-downs, lift-offs
     assert rep.summary()["max_cone_usage"] <= 1.0

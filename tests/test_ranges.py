@@ -86,10 +86,14 @@ def test_a_scenario_moved_onto_a_robot_takes_its_legs_and_says_what_it_asks_beyo
         point_mass.params.gait.single_support,
         point_mass.params.gait.double_support,
     )
-    lines = before_walking(talos)
-    assert lines[0] == untested(talos) and "command[0].vx = 1 m/s" in lines[0]
-    with pytest.warns(SlipwalkWarning, match=r"before walking: command\[0\].vx = 1 m/s"):
-        say_before_walking(lines)
+    # 1 m/s on 0.35 m steps: the plan holds (slower: speed is a cost), the speed is said
+    assert before_walking(talos) == [untested(talos)]
+    assert untested(talos).startswith("command[0].vx = 1 m/s (tested: -0.2 to 0.4 m/s)")
+    fast = _talos(command={"vx": 0.42})  # beyond the tested 0.4 m/s, the plan holds
+    (line,) = before_walking(fast)
+    assert line == untested(fast) and line.startswith("command[0].vx = 0.42 m/s")
+    with pytest.warns(SlipwalkWarning, match=r"before walking: command\[0\].vx = 0.42 m/s"):
+        say_before_walking([line])
     slow = dataclasses.replace(talos, command=dataclasses.replace(talos.command, vx=(0.3,)))
     assert untested(slow) == ""
 

@@ -277,7 +277,7 @@ class Checks:
         width: a humanoid's plan without lateral margin (`no_width_margin`; "" when the plan
             degrades: that is said first).
         untested: a humanoid's gait or command beyond what it is tested to walk
-            ([`untested`][slipwalk.scenario.ranges.untested]).
+            ([`untested`][slipwalk.scenario.ranges.untested]; "" when the plan degrades).
     """
 
     beyond: tuple[str, ...]
@@ -300,7 +300,10 @@ def checks(scenario: Scenario, run: Run | None = None) -> Checks:
     degraded = "" if told else degraded_plans(scenario, run)
     # an estimated floor too: the width is the gait's, whatever the floor
     width = "" if run.degraded else no_width_margin(scenario, run)
-    return Checks(tuple(beyond.values()), degraded, width, untested(scenario))
+    # a plan that degrades is said with its keys: "may fall" would say it twice
+    return Checks(
+        tuple(beyond.values()), degraded, width, "" if run.degraded else untested(scenario)
+    )
 
 
 def before_walking(scenario: Scenario) -> list[str]:

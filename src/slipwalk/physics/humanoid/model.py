@@ -64,10 +64,11 @@ class Simulation:
     noslip_iterations: int = 10  # [-] keeps a sole loaded below mu from creeping
     joint_damping: float = 1.0  # [N m s/rad] passive damping of every joint
     # [-] MuJoCo's solimp dmin of the floor's contacts, at zero depth (dmax 0.95 is reached
-    # at contact_width): MuJoCo's 0.9 left a corner at zero depth 30 to 40 N, with which it
-    # popped out and in tick to tick (humanoid guide, "A corner at zero depth")
-    contact_impedance: float = 0.7
-    contact_width: float = 1e-5  # [m] the depth at which a contact is MuJoCo's stiffest
+    # at contact_width): MuJoCo's 0.9 leaves a corner at zero depth 30 to 40 N, with which
+    # it can pop out and in tick to tick; 0.7 over 10 um stops that, but is not the default
+    # (humanoid guide, "A corner at zero depth")
+    contact_impedance: float = 0.9
+    contact_width: float = 1e-3  # [m] the depth at which a contact is MuJoCo's stiffest
 
     def __post_init__(self) -> None:
         check_positive("simulation.timestep", self.timestep)
