@@ -187,18 +187,13 @@ def test_a_lifting_soles_last_newtons_are_a_lift_off_transient():
     # It was the walk's worst force ratio ("100 %: contact 0 ... at 1.00 s") and its
     # max_cone_usage (1.11); the steady worst is 0.19 of mu. That was with the CoM task
     # weighted 1000, kept here: at 1e4 (the default now) this lift-off stays at 0.56 of the
-    # cone, and the test is of how a lift-off's pop is counted, not of the controller. So are
-    # the single support's least corner force (0.04 then; at 0.01 the pop carried 88 N) and
-    # MuJoCo's impedance of then (0.9 over 1 mm): the pop was a corner leaving the contact
-    # with the force MuJoCo gives it at zero depth, a quarter of it since.
-    from slipwalk.physics.humanoid import HumanoidParams, Simulation
+    # cone, and the test is of how a lift-off's pop is counted, not of the controller. So is
+    # the single support's least corner force (0.04 then; at 0.01 the pop carried 88 N).
+    from slipwalk.physics.humanoid import HumanoidParams
     from slipwalk.physics.humanoid.wbc.controller import TorqueParams
     from slipwalk.physics.validation import reached_mu, worst_contact
 
-    old = HumanoidParams(
-        torque=TorqueParams(com=1000.0, single_min_force=0.04),
-        simulation=Simulation(contact_impedance=0.9, contact_width=1e-3),
-    )
+    old = HumanoidParams(torque=TorqueParams(com=1000.0, single_min_force=0.04))
     rep = walk(parse(weak_turn()), progress=False, params=old)
     assert not rep.fell
     right = rep.ratio("right") / rep.mu_feet["right"]

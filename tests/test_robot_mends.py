@@ -695,19 +695,12 @@ def test_the_corners_least_force_leaves_the_plans_edge_zmp_within_the_qps_reach(
     assert max(arms) < 1.0, max(arms)
 
 
+# its export, less the keys at their defaults (the same Scenario)
 TALOS_23 = """
 name = "talos-23"
 duration = 4.9
 [robot]
 model = "talos"
-com_height = 0.88
-foot_length = 0.21
-foot_width = 0.13
-mass = 90.272
-controller = "torque"
-friction_margin = 0.9
-momentum_length = 0.1
-zmp_margin = 0.0
 [gait]
 sample_time = 0.1
 single_support = 0.5
@@ -718,49 +711,24 @@ max_step_length = 0.39
 min_step_width = 0.19
 max_step_width = 0.313
 double_support_zmp = "previous-foot"
-max_step_yaw = 0.35
-min_single_support = 0.2
-max_single_support = 0.8
-min_double_support = 0.0
 [weights]
 beta = 1.0
 gamma = 12.765
 delta = 4.465
-alpha = 1e-06
-footstep = 1e-06
 [friction]
 cone = "pyramid"
 facets = 4
 orientation = "stance"
 schedule = [ { t = 0.0, mu = 0.3627 } ]
 estimate = "online"
-adapt_delta = 0.0
 [[friction.ground_patch]]
 x = [ -1.4086, -0.3542 ]
 y = [ -0.4026, 0.6518 ]
 mu = 0.1807
 [mpc]
-terminal_constraint = false
-friction_constraints = true
 velocity_tracking = "stride"
-step_timing = "fixed"
 [start]
-x = 0.0
-y = 0.0
 yaw = 3.001171648735309
-[estimator]
-cell = 0.1
-min_load = 0.05
-slip_speed = 0.01
-slip_ticks = 3
-stick_speed = 0.002
-hold_ticks = 5
-creep_distance = 5e-05
-corner = 0.001
-margin = 0.05
-tolerance = 0.02
-recovery = 0.0
-unsure = 2.0
 [[command]]
 t = 0.0
 vx = 0.1935
