@@ -18,7 +18,7 @@ import pytest
 from slipwalk import SlipwalkWarning, load, simulate, solvers
 from slipwalk.cli import main, parser
 from slipwalk.errors import SolverNotFoundError
-from slipwalk.scenario import bundled
+from slipwalk.scenario import bundled, parse
 from slipwalk.scenario.metrics import describe, friction_usage, mu_ap, summary
 
 SHORT = "duration = 1.2\n[[command]]\nt = 0.0\nvx = 0.5\n"  # 12 samples: quick to run
@@ -178,6 +178,20 @@ def test_run_says_the_share_of_mu_a_humanoid_plans_with():
     assert run.scenario.params.planned_friction == 0.9
     assert f"planned within robot.friction_margin 0.9 of it ({planned:.3f})" in row
     assert "planned within" not in " ".join(describe(simulate(load("paper-s2"))))
+
+
+def test_run_says_the_time_of_the_largest_rcof_to_the_sample():
+    """A user's walk sampled every 0.08 s read its largest RCoF "at t = 4.6 s", a time
+    between two samples: the summary gives the sample's time, 4.64 s."""
+    d = load("paper-s2").to_dict()
+    d["duration"] = 6.0
+    d["gait"].update(sample_time=0.08, single_support=0.48, double_support=0.08, horizon=14)
+    d["friction"]["schedule"][1]["t"] = 4.16
+    run = simulate(parse(d))
+    t = run["t"][int(np.argmax(friction_usage(run)))]
+    assert t == pytest.approx(4.64)
+    row = next(line for line in describe(run) if line.lstrip().startswith("RCoF"))
+    assert row.endswith("at t = 4.64 s")
 
 
 def test_run_says_a_turning_result_in_the_heading_frame(tmp_path, capsys):

@@ -186,7 +186,7 @@ def describe(run: Run) -> list[str]:
     k = int(np.argmax(usage))
     worst = (
         f"{usage[k] * limit[k]:.3f} against mu_ap {limit[k]:.3f} (mu_av {run['mu_av'][k]:.3g}) "
-        f"at t = {run['t'][k]:.1f} s"
+        f"at t = {run['t'][k]:g} s"  # k T exactly (4.64 at 0.08 s), no float noise
     )
     params = run.scenario.params
     if not params.friction_constraints:
