@@ -14,7 +14,7 @@ from slipwalk.physics.validation import say_before_walking, with_robot
 from slipwalk.scenario import parse
 from slipwalk.scenario.files import bundled
 from slipwalk.scenario.limits import before_walking
-from slipwalk.scenario.ranges import RANGES, STEP_LIMITS, untested
+from slipwalk.scenario.ranges import RANGES, STEP_LIMITS, TIMING, untested
 
 
 def _talos(gait=None, command=None, footsteps=None):
@@ -75,6 +75,21 @@ def test_a_humanoid_scenario_gets_its_robots_reach_unless_it_gives_one():
     assert parse({"duration": 2.0}).params.gait.max_step_length == 0.6  # the paper's biped
 
 
+def test_a_humanoid_scenario_without_timing_gets_a_tested_one():
+    """A fresh user's G1 file without [gait] was said untested for a double support of
+    0.1 s it never wrote (GaitParams' default): it gets G1's 0.2 s, a tested timing."""
+    for robot in RANGES:
+        s = parse({"duration": 2.0, "robot": {"model": robot}, "command": [{"t": 0.0, "vx": 0.1}]})
+        assert untested(s) == ""
+        assert {k: getattr(s.params.gait, k) for k in TIMING[robot]} == TIMING[robot]
+        assert parse(s.to_dict()) == s
+    assert TIMING["g1"] == {"double_support": 0.2}
+    own = parse({"duration": 2.0, "robot": {"model": "g1"}, "gait": {"double_support": 0.1}})
+    assert own.params.gait.double_support == 0.1  # the user's, and said
+    assert untested(own).startswith("gait.double_support = 0.1 s (tested: 0.2 to 0.3 s)")
+    assert parse({"duration": 2.0}).params.gait.double_support == 0.1  # the paper's biped
+
+
 def test_a_scenario_moved_onto_a_robot_takes_its_legs_and_says_what_it_asks_beyond_them():
     """``validate --robot talos paper-s2``: the robot's numbers and step limits change, the
     point mass's timing and 1 m/s stay, and that speed is said in one line before walking."""
@@ -99,7 +114,7 @@ def test_a_scenario_moved_onto_a_robot_takes_its_legs_and_says_what_it_asks_beyo
 
 
 def test_each_robot_model_has_its_ranges_and_the_reach_of_its_bundled_scenarios():
-    assert set(RANGES) == set(STEP_LIMITS) == set(ROBOT_MODELS)
+    assert set(RANGES) == set(STEP_LIMITS) == set(TIMING) == set(ROBOT_MODELS)
     for name, robot in (("talos-s2", "talos"), ("g1-walk", "g1")):
         g = load(name).params.gait
         assert {k: getattr(g, k) for k in STEP_LIMITS[robot]} == STEP_LIMITS[robot]

@@ -35,7 +35,7 @@ from ..params import (
     range_of,
 )
 from .definition import Footstep, Push, Scenario, Start
-from .ranges import STEP_LIMITS
+from .ranges import STEP_LIMITS, TIMING
 from .schedule import CommandSchedule, FrictionSchedule
 from .weights import WeightTable, load_table
 
@@ -289,8 +289,9 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
     mpc = data.get("mpc", {})
     weights = dict(data.get("weights", {}))
     robot = _robot(data.get("robot", {}))
-    reach = STEP_LIMITS.get(robot.model, {})  # a humanoid's own unless the file gives them
-    gait = _build(GaitParams, "gait", {**reach, **data.get("gait", {})})
+    # a humanoid's own unless the file gives them
+    own = {**STEP_LIMITS.get(robot.model, {}), **TIMING.get(robot.model, {})}
+    gait = _build(GaitParams, "gait", {**own, **data.get("gait", {})})
     table = _table(weights, schedule, gait, source)
     steps = _footsteps(data.get("footstep", []), data.get("start", {}).get("yaw", 0.0))
     if "footstep_plan" in data and not steps:

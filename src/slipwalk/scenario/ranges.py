@@ -1,6 +1,6 @@
 """What each humanoid is tested to walk: the ranges its robot campaign draws from
-(`slipwalk stress --robot`, the stress guide's table), the step limits a scenario written
-for it gets unless it gives its own (`STEP_LIMITS`), and the one line
+(`slipwalk stress --robot`, the stress guide's table), the step limits and timing a
+scenario written for it gets unless it gives its own (`STEP_LIMITS`, `TIMING`), and the one line
 [`untested`][slipwalk.scenario.ranges.untested] says before a robot walks a gait or a
 command beyond them.
 """
@@ -72,6 +72,15 @@ STEP_LIMITS: dict[str, dict[str, float]] = {
     "g1": {"max_step_length": 0.25, "min_step_width": 0.16, "max_step_width": 0.3},
 }
 
+# [s] the timing a scenario whose [robot] model is a humanoid gets unless its [gait] gives
+# it, where GaitParams' default is beyond the robot's RANGES (G1's double support of 0.1 s:
+# a G1 file without timing was said untested). Only those keys: the other defaults are
+# tested, and walks that leave them out keep them.
+TIMING: dict[str, dict[str, float]] = {
+    "talos": {},
+    "g1": {"double_support": 0.2},  # g1-walk's
+}
+
 _EPS = 1e-9
 
 
@@ -130,4 +139,4 @@ def untested(scenario: Scenario) -> str:
     )
 
 
-__all__ = ["RANGES", "STEP_LIMITS", "Ranges", "untested"]
+__all__ = ["RANGES", "STEP_LIMITS", "TIMING", "Ranges", "untested"]
