@@ -4,6 +4,7 @@ validate says so before walking, in one line naming the key"), and a scenario wr
 humanoid gets the robot's own reach unless it gives one."""
 
 import dataclasses
+import warnings
 
 import pytest
 
@@ -94,7 +95,13 @@ def test_a_scenario_moved_onto_a_robot_takes_its_legs_and_says_what_it_asks_beyo
     """``validate --robot talos paper-s2``: the robot's numbers and step limits change, the
     point mass's timing and 1 m/s stay, and that speed is said in one line before walking."""
     point_mass = load("paper-s2")
-    talos = with_robot(point_mass, "talos")
+    with pytest.warns(SlipwalkWarning) as said:
+        talos = with_robot(point_mass, "talos")
+    assert [str(w.message) for w in said] == [
+        "gait.max_step_length 0.6 -> 0.35 m, gait.min_step_width 0.2 -> 0.17 m, "
+        "gait.max_step_width 0.4 -> 0.3 m: the scenario's step limits replaced by those of "
+        'talos (to keep its own, write [robot] model = "talos" in it)'
+    ]
     g = talos.params.gait
     assert {k: getattr(g, k) for k in STEP_LIMITS["talos"]} == STEP_LIMITS["talos"]
     assert (g.single_support, g.double_support) == (
@@ -111,6 +118,21 @@ def test_a_scenario_moved_onto_a_robot_takes_its_legs_and_says_what_it_asks_beyo
         say_before_walking([line])
     slow = dataclasses.replace(talos, command=dataclasses.replace(talos.command, vx=(0.3,)))
     assert untested(slow) == ""
+
+
+def test_a_robot_replacing_step_limits_names_only_those_it_changes():
+    """A fresh user's ``--robot`` replaced the scenario's step limits without a word: each
+    one it changes is said, old and new; none changed, nothing said."""
+    with pytest.warns(SlipwalkWarning, match="step limits replaced") as said:
+        with_robot(load("g1-walk"), "talos")  # max_step_width 0.3 on both
+    (line,) = [str(w.message) for w in said]
+    assert line.startswith("gait.max_step_length 0.25 -> 0.35 m, gait.min_step_width 0.16 -> ")
+    assert "max_step_width" not in line
+    same = parse({"duration": 2.0, "gait": STEP_LIMITS["talos"]})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert with_robot(same, "talos").params.gait == same.params.gait
+        assert with_robot(load("talos-s2"), "talos") == load("talos-s2")
 
 
 def test_each_robot_model_has_its_ranges_and_the_reach_of_its_bundled_scenarios():

@@ -37,7 +37,8 @@ def friction_blind(scenario: Scenario) -> Scenario:
 def with_robot(scenario: Scenario, model: str) -> Scenario:
     """``scenario`` planned for the robot ``model``: its mass, CoM height and sole size,
     and its legs' step limits ([`STEP_LIMITS`][slipwalk.scenario.ranges]); a scenario
-    already written for that model keeps its own numbers.
+    already written for that model keeps its own numbers. Step limits it replaces are
+    said in one [`SlipwalkWarning`][slipwalk.errors.SlipwalkWarning], old and new.
 
     The gait's timing and the command stay: what goes beyond what ``model`` is tested to
     walk ([`untested`][slipwalk.scenario.ranges.untested]) is said before it walks."""
@@ -45,6 +46,18 @@ def with_robot(scenario: Scenario, model: str) -> Scenario:
     if p.robot.model == model:
         return scenario
     reach: dict[str, Any] = STEP_LIMITS.get(model, {})
+    changed = [
+        f"gait.{k} {getattr(p.gait, k):g} -> {v:g} m"
+        for k, v in reach.items()
+        if getattr(p.gait, k) != v
+    ]
+    if changed:
+        warnings.warn(
+            f"{', '.join(changed)}: the scenario's step limits replaced by those of {model} "
+            f'(to keep its own, write [robot] model = "{model}" in it)',
+            SlipwalkWarning,
+            stacklevel=2,
+        )
     gait = dataclasses.replace(p.gait, **reach)
     return dataclasses.replace(
         scenario, params=dataclasses.replace(p, robot=RobotParams.of_model(model), gait=gait)
