@@ -56,6 +56,27 @@ def test_bad_files_name_the_key(tmp_path, extra, field, words):
     assert field in str(err.value) and words in str(err.value)
 
 
+def test_a_step_width_against_a_default_names_the_default_and_whose():
+    """A fresh user's Talos with min_step_width = 0.35 and no max_step_width read
+    "expected a value <= gait.max_step_width = 0.3", a key the file never wrote: the error
+    says the 0.3 m is Talos' default, and which key to set."""
+    talos = {"duration": 2.0, "robot": {"model": "talos"}}
+    with pytest.raises(ScenarioError) as err:
+        parse({**talos, "gait": {"min_step_width": 0.35}})
+    assert (err.value.field, err.value.value) == ("gait.min_step_width", 0.35)
+    assert err.value.allowed == "a value <= gait.max_step_width (Talos' default 0.3 m)"
+    assert "a larger gait.max_step_width" in str(err.value)
+    with pytest.raises(ScenarioError, match=r"gait.max_step_width = 0.15 .*>= gait.min_step_width "
+                       r"\(G1's default 0.16 m\)"):  # fmt: skip
+        parse({"duration": 2.0, "robot": {"model": "g1"}, "gait": {"max_step_width": 0.15}})
+    with pytest.raises(ScenarioError, match=r"max_step_width \(the default 0.4 m\)"):
+        parse({"duration": 2.0, "gait": {"min_step_width": 0.45}})  # the point-mass biped's
+    # both given: both the user's, said as before
+    with pytest.raises(ScenarioError, match=r"<= gait.max_step_width = 0.32$"):
+        parse({**talos, "gait": {"min_step_width": 0.35, "max_step_width": 0.32}})
+    assert parse({**talos, "gait": {"min_step_width": 0.3}}).params.gait.max_step_width == 0.3
+
+
 def test_estimator_keys_without_the_estimator_are_said_to_do_nothing(tmp_path):
     """A fresh user's [estimator] table (and adapt_delta) on a walk with
     ``estimate`` left "off" was accepted silently: the walk trusted friction.schedule."""

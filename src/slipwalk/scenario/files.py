@@ -291,6 +291,7 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
     robot = _robot(data.get("robot", {}))
     # a humanoid's own unless the file gives them
     own = {**STEP_LIMITS.get(robot.model, {}), **TIMING.get(robot.model, {})}
+    _widths(data.get("gait", {}), own, robot.model)
     gait = _build(GaitParams, "gait", {**own, **data.get("gait", {})})
     table = _table(weights, schedule, gait, source)
     steps = _footsteps(data.get("footstep", []), data.get("start", {}).get("yaw", 0.0))
@@ -380,6 +381,30 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
             stacklevel=3,
         )
     return scenario
+
+
+def _widths(given: dict[str, Any], own: dict[str, float], model: str) -> None:
+    """A step width the file gives beyond the other one it leaves to its default: an error
+    naming that default and whose it is (the robot's, in ``own``, or `GaitParams`'), so
+    that the key to set is plain."""
+    name = model.capitalize()  # talos -> Talos, g1 -> G1
+    whose = (f"{name}'" if name.endswith("s") else f"{name}'s") if model else "the"
+    low = own.get("min_step_width", GaitParams.min_step_width)
+    high = own.get("max_step_width", GaitParams.max_step_width)
+    if "max_step_width" not in given and given.get("min_step_width", low) > high:
+        raise ScenarioError(
+            "gait.min_step_width",
+            given["min_step_width"],
+            f"a value <= gait.max_step_width ({whose} default {high:g} m)",
+            "or a larger gait.max_step_width",
+        )
+    if "min_step_width" not in given and given.get("max_step_width", high) < low:
+        raise ScenarioError(
+            "gait.max_step_width",
+            given["max_step_width"],
+            f"a value >= gait.min_step_width ({whose} default {low:g} m)",
+            "or a smaller gait.min_step_width",
+        )
 
 
 def _table(
