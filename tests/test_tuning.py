@@ -15,6 +15,7 @@ from slipwalk.scenario import files, load, simulate  # noqa: E402
 from slipwalk.scenario.weights import (  # noqa: E402
     WeightBin,
     WeightTable,
+    bundled_tables,
     dumps_table,
     load_table,
     parse_table,
@@ -195,6 +196,32 @@ def test_bundled_tables_are_named_by_the_robot():
     d["weights"] = {"table": "talos"}
     sc = files.parse(d)  # the first horizon is told 0.56: the top bin's weights
     assert sc.params.weights.delta == load_table("talos").bins[-1].delta
+
+
+def test_another_robots_bundled_table_is_refused(tmp_path):
+    """A fresh user's Talos scenario with ``table = "g1"`` was planned with G1's weights
+    without a word: a bundled table is its robot's; another's is named, with what is
+    allowed. A file is the user's choice, whoever made it."""
+    d = load("talos-s2").to_dict()
+    for key in ("beta", "gamma", "delta"):
+        d["weights"].pop(key)
+    for other in ("g1", "biped"):
+        d["weights"]["table"] = other
+        with pytest.raises(ScenarioError) as e:
+            files.parse(d)
+        assert (e.value.field, e.value.value) == ("weights.table", other)
+        assert e.value.allowed == '"talos" (its robot\'s bundled table) or a weight table file'
+        assert f'the bundled "{other}" table is tuned on {other} walks' in str(e.value)
+    point_mass = load("paper-s2").to_dict()
+    for key in ("beta", "gamma", "delta"):
+        point_mass["weights"].pop(key)
+    point_mass["weights"]["table"] = "talos"
+    with pytest.raises(ScenarioError, match='"biped" .*for the point-mass biped'):
+        files.parse(point_mass)
+    (tmp_path / "g1.toml").write_text(bundled_tables()["g1"].read_text())
+    d["weights"]["table"] = str(tmp_path / "g1.toml")
+    assert files.parse(d).weight_table.info["robot"] == "g1"
+    assert load_table("g1").info["robot"] == "g1"  # without a scenario: any
 
 
 @pytest.mark.parametrize(

@@ -293,7 +293,7 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
     own = {**STEP_LIMITS.get(robot.model, {}), **TIMING.get(robot.model, {})}
     _widths(data.get("gait", {}), own, robot.model)
     gait = _build(GaitParams, "gait", {**own, **data.get("gait", {})})
-    table = _table(weights, schedule, gait, source)
+    table = _table(weights, schedule, gait, source, robot.model)
     steps = _footsteps(data.get("footstep", []), data.get("start", {}).get("yaw", 0.0))
     if "footstep_plan" in data and not steps:
         raise ScenarioError(
@@ -408,7 +408,7 @@ def _widths(given: dict[str, Any], own: dict[str, float], model: str) -> None:
 
 
 def _table(
-    weights: dict[str, Any], schedule: FrictionSchedule, g: GaitParams, source: str
+    weights: dict[str, Any], schedule: FrictionSchedule, g: GaitParams, source: str, model: str
 ) -> WeightTable | None:
     """``[weights] table``: the table it names, its first sample's weights put in
     ``weights`` (the lowest friction told over the first horizon picks the bin)."""
@@ -422,7 +422,7 @@ def _table(
         )  # fmt: skip
     spec = weights.pop("table")
     base = Path(source).parent if source and not source.startswith("<") else None
-    table = load_table(spec, base)
+    table = load_table(spec, base, model)
     mu = float(schedule.sampled(np.arange(1, g.horizon + 1) * g.sample_time).min())
     weights.update(table.bins[table.index(mu)].weights)
     return table

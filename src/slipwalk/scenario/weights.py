@@ -202,11 +202,16 @@ def _parse_table(data: dict[str, Any], source: str) -> WeightTable:
         raise ScenarioError(exc.field, exc.value, exc.allowed) from exc
 
 
-def load_table(spec: str | os.PathLike, base: Path | None = None) -> WeightTable:
-    """The table a scenario names: a path (relative to ``base``), or a bundled name.
+def load_table(
+    spec: str | os.PathLike, base: Path | None = None, robot: str | None = None
+) -> WeightTable:
+    """The table a scenario names: a path (relative to ``base``), or a bundled name; with
+    ``robot`` (the scenario's ``[robot] model``, "" the point-mass biped) only that robot's
+    bundled table.
 
     Raises:
-        ScenarioError: no such file or name, not TOML, or a bad bin.
+        ScenarioError: no such file or name, another robot's bundled table, not TOML, or a
+            bad bin.
     """
     if not isinstance(spec, (str, os.PathLike)) or not str(spec):
         raise ScenarioError("weights.table", spec, "a weight table file or a bundled name")
@@ -220,6 +225,14 @@ def load_table(spec: str | os.PathLike, base: Path | None = None) -> WeightTable
             "weights.table", str(path), f"a readable file ({exc.strerror})"
         ) from exc
     bundled = path == bundled_tables().get(str(spec))
+    own = robot or "biped"  # bundled tables are named by their robot
+    if bundled and robot is not None and str(spec) != own:
+        mine = f'"{own}" (its robot\'s bundled table) or ' if own in bundled_tables() else ""
+        raise ScenarioError(
+            "weights.table", str(spec), f"{mine}a weight table file",
+            f'the bundled "{spec}" table is tuned on {spec} walks; this scenario is for '
+            f'{robot or "the point-mass biped"} (robot.model)',
+        )  # fmt: skip
     return parse_table(data, str(spec) if bundled else str(path))
 
 
