@@ -4,6 +4,7 @@ validate says so before walking, in one line naming the key"), and a scenario wr
 humanoid gets the robot's own reach unless it gives one."""
 
 import dataclasses
+import warnings
 
 import pytest
 
@@ -14,7 +15,7 @@ from slipwalk.physics.validation import say_before_walking, with_robot
 from slipwalk.scenario import parse
 from slipwalk.scenario.files import bundled
 from slipwalk.scenario.limits import before_walking
-from slipwalk.scenario.ranges import RANGES, STEP_LIMITS, untested
+from slipwalk.scenario.ranges import RANGES, STEP_LIMITS, TIMING, untested
 
 
 def _talos(gait=None, command=None, footsteps=None):
@@ -75,11 +76,32 @@ def test_a_humanoid_scenario_gets_its_robots_reach_unless_it_gives_one():
     assert parse({"duration": 2.0}).params.gait.max_step_length == 0.6  # the paper's biped
 
 
+def test_a_humanoid_scenario_without_timing_gets_a_tested_one():
+    """A fresh user's G1 file without [gait] was said untested for a double support of
+    0.1 s it never wrote (GaitParams' default): it gets G1's 0.2 s, a tested timing."""
+    for robot in RANGES:
+        s = parse({"duration": 2.0, "robot": {"model": robot}, "command": [{"t": 0.0, "vx": 0.1}]})
+        assert untested(s) == ""
+        assert {k: getattr(s.params.gait, k) for k in TIMING[robot]} == TIMING[robot]
+        assert parse(s.to_dict()) == s
+    assert TIMING["g1"] == {"double_support": 0.2}
+    own = parse({"duration": 2.0, "robot": {"model": "g1"}, "gait": {"double_support": 0.1}})
+    assert own.params.gait.double_support == 0.1  # the user's, and said
+    assert untested(own).startswith("gait.double_support = 0.1 s (tested: 0.2 to 0.3 s)")
+    assert parse({"duration": 2.0}).params.gait.double_support == 0.1  # the paper's biped
+
+
 def test_a_scenario_moved_onto_a_robot_takes_its_legs_and_says_what_it_asks_beyond_them():
     """``validate --robot talos paper-s2``: the robot's numbers and step limits change, the
     point mass's timing and 1 m/s stay, and that speed is said in one line before walking."""
     point_mass = load("paper-s2")
-    talos = with_robot(point_mass, "talos")
+    with pytest.warns(SlipwalkWarning) as said:
+        talos = with_robot(point_mass, "talos")
+    assert [str(w.message) for w in said] == [
+        "gait.max_step_length 0.6 -> 0.35 m, gait.min_step_width 0.2 -> 0.17 m, "
+        "gait.max_step_width 0.4 -> 0.3 m: the scenario's step limits replaced by those of "
+        'talos (to keep its own, write [robot] model = "talos" in it)'
+    ]
     g = talos.params.gait
     assert {k: getattr(g, k) for k in STEP_LIMITS["talos"]} == STEP_LIMITS["talos"]
     assert (g.single_support, g.double_support) == (
@@ -98,8 +120,23 @@ def test_a_scenario_moved_onto_a_robot_takes_its_legs_and_says_what_it_asks_beyo
     assert untested(slow) == ""
 
 
+def test_a_robot_replacing_step_limits_names_only_those_it_changes():
+    """A fresh user's ``--robot`` replaced the scenario's step limits without a word: each
+    one it changes is said, old and new; none changed, nothing said."""
+    with pytest.warns(SlipwalkWarning, match="step limits replaced") as said:
+        with_robot(load("g1-walk"), "talos")  # max_step_width 0.3 on both
+    (line,) = [str(w.message) for w in said]
+    assert line.startswith("gait.max_step_length 0.25 -> 0.35 m, gait.min_step_width 0.16 -> ")
+    assert "max_step_width" not in line
+    same = parse({"duration": 2.0, "gait": STEP_LIMITS["talos"]})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert with_robot(same, "talos").params.gait == same.params.gait
+        assert with_robot(load("talos-s2"), "talos") == load("talos-s2")
+
+
 def test_each_robot_model_has_its_ranges_and_the_reach_of_its_bundled_scenarios():
-    assert set(RANGES) == set(STEP_LIMITS) == set(ROBOT_MODELS)
+    assert set(RANGES) == set(STEP_LIMITS) == set(TIMING) == set(ROBOT_MODELS)
     for name, robot in (("talos-s2", "talos"), ("g1-walk", "g1")):
         g = load(name).params.gait
         assert {k: getattr(g, k) for k in STEP_LIMITS[robot]} == STEP_LIMITS[robot]

@@ -35,7 +35,7 @@ from ..params import (
     range_of,
 )
 from .definition import Footstep, Push, Scenario, Start
-from .ranges import STEP_LIMITS
+from .ranges import STEP_LIMITS, TIMING
 from .schedule import CommandSchedule, FrictionSchedule
 from .weights import WeightTable, load_table
 
@@ -289,9 +289,11 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
     mpc = data.get("mpc", {})
     weights = dict(data.get("weights", {}))
     robot = _robot(data.get("robot", {}))
-    reach = STEP_LIMITS.get(robot.model, {})  # a humanoid's own unless the file gives them
-    gait = _build(GaitParams, "gait", {**reach, **data.get("gait", {})})
-    table = _table(weights, schedule, gait, source)
+    # a humanoid's own unless the file gives them
+    own = {**STEP_LIMITS.get(robot.model, {}), **TIMING.get(robot.model, {})}
+    _widths(data.get("gait", {}), own, robot.model)
+    gait = _build(GaitParams, "gait", {**own, **data.get("gait", {})})
+    table = _table(weights, schedule, gait, source, robot.model)
     steps = _footsteps(data.get("footstep", []), data.get("start", {}).get("yaw", 0.0))
     if "footstep_plan" in data and not steps:
         raise ScenarioError(
@@ -381,8 +383,32 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
     return scenario
 
 
+def _widths(given: dict[str, Any], own: dict[str, float], model: str) -> None:
+    """A step width the file gives beyond the other one it leaves to its default: an error
+    naming that default and whose it is (the robot's, in ``own``, or `GaitParams`'), so
+    that the key to set is plain."""
+    name = model.capitalize()  # talos -> Talos, g1 -> G1
+    whose = (f"{name}'" if name.endswith("s") else f"{name}'s") if model else "the"
+    low = own.get("min_step_width", GaitParams.min_step_width)
+    high = own.get("max_step_width", GaitParams.max_step_width)
+    if "max_step_width" not in given and given.get("min_step_width", low) > high:
+        raise ScenarioError(
+            "gait.min_step_width",
+            given["min_step_width"],
+            f"a value <= gait.max_step_width ({whose} default {high:g} m)",
+            "or a larger gait.max_step_width",
+        )
+    if "min_step_width" not in given and given.get("max_step_width", high) < low:
+        raise ScenarioError(
+            "gait.max_step_width",
+            given["max_step_width"],
+            f"a value >= gait.min_step_width ({whose} default {low:g} m)",
+            "or a smaller gait.min_step_width",
+        )
+
+
 def _table(
-    weights: dict[str, Any], schedule: FrictionSchedule, g: GaitParams, source: str
+    weights: dict[str, Any], schedule: FrictionSchedule, g: GaitParams, source: str, model: str
 ) -> WeightTable | None:
     """``[weights] table``: the table it names, its first sample's weights put in
     ``weights`` (the lowest friction told over the first horizon picks the bin)."""
@@ -396,7 +422,7 @@ def _table(
         )  # fmt: skip
     spec = weights.pop("table")
     base = Path(source).parent if source and not source.startswith("<") else None
-    table = load_table(spec, base)
+    table = load_table(spec, base, model)
     mu = float(schedule.sampled(np.arange(1, g.horizon + 1) * g.sample_time).min())
     weights.update(table.bins[table.index(mu)].weights)
     return table
