@@ -180,3 +180,45 @@ def test_swing_reach_is_validated_and_off_by_default():
     # no cut by default: at 10 m/s² it mended talos-3 and talos-78 but made talos-123 and
     # talos-223 fall (docs/guide/humanoid.md)
     assert SwingParams().reach is None
+
+
+def test_a_swing_re_aimed_late_lifts_the_sole_again_and_still_lands_at_rest():
+    """Campaign seed 20270101, Talos 136: a push re-aimed the swing 0.26 m in its last
+    0.2 s; on its way down the sole scuffed the floor and was taken as landed 0.19 m short,
+    and the robot fell. A re-aim beyond ``SwingParams.relift`` in the swing's second half
+    starts a new sextic over the time left, continuous up to acceleration, at rest on the
+    floor at touch-down, its peak acceleration within ``RELIFT_ACCELERATION``."""
+    from slipwalk.physics.control import RELIFT_ACCELERATION, SwingLift, lifts_again
+
+    target, before, p, _ = _pushed_swing(SwingParams())  # talos-3: 118 mm in its last 50 ms
+    _, _, q, _ = _pushed_swing(SwingParams(relift=None))
+    z, z_off = p[:, 2], q[:, 2]
+    assert z[0] == z_off[0] and z[-1] == pytest.approx(0.0, abs=1e-12)
+    assert np.all(np.diff(z_off) <= 1e-12)  # without: straight down to the floor
+    most = RELIFT_ACCELERATION * 0.05**2 / 24  # [m] the apex 10 m/s² allows in 50 ms: 1 mm
+    up = z - z_off  # with: higher on the way down, by at most that apex
+    assert up.min() > -1e-12 and 0.5 * most < up.max() < 1.01 * most
+    # the rule: the second half of the swing, a move beyond relift
+    aim, moved = np.zeros(3), np.array([0.12, 0.0, 0.0])
+    assert lifts_again(aim, moved, 6, 12, 0.1) and lifts_again(aim, moved, 11, 12, 0.1)
+    assert not lifts_again(aim, moved, 5, 12, 0.1)  # still rising: its apex is ahead
+    assert not lifts_again(aim, moved / 2, 8, 12, 0.1) and not lifts_again(None, moved, 8, 12, 0.1)
+    assert not lifts_again(aim, moved, 8, 12, None)
+    # the height: continuous up to acceleration where it restarts, at rest at touch-down
+    r, T = 50, 0.05
+    lift = SwingLift(0.05, r, T)
+    rows = [lift.tick(k, 12) for k in range(8)]
+    lift.again(8, 12)
+    rows += [lift.tick(k, 12) for k in range(8, 12)]
+    for a, b in zip(rows[:-1], rows[1:], strict=True):
+        for q_a, q_b in zip(a, b, strict=True):
+            assert q_b[0] == pytest.approx(q_a[-1], abs=1e-9)
+    z, dz, ddz = rows[-1]
+    assert (z[-1], dz[-1], ddz[-1]) == pytest.approx((0.0, 0.0, 0.0), abs=1e-9)
+    plain = SwingLift(0.05, r, T)
+    down = np.concatenate([plain.tick(k, 12)[0] for k in range(12)])
+    up = np.concatenate([x[0] for x in rows]) - down
+    most = RELIFT_ACCELERATION * 0.2**2 / 24  # [m] the apex 10 m/s² allows in 0.2 s: 17 mm
+    assert up.min() > -1e-12 and 0.5 * most < up.max() < 1.01 * most
+    with pytest.raises(ParameterError, match="swing.relift"):
+        SwingParams(relift=0.0)

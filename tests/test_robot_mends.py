@@ -766,3 +766,58 @@ def test_a_slide_under_a_push_is_read_at_the_most_friction_its_streak_read():
     k = round(3.8 / 0.1)
     told = np.asarray(rep.run["mu_av"], dtype=float)[k]
     assert 0.9 * 0.1807 < told <= 0.1807  # 0.1277 before
+
+
+# campaign seed 20270101's Talos episode 136, less the keys at their defaults, to 5.6 s
+TALOS_136 = """
+name = "talos-136"
+duration = 5.6
+[robot]
+model = "talos"
+[gait]
+sample_time = 0.1
+single_support = 0.6
+double_support = 0.2
+horizon = 17
+footsteps = 2
+max_step_length = 0.306
+min_step_width = 0.185
+max_step_width = 0.33
+[weights]
+gamma = 11.528
+delta = 2.664
+[friction]
+orientation = "world"
+schedule = [ { t = 0.0, mu = 0.5068 } ]
+[[friction.patch]]
+x = [ -0.4898, 0.9683 ]
+y = [ -0.1335, 1.3247 ]
+mu = 0.2083
+[start]
+yaw = 1.188827544912904
+[[command]]
+t = 0.0
+vx = -0.1646
+[[push]]
+t = 3.8
+dvx = 0.17009231997159827
+dvy = 0.4234339751658166
+"""
+
+
+def test_a_swing_re_aimed_late_by_a_push_is_lifted_again_and_lands_nearer_its_target():
+    """Talos campaign episode 136 (seed 20270101; walking backwards, pushed 41 N s at 3.8 s,
+    0.46 of its capture bound, 0.4 s into a 0.6 s swing) fell at 5.13 s: the push re-aimed
+    the swing 0.32 m with 0.2 s left, the sole on its way down scuffed the floor 4 to 7 mm
+    up, was taken as landed 0.197 m from the plan's target, and no plan held after. The
+    swing is now lifted again (`SwingParams.relift`, a 17 mm sextic over the 0.2 s left at
+    `RELIFT_ACCELERATION`): it lands 0.119 m from the target and the walk goes on."""
+    import tomllib
+
+    rep = walk(parse(tomllib.loads(TALOS_136)), progress=False)
+    assert not rep.fell, rep.fall_reason  # fell at 5.126 s before
+    run, fs = rep.run, rep.run.footsteps
+    j = int(np.argmin(np.abs(np.asarray(fs["t_land"]) - 4.0)))  # the pushed swing's landing
+    k = round(4.0 / 0.1) - 1  # the last plan before it
+    off = math.hypot(fs["x"][j] - run["target_x"][k], fs["y"][j] - run["target_y"][k])
+    assert off < 0.15, off  # 0.197 m before

@@ -154,7 +154,7 @@ def run(args: argparse.Namespace) -> int:
     worst = (
         f"worst force ratio {w['ratio']:.3f} against mu {w['mu']:g} under that sole "
         f"({100 * w['usage']:.0f}%: contact {w['index']}, {w['side']} foot from "
-        f"{w['t_on']:.1f} s, at {w['t']:.3f} s)"
+        f"{w['t_on']:.3f} s, at {w['t']:.3f} s)"
         if w["index"] is not None
         else "no loaded contact"
     )

@@ -47,16 +47,23 @@ class SwingParams:
             committed (None, the default: no cut, the target as planned). At 10 m/s² it
             mends two Talos walks pushed late in a swing and makes two others fall
             (docs/guide/humanoid.md, "A swing re-aimed late").
+        relift: [m] a re-plan that moves the target further than this in the swing's
+            second half lifts the sole again: a new sextic over the time left ``D``, of
+            ``apex`` or what ``RELIFT_ACCELERATION`` allows in ``D`` if lower (the sole on
+            its way down met the floor short of a target a push had moved); None: never.
     """
 
     apex: float = 0.05  # [m] sole height above the floor at mid-swing
     reach: float | None = None  # [m/s²] a re-aimed swing's extra acceleration, at most
+    relift: float | None = 0.1  # [m] a late re-aim this far lifts the sole again
 
     def __post_init__(self) -> None:
         if check_nonnegative("swing.apex", self.apex) > MAX_APEX:
             raise ParameterError("swing.apex", self.apex, f"a height in [0, {MAX_APEX:g}] m")
         if self.reach is not None:
             check_positive("swing.reach", self.reach)
+        if self.relift is not None:
+            check_positive("swing.relift", self.relift)
 
 
 QUINTIC_PEAK = 10 / np.sqrt(3)  # [-] a rest-to-rest quintic's peak acceleration d / D² times this
@@ -79,6 +86,21 @@ def reach(aim: np.ndarray | None, target: np.ndarray, D: float, accel: float | N
     out = np.array(target, dtype=float)
     out[:2] = aim[:2] + d * (most / n)
     return out
+
+
+def lifts_again(
+    aim: np.ndarray | None, target: np.ndarray, lifted: int, duration: int, relift: float | None
+) -> bool:
+    """Whether a swing re-aimed from ``aim`` to ``target`` (x, y, yaw) ``lifted`` samples
+    into a swing of ``duration`` lifts the sole again (``SwingParams.relift``): in its second
+    half, the target moved further than ``relift`` [m]."""
+    if relift is None or aim is None or 2 * lifted < duration:
+        return False
+    return bool(np.hypot(*(target[:2] - aim[:2])) > relift)
+
+
+RELIFT_ACCELERATION = 10.0  # [m/s²] a sole lifted again: its sextic's peak acceleration, at most
+SEXTIC_PEAK = 24.0  # [-] the sextic's peak acceleration is this apex / D²
 
 
 MAX_APEX = 2.0  # [m] a swing apex higher than this is not a step (1e308 overflowed to NaN)
@@ -253,6 +275,8 @@ class SwingLift:
     duration plus a blend, a quintic from the jump each change of duration made (height,
     rate and acceleration against the reference up to then) to rest at zero by
     touch-down. While the duration stays the same the blend is zero: the sextic alone.
+    [`again`][slipwalk.physics.control.SwingLift.again] starts a new sextic at the next
+    sample, over the time left; the blend takes the jump the same way.
     """
 
     def __init__(self, apex: float, r: int, T: float) -> None:
@@ -261,15 +285,25 @@ class SwingLift:
         self._last: int | None = None  # the duration [samples] of the last sample
         self._end = np.zeros(3)  # (z, dz, ddz) of the reference at the end of it
         self._blend = np.zeros(3)  # the blend's state there
+        self._from, self._apex = 0, apex  # the sextic: from this sample after lift-off, [m]
+        self._again = False  # a new sextic starts at the next sample
+
+    def again(self, lifted: int, duration: int) -> None:
+        """Lift again: the sextic restarts ``lifted`` samples after lift-off, in a swing of
+        ``duration`` samples, its apex what ``RELIFT_ACCELERATION`` allows if that is lower."""
+        D = (duration - lifted) * self.T
+        self._apex = min(self.apex, RELIFT_ACCELERATION * D * D / SEXTIC_PEAK)
+        self._from, self._again = lifted, True
 
     def tick(self, lifted: int, duration: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(z, dz, ddz), each (r + 1,), of the sample ``lifted`` samples after lift-off in a
         swing of ``duration`` samples."""
-        r, T = self.r, self.T
-        u = (lifted * r + self._j) / (duration * r)
-        z, dz, ddz = lift(u, duration * T, self.apex)
-        if self._last is not None and duration != self._last:
+        r, T, o = self.r, self.T, self._from
+        u = ((lifted - o) * r + self._j) / ((duration - o) * r)
+        z, dz, ddz = lift(u, (duration - o) * T, self._apex)
+        if self._last is not None and (duration != self._last or self._again):
             self._blend += self._end - np.array([z[0], dz[0], ddz[0]])
+        self._again = False
         if self._blend.any():
             D = (duration - lifted) * T
             c = quintic(self._blend[:1], self._blend[1:2], self._blend[2:], np.zeros(1), D)
@@ -332,7 +366,9 @@ def _soles(run: Run, rate: float, swing: SwingParams | None):
         a = np.zeros(3)
         aim = None  # the target aimed at last (as the loop's PlanningLoop._swing)
         for k in range(k_off, stop):
-            aim = reach(aim, target[k], remaining[k] * T, swing.reach)
+            was, aim = aim, reach(aim, target[k], remaining[k] * T, swing.reach)
+            if lifts_again(was, aim, k - k_off, k - k_off + int(remaining[k]), swing.relift):
+                rise.again(k - k_off, k - k_off + int(remaining[k]))
             c = quintic(p, v, a, aim, remaining[k] * T)
             i = np.arange(k * r, min((k + 1) * r, n - 1) + 1)
             pp, vv, aa = poly(c, (i - k * r) * (T / r))
@@ -461,6 +497,7 @@ __all__ = [
     "QUINTIC_PEAK",
     "reach",
     "SwingLift",
+    "lifts_again",
     "swing_durations",
     "swing_time",
     "weight_shares",

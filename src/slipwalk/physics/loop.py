@@ -37,6 +37,7 @@ from .control import (
     SwingLift,
     SwingParams,
     control_trajectory,
+    lifts_again,
     per_sample,
     poly,
     quintic,
@@ -95,7 +96,7 @@ class PlanningLoop:
         self.estimate = estimate
         self.adapted = w.adapted  # (K,) planned with adapt_delta (the walker chooses)
         sp = swing if swing is not None else SwingParams()
-        self.apex, self.reach = sp.apex, sp.reach
+        self.apex, self.reach, self.relift = sp.apex, sp.reach, sp.relift
         self.T = gait.sample_time
         self.r = r = per_sample(rate, self.T)
         self.ds, self.S, self.gait = gait.ds_samples, gait.step_samples, gait
@@ -252,10 +253,14 @@ class PlanningLoop:
         p0, v0, a0 = self._swing_state
         D = remaining * self.T
         # a re-aim the swing cannot reach is cut to what it can: the landing is committed
-        target = self._aim = reach(self._aim, target, D, self.reach)
+        aim, target = self._aim, reach(self._aim, target, D, self.reach)
+        self._aim = target
+        assert self._lift is not None  # set at lift-off
+        if lifts_again(aim, target, lifted, lifted + remaining, self.relift):
+            # on its way down, the sole would meet the floor short of the moved target
+            self._lift.again(lifted, lifted + remaining)
         pp, vv, aa = poly(quintic(p0, v0, a0, target, D), tau)
         self._swing_state = (pp[-1].copy(), vv[-1].copy(), aa[-1].copy())
-        assert self._lift is not None  # set at lift-off
         z, dz, ddz = self._lift.tick(lifted, lifted + remaining)
         p, v, a = self.ref.feet[side]
         p[rows, :2], v[rows, :2], a[rows, :2] = pp[:, :2], vv[:, :2], aa[:, :2]

@@ -260,7 +260,7 @@ def no_width_margin(scenario: Scenario, run: Run | None = None) -> str:
         if across >= g.max_step_width - WIDTH_TOLERANCE:
             return (
                 f"gait.max_step_width = {g.max_step_width:g} m: the plan's own step "
-                f"{fs['index'][j]} (landing at {fs['t_land'][j]:.1f} s) is {across:.3f} m wide, "
+                f"{fs['index'][j]} (landing at {fs['t_land'][j]:g} s) is {across:.3f} m wide, "
                 "no margin left for the robot's tracking errors; a larger max_step_width or a "
                 "longer double_support leaves some"
             )
