@@ -412,7 +412,7 @@ def test_point_mass_validate_names_the_worst_contact(tmp_path, capsys):
     v = json.loads((tmp_path / "v" / "validation.json").read_text())
     w = v["worst_contact"]
     assert f"worst force ratio {w['ratio']:.3f} against mu {w['mu']:g} under that sole" in line
-    assert f"contact {w['index']}, {w['side']} foot from {w['t_on']:.1f} s" in line
+    assert f"contact {w['index']}, {w['side']} foot from {w['t_on']:.3f} s" in line
     steps = v["summary"]["contacts"]
     assert steps >= 8 and 0 < w["usage"] <= 1.0 + 1e-6
 

@@ -5,10 +5,12 @@ is the exact cubic of [`lipm.integrate`][slipwalk.mpc.lipm.integrate] (not a fit
 every sample time is the logged state itself. Swing feet follow a quintic in x, y and yaw from
 lift-off to the landing pose that is re-planned at every MPC tick from the foot's current position,
 yaw, their rates and accelerations towards that tick's target (continuous up to acceleration when
-the target moves), and a fixed sextic ``64 apex s³(1 - s)³`` in z. Both start and end at rest (zero
+the target moves), and a sextic ``64 apex s³(1 - s)³`` in z. Both start and end at rest (zero
 velocity and acceleration). With ``SwingParams.reach`` set, a target moved by a re-plan further
 than the swing can reach in the time left is cut to what it can
-([`reach`][slipwalk.physics.control.reach]): the landing is committed there. A foot on the floor
+([`reach`][slipwalk.physics.control.reach]): the landing is committed there. A target moved
+further than ``SwingParams.relift`` in the swing's second half lifts the sole again
+([`SwingLift.again`][slipwalk.physics.control.SwingLift.again]). A foot on the floor
 keeps its pose; once a footstep plan has run out, no foot lifts. With adaptive step timing (docs/guide/step-timing.md) each sample's plan says
 when the foot lands (``t_land``): the quintic aims at that time, and the sextic is that of the
 newest swing duration plus a quintic blend, from the jump a changed duration makes to zero at
@@ -364,7 +366,9 @@ def _soles(run: Run, rate: float, swing: SwingParams | None):
         p = pos[min(off, n - 1)].copy()
         v = np.zeros(3)
         a = np.zeros(3)
-        aim = None  # the target aimed at last (as the loop's PlanningLoop._swing)
+        aim: np.ndarray | None = (
+            None  # the target aimed at last (as the loop's PlanningLoop._swing)
+        )
         for k in range(k_off, stop):
             was, aim = aim, reach(aim, target[k], remaining[k] * T, swing.reach)
             if lifts_again(was, aim, k - k_off, k - k_off + int(remaining[k]), swing.relift):
