@@ -187,15 +187,17 @@ def test_a_swing_re_aimed_late_lifts_the_sole_again_and_still_lands_at_rest():
     0.2 s; on its way down the sole scuffed the floor and was taken as landed 0.19 m short,
     and the robot fell. A re-aim beyond ``SwingParams.relift`` in the swing's second half
     starts a new sextic over the time left, continuous up to acceleration, at rest on the
-    floor at touch-down, its peak acceleration within ``RELIFT_ACCELERATION``."""
-    from slipwalk.physics.control import RELIFT_ACCELERATION, SwingLift, lifts_again
+    floor at touch-down, its peak acceleration within ``SwingParams.relift_acceleration``."""
+    from slipwalk.physics.control import SEXTIC_PEAK, SwingLift, lifts_again
 
     target, before, p, _ = _pushed_swing(SwingParams())  # talos-3: 118 mm in its last 50 ms
     _, _, q, _ = _pushed_swing(SwingParams(relift=None))
     z, z_off = p[:, 2], q[:, 2]
     assert z[0] == z_off[0] and z[-1] == pytest.approx(0.0, abs=1e-12)
     assert np.all(np.diff(z_off) <= 1e-12)  # without: straight down to the floor
-    most = RELIFT_ACCELERATION * 0.05**2 / 24  # [m] the apex 10 m/s² allows in 50 ms: 1 mm
+    most = (
+        SwingParams().relift_acceleration * 0.05**2 / SEXTIC_PEAK
+    )  # [m] the apex 10 m/s² allows in 50 ms: 1 mm
     up = z - z_off  # with: higher on the way down, by at most that apex
     assert up.min() > -1e-12 and 0.5 * most < up.max() < 1.01 * most
     # the rule: the second half of the swing, a move beyond relift
@@ -218,7 +220,11 @@ def test_a_swing_re_aimed_late_lifts_the_sole_again_and_still_lands_at_rest():
     plain = SwingLift(0.05, r, T)
     down = np.concatenate([plain.tick(k, 12)[0] for k in range(12)])
     up = np.concatenate([x[0] for x in rows]) - down
-    most = RELIFT_ACCELERATION * 0.2**2 / 24  # [m] the apex 10 m/s² allows in 0.2 s: 17 mm
+    most = (
+        SwingParams().relift_acceleration * 0.2**2 / SEXTIC_PEAK
+    )  # [m] the apex 10 m/s² allows in 0.2 s: 17 mm
     assert up.min() > -1e-12 and 0.5 * most < up.max() < 1.01 * most
     with pytest.raises(ParameterError, match="swing.relift"):
         SwingParams(relift=0.0)
+    with pytest.raises(ParameterError, match="swing.relift_acceleration"):
+        SwingParams(relift_acceleration=-1.0)

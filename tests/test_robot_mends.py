@@ -811,7 +811,7 @@ def test_a_swing_re_aimed_late_by_a_push_is_lifted_again_and_lands_nearer_its_ta
     the swing 0.32 m with 0.2 s left, the sole on its way down scuffed the floor 4 to 7 mm
     up, was taken as landed 0.197 m from the plan's target, and no plan held after. The
     swing is now lifted again (`SwingParams.relift`, a 17 mm sextic over the 0.2 s left at
-    `RELIFT_ACCELERATION`): it lands 0.119 m from the target and the walk goes on."""
+    `SwingParams.relift_acceleration`): it lands 0.119 m from the target and the walk goes on."""
     import tomllib
 
     rep = walk(parse(tomllib.loads(TALOS_136)), progress=False)

@@ -51,13 +51,17 @@ class SwingParams:
             (docs/guide/humanoid.md, "A swing re-aimed late").
         relift: [m] a re-plan that moves the target further than this in the swing's
             second half lifts the sole again: a new sextic over the time left ``D``, of
-            ``apex`` or what ``RELIFT_ACCELERATION`` allows in ``D`` if lower (the sole on
+            ``apex`` or what ``relift_acceleration`` allows in ``D`` if lower (the sole on
             its way down met the floor short of a target a push had moved); None: never.
+        relift_acceleration: [m/s²] that sextic's peak acceleration, at most
+            (``SEXTIC_PEAK apex / D²``): 10 lands softer than the full apex over 0.2 s
+            (docs/guide/humanoid.md, "A swing lifted again").
     """
 
     apex: float = 0.05  # [m] sole height above the floor at mid-swing
     reach: float | None = None  # [m/s²] a re-aimed swing's extra acceleration, at most
     relift: float | None = 0.1  # [m] a late re-aim this far lifts the sole again
+    relift_acceleration: float = 10.0  # [m/s²] the lifted sole's peak acceleration, at most
 
     def __post_init__(self) -> None:
         if check_nonnegative("swing.apex", self.apex) > MAX_APEX:
@@ -66,6 +70,7 @@ class SwingParams:
             check_positive("swing.reach", self.reach)
         if self.relift is not None:
             check_positive("swing.relift", self.relift)
+        check_positive("swing.relift_acceleration", self.relift_acceleration)
 
 
 QUINTIC_PEAK = 10 / np.sqrt(3)  # [-] a rest-to-rest quintic's peak acceleration d / D² times this
@@ -101,7 +106,6 @@ def lifts_again(
     return bool(np.hypot(*(target[:2] - aim[:2])) > relift)
 
 
-RELIFT_ACCELERATION = 10.0  # [m/s²] a sole lifted again: its sextic's peak acceleration, at most
 SEXTIC_PEAK = 24.0  # [-] the sextic's peak acceleration is this apex / D²
 
 
@@ -281,8 +285,9 @@ class SwingLift:
     sample, over the time left; the blend takes the jump the same way.
     """
 
-    def __init__(self, apex: float, r: int, T: float) -> None:
+    def __init__(self, apex: float, r: int, T: float, relift_acceleration: float = 10.0) -> None:
         self.apex, self.r, self.T = apex, r, T
+        self.relift_acceleration = relift_acceleration  # [m/s²] see SwingParams
         self._j = np.arange(r + 1)
         self._last: int | None = None  # the duration [samples] of the last sample
         self._end = np.zeros(3)  # (z, dz, ddz) of the reference at the end of it
@@ -292,9 +297,9 @@ class SwingLift:
 
     def again(self, lifted: int, duration: int) -> None:
         """Lift again: the sextic restarts ``lifted`` samples after lift-off, in a swing of
-        ``duration`` samples, its apex what ``RELIFT_ACCELERATION`` allows if that is lower."""
+        ``duration`` samples, its apex what ``relift_acceleration`` allows if that is lower."""
         D = (duration - lifted) * self.T
-        self._apex = min(self.apex, RELIFT_ACCELERATION * D * D / SEXTIC_PEAK)
+        self._apex = min(self.apex, self.relift_acceleration * D * D / SEXTIC_PEAK)
         self._from, self._again = lifted, True
 
     def tick(self, lifted: int, duration: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -361,7 +366,7 @@ def _soles(run: Run, rate: float, swing: SwingParams | None):
         side = "left" if str(fs["side"][j]) == "right" else "right"  # the swing foot
         pos, vel, acc = planar[side]
         z, dz, ddz = height[side]
-        rise = SwingLift(swing.apex, r, T)
+        rise = SwingLift(swing.apex, r, T, swing.relift_acceleration)
         off = k_off * r  # grid index of lift-off
         p = pos[min(off, n - 1)].copy()
         v = np.zeros(3)

@@ -97,6 +97,7 @@ class PlanningLoop:
         self.adapted = w.adapted  # (K,) planned with adapt_delta (the walker chooses)
         sp = swing if swing is not None else SwingParams()
         self.apex, self.reach, self.relift = sp.apex, sp.reach, sp.relift
+        self.relift_acceleration = sp.relift_acceleration
         self.T = gait.sample_time
         self.r = r = per_sample(rate, self.T)
         self.ds, self.S, self.gait = gait.ds_samples, gait.step_samples, gait
@@ -220,7 +221,7 @@ class PlanningLoop:
         self.swing[rows, a], self.swing[rows, b] = False, single
         self.since[rows, a] = self.swing_duration[rows, a] = 0.0
         if single and self._lift is None:  # lift-off
-            self._lift, self._lift_k = SwingLift(self.apex, r, T), k
+            self._lift, self._lift_k = SwingLift(self.apex, r, T, self.relift_acceleration), k
         lifted = k - self._lift_k  # samples in swing so far
         self.since[rows, b] = (lifted * r + self._j) * (T / r) if single else 0.0
         remaining = plan.remaining  # samples to touch-down, this one included
