@@ -348,24 +348,32 @@ def floor_contact_arrays(
     if elliptic is None:
         elliptic = model.opt.cone == mj.mjtCone.mjCONE_ELLIPTIC
     con = data.contact
-    g1, g2 = con.geom1, con.geom2
-    k = np.flatnonzero((g1 == floor) | (g2 == floor))
-    first = g1[k] == floor
-    other = np.where(first, g2[k], g1[k])
+    geom = con.geom  # (ncon, 2): geom1, geom2
+    first = geom[:, 0] == floor
+    if first.all():  # the usual case: every contact is the floor's, the floor first
+        k: Any = slice(None)
+        other = geom[:, 1].copy()
+    else:
+        k = np.flatnonzero(first | (geom[:, 1] == floor))
+        first = first[k]
+        other = np.where(first, geom[k, 1], geom[k, 0])
     adr = con.efc_address[k]
-    if len(k) and elliptic and adr.min() >= 0 and con.dim[k].min() >= 3:
+    if len(adr) and elliptic and adr.min() >= 0 and con.dim[k].min() >= 3:
         # efc_force[efc_address :] is the normal, then the tangents
         f = data.efc_force[adr[:, None] + _AXES]
     else:
-        f = np.zeros((len(k), 3))
+        f = np.zeros((len(adr), 3))
         f6 = np.zeros(6)
-        for j, c in enumerate(k):
+        for j, c in enumerate(np.arange(data.ncon)[k]):
             mj.mj_contactForce(model, data, int(c), f6)
             f[j] = f6[:3]
     # on geom2 from geom1 in the contact frame (rows: normal, tangents) -> world frame
-    fw = np.matmul(f[:, None, :], con.frame[k].reshape(-1, 3, 3))[:, 0]
-    fw[~first] *= -1.0
-    return other, con.pos[k], fw
+    # (contiguous, as numpy's matmul takes the same path for every contact set)
+    frame = np.ascontiguousarray(con.frame[k]).reshape(-1, 3, 3)
+    fw = np.matmul(f[:, None, :], frame)[:, 0]
+    if not first.all():
+        fw[~first] *= -1.0
+    return other, np.array(con.pos[k]), fw  # a copy of MuJoCo's buffer
 
 
 _AXES = np.arange(3)

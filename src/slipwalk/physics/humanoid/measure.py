@@ -399,6 +399,7 @@ class Recorder:
         self._load = {s: self.weight / 2 for s in FEET}  # standing, before the first tick
         self._tangential = {s: np.zeros(2) for s in FEET}
         self._cop = {s: np.zeros(2) for s in FEET}
+        self._cop3 = np.zeros((3, 2))  # [m] this tick's CoP per sole, 0 for other bodies
 
     def com_state(self) -> tuple[np.ndarray, np.ndarray]:
         """The whole robot's CoM (3,) [m] and its velocity (3,) [m/s]."""
@@ -477,37 +478,37 @@ class Recorder:
             self.yaw[s][i] = self.sole_yaw(s)
         geom, pos, fw = floor_contact_arrays(mj, model, data, self.floor, self._elliptic)
         # per contact: its sole (0 right, 1 left) or 2 (another body); sums per sole in
-        # the contacts' order
+        # the contacts' order (np.bincount adds in sequence)
         sole = self._geom_sole[geom]
-        force = np.zeros((3, 3))
-        np.add.at(force, sole, fw)
-        moment = np.zeros((3, 2))
-        np.add.at(moment, sole, fw[:, 2:3] * pos[:, :2])
-        cop = np.empty((3, 2))
+        fx, fy, fz = fw[:, 0], fw[:, 1], fw[:, 2]
+        Fx, Fy, Fz, Mx, My = (
+            np.bincount(sole, w, 3).tolist() for w in (fx, fy, fz, fz * pos[:, 0], fz * pos[:, 1])
+        )
+        cop = self._cop3  # the other bodies' row stays 0
         for k, s in enumerate(FEET):
-            self.force[s][i] = force[k]
-            if force[k, 2] > 0:
-                self.cop[s][i] = cop[k] = moment[k] / force[k, 2]
-                self._cop[s] = self.cop[s][i]
+            self.force[s][i] = Fx[k], Fy[k], Fz[k]
+            self._load[s] = Fz[k]
+            self._tangential[s] = self.force[s][i, :2]
+            if Fz[k] > 0:
+                c_s = self.cop[s][i]
+                c_s[0], c_s[1] = Mx[k] / Fz[k], My[k] / Fz[k]
             else:
-                self._cop[s] = cop[k] = self.feet[s][i, :2]
-            self._load[s] = force[k, 2]
-            self._tangential[s] = force[k, :2].copy()
+                c_s = self.feet[s][i, :2]
+            self._cop[s] = cop[k] = c_s
         if len(sole):
             # the moment about the vertical through the CoP, and the most the floor can
             # give at these contact points: mu sum(f_n |p - CoP|) (Coulomb, per point)
-            cop[2] = 0.0
             p = pos[:, :2] - cop[sole]
-            twist, capacity = np.zeros(3), np.zeros(3)
-            np.add.at(twist, sole, p[:, 0] * fw[:, 1] - p[:, 1] * fw[:, 0])
-            np.add.at(capacity, sole, np.maximum(fw[:, 2], 0.0) * np.hypot(p[:, 0], p[:, 1]))
+            px, py = p[:, 0], p[:, 1]
+            twist = np.bincount(sole, px * fy - py * fx, 3).tolist()
+            capacity = np.bincount(sole, np.maximum(fz, 0.0) * np.hypot(px, py), 3).tolist()
             for k, s in enumerate(FEET):
                 self.twist[s][i] = twist[k]
                 self.twist_capacity[s][i] = self.mu_feet[s][i] * capacity[k]
-                on = sole == k
-                if i and on.any():  # the pose before: feet[i - 1] and the kept rotation
+                if i and k in sole:  # the pose before: feet[i - 1] and the kept rotation
+                    on = sole == k
                     self.sole_slip[s][i] = contact_slip(
-                        pos[on], fw[on, 2], self.feet[s][i - 1], self._rotation[s],
+                        pos[on], fz[on], self.feet[s][i - 1], self._rotation[s],
                         self.feet[s][i], self._sole_rotation(s),
                     )  # fmt: skip
         for s in FEET:
@@ -519,7 +520,7 @@ class Recorder:
         applied = data.qfrc_actuator[self._act_dof]
         usage = self.joint_usage[i]
         np.divide(np.abs(applied), self.torque_limit, out=usage)
-        self.torque_usage[i] = float(np.max(usage))
+        self.torque_usage[i] = usage.max()
         self.torso_tilt[i] = _tilt(data.xmat[self.torso])
         self.pelvis_tilt[i] = _tilt(data.xmat[self.pelvis])
         self.pelvis_height[i] = data.xpos[self.pelvis][2]
@@ -604,7 +605,7 @@ def contact_slip(
     ``normal`` forces (k,) [N]; 0 without a load. Displacements, as its centre's path
     was counted (a velocity's would add the contacts' jitter within the tick)."""
     f = np.maximum(normal, 0.0)
-    total = float(np.sum(f))
+    total = float(np.add.reduce(f))
     if total <= 0:
         return 0.0
     before = p0 + ((points - p) @ R) @ R0.T  # where the points were, fixed in the sole
