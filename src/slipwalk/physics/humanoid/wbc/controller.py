@@ -265,11 +265,14 @@ class TorqueController:
         from the centre along either axis): there ``1 - u``, ``u`` the ZMP's share of the
         half sole, down to ``single_min_force``."""
         p = self.params
-        centre = points.mean(axis=0)
+        c = points.tolist()
+        # in floats (a tick's few numbers): the corners' mean, as numpy's sum then divide
+        dx = float(zmp[0]) - (((c[0][0] + c[1][0]) + c[2][0]) + c[3][0]) / 4
+        dy = float(zmp[1]) - (((c[0][1] + c[1][1]) + c[2][1]) + c[3][1]) / 4
         u = 0.0
         for a, b in ((0, 3), (0, 1)):  # along, across: an edge's two corners
-            edge = points[a] - points[b]
-            u = max(u, 2.0 * abs(float(np.dot(zmp - centre, edge))) / float(np.dot(edge, edge)))
+            ex, ey = c[a][0] - c[b][0], c[a][1] - c[b][1]
+            u = max(u, 2.0 * abs(dx * ex + dy * ey) / (ex * ex + ey * ey))
         return min(p.min_force, max(p.single_min_force, 1.0 - u))
 
     def step(self, data: Any, ref: TickReference) -> np.ndarray:

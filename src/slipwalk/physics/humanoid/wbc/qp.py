@@ -257,7 +257,7 @@ class QPBuilder:
                 norm = float(np.sqrt(force[0] ** 2 + force[1] ** 2 + force[2] ** 2))
                 force_shares(buf["points"], ubz, targets.zmp, dyn.mass * norm, lbz, shares)
                 shares *= along / norm
-                g3 -= np.outer(shares, force)
+                g3 -= shares[:, None] * force  # their outer product
         # the frames' tasks, J qdd + Jdot qd = a_des, all in one product
         tasks, T, WT, b = buf["tasks"], buf["T"], buf["WT"], buf["b"]
         w = buf["weights"]

@@ -49,6 +49,9 @@ def add_rows(
     g -= WA.T @ b
 
 
+_BLOCK = np.zeros((3, 3))  # add_force_alignment's scratch
+
+
 def add_force_alignment(
     blocks: np.ndarray, direction: tuple[float, float, float], along: float, across: float
 ) -> None:
@@ -62,11 +65,11 @@ def add_force_alignment(
     norm = math.sqrt(x * x + y * y + z * z)
     x, y, z = x / norm, y / norm, z / norm
     c = along - across
-    blocks += (
-        (across + c * (x * x), c * (x * y), c * (x * z)),
-        (c * (y * x), across + c * (y * y), c * (y * z)),
-        (c * (z * x), c * (z * y), across + c * (z * z)),
-    )
+    block = _BLOCK  # filled entry by entry: numpy would convert nested tuples slowly
+    block[0, 0], block[0, 1], block[0, 2] = across + c * (x * x), c * (x * y), c * (x * z)
+    block[1, 0], block[1, 1], block[1, 2] = c * (y * x), across + c * (y * y), c * (y * z)
+    block[2, 0], block[2, 1], block[2, 2] = c * (z * x), c * (z * y), across + c * (z * z)
+    blocks += block
 
 
 def force_shares(
