@@ -17,6 +17,7 @@ import numpy as np
 
 from ....errors import ParameterError, SolveError
 from ....params import GRAVITY, check_nonnegative, check_positive
+from ....solvers.base import QPSolution
 from ....solvers.daqp_backend import solve_once
 from ..model import FEET, com_height, standing
 from ..robots import RobotDescription
@@ -171,7 +172,9 @@ class TorqueController:
     tests. When the torque limits make the held soles infeasible, that tick is solved
     again with the soles' accelerations as a task of weight ``contact``, and if the hinges'
     range bounds cannot hold either (a joint braking faster than its torque allows),
-    without them (``fallbacks`` counts both); a QP that still fails raises
+    without them (``fallbacks`` counts both); a QP is solved first without its torque
+    limits and again with them only when its torques pass one (``torque_solves``); a QP
+    that still fails raises
     [`SolveError`][slipwalk.errors.SolveError].
     """
 
@@ -245,6 +248,8 @@ class TorqueController:
         self._momentum_gain = -np.asarray(p.momentum_kd, dtype=float)
         self.mu_cone: dict[str, float] = dict.fromkeys(FEET, 1.0)  # the cones' friction
         self.fallbacks = 0  # ticks solved with weighted contacts (hard ones infeasible)
+        self.torque_solves = 0  # QPs solved again with their torque rows (a torque at a limit)
+        self._torque_rows = np.zeros(nu)
         self.f_min: dict[str, float] = {}  # [N] each sole in contact's least corner force
 
     def set_posture(self, q: np.ndarray) -> None:
@@ -297,21 +302,19 @@ class TorqueController:
         f_min.update(dict.fromkeys(contacts, least * self.weight / 4))
         args = (dyn, contacts, sw.cap, f_min, self.mu_cone, tg, p)
         qp = self.builder.build(buf, *args)
-        sol = solve_once(qp.H, qp.g, qp.A, qp.lb, qp.ub, qp.sense)
-        self.solve_time = sol.solve_time
+        self.solve_time = 0.0
+        sol = self._solve(qp)
         if not sol.optimal and p.hard_contacts:
             # the torque limits and the held soles cannot both hold: this tick the soles'
             # accelerations become a heavy task instead
             qp = self.builder.build(self.builder.place(dyn, contacts, False), *args)
-            sol = solve_once(qp.H, qp.g, qp.A, qp.lb, qp.ub, qp.sense)
-            self.solve_time += sol.solve_time
+            sol = self._solve(qp)
             self.fallbacks += 1
         if not sol.optimal:
             # a hinge braking for the end of its range faster than its torque allows: its
             # range gives way this tick (the joint's own stop, in the physics, holds it)
             qp.release_limits()
-            sol = solve_once(qp.H, qp.g, qp.A, qp.lb, qp.ub, qp.sense)
-            self.solve_time += sol.solve_time
+            sol = self._solve(qp)
             self.fallbacks += 1
         if not sol.optimal or sol.x is None:
             raise SolveError(
@@ -323,6 +326,24 @@ class TorqueController:
         qp.torques(sol.x, dyn, self.tau)
         np.clip(self.tau[dyn.act_dof], self.ctrl_range[:, 0], self.ctrl_range[:, 1], out=self.ctrl)
         return self.ctrl
+
+    def _solve(self, qp: QP) -> QPSolution:
+        """DAQP on ``qp`` without its torque rows (they seldom bind, and DAQP's set-up time
+        grows with its rows), then with them when the torques it gives pass a limit; the
+        solve times add to ``solve_time``."""
+        n, k = len(qp.g), qp.torque_rows.start
+        sol = solve_once(qp.H, qp.g, qp.A[:k], qp.lb[: n + k], qp.ub[: n + k], qp.sense[: n + k])
+        self.solve_time += sol.solve_time
+        if sol.status == "infeasible":  # so is the QP with more rows
+            return sol
+        if sol.optimal and sol.x is not None:
+            rows = np.dot(qp.A[k:], sol.x, out=self._torque_rows)
+            if np.all(rows >= qp.lb[n + k :]) and np.all(rows <= qp.ub[n + k :]):
+                return sol
+        sol = solve_once(qp.H, qp.g, qp.A, qp.lb, qp.ub, qp.sense)
+        self.solve_time += sol.solve_time
+        self.torque_solves += 1
+        return sol
 
     def _centroidal(self, ref: TickReference, points: np.ndarray) -> None:
         """The CoM acceleration (DCM law) and the angular momentum's rate."""

@@ -9,9 +9,9 @@ through the actuated rows of the dynamics, ``tau = M_a qdd + h_a - (J_c^T W f)_a
     s.t.   f_min <= f_zk <= cap                                        (simple bounds)
            qdd_min <= qdd_a <= qdd_max      the joint limits            (simple bounds)
            M_u qdd + h_u = (J_c^T W f)_u                     floating base (6 rows, =)
-           tau_min <= M_a qdd + h_a - (J_c^T W f)_a <= tau_max         (nu rows)
            J_s qdd + Jdot_s qd = -k_c v_s   per sole in contact        (6 rows, =)
            n_j . f_tk <= mu' cos(pi/facets) (f_zk - f_min)  corner k, j (facets rows)
+           tau_min <= M_a qdd + h_a - (J_c^T W f)_a <= tau_max         (nu rows)
 
 ``f_z`` (along the desired total force) are the shares that put the CoP at the desired ZMP
 ([`force_shares`][slipwalk.physics.humanoid.wbc.tasks.force_shares]; with
@@ -21,8 +21,9 @@ The sole-contact rows are 6 per sole (the site's acceleration), not 3 per corner
 corners of one rigid sole would give 12 dependent equalities. With ``hard`` off they
 are a task of weight ``contact`` instead. The joint limits bound ``qdd`` itself, so they
 are DAQP's simple bounds (every variable has one: the tangential forces and the floating
-base's accelerations are unbounded, +-`INF`), and the floating base's and the torques'
-rows are together ``[M | -J_c^T W]``, the dynamics' nv rows. Every contact set (both
+base's accelerations are unbounded, +-`INF`); the floating base's rows and the torques'
+are the dynamics' nv rows ``[M | -J_c^T W]``, the torques' last: they seldom bind, and a
+solve may leave them out (`QP.torque_rows`) and check its torques after. Every contact set (both
 soles, one, none) has its own buffers, allocated on first use, with views of the blocks
 a tick writes (each corner's cone rows, the 3 x 3 blocks of the forces' Hessian); a tick
 writes only the entries that change, mostly in one numpy call per block.
@@ -65,8 +66,9 @@ class QP:
         nf: force variables; contacts: the soles in contact, in the order of ``f``.
         points: (nf / 3, 3) [m] the corners in contact (world).
         offsets: (nf / 3, 3) [m] each corner from its sole site.
-        dynamics: (nv,) rows of ``A``: ``[M | -J_c^T W]``, the floating base's then the
-            torques' (``tau_a = A_a x + h_a``).
+        torque_rows: the last nu rows of ``A``, ``[M_a | -(J_c^T W)_a]`` (``tau_a = A_a x +
+            h_a``); the rows before them, and the bounds' first ``n + torque_rows.start``,
+            are the QP without its torque limits.
     """
 
     H: np.ndarray
@@ -79,7 +81,7 @@ class QP:
     contacts: tuple[str, ...]
     points: np.ndarray
     offsets: np.ndarray
-    dynamics: slice
+    torque_rows: slice
 
     def release_limits(self) -> None:
         """The hinges' range bounds on ``qdd`` left out (until the next build writes them)."""
@@ -88,7 +90,7 @@ class QP:
 
     def torques(self, x: np.ndarray, dyn: Any, out: np.ndarray) -> np.ndarray:
         """(nu,) [N m] into ``out``: the joint torques of a solution ``x``, in dof order."""
-        np.dot(self.A[6 : self.dynamics.stop], x, out=out)
+        np.dot(self.A[self.torque_rows], x, out=out)
         out += dyn.h[6:]
         return out
 
@@ -120,6 +122,7 @@ class QPBuilder:
         # the dynamics rows' bounds: the floating base's = -h_u, the torques' +-tau - h_a
         self._upper = np.concatenate([np.zeros(6), tau_limit])
         self._lower = -self._upper
+        self._JW = np.zeros((nv, 24))  # the contacts' -J^T W, both soles at most
         self._cone = np.empty((len(normals), 3))  # one corner's cone rows, this tick
         self._buffers: dict[tuple, dict[str, Any]] = {}
 
@@ -136,16 +139,17 @@ class QPBuilder:
         nfac = len(self.normals)
         n_hard = 6 * nc if hard else 0
         ncone = nfac * 4 * nc
-        m = nv + n_hard + ncone  # rows: dynamics (6 + nu), held soles, cones
+        m = nv + n_hard + ncone  # rows: floating base (6), held soles, cones, torques (nu)
         H = np.zeros((n, n))
         lb, ub = np.full(n + m, -INF), np.full(n + m, INF)
         sense = np.zeros(n + m, dtype=np.int32)
         sense[n : n + 6] = EQUALITY
-        sense[n + nv : n + nv + n_hard] = EQUALITY
-        c0 = n + nv + n_hard  # where the cone rows' bounds start
+        sense[n + 6 : n + 6 + n_hard] = EQUALITY
+        c0 = n + 6 + n_hard  # where the cone rows' bounds start
         ub[c0 : c0 + ncone] = 0.0
+        t0 = m - self.nu  # the first torque row
         A = np.zeros((m, n))
-        r0 = nv + n_hard  # the first cone row; sole j's corner k: rows of its nfac facets
+        r0 = 6 + n_hard  # the first cone row; sole j's corner k: rows of its nfac facets
         points = np.zeros((4 * nc, 3))
         W = {s: np.zeros((6, 12)) for s in contacts}  # -W: the wrench map, negated
         for s in contacts:
@@ -160,7 +164,7 @@ class QPBuilder:
             "n": n, "nf": nf, "hard": hard, "contacts": contacts,
             "H": H, "Hf": H[:nf, :nf], "Hq": H[nf:, nf:], "g": np.zeros(n),
             "A": A, "lb": lb, "ub": ub, "sense": sense,
-            "Aq": A[:nv, nf:], "Af": A[:nv, :nf],
+            "Aq": (A[:6, nf:], A[t0:, nf:]), "Af": (A[:6, :nf], A[t0:, :nf]),
             "cone": [_blocks(A[r0 + 4 * nfac * j :, 12 * j :], 4, nfac, 3, nfac, 3) for j in range(nc)],
             "cone_ub": [ub[c0 + 4 * nfac * j : c0 + 4 * nfac * (j + 1)] for j in range(nc)],
             "Hblocks": _blocks(H, 4 * nc, 3, 3, 3, 3),
@@ -172,11 +176,11 @@ class QPBuilder:
             "tasks": tasks, "T": np.zeros((len(tasks), nv)), "WT": np.zeros((len(tasks), nv)),
             "b": np.zeros(len(tasks)), "b_all": np.zeros(18), "weights": None,
             "diag": np.einsum("ii->i", H)[nf:],
-            "dynamics": slice(0, nv),
+            "t0": t0,
         }  # fmt: skip
         buf["qp"] = QP(
             H=H, g=buf["g"], A=A, lb=lb, ub=ub, sense=sense, nf=nf, contacts=contacts,
-            points=points, offsets=buf["offsets"], dynamics=slice(0, nv),
+            points=points, offsets=buf["offsets"], torque_rows=slice(t0, m),
         )  # fmt: skip
         self._buffers[key] = buf
         return buf
@@ -186,7 +190,7 @@ class QPBuilder:
         are (``points``, ``offsets``, the rows ``-J^T W`` of their forces in the dynamics)."""
         buf = self.buffer(contacts, hard)
         points, offsets, skew = buf["points"], buf["offsets"], buf["skew"]
-        Af = buf["Af"]
+        JW = self._JW[:, : buf["nf"]]  # -J^T W of every contact, then split into A's rows
         for j, s in enumerate(contacts):
             off = offsets[4 * j : 4 * j + 4]
             np.dot(self.sole, dyn.sole_rot[s].T, out=off)
@@ -198,7 +202,9 @@ class QPBuilder:
                 skew[4 * j : 4 * j + 4].reshape(4, 3, 3).transpose(1, 0, 2),
                 out=W[3:].reshape(3, 4, 3),
             )
-            np.matmul(dyn.J[s].T, W, out=Af[:, 12 * j : 12 * j + 12])
+            np.matmul(dyn.J[s].T, W, out=JW[:, 12 * j : 12 * j + 12])
+        base, torques = buf["Af"]
+        base[...], torques[...] = JW[:6], JW[6:]
         return buf
 
     def build(
@@ -285,11 +291,16 @@ class QPBuilder:
         A, lb, ub = buf["A"], buf["lb"], buf["ub"]
         n = nf + nv
         lb[nf + 6 : n], ub[nf + 6 : n] = targets.qdd_min, targets.qdd_max
-        buf["Aq"][...] = dyn.M
-        np.subtract(self._lower, dyn.h, out=lb[n : n + nv])
-        np.subtract(self._upper, dyn.h, out=ub[n : n + nv])
+        t0 = n + buf["t0"]
+        base, torques = buf["Aq"]
+        base[...], torques[...] = dyn.M[:6], dyn.M[6:]
+        h = dyn.h
+        np.subtract(self._lower[:6], h[:6], out=lb[n : n + 6])
+        np.subtract(self._upper[:6], h[:6], out=ub[n : n + 6])
+        np.subtract(self._lower[6:], h[6:], out=lb[t0:])
+        np.subtract(self._upper[6:], h[6:], out=ub[t0:])
         if hard:
-            row = nv
+            row = 6
             for s in contacts:
                 A[row : row + 6, nf:] = dyn.J[s]
                 np.subtract(targets.contact[s], dyn.Jdot_qd[s], out=lb[n + row : n + row + 6])
