@@ -3,6 +3,7 @@ commands, ``init`` and ``scenarios --show``, the run summary, one rule for bad o
 values, solver names, a change after the end of the run."""
 
 import argparse
+import dataclasses
 import os
 import re
 import signal
@@ -111,12 +112,15 @@ def test_init_writes_a_file_that_runs_like_the_bundled_scenario(tmp_path, capsys
     result as the scenario it was copied from."""
     path = tmp_path / "mine.toml"
     assert main(["init", name, str(path)]) == 0
-    assert str(path) in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert str(path) in out
     text = path.read_text()
     for key in ("sample_time", "horizon", "alpha", "footstep", "cone", "facets", "mass"):
         assert re.search(rf"^{key} = .+# ", text, re.M), key  # spelled out, commented
     copy, original = load(path), load(name)
-    assert copy == original
+    # named after its file (a fresh user's edited copy wrote its outputs as the bundled one)
+    assert copy == dataclasses.replace(original, name="mine")
+    assert f"(scenario mine, a copy of {name})" in out
     a, b = simulate(copy), simulate(original)
     for column in ("com_x", "com_vx", "zmp_y", "rcof_x", "jerk_x", "mu_ground"):
         np.testing.assert_array_equal(a[column], b[column])
@@ -141,7 +145,7 @@ def test_init_never_overwrites_without_force(tmp_path, capsys):
     assert "--force" in err and len(err.strip().splitlines()) == 1
     assert path.read_text() == "# my own notes\n"
     assert main(["init", "paper-s2", str(path), "--force"]) == 0
-    assert load(path) == load("paper-s2")
+    assert load(path) == dataclasses.replace(load("paper-s2"), name="mine")
 
 
 def test_scenarios_show_prints_the_shipped_file(capsys):

@@ -149,6 +149,11 @@ def test_a_gait_whose_plan_cannot_keep_it_is_named_before_walking():
     (line,) = checks(parse(g1(3.0, double_support=0.1, horizon=14)))
     assert line.startswith("the MPC's plan degrades on the LIPM alone")
     assert 'gait.double_support_zmp = "midpoint" cannot shift the weight' in line
+    # and the value beyond G1's tested range, in the same line (a fresh user's G1 gait of
+    # 0.8 + 0.1 s was told only that the plan degrades, not which value is untested)
+    assert line.endswith(
+        "; beyond what g1 is tested to walk: gait.double_support = 0.1 s (tested: 0.2 to 0.3 s)"
+    )
     (line,) = checks(parse(g1(3.0, single_support=0.7, horizon=18)))
     assert line.startswith("the MPC's plan degrades on the LIPM alone (25 of 30 samples from 0.5")
     assert "cannot shift the weight in a double support of 0.2 s" in line

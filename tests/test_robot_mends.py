@@ -53,9 +53,12 @@ def test_measured_yaw_past_pi_is_brought_onto_the_plans_unwrapped_yaw(controller
     yaws = rep.run.footsteps["yaw"]
     assert yaws.max() > math.pi  # the walk did turn past pi, with unwrapped yaws
     assert np.all(np.abs(np.diff(yaws[1:])) < 0.35 + 1e-9)  # max_step_yaw: no 2 pi jump
-    # the soles turn the short way: no tick turns a sole by more than 5 mrad
+    # the soles turn the short way: no tick turns a sole by more than 5 mrad; their
+    # measured yaws, as recorded, are on the plan's unwrapped ones (a fresh user's
+    # replay.csv jumped 3.1408 -> -3.1415 where the plan's logs went on past pi)
     for side in ("left", "right"):
-        assert np.max(np.abs(np.diff(np.unwrap(rep.yaw[side])))) < 5e-3
+        assert np.max(np.abs(np.diff(rep.yaw[side]))) < 5e-3
+        assert rep.yaw[side].max() > math.pi
 
 
 def test_a_half_turn_has_a_rotation_error_of_pi():

@@ -77,6 +77,28 @@ def test_a_step_width_against_a_default_names_the_default_and_whose():
     assert parse({**talos, "gait": {"min_step_width": 0.3}}).params.gait.max_step_width == 0.3
 
 
+def test_an_error_on_a_key_the_file_does_not_set_says_it_is_the_default():
+    """A fresh user's G1 file with only sample_time = 0.05 read "gait.horizon = 12 is
+    invalid", a key it never wrote: the error says 12 is the default and which key to set;
+    on a key the file gives, nothing is added."""
+    g1 = {"duration": 2.0, "robot": {"model": "g1"}}
+    with pytest.raises(ScenarioError) as err:
+        parse({**g1, "gait": {"sample_time": 0.05}})
+    assert (err.value.field, err.value.value) == ("gait.horizon", 12)
+    assert err.value.hint == "the default: the file does not set gait.horizon"
+    with pytest.raises(ScenarioError) as err:
+        parse({**g1, "gait": {"sample_time": 0.05, "horizon": 12}})
+    assert (err.value.field, err.value.hint) == ("gait.horizon", "")
+
+
+def test_an_array_of_tables_written_as_one_table_says_how_to_write_it():
+    """A fresh user's [command] (one table) read "expected an array": TOML's [[command]]."""
+    with pytest.raises(ScenarioError) as err:
+        parse({"duration": 2.0, "command": {"t": 0.0, "vx": 0.2}})
+    assert (err.value.field, err.value.allowed) == ("command", "an array")
+    assert err.value.hint == "in TOML, [[command]] for each entry"
+
+
 def test_estimator_keys_without_the_estimator_are_said_to_do_nothing(tmp_path):
     """A fresh user's [estimator] table (and adapt_delta) on a walk with
     ``estimate`` left "off" was accepted silently: the walk trusted friction.schedule."""

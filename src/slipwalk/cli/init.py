@@ -33,6 +33,7 @@ def add(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Write the copy; exit status 0."""
+    import dataclasses
     from pathlib import Path
 
     from .._version import __version__
@@ -41,8 +42,11 @@ def run(args: argparse.Namespace) -> int:
     from ..scenario.files import leading_comments
     from ..scenario.writer import dumps
 
-    scenario = load(args.name)
+    original = load(args.name)
     to_stdout = args.file == "-"
+    # the copy is the user's: named after its file, so that what it writes is not taken for
+    # the bundled scenario's
+    scenario = original if to_stdout else dataclasses.replace(original, name=Path(args.file).stem)
     if not to_stdout:
         folder = Path(args.file).parent
         new_folder = not folder.exists()
@@ -72,5 +76,7 @@ def run(args: argparse.Namespace) -> int:
         if humanoid
         else f"slipwalk run {path} --out DIR"
     )
-    print(f"wrote {path} (scenario {scenario.name}{made}); run it: {walk}")
+    print(
+        f"wrote {path} (scenario {scenario.name}, a copy of {original.name}{made}); run it: {walk}"
+    )
     return 0

@@ -212,7 +212,8 @@ def _estimate_line(rep) -> str:
     crept = f" ({creeps} creeping below a slide's speed)" if creeps else ""
     if math.isnan(t):
         first = (
-            f"a slip detected at {e['detected']:.3f} s where the simulator measured none ({truth})"
+            f"a slip detected at {e['detected']:.3f} s where no slide met the simulator's "
+            f"rule ({truth}): what slid crept below it"
         )
     elif e["detected"] < t - 1e-9:  # a slide shorter than the simulator's rule, caught
         first = (

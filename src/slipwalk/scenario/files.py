@@ -150,7 +150,13 @@ def _check_keys(where: str, table: dict[str, Any], allowed: dict[str, type]) -> 
             else isinstance(value, want) and not (want is int and isinstance(value, bool))
         )
         if not ok:
-            raise ScenarioError(name, value, _type_name(want))
+            # an array of tables written as one table: TOML's [[key]] makes the array
+            hint = (
+                f"in TOML, [[{name}]] for each entry"
+                if want is list and isinstance(value, dict)
+                else ""
+            )
+            raise ScenarioError(name, value, _type_name(want), hint)
         if want in (float, int):
             _in_range(name, value)
 
@@ -292,7 +298,7 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
     # a humanoid's own unless the file gives them
     own = {**STEP_LIMITS.get(robot.model, {}), **TIMING.get(robot.model, {})}
     _widths(data.get("gait", {}), own, robot.model)
-    gait = _build(GaitParams, "gait", {**own, **data.get("gait", {})})
+    gait = _defaults_named(GaitParams, "gait", own, data.get("gait", {}), robot.model)
     table = _table(weights, schedule, gait, source, robot.model)
     steps = _footsteps(data.get("footstep", []), data.get("start", {}).get("yaw", 0.0))
     if "footstep_plan" in data and not steps:
@@ -381,6 +387,24 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
             stacklevel=3,
         )
     return scenario
+
+
+def _defaults_named(
+    cls: Callable[..., Any], where: str, own: dict[str, Any], given: dict[str, Any], model: str
+) -> Any:
+    """`_build` of ``cls`` from the robot's defaults ``own`` and the file's ``given``; an
+    error on a key the file does not set says it is the default and whose (a shorter sample
+    time made the default horizon too short: the user never wrote it)."""
+    try:
+        return _build(cls, where, {**own, **given})
+    except ScenarioError as exc:
+        key = exc.field.removeprefix(f"{where}.")
+        if exc.field == key or key in given or exc.hint:
+            raise
+        whose = f"{model}'s default" if key in own else "the default"
+        raise ScenarioError(
+            exc.field, exc.value, exc.allowed, f"{whose}: the file does not set {exc.field}"
+        ) from exc
 
 
 def _widths(given: dict[str, Any], own: dict[str, float], model: str) -> None:

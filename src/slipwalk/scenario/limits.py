@@ -28,7 +28,7 @@ from ..errors import SlipwalkWarning
 from ..mpc import capture
 from .closed_loop import Run, Walker, simulate
 from .definition import Push, Scenario
-from .ranges import untested
+from .ranges import beyond_ranges, untested
 
 
 def _lipm(scenario: Scenario) -> Run:
@@ -277,7 +277,8 @@ class Checks:
         width: a humanoid's plan without lateral margin (`no_width_margin`; "" when the plan
             degrades: that is said first).
         untested: a humanoid's gait or command beyond what it is tested to walk
-            ([`untested`][slipwalk.scenario.ranges.untested]; "" when the plan degrades).
+            ([`untested`][slipwalk.scenario.ranges.untested]; "" when the plan degrades:
+            ``degraded`` then ends with those keys and their tested ranges).
     """
 
     beyond: tuple[str, ...]
@@ -300,10 +301,16 @@ def checks(scenario: Scenario, run: Run | None = None) -> Checks:
     degraded = "" if told else degraded_plans(scenario, run)
     # an estimated floor too: the width is the gait's, whatever the floor
     width = "" if run.degraded else no_width_margin(scenario, run)
-    # a plan that degrades is said with its keys: "may fall" would say it twice
-    return Checks(
-        tuple(beyond.values()), degraded, width, "" if run.degraded else untested(scenario)
-    )
+    if not run.degraded:
+        return Checks(tuple(beyond.values()), degraded, width, untested(scenario))
+    # a plan that degrades is said with its keys, and with those of them beyond the
+    # robot's tested ranges and their values (the line of what to change); "it may fall"
+    # would say it twice
+    over = beyond_ranges(scenario)
+    if degraded and over:
+        model = scenario.params.robot.model
+        degraded = f"{degraded}; beyond what {model} is tested to walk: {'; '.join(over)}"
+    return Checks(tuple(beyond.values()), degraded, width, "")
 
 
 def before_walking(scenario: Scenario) -> list[str]:

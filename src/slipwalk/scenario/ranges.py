@@ -87,7 +87,21 @@ _EPS = 1e-9
 def untested(scenario: Scenario) -> str:
     """One line if a humanoid ``scenario`` asks more than its robot is tested to walk
     (`RANGES`), naming each key and its tested range; "" if not, or without a robot (or a
-    robot without ranges).
+    robot without ranges); the keys: `beyond_ranges`."""
+    over = beyond_ranges(scenario)
+    if not over:
+        return ""
+    model = scenario.params.robot.model
+    return (
+        f"{'; '.join(over)}: beyond what {model} is tested to walk (the ranges "
+        f"'slipwalk stress --robot {model}' draws from); it may fall"
+    )
+
+
+def beyond_ranges(scenario: Scenario) -> list[str]:
+    """Each key of a humanoid ``scenario`` that asks more than its robot is tested to walk,
+    with its value and tested range (``"gait.double_support = 0.1 s (tested: 0.2 to 0.3
+    s)"``); none without a robot (or a robot without ranges).
 
     Said where what the scenario asks leaves its range on the side that asks more of the
     robot: a sample time not drawn, single or double support outside their ranges, a
@@ -97,7 +111,7 @@ def untested(scenario: Scenario) -> str:
     fell at max_step_width 0.3 m, its first step using all of it, and walks at 0.34)."""
     r = RANGES.get(scenario.params.robot.model)
     if r is None:
-        return ""
+        return []
     g, c = scenario.params.gait, scenario.command
     over: list[str] = []
 
@@ -130,13 +144,7 @@ def untested(scenario: Scenario) -> str:
             out(f"{key}.vx", c.vx[i], " m/s", -r.backward[1], r.forward[1])
             out(f"{key}.vy", c.vy[i], " m/s", -r.sideways[1], r.sideways[1])
             out(f"{key}.wz", wz[i], " rad/s", -r.yaw_rate[1], r.yaw_rate[1])
-    if not over:
-        return ""
-    model = scenario.params.robot.model
-    return (
-        f"{'; '.join(over)}: beyond what {model} is tested to walk (the ranges "
-        f"'slipwalk stress --robot {model}' draws from); it may fall"
-    )
+    return over
 
 
-__all__ = ["RANGES", "STEP_LIMITS", "TIMING", "Ranges", "untested"]
+__all__ = ["RANGES", "STEP_LIMITS", "TIMING", "Ranges", "beyond_ranges", "untested"]

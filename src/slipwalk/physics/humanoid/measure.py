@@ -34,6 +34,7 @@ from .model import FEET, FLOOR, mujoco_module
 from .robots import RobotDescription
 
 EPS = 1e-9
+TURN = 2.0 * math.pi  # [rad]
 
 
 @dataclass
@@ -48,7 +49,8 @@ class HumanoidReplay(Replay):
         dcm, dcm_ref: (n, 2) [m] measured and planned DCM ``c + c'/omega``.
         com_cmd: (n, 3) [m] the CoM sent to the IK (plan + balance correction).
         zmp_des: (n, 2) [m] the desired ZMP of the DCM feedback.
-        yaw: side -> (n,) [rad] each sole's yaw.
+        yaw: side -> (n,) [rad] each sole's yaw, measured, on the plan's unwrapped yaws
+            (within pi of the reference; a turn past +-pi does not jump by 2 pi).
         torso_tilt, pelvis_tilt: (n,) [rad] angle of the body's z axis from vertical.
         pelvis_height: (n,) [m] above the floor.
         sole_slip: side -> (n,) [m] how far the sole slid on the floor into each tick: the
@@ -475,7 +477,12 @@ class Recorder:
         self.dcm[i] = c[:2] + v[:2] / self.omega
         for s in FEET:
             self.feet[s][i] = data.site_xpos[self.site[s]]
-            self.yaw[s][i] = self.sole_yaw(s)
+            # on the plan's unwrapped yaws (as the plan's logs are): the atan2 itself while
+            # within pi of the reference, else a whole turn added
+            yaw, planned = self.sole_yaw(s), float(self.ref.yaw[s][i])
+            if abs(yaw - planned) > math.pi:
+                yaw += TURN * round((planned - yaw) / TURN)
+            self.yaw[s][i] = yaw
         geom, pos, fw = floor_contact_arrays(mj, model, data, self.floor, self._elliptic)
         # per contact: its sole (0 right, 1 left) or 2 (another body); sums per sole in
         # the contacts' order (np.bincount adds in sequence)
