@@ -25,7 +25,7 @@ import tomllib  # noqa: E402
 
 import mujoco  # noqa: E402
 
-from slipwalk.errors import ParameterError, ScenarioError  # noqa: E402
+from slipwalk.errors import ParameterError, ScenarioError, SlipwalkWarning  # noqa: E402
 from slipwalk.params import ROBOT_MODELS, RobotParams  # noqa: E402
 from slipwalk.physics.humanoid import (  # noqa: E402
     TALOS,
@@ -122,11 +122,19 @@ def test_only_soles_touch_the_floor_and_every_hinge_has_a_servo(model):
 
 
 def test_robot_model_in_a_scenario_fills_its_numbers_and_round_trips():
-    s = parse({"duration": 1.6, "robot": {"model": "talos", "com_height": 0.85}})
+    # a body number of its own is kept, and said: the MPC plans another body than the one
+    # simulated (a fresh user's com_height 0.6 and foot_length 0.3 for Talos went unsaid)
+    with pytest.warns(SlipwalkWarning) as said:
+        s = parse({"duration": 1.6, "robot": {"model": "talos", "com_height": 0.85}})
+    assert [str(w.message) for w in said] == [
+        "robot.com_height = 0.85 m: not Talos' own (0.88 m); the MPC plans for that body, "
+        "the humanoid walk simulates Talos' own"
+    ]
     r = s.params.robot
     assert (r.model, r.com_height, r.mass) == ("talos", 0.85, ROBOT_MODELS["talos"]["mass"])
     assert (r.foot_length, r.foot_width) == (0.21, 0.13)
-    again = parse(tomllib.loads(dumps(s)))
+    with pytest.warns(SlipwalkWarning, match="robot.com_height = 0.85 m"):
+        again = parse(tomllib.loads(dumps(s)))
     assert again == s and again.to_dict() == s.to_dict()
     assert "model" not in parse({"duration": 1.2}).to_dict()["robot"]  # abstract biped
     with pytest.raises(ScenarioError, match="robot.model"):

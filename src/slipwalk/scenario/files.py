@@ -25,6 +25,7 @@ from ..errors import MISSING, ParameterError, ScenarioError, SlipwalkError, Slip
 from ..estimation import Estimation, EstimatorParams
 from ..mpc.friction import Patch, Terrain
 from ..params import (
+    ROBOT_MODELS,
     FootstepPlanParams,
     FrictionCone,
     GaitParams,
@@ -256,7 +257,25 @@ def _robot(table: dict[str, Any]) -> RobotParams:
     if "model" not in table:
         return _build(RobotParams, "robot", table)
     given = {k: v for k, v in table.items() if k != "model"}
-    return _build(RobotParams.of_model, "robot", {"model": table["model"], **given})
+    robot = _build(RobotParams.of_model, "robot", {"model": table["model"], **given})
+    # the body's own numbers changed: the plan is another robot's than the one simulated
+    own = ROBOT_MODELS[robot.model]
+    units = {"mass": "kg"}
+    changed = [
+        (k, v, own[k]) for k, v in sorted(given.items())
+        if k in ("mass", "com_height", "foot_length", "foot_width") and v != own[k]
+    ]  # fmt: skip
+    if changed:
+        name = robot.model
+        warnings.warn(
+            ", ".join(f"robot.{k} = {v:g} {units.get(k, 'm')}" for k, v, _ in changed)
+            + f": not {_whose(name)} own ("
+            + ", ".join(f"{o:g} {units.get(k, 'm')}" for k, _, o in changed)
+            + f"); the MPC plans for that body, the humanoid walk simulates {_whose(name)} own",
+            SlipwalkWarning,
+            stacklevel=4,
+        )
+    return robot
 
 
 def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
@@ -407,12 +426,17 @@ def _defaults_named(
         ) from exc
 
 
+def _whose(model: str) -> str:
+    """A robot's possessive: talos -> Talos', g1 -> G1's."""
+    name = model.capitalize()
+    return f"{name}'" if name.endswith("s") else f"{name}'s"
+
+
 def _widths(given: dict[str, Any], own: dict[str, float], model: str) -> None:
     """A step width the file gives beyond the other one it leaves to its default: an error
     naming that default and whose it is (the robot's, in ``own``, or `GaitParams`'), so
     that the key to set is plain."""
-    name = model.capitalize()  # talos -> Talos, g1 -> G1
-    whose = (f"{name}'" if name.endswith("s") else f"{name}'s") if model else "the"
+    whose = _whose(model) if model else "the"
     low = own.get("min_step_width", GaitParams.min_step_width)
     high = own.get("max_step_width", GaitParams.max_step_width)
     if "max_step_width" not in given and given.get("min_step_width", low) > high:
