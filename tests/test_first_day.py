@@ -135,6 +135,9 @@ def test_init_says_in_the_file_what_walks_it(tmp_path, capsys, name, command):
     assert main(["init", name, str(path)]) == 0
     assert f"run it: slipwalk {command} {path}" in capsys.readouterr().out
     assert f"#     slipwalk {command} {path} --out DIR" in path.read_text()
+    # no name, to stdout either: a copy redirected into a file is named after it
+    assert main(["init", name, "-"]) == 0
+    assert not re.search(r"^name = ", capsys.readouterr().out, re.M)
 
 
 def test_init_never_overwrites_without_force(tmp_path, capsys):

@@ -89,6 +89,12 @@ def test_an_error_on_a_key_the_file_does_not_set_says_it_is_the_default():
     with pytest.raises(ScenarioError) as err:
         parse({**g1, "gait": {"sample_time": 0.05, "horizon": 12}})
     assert (err.value.field, err.value.hint) == ("gait.horizon", "")
+    # a default off the new sample grid: its nearest valid value, and whose default it is
+    with pytest.raises(ScenarioError) as err:
+        parse({**g1, "gait": {"sample_time": 0.3}})
+    assert err.value.field == "gait.single_support"
+    assert err.value.hint.endswith("; the default: the file does not set gait.single_support")
+    assert err.value.hint.startswith("nearest valid value")
 
 
 def test_an_array_of_tables_written_as_one_table_says_how_to_write_it():
@@ -97,6 +103,9 @@ def test_an_array_of_tables_written_as_one_table_says_how_to_write_it():
         parse({"duration": 2.0, "command": {"t": 0.0, "vx": 0.2}})
     assert (err.value.field, err.value.allowed) == ("command", "an array")
     assert err.value.hint == "in TOML, [[command]] for each entry"
+    with pytest.raises(ScenarioError) as err:  # an array of numbers: no [[...]] to write
+        parse({"duration": 2.0, "friction": {"patch": [{"x": {"a": 1.0}, "mu": 0.1}]}})
+    assert (err.value.field, err.value.hint) == ("friction.patch[0].x", "")
 
 
 def test_estimator_keys_without_the_estimator_are_said_to_do_nothing(tmp_path):

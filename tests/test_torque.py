@@ -107,6 +107,13 @@ def test_no_torque_beyond_its_limit_is_commanded():
         assert np.all(np.abs(data.ctrl) <= model.actuator_ctrlrange[:, 1] * (1 + 1e-9))
     assert max(usage) <= 1 + 1e-9
     assert sum(u > 0.999 for u in usage) > 50  # the demand was beyond the limits
+    # each QP is solved without its torque rows first: the ticks at a limit were solved
+    # again with them (a standing robot's never are)
+    assert ctl.torque_solves >= sum(u > 0.999 for u in usage)
+    model, data, ctl, ref = standing_robot(0.56)
+    for _ in range(20):
+        tick(model, data, ctl, ref)
+    assert ctl.torque_solves == 0
     limits = np.asarray([TALOS_EFFORT[n] for n in ("leg_left_4_joint", "leg_right_4_joint")])
     knees = [model.actuator(n).id for n in ("leg_left_4_joint", "leg_right_4_joint")]
     assert np.allclose(model.actuator_ctrlrange[knees, 1], limits)

@@ -33,7 +33,6 @@ def add(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Write the copy; exit status 0."""
-    import dataclasses
     from pathlib import Path
 
     from .._version import __version__
@@ -42,11 +41,8 @@ def run(args: argparse.Namespace) -> int:
     from ..scenario.files import leading_comments
     from ..scenario.writer import dumps
 
-    original = load(args.name)
+    scenario = load(args.name)
     to_stdout = args.file == "-"
-    # the copy is the user's: named after its file, so that what it writes is not taken for
-    # the bundled scenario's
-    scenario = original if to_stdout else dataclasses.replace(original, name=Path(args.file).stem)
     if not to_stdout:
         folder = Path(args.file).parent
         new_folder = not folder.exists()
@@ -65,7 +61,9 @@ def run(args: argparse.Namespace) -> int:
         "[[push]] (t [s]; impulse_x, impulse_y [N s] or dvx, dvy [m/s]). Every key and its",
         "unit: docs/guide/scenarios.md.",
     ]
-    text = dumps(scenario, header="\n".join(header))
+    # without its name: the copy is the user's, named after the file it is in (an edited
+    # copy wrote its outputs as the bundled scenario's)
+    text = dumps(scenario, header="\n".join(header), omit=("name",))
     if to_stdout:  # as '-' means everywhere else; nothing else on stdout
         sys.stdout.write(text)
         return 0
@@ -76,7 +74,5 @@ def run(args: argparse.Namespace) -> int:
         if humanoid
         else f"slipwalk run {path} --out DIR"
     )
-    print(
-        f"wrote {path} (scenario {scenario.name}, a copy of {original.name}{made}); run it: {walk}"
-    )
+    print(f"wrote {path} (scenario {path.stem}, a copy of {scenario.name}{made}); run it: {walk}")
     return 0

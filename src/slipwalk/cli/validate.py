@@ -213,7 +213,7 @@ def _estimate_line(rep) -> str:
     if math.isnan(t):
         first = (
             f"a slip detected at {e['detected']:.3f} s where no slide met the simulator's "
-            f"rule ({truth}): what slid crept below it"
+            f"rule ({truth})"
         )
     elif e["detected"] < t - 1e-9:  # a slide shorter than the simulator's rule, caught
         first = (

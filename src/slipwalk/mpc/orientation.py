@@ -35,10 +35,22 @@ from .gait import Layout
 EXTRA_YAWS = 2
 
 
+TURN = 2.0 * math.pi  # [rad]
+
+
 def nearest_yaw(yaw: float, reference: float) -> float:
     """[rad] the angle equal to ``yaw`` modulo 2 pi nearest to ``reference``: a measured yaw
     (an ``atan2``, in [-pi, pi]) brought onto the plan's unwrapped yaws."""
     return reference + math.remainder(yaw - reference, 2.0 * math.pi)
+
+
+def onto_reference(yaw: float, reference: float) -> float:
+    """[rad] ``yaw`` itself while within pi of ``reference``, else with the whole turns
+    added that bring it nearest: as `nearest_yaw`, but the same float when no turn is
+    needed (a record of measured yaws that a walk which never wraps leaves unchanged)."""
+    if abs(yaw - reference) <= math.pi:
+        return yaw
+    return yaw + TURN * round((reference - yaw) / TURN)
 
 
 def step_turn(wz: float, gait: GaitParams) -> float:
@@ -296,6 +308,7 @@ __all__ = [
     "Orientation",
     "YawWeights",
     "box_scale",
+    "onto_reference",
     "orient",
     "polygon_scale",
     "orient_turn",

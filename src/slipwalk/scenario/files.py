@@ -119,6 +119,11 @@ _SCHEMA: dict[str, dict[str, type]] = {
 WHOLE_WIDTH = 1e6  # [m] a patch without y spans the floor's whole width
 _TABLES = ("robot", "gait", "weights", "friction", "mpc", "start", "footstep_plan", "estimator")
 _ARRAYS = ("command", "push", "footstep")
+# the keys whose value is an array of tables (TOML's [[key]])
+_TABLE_ARRAYS = (
+    *_ARRAYS,
+    *(f"friction.{k}" for k in ("schedule", "ground", "patch", "ground_patch")),
+)
 
 
 def _type_name(t: type) -> str:
@@ -154,7 +159,7 @@ def _check_keys(where: str, table: dict[str, Any], allowed: dict[str, type]) -> 
             # an array of tables written as one table: TOML's [[key]] makes the array
             hint = (
                 f"in TOML, [[{name}]] for each entry"
-                if want is list and isinstance(value, dict)
+                if name in _TABLE_ARRAYS and isinstance(value, dict)
                 else ""
             )
             raise ScenarioError(name, value, _type_name(want), hint)
@@ -418,12 +423,12 @@ def _defaults_named(
         return _build(cls, where, {**own, **given})
     except ScenarioError as exc:
         key = exc.field.removeprefix(f"{where}.")
-        if exc.field == key or key in given or exc.hint:
+        if exc.field == key or key in given:
             raise
-        whose = f"{model}'s default" if key in own else "the default"
-        raise ScenarioError(
-            exc.field, exc.value, exc.allowed, f"{whose}: the file does not set {exc.field}"
-        ) from exc
+        whose = f"{_whose(model)} default" if key in own else "the default"
+        note = f"{whose}: the file does not set {exc.field}"
+        hint = f"{exc.hint}; {note}" if exc.hint else note
+        raise ScenarioError(exc.field, exc.value, exc.allowed, hint) from exc
 
 
 def _whose(model: str) -> str:

@@ -277,8 +277,8 @@ class Checks:
         width: a humanoid's plan without lateral margin (`no_width_margin`; "" when the plan
             degrades: that is said first).
         untested: a humanoid's gait or command beyond what it is tested to walk
-            ([`untested`][slipwalk.scenario.ranges.untested]; "" when the plan degrades:
-            ``degraded`` then ends with those keys and their tested ranges).
+            ([`untested`][slipwalk.scenario.ranges.untested]; "" when the plan degrades and
+            ``degraded`` says so: it then ends with those keys and their tested ranges).
     """
 
     beyond: tuple[str, ...]
@@ -307,7 +307,9 @@ def checks(scenario: Scenario, run: Run | None = None) -> Checks:
     # robot's tested ranges and their values (the line of what to change); "it may fall"
     # would say it twice
     over = beyond_ranges(scenario)
-    if degraded and over:
+    if not degraded:  # its push said instead: the untested keys in their own line
+        return Checks(tuple(beyond.values()), degraded, width, untested(scenario))
+    if over:
         model = scenario.params.robot.model
         degraded = f"{degraded}; beyond what {model} is tested to walk: {'; '.join(over)}"
     return Checks(tuple(beyond.values()), degraded, width, "")

@@ -143,11 +143,14 @@ def _body(table: dict[str, Any], prefix: str, comments: bool) -> tuple[list[str]
     return lines, after
 
 
-def dumps(scenario: Scenario, header: str = "", comments: bool = True) -> str:
+def dumps(
+    scenario: Scenario, header: str = "", comments: bool = True, omit: tuple[str, ...] = ()
+) -> str:
     """``scenario`` as a TOML document that [`slipwalk.scenario.load`][slipwalk.scenario.load] reads
     back to an equal [`Scenario`][slipwalk.scenario.definition.Scenario]. ``header``: comment lines
-    put first (without ``#``)."""
-    data = scenario.to_dict()
+    put first (without ``#``); ``omit``: top-level keys left out (``name``: the file's own
+    name is the scenario's)."""
+    data = {k: v for k, v in scenario.to_dict().items() if k not in omit}
     out = [f"# {h}".rstrip() for h in header.splitlines()]
     top, tail = _body(data, "", comments)
     out += top

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from ...estimation import SoleReading
+from ...mpc.orientation import onto_reference
 from ...params import GRAVITY
 from ...scenario.files import Scenario
 from ..control import ControlTrajectory
@@ -34,7 +35,6 @@ from .model import FEET, FLOOR, mujoco_module
 from .robots import RobotDescription
 
 EPS = 1e-9
-TURN = 2.0 * math.pi  # [rad]
 
 
 @dataclass
@@ -477,12 +477,8 @@ class Recorder:
         self.dcm[i] = c[:2] + v[:2] / self.omega
         for s in FEET:
             self.feet[s][i] = data.site_xpos[self.site[s]]
-            # on the plan's unwrapped yaws (as the plan's logs are): the atan2 itself while
-            # within pi of the reference, else a whole turn added
-            yaw, planned = self.sole_yaw(s), float(self.ref.yaw[s][i])
-            if abs(yaw - planned) > math.pi:
-                yaw += TURN * round((planned - yaw) / TURN)
-            self.yaw[s][i] = yaw
+            # on the plan's unwrapped yaws, as the plan's logs are
+            self.yaw[s][i] = onto_reference(self.sole_yaw(s), float(self.ref.yaw[s][i]))
         geom, pos, fw = floor_contact_arrays(mj, model, data, self.floor, self._elliptic)
         # per contact: its sole (0 right, 1 left) or 2 (another body); sums per sole in
         # the contacts' order (np.bincount adds in sequence)

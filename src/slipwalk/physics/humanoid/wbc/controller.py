@@ -248,7 +248,8 @@ class TorqueController:
         self._momentum_gain = -np.asarray(p.momentum_kd, dtype=float)
         self.mu_cone: dict[str, float] = dict.fromkeys(FEET, 1.0)  # the cones' friction
         self.fallbacks = 0  # ticks solved with weighted contacts (hard ones infeasible)
-        self.torque_solves = 0  # QPs solved again with their torque rows (a torque at a limit)
+        # QPs solved again with their torque rows: a torque past a limit, or no optimum
+        self.torque_solves = 0
         self._torque_rows = np.zeros(nu)
         self.f_min: dict[str, float] = {}  # [N] each sole in contact's least corner force
 

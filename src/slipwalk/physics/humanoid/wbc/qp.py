@@ -123,6 +123,7 @@ class QPBuilder:
         self._upper = np.concatenate([np.zeros(6), tau_limit])
         self._lower = -self._upper
         self._JW = np.zeros((nv, 24))  # the contacts' -J^T W, both soles at most
+        self._block = np.zeros((3, 3))  # the force alignment's, this tick
         self._cone = np.empty((len(normals), 3))  # one corner's cone rows, this tick
         self._buffers: dict[tuple, dict[str, Any]] = {}
 
@@ -254,7 +255,9 @@ class QPBuilder:
             add_rows(Hf, gf, L, targets.momentum_rate / dyn.mass, targets.w_momentum)
             force = (a[0], a[1], a[2] + GRAVITY)
             along = weights.force_regularisation / m2
-            add_force_alignment(buf["Hblocks"], force, along, weights.force_alignment / m2)
+            add_force_alignment(
+                buf["Hblocks"], force, along, weights.force_alignment / m2, self._block
+            )
             if weights.force_target:
                 # the forces' regularisation centred on shares that put the CoP at the
                 # desired ZMP, not on equal shares: those pull the CoP to the soles'

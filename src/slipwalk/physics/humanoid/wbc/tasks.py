@@ -49,23 +49,21 @@ def add_rows(
     g -= WA.T @ b
 
 
-_BLOCK = np.zeros((3, 3))  # add_force_alignment's scratch
-
-
 def add_force_alignment(
-    blocks: np.ndarray, direction: tuple[float, float, float], along: float, across: float
-) -> None:
+    blocks: np.ndarray, direction: tuple[float, float, float], along: float, across: float,
+    block: np.ndarray,
+) -> None:  # fmt: skip
     """Every corner force towards the direction (3,) of the desired total force:
     ``sum_k f_k' (along d d' + across (I - d d')) f_k``, added to ``blocks`` (k, 3, 3), the
     3 x 3 diagonal blocks of the forces' Hessian (a strided view). With ``across`` above
     ``along`` the corners share the total force's ratio ``|f_t| / f_z`` instead of
     sharing its tangential part equally (which would load a lightly pressed corner to
-    its cone first)."""
+    its cone first). ``block``: (3, 3) scratch, the caller's."""
     x, y, z = direction
     norm = math.sqrt(x * x + y * y + z * z)
     x, y, z = x / norm, y / norm, z / norm
     c = along - across
-    block = _BLOCK  # filled entry by entry: numpy would convert nested tuples slowly
+    # filled entry by entry: numpy would convert nested tuples slowly
     block[0, 0], block[0, 1], block[0, 2] = across + c * (x * x), c * (x * y), c * (x * z)
     block[1, 0], block[1, 1], block[1, 2] = c * (y * x), across + c * (y * y), c * (y * z)
     block[2, 0], block[2, 1], block[2, 2] = c * (z * x), c * (z * y), across + c * (z * z)
