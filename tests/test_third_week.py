@@ -403,8 +403,12 @@ def test_init_dash_writes_the_scenario_to_standard_output(tmp_path, capsys, monk
     monkeypatch.chdir(tmp_path)
     assert main(["init", "paper-s2", "-"]) == 0
     out = capsys.readouterr().out
-    assert parse(tomllib.loads(out)) == load("paper-s2")
     assert list(tmp_path.iterdir()) == []  # no file named "-"
+    # the copy without its name: redirected into a file, it is named after the file
+    assert "name" not in tomllib.loads(out)
+    (tmp_path / "mine.toml").write_text(out)
+    assert load(str(tmp_path / "mine.toml")) == dataclasses.replace(load("paper-s2"), name="mine")
+    assert parse(tomllib.loads(out)).params == load("paper-s2").params
 
 
 def test_a_duplicated_toml_key_is_named(tmp_path, capsys):

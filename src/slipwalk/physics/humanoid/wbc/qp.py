@@ -23,10 +23,10 @@ are a task of weight ``contact`` instead. The joint limits bound ``qdd`` itself,
 are DAQP's simple bounds (every variable has one: the tangential forces and the floating
 base's accelerations are unbounded, +-`INF`); the floating base's rows and the torques'
 are the dynamics' nv rows ``[M | -J_c^T W]``, the torques' last: they seldom bind, and a
-solve may leave them out (`QP.torque_rows`) and check its torques after. Every contact set (both
-soles, one, none) has its own buffers, allocated on first use, with views of the blocks
-a tick writes (each corner's cone rows, the 3 x 3 blocks of the forces' Hessian); a tick
-writes only the entries that change, mostly in one numpy call per block.
+solve may leave them out (`QP.torque_rows`) and check its torques after. Every contact
+set (both soles, one, none) has its own buffers, allocated on first use, with views of the
+blocks a tick writes (each corner's cone rows, the 3 x 3 blocks of the forces' Hessian); a
+tick writes only the entries that change, mostly in one numpy call per block.
 """
 
 from __future__ import annotations
