@@ -41,7 +41,7 @@ TURN = 2.0 * math.pi  # [rad]
 def nearest_yaw(yaw: float, reference: float) -> float:
     """[rad] the angle equal to ``yaw`` modulo 2 pi nearest to ``reference``: a measured yaw
     (an ``atan2``, in [-pi, pi]) brought onto the plan's unwrapped yaws."""
-    return reference + math.remainder(yaw - reference, 2.0 * math.pi)
+    return reference + math.remainder(yaw - reference, TURN)
 
 
 def onto_reference(yaw: float, reference: float) -> float:

@@ -371,9 +371,8 @@ def _soles(run: Run, rate: float, swing: SwingParams | None):
         p = pos[min(off, n - 1)].copy()
         v = np.zeros(3)
         a = np.zeros(3)
-        aim: np.ndarray | None = (
-            None  # the target aimed at last (as the loop's PlanningLoop._swing)
-        )
+        # the target aimed at last (as the loop's PlanningLoop._swing)
+        aim: np.ndarray | None = None
         for k in range(k_off, stop):
             was, aim = aim, reach(aim, target[k], remaining[k] * T, swing.reach)
             if lifts_again(was, aim, k - k_off, k - k_off + int(remaining[k]), swing.relift):

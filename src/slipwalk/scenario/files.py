@@ -271,12 +271,12 @@ def _robot(table: dict[str, Any]) -> RobotParams:
         if k in ("mass", "com_height", "foot_length", "foot_width") and v != own[k]
     ]  # fmt: skip
     if changed:
-        name = robot.model
+        whose = _whose(robot.model)
         warnings.warn(
             ", ".join(f"robot.{k} = {v:g} {units.get(k, 'm')}" for k, v, _ in changed)
-            + f": not {_whose(name)} own ("
+            + f": not {whose} own ("
             + ", ".join(f"{o:g} {units.get(k, 'm')}" for k, _, o in changed)
-            + f"); the MPC plans for that body, the humanoid walk simulates {_whose(name)} own",
+            + f"); the MPC plans for that body, the humanoid walk simulates {whose} own",
             SlipwalkWarning,
             stacklevel=4,
         )

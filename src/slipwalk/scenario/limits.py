@@ -28,7 +28,7 @@ from ..errors import SlipwalkWarning
 from ..mpc import capture
 from .closed_loop import Run, Walker, simulate
 from .definition import Push, Scenario
-from .ranges import beyond_ranges, untested
+from .ranges import untested, untested_keys
 
 
 def _lipm(scenario: Scenario) -> Run:
@@ -301,18 +301,13 @@ def checks(scenario: Scenario, run: Run | None = None) -> Checks:
     degraded = "" if told else degraded_plans(scenario, run)
     # an estimated floor too: the width is the gait's, whatever the floor
     width = "" if run.degraded else no_width_margin(scenario, run)
-    if not run.degraded:
+    if not degraded:  # walkable, or its push said instead: the untested keys in their line
         return Checks(tuple(beyond.values()), degraded, width, untested(scenario))
-    # a plan that degrades is said with its keys, and with those of them beyond the
-    # robot's tested ranges and their values (the line of what to change); "it may fall"
-    # would say it twice
-    over = beyond_ranges(scenario)
-    if not degraded:  # its push said instead: the untested keys in their own line
-        return Checks(tuple(beyond.values()), degraded, width, untested(scenario))
-    if over:
-        model = scenario.params.robot.model
-        degraded = f"{degraded}; beyond what {model} is tested to walk: {'; '.join(over)}"
-    return Checks(tuple(beyond.values()), degraded, width, "")
+    # a plan that degrades is said with its keys, ended with those beyond the robot's
+    # tested ranges and their values (the line of what to change): "it may fall" would
+    # say it twice
+    keys = untested_keys(scenario)
+    return Checks(tuple(beyond.values()), f"{degraded}; {keys}" if keys else degraded, width, "")
 
 
 def before_walking(scenario: Scenario) -> list[str]:

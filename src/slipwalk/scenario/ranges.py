@@ -93,9 +93,20 @@ def untested(scenario: Scenario) -> str:
         return ""
     model = scenario.params.robot.model
     return (
-        f"{'; '.join(over)}: beyond what {model} is tested to walk (the ranges "
-        f"'slipwalk stress --robot {model}' draws from); it may fall"
+        f"{'; '.join(over)}: {_beyond(model)} (the ranges 'slipwalk stress --robot {model}' "
+        "draws from); it may fall"
     )
+
+
+def untested_keys(scenario: Scenario) -> str:
+    """The same keys as a clause to end another line with (``"beyond what g1 is tested to
+    walk: gait.double_support = 0.1 s (tested: 0.2 to 0.3 s)"``); "" if none."""
+    over = beyond_ranges(scenario)
+    return f"{_beyond(scenario.params.robot.model)}: {'; '.join(over)}" if over else ""
+
+
+def _beyond(model: str) -> str:
+    return f"beyond what {model} is tested to walk"
 
 
 def beyond_ranges(scenario: Scenario) -> list[str]:
@@ -147,4 +158,12 @@ def beyond_ranges(scenario: Scenario) -> list[str]:
     return over
 
 
-__all__ = ["RANGES", "STEP_LIMITS", "TIMING", "Ranges", "beyond_ranges", "untested"]
+__all__ = [
+    "RANGES",
+    "STEP_LIMITS",
+    "TIMING",
+    "Ranges",
+    "beyond_ranges",
+    "untested",
+    "untested_keys",
+]

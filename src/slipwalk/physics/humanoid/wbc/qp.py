@@ -177,7 +177,6 @@ class QPBuilder:
             "tasks": tasks, "T": np.zeros((len(tasks), nv)), "WT": np.zeros((len(tasks), nv)),
             "b": np.zeros(len(tasks)), "b_all": np.zeros(18), "weights": None,
             "diag": np.einsum("ii->i", H)[nf:],
-            "t0": t0,
         }  # fmt: skip
         buf["qp"] = QP(
             H=H, g=buf["g"], A=A, lb=lb, ub=ub, sense=sense, nf=nf, contacts=contacts,
@@ -294,7 +293,7 @@ class QPBuilder:
         A, lb, ub = buf["A"], buf["lb"], buf["ub"]
         n = nf + nv
         lb[nf + 6 : n], ub[nf + 6 : n] = targets.qdd_min, targets.qdd_max
-        t0 = n + buf["t0"]
+        t0 = n + buf["qp"].torque_rows.start
         base, torques = buf["Aq"]
         base[...], torques[...] = dyn.M[:6], dyn.M[6:]
         h = dyn.h
