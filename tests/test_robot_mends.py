@@ -824,3 +824,63 @@ def test_a_swing_re_aimed_late_by_a_push_is_lifted_again_and_lands_nearer_its_ta
     k = round(4.0 / 0.1) - 1  # the last plan before it
     off = math.hypot(fs["x"][j] - run["target_x"][k], fs["y"][j] - run["target_y"][k])
     assert off < 0.15, off  # 0.197 m before
+
+
+# campaign seed 20270202's G1 episode 26, less the keys at their defaults, to 4.2 s
+G1_26 = """
+name = "g1-26"
+duration = 4.2
+[robot]
+model = "g1"
+[gait]
+sample_time = 0.05
+single_support = 0.45
+double_support = 0.3
+horizon = 35
+footsteps = 3
+max_step_length = 0.292
+min_step_width = 0.146
+max_step_width = 0.252
+min_single_support = 0.2
+max_single_support = 0.8
+min_double_support = 0.0
+[weights]
+gamma = 20.841
+delta = 15.948
+[friction]
+schedule = [ { t = 0.0, mu = 0.576 }, { t = 3.15, mu = 0.0932 } ]
+[mpc]
+step_timing = "adaptive"
+[[command]]
+t = 0.0
+vx = -0.0864
+[[push]]
+t = 3.2
+dvx = -0.3187891733156507
+"""
+
+
+def test_adaptive_timing_plans_no_swing_faster_than_the_leg_lands_at_rest():
+    """G1 campaign episode 26 (seed 20270202; walking backwards, the floor down to 0.093 at
+    3.15 s, pushed 0.32 m/s backwards at 3.2 s) slid 2.9 mm: the recovery step's plan ended
+    the double support at once and swung the sole 0.24 m in the shortest single support,
+    0.2 s (a quintic peaking at 35 m/s²); it met the floor 9 mm short of its target,
+    moving 0.3 m/s, and slid at mu. A timing whose swing peaks above the leg's 20 m/s²
+    (`SWING_ACCELERATIONS`) is now left for one the leg can swing (`StepClock.fits`)."""
+    import tomllib
+
+    from slipwalk.mpc.timing import QUINTIC_PEAK
+    from slipwalk.params import SWING_ACCELERATIONS
+
+    rep = walk(parse(tomllib.loads(G1_26)), progress=False)
+    assert not rep.fell, rep.fall_reason
+    fs = rep.run.footsteps
+    t, x, y = (np.asarray(fs[c], dtype=float) for c in ("t_land", "x", "y"))
+    j = int(np.flatnonzero(t > 3.2)[1])  # the second step after the push: the recovery
+    d = math.hypot(x[j] - x[j - 2], y[j] - y[j - 2])  # the swing's travel [m]
+    # its whole step (double and single support) is at least what the leg needs
+    assert QUINTIC_PEAK * d / (t[j] - t[j - 1]) ** 2 <= SWING_ACCELERATIONS["g1"], (
+        d,
+        t[j - 1 : j + 1],
+    )
+    assert rep.summary()["total_slip"] < 2e-3  # 2.90 mm before

@@ -156,6 +156,69 @@ def test_each_tick_keeps_the_cheapest_candidate():
     assert plan.cost == pytest.approx(min(costs.values()), rel=1e-12)
 
 
+def test_a_tick_keeps_a_walkable_candidate_unless_it_costs_much_more():
+    """The tick after the push's of `test_each_tick_keeps_the_cheapest_candidate` (a new
+    step, 27 of 28 timings optimal) with a leg that can walk one timing alone: that one is
+    kept while its cost is within RISE times the least (plus FLOOR), the cheapest
+    otherwise; with a leg that can walk none, the cheapest."""
+    from slipwalk.mpc.timing import FLOOR, RISE
+
+    sc = load(GRIPPY)
+    mpc = WalkingMPC(sc.params)
+    run = simulate(sc, mpc=mpc, keep_plans=True)
+    k = round(sc.pushes[0].t / sc.params.gait.sample_time) + 1
+    plan = run.plans[k]
+    clock = StepClock(sc.params.gait, 0)
+    clock.timing, clock.walked = (0, 5, 1, 5), 0
+    costs = {}
+    for timing in clock.candidates():
+        alone = mpc.solve_timed(plan.theta.copy(), int(plan.ctx.side), (timing,))
+        if alone.status == "optimal":
+            costs[timing] = alone.cost
+    cheapest = min(costs, key=costs.get)
+    affordable = [t for t in costs if costs[t] <= RISE * costs[cheapest] + FLOOR]
+    dear = [t for t in costs if t not in affordable]
+    assert len(affordable) >= 2 and dear  # both branches are tried below
+    for only in (max(affordable, key=costs.get), min(dear, key=costs.get)):
+        got = mpc.solve_timed(
+            plan.theta.copy(), int(plan.ctx.side), clock.candidates(), None,
+            lambda timing, previous, footstep, only=only: timing == only,
+        )  # fmt: skip
+        assert got.timing == (only if only in affordable else cheapest)
+    none = mpc.solve_timed(
+        plan.theta.copy(), int(plan.ctx.side), clock.candidates(), None, lambda *a: False
+    )
+    assert none.timing == cheapest
+
+
+def test_the_clock_fits_a_swing_to_the_legs_peak_acceleration():
+    """A rest-to-rest quintic over ``d`` in ``T`` peaks at ``QUINTIC_PEAK d / T²``: G1's
+    0.24 m in 0.2 s (35 m/s²) does not fit its 20 m/s², in 0.3 s (15 m/s²) it does; a
+    swing in the air re-aimed from the last plan's footstep fits while the move's own
+    quintic over the time left does."""
+    from slipwalk.mpc.timing import QUINTIC_PEAK
+    from slipwalk.params import SWING_ACCELERATIONS
+
+    g = GaitParams(sample_time=0.05, single_support=0.45, double_support=0.3, horizon=16,
+                   min_single_support=0.2)  # fmt: skip
+    a = SWING_ACCELERATIONS["g1"]
+    clock = StepClock(g, 0, a)
+    start, far = np.zeros(2), np.array([-0.24, 0.0])
+    assert QUINTIC_PEAK * 0.24 / 0.2**2 > a > QUINTIC_PEAK * 0.24 / 0.3**2
+    assert not clock.fits((0, 4, 6, 9), start, far)  # lifts now, lands in 4 samples
+    assert clock.fits((0, 6, 6, 9), start, far)
+    assert clock.fits((6, 12, 6, 9), start, far)  # 6 of double support, then 6 of single
+    assert StepClock(g).fits((0, 4, 6, 9), start, far)  # no leg: any swing
+    clock.timing, clock.walked = (0, 2, 6, 9), 4  # in the air, 0.1 s left
+    clock.chose(clock.timing, 1.0, far)
+    most = a * 0.1**2 / QUINTIC_PEAK  # [m] 35 mm
+    assert clock.fits((0, 2, 6, 9), start, far + [0.0, 0.9 * most])
+    assert not clock.fits((0, 2, 6, 9), start, far + [0.0, 1.1 * most])
+    assert clock.fits((0, 4, 6, 9), start, far + [0.0, 1.1 * most])  # landing later
+    clock.chose((0, 1, 6, 9), 1.0, far)
+    assert clock.advance() and clock.aim is None  # a new step: nothing aimed at yet
+
+
 @pytest.mark.parametrize("weights", [Weights(), Weights(beta=1.0, gamma=100.0, delta=1.0)])
 def test_the_cost_is_the_sum_of_its_terms_for_every_layout(weights):
     """J = QP objective + CostConstant equals the terms evaluated directly, so the costs

@@ -275,6 +275,15 @@ ROBOT_MODELS: dict[str, dict[str, float]] = {
 # walks that held reached 0.61 m/s (g1-walk's cruise), their pushes needing no more.
 SWING_SPEEDS: dict[str, float] = {"talos": 2.25, "g1": 1.4}
 
+# [m/s²] the peak acceleration of the swing a robot's leg lands at rest from: a rest-to-rest
+# quintic over the travel ``d`` in the single support ``T`` peaks at ``QUINTIC_PEAK d / T²``
+# (slipwalk.mpc.timing). Adaptive step timing plans no faster swing while a slower one has a
+# verified plan of no much higher cost (StepClock.fits). G1: 0.24 m in 0.30 s (15 m/s²)
+# landed moving 0.17 m/s and its walk slid 1.46 mm; in 0.25 s (22 m/s²) 2.83 mm, in 0.20 s
+# (35 m/s²) 2.92 mm (seed 20270202's episode 26 with min_single_support 0.3, 0.25, 0.2 s).
+# Talos: 60 m/s², the fastest recovery swing measured to hold (0.48 m in 0.215 s above).
+SWING_ACCELERATIONS: dict[str, float] = {"talos": 60.0, "g1": 20.0}
+
 
 def _model_hint(model: Any) -> str:
     """The nearest robot model to an unknown ``model`` (``"Talos"``, ``"g-1"``), as a key's
@@ -360,6 +369,12 @@ class RobotParams:
         """[m/s] the mean speed the robot's swing foot reaches at most (`SWING_SPEEDS`);
         None for the abstract biped, a point mass whose feet land anywhere in reach."""
         return SWING_SPEEDS.get(self.model) if self.model else None
+
+    @property
+    def swing_acceleration(self) -> float | None:
+        """[m/s²] the swing's peak acceleration the robot's leg lands at rest from
+        (`SWING_ACCELERATIONS`); None for the abstract biped."""
+        return SWING_ACCELERATIONS.get(self.model) if self.model else None
 
     @property
     def pendulum_height(self) -> float:

@@ -32,7 +32,8 @@ from .tables import check_exportable
 def notes(scenario: Scenario) -> tuple[str, ...]:
     """What of ``scenario`` the C core leaves to its caller, one line each: the friction
     under the horizon is the caller's ``mu`` input (a floor map's patches, an estimate);
-    a weight table is baked in as its first sample's bin."""
+    a weight table is baked in as its first sample's bin; adaptive timing picks by cost
+    alone, not by what the robot's leg can swing."""
     out = []
     if scenario.estimation.online:
         out.append(
@@ -43,6 +44,13 @@ def notes(scenario: Scenario) -> tuple[str, ...]:
         out.append(
             f"the {len(scenario.terrain.patches)} friction patch(es) are not baked in: the "
             "friction under each horizon sample, from the caller's floor map, is its mu input"
+        )
+    a = scenario.params.robot.swing_acceleration
+    if scenario.params.step_timing == "adaptive" and a is not None:
+        out.append(
+            f"adaptive step timing picks the cheapest timing: the C core does not leave one "
+            f"whose swing peaks above the leg's {a:g} m/s² for one it can swing, as "
+            "slipwalk's own loop does (StepClock.fits)"
         )
     table = scenario.weight_table
     if table is not None:

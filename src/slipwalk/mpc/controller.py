@@ -34,6 +34,7 @@ from .plan import Plan
 from .qp import ParametricQP
 from .solve import VERIFY_TOL, Solver
 from .terms import Context
+from .timing import Timing
 from .tracking import StrideMemory
 
 _SCALARS = (float, int, np.float64)
@@ -524,6 +525,7 @@ class WalkingMPC:
         side: int,
         timings: Iterable[tuple[int, int, int, int]],
         more: Callable[[float | None], bool] | None = None,
+        fits: Callable[[Timing, np.ndarray, np.ndarray], bool] | None = None,
     ) -> Plan:
         """[`solve`][slipwalk.mpc.controller.WalkingMPC.solve] for the adapted steps ``timings``
         (the planned one first; any iterable, taken lazily:
@@ -532,7 +534,10 @@ class WalkingMPC:
         [`CostConstant`][slipwalk.mpc.timing.CostConstant]), its timing in
         [`Plan.timing`][slipwalk.mpc.plan.Plan.timing] and ``J`` in `Plan.cost`. ``more(J)`` (J
         of the first, None if it has no optimum) says whether the others are solved too (None:
-        always). If no candidate has a verified optimum, the first one is softened as
+        always). ``fits(timing, previous, footstep)`` (the swing's start and the next
+        footstep, (2,) [m]: [`StepClock.fits`][slipwalk.mpc.timing.StepClock.fits]) keeps a
+        plan the robot's leg cannot swing only when no other candidate is verified. If no
+        candidate has a verified optimum, the first one is softened as
         [`solve`][slipwalk.mpc.controller.WalkingMPC.solve] does. ``theta`` is kept by the plan
         (not copied)."""
         H = self.horizon_keys
@@ -544,10 +549,20 @@ class WalkingMPC:
                 rows.zero(entry)
                 yield entry, entry.zero.qp(theta)
 
+        def walkable(entry: Entry, x: np.ndarray) -> bool:
+            assert fits is not None
+            ctx, g = entry.ctx, self.params.gait
+            timing = ctx.timing or (  # a layout of the fixed timing: its phase's
+                max(g.ds_samples - ctx.phase, 0), g.step_samples - ctx.phase, g.ds_samples,
+                g.ss_samples,
+            )  # fmt: skip
+            return fits(timing, theta[8:10], x[ctx.foot_index[0]])
+
         try:
             out, entry, qp = self.solver.timed(
-                candidates(), theta, more, lambda e: stop_in_place(e.ctx, theta)
-            )
+                candidates(), theta, more, lambda e: stop_in_place(e.ctx, theta),
+                None if fits is None else walkable,
+            )  # fmt: skip
         except ValueError:
             raise ParameterError(
                 "timings", timings, "at least one step timing (timing.StepClock)"

@@ -30,6 +30,7 @@ from .horizon import Entry
 from .plan import Violation
 from .qp import QP
 from .soften import attempts, penalty_for, soften
+from .timing import FLOOR, RISE
 
 VERIFY_TOL = 1e-6  # [m], [m/s^2]: constraint residual accepted from a solver
 
@@ -168,19 +169,23 @@ class Solver:
     def timed(
         self, candidates: Iterable[tuple[Entry, QP]], theta: np.ndarray,
         more: Callable[[float | None], bool] | None, last_resort: Callable[[Entry], np.ndarray],
+        fits: Callable[[Entry, np.ndarray], bool] | None = None,
     ) -> tuple[Solved, Entry, QP]:  # fmt: skip
         """Adaptive step timing: each candidate's QP (the planned timing first; lazily)
         solved on its key's workspace; the verified one of least cost ``J`` (the QP's
-        objective plus the timing's cost constant); ``more(J)`` (J of the first, None if it
-        has no optimum) says whether the others are solved too. If no candidate has a
-        verified optimum, the first one is softened."""
-        found: list[tuple[float, int, Entry, QP, QPSolution]] = []
+        objective plus the timing's cost constant) among those whose solution ``x`` the
+        robot can walk (``fits(entry, x)``; None: all) and whose ``J`` is within
+        ``RISE`` times the least (plus ``FLOOR``: [`timing`][slipwalk.mpc.timing]), else among all;
+        ``more(J)`` (J of the first, None if it has no optimum) says whether the others are
+        solved too (they are when the first does not fit). If no candidate has a verified
+        optimum, the first one is softened."""
+        found: list[tuple[bool, float, int, Entry, QP, QPSolution]] = []
         first = None
         spent = 0.0
         for entry, qp in candidates:
             sol, _ = self.first(entry, qp, False)
             spent += sol.solve_time
-            cost = None
+            cost, fit = None, True
             if sol.optimal and sol.x is not None:
                 cost = sol.objective
                 if cost is None:
@@ -188,12 +193,17 @@ class Solver:
                     cost = 0.5 * float(x @ (qp.H @ x)) + float(qp.g @ x)
                 cost += cast(object, entry.constant).value(theta)  # type: ignore[attr-defined]
                 if math.isfinite(cost):
-                    found.append((cost, len(found), entry, qp, sol))
+                    fit = fits is None or fits(entry, sol.x)
+                    found.append((not fit, cost, len(found), entry, qp, sol))
             if first is None:
                 first = (entry, qp, sol)
-                if more is not None and not more(cost):
+                if fit and more is not None and not more(cost):
                     break
-        for cost, _, entry, qp, sol in sorted(found, key=lambda f: f[:2]):
+        # a walkable candidate first if it costs at most what makes a plan "no longer fit"
+        afford = RISE * min((f[1] for f in found), default=0.0) + FLOOR
+        for _, cost, _, entry, qp, sol in sorted(
+            found, key=lambda f: (f[0] or f[1] > afford, f[1], f[2])
+        ):
             if self.problem(qp, sol) is None:
                 out = Solved(cast(np.ndarray, sol.x), sol.status, sol, spent, sol.iterations)
                 out.cost = cost

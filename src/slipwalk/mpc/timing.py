@@ -20,6 +20,7 @@ or the shortest. Landing is final only when the chosen candidate is ``r = 1``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 
@@ -42,6 +43,7 @@ def window(gait: GaitParams, left: int, done: int) -> tuple[int, int]:
     return max(1, left + gait.min_ss_samples - done), left + gait.max_ss_samples - done
 
 
+QUINTIC_PEAK = 10 / np.sqrt(3)  # [-] a rest-to-rest quintic's peak acceleration d / D² times this
 RISE = 1.5  # [-] a tick whose planned timing costs this many times the last plan's ...
 FLOOR = 0.01  # [-] ... plus this, or has no optimum, compares the other timings
 
@@ -59,8 +61,12 @@ class StepClock:
     compare with yet) unless its planned timing has no optimum.
     """
 
-    def __init__(self, gait: GaitParams, phase: int = 0) -> None:
+    def __init__(
+        self, gait: GaitParams, phase: int = 0, swing_acceleration: float | None = None
+    ) -> None:
         self.gait = gait
+        self.swing_acceleration = swing_acceleration  # [m/s²] see `fits`; None: any swing
+        self.aim: np.ndarray | None = None  # (2,) [m] the last plan's next footstep
         ds, ss = gait.ds_samples, gait.ss_samples
         self.timing: Timing = (max(ds - phase, 0), gait.step_samples - phase, ds, ss)
         self.walked = max(phase - ds, 0)
@@ -102,6 +108,25 @@ class StepClock:
                     if (lift, q, d, s) != first:
                         yield (lift, q, d, s)
 
+    def fits(self, timing: Timing, previous: np.ndarray, footstep: np.ndarray) -> bool:
+        """Whether the leg can swing from ``previous`` to ``footstep`` (2,) [m] in the single
+        support ``timing`` gives the step (the samples walked in it included): a
+        rest-to-rest quintic over the travel ``d`` in ``T`` peaks at ``QUINTIC_PEAK d / T²``,
+        at most ``swing_acceleration`` (a faster swing lands late, moving, and slides); a
+        swing in the air re-aimed from the last plan's footstep adds the quintic of the
+        move over the time left ``D``, its peak at most that too."""
+        a = self.swing_acceleration
+        if a is None:
+            return True
+        left, remaining, _, _ = timing
+        T = (self.walked + remaining - left) * self.gait.sample_time
+        if QUINTIC_PEAK * math.dist(footstep, previous) > a * T * T:
+            return False
+        if not self.walked or self.aim is None:
+            return True
+        D = remaining * self.gait.sample_time
+        return QUINTIC_PEAK * math.dist(footstep, self.aim) <= a * D * D
+
     def more(self, cost: float | None) -> bool:
         """Whether a tick whose planned timing costs ``cost`` (None: no optimum) compares
         the others too."""
@@ -109,10 +134,11 @@ class StepClock:
             return True
         return self.cost is not None and cost > RISE * self.cost + FLOOR
 
-    def chose(self, timing: Timing, cost: float | None) -> None:
-        """The tick's plan has ``timing`` and cost ``cost`` (None: a softened plan, after
-        which the next tick compares every timing)."""
+    def chose(self, timing: Timing, cost: float | None, footstep: np.ndarray | None = None) -> None:
+        """The tick's plan has ``timing``, cost ``cost`` (None: a softened plan, after which
+        the next tick compares every timing) and next footstep ``footstep`` (2,) [m]."""
         self.timing, self.cost, self._softened = timing, cost, cost is None
+        self.aim = None if footstep is None else np.array(footstep[:2], dtype=float)
 
     def advance(self) -> bool:
         """The sample planned last has been walked; True if the step ended with it (the
@@ -121,6 +147,7 @@ class StepClock:
         if remaining == 1:
             g = self.gait
             self.timing, self.walked = (nd, nd + ns, g.ds_samples, g.ss_samples), 0
+            self.aim = None
             return True
         self.walked += left == 0
         self.timing = (max(left - 1, 0), remaining - 1, nd, ns)
@@ -169,4 +196,4 @@ def _residuals(ctx: Context) -> np.ndarray:
     return np.vstack([np.sqrt(w) * t.e for w, t in terms(ctx, Inputs.from_theta(batch))])
 
 
-__all__ = ["CostConstant", "StepClock", "Timing", "window"]
+__all__ = ["QUINTIC_PEAK", "CostConstant", "StepClock", "Timing", "window"]

@@ -29,6 +29,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..mpc.lipm import integrate, zmp
+from ..mpc.timing import QUINTIC_PEAK
 from ..params import GaitParams, check_nonnegative, check_positive
 from ..scenario.closed_loop import Run
 
@@ -71,9 +72,6 @@ class SwingParams:
         if self.relift is not None:
             check_positive("swing.relift", self.relift)
         check_positive("swing.relift_acceleration", self.relift_acceleration)
-
-
-QUINTIC_PEAK = 10 / np.sqrt(3)  # [-] a rest-to-rest quintic's peak acceleration d / D² times this
 
 
 def reach(aim: np.ndarray | None, target: np.ndarray, D: float, accel: float | None) -> np.ndarray:

@@ -308,7 +308,9 @@ class Walker:
         self.side, self.phase = int(support.side), support.phase
         # adaptive: the step's timing as the plans choose it; the phase then counts the
         # step's samples so far (beyond S if it is longer)
-        self.step_clock = StepClock(gait, self.phase) if self.adaptive else None
+        self.step_clock = (
+            StepClock(gait, self.phase, params.robot.swing_acceleration) if self.adaptive else None
+        )
         self.timings = np.empty((K, 4), dtype=int)
         self.k = 0  # samples executed
         self.idx = Indexing(N, m)
@@ -415,9 +417,9 @@ class Walker:
                 theta[8:10] = self.previous
                 if self.step_clock is not None:
                     c = self.step_clock
-                    plan = mpc.solve_timed(theta.copy(), self.side, c.candidates(), c.more)
+                    plan = mpc.solve_timed(theta.copy(), self.side, c.candidates(), c.more, c.fits)
                     self.timings[k] = timing = plan.timing
-                    c.chose(timing, plan.cost)
+                    c.chose(timing, plan.cost, plan.footsteps[0])
                 else:  # the tick of zero yaws, on the parameters kept in thetas[k]
                     plan = mpc.tick(theta, (0.0, 0.0), self.phase, self.side, floor=self.floor)
         except SolveError as exc:

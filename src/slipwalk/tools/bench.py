@@ -594,9 +594,9 @@ class _Counted:
         self.solve = mpc.solve_timed
         self.solved: list[int] = []
 
-    def __call__(self, theta, side, timings, more=None):
+    def __call__(self, theta, side, timings, more=None, fits=None):
         self.solved.append(0)
-        return self.solve(theta, side, self._each(timings), more)
+        return self.solve(theta, side, self._each(timings), more, fits)
 
     def _each(self, timings):
         for timing in timings:
