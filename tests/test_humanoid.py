@@ -10,6 +10,7 @@ import json
 import os
 import subprocess
 import sys
+import warnings
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -136,6 +137,9 @@ def test_robot_model_in_a_scenario_fills_its_numbers_and_round_trips():
     with pytest.warns(SlipwalkWarning, match="robot.com_height = 0.85 m"):
         again = parse(tomllib.loads(dumps(s)))
     assert again == s and again.to_dict() == s.to_dict()
+    with warnings.catch_warnings():  # rounded to 3 digits: Talos' own, nothing said
+        warnings.simplefilter("error")
+        parse({"duration": 1.6, "robot": {"model": "talos", "mass": 90.27}})
     assert "model" not in parse({"duration": 1.2}).to_dict()["robot"]  # abstract biped
     with pytest.raises(ScenarioError, match="robot.model"):
         parse({"duration": 1.2, "robot": {"model": "asimo"}})
@@ -332,6 +336,12 @@ def test_validate_writes_the_humanoid_measurements(tmp_path):
     assert {"dcm_x", "dcm_ref_x", "torso_tilt", "pelvis_height", "rcop_x"} <= set(header)
     assert {"com_vx", "com_vy", "push_x", "plan_ratio", "rtwist", "rtwist_capacity",
             "torque_usage", "control_time"} <= set(header)  # fmt: skip
+    # each measurement once (the soles' yaws were also ryaw, lyaw)
+    assert {"rfoot_yaw", "lfoot_yaw"} <= set(header) and not {"ryaw", "lyaw"} & set(header)
+    rows = np.loadtxt(out / "replay.csv", delimiter=",", skiprows=1, usecols=range(3, len(header)))
+    same = [(a, b) for i, a in enumerate(header[3:]) for j, b in enumerate(header[3:])
+            if i < j and np.ptp(rows[:, i]) > 0 and np.array_equal(rows[:, i], rows[:, j])]  # fmt: skip
+    assert not same, same
     steps = (out / "steps.csv").read_text().splitlines()
     assert steps[0].startswith("index,side,t_on,t_off,mu,slip,impact_slip")
     assert len(steps) >= 4

@@ -65,6 +65,27 @@ def test_a_gait_or_command_beyond_the_tested_ranges_names_each_key_and_its_range
     assert untested(parse({"duration": 2.0, "command": [{"t": 0.0, "vx": 2.0}]})) == ""
 
 
+def test_run_says_a_humanoid_gait_beyond_its_tested_ranges(tmp_path, capsys):
+    """A fresh user's G1 gait of 0.8 + 0.1 s went unsaid by ``slipwalk run`` (the LIPM plans
+    it optimally); ``validate`` said it before walking. ``run`` says it too, once."""
+    from slipwalk.cli import main
+
+    path = tmp_path / "g1.toml"
+    path.write_text(
+        'name = "g1-slow"\nduration = 1.5\n[robot]\nmodel = "g1"\n'
+        "[gait]\nsingle_support = 0.8\ndouble_support = 0.1\nhorizon = 18\n"
+    )
+    assert main(["run", str(path), "--out", str(tmp_path / "o"), "--no-figure"]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert [line for line in err if "tested to walk" in line] == [
+        "slipwalk: warning: beyond what g1 is tested to walk: gait.single_support = 0.8 s "
+        "(tested: 0.4 to 0.7 s); gait.double_support = 0.1 s (tested: 0.2 to 0.3 s): the "
+        "LIPM plans it; on the robot ('slipwalk validate') it may fall"
+    ]
+    assert main(["run", "g1-walk", "--out", str(tmp_path / "w"), "--no-figure"]) == 0
+    assert "tested to walk" not in capsys.readouterr().err  # a tested gait: nothing said
+
+
 def test_a_humanoid_scenario_gets_its_robots_reach_unless_it_gives_one():
     for robot, reach in STEP_LIMITS.items():
         s = parse({"duration": 2.0, "robot": {"model": robot}})

@@ -35,8 +35,13 @@ def test_double_support_samples_stand_on_both_feet():
 
 
 def test_patches_are_validated():
-    with pytest.raises(ParameterError, match="min < max"):
+    with pytest.raises(ParameterError, match=r"min < max \(did you mean \[2, 3\]\?\)"):
         Patch((3.0, 2.0), (0.0, 1.0), 0.3)
+    with pytest.raises(ParameterError, match=r"min < max$"):  # no order makes it a box
+        Patch((2.0, 2.0), (0.0, 1.0), 0.3)
+    # a fresh user's x = 0.5 read only "expected an array"
+    with pytest.raises(ScenarioError, match=r"x = 0.5 is invalid: expected an array \[min, max\]"):
+        parse({"duration": 1.2, "friction": {"patch": [{"x": 0.5, "mu": 0.3}]}})
     with pytest.raises(ParameterError, match="does not overlap"):
         Terrain((Patch((0.0, 2.0), (-1, 1), 0.3), Patch((1.0, 3.0), (-1, 1), 0.5)))
     with pytest.raises(ScenarioError, match=r"friction.patch\[0\].mu"):

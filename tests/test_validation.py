@@ -254,6 +254,8 @@ TICKS = [
     ({"mu": "icy"}, "mu", "friction > 0"),
     ({"mu": [0.5] * 5}, "mu", "12 of them"),
     ({"mu": [0.5] * 11 + [0.0]}, "mu", "friction > 0"),
+    ({"mu": 56}, "mu", "not a percentage"),  # a fresh user's 0.56
+    ({"mu": [0.5] * 11 + [56.0]}, "mu", "at most 10"),
     ({"support": SupportState((0, -0.1), (0, 0.1), Side.RIGHT, 6)}, "support.phase", "[0, 5]"),
     ({"support": ((0, -0.1), (0, 0.1))}, "support", "a SupportState"),
 ]

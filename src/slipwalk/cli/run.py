@@ -90,6 +90,7 @@ def run(args: argparse.Namespace) -> int:
             paths += _write_control(result, work, args.rate, args.swing_apex)
     paths = [Path(args.out) / p.relative_to(work) for p in paths]
     warn_shortfall(result, args.solver)
+    warn_untested(scenario)
     if scenario.estimation.online:
         print(ESTIMATE_NOTE)
     print("\n".join(describe(result)))
@@ -109,6 +110,22 @@ def warn_shortfall(run, solver: str) -> None:
     text = warning(run, solver)
     if text:
         warnings.warn(text, SlipwalkWarning, stacklevel=2)
+
+
+def warn_untested(scenario) -> None:
+    """A humanoid's gait or command beyond what its robot is tested to walk is said, as
+    `validate` says it before walking: the LIPM plans it, the robot may not walk it."""
+    import warnings
+
+    from ..errors import SlipwalkWarning
+    from ..scenario.ranges import untested_keys
+
+    keys = untested_keys(scenario)
+    if keys:
+        warnings.warn(
+            f"{keys}: the LIPM plans it; on the robot ('slipwalk validate') it may fall",
+            SlipwalkWarning, stacklevel=2,
+        )  # fmt: skip
 
 
 def report_lost(run) -> int:

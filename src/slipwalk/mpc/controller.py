@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike
 
 from .. import solvers
 from ..errors import ParameterError
-from ..params import MPCParams
+from ..params import RANGES, MPCParams
 from . import footplan, problem, rows
 from .fallback import stop_in_place, unconstrained
 from .friction import Floor, consistent
@@ -63,6 +63,9 @@ def as_com(com: object) -> np.ndarray:
     if not np.all(np.isfinite(a)):
         raise ParameterError("com", a.tolist(), "finite numbers")
     return a
+
+
+MU_MAX = RANGES["friction.schedule.mu"].hi  # [-] the most friction a scenario may tell
 
 
 class WalkingMPC:
@@ -171,9 +174,12 @@ class WalkingMPC:
         ):
             return None
         if type(mu) in _SCALARS:
-            if not mu > 0:  # (NaN too; inf is caught below)
+            if not 0 < mu <= MU_MAX:  # (NaN too)
                 return None
-        elif not (type(mu) is np.ndarray and mu.shape == (self.horizon,) and mu.min() > 0):
+        elif not (
+            type(mu) is np.ndarray and mu.shape == (self.horizon,)
+            and mu.min() > 0 and mu.max() <= MU_MAX
+        ):  # fmt: skip
             return None
         out = np.empty(12 + self.horizon)
         try:
@@ -198,11 +204,12 @@ class WalkingMPC:
         if v.shape != (2,) or not np.all(np.isfinite(v)):
             raise ParameterError("command", command, "a finite (vx, vy) pair [m/s]")
         N = self.horizon
-        allowed = f"a finite friction > 0, or {N} of them (one per horizon sample)"
+        allowed = f"a finite friction > 0, at most {MU_MAX:g}, or {N} of them (one per sample)"
         m = _floats("mu", mu, allowed)
         m = np.broadcast_to(m, (N,)) if m.ndim == 0 else m
-        if m.shape != (N,) or not np.all(np.isfinite(m)) or np.any(m <= 0):
-            raise ParameterError("mu", mu, allowed)
+        if m.shape != (N,) or not np.all((m > 0) & (m <= MU_MAX)):
+            hint = "a friction coefficient, not a percentage" if np.any(m > MU_MAX) else ""
+            raise ParameterError("mu", mu, allowed, hint)
         return np.concatenate([com.ravel(), support.stance, support.previous, v, m])
 
     def plan(

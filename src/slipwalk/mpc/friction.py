@@ -54,7 +54,12 @@ class Patch:
                 raise ParameterError(f"friction.patch.{name}", v, "a [min, max] pair [m]")
             lo, hi = (check_real(f"friction.patch.{name}", c) for c in v)
             if not lo < hi:
-                raise ParameterError(f"friction.patch.{name}", list(v), "min < max")
+                raise ParameterError(
+                    f"friction.patch.{name}",
+                    list(v),
+                    "a [min, max] pair [m] with min < max",
+                    f"did you mean [{hi:g}, {lo:g}]?" if hi < lo else "",
+                )
             object.__setattr__(self, name, (lo, hi))
         check_positive("friction.patch.mu", self.mu)
 

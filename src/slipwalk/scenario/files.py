@@ -162,7 +162,9 @@ def _check_keys(where: str, table: dict[str, Any], allowed: dict[str, type]) -> 
                 if name in _TABLE_ARRAYS and isinstance(value, dict)
                 else ""
             )
-            raise ScenarioError(name, value, _type_name(want), hint)
+            # a patch's extent: the array's form, not only its type
+            form = "an array [min, max] [m]" if key in ("x", "y") and want is list else ""
+            raise ScenarioError(name, value, form or _type_name(want), hint)
         if want in (float, int):
             _in_range(name, value)
 
@@ -264,11 +266,13 @@ def _robot(table: dict[str, Any]) -> RobotParams:
     given = {k: v for k, v in table.items() if k != "model"}
     robot = _build(RobotParams.of_model, "robot", {"model": table["model"], **given})
     # the body's own numbers changed: the plan is another robot's than the one simulated
+    # (a number rounded to 3 digits, 90.27 for 90.272 kg, is the robot's own)
     own = ROBOT_MODELS[robot.model]
     units = {"mass": "kg"}
     changed = [
         (k, v, own[k]) for k, v in sorted(given.items())
-        if k in ("mass", "com_height", "foot_length", "foot_width") and v != own[k]
+        if k in ("mass", "com_height", "foot_length", "foot_width")
+        and not math.isclose(v, own[k], rel_tol=5e-3)
     ]  # fmt: skip
     if changed:
         whose = _whose(robot.model)

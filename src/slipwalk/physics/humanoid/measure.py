@@ -292,8 +292,6 @@ class HumanoidReplay(Replay):
             cols[f"zmp_des_{a}"] = self.zmp_des[:, k]
         for k, a in enumerate("xyz"):
             cols[f"com_cmd_{a}"] = self.com_cmd[:, k]
-        for side in FEET:
-            cols[f"{side[0]}yaw"] = self.yaw[side]
         cols["torso_tilt"] = self.torso_tilt
         cols["pelvis_tilt"] = self.pelvis_tilt
         cols["pelvis_height"] = self.pelvis_height

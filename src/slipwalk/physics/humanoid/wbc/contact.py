@@ -14,10 +14,11 @@ the cone the controller was given; circumscribed, the vertices reached
 vertex. The apex at ``f_min``: a corner barely pressed holds no friction, and a sole's
 total ratio stays ``mu' 4 f_min / F_z`` below ``mu'``, a margin against an absolute
 error of the tangential force that grows as the sole's load ``F_z`` shrinks. The
-simulator's soft contact lifts a barely pressed corner off and shares the internal
-forces between soles its own way (a few newtons); a light sole in double support, its
-load on one corner and its ratio the total's, then pivots about that corner and slides
-at mu. Four such corners bound the twist about the vertical:
+simulator's soft contact lifts a barely pressed corner off (at zero depth a corner
+carries about ``Jdot qd / R``, tens of newtons on Talos' foot); a light sole in double
+support, left on an edge with its tangential force unchanged, then slides at mu
+(docs/guide/stress.md, seed 20270202's Talos 97). Four such corners bound the twist
+about the vertical:
 ``|M_z| <= sum_k mu' (f_zk - f_min) |r_k|``.
 """
 
