@@ -45,7 +45,11 @@ def test_fast_validation_raises_the_same_errors_on_the_bad_input_table(bad):
     _same(kwargs)
 
 
-NUMBERS = st.sampled_from([0.0, 1.0, -1.0, 0.5, np.nan, np.inf, -np.inf, 1e308, 3])
+NUMBERS = st.sampled_from([0.0, 1.0, -1.0, 0.5, np.nan, np.inf, -np.inf, 1e308, 3, 56.0, 10.0])
+# arrays whose dtype is not a number's: the checked path refuses them, so must the fast one
+ODD = st.sampled_from(["object", "complex", "U3"]).map(
+    lambda kind: lambda n: np.array([0.5] * n, dtype=kind)
+)
 VALUES = st.one_of(
     NUMBERS,
     st.sampled_from([None, "1.0", "x", True, np.float32(0.5), np.float64(0.3), 2]),
@@ -66,7 +70,9 @@ MUS = st.one_of(
     st.lists(NUMBERS, min_size=N, max_size=N).map(np.array),
     st.lists(st.floats(0.01, 1.0), min_size=N, max_size=N).map(np.array),
     st.lists(st.floats(0.01, 1.0), min_size=N, max_size=N),
+    ODD.map(lambda make: make(N)),
 )
+COMMANDS = st.one_of(VALUES, ODD.map(lambda make: make(2)))
 SUPPORTS = st.one_of(
     st.just(GOOD["support"]),
     st.integers(0, 7).map(lambda k: SupportState((0.0, -0.1), (0.0, 0.1), Side.LEFT, k)),
@@ -75,9 +81,18 @@ SUPPORTS = st.one_of(
 
 
 @settings(max_examples=400, deadline=None, derandomize=True)
-@given(com=COMS, support=SUPPORTS, command=VALUES, mu=MUS)
+@given(com=COMS, support=SUPPORTS, command=COMMANDS, mu=MUS)
 def test_fast_validation_agrees_with_the_checked_one_everywhere(com, support, command, mu):
     _same({"com": com, "support": support, "command": command, "mu": mu})
+
+
+@pytest.mark.parametrize("kind", ["object", "complex", "U3"])
+def test_arrays_of_other_dtypes_are_refused_by_both_paths(kind):
+    """An object array of 0.5 planned on the fast path (the checked one refuses it)."""
+    for field, n in (("mu", N), ("command", 2)):
+        kwargs = {**GOOD, field: np.array([0.5] * n, dtype=kind)}
+        assert isinstance(_outcome(MPC._checked_theta, kwargs), tuple)
+        _same(kwargs)
 
 
 @settings(max_examples=100, deadline=None, derandomize=True)

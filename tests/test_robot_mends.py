@@ -871,6 +871,7 @@ def test_adaptive_timing_plans_no_swing_faster_than_the_leg_lands_at_rest():
 
     from slipwalk.mpc.timing import QUINTIC_PEAK
     from slipwalk.params import SWING_ACCELERATIONS
+    from slipwalk.physics.replay import contacts
 
     rep = walk(parse(tomllib.loads(G1_26)), progress=False)
     assert not rep.fell, rep.fall_reason
@@ -878,9 +879,7 @@ def test_adaptive_timing_plans_no_swing_faster_than_the_leg_lands_at_rest():
     t, x, y = (np.asarray(fs[c], dtype=float) for c in ("t_land", "x", "y"))
     j = int(np.flatnonzero(t > 3.2)[1])  # the second step after the push: the recovery
     d = math.hypot(x[j] - x[j - 2], y[j] - y[j - 2])  # the swing's travel [m]
-    # its whole step (double and single support) is at least what the leg needs
-    assert QUINTIC_PEAK * d / (t[j] - t[j - 1]) ** 2 <= SWING_ACCELERATIONS["g1"], (
-        d,
-        t[j - 1 : j + 1],
-    )
+    lift = next(t_off for i, _, _, t_off in contacts(rep.run) if i == j - 2)
+    single = t[j] - lift  # [s] its single support: 0.2 s before
+    assert QUINTIC_PEAK * d / single**2 <= SWING_ACCELERATIONS["g1"], (d, single)
     assert rep.summary()["total_slip"] < 2e-3  # 2.90 mm before

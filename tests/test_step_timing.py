@@ -179,12 +179,13 @@ def test_a_tick_keeps_a_walkable_candidate_unless_it_costs_much_more():
     affordable = [t for t in costs if costs[t] <= RISE * costs[cheapest] + FLOOR]
     dear = [t for t in costs if t not in affordable]
     assert len(affordable) >= 2 and dear  # both branches are tried below
-    for only in (max(affordable, key=costs.get), min(dear, key=costs.get)):
+    assert (0, 4, 1, 5) in affordable  # the fixed timing's own layout (phase 2) among them
+    for only in costs:
         got = mpc.solve_timed(
             plan.theta.copy(), int(plan.ctx.side), clock.candidates(), None,
             lambda timing, previous, footstep, only=only: timing == only,
         )  # fmt: skip
-        assert got.timing == (only if only in affordable else cheapest)
+        assert got.timing == (only if only in affordable else cheapest), only
     none = mpc.solve_timed(
         plan.theta.copy(), int(plan.ctx.side), clock.candidates(), None, lambda *a: False
     )

@@ -170,14 +170,18 @@ class WalkingMPC:
             return None
         if not (
             (type(command) is tuple and len(command) == 2)
-            or (type(command) is np.ndarray and command.shape == (2,))
+            or (
+                type(command) is np.ndarray
+                and command.shape == (2,)
+                and command.dtype.kind in "biuf"
+            )
         ):
             return None
         if type(mu) in _SCALARS:
             if not 0 < mu <= MU_MAX:  # (NaN too)
                 return None
         elif not (
-            type(mu) is np.ndarray and mu.shape == (self.horizon,)
+            type(mu) is np.ndarray and mu.shape == (self.horizon,) and mu.dtype.kind in "biuf"
             and mu.min() > 0 and mu.max() <= MU_MAX
         ):  # fmt: skip
             return None
@@ -208,7 +212,8 @@ class WalkingMPC:
         m = _floats("mu", mu, allowed)
         m = np.broadcast_to(m, (N,)) if m.ndim == 0 else m
         if m.shape != (N,) or not np.all((m > 0) & (m <= MU_MAX)):
-            hint = "a friction coefficient, not a percentage" if np.any(m > MU_MAX) else ""
+            big = np.all(np.isfinite(m)) and np.any(m > MU_MAX)
+            hint = "a friction coefficient, not a percentage" if big else ""
             raise ParameterError("mu", mu, allowed, hint)
         return np.concatenate([com.ravel(), support.stance, support.previous, v, m])
 
@@ -543,27 +548,26 @@ class WalkingMPC:
         of the first, None if it has no optimum) says whether the others are solved too (None:
         always). ``fits(timing, previous, footstep)`` (the swing's start and the next
         footstep, (2,) [m]: [`StepClock.fits`][slipwalk.mpc.timing.StepClock.fits]) keeps a
-        plan the robot's leg cannot swing only when no other candidate is verified. If no
+        plan the robot's leg cannot swing only when every one it can costs more than
+        ``RISE`` times the least ``J`` of the optimal ones (plus ``FLOOR``). If no
         candidate has a verified optimum, the first one is softened as
         [`solve`][slipwalk.mpc.controller.WalkingMPC.solve] does. ``theta`` is kept by the plan
         (not copied)."""
         H = self.horizon_keys
         side = int(side)
 
+        timing_of: dict[int, Timing] = {}  # id(entry) -> the timing it is solved for
+
         def candidates():
             for timing in timings:
                 entry = H._entries.get((*timing, side)) or H.timed(timing, side)
+                timing_of[id(entry)] = timing
                 rows.zero(entry)
                 yield entry, entry.zero.qp(theta)
 
         def walkable(entry: Entry, x: np.ndarray) -> bool:
             assert fits is not None
-            ctx, g = entry.ctx, self.params.gait
-            timing = ctx.timing or (  # a layout of the fixed timing: its phase's
-                max(g.ds_samples - ctx.phase, 0), g.step_samples - ctx.phase, g.ds_samples,
-                g.ss_samples,
-            )  # fmt: skip
-            return fits(timing, theta[8:10], x[ctx.foot_index[0]])
+            return fits(timing_of[id(entry)], theta[8:10], x[entry.ctx.foot_index[0]])
 
         try:
             out, entry, qp = self.solver.timed(

@@ -51,7 +51,7 @@ class Patch:
         for name in ("x", "y"):
             v = getattr(self, name)
             if len(v) != 2:
-                raise ParameterError(f"friction.patch.{name}", v, "a [min, max] pair [m]")
+                raise ParameterError(f"friction.patch.{name}", list(v), "a [min, max] pair [m]")
             lo, hi = (check_real(f"friction.patch.{name}", c) for c in v)
             if not lo < hi:
                 raise ParameterError(

@@ -175,7 +175,8 @@ class Solver:
         solved on its key's workspace; the verified one of least cost ``J`` (the QP's
         objective plus the timing's cost constant) among those whose solution ``x`` the
         robot can walk (``fits(entry, x)``; None: all) and whose ``J`` is within
-        ``RISE`` times the least (plus ``FLOOR``: [`timing`][slipwalk.mpc.timing]), else among all;
+        ``RISE`` times the least of the optimal ones (plus ``FLOOR``:
+        [`timing`][slipwalk.mpc.timing]), else among all;
         ``more(J)`` (J of the first, None if it has no optimum) says whether the others are
         solved too (they are when the first does not fit). If no candidate has a verified
         optimum, the first one is softened."""

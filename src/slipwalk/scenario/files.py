@@ -266,7 +266,8 @@ def _robot(table: dict[str, Any]) -> RobotParams:
     given = {k: v for k, v in table.items() if k != "model"}
     robot = _build(RobotParams.of_model, "robot", {"model": table["model"], **given})
     # the body's own numbers changed: the plan is another robot's than the one simulated
-    # (a number rounded to 3 digits, 90.27 for 90.272 kg, is the robot's own)
+    # (a number rounded to 3 digits, 90.27 for 90.272 kg, is the robot's own: within 0.5 %,
+    # which also passes a change that small, 90.7 kg, unsaid)
     own = ROBOT_MODELS[robot.model]
     units = {"mass": "kg"}
     changed = [
