@@ -161,3 +161,29 @@ def test_each_robot_model_has_its_ranges_and_the_reach_of_its_bundled_scenarios(
     for name, robot in (("talos-s2", "talos"), ("g1-walk", "g1")):
         g = load(name).params.gait
         assert {k: getattr(g, k) for k in STEP_LIMITS[robot]} == STEP_LIMITS[robot]
+
+
+def test_an_unknown_floor_the_plan_cannot_walk_even_told_is_said_before_walking():
+    """G1 campaign episode 53 (seed 20270303: a fixed footstep plan, the floor down to 0.176
+    unannounced) fell: the estimator read a creep at 0.174, the MPC was told 0.166, and
+    every plan degraded. Its LIPM alone, told only the schedule, held (no slip to read), so
+    the episode counted as walkable; told the real floor it degrades too: the floor cannot
+    carry the plan, the user's choice, said before walking (here: the point mass's 0.3 m/s
+    on a drop to 0.075, which the LIPM's own estimator never reads)."""
+    from slipwalk.scenario.limits import _lipm, checks, floor_told
+
+    def unknown(mu):
+        return parse({
+            "duration": 4.0, "command": [{"t": 0.0, "vx": 0.3}],
+            "friction": {"schedule": [{"t": 0.0, "mu": 0.5}], "estimate": "online",
+                         "ground": [{"t": 0.0, "mu": 0.5}, {"t": 2.0, "mu": mu}]},
+        })  # fmt: skip
+
+    sc = unknown(0.075)
+    assert not _lipm(sc).degraded  # told the schedule: walkable
+    told = floor_told(sc)
+    assert told.ground is None and told.friction == sc.ground and not told.estimation.online
+    line = checks(sc).degraded
+    assert line.startswith("the MPC's plan degrades on the LIPM alone even told the floor it walks")
+    assert "friction.ground (mu 0.075" in line
+    assert checks(unknown(0.2)).degraded == ""  # a floor it can walk: nothing said

@@ -378,8 +378,10 @@ class RobotRecord:
         command: one of `COMMANDS`; timing: ``"fixed"`` or ``"adaptive"``.
         push_fraction: [-] its push over its capture bound (0: no push); push_t: [s] when.
         impulse: [N s] the push's size; push_bound: [N s] the bound.
-        lipm_feasible: the same episode's LIPM-only closed loop had no degraded sample.
-        lipm_degraded: its degraded samples.
+        lipm_feasible: the same episode's LIPM-only closed loop had no degraded sample, and
+            on an unknown floor neither had it told the floor the robot walks
+            ([`floor_told`][slipwalk.scenario.limits.floor_told]).
+        lipm_degraded: the first one's degraded samples.
         lipm_cause: why, naming the keys
             ([`degraded_plans`][slipwalk.scenario.limits.degraded_plans]).
         fell: the robot fell; fall_time: [s] when; fall_reason: what the walk saw.
@@ -575,8 +577,9 @@ def _walk(campaign: RobotCampaign, index: int, rec: RobotRecord) -> None:
         rec.duration = sc.duration
         lipm = simulate(sc)
         rec.lipm_degraded = int(lipm["degraded"].sum())
-        rec.lipm_feasible = rec.lipm_degraded == 0
         said = checks(sc, lipm)
+        # an unknown floor: also walkable on the LIPM told the real floor (said.degraded)
+        rec.lipm_feasible = rec.lipm_degraded == 0 and not said.degraded
         rec.lipm_cause = said.degraded
         say_before_walking(said.lines)
         rep = walk(sc, progress=False)

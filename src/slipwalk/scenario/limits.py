@@ -299,6 +299,14 @@ def checks(scenario: Scenario, run: Run | None = None) -> Checks:
     # a plan that first degrades after a push beyond its bound would name that push again
     told = run.degraded and set(_pushes_before(scenario, run.degraded[0][0])) & beyond.keys()
     degraded = "" if told else degraded_plans(scenario, run)
+    if not run.degraded and _unknown_floor(scenario):
+        # a floor the MPC is not told: could it walk the plan if it were?
+        known = floor_told(scenario)
+        degraded = degraded_plans(known, _lipm(known)).replace(
+            "on the LIPM alone", "on the LIPM alone even told the floor it walks", 1
+        )
+        if scenario.ground is not None:
+            degraded = degraded.replace("friction.schedule (", "friction.ground (")
     # an estimated floor too: the width is the gait's, whatever the floor
     width = "" if run.degraded else no_width_margin(scenario, run)
     if not degraded:  # walkable, or its push said instead: the untested keys in their line
@@ -308,6 +316,19 @@ def checks(scenario: Scenario, run: Run | None = None) -> Checks:
     # say it twice
     keys = untested_keys(scenario)
     return Checks(tuple(beyond.values()), f"{degraded}; {keys}" if keys else degraded, width, "")
+
+
+def _unknown_floor(scenario: Scenario) -> bool:
+    return scenario.ground is not None or bool(scenario.ground_patches)
+
+
+def floor_told(scenario: Scenario) -> Scenario:
+    """``scenario`` with the MPC told the floor the robot walks (``friction.ground`` and the
+    ground patches), nothing to estimate: the best an estimator can tell it."""
+    return dataclasses.replace(
+        scenario, friction=scenario.real_ground, ground=None, terrain=scenario.real_terrain,
+        ground_patches=(), estimation=dataclasses.replace(scenario.estimation, mode="off"),
+    )  # fmt: skip
 
 
 def before_walking(scenario: Scenario) -> list[str]:
@@ -387,8 +408,12 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
     blind = dataclasses.replace(scenario, params=dataclasses.replace(p, friction_constraints=False))
     if p.friction_constraints and _holds(_lipm(blind)):
         k = min(round(first / T), run.n - 1)
-        mu = float(run["mu_av"][k])
-        told = scenario.friction.at(first + T)
+        # the least friction under the first degraded plan's horizon (a drop it previews);
+        # mu_av is what each sample was told at its end
+        ahead = np.asarray(run["mu_av"][k : k + g.horizon], dtype=float)
+        j = int(np.argmin(ahead))
+        mu, at = float(ahead[j]), first + j * T
+        told = scenario.friction.at(at + T)
         floor = (
             "friction.schedule ("
             if math.isclose(mu, told)
@@ -403,7 +428,7 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
         )
         return (
             f"{head}: without the friction rows it holds: {floor}mu {mu:.3g} at "
-            f"{first:g} s{planned}) is below what {what}"
+            f"{at:g} s{planned}) is below what {what}"
         )
     if scenario.footsteps and p.footstep_plan.mode == "fixed":
         # every step lands where the plan says: a recovery cannot move one
