@@ -456,6 +456,6 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
 
 __all__ = [
     "KEYS", "WIDTH_TOLERANCE", "Checks", "PushSize",
-    "before_walking", "checks", "beyond_bound", "degraded_plans", "heading_at",
+    "before_walking", "checks", "beyond_bound", "degraded_plans", "floor_told", "heading_at",
     "no_width_margin", "push_bound", "push_sizes", "swing_at", "walked_until",
 ]  # fmt: skip
