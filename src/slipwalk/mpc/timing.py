@@ -44,6 +44,14 @@ def window(gait: GaitParams, left: int, done: int) -> tuple[int, int]:
 
 
 QUINTIC_PEAK = 10 / np.sqrt(3)  # [-] a rest-to-rest quintic's peak acceleration d / D² times this
+
+
+def quintic_reach(accel: float, D: float) -> float:
+    """[m] the farthest a rest-to-rest quintic of ``D`` [s] moves peaking at ``accel``
+    [m/s²]: ``accel D² / QUINTIC_PEAK``."""
+    return accel * D * D / QUINTIC_PEAK
+
+
 RISE = 1.5  # [-] a tick whose planned timing costs this many times the last plan's ...
 FLOOR = 0.01  # [-] ... plus this, or has no optimum, compares the other timings
 
@@ -120,12 +128,11 @@ class StepClock:
             return True
         left, remaining, _, _ = timing
         T = (self.walked + remaining - left) * self.gait.sample_time
-        if QUINTIC_PEAK * math.dist(footstep, previous) > a * T * T:
+        if math.dist(footstep, previous) > quintic_reach(a, T):
             return False
         if not self.walked or self.aim is None:
             return True
-        D = remaining * self.gait.sample_time
-        return QUINTIC_PEAK * math.dist(footstep, self.aim) <= a * D * D
+        return math.dist(footstep, self.aim) <= quintic_reach(a, remaining * self.gait.sample_time)
 
     def more(self, cost: float | None) -> bool:
         """Whether a tick whose planned timing costs ``cost`` (None: no optimum) compares
@@ -196,4 +203,4 @@ def _residuals(ctx: Context) -> np.ndarray:
     return np.vstack([np.sqrt(w) * t.e for w, t in terms(ctx, Inputs.from_theta(batch))])
 
 
-__all__ = ["QUINTIC_PEAK", "CostConstant", "StepClock", "Timing", "window"]
+__all__ = ["QUINTIC_PEAK", "CostConstant", "StepClock", "Timing", "quintic_reach", "window"]

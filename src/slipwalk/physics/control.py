@@ -29,7 +29,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..mpc.lipm import integrate, zmp
-from ..mpc.timing import QUINTIC_PEAK
+from ..mpc.timing import QUINTIC_PEAK, quintic_reach
 from ..params import GaitParams, check_nonnegative, check_positive
 from ..scenario.closed_loop import Run
 
@@ -85,7 +85,7 @@ def reach(aim: np.ndarray | None, target: np.ndarray, D: float, accel: float | N
         return target
     d = target[:2] - aim[:2]
     n = float(np.hypot(d[0], d[1]))
-    most = accel * D * D / QUINTIC_PEAK
+    most = quintic_reach(accel, D)
     if n <= most:
         return target
     out = np.array(target, dtype=float)

@@ -302,11 +302,8 @@ def checks(scenario: Scenario, run: Run | None = None) -> Checks:
     if not run.degraded and _unknown_floor(scenario):
         # a floor the MPC is not told: could it walk the plan if it were?
         known = floor_told(scenario)
-        degraded = degraded_plans(known, _lipm(known)).replace(
-            "on the LIPM alone", "on the LIPM alone even told the floor it walks", 1
-        )
-        if scenario.ground is not None:
-            degraded = degraded.replace("friction.schedule (", "friction.ground (")
+        key = "friction.ground" if scenario.ground is not None else "friction.ground_patch"
+        degraded = degraded_plans(known, _lipm(known), floor=key)
     # an estimated floor too: the width is the gait's, whatever the floor
     width = "" if run.degraded else no_width_margin(scenario, run)
     if not degraded:  # walkable, or its push said instead: the untested keys in their line
@@ -361,11 +358,12 @@ def _pushes_before(scenario: Scenario, t: float) -> list[int]:
     return [i for i, q in enumerate(scenario.pushes) if q.t - 1e-9 <= t <= q.t + step]
 
 
-def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
+def degraded_plans(scenario: Scenario, run: Run | None = None, floor: str = "") -> str:
     """One line if the scenario's LIPM closed loop (``run``, None: simulated here) has
     degraded samples (the MPC's hard rows cannot all hold even without a robot: no robot
     walks it as planned), naming the rows that bind and the keys that decide them; ""
-    if none."""
+    if none. ``floor``: the key of the real floor ``scenario`` was told
+    ([`floor_told`][slipwalk.scenario.limits.floor_told]; "": its own schedule)."""
     run = _lipm(scenario) if run is None else run
     if not run.degraded:
         return ""
@@ -380,7 +378,8 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
     after = _pushes_before(scenario, first)
     pushed = f", after push[{after[0]}] at {scenario.pushes[after[0]].t:g} s" if after else ""
     head = (
-        f"the MPC's plan degrades on the LIPM alone ({len(run.degraded)} of {run.n} samples "
+        f"the MPC's plan degrades on the LIPM alone{' even told the floor it walks' if floor else ''} "
+        f"({len(run.degraded)} of {run.n} samples "
         f"from {first:g} s{pushed}: the {', '.join(rows)} rows cannot all hold)"
     )
     p = scenario.params
@@ -414,8 +413,8 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
         j = int(np.argmin(ahead))
         mu, at = float(ahead[j]), first + j * T
         told = scenario.friction.at(at + T)
-        floor = (
-            "friction.schedule ("
+        key = (
+            f"{floor or 'friction.schedule'} ("
             if math.isclose(mu, told)
             else "the real floor (friction.ground or friction.ground_patch, as the estimator "
             "read it: "
@@ -427,7 +426,7 @@ def degraded_plans(scenario: Scenario, run: Run | None = None) -> str:
             else ""
         )
         return (
-            f"{head}: without the friction rows it holds: {floor}mu {mu:.3g} at "
+            f"{head}: without the friction rows it holds: {key}mu {mu:.3g} at "
             f"{at:g} s{planned}) is below what {what}"
         )
     if scenario.footsteps and p.footstep_plan.mode == "fixed":
