@@ -253,6 +253,8 @@ TICKS = [
     ({"mu": None}, "mu", "finite"),
     ({"mu": "icy"}, "mu", "friction > 0"),
     ({"mu": [0.5] * 5}, "mu", "12 of them"),
+    ({"mu": [0.5] * 5}, "mu", "(shape (5,))"),  # a fresh user was told "12 of them" alone
+    ({"mu": np.array([0.5] * 12, dtype=object)}, "mu", "(numbers, not dtype object)"),
     ({"mu": [0.5] * 11 + [0.0]}, "mu", "friction > 0"),
     ({"mu": 56}, "mu", "not a percentage"),  # a fresh user's 0.56
     ({"mu": [0.5] * 11 + [56.0]}, "mu", "at most 10"),

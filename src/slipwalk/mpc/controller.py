@@ -51,7 +51,8 @@ def _floats(name: str, value: object, allowed: str) -> np.ndarray:
             raise TypeError(f"not numbers: {raw.dtype}")
         return raw.astype(float)
     except (TypeError, ValueError, OverflowError) as exc:
-        raise ParameterError(name, value, allowed) from exc
+        hint = f"numbers, not dtype {value.dtype}" if isinstance(value, np.ndarray) else ""
+        raise ParameterError(name, value, allowed, hint) from exc
 
 
 def as_com(com: object) -> np.ndarray:
@@ -213,7 +214,10 @@ class WalkingMPC:
         m = np.broadcast_to(m, (N,)) if m.ndim == 0 else m
         if m.shape != (N,) or not np.all((m > 0) & (m <= MU_MAX)):
             big = np.all(np.isfinite(m)) and np.any(m > MU_MAX)
-            hint = "a friction coefficient, not a percentage" if big else ""
+            hint = (
+                f"shape {m.shape}" if m.shape != (N,)
+                else "a friction coefficient, not a percentage" if big else ""
+            )  # fmt: skip
             raise ParameterError("mu", mu, allowed, hint)
         return np.concatenate([com.ravel(), support.stance, support.previous, v, m])
 

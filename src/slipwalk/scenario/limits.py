@@ -225,7 +225,7 @@ def _beyond(scenario: Scenario) -> dict[int, str]:
         free = " (a bound for free footsteps: this plan's are fixed, so it is lower still)"
         leg = " and leg speed" if size.leg_bound(axis) else ""
         timing = (
-            "any step timing its window allows (min/max_single_support), its reach"
+            "any step timing its window allows (min/max_single_support) and its reach"
             if scenario.params.step_timing == "adaptive"
             else "this gait's step timing and reach"
         )
@@ -302,8 +302,7 @@ def checks(scenario: Scenario, run: Run | None = None) -> Checks:
     if not run.degraded and _unknown_floor(scenario):
         # a floor the MPC is not told: could it walk the plan if it were?
         known = floor_told(scenario)
-        key = "friction.ground" if scenario.ground is not None else "friction.ground_patch"
-        degraded = degraded_plans(known, _lipm(known), floor=key)
+        degraded = degraded_plans(known, _lipm(known), floor=_ground_keys(scenario))
     # an estimated floor too: the width is the gait's, whatever the floor
     width = "" if run.degraded else no_width_margin(scenario, run)
     if not degraded:  # walkable, or its push said instead: the untested keys in their line
@@ -317,6 +316,13 @@ def checks(scenario: Scenario, run: Run | None = None) -> Checks:
 
 def _unknown_floor(scenario: Scenario) -> bool:
     return scenario.ground is not None or bool(scenario.ground_patches)
+
+
+def _ground_keys(scenario: Scenario) -> str:
+    """The keys an unknown floor is written with in ``scenario``'s file."""
+    keys = ["friction.ground"] * (scenario.ground is not None)
+    keys += ["friction.ground_patch"] * bool(scenario.ground_patches)
+    return " and ".join(keys) or "friction.ground"
 
 
 def floor_told(scenario: Scenario) -> Scenario:
@@ -416,8 +422,7 @@ def degraded_plans(scenario: Scenario, run: Run | None = None, floor: str = "") 
         key = (
             f"{floor or 'friction.schedule'} ("
             if math.isclose(mu, told)
-            else "the real floor (friction.ground or friction.ground_patch, as the estimator "
-            "read it: "
+            else f"the real floor ({_ground_keys(scenario)}, as the estimator read it: "
         )
         what = "the push's recovery needs" if after else "this gait's sway and the command need"
         planned = (
