@@ -212,7 +212,7 @@ def test_a_plan_degraded_by_its_own_zmp_margin_or_by_an_untold_floor_names_them(
         "command": [{"t": 0.0, "vx": 0.15}],
     }  # fmt: skip
     line = degraded_plans(parse(icy))
-    assert "the real floor (friction.ground or friction.ground_patch, as the estimator" in line
+    assert "the real floor (friction.ground, as the estimator read it" in line
     assert "friction.schedule" not in line
 
 
