@@ -140,6 +140,11 @@ def test_robot_model_in_a_scenario_fills_its_numbers_and_round_trips():
     with warnings.catch_warnings():  # rounded to 3 digits: Talos' own, nothing said
         warnings.simplefilter("error")
         parse({"duration": 1.6, "robot": {"model": "talos", "mass": 90.27}})
+    with pytest.warns(SlipwalkWarning) as said:  # the MPC never sees the mass: no other plan
+        parse({"duration": 1.6, "robot": {"model": "talos", "mass": 80.0}})
+    assert str(said[0].message).endswith(
+        "; push impulses are divided by that mass, the humanoid walk simulates Talos' own"
+    )
     assert "model" not in parse({"duration": 1.2}).to_dict()["robot"]  # abstract biped
     with pytest.raises(ScenarioError, match="robot.model"):
         parse({"duration": 1.2, "robot": {"model": "asimo"}})

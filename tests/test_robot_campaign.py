@@ -157,7 +157,7 @@ def test_a_push_beyond_its_bound_is_named_once_before_walking():
         {**d, "mpc": {"step_timing": "adaptive"}, "push": [{"t": 1.0, "impulse_x": 300.0}]}
     )
     (line,) = beyond_bound(adaptive)
-    assert "no controller with any step timing its window allows" in line
+    assert "the LIPM with any step timing its window allows" in line
 
 
 G1_GAIT = {
@@ -214,6 +214,19 @@ def test_a_plan_degraded_by_its_own_zmp_margin_or_by_an_untold_floor_names_them(
     line = degraded_plans(parse(icy))
     assert "the real floor (friction.ground, as the estimator read it" in line
     assert "friction.schedule" not in line
+
+
+def test_a_floor_too_low_to_stand_on_names_the_gait_not_a_command_of_zero():
+    # a fresh user's floor of 0.02 at vx = 0: the line named "the gait's sway and the
+    # command", though the robot was asked to stand
+    from slipwalk.scenario import parse
+    from slipwalk.scenario.limits import degraded_plans
+
+    ice = {"duration": 3.0, "friction": {"schedule": [{"t": 0.0, "mu": 0.02}]}}
+    stand = degraded_plans(parse({**ice, "command": [{"t": 0.0, "vx": 0.0}]}))
+    assert stand.endswith("below what this gait's sway alone needs")
+    walk = degraded_plans(parse({**ice, "command": [{"t": 0.0, "vx": 0.3}]}))
+    assert walk.endswith("below what this gait's sway and the command need")
 
 
 def test_a_plan_degraded_by_a_push_names_the_push_not_the_gait():

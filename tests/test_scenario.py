@@ -106,6 +106,12 @@ def test_an_array_of_tables_written_as_one_table_says_how_to_write_it():
     with pytest.raises(ScenarioError) as err:  # an array of numbers: no [[...]] to write
         parse({"duration": 2.0, "friction": {"patch": [{"x": {"a": 1.0}, "mu": 0.1}]}})
     assert (err.value.field, err.value.hint) == ("friction.patch[0].x", "")
+    with pytest.raises(ScenarioError) as err:  # was "expected a value"
+        parse({"duration": 2.0, "friction": {"ground_patch": [{"x": [0.5, 1.0]}]}})
+    assert str(err.value) == (
+        "friction.ground_patch[0].mu is missing: expected the patch's friction mu_av "
+        "(the MPC is not told)"
+    )
 
 
 def test_estimator_keys_without_the_estimator_are_said_to_do_nothing(tmp_path):
@@ -129,6 +135,24 @@ def test_estimator_keys_without_the_estimator_are_said_to_do_nothing(tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         parse(dump)
+
+
+def test_an_adaptive_timing_window_under_fixed_timing_is_said_to_do_nothing():
+    """A fresh user's gait.min_single_support under the default fixed timing was accepted
+    silently: every step took gait.single_support."""
+    from slipwalk.errors import SlipwalkWarning
+
+    gait = {"duration": 2.0, "gait": {"min_single_support": 0.3}}
+    with pytest.warns(SlipwalkWarning) as got:
+        parse(gait)
+    (w,) = got
+    assert str(w.message).startswith(
+        'gait.min_single_support: read only with mpc.step_timing = "adaptive"'
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        parse({**gait, "mpc": {"step_timing": "adaptive"}})
+        parse(load("paper-s2").to_dict())  # a dump writes every key at its default
 
 
 def test_duration_must_be_whole_samples(tmp_path):

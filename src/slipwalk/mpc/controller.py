@@ -47,11 +47,14 @@ def _floats(name: str, value: object, allowed: str) -> np.ndarray:
     string such as ``"0.5"`` is not one, nor an integer beyond float range)."""
     try:
         raw = np.asarray(value)
-        if raw.dtype.kind not in "biuf":  # str, bytes, None, objects, huge ints
+        if raw.dtype.kind not in "iuf":  # bool, str, bytes, None, objects, huge ints
             raise TypeError(f"not numbers: {raw.dtype}")
         return raw.astype(float)
     except (TypeError, ValueError, OverflowError) as exc:
-        hint = f"numbers, not dtype {value.dtype}" if isinstance(value, np.ndarray) else ""
+        hint = (
+            f"numbers, not dtype {value.dtype}" if isinstance(value, np.ndarray)
+            else "a number, not a boolean" if isinstance(value, bool) else ""
+        )  # fmt: skip
         raise ParameterError(name, value, allowed, hint) from exc
 
 
@@ -167,14 +170,14 @@ class WalkingMPC:
         """The parameter vector if every input is of a usual type and valid, else None."""
         if type(support) is not SupportState or support.phase >= self._step_samples:
             return None
-        if type(com) is not np.ndarray or com.shape != (2, 3) or com.dtype.kind not in "biuf":
+        if type(com) is not np.ndarray or com.shape != (2, 3) or com.dtype.kind not in "iuf":
             return None
         if not (
             (type(command) is tuple and len(command) == 2)
             or (
                 type(command) is np.ndarray
                 and command.shape == (2,)
-                and command.dtype.kind in "biuf"
+                and command.dtype.kind in "iuf"
             )
         ):
             return None
@@ -182,7 +185,7 @@ class WalkingMPC:
             if not 0 < mu <= MU_MAX:  # (NaN too)
                 return None
         elif not (
-            type(mu) is np.ndarray and mu.shape == (self.horizon,) and mu.dtype.kind in "biuf"
+            type(mu) is np.ndarray and mu.shape == (self.horizon,) and mu.dtype.kind in "iuf"
             and mu.min() > 0 and mu.max() <= MU_MAX
         ):  # fmt: skip
             return None

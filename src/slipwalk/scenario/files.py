@@ -215,8 +215,12 @@ def _schedule(where: str, value: Any) -> FrictionSchedule:
 
 def _patches(value: Any, key: str = "patch") -> tuple[Patch, ...]:
     """``[[friction.<key>]]``: the rectangles, each checked (errors name the entry)."""
-    required = {"x": "a value", "mu": "a value"}
     name = f"friction.{key}"
+    required = {
+        "x": "[min, max] [m], the patch's extent along x",
+        "mu": "the patch's friction mu_av"
+        + (" (the MPC is not told)" if key == "ground_patch" else ""),
+    }
     form = f"an array of tables [[{name}]]"
     entries = _array_of_tables(name, value, _SCHEMA["friction.patch"], required, form)
     patches = []
@@ -277,11 +281,15 @@ def _robot(table: dict[str, Any]) -> RobotParams:
     ]  # fmt: skip
     if changed:
         whose = _whose(robot.model)
+        # the MPC never sees the mass: it turns push impulses into velocities
+        keys = {k for k, _, _ in changed}
+        uses = ["the MPC plans for that body"] if keys - {"mass"} else []
+        uses += ["push impulses are divided by that mass"] if "mass" in keys else []
         warnings.warn(
             ", ".join(f"robot.{k} = {v:g} {units.get(k, 'm')}" for k, v, _ in changed)
             + f": not {whose} own ("
             + ", ".join(f"{o:g} {units.get(k, 'm')}" for k, _, o in changed)
-            + f"); the MPC plans for that body, the humanoid walk simulates {whose} own",
+            + f"); {', '.join(uses)}, the humanoid walk simulates {whose} own",
             SlipwalkWarning,
             stacklevel=4,
         )
@@ -407,6 +415,17 @@ def parse(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
         if v != getattr(default, k)
     ]  # fmt: skip
     unread += ["friction.adapt_delta"] if data.get("friction", {}).get("adapt_delta") else []
+    timing = [
+        f"gait.{k}" for k in ("min_single_support", "max_single_support", "min_double_support")
+        if data.get("gait", {}).get(k, getattr(GaitParams, k)) != getattr(GaitParams, k)
+    ]  # fmt: skip
+    if timing and params.step_timing == "fixed":
+        warnings.warn(
+            f'{", ".join(timing)}: read only with mpc.step_timing = "adaptive"; with "fixed" '
+            "every step takes gait.single_support and gait.double_support",
+            SlipwalkWarning,
+            stacklevel=3,
+        )
     if unread and not estimation.online:
         # a warning, not an error: a walk compares with and without the estimator by one key
         warnings.warn(

@@ -145,8 +145,8 @@ class PushSize:
             [`push_bound`][slipwalk.scenario.limits.push_bound]).
         free: [m/s] (sagittal, lateral) the bounds for feet that land anywhere in reach
             (the point mass's; ``bounds`` itself when the robot's leg has no limit).
-        fraction: [-] the larger of component over bound (above 1: no controller with this
-            gait and leg survives it on the LIPM).
+        fraction: [-] the larger of component over bound (above 1: the LIPM with this
+            gait and leg cannot recover from it).
     """
 
     index: int
@@ -201,7 +201,7 @@ def push_sizes(scenario: Scenario) -> list[PushSize]:
 
 def beyond_bound(scenario: Scenario) -> list[str]:
     """One line for every push of ``scenario`` beyond the capture bound of the state it
-    meets (no controller with its gait survives it), naming the push; empty if none."""
+    meets (the LIPM with its gait cannot recover from it), naming the push; empty if none."""
     return list(_beyond(scenario).values())
 
 
@@ -233,8 +233,8 @@ def _beyond(scenario: Scenario) -> dict[int, str]:
             f"push[{size.index}] at t = {size.push.t:g} s is beyond {who}'s capture bound from "
             f"the state it meets: {abs(part) * m:.4g} N s {('sagittal', 'lateral')[axis]} (in "
             f"its heading frame) against {size.bounds[axis] * m:.4g} N s{why}"
-            f"{free if fixed else ''}: no controller with {timing}{leg} "
-            f"recovers from it (robot.mass {m:g} kg)"
+            f"{free if fixed else ''}: the LIPM with {timing}{leg} cannot recover from it, "
+            f"a robot only by what the LIPM leaves out (robot.mass {m:g} kg)"
         )
     return out
 
@@ -344,11 +344,21 @@ def before_walking(scenario: Scenario) -> list[str]:
 
 # which keys decide each block of the MPC's constraint rows (what a degraded plan violates)
 KEYS = {
-    "zmp": "gait.single_support, gait.double_support and the command (the ZMP leaves the sole)",
+    "zmp": "gait.single_support, gait.double_support{drive} (the ZMP leaves the sole)",
     "friction": "friction.schedule (the floor) against the command and weights.delta",
     "step": "gait.max_step_length, gait.min_step_width, gait.max_step_width (the reach)",
     "terminal": "mpc.terminal_constraint",
 }
+
+
+def _drive(scenario: Scenario) -> str:
+    """What, beside the gait, asks the plan to move: " and the footstep plan", " and the
+    command", or "" for a robot commanded to stand."""
+    if scenario.footsteps:
+        return " and the footstep plan"
+    c = scenario.command
+    moves = any(v != 0.0 for v in (*c.vx, *c.vy, *c.wz))  # type: ignore[misc]
+    return " and the command" if moves else ""
 
 
 def _holds(run: Run) -> bool:
@@ -424,7 +434,13 @@ def degraded_plans(scenario: Scenario, run: Run | None = None, floor: str = "") 
             if math.isclose(mu, told)
             else f"the real floor ({_ground_keys(scenario)}, as the estimator read it: "
         )
-        what = "the push's recovery needs" if after else "this gait's sway and the command need"
+        what = (
+            "the push's recovery needs"
+            if after
+            else (
+                f"this gait's sway{_drive(scenario) or ' alone'} need{'s' if not _drive(scenario) else ''}"
+            )
+        )
         planned = (
             f", planned at robot.friction_margin {p.planned_friction:g} of it"
             if p.planned_friction < 1
@@ -455,7 +471,8 @@ def degraded_plans(scenario: Scenario, run: Run | None = None, floor: str = "") 
                 "recovers from (its ZMP moves by jerk within the sole, where the bound lets "
                 f"it jump): a smaller push[{i}], or a gait with more reach"
             )
-    return f"{head}: " + "; ".join(KEYS.get(b, b) for b in rows) + " ask more than they allow"
+    keys = (KEYS.get(b, b).format(drive=_drive(scenario)) for b in rows)
+    return f"{head}: " + "; ".join(keys) + " ask more than they allow"
 
 
 __all__ = [
