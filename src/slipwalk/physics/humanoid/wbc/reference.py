@@ -98,7 +98,10 @@ class PatternReferences:
         half_foot: (2,) [m] the half length and width of the sole box the plan's ZMP is
             bounded in (the LIPM's ``half_foot``); None: no wait.
         swing_speed: [m/s] a lift-off waits only while the swing can still cover its
-            travel (twice the feet's distance along the stance sole) at this mean speed.
+            travel (lift-off to the plan's target; without ``target``, twice the feet's
+            distance along the stance sole) at this mean speed.
+        target: (n, 2) [m] where each tick's plan lands the foot that is not the stance
+            foot (`Pattern.target`); None, or NaN at a tick: the travel is estimated.
 
     A sole's time to its lift-off is read from the plan's weight share: in double support
     the trailing sole (not ``ref.side``) hands its share over linearly and lifts when it
@@ -110,8 +113,11 @@ class PatternReferences:
     outside that sole at first (the whole sample on G1: 6 to 9 cm at lift-off). A robot on
     one sole cannot put its CoP there, so the lifting sole stays on the floor (a contact)
     until the plan's ZMP is in the stance sole, at most ``liftoff_wait`` and as long as
-    the swing still covers its travel at ``swing_speed`` (a long step's swing has no time
-    to give: on G1 the wait then made the swing leg's torques saturate); its force ramps
+    the swing still covers its travel, from where the sole rests to the plan's target, at
+    ``swing_speed`` (a long step's swing has no time to give: on G1 the wait then made the
+    swing leg's torques saturate; twice the feet's distance along the stance sole, the
+    travel of a straight gait's swing, overstates a turned plan's outer swing, 0.49 m for
+    0.45, and understates a straight gait's first, 0.41 m for 0.46); its force ramps
     down over the controller's ``lift_ramp`` before that instant instead of before the
     double support's end. The swing then runs on the plan's swing references compressed
     into the time left: ``tau = (since - wait) D / (D - wait)`` for a swing of ``D``.
@@ -130,6 +136,7 @@ class PatternReferences:
         liftoff_wait: float = 0.0,
         half_foot: Any = None,
         swing_speed: float = 1.0,
+        target: np.ndarray | None = None,
     ) -> None:
         self.ref, self.swing, self.since, self.share = ref, swing, since, share
         self.T, self.ds = single_support, double_support
@@ -138,6 +145,7 @@ class PatternReferences:
         self.tick = TickReference()
         self.wait = float(liftoff_wait) if half_foot is not None else 0.0
         self.swing_speed = check_positive("swing_speed", swing_speed)
+        self.target = target
         self.half = np.array(half_foot if half_foot is not None else (0.0, 0.0), dtype=float)
         # per sole (right, left), this swing: the tick its lift-off waits for (None: not
         # known yet) and [s] the planned swing's time when it lifted (None: not yet)
@@ -196,12 +204,18 @@ class PatternReferences:
 
     def _slack(self, i: int, i0: int, side: str, stance: str, D: float) -> float:
         """[s] how long the lift-off of ``side`` (at rest at tick ``i0``) may wait: its
-        swing of ``D`` still covers its travel, about twice the feet's distance along the
-        ``stance`` sole, at ``swing_speed``."""
+        swing of ``D`` still covers its travel at ``swing_speed``: from where it rests to
+        the target tick ``i``'s plan lands it on (without one, twice the feet's distance
+        along the ``stance`` sole)."""
         r = self.ref
-        dx, dy = r.feet[side][0][i0, :2] - r.feet[stance][0][i, :2]
+        x0, y0 = r.feet[side][0][i0, :2].tolist()
+        if self.target is not None:
+            tx, ty = self.target[i].tolist()
+            if math.isfinite(tx) and math.isfinite(ty):
+                return D - math.hypot(tx - x0, ty - y0) / self.swing_speed
+        sx, sy = r.feet[stance][0][i, :2].tolist()
         yaw = r.yaw[stance][i]
-        along = abs(math.cos(yaw) * dx + math.sin(yaw) * dy)
+        along = abs(math.cos(yaw) * (x0 - sx) + math.sin(yaw) * (y0 - sy))
         return D - 2.0 * along / self.swing_speed
 
     def _wait(self, i: int, k: int, o: SoleReference, D: float) -> None:
