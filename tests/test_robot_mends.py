@@ -883,3 +883,42 @@ def test_adaptive_timing_plans_no_swing_faster_than_the_leg_lands_at_rest():
     single = t[j] - lift  # [s] its single support: 0.2 s before
     assert QUINTIC_PEAK * d / single**2 <= SWING_ACCELERATIONS["g1"], (d, single)
     assert rep.summary()["total_slip"] < 2e-3  # 2.90 mm before
+
+
+# campaign seed 20270303's G1 episode 188, less the keys at their defaults and its push, to
+# 4.6 s: a footstep plan turning 0.24 rad a step, tracked, across a known 0.0985 patch
+G1_188 = {
+    "name": "g1-188", "duration": 4.6, "robot": {"model": "g1"},
+    "gait": {"sample_time": 0.05, "single_support": 0.5, "double_support": 0.3, "horizon": 26,
+             "max_step_length": 0.279, "min_step_width": 0.177, "max_step_width": 0.266},
+    "weights": {"gamma": 87.523, "delta": 61.751},
+    "friction": {"schedule": [{"t": 0.0, "mu": 0.3886}], "orientation": "world",
+                 "patch": [{"x": [0.0925, 0.9538], "y": [-0.4306, 0.4306], "mu": 0.0985}]},
+    "footstep_plan": {"mode": "track"},
+    "footstep": [
+        {"x": x, "y": y, "yaw": yaw} for x, y, yaw in (
+            (0.207019, 0.109171, 0.238625), (0.461086, -0.059422, 0.47725),
+            (0.535145, 0.248054, 0.715876), (0.81844, 0.237795, 0.954501),
+            (0.772788, 0.523823, 1.193126), (1.068587, 0.629189, 1.431751),
+            (0.906039, 0.860973, 1.670377), (1.085621, 1.086965, 1.909002),
+            (0.841245, 1.220463, 2.147627), (0.9444, 1.534562, 2.386252),
+            (0.617338, 1.489203, 2.624877), (0.535885, 1.764896, 2.863503),
+        )
+    ],
+}  # fmt: skip
+
+
+def test_a_turned_plans_lift_off_waits_for_its_zmp_as_long_as_its_real_swing_allows():
+    """G1 campaign episode 188 (seed 20270303) fell at 5.43 s: the outer foot's lift-off
+    may wait for the plan's ZMP to enter the stance sole (15 to 36 cm outside it at the
+    planned lift-off on this turned plan) only while the swing still covers its travel at
+    `swing_speed`; that travel was taken as twice the feet's distance along the stance
+    sole, 0.49 m where the swing's was 0.45 m, so the waits were 0.011, 0.011 and 0 s where
+    the ZMP needed 0.05 s. The robot's CoP sat on the sole's corner, its state left the
+    plan's and its re-plans degraded on the 0.0985 patch (18 of 92 samples to 4.6 s). The
+    travel is now the swing's own, from where the sole rests to the plan's target."""
+    rep = walk(parse(G1_188), progress=False)
+    assert not rep.fell, rep.fall_reason
+    degraded = int(np.count_nonzero(np.asarray(rep.run["degraded"], dtype=bool)))
+    assert degraded <= 2, degraded  # 18 of 92 before (1 now)
+    assert rep.summary()["total_slip"] < 0.8e-3  # 1.05 mm before (0.49 now)
