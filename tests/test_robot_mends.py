@@ -475,7 +475,10 @@ def test_a_fall_with_only_the_arms_at_their_torque_limit_is_not_named_a_joints_l
     assert rep.fell and 5.2 < rep.fall_time < 5.5
     assert rep.torque_usage.max() >= 0.999
     legs = rep.joint_usage[:, rep.support_joints]
-    assert np.mean(legs.max(axis=1) >= 0.999) < 0.01  # 16 ticks of 5353
+    # one burst under 0.1 s, 0.4 s or more before the fall: 16 ticks at 4.90 s (leg_right_3);
+    # with the lift-off's wait bounded by the turned swing's real travel, 58 at 4.42 s
+    burst = rep.t[legs.max(axis=1) >= 0.999]
+    assert np.ptp(burst) < 0.1 and burst.max() <= rep.fall_time - 0.4, burst
     ep = SimpleNamespace(push_t=2.5, push_fraction=0.5031)
     cause = fall_cause(rep, ep, "")
     assert cause.startswith("upper body: arm_"), cause
