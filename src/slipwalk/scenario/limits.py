@@ -434,13 +434,11 @@ def degraded_plans(scenario: Scenario, run: Run | None = None, floor: str = "") 
             if math.isclose(mu, told)
             else f"the real floor ({_ground_keys(scenario)}, as the estimator read it: "
         )
+        drive = _drive(scenario)
         what = (
-            "the push's recovery needs"
-            if after
-            else (
-                f"this gait's sway{_drive(scenario) or ' alone'} need{'s' if not _drive(scenario) else ''}"
-            )
-        )
+            "the push's recovery needs" if after
+            else f"this gait's sway{drive} need" if drive else "this gait's sway alone needs"
+        )  # fmt: skip
         planned = (
             f", planned at robot.friction_margin {p.planned_friction:g} of it"
             if p.planned_friction < 1
