@@ -151,6 +151,9 @@ class ControlTrajectory:
             z (all zero for the paper's axis-aligned feet).
         yaw_rate: side -> (n,) [rad/s] its rate.
         yaw_acceleration: side -> (n,) [rad/s²] its acceleration.
+        target: (n, 2) [m] where the tick's plan lands the foot that is not ``side``: the
+            swing foot's target, or in double support the trailing foot's next footstep
+            (NaN where no plan says: before the first, and at rest).
     """
 
     t: np.ndarray
@@ -165,6 +168,7 @@ class ControlTrajectory:
     yaw: dict[str, np.ndarray]
     yaw_rate: dict[str, np.ndarray]
     yaw_acceleration: dict[str, np.ndarray]
+    target: np.ndarray
 
     @property
     def n(self) -> int:
@@ -485,6 +489,7 @@ def control_trajectory(
         yaw={f: y[0] for f, y in yaws.items()},
         yaw_rate={f: y[1] for f, y in yaws.items()},
         yaw_acceleration={f: y[2] for f, y in yaws.items()},
+        target=np.column_stack([run["target_x"], run["target_y"]])[k],
     )
 
 

@@ -79,9 +79,6 @@ class PlanningLoop:
             timing, the adapted one's otherwise.
         adapted: (K,) bool, the sample was planned with ``adapt_delta`` (the estimate
             was uncertain).
-        target: (n, 2) [m] where the sample's plan lands the foot that is not the stance
-            foot (``ref.side``'s other): the swing foot's target, or in double support the
-            trailing foot's coming one (NaN before the first plan and at rest).
     """
 
     def __init__(
@@ -125,12 +122,12 @@ class PlanningLoop:
             yaw={s: np.zeros(n) for s in FEET},
             yaw_rate={s: np.zeros(n) for s in FEET},
             yaw_acceleration={s: np.zeros(n) for s in FEET},
+            target=np.full((n, 2), np.nan),
         )
         self.swing = np.zeros((n, 2), dtype=bool)
         self.since = np.zeros((n, 2))
         self.share = np.full((n, 2), 0.5)
         self.swing_duration = np.zeros((n, 2))
-        self.target = np.full((n, 2), np.nan)
         stance, other = Side(w.side).label, Side(-w.side).label
         self.pose = {  # (x, y, yaw) where each foot's reference rests on the floor
             stance: np.array([*w.stance, w.yaws[1]]),
@@ -223,7 +220,7 @@ class PlanningLoop:
         a, b = FEET.index(stance), FEET.index(swing)
         self.share[rows, a], self.share[rows, b] = lead, 1.0 - lead
         self.swing[rows, a], self.swing[rows, b] = False, single
-        self.target[rows] = np.nan if w.at_rest else w.target()[:2]
+        ref.target[rows] = np.nan if w.at_rest else w.target()[:2]
         self.since[rows, a] = self.swing_duration[rows, a] = 0.0
         if single and self._lift is None:  # lift-off
             self._lift, self._lift_k = SwingLift(self.apex, r, T, self.relift_acceleration), k
@@ -297,8 +294,6 @@ class Pattern:
         told: side -> (n,) [-] the friction the MPC plans with under each sole's
             reference at each tick (filled by [`tell`][slipwalk.physics.loop.Pattern.tell]):
             what a whole-body controller's cones are given.
-        target: (n, 2) [m] where each tick's plan lands the foot that is not the stance
-            foot (its next footstep: the run's ``target_x, target_y``; NaN: none known).
     """
 
     scenario: Scenario
@@ -311,7 +306,6 @@ class Pattern:
     swing_duration: np.ndarray  # (n, 2) [s], see above
     planned: Run | None = None
     estimate: OnlineEstimate | None = None
-    target: np.ndarray | None = None  # (n, 2) [m], see above
     told: dict[str, np.ndarray] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -335,10 +329,6 @@ class Pattern:
             ref = control_trajectory(source, rate, swing)
             share, swinging, since = weight_shares(ref, source)
             durations = swing_durations(ref, source)
-            k = np.minimum(
-                np.arange(ref.n) // per_sample(rate, scenario.params.gait.sample_time), source.n - 1
-            )
-            target = np.column_stack([source["target_x"], source["target_y"]])[k]
         elif isinstance(source, Scenario):
             scenario = source
             if scenario.estimation.online:
@@ -346,7 +336,7 @@ class Pattern:
                 estimate = OnlineEstimate(scenario, scenario.samples * r + 1, mass)
             loop = PlanningLoop(source, rate, swing, solver=solver, estimate=estimate)
             ref, share, swinging, since = loop.ref, loop.share, loop.swing, loop.since
-            durations, target = loop.swing_duration, loop.target
+            durations = loop.swing_duration
         else:
             raise ParameterError("source", source, "a Scenario (planned in the loop) or a Run")
         dt = 1.0 / rate
@@ -358,10 +348,7 @@ class Pattern:
             # the plan a sample late, after a touch-down or a lift-off the LIPM had moved)
             i = max(round(p.t / dt) - ticks, 0)
             push[i : i + ticks] += mass * np.asarray(p.dv) / (ticks * dt)
-        return cls(
-            scenario, ref, swinging, since, share, push, loop, durations, planned, estimate,
-            target,
-        )  # fmt: skip
+        return cls(scenario, ref, swinging, since, share, push, loop, durations, planned, estimate)
 
     def replans(self, i: int) -> bool:
         """Whether tick ``i`` starts an MPC sample to be planned from the measurements."""

@@ -99,7 +99,6 @@ class TorqueControl:
             ref, pattern.swing, pattern.since, pattern.share, gait.single_support,
             gait.double_support, pattern.told, pattern.swing_duration if adaptive else None,
             min(tp.liftoff_wait, gait.sample_time), lipm.half_foot, tp.swing_speed,
-            pattern.target,
         )  # fmt: skip
         self.com = ref.com[0].copy()
         self.zmp = self.ctl.zmp_des

@@ -98,10 +98,7 @@ class PatternReferences:
         half_foot: (2,) [m] the half length and width of the sole box the plan's ZMP is
             bounded in (the LIPM's ``half_foot``); None: no wait.
         swing_speed: [m/s] a lift-off waits only while the swing can still cover its
-            travel (lift-off to the plan's target; without ``target``, twice the feet's
-            distance along the stance sole) at this mean speed.
-        target: (n, 2) [m] where each tick's plan lands the foot that is not the stance
-            foot (`Pattern.target`); None, or NaN at a tick: the travel is estimated.
+            travel (from where the sole rests to ``ref.target``) at this mean speed.
 
     A sole's time to its lift-off is read from the plan's weight share: in double support
     the trailing sole (not ``ref.side``) hands its share over linearly and lifts when it
@@ -136,7 +133,6 @@ class PatternReferences:
         liftoff_wait: float = 0.0,
         half_foot: Any = None,
         swing_speed: float = 1.0,
-        target: np.ndarray | None = None,
     ) -> None:
         self.ref, self.swing, self.since, self.share = ref, swing, since, share
         self.T, self.ds = single_support, double_support
@@ -145,7 +141,6 @@ class PatternReferences:
         self.tick = TickReference()
         self.wait = float(liftoff_wait) if half_foot is not None else 0.0
         self.swing_speed = check_positive("swing_speed", swing_speed)
-        self.target = target
         self.half = np.array(half_foot if half_foot is not None else (0.0, 0.0), dtype=float)
         # per sole (right, left), this swing: the tick its lift-off waits for (None: not
         # known yet) and [s] the planned swing's time when it lifted (None: not yet)
@@ -182,7 +177,7 @@ class PatternReferences:
                 # the leading sole then, the lift-off will wait (the sole is not unloaded yet)
                 end = min(i + round(o.liftoff_in * r.rate), r.n - 1)
                 lead = r.side[i]
-                if not self._inside(end, lead) and self._slack(i, i, s, lead, self.T) > 0.0:
+                if not self._inside(end, lead) and self._slack(i, i, s, self.T) > 0.0:
                     o.liftoff_in += self.wait
             T = self.T if self.durations is None else float(self.durations[i, k]) or self.T
             o.swing_progress = min(float(self.since[i, k]) / T, 1.0) if o.swing else 0.0
@@ -202,21 +197,15 @@ class PatternReferences:
             and abs(c * dy - s * dx) <= self.half[1] + tol
         )
 
-    def _slack(self, i: int, i0: int, side: str, stance: str, D: float) -> float:
+    def _slack(self, i: int, i0: int, side: str, D: float) -> float:
         """[s] how long the lift-off of ``side`` (at rest at tick ``i0``) may wait: its
-        swing of ``D`` still covers its travel at ``swing_speed``: from where it rests to
-        the target tick ``i``'s plan lands it on (without one, twice the feet's distance
-        along the ``stance`` sole)."""
-        r = self.ref
-        x0, y0 = r.feet[side][0][i0, :2].tolist()
-        if self.target is not None:
-            tx, ty = self.target[i].tolist()
-            if math.isfinite(tx) and math.isfinite(ty):
-                return D - math.hypot(tx - x0, ty - y0) / self.swing_speed
-        sx, sy = r.feet[stance][0][i, :2].tolist()
-        yaw = r.yaw[stance][i]
-        along = abs(math.cos(yaw) * (x0 - sx) + math.sin(yaw) * (y0 - sy))
-        return D - 2.0 * along / self.swing_speed
+        swing of ``D`` still covers its travel, from where it rests to where tick ``i``'s
+        plan lands it (``ref.target``), at ``swing_speed``; 0 where no plan says."""
+        x0, y0 = self.ref.feet[side][0][i0, :2].tolist()
+        tx, ty = self.ref.target[i].tolist()
+        if not (math.isfinite(tx) and math.isfinite(ty)):
+            return 0.0
+        return D - math.hypot(tx - x0, ty - y0) / self.swing_speed
 
     def _wait(self, i: int, k: int, o: SoleReference, D: float) -> None:
         """Sole ``k`` planned in swing: held until the plan's ZMP is in the stance sole, then
@@ -229,7 +218,7 @@ class PatternReferences:
         if self.lifted[k] is None:
             if self.entry[k] is None:  # the swing's first tick: the rows of its sample are planned
                 stance, j = FEET[1 - k], i
-                slack = self._slack(i, i - round(since * rate), side, stance, D)
+                slack = self._slack(i, i - round(since * rate), side, D)
                 end = min(i + round((min(self.wait, slack) - since) * rate), r.n - 1)
                 while j < end and not self._inside(j, stance):
                     j += 1
