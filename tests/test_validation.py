@@ -256,8 +256,10 @@ TICKS = [
     ({"mu": [0.5] * 5}, "mu", "(shape (5,))"),  # a fresh user was told "12 of them" alone
     ({"mu": np.array([0.5] * 12, dtype=object)}, "mu", "(numbers, not dtype object)"),
     ({"mu": [0.5] * 11 + [0.0]}, "mu", "friction > 0"),
-    ({"mu": True}, "mu", "(a number, not a boolean)"),  # planned as 1.0 before; files refuse it
-    ({"com": np.zeros((2, 3), dtype=bool)}, "com", "(numbers, not dtype bool)"),
+    ({"mu": True}, "mu", "(numbers, not booleans)"),  # planned as 1.0 before; files refuse it
+    ({"com": np.zeros((2, 3), dtype=bool)}, "com", "(numbers, not booleans)"),
+    ({"mu": np.bool_(True)}, "mu", "(numbers, not booleans)"),
+    ({"command": (True, False)}, "command", "(numbers, not booleans)"),  # planned as 1 m/s before
     ({"mu": 56}, "mu", "not a percentage"),  # a fresh user's 0.56
     ({"mu": [0.5] * 11 + [56.0]}, "mu", "at most 10"),
     ({"support": SupportState((0, -0.1), (0, 0.1), Side.RIGHT, 6)}, "support.phase", "[0, 5]"),

@@ -47,15 +47,15 @@ def _floats(name: str, value: object, allowed: str) -> np.ndarray:
     string such as ``"0.5"`` is not one, nor an integer beyond float range)."""
     try:
         raw = np.asarray(value)
-        if raw.dtype.kind not in "iuf":  # bool, str, bytes, None, objects, huge ints
-            raise TypeError(f"not numbers: {raw.dtype}")
-        return raw.astype(float)
+        if raw.dtype.kind in "iuf":  # not bool, str, bytes, None, objects, huge ints
+            return raw.astype(float)
     except (TypeError, ValueError, OverflowError) as exc:
-        hint = (
-            f"numbers, not dtype {value.dtype}" if isinstance(value, np.ndarray)
-            else "a number, not a boolean" if isinstance(value, bool) else ""
-        )  # fmt: skip
-        raise ParameterError(name, value, allowed, hint) from exc
+        raise ParameterError(name, value, allowed) from exc
+    hint = (
+        "numbers, not booleans" if raw.dtype.kind == "b"
+        else f"numbers, not dtype {raw.dtype}" if isinstance(value, np.ndarray) else ""
+    )  # fmt: skip
+    raise ParameterError(name, value, allowed, hint)
 
 
 def as_com(com: object) -> np.ndarray:
@@ -173,7 +173,12 @@ class WalkingMPC:
         if type(com) is not np.ndarray or com.shape != (2, 3) or com.dtype.kind not in "iuf":
             return None
         if not (
-            (type(command) is tuple and len(command) == 2)
+            (
+                type(command) is tuple
+                and len(command) == 2
+                and type(command[0]) in _SCALARS
+                and type(command[1]) in _SCALARS
+            )
             or (
                 type(command) is np.ndarray
                 and command.shape == (2,)
@@ -274,7 +279,7 @@ class WalkingMPC:
                 except ParameterError as exc:
                     if exc.field != "command":
                         raise
-                    raise ParameterError("command", command, COMMAND_FORMS) from None
+                    raise ParameterError("command", command, COMMAND_FORMS, exc.hint) from None
                 return self._straight(theta, support.phase, int(support.side))
         self._fixed_timing()
         c = _floats("command", command, COMMAND_FORMS)
