@@ -80,7 +80,10 @@ def test_degraded_run_is_said_and_fails_unless_allowed(tmp_path, capsys):
     )
     assert main(["run", str(sc), "--out", str(tmp_path / "a"), "--no-figure"]) == 1
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "degraded" in err[0] and "worst" in err[0]
+    assert len(err) == 2 and "degraded" in err[0] and "worst" in err[0]
+    # and why, in validate's words: a fresh user was told the rows, never the floor
+    assert err[1].startswith("slipwalk: without the friction rows it holds: friction.schedule")
+    assert "mu 0.01" in err[1]
     args = ["run", str(sc), "--out", str(tmp_path / "b"), "--no-figure", "--allow-degraded"]
     assert main(args) == 0
     assert "degraded" in capsys.readouterr().err

@@ -140,6 +140,9 @@ def test_a_push_beyond_its_capture_bound_is_named():
     assert line.startswith("push[1] at t = 1 s is beyond the robot's capture bound")
     assert "sagittal" in line
     sizes = push_sizes(beyond)  # in time order
+    # in the push's m/s too (a file may give dvx): 300 N s over the point mass's 60 kg
+    bound = sizes[0].bounds[0]
+    assert line.endswith(f"(5 against {bound:.3g} m/s of CoM velocity at robot.mass 60 kg)")
     assert [s.push.t for s in sizes] == [1.0, 2.0] and sizes[0].fraction > 1.0
 
 

@@ -15,7 +15,7 @@ import pytest
 from slipwalk import cli
 from slipwalk.errors import ParameterError, ScenarioError, SlipwalkError, SolveError
 from slipwalk.mpc import WalkingMPC
-from slipwalk.mpc.gait import Side, SupportState
+from slipwalk.mpc.gait import Side, SupportState, initial_support
 from slipwalk.params import FrictionCone, GaitParams, MPCParams, RobotParams, Weights
 from slipwalk.scenario import Push, Scenario, load, parse
 from slipwalk.scenario.closed_loop import simulate
@@ -242,6 +242,8 @@ TICKS = [
     ({"com": np.array([[0, 0, 0], [0, INF, 0]])}, "com", "finite"),
     ({"com": np.zeros(6)}, "com", "shape (2, 3)"),
     ({"com": np.zeros((3, 2))}, "com", "shape (2, 3)"),
+    ({"com": np.zeros((3, 2))}, "com", "= [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0]] is invalid"),
+    ({"com": np.zeros((3, 2))}, "com", "(it has shape (3, 2))"),  # was shown as its value
     ({"com": "standing"}, "com", "shape (2, 3)"),
     ({"com": [[0, 0], [0, 0, 0]]}, "com", "shape (2, 3)"),
     ({"command": (1.0,)}, "command", "(vx, vy) [m/s] or (vx, vy, wz)"),
@@ -274,6 +276,19 @@ def test_bad_per_tick_calls(kwargs, field, words):
     with pytest.raises(ParameterError) as err:
         _plan(**kwargs)
     assert_names(err.value, field, words)
+
+
+def test_initial_support_names_its_own_arguments():
+    # a Python caller wrote x=, not the file's start.x
+    with pytest.raises(ParameterError) as err:
+        initial_support(MPCParams().gait, x=True)
+    assert err.value.field == "x" and str(err.value).startswith("x = true is invalid")
+
+
+def test_a_friction_just_past_the_limit_is_not_taken_for_a_percentage():
+    with pytest.raises(ParameterError) as err:
+        _plan(mu=10.0000001)
+    assert "at most 10" in str(err.value) and "percentage" not in str(err.value)
 
 
 def test_long_values_are_shown_on_one_bounded_line():

@@ -145,7 +145,10 @@ def report_lost(run) -> int:
 
 
 def report_degraded(run, allowed: bool) -> int:
-    """A run with degraded plans is said so on stderr; exit 1 unless the user allows it."""
+    """A run with degraded plans is said so on stderr, with the keys that decide the rows
+    (as `validate` says it before walking); exit 1 unless the user allows it."""
+    from ..scenario.limits import degraded_cause
+
     if not run.degraded:
         return 0
     t, worst = max(((t, v) for t, vs in run.degraded for v in vs), key=lambda tv: tv[1].amount)
@@ -153,7 +156,8 @@ def report_degraded(run, allowed: bool) -> int:
         f"slipwalk: {len(run.degraded)} of {run.n} samples degraded (constraints violated); "
         f"worst {worst.constraint}[{worst.sample}] by {worst.amount:.3g} "
         f"{'m/s^2' if worst.constraint.startswith('friction') else 'm'} in the plan of "
-        f"t = {t:.2f} s; see the degraded/violation columns of trajectory.csv",
+        f"t = {t:.2f} s; see the degraded/violation columns of trajectory.csv\n"
+        f"slipwalk: {degraded_cause(run.scenario, run)}",
         file=sys.stderr,
     )
     return 0 if allowed else 1

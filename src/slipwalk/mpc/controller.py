@@ -63,7 +63,7 @@ def as_com(com: object) -> np.ndarray:
     allowed = "shape (2, 3): (x, y) x (position, velocity, acceleration)"
     a = _floats("com", com, f"numbers of {allowed}")
     if a.shape != (2, 3):
-        raise ParameterError("com", a.shape, allowed)
+        raise ParameterError("com", com, allowed, f"it has shape {a.shape}")
     if not np.all(np.isfinite(a)):
         raise ParameterError("com", a.tolist(), "finite numbers")
     return a
@@ -221,7 +221,8 @@ class WalkingMPC:
         m = _floats("mu", mu, allowed)
         m = np.broadcast_to(m, (N,)) if m.ndim == 0 else m
         if m.shape != (N,) or not np.all((m > 0) & (m <= MU_MAX)):
-            big = np.all(np.isfinite(m)) and np.any(m > MU_MAX)
+            # 11 or more reads as a percentage; just past the limit is just past it
+            big = np.all(np.isfinite(m)) and np.any(m >= MU_MAX + 1)
             hint = (
                 f"shape {m.shape}" if m.shape != (N,)
                 else "a friction coefficient, not a percentage" if big else ""

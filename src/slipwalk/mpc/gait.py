@@ -222,8 +222,7 @@ def initial_support(
     ``min_step_width`` apart across the heading ``yaw`` [rad] around ``(x, y)`` [m]."""
     if not isinstance(gait, GaitParams):
         raise ParameterError("gait", gait, "a GaitParams (scenario.params.gait)")
-    x, y = check_real("start.x", x), check_real("start.y", y)
-    yaw = check_real("start.yaw", yaw)
+    x, y, yaw = check_real("x", x), check_real("y", y), check_real("yaw", yaw)
     half = gait.min_step_width / 2
     if yaw == 0.0:
         return SupportState((x, y - half), (x, y + half), Side.RIGHT, 0)

@@ -234,7 +234,8 @@ def _beyond(scenario: Scenario) -> dict[int, str]:
             f"the state it meets: {abs(part) * m:.4g} N s {('sagittal', 'lateral')[axis]} (in "
             f"its heading frame) against {size.bounds[axis] * m:.4g} N s{why}"
             f"{free if fixed else ''}: the LIPM with {timing}{leg} cannot recover from it, "
-            f"a robot only by what the LIPM leaves out (robot.mass {m:g} kg)"
+            f"a robot only by what the LIPM leaves out ({abs(part):.3g} against "
+            f"{size.bounds[axis]:.3g} m/s of CoM velocity at robot.mass {m:g} kg)"
         )
     return out
 
@@ -374,6 +375,17 @@ def _pushes_before(scenario: Scenario, t: float) -> list[int]:
     return [i for i, q in enumerate(scenario.pushes) if q.t - 1e-9 <= t <= q.t + step]
 
 
+def _worst(run: Run) -> dict[str, float]:
+    """The largest violation per block of rows ("zmp", "friction", ...) over ``run``'s
+    degraded plans."""
+    worst: dict[str, float] = {}
+    for _, violations in run.degraded:
+        for v in violations:
+            block = v.constraint.split("_")[0]
+            worst[block] = max(worst.get(block, 0.0), v.amount)
+    return worst
+
+
 def degraded_plans(scenario: Scenario, run: Run | None = None, floor: str = "") -> str:
     """One line if the scenario's LIPM closed loop (``run``, None: simulated here) has
     degraded samples (the MPC's hard rows cannot all hold even without a robot: no robot
@@ -383,14 +395,9 @@ def degraded_plans(scenario: Scenario, run: Run | None = None, floor: str = "") 
     run = _lipm(scenario) if run is None else run
     if not run.degraded:
         return ""
-    worst: dict[str, float] = {}
-    for _, violations in run.degraded:
-        for v in violations:
-            block = v.constraint.split("_")[0]
-            worst[block] = max(worst.get(block, 0.0), v.amount)
+    worst = _worst(run)
     rows = sorted(worst, key=lambda b: -worst[b])
     first = run.degraded[0][0]
-    T = scenario.params.gait.sample_time
     after = _pushes_before(scenario, first)
     pushed = f", after push[{after[0]}] at {scenario.pushes[after[0]].t:g} s" if after else ""
     head = (
@@ -398,6 +405,18 @@ def degraded_plans(scenario: Scenario, run: Run | None = None, floor: str = "") 
         f"({len(run.degraded)} of {run.n} samples "
         f"from {first:g} s{pushed}: the {', '.join(rows)} rows cannot all hold)"
     )
+    return f"{head}: {degraded_cause(scenario, run, floor)}"
+
+
+def degraded_cause(scenario: Scenario, run: Run, floor: str = "") -> str:
+    """Why the degraded plans of ``run`` (``scenario``'s LIPM closed loop) cannot hold: the
+    keys that decide their rows, found by the variant that holds (the end of
+    [`degraded_plans`][slipwalk.scenario.limits.degraded_plans]' line)."""
+    worst = _worst(run)
+    rows = sorted(worst, key=lambda b: -worst[b])
+    first = run.degraded[0][0]
+    T = scenario.params.gait.sample_time
+    after = _pushes_before(scenario, first)
     p = scenario.params
     g = p.gait
     if "zmp" in worst and p.robot.zmp_margin > 0:
@@ -405,7 +424,7 @@ def degraded_plans(scenario: Scenario, run: Run | None = None, floor: str = "") 
         if _holds(_lipm(dataclasses.replace(scenario, params=dataclasses.replace(p, robot=whole)))):
             box = " x ".join(f"{2 * h:.3g}" for h in p.robot.zmp_box)
             return (
-                f"{head}: robot.zmp_margin = {p.robot.zmp_margin:g} m leaves the ZMP a box of "
+                f"robot.zmp_margin = {p.robot.zmp_margin:g} m leaves the ZMP a box of "
                 f"{box} m of the sole: on the whole sole (0) the plan holds"
             )
     if "zmp" in worst and g.double_support_zmp == "midpoint":
@@ -414,7 +433,7 @@ def degraded_plans(scenario: Scenario, run: Run | None = None, floor: str = "") 
         other = dataclasses.replace(g, double_support_zmp="previous-foot")
         if _holds(_lipm(dataclasses.replace(scenario, params=dataclasses.replace(p, gait=other)))):
             return (
-                f'{head}: gait.double_support_zmp = "midpoint" cannot shift the weight in a '
+                f'gait.double_support_zmp = "midpoint" cannot shift the weight in a '
                 f"double support of {g.double_support:g} s ({g.ds_samples} samples) on this sole: "
                 '"previous-foot" or a longer gait.double_support holds'
             )
@@ -445,7 +464,7 @@ def degraded_plans(scenario: Scenario, run: Run | None = None, floor: str = "") 
             else ""
         )
         return (
-            f"{head}: without the friction rows it holds: {key}mu {mu:.3g} at "
+            f"without the friction rows it holds: {key}mu {mu:.3g} at "
             f"{at:g} s{planned}) is below what {what}"
         )
     if scenario.footsteps and p.footstep_plan.mode == "fixed":
@@ -455,7 +474,7 @@ def degraded_plans(scenario: Scenario, run: Run | None = None, floor: str = "") 
         if _holds(_lipm(dataclasses.replace(scenario, params=tracked))):
             who = "the push's recovery" if after else "the plan"
             return (
-                f'{head}: footstep_plan.mode = "fixed" lands every step where the plan says, '
+                f'footstep_plan.mode = "fixed" lands every step where the plan says, '
                 f'which {who} cannot keep to: "track" holds'
             )
     if after:  # the gait holds without the push: the push is what it cannot recover from
@@ -464,17 +483,17 @@ def degraded_plans(scenario: Scenario, run: Run | None = None, floor: str = "") 
         if _holds(_lipm(dataclasses.replace(scenario, pushes=calm))):
             size = next(s for s in push_sizes(scenario) if s.index == i)
             return (
-                f"{head}: without push[{i}] it holds: push[{i}] is {size.fraction:.2f} of "
+                f"without push[{i}] it holds: push[{i}] is {size.fraction:.2f} of "
                 "the capture bound from the state it meets, more than this gait's plan "
                 "recovers from (its ZMP moves by jerk within the sole, where the bound lets "
                 f"it jump): a smaller push[{i}], or a gait with more reach"
             )
     keys = (KEYS.get(b, b).format(drive=_drive(scenario)) for b in rows)
-    return f"{head}: " + "; ".join(keys) + " ask more than they allow"
+    return "; ".join(keys) + " ask more than they allow"
 
 
 __all__ = [
     "KEYS", "WIDTH_TOLERANCE", "Checks", "PushSize",
-    "before_walking", "checks", "beyond_bound", "degraded_plans", "floor_told", "heading_at",
-    "no_width_margin", "push_bound", "push_sizes", "swing_at", "walked_until",
+    "before_walking", "checks", "beyond_bound", "degraded_cause", "degraded_plans", "floor_told",
+    "heading_at", "no_width_margin", "push_bound", "push_sizes", "swing_at", "walked_until",
 ]  # fmt: skip
