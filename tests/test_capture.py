@@ -210,3 +210,43 @@ def test_adaptive_timing_takes_the_best_of_its_window(state):
         assert best_push(state, g, TALOS, v) == max(each)
         shortest = largest_push(state, g, TALOS, swing_speed=v, single_support=g.min_ss_samples)
         assert best_push(state, g, TALOS, v) >= shortest
+
+
+def test_a_short_toe_lowers_a_forward_pushs_bound_alone():
+    """G1 campaign episodes 54 and 208 (seed 20270303): the bound took the ZMP to a toe the
+    ankle cannot carry. Every support's front edge along a forward push is its foot's
+    plus the box's front (``toe_margin`` shorter); a backward push's, the back."""
+    gait, whole = GaitParams(), RobotParams(foot_length=0.18, foot_width=0.07)
+    toe = RobotParams(foot_length=0.18, foot_width=0.07, toe_margin=0.029)
+    ahead = PushState(0, 1, 0.05, 0.4, 0.0, -0.3, 0, -1)
+    behind = PushState(0, -1, 0.10, 0.5, 0.1, -0.2, 3, 1)
+    e0, t0 = intervals(ahead, gait, whole)
+    e1, t1 = intervals(ahead, gait, toe)
+    assert np.allclose(e1, e0 - 0.029, atol=1e-12) and np.array_equal(t0, t1)
+    assert np.array_equal(intervals(behind, gait, whole)[0], intervals(behind, gait, toe)[0])
+    assert best_push(ahead, gait, toe) < best_push(ahead, gait, whole)
+    assert best_push(behind, gait, toe) == best_push(behind, gait, whole)
+
+
+def test_a_g1_plan_keeps_its_zmp_off_the_toe_its_ankle_cannot_carry():
+    """The plan's ZMP stays ``toe_margin`` behind the toe on every sample (G1's 35 N m of
+    ankle pitch carry its weight 0.096 m ahead of the ankle, 0.029 m short of the toe);
+    without it the same walk's plan uses the toe."""
+    from slipwalk.scenario import parse, simulate
+
+    def front(toe):
+        robot = {"model": "g1"} if toe is None else {"model": "g1", "toe_margin": toe}
+        sc = parse({
+            "duration": 3.0, "robot": robot, "command": [{"t": 0.0, "vx": 0.2}],
+            "push": [{"t": 1.5, "impulse_x": 4.0}],
+        })  # fmt: skip
+        r = simulate(sc)
+        a = r["support_yaw"]
+        ahead = np.cos(a) * (r["zmp_x"] - r["support_x"]) + np.sin(a) * (
+            r["zmp_y"] - r["support_y"]
+        )
+        assert not r.degraded
+        return float(ahead.max())
+
+    assert front(None) == pytest.approx(0.09 - 0.029, abs=1e-6)  # G1's default, binding
+    assert front(0.0) == pytest.approx(0.09, abs=1e-6)  # the whole sole: its toe

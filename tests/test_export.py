@@ -44,9 +44,12 @@ needs_cc = pytest.mark.skipif(compiler() is None, reason="no C compiler (cc and 
 
 def _params(name, **changes):
     sc = load(name)
-    gait = changes.pop("gait", {})
+    gait, robot = changes.pop("gait", {}), changes.pop("robot", {})
     params = dataclasses.replace(
-        sc.params, gait=dataclasses.replace(sc.params.gait, **gait), **changes
+        sc.params,
+        gait=dataclasses.replace(sc.params.gait, **gait),
+        robot=dataclasses.replace(sc.params.robot, **robot),
+        **changes,
     )
     return dataclasses.replace(sc, params=params)
 
@@ -217,6 +220,9 @@ CASES = [pytest.param(name, {}, id=name) for name in sorted(bundled())] + [
     pytest.param("paper-s1-beta", {"terminal_constraint": True, **MIDPOINT},
                  id="paper-s1-beta-midpoint-terminal"),
     pytest.param("circle-grippy", {"velocity_tracking": "sample"}, id="circle-grippy-sample"),
+    # a toe the ankle cannot carry: the ZMP box's front shorter than its back, binding
+    pytest.param("paper-s1-beta", {"robot": {"toe_margin": 0.03}}, id="paper-s1-beta-short-toe"),
+    pytest.param("circle-slippery", {"robot": {"toe_margin": 0.03}}, id="circle-slippery-short-toe"),
 ]  # fmt: skip
 
 

@@ -94,6 +94,34 @@ def test_g1_model_mass_com_height_and_point_contact_soles():
     assert m.nu == 29
 
 
+@pytest.mark.parametrize(
+    "robot,pitch", [(TALOS, "leg_left_5_joint"), ("g1", "left_ankle_pitch_joint")]
+)
+def test_toe_margin_is_what_the_ankles_effort_cannot_carry(robot, pitch):
+    """G1 campaign episodes 54 and 208 (seed 20270303) fell with the stance ankle pitch at
+    its 35 N m while the plan held the ZMP at the toe: the toe_margin of each robot is the
+    front of its sole farther from the ankle's pitch axis than TOE_EFFORT of its effort
+    carries the robot's weight (rounded up to the mm)."""
+    from slipwalk.params import TOE_EFFORT
+    from slipwalk.physics.humanoid import G1
+
+    robot = G1 if robot == "g1" else robot
+    m = build_model(robot, actuators="torque")
+    d = mujoco.MjData(m)
+    d.qpos[:] = standing(m, robot)
+    mujoco.mj_kinematics(m, d)
+    sole = m.geom("left_sole")
+    ahead = d.geom_xmat[sole.id].reshape(3, 3)[:, 0]  # the sole's forward axis
+    toe = d.geom_xpos[sole.id] + m.geom_size[sole.id][0] * ahead
+    j = m.joint(pitch)
+    reach = float((toe - d.xanchor[j.id]) @ ahead)  # [m] the toe ahead of the pitch axis
+    effort = float(m.jnt_actfrcrange[j.id][1])
+    carried = TOE_EFFORT * effort / (model_mass(m) * 9.81)
+    want = max(0.0, np.ceil((reach - carried) * 1e3) / 1e3)
+    assert ROBOT_MODELS[robot.name]["toe_margin"] == pytest.approx(want, abs=1e-9)
+    assert RobotParams.of_model(robot.name).toe_margin == ROBOT_MODELS[robot.name]["toe_margin"]
+
+
 def test_com_height_is_the_robots_own_kinematics(model):
     # the standing posture (knees bent, talos.srdf half_sitting) through MuJoCo's
     # forward kinematics: the CoM above the sole boxes' bottom faces

@@ -85,6 +85,9 @@ RANGES: dict[str, Range] = {
     "robot.zmp_margin": Range(
         0.0, 1.0, "m", shown="a number >= 0 [m], below half the sole's width and length"
     ),
+    "robot.toe_margin": Range(
+        0.0, 1.0, "m", shown="a number >= 0 [m], with zmp_margin below the sole's length"
+    ),
     "robot.mass": Range(1e-3, 1e6, "kg"),
     "robot.friction_margin": Range(
         0.0,
@@ -254,17 +257,22 @@ def samples_of(name: str, duration: float, sample_time: float, minimum: int = 0)
 # momentum_length [m] the centroidal angular momentum that goes with the CoM's velocity
 # under the torque controller (pelvis and torso upright, soles flat), ``|L| = m l |c'|``:
 # measured on double support (tests/test_robot_mends.py), G1 0.091 across, 0.110 along
-# (g1-walk), Talos 0.085 and 0.122 (talos-s2); the mean of the two axes.
+# (g1-walk), Talos 0.085 and 0.122 (talos-s2); the mean of the two axes. toe_margin [m]:
+# the front of the sole the stance ankle cannot carry the weight on, at TOE_EFFORT of its
+# pitch effort (tests/test_humanoid.py derives it from the URDF): G1's 35 N m holds its
+# 327 N 0.107 m ahead of the ankle, whose sole reaches 0.125 m; Talos's 160 N m, 0.18 m.
 ROBOT_MODELS: dict[str, dict[str, float]] = {
     "talos": {
         "mass": 90.272, "com_height": 0.88, "foot_length": 0.21, "foot_width": 0.13,
-        "momentum_length": 0.1,
+        "momentum_length": 0.1, "toe_margin": 0.0,
     },
     "g1": {
         "mass": 33.341, "com_height": 0.666, "foot_length": 0.18, "foot_width": 0.07,
-        "momentum_length": 0.1,
+        "momentum_length": 0.1, "toe_margin": 0.029,
     },
 }  # fmt: skip
+# [-] the share of the ankle pitch effort a toe_margin leaves for the ankle's own dynamics
+TOE_EFFORT = 0.9
 
 # [m/s] the fastest mean swing a robot's leg was measured to reach in MuJoCo (torque
 # control; the sole's horizontal travel from lift-off to touch-down over its time in the
@@ -319,6 +327,7 @@ class RobotParams:
     )
     momentum_length: float = 0.0  # [m] l: centroidal angular momentum m l c' (point mass: 0)
     zmp_margin: float = 0.0  # [m] the plan's ZMP stays this far inside the sole (0: all of it)
+    toe_margin: float = 0.0  # [m] and this much farther from its front edge (the toe)
 
     def __post_init__(self) -> None:
         for name in ("com_height", "foot_length", "foot_width", "mass"):
@@ -328,6 +337,12 @@ class RobotParams:
         half = min(self.foot_length, self.foot_width) / 2
         if not margin < half:
             raise ParameterError("robot.zmp_margin", margin, f"below half the sole ({half:g} m)")
+        toe = check_nonnegative("robot.toe_margin", self.toe_margin)
+        if not toe < self.foot_length - 2 * margin:
+            raise ParameterError(
+                "robot.toe_margin", toe,
+                f"below the sole's length less 2 zmp_margin ({self.foot_length - 2 * margin:g} m)",
+            )  # fmt: skip
         if not isinstance(self.model, str) or (self.model != "" and self.model not in ROBOT_MODELS):
             raise ParameterError(
                 "robot.model",
@@ -363,6 +378,14 @@ class RobotParams:
         the sole, ``zmp_margin`` inside its edges (a robot's balance feedback moves its CoP
         about the plan's ZMP: a plan on the edge leaves it no room)."""
         return self.half_foot - self.zmp_margin
+
+    @property
+    def zmp_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(lo (2,), hi (2,)) [m] the box the MPC plans the ZMP in, in a foot's frame
+        around its centre: `zmp_box`, its front ``toe_margin`` shorter (the part of the
+        sole the stance ankle's torque cannot carry the weight on)."""
+        half = self.zmp_box
+        return -half, half - np.array([self.toe_margin, 0.0])
 
     @property
     def swing_speed(self) -> float | None:

@@ -141,8 +141,9 @@ def intervals(
         ss = single_support
     now = ss if first is None else first
     later = ds if double_support is None else double_support
-    r = float(robot.zmp_box[state.axis])
     s, v = state.sign, swing_speed
+    lo, hi = robot.zmp_bounds  # the box's edge along the push (a G1's toe is short)
+    r = float(hi[state.axis] if s > 0 else -lo[state.axis])
     prev, foot = s * state.previous, s * state.stance
     edges, taus = [], []
     held = ds if first_double is None else first_double

@@ -28,11 +28,11 @@ class Block:
 
 
 def zmp_box(ctx: Context, x: Inputs) -> Iterator[Block]:
-    r = ctx.params.robot
-    for axis, half in enumerate(r.zmp_box):
+    lo, hi = ctx.params.robot.zmp_bounds
+    for axis in (0, 1):
         expr = ctx.zmp_offset(x, axis)
         n = expr.e.shape[0]
-        yield Block(f"zmp_{'xy'[axis]}", expr, np.full(n, -half), np.full(n, half))
+        yield Block(f"zmp_{'xy'[axis]}", expr, np.full(n, lo[axis]), np.full(n, hi[axis]))
 
 
 def _difference(m: int) -> np.ndarray:
@@ -72,7 +72,8 @@ def terminal(ctx: Context, x: Inputs) -> Iterator[Block]:
     p = ctx.pred
     last_step = int(ctx.layout.step[-1])
     omega = r.omega
-    for axis, half in enumerate(r.zmp_box):
+    lo, hi = r.zmp_bounds
+    for axis in (0, 1):
         M = ctx.on_jerk(axis, (p.pu[-1:] + p.vu[-1:] / omega))
         e = np.array([(p.ps[-1] + p.vs[-1] / omega) @ x.com[axis]])
         if last_step == 0:
@@ -81,7 +82,9 @@ def terminal(ctx: Context, x: Inputs) -> Iterator[Block]:
             sel = np.zeros((1, ctx.idx.m))
             sel[0, last_step - 1] = 1.0
             M = M - ctx.on_foot(axis, sel)
-        yield Block(f"terminal_{'xy'[axis]}", Affine(M, e), np.array([-half]), np.array([half]))
+        yield Block(
+            f"terminal_{'xy'[axis]}", Affine(M, e), lo[axis : axis + 1], hi[axis : axis + 1]
+        )
 
 
 def blocks(ctx: Context, x: Inputs) -> Iterator[Block]:

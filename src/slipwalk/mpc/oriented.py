@@ -278,13 +278,14 @@ def families(octx: OrientedContext, x: TickInputs) -> Iterator[Family]:
     params = ctx.params
     r, g, m = params.robot, params.gait, ctx.idx.m
     axes = ((1.0, 0.0), (0.0, 1.0))
-    half = r.zmp_box
+    lo, hi = r.zmp_bounds
     N = ctx.idx.N
-    hx, hy = _bound(np.full(N, half[0]), x), _bound(np.full(N, half[1]), x)
+    zlo = tuple(_bound(np.full(N, lo[a]), x) for a in (0, 1))
+    zhi = tuple(_bound(np.full(N, hi[a]), x) for a in (0, 1))
     yield Family(
         ctx.zmp_offset(x, 0),  # type: ignore[arg-type]
         ctx.zmp_offset(x, 1),  # type: ignore[arg-type]
-        axes, ("zmp_x", "zmp_y"), (-hx, -hy), (hx, hy), "support", True,
+        axes, ("zmp_x", "zmp_y"), zlo, zhi, "support", True,
     )  # fmt: skip
     D = np.eye(m) - np.eye(m, k=-1)
     first = np.zeros(m)
@@ -311,10 +312,11 @@ def families(octx: OrientedContext, x: TickInputs) -> Iterator[Family]:
             cone.normals, names, (-bound,) * k, (bound,) * k, "friction", False,
         )  # fmt: skip
     if params.terminal_constraint:
-        tx, ty = _bound(half[:1], x), _bound(half[1:], x)
+        tlo = tuple(_bound(lo[a : a + 1], x) for a in (0, 1))
+        thi = tuple(_bound(hi[a : a + 1], x) for a in (0, 1))
         yield Family(
             _terminal_support(octx, x, 0), _terminal_support(octx, x, 1),
-            axes, ("terminal_x", "terminal_y"), (-tx, -ty), (tx, ty), "terminal", True,
+            axes, ("terminal_x", "terminal_y"), tlo, thi, "terminal", True,
         )  # fmt: skip
 
 

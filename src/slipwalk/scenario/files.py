@@ -53,6 +53,7 @@ _SCHEMA: dict[str, dict[str, type]] = {
         "friction_margin": float,
         "momentum_length": float,
         "zmp_margin": float,
+        "toe_margin": float,
     },
     "gait": {
         "sample_time": float,

@@ -422,7 +422,8 @@ def degraded_cause(scenario: Scenario, run: Run, floor: str = "") -> str:
     if "zmp" in worst and p.robot.zmp_margin > 0:
         whole = dataclasses.replace(p.robot, zmp_margin=0.0)
         if _holds(_lipm(dataclasses.replace(scenario, params=dataclasses.replace(p, robot=whole)))):
-            box = " x ".join(f"{2 * h:.3g}" for h in p.robot.zmp_box)
+            lo, hi = p.robot.zmp_bounds
+            box = " x ".join(f"{b - a:.3g}" for a, b in zip(lo, hi, strict=True))
             return (
                 f"robot.zmp_margin = {p.robot.zmp_margin:g} m leaves the ZMP a box of "
                 f"{box} m of the sole: on the whole sole (0) the plan holds"

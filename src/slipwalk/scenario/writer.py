@@ -28,6 +28,7 @@ COMMENTS: dict[str, str] = {
     "robot.friction_margin": "[-] torque control: contact cones at the mu told times this",
     "robot.momentum_length": "[m] limbs' angular momentum m l c': the LIPM is com_height + l long",
     "robot.zmp_margin": "[m] the plan's ZMP stays this far inside the sole's edges",
+    "robot.toe_margin": "[m] and this much farther from the toe (what the ankle cannot carry)",
     "gait.sample_time": "[s] T",
     "gait.single_support": "[s] a multiple of T",
     "gait.double_support": "[s] a multiple of T",
