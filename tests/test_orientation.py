@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from slipwalk.mpc import oriented, qp
 from slipwalk.mpc.orientation import box_scale, orient, orient_turn, planned_yaws, step_turn
 from slipwalk.mpc.terms import Context, Inputs
-from slipwalk.params import FrictionCone, GaitParams, MPCParams, Weights
+from slipwalk.params import FrictionCone, GaitParams, MPCParams, RobotParams, Weights
 
 
 @settings(max_examples=60, deadline=None)
@@ -62,6 +62,26 @@ def test_box_between_two_turned_feet_fits_in_both(delta):
         assert s == 1.0
 
 
+@pytest.mark.parametrize("delta", [0.0, 0.1, 0.175, 0.3])
+@pytest.mark.parametrize("toe", [0.03, 0.08, 0.099])
+def test_a_turned_box_with_a_short_toe_fits_in_both_feet(delta, toe):
+    """The same with the box's front ``toe`` shorter (``RobotParams.box_halves``): the
+    symmetric scale put a turned corner up to 9 mm past the front of a 0.2 m sole."""
+    r = RobotParams(foot_length=0.2, foot_width=0.1, toe_margin=toe)
+    lo, hi = r.zmp_bounds
+    s = float(box_scale(np.array(delta), r.box_halves))
+    corners = s * np.array([[x, y] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])])
+    for turn in (delta, -delta):
+        c, w = math.cos(turn), math.sin(turn)
+        local = corners @ np.array([[c, -w], [w, c]])
+        assert np.all(local >= lo - 1e-12) and np.all(local <= hi + 1e-12)
+    if delta == 0.0:
+        assert s == 1.0
+    # a symmetric box gives the symmetric formula's scale, bit for bit
+    whole = RobotParams(foot_length=0.2, foot_width=0.1)
+    assert box_scale(np.array(delta), whole.box_halves) == box_scale(np.array(delta), whole.zmp_box)
+
+
 def test_heading_is_the_feet_mean_at_landings_and_turns_at_wz():
     p = MPCParams()
     g = p.gait
@@ -94,6 +114,12 @@ PARAMS = [
     MPCParams(weights=Weights(gamma=100.0, delta=1.0)),
     MPCParams(terminal_constraint=True, cone=FrictionCone("polygon", 8)),
     MPCParams(gait=GaitParams(double_support_zmp="midpoint"), weights=Weights(gamma=3.0)),
+    # a toe shorter than the heel (G1's ankle), the terminal box too
+    MPCParams(
+        robot=RobotParams(toe_margin=0.05),
+        gait=GaitParams(double_support_zmp="midpoint"),
+        terminal_constraint=True,
+    ),
 ]
 
 

@@ -86,7 +86,7 @@ RANGES: dict[str, Range] = {
         0.0, 1.0, "m", shown="a number >= 0 [m], below half the sole's width and length"
     ),
     "robot.toe_margin": Range(
-        0.0, 1.0, "m", shown="a number >= 0 [m], with zmp_margin below the sole's length"
+        0.0, 1.0, "m", shown="a number >= 0 [m], below half the sole's length less zmp_margin"
     ),
     "robot.mass": Range(1e-3, 1e6, "kg"),
     "robot.friction_margin": Range(
@@ -259,8 +259,9 @@ def samples_of(name: str, duration: float, sample_time: float, minimum: int = 0)
 # measured on double support (tests/test_robot_mends.py), G1 0.091 across, 0.110 along
 # (g1-walk), Talos 0.085 and 0.122 (talos-s2); the mean of the two axes. toe_margin [m]:
 # the front of the sole the stance ankle cannot carry the weight on, at TOE_EFFORT of its
-# pitch effort (tests/test_humanoid.py derives it from the URDF): G1's 35 N m holds its
-# 327 N 0.107 m ahead of the ankle, whose sole reaches 0.125 m; Talos's 160 N m, 0.18 m.
+# pitch effort (tests/test_humanoid.py derives it from the URDF): G1's 35 N m carry its
+# 327 N 0.096 m ahead of the ankle, whose sole reaches 0.125 m; Talos's 160 N m carry its
+# 886 N 0.163 m ahead, beyond its toe (0.105 m).
 ROBOT_MODELS: dict[str, dict[str, float]] = {
     "talos": {
         "mass": 90.272, "com_height": 0.88, "foot_length": 0.21, "foot_width": 0.13,
@@ -338,10 +339,11 @@ class RobotParams:
         if not margin < half:
             raise ParameterError("robot.zmp_margin", margin, f"below half the sole ({half:g} m)")
         toe = check_nonnegative("robot.toe_margin", self.toe_margin)
-        if not toe < self.foot_length - 2 * margin:
+        front = self.foot_length / 2 - margin
+        if not toe < front:  # the box's front stays ahead of the foot centre
             raise ParameterError(
                 "robot.toe_margin", toe,
-                f"below the sole's length less 2 zmp_margin ({self.foot_length - 2 * margin:g} m)",
+                f"below half the sole's length less zmp_margin ({front:g} m)",
             )  # fmt: skip
         if not isinstance(self.model, str) or (self.model != "" and self.model not in ROBOT_MODELS):
             raise ParameterError(
@@ -378,6 +380,13 @@ class RobotParams:
         the sole, ``zmp_margin`` inside its edges (a robot's balance feedback moves its CoP
         about the plan's ZMP: a plan on the edge leaves it no room)."""
         return self.half_foot - self.zmp_margin
+
+    @property
+    def box_halves(self) -> np.ndarray:
+        """(3,) [m] the ZMP box's half length and width (`zmp_box`), then its front's
+        length from the foot centre (``toe_margin`` shorter), for a turned box's scale."""
+        a, b = self.zmp_box
+        return np.array([a, b, a - self.toe_margin])
 
     @property
     def zmp_bounds(self) -> tuple[np.ndarray, np.ndarray]:

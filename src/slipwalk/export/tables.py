@@ -332,8 +332,8 @@ class Tables:
             "STEP_DURATION": g.step_duration, "MAX_STEP_LENGTH": g.max_step_length,
             "MIN_STEP_WIDTH": g.min_step_width, "MAX_STEP_WIDTH": g.max_step_width,
             "REACH_ALONG": REACH_MARGIN[0], "REACH_ACROSS": REACH_MARGIN[1],
-            "STRIDE_ACCELERATION": STRIDE_ACCELERATION, "HALF_LENGTH": float(p.robot.zmp_box[0]),
-            "HALF_SOLE_WIDTH": float(p.robot.zmp_box[1]), "POLYGON_ANGLE": math.pi / p.cone.facets,
+            "STRIDE_ACCELERATION": STRIDE_ACCELERATION, "HALF_LENGTH": float(p.robot.box_halves[0]),
+            "HALF_SOLE_WIDTH": float(p.robot.box_halves[1]), "FRONT_LENGTH": float(p.robot.box_halves[2]), "POLYGON_ANGLE": math.pi / p.cone.facets,
             "SLACK_REGULARISER": SLACK_REGULARISER, "RISE": RISE, "FLOOR": FLOOR,
         }  # fmt: skip
 

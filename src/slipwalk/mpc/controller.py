@@ -108,7 +108,7 @@ class WalkingMPC:
         self._sample_tracking = p.velocity_tracking == "sample"
         self._stride = None if self._sample_tracking else StrideMemory(p.gait)
         self._world = p.cone.orientation == "world"
-        self._half = p.robot.zmp_box
+        self._half = p.robot.box_halves
         self._half.setflags(write=False)
         self._frame: problem.PlanFrame | None = None  # the last plan tick's window
         self._R: tuple[float, np.ndarray | None, np.ndarray | None] = (0.0, None, None)

@@ -166,7 +166,7 @@ def timed_context(params: MPCParams, ctx: Context) -> OrientedContext:
     terminal[int(lay.step[-1]) + 1] = 1.0
     terminal.setflags(write=False)
     yaw = yaw_weights(g, max(ctx.phase, 0), lay, terminal, params.cone.facets)
-    half = params.robot.zmp_box
+    half = params.robot.box_halves
     half.setflags(write=False)
     return OrientedContext(ctx, terminal, yaw, None, np.zeros(m, dtype=bool), half, False)
 

@@ -113,7 +113,7 @@ class OrientedContext:
     yaw: YawWeights
     steps_left: int | None  # plan footsteps still to land; None: no end in the horizon
     tracked: np.ndarray  # (m,) bool: planned footsteps pulled toward a plan
-    half: np.ndarray  # (2,) [m] the half sole
+    half: np.ndarray  # (3,) [m] the box's halves and front (RobotParams.box_halves)
     fixed: bool  # a fixed plan: the footsteps are parameters, not decision variables
 
     @classmethod
@@ -129,7 +129,7 @@ class OrientedContext:
         track = planned and params.footstep_plan.mode == "track"
         n_tracked = m if steps_left is None else min(steps_left, m)
         tracked = np.arange(m) < (n_tracked if track else 0)
-        half = params.robot.zmp_box
+        half = params.robot.box_halves
         half.setflags(write=False)
         fixed = planned and params.footstep_plan.mode == "fixed"
         yaw = yaw_weights(g, phase, lay, terminal, params.cone.facets)

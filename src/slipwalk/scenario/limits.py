@@ -426,7 +426,7 @@ def degraded_cause(scenario: Scenario, run: Run, floor: str = "") -> str:
             box = " x ".join(f"{b - a:.3g}" for a, b in zip(lo, hi, strict=True))
             return (
                 f"robot.zmp_margin = {p.robot.zmp_margin:g} m leaves the ZMP a box of "
-                f"{box} m of the sole: on the whole sole (0) the plan holds"
+                f"{box} m of the sole: with zmp_margin 0 the plan holds"
             )
     if "zmp" in worst and g.double_support_zmp == "midpoint":
         # the midpoint box can be too far from both feet to shift the weight in a short

@@ -428,8 +428,9 @@ static int sw_daqp(sw_mpc *m, DAQPWorkspace *w, double *fval) {
 /* --- the yaws of a tick (orientation.py) -------------------------------------------- */
 
 SW_MAYBE_UNUSED static double sw_box_scale(double delta) { /* orientation.box_scale */
-    double a = SW_HALF_LENGTH, b = SW_HALF_SOLE_WIDTH, c = fabs(cos(delta)), s = fabs(sin(delta));
-    double x = a / (a * c + b * s), y = b / (a * s + b * c);
+    double a = SW_HALF_LENGTH, b = SW_HALF_SOLE_WIDTH, f = SW_FRONT_LENGTH;
+    double c = fabs(cos(delta)), s = fabs(sin(delta));
+    double x = f / (f * c + b * s), y = b / (a * s + b * c);
     return y < x ? y : x;
 }
 

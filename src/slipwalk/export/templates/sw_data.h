@@ -45,6 +45,7 @@
 #define SW_STRIDE_ACCELERATION @C_STRIDE_ACCELERATION@ /* [m/s^2] */
 #define SW_HALF_LENGTH @C_HALF_LENGTH@   /* [m] the half sole */
 #define SW_HALF_SOLE_WIDTH @C_HALF_SOLE_WIDTH@
+#define SW_FRONT_LENGTH @C_FRONT_LENGTH@ /* [m] the box's front from the foot centre (toe_margin) */
 #define SW_POLYGON_ANGLE @C_POLYGON_ANGLE@ /* [rad] pi / facets */
 #define SW_SLACK_REGULARISER @C_SLACK_REGULARISER@
 #define SW_RISE @C_RISE@                /* timing.RISE, timing.FLOOR */
