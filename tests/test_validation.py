@@ -284,6 +284,17 @@ def test_bad_per_tick_calls(kwargs, field, words):
     assert_names(err.value, field, words)
 
 
+def test_a_key_the_model_filled_in_is_said_to_be_the_models():
+    # a G1 given a 2 cm sole: the toe margin it fails on is G1's, never written by the user
+    with pytest.raises(ParameterError) as err:
+        parse({"duration": 1.0, "robot": {"model": "g1", "foot_length": 0.02}})
+    assert err.value.field == "robot.toe_margin"
+    assert "(robot.model = 'g1' fills it: give robot.toe_margin too)" in str(err.value)
+    with pytest.raises(ParameterError) as err:  # the user's own value: no such hint
+        parse({"duration": 1.0, "robot": {"model": "g1", "foot_length": 0.02, "toe_margin": 0.5}})
+    assert "fills it" not in str(err.value)
+
+
 def test_initial_support_names_its_own_arguments():
     # a Python caller wrote x=, not the file's start.x
     with pytest.raises(ParameterError) as err:

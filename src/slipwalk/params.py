@@ -367,7 +367,15 @@ class RobotParams:
             raise ParameterError(
                 "robot.model", model, f"one of {sorted(ROBOT_MODELS)}", _model_hint(model)
             )
-        return cls(**{**ROBOT_MODELS[model], **given}, model=model)
+        try:
+            return cls(**{**ROBOT_MODELS[model], **given}, model=model)
+        except ParameterError as exc:
+            key = exc.field.removeprefix("robot.")
+            if key not in ROBOT_MODELS[model] or key in given:
+                raise
+            # a key the user never wrote: say where its value came from
+            hint = f"robot.model = '{model}' fills it: give robot.{key} too"
+            raise ParameterError(exc.field, exc.value, exc.allowed, hint) from None
 
     @property
     def half_foot(self) -> np.ndarray:
