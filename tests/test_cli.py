@@ -83,10 +83,48 @@ def test_degraded_run_is_said_and_fails_unless_allowed(tmp_path, capsys):
     assert len(err) == 2 and "degraded" in err[0] and "worst" in err[0]
     # and why, in validate's words: a fresh user was told the rows, never the floor
     assert err[1].startswith("slipwalk: without the friction rows it holds: friction.schedule")
-    assert "mu 0.01" in err[1]
+    assert "mu 0.01 from 0 s" in err[1]
     args = ["run", str(sc), "--out", str(tmp_path / "b"), "--no-figure", "--allow-degraded"]
     assert main(args) == 0
     assert "degraded" in capsys.readouterr().err
+
+
+def test_a_previewed_drop_is_said_from_where_the_schedule_has_it():
+    # a fresh user's drop at 2.0 s was said "at 1.9 s" (the row before the one told it)
+    from slipwalk.scenario import parse, simulate
+    from slipwalk.scenario.limits import degraded_cause
+
+    drop = [{"t": 0.0, "mu": 0.56}, {"t": 2.0, "mu": 0.02}]
+    sc = parse({"duration": 4.0, "friction": {"schedule": drop}, "command": [{"t": 0, "vx": 0.3}]})
+    run = simulate(sc)
+    assert run.degraded and run.degraded[0][0] < 2.0  # the plan previews the drop
+    assert "friction.schedule (mu 0.02 from 2 s)" in degraded_cause(sc, run)
+
+
+@pytest.mark.parametrize(
+    "scenario, why",
+    [
+        # a fresh user's sideways 0.5 m/s: told the ZMP keys, which did not help
+        ({"duration": 6.0, "command": [{"t": 0.0, "vy": 0.5}]},
+         'mpc.velocity_tracking = "sample" asks the sideways command of every sample'),
+        # a fresh user's G1 at 0.5 m/s: its steps of at most 0.25 m are what hold it
+        ({"duration": 2.0, "robot": {"model": "g1"}, "command": [{"t": 0.0, "vx": 0.5}]},
+         "gait.max_step_length = 0.25 m cannot take the feet where the gait and the command"),
+        # a push beyond its bound: said as validate says it, with its size (was its fraction)
+        ({"duration": 3.0, "command": [{"t": 0.0, "vx": 0.5}],
+          "push": [{"t": 2.0, "impulse_y": 120.0}]},
+         "push[0] at t = 2 s is beyond the robot's capture bound from the state it meets: 120 N s"),
+    ],
+)  # fmt: skip
+def test_a_degraded_run_names_the_key_that_holds_it(tmp_path, capsys, scenario, why):
+    from slipwalk.scenario import parse
+    from slipwalk.scenario.writer import dumps
+
+    sc = tmp_path / "s.toml"
+    sc.write_text(dumps(parse(scenario)))
+    assert main(["run", str(sc), "--out", str(tmp_path / "o"), "--no-figure"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1].startswith(f"slipwalk: {why}"), err[-1]
 
 
 def test_summary_is_strict_json_even_with_undefined_metrics(tmp_path):

@@ -190,7 +190,7 @@ def test_a_plan_that_degrades_on_the_lipm_names_the_keys_that_decide_it():
     icy = g1()
     icy["friction"]["schedule"] = [{"t": 0.0, "mu": 0.05}]
     line = degraded_plans(parse(icy))
-    assert "without the friction rows it holds" in line and "mu 0.05 at 0 s" in line
+    assert "without the friction rows it holds" in line and "mu 0.05 from 0 s" in line
 
 
 def test_a_plan_degraded_by_its_own_zmp_margin_or_by_an_untold_floor_names_them():

@@ -167,6 +167,19 @@ def test_a_weight_that_prices_most_of_a_shortfall_is_named_though_reach_limits_t
     assert rest.causes == () and "not a weight" in warning(free)
 
 
+def test_a_shortfall_whose_every_variant_runs_away_says_so():
+    """A fresh user's sideways 0.5 m/s on mu 0.08: every variant without the weights and
+    the friction rows lost its balance, and the warning quoted the walk's own 0.002 m/s
+    as what it reached "without delta, gamma and the friction rows"."""
+    from slipwalk.scenario import parse, simulate
+    from slipwalk.scenario.shortfall import warning
+
+    ice = {"duration": 6.0, "friction": {"schedule": [{"t": 0.0, "mu": 0.08}]},
+           "command": [{"t": 0.0, "vy": 0.5}]}  # fmt: skip
+    text = warning(simulate(parse(ice)))
+    assert text.endswith("(without delta, gamma and the friction rows: it loses its balance)")
+
+
 def test_a_shortfall_of_a_walk_pushed_after_its_last_window_is_still_said():
     """The shortfall's variants stop at the last window's end: a push after it raised
     "push[0].t = 5.0 is invalid: expected a time in [0, duration = 4)" (5 of 79 episodes of

@@ -190,7 +190,8 @@ def check_real(name: str, value: object) -> float:
 
 def _finite(name: str, value: object) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ParameterError(name, value, "a real number")
+        hint = "a number, not a boolean" if isinstance(value, bool) else ""
+        raise ParameterError(name, value, "a real number", hint)
     if isinstance(value, int) and not -1e308 < value < 1e308:  # beyond float range
         r = range_of(name)
         raise ParameterError(name, value, r.text() if r else "a number within float range")

@@ -147,7 +147,7 @@ def report_lost(run) -> int:
 def report_degraded(run, allowed: bool) -> int:
     """A run with degraded plans is said so on stderr, with the keys that decide the rows
     (as `validate` says it before walking); exit 1 unless the user allows it."""
-    from ..scenario.limits import degraded_cause
+    from ..scenario.limits import degraded_why
 
     if not run.degraded:
         return 0
@@ -157,7 +157,7 @@ def report_degraded(run, allowed: bool) -> int:
         f"worst {worst.constraint}[{worst.sample}] by {worst.amount:.3g} "
         f"{'m/s^2' if worst.constraint.startswith('friction') else 'm'} in the plan of "
         f"t = {t:.2f} s; see the degraded/violation columns of trajectory.csv\n"
-        f"slipwalk: {degraded_cause(run.scenario, run)}",
+        f"slipwalk: {degraded_why(run.scenario, run)}",
         file=sys.stderr,
     )
     return 0 if allowed else 1

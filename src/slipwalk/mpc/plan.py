@@ -193,7 +193,8 @@ class Plan:
 
     @cached_property
     def support(self) -> np.ndarray:
-        """(N, 2) [m] centre of the ZMP box of each sample."""
+        """(N, 2) [m] the support each sample's ZMP box is placed on (a foot's centre or
+        the midpoint of both; the box's front ``toe_margin`` shorter)."""
         L = self.ctx.layout
         feet = np.vstack([self.previous, self.stance, self.footsteps])  # (m + 2, 2)
         return L.weights @ feet

@@ -17,6 +17,7 @@ degraded on any robot.
 
 from __future__ import annotations
 
+import bisect
 import dataclasses
 import math
 import warnings
@@ -24,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import SlipwalkWarning
+from ..errors import ParameterError, SlipwalkWarning
 from ..mpc import capture
 from .closed_loop import Run, Walker, simulate
 from .definition import Push, Scenario
@@ -298,8 +299,7 @@ def checks(scenario: Scenario, run: Run | None = None) -> Checks:
     run = _lipm(scenario) if run is None else run
     beyond = _beyond(scenario)
     # a plan that first degrades after a push beyond its bound would name that push again
-    told = run.degraded and set(_pushes_before(scenario, run.degraded[0][0])) & beyond.keys()
-    degraded = "" if told else degraded_plans(scenario, run)
+    degraded = "" if _told(scenario, run, beyond) else degraded_plans(scenario, run)
     if not run.degraded and _unknown_floor(scenario):
         # a floor the MPC is not told: could it walk the plan if it were?
         known = floor_told(scenario)
@@ -313,6 +313,24 @@ def checks(scenario: Scenario, run: Run | None = None) -> Checks:
     # say it twice
     keys = untested_keys(scenario)
     return Checks(tuple(beyond.values()), f"{degraded}; {keys}" if keys else degraded, width, "")
+
+
+def _told(scenario: Scenario, run: Run, beyond: dict[int, str]) -> list[int]:
+    """The pushes beyond their bound (``beyond``: `_beyond`) that came before ``run``'s
+    first degraded sample."""
+    if not run.degraded:
+        return []
+    return sorted(set(_pushes_before(scenario, run.degraded[0][0])) & beyond.keys())
+
+
+def degraded_why(scenario: Scenario, run: Run) -> str:
+    """Why ``run`` (``scenario``'s LIPM closed loop, with degraded plans) degrades, in one
+    line: a push beyond its bound before the first degraded sample
+    ([`beyond_bound`][slipwalk.scenario.limits.beyond_bound]'s line), else
+    [`degraded_cause`][slipwalk.scenario.limits.degraded_cause]."""
+    beyond = _beyond(scenario)
+    told = _told(scenario, run, beyond)
+    return beyond[told[0]] if told else degraded_cause(scenario, run)
 
 
 def _unknown_floor(scenario: Scenario) -> bool:
@@ -442,13 +460,20 @@ def degraded_cause(scenario: Scenario, run: Run, floor: str = "") -> str:
     # friction rows the plan holds if the floor is what it cannot walk on
     blind = dataclasses.replace(scenario, params=dataclasses.replace(p, friction_constraints=False))
     if p.friction_constraints and _holds(_lipm(blind)):
-        k = min(round(first / T), run.n - 1)
         # the least friction under the first degraded plan's horizon (a drop it previews);
-        # mu_av is what each sample was told at its end
+        # row k ends at t = (k + 1) T and holds what that sample was told at its end
+        k = min(max(round(first / T) - 1, 0), run.n - 1)
         ahead = np.asarray(run["mu_av"][k : k + g.horizon], dtype=float)
         j = int(np.argmin(ahead))
-        mu, at = float(ahead[j]), first + j * T
-        told = scenario.friction.at(at + T)
+        mu, end = float(ahead[j]), (k + j + 1) * T
+        told = scenario.friction.at(end)
+        # said from where the schedule (as the file writes it) has that friction
+        times = scenario.friction.times
+        when = (
+            f"from {times[bisect.bisect_right(times, end + 1e-9) - 1]:g} s"
+            if math.isclose(mu, told)
+            else f"at {end:g} s"
+        )
         key = (
             f"{floor or 'friction.schedule'} ("
             if math.isclose(mu, told)
@@ -465,10 +490,11 @@ def degraded_cause(scenario: Scenario, run: Run, floor: str = "") -> str:
             else ""
         )
         return (
-            f"without the friction rows it holds: {key}mu {mu:.3g} at "
-            f"{at:g} s{planned}) is below what {what}"
+            f"without the friction rows it holds: {key}mu {mu:.3g} {when}{planned}) is "
+            f"below what {what}"
         )
-    if scenario.footsteps and p.footstep_plan.mode == "fixed":
+    fixed = bool(scenario.footsteps) and p.footstep_plan.mode == "fixed"
+    if fixed:
         # every step lands where the plan says: a recovery cannot move one
         track = dataclasses.replace(p.footstep_plan, mode="track")
         tracked = dataclasses.replace(p, footstep_plan=track)
@@ -487,14 +513,40 @@ def degraded_cause(scenario: Scenario, run: Run, floor: str = "") -> str:
                 f"without push[{i}] it holds: push[{i}] is {size.fraction:.2f} of "
                 "the capture bound from the state it meets, more than this gait's plan "
                 "recovers from (its ZMP moves by jerk within the sole, where the bound lets "
-                f"it jump): a smaller push[{i}], or a gait with more reach"
+                f"it jump): a smaller push[{i}]{'' if fixed else ', or a gait with more reach'}"
             )
+    if p.velocity_tracking == "sample" and any(v != 0.0 for v in scenario.command.vy):
+        # every sample's lateral velocity asked against the sway between the feet
+        stride = dataclasses.replace(p, velocity_tracking="stride")
+        if _holds(_lipm(dataclasses.replace(scenario, params=stride))):
+            return (
+                'mpc.velocity_tracking = "sample" asks the sideways command of every sample, '
+                'against the sway from foot to foot: "stride" (its mean over two steps) holds'
+            )
+    if not fixed:  # the reach: could longer or wider steps take the feet where needed?
+        for key in ("max_step_length", "max_step_width"):
+            value = getattr(g, key)
+            try:
+                longer = dataclasses.replace(g, **{key: 2 * value})
+            except ParameterError:
+                continue
+            if _holds(
+                _lipm(dataclasses.replace(scenario, params=dataclasses.replace(p, gait=longer)))
+            ):
+                who = "the push's recovery" if after else f"the gait{_drive(scenario)}"
+                need = "need" if " and " in who else "needs"
+                return (
+                    f"gait.{key} = {value:g} m cannot take the feet where {who} {need} them: "
+                    f"with {2 * value:g} m the plan holds (a slower command, or steps the "
+                    "robot's legs can take)"
+                )
     keys = (KEYS.get(b, b).format(drive=_drive(scenario)) for b in rows)
     return "; ".join(keys) + " ask more than they allow"
 
 
 __all__ = [
     "KEYS", "WIDTH_TOLERANCE", "Checks", "PushSize",
-    "before_walking", "checks", "beyond_bound", "degraded_cause", "degraded_plans", "floor_told",
-    "heading_at", "no_width_margin", "push_bound", "push_sizes", "swing_at", "walked_until",
+    "before_walking", "checks", "beyond_bound", "degraded_cause", "degraded_plans", "degraded_why",
+    "floor_told", "heading_at", "no_width_margin", "push_bound", "push_sizes", "swing_at",
+    "walked_until",
 ]  # fmt: skip

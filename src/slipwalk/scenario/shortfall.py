@@ -82,9 +82,13 @@ class Shortfall:
             f"to {self.stop:g} s"
         )
         if not self.causes:
+            without = (
+                f"{self.without:.3g} {unit}" if math.isfinite(self.without)
+                else "it loses its balance"  # the variant ran away from its feet
+            )  # fmt: skip
             return (
                 f"{head}: the steps' reach and the ZMP's support hold it back, not a weight "
-                f"(without delta, gamma and the friction rows: {self.without:.3g} {unit})"
+                f"(without delta, gamma and the friction rows: {without})"
             )
         weights = [c for c in self.causes if c != "friction"]  # the strongest first
         named = [", ".join(f"{c} = {getattr(w, c):g}" for c in weights)] if weights else []
@@ -257,7 +261,7 @@ def shortfalls(
             every = max(gains, key=len, default=())
             out.append(
                 Shortfall(
-                    axis, asked, got, start, stop, (), gains.get(every, got), math.nan, weights
+                    axis, asked, got, start, stop, (), gains.get(every, math.nan), math.nan, weights
                 )
             )
     return out
