@@ -39,6 +39,8 @@ def support_from_footsteps(run):
     previous = np.where((step > 0)[:, None], feet[np.maximum(step - 1, 0)], run.initial_previous)
     if g.double_support_zmp == "previous-foot":
         ds_centre = previous
+    elif g.double_support_zmp == "transfer":  # the last, ending at the lift-off: the stance
+        ds_centre = np.where((phase == ds - 1)[:, None], stance, previous)
     else:
         ds_centre = (previous + stance) / 2
     return np.where(is_ds[:, None], ds_centre, stance)
@@ -77,10 +79,12 @@ def test_paper_scenarios_satisfy_every_constraint(paper_runs):
         assert_constraints_hold(run)
 
 
+@pytest.mark.parametrize("mode", ["midpoint", "transfer"])
 @pytest.mark.parametrize("name", ["paper-s1-gamma", "paper-s2"])
-def test_midpoint_mode_satisfies_every_constraint(name):
+def test_midpoint_mode_satisfies_every_constraint(name, mode):
     sc = load(name)
-    gait = dataclasses.replace(sc.params.gait, double_support_zmp="midpoint")
+    ds = {"double_support": 0.2} if mode == "transfer" else {}  # it needs two samples
+    gait = dataclasses.replace(sc.params.gait, double_support_zmp=mode, **ds)
     run = simulate(dataclasses.replace(sc, params=dataclasses.replace(sc.params, gait=gait)))
     assert_constraints_hold(run)
 

@@ -214,6 +214,8 @@ def _walk(exports, scenario, ticks, flags=(), solver="daqp"):
 MIDPOINT = {"gait": {"double_support_zmp": "midpoint"}}
 CASES = [pytest.param(name, {}, id=name) for name in sorted(bundled())] + [
     pytest.param("paper-s2", MIDPOINT, id="paper-s2-midpoint"),
+    pytest.param("talos-turn", {"gait": {"double_support_zmp": "transfer", "double_support": 0.3}},
+                 id="talos-turn-transfer"),
     pytest.param("paper-s1-delta-100", MIDPOINT, id="paper-s1-delta-100-midpoint"),
     pytest.param("paper-s2", {"terminal_constraint": True}, id="paper-s2-terminal"),
     pytest.param("paper-s1-gamma", {"terminal_constraint": True}, id="paper-s1-gamma-terminal"),

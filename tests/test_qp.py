@@ -1,5 +1,6 @@
 """The assembled QP: structure, parametric fast path against the plain assembly."""
 
+import dataclasses
 import itertools
 
 import numpy as np
@@ -66,6 +67,23 @@ def test_layout_previous_foot_and_midpoint():
     assert Wm[3].tolist() == [0, 0.5, 0.5, 0]
     assert Wm[9].tolist() == [0, 0, 0.5, 0.5]
     np.testing.assert_allclose(Wm.sum(axis=1), 1.0)
+
+
+def test_layout_transfer_puts_the_lift_off_row_in_the_foot_that_stays():
+    """A row bounds the ZMP at its sample's end: the double support's last, at the lift-off,
+    in the foot that stays (G1 campaign episode 102 of seed 20270303: the previous-foot
+    plan asked for the transfer on one foot), its others in the previous foot's."""
+    g = GaitParams(single_support=0.4, double_support=0.3, horizon=12)  # steps: 3 DS + 4 SS
+    old = layout(g, 0).weights
+    W = layout(dataclasses.replace(g, double_support_zmp="transfer"), 0).weights
+    feet = W.argmax(axis=1).tolist()
+    assert feet == [0, 0, 1, 1, 1, 1, 1, 1, 1, 2, 2, 2]  # rows 2 and 9: the lift-offs
+    assert [i for i in range(12) if not np.array_equal(W[i], old[i])] == [2, 9]
+    # a horizon that ends inside a double support: its last row is that support's last
+    assert layout(dataclasses.replace(g, double_support_zmp="transfer"), 5).weights[11, 3] == 1
+    # adapted timing (the step ends 3 samples from now, in its double support's last)
+    adapted = layout(dataclasses.replace(g, double_support_zmp="transfer"), 2, remaining=3)
+    assert adapted.weights.argmax(axis=1).tolist()[:6] == [1, 1, 1, 1, 1, 2]
 
 
 def test_footstep_rows_alternate_sides():

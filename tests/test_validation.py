@@ -162,6 +162,11 @@ CONSTRUCTORS = [
     (lambda: RobotParams(mass="60"), "robot.mass", "a real number"),
     (lambda: RobotParams(toe_margin=0.095, zmp_margin=0.01), "robot.toe_margin", "(0.09 m)"),
     (lambda: RobotParams(toe_margin=NAN), "robot.toe_margin", "finite"),
+    (
+        lambda: GaitParams(double_support_zmp="transfer"),
+        "gait.double_support_zmp",
+        "at least 2 samples (gait.double_support 0.1 s is 1 of 0.1 s)",
+    ),
     (lambda: GaitParams(sample_time=-0.1), "gait.sample_time", "> 0"),
     (lambda: GaitParams(sample_time=INF), "gait.sample_time", "finite"),
     (lambda: GaitParams(single_support=0.55), "gait.single_support", "nearest valid value: 0.5"),

@@ -20,8 +20,8 @@ from .errors import ParameterError
 
 GRAVITY = 9.81  # [m/s^2]
 
-DoubleSupportMode = Literal["previous-foot", "midpoint"]
-DOUBLE_SUPPORT_MODES: tuple[str, ...] = ("previous-foot", "midpoint")
+DoubleSupportMode = Literal["previous-foot", "midpoint", "transfer"]
+DOUBLE_SUPPORT_MODES: tuple[str, ...] = ("previous-foot", "midpoint", "transfer")
 CONE_KINDS: tuple[str, ...] = ("pyramid", "polygon")
 CONE_ORIENTATIONS: tuple[str, ...] = ("stance", "world")
 VELOCITY_TRACKING: tuple[str, ...] = ("sample", "stride")
@@ -434,7 +434,11 @@ class GaitParams:
 
     A step is ``ds_samples`` double-support samples followed by ``ss_samples``
     single-support samples; the horizon holds ``horizon`` samples and ``footsteps``
-    future foot positions are decision variables.
+    future foot positions are decision variables. ``double_support_zmp``: the ZMP box of a
+    double-support sample (a row bounds the ZMP at the sample's end): the previous foot's
+    (``"previous-foot"``, the paper's), the feet's midpoint (``"midpoint"``), or the
+    previous foot's but the last, at the lift-off instant, in the foot that stays
+    (``"transfer"``: the weight moves while both feet are down).
     """
 
     sample_time: float = 0.1  # [s] T
@@ -495,6 +499,15 @@ class GaitParams:
             raise ParameterError(
                 "gait.double_support_zmp", self.double_support_zmp, f"one of {DOUBLE_SUPPORT_MODES}"
             )
+        if self.double_support_zmp == "transfer" and self.ds_samples < 2:
+            # with one sample the weight never shifts onto the previous foot first: from
+            # rest the ZMP goes straight to the stance and pushes the CoM away from it
+            raise ParameterError(
+                "gait.double_support_zmp", "transfer",
+                "a double support of at least 2 samples (gait.double_support "
+                f"{self.double_support:g} s is {self.ds_samples} of {self.sample_time:g} s): "
+                "its last moves the weight, the others shift it",
+            )  # fmt: skip
         if self.horizon < self.step_samples:
             raise ParameterError(
                 "gait.horizon",

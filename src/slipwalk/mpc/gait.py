@@ -184,12 +184,13 @@ def layout(
     support of the step after it (None: the gait's); every later step is nominal.
     """
     N, m, S, ds = gait.horizon, gait.footsteps, gait.step_samples, gait.ds_samples
+    # one sample past the horizon: whether each double-support sample is its support's last
     if remaining is None:
-        q = phase + np.arange(N)
+        q = phase + np.arange(N + 1)
         step = q // S
         is_ds = (q % S) < ds
     else:  # samples counted from the end of the current step, then of the next one
-        i = np.arange(N)
+        i = np.arange(N + 1)
         after = i - remaining
         nds = ds if next_double is None else next_double
         nxt = nds + (gait.ss_samples if next_single is None else next_single)
@@ -202,11 +203,17 @@ def layout(
         # stays the support to the horizon's end (its step lasts longer)
         is_ds &= step <= m
         step = np.minimum(step, m)
+    last = is_ds[:N] & ~is_ds[1:]
+    step, is_ds = step[:N], is_ds[:N]
     W = np.zeros((N, m + 2))
     col = step + 1  # column of the foot of that step: step 0 -> stance (column 1)
     rows = np.arange(N)
     if gait.double_support_zmp == "previous-foot":
         W[rows, np.where(is_ds, col - 1, col)] = 1.0
+    elif gait.double_support_zmp == "transfer":
+        # the last double-support row bounds the ZMP at the lift-off instant: in the foot
+        # that stays, so that the weight moves while both feet are down
+        W[rows, np.where(is_ds & ~last, col - 1, col)] = 1.0
     else:
         W[rows, col] = np.where(is_ds, 0.5, 1.0)
         W[rows[is_ds], col[is_ds] - 1] += 0.5

@@ -37,7 +37,7 @@ COMMENTS: dict[str, str] = {
     "gait.max_step_length": "[m] |x - x_stance|",
     "gait.min_step_width": "[m] lateral distance between feet centres, lower bound",
     "gait.max_step_width": "[m] upper bound",
-    "gait.double_support_zmp": '"previous-foot" (the paper) or "midpoint"',
+    "gait.double_support_zmp": '"previous-foot" (the paper), "midpoint" or "transfer"',
     "gait.max_step_yaw": "[rad] |yaw of a foot - yaw of the foot it is placed from|",
     "gait.min_single_support": '[s] step_timing = "adaptive": shortest single support',
     "gait.max_single_support": '[s] step_timing = "adaptive": longest single support',
