@@ -49,7 +49,7 @@ def test_box_between_two_turned_feet_fits_in_both(delta):
     """The box of ``scale`` at the mean yaw lies inside both feet's boxes (so in their
     Minkowski average), and no larger box of that shape does."""
     half = np.array([0.1, 0.05])
-    s = float(box_scale(np.array(delta), half))
+    s = float(box_scale(np.array(delta), np.array([0.1, 0.05, 0.1])))
     corners = s * half * np.array([[1, 1], [1, -1], [-1, 1], [-1, -1]])
     for turn in (delta, -delta):  # each foot is turned by +-delta from the mean yaw
         c, w = math.cos(turn), math.sin(turn)
@@ -79,7 +79,11 @@ def test_a_turned_box_with_a_short_toe_fits_in_both_feet(delta, toe):
         assert s == 1.0
     # a symmetric box gives the symmetric formula's scale, bit for bit
     whole = RobotParams(foot_length=0.2, foot_width=0.1)
-    assert box_scale(np.array(delta), whole.box_halves) == box_scale(np.array(delta), whole.zmp_box)
+    a, b = whole.zmp_box
+    c, w = abs(math.cos(delta)), abs(math.sin(delta))
+    assert box_scale(np.array(delta), whole.box_halves) == min(
+        a / (a * c + b * w), b / (a * w + b * c)
+    )
 
 
 def test_heading_is_the_feet_mean_at_landings_and_turns_at_wz():

@@ -394,8 +394,8 @@ class RobotParams:
     def box_halves(self) -> np.ndarray:
         """(3,) [m] the ZMP box's half length and width (`zmp_box`), then its front's
         length from the foot centre (``toe_margin`` shorter), for a turned box's scale."""
-        a, b = self.zmp_box
-        return np.array([a, b, a - self.toe_margin])
+        lo, hi = self.zmp_bounds
+        return np.array([-lo[0], hi[1], hi[0]])
 
     @property
     def zmp_bounds(self) -> tuple[np.ndarray, np.ndarray]:

@@ -72,14 +72,13 @@ def box_scale(delta: np.ndarray, half: np.ndarray) -> np.ndarray:
     """Scale of the foot box that fits, turned by ``+-delta`` [rad], inside a foot box.
 
     ``sigma = min(f / (f c + b s), b / (a s + b c))`` with ``c, s = |cos|, |sin| delta``,
-    ``(a, b)`` the half box and ``f <= a`` its front (``half`` (3,),
-    [`RobotParams.box_halves`][slipwalk.params.RobotParams.box_halves]; ``f = a`` if (2,)).
+    ``(a, b)`` the half box and ``f <= a`` its front (``half`` = ``(a, b, f)``,
+    [`RobotParams.box_halves`][slipwalk.params.RobotParams.box_halves]).
     ``sigma B(mean yaw)`` lies in both feet's boxes when their yaws differ by ``2 delta``,
     so it lies in the Minkowski average of the two (the exact double-support box of
     ``midpoint`` mode, an octagon): a safe box. 1 when ``delta = 0``.
     """
-    a, b = float(half[0]), float(half[1])
-    f = float(half[2]) if len(half) > 2 else a  # the shorter side bounds along the foot
+    a, b, f = (float(h) for h in half)  # the shorter side, the front, bounds along the foot
     c, s = np.abs(np.cos(delta)), np.abs(np.sin(delta))
     return np.minimum(f / (f * c + b * s), b / (a * s + b * c))
 
